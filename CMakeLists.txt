@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.18)
+project(sunlit VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+find_package(Threads REQUIRED)
+
+set(SUNLIT_WARNINGS -Wall -Wextra -Werror)
+
+# The library: every module folder under native/src contributes its sources.
+file(GLOB SUNLIT_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/native/src/*/*.c
+     ${CMAKE_SOURCE_DIR}/native/src/*/*.cpp)
+add_library(sunlit SHARED ${SUNLIT_SOURCES})
+target_include_directories(sunlit PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
+target_compile_definitions(sunlit PRIVATE SUNLIT_BUILDING_LIBRARY _POSIX_C_SOURCE=200809L)
+target_compile_options(sunlit PRIVATE ${SUNLIT_WARNINGS})
+set_target_properties(sunlit PROPERTIES
+  C_VISIBILITY_PRESET hidden
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_link_libraries(sunlit PRIVATE PkgConfig::OIIO Threads::Threads m)
+target_link_options(sunlit PRIVATE -Wl,--no-undefined)
+
+# The CLI: a thin main() over the public API only (no internal headers).
+file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
+add_executable(sunlit_cli ${SUNLIT_CLI_SOURCES})
+set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit)
+target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
+target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
+target_link_libraries(sunlit_cli PRIVATE sunlit PkgConfig::CJSON m)
+
+# C tests: one executable per tests/c/test_*.c, each a ctest.
+enable_testing()
+file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
+foreach(test_source ${SUNLIT_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_compile_definitions(${test_name} PRIVATE _POSIX_C_SOURCE=200809L
+    SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+  target_compile_options(${test_name} PRIVATE ${SUNLIT_WARNINGS})
+  target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
+  target_link_libraries(${test_name} PRIVATE sunlit m)
+  add_test(NAME ${test_name} COMMAND ${test_name})
+  set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Benchmarks are built, never run by the tests.
+file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
+foreach(bench_source ${SUNLIT_BENCHES})
+  get_filename_component(bench_name ${bench_source} NAME_WE)
+  add_executable(${bench_name} ${bench_source})
+  target_compile_definitions(${bench_name} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_compile_options(${bench_name} PRIVATE ${SUNLIT_WARNINGS})
+  target_link_libraries(${bench_name} PRIVATE sunlit m)
+endforeach()

@@ -1,0 +1,116 @@
+#!/usr/bin/env bash
+# Sunlit set-up, build, demo and tests on Debian 12.
+#
+#   ./build.sh            install what is missing, then build (build/)
+#   ./build.sh demo       build, then analyse and extract the bundled sample
+#                         panoramas (Blender's sunrise and forest) into out/
+#   ./build.sh test       build, then run every test: ctest, pytest, Blender
+#   ./build.sh bench      build, then run the benchmarks under bench/
+#   ./build.sh deps       only install the Debian packages
+#
+# Safe to run again: packages already present are not reinstalled and the
+# build is incremental.
+set -euo pipefail
+
+cd "$(dirname "$0")"
+ROOT=$(pwd)
+BUILD="$ROOT/build"
+# Debian's interpreter: it has python3-numpy and python3-pytest, whatever
+# other python3 comes first on PATH.
+PYTHON=/usr/bin/python3
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libopenimageio-dev openimageio-tools
+  libcjson-dev
+  libembree-dev
+  python3 python3-numpy python3-pytest python3-matplotlib
+  blender blender-data
+)
+
+log() { printf '== %s\n' "$*"; }
+
+install_dependencies() {
+  local missing=()
+  for package in "${PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$package")
+    fi
+  done
+  if ((${#missing[@]} == 0)); then
+    return
+  fi
+  log "installing: ${missing[*]}"
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then sudo=(sudo); fi
+  "${sudo[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends \
+    "${missing[@]}"
+}
+
+build() {
+  install_dependencies
+  log "building in build/"
+  cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD" -j "$(nproc)"
+}
+
+demo() {
+  build
+  local worlds=/usr/share/blender/datafiles/studiolights/world
+  mkdir -p "$ROOT/out"
+  log "analysing Blender's sunrise and forest panoramas"
+  "$BUILD/sunlit" analyze "$worlds/sunrise.exr" "$worlds/forest.exr"
+  "$BUILD/sunlit" analyze --json "$worlds/sunrise.exr" "$worlds/forest.exr" >"$ROOT/out/analysis.jsonl"
+  for name in sunrise forest; do
+    "$BUILD/sunlit" extract "$worlds/$name.exr" --residual "$ROOT/out/$name-residual.exr" \
+      --lights "$ROOT/out/$name-lights.json" --overlay "$ROOT/out/$name-overlay.png"
+  done
+  log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png"
+}
+
+run_tests() {
+  build
+  log "C tests (ctest)"
+  (cd "$BUILD" && ctest --output-on-failure -j 2)
+  log "Python tests (pytest)"
+  SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" \
+    "$PYTHON" -m pytest -q -p no:cacheprovider "$ROOT/tests/py"
+  log "Blender tests (blender -b)"
+  local failed=0 passed=0
+  for script in "$ROOT"/tests/blender/test_*.py; do
+    [[ -e "$script" ]] || continue
+    if SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_ROOT="$ROOT" \
+      blender -b --factory-startup --python-exit-code 1 -P "$script" >"$BUILD/$(basename "$script").log" 2>&1; then
+      passed=$((passed + 1))
+    else
+      failed=$((failed + 1))
+      echo "FAILED: $script"; tail -n 40 "$BUILD/$(basename "$script").log"
+    fi
+  done
+  echo "blender: $passed passed, $failed failed"
+  ((failed == 0))
+}
+
+bench() {
+  build
+  for b in "$BUILD"/bench_*; do
+    [[ -x "$b" ]] || continue
+    log "$(basename "$b")"
+    "$b"
+  done
+  for b in "$ROOT"/bench/bench_*.py; do
+    [[ -e "$b" ]] || continue
+    log "$(basename "$b")"
+    SUNLIT_LIBRARY="$BUILD/libsunlit.so" "$PYTHON" "$b"
+  done
+}
+
+case "${1:-build}" in
+  build) build ;;
+  deps) install_dependencies ;;
+  demo) demo ;;
+  test) run_tests ;;
+  bench) bench ;;
+  *) echo "usage: $0 [build|demo|test|bench|deps]" >&2; exit 2 ;;
+esac

@@ -1,0 +1,12 @@
+/*
+ * commands.h — the subcommands of the `sunlit` CLI. Each lives in its own
+ * cmd_<name>.c, parses its own options and returns the process exit status:
+ * 0 success, 1 a file or a computation failed, 2 a usage error.
+ */
+#ifndef SUNLIT_CLI_COMMANDS_H
+#define SUNLIT_CLI_COMMANDS_H
+
+int sunlit_cmd_analyze(int argc, char **argv);
+int sunlit_cmd_extract(int argc, char **argv);
+
+#endif

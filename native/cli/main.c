@@ -1,0 +1,55 @@
+/*
+ * main.c — `sunlit`: dispatches to a subcommand. The CLI uses the public
+ * API only (sunlit.h); everything it prints is its own.
+ */
+#include "commands.h"
+
+#include "sunlit.h"
+
+#include <stdio.h>
+#include <string.h>
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command commands[] = {
+    {"analyze", sunlit_cmd_analyze, "dynamic range, sources, sun:sky ratio of HDR panoramas"},
+    {"extract", sunlit_cmd_extract, "write the residual map, the sources and an overlay"},
+};
+
+static void usage(FILE *stream)
+{
+    fprintf(stream, "usage: sunlit COMMAND [options]  (sunlit COMMAND --help for each)\n\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
+        fprintf(stream, "  %-10s %s\n", commands[i].name, commands[i].summary);
+}
+
+int main(int argc, char **argv)
+{
+    if (sunlit_version_number() != SUNLIT_VERSION_NUMBER) {
+        fprintf(stderr, "sunlit: library %s does not match this program (built for %d)\n",
+                sunlit_version_string(), SUNLIT_VERSION_NUMBER);
+        return 1;
+    }
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("sunlit %s\n", sunlit_version_string());
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
+        if (!strcmp(argv[1], commands[i].name))
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "sunlit: unknown command '%s'\n\n", argv[1]);
+    usage(stderr);
+    return 2;
+}

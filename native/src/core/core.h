@@ -1,0 +1,52 @@
+/*
+ * core.h — internal helpers shared by every module: error reporting,
+ * checked allocation, small math. Nothing here is exported.
+ */
+#ifndef SUNLIT_CORE_H
+#define SUNLIT_CORE_H
+
+#include "sunlit.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__)
+#define SUNLIT__PRINTF(fmt_index, first_arg) \
+    __attribute__((format(printf, fmt_index, first_arg)))
+#else
+#define SUNLIT__PRINTF(fmt_index, first_arg)
+#endif
+
+/* Record `status` and a printf-style message as this thread's last error and
+ * return `status`, so that failures read `return sunlit__fail(...)`. */
+sunlit_status sunlit__fail(sunlit_status status, const char *format, ...)
+    SUNLIT__PRINTF(2, 3);
+
+/* Allocation that refuses products that overflow size_t or exceed the
+ * library's ceiling on one block (a wild size read from a file must become a
+ * clear error, not an attempt to take the machine's memory). Return NULL with
+ * the last error set to SUNLIT_ERROR_OUT_OF_MEMORY naming `what`. */
+void *sunlit__alloc_array(size_t count, size_t element_size, const char *what);
+void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
+
+/* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
+ * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */
+#define SUNLIT__MAX_ALLOCATION ((size_t)16 << 30)
+
+#define SUNLIT__PI 3.14159265358979323846
+#define SUNLIT__DEG (SUNLIT__PI / 180.0)
+
+static inline double sunlit__clamp(double x, double lo, double hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

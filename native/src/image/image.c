@@ -1,0 +1,131 @@
+/*
+ * image.c — the image handle: creation, copies, accessors, nits_per_unit.
+ */
+#include "image.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+sunlit_status sunlit__image_new(int width, int height, sunlit_image **out)
+{
+    if (width <= 0 || height <= 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "image size %d x %d: both must be at least 1", width, height);
+    sunlit_image *image = calloc(1, sizeof *image);
+    if (!image)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for an image handle");
+    size_t pixels = (size_t)width * (size_t)height;
+    image->rgb = sunlit__alloc_array(pixels, 3 * sizeof(float), "image pixels");
+    if (!image->rgb) {
+        free(image);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    image->width = width;
+    image->height = height;
+    image->nits_per_unit = 1.0;
+    image->nits_source = SUNLIT_NITS_DEFAULT;
+    *out = image;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_image_create(int width, int height, const float *rgb, sunlit_image **out)
+{
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_image_create: out is NULL");
+    sunlit_image *image = NULL;
+    sunlit_status status = sunlit__image_new(width, height, &image);
+    if (status != SUNLIT_OK)
+        return status;
+    size_t bytes = (size_t)width * (size_t)height * 3 * sizeof(float);
+    if (rgb)
+        memcpy(image->rgb, rgb, bytes);
+    else
+        memset(image->rgb, 0, bytes);
+    *out = image;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_image **out)
+{
+    if (!src || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_image_clone: NULL argument");
+    sunlit_image *image = NULL;
+    sunlit_status status = sunlit_image_create(src->width, src->height, src->rgb, &image);
+    if (status != SUNLIT_OK)
+        return status;
+    image->nits_per_unit = src->nits_per_unit;
+    image->nits_source = src->nits_source;
+    *out = image;
+    return SUNLIT_OK;
+}
+
+void sunlit_image_destroy(sunlit_image *image)
+{
+    if (!image)
+        return;
+    free(image->rgb);
+    free(image);
+}
+
+int sunlit_image_width(const sunlit_image *image)
+{
+    return image ? image->width : 0;
+}
+
+int sunlit_image_height(const sunlit_image *image)
+{
+    return image ? image->height : 0;
+}
+
+const float *sunlit_image_pixels(const sunlit_image *image)
+{
+    return image ? image->rgb : NULL;
+}
+
+float *sunlit_image_pixels_mutable(sunlit_image *image)
+{
+    return image ? image->rgb : NULL;
+}
+
+double sunlit_image_nits_per_unit(const sunlit_image *image, sunlit_nits_source *source)
+{
+    if (!image) {
+        if (source)
+            *source = SUNLIT_NITS_DEFAULT;
+        return 1.0;
+    }
+    if (source)
+        *source = image->nits_source;
+    return image->nits_per_unit;
+}
+
+sunlit_status sunlit_image_set_nits_per_unit(sunlit_image *image, double nits_per_unit)
+{
+    if (!image)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_image_set_nits_per_unit: image is NULL");
+    if (!(isfinite(nits_per_unit) && nits_per_unit > 0.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "nits_per_unit %g: must be finite and greater than 0", nits_per_unit);
+    image->nits_per_unit = nits_per_unit;
+    image->nits_source = SUNLIT_NITS_CALLER;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity)
+{
+    /* Same folder as the destination so the final rename(2) is atomic; the
+     * pid keeps concurrent writers of one destination apart. The extension
+     * is kept last because OpenImageIO picks the format from it. */
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(path, '.');
+    if (!dot || (slash && dot < slash))
+        dot = path + strlen(path);
+    int n = snprintf(out, capacity, "%.*s.tmp%ld%s", (int)(dot - path), path, (long)getpid(),
+                     dot);
+    if (n < 0 || (size_t)n >= capacity)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: path too long", path);
+    return SUNLIT_OK;
+}
