@@ -21,6 +21,12 @@ set(SUNLIT_WARNINGS -Wall -Wextra -Werror)
 file(GLOB SUNLIT_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/native/src/*/*.c
      ${CMAKE_SOURCE_DIR}/native/src/*/*.cpp)
+# Modules left out of a partial build (a semicolon list of folder names), for
+# working on one module while another does not compile yet.
+set(SUNLIT_EXCLUDE_MODULES "" CACHE STRING "native/src module folders to leave out")
+foreach(module ${SUNLIT_EXCLUDE_MODULES})
+  list(FILTER SUNLIT_SOURCES EXCLUDE REGEX "/native/src/${module}/")
+endforeach()
 add_library(sunlit SHARED ${SUNLIT_SOURCES})
 target_include_directories(sunlit PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
 target_compile_definitions(sunlit PRIVATE SUNLIT_BUILDING_LIBRARY _POSIX_C_SOURCE=200809L)

@@ -93,7 +93,8 @@ _c_int64 = ctypes.c_int64
 
 class _DetectParams(ctypes.Structure):
     _fields_ = [("t1_factor", _c_double), ("t3_factor", _c_double),
-                ("radius_deg", _c_double), ("min_seed_luminance", _c_double),
+                ("radius_deg", _c_double), ("hemisphere_factor", _c_double),
+                ("min_seed_luminance", _c_double),
                 ("max_sources", _c_int), ("fill", _c_int),
                 ("clip_tolerance", _c_double)]
 

@@ -206,18 +206,25 @@ typedef struct sunlit_detect_params {
     double t3_factor;
     /* R, the largest angular radius of one region, degrees. */
     double radius_deg;
+    /* A seed must also exceed hemisphere_factor * the mean luminance of the
+     * whole upper hemisphere (0 = off). The segment thresholds alone take a
+     * patch of bright sky in a dark segment (a courtyard under a roof) for a
+     * source; a sun or a lamp stands far above the whole sky as well. */
+    double hemisphere_factor;
     /* A seed must also exceed this absolute luminance (map units, 0 = off). */
     double min_seed_luminance;
     /* At most this many sources, brightest first. */
     int max_sources;
     sunlit_fill_mode fill;
-    /* Relative tolerance of "at the map's maximum" for the clipping test. */
+    /* Relative tolerance of "at the map's ceiling" (its largest channel
+     * value) in the clipping test; generous because lossy codecs (OpenEXR
+     * DWAA/DWAB) scatter a clamped plateau by several per cent. */
     double clip_tolerance;
 } sunlit_detect_params;
 
-/* Defaults: t1_factor 30, t3_factor 3, radius_deg 6, min_seed_luminance 0,
- * max_sources 16, fill SUNLIT_FILL_SURROUND, clip_tolerance 0.01. The
- * reasons for each are in docs/algorithms.md. */
+/* Defaults: t1_factor 30, t3_factor 3, radius_deg 6, hemisphere_factor 100,
+ * min_seed_luminance 0, max_sources 16, fill SUNLIT_FILL_SURROUND,
+ * clip_tolerance 0.1. The reasons for each are in docs/detection.md. */
 SUNLIT_API void sunlit_detect_params_init(sunlit_detect_params *params);
 
 /* One detected source, as a parallel light. Illuminances use the map's
@@ -235,7 +242,11 @@ typedef struct sunlit_source {
     double illuminance_normal_lx; /* luminance of irradiance_rgb * nits_per_unit */
     double illuminance_h_lx;      /* on a horizontal plane: sum of L cos(theta) dw */
     double peak_luminance;        /* brightest pixel of the region, map units */
-    int clipped;                  /* 1: a plateau at the map's maximum */
+    /* 1: the source looks clipped: at least two of its pixels sit at the
+     * map's ceiling, they hold at least 40% of its energy, and its peak is
+     * less than 1e4 times the sky around it (a real sun is 4e4-1e5 times
+     * its sky). Its energy is then a lower bound. */
+    int clipped;
 } sunlit_source;
 
 typedef struct sunlit_extraction sunlit_extraction;
@@ -325,6 +336,9 @@ SUNLIT_API sunlit_status sunlit_analyze(const sunlit_image *map,
                                         const sunlit_extraction *extraction,
                                         sunlit_analysis *out);
 
+/* A stable lower-case identifier for one warning flag ("clipped_source"),
+ * for JSON and scripts; static storage. */
+SUNLIT_API const char *sunlit_warning_name(sunlit_warning warning);
 /* A short English sentence for one warning flag; static storage. */
 SUNLIT_API const char *sunlit_warning_text(sunlit_warning warning);
 /* "low_range", "partly_cloudy", "visible_sun"; static storage. */
@@ -336,6 +350,389 @@ SUNLIT_API sunlit_status sunlit_image_horizontal_illuminance(const sunlit_image 
                                                              double *lux);
 
 /* ==== modules added by later work append their sections below ============ */
+
+/* ---- CIE general sky and IES daylight (module sky) ------------------------ */
+
+/* The CIE standard general sky (CIE S 011/E:2003 = ISO 15469:2004; Darula &
+ * Kittler 2002): 15 relative luminance distributions, numbered 1..15, each a
+ * gradation function phi(Z) = 1 + a exp(b / cos Z) times an indicatrix
+ * f(chi) = 1 + c (exp(d chi) - exp(d pi/2)) + e cos^2 chi, normalised to the
+ * zenith: L(dir) / L_z = f(chi) phi(Z) / (f(Z_s) phi(0)). Z is the zenith
+ * angle of the direction, Z_s that of the sun, chi the angle between them. */
+#define SUNLIT_CIE_SKY_TYPE_COUNT 15
+
+/* The number of CIE sky types, 15. Thread-safe, pure. */
+SUNLIT_API int sunlit_cie_sky_type_count(void);
+
+/* The standard's (a, b, c, d, e) of `type` (1..15) into abcde[5], and its
+ * English description (static storage) into *description; either output may
+ * be NULL. SUNLIT_ERROR_INVALID_ARGUMENT for a type outside 1..15.
+ * Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_cie_sky_parameters(int type, double abcde[5],
+                                                   const char **description);
+
+/* L / L_z, the luminance of the CIE sky `type` in world direction
+ * `direction` (Z up; need not be unit length, must not be zero) relative to
+ * the zenith luminance, for a sun at sun_elevation_deg above the horizon
+ * (-90..90; a sun below the horizon is allowed, the formulas stay finite)
+ * and sun_azimuth_deg (from north, +Y, towards east, +X). Dimensionless;
+ * exactly 1 at the zenith. The model covers the upper hemisphere only:
+ * directions at or below the horizon give phi = 1 at the horizon itself
+ * (the limit of exp(b / cos Z) for b < 0) and 0 strictly below it.
+ * Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_cie_relative_luminance(int type, double sun_elevation_deg,
+                                                       double sun_azimuth_deg,
+                                                       const double direction[3],
+                                                       double *relative);
+
+/* The horizontal illuminance of the relative sky, in steradians:
+ * I = integral over the upper hemisphere of (L / L_z) cos(theta) d(omega),
+ * so that a sky of zenith luminance L_z cd/m^2 gives E = L_z * I lux.
+ * Independent of the sun's azimuth. Computed by nested adaptive
+ * Gauss-Kronrod quadrature to a relative accuracy of about 1e-10.
+ * Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_cie_horizontal_integral(int type, double sun_elevation_deg,
+                                                        double *integral_sr);
+
+/* The zenith luminance (cd/m^2) that makes the CIE sky `type` give the
+ * horizontal sky illuminance e_sky_horizontal_lx (lux, >= 0):
+ * L_z = E / sunlit_cie_horizontal_integral(). Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_cie_zenith_luminance(int type, double sun_elevation_deg,
+                                                     double e_sky_horizontal_lx,
+                                                     double *zenith_nits);
+
+/* The sky conditions of the IES daylight availability formulas (IES RP-21
+ * 1984, Gillette; IESNA Lighting Handbook). Values are pinned. */
+typedef enum sunlit_sky_condition {
+    SUNLIT_SKY_CLEAR = 0,
+    SUNLIT_SKY_PARTLY_CLOUDY = 1,
+    SUNLIT_SKY_OVERCAST = 2 /* the sun is not seen: no direct component */
+} sunlit_sky_condition;
+
+/* "clear", "partly_cloudy", "overcast"; NULL for an unknown value. Static
+ * storage, thread-safe. */
+SUNLIT_API const char *sunlit_sky_condition_name(sunlit_sky_condition condition);
+
+/* Absolute daylight levels from the IES formulas (docs/sky.md has every
+ * formula and its source). Illuminances in lux. */
+typedef struct sunlit_daylight {
+    double sun_elevation_deg;       /* as given */
+    int day_of_year;                /* as given; 0 = mean Earth-Sun distance */
+    sunlit_sky_condition condition; /* as given */
+    double eccentricity_factor;     /* (r0/r)^2, 1 + 0.034 cos(2 pi (J - 2) / 365) */
+    double e_extraterrestrial_lx;   /* 127.5 klx * eccentricity_factor */
+    double air_mass;                /* Kasten & Young 1989, zenith clamped to 90 deg */
+    double e_direct_normal_lx;      /* E_xn exp(-c m); 0 with the sun below the horizon */
+    double e_direct_horizontal_lx;  /* e_direct_normal_lx * sin(h) */
+    double e_sky_horizontal_lx;     /* A + B sin(h)^C; 0 with the sun below the horizon */
+    double e_global_horizontal_lx;  /* direct + sky on the horizontal plane */
+    double ratio;                   /* direct_h / sky_h; 0 when the sky is 0 */
+} sunlit_daylight;
+
+/* Kasten & Young (1989) relative optical air mass for a zenith angle in
+ * degrees: m = 1 / (cos z + 0.50572 (96.07995 - z)^-1.6364). 1.0 at z = 0,
+ * about 37.9 at z = 90; zenith angles below 0 are taken as 0 and above 90 as
+ * 90 (the formula has a pole at 96.08 deg, and below the horizon the sun's
+ * path is not through the air column it models). Thread-safe, pure. */
+SUNLIT_API double sunlit_air_mass(double zenith_deg);
+
+/* The Earth-Sun distance correction (r0/r)^2 for day of year J (1..366):
+ * 1 + 0.034 cos(2 pi (J - 2) / 365) (the IES handbook's form); J = 0 gives
+ * exactly 1 (mean distance). Other values are clamped to 0..366.
+ * Thread-safe, pure. */
+SUNLIT_API double sunlit_eccentricity_factor(int day_of_year);
+
+/* Daylight levels for a sun at sun_elevation_deg (-90..90) on day_of_year
+ * (0 = mean distance, else 1..366) under `condition`. Below the horizon
+ * (h < 0) the IES formulas do not apply and every illuminance is 0 (twilight
+ * is outside the model). Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_daylight_compute(double sun_elevation_deg, int day_of_year,
+                                                 sunlit_sky_condition condition,
+                                                 sunlit_daylight *out);
+
+/* A physically scaled equirectangular sky in cd/m^2. */
+typedef struct sunlit_sky_render_params {
+    int width;                     /* pixels, even, 8..65536; height = width / 2 */
+    int cie_type;                  /* 1..15 */
+    double sun_elevation_deg;      /* -90..90 */
+    double sun_azimuth_deg;        /* from north (+Y) towards east (+X), world */
+    int day_of_year;               /* 0 = mean distance, else 1..366 */
+    sunlit_sky_condition condition;/* sets the absolute levels (IES) */
+    int include_sun;               /* 1: draw the disc carrying E_dn */
+    double sun_angular_radius_deg; /* (0, 5]; the real sun's 0.2665 */
+    /* The Z rotation (degrees, right-handed about +Z) the panorama will be
+     * shown with, as in Blender's Mapping node of type Point, which rotates
+     * the lookup vector: image direction = Rz(rotation) * world direction.
+     * The sky is drawn at image azimuth = world azimuth - hdri_rotation_deg,
+     * so once shown that way the sun sits at sun_azimuth_deg in the world. */
+    double hdri_rotation_deg;
+    /* Ground luminance = ground_albedo * E_global_h / pi: a Lambertian ground
+     * lit by the model's sun and sky (an assumption, not part of the CIE
+     * standard), 0..1. */
+    double ground_albedo;
+    /* Sky samples per pixel are supersampling^2 (stratified, equal solid
+     * angle), 1..16; pixels within a few degrees of the sun take 4x as
+     * many per axis. */
+    int supersampling;
+    int threads;                   /* 0 = one per online processor, else 1..64 */
+} sunlit_sky_render_params;
+
+/* Defaults: width 1024, cie_type 12 (CIE standard clear sky), sun 45 deg
+ * elevation at azimuth 180, day_of_year 0, SUNLIT_SKY_CLEAR, include_sun 1,
+ * sun_angular_radius_deg 0.2665, hdri_rotation_deg 0, ground_albedo 0.2,
+ * supersampling 4 (bench/bench_sky.c measures the choice), threads 0. */
+SUNLIT_API void sunlit_sky_render_params_init(sunlit_sky_render_params *params);
+
+/* What a render used and what its map holds. */
+typedef struct sunlit_sky_render_info {
+    sunlit_daylight daylight;      /* the IES levels the map was scaled to */
+    double zenith_luminance_nits;  /* L_z of the CIE distribution */
+    double ground_luminance_nits;  /* the lower hemisphere's constant */
+    double sun_luminance_nits;     /* E_dn / (solid angle of the disc), 0 without sun */
+    double sun_solid_angle_sr;     /* 2 pi (1 - cos r) */
+    double sun_direction_image[3]; /* unit, in the panorama's own frame */
+    int64_t sun_pixels;            /* pixels the disc touches */
+    /* Measured on the written floats: sum over the disc's pixels of the sun's
+     * share of L * cos(angle to the sun) * pixel solid angle (lux). */
+    double map_sun_irradiance_lx;
+} sunlit_sky_render_info;
+
+/* Render the sky of params (NULL = defaults) into a new width x width/2 map
+ * *out (caller destroys) in cd/m^2: nits_per_unit is 1 and marked as known
+ * (SUNLIT_NITS_CALLER), so sunlit_image_write_exr records whiteLuminance 1.
+ * Pixels are grey (R = G = B = L): the CIE standard defines luminance only.
+ * Sky pixels are the solid-angle mean of L_z * L/L_z over the pixel; the sun
+ * disc (uniform, radius sun_angular_radius_deg) is added on top, its pixel
+ * coverage measured on a fine sub-grid and renormalised so the map carries
+ * exactly E_dn at normal incidence (the whole disc is drawn, also a part
+ * that dips below the horizon). info may be NULL. Runs params->threads
+ * worker threads; thread-safe (no shared state). */
+SUNLIT_API sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params,
+                                           sunlit_image **out,
+                                           sunlit_sky_render_info *info);
+
+/* ---- tabular BRDFs (module brdf) ----------------------------------------- */
+
+/* An isotropic RGB BRDF held as a table over the paper's coordinates
+ * (fig. 1), the "specular" system of Integra's DDR files:
+ *
+ *   Local frame: the normal n = +z; directions point away from the surface
+ *   (w_i towards the light, w_o towards the viewer). With
+ *   w_i = (sin s, 0, cos s) (the table is isotropic, so the azimuth of w_i
+ *   does not matter and is taken as 0):
+ *     sigma s  angle between w_i and n, [0, 90] degrees;
+ *     r        = (-sin s, 0, cos s), the mirror direction of w_i;
+ *     theta t  angle between r and w_o, [0, 180] degrees;
+ *     phi f    rotation of w_o about r, [0, 360) degrees, measured from the
+ *              plane of incidence on the side of the normal (phi = 0 turns
+ *              r towards n) towards +y:
+ *              w_o = cos t r + sin t (cos f (cos s, 0, sin s) + sin f (0, 1, 0)).
+ *   For another incidence azimuth everything turns with it about n.
+ *   At theta = 0 phi is undefined: the table is evaluated there with the
+ *   phi-average of its first theta row, so it is continuous across r.
+ *
+ * The table stores pi * f_r, as the paper does (a white Lambertian surface
+ * stores 1; reflected radiance L_o = (1/pi) Int (pi f_r) L_i cos dw). Axes
+ * need not be uniform (dense near theta = 0 for glossy lobes); evaluation is
+ * trilinear in (sigma, theta, phi), clamped outside the sigma and theta
+ * ranges. A phi axis that ends at or below 180 degrees declares plane
+ * symmetry (phi and 360 - phi hold the same value, true of every isotropic
+ * BRDF); a longer one is periodic over 360 degrees. Values are 0 when w_i or
+ * w_o is below the surface (z <= 0). */
+typedef struct sunlit_brdf sunlit_brdf;
+
+typedef enum sunlit_brdf_axis {
+    SUNLIT_BRDF_AXIS_SIGMA = 0,
+    SUNLIT_BRDF_AXIS_THETA = 1,
+    SUNLIT_BRDF_AXIS_PHI = 2
+} sunlit_brdf_axis;
+
+/* A new table with the given axes, in degrees, strictly increasing: sigma in
+ * [0, 90] (n_sigma >= 1), theta in [0, 180] (n_theta >= 2), phi in [0, 360]
+ * (n_phi >= 1; see above for the symmetric and periodic forms). Each axis
+ * holds at most 4096 values and the table at most 2^26 nodes. Values start
+ * at 0. The arrays are copied. */
+SUNLIT_API sunlit_status sunlit_brdf_create(int n_sigma, const double *sigma_deg, int n_theta,
+                                            const double *theta_deg, int n_phi,
+                                            const double *phi_deg, sunlit_brdf **out);
+
+SUNLIT_API void sunlit_brdf_destroy(sunlit_brdf *brdf);
+
+/* The library's default axes for n_sigma x n_theta x n_phi nodes (each
+ * >= 2): sigma uniform over [0, 90], theta quadratic over [0, 180] (node k
+ * at 180 (k / (n-1))^2 degrees: dense near the mirror direction, where
+ * glossy lobes live), phi uniform over [0, 180] (plane symmetry). The
+ * caller's arrays must hold n_sigma, n_theta and n_phi doubles. */
+SUNLIT_API sunlit_status sunlit_brdf_default_axes(int n_sigma, int n_theta, int n_phi,
+                                                  double *sigma_deg, double *theta_deg,
+                                                  double *phi_deg);
+
+/* Number of nodes of an axis (0 for a NULL handle or an unknown axis). */
+SUNLIT_API int sunlit_brdf_axis_size(const sunlit_brdf *brdf, sunlit_brdf_axis axis);
+/* Copy an axis, degrees, into values[capacity]; *count receives its size.
+ * values may be NULL for a size query. */
+SUNLIT_API sunlit_status sunlit_brdf_axis_values(const sunlit_brdf *brdf, sunlit_brdf_axis axis,
+                                                 double *values, int capacity, int *count);
+
+/* Bytes of memory the table and its sampling tables take. */
+SUNLIT_API size_t sunlit_brdf_memory_bytes(const sunlit_brdf *brdf);
+
+/* Node values, pi * f_r per RGB channel (finite, >= 0). set_value leaves the
+ * sampling tables stale until sunlit_brdf_prepare(); set_values replaces
+ * every node (n_sigma * n_theta * n_phi * 3 doubles, order
+ * [sigma][theta][phi][rgb]) and prepares. Not thread-safe on the handle. */
+SUNLIT_API sunlit_status sunlit_brdf_set_value(sunlit_brdf *brdf, int i_sigma, int i_theta,
+                                               int i_phi, const double rgb[3]);
+SUNLIT_API sunlit_status sunlit_brdf_get_value(const sunlit_brdf *brdf, int i_sigma,
+                                               int i_theta, int i_phi, double rgb[3]);
+SUNLIT_API sunlit_status sunlit_brdf_set_values(sunlit_brdf *brdf, const double *rgb,
+                                                size_t count);
+
+/* Build the importance-sampling tables from the current values (see
+ * sunlit_brdf_sample). Loaders, bake and set_values call it. Cost: about
+ * n_sigma * 64 * 64 * 9 evaluations. */
+SUNLIT_API sunlit_status sunlit_brdf_prepare(sunlit_brdf *brdf);
+
+/* pi * f_r (RGB) for unit directions w_i, w_o in the local frame (n = +z),
+ * interpolated; 0 when either is below the surface. brdf must be a valid
+ * handle. Thread-safe (const). */
+SUNLIT_API void sunlit_brdf_evaluate(const sunlit_brdf *brdf, const double wi[3],
+                                     const double wo[3], double rgb[3]);
+/* The same in table coordinates, degrees (0 where w_o is below the surface). */
+SUNLIT_API void sunlit_brdf_evaluate_angles(const sunlit_brdf *brdf, double sigma_deg,
+                                            double theta_deg, double phi_deg, double rgb[3]);
+
+/* The coordinate transform (degrees). to_angles: w_i, w_o non-zero (need
+ * not be unit); sigma is clamped to [0, 90] for w_i below the surface;
+ * phi in [0, 360), 0 at theta = 0. from_angles: unit w_i (azimuth 0) and
+ * w_o. Pure, thread-safe. */
+SUNLIT_API void sunlit_brdf_directions_to_angles(const double wi[3], const double wo[3],
+                                                 double *sigma_deg, double *theta_deg,
+                                                 double *phi_deg);
+SUNLIT_API void sunlit_brdf_angles_to_directions(double sigma_deg, double theta_deg,
+                                                 double phi_deg, double wi[3], double wo[3]);
+
+/* Importance sampling of w_o for a given w_i (unit, local frame): (u1, u2)
+ * uniform in [0, 1). The density is piecewise constant per unit solid angle
+ * over the table's (theta, phi) cells (refined to at least 64 x 64), in
+ * proportion to the luminance of pi f_r times cos(theta_o), built per sigma
+ * node; between two sigma nodes one is chosen with its linear interpolation
+ * weight and pdf_w is the same mixture, so sample and pdf agree exactly.
+ * Output: w_o (unit; may lie below the surface, where value is 0), pdf_w
+ * (per steradian) and value = pi f_r (RGB) at (w_i, w_o); the Monte Carlo
+ * weight is value * cos(theta_o) / (pi * pdf_w). For w_i below the surface
+ * *pdf_w = 0 and value = 0 (no sample). Fails with
+ * SUNLIT_ERROR_INVALID_ARGUMENT if values changed since the last prepare.
+ * Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_brdf_sample(const sunlit_brdf *brdf, const double wi[3],
+                                            double u1, double u2, double wo[3], double *pdf_w,
+                                            double rgb[3]);
+/* The density sunlit_brdf_sample draws w_o with, per steradian. */
+SUNLIT_API sunlit_status sunlit_brdf_pdf(const sunlit_brdf *brdf, const double wi[3],
+                                         const double wo[3], double *pdf_w);
+
+/* Directional-hemispherical reflectance (albedo) per channel for incidence
+ * sigma_deg: (1/pi) Int (pi f_r) cos(theta_o) dw_o, by a quadrature over
+ * (theta, phi) about the mirror direction with the horizon cut exactly
+ * (about 256 x 128 evaluations). An energy-conserving table has albedo <= 1.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_brdf_albedo(const sunlit_brdf *brdf, double sigma_deg,
+                                            double rgb[3]);
+
+/* Relative RMS violation of Helmholtz reciprocity, f(w_i, w_o) vs
+ * f(w_o, w_i), over a fixed set of direction pairs of the upper hemisphere
+ * (luminance; 0 for an exactly reciprocal table):
+ * sqrt(sum (a - b)^2 / sum ((a + b) / 2)^2). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_brdf_reciprocity_error(const sunlit_brdf *brdf,
+                                                       double *error);
+
+/* Read an Integra DDR file (text; the specular coordinate system; values
+ * pi * BRDF). Supported: TypeSym ASymmetrical (isotropic) and
+ * PlaneSymmetrical, TypeColorModel RGB, BW and spectral (converted to
+ * linear Rec.709 RGB through the CIE 1931 observer, white = flat spectrum),
+ * TypeData Luminance Absolute and Intensity Absolute (kbdf factors
+ * applied). Refused with SUNLIT_ERROR_UNSUPPORTED: anisotropic (psi with
+ * more than one value, "ASymmetrical 4D"), AxiSymmetrical, DirSymmetrical,
+ * Relative data, sigmaT offsets. Malformed input fails with
+ * SUNLIT_ERROR_FORMAT and a message naming the file, the line and what was
+ * expected. The table is prepared for sampling. */
+SUNLIT_API sunlit_status sunlit_brdf_load_ddr(const char *path, sunlit_brdf **out);
+
+/* Write a DDR file readable by sunlit_brdf_load_ddr and by libbsdf: RGB,
+ * Luminance Absolute, PlaneSymmetrical or ASymmetrical after the phi axis,
+ * values with 9 significant digits (doubles round-trip to 1e-9 relative).
+ * Atomic: written beside the destination and renamed over it. */
+SUNLIT_API sunlit_status sunlit_brdf_save_ddr(const sunlit_brdf *brdf, const char *path);
+
+/* Read a MERL BRDF database file (Matusik et al. 2003: three int32 sizes,
+ * 90 x 90 x 180 by default, then 3 x n doubles R, G, B in the half/difference
+ * parametrisation of Rusinkiewicz 1998 with the square-root theta_h index,
+ * channel scales 1/1500, 1.15/1500, 1.66/1500) and resample it into a table
+ * with sunlit_brdf_default_axes(n_sigma, n_theta, n_phi), interpolating the
+ * MERL grid linearly. Negative samples (MERL's marker of unmeasured cells)
+ * count as 0; NaN or Inf, a size that does not match the file, or sizes
+ * outside [1, 1024] fail with SUNLIT_ERROR_FORMAT naming the file and
+ * offset. */
+SUNLIT_API sunlit_status sunlit_brdf_load_merl(const char *path, int n_sigma, int n_theta,
+                                               int n_phi, sunlit_brdf **out);
+
+/* Analytic models baked into tables (see docs/brdf.md for the formulas). */
+typedef enum sunlit_brdf_model {
+    /* pi f_r = albedo_rgb: Lambert 1760. */
+    SUNLIT_BRDF_LAMBERT = 0,
+    /* GGX microfacets (Walter et al. 2007, "Microfacet models for refraction
+     * through rough surfaces", eq. 33) with Smith height-correlated masking
+     * (Heitz 2014, "Understanding the masking-shadowing function", eq. 99)
+     * and the exact Fresnel reflectance of a conductor of complex index
+     * n + i k per channel (n = k = 0 gives a perfect reflector, F = 1). */
+    SUNLIT_BRDF_GGX_CONDUCTOR = 1,
+    /* The same with the Fresnel reflectance of a dielectric of index ior:
+     * reflection only (an opaque coat). */
+    SUNLIT_BRDF_GGX_DIELECTRIC = 2,
+    /* A layered car paint after Ershov et al. 2001 ("Simulation of light
+     * reflection from paint layers") and the AxF CPA2 model: a GGX clear
+     * coat of index coat_ior over a base seen through it (Fresnel
+     * transmission in and out, directions refracted) made of a Lambertian
+     * colour and flakes, a GGX lobe of flake_roughness about the refracted
+     * mirror direction; pearlescent flakes change colour from flake_rgb
+     * (flake facing the light) to flake_rgb_far with the angle. */
+    SUNLIT_BRDF_CAR_PAINT = 3
+} sunlit_brdf_model;
+
+typedef struct sunlit_brdf_model_params {
+    sunlit_brdf_model model;
+    double albedo_rgb[3];  /* LAMBERT; CAR_PAINT: the base colour */
+    double roughness;      /* GGX alpha (= perceptual roughness^2), > 0 */
+    double ior_n[3];       /* GGX_CONDUCTOR: real part of the index per channel */
+    double ior_k[3];       /* GGX_CONDUCTOR: imaginary part (extinction) */
+    double ior;            /* GGX_DIELECTRIC: index of refraction (> 1) */
+    double coat_ior;       /* CAR_PAINT: clear coat index */
+    double coat_roughness; /* CAR_PAINT: clear coat GGX alpha */
+    double flake_rgb[3];   /* CAR_PAINT: flake reflectance */
+    double flake_rgb_far[3]; /* CAR_PAINT: pearlescent colour at 90 degrees */
+    double flake_roughness;  /* CAR_PAINT: GGX alpha of the flake normals */
+    double flake_weight;     /* CAR_PAINT: fraction of the base covered, [0, 1] */
+    int pearlescent;         /* CAR_PAINT: 0 metallic, 1 pearlescent */
+} sunlit_brdf_model_params;
+
+/* Defaults: LAMBERT, albedo 0.8 grey; roughness 0.2; ior_n/k of gold at
+ * R, G, B (0.18, 0.42, 1.37 / 3.42, 2.35, 1.77); ior 1.5; coat_ior 1.5,
+ * coat_roughness 0.03; flake_rgb (0.9, 0.9, 0.9), flake_rgb_far
+ * (0.2, 0.5, 0.9); flake_roughness 0.25; flake_weight 0.4; metallic; base
+ * colour for CAR_PAINT from albedo_rgb. */
+SUNLIT_API void sunlit_brdf_model_params_init(sunlit_brdf_model_params *params);
+
+/* The model's pi f_r at unit directions (local frame), 0 below the surface.
+ * Fails with SUNLIT_ERROR_INVALID_ARGUMENT on parameters out of range.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_brdf_model_evaluate(const sunlit_brdf_model_params *params,
+                                                    const double wi[3], const double wo[3],
+                                                    double rgb[3]);
+
+/* A table of the model on sunlit_brdf_default_axes(n_sigma, n_theta, n_phi),
+ * prepared for sampling. */
+SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sigma,
+                                          int n_theta, int n_phi, sunlit_brdf **out);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,131 @@
+/*
+ * cmd_analyze.c — `sunlit analyze FILE... [--json] [detection options]`:
+ * the plausibility report of each panorama (the paper, section 3), one
+ * line (or one JSON object) per file. A file that fails is reported and
+ * the others go on; the exit status is 1 if any failed.
+ */
+#include "commands.h"
+#include "map_report.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static void help(FILE *stream)
+{
+    fprintf(stream,
+            "usage: sunlit analyze FILE... [--json] [options]\n\n"
+            "Finds the bright sources of each equirectangular panorama and reports its\n"
+            "dynamic range, the horizontal illuminance of the sources and of the sky, their\n"
+            "ratio and the verdict against the paper's ranges.\n\n"
+            "  --json              one JSON object per file and line\n%s",
+            map_options_help);
+}
+
+static void print_header(void)
+{
+    printf("%-28s %11s %9s %9s %-13s %3s %7s %7s %10s %10s %7s %s\n", "file", "size",
+           "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "E_h src", "E_h sky", "ratio",
+           "flags");
+}
+
+static void print_row(const char *path, const sunlit_analysis *a, const sunlit_extraction *ex)
+{
+    const char *name = strrchr(path, '/');
+    name = name ? name + 1 : path;
+    char size[32];
+    snprintf(size, sizeof size, "%dx%d", a->width, a->height);
+    sunlit_source sun;
+    int has_sun = sunlit_extraction_source(ex, 0, &sun) == SUNLIT_OK;
+    char elevation[16] = "-", azimuth[16] = "-";
+    if (has_sun) {
+        snprintf(elevation, sizeof elevation, "%.2f", sun.elevation_deg);
+        snprintf(azimuth, sizeof azimuth, "%.2f", sun.azimuth_deg);
+    }
+    printf("%-28.28s %11s %9.3g %9.3g %-13s %3d %7s %7s %10.4g %10.4g %7.3f ", name, size,
+           a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
+           a->source_count, elevation, azimuth, a->sources_illuminance_h, a->sky_illuminance_h,
+           a->sun_sky_ratio);
+    int first = 1;
+    for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1) {
+        if (a->warnings & bit) {
+            printf("%s%s", first ? "" : ",", sunlit_warning_name((sunlit_warning)bit));
+            first = 0;
+        }
+    }
+    printf("%s\n", first ? "-" : "");
+}
+
+int sunlit_cmd_analyze(int argc, char **argv)
+{
+    map_options options;
+    map_options_init(&options);
+    int json = 0;
+    char **files = calloc((size_t)argc, sizeof *files);
+    int file_count = 0;
+    if (!files) {
+        fprintf(stderr, "sunlit analyze: out of memory\n");
+        return 1;
+    }
+    for (int i = 1; i < argc; ++i) {
+        int used = map_options_parse(&options, argc, argv, &i);
+        if (used < 0) {
+            free(files);
+            return 2;
+        }
+        if (used)
+            continue;
+        if (!strcmp(argv[i], "--json")) {
+            json = 1;
+        } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help(stdout);
+            free(files);
+            return 0;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            fprintf(stderr, "sunlit analyze: unknown option '%s'\n", argv[i]);
+            help(stderr);
+            free(files);
+            return 2;
+        } else {
+            files[file_count++] = argv[i];
+        }
+    }
+    if (file_count == 0) {
+        help(stderr);
+        free(files);
+        return 2;
+    }
+    if (!json)
+        print_header();
+    int failures = 0;
+    for (int f = 0; f < file_count; ++f) {
+        sunlit_image *map = NULL;
+        sunlit_extraction *ex = NULL;
+        sunlit_analysis analysis;
+        if (map_load_and_detect("analyze", files[f], &options, &map, &ex, &analysis)) {
+            ++failures;
+            if (json) {
+                cJSON *o = cJSON_CreateObject();
+                cJSON_AddStringToObject(o, "file", files[f]);
+                cJSON_AddStringToObject(o, "error", sunlit_last_error());
+                cli_print_json_line(o);
+                cJSON_Delete(o);
+            }
+            fflush(stdout);
+            continue;
+        }
+        if (json) {
+            cJSON *o = map_analysis_json(files[f], &analysis, ex);
+            cli_print_json_line(o);
+            cJSON_Delete(o);
+        } else {
+            print_row(files[f], &analysis, ex);
+        }
+        fflush(stdout);
+        sunlit_extraction_destroy(ex);
+        sunlit_image_destroy(map);
+    }
+    free(files);
+    if (failures && file_count > 1)
+        fprintf(stderr, "sunlit analyze: %d of %d files failed\n", failures, file_count);
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,154 @@
+/*
+ * map_report.c — see map_report.h.
+ */
+#include "map_report.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+const char map_options_help[] =
+    "  --nits-per-unit K   cd/m^2 per unit of pixel luminance (default: the file's\n"
+    "                      whiteLuminance or EXPOSURE, else 1)\n"
+    "  --t1-factor F       seed threshold T1 = F x segment mean (default 30)\n"
+    "  --t3-factor F       region threshold T3 = F x segment mean (default 3)\n"
+    "  --radius-deg R      largest angular radius of a source, degrees (default 6)\n"
+    "  --max-sources N     at most N sources (default 16)\n"
+    "  --fill MODE         surround (default) or zero (the paper's)\n";
+
+void map_options_init(map_options *options)
+{
+    memset(options, 0, sizeof *options);
+    sunlit_detect_params_init(&options->detect);
+}
+
+int map_options_parse(map_options *options, int argc, char **argv, int *i)
+{
+    const char *name = argv[*i];
+    int takes_value = !strcmp(name, "--t1-factor") || !strcmp(name, "--t3-factor") ||
+                      !strcmp(name, "--radius-deg") || !strcmp(name, "--max-sources") ||
+                      !strcmp(name, "--fill") || !strcmp(name, "--nits-per-unit");
+    if (!takes_value)
+        return 0;
+    if (*i + 1 >= argc) {
+        fprintf(stderr, "sunlit: %s needs a value\n", name);
+        return -1;
+    }
+    const char *value = argv[++*i];
+    sunlit_detect_params *d = &options->detect;
+    if (!strcmp(name, "--t1-factor"))
+        return cli_parse_double(name, value, &d->t1_factor) ? -1 : 1;
+    if (!strcmp(name, "--t3-factor"))
+        return cli_parse_double(name, value, &d->t3_factor) ? -1 : 1;
+    if (!strcmp(name, "--radius-deg"))
+        return cli_parse_double(name, value, &d->radius_deg) ? -1 : 1;
+    if (!strcmp(name, "--max-sources"))
+        return cli_parse_int(name, value, &d->max_sources) ? -1 : 1;
+    if (!strcmp(name, "--nits-per-unit")) {
+        if (cli_parse_double(name, value, &options->nits_per_unit))
+            return -1;
+        if (options->nits_per_unit <= 0.0) {
+            fprintf(stderr, "sunlit: --nits-per-unit must be greater than 0\n");
+            return -1;
+        }
+        return 1;
+    }
+    if (!strcmp(value, "zero"))
+        d->fill = SUNLIT_FILL_ZERO;
+    else if (!strcmp(value, "surround"))
+        d->fill = SUNLIT_FILL_SURROUND;
+    else {
+        fprintf(stderr, "sunlit: --fill expects zero or surround, got '%s'\n", value);
+        return -1;
+    }
+    return 1;
+}
+
+int map_load_and_detect(const char *command, const char *path, const map_options *options,
+                        sunlit_image **map, sunlit_extraction **extraction,
+                        sunlit_analysis *analysis)
+{
+    sunlit_image *image = NULL;
+    sunlit_extraction *ex = NULL;
+    sunlit_status status = sunlit_image_load(path, &image);
+    if (status == SUNLIT_OK && options->nits_per_unit > 0.0)
+        status = sunlit_image_set_nits_per_unit(image, options->nits_per_unit);
+    if (status == SUNLIT_OK)
+        status = sunlit_detect(image, &options->detect, &ex);
+    if (status == SUNLIT_OK && analysis)
+        status = sunlit_analyze(image, ex, analysis);
+    if (status != SUNLIT_OK) {
+        const char *message = sunlit_last_error();
+        /* Library messages about files start with the path already. */
+        if (strncmp(message, path, strlen(path)) == 0)
+            fprintf(stderr, "sunlit %s: %s\n", command, message);
+        else
+            fprintf(stderr, "sunlit %s: %s: %s\n", command, path, message);
+        sunlit_extraction_destroy(ex);
+        sunlit_image_destroy(image);
+        return 1;
+    }
+    *map = image;
+    *extraction = ex;
+    return 0;
+}
+
+cJSON *map_source_json(const sunlit_source *s)
+{
+    cJSON *o = cJSON_CreateObject();
+    cli_json_add_doubles(o, "direction", s->direction, 3);
+    cli_json_add_number(o, "elevation_deg", s->elevation_deg);
+    cli_json_add_number(o, "azimuth_deg", s->azimuth_deg);
+    cli_json_add_number(o, "angular_radius_deg", s->angular_radius_deg);
+    cli_json_add_number(o, "solid_angle_sr", s->solid_angle_sr);
+    cli_json_add_number(o, "pixels", (double)s->pixels);
+    cli_json_add_doubles(o, "irradiance_rgb", s->irradiance_rgb, 3);
+    cli_json_add_number(o, "illuminance_normal", s->illuminance_normal_lx);
+    cli_json_add_number(o, "illuminance_h", s->illuminance_h_lx);
+    cli_json_add_number(o, "peak_luminance", s->peak_luminance);
+    cJSON_AddBoolToObject(o, "clipped", s->clipped);
+    return o;
+}
+
+static const char *nits_source_name(sunlit_nits_source source)
+{
+    switch (source) {
+    case SUNLIT_NITS_FILE: return "file";
+    case SUNLIT_NITS_CALLER: return "caller";
+    case SUNLIT_NITS_DEFAULT: break;
+    }
+    return "default";
+}
+
+cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
+                         const sunlit_extraction *extraction)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "file", path);
+    cJSON_AddNumberToObject(o, "width", a->width);
+    cJSON_AddNumberToObject(o, "height", a->height);
+    cli_json_add_number(o, "nits_per_unit", a->nits_per_unit);
+    cJSON_AddStringToObject(o, "nits_per_unit_source", nits_source_name(a->nits_source));
+    cli_json_add_number(o, "max_luminance", a->max_luminance);
+    cli_json_add_number(o, "min_positive_luminance", a->min_positive_luminance);
+    cli_json_add_number(o, "dynamic_range", a->dynamic_range);
+    cli_json_add_number(o, "dynamic_range_floored", a->dynamic_range_floored);
+    cli_json_add_number(o, "sources_illuminance_h", a->sources_illuminance_h);
+    cli_json_add_number(o, "sky_illuminance_h", a->sky_illuminance_h);
+    cli_json_add_number(o, "sun_sky_ratio", a->sun_sky_ratio);
+    cJSON_AddStringToObject(o, "verdict", sunlit_verdict_name(a->verdict));
+    cJSON_AddNumberToObject(o, "negative_pixels", (double)a->negative_pixels);
+    cJSON_AddNumberToObject(o, "nan_pixels", (double)a->nan_pixels);
+    cJSON_AddNumberToObject(o, "inf_pixels", (double)a->inf_pixels);
+    cJSON *warnings = cJSON_AddArrayToObject(o, "warnings");
+    for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1)
+        if (a->warnings & bit)
+            cJSON_AddItemToArray(warnings,
+                                 cJSON_CreateString(sunlit_warning_name((sunlit_warning)bit)));
+    cJSON *sources = cJSON_AddArrayToObject(o, "sources");
+    for (int i = 0; i < sunlit_extraction_source_count(extraction); ++i) {
+        sunlit_source s;
+        if (sunlit_extraction_source(extraction, i, &s) == SUNLIT_OK)
+            cJSON_AddItemToArray(sources, map_source_json(&s));
+    }
+    return o;
+}

@@ -1,0 +1,38 @@
+/*
+ * map_report.h — what `analyze` and `extract` share: the detection options
+ * of the command line, loading a map with them, and the JSON of a source
+ * and of an analysis.
+ */
+#ifndef SUNLIT_CLI_MAP_REPORT_H
+#define SUNLIT_CLI_MAP_REPORT_H
+
+#include "cli_util.h"
+
+typedef struct map_options {
+    sunlit_detect_params detect;
+    double nits_per_unit; /* 0: from the file, else 1 */
+} map_options;
+
+void map_options_init(map_options *options);
+
+/* If argv[*i] is one of the detection options (--t1-factor F, --t3-factor F,
+ * --radius-deg R, --max-sources N, --fill zero|surround, --nits-per-unit K),
+ * consume it and its value: returns 1; 0 if it is none of them; -1 on a bad
+ * value (reported on stderr). */
+int map_options_parse(map_options *options, int argc, char **argv, int *i);
+
+/* The options' help lines. */
+extern const char map_options_help[];
+
+/* Load `path`, apply nits_per_unit, detect and analyse. On failure, reports
+ * on stderr naming the file and returns non-zero with nothing allocated. */
+int map_load_and_detect(const char *command, const char *path, const map_options *options,
+                        sunlit_image **map, sunlit_extraction **extraction,
+                        sunlit_analysis *analysis);
+
+cJSON *map_source_json(const sunlit_source *source);
+/* The analysis with its sources: width, height, nits_per_unit, ... */
+cJSON *map_analysis_json(const char *path, const sunlit_analysis *analysis,
+                         const sunlit_extraction *extraction);
+
+#endif

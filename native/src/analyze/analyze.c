@@ -1,0 +1,148 @@
+/*
+ * analyze.c — the plausibility of a panorama (the paper, section 3):
+ * dynamic range, raw and with values under 1 cd/m^2 set to 1 (the paper's
+ * floor, which keeps sensor noise in the shadows from inflating the range),
+ * horizontal illuminance from the sources and from the rest of the upper
+ * hemisphere, and their ratio (about 4:1 for a CIE clear sky).
+ */
+#include "../detect/detect.h"
+
+#include <string.h>
+
+/* The paper's expected dynamic ranges (section 3): at least 1e6 for a map
+ * with a visible sun, 1e5 for a partly cloudy sky. */
+static const double visible_sun_range = 1e6;
+static const double partly_cloudy_range = 1e5;
+
+sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *extraction,
+                             sunlit_analysis *out)
+{
+    if (!map || !extraction || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_analyze: NULL argument");
+    if (map->width != extraction->width || map->height != extraction->height)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_analyze: the map (%d x %d) is not the one detected (%d x %d)",
+                            map->width, map->height, extraction->width, extraction->height);
+    sunlit_analysis a;
+    memset(&a, 0, sizeof a);
+    a.width = map->width;
+    a.height = map->height;
+    a.nits_per_unit = map->nits_per_unit;
+    a.nits_source = map->nits_source;
+
+    double max_y = 0.0, min_positive = INFINITY, min_valid = INFINITY;
+    size_t pixels = (size_t)map->width * map->height;
+    for (size_t i = 0; i < pixels; ++i) {
+        const float *p = map->rgb + i * 3;
+        if (isnan(p[0]) || isnan(p[1]) || isnan(p[2])) {
+            ++a.nan_pixels;
+            continue;
+        }
+        if (isinf(p[0]) || isinf(p[1]) || isinf(p[2])) {
+            ++a.inf_pixels;
+            continue;
+        }
+        if (p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f) {
+            ++a.negative_pixels;
+            continue;
+        }
+        double y = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        if (y > max_y)
+            max_y = y;
+        if (y > 0.0 && y < min_positive)
+            min_positive = y;
+        if (y < min_valid)
+            min_valid = y;
+    }
+    double k = map->nits_per_unit;
+    a.max_luminance = max_y * k;
+    a.min_positive_luminance = isfinite(min_positive) ? min_positive * k : 0.0;
+    a.dynamic_range = a.min_positive_luminance > 0.0 ? a.max_luminance / a.min_positive_luminance
+                                                     : 0.0;
+    double floor_min = isfinite(min_valid) ? fmax(min_valid * k, 1.0) : 1.0;
+    a.dynamic_range_floored = fmax(a.max_luminance, 1.0) / floor_min;
+
+    a.source_count = extraction->source_count;
+    for (int s = 0; s < extraction->source_count; ++s)
+        a.sources_illuminance_h += extraction->sources[s].illuminance_h_lx;
+    /* The sources were measured with the map's scale at detection time;
+     * rescale if the caller changed nits_per_unit since. */
+    if (extraction->nits_per_unit > 0.0)
+        a.sources_illuminance_h *= k / extraction->nits_per_unit;
+    double sky_units;
+    sunlit_image_horizontal_illuminance(extraction->residual, &sky_units);
+    a.sky_illuminance_h = sky_units / extraction->residual->nits_per_unit * k;
+    a.sun_sky_ratio = a.sky_illuminance_h > 0.0 ? a.sources_illuminance_h / a.sky_illuminance_h
+                                                : 0.0;
+
+    a.verdict = a.dynamic_range_floored >= visible_sun_range ? SUNLIT_VERDICT_VISIBLE_SUN
+              : a.dynamic_range_floored >= partly_cloudy_range ? SUNLIT_VERDICT_PARTLY_CLOUDY
+                                                                : SUNLIT_VERDICT_LOW_RANGE;
+    if (map->width != 2 * map->height)
+        a.warnings |= SUNLIT_WARN_NOT_2_TO_1;
+    if (a.negative_pixels)
+        a.warnings |= SUNLIT_WARN_NEGATIVE_PIXELS;
+    if (a.nan_pixels || a.inf_pixels)
+        a.warnings |= SUNLIT_WARN_NONFINITE_PIXELS;
+    for (int s = 0; s < extraction->source_count; ++s)
+        if (extraction->sources[s].clipped)
+            a.warnings |= SUNLIT_WARN_CLIPPED_SOURCE;
+    if (extraction->source_count == 0)
+        a.warnings |= SUNLIT_WARN_NO_SOURCE;
+    if (a.verdict == SUNLIT_VERDICT_LOW_RANGE)
+        a.warnings |= SUNLIT_WARN_LOW_DYNAMIC_RANGE;
+    if (map->nits_source == SUNLIT_NITS_DEFAULT)
+        a.warnings |= SUNLIT_WARN_NITS_ASSUMED;
+    if (extraction->source_count > 0 && a.sun_sky_ratio < 1.0)
+        a.warnings |= SUNLIT_WARN_SUN_UNDERESTIMATED;
+    *out = a;
+    return SUNLIT_OK;
+}
+
+const char *sunlit_warning_text(sunlit_warning warning)
+{
+    switch (warning) {
+    case SUNLIT_WARN_NOT_2_TO_1:
+        return "the map is not 2:1, so it may not be a full equirectangular panorama";
+    case SUNLIT_WARN_NEGATIVE_PIXELS:
+        return "negative pixels (lossy compression or a bad conversion) were left out of the sums";
+    case SUNLIT_WARN_NONFINITE_PIXELS:
+        return "NaN or infinite pixels were left out of the sums";
+    case SUNLIT_WARN_CLIPPED_SOURCE:
+        return "a source is clipped (a plateau at the map's maximum): its energy is a lower bound";
+    case SUNLIT_WARN_NO_SOURCE:
+        return "no bright source was found";
+    case SUNLIT_WARN_LOW_DYNAMIC_RANGE:
+        return "dynamic range below 1e5: a real sun or sky would give more";
+    case SUNLIT_WARN_NITS_ASSUMED:
+        return "no absolute scale in the file: 1 cd/m^2 per unit was assumed";
+    case SUNLIT_WARN_SUN_UNDERESTIMATED:
+        return "the sources give less light than the sky: the sun is likely underestimated";
+    }
+    return "unknown warning";
+}
+
+const char *sunlit_warning_name(sunlit_warning warning)
+{
+    switch (warning) {
+    case SUNLIT_WARN_NOT_2_TO_1: return "not_2_to_1";
+    case SUNLIT_WARN_NEGATIVE_PIXELS: return "negative_pixels";
+    case SUNLIT_WARN_NONFINITE_PIXELS: return "nonfinite_pixels";
+    case SUNLIT_WARN_CLIPPED_SOURCE: return "clipped_source";
+    case SUNLIT_WARN_NO_SOURCE: return "no_source";
+    case SUNLIT_WARN_LOW_DYNAMIC_RANGE: return "low_dynamic_range";
+    case SUNLIT_WARN_NITS_ASSUMED: return "nits_assumed";
+    case SUNLIT_WARN_SUN_UNDERESTIMATED: return "sun_underestimated";
+    }
+    return "unknown";
+}
+
+const char *sunlit_verdict_name(sunlit_verdict verdict)
+{
+    switch (verdict) {
+    case SUNLIT_VERDICT_LOW_RANGE: return "low_range";
+    case SUNLIT_VERDICT_PARTLY_CLOUDY: return "partly_cloudy";
+    case SUNLIT_VERDICT_VISIBLE_SUN: return "visible_sun";
+    }
+    return "unknown";
+}

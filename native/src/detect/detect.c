@@ -1,0 +1,665 @@
+/*
+ * detect.c — bright-source detection and removal (the paper, section 2).
+ *
+ * The paper's three parameters: T1, the luminance above which a pixel may
+ * seed a source; R, the largest angular radius of a bright region; T3, the
+ * least luminance of a pixel that belongs to a source. T1 and T3 are
+ * relative to the mean luminance of the 45 x 45 degree segment of the upper
+ * hemisphere that holds the pixel, so one set of factors serves maps of any
+ * exposure. A region is every pixel above T3 within R of its seed, the
+ * seed being the brightest pixel above T1 not yet taken; a bright pixel
+ * farther than R from every earlier seed starts another source.
+ *
+ * The region's pixels are replaced in the residual map (zero, as in the
+ * paper, or a fill from the surrounding sky) and the source takes exactly
+ * the difference, so residual + sources = original, pixel by pixel.
+ */
+#include "detect.h"
+
+#include <float.h>
+#include <stdlib.h>
+#include <string.h>
+
+void sunlit_detect_params_init(sunlit_detect_params *params)
+{
+    if (!params)
+        return;
+    memset(params, 0, sizeof *params);
+    /* The paper leaves the factors to the user. A physical sun is 1e5 times
+     * its sky, and even a clipped one is hundreds of times its segment's
+     * mean, while sky gradients and bright clouds stay within ~10x of it:
+     * 30 separates the two on every map of docs/detection.md. */
+    params->t1_factor = 30.0;
+    /* 3x the segment mean keeps the sun's halo (the blurred, circumsolar part
+     * that holds a sizeable share of a clipped sun's energy) and leaves the
+     * bright sky around it. */
+    params->t3_factor = 3.0;
+    /* Large enough for the glare of a clipped sun at 1K (several pixels of
+     * 0.35 deg) and the solar aureole, small enough that two lamps of an
+     * interior stay two sources. */
+    params->radius_deg = 6.0;
+    /* A sun, even clipped, or a lamp is 200 to 25000 times the mean of the
+     * upper hemisphere on Blender's bundled maps; bright sky seen from under
+     * a roof is about 50 times. */
+    params->hemisphere_factor = 100.0;
+    params->min_seed_luminance = 0.0;
+    params->max_sources = 16;
+    params->fill = SUNLIT_FILL_SURROUND;
+    params->clip_tolerance = 0.1;
+}
+
+static sunlit_status validate_params(const sunlit_detect_params *p)
+{
+    if (!(isfinite(p->t1_factor) && p->t1_factor > 0.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "t1_factor %g: must be > 0",
+                            p->t1_factor);
+    if (!(isfinite(p->t3_factor) && p->t3_factor > 0.0 && p->t3_factor <= p->t1_factor))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "t3_factor %g: must be > 0 and no more than t1_factor %g",
+                            p->t3_factor, p->t1_factor);
+    if (!(isfinite(p->radius_deg) && p->radius_deg > 0.0 && p->radius_deg <= 90.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "radius_deg %g: must be in (0, 90] degrees", p->radius_deg);
+    if (!(isfinite(p->hemisphere_factor) && p->hemisphere_factor >= 0.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "hemisphere_factor %g: must be >= 0",
+                            p->hemisphere_factor);
+    if (!(isfinite(p->min_seed_luminance) && p->min_seed_luminance >= 0.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "min_seed_luminance %g: must be >= 0",
+                            p->min_seed_luminance);
+    if (p->max_sources < 0 || p->max_sources > 254)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "max_sources %d: must be in [0, 254]", p->max_sources);
+    if (p->fill != SUNLIT_FILL_ZERO && p->fill != SUNLIT_FILL_SURROUND)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "fill mode %d is unknown",
+                            (int)p->fill);
+    if (!(isfinite(p->clip_tolerance) && p->clip_tolerance >= 0.0 && p->clip_tolerance < 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "clip_tolerance %g: must be in [0, 1)", p->clip_tolerance);
+    return SUNLIT_OK;
+}
+
+/* ---- per-row geometry ---------------------------------------------------- */
+
+typedef struct row_geometry {
+    double sin_e, cos_e;        /* of the row centre's elevation */
+    double solid_angle;         /* of one pixel, sr */
+    double projected_h;         /* of one pixel: int cos(theta) dw above the horizon */
+} row_geometry;
+
+static row_geometry *make_rows(int width, int height)
+{
+    row_geometry *rows = sunlit__alloc_array((size_t)height, sizeof *rows, "row geometry");
+    if (!rows)
+        return NULL;
+    for (int r = 0; r < height; ++r) {
+        double e = sunlit__row_centre_elevation(height, r);
+        rows[r].sin_e = sin(e);
+        rows[r].cos_e = cos(e);
+        rows[r].solid_angle = sunlit_equirect_pixel_solid_angle(width, height, r);
+        rows[r].projected_h = sunlit__pixel_projected_solid_angle_h(width, height, r);
+    }
+    return rows;
+}
+
+static void pixel_direction(int width, int row, const row_geometry *g, int column, double d[3])
+{
+    double phi = 2.0 * SUNLIT__PI * (0.5 - (column + 0.5) / width);
+    d[0] = g[row].cos_e * cos(phi);
+    d[1] = g[row].cos_e * sin(phi);
+    d[2] = g[row].sin_e;
+}
+
+/* ---- candidate seeds ----------------------------------------------------- */
+
+typedef struct candidate {
+    double luminance;
+    int64_t index;
+} candidate;
+
+static int by_luminance_descending(const void *a, const void *b)
+{
+    const candidate *x = a, *y = b;
+    if (x->luminance != y->luminance)
+        return x->luminance < y->luminance ? 1 : -1;
+    return x->index < y->index ? -1 : (x->index > y->index);
+}
+
+static sunlit_status push_pixel(sunlit__region *region, int64_t index)
+{
+    if (region->count == region->capacity) {
+        int64_t capacity = region->capacity ? region->capacity * 2 : 64;
+        int64_t *grown = realloc(region->pixels, (size_t)capacity * sizeof *grown);
+        if (!grown)
+            return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for a region");
+        region->pixels = grown;
+        region->capacity = capacity;
+    }
+    region->pixels[region->count++] = index;
+    return SUNLIT_OK;
+}
+
+/* Segment means of luminance, weighted by solid angle, over valid pixels of
+ * the upper hemisphere. A segment with no valid pixel gets mean 0. */
+static void segment_means(const sunlit_image *map, const row_geometry *g, double means[],
+                          double *hemisphere_mean)
+{
+    double sum[SUNLIT__SEGMENTS] = {0}, weight[SUNLIT__SEGMENTS] = {0};
+    int width = map->width, rows = sunlit__upper_rows(map->height);
+    for (int r = 0; r < rows; ++r) {
+        const float *p = map->rgb + (size_t)r * width * 3;
+        int base = sunlit__segment_of(width, map->height, r, 0);
+        for (int s = 0; s < SUNLIT__SEGMENT_SECTORS; ++s) {
+            int begin = (int)(((int64_t)s * width + SUNLIT__SEGMENT_SECTORS - 1) /
+                              SUNLIT__SEGMENT_SECTORS);
+            int end = (int)(((int64_t)(s + 1) * width + SUNLIT__SEGMENT_SECTORS - 1) /
+                            SUNLIT__SEGMENT_SECTORS);
+            double row_sum = 0.0;
+            int valid = 0;
+            for (int c = begin; c < end; ++c) {
+                double y = sunlit__valid_luminance(p + (size_t)c * 3);
+                if (y >= 0.0) {
+                    row_sum += y;
+                    ++valid;
+                }
+            }
+            sum[base + s] += row_sum * g[r].solid_angle;
+            weight[base + s] += valid * g[r].solid_angle;
+        }
+    }
+    double total = 0.0, total_weight = 0.0;
+    for (int i = 0; i < SUNLIT__SEGMENTS; ++i) {
+        means[i] = weight[i] > 0.0 ? sum[i] / weight[i] : 0.0;
+        total += sum[i];
+        total_weight += weight[i];
+    }
+    *hemisphere_mean = total_weight > 0.0 ? total / total_weight : 0.0;
+}
+
+/* ---- region growing ------------------------------------------------------ */
+
+/* Take every unassigned valid pixel above t3 within `radius` of the seed's
+ * centre direction into `region`, labelling it `label`. Rows are scanned
+ * over the band of elevations the cone can reach; in each row only the
+ * columns the cone can reach (all of them when the cone holds a pole). */
+static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
+                                 uint8_t *labels, uint8_t label, int64_t seed, double radius,
+                                 double t3, sunlit__region *region)
+{
+    int width = map->width, height = map->height;
+    int seed_row = (int)(seed / width), seed_column = (int)(seed % width);
+    double s[3];
+    pixel_direction(width, seed_row, g, seed_column, s);
+    double cos_radius = cos(radius);
+    double seed_elevation = sunlit__row_centre_elevation(height, seed_row);
+    int first = (int)floor((0.5 - (seed_elevation + radius) / SUNLIT__PI) * height) - 1;
+    int last = (int)ceil((0.5 - (seed_elevation - radius) / SUNLIT__PI) * height) + 1;
+    if (first < 0)
+        first = 0;
+    if (last > height - 1)
+        last = height - 1;
+    for (int r = first; r <= last; ++r) {
+        /* cos(distance) = sin e sin e_s + cos e cos e_s cos(dphi) >= cos R
+         * bounds |dphi| for this row's centre elevation. */
+        double denominator = g[r].cos_e * g[seed_row].cos_e;
+        int span;
+        if (denominator <= 1e-12) {
+            span = width; /* a pole row: every column is at the same distance */
+        } else {
+            double bound = (cos_radius - g[r].sin_e * g[seed_row].sin_e) / denominator;
+            if (bound > 1.0)
+                continue;
+            if (bound <= -1.0)
+                span = width;
+            else
+                span = (int)ceil(acos(bound) / (2.0 * SUNLIT__PI) * width) + 1;
+        }
+        int c0 = seed_column - span, c1 = seed_column + span;
+        if (2 * span + 1 >= width) {
+            c0 = 0;
+            c1 = width - 1;
+        }
+        for (int cc = c0; cc <= c1; ++cc) {
+            int c = ((cc % width) + width) % width;
+            int64_t index = (int64_t)r * width + c;
+            if (labels[index])
+                continue;
+            double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
+            if (!(y > t3))
+                continue;
+            double d[3];
+            pixel_direction(width, r, g, c, d);
+            if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
+                continue;
+            labels[index] = label;
+            sunlit_status status = push_pixel(region, index);
+            if (status != SUNLIT_OK)
+                return status;
+        }
+    }
+    return SUNLIT_OK;
+}
+
+/* ---- fill ---------------------------------------------------------------- */
+
+/* The nearest pixel outside every region along a row (step +-1, wrapping)
+ * or a column (step +-1, stopping at the top and bottom edges). Returns the
+ * distance in pixels, or 0 when there is none within `limit`. */
+static int nearest_outside(const sunlit_image *map, const uint8_t *labels, int row, int column,
+                           int d_row, int d_column, int limit, const float **found)
+{
+    int width = map->width, height = map->height;
+    for (int step = 1; step <= limit; ++step) {
+        int r = row + d_row * step;
+        int c = column + d_column * step;
+        if (r < 0 || r >= height)
+            return 0;
+        c = ((c % width) + width) % width;
+        int64_t index = (int64_t)r * width + c;
+        if (labels[index])
+            continue;
+        const float *p = map->rgb + (size_t)index * 3;
+        if (sunlit__valid_luminance(p) < 0.0)
+            continue;
+        *found = p;
+        return step;
+    }
+    return 0;
+}
+
+/* The surrounding-sky estimate at a region pixel: linear interpolation
+ * between the nearest outside pixels to its left and right, and likewise
+ * above and below, the two combined with weights inversely proportional to
+ * their spans (the shorter span is the better local estimate). Continuous
+ * at the region's border; no estimate at all leaves 0 (the paper's zero). */
+static void surround_fill(const sunlit_image *map, const uint8_t *labels, int64_t index,
+                          float fill[3])
+{
+    int width = map->width;
+    int row = (int)(index / width), column = (int)(index % width);
+    int limit = width / 2;
+    const float *left = NULL, *right = NULL, *up = NULL, *down = NULL;
+    int dl = nearest_outside(map, labels, row, column, 0, -1, limit, &left);
+    int dr = nearest_outside(map, labels, row, column, 0, +1, limit, &right);
+    int du = nearest_outside(map, labels, row, column, -1, 0, map->height, &up);
+    int dd = nearest_outside(map, labels, row, column, +1, 0, map->height, &down);
+    double acc[3] = {0, 0, 0}, weight = 0.0;
+    if (dl && dr) {
+        double w = 1.0 / (dl + dr);
+        for (int k = 0; k < 3; ++k)
+            acc[k] += w * ((double)left[k] * dr + (double)right[k] * dl) / (dl + dr);
+        weight += w;
+    }
+    if (du && dd) {
+        double w = 1.0 / (du + dd);
+        for (int k = 0; k < 3; ++k)
+            acc[k] += w * ((double)up[k] * dd + (double)down[k] * du) / (du + dd);
+        weight += w;
+    }
+    if (weight == 0.0) {
+        /* Only one side (a region at the top edge): take the nearest. */
+        const float *any = dl ? left : dr ? right : du ? up : dd ? down : NULL;
+        for (int k = 0; k < 3; ++k)
+            fill[k] = any ? any[k] : 0.0f;
+        return;
+    }
+    for (int k = 0; k < 3; ++k)
+        fill[k] = (float)(acc[k] / weight);
+}
+
+/* ---- the source of a region ---------------------------------------------- */
+
+/* Replace the region's pixels in the residual and total what was taken.
+ * Fills are computed for every pixel before any is written, so the result
+ * does not depend on the order of the pixels. */
+static sunlit_status remove_region(const sunlit_image *map, const row_geometry *g,
+                                   const uint8_t *labels, const sunlit__region *region,
+                                   sunlit_fill_mode fill_mode, double ceiling,
+                                   double clip_tolerance, sunlit_image *residual,
+                                   sunlit_source *source)
+{
+    int width = map->width;
+    float *fills = sunlit__alloc_array((size_t)region->count, 3 * sizeof(float), "region fill");
+    if (!fills)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    /* The sky around the region is estimated in both modes: the clipping
+     * test compares the source with it. */
+    double surround_sum = 0.0;
+    for (int64_t i = 0; i < region->count; ++i) {
+        float *f = fills + i * 3;
+        surround_fill(map, labels, region->pixels[i], f);
+        surround_sum += sunlit__luminance_of(f);
+        if (fill_mode == SUNLIT_FILL_ZERO)
+            f[0] = f[1] = f[2] = 0.0f;
+        /* The source never takes negative energy: a fill brighter than the
+         * pixel (a bright sky just outside R) is lowered to the pixel. */
+        const float *p = map->rgb + (size_t)region->pixels[i] * 3;
+        for (int k = 0; k < 3; ++k)
+            if (f[k] > p[k])
+                f[k] = p[k];
+    }
+
+    double irradiance[3] = {0, 0, 0}, horizontal = 0.0, solid_angle = 0.0, peak = 0.0;
+    double weighted[3] = {0, 0, 0};
+    int64_t plateau = 0;
+    double plateau_energy = 0.0, total_energy = 0.0;
+    for (int64_t i = 0; i < region->count; ++i) {
+        int64_t index = region->pixels[i];
+        int row = (int)(index / width), column = (int)(index % width);
+        const float *p = map->rgb + (size_t)index * 3;
+        const float *f = fills + i * 3;
+        float *out = residual->rgb + (size_t)index * 3;
+        double excess[3];
+        for (int k = 0; k < 3; ++k) {
+            out[k] = f[k];
+            /* Exactly what the residual lost, in float as stored. */
+            excess[k] = (double)p[k] - (double)f[k];
+            irradiance[k] += excess[k] * g[row].solid_angle;
+        }
+        double y_excess = 0.2126 * excess[0] + 0.7152 * excess[1] + 0.0722 * excess[2];
+        horizontal += y_excess * g[row].projected_h;
+        solid_angle += g[row].solid_angle;
+        double d[3];
+        pixel_direction(width, row, g, column, d);
+        for (int k = 0; k < 3; ++k)
+            weighted[k] += y_excess * g[row].solid_angle * d[k];
+        double y = sunlit__valid_luminance(p);
+        if (y > peak)
+            peak = y;
+        double energy = sunlit__luminance_of(p) * g[row].solid_angle;
+        total_energy += energy;
+        if (fmax(p[0], fmax(p[1], p[2])) >= (1.0 - clip_tolerance) * ceiling) {
+            ++plateau;
+            plateau_energy += energy;
+        }
+    }
+    free(fills);
+    double surround = surround_sum / (double)region->count;
+
+    double norm = sqrt(weighted[0] * weighted[0] + weighted[1] * weighted[1] +
+                       weighted[2] * weighted[2]);
+    memset(source, 0, sizeof *source);
+    if (norm > 0.0) {
+        for (int k = 0; k < 3; ++k)
+            source->direction[k] = weighted[k] / norm;
+    } else {
+        /* All excess zero (the fill equals the pixels): the seed's centre. */
+        int row = (int)(region->pixels[0] / width), column = (int)(region->pixels[0] % width);
+        pixel_direction(width, row, g, column, source->direction);
+    }
+    sunlit_direction_to_elevation_azimuth(source->direction, &source->elevation_deg,
+                                          &source->azimuth_deg);
+    /* The disc of the same solid angle: omega = 2 pi (1 - cos r). */
+    source->solid_angle_sr = solid_angle;
+    source->angular_radius_deg =
+        acos(sunlit__clamp(1.0 - solid_angle / (2.0 * SUNLIT__PI), -1.0, 1.0)) / SUNLIT__DEG;
+    source->pixels = region->count;
+    for (int k = 0; k < 3; ++k)
+        source->irradiance_rgb[k] = irradiance[k];
+    source->peak_luminance = peak;
+    /* Clipping shows as a plateau at the ceiling holding much of the source;
+     * but a real sun covering a few pixels of a 1K map looks the same, so
+     * the magnitude decides. The solar disc (about 1.6e9 cd/m^2 at noon,
+     * 4e8 at 8 degrees; IES Lighting Handbook) is 4e4-1e5 times the sky
+     * around it, and still above 1e4 when a 1K pixel holds half of it;
+     * the clipped suns of Blender's maps are 1700-2300 times their glow
+     * (docs/detection.md). */
+    source->clipped = plateau >= 2 && plateau_energy >= 0.4 * total_energy &&
+                      surround > 0.0 && peak < 1e4 * surround;
+    source->illuminance_h_lx = horizontal;
+    return SUNLIT_OK;
+}
+
+/* ---- the whole detection ------------------------------------------------- */
+
+static void free_regions(sunlit__region *regions, int count)
+{
+    if (!regions)
+        return;
+    for (int i = 0; i < count; ++i)
+        free(regions[i].pixels);
+    free(regions);
+}
+
+void sunlit_extraction_destroy(sunlit_extraction *extraction)
+{
+    if (!extraction)
+        return;
+    free_regions(extraction->regions, extraction->source_count);
+    free(extraction->sources);
+    sunlit_image_destroy(extraction->residual);
+    free(extraction);
+}
+
+typedef struct ordered {
+    sunlit_source source;
+    sunlit__region region;
+} ordered;
+
+static int ordered_descending(const void *a, const void *b)
+{
+    const ordered *x = a, *y = b;
+    double ex = x->source.illuminance_normal_lx, ey = y->source.illuminance_normal_lx;
+    if (ex != ey)
+        return ex < ey ? 1 : -1;
+    return x->region.pixels[0] < y->region.pixels[0] ? -1 : 1;
+}
+
+sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params *params,
+                            sunlit_extraction **out)
+{
+    if (!map || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_detect: NULL argument");
+    sunlit_detect_params p;
+    if (params)
+        p = *params;
+    else
+        sunlit_detect_params_init(&p);
+    sunlit_status status = validate_params(&p);
+    if (status != SUNLIT_OK)
+        return status;
+    if (map->width < 4 || map->height < 2)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "a map of %d x %d pixels is too small to be a panorama: detection "
+                            "needs at least 4 x 2",
+                            map->width, map->height);
+
+    int width = map->width, height = map->height;
+    size_t pixel_count = (size_t)width * (size_t)height;
+    sunlit_extraction *ex = calloc(1, sizeof *ex);
+    row_geometry *g = make_rows(width, height);
+    uint8_t *labels = sunlit__calloc_array(pixel_count, 1, "region labels");
+    candidate *candidates = NULL;
+    ordered *found = NULL;
+    if (!ex || !g || !labels) {
+        status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for detection");
+        goto fail;
+    }
+    ex->width = width;
+    ex->height = height;
+    ex->params = p;
+    ex->nits_per_unit = map->nits_per_unit;
+
+    double hemisphere_mean;
+    segment_means(map, g, ex->segment_means, &hemisphere_mean);
+    double seed_floor = fmax(p.min_seed_luminance, p.hemisphere_factor * hemisphere_mean);
+
+    /* The map's maximum luminance, and its ceiling (largest channel value,
+     * where a clamp shows first) for the clipping test. */
+    double map_max = 0.0, ceiling = 0.0;
+    for (size_t i = 0; i < pixel_count; ++i) {
+        const float *px = map->rgb + i * 3;
+        double y = sunlit__valid_luminance(px);
+        if (y < 0.0)
+            continue;
+        if (y > map_max)
+            map_max = y;
+        double c = fmax(px[0], fmax(px[1], px[2]));
+        if (c > ceiling)
+            ceiling = c;
+    }
+    ex->map_max_luminance = map_max;
+
+    int upper = sunlit__upper_rows(height);
+    size_t candidate_count = 0, candidate_capacity = 0;
+    for (int r = 0; r < upper; ++r) {
+        for (int c = 0; c < width; ++c) {
+            int64_t index = (int64_t)r * width + c;
+            double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
+            double t1 = p.t1_factor * ex->segment_means[sunlit__segment_of(width, height, r, c)];
+            if (!(y > t1 && y > seed_floor && y > 0.0))
+                continue;
+            if (candidate_count == candidate_capacity) {
+                candidate_capacity = candidate_capacity ? candidate_capacity * 2 : 256;
+                candidate *grown = realloc(candidates, candidate_capacity * sizeof *grown);
+                if (!grown) {
+                    status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                                          "out of memory for %zu seed pixels", candidate_count);
+                    goto fail;
+                }
+                candidates = grown;
+            }
+            candidates[candidate_count].luminance = y;
+            candidates[candidate_count].index = index;
+            ++candidate_count;
+        }
+    }
+    if (candidate_count > 1)
+        qsort(candidates, candidate_count, sizeof *candidates, by_luminance_descending);
+
+    found = calloc((size_t)(p.max_sources > 0 ? p.max_sources : 1), sizeof *found);
+    if (!found) {
+        status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for sources");
+        goto fail;
+    }
+    int count = 0;
+    double radius = p.radius_deg * SUNLIT__DEG;
+    for (size_t i = 0; i < candidate_count; ++i) {
+        int64_t seed = candidates[i].index;
+        if (labels[seed])
+            continue;
+        if (count == p.max_sources) {
+            ++ex->unassigned_seeds;
+            continue;
+        }
+        int seed_row = (int)(seed / width), seed_column = (int)(seed % width);
+        double t3 =
+            p.t3_factor * ex->segment_means[sunlit__segment_of(width, height, seed_row, seed_column)];
+        /* The seed itself always belongs: t3 <= t1 < its luminance. */
+        status = grow_region(map, g, labels, (uint8_t)(count + 1), seed, radius, t3,
+                             &found[count].region);
+        if (status != SUNLIT_OK)
+            goto fail;
+        ++count;
+    }
+    free(candidates);
+    candidates = NULL;
+
+    status = sunlit_image_clone(map, &ex->residual);
+    if (status != SUNLIT_OK)
+        goto fail;
+    for (int s = 0; s < count; ++s) {
+        status = remove_region(map, g, labels, &found[s].region, p.fill, ceiling,
+                               p.clip_tolerance, ex->residual, &found[s].source);
+        if (status != SUNLIT_OK)
+            goto fail;
+        sunlit_source *src = &found[s].source;
+        double y = 0.2126 * src->irradiance_rgb[0] + 0.7152 * src->irradiance_rgb[1] +
+                   0.0722 * src->irradiance_rgb[2];
+        src->illuminance_normal_lx = y * map->nits_per_unit;
+        src->illuminance_h_lx *= map->nits_per_unit;
+    }
+
+    /* Brightest first. */
+    if (count > 1)
+        qsort(found, (size_t)count, sizeof *found, ordered_descending);
+    ex->source_count = count;
+    size_t slots = count > 0 ? (size_t)count : 1u;
+    ex->sources = calloc(slots, sizeof *ex->sources);
+    ex->regions = calloc(slots, sizeof *ex->regions);
+    if (!ex->sources || !ex->regions) {
+        ex->source_count = 0;
+        status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for sources");
+        goto fail;
+    }
+    for (int s = 0; s < count; ++s) {
+        ex->sources[s] = found[s].source;
+        ex->regions[s] = found[s].region;
+    }
+    free(found);
+    free(labels);
+    free(g);
+    *out = ex;
+    return SUNLIT_OK;
+
+fail:
+    if (found) {
+        for (int s = 0; s < (p.max_sources > 0 ? p.max_sources : 1); ++s)
+            free(found[s].region.pixels);
+        free(found);
+    }
+    free(candidates);
+    free(labels);
+    free(g);
+    sunlit_extraction_destroy(ex);
+    return status;
+}
+
+/* ---- accessors ----------------------------------------------------------- */
+
+int sunlit_extraction_source_count(const sunlit_extraction *extraction)
+{
+    return extraction ? extraction->source_count : 0;
+}
+
+sunlit_status sunlit_extraction_source(const sunlit_extraction *extraction, int index,
+                                       sunlit_source *out)
+{
+    if (!extraction || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_extraction_source: NULL argument");
+    if (index < 0 || index >= extraction->source_count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "source index %d out of range [0, %d)", index,
+                            extraction->source_count);
+    *out = extraction->sources[index];
+    return SUNLIT_OK;
+}
+
+const sunlit_image *sunlit_extraction_residual(const sunlit_extraction *extraction)
+{
+    return extraction ? extraction->residual : NULL;
+}
+
+sunlit_status sunlit_extraction_region(const sunlit_extraction *extraction, int index,
+                                       int64_t *indices, int64_t capacity, int64_t *count)
+{
+    if (!extraction || !count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_extraction_region: NULL argument");
+    if (index < 0 || index >= extraction->source_count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "source index %d out of range [0, %d)", index,
+                            extraction->source_count);
+    const sunlit__region *region = &extraction->regions[index];
+    if (!indices) {
+        *count = region->count;
+        return SUNLIT_OK;
+    }
+    if (capacity < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "capacity %lld is negative",
+                            (long long)capacity);
+    int64_t n = region->count < capacity ? region->count : capacity;
+    memcpy(indices, region->pixels, (size_t)n * sizeof *indices);
+    *count = n;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_extraction_segment_means(const sunlit_extraction *extraction,
+                                              double means[16])
+{
+    if (!extraction || !means)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_extraction_segment_means: NULL argument");
+    memcpy(means, extraction->segment_means, sizeof extraction->segment_means);
+    return SUNLIT_OK;
+}

@@ -1,0 +1,45 @@
+/*
+ * detect.h — the extraction handle's layout, shared by detection, overlay
+ * and analysis. Internal.
+ */
+#ifndef SUNLIT_DETECT_H
+#define SUNLIT_DETECT_H
+
+#include "../image/image.h"
+
+#define SUNLIT__SEGMENT_RINGS 2
+#define SUNLIT__SEGMENT_SECTORS 8
+#define SUNLIT__SEGMENTS (SUNLIT__SEGMENT_RINGS * SUNLIT__SEGMENT_SECTORS)
+
+/* One region: the pixel indices (row * width + column) it took. */
+typedef struct sunlit__region {
+    int64_t *pixels;
+    int64_t count, capacity;
+} sunlit__region;
+
+struct sunlit_extraction {
+    int width, height;
+    sunlit_detect_params params;
+    double nits_per_unit;
+    double map_max_luminance;       /* of valid pixels, map units */
+    double segment_means[SUNLIT__SEGMENTS];
+    int source_count;
+    sunlit_source *sources;         /* source_count, brightest first */
+    sunlit__region *regions;        /* source_count, same order */
+    int64_t unassigned_seeds;       /* bright pixels left when max_sources was reached */
+    sunlit_image *residual;         /* owned */
+};
+
+/* Segment of a pixel: ring 0 holds elevations [0, 45) degrees, ring 1
+ * [45, 90]; sectors are 45 degrees of u starting at u = 0. Rows below the
+ * horizon belong to ring 0 of their sector (used only for thresholds of
+ * regions that reach below the horizon from a seed above it). */
+static inline int sunlit__segment_of(int width, int height, int row, int column)
+{
+    double elevation = sunlit__row_centre_elevation(height, row);
+    int ring = elevation >= SUNLIT__PI / 4 ? 1 : 0;
+    int sector = (int)((int64_t)column * SUNLIT__SEGMENT_SECTORS / width);
+    return ring * SUNLIT__SEGMENT_SECTORS + sector;
+}
+
+#endif
