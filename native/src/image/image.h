@@ -59,6 +59,12 @@ static inline double sunlit__valid_luminance(const float *p)
     return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
 }
 
+/* Rec.709 luminance of a float triple (ITU-R BT.709). */
+static inline double sunlit__luminance_of(const float *p)
+{
+    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
 /* Write `count` bytes through a temporary file beside `path`, renamed over it
  * when complete. Used for JSON-free outputs of the library. */
 sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity);
