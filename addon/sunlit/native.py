@@ -166,7 +166,49 @@ _DECLARATIONS = {
     "sunlit_analyze": (_c_int, [_c_void_p, _c_void_p,
                                 ctypes.POINTER(_Analysis)]),
     "sunlit_warning_text": (_c_char_p, [_c_int]),
+    "sunlit_warning_name": (_c_char_p, [_c_int]),
     "sunlit_verdict_name": (_c_char_p, [_c_int]),
+    # sky (the struct arguments are passed with ctypes.byref; their layouts
+    # are the _Daylight, _SkyRenderParams and _SkyRenderInfo classes below)
+    "sunlit_cie_sky_type_count": (_c_int, []),
+    "sunlit_cie_sky_parameters": (_c_int, [_c_int, _c_double * 5,
+                                           ctypes.POINTER(_c_char_p)]),
+    "sunlit_cie_relative_luminance": (_c_int, [_c_int, _c_double, _c_double,
+                                               _c_double * 3, _c_double_p]),
+    "sunlit_cie_horizontal_integral": (_c_int, [_c_int, _c_double,
+                                                _c_double_p]),
+    "sunlit_cie_zenith_luminance": (_c_int, [_c_int, _c_double, _c_double,
+                                             _c_double_p]),
+    "sunlit_sky_condition_name": (_c_char_p, [_c_int]),
+    "sunlit_air_mass": (_c_double, [_c_double]),
+    "sunlit_eccentricity_factor": (_c_double, [_c_int]),
+    "sunlit_daylight_compute": (_c_int, [_c_double, _c_int, _c_int,
+                                         _c_void_p]),
+    "sunlit_sky_render_params_init": (None, [_c_void_p]),
+    "sunlit_sky_render": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p),
+                                   _c_void_p]),
+    # solar (struct arguments are passed with ctypes.byref; their layouts are
+    # the _Datetime, _SolarParams, _SunPosition, _SunDay and _Location
+    # classes in the solar section at the end of this file)
+    "sunlit_datetime_validate": (_c_int, [_c_void_p]),
+    "sunlit_datetime_to_julian_day": (_c_int, [_c_void_p, _c_double_p]),
+    "sunlit_datetime_from_julian_day": (_c_int, [_c_double, _c_double,
+                                                 _c_void_p]),
+    "sunlit_datetime_parse": (_c_int, [_c_char_p, _c_void_p]),
+    "sunlit_datetime_format": (_c_int, [_c_void_p, _c_int, _c_char_p,
+                                        ctypes.c_size_t]),
+    "sunlit_solar_params_init": (None, [_c_void_p]),
+    "sunlit_sun_position_compute": (_c_int, [_c_void_p, _c_void_p,
+                                             _c_void_p]),
+    "sunlit_sun_position_at_julian_day": (_c_int, [_c_void_p, _c_double,
+                                                   _c_void_p]),
+    "sunlit_sun_incidence_deg": (_c_double, [_c_void_p, _c_double,
+                                             _c_double]),
+    "sunlit_sun_day_compute": (_c_int, [_c_void_p, _c_void_p, _c_void_p]),
+    "sunlit_sun_day_kind_name": (_c_char_p, [_c_int]),
+    "sunlit_location_count": (_c_int, []),
+    "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
+    "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
 }
 
 
@@ -289,3 +331,459 @@ def equirect_uv(direction):
 
 def pixel_solid_angle(width, height, row):
     return library().sunlit_equirect_pixel_solid_angle(width, height, row)
+
+
+# ---- detection and analysis --------------------------------------------------
+
+FILL_MODES = {"zero": 0, "surround": 1}
+VERDICTS = {0: "low_range", 1: "partly_cloudy", 2: "visible_sun"}
+
+
+def detect_params(**overrides):
+    """The library's default detection parameters with `overrides` applied
+    (t1_factor, t3_factor, radius_deg, hemisphere_factor, min_seed_luminance,
+    max_sources, fill ("zero" or "surround"), clip_tolerance)."""
+    params = _DetectParams()
+    library().sunlit_detect_params_init(ctypes.byref(params))
+    for name, value in overrides.items():
+        if name == "fill" and isinstance(value, str):
+            value = FILL_MODES[value]
+        if not hasattr(params, name):
+            raise TypeError("unknown detection parameter %r" % name)
+        setattr(params, name, value)
+    return params
+
+
+def _source_dict(source):
+    return {
+        "direction": list(source.direction),
+        "elevation_deg": source.elevation_deg,
+        "azimuth_deg": source.azimuth_deg,
+        "angular_radius_deg": source.angular_radius_deg,
+        "solid_angle_sr": source.solid_angle_sr,
+        "pixels": source.pixels,
+        "irradiance_rgb": list(source.irradiance_rgb),
+        "illuminance_normal": source.illuminance_normal_lx,
+        "illuminance_h": source.illuminance_h_lx,
+        "peak_luminance": source.peak_luminance,
+        "clipped": bool(source.clipped),
+    }
+
+
+class Extraction:
+    """The result of detect(): sources (list of dicts), the residual map,
+    each source's region. Keeps its handle until closed or collected."""
+
+    def __init__(self, handle):
+        self._handle = _c_void_p(handle)
+
+    def close(self):
+        if self._handle and self._handle.value:
+            library().sunlit_extraction_destroy(self._handle)
+        self._handle = _c_void_p()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    @property
+    def handle(self):
+        return self._handle
+
+    @property
+    def sources(self):
+        lib = library()
+        result = []
+        for i in range(lib.sunlit_extraction_source_count(self._handle)):
+            source = _Source()
+            _check(lib.sunlit_extraction_source(self._handle, i,
+                                                ctypes.byref(source)))
+            result.append(_source_dict(source))
+        return result
+
+    def residual(self):
+        """The residual map as an H x W x 3 float32 array (a copy)."""
+        handle = library().sunlit_extraction_residual(self._handle)
+        return Image(handle, owned=False).to_array()
+
+    def region(self, index):
+        """Pixel indices (row * width + column) of source `index`."""
+        lib = library()
+        count = _c_int64()
+        _check(lib.sunlit_extraction_region(self._handle, index, None, 0,
+                                            ctypes.byref(count)))
+        indices = (_c_int64 * max(count.value, 1))()
+        _check(lib.sunlit_extraction_region(self._handle, index, indices,
+                                            count.value, ctypes.byref(count)))
+        return np.array(indices[:count.value], dtype=np.int64)
+
+    def segment_means(self):
+        means = (_c_double * 16)()
+        _check(library().sunlit_extraction_segment_means(self._handle, means))
+        return np.array(means[:]).reshape(2, 8)
+
+    def write_overlay(self, image, path):
+        _check(library().sunlit_extraction_write_overlay(
+            self._handle, image.handle, _path_bytes(path)))
+
+
+def detect(image, **overrides):
+    """Detect the bright sources of an Image (paper section 2)."""
+    params = detect_params(**overrides)
+    handle = _c_void_p()
+    _check(library().sunlit_detect(image.handle, ctypes.byref(params),
+                                   ctypes.byref(handle)))
+    return Extraction(handle.value)
+
+
+_WARNING_BITS = [1 << i for i in range(8)]
+
+
+def analyze(image, extraction):
+    """The plausibility report (paper section 3) as a dict."""
+    lib = library()
+    a = _Analysis()
+    _check(lib.sunlit_analyze(image.handle, extraction.handle, ctypes.byref(a)))
+    result = {name: getattr(a, name) for name, _ in _Analysis._fields_}
+    result["verdict"] = VERDICTS.get(a.verdict, "unknown")
+    result["nits_source"] = NITS_SOURCES.get(a.nits_source, "unknown")
+    result["warnings"] = [lib.sunlit_warning_name(bit).decode()
+                          for bit in _WARNING_BITS if a.warnings & bit]
+    return result
+
+
+# ---- sky ---------------------------------------------------------------------
+# The CIE general sky, the IES daylight levels and the sky panorama renderer
+# (module sky; docs/sky.md).
+
+SKY_CONDITIONS = {"clear": 0, "partly_cloudy": 1, "partly": 1, "overcast": 2}
+
+
+class _Daylight(ctypes.Structure):
+    _fields_ = [("sun_elevation_deg", _c_double), ("day_of_year", _c_int),
+                ("condition", _c_int), ("eccentricity_factor", _c_double),
+                ("e_extraterrestrial_lx", _c_double), ("air_mass", _c_double),
+                ("e_direct_normal_lx", _c_double),
+                ("e_direct_horizontal_lx", _c_double),
+                ("e_sky_horizontal_lx", _c_double),
+                ("e_global_horizontal_lx", _c_double), ("ratio", _c_double)]
+
+
+class _SkyRenderParams(ctypes.Structure):
+    _fields_ = [("width", _c_int), ("cie_type", _c_int),
+                ("sun_elevation_deg", _c_double), ("sun_azimuth_deg", _c_double),
+                ("day_of_year", _c_int), ("condition", _c_int),
+                ("include_sun", _c_int), ("sun_angular_radius_deg", _c_double),
+                ("hdri_rotation_deg", _c_double), ("ground_albedo", _c_double),
+                ("supersampling", _c_int), ("threads", _c_int)]
+
+
+class _SkyRenderInfo(ctypes.Structure):
+    _fields_ = [("daylight", _Daylight), ("zenith_luminance_nits", _c_double),
+                ("ground_luminance_nits", _c_double),
+                ("sun_luminance_nits", _c_double),
+                ("sun_solid_angle_sr", _c_double),
+                ("sun_drawn_solid_angle_sr", _c_double),
+                ("sun_direction_image", _c_double * 3),
+                ("sun_pixels", _c_int64), ("map_sun_irradiance_lx", _c_double)]
+
+
+def _condition_code(condition):
+    if isinstance(condition, int):
+        return condition
+    try:
+        return SKY_CONDITIONS[condition]
+    except KeyError:
+        raise ValueError("sky condition must be one of %s, got %r"
+                         % (", ".join(sorted(SKY_CONDITIONS)), condition))
+
+
+def _struct_dict(struct):
+    result = {}
+    for name, _ in struct._fields_:
+        value = getattr(struct, name)
+        if isinstance(value, ctypes.Structure):
+            value = _struct_dict(value)
+        elif isinstance(value, ctypes.Array):
+            value = list(value)
+        result[name] = value
+    return result
+
+
+def cie_sky_type_count():
+    return library().sunlit_cie_sky_type_count()
+
+
+def cie_sky_parameters(sky_type):
+    """(a, b, c, d, e) and the description of CIE sky type 1..15."""
+    abcde = (_c_double * 5)()
+    text = _c_char_p()
+    _check(library().sunlit_cie_sky_parameters(sky_type, abcde,
+                                               ctypes.byref(text)))
+    return tuple(abcde), text.value.decode()
+
+
+def cie_relative_luminance(sky_type, sun_elevation_deg, sun_azimuth_deg,
+                           direction):
+    """L / L_z of CIE sky type 1..15 in a world direction (Z up)."""
+    d = (_c_double * 3)(*[float(x) for x in direction])
+    value = _c_double()
+    _check(library().sunlit_cie_relative_luminance(
+        sky_type, sun_elevation_deg, sun_azimuth_deg, d, ctypes.byref(value)))
+    return value.value
+
+
+def cie_horizontal_integral(sky_type, sun_elevation_deg):
+    """The integral of (L / L_z) cos(theta) over the upper hemisphere, sr."""
+    value = _c_double()
+    _check(library().sunlit_cie_horizontal_integral(
+        sky_type, sun_elevation_deg, ctypes.byref(value)))
+    return value.value
+
+
+def cie_zenith_luminance(sky_type, sun_elevation_deg, e_sky_horizontal_lx):
+    """The zenith luminance (cd/m^2) giving that horizontal sky illuminance."""
+    value = _c_double()
+    _check(library().sunlit_cie_zenith_luminance(
+        sky_type, sun_elevation_deg, e_sky_horizontal_lx, ctypes.byref(value)))
+    return value.value
+
+
+def air_mass(zenith_deg):
+    """Kasten & Young (1989) relative optical air mass."""
+    return library().sunlit_air_mass(zenith_deg)
+
+
+def eccentricity_factor(day_of_year):
+    return library().sunlit_eccentricity_factor(day_of_year)
+
+
+def daylight(sun_elevation_deg, day_of_year=0, condition="clear"):
+    """The IES daylight levels (lux) as a dict; condition 'clear',
+    'partly_cloudy' (or 'partly') or 'overcast'."""
+    out = _Daylight()
+    _check(library().sunlit_daylight_compute(
+        sun_elevation_deg, day_of_year, _condition_code(condition),
+        ctypes.byref(out)))
+    result = _struct_dict(out)
+    result["condition"] = library().sunlit_sky_condition_name(
+        out.condition).decode()
+    return result
+
+
+def render_sky(**options):
+    """Render a sky panorama; keyword options are the fields of
+    sunlit_sky_render_params (width, cie_type, sun_elevation_deg,
+    sun_azimuth_deg, day_of_year, condition, include_sun,
+    sun_angular_radius_deg, hdri_rotation_deg, ground_albedo, supersampling,
+    threads), unset ones keep the library's defaults. Returns (Image, info)
+    with info a dict of sunlit_sky_render_info."""
+    params = _SkyRenderParams()
+    library().sunlit_sky_render_params_init(ctypes.byref(params))
+    names = {name for name, _ in _SkyRenderParams._fields_}
+    for name, value in options.items():
+        if name not in names:
+            raise TypeError("render_sky: unknown option %r" % name)
+        if name == "condition":
+            value = _condition_code(value)
+        elif name == "include_sun":
+            value = int(bool(value))
+        setattr(params, name, value)
+    handle = _c_void_p()
+    info = _SkyRenderInfo()
+    _check(library().sunlit_sky_render(ctypes.byref(params),
+                                       ctypes.byref(handle),
+                                       ctypes.byref(info)))
+    result = _struct_dict(info)
+    result["daylight"]["condition"] = library().sunlit_sky_condition_name(
+        info.daylight.condition).decode()
+    return Image(handle.value), result
+
+
+# ---- solar -------------------------------------------------------------------
+# The sun's position by NREL SPA, sunrise/transit/sunset, civil time and the
+# table of places (module solar; docs/solar.md). Azimuths are from north
+# towards east.
+
+
+class _Datetime(ctypes.Structure):
+    _fields_ = [("year", _c_int), ("month", _c_int), ("day", _c_int),
+                ("hour", _c_int), ("minute", _c_int), ("second", _c_double),
+                ("utc_offset_hours", _c_double)]
+
+
+class _SolarParams(ctypes.Structure):
+    _fields_ = [("latitude_deg", _c_double), ("longitude_deg", _c_double),
+                ("elevation_m", _c_double), ("pressure_mbar", _c_double),
+                ("temperature_c", _c_double), ("delta_t_s", _c_double),
+                ("delta_ut1_s", _c_double),
+                ("atmos_refraction_deg", _c_double)]
+
+
+class _SunPosition(ctypes.Structure):
+    _fields_ = [("zenith_deg", _c_double), ("azimuth_deg", _c_double),
+                ("elevation_deg", _c_double),
+                ("elevation_unrefracted_deg", _c_double),
+                ("refraction_deg", _c_double),
+                ("right_ascension_deg", _c_double),
+                ("declination_deg", _c_double), ("hour_angle_deg", _c_double),
+                ("geocentric_right_ascension_deg", _c_double),
+                ("geocentric_declination_deg", _c_double),
+                ("equation_of_time_min", _c_double),
+                ("earth_sun_distance_au", _c_double),
+                ("julian_day", _c_double)]
+
+
+class _SunDay(ctypes.Structure):
+    _fields_ = [("kind", _c_int), ("sunrise_hours", _c_double),
+                ("transit_hours", _c_double), ("sunset_hours", _c_double),
+                ("transit_elevation_deg", _c_double),
+                ("equation_of_time_min", _c_double)]
+
+
+class _Location(ctypes.Structure):
+    _fields_ = [("name", _c_char_p), ("country", _c_char_p),
+                ("latitude_deg", _c_double), ("longitude_deg", _c_double),
+                ("elevation_m", _c_double), ("utc_offset_hours", _c_double)]
+
+
+def _solar_dict(struct):
+    return {name: getattr(struct, name) for name, _ in struct._fields_}
+
+
+def _to_datetime(time):
+    """A _Datetime from an ISO 8601 string, an aware datetime.datetime or a
+    dict of the sunlit_datetime fields."""
+    out = _Datetime()
+    if isinstance(time, (str, bytes)):
+        text = time.encode() if isinstance(time, str) else time
+        _check(library().sunlit_datetime_parse(text, ctypes.byref(out)))
+        return out
+    if isinstance(time, dict):
+        for name, _ in _Datetime._fields_:
+            if name in time:
+                setattr(out, name, time[name])
+        _check(library().sunlit_datetime_validate(ctypes.byref(out)))
+        return out
+    offset = time.utcoffset() if hasattr(time, "utcoffset") else None
+    if offset is None:
+        raise ValueError("a datetime without a time zone is ambiguous: give "
+                         "tzinfo, or an ISO 8601 string with its offset")
+    out.year, out.month, out.day = time.year, time.month, time.day
+    out.hour, out.minute = time.hour, time.minute
+    out.second = time.second + time.microsecond / 1e6
+    out.utc_offset_hours = offset.total_seconds() / 3600.0
+    _check(library().sunlit_datetime_validate(ctypes.byref(out)))
+    return out
+
+
+def parse_datetime(text):
+    """Parse ISO 8601 ("2003-10-17T12:30:30-07:00") into a dict of year,
+    month, day, hour, minute, second, utc_offset_hours."""
+    return _solar_dict(_to_datetime(str(text)))
+
+
+def format_datetime(time, second_decimals=0):
+    """ISO 8601 text of a time (string, aware datetime or dict)."""
+    buffer = ctypes.create_string_buffer(64)
+    _check(library().sunlit_datetime_format(
+        ctypes.byref(_to_datetime(time)), second_decimals, buffer,
+        len(buffer)))
+    return buffer.value.decode()
+
+
+def julian_day(time):
+    """Julian day (UT) of a time (string, aware datetime or dict)."""
+    value = _c_double()
+    _check(library().sunlit_datetime_to_julian_day(
+        ctypes.byref(_to_datetime(time)), ctypes.byref(value)))
+    return value.value
+
+
+def datetime_from_julian_day(jd, utc_offset_hours=0.0):
+    out = _Datetime()
+    _check(library().sunlit_datetime_from_julian_day(
+        float(jd), float(utc_offset_hours), ctypes.byref(out)))
+    return _solar_dict(out)
+
+
+def _solar_params(latitude_deg, longitude_deg, **options):
+    params = _SolarParams()
+    library().sunlit_solar_params_init(ctypes.byref(params))
+    params.latitude_deg = float(latitude_deg)
+    params.longitude_deg = float(longitude_deg)
+    names = {name for name, _ in _SolarParams._fields_}
+    for name, value in options.items():
+        if name not in names:
+            raise TypeError("unknown solar parameter %r" % name)
+        if value is not None:
+            setattr(params, name, float(value))
+    return params
+
+
+def sun_position(time, latitude_deg, longitude_deg, **options):
+    """The sun's topocentric position (NREL SPA) as a dict: zenith_deg,
+    azimuth_deg (from north towards east), elevation_deg, declination_deg,
+    hour_angle_deg, equation_of_time_min, ... time is an ISO 8601 string
+    with its offset, an aware datetime or a dict; options are the other
+    fields of sunlit_solar_params (elevation_m, pressure_mbar,
+    temperature_c, delta_t_s, delta_ut1_s, atmos_refraction_deg)."""
+    params = _solar_params(latitude_deg, longitude_deg, **options)
+    out = _SunPosition()
+    _check(library().sunlit_sun_position_compute(
+        ctypes.byref(params), ctypes.byref(_to_datetime(time)),
+        ctypes.byref(out)))
+    return _solar_dict(out)
+
+
+def sun_position_at_julian_day(jd, latitude_deg, longitude_deg, **options):
+    params = _solar_params(latitude_deg, longitude_deg, **options)
+    out = _SunPosition()
+    _check(library().sunlit_sun_position_at_julian_day(
+        ctypes.byref(params), float(jd), ctypes.byref(out)))
+    return _solar_dict(out)
+
+
+def sun_day(date, latitude_deg, longitude_deg, **options):
+    """Sunrise, transit and sunset of the local date of `date` as fractional
+    local hours; sunrise_hours and sunset_hours are None unless kind is
+    'normal' (else 'polar_day' or 'polar_night')."""
+    params = _solar_params(latitude_deg, longitude_deg, **options)
+    out = _SunDay()
+    _check(library().sunlit_sun_day_compute(
+        ctypes.byref(params), ctypes.byref(_to_datetime(date)),
+        ctypes.byref(out)))
+    result = _solar_dict(out)
+    result["kind"] = library().sunlit_sun_day_kind_name(out.kind).decode()
+    if result["kind"] != "normal":
+        result["sunrise_hours"] = result["sunset_hours"] = None
+    return result
+
+
+def _location_dict(location):
+    result = _solar_dict(location)
+    result["name"] = location.name.decode()
+    result["country"] = location.country.decode()
+    return result
+
+
+def locations():
+    """The built-in places, a list of dicts (name, country, latitude_deg,
+    longitude_deg, elevation_m, utc_offset_hours)."""
+    lib = library()
+    result = []
+    for index in range(lib.sunlit_location_count()):
+        out = _Location()
+        _check(lib.sunlit_location_get(index, ctypes.byref(out)))
+        result.append(_location_dict(out))
+    return result
+
+
+def find_location(name):
+    """A built-in place by name, ignoring case, spaces and punctuation."""
+    out = _Location()
+    _check(library().sunlit_location_find(str(name).encode(),
+                                          ctypes.byref(out)))
+    return _location_dict(out)

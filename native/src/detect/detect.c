@@ -178,7 +178,8 @@ static void segment_means(const sunlit_image *map, const row_geometry *g, double
 /* ---- region growing ------------------------------------------------------ */
 
 /* Take every unassigned valid pixel above t3 within `radius` of the seed's
- * centre direction into `region`, labelling it `label`. Rows are scanned
+ * centre direction into `region`, and the ring of their neighbours, labelling
+ * them `label`. Rows are scanned
  * over the band of elevations the cone can reach; in each row only the
  * columns the cone can reach (all of them when the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
@@ -234,6 +235,32 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
             sunlit_status status = push_pixel(region, index);
             if (status != SUNLIT_OK)
                 return status;
+        }
+    }
+    /* One ring of neighbours more: the antialiased or blurred rim of a disc
+     * falls below T3 pixel by pixel yet belongs to the source. With the
+     * surround fill a ring pixel of pure sky gives the source nothing. */
+    int64_t core = region->count;
+    for (int64_t i = 0; i < core; ++i) {
+        int row = (int)(region->pixels[i] / width), column = (int)(region->pixels[i] % width);
+        for (int dr = -1; dr <= 1; ++dr) {
+            int r = row + dr;
+            if (r < 0 || r >= height)
+                continue;
+            for (int dc = -1; dc <= 1; ++dc) {
+                int c = ((column + dc) % width + width) % width;
+                int64_t index = (int64_t)r * width + c;
+                if (labels[index] || sunlit__valid_luminance(map->rgb + (size_t)index * 3) < 0.0)
+                    continue;
+                double d[3];
+                pixel_direction(width, r, g, c, d);
+                if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
+                    continue;
+                labels[index] = label;
+                sunlit_status status = push_pixel(region, index);
+                if (status != SUNLIT_OK)
+                    return status;
+            }
         }
     }
     return SUNLIT_OK;
