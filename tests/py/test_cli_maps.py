@@ -1,0 +1,137 @@
+"""`sunlit analyze` and `sunlit extract` as a user runs them: many files at
+once with failures among them, the JSON fields, the outputs of extract,
+and bad input that must be named and leave no partial file."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "addon"))
+from sunlit import native  # noqa: E402
+
+CLI = os.environ.get("SUNLIT_CLI") or os.path.join(
+    os.path.dirname(__file__), "..", "..", "build", "sunlit")
+
+SOURCE_FIELDS = {"direction", "elevation_deg", "azimuth_deg", "angular_radius_deg",
+                 "pixels", "irradiance_rgb", "illuminance_normal", "illuminance_h",
+                 "clipped"}
+MAP_FIELDS = {"width", "height", "nits_per_unit", "dynamic_range",
+              "dynamic_range_floored", "max_luminance", "sky_illuminance_h",
+              "sun_sky_ratio", "warnings", "sources"}
+
+
+def run(*args):
+    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.fixture
+def sunny_map(tmp_path):
+    """A 256 x 128 sky of 1 with a 2 x 2 pixel sun of 1e5 at elevation ~30."""
+    rgb = np.ones((128, 256, 3), np.float32)
+    rgb[42:44, 60:62] = 1e5
+    path = tmp_path / "sunny.exr"
+    native.Image.from_array(rgb).write_exr(path)
+    return path
+
+
+def test_analyze_json_has_the_documented_fields(sunny_map):
+    result = run("analyze", "--json", sunny_map)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert MAP_FIELDS <= report.keys()
+    assert report["width"] == 256 and report["height"] == 128
+    assert report["nits_per_unit_source"] == "default"
+    assert len(report["sources"]) == 1
+    sun = report["sources"][0]
+    assert SOURCE_FIELDS <= sun.keys()
+    assert sun["elevation_deg"] == pytest.approx(90 - 43 / 128 * 180, abs=0.5)
+    assert 0 <= sun["azimuth_deg"] < 360
+    assert not sun["clipped"]
+
+
+def test_nits_per_unit_scales_every_absolute_figure(sunny_map):
+    plain = json.loads(run("analyze", "--json", sunny_map).stdout)
+    scaled = json.loads(run("analyze", "--json", "--nits-per-unit", "179", sunny_map).stdout)
+    assert scaled["nits_per_unit_source"] == "caller"
+    assert "nits_assumed" not in scaled["warnings"]
+    for key in ("max_luminance", "sky_illuminance_h"):
+        assert scaled[key] == pytest.approx(179 * plain[key], rel=1e-9)
+    assert scaled["sun_sky_ratio"] == pytest.approx(plain["sun_sky_ratio"], rel=1e-9)
+
+
+def test_many_files_one_line_each_and_failures_do_not_stop_the_rest(sunny_map, tmp_path):
+    empty = tmp_path / "empty.exr"
+    empty.write_bytes(b"")
+    text = tmp_path / "readme.hdr"
+    text.write_text("not an image\n")
+    truncated = tmp_path / "truncated.exr"
+    truncated.write_bytes(sunny_map.read_bytes()[:400])
+    missing = tmp_path / "missing.exr"
+    files = [sunny_map, empty, text, truncated, missing, sunny_map]
+    result = run("analyze", *files)
+    assert result.returncode == 1
+    rows = [line for line in result.stdout.splitlines()[1:] if line.strip()]
+    assert len(rows) == 2  # the two good files
+    for bad in (empty, text, truncated, missing):
+        assert str(bad) in result.stderr
+    assert "4 of 6 files failed" in result.stderr
+    as_json = run("analyze", "--json", *files)
+    lines = [json.loads(line) for line in as_json.stdout.splitlines()]
+    assert len(lines) == 6
+    assert [("error" in line) for line in lines] == [False, True, True, True, True, False]
+
+
+def test_usage_errors_exit_2():
+    assert run("analyze").returncode == 2
+    assert run("analyze", "--radius-deg", "wide", "x.exr").returncode == 2
+    assert run("analyze", "--bogus", "x.exr").returncode == 2
+    assert run("nonsense").returncode == 2
+    assert run("extract", "x.exr").returncode == 2
+    assert run("analyze", "--help").returncode == 0
+
+
+def test_extract_writes_residual_lights_and_overlay(sunny_map, tmp_path):
+    residual, lights, overlay = (tmp_path / "r.exr", tmp_path / "l.json",
+                                 tmp_path / "o.png")
+    result = run("extract", sunny_map, "--residual", residual, "--lights", lights,
+                 "--overlay", overlay)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(lights.read_text())
+    assert len(data["sources"]) == 1 and data["detection"]["fill"] == "surround"
+    back = native.Image.load(residual).to_array()
+    np.testing.assert_allclose(back, 1.0, atol=1e-4)  # the sun is gone, the sky whole
+    assert overlay.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Energy: residual + light = original.
+    original = native.Image.load(sunny_map)
+    w = np.array([native.pixel_solid_angle(256, 128, r) for r in range(128)])
+    e_residual = (back[..., 1] * w[:, None]).sum()
+    e_original = (original.to_array()[..., 1] * w[:, None]).sum()
+    assert e_residual + data["sources"][0]["irradiance_rgb"][1] == pytest.approx(
+        e_original, rel=1e-5)
+
+
+def test_extract_failure_leaves_no_partial_output(sunny_map, tmp_path):
+    lights = tmp_path / "l.json"
+    result = run("extract", sunny_map, "--residual", tmp_path / "no" / "r.exr",
+                 "--lights", lights)
+    assert result.returncode == 1
+    assert "no/r.exr" in result.stderr
+    assert not lights.exists()
+    assert sorted(os.listdir(tmp_path)) == ["sunny.exr"]
+
+
+def test_not_2_to_1_is_a_warning_and_tiny_maps_are_refused(tmp_path):
+    wide = tmp_path / "wide.exr"
+    native.Image.from_array(np.ones((50, 300, 3), np.float32)).write_exr(wide)
+    report = json.loads(run("analyze", "--json", wide).stdout)
+    assert "not_2_to_1" in report["warnings"]
+    tiny = tmp_path / "tiny.exr"
+    native.Image.from_array(np.ones((1, 1, 3), np.float32)).write_exr(tiny)
+    result = run("analyze", tiny)
+    assert result.returncode == 1
+    assert str(tiny) in result.stderr and "too small" in result.stderr
