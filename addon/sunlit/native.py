@@ -155,7 +155,9 @@ _DECLARATIONS = {
     "sunlit_extraction_source_count": (_c_int, [_c_void_p]),
     "sunlit_extraction_source": (_c_int, [_c_void_p, _c_int,
                                           ctypes.POINTER(_Source)]),
-    "sunlit_extraction_residual": (_c_void_p, [_c_void_p]),
+    "sunlit_extraction_residual": (_c_int, [_c_void_p, _c_void_p,
+                                            ctypes.POINTER(_c_void_p)]),
+    "sunlit_extraction_apply": (_c_int, [_c_void_p, _c_void_p]),
     "sunlit_extraction_region": (_c_int, [_c_void_p, _c_int,
                                           ctypes.POINTER(_c_int64), _c_int64,
                                           ctypes.POINTER(_c_int64)]),
@@ -374,8 +376,9 @@ class Extraction:
     """The result of detect(): sources (list of dicts), the residual map,
     each source's region. Keeps its handle until closed or collected."""
 
-    def __init__(self, handle):
+    def __init__(self, handle, image):
         self._handle = _c_void_p(handle)
+        self._image = image  # the map detected: the residual is made from it
 
     def close(self):
         if self._handle and self._handle.value:
@@ -403,10 +406,17 @@ class Extraction:
             result.append(_source_dict(source))
         return result
 
+    def residual_image(self):
+        """The residual map as a new Image."""
+        handle = _c_void_p()
+        _check(library().sunlit_extraction_residual(
+            self._handle, self._image.handle, ctypes.byref(handle)))
+        return Image(handle.value)
+
     def residual(self):
-        """The residual map as an H x W x 3 float32 array (a copy)."""
-        handle = library().sunlit_extraction_residual(self._handle)
-        return Image(handle, owned=False).to_array()
+        """The residual map as an H x W x 3 float32 array."""
+        with self.residual_image() as image:
+            return image.to_array()
 
     def region(self, index):
         """Pixel indices (row * width + column) of source `index`."""
@@ -435,7 +445,7 @@ def detect(image, **overrides):
     handle = _c_void_p()
     _check(library().sunlit_detect(image.handle, ctypes.byref(params),
                                    ctypes.byref(handle)))
-    return Extraction(handle.value)
+    return Extraction(handle.value, image)
 
 
 _WARNING_BITS = [1 << i for i in range(8)]

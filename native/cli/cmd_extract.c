@@ -86,20 +86,26 @@ int sunlit_cmd_extract(int argc, char **argv)
     char *text = cJSON_Print(lights);
     cJSON_Delete(lights);
 
-    sunlit_status status = sunlit_image_write_exr(sunlit_extraction_residual(ex), residual_path);
-    if (status != SUNLIT_OK) {
-        cli_report_failure("extract", status);
-        failed = 1;
-    }
-    if (!failed && (!text || cli_write_text_atomic("extract", lights_path, text)))
-        failed = 1;
-    if (!failed && overlay_path) {
+    /* The map is not needed after the overlay: it becomes the residual in
+     * place, so the command never holds two full-size maps. */
+    sunlit_status status = SUNLIT_OK;
+    if (overlay_path) {
         status = sunlit_extraction_write_overlay(ex, map, overlay_path);
         if (status != SUNLIT_OK) {
             cli_report_failure("extract", status);
             failed = 1;
         }
     }
+    if (!failed)
+        status = sunlit_extraction_apply(ex, map);
+    if (!failed && status == SUNLIT_OK)
+        status = sunlit_image_write_exr(map, residual_path);
+    if (!failed && status != SUNLIT_OK) {
+        cli_report_failure("extract", status);
+        failed = 1;
+    }
+    if (!failed && (!text || cli_write_text_atomic("extract", lights_path, text)))
+        failed = 1;
     if (!failed)
         printf("%s: %d source(s), residual %s, lights %s%s%s\n", input,
                sunlit_extraction_source_count(ex), residual_path, lights_path,

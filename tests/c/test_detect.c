@@ -17,7 +17,10 @@ static void check_conservation(const sunlit_image *map, const sunlit_extraction 
 {
     double original[3], residual[3];
     syn_energy(map, original);
-    syn_energy(sunlit_extraction_residual(ex), residual);
+    sunlit_image *image = NULL;
+    CHECK_OK(sunlit_extraction_residual(ex, map, &image));
+    syn_energy(image, residual);
+    sunlit_image_destroy(image);
     for (int s = 0; s < sunlit_extraction_source_count(ex); ++s) {
         sunlit_source src;
         CHECK_OK(sunlit_extraction_source(ex, s, &src));
@@ -81,7 +84,9 @@ static void check_disc(int width, double elevation, double azimuth, double radiu
     check_conservation(map, ex, 1e-5);
     /* Surround fill leaves a sky without a hole or a bump. */
     if (fill == SUNLIT_FILL_SURROUND) {
-        const float *r = sunlit_image_pixels(sunlit_extraction_residual(ex));
+        /* In place, this time. */
+        CHECK_OK(sunlit_extraction_apply(ex, map));
+        const float *r = sunlit_image_pixels(map);
         double worst = 0.0;
         for (size_t i = 0; i < (size_t)width * height * 3; ++i)
             worst = fmax(worst, fabs(r[i] - sky_level));
@@ -294,7 +299,10 @@ static void test_invalid_pixels(void)
     CHECK_REL(s.irradiance_rgb[1], reference.irradiance_rgb[1], 1e-9);
     check_conservation(map, ex, 1e-5);
     /* Invalid pixels are kept as they were in the residual. */
-    CHECK(isnan(sunlit_image_pixels(sunlit_extraction_residual(ex))[(200 * 512 + 10) * 3]));
+    sunlit_image *residual = NULL;
+    CHECK_OK(sunlit_extraction_residual(ex, map, &residual));
+    CHECK(isnan(sunlit_image_pixels(residual)[(200 * 512 + 10) * 3]));
+    sunlit_image_destroy(residual);
     sunlit_extraction_destroy(ex);
     sunlit_extraction_destroy(clean);
     sunlit_image_destroy(map);
@@ -398,8 +406,15 @@ static void test_max_sources(void)
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(map, &params, &ex));
     CHECK(sunlit_extraction_source_count(ex) == 0);
-    CHECK(memcmp(sunlit_image_pixels(sunlit_extraction_residual(ex)), sunlit_image_pixels(map),
+    sunlit_image *residual = NULL;
+    CHECK_OK(sunlit_extraction_residual(ex, map, &residual));
+    CHECK(memcmp(sunlit_image_pixels(residual), sunlit_image_pixels(map),
                  256 * 128 * 3 * sizeof(float)) == 0);
+    sunlit_image_destroy(residual);
+    sunlit_image *other = syn_uniform(128, 64, 1.0f);
+    CHECK_STATUS(sunlit_extraction_apply(ex, other), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_extraction_residual(ex, other, &residual), SUNLIT_ERROR_INVALID_ARGUMENT);
+    sunlit_image_destroy(other);
     sunlit_extraction_destroy(ex);
     sunlit_image_destroy(map);
 }

@@ -69,9 +69,11 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
      * rescale if the caller changed nits_per_unit since. */
     if (extraction->nits_per_unit > 0.0)
         a.sources_illuminance_h *= k / extraction->nits_per_unit;
-    double sky_units;
-    sunlit_image_horizontal_illuminance(extraction->residual, &sky_units);
-    a.sky_illuminance_h = sky_units / extraction->residual->nits_per_unit * k;
+    /* The sky: the map's upper hemisphere less what the regions lost. */
+    double map_lux;
+    sunlit_image_horizontal_illuminance(map, &map_lux);
+    double sky_units = map_lux / k - extraction->removed_illuminance_h;
+    a.sky_illuminance_h = fmax(sky_units, 0.0) * k;
     a.sun_sky_ratio = a.sky_illuminance_h > 0.0 ? a.sources_illuminance_h / a.sky_illuminance_h
                                                 : 0.0;
 

@@ -109,6 +109,21 @@ static void pixel_direction(int width, int row, const row_geometry *g, int colum
     d[2] = g[row].sin_e;
 }
 
+/* ---- region labels ------------------------------------------------------- */
+
+/* Which region holds a pixel (0: none). Regions start in the upper
+ * hemisphere and reach at most R below it, so labels are kept only for the
+ * rows [0, rows): about half the map, one byte a pixel. */
+typedef struct label_map {
+    uint8_t *label;
+    int width, rows;
+} label_map;
+
+static inline uint8_t label_of(const label_map *labels, int row, int column)
+{
+    return row < labels->rows ? labels->label[(size_t)row * labels->width + column] : 0;
+}
+
 /* ---- candidate seeds ----------------------------------------------------- */
 
 typedef struct candidate {
@@ -183,7 +198,7 @@ static void segment_means(const sunlit_image *map, const row_geometry *g, double
  * over the band of elevations the cone can reach; in each row only the
  * columns the cone can reach (all of them when the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
-                                 uint8_t *labels, uint8_t label, int64_t seed, double radius,
+                                 label_map *labels, uint8_t label, int64_t seed, double radius,
                                  double t3, sunlit__region *region)
 {
     int width = map->width, height = map->height;
@@ -196,8 +211,8 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
     int last = (int)ceil((0.5 - (seed_elevation - radius) / SUNLIT__PI) * height) + 1;
     if (first < 0)
         first = 0;
-    if (last > height - 1)
-        last = height - 1;
+    if (last > labels->rows - 1)
+        last = labels->rows - 1;
     for (int r = first; r <= last; ++r) {
         /* cos(distance) = sin e sin e_s + cos e cos e_s cos(dphi) >= cos R
          * bounds |dphi| for this row's centre elevation. */
@@ -222,7 +237,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         for (int cc = c0; cc <= c1; ++cc) {
             int c = ((cc % width) + width) % width;
             int64_t index = (int64_t)r * width + c;
-            if (labels[index])
+            if (labels->label[index])
                 continue;
             double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
             if (!(y > t3))
@@ -231,7 +246,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
             pixel_direction(width, r, g, c, d);
             if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
                 continue;
-            labels[index] = label;
+            labels->label[index] = label;
             sunlit_status status = push_pixel(region, index);
             if (status != SUNLIT_OK)
                 return status;
@@ -245,18 +260,19 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         int row = (int)(region->pixels[i] / width), column = (int)(region->pixels[i] % width);
         for (int dr = -1; dr <= 1; ++dr) {
             int r = row + dr;
-            if (r < 0 || r >= height)
+            if (r < 0 || r >= labels->rows)
                 continue;
             for (int dc = -1; dc <= 1; ++dc) {
                 int c = ((column + dc) % width + width) % width;
                 int64_t index = (int64_t)r * width + c;
-                if (labels[index] || sunlit__valid_luminance(map->rgb + (size_t)index * 3) < 0.0)
+                if (labels->label[index] ||
+                    sunlit__valid_luminance(map->rgb + (size_t)index * 3) < 0.0)
                     continue;
                 double d[3];
                 pixel_direction(width, r, g, c, d);
                 if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
                     continue;
-                labels[index] = label;
+                labels->label[index] = label;
                 sunlit_status status = push_pixel(region, index);
                 if (status != SUNLIT_OK)
                     return status;
@@ -271,7 +287,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
 /* The nearest pixel outside every region along a row (step +-1, wrapping)
  * or a column (step +-1, stopping at the top and bottom edges). Returns the
  * distance in pixels, or 0 when there is none within `limit`. */
-static int nearest_outside(const sunlit_image *map, const uint8_t *labels, int row, int column,
+static int nearest_outside(const sunlit_image *map, const label_map *labels, int row, int column,
                            int d_row, int d_column, int limit, const float **found)
 {
     int width = map->width, height = map->height;
@@ -281,10 +297,9 @@ static int nearest_outside(const sunlit_image *map, const uint8_t *labels, int r
         if (r < 0 || r >= height)
             return 0;
         c = ((c % width) + width) % width;
-        int64_t index = (int64_t)r * width + c;
-        if (labels[index])
+        if (label_of(labels, r, c))
             continue;
-        const float *p = map->rgb + (size_t)index * 3;
+        const float *p = map->rgb + ((size_t)r * width + c) * 3;
         if (sunlit__valid_luminance(p) < 0.0)
             continue;
         *found = p;
@@ -298,7 +313,7 @@ static int nearest_outside(const sunlit_image *map, const uint8_t *labels, int r
  * above and below, the two combined with weights inversely proportional to
  * their spans (the shorter span is the better local estimate). Continuous
  * at the region's border; no estimate at all leaves 0 (the paper's zero). */
-static void surround_fill(const sunlit_image *map, const uint8_t *labels, int64_t index,
+static void surround_fill(const sunlit_image *map, const label_map *labels, int64_t index,
                           float fill[3])
 {
     int width = map->width;
@@ -335,19 +350,21 @@ static void surround_fill(const sunlit_image *map, const uint8_t *labels, int64_
 
 /* ---- the source of a region ---------------------------------------------- */
 
-/* Replace the region's pixels in the residual and total what was taken.
- * Fills are computed for every pixel before any is written, so the result
- * does not depend on the order of the pixels. */
+/* Decide the residual's value at each of the region's pixels (its fill) and
+ * total what the source takes. Fills are read from the map, never from
+ * other fills, so the result does not depend on the order of the pixels.
+ * *removed_h receives what the residual's horizontal illuminance lacks. */
 static sunlit_status remove_region(const sunlit_image *map, const row_geometry *g,
-                                   const uint8_t *labels, const sunlit__region *region,
+                                   const label_map *labels, sunlit__region *region,
                                    sunlit_fill_mode fill_mode, double ceiling,
-                                   double clip_tolerance, sunlit_image *residual,
-                                   sunlit_source *source)
+                                   double clip_tolerance, sunlit_source *source,
+                                   double *removed_h)
 {
     int width = map->width;
     float *fills = sunlit__alloc_array((size_t)region->count, 3 * sizeof(float), "region fill");
     if (!fills)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
+    region->fill = fills;
     /* The sky around the region is estimated in both modes: the clipping
      * test compares the source with it. */
     double surround_sum = 0.0;
@@ -374,10 +391,8 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         int row = (int)(index / width), column = (int)(index % width);
         const float *p = map->rgb + (size_t)index * 3;
         const float *f = fills + i * 3;
-        float *out = residual->rgb + (size_t)index * 3;
         double excess[3];
         for (int k = 0; k < 3; ++k) {
-            out[k] = f[k];
             /* Exactly what the residual lost, in float as stored. */
             excess[k] = (double)p[k] - (double)f[k];
             irradiance[k] += excess[k] * g[row].solid_angle;
@@ -399,8 +414,8 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
             plateau_energy += energy;
         }
     }
-    free(fills);
     double surround = surround_sum / (double)region->count;
+    *removed_h = horizontal;
 
     double norm = sqrt(weighted[0] * weighted[0] + weighted[1] * weighted[1] +
                        weighted[2] * weighted[2]);
@@ -442,8 +457,10 @@ static void free_regions(sunlit__region *regions, int count)
 {
     if (!regions)
         return;
-    for (int i = 0; i < count; ++i)
+    for (int i = 0; i < count; ++i) {
         free(regions[i].pixels);
+        free(regions[i].fill);
+    }
     free(regions);
 }
 
@@ -453,7 +470,6 @@ void sunlit_extraction_destroy(sunlit_extraction *extraction)
         return;
     free_regions(extraction->regions, extraction->source_count);
     free(extraction->sources);
-    sunlit_image_destroy(extraction->residual);
     free(extraction);
 }
 
@@ -494,10 +510,17 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     size_t pixel_count = (size_t)width * (size_t)height;
     sunlit_extraction *ex = calloc(1, sizeof *ex);
     row_geometry *g = make_rows(width, height);
-    uint8_t *labels = sunlit__calloc_array(pixel_count, 1, "region labels");
+    /* Rows a region can reach: the upper hemisphere and R below it (plus the
+     * rim of one pixel and rounding). */
+    label_map labels = {NULL, width, 0};
+    int reach = (int)ceil(p.radius_deg / 180.0 * height) + 3;
+    labels.rows = sunlit__upper_rows(height) + reach;
+    if (labels.rows > height)
+        labels.rows = height;
+    labels.label = sunlit__calloc_array((size_t)labels.rows * (size_t)width, 1, "region labels");
     candidate *candidates = NULL;
     ordered *found = NULL;
-    if (!ex || !g || !labels) {
+    if (!ex || !g || !labels.label) {
         status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for detection");
         goto fail;
     }
@@ -562,7 +585,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     double radius = p.radius_deg * SUNLIT__DEG;
     for (size_t i = 0; i < candidate_count; ++i) {
         int64_t seed = candidates[i].index;
-        if (labels[seed])
+        if (labels.label[seed])
             continue;
         if (count == p.max_sources) {
             ++ex->unassigned_seeds;
@@ -572,7 +595,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
         double t3 =
             p.t3_factor * ex->segment_means[sunlit__segment_of(width, height, seed_row, seed_column)];
         /* The seed itself always belongs: t3 <= t1 < its luminance. */
-        status = grow_region(map, g, labels, (uint8_t)(count + 1), seed, radius, t3,
+        status = grow_region(map, g, &labels, (uint8_t)(count + 1), seed, radius, t3,
                              &found[count].region);
         if (status != SUNLIT_OK)
             goto fail;
@@ -581,14 +604,13 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     free(candidates);
     candidates = NULL;
 
-    status = sunlit_image_clone(map, &ex->residual);
-    if (status != SUNLIT_OK)
-        goto fail;
     for (int s = 0; s < count; ++s) {
-        status = remove_region(map, g, labels, &found[s].region, p.fill, ceiling,
-                               p.clip_tolerance, ex->residual, &found[s].source);
+        double removed_h = 0.0;
+        status = remove_region(map, g, &labels, &found[s].region, p.fill, ceiling,
+                               p.clip_tolerance, &found[s].source, &removed_h);
         if (status != SUNLIT_OK)
             goto fail;
+        ex->removed_illuminance_h += removed_h;
         sunlit_source *src = &found[s].source;
         double y = 0.2126 * src->irradiance_rgb[0] + 0.7152 * src->irradiance_rgb[1] +
                    0.0722 * src->irradiance_rgb[2];
@@ -613,19 +635,21 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
         ex->regions[s] = found[s].region;
     }
     free(found);
-    free(labels);
+    free(labels.label);
     free(g);
     *out = ex;
     return SUNLIT_OK;
 
 fail:
     if (found) {
-        for (int s = 0; s < (p.max_sources > 0 ? p.max_sources : 1); ++s)
+        for (int s = 0; s < (p.max_sources > 0 ? p.max_sources : 1); ++s) {
             free(found[s].region.pixels);
+            free(found[s].region.fill);
+        }
         free(found);
     }
     free(candidates);
-    free(labels);
+    free(labels.label);
     free(g);
     sunlit_extraction_destroy(ex);
     return status;
@@ -652,9 +676,47 @@ sunlit_status sunlit_extraction_source(const sunlit_extraction *extraction, int 
     return SUNLIT_OK;
 }
 
-const sunlit_image *sunlit_extraction_residual(const sunlit_extraction *extraction)
+static sunlit_status check_same_map(const sunlit_extraction *extraction,
+                                    const sunlit_image *map, const char *function)
 {
-    return extraction ? extraction->residual : NULL;
+    if (!extraction || !map)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL argument", function);
+    if (map->width != extraction->width || map->height != extraction->height)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the map (%d x %d) is not the one detected (%d x %d)", function,
+                            map->width, map->height, extraction->width, extraction->height);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_extraction_apply(const sunlit_extraction *extraction, sunlit_image *map)
+{
+    sunlit_status status = check_same_map(extraction, map, "sunlit_extraction_apply");
+    if (status != SUNLIT_OK)
+        return status;
+    for (int s = 0; s < extraction->source_count; ++s) {
+        const sunlit__region *region = &extraction->regions[s];
+        for (int64_t i = 0; i < region->count; ++i)
+            memcpy(map->rgb + (size_t)region->pixels[i] * 3, region->fill + i * 3,
+                   3 * sizeof(float));
+    }
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_extraction_residual(const sunlit_extraction *extraction,
+                                         const sunlit_image *map, sunlit_image **out)
+{
+    sunlit_status status = check_same_map(extraction, map, "sunlit_extraction_residual");
+    if (status != SUNLIT_OK)
+        return status;
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_extraction_residual: out is NULL");
+    sunlit_image *residual = NULL;
+    status = sunlit_image_clone(map, &residual);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_extraction_apply(extraction, residual);
+    *out = residual;
+    return SUNLIT_OK;
 }
 
 sunlit_status sunlit_extraction_region(const sunlit_extraction *extraction, int index,

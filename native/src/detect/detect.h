@@ -11,9 +11,11 @@
 #define SUNLIT__SEGMENT_SECTORS 8
 #define SUNLIT__SEGMENTS (SUNLIT__SEGMENT_RINGS * SUNLIT__SEGMENT_SECTORS)
 
-/* One region: the pixel indices (row * width + column) it took. */
+/* One region: the pixel indices (row * width + column) it took, and the
+ * residual's value at each (3 floats a pixel). */
 typedef struct sunlit__region {
     int64_t *pixels;
+    float *fill;
     int64_t count, capacity;
 } sunlit__region;
 
@@ -27,7 +29,11 @@ struct sunlit_extraction {
     sunlit_source *sources;         /* source_count, brightest first */
     sunlit__region *regions;        /* source_count, same order */
     int64_t unassigned_seeds;       /* bright pixels left when max_sources was reached */
-    sunlit_image *residual;         /* owned */
+    /* The residual is the map with each region's pixels replaced by its fill:
+     * kept as that sparse difference, never as a second full-size map. This
+     * is what the residual's horizontal illuminance lacks against the map's,
+     * map units (sum of Y(map - fill) cos(theta) dw over the regions). */
+    double removed_illuminance_h;
 };
 
 /* Segment of a pixel: ring 0 holds elevations [0, 45) degrees, ring 1
