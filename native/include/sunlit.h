@@ -252,12 +252,13 @@ typedef struct sunlit_source {
 typedef struct sunlit_extraction sunlit_extraction;
 
 /* Find the bright sources of the upper hemisphere of an equirectangular map
- * and build the residual map (see sunlit_fill_mode). params may be NULL for
+ * and decide the residual map (see sunlit_fill_mode). params may be NULL for
  * the defaults. *out receives a new extraction the caller destroys; it does
- * not refer to `map` afterwards. Memory: one residual copy of the map plus
- * a few bytes per region pixel. Maps that are not 2:1 are accepted (and
- * flagged by sunlit_analyze); maps narrower than 4 or shorter than 2 pixels
- * are refused with SUNLIT_ERROR_INVALID_ARGUMENT. */
+ * not refer to `map` afterwards. The extraction keeps the residual as the
+ * changed pixels only: memory is about half a byte per map pixel during the
+ * call and 20 bytes per region pixel after it. Maps that are not 2:1 are
+ * accepted (and flagged by sunlit_analyze); maps narrower than 4 or shorter
+ * than 2 pixels are refused with SUNLIT_ERROR_INVALID_ARGUMENT. */
 SUNLIT_API sunlit_status sunlit_detect(const sunlit_image *map,
                                        const sunlit_detect_params *params,
                                        sunlit_extraction **out);
@@ -270,8 +271,15 @@ SUNLIT_API int sunlit_extraction_source_count(const sunlit_extraction *extractio
 SUNLIT_API sunlit_status sunlit_extraction_source(const sunlit_extraction *extraction,
                                                   int index, sunlit_source *out);
 
-/* Borrowed: the residual map, valid until the extraction is destroyed. */
-SUNLIT_API const sunlit_image *sunlit_extraction_residual(const sunlit_extraction *extraction);
+/* The residual map: a new image (the caller destroys it) equal to `map`,
+ * the map that was detected, with every region's pixels replaced. */
+SUNLIT_API sunlit_status sunlit_extraction_residual(const sunlit_extraction *extraction,
+                                                    const sunlit_image *map, sunlit_image **out);
+
+/* The same in place: turns `map` (the map that was detected) into the
+ * residual, with no memory beyond it. */
+SUNLIT_API sunlit_status sunlit_extraction_apply(const sunlit_extraction *extraction,
+                                                 sunlit_image *map);
 
 /* Pixel indices (row * width + column) of source `index`'s region. Size
  * query first: with indices NULL, *count receives the number; otherwise up to
