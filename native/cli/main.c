@@ -18,6 +18,8 @@ typedef struct command {
 static const command commands[] = {
     {"analyze", sunlit_cmd_analyze, "dynamic range, sources, sun:sky ratio of HDR panoramas"},
     {"extract", sunlit_cmd_extract, "write the residual map, the sources and an overlay"},
+    {"sky", sunlit_cmd_sky, "write a CIE sky panorama in cd/m^2 scaled to IES daylight"},
+    {"sunpos", sunlit_cmd_sunpos, "sun position (NREL SPA), sunrise, transit, sunset; places"},
 };
 
 static void usage(FILE *stream)

@@ -397,8 +397,8 @@ SUNLIT_API sunlit_status sunlit_cie_relative_luminance(int type, double sun_elev
  * I = integral over the upper hemisphere of (L / L_z) cos(theta) d(omega),
  * so that a sky of zenith luminance L_z cd/m^2 gives E = L_z * I lux.
  * Independent of the sun's azimuth. Computed by nested adaptive
- * Gauss-Kronrod quadrature to a relative accuracy of about 1e-10.
- * Thread-safe, pure. */
+ * Gauss-Kronrod quadrature to a relative accuracy of about 1e-11, in a few
+ * milliseconds. Thread-safe, pure. */
 SUNLIT_API sunlit_status sunlit_cie_horizontal_integral(int type, double sun_elevation_deg,
                                                         double *integral_sr);
 
@@ -498,10 +498,15 @@ typedef struct sunlit_sky_render_info {
     double ground_luminance_nits;  /* the lower hemisphere's constant */
     double sun_luminance_nits;     /* E_dn / (solid angle of the disc), 0 without sun */
     double sun_solid_angle_sr;     /* 2 pi (1 - cos r) */
+    /* The disc's solid angle as rasterised (sum of pixel coverage times
+     * pixel solid angle) before the luminance is renormalised to E_dn: how
+     * well the coverage sub-grid resolved the disc. */
+    double sun_drawn_solid_angle_sr;
     double sun_direction_image[3]; /* unit, in the panorama's own frame */
     int64_t sun_pixels;            /* pixels the disc touches */
-    /* Measured on the written floats: sum over the disc's pixels of the sun's
-     * share of L * cos(angle to the sun) * pixel solid angle (lux). */
+    /* Measured on the written floats: sum over the disc's pixels of the
+     * sun's share of L times the pixel's solid angle (lux; the irradiance at
+     * normal incidence, cosines inside the disc being 1 to 1.1e-5). */
     double map_sun_irradiance_lx;
 } sunlit_sky_render_info;
 
@@ -511,7 +516,8 @@ typedef struct sunlit_sky_render_info {
  * Pixels are grey (R = G = B = L): the CIE standard defines luminance only.
  * Sky pixels are the solid-angle mean of L_z * L/L_z over the pixel; the sun
  * disc (uniform, radius sun_angular_radius_deg) is added on top, its pixel
- * coverage measured on a fine sub-grid and renormalised so the map carries
+ * coverage computed on thin elevation strips (exact in azimuth) and its
+ * luminance renormalised so the map carries
  * exactly E_dn at normal incidence (the whole disc is drawn, also a part
  * that dips below the horizon). info may be NULL. Runs params->threads
  * worker threads; thread-safe (no shared state). */
@@ -519,228 +525,186 @@ SUNLIT_API sunlit_status sunlit_sky_render(const sunlit_sky_render_params *param
                                            sunlit_image **out,
                                            sunlit_sky_render_info *info);
 
-/* ---- tabular BRDFs (module brdf) ----------------------------------------- */
+/* ---- sun position, civil time and places (module solar) ------------------ */
 
-/* An isotropic RGB BRDF held as a table over the paper's coordinates
- * (fig. 1), the "specular" system of Integra's DDR files:
- *
- *   Local frame: the normal n = +z; directions point away from the surface
- *   (w_i towards the light, w_o towards the viewer). With
- *   w_i = (sin s, 0, cos s) (the table is isotropic, so the azimuth of w_i
- *   does not matter and is taken as 0):
- *     sigma s  angle between w_i and n, [0, 90] degrees;
- *     r        = (-sin s, 0, cos s), the mirror direction of w_i;
- *     theta t  angle between r and w_o, [0, 180] degrees;
- *     phi f    rotation of w_o about r, [0, 360) degrees, measured from the
- *              plane of incidence on the side of the normal (phi = 0 turns
- *              r towards n) towards +y:
- *              w_o = cos t r + sin t (cos f (cos s, 0, sin s) + sin f (0, 1, 0)).
- *   For another incidence azimuth everything turns with it about n.
- *   At theta = 0 phi is undefined: the table is evaluated there with the
- *   phi-average of its first theta row, so it is continuous across r.
- *
- * The table stores pi * f_r, as the paper does (a white Lambertian surface
- * stores 1; reflected radiance L_o = (1/pi) Int (pi f_r) L_i cos dw). Axes
- * need not be uniform (dense near theta = 0 for glossy lobes); evaluation is
- * trilinear in (sigma, theta, phi), clamped outside the sigma and theta
- * ranges. A phi axis that ends at or below 180 degrees declares plane
- * symmetry (phi and 360 - phi hold the same value, true of every isotropic
- * BRDF); a longer one is periodic over 360 degrees. Values are 0 when w_i or
- * w_o is below the surface (z <= 0). */
-typedef struct sunlit_brdf sunlit_brdf;
+/* A civil instant: the local date and clock time and the offset of that
+ * clock from UTC (local = UTC + utc_offset_hours; Denver in winter is -7).
+ * Years are astronomical (year 0 is 1 BC). Dates from 1582-10-15 are
+ * Gregorian and earlier ones Julian, as in SPA (Reda & Andreas 2004, eq. 4);
+ * 1582-10-05 to 1582-10-14 do not exist. Valid fields: year -2000..6000 (the
+ * range SPA supports), month 1..12, day 1..length of the month (leap years
+ * included), hour 0..24 (24 only as 24:00:00), minute 0..59, second in
+ * [0, 60] (60 is a leap second, counted as the next minute's start),
+ * |utc_offset_hours| <= 18. */
+typedef struct sunlit_datetime {
+    int year, month, day;
+    int hour, minute;
+    double second;
+    double utc_offset_hours;
+} sunlit_datetime;
 
-typedef enum sunlit_brdf_axis {
-    SUNLIT_BRDF_AXIS_SIGMA = 0,
-    SUNLIT_BRDF_AXIS_THETA = 1,
-    SUNLIT_BRDF_AXIS_PHI = 2
-} sunlit_brdf_axis;
+/* SUNLIT_OK if every field is in range, else SUNLIT_ERROR_INVALID_ARGUMENT
+ * with a message naming the field. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_datetime_validate(const sunlit_datetime *time);
 
-/* A new table with the given axes, in degrees, strictly increasing: sigma in
- * [0, 90] (n_sigma >= 1), theta in [0, 180] (n_theta >= 2), phi in [0, 360]
- * (n_phi >= 1; see above for the symmetric and periodic forms). Each axis
- * holds at most 4096 values and the table at most 2^26 nodes. Values start
- * at 0. The arrays are copied. */
-SUNLIT_API sunlit_status sunlit_brdf_create(int n_sigma, const double *sigma_deg, int n_theta,
-                                            const double *theta_deg, int n_phi,
-                                            const double *phi_deg, sunlit_brdf **out);
+/* The Julian day (UT, days since -4712-01-01 12:00 UT) of a civil instant:
+ * SPA eq. 4. *jd is untouched on failure. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_datetime_to_julian_day(const sunlit_datetime *time,
+                                                       double *jd);
 
-SUNLIT_API void sunlit_brdf_destroy(sunlit_brdf *brdf);
+/* The inverse: the civil instant of Julian day jd (UT) on a clock at
+ * utc_offset_hours (Meeus, Astronomical Algorithms, 2nd ed., ch. 7). The
+ * second is in [0, 60), rounded to 0.1 ms (a double JD resolves ~40 us).
+ * jd must give a year in -2000..6000. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_datetime_from_julian_day(double jd, double utc_offset_hours,
+                                                         sunlit_datetime *out);
 
-/* The library's default axes for n_sigma x n_theta x n_phi nodes (each
- * >= 2): sigma uniform over [0, 90], theta quadratic over [0, 180] (node k
- * at 180 (k / (n-1))^2 degrees: dense near the mirror direction, where
- * glossy lobes live), phi uniform over [0, 180] (plane symmetry). The
- * caller's arrays must hold n_sigma, n_theta and n_phi doubles. */
-SUNLIT_API sunlit_status sunlit_brdf_default_axes(int n_sigma, int n_theta, int n_phi,
-                                                  double *sigma_deg, double *theta_deg,
-                                                  double *phi_deg);
+/* Parse an ISO 8601 extended date-time with an explicit offset:
+ * "2003-10-17T12:30:30-07:00", "2003-10-17T19:30:30Z", "...+05:30",
+ * "...+0530", "...+05", seconds optional ("2003-10-17T12:30Z"), with an
+ * optional fraction ("12:30:30.25"; '.' or ','). 't' or a space may replace
+ * 'T', 'z' may replace 'Z'. A string without an offset is refused, since the
+ * instant would be ambiguous. On failure SUNLIT_ERROR_INVALID_ARGUMENT with
+ * a message giving the character offset and what was expected; *out is
+ * untouched. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_datetime_parse(const char *text, sunlit_datetime *out);
 
-/* Number of nodes of an axis (0 for a NULL handle or an unknown axis). */
-SUNLIT_API int sunlit_brdf_axis_size(const sunlit_brdf *brdf, sunlit_brdf_axis axis);
-/* Copy an axis, degrees, into values[capacity]; *count receives its size.
- * values may be NULL for a size query. */
-SUNLIT_API sunlit_status sunlit_brdf_axis_values(const sunlit_brdf *brdf, sunlit_brdf_axis axis,
-                                                 double *values, int capacity, int *count);
+/* Write `time` as ISO 8601 ("2003-10-17T12:30:30-07:00"), the second with
+ * `second_decimals` (0..6) decimals, rounded with the carry into minutes,
+ * hours and days. capacity of 40 bytes always suffices; a smaller buffer
+ * that cannot hold the text gives SUNLIT_ERROR_INVALID_ARGUMENT. */
+SUNLIT_API sunlit_status sunlit_datetime_format(const sunlit_datetime *time,
+                                                int second_decimals, char *buffer,
+                                                size_t capacity);
 
-/* Bytes of memory the table and its sampling tables take. */
-SUNLIT_API size_t sunlit_brdf_memory_bytes(const sunlit_brdf *brdf);
+/* Where and under which air the sun is seen (NREL SPA inputs). */
+typedef struct sunlit_solar_params {
+    double latitude_deg;   /* geodetic, north positive, [-90, 90] */
+    double longitude_deg;  /* east positive, [-180, 180] */
+    double elevation_m;    /* above sea level, >= -6500000 (SPA's bound) */
+    double pressure_mbar;  /* annual mean local pressure, (0, 5000], for refraction */
+    double temperature_c;  /* annual mean local temperature, (-273, 6000] */
+    /* TT - UT in seconds (SPA's Delta T), |delta_t_s| <= 8000. 69 s fits
+     * 2020-2026 (IERS; 63.8 s in 2000, 29 s in 1950, -2.7 s in 1900). Only
+     * the ephemeris is evaluated at TT, so an error of 1 s here moves the
+     * sun by ~0.00001 deg; an error of 1 s in the clock (UT) by up to
+     * 0.004 deg. */
+    double delta_t_s;
+    /* UT1 - UTC in seconds, (-1, 1) (IERS Bulletin A; 0 when unknown). */
+    double delta_ut1_s;
+    /* Refraction at the horizon, degrees, |value| <= 5: with the sun's
+     * radius it sets the elevation below which no refraction is applied and
+     * the rise/set altitude (SPA eq. 42 and A.2). */
+    double atmos_refraction_deg;
+} sunlit_solar_params;
 
-/* Node values, pi * f_r per RGB channel (finite, >= 0). set_value leaves the
- * sampling tables stale until sunlit_brdf_prepare(); set_values replaces
- * every node (n_sigma * n_theta * n_phi * 3 doubles, order
- * [sigma][theta][phi][rgb]) and prepares. Not thread-safe on the handle. */
-SUNLIT_API sunlit_status sunlit_brdf_set_value(sunlit_brdf *brdf, int i_sigma, int i_theta,
-                                               int i_phi, const double rgb[3]);
-SUNLIT_API sunlit_status sunlit_brdf_get_value(const sunlit_brdf *brdf, int i_sigma,
-                                               int i_theta, int i_phi, double rgb[3]);
-SUNLIT_API sunlit_status sunlit_brdf_set_values(sunlit_brdf *brdf, const double *rgb,
-                                                size_t count);
+/* Defaults: latitude, longitude, elevation 0; 1013.25 mbar; 15 C; Delta T
+ * 69 s; Delta UT1 0; refraction 0.5667 deg (SPA's values). */
+SUNLIT_API void sunlit_solar_params_init(sunlit_solar_params *params);
 
-/* Build the importance-sampling tables from the current values (see
- * sunlit_brdf_sample). Loaders, bake and set_values call it. Cost: about
- * n_sigma * 64 * 64 * 9 evaluations. */
-SUNLIT_API sunlit_status sunlit_brdf_prepare(sunlit_brdf *brdf);
+/* The sun seen by the observer (SPA section 3). Angles in degrees. */
+typedef struct sunlit_sun_position {
+    /* Topocentric zenith angle with atmospheric refraction, [0, 180]
+     * (SPA eq. 44). */
+    double zenith_deg;
+    /* Topocentric azimuth from north towards east, [0, 360) (SPA eq. 46),
+     * the convention of an unrotated panorama (+Y north, +X east). With the
+     * sun exactly at the zenith or the observer exactly at a pole the
+     * direction is degenerate; the value is then still defined (atan2 of the
+     * terms, 180 when both vanish), never NaN. */
+    double azimuth_deg;
+    double elevation_deg;            /* 90 - zenith_deg, refraction included */
+    double elevation_unrefracted_deg; /* e0, topocentric, no refraction (eq. 41) */
+    double refraction_deg;           /* Delta e (eq. 42), 0 below the horizon */
+    /* Topocentric right ascension [0, 360), declination and local hour angle
+     * (-180, 180], west of the meridian positive (eq. 38-40). */
+    double right_ascension_deg;
+    double declination_deg;
+    double hour_angle_deg;
+    /* Geocentric values (eq. 30-31), for checks against almanacs. */
+    double geocentric_right_ascension_deg;
+    double geocentric_declination_deg;
+    /* Apparent solar time minus mean solar time, minutes, [-20, 20]
+     * (SPA appendix A.1). */
+    double equation_of_time_min;
+    double earth_sun_distance_au;    /* R (eq. 10) */
+    double julian_day;               /* UT, of the instant computed */
+} sunlit_sun_position;
 
-/* pi * f_r (RGB) for unit directions w_i, w_o in the local frame (n = +z),
- * interpolated; 0 when either is below the surface. brdf must be a valid
- * handle. Thread-safe (const). */
-SUNLIT_API void sunlit_brdf_evaluate(const sunlit_brdf *brdf, const double wi[3],
-                                     const double wo[3], double rgb[3]);
-/* The same in table coordinates, degrees (0 where w_o is below the surface). */
-SUNLIT_API void sunlit_brdf_evaluate_angles(const sunlit_brdf *brdf, double sigma_deg,
-                                            double theta_deg, double phi_deg, double rgb[3]);
+/* The sun's position at a civil instant for the observer in params (NULL:
+ * the defaults, i.e. 0 N 0 E at sea level). NREL SPA (Reda & Andreas 2004,
+ * NREL/TP-560-34302, rev. 2008), uncertainty +-0.0003 deg for years -2000 to
+ * 6000. Invalid fields give SUNLIT_ERROR_INVALID_ARGUMENT naming the field;
+ * *out is untouched. Pure, thread-safe; about 9 microseconds a call. */
+SUNLIT_API sunlit_status sunlit_sun_position_compute(const sunlit_solar_params *params,
+                                                     const sunlit_datetime *time,
+                                                     sunlit_sun_position *out);
 
-/* The coordinate transform (degrees). to_angles: w_i, w_o non-zero (need
- * not be unit); sigma is clamped to [0, 90] for w_i below the surface;
- * phi in [0, 360), 0 at theta = 0. from_angles: unit w_i (azimuth 0) and
- * w_o. Pure, thread-safe. */
-SUNLIT_API void sunlit_brdf_directions_to_angles(const double wi[3], const double wo[3],
-                                                 double *sigma_deg, double *theta_deg,
-                                                 double *phi_deg);
-SUNLIT_API void sunlit_brdf_angles_to_directions(double sigma_deg, double theta_deg,
-                                                 double phi_deg, double wi[3], double wo[3]);
+/* The same at Julian day jd (UT): for sweeps and fits over time. jd must lie
+ * in years -2000..6000. */
+SUNLIT_API sunlit_status sunlit_sun_position_at_julian_day(const sunlit_solar_params *params,
+                                                           double jd,
+                                                           sunlit_sun_position *out);
 
-/* Importance sampling of w_o for a given w_i (unit, local frame): (u1, u2)
- * uniform in [0, 1). The density is piecewise constant per unit solid angle
- * over the table's (theta, phi) cells (refined to at least 64 x 64), in
- * proportion to the luminance of pi f_r times cos(theta_o), built per sigma
- * node; between two sigma nodes one is chosen with its linear interpolation
- * weight and pdf_w is the same mixture, so sample and pdf agree exactly.
- * Output: w_o (unit; may lie below the surface, where value is 0), pdf_w
- * (per steradian) and value = pi f_r (RGB) at (w_i, w_o); the Monte Carlo
- * weight is value * cos(theta_o) / (pi * pdf_w). For w_i below the surface
- * *pdf_w = 0 and value = 0 (no sample). Fails with
- * SUNLIT_ERROR_INVALID_ARGUMENT if values changed since the last prepare.
- * Thread-safe (const). */
-SUNLIT_API sunlit_status sunlit_brdf_sample(const sunlit_brdf *brdf, const double wi[3],
-                                            double u1, double u2, double wo[3], double *pdf_w,
-                                            double rgb[3]);
-/* The density sunlit_brdf_sample draws w_o with, per steradian. */
-SUNLIT_API sunlit_status sunlit_brdf_pdf(const sunlit_brdf *brdf, const double wi[3],
-                                         const double wo[3], double *pdf_w);
+/* Angle of incidence (degrees, [0, 180]) of the sun's rays on a plane tilted
+ * slope_deg from the horizontal whose downhill direction faces
+ * surface_azimuth_deg (from north towards east): SPA eq. 47 with its
+ * azimuth rotation gamma = surface_azimuth_deg - 180. Pure, thread-safe. */
+SUNLIT_API double sunlit_sun_incidence_deg(const sunlit_sun_position *position,
+                                           double slope_deg, double surface_azimuth_deg);
 
-/* Directional-hemispherical reflectance (albedo) per channel for incidence
- * sigma_deg: (1/pi) Int (pi f_r) cos(theta_o) dw_o, by a quadrature over
- * (theta, phi) about the mirror direction with the horizon cut exactly
- * (about 256 x 128 evaluations). An energy-conserving table has albedo <= 1.
- * Thread-safe. */
-SUNLIT_API sunlit_status sunlit_brdf_albedo(const sunlit_brdf *brdf, double sigma_deg,
-                                            double rgb[3]);
+typedef enum sunlit_sun_day_kind {
+    SUNLIT_SUN_DAY_NORMAL = 0,      /* the sun rises and sets */
+    SUNLIT_SUN_DAY_POLAR_DAY = 1,   /* it stays above the rise/set altitude */
+    SUNLIT_SUN_DAY_POLAR_NIGHT = 2  /* it stays below it */
+} sunlit_sun_day_kind;
 
-/* Relative RMS violation of Helmholtz reciprocity, f(w_i, w_o) vs
- * f(w_o, w_i), over a fixed set of direction pairs of the upper hemisphere
- * (luminance; 0 for an exactly reciprocal table):
- * sqrt(sum (a - b)^2 / sum ((a + b) / 2)^2). Thread-safe. */
-SUNLIT_API sunlit_status sunlit_brdf_reciprocity_error(const sunlit_brdf *brdf,
-                                                       double *error);
+/* Sunrise, transit and sunset of one local date (SPA appendix A.2). Times
+ * are fractional hours of the local clock (the date's utc_offset_hours) in
+ * [0, 24), each the event that falls within that local date (SPA itself
+ * keeps events within the UT date, which differs for clocks far from UT;
+ * the two agree for the report's example). Rise
+ * and set are for the sun's upper limb at the altitude -(0.26667 +
+ * atmos_refraction_deg), uncertainty about +-30 s (SPA A.2). */
+typedef struct sunlit_sun_day {
+    sunlit_sun_day_kind kind;
+    double sunrise_hours;          /* -1 unless kind is SUNLIT_SUN_DAY_NORMAL */
+    double transit_hours;          /* always defined: the sun's upper culmination */
+    double sunset_hours;           /* -1 unless kind is SUNLIT_SUN_DAY_NORMAL */
+    double transit_elevation_deg;  /* at transit, geocentric, no refraction (SPA A.2) */
+    double equation_of_time_min;   /* at 0 h UT of the date */
+} sunlit_sun_day;
 
-/* Read an Integra DDR file (text; the specular coordinate system; values
- * pi * BRDF). Supported: TypeSym ASymmetrical (isotropic) and
- * PlaneSymmetrical, TypeColorModel RGB, BW and spectral (converted to
- * linear Rec.709 RGB through the CIE 1931 observer, white = flat spectrum),
- * TypeData Luminance Absolute and Intensity Absolute (kbdf factors
- * applied). Refused with SUNLIT_ERROR_UNSUPPORTED: anisotropic (psi with
- * more than one value, "ASymmetrical 4D"), AxiSymmetrical, DirSymmetrical,
- * Relative data, sigmaT offsets. Malformed input fails with
- * SUNLIT_ERROR_FORMAT and a message naming the file, the line and what was
- * expected. The table is prepared for sampling. */
-SUNLIT_API sunlit_status sunlit_brdf_load_ddr(const char *path, sunlit_brdf **out);
+/* Compute the day's events for the date (year, month, day, utc_offset_hours
+ * of `date`; its clock fields are checked but otherwise ignored). params
+ * NULL: the defaults. Pure, thread-safe. */
+SUNLIT_API sunlit_status sunlit_sun_day_compute(const sunlit_solar_params *params,
+                                                const sunlit_datetime *date,
+                                                sunlit_sun_day *out);
 
-/* Write a DDR file readable by sunlit_brdf_load_ddr and by libbsdf: RGB,
- * Luminance Absolute, PlaneSymmetrical or ASymmetrical after the phi axis,
- * values with 9 significant digits (doubles round-trip to 1e-9 relative).
- * Atomic: written beside the destination and renamed over it. */
-SUNLIT_API sunlit_status sunlit_brdf_save_ddr(const sunlit_brdf *brdf, const char *path);
+/* "normal", "polar_day", "polar_night"; static storage. */
+SUNLIT_API const char *sunlit_sun_day_kind_name(sunlit_sun_day_kind kind);
 
-/* Read a MERL BRDF database file (Matusik et al. 2003: three int32 sizes,
- * 90 x 90 x 180 by default, then 3 x n doubles R, G, B in the half/difference
- * parametrisation of Rusinkiewicz 1998 with the square-root theta_h index,
- * channel scales 1/1500, 1.15/1500, 1.66/1500) and resample it into a table
- * with sunlit_brdf_default_axes(n_sigma, n_theta, n_phi), interpolating the
- * MERL grid linearly. Negative samples (MERL's marker of unmeasured cells)
- * count as 0; NaN or Inf, a size that does not match the file, or sizes
- * outside [1, 1024] fail with SUNLIT_ERROR_FORMAT naming the file and
- * offset. */
-SUNLIT_API sunlit_status sunlit_brdf_load_merl(const char *path, int n_sigma, int n_theta,
-                                               int n_phi, sunlit_brdf **out);
+/* A named place of the built-in table (city centres; see docs/solar.md). */
+typedef struct sunlit_location {
+    const char *name;       /* "Washington, D.C."; static storage */
+    const char *country;    /* "United States"; static storage */
+    double latitude_deg;    /* north positive */
+    double longitude_deg;   /* east positive */
+    double elevation_m;     /* above sea level */
+    double utc_offset_hours; /* standard time (no daylight saving) */
+} sunlit_location;
 
-/* Analytic models baked into tables (see docs/brdf.md for the formulas). */
-typedef enum sunlit_brdf_model {
-    /* pi f_r = albedo_rgb: Lambert 1760. */
-    SUNLIT_BRDF_LAMBERT = 0,
-    /* GGX microfacets (Walter et al. 2007, "Microfacet models for refraction
-     * through rough surfaces", eq. 33) with Smith height-correlated masking
-     * (Heitz 2014, "Understanding the masking-shadowing function", eq. 99)
-     * and the exact Fresnel reflectance of a conductor of complex index
-     * n + i k per channel (n = k = 0 gives a perfect reflector, F = 1). */
-    SUNLIT_BRDF_GGX_CONDUCTOR = 1,
-    /* The same with the Fresnel reflectance of a dielectric of index ior:
-     * reflection only (an opaque coat). */
-    SUNLIT_BRDF_GGX_DIELECTRIC = 2,
-    /* A layered car paint after Ershov et al. 2001 ("Simulation of light
-     * reflection from paint layers") and the AxF CPA2 model: a GGX clear
-     * coat of index coat_ior over a base seen through it (Fresnel
-     * transmission in and out, directions refracted) made of a Lambertian
-     * colour and flakes, a GGX lobe of flake_roughness about the refracted
-     * mirror direction; pearlescent flakes change colour from flake_rgb
-     * (flake facing the light) to flake_rgb_far with the angle. */
-    SUNLIT_BRDF_CAR_PAINT = 3
-} sunlit_brdf_model;
+/* Number of places in the table. Thread-safe. */
+SUNLIT_API int sunlit_location_count(void);
 
-typedef struct sunlit_brdf_model_params {
-    sunlit_brdf_model model;
-    double albedo_rgb[3];  /* LAMBERT; CAR_PAINT: the base colour */
-    double roughness;      /* GGX alpha (= perceptual roughness^2), > 0 */
-    double ior_n[3];       /* GGX_CONDUCTOR: real part of the index per channel */
-    double ior_k[3];       /* GGX_CONDUCTOR: imaginary part (extinction) */
-    double ior;            /* GGX_DIELECTRIC: index of refraction (> 1) */
-    double coat_ior;       /* CAR_PAINT: clear coat index */
-    double coat_roughness; /* CAR_PAINT: clear coat GGX alpha */
-    double flake_rgb[3];   /* CAR_PAINT: flake reflectance */
-    double flake_rgb_far[3]; /* CAR_PAINT: pearlescent colour at 90 degrees */
-    double flake_roughness;  /* CAR_PAINT: GGX alpha of the flake normals */
-    double flake_weight;     /* CAR_PAINT: fraction of the base covered, [0, 1] */
-    int pearlescent;         /* CAR_PAINT: 0 metallic, 1 pearlescent */
-} sunlit_brdf_model_params;
+/* Copy place `index` (0 .. count-1) to *out. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_location_get(int index, sunlit_location *out);
 
-/* Defaults: LAMBERT, albedo 0.8 grey; roughness 0.2; ior_n/k of gold at
- * R, G, B (0.18, 0.42, 1.37 / 3.42, 2.35, 1.77); ior 1.5; coat_ior 1.5,
- * coat_roughness 0.03; flake_rgb (0.9, 0.9, 0.9), flake_rgb_far
- * (0.2, 0.5, 0.9); flake_roughness 0.25; flake_weight 0.4; metallic; base
- * colour for CAR_PAINT from albedo_rgb. */
-SUNLIT_API void sunlit_brdf_model_params_init(sunlit_brdf_model_params *params);
-
-/* The model's pi f_r at unit directions (local frame), 0 below the surface.
- * Fails with SUNLIT_ERROR_INVALID_ARGUMENT on parameters out of range.
- * Thread-safe. */
-SUNLIT_API sunlit_status sunlit_brdf_model_evaluate(const sunlit_brdf_model_params *params,
-                                                    const double wi[3], const double wo[3],
-                                                    double rgb[3]);
-
-/* A table of the model on sunlit_brdf_default_axes(n_sigma, n_theta, n_phi),
- * prepared for sampling. */
-SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sigma,
-                                          int n_theta, int n_phi, sunlit_brdf **out);
+/* Find a place by name, ignoring case, spaces and punctuation
+ * ("washington dc" finds "Washington, D.C."). SUNLIT_ERROR_INVALID_ARGUMENT
+ * naming the string when nothing matches. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location *out);
 
 #ifdef __cplusplus
 }
