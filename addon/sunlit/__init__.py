@@ -1,0 +1,37 @@
+"""Sunlit for Blender: find the sun in the world's HDRI, take it out of the
+map and light the scene with it as a Sun lamp of the same energy.
+
+The add-on is a thin layer: every computation happens in the Sunlit C
+library, reached through native.py (the only module that uses ctypes).
+Import order: native (no bpy) <- world_hdri (bpy helpers) <- properties <-
+operators <- ui; only register() touches Blender's registry.
+"""
+
+bl_info = {
+    "name": "Sunlit",
+    "description": "Sun recovery from HDR panoramas: detection, analysis, a Sun lamp of "
+                   "the sun's energy and the residual map",
+    "author": "Sunlit developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties > World > Sunlit",
+    "category": "Lighting",
+}
+
+try:
+    import bpy  # noqa: F401  (absent when native.py is used on its own)
+except ImportError:
+    bpy = None
+
+if bpy is not None:
+    from . import operators, properties, ui
+
+    _modules = (properties, operators, ui)
+
+    def register():
+        for module in _modules:
+            module.register()
+
+    def unregister():
+        for module in reversed(_modules):
+            module.unregister()
