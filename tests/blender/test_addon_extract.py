@@ -19,6 +19,8 @@ import numpy as np
 
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 from sunlit import native  # noqa: E402
 
@@ -59,22 +61,7 @@ def set_up_scene(panorama):
     scene = bpy.context.scene
     for obj in list(scene.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
-    world = bpy.data.worlds.new("sunlit-test")
-    scene.world = world
-    world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
-    nodes.clear()
-    coordinates = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(ROTATION_DEG))
-    texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(panorama)
-    background = nodes.new("ShaderNodeBackground")
-    output = nodes.new("ShaderNodeOutputWorld")
-    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
-    links.new(texture.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], output.inputs["Surface"])
+    blender_probe.show_world(panorama, ROTATION_DEG)
 
     bpy.ops.mesh.primitive_plane_add(size=200.0, location=(0.0, 0.0, 0.0))
     plane = bpy.context.active_object
@@ -95,25 +82,13 @@ def set_up_scene(panorama):
     camera.location = (0.0, 0.0, 1.0)
     scene.collection.objects.link(camera)
     scene.camera = camera
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 512
-    scene.cycles.use_denoising = False
+    blender_probe.set_cycles(512, 16, 16)
     scene.cycles.max_bounces = 0  # direct light only: the analytic answer
-    scene.render.resolution_x = 16
-    scene.render.resolution_y = 16
-    scene.render.resolution_percentage = 100
     scene.view_settings.view_transform = "Standard"
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    scene.render.image_settings.color_depth = "32"
 
 
 def render_mean(folder, name):
-    scene = bpy.context.scene
-    scene.render.filepath = os.path.join(folder, name + ".exr")
-    bpy.ops.render.render(write_still=True)
-    pixels = native.Image.load(scene.render.filepath).to_array()
-    return float(pixels[..., 1].mean())
+    return float(blender_probe.render(folder, name)[..., 1].mean())
 
 
 def main():

@@ -14,12 +14,14 @@ import sys
 import tempfile
 import traceback
 
-import bpy
+import bpy  # noqa: F401  (this runs inside Blender)
 import numpy as np
 from mathutils import Matrix, Vector
 
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_probe  # noqa: E402
 from sunlit import native  # noqa: E402
 
 WIDTH, HEIGHT = 256, 128
@@ -35,80 +37,16 @@ def make_panorama(folder, x, y):
     return path
 
 
-def set_up_world(panorama, rotation_z_deg):
-    scene = bpy.context.scene
-    world = bpy.data.worlds.new("probe")
-    scene.world = world
-    world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
-    nodes.clear()
-    coordinates = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_z_deg))
-    texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(panorama)
-    texture.interpolation = "Closest"
-    texture.projection = "EQUIRECTANGULAR"
-    background = nodes.new("ShaderNodeBackground")
-    output = nodes.new("ShaderNodeOutputWorld")
-    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
-    links.new(texture.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], output.inputs["Surface"])
-
-
-def render_towards(direction, folder, name):
-    scene = bpy.context.scene
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    camera_data = bpy.data.cameras.new("probe")
-    camera_data.angle = math.radians(FOV_DEG)
-    camera = bpy.data.objects.new("probe", camera_data)
-    scene.collection.objects.link(camera)
-    scene.camera = camera
-    camera.location = (0.0, 0.0, 0.0)
-    camera.rotation_mode = "QUATERNION"
-    camera.rotation_quaternion = Vector(direction).to_track_quat("-Z", "Y")
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False
-    scene.cycles.filter_width = 0.01
-    scene.render.resolution_x = FRAME
-    scene.render.resolution_y = FRAME
-    scene.render.resolution_percentage = 100
-    scene.render.film_transparent = False
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    scene.render.image_settings.color_depth = "32"
-    scene.render.filepath = os.path.join(folder, name + ".exr")
-    bpy.ops.render.render(write_still=True)
-    return native.Image.load(scene.render.filepath).to_array()
-
-
-def offset_from_centre_deg(frame):
-    """Angle between the frame's centre and the centroid of its bright
-    pixels, degrees (None when nothing bright is in view)."""
-    luminance = frame @ np.array([0.2126, 0.7152, 0.0722])
-    bright = luminance > 10.0
-    if not bright.any():
-        return None
-    rows, cols = np.nonzero(bright)
-    focal = (FRAME / 2) / math.tan(math.radians(FOV_DEG) / 2)
-    dx = cols.mean() + 0.5 - FRAME / 2
-    dy = rows.mean() + 0.5 - FRAME / 2
-    return math.degrees(math.atan(math.hypot(dx, dy) / focal))
-
-
 def check(folder, x, y, rotation_z_deg):
     panorama = make_panorama(folder, x, y)
-    set_up_world(panorama, rotation_z_deg)
+    blender_probe.show_world(panorama, rotation_z_deg, interpolation="Closest")
     d = native.equirect_direction((x + 0.5) / WIDTH, (y + 0.5) / HEIGHT)
     # Blender's Mapping node (POINT) rotates the lookup vector, so the pixel
     # the library places at d is seen from the world at R_z(-angle) d.
     world = Matrix.Rotation(-math.radians(rotation_z_deg), 3, "Z") @ Vector(d)
-    frame = render_towards(world, folder, "view-%d-%d-%d" % (x, y, rotation_z_deg))
-    offset = offset_from_centre_deg(frame)
+    frame = blender_probe.look(world, folder, "view-%d-%d-%d" % (x, y, rotation_z_deg),
+                               FOV_DEG, FRAME)
+    offset = blender_probe.bright_offset_deg(frame, 10.0, FOV_DEG)
     pixel_size = 360.0 / WIDTH
     assert offset is not None, "the bright pixel is not where the library puts it"
     assert offset < 0.25 * pixel_size, "off by %.3f degrees" % offset
@@ -119,10 +57,11 @@ def check_control(folder):
     """The probe can fail: aimed at the mirror image of the pixel (u -> 1 - u,
     the commonest convention slip), the camera must see nothing bright."""
     x, y = 37, 40
-    set_up_world(make_panorama(folder, x, y), 0.0)
+    blender_probe.show_world(make_panorama(folder, x, y), 0.0, interpolation="Closest")
     d = native.equirect_direction(1.0 - (x + 0.5) / WIDTH, (y + 0.5) / HEIGHT)
-    frame = render_towards(d, folder, "control")
-    assert offset_from_centre_deg(frame) is None, "a mirrored aim still sees the pixel"
+    frame = blender_probe.look(d, folder, "control", FOV_DEG, FRAME)
+    assert blender_probe.bright_offset_deg(frame, 10.0, FOV_DEG) is None, \
+        "a mirrored aim still sees the pixel"
     return 0.0
 
 

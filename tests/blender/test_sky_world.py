@@ -19,10 +19,11 @@ import traceback
 
 import bpy
 import numpy as np
-from mathutils import Vector
 
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_probe  # noqa: E402
 from sunlit import native  # noqa: E402
 
 FRAME = 48          # pixels of the probe camera's square frame
@@ -36,63 +37,19 @@ def world_direction(elevation_deg, azimuth_deg):
 
 
 def show_world(panorama_path, rotation_deg):
-    world = bpy.data.worlds.new("sunlit-sky")
-    bpy.context.scene.world = world
-    world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
-    nodes.clear()
-    coordinates = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_deg))
-    texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(panorama_path)
-    texture.interpolation = "Closest"
-    background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = 1.0
-    output = nodes.new("ShaderNodeOutputWorld")
-    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
-    links.new(texture.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], output.inputs["Surface"])
+    blender_probe.show_world(panorama_path, rotation_deg, interpolation="Closest",
+                             name="sunlit-sky")
 
 
 def look(direction, folder, name):
     """Render the world seen along `direction`; the frame as H x W x 3."""
-    scene = bpy.context.scene
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    data = bpy.data.cameras.new(name)
-    data.angle = math.radians(FOV_DEG)
-    camera = bpy.data.objects.new(name, data)
-    scene.collection.objects.link(camera)
-    scene.camera = camera
-    camera.rotation_mode = "QUATERNION"
-    camera.rotation_quaternion = Vector(direction).to_track_quat("-Z", "Y")
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False
-    scene.cycles.filter_width = 0.01
-    scene.render.resolution_x = scene.render.resolution_y = FRAME
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    scene.render.image_settings.color_depth = "32"
-    scene.render.filepath = os.path.join(folder, name + ".exr")
-    bpy.ops.render.render(write_still=True)
-    return native.Image.load(scene.render.filepath).to_array()
+    return blender_probe.look(direction, folder, name, FOV_DEG, FRAME)
 
 
 def sun_offset_deg(frame, threshold):
     """Angle from the frame's centre to the centroid of pixels brighter than
     threshold, or None when there are none."""
-    luminance = frame @ np.array([0.2126, 0.7152, 0.0722])
-    rows, cols = np.nonzero(luminance > threshold)
-    if rows.size == 0:
-        return None
-    focal = (FRAME / 2) / math.tan(math.radians(FOV_DEG) / 2)
-    return math.degrees(math.atan(math.hypot(cols.mean() + 0.5 - FRAME / 2,
-                                             rows.mean() + 0.5 - FRAME / 2) / focal))
+    return blender_probe.bright_offset_deg(frame, threshold, FOV_DEG)
 
 
 def main():

@@ -192,11 +192,34 @@ static void segment_means(const sunlit_image *map, const row_geometry *g, double
 
 /* ---- region growing ------------------------------------------------------ */
 
+/* Take pixel (r, c) into `region` if it is free, valid, brighter than
+ * `floor` and within the cone (axis s, cosine cos_radius). Sets *taken. */
+static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
+                                label_map *labels, uint8_t label, sunlit__region *region, int r,
+                                int c, const double s[3], double cos_radius, double floor,
+                                int *taken)
+{
+    int64_t index = (int64_t)r * map->width + c;
+    *taken = 0;
+    if (labels->label[index])
+        return SUNLIT_OK;
+    double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
+    if (!(y > floor))
+        return SUNLIT_OK;
+    double d[3];
+    pixel_direction(map->width, r, g, c, d);
+    if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
+        return SUNLIT_OK;
+    labels->label[index] = label;
+    *taken = 1;
+    return push_pixel(region, index);
+}
+
 /* Take every unassigned valid pixel above t3 within `radius` of the seed's
  * centre direction into `region`, and the ring of their neighbours, labelling
- * them `label`. Rows are scanned
- * over the band of elevations the cone can reach; in each row only the
- * columns the cone can reach (all of them when the cone holds a pole). */
+ * them `label`. Rows are scanned over the band of elevations the cone can
+ * reach; in each row only the columns the cone can reach (all of them when
+ * the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
                                  label_map *labels, uint8_t label, int64_t seed, double radius,
                                  double t3, sunlit__region *region)
@@ -213,6 +236,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         first = 0;
     if (last > labels->rows - 1)
         last = labels->rows - 1;
+    int taken;
     for (int r = first; r <= last; ++r) {
         /* cos(distance) = sin e sin e_s + cos e cos e_s cos(dphi) >= cos R
          * bounds |dphi| for this row's centre elevation. */
@@ -236,25 +260,16 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         }
         for (int cc = c0; cc <= c1; ++cc) {
             int c = ((cc % width) + width) % width;
-            int64_t index = (int64_t)r * width + c;
-            if (labels->label[index])
-                continue;
-            double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
-            if (!(y > t3))
-                continue;
-            double d[3];
-            pixel_direction(width, r, g, c, d);
-            if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
-                continue;
-            labels->label[index] = label;
-            sunlit_status status = push_pixel(region, index);
+            sunlit_status status =
+                take_pixel(map, g, labels, label, region, r, c, s, cos_radius, t3, &taken);
             if (status != SUNLIT_OK)
                 return status;
         }
     }
     /* One ring of neighbours more: the antialiased or blurred rim of a disc
      * falls below T3 pixel by pixel yet belongs to the source. With the
-     * surround fill a ring pixel of pure sky gives the source nothing. */
+     * surround fill a ring pixel of pure sky gives the source nothing. Any
+     * valid pixel qualifies (floor -1: zero luminance included). */
     int64_t core = region->count;
     for (int64_t i = 0; i < core; ++i) {
         int row = (int)(region->pixels[i] / width), column = (int)(region->pixels[i] % width);
@@ -264,16 +279,8 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
                 continue;
             for (int dc = -1; dc <= 1; ++dc) {
                 int c = ((column + dc) % width + width) % width;
-                int64_t index = (int64_t)r * width + c;
-                if (labels->label[index] ||
-                    sunlit__valid_luminance(map->rgb + (size_t)index * 3) < 0.0)
-                    continue;
-                double d[3];
-                pixel_direction(width, r, g, c, d);
-                if (d[0] * s[0] + d[1] * s[1] + d[2] * s[2] < cos_radius)
-                    continue;
-                labels->label[index] = label;
-                sunlit_status status = push_pixel(region, index);
+                sunlit_status status =
+                    take_pixel(map, g, labels, label, region, r, c, s, cos_radius, -0.5, &taken);
                 if (status != SUNLIT_OK)
                     return status;
             }

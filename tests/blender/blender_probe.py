@@ -1,0 +1,95 @@
+"""What the tests run inside Blender share: a world that shows a panorama
+through an Environment Texture behind a Mapping node, and a narrow camera
+that looks at the world along one direction with Cycles.
+
+Not a test itself (build.sh runs tests/blender/test_*.py only)."""
+
+import math
+import os
+
+import bpy
+import numpy as np
+from mathutils import Vector
+
+
+def show_world(panorama_path, rotation_z_deg=0.0, interpolation="Linear", name="sunlit-probe"):
+    """Make the scene's world show `panorama_path`, rotated about Z by the
+    Mapping node (type POINT). Returns the Environment Texture node."""
+    world = bpy.data.worlds.new(name)
+    bpy.context.scene.world = world
+    world.use_nodes = True
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    nodes.clear()
+    coordinates = nodes.new("ShaderNodeTexCoord")
+    mapping = nodes.new("ShaderNodeMapping")
+    mapping.vector_type = "POINT"
+    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_z_deg))
+    texture = nodes.new("ShaderNodeTexEnvironment")
+    texture.image = bpy.data.images.load(panorama_path)
+    texture.interpolation = interpolation
+    texture.projection = "EQUIRECTANGULAR"
+    background = nodes.new("ShaderNodeBackground")
+    background.inputs["Strength"].default_value = 1.0
+    output = nodes.new("ShaderNodeOutputWorld")
+    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
+    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
+    links.new(texture.outputs["Color"], background.inputs["Color"])
+    links.new(background.outputs["Background"], output.inputs["Surface"])
+    return texture
+
+
+def set_cycles(samples, width, height, filter_width=1.5):
+    """Cycles on the CPU, no denoising, float EXR output."""
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.cycles.filter_width = filter_width
+    scene.render.resolution_x = width
+    scene.render.resolution_y = height
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = False
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+
+
+def render(folder, name):
+    """Render the scene to folder/name.exr; the pixels as H x W x 3."""
+    from sunlit import native  # the tests put the add-on's folder on sys.path
+
+    scene = bpy.context.scene
+    scene.render.filepath = os.path.join(folder, name + ".exr")
+    bpy.ops.render.render(write_still=True)
+    return native.Image.load(scene.render.filepath).to_array()
+
+
+def look(direction, folder, name, fov_deg, frame):
+    """Render the world seen along `direction` by a frame x frame camera of
+    `fov_deg` at the origin, with nothing else in the scene (1 sample, no
+    pixel filter: each pixel shows the world along its centre ray)."""
+    scene = bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    data = bpy.data.cameras.new(name)
+    data.angle = math.radians(fov_deg)
+    camera = bpy.data.objects.new(name, data)
+    scene.collection.objects.link(camera)
+    scene.camera = camera
+    camera.rotation_mode = "QUATERNION"
+    camera.rotation_quaternion = Vector(direction).to_track_quat("-Z", "Y")
+    set_cycles(1, frame, frame, filter_width=0.01)
+    return render(folder, name)
+
+
+def bright_offset_deg(frame, threshold, fov_deg):
+    """Angle from the frame's centre to the centroid of the pixels whose
+    luminance exceeds `threshold`, degrees; None when there are none."""
+    size = frame.shape[1]
+    luminance = frame @ np.array([0.2126, 0.7152, 0.0722])
+    rows, cols = np.nonzero(luminance > threshold)
+    if rows.size == 0:
+        return None
+    focal = (size / 2) / math.tan(math.radians(fov_deg) / 2)
+    return math.degrees(math.atan(math.hypot(cols.mean() + 0.5 - size / 2,
+                                             rows.mean() + 0.5 - size / 2) / focal))
