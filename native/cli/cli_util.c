@@ -39,6 +39,15 @@ int cli_parse_int(const char *option, const char *text, int *out)
     return 0;
 }
 
+const char *cli_option_value(int argc, char **argv, int *i)
+{
+    if (*i + 1 >= argc) {
+        fprintf(stderr, "sunlit: %s needs a value\n", argv[*i]);
+        return NULL;
+    }
+    return argv[++*i];
+}
+
 void cli_report_failure(const char *command, sunlit_status status)
 {
     const char *message = sunlit_last_error();

@@ -15,6 +15,10 @@
 int cli_parse_double(const char *option, const char *text, double *out);
 int cli_parse_int(const char *option, const char *text, int *out);
 
+/* The value of option argv[*i]: advances *i and returns argv[*i + 1], or
+ * NULL with "sunlit: OPTION needs a value" on stderr. */
+const char *cli_option_value(int argc, char **argv, int *i);
+
 /* Report a library failure: "sunlit COMMAND: <message>" on stderr. */
 void cli_report_failure(const char *command, sunlit_status status);
 

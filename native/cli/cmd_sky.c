@@ -4,7 +4,7 @@
  * azimuth, or by a place and an instant (through the solar module).
  */
 #include "commands.h"
-#include "cli_util.h"
+#include "place_options.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -13,7 +13,8 @@ static void help(FILE *stream)
 {
     fprintf(stream,
             "usage: sunlit sky -o OUT.exr (--sun-elevation DEG --sun-azimuth DEG |\n"
-            "                  --lat DEG --lon DEG --time ISO8601) [options]\n\n"
+            "                  (--lat DEG --lon DEG | --location NAME) --time ISO8601)\n"
+            "                  [options]\n\n"
             "Renders the CIE standard general sky (CIE S 011/E:2003) as an equirectangular\n"
             "map in cd/m^2, scaled so its horizontal illuminance is the IES daylight\n"
             "model's, optionally with the sun disc carrying the IES direct normal\n"
@@ -21,9 +22,7 @@ static void help(FILE *stream)
             "  -o, --output FILE      the .exr to write (replaced atomically)\n"
             "  --sun-elevation DEG    sun elevation above the horizon, -90..90\n"
             "  --sun-azimuth DEG      sun azimuth from north towards east\n"
-            "  --lat DEG --lon DEG    observer (north, east positive) ...\n"
-            "  --time ISO8601         ... and instant, with its offset, e.g.\n"
-            "                         2003-10-17T12:30:30-07:00 (NREL SPA position)\n"
+
             "  --type N               CIE sky type 1..15 (default 12, the CIE clear sky)\n"
             "  --width W              map width, even, 8..65536 (default 1024); height W/2\n"
             "  --sun                  draw the sun disc (default: the sky alone)\n"
@@ -37,7 +36,9 @@ static void help(FILE *stream)
             "  --supersampling N      sky samples per pixel N x N, 1..16 (default 4)\n"
             "  --threads N            worker threads, 0 = all processors (default 0)\n"
             "  --json                 print one JSON object: levels, sun, measured map\n"
-            "  -h, --help             this text\n");
+            "  -h, --help             this text\n\n"
+            "The sun of a place and an instant (NREL SPA):\n%s",
+            place_options_help);
 }
 
 /* Day of the year (1..366) of a civil date, from Julian days so that every
@@ -63,12 +64,18 @@ int sunlit_cmd_sky(int argc, char **argv)
     sunlit_sky_render_params params;
     sunlit_sky_render_params_init(&params);
     params.include_sun = 0;
-    const char *output = NULL, *time_text = NULL, *condition_text = "clear";
-    int have_elevation = 0, have_azimuth = 0, have_lat = 0, have_lon = 0, have_day = 0;
+    const char *output = NULL, *condition_text = "clear";
+    int have_elevation = 0, have_azimuth = 0, have_day = 0;
     int json = 0;
-    double latitude = 0.0, longitude = 0.0;
+    place_options where;
+    place_options_init(&where);
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
+        int used = place_options_parse(&where, argc, argv, &i);
+        if (used < 0)
+            return 2;
+        if (used)
+            continue;
         const char *value = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -98,15 +105,7 @@ int sunlit_cmd_sky(int argc, char **argv)
         } else if (!strcmp(a, "--sun-azimuth")) {
             have_azimuth = 1;
             bad = cli_parse_double(a, value, &params.sun_azimuth_deg);
-        } else if (!strcmp(a, "--lat")) {
-            have_lat = 1;
-            bad = cli_parse_double(a, value, &latitude);
-        } else if (!strcmp(a, "--lon")) {
-            have_lon = 1;
-            bad = cli_parse_double(a, value, &longitude);
-        } else if (!strcmp(a, "--time"))
-            time_text = value;
-        else if (!strcmp(a, "--type"))
+        } else if (!strcmp(a, "--type"))
             bad = cli_parse_int(a, value, &params.cie_type);
         else if (!strcmp(a, "--width"))
             bad = cli_parse_int(a, value, &params.width);
@@ -149,11 +148,10 @@ int sunlit_cmd_sky(int argc, char **argv)
         return 2;
     }
     int by_angles = have_elevation || have_azimuth;
-    int by_place = have_lat || have_lon || time_text;
-    if (by_angles == by_place || (by_angles && !(have_elevation && have_azimuth)) ||
-        (by_place && !(have_lat && have_lon && time_text))) {
-        fprintf(stderr, "sunlit sky: give either --sun-elevation and --sun-azimuth, or --lat, "
-                        "--lon and --time\n");
+    int by_place = place_options_given(&where);
+    if (by_angles == by_place || (by_angles && !(have_elevation && have_azimuth))) {
+        fprintf(stderr, "sunlit sky: give either --sun-elevation and --sun-azimuth, or a place "
+                        "(--lat and --lon, or --location) and --time\n");
         return 2;
     }
 
@@ -161,16 +159,10 @@ int sunlit_cmd_sky(int argc, char **argv)
     sunlit_datetime when;
     sunlit_sun_position position;
     if (by_place) {
-        status = sunlit_datetime_parse(time_text, &when);
-        if (status != SUNLIT_OK) {
-            cli_report_failure("sky", status);
+        if (place_options_resolve("sky", &where))
             return 2;
-        }
-        sunlit_solar_params solar;
-        sunlit_solar_params_init(&solar);
-        solar.latitude_deg = latitude;
-        solar.longitude_deg = longitude;
-        status = sunlit_sun_position_compute(&solar, &when, &position);
+        when = where.when;
+        status = sunlit_sun_position_compute(&where.solar, &when, &position);
         if (status != SUNLIT_OK) {
             cli_report_failure("sky", status);
             return 2;
@@ -217,9 +209,9 @@ int sunlit_cmd_sky(int argc, char **argv)
         cJSON *sun = cJSON_AddObjectToObject(root, "sun");
         cJSON_AddStringToObject(sun, "from", by_place ? "solar_position" : "given");
         if (by_place) {
-            cJSON_AddStringToObject(sun, "time", time_text);
-            cli_json_add_number(sun, "latitude_deg", latitude);
-            cli_json_add_number(sun, "longitude_deg", longitude);
+            cJSON_AddStringToObject(sun, "time", where.time_text);
+            cli_json_add_number(sun, "latitude_deg", where.solar.latitude_deg);
+            cli_json_add_number(sun, "longitude_deg", where.solar.longitude_deg);
             cli_json_add_number(sun, "zenith_deg", position.zenith_deg);
         }
         cli_json_add_number(sun, "elevation_deg", params.sun_elevation_deg);

@@ -4,7 +4,7 @@
  * the list of built-in places.
  */
 #include "commands.h"
-#include "cli_util.h"
+#include "place_options.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -20,21 +20,11 @@ static void help(FILE *stream)
             "(Reda & Andreas 2004), with refraction, and the local date's sunrise,\n"
             "transit and sunset. Azimuth is from north towards east, as for an unrotated\n"
             "panorama (+Y north, +X east).\n\n"
-            "  --lat DEG           latitude, north positive, -90..90\n"
-            "  --lon DEG           longitude, east positive, -180..180\n"
-            "  --location NAME     a built-in place: sets latitude, longitude, elevation\n"
-            "                      (explicit --lat/--lon/--elevation win); with it --time\n"
-            "                      may omit its offset (the place's standard time is used)\n"
-            "  --time ISO8601      the instant with its UTC offset, e.g.\n"
-            "                      2003-10-17T12:30:30-07:00, 2003-10-17T19:30:30Z\n"
-            "  --elevation M       height above sea level, m (default 0)\n"
-            "  --pressure MBAR     mean air pressure, for refraction (default 1013.25)\n"
-            "  --temperature C     mean air temperature, for refraction (default 15)\n"
-            "  --delta-t S         TT - UT, seconds (default 69, right for 2020-2026)\n"
-            "  --refraction DEG    refraction at the horizon for rise/set (default 0.5667)\n"
+            "%s"
             "  --list-locations    print the built-in places and exit\n"
             "  --json              one JSON object per line\n"
-            "  -h, --help          this text\n");
+            "  -h, --help          this text\n",
+            place_options_help);
 }
 
 static int list_locations(int json)
@@ -91,117 +81,44 @@ static int local_event(const sunlit_datetime *date, double hours, char *text, si
     return 0;
 }
 
-/* Parse --time; with a place, a time without an offset takes the place's
- * standard offset. */
-static sunlit_status parse_time(const char *text, const sunlit_location *place,
-                                sunlit_datetime *out)
-{
-    sunlit_status status = sunlit_datetime_parse(text, out);
-    if (status == SUNLIT_OK || !place || strlen(text) > 200)
-        return status;
-    char first_error[1024];
-    snprintf(first_error, sizeof first_error, "%s", sunlit_last_error());
-    double offset = place->utc_offset_hours;
-    int minutes = (int)floor(fabs(offset) * 60.0 + 0.5);
-    char with_zone[256];
-    snprintf(with_zone, sizeof with_zone, "%s%c%02d:%02d", text, offset < 0 ? '-' : '+',
-             minutes / 60, minutes % 60);
-    if (sunlit_datetime_parse(with_zone, out) == SUNLIT_OK)
-        return SUNLIT_OK;
-    /* Report the problem of the text as given. */
-    sunlit_datetime ignored;
-    return sunlit_datetime_parse(text, &ignored);
-}
-
 int sunlit_cmd_sunpos(int argc, char **argv)
 {
-    sunlit_solar_params params;
-    sunlit_solar_params_init(&params);
-    const char *time_text = NULL, *location_name = NULL;
-    int have_lat = 0, have_lon = 0, have_elevation = 0, json = 0, list = 0;
-    double latitude = 0.0, longitude = 0.0, elevation = 0.0;
+    place_options where;
+    place_options_init(&where);
+    int json = 0, list = 0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
-        const char *value = i + 1 < argc ? argv[i + 1] : NULL;
-        int bad = 0;
+        int used = place_options_parse(&where, argc, argv, &i);
+        if (used < 0)
+            return 2;
+        if (used)
+            continue;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             help(stdout);
             return 0;
         } else if (!strcmp(a, "--json")) {
             json = 1;
-            continue;
         } else if (!strcmp(a, "--list-locations")) {
             list = 1;
-            continue;
-        }
-        if (a[0] != '-' || a[1] == '\0') {
-            fprintf(stderr, "sunlit sunpos: unexpected argument '%s'\n", a);
+        } else {
+            fprintf(stderr, "sunlit sunpos: unknown option or argument '%s'\n", a);
             return 2;
         }
-        if (!value) {
-            fprintf(stderr, "sunlit sunpos: %s needs a value\n", a);
-            return 2;
-        }
-        ++i;
-        if (!strcmp(a, "--lat"))
-            bad = cli_parse_double(a, value, &latitude), have_lat = 1;
-        else if (!strcmp(a, "--lon"))
-            bad = cli_parse_double(a, value, &longitude), have_lon = 1;
-        else if (!strcmp(a, "--elevation"))
-            bad = cli_parse_double(a, value, &elevation), have_elevation = 1;
-        else if (!strcmp(a, "--time"))
-            time_text = value;
-        else if (!strcmp(a, "--location"))
-            location_name = value;
-        else if (!strcmp(a, "--pressure"))
-            bad = cli_parse_double(a, value, &params.pressure_mbar);
-        else if (!strcmp(a, "--temperature"))
-            bad = cli_parse_double(a, value, &params.temperature_c);
-        else if (!strcmp(a, "--delta-t"))
-            bad = cli_parse_double(a, value, &params.delta_t_s);
-        else if (!strcmp(a, "--refraction"))
-            bad = cli_parse_double(a, value, &params.atmos_refraction_deg);
-        else {
-            fprintf(stderr, "sunlit sunpos: unknown option '%s'\n", a);
-            return 2;
-        }
-        if (bad)
-            return 2;
     }
     if (list)
         return list_locations(json);
-
-    sunlit_location place;
-    int have_place = 0;
-    if (location_name) {
-        sunlit_status status = sunlit_location_find(location_name, &place);
-        if (status != SUNLIT_OK) {
-            cli_report_failure("sunpos", status);
-            return 2;
-        }
-        have_place = 1;
-        params.latitude_deg = place.latitude_deg;
-        params.longitude_deg = place.longitude_deg;
-        params.elevation_m = place.elevation_m;
-    }
-    if (have_lat)
-        params.latitude_deg = latitude;
-    if (have_lon)
-        params.longitude_deg = longitude;
-    if (have_elevation)
-        params.elevation_m = elevation;
-    if (!time_text || (!have_place && !(have_lat && have_lon))) {
-        fprintf(stderr, "sunlit sunpos: give --time and either --lat and --lon or --location\n");
+    if (place_options_resolve("sunpos", &where)) {
         help(stderr);
         return 2;
     }
+    const sunlit_solar_params params = where.solar;
+    const sunlit_datetime when = where.when;
+    const int have_place = where.have_place;
+    const sunlit_location place = where.place;
 
-    sunlit_datetime when;
-    sunlit_status status = parse_time(time_text, have_place ? &place : NULL, &when);
     sunlit_sun_position sun;
     sunlit_sun_day day;
-    if (status == SUNLIT_OK)
-        status = sunlit_sun_position_compute(&params, &when, &sun);
+    sunlit_status status = sunlit_sun_position_compute(&params, &when, &sun);
     if (status == SUNLIT_OK)
         status = sunlit_sun_day_compute(&params, &when, &day);
     if (status != SUNLIT_OK) {

@@ -29,11 +29,9 @@ int map_options_parse(map_options *options, int argc, char **argv, int *i)
                       !strcmp(name, "--fill") || !strcmp(name, "--nits-per-unit");
     if (!takes_value)
         return 0;
-    if (*i + 1 >= argc) {
-        fprintf(stderr, "sunlit: %s needs a value\n", name);
+    const char *value = cli_option_value(argc, argv, i);
+    if (!value)
         return -1;
-    }
-    const char *value = argv[++*i];
     sunlit_detect_params *d = &options->detect;
     if (!strcmp(name, "--t1-factor"))
         return cli_parse_double(name, value, &d->t1_factor) ? -1 : 1;
