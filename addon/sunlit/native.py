@@ -211,6 +211,53 @@ _DECLARATIONS = {
     "sunlit_location_count": (_c_int, []),
     "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
     "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
+    # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
+    # is _BrdfModelParams in the brdf section at the end of this file)
+    "sunlit_brdf_create": (_c_int, [_c_int, _c_double_p, _c_int, _c_double_p,
+                                    _c_int, _c_double_p,
+                                    ctypes.POINTER(_c_void_p)]),
+    "sunlit_brdf_destroy": (None, [_c_void_p]),
+    "sunlit_brdf_default_axes": (_c_int, [_c_int, _c_int, _c_int, _c_double_p,
+                                          _c_double_p, _c_double_p]),
+    "sunlit_brdf_axis_size": (_c_int, [_c_void_p, _c_int]),
+    "sunlit_brdf_axis_values": (_c_int, [_c_void_p, _c_int, _c_double_p,
+                                         _c_int, ctypes.POINTER(_c_int)]),
+    "sunlit_brdf_memory_bytes": (ctypes.c_size_t, [_c_void_p]),
+    "sunlit_brdf_set_value": (_c_int, [_c_void_p, _c_int, _c_int, _c_int,
+                                       _c_double * 3]),
+    "sunlit_brdf_get_value": (_c_int, [_c_void_p, _c_int, _c_int, _c_int,
+                                       _c_double * 3]),
+    "sunlit_brdf_set_values": (_c_int, [_c_void_p, _c_double_p,
+                                        ctypes.c_size_t]),
+    "sunlit_brdf_prepare": (_c_int, [_c_void_p]),
+    "sunlit_brdf_evaluate": (None, [_c_void_p, _c_double * 3, _c_double * 3,
+                                    _c_double * 3]),
+    "sunlit_brdf_evaluate_angles": (None, [_c_void_p, _c_double, _c_double,
+                                           _c_double, _c_double * 3]),
+    "sunlit_brdf_directions_to_angles": (None, [_c_double * 3, _c_double * 3,
+                                                _c_double_p, _c_double_p,
+                                                _c_double_p]),
+    "sunlit_brdf_angles_to_directions": (None, [_c_double, _c_double,
+                                                _c_double, _c_double * 3,
+                                                _c_double * 3]),
+    "sunlit_brdf_sample": (_c_int, [_c_void_p, _c_double * 3, _c_double,
+                                    _c_double, _c_double * 3, _c_double_p,
+                                    _c_double * 3]),
+    "sunlit_brdf_pdf": (_c_int, [_c_void_p, _c_double * 3, _c_double * 3,
+                                 _c_double_p]),
+    "sunlit_brdf_albedo": (_c_int, [_c_void_p, _c_double, _c_double * 3]),
+    "sunlit_brdf_reciprocity_error": (_c_int, [_c_void_p, _c_double_p]),
+    "sunlit_brdf_load_ddr": (_c_int, [_c_char_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_brdf_save_ddr": (_c_int, [_c_void_p, _c_char_p]),
+    "sunlit_brdf_load_merl": (_c_int, [_c_char_p, _c_int, _c_int, _c_int,
+                                       ctypes.POINTER(_c_void_p)]),
+    "sunlit_brdf_model_params_init": (None, [_c_void_p]),
+    "sunlit_brdf_model_evaluate": (_c_int, [_c_void_p, _c_double * 3,
+                                            _c_double * 3, _c_double * 3]),
+    "sunlit_brdf_model_albedo": (_c_int, [_c_void_p, _c_double,
+                                          _c_double * 3]),
+    "sunlit_brdf_bake": (_c_int, [_c_void_p, _c_int, _c_int, _c_int,
+                                  ctypes.POINTER(_c_void_p)]),
 }
 
 
@@ -797,3 +844,221 @@ def find_location(name):
     _check(library().sunlit_location_find(str(name).encode(),
                                           ctypes.byref(out)))
     return _location_dict(out)
+
+
+# ---- brdf ----------------------------------------------------------------------
+
+BRDF_MODELS = {"lambert": 0, "ggx-conductor": 1, "ggx-dielectric": 2,
+               "car-paint": 3}
+
+
+class _BrdfModelParams(ctypes.Structure):
+    _fields_ = [("model", _c_int), ("albedo_rgb", _c_double * 3),
+                ("roughness", _c_double), ("ior_n", _c_double * 3),
+                ("ior_k", _c_double * 3), ("ior", _c_double),
+                ("coat_ior", _c_double), ("coat_roughness", _c_double),
+                ("flake_rgb", _c_double * 3), ("flake_rgb_far", _c_double * 3),
+                ("flake_roughness", _c_double), ("flake_weight", _c_double),
+                ("pearlescent", _c_int)]
+
+
+def brdf_model_params(model="lambert", **fields):
+    """A sunlit_brdf_model_params with the library's defaults, the model
+    named as in BRDF_MODELS and any field given by keyword (RGB fields take
+    three numbers)."""
+    params = _BrdfModelParams()
+    library().sunlit_brdf_model_params_init(ctypes.byref(params))
+    if model not in BRDF_MODELS:
+        raise ValueError("unknown BRDF model %r (expected one of %s)"
+                         % (model, ", ".join(BRDF_MODELS)))
+    params.model = BRDF_MODELS[model]
+    for name, value in fields.items():
+        if not hasattr(params, name) or name == "model":
+            raise ValueError("unknown BRDF model parameter %r" % name)
+        current = getattr(params, name)
+        if isinstance(current, ctypes.Array):
+            setattr(params, name, (_c_double * 3)(*[float(v) for v in value]))
+        elif isinstance(current, int):
+            setattr(params, name, int(value))
+        else:
+            setattr(params, name, float(value))
+    return params
+
+
+def _vec3(values):
+    return (_c_double * 3)(*[float(v) for v in values])
+
+
+def brdf_directions_to_angles(wi, wo):
+    """(sigma, theta, phi) in degrees of a pair of directions (local frame,
+    normal +z), the paper's table coordinates."""
+    s, t, f = _c_double(), _c_double(), _c_double()
+    library().sunlit_brdf_directions_to_angles(
+        _vec3(wi), _vec3(wo), ctypes.byref(s), ctypes.byref(t), ctypes.byref(f))
+    return s.value, t.value, f.value
+
+
+def brdf_angles_to_directions(sigma_deg, theta_deg, phi_deg):
+    """(w_i, w_o) as numpy arrays for table coordinates in degrees."""
+    wi, wo = (_c_double * 3)(), (_c_double * 3)()
+    library().sunlit_brdf_angles_to_directions(sigma_deg, theta_deg, phi_deg,
+                                               wi, wo)
+    return np.array(wi[:]), np.array(wo[:])
+
+
+def brdf_model_evaluate(params, wi, wo):
+    """pi f_r (RGB) of an analytic model (see brdf_model_params)."""
+    out = (_c_double * 3)()
+    _check(library().sunlit_brdf_model_evaluate(ctypes.byref(params),
+                                                _vec3(wi), _vec3(wo), out))
+    return np.array(out[:])
+
+
+def brdf_model_albedo(params, sigma_deg):
+    out = (_c_double * 3)()
+    _check(library().sunlit_brdf_model_albedo(ctypes.byref(params),
+                                              float(sigma_deg), out))
+    return np.array(out[:])
+
+
+class Brdf:
+    """A sunlit_brdf table of pi f_r over (sigma, theta, phi). Build one with
+    Brdf.create(sigma, theta, phi), Brdf.bake(model, resolution, **params),
+    Brdf.load_ddr(path) or Brdf.load_merl(path, resolution)."""
+
+    def __init__(self, handle):
+        self._handle = _c_void_p(handle)
+
+    @classmethod
+    def create(cls, sigma_deg, theta_deg, phi_deg):
+        axes = [np.ascontiguousarray(a, dtype=np.float64)
+                for a in (sigma_deg, theta_deg, phi_deg)]
+        handle = _c_void_p()
+        _check(library().sunlit_brdf_create(
+            len(axes[0]), axes[0].ctypes.data_as(_c_double_p),
+            len(axes[1]), axes[1].ctypes.data_as(_c_double_p),
+            len(axes[2]), axes[2].ctypes.data_as(_c_double_p),
+            ctypes.byref(handle)))
+        return cls(handle.value)
+
+    @classmethod
+    def bake(cls, model="lambert", resolution=32, **params):
+        if isinstance(model, _BrdfModelParams):
+            p = model
+        else:
+            p = brdf_model_params(model, **params)
+        n = resolution if isinstance(resolution, (tuple, list)) else (resolution,) * 3
+        handle = _c_void_p()
+        _check(library().sunlit_brdf_bake(ctypes.byref(p), int(n[0]), int(n[1]),
+                                          int(n[2]), ctypes.byref(handle)))
+        return cls(handle.value)
+
+    @classmethod
+    def load_ddr(cls, path):
+        handle = _c_void_p()
+        _check(library().sunlit_brdf_load_ddr(_path_bytes(path),
+                                              ctypes.byref(handle)))
+        return cls(handle.value)
+
+    @classmethod
+    def load_merl(cls, path, resolution=32):
+        n = resolution if isinstance(resolution, (tuple, list)) else (resolution,) * 3
+        handle = _c_void_p()
+        _check(library().sunlit_brdf_load_merl(_path_bytes(path), int(n[0]),
+                                               int(n[1]), int(n[2]),
+                                               ctypes.byref(handle)))
+        return cls(handle.value)
+
+    def close(self):
+        if self._handle and self._handle.value:
+            library().sunlit_brdf_destroy(self._handle)
+        self._handle = _c_void_p()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the process frees it
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def axis(self, which):
+        """Axis 0 (sigma), 1 (theta) or 2 (phi) in degrees, as numpy."""
+        count = _c_int()
+        _check(library().sunlit_brdf_axis_values(self._handle, which, None, 0,
+                                                 ctypes.byref(count)))
+        out = np.zeros(count.value)
+        _check(library().sunlit_brdf_axis_values(
+            self._handle, which, out.ctypes.data_as(_c_double_p), count.value,
+            ctypes.byref(count)))
+        return out
+
+    @property
+    def shape(self):
+        lib = library()
+        return tuple(lib.sunlit_brdf_axis_size(self._handle, a) for a in range(3))
+
+    @property
+    def memory_bytes(self):
+        return library().sunlit_brdf_memory_bytes(self._handle)
+
+    def values(self):
+        """All nodes, an n_sigma x n_theta x n_phi x 3 array of pi f_r."""
+        ns, nt, np_ = self.shape
+        out = np.zeros((ns, nt, np_, 3))
+        rgb = (_c_double * 3)()
+        lib = library()
+        for i in range(ns):
+            for j in range(nt):
+                for k in range(np_):
+                    _check(lib.sunlit_brdf_get_value(self._handle, i, j, k, rgb))
+                    out[i, j, k] = rgb[:]
+        return out
+
+    def set_values(self, values):
+        """Replace every node (same shape as values()); prepares sampling."""
+        flat = np.ascontiguousarray(values, dtype=np.float64).ravel()
+        _check(library().sunlit_brdf_set_values(
+            self._handle, flat.ctypes.data_as(_c_double_p), flat.size))
+
+    def save_ddr(self, path):
+        _check(library().sunlit_brdf_save_ddr(self._handle, _path_bytes(path)))
+
+    def evaluate(self, wi, wo):
+        out = (_c_double * 3)()
+        library().sunlit_brdf_evaluate(self._handle, _vec3(wi), _vec3(wo), out)
+        return np.array(out[:])
+
+    def evaluate_angles(self, sigma_deg, theta_deg, phi_deg):
+        out = (_c_double * 3)()
+        library().sunlit_brdf_evaluate_angles(self._handle, sigma_deg, theta_deg,
+                                              phi_deg, out)
+        return np.array(out[:])
+
+    def sample(self, wi, u1, u2):
+        """(w_o, pdf_w, pi f_r) for uniform numbers u1, u2 in [0, 1)."""
+        wo, value, pdf = (_c_double * 3)(), (_c_double * 3)(), _c_double()
+        _check(library().sunlit_brdf_sample(self._handle, _vec3(wi), u1, u2, wo,
+                                            ctypes.byref(pdf), value))
+        return np.array(wo[:]), pdf.value, np.array(value[:])
+
+    def pdf(self, wi, wo):
+        pdf = _c_double()
+        _check(library().sunlit_brdf_pdf(self._handle, _vec3(wi), _vec3(wo),
+                                         ctypes.byref(pdf)))
+        return pdf.value
+
+    def albedo(self, sigma_deg):
+        out = (_c_double * 3)()
+        _check(library().sunlit_brdf_albedo(self._handle, float(sigma_deg), out))
+        return np.array(out[:])
+
+    def reciprocity_error(self):
+        error = _c_double()
+        _check(library().sunlit_brdf_reciprocity_error(self._handle,
+                                                       ctypes.byref(error)))
+        return error.value

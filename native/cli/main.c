@@ -20,6 +20,7 @@ static const command commands[] = {
     {"extract", sunlit_cmd_extract, "write the residual map, the sources and an overlay"},
     {"sky", sunlit_cmd_sky, "write a CIE sky panorama in cd/m^2 scaled to IES daylight"},
     {"sunpos", sunlit_cmd_sunpos, "sun position (NREL SPA), sunrise, transit, sunset; places"},
+    {"brdf", sunlit_cmd_brdf, "tabular BRDFs: info, bake, convert (MERL), plot"},
 };
 
 static void usage(FILE *stream)

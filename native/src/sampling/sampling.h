@@ -1,0 +1,105 @@
+/*
+ * sampling.h — piecewise-constant 1D and 2D distributions and the warps
+ * that turn uniform numbers into directions. Pure math: no I/O, no state
+ * beyond the tables a caller builds. Internal to the library (sunlit__*);
+ * the renderer and the brdf module use it.
+ *
+ * The construction is the classic one of Pharr, Jakob, Humphreys,
+ * "Physically Based Rendering", 3rd ed., section 13.6.7 (a marginal
+ * distribution over rows and one conditional distribution per row), written
+ * here for arbitrary non-negative cell weights.
+ */
+#ifndef SUNLIT_SAMPLING_H
+#define SUNLIT_SAMPLING_H
+
+#include "../core/core.h"
+
+#include <stddef.h>
+
+/* A discrete distribution over n cells with weights w[k] >= 0, seen either
+ * as discrete (cell k with probability w[k] / sum) or as a piecewise-constant
+ * density over [0, 1) with n equal cells. */
+typedef struct sunlit__distribution_1d {
+    int count;
+    double *weight; /* count values, as given */
+    double *cdf;    /* count + 1 values, cdf[0] = 0, cdf[count] = 1 */
+    double total;   /* sum of the weights before normalisation */
+} sunlit__distribution_1d;
+
+/* Build from count >= 1 weights (finite, >= 0). All-zero weights give the
+ * uniform distribution (total = 0 tells the caller). Fails with
+ * SUNLIT_ERROR_INVALID_ARGUMENT on a negative or non-finite weight and
+ * SUNLIT_ERROR_OUT_OF_MEMORY. */
+sunlit_status sunlit__distribution_1d_init(sunlit__distribution_1d *d, const double *weights,
+                                           int count);
+void sunlit__distribution_1d_free(sunlit__distribution_1d *d);
+
+/* Probability of cell k (0 outside [0, count)). */
+double sunlit__distribution_1d_pmf(const sunlit__distribution_1d *d, int k);
+
+/* Draw a cell from u in [0, 1): returns k with cdf[k] <= u < cdf[k+1] (cells
+ * of zero probability are never returned), and the position of u inside
+ * that cell's cdf interval, uniform in [0, 1), in *u_remapped (may be NULL). */
+int sunlit__distribution_1d_sample_discrete(const sunlit__distribution_1d *d, double u,
+                                            double *u_remapped);
+
+/* The continuous view over [0, 1): x = (k + u_remapped) / count, *pdf the
+ * density at x (count * pmf(k)). */
+double sunlit__distribution_1d_sample_continuous(const sunlit__distribution_1d *d, double u,
+                                                 double *pdf);
+double sunlit__distribution_1d_pdf(const sunlit__distribution_1d *d, double x);
+
+/* The inverse of sample_continuous: the u that maps to x in [0, 1]. */
+double sunlit__distribution_1d_invert(const sunlit__distribution_1d *d, double x);
+
+/* rows x columns cells, weights row-major (weight[row * columns + column]). */
+typedef struct sunlit__distribution_2d {
+    int rows, columns;
+    sunlit__distribution_1d marginal;     /* over rows, weight = row sum */
+    sunlit__distribution_1d *conditional; /* one per row, over columns */
+} sunlit__distribution_2d;
+
+sunlit_status sunlit__distribution_2d_init(sunlit__distribution_2d *d, const double *weights,
+                                           int rows, int columns);
+void sunlit__distribution_2d_free(sunlit__distribution_2d *d);
+
+/* Discrete: cell (row, column) from (u0, u1), with the in-cell remainders in
+ * rem[2] (uniform in [0, 1)^2) and the cell's probability as return value
+ * through *pmf. */
+void sunlit__distribution_2d_sample_discrete(const sunlit__distribution_2d *d, double u0,
+                                             double u1, int *row, int *column, double rem[2],
+                                             double *pmf);
+double sunlit__distribution_2d_pmf(const sunlit__distribution_2d *d, int row, int column);
+
+/* Continuous over [0, 1)^2: x[0] along rows, x[1] along columns; density
+ * with respect to area in the unit square. */
+void sunlit__distribution_2d_sample_continuous(const sunlit__distribution_2d *d, double u0,
+                                               double u1, double x[2], double *pdf);
+double sunlit__distribution_2d_pdf(const sunlit__distribution_2d *d, const double x[2]);
+/* The inverse of sample_continuous. */
+void sunlit__distribution_2d_invert(const sunlit__distribution_2d *d, const double x[2],
+                                    double u[2]);
+
+/* ---- warps: [0, 1)^2 to directions, with pdf per unit solid angle ------- */
+
+/* Uniform on the unit sphere: pdf_w = 1 / (4 pi). */
+void sunlit__warp_uniform_sphere(double u0, double u1, double w[3]);
+double sunlit__warp_uniform_sphere_pdf_w(void);
+
+/* Uniform on the hemisphere z >= 0: pdf_w = 1 / (2 pi). */
+void sunlit__warp_uniform_hemisphere(double u0, double u1, double w[3]);
+double sunlit__warp_uniform_hemisphere_pdf_w(const double w[3]);
+
+/* Cosine-weighted on z >= 0 (Malley's method: a uniform disc lifted to the
+ * hemisphere, PBRT 3rd ed. 13.6.3): pdf_w = cos(theta) / pi. The inverse
+ * returns the (u0, u1) that map to w. */
+void sunlit__warp_cosine_hemisphere(double u0, double u1, double w[3]);
+double sunlit__warp_cosine_hemisphere_pdf_w(const double w[3]);
+void sunlit__warp_cosine_hemisphere_invert(const double w[3], double u[2]);
+
+/* Concentric square-to-disc map of Shirley and Chiu 1997 ("A low distortion
+ * map between disk and square") and its inverse. */
+void sunlit__warp_concentric_disc(double u0, double u1, double p[2]);
+void sunlit__warp_concentric_disc_invert(const double p[2], double u[2]);
+
+#endif

@@ -1,0 +1,249 @@
+/*
+ * test_sampling.c — the sampling module: 1D/2D piecewise-constant
+ * distributions and the warps. Its functions are internal (not exported by
+ * the shared library), so the module's sources are compiled into this test
+ * directly; the module is pure math and needs only core's error helpers.
+ */
+#include "../../native/src/core/status.c"
+#include "../../native/src/sampling/distribution.c"
+#include "../../native/src/sampling/warp.c"
+
+#include "check.h"
+#include "chi2.h"
+
+#include <stdlib.h>
+
+/* Significance 1e-2 shared by the chi-square tests below (Bonferroni). */
+#define CHI2_TESTS 6
+#define CHI2_ALPHA (0.01 / CHI2_TESTS)
+
+static void test_1d(void)
+{
+    const double w[6] = {1.0, 0.0, 3.0, 2.0, 0.0, 0.5};
+    sunlit__distribution_1d d;
+    CHECK_OK(sunlit__distribution_1d_init(&d, w, 6));
+    CHECK_NEAR(d.total, 6.5, 1e-12);
+    double pmf_sum = 0.0;
+    for (int k = 0; k < 6; ++k) {
+        CHECK_NEAR(sunlit__distribution_1d_pmf(&d, k), w[k] / 6.5, 1e-12);
+        pmf_sum += sunlit__distribution_1d_pmf(&d, k);
+    }
+    CHECK_NEAR(pmf_sum, 1.0, 1e-12);
+    /* Zero-weight cells are never drawn, even at their cdf boundaries. */
+    for (int k = 0; k <= 6; ++k) {
+        int cell = sunlit__distribution_1d_sample_discrete(&d, d.cdf[k], NULL);
+        CHECK(cell != 1 && cell != 4);
+    }
+    CHECK(sunlit__distribution_1d_sample_discrete(&d, 1.0, NULL) == 5);
+    /* invert(sample(u)) = u, and the continuous pdf integrates to 1. */
+    double worst = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+        double u = (i + 0.37) / 1000.0, pdf;
+        double x = sunlit__distribution_1d_sample_continuous(&d, u, &pdf);
+        CHECK(pdf > 0.0);
+        CHECK_NEAR(pdf, sunlit__distribution_1d_pdf(&d, x), 1e-12);
+        worst = fmax(worst, fabs(sunlit__distribution_1d_invert(&d, x) - u));
+    }
+    CHECK(worst < 1e-12);
+    double integral = 0.0;
+    for (int i = 0; i < 6000; ++i)
+        integral += sunlit__distribution_1d_pdf(&d, (i + 0.5) / 6000.0) / 6000.0;
+    CHECK_NEAR(integral, 1.0, 1e-12);
+
+    /* Chi-square of the discrete sampler. */
+    test_rng rng = {0x1234567ULL};
+    double observed[6] = {0}, expected[6];
+    const int n = 200000;
+    for (int i = 0; i < n; ++i)
+        observed[sunlit__distribution_1d_sample_discrete(&d, test_rng_next(&rng), NULL)] += 1.0;
+    for (int k = 0; k < 6; ++k)
+        expected[k] = n * w[k] / 6.5;
+    CHECK(observed[1] == 0.0 && observed[4] == 0.0);
+    double p = test_chi2_pvalue(observed, expected, 6, NULL);
+    printf("1d chi2 p = %.4f\n", p);
+    CHECK(p > CHI2_ALPHA);
+
+    /* Bad weights are refused, all-zero weights become uniform. */
+    const double bad[2] = {1.0, -1.0}, zero[3] = {0, 0, 0};
+    sunlit__distribution_1d e;
+    CHECK_STATUS(sunlit__distribution_1d_init(&e, bad, 2), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(sunlit__distribution_1d_init(&e, zero, 3));
+    CHECK_NEAR(sunlit__distribution_1d_pmf(&e, 1), 1.0 / 3.0, 1e-12);
+    sunlit__distribution_1d_free(&e);
+    sunlit__distribution_1d_free(&d);
+}
+
+static void test_2d(void)
+{
+    enum { R = 7, C = 5 };
+    double w[R * C];
+    test_rng rng = {0xC0FFEEULL};
+    for (int k = 0; k < R * C; ++k)
+        w[k] = (k % 6 == 0) ? 0.0 : test_rng_next(&rng) * 3.0;
+    sunlit__distribution_2d d;
+    CHECK_OK(sunlit__distribution_2d_init(&d, w, R, C));
+    double total = 0.0;
+    for (int k = 0; k < R * C; ++k)
+        total += w[k];
+    double sum = 0.0;
+    for (int r = 0; r < R; ++r)
+        for (int c = 0; c < C; ++c) {
+            CHECK_NEAR(sunlit__distribution_2d_pmf(&d, r, c), w[r * C + c] / total, 1e-12);
+            sum += sunlit__distribution_2d_pmf(&d, r, c);
+        }
+    CHECK_NEAR(sum, 1.0, 1e-12);
+    /* Round trip and pdf consistency. */
+    double worst = 0.0;
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 40; ++j) {
+            double u0 = (i + 0.5) / 40.0, u1 = (j + 0.25) / 40.0, x[2], pdf, u[2];
+            sunlit__distribution_2d_sample_continuous(&d, u0, u1, x, &pdf);
+            CHECK(pdf > 0.0);
+            CHECK_NEAR(pdf, sunlit__distribution_2d_pdf(&d, x), 1e-9);
+            sunlit__distribution_2d_invert(&d, x, u);
+            worst = fmax(worst, fmax(fabs(u[0] - u0), fabs(u[1] - u1)));
+        }
+    CHECK(worst < 1e-9);
+    /* The continuous pdf integrates to 1 over the unit square. */
+    double integral = 0.0;
+    for (int i = 0; i < 350; ++i)
+        for (int j = 0; j < 250; ++j) {
+            double x[2] = {(i + 0.5) / 350.0, (j + 0.5) / 250.0};
+            integral += sunlit__distribution_2d_pdf(&d, x) / (350.0 * 250.0);
+        }
+    CHECK_NEAR(integral, 1.0, 1e-9);
+    /* Chi-square on the cells. */
+    double observed[R * C] = {0}, expected[R * C];
+    const int n = 300000;
+    for (int i = 0; i < n; ++i) {
+        int r, c;
+        double rem[2];
+        sunlit__distribution_2d_sample_discrete(&d, test_rng_next(&rng), test_rng_next(&rng), &r,
+                                                &c, rem, NULL);
+        CHECK(rem[0] >= 0.0 && rem[0] < 1.0 && rem[1] >= 0.0 && rem[1] < 1.0);
+        observed[r * C + c] += 1.0;
+    }
+    for (int k = 0; k < R * C; ++k) {
+        expected[k] = n * w[k] / total;
+        if (w[k] == 0.0)
+            CHECK(observed[k] == 0.0);
+    }
+    double p = test_chi2_pvalue(observed, expected, R * C, NULL);
+    printf("2d chi2 p = %.4f\n", p);
+    CHECK(p > CHI2_ALPHA);
+    sunlit__distribution_2d_free(&d);
+}
+
+/* Chi-square of a warp over (cos theta, phi) bins, the expected mass of
+ * each bin given analytically by `mass(mu_a, mu_b, dphi)`. */
+static double warp_chi2(void (*warp)(double, double, double[3]),
+                        double (*mass)(double, double, double), double mu_min)
+{
+    enum { NM = 20, NP = 40 };
+    static double observed[NM * NP], expected[NM * NP];
+    for (int k = 0; k < NM * NP; ++k)
+        observed[k] = 0.0;
+    test_rng rng = {0xABCDEF12345ULL};
+    const int n = 400000;
+    for (int i = 0; i < n; ++i) {
+        double w[3];
+        warp(test_rng_next(&rng), test_rng_next(&rng), w);
+        double mu = w[2];
+        int a = (int)((mu - mu_min) / (1.0 - mu_min) * NM);
+        double phi = atan2(w[1], w[0]);
+        if (phi < 0.0)
+            phi += 2.0 * SUNLIT__PI;
+        int b = (int)(phi / (2.0 * SUNLIT__PI) * NP);
+        if (a < 0 || a >= NM + 1 || b < 0 || b > NP)
+            continue;
+        if (a == NM)
+            a = NM - 1;
+        if (b == NP)
+            b = NP - 1;
+        observed[a * NP + b] += 1.0;
+    }
+    for (int a = 0; a < NM; ++a)
+        for (int b = 0; b < NP; ++b) {
+            double mu_a = mu_min + (1.0 - mu_min) * a / NM;
+            double mu_b = mu_min + (1.0 - mu_min) * (a + 1) / NM;
+            expected[a * NP + b] = n * mass(mu_a, mu_b, 2.0 * SUNLIT__PI / NP);
+        }
+    return test_chi2_pvalue(observed, expected, NM * NP, NULL);
+}
+
+static double cosine_mass(double mu_a, double mu_b, double dphi)
+{
+    return 0.5 * (mu_b * mu_b - mu_a * mu_a) * dphi / SUNLIT__PI;
+}
+
+static double sphere_mass(double mu_a, double mu_b, double dphi)
+{
+    return (mu_b - mu_a) * dphi / (4.0 * SUNLIT__PI);
+}
+
+static double hemisphere_mass(double mu_a, double mu_b, double dphi)
+{
+    return (mu_b - mu_a) * dphi / (2.0 * SUNLIT__PI);
+}
+
+static void test_warps(void)
+{
+    double p = warp_chi2(sunlit__warp_cosine_hemisphere, cosine_mass, 0.0);
+    printf("cosine hemisphere chi2 p = %.4f\n", p);
+    CHECK(p > CHI2_ALPHA);
+    p = warp_chi2(sunlit__warp_uniform_sphere, sphere_mass, -1.0);
+    printf("uniform sphere chi2 p = %.4f\n", p);
+    CHECK(p > CHI2_ALPHA);
+    p = warp_chi2(sunlit__warp_uniform_hemisphere, hemisphere_mass, 0.0);
+    printf("uniform hemisphere chi2 p = %.4f\n", p);
+    CHECK(p > CHI2_ALPHA);
+
+    /* Unit length, the pdfs, and the inverses. */
+    double worst_len = 0.0, worst_inv = 0.0;
+    for (int i = 0; i < 50; ++i)
+        for (int j = 0; j < 50; ++j) {
+            double u0 = (i + 0.5) / 50.0, u1 = (j + 0.5) / 50.0, w[3], u[2];
+            sunlit__warp_cosine_hemisphere(u0, u1, w);
+            worst_len = fmax(worst_len, fabs(sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) - 1));
+            CHECK(w[2] >= 0.0);
+            CHECK_NEAR(sunlit__warp_cosine_hemisphere_pdf_w(w), w[2] / SUNLIT__PI, 1e-15);
+            sunlit__warp_cosine_hemisphere_invert(w, u);
+            worst_inv = fmax(worst_inv, fmax(fabs(u[0] - u0), fabs(u[1] - u1)));
+            sunlit__warp_uniform_sphere(u0, u1, w);
+            worst_len = fmax(worst_len, fabs(sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) - 1));
+        }
+    CHECK(worst_len < 1e-12);
+    CHECK(worst_inv < 1e-9);
+    CHECK_NEAR(sunlit__warp_uniform_sphere_pdf_w(), 1.0 / (4.0 * SUNLIT__PI), 1e-15);
+    double down[3] = {0, 0, -1};
+    CHECK(sunlit__warp_uniform_hemisphere_pdf_w(down) == 0.0);
+}
+
+/* A one-cell-lit distribution: every sample lands in the single lit cell. */
+static void test_single_cell(void)
+{
+    enum { R = 16, C = 32 };
+    static double w[R * C];
+    w[5 * C + 17] = 1.0;
+    sunlit__distribution_2d d;
+    CHECK_OK(sunlit__distribution_2d_init(&d, w, R, C));
+    test_rng rng = {99};
+    for (int i = 0; i < 1000; ++i) {
+        int r, c;
+        double rem[2], pmf;
+        sunlit__distribution_2d_sample_discrete(&d, test_rng_next(&rng), test_rng_next(&rng), &r,
+                                                &c, rem, &pmf);
+        CHECK(r == 5 && c == 17);
+        CHECK_NEAR(pmf, 1.0, 1e-15);
+    }
+    sunlit__distribution_2d_free(&d);
+}
+
+int main(void)
+{
+    test_1d();
+    test_2d();
+    test_warps();
+    test_single_cell();
+    return check_report("test_sampling");
+}
