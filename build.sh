@@ -96,9 +96,16 @@ bench() {
   build
   for b in "$BUILD"/bench_*; do
     [[ -x "$b" ]] || continue
+    [[ $(basename "$b") == bench_brdf ]] && continue # below, with its plot
     log "$(basename "$b")"
     "$b"
   done
+  # The BRDF resolution study, and its plot for docs/brdf.md.
+  log "bench_brdf"
+  mkdir -p "$ROOT/out"
+  "$BUILD/bench_brdf" | tee "$ROOT/out/brdf_resolution.tsv"
+  "$PYTHON" "$ROOT/bench/plot_brdf.py" "$ROOT/out/brdf_resolution.tsv" \
+    "$ROOT/docs/img/brdf_resolution.png"
   for b in "$ROOT"/bench/bench_*.py; do
     [[ -e "$b" ]] || continue
     log "$(basename "$b")"
