@@ -211,6 +211,26 @@ _DECLARATIONS = {
     "sunlit_location_count": (_c_int, []),
     "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
     "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
+    # correct (struct arguments are passed with ctypes.byref; their layouts
+    # are the classes in the correct section at the end of this file)
+    "sunlit_compensation_params_init": (None, [_c_void_p]),
+    "sunlit_correct_compensate": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+                                           _c_void_p]),
+    "sunlit_correct_scaled_sources": (_c_int, [_c_void_p, _c_double,
+                                               _c_void_p, _c_int,
+                                               ctypes.POINTER(_c_int)]),
+    "sunlit_sun_fit_params_init": (None, [_c_void_p]),
+    "sunlit_correct_fit_sun": (_c_int, [_c_void_p, _c_double * 3, _c_void_p]),
+    "sunlit_correct_fit_sky_type": (_c_int, [_c_void_p, _c_void_p, _c_double,
+                                             _c_double, _c_void_p]),
+    "sunlit_correct_suggest_sky_pixels": (_c_int, [_c_void_p, _c_void_p,
+                                                   _c_int, _c_double,
+                                                   _c_double, _c_void_p,
+                                                   _c_int,
+                                                   ctypes.POINTER(_c_int)]),
+    "sunlit_reconstruction_params_init": (None, [_c_void_p]),
+    "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+                                            _c_void_p]),
     # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
     # is _BrdfModelParams in the brdf section at the end of this file)
     "sunlit_brdf_create": (_c_int, [_c_int, _c_double_p, _c_int, _c_double_p,
@@ -1062,3 +1082,221 @@ class Brdf:
         _check(library().sunlit_brdf_reciprocity_error(self._handle,
                                                        ctypes.byref(error)))
         return error.value
+
+
+# ---- correct -----------------------------------------------------------------
+# The paper's two corrections of an underestimated sun (module correct;
+# docs/correction.md): compensation to a sun:sky ratio, reconstruction from
+# the CIE/IES model with a fitted sun, the best CIE type, sky pixels.
+
+RATIO_MODES = {"fixed": 0, "ies": 1}
+
+
+class _CompensationParams(ctypes.Structure):
+    _fields_ = [("ratio_mode", _c_int), ("fixed_ratio", _c_double),
+                ("sun_index", _c_int), ("day_of_year", _c_int),
+                ("condition", _c_int)]
+
+
+class _Compensation(ctypes.Structure):
+    _fields_ = [("sun_elevation_deg", _c_double), ("fixed_ratio", _c_double),
+                ("ies_ratio", _c_double), ("target_ratio", _c_double),
+                ("sky_illuminance_h_lx", _c_double),
+                ("sources_illuminance_h_lx", _c_double),
+                ("ratio_before", _c_double), ("scale", _c_double),
+                ("already_met", _c_int),
+                ("sun_flux_measured_lx", _c_double),
+                ("sun_flux_corrected_lx", _c_double),
+                ("sun_illuminance_h_measured_lx", _c_double),
+                ("sun_illuminance_h_corrected_lx", _c_double),
+                ("sources_illuminance_h_corrected_lx", _c_double)]
+
+
+class _SunFitParams(ctypes.Structure):
+    _fields_ = [("solar", _SolarParams), ("time", _Datetime),
+                ("hdri_azimuth_deg", _c_double), ("fit_time", _c_int),
+                ("fit_azimuth", _c_int), ("window_hours", _c_double),
+                ("elevation_tolerance_deg", _c_double)]
+
+
+class _SunFit(ctypes.Structure):
+    _fields_ = [("time", _Datetime), ("julian_day", _c_double),
+                ("time_shift_minutes", _c_double), ("day_shift", _c_int),
+                ("hdri_azimuth_deg", _c_double), ("sun", _SunPosition),
+                ("detected_elevation_deg", _c_double),
+                ("detected_azimuth_image_deg", _c_double),
+                ("detected_azimuth_world_deg", _c_double),
+                ("residual_deg", _c_double),
+                ("residual_before_deg", _c_double),
+                ("azimuth_defined", _c_int), ("solutions", _c_int),
+                ("window_max_elevation_deg", _c_double),
+                ("window_min_elevation_deg", _c_double)]
+
+
+class _SkyTypeFit(ctypes.Structure):
+    _fields_ = [("best_type", _c_int), ("rms_log_error", _c_double * 15),
+                ("zenith_map_value", _c_double * 15),
+                ("pixels_used", _c_int64)]
+
+
+class _SkyPixel(ctypes.Structure):
+    _fields_ = [("u", _c_double), ("v", _c_double),
+                ("elevation_deg", _c_double), ("azimuth_deg", _c_double),
+                ("sun_distance_deg", _c_double), ("score", _c_double)]
+
+
+class _ReconstructionParams(ctypes.Structure):
+    _fields_ = [("fit", _SunFitParams), ("sky_u", _c_double),
+                ("sky_v", _c_double), ("sky_radius_deg", _c_double),
+                ("cie_type", _c_int), ("condition", _c_int),
+                ("sun_index", _c_int), ("min_sun_distance_deg", _c_double),
+                ("min_sky_elevation_deg", _c_double)]
+
+
+class _Reconstruction(ctypes.Structure):
+    _fields_ = [("fit", _SunFit), ("cie_type", _c_int),
+                ("cie_rms_log_error", _c_double), ("day_of_year", _c_int),
+                ("daylight", _Daylight),
+                ("zenith_luminance_nits", _c_double),
+                ("sky_u", _c_double), ("sky_v", _c_double),
+                ("sky_elevation_deg", _c_double),
+                ("sky_sun_distance_deg", _c_double),
+                ("sky_relative_luminance", _c_double),
+                ("sky_model_nits", _c_double), ("sky_map_value", _c_double),
+                ("nits_per_unit_before", _c_double),
+                ("nits_per_unit", _c_double),
+                ("sun_flux_measured_lx", _c_double),
+                ("sun_flux_corrected_lx", _c_double),
+                ("sun_illuminance_h_measured_lx", _c_double),
+                ("sun_illuminance_h_corrected_lx", _c_double),
+                ("sky_illuminance_h_measured_lx", _c_double),
+                ("sky_illuminance_h_model_lx", _c_double),
+                ("scale", _c_double)]
+
+
+def _fit_dict(fit):
+    result = _struct_dict(fit)
+    result["time"] = _solar_dict(fit.time)
+    result["time_iso"] = format_datetime(result["time"])
+    result["sun"] = _solar_dict(fit.sun)
+    result["azimuth_defined"] = bool(fit.azimuth_defined)
+    return result
+
+
+def compensate(image, extraction, ratio=4.0, day_of_year=0,
+               condition="clear", sun_index=0):
+    """The paper's compensation: scale the sources so sun_h = ratio x
+    sky_h (never down). ratio is a number (the paper's 4) or "ies"."""
+    params = _CompensationParams()
+    library().sunlit_compensation_params_init(ctypes.byref(params))
+    if isinstance(ratio, str):
+        params.ratio_mode = RATIO_MODES[ratio]
+    else:
+        params.ratio_mode = RATIO_MODES["fixed"]
+        params.fixed_ratio = float(ratio)
+    params.day_of_year = int(day_of_year)
+    params.condition = _condition_code(condition)
+    params.sun_index = int(sun_index)
+    out = _Compensation()
+    _check(library().sunlit_correct_compensate(
+        image.handle, extraction.handle, ctypes.byref(params),
+        ctypes.byref(out)))
+    result = _struct_dict(out)
+    result["already_met"] = bool(out.already_met)
+    return result
+
+
+def scaled_sources(extraction, scale):
+    """The extraction's sources (dicts) multiplied by scale."""
+    lib = library()
+    count = _c_int()
+    _check(lib.sunlit_correct_scaled_sources(extraction.handle, float(scale),
+                                             None, 0, ctypes.byref(count)))
+    array = (_Source * max(count.value, 1))()
+    _check(lib.sunlit_correct_scaled_sources(extraction.handle, float(scale),
+                                             array, count.value,
+                                             ctypes.byref(count)))
+    return [_source_dict(array[i]) for i in range(count.value)]
+
+
+def _sun_fit_params(time, latitude_deg, longitude_deg, hdri_azimuth_deg=0.0,
+                    fit=False, window_hours=12.0, **solar_options):
+    params = _SunFitParams()
+    library().sunlit_sun_fit_params_init(ctypes.byref(params))
+    params.solar = _solar_params(latitude_deg, longitude_deg, **solar_options)
+    params.time = _to_datetime(time)
+    params.hdri_azimuth_deg = float(hdri_azimuth_deg)
+    params.fit_time = params.fit_azimuth = int(bool(fit))
+    params.window_hours = float(window_hours)
+    return params
+
+
+def fit_sun(direction, time, latitude_deg, longitude_deg,
+            hdri_azimuth_deg=0.0, fit=True, window_hours=12.0,
+            **solar_options):
+    """Fit (fit=True) or compare the model sun with a detected direction in
+    the panorama's frame; a dict with the fitted time (time_iso), the HDRI
+    azimuth, residual_deg, the model sun, ..."""
+    params = _sun_fit_params(time, latitude_deg, longitude_deg,
+                             hdri_azimuth_deg, fit, window_hours,
+                             **solar_options)
+    d = (_c_double * 3)(*[float(x) for x in direction])
+    out = _SunFit()
+    _check(library().sunlit_correct_fit_sun(ctypes.byref(params), d,
+                                            ctypes.byref(out)))
+    return _fit_dict(out)
+
+
+def fit_sky_type(image, extraction, sun_elevation_deg, sun_azimuth_deg):
+    """Rank the 15 CIE types on the open sky (sun in the panorama's
+    frame): best_type, rms_log_error (list of 15), zenith_map_value."""
+    out = _SkyTypeFit()
+    _check(library().sunlit_correct_fit_sky_type(
+        image.handle, extraction.handle, float(sun_elevation_deg),
+        float(sun_azimuth_deg), ctypes.byref(out)))
+    return _struct_dict(out)
+
+
+def suggest_sky_pixels(image, extraction, cie_type, sun_elevation_deg,
+                       sun_azimuth_deg, capacity=16):
+    """Open-sky calibration pixels, best first (list of dicts: u, v,
+    elevation_deg, azimuth_deg, sun_distance_deg, score)."""
+    array = (_SkyPixel * max(int(capacity), 1))()
+    count = _c_int()
+    _check(library().sunlit_correct_suggest_sky_pixels(
+        image.handle, extraction.handle, int(cie_type),
+        float(sun_elevation_deg), float(sun_azimuth_deg), array,
+        int(capacity), ctypes.byref(count)))
+    return [_struct_dict(array[i]) for i in range(count.value)]
+
+
+def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
+                sky_pixel=None, hdri_azimuth_deg=0.0, fit=False,
+                cie_type=0, condition="clear", window_hours=12.0,
+                sky_radius_deg=1.0, min_sun_distance_deg=10.0,
+                min_sky_elevation_deg=2.0, **solar_options):
+    """The paper's reconstruction. sky_pixel (u, v) or None for the best
+    suggested one; cie_type 0 for the best fitting one. A dict with
+    sun_flux_measured_lx, sun_flux_corrected_lx, scale, nits_per_unit,
+    the fit (fit: time_iso, hdri_azimuth_deg, residual_deg), ..."""
+    params = _ReconstructionParams()
+    library().sunlit_reconstruction_params_init(ctypes.byref(params))
+    params.fit = _sun_fit_params(time, latitude_deg, longitude_deg,
+                                 hdri_azimuth_deg, fit, window_hours,
+                                 **solar_options)
+    if sky_pixel is not None:
+        params.sky_u, params.sky_v = float(sky_pixel[0]), float(sky_pixel[1])
+    params.cie_type = int(cie_type)
+    params.condition = _condition_code(condition)
+    params.sky_radius_deg = float(sky_radius_deg)
+    params.min_sun_distance_deg = float(min_sun_distance_deg)
+    params.min_sky_elevation_deg = float(min_sky_elevation_deg)
+    out = _Reconstruction()
+    _check(library().sunlit_correct_reconstruct(
+        image.handle, extraction.handle, ctypes.byref(params),
+        ctypes.byref(out)))
+    result = _struct_dict(out)
+    result["fit"] = _fit_dict(out.fit)
+    result["daylight"]["condition"] = library().sunlit_sky_condition_name(
+        out.daylight.condition).decode()
+    return result

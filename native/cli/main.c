@@ -21,6 +21,7 @@ static const command commands[] = {
     {"sky", sunlit_cmd_sky, "write a CIE sky panorama in cd/m^2 scaled to IES daylight"},
     {"sunpos", sunlit_cmd_sunpos, "sun position (NREL SPA), sunrise, transit, sunset; places"},
     {"brdf", sunlit_cmd_brdf, "tabular BRDFs: info, bake, convert (MERL), plot"},
+    {"correct", sunlit_cmd_correct, "correct an underestimated sun: compensation, reconstruction"},
 };
 
 static void usage(FILE *stream)

@@ -936,6 +936,250 @@ SUNLIT_API sunlit_status sunlit_location_get(int index, sunlit_location *out);
  * naming the string when nothing matches. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location *out);
 
+/* ---- sun correction (module correct; paper section 4) ---- */
+
+/* The paper's two corrections of a sun the photograph underestimated, and
+ * the fits they need. docs/correction.md explains when to use which.
+ *
+ * "Sun flux" in this API is the sun's illuminance at normal incidence E_n
+ * (lux): the flux density a parallel light carries, what a renderer's sun
+ * lamp takes. Every result also gives the horizontal illuminance
+ * E_h = E_n sin(h). The paper's "8916 lx measured, 70060 lx reconstructed"
+ * is read as E_n (70060 lx is the IES clear-sky E_dn of a sun about 20 deg
+ * high; as E_h it would need a sun about 47 deg high).
+ *
+ * HDRI azimuth: the rotation (degrees, right-handed about +Z) of the
+ * panorama as Blender's world Mapping node (type Point, rotation Z) applies
+ * it: a pixel seen along image direction d appears in the world along
+ * Rz(-azimuth) d, so a source at image azimuth A (from north towards east)
+ * appears at world azimuth A + azimuth. sunlit_sky_render's
+ * hdri_rotation_deg is the same quantity. */
+
+/* Which sun:sky ratio compensation aims at. Values are pinned. */
+typedef enum sunlit_ratio_mode {
+    SUNLIT_RATIO_FIXED = 0, /* fixed_ratio: the paper's 4 */
+    SUNLIT_RATIO_IES = 1    /* IES E_dh / E_kh for the sun's elevation (sunlit_daylight) */
+} sunlit_ratio_mode;
+
+typedef struct sunlit_compensation_params {
+    sunlit_ratio_mode ratio_mode;
+    double fixed_ratio;             /* > 0, finite */
+    /* The source taken as the sun (its elevation sets the IES ratio and its
+     * flux is reported); 0 = the brightest. Every source is scaled. */
+    int sun_index;
+    int day_of_year;                /* for the IES ratio; 0 = mean distance, else 1..366 */
+    sunlit_sky_condition condition; /* for the IES ratio; not OVERCAST */
+} sunlit_compensation_params;
+
+/* Defaults: SUNLIT_RATIO_FIXED, fixed_ratio 4, sun_index 0, day_of_year 0,
+ * SUNLIT_SKY_CLEAR. */
+SUNLIT_API void sunlit_compensation_params_init(sunlit_compensation_params *params);
+
+/* What compensation found. Illuminances in lux with the map's current
+ * nits_per_unit. */
+typedef struct sunlit_compensation {
+    double sun_elevation_deg;          /* of the sun source, image frame */
+    double fixed_ratio;                /* as given */
+    double ies_ratio;                  /* IES E_dh / E_kh at that elevation (0 at h <= 0) */
+    double target_ratio;               /* the one applied (fixed or IES) */
+    double sky_illuminance_h_lx;       /* E_sky,h of the residual upper hemisphere */
+    double sources_illuminance_h_lx;   /* all sources, before */
+    double ratio_before;               /* sources / sky, before */
+    /* s >= 1: every source is multiplied by it, the sky is untouched. */
+    double scale;
+    /* 1 when the map already met the target (ratio_before >= target): the
+     * correction only ever scales up, so scale is then exactly 1. */
+    int already_met;
+    double sun_flux_measured_lx;       /* the sun's E_n before */
+    double sun_flux_corrected_lx;      /* scale * measured */
+    double sun_illuminance_h_measured_lx;
+    double sun_illuminance_h_corrected_lx;
+    double sources_illuminance_h_corrected_lx; /* = target_ratio * sky unless already met */
+} sunlit_compensation;
+
+/* The paper's first correction: scale the sources of `extraction` (from
+ * sunlit_detect on `map`) so that their horizontal illuminance is
+ * target_ratio times the residual sky's. params NULL: the defaults.
+ * SUNLIT_ERROR_NO_SOLUTION when there is no source, no sky light, or (IES
+ * mode) the sun at or below the horizon where IES has no ratio. Pure,
+ * thread-safe; one pass over the map. */
+SUNLIT_API sunlit_status sunlit_correct_compensate(const sunlit_image *map,
+                                                   const sunlit_extraction *extraction,
+                                                   const sunlit_compensation_params *params,
+                                                   sunlit_compensation *out);
+
+/* The extraction's sources with irradiance_rgb, illuminance_normal_lx,
+ * illuminance_h_lx and peak_luminance multiplied by scale (finite, >= 0),
+ * for writing corrected lights. Size query first: with sources NULL,
+ * *count receives the number of sources; otherwise up to capacity are
+ * written and *count receives the number written. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
+                                                       double scale, sunlit_source *sources,
+                                                       int capacity, int *count);
+
+/* Fitting the model sun (NREL SPA) to a detected one. */
+typedef struct sunlit_sun_fit_params {
+    sunlit_solar_params solar;   /* place and air; sunlit_solar_params_init defaults */
+    sunlit_datetime time;        /* local clock time with its UTC offset */
+    double hdri_azimuth_deg;     /* the panorama's rotation (see above) */
+    int fit_time;                /* 1: solve the time so the elevations match */
+    int fit_azimuth;             /* 1: solve the rotation so the azimuths match */
+    /* The time is searched within +- window_hours of `time` (0 < w <= 24);
+     * the answer may fall on the neighbouring date. */
+    double window_hours;
+    /* A detected sun up to this much above the highest model elevation of
+     * the window is matched at the culmination (detection scatter at
+     * noon); beyond it the fit fails. Degrees, >= 0. */
+    double elevation_tolerance_deg;
+} sunlit_sun_fit_params;
+
+/* Defaults: solar from sunlit_solar_params_init, time 2000-01-01T12:00Z,
+ * azimuth 0, fit_time and fit_azimuth 0, window_hours 12,
+ * elevation_tolerance_deg 0.5. */
+SUNLIT_API void sunlit_sun_fit_params_init(sunlit_sun_fit_params *params);
+
+typedef struct sunlit_sun_fit {
+    sunlit_datetime time;            /* fitted (or given) time, on the given UTC offset */
+    double julian_day;               /* UT */
+    double time_shift_minutes;       /* fitted - given */
+    int day_shift;                   /* local date of the answer - given date: -1, 0, 1 */
+    double hdri_azimuth_deg;         /* fitted (or given), (-180, 180] */
+    sunlit_sun_position sun;         /* the model sun at `time` (world frame) */
+    double detected_elevation_deg;
+    double detected_azimuth_image_deg; /* in the panorama's own frame, [0, 360) */
+    double detected_azimuth_world_deg; /* + hdri_azimuth_deg, [0, 360) */
+    /* Angle between the model sun and the detected one seen in the world,
+     * degrees, after the fit and before it (given time and azimuth). */
+    double residual_deg;
+    double residual_before_deg;
+    /* 0 when the detected or the model sun is within 0.01 deg of the zenith:
+     * the azimuth is then undefined and the given rotation is kept. */
+    int azimuth_defined;
+    int solutions;                   /* times in the window reaching the elevation */
+    double window_max_elevation_deg; /* highest model elevation in the window */
+    double window_min_elevation_deg; /* lowest */
+} sunlit_sun_fit;
+
+/* Fit (or just compare) the model sun for params against the sun detected
+ * along detected_direction (image frame, need not be unit, not zero). With
+ * fit_time, the time nearest params->time within the window at which the
+ * model's apparent (refracted) elevation equals the detected one; with
+ * fit_azimuth, the rotation bringing the detected azimuth onto the model's.
+ * SUNLIT_ERROR_NO_SOLUTION when the elevation is never reached in the
+ * window, with a message giving the window's highest and lowest elevation
+ * (polar night, a sun too high for the date and latitude).
+ * Pure, thread-safe; about 300 SPA evaluations. */
+SUNLIT_API sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
+                                                const double detected_direction[3],
+                                                sunlit_sun_fit *out);
+
+/* Fitting the CIE type to the open sky of a map. */
+typedef struct sunlit_sky_type_fit {
+    int best_type;                                  /* 1..15 */
+    /* RMS of ln(map / (k * L/L_z)) over the pixels used, per type (index
+     * type - 1), k fitted per type by least squares in ln. */
+    double rms_log_error[SUNLIT_CIE_SKY_TYPE_COUNT];
+    /* k: the fitted zenith luminance in map units, per type. */
+    double zenith_map_value[SUNLIT_CIE_SKY_TYPE_COUNT];
+    int64_t pixels_used;
+} sunlit_sky_type_fit;
+
+/* Fit the 15 CIE types to the open sky of the residual of `extraction` (on
+ * `map`), the sun at sun_elevation_deg / sun_azimuth_deg in the PANORAMA's
+ * frame. Open sky: finite pixels from 5 to 88 deg elevation, 5 deg or more
+ * outside every source's disc, and at least 5% of the 90th percentile of
+ * those (darker ones are taken for trees, walls, ground); at most ~20000
+ * pixels, sampled evenly. SUNLIT_ERROR_NO_SOLUTION with fewer than 50 such
+ * pixels. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
+                                                     const sunlit_extraction *extraction,
+                                                     double sun_elevation_deg,
+                                                     double sun_azimuth_deg,
+                                                     sunlit_sky_type_fit *out);
+
+/* A suggested calibration pixel. */
+typedef struct sunlit_sky_pixel {
+    double u, v;               /* [0, 1], v = 0 the top edge */
+    double elevation_deg;      /* above the horizon */
+    double azimuth_deg;        /* panorama frame */
+    double sun_distance_deg;   /* angle to the sun */
+    /* |ln(map / model)| of the 1-degree neighbourhood plus its ln spread:
+     * small where the map agrees with the fitted type and is smooth. */
+    double score;
+} sunlit_sky_pixel;
+
+#define SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS 16
+
+/* Suggest open-sky pixels for calibration, best first: 10 deg or more above
+ * the horizon, 30 deg or more from the sun, 20 deg or more apart, where the
+ * residual agrees best with CIE type `cie_type` (1..15) scaled by
+ * sunlit_correct_fit_sky_type's k. Sun in the panorama's frame. Size query
+ * first: with pixels NULL, *count receives how many would be given (at most
+ * SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS); otherwise up to capacity are written.
+ * SUNLIT_ERROR_NO_SOLUTION when no pixel qualifies. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
+                                                           const sunlit_extraction *extraction,
+                                                           int cie_type, double sun_elevation_deg,
+                                                           double sun_azimuth_deg,
+                                                           sunlit_sky_pixel *pixels,
+                                                           int capacity, int *count);
+
+typedef struct sunlit_reconstruction_params {
+    sunlit_sun_fit_params fit;      /* place, time, azimuth, what to fit */
+    /* The open-sky pixel calibrating the model (u, v in [0, 1], v = 0 top);
+     * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels. */
+    double sky_u, sky_v;
+    double sky_radius_deg;          /* neighbourhood averaged, (0, 10] */
+    int cie_type;                   /* 1..15, or 0: the best fitting type */
+    sunlit_sky_condition condition; /* the IES levels; not OVERCAST */
+    int sun_index;                  /* the source taken as the sun */
+    /* The sky pixel must be at least this far from the sun (its aureole
+     * changes fast and holds the detection's fill) and this high above the
+     * horizon (obstacles; the model's steep gradation), degrees. */
+    double min_sun_distance_deg;
+    double min_sky_elevation_deg;
+} sunlit_reconstruction_params;
+
+/* Defaults: fit from sunlit_sun_fit_params_init, sky pixel (-1, -1) (the
+ * best suggestion), sky_radius_deg 1, cie_type 0, SUNLIT_SKY_CLEAR,
+ * sun_index 0, min_sun_distance_deg 10, min_sky_elevation_deg 2. */
+SUNLIT_API void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params);
+
+typedef struct sunlit_reconstruction {
+    sunlit_sun_fit fit;
+    int cie_type;                    /* used (given or best fitting) */
+    double cie_rms_log_error;        /* of that type on the open sky (0 if not fitted) */
+    int day_of_year;                 /* of the fitted local date */
+    sunlit_daylight daylight;        /* IES at the model sun */
+    double zenith_luminance_nits;    /* L_z making the CIE sky give E_kh */
+    double sky_u, sky_v;             /* the pixel used */
+    double sky_elevation_deg, sky_sun_distance_deg;
+    double sky_relative_luminance;   /* model L / L_z there (neighbourhood mean) */
+    double sky_model_nits;           /* model L there, cd/m^2 */
+    double sky_map_value;            /* map luminance there, map units */
+    double nits_per_unit_before;     /* the map's */
+    double nits_per_unit;            /* calibrated: sky_model_nits / sky_map_value */
+    double sun_flux_measured_lx;     /* detected E_n * calibrated nits_per_unit */
+    double sun_flux_corrected_lx;    /* IES E_dn */
+    double sun_illuminance_h_measured_lx;
+    double sun_illuminance_h_corrected_lx; /* IES E_dh */
+    double sky_illuminance_h_measured_lx;  /* residual sky, calibrated */
+    double sky_illuminance_h_model_lx;     /* IES E_kh */
+    /* corrected / measured: multiply the sources by it in the calibrated
+     * map (set nits_per_unit on the residual). */
+    double scale;
+} sunlit_reconstruction;
+
+/* The paper's second correction. SUNLIT_ERROR_NO_SOLUTION when the fit has
+ * none, the model sun is at or below the horizon at the time used (IES has
+ * no daylight), or the sky pixel's map value is not positive;
+ * SUNLIT_ERROR_INVALID_ARGUMENT for a sky pixel outside [0, 1], too low or
+ * too near the sun. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
+                                                    const sunlit_extraction *extraction,
+                                                    const sunlit_reconstruction_params *params,
+                                                    sunlit_reconstruction *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,508 @@
+/*
+ * cmd_correct.c — `sunlit correct FILE (--compensate | --reconstruct ...)`:
+ * the paper's two corrections of an underestimated sun (section 4), with
+ * the best fitting CIE sky type and suggested calibration pixels, and
+ * optionally the corrected lights and the residual map.
+ */
+#include "commands.h"
+#include "map_report.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void help(FILE *stream)
+{
+    fprintf(stream,
+            "usage: sunlit correct FILE --compensate [--ratio 4|ies|R] [options]\n"
+            "       sunlit correct FILE --reconstruct (--lat DEG --lon DEG | --location NAME)\n"
+            "                          --time ISO8601 [--azimuth DEG] [--fit]\n"
+            "                          --sky-pixel U,V|auto [--sky-type N] [options]\n\n"
+            "Corrects a sun the panorama underestimated (docs/correction.md).\n"
+            "  --compensate        scale the sources so sun_h = ratio x sky_h, the sky\n"
+            "                      untouched, never scaling down\n"
+            "  --ratio 4|ies|R     the paper's 4 (default), the IES clear-sky ratio for the\n"
+            "                      sun's elevation, or any number R > 0\n"
+            "  --day N             day of the year for the IES ratio (default: mean distance,\n"
+            "                      or the date of --time when given)\n"
+            "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
+            "                      open-sky pixel with the CIE sky\n"
+            "  --lat, --lon DEG    the place (north, east positive); --location NAME a\n"
+            "                      built-in city (sunlit sunpos --list-locations)\n"
+            "  --time ISO8601      local time with its UTC offset, 2024-06-21T08:40-06:00\n"
+            "  --azimuth DEG       the HDRI's rotation about Z (Blender Mapping node, Z)\n"
+            "  --fit               fit time and azimuth so the model sun meets the detected\n"
+            "  --window H          search the time within +-H hours (default 12)\n"
+            "  --sky-pixel U,V     the calibration pixel, u, v in [0, 1], v = 0 at the top;\n"
+            "                      auto: the best suggested one\n"
+            "  --sky-type N        CIE type 1..15 (default: the best fitting one)\n"
+            "  --condition C       clear (default) or partly_cloudy IES levels\n"
+            "  --residual OUT.exr  the residual map (reconstruction: with the calibrated\n"
+            "                      whiteLuminance)\n"
+            "  --lights OUT.json   the corrected sources as parallel lights\n"
+            "  --json              one JSON object on stdout\n\n%s",
+            map_options_help);
+}
+
+typedef struct options {
+    map_options map;
+    const char *input, *residual_path, *lights_path, *time_text, *location_name;
+    int compensate, reconstruct, json, fit, have_lat, have_lon, have_azimuth, day, auto_pixel;
+    int have_sky_pixel;
+    sunlit_compensation_params comp;
+    sunlit_reconstruction_params rec;
+} options;
+
+static int parse_pair(const char *text, double *a, double *b)
+{
+    const char *comma = strchr(text, ',');
+    if (!comma || comma - text > 60)
+        return -1;
+    char first[64];
+    memcpy(first, text, (size_t)(comma - text));
+    first[comma - text] = '\0';
+    if (cli_parse_double("--sky-pixel", first, a) || cli_parse_double("--sky-pixel", comma + 1, b))
+        return -1;
+    return 0;
+}
+
+/* 0 ok, 2 usage error (reported), -1: --help was printed. */
+static int parse(options *o, int argc, char **argv)
+{
+    for (int i = 1; i < argc; ++i) {
+        int used = map_options_parse(&o->map, argc, argv, &i);
+        if (used < 0)
+            return 2;
+        if (used)
+            continue;
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            help(stdout);
+            return -1;
+        }
+        if (!strcmp(a, "--compensate")) {
+            o->compensate = 1;
+            continue;
+        }
+        if (!strcmp(a, "--reconstruct")) {
+            o->reconstruct = 1;
+            continue;
+        }
+        if (!strcmp(a, "--fit")) {
+            o->fit = 1;
+            continue;
+        }
+        if (!strcmp(a, "--json")) {
+            o->json = 1;
+            continue;
+        }
+        if (a[0] == '-' && a[1] != '\0') {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "sunlit correct: %s needs a value\n", a);
+                return 2;
+            }
+            const char *v = argv[++i];
+            int bad = 0;
+            if (!strcmp(a, "--residual"))
+                o->residual_path = v;
+            else if (!strcmp(a, "--lights"))
+                o->lights_path = v;
+            else if (!strcmp(a, "--time"))
+                o->time_text = v;
+            else if (!strcmp(a, "--location"))
+                o->location_name = v;
+            else if (!strcmp(a, "--lat"))
+                bad = cli_parse_double(a, v, &o->rec.fit.solar.latitude_deg), o->have_lat = 1;
+            else if (!strcmp(a, "--lon"))
+                bad = cli_parse_double(a, v, &o->rec.fit.solar.longitude_deg), o->have_lon = 1;
+            else if (!strcmp(a, "--azimuth"))
+                bad = cli_parse_double(a, v, &o->rec.fit.hdri_azimuth_deg), o->have_azimuth = 1;
+            else if (!strcmp(a, "--window"))
+                bad = cli_parse_double(a, v, &o->rec.fit.window_hours);
+            else if (!strcmp(a, "--sky-type"))
+                bad = cli_parse_int(a, v, &o->rec.cie_type);
+            else if (!strcmp(a, "--day"))
+                bad = cli_parse_int(a, v, &o->day);
+            else if (!strcmp(a, "--condition")) {
+                if (!strcmp(v, "clear"))
+                    o->comp.condition = o->rec.condition = SUNLIT_SKY_CLEAR;
+                else if (!strcmp(v, "partly_cloudy") || !strcmp(v, "partly"))
+                    o->comp.condition = o->rec.condition = SUNLIT_SKY_PARTLY_CLOUDY;
+                else {
+                    fprintf(stderr, "sunlit correct: --condition expects clear or "
+                                    "partly_cloudy, got '%s'\n", v);
+                    bad = 1;
+                }
+            } else if (!strcmp(a, "--ratio")) {
+                if (!strcmp(v, "ies")) {
+                    o->comp.ratio_mode = SUNLIT_RATIO_IES;
+                } else {
+                    o->comp.ratio_mode = SUNLIT_RATIO_FIXED;
+                    bad = cli_parse_double(a, v, &o->comp.fixed_ratio);
+                    if (!bad && !(o->comp.fixed_ratio > 0.0)) {
+                        fprintf(stderr, "sunlit correct: --ratio must be 'ies' or > 0\n");
+                        bad = 1;
+                    }
+                }
+            } else if (!strcmp(a, "--sky-pixel")) {
+                o->have_sky_pixel = 1;
+                if (!strcmp(v, "auto"))
+                    o->auto_pixel = 1;
+                else if (parse_pair(v, &o->rec.sky_u, &o->rec.sky_v)) {
+                    fprintf(stderr, "sunlit correct: --sky-pixel expects U,V or auto, got "
+                                    "'%s'\n", v);
+                    bad = 1;
+                } else if (!(o->rec.sky_u >= 0.0 && o->rec.sky_u <= 1.0 &&
+                             o->rec.sky_v >= 0.0 && o->rec.sky_v <= 1.0)) {
+                    fprintf(stderr, "sunlit correct: --sky-pixel %s is outside [0, 1]\n", v);
+                    bad = 1;
+                }
+            } else {
+                fprintf(stderr, "sunlit correct: unknown option '%s'\n", a);
+                return 2;
+            }
+            if (bad)
+                return 2;
+            continue;
+        }
+        if (o->input) {
+            fprintf(stderr, "sunlit correct: one input file at a time ('%s' and '%s')\n",
+                    o->input, a);
+            return 2;
+        }
+        o->input = a;
+    }
+    const char *problem = NULL;
+    if (!o->input)
+        problem = "FILE is required";
+    else if (o->compensate == o->reconstruct)
+        problem = "give exactly one of --compensate and --reconstruct";
+    else if (o->reconstruct && !o->time_text)
+        problem = "--reconstruct needs --time";
+    else if (o->reconstruct && !o->location_name && !(o->have_lat && o->have_lon))
+        problem = "--reconstruct needs --lat and --lon, or --location";
+    else if (o->reconstruct && !o->have_sky_pixel)
+        problem = "--reconstruct needs --sky-pixel U,V (or --sky-pixel auto)";
+    if (problem) {
+        fprintf(stderr, "sunlit correct: %s\n", problem);
+        help(stderr);
+        return 2;
+    }
+    return 0;
+}
+
+/* The place and time of a reconstruction into o->rec.fit; 0 or 2. */
+static int resolve_place_and_time(options *o)
+{
+    sunlit_solar_params *s = &o->rec.fit.solar;
+    if (o->location_name) {
+        sunlit_location place;
+        double lat = s->latitude_deg, lon = s->longitude_deg;
+        sunlit_status status = sunlit_location_find(o->location_name, &place);
+        if (status != SUNLIT_OK) {
+            cli_report_failure("correct", status);
+            return 2;
+        }
+        s->latitude_deg = o->have_lat ? lat : place.latitude_deg;
+        s->longitude_deg = o->have_lon ? lon : place.longitude_deg;
+        s->elevation_m = place.elevation_m;
+    }
+    if (o->time_text) {
+        sunlit_status status = sunlit_datetime_parse(o->time_text, &o->rec.fit.time);
+        if (status != SUNLIT_OK) {
+            fprintf(stderr, "sunlit correct: --time '%s': %s\n", o->time_text,
+                    sunlit_last_error());
+            return 2;
+        }
+    }
+    o->rec.fit.fit_time = o->rec.fit.fit_azimuth = o->fit;
+    if (o->auto_pixel)
+        o->rec.sky_u = o->rec.sky_v = -1.0;
+    return 0;
+}
+
+static void add_iso_time(cJSON *object, const char *name, const sunlit_datetime *time)
+{
+    char text[48];
+    if (sunlit_datetime_format(time, 0, text, sizeof text) == SUNLIT_OK)
+        cJSON_AddStringToObject(object, name, text);
+}
+
+/* The best CIE type and suggested pixels for the sun at (e, a) in the
+ * panorama's frame, added to `o` (skipped quietly when the sky has too few
+ * open pixels: the correction itself does not need them). */
+static void add_sky_advice(cJSON *o, const sunlit_image *map, const sunlit_extraction *ex,
+                           double elevation, double azimuth, int type_used)
+{
+    sunlit_sky_type_fit fit;
+    if (sunlit_correct_fit_sky_type(map, ex, elevation, azimuth, &fit) != SUNLIT_OK) {
+        cJSON_AddNullToObject(o, "best_sky_type");
+        return;
+    }
+    cJSON_AddNumberToObject(o, "best_sky_type", fit.best_type);
+    cli_json_add_doubles(o, "sky_type_rms_log_error", fit.rms_log_error,
+                         SUNLIT_CIE_SKY_TYPE_COUNT);
+    cJSON_AddNumberToObject(o, "sky_fit_pixels", (double)fit.pixels_used);
+    sunlit_sky_pixel pixels[5];
+    int count = 0;
+    int type = type_used ? type_used : fit.best_type;
+    cJSON *list = cJSON_AddArrayToObject(o, "suggested_sky_pixels");
+    if (sunlit_correct_suggest_sky_pixels(map, ex, type, elevation, azimuth, pixels, 5,
+                                          &count) != SUNLIT_OK)
+        return;
+    for (int i = 0; i < count; ++i) {
+        cJSON *p = cJSON_CreateObject();
+        cli_json_add_number(p, "u", pixels[i].u);
+        cli_json_add_number(p, "v", pixels[i].v);
+        cli_json_add_number(p, "elevation_deg", pixels[i].elevation_deg);
+        cli_json_add_number(p, "sun_distance_deg", pixels[i].sun_distance_deg);
+        cli_json_add_number(p, "score", pixels[i].score);
+        cJSON_AddItemToArray(list, p);
+    }
+}
+
+static void print_text(const cJSON *o)
+{
+    const char *mode = cJSON_GetStringValue(cJSON_GetObjectItem(o, "correction"));
+    double measured = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_flux_measured_lx"));
+    double corrected = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_flux_corrected_lx"));
+    double scale = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "scale"));
+    printf("%s: %s: sun E_n %.5g lx -> %.5g lx (scale %.4g)\n",
+           cJSON_GetStringValue(cJSON_GetObjectItem(o, "file")), mode, measured, corrected,
+           scale);
+    if (!strcmp(mode, "compensation")) {
+        printf("  target ratio %.4g (fixed %.4g, IES %.4g at %.2f deg); ratio before %.4g, "
+               "sky_h %.5g lx%s\n",
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "target_ratio")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "fixed_ratio")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "ies_ratio")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_elevation_deg")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "ratio_before")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_illuminance_h_lx")),
+               cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
+                   ? "; the map already meets the target: unchanged"
+                   : "");
+    } else {
+        printf("  time %s (shift %.2f min), azimuth %.3f deg, fit residual %.4f deg "
+               "(before %.4f)\n",
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "fitted_time")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "time_shift_minutes")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "hdri_azimuth_deg")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "fit_residual_deg")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "residual_before_deg")));
+        printf("  CIE type %d, sky pixel (%.4f, %.4f): nits_per_unit %.6g (was %.6g)\n",
+               (int)cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_type")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_u")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_v")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit_before")));
+    }
+    const cJSON *best = cJSON_GetObjectItem(o, "best_sky_type");
+    if (cJSON_IsNumber(best))
+        printf("  best fitting CIE sky type %d\n", (int)cJSON_GetNumberValue(best));
+    const cJSON *pixels = cJSON_GetObjectItem(o, "suggested_sky_pixels");
+    const cJSON *p;
+    int n = 0;
+    cJSON_ArrayForEach(p, pixels)
+    {
+        printf("%s(%.4f, %.4f)", n++ ? " " : "  suggested sky pixels: ",
+               cJSON_GetNumberValue(cJSON_GetObjectItem(p, "u")),
+               cJSON_GetNumberValue(cJSON_GetObjectItem(p, "v")));
+    }
+    if (n)
+        printf("\n");
+}
+
+/* Write --lights and --residual; 0 or 1. */
+static int write_outputs(const options *o, sunlit_image *map, const sunlit_extraction *ex,
+                         const cJSON *report, double scale, double nits_after)
+{
+    if (o->lights_path) {
+        int n = 0;
+        sunlit_status status = sunlit_correct_scaled_sources(ex, scale, NULL, 0, &n);
+        sunlit_source *sources = n > 0 ? calloc((size_t)n, sizeof *sources) : NULL;
+        if (status == SUNLIT_OK && n > 0 && !sources) {
+            fprintf(stderr, "sunlit correct: out of memory\n");
+            return 1;
+        }
+        if (status == SUNLIT_OK && n > 0)
+            status = sunlit_correct_scaled_sources(ex, scale, sources, n, &n);
+        if (status != SUNLIT_OK) {
+            free(sources);
+            cli_report_failure("correct", status);
+            return 1;
+        }
+        /* The sources' lux were measured at the map's nits_per_unit; after a
+         * reconstruction the map is read at the calibrated one. */
+        double nits_before = sunlit_image_nits_per_unit(map, NULL);
+        double k = nits_before > 0.0 ? nits_after / nits_before : 1.0;
+        cJSON *lights = cJSON_Duplicate(report, 1);
+        cli_json_add_number(lights, "nits_per_unit", nits_after);
+        if (o->residual_path)
+            cJSON_AddStringToObject(lights, "residual", o->residual_path);
+        cJSON *list = cJSON_AddArrayToObject(lights, "sources");
+        for (int i = 0; i < n; ++i) {
+            sources[i].illuminance_normal_lx *= k;
+            sources[i].illuminance_h_lx *= k;
+            cJSON_AddItemToArray(list, map_source_json(&sources[i]));
+        }
+        free(sources);
+        char *text = cJSON_Print(lights);
+        cJSON_Delete(lights);
+        int failed = !text || cli_write_text_atomic("correct", o->lights_path, text);
+        if (text)
+            cJSON_free(text);
+        if (failed)
+            return 1;
+    }
+    if (o->residual_path) {
+        sunlit_status status = sunlit_extraction_apply(ex, map);
+        if (status == SUNLIT_OK)
+            status = sunlit_image_set_nits_per_unit(map, nits_after);
+        if (status == SUNLIT_OK)
+            status = sunlit_image_write_exr(map, o->residual_path);
+        if (status != SUNLIT_OK) {
+            cli_report_failure("correct", status);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extraction *ex,
+                         double *scale)
+{
+    if (o->day)
+        o->comp.day_of_year = o->day;
+    sunlit_compensation c;
+    sunlit_status status = sunlit_correct_compensate(map, ex, &o->comp, &c);
+    if (status != SUNLIT_OK) {
+        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
+        return NULL;
+    }
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", o->input);
+    cJSON_AddStringToObject(j, "correction", "compensation");
+    cli_json_add_number(j, "sun_flux_measured_lx", c.sun_flux_measured_lx);
+    cli_json_add_number(j, "sun_flux_corrected_lx", c.sun_flux_corrected_lx);
+    cli_json_add_number(j, "sun_illuminance_h_measured_lx", c.sun_illuminance_h_measured_lx);
+    cli_json_add_number(j, "sun_illuminance_h_corrected_lx", c.sun_illuminance_h_corrected_lx);
+    cli_json_add_number(j, "scale", c.scale);
+    cJSON_AddBoolToObject(j, "already_met", c.already_met);
+    cJSON_AddStringToObject(j, "ratio_mode",
+                            o->comp.ratio_mode == SUNLIT_RATIO_IES ? "ies" : "fixed");
+    cli_json_add_number(j, "target_ratio", c.target_ratio);
+    cli_json_add_number(j, "fixed_ratio", c.fixed_ratio);
+    cli_json_add_number(j, "ies_ratio", c.ies_ratio);
+    cli_json_add_number(j, "ratio_before", c.ratio_before);
+    cli_json_add_number(j, "sun_elevation_deg", c.sun_elevation_deg);
+    cli_json_add_number(j, "sky_illuminance_h_lx", c.sky_illuminance_h_lx);
+    cli_json_add_number(j, "sources_illuminance_h_lx", c.sources_illuminance_h_lx);
+    cli_json_add_number(j, "sources_illuminance_h_corrected_lx",
+                        c.sources_illuminance_h_corrected_lx);
+    cli_json_add_number(j, "nits_per_unit", sunlit_image_nits_per_unit(map, NULL));
+    sunlit_source sun;
+    if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
+        add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);
+    *scale = c.scale;
+    return j;
+}
+
+static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extraction *ex,
+                          double *scale, double *nits)
+{
+    sunlit_reconstruction r;
+    sunlit_status status = sunlit_correct_reconstruct(map, ex, &o->rec, &r);
+    if (status != SUNLIT_OK) {
+        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
+        return NULL;
+    }
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", o->input);
+    cJSON_AddStringToObject(j, "correction", "reconstruction");
+    cli_json_add_number(j, "sun_flux_measured_lx", r.sun_flux_measured_lx);
+    cli_json_add_number(j, "sun_flux_corrected_lx", r.sun_flux_corrected_lx);
+    cli_json_add_number(j, "sun_illuminance_h_measured_lx", r.sun_illuminance_h_measured_lx);
+    cli_json_add_number(j, "sun_illuminance_h_corrected_lx", r.sun_illuminance_h_corrected_lx);
+    cli_json_add_number(j, "scale", r.scale);
+    cJSON_AddBoolToObject(j, "fitted", o->fit);
+    add_iso_time(j, "given_time", &o->rec.fit.time);
+    add_iso_time(j, "fitted_time", &r.fit.time);
+    cli_json_add_number(j, "time_shift_minutes", r.fit.time_shift_minutes);
+    cJSON_AddNumberToObject(j, "day_shift", r.fit.day_shift);
+    cli_json_add_number(j, "hdri_azimuth_deg", r.fit.hdri_azimuth_deg);
+    cJSON_AddBoolToObject(j, "azimuth_defined", r.fit.azimuth_defined);
+    cli_json_add_number(j, "fit_residual_deg", r.fit.residual_deg);
+    cli_json_add_number(j, "residual_before_deg", r.fit.residual_before_deg);
+    cli_json_add_number(j, "model_sun_elevation_deg", r.fit.sun.elevation_deg);
+    cli_json_add_number(j, "model_sun_azimuth_deg", r.fit.sun.azimuth_deg);
+    cli_json_add_number(j, "detected_sun_elevation_deg", r.fit.detected_elevation_deg);
+    cli_json_add_number(j, "detected_sun_azimuth_world_deg", r.fit.detected_azimuth_world_deg);
+    cJSON_AddNumberToObject(j, "sky_type", r.cie_type);
+    cli_json_add_number(j, "sky_type_rms_log_error_used", r.cie_rms_log_error);
+    cli_json_add_number(j, "sky_u", r.sky_u);
+    cli_json_add_number(j, "sky_v", r.sky_v);
+    cli_json_add_number(j, "sky_pixel_elevation_deg", r.sky_elevation_deg);
+    cli_json_add_number(j, "sky_pixel_sun_distance_deg", r.sky_sun_distance_deg);
+    cli_json_add_number(j, "sky_pixel_model_nits", r.sky_model_nits);
+    cli_json_add_number(j, "sky_pixel_map_value", r.sky_map_value);
+    cli_json_add_number(j, "zenith_luminance_nits", r.zenith_luminance_nits);
+    cli_json_add_number(j, "nits_per_unit_before", r.nits_per_unit_before);
+    cli_json_add_number(j, "nits_per_unit", r.nits_per_unit);
+    cli_json_add_number(j, "sky_illuminance_h_measured_lx", r.sky_illuminance_h_measured_lx);
+    cli_json_add_number(j, "sky_illuminance_h_model_lx", r.sky_illuminance_h_model_lx);
+    cJSON_AddNumberToObject(j, "day_of_year", r.day_of_year);
+    cJSON_AddStringToObject(j, "condition", sunlit_sky_condition_name(o->rec.condition));
+    double image_azimuth = fmod(r.fit.sun.azimuth_deg - r.fit.hdri_azimuth_deg + 720.0, 360.0);
+    add_sky_advice(j, map, ex, r.fit.sun.elevation_deg, image_azimuth, r.cie_type);
+    *scale = r.scale;
+    *nits = r.nits_per_unit;
+    return j;
+}
+
+int sunlit_cmd_correct(int argc, char **argv)
+{
+    options o;
+    memset(&o, 0, sizeof o);
+    map_options_init(&o.map);
+    sunlit_compensation_params_init(&o.comp);
+    sunlit_reconstruction_params_init(&o.rec);
+    int code = parse(&o, argc, argv);
+    if (code)
+        return code < 0 ? 0 : code;
+    if (resolve_place_and_time(&o))
+        return 2;
+    if (o.compensate && o.time_text && !o.day) {
+        /* The IES eccentricity factor wants the day of the year of --time:
+         * the whole days since 1 January 00:00 on the same clock, plus 1. */
+        sunlit_datetime january = o.rec.fit.time;
+        january.month = january.day = 1;
+        january.hour = january.minute = 0;
+        january.second = 0.0;
+        double jd_time = 0.0, jd_january = 0.0;
+        if (sunlit_datetime_to_julian_day(&o.rec.fit.time, &jd_time) == SUNLIT_OK &&
+            sunlit_datetime_to_julian_day(&january, &jd_january) == SUNLIT_OK)
+            o.day = (int)floor(jd_time - jd_january) + 1;
+    }
+
+    sunlit_image *map = NULL;
+    sunlit_extraction *ex = NULL;
+    if (map_load_and_detect("correct", o.input, &o.map, &map, &ex, NULL))
+        return 1;
+    double scale = 1.0, nits = sunlit_image_nits_per_unit(map, NULL);
+    cJSON *report = o.compensate ? compensate(&o, map, ex, &scale)
+                                 : reconstruct(&o, map, ex, &scale, &nits);
+    int failed = report == NULL;
+    if (!failed)
+        failed = write_outputs(&o, map, ex, report, scale, nits);
+    if (!failed) {
+        if (o.json)
+            cli_print_json_line(report);
+        else
+            print_text(report);
+    }
+    cJSON_Delete(report);
+    sunlit_extraction_destroy(ex);
+    sunlit_image_destroy(map);
+    return failed;
+}

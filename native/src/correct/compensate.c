@@ -1,0 +1,138 @@
+/*
+ * compensate.c — the paper's first correction (section 4, "compensation"):
+ * the sources are scaled so that their horizontal illuminance is a target
+ * multiple of the sky's, the sky untouched.
+ *
+ * The target is either the paper's fixed 4:1 (the sun:sky ratio the paper
+ * quotes for a CIE clear sky) or the IES clear-sky ratio for the sun's
+ * elevation, E_dh / E_kh with E_dh = E_dn sin h, E_dn = E_xn exp(-c m),
+ * E_kh = 0.8 + 15.5 sqrt(sin h) klx (IES RP-21 1984; module sky's
+ * sunlit_daylight_compute), which runs from about 0.9 at 10 degrees to 6.3
+ * at the zenith: the fixed 4 holds only near 35-40 degrees.
+ */
+#include "correct.h"
+
+#include <math.h>
+
+void sunlit_compensation_params_init(sunlit_compensation_params *params)
+{
+    if (!params)
+        return;
+    params->ratio_mode = SUNLIT_RATIO_FIXED;
+    params->fixed_ratio = 4.0; /* the paper, section 4 */
+    params->sun_index = 0;
+    params->day_of_year = 0;
+    params->condition = SUNLIT_SKY_CLEAR;
+}
+
+static sunlit_status check_params(const sunlit_compensation_params *p)
+{
+    if (p->ratio_mode != SUNLIT_RATIO_FIXED && p->ratio_mode != SUNLIT_RATIO_IES)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: ratio_mode %d is neither FIXED (0) nor "
+                            "IES (1)",
+                            (int)p->ratio_mode);
+    if (!isfinite(p->fixed_ratio) || p->fixed_ratio <= 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: fixed_ratio %g must be finite and > 0",
+                            p->fixed_ratio);
+    if (p->day_of_year < 0 || p->day_of_year > 366)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: day_of_year %d is outside 0..366",
+                            p->day_of_year);
+    if (p->condition != SUNLIT_SKY_CLEAR && p->condition != SUNLIT_SKY_PARTLY_CLOUDY)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: sky condition %d has no sun (use clear "
+                            "or partly cloudy)",
+                            (int)p->condition);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_correct_compensate(const sunlit_image *map,
+                                        const sunlit_extraction *extraction,
+                                        const sunlit_compensation_params *params,
+                                        sunlit_compensation *out)
+{
+    if (!map || !extraction || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: NULL map, extraction or out");
+    sunlit_compensation_params p;
+    sunlit_compensation_params_init(&p);
+    if (params)
+        p = *params;
+    sunlit_status status = check_params(&p);
+    if (status != SUNLIT_OK)
+        return status;
+
+    int count = sunlit_extraction_source_count(extraction);
+    if (count <= 0)
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "sunlit_correct_compensate: no source was detected, so there is "
+                            "no sun to scale");
+    if (p.sun_index < 0 || p.sun_index >= count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_compensate: sun_index %d is outside 0..%d",
+                            p.sun_index, count - 1);
+
+    sunlit_analysis analysis;
+    status = sunlit_analyze(map, extraction, &analysis);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_source sun;
+    status = sunlit_extraction_source(extraction, p.sun_index, &sun);
+    if (status != SUNLIT_OK)
+        return status;
+
+    sunlit_compensation r = {0};
+    r.sun_elevation_deg = sun.elevation_deg;
+    r.fixed_ratio = p.fixed_ratio;
+    sunlit_daylight daylight;
+    double elevation = sunlit__clamp(sun.elevation_deg, -90.0, 90.0);
+    status = sunlit_daylight_compute(elevation, p.day_of_year, p.condition, &daylight);
+    if (status != SUNLIT_OK)
+        return status;
+    r.ies_ratio = daylight.ratio;
+    if (p.ratio_mode == SUNLIT_RATIO_IES) {
+        if (!(daylight.ratio > 0.0))
+            return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                                "sunlit_correct_compensate: the sun is at %.3f deg elevation, "
+                                "where the IES formulas give no direct light and no ratio; "
+                                "use the fixed ratio",
+                                sun.elevation_deg);
+        r.target_ratio = daylight.ratio;
+    } else {
+        r.target_ratio = p.fixed_ratio;
+    }
+
+    r.sky_illuminance_h_lx = analysis.sky_illuminance_h;
+    r.sources_illuminance_h_lx = analysis.sources_illuminance_h;
+    if (!(r.sky_illuminance_h_lx > 0.0) || !isfinite(r.sky_illuminance_h_lx))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "sunlit_correct_compensate: the residual sky gives %g lx on the "
+                            "horizontal plane, so no sun:sky ratio can be set",
+                            r.sky_illuminance_h_lx);
+    if (!(r.sources_illuminance_h_lx > 0.0) || !isfinite(r.sources_illuminance_h_lx))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "sunlit_correct_compensate: the sources give %g lx on the "
+                            "horizontal plane (a source at the horizon?), so no scale brings "
+                            "them to the target",
+                            r.sources_illuminance_h_lx);
+    r.ratio_before = r.sources_illuminance_h_lx / r.sky_illuminance_h_lx;
+
+    /* Only ever up: a map whose sun already outshines the target keeps it,
+     * since a photograph overestimates the sun only through a processing
+     * error that no ratio can identify. */
+    double scale = r.target_ratio / r.ratio_before;
+    r.already_met = !(scale > 1.0);
+    r.scale = r.already_met ? 1.0 : scale;
+
+    double nits = sunlit_image_nits_per_unit(map, NULL);
+    double rescale = sunlit__correct_source_rescale(&sun, nits);
+    r.sun_flux_measured_lx = sun.illuminance_normal_lx * rescale;
+    r.sun_illuminance_h_measured_lx = sun.illuminance_h_lx * rescale;
+    r.sun_flux_corrected_lx = r.scale * r.sun_flux_measured_lx;
+    r.sun_illuminance_h_corrected_lx = r.scale * r.sun_illuminance_h_measured_lx;
+    r.sources_illuminance_h_corrected_lx = r.scale * r.sources_illuminance_h_lx;
+    *out = r;
+    return SUNLIT_OK;
+}

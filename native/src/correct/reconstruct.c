@@ -1,0 +1,237 @@
+/*
+ * reconstruct.c — the paper's second correction (section 4,
+ * "reconstruction"): the sun's flux from a physical model instead of the
+ * photograph.
+ *
+ *   1. The model sun (NREL SPA) for the place and time, fitted to the
+ *      detected sun if asked (sun_fit.c).
+ *   2. The CIE sky type: given, or the best fitting one (sky_fit.c).
+ *   3. Absolute level: the IES clear or partly cloudy sky illuminance E_kh
+ *      for the model sun's elevation (IES RP-21 1984) fixes the CIE sky's
+ *      zenith luminance L_z = E_kh / integral of (L/L_z) cos(theta) d(omega)
+ *      (sunlit_cie_zenith_luminance), so the model's luminance at the
+ *      user's open-sky pixel is L_z (L/L_z)(pixel) cd/m^2. Its quotient by
+ *      the map's value there is the map's nits_per_unit.
+ *   4. The sun: measured E_n = the detected irradiance's luminance times
+ *      that nits_per_unit; reconstructed E_n = the IES direct normal
+ *      illuminance E_dn = E_xn exp(-c m) (Kasten & Young 1989 air mass).
+ *      The paper's example: 8916 lx measured, 70060 lx reconstructed.
+ */
+#include "correct.h"
+
+#include <math.h>
+#include <string.h>
+
+void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params)
+{
+    if (!params)
+        return;
+    memset(params, 0, sizeof *params);
+    sunlit_sun_fit_params_init(&params->fit);
+    params->sky_u = -1.0;
+    params->sky_v = -1.0;
+    params->sky_radius_deg = 1.0;
+    params->cie_type = 0;
+    params->condition = SUNLIT_SKY_CLEAR;
+    params->sun_index = 0;
+    params->min_sun_distance_deg = 10.0;
+    params->min_sky_elevation_deg = 2.0;
+}
+
+static sunlit_status check_params(const sunlit_reconstruction_params *p)
+{
+    const char *f = "sunlit_correct_reconstruct";
+    if (p->sky_u >= 0.0 && !(p->sky_u <= 1.0 && p->sky_v >= 0.0 && p->sky_v <= 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sky pixel (%g, %g) is outside [0, 1] x [0, 1] (u, v with v = 0 "
+                            "the top edge)",
+                            f, p->sky_u, p->sky_v);
+    if (isnan(p->sky_u) || isnan(p->sky_v))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: sky pixel is NaN", f);
+    if (!(p->sky_radius_deg > 0.0 && p->sky_radius_deg <= 10.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sky_radius_deg %g is outside (0, 10]", f, p->sky_radius_deg);
+    if (p->cie_type < 0 || p->cie_type > SUNLIT_CIE_SKY_TYPE_COUNT)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: CIE type %d is outside 1..15 (0 = best fitting)", f,
+                            p->cie_type);
+    if (p->condition != SUNLIT_SKY_CLEAR && p->condition != SUNLIT_SKY_PARTLY_CLOUDY)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sky condition %d has no sun (use clear or partly cloudy)", f,
+                            (int)p->condition);
+    if (!(p->min_sun_distance_deg >= 0.0 && p->min_sun_distance_deg <= 90.0) ||
+        !(p->min_sky_elevation_deg >= 0.0 && p->min_sky_elevation_deg < 90.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: min_sun_distance_deg %g must be in [0, 90] and "
+                            "min_sky_elevation_deg %g in [0, 90)",
+                            f, p->min_sun_distance_deg, p->min_sky_elevation_deg);
+    return SUNLIT_OK;
+}
+
+/* Everything after the residual exists; split out so every failure path
+ * frees it in one place. */
+static sunlit_status reconstruct_on_residual(const sunlit_image *map,
+                                             const sunlit_extraction *extraction,
+                                             const sunlit_reconstruction_params *p,
+                                             const sunlit_source *sun,
+                                             const sunlit_image *residual,
+                                             sunlit_reconstruction *r)
+{
+    const char *f = "sunlit_correct_reconstruct";
+    /* The model sun in the panorama's own frame: image azimuth = world
+     * azimuth - HDRI azimuth. */
+    double sun_elevation = r->fit.sun.elevation_deg;
+    double sun_azimuth_image = fmod(r->fit.sun.azimuth_deg - r->fit.hdri_azimuth_deg, 360.0);
+    if (sun_azimuth_image < 0.0)
+        sun_azimuth_image += 360.0;
+    if (!(sun_elevation > 0.0))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "%s: the model sun is at %.3f deg elevation at the time used, at or "
+                            "below the horizon, where the IES formulas give no daylight to "
+                            "calibrate with",
+                            f, sun_elevation);
+
+    sunlit__sky_sample sample;
+    sunlit_sky_type_fit type_fit;
+    int have_fit = 0;
+    sunlit_status status = sunlit__sky_sample_collect(residual, extraction, &sample);
+    if (status == SUNLIT_OK) {
+        status = sunlit__sky_type_fit_sample(&sample, sun_elevation, sun_azimuth_image,
+                                             &type_fit);
+        sunlit__sky_sample_free(&sample);
+        have_fit = status == SUNLIT_OK;
+    }
+    /* Without a usable open sky the type must be given and the pixel too. */
+    if (!have_fit && (p->cie_type == 0 || p->sky_u < 0.0))
+        return status;
+    r->cie_type = p->cie_type ? p->cie_type : type_fit.best_type;
+    r->cie_rms_log_error = have_fit ? type_fit.rms_log_error[r->cie_type - 1] : 0.0;
+
+    double sky_dir[3];
+    if (p->sky_u < 0.0) {
+        sunlit_sky_pixel best;
+        int found = 0;
+        status = sunlit__suggest_on_residual(residual, extraction, r->cie_type,
+                                             type_fit.zenith_map_value[r->cie_type - 1],
+                                             sun_elevation, sun_azimuth_image, &best, 1, &found);
+        if (status != SUNLIT_OK)
+            return status;
+        r->sky_u = best.u;
+        r->sky_v = best.v;
+    } else {
+        r->sky_u = p->sky_u;
+        r->sky_v = p->sky_v;
+    }
+    sunlit_equirect_direction(r->sky_u, r->sky_v, sky_dir);
+    double sky_azimuth;
+    sunlit_direction_to_elevation_azimuth(sky_dir, &r->sky_elevation_deg, &sky_azimuth);
+    r->sky_sun_distance_deg = sunlit__correct_angle_deg(sky_dir, sun->direction);
+    if (r->sky_elevation_deg < p->min_sky_elevation_deg)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sky pixel (%.4f, %.4f) is at %.2f deg elevation, below the "
+                            "%.2f deg minimum: at the horizon the ground, obstacles and the "
+                            "model's steep gradation make it a poor calibration; pick open sky "
+                            "higher up",
+                            f, r->sky_u, r->sky_v, r->sky_elevation_deg,
+                            p->min_sky_elevation_deg);
+    if (r->sky_sun_distance_deg < p->min_sun_distance_deg)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sky pixel (%.4f, %.4f) is %.2f deg from the sun, nearer than "
+                            "the %.2f deg minimum: the aureole changes too fast there and holds "
+                            "the detection's fill; pick open sky farther away",
+                            f, r->sky_u, r->sky_v, r->sky_sun_distance_deg,
+                            p->min_sun_distance_deg);
+
+    double map_mean, rel_mean, spread, valid;
+    if (sunlit__sky_neighbourhood(residual, sky_dir, p->sky_radius_deg, r->cie_type,
+                                  sun_elevation, sun_azimuth_image, &map_mean, &rel_mean,
+                                  &spread, &valid) ||
+        !(map_mean > 0.0))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "%s: the %.2f deg neighbourhood of sky pixel (%.4f, %.4f) has no "
+                            "positive, finite pixel to calibrate with",
+                            f, p->sky_radius_deg, r->sky_u, r->sky_v);
+    r->sky_relative_luminance = rel_mean;
+    r->sky_map_value = map_mean;
+
+    r->day_of_year = sunlit__correct_day_of_year(&r->fit.time);
+    status = sunlit_daylight_compute(sun_elevation, r->day_of_year, p->condition, &r->daylight);
+    if (status != SUNLIT_OK)
+        return status;
+    status = sunlit_cie_zenith_luminance(r->cie_type, sun_elevation,
+                                         r->daylight.e_sky_horizontal_lx,
+                                         &r->zenith_luminance_nits);
+    if (status != SUNLIT_OK)
+        return status;
+    r->sky_model_nits = r->zenith_luminance_nits * rel_mean;
+    r->nits_per_unit_before = sunlit_image_nits_per_unit(map, NULL);
+    r->nits_per_unit = r->sky_model_nits / map_mean;
+    if (!(r->nits_per_unit > 0.0) || !isfinite(r->nits_per_unit))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "%s: the calibration gives nits_per_unit %g (model %g cd/m^2 over "
+                            "map value %g)",
+                            f, r->nits_per_unit, r->sky_model_nits, map_mean);
+
+    double rescale = sunlit__correct_source_rescale(sun, r->nits_per_unit);
+    r->sun_flux_measured_lx = sunlit__correct_source_luminance(sun) * r->nits_per_unit;
+    r->sun_illuminance_h_measured_lx = sun->illuminance_h_lx * rescale;
+    r->sun_flux_corrected_lx = r->daylight.e_direct_normal_lx;
+    r->sun_illuminance_h_corrected_lx = r->daylight.e_direct_horizontal_lx;
+    r->sky_illuminance_h_model_lx = r->daylight.e_sky_horizontal_lx;
+
+    sunlit_analysis analysis;
+    status = sunlit_analyze(map, extraction, &analysis);
+    if (status != SUNLIT_OK)
+        return status;
+    r->sky_illuminance_h_measured_lx =
+        analysis.sky_illuminance_h * r->nits_per_unit / analysis.nits_per_unit;
+    if (!(r->sun_flux_measured_lx > 0.0))
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "%s: the detected sun carries no light (E_n = %g lx), so no scale "
+                            "brings it to the model",
+                            f, r->sun_flux_measured_lx);
+    r->scale = r->sun_flux_corrected_lx / r->sun_flux_measured_lx;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
+                                         const sunlit_extraction *extraction,
+                                         const sunlit_reconstruction_params *params,
+                                         sunlit_reconstruction *out)
+{
+    if (!map || !extraction || !params || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_reconstruct: NULL map, extraction, params or out");
+    sunlit_status status = check_params(params);
+    if (status != SUNLIT_OK)
+        return status;
+    int count = sunlit_extraction_source_count(extraction);
+    if (count <= 0)
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "sunlit_correct_reconstruct: no source was detected, so there is "
+                            "no sun to fit or to correct");
+    if (params->sun_index < 0 || params->sun_index >= count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_reconstruct: sun_index %d is outside 0..%d",
+                            params->sun_index, count - 1);
+    sunlit_source sun;
+    status = sunlit_extraction_source(extraction, params->sun_index, &sun);
+    if (status != SUNLIT_OK)
+        return status;
+
+    sunlit_reconstruction r;
+    memset(&r, 0, sizeof r);
+    status = sunlit_correct_fit_sun(&params->fit, sun.direction, &r.fit);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_image *residual = NULL;
+    status = sunlit_extraction_residual(extraction, map, &residual);
+    if (status != SUNLIT_OK)
+        return status;
+    status = reconstruct_on_residual(map, extraction, params, &sun, residual, &r);
+    sunlit_image_destroy(residual);
+    if (status != SUNLIT_OK)
+        return status;
+    *out = r;
+    return SUNLIT_OK;
+}

@@ -1,0 +1,42 @@
+/*
+ * scaled_sources.c — the extraction's sources multiplied by a correction's
+ * scale, for writing the corrected parallel lights.
+ */
+#include "correct.h"
+
+#include <math.h>
+
+sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction, double scale,
+                                            sunlit_source *sources, int capacity, int *count)
+{
+    if (!extraction || !count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_scaled_sources: NULL extraction or count");
+    if (!isfinite(scale) || scale < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_scaled_sources: scale %g must be finite and >= 0",
+                            scale);
+    int n = sunlit_extraction_source_count(extraction);
+    if (!sources) {
+        *count = n;
+        return SUNLIT_OK;
+    }
+    if (capacity < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_scaled_sources: capacity %d is negative", capacity);
+    int written = n < capacity ? n : capacity;
+    for (int i = 0; i < written; ++i) {
+        sunlit_source s;
+        sunlit_status status = sunlit_extraction_source(extraction, i, &s);
+        if (status != SUNLIT_OK)
+            return status;
+        for (int c = 0; c < 3; ++c)
+            s.irradiance_rgb[c] *= scale;
+        s.illuminance_normal_lx *= scale;
+        s.illuminance_h_lx *= scale;
+        s.peak_luminance *= scale;
+        sources[i] = s;
+    }
+    *count = written;
+    return SUNLIT_OK;
+}

@@ -1,0 +1,268 @@
+/*
+ * sky_fit.c — which of the 15 CIE standard general skies (CIE S 011/E:2003)
+ * fits a panorama's open sky best.
+ *
+ * Each type gives the sky's luminance relative to the zenith, L/L_z, so a
+ * map agrees with type t when ln Y = ln k + ln(L/L_z)_t for one zenith value
+ * k. The least-squares ln k is the mean of ln Y - ln(L/L_z)_t, and the RMS
+ * of what is left measures the misfit in ln units (0.1 = about 10 %). The
+ * fit is in logarithms because sky luminance spans a factor of 10-50 from
+ * the aureole to the darkest part of a clear sky: a linear fit would be the
+ * aureole's alone. The paper leaves the choice of the type to the user
+ * (section 4); this gives the user a ranking.
+ */
+#include "correct.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The open-sky band, degrees: above 5 deg the horizon's obstacles and the
+ * model's steep gradation are mostly out; above 88 deg the equirect rows
+ * crowd into the pole. */
+#define SKY_MIN_ELEVATION_DEG 5.0
+#define SKY_MAX_ELEVATION_DEG 88.0
+/* Margin outside every source's disc, degrees (its fill and rim). */
+#define SOURCE_MARGIN_DEG 5.0
+/* Plausibility floor: a fraction of the 90th percentile of the band's
+ * luminance. A clear sky's darkest point is about 1/6 of its brightest
+ * part away from the sun (CIE type 12 at h = 30 deg); trees, walls and
+ * roofs are usually 20-100 times darker than the sky behind them. */
+#define PLAUSIBLE_FRACTION 0.05
+#define PLAUSIBLE_PERCENTILE 0.90
+/* The sample's size: enough for a smooth ranking, cheap for 15 types. */
+#define SAMPLE_TARGET 20000
+#define SAMPLE_MINIMUM 50
+
+static int compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+void sunlit__sky_sample_free(sunlit__sky_sample *sample)
+{
+    if (!sample)
+        return;
+    free(sample->direction);
+    free(sample->luminance);
+    memset(sample, 0, sizeof *sample);
+}
+
+sunlit_status sunlit__sky_sample_collect(const sunlit_image *residual,
+                                         const sunlit_extraction *extraction,
+                                         sunlit__sky_sample *sample)
+{
+    memset(sample, 0, sizeof *sample);
+    int w = sunlit_image_width(residual), h = sunlit_image_height(residual);
+    const float *rgb = sunlit_image_pixels(residual);
+    /* Rows of the band: elevation of row centre e = 90 - 180 (row + 0.5) / h. */
+    int row_first = (int)ceil((90.0 - SKY_MAX_ELEVATION_DEG) * h / 180.0 - 0.5);
+    int row_last = (int)floor((90.0 - SKY_MIN_ELEVATION_DEG) * h / 180.0 - 0.5);
+    if (row_first < 0)
+        row_first = 0;
+    if (row_last > h - 1)
+        row_last = h - 1;
+    if (row_last < row_first)
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "CIE sky fit: the %dx%d map has no row between %g and %g deg "
+                            "elevation",
+                            w, h, SKY_MIN_ELEVATION_DEG, SKY_MAX_ELEVATION_DEG);
+    double band = (double)(row_last - row_first + 1) * w;
+    int stride = (int)ceil(sqrt(band / SAMPLE_TARGET));
+    if (stride < 1)
+        stride = 1;
+    size_t capacity = (size_t)((row_last - row_first) / stride + 1) * (size_t)(w / stride + 1);
+    sample->direction = sunlit__alloc_array(capacity * 3, sizeof(double), "CIE sky fit sample");
+    sample->luminance = sunlit__alloc_array(capacity, sizeof(double), "CIE sky fit sample");
+    if (!sample->direction || !sample->luminance) {
+        sunlit__sky_sample_free(sample);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    int64_t n = 0;
+    for (int row = row_first; row <= row_last; row += stride) {
+        /* Stagger the columns from row to row so the sample does not form
+         * vertical stripes. */
+        for (int col = (row / stride) % stride; col < w; col += stride) {
+            const float *p = rgb + ((size_t)row * w + col) * 3;
+            double y = sunlit_luminance(p);
+            if (!isfinite(y) || !(y > 0.0) || p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f)
+                continue;
+            double dir[3];
+            sunlit_equirect_direction((col + 0.5) / w, (row + 0.5) / h, dir);
+            if (sunlit__correct_near_source(extraction, dir, SOURCE_MARGIN_DEG))
+                continue;
+            if ((size_t)n >= capacity)
+                break;
+            memcpy(sample->direction + 3 * n, dir, sizeof dir);
+            sample->luminance[n++] = y;
+        }
+    }
+    if (n < SAMPLE_MINIMUM) {
+        sunlit__sky_sample_free(sample);
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "CIE sky fit: only %lld usable open-sky pixels (need %d) between "
+                            "%g and %g deg elevation outside the sources",
+                            (long long)n, SAMPLE_MINIMUM, SKY_MIN_ELEVATION_DEG,
+                            SKY_MAX_ELEVATION_DEG);
+    }
+
+    double *sorted = sunlit__alloc_array((size_t)n, sizeof(double), "CIE sky fit percentile");
+    if (!sorted) {
+        sunlit__sky_sample_free(sample);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    memcpy(sorted, sample->luminance, (size_t)n * sizeof(double));
+    qsort(sorted, (size_t)n, sizeof(double), compare_doubles);
+    sample->threshold = PLAUSIBLE_FRACTION * sorted[(size_t)(PLAUSIBLE_PERCENTILE * (n - 1))];
+    free(sorted);
+
+    int64_t kept = 0;
+    for (int64_t i = 0; i < n; ++i) {
+        if (sample->luminance[i] < sample->threshold)
+            continue;
+        memmove(sample->direction + 3 * kept, sample->direction + 3 * i, 3 * sizeof(double));
+        sample->luminance[kept++] = sample->luminance[i];
+    }
+    sample->count = kept;
+    if (kept < SAMPLE_MINIMUM) {
+        sunlit__sky_sample_free(sample);
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "CIE sky fit: only %lld open-sky pixels above the plausibility "
+                            "floor (need %d)",
+                            (long long)kept, SAMPLE_MINIMUM);
+    }
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__sky_type_fit_sample(const sunlit__sky_sample *sample,
+                                          double sun_elevation_deg, double sun_azimuth_deg,
+                                          sunlit_sky_type_fit *out)
+{
+    sunlit_sky_type_fit r;
+    memset(&r, 0, sizeof r);
+    r.pixels_used = sample->count;
+    double best = INFINITY;
+    for (int type = 1; type <= SUNLIT_CIE_SKY_TYPE_COUNT; ++type) {
+        /* Two passes (mean, then spread about it) for a numerically sound
+         * variance. */
+        double sum = 0.0;
+        int64_t used = 0;
+        for (int64_t i = 0; i < sample->count; ++i) {
+            double rel;
+            sunlit_status status = sunlit_cie_relative_luminance(
+                type, sun_elevation_deg, sun_azimuth_deg, sample->direction + 3 * i, &rel);
+            if (status != SUNLIT_OK)
+                return status;
+            if (!(rel > 0.0))
+                continue;
+            sum += log(sample->luminance[i]) - log(rel);
+            ++used;
+        }
+        if (used == 0) {
+            r.rms_log_error[type - 1] = INFINITY;
+            continue;
+        }
+        double mean = sum / used, squares = 0.0;
+        for (int64_t i = 0; i < sample->count; ++i) {
+            double rel;
+            sunlit_cie_relative_luminance(type, sun_elevation_deg, sun_azimuth_deg,
+                                          sample->direction + 3 * i, &rel);
+            if (!(rel > 0.0))
+                continue;
+            double d = log(sample->luminance[i]) - log(rel) - mean;
+            squares += d * d;
+        }
+        r.rms_log_error[type - 1] = sqrt(squares / used);
+        r.zenith_map_value[type - 1] = exp(mean);
+        if (r.rms_log_error[type - 1] < best) {
+            best = r.rms_log_error[type - 1];
+            r.best_type = type;
+        }
+    }
+    if (r.best_type == 0)
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "CIE sky fit: no type gives a positive luminance on the sample");
+    *out = r;
+    return SUNLIT_OK;
+}
+
+static sunlit_status check_sun(const char *function, double elevation, double azimuth)
+{
+    if (!isfinite(elevation) || elevation < -90.0 || elevation > 90.0 || !isfinite(azimuth))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sun elevation %g must be in -90..90 and azimuth %g finite",
+                            function, elevation, azimuth);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
+                                          const sunlit_extraction *extraction,
+                                          double sun_elevation_deg, double sun_azimuth_deg,
+                                          sunlit_sky_type_fit *out)
+{
+    if (!map || !extraction || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_fit_sky_type: NULL map, extraction or out");
+    sunlit_status status =
+        check_sun("sunlit_correct_fit_sky_type", sun_elevation_deg, sun_azimuth_deg);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_image *residual = NULL;
+    status = sunlit_extraction_residual(extraction, map, &residual);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__sky_sample sample;
+    status = sunlit__sky_sample_collect(residual, extraction, &sample);
+    sunlit_image_destroy(residual);
+    if (status != SUNLIT_OK)
+        return status;
+    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, out);
+    sunlit__sky_sample_free(&sample);
+    return status;
+}
+
+sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
+                                                const sunlit_extraction *extraction,
+                                                int cie_type, double sun_elevation_deg,
+                                                double sun_azimuth_deg,
+                                                sunlit_sky_pixel *pixels, int capacity,
+                                                int *count)
+{
+    if (!map || !extraction || !count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_suggest_sky_pixels: NULL map, extraction or count");
+    if (cie_type < 1 || cie_type > SUNLIT_CIE_SKY_TYPE_COUNT)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_suggest_sky_pixels: CIE type %d is outside 1..15",
+                            cie_type);
+    if (pixels && capacity < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_correct_suggest_sky_pixels: capacity %d is negative",
+                            capacity);
+    sunlit_status status =
+        check_sun("sunlit_correct_suggest_sky_pixels", sun_elevation_deg, sun_azimuth_deg);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_image *residual = NULL;
+    status = sunlit_extraction_residual(extraction, map, &residual);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__sky_sample sample;
+    sunlit_sky_type_fit fit;
+    status = sunlit__sky_sample_collect(residual, extraction, &sample);
+    if (status == SUNLIT_OK) {
+        status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
+        sunlit__sky_sample_free(&sample);
+    }
+    int found = 0;
+    if (status == SUNLIT_OK)
+        status = sunlit__suggest_on_residual(
+            residual, extraction, cie_type, fit.zenith_map_value[cie_type - 1],
+            sun_elevation_deg, sun_azimuth_deg, pixels, pixels ? capacity : 0, &found);
+    sunlit_image_destroy(residual);
+    if (status != SUNLIT_OK)
+        return status;
+    *count = pixels ? (found < capacity ? found : capacity) : found;
+    return SUNLIT_OK;
+}
