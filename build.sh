@@ -2,8 +2,8 @@
 # Sunlit set-up, build, demo and tests on Debian 12.
 #
 #   ./build.sh            install what is missing, then build (build/)
-#   ./build.sh demo       build, then analyse and extract the bundled sample
-#                         panoramas (Blender's sunrise and forest) into out/
+#   ./build.sh demo       build, then analyse, extract and correct the bundled
+#                         sample panoramas (Blender's sunrise and forest) into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender
 #   ./build.sh bench      build, then run the benchmarks under bench/
 #   ./build.sh deps       only install the Debian packages
@@ -66,7 +66,13 @@ demo() {
     "$BUILD/sunlit" extract "$worlds/$name.exr" --residual "$ROOT/out/$name-residual.exr" \
       --lights "$ROOT/out/$name-lights.json" --overlay "$ROOT/out/$name-overlay.png"
   done
-  log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png"
+  log "correcting their suns (the paper's compensation, IES clear-sky ratio)"
+  for name in sunrise forest; do
+    "$BUILD/sunlit" correct "$worlds/$name.exr" --compensate --ratio ies \
+      --lights "$ROOT/out/$name-lights-corrected.json"
+  done
+  log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png,"
+  log "  -lights-corrected.json"
 }
 
 run_tests() {

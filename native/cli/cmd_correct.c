@@ -6,6 +6,7 @@
  */
 #include "commands.h"
 #include "map_report.h"
+#include "place_options.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -27,9 +28,6 @@ static void help(FILE *stream)
             "                      or the date of --time when given)\n"
             "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
             "                      open-sky pixel with the CIE sky\n"
-            "  --lat, --lon DEG    the place (north, east positive); --location NAME a\n"
-            "                      built-in city (sunlit sunpos --list-locations)\n"
-            "  --time ISO8601      local time with its UTC offset, 2024-06-21T08:40-06:00\n"
             "  --azimuth DEG       the HDRI's rotation about Z (Blender Mapping node, Z)\n"
             "  --fit               fit time and azimuth so the model sun meets the detected\n"
             "  --window H          search the time within +-H hours (default 12)\n"
@@ -40,14 +38,17 @@ static void help(FILE *stream)
             "  --residual OUT.exr  the residual map (reconstruction: with the calibrated\n"
             "                      whiteLuminance)\n"
             "  --lights OUT.json   the corrected sources as parallel lights\n"
-            "  --json              one JSON object on stdout\n\n%s",
-            map_options_help);
+            "  --json              one JSON object on stdout\n\n"
+            "The place and time (reconstruction; --time alone sets compensation's day):\n%s\n"
+            "Detection:\n%s",
+            place_options_help, map_options_help);
 }
 
 typedef struct options {
     map_options map;
-    const char *input, *residual_path, *lights_path, *time_text, *location_name;
-    int compensate, reconstruct, json, fit, have_lat, have_lon, have_azimuth, day, auto_pixel;
+    place_options where;
+    const char *input, *residual_path, *lights_path;
+    int compensate, reconstruct, json, fit, have_azimuth, day, auto_pixel;
     int have_sky_pixel;
     sunlit_compensation_params comp;
     sunlit_reconstruction_params rec;
@@ -71,6 +72,8 @@ static int parse(options *o, int argc, char **argv)
 {
     for (int i = 1; i < argc; ++i) {
         int used = map_options_parse(&o->map, argc, argv, &i);
+        if (used == 0)
+            used = place_options_parse(&o->where, argc, argv, &i);
         if (used < 0)
             return 2;
         if (used)
@@ -107,14 +110,6 @@ static int parse(options *o, int argc, char **argv)
                 o->residual_path = v;
             else if (!strcmp(a, "--lights"))
                 o->lights_path = v;
-            else if (!strcmp(a, "--time"))
-                o->time_text = v;
-            else if (!strcmp(a, "--location"))
-                o->location_name = v;
-            else if (!strcmp(a, "--lat"))
-                bad = cli_parse_double(a, v, &o->rec.fit.solar.latitude_deg), o->have_lat = 1;
-            else if (!strcmp(a, "--lon"))
-                bad = cli_parse_double(a, v, &o->rec.fit.solar.longitude_deg), o->have_lon = 1;
             else if (!strcmp(a, "--azimuth"))
                 bad = cli_parse_double(a, v, &o->rec.fit.hdri_azimuth_deg), o->have_azimuth = 1;
             else if (!strcmp(a, "--window"))
@@ -177,9 +172,10 @@ static int parse(options *o, int argc, char **argv)
         problem = "FILE is required";
     else if (o->compensate == o->reconstruct)
         problem = "give exactly one of --compensate and --reconstruct";
-    else if (o->reconstruct && !o->time_text)
+    else if (o->reconstruct && !o->where.time_text)
         problem = "--reconstruct needs --time";
-    else if (o->reconstruct && !o->location_name && !(o->have_lat && o->have_lon))
+    else if (o->reconstruct && !o->where.location_name &&
+             !(o->where.have_latitude && o->where.have_longitude))
         problem = "--reconstruct needs --lat and --lon, or --location";
     else if (o->reconstruct && !o->have_sky_pixel)
         problem = "--reconstruct needs --sky-pixel U,V (or --sky-pixel auto)";
@@ -191,27 +187,19 @@ static int parse(options *o, int argc, char **argv)
     return 0;
 }
 
-/* The place and time of a reconstruction into o->rec.fit; 0 or 2. */
+/* The place and time of a reconstruction into o->rec.fit; 0 or 2. With
+ * compensation, --time alone (no place) only dates the IES ratio. */
 static int resolve_place_and_time(options *o)
 {
-    sunlit_solar_params *s = &o->rec.fit.solar;
-    if (o->location_name) {
-        sunlit_location place;
-        double lat = s->latitude_deg, lon = s->longitude_deg;
-        sunlit_status status = sunlit_location_find(o->location_name, &place);
+    if (o->reconstruct) {
+        if (place_options_resolve("correct", &o->where))
+            return 2;
+        o->rec.fit.solar = o->where.solar;
+        o->rec.fit.time = o->where.when;
+    } else if (o->where.time_text) {
+        sunlit_status status = sunlit_datetime_parse(o->where.time_text, &o->rec.fit.time);
         if (status != SUNLIT_OK) {
             cli_report_failure("correct", status);
-            return 2;
-        }
-        s->latitude_deg = o->have_lat ? lat : place.latitude_deg;
-        s->longitude_deg = o->have_lon ? lon : place.longitude_deg;
-        s->elevation_m = place.elevation_m;
-    }
-    if (o->time_text) {
-        sunlit_status status = sunlit_datetime_parse(o->time_text, &o->rec.fit.time);
-        if (status != SUNLIT_OK) {
-            fprintf(stderr, "sunlit correct: --time '%s': %s\n", o->time_text,
-                    sunlit_last_error());
             return 2;
         }
     }
@@ -465,6 +453,7 @@ int sunlit_cmd_correct(int argc, char **argv)
     options o;
     memset(&o, 0, sizeof o);
     map_options_init(&o.map);
+    place_options_init(&o.where);
     sunlit_compensation_params_init(&o.comp);
     sunlit_reconstruction_params_init(&o.rec);
     int code = parse(&o, argc, argv);
@@ -472,7 +461,7 @@ int sunlit_cmd_correct(int argc, char **argv)
         return code < 0 ? 0 : code;
     if (resolve_place_and_time(&o))
         return 2;
-    if (o.compensate && o.time_text && !o.day) {
+    if (o.compensate && o.where.time_text && !o.day) {
         /* The IES eccentricity factor wants the day of the year of --time:
          * the whole days since 1 January 00:00 on the same clock, plus 1. */
         sunlit_datetime january = o.rec.fit.time;
