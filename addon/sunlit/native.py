@@ -288,18 +288,52 @@ def _declare_all(lib):
         function.argtypes = argtypes
 
 
+# ---- handles ---------------------------------------------------------------
+
+
+class _Handle:
+    """Owns one library handle and destroys it once: on close(), at the end
+    of a `with` block, or when collected. Subclasses name their destroy
+    function; a borrowed handle (owned=False) is never destroyed."""
+
+    _destroy = None
+
+    def __init__(self, handle, owned=True):
+        self._handle = _c_void_p(handle)
+        self._owned = owned
+
+    def close(self):
+        if self._handle and self._handle.value and self._owned:
+            getattr(library(), self._destroy)(self._handle)
+        self._handle = _c_void_p()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the process frees it
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @property
+    def handle(self):
+        return self._handle
+
+
 # ---- images ----------------------------------------------------------------
 
 NITS_SOURCES = {0: "default", 1: "file", 2: "caller"}
 
 
-class Image:
+class Image(_Handle):
     """A sunlit_image handle. Build one with Image.load(path) or
     Image.from_array(rgb) (an H x W x 3 float array, top row first)."""
 
-    def __init__(self, handle, owned=True):
-        self._handle = _c_void_p(handle)
-        self._owned = owned
+    _destroy = "sunlit_image_destroy"
 
     @classmethod
     def load(cls, path):
@@ -322,27 +356,6 @@ class Image:
         if nits_per_unit is not None:
             image.nits_per_unit = nits_per_unit
         return image
-
-    def close(self):
-        if self._handle and self._handle.value and self._owned:
-            library().sunlit_image_destroy(self._handle)
-        self._handle = _c_void_p()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:  # interpreter shutdown: the process frees it
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    @property
-    def handle(self):
-        return self._handle
 
     @property
     def width(self):
@@ -439,28 +452,15 @@ def _source_dict(source):
     }
 
 
-class Extraction:
+class Extraction(_Handle):
     """The result of detect(): sources (list of dicts), the residual map,
-    each source's region. Keeps its handle until closed or collected."""
+    each source's region."""
+
+    _destroy = "sunlit_extraction_destroy"
 
     def __init__(self, handle, image):
-        self._handle = _c_void_p(handle)
+        super().__init__(handle)
         self._image = image  # the map detected: the residual is made from it
-
-    def close(self):
-        if self._handle and self._handle.value:
-            library().sunlit_extraction_destroy(self._handle)
-        self._handle = _c_void_p()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
-
-    @property
-    def handle(self):
-        return self._handle
 
     @property
     def sources(self):
@@ -941,13 +941,12 @@ def brdf_model_albedo(params, sigma_deg):
     return np.array(out[:])
 
 
-class Brdf:
+class Brdf(_Handle):
     """A sunlit_brdf table of pi f_r over (sigma, theta, phi). Build one with
     Brdf.create(sigma, theta, phi), Brdf.bake(model, resolution, **params),
     Brdf.load_ddr(path) or Brdf.load_merl(path, resolution)."""
 
-    def __init__(self, handle):
-        self._handle = _c_void_p(handle)
+    _destroy = "sunlit_brdf_destroy"
 
     @classmethod
     def create(cls, sigma_deg, theta_deg, phi_deg):
@@ -988,23 +987,6 @@ class Brdf:
                                                int(n[1]), int(n[2]),
                                                ctypes.byref(handle)))
         return cls(handle.value)
-
-    def close(self):
-        if self._handle and self._handle.value:
-            library().sunlit_brdf_destroy(self._handle)
-        self._handle = _c_void_p()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:  # interpreter shutdown: the process frees it
-            pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def axis(self, which):
         """Axis 0 (sigma), 1 (theta) or 2 (phi) in degrees, as numpy."""
