@@ -46,7 +46,7 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
             ++a.negative_pixels;
             continue;
         }
-        double y = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        double y = sunlit__luminance_f(p);
         if (y > max_y)
             max_y = y;
         if (y > 0.0 && y < min_positive)

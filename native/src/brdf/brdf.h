@@ -117,12 +117,6 @@ typedef void (*sunlit__angles_function)(const void *context, double sigma, doubl
 void sunlit__albedo_quadrature(sunlit__angles_function f, const void *context, double sigma,
                                int theta_rings, int phi_points, double rgb[3]);
 
-/* Rec.709 luminance (ITU-R BT.709) of a double RGB triple. */
-static inline double sunlit__luminance_d(const double rgb[3])
-{
-    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-}
-
 /* Spectral samples (wavelengths in nm, increasing) to linear Rec.709 RGB,
  * white-balanced so a flat spectrum of 1 gives (1, 1, 1). See spectral.c. */
 void sunlit__spectrum_to_rgb(const double *wavelength_nm, const double *value, int count,

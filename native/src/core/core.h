@@ -40,6 +40,18 @@ void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
 #define SUNLIT__PI 3.14159265358979323846
 #define SUNLIT__DEG (SUNLIT__PI / 180.0)
 
+/* Luminance of linear Rec.709 RGB: Y = 0.2126 R + 0.7152 G + 0.0722 B
+ * (ITU-R BT.709-6, item 3.2). The one place these weights live. */
+static inline double sunlit__luminance_f(const float rgb[3])
+{
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
+static inline double sunlit__luminance_d(const double rgb[3])
+{
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
 static inline double sunlit__clamp(double x, double lo, double hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);

@@ -38,9 +38,7 @@ double sunlit__correct_wrap_deg(double angle_deg)
 
 double sunlit__correct_source_luminance(const sunlit_source *source)
 {
-    /* Rec.709 luminance weights (ITU-R BT.709), as everywhere in Sunlit. */
-    return 0.2126 * source->irradiance_rgb[0] + 0.7152 * source->irradiance_rgb[1] +
-           0.0722 * source->irradiance_rgb[2];
+    return sunlit__luminance_d(source->irradiance_rgb);
 }
 
 double sunlit__correct_source_rescale(const sunlit_source *source, double nits)

@@ -378,7 +378,7 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
     for (int64_t i = 0; i < region->count; ++i) {
         float *f = fills + i * 3;
         surround_fill(map, labels, region->pixels[i], f);
-        surround_sum += sunlit__luminance_of(f);
+        surround_sum += sunlit__luminance_f(f);
         if (fill_mode == SUNLIT_FILL_ZERO)
             f[0] = f[1] = f[2] = 0.0f;
         /* The source never takes negative energy: a fill brighter than the
@@ -404,7 +404,7 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
             excess[k] = (double)p[k] - (double)f[k];
             irradiance[k] += excess[k] * g[row].solid_angle;
         }
-        double y_excess = 0.2126 * excess[0] + 0.7152 * excess[1] + 0.0722 * excess[2];
+        double y_excess = sunlit__luminance_d(excess);
         horizontal += y_excess * g[row].projected_h;
         solid_angle += g[row].solid_angle;
         double d[3];
@@ -414,7 +414,7 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         double y = sunlit__valid_luminance(p);
         if (y > peak)
             peak = y;
-        double energy = sunlit__luminance_of(p) * g[row].solid_angle;
+        double energy = sunlit__luminance_f(p) * g[row].solid_angle;
         total_energy += energy;
         if (fmax(p[0], fmax(p[1], p[2])) >= (1.0 - clip_tolerance) * ceiling) {
             ++plateau;
@@ -619,9 +619,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
             goto fail;
         ex->removed_illuminance_h += removed_h;
         sunlit_source *src = &found[s].source;
-        double y = 0.2126 * src->irradiance_rgb[0] + 0.7152 * src->irradiance_rgb[1] +
-                   0.0722 * src->irradiance_rgb[2];
-        src->illuminance_normal_lx = y * map->nits_per_unit;
+        src->illuminance_normal_lx = sunlit__luminance_d(src->irradiance_rgb) * map->nits_per_unit;
         src->illuminance_h_lx *= map->nits_per_unit;
     }
 

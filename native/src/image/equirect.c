@@ -81,8 +81,7 @@ void sunlit_elevation_azimuth_to_direction(double elevation_deg, double azimuth_
 
 double sunlit_luminance(const float rgb[3])
 {
-    /* ITU-R BT.709 luminance coefficients for linear Rec.709 RGB. */
-    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+    return sunlit__luminance_f(rgb);
 }
 
 sunlit_status sunlit_image_horizontal_illuminance(const sunlit_image *map, double *lux)

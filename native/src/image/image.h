@@ -56,13 +56,7 @@ static inline double sunlit__valid_luminance(const float *p)
         return -1.0;
     if (p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f)
         return -1.0;
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
-/* Rec.709 luminance of a float triple (ITU-R BT.709). */
-static inline double sunlit__luminance_of(const float *p)
-{
-    return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    return sunlit__luminance_f(p);
 }
 
 /* Write `count` bytes through a temporary file beside `path`, renamed over it
