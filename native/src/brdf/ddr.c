@@ -31,7 +31,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <unistd.h>
 
 /* A DDR file larger than this is refused before reading: 64^3 RGB nodes at
  * 12 characters are 10 MB; 1 GiB leaves room for any real measurement. */
@@ -584,12 +583,12 @@ sunlit_status sunlit_brdf_save_ddr(const sunlit_brdf *brdf, const char *path)
     if (!brdf || !path)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_brdf_save_ddr: NULL argument");
     char temporary[4096];
-    int length = snprintf(temporary, sizeof temporary, "%s.tmp%ld", path, (long)getpid());
-    if (length < 0 || (size_t)length >= sizeof temporary)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: path too long", path);
+    sunlit_status status = sunlit__temporary_path(path, temporary, sizeof temporary);
+    if (status != SUNLIT_OK)
+        return status;
     FILE *file = fopen(temporary, "w");
     if (!file)
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot create: %s", temporary, strerror(errno));
+        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot create: %s", path, strerror(errno));
     const int ns = brdf->n[0], nt = brdf->n[1], np = brdf->n[2];
     fprintf(file, ";; Tabular BRDF written by Sunlit %s: values are pi * BRDF in Integra's\n"
                   ";; specular coordinates (sigma, phi, theta in degrees).\n",
@@ -629,10 +628,5 @@ sunlit_status sunlit_brdf_save_ddr(const sunlit_brdf *brdf, const char *path)
         remove(temporary);
         return sunlit__fail(SUNLIT_ERROR_IO, "%s: write failed: %s", path, strerror(errno));
     }
-    if (rename(temporary, path) != 0) {
-        int e = errno;
-        remove(temporary);
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot replace: %s", path, strerror(e));
-    }
-    return SUNLIT_OK;
+    return sunlit__replace_with_temporary(temporary, path);
 }

@@ -33,6 +33,14 @@ sunlit_status sunlit__fail(sunlit_status status, const char *format, ...)
 void *sunlit__alloc_array(size_t count, size_t element_size, const char *what);
 void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
 
+/* Outputs are written to a temporary beside their destination and renamed
+ * over it when complete (files.c), so a failure never leaves a partial file
+ * and never damages an existing one. sunlit__temporary_path names the
+ * temporary (the extension kept last); sunlit__replace_with_temporary
+ * renames it over `path`, or removes it and fails naming `path`. */
+sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity);
+sunlit_status sunlit__replace_with_temporary(const char *temporary, const char *path);
+
 /* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
  * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */
 #define SUNLIT__MAX_ALLOCATION ((size_t)16 << 30)

@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 sunlit_status sunlit__image_new(int width, int height, sunlit_image **out)
 {
@@ -111,21 +110,5 @@ sunlit_status sunlit_image_set_nits_per_unit(sunlit_image *image, double nits_pe
                             "nits_per_unit %g: must be finite and greater than 0", nits_per_unit);
     image->nits_per_unit = nits_per_unit;
     image->nits_source = SUNLIT_NITS_CALLER;
-    return SUNLIT_OK;
-}
-
-sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity)
-{
-    /* Same folder as the destination so the final rename(2) is atomic; the
-     * pid keeps concurrent writers of one destination apart. The extension
-     * is kept last because OpenImageIO picks the format from it. */
-    const char *slash = strrchr(path, '/');
-    const char *dot = strrchr(path, '.');
-    if (!dot || (slash && dot < slash))
-        dot = path + strlen(path);
-    int n = snprintf(out, capacity, "%.*s.tmp%ld%s", (int)(dot - path), path, (long)getpid(),
-                     dot);
-    if (n < 0 || (size_t)n >= capacity)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: path too long", path);
     return SUNLIT_OK;
 }

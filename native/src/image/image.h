@@ -59,10 +59,6 @@ static inline double sunlit__valid_luminance(const float *p)
     return sunlit__luminance_f(p);
 }
 
-/* Write `count` bytes through a temporary file beside `path`, renamed over it
- * when complete. Used for JSON-free outputs of the library. */
-sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity);
-
 #ifdef __cplusplus
 }
 #endif

@@ -146,12 +146,7 @@ sunlit_status write(const char *path, int width, int height, int channels, TypeD
         std::remove(temporary);
         return sunlit__fail(SUNLIT_ERROR_IO, "%s: write failed (%s)", path, why.c_str());
     }
-    if (std::rename(temporary, path) != 0) {
-        int e = errno;
-        std::remove(temporary);
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot replace: %s", path, std::strerror(e));
-    }
-    return SUNLIT_OK;
+    return sunlit__replace_with_temporary(temporary, path);
 }
 
 } // namespace
