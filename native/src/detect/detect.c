@@ -414,7 +414,7 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         double y = sunlit__valid_luminance(p);
         if (y > peak)
             peak = y;
-        double energy = sunlit__luminance_f(p) * g[row].solid_angle;
+        double energy = y * g[row].solid_angle;
         total_energy += energy;
         if (fmax(p[0], fmax(p[1], p[2])) >= (1.0 - clip_tolerance) * ceiling) {
             ++plateau;
@@ -540,21 +540,18 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     segment_means(map, g, ex->segment_means, &hemisphere_mean);
     double seed_floor = fmax(p.min_seed_luminance, p.hemisphere_factor * hemisphere_mean);
 
-    /* The map's maximum luminance, and its ceiling (largest channel value,
-     * where a clamp shows first) for the clipping test. */
-    double map_max = 0.0, ceiling = 0.0;
+    /* The map's ceiling (largest channel value of a valid pixel, where a
+     * clamp shows first) for the clipping test. */
+    double ceiling = 0.0;
     for (size_t i = 0; i < pixel_count; ++i) {
         const float *px = map->rgb + i * 3;
         double y = sunlit__valid_luminance(px);
         if (y < 0.0)
             continue;
-        if (y > map_max)
-            map_max = y;
         double c = fmax(px[0], fmax(px[1], px[2]));
         if (c > ceiling)
             ceiling = c;
     }
-    ex->map_max_luminance = map_max;
 
     int upper = sunlit__upper_rows(height);
     size_t candidate_count = 0, candidate_capacity = 0;
@@ -594,10 +591,8 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
         int64_t seed = candidates[i].index;
         if (labels.label[seed])
             continue;
-        if (count == p.max_sources) {
-            ++ex->unassigned_seeds;
-            continue;
-        }
+        if (count == p.max_sources)
+            break; /* the brighter sources are taken; the rest stay in the residual */
         int seed_row = (int)(seed / width), seed_column = (int)(seed % width);
         double t3 =
             p.t3_factor * ex->segment_means[sunlit__segment_of(width, height, seed_row, seed_column)];

@@ -23,12 +23,10 @@ struct sunlit_extraction {
     int width, height;
     sunlit_detect_params params;
     double nits_per_unit;
-    double map_max_luminance;       /* of valid pixels, map units */
     double segment_means[SUNLIT__SEGMENTS];
     int source_count;
     sunlit_source *sources;         /* source_count, brightest first */
     sunlit__region *regions;        /* source_count, same order */
-    int64_t unassigned_seeds;       /* bright pixels left when max_sources was reached */
     /* The residual is the map with each region's pixels replaced by its fill:
      * kept as that sparse difference, never as a second full-size map. This
      * is what the residual's horizontal illuminance lacks against the map's,
