@@ -291,6 +291,15 @@ static void topocentric(const sunlit_solar_params *p, const sunlit__spa_geocentr
     out->julian_day = g->jd;
 }
 
+/* The topocentric position at a Julian day of the clock (UTC), for checked
+ * parameters: SPA eq. 4 adds Delta UT1 to the clock to get UT1. */
+static void position_at(const sunlit_solar_params *params, double jd, sunlit_sun_position *out)
+{
+    sunlit__spa_geocentric g;
+    sunlit__spa_geocentric_at(jd + params->delta_ut1_s / 86400.0, params->delta_t_s, &g);
+    topocentric(params, &g, out);
+}
+
 /* Julian days of -2000-01-01 00:00 and 6000-12-31 24:00 UT (Julian calendar
  * before 1582; computed with SPA eq. 4): SPA's supported span. */
 #define SPA_JD_FIRST 990557.5
@@ -307,7 +316,8 @@ sunlit_status sunlit_sun_position_at_julian_day(const sunlit_solar_params *param
     if (!out)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_sun_position_at_julian_day: out is NULL");
-    sunlit_status status = sunlit__solar_params_check(params, "sunlit_sun_position");
+    sunlit_status status =
+        sunlit__solar_params_check(params, "sunlit_sun_position_at_julian_day");
     if (status != SUNLIT_OK)
         return status;
     if (!(jd >= SPA_JD_FIRST && jd <= SPA_JD_LAST))
@@ -315,11 +325,7 @@ sunlit_status sunlit_sun_position_at_julian_day(const sunlit_solar_params *param
                             "sunlit_sun_position_at_julian_day: JD %.6f is outside %.1f..%.1f "
                             "(the years -2000..6000 of NREL SPA)",
                             jd, SPA_JD_FIRST, SPA_JD_LAST);
-    sunlit__spa_geocentric g;
-    sunlit__spa_geocentric_at(jd + params->delta_ut1_s / 86400.0, params->delta_t_s, &g);
-    sunlit_sun_position result;
-    topocentric(params, &g, &result);
-    *out = result;
+    position_at(params, jd, out);
     return SUNLIT_OK;
 }
 
@@ -341,13 +347,7 @@ sunlit_status sunlit_sun_position_compute(const sunlit_solar_params *params,
     status = sunlit_datetime_validate(time);
     if (status != SUNLIT_OK)
         return status;
-    /* SPA eq. 4 adds Delta UT1 to the clock to get UT1. */
-    sunlit__spa_geocentric g;
-    sunlit__spa_geocentric_at(sunlit__julian_day(time) + params->delta_ut1_s / 86400.0,
-                              params->delta_t_s, &g);
-    sunlit_sun_position result;
-    topocentric(params, &g, &result);
-    *out = result;
+    position_at(params, sunlit__julian_day(time), out);
     return SUNLIT_OK;
 }
 
