@@ -357,6 +357,23 @@ static int write_outputs(const options *o, sunlit_image *map, const sunlit_extra
     return 0;
 }
 
+/* The fields both corrections report first: the sun's flux (E_n) and its
+ * horizontal illuminance before and after, and the scale between them. */
+static cJSON *result_json(const char *input, const char *correction, double flux_measured,
+                          double flux_corrected, double h_measured, double h_corrected,
+                          double scale)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", input);
+    cJSON_AddStringToObject(j, "correction", correction);
+    cli_json_add_number(j, "sun_flux_measured_lx", flux_measured);
+    cli_json_add_number(j, "sun_flux_corrected_lx", flux_corrected);
+    cli_json_add_number(j, "sun_illuminance_h_measured_lx", h_measured);
+    cli_json_add_number(j, "sun_illuminance_h_corrected_lx", h_corrected);
+    cli_json_add_number(j, "scale", scale);
+    return j;
+}
+
 static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extraction *ex,
                          double *scale)
 {
@@ -368,14 +385,9 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
         fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
         return NULL;
     }
-    cJSON *j = cJSON_CreateObject();
-    cJSON_AddStringToObject(j, "file", o->input);
-    cJSON_AddStringToObject(j, "correction", "compensation");
-    cli_json_add_number(j, "sun_flux_measured_lx", c.sun_flux_measured_lx);
-    cli_json_add_number(j, "sun_flux_corrected_lx", c.sun_flux_corrected_lx);
-    cli_json_add_number(j, "sun_illuminance_h_measured_lx", c.sun_illuminance_h_measured_lx);
-    cli_json_add_number(j, "sun_illuminance_h_corrected_lx", c.sun_illuminance_h_corrected_lx);
-    cli_json_add_number(j, "scale", c.scale);
+    cJSON *j = result_json(o->input, "compensation", c.sun_flux_measured_lx,
+                           c.sun_flux_corrected_lx, c.sun_illuminance_h_measured_lx,
+                           c.sun_illuminance_h_corrected_lx, c.scale);
     cJSON_AddBoolToObject(j, "already_met", c.already_met);
     cJSON_AddStringToObject(j, "ratio_mode",
                             o->comp.ratio_mode == SUNLIT_RATIO_IES ? "ies" : "fixed");
@@ -405,14 +417,9 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
         fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
         return NULL;
     }
-    cJSON *j = cJSON_CreateObject();
-    cJSON_AddStringToObject(j, "file", o->input);
-    cJSON_AddStringToObject(j, "correction", "reconstruction");
-    cli_json_add_number(j, "sun_flux_measured_lx", r.sun_flux_measured_lx);
-    cli_json_add_number(j, "sun_flux_corrected_lx", r.sun_flux_corrected_lx);
-    cli_json_add_number(j, "sun_illuminance_h_measured_lx", r.sun_illuminance_h_measured_lx);
-    cli_json_add_number(j, "sun_illuminance_h_corrected_lx", r.sun_illuminance_h_corrected_lx);
-    cli_json_add_number(j, "scale", r.scale);
+    cJSON *j = result_json(o->input, "reconstruction", r.sun_flux_measured_lx,
+                           r.sun_flux_corrected_lx, r.sun_illuminance_h_measured_lx,
+                           r.sun_illuminance_h_corrected_lx, r.scale);
     cJSON_AddBoolToObject(j, "fitted", o->fit);
     add_iso_time(j, "given_time", &o->rec.fit.time);
     add_iso_time(j, "fitted_time", &r.fit.time);
