@@ -147,6 +147,8 @@ _DECLARATIONS = {
     "sunlit_equirect_direction": (None, [_c_double, _c_double, _c_double * 3]),
     "sunlit_equirect_uv": (None, [_c_double * 3, _c_double_p, _c_double_p]),
     "sunlit_equirect_pixel_solid_angle": (_c_double, [_c_int, _c_int, _c_int]),
+    "sunlit_direction_to_elevation_azimuth": (None, [_c_double * 3, _c_double_p,
+                                                     _c_double_p]),
     # detect
     "sunlit_detect_params_init": (None, [ctypes.POINTER(_DetectParams)]),
     "sunlit_detect": (_c_int, [_c_void_p, ctypes.POINTER(_DetectParams),
@@ -409,6 +411,16 @@ def equirect_uv(direction):
     u, v = _c_double(), _c_double()
     library().sunlit_equirect_uv(d, ctypes.byref(u), ctypes.byref(v))
     return u.value, v.value
+
+
+def elevation_azimuth(direction):
+    """(elevation, azimuth) in degrees of a world direction: above the
+    horizon, and from north (+Y) towards east (+X) in [0, 360)."""
+    d = (_c_double * 3)(*[float(x) for x in direction])
+    elevation, azimuth = _c_double(), _c_double()
+    library().sunlit_direction_to_elevation_azimuth(d, ctypes.byref(elevation),
+                                                    ctypes.byref(azimuth))
+    return elevation.value, azimuth.value
 
 
 def pixel_solid_angle(width, height, row):

@@ -47,8 +47,7 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
         if sources:
             rotation = world_hdri.rotation_z_deg(node)
             direction = world_hdri.world_direction(sources[0]["direction"], rotation)
-            settings.sun_elevation = math.degrees(math.asin(max(-1.0, min(1.0, direction[2]))))
-            settings.sun_azimuth = math.degrees(math.atan2(direction[0], direction[1])) % 360.0
+            settings.sun_elevation, settings.sun_azimuth = native.elevation_azimuth(direction)
             settings.sun_clipped = sources[0]["clipped"]
         self.report({"INFO"}, "%d source(s); %s; sun:sky %.2f"
                     % (len(sources), report["verdict"], report["sun_sky_ratio"]))
@@ -109,8 +108,7 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             settings.original_image = path
         node.image = bpy.data.images.load(out, check_existing=False)
         self.report({"INFO"}, "sun %.1f deg up at azimuth %.1f; residual %s"
-                    % (math.degrees(math.asin(direction.z)),
-                       math.degrees(math.atan2(direction.x, direction.y)) % 360.0, out))
+                    % (*native.elevation_azimuth(direction), out))
         return {"FINISHED"}
 
 
