@@ -106,7 +106,9 @@ class _Source(ctypes.Structure):
                 ("irradiance_rgb", _c_double * 3),
                 ("illuminance_normal_lx", _c_double),
                 ("illuminance_h_lx", _c_double), ("peak_luminance", _c_double),
-                ("clipped", _c_int)]
+                ("clipped", _c_int), ("disc_radius_deg", _c_double),
+                ("region_radius_deg", _c_double), ("is_sun", _c_int),
+                ("colour_plausible", _c_int), ("daylight_rgb", _c_double * 3)]
 
 
 class _Analysis(ctypes.Structure):
@@ -461,6 +463,11 @@ def _source_dict(source):
         "illuminance_h": source.illuminance_h_lx,
         "peak_luminance": source.peak_luminance,
         "clipped": bool(source.clipped),
+        "disc_radius_deg": source.disc_radius_deg,
+        "region_radius_deg": source.region_radius_deg,
+        "is_sun": bool(source.is_sun),
+        "colour_plausible": bool(source.colour_plausible),
+        "daylight_rgb": list(source.daylight_rgb),
     }
 
 

@@ -247,6 +247,27 @@ typedef struct sunlit_source {
      * less than 1e4 times the sky around it (a real sun is 4e4-1e5 times
      * its sky). Its energy is then a lower bound. */
     int clipped;
+    /* Fields appended after the first release (callers compiled against the
+     * older, shorter struct keep working through sunlit_extraction_source). */
+    /* Angular radius of what casts the shadow, degrees: the sun's true
+     * 0.2666 deg when the source is the sun (is_sun), otherwise the radius of
+     * the source's measured core. A lamp standing in for the source takes
+     * this radius and the whole region's energy (irradiance_rgb). */
+    double disc_radius_deg;
+    /* Angular radius of the disc with the solid angle of the region the
+     * energy was gathered from (angular_radius_deg is its deprecated alias,
+     * kept for one release). */
+    double region_radius_deg;
+    /* 1: this source is taken as the sun: the brightest source above the
+     * horizon whose colour is plausible daylight. */
+    int is_sun;
+    /* 0: the source's colour is implausible for daylight or a lamp (a
+     * corrupted file); corrections and lamps then use its luminance with a
+     * daylight white (daylight_rgb) instead of irradiance_rgb's colour. */
+    int colour_plausible;
+    /* The colour a lamp should take, normalised to luminance 1: the source's
+     * own chromaticity when colour_plausible, else a daylight white. */
+    double daylight_rgb[3];
 } sunlit_source;
 
 typedef struct sunlit_extraction sunlit_extraction;

@@ -47,6 +47,9 @@ sunlit_status sunlit__replace_with_temporary(const char *temporary, const char *
 
 #define SUNLIT__PI 3.14159265358979323846
 #define SUNLIT__DEG (SUNLIT__PI / 180.0)
+/* Mean angular radius of the solar disc, degrees: 959.63 arcsec at 1 au
+ * (Astronomical Almanac), 0.2666 deg. The real sun casts shadows this sharp. */
+#define SUNLIT__SUN_RADIUS_DEG 0.2666
 
 /* Luminance of linear Rec.709 RGB: Y = 0.2126 R + 0.7152 G + 0.0722 B
  * (ITU-R BT.709-6, item 3.2). The one place these weights live. */

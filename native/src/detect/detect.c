@@ -441,6 +441,9 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
     source->solid_angle_sr = solid_angle;
     source->angular_radius_deg =
         acos(sunlit__clamp(1.0 - solid_angle / (2.0 * SUNLIT__PI), -1.0, 1.0)) / SUNLIT__DEG;
+    source->region_radius_deg = source->angular_radius_deg;
+    source->disc_radius_deg = source->angular_radius_deg;
+    source->colour_plausible = 1;
     source->pixels = region->count;
     for (int k = 0; k < 3; ++k)
         source->irradiance_rgb[k] = irradiance[k];
@@ -621,6 +624,24 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     /* Brightest first. */
     if (count > 1)
         qsort(found, (size_t)count, sizeof *found, ordered_descending);
+    /* The sun: the brightest source above the horizon whose colour is
+     * plausible daylight. It casts the shadow of the real solar disc,
+     * 0.2666 deg in radius (mean solar semi-diameter, Astronomical Almanac),
+     * whatever the region the photograph blurred it into. */
+    for (int s = 0; s < count; ++s) {
+        sunlit_source *src = &found[s].source;
+        double y = sunlit__luminance_d(src->irradiance_rgb);
+        for (int k = 0; k < 3; ++k)
+            src->daylight_rgb[k] = y > 0.0 ? src->irradiance_rgb[k] / y : 1.0;
+    }
+    for (int s = 0; s < count; ++s) {
+        sunlit_source *src = &found[s].source;
+        if (src->elevation_deg > 0.0 && src->colour_plausible) {
+            src->is_sun = 1;
+            src->disc_radius_deg = SUNLIT__SUN_RADIUS_DEG;
+            break;
+        }
+    }
     ex->source_count = count;
     size_t slots = count > 0 ? (size_t)count : 1u;
     ex->sources = calloc(slots, sizeof *ex->sources);
