@@ -1,14 +1,14 @@
-"""Operators: analyse the world's panorama; extract its sun into a Sun
-lamp and a residual map; restore the original map."""
+"""Operators: analyse the world's panorama; extract its bright sources into
+Sun lamps and a residual map; restore the original map. The idnames are
+frozen: scripts call them."""
 
 import math
-import os
 import tempfile
 
 import bpy
 from mathutils import Vector
 
-from . import native, world_hdri
+from . import extracted, native, world_hdri
 
 
 def _detect(settings, path):
@@ -21,8 +21,9 @@ def _detect(settings, path):
 
 
 class SUNLIT_OT_analyze_world(bpy.types.Operator):
-    """Find the sun and other bright sources in the world's HDRI and report
-    whether the panorama is physically plausible"""
+    """Find the sun and other bright sources in the world's HDRI (the
+    original map when the world shows a residual) and report whether the
+    panorama is physically plausible"""
 
     bl_idname = "sunlit.analyze_world"
     bl_label = "Analyze World HDRI"
@@ -32,7 +33,7 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
         settings = context.scene.sunlit
         try:
             node = world_hdri.environment_node(context.scene.world)
-            path = world_hdri.image_path(node)
+            path = _original_path(node)
             image, found = _detect(settings, path)
             report = native.analyze(image, found)
         except (world_hdri.WorldHdriError, native.SunlitError) as error:
@@ -45,10 +46,11 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
         settings.sun_sky_ratio = report["sun_sky_ratio"]
         settings.report = ", ".join(report["warnings"]) or "no warnings"
         if sources:
+            sun = next((s for s in sources if s["is_sun"]), sources[0])
             rotation = world_hdri.rotation_z_deg(node)
-            direction = world_hdri.world_direction(sources[0]["direction"], rotation)
+            direction = world_hdri.world_direction(sun["direction"], rotation)
             settings.sun_elevation, settings.sun_azimuth = native.elevation_azimuth(direction)
-            settings.sun_clipped = sources[0]["clipped"]
+            settings.sun_clipped = sun["clipped"]
         self.report({"INFO"}, "%d source(s); %s; sun:sky %.2f"
                     % (len(sources), report["verdict"], report["sun_sky_ratio"]))
         return {"FINISHED"}
@@ -60,9 +62,50 @@ def _output_folder():
     return tempfile.gettempdir()
 
 
+def _luminance(rgb):
+    """Rec. 709 luminance (docs: DESIGN.md, Geometry and units)."""
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+
+
+def _original_path(node):
+    """The map to work from: the original behind a residual Extract wrote,
+    else the node's own image file."""
+    rec = extracted.record(node.image)
+    return rec["original_path"] if rec else world_hdri.image_path(node)
+
+
+def _add_lamp(scene, source, index, rotation, scale, token):
+    """A Sun lamp standing in for one source: the direction it came from,
+    the whole region's energy, the disc's size.
+
+    Cycles and EEVEE give a Sun lamp of strength S and colour C the
+    irradiance S * C on a surface facing it (W/m^2, here map units x sr,
+    times the world's strength). The source's irradiance_rgb is that
+    quantity measured on the map, so S is its luminance times the factor
+    the world applies to the map, and C is daylight_rgb (luminance 1:
+    the source's own colour, or a daylight white when that colour is
+    implausible). The angle is the full diameter of the disc that casts
+    the shadow (2 x disc_radius_deg: the solar disc for the sun)."""
+    direction = Vector(world_hdri.world_direction(source["direction"], rotation))
+    name = "Sunlit Sun" if source["is_sun"] else "Sunlit Source %d" % (index + 1)
+    data = bpy.data.lights.new(name, type="SUN")
+    data.energy = _luminance(source["irradiance_rgb"]) * scale
+    data.color = source["daylight_rgb"]
+    data.angle = math.radians(2.0 * source["disc_radius_deg"])
+    extracted.tag(data, token)
+    lamp = bpy.data.objects.new(name, data)
+    extracted.tag(lamp, token)
+    scene.collection.objects.link(lamp)
+    lamp.rotation_mode = "QUATERNION"
+    # A Sun lamp shines along its local -Z: away from the source.
+    lamp.rotation_quaternion = (-direction).to_track_quat("-Z", "Y")
+    return lamp
+
+
 class SUNLIT_OT_extract_sun(bpy.types.Operator):
-    """Take the brightest source out of the world's HDRI: the world gets the
-    residual map and a Sun lamp carries the energy the source held"""
+    """Take the bright sources out of the world's HDRI: the world gets the
+    residual map and one Sun lamp per source carries the energy it held.
+    On a world already extracted, start again from the original map"""
 
     bl_idname = "sunlit.extract_sun"
     bl_label = "Extract Sun"
@@ -71,49 +114,60 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         settings = scene.sunlit
+        # Everything that can fail happens before the scene is touched, so
+        # a failure leaves the world as it was.
         try:
             node = world_hdri.environment_node(scene.world)
-            path = world_hdri.image_path(node)
+            previous = extracted.record(node.image)
+            path = _original_path(node)
+            scale = world_hdri.map_scale(scene.world, node)
             image, found = _detect(settings, path)
             sources = found.sources
             if not sources:
                 self.report({"WARNING"}, "no bright source in %s" % path)
                 return {"CANCELLED"}
-            residual = found.residual_image()
-            stem = os.path.splitext(os.path.basename(path))[0]
-            out = os.path.join(_output_folder(), stem + "-residual.exr")
-            residual.write_exr(out)
-        except (world_hdri.WorldHdriError, native.SunlitError) as error:
+            dark = [i + 1 for i, s in enumerate(sources) if not _luminance(s["irradiance_rgb"]) > 0]
+            if dark:
+                # A lamp cannot emit negative light: the residual would
+                # lose energy no lamp gives back.
+                self.report({"WARNING"}, "source(s) %s of %s carry no positive energy; "
+                            "nothing extracted" % (dark, path))
+                return {"CANCELLED"}
+            with found.residual_image() as residual:
+                out = extracted.write_residual(residual, path, _output_folder())
+            residual_image = bpy.data.images.load(out, check_existing=False)
+        except world_hdri.UnevaluableWorld as error:
+            self.report({"WARNING"}, "%s; nothing extracted" % error)
+            return {"CANCELLED"}
+        except (world_hdri.WorldHdriError, native.SunlitError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
 
-        sun = sources[0]
+        if previous:
+            old = node.image
+            original = extracted.original_image(previous)
+            node.image = original
+            extracted.remove(previous["token"], old)
+        else:
+            original = node.image
+        token = extracted.new_token()
+        extracted.tag_image(residual_image, token, path, original)
         rotation = world_hdri.rotation_z_deg(node)
-        direction = Vector(world_hdri.world_direction(sun["direction"], rotation))
-        light_data = bpy.data.lights.new("Sunlit Sun", type="SUN")
-        # Cycles' Sun strength is the irradiance (W/m^2, or map units x sr) on
-        # a surface facing it, and its angle the full angular diameter.
-        rgb = sun["irradiance_rgb"]
-        peak = max(rgb)
-        light_data.energy = peak
-        light_data.color = [c / peak for c in rgb] if peak > 0 else (1.0, 1.0, 1.0)
-        light_data.angle = math.radians(2.0 * sun["angular_radius_deg"])
-        light = bpy.data.objects.new("Sunlit Sun", light_data)
-        scene.collection.objects.link(light)
-        light.rotation_mode = "QUATERNION"
-        # A Sun lamp shines along its local -Z: away from the sun.
-        light.rotation_quaternion = (-direction).to_track_quat("-Z", "Y")
+        added = [_add_lamp(scene, s, i, rotation, scale, token) for i, s in enumerate(sources)]
+        node.image = residual_image
+        settings.original_image = path
 
-        if not settings.original_image:
-            settings.original_image = path
-        node.image = bpy.data.images.load(out, check_existing=False)
-        self.report({"INFO"}, "sun %.1f deg up at azimuth %.1f; residual %s"
-                    % (*native.elevation_azimuth(direction), out))
+        sun = next((s for s in sources if s["is_sun"]), sources[0])
+        direction = world_hdri.world_direction(sun["direction"], rotation)
+        self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; residual %s"
+                    % (len(added), "sun" if sun["is_sun"] else "brightest source",
+                       *native.elevation_azimuth(direction), out))
         return {"FINISHED"}
 
 
 class SUNLIT_OT_restore_world(bpy.types.Operator):
-    """Put the original panorama back into the world"""
+    """Put the original panorama back into the world and remove the lamps
+    and residual image Extract Sun added (and nothing else)"""
 
     bl_idname = "sunlit.restore_world"
     bl_label = "Restore Original HDRI"
@@ -121,16 +175,27 @@ class SUNLIT_OT_restore_world(bpy.types.Operator):
 
     def execute(self, context):
         settings = context.scene.sunlit
-        if not settings.original_image:
-            self.report({"WARNING"}, "nothing to restore")
-            return {"CANCELLED"}
         try:
             node = world_hdri.environment_node(context.scene.world)
         except world_hdri.WorldHdriError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        node.image = bpy.data.images.load(settings.original_image, check_existing=True)
+        rec = extracted.record(node.image)
+        if rec is None:
+            self.report({"WARNING"}, "the world does not show a residual of Extract Sun; "
+                        "nothing to restore")
+            return {"CANCELLED"}
+        try:
+            original = extracted.original_image(rec)
+        except RuntimeError as error:  # the original file is gone
+            self.report({"ERROR"}, "cannot load the original map %s: %s"
+                        % (rec["original_path"], error))
+            return {"CANCELLED"}
+        residual = node.image
+        node.image = original
+        removed = extracted.remove(rec["token"], residual)
         settings.original_image = ""
+        self.report({"INFO"}, "restored %s; removed %d lamp(s)" % (rec["original_path"], removed))
         return {"FINISHED"}
 
 

@@ -13,6 +13,12 @@ class WorldHdriError(RuntimeError):
     """The world has no usable panorama; the message says why."""
 
 
+class UnevaluableWorld(WorldHdriError):
+    """The world's nodes scale the panorama by something the add-on cannot
+    evaluate (a Strength driven by a Light Path, a texture, ...): no lamp
+    of constant strength would carry the same energy."""
+
+
 def environment_node(world):
     """The Environment Texture node of `world` (the first one linked to
     the output through the node tree), or raise WorldHdriError."""
@@ -64,3 +70,110 @@ def world_direction(direction, rotation_deg):
     t = math.radians(-rotation_deg)
     x, y, z = direction
     return (x * math.cos(t) - y * math.sin(t), x * math.sin(t) + y * math.cos(t), z)
+
+
+# ---- how strongly the panorama lights the scene --------------------------------
+#
+# A Sun lamp standing in for a source must carry what the world gave that
+# source: the map's radiance times every factor between the Environment
+# Texture and the World Output (the Background's Strength, the weights of
+# Add and Mix Shaders). Cycles and EEVEE emit a Background of colour C and
+# strength s as radiance s * C, so the factors multiply the map linearly.
+
+# Math node operations with a closed form on two constant inputs.
+_MATH = {
+    "ADD": lambda a, b: a + b,
+    "SUBTRACT": lambda a, b: a - b,
+    "MULTIPLY": lambda a, b: a * b,
+    "DIVIDE": lambda a, b: a / b if b != 0.0 else 0.0,  # Cycles' safe division
+}
+
+
+def _live_links(socket):
+    """The links into or out of `socket` that carry a value (muted and
+    invalid links behave as absent in Blender's shader compiler)."""
+    return [link for link in socket.links if link.is_valid and not link.is_muted]
+
+
+def _constant(socket, what):
+    """The value of a float input socket, following links through Value,
+    Reroute and simple Math nodes; raise WorldHdriError on anything else."""
+    links = _live_links(socket)
+    if not links:
+        return float(socket.default_value)
+    node = links[0].from_node
+    if node.mute:
+        raise UnevaluableWorld("%s comes from the muted node '%s'; unmute or remove it"
+                             % (what, node.name))
+    if node.type == "VALUE":
+        return float(node.outputs[0].default_value)
+    if node.type == "REROUTE":
+        return _constant(node.inputs[0], what)
+    if node.type == "MATH" and node.operation in _MATH:
+        value = _MATH[node.operation](_constant(node.inputs[0], what),
+                                      _constant(node.inputs[1], what))
+        return min(max(value, 0.0), 1.0) if node.use_clamp else value
+    raise UnevaluableWorld("%s is driven by node '%s' (%s), which the add-on cannot evaluate: "
+                         "the lamps' strength would be wrong; use a constant or a Value node"
+                         % (what, node.name, node.type))
+
+
+def _shader_weight(node, socket_index, world):
+    """The weight with which a shader arriving at input `socket_index` of
+    `node` reaches the world's active output."""
+    if node.type == "OUTPUT_WORLD":
+        return 1.0 if node.is_active_output and socket_index == 0 else 0.0
+    if node.type == "REROUTE":
+        return _output_weight(node.outputs[0], world)
+    if node.type == "ADD_SHADER":
+        return _output_weight(node.outputs[0], world)
+    if node.type == "MIX_SHADER" and socket_index in (1, 2):
+        fac = _constant(node.inputs[0], "the Fac of Mix Shader '%s'" % node.name)
+        fac = min(max(fac, 0.0), 1.0)  # Cycles clamps the mix factor
+        share = 1.0 - fac if socket_index == 1 else fac
+        return share * _output_weight(node.outputs[0], world)
+    raise UnevaluableWorld("the world '%s' passes the panorama's Background through node "
+                         "'%s' (%s), which the add-on cannot evaluate" % (world.name, node.name,
+                                                                           node.type))
+
+
+def _output_weight(socket, world):
+    total = 0.0
+    for link in _live_links(socket):
+        index = list(link.to_node.inputs).index(link.to_socket)
+        total += _shader_weight(link.to_node, index, world)
+    return total
+
+
+def _colour_scale(socket, world):
+    """The factor from the colour leaving `socket` to the radiance the
+    world emits: a Background's strength times its weight at the output,
+    summed over every Background the colour reaches."""
+    total = 0.0
+    for link in _live_links(socket):
+        node = link.to_node
+        if node.type == "REROUTE":
+            total += _colour_scale(node.outputs[0], world)
+        elif node.type == "BACKGROUND" and link.to_socket.name == "Color":
+            if node.mute:
+                continue
+            strength = _constant(node.inputs["Strength"],
+                                 "the Strength of Background '%s'" % node.name)
+            total += strength * _output_weight(node.outputs[0], world)
+        else:
+            raise UnevaluableWorld("the panorama's colour passes through node '%s' (%s) before "
+                                 "the Background, which the add-on cannot evaluate"
+                                 % (node.name, node.type))
+    return total
+
+
+def map_scale(world, node):
+    """How many units of world radiance one unit of the panorama's pixels
+    gives: 1 for a plain Background of Strength 1, 2 at Strength 2. Raise
+    UnevaluableWorld when a node on the way cannot be evaluated, and
+    WorldHdriError when the panorama does not light the world."""
+    scale = _colour_scale(node.outputs["Color"], world)
+    if not scale > 0.0:
+        raise WorldHdriError("the panorama of world '%s' does not reach its active World "
+                             "Output with a positive strength" % world.name)
+    return scale

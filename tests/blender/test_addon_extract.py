@@ -1,13 +1,26 @@
 """Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this.
 
-The add-on against Cycles itself. A white plane under a panorama with a
-sun is rendered twice: lit by the panorama alone, and after the add-on's
-Extract Sun has put the residual map into the world and the sun into a Sun
-lamp. Both must give the plane the same brightness, and that brightness
-must be the analytic rho * E_h / pi of the panorama. The world's Mapping
-node is rotated, so the lamp's direction must follow the rotation.
+The add-on against Cycles itself. A white Lambertian plane under a
+panorama is rendered lit by the panorama alone, and again after the
+add-on's Extract Sun has put the residual map into the world and the
+sources into Sun lamps. The brightness (mean luminance) must be the same,
+and the panorama's own must be the analytic rho * E_h / pi times the
+world's strength. Each case below is one way this used to break:
+
+- basic: one sun, the world's Mapping node rotated (the lamp follows it);
+  the lamp's angle is the solar disc's (2 x disc_radius_deg), not the
+  detection region's;
+- strength: the Background at Strength 2, unlinked and through Value and
+  Math nodes; a Strength the add-on cannot evaluate is refused;
+- several: three sources give three lamps (and Blender's interior.exr one
+  lamp per source);
+- restore: Restore removes the lamps, their data and the residual image,
+  and leaves a user's own lamp;
+- twice: Extract on an extracted world starts from the original map, and
+  a user's file with the residual's name is never overwritten.
 """
 
+import hashlib
 import math
 import os
 import sys
@@ -22,47 +35,62 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
-from sunlit import native  # noqa: E402
+from sunlit import extracted, native  # noqa: E402
 
 ALBEDO = 0.8
 ROTATION_DEG = 40.0
-SUN_ELEVATION, SUN_AZIMUTH = 40.0, 60.0   # in the unrotated map
+SUN_RADIUS_DEG = 0.2666  # the solar disc (DESIGN.md); a lamp's angle is twice it
+INTERIOR = "/usr/share/blender/datafiles/studiolights/world/interior.exr"
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+# (elevation, azimuth, radius, normal illuminance E_n, colour) of each disc,
+# in the unrotated map. The sun's E_n is three times the sky's E_h (pi).
+ONE_SUN = [(40.0, 60.0, 2.0, 3 * math.pi, (1.0, 1.0, 1.0))]
+SEVERAL = [
+    (40.0, 60.0, 2.0, 3 * math.pi, (1.0, 0.97, 0.92)),
+    (25.0, 200.0, 1.5, 0.8 * math.pi, (1.0, 0.8, 0.55)),
+    (62.0, 300.0, 1.0, 0.4 * math.pi, (1.0, 0.9, 0.75)),
+]
 
 
-def make_panorama(path, width=512):
+def make_panorama(path, discs, width=512):
+    """A sky of radiance 1 over a ground of 0.2 (hidden by the plane), with
+    uniform discs antialiased by 6 x 6 subsamples per pixel. Returns the
+    map's horizontal illuminance (luminance, map units)."""
     height = width // 2
     rgb = np.full((height, width, 3), 1.0, np.float32)
-    rgb[height // 2:] = 0.2  # a ground, hidden by the plane
-    e, a = math.radians(SUN_ELEVATION), math.radians(SUN_AZIMUTH)
-    centre = np.array([math.cos(e) * math.sin(a), math.cos(e) * math.cos(a), math.sin(e)])
-    radius = math.radians(2.0)
+    rgb[height // 2:] = 0.2
     n = 6
-    cover = np.zeros((height, width))
-    weight = np.zeros((height, 1))
-    for j in range(n):
-        v = (np.arange(height) + (j + 0.5) / n) / height
-        el = np.pi * (0.5 - v)[:, None]
-        weight += np.cos(el) * n
-        for i in range(n):
-            u = (np.arange(width) + (i + 0.5) / n) / width
-            phi = 2 * np.pi * (0.5 - u)[None, :]
-            dot = (np.cos(el) * np.cos(phi) * centre[0] + np.cos(el) * np.sin(phi) * centre[1]
-                   + np.sin(el) * centre[2])
-            cover += (dot >= math.cos(radius)) * np.cos(el)
-    # E_n of the sun = 3 pi (three times the sky's E_h at normal incidence).
-    radiance = 3 * math.pi / (2 * math.pi * (1 - math.cos(radius)))
-    rgb += (radiance * cover / weight)[..., None].astype(np.float32)
-    image = native.Image.from_array(rgb)
+    for elevation, azimuth, radius_deg, e_n, colour in discs:
+        e, a = math.radians(elevation), math.radians(azimuth)
+        centre = np.array([math.cos(e) * math.sin(a), math.cos(e) * math.cos(a), math.sin(e)])
+        radius = math.radians(radius_deg)
+        cover = np.zeros((height, width))
+        weight = np.zeros((height, 1))
+        for j in range(n):
+            v = (np.arange(height) + (j + 0.5) / n) / height
+            el = np.pi * (0.5 - v)[:, None]
+            weight += np.cos(el) * n
+            for i in range(n):
+                u = (np.arange(width) + (i + 0.5) / n) / width
+                phi = 2 * np.pi * (0.5 - u)[None, :]
+                dot = (np.cos(el) * np.cos(phi) * centre[0] + np.cos(el) * np.sin(phi) * centre[1]
+                       + np.sin(el) * centre[2])
+                cover += (dot >= math.cos(radius)) * np.cos(el)
+        colour = np.array(colour) / (np.array(colour) @ LUMA)  # luminance 1
+        radiance = e_n / (2 * math.pi * (1 - math.cos(radius)))
+        rgb += (radiance * cover / weight)[..., None] * colour[None, None, :].astype(np.float32)
+    image = native.Image.from_array(rgb.astype(np.float32))
     image.write_exr(path)
     return image.horizontal_illuminance()
 
 
-def set_up_scene(panorama):
+def set_up_scene(folder):
+    """A 200 m white plane seen from above by an orthographic camera; the
+    file saved in `folder` so Extract writes its residuals there."""
     scene = bpy.context.scene
     for obj in list(scene.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
-    blender_probe.show_world(panorama, ROTATION_DEG)
-
     bpy.ops.mesh.primitive_plane_add(size=200.0, location=(0.0, 0.0, 0.0))
     plane = bpy.context.active_object
     material = bpy.data.materials.new("white")
@@ -85,55 +113,284 @@ def set_up_scene(panorama):
     blender_probe.set_cycles(512, 16, 16)
     scene.cycles.max_bounces = 0  # direct light only: the analytic answer
     scene.view_settings.view_transform = "Standard"
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(folder, "scene.blend"))
 
 
-def render_mean(folder, name):
-    return float(blender_probe.render(folder, name)[..., 1].mean())
+def fresh_world(panorama, rotation_deg):
+    """A new world showing `panorama`, and no lamp left from an earlier
+    case, so each case's figures are its own."""
+    for obj in [o for o in bpy.context.scene.objects if o.type == "LIGHT"]:
+        bpy.data.objects.remove(obj, do_unlink=True)
+    return blender_probe.show_world(panorama, rotation_deg)
+
+
+def background(scene):
+    return [n for n in scene.world.node_tree.nodes if n.type == "BACKGROUND"][0]
+
+
+def texture(scene):
+    return [n for n in scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT"][0]
+
+
+def shown_path(scene):
+    image = texture(scene).image
+    return os.path.normpath(bpy.path.abspath(image.filepath))
+
+
+def sun_lamps(scene):
+    return [o for o in scene.objects if o.type == "LIGHT" and o.data.type == "SUN"]
+
+
+def added_lamps(scene):
+    return [o for o in sun_lamps(scene) if extracted.TAG in o]
+
+
+def anything_tagged():
+    """Data-blocks Extract added that are still in the file."""
+    return [block.name for collection in (bpy.data.objects, bpy.data.lights, bpy.data.images)
+            for block in collection if extracted.TAG in block]
+
+
+class Case:
+    def __init__(self, name, folder):
+        self.name, self.folder, self.checks = name, folder, []
+        self.renders = 0
+
+    def check(self, what, ok, detail=""):
+        self.checks.append(("%s: %s" % (self.name, what), bool(ok), detail))
+
+    def render(self):
+        """Mean luminance of a render of the plane."""
+        self.renders += 1
+        pixels = blender_probe.render(self.folder, "%s-%d" % (self.name, self.renders))
+        return float((pixels @ LUMA).mean())
+
+    def energy_kept(self, before, after, expected):
+        """The panorama's render against the analytic figure (Monte Carlo
+        noise of 512 samples x 256 pixels is well under 1%), and residual +
+        lamps against the panorama (the lamps are nearly noiseless)."""
+        print("%s: analytic %.4f, panorama %.4f, after %.4f" % (self.name, expected, before, after))
+        self.check("panorama render matches rho E_h / pi x strength",
+                   abs(before / expected - 1) < 0.01, "%.4f vs %.4f" % (before, expected))
+        self.check("render after matches the panorama's within 1%",
+                   abs(after / before - 1) < 0.01, "%.4f vs %.4f" % (after, before))
+
+
+def case_basic(folder, checks):
+    case = Case("basic", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "sunny.exr")
+    e_h = make_panorama(panorama, ONE_SUN)
+    fresh_world(panorama, ROTATION_DEG)
+
+    assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
+    settings = scene.sunlit
+    case.check("one source", settings.source_count == 1)
+    # World azimuth = map azimuth + rotation (Mapping node, POINT: the map's
+    # pixel at d is seen at R_z(-rotation) d, azimuth clockwise from above).
+    case.check("sun elevation", abs(settings.sun_elevation - ONE_SUN[0][0]) < 0.2)
+    azimuth_error = (settings.sun_azimuth - (ONE_SUN[0][1] + ROTATION_DEG) + 180) % 360 - 180
+    case.check("sun azimuth follows the Mapping rotation", abs(azimuth_error) < 0.2)
+
+    before = case.render()
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    lamps = added_lamps(scene)
+    case.check("one Sun lamp", len(lamps) == 1)
+    energy = lamps[0].data.energy if lamps else 0.0
+    residual = shown_path(scene)
+    case.check("world shows the residual, named after the map",
+               os.path.basename(residual) == "sunny-sunlit-residual.exr", residual)
+    case.check("residual beside the .blend file", os.path.dirname(residual) == folder)
+    found = native.detect(native.Image.load(panorama))
+    sun = found.sources[0]
+    angle = math.degrees(lamps[0].data.angle) if lamps else 0.0
+    case.check("lamp angle is 2 x the source's disc_radius_deg",
+               abs(angle - 2 * sun["disc_radius_deg"]) < 1e-4, "%.4f deg" % angle)
+    case.check("the sun's lamp angle is the solar disc's (0.533 deg), not the region's",
+               sun["is_sun"] and abs(angle - 2 * SUN_RADIUS_DEG) < 1e-3, "%.4f deg" % angle)
+    after = case.render()
+    case.energy_kept(before, after, ALBEDO * e_h / math.pi)
+
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    case.check("restore puts the original back", shown_path(scene) == panorama)
+    checks += case.checks
+    return energy
+
+
+def case_strength(folder, checks, energy_at_1):
+    case = Case("strength", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "sunny.exr")
+    e_h = make_panorama(panorama, ONE_SUN)
+    fresh_world(panorama, ROTATION_DEG)
+    background(scene).inputs["Strength"].default_value = 2.0
+
+    before = case.render()
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    lamps = added_lamps(scene)
+    energy = lamps[0].data.energy if lamps else 0.0
+    case.check("Strength 2 doubles the lamp", abs(energy / energy_at_1 - 2) < 1e-6,
+               "%.5f vs %.5f" % (energy, energy_at_1))
+    after = case.render()
+    case.energy_kept(before, after, 2 * ALBEDO * e_h / math.pi)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+
+    # Strength 2 through nodes: Value 4 x Math 0.5.
+    tree = scene.world.node_tree
+    value = tree.nodes.new("ShaderNodeValue")
+    value.outputs[0].default_value = 4.0
+    math_node = tree.nodes.new("ShaderNodeMath")
+    math_node.operation = "MULTIPLY"
+    math_node.inputs[1].default_value = 0.5
+    tree.links.new(value.outputs[0], math_node.inputs[0])
+    tree.links.new(math_node.outputs[0], background(scene).inputs["Strength"])
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    lamps = added_lamps(scene)
+    energy = lamps[0].data.energy if lamps else 0.0
+    case.check("a Strength of Value x Math = 2 doubles the lamp",
+               abs(energy / energy_at_1 - 2) < 1e-6, "%.5f" % energy)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+
+    # A Strength that depends on the ray: no constant lamp matches it.
+    light_path = tree.nodes.new("ShaderNodeLightPath")
+    tree.links.new(light_path.outputs["Is Camera Ray"], background(scene).inputs["Strength"])
+    result = bpy.ops.sunlit.extract_sun()
+    case.check("a Strength it cannot evaluate is refused", result == {"CANCELLED"})
+    case.check("... and nothing is added", not anything_tagged() and shown_path(scene) == panorama)
+    checks += case.checks
+
+
+def case_several(folder, checks):
+    """Three sources, a user's own lamp (hidden from the render) named like
+    the add-on's, then restore."""
+    case = Case("several", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "three.exr")
+    e_h = make_panorama(panorama, SEVERAL)
+    fresh_world(panorama, 0.0)
+    mine = bpy.data.objects.new("Sunlit Sun", bpy.data.lights.new("Sunlit Sun", type="SUN"))
+    scene.collection.objects.link(mine)
+    mine.hide_render = True
+
+    before = case.render()
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    count = len(native.detect(native.Image.load(panorama)).sources)
+    lamps = added_lamps(scene)
+    case.check("three sources found", count == 3, "%d" % count)
+    case.check("one lamp per source", len(lamps) == count, "%d lamps" % len(lamps))
+    after = case.render()
+    case.energy_kept(before, after, ALBEDO * e_h / math.pi)
+    checks += case.checks
+
+    case = Case("restore", folder)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    case.check("the original is back", shown_path(scene) == panorama)
+    case.check("the lamps, their data and the residual image are gone", not anything_tagged(),
+               str(anything_tagged()))
+    case.check("the user's own lamp stays", "Sunlit Sun" in scene.objects
+               and scene.objects["Sunlit Sun"] == mine and mine.data is not None)
+    restored = case.render()
+    case.check("render after restore matches the panorama's within 1%",
+               abs(restored / before - 1) < 0.01, "%.4f vs %.4f" % (restored, before))
+    result = bpy.ops.sunlit.restore_world()
+    case.check("a second restore has nothing to do", result == {"CANCELLED"})
+    bpy.data.objects.remove(mine, do_unlink=True)
+    checks += case.checks
+
+
+def case_interior(folder, checks):
+    """Blender's interior.exr: one lamp per source, the lamps' total equal
+    to the sources' (luminance of irradiance_rgb)."""
+    case = Case("interior", folder)
+    if not os.path.exists(INTERIOR):
+        case.check("interior.exr present (package blender-data)", False)
+        checks += case.checks
+        return
+    scene = bpy.context.scene
+    fresh_world(INTERIOR, 0.0)
+    sources = native.detect(native.Image.load(INTERIOR)).sources
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    lamps = added_lamps(scene)
+    case.check("one lamp per source", len(lamps) == len(sources) >= 2,
+               "%d lamps, %d sources" % (len(lamps), len(sources)))
+    total = sum(np.dot(s["irradiance_rgb"], LUMA) for s in sources)
+    lamp_total = sum(lamp.data.energy * np.dot(lamp.data.color, LUMA) for lamp in lamps)
+    case.check("the lamps carry all the sources' energy", abs(lamp_total / total - 1) < 1e-5,
+               "%.5f vs %.5f" % (lamp_total, total))
+    # Its residual keeps remains bright enough to be found again: a second
+    # Extract must not see them.
+    first = shown_path(scene)
+    bpy.ops.sunlit.extract_sun()
+    case.check("extracting twice gives the same lamps", len(added_lamps(scene)) == len(sources),
+               "%d lamps" % len(added_lamps(scene)))
+    case.check("... and the same residual", shown_path(scene) == first, shown_path(scene))
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    case.check("restore leaves nothing", not anything_tagged())
+    checks += case.checks
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def case_twice(folder, checks):
+    case = Case("twice", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "again.exr")
+    e_h = make_panorama(panorama, SEVERAL)
+    # A user's file with the name Extract would choose first.
+    taken = os.path.join(folder, "again-sunlit-residual.exr")
+    native.Image.from_array(np.full((8, 16, 3), 0.5, np.float32)).write_exr(taken)
+    taken_digest = digest(taken)
+    fresh_world(panorama, 0.0)
+
+    before = case.render()
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    first = shown_path(scene)
+    first_digest = digest(first)
+    count = len(added_lamps(scene))
+    energies = sorted(lamp.data.energy for lamp in added_lamps(scene))
+    result = bpy.ops.sunlit.extract_sun()
+    second = shown_path(scene)
+    case.check("a second Extract succeeds", result == {"FINISHED"}, str(result))
+    case.check("... with the same lamps", energies == sorted(
+        lamp.data.energy for lamp in added_lamps(scene)))
+    case.check("the user's file is not overwritten", digest(taken) == taken_digest)
+    case.check("the residual takes a free name", first != taken
+               and os.path.basename(first) == "again-sunlit-residual-2.exr", first)
+    case.check("the second Extract works from the original map: same residual file",
+               second == first and digest(second) == first_digest, second)
+    case.check("no residual of a residual", "residual-residual" not in second
+               and "residual-2-sunlit" not in second)
+    lamps = added_lamps(scene)
+    case.check("the same lamps, not a second set", len(lamps) == count == len(SEVERAL),
+               "%d then %d" % (count, len(lamps)))
+    residuals = [i for i in bpy.data.images if extracted.TAG in i]
+    case.check("one residual image in the file", len(residuals) == 1, str(residuals))
+    after = case.render()
+    case.energy_kept(before, after, ALBEDO * e_h / math.pi)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    case.check("restore after two extractions gives the original", shown_path(scene) == panorama
+               and not anything_tagged())
+    checks += case.checks
 
 
 def main():
     sunlit.register()
     checks = []
     with tempfile.TemporaryDirectory() as folder:
-        panorama = os.path.join(folder, "sunny.exr")
-        e_h = make_panorama(panorama)
-        expected = ALBEDO * e_h / math.pi
-        set_up_scene(panorama)
-        scene = bpy.context.scene
-
-        assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
-        settings = scene.sunlit
-        checks.append(("one source", settings.source_count == 1))
-        # World azimuth = map azimuth + rotation (Mapping node, POINT: the
-        # map's pixel at d is seen at R_z(-rotation) d, and azimuth runs
-        # clockwise seen from above).
-        checks.append(("sun elevation", abs(settings.sun_elevation - SUN_ELEVATION) < 0.2))
-        azimuth_error = (settings.sun_azimuth - (SUN_AZIMUTH + ROTATION_DEG) + 180) % 360 - 180
-        checks.append(("sun azimuth follows the Mapping rotation", abs(azimuth_error) < 0.2))
-
-        with_map = render_mean(folder, "map")
-        assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
-        lamps = [o for o in scene.objects if o.type == "LIGHT" and o.data.type == "SUN"]
-        checks.append(("a Sun lamp", len(lamps) == 1))
-        texture = [n for n in scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT"][0]
-        checks.append(("world shows the residual",
-                       texture.image.filepath.endswith("sunny-residual.exr")))
-        with_lamp = render_mean(folder, "lamp")
-        print("analytic %.4f, panorama %.4f, residual + lamp %.4f" % (expected, with_map,
-                                                                       with_lamp))
-        # 512 samples x 256 pixels: Monte Carlo noise of the panorama render
-        # is well under 1%; the lamp render is nearly noiseless.
-        checks.append(("panorama render matches rho E_h / pi", abs(with_map / expected - 1) < 0.01))
-        checks.append(("lamp render matches rho E_h / pi", abs(with_lamp / expected - 1) < 0.005))
-        checks.append(("the two renders agree", abs(with_lamp / with_map - 1) < 0.01))
-
-        assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
-        checks.append(("restore puts the original back",
-                       texture.image.filepath == panorama))
+        folder = os.path.realpath(folder)
+        set_up_scene(folder)
+        energy_at_1 = case_basic(folder, checks)
+        case_strength(folder, checks, energy_at_1)
+        case_several(folder, checks)
+        case_interior(folder, checks)
+        case_twice(folder, checks)
     sunlit.unregister()
-    failed = [name for name, ok in checks if not ok]
-    for name, ok in checks:
-        print("%s %s" % ("ok  " if ok else "FAIL", name))
+    failed = [name for name, ok, _ in checks if not ok]
+    for name, ok, detail in checks:
+        print("%s %s%s" % ("ok  " if ok else "FAIL", name, " (%s)" % detail if detail else ""))
     print("add-on extract: %d passed, %d failed" % (len(checks) - len(failed), len(failed)))
     if failed:
         sys.exit(1)
