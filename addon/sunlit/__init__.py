@@ -1,16 +1,18 @@
-"""Sunlit for Blender: find the sun in the world's HDRI, take it out of the
-map and light the scene with it as a Sun lamp of the same energy.
+"""Sunlit for Blender: find the sun and other bright sources in the world's
+HDRI, take them out of the map and light the scene with them as Sun lamps
+of the same energy; put the original back on request.
 
 The add-on is a thin layer: every computation happens in the Sunlit C
 library, reached through native.py (the only module that uses ctypes).
-Import order: native (no bpy) <- world_hdri (bpy helpers) <- properties <-
-operators <- ui; only register() touches Blender's registry.
+Import order: native (no bpy) <- world_hdri (bpy helpers) <- extracted
+(what Extract adds, how Restore removes it) <- properties <- operators <-
+ui; only register() touches Blender's registry.
 """
 
 bl_info = {
     "name": "Sunlit",
-    "description": "Sun recovery from HDR panoramas: detection, analysis, a Sun lamp of "
-                   "the sun's energy and the residual map",
+    "description": "Sun recovery from HDR panoramas: detection, analysis, Sun lamps of "
+                   "the sources' energy and the residual map",
     "author": "Sunlit developers",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),

@@ -34,8 +34,10 @@ class SunlitSettings(bpy.types.PropertyGroup):
     sun_clipped: BoolProperty(name="Clipped")
     sun_sky_ratio: FloatProperty(name="Sun:sky")
     verdict: StringProperty(name="Verdict")
+    # Informative only: Restore and a second Extract read the original from
+    # the residual image itself (extracted.py), which follows its world.
     original_image: StringProperty(name="Original image",
-                                   description="The panorama before its sun was extracted")
+                                   description="The panorama the last Extract Sun worked from")
 
 
 def register():

@@ -1,6 +1,18 @@
 """The Sunlit panel in the World properties."""
 
+import os
+
 import bpy
+
+from . import extracted, world_hdri
+
+
+def _extraction(world):
+    """The record of the extraction the world shows, or None."""
+    try:
+        return extracted.record(world_hdri.environment_node(world).image)
+    except world_hdri.WorldHdriError:
+        return None
 
 
 class SUNLIT_PT_world(bpy.types.Panel):
@@ -22,6 +34,11 @@ class SUNLIT_PT_world(bpy.types.Panel):
         row = layout.row(align=True)
         row.operator("sunlit.extract_sun")
         row.operator("sunlit.restore_world")
+        rec = _extraction(context.scene.world)
+        if rec is not None:
+            layout.label(text="Extracted from %s: %d lamp(s)"
+                         % (os.path.basename(rec["original_path"]),
+                            len(extracted.lamps(rec["token"]))), icon="LIGHT_SUN")
         if settings.analysed_path:
             box = layout.box()
             box.label(text="%d source(s), %s" % (settings.source_count, settings.verdict))

@@ -79,6 +79,8 @@ def world_direction(direction, rotation_deg):
 # Texture and the World Output (the Background's Strength, the weights of
 # Add and Mix Shaders). Cycles and EEVEE emit a Background of colour C and
 # strength s as radiance s * C, so the factors multiply the map linearly.
+# The factors are those seen by the rays that light the scene (not the
+# camera's): what the lamps replace.
 
 # Math node operations with a closed form on two constant inputs.
 _MATH = {
@@ -107,15 +109,21 @@ def _constant(socket, what):
                              % (what, node.name))
     if node.type == "VALUE":
         return float(node.outputs[0].default_value)
+    if node.type == "LIGHT_PATH" and links[0].from_socket.identifier == "Is Camera Ray":
+        # The lamps stand in for the map where it lights the scene, on every
+        # ray but the camera's (Sun lamps are not seen by the camera): the
+        # common "camera sees another background" set-up evaluates to 0.
+        return 0.0
     if node.type == "REROUTE":
         return _constant(node.inputs[0], what)
     if node.type == "MATH" and node.operation in _MATH:
         value = _MATH[node.operation](_constant(node.inputs[0], what),
                                       _constant(node.inputs[1], what))
         return min(max(value, 0.0), 1.0) if node.use_clamp else value
-    raise UnevaluableWorld("%s is driven by node '%s' (%s), which the add-on cannot evaluate: "
-                         "the lamps' strength would be wrong; use a constant or a Value node"
-                         % (what, node.name, node.type))
+    raise UnevaluableWorld("%s is driven by output '%s' of node '%s' (%s), which the add-on "
+                           "cannot evaluate: the lamps' strength would be wrong; use a "
+                           "constant or a Value node" % (what, links[0].from_socket.name,
+                                                         node.name, node.type))
 
 
 def _shader_weight(node, socket_index, world):

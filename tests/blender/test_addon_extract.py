@@ -201,6 +201,9 @@ def case_basic(folder, checks):
     case.check("world shows the residual, named after the map",
                os.path.basename(residual) == "sunny-sunlit-residual.exr", residual)
     case.check("residual beside the .blend file", os.path.dirname(residual) == folder)
+    shown = sunlit.ui._extraction(scene.world)
+    case.check("the panel sees the extraction", shown is not None
+               and shown["original_path"] == panorama)
     found = native.detect(native.Image.load(panorama))
     sun = found.sources[0]
     angle = math.degrees(lamps[0].data.angle) if lamps else 0.0
@@ -251,9 +254,33 @@ def case_strength(folder, checks, energy_at_1):
                abs(energy / energy_at_1 - 2) < 1e-6, "%.5f" % energy)
     assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
 
-    # A Strength that depends on the ray: no constant lamp matches it.
+    # The camera sees another background: a Mix Shader on Light Path's Is
+    # Camera Ray. The map still lights the plane, at Strength 2.
+    for link in list(background(scene).inputs["Strength"].links):
+        tree.links.remove(link)
+    background(scene).inputs["Strength"].default_value = 2.0
     light_path = tree.nodes.new("ShaderNodeLightPath")
-    tree.links.new(light_path.outputs["Is Camera Ray"], background(scene).inputs["Strength"])
+    for_camera = tree.nodes.new("ShaderNodeBackground")
+    for_camera.inputs["Color"].default_value = (0.1, 0.1, 0.1, 1.0)
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    output = [n for n in tree.nodes if n.type == "OUTPUT_WORLD"][0]
+    tree.links.new(light_path.outputs["Is Camera Ray"], mix.inputs["Fac"])
+    tree.links.new(background(scene).outputs["Background"], mix.inputs[1])
+    tree.links.new(for_camera.outputs["Background"], mix.inputs[2])
+    tree.links.new(mix.outputs["Shader"], output.inputs["Surface"])
+    before = case.render()
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    lamps = added_lamps(scene)
+    energy = lamps[0].data.energy if lamps else 0.0
+    case.check("a Mix Shader on Is Camera Ray: the lighting side's Strength 2",
+               abs(energy / energy_at_1 - 2) < 1e-6, "%.5f" % energy)
+    after = case.render()
+    case.energy_kept(before, after, 2 * ALBEDO * e_h / math.pi)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+
+    # A Strength that differs between the rays that light the scene: no
+    # constant lamp matches it.
+    tree.links.new(light_path.outputs["Is Glossy Ray"], background(scene).inputs["Strength"])
     result = bpy.ops.sunlit.extract_sun()
     case.check("a Strength it cannot evaluate is refused", result == {"CANCELLED"})
     case.check("... and nothing is added", not anything_tagged() and shown_path(scene) == panorama)
