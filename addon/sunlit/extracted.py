@@ -146,7 +146,11 @@ def _write_new(residual, path):
     """Write `residual` to `path` only if `path` does not exist. False
     when the name was taken in the meantime."""
     folder = os.path.dirname(path)
-    handle, temporary = tempfile.mkstemp(prefix=".sunlit-", suffix=".exr", dir=folder)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=".sunlit-", suffix=".exr", dir=folder)
+    except OSError as error:
+        raise native.SunlitError("SUNLIT_ERROR_IO", "%s: cannot write the residual there (%s)"
+                                 % (folder, error.strerror or error)) from error
     os.close(handle)
     try:
         residual.write_exr(temporary)

@@ -89,8 +89,14 @@ def _add_lamp(scene, source, index, rotation, scale, token):
     direction = Vector(world_hdri.world_direction(source["direction"], rotation))
     name = "Sunlit Sun" if source["is_sun"] else "Sunlit Source %d" % (index + 1)
     data = bpy.data.lights.new(name, type="SUN")
-    data.energy = _luminance(source["irradiance_rgb"]) * scale
-    data.color = source["daylight_rgb"]
+    colour = source["daylight_rgb"]
+    if not _luminance(colour) > 0.0:
+        colour = (1.0, 1.0, 1.0)
+    # Dividing by the colour's luminance (1 as the library documents it)
+    # keeps S x luminance(C) equal to the source's luminance whatever the
+    # colour's normalisation.
+    data.energy = _luminance(source["irradiance_rgb"]) / _luminance(colour) * scale
+    data.color = colour
     data.angle = math.radians(2.0 * source["disc_radius_deg"])
     extracted.tag(data, token)
     lamp = bpy.data.objects.new(name, data)

@@ -17,7 +17,9 @@ world's strength. Each case below is one way this used to break:
 - restore: Restore removes the lamps, their data and the residual image,
   and leaves a user's own lamp;
 - twice: Extract on an extracted world starts from the original map, and
-  a user's file with the residual's name is never overwritten.
+  a user's file with the residual's name is never overwritten;
+- failure: an Extract that cannot write its residual leaves the world
+  and any earlier extraction as they were.
 """
 
 import hashlib
@@ -403,6 +405,43 @@ def case_twice(folder, checks):
     checks += case.checks
 
 
+def case_failure(folder, checks):
+    """An Extract that cannot write its residual changes nothing: not a
+    fresh world, not an earlier extraction."""
+    case = Case("failure", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "fails.exr")
+    make_panorama(panorama, ONE_SUN)
+    fresh_world(panorama, 0.0)
+    writable = sunlit.operators._output_folder
+    missing = os.path.join(folder, "no such folder")
+    sunlit.operators._output_folder = lambda: missing
+    try:
+        try:
+            result = bpy.ops.sunlit.extract_sun()
+        except RuntimeError as error:  # an ERROR report raises in scripts
+            result = str(error)
+        case.check("refused", result != {"FINISHED"}, str(result))
+        case.check("a fresh world is untouched", shown_path(scene) == panorama
+                   and not anything_tagged())
+        sunlit.operators._output_folder = writable
+        assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+        residual, lamps = shown_path(scene), len(added_lamps(scene))
+        sunlit.operators._output_folder = lambda: missing
+        try:
+            bpy.ops.sunlit.extract_sun()
+        except RuntimeError:
+            pass
+        case.check("an earlier extraction is untouched", shown_path(scene) == residual
+                   and len(added_lamps(scene)) == lamps == 1)
+        case.check("no file left behind", not os.path.exists(missing)
+                   and not [f for f in os.listdir(folder) if f.startswith(".sunlit-")])
+    finally:
+        sunlit.operators._output_folder = writable
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    checks += case.checks
+
+
 def main():
     sunlit.register()
     checks = []
@@ -414,6 +453,7 @@ def main():
         case_several(folder, checks)
         case_interior(folder, checks)
         case_twice(folder, checks)
+        case_failure(folder, checks)
     sunlit.unregister()
     failed = [name for name, ok, _ in checks if not ok]
     for name, ok, detail in checks:
