@@ -38,23 +38,29 @@ def new_token():
 
 def record(image):
     """The extraction that made `image`, as a dict (token, original_path,
-    original_image, original_colorspace), or None for any other image."""
+    original_image: the data-block or None, original_colorspace), or None
+    for any other image."""
     if image is None or TAG not in image:
         return None
+    original = image.get(ORIGINAL_IMAGE)
     return {
         "token": str(image[TAG]),
         "original_path": str(image.get(ORIGINAL_PATH, "")),
-        "original_image": str(image.get(ORIGINAL_IMAGE, "")),
+        "original_image": original if isinstance(original, bpy.types.Image) else None,
         "original_colorspace": str(image.get(ORIGINAL_COLORSPACE, "")),
     }
 
 
 def tag_image(image, token, original_path, original_image):
+    """Tag a residual image. It holds the original image data-block by
+    reference (an ID property counts as a user), so the original, with its
+    settings, survives saving and reopening the file while the world shows
+    the residual."""
     image[TAG] = token
     image[ORIGINAL_PATH] = original_path
-    image[ORIGINAL_IMAGE] = original_image.name if original_image else ""
-    image[ORIGINAL_COLORSPACE] = (original_image.colorspace_settings.name
-                                  if original_image else "")
+    if original_image is not None:
+        image[ORIGINAL_IMAGE] = original_image
+        image[ORIGINAL_COLORSPACE] = original_image.colorspace_settings.name
 
 
 def tag(block, token):
@@ -70,7 +76,7 @@ def original_image(rec):
     """The original map's image data-block: the one the world showed
     before, if it still exists and reads the same file, else a new one
     with the colour space it had."""
-    image = bpy.data.images.get(rec["original_image"]) if rec["original_image"] else None
+    image = rec["original_image"]
     if image is not None and image.source == "FILE" and TAG not in image and \
             os.path.normpath(bpy.path.abspath(image.filepath, library=image.library)) == \
             os.path.normpath(rec["original_path"]):

@@ -63,7 +63,8 @@ def _output_folder():
 
 
 def _luminance(rgb):
-    """Rec. 709 luminance (docs: DESIGN.md, Geometry and units)."""
+    """Luminance of linear Rec. 709 RGB (ITU-R BT.709 primaries, the
+    library's sunlit_luminance weights)."""
     return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
 
 
@@ -142,20 +143,19 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             with found.residual_image() as residual:
                 out = extracted.write_residual(residual, path, _output_folder())
             residual_image = bpy.data.images.load(out, check_existing=False)
+            original = extracted.original_image(previous) if previous else node.image
         except world_hdri.UnevaluableWorld as error:
             self.report({"WARNING"}, "%s; nothing extracted" % error)
             return {"CANCELLED"}
-        except (world_hdri.WorldHdriError, native.SunlitError, OSError) as error:
+        except (world_hdri.WorldHdriError, native.SunlitError, OSError, RuntimeError) as error:
+            # RuntimeError: Blender could not load an image file.
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
 
         if previous:
             old = node.image
-            original = extracted.original_image(previous)
             node.image = original
             extracted.remove(previous["token"], old)
-        else:
-            original = node.image
         token = extracted.new_token()
         extracted.tag_image(residual_image, token, path, original)
         rotation = world_hdri.rotation_z_deg(node)

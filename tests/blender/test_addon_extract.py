@@ -19,7 +19,9 @@ world's strength. Each case below is one way this used to break:
 - twice: Extract on an extracted world starts from the original map, and
   a user's file with the residual's name is never overwritten;
 - failure: an Extract that cannot write its residual leaves the world
-  and any earlier extraction as they were.
+  and any earlier extraction as they were;
+- reopened: after saving and reopening the file, Restore gives back the
+  world's own image data-block.
 """
 
 import hashlib
@@ -41,7 +43,7 @@ from sunlit import extracted, native  # noqa: E402
 
 ALBEDO = 0.8
 ROTATION_DEG = 40.0
-SUN_RADIUS_DEG = 0.2666  # the solar disc (DESIGN.md); a lamp's angle is twice it
+SUN_RADIUS_DEG = 0.2666  # mean solar semi-diameter (Astronomical Almanac); a lamp takes twice it
 INTERIOR = "/usr/share/blender/datafiles/studiolights/world/interior.exr"
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
@@ -405,6 +407,37 @@ def case_twice(folder, checks):
     checks += case.checks
 
 
+def case_reopened(folder, checks):
+    """Extract, save, reopen, Restore: the world gets back its own image
+    data-block (with its settings), not a copy, and nothing Extract added
+    stays in the file."""
+    case = Case("reopened", folder)
+    panorama = os.path.join(folder, "kept.exr")
+    make_panorama(panorama, ONE_SUN)
+    fresh_world(panorama, 0.0)
+    scene = bpy.context.scene
+    original = texture(scene).image
+    original.colorspace_settings.name = "Non-Color"  # a setting of the user's to keep
+    name = original.name
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    path = bpy.data.filepath
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    scene = bpy.context.scene
+    case.check("the original image survives saving", name in bpy.data.images)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    image = texture(scene).image
+    case.check("restore gives back the same data-block", image.name == name, image.name)
+    case.check("... with its colour space", image.colorspace_settings.name == "Non-Color",
+               image.colorspace_settings.name)
+    case.check("no copy of it", len([i for i in bpy.data.images
+                                     if os.path.normpath(bpy.path.abspath(i.filepath))
+                                     == panorama]) == 1)
+    case.check("nothing tagged left", not anything_tagged(), str(anything_tagged()))
+    texture(scene).image.colorspace_settings.name = "Linear"
+    checks += case.checks
+
+
 def case_failure(folder, checks):
     """An Extract that cannot write its residual changes nothing: not a
     fresh world, not an earlier extraction."""
@@ -454,6 +487,7 @@ def main():
         case_interior(folder, checks)
         case_twice(folder, checks)
         case_failure(folder, checks)
+        case_reopened(folder, checks)
     sunlit.unregister()
     failed = [name for name, ok, _ in checks if not ok]
     for name, ok, detail in checks:
