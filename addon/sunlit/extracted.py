@@ -74,12 +74,11 @@ def lamps(token):
 
 def original_image(rec):
     """The original map's image data-block: the one the world showed
-    before, if it still exists and reads the same file, else a new one
-    with the colour space it had."""
+    before (the residual holds it, so it is there unless a script removed
+    it), else a new one from the original file with the colour space it
+    had."""
     image = rec["original_image"]
-    if image is not None and image.source == "FILE" and TAG not in image and \
-            os.path.normpath(bpy.path.abspath(image.filepath, library=image.library)) == \
-            os.path.normpath(rec["original_path"]):
+    if image is not None and TAG not in image:
         return image
     image = bpy.data.images.load(rec["original_path"], check_existing=True)
     if rec["original_colorspace"]:

@@ -143,6 +143,9 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             with found.residual_image() as residual:
                 out = extracted.write_residual(residual, path, _output_folder())
             residual_image = bpy.data.images.load(out, check_existing=False)
+            if bpy.data.filepath and context.preferences.filepaths.use_relative_paths:
+                # Beside the .blend file: relative, so the project can move.
+                residual_image.filepath = bpy.path.relpath(out)
             original = extracted.original_image(previous) if previous else node.image
         except world_hdri.UnevaluableWorld as error:
             self.report({"WARNING"}, "%s; nothing extracted" % error)

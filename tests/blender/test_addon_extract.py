@@ -205,6 +205,8 @@ def case_basic(folder, checks):
     case.check("world shows the residual, named after the map",
                os.path.basename(residual) == "sunny-sunlit-residual.exr", residual)
     case.check("residual beside the .blend file", os.path.dirname(residual) == folder)
+    case.check("... with a relative path", texture(scene).image.filepath.startswith("//"),
+               texture(scene).image.filepath)
     shown = sunlit.ui._extraction(scene.world)
     case.check("the panel sees the extraction", shown is not None
                and shown["original_path"] == panorama)
