@@ -109,10 +109,13 @@ def remove(token, residual):
     return removed
 
 
-def _same_pixels(path, pixels):
+def _same_image(path, residual, pixels):
+    """Whether the file at `path` holds exactly `residual`: its pixels and
+    its nits per unit (written as whiteLuminance)."""
     try:
         with native.Image.load(path) as existing:
-            return bool(np.array_equal(existing.to_array(), pixels))
+            return existing.nits_per_unit == residual.nits_per_unit and \
+                bool(np.array_equal(existing.to_array(), pixels))
     except native.SunlitError:
         return False
 
@@ -137,7 +140,7 @@ def write_residual(residual, original_path, folder):
             continue
         if os.path.lexists(path):
             if os.path.isfile(path) and not os.path.samefile(path, original) and \
-                    _same_pixels(path, pixels):
+                    _same_image(path, residual, pixels):
                 return path
             continue
         if _write_new(residual, path):
