@@ -128,6 +128,11 @@ def fresh_world(panorama, rotation_deg):
     return blender_probe.show_world(panorama, rotation_deg)
 
 
+def detected(path):
+    """The sources the add-on's own settings find in `path`."""
+    return sunlit.operators._detect(bpy.context.scene.sunlit, path)[1]
+
+
 def background(scene):
     return [n for n in scene.world.node_tree.nodes if n.type == "BACKGROUND"][0]
 
@@ -210,7 +215,7 @@ def case_basic(folder, checks):
     shown = sunlit.ui._extraction(scene.world)
     case.check("the panel sees the extraction", shown is not None
                and shown["original_path"] == panorama)
-    found = native.detect(native.Image.load(panorama))
+    found = detected(panorama)
     sun = found.sources[0]
     angle = math.degrees(lamps[0].data.angle) if lamps else 0.0
     case.check("lamp angle is 2 x the source's disc_radius_deg",
@@ -307,7 +312,7 @@ def case_several(folder, checks):
 
     before = case.render()
     assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
-    count = len(native.detect(native.Image.load(panorama)).sources)
+    count = len(detected(panorama).sources)
     lamps = added_lamps(scene)
     case.check("three sources found", count == 3, "%d" % count)
     case.check("one lamp per source", len(lamps) == count, "%d lamps" % len(lamps))
@@ -341,7 +346,7 @@ def case_interior(folder, checks):
         return
     scene = bpy.context.scene
     fresh_world(INTERIOR, 0.0)
-    sources = native.detect(native.Image.load(INTERIOR)).sources
+    sources = detected(INTERIOR).sources
     assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
     lamps = added_lamps(scene)
     case.check("one lamp per source", len(lamps) == len(sources) >= 2,
