@@ -235,6 +235,8 @@ _DECLARATIONS = {
     "sunlit_reconstruction_params_init": (None, [_c_void_p]),
     "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
                                             _c_void_p]),
+    "sunlit_correction_warning_name": (_c_char_p, [_c_int]),
+    "sunlit_correction_warning_text": (_c_char_p, [_c_int]),
     # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
     # is _BrdfModelParams in the brdf section at the end of this file)
     "sunlit_brdf_create": (_c_int, [_c_int, _c_double_p, _c_int, _c_double_p,
@@ -1110,7 +1112,11 @@ class _Compensation(ctypes.Structure):
                 ("sun_flux_corrected_lx", _c_double),
                 ("sun_illuminance_h_measured_lx", _c_double),
                 ("sun_illuminance_h_corrected_lx", _c_double),
-                ("sources_illuminance_h_corrected_lx", _c_double)]
+                ("sources_illuminance_h_corrected_lx", _c_double),
+                ("warnings", ctypes.c_uint),
+                ("open_sky_fraction", _c_double),
+                ("extraterrestrial_lx", _c_double),
+                ("sun_clipped", _c_int)]
 
 
 class _SunFitParams(ctypes.Structure):
@@ -1172,7 +1178,31 @@ class _Reconstruction(ctypes.Structure):
                 ("sun_illuminance_h_corrected_lx", _c_double),
                 ("sky_illuminance_h_measured_lx", _c_double),
                 ("sky_illuminance_h_model_lx", _c_double),
-                ("scale", _c_double)]
+                ("scale", _c_double),
+                ("warnings", ctypes.c_uint),
+                ("open_sky_fraction", _c_double),
+                ("sky_pixel_log_error", _c_double),
+                ("sky_pixel_texture", _c_double),
+                ("sun_clipped", _c_int),
+                ("scale_model", _c_double)]
+
+_CORRECTION_WARNING_BITS = [1 << i for i in range(8)]
+
+
+def _correction_warnings(flags):
+    """The names of the sunlit_correction_warning flags set in flags."""
+    lib = library()
+    return [lib.sunlit_correction_warning_name(bit).decode()
+            for bit in _CORRECTION_WARNING_BITS if flags & bit]
+
+
+def correction_warning_text(name):
+    """The sentence explaining a correction warning, by name."""
+    lib = library()
+    for bit in _CORRECTION_WARNING_BITS:
+        if lib.sunlit_correction_warning_name(bit).decode() == name:
+            return lib.sunlit_correction_warning_text(bit).decode()
+    raise KeyError(name)
 
 
 def _fit_dict(fit):
@@ -1204,6 +1234,8 @@ def compensate(image, extraction, ratio=4.0, day_of_year=0,
         ctypes.byref(out)))
     result = _struct_dict(out)
     result["already_met"] = bool(out.already_met)
+    result["sun_clipped"] = bool(out.sun_clipped)
+    result["warnings"] = _correction_warnings(out.warnings)
     return result
 
 
@@ -1300,4 +1332,6 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["fit"] = _fit_dict(out.fit)
     result["daylight"]["condition"] = library().sunlit_sky_condition_name(
         out.daylight.condition).decode()
+    result["sun_clipped"] = bool(out.sun_clipped)
+    result["warnings"] = _correction_warnings(out.warnings)
     return result

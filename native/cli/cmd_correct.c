@@ -249,6 +249,32 @@ static void add_sky_advice(cJSON *o, const sunlit_image *map, const sunlit_extra
     }
 }
 
+/* The correction's warnings as an array of {name, text}; always present
+ * (empty when all is well): a warning is not a failure. */
+static void add_warnings(cJSON *o, unsigned flags)
+{
+    cJSON *list = cJSON_AddArrayToObject(o, "warnings");
+    for (int bit = 0; bit < 32; ++bit) {
+        sunlit_correction_warning flag = (sunlit_correction_warning)(1u << bit);
+        if (!(flags & (1u << bit)) || !sunlit_correction_warning_name(flag))
+            continue;
+        cJSON *w = cJSON_CreateObject();
+        cJSON_AddStringToObject(w, "name", sunlit_correction_warning_name(flag));
+        cJSON_AddStringToObject(w, "text", sunlit_correction_warning_text(flag));
+        cJSON_AddItemToArray(list, w);
+    }
+}
+
+static void print_warnings(const cJSON *o)
+{
+    const cJSON *w;
+    cJSON_ArrayForEach(w, cJSON_GetObjectItem(o, "warnings"))
+    {
+        printf("  warning: %s: %s\n", cJSON_GetStringValue(cJSON_GetObjectItem(w, "name")),
+               cJSON_GetStringValue(cJSON_GetObjectItem(w, "text")));
+    }
+}
+
 static void print_text(const cJSON *o)
 {
     const char *mode = cJSON_GetStringValue(cJSON_GetObjectItem(o, "correction"));
@@ -270,6 +296,8 @@ static void print_text(const cJSON *o)
                cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
                    ? "; the map already meets the target: unchanged"
                    : "");
+        if (cJSON_IsTrue(cJSON_GetObjectItem(o, "sun_clipped")))
+            printf("  the sun is clipped: its measured energy is a lower bound\n");
     } else {
         printf("  time %s (shift %.2f min), azimuth %.3f deg, fit residual %.4f deg "
                "(before %.4f)\n",
@@ -285,6 +313,10 @@ static void print_text(const cJSON *o)
                cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit")),
                cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit_before")));
     }
+    const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
+    if (cJSON_IsNumber(open) && cJSON_GetNumberValue(open) >= 0.0)
+        printf("  open sky: %.0f%% of the sky from 5 to 88 deg elevation\n",
+               100.0 * cJSON_GetNumberValue(open));
     const cJSON *best = cJSON_GetObjectItem(o, "best_sky_type");
     if (cJSON_IsNumber(best))
         printf("  best fitting CIE sky type %d\n", (int)cJSON_GetNumberValue(best));
@@ -299,6 +331,7 @@ static void print_text(const cJSON *o)
     }
     if (n)
         printf("\n");
+    print_warnings(o);
 }
 
 /* Write --lights and --residual; 0 or 1. */
@@ -401,6 +434,13 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     cli_json_add_number(j, "sources_illuminance_h_corrected_lx",
                         c.sources_illuminance_h_corrected_lx);
     cli_json_add_number(j, "nits_per_unit", sunlit_image_nits_per_unit(map, NULL));
+    cJSON_AddBoolToObject(j, "sun_clipped", c.sun_clipped);
+    cli_json_add_number(j, "extraterrestrial_lx", c.extraterrestrial_lx);
+    if (c.open_sky_fraction >= 0.0)
+        cli_json_add_number(j, "open_sky_fraction", c.open_sky_fraction);
+    else
+        cJSON_AddNullToObject(j, "open_sky_fraction");
+    add_warnings(j, c.warnings);
     sunlit_source sun;
     if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
         add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);
@@ -448,6 +488,16 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
     cli_json_add_number(j, "sky_illuminance_h_model_lx", r.sky_illuminance_h_model_lx);
     cJSON_AddNumberToObject(j, "day_of_year", r.day_of_year);
     cJSON_AddStringToObject(j, "condition", sunlit_sky_condition_name(o->rec.condition));
+    cJSON_AddBoolToObject(j, "sun_clipped", r.sun_clipped);
+    cli_json_add_number(j, "scale_model", r.scale_model);
+    cli_json_add_number(j, "extraterrestrial_lx", r.daylight.e_extraterrestrial_lx);
+    cli_json_add_number(j, "sky_pixel_log_error", r.sky_pixel_log_error);
+    cli_json_add_number(j, "sky_pixel_texture", r.sky_pixel_texture);
+    if (r.open_sky_fraction >= 0.0)
+        cli_json_add_number(j, "open_sky_fraction", r.open_sky_fraction);
+    else
+        cJSON_AddNullToObject(j, "open_sky_fraction");
+    add_warnings(j, r.warnings);
     double image_azimuth = fmod(r.fit.sun.azimuth_deg - r.fit.hdri_azimuth_deg + 720.0, 360.0);
     add_sky_advice(j, map, ex, r.fit.sun.elevation_deg, image_azimuth, r.cie_type);
     *scale = r.scale;

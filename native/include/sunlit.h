@@ -976,6 +976,55 @@ SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location 
  * appears at world azimuth A + azimuth. sunlit_sky_render's
  * hdri_rotation_deg is the same quantity. */
 
+/* Warning flags of a correction (sunlit_compensation.warnings and
+ * sunlit_reconstruction.warnings). A warning is not a failure: the result
+ * is still given, and the flag says why it should not be trusted as is.
+ * Values are pinned; sunlit_correction_warning_name/_text describe each. */
+typedef enum sunlit_correction_warning {
+    /* The measured sun's E_n exceeds the extraterrestrial illuminance of
+     * its date (IES E_xn = 127.5 klx x eccentricity, at most ~132 klx at
+     * perihelion): impossible, so the calibration is wrong; in a
+     * reconstruction the likely cause is a sky pixel that is not open sky. */
+    SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL = 1 << 0,
+    /* The sun is flagged clipped: its energy is a lower bound. */
+    SUNLIT_CORRECT_WARN_CLIPPED_SUN = 1 << 1,
+    /* The correction would have scaled a clipped sun down; it was kept
+     * (scale 1), since a clipped sun's true energy is more, not less. */
+    SUNLIT_CORRECT_WARN_CLIPPED_NOT_SCALED_DOWN = 1 << 2,
+    /* The CIE type used fits the open sky poorly: RMS log error above 0.5
+     * (a factor of 1.65), so the model's level at the sky pixel is
+     * uncertain by as much. */
+    SUNLIT_CORRECT_WARN_POOR_SKY_FIT = 1 << 3,
+    /* The sky pixel is not open sky (textured, not sky-coloured or more
+     * than a factor of 1.5 from the fitted sky); with the automatic pixel:
+     * no candidate qualified and the best one was used. */
+    SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN = 1 << 4,
+    /* Less than half of the sky (5-88 deg elevation) is open: walls or
+     * trees hide the rest, so the sky's measured illuminance is too low
+     * and a sun:sky target is met without the sun being right. */
+    SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED = 1 << 5,
+    /* The sun after compensation exceeds the extraterrestrial illuminance
+     * (calibrated maps only): the target ratio cannot hold on this map. */
+    SUNLIT_CORRECT_WARN_CORRECTED_ABOVE_EXTRATERRESTRIAL = 1 << 6,
+    /* The map's nits_per_unit was assumed (1), so compensation's lux are
+     * relative and cannot be checked against the solar constant. */
+    SUNLIT_CORRECT_WARN_UNCALIBRATED = 1 << 7
+} sunlit_correction_warning;
+
+/* "sun_above_extraterrestrial", "clipped_sun", "clipped_not_scaled_down",
+ * "poor_sky_fit", "sky_pixel_not_open", "sky_obstructed",
+ * "corrected_above_extraterrestrial", "uncalibrated"; NULL for anything
+ * but one flag. Static storage, thread-safe. */
+SUNLIT_API const char *sunlit_correction_warning_name(sunlit_correction_warning warning);
+/* One sentence: what the flag means and its likely cause. NULL as above. */
+SUNLIT_API const char *sunlit_correction_warning_text(sunlit_correction_warning warning);
+
+/* The RMS log error above which SUNLIT_CORRECT_WARN_POOR_SKY_FIT is set,
+ * and the open-sky fraction below which SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED
+ * is. */
+#define SUNLIT_CORRECT_POOR_FIT_RMS_LOG 0.5
+#define SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION 0.5
+
 /* Which sun:sky ratio compensation aims at. Values are pinned. */
 typedef enum sunlit_ratio_mode {
     SUNLIT_RATIO_FIXED = 0, /* fixed_ratio: the paper's 4 */
@@ -1016,6 +1065,15 @@ typedef struct sunlit_compensation {
     double sun_illuminance_h_measured_lx;
     double sun_illuminance_h_corrected_lx;
     double sources_illuminance_h_corrected_lx; /* = target_ratio * sky unless already met */
+    /* Fields appended after the first release. */
+    unsigned warnings;                 /* sunlit_correction_warning flags */
+    /* Share of the sky's solid angle from 5 to 88 deg elevation (outside
+     * the sources) that is open sky: smooth, sky-coloured and within a
+     * factor of 2 of the best fitting CIE sky. -1 when the sky could not
+     * be fitted (too few open pixels). */
+    double open_sky_fraction;
+    double extraterrestrial_lx;        /* IES E_xn for day_of_year, lux */
+    int sun_clipped;                   /* the sun source's clipped flag */
 } sunlit_compensation;
 
 /* The paper's first correction: scale the sources of `extraction` (from
@@ -1189,6 +1247,17 @@ typedef struct sunlit_reconstruction {
     /* corrected / measured: multiply the sources by it in the calibrated
      * map (set nits_per_unit on the residual). */
     double scale;
+    /* Fields appended after the first release. */
+    unsigned warnings;                 /* sunlit_correction_warning flags */
+    double open_sky_fraction;          /* as in sunlit_compensation */
+    /* The sky pixel's neighbourhood: |ln(map / fitted model)| and the
+     * spread of ln(map / model) (texture) in ln units. */
+    double sky_pixel_log_error;
+    double sky_pixel_texture;
+    int sun_clipped;                   /* the sun source's clipped flag */
+    /* The scale the model asked for; differs from scale only when a
+     * clipped sun was kept instead of scaled down. */
+    double scale_model;
 } sunlit_reconstruction;
 
 /* The paper's second correction. SUNLIT_ERROR_NO_SOLUTION when the fit has

@@ -13,6 +13,7 @@
 #include "correct.h"
 
 #include <math.h>
+#include <string.h>
 
 void sunlit_compensation_params_init(sunlit_compensation_params *params)
 {
@@ -83,7 +84,8 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     if (status != SUNLIT_OK)
         return status;
 
-    sunlit_compensation r = {0};
+    sunlit_compensation r;
+    memset(&r, 0, sizeof r);
     r.sun_elevation_deg = sun.elevation_deg;
     r.fixed_ratio = p.fixed_ratio;
     sunlit_daylight daylight;
@@ -133,6 +135,33 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     r.sun_flux_corrected_lx = r.scale * r.sun_flux_measured_lx;
     r.sun_illuminance_h_corrected_lx = r.scale * r.sun_illuminance_h_measured_lx;
     r.sources_illuminance_h_corrected_lx = r.scale * r.sources_illuminance_h_lx;
+
+    r.sun_clipped = sun.clipped;
+    if (sun.clipped)
+        r.warnings |= SUNLIT_CORRECT_WARN_CLIPPED_SUN;
+    /* E_xn of the date: IES 127.5 klx times the eccentricity factor
+     * (sunlit_daylight_compute). With an assumed nits_per_unit the lux
+     * are relative and the bound says nothing. */
+    r.extraterrestrial_lx = daylight.e_extraterrestrial_lx;
+    sunlit_nits_source nits_source = SUNLIT_NITS_DEFAULT;
+    sunlit_image_nits_per_unit(map, &nits_source);
+    if (nits_source == SUNLIT_NITS_DEFAULT) {
+        r.warnings |= SUNLIT_CORRECT_WARN_UNCALIBRATED;
+    } else {
+        if (r.sun_flux_measured_lx > r.extraterrestrial_lx)
+            r.warnings |= SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL;
+        if (r.sun_flux_corrected_lx > r.extraterrestrial_lx)
+            r.warnings |= SUNLIT_CORRECT_WARN_CORRECTED_ABOVE_EXTRATERRESTRIAL;
+    }
+    /* How much of the sky is open: with walls or trees hiding it the
+     * sky's illuminance is low, so the ratio says little. */
+    r.open_sky_fraction = -1.0;
+    status = sunlit__correct_open_sky(map, extraction, sun.elevation_deg, sun.azimuth_deg,
+                                      &r.open_sky_fraction, NULL);
+    if (status == SUNLIT_ERROR_OUT_OF_MEMORY)
+        return status;
+    if (r.open_sky_fraction < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
+        r.warnings |= SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED;
     *out = r;
     return SUNLIT_OK;
 }

@@ -36,13 +36,37 @@ double sunlit__correct_source_rescale(const sunlit_source *source, double nits);
 int sunlit__correct_near_source(const sunlit_extraction *extraction, const double dir[3],
                                 double margin_deg);
 
+/* Open-sky tests of one pixel (open_sky.c). A sky colour: no negative
+ * channel and blue at least 0.55 of green (foliage, brick, soil fail).
+ * Texture: the standard deviation of ln(luminance) over a 5 x 5 window of
+ * about 1.8 deg around (row, col), INFINITY when a window pixel is not
+ * positive and finite. */
+int sunlit__sky_colour_ok(const float *rgb);
+double sunlit__sky_texture(const sunlit_image *image, int row, int col);
+
+/* A pixel whose texture exceeds this (ln units: about 8 % RMS) is not open
+ * sky: a CIE sky changes by at most ~3 % across the 1.8 deg window even
+ * 5 deg from the sun (type 12's indicatrix is steepest there), facades and
+ * foliage by tens of percent. */
+#define SUNLIT__SKY_MAX_TEXTURE 0.08
+/* A pixel within this factor of the fitted CIE sky (|ln(map / model)| <=
+ * ln 2) counts as open sky in the open-sky fraction; a sky pixel for the
+ * calibration must agree within ln 1.5. */
+#define SUNLIT__OPEN_SKY_MAX_LOG_ERROR 0.6931471805599453
+#define SUNLIT__SKY_PIXEL_MAX_LOG_ERROR 0.4054651081081644
+
 /* The open sky of a residual map as used by the CIE type fit: directions
- * (image frame) and luminances (map units) of an even sample of pixels. */
+ * (image frame) and luminances (map units) of an even sample of pixels
+ * that are bright enough, sky-coloured and smooth. */
 typedef struct sunlit__sky_sample {
     int64_t count;
     double *direction; /* 3 * count */
     double *luminance; /* count, > 0 */
+    double *weight;    /* count: solid angle of the pixel, sr */
     double threshold;  /* the plausibility floor applied (map units) */
+    /* Solid angle of every sampled position of the band (5-88 deg, outside
+     * the sources), open or not, sr: the open-sky fraction's denominator. */
+    double band_weight;
 } sunlit__sky_sample;
 
 /* Collect the open-sky sample of `residual` (see sunlit_correct_fit_sky_type
@@ -58,25 +82,56 @@ sunlit_status sunlit__sky_type_fit_sample(const sunlit__sky_sample *sample,
                                           double sun_elevation_deg, double sun_azimuth_deg,
                                           sunlit_sky_type_fit *out);
 
+/* The share of the band's solid angle (5-88 deg elevation, outside the
+ * sources) that is open sky: sample pixels within a factor of 2 of CIE
+ * type `cie_type` scaled by zenith value k. 0..1. */
+double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
+                                 double zenith_map_value, double sun_elevation_deg,
+                                 double sun_azimuth_deg);
+
+/* The open-sky fraction of `map`'s residual with the sun at (elevation,
+ * azimuth) in the panorama's frame, on the best fitting CIE type; also
+ * that type's RMS log error when rms is not NULL. A map whose sky cannot
+ * be fitted (too few open pixels) gives SUNLIT_ERROR_NO_SOLUTION and
+ * leaves *fraction alone. */
+sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
+                                       const sunlit_extraction *extraction,
+                                       double sun_elevation_deg, double sun_azimuth_deg,
+                                       double *fraction, double *rms);
+
 /* Means over the pixels of `residual` whose centres lie within radius_deg
  * of `dir` (image frame; the nearest pixel when none does): the map's
  * luminance and the CIE type's L/L_z, both weighted by pixel solid angle,
- * and the standard deviation of ln(luminance). Non-finite, negative and
- * below-horizon pixels are skipped; *valid_fraction receives the share of
- * pixels kept. Returns 0, or -1 when no pixel is usable. */
+ * and the standard deviation of ln(luminance / (L/L_z)) (the texture left
+ * once the model's own gradation is taken out). Non-finite, negative,
+ * below-horizon and not sky-coloured pixels are skipped; *valid_fraction
+ * receives the share of pixels kept. Returns 0, or -1 when no pixel is
+ * usable. */
 int sunlit__sky_neighbourhood(const sunlit_image *residual, const double dir[3],
                               double radius_deg, int cie_type, double sun_elevation_deg,
                               double sun_azimuth_deg, double *map_mean, double *relative_mean,
                               double *log_spread, double *valid_fraction);
 
+/* 1 when a neighbourhood (sunlit__sky_neighbourhood's figures, k the
+ * fitted zenith value) is open sky fit to calibrate on: nearly all of its
+ * pixels valid and sky-coloured, smooth, and within a factor of 1.5 of the
+ * fitted model. */
+int sunlit__sky_patch_qualifies(double map_mean, double relative_mean, double log_spread,
+                                double valid_fraction, double zenith_map_value);
+
 /* The suggestions of sunlit_correct_suggest_sky_pixels on a residual whose
  * type fit gave zenith value k. Writes up to `capacity` (may be 0) and the
- * number found (<= SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS) to *found. */
+ * number found (<= SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS) to *found. With
+ * `fallback` set and no patch qualifying, the best-scoring patch that is
+ * at least valid is given instead and *fell_back is set to 1 (else 0);
+ * without it that case is SUNLIT_ERROR_NO_SOLUTION. fell_back may be NULL
+ * when fallback is 0. */
 sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
                                           const sunlit_extraction *extraction, int cie_type,
                                           double zenith_map_value, double sun_elevation_deg,
                                           double sun_azimuth_deg, sunlit_sky_pixel *pixels,
-                                          int capacity, int *found);
+                                          int capacity, int *found, int fallback,
+                                          int *fell_back);
 
 /* Day of the year (1..366) of a civil date, leap years included. */
 int sunlit__correct_day_of_year(const sunlit_datetime *time);

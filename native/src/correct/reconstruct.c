@@ -98,24 +98,41 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
     if (status == SUNLIT_OK) {
         status = sunlit__sky_type_fit_sample(&sample, sun_elevation, sun_azimuth_image,
                                              &type_fit);
-        sunlit__sky_sample_free(&sample);
         have_fit = status == SUNLIT_OK;
+        if (!have_fit)
+            sunlit__sky_sample_free(&sample);
     }
     /* Without a usable open sky the type must be given and the pixel too. */
     if (!have_fit && (p->cie_type == 0 || p->sky_u < 0.0))
         return status;
     r->cie_type = p->cie_type ? p->cie_type : type_fit.best_type;
     r->cie_rms_log_error = have_fit ? type_fit.rms_log_error[r->cie_type - 1] : 0.0;
+    if (have_fit) {
+        r->open_sky_fraction =
+            sunlit__open_sky_fraction(&sample, r->cie_type,
+                                      type_fit.zenith_map_value[r->cie_type - 1],
+                                      sun_elevation, sun_azimuth_image);
+        sunlit__sky_sample_free(&sample);
+        if (r->cie_rms_log_error > SUNLIT_CORRECT_POOR_FIT_RMS_LOG)
+            r->warnings |= SUNLIT_CORRECT_WARN_POOR_SKY_FIT;
+    } else {
+        r->open_sky_fraction = -1.0;
+    }
+    if (r->open_sky_fraction < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
+        r->warnings |= SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED;
 
     double sky_dir[3];
     if (p->sky_u < 0.0) {
         sunlit_sky_pixel best;
-        int found = 0;
+        int found = 0, fell_back = 0;
         status = sunlit__suggest_on_residual(residual, extraction, r->cie_type,
                                              type_fit.zenith_map_value[r->cie_type - 1],
-                                             sun_elevation, sun_azimuth_image, &best, 1, &found);
+                                             sun_elevation, sun_azimuth_image, &best, 1, &found,
+                                             1, &fell_back);
         if (status != SUNLIT_OK)
             return status;
+        if (fell_back)
+            r->warnings |= SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN;
         r->sky_u = best.u;
         r->sky_v = best.v;
     } else {
@@ -153,6 +170,15 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
                             f, p->sky_radius_deg, r->sky_u, r->sky_v);
     r->sky_relative_luminance = rel_mean;
     r->sky_map_value = map_mean;
+    r->sky_pixel_texture = spread;
+    if (have_fit) {
+        double k = type_fit.zenith_map_value[r->cie_type - 1];
+        r->sky_pixel_log_error = fabs(log(map_mean / (k * rel_mean)));
+        if (!sunlit__sky_patch_qualifies(map_mean, rel_mean, spread, valid, k))
+            r->warnings |= SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN;
+    } else if (!(spread <= SUNLIT__SKY_MAX_TEXTURE) || !(valid >= 0.9)) {
+        r->warnings |= SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN;
+    }
 
     r->day_of_year = sunlit__correct_day_of_year(&r->fit.time);
     status = sunlit_daylight_compute(sun_elevation, r->day_of_year, p->condition, &r->daylight);
@@ -190,7 +216,26 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
                             "%s: the detected sun carries no light (E_n = %g lx), so no scale "
                             "brings it to the model",
                             f, r->sun_flux_measured_lx);
-    r->scale = r->sun_flux_corrected_lx / r->sun_flux_measured_lx;
+    r->scale_model = r->sun_flux_corrected_lx / r->sun_flux_measured_lx;
+    r->scale = r->scale_model;
+    r->sun_clipped = sun->clipped;
+
+    /* Physical bounds. No sun outshines the top of the atmosphere: above
+     * E_xn for the date the calibration must be wrong, most likely a sky
+     * pixel on a facade or foliage darker than the sky it stands for. */
+    if (r->sun_flux_measured_lx > r->daylight.e_extraterrestrial_lx)
+        r->warnings |= SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL;
+    /* A clipped sun's energy is a lower bound: the truth is more, so a
+     * scale below 1 can only come from a wrong calibration. */
+    if (sun->clipped) {
+        r->warnings |= SUNLIT_CORRECT_WARN_CLIPPED_SUN;
+        if (r->scale < 1.0) {
+            r->warnings |= SUNLIT_CORRECT_WARN_CLIPPED_NOT_SCALED_DOWN;
+            r->scale = 1.0;
+            r->sun_flux_corrected_lx = r->sun_flux_measured_lx;
+            r->sun_illuminance_h_corrected_lx = r->sun_illuminance_h_measured_lx;
+        }
+    }
     return SUNLIT_OK;
 }
 

@@ -1,6 +1,7 @@
 /*
  * scaled_sources.c — the extraction's sources multiplied by a correction's
- * scale, for writing the corrected parallel lights.
+ * scale, for writing the corrected parallel lights, in a daylight colour
+ * when their own is implausible.
  */
 #include "correct.h"
 
@@ -30,6 +31,16 @@ sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
         sunlit_status status = sunlit_extraction_source(extraction, i, &s);
         if (status != SUNLIT_OK)
             return status;
+        /* A source whose colour is not plausible daylight (a corrupted
+         * file's blue "sun") keeps its luminance but takes the daylight
+         * white detection chose for it (daylight_rgb, luminance 1). */
+        double white = s.daylight_rgb[0] * 0.2126 + s.daylight_rgb[1] * 0.7152 +
+                       s.daylight_rgb[2] * 0.0722;
+        if (!s.colour_plausible && white > 0.0) {
+            double y = sunlit__correct_source_luminance(&s);
+            for (int c = 0; c < 3; ++c)
+                s.irradiance_rgb[c] = y * s.daylight_rgb[c] / white;
+        }
         for (int c = 0; c < 3; ++c)
             s.irradiance_rgb[c] *= scale;
         s.illuminance_normal_lx *= scale;

@@ -46,6 +46,7 @@ void sunlit__sky_sample_free(sunlit__sky_sample *sample)
         return;
     free(sample->direction);
     free(sample->luminance);
+    free(sample->weight);
     memset(sample, 0, sizeof *sample);
 }
 
@@ -75,26 +76,33 @@ sunlit_status sunlit__sky_sample_collect(const sunlit_image *residual,
     size_t capacity = (size_t)((row_last - row_first) / stride + 1) * (size_t)(w / stride + 1);
     sample->direction = sunlit__alloc_array(capacity * 3, sizeof(double), "CIE sky fit sample");
     sample->luminance = sunlit__alloc_array(capacity, sizeof(double), "CIE sky fit sample");
-    if (!sample->direction || !sample->luminance) {
+    sample->weight = sunlit__alloc_array(capacity, sizeof(double), "CIE sky fit sample");
+    if (!sample->direction || !sample->luminance || !sample->weight) {
         sunlit__sky_sample_free(sample);
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     }
     int64_t n = 0;
     for (int row = row_first; row <= row_last; row += stride) {
+        double dw = sunlit_equirect_pixel_solid_angle(w, h, row);
         /* Stagger the columns from row to row so the sample does not form
          * vertical stripes. */
         for (int col = (row / stride) % stride; col < w; col += stride) {
-            const float *p = rgb + ((size_t)row * w + col) * 3;
-            double y = sunlit_luminance(p);
-            if (!isfinite(y) || !(y > 0.0) || p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f)
-                continue;
             double dir[3];
             sunlit_equirect_direction((col + 0.5) / w, (row + 0.5) / h, dir);
             if (sunlit__correct_near_source(extraction, dir, SOURCE_MARGIN_DEG))
                 continue;
+            sample->band_weight += dw;
+            const float *p = rgb + ((size_t)row * w + col) * 3;
+            double y = sunlit_luminance(p);
+            if (!isfinite(y) || !(y > 0.0) || !sunlit__sky_colour_ok(p))
+                continue;
+            /* Facades and foliage: textured where sky is smooth. */
+            if (!(sunlit__sky_texture(residual, row, col) <= SUNLIT__SKY_MAX_TEXTURE))
+                continue;
             if ((size_t)n >= capacity)
                 break;
             memcpy(sample->direction + 3 * n, dir, sizeof dir);
+            sample->weight[n] = dw;
             sample->luminance[n++] = y;
         }
     }
@@ -102,7 +110,9 @@ sunlit_status sunlit__sky_sample_collect(const sunlit_image *residual,
         sunlit__sky_sample_free(sample);
         return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
                             "CIE sky fit: only %lld usable open-sky pixels (need %d) between "
-                            "%g and %g deg elevation outside the sources",
+                            "%g and %g deg elevation outside the sources (pixels that are "
+                            "textured, like facades and foliage, or not sky-coloured are left "
+                            "out)",
                             (long long)n, SAMPLE_MINIMUM, SKY_MIN_ELEVATION_DEG,
                             SKY_MAX_ELEVATION_DEG);
     }
@@ -122,6 +132,7 @@ sunlit_status sunlit__sky_sample_collect(const sunlit_image *residual,
         if (sample->luminance[i] < sample->threshold)
             continue;
         memmove(sample->direction + 3 * kept, sample->direction + 3 * i, 3 * sizeof(double));
+        sample->weight[kept] = sample->weight[i];
         sample->luminance[kept++] = sample->luminance[i];
     }
     sample->count = kept;
@@ -185,6 +196,53 @@ sunlit_status sunlit__sky_type_fit_sample(const sunlit__sky_sample *sample,
                             "CIE sky fit: no type gives a positive luminance on the sample");
     *out = r;
     return SUNLIT_OK;
+}
+
+double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
+                                 double zenith_map_value, double sun_elevation_deg,
+                                 double sun_azimuth_deg)
+{
+    if (!(sample->band_weight > 0.0) || !(zenith_map_value > 0.0))
+        return 0.0;
+    double open = 0.0;
+    for (int64_t i = 0; i < sample->count; ++i) {
+        double rel;
+        if (sunlit_cie_relative_luminance(cie_type, sun_elevation_deg, sun_azimuth_deg,
+                                          sample->direction + 3 * i, &rel) != SUNLIT_OK ||
+            !(rel > 0.0))
+            continue;
+        if (fabs(log(sample->luminance[i] / (zenith_map_value * rel))) <=
+            SUNLIT__OPEN_SKY_MAX_LOG_ERROR)
+            open += sample->weight[i];
+    }
+    return sunlit__clamp(open / sample->band_weight, 0.0, 1.0);
+}
+
+sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
+                                       const sunlit_extraction *extraction,
+                                       double sun_elevation_deg, double sun_azimuth_deg,
+                                       double *fraction, double *rms)
+{
+    sunlit_image *residual = NULL;
+    sunlit_status status = sunlit_extraction_residual(extraction, map, &residual);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__sky_sample sample;
+    status = sunlit__sky_sample_collect(residual, extraction, &sample);
+    sunlit_image_destroy(residual);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_sky_type_fit fit;
+    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
+    if (status == SUNLIT_OK) {
+        *fraction = sunlit__open_sky_fraction(&sample, fit.best_type,
+                                              fit.zenith_map_value[fit.best_type - 1],
+                                              sun_elevation_deg, sun_azimuth_deg);
+        if (rms)
+            *rms = fit.rms_log_error[fit.best_type - 1];
+    }
+    sunlit__sky_sample_free(&sample);
+    return status;
 }
 
 static sunlit_status check_sun(const char *function, double elevation, double azimuth)
@@ -259,7 +317,7 @@ sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
     if (status == SUNLIT_OK)
         status = sunlit__suggest_on_residual(
             residual, extraction, cie_type, fit.zenith_map_value[cie_type - 1],
-            sun_elevation_deg, sun_azimuth_deg, pixels, pixels ? capacity : 0, &found);
+            sun_elevation_deg, sun_azimuth_deg, pixels, pixels ? capacity : 0, &found, 0, NULL);
     sunlit_image_destroy(residual);
     if (status != SUNLIT_OK)
         return status;

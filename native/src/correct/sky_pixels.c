@@ -21,6 +21,13 @@
 #define SUGGEST_GRID_STEP_DEG 4.0
 #define SUGGEST_RADIUS_DEG 1.0
 #define SUGGEST_SOURCE_MARGIN_DEG 5.0
+/* Share of a patch's pixels that must be valid and sky-coloured. */
+#define SUGGEST_MIN_VALID 0.9
+/* Preference for high sky, added to the score as WEIGHT (1 - sin e): at
+ * equal agreement a patch at 60 deg beats one at 15 deg by 0.1, the
+ * agreement of a 10 % better fit. Low sky is where walls, trees and haze
+ * are, and where the model's gradation is steepest. */
+#define SUGGEST_HIGH_SKY_WEIGHT 0.15
 
 int sunlit__sky_neighbourhood(const sunlit_image *residual, const double dir[3],
                               double radius_deg, int cie_type, double sun_elevation_deg,
@@ -71,8 +78,7 @@ int sunlit__sky_neighbourhood(const sunlit_image *residual, const double dir[3],
             ++seen;
             const float *p = rgb + ((size_t)row * w + col) * 3;
             double y = sunlit_luminance(p);
-            if (!isfinite(y) || !(y > 0.0) || p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f ||
-                pd[2] <= 0.0)
+            if (!isfinite(y) || !(y > 0.0) || !sunlit__sky_colour_ok(p) || pd[2] <= 0.0)
                 continue;
             double rel;
             if (sunlit_cie_relative_luminance(cie_type, sun_elevation_deg, sun_azimuth_deg, pd,
@@ -83,8 +89,11 @@ int sunlit__sky_neighbourhood(const sunlit_image *residual, const double dir[3],
             sum_w += dw;
             sum_y += dw * y;
             sum_rel += dw * rel;
-            sum_log += log(y);
-            sum_log2 += log(y) * log(y);
+            /* The spread about the model, not about a constant: near the sun
+             * the indicatrix itself varies across the patch. */
+            double l = log(y / rel);
+            sum_log += l;
+            sum_log2 += l * l;
         }
     }
     if (kept == 0 || !(sum_w > 0.0))
@@ -98,23 +107,39 @@ int sunlit__sky_neighbourhood(const sunlit_image *residual, const double dir[3],
     return 0;
 }
 
+int sunlit__sky_patch_qualifies(double map_mean, double relative_mean, double log_spread,
+                                double valid_fraction, double zenith_map_value)
+{
+    if (!(valid_fraction >= SUGGEST_MIN_VALID) || !(log_spread <= SUNLIT__SKY_MAX_TEXTURE))
+        return 0;
+    double error = fabs(log(map_mean / (zenith_map_value * relative_mean)));
+    return error <= SUNLIT__SKY_PIXEL_MAX_LOG_ERROR;
+}
+
 typedef struct candidate {
     double dir[3];
     double elevation, azimuth, sun_distance, score;
+    int qualifies;
 } candidate;
 
+/* Qualifying patches first, then by score. */
 static int compare_score(const void *a, const void *b)
 {
-    double x = ((const candidate *)a)->score, y = ((const candidate *)b)->score;
-    return (x > y) - (x < y);
+    const candidate *p = a, *q = b;
+    if (p->qualifies != q->qualifies)
+        return q->qualifies - p->qualifies;
+    return (p->score > q->score) - (p->score < q->score);
 }
 
 sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
                                           const sunlit_extraction *extraction, int cie_type,
                                           double zenith_map_value, double sun_elevation_deg,
                                           double sun_azimuth_deg, sunlit_sky_pixel *pixels,
-                                          int capacity, int *found)
+                                          int capacity, int *found, int fallback,
+                                          int *fell_back)
 {
+    if (fell_back)
+        *fell_back = 0;
     double sun[3];
     sunlit_elevation_azimuth_to_direction(sun_elevation_deg, sun_azimuth_deg, sun);
     int rings = (int)((SUGGEST_MAX_ELEVATION_DEG - SUGGEST_MIN_ELEVATION_DEG) /
@@ -144,12 +169,18 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
             if (sunlit__sky_neighbourhood(residual, c.dir, SUGGEST_RADIUS_DEG, cie_type,
                                           sun_elevation_deg, sun_azimuth_deg, &map_mean,
                                           &rel_mean, &spread, &valid) ||
-                valid < 0.9)
+                valid < 0.5)
                 continue;
-            /* |ln(map / model)| plus the spread of ln within the patch: the
-             * pixel should agree with the model and sit in smooth sky. */
-            c.score = fabs(log(map_mean / (zenith_map_value * rel_mean))) + spread;
+            /* |ln(map / model)|, the spread of ln(map / model) within the
+             * patch (texture, or a gradient unlike the model's gradation and
+             * indicatrix) and a preference for high sky. */
+            c.score = fabs(log(map_mean / (zenith_map_value * rel_mean))) + spread +
+                      SUGGEST_HIGH_SKY_WEIGHT * (1.0 - sin(e * SUNLIT__DEG));
             if (!isfinite(c.score))
+                continue;
+            c.qualifies = sunlit__sky_patch_qualifies(map_mean, rel_mean, spread, valid,
+                                                      zenith_map_value);
+            if (!c.qualifies && !fallback)
                 continue;
             list[n++] = c;
         }
@@ -157,7 +188,12 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
     qsort(list, (size_t)n, sizeof *list, compare_score);
     int chosen = 0;
     candidate picked[SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS];
-    for (int i = 0; i < n && chosen < SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS; ++i) {
+    /* Without a qualifying patch, only the single best one is given. */
+    int unqualified = n > 0 && !list[0].qualifies;
+    int limit = unqualified ? 1 : SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS;
+    for (int i = 0; i < n && chosen < limit; ++i) {
+        if (!unqualified && !list[i].qualifies)
+            break;
         int far = 1;
         for (int k = 0; k < chosen && far; ++k)
             if (sunlit__correct_angle_deg(list[i].dir, picked[k].dir) < SUGGEST_SEPARATION_DEG)
@@ -168,9 +204,12 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
     free(list);
     if (chosen == 0)
         return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
-                            "sky pixel suggestion: no open-sky patch %g deg or more above the "
-                            "horizon and %g deg or more from the sun has usable pixels",
+                            "sky pixel suggestion: no patch %g deg or more above the horizon "
+                            "and %g deg or more from the sun is open sky (smooth, sky-coloured "
+                            "and within a factor of 1.5 of the fitted CIE sky)",
                             SUGGEST_MIN_ELEVATION_DEG, SUGGEST_MIN_SUN_DISTANCE_DEG);
+    if (unqualified && fell_back)
+        *fell_back = 1;
     for (int i = 0; i < chosen && i < capacity; ++i) {
         sunlit_sky_pixel *p = &pixels[i];
         sunlit_equirect_uv(picked[i].dir, &p->u, &p->v);

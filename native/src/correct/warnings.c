@@ -1,0 +1,60 @@
+/*
+ * warnings.c — names and sentences of the correction warnings
+ * (sunlit_correction_warning), for reports.
+ */
+#include "correct.h"
+
+#include <stddef.h>
+
+typedef struct warning_entry {
+    sunlit_correction_warning flag;
+    const char *name, *text;
+} warning_entry;
+
+static const warning_entry entries[] = {
+    {SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL, "sun_above_extraterrestrial",
+     "the measured sun exceeds the extraterrestrial illuminance of its date (IES E_xn, at most "
+     "~132 klx), which is impossible: the calibration is wrong, most likely because the sky "
+     "pixel is not open sky (a facade or foliage darker than the sky)"},
+    {SUNLIT_CORRECT_WARN_CLIPPED_SUN, "clipped_sun",
+     "the sun is clipped in the map: its measured energy is only a lower bound"},
+    {SUNLIT_CORRECT_WARN_CLIPPED_NOT_SCALED_DOWN, "clipped_not_scaled_down",
+     "the correction asked to scale a clipped sun down; it was kept (scale 1), since its true "
+     "energy is more than the map holds"},
+    {SUNLIT_CORRECT_WARN_POOR_SKY_FIT, "poor_sky_fit",
+     "the CIE sky type fits the open sky poorly (RMS log error above 0.5), so the model's "
+     "level at the sky pixel is uncertain by a factor of 1.6 or more"},
+    {SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN, "sky_pixel_not_open",
+     "the sky pixel is not open sky (textured, not sky-coloured or far from the fitted sky); "
+     "with --sky-pixel auto no candidate qualified and the best one was used"},
+    {SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED, "sky_obstructed",
+     "less than half of the sky is open (walls or trees hide the rest), so the sky's measured "
+     "illuminance is too low and a sun:sky target is unreliable: it is met without the sun "
+     "being right"},
+    {SUNLIT_CORRECT_WARN_CORRECTED_ABOVE_EXTRATERRESTRIAL, "corrected_above_extraterrestrial",
+     "the compensated sun exceeds the extraterrestrial illuminance of its date: the target "
+     "ratio cannot hold on this map"},
+    {SUNLIT_CORRECT_WARN_UNCALIBRATED, "uncalibrated",
+     "the map's nits_per_unit was assumed (1), so the lux are relative and the sun cannot be "
+     "checked against the solar constant"},
+};
+
+static const warning_entry *find(sunlit_correction_warning flag)
+{
+    for (size_t i = 0; i < sizeof entries / sizeof entries[0]; ++i)
+        if (entries[i].flag == flag)
+            return &entries[i];
+    return NULL;
+}
+
+const char *sunlit_correction_warning_name(sunlit_correction_warning warning)
+{
+    const warning_entry *e = find(warning);
+    return e ? e->name : NULL;
+}
+
+const char *sunlit_correction_warning_text(sunlit_correction_warning warning)
+{
+    const warning_entry *e = find(warning);
+    return e ? e->text : NULL;
+}

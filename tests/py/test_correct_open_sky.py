@@ -1,0 +1,329 @@
+"""Correction on panoramas whose sky is partly hidden: street canyons and
+forests (issue 7), and the physical bounds every correction checks.
+
+Each map is a CIE clear sky (type 12) rendered in cd/m^2 with its IES sun,
+so the truth is known: calibrated on open sky the measured sun is the IES
+E_dn and nits_per_unit is 1. Over it the test paints
+
+* walls: two facades of a north-south street canyon, east and west, up to
+  60 deg elevation, dark (0.15-0.4 of the sky behind) with windows and
+  joints (a textured band), brownish grey;
+* foliage: dark green noisy blotches over most of the sky.
+
+Neither is below the old 5 % luminance floor, so the old sky mask took
+them for sky.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "addon"))
+from sunlit import native  # noqa: E402
+
+LATITUDE, LONGITUDE = 48.14, 11.58          # Munich
+TIME = "2025-06-21T13:30:00+02:00"           # sun about 64 deg high, south
+DAY_OF_YEAR = 172
+WIDTH = 1024
+
+
+def _directions(width):
+    """Elevation and azimuth (degrees, image frame) of every pixel centre,
+    Blender's equirect mapping (centre looks along +X, u grows towards -Y)."""
+    height = width // 2
+    v = (np.arange(height) + 0.5) / height
+    u = (np.arange(width) + 0.5) / width
+    elevation = 90.0 - 180.0 * v
+    # Image azimuth from north (+Y) towards east (+X): the centre column
+    # (u = 0.5) looks along +X (azimuth 90), u growing towards -Y.
+    azimuth = (90.0 + 360.0 * (u - 0.5)) % 360.0
+    return np.meshgrid(elevation, azimuth, indexing="ij")
+
+
+def _uv(elevation_deg, azimuth_deg):
+    """(u, v) of a direction given by elevation and azimuth (image frame)."""
+    e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
+    return native.equirect_uv([math.cos(e) * math.sin(a),
+                               math.cos(e) * math.cos(a), math.sin(e)])
+
+
+@pytest.fixture(scope="module")
+def sky():
+    sun = native.sun_position(TIME, LATITUDE, LONGITUDE)
+    image, info = native.render_sky(
+        width=WIDTH, cie_type=12, sun_elevation_deg=sun["elevation_deg"],
+        sun_azimuth_deg=sun["azimuth_deg"], day_of_year=DAY_OF_YEAR,
+        include_sun=True, supersampling=2)
+    return sun, info, image.to_array()
+
+
+def _canyon_mask(elevation, azimuth):
+    """Facades east and west of a north-south street, up to 60 deg."""
+    across = np.abs(np.sin(np.radians(azimuth)))
+    return (elevation > -1.0) & (elevation < 60.0) & (across > 0.45)
+
+
+def _paint_walls(rgb, mask, rng):
+    out = rgb.copy()
+    h, w, _ = rgb.shape
+    sky_level = np.median(rgb[: h // 4, :, 1])
+    rows, cols = np.nonzero(mask)
+    # Windows and joints: a grid of darker and brighter cells, plus grain.
+    cells = ((rows // 6) + (cols // 5)) % 3
+    level = sky_level * np.choose(cells, [0.15, 0.28, 0.40])
+    level = level * rng.lognormal(0.0, 0.25, size=level.shape)
+    colour = np.array([1.05, 0.95, 0.80])
+    out[rows, cols, :] = level[:, None] * colour[None, :]
+    return out
+
+
+def _foliage_mask(elevation, azimuth, rng, sun):
+    """Blotches of random radii around random centres: most of the sky,
+    leaving the sun's surroundings and a few gaps open."""
+    mask = np.zeros(elevation.shape, bool)
+    e, a = np.radians(elevation), np.radians(azimuth)
+    d = np.stack([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)], -1)
+    for _ in range(70):
+        ce = math.radians(rng.uniform(0.0, 55.0))
+        ca = math.radians(rng.uniform(0.0, 360.0))
+        c = np.array([math.cos(ce) * math.sin(ca), math.cos(ce) * math.cos(ca),
+                      math.sin(ce)])
+        mask |= d @ c > math.cos(math.radians(rng.uniform(8.0, 22.0)))
+    se, sa = math.radians(sun["elevation_deg"]), math.radians(sun["azimuth_deg"])
+    s = np.array([math.cos(se) * math.sin(sa), math.cos(se) * math.cos(sa),
+                  math.sin(se)])
+    # The sun shines through a gap in the canopy.
+    mask &= d @ s < math.cos(math.radians(12.0))
+    return mask & (elevation > -1.0)
+
+
+def _paint_foliage(rgb, mask, rng):
+    out = rgb.copy()
+    h = rgb.shape[0]
+    sky_level = np.median(rgb[: h // 4, :, 1])
+    n = int(mask.sum())
+    level = sky_level * rng.uniform(0.08, 0.45, size=n)
+    colour = np.array([0.45, 1.0, 0.25])
+    out[mask] = level[:, None] * colour[None, :]
+    return out
+
+
+def _open_at(mask, u, v):
+    h, w = mask.shape
+    return not mask[min(int(v * h), h - 1), min(int(u * w), w - 1)]
+
+
+def _detect(rgb):
+    image = native.Image.from_array(rgb.astype(np.float32), nits_per_unit=1.0)
+    return image, native.detect(image)
+
+
+@pytest.fixture(scope="module")
+def canyon(sky):
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    mask = _canyon_mask(elevation, azimuth)
+    painted = _paint_walls(rgb, mask, np.random.default_rng(7))
+    return (sun, info, mask) + _detect(painted)
+
+
+@pytest.fixture(scope="module")
+def forest(sky):
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    rng = np.random.default_rng(11)
+    mask = _foliage_mask(elevation, azimuth, rng, sun)
+    painted = _paint_foliage(rgb, mask, rng)
+    return (sun, info, mask) + _detect(painted)
+
+
+def test_azimuth_convention_matches_library(sky):
+    """The painted masks use the same directions as the library."""
+    elevation, azimuth = _directions(WIDTH)
+    for e, a in [(30.0, 10.0), (45.0, 100.0), (20.0, 250.0)]:
+        u, v = _uv(e, a)
+        h = WIDTH // 2
+        row, col = min(int(v * h), h - 1), min(int(u * WIDTH), WIDTH - 1)
+        assert elevation[row, col] == pytest.approx(e, abs=0.3)
+        assert (azimuth[row, col] - a + 180.0) % 360.0 - 180.0 == pytest.approx(
+            0.0, abs=0.5)
+
+
+@pytest.mark.parametrize("scene_name", ["canyon", "forest"])
+def test_auto_sky_pixels_are_open_sky(scene_name, request):
+    sun, info, mask, image, extraction = request.getfixturevalue(scene_name)
+    source = extraction.sources[0]
+    assert source["elevation_deg"] == pytest.approx(sun["elevation_deg"], abs=1.0)
+    fit = native.fit_sky_type(image, extraction, source["elevation_deg"],
+                              source["azimuth_deg"])
+    pixels = native.suggest_sky_pixels(image, extraction, fit["best_type"],
+                                       source["elevation_deg"],
+                                       source["azimuth_deg"], capacity=5)
+    assert pixels
+    for p in pixels:
+        assert _open_at(mask, p["u"], p["v"]), p
+
+    result = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                                sky_pixel=None, cie_type=0)
+    assert _open_at(mask, result["sky_u"], result["sky_v"])
+    e_dn = info["daylight"]["e_direct_normal_lx"]
+    # Calibrated on open sky the IES sun the map holds is measured as such:
+    # not three times the solar constant.
+    assert result["sun_flux_measured_lx"] == pytest.approx(e_dn, rel=0.15)
+    assert result["sun_flux_measured_lx"] < result["daylight"][
+        "e_extraterrestrial_lx"]
+    assert 0.5 <= result["sun_flux_corrected_lx"] / result[
+        "sun_flux_measured_lx"] <= 2.0
+    assert "sun_above_extraterrestrial" not in result["warnings"]
+    assert "sky_pixel_not_open" not in result["warnings"]
+    # The sky is mostly hidden, and the result says so.
+    truth = _open_fraction(mask)
+    assert result["open_sky_fraction"] == pytest.approx(truth, abs=0.08)
+    assert "sky_obstructed" in result["warnings"]
+
+
+def _open_fraction(mask):
+    """Solid-angle share of 5-88 deg elevation left unpainted."""
+    elevation, _ = _directions(WIDTH)
+    band = (elevation >= 5.0) & (elevation <= 88.0)
+    weight = np.cos(np.radians(elevation))
+    return float((weight * (band & ~mask)).sum() / (weight * band).sum())
+
+
+def test_fit_mask_rejects_facades_and_foliage(canyon, forest):
+    """The zenith value k is the open sky's: the painted pixels do not pull
+    it down (the rendered sky has nits_per_unit 1, so k is the model's L_z
+    in cd/m^2)."""
+    for sun, info, mask, image, extraction in (canyon, forest):
+        s = extraction.sources[0]
+        fit = native.fit_sky_type(image, extraction, s["elevation_deg"],
+                                  s["azimuth_deg"])
+        assert fit["best_type"] == 12
+        assert fit["rms_log_error"][11] < 0.1
+        assert fit["zenith_map_value"][11] == pytest.approx(
+            info["zenith_luminance_nits"], rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def clipped_canyon():
+    """The canyon under a sun drawn as a 1.5 deg disc (flat, so clipping it
+    at 0.9 of its level keeps 90 % of its energy on a plateau, as a camera's
+    ceiling does) and clipped."""
+    sun = native.sun_position(TIME, LATITUDE, LONGITUDE)
+    image, info = native.render_sky(
+        width=WIDTH, cie_type=12, sun_elevation_deg=sun["elevation_deg"],
+        sun_azimuth_deg=sun["azimuth_deg"], day_of_year=DAY_OF_YEAR,
+        include_sun=True, sun_angular_radius_deg=1.5, supersampling=2)
+    rgb = image.to_array()
+    ceiling = 0.9 * info["sun_luminance_nits"]
+    elevation, azimuth = _directions(WIDTH)
+    mask = _canyon_mask(elevation, azimuth)
+    painted = _paint_walls(np.minimum(rgb, ceiling), mask,
+                           np.random.default_rng(5))
+    return (sun, info, mask) + _detect(painted)
+
+
+def test_clipped_sun_is_never_scaled_down(clipped_canyon):
+    sun, info, mask, image, extraction = clipped_canyon
+    source = extraction.sources[0]
+    assert source["clipped"]
+    # A sky pixel on the east facade, 30 deg up: darker than the sky, so the
+    # calibration makes the sun far too bright and asks to scale it down.
+    u, v = _uv(30.0, 90.0)
+    assert mask[int(v * (WIDTH // 2)), int(u * WIDTH)]
+    bad = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                             sky_pixel=(u, v), cie_type=12)
+    assert bad["scale_model"] < 1.0
+    assert bad["scale"] == 1.0
+    assert bad["sun_flux_corrected_lx"] == bad["sun_flux_measured_lx"]
+    for name in ("clipped_sun", "clipped_not_scaled_down", "sky_pixel_not_open"):
+        assert name in bad["warnings"]
+    lights = native.scaled_sources(extraction, bad["scale"])
+    assert lights[0]["illuminance_normal"] >= source["illuminance_normal"]
+    # With the automatic pixel the clipped sun is scaled up, never down.
+    good = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                              sky_pixel=None, cie_type=0)
+    assert good["scale"] > 1.0
+    assert "clipped_sun" in good["warnings"]
+
+    comp = native.compensate(image, extraction, ratio="ies",
+                             day_of_year=DAY_OF_YEAR)
+    assert comp["sun_clipped"] and "clipped_sun" in comp["warnings"]
+    assert comp["scale"] >= 1.0
+
+
+def test_facade_calibration_is_physically_impossible(canyon):
+    """A user's sky pixel on a dark facade: the measured sun exceeds the
+    extraterrestrial illuminance, which is reported, not hidden."""
+    sun, info, mask, image, extraction = canyon
+    u, v = _uv(30.0, 90.0)
+    bad = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                             sky_pixel=(u, v), cie_type=12)
+    assert bad["sun_flux_measured_lx"] > bad["daylight"]["e_extraterrestrial_lx"]
+    assert "sun_above_extraterrestrial" in bad["warnings"]
+    assert "sky_pixel_not_open" in bad["warnings"]
+    assert native.correction_warning_text("sun_above_extraterrestrial")
+
+
+def test_compensation_explains_an_unreliable_target(forest):
+    """Under trees the sky's illuminance is low, so the sun 'already meets'
+    the target; the result says why that is unreliable."""
+    sun, info, mask, image, extraction = forest
+    comp = native.compensate(image, extraction, ratio="ies",
+                             day_of_year=DAY_OF_YEAR)
+    assert comp["already_met"]
+    assert comp["open_sky_fraction"] == pytest.approx(_open_fraction(mask),
+                                                      abs=0.08)
+    assert "sky_obstructed" in comp["warnings"]
+
+
+def test_open_sky_reconstruction_stays_near_the_measured_sun(sky):
+    """Issue 7: on open-sky maps with an unclipped sun, reconstruction with
+    the automatic sky pixel lands within 0.5-2x of the measured sun."""
+    sun, info, rgb = sky
+    for factor in (1.0, 1.3, 0.8):
+        image, extraction = _detect(rgb)
+        # Scale the whole map: the calibration must undo it.
+        image = native.Image.from_array((rgb * factor).astype(np.float32),
+                                        nits_per_unit=1.0)
+        extraction = native.detect(image)
+        result = native.reconstruct(image, extraction, TIME, LATITUDE,
+                                    LONGITUDE, sky_pixel=None, cie_type=0)
+        ratio = result["sun_flux_corrected_lx"] / result["sun_flux_measured_lx"]
+        assert 0.5 <= ratio <= 2.0
+        assert ratio == pytest.approx(1.0, rel=0.1)
+        assert result["open_sky_fraction"] > 0.9
+        assert not result["warnings"]
+
+
+def test_cli_reports_warnings_and_exits_0(canyon, tmp_path):
+    cli = os.environ.get("SUNLIT_CLI")
+    if not cli:
+        pytest.skip("SUNLIT_CLI not set")
+    sun, info, mask, image, extraction = canyon
+    path = tmp_path / "canyon.exr"
+    image.write_exr(path)
+    u, v = _uv(30.0, 90.0)
+    args = [cli, "correct", str(path), "--reconstruct", "--lat", str(LATITUDE),
+            "--lon", str(LONGITUDE), "--time", TIME,
+            "--sky-pixel", "%.5f,%.5f" % (u, v), "--sky-type", "12"]
+    run = subprocess.run(args + ["--json"], capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout.strip().splitlines()[-1])
+    names = [w["name"] for w in report["warnings"]]
+    assert "sun_above_extraterrestrial" in names
+    assert all(w["text"] for w in report["warnings"])
+    text = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    assert text.returncode == 0
+    assert "warning: sun_above_extraterrestrial" in text.stdout
+    comp = subprocess.run([cli, "correct", str(path), "--compensate", "--json"],
+                          capture_output=True, text=True, timeout=60)
+    assert comp.returncode == 0
+    report = json.loads(comp.stdout.strip().splitlines()[-1])
+    assert "sky_obstructed" in [w["name"] for w in report["warnings"]]
