@@ -215,6 +215,8 @@ _DECLARATIONS = {
     "sunlit_location_count": (_c_int, []),
     "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
     "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
+    "sunlit_time_zone_offset_at": (_c_int, [_c_char_p, _c_double, _c_void_p]),
+    "sunlit_time_zone_localize": (_c_int, [_c_char_p, _c_void_p, _c_void_p]),
     # correct (struct arguments are passed with ctypes.byref; their layouts
     # are the classes in the correct section at the end of this file)
     "sunlit_compensation_params_init": (None, [_c_void_p]),
@@ -744,7 +746,43 @@ class _SunDay(ctypes.Structure):
 class _Location(ctypes.Structure):
     _fields_ = [("name", _c_char_p), ("country", _c_char_p),
                 ("latitude_deg", _c_double), ("longitude_deg", _c_double),
-                ("elevation_m", _c_double), ("utc_offset_hours", _c_double)]
+                ("elevation_m", _c_double), ("utc_offset_hours", _c_double),
+                ("time_zone", _c_char_p)]
+
+
+class _TimeZoneOffset(ctypes.Structure):
+    _fields_ = [("utc_offset_hours", _c_double), ("is_dst", _c_int),
+                ("abbreviation", ctypes.c_char * 16), ("kind", _c_int)]
+
+
+LOCAL_TIME_KINDS = {0: "unique", 1: "repeated", 2: "skipped"}
+
+
+def _offset_dict(out):
+    return {"utc_offset_hours": out.utc_offset_hours,
+            "is_dst": bool(out.is_dst),
+            "abbreviation": out.abbreviation.decode(),
+            "kind": LOCAL_TIME_KINDS.get(out.kind, "unknown")}
+
+
+def time_zone_offset_at(zone, unix_seconds):
+    """The offset of IANA zone `zone` at a Unix time: a dict with
+    utc_offset_hours, is_dst, abbreviation."""
+    out = _TimeZoneOffset()
+    _check(library().sunlit_time_zone_offset_at(
+        str(zone).encode(), float(unix_seconds), ctypes.byref(out)))
+    return _offset_dict(out)
+
+
+def time_zone_localize(zone, year, month, day, hour=0, minute=0, second=0.0):
+    """A local clock time in IANA zone `zone`: the offset dict of
+    time_zone_offset_at plus kind ("unique", "repeated" or "skipped")."""
+    time = _Datetime(year=year, month=month, day=day, hour=hour,
+                     minute=minute, second=second)
+    out = _TimeZoneOffset()
+    _check(library().sunlit_time_zone_localize(
+        str(zone).encode(), ctypes.byref(time), ctypes.byref(out)))
+    return _offset_dict(out)
 
 
 def _solar_dict(struct):
@@ -864,12 +902,14 @@ def _location_dict(location):
     result = _solar_dict(location)
     result["name"] = location.name.decode()
     result["country"] = location.country.decode()
+    result["time_zone"] = (location.time_zone.decode()
+                           if location.time_zone else None)
     return result
 
 
 def locations():
     """The built-in places, a list of dicts (name, country, latitude_deg,
-    longitude_deg, elevation_m, utc_offset_hours)."""
+    longitude_deg, elevation_m, utc_offset_hours, time_zone)."""
     lib = library()
     result = []
     for index in range(lib.sunlit_location_count()):

@@ -944,6 +944,11 @@ typedef struct sunlit_location {
     double longitude_deg;   /* east positive */
     double elevation_m;     /* above sea level */
     double utc_offset_hours; /* standard time (no daylight saving) */
+    /* Fields appended after the first release. */
+    /* IANA tz database zone name ("Europe/Berlin"), static storage: with
+     * sunlit_time_zone_localize it gives the place's clock with its
+     * daylight saving rules. */
+    const char *time_zone;
 } sunlit_location;
 
 /* Number of places in the table. Thread-safe. */
@@ -956,6 +961,50 @@ SUNLIT_API sunlit_status sunlit_location_get(int index, sunlit_location *out);
  * ("washington dc" finds "Washington, D.C."). SUNLIT_ERROR_INVALID_ARGUMENT
  * naming the string when nothing matches. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location *out);
+
+/* ---- time zones (module tz) ----
+ *
+ * Local clock time in an IANA time zone, read from the system's tz
+ * database: the TZif files (RFC 8536; versions 1 to 4, 64-bit data and the
+ * POSIX TZ rule of the footer for instants after the last transition) in
+ * /usr/share/zoneinfo (Debian's tzdata), or in the directory named by the
+ * environment variable TZDIR when it is set. The process-wide TZ variable
+ * is neither read nor changed, so these calls are thread-safe; each call
+ * reads the zone's file (a few kB, about 20 microseconds). */
+
+#define SUNLIT_TIME_ZONE_ABBREVIATION_SIZE 16
+
+/* How a local clock time maps to instants. Values are pinned. */
+typedef enum sunlit_local_time_kind {
+    SUNLIT_LOCAL_TIME_UNIQUE = 0,   /* one instant */
+    /* The clock went back over it (autumn): two instants; the first, the
+     * offset before the transition, is taken (Python's zoneinfo, fold=0). */
+    SUNLIT_LOCAL_TIME_REPEATED = 1,
+    /* The clock jumped over it (spring): no instant; it is read with the
+     * offset before the gap (Python's zoneinfo, fold=0). */
+    SUNLIT_LOCAL_TIME_SKIPPED = 2
+} sunlit_local_time_kind;
+
+typedef struct sunlit_time_zone_offset {
+    double utc_offset_hours;        /* local = UTC + offset; Berlin in June +2 */
+    int is_dst;                     /* 1 during daylight saving time */
+    char abbreviation[SUNLIT_TIME_ZONE_ABBREVIATION_SIZE]; /* "CEST", "+0530" */
+    sunlit_local_time_kind kind;    /* UNIQUE for sunlit_time_zone_offset_at */
+} sunlit_time_zone_offset;
+
+/* The offset of zone `zone` ("Europe/Berlin") at the instant unix_seconds
+ * (seconds since 1970-01-01T00:00Z, leap seconds not counted).
+ * SUNLIT_ERROR_INVALID_ARGUMENT for a name that is not a zone (or has no
+ * file), SUNLIT_ERROR_IO for a damaged file. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_time_zone_offset_at(const char *zone, double unix_seconds,
+                                                    sunlit_time_zone_offset *out);
+
+/* Read the date and clock fields of *time as local time in `zone` and set
+ * time->utc_offset_hours to the offset in effect there (its input value is
+ * ignored); *out (may be NULL) receives the offset, abbreviation and kind.
+ * Dates are read as proleptic Gregorian. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_datetime *time,
+                                                   sunlit_time_zone_offset *out);
 
 /* ---- sun correction (module correct; paper section 4) ---- */
 
