@@ -23,6 +23,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libopenimageio-dev openimageio-tools
   libcjson-dev
+  tzdata
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib
   blender blender-data

@@ -24,13 +24,13 @@ static void help(FILE *stream)
             "                      untouched, never scaling down\n"
             "  --ratio 4|ies|R     the paper's 4 (default), the IES clear-sky ratio for the\n"
             "                      sun's elevation, or any number R > 0\n"
-            "  --day N             day of the year for the IES ratio (default: mean distance,\n"
-            "                      or the date of --time when given)\n"
+            "  --day N             day of the year 1..366 for the IES ratio (default: mean\n"
+            "                      distance, or the date of --time when given)\n"
             "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
             "                      open-sky pixel with the CIE sky\n"
             "  --azimuth DEG       the HDRI's rotation about Z (Blender Mapping node, Z)\n"
             "  --fit               fit time and azimuth so the model sun meets the detected\n"
-            "  --window H          search the time within +-H hours (default 12)\n"
+            "  --window H          search the time within +-H hours, (0, 24] (default 12)\n"
             "  --sky-pixel U,V     the calibration pixel, u, v in [0, 1], v = 0 at the top;\n"
             "                      auto: the best suggested one\n"
             "  --sky-type N        CIE type 1..15 (default: the best fitting one)\n"
@@ -114,10 +114,16 @@ static int parse(options *o, int argc, char **argv)
                 bad = cli_parse_double(a, v, &o->rec.fit.hdri_azimuth_deg), o->have_azimuth = 1;
             else if (!strcmp(a, "--window"))
                 bad = cli_parse_double(a, v, &o->rec.fit.window_hours);
-            else if (!strcmp(a, "--sky-type"))
+            else if (!strcmp(a, "--sky-type")) {
                 bad = cli_parse_int(a, v, &o->rec.cie_type);
-            else if (!strcmp(a, "--day"))
+                if (!bad && o->rec.cie_type == 0)
+                    bad = place_check_int("correct", a, 0, 1, SUNLIT_CIE_SKY_TYPE_COUNT,
+                                          "CIE standard general sky types");
+            } else if (!strcmp(a, "--day")) {
                 bad = cli_parse_int(a, v, &o->day);
+                if (!bad && o->day == 0)
+                    bad = place_check_int("correct", a, 0, 1, 366, "day of the year");
+            }
             else if (!strcmp(a, "--condition")) {
                 if (!strcmp(v, "clear"))
                     o->comp.condition = o->rec.condition = SUNLIT_SKY_CLEAR;
@@ -167,6 +173,14 @@ static int parse(options *o, int argc, char **argv)
         }
         o->input = a;
     }
+    /* Ranges, checked before any file is read. */
+    if ((o->rec.cie_type &&
+         place_check_int("correct", "--sky-type", o->rec.cie_type, 1,
+                         SUNLIT_CIE_SKY_TYPE_COUNT, "CIE standard general sky types")) ||
+        (o->day && place_check_int("correct", "--day", o->day, 1, 366, "day of the year")) ||
+        place_check_double("correct", "--window", o->rec.fit.window_hours, 0.0, 1, 24.0, 0,
+                           "hours"))
+        return 2;
     const char *problem = NULL;
     if (!o->input)
         problem = "FILE is required";
@@ -197,11 +211,9 @@ static int resolve_place_and_time(options *o)
         o->rec.fit.solar = o->where.solar;
         o->rec.fit.time = o->where.when;
     } else if (o->where.time_text) {
-        sunlit_status status = sunlit_datetime_parse(o->where.time_text, &o->rec.fit.time);
-        if (status != SUNLIT_OK) {
-            cli_report_failure("correct", status);
+        if (place_options_resolve_time("correct", &o->where))
             return 2;
-        }
+        o->rec.fit.time = o->where.when;
     }
     o->rec.fit.fit_time = o->rec.fit.fit_azimuth = o->fit;
     if (o->auto_pixel)
@@ -299,6 +311,9 @@ static void print_text(const cJSON *o)
         if (cJSON_IsTrue(cJSON_GetObjectItem(o, "sun_clipped")))
             printf("  the sun is clipped: its measured energy is a lower bound\n");
     } else {
+        printf("  given time %s (UTC offset %s)\n",
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "given_time")),
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "utc_offset_note")));
         printf("  time %s (shift %.2f min), azimuth %.3f deg, fit residual %.4f deg "
                "(before %.4f)\n",
                cJSON_GetStringValue(cJSON_GetObjectItem(o, "fitted_time")),
@@ -462,6 +477,9 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
                            r.sun_illuminance_h_corrected_lx, r.scale);
     cJSON_AddBoolToObject(j, "fitted", o->fit);
     add_iso_time(j, "given_time", &o->rec.fit.time);
+    cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+    cJSON_AddStringToObject(j, "utc_offset_source", o->where.offset_source);
+    cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
     add_iso_time(j, "fitted_time", &r.fit.time);
     cli_json_add_number(j, "time_shift_minutes", r.fit.time_shift_minutes);
     cJSON_AddNumberToObject(j, "day_shift", r.fit.day_shift);

@@ -131,6 +131,27 @@ int sunlit_cmd_sky(int argc, char **argv)
         if (bad)
             return 2;
     }
+    /* Ranges (those of sunlit_sky_render_params), checked here so that the
+     * message names the option rather than the library's function. */
+    const char *c = "sky";
+    if (place_check_int(c, "--type", params.cie_type, 1, SUNLIT_CIE_SKY_TYPE_COUNT,
+                        "CIE standard general sky types") ||
+        place_check_int(c, "--width", params.width, 8, 65536, "pixels, even") ||
+        place_check_int(c, "--day-of-year", params.day_of_year, 0, 366,
+                        "0 = mean Earth-Sun distance") ||
+        place_check_double(c, "--albedo", params.ground_albedo, 0.0, 0, 1.0, 0, NULL) ||
+        place_check_double(c, "--sun-elevation", params.sun_elevation_deg, -90.0, 0, 90.0, 0,
+                           "degrees") ||
+        place_check_double(c, "--sun-radius", params.sun_angular_radius_deg, 0.0, 1, 5.0, 0,
+                           "degrees") ||
+        place_check_int(c, "--supersampling", params.supersampling, 1, 16, "N x N samples") ||
+        place_check_int(c, "--threads", params.threads, 0, 64, "0 = all processors"))
+        return 2;
+    if (params.width % 2) {
+        fprintf(stderr, "sunlit sky: --width %d must be even (the height is width / 2)\n",
+                params.width);
+        return 2;
+    }
     if (!output) {
         fprintf(stderr, "sunlit sky: -o OUT.exr is required\n");
         help(stderr);
@@ -210,6 +231,8 @@ int sunlit_cmd_sky(int argc, char **argv)
         cJSON_AddStringToObject(sun, "from", by_place ? "solar_position" : "given");
         if (by_place) {
             cJSON_AddStringToObject(sun, "time", where.time_text);
+            cli_json_add_number(sun, "utc_offset_hours", when.utc_offset_hours);
+            cJSON_AddStringToObject(sun, "utc_offset_note", where.offset_note);
             cli_json_add_number(sun, "latitude_deg", where.solar.latitude_deg);
             cli_json_add_number(sun, "longitude_deg", where.solar.longitude_deg);
             cli_json_add_number(sun, "zenith_deg", position.zenith_deg);
@@ -244,6 +267,8 @@ int sunlit_cmd_sky(int argc, char **argv)
                output, sunlit_image_width(map), sunlit_image_height(map), params.cie_type,
                sunlit_sky_condition_name(params.condition), params.sun_elevation_deg,
                params.sun_azimuth_deg, params.include_sun ? " (drawn)" : "");
+        if (by_place)
+            printf("  time %s, UTC offset %s\n", where.time_text, where.offset_note);
         printf("  IES: sky %.1f lx, sun normal %.1f lx, sun horizontal %.1f lx, ratio %.3f\n",
                d->e_sky_horizontal_lx, d->e_direct_normal_lx, d->e_direct_horizontal_lx,
                d->ratio);

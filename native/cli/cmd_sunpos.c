@@ -31,8 +31,8 @@ static int list_locations(int json)
 {
     int count = sunlit_location_count();
     if (!json)
-        printf("%-34s %-22s %9s %10s %7s %6s\n", "name", "country", "lat", "lon",
-               "elev_m", "utc");
+        printf("%-34s %-22s %9s %10s %7s %6s  %s\n", "name", "country", "lat", "lon",
+               "elev_m", "utc", "time_zone");
     for (int i = 0; i < count; ++i) {
         sunlit_location place;
         sunlit_status status = sunlit_location_get(i, &place);
@@ -48,12 +48,13 @@ static int list_locations(int json)
             cli_json_add_number(object, "longitude_deg", place.longitude_deg);
             cli_json_add_number(object, "elevation_m", place.elevation_m);
             cli_json_add_number(object, "utc_offset_hours", place.utc_offset_hours);
+            cJSON_AddStringToObject(object, "time_zone", place.time_zone);
             cli_print_json_line(object);
             cJSON_Delete(object);
         } else {
-            printf("%-34s %-22s %9.2f %10.2f %7.0f %+6.2f\n", place.name, place.country,
+            printf("%-34s %-22s %9.2f %10.2f %7.0f %+6.2f  %s\n", place.name, place.country,
                    place.latitude_deg, place.longitude_deg, place.elevation_m,
-                   place.utc_offset_hours);
+                   place.utc_offset_hours, place.time_zone);
         }
     }
     return 0;
@@ -148,6 +149,9 @@ int sunlit_cmd_sunpos(int argc, char **argv)
         cli_json_add_number(o, "longitude_deg", params.longitude_deg);
         cli_json_add_number(o, "elevation_m", params.elevation_m);
         cJSON_AddStringToObject(o, "time", time_iso);
+        cli_json_add_number(o, "utc_offset_hours", when.utc_offset_hours);
+        cJSON_AddStringToObject(o, "utc_offset_source", where.offset_source);
+        cJSON_AddStringToObject(o, "utc_offset_note", where.offset_note);
         cli_json_add_number(o, "julian_day", sun.julian_day);
         cli_json_add_number(o, "zenith_deg", sun.zenith_deg);
         cli_json_add_number(o, "azimuth_deg", sun.azimuth_deg);
@@ -180,6 +184,7 @@ int sunlit_cmd_sunpos(int argc, char **argv)
            have_place ? place.name : "", have_place ? ")" : "");
     printf("time         %s  (JD %.6f UT, delta T %.1f s)\n", time_iso, sun.julian_day,
            params.delta_t_s);
+    printf("utc offset   %s\n", where.offset_note);
     printf("zenith       %10.5f deg  (refraction %.5f deg included)\n", sun.zenith_deg,
            sun.refraction_deg);
     printf("elevation    %10.5f deg\n", sun.elevation_deg);
