@@ -308,6 +308,12 @@ static void print_text(const cJSON *o)
                cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
                    ? "; the map already meets the target: unchanged"
                    : "");
+        const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
+        if (cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met")) && cJSON_IsNumber(open) &&
+            cJSON_GetNumberValue(open) < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
+            printf("  the target is unreliable here: only %.0f%% of the sky is open, so the "
+                   "sky's light is cut and the ratio is met too easily\n",
+                   100.0 * cJSON_GetNumberValue(open));
         if (cJSON_IsTrue(cJSON_GetObjectItem(o, "sun_clipped")))
             printf("  the sun is clipped: its measured energy is a lower bound\n");
     } else {

@@ -1128,6 +1128,10 @@ typedef struct sunlit_compensation {
 /* The paper's first correction: scale the sources of `extraction` (from
  * sunlit_detect on `map`) so that their horizontal illuminance is
  * target_ratio times the residual sky's. params NULL: the defaults.
+ * `warnings` reports a clipped sun, a sun above the extraterrestrial
+ * illuminance (before or after; calibrated maps only), an assumed
+ * nits_per_unit, and an obstructed sky (the target is then unreliable:
+ * walls or trees cut the sky's light, so the ratio is met too easily).
  * SUNLIT_ERROR_NO_SOLUTION when there is no source, no sky light, or (IES
  * mode) the sun at or below the horizon where IES has no ratio. Pure,
  * thread-safe; one pass over the map. */
@@ -1138,7 +1142,9 @@ SUNLIT_API sunlit_status sunlit_correct_compensate(const sunlit_image *map,
 
 /* The extraction's sources with irradiance_rgb, illuminance_normal_lx,
  * illuminance_h_lx and peak_luminance multiplied by scale (finite, >= 0),
- * for writing corrected lights. Size query first: with sources NULL,
+ * for writing corrected lights. A source whose colour_plausible is 0 gets
+ * irradiance_rgb = its luminance times daylight_rgb (its colour is not
+ * trusted; its energy is). Size query first: with sources NULL,
  * *count receives the number of sources; otherwise up to capacity are
  * written and *count receives the number written. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
@@ -1215,10 +1221,13 @@ typedef struct sunlit_sky_type_fit {
 /* Fit the 15 CIE types to the open sky of the residual of `extraction` (on
  * `map`), the sun at sun_elevation_deg / sun_azimuth_deg in the PANORAMA's
  * frame. Open sky: finite pixels from 5 to 88 deg elevation, 5 deg or more
- * outside every source's disc, and at least 5% of the 90th percentile of
- * those (darker ones are taken for trees, walls, ground); at most ~20000
- * pixels, sampled evenly. SUNLIT_ERROR_NO_SOLUTION with fewer than 50 such
- * pixels. Thread-safe. */
+ * outside every source's disc, sky-coloured (no negative channel, blue at
+ * least 0.55 of green: foliage, brick and soil are not), smooth (the
+ * standard deviation of ln luminance over the ~1.8 deg window around the
+ * pixel at most 0.08: facades and foliage are textured, a CIE sky is not),
+ * and at least 5% of the 90th percentile of those (darker ones are taken
+ * for ground and shade); at most ~20000 pixels, sampled evenly.
+ * SUNLIT_ERROR_NO_SOLUTION with fewer than 50 such pixels. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
                                                      const sunlit_extraction *extraction,
                                                      double sun_elevation_deg,
@@ -1231,8 +1240,9 @@ typedef struct sunlit_sky_pixel {
     double elevation_deg;      /* above the horizon */
     double azimuth_deg;        /* panorama frame */
     double sun_distance_deg;   /* angle to the sun */
-    /* |ln(map / model)| of the 1-degree neighbourhood plus its ln spread:
-     * small where the map agrees with the fitted type and is smooth. */
+    /* |ln(map / model)| of the 1-degree neighbourhood, plus the spread of
+     * ln(map / model) in it, plus 0.15 (1 - sin(elevation)): small where
+     * the map agrees with the fitted type, is smooth and high. */
     double score;
 } sunlit_sky_pixel;
 
@@ -1241,10 +1251,13 @@ typedef struct sunlit_sky_pixel {
 /* Suggest open-sky pixels for calibration, best first: 10 deg or more above
  * the horizon, 30 deg or more from the sun, 20 deg or more apart, where the
  * residual agrees best with CIE type `cie_type` (1..15) scaled by
- * sunlit_correct_fit_sky_type's k. Sun in the panorama's frame. Size query
- * first: with pixels NULL, *count receives how many would be given (at most
- * SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS); otherwise up to capacity are written.
- * SUNLIT_ERROR_NO_SOLUTION when no pixel qualifies. Thread-safe. */
+ * sunlit_correct_fit_sky_type's k. Only patches that qualify as open sky
+ * are given: at least 90% of their pixels valid and sky-coloured, the
+ * spread of ln(map / model) at most 0.08 (not textured), and within a
+ * factor of 1.5 of the fitted model. Sun in the panorama's frame. Size
+ * query first: with pixels NULL, *count receives how many would be given
+ * (at most SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS); otherwise up to capacity are
+ * written. SUNLIT_ERROR_NO_SOLUTION when no pixel qualifies. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
                                                            const sunlit_extraction *extraction,
                                                            int cie_type, double sun_elevation_deg,
@@ -1255,7 +1268,9 @@ SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *m
 typedef struct sunlit_reconstruction_params {
     sunlit_sun_fit_params fit;      /* place, time, azimuth, what to fit */
     /* The open-sky pixel calibrating the model (u, v in [0, 1], v = 0 top);
-     * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels. */
+     * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels,
+     * or, when none qualifies, the best-scoring patch with
+     * SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN. */
     double sky_u, sky_v;
     double sky_radius_deg;          /* neighbourhood averaged, (0, 10] */
     int cie_type;                   /* 1..15, or 0: the best fitting type */
@@ -1313,7 +1328,13 @@ typedef struct sunlit_reconstruction {
  * none, the model sun is at or below the horizon at the time used (IES has
  * no daylight), or the sky pixel's map value is not positive;
  * SUNLIT_ERROR_INVALID_ARGUMENT for a sky pixel outside [0, 1], too low or
- * too near the sun. Thread-safe. */
+ * too near the sun. Physical bounds are always checked and reported in
+ * `warnings`, not as failures: a measured sun above the date's
+ * extraterrestrial illuminance, a clipped sun (never scaled down: scale
+ * is then at least 1), an RMS log error of the CIE type above
+ * SUNLIT_CORRECT_POOR_FIT_RMS_LOG, a sky pixel that is not open sky, and
+ * an open-sky fraction below SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION.
+ * Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
                                                     const sunlit_extraction *extraction,
                                                     const sunlit_reconstruction_params *params,

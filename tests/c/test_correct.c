@@ -363,6 +363,16 @@ static void test_round_trip(void)
     CHECK_REL(c.sun_flux_corrected_lx, e_dn, 0.02);
     CHECK_REL(c.scale, 8.0, 0.02);
     CHECK(!c.already_met);
+    /* The rendered map is in cd/m^2 (nits set by the renderer): the sun is
+     * checked against E_xn, and nothing is wrong with this one. */
+    /* Detection may take the sun divided by 8 (two equal pixels at the
+     * map's maximum, 1/8 of a real sun's contrast) for a clipped one; that
+     * flag aside, nothing is wrong with this map. */
+    CHECK((c.warnings & ~(unsigned)SUNLIT_CORRECT_WARN_CLIPPED_SUN) == 0);
+    CHECK(c.open_sky_fraction > 0.95);
+    /* 127.5 klx x (r0/r)^2, 0.967 at aphelion to 1.034 at perihelion. */
+    CHECK(c.extraterrestrial_lx > 123200.0 && c.extraterrestrial_lx < 131900.0);
+    printf("compensation warnings %#x, open sky %.3f\n", c.warnings, c.open_sky_fraction);
     CHECK_REL(c.ies_ratio, info.daylight.ratio, 0.01);
     CHECK_REL(c.sun_illuminance_h_corrected_lx, info.daylight.e_direct_horizontal_lx, 0.02);
     /* The fixed ratio: sources_h = 4 sky_h exactly. */
@@ -419,6 +429,13 @@ static void test_round_trip(void)
     printf("auto: type %d (rms %.4f), pixel (%.3f, %.3f), nits/unit %.5f\n", r.cie_type,
            r.cie_rms_log_error, r.sky_u, r.sky_v, r.nits_per_unit);
     CHECK(r.cie_type == 12);
+    /* Open sky, a calibration within bounds: no warning but the clip flag
+     * (see compensation above). */
+    printf("reconstruction warnings %#x, clipped %d, scale %g model %g\n", r.warnings, r.sun_clipped, r.scale, r.scale_model);
+    CHECK((r.warnings & ~(unsigned)SUNLIT_CORRECT_WARN_CLIPPED_SUN) == 0);
+    CHECK(r.open_sky_fraction > 0.95);
+    CHECK(r.scale == r.scale_model); /* scaled up: nothing held back */
+    CHECK(r.sky_pixel_log_error < 0.05 && r.sky_pixel_texture < 0.05);
     CHECK_REL(r.nits_per_unit, 1.0, 0.02);
     CHECK(r.sky_sun_distance_deg >= 30.0 && r.sky_elevation_deg >= 10.0);
 
@@ -538,6 +555,25 @@ static void test_sky_type_fit(void)
 }
 
 /* A map with no source at all: both corrections say so. */
+/* Every flag has a name and a sentence; anything else has neither. */
+static void test_warning_names(void)
+{
+    const char *names[] = {"sun_above_extraterrestrial", "clipped_sun",
+                           "clipped_not_scaled_down",    "poor_sky_fit",
+                           "sky_pixel_not_open",         "sky_obstructed",
+                           "corrected_above_extraterrestrial", "uncalibrated"};
+    for (int bit = 0; bit < 8; ++bit) {
+        sunlit_correction_warning flag = (sunlit_correction_warning)(1 << bit);
+        const char *name = sunlit_correction_warning_name(flag);
+        CHECK(name && !strcmp(name, names[bit]));
+        const char *text = sunlit_correction_warning_text(flag);
+        CHECK(text && strlen(text) > 20);
+    }
+    CHECK(sunlit_correction_warning_name((sunlit_correction_warning)(1 << 8)) == NULL);
+    CHECK(sunlit_correction_warning_name((sunlit_correction_warning)3) == NULL);
+    CHECK(sunlit_correction_warning_text((sunlit_correction_warning)0) == NULL);
+}
+
 static void test_no_source(void)
 {
     sunlit_image *map = NULL;
@@ -569,5 +605,6 @@ int main(void)
     test_round_trip();
     test_sky_type_fit();
     test_no_source();
+    test_warning_names();
     return check_report("test_correct");
 }

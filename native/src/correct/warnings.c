@@ -29,8 +29,8 @@ static const warning_entry entries[] = {
      "with --sky-pixel auto no candidate qualified and the best one was used"},
     {SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED, "sky_obstructed",
      "less than half of the sky is open (walls or trees hide the rest), so the sky's measured "
-     "illuminance is too low and a sun:sky target is unreliable: it is met without the sun "
-     "being right"},
+     "illuminance is too low and a sun:sky target is unreliable there: it can be met without "
+     "the sun being right"},
     {SUNLIT_CORRECT_WARN_CORRECTED_ABOVE_EXTRATERRESTRIAL, "corrected_above_extraterrestrial",
      "the compensated sun exceeds the extraterrestrial illuminance of its date: the target "
      "ratio cannot hold on this map"},
