@@ -462,6 +462,10 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     else
         cJSON_AddNullToObject(j, "open_sky_fraction");
     add_warnings(j, c.warnings);
+    if (o->where.time_text) {
+        cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+        cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
+    }
     sunlit_source sun;
     if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
         add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);

@@ -970,7 +970,8 @@ SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location 
  * /usr/share/zoneinfo (Debian's tzdata), or in the directory named by the
  * environment variable TZDIR when it is set. The process-wide TZ variable
  * is neither read nor changed, so these calls are thread-safe; each call
- * reads the zone's file (a few kB, about 20 microseconds). */
+ * reads the zone's file (a few kB, about 6 microseconds) and keeps nothing.
+ * TZDIR is read with getenv(): do not change it while other threads call. */
 
 #define SUNLIT_TIME_ZONE_ABBREVIATION_SIZE 16
 
@@ -1119,7 +1120,8 @@ typedef struct sunlit_compensation {
     /* Share of the sky's solid angle from 5 to 88 deg elevation (outside
      * the sources) that is open sky: smooth, sky-coloured and within a
      * factor of 2 of the best fitting CIE sky. -1 when the sky could not
-     * be fitted (too few open pixels). */
+     * be fitted (too few open pixels); SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED
+     * is then set too. */
     double open_sky_fraction;
     double extraterrestrial_lx;        /* IES E_xn for day_of_year, lux */
     int sun_clipped;                   /* the sun source's clipped flag */

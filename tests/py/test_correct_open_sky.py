@@ -327,3 +327,88 @@ def test_cli_reports_warnings_and_exits_0(canyon, tmp_path):
     assert comp.returncode == 0
     report = json.loads(comp.stdout.strip().splitlines()[-1])
     assert "sky_obstructed" in [w["name"] for w in report["warnings"]]
+
+
+def test_poor_sky_fit_is_a_warning(sky):
+    """A smooth, sky-coloured sky that no CIE type describes (its luminance
+    varies by e^+-1.2 with azimuth): reconstruction reports the large log
+    error instead of hiding it."""
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    bumps = np.exp(1.2 * np.sin(np.radians(3.0 * azimuth))
+                   * np.cos(np.radians(elevation)))
+    image, extraction = _detect(rgb * bumps[:, :, None])
+    result = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                                sky_pixel=None, cie_type=0)
+    assert result["cie_rms_log_error"] > 0.5
+    assert "poor_sky_fit" in result["warnings"]
+    # The clean sky fits, and says nothing.
+    clean_image, clean = _detect(rgb)
+    fine = native.reconstruct(clean_image, clean, TIME, LATITUDE, LONGITUDE,
+                              sky_pixel=None, cie_type=0)
+    assert fine["cie_rms_log_error"] < 0.1
+    assert "poor_sky_fit" not in fine["warnings"]
+
+
+def test_auto_uses_the_best_candidate_and_warns_when_none_qualifies(sky):
+    """Open, smooth sky only below 10 deg and around the sun; above, a
+    textured overcast (grey, so sky-coloured, but mottled by +-30 %): the
+    type can be fitted, yet no candidate patch is smooth. Auto then takes
+    the best one and says so; the suggestion call itself refuses."""
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    rng = np.random.default_rng(3)
+    e, a = np.radians(elevation), np.radians(azimuth)
+    d = np.stack([np.cos(e) * np.sin(a), np.cos(e) * np.cos(a), np.sin(e)], -1)
+    se, sa = math.radians(sun["elevation_deg"]), math.radians(sun["azimuth_deg"])
+    s = np.array([math.cos(se) * math.sin(sa), math.cos(se) * math.cos(sa),
+                  math.sin(se)])
+    mottled = (elevation > 10.0) & (d @ s < math.cos(math.radians(20.0)))
+    noise = rng.lognormal(0.0, 0.3, size=elevation.shape)
+    painted = rgb.copy()
+    painted[mottled] *= noise[mottled][:, None]
+    image, extraction = _detect(painted)
+    source = extraction.sources[0]
+    fit = native.fit_sky_type(image, extraction, source["elevation_deg"],
+                              source["azimuth_deg"])
+    with pytest.raises(native.SunlitError) as error:
+        native.suggest_sky_pixels(image, extraction, fit["best_type"],
+                                  source["elevation_deg"],
+                                  source["azimuth_deg"])
+    assert error.value.status == "SUNLIT_ERROR_NO_SOLUTION"
+    result = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                                sky_pixel=None, cie_type=0)
+    assert "sky_pixel_not_open" in result["warnings"]
+    assert result["sky_pixel_texture"] > 0.08
+
+
+def test_lights_take_daylight_white_for_an_implausible_colour(sky):
+    """A blue "sun" (RGB 0.136, 0.113, 3.63 in shape, a corrupted file's):
+    when detection marks its colour implausible, the corrected lights keep
+    its luminance in daylight_rgb's colour; a plausible one keeps its own.
+    Both the blue and the real sun are checked, so whichever way detection
+    judges each, the lights must follow it."""
+    sun, info, rgb = sky
+    blue = rgb.copy()
+    h = blue.shape[0]
+    peak = np.unravel_index(np.argmax(blue[: h // 2, :, 1]), blue[:, :, 1].shape)
+    cell = blue[peak[0] - 1:peak[0] + 2, peak[1] - 1:peak[1] + 2]
+    y = 0.2126 * cell[..., 0] + 0.7152 * cell[..., 1] + 0.0722 * cell[..., 2]
+    shape = np.array([0.136, 0.113, 3.63])
+    shape /= 0.2126 * shape[0] + 0.7152 * shape[1] + 0.0722 * shape[2]
+    blue[peak[0] - 1:peak[0] + 2, peak[1] - 1:peak[1] + 2] = y[..., None] * shape
+    for painted in (rgb, blue):
+        image, extraction = _detect(painted)
+        sources = extraction.sources
+        lights = native.scaled_sources(extraction, 2.0)
+        for source, light in zip(sources, lights):
+            lum = lambda c: 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+            assert lum(light["irradiance_rgb"]) == pytest.approx(
+                2.0 * lum(source["irradiance_rgb"]), rel=1e-9)
+            if source["colour_plausible"]:
+                expected = [2.0 * c for c in source["irradiance_rgb"]]
+            else:
+                white = source["daylight_rgb"]
+                expected = [2.0 * lum(source["irradiance_rgb"]) * c / lum(white)
+                            for c in white]
+            assert light["irradiance_rgb"] == pytest.approx(expected, rel=1e-9)

@@ -169,13 +169,15 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
             if (sunlit__sky_neighbourhood(residual, c.dir, SUGGEST_RADIUS_DEG, cie_type,
                                           sun_elevation_deg, sun_azimuth_deg, &map_mean,
                                           &rel_mean, &spread, &valid) ||
-                valid < 0.5)
+                !(valid > 0.0))
                 continue;
             /* |ln(map / model)|, the spread of ln(map / model) within the
              * patch (texture, or a gradient unlike the model's gradation and
-             * indicatrix) and a preference for high sky. */
+             * indicatrix), a preference for high sky, and the share of its
+             * pixels that are not valid sky (only a fallback patch has
+             * many). */
             c.score = fabs(log(map_mean / (zenith_map_value * rel_mean))) + spread +
-                      SUGGEST_HIGH_SKY_WEIGHT * (1.0 - sin(e * SUNLIT__DEG));
+                      SUGGEST_HIGH_SKY_WEIGHT * (1.0 - sin(e * SUNLIT__DEG)) + (1.0 - valid);
             if (!isfinite(c.score))
                 continue;
             c.qualifies = sunlit__sky_patch_qualifies(map_mean, rel_mean, spread, valid,
