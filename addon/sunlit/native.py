@@ -215,6 +215,8 @@ _DECLARATIONS = {
     "sunlit_location_count": (_c_int, []),
     "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
     "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
+    "sunlit_time_zone_offset_at": (_c_int, [_c_char_p, _c_double, _c_void_p]),
+    "sunlit_time_zone_localize": (_c_int, [_c_char_p, _c_void_p, _c_void_p]),
     # correct (struct arguments are passed with ctypes.byref; their layouts
     # are the classes in the correct section at the end of this file)
     "sunlit_compensation_params_init": (None, [_c_void_p]),
@@ -235,6 +237,8 @@ _DECLARATIONS = {
     "sunlit_reconstruction_params_init": (None, [_c_void_p]),
     "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
                                             _c_void_p]),
+    "sunlit_correction_warning_name": (_c_char_p, [_c_int]),
+    "sunlit_correction_warning_text": (_c_char_p, [_c_int]),
     # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
     # is _BrdfModelParams in the brdf section at the end of this file)
     "sunlit_brdf_create": (_c_int, [_c_int, _c_double_p, _c_int, _c_double_p,
@@ -742,7 +746,43 @@ class _SunDay(ctypes.Structure):
 class _Location(ctypes.Structure):
     _fields_ = [("name", _c_char_p), ("country", _c_char_p),
                 ("latitude_deg", _c_double), ("longitude_deg", _c_double),
-                ("elevation_m", _c_double), ("utc_offset_hours", _c_double)]
+                ("elevation_m", _c_double), ("utc_offset_hours", _c_double),
+                ("time_zone", _c_char_p)]
+
+
+class _TimeZoneOffset(ctypes.Structure):
+    _fields_ = [("utc_offset_hours", _c_double), ("is_dst", _c_int),
+                ("abbreviation", ctypes.c_char * 16), ("kind", _c_int)]
+
+
+LOCAL_TIME_KINDS = {0: "unique", 1: "repeated", 2: "skipped"}
+
+
+def _offset_dict(out):
+    return {"utc_offset_hours": out.utc_offset_hours,
+            "is_dst": bool(out.is_dst),
+            "abbreviation": out.abbreviation.decode(),
+            "kind": LOCAL_TIME_KINDS.get(out.kind, "unknown")}
+
+
+def time_zone_offset_at(zone, unix_seconds):
+    """The offset of IANA zone `zone` at a Unix time: a dict with
+    utc_offset_hours, is_dst, abbreviation."""
+    out = _TimeZoneOffset()
+    _check(library().sunlit_time_zone_offset_at(
+        str(zone).encode(), float(unix_seconds), ctypes.byref(out)))
+    return _offset_dict(out)
+
+
+def time_zone_localize(zone, year, month, day, hour=0, minute=0, second=0.0):
+    """A local clock time in IANA zone `zone`: the offset dict of
+    time_zone_offset_at plus kind ("unique", "repeated" or "skipped")."""
+    time = _Datetime(year=year, month=month, day=day, hour=hour,
+                     minute=minute, second=second)
+    out = _TimeZoneOffset()
+    _check(library().sunlit_time_zone_localize(
+        str(zone).encode(), ctypes.byref(time), ctypes.byref(out)))
+    return _offset_dict(out)
 
 
 def _solar_dict(struct):
@@ -862,12 +902,14 @@ def _location_dict(location):
     result = _solar_dict(location)
     result["name"] = location.name.decode()
     result["country"] = location.country.decode()
+    result["time_zone"] = (location.time_zone.decode()
+                           if location.time_zone else None)
     return result
 
 
 def locations():
     """The built-in places, a list of dicts (name, country, latitude_deg,
-    longitude_deg, elevation_m, utc_offset_hours)."""
+    longitude_deg, elevation_m, utc_offset_hours, time_zone)."""
     lib = library()
     result = []
     for index in range(lib.sunlit_location_count()):
@@ -1110,7 +1152,11 @@ class _Compensation(ctypes.Structure):
                 ("sun_flux_corrected_lx", _c_double),
                 ("sun_illuminance_h_measured_lx", _c_double),
                 ("sun_illuminance_h_corrected_lx", _c_double),
-                ("sources_illuminance_h_corrected_lx", _c_double)]
+                ("sources_illuminance_h_corrected_lx", _c_double),
+                ("warnings", ctypes.c_uint),
+                ("open_sky_fraction", _c_double),
+                ("extraterrestrial_lx", _c_double),
+                ("sun_clipped", _c_int)]
 
 
 class _SunFitParams(ctypes.Structure):
@@ -1172,7 +1218,31 @@ class _Reconstruction(ctypes.Structure):
                 ("sun_illuminance_h_corrected_lx", _c_double),
                 ("sky_illuminance_h_measured_lx", _c_double),
                 ("sky_illuminance_h_model_lx", _c_double),
-                ("scale", _c_double)]
+                ("scale", _c_double),
+                ("warnings", ctypes.c_uint),
+                ("open_sky_fraction", _c_double),
+                ("sky_pixel_log_error", _c_double),
+                ("sky_pixel_texture", _c_double),
+                ("sun_clipped", _c_int),
+                ("scale_model", _c_double)]
+
+_CORRECTION_WARNING_BITS = [1 << i for i in range(8)]
+
+
+def _correction_warnings(flags):
+    """The names of the sunlit_correction_warning flags set in flags."""
+    lib = library()
+    return [lib.sunlit_correction_warning_name(bit).decode()
+            for bit in _CORRECTION_WARNING_BITS if flags & bit]
+
+
+def correction_warning_text(name):
+    """The sentence explaining a correction warning, by name."""
+    lib = library()
+    for bit in _CORRECTION_WARNING_BITS:
+        if lib.sunlit_correction_warning_name(bit).decode() == name:
+            return lib.sunlit_correction_warning_text(bit).decode()
+    raise KeyError(name)
 
 
 def _fit_dict(fit):
@@ -1204,6 +1274,8 @@ def compensate(image, extraction, ratio=4.0, day_of_year=0,
         ctypes.byref(out)))
     result = _struct_dict(out)
     result["already_met"] = bool(out.already_met)
+    result["sun_clipped"] = bool(out.sun_clipped)
+    result["warnings"] = _correction_warnings(out.warnings)
     return result
 
 
@@ -1300,4 +1372,6 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["fit"] = _fit_dict(out.fit)
     result["daylight"]["condition"] = library().sunlit_sky_condition_name(
         out.daylight.condition).decode()
+    result["sun_clipped"] = bool(out.sun_clipped)
+    result["warnings"] = _correction_warnings(out.warnings)
     return result

@@ -24,13 +24,13 @@ static void help(FILE *stream)
             "                      untouched, never scaling down\n"
             "  --ratio 4|ies|R     the paper's 4 (default), the IES clear-sky ratio for the\n"
             "                      sun's elevation, or any number R > 0\n"
-            "  --day N             day of the year for the IES ratio (default: mean distance,\n"
-            "                      or the date of --time when given)\n"
+            "  --day N             day of the year 1..366 for the IES ratio (default: mean\n"
+            "                      distance, or the date of --time when given)\n"
             "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
             "                      open-sky pixel with the CIE sky\n"
             "  --azimuth DEG       the HDRI's rotation about Z (Blender Mapping node, Z)\n"
             "  --fit               fit time and azimuth so the model sun meets the detected\n"
-            "  --window H          search the time within +-H hours (default 12)\n"
+            "  --window H          search the time within +-H hours, (0, 24] (default 12)\n"
             "  --sky-pixel U,V     the calibration pixel, u, v in [0, 1], v = 0 at the top;\n"
             "                      auto: the best suggested one\n"
             "  --sky-type N        CIE type 1..15 (default: the best fitting one)\n"
@@ -114,10 +114,16 @@ static int parse(options *o, int argc, char **argv)
                 bad = cli_parse_double(a, v, &o->rec.fit.hdri_azimuth_deg), o->have_azimuth = 1;
             else if (!strcmp(a, "--window"))
                 bad = cli_parse_double(a, v, &o->rec.fit.window_hours);
-            else if (!strcmp(a, "--sky-type"))
+            else if (!strcmp(a, "--sky-type")) {
                 bad = cli_parse_int(a, v, &o->rec.cie_type);
-            else if (!strcmp(a, "--day"))
+                if (!bad && o->rec.cie_type == 0)
+                    bad = place_check_int("correct", a, 0, 1, SUNLIT_CIE_SKY_TYPE_COUNT,
+                                          "CIE standard general sky types");
+            } else if (!strcmp(a, "--day")) {
                 bad = cli_parse_int(a, v, &o->day);
+                if (!bad && o->day == 0)
+                    bad = place_check_int("correct", a, 0, 1, 366, "day of the year");
+            }
             else if (!strcmp(a, "--condition")) {
                 if (!strcmp(v, "clear"))
                     o->comp.condition = o->rec.condition = SUNLIT_SKY_CLEAR;
@@ -167,6 +173,14 @@ static int parse(options *o, int argc, char **argv)
         }
         o->input = a;
     }
+    /* Ranges, checked before any file is read. */
+    if ((o->rec.cie_type &&
+         place_check_int("correct", "--sky-type", o->rec.cie_type, 1,
+                         SUNLIT_CIE_SKY_TYPE_COUNT, "CIE standard general sky types")) ||
+        (o->day && place_check_int("correct", "--day", o->day, 1, 366, "day of the year")) ||
+        place_check_double("correct", "--window", o->rec.fit.window_hours, 0.0, 1, 24.0, 0,
+                           "hours"))
+        return 2;
     const char *problem = NULL;
     if (!o->input)
         problem = "FILE is required";
@@ -197,11 +211,9 @@ static int resolve_place_and_time(options *o)
         o->rec.fit.solar = o->where.solar;
         o->rec.fit.time = o->where.when;
     } else if (o->where.time_text) {
-        sunlit_status status = sunlit_datetime_parse(o->where.time_text, &o->rec.fit.time);
-        if (status != SUNLIT_OK) {
-            cli_report_failure("correct", status);
+        if (place_options_resolve_time("correct", &o->where))
             return 2;
-        }
+        o->rec.fit.time = o->where.when;
     }
     o->rec.fit.fit_time = o->rec.fit.fit_azimuth = o->fit;
     if (o->auto_pixel)
@@ -249,6 +261,32 @@ static void add_sky_advice(cJSON *o, const sunlit_image *map, const sunlit_extra
     }
 }
 
+/* The correction's warnings as an array of {name, text}; always present
+ * (empty when all is well): a warning is not a failure. */
+static void add_warnings(cJSON *o, unsigned flags)
+{
+    cJSON *list = cJSON_AddArrayToObject(o, "warnings");
+    for (int bit = 0; bit < 32; ++bit) {
+        sunlit_correction_warning flag = (sunlit_correction_warning)(1u << bit);
+        if (!(flags & (1u << bit)) || !sunlit_correction_warning_name(flag))
+            continue;
+        cJSON *w = cJSON_CreateObject();
+        cJSON_AddStringToObject(w, "name", sunlit_correction_warning_name(flag));
+        cJSON_AddStringToObject(w, "text", sunlit_correction_warning_text(flag));
+        cJSON_AddItemToArray(list, w);
+    }
+}
+
+static void print_warnings(const cJSON *o)
+{
+    const cJSON *w;
+    cJSON_ArrayForEach(w, cJSON_GetObjectItem(o, "warnings"))
+    {
+        printf("  warning: %s: %s\n", cJSON_GetStringValue(cJSON_GetObjectItem(w, "name")),
+               cJSON_GetStringValue(cJSON_GetObjectItem(w, "text")));
+    }
+}
+
 static void print_text(const cJSON *o)
 {
     const char *mode = cJSON_GetStringValue(cJSON_GetObjectItem(o, "correction"));
@@ -270,7 +308,18 @@ static void print_text(const cJSON *o)
                cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
                    ? "; the map already meets the target: unchanged"
                    : "");
+        const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
+        if (cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met")) && cJSON_IsNumber(open) &&
+            cJSON_GetNumberValue(open) < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
+            printf("  the target is unreliable here: only %.0f%% of the sky is open, so the "
+                   "sky's light is cut and the ratio is met too easily\n",
+                   100.0 * cJSON_GetNumberValue(open));
+        if (cJSON_IsTrue(cJSON_GetObjectItem(o, "sun_clipped")))
+            printf("  the sun is clipped: its measured energy is a lower bound\n");
     } else {
+        printf("  given time %s (UTC offset %s)\n",
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "given_time")),
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "utc_offset_note")));
         printf("  time %s (shift %.2f min), azimuth %.3f deg, fit residual %.4f deg "
                "(before %.4f)\n",
                cJSON_GetStringValue(cJSON_GetObjectItem(o, "fitted_time")),
@@ -285,6 +334,10 @@ static void print_text(const cJSON *o)
                cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit")),
                cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit_before")));
     }
+    const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
+    if (cJSON_IsNumber(open) && cJSON_GetNumberValue(open) >= 0.0)
+        printf("  open sky: %.0f%% of the sky from 5 to 88 deg elevation\n",
+               100.0 * cJSON_GetNumberValue(open));
     const cJSON *best = cJSON_GetObjectItem(o, "best_sky_type");
     if (cJSON_IsNumber(best))
         printf("  best fitting CIE sky type %d\n", (int)cJSON_GetNumberValue(best));
@@ -299,6 +352,7 @@ static void print_text(const cJSON *o)
     }
     if (n)
         printf("\n");
+    print_warnings(o);
 }
 
 /* Write --lights and --residual; 0 or 1. */
@@ -401,6 +455,17 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     cli_json_add_number(j, "sources_illuminance_h_corrected_lx",
                         c.sources_illuminance_h_corrected_lx);
     cli_json_add_number(j, "nits_per_unit", sunlit_image_nits_per_unit(map, NULL));
+    cJSON_AddBoolToObject(j, "sun_clipped", c.sun_clipped);
+    cli_json_add_number(j, "extraterrestrial_lx", c.extraterrestrial_lx);
+    if (c.open_sky_fraction >= 0.0)
+        cli_json_add_number(j, "open_sky_fraction", c.open_sky_fraction);
+    else
+        cJSON_AddNullToObject(j, "open_sky_fraction");
+    add_warnings(j, c.warnings);
+    if (o->where.time_text) {
+        cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+        cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
+    }
     sunlit_source sun;
     if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
         add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);
@@ -422,6 +487,9 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
                            r.sun_illuminance_h_corrected_lx, r.scale);
     cJSON_AddBoolToObject(j, "fitted", o->fit);
     add_iso_time(j, "given_time", &o->rec.fit.time);
+    cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+    cJSON_AddStringToObject(j, "utc_offset_source", o->where.offset_source);
+    cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
     add_iso_time(j, "fitted_time", &r.fit.time);
     cli_json_add_number(j, "time_shift_minutes", r.fit.time_shift_minutes);
     cJSON_AddNumberToObject(j, "day_shift", r.fit.day_shift);
@@ -448,6 +516,16 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
     cli_json_add_number(j, "sky_illuminance_h_model_lx", r.sky_illuminance_h_model_lx);
     cJSON_AddNumberToObject(j, "day_of_year", r.day_of_year);
     cJSON_AddStringToObject(j, "condition", sunlit_sky_condition_name(o->rec.condition));
+    cJSON_AddBoolToObject(j, "sun_clipped", r.sun_clipped);
+    cli_json_add_number(j, "scale_model", r.scale_model);
+    cli_json_add_number(j, "extraterrestrial_lx", r.daylight.e_extraterrestrial_lx);
+    cli_json_add_number(j, "sky_pixel_log_error", r.sky_pixel_log_error);
+    cli_json_add_number(j, "sky_pixel_texture", r.sky_pixel_texture);
+    if (r.open_sky_fraction >= 0.0)
+        cli_json_add_number(j, "open_sky_fraction", r.open_sky_fraction);
+    else
+        cJSON_AddNullToObject(j, "open_sky_fraction");
+    add_warnings(j, r.warnings);
     double image_azimuth = fmod(r.fit.sun.azimuth_deg - r.fit.hdri_azimuth_deg + 720.0, 360.0);
     add_sky_advice(j, map, ex, r.fit.sun.elevation_deg, image_azimuth, r.cie_type);
     *scale = r.scale;

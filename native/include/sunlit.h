@@ -944,6 +944,11 @@ typedef struct sunlit_location {
     double longitude_deg;   /* east positive */
     double elevation_m;     /* above sea level */
     double utc_offset_hours; /* standard time (no daylight saving) */
+    /* Fields appended after the first release. */
+    /* IANA tz database zone name ("Europe/Berlin"), static storage: with
+     * sunlit_time_zone_localize it gives the place's clock with its
+     * daylight saving rules. */
+    const char *time_zone;
 } sunlit_location;
 
 /* Number of places in the table. Thread-safe. */
@@ -956,6 +961,51 @@ SUNLIT_API sunlit_status sunlit_location_get(int index, sunlit_location *out);
  * ("washington dc" finds "Washington, D.C."). SUNLIT_ERROR_INVALID_ARGUMENT
  * naming the string when nothing matches. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location *out);
+
+/* ---- time zones (module tz) ----
+ *
+ * Local clock time in an IANA time zone, read from the system's tz
+ * database: the TZif files (RFC 8536; versions 1 to 4, 64-bit data and the
+ * POSIX TZ rule of the footer for instants after the last transition) in
+ * /usr/share/zoneinfo (Debian's tzdata), or in the directory named by the
+ * environment variable TZDIR when it is set. The process-wide TZ variable
+ * is neither read nor changed, so these calls are thread-safe; each call
+ * reads the zone's file (a few kB, about 6 microseconds) and keeps nothing.
+ * TZDIR is read with getenv(): do not change it while other threads call. */
+
+#define SUNLIT_TIME_ZONE_ABBREVIATION_SIZE 16
+
+/* How a local clock time maps to instants. Values are pinned. */
+typedef enum sunlit_local_time_kind {
+    SUNLIT_LOCAL_TIME_UNIQUE = 0,   /* one instant */
+    /* The clock went back over it (autumn): two instants; the first, the
+     * offset before the transition, is taken (Python's zoneinfo, fold=0). */
+    SUNLIT_LOCAL_TIME_REPEATED = 1,
+    /* The clock jumped over it (spring): no instant; it is read with the
+     * offset before the gap (Python's zoneinfo, fold=0). */
+    SUNLIT_LOCAL_TIME_SKIPPED = 2
+} sunlit_local_time_kind;
+
+typedef struct sunlit_time_zone_offset {
+    double utc_offset_hours;        /* local = UTC + offset; Berlin in June +2 */
+    int is_dst;                     /* 1 during daylight saving time */
+    char abbreviation[SUNLIT_TIME_ZONE_ABBREVIATION_SIZE]; /* "CEST", "+0530" */
+    sunlit_local_time_kind kind;    /* UNIQUE for sunlit_time_zone_offset_at */
+} sunlit_time_zone_offset;
+
+/* The offset of zone `zone` ("Europe/Berlin") at the instant unix_seconds
+ * (seconds since 1970-01-01T00:00Z, leap seconds not counted).
+ * SUNLIT_ERROR_INVALID_ARGUMENT for a name that is not a zone (or has no
+ * file), SUNLIT_ERROR_IO for a damaged file. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_time_zone_offset_at(const char *zone, double unix_seconds,
+                                                    sunlit_time_zone_offset *out);
+
+/* Read the date and clock fields of *time as local time in `zone` and set
+ * time->utc_offset_hours to the offset in effect there (its input value is
+ * ignored); *out (may be NULL) receives the offset, abbreviation and kind.
+ * Dates are read as proleptic Gregorian. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_datetime *time,
+                                                   sunlit_time_zone_offset *out);
 
 /* ---- sun correction (module correct; paper section 4) ---- */
 
@@ -975,6 +1025,55 @@ SUNLIT_API sunlit_status sunlit_location_find(const char *name, sunlit_location 
  * Rz(-azimuth) d, so a source at image azimuth A (from north towards east)
  * appears at world azimuth A + azimuth. sunlit_sky_render's
  * hdri_rotation_deg is the same quantity. */
+
+/* Warning flags of a correction (sunlit_compensation.warnings and
+ * sunlit_reconstruction.warnings). A warning is not a failure: the result
+ * is still given, and the flag says why it should not be trusted as is.
+ * Values are pinned; sunlit_correction_warning_name/_text describe each. */
+typedef enum sunlit_correction_warning {
+    /* The measured sun's E_n exceeds the extraterrestrial illuminance of
+     * its date (IES E_xn = 127.5 klx x eccentricity, at most ~132 klx at
+     * perihelion): impossible, so the calibration is wrong; in a
+     * reconstruction the likely cause is a sky pixel that is not open sky. */
+    SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL = 1 << 0,
+    /* The sun is flagged clipped: its energy is a lower bound. */
+    SUNLIT_CORRECT_WARN_CLIPPED_SUN = 1 << 1,
+    /* The correction would have scaled a clipped sun down; it was kept
+     * (scale 1), since a clipped sun's true energy is more, not less. */
+    SUNLIT_CORRECT_WARN_CLIPPED_NOT_SCALED_DOWN = 1 << 2,
+    /* The CIE type used fits the open sky poorly: RMS log error above 0.5
+     * (a factor of 1.65), so the model's level at the sky pixel is
+     * uncertain by as much. */
+    SUNLIT_CORRECT_WARN_POOR_SKY_FIT = 1 << 3,
+    /* The sky pixel is not open sky (textured, not sky-coloured or more
+     * than a factor of 1.5 from the fitted sky); with the automatic pixel:
+     * no candidate qualified and the best one was used. */
+    SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN = 1 << 4,
+    /* Less than half of the sky (5-88 deg elevation) is open: walls or
+     * trees hide the rest, so the sky's measured illuminance is too low
+     * and a sun:sky target is met without the sun being right. */
+    SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED = 1 << 5,
+    /* The sun after compensation exceeds the extraterrestrial illuminance
+     * (calibrated maps only): the target ratio cannot hold on this map. */
+    SUNLIT_CORRECT_WARN_CORRECTED_ABOVE_EXTRATERRESTRIAL = 1 << 6,
+    /* The map's nits_per_unit was assumed (1), so compensation's lux are
+     * relative and cannot be checked against the solar constant. */
+    SUNLIT_CORRECT_WARN_UNCALIBRATED = 1 << 7
+} sunlit_correction_warning;
+
+/* "sun_above_extraterrestrial", "clipped_sun", "clipped_not_scaled_down",
+ * "poor_sky_fit", "sky_pixel_not_open", "sky_obstructed",
+ * "corrected_above_extraterrestrial", "uncalibrated"; NULL for anything
+ * but one flag. Static storage, thread-safe. */
+SUNLIT_API const char *sunlit_correction_warning_name(sunlit_correction_warning warning);
+/* One sentence: what the flag means and its likely cause. NULL as above. */
+SUNLIT_API const char *sunlit_correction_warning_text(sunlit_correction_warning warning);
+
+/* The RMS log error above which SUNLIT_CORRECT_WARN_POOR_SKY_FIT is set,
+ * and the open-sky fraction below which SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED
+ * is. */
+#define SUNLIT_CORRECT_POOR_FIT_RMS_LOG 0.5
+#define SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION 0.5
 
 /* Which sun:sky ratio compensation aims at. Values are pinned. */
 typedef enum sunlit_ratio_mode {
@@ -1016,11 +1115,25 @@ typedef struct sunlit_compensation {
     double sun_illuminance_h_measured_lx;
     double sun_illuminance_h_corrected_lx;
     double sources_illuminance_h_corrected_lx; /* = target_ratio * sky unless already met */
+    /* Fields appended after the first release. */
+    unsigned warnings;                 /* sunlit_correction_warning flags */
+    /* Share of the sky's solid angle from 5 to 88 deg elevation (outside
+     * the sources) that is open sky: smooth, sky-coloured and within a
+     * factor of 2 of the best fitting CIE sky. -1 when the sky could not
+     * be fitted (too few open pixels); SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED
+     * is then set too. */
+    double open_sky_fraction;
+    double extraterrestrial_lx;        /* IES E_xn for day_of_year, lux */
+    int sun_clipped;                   /* the sun source's clipped flag */
 } sunlit_compensation;
 
 /* The paper's first correction: scale the sources of `extraction` (from
  * sunlit_detect on `map`) so that their horizontal illuminance is
  * target_ratio times the residual sky's. params NULL: the defaults.
+ * `warnings` reports a clipped sun, a sun above the extraterrestrial
+ * illuminance (before or after; calibrated maps only), an assumed
+ * nits_per_unit, and an obstructed sky (the target is then unreliable:
+ * walls or trees cut the sky's light, so the ratio is met too easily).
  * SUNLIT_ERROR_NO_SOLUTION when there is no source, no sky light, or (IES
  * mode) the sun at or below the horizon where IES has no ratio. Pure,
  * thread-safe; one pass over the map. */
@@ -1031,7 +1144,9 @@ SUNLIT_API sunlit_status sunlit_correct_compensate(const sunlit_image *map,
 
 /* The extraction's sources with irradiance_rgb, illuminance_normal_lx,
  * illuminance_h_lx and peak_luminance multiplied by scale (finite, >= 0),
- * for writing corrected lights. Size query first: with sources NULL,
+ * for writing corrected lights. A source whose colour_plausible is 0 gets
+ * irradiance_rgb = its luminance times daylight_rgb (its colour is not
+ * trusted; its energy is). Size query first: with sources NULL,
  * *count receives the number of sources; otherwise up to capacity are
  * written and *count receives the number written. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
@@ -1108,10 +1223,13 @@ typedef struct sunlit_sky_type_fit {
 /* Fit the 15 CIE types to the open sky of the residual of `extraction` (on
  * `map`), the sun at sun_elevation_deg / sun_azimuth_deg in the PANORAMA's
  * frame. Open sky: finite pixels from 5 to 88 deg elevation, 5 deg or more
- * outside every source's disc, and at least 5% of the 90th percentile of
- * those (darker ones are taken for trees, walls, ground); at most ~20000
- * pixels, sampled evenly. SUNLIT_ERROR_NO_SOLUTION with fewer than 50 such
- * pixels. Thread-safe. */
+ * outside every source's disc, sky-coloured (no negative channel, blue at
+ * least 0.55 of green: foliage, brick and soil are not), smooth (the
+ * standard deviation of ln luminance over the ~1.8 deg window around the
+ * pixel at most 0.08: facades and foliage are textured, a CIE sky is not),
+ * and at least 5% of the 90th percentile of those (darker ones are taken
+ * for ground and shade); at most ~20000 pixels, sampled evenly.
+ * SUNLIT_ERROR_NO_SOLUTION with fewer than 50 such pixels. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
                                                      const sunlit_extraction *extraction,
                                                      double sun_elevation_deg,
@@ -1124,8 +1242,9 @@ typedef struct sunlit_sky_pixel {
     double elevation_deg;      /* above the horizon */
     double azimuth_deg;        /* panorama frame */
     double sun_distance_deg;   /* angle to the sun */
-    /* |ln(map / model)| of the 1-degree neighbourhood plus its ln spread:
-     * small where the map agrees with the fitted type and is smooth. */
+    /* |ln(map / model)| of the 1-degree neighbourhood, plus the spread of
+     * ln(map / model) in it, plus 0.15 (1 - sin(elevation)): small where
+     * the map agrees with the fitted type, is smooth and high. */
     double score;
 } sunlit_sky_pixel;
 
@@ -1134,10 +1253,13 @@ typedef struct sunlit_sky_pixel {
 /* Suggest open-sky pixels for calibration, best first: 10 deg or more above
  * the horizon, 30 deg or more from the sun, 20 deg or more apart, where the
  * residual agrees best with CIE type `cie_type` (1..15) scaled by
- * sunlit_correct_fit_sky_type's k. Sun in the panorama's frame. Size query
- * first: with pixels NULL, *count receives how many would be given (at most
- * SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS); otherwise up to capacity are written.
- * SUNLIT_ERROR_NO_SOLUTION when no pixel qualifies. Thread-safe. */
+ * sunlit_correct_fit_sky_type's k. Only patches that qualify as open sky
+ * are given: at least 90% of their pixels valid and sky-coloured, the
+ * spread of ln(map / model) at most 0.08 (not textured), and within a
+ * factor of 1.5 of the fitted model. Sun in the panorama's frame. Size
+ * query first: with pixels NULL, *count receives how many would be given
+ * (at most SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS); otherwise up to capacity are
+ * written. SUNLIT_ERROR_NO_SOLUTION when no pixel qualifies. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
                                                            const sunlit_extraction *extraction,
                                                            int cie_type, double sun_elevation_deg,
@@ -1148,7 +1270,9 @@ SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *m
 typedef struct sunlit_reconstruction_params {
     sunlit_sun_fit_params fit;      /* place, time, azimuth, what to fit */
     /* The open-sky pixel calibrating the model (u, v in [0, 1], v = 0 top);
-     * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels. */
+     * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels,
+     * or, when none qualifies, the best-scoring patch with
+     * SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN. */
     double sky_u, sky_v;
     double sky_radius_deg;          /* neighbourhood averaged, (0, 10] */
     int cie_type;                   /* 1..15, or 0: the best fitting type */
@@ -1189,13 +1313,30 @@ typedef struct sunlit_reconstruction {
     /* corrected / measured: multiply the sources by it in the calibrated
      * map (set nits_per_unit on the residual). */
     double scale;
+    /* Fields appended after the first release. */
+    unsigned warnings;                 /* sunlit_correction_warning flags */
+    double open_sky_fraction;          /* as in sunlit_compensation */
+    /* The sky pixel's neighbourhood: |ln(map / fitted model)| and the
+     * spread of ln(map / model) (texture) in ln units. */
+    double sky_pixel_log_error;
+    double sky_pixel_texture;
+    int sun_clipped;                   /* the sun source's clipped flag */
+    /* The scale the model asked for; differs from scale only when a
+     * clipped sun was kept instead of scaled down. */
+    double scale_model;
 } sunlit_reconstruction;
 
 /* The paper's second correction. SUNLIT_ERROR_NO_SOLUTION when the fit has
  * none, the model sun is at or below the horizon at the time used (IES has
  * no daylight), or the sky pixel's map value is not positive;
  * SUNLIT_ERROR_INVALID_ARGUMENT for a sky pixel outside [0, 1], too low or
- * too near the sun. Thread-safe. */
+ * too near the sun. Physical bounds are always checked and reported in
+ * `warnings`, not as failures: a measured sun above the date's
+ * extraterrestrial illuminance, a clipped sun (never scaled down: scale
+ * is then at least 1), an RMS log error of the CIE type above
+ * SUNLIT_CORRECT_POOR_FIT_RMS_LOG, a sky pixel that is not open sky, and
+ * an open-sky fraction below SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION.
+ * Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
                                                     const sunlit_extraction *extraction,
                                                     const sunlit_reconstruction_params *params,
