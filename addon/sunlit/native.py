@@ -108,7 +108,8 @@ class _Source(ctypes.Structure):
                 ("illuminance_h_lx", _c_double), ("peak_luminance", _c_double),
                 ("clipped", _c_int), ("disc_radius_deg", _c_double),
                 ("region_radius_deg", _c_double), ("is_sun", _c_int),
-                ("colour_plausible", _c_int), ("daylight_rgb", _c_double * 3)]
+                ("colour_plausible", _c_int), ("daylight_rgb", _c_double * 3),
+                ("colour_duv", _c_double)]
 
 
 class _Analysis(ctypes.Structure):
@@ -123,7 +124,8 @@ class _Analysis(ctypes.Structure):
                 ("sun_sky_ratio", _c_double), ("source_count", _c_int),
                 ("negative_pixels", _c_int64), ("nan_pixels", _c_int64),
                 ("inf_pixels", _c_int64), ("verdict", _c_int),
-                ("warnings", ctypes.c_uint)]
+                ("warnings", ctypes.c_uint), ("clamped_pixels", _c_int64),
+                ("implied_nits_per_unit", _c_double)]
 
 
 _DECLARATIONS = {
@@ -432,7 +434,8 @@ def pixel_solid_angle(width, height, row):
 # ---- detection and analysis --------------------------------------------------
 
 FILL_MODES = {"zero": 0, "surround": 1}
-VERDICTS = {0: "low_range", 1: "partly_cloudy", 2: "visible_sun"}
+VERDICTS = {0: "low_range", 1: "partly_cloudy", 2: "visible_sun",
+            3: "needs_calibration"}
 
 
 def detect_params(**overrides):
@@ -468,6 +471,7 @@ def _source_dict(source):
         "is_sun": bool(source.is_sun),
         "colour_plausible": bool(source.colour_plausible),
         "daylight_rgb": list(source.daylight_rgb),
+        "colour_duv": source.colour_duv,
     }
 
 
@@ -534,7 +538,7 @@ def detect(image, **overrides):
     return Extraction(handle.value, image)
 
 
-_WARNING_BITS = [1 << i for i in range(8)]
+_WARNING_BITS = [1 << i for i in range(32)]
 
 
 def analyze(image, extraction):

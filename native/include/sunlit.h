@@ -251,8 +251,11 @@ typedef struct sunlit_source {
      * older, shorter struct keep working through sunlit_extraction_source). */
     /* Angular radius of what casts the shadow, degrees: the sun's true
      * 0.2666 deg when the source is the sun (is_sun), otherwise the radius of
-     * the source's measured core. A lamp standing in for the source takes
-     * this radius and the whole region's energy (irradiance_rgb). */
+     * the source's measured core, the disc with the solid angle of the
+     * region's pixels whose luminance excess over the fill is at least half
+     * the region's peak excess (its full width at half maximum). A lamp
+     * standing in for the source takes this radius and the whole region's
+     * energy (irradiance_rgb). */
     double disc_radius_deg;
     /* Angular radius of the disc with the solid angle of the region the
      * energy was gathered from (angular_radius_deg is its deprecated alias,
@@ -263,11 +266,20 @@ typedef struct sunlit_source {
     int is_sun;
     /* 0: the source's colour is implausible for daylight or a lamp (a
      * corrupted file); corrections and lamps then use its luminance with a
-     * daylight white (daylight_rgb) instead of irradiance_rgb's colour. */
+     * daylight white (daylight_rgb) instead of irradiance_rgb's colour.
+     * Plausible: irradiance_rgb's chromaticity within 0.05 of the Planckian
+     * locus from 1000 to 20000 K in CIE 1960 (u, v) (|colour_duv| <= 0.05;
+     * the locus by Krystek 1985; docs/detection.md). */
     int colour_plausible;
-    /* The colour a lamp should take, normalised to luminance 1: the source's
-     * own chromaticity when colour_plausible, else a daylight white. */
+    /* The colour a lamp should take, normalised to luminance 1 (Rec.709
+     * weights): the source's own chromaticity when colour_plausible, else
+     * the Rec.709 white (1, 1, 1), which is CIE D65 daylight. */
     double daylight_rgb[3];
+    /* Signed distance of irradiance_rgb's chromaticity from the Planckian
+     * locus (1000-20000 K) in CIE 1960 (u, v), positive towards green (the
+     * Duv of CIE 15:2004 / ANSI C78.377); 1 when the source has no
+     * chromaticity (zero or negative luminance). */
+    double colour_duv;
 } sunlit_source;
 
 typedef struct sunlit_extraction sunlit_extraction;
@@ -327,20 +339,34 @@ SUNLIT_API sunlit_status sunlit_extraction_write_overlay(const sunlit_extraction
 /* Warning flags of an analysis; sunlit_warning_text() names each. */
 typedef enum sunlit_warning {
     SUNLIT_WARN_NOT_2_TO_1 = 1 << 0,        /* width != 2 * height */
-    SUNLIT_WARN_NEGATIVE_PIXELS = 1 << 1,   /* counted, kept out of every sum */
+    /* Pixels of negative luminance: counted; a source takes those within R
+     * of its seed (codec ringing), every other sum leaves them out. */
+    SUNLIT_WARN_NEGATIVE_PIXELS = 1 << 1,
     SUNLIT_WARN_NONFINITE_PIXELS = 1 << 2,  /* NaN or Inf: counted, kept out */
     SUNLIT_WARN_CLIPPED_SOURCE = 1 << 3,    /* a source sits on a plateau */
     SUNLIT_WARN_NO_SOURCE = 1 << 4,         /* nothing bright enough was found */
     SUNLIT_WARN_LOW_DYNAMIC_RANGE = 1 << 5, /* below the paper's ranges */
     SUNLIT_WARN_NITS_ASSUMED = 1 << 6,      /* nits_per_unit defaulted to 1 */
-    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7 /* sun:sky ratio below 1 */
+    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7, /* sun:sky ratio below 1 */
+    /* A source's colour is far from any daylight or lamp colour (see
+     * sunlit_source.colour_plausible): lamps use daylight_rgb instead. */
+    SUNLIT_WARN_IMPLAUSIBLE_COLOUR = 1 << 8,
+    /* Pixels with negative channels but non-negative luminance (lossy
+     * codecs, cube-map conversions): counted, their negative channels
+     * clamped to 0, and used. */
+    SUNLIT_WARN_CLAMPED_CHANNELS = 1 << 9
 } sunlit_warning;
 
-/* The paper's verdict from the floored dynamic range (section 3). */
+/* The paper's verdict from the floored dynamic range (section 3). The floor
+ * is 1 cd/m^2, so the range means something only in absolute units: when
+ * nits_per_unit was only assumed (SUNLIT_NITS_DEFAULT) the verdict is
+ * SUNLIT_VERDICT_NEEDS_CALIBRATION instead. */
 typedef enum sunlit_verdict {
     SUNLIT_VERDICT_LOW_RANGE = 0,     /* < 1e5: the sun or sky is clipped or missing */
     SUNLIT_VERDICT_PARTLY_CLOUDY = 1, /* >= 1e5: enough for a partly cloudy sky */
-    SUNLIT_VERDICT_VISIBLE_SUN = 2    /* >= 1e6: enough for a visible sun */
+    SUNLIT_VERDICT_VISIBLE_SUN = 2,   /* >= 1e6: enough for a visible sun */
+    /* No absolute scale: no judgement (see implied_nits_per_unit). */
+    SUNLIT_VERDICT_NEEDS_CALIBRATION = 3
 } sunlit_verdict;
 
 typedef struct sunlit_analysis {
@@ -355,9 +381,21 @@ typedef struct sunlit_analysis {
     double sky_illuminance_h;        /* lux from the residual upper hemisphere */
     double sun_sky_ratio;            /* sources / sky (0 with no source) */
     int source_count;
+    /* Invalid pixels: negative luminance, NaN, +-Inf (a pixel with both NaN
+     * and Inf channels counts as NaN). */
     int64_t negative_pixels, nan_pixels, inf_pixels;
     sunlit_verdict verdict;
     unsigned warnings;               /* sunlit_warning flags */
+    /* Fields appended after the first release. */
+    /* Valid pixels that had negative channels, clamped to 0 and used. */
+    int64_t clamped_pixels;
+    /* The scale the map implies, cd/m^2 per unit: the IES clear-sky direct
+     * normal illuminance E_dn at the sun's elevation (sunlit_daylight_compute,
+     * mean Earth-Sun distance) over the sun's normal illuminance in map units
+     * (luminance of irradiance_rgb). From the source with is_sun when it is
+     * unclipped and above the horizon; 0 otherwise. Reported whatever the
+     * map's own scale; applying it is the caller's choice. */
+    double implied_nits_per_unit;
 } sunlit_analysis;
 
 /* Analyse a map and its extraction (from sunlit_detect on the same map). */
@@ -370,7 +408,8 @@ SUNLIT_API sunlit_status sunlit_analyze(const sunlit_image *map,
 SUNLIT_API const char *sunlit_warning_name(sunlit_warning warning);
 /* A short English sentence for one warning flag; static storage. */
 SUNLIT_API const char *sunlit_warning_text(sunlit_warning warning);
-/* "low_range", "partly_cloudy", "visible_sun"; static storage. */
+/* "low_range", "partly_cloudy", "visible_sun", "needs_calibration"; static
+ * storage. */
 SUNLIT_API const char *sunlit_verdict_name(sunlit_verdict verdict);
 
 /* Horizontal illuminance (lux) of the upper hemisphere of a map, excluding

@@ -234,6 +234,7 @@ static void test_verdicts(void)
 
     /* An overcast-like map: range < 1e5. */
     map = syn_uniform(256, 128, 2000.0f);
+    CHECK_OK(sunlit_image_set_nits_per_unit(map, 1.0));
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.verdict == SUNLIT_VERDICT_LOW_RANGE);
@@ -263,8 +264,8 @@ static void test_clipped(void)
     sunlit_image_destroy(map);
 }
 
-/* NaN, Inf and negative pixels are counted and kept out of every sum,
- * even inside the sun. */
+/* NaN, Inf and pixels of negative luminance are counted and kept out of
+ * every sum (those far from any source here). */
 static void test_invalid_pixels(void)
 {
     sunlit_image *map = syn_uniform(512, 256, sky_level);
@@ -307,14 +308,17 @@ static void test_invalid_pixels(void)
     sunlit_extraction_destroy(clean);
     sunlit_image_destroy(map);
 
-    /* A map of nothing but NaN: no source, finite report. */
-    map = syn_uniform(64, 32, NAN);
-    CHECK_OK(sunlit_detect(map, NULL, &ex));
-    CHECK_OK(sunlit_analyze(map, ex, &a));
-    CHECK(a.source_count == 0 && a.nan_pixels == 64 * 32);
-    CHECK(isfinite(a.dynamic_range) && isfinite(a.sky_illuminance_h));
-    sunlit_extraction_destroy(ex);
-    sunlit_image_destroy(map);
+    /* A map of nothing but NaN, or of negative luminance: an error, not a
+     * report of zeros. */
+    const float nothing[] = {NAN, -1.0f};
+    for (int i = 0; i < 2; ++i) {
+        map = syn_uniform(64, 32, nothing[i]);
+        ex = NULL;
+        CHECK_STATUS(sunlit_detect(map, NULL, &ex), SUNLIT_ERROR_INVALID_ARGUMENT);
+        CHECK(ex == NULL);
+        CHECK(strstr(sunlit_last_error(), "no valid pixels") != NULL);
+        sunlit_image_destroy(map);
+    }
 }
 
 /* Values from 1e-15 to 3e38: the same relative answers, nothing overflows. */
@@ -357,12 +361,17 @@ static void test_extreme_values(void)
 static void test_degenerate_maps(void)
 {
     sunlit_extraction *ex = NULL;
-    const int sizes[][2] = {{1, 1}, {2, 1}, {3, 2}};
-    for (size_t i = 0; i < 3; ++i) {
+    /* Each refusal says what is wrong: too narrow, too short or both. */
+    const int sizes[][2] = {{1, 1}, {2, 1}, {3, 2}, {2, 20000}, {4000, 1}};
+    const char *says[] = {"too small", "too small", "too narrow", "too narrow", "too short"};
+    for (size_t i = 0; i < 5; ++i) {
         sunlit_image *map = syn_uniform(sizes[i][0], sizes[i][1], 1.0f);
         CHECK_STATUS(sunlit_detect(map, NULL, &ex), SUNLIT_ERROR_INVALID_ARGUMENT);
         CHECK(ex == NULL);
-        CHECK(strstr(sunlit_last_error(), "too small") != NULL);
+        if (!strstr(sunlit_last_error(), says[i]))
+            fprintf(stderr, "%d x %d: '%s' does not say %s\n", sizes[i][0], sizes[i][1],
+                    sunlit_last_error(), says[i]);
+        CHECK(strstr(sunlit_last_error(), says[i]) != NULL);
         sunlit_image_destroy(map);
     }
     /* The smallest map accepted, and one that is not 2:1. */

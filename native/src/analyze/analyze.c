@@ -7,12 +7,92 @@
  */
 #include "../detect/detect.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 /* The paper's expected dynamic ranges (section 3): at least 1e6 for a map
  * with a visible sun, 1e5 for a partly cloudy sky. */
 static const double visible_sun_range = 1e6;
 static const double partly_cloudy_range = 1e5;
+
+/* A pixel the residual changed: its index and its value there. */
+typedef struct changed_pixel {
+    int64_t index;
+    const float *fill;
+} changed_pixel;
+
+static int by_index(const void *a, const void *b)
+{
+    const changed_pixel *x = a, *y = b;
+    return (x->index > y->index) - (x->index < y->index);
+}
+
+/* The horizontal illuminance of the residual's upper hemisphere, map units,
+ * summed from the residual's own pixels: the map's pixels outside every
+ * region and the regions' fills. Never the map's total less the sources:
+ * with a sun of 3e38 over a sky of 1, that difference is all rounding. */
+static sunlit_status residual_sky(const sunlit_image *map, const sunlit_extraction *ex,
+                                  double *out)
+{
+    int width = map->width, rows = sunlit__upper_rows(map->height);
+    int64_t upper_end = (int64_t)rows * width, count = 0;
+    for (int s = 0; s < ex->source_count; ++s)
+        for (int64_t i = 0; i < ex->regions[s].count; ++i)
+            count += ex->regions[s].pixels[i] < upper_end;
+    changed_pixel *changed = NULL;
+    if (count > 0) {
+        changed = sunlit__alloc_array((size_t)count, sizeof *changed, "residual sky");
+        if (!changed)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        int64_t n = 0;
+        for (int s = 0; s < ex->source_count; ++s)
+            for (int64_t i = 0; i < ex->regions[s].count; ++i)
+                if (ex->regions[s].pixels[i] < upper_end) {
+                    changed[n].index = ex->regions[s].pixels[i];
+                    changed[n].fill = ex->regions[s].fill + i * 3;
+                    ++n;
+                }
+        qsort(changed, (size_t)count, sizeof *changed, by_index);
+    }
+    double sum = 0.0;
+    int64_t next = 0;
+    for (int row = 0; row < rows; ++row) {
+        double row_sum = 0.0;
+        int64_t base = (int64_t)row * width;
+        for (int x = 0; x < width; ++x) {
+            const float *p = map->rgb + (size_t)(base + x) * 3;
+            if (next < count && changed[next].index == base + x)
+                p = changed[next++].fill;
+            double y = sunlit__valid_luminance(p);
+            if (y > 0.0)
+                row_sum += y;
+        }
+        sum += row_sum * sunlit__pixel_projected_solid_angle_h(width, map->height, row);
+    }
+    free(changed);
+    *out = sum;
+    return SUNLIT_OK;
+}
+
+/* The scale the map implies (see sunlit_analysis.implied_nits_per_unit):
+ * an unclipped sun above the horizon, whose normal illuminance is taken to
+ * be the IES clear-sky E_dn for its elevation (Gillette 1984; module sky). */
+static double implied_scale(const sunlit_extraction *ex)
+{
+    for (int s = 0; s < ex->source_count; ++s) {
+        const sunlit_source *sun = &ex->sources[s];
+        if (!sun->is_sun)
+            continue;
+        double e_map = sunlit__luminance_d(sun->irradiance_rgb);
+        sunlit_daylight daylight;
+        if (sun->clipped || !(sun->elevation_deg > 0.0) || !(e_map > 0.0) ||
+            sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) !=
+                SUNLIT_OK)
+            return 0.0;
+        return daylight.e_direct_normal_lx / e_map;
+    }
+    return 0.0;
+}
 
 sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *extraction,
                              sunlit_analysis *out)
@@ -34,19 +114,23 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     size_t pixels = (size_t)map->width * map->height;
     for (size_t i = 0; i < pixels; ++i) {
         const float *p = map->rgb + i * 3;
-        if (isnan(p[0]) || isnan(p[1]) || isnan(p[2])) {
-            ++a.nan_pixels;
+        double y = sunlit__valid_luminance(p);
+        switch (sunlit__classify_pixel(p)) {
+        case SUNLIT__PIXEL_NONFINITE:
+            if (isnan(p[0]) || isnan(p[1]) || isnan(p[2]))
+                ++a.nan_pixels;
+            else
+                ++a.inf_pixels;
             continue;
-        }
-        if (isinf(p[0]) || isinf(p[1]) || isinf(p[2])) {
-            ++a.inf_pixels;
-            continue;
-        }
-        if (p[0] < 0.0f || p[1] < 0.0f || p[2] < 0.0f) {
+        case SUNLIT__PIXEL_NEGATIVE:
             ++a.negative_pixels;
             continue;
+        case SUNLIT__PIXEL_CLAMPED:
+            ++a.clamped_pixels;
+            break;
+        case SUNLIT__PIXEL_VALID:
+            break;
         }
-        double y = sunlit__luminance_f(p);
         if (y > max_y)
             max_y = y;
         if (y > 0.0 && y < min_positive)
@@ -54,6 +138,12 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
         if (y < min_valid)
             min_valid = y;
     }
+    if (!isfinite(min_valid))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_analyze: the map (%d x %d) has no valid pixels (%lld NaN, "
+                            "%lld infinite, %lld of negative luminance)",
+                            map->width, map->height, (long long)a.nan_pixels,
+                            (long long)a.inf_pixels, (long long)a.negative_pixels);
     double k = map->nits_per_unit;
     a.max_luminance = max_y * k;
     a.min_positive_luminance = isfinite(min_positive) ? min_positive * k : 0.0;
@@ -69,26 +159,37 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
      * rescale if the caller changed nits_per_unit since. */
     if (extraction->nits_per_unit > 0.0)
         a.sources_illuminance_h *= k / extraction->nits_per_unit;
-    /* The sky: the map's upper hemisphere less what the regions lost. */
-    double map_lux;
-    sunlit_image_horizontal_illuminance(map, &map_lux);
-    double sky_units = map_lux / k - extraction->removed_illuminance_h;
-    a.sky_illuminance_h = fmax(sky_units, 0.0) * k;
+    double sky_units = 0.0;
+    sunlit_status status = residual_sky(map, extraction, &sky_units);
+    if (status != SUNLIT_OK)
+        return sunlit__fail(status, "sunlit_analyze: out of memory for the residual sky");
+    a.sky_illuminance_h = sky_units * k;
     a.sun_sky_ratio = a.sky_illuminance_h > 0.0 ? a.sources_illuminance_h / a.sky_illuminance_h
                                                 : 0.0;
 
-    a.verdict = a.dynamic_range_floored >= visible_sun_range ? SUNLIT_VERDICT_VISIBLE_SUN
-              : a.dynamic_range_floored >= partly_cloudy_range ? SUNLIT_VERDICT_PARTLY_CLOUDY
-                                                                : SUNLIT_VERDICT_LOW_RANGE;
+    a.implied_nits_per_unit = implied_scale(extraction);
+    /* The paper's floor of 1 cd/m^2 needs absolute units: in assumed units
+     * a sun 1e5 times its sky still reads as low range. */
+    if (map->nits_source == SUNLIT_NITS_DEFAULT)
+        a.verdict = SUNLIT_VERDICT_NEEDS_CALIBRATION;
+    else
+        a.verdict = a.dynamic_range_floored >= visible_sun_range ? SUNLIT_VERDICT_VISIBLE_SUN
+                  : a.dynamic_range_floored >= partly_cloudy_range ? SUNLIT_VERDICT_PARTLY_CLOUDY
+                                                                    : SUNLIT_VERDICT_LOW_RANGE;
     if (map->width != 2 * map->height)
         a.warnings |= SUNLIT_WARN_NOT_2_TO_1;
     if (a.negative_pixels)
         a.warnings |= SUNLIT_WARN_NEGATIVE_PIXELS;
     if (a.nan_pixels || a.inf_pixels)
         a.warnings |= SUNLIT_WARN_NONFINITE_PIXELS;
-    for (int s = 0; s < extraction->source_count; ++s)
+    if (a.clamped_pixels)
+        a.warnings |= SUNLIT_WARN_CLAMPED_CHANNELS;
+    for (int s = 0; s < extraction->source_count; ++s) {
         if (extraction->sources[s].clipped)
             a.warnings |= SUNLIT_WARN_CLIPPED_SOURCE;
+        if (!extraction->sources[s].colour_plausible)
+            a.warnings |= SUNLIT_WARN_IMPLAUSIBLE_COLOUR;
+    }
     if (extraction->source_count == 0)
         a.warnings |= SUNLIT_WARN_NO_SOURCE;
     if (a.verdict == SUNLIT_VERDICT_LOW_RANGE)
@@ -107,7 +208,8 @@ const char *sunlit_warning_text(sunlit_warning warning)
     case SUNLIT_WARN_NOT_2_TO_1:
         return "the map is not 2:1, so it may not be a full equirectangular panorama";
     case SUNLIT_WARN_NEGATIVE_PIXELS:
-        return "negative pixels (lossy compression or a bad conversion) were left out of the sums";
+        return "pixels of negative luminance (lossy compression or a bad conversion): those "
+               "around a source were counted in it as its ringing, the rest left out of the sums";
     case SUNLIT_WARN_NONFINITE_PIXELS:
         return "NaN or infinite pixels were left out of the sums";
     case SUNLIT_WARN_CLIPPED_SOURCE:
@@ -120,6 +222,12 @@ const char *sunlit_warning_text(sunlit_warning warning)
         return "no absolute scale in the file: 1 cd/m^2 per unit was assumed";
     case SUNLIT_WARN_SUN_UNDERESTIMATED:
         return "the sources give less light than the sky: the sun is likely underestimated";
+    case SUNLIT_WARN_IMPLAUSIBLE_COLOUR:
+        return "a source's colour is not that of daylight or a lamp (a corrupted file?): its "
+               "lamp uses its luminance with a D65 white";
+    case SUNLIT_WARN_CLAMPED_CHANNELS:
+        return "pixels with slightly negative channels (lossy compression) were clamped to 0 "
+               "and used";
     }
     return "unknown warning";
 }
@@ -135,6 +243,8 @@ const char *sunlit_warning_name(sunlit_warning warning)
     case SUNLIT_WARN_LOW_DYNAMIC_RANGE: return "low_dynamic_range";
     case SUNLIT_WARN_NITS_ASSUMED: return "nits_assumed";
     case SUNLIT_WARN_SUN_UNDERESTIMATED: return "sun_underestimated";
+    case SUNLIT_WARN_IMPLAUSIBLE_COLOUR: return "implausible_colour";
+    case SUNLIT_WARN_CLAMPED_CHANNELS: return "clamped_channels";
     }
     return "unknown";
 }
@@ -145,6 +255,7 @@ const char *sunlit_verdict_name(sunlit_verdict verdict)
     case SUNLIT_VERDICT_LOW_RANGE: return "low_range";
     case SUNLIT_VERDICT_PARTLY_CLOUDY: return "partly_cloudy";
     case SUNLIT_VERDICT_VISIBLE_SUN: return "visible_sun";
+    case SUNLIT_VERDICT_NEEDS_CALIBRATION: return "needs_calibration";
     }
     return "unknown";
 }

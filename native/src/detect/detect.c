@@ -192,19 +192,23 @@ static void segment_means(const sunlit_image *map, const row_geometry *g, double
 
 /* ---- region growing ------------------------------------------------------ */
 
-/* Take pixel (r, c) into `region` if it is free, valid, brighter than
- * `floor` and within the cone (axis s, cosine cos_radius). Sets *taken. */
+/* Take pixel (r, c) into `region` if it is free, within the cone (axis s,
+ * cosine cos_radius) and either valid and brighter than `floor` or, with
+ * `take_negative`, of negative luminance (the codec's ringing around the
+ * source, docs/detection.md). Sets *taken. */
 static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
                                 label_map *labels, uint8_t label, sunlit__region *region, int r,
                                 int c, const double s[3], double cos_radius, double floor,
-                                int *taken)
+                                int take_negative, int *taken)
 {
     int64_t index = (int64_t)r * map->width + c;
     *taken = 0;
     if (labels->label[index])
         return SUNLIT_OK;
-    double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
-    if (!(y > floor))
+    const float *p = map->rgb + (size_t)index * 3;
+    double y = sunlit__valid_luminance(p);
+    if (!(y > floor) &&
+        !(take_negative && sunlit__classify_pixel(p) == SUNLIT__PIXEL_NEGATIVE))
         return SUNLIT_OK;
     double d[3];
     pixel_direction(map->width, r, g, c, d);
@@ -216,8 +220,10 @@ static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
 }
 
 /* Take every unassigned valid pixel above t3 within `radius` of the seed's
- * centre direction into `region`, and the ring of their neighbours, labelling
- * them `label`. Rows are scanned over the band of elevations the cone can
+ * centre direction into `region`, every pixel of negative luminance there
+ * (the ringing a lossy codec leaves around a bright disc: no light is
+ * negative, so it is error of the source's own pixels), and the ring of
+ * the valid pixels' neighbours, labelling them `label`. Rows are scanned over the band of elevations the cone can
  * reach; in each row only the columns the cone can reach (all of them when
  * the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
@@ -261,7 +267,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         for (int cc = c0; cc <= c1; ++cc) {
             int c = ((cc % width) + width) % width;
             sunlit_status status =
-                take_pixel(map, g, labels, label, region, r, c, s, cos_radius, t3, &taken);
+                take_pixel(map, g, labels, label, region, r, c, s, cos_radius, t3, 1, &taken);
             if (status != SUNLIT_OK)
                 return status;
         }
@@ -280,7 +286,7 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
             for (int dc = -1; dc <= 1; ++dc) {
                 int c = ((column + dc) % width + width) % width;
                 sunlit_status status =
-                    take_pixel(map, g, labels, label, region, r, c, s, cos_radius, -0.5, &taken);
+                    take_pixel(map, g, labels, label, region, r, c, s, cos_radius, -0.5, 0, &taken);
                 if (status != SUNLIT_OK)
                     return status;
             }
@@ -291,11 +297,12 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
 
 /* ---- fill ---------------------------------------------------------------- */
 
-/* The nearest pixel outside every region along a row (step +-1, wrapping)
- * or a column (step +-1, stopping at the top and bottom edges). Returns the
+/* The nearest valid pixel outside every region along a row (step +-1,
+ * wrapping) or a column (step +-1, stopping at the top and bottom edges),
+ * its channels as the sums take them (clamped) into found[3]. Returns the
  * distance in pixels, or 0 when there is none within `limit`. */
 static int nearest_outside(const sunlit_image *map, const label_map *labels, int row, int column,
-                           int d_row, int d_column, int limit, const float **found)
+                           int d_row, int d_column, int limit, float found[3])
 {
     int width = map->width, height = map->height;
     for (int step = 1; step <= limit; ++step) {
@@ -307,9 +314,8 @@ static int nearest_outside(const sunlit_image *map, const label_map *labels, int
         if (label_of(labels, r, c))
             continue;
         const float *p = map->rgb + ((size_t)r * width + c) * 3;
-        if (sunlit__valid_luminance(p) < 0.0)
+        if (sunlit__valid_rgb(p, found) < 0.0)
             continue;
-        *found = p;
         return step;
     }
     return 0;
@@ -326,11 +332,11 @@ static void surround_fill(const sunlit_image *map, const label_map *labels, int6
     int width = map->width;
     int row = (int)(index / width), column = (int)(index % width);
     int limit = width / 2;
-    const float *left = NULL, *right = NULL, *up = NULL, *down = NULL;
-    int dl = nearest_outside(map, labels, row, column, 0, -1, limit, &left);
-    int dr = nearest_outside(map, labels, row, column, 0, +1, limit, &right);
-    int du = nearest_outside(map, labels, row, column, -1, 0, map->height, &up);
-    int dd = nearest_outside(map, labels, row, column, +1, 0, map->height, &down);
+    float left[3], right[3], up[3], down[3];
+    int dl = nearest_outside(map, labels, row, column, 0, -1, limit, left);
+    int dr = nearest_outside(map, labels, row, column, 0, +1, limit, right);
+    int du = nearest_outside(map, labels, row, column, -1, 0, map->height, up);
+    int dd = nearest_outside(map, labels, row, column, +1, 0, map->height, down);
     double acc[3] = {0, 0, 0}, weight = 0.0;
     if (dl && dr) {
         double w = 1.0 / (dl + dr);
@@ -357,15 +363,33 @@ static void surround_fill(const sunlit_image *map, const label_map *labels, int6
 
 /* ---- the source of a region ---------------------------------------------- */
 
+/* What the residual loses at a region pixel, per channel: the pixel as the
+ * sums take it (clamped) less its fill, or for a pixel of negative
+ * luminance (ringing) its stored value less the fill, signed. */
+static void pixel_excess(const float *p, const float *fill, double excess[3])
+{
+    float v[3];
+    if (sunlit__valid_rgb(p, v) < 0.0 && sunlit__classify_pixel(p) == SUNLIT__PIXEL_NEGATIVE)
+        for (int k = 0; k < 3; ++k)
+            v[k] = p[k];
+    for (int k = 0; k < 3; ++k)
+        excess[k] = (double)v[k] - (double)fill[k];
+}
+
+/* The angular radius (degrees) of the cap of solid angle omega:
+ * omega = 2 pi (1 - cos r). */
+static double cap_radius_deg(double omega)
+{
+    return acos(sunlit__clamp(1.0 - omega / (2.0 * SUNLIT__PI), -1.0, 1.0)) / SUNLIT__DEG;
+}
+
 /* Decide the residual's value at each of the region's pixels (its fill) and
  * total what the source takes. Fills are read from the map, never from
- * other fills, so the result does not depend on the order of the pixels.
- * *removed_h receives what the residual's horizontal illuminance lacks. */
+ * other fills, so the result does not depend on the order of the pixels. */
 static sunlit_status remove_region(const sunlit_image *map, const row_geometry *g,
                                    const label_map *labels, sunlit__region *region,
                                    sunlit_fill_mode fill_mode, double ceiling,
-                                   double clip_tolerance, sunlit_source *source,
-                                   double *removed_h)
+                                   double clip_tolerance, sunlit_source *source)
 {
     int width = map->width;
     float *fills = sunlit__alloc_array((size_t)region->count, 3 * sizeof(float), "region fill");
@@ -381,16 +405,20 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         surround_sum += sunlit__luminance_f(f);
         if (fill_mode == SUNLIT_FILL_ZERO)
             f[0] = f[1] = f[2] = 0.0f;
-        /* The source never takes negative energy: a fill brighter than the
-         * pixel (a bright sky just outside R) is lowered to the pixel. */
-        const float *p = map->rgb + (size_t)region->pixels[i] * 3;
-        for (int k = 0; k < 3; ++k)
-            if (f[k] > p[k])
-                f[k] = p[k];
+        /* A valid pixel gives the source no negative energy: a fill brighter
+         * than the pixel (a bright sky just outside R) is lowered to the
+         * pixel. A pixel of negative luminance (ringing) keeps the fill: the
+         * residual gets sky there and the source takes the lobe's negative
+         * energy, which cancels the positive lobes it also took. */
+        float v[3];
+        if (sunlit__valid_rgb(map->rgb + (size_t)region->pixels[i] * 3, v) >= 0.0)
+            for (int k = 0; k < 3; ++k)
+                if (f[k] > v[k])
+                    f[k] = v[k];
     }
 
     double irradiance[3] = {0, 0, 0}, horizontal = 0.0, solid_angle = 0.0, peak = 0.0;
-    double weighted[3] = {0, 0, 0};
+    double weighted[3] = {0, 0, 0}, peak_excess = 0.0;
     int64_t plateau = 0;
     double plateau_energy = 0.0, total_energy = 0.0;
     for (int64_t i = 0; i < region->count; ++i) {
@@ -399,12 +427,12 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         const float *p = map->rgb + (size_t)index * 3;
         const float *f = fills + i * 3;
         double excess[3];
-        for (int k = 0; k < 3; ++k) {
-            /* Exactly what the residual lost, in float as stored. */
-            excess[k] = (double)p[k] - (double)f[k];
+        pixel_excess(p, f, excess);
+        for (int k = 0; k < 3; ++k)
             irradiance[k] += excess[k] * g[row].solid_angle;
-        }
         double y_excess = sunlit__luminance_d(excess);
+        if (y_excess > peak_excess)
+            peak_excess = y_excess;
         horizontal += y_excess * g[row].projected_h;
         solid_angle += g[row].solid_angle;
         double d[3];
@@ -412,6 +440,8 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
         for (int k = 0; k < 3; ++k)
             weighted[k] += y_excess * g[row].solid_angle * d[k];
         double y = sunlit__valid_luminance(p);
+        if (y < 0.0)
+            continue; /* ringing: no part of the peak or the plateau */
         if (y > peak)
             peak = y;
         double energy = y * g[row].solid_angle;
@@ -421,8 +451,20 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
             plateau_energy += energy;
         }
     }
+    /* The measured core: the pixels whose excess is at least half the
+     * region's peak excess (the full width at half maximum of the source's
+     * profile, the usual measure of a blurred point's size). A lamp or a
+     * sun blurred by the optics casts the shadow of that core, not of the
+     * region, which also holds its faint halo. */
+    double core_solid_angle = 0.0;
+    for (int64_t i = 0; i < region->count && peak_excess > 0.0; ++i) {
+        int row = (int)(region->pixels[i] / width);
+        double excess[3];
+        pixel_excess(map->rgb + (size_t)region->pixels[i] * 3, fills + i * 3, excess);
+        if (sunlit__luminance_d(excess) >= 0.5 * peak_excess)
+            core_solid_angle += g[row].solid_angle;
+    }
     double surround = surround_sum / (double)region->count;
-    *removed_h = horizontal;
 
     double norm = sqrt(weighted[0] * weighted[0] + weighted[1] * weighted[1] +
                        weighted[2] * weighted[2]);
@@ -439,11 +481,11 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
                                           &source->azimuth_deg);
     /* The disc of the same solid angle: omega = 2 pi (1 - cos r). */
     source->solid_angle_sr = solid_angle;
-    source->angular_radius_deg =
-        acos(sunlit__clamp(1.0 - solid_angle / (2.0 * SUNLIT__PI), -1.0, 1.0)) / SUNLIT__DEG;
+    source->angular_radius_deg = cap_radius_deg(solid_angle);
     source->region_radius_deg = source->angular_radius_deg;
-    source->disc_radius_deg = source->angular_radius_deg;
-    source->colour_plausible = 1;
+    source->disc_radius_deg = cap_radius_deg(core_solid_angle);
+    source->colour_plausible = sunlit__daylight_colour(irradiance, &source->colour_duv,
+                                                       source->daylight_rgb);
     source->pixels = region->count;
     for (int k = 0; k < 3; ++k)
         source->irradiance_rgb[k] = irradiance[k];
@@ -510,11 +552,14 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     sunlit_status status = validate_params(&p);
     if (status != SUNLIT_OK)
         return status;
-    if (map->width < 4 || map->height < 2)
+    if (map->width < 4 || map->height < 2) {
+        const char *what = map->height >= 2 ? "too narrow" : map->width >= 4 ? "too short"
+                                                                             : "too small";
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "a map of %d x %d pixels is too small to be a panorama: detection "
-                            "needs at least 4 x 2",
-                            map->width, map->height);
+                            "a map of %d x %d pixels is %s to be a panorama: detection "
+                            "needs at least 4 x 2 (width x height)",
+                            map->width, map->height, what);
+    }
 
     int width = map->width, height = map->height;
     size_t pixel_count = (size_t)width * (size_t)height;
@@ -546,14 +591,25 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     /* The map's ceiling (largest channel value of a valid pixel, where a
      * clamp shows first) for the clipping test. */
     double ceiling = 0.0;
+    size_t valid = 0;
     for (size_t i = 0; i < pixel_count; ++i) {
         const float *px = map->rgb + i * 3;
         double y = sunlit__valid_luminance(px);
         if (y < 0.0)
             continue;
+        ++valid;
         double c = fmax(px[0], fmax(px[1], px[2]));
         if (c > ceiling)
             ceiling = c;
+    }
+    if (valid == 0) {
+        /* Nothing to detect or measure: a report of zeros would pass for a
+         * black panorama. */
+        status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                              "the map (%d x %d) has no valid pixels: every one is NaN, "
+                              "infinite or of negative luminance",
+                              width, height);
+        goto fail;
     }
 
     int upper = sunlit__upper_rows(height);
@@ -610,12 +666,10 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     candidates = NULL;
 
     for (int s = 0; s < count; ++s) {
-        double removed_h = 0.0;
         status = remove_region(map, g, &labels, &found[s].region, p.fill, ceiling,
-                               p.clip_tolerance, &found[s].source, &removed_h);
+                               p.clip_tolerance, &found[s].source);
         if (status != SUNLIT_OK)
             goto fail;
-        ex->removed_illuminance_h += removed_h;
         sunlit_source *src = &found[s].source;
         src->illuminance_normal_lx = sunlit__luminance_d(src->irradiance_rgb) * map->nits_per_unit;
         src->illuminance_h_lx *= map->nits_per_unit;
@@ -628,12 +682,6 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
      * plausible daylight. It casts the shadow of the real solar disc,
      * 0.2666 deg in radius (mean solar semi-diameter, Astronomical Almanac),
      * whatever the region the photograph blurred it into. */
-    for (int s = 0; s < count; ++s) {
-        sunlit_source *src = &found[s].source;
-        double y = sunlit__luminance_d(src->irradiance_rgb);
-        for (int k = 0; k < 3; ++k)
-            src->daylight_rgb[k] = y > 0.0 ? src->irradiance_rgb[k] / y : 1.0;
-    }
     for (int s = 0; s < count; ++s) {
         sunlit_source *src = &found[s].source;
         if (src->elevation_deg > 0.0 && src->colour_plausible) {

@@ -28,10 +28,7 @@ struct sunlit_extraction {
     sunlit_source *sources;         /* source_count, brightest first */
     sunlit__region *regions;        /* source_count, same order */
     /* The residual is the map with each region's pixels replaced by its fill:
-     * kept as that sparse difference, never as a second full-size map. This
-     * is what the residual's horizontal illuminance lacks against the map's,
-     * map units (sum of Y(map - fill) cos(theta) dw over the regions). */
-    double removed_illuminance_h;
+     * kept as that sparse difference, never as a second full-size map. */
 };
 
 /* Segment of a pixel: ring 0 holds elevations [0, 45) degrees, ring 1
@@ -45,5 +42,13 @@ static inline int sunlit__segment_of(int width, int height, int row, int column)
     int sector = (int)((int64_t)column * SUNLIT__SEGMENT_SECTORS / width);
     return ring * SUNLIT__SEGMENT_SECTORS + sector;
 }
+
+/* colour.c: 1 when a source's irradiance rgb (Rec.709, any scale) is
+ * plausible for daylight or a lamp: within a set distance of the Planckian
+ * locus (1000-20000 K) in CIE 1960 (u, v). *duv receives the signed
+ * distance (positive towards green; 1 for a colour with no chromaticity),
+ * daylight_rgb the lamp colour at luminance 1: rgb's own when plausible,
+ * else the D65 white (1, 1, 1). Pure. */
+int sunlit__daylight_colour(const double rgb[3], double *duv, double daylight_rgb[3]);
 
 #endif
