@@ -16,16 +16,17 @@ static void help(FILE *stream)
             "usage: sunlit analyze FILE... [--json] [options]\n\n"
             "Finds the bright sources of each equirectangular panorama and reports its\n"
             "dynamic range, the horizontal illuminance of the sources and of the sky, their\n"
-            "ratio and the verdict against the paper's ranges.\n\n"
+            "ratio and the verdict against the paper's ranges (needs_calibration when the\n"
+            "map has no absolute scale; implied_nits_per_unit offers the sun's).\n\n"
             "  --json              one JSON object per file and line\n%s",
             map_options_help);
 }
 
 static void print_header(void)
 {
-    printf("%-28s %11s %9s %9s %-13s %3s %7s %7s %10s %10s %7s %s\n", "file", "size",
-           "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "E_h src", "E_h sky", "ratio",
-           "flags");
+    printf("%-28s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %7s %9s %s\n", "file",
+           "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
+           "E_h src", "E_h sky", "ratio", "nits/u", "flags");
 }
 
 static void print_row(const char *path, const sunlit_analysis *a, const sunlit_extraction *ex)
@@ -36,15 +37,22 @@ static void print_row(const char *path, const sunlit_analysis *a, const sunlit_e
     snprintf(size, sizeof size, "%dx%d", a->width, a->height);
     sunlit_source sun;
     int has_sun = sunlit_extraction_source(ex, 0, &sun) == SUNLIT_OK;
-    char elevation[16] = "-", azimuth[16] = "-";
+    char elevation[16] = "-", azimuth[16] = "-", disc[16] = "-", region[16] = "-";
     if (has_sun) {
         snprintf(elevation, sizeof elevation, "%.2f", sun.elevation_deg);
         snprintf(azimuth, sizeof azimuth, "%.2f", sun.azimuth_deg);
+        snprintf(disc, sizeof disc, "%.3f", sun.disc_radius_deg);
+        snprintf(region, sizeof region, "%.2f", sun.region_radius_deg);
     }
-    printf("%-28.28s %11s %9.3g %9.3g %-13s %3d %7s %7s %10.4g %10.4g %7.3f ", name, size,
-           a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
-           a->source_count, elevation, azimuth, a->sources_illuminance_h, a->sky_illuminance_h,
-           a->sun_sky_ratio);
+    /* The scale used and where from: "1(default)", "179(file)", "3.2e+04(sun)". */
+    char scale[40];
+    snprintf(scale, sizeof scale, "%.3g(%s)", a->nits_per_unit, map_calibration_name(a));
+    printf("%-28.28s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %7.3f %9s ", name,
+           size, a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
+           a->source_count, elevation, azimuth, disc, region, a->sources_illuminance_h,
+           a->sky_illuminance_h, a->sun_sky_ratio, scale);
+    if (a->implied_nits_per_unit > 0.0 && strcmp(map_calibration_name(a), "sun") != 0)
+        printf("implied_nits_per_unit=%.4g,", a->implied_nits_per_unit);
     int first = 1;
     for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1) {
         if (a->warnings & bit) {

@@ -13,7 +13,10 @@ const char map_options_help[] =
     "  --t3-factor F       region threshold T3 = F x segment mean (default 3)\n"
     "  --radius-deg R      largest angular radius of a source, degrees (default 6)\n"
     "  --max-sources N     at most N sources (default 16)\n"
-    "  --fill MODE         surround (default) or zero (the paper's)\n";
+    "  --fill MODE         surround (default) or zero (the paper's)\n"
+    "  --calibrate-from-sun  set nits_per_unit to the scale the map implies (an\n"
+    "                      unclipped sun taken at the IES clear-sky direct normal\n"
+    "                      illuminance for its elevation), over any other scale\n";
 
 void map_options_init(map_options *options)
 {
@@ -24,6 +27,10 @@ void map_options_init(map_options *options)
 int map_options_parse(map_options *options, int argc, char **argv, int *i)
 {
     const char *name = argv[*i];
+    if (!strcmp(name, "--calibrate-from-sun")) {
+        options->calibrate_from_sun = 1;
+        return 1;
+    }
     int takes_value = !strcmp(name, "--t1-factor") || !strcmp(name, "--t3-factor") ||
                       !strcmp(name, "--radius-deg") || !strcmp(name, "--max-sources") ||
                       !strcmp(name, "--fill") || !strcmp(name, "--nits-per-unit");
@@ -72,8 +79,29 @@ int map_load_and_detect(const char *command, const char *path, const map_options
         status = sunlit_image_set_nits_per_unit(image, options->nits_per_unit);
     if (status == SUNLIT_OK)
         status = sunlit_detect(image, &options->detect, &ex);
+    sunlit_analysis local;
+    if (!analysis && options->calibrate_from_sun)
+        analysis = &local;
     if (status == SUNLIT_OK && analysis)
         status = sunlit_analyze(image, ex, analysis);
+    if (status == SUNLIT_OK && options->calibrate_from_sun) {
+        if (analysis->implied_nits_per_unit > 0.0) {
+            /* Detection is relative to the map's own levels, so only the
+             * absolute figures change: detect again at the implied scale. */
+            sunlit_extraction_destroy(ex);
+            ex = NULL;
+            status = sunlit_image_set_nits_per_unit(image, analysis->implied_nits_per_unit);
+            if (status == SUNLIT_OK)
+                status = sunlit_detect(image, &options->detect, &ex);
+            if (status == SUNLIT_OK)
+                status = sunlit_analyze(image, ex, analysis);
+        } else {
+            fprintf(stderr,
+                    "sunlit %s: %s: no unclipped sun above the horizon, so "
+                    "--calibrate-from-sun is not applied (scale: %s)\n",
+                    command, path, map_calibration_name(analysis));
+        }
+    }
     if (status != SUNLIT_OK) {
         const char *message = sunlit_last_error();
         /* Library messages about files start with the path already. */
@@ -96,7 +124,11 @@ cJSON *map_source_json(const sunlit_source *s)
     cli_json_add_doubles(o, "direction", s->direction, 3);
     cli_json_add_number(o, "elevation_deg", s->elevation_deg);
     cli_json_add_number(o, "azimuth_deg", s->azimuth_deg);
+    cli_json_add_number(o, "disc_radius_deg", s->disc_radius_deg);
+    cli_json_add_number(o, "region_radius_deg", s->region_radius_deg);
+    /* Deprecated alias of region_radius_deg, kept for one release. */
     cli_json_add_number(o, "angular_radius_deg", s->angular_radius_deg);
+    cJSON_AddBoolToObject(o, "is_sun", s->is_sun);
     cli_json_add_number(o, "solid_angle_sr", s->solid_angle_sr);
     cli_json_add_number(o, "pixels", (double)s->pixels);
     cli_json_add_doubles(o, "irradiance_rgb", s->irradiance_rgb, 3);
@@ -104,6 +136,23 @@ cJSON *map_source_json(const sunlit_source *s)
     cli_json_add_number(o, "illuminance_h", s->illuminance_h_lx);
     cli_json_add_number(o, "peak_luminance", s->peak_luminance);
     cJSON_AddBoolToObject(o, "clipped", s->clipped);
+    cJSON_AddBoolToObject(o, "colour_plausible", s->colour_plausible);
+    cli_json_add_number(o, "colour_duv", s->colour_duv);
+    cli_json_add_doubles(o, "daylight_rgb", s->daylight_rgb, 3);
+    /* What a lamp standing in for the source carries: the source's energy
+     * (luminance of irradiance_rgb) in the daylight_rgb colour. */
+    /* Rec.709 luminance (ITU-R BT.709-6), as everywhere in Sunlit. */
+    double y = 0.2126 * s->irradiance_rgb[0] + 0.7152 * s->irradiance_rgb[1] +
+               0.0722 * s->irradiance_rgb[2];
+    double lamp[3];
+    for (int k = 0; k < 3; ++k)
+        lamp[k] = y * s->daylight_rgb[k];
+    cli_json_add_doubles(o, "lamp_rgb", lamp, 3);
+    if (!s->colour_plausible)
+        cJSON_AddStringToObject(o, "note",
+                                "colour implausible for daylight or a lamp (a corrupted "
+                                "file?): lamp_rgb is the source's luminance in a D65 white, "
+                                "not irradiance_rgb's colour");
     return o;
 }
 
@@ -117,6 +166,16 @@ static const char *nits_source_name(sunlit_nits_source source)
     return "default";
 }
 
+const char *map_calibration_name(const sunlit_analysis *a)
+{
+    /* --calibrate-from-sun sets exactly the implied scale; a caller's own
+     * scale equal to it is the same calibration. */
+    if (a->nits_source == SUNLIT_NITS_CALLER && a->implied_nits_per_unit > 0.0 &&
+        a->nits_per_unit == a->implied_nits_per_unit)
+        return "sun";
+    return nits_source_name(a->nits_source);
+}
+
 cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
                          const sunlit_extraction *extraction)
 {
@@ -125,7 +184,9 @@ cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
     cJSON_AddNumberToObject(o, "width", a->width);
     cJSON_AddNumberToObject(o, "height", a->height);
     cli_json_add_number(o, "nits_per_unit", a->nits_per_unit);
-    cJSON_AddStringToObject(o, "nits_per_unit_source", nits_source_name(a->nits_source));
+    cJSON_AddStringToObject(o, "nits_per_unit_source", map_calibration_name(a));
+    /* Offered always; applied only with --calibrate-from-sun. */
+    cli_json_add_number(o, "implied_nits_per_unit", a->implied_nits_per_unit);
     cli_json_add_number(o, "max_luminance", a->max_luminance);
     cli_json_add_number(o, "min_positive_luminance", a->min_positive_luminance);
     cli_json_add_number(o, "dynamic_range", a->dynamic_range);
@@ -137,6 +198,7 @@ cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
     cJSON_AddNumberToObject(o, "negative_pixels", (double)a->negative_pixels);
     cJSON_AddNumberToObject(o, "nan_pixels", (double)a->nan_pixels);
     cJSON_AddNumberToObject(o, "inf_pixels", (double)a->inf_pixels);
+    cJSON_AddNumberToObject(o, "clamped_pixels", (double)a->clamped_pixels);
     cJSON *warnings = cJSON_AddArrayToObject(o, "warnings");
     for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1)
         if (a->warnings & bit)

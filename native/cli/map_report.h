@@ -11,12 +11,15 @@
 typedef struct map_options {
     sunlit_detect_params detect;
     double nits_per_unit; /* 0: from the file, else 1 */
+    /* --calibrate-from-sun: use the analysis's implied_nits_per_unit. */
+    int calibrate_from_sun;
 } map_options;
 
 void map_options_init(map_options *options);
 
 /* If argv[*i] is one of the detection options (--t1-factor F, --t3-factor F,
- * --radius-deg R, --max-sources N, --fill zero|surround, --nits-per-unit K),
+ * --radius-deg R, --max-sources N, --fill zero|surround, --nits-per-unit K,
+ * --calibrate-from-sun),
  * consume it and its value: returns 1; 0 if it is none of them; -1 on a bad
  * value (reported on stderr). */
 int map_options_parse(map_options *options, int argc, char **argv, int *i);
@@ -24,11 +27,16 @@ int map_options_parse(map_options *options, int argc, char **argv, int *i);
 /* The options' help lines. */
 extern const char map_options_help[];
 
-/* Load `path`, apply nits_per_unit, detect and analyse. On failure, reports
+/* Load `path`, apply nits_per_unit, detect and analyse; with
+ * calibrate_from_sun and an implied scale, detect and analyse again at it. On failure, reports
  * on stderr naming the file and returns non-zero with nothing allocated. */
 int map_load_and_detect(const char *command, const char *path, const map_options *options,
                         sunlit_image **map, sunlit_extraction **extraction,
                         sunlit_analysis *analysis);
+
+/* Where the analysis's nits_per_unit came from: "default" (assumed),
+ * "file", "caller" or "sun" (--calibrate-from-sun). */
+const char *map_calibration_name(const sunlit_analysis *analysis);
 
 cJSON *map_source_json(const sunlit_source *source);
 /* The analysis with its sources: width, height, nits_per_unit, ... */

@@ -32,9 +32,14 @@ def test_every_world_is_analysed(reports):
     assert sorted(reports) == NAMES
     for report in reports.values():
         assert report["width"] == 1024 and report["height"] == 512
-        # DWAB compression leaves negative pixels: counted, not fatal.
-        assert report["negative_pixels"] > 0
-        assert "negative_pixels" in report["warnings"]
+        # DWAB compression leaves negative channels: counted, not fatal. Most
+        # are clamped (the pixel's luminance stays >= 0); forest, studio and
+        # sunset have no pixel of negative luminance at all.
+        assert report["clamped_pixels"] > 0
+        assert "clamped_channels" in report["warnings"]
+        assert ("negative_pixels" in report["warnings"]) == (report["negative_pixels"] > 0)
+        # No absolute scale in these files: no verdict without calibration.
+        assert report["verdict"] == "needs_calibration"
 
 
 @pytest.mark.parametrize("name", ["sunrise", "city"])
