@@ -291,7 +291,11 @@ typedef struct sunlit_extraction sunlit_extraction;
  * changed pixels only: memory is about half a byte per map pixel during the
  * call and 20 bytes per region pixel after it. Maps that are not 2:1 are
  * accepted (and flagged by sunlit_analyze); maps narrower than 4 or shorter
- * than 2 pixels are refused with SUNLIT_ERROR_INVALID_ARGUMENT. */
+ * than 2 pixels, and maps with no valid pixel (all NaN, Inf or of negative
+ * luminance), are refused with SUNLIT_ERROR_INVALID_ARGUMENT. Pixels of
+ * negative luminance within R of a seed (a lossy codec's ringing) join its
+ * region: the residual gets the fill there and the source their signed
+ * energy. */
 SUNLIT_API sunlit_status sunlit_detect(const sunlit_image *map,
                                        const sunlit_detect_params *params,
                                        sunlit_extraction **out);
@@ -398,7 +402,10 @@ typedef struct sunlit_analysis {
     double implied_nits_per_unit;
 } sunlit_analysis;
 
-/* Analyse a map and its extraction (from sunlit_detect on the same map). */
+/* Analyse a map and its extraction (from sunlit_detect on the same map).
+ * The sky's illuminance is summed from the residual's own pixels. Fails
+ * with SUNLIT_ERROR_INVALID_ARGUMENT when the map has no valid pixel.
+ * Thread-safe on distinct outputs; reads map and extraction only. */
 SUNLIT_API sunlit_status sunlit_analyze(const sunlit_image *map,
                                         const sunlit_extraction *extraction,
                                         sunlit_analysis *out);
@@ -413,7 +420,9 @@ SUNLIT_API const char *sunlit_warning_text(sunlit_warning warning);
 SUNLIT_API const char *sunlit_verdict_name(sunlit_verdict verdict);
 
 /* Horizontal illuminance (lux) of the upper hemisphere of a map, excluding
- * NaN, Inf and negative pixels: E = sum L cos(theta) dw (paper section 3). */
+ * NaN, Inf and pixels of negative luminance, with the negative channels of
+ * the other pixels clamped to 0 (the rule of docs/detection.md, "Which
+ * pixels count"): E = sum L cos(theta) dw (paper section 3). */
 SUNLIT_API sunlit_status sunlit_image_horizontal_illuminance(const sunlit_image *map,
                                                              double *lux);
 
