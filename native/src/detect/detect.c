@@ -223,9 +223,9 @@ static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
  * centre direction into `region`, every pixel of negative luminance there
  * (the ringing a lossy codec leaves around a bright disc: no light is
  * negative, so it is error of the source's own pixels), and the ring of
- * the valid pixels' neighbours, labelling them `label`. Rows are scanned over the band of elevations the cone can
- * reach; in each row only the columns the cone can reach (all of them when
- * the cone holds a pole). */
+ * their neighbours, labelling them `label`. Rows are scanned over the band
+ * of elevations the cone can reach; in each row only the columns the cone
+ * can reach (all of them when the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
                                  label_map *labels, uint8_t label, int64_t seed, double radius,
                                  double t3, sunlit__region *region)
