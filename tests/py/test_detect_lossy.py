@@ -231,6 +231,22 @@ def test_uncalibrated_map_needs_calibration_and_offers_the_suns(uncalibrated_map
     assert "needs_calibration" in text and "implied_nits_per_unit=" in text
 
 
+def test_extract_writes_lights_at_the_suns_calibration(uncalibrated_map, tmp_path):
+    lights = tmp_path / "lights.json"
+    result = run("extract", uncalibrated_map, "--calibrate-from-sun", "--residual",
+                 tmp_path / "residual.exr", "--lights", lights)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(lights.read_text())
+    assert report["nits_per_unit_source"] == "sun"
+    assert report["nits_per_unit"] == pytest.approx(report["implied_nits_per_unit"], rel=1e-12)
+    sun = report["sources"][0]
+    daylight = native.daylight(sun["elevation_deg"], 0, "clear")
+    assert sun["illuminance_normal"] == pytest.approx(daylight["e_direct_normal_lx"], rel=1e-9)
+    # A plausible sun's lamp keeps its own colour and its luminance.
+    assert sun["colour_plausible"] is True and "note" not in sun
+    np.testing.assert_allclose(sun["lamp_rgb"], sun["irradiance_rgb"], rtol=1e-9)
+
+
 def test_calibrate_from_sun_without_a_sun_says_so(tmp_path):
     path = tmp_path / "overcast.exr"
     native.Image.from_array(np.ones((64, 128, 3), np.float32)).write_exr(path)
