@@ -247,8 +247,9 @@ typedef struct sunlit_source {
      * less than 1e4 times the sky around it (a real sun is 4e4-1e5 times
      * its sky). Its energy is then a lower bound. */
     int clipped;
-    /* Fields appended after the first release (callers compiled against the
-     * older, shorter struct keep working through sunlit_extraction_source). */
+    /* Fields appended after the first release. Result structs are copied
+     * whole, so a caller must be compiled against this header (the struct
+     * size field that lets older callers keep working is not there yet). */
     /* Angular radius of what casts the shadow, degrees: the sun's true
      * 0.2666 deg when the source is the sun (is_sun), otherwise the radius of
      * the source's measured core, the disc with the solid angle of the
