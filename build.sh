@@ -21,7 +21,7 @@ PYTHON=/usr/bin/python3
 
 PACKAGES=(
   build-essential cmake pkg-config
-  libopenimageio-dev openimageio-tools
+  libopenimageio-dev openimageio-tools python3-openimageio
   libcjson-dev
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib

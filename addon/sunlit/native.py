@@ -126,6 +126,18 @@ class _Analysis(ctypes.Structure):
                 ("warnings", ctypes.c_uint)]
 
 
+class _ImageFileInfo(ctypes.Structure):
+    _fields_ = [("size", ctypes.c_size_t),
+                ("display_x", _c_int), ("display_y", _c_int),
+                ("display_width", _c_int), ("display_height", _c_int),
+                ("data_x", _c_int), ("data_y", _c_int),
+                ("data_width", _c_int), ("data_height", _c_int),
+                ("partial_data_window", _c_int),
+                ("uncovered_pixels", _c_int64), ("dropped_pixels", _c_int64),
+                ("low_dynamic_range", _c_int), ("decoded_to_linear", _c_int),
+                ("bits_per_channel", _c_int)]
+
+
 _DECLARATIONS = {
     # core
     "sunlit_version_number": (ctypes.c_uint, []),
@@ -145,6 +157,9 @@ _DECLARATIONS = {
                                                ctypes.POINTER(_c_int)]),
     "sunlit_image_set_nits_per_unit": (_c_int, [_c_void_p, _c_double]),
     "sunlit_image_write_exr": (_c_int, [_c_void_p, _c_char_p]),
+    "sunlit_image_file_info_init": (None, [ctypes.POINTER(_ImageFileInfo)]),
+    "sunlit_image_get_file_info": (_c_int, [_c_void_p,
+                                            ctypes.POINTER(_ImageFileInfo)]),
     "sunlit_image_horizontal_illuminance": (_c_int, [_c_void_p, _c_double_p]),
     "sunlit_equirect_direction": (None, [_c_double, _c_double, _c_double * 3]),
     "sunlit_equirect_uv": (None, [_c_double * 3, _c_double_p, _c_double_p]),
@@ -391,6 +406,21 @@ class Image(_Handle):
         library().sunlit_image_nits_per_unit(self._handle, ctypes.byref(source))
         return NITS_SOURCES.get(source.value, "unknown")
 
+    @property
+    def file_info(self):
+        """How the file became this image: display and data windows, black
+        (uncovered) and dropped pixels, low dynamic range and decoding."""
+        info = _ImageFileInfo()
+        library().sunlit_image_file_info_init(ctypes.byref(info))
+        _check(library().sunlit_image_get_file_info(self._handle,
+                                                    ctypes.byref(info)))
+        result = {name: getattr(info, name) for name, _ in info._fields_
+                  if name != "size"}
+        for flag in ("partial_data_window", "low_dynamic_range",
+                     "decoded_to_linear"):
+            result[flag] = bool(result[flag])
+        return result
+
     def write_exr(self, path):
         _check(library().sunlit_image_write_exr(self._handle,
                                                 _path_bytes(path)))
@@ -534,7 +564,7 @@ def detect(image, **overrides):
     return Extraction(handle.value, image)
 
 
-_WARNING_BITS = [1 << i for i in range(8)]
+_WARNING_BITS = [1 << i for i in range(32)]
 
 
 def analyze(image, extraction):

@@ -104,15 +104,55 @@ typedef enum sunlit_nits_source {
     SUNLIT_NITS_CALLER = 2    /* set by sunlit_image_set_nits_per_unit() */
 } sunlit_nits_source;
 
-/* Read any format OpenImageIO reads (.exr, .hdr, .tif, .pfm, ...) as linear
- * float RGB: grey images are replicated, alpha and extra channels dropped.
- * nits_per_unit is taken from the file's metadata when present (OpenEXR
- * whiteLuminance; Radiance EXPOSURE, whose pixels are divided by it, so
- * nits_per_unit = 179 / EXPOSURE with Radiance's 179 lm/W efficacy).
+/* Read any format OpenImageIO reads (.exr, .hdr, .tif, .pfm, .png, .jpg, ...)
+ * as linear float RGB: grey images are replicated, alpha and extra channels
+ * dropped.
+ *   - The image is the file's DISPLAY window (OpenEXR displayWindow; other
+ *     formats have one window): pixels of the data window outside it are
+ *     dropped, display pixels the data window does not cover are black, and
+ *     sunlit_image_get_file_info() reports both.
+ *   - 8-bit files and files OpenImageIO marks sRGB-encoded (oiio:ColorSpace
+ *     "sRGB": PNG and JPEG by default) are decoded to linear with the
+ *     IEC 61966-2-1 sRGB EOTF (a "GammaCorrectedX" colour space with
+ *     v^X), and flagged as low dynamic range.
+ *   - nits_per_unit is taken from the file's metadata when present: OpenEXR
+ *     whiteLuminance; for a Radiance .hdr the format's own unit, radiance in
+ *     W/(sr m^2) times EXPOSURE (1 when the header has no EXPOSURE line, the
+ *     Radiance file format's default), so nits_per_unit = 179 / EXPOSURE with
+ *     Radiance's 179 lm/W efficacy; a .hdr with EXPOSURE=1 and one without
+ *     are the same picture and get the same scale (SUNLIT_NITS_FILE).
+ * Memory: the pixels are read straight into the image (RGB float files) or
+ * through strips of at most 16 MiB, never through a full-size copy.
  * *out receives a new image the caller destroys. Pixel values are kept as
  * read, NaN, Inf and negative values included: the analyses count them and
- * keep them out of every sum. */
+ * keep them out of every sum. Thread-safe (distinct paths or not). */
 SUNLIT_API sunlit_status sunlit_image_load(const char *path, sunlit_image **out);
+
+/* How a loaded file was turned into the image (plain data; start with
+ * sunlit_image_file_info_init). All windows are in the file's pixel
+ * coordinates (OpenEXR's, y down); an image not loaded from a file reports
+ * both windows as 0, 0, width, height and no flags. */
+typedef struct sunlit_image_file_info {
+    size_t size; /* sizeof(sunlit_image_file_info), set by _init */
+    int display_x, display_y, display_width, display_height; /* = the image */
+    int data_x, data_y, data_width, data_height;             /* what the file holds */
+    /* 1 when the data window is not the display window: the analysis warns
+     * with SUNLIT_WARN_PARTIAL_DATA_WINDOW. */
+    int partial_data_window;
+    int64_t uncovered_pixels; /* display pixels with no data: set to black */
+    int64_t dropped_pixels;   /* data pixels outside the display window */
+    /* 1 for an 8-bit file or one whose values are display-encoded (sRGB or
+     * gamma): decoded to linear, but its range is that of a display picture,
+     * not of the scene (SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE). */
+    int low_dynamic_range;
+    int decoded_to_linear; /* 1: the sRGB EOTF (or the gamma) was applied */
+    int bits_per_channel;  /* of the file's pixel type: 8, 16, 32, ...; 32 if not a file */
+} sunlit_image_file_info;
+
+SUNLIT_API void sunlit_image_file_info_init(sunlit_image_file_info *info);
+/* Fill *info (its size field must be set by _init). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_image_get_file_info(const sunlit_image *image,
+                                                    sunlit_image_file_info *info);
 
 /* A new width x height image. rgb, if not NULL, holds width*height*3 floats
  * in row-major order, top row first, and is copied; otherwise the image is
@@ -333,7 +373,10 @@ typedef enum sunlit_warning {
     SUNLIT_WARN_NO_SOURCE = 1 << 4,         /* nothing bright enough was found */
     SUNLIT_WARN_LOW_DYNAMIC_RANGE = 1 << 5, /* below the paper's ranges */
     SUNLIT_WARN_NITS_ASSUMED = 1 << 6,      /* nits_per_unit defaulted to 1 */
-    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7 /* sun:sky ratio below 1 */
+    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7, /* sun:sky ratio below 1 */
+    /* bits 8, 9 and 12-15: detection */
+    SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE = 1 << 10, /* 8-bit or sRGB file, see file info */
+    SUNLIT_WARN_PARTIAL_DATA_WINDOW = 1 << 11     /* data window != display window */
 } sunlit_warning;
 
 /* The paper's verdict from the floored dynamic range (section 3). */

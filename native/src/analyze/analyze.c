@@ -14,6 +14,19 @@
 static const double visible_sun_range = 1e6;
 static const double partly_cloudy_range = 1e5;
 
+/* What the file itself says about the map (how it was read, see
+ * sunlit_image_get_file_info): a display picture, or a data window that is
+ * not the whole panorama. */
+static unsigned file_warnings(const sunlit_image *map)
+{
+    unsigned warnings = 0;
+    if (map->file.low_dynamic_range)
+        warnings |= SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE;
+    if (map->file.partial_data_window)
+        warnings |= SUNLIT_WARN_PARTIAL_DATA_WINDOW;
+    return warnings;
+}
+
 sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *extraction,
                              sunlit_analysis *out)
 {
@@ -97,6 +110,7 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
         a.warnings |= SUNLIT_WARN_NITS_ASSUMED;
     if (extraction->source_count > 0 && a.sun_sky_ratio < 1.0)
         a.warnings |= SUNLIT_WARN_SUN_UNDERESTIMATED;
+    a.warnings |= file_warnings(map);
     *out = a;
     return SUNLIT_OK;
 }
@@ -120,6 +134,12 @@ const char *sunlit_warning_text(sunlit_warning warning)
         return "no absolute scale in the file: 1 cd/m^2 per unit was assumed";
     case SUNLIT_WARN_SUN_UNDERESTIMATED:
         return "the sources give less light than the sky: the sun is likely underestimated";
+    case SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE:
+        return "an 8-bit or sRGB-encoded file: decoded to linear, but a display picture clips "
+               "the sun and sky, so its range and energy are lower bounds";
+    case SUNLIT_WARN_PARTIAL_DATA_WINDOW:
+        return "the file's data window is not its display window: the panorama was read in its "
+               "display window, black where there was no data, cropped where data overhung";
     }
     return "unknown warning";
 }
@@ -135,6 +155,8 @@ const char *sunlit_warning_name(sunlit_warning warning)
     case SUNLIT_WARN_LOW_DYNAMIC_RANGE: return "low_dynamic_range";
     case SUNLIT_WARN_NITS_ASSUMED: return "nits_assumed";
     case SUNLIT_WARN_SUN_UNDERESTIMATED: return "sun_underestimated";
+    case SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE: return "ldr_file";
+    case SUNLIT_WARN_PARTIAL_DATA_WINDOW: return "partial_data_window";
     }
     return "unknown";
 }

@@ -25,6 +25,9 @@ sunlit_status sunlit__image_new(int width, int height, sunlit_image **out)
     image->height = height;
     image->nits_per_unit = 1.0;
     image->nits_source = SUNLIT_NITS_DEFAULT;
+    sunlit_image_file_info_init(&image->file);
+    image->file.display_width = image->file.data_width = width;
+    image->file.display_height = image->file.data_height = height;
     *out = image;
     return SUNLIT_OK;
 }
@@ -56,6 +59,7 @@ sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_image **out)
         return status;
     image->nits_per_unit = src->nits_per_unit;
     image->nits_source = src->nits_source;
+    image->file = src->file;
     *out = image;
     return SUNLIT_OK;
 }
@@ -110,5 +114,32 @@ sunlit_status sunlit_image_set_nits_per_unit(sunlit_image *image, double nits_pe
                             "nits_per_unit %g: must be finite and greater than 0", nits_per_unit);
     image->nits_per_unit = nits_per_unit;
     image->nits_source = SUNLIT_NITS_CALLER;
+    return SUNLIT_OK;
+}
+
+void sunlit_image_file_info_init(sunlit_image_file_info *info)
+{
+    if (!info)
+        return;
+    memset(info, 0, sizeof *info);
+    info->size = sizeof *info;
+    info->bits_per_channel = 32;
+}
+
+sunlit_status sunlit_image_get_file_info(const sunlit_image *image, sunlit_image_file_info *info)
+{
+    if (!image || !info)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_image_get_file_info: NULL argument");
+    /* Embree's byteSize idiom: a caller compiled against an older, shorter
+     * struct gets the fields it knows. */
+    size_t size = info->size;
+    if (size < sizeof info->size || size > sizeof *info)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_image_get_file_info: info.size is %zu, expected at most "
+                            "%zu (call sunlit_image_file_info_init first)",
+                            size, sizeof *info);
+    memcpy(info, &image->file, size);
+    info->size = size;
     return SUNLIT_OK;
 }

@@ -18,6 +18,9 @@ struct sunlit_image {
     float *rgb; /* width * height * 3, row-major, top row first; owned */
     double nits_per_unit;
     sunlit_nits_source nits_source;
+    /* How the file became this image (sunlit_image_get_file_info); for an
+     * image not read from a file, both windows are the image itself. */
+    sunlit_image_file_info file;
 };
 
 /* Allocate an uninitialised image handle with pixel storage. */

@@ -7,7 +7,11 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -37,6 +41,115 @@ std::string one_line(std::string text)
     return text;
 }
 
+/* IEC 61966-2-1 (sRGB) electro-optical transfer function: the encoded value
+ * v in [0, 1] to linear light. */
+inline float srgb_to_linear(float v)
+{
+    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+/* How the file's values are encoded: 0 linear, else the EOTF to apply. */
+enum class encoding { linear, srgb, gamma };
+
+/* OpenImageIO names the colour space in oiio:ColorSpace: "sRGB" for PNG and
+ * JPEG without other information, "GammaCorrectedX" (with oiio:Gamma) for a
+ * PNG gAMA chunk, "Linear"/"linear" for float formats. An 8-bit file that
+ * says nothing is display-referred by convention (sRGB). */
+encoding file_encoding(const ImageSpec &spec, float *gamma)
+{
+    std::string space = spec.get_string_attribute("oiio:ColorSpace");
+    std::string lower;
+    for (char c : space)
+        lower += char(std::tolower(static_cast<unsigned char>(c)));
+    if (lower.find("srgb") != std::string::npos)
+        return encoding::srgb;
+    if (lower.rfind("gammacorrected", 0) == 0) {
+        *gamma = spec.get_float_attribute("oiio:Gamma", 0.0f);
+        if (!(std::isfinite(*gamma) && *gamma > 0.0f))
+            *gamma = float(std::atof(lower.c_str() + 14));
+        if (std::isfinite(*gamma) && *gamma > 0.0f && *gamma != 1.0f)
+            return encoding::gamma;
+        return encoding::linear;
+    }
+    bool eight_bit = spec.format.basetype == TypeDesc::UINT8 ||
+                     spec.format.basetype == TypeDesc::INT8;
+    if (eight_bit && lower.find("linear") == std::string::npos)
+        return encoding::srgb;
+    return encoding::linear;
+}
+
+/* Decode display-encoded values of n floats in place. */
+void decode_to_linear(float *values, size_t n, encoding how, float gamma)
+{
+    if (how == encoding::srgb) {
+        for (size_t i = 0; i < n; ++i)
+            values[i] = srgb_to_linear(values[i]);
+    } else if (how == encoding::gamma) {
+        for (size_t i = 0; i < n; ++i)
+            values[i] = values[i] > 0.0f ? std::pow(values[i], gamma) : values[i];
+    }
+}
+
+/* Grey (1 or 2 channels: Y or Y + alpha) read into channel 0 of each RGB
+ * triple is replicated into the other two. */
+void replicate_grey(float *rgb, size_t pixels)
+{
+    for (size_t i = 0; i < pixels; ++i)
+        rgb[3 * i + 1] = rgb[3 * i + 2] = rgb[3 * i];
+}
+
+std::string read_error(ImageInput &input)
+{
+    std::string why = one_line(input.geterror());
+    return why.empty() ? std::string("read failed") : why;
+}
+
+/* Read rows [y0, y1) of the data window (file coordinates) through a strip
+ * buffer, copying the part inside the display window into the image. Used
+ * when the two windows differ; costs at most one strip of memory. */
+sunlit_status read_through_strips(const char *path, ImageInput &input, const ImageSpec &spec,
+                                  int read_channels, int x0, int x1, int y0, int y1,
+                                  sunlit_image *image)
+{
+    const size_t row_floats = size_t(spec.width) * size_t(read_channels);
+    const size_t strip_bytes = size_t(16) << 20;
+    int rows = int(std::max<size_t>(1, strip_bytes / (row_floats * sizeof(float))));
+    /* Tiled files read fastest by whole rows of tiles (OpenImageIO reads the
+     * tiles a strip touches either way). */
+    if (spec.tile_height > 0)
+        rows = std::max(spec.tile_height, rows / spec.tile_height * spec.tile_height);
+    std::vector<float> strip(row_floats * size_t(rows));
+    const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
+    /* Tiles are read whole: a tiled strip starts on a tile row and may end
+     * at the data window's bottom edge. (OpenImageIO 2.4's read_scanlines
+     * divides by zero on tiled files.) */
+    int first = tiled ? spec.y + (y0 - spec.y) / spec.tile_height * spec.tile_height : y0;
+    for (int top = first; top < y1;) {
+        int bottom = std::min(top + rows, tiled ? spec.y + spec.height : y1);
+        bool ok = tiled ? input.read_tiles(0, 0, spec.x, spec.x + spec.width, top, bottom, 0, 1,
+                                           0, read_channels, TypeDesc::FLOAT, strip.data())
+                        : input.read_scanlines(0, 0, top, bottom, 0, 0, read_channels,
+                                               TypeDesc::FLOAT, strip.data());
+        if (!ok) {
+            return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)",
+                                path, read_error(input).c_str());
+        }
+        for (int y = std::max(top, y0); y < std::min(bottom, y1); ++y) {
+            const float *s = strip.data() + size_t(y - top) * row_floats +
+                             size_t(x0 - spec.x) * size_t(read_channels);
+            float *d = image->rgb + (size_t(y - spec.full_y) * size_t(image->width) +
+                                     size_t(x0 - spec.full_x)) * 3;
+            for (int x = x0; x < x1; ++x, s += read_channels, d += 3) {
+                d[0] = s[0];
+                d[1] = read_channels > 1 ? s[1] : s[0];
+                d[2] = read_channels > 2 ? s[2] : s[0];
+            }
+        }
+        top = bottom;
+    }
+    return SUNLIT_OK;
+}
+
 sunlit_status load(const char *path, sunlit_image **out)
 {
     struct stat st;
@@ -53,7 +166,7 @@ sunlit_status load(const char *path, sunlit_image **out)
         return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: not an image OpenImageIO can read (%s)",
                             path, why.empty() ? "unknown format" : why.c_str());
     }
-    const ImageSpec &spec = input->spec();
+    ImageSpec spec = input->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
         return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: image of %d x %d pixels, %d channels", path,
                             spec.width, spec.height, spec.nchannels);
@@ -61,50 +174,93 @@ sunlit_status load(const char *path, sunlit_image **out)
     if (spec.depth > 1)
         return sunlit__fail(SUNLIT_ERROR_UNSUPPORTED, "%s: volume images (depth %d) are not maps",
                             path, spec.depth);
-
-    const int channels = spec.nchannels;
-    const size_t pixels = size_t(spec.width) * size_t(spec.height);
-    float *scratch = static_cast<float *>(
-        sunlit__alloc_array(pixels, sizeof(float) * size_t(channels), path));
-    if (!scratch)
-        return SUNLIT_ERROR_OUT_OF_MEMORY;
-    bool ok = input->read_image(0, 0, 0, channels, TypeDesc::FLOAT, scratch);
-    if (!ok) {
-        std::string why = one_line(input->geterror());
-        std::free(scratch);
-        return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)", path,
-                            why.empty() ? "read failed" : why.c_str());
+    /* The display window is the picture (OpenEXR: displayWindow; formats
+     * without one report it equal to the data window). */
+    if (spec.full_width <= 0 || spec.full_height <= 0) {
+        spec.full_x = spec.x;
+        spec.full_y = spec.y;
+        spec.full_width = spec.width;
+        spec.full_height = spec.height;
     }
+    /* Grey maps (Y, or Y and alpha) are replicated; of 3 channels or more,
+     * the first three are R, G, B (OpenImageIO orders R, G, B, A first). */
+    const int read_channels = spec.nchannels >= 3 ? 3 : 1;
 
     sunlit_image *image = nullptr;
-    sunlit_status status = sunlit__image_new(spec.width, spec.height, &image);
-    if (status != SUNLIT_OK) {
-        std::free(scratch);
+    sunlit_status status = sunlit__image_new(spec.full_width, spec.full_height, &image);
+    if (status != SUNLIT_OK)
         return status;
-    }
-    /* Grey maps are replicated; of more than 3 channels, the first three are
-     * taken as R, G, B (OpenImageIO orders R, G, B, A first). */
-    for (size_t i = 0; i < pixels; ++i) {
-        const float *s = scratch + i * size_t(channels);
-        float *d = image->rgb + i * 3;
-        if (channels < 3) {
-            d[0] = d[1] = d[2] = s[0];
-        } else {
-            d[0] = s[0];
-            d[1] = s[1];
-            d[2] = s[2];
+    sunlit_image_file_info &info = image->file;
+    info.display_x = spec.full_x;
+    info.display_y = spec.full_y;
+    info.data_x = spec.x;
+    info.data_y = spec.y;
+    info.data_width = spec.width;
+    info.data_height = spec.height;
+    info.bits_per_channel = int(spec.format.size() * 8);
+
+    const size_t pixels = size_t(image->width) * size_t(image->height);
+    const bool same_window = spec.x == spec.full_x && spec.y == spec.full_y &&
+                             spec.width == spec.full_width && spec.height == spec.full_height;
+    if (same_window) {
+        /* Straight into the image: no scratch copy of the map (OpenImageIO
+         * converts through its own chunks of scanlines). */
+        const OIIO::stride_t xstride = 3 * sizeof(float);
+        if (!input->read_image(0, 0, 0, read_channels, TypeDesc::FLOAT, image->rgb, xstride)) {
+            sunlit_status failed = sunlit__fail(
+                SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)", path,
+                read_error(*input).c_str());
+            sunlit_image_destroy(image);
+            return failed;
         }
+        if (read_channels == 1)
+            replicate_grey(image->rgb, pixels);
+    } else {
+        /* Black where the data window does not reach; the part of it
+         * inside the display window is read through strips. */
+        std::memset(image->rgb, 0, pixels * 3 * sizeof(float));
+        int x0 = std::max(spec.x, spec.full_x);
+        int x1 = std::min(spec.x + spec.width, spec.full_x + spec.full_width);
+        int y0 = std::max(spec.y, spec.full_y);
+        int y1 = std::min(spec.y + spec.height, spec.full_y + spec.full_height);
+        int64_t covered = 0;
+        if (x0 < x1 && y0 < y1) {
+            covered = int64_t(x1 - x0) * int64_t(y1 - y0);
+            status = read_through_strips(path, *input, spec, read_channels, x0, x1, y0, y1, image);
+            if (status != SUNLIT_OK) {
+                sunlit_image_destroy(image);
+                return status;
+            }
+        }
+        info.partial_data_window = 1;
+        info.uncovered_pixels = int64_t(pixels) - covered;
+        info.dropped_pixels = int64_t(spec.width) * int64_t(spec.height) - covered;
     }
-    std::free(scratch);
+
+    float gamma = 1.0f;
+    encoding how = file_encoding(spec, &gamma);
+    bool integer = !(spec.format.basetype == TypeDesc::FLOAT ||
+                     spec.format.basetype == TypeDesc::HALF ||
+                     spec.format.basetype == TypeDesc::DOUBLE);
+    bool eight_bit = integer && spec.format.size() == 1;
+    if (how != encoding::linear) {
+        decode_to_linear(image->rgb, pixels * 3, how, gamma);
+        info.decoded_to_linear = 1;
+    }
+    info.low_dynamic_range = how != encoding::linear || eight_bit;
 
     float white = spec.get_float_attribute("whiteLuminance", 0.0f);
-    float exposure = spec.get_float_attribute("hdr:exposure", 0.0f);
     if (std::isfinite(white) && white > 0.0f) {
         image->nits_per_unit = white;
         image->nits_source = SUNLIT_NITS_FILE;
-    } else if (std::isfinite(exposure) && exposure > 0.0f) {
-        /* Radiance EXPOSURE: pixels were multiplied by it, so one pixel unit is
-         * 1 / EXPOSURE Radiance watts, i.e. 179 / EXPOSURE cd/m^2. */
+    } else if (!std::strcmp(input->format_name(), "hdr")) {
+        /* Radiance pixels are radiance in W/(sr m^2) multiplied by EXPOSURE,
+         * which is 1 when the header has no EXPOSURE line (the Radiance file
+         * format), so one unit is 179 / EXPOSURE cd/m^2 (Radiance's 179 lm/W
+         * efficacy): with or without the line, EXPOSURE=1 is one picture. */
+        float exposure = spec.get_float_attribute("hdr:exposure", 1.0f);
+        if (!(std::isfinite(exposure) && exposure > 0.0f))
+            exposure = 1.0f;
         image->nits_per_unit = kRadianceEfficacy / exposure;
         image->nits_source = SUNLIT_NITS_FILE;
     }
