@@ -386,6 +386,9 @@ static int run_bake(int argc, char **argv)
         fprintf(stderr, "sunlit brdf bake: --resolution %d, expected 2..256\n", resolution);
         return 2;
     }
+    int refused = cli_check_output("brdf bake", NULL, NULL, "-o", output);
+    if (refused)
+        return refused;
     sunlit_brdf *b = NULL;
     sunlit_status status = sunlit_brdf_bake(&p, resolution, resolution, resolution, &b);
     if (status == SUNLIT_OK)
@@ -431,7 +434,10 @@ static int parse_in_out(const char *command, int argc, char **argv, const char *
                 *resolution);
         return 2;
     }
-    return 0;
+    /* The output is written in one atomic step; it must not be the input. */
+    char name[32];
+    snprintf(name, sizeof name, "brdf %s", command);
+    return cli_check_output(name, "FILE", *input, "-o", *output);
 }
 
 static int run_convert(int argc, char **argv)

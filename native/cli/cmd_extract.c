@@ -67,6 +67,16 @@ int sunlit_cmd_extract(int argc, char **argv)
         help(stderr);
         return 2;
     }
+    /* Before any work: no output may be the input or another output. */
+    cli_outputs outputs;
+    cli_outputs_init(&outputs, "extract");
+    cli_outputs_input(&outputs, "FILE", input);
+    cli_outputs_add(&outputs, "--residual", residual_path);
+    cli_outputs_add(&outputs, "--lights", lights_path);
+    cli_outputs_add(&outputs, "--overlay", overlay_path);
+    int refused = cli_outputs_check(&outputs);
+    if (refused)
+        return refused;
 
     sunlit_image *map = NULL;
     sunlit_extraction *ex = NULL;
@@ -87,24 +97,37 @@ int sunlit_cmd_extract(int argc, char **argv)
     cJSON_Delete(lights);
 
     /* The map is not needed after the overlay: it becomes the residual in
-     * place, so the command never holds two full-size maps. */
+     * place, so the command never holds two full-size maps. Every output is
+     * staged beside its destination and they replace their destinations
+     * together, so a failure leaves all of them as they were. */
     sunlit_status status = SUNLIT_OK;
     if (overlay_path) {
-        status = sunlit_extraction_write_overlay(ex, map, overlay_path);
+        status = sunlit_extraction_write_overlay(ex, map,
+                                                 cli_outputs_staging(&outputs, overlay_path));
+        if (status != SUNLIT_OK) {
+            cli_outputs_report_failure(&outputs, overlay_path, status);
+            failed = 1;
+        }
+    }
+    if (!failed) {
+        status = sunlit_extraction_apply(ex, map);
         if (status != SUNLIT_OK) {
             cli_report_failure("extract", status);
             failed = 1;
         }
     }
-    if (!failed)
-        status = sunlit_extraction_apply(ex, map);
-    if (!failed && status == SUNLIT_OK)
-        status = sunlit_image_write_exr(map, residual_path);
-    if (!failed && status != SUNLIT_OK) {
-        cli_report_failure("extract", status);
-        failed = 1;
+    if (!failed) {
+        status = sunlit_image_write_exr(map, cli_outputs_staging(&outputs, residual_path));
+        if (status != SUNLIT_OK) {
+            cli_outputs_report_failure(&outputs, residual_path, status);
+            failed = 1;
+        }
     }
-    if (!failed && (!text || cli_write_text_atomic("extract", lights_path, text)))
+    if (!failed && (!text || cli_outputs_write_text(&outputs, lights_path, text)))
+        failed = 1;
+    if (failed)
+        cli_outputs_abort(&outputs);
+    else if (cli_outputs_commit(&outputs))
         failed = 1;
     if (!failed)
         printf("%s: %d source(s), residual %s, lights %s%s%s\n", input,

@@ -136,6 +136,10 @@ int sunlit_cmd_sky(int argc, char **argv)
         help(stderr);
         return 2;
     }
+    /* Before the render: an output that cannot be written is known now. */
+    int refused = cli_check_output("sky", NULL, NULL, "-o", output);
+    if (refused)
+        return refused;
     if (!strcmp(condition_text, "clear"))
         params.condition = SUNLIT_SKY_CLEAR;
     else if (!strcmp(condition_text, "partly") || !strcmp(condition_text, "partly_cloudy"))

@@ -1,0 +1,144 @@
+"""Commands that write files: an output that is an input or another output
+is refused before any work (same path, another spelling, a symbolic or a
+hard link), and a command with several outputs writes all of them or none,
+never damaging a file already there."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "addon"))
+from sunlit import native  # noqa: E402
+
+CLI = os.environ.get("SUNLIT_CLI") or os.path.join(
+    os.path.dirname(__file__), "..", "..", "build", "sunlit")
+
+
+def run(*args, cwd=None):
+    return subprocess.run([CLI, *map(str, args)], capture_output=True, text=True,
+                          timeout=120, cwd=cwd)
+
+
+@pytest.fixture
+def folder(tmp_path):
+    """A 256 x 128 sky of 1 with a 2 x 2 sun of 1e5, as in.exr."""
+    rgb = np.ones((128, 256, 3), np.float32)
+    rgb[42:44, 60:62] = 1e5
+    native.Image.from_array(rgb).write_exr(tmp_path / "in.exr")
+    return tmp_path
+
+
+def snapshot(folder):
+    return {name: (folder / name).read_bytes() for name in sorted(os.listdir(folder))
+            if (folder / name).is_file()}
+
+
+def test_residual_over_the_input_is_refused(folder):
+    before = snapshot(folder)
+    result = run("extract", "in.exr", "--residual", "in.exr", "--lights", "l.json",
+                 cwd=folder)
+    assert result.returncode == 2
+    assert "--residual in.exr is the input" in result.stderr
+    assert snapshot(folder) == before  # the input intact, nothing written
+
+
+@pytest.mark.parametrize("spelling", ["./in.exr", "sub/../in.exr", "{folder}/in.exr"])
+def test_another_spelling_of_the_input_is_refused(folder, spelling):
+    (folder / "sub").mkdir()
+    before = snapshot(folder)
+    result = run("extract", "in.exr", "--residual", spelling.format(folder=folder),
+                 "--lights", "l.json", cwd=folder)
+    assert result.returncode == 2, result.stderr
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("kind", ["symbolic", "hard"])
+def test_a_link_to_the_input_is_refused(folder, kind):
+    if kind == "symbolic":
+        os.symlink("in.exr", folder / "link.exr")  # relative to its folder
+    else:
+        os.link(folder / "in.exr", folder / "link.exr")
+    before = snapshot(folder)
+    result = run("extract", "in.exr", "--residual", "link.exr", "--lights", "l.json",
+                 cwd=folder)
+    assert result.returncode == 2
+    assert "is the input" in result.stderr
+    assert snapshot(folder) == before
+
+
+def test_two_outputs_on_one_file_are_refused(folder):
+    result = run("extract", "in.exr", "--residual", "x", "--lights", "x", cwd=folder)
+    assert result.returncode == 2
+    assert "same file" in result.stderr
+    assert not (folder / "x").exists()
+    result = run("extract", "in.exr", "--residual", "r.exr", "--lights", "l.json",
+                 "--overlay", "./r.exr", cwd=folder)
+    assert result.returncode == 2
+    assert not (folder / "r.exr").exists()
+
+
+def test_failing_lights_leaves_no_residual(folder):
+    # A lights name no file system takes: today the residual is written
+    # first and stays.
+    lights = "l" * 300 + ".json"
+    result = run("extract", "in.exr", "--residual", "r.exr", "--lights", lights, cwd=folder)
+    assert result.returncode != 0
+    assert sorted(os.listdir(folder)) == ["in.exr"]
+
+
+def test_failing_residual_leaves_no_overlay_and_keeps_old_files(folder):
+    # The overlay is written before the residual, whose format is unknown.
+    (folder / "o.png").write_bytes(b"old overlay")
+    (folder / "l.json").write_text("old lights")
+    before = snapshot(folder)
+    result = run("extract", "in.exr", "--residual", "r.unknown-format", "--lights", "l.json",
+                 "--overlay", "o.png", cwd=folder)
+    assert result.returncode == 1
+    assert "r.unknown-format" in result.stderr
+    assert ".part" not in result.stderr  # the user's name, not the temporary's
+    assert snapshot(folder) == before  # nothing new, nothing damaged, no temporaries
+
+
+def test_failing_overlay_leaves_nothing(folder):
+    (folder / "r.exr").write_bytes(b"old residual")
+    before = snapshot(folder)
+    result = run("extract", "in.exr", "--residual", "r.exr", "--lights", "l.json",
+                 "--overlay", "o.unknown-format", cwd=folder)
+    assert result.returncode == 1
+    assert snapshot(folder) == before
+
+
+def test_success_replaces_every_output_and_leaves_no_temporary(folder):
+    for name in ("r.exr", "l.json", "o.png"):
+        (folder / name).write_bytes(b"old")
+    result = run("extract", "in.exr", "--residual", "r.exr", "--lights", "l.json",
+                 "--overlay", "o.png", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    assert sorted(os.listdir(folder)) == ["in.exr", "l.json", "o.png", "r.exr"]
+    assert native.Image.load(folder / "r.exr").width == 256
+    assert (folder / "l.json").read_text().startswith("{")
+    assert (folder / "o.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_output_folder_that_does_not_exist_fails_before_any_work(folder):
+    result = run("extract", "in.exr", "--residual", "r.exr", "--lights", "no/l.json",
+                 cwd=folder)
+    assert result.returncode == 1
+    assert "no/l.json" in result.stderr
+    assert sorted(os.listdir(folder)) == ["in.exr"]
+    result = run("sky", "--sun-elevation", "30", "--sun-azimuth", "180", "-o", "no/sky.exr",
+                 cwd=folder)
+    assert result.returncode == 1 and "no/sky.exr" in result.stderr
+
+
+def test_brdf_output_over_its_input_is_refused(folder):
+    assert run("brdf", "bake", "lambert", "-o", "b.ddr", cwd=folder).returncode == 0
+    before = snapshot(folder)
+    for sub in ("convert", "plot"):
+        result = run("brdf", sub, "b.ddr", "-o", "./b.ddr", cwd=folder)
+        assert result.returncode == 2, (sub, result.stderr)
+        assert "is the input" in result.stderr
+    assert snapshot(folder) == before
