@@ -104,6 +104,44 @@ std::string read_error(ImageInput &input)
     return why.empty() ? std::string("read failed") : why;
 }
 
+/* Rows per strip for a file `width` pixels wide: about 24 MiB of RGB
+ * float, a multiple of 256 rows, which is a multiple of every OpenEXR
+ * compression's block of lines (1, 16, 32, 256), so no block is decoded
+ * twice. */
+int strip_rows(const ImageSpec &spec)
+{
+    const size_t row_bytes = size_t(spec.width) * 3 * sizeof(float);
+    size_t rows = (size_t(24) << 20) / row_bytes / 256 * 256;
+    if (spec.tile_height > 0)
+        rows = rows / size_t(spec.tile_height) * size_t(spec.tile_height);
+    return int(std::max<size_t>(rows, 256));
+}
+
+/* The data window, which is the display window, read into the image. */
+sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSpec &spec,
+                              int read_channels, sunlit_image *image)
+{
+    const OIIO::stride_t xstride = 3 * sizeof(float);
+    const OIIO::stride_t ystride = xstride * spec.width;
+    const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
+    const int rows = strip_rows(spec);
+    for (int top = 0; top < spec.height; top += rows) {
+        int bottom = std::min(spec.height, top + rows);
+        float *d = image->rgb + size_t(top) * size_t(spec.width) * 3;
+        /* OpenImageIO 2.4's read_scanlines divides by zero on tiled files. */
+        bool ok = tiled ? input.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + top,
+                                           spec.y + bottom, 0, 1, 0, read_channels,
+                                           TypeDesc::FLOAT, d, xstride, ystride)
+                        : input.read_scanlines(0, 0, spec.y + top, spec.y + bottom, 0, 0,
+                                               read_channels, TypeDesc::FLOAT, d, xstride,
+                                               ystride);
+        if (!ok)
+            return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)",
+                                path, read_error(input).c_str());
+    }
+    return SUNLIT_OK;
+}
+
 /* Read rows [y0, y1) of the data window (file coordinates) through a strip
  * buffer, copying the part inside the display window into the image. Used
  * when the two windows differ; costs at most one strip of memory. */
@@ -203,15 +241,13 @@ sunlit_status load(const char *path, sunlit_image **out)
     const bool same_window = spec.x == spec.full_x && spec.y == spec.full_y &&
                              spec.width == spec.full_width && spec.height == spec.full_height;
     if (same_window) {
-        /* Straight into the image: no scratch copy of the map (OpenImageIO
-         * converts through its own chunks of scanlines). */
-        const OIIO::stride_t xstride = 3 * sizeof(float);
-        if (!input->read_image(0, 0, 0, read_channels, TypeDesc::FLOAT, image->rgb, xstride)) {
-            sunlit_status failed = sunlit__fail(
-                SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)", path,
-                read_error(*input).c_str());
+        /* Straight into the image, a strip of rows at a time: no scratch
+         * copy of the map, and OpenImageIO's own decoding buffers stay the
+         * size of one strip rather than of the whole file. */
+        status = read_into_image(path, *input, spec, read_channels, image);
+        if (status != SUNLIT_OK) {
             sunlit_image_destroy(image);
-            return failed;
+            return status;
         }
         if (read_channels == 1)
             replicate_grey(image->rgb, pixels);
