@@ -23,15 +23,32 @@ static void help(FILE *stream)
 
 static void print_header(void)
 {
-    printf("%-28s %11s %9s %9s %-13s %3s %7s %7s %10s %10s %7s %s\n", "file", "size",
+    printf("%-28s %11s %9s %9s %-13s %3s %7s %7s %10s %10s %8s %s\n", "file", "size",
            "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "E_h src", "E_h sky", "ratio",
            "flags");
 }
 
-static void print_row(const char *path, const sunlit_analysis *a, const sunlit_extraction *ex)
+static const char *base_name(const char *path)
 {
     const char *name = strrchr(path, '/');
-    name = name ? name + 1 : path;
+    return name ? name + 1 : path;
+}
+
+/* A file that failed gets its own row in the table: its name, then the
+ * reason (the library's message without the path it starts with). */
+static void print_error_row(const char *path, const char *message)
+{
+    size_t n = strlen(path);
+    if (!strncmp(message, path, n) && message[n] == ':')
+        message += n + 1;
+    while (*message == ' ')
+        ++message;
+    printf("%-28.28s error: %s\n", base_name(path), message);
+}
+
+static void print_row(const char *path, const sunlit_analysis *a, const sunlit_extraction *ex)
+{
+    const char *name = base_name(path);
     char size[32];
     snprintf(size, sizeof size, "%dx%d", a->width, a->height);
     sunlit_source sun;
@@ -41,7 +58,9 @@ static void print_row(const char *path, const sunlit_analysis *a, const sunlit_e
         snprintf(elevation, sizeof elevation, "%.2f", sun.elevation_deg);
         snprintf(azimuth, sizeof azimuth, "%.2f", sun.azimuth_deg);
     }
-    printf("%-28.28s %11s %9.3g %9.3g %-13s %3d %7s %7s %10.4g %10.4g %7.3f ", name, size,
+    /* Every ratio in %g, so a ratio of 3e4 keeps the column's width as the
+     * dynamic ranges do (at most 8 characters: 1.23e+45). */
+    printf("%-28.28s %11s %9.3g %9.3g %-13s %3d %7s %7s %10.4g %10.4g %8.3g ", name, size,
            a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
            a->source_count, elevation, azimuth, a->sources_illuminance_h, a->sky_illuminance_h,
            a->sun_sky_ratio);
@@ -96,6 +115,9 @@ int sunlit_cmd_analyze(int argc, char **argv)
     }
     if (!json)
         print_header();
+    /* Rows and the messages on stderr stay in order when both streams go
+     * to one terminal or file. */
+    fflush(stdout);
     int failures = 0;
     for (int f = 0; f < file_count; ++f) {
         sunlit_image *map = NULL;
@@ -109,6 +131,8 @@ int sunlit_cmd_analyze(int argc, char **argv)
                 cJSON_AddStringToObject(o, "error", sunlit_last_error());
                 cli_print_json_line(o);
                 cJSON_Delete(o);
+            } else {
+                print_error_row(files[f], sunlit_last_error());
             }
             fflush(stdout);
             continue;

@@ -76,7 +76,11 @@ def test_many_files_one_line_each_and_failures_do_not_stop_the_rest(sunny_map, t
     result = run("analyze", *files)
     assert result.returncode == 1
     rows = [line for line in result.stdout.splitlines()[1:] if line.strip()]
-    assert len(rows) == 2  # the two good files
+    assert len(rows) == 6  # one row per file, in order
+    for row, path in zip(rows, files):
+        assert row.startswith(path.name)
+        assert ("error:" in row) == (path not in (sunny_map,))
+    assert "the file is empty" in rows[1]
     for bad in (empty, text, truncated, missing):
         assert str(bad) in result.stderr
     assert "4 of 6 files failed" in result.stderr
@@ -135,3 +139,31 @@ def test_not_2_to_1_is_a_warning_and_tiny_maps_are_refused(tmp_path):
     result = run("analyze", tiny)
     assert result.returncode == 1
     assert str(tiny) in result.stderr and "too small" in result.stderr
+
+
+def test_failing_file_and_large_ratio_keep_the_table_aligned(sunny_map, tmp_path):
+    # A sun 1e8 x its sky: a sun:sky ratio of about 3e4, which "%7.3f"
+    # printed as 9 characters, pushing the flags out of their column.
+    rgb = np.full((128, 256, 3), 1e-3, np.float32)
+    rgb[42:44, 60:62] = 1e5
+    bright = tmp_path / "bright.exr"
+    native.Image.from_array(rgb).write_exr(bright)
+    empty = tmp_path / "empty.exr"
+    empty.write_bytes(b"")
+    # Both streams into one, as in a terminal or `2>&1 | less`.
+    result = subprocess.run([CLI, "analyze", str(sunny_map), str(empty), str(bright)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            timeout=120)
+    lines = result.stdout.splitlines()
+    header = lines[0]
+    assert header.startswith("file")
+    flags_at = header.index("flags")
+    rows = [line for line in lines[1:] if not line.startswith("sunlit analyze")]
+    assert [row.split()[0] for row in rows] == ["sunny.exr", "empty.exr", "bright.exr"]
+    error_row = rows[1]
+    assert "error: the file is empty" in error_row
+    for row in (rows[0], rows[2]):
+        assert row[flags_at - 1] == " " and row[flags_at] != " ", row
+        assert row[flags_at:].split()[0] == "nits_assumed"
+    ratio = float(rows[2][:flags_at].split()[-1])
+    assert ratio > 1e4
