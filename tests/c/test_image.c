@@ -6,6 +6,7 @@
 #include "check.h"
 #include "synthetic.h"
 
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -182,6 +183,61 @@ static void test_write_and_load(void)
     sunlit_image_destroy(image);
 }
 
+/* A Radiance file with no EXPOSURE line is in the format's own unit, as
+ * one with EXPOSURE=1: the same picture, the same scale. */
+static void test_radiance_without_exposure(void)
+{
+    const char *plain = temp_path("plain.hdr");
+    FILE *f = fopen(plain, "wb");
+    if (f) {
+        fputs("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n", f);
+        for (int i = 0; i < 8; ++i)
+            fputs("\x80\x80\x80\x81", f);
+        fclose(f);
+    }
+    sunlit_image *image = NULL;
+    sunlit_nits_source source;
+    CHECK_OK(sunlit_image_load(plain, &image));
+    if (image) {
+        CHECK_NEAR(sunlit_image_nits_per_unit(image, &source), 179.0, 1e-9);
+        CHECK(source == SUNLIT_NITS_FILE);
+        sunlit_image_destroy(image);
+    }
+}
+
+/* What an image made in memory reports about its "file", and the size
+ * field's checks. */
+static void test_file_info(void)
+{
+    sunlit_image *image = syn_uniform(16, 8, 1.0f);
+    sunlit_image_file_info info;
+    sunlit_image_file_info_init(&info);
+    CHECK(info.size == sizeof info);
+    CHECK_OK(sunlit_image_get_file_info(image, &info));
+    CHECK(info.display_width == 16 && info.display_height == 8);
+    CHECK(info.data_width == 16 && info.data_height == 8);
+    CHECK(!info.partial_data_window && !info.low_dynamic_range && !info.decoded_to_linear);
+    CHECK(info.uncovered_pixels == 0 && info.bits_per_channel == 32);
+    sunlit_image *copy = NULL;
+    CHECK_OK(sunlit_image_clone(image, &copy));
+    sunlit_image_file_info again;
+    sunlit_image_file_info_init(&again);
+    CHECK_OK(sunlit_image_get_file_info(copy, &again));
+    CHECK(memcmp(&again, &info, sizeof info) == 0);
+    /* An older caller's shorter struct gets the fields it knows. */
+    sunlit_image_file_info shorter;
+    memset(&shorter, 0x55, sizeof shorter);
+    shorter.size = offsetof(sunlit_image_file_info, partial_data_window);
+    CHECK_OK(sunlit_image_get_file_info(image, &shorter));
+    CHECK(shorter.data_height == 8);
+    CHECK(shorter.partial_data_window == 0x55555555);
+    info.size = sizeof info + 8;
+    CHECK_STATUS(sunlit_image_get_file_info(image, &info), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_image_get_file_info(NULL, &info), SUNLIT_ERROR_INVALID_ARGUMENT);
+    sunlit_image_destroy(copy);
+    sunlit_image_destroy(image);
+}
+
 static int message_names(const char *path)
 {
     return strstr(sunlit_last_error(), path) != NULL;
@@ -276,6 +332,8 @@ int main(void)
     test_uniform_sky_illuminance();
     test_write_and_load();
     test_bad_files();
+    test_radiance_without_exposure();
+    test_file_info();
     char command[300];
     snprintf(command, sizeof command, "rm -rf %s", folder);
     if (system(command) != 0)
