@@ -121,8 +121,9 @@ typedef enum sunlit_nits_source {
  *     Radiance file format's default), so nits_per_unit = 179 / EXPOSURE with
  *     Radiance's 179 lm/W efficacy; a .hdr with EXPOSURE=1 and one without
  *     are the same picture and get the same scale (SUNLIT_NITS_FILE).
- * Memory: the pixels are read straight into the image (RGB float files) or
- * through strips of at most 16 MiB, never through a full-size copy.
+ * Memory: the pixels are read straight into the image, a strip of rows at a
+ * time (about 24 MiB), or, when the windows differ, through a strip buffer
+ * of about 16 MiB; never through a full-size copy.
  * *out receives a new image the caller destroys. Pixel values are kept as
  * read, NaN, Inf and negative values included: the analyses count them and
  * keep them out of every sum. Thread-safe (distinct paths or not). */

@@ -105,16 +105,19 @@ std::string read_error(ImageInput &input)
 }
 
 /* Rows per strip for a file `width` pixels wide: about 24 MiB of RGB
- * float, a multiple of 256 rows, which is a multiple of every OpenEXR
- * compression's block of lines (1, 16, 32, 256), so no block is decoded
- * twice. */
+ * float. For maps up to 8192 wide that is a multiple of 256 rows, a
+ * multiple of every OpenEXR compression's block of lines (1, 16, 32, 256),
+ * so no block is decoded twice; wider maps take multiples of 16 rows (only
+ * a DWAB block of 256 lines is then decoded more than once). */
 int strip_rows(const ImageSpec &spec)
 {
     const size_t row_bytes = size_t(spec.width) * 3 * sizeof(float);
-    size_t rows = (size_t(24) << 20) / row_bytes / 256 * 256;
+    size_t rows = (size_t(24) << 20) / row_bytes;
+    rows = rows >= 256 ? rows / 256 * 256 : std::max<size_t>(16, rows / 16 * 16);
     if (spec.tile_height > 0)
-        rows = rows / size_t(spec.tile_height) * size_t(spec.tile_height);
-    return int(std::max<size_t>(rows, 256));
+        rows = std::max(size_t(spec.tile_height),
+                        rows / size_t(spec.tile_height) * size_t(spec.tile_height));
+    return int(rows);
 }
 
 /* The data window, which is the display window, read into the image. */
