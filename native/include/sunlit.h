@@ -111,10 +111,11 @@ typedef enum sunlit_nits_source {
  *     formats have one window): pixels of the data window outside it are
  *     dropped, display pixels the data window does not cover are black, and
  *     sunlit_image_get_file_info() reports both.
- *   - 8-bit files and files OpenImageIO marks sRGB-encoded (oiio:ColorSpace
- *     "sRGB": PNG and JPEG by default) are decoded to linear with the
- *     IEC 61966-2-1 sRGB EOTF (a "GammaCorrectedX" colour space with
- *     v^X), and flagged as low dynamic range.
+ *   - Integer files OpenImageIO marks sRGB-encoded (oiio:ColorSpace "sRGB":
+ *     PNG and JPEG by default), and 8-bit files that name no linear colour
+ *     space, are decoded to linear with the IEC 61966-2-1 sRGB EOTF (a
+ *     "GammaCorrectedX" colour space with v^X) and flagged as low dynamic
+ *     range. Float files are scene-linear and never decoded.
  *   - nits_per_unit is taken from the file's metadata when present: OpenEXR
  *     whiteLuminance; for a Radiance .hdr the format's own unit, radiance in
  *     W/(sr m^2) times EXPOSURE (1 when the header has no EXPOSURE line, the

@@ -276,11 +276,15 @@ sunlit_status load(const char *path, sunlit_image **out)
         info.dropped_pixels = int64_t(spec.width) * int64_t(spec.height) - covered;
     }
 
+    /* Integer pixels are display-referred unless the file says linear;
+     * float pixels (OpenEXR, Radiance, float TIFF, PFM) are scene-linear by
+     * the formats' conventions, and decoding a mislabelled HDR sun with
+     * the EOTF would raise it to the power 2.4, so they never are. */
     float gamma = 1.0f;
-    encoding how = file_encoding(spec, &gamma);
     bool integer = !(spec.format.basetype == TypeDesc::FLOAT ||
                      spec.format.basetype == TypeDesc::HALF ||
                      spec.format.basetype == TypeDesc::DOUBLE);
+    encoding how = integer ? file_encoding(spec, &gamma) : encoding::linear;
     bool eight_bit = integer && spec.format.size() == 1;
     if (how != encoding::linear) {
         decode_to_linear(image->rgb, pixels * 3, how, gamma);
