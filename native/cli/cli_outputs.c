@@ -217,7 +217,7 @@ void cli_outputs_abort(cli_outputs *set)
 
 int cli_outputs_commit(cli_outputs *set)
 {
-    int renamed[CLI_OUTPUTS_MAX] = {0};
+    int renamed[CLI_OUTPUTS_MAX] = {0}, existed[CLI_OUTPUTS_MAX] = {0};
     int failed_at = -1, error = 0;
     for (int i = 0; i < set->count; ++i) {
         cli_output_file *f = &set->files[i];
@@ -227,8 +227,9 @@ int cli_outputs_commit(cli_outputs *set)
          * place, so a late failure can put it back. */
         f->backup[0] = '\0';
         struct stat st;
-        if (lstat(f->path, &st) == 0 && !sibling(f->path, "old", f->backup, sizeof f->backup) &&
-            link(f->path, f->backup) != 0)
+        existed[i] = lstat(f->path, &st) == 0;
+        if (existed[i] && (sibling(f->path, "old", f->backup, sizeof f->backup) ||
+                           link(f->path, f->backup) != 0))
             f->backup[0] = '\0';
         if (rename(f->staging, f->path) != 0) {
             error = errno;
@@ -249,8 +250,11 @@ int cli_outputs_commit(cli_outputs *set)
                 continue;
             if (f->backup[0])
                 rename(f->backup, f->path);
-            else
+            else if (!existed[i])
                 remove(f->path);
+            else /* no hard links here: the old file is gone, keep the new one */
+                fprintf(stderr, "sunlit %s: %s was replaced and could not be put back\n",
+                        set->command, f->path);
         }
         cli_outputs_abort(set);
         return -1;
