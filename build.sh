@@ -21,7 +21,7 @@ PYTHON=/usr/bin/python3
 
 PACKAGES=(
   build-essential cmake pkg-config
-  libopenimageio-dev openimageio-tools
+  libopenimageio-dev openimageio-tools python3-openimageio
   libcjson-dev
   tzdata
   libembree-dev
