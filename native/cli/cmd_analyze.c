@@ -24,7 +24,7 @@ static void help(FILE *stream)
 
 static void print_header(void)
 {
-    printf("%-28s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %9s %s\n", "file",
+    printf("%-28s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %-12s %s\n", "file",
            "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
            "E_h src", "E_h sky", "ratio", "nits/u", "flags");
 }
@@ -66,7 +66,7 @@ static void print_row(const char *path, const sunlit_analysis *a, const sunlit_e
     snprintf(scale, sizeof scale, "%.3g(%s)", a->nits_per_unit, map_calibration_name(a));
     /* Every ratio in %g, so a ratio of 3e4 keeps the column's width as the
      * dynamic ranges do (at most 8 characters: 1.23e+45). */
-    printf("%-28.28s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %9s ", name,
+    printf("%-28.28s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %-12s ", name,
            size, a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
            a->source_count, elevation, azimuth, disc, region, a->sources_illuminance_h,
            a->sky_illuminance_h, a->sun_sky_ratio, scale);

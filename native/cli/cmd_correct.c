@@ -355,9 +355,11 @@ static void print_text(const cJSON *o)
     print_warnings(o);
 }
 
-/* Write --lights and --residual; 0 or 1. */
-static int write_outputs(const options *o, sunlit_image *map, const sunlit_extraction *ex,
-                         const cJSON *report, double scale, double nits_after)
+/* Write --lights and --residual to their staging files in `outputs`; 0 or
+ * 1. The caller commits both or neither. */
+static int write_outputs(const options *o, cli_outputs *outputs, sunlit_image *map,
+                         const sunlit_extraction *ex, const cJSON *report, double scale,
+                         double nits_after)
 {
     if (o->lights_path) {
         int n = 0;
@@ -391,7 +393,7 @@ static int write_outputs(const options *o, sunlit_image *map, const sunlit_extra
         free(sources);
         char *text = cJSON_Print(lights);
         cJSON_Delete(lights);
-        int failed = !text || cli_write_text_atomic("correct", o->lights_path, text);
+        int failed = !text || cli_outputs_write_text(outputs, o->lights_path, text);
         if (text)
             cJSON_free(text);
         if (failed)
@@ -402,9 +404,9 @@ static int write_outputs(const options *o, sunlit_image *map, const sunlit_extra
         if (status == SUNLIT_OK)
             status = sunlit_image_set_nits_per_unit(map, nits_after);
         if (status == SUNLIT_OK)
-            status = sunlit_image_write_exr(map, o->residual_path);
+            status = sunlit_image_write_exr(map, cli_outputs_staging(outputs, o->residual_path));
         if (status != SUNLIT_OK) {
-            cli_report_failure("correct", status);
+            cli_outputs_report_failure(outputs, o->residual_path, status);
             return 1;
         }
     }
@@ -559,6 +561,16 @@ int sunlit_cmd_correct(int argc, char **argv)
             o.day = (int)floor(jd_time - jd_january) + 1;
     }
 
+    /* Before any work: no output may be the input or the other output. */
+    cli_outputs outputs;
+    cli_outputs_init(&outputs, "correct");
+    cli_outputs_input(&outputs, "FILE", o.input);
+    cli_outputs_add(&outputs, "--lights", o.lights_path);
+    cli_outputs_add(&outputs, "--residual", o.residual_path);
+    int refused = cli_outputs_check(&outputs);
+    if (refused)
+        return refused;
+
     sunlit_image *map = NULL;
     sunlit_extraction *ex = NULL;
     if (map_load_and_detect("correct", o.input, &o.map, &map, &ex, NULL))
@@ -568,7 +580,12 @@ int sunlit_cmd_correct(int argc, char **argv)
                                  : reconstruct(&o, map, ex, &scale, &nits);
     int failed = report == NULL;
     if (!failed)
-        failed = write_outputs(&o, map, ex, report, scale, nits);
+        failed = write_outputs(&o, &outputs, map, ex, report, scale, nits);
+    /* All or none: a failing --residual leaves no --lights behind. */
+    if (failed)
+        cli_outputs_abort(&outputs);
+    else if (cli_outputs_commit(&outputs))
+        failed = 1;
     if (!failed) {
         if (o.json)
             cli_print_json_line(report);

@@ -157,10 +157,6 @@ int sunlit_cmd_sky(int argc, char **argv)
         help(stderr);
         return 2;
     }
-    /* Before the render: an output that cannot be written is known now. */
-    int refused = cli_check_output("sky", NULL, NULL, "-o", output);
-    if (refused)
-        return refused;
     if (!strcmp(condition_text, "clear"))
         params.condition = SUNLIT_SKY_CLEAR;
     else if (!strcmp(condition_text, "partly") || !strcmp(condition_text, "partly_cloudy"))
@@ -200,6 +196,11 @@ int sunlit_cmd_sky(int argc, char **argv)
         }
     }
 
+    /* After the usage checks (a usage error is said first) and before the
+     * render: an output that cannot be written is known now. */
+    int refused = cli_check_output("sky", NULL, NULL, "-o", output);
+    if (refused)
+        return refused;
     sunlit_image *map = NULL;
     sunlit_sky_render_info info;
     status = sunlit_sky_render(&params, &map, &info);

@@ -164,6 +164,6 @@ def test_failing_file_and_large_ratio_keep_the_table_aligned(sunny_map, tmp_path
     assert "error: the file is empty" in error_row
     for row in (rows[0], rows[2]):
         assert row[flags_at - 1] == " " and row[flags_at] != " ", row
-        assert row[flags_at:].split()[0] == "nits_assumed"
-    ratio = float(rows[2][:flags_at].split()[-1])
+        assert "nits_assumed" in row[flags_at:].split()[0].split(",")
+    ratio = float(rows[2][:flags_at].split()[-2])  # the ratio, then nits/u
     assert ratio > 1e4

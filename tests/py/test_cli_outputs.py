@@ -142,3 +142,28 @@ def test_brdf_output_over_its_input_is_refused(folder):
         assert result.returncode == 2, (sub, result.stderr)
         assert "is the input" in result.stderr
     assert snapshot(folder) == before
+
+
+def test_correct_refuses_an_output_over_its_input(folder):
+    before = snapshot(folder)
+    for args in (["--residual", "./in.exr"], ["--lights", "in.exr"],
+                 ["--lights", "x", "--residual", "x"]):
+        result = run("correct", "in.exr", "--compensate", *args, cwd=folder)
+        assert result.returncode == 2, (args, result.stderr)
+        assert snapshot(folder) == before
+
+
+def test_correct_writes_lights_and_residual_or_neither(folder):
+    (folder / "l.json").write_text("old lights")
+    before = snapshot(folder)
+    # The residual's format is unknown: the lights, written first, must not stay.
+    result = run("correct", "in.exr", "--compensate", "--lights", "l.json",
+                 "--residual", "r.unknown-format", cwd=folder)
+    assert result.returncode == 1
+    assert "r.unknown-format" in result.stderr and ".part" not in result.stderr
+    assert snapshot(folder) == before
+    result = run("correct", "in.exr", "--compensate", "--lights", "l.json",
+                 "--residual", "r.exr", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    assert sorted(os.listdir(folder)) == ["in.exr", "l.json", "r.exr"]
+    assert (folder / "l.json").read_text().startswith("{")
