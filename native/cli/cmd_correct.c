@@ -277,6 +277,17 @@ static void add_warnings(cJSON *o, unsigned flags)
     }
 }
 
+/* The open-sky fraction (null when it could not be measured) and the
+ * warnings, which both corrections report. */
+static void add_open_sky_and_warnings(cJSON *o, double open_sky_fraction, unsigned flags)
+{
+    if (open_sky_fraction >= 0.0)
+        cli_json_add_number(o, "open_sky_fraction", open_sky_fraction);
+    else
+        cJSON_AddNullToObject(o, "open_sky_fraction");
+    add_warnings(o, flags);
+}
+
 static void print_warnings(const cJSON *o)
 {
     const cJSON *w;
@@ -459,11 +470,7 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     cli_json_add_number(j, "nits_per_unit", sunlit_image_nits_per_unit(map, NULL));
     cJSON_AddBoolToObject(j, "sun_clipped", c.sun_clipped);
     cli_json_add_number(j, "extraterrestrial_lx", c.extraterrestrial_lx);
-    if (c.open_sky_fraction >= 0.0)
-        cli_json_add_number(j, "open_sky_fraction", c.open_sky_fraction);
-    else
-        cJSON_AddNullToObject(j, "open_sky_fraction");
-    add_warnings(j, c.warnings);
+    add_open_sky_and_warnings(j, c.open_sky_fraction, c.warnings);
     if (o->where.time_text) {
         cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
         cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
@@ -523,11 +530,7 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
     cli_json_add_number(j, "extraterrestrial_lx", r.daylight.e_extraterrestrial_lx);
     cli_json_add_number(j, "sky_pixel_log_error", r.sky_pixel_log_error);
     cli_json_add_number(j, "sky_pixel_texture", r.sky_pixel_texture);
-    if (r.open_sky_fraction >= 0.0)
-        cli_json_add_number(j, "open_sky_fraction", r.open_sky_fraction);
-    else
-        cJSON_AddNullToObject(j, "open_sky_fraction");
-    add_warnings(j, r.warnings);
+    add_open_sky_and_warnings(j, r.open_sky_fraction, r.warnings);
     double image_azimuth = fmod(r.fit.sun.azimuth_deg - r.fit.hdri_azimuth_deg + 720.0, 360.0);
     add_sky_advice(j, map, ex, r.fit.sun.elevation_deg, image_azimuth, r.cie_type);
     *scale = r.scale;
