@@ -146,7 +146,7 @@ int sunlit_cmd_analyze(int argc, char **argv)
             continue;
         }
         if (json) {
-            cJSON *o = map_analysis_json(files[f], &analysis, ex);
+            cJSON *o = map_analysis_json(files[f], map, &analysis, ex);
             cli_print_json_line(o);
             cJSON_Delete(o);
         } else {

@@ -85,7 +85,7 @@ int sunlit_cmd_extract(int argc, char **argv)
         return 1;
 
     int failed = 0;
-    cJSON *lights = map_analysis_json(input, &analysis, ex);
+    cJSON *lights = map_analysis_json(input, map, &analysis, ex);
     cJSON_AddStringToObject(lights, "residual", residual_path);
     cJSON *params = cJSON_AddObjectToObject(lights, "detection");
     cJSON_AddNumberToObject(params, "t1_factor", options.detect.t1_factor);

@@ -176,7 +176,29 @@ const char *map_calibration_name(const sunlit_analysis *a)
     return nits_source_name(a->nits_source);
 }
 
-cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
+/* How the file became the image (sunlit_image_get_file_info): what the
+ * partial_data_window and ldr_file warnings stand on. */
+static cJSON *file_info_json(const sunlit_image *map)
+{
+    sunlit_image_file_info info;
+    sunlit_image_file_info_init(&info);
+    if (sunlit_image_get_file_info(map, &info) != SUNLIT_OK)
+        return cJSON_CreateNull();
+    cJSON *o = cJSON_CreateObject();
+    int display[4] = {info.display_x, info.display_y, info.display_width, info.display_height};
+    int data[4] = {info.data_x, info.data_y, info.data_width, info.data_height};
+    cJSON_AddItemToObject(o, "display_window", cJSON_CreateIntArray(display, 4));
+    cJSON_AddItemToObject(o, "data_window", cJSON_CreateIntArray(data, 4));
+    cJSON_AddBoolToObject(o, "partial_data_window", info.partial_data_window);
+    cJSON_AddNumberToObject(o, "uncovered_pixels", (double)info.uncovered_pixels);
+    cJSON_AddNumberToObject(o, "dropped_pixels", (double)info.dropped_pixels);
+    cJSON_AddBoolToObject(o, "low_dynamic_range", info.low_dynamic_range);
+    cJSON_AddBoolToObject(o, "decoded_to_linear", info.decoded_to_linear);
+    cJSON_AddNumberToObject(o, "bits_per_channel", info.bits_per_channel);
+    return o;
+}
+
+cJSON *map_analysis_json(const char *path, const sunlit_image *map, const sunlit_analysis *a,
                          const sunlit_extraction *extraction)
 {
     cJSON *o = cJSON_CreateObject();
@@ -199,6 +221,7 @@ cJSON *map_analysis_json(const char *path, const sunlit_analysis *a,
     cJSON_AddNumberToObject(o, "nan_pixels", (double)a->nan_pixels);
     cJSON_AddNumberToObject(o, "inf_pixels", (double)a->inf_pixels);
     cJSON_AddNumberToObject(o, "clamped_pixels", (double)a->clamped_pixels);
+    cJSON_AddItemToObject(o, "file_info", file_info_json(map));
     cJSON *warnings = cJSON_AddArrayToObject(o, "warnings");
     for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1)
         if (a->warnings & bit)

@@ -39,8 +39,9 @@ int map_load_and_detect(const char *command, const char *path, const map_options
 const char *map_calibration_name(const sunlit_analysis *analysis);
 
 cJSON *map_source_json(const sunlit_source *source);
-/* The analysis with its sources: width, height, nits_per_unit, ... */
-cJSON *map_analysis_json(const char *path, const sunlit_analysis *analysis,
-                         const sunlit_extraction *extraction);
+/* The analysis with its sources: width, height, nits_per_unit, ..., and
+ * how the file was read ("file_info": windows, decoding) from `map`. */
+cJSON *map_analysis_json(const char *path, const sunlit_image *map,
+                         const sunlit_analysis *analysis, const sunlit_extraction *extraction);
 
 #endif

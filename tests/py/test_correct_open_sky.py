@@ -400,6 +400,8 @@ def test_lights_take_daylight_white_for_an_implausible_colour(sky):
     for painted in (rgb, blue):
         image, extraction = _detect(painted)
         sources = extraction.sources
+        # Detection's verdict on each: the real sun is daylight, the blue one not.
+        assert sources[0]["colour_plausible"] == (painted is rgb)
         lights = native.scaled_sources(extraction, 2.0)
         for source, light in zip(sources, lights):
             lum = lambda c: 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]

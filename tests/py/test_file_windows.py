@@ -4,7 +4,9 @@ and flagged, and a Radiance .hdr has one scale with or without EXPOSURE=1.
 The files are written here with OpenImageIO's Python binding (Debian's
 python3-openimageio), since oiiotool cannot set a data window."""
 
+import json
 import os
+import subprocess
 import sys
 
 import numpy as np
@@ -64,6 +66,22 @@ def test_upper_half_data_window_is_read_into_the_display_window(tmp_path):
     assert "partial_data_window" in report["warnings"]
     sources = native.detect(image).sources
     assert sources[0]["elevation_deg"] == pytest.approx(90 - 21 / HEIGHT * 180, abs=1.0)
+
+
+def test_analyze_json_says_how_the_file_was_read(tmp_path):
+    path = tmp_path / "upper.exr"
+    write_exr(path, sky_with_sun()[:HALF], 0, 0)
+    cli = os.environ.get("SUNLIT_CLI") or os.path.join(
+        os.path.dirname(__file__), "..", "..", "build", "sunlit")
+    run = subprocess.run([cli, "analyze", "--json", str(path)], capture_output=True,
+                         text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout)
+    info = report["file_info"]
+    assert info["display_window"] == [0, 0, WIDTH, HEIGHT]
+    assert info["data_window"] == [0, 0, WIDTH, HALF]
+    assert info["partial_data_window"] and info["uncovered_pixels"] == WIDTH * HALF
+    assert not info["low_dynamic_range"] and "partial_data_window" in report["warnings"]
 
 
 def test_offset_data_window_lands_where_it_belongs(tmp_path):
