@@ -41,6 +41,24 @@ void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
 sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity);
 sunlit_status sunlit__replace_with_temporary(const char *temporary, const char *path);
 
+/* The binary-compatibility rule of public structs (Embree's byteSize
+ * idiom; docs/api.md): a struct's first field is `size_t size`, which its
+ * _init sets to the sizeof the caller was compiled with. Fields are only
+ * ever appended, so a caller built against an older, shorter struct passes
+ * a smaller size and the library touches only the fields it knows.
+ *
+ * sunlit__struct_in copies a caller's params struct of given->size bytes
+ * over `local` (already filled with the library's defaults by the same
+ * _init), so fields the caller does not know keep their defaults.
+ * sunlit__struct_out copies the library's result `local` into the caller's
+ * `out` up to out->size bytes, keeping out->size. Both refuse a size below
+ * `min_size` (the struct's first release) or above the library's own,
+ * naming `type` and `function`. */
+sunlit_status sunlit__struct_in(void *local, size_t local_size, const void *given,
+                                size_t min_size, const char *type, const char *function);
+sunlit_status sunlit__struct_out(void *out, const void *local, size_t local_size,
+                                 size_t min_size, const char *type, const char *function);
+
 /* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
  * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */
 #define SUNLIT__MAX_ALLOCATION ((size_t)16 << 30)

@@ -131,15 +131,8 @@ sunlit_status sunlit_image_get_file_info(const sunlit_image *image, sunlit_image
     if (!image || !info)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_image_get_file_info: NULL argument");
-    /* Embree's byteSize idiom: a caller compiled against an older, shorter
-     * struct gets the fields it knows. */
-    size_t size = info->size;
-    if (size < sizeof info->size || size > sizeof *info)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_image_get_file_info: info.size is %zu, expected at most "
-                            "%zu (call sunlit_image_file_info_init first)",
-                            size, sizeof *info);
-    memcpy(info, &image->file, size);
-    info->size = size;
-    return SUNLIT_OK;
+    /* A caller compiled against an older, shorter struct gets the fields it
+     * knows (core.h's size rule); any prefix is a valid older struct here. */
+    return sunlit__struct_out(info, &image->file, sizeof *info, sizeof info->size,
+                              "sunlit_image_file_info", "sunlit_image_get_file_info");
 }

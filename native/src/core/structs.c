@@ -1,0 +1,49 @@
+/*
+ * structs.c — the size-field rule of public params and result structs
+ * (core.h; Embree's byteSize idiom): callers compiled against an older,
+ * shorter struct keep working, and a struct that was never initialised is
+ * refused with a message instead of being read as garbage.
+ */
+#include "core.h"
+
+#include <string.h>
+
+static sunlit_status check_size(size_t size, size_t local_size, size_t min_size,
+                                const char *type, const char *function)
+{
+    if (size < min_size || size > local_size)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: %s.size is %zu, expected %zu..%zu (fill it with its _init "
+                            "first; a larger size means a newer header than this library)",
+                            function, type, size, min_size, local_size);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__struct_in(void *local, size_t local_size, const void *given,
+                                size_t min_size, const char *type, const char *function)
+{
+    if (!given)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", function, type);
+    size_t size;
+    memcpy(&size, given, sizeof size);
+    sunlit_status status = check_size(size, local_size, min_size, type, function);
+    if (status != SUNLIT_OK)
+        return status;
+    /* The caller's fields over the defaults; the size stays the library's. */
+    memcpy((char *)local + sizeof size, (const char *)given + sizeof size, size - sizeof size);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__struct_out(void *out, const void *local, size_t local_size,
+                                 size_t min_size, const char *type, const char *function)
+{
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", function, type);
+    size_t size;
+    memcpy(&size, out, sizeof size);
+    sunlit_status status = check_size(size, local_size, min_size, type, function);
+    if (status != SUNLIT_OK)
+        return status;
+    memcpy((char *)out + sizeof size, (const char *)local + sizeof size, size - sizeof size);
+    return SUNLIT_OK;
+}
