@@ -6,6 +6,7 @@
  */
 #include "../../native/src/core/status.c"
 #include "../../native/src/sampling/distribution.c"
+#include "../../native/src/sampling/search.c"
 #include "../../native/src/sampling/warp.c"
 
 #include "check.h"

@@ -175,15 +175,7 @@ static int find_cell(const double *edges, int cells, double x)
         return 0;
     if (x >= edges[cells])
         return cells - 1;
-    int lo = 0, hi = cells;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (edges[mid] <= x)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    return lo;
+    return sunlit__search_sorted(edges, cells, x);
 }
 
 /* The two sigma nodes and the weight t of the second (t = 0: only the first). */
@@ -201,14 +193,7 @@ static void sigma_mix(const sunlit_brdf *b, double sigma, int *k0, int *k1, doub
         *t = 0.0;
         return;
     }
-    int lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (axis[mid] <= sigma)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    int lo = sunlit__search_sorted(axis, n - 1, sigma);
     *k0 = lo;
     *k1 = lo + 1;
     *t = (sigma - axis[lo]) / (axis[lo + 1] - axis[lo]);

@@ -327,14 +327,7 @@ static void locate(const double *axis, int n, double x, int *k, double *t)
         *t = 1.0;
         return;
     }
-    int lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (axis[mid] <= x)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    int lo = sunlit__search_sorted(axis, n - 1, x);
     *k = lo;
     *t = (x - axis[lo]) / (axis[lo + 1] - axis[lo]);
 }

@@ -73,14 +73,7 @@ int sunlit__distribution_1d_sample_discrete(const sunlit__distribution_1d *d, do
     u = sunlit__clamp(u, 0.0, 1.0);
     /* Largest k with cdf[k] <= u, restricted to cells with mass: the search
      * runs over cdf[1..count-1] so k lands in [0, count - 1]. */
-    int lo = 0, hi = d->count; /* invariant: cdf[lo] <= u, answer in [lo, hi) */
-    while (hi - lo > 1) {
-        int mid = lo + (hi - lo) / 2;
-        if (d->cdf[mid] <= u)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    int lo = sunlit__search_sorted(d->cdf, d->count, u);
     /* u == cdf[lo] with an empty cell at lo (or u = 1): move to the next cell
      * that has mass, backwards if needed, so a zero-probability cell is never
      * returned. */
