@@ -1435,7 +1435,196 @@ SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
                                                     const sunlit_reconstruction_params *params,
                                                     sunlit_reconstruction *out);
 
+/* ---- the environment: the panorama and its parallel lights (module environment) ---- */
+
+/* What a renderer lights a scene with, built in memory from a panorama and
+ * (optionally) its extraction, with no file in between:
+ *   - the lighting map: the residual (the extraction applied: the sources'
+ *     pixels replaced) or, with no extraction, the map itself;
+ *   - what camera rays see: always the original map, so the background
+ *     keeps its sun;
+ *   - the parallel lights: one per source of the extraction, in world
+ *     space, each a cone of its disc's angular radius (disc_radius_deg,
+ *     the disc that casts the shadow; 0 = a delta light) carrying its RGB
+ *     irradiance at normal incidence;
+ *   - the importance sampler of the lighting map over luminance x solid
+ *     angle (docs/rendering.md, "The environment").
+ * Pixels follow the validity rule of the analyses (docs/detection.md,
+ * "Which pixels count"): NaN, Inf and pixels of negative luminance are
+ * black, negative channels of the others are 0, in the lookups and the
+ * sampler's weights alike. Lookups take the nearest pixel, so the density
+ * is constant over each pixel and matches the lookup exactly.
+ *
+ * Frames: the panorama's own directions (the image frame, that of
+ * sunlit_equirect_direction and of sunlit_source.direction) become world
+ * directions through a rotation R: world = R * image. Blender's world
+ * Mapping node (type Point) with Z rotation theta shows the pixel at image
+ * direction d along Rz(-theta) d (see "HDRI azimuth" in the correct
+ * section): R = Rz(-theta), which sunlit_environment_rotation_z builds, and
+ * a source at image azimuth A is lit from world azimuth A + theta. A
+ * Mapping node of type Texture applies the inverse: take -theta.
+ *
+ * Units: radiance in map units (cd/m^2 times 1 / nits_per_unit), times the
+ * strength; irradiance in map units x sr; pdf_w per steradian. */
+typedef struct sunlit_environment sunlit_environment;
+
+typedef struct sunlit_environment_params {
+    size_t size;         /* sizeof(sunlit_environment_params), set by _init */
+    /* world = rotation * image direction; row-major 3x3, orthonormal with
+     * determinant +1 (within 1e-6). */
+    double rotation[9];
+    /* Multiplies everything: the map (lighting and camera) and the lights;
+     * Blender's Background Strength. Finite, >= 0. */
+    double strength;
+    /* 1: light with the residual and the parallel lights (when an
+     * extraction is given); 0: light with the original map and no lights,
+     * the baseline "extraction off" (the extraction is then ignored). */
+    int use_extraction;
+    /* Multiplies the lights' irradiance only: the correction's scale
+     * (sunlit_compensation.scale, sunlit_reconstruction.scale), as
+     * sunlit_correct_scaled_sources applies it. Finite, >= 0. */
+    double source_scale;
+} sunlit_environment_params;
+
+/* Defaults: identity rotation, strength 1, use_extraction 1, source_scale 1. */
+SUNLIT_API void sunlit_environment_params_init(sunlit_environment_params *params);
+
+/* R = Rz(-hdri_rotation_deg) (row-major) for a panorama shown with
+ * Blender's Mapping node Z rotation (type Point) of hdri_rotation_deg, the
+ * "HDRI azimuth" of the correct section. Pure, thread-safe. */
+SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9]);
+
+/* Build an environment from `map` (any size from 1 x 1) and `extraction`
+ * (from sunlit_detect on that map, or NULL for none); params NULL = the
+ * defaults. Lights: sunlit_correct_scaled_sources(extraction,
+ * source_scale) (so a source of implausible colour takes its luminance in
+ * daylight_rgb), times strength, directions rotated once into the world.
+ * Ownership: everything needed is copied; map and extraction may be
+ * destroyed right after the call. Memory: 12 bytes per pixel for the
+ * lighting map, 4 bytes per pixel of sampling data (plus 24 bytes per row),
+ * and 20 bytes per pixel the extraction changed. A map that gives no light
+ * (black, or only invalid pixels) is accepted: its sampler reports zero
+ * power. SUNLIT_ERROR_INVALID_ARGUMENT for a NULL map or out, an
+ * extraction of another map's size, a rotation that is not one, or a
+ * negative or non-finite strength or source scale. *out receives a new
+ * handle the caller destroys. Thread-safe (no shared state). */
+SUNLIT_API sunlit_status sunlit_environment_create(const sunlit_image *map,
+                                                   const sunlit_extraction *extraction,
+                                                   const sunlit_environment_params *params,
+                                                   sunlit_environment **out);
+
+SUNLIT_API void sunlit_environment_destroy(sunlit_environment *environment);
+
+/* What an environment holds (plain data; start with
+ * sunlit_environment_info_init). */
+typedef struct sunlit_environment_info {
+    size_t size;            /* sizeof(sunlit_environment_info), set by _init */
+    int width, height;      /* of the map */
+    int light_count;
+    int uses_extraction;    /* 1: lighting is the residual plus the lights */
+    double nits_per_unit;   /* the map's: cd/m^2 per map unit */
+    /* Light selection: the lighting map's power, strength x sum of
+     * luminance x pixel solid angle (map units x sr, the integral of
+     * luminance over the sphere: 0 for a map that gives no light), and the
+     * lights' power, the sum of the luminance of their irradiance (the same
+     * unit). camera_map_power is the same integral over what camera rays
+     * see (the original map). */
+    double map_power;
+    double lights_power;
+    double camera_map_power;
+    int64_t changed_pixels;  /* pixels where camera rays and lighting differ */
+    size_t sampler_bytes;    /* the sampling tables */
+    size_t total_bytes;      /* everything the handle holds */
+} sunlit_environment_info;
+
+SUNLIT_API void sunlit_environment_info_init(sunlit_environment_info *info);
+/* Fill *info (its size set by _init). Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_environment_get_info(const sunlit_environment *environment,
+                                                     sunlit_environment_info *info);
+
+/* Radiance along world_dir (non-zero, finite; need not be unit), RGB,
+ * strength applied: what lights the scene (camera_ray 0: the lighting
+ * map, without the lights) or what a camera ray sees (camera_ray 1: the
+ * original map). Nearest pixel. Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_environment_eval(const sunlit_environment *environment,
+                                                 const double world_dir[3], int camera_ray,
+                                                 double rgb[3]);
+
+/* Draw a world direction from the lighting map in proportion to luminance
+ * x pixel solid angle, from (u1, u2) in [0, 1): the row by the marginal,
+ * the pixel by its row's cdf, uniform in solid angle inside the pixel.
+ * dir_out: unit; rgb_out: the lighting radiance there (as
+ * sunlit_environment_eval with camera_ray 0); *pdf_w_out: the density per
+ * steradian, equal to sunlit_environment_pdf(dir_out) exactly. A map that
+ * gives no light gives dir (0, 0, 1), rgb 0 and pdf 0 (never NaN). Every
+ * pixel of positive luminance has a positive density. Thread-safe
+ * (const). */
+SUNLIT_API sunlit_status sunlit_environment_sample(const sunlit_environment *environment,
+                                                   double u1, double u2, double dir_out[3],
+                                                   double rgb_out[3], double *pdf_w_out);
+
+/* The density per steradian with which sunlit_environment_sample draws
+ * world_dir (non-zero, finite): the pixel's probability over its solid
+ * angle; 0 for black pixels and for a map that gives no light. It
+ * integrates to 1 over the sphere. Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_environment_pdf(const sunlit_environment *environment,
+                                                const double world_dir[3], double *pdf_w);
+
+/* One parallel light, world space (plain data; start with
+ * sunlit_environment_light_init). */
+typedef struct sunlit_environment_light {
+    size_t size;                /* sizeof(sunlit_environment_light), set by _init */
+    double direction[3];        /* unit, towards the light, world frame */
+    /* At normal incidence, map units x sr, strength and source_scale
+     * applied: the light a plane facing it receives (for a cone as for a
+     * delta). */
+    double irradiance_rgb[3];
+    /* The cone's half-angle, degrees: the source's disc_radius_deg; 0 =
+     * a delta light (sharp shadows). */
+    double cone_half_angle_deg;
+    double solid_angle_sr;      /* 2 pi (1 - cos(half-angle)); 0 for a delta */
+    /* Uniform radiance inside the cone, irradiance / (pi sin^2(half-angle))
+     * (a uniform disc of that radiance gives exactly irradiance_rgb at
+     * normal incidence); 0 for a delta. */
+    double radiance_rgb[3];
+    double power;               /* luminance of irradiance_rgb (>= 0): selection */
+    int source_index;           /* in the extraction (brightest first) */
+    int is_sun;                 /* the source's is_sun */
+} sunlit_environment_light;
+
+SUNLIT_API void sunlit_environment_light_init(sunlit_environment_light *light);
+
+/* The number of parallel lights (0 for a NULL handle, with no extraction,
+ * or with use_extraction 0). Thread-safe (const). */
+SUNLIT_API int sunlit_environment_light_count(const sunlit_environment *environment);
+
+/* Copy light `index` into *out (its size set by _init). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_environment_get_light(const sunlit_environment *environment,
+                                                      int index, sunlit_environment_light *out);
+
+/* Sample light `index` from (u1, u2) in [0, 1): a direction uniform in
+ * solid angle inside its cone (the axis itself for a delta), into dir_out
+ * (unit, world), the estimator's weight radiance / pdf_w into weight_rgb
+ * (for a delta: the irradiance, since a delta has no density; the
+ * contribution to a surface is f_r cos(theta) weight_rgb either way) and
+ * pdf_w (1 / solid_angle_sr; 0 marks a delta, which no other strategy can
+ * reach). Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_environment_light_sample(const sunlit_environment *environment,
+                                                         int index, double u1, double u2,
+                                                         double dir_out[3],
+                                                         double weight_rgb[3], double *pdf_w);
+
+/* For a ray that hits light `index` by another strategy (BSDF sampling):
+ * its radiance along world_dir (non-zero, finite), radiance_rgb inside
+ * the cone and 0 outside it or for a delta, and the density
+ * sunlit_environment_light_sample would have drawn it with (pdf_w, may be
+ * NULL; same rule). Thread-safe (const). */
+SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment *environment,
+                                                       int index, const double world_dir[3],
+                                                       double radiance_rgb[3], double *pdf_w);
+
 #ifdef __cplusplus
+
 }
 #endif
 

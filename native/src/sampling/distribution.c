@@ -219,3 +219,64 @@ void sunlit__distribution_2d_invert(const sunlit__distribution_2d *d, const doub
     u[0] = sunlit__distribution_1d_invert(&d->marginal, x0);
     u[1] = sunlit__distribution_1d_invert(&d->conditional[r], x[1]);
 }
+
+/* ---- compact rows (sampling.h) ------------------------------------------ */
+
+double sunlit__cdf32_build(const double *weights, int count, uint32_t *start)
+{
+    double total = 0.0;
+    int positive = 0;
+    for (int k = 0; k < count; ++k) {
+        total += weights[k];
+        positive += weights[k] > 0.0;
+    }
+    if (!(total > 0.0)) {
+        for (int k = 0; k < count; ++k)
+            start[k] = 0;
+        return 0.0;
+    }
+    /* Ticks before cell k: one per positive cell before it, plus the rest
+     * shared by the running sum. The running sum reaches `total` exactly at
+     * the end (the same additions in the same order), so the ticks add up
+     * to exactly positive + (TICKS - positive) = TICKS; floor keeps the
+     * starts monotone and a zero-weight cell as wide as nothing. */
+    const double shared = SUNLIT__CDF32_TICKS - positive;
+    double running = 0.0;
+    int before = 0;
+    for (int k = 0; k < count; ++k) {
+        double ticks = before + floor(running / total * shared);
+        start[k] = (uint32_t)ticks;
+        running += weights[k];
+        before += weights[k] > 0.0;
+    }
+    return total;
+}
+
+static inline double cdf32_end(const uint32_t *start, int count, int k)
+{
+    return k + 1 < count ? (double)start[k + 1] : SUNLIT__CDF32_TICKS;
+}
+
+double sunlit__cdf32_pmf(const uint32_t *start, int count, int k)
+{
+    if (k < 0 || k >= count)
+        return 0.0;
+    return (cdf32_end(start, count, k) - start[k]) / SUNLIT__CDF32_TICKS;
+}
+
+int sunlit__cdf32_sample(const uint32_t *start, int count, double u, double *remainder)
+{
+    /* t in [0, TICKS): the tick drawn is floor(t), owned by the last cell
+     * whose start is <= it (cells of no tick share their start with the
+     * next cell and are skipped by "last"). */
+    double t = sunlit__clamp(u, 0.0, 1.0) * SUNLIT__CDF32_TICKS;
+    if (!(t < SUNLIT__CDF32_TICKS))
+        t = SUNLIT__CDF32_TICKS - 0.5;
+    int k = sunlit__search_sorted_u32(start, count, (uint32_t)t);
+    if (remainder) {
+        double width = cdf32_end(start, count, k) - start[k];
+        double r = width > 0.0 ? (t - start[k]) / width : 0.5;
+        *remainder = sunlit__clamp(r, 0.0, 0x1.fffffffffffffp-1);
+    }
+    return k;
+}

@@ -92,6 +92,34 @@ double sunlit__distribution_2d_pdf(const sunlit__distribution_2d *d, const doubl
 void sunlit__distribution_2d_invert(const sunlit__distribution_2d *d, const double x[2],
                                     double u[2]);
 
+/* ---- compact rows: a cdf in 32-bit fixed point -------------------------- */
+
+/* A discrete distribution over count cells held as count uint32 starts of
+ * a partition of SUNLIT__CDF32_TICKS ticks: cell k owns the ticks
+ * [start[k], start[k + 1]) (the last one up to SUNLIT__CDF32_TICKS), so its
+ * probability is exactly (its ticks) / SUNLIT__CDF32_TICKS and sampling,
+ * which draws a tick, reproduces it exactly. 4 bytes per cell: the panorama
+ * sampler's conditional rows (an 8192 x 4096 map in 128 MiB). Every cell of
+ * positive weight gets at least one tick (so a pixel that carries light can
+ * always be drawn and its pdf is never 0) and the others are shared in
+ * proportion to the weights: probability = w/S to within
+ * count / SUNLIT__CDF32_TICKS. Zero-weight cells get no tick and are never
+ * drawn. (PBRT 3rd ed. 13.6.7 holds the same cdf in floats, whose spacing
+ * near 1 is 6e-8: the pixels after a sun in its row would get 0 or a
+ * multiple of it, far from their weight.) */
+#define SUNLIT__CDF32_TICKS 4294967295.0 /* 2^32 - 1: every start fits in uint32 */
+
+/* Fill start[0..count-1] from count >= 1 weights (finite, >= 0; not
+ * checked: callers build them) and return their sum. All-zero weights give
+ * every cell start 0 and the last cell all the ticks; the caller knows the
+ * row is empty from the returned 0. */
+double sunlit__cdf32_build(const double *weights, int count, uint32_t *start);
+/* Probability of cell k. */
+double sunlit__cdf32_pmf(const uint32_t *start, int count, int k);
+/* Cell of u in [0, 1) and the position of u inside its ticks, in [0, 1),
+ * into *remainder (may be NULL). */
+int sunlit__cdf32_sample(const uint32_t *start, int count, double u, double *remainder);
+
 /* ---- warps: [0, 1)^2 to directions, with pdf per unit solid angle ------- */
 
 /* Uniform on the unit sphere: pdf_w = 1 / (4 pi). */

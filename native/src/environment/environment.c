@@ -1,0 +1,683 @@
+/*
+ * environment.c — the in-memory environment a renderer lights a scene with
+ * (sunlit.h, "the environment"): the lighting map (residual or original),
+ * what camera rays see (the original), the parallel lights in world space
+ * and the importance sampler of the lighting map. Pure: no I/O, no Embree.
+ *
+ * The sampler is the marginal-conditional construction of Pharr, Jakob,
+ * Humphreys, "Physically Based Rendering", 3rd ed., 13.6.7 (and 14.2.4 for
+ * infinite area lights), with weights luminance x the exact solid angle of
+ * the pixel (sunlit_equirect_pixel_solid_angle), so that the density per
+ * steradian is the pixel's probability over its solid angle, constant over
+ * the pixel and sampled uniformly in solid angle inside it (uniform in
+ * azimuth and in z = sin(elevation), Archimedes' hat-box theorem). That is
+ * why the lookups take the nearest pixel: the density then matches them
+ * exactly, pixel for pixel.
+ */
+#include "environment.h"
+
+#include "../image/image.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- geometry -------------------------------------------------------------- */
+
+static void rotate(const double r[9], const double v[3], double out[3])
+{
+    for (int i = 0; i < 3; ++i)
+        out[i] = r[3 * i] * v[0] + r[3 * i + 1] * v[1] + r[3 * i + 2] * v[2];
+}
+
+/* R^T v: world to image (R is orthonormal). */
+static void rotate_inverse(const double r[9], const double v[3], double out[3])
+{
+    for (int i = 0; i < 3; ++i)
+        out[i] = r[i] * v[0] + r[3 + i] * v[1] + r[6 + i] * v[2];
+}
+
+/* The pixel a world direction falls in (nearest lookup). */
+static int64_t pixel_of(const sunlit_environment *env, const double world[3], int *row_out,
+                        int *column_out)
+{
+    double image[3], u, v;
+    rotate_inverse(env->rotation, world, image);
+    sunlit_equirect_uv(image, &u, &v);
+    int column = (int)(u * env->width), row = (int)(v * env->height);
+    if (column >= env->width)
+        column = env->width - 1;
+    if (column < 0)
+        column = 0;
+    if (row >= env->height)
+        row = env->height - 1;
+    if (row < 0)
+        row = 0;
+    *row_out = row;
+    *column_out = column;
+    return (int64_t)row * env->width + column;
+}
+
+/* An orthonormal basis around unit n (Duff et al. 2017, "Building an
+ * Orthonormal Basis, Revisited", JCGT 6(1)). */
+static void basis(const double n[3], double t[3], double b[3])
+{
+    double sign = copysign(1.0, n[2]);
+    double a = -1.0 / (sign + n[2]);
+    double c = n[0] * n[1] * a;
+    t[0] = 1.0 + sign * n[0] * n[0] * a;
+    t[1] = sign * c;
+    t[2] = -sign * n[0];
+    b[0] = c;
+    b[1] = sign + n[1] * n[1] * a;
+    b[2] = -n[1];
+}
+
+/* ---- lookups and the sampler ------------------------------------------------ */
+
+static const float *camera_pixel(const sunlit_environment *env, int64_t index)
+{
+    if (env->changed_count > 0 && index >= env->changed_index[0]) {
+        int k = sunlit__search_sorted_i64(env->changed_index, env->changed_count, index);
+        if (env->changed_index[k] == index)
+            return env->changed_rgb + 3 * (size_t)k;
+    }
+    return env->lighting + 3 * (size_t)index;
+}
+
+void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
+                              int camera_ray, double rgb[3])
+{
+    int row, column;
+    int64_t index = pixel_of(env, world_dir, &row, &column);
+    const float *p = camera_ray ? camera_pixel(env, index) : env->lighting + 3 * (size_t)index;
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = env->strength * p[k];
+}
+
+static double pixel_pdf(const sunlit_environment *env, int row, int column)
+{
+    if (!(env->lighting_power > 0.0))
+        return 0.0;
+    double pmf = sunlit__distribution_1d_pmf(&env->marginal, row) *
+                 sunlit__cdf32_pmf(env->row_start + (size_t)row * env->width, env->width,
+                                   column);
+    return pmf / env->row_solid_angle[row];
+}
+
+double sunlit__environment_pdf(const sunlit_environment *env, const double world_dir[3])
+{
+    int row, column;
+    pixel_of(env, world_dir, &row, &column);
+    return pixel_pdf(env, row, column);
+}
+
+/* Direction inside pixel (row, column) at in-pixel position (a, b) in
+ * [0, 1)^2, uniform in solid angle: azimuth linear in a, z = sin(elevation)
+ * linear in b between the row's edges. */
+static void pixel_direction(const sunlit_environment *env, int row, int column, double a,
+                            double b, double world[3])
+{
+    double u = (column + a) / env->width;
+    double phi = 2.0 * SUNLIT__PI * (0.5 - u);
+    double z_top = sin(sunlit__row_top_elevation(env->height, row));
+    double z_bottom = sin(sunlit__row_top_elevation(env->height, row + 1));
+    double z = z_top - b * (z_top - z_bottom);
+    double s = sqrt(fmax(0.0, 1.0 - z * z));
+    double image[3] = {s * cos(phi), s * sin(phi), z};
+    rotate(env->rotation, image, world);
+}
+
+/* Sample; as_float: the direction is rounded to float before it is looked
+ * up, so that the float path's pdf is that of the direction it returns. */
+static double sample_core(const sunlit_environment *env, double u1, double u2, int as_float,
+                          double dir[3], double rgb[3])
+{
+    if (!(env->lighting_power > 0.0)) {
+        dir[0] = dir[1] = 0.0;
+        dir[2] = 1.0;
+        rgb[0] = rgb[1] = rgb[2] = 0.0;
+        return 0.0;
+    }
+    double a, b;
+    int row = sunlit__distribution_1d_sample_discrete(&env->marginal, u1, &a);
+    int column = sunlit__cdf32_sample(env->row_start + (size_t)row * env->width, env->width, u2,
+                                      &b);
+    /* A point near a pixel's edge can round into its neighbour on the way
+     * through sin, cos, the rotation and back through atan2; pull it
+     * towards the centre until it looks up as the pixel drawn (the change
+     * of density is of the order of the rounding, 1e-16 of the pixel). */
+    for (int attempt = 0; attempt < 8; ++attempt) {
+        if (attempt == 7)
+            a = b = 0.5;
+        pixel_direction(env, row, column, a, b, dir);
+        if (as_float)
+            for (int k = 0; k < 3; ++k)
+                dir[k] = (float)dir[k];
+        int r, c;
+        pixel_of(env, dir, &r, &c);
+        if (r == row && c == column)
+            break;
+        a = 0.5 + 0.25 * (a - 0.5);
+        b = 0.5 + 0.25 * (b - 0.5);
+    }
+    sunlit__environment_eval(env, dir, 0, rgb);
+    return sunlit__environment_pdf(env, dir);
+}
+
+double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
+                                  double dir[3], double rgb[3])
+{
+    return sample_core(env, u1, u2, 0, dir, rgb);
+}
+
+void sunlit__environment_eval_f(const sunlit_environment *env, const float world_dir[3],
+                                int camera_ray, float rgb[3])
+{
+    double d[3] = {world_dir[0], world_dir[1], world_dir[2]}, c[3];
+    sunlit__environment_eval(env, d, camera_ray, c);
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = (float)c[k];
+}
+
+float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3])
+{
+    double d[3] = {world_dir[0], world_dir[1], world_dir[2]};
+    return (float)sunlit__environment_pdf(env, d);
+}
+
+float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
+                                   float dir[3], float rgb[3])
+{
+    double d[3], c[3];
+    double pdf = sample_core(env, u1, u2, 1, d, c);
+    for (int k = 0; k < 3; ++k) {
+        dir[k] = (float)d[k]; /* exact: d was rounded to float */
+        rgb[k] = (float)c[k];
+    }
+    return (float)pdf;
+}
+
+/* ---- lights ------------------------------------------------------------------ */
+
+void sunlit__environment_light_sample(const sunlit__environment_light *light, double u1,
+                                      double u2, double dir[3], double weight[3],
+                                      double *pdf_w)
+{
+    if (light->solid_angle <= 0.0) {
+        memcpy(dir, light->direction, 3 * sizeof(double));
+        memcpy(weight, light->irradiance, 3 * sizeof(double));
+        *pdf_w = 0.0;
+        return;
+    }
+    /* Uniform in the cone: 1 - cos(theta) uniform in [0, 1 - cos(alpha)]
+     * (PBRT 3rd ed. 13.6.4), kept as the small difference it is. */
+    double h = sunlit__clamp(u1, 0.0, 1.0) * light->one_minus_cos;
+    double cos_t = 1.0 - h, sin_t = sqrt(fmax(0.0, h * (2.0 - h)));
+    double phi = 2.0 * SUNLIT__PI * u2;
+    double x = sin_t * cos(phi), y = sin_t * sin(phi);
+    for (int k = 0; k < 3; ++k) {
+        dir[k] = x * light->tangent[k] + y * light->bitangent[k] + cos_t * light->direction[k];
+        weight[k] = light->radiance[k] * light->solid_angle;
+    }
+    *pdf_w = 1.0 / light->solid_angle;
+}
+
+static sunlit_status build_lights(sunlit_environment *env, const sunlit_extraction *extraction,
+                                  double source_scale)
+{
+    int count = 0;
+    sunlit_status status = sunlit_correct_scaled_sources(extraction, source_scale, NULL, 0,
+                                                         &count);
+    if (status != SUNLIT_OK || count == 0)
+        return status;
+    sunlit_source *sources = sunlit__calloc_array((size_t)count, sizeof *sources,
+                                                  "environment sources");
+    env->lights = sunlit__calloc_array((size_t)count, sizeof *env->lights,
+                                       "environment lights");
+    if (!sources || !env->lights) {
+        free(sources);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    status = sunlit_correct_scaled_sources(extraction, source_scale, sources, count, &count);
+    for (int i = 0; i < count && status == SUNLIT_OK; ++i) {
+        const sunlit_source *s = &sources[i];
+        sunlit__environment_light *l = &env->lights[i];
+        /* The one place a source's direction is turned into the world. */
+        double d[3];
+        rotate(env->rotation, s->direction, d);
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (!(n > 0.0) || !isfinite(n)) {
+            status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                  "sunlit_environment_create: source %d has no direction", i);
+            break;
+        }
+        for (int k = 0; k < 3; ++k) {
+            l->direction[k] = d[k] / n;
+            l->irradiance[k] = env->strength * s->irradiance_rgb[k];
+        }
+        basis(l->direction, l->tangent, l->bitangent);
+        double radius = s->disc_radius_deg;
+        if (!(radius > 0.0))
+            radius = 0.0; /* NaN or none: a delta */
+        if (radius > 90.0)
+            radius = 90.0;
+        l->radius_deg = radius;
+        double half = 0.5 * radius * SUNLIT__DEG;
+        l->one_minus_cos = 2.0 * sin(half) * sin(half);
+        l->cos_radius = 1.0 - l->one_minus_cos;
+        l->solid_angle = 2.0 * SUNLIT__PI * l->one_minus_cos;
+        double sin_r = sin(radius * SUNLIT__DEG);
+        for (int k = 0; k < 3; ++k)
+            l->radiance[k] = radius > 0.0 ? l->irradiance[k] / (SUNLIT__PI * sin_r * sin_r) : 0.0;
+        l->power = fmax(0.0, sunlit__luminance_d(l->irradiance));
+        l->source_index = i;
+        l->is_sun = s->is_sun;
+        env->lights_power += l->power;
+    }
+    free(sources);
+    if (status == SUNLIT_OK)
+        env->light_count = count;
+    return status;
+}
+
+/* ---- building ----------------------------------------------------------------- */
+
+static sunlit_status check_params(const sunlit_environment_params *p)
+{
+    const char *fn = "sunlit_environment_create";
+    for (int k = 0; k < 9; ++k)
+        if (!isfinite(p->rotation[k]))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: rotation[%d] is %g, expected a finite value", fn, k,
+                                p->rotation[k]);
+    const double *r = p->rotation;
+    double worst = 0.0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double dot = r[3 * i] * r[3 * j] + r[3 * i + 1] * r[3 * j + 1] +
+                         r[3 * i + 2] * r[3 * j + 2];
+            worst = fmax(worst, fabs(dot - (i == j ? 1.0 : 0.0)));
+        }
+    double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
+                 r[2] * (r[3] * r[7] - r[4] * r[6]);
+    if (worst > 1e-6 || det < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: rotation is not a rotation (|R R^T - I| = %g, det %g; "
+                            "expected an orthonormal matrix with determinant +1)",
+                            fn, worst, det);
+    if (!isfinite(p->strength) || p->strength < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: strength is %g, expected a finite value >= 0", fn, p->strength);
+    if (!isfinite(p->source_scale) || p->source_scale < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: source_scale is %g, expected a finite value >= 0", fn,
+                            p->source_scale);
+    if (p->use_extraction != 0 && p->use_extraction != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: use_extraction is %d, expected 0 or 1", fn, p->use_extraction);
+    return SUNLIT_OK;
+}
+
+/* Copy n pixels under the validity rule (image.h) and return the sum of
+ * their luminance per row times the row's solid angle into power. */
+static void sanitize(const float *in, float *out, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        sunlit__valid_rgb(in + 3 * i, out + 3 * i);
+}
+
+static sunlit_status build_sampler(sunlit_environment *env)
+{
+    int w = env->width, h = env->height;
+    env->row_start = sunlit__alloc_array((size_t)w * h, sizeof(uint32_t), "environment sampler");
+    env->row_solid_angle = sunlit__alloc_array((size_t)h, sizeof(double),
+                                               "environment row solid angles");
+    double *weights = sunlit__alloc_array((size_t)w, sizeof(double), "environment row weights");
+    double *row_power = sunlit__alloc_array((size_t)h, sizeof(double), "environment rows");
+    sunlit_status status = SUNLIT_OK;
+    if (!env->row_start || !env->row_solid_angle || !weights || !row_power)
+        status = SUNLIT_ERROR_OUT_OF_MEMORY;
+    for (int r = 0; r < h && status == SUNLIT_OK; ++r) {
+        double dw = sunlit_equirect_pixel_solid_angle(w, h, r);
+        env->row_solid_angle[r] = dw;
+        const float *p = env->lighting + 3 * (size_t)r * w;
+        for (int c = 0; c < w; ++c)
+            weights[c] = sunlit__luminance_f(p + 3 * c) * dw; /* >= 0: sanitized */
+        row_power[r] = sunlit__cdf32_build(weights, w, env->row_start + (size_t)r * w);
+        env->lighting_power += row_power[r];
+    }
+    if (status == SUNLIT_OK && !isfinite(env->lighting_power))
+        status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                              "sunlit_environment_create: the map's power overflows (pixels "
+                              "near the float maximum)");
+    if (status == SUNLIT_OK)
+        status = sunlit__distribution_1d_init(&env->marginal, row_power, h);
+    free(weights);
+    free(row_power);
+    return status;
+}
+
+void sunlit_environment_params_init(sunlit_environment_params *params)
+{
+    if (!params)
+        return;
+    memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
+    params->rotation[0] = params->rotation[4] = params->rotation[8] = 1.0;
+    params->strength = 1.0;
+    params->use_extraction = 1;
+    params->source_scale = 1.0;
+}
+
+void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9])
+{
+    if (!rotation)
+        return;
+    /* Rz(-theta): a source at image azimuth A (from +Y towards +X, i.e.
+     * clockwise seen from above) moves to A + theta. */
+    double t = -hdri_rotation_deg * SUNLIT__DEG, c = cos(t), s = sin(t);
+    const double r[9] = {c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0};
+    memcpy(rotation, r, sizeof r);
+}
+
+void sunlit_environment_destroy(sunlit_environment *env)
+{
+    if (!env)
+        return;
+    free(env->lighting);
+    free(env->changed_index);
+    free(env->changed_rgb);
+    free(env->row_start);
+    free(env->row_solid_angle);
+    sunlit__distribution_1d_free(&env->marginal);
+    free(env->lights);
+    free(env);
+}
+
+sunlit_status sunlit_environment_create(const sunlit_image *map,
+                                        const sunlit_extraction *extraction,
+                                        const sunlit_environment_params *params,
+                                        sunlit_environment **out)
+{
+    const char *fn = "sunlit_environment_create";
+    if (!map || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !map ? "map" : "out");
+    sunlit_environment_params p;
+    sunlit_environment_params_init(&p);
+    if (params) {
+        sunlit_status s = sunlit__struct_in(&p, sizeof p, params,
+                                            sizeof(sunlit_environment_params),
+                                            "sunlit_environment_params", fn);
+        if (s != SUNLIT_OK)
+            return s;
+    }
+    sunlit_status status = check_params(&p);
+    if (status != SUNLIT_OK)
+        return status;
+    int w = map->width, h = map->height;
+    if (w < 1 || h < 1 || (int64_t)w * h > ((int64_t)1 << 31))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: map is %d x %d, expected 1 to 2^31 pixels", fn, w, h);
+
+    sunlit_environment *env = calloc(1, sizeof *env);
+    if (!env)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory", fn);
+    env->width = w;
+    env->height = h;
+    memcpy(env->rotation, p.rotation, sizeof env->rotation);
+    env->strength = p.strength;
+    env->nits_per_unit = map->nits_per_unit;
+    env->has_extraction = extraction && p.use_extraction;
+
+    size_t n = (size_t)w * h;
+    env->lighting = sunlit__alloc_array(n * 3, sizeof(float), "environment lighting map");
+    if (!env->lighting)
+        status = SUNLIT_ERROR_OUT_OF_MEMORY;
+    if (status == SUNLIT_OK && env->has_extraction) {
+        sunlit_image *residual = NULL;
+        status = sunlit_extraction_residual(extraction, map, &residual);
+        if (status == SUNLIT_OK) {
+            /* The pixels the extraction changed, in index order: what camera
+             * rays see there (the original) is kept beside the residual. */
+            int64_t changed = 0;
+            for (size_t i = 0; i < n; ++i)
+                changed += memcmp(map->rgb + 3 * i, residual->rgb + 3 * i, 3 * sizeof(float)) != 0;
+            if (changed > INT_MAX)
+                status = sunlit__fail(SUNLIT_ERROR_UNSUPPORTED,
+                                      "%s: the extraction changed %lld pixels, more than %d",
+                                      fn, (long long)changed, INT_MAX);
+            if (status == SUNLIT_OK && changed > 0) {
+                env->changed_index = sunlit__alloc_array((size_t)changed, sizeof(int64_t),
+                                                         "environment changed pixels");
+                env->changed_rgb = sunlit__alloc_array((size_t)changed * 3, sizeof(float),
+                                                       "environment camera pixels");
+                if (!env->changed_index || !env->changed_rgb)
+                    status = SUNLIT_ERROR_OUT_OF_MEMORY;
+            }
+            if (status == SUNLIT_OK) {
+                int k = 0;
+                for (size_t i = 0; i < n && k < changed; ++i)
+                    if (memcmp(map->rgb + 3 * i, residual->rgb + 3 * i, 3 * sizeof(float))) {
+                        env->changed_index[k] = (int64_t)i;
+                        sunlit__valid_rgb(map->rgb + 3 * i, env->changed_rgb + 3 * (size_t)k);
+                        ++k;
+                    }
+                env->changed_count = (int)changed;
+                sanitize(residual->rgb, env->lighting, n);
+            }
+        }
+        sunlit_image_destroy(residual);
+        if (status == SUNLIT_OK)
+            status = build_lights(env, extraction, p.source_scale);
+    } else if (status == SUNLIT_OK) {
+        sanitize(map->rgb, env->lighting, n);
+    }
+    if (status == SUNLIT_OK)
+        status = build_sampler(env);
+    if (status == SUNLIT_OK) {
+        /* What camera rays see: the lighting map with the changed pixels
+         * put back. */
+        double power = env->lighting_power;
+        for (int k = 0; k < env->changed_count; ++k) {
+            int64_t i = env->changed_index[k];
+            double dw = env->row_solid_angle[i / w];
+            power += (sunlit__luminance_f(env->changed_rgb + 3 * (size_t)k) -
+                      sunlit__luminance_f(env->lighting + 3 * i)) * dw;
+        }
+        env->camera_power = power;
+    }
+    if (status != SUNLIT_OK) {
+        sunlit_environment_destroy(env);
+        return status;
+    }
+    *out = env;
+    return SUNLIT_OK;
+}
+
+/* ---- queries --------------------------------------------------------------------- */
+
+void sunlit_environment_info_init(sunlit_environment_info *info)
+{
+    if (!info)
+        return;
+    memset(info, 0, sizeof *info);
+    info->size = sizeof *info;
+}
+
+sunlit_status sunlit_environment_get_info(const sunlit_environment *env,
+                                          sunlit_environment_info *info)
+{
+    if (!env)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_environment_get_info: environment is NULL");
+    sunlit_environment_info local;
+    sunlit_environment_info_init(&local);
+    local.width = env->width;
+    local.height = env->height;
+    local.light_count = env->light_count;
+    local.uses_extraction = env->has_extraction;
+    local.nits_per_unit = env->nits_per_unit;
+    local.map_power = env->strength * env->lighting_power;
+    local.lights_power = env->lights_power;
+    local.camera_map_power = env->strength * env->camera_power;
+    local.changed_pixels = env->changed_count;
+    size_t n = (size_t)env->width * env->height;
+    local.sampler_bytes = n * sizeof(uint32_t) + (size_t)env->height * sizeof(double) +
+                          (size_t)env->marginal.count * sizeof(double) +
+                          ((size_t)env->marginal.count + 1) * sizeof(double);
+    local.total_bytes = sizeof *env + local.sampler_bytes + n * 3 * sizeof(float) +
+                        (size_t)env->changed_count * (sizeof(int64_t) + 3 * sizeof(float)) +
+                        (size_t)env->light_count * sizeof(sunlit__environment_light);
+    return sunlit__struct_out(info, &local, sizeof local, sizeof(sunlit_environment_info),
+                              "sunlit_environment_info", "sunlit_environment_get_info");
+}
+
+static sunlit_status check_direction(const double d[3], const char *fn)
+{
+    if (!d)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: direction is NULL", fn);
+    if (!(isfinite(d[0]) && isfinite(d[1]) && isfinite(d[2])) ||
+        (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: direction (%g, %g, %g) is zero or not finite", fn, d[0], d[1],
+                            d[2]);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_environment_eval(const sunlit_environment *env, const double world_dir[3],
+                                      int camera_ray, double rgb[3])
+{
+    const char *fn = "sunlit_environment_eval";
+    if (!env || !rgb)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL argument", fn);
+    sunlit_status s = check_direction(world_dir, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    sunlit__environment_eval(env, world_dir, camera_ray != 0, rgb);
+    return SUNLIT_OK;
+}
+
+static sunlit_status check_u(double u1, double u2, const char *fn)
+{
+    if (!(u1 >= 0.0 && u1 <= 1.0 && u2 >= 0.0 && u2 <= 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: (u1, u2) = (%g, %g), expected numbers in [0, 1)", fn, u1, u2);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_environment_sample(const sunlit_environment *env, double u1, double u2,
+                                        double dir_out[3], double rgb_out[3],
+                                        double *pdf_w_out)
+{
+    const char *fn = "sunlit_environment_sample";
+    if (!env || !dir_out || !rgb_out || !pdf_w_out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL argument", fn);
+    sunlit_status s = check_u(u1, u2, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    *pdf_w_out = sunlit__environment_sample(env, u1, u2, dir_out, rgb_out);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_environment_pdf(const sunlit_environment *env, const double world_dir[3],
+                                     double *pdf_w)
+{
+    const char *fn = "sunlit_environment_pdf";
+    if (!env || !pdf_w)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL argument", fn);
+    sunlit_status s = check_direction(world_dir, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    *pdf_w = sunlit__environment_pdf(env, world_dir);
+    return SUNLIT_OK;
+}
+
+void sunlit_environment_light_init(sunlit_environment_light *light)
+{
+    if (!light)
+        return;
+    memset(light, 0, sizeof *light);
+    light->size = sizeof *light;
+}
+
+int sunlit_environment_light_count(const sunlit_environment *env)
+{
+    return env ? env->light_count : 0;
+}
+
+static sunlit_status check_light(const sunlit_environment *env, int index, const char *fn)
+{
+    if (!env)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: environment is NULL", fn);
+    if (index < 0 || index >= env->light_count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: light index %d out of range [0, %d)", fn, index,
+                            env->light_count);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_environment_get_light(const sunlit_environment *env, int index,
+                                       sunlit_environment_light *out)
+{
+    const char *fn = "sunlit_environment_get_light";
+    sunlit_status s = check_light(env, index, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    const sunlit__environment_light *l = &env->lights[index];
+    sunlit_environment_light local;
+    sunlit_environment_light_init(&local);
+    memcpy(local.direction, l->direction, sizeof local.direction);
+    memcpy(local.irradiance_rgb, l->irradiance, sizeof local.irradiance_rgb);
+    memcpy(local.radiance_rgb, l->radiance, sizeof local.radiance_rgb);
+    local.cone_half_angle_deg = l->radius_deg;
+    local.solid_angle_sr = l->solid_angle;
+    local.power = l->power;
+    local.source_index = l->source_index;
+    local.is_sun = l->is_sun;
+    return sunlit__struct_out(out, &local, sizeof local, sizeof(sunlit_environment_light),
+                              "sunlit_environment_light", fn);
+}
+
+sunlit_status sunlit_environment_light_sample(const sunlit_environment *env, int index,
+                                              double u1, double u2, double dir_out[3],
+                                              double weight_rgb[3], double *pdf_w)
+{
+    const char *fn = "sunlit_environment_light_sample";
+    sunlit_status s = check_light(env, index, fn);
+    if (s == SUNLIT_OK && (!dir_out || !weight_rgb || !pdf_w))
+        s = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL argument", fn);
+    if (s == SUNLIT_OK)
+        s = check_u(u1, u2, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    sunlit__environment_light_sample(&env->lights[index], u1, u2, dir_out, weight_rgb, pdf_w);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_environment_light_eval(const sunlit_environment *env, int index,
+                                            const double world_dir[3], double radiance_rgb[3],
+                                            double *pdf_w)
+{
+    const char *fn = "sunlit_environment_light_eval";
+    sunlit_status s = check_light(env, index, fn);
+    if (s == SUNLIT_OK && !radiance_rgb)
+        s = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: radiance_rgb is NULL", fn);
+    if (s == SUNLIT_OK)
+        s = check_direction(world_dir, fn);
+    if (s != SUNLIT_OK)
+        return s;
+    const sunlit__environment_light *l = &env->lights[index];
+    double n = sqrt(world_dir[0] * world_dir[0] + world_dir[1] * world_dir[1] +
+                    world_dir[2] * world_dir[2]);
+    double cos_t = (world_dir[0] * l->direction[0] + world_dir[1] * l->direction[1] +
+                    world_dir[2] * l->direction[2]) / n;
+    int inside = l->solid_angle > 0.0 && cos_t >= l->cos_radius;
+    for (int k = 0; k < 3; ++k)
+        radiance_rgb[k] = inside ? l->radiance[k] : 0.0;
+    if (pdf_w)
+        *pdf_w = inside ? 1.0 / l->solid_angle : 0.0;
+    return SUNLIT_OK;
+}

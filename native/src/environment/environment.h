@@ -1,0 +1,97 @@
+/*
+ * environment.h — the environment handle's layout and the tracer's fast
+ * paths (no validation, no status, no error message: the caller has
+ * checked its handle and passes unit, finite directions). Internal.
+ *
+ * The public calls in sunlit.h validate their arguments and forward to the
+ * same code, so the public and the fast paths give the same numbers.
+ */
+#ifndef SUNLIT_ENVIRONMENT_H
+#define SUNLIT_ENVIRONMENT_H
+
+#include "../core/core.h"
+#include "../sampling/sampling.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One parallel source, in world space, ready to sample. */
+typedef struct sunlit__environment_light {
+    double direction[3];    /* world, unit, towards the source */
+    double tangent[3];      /* with bitangent and direction: an orthonormal frame */
+    double bitangent[3];
+    double irradiance[3];   /* at normal incidence, strength and source scale applied */
+    double radiance[3];     /* inside the cone: irradiance / (pi sin^2 alpha); 0 for a delta */
+    double radius_deg;      /* cone half-angle; 0 = delta */
+    double cos_radius;      /* cos(alpha) */
+    double one_minus_cos;   /* 1 - cos(alpha) = 2 sin^2(alpha / 2), without cancellation */
+    double solid_angle;     /* 2 pi (1 - cos alpha) */
+    double power;           /* luminance of irradiance, clamped to >= 0 */
+    int source_index;       /* in the extraction */
+    int is_sun;
+} sunlit__environment_light;
+
+struct sunlit_environment {
+    int width, height;
+    double rotation[9];   /* world = R * image, row-major */
+    double strength;
+    double nits_per_unit; /* the map's */
+    int has_extraction;   /* 1: lighting uses the residual and the lights */
+
+    /* The lighting map (the residual with an extraction, else the map),
+     * pixels under the validity rule of image.h (invalid ones black,
+     * negative channels of valid ones 0), strength NOT applied. */
+    float *lighting;
+    /* What camera rays see where it differs from `lighting`: the original
+     * map's pixels (same rule) at the sorted pixel indices changed_index. */
+    int changed_count;
+    int64_t *changed_index;
+    float *changed_rgb;
+
+    /* The importance sampler of `lighting`: pixel weight = luminance x
+     * exact pixel solid angle; marginal over rows (doubles, from
+     * sampling/distribution.c) and one 32-bit fixed-point cdf per row. */
+    sunlit__distribution_1d marginal;
+    uint32_t *row_start;     /* height * width */
+    double *row_solid_angle; /* height */
+    double lighting_power;   /* sum of the weights, strength not applied */
+    double camera_power;     /* the same sum over what camera rays see */
+
+    int light_count;
+    sunlit__environment_light *lights;
+    double lights_power;     /* sum of the lights' power */
+};
+
+/* Radiance (strength applied) along a unit world direction: the lighting
+ * map (camera_ray 0) or what the camera sees (1). Nearest pixel. */
+void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
+                              int camera_ray, double rgb[3]);
+/* The sampler's density per steradian at a unit world direction; exactly
+ * what sunlit__environment_sample returns for the directions it draws. */
+double sunlit__environment_pdf(const sunlit_environment *env, const double world_dir[3]);
+/* A direction drawn in proportion to luminance x solid angle; returns its
+ * pdf_w (0, with dir +Z and rgb 0, for a map that gives no light). */
+double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
+                                  double dir[3], double rgb[3]);
+
+/* The same in float for the tracer. A float direction is looked up as
+ * itself, so sample_f's pdf equals pdf_f of the float direction it gives. */
+void sunlit__environment_eval_f(const sunlit_environment *env, const float world_dir[3],
+                                int camera_ray, float rgb[3]);
+float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3]);
+float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
+                                   float dir[3], float rgb[3]);
+
+/* Light `i` (valid index): a direction in its cone (uniform in solid
+ * angle), the estimator's weight radiance / pdf_w (for a delta: the
+ * irradiance itself) and pdf_w (0 for a delta). */
+void sunlit__environment_light_sample(const sunlit__environment_light *light, double u1,
+                                      double u2, double dir[3], double weight[3],
+                                      double *pdf_w);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
