@@ -1409,3 +1409,179 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["sun_clipped"] = bool(out.sun_clipped)
     result["warnings"] = _correction_warnings(out.warnings)
     return result
+
+
+# ---- environment -------------------------------------------------------------
+# The in-memory environment a renderer lights a scene with (module
+# environment; docs/rendering.md, "The environment"): the residual (or the
+# map), what camera rays see, the parallel lights in world space and the
+# panorama's importance sampler, built from an Image and an Extraction with
+# no file in between (an Image.from_array of a packed Blender image works).
+
+class _EnvironmentParams(ctypes.Structure):
+    _fields_ = [("size", ctypes.c_size_t), ("rotation", _c_double * 9),
+                ("strength", _c_double), ("use_extraction", _c_int),
+                ("source_scale", _c_double)]
+
+
+class _EnvironmentInfo(ctypes.Structure):
+    _fields_ = [("size", ctypes.c_size_t), ("width", _c_int),
+                ("height", _c_int), ("light_count", _c_int),
+                ("uses_extraction", _c_int), ("nits_per_unit", _c_double),
+                ("map_power", _c_double), ("lights_power", _c_double),
+                ("camera_map_power", _c_double),
+                ("changed_pixels", _c_int64),
+                ("sampler_bytes", ctypes.c_size_t),
+                ("total_bytes", ctypes.c_size_t)]
+
+
+class _EnvironmentLight(ctypes.Structure):
+    _fields_ = [("size", ctypes.c_size_t), ("direction", _c_double * 3),
+                ("irradiance_rgb", _c_double * 3),
+                ("cone_half_angle_deg", _c_double),
+                ("solid_angle_sr", _c_double),
+                ("radiance_rgb", _c_double * 3), ("power", _c_double),
+                ("source_index", _c_int), ("is_sun", _c_int)]
+
+
+_DECLARATIONS.update({
+    "sunlit_environment_params_init": (None, [_c_void_p]),
+    "sunlit_environment_rotation_z": (None, [_c_double, _c_double * 9]),
+    "sunlit_environment_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+                                           ctypes.POINTER(_c_void_p)]),
+    "sunlit_environment_destroy": (None, [_c_void_p]),
+    "sunlit_environment_info_init": (None, [_c_void_p]),
+    "sunlit_environment_get_info": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_environment_eval": (_c_int, [_c_void_p, _c_double * 3, _c_int,
+                                         _c_double * 3]),
+    "sunlit_environment_sample": (_c_int, [_c_void_p, _c_double, _c_double,
+                                           _c_double * 3, _c_double * 3,
+                                           _c_double_p]),
+    "sunlit_environment_pdf": (_c_int, [_c_void_p, _c_double * 3,
+                                        _c_double_p]),
+    "sunlit_environment_light_init": (None, [_c_void_p]),
+    "sunlit_environment_light_count": (_c_int, [_c_void_p]),
+    "sunlit_environment_get_light": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_environment_light_sample": (_c_int, [_c_void_p, _c_int, _c_double,
+                                                 _c_double, _c_double * 3,
+                                                 _c_double * 3, _c_double_p]),
+    "sunlit_environment_light_eval": (_c_int, [_c_void_p, _c_int,
+                                               _c_double * 3, _c_double * 3,
+                                               _c_double_p]),
+})
+
+
+def environment_rotation_z(hdri_rotation_deg):
+    """The world rotation (3 x 3, world = R @ image direction) of a panorama
+    shown with Blender's Mapping node Z rotation hdri_rotation_deg (type
+    Point): Rz(-theta), as world_hdri.world_direction turns directions."""
+    r = (_c_double * 9)()
+    library().sunlit_environment_rotation_z(float(hdri_rotation_deg), r)
+    return np.array(r[:]).reshape(3, 3)
+
+
+def _environment_params_struct():
+    params = _EnvironmentParams()
+    library().sunlit_environment_params_init(ctypes.byref(params))
+    return params
+
+
+class Environment(_Handle):
+    """A sunlit_environment: build it with Environment.create(image,
+    extraction=None, rotation=..., strength=...). The image and the
+    extraction may be closed afterwards: the environment copies what it
+    needs."""
+
+    _destroy = "sunlit_environment_destroy"
+
+    @classmethod
+    def create(cls, image, extraction=None, rotation=None,
+               hdri_rotation_deg=None, strength=1.0, use_extraction=True,
+               source_scale=1.0):
+        """rotation: a 3 x 3 matrix (world = R @ image direction), or
+        hdri_rotation_deg, Blender's Mapping Z rotation; neither: identity.
+        source_scale: the correction's scale for the lights."""
+        params = _environment_params_struct()
+        if rotation is not None and hdri_rotation_deg is not None:
+            raise ValueError("give rotation or hdri_rotation_deg, not both")
+        if hdri_rotation_deg is not None:
+            rotation = environment_rotation_z(hdri_rotation_deg)
+        if rotation is not None:
+            matrix = np.asarray(rotation, dtype=np.float64)
+            if matrix.shape != (3, 3):
+                raise ValueError("rotation must be 3 x 3, got shape %s"
+                                 % (matrix.shape,))
+            params.rotation = (_c_double * 9)(*matrix.reshape(9))
+        params.strength = float(strength)
+        params.use_extraction = 1 if use_extraction else 0
+        params.source_scale = float(source_scale)
+        handle = _c_void_p()
+        _check(library().sunlit_environment_create(
+            image.handle, extraction.handle if extraction is not None else None,
+            ctypes.byref(params), ctypes.byref(handle)))
+        return cls(handle.value)
+
+    @property
+    def info(self):
+        info = _EnvironmentInfo()
+        library().sunlit_environment_info_init(ctypes.byref(info))
+        _check(library().sunlit_environment_get_info(self._handle,
+                                                     ctypes.byref(info)))
+        result = _struct_dict(info)
+        del result["size"]
+        result["uses_extraction"] = bool(result["uses_extraction"])
+        return result
+
+    def eval(self, direction, camera_ray=False):
+        """RGB radiance along a world direction: lighting (the residual) or,
+        with camera_ray, what the camera sees (the original map)."""
+        rgb = (_c_double * 3)()
+        _check(library().sunlit_environment_eval(
+            self._handle, _vec3(direction), 1 if camera_ray else 0, rgb))
+        return np.array(rgb[:])
+
+    def sample(self, u1, u2):
+        """(direction, rgb, pdf_w) drawn over luminance x solid angle."""
+        d, rgb, pdf = (_c_double * 3)(), (_c_double * 3)(), _c_double()
+        _check(library().sunlit_environment_sample(
+            self._handle, float(u1), float(u2), d, rgb, ctypes.byref(pdf)))
+        return np.array(d[:]), np.array(rgb[:]), pdf.value
+
+    def pdf(self, direction):
+        pdf = _c_double()
+        _check(library().sunlit_environment_pdf(
+            self._handle, _vec3(direction), ctypes.byref(pdf)))
+        return pdf.value
+
+    @property
+    def lights(self):
+        """The parallel lights, world frame (list of dicts)."""
+        lib = library()
+        result = []
+        for i in range(lib.sunlit_environment_light_count(self._handle)):
+            light = _EnvironmentLight()
+            lib.sunlit_environment_light_init(ctypes.byref(light))
+            _check(lib.sunlit_environment_get_light(self._handle, i,
+                                                    ctypes.byref(light)))
+            item = _struct_dict(light)
+            del item["size"]
+            item["is_sun"] = bool(item["is_sun"])
+            result.append(item)
+        return result
+
+    def light_sample(self, index, u1, u2):
+        """(direction, weight_rgb, pdf_w) in light `index`'s cone; pdf_w 0
+        for a delta light, whose weight is its irradiance."""
+        d, w, pdf = (_c_double * 3)(), (_c_double * 3)(), _c_double()
+        _check(library().sunlit_environment_light_sample(
+            self._handle, int(index), float(u1), float(u2), d, w,
+            ctypes.byref(pdf)))
+        return np.array(d[:]), np.array(w[:]), pdf.value
+
+    def light_eval(self, index, direction):
+        """(radiance_rgb, pdf_w) of light `index` along a direction."""
+        rgb, pdf = (_c_double * 3)(), _c_double()
+        _check(library().sunlit_environment_light_eval(
+            self._handle, int(index), _vec3(direction), rgb,
+            ctypes.byref(pdf)))
+        return np.array(rgb[:]), pdf.value
