@@ -15,7 +15,7 @@
 #include <stdlib.h>
 
 /* Significance 1e-2 shared by the chi-square tests below (Bonferroni). */
-#define CHI2_TESTS 6
+#define CHI2_TESTS 7
 #define CHI2_ALPHA (0.01 / CHI2_TESTS)
 
 static void test_1d(void)
@@ -240,8 +240,92 @@ static void test_single_cell(void)
     sunlit__distribution_2d_free(&d);
 }
 
+/* The shared binary search: the largest k in [0, count - 1] with
+ * nodes[k] <= x, against a linear scan, on axes with repeated nodes, for
+ * the three element types; NaN and values below the first node give 0. */
+static void test_search(void)
+{
+    const double axis[7] = {0.0, 1.0, 1.0, 2.5, 4.0, 4.0, 9.0};
+    for (int count = 1; count <= 7; ++count)
+        for (double x = -1.0; x <= 10.0; x += 0.25) {
+            int expect = 0;
+            for (int k = 1; k < count; ++k)
+                if (axis[k] <= x)
+                    expect = k;
+            CHECK(sunlit__search_sorted(axis, count, x) == expect);
+            uint32_t ax32[7];
+            int64_t ax64[7];
+            for (int k = 0; k < 7; ++k) {
+                ax32[k] = (uint32_t)(axis[k] * 4);
+                ax64[k] = (int64_t)(axis[k] * 4) - 8;
+            }
+            if (x >= 0.0)
+                CHECK(sunlit__search_sorted_u32(ax32, count, (uint32_t)(x * 4)) == expect);
+            CHECK(sunlit__search_sorted_i64(ax64, count, (int64_t)floor(x * 4) - 8) == expect);
+        }
+    CHECK(sunlit__search_sorted(axis, 7, NAN) == 0);
+}
+
+/* The 32-bit fixed-point rows: probabilities within count / 2^32 of the
+ * weights, every positive cell drawable (even 1e-30 of the row beside a
+ * sun), zero cells never drawn, chi-square of the draws. */
+static void test_cdf32(void)
+{
+    enum { N = 9 };
+    const double w[N] = {0.0, 1e-30, 3.0, 0.0, 1e6, 2.0, 0.0, 0.5, 0.0};
+    uint32_t start[N];
+    double total = sunlit__cdf32_build(w, N, start);
+    CHECK_NEAR(total, 1e6 + 5.5 + 1e-30, 1e-9);
+    double sum = 0.0;
+    for (int k = 0; k < N; ++k) {
+        double p = sunlit__cdf32_pmf(start, N, k);
+        sum += p;
+        if (w[k] > 0.0)
+            CHECK(p > 0.0);
+        else
+            CHECK(p == 0.0);
+        CHECK_NEAR(p, w[k] / total, N / SUNLIT__CDF32_TICKS);
+    }
+    CHECK_NEAR(sum, 1.0, 1e-15);
+    /* The cell a tick belongs to, at both ends of each cell. */
+    for (int k = 0; k < N; ++k) {
+        if (w[k] == 0.0)
+            continue;
+        double lo = start[k] / SUNLIT__CDF32_TICKS;
+        CHECK(sunlit__cdf32_sample(start, N, lo, NULL) == k);
+    }
+    CHECK(sunlit__cdf32_sample(start, N, 0.0, NULL) == 1);
+    CHECK(sunlit__cdf32_sample(start, N, 1.0, NULL) == 7);
+    double r;
+    CHECK(sunlit__cdf32_sample(start, N, 0x1.fffffffffffffp-1, &r) == 7);
+    CHECK(r >= 0.0 && r < 1.0);
+    /* Draws against the probabilities (the 1e-30 cell pooled). */
+    const double w2[N] = {1.0, 0.0, 3.0, 2.0, 0.0, 0.25, 7.0, 0.0, 1.5};
+    sunlit__cdf32_build(w2, N, start);
+    double observed[N] = {0}, expected[N];
+    test_rng rng = {77};
+    const int n = 200000;
+    int bad_remainder = 0;
+    for (int i = 0; i < n; ++i) {
+        int k = sunlit__cdf32_sample(start, N, test_rng_next(&rng), &r);
+        observed[k] += 1.0;
+        bad_remainder += !(r >= 0.0 && r < 1.0);
+    }
+    for (int k = 0; k < N; ++k)
+        expected[k] = n * sunlit__cdf32_pmf(start, N, k);
+    CHECK(bad_remainder == 0);
+    CHECK(observed[1] == 0.0 && observed[4] == 0.0 && observed[7] == 0.0);
+    CHECK(test_chi2_pvalue(observed, expected, N, NULL) > CHI2_ALPHA);
+    /* An all-zero row. */
+    const double zeros[3] = {0, 0, 0};
+    CHECK(sunlit__cdf32_build(zeros, 3, start) == 0.0);
+    CHECK(sunlit__cdf32_sample(start, 3, 0.4, NULL) == 2);
+}
+
 int main(void)
 {
+    test_search();
+    test_cdf32();
     test_1d();
     test_2d();
     test_warps();
