@@ -673,6 +673,53 @@ static void test_bad_input(void)
     sunlit_image_destroy(m);
 }
 
+/* Blender's bundled worlds (blender-data, CC0; lossy DWAB: negative
+ * channels, and in some maps pixels of negative luminance): energy through
+ * detection and the environment, and a sampler that never draws a pixel of
+ * no density nor returns NaN. */
+static void test_blender_worlds(void)
+{
+    const char *dir = "/usr/share/blender/datafiles/studiolights/world";
+    const char *names[] = {"forest", "sunrise", "city", "courtyard"};
+    for (size_t i = 0; i < sizeof names / sizeof *names; ++i) {
+        char path[256];
+        snprintf(path, sizeof path, "%s/%s.exr", dir, names[i]);
+        sunlit_image *map = NULL;
+        if (sunlit_image_load(path, &map) != SUNLIT_OK) {
+            printf("  %s: not installed (%s)\n", names[i], sunlit_last_error());
+            continue;
+        }
+        int w = sunlit_image_width(map), h = sunlit_image_height(map);
+        double lux;
+        CHECK_OK(sunlit_image_horizontal_illuminance(map, &lux));
+        lux /= sunlit_image_nits_per_unit(map, NULL);
+        sunlit_extraction *ex = NULL;
+        CHECK_OK(sunlit_detect(map, NULL, &ex));
+        double r[9];
+        sunlit_environment_rotation_z(120.0, r);
+        sunlit_environment *env = make_env(map, ex, r, 1.0);
+        double chain = horizontal_irradiance(env, r, w, h, 0);
+        double camera = horizontal_irradiance(env, r, w, h, 1);
+        printf("  %s: %d sources, E_h original %.8g, residual + lights %.8g (%.2e), camera %.8g\n",
+               names[i], sunlit_extraction_source_count(ex), lux, chain, chain / lux - 1.0,
+               camera);
+        CHECK_REL(camera, lux, 1e-9);
+        CHECK_REL(chain, lux, 1e-4);
+        test_rng rng = {7 + i};
+        int bad = 0;
+        for (int k = 0; k < 20000; ++k) {
+            double d[3], rgb[3], pdf;
+            sunlit_environment_sample(env, test_rng_next(&rng), test_rng_next(&rng), d, rgb, &pdf);
+            if (!(pdf > 0.0) || !isfinite(pdf) || !isfinite(rgb[0] + rgb[1] + rgb[2]))
+                ++bad;
+        }
+        CHECK(bad == 0);
+        sunlit_environment_destroy(env);
+        sunlit_extraction_destroy(ex);
+        sunlit_image_destroy(map);
+    }
+}
+
 int main(void)
 {
     test_sampler_chi2();
@@ -683,5 +730,6 @@ int main(void)
     test_black();
     test_lights();
     test_bad_input();
+    test_blender_worlds();
     return check_report("test_environment");
 }

@@ -148,6 +148,7 @@ static double sample_core(const sunlit_environment *env, double u1, double u2, i
      * through sin, cos, the rotation and back through atan2; pull it
      * towards the centre until it looks up as the pixel drawn (the change
      * of density is of the order of the rounding, 1e-16 of the pixel). */
+    int r = row, c = column;
     for (int attempt = 0; attempt < 8; ++attempt) {
         if (attempt == 7)
             a = b = 0.5;
@@ -155,15 +156,19 @@ static double sample_core(const sunlit_environment *env, double u1, double u2, i
         if (as_float)
             for (int k = 0; k < 3; ++k)
                 dir[k] = (float)dir[k];
-        int r, c;
         pixel_of(env, dir, &r, &c);
         if (r == row && c == column)
             break;
         a = 0.5 + 0.25 * (a - 0.5);
         b = 0.5 + 0.25 * (b - 0.5);
     }
-    sunlit__environment_eval(env, dir, 0, rgb);
-    return sunlit__environment_pdf(env, dir);
+    /* The lookup of dir is pixel (r, c) (the drawn one but for a failure
+     * of the centre itself): rgb and pdf are those of eval and pdf at dir,
+     * without looking it up again. */
+    const float *p = env->lighting + 3 * ((size_t)r * env->width + c);
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = env->strength * p[k];
+    return pixel_pdf(env, r, c);
 }
 
 double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
