@@ -1494,9 +1494,9 @@ SUNLIT_API void sunlit_environment_params_init(sunlit_environment_params *params
  * "HDRI azimuth" of the correct section. Pure, thread-safe. */
 SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9]);
 
-/* Build an environment from `map` (any size from 1 x 1) and `extraction`
- * (from sunlit_detect on that map, or NULL for none); params NULL = the
- * defaults. Lights: sunlit_correct_scaled_sources(extraction,
+/* Build an environment from `map` (any size from 1 x 1 to 2^31 pixels)
+ * and `extraction` (from sunlit_detect on that map, or NULL for none);
+ * params NULL = the defaults. Lights: sunlit_correct_scaled_sources(extraction,
  * source_scale) (so a source of implausible colour takes its luminance in
  * daylight_rgb), times strength, directions rotated once into the world.
  * Ownership: everything needed is copied; map and extraction may be
@@ -1551,7 +1551,8 @@ SUNLIT_API sunlit_status sunlit_environment_eval(const sunlit_environment *envir
                                                  double rgb[3]);
 
 /* Draw a world direction from the lighting map in proportion to luminance
- * x pixel solid angle, from (u1, u2) in [0, 1): the row by the marginal,
+ * x pixel solid angle, from (u1, u2) in [0, 1) (1 is taken as the largest
+ * number below it; NaN and numbers outside [0, 1] are refused): the row by the marginal,
  * the pixel by its row's cdf, uniform in solid angle inside the pixel.
  * dir_out: unit; rgb_out: the lighting radiance there (as
  * sunlit_environment_eval with camera_ray 0); *pdf_w_out: the density per

@@ -325,8 +325,8 @@ static sunlit_status check_params(const sunlit_environment_params *p)
     return SUNLIT_OK;
 }
 
-/* Copy n pixels under the validity rule (image.h) and return the sum of
- * their luminance per row times the row's solid angle into power. */
+/* Copy n pixels under the validity rule (image.h): invalid ones black,
+ * negative channels of valid ones 0. */
 static void sanitize(const float *in, float *out, size_t n)
 {
     for (size_t i = 0; i < n; ++i)
@@ -569,7 +569,7 @@ static sunlit_status check_u(double u1, double u2, const char *fn)
 {
     if (!(u1 >= 0.0 && u1 <= 1.0 && u2 >= 0.0 && u2 <= 1.0))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: (u1, u2) = (%g, %g), expected numbers in [0, 1)", fn, u1, u2);
+                            "%s: (u1, u2) = (%g, %g), expected numbers in [0, 1]", fn, u1, u2);
     return SUNLIT_OK;
 }
 
