@@ -168,3 +168,33 @@ def test_bad_input(sky):
     assert "out of range" in str(error.value)
     with pytest.raises(ValueError):
         native.Environment.create(other, rotation=np.eye(2))
+
+
+def test_implausible_colour_lights_in_daylight():
+    """A source of impossible colour (pure green) lights with its luminance
+    in daylight white, as sunlit_correct_scaled_sources gives it."""
+    width, height = 512, 256
+    rgb = np.full((height, width, 3), 0.02, dtype=np.float32)
+    centre = np.array(_el_az(45.0, 100.0))
+    # Pixel centres by Blender's mapping (sunlit_equirect_direction).
+    phi = 2.0 * np.pi * (0.5 - (np.arange(width) + 0.5) / width)
+    elevation = np.pi * (0.5 - (np.arange(height) + 0.5) / height)
+    e, p = np.meshgrid(elevation, phi, indexing="ij")
+    d = np.stack([np.cos(e) * np.cos(p), np.cos(e) * np.sin(p), np.sin(e)], axis=-1)
+    assert np.allclose(d[10, 20], _centre_of(10, 20, width, height))
+    rgb[d @ centre > math.cos(math.radians(2.0))] = (0.0, 2e4, 0.0)
+    image = native.Image.from_array(rgb)
+    extraction = native.detect(image)
+    source = extraction.sources[0]
+    assert not source["colour_plausible"]
+    env = native.Environment.create(image, extraction)
+    light = env.lights[0]
+    luminance = float(np.dot([0.2126, 0.7152, 0.0722], source["irradiance_rgb"]))
+    assert np.allclose(light["irradiance_rgb"],
+                       luminance * np.array(source["daylight_rgb"]), rtol=1e-12)
+    assert light["irradiance_rgb"][0] == pytest.approx(light["irradiance_rgb"][1])
+    assert light["power"] == pytest.approx(luminance, rel=1e-12)
+
+
+def _centre_of(row, column, width, height):
+    return native.equirect_direction((column + 0.5) / width, (row + 0.5) / height)
