@@ -34,7 +34,7 @@ static void test_float_paths(void)
     sunlit_environment *env = NULL;
     CHECK_OK(sunlit_environment_create(sky, NULL, &p, &env));
     test_rng rng = {21};
-    int self_mismatch = 0, far = 0, zero = 0;
+    int self_mismatch = 0, far = 0, zero = 0, pulled = 0;
     for (int i = 0; i < 100000; ++i) {
         float u1 = (float)test_rng_next(&rng), u2 = (float)test_rng_next(&rng);
         if (u1 >= 1.0f)
@@ -48,17 +48,23 @@ static void test_float_paths(void)
             ++self_mismatch;
         if (!(pdf > 0.0f))
             ++zero;
-        /* The double path on the same numbers: same pixel, so the same
-         * density to float rounding. */
+        /* The double path on the same numbers draws the same pixel, so the
+         * same density to float rounding, and the same point but where the
+         * float rounding of a point at a pixel's edge made the float path
+         * pull it towards the centre (within a pixel, 2 pi / 256). */
         double dd[3], rgb_d[3];
         double pdf_d = sunlit__environment_sample(env, u1, u2, dd, rgb_d);
-        if (fabs(pdf - pdf_d) > 1e-6 * pdf_d || fabs(dd[0] - d[0]) > 1e-6 ||
-            fabs(dd[1] - d[1]) > 1e-6 || fabs(dd[2] - d[2]) > 1e-6)
+        double gap = fmax(fabs(dd[0] - d[0]), fmax(fabs(dd[1] - d[1]), fabs(dd[2] - d[2])));
+        if (fabs(pdf - pdf_d) > 1e-6 * pdf_d || gap > 2 * 3.14159265 / 256)
             ++far;
+        if (gap > 1e-6)
+            ++pulled;
     }
     CHECK(self_mismatch == 0);
     CHECK(zero == 0);
     CHECK(far == 0);
+    printf("  float path: %d of 100000 points pulled off the double path's\n", pulled);
+    CHECK(pulled < 100); /* only points within float rounding of an edge */
     /* Light sampling helper on a delta and a cone built by hand. */
     sunlit__environment_light l;
     memset(&l, 0, sizeof l);

@@ -140,10 +140,12 @@ static double sample_core(const sunlit_environment *env, double u1, double u2, i
         rgb[0] = rgb[1] = rgb[2] = 0.0;
         return 0.0;
     }
+    /* a: position across the column (azimuth), from u2's remainder in the
+     * row's cdf; b: down the row (z), from u1's remainder in the marginal. */
     double a, b;
-    int row = sunlit__distribution_1d_sample_discrete(&env->marginal, u1, &a);
+    int row = sunlit__distribution_1d_sample_discrete(&env->marginal, u1, &b);
     int column = sunlit__cdf32_sample(env->row_start + (size_t)row * env->width, env->width, u2,
-                                      &b);
+                                      &a);
     /* A point near a pixel's edge can round into its neighbour on the way
      * through sin, cos, the rotation and back through atan2; pull it
      * towards the centre until it looks up as the pixel drawn (the change
