@@ -50,8 +50,9 @@ int main(void)
             sunlit_solar_params_init(&solar);
             solar.latitude_deg = 39.742476;
             solar.longitude_deg = -105.1786;
-            sunlit_datetime truth = {2024, 6, 21, hours[hi], 30, 0.0, -6.0};
+            sunlit_datetime truth = {sizeof(sunlit_datetime), 2024, 6, 21, hours[hi], 30, 0.0, -6.0};
             sunlit_sun_position pos;
+            sunlit_sun_position_init(&pos);
             sunlit_sun_position_compute(&solar, &truth, &pos);
             sunlit_sky_render_params rp;
             sunlit_sky_render_params_init(&rp);
@@ -61,43 +62,52 @@ int main(void)
             rp.hdri_rotation_deg = 20.0;
             rp.day_of_year = 173;
             sunlit_image *full = NULL;
-            sunlit_sky_render_info info;
-            if (sunlit_sky_render(&rp, &full, &info))
+            sunlit_daylight daylight;
+            sunlit_daylight_init(&daylight);
+            if (sunlit_sky_render(&rp, &full, NULL, &daylight))
                 return 1;
             sunlit_image *map = underestimate(full);
             sunlit_extraction *ex = NULL;
             if (!map || sunlit_detect(map, NULL, &ex))
                 return 1;
-            double e_dn = info.daylight.e_direct_normal_lx;
+            double e_dn = daylight.e_direct_normal_lx;
 
             sunlit_compensation_params cp;
             sunlit_compensation_params_init(&cp);
             cp.ratio_mode = SUNLIT_RATIO_IES;
             cp.day_of_year = 173;
             sunlit_compensation c;
+            sunlit_compensation_init(&c);
             double t0 = now_s();
             sunlit_status s1 = sunlit_correct_compensate(map, ex, &cp, &c);
             double t1 = now_s();
 
             sunlit_reconstruction_params rcp;
             sunlit_reconstruction_params_init(&rcp);
-            rcp.fit.solar = solar;
-            rcp.fit.time = truth;
-            rcp.fit.time.hour += 1;
-            rcp.fit.hdri_azimuth_deg = 25.0;
-            rcp.fit.fit_time = rcp.fit.fit_azimuth = 1;
+            sunlit_datetime given = truth;
+            given.hour += 1;
+            sunlit_sun_fit_params fp;
+            sunlit_sun_fit_params_init(&fp);
+            fp.hdri_azimuth_deg = 25.0;
+            fp.fit_time = fp.fit_azimuth = 1;
             sunlit_reconstruction r;
+            sunlit_reconstruction_init(&r);
+            sunlit_sun_fit rfit;
+            sunlit_sun_fit_init(&rfit);
             double t2 = now_s();
-            sunlit_status s2 = sunlit_correct_reconstruct(map, ex, &rcp, &r);
+            sunlit_status s2 = sunlit_correct_reconstruct(map, ex, &solar, &given, &fp, &rcp, &r,
+                                                          &rfit, NULL);
             double t3 = now_s();
 
             sunlit_source sun;
+            sunlit_source_init(&sun);
             sunlit_extraction_source(ex, 0, &sun);
             int reps = 200;
             sunlit_sun_fit fit;
+            sunlit_sun_fit_init(&fit);
             double t4 = now_s();
             for (int i = 0; i < reps; ++i)
-                sunlit_correct_fit_sun(&rcp.fit, sun.direction, &fit);
+                sunlit_correct_fit_sun(&solar, &given, &fp, sun.direction, &fit);
             double t5 = now_s();
 
             double jd_truth = 0;
@@ -106,8 +116,8 @@ int main(void)
                    widths[wi], pos.elevation_deg, (t1 - t0) * 1e3, (t3 - t2) * 1e3,
                    s1 ? NAN : 100.0 * (c.sun_flux_corrected_lx / e_dn - 1.0),
                    s2 ? NAN : 100.0 * (r.sun_flux_corrected_lx / e_dn - 1.0),
-                   s2 ? NAN : (r.fit.julian_day - jd_truth) * 1440.0,
-                   s2 ? NAN : r.fit.hdri_azimuth_deg - 20.0, (t5 - t4) / reps * 1e6,
+                   s2 ? NAN : (rfit.julian_day - jd_truth) * 1440.0,
+                   s2 ? NAN : rfit.hdri_azimuth_deg - 20.0, (t5 - t4) / reps * 1e6,
                    s2 ? NAN : 100.0 * (r.nits_per_unit - 1.0),
                    s1 || s2 ? "  (a call failed)" : "");
             sunlit_extraction_destroy(ex);

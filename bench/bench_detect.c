@@ -186,6 +186,7 @@ int main(int argc, char **argv)
     long rss_before = status_kb("VmRSS:");
     int peak_ok = reset_peak() == 0;
     sunlit_analysis analysis;
+    sunlit_analysis_init(&analysis);
     int sources = 0;
     for (int run = 0; run < RUNS; ++run) {
         sunlit_extraction *ex = NULL;
@@ -224,6 +225,7 @@ int main(int argc, char **argv)
         params.fill = mode == 0 ? SUNLIT_FILL_ZERO : SUNLIT_FILL_SURROUND;
         sunlit_extraction *ex = NULL;
         sunlit_source s;
+        sunlit_source_init(&s);
         if (sunlit_detect(map, &params, &ex) != SUNLIT_OK ||
             sunlit_extraction_source(ex, 0, &s) != SUNLIT_OK ||
             sunlit_analyze(map, ex, &analysis) != SUNLIT_OK) {

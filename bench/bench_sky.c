@@ -25,11 +25,11 @@ static double now_seconds(void)
 }
 
 static sunlit_image *render(const sunlit_sky_render_params *p, double *seconds,
-                            sunlit_sky_render_info *info)
+                            sunlit_sky_render_info *info, sunlit_daylight *daylight)
 {
     sunlit_image *map = NULL;
     double start = now_seconds();
-    sunlit_status status = sunlit_sky_render(p, &map, info);
+    sunlit_status status = sunlit_sky_render(p, &map, info, daylight);
     *seconds = now_seconds() - start;
     if (status != SUNLIT_OK) {
         fprintf(stderr, "bench_sky: %s\n", sunlit_last_error());
@@ -61,11 +61,14 @@ int main(int argc, char **argv)
         p.supersampling = 16;
         double seconds;
         sunlit_sky_render_info info;
-        sunlit_image *reference = render(&p, &seconds, &info);
+        sunlit_sky_render_info_init(&info);
+        sunlit_daylight daylight;
+        sunlit_daylight_init(&daylight);
+        sunlit_image *reference = render(&p, &seconds, &info, &daylight);
         const float *ref = sunlit_image_pixels(reference);
         int height = width / 2;
         printf("\nCIE type %d, sun at %.0f deg; E_kh %.2f lx; reference s = 16 took %.3f s\n",
-               types[t], elevations[t], info.daylight.e_sky_horizontal_lx, seconds);
+               types[t], elevations[t], daylight.e_sky_horizontal_lx, seconds);
         printf("   s   s/Mpixel   E_h rel. error   pixel RMS rel.   pixel max rel.\n");
         for (int s = 1; s <= 8; s *= 2) {
             p.supersampling = s;
@@ -73,7 +76,7 @@ int main(int argc, char **argv)
             sunlit_image *map = NULL;
             for (int r = 0; r < repeats; ++r) {
                 sunlit_image_destroy(map);
-                map = render(&p, &seconds, &info);
+                map = render(&p, &seconds, &info, &daylight);
                 if (seconds < best)
                     best = seconds;
             }
@@ -92,7 +95,7 @@ int main(int argc, char **argv)
                     ++count;
                 }
             printf("  %2d   %8.3f   %14.2e   %14.2e   %14.2e\n", s, best / megapixels,
-                   lux / info.daylight.e_sky_horizontal_lx - 1.0, sqrt(sum_sq / count), worst);
+                   lux / daylight.e_sky_horizontal_lx - 1.0, sqrt(sum_sq / count), worst);
             sunlit_image_destroy(map);
         }
         sunlit_image_destroy(reference);
@@ -106,21 +109,24 @@ int main(int argc, char **argv)
         p.sun_elevation_deg = sun_elevations[k];
         double with_sun = INFINITY, without_sun = INFINITY, seconds;
         sunlit_sky_render_info info;
+        sunlit_sky_render_info_init(&info);
+        sunlit_daylight daylight;
+        sunlit_daylight_init(&daylight);
         for (int r = 0; r < repeats; ++r) {
             p.include_sun = 1;
-            sunlit_image_destroy(render(&p, &seconds, &info));
+            sunlit_image_destroy(render(&p, &seconds, &info, &daylight));
             with_sun = fmin(with_sun, seconds);
             p.include_sun = 0;
-            sunlit_image_destroy(render(&p, &seconds, &info));
+            sunlit_image_destroy(render(&p, &seconds, &info, &daylight));
             without_sun = fmin(without_sun, seconds);
         }
         p.include_sun = 1;
-        sunlit_image_destroy(render(&p, &seconds, &info));
+        sunlit_image_destroy(render(&p, &seconds, &info, &daylight));
         printf("\nsun at %.1f deg, s = %d: %.3f s with the disc, %.3f s without; disc %lld "
                "pixels, drawn/true solid angle %.6f, map E_dn error %.1e\n",
                sun_elevations[k], p.supersampling, with_sun, without_sun,
                (long long)info.sun_pixels, info.sun_drawn_solid_angle_sr / info.sun_solid_angle_sr,
-               info.map_sun_irradiance_lx / info.daylight.e_direct_normal_lx - 1.0);
+               info.map_sun_irradiance_lx / daylight.e_direct_normal_lx - 1.0);
     }
     return 0;
 }

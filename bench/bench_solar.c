@@ -97,7 +97,7 @@ int main(void)
 {
     sunlit_solar_params params;
     sunlit_solar_params_init(&params);
-    sunlit_datetime start = {1900, 1, 1, 0, 0, 0.0, 0.0}, end = {2100, 12, 31, 0, 0, 0.0, 0.0};
+    sunlit_datetime start = {sizeof(sunlit_datetime), 1900, 1, 1, 0, 0, 0.0, 0.0}, end = {sizeof(sunlit_datetime), 2100, 12, 31, 0, 0, 0.0, 0.0};
     double jd_start = 0.0, jd_end = 0.0;
     if (sunlit_datetime_to_julian_day(&start, &jd_start) != SUNLIT_OK ||
         sunlit_datetime_to_julian_day(&end, &jd_end) != SUNLIT_OK) {
@@ -111,6 +111,7 @@ int main(void)
     double t0 = seconds_now();
     for (int i = 0; i < runs; ++i) {
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         params.latitude_deg = -89.0 + 178.0 * (i % 1000) / 999.0;
         if (sunlit_sun_position_at_julian_day(&params, jd_start + i * 0.3671, &s) == SUNLIT_OK)
             sink += s.zenith_deg;
@@ -119,7 +120,8 @@ int main(void)
     const int day_runs = 20000;
     for (int i = 0; i < day_runs; ++i) {
         sunlit_sun_day d;
-        sunlit_datetime date = {1950 + i % 100, 1 + i % 12, 1 + i % 28, 0, 0, 0.0, 0.0};
+        sunlit_sun_day_init(&d);
+        sunlit_datetime date = {sizeof(sunlit_datetime), 1950 + i % 100, 1 + i % 12, 1 + i % 28, 0, 0, 0.0, 0.0};
         if (sunlit_sun_day_compute(&params, &date, &d) == SUNLIT_OK)
             sink += d.transit_hours;
     }
@@ -144,6 +146,7 @@ int main(void)
         params.latitude_deg = lat;
         params.longitude_deg = lon;
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         if (sunlit_sun_position_at_julian_day(&params, jd, &s) != SUNLIT_OK) {
             fprintf(stderr, "bench_solar: %s\n", sunlit_last_error());
             return 1;
@@ -165,6 +168,7 @@ int main(void)
             max_band[band] = gap;
     }
     sunlit_datetime worst;
+    sunlit_datetime_init(&worst);
     char worst_text[48] = "?";
     if (sunlit_datetime_from_julian_day(worst_jd, 0.0, &worst) == SUNLIT_OK)
         sunlit_datetime_format(&worst, 0, worst_text, sizeof worst_text);
@@ -182,6 +186,8 @@ int main(void)
     for (int i = 0; i < 2000; ++i) {
         double jd = jd_start + uniform() * (jd_end - jd_start);
         sunlit_sun_position a, b;
+        sunlit_sun_position_init(&a);
+        sunlit_sun_position_init(&b);
         params.delta_t_s = 69.0;
         sunlit_sun_position_at_julian_day(&params, jd, &a);
         params.delta_t_s = 70.0;
@@ -196,6 +202,8 @@ int main(void)
     for (int i = 0; i < 2000; ++i) {
         double jd = jd_start + uniform() * (jd_end - jd_start);
         sunlit_sun_position a, b;
+        sunlit_sun_position_init(&a);
+        sunlit_sun_position_init(&b);
         sunlit_sun_position_at_julian_day(&params, jd, &a);
         sunlit_sun_position_at_julian_day(&params, jd + 1.0 / 86400.0, &b);
         double gap = separation_deg(a.elevation_unrefracted_deg, a.azimuth_deg,

@@ -53,6 +53,7 @@ static void print_row(const char *path, const sunlit_analysis *a, const sunlit_e
     char size[32];
     snprintf(size, sizeof size, "%dx%d", a->width, a->height);
     sunlit_source sun;
+    sunlit_source_init(&sun);
     int has_sun = sunlit_extraction_source(ex, 0, &sun) == SUNLIT_OK;
     char elevation[16] = "-", azimuth[16] = "-", disc[16] = "-", region[16] = "-";
     if (has_sun) {
@@ -131,6 +132,7 @@ int sunlit_cmd_analyze(int argc, char **argv)
         sunlit_image *map = NULL;
         sunlit_extraction *ex = NULL;
         sunlit_analysis analysis;
+        sunlit_analysis_init(&analysis);
         if (map_load_and_detect("analyze", files[f], &options, &map, &ex, &analysis)) {
             ++failures;
             if (json) {

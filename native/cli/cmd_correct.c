@@ -52,6 +52,10 @@ typedef struct options {
     int have_sky_pixel;
     sunlit_compensation_params comp;
     sunlit_reconstruction_params rec;
+    /* The reconstruction's sun fit: its parts are separate arguments. */
+    sunlit_solar_params solar;
+    sunlit_datetime time;
+    sunlit_sun_fit_params fit_params;
 } options;
 
 static int parse_pair(const char *text, double *a, double *b)
@@ -111,9 +115,9 @@ static int parse(options *o, int argc, char **argv)
             else if (!strcmp(a, "--lights"))
                 o->lights_path = v;
             else if (!strcmp(a, "--azimuth"))
-                bad = cli_parse_double(a, v, &o->rec.fit.hdri_azimuth_deg), o->have_azimuth = 1;
+                bad = cli_parse_double(a, v, &o->fit_params.hdri_azimuth_deg), o->have_azimuth = 1;
             else if (!strcmp(a, "--window"))
-                bad = cli_parse_double(a, v, &o->rec.fit.window_hours);
+                bad = cli_parse_double(a, v, &o->fit_params.window_hours);
             else if (!strcmp(a, "--sky-type")) {
                 bad = cli_parse_int(a, v, &o->rec.cie_type);
                 if (!bad && o->rec.cie_type == 0)
@@ -178,7 +182,7 @@ static int parse(options *o, int argc, char **argv)
          place_check_int("correct", "--sky-type", o->rec.cie_type, 1,
                          SUNLIT_CIE_SKY_TYPE_COUNT, "CIE standard general sky types")) ||
         (o->day && place_check_int("correct", "--day", o->day, 1, 366, "day of the year")) ||
-        place_check_double("correct", "--window", o->rec.fit.window_hours, 0.0, 1, 24.0, 0,
+        place_check_double("correct", "--window", o->fit_params.window_hours, 0.0, 1, 24.0, 0,
                            "hours"))
         return 2;
     const char *problem = NULL;
@@ -201,21 +205,21 @@ static int parse(options *o, int argc, char **argv)
     return 0;
 }
 
-/* The place and time of a reconstruction into o->rec.fit; 0 or 2. With
+/* The place and time of a reconstruction into o->solar and o->time; 0 or 2. With
  * compensation, --time alone (no place) only dates the IES ratio. */
 static int resolve_place_and_time(options *o)
 {
     if (o->reconstruct) {
         if (place_options_resolve("correct", &o->where))
             return 2;
-        o->rec.fit.solar = o->where.solar;
-        o->rec.fit.time = o->where.when;
+        o->solar = o->where.solar;
+        o->time = o->where.when;
     } else if (o->where.time_text) {
         if (place_options_resolve_time("correct", &o->where))
             return 2;
-        o->rec.fit.time = o->where.when;
+        o->time = o->where.when;
     }
-    o->rec.fit.fit_time = o->rec.fit.fit_azimuth = o->fit;
+    o->fit_params.fit_time = o->fit_params.fit_azimuth = o->fit;
     if (o->auto_pixel)
         o->rec.sky_u = o->rec.sky_v = -1.0;
     return 0;
@@ -235,6 +239,7 @@ static void add_sky_advice(cJSON *o, const sunlit_image *map, const sunlit_extra
                            double elevation, double azimuth, int type_used)
 {
     sunlit_sky_type_fit fit;
+    sunlit_sky_type_fit_init(&fit);
     if (sunlit_correct_fit_sky_type(map, ex, elevation, azimuth, &fit) != SUNLIT_OK) {
         cJSON_AddNullToObject(o, "best_sky_type");
         return;
@@ -244,6 +249,8 @@ static void add_sky_advice(cJSON *o, const sunlit_image *map, const sunlit_extra
                          SUNLIT_CIE_SKY_TYPE_COUNT);
     cJSON_AddNumberToObject(o, "sky_fit_pixels", (double)fit.pixels_used);
     sunlit_sky_pixel pixels[5];
+    for (int i = 0; i < 5; ++i)
+        sunlit_sky_pixel_init(&pixels[i]);
     int count = 0;
     int type = type_used ? type_used : fit.best_type;
     cJSON *list = cJSON_AddArrayToObject(o, "suggested_sky_pixels");
@@ -380,6 +387,8 @@ static int write_outputs(const options *o, cli_outputs *outputs, sunlit_image *m
             fprintf(stderr, "sunlit correct: out of memory\n");
             return 1;
         }
+        for (int i = 0; sources && i < n; ++i)
+            sunlit_source_init(&sources[i]);
         if (status == SUNLIT_OK && n > 0)
             status = sunlit_correct_scaled_sources(ex, scale, sources, n, &n);
         if (status != SUNLIT_OK) {
@@ -447,6 +456,7 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     if (o->day)
         o->comp.day_of_year = o->day;
     sunlit_compensation c;
+    sunlit_compensation_init(&c);
     sunlit_status status = sunlit_correct_compensate(map, ex, &o->comp, &c);
     if (status != SUNLIT_OK) {
         fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
@@ -472,10 +482,11 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     cli_json_add_number(j, "extraterrestrial_lx", c.extraterrestrial_lx);
     add_open_sky_and_warnings(j, c.open_sky_fraction, c.warnings);
     if (o->where.time_text) {
-        cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+        cli_json_add_number(j, "utc_offset_hours", o->time.utc_offset_hours);
         cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
     }
     sunlit_source sun;
+    sunlit_source_init(&sun);
     if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
         add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);
     *scale = c.scale;
@@ -486,7 +497,14 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
                           double *scale, double *nits)
 {
     sunlit_reconstruction r;
-    sunlit_status status = sunlit_correct_reconstruct(map, ex, &o->rec, &r);
+    sunlit_sun_fit fit;
+    sunlit_daylight daylight;
+    sunlit_reconstruction_init(&r);
+    sunlit_sun_fit_init(&fit);
+    sunlit_daylight_init(&daylight);
+    sunlit_status status = sunlit_correct_reconstruct(map, ex, &o->solar, &o->time,
+                                                      &o->fit_params, &o->rec, &r, &fit,
+                                                      &daylight);
     if (status != SUNLIT_OK) {
         fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
         return NULL;
@@ -495,21 +513,25 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
                            r.sun_flux_corrected_lx, r.sun_illuminance_h_measured_lx,
                            r.sun_illuminance_h_corrected_lx, r.scale);
     cJSON_AddBoolToObject(j, "fitted", o->fit);
-    add_iso_time(j, "given_time", &o->rec.fit.time);
-    cli_json_add_number(j, "utc_offset_hours", o->rec.fit.time.utc_offset_hours);
+    add_iso_time(j, "given_time", &o->time);
+    cli_json_add_number(j, "utc_offset_hours", o->time.utc_offset_hours);
     cJSON_AddStringToObject(j, "utc_offset_source", o->where.offset_source);
     cJSON_AddStringToObject(j, "utc_offset_note", o->where.offset_note);
-    add_iso_time(j, "fitted_time", &r.fit.time);
-    cli_json_add_number(j, "time_shift_minutes", r.fit.time_shift_minutes);
-    cJSON_AddNumberToObject(j, "day_shift", r.fit.day_shift);
-    cli_json_add_number(j, "hdri_azimuth_deg", r.fit.hdri_azimuth_deg);
-    cJSON_AddBoolToObject(j, "azimuth_defined", r.fit.azimuth_defined);
-    cli_json_add_number(j, "fit_residual_deg", r.fit.residual_deg);
-    cli_json_add_number(j, "residual_before_deg", r.fit.residual_before_deg);
-    cli_json_add_number(j, "model_sun_elevation_deg", r.fit.sun.elevation_deg);
-    cli_json_add_number(j, "model_sun_azimuth_deg", r.fit.sun.azimuth_deg);
-    cli_json_add_number(j, "detected_sun_elevation_deg", r.fit.detected_elevation_deg);
-    cli_json_add_number(j, "detected_sun_azimuth_world_deg", r.fit.detected_azimuth_world_deg);
+    sunlit_datetime fitted;
+    sunlit_datetime_init(&fitted);
+    if (sunlit_datetime_from_julian_day(fit.julian_day, o->time.utc_offset_hours, &fitted) ==
+        SUNLIT_OK)
+        add_iso_time(j, "fitted_time", &fitted);
+    cli_json_add_number(j, "time_shift_minutes", fit.time_shift_minutes);
+    cJSON_AddNumberToObject(j, "day_shift", fit.day_shift);
+    cli_json_add_number(j, "hdri_azimuth_deg", fit.hdri_azimuth_deg);
+    cJSON_AddBoolToObject(j, "azimuth_defined", fit.azimuth_defined);
+    cli_json_add_number(j, "fit_residual_deg", fit.residual_deg);
+    cli_json_add_number(j, "residual_before_deg", fit.residual_before_deg);
+    cli_json_add_number(j, "model_sun_elevation_deg", fit.model_elevation_deg);
+    cli_json_add_number(j, "model_sun_azimuth_deg", fit.model_azimuth_deg);
+    cli_json_add_number(j, "detected_sun_elevation_deg", fit.detected_elevation_deg);
+    cli_json_add_number(j, "detected_sun_azimuth_world_deg", fit.detected_azimuth_world_deg);
     cJSON_AddNumberToObject(j, "sky_type", r.cie_type);
     cli_json_add_number(j, "sky_type_rms_log_error_used", r.cie_rms_log_error);
     cli_json_add_number(j, "sky_u", r.sky_u);
@@ -527,12 +549,12 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
     cJSON_AddStringToObject(j, "condition", sunlit_sky_condition_name(o->rec.condition));
     cJSON_AddBoolToObject(j, "sun_clipped", r.sun_clipped);
     cli_json_add_number(j, "scale_model", r.scale_model);
-    cli_json_add_number(j, "extraterrestrial_lx", r.daylight.e_extraterrestrial_lx);
+    cli_json_add_number(j, "extraterrestrial_lx", daylight.e_extraterrestrial_lx);
     cli_json_add_number(j, "sky_pixel_log_error", r.sky_pixel_log_error);
     cli_json_add_number(j, "sky_pixel_texture", r.sky_pixel_texture);
     add_open_sky_and_warnings(j, r.open_sky_fraction, r.warnings);
-    double image_azimuth = fmod(r.fit.sun.azimuth_deg - r.fit.hdri_azimuth_deg + 720.0, 360.0);
-    add_sky_advice(j, map, ex, r.fit.sun.elevation_deg, image_azimuth, r.cie_type);
+    double image_azimuth = fmod(fit.model_azimuth_deg - fit.hdri_azimuth_deg + 720.0, 360.0);
+    add_sky_advice(j, map, ex, fit.model_elevation_deg, image_azimuth, r.cie_type);
     *scale = r.scale;
     *nits = r.nits_per_unit;
     return j;
@@ -546,6 +568,9 @@ int sunlit_cmd_correct(int argc, char **argv)
     place_options_init(&o.where);
     sunlit_compensation_params_init(&o.comp);
     sunlit_reconstruction_params_init(&o.rec);
+    sunlit_solar_params_init(&o.solar);
+    sunlit_datetime_init(&o.time);
+    sunlit_sun_fit_params_init(&o.fit_params);
     int code = parse(&o, argc, argv);
     if (code)
         return code < 0 ? 0 : code;
@@ -554,12 +579,12 @@ int sunlit_cmd_correct(int argc, char **argv)
     if (o.compensate && o.where.time_text && !o.day) {
         /* The IES eccentricity factor wants the day of the year of --time:
          * the whole days since 1 January 00:00 on the same clock, plus 1. */
-        sunlit_datetime january = o.rec.fit.time;
+        sunlit_datetime january = o.time;
         january.month = january.day = 1;
         january.hour = january.minute = 0;
         january.second = 0.0;
         double jd_time = 0.0, jd_january = 0.0;
-        if (sunlit_datetime_to_julian_day(&o.rec.fit.time, &jd_time) == SUNLIT_OK &&
+        if (sunlit_datetime_to_julian_day(&o.time, &jd_time) == SUNLIT_OK &&
             sunlit_datetime_to_julian_day(&january, &jd_january) == SUNLIT_OK)
             o.day = (int)floor(jd_time - jd_january) + 1;
     }

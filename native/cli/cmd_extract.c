@@ -81,6 +81,7 @@ int sunlit_cmd_extract(int argc, char **argv)
     sunlit_image *map = NULL;
     sunlit_extraction *ex = NULL;
     sunlit_analysis analysis;
+    sunlit_analysis_init(&analysis);
     if (map_load_and_detect("extract", input, &options, &map, &ex, &analysis))
         return 1;
 

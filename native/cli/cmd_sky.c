@@ -179,6 +179,8 @@ int sunlit_cmd_sky(int argc, char **argv)
     sunlit_status status;
     sunlit_datetime when;
     sunlit_sun_position position;
+    sunlit_datetime_init(&when);
+    sunlit_sun_position_init(&position);
     if (by_place) {
         if (place_options_resolve("sky", &where))
             return 2;
@@ -203,7 +205,10 @@ int sunlit_cmd_sky(int argc, char **argv)
         return refused;
     sunlit_image *map = NULL;
     sunlit_sky_render_info info;
-    status = sunlit_sky_render(&params, &map, &info);
+    sunlit_daylight levels;
+    sunlit_sky_render_info_init(&info);
+    sunlit_daylight_init(&levels);
+    status = sunlit_sky_render(&params, &map, &info, &levels);
     if (status != SUNLIT_OK) {
         cli_report_failure("sky", status);
         /* Every input of the render came from the command line. */
@@ -219,7 +224,7 @@ int sunlit_cmd_sky(int argc, char **argv)
         return 1;
     }
 
-    const sunlit_daylight *d = &info.daylight;
+    const sunlit_daylight *d = &levels;
     double world[3];
     sunlit_elevation_azimuth_to_direction(params.sun_elevation_deg, params.sun_azimuth_deg,
                                           world);

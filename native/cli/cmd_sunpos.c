@@ -35,6 +35,7 @@ static int list_locations(int json)
                "elev_m", "utc", "time_zone");
     for (int i = 0; i < count; ++i) {
         sunlit_location place;
+        sunlit_location_init(&place);
         sunlit_status status = sunlit_location_get(i, &place);
         if (status != SUNLIT_OK) {
             cli_report_failure("sunpos", status);
@@ -69,6 +70,7 @@ static int local_event(const sunlit_datetime *date, double hours, char *text, si
     midnight.second = 0.0;
     double jd = 0.0;
     sunlit_datetime event;
+    sunlit_datetime_init(&event);
     sunlit_status status = sunlit_datetime_to_julian_day(&midnight, &jd);
     if (status == SUNLIT_OK)
         status = sunlit_datetime_from_julian_day(jd + hours / 24.0, date->utc_offset_hours,
@@ -119,6 +121,8 @@ int sunlit_cmd_sunpos(int argc, char **argv)
 
     sunlit_sun_position sun;
     sunlit_sun_day day;
+    sunlit_sun_position_init(&sun);
+    sunlit_sun_day_init(&day);
     sunlit_status status = sunlit_sun_position_compute(&params, &when, &sun);
     if (status == SUNLIT_OK)
         status = sunlit_sun_day_compute(&params, &when, &day);

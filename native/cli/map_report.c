@@ -80,6 +80,7 @@ int map_load_and_detect(const char *command, const char *path, const map_options
     if (status == SUNLIT_OK)
         status = sunlit_detect(image, &options->detect, &ex);
     sunlit_analysis local;
+    sunlit_analysis_init(&local);
     if (!analysis && options->calibrate_from_sun)
         analysis = &local;
     if (status == SUNLIT_OK && analysis)
@@ -230,6 +231,7 @@ cJSON *map_analysis_json(const char *path, const sunlit_image *map, const sunlit
     cJSON *sources = cJSON_AddArrayToObject(o, "sources");
     for (int i = 0; i < sunlit_extraction_source_count(extraction); ++i) {
         sunlit_source s;
+        sunlit_source_init(&s);
         if (sunlit_extraction_source(extraction, i, &s) == SUNLIT_OK)
             cJSON_AddItemToArray(sources, map_source_json(&s));
     }

@@ -35,6 +35,8 @@ void place_options_init(place_options *options)
 {
     memset(options, 0, sizeof *options);
     sunlit_solar_params_init(&options->solar);
+    sunlit_location_init(&options->place);
+    sunlit_datetime_init(&options->when);
     options->offset_source = "given";
 }
 
@@ -75,7 +77,7 @@ int place_check_date(const char *command, const char *option, const char *text)
         !isdigit((unsigned char)p[5]))
         return 0;
     int month = (p[1] - '0') * 10 + (p[2] - '0'), day = (p[4] - '0') * 10 + (p[5] - '0');
-    sunlit_datetime date = {sign * year, month, day, 12, 0, 0.0, 0.0};
+    sunlit_datetime date = {sizeof(sunlit_datetime), sign * year, month, day, 12, 0, 0.0, 0.0};
     if (sunlit_datetime_validate(&date) == SUNLIT_OK)
         return 0;
     if (month < 1 || month > 12)
@@ -192,10 +194,12 @@ static sunlit_status parse_time(place_options *o, const char *zone,
     snprintf(with_zone, sizeof with_zone, "%sZ", text);
     if (sunlit_datetime_parse(with_zone, &o->when) != SUNLIT_OK) {
         sunlit_datetime ignored;
+        sunlit_datetime_init(&ignored);
         return sunlit_datetime_parse(text, &ignored); /* the problem as given */
     }
     if (zone) {
         sunlit_time_zone_offset offset;
+        sunlit_time_zone_offset_init(&offset);
         status = sunlit_time_zone_localize(zone, &o->when, &offset);
         if (status == SUNLIT_OK) {
             char sign[16];

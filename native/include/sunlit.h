@@ -17,8 +17,16 @@
  *     the calling thread, like errno: each thread sees its own last failure.
  *   - Handles are opaque; each create/load has a destroy, and destroy(NULL) is
  *     a no-op.
- *   - Parameter structs are plain data, filled with defaults by
- *     sunlit_<x>_params_init() so that new fields never break old callers.
+ *   - Parameter and result structs are plain data whose first field is
+ *     `size_t size`, set by sunlit_<x>_params_init() / sunlit_<x>_init()
+ *     (which also fill the defaults) and checked by the library (Embree's
+ *     byteSize idiom): fields are only appended, so a caller compiled
+ *     against an older, shorter struct keeps working. A size below the
+ *     struct's minimum (its size in release 0.2) or above the library's is
+ *     refused with a message naming the struct. No public struct nests
+ *     another. Arrays of result structs: set every element's size; the
+ *     first one's is the stride. sunlit_struct_layout() exports every
+ *     struct's size and field offsets for bindings.
  *   - The library never prints, exits or aborts.
  *   - Thread safety: functions taking a const handle may run concurrently on
  *     the same handle; functions taking a non-const handle must not overlap
@@ -55,7 +63,7 @@ extern "C" {
 /* ---- version ------------------------------------------------------------- */
 
 #define SUNLIT_VERSION_MAJOR 0
-#define SUNLIT_VERSION_MINOR 1
+#define SUNLIT_VERSION_MINOR 2
 #define SUNLIT_VERSION_PATCH 0
 #define SUNLIT_VERSION_NUMBER \
     (SUNLIT_VERSION_MAJOR * 10000 + SUNLIT_VERSION_MINOR * 100 + SUNLIT_VERSION_PATCH)
@@ -91,6 +99,31 @@ SUNLIT_API const char *sunlit_last_error(void);
 
 /* Forget this thread's last error message. */
 SUNLIT_API void sunlit_clear_error(void);
+
+/* ---- struct layouts ------------------------------------------------------- */
+
+/* The layout of the public struct named `type` ("sunlit_detect_params") as
+ * this library was compiled: *size receives its sizeof, *min_size the
+ * smallest size field it accepts (its size in release 0.2, where every
+ * struct got its size field; fields appended later leave it), *field_count
+ * the number of its fields. Any output may be NULL. For bindings (ctypes,
+ * cffi) to check their mirrors when they load the library.
+ * SUNLIT_ERROR_INVALID_ARGUMENT naming `type` when it is not a public
+ * struct. Static data; thread-safe. */
+SUNLIT_API sunlit_status sunlit_struct_layout(const char *type, size_t *size, size_t *min_size,
+                                              int *field_count);
+
+/* Field `index` (0 .. field_count-1, in declaration order; `size` first)
+ * of struct `type`: its name (static storage), offsetof and sizeof (an
+ * array field's whole size). Any output may be NULL. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_struct_field(const char *type, int index, const char **name,
+                                             size_t *offset, size_t *size);
+
+/* The number of public structs, and the name of struct `index`
+ * (0 .. count-1; NULL outside), static storage: the list the layout
+ * functions know. Thread-safe. */
+SUNLIT_API int sunlit_struct_count(void);
+SUNLIT_API const char *sunlit_struct_name(int index);
 
 /* ---- images (module image) ----------------------------------------------- */
 
@@ -240,6 +273,7 @@ typedef enum sunlit_fill_mode {
 } sunlit_fill_mode;
 
 typedef struct sunlit_detect_params {
+    size_t size; /* sizeof(sunlit_detect_params), set by its _init */
     /* T1 = t1_factor * mean luminance of the 45x45 degree segment holding the
      * pixel: the threshold above which a pixel may seed a source. */
     double t1_factor;
@@ -272,6 +306,7 @@ SUNLIT_API void sunlit_detect_params_init(sunlit_detect_params *params);
 /* One detected source, as a parallel light. Illuminances use the map's
  * nits_per_unit at detection time. */
 typedef struct sunlit_source {
+    size_t size; /* sizeof(sunlit_source), set by its _init */
     double direction[3];        /* unit, luminance-weighted mean over the region */
     double elevation_deg;       /* above the horizon */
     double azimuth_deg;         /* from north (+Y) towards east (+X), [0, 360) */
@@ -289,9 +324,7 @@ typedef struct sunlit_source {
      * less than 1e4 times the sky around it (a real sun is 4e4-1e5 times
      * its sky). Its energy is then a lower bound. */
     int clipped;
-    /* Fields appended after the first release. Result structs are copied
-     * whole, so a caller must be compiled against this header (the struct
-     * size field that lets older callers keep working is not there yet). */
+    /* Fields appended after the first release. */
     /* Angular radius of what casts the shadow, degrees: the sun's true
      * 0.2666 deg when the source is the sun (is_sun), otherwise the radius of
      * the source's measured core, the disc with the solid angle of the
@@ -324,6 +357,9 @@ typedef struct sunlit_source {
      * chromaticity (zero or negative luminance). */
     double colour_duv;
 } sunlit_source;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_source_init(sunlit_source *value);
 
 typedef struct sunlit_extraction sunlit_extraction;
 
@@ -419,6 +455,7 @@ typedef enum sunlit_verdict {
 } sunlit_verdict;
 
 typedef struct sunlit_analysis {
+    size_t size; /* sizeof(sunlit_analysis), set by its _init */
     int width, height;
     double nits_per_unit;
     sunlit_nits_source nits_source;
@@ -446,6 +483,9 @@ typedef struct sunlit_analysis {
      * map's own scale; applying it is the caller's choice. */
     double implied_nits_per_unit;
 } sunlit_analysis;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_analysis_init(sunlit_analysis *value);
 
 /* Analyse a map and its extraction (from sunlit_detect on the same map).
  * The sky's illuminance is summed from the residual's own pixels. Fails
@@ -538,6 +578,7 @@ SUNLIT_API const char *sunlit_sky_condition_name(sunlit_sky_condition condition)
 /* Absolute daylight levels from the IES formulas (docs/sky.md has every
  * formula and its source). Illuminances in lux. */
 typedef struct sunlit_daylight {
+    size_t size; /* sizeof(sunlit_daylight), set by its _init */
     double sun_elevation_deg;       /* as given */
     int day_of_year;                /* as given; 0 = mean Earth-Sun distance */
     sunlit_sky_condition condition; /* as given */
@@ -550,6 +591,9 @@ typedef struct sunlit_daylight {
     double e_global_horizontal_lx;  /* direct + sky on the horizontal plane */
     double ratio;                   /* direct_h / sky_h; 0 when the sky is 0 */
 } sunlit_daylight;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_daylight_init(sunlit_daylight *value);
 
 /* Kasten & Young (1989) relative optical air mass for a zenith angle in
  * degrees: m = 1 / (cos z + 0.50572 (96.07995 - z)^-1.6364). 1.0 at z = 0,
@@ -574,6 +618,7 @@ SUNLIT_API sunlit_status sunlit_daylight_compute(double sun_elevation_deg, int d
 
 /* A physically scaled equirectangular sky in cd/m^2. */
 typedef struct sunlit_sky_render_params {
+    size_t size; /* sizeof(sunlit_sky_render_params), set by its _init */
     int width;                     /* pixels, even, 8..65536; height = width / 2 */
     int cie_type;                  /* 1..15 */
     double sun_elevation_deg;      /* -90..90 */
@@ -607,7 +652,7 @@ SUNLIT_API void sunlit_sky_render_params_init(sunlit_sky_render_params *params);
 
 /* What a render used and what its map holds. */
 typedef struct sunlit_sky_render_info {
-    sunlit_daylight daylight;      /* the IES levels the map was scaled to */
+    size_t size; /* sizeof(sunlit_sky_render_info), set by its _init */
     double zenith_luminance_nits;  /* L_z of the CIE distribution */
     double ground_luminance_nits;  /* the lower hemisphere's constant */
     double sun_luminance_nits;     /* E_dn / (solid angle of the disc), 0 without sun */
@@ -624,6 +669,9 @@ typedef struct sunlit_sky_render_info {
     double map_sun_irradiance_lx;
 } sunlit_sky_render_info;
 
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sky_render_info_init(sunlit_sky_render_info *value);
+
 /* Render the sky of params (NULL = defaults) into a new width x width/2 map
  * *out (caller destroys) in cd/m^2: nits_per_unit is 1 and marked as known
  * (SUNLIT_NITS_CALLER), so sunlit_image_write_exr records whiteLuminance 1.
@@ -633,11 +681,15 @@ typedef struct sunlit_sky_render_info {
  * coverage computed on thin elevation strips (exact in azimuth) and its
  * luminance renormalised so the map carries
  * exactly E_dn at normal incidence (the whole disc is drawn, also a part
- * that dips below the horizon). info may be NULL. Runs params->threads
- * worker threads; thread-safe (no shared state). */
+ * that dips below the horizon). info may be NULL; daylight (may be NULL)
+ * receives the IES levels the map was scaled to (sunlit_daylight_compute of
+ * the params' sun elevation, day and condition). Both, when given, must
+ * have their size set by their _init. Runs params->threads worker threads;
+ * thread-safe (no shared state). */
 SUNLIT_API sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params,
                                            sunlit_image **out,
-                                           sunlit_sky_render_info *info);
+                                           sunlit_sky_render_info *info,
+                                           sunlit_daylight *daylight);
 
 /* ---- tabular BRDFs (module brdf) ----------------------------------------- */
 
@@ -829,6 +881,7 @@ typedef enum sunlit_brdf_model {
 } sunlit_brdf_model;
 
 typedef struct sunlit_brdf_model_params {
+    size_t size; /* sizeof(sunlit_brdf_model_params), set by its _init */
     sunlit_brdf_model model;
     double albedo_rgb[3];  /* LAMBERT; CAR_PAINT: the base colour */
     double roughness;      /* GGX alpha (= perceptual roughness^2), > 0 */
@@ -881,11 +934,16 @@ SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params
  * [0, 60] (60 is a leap second, counted as the next minute's start),
  * |utc_offset_hours| <= 18. */
 typedef struct sunlit_datetime {
+    size_t size; /* sizeof(sunlit_datetime), set by its _init */
     int year, month, day;
     int hour, minute;
     double second;
     double utc_offset_hours;
 } sunlit_datetime;
+
+/* Set size and the instant 2000-01-01T12:00:00Z (J2000.0), a valid one;
+ * call it before filling or receiving a datetime. */
+SUNLIT_API void sunlit_datetime_init(sunlit_datetime *value);
 
 /* SUNLIT_OK if every field is in range, else SUNLIT_ERROR_INVALID_ARGUMENT
  * with a message naming the field. Thread-safe. */
@@ -923,6 +981,7 @@ SUNLIT_API sunlit_status sunlit_datetime_format(const sunlit_datetime *time,
 
 /* Where and under which air the sun is seen (NREL SPA inputs). */
 typedef struct sunlit_solar_params {
+    size_t size; /* sizeof(sunlit_solar_params), set by its _init */
     double latitude_deg;   /* geodetic, north positive, [-90, 90] */
     double longitude_deg;  /* east positive, [-180, 180] */
     double elevation_m;    /* above sea level, >= -6500000 (SPA's bound) */
@@ -948,6 +1007,7 @@ SUNLIT_API void sunlit_solar_params_init(sunlit_solar_params *params);
 
 /* The sun seen by the observer (SPA section 3). Angles in degrees. */
 typedef struct sunlit_sun_position {
+    size_t size; /* sizeof(sunlit_sun_position), set by its _init */
     /* Topocentric zenith angle with atmospheric refraction, [0, 180]
      * (SPA eq. 44). */
     double zenith_deg;
@@ -974,6 +1034,9 @@ typedef struct sunlit_sun_position {
     double earth_sun_distance_au;    /* R (eq. 10) */
     double julian_day;               /* UT, of the instant computed */
 } sunlit_sun_position;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sun_position_init(sunlit_sun_position *value);
 
 /* The sun's position at a civil instant for the observer in params (NULL:
  * the defaults, i.e. 0 N 0 E at sea level). NREL SPA (Reda & Andreas 2004,
@@ -1011,6 +1074,7 @@ typedef enum sunlit_sun_day_kind {
  * and set are for the sun's upper limb at the altitude -(0.26667 +
  * atmos_refraction_deg), uncertainty about +-30 s (SPA A.2). */
 typedef struct sunlit_sun_day {
+    size_t size; /* sizeof(sunlit_sun_day), set by its _init */
     sunlit_sun_day_kind kind;
     double sunrise_hours;          /* -1 unless kind is SUNLIT_SUN_DAY_NORMAL */
     double transit_hours;          /* always defined: the sun's upper culmination */
@@ -1018,6 +1082,9 @@ typedef struct sunlit_sun_day {
     double transit_elevation_deg;  /* at transit, geocentric, no refraction (SPA A.2) */
     double equation_of_time_min;   /* at 0 h UT of the date */
 } sunlit_sun_day;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sun_day_init(sunlit_sun_day *value);
 
 /* Compute the day's events for the date (year, month, day, utc_offset_hours
  * of `date`; its clock fields are checked but otherwise ignored). params
@@ -1031,6 +1098,7 @@ SUNLIT_API const char *sunlit_sun_day_kind_name(sunlit_sun_day_kind kind);
 
 /* A named place of the built-in table (city centres; see docs/solar.md). */
 typedef struct sunlit_location {
+    size_t size; /* sizeof(sunlit_location), set by its _init */
     const char *name;       /* "Washington, D.C."; static storage */
     const char *country;    /* "United States"; static storage */
     double latitude_deg;    /* north positive */
@@ -1043,6 +1111,9 @@ typedef struct sunlit_location {
      * daylight saving rules. */
     const char *time_zone;
 } sunlit_location;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_location_init(sunlit_location *value);
 
 /* Number of places in the table. Thread-safe. */
 SUNLIT_API int sunlit_location_count(void);
@@ -1080,11 +1151,15 @@ typedef enum sunlit_local_time_kind {
 } sunlit_local_time_kind;
 
 typedef struct sunlit_time_zone_offset {
+    size_t size; /* sizeof(sunlit_time_zone_offset), set by its _init */
     double utc_offset_hours;        /* local = UTC + offset; Berlin in June +2 */
     int is_dst;                     /* 1 during daylight saving time */
     char abbreviation[SUNLIT_TIME_ZONE_ABBREVIATION_SIZE]; /* "CEST", "+0530" */
     sunlit_local_time_kind kind;    /* UNIQUE for sunlit_time_zone_offset_at */
 } sunlit_time_zone_offset;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_time_zone_offset_init(sunlit_time_zone_offset *value);
 
 /* The offset of zone `zone` ("Europe/Berlin") at the instant unix_seconds
  * (seconds since 1970-01-01T00:00Z, leap seconds not counted).
@@ -1175,6 +1250,7 @@ typedef enum sunlit_ratio_mode {
 } sunlit_ratio_mode;
 
 typedef struct sunlit_compensation_params {
+    size_t size; /* sizeof(sunlit_compensation_params), set by its _init */
     sunlit_ratio_mode ratio_mode;
     double fixed_ratio;             /* > 0, finite */
     /* The source taken as the sun (its elevation sets the IES ratio and its
@@ -1191,6 +1267,7 @@ SUNLIT_API void sunlit_compensation_params_init(sunlit_compensation_params *para
 /* What compensation found. Illuminances in lux with the map's current
  * nits_per_unit. */
 typedef struct sunlit_compensation {
+    size_t size; /* sizeof(sunlit_compensation), set by its _init */
     double sun_elevation_deg;          /* of the sun source, image frame */
     double fixed_ratio;                /* as given */
     double ies_ratio;                  /* IES E_dh / E_kh at that elevation (0 at h <= 0) */
@@ -1220,6 +1297,9 @@ typedef struct sunlit_compensation {
     int sun_clipped;                   /* the sun source's clipped flag */
 } sunlit_compensation;
 
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_compensation_init(sunlit_compensation *value);
+
 /* The paper's first correction: scale the sources of `extraction` (from
  * sunlit_detect on `map`) so that their horizontal illuminance is
  * target_ratio times the residual sky's. params NULL: the defaults.
@@ -1246,14 +1326,17 @@ SUNLIT_API sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *
                                                        double scale, sunlit_source *sources,
                                                        int capacity, int *count);
 
-/* Fitting the model sun (NREL SPA) to a detected one. */
+/* Fitting the model sun (NREL SPA) to a detected one. The place and air
+ * (sunlit_solar_params) and the given clock time (sunlit_datetime) are
+ * separate arguments of the fit, not fields: no public struct nests another
+ * (docs/api.md). */
 typedef struct sunlit_sun_fit_params {
-    sunlit_solar_params solar;   /* place and air; sunlit_solar_params_init defaults */
-    sunlit_datetime time;        /* local clock time with its UTC offset */
+    size_t size; /* sizeof(sunlit_sun_fit_params), set by its _init */
     double hdri_azimuth_deg;     /* the panorama's rotation (see above) */
     int fit_time;                /* 1: solve the time so the elevations match */
     int fit_azimuth;             /* 1: solve the rotation so the azimuths match */
-    /* The time is searched within +- window_hours of `time` (0 < w <= 24);
+    /* The time is searched within +- window_hours of the given time
+     * (0 < w <= 24);
      * the answer may fall on the neighbouring date. */
     double window_hours;
     /* A detected sun up to this much above the highest model elevation of
@@ -1262,18 +1345,24 @@ typedef struct sunlit_sun_fit_params {
     double elevation_tolerance_deg;
 } sunlit_sun_fit_params;
 
-/* Defaults: solar from sunlit_solar_params_init, time 2000-01-01T12:00Z,
- * azimuth 0, fit_time and fit_azimuth 0, window_hours 12,
+/* Defaults: azimuth 0, fit_time and fit_azimuth 0, window_hours 12,
  * elevation_tolerance_deg 0.5. */
 SUNLIT_API void sunlit_sun_fit_params_init(sunlit_sun_fit_params *params);
 
 typedef struct sunlit_sun_fit {
-    sunlit_datetime time;            /* fitted (or given) time, on the given UTC offset */
-    double julian_day;               /* UT */
+    size_t size; /* sizeof(sunlit_sun_fit), set by its _init */
+    /* The fitted (or given) instant, UT. Its clock time on the given UTC
+     * offset is sunlit_datetime_from_julian_day(julian_day, offset), and the
+     * model sun's whole position sunlit_sun_position_at_julian_day(solar,
+     * julian_day): the very calls the fit makes, so they agree exactly. */
+    double julian_day;
     double time_shift_minutes;       /* fitted - given */
     int day_shift;                   /* local date of the answer - given date: -1, 0, 1 */
     double hdri_azimuth_deg;         /* fitted (or given), (-180, 180] */
-    sunlit_sun_position sun;         /* the model sun at `time` (world frame) */
+    /* The model sun at julian_day, world frame (sunlit_sun_position's
+     * elevation_deg, refraction included, and azimuth_deg). */
+    double model_elevation_deg;
+    double model_azimuth_deg;
     double detected_elevation_deg;
     double detected_azimuth_image_deg; /* in the panorama's own frame, [0, 360) */
     double detected_azimuth_world_deg; /* + hdri_azimuth_deg, [0, 360) */
@@ -1289,6 +1378,9 @@ typedef struct sunlit_sun_fit {
     double window_min_elevation_deg; /* lowest */
 } sunlit_sun_fit;
 
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sun_fit_init(sunlit_sun_fit *value);
+
 /* Fit (or just compare) the model sun for params against the sun detected
  * along detected_direction (image frame, need not be unit, not zero). With
  * fit_time, the time nearest params->time within the window at which the
@@ -1297,13 +1389,19 @@ typedef struct sunlit_sun_fit {
  * SUNLIT_ERROR_NO_SOLUTION when the elevation is never reached in the
  * window, with a message giving the window's highest and lowest elevation
  * (polar night, a sun too high for the date and latitude).
- * Pure, thread-safe; about 300 SPA evaluations. */
-SUNLIT_API sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
+ * solar: the place and air (NULL: sunlit_solar_params_init's defaults);
+ * time: the given local clock time with its UTC offset (required); params:
+ * NULL for the defaults. Every struct given must have its size set by its
+ * _init. Pure, thread-safe; about 300 SPA evaluations. */
+SUNLIT_API sunlit_status sunlit_correct_fit_sun(const sunlit_solar_params *solar,
+                                                const sunlit_datetime *time,
+                                                const sunlit_sun_fit_params *params,
                                                 const double detected_direction[3],
                                                 sunlit_sun_fit *out);
 
 /* Fitting the CIE type to the open sky of a map. */
 typedef struct sunlit_sky_type_fit {
+    size_t size; /* sizeof(sunlit_sky_type_fit), set by its _init */
     int best_type;                                  /* 1..15 */
     /* RMS of ln(map / (k * L/L_z)) over the pixels used, per type (index
      * type - 1), k fitted per type by least squares in ln. */
@@ -1312,6 +1410,9 @@ typedef struct sunlit_sky_type_fit {
     double zenith_map_value[SUNLIT_CIE_SKY_TYPE_COUNT];
     int64_t pixels_used;
 } sunlit_sky_type_fit;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sky_type_fit_init(sunlit_sky_type_fit *value);
 
 /* Fit the 15 CIE types to the open sky of the residual of `extraction` (on
  * `map`), the sun at sun_elevation_deg / sun_azimuth_deg in the PANORAMA's
@@ -1331,6 +1432,7 @@ SUNLIT_API sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
 
 /* A suggested calibration pixel. */
 typedef struct sunlit_sky_pixel {
+    size_t size; /* sizeof(sunlit_sky_pixel), set by its _init */
     double u, v;               /* [0, 1], v = 0 the top edge */
     double elevation_deg;      /* above the horizon */
     double azimuth_deg;        /* panorama frame */
@@ -1340,6 +1442,9 @@ typedef struct sunlit_sky_pixel {
      * the map agrees with the fitted type, is smooth and high. */
     double score;
 } sunlit_sky_pixel;
+
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_sky_pixel_init(sunlit_sky_pixel *value);
 
 #define SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS 16
 
@@ -1361,7 +1466,7 @@ SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *m
                                                            int capacity, int *count);
 
 typedef struct sunlit_reconstruction_params {
-    sunlit_sun_fit_params fit;      /* place, time, azimuth, what to fit */
+    size_t size; /* sizeof(sunlit_reconstruction_params), set by its _init */
     /* The open-sky pixel calibrating the model (u, v in [0, 1], v = 0 top);
      * a negative sky_u takes the best of sunlit_correct_suggest_sky_pixels,
      * or, when none qualifies, the best-scoring patch with
@@ -1378,17 +1483,15 @@ typedef struct sunlit_reconstruction_params {
     double min_sky_elevation_deg;
 } sunlit_reconstruction_params;
 
-/* Defaults: fit from sunlit_sun_fit_params_init, sky pixel (-1, -1) (the
- * best suggestion), sky_radius_deg 1, cie_type 0, SUNLIT_SKY_CLEAR,
+/* Defaults: sky pixel (-1, -1) (the best suggestion), sky_radius_deg 1, cie_type 0, SUNLIT_SKY_CLEAR,
  * sun_index 0, min_sun_distance_deg 10, min_sky_elevation_deg 2. */
 SUNLIT_API void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params);
 
 typedef struct sunlit_reconstruction {
-    sunlit_sun_fit fit;
+    size_t size; /* sizeof(sunlit_reconstruction), set by its _init */
     int cie_type;                    /* used (given or best fitting) */
     double cie_rms_log_error;        /* of that type on the open sky (0 if not fitted) */
     int day_of_year;                 /* of the fitted local date */
-    sunlit_daylight daylight;        /* IES at the model sun */
     double zenith_luminance_nits;    /* L_z making the CIE sky give E_kh */
     double sky_u, sky_v;             /* the pixel used */
     double sky_elevation_deg, sky_sun_distance_deg;
@@ -1419,6 +1522,9 @@ typedef struct sunlit_reconstruction {
     double scale_model;
 } sunlit_reconstruction;
 
+/* Zero every field and set size (results: call before passing it). */
+SUNLIT_API void sunlit_reconstruction_init(sunlit_reconstruction *value);
+
 /* The paper's second correction. SUNLIT_ERROR_NO_SOLUTION when the fit has
  * none, the model sun is at or below the horizon at the time used (IES has
  * no daylight), or the sky pixel's map value is not positive;
@@ -1429,11 +1535,22 @@ typedef struct sunlit_reconstruction {
  * is then at least 1), an RMS log error of the CIE type above
  * SUNLIT_CORRECT_POOR_FIT_RMS_LOG, a sky pixel that is not open sky, and
  * an open-sky fraction below SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION.
- * Thread-safe. */
+ * The parts are separate arguments (no public struct nests another): solar
+ * (NULL: defaults), time (required) and fit_params (NULL: defaults) as for
+ * sunlit_correct_fit_sun, params (NULL: defaults); fit (may be NULL)
+ * receives the sun fit and daylight (may be NULL) the IES levels at the
+ * model sun (sunlit_daylight_compute of its elevation, day_of_year and
+ * params->condition). Every struct given must have its size set by its
+ * _init; on failure no output is touched. Thread-safe. */
 SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
                                                     const sunlit_extraction *extraction,
+                                                    const sunlit_solar_params *solar,
+                                                    const sunlit_datetime *time,
+                                                    const sunlit_sun_fit_params *fit_params,
                                                     const sunlit_reconstruction_params *params,
-                                                    sunlit_reconstruction *out);
+                                                    sunlit_reconstruction *out,
+                                                    sunlit_sun_fit *fit,
+                                                    sunlit_daylight *daylight);
 
 #ifdef __cplusplus
 }

@@ -23,6 +23,7 @@ static void check_conservation(const sunlit_image *map, const sunlit_extraction 
     sunlit_image_destroy(image);
     for (int s = 0; s < sunlit_extraction_source_count(ex); ++s) {
         sunlit_source src;
+        sunlit_source_init(&src);
         CHECK_OK(sunlit_extraction_source(ex, s, &src));
         for (int k = 0; k < 3; ++k)
             residual[k] += src.irradiance_rgb[k];
@@ -56,6 +57,7 @@ static void check_disc(int width, double elevation, double azimuth, double radiu
         fprintf(stderr, "%s: %d sources\n", what, count);
     CHECK(count == 1);
     sunlit_source src;
+    sunlit_source_init(&src);
     if (count >= 1 && sunlit_extraction_source(ex, 0, &src) == SUNLIT_OK) {
         double error = syn_angle_deg(src.direction, dir);
         if (error > 0.1)
@@ -130,6 +132,8 @@ static void test_counts(void)
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     CHECK(sunlit_extraction_source_count(ex) == 2);
     sunlit_source first, second;
+    sunlit_source_init(&first);
+    sunlit_source_init(&second);
     if (sunlit_extraction_source_count(ex) == 2) {
         CHECK_OK(sunlit_extraction_source(ex, 0, &first));
         CHECK_OK(sunlit_extraction_source(ex, 1, &second));
@@ -152,6 +156,7 @@ static void test_counts(void)
     CHECK(sunlit_extraction_source_count(ex) == 1);
     if (sunlit_extraction_source_count(ex) == 1) {
         sunlit_source s;
+        sunlit_source_init(&s);
         CHECK_OK(sunlit_extraction_source(ex, 0, &s));
         /* The two pixels and their ring of ten neighbours. */
         CHECK(s.pixels == 12);
@@ -192,6 +197,7 @@ static void test_uniform_analysis(void)
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     CHECK(sunlit_extraction_source_count(ex) == 0);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK_REL(a.sky_illuminance_h, SYN_PI * 3.0, 1e-6);
     CHECK(a.sources_illuminance_h == 0.0);
@@ -220,6 +226,7 @@ static void test_verdicts(void)
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.verdict == SUNLIT_VERDICT_VISIBLE_SUN);
     CHECK(!(a.warnings & SUNLIT_WARN_NITS_ASSUMED));
@@ -255,9 +262,11 @@ static void test_clipped(void)
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     sunlit_source s;
+    sunlit_source_init(&s);
     CHECK_OK(sunlit_extraction_source(ex, 0, &s));
     CHECK(s.clipped);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.warnings & SUNLIT_WARN_CLIPPED_SOURCE);
     sunlit_extraction_destroy(ex);
@@ -275,6 +284,7 @@ static void test_invalid_pixels(void)
     sunlit_extraction *clean = NULL;
     CHECK_OK(sunlit_detect(map, NULL, &clean));
     sunlit_source reference;
+    sunlit_source_init(&reference);
     CHECK_OK(sunlit_extraction_source(clean, 0, &reference));
 
     float *p = sunlit_image_pixels_mutable(map);
@@ -287,6 +297,7 @@ static void test_invalid_pixels(void)
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.nan_pixels == 1);
     CHECK(a.inf_pixels == 2);
@@ -296,6 +307,7 @@ static void test_invalid_pixels(void)
     CHECK(isfinite(a.sky_illuminance_h) && isfinite(a.sun_sky_ratio));
     CHECK(sunlit_extraction_source_count(ex) == 1);
     sunlit_source s;
+    sunlit_source_init(&s);
     CHECK_OK(sunlit_extraction_source(ex, 0, &s));
     CHECK_REL(s.irradiance_rgb[1], reference.irradiance_rgb[1], 1e-9);
     check_conservation(map, ex, 1e-5);
@@ -335,6 +347,7 @@ static void test_extreme_values(void)
         CHECK_OK(sunlit_detect(map, NULL, &ex));
         CHECK(sunlit_extraction_source_count(ex) == 1);
         sunlit_source s;
+        sunlit_source_init(&s);
         if (sunlit_extraction_source(ex, 0, &s) == SUNLIT_OK)
             CHECK_REL(s.irradiance_rgb[0], 1e5 * base * syn_cap_solid_angle(SYN_DEG), 0.005);
         check_conservation(map, ex, 1e-5);
@@ -349,6 +362,7 @@ static void test_extreme_values(void)
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.source_count == 1);
     CHECK(isfinite(a.dynamic_range) && a.dynamic_range > 1e50);
@@ -382,6 +396,7 @@ static void test_degenerate_maps(void)
     map = syn_uniform(300, 100, 1.0f);
     CHECK_OK(sunlit_detect(map, NULL, &ex));
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.warnings & SUNLIT_WARN_NOT_2_TO_1);
     sunlit_extraction_destroy(ex);

@@ -65,6 +65,7 @@ static void test_sun_of_one_clamped_pixel(void)
     double expected = 0.2126 * 15008.0 + 0.7152 * 1.0e3;
     sunlit_extraction *ex = detect(map);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.source_count == 1);
     CHECK(!(a.warnings & SUNLIT_WARN_NO_SOURCE));
@@ -73,6 +74,7 @@ static void test_sun_of_one_clamped_pixel(void)
     CHECK(a.warnings & SUNLIT_WARN_CLAMPED_CHANNELS);
     CHECK(!(a.warnings & SUNLIT_WARN_NEGATIVE_PIXELS));
     sunlit_source s;
+    sunlit_source_init(&s);
     if (sunlit_extraction_source(ex, 0, &s) == SUNLIT_OK) {
         CHECK_REL(s.peak_luminance, expected, 1e-6);
         double dir[3];
@@ -101,6 +103,7 @@ static void test_sun_of_four_pixels(void)
     sunlit_extraction *ex = detect(map);
     CHECK(sunlit_extraction_source_count(ex) == 1);
     sunlit_source s;
+    sunlit_source_init(&s);
     if (sunlit_extraction_source(ex, 0, &s) == SUNLIT_OK) {
         CHECK_REL(s.irradiance_rgb[1], expected_g, 1e-6);
         /* Red: three pixels of 15008 over the sky of 1, and one clamped to 0
@@ -116,6 +119,7 @@ static void test_sun_of_four_pixels(void)
         CHECK(kept <= 0.05 * s.peak_luminance);
     }
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.clamped_pixels == 2 && a.negative_pixels == 0);
     sunlit_extraction_destroy(ex);
@@ -135,6 +139,7 @@ static void test_validity_rule(void)
     set_pixel(map, 6, 20, NAN, 1.0f, 1.0f);
     sunlit_extraction *ex = detect(map);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.clamped_pixels == 2);
     CHECK(a.negative_pixels == 1);
@@ -154,6 +159,7 @@ static void test_sky_beside_huge_sun(void)
         set_pixel(map, 100, 60, suns[i], suns[i], suns[i]);
         sunlit_extraction *ex = detect(map);
         sunlit_analysis a;
+        sunlit_analysis_init(&a);
         CHECK_OK(sunlit_analyze(map, ex, &a));
         CHECK(a.source_count == 1);
         if (fabs(a.sky_illuminance_h / SYN_PI - 1.0) > 1e-6)
@@ -207,6 +213,7 @@ static int coloured_sun(const double rgb[3], double l, sunlit_source *s, unsigne
     sunlit_image_destroy(disc);
     sunlit_extraction *ex = detect(map);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     *warnings = a.warnings;
     int ok = sunlit_extraction_source(ex, 0, s) == SUNLIT_OK;
@@ -223,6 +230,7 @@ static int coloured_sun(const double rgb[3], double l, sunlit_source *s, unsigne
 static void test_colour_plausibility(void)
 {
     sunlit_source s;
+    sunlit_source_init(&s);
     unsigned warnings;
     const double blue[3] = {0.136, 0.113, 3.63};
     if (coloured_sun(blue, 1e4, &s, &warnings)) {
@@ -281,12 +289,14 @@ static void test_calibration_from_sun(void)
     syn_add_disc(map, dir, 0.2665 * SYN_DEG, 1e5, 48);
     sunlit_extraction *ex = detect(map);
     sunlit_analysis a;
+    sunlit_analysis_init(&a);
     CHECK_OK(sunlit_analyze(map, ex, &a));
     CHECK(a.verdict == SUNLIT_VERDICT_NEEDS_CALIBRATION);
     CHECK(strcmp(sunlit_verdict_name(a.verdict), "needs_calibration") == 0);
     CHECK(!(a.warnings & SUNLIT_WARN_LOW_DYNAMIC_RANGE));
     CHECK(a.warnings & SUNLIT_WARN_NITS_ASSUMED);
     sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
     CHECK_OK(sunlit_daylight_compute(40.0, 0, SUNLIT_SKY_CLEAR, &daylight));
     double e_map = 1e5 * syn_cap_solid_angle(0.2665 * SYN_DEG);
     CHECK_REL(a.implied_nits_per_unit, daylight.e_direct_normal_lx / e_map, 0.01);
@@ -299,6 +309,7 @@ static void test_calibration_from_sun(void)
     CHECK(a.verdict == SUNLIT_VERDICT_VISIBLE_SUN);
     CHECK_REL(a.implied_nits_per_unit, implied, 1e-12);
     sunlit_source s;
+    sunlit_source_init(&s);
     CHECK_OK(sunlit_extraction_source(ex, 0, &s));
     CHECK_REL(s.illuminance_normal_lx, daylight.e_direct_normal_lx, 0.01);
     sunlit_extraction_destroy(ex);
@@ -332,6 +343,7 @@ static void test_disc_and_region_radii(void)
     if (sunlit_extraction_source_count(ex) != 2)
         for (int i = 0; i < sunlit_extraction_source_count(ex); ++i) {
             sunlit_source s;
+            sunlit_source_init(&s);
             CHECK_OK(sunlit_extraction_source(ex, i, &s));
             fprintf(stderr, "source %d: elevation %g azimuth %g E_n %g pixels %lld\n", i,
                     s.elevation_deg, s.azimuth_deg, s.illuminance_normal_lx,
@@ -339,6 +351,8 @@ static void test_disc_and_region_radii(void)
         }
     CHECK(sunlit_extraction_source_count(ex) == 2);
     sunlit_source sun, lamp;
+    sunlit_source_init(&sun);
+    sunlit_source_init(&lamp);
     if (sunlit_extraction_source(ex, 0, &sun) == SUNLIT_OK &&
         sunlit_extraction_source(ex, 1, &lamp) == SUNLIT_OK) {
         CHECK(sun.is_sun && !lamp.is_sun);
@@ -367,6 +381,7 @@ static void test_disc_and_region_radii(void)
     int suns = 0;
     for (int i = 0; i < sunlit_extraction_source_count(ex); ++i) {
         sunlit_source s;
+        sunlit_source_init(&s);
         CHECK_OK(sunlit_extraction_source(ex, i, &s));
         suns += s.is_sun;
         if (s.is_sun)

@@ -212,6 +212,7 @@ static void test_file_info(void)
     sunlit_image *image = syn_uniform(16, 8, 1.0f);
     sunlit_image_file_info info;
     sunlit_image_file_info_init(&info);
+    sunlit_image_file_info_init(&info);
     CHECK(info.size == sizeof info);
     CHECK_OK(sunlit_image_get_file_info(image, &info));
     CHECK(info.display_width == 16 && info.display_height == 8);
@@ -222,11 +223,15 @@ static void test_file_info(void)
     CHECK_OK(sunlit_image_clone(image, &copy));
     sunlit_image_file_info again;
     sunlit_image_file_info_init(&again);
+    sunlit_image_file_info_init(&again);
     CHECK_OK(sunlit_image_get_file_info(copy, &again));
     CHECK(memcmp(&again, &info, sizeof info) == 0);
     /* An older caller's shorter struct gets the fields it knows. */
     sunlit_image_file_info shorter;
+    sunlit_image_file_info_init(&shorter);
     memset(&shorter, 0x55, sizeof shorter);
+
+    shorter.size = sizeof shorter;
     shorter.size = offsetof(sunlit_image_file_info, partial_data_window);
     CHECK_OK(sunlit_image_get_file_info(image, &shorter));
     CHECK(shorter.data_height == 8);

@@ -233,6 +233,7 @@ static void test_ies(void)
     const double ratio[] = {0.94, 2.4, 3.6, 4.5, 5.7, 6.3};
     for (int k = 0; k < 6; ++k) {
         sunlit_daylight d;
+        sunlit_daylight_init(&d);
         CHECK_OK(sunlit_daylight_compute(h[k], 0, SUNLIT_SKY_CLEAR, &d));
         printf("h %2.0f: m %.4f E_dn %.0f E_dh %.0f E_kh %.0f ratio %.3f\n", h[k], d.air_mass,
                d.e_direct_normal_lx, d.e_direct_horizontal_lx, d.e_sky_horizontal_lx, d.ratio);
@@ -255,6 +256,7 @@ static void test_ies(void)
     CHECK_NEAR(sunlit_eccentricity_factor(93), 1.0, 0.001);
     CHECK(sunlit_eccentricity_factor(0) == 1.0);
     sunlit_daylight d;
+    sunlit_daylight_init(&d);
     CHECK_OK(sunlit_daylight_compute(90.0, 2, SUNLIT_SKY_CLEAR, &d));
     CHECK_REL(d.e_extraterrestrial_lx, 127500.0 * 1.034, 1e-12);
     CHECK_REL(d.e_direct_normal_lx, 127500.0 * 1.034 * exp(-0.21 * d.air_mass), 1e-12);
@@ -307,13 +309,14 @@ static double sun_irradiance(const sunlit_image *with, const sunlit_image *witho
 }
 
 static void render_pair(const sunlit_sky_render_params *p, sunlit_image **with,
-                        sunlit_image **without, sunlit_sky_render_info *info)
+                        sunlit_image **without, sunlit_sky_render_info *info,
+                        sunlit_daylight *daylight)
 {
     sunlit_sky_render_params q = *p;
     q.include_sun = 1;
-    CHECK_OK(sunlit_sky_render(&q, with, info));
+    CHECK_OK(sunlit_sky_render(&q, with, info, daylight));
     q.include_sun = 0;
-    CHECK_OK(sunlit_sky_render(&q, without, NULL));
+    CHECK_OK(sunlit_sky_render(&q, without, NULL, NULL));
 }
 
 static void check_sun_case(const char *name, int width, double elevation, double azimuth,
@@ -328,7 +331,10 @@ static void check_sun_case(const char *name, int width, double elevation, double
     p.supersampling = 2;
     sunlit_image *with = NULL, *without = NULL;
     sunlit_sky_render_info info;
-    render_pair(&p, &with, &without, &info);
+    sunlit_sky_render_info_init(&info);
+    sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
+    render_pair(&p, &with, &without, &info, &daylight);
     if (!with || !without)
         return;
     double sun[3];
@@ -337,15 +343,15 @@ static void check_sun_case(const char *name, int width, double elevation, double
     double centred = sun_irradiance(with, without, sun);
     printf("sun %-9s W %5d: E_dn %.3f lx, map %.3f lx (rel %.1e), centre-cosine %.1e, "
            "%lld pixels\n",
-           name, width, info.daylight.e_direct_normal_lx, measured,
-           measured / info.daylight.e_direct_normal_lx - 1,
-           centred / info.daylight.e_direct_normal_lx - 1, (long long)info.sun_pixels);
-    CHECK_REL(measured, info.daylight.e_direct_normal_lx, 1e-3);
-    CHECK_REL(info.map_sun_irradiance_lx, info.daylight.e_direct_normal_lx, 1e-4);
+           name, width, daylight.e_direct_normal_lx, measured,
+           measured / daylight.e_direct_normal_lx - 1,
+           centred / daylight.e_direct_normal_lx - 1, (long long)info.sun_pixels);
+    CHECK_REL(measured, daylight.e_direct_normal_lx, 1e-3);
+    CHECK_REL(info.map_sun_irradiance_lx, daylight.e_direct_normal_lx, 1e-4);
     /* Seen from the pixel centres the disc still holds E_dn when pixels are
      * small (their centres lie within a pixel of the sun). */
     if (width >= 1024)
-        CHECK_REL(centred, info.daylight.e_direct_normal_lx, 1e-3);
+        CHECK_REL(centred, daylight.e_direct_normal_lx, 1e-3);
     for (int k = 0; k < 3; ++k)
         CHECK_NEAR(info.sun_direction_image[k], sun[k], 1e-12);
     /* The coverage sub-grid resolves the disc's area before any
@@ -389,7 +395,10 @@ static void test_render(void)
     p.day_of_year = 172;
     sunlit_image *with = NULL, *without = NULL;
     sunlit_sky_render_info info;
-    render_pair(&p, &with, &without, &info);
+    sunlit_sky_render_info_init(&info);
+    sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
+    render_pair(&p, &with, &without, &info, &daylight);
     if (!with || !without)
         return;
     CHECK(sunlit_image_width(with) == 1024 && sunlit_image_height(with) == 512);
@@ -399,20 +408,20 @@ static void test_render(void)
     double sky_lux = 0.0, all_lux = 0.0;
     CHECK_OK(sunlit_image_horizontal_illuminance(without, &sky_lux));
     CHECK_OK(sunlit_image_horizontal_illuminance(with, &all_lux));
-    printf("sky W 1024: E_kh %.2f lx, map %.2f lx (rel %.1e)\n", info.daylight.e_sky_horizontal_lx,
-           sky_lux, sky_lux / info.daylight.e_sky_horizontal_lx - 1);
-    CHECK_REL(sky_lux, info.daylight.e_sky_horizontal_lx, 5e-3);
+    printf("sky W 1024: E_kh %.2f lx, map %.2f lx (rel %.1e)\n", daylight.e_sky_horizontal_lx,
+           sky_lux, sky_lux / daylight.e_sky_horizontal_lx - 1);
+    CHECK_REL(sky_lux, daylight.e_sky_horizontal_lx, 5e-3);
     /* The sun on the horizontal plane: E_dn sin h. */
-    CHECK_REL(all_lux - sky_lux, info.daylight.e_direct_horizontal_lx, 5e-3);
+    CHECK_REL(all_lux - sky_lux, daylight.e_direct_horizontal_lx, 5e-3);
     double sun[3];
     sunlit_elevation_azimuth_to_direction(35.0, 150.0, sun);
-    CHECK_REL(sun_irradiance(with, without, sun), info.daylight.e_direct_normal_lx, 1e-3);
+    CHECK_REL(sun_irradiance(with, without, sun), daylight.e_direct_normal_lx, 1e-3);
     CHECK_REL(info.sun_luminance_nits * info.sun_solid_angle_sr,
-              info.daylight.e_direct_normal_lx, 1e-12);
+              daylight.e_direct_normal_lx, 1e-12);
     CHECK_NEAR(info.sun_solid_angle_sr, 6.8e-5, 0.1e-5);
     /* The ground: albedo * E_global / pi, every pixel of the lower half. */
     const float *px = sunlit_image_pixels(without);
-    double ground = 0.2 * info.daylight.e_global_horizontal_lx / PI;
+    double ground = 0.2 * daylight.e_global_horizontal_lx / PI;
     CHECK_REL(info.ground_luminance_nits, ground, 1e-12);
     CHECK_REL(px[3 * (400 * 1024 + 17)], ground, 1e-6);
     CHECK_REL(px[3 * (511 * 1024 + 1023) + 2], ground, 1e-6);
@@ -446,11 +455,11 @@ static void test_render(void)
         q.include_sun = 0;
         q.threads = 1 + k % 2;
         sunlit_image *map = NULL;
-        CHECK_OK(sunlit_sky_render(&q, &map, &info));
+        CHECK_OK(sunlit_sky_render(&q, &map, &info, &daylight));
         if (!map)
             continue;
         CHECK_OK(sunlit_image_horizontal_illuminance(map, &sky_lux));
-        CHECK_REL(sky_lux, info.daylight.e_sky_horizontal_lx, 5e-3);
+        CHECK_REL(sky_lux, daylight.e_sky_horizontal_lx, 5e-3);
         sunlit_image_destroy(map);
     }
 
@@ -475,9 +484,9 @@ static void test_threads_agree(void)
     p.sun_elevation_deg = 52.0;
     sunlit_image *one = NULL, *three = NULL;
     p.threads = 1;
-    CHECK_OK(sunlit_sky_render(&p, &one, NULL));
+    CHECK_OK(sunlit_sky_render(&p, &one, NULL, NULL));
     p.threads = 3;
-    CHECK_OK(sunlit_sky_render(&p, &three, NULL));
+    CHECK_OK(sunlit_sky_render(&p, &three, NULL, NULL));
     if (one && three)
         CHECK(memcmp(sunlit_image_pixels(one), sunlit_image_pixels(three),
                      sizeof(float) * 3 * 256 * 128) == 0);
@@ -492,27 +501,27 @@ static void test_render_errors(void)
     sunlit_image *keep = (sunlit_image *)&p; /* must stay untouched */
     sunlit_image *out = keep;
     p.width = 1023;
-    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     sunlit_sky_render_params_init(&p);
     p.cie_type = 0;
-    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     sunlit_sky_render_params_init(&p);
     p.ground_albedo = 1.5;
-    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     sunlit_sky_render_params_init(&p);
     p.sun_angular_radius_deg = 0.0;
-    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     sunlit_sky_render_params_init(&p);
     p.day_of_year = 400;
-    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(&p, &out, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK(strstr(sunlit_last_error(), "400") != NULL);
     CHECK(out == keep);
-    CHECK_STATUS(sunlit_sky_render(NULL, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_sky_render(NULL, NULL, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     /* A sun below the horizon: a black, finite map. */
     sunlit_sky_render_params_init(&p);
     p.width = 64;
     p.sun_elevation_deg = -10.0;
-    CHECK_OK(sunlit_sky_render(&p, &out, NULL));
+    CHECK_OK(sunlit_sky_render(&p, &out, NULL, NULL));
     if (out != keep) {
         const float *px = sunlit_image_pixels(out);
         int finite_black = 1;

@@ -26,12 +26,13 @@ static sunlit_solar_params report_site(void)
     return p;
 }
 
-static const sunlit_datetime report_time = {2003, 10, 17, 12, 30, 30.0, -7.0};
+static const sunlit_datetime report_time = {sizeof(sunlit_datetime), 2003, 10, 17, 12, 30, 30.0, -7.0};
 
 static void test_published_case(void)
 {
     sunlit_solar_params p = report_site();
     sunlit_sun_position s;
+    sunlit_sun_position_init(&s);
     CHECK_OK(sunlit_sun_position_compute(&p, &report_time, &s));
     /* The report's results (its table A5.1), to the digits it prints. */
     CHECK_NEAR(s.julian_day, 2452930.312847, 1e-6);
@@ -55,6 +56,7 @@ static void test_published_case(void)
      * local: printed with the seconds cut, so each true value lies in
      * [t, t + 1 s). */
     sunlit_sun_day d;
+    sunlit_sun_day_init(&d);
     CHECK_OK(sunlit_sun_day_compute(&p, &report_time, &d));
     CHECK(d.kind == SUNLIT_SUN_DAY_NORMAL);
     const double second_h = 1.0 / 3600.0;
@@ -67,6 +69,7 @@ static void test_published_case(void)
      * 2003-10-16, and the 17th's is ~1.5 min earlier (October days shorten
      * by ~2.5 min a day at 40 N). */
     sunlit_sun_day before;
+    sunlit_sun_day_init(&before);
     sunlit_datetime previous = report_time;
     previous.day = 16;
     CHECK_OK(sunlit_sun_day_compute(&p, &previous, &before));
@@ -75,9 +78,10 @@ static void test_published_case(void)
 
     /* The same instant given through its Julian day and through UTC. */
     sunlit_sun_position t;
+    sunlit_sun_position_init(&t);
     CHECK_OK(sunlit_sun_position_at_julian_day(&p, s.julian_day, &t));
     CHECK_NEAR(t.zenith_deg, s.zenith_deg, 1e-9);
-    sunlit_datetime utc = {2003, 10, 17, 19, 30, 30.0, 0.0};
+    sunlit_datetime utc = {sizeof(sunlit_datetime), 2003, 10, 17, 19, 30, 30.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &utc, &t));
     CHECK_NEAR(t.azimuth_deg, s.azimuth_deg, 1e-9);
 }
@@ -91,7 +95,10 @@ static sunlit_sun_position position_at(const sunlit_solar_params *p, const sunli
     midnight.second = 0.0;
     double jd = 0.0;
     sunlit_sun_position s;
+    sunlit_sun_position_init(&s);
     memset(&s, 0, sizeof s);
+
+    s.size = sizeof s;
     CHECK_OK(sunlit_datetime_to_julian_day(&midnight, &jd));
     CHECK_OK(sunlit_sun_position_at_julian_day(p, jd + hours / 24.0, &s));
     return s;
@@ -106,10 +113,10 @@ static void test_day_invariants(void)
      * UT is 12 h - longitude/15 - EoT/60 (apparent solar time is noon). */
     const double latitudes[] = {-65.0, -45.0, -23.0, -5.0, 0.0, 12.0, 39.7, 52.0, 64.0};
     const sunlit_datetime dates[] = {
-        {1903, 1, 15, 0, 0, 0.0, 0.0},  {1955, 3, 20, 0, 0, 0.0, 0.0},
-        {1988, 6, 21, 0, 0, 0.0, 0.0},  {2003, 10, 17, 0, 0, 0.0, 0.0},
-        {2024, 2, 29, 0, 0, 0.0, 0.0},  {2050, 9, 23, 0, 0, 0.0, 0.0},
-        {2099, 12, 22, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 1903, 1, 15, 0, 0, 0.0, 0.0},  {sizeof(sunlit_datetime), 1955, 3, 20, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 1988, 6, 21, 0, 0, 0.0, 0.0},  {sizeof(sunlit_datetime), 2003, 10, 17, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2024, 2, 29, 0, 0, 0.0, 0.0},  {sizeof(sunlit_datetime), 2050, 9, 23, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2099, 12, 22, 0, 0, 0.0, 0.0},
     };
     const double longitudes[] = {-150.0, -75.0, 0.0, 30.0, 120.0, 179.0};
     int tested = 0;
@@ -123,6 +130,7 @@ static void test_day_invariants(void)
             /* a local clock near the longitude's solar time */
             date.utc_offset_hours = round(p.longitude_deg / 15.0);
             sunlit_sun_day d;
+            sunlit_sun_day_init(&d);
             CHECK_OK(sunlit_sun_day_compute(&p, &date, &d));
             sunlit_sun_position at = position_at(&p, &date, d.transit_hours);
             CHECK_NEAR(at.hour_angle_deg, 0.0, 0.01);
@@ -157,8 +165,9 @@ static void test_day_invariants(void)
      * semi-diameter margin, 2 x 0.8334 deg / (15 deg/h) = 6.7 min. */
     sunlit_solar_params p;
     sunlit_solar_params_init(&p);
-    sunlit_datetime equinox = {2024, 3, 20, 0, 0, 0.0, 0.0};
+    sunlit_datetime equinox = {sizeof(sunlit_datetime), 2024, 3, 20, 0, 0, 0.0, 0.0};
     sunlit_sun_day d;
+    sunlit_sun_day_init(&d);
     CHECK_OK(sunlit_sun_day_compute(&p, &equinox, &d));
     CHECK_NEAR((d.sunset_hours - d.sunrise_hours) * 60.0, 720.0 + 6.7, 0.3);
 }
@@ -172,23 +181,24 @@ static void test_almanac_events(void)
     sunlit_solar_params p;
     sunlit_solar_params_init(&p);
     sunlit_sun_position s;
-    sunlit_datetime march = {2024, 3, 20, 3, 6, 0.0, 0.0};
+    sunlit_sun_position_init(&s);
+    sunlit_datetime march = {sizeof(sunlit_datetime), 2024, 3, 20, 3, 6, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &march, &s));
     CHECK_NEAR(s.geocentric_declination_deg, 0.0, 0.0006);
-    sunlit_datetime june = {2024, 6, 20, 20, 51, 0.0, 0.0};
+    sunlit_datetime june = {sizeof(sunlit_datetime), 2024, 6, 20, 20, 51, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &june, &s));
     CHECK_NEAR(s.geocentric_declination_deg, 23.4385, 0.003);
-    sunlit_datetime december = {2024, 12, 21, 9, 20, 0.0, 0.0};
+    sunlit_datetime december = {sizeof(sunlit_datetime), 2024, 12, 21, 9, 20, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &december, &s));
     CHECK_NEAR(s.geocentric_declination_deg, -23.4385, 0.003);
-    sunlit_datetime perihelion = {2024, 1, 3, 0, 39, 0.0, 0.0};
+    sunlit_datetime perihelion = {sizeof(sunlit_datetime), 2024, 1, 3, 0, 39, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &perihelion, &s));
     CHECK_NEAR(s.earth_sun_distance_au, 0.983307, 2e-5);
-    sunlit_datetime aphelion = {2024, 7, 5, 5, 6, 0.0, 0.0};
+    sunlit_datetime aphelion = {sizeof(sunlit_datetime), 2024, 7, 5, 5, 6, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &aphelion, &s));
     CHECK_NEAR(s.earth_sun_distance_au, 1.016725, 2e-5);
     /* The March equinox of 2000 (2000-03-20 07:35 UT). */
-    sunlit_datetime march2000 = {2000, 3, 20, 7, 35, 0.0, 0.0};
+    sunlit_datetime march2000 = {sizeof(sunlit_datetime), 2000, 3, 20, 7, 35, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(&p, &march2000, &s));
     CHECK_NEAR(s.geocentric_declination_deg, 0.0, 0.0006);
 }
@@ -203,6 +213,7 @@ static void test_meeus_example(void)
     sunlit_solar_params_init(&p);
     p.delta_t_s = 0.0; /* the instant is given in dynamical time */
     sunlit_sun_position s;
+    sunlit_sun_position_init(&s);
     CHECK_OK(sunlit_sun_position_at_julian_day(&p, 2448908.5, &s));
     CHECK_NEAR(s.geocentric_right_ascension_deg,
                15.0 * (13.0 + 13.0 / 60.0 + 30.749 / 3600.0), 3e-4);
@@ -224,12 +235,13 @@ static void test_sweep(void)
             p.longitude_deg = lon;
             p.elevation_m = (lat + 90) * 20.0;
             double jd0 = 0.0;
-            sunlit_datetime start = {1900, 1, 1, 0, 0, 0.0, 0.0};
+            sunlit_datetime start = {sizeof(sunlit_datetime), 1900, 1, 1, 0, 0, 0.0, 0.0};
             CHECK_OK(sunlit_datetime_to_julian_day(&start, &jd0));
             /* 73049 days to 2100-01-01, in steps of 211.37 days plus a
              * drifting hour. */
             for (double jd = jd0; jd < jd0 + 73413.0; jd += 211.37 + 0.0421 * lon) {
                 sunlit_sun_position s;
+                sunlit_sun_position_init(&s);
                 if (sunlit_sun_position_at_julian_day(&p, jd, &s) != SUNLIT_OK) {
                     ++bad;
                     continue;
@@ -251,8 +263,10 @@ static void test_sweep(void)
                 if (fabs(s.geocentric_declination_deg) > max_declination)
                     max_declination = fabs(s.geocentric_declination_deg);
                 sunlit_datetime date;
+                sunlit_datetime_init(&date);
                 CHECK_OK(sunlit_datetime_from_julian_day(jd, 0.0, &date));
                 sunlit_sun_day d;
+                sunlit_sun_day_init(&d);
                 if (sunlit_sun_day_compute(&p, &date, &d) != SUNLIT_OK) {
                     ++bad;
                     continue;
@@ -286,8 +300,10 @@ static void test_date_line_and_poles(void)
     east.longitude_deg = 180.0;
     west = east;
     west.longitude_deg = -180.0;
-    sunlit_datetime t = {2010, 7, 1, 22, 15, 0.0, 12.0};
+    sunlit_datetime t = {sizeof(sunlit_datetime), 2010, 7, 1, 22, 15, 0.0, 12.0};
     sunlit_sun_position a, b;
+    sunlit_sun_position_init(&a);
+    sunlit_sun_position_init(&b);
     CHECK_OK(sunlit_sun_position_compute(&east, &t, &a));
     CHECK_OK(sunlit_sun_position_compute(&west, &t, &b));
     CHECK_NEAR(a.zenith_deg, b.zenith_deg, 1e-9);
@@ -299,17 +315,20 @@ static void test_date_line_and_poles(void)
         sunlit_solar_params pole;
         sunlit_solar_params_init(&pole);
         pole.latitude_deg = 90.0 * sign;
-        sunlit_datetime june = {2021, 6, 21, 12, 0, 0.0, 0.0};
-        sunlit_datetime december = {2021, 12, 21, 12, 0, 0.0, 0.0};
+        sunlit_datetime june = {sizeof(sunlit_datetime), 2021, 6, 21, 12, 0, 0.0, 0.0};
+        sunlit_datetime december = {sizeof(sunlit_datetime), 2021, 12, 21, 12, 0, 0.0, 0.0};
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         CHECK_OK(sunlit_sun_position_compute(&pole, &june, &s));
         CHECK(isfinite(s.azimuth_deg) && s.azimuth_deg >= 0.0 && s.azimuth_deg < 360.0);
         CHECK_NEAR(s.elevation_unrefracted_deg, sign * s.declination_deg, 1e-6);
         pole.longitude_deg = 123.0;
         sunlit_sun_position s2;
+        sunlit_sun_position_init(&s2);
         CHECK_OK(sunlit_sun_position_compute(&pole, &june, &s2));
         CHECK_NEAR(s2.elevation_deg, s.elevation_deg, 1e-4);
         sunlit_sun_day d;
+        sunlit_sun_day_init(&d);
         CHECK_OK(sunlit_sun_day_compute(&pole, &june, &d));
         CHECK(d.kind == (sign > 0 ? SUNLIT_SUN_DAY_POLAR_DAY : SUNLIT_SUN_DAY_POLAR_NIGHT));
         CHECK_OK(sunlit_sun_day_compute(&pole, &december, &d));
@@ -321,6 +340,7 @@ static void test_date_line_and_poles(void)
     /* Longyearbyen (78.22 N): midnight sun in June, polar night in
      * December, an ordinary day at the March equinox. */
     sunlit_location place;
+    sunlit_location_init(&place);
     CHECK_OK(sunlit_location_find("Longyearbyen", &place));
     sunlit_solar_params p;
     sunlit_solar_params_init(&p);
@@ -328,15 +348,16 @@ static void test_date_line_and_poles(void)
     p.longitude_deg = place.longitude_deg;
     p.elevation_m = place.elevation_m;
     sunlit_sun_day d;
-    sunlit_datetime june = {2024, 6, 21, 0, 0, 0.0, place.utc_offset_hours};
+    sunlit_sun_day_init(&d);
+    sunlit_datetime june = {sizeof(sunlit_datetime), 2024, 6, 21, 0, 0, 0.0, place.utc_offset_hours};
     CHECK_OK(sunlit_sun_day_compute(&p, &june, &d));
     CHECK(d.kind == SUNLIT_SUN_DAY_POLAR_DAY);
     CHECK_STATUS(sunlit_sun_day_compute(&p, &june, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
-    sunlit_datetime december = {2024, 12, 21, 0, 0, 0.0, place.utc_offset_hours};
+    sunlit_datetime december = {sizeof(sunlit_datetime), 2024, 12, 21, 0, 0, 0.0, place.utc_offset_hours};
     CHECK_OK(sunlit_sun_day_compute(&p, &december, &d));
     CHECK(d.kind == SUNLIT_SUN_DAY_POLAR_NIGHT);
     CHECK(d.transit_elevation_deg < -10.0);
-    sunlit_datetime march = {2024, 3, 20, 0, 0, 0.0, place.utc_offset_hours};
+    sunlit_datetime march = {sizeof(sunlit_datetime), 2024, 3, 20, 0, 0, 0.0, place.utc_offset_hours};
     CHECK_OK(sunlit_sun_day_compute(&p, &march, &d));
     CHECK(d.kind == SUNLIT_SUN_DAY_NORMAL);
     CHECK(!strcmp(sunlit_sun_day_kind_name(SUNLIT_SUN_DAY_POLAR_DAY), "polar_day"));
@@ -346,8 +367,9 @@ static void test_date_line_and_poles(void)
      * degenerate but must be a defined number. */
     sunlit_solar_params under;
     sunlit_solar_params_init(&under);
-    sunlit_datetime noon = {2015, 5, 1, 12, 0, 0.0, 0.0};
+    sunlit_datetime noon = {sizeof(sunlit_datetime), 2015, 5, 1, 12, 0, 0.0, 0.0};
     sunlit_sun_position s;
+    sunlit_sun_position_init(&s);
     for (int step = 0; step < 4; ++step) {
         CHECK_OK(sunlit_sun_position_compute(&under, &noon, &s));
         under.latitude_deg = s.geocentric_declination_deg;
@@ -365,26 +387,27 @@ static void test_calendar(void)
         sunlit_datetime t;
         double jd;
     } cases[] = {
-        {{2000, 1, 1, 12, 0, 0.0, 0.0}, 2451545.0},
-        {{1987, 1, 27, 0, 0, 0.0, 0.0}, 2446822.5},
-        {{1987, 6, 19, 12, 0, 0.0, 0.0}, 2446966.0},
-        {{1988, 1, 27, 0, 0, 0.0, 0.0}, 2447187.5},
-        {{1900, 1, 1, 0, 0, 0.0, 0.0}, 2415020.5},
-        {{1600, 1, 1, 0, 0, 0.0, 0.0}, 2305447.5},
-        {{1600, 12, 31, 0, 0, 0.0, 0.0}, 2305812.5},
-        {{837, 4, 10, 7, 12, 0.0, 0.0}, 2026871.8},
-        {{-123, 12, 31, 0, 0, 0.0, 0.0}, 1676496.5},
-        {{-1000, 7, 12, 12, 0, 0.0, 0.0}, 1356001.0},
-        {{-1000, 2, 29, 0, 0, 0.0, 0.0}, 1355866.5},
-        {{1582, 10, 4, 0, 0, 0.0, 0.0}, 2299159.5},
-        {{1582, 10, 15, 0, 0, 0.0, 0.0}, 2299160.5},
-        {{2003, 10, 17, 12, 30, 30.0, -7.0}, 2452930.312847222},
+        {{sizeof(sunlit_datetime), 2000, 1, 1, 12, 0, 0.0, 0.0}, 2451545.0},
+        {{sizeof(sunlit_datetime), 1987, 1, 27, 0, 0, 0.0, 0.0}, 2446822.5},
+        {{sizeof(sunlit_datetime), 1987, 6, 19, 12, 0, 0.0, 0.0}, 2446966.0},
+        {{sizeof(sunlit_datetime), 1988, 1, 27, 0, 0, 0.0, 0.0}, 2447187.5},
+        {{sizeof(sunlit_datetime), 1900, 1, 1, 0, 0, 0.0, 0.0}, 2415020.5},
+        {{sizeof(sunlit_datetime), 1600, 1, 1, 0, 0, 0.0, 0.0}, 2305447.5},
+        {{sizeof(sunlit_datetime), 1600, 12, 31, 0, 0, 0.0, 0.0}, 2305812.5},
+        {{sizeof(sunlit_datetime), 837, 4, 10, 7, 12, 0.0, 0.0}, 2026871.8},
+        {{sizeof(sunlit_datetime), -123, 12, 31, 0, 0, 0.0, 0.0}, 1676496.5},
+        {{sizeof(sunlit_datetime), -1000, 7, 12, 12, 0, 0.0, 0.0}, 1356001.0},
+        {{sizeof(sunlit_datetime), -1000, 2, 29, 0, 0, 0.0, 0.0}, 1355866.5},
+        {{sizeof(sunlit_datetime), 1582, 10, 4, 0, 0, 0.0, 0.0}, 2299159.5},
+        {{sizeof(sunlit_datetime), 1582, 10, 15, 0, 0, 0.0, 0.0}, 2299160.5},
+        {{sizeof(sunlit_datetime), 2003, 10, 17, 12, 30, 30.0, -7.0}, 2452930.312847222},
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; ++i) {
         double jd = 0.0;
         CHECK_OK(sunlit_datetime_to_julian_day(&cases[i].t, &jd));
         CHECK_NEAR(jd, cases[i].jd, 1e-6);
         sunlit_datetime back;
+        sunlit_datetime_init(&back);
         CHECK_OK(sunlit_datetime_from_julian_day(jd, cases[i].t.utc_offset_hours, &back));
         CHECK(back.year == cases[i].t.year && back.month == cases[i].t.month &&
               back.day == cases[i].t.day && back.hour == cases[i].t.hour &&
@@ -395,10 +418,11 @@ static void test_calendar(void)
     int mismatches = 0;
     for (int year = -2000; year <= 6000; year += 37)
         for (int month = 1; month <= 12; ++month) {
-            sunlit_datetime t = {year, month, 1, 23, 59, 59.5, 5.5};
+            sunlit_datetime t = {sizeof(sunlit_datetime), year, month, 1, 23, 59, 59.5, 5.5};
             t.day = year == 1582 && month == 10 ? 15 : 1;
             double jd = 0.0;
             sunlit_datetime back;
+            sunlit_datetime_init(&back);
             if (sunlit_datetime_to_julian_day(&t, &jd) != SUNLIT_OK ||
                 sunlit_datetime_from_julian_day(jd, 5.5, &back) != SUNLIT_OK ||
                 back.year != t.year || back.month != t.month || back.day != t.day ||
@@ -408,7 +432,7 @@ static void test_calendar(void)
     CHECK(mismatches == 0);
 
     /* Leap days: Gregorian rule from 1582, Julian before. */
-    sunlit_datetime t = {2000, 2, 29, 12, 0, 0.0, 0.0};
+    sunlit_datetime t = {sizeof(sunlit_datetime), 2000, 2, 29, 12, 0, 0.0, 0.0};
     CHECK_OK(sunlit_datetime_validate(&t));
     t.year = 2024;
     CHECK_OK(sunlit_datetime_validate(&t));
@@ -423,8 +447,10 @@ static void test_calendar(void)
     CHECK_STATUS(sunlit_datetime_validate(&t), SUNLIT_ERROR_INVALID_ARGUMENT);
     /* A leap day gives a position, the day after it continues smoothly. */
     sunlit_sun_position a, b;
-    sunlit_datetime leap = {2000, 2, 29, 23, 59, 59.0, 0.0};
-    sunlit_datetime next = {2000, 3, 1, 0, 0, 0.0, 0.0};
+    sunlit_sun_position_init(&a);
+    sunlit_sun_position_init(&b);
+    sunlit_datetime leap = {sizeof(sunlit_datetime), 2000, 2, 29, 23, 59, 59.0, 0.0};
+    sunlit_datetime next = {sizeof(sunlit_datetime), 2000, 3, 1, 0, 0, 0.0, 0.0};
     CHECK_OK(sunlit_sun_position_compute(NULL, &leap, &a));
     CHECK_OK(sunlit_sun_position_compute(NULL, &next, &b));
     CHECK_NEAR(b.julian_day - a.julian_day, 1.0 / 86400.0, 1e-8);
@@ -432,19 +458,22 @@ static void test_calendar(void)
 
     /* Invalid fields: refused, *out untouched. */
     const sunlit_datetime invalid[] = {
-        {1900, 2, 29, 0, 0, 0.0, 0.0}, {2023, 4, 31, 0, 0, 0.0, 0.0},
-        {2023, 13, 1, 0, 0, 0.0, 0.0}, {2023, 0, 1, 0, 0, 0.0, 0.0},
-        {2023, 1, 0, 0, 0, 0.0, 0.0},  {2023, 1, 32, 0, 0, 0.0, 0.0},
-        {2023, 1, 1, 25, 0, 0.0, 0.0}, {2023, 1, 1, 24, 1, 0.0, 0.0},
-        {2023, 1, 1, 12, 60, 0.0, 0.0}, {2023, 1, 1, 12, 0, 60.5, 0.0},
-        {2023, 1, 1, 12, 0, -0.1, 0.0}, {2023, 1, 1, 12, 0, NAN, 0.0},
-        {2023, 1, 1, 12, 0, 0.0, 18.5}, {2023, 1, 1, 12, 0, 0.0, NAN},
-        {6001, 1, 1, 0, 0, 0.0, 0.0},  {-2001, 1, 1, 0, 0, 0.0, 0.0},
-        {1582, 10, 10, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 1900, 2, 29, 0, 0, 0.0, 0.0}, {sizeof(sunlit_datetime), 2023, 4, 31, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2023, 13, 1, 0, 0, 0.0, 0.0}, {sizeof(sunlit_datetime), 2023, 0, 1, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2023, 1, 0, 0, 0, 0.0, 0.0},  {sizeof(sunlit_datetime), 2023, 1, 32, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2023, 1, 1, 25, 0, 0.0, 0.0}, {sizeof(sunlit_datetime), 2023, 1, 1, 24, 1, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 2023, 1, 1, 12, 60, 0.0, 0.0}, {sizeof(sunlit_datetime), 2023, 1, 1, 12, 0, 60.5, 0.0},
+        {sizeof(sunlit_datetime), 2023, 1, 1, 12, 0, -0.1, 0.0}, {sizeof(sunlit_datetime), 2023, 1, 1, 12, 0, NAN, 0.0},
+        {sizeof(sunlit_datetime), 2023, 1, 1, 12, 0, 0.0, 18.5}, {sizeof(sunlit_datetime), 2023, 1, 1, 12, 0, 0.0, NAN},
+        {sizeof(sunlit_datetime), 6001, 1, 1, 0, 0, 0.0, 0.0},  {sizeof(sunlit_datetime), -2001, 1, 1, 0, 0, 0.0, 0.0},
+        {sizeof(sunlit_datetime), 1582, 10, 10, 0, 0, 0.0, 0.0},
     };
     for (size_t i = 0; i < sizeof invalid / sizeof *invalid; ++i) {
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         memset(&s, 0x5a, sizeof s);
+
+        s.size = sizeof s;
         unsigned char before[sizeof s];
         memcpy(before, &s, sizeof s);
         CHECK_STATUS(sunlit_sun_position_compute(NULL, &invalid[i], &s),
@@ -453,11 +482,12 @@ static void test_calendar(void)
         CHECK(strlen(sunlit_last_error()) > 10);
     }
     /* Valid extremes. */
-    sunlit_datetime ok[] = {{2023, 1, 1, 24, 0, 0.0, 0.0}, {2016, 12, 31, 23, 59, 60.0, 0.0},
-                            {-2000, 1, 1, 0, 0, 0.0, 0.0}, {6000, 12, 31, 12, 0, 0.0, 0.0},
-                            {2023, 6, 1, 12, 0, 0.0, -18.0}};
+    sunlit_datetime ok[] = {{sizeof(sunlit_datetime), 2023, 1, 1, 24, 0, 0.0, 0.0}, {sizeof(sunlit_datetime), 2016, 12, 31, 23, 59, 60.0, 0.0},
+                            {sizeof(sunlit_datetime), -2000, 1, 1, 0, 0, 0.0, 0.0}, {sizeof(sunlit_datetime), 6000, 12, 31, 12, 0, 0.0, 0.0},
+                            {sizeof(sunlit_datetime), 2023, 6, 1, 12, 0, 0.0, -18.0}};
     for (size_t i = 0; i < sizeof ok / sizeof *ok; ++i) {
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         CHECK_OK(sunlit_sun_position_compute(NULL, &ok[i], &s));
         CHECK(isfinite(s.zenith_deg) && isfinite(s.azimuth_deg));
     }
@@ -479,35 +509,39 @@ static void test_params(void)
         {&p.delta_ut1_s, 1.0},      {&p.atmos_refraction_deg, 7.0},
         {&p.elevation_m, -7e6},     {&p.elevation_m, INFINITY},
     };
-    const sunlit_datetime t = {2020, 5, 5, 10, 0, 0.0, 2.0};
+    const sunlit_datetime t = {sizeof(sunlit_datetime), 2020, 5, 5, 10, 0, 0.0, 2.0};
     for (size_t i = 0; i < sizeof bad / sizeof *bad; ++i) {
         sunlit_solar_params_init(&p);
         *bad[i].field = bad[i].value;
         sunlit_sun_position s;
+        sunlit_sun_position_init(&s);
         sunlit_sun_day d;
+        sunlit_sun_day_init(&d);
         CHECK_STATUS(sunlit_sun_position_compute(&p, &t, &s), SUNLIT_ERROR_INVALID_ARGUMENT);
         CHECK_STATUS(sunlit_sun_day_compute(&p, &t, &d), SUNLIT_ERROR_INVALID_ARGUMENT);
     }
     sunlit_solar_params_init(&p);
     sunlit_sun_position s;
+    sunlit_sun_position_init(&s);
     CHECK_STATUS(sunlit_sun_position_compute(&p, NULL, &s), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK_STATUS(sunlit_sun_position_compute(&p, &t, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK_STATUS(sunlit_sun_position_at_julian_day(&p, 5e6, &s), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK_STATUS(sunlit_sun_position_at_julian_day(&p, NAN, &s), SUNLIT_ERROR_INVALID_ARGUMENT);
-    CHECK_STATUS(sunlit_datetime_from_julian_day(NAN, 0.0, &(sunlit_datetime){0}),
+    CHECK_STATUS(sunlit_datetime_from_julian_day(NAN, 0.0, &(sunlit_datetime){.size = sizeof(sunlit_datetime), .year = 2000}),
                  SUNLIT_ERROR_INVALID_ARGUMENT);
 
     /* Refraction lifts the sun by ~0.5 deg at the horizon, by nothing deep
      * below it, and less under lower pressure (it scales with P / T). */
     sunlit_solar_params site = report_site();
-    sunlit_datetime evening = {2003, 10, 17, 17, 15, 0.0, -7.0};
+    sunlit_datetime evening = {sizeof(sunlit_datetime), 2003, 10, 17, 17, 15, 0.0, -7.0};
     CHECK_OK(sunlit_sun_position_compute(&site, &evening, &s));
     CHECK(s.refraction_deg > 0.3 && s.refraction_deg < 0.7);
     site.pressure_mbar = 410.0;
     sunlit_sun_position thin;
+    sunlit_sun_position_init(&thin);
     CHECK_OK(sunlit_sun_position_compute(&site, &evening, &thin));
     CHECK_NEAR(thin.refraction_deg / s.refraction_deg, 0.5, 0.01);
-    sunlit_datetime night = {2003, 10, 17, 23, 0, 0.0, -7.0};
+    sunlit_datetime night = {sizeof(sunlit_datetime), 2003, 10, 17, 23, 0, 0.0, -7.0};
     CHECK_OK(sunlit_sun_position_compute(&site, &night, &s));
     CHECK(s.refraction_deg == 0.0 && s.elevation_deg < -10.0);
 }
@@ -518,20 +552,21 @@ static void test_iso8601(void)
         const char *text;
         sunlit_datetime expected;
     } good[] = {
-        {"2003-10-17T12:30:30-07:00", {2003, 10, 17, 12, 30, 30.0, -7.0}},
-        {"2003-10-17T19:30:30Z", {2003, 10, 17, 19, 30, 30.0, 0.0}},
-        {"2003-10-17t19:30:30z", {2003, 10, 17, 19, 30, 30.0, 0.0}},
-        {"2003-10-17 19:30Z", {2003, 10, 17, 19, 30, 0.0, 0.0}},
-        {"2024-02-29T06:00:00+05:30", {2024, 2, 29, 6, 0, 0.0, 5.5}},
-        {"2024-02-29T06:00:00+0545", {2024, 2, 29, 6, 0, 0.0, 5.75}},
-        {"2024-02-29T06:00:00-03", {2024, 2, 29, 6, 0, 0.0, -3.0}},
-        {"2024-02-29T06:00:12.125+01:00", {2024, 2, 29, 6, 0, 12.125, 1.0}},
-        {"2024-02-29T06:00:12,5Z", {2024, 2, 29, 6, 0, 12.5, 0.0}},
-        {"2016-12-31T23:59:60Z", {2016, 12, 31, 23, 59, 60.0, 0.0}},
-        {"-0500-03-01T12:00:00Z", {-500, 3, 1, 12, 0, 0.0, 0.0}},
+        {"2003-10-17T12:30:30-07:00", {sizeof(sunlit_datetime), 2003, 10, 17, 12, 30, 30.0, -7.0}},
+        {"2003-10-17T19:30:30Z", {sizeof(sunlit_datetime), 2003, 10, 17, 19, 30, 30.0, 0.0}},
+        {"2003-10-17t19:30:30z", {sizeof(sunlit_datetime), 2003, 10, 17, 19, 30, 30.0, 0.0}},
+        {"2003-10-17 19:30Z", {sizeof(sunlit_datetime), 2003, 10, 17, 19, 30, 0.0, 0.0}},
+        {"2024-02-29T06:00:00+05:30", {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 0.0, 5.5}},
+        {"2024-02-29T06:00:00+0545", {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 0.0, 5.75}},
+        {"2024-02-29T06:00:00-03", {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 0.0, -3.0}},
+        {"2024-02-29T06:00:12.125+01:00", {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 12.125, 1.0}},
+        {"2024-02-29T06:00:12,5Z", {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 12.5, 0.0}},
+        {"2016-12-31T23:59:60Z", {sizeof(sunlit_datetime), 2016, 12, 31, 23, 59, 60.0, 0.0}},
+        {"-0500-03-01T12:00:00Z", {sizeof(sunlit_datetime), -500, 3, 1, 12, 0, 0.0, 0.0}},
     };
     for (size_t i = 0; i < sizeof good / sizeof *good; ++i) {
         sunlit_datetime t;
+        sunlit_datetime_init(&t);
         CHECK_OK(sunlit_datetime_parse(good[i].text, &t));
         const sunlit_datetime *e = &good[i].expected;
         CHECK(t.year == e->year && t.month == e->month && t.day == e->day &&
@@ -548,12 +583,13 @@ static void test_iso8601(void)
         "2003-10-17T12:30:30 +01:00",
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; ++i) {
-        sunlit_datetime t = {1, 2, 3, 4, 5, 6.0, 7.0};
+        sunlit_datetime t = {sizeof(sunlit_datetime), 1, 2, 3, 4, 5, 6.0, 7.0};
         CHECK_STATUS(sunlit_datetime_parse(bad[i], &t), SUNLIT_ERROR_INVALID_ARGUMENT);
         CHECK(t.year == 1 && t.month == 2 && t.second == 6.0);
         CHECK(strstr(sunlit_last_error(), "date-time") != NULL);
     }
     sunlit_datetime t;
+    sunlit_datetime_init(&t);
     CHECK_STATUS(sunlit_datetime_parse("2003-10-17T12:30:30", &t), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK(strstr(sunlit_last_error(), "expected a UTC offset") != NULL);
 
@@ -561,10 +597,10 @@ static void test_iso8601(void)
     char text[40];
     CHECK_OK(sunlit_datetime_format(&report_time, 0, text, sizeof text));
     CHECK(!strcmp(text, "2003-10-17T12:30:30-07:00"));
-    sunlit_datetime end = {2003, 12, 31, 23, 59, 59.9996, 0.0};
+    sunlit_datetime end = {sizeof(sunlit_datetime), 2003, 12, 31, 23, 59, 59.9996, 0.0};
     CHECK_OK(sunlit_datetime_format(&end, 3, text, sizeof text));
     CHECK(!strcmp(text, "2004-01-01T00:00:00.000Z"));
-    sunlit_datetime kathmandu = {2024, 2, 29, 6, 0, 12.125, 5.75};
+    sunlit_datetime kathmandu = {sizeof(sunlit_datetime), 2024, 2, 29, 6, 0, 12.125, 5.75};
     CHECK_OK(sunlit_datetime_format(&kathmandu, 3, text, sizeof text));
     CHECK(!strcmp(text, "2024-02-29T06:00:12.125+05:45"));
     CHECK_OK(sunlit_datetime_parse(text, &t));
@@ -582,6 +618,7 @@ static void test_locations(void)
         antarctica = 0;
     for (int i = 0; i < count; ++i) {
         sunlit_location place;
+        sunlit_location_init(&place);
         CHECK_OK(sunlit_location_get(i, &place));
         CHECK(place.name && *place.name && place.country && *place.country);
         CHECK(fabs(place.latitude_deg) <= 90.0 && fabs(place.longitude_deg) <= 180.0);
@@ -592,6 +629,7 @@ static void test_locations(void)
             CHECK(fabs(place.utc_offset_hours - place.longitude_deg / 15.0) < 3.5);
         /* Each place is found by its own name, and finds itself first. */
         sunlit_location found;
+        sunlit_location_init(&found);
         CHECK_OK(sunlit_location_find(place.name, &found));
         CHECK(!strcmp(found.name, place.name));
         double lat = place.latitude_deg, lon = place.longitude_deg;
@@ -614,6 +652,8 @@ static void test_locations(void)
           asia >= 3 && oceania >= 2 && antarctica >= 1);
 
     sunlit_location a, b;
+    sunlit_location_init(&a);
+    sunlit_location_init(&b);
     CHECK_OK(sunlit_location_find("washington dc", &a));
     CHECK_OK(sunlit_location_find("Washington, D.C.", &b));
     CHECK(!strcmp(a.name, "Washington, D.C.") && !strcmp(b.name, a.name));

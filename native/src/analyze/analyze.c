@@ -85,6 +85,7 @@ static double implied_scale(const sunlit_extraction *ex)
             continue;
         double e_map = sunlit__luminance_d(sun->irradiance_rgb);
         sunlit_daylight daylight;
+        sunlit_daylight_init(&daylight);
         if (sun->clipped || !(sun->elevation_deg > 0.0) || !(e_map > 0.0) ||
             sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) !=
                 SUNLIT_OK)
@@ -110,14 +111,17 @@ static unsigned file_warnings(const sunlit_image *map)
 sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *extraction,
                              sunlit_analysis *out)
 {
-    if (!map || !extraction || !out)
+    if (!map || !extraction)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_analyze: NULL argument");
+    sunlit_status checked = SUNLIT__STRUCT_CHECK(sunlit_analysis, out, "sunlit_analyze");
+    if (checked != SUNLIT_OK)
+        return checked;
     if (map->width != extraction->width || map->height != extraction->height)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_analyze: the map (%d x %d) is not the one detected (%d x %d)",
                             map->width, map->height, extraction->width, extraction->height);
     sunlit_analysis a;
-    memset(&a, 0, sizeof a);
+    sunlit_analysis_init(&a);
     a.width = map->width;
     a.height = map->height;
     a.nits_per_unit = map->nits_per_unit;
@@ -212,8 +216,7 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     if (extraction->source_count > 0 && a.sun_sky_ratio < 1.0)
         a.warnings |= SUNLIT_WARN_SUN_UNDERESTIMATED;
     a.warnings |= file_warnings(map);
-    *out = a;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_analysis, out, &a, "sunlit_analyze");
 }
 
 const char *sunlit_warning_text(sunlit_warning warning)
@@ -280,4 +283,12 @@ const char *sunlit_verdict_name(sunlit_verdict verdict)
     case SUNLIT_VERDICT_NEEDS_CALIBRATION: return "needs_calibration";
     }
     return "unknown";
+}
+
+void sunlit_analysis_init(sunlit_analysis *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

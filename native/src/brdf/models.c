@@ -57,6 +57,7 @@ void sunlit_brdf_model_params_init(sunlit_brdf_model_params *params)
     if (!params)
         return;
     memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
     params->model = SUNLIT_BRDF_LAMBERT;
     for (int c = 0; c < 3; ++c)
         params->albedo_rgb[c] = 0.8;
@@ -140,9 +141,12 @@ static void refract_in(const double w[3], double eta, double out[3])
 static sunlit_status prepare_model(const sunlit_brdf_model_params *params, const char *fn,
                                    model *m)
 {
-    if (!params)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL parameters", fn);
-    const sunlit_brdf_model_params *p = params;
+    sunlit_brdf_model_params local;
+    sunlit_brdf_model_params_init(&local);
+    sunlit_status status = SUNLIT__STRUCT_IN(sunlit_brdf_model_params, &local, params, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    const sunlit_brdf_model_params *p = &local;
     for (int c = 0; c < 3; ++c) {
         if (!(p->albedo_rgb[c] >= 0.0 && p->albedo_rgb[c] <= 10.0))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,

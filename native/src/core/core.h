@@ -6,6 +6,7 @@
 #define SUNLIT_CORE_H
 
 #include "sunlit.h"
+#include "struct_sizes.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -58,6 +59,32 @@ sunlit_status sunlit__struct_in(void *local, size_t local_size, const void *give
                                 size_t min_size, const char *type, const char *function);
 sunlit_status sunlit__struct_out(void *out, const void *local, size_t local_size,
                                  size_t min_size, const char *type, const char *function);
+
+/* Only the check of a caller's size field, for outputs checked before any
+ * is written (a call with several outputs writes all or none). */
+sunlit_status sunlit__struct_check(const void *given, size_t local_size, size_t min_size,
+                                   const char *type, const char *function);
+
+/* An array of `count` result structs: the stride is out[0].size (the caller's
+ * sizeof), and every element's size must equal it (each set by _init).
+ * Element i receives the first `stride` bytes of local[i] (local_size
+ * apart), its size field kept. Nothing is written unless every size is
+ * right. */
+sunlit_status sunlit__struct_out_array(void *out, const void *local, int count,
+                                       size_t local_size, size_t min_size, const char *type,
+                                       const char *function);
+
+/* The same with the minimum of struct_sizes.h and the type's name. */
+#define SUNLIT__MIN_SIZE(T) SUNLIT__MIN_SIZE_##T
+#define SUNLIT__STRUCT_IN(T, local, given, function) \
+    sunlit__struct_in((local), sizeof(T), (given), SUNLIT__MIN_SIZE(T), #T, (function))
+#define SUNLIT__STRUCT_OUT(T, out, local, function) \
+    sunlit__struct_out((out), (local), sizeof(T), SUNLIT__MIN_SIZE(T), #T, (function))
+#define SUNLIT__STRUCT_CHECK(T, given, function) \
+    sunlit__struct_check((given), sizeof(T), SUNLIT__MIN_SIZE(T), #T, (function))
+#define SUNLIT__STRUCT_OUT_ARRAY(T, out, local, count, function) \
+    sunlit__struct_out_array((out), (local), (count), sizeof(T), SUNLIT__MIN_SIZE(T), #T, \
+                             (function))
 
 /* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
  * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */

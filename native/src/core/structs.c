@@ -47,3 +47,43 @@ sunlit_status sunlit__struct_out(void *out, const void *local, size_t local_size
     memcpy((char *)out + sizeof size, (const char *)local + sizeof size, size - sizeof size);
     return SUNLIT_OK;
 }
+
+sunlit_status sunlit__struct_check(const void *given, size_t local_size, size_t min_size,
+                                   const char *type, const char *function)
+{
+    if (!given)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", function, type);
+    size_t size;
+    memcpy(&size, given, sizeof size);
+    return check_size(size, local_size, min_size, type, function);
+}
+
+sunlit_status sunlit__struct_out_array(void *out, const void *local, int count,
+                                       size_t local_size, size_t min_size, const char *type,
+                                       const char *function)
+{
+    if (count <= 0)
+        return SUNLIT_OK;
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s array is NULL", function,
+                            type);
+    size_t stride;
+    memcpy(&stride, out, sizeof stride);
+    sunlit_status status = check_size(stride, local_size, min_size, type, function);
+    if (status != SUNLIT_OK)
+        return status;
+    for (int i = 1; i < count; i++) {
+        size_t size;
+        memcpy(&size, (const char *)out + (size_t)i * stride, sizeof size);
+        if (size != stride)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: element %d of the %s array has size %zu, element 0 %zu "
+                                "(initialise every element with its _init)",
+                                function, i, type, size, stride);
+    }
+    for (int i = 0; i < count; i++)
+        memcpy((char *)out + (size_t)i * stride + sizeof stride,
+               (const char *)local + (size_t)i * local_size + sizeof stride,
+               stride - sizeof stride);
+    return SUNLIT_OK;
+}

@@ -19,6 +19,8 @@ void sunlit_compensation_params_init(sunlit_compensation_params *params)
 {
     if (!params)
         return;
+    memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
     params->ratio_mode = SUNLIT_RATIO_FIXED;
     params->fixed_ratio = 4.0; /* the paper, section 4 */
     params->sun_index = 0;
@@ -54,14 +56,19 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
                                         const sunlit_compensation_params *params,
                                         sunlit_compensation *out)
 {
-    if (!map || !extraction || !out)
+    const char *f = "sunlit_correct_compensate";
+    if (!map || !extraction)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_compensate: NULL map, extraction or out");
+                            "sunlit_correct_compensate: NULL map or extraction");
     sunlit_compensation_params p;
     sunlit_compensation_params_init(&p);
+    sunlit_status status = SUNLIT_OK;
     if (params)
-        p = *params;
-    sunlit_status status = check_params(&p);
+        status = SUNLIT__STRUCT_IN(sunlit_compensation_params, &p, params, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_compensation, out, f);
+    if (status == SUNLIT_OK)
+        status = check_params(&p);
     if (status != SUNLIT_OK)
         return status;
 
@@ -76,19 +83,22 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
                             p.sun_index, count - 1);
 
     sunlit_analysis analysis;
+    sunlit_analysis_init(&analysis);
     status = sunlit_analyze(map, extraction, &analysis);
     if (status != SUNLIT_OK)
         return status;
     sunlit_source sun;
+    sunlit_source_init(&sun);
     status = sunlit_extraction_source(extraction, p.sun_index, &sun);
     if (status != SUNLIT_OK)
         return status;
 
     sunlit_compensation r;
-    memset(&r, 0, sizeof r);
+    sunlit_compensation_init(&r);
     r.sun_elevation_deg = sun.elevation_deg;
     r.fixed_ratio = p.fixed_ratio;
     sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
     double elevation = sunlit__clamp(sun.elevation_deg, -90.0, 90.0);
     status = sunlit_daylight_compute(elevation, p.day_of_year, p.condition, &daylight);
     if (status != SUNLIT_OK)
@@ -162,6 +172,13 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
         return status;
     if (r.open_sky_fraction < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
         r.warnings |= SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED;
-    *out = r;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_compensation, out, &r, f);
+}
+
+void sunlit_compensation_init(sunlit_compensation *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -8,6 +8,7 @@
 #define SUNLIT_CORRECT_H
 
 #include "../core/core.h"
+#include "../solar/solar.h"
 
 #include <stdint.h>
 
@@ -135,5 +136,23 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
 
 /* Day of the year (1..366) of a civil date, leap years included. */
 int sunlit__correct_day_of_year(const sunlit_datetime *time);
+
+/* The fit's inputs read through the size rule: solar (NULL: defaults),
+ * time (required) and params (NULL: defaults) into the locals, every value
+ * checked; failures name `function`. */
+sunlit_status sunlit__correct_fit_inputs(const sunlit_solar_params *solar,
+                                         const sunlit_datetime *time,
+                                         const sunlit_sun_fit_params *params,
+                                         sunlit_solar_params *solar_local,
+                                         sunlit_datetime *time_local,
+                                         sunlit_sun_fit_params *params_local,
+                                         const char *function);
+
+/* sunlit_correct_fit_sun on inputs already read (the locals above) into an
+ * out whose size is checked. */
+sunlit_status sunlit__correct_fit_sun(const sunlit_solar_params *solar,
+                                      const sunlit_datetime *time,
+                                      const sunlit_sun_fit_params *params,
+                                      const double detected_direction[3], sunlit_sun_fit *out);
 
 #endif

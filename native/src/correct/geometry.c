@@ -58,6 +58,7 @@ int sunlit__correct_near_source(const sunlit_extraction *extraction, const doubl
     int n = sunlit_extraction_source_count(extraction);
     for (int i = 0; i < n; ++i) {
         sunlit_source s;
+        sunlit_source_init(&s);
         if (sunlit_extraction_source(extraction, i, &s) != SUNLIT_OK)
             continue;
         if (sunlit__correct_angle_deg(dir, s.direction) < s.angular_radius_deg + margin_deg)

@@ -27,7 +27,7 @@ void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params)
     if (!params)
         return;
     memset(params, 0, sizeof *params);
-    sunlit_sun_fit_params_init(&params->fit);
+    params->size = sizeof *params;
     params->sky_u = -1.0;
     params->sky_v = -1.0;
     params->sky_radius_deg = 1.0;
@@ -75,13 +75,16 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
                                              const sunlit_reconstruction_params *p,
                                              const sunlit_source *sun,
                                              const sunlit_image *residual,
-                                             sunlit_reconstruction *r)
+                                             const sunlit_datetime *time,
+                                             const sunlit_sun_fit *fit,
+                                             sunlit_reconstruction *r,
+                                             sunlit_daylight *daylight)
 {
     const char *f = "sunlit_correct_reconstruct";
     /* The model sun in the panorama's own frame: image azimuth = world
      * azimuth - HDRI azimuth. */
-    double sun_elevation = r->fit.sun.elevation_deg;
-    double sun_azimuth_image = fmod(r->fit.sun.azimuth_deg - r->fit.hdri_azimuth_deg, 360.0);
+    double sun_elevation = fit->model_elevation_deg;
+    double sun_azimuth_image = fmod(fit->model_azimuth_deg - fit->hdri_azimuth_deg, 360.0);
     if (sun_azimuth_image < 0.0)
         sun_azimuth_image += 360.0;
     if (!(sun_elevation > 0.0))
@@ -180,12 +183,18 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
         r->warnings |= SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN;
     }
 
-    r->day_of_year = sunlit__correct_day_of_year(&r->fit.time);
-    status = sunlit_daylight_compute(sun_elevation, r->day_of_year, p->condition, &r->daylight);
+    /* The fitted instant's local date, on the given clock. */
+    sunlit_datetime fitted;
+    sunlit_datetime_init(&fitted);
+    status = sunlit_datetime_from_julian_day(fit->julian_day, time->utc_offset_hours, &fitted);
+    if (status != SUNLIT_OK)
+        return status;
+    r->day_of_year = sunlit__correct_day_of_year(&fitted);
+    status = sunlit_daylight_compute(sun_elevation, r->day_of_year, p->condition, daylight);
     if (status != SUNLIT_OK)
         return status;
     status = sunlit_cie_zenith_luminance(r->cie_type, sun_elevation,
-                                         r->daylight.e_sky_horizontal_lx,
+                                         daylight->e_sky_horizontal_lx,
                                          &r->zenith_luminance_nits);
     if (status != SUNLIT_OK)
         return status;
@@ -201,11 +210,12 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
     double rescale = sunlit__correct_source_rescale(sun, r->nits_per_unit);
     r->sun_flux_measured_lx = sunlit__correct_source_luminance(sun) * r->nits_per_unit;
     r->sun_illuminance_h_measured_lx = sun->illuminance_h_lx * rescale;
-    r->sun_flux_corrected_lx = r->daylight.e_direct_normal_lx;
-    r->sun_illuminance_h_corrected_lx = r->daylight.e_direct_horizontal_lx;
-    r->sky_illuminance_h_model_lx = r->daylight.e_sky_horizontal_lx;
+    r->sun_flux_corrected_lx = daylight->e_direct_normal_lx;
+    r->sun_illuminance_h_corrected_lx = daylight->e_direct_horizontal_lx;
+    r->sky_illuminance_h_model_lx = daylight->e_sky_horizontal_lx;
 
     sunlit_analysis analysis;
+    sunlit_analysis_init(&analysis);
     status = sunlit_analyze(map, extraction, &analysis);
     if (status != SUNLIT_OK)
         return status;
@@ -223,7 +233,7 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
     /* Physical bounds. No sun outshines the top of the atmosphere: above
      * E_xn for the date the calibration must be wrong, most likely a sky
      * pixel on a facade or foliage darker than the sky it stands for. */
-    if (r->sun_flux_measured_lx > r->daylight.e_extraterrestrial_lx)
+    if (r->sun_flux_measured_lx > daylight->e_extraterrestrial_lx)
         r->warnings |= SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL;
     /* A clipped sun's energy is a lower bound: the truth is more, so a
      * scale below 1 can only come from a wrong calibration. */
@@ -241,13 +251,34 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
 
 sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
                                          const sunlit_extraction *extraction,
+                                         const sunlit_solar_params *solar,
+                                         const sunlit_datetime *time,
+                                         const sunlit_sun_fit_params *fit_params,
                                          const sunlit_reconstruction_params *params,
-                                         sunlit_reconstruction *out)
+                                         sunlit_reconstruction *out, sunlit_sun_fit *fit,
+                                         sunlit_daylight *daylight)
 {
-    if (!map || !extraction || !params || !out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_reconstruct: NULL map, extraction, params or out");
-    sunlit_status status = check_params(params);
+    const char *f = "sunlit_correct_reconstruct";
+    if (!map || !extraction)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL map or extraction", f);
+    /* Every input read and every output's size checked before any work, so
+     * the outputs are written all together or not at all. */
+    sunlit_solar_params s;
+    sunlit_datetime t;
+    sunlit_sun_fit_params fp;
+    sunlit_status status = sunlit__correct_fit_inputs(solar, time, fit_params, &s, &t, &fp, f);
+    sunlit_reconstruction_params p;
+    sunlit_reconstruction_params_init(&p);
+    if (status == SUNLIT_OK && params)
+        status = SUNLIT__STRUCT_IN(sunlit_reconstruction_params, &p, params, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_reconstruction, out, f);
+    if (status == SUNLIT_OK && fit)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sun_fit, fit, f);
+    if (status == SUNLIT_OK && daylight)
+        status = SUNLIT__STRUCT_CHECK(sunlit_daylight, daylight, f);
+    if (status == SUNLIT_OK)
+        status = check_params(&p);
     if (status != SUNLIT_OK)
         return status;
     int count = sunlit_extraction_source_count(extraction);
@@ -255,28 +286,46 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
         return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
                             "sunlit_correct_reconstruct: no source was detected, so there is "
                             "no sun to fit or to correct");
-    if (params->sun_index < 0 || params->sun_index >= count)
+    if (p.sun_index < 0 || p.sun_index >= count)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_correct_reconstruct: sun_index %d is outside 0..%d",
-                            params->sun_index, count - 1);
+                            p.sun_index, count - 1);
     sunlit_source sun;
-    status = sunlit_extraction_source(extraction, params->sun_index, &sun);
+    sunlit_source_init(&sun);
+    status = sunlit_extraction_source(extraction, p.sun_index, &sun);
     if (status != SUNLIT_OK)
         return status;
 
     sunlit_reconstruction r;
-    memset(&r, 0, sizeof r);
-    status = sunlit_correct_fit_sun(&params->fit, sun.direction, &r.fit);
+    sunlit_reconstruction_init(&r);
+    sunlit_sun_fit sun_fit;
+    sunlit_sun_fit_init(&sun_fit);
+    sunlit_daylight levels;
+    sunlit_daylight_init(&levels);
+    status = sunlit__correct_fit_sun(&s, &t, &fp, sun.direction, &sun_fit);
     if (status != SUNLIT_OK)
         return status;
     sunlit_image *residual = NULL;
     status = sunlit_extraction_residual(extraction, map, &residual);
     if (status != SUNLIT_OK)
         return status;
-    status = reconstruct_on_residual(map, extraction, params, &sun, residual, &r);
+    status = reconstruct_on_residual(map, extraction, &p, &sun, residual, &t, &sun_fit, &r,
+                                     &levels);
     sunlit_image_destroy(residual);
     if (status != SUNLIT_OK)
         return status;
-    *out = r;
-    return SUNLIT_OK;
+    /* The sizes were checked above: these copies cannot fail. */
+    if (fit)
+        SUNLIT__STRUCT_OUT(sunlit_sun_fit, fit, &sun_fit, f);
+    if (daylight)
+        SUNLIT__STRUCT_OUT(sunlit_daylight, daylight, &levels, f);
+    return SUNLIT__STRUCT_OUT(sunlit_reconstruction, out, &r, f);
+}
+
+void sunlit_reconstruction_init(sunlit_reconstruction *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

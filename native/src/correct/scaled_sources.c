@@ -6,6 +6,7 @@
 #include "correct.h"
 
 #include <math.h>
+#include <stdlib.h>
 
 sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction, double scale,
                                             sunlit_source *sources, int capacity, int *count)
@@ -26,11 +27,21 @@ sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_correct_scaled_sources: capacity %d is negative", capacity);
     int written = n < capacity ? n : capacity;
+    if (written == 0) {
+        *count = 0;
+        return SUNLIT_OK;
+    }
+    sunlit_source *scaled = sunlit__alloc_array((size_t)written, sizeof *scaled, "scaled sources");
+    if (!scaled)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
     for (int i = 0; i < written; ++i) {
         sunlit_source s;
+        sunlit_source_init(&s);
         sunlit_status status = sunlit_extraction_source(extraction, i, &s);
-        if (status != SUNLIT_OK)
+        if (status != SUNLIT_OK) {
+            free(scaled);
             return status;
+        }
         /* A source whose colour is not plausible daylight (a corrupted
          * file's blue "sun") keeps its luminance but takes the daylight
          * white detection chose for it (daylight_rgb, luminance 1). */
@@ -46,8 +57,14 @@ sunlit_status sunlit_correct_scaled_sources(const sunlit_extraction *extraction,
         s.illuminance_normal_lx *= scale;
         s.illuminance_h_lx *= scale;
         s.peak_luminance *= scale;
-        sources[i] = s;
+        scaled[i] = s;
     }
-    *count = written;
-    return SUNLIT_OK;
+    /* Each element's size set by sunlit_source_init; the first one's is
+     * the caller's stride (core.h). */
+    sunlit_status status = SUNLIT__STRUCT_OUT_ARRAY(sunlit_source, sources, scaled, written,
+                                                    "sunlit_correct_scaled_sources");
+    free(scaled);
+    if (status == SUNLIT_OK)
+        *count = written;
+    return status;
 }

@@ -259,11 +259,13 @@ sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
                                           double sun_elevation_deg, double sun_azimuth_deg,
                                           sunlit_sky_type_fit *out)
 {
-    if (!map || !extraction || !out)
+    if (!map || !extraction)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_fit_sky_type: NULL map, extraction or out");
+                            "sunlit_correct_fit_sky_type: NULL map or extraction");
     sunlit_status status =
-        check_sun("sunlit_correct_fit_sky_type", sun_elevation_deg, sun_azimuth_deg);
+        SUNLIT__STRUCT_CHECK(sunlit_sky_type_fit, out, "sunlit_correct_fit_sky_type");
+    if (status == SUNLIT_OK)
+        status = check_sun("sunlit_correct_fit_sky_type", sun_elevation_deg, sun_azimuth_deg);
     if (status != SUNLIT_OK)
         return status;
     sunlit_image *residual = NULL;
@@ -275,9 +277,13 @@ sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
     sunlit_image_destroy(residual);
     if (status != SUNLIT_OK)
         return status;
-    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, out);
+    sunlit_sky_type_fit r;
+    sunlit_sky_type_fit_init(&r);
+    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &r);
     sunlit__sky_sample_free(&sample);
-    return status;
+    if (status != SUNLIT_OK)
+        return status;
+    return SUNLIT__STRUCT_OUT(sunlit_sky_type_fit, out, &r, "sunlit_correct_fit_sky_type");
 }
 
 sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
@@ -313,14 +319,36 @@ sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *map,
         status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
         sunlit__sky_sample_free(&sample);
     }
+    /* Into the library's own array (at most SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS
+     * are ever given), then copied at the caller's stride (core.h). */
+    sunlit_sky_pixel local[SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS];
+    for (int i = 0; i < SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS; ++i)
+        sunlit_sky_pixel_init(&local[i]);
+    int room = capacity < SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS ? capacity
+                                                           : SUNLIT_SKY_PIXEL_MAX_SUGGESTIONS;
     int found = 0;
     if (status == SUNLIT_OK)
         status = sunlit__suggest_on_residual(
             residual, extraction, cie_type, fit.zenith_map_value[cie_type - 1],
-            sun_elevation_deg, sun_azimuth_deg, pixels, pixels ? capacity : 0, &found, 0, NULL);
+            sun_elevation_deg, sun_azimuth_deg, local, pixels ? room : 0, &found, 0, NULL);
     sunlit_image_destroy(residual);
     if (status != SUNLIT_OK)
         return status;
-    *count = pixels ? (found < capacity ? found : capacity) : found;
+    int written = pixels ? (found < room ? found : room) : found;
+    if (pixels) {
+        status = SUNLIT__STRUCT_OUT_ARRAY(sunlit_sky_pixel, pixels, local, written,
+                                          "sunlit_correct_suggest_sky_pixels");
+        if (status != SUNLIT_OK)
+            return status;
+    }
+    *count = written;
     return SUNLIT_OK;
+}
+
+void sunlit_sky_type_fit_init(sunlit_sky_type_fit *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -223,3 +223,11 @@ sunlit_status sunlit__suggest_on_residual(const sunlit_image *residual,
     *found = chosen;
     return SUNLIT_OK;
 }
+
+void sunlit_sky_pixel_init(sunlit_sky_pixel *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
+}

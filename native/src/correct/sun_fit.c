@@ -34,11 +34,7 @@ void sunlit_sun_fit_params_init(sunlit_sun_fit_params *params)
     if (!params)
         return;
     memset(params, 0, sizeof *params);
-    sunlit_solar_params_init(&params->solar);
-    params->time.year = 2000;
-    params->time.month = 1;
-    params->time.day = 1;
-    params->time.hour = 12;
+    params->size = sizeof *params;
     params->window_hours = 12.0;
     params->elevation_tolerance_deg = 0.5;
 }
@@ -47,6 +43,7 @@ static sunlit_status model_elevation(const sunlit_solar_params *solar, double jd
                                      double *elevation)
 {
     sunlit_sun_position pos;
+    sunlit_sun_position_init(&pos);
     sunlit_status status = sunlit_sun_position_at_julian_day(solar, jd, &pos);
     if (status == SUNLIT_OK)
         *elevation = pos.elevation_deg;
@@ -93,8 +90,8 @@ typedef struct time_fit {
 
 /* The Julian day nearest jd0 within the window at which the model's
  * elevation equals `target`. */
-static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double target,
-                              time_fit *out)
+static sunlit_status fit_time(const sunlit_solar_params *solar, const sunlit_sun_fit_params *p,
+                              double jd0, double target, time_fit *out)
 {
     double half = p->window_hours / 24.0;
     int steps = (int)ceil(2.0 * half / SAMPLE_STEP_DAYS);
@@ -105,7 +102,7 @@ static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double
     sunlit_status status = SUNLIT_OK;
     int i_max = 0, i_min = 0;
     for (int i = 0; i <= steps && status == SUNLIT_OK; ++i) {
-        status = model_elevation(&p->solar, jd0 - half + i * step, &values[i]);
+        status = model_elevation(solar, jd0 - half + i * step, &values[i]);
         if (status == SUNLIT_OK) {
             if (values[i] > values[i_max])
                 i_max = i;
@@ -122,7 +119,7 @@ static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double
     double jd_max = jd0, jd_min = jd0;
     double lo = jd0 - half + (i_max > 0 ? i_max - 1 : 0) * step;
     double hi = jd0 - half + (i_max < steps ? i_max + 1 : steps) * step;
-    status = refine_extremum(&p->solar, lo, hi, +1.0, &jd_max, &out->max_elevation);
+    status = refine_extremum(solar, lo, hi, +1.0, &jd_max, &out->max_elevation);
     if (status == SUNLIT_OK) {
         if (out->max_elevation < values[i_max]) {
             out->max_elevation = values[i_max];
@@ -130,7 +127,7 @@ static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double
         }
         lo = jd0 - half + (i_min > 0 ? i_min - 1 : 0) * step;
         hi = jd0 - half + (i_min < steps ? i_min + 1 : steps) * step;
-        status = refine_extremum(&p->solar, lo, hi, -1.0, &jd_min, &out->min_elevation);
+        status = refine_extremum(solar, lo, hi, -1.0, &jd_min, &out->min_elevation);
     }
     if (status == SUNLIT_OK && out->min_elevation > values[i_min]) {
         out->min_elevation = values[i_min];
@@ -155,7 +152,7 @@ static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double
         } else {
             while (b - a > ROOT_TOLERANCE_DAYS && status == SUNLIT_OK) {
                 double mid = 0.5 * (a + b), fm = 0.0;
-                status = model_elevation(&p->solar, mid, &fm);
+                status = model_elevation(solar, mid, &fm);
                 fm -= target;
                 if ((fm < 0.0) == (fa < 0.0)) {
                     a = mid;
@@ -194,7 +191,7 @@ static sunlit_status fit_time(const sunlit_sun_fit_params *p, double jd0, double
                         "elevation %.3f deg at latitude %.4f, longitude %.4f within %.1f h of "
                         "the given time: its elevation stays between %.3f and %.3f deg "
                         "(highest %.3f deg)%s",
-                        target, p->solar.latitude_deg, p->solar.longitude_deg, p->window_hours,
+                        target, solar->latitude_deg, solar->longitude_deg, p->window_hours,
                         out->min_elevation, out->max_elevation, out->max_elevation,
                         out->max_elevation < 0.0 ? "; the sun stays below the horizon (polar "
                                                    "night)"
@@ -231,22 +228,24 @@ static double local_day_number(double jd, double utc_offset_hours)
     return floor(jd + 0.5 + utc_offset_hours / 24.0);
 }
 
-sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
-                                     const double detected_direction[3], sunlit_sun_fit *out)
+sunlit_status sunlit__correct_fit_sun(const sunlit_solar_params *solar,
+                                      const sunlit_datetime *time,
+                                      const sunlit_sun_fit_params *params,
+                                      const double detected_direction[3], sunlit_sun_fit *out)
 {
-    if (!params || !detected_direction || !out)
+    if (!detected_direction)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_fit_sun: NULL params, direction or out");
+                            "sunlit_correct_fit_sun: the detected direction is NULL");
     sunlit_status status = check_params(params, detected_direction);
     if (status != SUNLIT_OK)
         return status;
     double jd0;
-    status = sunlit_datetime_to_julian_day(&params->time, &jd0);
+    status = sunlit_datetime_to_julian_day(time, &jd0);
     if (status != SUNLIT_OK)
         return status;
 
     sunlit_sun_fit r;
-    memset(&r, 0, sizeof r);
+    sunlit_sun_fit_init(&r);
     double n = sqrt(detected_direction[0] * detected_direction[0] +
                     detected_direction[1] * detected_direction[1] +
                     detected_direction[2] * detected_direction[2]);
@@ -257,7 +256,8 @@ sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
 
     /* Before the fit: the given time and rotation. */
     sunlit_sun_position given;
-    status = sunlit_sun_position_at_julian_day(&params->solar, jd0, &given);
+    sunlit_sun_position_init(&given);
+    status = sunlit_sun_position_at_julian_day(solar, jd0, &given);
     if (status != SUNLIT_OK)
         return status;
     double model_dir[3], world_dir[3];
@@ -268,7 +268,7 @@ sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
     double jd = jd0;
     if (params->fit_time) {
         time_fit tf;
-        status = fit_time(params, jd0, r.detected_elevation_deg, &tf);
+        status = fit_time(solar, params, jd0, r.detected_elevation_deg, &tf);
         if (status != SUNLIT_OK)
             return status;
         jd = tf.jd;
@@ -279,32 +279,82 @@ sunlit_status sunlit_correct_fit_sun(const sunlit_sun_fit_params *params,
         r.window_max_elevation_deg = r.window_min_elevation_deg = given.elevation_deg;
         r.solutions = 1;
     }
-    status = sunlit_sun_position_at_julian_day(&params->solar, jd, &r.sun);
+    sunlit_sun_position sun;
+    sunlit_sun_position_init(&sun);
+    status = sunlit_sun_position_at_julian_day(solar, jd, &sun);
     if (status != SUNLIT_OK)
         return status;
-    status = sunlit_datetime_from_julian_day(jd, params->time.utc_offset_hours, &r.time);
+    /* The clock time is not kept (callers derive it from julian_day with
+     * the same call), but a time that cannot be written is still refused. */
+    sunlit_datetime fitted;
+    sunlit_datetime_init(&fitted);
+    status = sunlit_datetime_from_julian_day(jd, time->utc_offset_hours, &fitted);
     if (status != SUNLIT_OK)
         return status;
+    r.model_elevation_deg = sun.elevation_deg;
+    r.model_azimuth_deg = sun.azimuth_deg;
     r.julian_day = jd;
     r.time_shift_minutes = (jd - jd0) * 1440.0;
-    r.day_shift = (int)(local_day_number(jd, params->time.utc_offset_hours) -
-                        local_day_number(jd0, params->time.utc_offset_hours));
+    r.day_shift = (int)(local_day_number(jd, time->utc_offset_hours) -
+                        local_day_number(jd0, time->utc_offset_hours));
 
     r.azimuth_defined =
-        r.detected_elevation_deg < ZENITH_CAP_DEG && r.sun.elevation_deg < ZENITH_CAP_DEG;
+        r.detected_elevation_deg < ZENITH_CAP_DEG && sun.elevation_deg < ZENITH_CAP_DEG;
     r.hdri_azimuth_deg = sunlit__correct_wrap_deg(params->hdri_azimuth_deg);
     if (params->fit_azimuth && r.azimuth_defined)
         r.hdri_azimuth_deg =
-            sunlit__correct_wrap_deg(r.sun.azimuth_deg - r.detected_azimuth_image_deg);
+            sunlit__correct_wrap_deg(sun.azimuth_deg - r.detected_azimuth_image_deg);
     r.detected_azimuth_world_deg = fmod(r.detected_azimuth_image_deg + r.hdri_azimuth_deg, 360.0);
     if (r.detected_azimuth_world_deg < 0.0)
         r.detected_azimuth_world_deg += 360.0;
     if (r.detected_azimuth_world_deg >= 360.0)
         r.detected_azimuth_world_deg = 0.0;
 
-    sunlit_elevation_azimuth_to_direction(r.sun.elevation_deg, r.sun.azimuth_deg, model_dir);
+    sunlit_elevation_azimuth_to_direction(sun.elevation_deg, sun.azimuth_deg, model_dir);
     sunlit__correct_rotate_z(image_dir, -r.hdri_azimuth_deg, world_dir);
     r.residual_deg = sunlit__correct_angle_deg(model_dir, world_dir);
-    *out = r;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_sun_fit, out, &r, "sunlit_correct_fit_sun");
+}
+
+sunlit_status sunlit_correct_fit_sun(const sunlit_solar_params *solar,
+                                     const sunlit_datetime *time,
+                                     const sunlit_sun_fit_params *params,
+                                     const double detected_direction[3], sunlit_sun_fit *out)
+{
+    const char *f = "sunlit_correct_fit_sun";
+    sunlit_solar_params s;
+    sunlit_datetime t;
+    sunlit_sun_fit_params p;
+    sunlit_sun_fit_params_init(&p);
+    sunlit_status status = sunlit__correct_fit_inputs(solar, time, params, &s, &t, &p, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sun_fit, out, f);
+    if (status != SUNLIT_OK)
+        return status;
+    return sunlit__correct_fit_sun(&s, &t, &p, detected_direction, out);
+}
+
+sunlit_status sunlit__correct_fit_inputs(const sunlit_solar_params *solar,
+                                         const sunlit_datetime *time,
+                                         const sunlit_sun_fit_params *params,
+                                         sunlit_solar_params *solar_local,
+                                         sunlit_datetime *time_local,
+                                         sunlit_sun_fit_params *params_local,
+                                         const char *function)
+{
+    sunlit_status status = sunlit__solar_params_in(solar, solar_local, function);
+    if (status == SUNLIT_OK)
+        status = sunlit__datetime_in(time, time_local, function);
+    sunlit_sun_fit_params_init(params_local);
+    if (status == SUNLIT_OK && params)
+        status = SUNLIT__STRUCT_IN(sunlit_sun_fit_params, params_local, params, function);
+    return status;
+}
+
+void sunlit_sun_fit_init(sunlit_sun_fit *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -25,6 +25,7 @@ void sunlit_detect_params_init(sunlit_detect_params *params)
     if (!params)
         return;
     memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
     /* The paper leaves the factors to the user. A physical sun is 1e5 times
      * its sky, and even a clipped one is hundreds of times its segment's
      * mean, while sky gradients and bright clouds stay within ~10x of it:
@@ -468,7 +469,7 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
 
     double norm = sqrt(weighted[0] * weighted[0] + weighted[1] * weighted[1] +
                        weighted[2] * weighted[2]);
-    memset(source, 0, sizeof *source);
+    sunlit_source_init(source);
     if (norm > 0.0) {
         for (int k = 0; k < 3; ++k)
             source->direction[k] = weighted[k] / norm;
@@ -545,11 +546,12 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     if (!map || !out)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_detect: NULL argument");
     sunlit_detect_params p;
+    sunlit_detect_params_init(&p);
+    sunlit_status status = SUNLIT_OK;
     if (params)
-        p = *params;
-    else
-        sunlit_detect_params_init(&p);
-    sunlit_status status = validate_params(&p);
+        status = SUNLIT__STRUCT_IN(sunlit_detect_params, &p, params, "sunlit_detect");
+    if (status == SUNLIT_OK)
+        status = validate_params(&p);
     if (status != SUNLIT_OK)
         return status;
     if (map->width < 4 || map->height < 2) {
@@ -734,15 +736,18 @@ int sunlit_extraction_source_count(const sunlit_extraction *extraction)
 sunlit_status sunlit_extraction_source(const sunlit_extraction *extraction, int index,
                                        sunlit_source *out)
 {
-    if (!extraction || !out)
+    if (!extraction)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_extraction_source: NULL argument");
+                            "sunlit_extraction_source: NULL extraction");
+    sunlit_status status = SUNLIT__STRUCT_CHECK(sunlit_source, out, "sunlit_extraction_source");
+    if (status != SUNLIT_OK)
+        return status;
     if (index < 0 || index >= extraction->source_count)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "source index %d out of range [0, %d)", index,
                             extraction->source_count);
-    *out = extraction->sources[index];
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_source, out, &extraction->sources[index],
+                              "sunlit_extraction_source");
 }
 
 static sunlit_status check_same_map(const sunlit_extraction *extraction,
@@ -820,4 +825,12 @@ sunlit_status sunlit_extraction_segment_means(const sunlit_extraction *extractio
                             "sunlit_extraction_segment_means: NULL argument");
     memcpy(means, extraction->segment_means, sizeof extraction->segment_means);
     return SUNLIT_OK;
+}
+
+void sunlit_source_init(sunlit_source *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -131,8 +131,8 @@ sunlit_status sunlit_image_get_file_info(const sunlit_image *image, sunlit_image
     if (!image || !info)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_image_get_file_info: NULL argument");
-    /* A caller compiled against an older, shorter struct gets the fields it
-     * knows (core.h's size rule); any prefix is a valid older struct here. */
-    return sunlit__struct_out(info, &image->file, sizeof *info, sizeof info->size,
-                              "sunlit_image_file_info", "sunlit_image_get_file_info");
+    /* core.h's size rule: a caller compiled against an older, shorter
+     * struct gets the fields it knows. */
+    return SUNLIT__STRUCT_OUT(sunlit_image_file_info, info, &image->file,
+                              "sunlit_image_get_file_info");
 }

@@ -22,6 +22,7 @@
 #include "sky.h"
 
 #include <math.h>
+#include <string.h>
 
 /* IES solar illuminance constant, lux (RP-21 1984): the illuminance of the
  * sun at the mean Earth-Sun distance outside the atmosphere. */
@@ -73,8 +74,9 @@ double sunlit_eccentricity_factor(int day_of_year)
 sunlit_status sunlit_daylight_compute(double sun_elevation_deg, int day_of_year,
                                       sunlit_sky_condition condition, sunlit_daylight *out)
 {
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_daylight_compute: NULL out");
+    sunlit_status checked = SUNLIT__STRUCT_CHECK(sunlit_daylight, out, "sunlit_daylight_compute");
+    if (checked != SUNLIT_OK)
+        return checked;
     if (!isfinite(sun_elevation_deg) || sun_elevation_deg < -90.0 || sun_elevation_deg > 90.0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_daylight_compute: sun elevation %g deg is outside -90..90",
@@ -88,7 +90,8 @@ sunlit_status sunlit_daylight_compute(double sun_elevation_deg, int day_of_year,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_daylight_compute: unknown sky condition %d", (int)condition);
     const ies_condition *ies = &ies_conditions[condition];
-    sunlit_daylight d = {0};
+    sunlit_daylight d;
+    sunlit_daylight_init(&d);
     d.sun_elevation_deg = sun_elevation_deg;
     d.day_of_year = day_of_year;
     d.condition = condition;
@@ -109,6 +112,13 @@ sunlit_status sunlit_daylight_compute(double sun_elevation_deg, int day_of_year,
     d.e_global_horizontal_lx = d.e_direct_horizontal_lx + d.e_sky_horizontal_lx;
     d.ratio = d.e_sky_horizontal_lx > 0.0 ? d.e_direct_horizontal_lx / d.e_sky_horizontal_lx
                                           : 0.0;
-    *out = d;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_daylight, out, &d, "sunlit_daylight_compute");
+}
+
+void sunlit_daylight_init(sunlit_daylight *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -38,6 +38,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <unistd.h>
+#include <string.h>
 
 #define SKY_MAX_THREADS 64
 #define SKY_NEAR_SUN_FACTOR 4 /* per axis, for pixels close to the sun */
@@ -49,6 +50,8 @@ void sunlit_sky_render_params_init(sunlit_sky_render_params *params)
 {
     if (!params)
         return;
+    memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
     params->width = 1024;
     params->cie_type = 12;
     params->sun_elevation_deg = 45.0;
@@ -435,16 +438,22 @@ static int thread_count(int requested, int height)
 }
 
 sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_image **out,
-                                sunlit_sky_render_info *info)
+                                sunlit_sky_render_info *info, sunlit_daylight *daylight_out)
 {
+    const char *f = "sunlit_sky_render";
     if (!out)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_sky_render: NULL out");
     sunlit_sky_render_params p;
+    sunlit_sky_render_params_init(&p);
+    sunlit_status status = SUNLIT_OK;
     if (params)
-        p = *params;
-    else
-        sunlit_sky_render_params_init(&p);
-    sunlit_status status = validate(&p);
+        status = SUNLIT__STRUCT_IN(sunlit_sky_render_params, &p, params, f);
+    if (status == SUNLIT_OK && info)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sky_render_info, info, f);
+    if (status == SUNLIT_OK && daylight_out)
+        status = SUNLIT__STRUCT_CHECK(sunlit_daylight, daylight_out, f);
+    if (status == SUNLIT_OK)
+        status = validate(&p);
     if (status != SUNLIT_OK)
         return status;
     /* The sky is drawn in the panorama's own frame (see hdri_rotation_deg in
@@ -456,6 +465,7 @@ sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_i
     if (status != SUNLIT_OK)
         return status;
     sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
     status = sunlit_daylight_compute(p.sun_elevation_deg, p.day_of_year, p.condition, &daylight);
     if (status != SUNLIT_OK)
         return status;
@@ -531,19 +541,32 @@ sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_i
         draw_sun(width, height, sky.sun, p.sun_angular_radius_deg * SUNLIT__DEG,
                  daylight.e_direct_normal_lx, rgb, &measured, &sun_pixels, &drawn_solid_angle);
 
+    /* The sizes were checked on entry: these copies cannot fail. */
     if (info) {
-        info->daylight = daylight;
-        info->zenith_luminance_nits = zenith_nits;
-        info->ground_luminance_nits = ground_nits;
-        info->sun_solid_angle_sr = sun_solid_angle;
-        info->sun_drawn_solid_angle_sr = drawn_solid_angle;
-        info->sun_luminance_nits = draw ? daylight.e_direct_normal_lx / sun_solid_angle : 0.0;
-        info->sun_direction_image[0] = sky.sun[0];
-        info->sun_direction_image[1] = sky.sun[1];
-        info->sun_direction_image[2] = sky.sun[2];
-        info->sun_pixels = sun_pixels;
-        info->map_sun_irradiance_lx = measured;
+        sunlit_sky_render_info r;
+        sunlit_sky_render_info_init(&r);
+        r.zenith_luminance_nits = zenith_nits;
+        r.ground_luminance_nits = ground_nits;
+        r.sun_solid_angle_sr = sun_solid_angle;
+        r.sun_drawn_solid_angle_sr = drawn_solid_angle;
+        r.sun_luminance_nits = draw ? daylight.e_direct_normal_lx / sun_solid_angle : 0.0;
+        r.sun_direction_image[0] = sky.sun[0];
+        r.sun_direction_image[1] = sky.sun[1];
+        r.sun_direction_image[2] = sky.sun[2];
+        r.sun_pixels = sun_pixels;
+        r.map_sun_irradiance_lx = measured;
+        SUNLIT__STRUCT_OUT(sunlit_sky_render_info, info, &r, f);
     }
+    if (daylight_out)
+        SUNLIT__STRUCT_OUT(sunlit_daylight, daylight_out, &daylight, f);
     *out = image;
     return SUNLIT_OK;
+}
+
+void sunlit_sky_render_info_init(sunlit_sky_render_info *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -51,10 +51,9 @@ int sunlit__days_in_month(int year, int month)
     return days[month - 1];
 }
 
-sunlit_status sunlit_datetime_validate(const sunlit_datetime *time)
+/* The fields of a datetime whose size is already checked. */
+static sunlit_status validate_fields(const sunlit_datetime *time)
 {
-    if (!time)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_datetime: time is NULL");
     if (time->year < SOLAR_YEAR_MIN || time->year > SOLAR_YEAR_MAX)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "datetime: year %d is outside %d..%d, the range of NREL SPA",
@@ -92,6 +91,20 @@ sunlit_status sunlit_datetime_validate(const sunlit_datetime *time)
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit__datetime_in(const sunlit_datetime *given, sunlit_datetime *local,
+                                  const char *function)
+{
+    sunlit_datetime_init(local);
+    sunlit_status status = SUNLIT__STRUCT_IN(sunlit_datetime, local, given, function);
+    return status == SUNLIT_OK ? validate_fields(local) : status;
+}
+
+sunlit_status sunlit_datetime_validate(const sunlit_datetime *time)
+{
+    sunlit_datetime t;
+    return sunlit__datetime_in(time, &t, "sunlit_datetime_validate");
+}
+
 double sunlit__julian_day(const sunlit_datetime *time)
 {
     /* SPA eq. 4 (Meeus ch. 7): the day's fraction carries the clock and the
@@ -119,10 +132,11 @@ sunlit_status sunlit_datetime_to_julian_day(const sunlit_datetime *time, double 
     if (!jd)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_datetime_to_julian_day: jd is NULL");
-    sunlit_status status = sunlit_datetime_validate(time);
+    sunlit_datetime t;
+    sunlit_status status = sunlit__datetime_in(time, &t, "sunlit_datetime_to_julian_day");
     if (status != SUNLIT_OK)
         return status;
-    *jd = sunlit__julian_day(time);
+    *jd = sunlit__julian_day(&t);
     return SUNLIT_OK;
 }
 
@@ -135,9 +149,10 @@ sunlit_status sunlit_datetime_to_julian_day(const sunlit_datetime *time, double 
 sunlit_status sunlit_datetime_from_julian_day(double jd, double utc_offset_hours,
                                               sunlit_datetime *out)
 {
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_datetime_from_julian_day: out is NULL");
+    sunlit_status checked =
+        SUNLIT__STRUCT_CHECK(sunlit_datetime, out, "sunlit_datetime_from_julian_day");
+    if (checked != SUNLIT_OK)
+        return checked;
     if (!(fabs(utc_offset_hours) <= SOLAR_MAX_UTC_OFFSET_H))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_datetime_from_julian_day: UTC offset %g h is outside "
@@ -180,6 +195,7 @@ sunlit_status sunlit_datetime_from_julian_day(double jd, double utc_offset_hours
                             SOLAR_YEAR_MAX);
     long long total = (long long)ticks * 100; /* microseconds */
     sunlit_datetime result;
+    sunlit_datetime_init(&result);
     result.year = year;
     result.month = month;
     result.day = day;
@@ -187,8 +203,7 @@ sunlit_status sunlit_datetime_from_julian_day(double jd, double utc_offset_hours
     result.minute = (int)(total / 60000000LL % 60);
     result.second = (double)(total % 60000000LL) / 1e6;
     result.utc_offset_hours = utc_offset_hours;
-    *out = result;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_datetime, out, &result, "sunlit_datetime_from_julian_day");
 }
 
 /* ---- ISO 8601 --------------------------------------------------------------- */
@@ -223,12 +238,15 @@ static sunlit_status parse_error(const char *text, size_t at, const char *expect
 
 sunlit_status sunlit_datetime_parse(const char *text, sunlit_datetime *out)
 {
-    if (!text || !out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_datetime_parse: text or out is NULL");
+    if (!text)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_datetime_parse: text is NULL");
+    sunlit_status checked = SUNLIT__STRUCT_CHECK(sunlit_datetime, out, "sunlit_datetime_parse");
+    if (checked != SUNLIT_OK)
+        return checked;
     size_t at = 0;
     sunlit_datetime t;
     memset(&t, 0, sizeof t);
+    t.size = sizeof t;
 
     int year_sign = 1;
     if (text[at] == '-' || text[at] == '+') {
@@ -309,14 +327,13 @@ sunlit_status sunlit_datetime_parse(const char *text, sunlit_datetime *out)
     if (text[at] != '\0')
         return parse_error(text, at, "the end of the date-time");
 
-    sunlit_status status = sunlit_datetime_validate(&t);
+    sunlit_status status = validate_fields(&t);
     if (status != SUNLIT_OK) {
         char detail[512];
         snprintf(detail, sizeof detail, "%s", sunlit_last_error());
         return sunlit__fail(status, "date-time \"%.64s\": %s", text, detail);
     }
-    *out = t;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_datetime, out, &t, "sunlit_datetime_parse");
 }
 
 sunlit_status sunlit_datetime_format(const sunlit_datetime *time, int second_decimals,
@@ -329,9 +346,11 @@ sunlit_status sunlit_datetime_format(const sunlit_datetime *time, int second_dec
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_datetime_format: second_decimals %d is outside 0..6",
                             second_decimals);
-    sunlit_status status = sunlit_datetime_validate(time);
+    sunlit_datetime local;
+    sunlit_status status = sunlit__datetime_in(time, &local, "sunlit_datetime_format");
     if (status != SUNLIT_OK)
         return status;
+    time = &local;
 
     /* Round the clock to the printed precision, then carry: 59.9996 s
      * printed with 3 decimals is the next minute, which may be the next
@@ -388,4 +407,18 @@ sunlit_status sunlit_datetime_format(const sunlit_datetime *time, int second_dec
                             length + 1, capacity);
     memcpy(buffer, text, (size_t)length + 1);
     return SUNLIT_OK;
+}
+
+void sunlit_datetime_init(sunlit_datetime *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
+    /* J2000.0: a valid instant, so an initialised datetime passes
+     * sunlit_datetime_validate before the caller sets its fields. */
+    value->year = 2000;
+    value->month = 1;
+    value->day = 1;
+    value->hour = 12;
 }

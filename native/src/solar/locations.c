@@ -25,7 +25,7 @@ typedef struct place {
 } place;
 
 #define PLACE(name, country, lat, lon, elevation, offset, zone, aliases) \
-    {{name, country, lat, lon, elevation, offset, zone}, aliases}
+    {{sizeof(sunlit_location), name, country, lat, lon, elevation, offset, zone}, aliases}
 
 static const place places[] = {
     /* North America */
@@ -108,14 +108,15 @@ int sunlit_location_count(void)
 
 sunlit_status sunlit_location_get(int index, sunlit_location *out)
 {
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_location_get: out is NULL");
+    sunlit_status status = SUNLIT__STRUCT_CHECK(sunlit_location, out, "sunlit_location_get");
+    if (status != SUNLIT_OK)
+        return status;
     if (index < 0 || index >= PLACE_COUNT)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_location_get: index %d is outside 0..%d", index,
                             PLACE_COUNT - 1);
-    *out = places[index].location;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_location, out, &places[index].location,
+                              "sunlit_location_get");
 }
 
 /* Lower-case letters and digits only, at most capacity - 1 of them; bytes
@@ -156,9 +157,11 @@ static int place_matches(const place *p, const char *key)
 
 sunlit_status sunlit_location_find(const char *name, sunlit_location *out)
 {
-    if (!name || !out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_location_find: name or out is NULL");
+    if (!name)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_location_find: name is NULL");
+    sunlit_status status = SUNLIT__STRUCT_CHECK(sunlit_location, out, "sunlit_location_find");
+    if (status != SUNLIT_OK)
+        return status;
     char key[96];
     if (!normalize(name, strlen(name), key, sizeof key) || key[0] == '\0')
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -166,10 +169,18 @@ sunlit_status sunlit_location_find(const char *name, sunlit_location *out)
                             "or digits", name);
     for (int i = 0; i < PLACE_COUNT; ++i)
         if (place_matches(&places[i], key)) {
-            *out = places[i].location;
-            return SUNLIT_OK;
+            return SUNLIT__STRUCT_OUT(sunlit_location, out, &places[i].location,
+                                      "sunlit_location_find");
         }
     return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                         "location \"%.64s\" is not in the table of %d places (sunlit sunpos "
                         "--list-locations lists them)", name, PLACE_COUNT);
+}
+
+void sunlit_location_init(sunlit_location *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -62,6 +62,16 @@ double sunlit__degrees_pm180(double degrees);
 sunlit_status sunlit__solar_params_check(const sunlit_solar_params *params,
                                          const char *function);
 
+/* A caller's params (NULL: the defaults) into *local, its size field
+ * checked (core.h's size rule) and then its values. */
+sunlit_status sunlit__solar_params_in(const sunlit_solar_params *given,
+                                      sunlit_solar_params *local, const char *function);
+
+/* A caller's datetime (required) into *local, its size field checked and
+ * then its fields (sunlit_datetime_validate's rules). */
+sunlit_status sunlit__datetime_in(const sunlit_datetime *given, sunlit_datetime *local,
+                                  const char *function);
+
 /* Calendar: 1 if the (astronomical) year is a leap year in the calendar SPA
  * uses for it (Julian before 1582, Gregorian after); days in a month. */
 int sunlit__days_in_month(int year, int month);

@@ -169,6 +169,7 @@ void sunlit_solar_params_init(sunlit_solar_params *params)
     if (!params)
         return;
     memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
     params->latitude_deg = 0.0;
     params->longitude_deg = 0.0;
     params->elevation_m = 0.0;
@@ -177,6 +178,18 @@ void sunlit_solar_params_init(sunlit_solar_params *params)
     params->delta_t_s = 69.0;         /* IERS: TT - UT1 = 69.2 s in 2020-2025 */
     params->delta_ut1_s = 0.0;
     params->atmos_refraction_deg = 0.5667; /* SPA's typical refraction at sunrise */
+}
+
+sunlit_status sunlit__solar_params_in(const sunlit_solar_params *given,
+                                      sunlit_solar_params *local, const char *function)
+{
+    sunlit_solar_params_init(local);
+    if (given) {
+        sunlit_status status = SUNLIT__STRUCT_IN(sunlit_solar_params, local, given, function);
+        if (status != SUNLIT_OK)
+            return status;
+    }
+    return sunlit__solar_params_check(local, function);
 }
 
 sunlit_status sunlit__solar_params_check(const sunlit_solar_params *p, const char *function)
@@ -308,16 +321,11 @@ static void position_at(const sunlit_solar_params *params, double jd, sunlit_sun
 sunlit_status sunlit_sun_position_at_julian_day(const sunlit_solar_params *params, double jd,
                                                 sunlit_sun_position *out)
 {
-    sunlit_solar_params defaults;
-    if (!params) {
-        sunlit_solar_params_init(&defaults);
-        params = &defaults;
-    }
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_sun_position_at_julian_day: out is NULL");
-    sunlit_status status =
-        sunlit__solar_params_check(params, "sunlit_sun_position_at_julian_day");
+    const char *f = "sunlit_sun_position_at_julian_day";
+    sunlit_solar_params p;
+    sunlit_status status = sunlit__solar_params_in(params, &p, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sun_position, out, f);
     if (status != SUNLIT_OK)
         return status;
     if (!(jd >= SPA_JD_FIRST && jd <= SPA_JD_LAST))
@@ -325,30 +333,30 @@ sunlit_status sunlit_sun_position_at_julian_day(const sunlit_solar_params *param
                             "sunlit_sun_position_at_julian_day: JD %.6f is outside %.1f..%.1f "
                             "(the years -2000..6000 of NREL SPA)",
                             jd, SPA_JD_FIRST, SPA_JD_LAST);
-    position_at(params, jd, out);
-    return SUNLIT_OK;
+    sunlit_sun_position r;
+    sunlit_sun_position_init(&r);
+    position_at(&p, jd, &r);
+    return SUNLIT__STRUCT_OUT(sunlit_sun_position, out, &r, f);
 }
 
 sunlit_status sunlit_sun_position_compute(const sunlit_solar_params *params,
                                           const sunlit_datetime *time,
                                           sunlit_sun_position *out)
 {
-    sunlit_solar_params defaults;
-    if (!params) {
-        sunlit_solar_params_init(&defaults);
-        params = &defaults;
-    }
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_sun_position_compute: out is NULL");
-    sunlit_status status = sunlit__solar_params_check(params, "sunlit_sun_position_compute");
+    const char *f = "sunlit_sun_position_compute";
+    sunlit_solar_params p;
+    sunlit_datetime t;
+    sunlit_status status = sunlit__solar_params_in(params, &p, f);
+    if (status == SUNLIT_OK)
+        status = sunlit__datetime_in(time, &t, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sun_position, out, f);
     if (status != SUNLIT_OK)
         return status;
-    status = sunlit_datetime_validate(time);
-    if (status != SUNLIT_OK)
-        return status;
-    position_at(params, sunlit__julian_day(time), out);
-    return SUNLIT_OK;
+    sunlit_sun_position r;
+    sunlit_sun_position_init(&r);
+    position_at(&p, sunlit__julian_day(&t), &r);
+    return SUNLIT__STRUCT_OUT(sunlit_sun_position, out, &r, f);
 }
 
 double sunlit_sun_incidence_deg(const sunlit_sun_position *position, double slope_deg,
@@ -364,4 +372,12 @@ double sunlit_sun_incidence_deg(const sunlit_sun_position *position, double slop
     double relative = (position->azimuth_deg - surface_azimuth_deg) * SUNLIT__DEG;
     double c = cos(zenith) * cos(slope) + sin(slope) * sin(zenith) * cos(relative);
     return acos(sunlit__clamp(c, -1.0, 1.0)) / SUNLIT__DEG;
+}
+
+void sunlit_sun_position_init(sunlit_sun_position *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

@@ -6,6 +6,7 @@
 #include "solar.h"
 
 #include <math.h>
+#include <string.h>
 
 /* Sun's mean angular radius, degrees (SPA A.2). */
 #define SUN_RADIUS_DEG 0.26667
@@ -45,19 +46,18 @@ const char *sunlit_sun_day_kind_name(sunlit_sun_day_kind kind)
 sunlit_status sunlit_sun_day_compute(const sunlit_solar_params *params,
                                      const sunlit_datetime *date, sunlit_sun_day *out)
 {
-    sunlit_solar_params defaults;
-    if (!params) {
-        sunlit_solar_params_init(&defaults);
-        params = &defaults;
-    }
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_sun_day_compute: out is NULL");
-    sunlit_status status = sunlit__solar_params_check(params, "sunlit_sun_day_compute");
+    const char *f = "sunlit_sun_day_compute";
+    sunlit_solar_params p;
+    sunlit_datetime d;
+    sunlit_status status = sunlit__solar_params_in(params, &p, f);
+    if (status == SUNLIT_OK)
+        status = sunlit__datetime_in(date, &d, f);
+    if (status == SUNLIT_OK)
+        status = SUNLIT__STRUCT_CHECK(sunlit_sun_day, out, f);
     if (status != SUNLIT_OK)
         return status;
-    status = sunlit_datetime_validate(date);
-    if (status != SUNLIT_OK)
-        return status;
+    params = &p;
+    date = &d;
 
     /* 0 h UT of the date (SPA A.2 step 1). */
     sunlit_datetime midnight = *date;
@@ -156,12 +156,20 @@ sunlit_status sunlit_sun_day_compute(const sunlit_solar_params *params,
     }
 
     sunlit_sun_day result;
+    sunlit_sun_day_init(&result);
     result.kind = kind;
     result.sunrise_hours = rise;
     result.transit_hours = 24.0 * fraction_of_day(transit + offset_days);
     result.sunset_hours = set;
     result.transit_elevation_deg = altitude[0];
     result.equation_of_time_min = equation_of_time;
-    *out = result;
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_sun_day, out, &result, f);
+}
+
+void sunlit_sun_day_init(sunlit_sun_day *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

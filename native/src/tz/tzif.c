@@ -462,7 +462,7 @@ static const tz_type *type_at(const tz_zone *z, int64_t t)
 
 static void fill(const tz_type *t, sunlit_time_zone_offset *out)
 {
-    memset(out, 0, sizeof *out);
+    sunlit_time_zone_offset_init(out);
     out->utc_offset_hours = t->utoff / 3600.0;
     out->is_dst = t->is_dst;
     memcpy(out->abbreviation, t->abbreviation, sizeof out->abbreviation);
@@ -471,32 +471,40 @@ static void fill(const tz_type *t, sunlit_time_zone_offset *out)
 sunlit_status sunlit_time_zone_offset_at(const char *zone, double unix_seconds,
                                          sunlit_time_zone_offset *out)
 {
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_time_zone_offset_at: out is NULL");
+    sunlit_status status =
+        SUNLIT__STRUCT_CHECK(sunlit_time_zone_offset, out, "sunlit_time_zone_offset_at");
+    if (status != SUNLIT_OK)
+        return status;
     if (!isfinite(unix_seconds) || fabs(unix_seconds) > 1e15)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_time_zone_offset_at: instant %g is not a usable Unix time",
                             unix_seconds);
     tz_zone z;
-    sunlit_status status = zone_load(zone, &z);
+    status = zone_load(zone, &z);
     if (status != SUNLIT_OK)
         return status;
-    fill(type_at(&z, (int64_t)floor(unix_seconds)), out);
-    out->kind = SUNLIT_LOCAL_TIME_UNIQUE;
+    sunlit_time_zone_offset result;
+    fill(type_at(&z, (int64_t)floor(unix_seconds)), &result);
+    result.kind = SUNLIT_LOCAL_TIME_UNIQUE;
     zone_free(&z);
-    return SUNLIT_OK;
+    return SUNLIT__STRUCT_OUT(sunlit_time_zone_offset, out, &result,
+                              "sunlit_time_zone_offset_at");
 }
 
 sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_datetime *time,
                                         sunlit_time_zone_offset *out)
 {
-    if (!time)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_time_zone_localize: time is NULL");
-    sunlit_datetime check = *time;
-    check.utc_offset_hours = 0.0;
-    sunlit_status status = sunlit_datetime_validate(&check);
+    const char *f = "sunlit_time_zone_localize";
+    /* time is read and written: its size is checked once, here. */
+    sunlit_datetime check;
+    sunlit_datetime_init(&check);
+    sunlit_status status = SUNLIT__STRUCT_IN(sunlit_datetime, &check, time, f);
+    if (status == SUNLIT_OK && out)
+        status = SUNLIT__STRUCT_CHECK(sunlit_time_zone_offset, out, f);
+    if (status != SUNLIT_OK)
+        return status;
+    check.utc_offset_hours = 0.0; /* ignored on input */
+    status = sunlit_datetime_validate(&check);
     if (status != SUNLIT_OK)
         return status;
     tz_zone z;
@@ -505,9 +513,9 @@ sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_datetime *time,
         return status;
     /* The local clock as if it were UTC, whole seconds (the fraction does
      * not move a transition, which falls on whole seconds). */
-    int64_t local = days_from_civil(time->year, time->month, time->day) * 86400 +
-                    (int64_t)time->hour * 3600 + (int64_t)time->minute * 60 +
-                    (int64_t)floor(time->second);
+    int64_t local = days_from_civil(check.year, check.month, check.day) * 86400 +
+                    (int64_t)check.hour * 3600 + (int64_t)check.minute * 60 +
+                    (int64_t)floor(check.second);
     /* The offsets a day before and after bracket any transition near the
      * clock time (transitions are months apart). An offset o fits when the
      * instant local - o has offset o. Like Python's zoneinfo with fold=0:
@@ -536,8 +544,16 @@ sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_datetime *time,
     fill(used, &result);
     result.kind = kind;
     zone_free(&z);
-    time->utc_offset_hours = result.utc_offset_hours;
+    check.utc_offset_hours = result.utc_offset_hours;
     if (out)
-        *out = result;
-    return SUNLIT_OK;
+        SUNLIT__STRUCT_OUT(sunlit_time_zone_offset, out, &result, f); /* checked above */
+    return SUNLIT__STRUCT_OUT(sunlit_datetime, time, &check, f); /* checked above */
+}
+
+void sunlit_time_zone_offset_init(sunlit_time_zone_offset *value)
+{
+    if (!value)
+        return;
+    memset(value, 0, sizeof *value);
+    value->size = sizeof *value;
 }

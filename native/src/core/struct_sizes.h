@@ -1,0 +1,41 @@
+/*
+ * struct_sizes.h — the minimum size field the library accepts for each
+ * public struct (core.h's size rule; docs/api.md). Release 0.2 gave every
+ * struct its size field and is the one renumbering of the 0.x series, so
+ * each minimum is the struct's size in 0.2. From here on fields are only
+ * appended: when one is, this line keeps the struct's 0.2 size by naming
+ * the first appended field, e.g.
+ *   #define SUNLIT__MIN_SIZE_sunlit_x offsetof(sunlit_x, first_new_field)
+ * A new struct gets its own line (its first release's size).
+ */
+#ifndef SUNLIT_STRUCT_SIZES_H
+#define SUNLIT_STRUCT_SIZES_H
+
+#include "sunlit.h"
+
+#include <stddef.h>
+
+#define SUNLIT__MIN_SIZE_sunlit_image_file_info sizeof(sunlit_image_file_info)
+#define SUNLIT__MIN_SIZE_sunlit_detect_params sizeof(sunlit_detect_params)
+#define SUNLIT__MIN_SIZE_sunlit_source sizeof(sunlit_source)
+#define SUNLIT__MIN_SIZE_sunlit_analysis sizeof(sunlit_analysis)
+#define SUNLIT__MIN_SIZE_sunlit_daylight sizeof(sunlit_daylight)
+#define SUNLIT__MIN_SIZE_sunlit_sky_render_params sizeof(sunlit_sky_render_params)
+#define SUNLIT__MIN_SIZE_sunlit_sky_render_info sizeof(sunlit_sky_render_info)
+#define SUNLIT__MIN_SIZE_sunlit_brdf_model_params sizeof(sunlit_brdf_model_params)
+#define SUNLIT__MIN_SIZE_sunlit_datetime sizeof(sunlit_datetime)
+#define SUNLIT__MIN_SIZE_sunlit_solar_params sizeof(sunlit_solar_params)
+#define SUNLIT__MIN_SIZE_sunlit_sun_position sizeof(sunlit_sun_position)
+#define SUNLIT__MIN_SIZE_sunlit_sun_day sizeof(sunlit_sun_day)
+#define SUNLIT__MIN_SIZE_sunlit_location sizeof(sunlit_location)
+#define SUNLIT__MIN_SIZE_sunlit_time_zone_offset sizeof(sunlit_time_zone_offset)
+#define SUNLIT__MIN_SIZE_sunlit_compensation_params sizeof(sunlit_compensation_params)
+#define SUNLIT__MIN_SIZE_sunlit_compensation sizeof(sunlit_compensation)
+#define SUNLIT__MIN_SIZE_sunlit_sun_fit_params sizeof(sunlit_sun_fit_params)
+#define SUNLIT__MIN_SIZE_sunlit_sun_fit sizeof(sunlit_sun_fit)
+#define SUNLIT__MIN_SIZE_sunlit_sky_type_fit sizeof(sunlit_sky_type_fit)
+#define SUNLIT__MIN_SIZE_sunlit_sky_pixel sizeof(sunlit_sky_pixel)
+#define SUNLIT__MIN_SIZE_sunlit_reconstruction_params sizeof(sunlit_reconstruction_params)
+#define SUNLIT__MIN_SIZE_sunlit_reconstruction sizeof(sunlit_reconstruction)
+
+#endif
