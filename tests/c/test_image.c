@@ -226,16 +226,15 @@ static void test_file_info(void)
     sunlit_image_file_info_init(&again);
     CHECK_OK(sunlit_image_get_file_info(copy, &again));
     CHECK(memcmp(&again, &info, sizeof info) == 0);
-    /* An older caller's shorter struct gets the fields it knows. */
+    /* Shorter than the struct's minimum (its size in 0.2, where every
+     * struct got its size field): refused, naming it, and left untouched. */
     sunlit_image_file_info shorter;
     sunlit_image_file_info_init(&shorter);
     memset(&shorter, 0x55, sizeof shorter);
-
-    shorter.size = sizeof shorter;
     shorter.size = offsetof(sunlit_image_file_info, partial_data_window);
-    CHECK_OK(sunlit_image_get_file_info(image, &shorter));
-    CHECK(shorter.data_height == 8);
-    CHECK(shorter.partial_data_window == 0x55555555);
+    CHECK_STATUS(sunlit_image_get_file_info(image, &shorter), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "sunlit_image_file_info.size") != NULL);
+    CHECK(shorter.data_height == 0x55555555);
     info.size = sizeof info + 8;
     CHECK_STATUS(sunlit_image_get_file_info(image, &info), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK_STATUS(sunlit_image_get_file_info(NULL, &info), SUNLIT_ERROR_INVALID_ARGUMENT);
