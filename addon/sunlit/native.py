@@ -15,7 +15,7 @@ import numpy as np
 
 # The version this module was written against (sunlit.h SUNLIT_VERSION_*).
 # The major and minor numbers must match the loaded library.
-EXPECTED_VERSION = (0, 1)
+EXPECTED_VERSION = (0, 2)
 
 
 class SunlitError(RuntimeError):
@@ -59,6 +59,8 @@ def library():
                 "SUNLIT_ERROR_UNSUPPORTED",
                 "libsunlit %s does not match this add-on (expects %d.%d.x)"
                 % (lib.sunlit_version_string().decode(), *EXPECTED_VERSION))
+        for mirror in _mirrors():
+            check_mirror(lib, mirror)
         _lib = lib
     return _lib
 
@@ -91,16 +93,125 @@ _c_double_p = ctypes.POINTER(ctypes.c_double)
 _c_int64 = ctypes.c_int64
 
 
-class _DetectParams(ctypes.Structure):
-    _fields_ = [("t1_factor", _c_double), ("t3_factor", _c_double),
+# ---- struct mirrors ----------------------------------------------------------
+# Every public struct of sunlit.h starts with `size_t size`, set by its _init
+# and checked by the library (docs/api.md). Each mirror below subclasses
+# _Struct, which sets size on construction, and names its C struct in
+# _c_name: when the library is loaded, every mirror's sizeof and each field's
+# offset and size are compared with the library's own table
+# (sunlit_struct_layout / sunlit_struct_field), and a mismatch refuses to
+# load, naming the struct and the field.
+
+
+class _Struct(ctypes.Structure):
+    """A ctypes mirror of a public struct; size is set on construction."""
+
+    _c_name = None
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.size = ctypes.sizeof(self)
+
+
+def _mirrors():
+    """Every mirror class (the subclasses of _Struct naming a C struct)."""
+    found, pending = [], list(_Struct.__subclasses__())
+    while pending:
+        cls = pending.pop()
+        pending.extend(cls.__subclasses__())
+        if cls._c_name:
+            found.append(cls)
+    return sorted(found, key=lambda cls: cls._c_name)
+
+
+def struct_layout(lib, c_name):
+    """The library's layout of struct `c_name`: (sizeof, minimum size,
+    [(field, offset, size), ...]). Raises SunlitError for a name the
+    library does not know."""
+    size, min_size, count = ctypes.c_size_t(), ctypes.c_size_t(), _c_int()
+    status = lib.sunlit_struct_layout(c_name.encode(), ctypes.byref(size),
+                                      ctypes.byref(min_size),
+                                      ctypes.byref(count))
+    if status != 0:
+        raise SunlitError(lib.sunlit_status_name(status).decode(),
+                          lib.sunlit_last_error().decode(errors="replace"))
+    fields = []
+    for index in range(count.value):
+        name, offset, field_size = (_c_char_p(), ctypes.c_size_t(),
+                                    ctypes.c_size_t())
+        _ = lib.sunlit_struct_field(c_name.encode(), index, ctypes.byref(name),
+                                    ctypes.byref(offset),
+                                    ctypes.byref(field_size))
+        fields.append((name.value.decode(), offset.value, field_size.value))
+    return size.value, min_size.value, fields
+
+
+def check_mirror(lib, cls):
+    """Compare a ctypes mirror with the library's layout of its struct and
+    raise SunlitError (SUNLIT_ERROR_UNSUPPORTED) naming the struct and the
+    first field that differs: missing, extra, at another offset or of
+    another size, or a different sizeof."""
+    c_name = cls._c_name
+
+    def refuse(detail):
+        raise SunlitError(
+            "SUNLIT_ERROR_UNSUPPORTED",
+            "the ctypes mirror %s of %s does not match libsunlit %s: %s"
+            % (cls.__name__, c_name, lib.sunlit_version_string().decode(),
+               detail))
+
+    try:
+        size, _, fields = struct_layout(lib, c_name)
+    except SunlitError as error:
+        refuse(str(error))
+    mirror = {name: (getattr(cls, name).offset, getattr(cls, name).size)
+              for name, _ in cls._fields_}
+    for name, offset, field_size in fields:
+        if name not in mirror:
+            refuse("it has no field %r (the library's is at offset %d, %d "
+                   "bytes)" % (name, offset, field_size))
+        if mirror[name] != (offset, field_size):
+            refuse("field %r is at offset %d, %d bytes; the library's at "
+                   "offset %d, %d bytes"
+                   % (name, mirror[name][0], mirror[name][1], offset,
+                      field_size))
+    known = {name for name, _, _ in fields}
+    for name, _ in cls._fields_:
+        if name not in known:
+            refuse("field %r is not in the library's struct" % name)
+    if ctypes.sizeof(cls) != size:
+        refuse("sizeof is %d, the library's %d" % (ctypes.sizeof(cls), size))
+
+
+def _field_names(struct):
+    """The fields of a mirror (class or instance) but its size."""
+    return [name for name, _ in struct._fields_ if name != "size"]
+
+
+def _struct_array(cls, count):
+    """A ctypes array of `count` mirrors, each element's size set (array
+    construction does not run the elements' __init__)."""
+    array = (cls * max(count, 1))()
+    for element in array:
+        element.size = ctypes.sizeof(cls)
+    return array
+
+
+
+class _DetectParams(_Struct):
+    _c_name = "sunlit_detect_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("t1_factor", _c_double), ("t3_factor", _c_double),
                 ("radius_deg", _c_double), ("hemisphere_factor", _c_double),
                 ("min_seed_luminance", _c_double),
                 ("max_sources", _c_int), ("fill", _c_int),
                 ("clip_tolerance", _c_double)]
 
 
-class _Source(ctypes.Structure):
-    _fields_ = [("direction", _c_double * 3), ("elevation_deg", _c_double),
+class _Source(_Struct):
+    _c_name = "sunlit_source"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("direction", _c_double * 3), ("elevation_deg", _c_double),
                 ("azimuth_deg", _c_double), ("angular_radius_deg", _c_double),
                 ("solid_angle_sr", _c_double), ("pixels", _c_int64),
                 ("irradiance_rgb", _c_double * 3),
@@ -112,8 +223,10 @@ class _Source(ctypes.Structure):
                 ("colour_duv", _c_double)]
 
 
-class _Analysis(ctypes.Structure):
-    _fields_ = [("width", _c_int), ("height", _c_int),
+class _Analysis(_Struct):
+    _c_name = "sunlit_analysis"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("width", _c_int), ("height", _c_int),
                 ("nits_per_unit", _c_double), ("nits_source", _c_int),
                 ("max_luminance", _c_double),
                 ("min_positive_luminance", _c_double),
@@ -128,7 +241,8 @@ class _Analysis(ctypes.Structure):
                 ("implied_nits_per_unit", _c_double)]
 
 
-class _ImageFileInfo(ctypes.Structure):
+class _ImageFileInfo(_Struct):
+    _c_name = "sunlit_image_file_info"
     _fields_ = [("size", ctypes.c_size_t),
                 ("display_x", _c_int), ("display_y", _c_int),
                 ("display_width", _c_int), ("display_height", _c_int),
@@ -147,6 +261,15 @@ _DECLARATIONS = {
     "sunlit_status_name": (_c_char_p, [_c_int]),
     "sunlit_last_error": (_c_char_p, []),
     "sunlit_clear_error": (None, []),
+    # struct layouts (the mirror check below)
+    "sunlit_struct_layout": (_c_int, [_c_char_p, ctypes.POINTER(ctypes.c_size_t),
+                                      ctypes.POINTER(ctypes.c_size_t),
+                                      ctypes.POINTER(_c_int)]),
+    "sunlit_struct_field": (_c_int, [_c_char_p, _c_int, ctypes.POINTER(_c_char_p),
+                                     ctypes.POINTER(ctypes.c_size_t),
+                                     ctypes.POINTER(ctypes.c_size_t)]),
+    "sunlit_struct_count": (_c_int, []),
+    "sunlit_struct_name": (_c_char_p, [_c_int]),
     # image
     "sunlit_image_load": (_c_int, [_c_char_p, ctypes.POINTER(_c_void_p)]),
     "sunlit_image_create": (_c_int, [_c_int, _c_int, _c_float_p,
@@ -209,7 +332,7 @@ _DECLARATIONS = {
                                          _c_void_p]),
     "sunlit_sky_render_params_init": (None, [_c_void_p]),
     "sunlit_sky_render": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p),
-                                   _c_void_p]),
+                                   _c_void_p, _c_void_p]),
     # solar (struct arguments are passed with ctypes.byref; their layouts are
     # the _Datetime, _SolarParams, _SunPosition, _SunDay and _Location
     # classes in the solar section at the end of this file)
@@ -243,7 +366,8 @@ _DECLARATIONS = {
                                                _c_void_p, _c_int,
                                                ctypes.POINTER(_c_int)]),
     "sunlit_sun_fit_params_init": (None, [_c_void_p]),
-    "sunlit_correct_fit_sun": (_c_int, [_c_void_p, _c_double * 3, _c_void_p]),
+    "sunlit_correct_fit_sun": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+                                        _c_double * 3, _c_void_p]),
     "sunlit_correct_fit_sky_type": (_c_int, [_c_void_p, _c_void_p, _c_double,
                                              _c_double, _c_void_p]),
     "sunlit_correct_suggest_sky_pixels": (_c_int, [_c_void_p, _c_void_p,
@@ -253,7 +377,8 @@ _DECLARATIONS = {
                                                    ctypes.POINTER(_c_int)]),
     "sunlit_reconstruction_params_init": (None, [_c_void_p]),
     "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
-                                            _c_void_p]),
+                                            _c_void_p, _c_void_p, _c_void_p,
+                                            _c_void_p, _c_void_p, _c_void_p]),
     "sunlit_correction_warning_name": (_c_char_p, [_c_int]),
     "sunlit_correction_warning_text": (_c_char_p, [_c_int]),
     # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
@@ -481,7 +606,7 @@ def detect_params(**overrides):
     for name, value in overrides.items():
         if name == "fill" and isinstance(value, str):
             value = FILL_MODES[value]
-        if not hasattr(params, name):
+        if name == "size" or not hasattr(params, name):
             raise TypeError("unknown detection parameter %r" % name)
         setattr(params, name, value)
     return params
@@ -580,7 +705,7 @@ def analyze(image, extraction):
     lib = library()
     a = _Analysis()
     _check(lib.sunlit_analyze(image.handle, extraction.handle, ctypes.byref(a)))
-    result = {name: getattr(a, name) for name, _ in _Analysis._fields_}
+    result = {name: getattr(a, name) for name in _field_names(_Analysis)}
     result["verdict"] = VERDICTS.get(a.verdict, "unknown")
     result["nits_source"] = NITS_SOURCES.get(a.nits_source, "unknown")
     result["warnings"] = [lib.sunlit_warning_name(bit).decode()
@@ -595,8 +720,10 @@ def analyze(image, extraction):
 SKY_CONDITIONS = {"clear": 0, "partly_cloudy": 1, "partly": 1, "overcast": 2}
 
 
-class _Daylight(ctypes.Structure):
-    _fields_ = [("sun_elevation_deg", _c_double), ("day_of_year", _c_int),
+class _Daylight(_Struct):
+    _c_name = "sunlit_daylight"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("sun_elevation_deg", _c_double), ("day_of_year", _c_int),
                 ("condition", _c_int), ("eccentricity_factor", _c_double),
                 ("e_extraterrestrial_lx", _c_double), ("air_mass", _c_double),
                 ("e_direct_normal_lx", _c_double),
@@ -605,8 +732,10 @@ class _Daylight(ctypes.Structure):
                 ("e_global_horizontal_lx", _c_double), ("ratio", _c_double)]
 
 
-class _SkyRenderParams(ctypes.Structure):
-    _fields_ = [("width", _c_int), ("cie_type", _c_int),
+class _SkyRenderParams(_Struct):
+    _c_name = "sunlit_sky_render_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("width", _c_int), ("cie_type", _c_int),
                 ("sun_elevation_deg", _c_double), ("sun_azimuth_deg", _c_double),
                 ("day_of_year", _c_int), ("condition", _c_int),
                 ("include_sun", _c_int), ("sun_angular_radius_deg", _c_double),
@@ -614,8 +743,10 @@ class _SkyRenderParams(ctypes.Structure):
                 ("supersampling", _c_int), ("threads", _c_int)]
 
 
-class _SkyRenderInfo(ctypes.Structure):
-    _fields_ = [("daylight", _Daylight), ("zenith_luminance_nits", _c_double),
+class _SkyRenderInfo(_Struct):
+    _c_name = "sunlit_sky_render_info"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("zenith_luminance_nits", _c_double),
                 ("ground_luminance_nits", _c_double),
                 ("sun_luminance_nits", _c_double),
                 ("sun_solid_angle_sr", _c_double),
@@ -636,7 +767,7 @@ def _condition_code(condition):
 
 def _struct_dict(struct):
     result = {}
-    for name, _ in struct._fields_:
+    for name in _field_names(struct):
         value = getattr(struct, name)
         if isinstance(value, ctypes.Structure):
             value = _struct_dict(value)
@@ -701,6 +832,10 @@ def daylight(sun_elevation_deg, day_of_year=0, condition="clear"):
     _check(library().sunlit_daylight_compute(
         sun_elevation_deg, day_of_year, _condition_code(condition),
         ctypes.byref(out)))
+    return _daylight_dict(out)
+
+
+def _daylight_dict(out):
     result = _struct_dict(out)
     result["condition"] = library().sunlit_sky_condition_name(
         out.condition).decode()
@@ -716,7 +851,7 @@ def render_sky(**options):
     with info a dict of sunlit_sky_render_info."""
     params = _SkyRenderParams()
     library().sunlit_sky_render_params_init(ctypes.byref(params))
-    names = {name for name, _ in _SkyRenderParams._fields_}
+    names = set(_field_names(_SkyRenderParams))
     for name, value in options.items():
         if name not in names:
             raise TypeError("render_sky: unknown option %r" % name)
@@ -727,12 +862,12 @@ def render_sky(**options):
         setattr(params, name, value)
     handle = _c_void_p()
     info = _SkyRenderInfo()
+    levels = _Daylight()
     _check(library().sunlit_sky_render(ctypes.byref(params),
                                        ctypes.byref(handle),
-                                       ctypes.byref(info)))
+                                       ctypes.byref(info), ctypes.byref(levels)))
     result = _struct_dict(info)
-    result["daylight"]["condition"] = library().sunlit_sky_condition_name(
-        info.daylight.condition).decode()
+    result["daylight"] = _daylight_dict(levels)
     return Image(handle.value), result
 
 
@@ -742,22 +877,28 @@ def render_sky(**options):
 # towards east.
 
 
-class _Datetime(ctypes.Structure):
-    _fields_ = [("year", _c_int), ("month", _c_int), ("day", _c_int),
+class _Datetime(_Struct):
+    _c_name = "sunlit_datetime"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("year", _c_int), ("month", _c_int), ("day", _c_int),
                 ("hour", _c_int), ("minute", _c_int), ("second", _c_double),
                 ("utc_offset_hours", _c_double)]
 
 
-class _SolarParams(ctypes.Structure):
-    _fields_ = [("latitude_deg", _c_double), ("longitude_deg", _c_double),
+class _SolarParams(_Struct):
+    _c_name = "sunlit_solar_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("latitude_deg", _c_double), ("longitude_deg", _c_double),
                 ("elevation_m", _c_double), ("pressure_mbar", _c_double),
                 ("temperature_c", _c_double), ("delta_t_s", _c_double),
                 ("delta_ut1_s", _c_double),
                 ("atmos_refraction_deg", _c_double)]
 
 
-class _SunPosition(ctypes.Structure):
-    _fields_ = [("zenith_deg", _c_double), ("azimuth_deg", _c_double),
+class _SunPosition(_Struct):
+    _c_name = "sunlit_sun_position"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("zenith_deg", _c_double), ("azimuth_deg", _c_double),
                 ("elevation_deg", _c_double),
                 ("elevation_unrefracted_deg", _c_double),
                 ("refraction_deg", _c_double),
@@ -770,22 +911,28 @@ class _SunPosition(ctypes.Structure):
                 ("julian_day", _c_double)]
 
 
-class _SunDay(ctypes.Structure):
-    _fields_ = [("kind", _c_int), ("sunrise_hours", _c_double),
+class _SunDay(_Struct):
+    _c_name = "sunlit_sun_day"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("kind", _c_int), ("sunrise_hours", _c_double),
                 ("transit_hours", _c_double), ("sunset_hours", _c_double),
                 ("transit_elevation_deg", _c_double),
                 ("equation_of_time_min", _c_double)]
 
 
-class _Location(ctypes.Structure):
-    _fields_ = [("name", _c_char_p), ("country", _c_char_p),
+class _Location(_Struct):
+    _c_name = "sunlit_location"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("name", _c_char_p), ("country", _c_char_p),
                 ("latitude_deg", _c_double), ("longitude_deg", _c_double),
                 ("elevation_m", _c_double), ("utc_offset_hours", _c_double),
                 ("time_zone", _c_char_p)]
 
 
-class _TimeZoneOffset(ctypes.Structure):
-    _fields_ = [("utc_offset_hours", _c_double), ("is_dst", _c_int),
+class _TimeZoneOffset(_Struct):
+    _c_name = "sunlit_time_zone_offset"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("utc_offset_hours", _c_double), ("is_dst", _c_int),
                 ("abbreviation", ctypes.c_char * 16), ("kind", _c_int)]
 
 
@@ -820,7 +967,7 @@ def time_zone_localize(zone, year, month, day, hour=0, minute=0, second=0.0):
 
 
 def _solar_dict(struct):
-    return {name: getattr(struct, name) for name, _ in struct._fields_}
+    return {name: getattr(struct, name) for name in _field_names(struct)}
 
 
 def _to_datetime(time):
@@ -832,7 +979,7 @@ def _to_datetime(time):
         _check(library().sunlit_datetime_parse(text, ctypes.byref(out)))
         return out
     if isinstance(time, dict):
-        for name, _ in _Datetime._fields_:
+        for name in _field_names(_Datetime):
             if name in time:
                 setattr(out, name, time[name])
         _check(library().sunlit_datetime_validate(ctypes.byref(out)))
@@ -884,7 +1031,7 @@ def _solar_params(latitude_deg, longitude_deg, **options):
     library().sunlit_solar_params_init(ctypes.byref(params))
     params.latitude_deg = float(latitude_deg)
     params.longitude_deg = float(longitude_deg)
-    names = {name for name, _ in _SolarParams._fields_}
+    names = set(_field_names(_SolarParams))
     for name, value in options.items():
         if name not in names:
             raise TypeError("unknown solar parameter %r" % name)
@@ -967,8 +1114,10 @@ BRDF_MODELS = {"lambert": 0, "ggx-conductor": 1, "ggx-dielectric": 2,
                "car-paint": 3}
 
 
-class _BrdfModelParams(ctypes.Structure):
-    _fields_ = [("model", _c_int), ("albedo_rgb", _c_double * 3),
+class _BrdfModelParams(_Struct):
+    _c_name = "sunlit_brdf_model_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("model", _c_int), ("albedo_rgb", _c_double * 3),
                 ("roughness", _c_double), ("ior_n", _c_double * 3),
                 ("ior_k", _c_double * 3), ("ior", _c_double),
                 ("coat_ior", _c_double), ("coat_roughness", _c_double),
@@ -1169,14 +1318,18 @@ class Brdf(_Handle):
 RATIO_MODES = {"fixed": 0, "ies": 1}
 
 
-class _CompensationParams(ctypes.Structure):
-    _fields_ = [("ratio_mode", _c_int), ("fixed_ratio", _c_double),
+class _CompensationParams(_Struct):
+    _c_name = "sunlit_compensation_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("ratio_mode", _c_int), ("fixed_ratio", _c_double),
                 ("sun_index", _c_int), ("day_of_year", _c_int),
                 ("condition", _c_int)]
 
 
-class _Compensation(ctypes.Structure):
-    _fields_ = [("sun_elevation_deg", _c_double), ("fixed_ratio", _c_double),
+class _Compensation(_Struct):
+    _c_name = "sunlit_compensation"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("sun_elevation_deg", _c_double), ("fixed_ratio", _c_double),
                 ("ies_ratio", _c_double), ("target_ratio", _c_double),
                 ("sky_illuminance_h_lx", _c_double),
                 ("sources_illuminance_h_lx", _c_double),
@@ -1193,17 +1346,22 @@ class _Compensation(ctypes.Structure):
                 ("sun_clipped", _c_int)]
 
 
-class _SunFitParams(ctypes.Structure):
-    _fields_ = [("solar", _SolarParams), ("time", _Datetime),
+class _SunFitParams(_Struct):
+    _c_name = "sunlit_sun_fit_params"
+    _fields_ = [("size", ctypes.c_size_t),
                 ("hdri_azimuth_deg", _c_double), ("fit_time", _c_int),
                 ("fit_azimuth", _c_int), ("window_hours", _c_double),
                 ("elevation_tolerance_deg", _c_double)]
 
 
-class _SunFit(ctypes.Structure):
-    _fields_ = [("time", _Datetime), ("julian_day", _c_double),
+class _SunFit(_Struct):
+    _c_name = "sunlit_sun_fit"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("julian_day", _c_double),
                 ("time_shift_minutes", _c_double), ("day_shift", _c_int),
-                ("hdri_azimuth_deg", _c_double), ("sun", _SunPosition),
+                ("hdri_azimuth_deg", _c_double),
+                ("model_elevation_deg", _c_double),
+                ("model_azimuth_deg", _c_double),
                 ("detected_elevation_deg", _c_double),
                 ("detected_azimuth_image_deg", _c_double),
                 ("detected_azimuth_world_deg", _c_double),
@@ -1214,30 +1372,37 @@ class _SunFit(ctypes.Structure):
                 ("window_min_elevation_deg", _c_double)]
 
 
-class _SkyTypeFit(ctypes.Structure):
-    _fields_ = [("best_type", _c_int), ("rms_log_error", _c_double * 15),
+class _SkyTypeFit(_Struct):
+    _c_name = "sunlit_sky_type_fit"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("best_type", _c_int), ("rms_log_error", _c_double * 15),
                 ("zenith_map_value", _c_double * 15),
                 ("pixels_used", _c_int64)]
 
 
-class _SkyPixel(ctypes.Structure):
-    _fields_ = [("u", _c_double), ("v", _c_double),
+class _SkyPixel(_Struct):
+    _c_name = "sunlit_sky_pixel"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("u", _c_double), ("v", _c_double),
                 ("elevation_deg", _c_double), ("azimuth_deg", _c_double),
                 ("sun_distance_deg", _c_double), ("score", _c_double)]
 
 
-class _ReconstructionParams(ctypes.Structure):
-    _fields_ = [("fit", _SunFitParams), ("sky_u", _c_double),
+class _ReconstructionParams(_Struct):
+    _c_name = "sunlit_reconstruction_params"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("sky_u", _c_double),
                 ("sky_v", _c_double), ("sky_radius_deg", _c_double),
                 ("cie_type", _c_int), ("condition", _c_int),
                 ("sun_index", _c_int), ("min_sun_distance_deg", _c_double),
                 ("min_sky_elevation_deg", _c_double)]
 
 
-class _Reconstruction(ctypes.Structure):
-    _fields_ = [("fit", _SunFit), ("cie_type", _c_int),
+class _Reconstruction(_Struct):
+    _c_name = "sunlit_reconstruction"
+    _fields_ = [("size", ctypes.c_size_t),
+                ("cie_type", _c_int),
                 ("cie_rms_log_error", _c_double), ("day_of_year", _c_int),
-                ("daylight", _Daylight),
                 ("zenith_luminance_nits", _c_double),
                 ("sky_u", _c_double), ("sky_v", _c_double),
                 ("sky_elevation_deg", _c_double),
@@ -1279,11 +1444,21 @@ def correction_warning_text(name):
     raise KeyError(name)
 
 
-def _fit_dict(fit):
+def _fit_dict(fit, solar, time):
+    """The fit as a dict, with the fitted clock time ("time", "time_iso") and
+    the model sun ("sun"): the library gives the Julian day, and these are
+    the calls it makes itself (sunlit.h, sunlit_sun_fit)."""
+    lib = library()
     result = _struct_dict(fit)
-    result["time"] = _solar_dict(fit.time)
+    clock = _Datetime()
+    _check(lib.sunlit_datetime_from_julian_day(
+        fit.julian_day, time.utc_offset_hours, ctypes.byref(clock)))
+    sun = _SunPosition()
+    _check(lib.sunlit_sun_position_at_julian_day(
+        ctypes.byref(solar), fit.julian_day, ctypes.byref(sun)))
+    result["time"] = _solar_dict(clock)
     result["time_iso"] = format_datetime(result["time"])
-    result["sun"] = _solar_dict(fit.sun)
+    result["sun"] = _solar_dict(sun)
     result["azimuth_defined"] = bool(fit.azimuth_defined)
     return result
 
@@ -1319,7 +1494,7 @@ def scaled_sources(extraction, scale):
     count = _c_int()
     _check(lib.sunlit_correct_scaled_sources(extraction.handle, float(scale),
                                              None, 0, ctypes.byref(count)))
-    array = (_Source * max(count.value, 1))()
+    array = _struct_array(_Source, count.value)
     _check(lib.sunlit_correct_scaled_sources(extraction.handle, float(scale),
                                              array, count.value,
                                              ctypes.byref(count)))
@@ -1328,14 +1503,15 @@ def scaled_sources(extraction, scale):
 
 def _sun_fit_params(time, latitude_deg, longitude_deg, hdri_azimuth_deg=0.0,
                     fit=False, window_hours=12.0, **solar_options):
+    """The fit's three inputs: (solar params, time, fit params)."""
     params = _SunFitParams()
     library().sunlit_sun_fit_params_init(ctypes.byref(params))
-    params.solar = _solar_params(latitude_deg, longitude_deg, **solar_options)
-    params.time = _to_datetime(time)
+    solar = _solar_params(latitude_deg, longitude_deg, **solar_options)
+    given = _to_datetime(time)
     params.hdri_azimuth_deg = float(hdri_azimuth_deg)
     params.fit_time = params.fit_azimuth = int(bool(fit))
     params.window_hours = float(window_hours)
-    return params
+    return solar, given, params
 
 
 def fit_sun(direction, time, latitude_deg, longitude_deg,
@@ -1344,14 +1520,15 @@ def fit_sun(direction, time, latitude_deg, longitude_deg,
     """Fit (fit=True) or compare the model sun with a detected direction in
     the panorama's frame; a dict with the fitted time (time_iso), the HDRI
     azimuth, residual_deg, the model sun, ..."""
-    params = _sun_fit_params(time, latitude_deg, longitude_deg,
-                             hdri_azimuth_deg, fit, window_hours,
-                             **solar_options)
+    solar, given, params = _sun_fit_params(time, latitude_deg, longitude_deg,
+                                           hdri_azimuth_deg, fit, window_hours,
+                                           **solar_options)
     d = (_c_double * 3)(*[float(x) for x in direction])
     out = _SunFit()
-    _check(library().sunlit_correct_fit_sun(ctypes.byref(params), d,
-                                            ctypes.byref(out)))
-    return _fit_dict(out)
+    _check(library().sunlit_correct_fit_sun(
+        ctypes.byref(solar), ctypes.byref(given), ctypes.byref(params), d,
+        ctypes.byref(out)))
+    return _fit_dict(out, solar, given)
 
 
 def fit_sky_type(image, extraction, sun_elevation_deg, sun_azimuth_deg):
@@ -1368,7 +1545,7 @@ def suggest_sky_pixels(image, extraction, cie_type, sun_elevation_deg,
                        sun_azimuth_deg, capacity=16):
     """Open-sky calibration pixels, best first (list of dicts: u, v,
     elevation_deg, azimuth_deg, sun_distance_deg, score)."""
-    array = (_SkyPixel * max(int(capacity), 1))()
+    array = _struct_array(_SkyPixel, int(capacity))
     count = _c_int()
     _check(library().sunlit_correct_suggest_sky_pixels(
         image.handle, extraction.handle, int(cie_type),
@@ -1388,9 +1565,9 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     the fit (fit: time_iso, hdri_azimuth_deg, residual_deg), ..."""
     params = _ReconstructionParams()
     library().sunlit_reconstruction_params_init(ctypes.byref(params))
-    params.fit = _sun_fit_params(time, latitude_deg, longitude_deg,
-                                 hdri_azimuth_deg, fit, window_hours,
-                                 **solar_options)
+    solar, given, fit_params = _sun_fit_params(
+        time, latitude_deg, longitude_deg, hdri_azimuth_deg, fit, window_hours,
+        **solar_options)
     if sky_pixel is not None:
         params.sky_u, params.sky_v = float(sky_pixel[0]), float(sky_pixel[1])
     params.cie_type = int(cie_type)
@@ -1399,13 +1576,15 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     params.min_sun_distance_deg = float(min_sun_distance_deg)
     params.min_sky_elevation_deg = float(min_sky_elevation_deg)
     out = _Reconstruction()
+    fit_out = _SunFit()
+    levels = _Daylight()
     _check(library().sunlit_correct_reconstruct(
-        image.handle, extraction.handle, ctypes.byref(params),
-        ctypes.byref(out)))
+        image.handle, extraction.handle, ctypes.byref(solar),
+        ctypes.byref(given), ctypes.byref(fit_params), ctypes.byref(params),
+        ctypes.byref(out), ctypes.byref(fit_out), ctypes.byref(levels)))
     result = _struct_dict(out)
-    result["fit"] = _fit_dict(out.fit)
-    result["daylight"]["condition"] = library().sunlit_sky_condition_name(
-        out.daylight.condition).decode()
+    result["fit"] = _fit_dict(fit_out, solar, given)
+    result["daylight"] = _daylight_dict(levels)
     result["sun_clipped"] = bool(out.sun_clipped)
     result["warnings"] = _correction_warnings(out.warnings)
     return result
