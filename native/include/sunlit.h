@@ -1383,7 +1383,7 @@ SUNLIT_API void sunlit_sun_fit_init(sunlit_sun_fit *value);
 
 /* Fit (or just compare) the model sun for params against the sun detected
  * along detected_direction (image frame, need not be unit, not zero). With
- * fit_time, the time nearest params->time within the window at which the
+ * fit_time, the time nearest `time` within the window at which the
  * model's apparent (refracted) elevation equals the detected one; with
  * fit_azimuth, the rotation bringing the detected azimuth onto the model's.
  * SUNLIT_ERROR_NO_SOLUTION when the elevation is never reached in the
