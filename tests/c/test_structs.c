@@ -421,8 +421,10 @@ static void test_arrays(void)
 /* The exported table is the compiler's layout. */
 static void test_layout_table(void)
 {
+    /* 22 in 0.2; structs added later only add entries (the pytest compares
+     * the list with the header's). */
     int structs = sunlit_struct_count();
-    CHECK(structs == 22);
+    CHECK(structs >= 22);
     for (int i = 0; i < structs; ++i) {
         const char *type = sunlit_struct_name(i);
         CHECK(type && strncmp(type, "sunlit_", 7) == 0);

@@ -41,7 +41,7 @@ def test_header_parser_reads_known_structs():
     assert structs["sunlit_sky_pixel"] == [
         "size", "u", "v", "elevation_deg", "azimuth_deg", "sun_distance_deg",
         "score"]
-    assert len(HEADER) == 22
+    assert len(HEADER) >= 22  # 0.2's structs; later ones only add
 
 
 def test_every_header_struct_has_a_layout_entry():
