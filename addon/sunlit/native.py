@@ -1597,13 +1597,15 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
 # panorama's importance sampler, built from an Image and an Extraction with
 # no file in between (an Image.from_array of a packed Blender image works).
 
-class _EnvironmentParams(ctypes.Structure):
+class _EnvironmentParams(_Struct):
+    _c_name = "sunlit_environment_params"
     _fields_ = [("size", ctypes.c_size_t), ("rotation", _c_double * 9),
                 ("strength", _c_double), ("use_extraction", _c_int),
                 ("source_scale", _c_double)]
 
 
-class _EnvironmentInfo(ctypes.Structure):
+class _EnvironmentInfo(_Struct):
+    _c_name = "sunlit_environment_info"
     _fields_ = [("size", ctypes.c_size_t), ("width", _c_int),
                 ("height", _c_int), ("light_count", _c_int),
                 ("uses_extraction", _c_int), ("nits_per_unit", _c_double),
@@ -1614,7 +1616,8 @@ class _EnvironmentInfo(ctypes.Structure):
                 ("total_bytes", ctypes.c_size_t)]
 
 
-class _EnvironmentLight(ctypes.Structure):
+class _EnvironmentLight(_Struct):
+    _c_name = "sunlit_environment_light"
     _fields_ = [("size", ctypes.c_size_t), ("direction", _c_double * 3),
                 ("irradiance_rgb", _c_double * 3),
                 ("cone_half_angle_deg", _c_double),
@@ -1707,7 +1710,6 @@ class Environment(_Handle):
         _check(library().sunlit_environment_get_info(self._handle,
                                                      ctypes.byref(info)))
         result = _struct_dict(info)
-        del result["size"]
         result["uses_extraction"] = bool(result["uses_extraction"])
         return result
 
@@ -1743,7 +1745,6 @@ class Environment(_Handle):
             _check(lib.sunlit_environment_get_light(self._handle, i,
                                                     ctypes.byref(light)))
             item = _struct_dict(light)
-            del item["size"]
             item["is_sun"] = bool(item["is_sun"])
             result.append(item)
         return result

@@ -132,7 +132,7 @@ static void test_sampler_chi2(void)
     sp.threads = 1;
     sp.sun_elevation_deg = 35.0;
     sunlit_image *sky = NULL;
-    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL));
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
     sunlit_environment *env = make_env(sky, NULL, r, 2.0);
     CHECK(chi2_sampler(env, r, 128, 64, 4, 4, 400000, 11) > CHI2_ALPHA);
     sunlit_environment_destroy(env);
@@ -269,7 +269,7 @@ static void test_energy(void)
     sp.threads = 1;
     sp.sun_elevation_deg = 40.0;
     sunlit_image *sky = NULL;
-    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL));
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
     double lux;
     CHECK_OK(sunlit_image_horizontal_illuminance(sky, &lux)); /* nits_per_unit is 1 */
     sunlit_extraction *ex = NULL;
@@ -333,6 +333,7 @@ static void test_rotation(void)
     CHECK_OK(sunlit_detect(m, NULL, &ex));
     CHECK(sunlit_extraction_source_count(ex) == 1);
     sunlit_source s;
+    sunlit_source_init(&s);
     CHECK_OK(sunlit_extraction_source(ex, 0, &s));
     double r[9];
     sunlit_environment_rotation_z(theta, r);
@@ -367,7 +368,7 @@ static void test_rotation(void)
     sp.sun_azimuth_deg = 200.0;
     sp.hdri_rotation_deg = theta;
     sunlit_image *sky = NULL;
-    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL));
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
     CHECK_OK(sunlit_detect(sky, NULL, &ex));
     env = make_env(sky, ex, r, 1.0);
     CHECK_OK(sunlit_environment_get_light(env, 0, &l));
@@ -494,6 +495,7 @@ static void test_lights(void)
     }
     const int lamp = 1;
     sunlit_source s;
+    sunlit_source_init(&s);
     CHECK_OK(sunlit_extraction_source(ex, lamp, &s));
     CHECK(s.is_sun == 0);
     sunlit_environment_params p;
@@ -574,7 +576,7 @@ static void test_lights(void)
     sp.supersampling = 1;
     sp.threads = 1;
     sunlit_image *sky = NULL;
-    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL));
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
     CHECK_OK(sunlit_detect(sky, NULL, &ex));
     env = make_env(sky, ex, IDENTITY, 1.0);
     CHECK_OK(sunlit_environment_get_light(env, 0, &l));

@@ -24,7 +24,7 @@ static void test_float_paths(void)
     sp.supersampling = 1;
     sp.threads = 1;
     sunlit_image *sky = NULL;
-    CHECK(sunlit_sky_render(&sp, &sky, NULL) == SUNLIT_OK);
+    CHECK(sunlit_sky_render(&sp, &sky, NULL, NULL) == SUNLIT_OK);
     if (!sky)
         return;
     sunlit_environment_params p;

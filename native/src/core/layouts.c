@@ -331,6 +331,38 @@ static const sunlit__field_layout reconstruction_fields[] = {
     FIELD(sunlit_reconstruction, sun_clipped),
     FIELD(sunlit_reconstruction, scale_model),
 };
+static const sunlit__field_layout environment_params_fields[] = {
+    FIELD(sunlit_environment_params, size),
+    FIELD(sunlit_environment_params, rotation),
+    FIELD(sunlit_environment_params, strength),
+    FIELD(sunlit_environment_params, use_extraction),
+    FIELD(sunlit_environment_params, source_scale),
+};
+static const sunlit__field_layout environment_info_fields[] = {
+    FIELD(sunlit_environment_info, size),
+    FIELD(sunlit_environment_info, width),
+    FIELD(sunlit_environment_info, height),
+    FIELD(sunlit_environment_info, light_count),
+    FIELD(sunlit_environment_info, uses_extraction),
+    FIELD(sunlit_environment_info, nits_per_unit),
+    FIELD(sunlit_environment_info, map_power),
+    FIELD(sunlit_environment_info, lights_power),
+    FIELD(sunlit_environment_info, camera_map_power),
+    FIELD(sunlit_environment_info, changed_pixels),
+    FIELD(sunlit_environment_info, sampler_bytes),
+    FIELD(sunlit_environment_info, total_bytes),
+};
+static const sunlit__field_layout environment_light_fields[] = {
+    FIELD(sunlit_environment_light, size),
+    FIELD(sunlit_environment_light, direction),
+    FIELD(sunlit_environment_light, irradiance_rgb),
+    FIELD(sunlit_environment_light, cone_half_angle_deg),
+    FIELD(sunlit_environment_light, solid_angle_sr),
+    FIELD(sunlit_environment_light, radiance_rgb),
+    FIELD(sunlit_environment_light, power),
+    FIELD(sunlit_environment_light, source_index),
+    FIELD(sunlit_environment_light, is_sun),
+};
 
 static const sunlit__struct_layout layouts[] = {
     STRUCT(sunlit_image_file_info, image_file_info_fields),
@@ -355,6 +387,9 @@ static const sunlit__struct_layout layouts[] = {
     STRUCT(sunlit_sky_pixel, sky_pixel_fields),
     STRUCT(sunlit_reconstruction_params, reconstruction_params_fields),
     STRUCT(sunlit_reconstruction, reconstruction_fields),
+    STRUCT(sunlit_environment_params, environment_params_fields),
+    STRUCT(sunlit_environment_info, environment_info_fields),
+    STRUCT(sunlit_environment_light, environment_light_fields),
 };
 
 #define LAYOUT_COUNT ((int)(sizeof layouts / sizeof layouts[0]))

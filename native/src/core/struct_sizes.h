@@ -37,5 +37,8 @@
 #define SUNLIT__MIN_SIZE_sunlit_sky_pixel sizeof(sunlit_sky_pixel)
 #define SUNLIT__MIN_SIZE_sunlit_reconstruction_params sizeof(sunlit_reconstruction_params)
 #define SUNLIT__MIN_SIZE_sunlit_reconstruction sizeof(sunlit_reconstruction)
+#define SUNLIT__MIN_SIZE_sunlit_environment_params sizeof(sunlit_environment_params)
+#define SUNLIT__MIN_SIZE_sunlit_environment_info sizeof(sunlit_environment_info)
+#define SUNLIT__MIN_SIZE_sunlit_environment_light sizeof(sunlit_environment_light)
 
 #endif

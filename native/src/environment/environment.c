@@ -247,6 +247,8 @@ static sunlit_status build_lights(sunlit_environment *env, const sunlit_extracti
         free(sources);
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     }
+    for (int i = 0; i < count; ++i)
+        sunlit_source_init(&sources[i]);
     status = sunlit_correct_scaled_sources(extraction, source_scale, sources, count, &count);
     for (int i = 0; i < count && status == SUNLIT_OK; ++i) {
         const sunlit_source *s = &sources[i];
