@@ -14,6 +14,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 find_package(Threads REQUIRED)
+# Embree 3 (Debian's libembree-dev): the ray tracing kernels of the device.
+find_package(embree 3 REQUIRED)
 
 set(SUNLIT_WARNINGS -Wall -Wextra -Werror)
 
@@ -27,17 +29,25 @@ set(SUNLIT_EXCLUDE_MODULES "" CACHE STRING "native/src module folders to leave o
 foreach(module ${SUNLIT_EXCLUDE_MODULES})
   list(FILTER SUNLIT_SOURCES EXCLUDE REGEX "/native/src/${module}/")
 endforeach()
-add_library(sunlit SHARED ${SUNLIT_SOURCES})
-target_include_directories(sunlit PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
-target_compile_definitions(sunlit PRIVATE SUNLIT_BUILDING_LIBRARY _POSIX_C_SOURCE=200809L)
-target_compile_options(sunlit PRIVATE ${SUNLIT_WARNINGS})
-set_target_properties(sunlit PROPERTIES
+# The sources are compiled once, as an object library that both the shared
+# library and the white-box tests (below) link.
+add_library(sunlit_objects OBJECT ${SUNLIT_SOURCES})
+target_include_directories(sunlit_objects PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
+target_compile_definitions(sunlit_objects PRIVATE SUNLIT_BUILDING_LIBRARY _POSIX_C_SOURCE=200809L)
+target_compile_options(sunlit_objects PRIVATE ${SUNLIT_WARNINGS})
+set_target_properties(sunlit_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
   C_VISIBILITY_PRESET hidden
   CXX_VISIBILITY_PRESET hidden
-  VISIBILITY_INLINES_HIDDEN ON
+  VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(sunlit_objects PUBLIC PkgConfig::OIIO embree Threads::Threads m)
+add_library(sunlit SHARED $<TARGET_OBJECTS:sunlit_objects>)
+target_include_directories(sunlit PUBLIC ${CMAKE_SOURCE_DIR}/native/include)
+set_target_properties(sunlit PROPERTIES
+  LINKER_LANGUAGE CXX
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
-target_link_libraries(sunlit PRIVATE PkgConfig::OIIO Threads::Threads m)
+target_link_libraries(sunlit PRIVATE PkgConfig::OIIO embree Threads::Threads m)
 target_link_options(sunlit PRIVATE -Wl,--no-undefined)
 
 # The CLI: a thin main() over the public API only (no internal headers).
@@ -48,7 +58,10 @@ target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
 target_link_libraries(sunlit_cli PRIVATE sunlit PkgConfig::CJSON m)
 
-# C tests: one executable per tests/c/test_*.c, each a ctest.
+# C tests: one executable per tests/c/test_*.c, each a ctest. Most link the
+# shared library and see the public API only; the white-box tests listed here
+# link the object library and may include internal headers (native/src).
+set(SUNLIT_WHITEBOX_TESTS test_device)
 enable_testing()
 file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})
@@ -58,7 +71,13 @@ foreach(test_source ${SUNLIT_TESTS})
     SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
   target_compile_options(${test_name} PRIVATE ${SUNLIT_WARNINGS})
   target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
-  target_link_libraries(${test_name} PRIVATE sunlit m)
+  if(test_name IN_LIST SUNLIT_WHITEBOX_TESTS)
+    target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
+    target_link_libraries(${test_name} PRIVATE sunlit_objects m)
+    set_target_properties(${test_name} PROPERTIES LINKER_LANGUAGE CXX)
+  else()
+    target_link_libraries(${test_name} PRIVATE sunlit m)
+  endif()
   add_test(NAME ${test_name} COMMAND ${test_name})
   set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -92,6 +92,74 @@ SUNLIT_API const char *sunlit_last_error(void);
 /* Forget this thread's last error message. */
 SUNLIT_API void sunlit_clear_error(void);
 
+/* ---- devices and threads (module device) ---------------------------------- */
+
+/* A device: the threads and the Embree device that scenes and renders
+ * belong to (after Embree's RTCDevice). It owns one fixed pool of worker
+ * threads that every parallel call taking the device runs on, and the
+ * Embree device, created lazily the first time a scene needs it (or by
+ * sunlit_device_init_embree), so that callers who only analyse maps never
+ * pay for it. Calls that take no device run on the library's default pool
+ * (one thread per online processor, made on first use and kept for the
+ * life of the process).
+ *
+ * Errors are kept twice: as this thread's last error (sunlit_last_error)
+ * and on the device (sunlit_device_last_error), because work done for a
+ * device can fail on one of its worker threads, or in an Embree callback,
+ * rather than on the thread that asked for it.
+ *
+ * Thread safety: a device may be used by any number of threads at once
+ * (its pool runs one parallel loop at a time and queues the others);
+ * sunlit_device_destroy must not overlap any other use of it and comes
+ * after every scene and render made on it is destroyed. */
+typedef struct sunlit_device sunlit_device;
+
+typedef struct sunlit_device_params {
+    size_t size;      /* sizeof(sunlit_device_params), set by _init */
+    /* Threads in all, the caller's included (a parallel loop runs on the
+     * calling thread as well): 0 = one per online processor, else 1..256. */
+    int thread_count;
+} sunlit_device_params;
+
+/* Defaults: thread_count 0. */
+SUNLIT_API void sunlit_device_params_init(sunlit_device_params *params);
+
+/* A new device (params NULL = defaults); *out receives it, the caller
+ * destroys it. Starts thread_count - 1 worker threads, which sleep until
+ * work comes; fails with SUNLIT_ERROR_OUT_OF_MEMORY, starting nothing, if
+ * the system refuses one. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_device_create(const sunlit_device_params *params,
+                                              sunlit_device **out);
+
+/* Join the device's threads, release its Embree device and free it; NULL is
+ * a no-op. */
+SUNLIT_API void sunlit_device_destroy(sunlit_device *device);
+
+/* The device's thread count (the caller's thread included); 0 for NULL. */
+SUNLIT_API int sunlit_device_thread_count(const sunlit_device *device);
+
+/* Create the device's Embree device now rather than on first use (to pay
+ * its cost up front, or to learn early that this CPU cannot run it). The
+ * Embree device is configured with the device's thread count
+ * ("threads=N"), and its errors are recorded as the device's last error
+ * (Embree's error callback, rtcSetDeviceErrorFunction) as well as that
+ * thread's. Idempotent; thread-safe. */
+SUNLIT_API sunlit_status sunlit_device_init_embree(sunlit_device *device);
+
+/* 1 once the device's Embree device exists, else 0 (0 for NULL). */
+SUNLIT_API int sunlit_device_has_embree(const sunlit_device *device);
+
+/* The message and status of the last failure recorded on the device, by
+ * whichever thread it happened on ("" and SUNLIT_OK when none). The
+ * pointer stays valid until the device records another failure or is
+ * destroyed; read it while no call on the device is running. "" for NULL.
+ * status may be NULL. */
+SUNLIT_API const char *sunlit_device_last_error(const sunlit_device *device,
+                                                sunlit_status *status);
+
+/* Forget the device's last error. */
+SUNLIT_API void sunlit_device_clear_error(sunlit_device *device);
+
 /* ---- images (module image) ----------------------------------------------- */
 
 typedef struct sunlit_image sunlit_image;
@@ -165,7 +233,62 @@ SUNLIT_API sunlit_status sunlit_image_create(int width, int height, const float 
 /* A deep copy of src (pixels and nits_per_unit). */
 SUNLIT_API sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_image **out);
 
+/* Release the caller's reference (sunlit_image_release): the image is
+ * freed when no one else holds it; NULL is a no-op. */
 SUNLIT_API void sunlit_image_destroy(sunlit_image *image);
+
+/* Reference counting, for what scenes and environments share. An image
+ * starts with one reference, its creator's. sunlit_image_retain adds one;
+ * sunlit_image_release (and sunlit_image_destroy, the same call) drops one
+ * and frees the image when the count reaches 0. A scene that keeps an image
+ * retains it, so its caller may destroy its own handle at once: the pixels
+ * live on until the scene lets go. The counts are C11 atomics, so retain
+ * and release are thread-safe on any image; but a shared image is
+ * read-only by contract: do not change its pixels (pixels_mutable,
+ * set_nits_per_unit, extraction_apply) while anyone else holds it. NULL is
+ * a no-op for both. */
+SUNLIT_API void sunlit_image_retain(sunlit_image *image);
+SUNLIT_API void sunlit_image_release(sunlit_image *image);
+
+/* The number of references held (0 for NULL): for tests and diagnostics,
+ * stale as soon as another thread retains or releases. */
+SUNLIT_API int sunlit_image_reference_count(const sunlit_image *image);
+
+/* A new width x height image from a caller's buffer of floats, copied once
+ * into the image (linear RGB; values kept as given, NaN and negative
+ * included):
+ *   channels          1 (grey: replicated to R, G, B), 3 (RGB) or 4 (RGBA:
+ *                     alpha dropped); each pixel's channels adjacent;
+ *   row_stride_bytes  from one row's first float to the next row's, a
+ *                     multiple of sizeof(float) and at least a packed row;
+ *                     0 = packed (width * channels * 4);
+ *   flip_vertical     0: the buffer's first row is the top row (the
+ *                     library's order); 1: it is the BOTTOM row, as
+ *                     Blender's image pixels (RGBA floats, bottom row first)
+ *                     and OpenGL textures are.
+ * data must hold (height - 1) * stride + width * channels floats' bytes
+ * (the last row needs no padding). nits_per_unit starts at 1
+ * (SUNLIT_NITS_DEFAULT). *out receives a new image the caller destroys.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_image_create_from_buffer(int width, int height, int channels,
+                                                         size_t row_stride_bytes,
+                                                         int flip_vertical, const float *data,
+                                                         sunlit_image **out);
+
+/* Copy the image's pixels into a caller's buffer with 3 (RGB) or 4 channels
+ * (RGBA, alpha 1), a row stride in bytes (0 = packed; else a multiple of
+ * sizeof(float), at least a packed row) and flip_vertical as above (1:
+ * the bottom row is written first). Size query first: with out NULL,
+ * *needed_bytes receives the bytes needed,
+ * (height - 1) * stride + width * channels * 4, and nothing is written.
+ * A capacity_bytes below that fails with SUNLIT_ERROR_INVALID_ARGUMENT,
+ * writing nothing, the size needed in the message and in *needed_bytes.
+ * Bytes between rows (the stride's padding) are left as they were.
+ * needed_bytes may be NULL. Thread-safe on a const image. */
+SUNLIT_API sunlit_status sunlit_image_copy_to_buffer(const sunlit_image *image, int channels,
+                                                     size_t row_stride_bytes, int flip_vertical,
+                                                     float *out, size_t capacity_bytes,
+                                                     size_t *needed_bytes);
 
 SUNLIT_API int sunlit_image_width(const sunlit_image *image);
 SUNLIT_API int sunlit_image_height(const sunlit_image *image);
@@ -633,11 +756,23 @@ typedef struct sunlit_sky_render_info {
  * coverage computed on thin elevation strips (exact in azimuth) and its
  * luminance renormalised so the map carries
  * exactly E_dn at normal incidence (the whole disc is drawn, also a part
- * that dips below the horizon). info may be NULL. Runs params->threads
- * worker threads; thread-safe (no shared state). */
+ * that dips below the horizon). info may be NULL. Runs on the library's
+ * default pool (params->threads 0) or on a pool of params->threads threads
+ * made for the call; thread-safe (no shared state). */
 SUNLIT_API sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params,
                                            sunlit_image **out,
                                            sunlit_sky_render_info *info);
+
+/* The same render on the device's threads: params->threads must be 0 (the
+ * device decides). The map is bit for bit that of sunlit_sky_render, for
+ * any thread count (each pixel is computed alone, rows are handed out in
+ * chunks of 4). A failure is recorded on the device as well as on this
+ * thread. Thread-safe; concurrent renders on one device take turns on its
+ * pool. */
+SUNLIT_API sunlit_status sunlit_sky_render_on(sunlit_device *device,
+                                              const sunlit_sky_render_params *params,
+                                              sunlit_image **out,
+                                              sunlit_sky_render_info *info);
 
 /* ---- tabular BRDFs (module brdf) ----------------------------------------- */
 
@@ -684,7 +819,20 @@ SUNLIT_API sunlit_status sunlit_brdf_create(int n_sigma, const double *sigma_deg
                                             const double *theta_deg, int n_phi,
                                             const double *phi_deg, sunlit_brdf **out);
 
+/* Release the caller's reference (sunlit_brdf_release); NULL is a no-op. */
 SUNLIT_API void sunlit_brdf_destroy(sunlit_brdf *brdf);
+
+/* Reference counting, as for images: a table starts with its creator's
+ * reference; retain adds one, release (= destroy) drops one and frees the
+ * table at 0. A scene that uses a table retains it, so the caller may
+ * destroy its handle early. Atomic counts: thread-safe on any table. A
+ * shared table is read-only by contract: no set_value, set_values or
+ * prepare while another holder has it. NULL is a no-op. */
+SUNLIT_API void sunlit_brdf_retain(sunlit_brdf *brdf);
+SUNLIT_API void sunlit_brdf_release(sunlit_brdf *brdf);
+
+/* The number of references held (0 for NULL); for tests and diagnostics. */
+SUNLIT_API int sunlit_brdf_reference_count(const sunlit_brdf *brdf);
 
 /* The library's default axes for n_sigma x n_theta x n_phi nodes (each
  * >= 2): sigma over [0, 90] with node k at 90 sin(90 k / (n-1)) degrees

@@ -24,6 +24,8 @@
 #include "../core/core.h"
 #include "../sampling/sampling.h"
 
+#include <stdatomic.h>
+
 #include <stddef.h>
 
 /* Axis index names for the internal arrays. */
@@ -39,6 +41,7 @@ typedef struct sunlit__brdf_sampler {
 } sunlit__brdf_sampler;
 
 struct sunlit_brdf {
+    atomic_int references; /* sunlit_brdf_retain / _release; 1 at creation */
     int n[3];           /* sizes of the sigma, theta, phi axes */
     double *axis[3];    /* radians, strictly increasing */
     /* 1: phi axis covers [0, pi] and values for phi > pi are mirrored

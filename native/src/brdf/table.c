@@ -57,6 +57,7 @@ sunlit_status sunlit__brdf_new(const int n[3], const double *const axes[3], cons
     sunlit_brdf *b = sunlit__calloc_array(1, sizeof *b, "brdf");
     if (!b)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
+    atomic_init(&b->references, 1); /* before any failure path destroys it */
     for (int a = 0; a < 3; ++a) {
         b->n[a] = n[a];
         b->axis[a] = sunlit__alloc_array((size_t)n[a], sizeof(double), "brdf axis");
@@ -111,9 +112,28 @@ sunlit_status sunlit_brdf_create(int n_sigma, const double *sigma_deg, int n_the
     return status;
 }
 
+void sunlit_brdf_retain(sunlit_brdf *brdf)
+{
+    if (brdf)
+        atomic_fetch_add_explicit(&brdf->references, 1, memory_order_relaxed);
+}
+
+int sunlit_brdf_reference_count(const sunlit_brdf *brdf)
+{
+    return brdf ? atomic_load(&((sunlit_brdf *)brdf)->references) : 0;
+}
+
 void sunlit_brdf_destroy(sunlit_brdf *brdf)
 {
+    sunlit_brdf_release(brdf);
+}
+
+void sunlit_brdf_release(sunlit_brdf *brdf)
+{
     if (!brdf)
+        return;
+    /* acq_rel: every holder's use happens before the free. */
+    if (atomic_fetch_sub_explicit(&brdf->references, 1, memory_order_acq_rel) != 1)
         return;
     for (int a = 0; a < 3; ++a)
         free(brdf->axis[a]);

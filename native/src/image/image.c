@@ -1,5 +1,6 @@
 /*
- * image.c — the image handle: creation, copies, accessors, nits_per_unit.
+ * image.c — the image handle: creation, copies, accessors, nits_per_unit,
+ * reference counting, and pixels from and to caller buffers.
  */
 #include "image.h"
 
@@ -21,6 +22,7 @@ sunlit_status sunlit__image_new(int width, int height, sunlit_image **out)
         free(image);
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     }
+    atomic_init(&image->references, 1);
     image->width = width;
     image->height = height;
     image->nits_per_unit = 1.0;
@@ -64,12 +66,152 @@ sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_image **out)
     return SUNLIT_OK;
 }
 
-void sunlit_image_destroy(sunlit_image *image)
+void sunlit_image_retain(sunlit_image *image)
+{
+    if (image)
+        atomic_fetch_add_explicit(&image->references, 1, memory_order_relaxed);
+}
+
+void sunlit_image_release(sunlit_image *image)
 {
     if (!image)
         return;
+    /* acq_rel: every holder's writes happen before the free (the usual
+     * reference-count ordering; C11 7.17.7.5). */
+    if (atomic_fetch_sub_explicit(&image->references, 1, memory_order_acq_rel) != 1)
+        return;
     free(image->rgb);
     free(image);
+}
+
+void sunlit_image_destroy(sunlit_image *image)
+{
+    sunlit_image_release(image);
+}
+
+int sunlit_image_reference_count(const sunlit_image *image)
+{
+    return image ? atomic_load(&((sunlit_image *)image)->references) : 0;
+}
+
+/* ---- caller buffers ------------------------------------------------------- */
+
+/* Bytes from the first float of row 0 to the end of the last row's pixels:
+ * (height - 1) strides plus one packed row (the last row needs no padding). */
+static sunlit_status buffer_layout(const char *fn, int width, int height, int channels,
+                                   size_t row_stride_bytes, size_t *stride, size_t *bytes)
+{
+    if (width <= 0 || height <= 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: image size %d x %d: both must be at least 1", fn, width, height);
+    size_t packed = (size_t)width * (size_t)channels * sizeof(float);
+    size_t s = row_stride_bytes ? row_stride_bytes : packed;
+    if (s < packed)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: row stride %zu bytes is shorter than a row of %d pixels x %d "
+                            "channels (%zu bytes)",
+                            fn, row_stride_bytes, width, channels, packed);
+    if (s % sizeof(float) != 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: row stride %zu bytes is not a multiple of %zu (whole floats)", fn,
+                            row_stride_bytes, sizeof(float));
+    if ((size_t)(height - 1) > (SUNLIT__MAX_ALLOCATION - packed) / s)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: %d rows of stride %zu bytes exceed the %zu GiB limit", fn, height,
+                            s, SUNLIT__MAX_ALLOCATION >> 30);
+    *stride = s;
+    *bytes = (size_t)(height - 1) * s + packed;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_image_create_from_buffer(int width, int height, int channels,
+                                              size_t row_stride_bytes, int flip_vertical,
+                                              const float *data, sunlit_image **out)
+{
+    const char *fn = "sunlit_image_create_from_buffer";
+    if (!data || !out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !data ? "data" : "out");
+    if (channels != 1 && channels != 3 && channels != 4)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: %d channels, expected 1 (grey), 3 (RGB) or 4 (RGBA)", fn,
+                            channels);
+    size_t stride, bytes;
+    sunlit_status status =
+        buffer_layout(fn, width, height, channels, row_stride_bytes, &stride, &bytes);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_image *image = NULL;
+    status = sunlit__image_new(width, height, &image);
+    if (status != SUNLIT_OK)
+        return status;
+    const size_t step = stride / sizeof(float);
+    for (int row = 0; row < height; ++row) {
+        /* flip_vertical: the buffer's first row is the image's bottom row. */
+        int source_row = flip_vertical ? height - 1 - row : row;
+        const float *in = data + (size_t)source_row * step;
+        float *to = image->rgb + (size_t)row * width * 3;
+        if (channels == 3) {
+            memcpy(to, in, (size_t)width * 3 * sizeof(float));
+        } else if (channels == 4) {
+            for (int i = 0; i < width; ++i) { /* alpha dropped */
+                to[3 * i] = in[4 * i];
+                to[3 * i + 1] = in[4 * i + 1];
+                to[3 * i + 2] = in[4 * i + 2];
+            }
+        } else {
+            for (int i = 0; i < width; ++i) /* grey replicated */
+                to[3 * i] = to[3 * i + 1] = to[3 * i + 2] = in[i];
+        }
+    }
+    *out = image;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_image_copy_to_buffer(const sunlit_image *image, int channels,
+                                          size_t row_stride_bytes, int flip_vertical, float *out,
+                                          size_t capacity_bytes, size_t *needed_bytes)
+{
+    const char *fn = "sunlit_image_copy_to_buffer";
+    if (!image)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: image is NULL", fn);
+    if (channels != 3 && channels != 4)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: %d channels, expected 3 (RGB) or 4 (RGBA, alpha 1)", fn,
+                            channels);
+    size_t stride, bytes;
+    sunlit_status status = buffer_layout(fn, image->width, image->height, channels,
+                                         row_stride_bytes, &stride, &bytes);
+    if (status != SUNLIT_OK)
+        return status;
+    if (needed_bytes)
+        *needed_bytes = bytes;
+    if (!out)
+        return SUNLIT_OK; /* the size query */
+    if (capacity_bytes < bytes)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the buffer holds %zu bytes, %zu are needed for %d x %d pixels "
+                            "x %d channels at a row stride of %zu bytes",
+                            fn, capacity_bytes, bytes, image->width, image->height, channels,
+                            stride);
+    const int width = image->width, height = image->height;
+    const size_t step = stride / sizeof(float);
+    for (int row = 0; row < height; ++row) {
+        int target_row = flip_vertical ? height - 1 - row : row;
+        const float *from = image->rgb + (size_t)row * width * 3;
+        float *to = out + (size_t)target_row * step;
+        if (channels == 3) {
+            memcpy(to, from, (size_t)width * 3 * sizeof(float));
+        } else {
+            for (int i = 0; i < width; ++i) {
+                to[4 * i] = from[3 * i];
+                to[4 * i + 1] = from[3 * i + 1];
+                to[4 * i + 2] = from[3 * i + 2];
+                to[4 * i + 3] = 1.0f;
+            }
+        }
+    }
+    return SUNLIT_OK;
 }
 
 int sunlit_image_width(const sunlit_image *image)

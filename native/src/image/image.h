@@ -8,12 +8,23 @@
 #include "../core/core.h"
 
 #include <math.h>
+#ifndef __cplusplus
+#include <stdatomic.h>
+#endif
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 struct sunlit_image {
+    /* References (sunlit_image_retain / _release): 1 at creation; the image
+     * is freed when the count reaches 0. C11 atomic in C; the C++ reader
+     * (image_oiio.cpp) never touches it and sees a same-sized int. */
+#ifdef __cplusplus
+    int references;
+#else
+    atomic_int references;
+#endif
     int width, height;
     float *rgb; /* width * height * 3, row-major, top row first; owned */
     double nits_per_unit;

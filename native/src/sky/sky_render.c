@@ -34,10 +34,11 @@
  */
 #include "sky.h"
 
+#include "../core/thread_pool.h"
+#include "../device/device.h"
+
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
-#include <unistd.h>
 
 #define SKY_MAX_THREADS 64
 #define SKY_NEAR_SUN_FACTOR 4 /* per axis, for pixels close to the sun */
@@ -72,7 +73,6 @@ typedef struct sky_job {
     int uniform_indicatrix;     /* c = e = 0: f = 1 everywhere, rows are constant */
     const double *column_cos, *column_sin; /* width * samples sub-column azimuths */
     float *rgb;
-    int thread_index, thread_count;
 } sky_job;
 
 static void store_grey(float *rgb, size_t pixel, double value)
@@ -184,15 +184,26 @@ static void render_row(const sky_job *job, int row, double *z, double *rho, doub
     }
 }
 
-static void *render_rows(void *argument)
+/* One chunk of rows of the pool's parallel-for. Each pixel is computed by
+ * the same code from the same inputs whichever thread takes its row, so the
+ * map is bit for bit the same for any thread count. */
+static sunlit_status render_rows(void *context, int64_t begin, int64_t end, int64_t chunk_index,
+                                 int thread_index)
 {
-    const sky_job *job = argument;
+    (void)chunk_index;
+    (void)thread_index;
+    const sky_job *job = context;
     /* s <= 16 (validated), so these fit on the stack. */
     double z[16], rho[16], phi[16];
-    for (int row = job->thread_index; row < job->height; row += job->thread_count)
-        render_row(job, row, z, rho, phi);
-    return NULL;
+    for (int64_t row = begin; row < end; ++row)
+        render_row(job, (int)row, z, rho, phi);
+    return SUNLIT_OK;
 }
+
+/* Rows per chunk: small enough that the rows near the sun (several times
+ * dearer) spread over the threads, large enough that handing out chunks
+ * costs nothing next to a row of width x supersampling^2 samples. */
+#define SKY_ROWS_PER_CHUNK 4
 
 /* ---- the sun disc ---------------------------------------------------------- */
 
@@ -424,29 +435,11 @@ static sunlit_status validate(const sunlit_sky_render_params *p)
     return SUNLIT_OK;
 }
 
-static int thread_count(int requested, int height)
+/* The render on `pool` (params validated). */
+static sunlit_status render_on_pool(sunlit__pool *pool, sunlit_sky_render_params p,
+                                    sunlit_image **out, sunlit_sky_render_info *info)
 {
-    int count = requested;
-    if (count == 0) {
-        long online = sysconf(_SC_NPROCESSORS_ONLN);
-        count = online < 1 ? 1 : (online > SKY_MAX_THREADS ? SKY_MAX_THREADS : (int)online);
-    }
-    return count > height ? height : count;
-}
-
-sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_image **out,
-                                sunlit_sky_render_info *info)
-{
-    if (!out)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_sky_render: NULL out");
-    sunlit_sky_render_params p;
-    if (params)
-        p = *params;
-    else
-        sunlit_sky_render_params_init(&p);
-    sunlit_status status = validate(&p);
-    if (status != SUNLIT_OK)
-        return status;
+    sunlit_status status;
     /* The sky is drawn in the panorama's own frame (see hdri_rotation_deg in
      * sunlit.h): image azimuth = world azimuth - rotation. */
     double image_azimuth = fmod(p.sun_azimuth_deg - p.hdri_rotation_deg, 360.0);
@@ -503,25 +496,12 @@ sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_i
     base.column_sin = column_trig + (size_t)width * s;
     base.rgb = rgb;
 
-    int threads = thread_count(p.threads, height);
-    sky_job jobs[SKY_MAX_THREADS];
-    pthread_t handles[SKY_MAX_THREADS];
-    int started[SKY_MAX_THREADS] = {0};
-    for (int t = 0; t < threads; ++t) {
-        jobs[t] = base;
-        jobs[t].thread_index = t;
-        jobs[t].thread_count = threads;
-    }
-    for (int t = 1; t < threads; ++t)
-        started[t] = pthread_create(&handles[t], NULL, render_rows, &jobs[t]) == 0;
-    render_rows(&jobs[0]);
-    for (int t = 1; t < threads; ++t) {
-        if (started[t])
-            pthread_join(handles[t], NULL);
-        else
-            render_rows(&jobs[t]); /* no thread to be had: do its rows here */
-    }
+    status = sunlit__pool_parallel_for(pool, height, SKY_ROWS_PER_CHUNK, render_rows, &base, NULL);
     free(column_trig);
+    if (status != SUNLIT_OK) {
+        sunlit_image_destroy(image);
+        return status;
+    }
 
     double sun_solid_angle = 2.0 * SUNLIT__PI * (1.0 - cos(p.sun_angular_radius_deg * SUNLIT__DEG));
     double measured = 0.0, drawn_solid_angle = 0.0;
@@ -546,4 +526,59 @@ sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_i
     }
     *out = image;
     return SUNLIT_OK;
+}
+
+static sunlit_status read_params(const sunlit_sky_render_params *params,
+                                 sunlit_sky_render_params *p)
+{
+    if (params)
+        *p = *params;
+    else
+        sunlit_sky_render_params_init(p);
+    return validate(p);
+}
+
+sunlit_status sunlit_sky_render(const sunlit_sky_render_params *params, sunlit_image **out,
+                                sunlit_sky_render_info *info)
+{
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_sky_render: NULL out");
+    sunlit_sky_render_params p;
+    sunlit_status status = read_params(params, &p);
+    if (status != SUNLIT_OK)
+        return status;
+    if (p.threads == 0) {
+        sunlit__pool *pool = sunlit__pool_default();
+        if (!pool)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        return render_on_pool(pool, p, out, info);
+    }
+    /* An explicit thread count: a pool of that many threads for this call
+     * (what the entry has always done with its own threads). */
+    sunlit__pool *pool = NULL;
+    status = sunlit__pool_create(p.threads, &pool);
+    if (status != SUNLIT_OK)
+        return status;
+    status = render_on_pool(pool, p, out, info);
+    sunlit__pool_destroy(pool);
+    return status;
+}
+
+sunlit_status sunlit_sky_render_on(sunlit_device *device, const sunlit_sky_render_params *params,
+                                   sunlit_image **out, sunlit_sky_render_info *info)
+{
+    if (!device || !out)
+        return sunlit__device_record(
+            device, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_sky_render_on: NULL %s",
+                                 !device ? "device" : "out"));
+    sunlit_sky_render_params p;
+    sunlit_status status = read_params(params, &p);
+    if (status == SUNLIT_OK && p.threads != 0)
+        status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                              "sunlit_sky_render_on: params.threads is %d, expected 0 (a render "
+                              "on a device runs on the device's %d threads)",
+                              p.threads, device->thread_count);
+    if (status == SUNLIT_OK)
+        status = render_on_pool(device->pool, p, out, info);
+    return sunlit__device_record(device, status);
 }

@@ -1,0 +1,49 @@
+/*
+ * device.h — the device handle's layout and what other modules (sky,
+ * tracer) use of it: its pool, its Embree device and its error record.
+ * Internal.
+ */
+#ifndef SUNLIT_DEVICE_H
+#define SUNLIT_DEVICE_H
+
+#include "../core/core.h"
+#include "../core/thread_pool.h"
+
+#include <embree3/rtcore.h>
+#include <pthread.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SUNLIT__DEVICE_MESSAGE_SIZE 1024
+
+struct sunlit_device {
+    int thread_count;
+    sunlit__pool *pool;
+    pthread_mutex_t lock;   /* guards rtc creation and the error record */
+    RTCDevice rtc;          /* NULL until first needed */
+    atomic_int has_rtc;
+    sunlit_status last_status;
+    char last_error[SUNLIT__DEVICE_MESSAGE_SIZE];
+};
+
+/* The pool a call on `device` runs on: the device's, or the process's
+ * default pool for NULL (NULL with the last error set if that cannot be
+ * made). */
+sunlit__pool *sunlit__device_pool(sunlit_device *device);
+
+/* Copy this thread's last error (set by the failure that returned
+ * `status`) onto the device as its last error, and return `status`: the
+ * tail of a failing call on a device, `return sunlit__device_record(d, s)`.
+ * SUNLIT_OK and a NULL device record nothing. */
+sunlit_status sunlit__device_record(sunlit_device *device, sunlit_status status);
+
+/* The device's Embree device, created on first use (thread-safe). */
+sunlit_status sunlit__device_embree(sunlit_device *device, RTCDevice *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
