@@ -82,6 +82,19 @@ foreach(test_source ${SUNLIT_TESTS})
   set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The device test once more under valgrind, when Debian's valgrind is
+# there: threads, pools and devices created and destroyed must leak nothing
+# (the default pool's threads live as long as the process, so "possibly
+# lost" thread stacks are not counted).
+find_program(SUNLIT_VALGRIND valgrind)
+if(SUNLIT_VALGRIND)
+  add_test(NAME test_device_valgrind
+           COMMAND ${SUNLIT_VALGRIND} -q --leak-check=full
+                   --errors-for-leak-kinds=definite,indirect --error-exitcode=3
+                   $<TARGET_FILE:test_device>)
+  set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
+endif()
+
 # Benchmarks are built, never run by the tests.
 file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
 foreach(bench_source ${SUNLIT_BENCHES})
