@@ -307,10 +307,11 @@ _DECLARATIONS = {
 
 
 def _declare_all(lib):
-    for name, (restype, argtypes) in _DECLARATIONS.items():
-        function = getattr(lib, name)
-        function.restype = restype
-        function.argtypes = argtypes
+    for table in (_DECLARATIONS, _DEVICE_DECLARATIONS):
+        for name, (restype, argtypes) in table.items():
+            function = getattr(lib, name)
+            function.restype = restype
+            function.argtypes = argtypes
 
 
 # ---- handles ---------------------------------------------------------------
@@ -1409,3 +1410,204 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["sun_clipped"] = bool(out.sun_clipped)
     result["warnings"] = _correction_warnings(out.warnings)
     return result
+
+
+# ---- devices, reference counts and caller buffers ----------------------------
+# The device handle (its threads and Embree device), sky renders on it,
+# reference counts of images and BRDF tables, and images from and to numpy
+# arrays through the library's buffer calls (sunlit.h "devices and threads"
+# and "images"; docs/rendering.md "Devices and threads").
+
+_c_size_t = ctypes.c_size_t
+
+
+class _DeviceParams(ctypes.Structure):
+    _fields_ = [("size", _c_size_t), ("thread_count", _c_int)]
+
+
+_DEVICE_DECLARATIONS = {
+    "sunlit_device_params_init": (None, [_c_void_p]),
+    "sunlit_device_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_device_destroy": (None, [_c_void_p]),
+    "sunlit_device_thread_count": (_c_int, [_c_void_p]),
+    "sunlit_device_init_embree": (_c_int, [_c_void_p]),
+    "sunlit_device_has_embree": (_c_int, [_c_void_p]),
+    "sunlit_device_last_error": (_c_char_p, [_c_void_p,
+                                             ctypes.POINTER(_c_int)]),
+    "sunlit_device_clear_error": (None, [_c_void_p]),
+    "sunlit_sky_render_on": (_c_int, [_c_void_p, _c_void_p,
+                                      ctypes.POINTER(_c_void_p), _c_void_p]),
+    "sunlit_image_retain": (None, [_c_void_p]),
+    "sunlit_image_release": (None, [_c_void_p]),
+    "sunlit_image_reference_count": (_c_int, [_c_void_p]),
+    "sunlit_brdf_retain": (None, [_c_void_p]),
+    "sunlit_brdf_release": (None, [_c_void_p]),
+    "sunlit_brdf_reference_count": (_c_int, [_c_void_p]),
+    "sunlit_image_create_from_buffer": (_c_int, [_c_int, _c_int, _c_int,
+                                                 _c_size_t, _c_int, _c_void_p,
+                                                 ctypes.POINTER(_c_void_p)]),
+    "sunlit_image_copy_to_buffer": (_c_int, [_c_void_p, _c_int, _c_size_t,
+                                             _c_int, _c_void_p, _c_size_t,
+                                             ctypes.POINTER(_c_size_t)]),
+}
+
+
+class Device(_Handle):
+    """A sunlit_device: a pool of thread_count threads (0 = one per online
+    processor, the caller's included) and an Embree device made when first
+    needed. Scenes and renders are made on a device; its last error is kept
+    on it as well as on the failing thread."""
+
+    _destroy = "sunlit_device_destroy"
+
+    def __init__(self, thread_count=0):
+        params = _DeviceParams()
+        library().sunlit_device_params_init(ctypes.byref(params))
+        params.thread_count = int(thread_count)
+        handle = _c_void_p()
+        _check(library().sunlit_device_create(ctypes.byref(params),
+                                              ctypes.byref(handle)))
+        super().__init__(handle.value)
+
+    @property
+    def thread_count(self):
+        return library().sunlit_device_thread_count(self._handle)
+
+    def init_embree(self):
+        """Create the Embree device now rather than on first use."""
+        _check(library().sunlit_device_init_embree(self._handle))
+
+    @property
+    def has_embree(self):
+        return bool(library().sunlit_device_has_embree(self._handle))
+
+    @property
+    def last_error(self):
+        """(status name, message) of the last failure recorded on the
+        device, on whichever thread it happened; ("SUNLIT_OK", "") if none."""
+        status = _c_int()
+        text = library().sunlit_device_last_error(self._handle,
+                                                  ctypes.byref(status))
+        return (library().sunlit_status_name(status.value).decode(),
+                text.decode(errors="replace"))
+
+    def clear_error(self):
+        library().sunlit_device_clear_error(self._handle)
+
+    def render_sky(self, **options):
+        """render_sky() on this device's threads: the same options but
+        `threads` (the device decides), the same (Image, info) and the same
+        pixels, bit for bit."""
+        params = _SkyRenderParams()
+        library().sunlit_sky_render_params_init(ctypes.byref(params))
+        names = {name for name, _ in _SkyRenderParams._fields_} - {"threads"}
+        for name, value in options.items():
+            if name not in names:
+                raise TypeError("Device.render_sky: unknown option %r" % name)
+            if name == "condition":
+                value = _condition_code(value)
+            elif name == "include_sun":
+                value = int(bool(value))
+            setattr(params, name, value)
+        handle = _c_void_p()
+        info = _SkyRenderInfo()
+        _check(library().sunlit_sky_render_on(self._handle,
+                                              ctypes.byref(params),
+                                              ctypes.byref(handle),
+                                              ctypes.byref(info)))
+        result = _struct_dict(info)
+        result["daylight"]["condition"] = library().sunlit_sky_condition_name(
+            info.daylight.condition).decode()
+        return Image(handle.value), result
+
+
+def reference_count(handle):
+    """References held on an Image or a Brdf (for tests and diagnostics)."""
+    function = ("sunlit_brdf_reference_count" if isinstance(handle, Brdf)
+                else "sunlit_image_reference_count")
+    return getattr(library(), function)(handle.handle)
+
+
+def _buffer_view(array, writable):
+    """How the library sees a numpy array of pixels: (array, pointer,
+    row_stride_bytes, flipped, channels). An H x W x C (or H x W grey)
+    float32 array whose pixels are contiguous (channel stride 4 bytes, pixel
+    stride C * 4) is passed as it is, whatever its row stride: a padded or
+    cropped view, or one with rows reversed (a negative stride is passed as
+    the last row's address, a positive stride and the flip inverted). Any
+    other array is converted once (np.ascontiguousarray) when reading, and
+    refused when writing."""
+    array = np.asarray(array)
+    if array.ndim == 2:
+        array = array[:, :, np.newaxis]
+    if array.ndim != 3:
+        raise ValueError("expected an H x W x C or H x W array, got shape %s"
+                         % (array.shape,))
+    height, width, channels = array.shape
+    item = 4
+    usable = (array.dtype == np.float32
+              and (channels == 1 or array.strides[2] == item)
+              and (width == 1 or array.strides[1] == channels * item)
+              and array.strides[0] % item == 0 and array.strides[0] != 0
+              and abs(array.strides[0]) >= width * channels * item)
+    if not usable:
+        if writable:
+            raise ValueError(
+                "the output array must be float32 with contiguous pixels "
+                "(strides (row, %d, 4)); got %s with strides %s"
+                % (channels * item, array.dtype, array.strides))
+        array = np.ascontiguousarray(array, dtype=np.float32)
+    if writable and not array.flags.writeable:
+        raise ValueError("the output array is read-only")
+    pointer = array.ctypes.data
+    stride = array.strides[0]
+    flipped = False
+    if height == 1:
+        stride = width * channels * item
+    elif stride < 0:
+        pointer += (height - 1) * stride
+        stride = -stride
+        flipped = True
+    return array, pointer, stride, flipped, channels
+
+
+def image_from_buffer(array, flip_vertical=False, nits_per_unit=None):
+    """A new Image from an H x W x C float array (C = 1, 3 or 4: grey
+    replicated, alpha dropped), copied once by the library from the array's
+    own memory and row stride. flip_vertical=True: the array's first row is
+    the image's bottom row, as Blender's image pixels are:
+
+        flat = np.empty(w * h * 4, np.float32); blender_image.pixels.foreach_get(flat)
+        image = image_from_buffer(flat.reshape(h, w, 4), flip_vertical=True)
+    """
+    array, pointer, stride, flipped, channels = _buffer_view(array, False)
+    height, width = array.shape[0], array.shape[1]
+    handle = _c_void_p()
+    _check(library().sunlit_image_create_from_buffer(
+        width, height, channels, stride, int(bool(flip_vertical) != flipped),
+        pointer, ctypes.byref(handle)))
+    image = Image(handle.value)
+    if nits_per_unit is not None:
+        image.nits_per_unit = nits_per_unit
+    return image
+
+
+def image_to_buffer(image, channels=4, flip_vertical=False, out=None):
+    """The image's pixels as an H x W x channels float32 array (channels 3,
+    or 4 with alpha 1), written by the library straight into `out` when
+    given (any float32 array of that shape with contiguous pixels, padded or
+    row-reversed views included), else into a new array. flip_vertical=True
+    writes the bottom row first (Blender's order)."""
+    height, width = image.height, image.width
+    if out is None:
+        out = np.empty((height, width, channels), dtype=np.float32)
+    if out.shape != (height, width, channels):
+        raise ValueError("out has shape %s, expected %s"
+                         % (out.shape, (height, width, channels)))
+    _, pointer, stride, flipped, _ = _buffer_view(out, True)
+    capacity = (height - 1) * stride + width * channels * 4
+    _check(library().sunlit_image_copy_to_buffer(
+        image.handle, channels, stride, int(bool(flip_vertical) != flipped),
+        pointer, capacity, None))
+    return out
+
