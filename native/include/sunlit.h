@@ -15,6 +15,11 @@
  *   - When a call fails, sunlit_last_error() returns a message with the detail
  *     (the file, the offset or line, what was expected). The message belongs to
  *     the calling thread, like errno: each thread sees its own last failure.
+ *     Calls that take a device also record their failure on the device
+ *     (sunlit_device_last_error), where worker threads' failures land too.
+ *   - Images and BRDF tables are reference counted (_retain / _release;
+ *     _destroy releases the creator's reference): what a scene shares, it
+ *     retains.
  *   - Handles are opaque; each create/load has a destroy, and destroy(NULL) is
  *     a no-op.
  *   - Parameter structs are plain data, filled with defaults by
