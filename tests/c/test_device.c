@@ -178,6 +178,23 @@ static void test_worker_error(void)
     /* The loop stopped soon after the failure: not all 2000 chunks ran. */
     CHECK(atomic_load(&job.processed) < 2000);
     sunlit__pool_destroy(pool);
+
+    /* On a device: the worker's message is kept on the device as well. */
+    sunlit_device_params params;
+    sunlit_device_params_init(&params);
+    params.thread_count = 3;
+    sunlit_device *device = NULL;
+    CHECK_OK(sunlit_device_create(&params, &device));
+    atomic_init(&job.failed, 0);
+    atomic_init(&job.processed, 0);
+    sunlit_clear_error();
+    CHECK_STATUS(sunlit__device_parallel_for(device, 2000, 1, fail_on_worker, &job, NULL),
+                 SUNLIT_ERROR_FORMAT);
+    sunlit_status status = SUNLIT_OK;
+    CHECK(strstr(sunlit_device_last_error(device, &status), "failed on worker") != NULL);
+    CHECK(status == SUNLIT_ERROR_FORMAT);
+    CHECK(strstr(sunlit_last_error(), "failed on worker") != NULL);
+    sunlit_device_destroy(device);
 }
 
 typedef struct cancel_job {

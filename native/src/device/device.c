@@ -110,6 +110,17 @@ sunlit_status sunlit__device_record(sunlit_device *device, sunlit_status status)
     return status;
 }
 
+sunlit_status sunlit__device_parallel_for(sunlit_device *device, int64_t n, int64_t chunk,
+                                          sunlit__chunk_fn fn, void *context,
+                                          const sunlit__cancel_flag *cancel)
+{
+    sunlit__pool *pool = sunlit__device_pool(device);
+    if (!pool)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    return sunlit__device_record(device,
+                                 sunlit__pool_parallel_for(pool, n, chunk, fn, context, cancel));
+}
+
 /* ---- Embree ----------------------------------------------------------------- */
 
 static const char *embree_error_name(enum RTCError code)

@@ -39,6 +39,14 @@ sunlit__pool *sunlit__device_pool(sunlit_device *device);
  * SUNLIT_OK and a NULL device record nothing. */
 sunlit_status sunlit__device_record(sunlit_device *device, sunlit_status status);
 
+/* sunlit__pool_parallel_for on the device's pool (the default pool for
+ * NULL), a failure recorded on the device as well as on the caller's
+ * thread: what a render's workers use, so that an error raised on a worker
+ * reaches the device's owner. */
+sunlit_status sunlit__device_parallel_for(sunlit_device *device, int64_t n, int64_t chunk,
+                                          sunlit__chunk_fn fn, void *context,
+                                          const sunlit__cancel_flag *cancel);
+
 /* The device's Embree device, created on first use (thread-safe). */
 sunlit_status sunlit__device_embree(sunlit_device *device, RTCDevice *out);
 
