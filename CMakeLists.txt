@@ -89,7 +89,7 @@ endforeach()
 find_program(SUNLIT_VALGRIND valgrind)
 if(SUNLIT_VALGRIND)
   add_test(NAME test_device_valgrind
-           COMMAND ${SUNLIT_VALGRIND} -q --leak-check=full
+           COMMAND ${SUNLIT_VALGRIND} -q --child-silent-after-fork=yes --leak-check=full
                    --errors-for-leak-kinds=definite,indirect --error-exitcode=3
                    $<TARGET_FILE:test_device>)
   set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)

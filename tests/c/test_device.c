@@ -31,7 +31,9 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 /* ---- the pool ------------------------------------------------------------------ */
 
@@ -339,6 +341,70 @@ static void test_nested(void)
     CHECK_OK(sunlit__pool_parallel_for(job.pool, 50, 1, outer_chunk, &job, NULL));
     CHECK(atomic_load(&job.total) == 50 * 100);
     sunlit__pool_destroy(job.pool);
+}
+
+/* A child of fork() has none of the parent's workers: its loops run
+ * serially (same sums) instead of waiting forever. The child gives up after
+ * 30 s (alarm), so a hang shows as a failure, not a stuck test. */
+static void test_fork(void)
+{
+    sunlit__pool *pool = NULL;
+    CHECK_OK(sunlit__pool_create(3, &pool));
+    CHECK(sunlit__pool_default() != NULL); /* made in the parent */
+    const int64_t n = 5000, chunk = 16;
+    const int64_t chunks = sunlit__pool_chunk_count(n, chunk);
+    double reference = 0.0;
+    for (int64_t c = 0; c < chunks; ++c) {
+        double s = 0.0;
+        for (int64_t i = c * chunk; i < n && i < (c + 1) * chunk; ++i)
+            s += term(i);
+        reference += s;
+    }
+    /* The child's verdict comes through a pipe, not its exit status, which
+     * valgrind replaces with its own when it runs the test. */
+    int verdict[2];
+    CHECK(pipe(verdict) == 0);
+    pid_t child = fork();
+    CHECK(child >= 0);
+    if (child == 0) {
+        close(verdict[0]);
+        alarm(30);
+        sum_job job;
+        job.n = n;
+        job.chunk = chunk;
+        job.thread_count = 3;
+        job.partial = calloc((size_t)chunks, sizeof(double));
+        job.visits = calloc((size_t)n, sizeof(atomic_int));
+        atomic_init(&job.bad_thread, 0);
+        int good = sunlit__pool_parallel_for(pool, n, chunk, sum_chunk, &job, NULL) == SUNLIT_OK;
+        double total = 0.0;
+        for (int64_t c = 0; c < chunks; ++c)
+            total += job.partial[c];
+        good &= memcmp(&total, &reference, sizeof total) == 0;
+        sunlit_sky_render_params p;
+        sunlit_sky_render_params_init(&p);
+        p.width = 64;
+        sunlit_image *sky = NULL;
+        good &= sunlit_sky_render(&p, &sky, NULL) == SUNLIT_OK; /* the default pool */
+        sunlit_image_destroy(sky);
+        sunlit__pool_destroy(pool);
+        char byte = good ? 'y' : 'n';
+        ssize_t written = write(verdict[1], &byte, 1);
+        _exit(written == 1 ? 0 : 1);
+    }
+    close(verdict[1]);
+    char byte = 0;
+    CHECK(read(verdict[0], &byte, 1) == 1); /* 0 bytes if the child died or hung */
+    CHECK(byte == 'y');
+    close(verdict[0]);
+    if (child > 0)
+        waitpid(child, NULL, 0);
+    /* The parent's pool still works. */
+    atomic_llong total;
+    atomic_init(&total, 0);
+    CHECK_OK(sunlit__pool_parallel_for(pool, 1000, 10, count_chunk, &total, NULL));
+    CHECK(atomic_load(&total) == 1000);
+    sunlit__pool_destroy(pool);
 }
 
 /* ---- the device ----------------------------------------------------------------- */
@@ -703,6 +769,7 @@ int main(void)
     test_worker_error();
     test_cancel_and_tasks();
     test_nested();
+    test_fork();
     test_device_lifetime();
     test_embree_errors();
     test_sky_render_on_devices();

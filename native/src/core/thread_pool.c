@@ -38,6 +38,7 @@ typedef struct pool_job {
 
 struct sunlit__pool {
     int thread_count;        /* the caller's thread included */
+    pid_t owner;             /* the process whose threads these are */
     int started;             /* worker pthreads running */
     pthread_t *threads;
     pthread_mutex_t submit;  /* one parallel-for at a time */
@@ -169,6 +170,7 @@ sunlit_status sunlit__pool_create(int thread_count, sunlit__pool **out)
     if (!pool)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     pool->thread_count = thread_count;
+    pool->owner = getpid();
     pool->threads = sunlit__calloc_array((size_t)thread_count, sizeof(pthread_t),
                                          "thread pool: threads");
     if (!pool->threads) {
@@ -208,11 +210,16 @@ void sunlit__pool_destroy(sunlit__pool *pool)
 {
     if (!pool)
         return;
-    stop_workers(pool);
-    pthread_cond_destroy(&pool->idle);
-    pthread_cond_destroy(&pool->work);
-    pthread_mutex_destroy(&pool->lock);
-    pthread_mutex_destroy(&pool->submit);
+    if (getpid() == pool->owner) {
+        stop_workers(pool);
+        pthread_cond_destroy(&pool->idle);
+        pthread_cond_destroy(&pool->work);
+        pthread_mutex_destroy(&pool->lock);
+        pthread_mutex_destroy(&pool->submit);
+    }
+    /* In a child of fork() the condition variables still count the
+     * parent's sleeping workers as waiters, and destroying them would wait
+     * for those forever: the memory is only freed. */
     free(pool->threads);
     free(pool);
 }
@@ -267,8 +274,9 @@ sunlit_status sunlit__pool_parallel_for(sunlit__pool *pool, int64_t n, int64_t c
     job.error_status = SUNLIT_OK;
     job.error_message[0] = '\0';
 
-    if (in_chunk || !pool || pool->started == 0 || job.chunks == 1) {
-        /* Nested, single-threaded or one chunk: run here, in order. */
+    if (in_chunk || !pool || pool->started == 0 || job.chunks == 1 || getpid() != pool->owner) {
+        /* Nested, single-threaded, one chunk, or in a child of fork()
+         * (which has none of the parent's workers): run here, in order. */
         run_chunks(&job, in_chunk ? in_chunk_thread : 0);
     } else {
         pthread_mutex_lock(&pool->submit);

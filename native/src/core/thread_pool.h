@@ -12,6 +12,10 @@
  * order afterwards, so sums come out bit for bit the same for any thread
  * count.
  *
+ * fork(): a child process has none of its parent's worker threads, so in
+ * a child every pool (the default one included) runs its loops serially on
+ * the calling thread, and destroying a pool there frees it without joining.
+ *
  * Errors: a chunk function that fails returns its status after recording
  * its message with sunlit__fail on the worker's thread. The pool copies the
  * message of the failing chunk with the lowest index (deterministic again),
