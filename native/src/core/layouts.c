@@ -31,6 +31,10 @@ typedef struct sunlit__struct_layout {
 #define STRUCT(type, fields) \
     {#type, sizeof(type), SUNLIT__MIN_SIZE(type), fields, (int)(sizeof fields / sizeof fields[0])}
 
+static const sunlit__field_layout device_params_fields[] = {
+    FIELD(sunlit_device_params, size),
+    FIELD(sunlit_device_params, thread_count),
+};
 static const sunlit__field_layout image_file_info_fields[] = {
     FIELD(sunlit_image_file_info, size),
     FIELD(sunlit_image_file_info, display_x),
@@ -365,6 +369,7 @@ static const sunlit__field_layout environment_light_fields[] = {
 };
 
 static const sunlit__struct_layout layouts[] = {
+    STRUCT(sunlit_device_params, device_params_fields),
     STRUCT(sunlit_image_file_info, image_file_info_fields),
     STRUCT(sunlit_detect_params, detect_params_fields),
     STRUCT(sunlit_source, source_fields),

@@ -40,5 +40,6 @@
 #define SUNLIT__MIN_SIZE_sunlit_environment_params sizeof(sunlit_environment_params)
 #define SUNLIT__MIN_SIZE_sunlit_environment_info sizeof(sunlit_environment_info)
 #define SUNLIT__MIN_SIZE_sunlit_environment_light sizeof(sunlit_environment_light)
+#define SUNLIT__MIN_SIZE_sunlit_device_params sizeof(sunlit_device_params)
 
 #endif
