@@ -865,9 +865,169 @@ SUNLIT_API sunlit_status sunlit_brdf_model_albedo(const sunlit_brdf_model_params
                                                   double sigma_deg, double rgb[3]);
 
 /* A table of the model on sunlit_brdf_default_axes(n_sigma, n_theta, n_phi),
- * prepared for sampling. */
+ * prepared for sampling. n_sigma = n_theta = n_phi = 0 takes the model's
+ * default (sunlit_brdf_bake_default_nodes, declared with the materials). */
 SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sigma,
                                           int n_theta, int n_phi, sunlit_brdf **out);
+
+/* ---- materials for backward path tracing (module material) --------------- */
+
+/* A material: the BSDF a path tracer evaluates and samples at a hit, plus
+ * the radiance it emits. Pure math: no I/O, no Embree.
+ *
+ * Frame: directions are unit vectors in the local shading frame, the
+ * normal +z, given by the caller. wo points towards the camera (where the
+ * path came from: backward tracing), wi towards the light (where it goes
+ * next); both point away from the surface.
+ *
+ * Values: evaluate gives f_s(wi -> wo) |cos theta_i| per RGB channel, in
+ * 1/sr times the cosine (f_s = f_r for reflection), without the delta
+ * (mirror, smooth-glass) components, which only sampling reaches. Radiance
+ * transported through a dielectric includes the 1/eta^2 of radiance
+ * crossing an interface (Veach 1997, thesis, sec. 5.2). A tabular BRDF
+ * (which stores pi f_r, the paper's convention) is converted to f_r at this
+ * boundary, once.
+ *
+ * Sides: Lambert, conductor, table and coat are opaque and two-sided (for
+ * wo.z < 0 the surface is seen from below and behaves the same way).
+ * Dielectric: wo.z > 0 is outside (index 1), wo.z < 0 inside (index ior).
+ * Thin glass is symmetric. Emission leaves the +z side only.
+ *
+ * Formulas and their sources: docs/rendering.md, "Materials". */
+typedef struct sunlit_material sunlit_material;
+
+typedef enum sunlit_material_type {
+    /* f = color / pi (Lambert 1760); cosine-weighted sampling. */
+    SUNLIT_MATERIAL_LAMBERT = 0,
+    /* GGX microfacet conductor (Walter et al. 2007) with height-correlated
+     * Smith masking (Heitz 2014) and visible-normal sampling (Heitz 2018);
+     * Fresnel from the complex index ior_n + i ior_k, or Schlick's from
+     * color as F0 when fresnel_schlick is set. roughness 0 = a mirror. */
+    SUNLIT_MATERIAL_CONDUCTOR = 1,
+    /* Dielectric interface of index ior, reflection and transmission:
+     * roughness 0 = smooth (Fresnel-weighted delta mirror and refraction),
+     * else rough (Walter et al. 2007, eq. 20, 21); color tints the
+     * transmitted light. */
+    SUNLIT_MATERIAL_DIELECTRIC = 2,
+    /* A thin sheet of glass of index ior: both interfaces and the internal
+     * bounces summed, R = 2F / (1 + F), T = 1 - R (times color), straight
+     * through without offset (windows). */
+    SUNLIT_MATERIAL_THIN_GLASS = 3,
+    /* A dielectric coat of index ior and GGX roughness (0 = smooth) over
+     * the opaque material `base`, which it attenuates by
+     * (1 - E_c(wo)) (1 - E_c(wi)) color, E_c the coat's directional albedo
+     * (albedo scaling, Kulla & Conty 2017): energy-conserving. */
+    SUNLIT_MATERIAL_COAT = 4,
+    /* (1 - mix_weight) base + mix_weight second. */
+    SUNLIT_MATERIAL_MIX = 5,
+    /* Black: emits emission_rgb and scatters nothing (lamps). */
+    SUNLIT_MATERIAL_EMISSION = 6,
+    /* The tabular BRDF `table` (shared, read-only; it must outlive the
+     * material). Sampled through reciprocity (the table draws the outgoing
+     * direction for a given incident one) when its
+     * sunlit_brdf_reciprocity_error is below
+     * SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE, else by an equal mixture of
+     * cosine-weighted sampling and that swapped sampler (one-sample MIS,
+     * balance heuristic). */
+    SUNLIT_MATERIAL_TABLE = 7
+} sunlit_material_type;
+
+#define SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE 0.05
+
+typedef struct sunlit_material_params {
+    size_t size; /* set by sunlit_material_params_init */
+    sunlit_material_type type;
+    /* LAMBERT: albedo; CONDUCTOR with fresnel_schlick: F0; DIELECTRIC,
+     * THIN_GLASS: transmission tint; COAT: tint of the base. [0, 1]. */
+    double color_rgb[3];
+    double roughness;    /* GGX alpha: 0 (smooth) or [0.001, 1] */
+    double ior;          /* DIELECTRIC, THIN_GLASS, COAT: (1, 4] */
+    double ior_n[3];     /* CONDUCTOR: complex index, real part, [0, 100] */
+    double ior_k[3];     /* CONDUCTOR: imaginary part (extinction), [0, 100] */
+    int fresnel_schlick; /* CONDUCTOR: 1 Schlick from color_rgb, 0 complex */
+    /* COAT: the base (opaque); MIX: the first. Copied at create: the
+     * caller may destroy them afterwards. */
+    const sunlit_material *base;
+    const sunlit_material *second; /* MIX */
+    double mix_weight;             /* MIX: weight of second, [0, 1] */
+    const sunlit_brdf *table;      /* TABLE: prepared; not copied */
+    double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
+} sunlit_material_params;
+
+/* Defaults: LAMBERT, color 0.8 grey, roughness 0.2, ior 1.5, the complex
+ * index of aluminium (SUNLIT_METAL_ALUMINIUM), complex Fresnel, no
+ * children, mix_weight 0.5, no table, no emission. */
+SUNLIT_API void sunlit_material_params_init(sunlit_material_params *params);
+
+/* Complex indices of refraction (R, G, B) for conductor presets; n then k.
+ * Sources: Rakic 1995 (aluminium) and Johnson & Christy 1972 (gold, silver,
+ * copper) at about 650, 550, 450 nm as tabulated by refractiveindex.info;
+ * chromium from Palik's handbook (1985) spectral data reduced to RGB (as in
+ * the Tungsten renderer's table); all rounded to 2 decimals. */
+typedef enum sunlit_metal {
+    SUNLIT_METAL_ALUMINIUM = 0,
+    SUNLIT_METAL_CHROMIUM = 1,
+    SUNLIT_METAL_GOLD = 2,
+    SUNLIT_METAL_SILVER = 3,
+    SUNLIT_METAL_COPPER = 4
+} sunlit_metal;
+/* Fill n[3], k[3] for a preset; SUNLIT_ERROR_INVALID_ARGUMENT for an
+ * unknown one or NULL. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_metal_ior(sunlit_metal metal, double n[3], double k[3]);
+
+/* A new material (caller destroys). Validates every field it uses, with a
+ * message naming it; children are deep-copied (at most 8 levels). */
+SUNLIT_API sunlit_status sunlit_material_create(const sunlit_material_params *params,
+                                                sunlit_material **out);
+SUNLIT_API void sunlit_material_destroy(sunlit_material *material);
+
+/* Flags of a sample. */
+typedef enum sunlit_material_flags {
+    SUNLIT_MATERIAL_REFLECTION = 1,
+    SUNLIT_MATERIAL_TRANSMISSION = 2,
+    SUNLIT_MATERIAL_DELTA = 4 /* a mirror or smooth-glass lobe: pdf_w is a probability */
+} sunlit_material_flags;
+
+typedef struct sunlit_material_sample {
+    size_t size;       /* set by sunlit_material_sample_init */
+    double wi[3];      /* unit, towards the light */
+    double weight[3];  /* f |cos theta_i| / pdf_w: multiply the throughput by it */
+    /* Per steradian; for a delta lobe its discrete probability. 0 with
+     * flags 0 when no direction was produced (absorbed, or a microfacet
+     * sample below the horizon). */
+    double pdf_w;
+    unsigned flags;    /* sunlit_material_flags */
+} sunlit_material_sample;
+
+SUNLIT_API void sunlit_material_sample_init(sunlit_material_sample *sample);
+
+/* f_s(wi -> wo) |cos theta_i| (RGB, 1/sr), delta components excluded.
+ * Fails on NULL, non-finite or non-unit (|1 - |w|| > 1e-3) directions.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_material_evaluate(const sunlit_material *material,
+                                                  const double wo[3], const double wi[3],
+                                                  double value_rgb[3]);
+/* The density (per steradian) with which sunlit_material_sample draws wi
+ * for wo, delta lobes excluded. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_material_pdf(const sunlit_material *material,
+                                             const double wo[3], const double wi[3],
+                                             double *pdf_w);
+/* Draw wi for wo from (u1, u2, u3) in [0, 1) (u3 chooses the lobe).
+ * out->size must be set (sunlit_material_sample_init). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_material_sample_direction(const sunlit_material *material,
+                                                          const double wo[3], double u1,
+                                                          double u2, double u3,
+                                                          sunlit_material_sample *out);
+/* Emitted radiance towards wo (RGB, the units of emission_rgb). */
+SUNLIT_API sunlit_status sunlit_material_emission(const sunlit_material *material,
+                                                  const double wo[3], double rgb[3]);
+
+/* The nodes per axis sunlit_brdf_bake uses for a model when given 0, 0, 0:
+ * chosen per model so that the baked albedo stays within 1% of the
+ * analytic model at sigma = 0..80 degrees with the default parameters
+ * (docs/brdf.md, "Resolution study"). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_brdf_bake_default_nodes(sunlit_brdf_model model, int *n_sigma,
+                                                        int *n_theta, int *n_phi);
 
 /* ---- sun position, civil time and places (module solar) ------------------ */
 

@@ -108,6 +108,25 @@ static inline double sunlit__brdf_cos_out(double cos_s, double sin_s, double the
     return cos(theta) * cos_s + sin(theta) * sin_s * cos(phi);
 }
 
+/* The one conversion from what a table holds, pi * f_r (the paper's
+ * convention: L = (1/pi) Int BRDF cos I dw, so a white Lambertian surface
+ * stores 1), to the f_r (1/sr) that a renderer multiplies by
+ * L_i cos dw. Everything at the tracer's boundary goes through it. */
+static inline double sunlit__brdf_table_to_fr(double pi_fr)
+{
+    return pi_fr * (1.0 / SUNLIT__PI);
+}
+
+/* The sampler and its pdf without validation (the tracer's fast path):
+ * brdf prepared (sunlit__brdf_sampler_ready), wi unit with wi.z > 0. Draws
+ * wo for a given wi, the table's own direction; backward tracing uses it
+ * through reciprocity (material.c). */
+void sunlit__brdf_sample_unchecked(const sunlit_brdf *brdf, const double wi[3], double u1,
+                                   double u2, double wo[3], double *pdf_w);
+double sunlit__brdf_pdf_unchecked(const sunlit_brdf *brdf, const double wi[3],
+                                  const double wo[3]);
+int sunlit__brdf_sampler_ready(const sunlit_brdf *brdf);
+
 /* A function of the table coordinates (radians) giving pi f_r. */
 typedef void (*sunlit__angles_function)(const void *context, double sigma, double theta,
                                         double phi, double rgb[3]);

@@ -277,6 +277,30 @@ sunlit_status sunlit_brdf_model_albedo(const sunlit_brdf_model_params *params, d
     return SUNLIT_OK;
 }
 
+/* Per-model default nodes (sigma, theta, phi): the smallest grids of the
+ * resolution study (docs/brdf.md, bench/bench_brdf.c) whose baked albedo
+ * stays within 1% of the model's at sigma = 0..80 degrees with the default
+ * parameters (car paint: both the metallic default and the pearlescent
+ * variant). The sampling tables dominate the memory (docs/brdf.md). */
+sunlit_status sunlit_brdf_bake_default_nodes(sunlit_brdf_model model, int *n_sigma,
+                                             int *n_theta, int *n_phi)
+{
+    static const int nodes[4][3] = {
+        {16, 16, 16},  /* Lambert: exact at any size (3e-5, the quadrature's own) */
+        {48, 48, 24},  /* GGX conductor, gold alpha 0.2: 0.79% */
+        {56, 64, 32},  /* GGX dielectric, alpha 0.2: 0.81% */
+        {48, 160, 32}, /* car paint, coat alpha 0.03: 0.60% metallic, 0.96% pearlescent */
+    };
+    if (!n_sigma || !n_theta || !n_phi || (int)model < 0 || (int)model > 3)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_brdf_bake_default_nodes: unknown model %d or NULL output",
+                            (int)model);
+    *n_sigma = nodes[model][0];
+    *n_theta = nodes[model][1];
+    *n_phi = nodes[model][2];
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sigma, int n_theta,
                                int n_phi, sunlit_brdf **out)
 {
@@ -286,6 +310,8 @@ sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sig
         return status;
     if (!out)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_brdf_bake: NULL output");
+    if (n_sigma == 0 && n_theta == 0 && n_phi == 0)
+        sunlit_brdf_bake_default_nodes(params->model, &n_sigma, &n_theta, &n_phi);
     if (n_sigma < 2 || n_theta < 2 || n_phi < 2 || n_sigma > 1024 || n_theta > 1024 ||
         n_phi > 1024)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,

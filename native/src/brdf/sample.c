@@ -238,21 +238,11 @@ static sunlit_status check_ready(const sunlit_brdf *b, const char *fn)
     return SUNLIT_OK;
 }
 
-sunlit_status sunlit_brdf_sample(const sunlit_brdf *brdf, const double wi[3], double u1,
-                                 double u2, double wo[3], double *pdf_w, double rgb[3])
+/* The sampler without validation (the material module's fast path): b
+ * prepared, wi unit with wi.z > 0. */
+void sunlit__brdf_sample_unchecked(const sunlit_brdf *brdf, const double wi[3], double u1,
+                                   double u2, double wo[3], double *pdf_w)
 {
-    sunlit_status status = check_ready(brdf, "sunlit_brdf_sample");
-    if (status != SUNLIT_OK)
-        return status;
-    if (!wi || !wo || !pdf_w || !rgb)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_brdf_sample: NULL argument");
-    if (!(wi[2] > 0.0)) {
-        wo[0] = wo[1] = 0.0;
-        wo[2] = 1.0;
-        *pdf_w = 0.0;
-        rgb[0] = rgb[1] = rgb[2] = 0.0;
-        return SUNLIT_OK;
-    }
     double sigma = atan2(hypot(wi[0], wi[1]), wi[2]);
     double psi = (wi[0] == 0.0 && wi[1] == 0.0) ? 0.0 : atan2(wi[1], wi[0]);
     int k0, k1;
@@ -280,6 +270,43 @@ sunlit_status sunlit_brdf_sample(const sunlit_brdf *brdf, const double wi[3], do
     double wi_unit[3];
     sunlit__brdf_from_angles(sigma, psi, theta, phi, wi_unit, wo);
     *pdf_w = mixture_pdf(brdf, k0, k1, t, row, column);
+}
+
+double sunlit__brdf_pdf_unchecked(const sunlit_brdf *brdf, const double wi[3],
+                                  const double wo[3])
+{
+    double sigma, theta, phi;
+    sunlit__brdf_to_angles(wi, wo, &sigma, &theta, &phi);
+    int k0, k1;
+    double t;
+    sigma_mix(brdf, sigma, &k0, &k1, &t);
+    const sunlit__brdf_sampler *s = &brdf->sampler;
+    int row = find_cell(s->theta_edges, s->theta_cells, theta);
+    int column = find_cell(s->phi_edges, s->phi_cells, phi);
+    return mixture_pdf(brdf, k0, k1, t, row, column);
+}
+
+int sunlit__brdf_sampler_ready(const sunlit_brdf *brdf)
+{
+    return brdf && brdf->sampler_ready && brdf->sampler.slice;
+}
+
+sunlit_status sunlit_brdf_sample(const sunlit_brdf *brdf, const double wi[3], double u1,
+                                 double u2, double wo[3], double *pdf_w, double rgb[3])
+{
+    sunlit_status status = check_ready(brdf, "sunlit_brdf_sample");
+    if (status != SUNLIT_OK)
+        return status;
+    if (!wi || !wo || !pdf_w || !rgb)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_brdf_sample: NULL argument");
+    if (!(wi[2] > 0.0)) {
+        wo[0] = wo[1] = 0.0;
+        wo[2] = 1.0;
+        *pdf_w = 0.0;
+        rgb[0] = rgb[1] = rgb[2] = 0.0;
+        return SUNLIT_OK;
+    }
+    sunlit__brdf_sample_unchecked(brdf, wi, u1, u2, wo, pdf_w);
     sunlit_brdf_evaluate(brdf, wi, wo, rgb);
     return SUNLIT_OK;
 }
@@ -296,14 +323,6 @@ sunlit_status sunlit_brdf_pdf(const sunlit_brdf *brdf, const double wi[3], const
         *pdf_w = 0.0;
         return SUNLIT_OK;
     }
-    double sigma, theta, phi;
-    sunlit__brdf_to_angles(wi, wo, &sigma, &theta, &phi);
-    int k0, k1;
-    double t;
-    sigma_mix(brdf, sigma, &k0, &k1, &t);
-    const sunlit__brdf_sampler *s = &brdf->sampler;
-    int row = find_cell(s->theta_edges, s->theta_cells, theta);
-    int column = find_cell(s->phi_edges, s->phi_cells, phi);
-    *pdf_w = mixture_pdf(brdf, k0, k1, t, row, column);
+    *pdf_w = sunlit__brdf_pdf_unchecked(brdf, wi, wo);
     return SUNLIT_OK;
 }

@@ -1,0 +1,348 @@
+/*
+ * api.c — the public side of the materials: parameters checked once at
+ * create, directions checked per call, then the float fast path of
+ * material.c.
+ */
+#include "material.h"
+#include "../brdf/brdf.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_DEPTH 8
+
+struct sunlit_material {
+    sunlit__material node;
+    sunlit_material *child[2];
+    int depth;
+};
+
+void sunlit_material_params_init(sunlit_material_params *params)
+{
+    if (!params)
+        return;
+    memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
+    params->type = SUNLIT_MATERIAL_LAMBERT;
+    for (int c = 0; c < 3; ++c)
+        params->color_rgb[c] = 0.8;
+    params->roughness = 0.2;
+    params->ior = 1.5;
+    sunlit_metal_ior(SUNLIT_METAL_ALUMINIUM, params->ior_n, params->ior_k);
+    params->mix_weight = 0.5;
+}
+
+void sunlit_material_sample_init(sunlit_material_sample *sample)
+{
+    if (!sample)
+        return;
+    memset(sample, 0, sizeof *sample);
+    sample->size = sizeof *sample;
+}
+
+sunlit_status sunlit_metal_ior(sunlit_metal metal, double n[3], double k[3])
+{
+    /* R, G, B. Aluminium, gold, silver, copper at about 650, 550, 450 nm:
+     * Rakic 1995 (Applied Optics 34(22), aluminium) and Johnson & Christy
+     * 1972 (Phys. Rev. B 6(12)) as tabulated by refractiveindex.info,
+     * rounded: the brdf CLI's presets (native/cli/cmd_brdf.c). Chromium:
+     * Palik's "Handbook of Optical Constants of Solids" (1985) spectral
+     * data as distributed with Mitsuba 0.5 (data/ior/Cr.eta.spd, Cr.k.spd)
+     * reduced to linear Rec.709 R, G, B by Tungsten
+     * (src/core/bsdfs/ComplexIorData.hpp), rounded. */
+    static const double table[5][6] = {
+        {1.50, 0.96, 0.62, 7.60, 6.70, 5.50}, /* aluminium */
+        {4.37, 2.92, 1.65, 5.21, 4.23, 3.75}, /* chromium */
+        {0.18, 0.42, 1.37, 3.42, 2.35, 1.77}, /* gold */
+        {0.15, 0.12, 0.14, 4.20, 3.30, 2.50}, /* silver */
+        {0.27, 1.00, 1.20, 3.60, 2.60, 2.40}, /* copper */
+    };
+    if (!n || !k || (int)metal < 0 || (int)metal > 4)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_metal_ior: unknown metal %d or NULL output", (int)metal);
+    for (int c = 0; c < 3; ++c) {
+        n[c] = table[metal][c];
+        k[c] = table[metal][3 + c];
+    }
+    return SUNLIT_OK;
+}
+
+static void destroy_tree(sunlit_material *m)
+{
+    if (!m)
+        return;
+    destroy_tree(m->child[0]);
+    destroy_tree(m->child[1]);
+    free(m);
+}
+
+void sunlit_material_destroy(sunlit_material *material)
+{
+    destroy_tree(material);
+}
+
+static sunlit_material *clone(const sunlit_material *m)
+{
+    sunlit_material *c = sunlit__calloc_array(1, sizeof *c, "material");
+    if (!c)
+        return NULL;
+    *c = *m;
+    c->child[0] = c->child[1] = NULL;
+    for (int k = 0; k < 2; ++k)
+        if (m->child[k]) {
+            c->child[k] = clone(m->child[k]);
+            if (!c->child[k]) {
+                destroy_tree(c);
+                return NULL;
+            }
+        }
+    c->node.base = c->child[0] ? &c->child[0]->node : NULL;
+    c->node.second = c->child[1] ? &c->child[1]->node : NULL;
+    return c;
+}
+
+static int in_range(double x, double lo, double hi)
+{
+    return x >= lo && x <= hi; /* false for NaN */
+}
+
+#define FN "sunlit_material_create"
+
+static sunlit_status check_unit_rgb(const double rgb[3], const char *name)
+{
+    for (int c = 0; c < 3; ++c)
+        if (!in_range(rgb[c], 0.0, 1.0))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": %s[%d] = %g, expected [0, 1]", name, c, rgb[c]);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_material_create(const sunlit_material_params *params,
+                                     sunlit_material **out)
+{
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": NULL output");
+    *out = NULL;
+    sunlit_material_params p;
+    sunlit_material_params_init(&p);
+    sunlit_status status = sunlit__struct_in(&p, sizeof p, params, sizeof p,
+                                             "sunlit_material_params", FN);
+    if (status != SUNLIT_OK)
+        return status;
+    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_TABLE)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": unknown type %d", (int)p.type);
+    for (int c = 0; c < 3; ++c)
+        if (!in_range(p.emission_rgb[c], 0.0, 1e30))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": emission_rgb[%d] = %g, expected finite and >= 0", c,
+                                p.emission_rgb[c]);
+    int rough = p.type == SUNLIT_MATERIAL_CONDUCTOR || p.type == SUNLIT_MATERIAL_DIELECTRIC ||
+                p.type == SUNLIT_MATERIAL_COAT;
+    if (rough && !(p.roughness == 0.0 || in_range(p.roughness, 1e-3, 1.0)))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": roughness (GGX alpha) = %g, expected 0 (smooth) or "
+                            "[0.001, 1]",
+                            p.roughness);
+    int glass = p.type == SUNLIT_MATERIAL_DIELECTRIC || p.type == SUNLIT_MATERIAL_THIN_GLASS ||
+                p.type == SUNLIT_MATERIAL_COAT;
+    if (glass && !(p.ior > 1.0 && p.ior <= 4.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": ior = %g, expected (1, 4]",
+                            p.ior);
+    if (p.type != SUNLIT_MATERIAL_EMISSION && p.type != SUNLIT_MATERIAL_MIX &&
+        p.type != SUNLIT_MATERIAL_TABLE &&
+        (status = check_unit_rgb(p.color_rgb, "color_rgb")) != SUNLIT_OK)
+        return status;
+    if (p.type == SUNLIT_MATERIAL_CONDUCTOR && !p.fresnel_schlick)
+        for (int c = 0; c < 3; ++c)
+            if (!in_range(p.ior_n[c], 0.0, 100.0) || !in_range(p.ior_k[c], 0.0, 100.0))
+                return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                    FN ": ior_n, ior_k [%d] = %g, %g, expected [0, 100]", c,
+                                    p.ior_n[c], p.ior_k[c]);
+    if (p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_MIX) {
+        if (!p.base || (p.type == SUNLIT_MATERIAL_MIX && !p.second))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": %s needs %s", p.type == SUNLIT_MATERIAL_COAT ? "a coat"
+                                                                                   : "a mix",
+                                p.type == SUNLIT_MATERIAL_COAT ? "a base" : "base and second");
+        if (p.type == SUNLIT_MATERIAL_COAT && !p.base->node.opaque)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": a coat's base must be opaque (Lambert, conductor, table, "
+                                "coat, or a mix of those), not a transmitting material");
+        if (p.type == SUNLIT_MATERIAL_MIX && !in_range(p.mix_weight, 0.0, 1.0))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": mix_weight = %g, expected [0, 1]", p.mix_weight);
+        int depth = p.base->depth;
+        if (p.second && p.second->depth > depth)
+            depth = p.second->depth;
+        if (depth + 1 > MAX_DEPTH)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": materials nest at most %d levels", MAX_DEPTH);
+    }
+    if (p.type == SUNLIT_MATERIAL_TABLE) {
+        if (!p.table)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": a table needs `table`");
+        if (!sunlit__brdf_sampler_ready(p.table))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": the table's sampling tables are stale; call "
+                                "sunlit_brdf_prepare first");
+    }
+
+    sunlit_material *m = sunlit__calloc_array(1, sizeof *m, "material");
+    if (!m)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    sunlit__material *n = &m->node;
+    n->kind = (sunlit__material_kind)p.type;
+    for (int c = 0; c < 3; ++c) {
+        n->rgb[c] = (float)p.color_rgb[c];
+        n->n[c] = (float)p.ior_n[c];
+        n->k[c] = (float)p.ior_k[c];
+        n->emission[c] = (float)p.emission_rgb[c];
+    }
+    n->alpha = rough ? (float)p.roughness : 0.0f;
+    n->eta = (float)p.ior;
+    n->schlick = p.fresnel_schlick ? 1 : 0;
+    n->weight = (float)p.mix_weight;
+    m->depth = 1;
+    if (p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_MIX) {
+        m->child[0] = clone(p.base);
+        if (p.type == SUNLIT_MATERIAL_MIX)
+            m->child[1] = clone(p.second);
+        if (!m->child[0] || (p.type == SUNLIT_MATERIAL_MIX && !m->child[1])) {
+            destroy_tree(m);
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        }
+        n->base = &m->child[0]->node;
+        n->second = m->child[1] ? &m->child[1]->node : NULL;
+        m->depth = 1 + (m->child[1] && m->child[1]->depth > m->child[0]->depth
+                            ? m->child[1]->depth
+                            : m->child[0]->depth);
+    }
+    switch (p.type) {
+    case SUNLIT_MATERIAL_LAMBERT:
+    case SUNLIT_MATERIAL_CONDUCTOR:
+    case SUNLIT_MATERIAL_TABLE:
+    case SUNLIT_MATERIAL_COAT:
+    case SUNLIT_MATERIAL_EMISSION:
+        n->opaque = 1;
+        break;
+    case SUNLIT_MATERIAL_MIX:
+        n->opaque = n->base->opaque && n->second->opaque;
+        break;
+    default:
+        n->opaque = 0;
+    }
+    if (p.type == SUNLIT_MATERIAL_TABLE) {
+        double error = 1.0;
+        status = sunlit_brdf_reciprocity_error(p.table, &error);
+        if (status != SUNLIT_OK) {
+            destroy_tree(m);
+            return status;
+        }
+        n->table = p.table;
+        n->table_swap = error < SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE;
+    }
+    if (p.type == SUNLIT_MATERIAL_COAT)
+        sunlit__material_prepare_coat(n);
+    *out = m;
+    return SUNLIT_OK;
+}
+
+const sunlit__material *sunlit__material_node(const sunlit_material *material)
+{
+    return material ? &material->node : NULL;
+}
+
+static sunlit_status check_direction(const double w[3], const char *name, const char *fn,
+                                     float out[3])
+{
+    if (!w)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn, name);
+    double l = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    if (!isfinite(l) || fabs(l - 1.0) > 1e-3)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: %s = (%g, %g, %g) is not a finite unit vector", fn, name, w[0],
+                            w[1], w[2]);
+    for (int c = 0; c < 3; ++c)
+        out[c] = (float)(w[c] / l);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_material_evaluate(const sunlit_material *material, const double wo[3],
+                                       const double wi[3], double value_rgb[3])
+{
+    const char *fn = "sunlit_material_evaluate";
+    if (!material || !value_rgb)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL material or output", fn);
+    float o[3], i[3], v[3];
+    sunlit_status status;
+    if ((status = check_direction(wo, "wo", fn, o)) != SUNLIT_OK ||
+        (status = check_direction(wi, "wi", fn, i)) != SUNLIT_OK)
+        return status;
+    sunlit__material_eval(&material->node, o, i, v);
+    for (int c = 0; c < 3; ++c)
+        value_rgb[c] = v[c];
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_material_pdf(const sunlit_material *material, const double wo[3],
+                                  const double wi[3], double *pdf_w)
+{
+    const char *fn = "sunlit_material_pdf";
+    if (!material || !pdf_w)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL material or output", fn);
+    float o[3], i[3];
+    sunlit_status status;
+    if ((status = check_direction(wo, "wo", fn, o)) != SUNLIT_OK ||
+        (status = check_direction(wi, "wi", fn, i)) != SUNLIT_OK)
+        return status;
+    *pdf_w = sunlit__material_pdf(&material->node, o, i);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_material_sample_direction(const sunlit_material *material,
+                                               const double wo[3], double u1, double u2,
+                                               double u3, sunlit_material_sample *out)
+{
+    const char *fn = "sunlit_material_sample_direction";
+    if (!material)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL material", fn);
+    float o[3];
+    sunlit_status status = check_direction(wo, "wo", fn, o);
+    if (status != SUNLIT_OK)
+        return status;
+    if (!in_range(u1, 0.0, 1.0) || !in_range(u2, 0.0, 1.0) || !in_range(u3, 0.0, 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: u1, u2, u3 = %g, %g, %g, expected [0, 1)", fn, u1, u2, u3);
+    /* float rounding must not turn a u just below 1 into 1 */
+    const float below_one = 0x1.fffffep-1f;
+    sunlit__bsdf_sample s;
+    sunlit__material_sample(&material->node, o, fminf((float)u1, below_one),
+                            fminf((float)u2, below_one), fminf((float)u3, below_one), &s);
+    sunlit_material_sample local;
+    sunlit_material_sample_init(&local);
+    for (int c = 0; c < 3; ++c) {
+        local.wi[c] = s.wi[c];
+        local.weight[c] = s.weight[c];
+    }
+    local.pdf_w = s.pdf_w;
+    local.flags = s.flags;
+    return sunlit__struct_out(out, &local, sizeof local, sizeof local, "sunlit_material_sample",
+                              fn);
+}
+
+sunlit_status sunlit_material_emission(const sunlit_material *material, const double wo[3],
+                                       double rgb[3])
+{
+    const char *fn = "sunlit_material_emission";
+    if (!material || !rgb)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL material or output", fn);
+    float o[3], e[3];
+    sunlit_status status = check_direction(wo, "wo", fn, o);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__material_emission(&material->node, o, e);
+    for (int c = 0; c < 3; ++c)
+        rgb[c] = e[c];
+    return SUNLIT_OK;
+}

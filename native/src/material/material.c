@@ -1,0 +1,736 @@
+/*
+ * material.c — the BSDFs of the path tracer (conventions in material.h).
+ *
+ * Microfacets: GGX (Trowbridge-Reitz) distribution, Walter, Marschner, Li,
+ * Torrance 2007, "Microfacet models for refraction through rough surfaces"
+ * (EGSR), eq. 33:  D(h) = a^2 / (pi (h_z^2 (a^2 - 1) + 1)^2);
+ * Smith masking Lambda(w) = (-1 + sqrt(1 + a^2 tan^2 theta)) / 2 (Heitz
+ * 2014, "Understanding the masking-shadowing function in microfacet-based
+ * BRDFs", JCGT 3(2), eq. 86), G1 = 1 / (1 + Lambda), and the
+ * height-correlated G2 = 1 / (1 + Lambda(wo) + Lambda(wi)) (eq. 99) — the
+ * same functions as the baked models (brdf/models.c), so a baked table and
+ * its analytic material agree.
+ *
+ * Visible-normal sampling (Heitz 2018, "Sampling the GGX distribution of
+ * visible normals", JCGT 7(4), listing 1): h is drawn with density
+ * D_wo(h) = G1(wo) max(0, wo.h) D(h) / wo_z (eq. 3 there), so
+ *   reflection:   pdf_w(wi) = D_wo(h) / (4 wo.h),
+ *                 weight = F G2 / G1(wo);
+ *   transmission: pdf_w(wi) = D_wo(h) eta^2 |wi.h| / (eta wi.h + wo.h)^2
+ *                 (the Jacobian of Walter et al. eq. 17, indices relative
+ *                 to wo's side), weight = (1 - F) G2 / (G1(wo) eta^2)
+ *                 before the Fresnel choice.
+ * The rough dielectric's BSDF is Walter et al. eq. 20 (reflection) and
+ * eq. 21 (transmission) with incident = wi and outgoing = wo (so the
+ * radiance factor eta_o^2 / eta_i^2 is in it).
+ *
+ * Fresnel: conductors by the exact formula for a complex index n + i k
+ * (Born & Wolf, "Principles of Optics", 7th ed., 14.2; the form in
+ * brdf/models.c) or Schlick's approximation F = F0 + (1 - F0)(1 - cos)^5
+ * (Schlick 1994, "An inexpensive BRDF model for physically-based
+ * rendering", eq. 15); dielectrics by the exact unpolarised formula.
+ *
+ * Thin glass: a parallel sheet seen as one surface, both interfaces and
+ * every internal bounce summed, no refraction offset (pbrt-v3's
+ * ThinDielectricBSDF; Mitsuba's thindielectric): with F the reflectance of
+ * one interface, R = F + (1 - F)^2 F / (1 - F^2) = 2F / (1 + F) and
+ * T = 1 - R = (1 - F) / (1 + F); the tint multiplies T.
+ *
+ * Coat: a dielectric interface (smooth or GGX) over any opaque base, by
+ * albedo scaling (Kulla & Conty 2017, "Revisiting physically based shading
+ * at Imageworks", SIGGRAPH course, the layering section): the base is
+ * weighted by (1 - E_c(wo)) (1 - E_c(wi)), E_c the coat's directional
+ * albedo. Since the base's own albedo is <= 1 and 1 - E_c(wi) <= 1, the
+ * total albedo is <= E_c(wo) + (1 - E_c(wo)) = 1: energy-conserving, and
+ * reciprocal when the base is. It neglects the refraction of the base's
+ * directions and the inter-reflections under the coat (the car paint model
+ * of brdf/models.c keeps them).
+ */
+#include "material.h"
+#include "../brdf/brdf.h"
+
+#include <complex.h>
+#include <math.h>
+#include <string.h>
+
+#define PI_F 3.14159265358979323846f
+#define INV_PI_F 0.318309886183790671538f
+
+static inline float dot3(const float a[3], const float b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void normalize3(float v[3])
+{
+    float l = sqrtf(dot3(v, v));
+    if (l > 0.0f) {
+        v[0] /= l;
+        v[1] /= l;
+        v[2] /= l;
+    }
+}
+
+static inline void set3(float v[3], float x, float y, float z)
+{
+    v[0] = x;
+    v[1] = y;
+    v[2] = z;
+}
+
+static inline float clampf(float x, float lo, float hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+static void no_sample(sunlit__bsdf_sample *s)
+{
+    memset(s, 0, sizeof *s);
+    s->wi[2] = 1.0f;
+}
+
+/* ---- GGX ----------------------------------------------------------------- */
+
+static float ggx_d(float hz, float alpha)
+{
+    if (hz <= 0.0f)
+        return 0.0f;
+    float a2 = alpha * alpha;
+    float x = hz * hz * (a2 - 1.0f) + 1.0f;
+    return a2 / (PI_F * x * x);
+}
+
+static float ggx_lambda(float cos_t, float alpha)
+{
+    float c2 = cos_t * cos_t;
+    if (c2 <= 0.0f)
+        return INFINITY;
+    float tan2 = fmaxf(0.0f, 1.0f - c2) / c2;
+    return 0.5f * (-1.0f + sqrtf(1.0f + alpha * alpha * tan2));
+}
+
+static float ggx_g1(float cos_t, float alpha)
+{
+    return 1.0f / (1.0f + ggx_lambda(cos_t, alpha));
+}
+
+static float ggx_g2(float cos_o, float cos_i, float alpha)
+{
+    return 1.0f / (1.0f + ggx_lambda(cos_o, alpha) + ggx_lambda(cos_i, alpha));
+}
+
+/* Heitz 2018, listing 1, isotropic alpha; wo.z > 0. */
+static void ggx_sample_visible(const float wo[3], float alpha, float u1, float u2, float h[3])
+{
+    float v[3] = {alpha * wo[0], alpha * wo[1], wo[2]};
+    normalize3(v);
+    float lensq = v[0] * v[0] + v[1] * v[1];
+    float t1[3];
+    if (lensq > 0.0f) {
+        float inv = 1.0f / sqrtf(lensq);
+        set3(t1, -v[1] * inv, v[0] * inv, 0.0f);
+    } else {
+        set3(t1, 1.0f, 0.0f, 0.0f);
+    }
+    float t2[3] = {v[1] * t1[2] - v[2] * t1[1], v[2] * t1[0] - v[0] * t1[2],
+                   v[0] * t1[1] - v[1] * t1[0]};
+    float r = sqrtf(u1), phi = 2.0f * PI_F * u2;
+    float p1 = r * cosf(phi), p2 = r * sinf(phi);
+    float s = 0.5f * (1.0f + v[2]);
+    p2 = (1.0f - s) * sqrtf(fmaxf(0.0f, 1.0f - p1 * p1)) + s * p2;
+    float pz = sqrtf(fmaxf(0.0f, 1.0f - p1 * p1 - p2 * p2));
+    float nh[3];
+    for (int c = 0; c < 3; ++c)
+        nh[c] = p1 * t1[c] + p2 * t2[c] + pz * v[c];
+    set3(h, alpha * nh[0], alpha * nh[1], fmaxf(1e-7f, nh[2]));
+    normalize3(h);
+}
+
+/* D_wo(h): the density of visible normals (Heitz 2018, eq. 3). */
+static float ggx_visible_pdf(const float wo[3], const float h[3], float alpha)
+{
+    float c = dot3(wo, h);
+    if (c <= 0.0f || wo[2] <= 0.0f)
+        return 0.0f;
+    return ggx_g1(wo[2], alpha) * c * ggx_d(h[2], alpha) / wo[2];
+}
+
+/* ---- Fresnel -------------------------------------------------------------- */
+
+float sunlit__fresnel_dielectric(float cos_i, float eta, float *cos_t)
+{
+    cos_i = clampf(cos_i, 0.0f, 1.0f);
+    float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0f) {
+        if (cos_t)
+            *cos_t = 0.0f;
+        return 1.0f;
+    }
+    float ct = sqrtf(1.0f - sin2_t);
+    if (cos_t)
+        *cos_t = ct;
+    float rs = (cos_i - eta * ct) / (cos_i + eta * ct);
+    float rp = (eta * cos_i - ct) / (eta * cos_i + ct);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
+static float fresnel_complex(float cos_i, float n, float k)
+{
+    double complex eta = (double)n + (double)k * I;
+    double complex eta2 = eta * eta;
+    double c = sunlit__clamp(cos_i, 0.0, 1.0);
+    double complex t = csqrt(eta2 - 1.0 + c * c);
+    double complex ds = c + t, dp = eta2 * c + t;
+    if (cabs(ds) < 1e-300 || cabs(dp) < 1e-300)
+        return 1.0f;
+    double complex rs = (c - t) / ds, rp = (eta2 * c - t) / dp;
+    double f = 0.5 * (creal(rs * conj(rs)) + creal(rp * conj(rp)));
+    return (float)sunlit__clamp(f, 0.0, 1.0);
+}
+
+static void fresnel_conductor(const sunlit__material *m, float cos_i, float f[3])
+{
+    if (m->schlick) {
+        float x = 1.0f - clampf(cos_i, 0.0f, 1.0f);
+        float x5 = x * x * x * x * x;
+        for (int c = 0; c < 3; ++c)
+            f[c] = m->rgb[c] + (1.0f - m->rgb[c]) * x5;
+        return;
+    }
+    for (int c = 0; c < 3; ++c)
+        f[c] = fresnel_complex(cos_i, m->n[c], m->k[c]);
+}
+
+/* ---- leaves, in the frame where wo.z > 0 for opaque ones ------------------ */
+
+static void cosine_sample(float u1, float u2, float w[3])
+{
+    double d[3];
+    sunlit__warp_cosine_hemisphere(u1, u2, d);
+    set3(w, (float)d[0], (float)d[1], (float)d[2]);
+}
+
+static void lambert_eval(const sunlit__material *m, const float wi[3], float v[3])
+{
+    for (int c = 0; c < 3; ++c)
+        v[c] = m->rgb[c] * INV_PI_F * wi[2];
+}
+
+static void conductor_eval(const sunlit__material *m, const float wo[3], const float wi[3],
+                           float v[3])
+{
+    float h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    normalize3(h);
+    float f[3];
+    fresnel_conductor(m, dot3(wo, h), f);
+    float s = ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
+    for (int c = 0; c < 3; ++c)
+        v[c] = f[c] * s;
+}
+
+static float conductor_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    float h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    normalize3(h);
+    float c = dot3(wo, h);
+    if (c <= 0.0f)
+        return 0.0f;
+    return ggx_visible_pdf(wo, h, m->alpha) / (4.0f * c);
+}
+
+static void table_eval(const sunlit__material *m, const float wo[3], const float wi[3],
+                       float v[3])
+{
+    double i[3] = {wi[0], wi[1], wi[2]}, o[3] = {wo[0], wo[1], wo[2]}, rgb[3];
+    sunlit_brdf_evaluate(m->table, i, o, rgb);
+    for (int c = 0; c < 3; ++c)
+        v[c] = (float)(sunlit__brdf_table_to_fr(rgb[c]) * wi[2]);
+}
+
+/* The table draws its "outgoing" direction for a given "incident" one; by
+ * reciprocity we hand it wo as the incident direction and take what it
+ * draws as wi. */
+static float table_swap_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    double i[3] = {wi[0], wi[1], wi[2]}, o[3] = {wo[0], wo[1], wo[2]};
+    return (float)sunlit__brdf_pdf_unchecked(m->table, o, i);
+}
+
+static float table_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    float swap = table_swap_pdf(m, wo, wi);
+    if (m->table_swap)
+        return swap;
+    /* Fallback: one-sample MIS of the cosine lobe and the swapped sampler
+     * (balance heuristic = the mixture density). */
+    return 0.5f * (fmaxf(0.0f, wi[2]) * INV_PI_F) + 0.5f * swap;
+}
+
+/* Coat interface albedo at cos theta (>= 0). */
+static float coat_albedo(const sunlit__material *m, float mu)
+{
+    if (m->alpha <= 0.0f)
+        return sunlit__fresnel_dielectric(mu, m->eta, NULL);
+    float x = clampf(mu, 0.0f, 1.0f) * (SUNLIT__COAT_ALBEDO_POINTS - 1);
+    int k = (int)x;
+    if (k >= SUNLIT__COAT_ALBEDO_POINTS - 1)
+        return m->coat_albedo[SUNLIT__COAT_ALBEDO_POINTS - 1];
+    float t = x - (float)k;
+    return m->coat_albedo[k] + t * (m->coat_albedo[k + 1] - m->coat_albedo[k]);
+}
+
+/* The rough coat's reflection lobe, f cos (white: the coat is clear). */
+static float coat_lobe_eval(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    float h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    normalize3(h);
+    float f = sunlit__fresnel_dielectric(dot3(wo, h), m->eta, NULL);
+    return f * ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
+}
+
+void sunlit__material_prepare_coat(sunlit__material *m)
+{
+    /* E_c(mu) = Int F G2 / G1 over visible normals: a 64 x 64 stratified
+     * midpoint rule in the sampler's (u1, u2), exact for the pdf used. */
+    for (int k = 0; k < SUNLIT__COAT_ALBEDO_POINTS; ++k) {
+        float mu = (float)k / (SUNLIT__COAT_ALBEDO_POINTS - 1);
+        if (m->alpha <= 0.0f || mu <= 0.0f) {
+            m->coat_albedo[k] = sunlit__fresnel_dielectric(mu, m->eta, NULL);
+            if (m->alpha > 0.0f)
+                m->coat_albedo[k] = 1.0f; /* grazing: the coat reflects all */
+            continue;
+        }
+        mu = fmaxf(mu, 1e-4f);
+        float wo[3] = {sqrtf(fmaxf(0.0f, 1.0f - mu * mu)), 0.0f, mu};
+        double sum = 0.0;
+        const int n = 64;
+        for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) {
+                float h[3];
+                ggx_sample_visible(wo, m->alpha, (a + 0.5f) / n, (b + 0.5f) / n, h);
+                float c = dot3(wo, h);
+                float wi[3] = {2.0f * c * h[0] - wo[0], 2.0f * c * h[1] - wo[1],
+                               2.0f * c * h[2] - wo[2]};
+                if (wi[2] <= 0.0f)
+                    continue;
+                sum += sunlit__fresnel_dielectric(c, m->eta, NULL) *
+                       ggx_g2(wo[2], wi[2], m->alpha) / ggx_g1(wo[2], m->alpha);
+            }
+        m->coat_albedo[k] = (float)(sum / (n * n));
+    }
+}
+
+/* ---- dispatch ------------------------------------------------------------- */
+
+/* Opaque materials see the side of wo as the outside. */
+static int flip_for(const sunlit__material *m, const float wo[3], float o[3], const float wi[3],
+                    float i[3])
+{
+    int flip = m->opaque && wo[2] < 0.0f;
+    o[0] = wo[0];
+    o[1] = wo[1];
+    o[2] = flip ? -wo[2] : wo[2];
+    if (wi) {
+        i[0] = wi[0];
+        i[1] = wi[1];
+        i[2] = flip ? -wi[2] : wi[2];
+    }
+    return flip;
+}
+
+/* Rough dielectric helpers: everything relative to wo's side (o.z > 0),
+ * e = eta(wi's side) / eta(wo's side) for transmission. */
+static float side_eta(const sunlit__material *m, float wo_z)
+{
+    return wo_z > 0.0f ? m->eta : 1.0f / m->eta;
+}
+
+static void dielectric_eval(const sunlit__material *m, const float wo[3], const float wi[3],
+                            float v[3])
+{
+    set3(v, 0.0f, 0.0f, 0.0f);
+    if (m->alpha <= 0.0f || wo[2] == 0.0f || wi[2] == 0.0f)
+        return;
+    float e = side_eta(m, wo[2]);
+    float s = wo[2] > 0.0f ? 1.0f : -1.0f;
+    float o[3] = {wo[0], wo[1], s * wo[2]}, i[3] = {wi[0], wi[1], s * wi[2]};
+    float a = m->alpha;
+    if (i[2] > 0.0f) {
+        float h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
+        normalize3(h);
+        float f = sunlit__fresnel_dielectric(dot3(o, h), e, NULL);
+        float r = f * ggx_d(h[2], a) * ggx_g2(o[2], i[2], a) / (4.0f * o[2]);
+        set3(v, r, r, r);
+        return;
+    }
+    float h[3] = {-(o[0] + e * i[0]), -(o[1] + e * i[1]), -(o[2] + e * i[2])};
+    normalize3(h);
+    if (h[2] < 0.0f)
+        set3(h, -h[0], -h[1], -h[2]);
+    float co = dot3(o, h), ci = dot3(i, h);
+    if (!(co > 0.0f) || !(ci < 0.0f))
+        return;
+    float f = sunlit__fresnel_dielectric(co, e, NULL);
+    float denom = e * ci + co;
+    float t = fabsf(ci) * co * (1.0f - f) * ggx_d(h[2], a) * ggx_g2(o[2], -i[2], a) /
+              (o[2] * denom * denom);
+    for (int c = 0; c < 3; ++c)
+        v[c] = t * m->rgb[c];
+}
+
+static float dielectric_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    if (m->alpha <= 0.0f || wo[2] == 0.0f || wi[2] == 0.0f)
+        return 0.0f;
+    float e = side_eta(m, wo[2]);
+    float s = wo[2] > 0.0f ? 1.0f : -1.0f;
+    float o[3] = {wo[0], wo[1], s * wo[2]}, i[3] = {wi[0], wi[1], s * wi[2]};
+    float a = m->alpha;
+    if (i[2] > 0.0f) {
+        float h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
+        normalize3(h);
+        float co = dot3(o, h);
+        float f = sunlit__fresnel_dielectric(co, e, NULL);
+        return f * ggx_visible_pdf(o, h, a) / (4.0f * co);
+    }
+    float h[3] = {-(o[0] + e * i[0]), -(o[1] + e * i[1]), -(o[2] + e * i[2])};
+    normalize3(h);
+    if (h[2] < 0.0f)
+        set3(h, -h[0], -h[1], -h[2]);
+    float co = dot3(o, h), ci = dot3(i, h);
+    if (!(co > 0.0f) || !(ci < 0.0f))
+        return 0.0f;
+    float f = sunlit__fresnel_dielectric(co, e, NULL);
+    float denom = e * ci + co;
+    return (1.0f - f) * ggx_visible_pdf(o, h, a) * e * e * fabsf(ci) / (denom * denom);
+}
+
+void sunlit__material_eval(const sunlit__material *m, const float wo[3], const float wi[3],
+                           float v[3])
+{
+    set3(v, 0.0f, 0.0f, 0.0f);
+    float o[3], i[3];
+    flip_for(m, wo, o, wi, i);
+    if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
+        return;
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+        lambert_eval(m, i, v);
+        return;
+    case SUNLIT__MAT_CONDUCTOR:
+        if (m->alpha > 0.0f)
+            conductor_eval(m, o, i, v);
+        return;
+    case SUNLIT__MAT_TABLE:
+        table_eval(m, o, i, v);
+        return;
+    case SUNLIT__MAT_DIELECTRIC:
+        dielectric_eval(m, wo, wi, v);
+        return;
+    case SUNLIT__MAT_THIN_GLASS:
+    case SUNLIT__MAT_EMISSION:
+        return;
+    case SUNLIT__MAT_COAT: {
+        float b[3];
+        sunlit__material_eval(m->base, o, i, b);
+        float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, i[2]));
+        float lobe = m->alpha > 0.0f ? coat_lobe_eval(m, o, i) : 0.0f;
+        for (int c = 0; c < 3; ++c)
+            v[c] = lobe + att * m->rgb[c] * b[c];
+        return;
+    }
+    case SUNLIT__MAT_MIX: {
+        float a[3], b[3];
+        sunlit__material_eval(m->base, wo, wi, a);
+        sunlit__material_eval(m->second, wo, wi, b);
+        for (int c = 0; c < 3; ++c)
+            v[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
+        return;
+    }
+    }
+}
+
+/* Probability that the coat's sampler picks the coat lobe. */
+static float coat_choice(const sunlit__material *m, float mu)
+{
+    return clampf(coat_albedo(m, mu), 0.0f, 1.0f);
+}
+
+float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    float o[3], i[3];
+    flip_for(m, wo, o, wi, i);
+    if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
+        return 0.0f;
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+        return i[2] * INV_PI_F;
+    case SUNLIT__MAT_CONDUCTOR:
+        return m->alpha > 0.0f ? conductor_pdf(m, o, i) : 0.0f;
+    case SUNLIT__MAT_TABLE:
+        return table_pdf(m, o, i);
+    case SUNLIT__MAT_DIELECTRIC:
+        return dielectric_pdf(m, wo, wi);
+    case SUNLIT__MAT_THIN_GLASS:
+    case SUNLIT__MAT_EMISSION:
+        return 0.0f;
+    case SUNLIT__MAT_COAT: {
+        float pc = coat_choice(m, o[2]);
+        float p = (1.0f - pc) * sunlit__material_pdf(m->base, o, i);
+        if (m->alpha > 0.0f)
+            p += pc * conductor_pdf(m, o, i); /* same visible-normal lobe */
+        return p;
+    }
+    case SUNLIT__MAT_MIX:
+        return (1.0f - m->weight) * sunlit__material_pdf(m->base, wo, wi) +
+               m->weight * sunlit__material_pdf(m->second, wo, wi);
+    }
+    return 0.0f;
+}
+
+/* Finish a non-delta sample of a composite or of a leaf whose weight is
+ * value / pdf. */
+static void finish_from_eval(const sunlit__material *m, const float wo[3], unsigned flags,
+                             sunlit__bsdf_sample *s)
+{
+    sunlit__material_eval(m, wo, s->wi, s->value);
+    s->pdf_w = sunlit__material_pdf(m, wo, s->wi);
+    if (!(s->pdf_w > 0.0f) || !isfinite(s->pdf_w)) {
+        no_sample(s);
+        return;
+    }
+    for (int c = 0; c < 3; ++c)
+        s->weight[c] = s->value[c] / s->pdf_w;
+    s->flags = flags;
+}
+
+static void sample_dielectric(const sunlit__material *m, const float wo[3], float u1, float u2,
+                              float u3, sunlit__bsdf_sample *s)
+{
+    if (wo[2] == 0.0f) {
+        no_sample(s);
+        return;
+    }
+    float e = side_eta(m, wo[2]);
+    float sgn = wo[2] > 0.0f ? 1.0f : -1.0f;
+    float o[3] = {wo[0], wo[1], sgn * wo[2]};
+    float h[3] = {0.0f, 0.0f, 1.0f};
+    if (m->alpha > 0.0f)
+        ggx_sample_visible(o, m->alpha, u1, u2, h);
+    float co = dot3(o, h), ct;
+    float f = sunlit__fresnel_dielectric(co, e, &ct);
+    float i[3];
+    int reflect = u3 < f;
+    if (reflect) {
+        for (int c = 0; c < 3; ++c)
+            i[c] = 2.0f * co * h[c] - o[c];
+    } else {
+        for (int c = 0; c < 3; ++c)
+            i[c] = -o[c] / e + (co / e - ct) * h[c];
+        normalize3(i);
+    }
+    if (reflect ? !(i[2] > 0.0f) : !(i[2] < 0.0f)) {
+        no_sample(s);
+        return;
+    }
+    set3(s->wi, i[0], i[1], sgn * i[2]);
+    if (m->alpha <= 0.0f) {
+        s->flags = SUNLIT__BSDF_DELTA | (reflect ? SUNLIT__BSDF_REFLECTION
+                                                 : SUNLIT__BSDF_TRANSMISSION);
+        s->pdf_w = reflect ? f : 1.0f - f;
+        for (int c = 0; c < 3; ++c) {
+            s->weight[c] = reflect ? 1.0f : m->rgb[c] / (e * e);
+            s->value[c] = s->weight[c] * s->pdf_w;
+        }
+        return;
+    }
+    float a = m->alpha;
+    float g = reflect ? ggx_g2(o[2], i[2], a) / ggx_g1(o[2], a)
+                      : ggx_g2(o[2], -i[2], a) / (ggx_g1(o[2], a) * e * e);
+    s->flags = reflect ? SUNLIT__BSDF_REFLECTION : SUNLIT__BSDF_TRANSMISSION;
+    s->pdf_w = dielectric_pdf(m, wo, s->wi);
+    if (!(s->pdf_w > 0.0f)) {
+        no_sample(s);
+        return;
+    }
+    for (int c = 0; c < 3; ++c) {
+        s->weight[c] = g * (reflect ? 1.0f : m->rgb[c]);
+        s->value[c] = s->weight[c] * s->pdf_w;
+    }
+}
+
+void sunlit__material_sample(const sunlit__material *m, const float wo[3], float u1, float u2,
+                             float u3, sunlit__bsdf_sample *s)
+{
+    float o[3];
+    int flip = flip_for(m, wo, o, NULL, NULL);
+    if (m->opaque && !(o[2] > 0.0f)) {
+        no_sample(s);
+        return;
+    }
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+        cosine_sample(u1, u2, s->wi);
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        s->pdf_w = s->wi[2] * INV_PI_F;
+        for (int c = 0; c < 3; ++c) {
+            s->weight[c] = m->rgb[c];
+            s->value[c] = m->rgb[c] * s->pdf_w;
+        }
+        s->flags = SUNLIT__BSDF_REFLECTION;
+        break;
+    case SUNLIT__MAT_CONDUCTOR: {
+        float h[3] = {0.0f, 0.0f, 1.0f};
+        if (m->alpha > 0.0f)
+            ggx_sample_visible(o, m->alpha, u1, u2, h);
+        float c = dot3(o, h);
+        for (int k = 0; k < 3; ++k)
+            s->wi[k] = 2.0f * c * h[k] - o[k];
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        float f[3];
+        fresnel_conductor(m, c, f);
+        if (m->alpha > 0.0f) {
+            float g = ggx_g2(o[2], s->wi[2], m->alpha) / ggx_g1(o[2], m->alpha);
+            s->pdf_w = conductor_pdf(m, o, s->wi);
+            for (int k = 0; k < 3; ++k) {
+                s->weight[k] = f[k] * g;
+                s->value[k] = s->weight[k] * s->pdf_w;
+            }
+            s->flags = SUNLIT__BSDF_REFLECTION;
+        } else {
+            s->pdf_w = 1.0f;
+            for (int k = 0; k < 3; ++k)
+                s->weight[k] = s->value[k] = f[k];
+            s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
+        }
+        if (!(s->pdf_w > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        break;
+    }
+    case SUNLIT__MAT_TABLE: {
+        int cosine = !m->table_swap && u3 < 0.5f;
+        if (cosine) {
+            cosine_sample(u1, u2, s->wi);
+        } else {
+            double i[3], od[3] = {o[0], o[1], o[2]}, pdf;
+            sunlit__brdf_sample_unchecked(m->table, od, u1, u2, i, &pdf);
+            set3(s->wi, (float)i[0], (float)i[1], (float)i[2]);
+        }
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        finish_from_eval(m, o, SUNLIT__BSDF_REFLECTION, s);
+        break;
+    }
+    case SUNLIT__MAT_DIELECTRIC:
+        sample_dielectric(m, wo, u1, u2, u3, s);
+        return; /* knows its own side */
+    case SUNLIT__MAT_THIN_GLASS: {
+        float f = sunlit__fresnel_dielectric(fabsf(wo[2]), m->eta, NULL);
+        float r = 2.0f * f / (1.0f + f);
+        if (u3 < r) {
+            set3(s->wi, -wo[0], -wo[1], wo[2]);
+            s->pdf_w = r;
+            set3(s->weight, 1.0f, 1.0f, 1.0f);
+            s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
+        } else {
+            set3(s->wi, -wo[0], -wo[1], -wo[2]);
+            s->pdf_w = 1.0f - r;
+            for (int c = 0; c < 3; ++c)
+                s->weight[c] = m->rgb[c];
+            s->flags = SUNLIT__BSDF_TRANSMISSION | SUNLIT__BSDF_DELTA;
+        }
+        for (int c = 0; c < 3; ++c)
+            s->value[c] = s->weight[c] * s->pdf_w;
+        return;
+    }
+    case SUNLIT__MAT_EMISSION:
+        no_sample(s);
+        return;
+    case SUNLIT__MAT_COAT: {
+        float pc = coat_choice(m, o[2]);
+        if (u3 < pc) {
+            float h[3] = {0.0f, 0.0f, 1.0f};
+            if (m->alpha > 0.0f)
+                ggx_sample_visible(o, m->alpha, u1, u2, h);
+            float c = dot3(o, h);
+            for (int k = 0; k < 3; ++k)
+                s->wi[k] = 2.0f * c * h[k] - o[k];
+            if (!(s->wi[2] > 0.0f)) {
+                no_sample(s);
+                return;
+            }
+            if (m->alpha > 0.0f) {
+                finish_from_eval(m, o, SUNLIT__BSDF_REFLECTION, s);
+            } else {
+                /* The smooth coat's mirror: mass F, chosen with probability F. */
+                s->pdf_w = pc;
+                set3(s->value, pc, pc, pc);
+                set3(s->weight, 1.0f, 1.0f, 1.0f);
+                s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
+            }
+        } else {
+            float v = pc < 1.0f ? (u3 - pc) / (1.0f - pc) : 0.0f;
+            sunlit__bsdf_sample b;
+            sunlit__material_sample(m->base, o, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
+            if (!b.flags || !(b.wi[2] > 0.0f)) {
+                no_sample(s);
+                return;
+            }
+            memcpy(s->wi, b.wi, sizeof s->wi);
+            if (b.flags & SUNLIT__BSDF_DELTA) {
+                float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, b.wi[2]));
+                s->pdf_w = (1.0f - pc) * b.pdf_w;
+                for (int c = 0; c < 3; ++c) {
+                    s->value[c] = att * m->rgb[c] * b.value[c];
+                    s->weight[c] = s->value[c] / s->pdf_w;
+                }
+                s->flags = b.flags;
+            } else {
+                finish_from_eval(m, o, b.flags, s);
+            }
+        }
+        break;
+    }
+    case SUNLIT__MAT_MIX: {
+        float w = m->weight;
+        int second = u3 < w;
+        float v = second ? u3 / w : (u3 - w) / (1.0f - w);
+        const sunlit__material *child = second ? m->second : m->base;
+        sunlit__bsdf_sample b;
+        sunlit__material_sample(child, wo, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
+        if (!b.flags) {
+            no_sample(s);
+            return;
+        }
+        if (b.flags & SUNLIT__BSDF_DELTA) {
+            float p = second ? w : 1.0f - w;
+            *s = b;
+            s->pdf_w = p * b.pdf_w;
+            for (int c = 0; c < 3; ++c)
+                s->value[c] = p * b.value[c];
+            return;
+        }
+        memcpy(s->wi, b.wi, sizeof s->wi);
+        finish_from_eval(m, wo, b.flags, s);
+        return;
+    }
+    }
+    if (flip && s->flags)
+        s->wi[2] = -s->wi[2];
+}
+
+void sunlit__material_emission(const sunlit__material *m, const float wo[3], float rgb[3])
+{
+    for (int c = 0; c < 3; ++c)
+        rgb[c] = wo[2] > 0.0f ? m->emission[c] : 0.0f;
+}

@@ -1,0 +1,112 @@
+/*
+ * material.h — the internal side of the materials (module material): what
+ * the tracer calls per hit, in float, without validation (the public
+ * sunlit_material_* functions validate once, at create and per call).
+ *
+ * Frame: the caller gives directions in the local shading frame, normal
+ * +z, unit length. wo points towards the camera (the direction the path
+ * came from, backward tracing), wi towards the light (the direction the
+ * path continues in). Both point away from the surface point.
+ *
+ * Values: eval returns f_s(wi -> wo) * |cos theta_i| (the BSDF times the
+ * cosine of the sampled direction: what a path's throughput is multiplied
+ * by, over the pdf), per RGB channel, without the delta components;
+ * sample returns the Monte Carlo weight f |cos theta_i| / pdf_w directly.
+ * Transmission is in radiance units (the 1/eta^2 of radiance crossing an
+ * interface is inside f: Veach 1997, thesis, sec. 5.2).
+ *
+ * Sides: opaque materials (Lambert, conductor, table, coat over an opaque
+ * base) are two-sided: for wo.z < 0 both directions are mirrored through
+ * the surface and the material seen from below is the same one. Dielectrics
+ * know their side: wo.z > 0 is outside (index 1), wo.z < 0 inside (index
+ * ior). Thin glass is symmetric.
+ *
+ * Thread safety: a prepared material is read-only; every function here is
+ * safe to call from any number of threads at once.
+ */
+#ifndef SUNLIT_MATERIAL_H
+#define SUNLIT_MATERIAL_H
+
+#include "../core/core.h"
+
+#include <stddef.h>
+
+/* Sample flags, as in sunlit.h (the public enum has the same values). */
+enum {
+    SUNLIT__BSDF_REFLECTION = 1,
+    SUNLIT__BSDF_TRANSMISSION = 2,
+    SUNLIT__BSDF_DELTA = 4
+};
+
+typedef enum sunlit__material_kind {
+    SUNLIT__MAT_LAMBERT = 0,
+    SUNLIT__MAT_CONDUCTOR,
+    SUNLIT__MAT_DIELECTRIC,
+    SUNLIT__MAT_THIN_GLASS,
+    SUNLIT__MAT_COAT,
+    SUNLIT__MAT_MIX,
+    SUNLIT__MAT_EMISSION,
+    SUNLIT__MAT_TABLE
+} sunlit__material_kind;
+
+/* Points of the coat's directional albedo table E_c(cos theta). */
+#define SUNLIT__COAT_ALBEDO_POINTS 33
+
+typedef struct sunlit__material sunlit__material;
+struct sunlit__material {
+    sunlit__material_kind kind;
+    float rgb[3];      /* Lambert albedo; conductor Schlick F0; glass and coat tint */
+    float alpha;       /* GGX alpha; 0 = smooth (delta) for dielectric and coat */
+    float eta;         /* dielectric, thin glass, coat: index of refraction (> 1) */
+    float n[3], k[3];  /* conductor: complex index per channel */
+    int schlick;       /* conductor: 1 Schlick's approximation from rgb, 0 complex */
+    float emission[3]; /* emitted radiance towards the +z side */
+    float weight;      /* mix: weight of `second` */
+    const sunlit__material *base;   /* coat: the base; mix: the first */
+    const sunlit__material *second; /* mix: the second */
+    /* Table: the shared tabular BRDF; swap 1 samples by reciprocity
+     * (reciprocity error below the tolerance), 0 by the cosine + swap
+     * mixture. */
+    const sunlit_brdf *table;
+    int table_swap;
+    /* Coat: directional albedo of the coat interface alone at
+     * cos theta = k / (points - 1), for the base's attenuation 1 - E_c. */
+    float coat_albedo[SUNLIT__COAT_ALBEDO_POINTS];
+    int opaque;        /* 1: two-sided and reflecting only */
+};
+
+typedef struct sunlit__bsdf_sample {
+    float wi[3];
+    float weight[3]; /* f |cos theta_i| / pdf_w (delta: the lobe's weight) */
+    float pdf_w;     /* per steradian; for a delta lobe its discrete probability */
+    unsigned flags;  /* SUNLIT__BSDF_*; 0 = no sample (absorbed) */
+    /* f |cos theta_i| of the sample (delta: the lobe's mass), so that
+     * composites can mix samples: weight = value / pdf_w. */
+    float value[3];
+} sunlit__bsdf_sample;
+
+/* f_s |cos theta_i| (no delta components). */
+void sunlit__material_eval(const sunlit__material *m, const float wo[3], const float wi[3],
+                           float value[3]);
+/* Density per steradian with which sample draws wi (no delta components). */
+float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const float wi[3]);
+/* Draw wi from (u1, u2, u3) in [0, 1)^3; u3 picks the lobe. */
+void sunlit__material_sample(const sunlit__material *m, const float wo[3], float u1, float u2,
+                             float u3, sunlit__bsdf_sample *out);
+/* Emitted radiance towards wo. */
+void sunlit__material_emission(const sunlit__material *m, const float wo[3], float rgb[3]);
+
+/* Fresnel reflectance of a dielectric interface (exact, unpolarised; Born &
+ * Wolf, "Principles of Optics", 1.5.2): cos_i the cosine on the incident
+ * side (>= 0), eta = eta_t / eta_i. 1 beyond total internal reflection;
+ * *cos_t receives the cosine of the refracted direction (0 then). */
+float sunlit__fresnel_dielectric(float cos_i, float eta, float *cos_t);
+
+/* Fill the coat's albedo table (at create). */
+void sunlit__material_prepare_coat(sunlit__material *m);
+
+/* The prepared node of a public handle (for the tracer); NULL for NULL. */
+const sunlit__material *sunlit__material_node(const sunlit_material *material);
+
+
+#endif
