@@ -49,7 +49,10 @@ static void help(FILE *stream)
             "  --flake-roughness A     flake GGX alpha (default 0.25)\n"
             "  --flake-weight W        fraction of flakes 0..1 (default 0.4)\n"
             "  --pearlescent           pearlescent flakes (default metallic)\n"
-            "  --resolution N          nodes per axis, 2..256 (default 32)\n"
+            "  --resolution N          nodes per axis, 2..256 (default: per model, sigma x\n"
+            "                          theta x phi: lambert 16x16x16, ggx-conductor\n"
+            "                          48x48x24, ggx-dielectric 56x64x32, car-paint\n"
+            "                          48x160x32, which keep the albedo within 1%%)\n"
             "convert: MERL .binary (or DDR) to DDR, resampled at --resolution.\n"
             "plot: four polar plots (sigma 0, 30, 60, 80 degrees) of pi*f_r in the plane of\n"
             "  incidence, log radius over 4 decades below the peak (grey rings: decades);\n"
@@ -298,7 +301,8 @@ static int run_bake(int argc, char **argv)
     sunlit_brdf_model_params p;
     sunlit_brdf_model_params_init(&p);
     const char *output = NULL;
-    int json = 0, resolution = 32, have_model = 0;
+    /* 0: the model's own default grid (sunlit_brdf_bake_default_nodes). */
+    int json = 0, resolution = 0, have_model = 0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *value = i + 1 < argc ? argv[i + 1] : NULL;
@@ -382,7 +386,7 @@ static int run_bake(int argc, char **argv)
                         "--help)\n");
         return 2;
     }
-    if (resolution < 2 || resolution > 256) {
+    if (resolution != 0 && (resolution < 2 || resolution > 256)) {
         fprintf(stderr, "sunlit brdf bake: --resolution %d, expected 2..256\n", resolution);
         return 2;
     }

@@ -552,6 +552,59 @@ static void test_sampling_chi2(void)
     }
 }
 
+/* ---- default bake resolution --------------------------------------------- */
+
+/* Every built-in bake at its default grid (0, 0, 0) keeps the albedo within
+ * 1% of the analytic model at sigma = 0..80 degrees (luminance), with the
+ * default parameters; the car paint also pearlescent. */
+static void test_bake_defaults(void)
+{
+    const struct {
+        sunlit_brdf_model model;
+        int pearlescent;
+        const char *name;
+    } cases[] = {{SUNLIT_BRDF_LAMBERT, 0, "lambert"},
+                 {SUNLIT_BRDF_GGX_CONDUCTOR, 0, "ggx-conductor"},
+                 {SUNLIT_BRDF_GGX_DIELECTRIC, 0, "ggx-dielectric"},
+                 {SUNLIT_BRDF_CAR_PAINT, 0, "car-paint"},
+                 {SUNLIT_BRDF_CAR_PAINT, 1, "car-paint pearlescent"}};
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; ++k) {
+        sunlit_brdf_model_params p;
+        sunlit_brdf_model_params_init(&p);
+        p.model = cases[k].model;
+        p.pearlescent = cases[k].pearlescent;
+        int n[3];
+        CHECK_OK(sunlit_brdf_bake_default_nodes(p.model, &n[0], &n[1], &n[2]));
+        sunlit_brdf *b = NULL;
+        CHECK_OK(sunlit_brdf_bake(&p, 0, 0, 0, &b));
+        if (!b)
+            continue;
+        for (int a = 0; a < 3; ++a)
+            CHECK(sunlit_brdf_axis_size(b, (sunlit_brdf_axis)a) == n[a]);
+        double worst = 0.0;
+        for (int s = 0; s <= 8; ++s) {
+            double table[3], model[3];
+            CHECK_OK(sunlit_brdf_albedo(b, 10.0 * s, table));
+            CHECK_OK(sunlit_brdf_model_albedo(&p, 10.0 * s, model));
+            worst = fmax(worst, fabs(lum(table) / lum(model) - 1.0));
+        }
+        printf("default bake %-22s %d x %d x %d: worst albedo error %.4f\n", cases[k].name,
+               n[0], n[1], n[2], worst);
+        CHECK(worst < 0.01);
+        sunlit_brdf_destroy(b);
+    }
+    int n[3];
+    CHECK_STATUS(sunlit_brdf_bake_default_nodes((sunlit_brdf_model)7, &n[0], &n[1], &n[2]),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_brdf_bake_default_nodes(SUNLIT_BRDF_LAMBERT, NULL, &n[1], &n[2]),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    /* Zero for only some axes is still refused. */
+    sunlit_brdf_model_params p;
+    sunlit_brdf_model_params_init(&p);
+    sunlit_brdf *b = NULL;
+    CHECK_STATUS(sunlit_brdf_bake(&p, 0, 8, 8, &b), SUNLIT_ERROR_INVALID_ARGUMENT);
+}
+
 int main(void)
 {
     test_coordinates();
@@ -561,5 +614,6 @@ int main(void)
     test_ggx();
     test_car_paint();
     test_sampling_chi2();
+    test_bake_defaults();
     return check_report("test_brdf");
 }
