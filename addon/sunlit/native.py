@@ -1409,3 +1409,143 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["sun_clipped"] = bool(out.sun_clipped)
     result["warnings"] = _correction_warnings(out.warnings)
     return result
+
+
+# ---- materials (module material) ---------------------------------------------
+# Declared here rather than in _DECLARATIONS above so this section stays in one
+# place; library() declares them with the rest (it runs after import).
+
+MATERIAL_TYPES = {"lambert": 0, "conductor": 1, "dielectric": 2,
+                  "thin-glass": 3, "coat": 4, "mix": 5, "emission": 6,
+                  "table": 7}
+METALS = {"aluminium": 0, "chromium": 1, "gold": 2, "silver": 3, "copper": 4}
+MATERIAL_REFLECTION, MATERIAL_TRANSMISSION, MATERIAL_DELTA = 1, 2, 4
+
+
+class _MaterialParams(ctypes.Structure):
+    """Mirror of sunlit_material_params (size first, set by its _init)."""
+    _fields_ = [("size", ctypes.c_size_t), ("type", _c_int),
+                ("color_rgb", _c_double * 3), ("roughness", _c_double),
+                ("ior", _c_double), ("ior_n", _c_double * 3),
+                ("ior_k", _c_double * 3), ("fresnel_schlick", _c_int),
+                ("base", _c_void_p), ("second", _c_void_p),
+                ("mix_weight", _c_double), ("table", _c_void_p),
+                ("emission_rgb", _c_double * 3)]
+
+
+class _MaterialSample(ctypes.Structure):
+    """Mirror of sunlit_material_sample."""
+    _fields_ = [("size", ctypes.c_size_t), ("wi", _c_double * 3),
+                ("weight", _c_double * 3), ("pdf_w", _c_double),
+                ("flags", ctypes.c_uint)]
+
+
+_DECLARATIONS.update({
+    "sunlit_material_params_init": (None, [_c_void_p]),
+    "sunlit_material_sample_init": (None, [_c_void_p]),
+    "sunlit_metal_ior": (_c_int, [_c_int, _c_double * 3, _c_double * 3]),
+    "sunlit_material_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_material_destroy": (None, [_c_void_p]),
+    "sunlit_material_evaluate": (_c_int, [_c_void_p, _c_double * 3,
+                                          _c_double * 3, _c_double * 3]),
+    "sunlit_material_pdf": (_c_int, [_c_void_p, _c_double * 3, _c_double * 3,
+                                     _c_double_p]),
+    "sunlit_material_sample_direction": (_c_int, [_c_void_p, _c_double * 3,
+                                                  _c_double, _c_double,
+                                                  _c_double, _c_void_p]),
+    "sunlit_material_emission": (_c_int, [_c_void_p, _c_double * 3,
+                                          _c_double * 3]),
+    "sunlit_brdf_bake_default_nodes": (_c_int, [_c_int, ctypes.POINTER(_c_int),
+                                                ctypes.POINTER(_c_int),
+                                                ctypes.POINTER(_c_int)]),
+})
+
+
+def metal_ior(name):
+    """(n, k) of a conductor preset (METALS), RGB each."""
+    if name not in METALS:
+        raise ValueError("unknown metal %r (expected one of %s)"
+                         % (name, ", ".join(METALS)))
+    n, k = (_c_double * 3)(), (_c_double * 3)()
+    _check(library().sunlit_metal_ior(METALS[name], n, k))
+    return np.array(n[:]), np.array(k[:])
+
+
+def brdf_bake_default_nodes(model):
+    """(n_sigma, n_theta, n_phi) that Brdf.bake(model, 0) uses."""
+    if model not in BRDF_MODELS:
+        raise ValueError("unknown BRDF model %r" % model)
+    n = [_c_int(), _c_int(), _c_int()]
+    _check(library().sunlit_brdf_bake_default_nodes(
+        BRDF_MODELS[model], *[ctypes.byref(x) for x in n]))
+    return tuple(x.value for x in n)
+
+
+class Material(_Handle):
+    """A sunlit_material: Material("conductor", roughness=0.1, metal="chromium"),
+    Material("coat", base=other, roughness=0.05), Material("mix", base=a,
+    second=b, mix_weight=0.3), Material("table", table=brdf). Children are
+    copied by the library; a table must outlive the material (it is kept
+    referenced here). Directions: local frame, normal +z; wo towards the
+    camera, wi towards the light."""
+
+    _destroy = "sunlit_material_destroy"
+
+    def __init__(self, kind="lambert", metal=None, **fields):
+        if kind not in MATERIAL_TYPES:
+            raise ValueError("unknown material type %r (expected one of %s)"
+                             % (kind, ", ".join(MATERIAL_TYPES)))
+        params = _MaterialParams()
+        library().sunlit_material_params_init(ctypes.byref(params))
+        params.type = MATERIAL_TYPES[kind]
+        if metal is not None:
+            n, k = metal_ior(metal)
+            params.ior_n, params.ior_k = _vec3(n), _vec3(k)
+        self._table = None
+        for name, value in fields.items():
+            if name in ("base", "second", "table"):
+                setattr(params, name, value.handle if value is not None else None)
+                if name == "table":
+                    self._table = value
+                continue
+            if not hasattr(params, name) or name in ("size", "type"):
+                raise ValueError("unknown material parameter %r" % name)
+            current = getattr(params, name)
+            if isinstance(current, ctypes.Array):
+                setattr(params, name, _vec3(value))
+            elif isinstance(current, int):
+                setattr(params, name, int(value))
+            else:
+                setattr(params, name, float(value))
+        handle = _c_void_p()
+        _check(library().sunlit_material_create(ctypes.byref(params),
+                                                ctypes.byref(handle)))
+        super().__init__(handle.value)
+
+    def evaluate(self, wo, wi):
+        """f_s(wi -> wo) |cos theta_i| (RGB), delta lobes excluded."""
+        out = (_c_double * 3)()
+        _check(library().sunlit_material_evaluate(self._handle, _vec3(wo),
+                                                  _vec3(wi), out))
+        return np.array(out[:])
+
+    def pdf(self, wo, wi):
+        out = _c_double()
+        _check(library().sunlit_material_pdf(self._handle, _vec3(wo), _vec3(wi),
+                                             ctypes.byref(out)))
+        return out.value
+
+    def sample(self, wo, u1, u2, u3):
+        """A dict: wi, weight (f |cos| / pdf), pdf_w, flags."""
+        out = _MaterialSample()
+        library().sunlit_material_sample_init(ctypes.byref(out))
+        _check(library().sunlit_material_sample_direction(
+            self._handle, _vec3(wo), float(u1), float(u2), float(u3),
+            ctypes.byref(out)))
+        return {"wi": np.array(out.wi[:]), "weight": np.array(out.weight[:]),
+                "pdf_w": out.pdf_w, "flags": out.flags}
+
+    def emission(self, wo):
+        out = (_c_double * 3)()
+        _check(library().sunlit_material_emission(self._handle, _vec3(wo), out))
+        return np.array(out[:])
