@@ -1425,7 +1425,8 @@ MATERIAL_REFLECTION, MATERIAL_TRANSMISSION, MATERIAL_DELTA = 1, 2, 4
 class _MaterialParams(ctypes.Structure):
     """Mirror of sunlit_material_params (size first, set by its _init)."""
     _fields_ = [("size", ctypes.c_size_t), ("type", _c_int),
-                ("color_rgb", _c_double * 3), ("roughness", _c_double),
+                ("color_rgb", _c_double * 3), ("tint_rgb", _c_double * 3),
+                ("roughness", _c_double),
                 ("ior", _c_double), ("ior_n", _c_double * 3),
                 ("ior_k", _c_double * 3), ("fresnel_schlick", _c_int),
                 ("base", _c_void_p), ("second", _c_void_p),

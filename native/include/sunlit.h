@@ -906,16 +906,16 @@ typedef enum sunlit_material_type {
     SUNLIT_MATERIAL_CONDUCTOR = 1,
     /* Dielectric interface of index ior, reflection and transmission:
      * roughness 0 = smooth (Fresnel-weighted delta mirror and refraction),
-     * else rough (Walter et al. 2007, eq. 20, 21); color tints the
+     * else rough (Walter et al. 2007, eq. 20, 21); tint_rgb tints the
      * transmitted light. */
     SUNLIT_MATERIAL_DIELECTRIC = 2,
     /* A thin sheet of glass of index ior: both interfaces and the internal
-     * bounces summed, R = 2F / (1 + F), T = 1 - R (times color), straight
+     * bounces summed, R = 2F / (1 + F), T = 1 - R (times tint), straight
      * through without offset (windows). */
     SUNLIT_MATERIAL_THIN_GLASS = 3,
     /* A dielectric coat of index ior and GGX roughness (0 = smooth) over
      * the opaque material `base`, which it attenuates by
-     * (1 - E_c(wo)) (1 - E_c(wi)) color, E_c the coat's directional albedo
+     * (1 - E_c(wo)) (1 - E_c(wi)) tint, E_c the coat's directional albedo
      * (albedo scaling, Kulla & Conty 2017): energy-conserving. */
     SUNLIT_MATERIAL_COAT = 4,
     /* (1 - mix_weight) base + mix_weight second. */
@@ -937,9 +937,11 @@ typedef enum sunlit_material_type {
 typedef struct sunlit_material_params {
     size_t size; /* set by sunlit_material_params_init */
     sunlit_material_type type;
-    /* LAMBERT: albedo; CONDUCTOR with fresnel_schlick: F0; DIELECTRIC,
-     * THIN_GLASS: transmission tint; COAT: tint of the base. [0, 1]. */
+    /* LAMBERT: albedo; CONDUCTOR with fresnel_schlick: F0. [0, 1]. */
     double color_rgb[3];
+    /* DIELECTRIC, THIN_GLASS: transmission tint; COAT: the coat's tint of
+     * the base (absorption in the coat). [0, 1]. */
+    double tint_rgb[3];
     double roughness;    /* GGX alpha: 0 (smooth) or [0.001, 1] */
     double ior;          /* DIELECTRIC, THIN_GLASS, COAT: (1, 4] */
     double ior_n[3];     /* CONDUCTOR: complex index, real part, [0, 100] */
@@ -954,7 +956,7 @@ typedef struct sunlit_material_params {
     double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
 } sunlit_material_params;
 
-/* Defaults: LAMBERT, color 0.8 grey, roughness 0.2, ior 1.5, the complex
+/* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex
  * index of aluminium (SUNLIT_METAL_ALUMINIUM), complex Fresnel, no
  * children, mix_weight 0.5, no table, no emission. */
 SUNLIT_API void sunlit_material_params_init(sunlit_material_params *params);

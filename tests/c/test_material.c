@@ -74,8 +74,7 @@ static sunlit_material *dielectric(double alpha, double ior)
     sunlit_material_params_init(&p);
     p.type = SUNLIT_MATERIAL_DIELECTRIC;
     p.roughness = alpha;
-    p.ior = ior;
-    p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = 1.0;
+    p.ior = ior; /* tint_rgb defaults to 1: lossless */
     return make(&p);
 }
 
@@ -86,7 +85,6 @@ static sunlit_material *coat(const sunlit_material *base, double alpha)
     p.type = SUNLIT_MATERIAL_COAT;
     p.roughness = alpha;
     p.ior = 1.5;
-    p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = 1.0;
     p.base = base;
     return make(&p);
 }
@@ -389,7 +387,6 @@ static void test_furnaces(void)
     sunlit_material_params p;
     sunlit_material_params_init(&p);
     p.type = SUNLIT_MATERIAL_THIN_GLASS;
-    p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = 1.0;
     sunlit_material *window = make(&p);
     for (int k = 0; k < 3; ++k) {
         direction_at(30.0 * k + (k == 2 ? 29.0 : 0.0), 0.0, wo);
@@ -706,6 +703,11 @@ static void test_bad_input(void)
     q.color_rgb[1] = NAN;
     CHECK_STATUS(sunlit_material_create(&q, &m), SUNLIT_ERROR_INVALID_ARGUMENT);
     CHECK(strstr(sunlit_last_error(), "color_rgb[1]") != NULL);
+    q = p;
+    q.type = SUNLIT_MATERIAL_THIN_GLASS;
+    q.tint_rgb[2] = 1.5;
+    CHECK_STATUS(sunlit_material_create(&q, &m), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "tint_rgb[2]") != NULL);
     q = p;
     q.type = SUNLIT_MATERIAL_CONDUCTOR;
     q.roughness = NAN;

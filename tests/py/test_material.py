@@ -33,8 +33,7 @@ def test_lambert_value_and_sampling():
 
 
 def test_glass_chrome_and_emission():
-    with native.Material("dielectric", roughness=0.0, ior=1.5,
-                         color_rgb=(1, 1, 1)) as glass:
+    with native.Material("dielectric", roughness=0.0, ior=1.5) as glass:
         s = glass.sample(direction(0), 0.5, 0.5, 0.01)  # u3 < F = 0.04
         assert s["flags"] == native.MATERIAL_REFLECTION | native.MATERIAL_DELTA
         assert s["pdf_w"] == pytest.approx(0.04, abs=1e-6)
@@ -42,6 +41,10 @@ def test_glass_chrome_and_emission():
         assert s["flags"] == native.MATERIAL_TRANSMISSION | native.MATERIAL_DELTA
         assert s["wi"] == pytest.approx([0, 0, -1], abs=1e-6)
         assert s["weight"][1] == pytest.approx(1 / 1.5 ** 2, rel=1e-5)
+    with native.Material("thin-glass", tint_rgb=(0.5, 1, 1)) as window:
+        s = window.sample(direction(0), 0.5, 0.5, 0.9)
+        assert s["flags"] == native.MATERIAL_TRANSMISSION | native.MATERIAL_DELTA
+        assert s["weight"] == pytest.approx([0.5, 1, 1], rel=1e-6)
     n, k = native.metal_ior("chromium")
     with native.Material("conductor", roughness=0.0, metal="chromium") as chrome:
         s = chrome.sample(direction(0), 0.1, 0.2, 0.3)

@@ -25,8 +25,10 @@ void sunlit_material_params_init(sunlit_material_params *params)
     memset(params, 0, sizeof *params);
     params->size = sizeof *params;
     params->type = SUNLIT_MATERIAL_LAMBERT;
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < 3; ++c) {
         params->color_rgb[c] = 0.8;
+        params->tint_rgb[c] = 1.0;
+    }
     params->roughness = 0.2;
     params->ior = 1.5;
     sunlit_metal_ior(SUNLIT_METAL_ALUMINIUM, params->ior_n, params->ior_k);
@@ -149,9 +151,12 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     if (glass && !(p.ior > 1.0 && p.ior <= 4.0))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": ior = %g, expected (1, 4]",
                             p.ior);
-    if (p.type != SUNLIT_MATERIAL_EMISSION && p.type != SUNLIT_MATERIAL_MIX &&
-        p.type != SUNLIT_MATERIAL_TABLE &&
+    int tinted = glass; /* dielectric, thin glass and coat use the tint */
+    if ((p.type == SUNLIT_MATERIAL_LAMBERT ||
+         (p.type == SUNLIT_MATERIAL_CONDUCTOR && p.fresnel_schlick)) &&
         (status = check_unit_rgb(p.color_rgb, "color_rgb")) != SUNLIT_OK)
+        return status;
+    if (tinted && (status = check_unit_rgb(p.tint_rgb, "tint_rgb")) != SUNLIT_OK)
         return status;
     if (p.type == SUNLIT_MATERIAL_CONDUCTOR && !p.fresnel_schlick)
         for (int c = 0; c < 3; ++c)
@@ -194,7 +199,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     sunlit__material *n = &m->node;
     n->kind = (sunlit__material_kind)p.type;
     for (int c = 0; c < 3; ++c) {
-        n->rgb[c] = (float)p.color_rgb[c];
+        n->rgb[c] = (float)(tinted ? p.tint_rgb[c] : p.color_rgb[c]);
         n->n[c] = (float)p.ior_n[c];
         n->k[c] = (float)p.ior_k[c];
         n->emission[c] = (float)p.emission_rgb[c];

@@ -55,7 +55,7 @@ typedef enum sunlit__material_kind {
 typedef struct sunlit__material sunlit__material;
 struct sunlit__material {
     sunlit__material_kind kind;
-    float rgb[3];      /* Lambert albedo; conductor Schlick F0; glass and coat tint */
+    float rgb[3];      /* Lambert albedo; conductor Schlick F0; glass and coat: the tint */
     float alpha;       /* GGX alpha; 0 = smooth (delta) for dielectric and coat */
     float eta;         /* dielectric, thin glass, coat: index of refraction (> 1) */
     float n[3], k[3];  /* conductor: complex index per channel */
