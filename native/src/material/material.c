@@ -294,13 +294,11 @@ void sunlit__material_prepare_coat(sunlit__material *m)
      * midpoint rule in the sampler's (u1, u2), exact for the pdf used. */
     for (int k = 0; k < SUNLIT__COAT_ALBEDO_POINTS; ++k) {
         float mu = (float)k / (SUNLIT__COAT_ALBEDO_POINTS - 1);
-        if (m->alpha <= 0.0f || mu <= 0.0f) {
+        if (m->alpha <= 0.0f) {
             m->coat_albedo[k] = sunlit__fresnel_dielectric(mu, m->eta, NULL);
-            if (m->alpha > 0.0f)
-                m->coat_albedo[k] = 1.0f; /* grazing: the coat reflects all */
             continue;
         }
-        mu = fmaxf(mu, 1e-4f);
+        mu = fmaxf(mu, 1e-3f); /* the grazing node: its limit, just above */
         float wo[3] = {sqrtf(fmaxf(0.0f, 1.0f - mu * mu)), 0.0f, mu};
         double sum = 0.0;
         const int n = 64;
