@@ -161,6 +161,29 @@ static const sunlit__field_layout brdf_model_params_fields[] = {
     FIELD(sunlit_brdf_model_params, flake_weight),
     FIELD(sunlit_brdf_model_params, pearlescent),
 };
+static const sunlit__field_layout material_params_fields[] = {
+    FIELD(sunlit_material_params, size),
+    FIELD(sunlit_material_params, type),
+    FIELD(sunlit_material_params, color_rgb),
+    FIELD(sunlit_material_params, tint_rgb),
+    FIELD(sunlit_material_params, roughness),
+    FIELD(sunlit_material_params, ior),
+    FIELD(sunlit_material_params, ior_n),
+    FIELD(sunlit_material_params, ior_k),
+    FIELD(sunlit_material_params, fresnel_schlick),
+    FIELD(sunlit_material_params, base),
+    FIELD(sunlit_material_params, second),
+    FIELD(sunlit_material_params, mix_weight),
+    FIELD(sunlit_material_params, table),
+    FIELD(sunlit_material_params, emission_rgb),
+};
+static const sunlit__field_layout material_sample_fields[] = {
+    FIELD(sunlit_material_sample, size),
+    FIELD(sunlit_material_sample, wi),
+    FIELD(sunlit_material_sample, weight),
+    FIELD(sunlit_material_sample, pdf_w),
+    FIELD(sunlit_material_sample, flags),
+};
 static const sunlit__field_layout datetime_fields[] = {
     FIELD(sunlit_datetime, size),
     FIELD(sunlit_datetime, year),
@@ -378,6 +401,8 @@ static const sunlit__struct_layout layouts[] = {
     STRUCT(sunlit_sky_render_params, sky_render_params_fields),
     STRUCT(sunlit_sky_render_info, sky_render_info_fields),
     STRUCT(sunlit_brdf_model_params, brdf_model_params_fields),
+    STRUCT(sunlit_material_params, material_params_fields),
+    STRUCT(sunlit_material_sample, material_sample_fields),
     STRUCT(sunlit_datetime, datetime_fields),
     STRUCT(sunlit_solar_params, solar_params_fields),
     STRUCT(sunlit_sun_position, sun_position_fields),

@@ -41,5 +41,7 @@
 #define SUNLIT__MIN_SIZE_sunlit_environment_info sizeof(sunlit_environment_info)
 #define SUNLIT__MIN_SIZE_sunlit_environment_light sizeof(sunlit_environment_light)
 #define SUNLIT__MIN_SIZE_sunlit_device_params sizeof(sunlit_device_params)
+#define SUNLIT__MIN_SIZE_sunlit_material_params sizeof(sunlit_material_params)
+#define SUNLIT__MIN_SIZE_sunlit_material_sample sizeof(sunlit_material_sample)
 
 #endif
