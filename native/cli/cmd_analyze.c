@@ -117,6 +117,10 @@ int sunlit_cmd_analyze(int argc, char **argv)
             files[file_count++] = argv[i];
         }
     }
+    if (map_options_check(&options, "analyze")) {
+        free(files);
+        return 2;
+    }
     if (file_count == 0) {
         help(stderr);
         free(files);

@@ -178,6 +178,8 @@ static int parse(options *o, int argc, char **argv)
         o->input = a;
     }
     /* Ranges, checked before any file is read. */
+    if (map_options_check(&o->map, "correct"))
+        return 2;
     if ((o->rec.cie_type &&
          place_check_int("correct", "--sky-type", o->rec.cie_type, 1,
                          SUNLIT_CIE_SKY_TYPE_COUNT, "CIE standard general sky types")) ||

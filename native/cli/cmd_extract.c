@@ -62,6 +62,8 @@ int sunlit_cmd_extract(int argc, char **argv)
             input = a;
         }
     }
+    if (map_options_check(&options, "extract"))
+        return 2;
     if (!input || !residual_path || !lights_path) {
         fprintf(stderr, "sunlit extract: FILE, --residual and --lights are required\n");
         help(stderr);

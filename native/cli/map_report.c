@@ -68,6 +68,48 @@ int map_options_parse(map_options *options, int argc, char **argv, int *i)
     return 1;
 }
 
+/* The library names a detection parameter by its field; the user gave it
+ * as an option. */
+static const struct {
+    const char *field, *option;
+} option_of_field[] = {
+    {"t1_factor", "--t1-factor"},
+    {"t3_factor", "--t3-factor"},
+    {"radius_deg", "--radius-deg"},
+    {"max_sources", "--max-sources"},
+};
+
+int map_options_check(const map_options *options, const char *command)
+{
+    if (sunlit_detect_params_validate(&options->detect) == SUNLIT_OK)
+        return 0;
+    /* Each field name of the message becomes the option that set it. */
+    const char *message = sunlit_last_error();
+    char said[1024];
+    size_t n = 0;
+    while (*message && n + 1 < sizeof said) {
+        int replaced = 0;
+        for (size_t k = 0; k < sizeof option_of_field / sizeof option_of_field[0]; ++k) {
+            size_t length = strlen(option_of_field[k].field);
+            if (!strncmp(message, option_of_field[k].field, length)) {
+                int written = snprintf(said + n, sizeof said - n, "%s",
+                                       option_of_field[k].option);
+                n = written < 0 ? n : n + (size_t)written;
+                if (n >= sizeof said)
+                    n = sizeof said - 1;
+                message += length;
+                replaced = 1;
+                break;
+            }
+        }
+        if (!replaced)
+            said[n++] = *message++;
+    }
+    said[n] = '\0';
+    fprintf(stderr, "sunlit %s: %s\n", command, said);
+    return 2;
+}
+
 int map_load_and_detect(const char *command, const char *path, const map_options *options,
                         sunlit_image **map, sunlit_extraction **extraction,
                         sunlit_analysis *analysis)

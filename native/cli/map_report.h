@@ -24,6 +24,11 @@ void map_options_init(map_options *options);
  * value (reported on stderr). */
 int map_options_parse(map_options *options, int argc, char **argv, int *i);
 
+/* After parsing, before any file is read: the detection options' ranges
+ * (the library's rules, sunlit_detect_params_validate). 0, or 2 (a usage
+ * error) with "sunlit COMMAND: --t1-factor -3: must be > 0" on stderr. */
+int map_options_check(const map_options *options, const char *command);
+
 /* The options' help lines. */
 extern const char map_options_help[];
 

@@ -431,6 +431,12 @@ typedef struct sunlit_detect_params {
  * clip_tolerance 0.1. The reasons for each are in docs/detection.md. */
 SUNLIT_API void sunlit_detect_params_init(sunlit_detect_params *params);
 
+/* Check params (size field and every range) as sunlit_detect would, without
+ * a map: SUNLIT_ERROR_INVALID_ARGUMENT with a message naming the field
+ * ("t1_factor -3: must be > 0"), so that a caller can refuse bad settings
+ * before it reads any file. Thread-safe, pure. */
+SUNLIT_API sunlit_status sunlit_detect_params_validate(const sunlit_detect_params *params);
+
 /* One detected source, as a parallel light. Illuminances use the map's
  * nits_per_unit at detection time. */
 typedef struct sunlit_source {

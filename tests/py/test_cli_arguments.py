@@ -126,3 +126,23 @@ def test_place_without_a_readable_zone_keeps_standard_time(tmp_path):
     bare = _run("sunpos", "--lat", "48", "--lon", "11", "--time",
                 "2025-06-21T13:30")
     assert bare.returncode == 2
+
+
+@pytest.mark.parametrize("command", ["analyze", "extract", "correct"])
+@pytest.mark.parametrize("option, value, allowed", [
+    ("--t1-factor", "-3", "> 0"),
+    ("--t3-factor", "100", "no more than --t1-factor"),
+    ("--radius-deg", "0", "(0, 90]"),
+    ("--max-sources", "-1", "[0, 254]"),
+])
+def test_detection_options_are_checked_before_any_file(command, option, value, allowed):
+    args = {"analyze": [MISSING],
+            "extract": [MISSING, "--residual", "/nonexistent/r.exr",
+                        "--lights", "/nonexistent/l.json"],
+            "correct": [MISSING, "--compensate"]}[command]
+    run = _run(command, *args, option, value)
+    assert run.returncode == 2, run.stderr
+    first = run.stderr.strip().splitlines()[0]
+    assert option in first and allowed in first, first
+    assert "_factor" not in first and "_deg" not in first  # no field names
+    assert "never-read" not in run.stderr

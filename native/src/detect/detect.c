@@ -79,6 +79,15 @@ static sunlit_status validate_params(const sunlit_detect_params *p)
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit_detect_params_validate(const sunlit_detect_params *params)
+{
+    sunlit_detect_params p;
+    sunlit_detect_params_init(&p);
+    sunlit_status status =
+        SUNLIT__STRUCT_IN(sunlit_detect_params, &p, params, "sunlit_detect_params_validate");
+    return status == SUNLIT_OK ? validate_params(&p) : status;
+}
+
 /* ---- per-row geometry ---------------------------------------------------- */
 
 typedef struct row_geometry {
