@@ -564,7 +564,9 @@ typedef enum sunlit_warning {
     SUNLIT_WARN_NO_SOURCE = 1 << 4,         /* nothing bright enough was found */
     SUNLIT_WARN_LOW_DYNAMIC_RANGE = 1 << 5, /* below the paper's ranges */
     SUNLIT_WARN_NITS_ASSUMED = 1 << 6,      /* nits_per_unit defaulted to 1 */
-    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7, /* sun:sky ratio below 1 */
+    /* sun:sky ratio below 90% of the IES clear-sky ratio at the sun's
+     * elevation (below 1 when no source is taken as the sun) */
+    SUNLIT_WARN_SUN_UNDERESTIMATED = 1 << 7,
     /* A source's colour is far from any daylight or lamp colour (see
      * sunlit_source.colour_plausible): lamps use daylight_rgb instead. */
     SUNLIT_WARN_IMPLAUSIBLE_COLOUR = 1 << 8,
@@ -573,7 +575,13 @@ typedef enum sunlit_warning {
      * clamped to 0, and used. */
     SUNLIT_WARN_CLAMPED_CHANNELS = 1 << 9,
     SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE = 1 << 10, /* 8-bit or sRGB file, see file info */
-    SUNLIT_WARN_PARTIAL_DATA_WINDOW = 1 << 11     /* data window != display window */
+    SUNLIT_WARN_PARTIAL_DATA_WINDOW = 1 << 11,    /* data window != display window */
+    /* With a known scale (not SUNLIT_NITS_DEFAULT): a source brighter at
+     * normal incidence, or a sky giving more on a horizontal plane, than the
+     * sun outside the atmosphere at perihelion (IES 127.5 klx x 1.034): the
+     * map's nits_per_unit is wrong. */
+    SUNLIT_WARN_SUN_ABOVE_EXTRATERRESTRIAL = 1 << 12,
+    SUNLIT_WARN_SKY_ABOVE_EXTRATERRESTRIAL = 1 << 13
 } sunlit_warning;
 
 /* The paper's verdict from the floored dynamic range (section 3). The floor
@@ -583,7 +591,10 @@ typedef enum sunlit_warning {
 typedef enum sunlit_verdict {
     SUNLIT_VERDICT_LOW_RANGE = 0,     /* < 1e5: the sun or sky is clipped or missing */
     SUNLIT_VERDICT_PARTLY_CLOUDY = 1, /* >= 1e5: enough for a partly cloudy sky */
-    SUNLIT_VERDICT_VISIBLE_SUN = 2,   /* >= 1e6: enough for a visible sun */
+    /* >= 1e6: enough for a visible sun; also an unclipped sun whose peak
+     * is at least 3e7 cd/m^2 (a real solar disc, even a low one spread over
+     * the pixels of a 1K map), whatever the range */
+    SUNLIT_VERDICT_VISIBLE_SUN = 2,
     /* No absolute scale: no judgement (see implied_nits_per_unit). */
     SUNLIT_VERDICT_NEEDS_CALIBRATION = 3
 } sunlit_verdict;
@@ -599,7 +610,7 @@ typedef struct sunlit_analysis {
     double dynamic_range_floored;    /* max / min, values under 1 cd/m^2 set to 1 */
     double sources_illuminance_h;    /* lux on a horizontal plane, all sources */
     double sky_illuminance_h;        /* lux from the residual upper hemisphere */
-    double sun_sky_ratio;            /* sources / sky (0 with no source) */
+    double sun_sky_ratio;            /* sources / sky (0 with no source, +inf over a black sky) */
     int source_count;
     /* Invalid pixels: negative luminance, NaN, +-Inf (a pixel with both NaN
      * and Inf channels counts as NaN). */

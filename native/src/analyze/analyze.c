@@ -6,6 +6,7 @@
  * hemisphere, and their ratio (about 4:1 for a CIE clear sky).
  */
 #include "../detect/detect.h"
+#include "../sky/sky.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -95,6 +96,41 @@ static double implied_scale(const sunlit_extraction *ex)
     return 0.0;
 }
 
+/* The source taken as the sun (is_sun), or NULL. */
+static const sunlit_source *sun_of(const sunlit_extraction *ex)
+{
+    for (int s = 0; s < ex->source_count; ++s)
+        if (ex->sources[s].is_sun)
+            return &ex->sources[s];
+    return NULL;
+}
+
+/* The sun:sky ratio below which the sun is called underestimated: 90% of the
+ * IES clear-sky E_dh / E_kh for the sun's elevation (the compensation's
+ * target; Gillette 1984), since a physically right sun low in the sky has a
+ * ratio below 1 (0.94 at 10 deg); 1 when there is no sun above the horizon
+ * to take it from (lamps). */
+static double underestimated_below(const sunlit_extraction *ex)
+{
+    const sunlit_source *sun = sun_of(ex);
+    sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
+    if (!sun || !(sun->elevation_deg > 0.0) ||
+        sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) != SUNLIT_OK ||
+        !(daylight.e_sky_horizontal_lx > 0.0))
+        return 1.0;
+    return 0.9 * daylight.e_direct_horizontal_lx / daylight.e_sky_horizontal_lx;
+}
+
+/* A real solar disc is about 4e8 cd/m^2 at 8 deg above the horizon and
+ * 1.6e9 at noon (IES Lighting Handbook). A pixel of a 1K map (3.7e-5 sr)
+ * may hold only part of the 6.8e-5 sr disc, so the map's peak reads down to
+ * about 5e7 for a low sun (measured on CIE skies at 1K): an unclipped sun of at
+ * least 3e7 cd/m^2 is a visible sun whatever the darkest pixel, which on an
+ * open sky over bright ground keeps the paper's range (section 3) under
+ * 1e6 (a CIE clear sky with its IES sun reads 4e5 to 9e5). */
+static const double visible_sun_luminance_nits = 3e7;
+
 /* What the file itself says about the map (how it was read, see
  * sunlit_image_get_file_info): a display picture, or a data window that is
  * not the whole panorama. */
@@ -181,8 +217,10 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     if (status != SUNLIT_OK)
         return sunlit__fail(status, "sunlit_analyze: out of memory for the residual sky");
     a.sky_illuminance_h = sky_units * k;
+    /* A sun over a black sky has no finite ratio (and is not underestimated). */
     a.sun_sky_ratio = a.sky_illuminance_h > 0.0 ? a.sources_illuminance_h / a.sky_illuminance_h
-                                                : 0.0;
+                    : a.sources_illuminance_h > 0.0 ? INFINITY
+                                                    : 0.0;
 
     a.implied_nits_per_unit = implied_scale(extraction);
     /* The paper's floor of 1 cd/m^2 needs absolute units: in assumed units
@@ -190,9 +228,15 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     if (map->nits_source == SUNLIT_NITS_DEFAULT)
         a.verdict = SUNLIT_VERDICT_NEEDS_CALIBRATION;
     else
-        a.verdict = a.dynamic_range_floored >= visible_sun_range ? SUNLIT_VERDICT_VISIBLE_SUN
+    {
+        const sunlit_source *sun = sun_of(extraction);
+        int solar_disc = sun && !sun->clipped &&
+                         sun->peak_luminance * k >= visible_sun_luminance_nits;
+        a.verdict = a.dynamic_range_floored >= visible_sun_range || solar_disc
+                        ? SUNLIT_VERDICT_VISIBLE_SUN
                   : a.dynamic_range_floored >= partly_cloudy_range ? SUNLIT_VERDICT_PARTLY_CLOUDY
                                                                     : SUNLIT_VERDICT_LOW_RANGE;
+    }
     if (map->width != 2 * map->height)
         a.warnings |= SUNLIT_WARN_NOT_2_TO_1;
     if (a.negative_pixels)
@@ -213,8 +257,19 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
         a.warnings |= SUNLIT_WARN_LOW_DYNAMIC_RANGE;
     if (map->nits_source == SUNLIT_NITS_DEFAULT)
         a.warnings |= SUNLIT_WARN_NITS_ASSUMED;
-    if (extraction->source_count > 0 && a.sun_sky_ratio < 1.0)
+    if (extraction->source_count > 0 && a.sky_illuminance_h > 0.0 &&
+        a.sun_sky_ratio < underestimated_below(extraction))
         a.warnings |= SUNLIT_WARN_SUN_UNDERESTIMATED;
+    if (map->nits_source != SUNLIT_NITS_DEFAULT) {
+        /* Physical bounds hold only in absolute units. */
+        double bound = sunlit__extraterrestrial_max_lx();
+        double rescale = extraction->nits_per_unit > 0.0 ? k / extraction->nits_per_unit : 1.0;
+        for (int s = 0; s < extraction->source_count; ++s)
+            if (extraction->sources[s].illuminance_normal_lx * rescale > bound)
+                a.warnings |= SUNLIT_WARN_SUN_ABOVE_EXTRATERRESTRIAL;
+        if (a.sky_illuminance_h > bound)
+            a.warnings |= SUNLIT_WARN_SKY_ABOVE_EXTRATERRESTRIAL;
+    }
     a.warnings |= file_warnings(map);
     return SUNLIT__STRUCT_OUT(sunlit_analysis, out, &a, "sunlit_analyze");
 }
@@ -238,7 +293,9 @@ const char *sunlit_warning_text(sunlit_warning warning)
     case SUNLIT_WARN_NITS_ASSUMED:
         return "no absolute scale in the file: 1 cd/m^2 per unit was assumed";
     case SUNLIT_WARN_SUN_UNDERESTIMATED:
-        return "the sources give less light than the sky: the sun is likely underestimated";
+        return "the sources give less light than the IES clear sky would at the sun's "
+               "elevation (under 90% of its sun:sky ratio; 1 without a sun): the sun is likely "
+               "underestimated";
     case SUNLIT_WARN_IMPLAUSIBLE_COLOUR:
         return "a source's colour is not that of daylight or a lamp (a corrupted file?): its "
                "lamp uses its luminance with a D65 white";
@@ -248,6 +305,13 @@ const char *sunlit_warning_text(sunlit_warning warning)
     case SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE:
         return "an 8-bit or sRGB-encoded file: decoded to linear, but a display picture clips "
                "the sun and sky, so its range and energy are lower bounds";
+    case SUNLIT_WARN_SUN_ABOVE_EXTRATERRESTRIAL:
+        return "a source is brighter than the sun outside the atmosphere (about 132 klx at "
+               "normal incidence): the map's absolute scale (nits_per_unit) is wrong";
+    case SUNLIT_WARN_SKY_ABOVE_EXTRATERRESTRIAL:
+        return "the sky gives more light on a horizontal plane than the sun outside the "
+               "atmosphere could (about 132 klx): the map's absolute scale (nits_per_unit) is "
+               "wrong";
     case SUNLIT_WARN_PARTIAL_DATA_WINDOW:
         return "the file's data window is not its display window: the panorama was read in its "
                "display window, black where there was no data, cropped where data overhung";
@@ -269,6 +333,8 @@ const char *sunlit_warning_name(sunlit_warning warning)
     case SUNLIT_WARN_IMPLAUSIBLE_COLOUR: return "implausible_colour";
     case SUNLIT_WARN_CLAMPED_CHANNELS: return "clamped_channels";
     case SUNLIT_WARN_LOW_DYNAMIC_RANGE_FILE: return "ldr_file";
+    case SUNLIT_WARN_SUN_ABOVE_EXTRATERRESTRIAL: return "sun_above_extraterrestrial";
+    case SUNLIT_WARN_SKY_ABOVE_EXTRATERRESTRIAL: return "sky_above_extraterrestrial";
     case SUNLIT_WARN_PARTIAL_DATA_WINDOW: return "partial_data_window";
     }
     return "unknown";

@@ -122,3 +122,11 @@ void sunlit_daylight_init(sunlit_daylight *value)
     memset(value, 0, sizeof *value);
     value->size = sizeof *value;
 }
+
+double sunlit__extraterrestrial_max_lx(void)
+{
+    double largest = 0.0;
+    for (int day = 1; day <= 366; ++day)
+        largest = fmax(largest, sunlit_eccentricity_factor(day));
+    return IES_SOLAR_ILLUMINANCE_CONSTANT_LX * largest;
+}

@@ -58,4 +58,10 @@ double sunlit__integrate_adaptive(sunlit__integrand fn, void *context, double lo
 }
 #endif
 
+/* The most the sun can deliver at normal incidence on any day, lux: the IES
+ * solar illuminance constant (RP-21 1984) at perihelion, the largest
+ * Earth-Sun distance factor of the year (daylight.c). No measured sun, and
+ * no sky on a horizontal plane, can exceed it. */
+double sunlit__extraterrestrial_max_lx(void);
+
 #endif
