@@ -32,7 +32,7 @@ static int by_index(const void *a, const void *b)
  * region and the regions' fills. Never the map's total less the sources:
  * with a sun of 3e38 over a sky of 1, that difference is all rounding. */
 static sunlit_status residual_sky(const sunlit_image *map, const sunlit_extraction *ex,
-                                  double *out)
+                                  const sunlit__image_stats *stats, double *out)
 {
     int width = map->width, rows = sunlit__upper_rows(map->height);
     int64_t upper_end = (int64_t)rows * width, count = 0;
@@ -57,15 +57,21 @@ static sunlit_status residual_sky(const sunlit_image *map, const sunlit_extracti
     double sum = 0.0;
     int64_t next = 0;
     for (int row = 0; row < rows; ++row) {
-        double row_sum = 0.0;
         int64_t base = (int64_t)row * width;
-        for (int x = 0; x < width; ++x) {
-            const float *p = map->rgb + (size_t)(base + x) * 3;
-            if (next < count && changed[next].index == base + x)
-                p = changed[next++].fill;
-            double y = sunlit__valid_luminance(p);
-            if (y > 0.0)
-                row_sum += y;
+        /* A row no region touches is the map's own: its sum, in the same
+         * column order, is in the statistics. Only the rows a source
+         * crosses are summed again, with the fills in place. */
+        double row_sum = stats->rows[row].sum;
+        if (next < count && changed[next].index < base + width) {
+            row_sum = 0.0;
+            for (int x = 0; x < width; ++x) {
+                const float *p = map->rgb + (size_t)(base + x) * 3;
+                if (next < count && changed[next].index == base + x)
+                    p = changed[next++].fill;
+                double y = sunlit__valid_luminance(p);
+                if (y > 0.0)
+                    row_sum += y;
+            }
         }
         sum += row_sum * sunlit__pixel_projected_solid_angle_h(width, map->height, row);
     }
@@ -123,40 +129,27 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     a.nits_per_unit = map->nits_per_unit;
     a.nits_source = map->nits_source;
 
-    double max_y = 0.0, min_positive = INFINITY, min_valid = INFINITY;
-    size_t pixels = (size_t)map->width * map->height;
-    for (size_t i = 0; i < pixels; ++i) {
-        const float *p = map->rgb + i * 3;
-        double y = sunlit__valid_luminance(p);
-        switch (sunlit__classify_pixel(p)) {
-        case SUNLIT__PIXEL_NONFINITE:
-            if (isnan(p[0]) || isnan(p[1]) || isnan(p[2]))
-                ++a.nan_pixels;
-            else
-                ++a.inf_pixels;
-            continue;
-        case SUNLIT__PIXEL_NEGATIVE:
-            ++a.negative_pixels;
-            continue;
-        case SUNLIT__PIXEL_CLAMPED:
-            ++a.clamped_pixels;
-            break;
-        case SUNLIT__PIXEL_VALID:
-            break;
-        }
-        if (y > max_y)
-            max_y = y;
-        if (y > 0.0 && y < min_positive)
-            min_positive = y;
-        if (y < min_valid)
-            min_valid = y;
-    }
-    if (!isfinite(min_valid))
+    /* The counts and extremes of the whole map (image/stats.c): cached by
+     * the loader, or one pass over a map the caller may have changed. */
+    sunlit__image_stats local_stats;
+    const sunlit__image_stats *stats = NULL;
+    sunlit_status status = sunlit__image_stats_get(map, &local_stats, &stats);
+    if (status != SUNLIT_OK)
+        return sunlit__fail(status, "sunlit_analyze: out of memory for the map's statistics");
+    a.nan_pixels = stats->nan_pixels;
+    a.inf_pixels = stats->inf_pixels;
+    a.negative_pixels = stats->negative_pixels;
+    a.clamped_pixels = stats->clamped_pixels;
+    double max_y = stats->max_luminance, min_positive = stats->min_positive_luminance;
+    double min_valid = stats->min_valid_luminance;
+    if (!isfinite(min_valid)) {
+        sunlit__image_stats_release(&local_stats);
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "sunlit_analyze: the map (%d x %d) has no valid pixels (%lld NaN, "
                             "%lld infinite, %lld of negative luminance)",
                             map->width, map->height, (long long)a.nan_pixels,
                             (long long)a.inf_pixels, (long long)a.negative_pixels);
+    }
     double k = map->nits_per_unit;
     a.max_luminance = max_y * k;
     a.min_positive_luminance = isfinite(min_positive) ? min_positive * k : 0.0;
@@ -173,7 +166,8 @@ sunlit_status sunlit_analyze(const sunlit_image *map, const sunlit_extraction *e
     if (extraction->nits_per_unit > 0.0)
         a.sources_illuminance_h *= k / extraction->nits_per_unit;
     double sky_units = 0.0;
-    sunlit_status status = residual_sky(map, extraction, &sky_units);
+    status = residual_sky(map, extraction, stats, &sky_units);
+    sunlit__image_stats_release(&local_stats);
     if (status != SUNLIT_OK)
         return sunlit__fail(status, "sunlit_analyze: out of memory for the residual sky");
     a.sky_illuminance_h = sky_units * k;

@@ -154,31 +154,18 @@ static sunlit_status push_pixel(sunlit__region *region, int64_t index)
 }
 
 /* Segment means of luminance, weighted by solid angle, over valid pixels of
- * the upper hemisphere. A segment with no valid pixel gets mean 0. */
-static void segment_means(const sunlit_image *map, const row_geometry *g, double means[],
-                          double *hemisphere_mean)
+ * the upper hemisphere, from the map's per-row sector sums. A segment with
+ * no valid pixel gets mean 0. */
+static void segment_means(const sunlit__image_stats *stats, const row_geometry *g,
+                          double means[], double *hemisphere_mean)
 {
     double sum[SUNLIT__SEGMENTS] = {0}, weight[SUNLIT__SEGMENTS] = {0};
-    int width = map->width, rows = sunlit__upper_rows(map->height);
+    int width = stats->width, rows = stats->upper_rows;
     for (int r = 0; r < rows; ++r) {
-        const float *p = map->rgb + (size_t)r * width * 3;
-        int base = sunlit__segment_of(width, map->height, r, 0);
+        int base = sunlit__segment_of(width, stats->height, r, 0);
         for (int s = 0; s < SUNLIT__SEGMENT_SECTORS; ++s) {
-            int begin = (int)(((int64_t)s * width + SUNLIT__SEGMENT_SECTORS - 1) /
-                              SUNLIT__SEGMENT_SECTORS);
-            int end = (int)(((int64_t)(s + 1) * width + SUNLIT__SEGMENT_SECTORS - 1) /
-                            SUNLIT__SEGMENT_SECTORS);
-            double row_sum = 0.0;
-            int valid = 0;
-            for (int c = begin; c < end; ++c) {
-                double y = sunlit__valid_luminance(p + (size_t)c * 3);
-                if (y >= 0.0) {
-                    row_sum += y;
-                    ++valid;
-                }
-            }
-            sum[base + s] += row_sum * g[r].solid_angle;
-            weight[base + s] += valid * g[r].solid_angle;
+            sum[base + s] += stats->rows[r].sector_sum[s] * g[r].solid_angle;
+            weight[base + s] += (double)stats->rows[r].sector_valid[s] * g[r].solid_angle;
         }
     }
     double total = 0.0, total_weight = 0.0;
@@ -562,7 +549,6 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     }
 
     int width = map->width, height = map->height;
-    size_t pixel_count = (size_t)width * (size_t)height;
     sunlit_extraction *ex = calloc(1, sizeof *ex);
     row_geometry *g = make_rows(width, height);
     /* Rows a region can reach: the upper hemisphere and R below it (plus the
@@ -575,6 +561,8 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     labels.label = sunlit__calloc_array((size_t)labels.rows * (size_t)width, 1, "region labels");
     candidate *candidates = NULL;
     ordered *found = NULL;
+    sunlit__image_stats local_stats = {0};
+    const sunlit__image_stats *stats = NULL;
     if (!ex || !g || !labels.label) {
         status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "out of memory for detection");
         goto fail;
@@ -584,25 +572,21 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     ex->params = p;
     ex->nits_per_unit = map->nits_per_unit;
 
+    /* The whole-map figures (image/stats.c): cached by the loader, or one
+     * pass over a map whose pixels the caller may have changed. */
+    status = sunlit__image_stats_get(map, &local_stats, &stats);
+    if (status != SUNLIT_OK) {
+        status = sunlit__fail(status, "out of memory for detection");
+        goto fail;
+    }
     double hemisphere_mean;
-    segment_means(map, g, ex->segment_means, &hemisphere_mean);
+    segment_means(stats, g, ex->segment_means, &hemisphere_mean);
     double seed_floor = fmax(p.min_seed_luminance, p.hemisphere_factor * hemisphere_mean);
 
     /* The map's ceiling (largest channel value of a valid pixel, where a
      * clamp shows first) for the clipping test. */
-    double ceiling = 0.0;
-    size_t valid = 0;
-    for (size_t i = 0; i < pixel_count; ++i) {
-        const float *px = map->rgb + i * 3;
-        double y = sunlit__valid_luminance(px);
-        if (y < 0.0)
-            continue;
-        ++valid;
-        double c = fmax(px[0], fmax(px[1], px[2]));
-        if (c > ceiling)
-            ceiling = c;
-    }
-    if (valid == 0) {
+    double ceiling = stats->ceiling;
+    if (stats->valid_pixels == 0) {
         /* Nothing to detect or measure: a report of zeros would pass for a
          * black panorama. */
         status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -615,25 +599,38 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     int upper = sunlit__upper_rows(height);
     size_t candidate_count = 0, candidate_capacity = 0;
     for (int r = 0; r < upper; ++r) {
-        for (int c = 0; c < width; ++c) {
-            int64_t index = (int64_t)r * width + c;
-            double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
-            double t1 = p.t1_factor * ex->segment_means[sunlit__segment_of(width, height, r, c)];
-            if (!(y > t1 && y > seed_floor && y > 0.0))
+        for (int sector = 0; sector < SUNLIT__SECTORS; ++sector) {
+            int begin = sunlit__sector_begin(width, sector);
+            int end = sunlit__sector_begin(width, sector + 1);
+            if (begin == end)
                 continue;
-            if (candidate_count == candidate_capacity) {
-                candidate_capacity = candidate_capacity ? candidate_capacity * 2 : 256;
-                candidate *grown = realloc(candidates, candidate_capacity * sizeof *grown);
-                if (!grown) {
-                    status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
-                                          "out of memory for %zu seed pixels", candidate_count);
-                    goto fail;
+            double t1 = p.t1_factor *
+                        ex->segment_means[sunlit__segment_of(width, height, r, begin)];
+            /* A sector of a row whose brightest pixel fails the test below
+             * holds no candidate: skip it whole (nearly all of the map). */
+            double top = stats->rows[r].sector_max[sector];
+            if (!(top > t1 && top > seed_floor && top > 0.0))
+                continue;
+            for (int c = begin; c < end; ++c) {
+                int64_t index = (int64_t)r * width + c;
+                double y = sunlit__valid_luminance(map->rgb + (size_t)index * 3);
+                if (!(y > t1 && y > seed_floor && y > 0.0))
+                    continue;
+                if (candidate_count == candidate_capacity) {
+                    candidate_capacity = candidate_capacity ? candidate_capacity * 2 : 256;
+                    candidate *grown = realloc(candidates, candidate_capacity * sizeof *grown);
+                    if (!grown) {
+                        status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                                              "out of memory for %zu seed pixels",
+                                              candidate_count);
+                        goto fail;
+                    }
+                    candidates = grown;
                 }
-                candidates = grown;
+                candidates[candidate_count].luminance = y;
+                candidates[candidate_count].index = index;
+                ++candidate_count;
             }
-            candidates[candidate_count].luminance = y;
-            candidates[candidate_count].index = index;
-            ++candidate_count;
         }
     }
     if (candidate_count > 1)
@@ -706,6 +703,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     free(found);
     free(labels.label);
     free(g);
+    sunlit__image_stats_release(&local_stats);
     *out = ex;
     return SUNLIT_OK;
 
@@ -720,6 +718,7 @@ fail:
     free(candidates);
     free(labels.label);
     free(g);
+    sunlit__image_stats_release(&local_stats);
     sunlit_extraction_destroy(ex);
     return status;
 }
@@ -768,6 +767,7 @@ sunlit_status sunlit_extraction_apply(const sunlit_extraction *extraction, sunli
             memcpy(map->rgb + (size_t)region->pixels[i] * 3, region->fill + i * 3,
                    3 * sizeof(float));
     }
+    sunlit__image_stats_invalidate(map);
     return SUNLIT_OK;
 }
 

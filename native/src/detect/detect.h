@@ -10,6 +10,8 @@
 #define SUNLIT__SEGMENT_RINGS 2
 #define SUNLIT__SEGMENT_SECTORS 8
 #define SUNLIT__SEGMENTS (SUNLIT__SEGMENT_RINGS * SUNLIT__SEGMENT_SECTORS)
+/* The image's cached statistics are kept per sector of this size. */
+_Static_assert(SUNLIT__SEGMENT_SECTORS == SUNLIT__SECTORS, "segment sectors are image sectors");
 
 /* One region: the pixel indices (row * width + column) it took, and the
  * residual's value at each (3 floats a pixel). */

@@ -93,11 +93,16 @@ sunlit_status sunlit_image_horizontal_illuminance(const sunlit_image *map, doubl
     int rows = sunlit__upper_rows(map->height);
     for (int row = 0; row < rows; ++row) {
         double row_sum = 0.0;
-        const float *p = map->rgb + (size_t)row * map->width * 3;
-        for (int x = 0; x < map->width; ++x, p += 3) {
-            double y = sunlit__valid_luminance(p);
-            if (y > 0.0)
-                row_sum += y;
+        if (map->stats_valid) {
+            /* The same sum in the same order, gathered by the loader. */
+            row_sum = map->stats.rows[row].sum;
+        } else {
+            const float *p = map->rgb + (size_t)row * map->width * 3;
+            for (int x = 0; x < map->width; ++x, p += 3) {
+                double y = sunlit__valid_luminance(p);
+                if (y > 0.0)
+                    row_sum += y;
+            }
         }
         sum += row_sum * sunlit__pixel_projected_solid_angle_h(map->width, map->height, row);
     }

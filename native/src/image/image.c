@@ -41,10 +41,27 @@ sunlit_status sunlit_image_create(int width, int height, const float *rgb, sunli
     if (status != SUNLIT_OK)
         return status;
     size_t bytes = (size_t)width * (size_t)height * 3 * sizeof(float);
-    if (rgb)
-        memcpy(image->rgb, rgb, bytes);
-    else
+    if (!rgb) {
         memset(image->rgb, 0, bytes);
+        *out = image;
+        return SUNLIT_OK;
+    }
+    /* The statistics are gathered as the pixels are copied, a band of rows
+     * at a time while it is in cache (stats.c). Without memory for them the
+     * image is still made, uncached. */
+    sunlit__image_stats stats;
+    int measured = sunlit__image_stats_begin(&stats, width, height) == SUNLIT_OK;
+    const size_t row_floats = (size_t)width * 3;
+    const int band = 16;
+    for (int top = 0; top < height; top += band) {
+        int end = top + band < height ? top + band : height;
+        memcpy(image->rgb + (size_t)top * row_floats, rgb + (size_t)top * row_floats,
+               (size_t)(end - top) * row_floats * sizeof(float));
+        if (measured)
+            sunlit__image_stats_add_rows(&stats, image->rgb, top, end);
+    }
+    if (measured)
+        sunlit__image_stats_adopt(image, &stats);
     *out = image;
     return SUNLIT_OK;
 }
@@ -60,6 +77,11 @@ sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_image **out)
     image->nits_per_unit = src->nits_per_unit;
     image->nits_source = src->nits_source;
     image->file = src->file;
+    /* The pixels are the same: so are their statistics (a copy, or none
+     * without memory for it; the clone is still whole). */
+    sunlit__image_stats_invalidate(image);
+    if (sunlit__image_stats_copy(image, src) != SUNLIT_OK)
+        sunlit__image_stats_invalidate(image);
     *out = image;
     return SUNLIT_OK;
 }
@@ -69,6 +91,7 @@ void sunlit_image_destroy(sunlit_image *image)
     if (!image)
         return;
     free(image->rgb);
+    sunlit__image_stats_release(&image->stats);
     free(image);
 }
 
@@ -89,7 +112,13 @@ const float *sunlit_image_pixels(const sunlit_image *image)
 
 float *sunlit_image_pixels_mutable(sunlit_image *image)
 {
-    return image ? image->rgb : NULL;
+    if (!image)
+        return NULL;
+    /* The caller may write through this pointer at any later time, unseen:
+     * from now on every call measures the pixels afresh. */
+    image->pixels_exposed = 1;
+    sunlit__image_stats_invalidate(image);
+    return image->rgb;
 }
 
 double sunlit_image_nits_per_unit(const sunlit_image *image, sunlit_nits_source *source)

@@ -13,6 +13,37 @@
 extern "C" {
 #endif
 
+/* Columns fall into 8 sectors of 45 degrees of u (detection's segments,
+ * the paper section 2): column c is in sector c * 8 / width, rounded down. */
+#define SUNLIT__SECTORS 8
+
+/* First column of sector s (s = SUNLIT__SECTORS gives width): the least c
+ * with c * SUNLIT__SECTORS / width >= s, i.e. ceil(s * width / SECTORS). */
+static inline int sunlit__sector_begin(int width, int s)
+{
+    return (int)(((int64_t)s * width + SUNLIT__SECTORS - 1) / SUNLIT__SECTORS);
+}
+
+/* One row of the upper hemisphere, in map units; valid pixels only, their
+ * negative channels clamped (the rule below), sums in column order. */
+typedef struct sunlit__row_stats {
+    double sum;                          /* luminance of the row's valid pixels */
+    double sector_sum[SUNLIT__SECTORS];  /* the same per sector */
+    double sector_max[SUNLIT__SECTORS];  /* largest luminance, -1 with no valid pixel */
+    int64_t sector_valid[SUNLIT__SECTORS]; /* valid pixels */
+} sunlit__row_stats;
+
+/* What detection and analysis need of the whole map (stats.c). */
+typedef struct sunlit__image_stats {
+    int width, height, upper_rows;
+    int64_t nan_pixels, inf_pixels, negative_pixels, clamped_pixels, valid_pixels;
+    double max_luminance;          /* of valid pixels; 0 when none is above 0 */
+    double min_positive_luminance; /* INFINITY when no valid pixel is above 0 */
+    double min_valid_luminance;    /* INFINITY when no pixel is valid */
+    double ceiling;                /* largest channel of a valid pixel, 0 if none */
+    sunlit__row_stats *rows;       /* upper_rows (sunlit__upper_rows); owned */
+} sunlit__image_stats;
+
 struct sunlit_image {
     int width, height;
     float *rgb; /* width * height * 3, row-major, top row first; owned */
@@ -21,6 +52,13 @@ struct sunlit_image {
     /* How the file became this image (sunlit_image_get_file_info); for an
      * image not read from a file, both windows are the image itself. */
     sunlit_image_file_info file;
+    /* The pixels' statistics, trusted only while stats_valid: every writer
+     * of rgb inside the library clears it. pixels_exposed is set for good
+     * by sunlit_image_pixels_mutable, whose pointer may be written at any
+     * later time: such an image is measured afresh by every call. */
+    sunlit__image_stats stats;
+    int stats_valid;
+    int pixels_exposed;
 };
 
 /* Allocate an uninitialised image handle with pixel storage. */
@@ -103,6 +141,30 @@ static inline double sunlit__valid_luminance(const float *p)
     float clamped[3];
     return sunlit__valid_rgb(p, clamped);
 }
+
+/* ---- statistics (stats.c) ----------------------------------------------- */
+
+/* Start empty statistics of a width x height map (allocates the rows). */
+sunlit_status sunlit__image_stats_begin(sunlit__image_stats *stats, int width, int height);
+/* Add rows [first, end) of the map's pixels rgb; call in row order, each row
+ * once. */
+void sunlit__image_stats_add_rows(sunlit__image_stats *stats, const float *rgb, int first,
+                                  int end);
+/* One pass over the whole image into *out (the caller releases it). */
+sunlit_status sunlit__image_stats_compute(const sunlit_image *image, sunlit__image_stats *out);
+/* The image's statistics: its cache when valid, otherwise computed into
+ * *local and not stored (const callers may run side by side). *out points
+ * at one of the two; release *local afterwards either way. */
+sunlit_status sunlit__image_stats_get(const sunlit_image *image, sunlit__image_stats *local,
+                                      const sunlit__image_stats **out);
+void sunlit__image_stats_release(sunlit__image_stats *stats);
+/* Store *stats (taken over, left empty) as the image's cache; the image's
+ * owner only. */
+void sunlit__image_stats_adopt(sunlit_image *image, sunlit__image_stats *stats);
+/* The pixels changed: forget the cache. */
+void sunlit__image_stats_invalidate(sunlit_image *image);
+/* dst (a copy of src's pixels) takes a copy of src's cache, if valid. */
+sunlit_status sunlit__image_stats_copy(sunlit_image *dst, const sunlit_image *src);
 
 #ifdef __cplusplus
 }

@@ -120,9 +120,13 @@ int strip_rows(const ImageSpec &spec)
     return int(rows);
 }
 
-/* The data window, which is the display window, read into the image. */
+/* The data window, which is the display window, read into the image. Each
+ * strip is finished (grey replicated, decoded to linear) and measured for
+ * the image's statistics while it is still in cache; `stats` may be NULL
+ * (no memory for them: the image is then measured by each call). */
 sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSpec &spec,
-                              int read_channels, sunlit_image *image)
+                              int read_channels, encoding how, float gamma,
+                              sunlit__image_stats *stats, sunlit_image *image)
 {
     const OIIO::stride_t xstride = 3 * sizeof(float);
     const OIIO::stride_t ystride = xstride * spec.width;
@@ -141,6 +145,12 @@ sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSp
         if (!ok)
             return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)",
                                 path, read_error(input).c_str());
+        const size_t strip_pixels = size_t(bottom - top) * size_t(spec.width);
+        if (read_channels == 1)
+            replicate_grey(d, strip_pixels);
+        decode_to_linear(d, strip_pixels * 3, how, gamma);
+        if (stats)
+            sunlit__image_stats_add_rows(stats, image->rgb, top, bottom);
     }
     return SUNLIT_OK;
 }
@@ -240,6 +250,22 @@ sunlit_status load(const char *path, sunlit_image **out)
     info.data_height = spec.height;
     info.bits_per_channel = int(spec.format.size() * 8);
 
+    /* Integer pixels are display-referred unless the file says linear;
+     * float pixels (OpenEXR, Radiance, float TIFF, PFM) are scene-linear by
+     * the formats' conventions, and decoding a mislabelled HDR sun with
+     * the EOTF would raise it to the power 2.4, so they never are. */
+    float gamma = 1.0f;
+    bool integer = !(spec.format.basetype == TypeDesc::FLOAT ||
+                     spec.format.basetype == TypeDesc::HALF ||
+                     spec.format.basetype == TypeDesc::DOUBLE);
+    encoding how = integer ? file_encoding(spec, &gamma) : encoding::linear;
+    bool eight_bit = integer && spec.format.size() == 1;
+
+    /* Without memory for the statistics the image is still read (only not
+     * cached: each call then measures it). */
+    sunlit__image_stats stats;
+    bool measured = sunlit__image_stats_begin(&stats, image->width, image->height) == SUNLIT_OK;
+
     const size_t pixels = size_t(image->width) * size_t(image->height);
     const bool same_window = spec.x == spec.full_x && spec.y == spec.full_y &&
                              spec.width == spec.full_width && spec.height == spec.full_height;
@@ -247,13 +273,13 @@ sunlit_status load(const char *path, sunlit_image **out)
         /* Straight into the image, a strip of rows at a time: no scratch
          * copy of the map, and OpenImageIO's own decoding buffers stay the
          * size of one strip rather than of the whole file. */
-        status = read_into_image(path, *input, spec, read_channels, image);
+        status = read_into_image(path, *input, spec, read_channels, how, gamma,
+                                 measured ? &stats : nullptr, image);
         if (status != SUNLIT_OK) {
+            sunlit__image_stats_release(&stats);
             sunlit_image_destroy(image);
             return status;
         }
-        if (read_channels == 1)
-            replicate_grey(image->rgb, pixels);
     } else {
         /* Black where the data window does not reach; the part of it
          * inside the display window is read through strips. */
@@ -267,6 +293,7 @@ sunlit_status load(const char *path, sunlit_image **out)
             covered = int64_t(x1 - x0) * int64_t(y1 - y0);
             status = read_through_strips(path, *input, spec, read_channels, x0, x1, y0, y1, image);
             if (status != SUNLIT_OK) {
+                sunlit__image_stats_release(&stats);
                 sunlit_image_destroy(image);
                 return status;
             }
@@ -274,22 +301,14 @@ sunlit_status load(const char *path, sunlit_image **out)
         info.partial_data_window = 1;
         info.uncovered_pixels = int64_t(pixels) - covered;
         info.dropped_pixels = int64_t(spec.width) * int64_t(spec.height) - covered;
-    }
-
-    /* Integer pixels are display-referred unless the file says linear;
-     * float pixels (OpenEXR, Radiance, float TIFF, PFM) are scene-linear by
-     * the formats' conventions, and decoding a mislabelled HDR sun with
-     * the EOTF would raise it to the power 2.4, so they never are. */
-    float gamma = 1.0f;
-    bool integer = !(spec.format.basetype == TypeDesc::FLOAT ||
-                     spec.format.basetype == TypeDesc::HALF ||
-                     spec.format.basetype == TypeDesc::DOUBLE);
-    encoding how = integer ? file_encoding(spec, &gamma) : encoding::linear;
-    bool eight_bit = integer && spec.format.size() == 1;
-    if (how != encoding::linear) {
+        /* A rare case: finished and measured in passes of its own. */
         decode_to_linear(image->rgb, pixels * 3, how, gamma);
-        info.decoded_to_linear = 1;
+        if (measured)
+            sunlit__image_stats_add_rows(&stats, image->rgb, 0, image->height);
     }
+    if (measured)
+        sunlit__image_stats_adopt(image, &stats);
+    info.decoded_to_linear = how != encoding::linear;
     info.low_dynamic_range = how != encoding::linear || eight_bit;
 
     float white = spec.get_float_attribute("whiteLuminance", 0.0f);
