@@ -13,6 +13,7 @@
  */
 #include "image.h"
 
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,22 +58,34 @@ void sunlit__image_stats_add_rows(sunlit__image_stats *stats, const float *rgb, 
             int64_t sector_valid = 0;
             for (int c = begin; c < stop; ++c) {
                 const float *p = row + (size_t)c * 3;
-                sunlit__pixel_class k = sunlit__classify_pixel(p);
-                if (k == SUNLIT__PIXEL_NONFINITE) {
-                    if (isnan(p[0]) || isnan(p[1]) || isnan(p[2]))
-                        ++nan_pixels;
-                    else
-                        ++inf_pixels;
-                    continue;
+                double y;
+                if (p[0] >= 0.0f && p[1] >= 0.0f && p[2] >= 0.0f && p[0] <= FLT_MAX &&
+                    p[1] <= FLT_MAX && p[2] <= FLT_MAX) {
+                    /* The common case, valid as it is (NaN fails every
+                     * comparison): sunlit__valid_luminance's value, with
+                     * -0 read as 0 as its clamp does. */
+                    y = sunlit__luminance_f(p) + 0.0;
+                } else {
+                    sunlit__pixel_class k = sunlit__classify_pixel(p);
+                    if (k == SUNLIT__PIXEL_NONFINITE) {
+                        if (isnan(p[0]) || isnan(p[1]) || isnan(p[2]))
+                            ++nan_pixels;
+                        else
+                            ++inf_pixels;
+                        continue;
+                    }
+                    if (k == SUNLIT__PIXEL_NEGATIVE) {
+                        ++negative;
+                        continue;
+                    }
+                    ++clamped;
+                    y = sunlit__valid_luminance(p);
                 }
-                if (k == SUNLIT__PIXEL_NEGATIVE) {
-                    ++negative;
-                    continue;
-                }
-                clamped += k == SUNLIT__PIXEL_CLAMPED;
                 ++valid;
-                double y = sunlit__valid_luminance(p);
-                double top = fmax(p[0], fmax(p[1], p[2]));
+                /* fmax would be a library call per pixel; the channels are
+                 * finite here, so plain comparisons give the same value. */
+                float top = p[0] > p[1] ? p[0] : p[1];
+                top = top > p[2] ? top : p[2];
                 if (top > ceiling)
                     ceiling = top;
                 if (y > max_y)
