@@ -125,6 +125,11 @@ typedef enum sunlit_nits_source {
  * Memory: the pixels are read straight into the image, a strip of rows at a
  * time (about 24 MiB), or, when the windows differ, through a strip buffer
  * of about 16 MiB; never through a full-size copy.
+ * Speed: each strip is measured as it is read, while it is in cache (the
+ * pixel counts, extreme luminances and row sums that sunlit_detect and
+ * sunlit_analyze need, about 170 bytes per row of the upper hemisphere),
+ * so those calls do not pass over the map again (docs/detection.md,
+ * "Speed and memory").
  * *out receives a new image the caller destroys. Pixel values are kept as
  * read, NaN, Inf and negative values included: the analyses count them and
  * keep them out of every sum. Thread-safe (distinct paths or not). */
@@ -157,8 +162,9 @@ SUNLIT_API sunlit_status sunlit_image_get_file_info(const sunlit_image *image,
                                                     sunlit_image_file_info *info);
 
 /* A new width x height image. rgb, if not NULL, holds width*height*3 floats
- * in row-major order, top row first, and is copied; otherwise the image is
- * black. nits_per_unit starts at 1 (SUNLIT_NITS_DEFAULT). */
+ * in row-major order, top row first, and is copied (and measured as it is,
+ * as sunlit_image_load measures); otherwise the image is black.
+ * nits_per_unit starts at 1 (SUNLIT_NITS_DEFAULT). */
 SUNLIT_API sunlit_status sunlit_image_create(int width, int height, const float *rgb,
                                              sunlit_image **out);
 
@@ -171,7 +177,13 @@ SUNLIT_API int sunlit_image_width(const sunlit_image *image);
 SUNLIT_API int sunlit_image_height(const sunlit_image *image);
 
 /* Borrowed pointer to width*height*3 floats, top row first; valid until the
- * image is destroyed. The mutable form is for callers that build images. */
+ * image is destroyed. The mutable form is for callers that build images.
+ * The library cannot see writes through it, so from the first call of
+ * sunlit_image_pixels_mutable on, the image is no longer measured once:
+ * sunlit_detect, sunlit_analyze and sunlit_image_horizontal_illuminance
+ * each read its pixels afresh (one pass over the map each, correct
+ * whenever the pixels were written). Build the pixels in your own buffer
+ * and pass them to sunlit_image_create to keep the fast path. */
 SUNLIT_API const float *sunlit_image_pixels(const sunlit_image *image);
 SUNLIT_API float *sunlit_image_pixels_mutable(sunlit_image *image);
 
@@ -357,7 +369,8 @@ SUNLIT_API sunlit_status sunlit_extraction_residual(const sunlit_extraction *ext
                                                     const sunlit_image *map, sunlit_image **out);
 
 /* The same in place: turns `map` (the map that was detected) into the
- * residual, with no memory beyond it. */
+ * residual, with no memory beyond it. The map's measured statistics are
+ * dropped with its old pixels: later calls read the residual afresh. */
 SUNLIT_API sunlit_status sunlit_extraction_apply(const sunlit_extraction *extraction,
                                                  sunlit_image *map);
 
