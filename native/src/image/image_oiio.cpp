@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <pthread.h>
 #include <sys/stat.h>
 
 namespace {
@@ -120,10 +121,45 @@ int strip_rows(const ImageSpec &spec)
     return int(rows);
 }
 
+/* Measuring one strip for the image's statistics (image/stats.c), on a
+ * thread of its own while the next strip is read. */
+struct strip_measure {
+    sunlit__image_stats *stats;
+    const float *rgb;
+    int top, bottom;
+    pthread_t thread;
+    bool running;
+};
+
+void *measure_strip(void *argument)
+{
+    strip_measure *m = static_cast<strip_measure *>(argument);
+    sunlit__image_stats_add_rows(m->stats, m->rgb, m->top, m->bottom);
+    return nullptr;
+}
+
+/* Wait for the strip being measured, if any: strips are measured one at a
+ * time and in row order, so the sums are the same as in one pass. */
+void finish_measure(strip_measure &m)
+{
+    if (m.running)
+        pthread_join(m.thread, nullptr);
+    m.running = false;
+}
+
+/* Joins on every way out of the reading loop, exceptions included. */
+struct measure_guard {
+    strip_measure &m;
+    ~measure_guard() { finish_measure(m); }
+};
+
 /* The data window, which is the display window, read into the image. Each
- * strip is finished (grey replicated, decoded to linear) and measured for
- * the image's statistics while it is still in cache; `stats` may be NULL
- * (no memory for them: the image is then measured by each call). */
+ * strip is finished (grey replicated, decoded to linear), then measured
+ * for the image's statistics on a second thread while OpenImageIO decodes
+ * the next one: the measuring pass (about 8 ns a pixel) then costs no wall
+ * time when a core is free. The strip just read is still in cache. `stats`
+ * may be NULL (no memory for them: the image is then measured by each
+ * call). */
 sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSpec &spec,
                               int read_channels, encoding how, float gamma,
                               sunlit__image_stats *stats, sunlit_image *image)
@@ -132,6 +168,8 @@ sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSp
     const OIIO::stride_t ystride = xstride * spec.width;
     const bool tiled = spec.tile_width > 0 && spec.tile_height > 0;
     const int rows = strip_rows(spec);
+    strip_measure measure = {stats, image->rgb, 0, 0, pthread_t(), false};
+    measure_guard guard{measure};
     for (int top = 0; top < spec.height; top += rows) {
         int bottom = std::min(spec.height, top + rows);
         float *d = image->rgb + size_t(top) * size_t(spec.width) * 3;
@@ -142,6 +180,7 @@ sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSp
                         : input.read_scanlines(0, 0, spec.y + top, spec.y + bottom, 0, 0,
                                                read_channels, TypeDesc::FLOAT, d, xstride,
                                                ystride);
+        finish_measure(measure);
         if (!ok)
             return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: truncated or damaged pixel data (%s)",
                                 path, read_error(input).c_str());
@@ -149,9 +188,15 @@ sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSp
         if (read_channels == 1)
             replicate_grey(d, strip_pixels);
         decode_to_linear(d, strip_pixels * 3, how, gamma);
-        if (stats)
+        if (!stats)
+            continue;
+        measure.top = top;
+        measure.bottom = bottom;
+        measure.running = pthread_create(&measure.thread, nullptr, measure_strip, &measure) == 0;
+        if (!measure.running) /* no thread to be had: measure it here */
             sunlit__image_stats_add_rows(stats, image->rgb, top, bottom);
     }
+    finish_measure(measure);
     return SUNLIT_OK;
 }
 
