@@ -83,8 +83,10 @@ print(t1 - t0, t2 - t1, t3 - t2)
 """
 
 
-def run_measured(argv):
-    """Run argv; return (wall seconds, peak RSS bytes, stdout)."""
+def run_measured(argv, cpu=None):
+    """Run argv; return (wall seconds, peak RSS bytes, stdout). With a list
+    `cpu`, append the child's CPU seconds (user + system) to it: on a shared
+    machine they move less than wall time does."""
     start = time.perf_counter()
     process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     # wait4 gives this child's own rusage (RUSAGE_CHILDREN would be the
@@ -94,6 +96,8 @@ def run_measured(argv):
     _, status, usage = os.wait4(process.pid, 0)
     wall = time.perf_counter() - start
     process.returncode = os.waitstatus_to_exitcode(status)
+    if cpu is not None:
+        cpu.append(usage.ru_utime + usage.ru_stime)
     if process.returncode != 0:
         sys.exit("%s failed (%d): %s" % (argv[0], process.returncode, err.decode()))
     return wall, usage.ru_maxrss * 1024, out.decode()
@@ -128,12 +132,13 @@ def main():
     run_measured([cli, "analyze", path])
     read_inside, read_process, read_rss = [], [], []
     command, command_rss = [], []
+    read_cpu, command_cpu = [], []
     for _ in range(args.runs):  # interleaved: both see the same machine state
-        wall, rss, out = run_measured([python, "-c", BARE_READ, path])
+        wall, rss, out = run_measured([python, "-c", BARE_READ, path], read_cpu)
         read_inside.append(float(out))
         read_process.append(wall)
         read_rss.append(rss)
-        wall, rss, _ = run_measured([cli, "analyze", path])
+        wall, rss, _ = run_measured([cli, "analyze", path], command_cpu)
         command.append(wall)
         command_rss.append(rss)
     # The same steps in memory, through the library (sunlit_image_load,
@@ -155,6 +160,8 @@ def main():
           % (m(command), m(command_rss) / 2**20, m(command_rss) / map_bytes))
     print("ratio command / bare read in process: %.3f" % (m(command) / m(read_inside)))
     print("ratio command / bare read process:    %.3f" % (m(command) / m(read_process)))
+    print("CPU time (user + system): bare-read process %.3f s, command %.3f s, ratio %.3f"
+          % (m(read_cpu), m(command_cpu), m(command_cpu) / m(read_cpu)))
     print("peak RSS above the process's own baseline (libraries, no pixels):")
     print("  bare read: %.0f MiB baseline, %.3f x map above it"
           % (python_base / 2**20, (m(read_rss) - python_base) / map_bytes))
