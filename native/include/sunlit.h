@@ -125,11 +125,11 @@ typedef enum sunlit_nits_source {
  * Memory: the pixels are read straight into the image, a strip of rows at a
  * time (about 24 MiB), or, when the windows differ, through a strip buffer
  * of about 16 MiB; never through a full-size copy.
- * Speed: each strip is measured as it is read, while it is in cache (the
- * pixel counts, extreme luminances and row sums that sunlit_detect and
- * sunlit_analyze need, about 170 bytes per row of the upper hemisphere),
- * so those calls do not pass over the map again (docs/detection.md,
- * "Speed and memory").
+ * Speed: each strip is measured as it arrives, on a second thread while
+ * the next one is decoded (the pixel counts, extreme luminances and row
+ * sums that sunlit_detect and sunlit_analyze need, 200 bytes per row of
+ * the upper hemisphere), so those calls do not pass over the map again
+ * (docs/detection.md, "What detection and analysis read").
  * *out receives a new image the caller destroys. Pixel values are kept as
  * read, NaN, Inf and negative values included: the analyses count them and
  * keep them out of every sum. Thread-safe (distinct paths or not). */
