@@ -156,8 +156,9 @@ struct measure_guard {
 /* The data window, which is the display window, read into the image. Each
  * strip is finished (grey replicated, decoded to linear), then measured
  * for the image's statistics on a second thread while OpenImageIO decodes
- * the next one: the measuring pass (about 8 ns a pixel) then costs no wall
- * time when a core is free. The strip just read is still in cache. `stats`
+ * the next one: the measuring pass (about 8 ns a pixel, bound by its
+ * arithmetic, not by memory) then costs no wall time when a core is free.
+ * `stats`
  * may be NULL (no memory for them: the image is then measured by each
  * call). */
 sunlit_status read_into_image(const char *path, ImageInput &input, const ImageSpec &spec,

@@ -5,9 +5,9 @@
  * Detection needs the segment means and the map's ceiling, analysis the
  * pixel counts by class, the extreme luminances and the sky's row sums.
  * Each used to walk the map itself: about four memory-bound passes over a
- * map of 384 MiB at 8192 x 4096. The loader gathers them instead while each
- * strip it reads is still in cache, and the image keeps them until its
- * pixels change. Every sum runs in the order the passes it replaces used
+ * map of 384 MiB at 8192 x 4096. The loader gathers them instead, strip by
+ * strip as it reads (beside the decoding of the next strip), and the image
+ * keeps them until its pixels change. Every sum runs in the order the passes it replaces used
  * (columns left to right, within a row or a sector of one row), so cached
  * and recomputed figures are the same doubles, bit for bit.
  */
