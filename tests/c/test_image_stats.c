@@ -74,6 +74,9 @@ static measured measure(sunlit_image *image)
 {
     measured m;
     memset(&m, 0, sizeof m);
+    sunlit_analysis_init(&m.analysis);
+    for (int s = 0; s < 4; ++s)
+        sunlit_source_init(&m.source[s]);
     sunlit_extraction *ex = NULL;
     CHECK_OK(sunlit_detect(image, NULL, &ex));
     if (!ex)
