@@ -468,7 +468,9 @@ typedef struct sunlit_source {
     /* 1: the source looks clipped: at least two of its pixels sit at the
      * map's ceiling, they hold at least 40% of its energy, and its peak is
      * less than 1e4 times the sky around it (a real sun is 4e4-1e5 times
-     * its sky). Its energy is then a lower bound. */
+     * its sky). Its energy is then a lower bound. Never set on the sun of
+     * a map with a known scale that carries at least half the IES clear-sky
+     * direct normal illuminance for its elevation: a clamp loses far more. */
     int clipped;
     /* Fields appended after the first release. */
     /* Angular radius of what casts the shadow, degrees: the sun's true

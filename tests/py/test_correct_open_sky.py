@@ -212,15 +212,16 @@ def test_fit_mask_rejects_facades_and_foliage(canyon, forest):
 @pytest.fixture(scope="module")
 def clipped_canyon():
     """The canyon under a sun drawn as a 1.5 deg disc (flat, so clipping it
-    at 0.9 of its level keeps 90 % of its energy on a plateau, as a camera's
-    ceiling does) and clipped."""
+    at 0.45 of its level keeps 45 % of its energy on a plateau, as a camera's
+    ceiling does: less than half the IES sun, so detection still calls it
+    clipped in absolute units) and clipped."""
     sun = native.sun_position(TIME, LATITUDE, LONGITUDE)
     image, info = native.render_sky(
         width=WIDTH, cie_type=12, sun_elevation_deg=sun["elevation_deg"],
         sun_azimuth_deg=sun["azimuth_deg"], day_of_year=DAY_OF_YEAR,
         include_sun=True, sun_angular_radius_deg=1.5, supersampling=2)
     rgb = image.to_array()
-    ceiling = 0.9 * info["sun_luminance_nits"]
+    ceiling = 0.45 * info["sun_luminance_nits"]
     elevation, azimuth = _directions(WIDTH)
     mask = _canyon_mask(elevation, azimuth)
     painted = _paint_walls(np.minimum(rgb, ceiling), mask,

@@ -500,6 +500,24 @@ static sunlit_status remove_region(const sunlit_image *map, const row_geometry *
     return SUNLIT_OK;
 }
 
+/* In absolute units, a sun that carries at least half the IES clear-sky
+ * direct normal illuminance for its elevation (Gillette 1984; module sky)
+ * has not lost its energy to a clamp: clipping keeps only a small share of
+ * a sun (1-10% on Blender's clipped maps, docs/detection.md). The plateau
+ * test alone takes a low sun, a few times 1e4 of its bright circumsolar sky
+ * on a few pixels of a 1K map, for a clamped one. */
+static int carries_clear_sky_sun(const sunlit_image *map, const sunlit_source *sun)
+{
+    if (map->nits_source == SUNLIT_NITS_DEFAULT)
+        return 0;
+    sunlit_daylight daylight;
+    sunlit_daylight_init(&daylight);
+    if (sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) != SUNLIT_OK)
+        return 0;
+    double e_n = sunlit__luminance_d(sun->irradiance_rgb) * map->nits_per_unit;
+    return daylight.e_direct_normal_lx > 0.0 && e_n >= 0.5 * daylight.e_direct_normal_lx;
+}
+
 /* ---- the whole detection ------------------------------------------------- */
 
 static void free_regions(sunlit__region *regions, int count)
@@ -695,6 +713,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
         if (src->elevation_deg > 0.0 && src->colour_plausible) {
             src->is_sun = 1;
             src->disc_radius_deg = SUNLIT__SUN_RADIUS_DEG;
+            src->clipped = src->clipped && !carries_clear_sky_sun(map, src);
             break;
         }
     }
