@@ -12,6 +12,7 @@
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -292,4 +293,17 @@ int cli_check_output(const char *command, const char *input_name, const char *in
     cli_outputs_input(&set, input_name, input);
     cli_outputs_add(&set, option, output);
     return cli_outputs_check(&set);
+}
+
+int cli_require_exr(const char *command, const char *option, const char *path)
+{
+    if (!path)
+        return 0;
+    size_t length = strlen(path);
+    if (length >= 4 && strcasecmp(path + length - 4, ".exr") == 0)
+        return 0;
+    fprintf(stderr, "sunlit %s: %s %s: an HDR map is written as OpenEXR, so the name must end "
+                    "in .exr\n",
+            command, option, path);
+    return 2;
 }

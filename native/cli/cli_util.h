@@ -103,6 +103,11 @@ int cli_check_output(const char *command, const char *input_name, const char *in
  * format), naming `path` where the library named its staging file. */
 void cli_outputs_report_failure(const cli_outputs *set, const char *path, sunlit_status status);
 
+/* An HDR map output (`option` PATH) must be named .exr: the library writes
+ * OpenEXR only, and a usage error now beats a failure after the work.
+ * 0, or 2 with a message on stderr. NULL path: nothing asked, 0. */
+int cli_require_exr(const char *command, const char *option, const char *path);
+
 /* Print a cJSON value as one compact line on stdout. */
 void cli_print_json_line(const cJSON *value);
 

@@ -591,6 +591,8 @@ int sunlit_cmd_correct(int argc, char **argv)
             o.day = (int)floor(jd_time - jd_january) + 1;
     }
 
+    if (cli_require_exr("correct", "--residual", o.residual_path))
+        return 2;
     /* Before any work: no output may be the input or the other output. */
     cli_outputs outputs;
     cli_outputs_init(&outputs, "correct");

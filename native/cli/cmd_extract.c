@@ -69,6 +69,8 @@ int sunlit_cmd_extract(int argc, char **argv)
         help(stderr);
         return 2;
     }
+    if (cli_require_exr("extract", "--residual", residual_path))
+        return 2;
     /* Before any work: no output may be the input or another output. */
     cli_outputs outputs;
     cli_outputs_init(&outputs, "extract");

@@ -200,6 +200,8 @@ int sunlit_cmd_sky(int argc, char **argv)
 
     /* After the usage checks (a usage error is said first) and before the
      * render: an output that cannot be written is known now. */
+    if (cli_require_exr("sky", "-o", output))
+        return 2;
     int refused = cli_check_output("sky", NULL, NULL, "-o", output);
     if (refused)
         return refused;

@@ -70,10 +70,10 @@ def test_a_link_to_the_input_is_refused(folder, kind):
 
 
 def test_two_outputs_on_one_file_are_refused(folder):
-    result = run("extract", "in.exr", "--residual", "x", "--lights", "x", cwd=folder)
+    result = run("extract", "in.exr", "--residual", "x.exr", "--lights", "x.exr", cwd=folder)
     assert result.returncode == 2
     assert "same file" in result.stderr
-    assert not (folder / "x").exists()
+    assert not (folder / "x.exr").exists()
     result = run("extract", "in.exr", "--residual", "r.exr", "--lights", "l.json",
                  "--overlay", "./r.exr", cwd=folder)
     assert result.returncode == 2
@@ -89,16 +89,30 @@ def test_failing_lights_leaves_no_residual(folder):
     assert sorted(os.listdir(folder)) == ["in.exr"]
 
 
+def test_residual_not_named_exr_is_a_usage_error(folder):
+    # OpenImageIO picks the format by the name: r.png would be an 8-bit
+    # picture of an HDR map.
+    before = snapshot(folder)
+    for name in ("r.png", "r.unknown-format", "r.hdr"):
+        result = run("extract", "in.exr", "--residual", name, "--lights", "l.json", cwd=folder)
+        assert result.returncode == 2, result.stderr
+        assert "--residual " + name in result.stderr and ".exr" in result.stderr
+        assert snapshot(folder) == before
+    result = run("sky", "--sun-elevation", "30", "--sun-azimuth", "180", "-o", "s.png",
+                 cwd=folder)
+    assert result.returncode == 2 and snapshot(folder) == before
+
+
 def test_failing_residual_leaves_no_overlay_and_keeps_old_files(folder):
-    # The overlay is written before the residual, whose format is unknown.
+    # The overlay is written before the residual, which cannot be created in
+    # /proc (a folder that exists, where no file can be made).
     (folder / "o.png").write_bytes(b"old overlay")
     (folder / "l.json").write_text("old lights")
     before = snapshot(folder)
-    result = run("extract", "in.exr", "--residual", "r.unknown-format", "--lights", "l.json",
+    result = run("extract", "in.exr", "--residual", "/proc/sunlit-r.exr", "--lights", "l.json",
                  "--overlay", "o.png", cwd=folder)
     assert result.returncode == 1
-    assert "r.unknown-format" in result.stderr
-    assert ".part" not in result.stderr  # the user's name, not the temporary's
+    assert result.stderr.startswith("sunlit extract: /proc/sunlit-r.exr: ")
     assert snapshot(folder) == before  # nothing new, nothing damaged, no temporaries
 
 
@@ -156,12 +170,15 @@ def test_correct_refuses_an_output_over_its_input(folder):
 def test_correct_writes_lights_and_residual_or_neither(folder):
     (folder / "l.json").write_text("old lights")
     before = snapshot(folder)
-    # The residual's format is unknown: the lights, written first, must not stay.
+    # The residual cannot be created (in /proc): the lights, written first,
+    # must not stay.
     result = run("correct", "in.exr", "--compensate", "--lights", "l.json",
-                 "--residual", "r.unknown-format", cwd=folder)
+                 "--residual", "/proc/sunlit-r.exr", cwd=folder)
     assert result.returncode == 1
-    assert "r.unknown-format" in result.stderr and ".part" not in result.stderr
+    assert result.stderr.startswith("sunlit correct: /proc/sunlit-r.exr: ")
     assert snapshot(folder) == before
+    result = run("correct", "in.exr", "--compensate", "--residual", "r.png", cwd=folder)
+    assert result.returncode == 2 and snapshot(folder) == before
     result = run("correct", "in.exr", "--compensate", "--lights", "l.json",
                  "--residual", "r.exr", cwd=folder)
     assert result.returncode == 0, result.stderr

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <pthread.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 namespace {
@@ -434,6 +435,13 @@ extern "C" sunlit_status sunlit_image_write_exr(const sunlit_image *image, const
 {
     if (!image || !path)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_image_write_exr: NULL argument");
+    /* OpenImageIO picks the format by the name: a residual named .png would
+     * be written as an 8-bit picture, its sun and sky clipped, silently. */
+    size_t length = std::strlen(path);
+    if (length < 4 || strcasecmp(path + length - 4, ".exr") != 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: an HDR map is written as OpenEXR: the name must end in .exr",
+                            path);
     try {
         /* An assumed scale is not written down as if it were known. */
         double white = image->nits_source == SUNLIT_NITS_DEFAULT ? 0.0 : image->nits_per_unit;
