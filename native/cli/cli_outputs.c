@@ -267,9 +267,7 @@ int cli_outputs_commit(cli_outputs *set)
 
 void cli_outputs_report_failure(const cli_outputs *set, const char *path, sunlit_status status)
 {
-    const char *message = sunlit_last_error();
-    if (!message || !*message)
-        message = sunlit_status_name(status);
+    const char *message = cli_error_message(status);
     const char *staging = path ? cli_outputs_staging(set, path) : NULL;
     const char *at = staging && staging != path ? strstr(message, staging) : NULL;
     if (!at) {

@@ -48,11 +48,26 @@ const char *cli_option_value(int argc, char **argv, int *i)
     return argv[++*i];
 }
 
-void cli_report_failure(const char *command, sunlit_status status)
+const char *cli_error_message(sunlit_status status)
 {
     const char *message = sunlit_last_error();
-    fprintf(stderr, "sunlit %s: %s\n", command,
-            message && *message ? message : sunlit_status_name(status));
+    if (!message || !*message)
+        return sunlit_status_name(status);
+    /* "sunlit_correct_fit_sun: ..." names the API function for an API
+     * caller; a CLI user did not call it, so the name is dropped. */
+    if (strncmp(message, "sunlit_", 7) != 0)
+        return message;
+    const char *p = message + 7;
+    while ((*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') || *p == '_')
+        ++p;
+    if (p == message + 7 || p[0] != ':' || p[1] != ' ' || !p[2])
+        return message;
+    return p + 2;
+}
+
+void cli_report_failure(const char *command, sunlit_status status)
+{
+    fprintf(stderr, "sunlit %s: %s\n", command, cli_error_message(status));
 }
 
 int cli_write_text_atomic(const char *command, const char *path, const char *text)

@@ -19,7 +19,14 @@ int cli_parse_int(const char *option, const char *text, int *out);
  * NULL with "sunlit: OPTION needs a value" on stderr. */
 const char *cli_option_value(int argc, char **argv, int *i);
 
-/* Report a library failure: "sunlit COMMAND: <message>" on stderr. */
+/* The library's last error as the CLI shows it: without a leading
+ * "sunlit_<function>: " (an API name a CLI user never called); the status's
+ * name when there is no message. Points into the library's thread-local
+ * message (valid until the next library call on this thread). */
+const char *cli_error_message(sunlit_status status);
+
+/* Report a library failure: "sunlit COMMAND: <message>" on stderr, the
+ * message as cli_error_message gives it. */
 void cli_report_failure(const char *command, sunlit_status status);
 
 /* Write `text` to `path` through a temporary file renamed over it, so a

@@ -22,12 +22,10 @@ static void help(FILE *stream)
             map_options_help);
 }
 
-static void print_header(void)
-{
-    printf("%-28s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %-12s %s\n", "file",
-           "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
-           "E_h src", "E_h sky", "ratio", "nits/u", "flags");
-}
+/* The name column: as wide as the longest file name of the run, at least
+ * 28, so that names sharing a long prefix stay apart. The rows are printed
+ * as the files are done, so the width is fixed from the argument list. */
+enum { NAME_WIDTH_MIN = 28 };
 
 static const char *base_name(const char *path)
 {
@@ -35,19 +33,38 @@ static const char *base_name(const char *path)
     return name ? name + 1 : path;
 }
 
+static int name_width(char **files, int count)
+{
+    size_t width = NAME_WIDTH_MIN;
+    for (int f = 0; f < count; ++f) {
+        size_t n = strlen(base_name(files[f]));
+        if (n > width)
+            width = n;
+    }
+    return width > 4096 ? 4096 : (int)width;
+}
+
+static void print_header(int width)
+{
+    printf("%-*s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %-12s %s\n", width, "file",
+           "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
+           "E_h src", "E_h sky", "ratio", "nits/u", "flags");
+}
+
 /* A file that failed gets its own row in the table: its name, then the
  * reason (the library's message without the path it starts with). */
-static void print_error_row(const char *path, const char *message)
+static void print_error_row(int width, const char *path, const char *message)
 {
     size_t n = strlen(path);
     if (!strncmp(message, path, n) && message[n] == ':')
         message += n + 1;
     while (*message == ' ')
         ++message;
-    printf("%-28.28s error: %s\n", base_name(path), message);
+    printf("%-*s error: %s\n", width, base_name(path), message);
 }
 
-static void print_row(const char *path, const sunlit_analysis *a, const sunlit_extraction *ex)
+static void print_row(int width, const char *path, const sunlit_analysis *a,
+                      const sunlit_extraction *ex)
 {
     const char *name = base_name(path);
     char size[32];
@@ -67,13 +84,17 @@ static void print_row(const char *path, const sunlit_analysis *a, const sunlit_e
     snprintf(scale, sizeof scale, "%.3g(%s)", a->nits_per_unit, map_calibration_name(a));
     /* Every ratio in %g, so a ratio of 3e4 keeps the column's width as the
      * dynamic ranges do (at most 8 characters: 1.23e+45). */
-    printf("%-28.28s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %-12s ", name,
+    printf("%-*s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %-12s ", width, name,
            size, a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
            a->source_count, elevation, azimuth, disc, region, a->sources_illuminance_h,
            a->sky_illuminance_h, a->sun_sky_ratio, scale);
-    if (a->implied_nits_per_unit > 0.0 && strcmp(map_calibration_name(a), "sun") != 0)
-        printf("implied_nits_per_unit=%.4g,", a->implied_nits_per_unit);
+    /* The flags: one comma-separated list, the implied scale an item of it,
+     * and "-" only when the list is empty. */
     int first = 1;
+    if (a->implied_nits_per_unit > 0.0 && strcmp(map_calibration_name(a), "sun") != 0) {
+        printf("implied_nits_per_unit=%.4g", a->implied_nits_per_unit);
+        first = 0;
+    }
     for (unsigned bit = 1; bit && bit <= a->warnings; bit <<= 1) {
         if (a->warnings & bit) {
             printf("%s%s", first ? "" : ",", sunlit_warning_name((sunlit_warning)bit));
@@ -122,8 +143,9 @@ int sunlit_cmd_analyze(int argc, char **argv)
         free(files);
         return 2;
     }
+    int width = name_width(files, file_count);
     if (!json)
-        print_header();
+        print_header(width);
     /* Rows and the messages on stderr stay in order when both streams go
      * to one terminal or file. */
     fflush(stdout);
@@ -138,11 +160,11 @@ int sunlit_cmd_analyze(int argc, char **argv)
             if (json) {
                 cJSON *o = cJSON_CreateObject();
                 cJSON_AddStringToObject(o, "file", files[f]);
-                cJSON_AddStringToObject(o, "error", sunlit_last_error());
+                cJSON_AddStringToObject(o, "error", cli_error_message(SUNLIT_ERROR_INTERNAL));
                 cli_print_json_line(o);
                 cJSON_Delete(o);
             } else {
-                print_error_row(files[f], sunlit_last_error());
+                print_error_row(width, files[f], cli_error_message(SUNLIT_ERROR_INTERNAL));
             }
             fflush(stdout);
             continue;
@@ -152,7 +174,7 @@ int sunlit_cmd_analyze(int argc, char **argv)
             cli_print_json_line(o);
             cJSON_Delete(o);
         } else {
-            print_row(files[f], &analysis, ex);
+            print_row(width, files[f], &analysis, ex);
         }
         fflush(stdout);
         sunlit_extraction_destroy(ex);

@@ -459,7 +459,7 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     sunlit_compensation_init(&c);
     sunlit_status status = sunlit_correct_compensate(map, ex, &o->comp, &c);
     if (status != SUNLIT_OK) {
-        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
+        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, cli_error_message(status));
         return NULL;
     }
     cJSON *j = result_json(o->input, "compensation", c.sun_flux_measured_lx,
@@ -506,7 +506,7 @@ static cJSON *reconstruct(options *o, const sunlit_image *map, const sunlit_extr
                                                       &o->fit_params, &o->rec, &r, &fit,
                                                       &daylight);
     if (status != SUNLIT_OK) {
-        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, sunlit_last_error());
+        fprintf(stderr, "sunlit correct: %s: %s\n", o->input, cli_error_message(status));
         return NULL;
     }
     cJSON *j = result_json(o->input, "reconstruction", r.sun_flux_measured_lx,

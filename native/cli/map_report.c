@@ -7,8 +7,9 @@
 #include <string.h>
 
 const char map_options_help[] =
-    "  --nits-per-unit K   cd/m^2 per unit of pixel luminance (default: the file's\n"
-    "                      whiteLuminance or EXPOSURE, else 1)\n"
+    "  --nits-per-unit K   cd/m^2 per unit of pixel luminance (default: an OpenEXR's\n"
+    "                      whiteLuminance; for a Radiance .hdr 179 / EXPOSURE, and\n"
+    "                      179 without an EXPOSURE line; else 1, marked assumed)\n"
     "  --t1-factor F       seed threshold T1 = F x segment mean (default 30)\n"
     "  --t3-factor F       region threshold T3 = F x segment mean (default 3)\n"
     "  --radius-deg R      largest angular radius of a source, degrees (default 6)\n"

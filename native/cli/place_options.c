@@ -225,7 +225,8 @@ static sunlit_status parse_time(place_options *o, const char *zone,
     o->offset_source = "standard time";
     snprintf(o->offset_note, sizeof o->offset_note,
              "%s, standard time of %s (its time zone %s could not be read: %s)", sign,
-             place->name, place->time_zone ? place->time_zone : "(none)", sunlit_last_error());
+             place->name, place->time_zone ? place->time_zone : "(none)",
+             cli_error_message(SUNLIT_ERROR_IO));
     return SUNLIT_OK;
 }
 
@@ -274,7 +275,7 @@ int place_options_resolve_time(const char *command, place_options *o)
     sunlit_status status = parse_time(o, zone, o->have_place ? &o->place : NULL);
     if (status != SUNLIT_OK) {
         fprintf(stderr, "sunlit %s: --time '%s': %s\n", command, o->time_text,
-                sunlit_last_error());
+                cli_error_message(status));
         return -1;
     }
     if (!strcmp(o->offset_source, "given")) {

@@ -1517,8 +1517,9 @@ SUNLIT_API sunlit_status sunlit_time_zone_localize(const char *zone, sunlit_date
 typedef enum sunlit_correction_warning {
     /* The measured sun's E_n exceeds the extraterrestrial illuminance of
      * its date (IES E_xn = 127.5 klx x eccentricity, at most ~132 klx at
-     * perihelion): impossible, so the calibration is wrong; in a
-     * reconstruction the likely cause is a sky pixel that is not open sky. */
+     * perihelion): impossible, so the map's absolute scale is wrong: its
+     * nits_per_unit, or in a reconstruction a sky pixel that is not open
+     * sky. */
     SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL = 1 << 0,
     /* The sun is flagged clipped: its energy is a lower bound. */
     SUNLIT_CORRECT_WARN_CLIPPED_SUN = 1 << 1,

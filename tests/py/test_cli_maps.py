@@ -167,3 +167,64 @@ def test_failing_file_and_large_ratio_keep_the_table_aligned(sunny_map, tmp_path
         assert "nits_assumed" in row[flags_at:].split()[0].split(",")
     ratio = float(rows[2][:flags_at].split()[-2])  # the ratio, then nits/u
     assert ratio > 1e4
+
+
+def _table(*paths):
+    """The analyze table of `paths`: the header, then one row per file (the
+    messages on stderr kept apart)."""
+    result = run("analyze", *paths)
+    lines = result.stdout.splitlines()
+    return lines[0], lines[1:]
+
+
+def test_long_names_sharing_a_prefix_stay_apart_and_aligned(sunny_map, tmp_path):
+    # Cut to 28 characters, these two names printed the same.
+    prefix = "panorama_2025-06-21_garden_bay"
+    assert len(prefix) == 30
+    first = tmp_path / (prefix + "_bracket_0001.exr")
+    second = tmp_path / (prefix + "_bracket_0002.exr")
+    first.write_bytes(sunny_map.read_bytes())
+    second.write_bytes(sunny_map.read_bytes())
+    empty = tmp_path / (prefix + "_bracket_0003_empty.exr")
+    empty.write_bytes(b"")
+    header, rows = _table(sunny_map, first, empty, second)
+    assert [row.split()[0] for row in rows] == [
+        "sunny.exr", first.name, empty.name, second.name]
+    size_at = header.index("size")
+    flags_at = header.index("flags")
+    # The name column is as wide as the longest name, the others follow it.
+    assert header[:size_at].rstrip() == "file"
+    assert size_at > len(empty.name)
+    for row in (rows[0], rows[1], rows[3]):
+        assert row[flags_at - 1] == " " and row[flags_at] != " ", row
+        # The size is right-aligned under its header, as in a short table.
+        assert row.split()[1] == "256x128"
+        assert row.index("256x128") + len("256x128") == size_at + len("size"), row
+    assert "error:" in rows[2]
+
+
+def test_short_names_keep_the_28_character_column(sunny_map):
+    header, rows = _table(sunny_map)
+    assert header.index("size") - len("size") > 28 - 1
+    assert header[:28].rstrip() == "file" and header[28] == " "
+
+
+def test_flags_are_one_list_and_a_dash_only_when_empty(tmp_path):
+    rgb = np.ones((128, 256, 3), np.float32)
+    rgb[42:44, 60:62] = 1e5
+    scaled = tmp_path / "scaled.exr"          # a scale from the file
+    native.Image.from_array(rgb, nits_per_unit=1.0).write_exr(scaled)
+    unscaled = tmp_path / "unscaled.exr"      # no scale: assumed
+    native.Image.from_array(rgb).write_exr(unscaled)
+    header, rows = _table(scaled, unscaled)
+    flags_at = header.index("flags")
+    flags = [row[flags_at:].split()[0] for row in rows]
+    assert flags[0].startswith("implied_nits_per_unit=")
+    assert flags[0].split(",") == [flags[0]]          # no "-" after it
+    items = flags[1].split(",")
+    assert items[0].startswith("implied_nits_per_unit=")
+    assert "nits_assumed" in items and "-" not in items
+    # The sun's own scale: nothing implied, no warning, so "-".
+    result = run("analyze", scaled, "--calibrate-from-sun")
+    header, rows = result.stdout.splitlines()[0], result.stdout.splitlines()[1:]
+    assert rows[0][header.index("flags"):].split() == ["-"]

@@ -14,8 +14,9 @@ typedef struct warning_entry {
 static const warning_entry entries[] = {
     {SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL, "sun_above_extraterrestrial",
      "the measured sun exceeds the extraterrestrial illuminance of its date (IES E_xn, at most "
-     "~132 klx), which is impossible: the calibration is wrong, most likely because the sky "
-     "pixel is not open sky (a facade or foliage darker than the sky)"},
+     "~132 klx), which is impossible: the map's absolute scale is wrong, either its "
+     "nits_per_unit (the file's metadata or the one given) or, in a reconstruction, the sky "
+     "pixel that calibrates it is not open sky (a facade or foliage darker than the sky)"},
     {SUNLIT_CORRECT_WARN_CLIPPED_SUN, "clipped_sun",
      "the sun is clipped in the map: its measured energy is only a lower bound"},
     {SUNLIT_CORRECT_WARN_CLIPPED_NOT_SCALED_DOWN, "clipped_not_scaled_down",
@@ -26,7 +27,8 @@ static const warning_entry entries[] = {
      "level at the sky pixel is uncertain by a factor of 1.6 or more"},
     {SUNLIT_CORRECT_WARN_SKY_PIXEL_NOT_OPEN, "sky_pixel_not_open",
      "the sky pixel is not open sky (textured, not sky-coloured or far from the fitted sky); "
-     "with --sky-pixel auto no candidate qualified and the best one was used"},
+     "a given pixel should be moved to open sky, and when the pixel was chosen automatically "
+     "no candidate qualified and the best one was used"},
     {SUNLIT_CORRECT_WARN_SKY_OBSTRUCTED, "sky_obstructed",
      "less than half of the sky is open (walls or trees hide the rest), so the sky's measured "
      "illuminance is too low and a sun:sky target is unreliable there: it can be met without "
