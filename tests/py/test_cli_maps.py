@@ -228,3 +228,10 @@ def test_flags_are_one_list_and_a_dash_only_when_empty(tmp_path):
     result = run("analyze", scaled, "--calibrate-from-sun")
     header, rows = result.stdout.splitlines()[0], result.stdout.splitlines()[1:]
     assert rows[0][header.index("flags"):].split() == ["-"]
+
+
+@pytest.mark.parametrize("command", ["analyze", "extract", "correct"])
+def test_help_gives_the_radiance_default_scale(command):
+    # A Radiance .hdr without EXPOSURE gets 179 (docs/files.md), not 1.
+    text = " ".join(run(command, "--help").stdout.split())
+    assert "179 / EXPOSURE" in text and "179 without an EXPOSURE line" in text

@@ -414,3 +414,58 @@ def test_lights_take_daylight_white_for_an_implausible_colour(sky):
                 expected = [2.0 * lum(source["irradiance_rgb"]) * c / lum(white)
                             for c in white]
             assert light["irradiance_rgb"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_sun_above_extraterrestrial_names_a_wrong_scale(sky):
+    """Compensation reads no sky pixel: on open sky with a wrong absolute
+    scale (nits_per_unit 1000 on a map in cd/m^2) the sun is impossible,
+    and the warning's text names the scale as a cause."""
+    sun, info, rgb = sky
+    image = native.Image.from_array(rgb, nits_per_unit=1000.0)
+    extraction = native.detect(image)
+    comp = native.compensate(image, extraction, ratio="ies",
+                             day_of_year=DAY_OF_YEAR)
+    assert comp["sun_flux_measured_lx"] > 133e3
+    assert "sun_above_extraterrestrial" in comp["warnings"]
+    assert "sky_pixel_not_open" not in comp["warnings"]
+    text = native.correction_warning_text("sun_above_extraterrestrial")
+    assert "nits_per_unit" in text           # the cause here
+    assert "sky pixel" in text               # the cause in a reconstruction
+
+
+def test_sky_pixel_not_open_reads_true_for_a_given_pixel(canyon):
+    """The user's pixel on a facade: the text speaks of a given pixel, not
+    only of the automatic choice and not of a CLI option."""
+    sun, info, mask, image, extraction = canyon
+    u, v = _uv(30.0, 90.0)
+    bad = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                             sky_pixel=(u, v), cie_type=12)
+    assert "sky_pixel_not_open" in bad["warnings"]
+    text = native.correction_warning_text("sky_pixel_not_open")
+    assert "--sky-pixel" not in text
+    assert "given pixel" in text and "chosen automatically" in text
+
+
+def test_cli_failures_do_not_name_library_functions(sky, tmp_path):
+    """A sky pixel below the horizon fails in the library with
+    "sunlit_correct_reconstruct: ..."; the CLI says what is wrong without
+    the API's function name, the library's message keeps it."""
+    cli = os.environ.get("SUNLIT_CLI")
+    if not cli:
+        pytest.skip("SUNLIT_CLI not set")
+    sun, info, rgb = sky
+    image = native.Image.from_array(rgb, nits_per_unit=1.0)
+    path = tmp_path / "sky.exr"
+    image.write_exr(path)
+    u, v = _uv(-40.0, 90.0)
+    with pytest.raises(native.SunlitError) as error:
+        native.reconstruct(image, native.detect(image), TIME, LATITUDE,
+                           LONGITUDE, sky_pixel=(u, v), cie_type=12)
+    assert str(error.value).startswith("sunlit_correct_reconstruct: ")
+    run = subprocess.run([cli, "correct", str(path), "--reconstruct", "--lat",
+                          str(LATITUDE), "--lon", str(LONGITUDE), "--time", TIME,
+                          "--sky-pixel", "%.5f,%.5f" % (u, v), "--sky-type", "12"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1, run.stderr
+    assert "below the" in run.stderr and str(path) in run.stderr
+    assert "sunlit_" not in run.stderr, run.stderr
