@@ -103,10 +103,15 @@ int cli_outputs_check(const cli_outputs *set)
                     out->option, out->path);
             return 2;
         }
-        /* The staging and backup names add ".part<pid>" to it. */
-        if (strlen(name) + 16 > NAME_MAX) {
+        /* The longest name written beside it: an image's staging name,
+         * name.part<pid>.ext, given to the library's writer, which writes
+         * its own temporary name.part<pid>.tmp<pid>.ext (".part", ".tmp"
+         * and two pids of at most 7 digits: Linux's pid_max is at most
+         * 2^22). The backup, name.old<pid>.ext, is shorter. */
+        const size_t added = 5 + 4 + 2 * 7;
+        if (strlen(name) + added > NAME_MAX) {
             fprintf(stderr, "sunlit %s: %s: the name of %s is too long (%zu bytes; at most %d)\n",
-                    set->command, out->option, out->path, strlen(name), NAME_MAX - 16);
+                    set->command, out->option, out->path, strlen(name), NAME_MAX - (int)added);
             return 2;
         }
         struct stat st;

@@ -167,3 +167,25 @@ def test_correct_writes_lights_and_residual_or_neither(folder):
     assert result.returncode == 0, result.stderr
     assert sorted(os.listdir(folder)) == ["in.exr", "l.json", "r.exr"]
     assert (folder / "l.json").read_text().startswith("{")
+
+
+def test_a_long_image_name_is_refused_before_the_work_or_written(folder):
+    """An image output is staged as name.part<pid>.exr and the library
+    writes name.part<pid>.tmp<pid>.exr beside it: a name the check let
+    through made that temporary longer than NAME_MAX, and the write failed
+    after the work, naming the temporary. Now the longest name allowed is
+    written and one byte more is a usage error."""
+    longest = os.pathconf(folder, "PC_NAME_MAX") - 23   # ".part" ".tmp", 2 pids
+    fits = "r" * (longest - 4) + ".exr"
+    result = run("extract", "in.exr", "--residual", fits, "--lights", "l.json", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    assert sorted(os.listdir(folder)) == sorted(["in.exr", fits, "l.json"])
+    os.remove(folder / fits)
+    os.remove(folder / "l.json")
+    before = snapshot(folder)
+    too_long = "r" + fits
+    result = run("extract", "in.exr", "--residual", too_long, "--lights", "l.json",
+                 cwd=folder)
+    assert result.returncode == 2, result.stderr
+    assert "too long" in result.stderr and ".tmp" not in result.stderr
+    assert snapshot(folder) == before
