@@ -1344,7 +1344,7 @@ class _Compensation(_Struct):
                 ("warnings", ctypes.c_uint),
                 ("open_sky_fraction", _c_double),
                 ("extraterrestrial_lx", _c_double),
-                ("sun_clipped", _c_int)]
+                ("sun_clipped", _c_int), ("sun_index", _c_int)]
 
 
 class _SunFitParams(_Struct):
@@ -1424,7 +1424,7 @@ class _Reconstruction(_Struct):
                 ("sky_pixel_log_error", _c_double),
                 ("sky_pixel_texture", _c_double),
                 ("sun_clipped", _c_int),
-                ("scale_model", _c_double)]
+                ("scale_model", _c_double), ("sun_index", _c_int)]
 
 _CORRECTION_WARNING_BITS = [1 << i for i in range(32)]
 
@@ -1465,9 +1465,10 @@ def _fit_dict(fit, solar, time):
 
 
 def compensate(image, extraction, ratio=4.0, day_of_year=0,
-               condition="clear", sun_index=0):
+               condition="clear", sun_index=-1):
     """The paper's compensation: scale the sources so sun_h = ratio x
-    sky_h (never down). ratio is a number (the paper's 4) or "ies"."""
+    sky_h (never down). ratio is a number (the paper's 4) or "ies";
+    sun_index -1 takes the source detection marked as the sun."""
     params = _CompensationParams()
     library().sunlit_compensation_params_init(ctypes.byref(params))
     if isinstance(ratio, str):

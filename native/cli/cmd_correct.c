@@ -489,7 +489,7 @@ static cJSON *compensate(options *o, const sunlit_image *map, const sunlit_extra
     }
     sunlit_source sun;
     sunlit_source_init(&sun);
-    if (sunlit_extraction_source(ex, o->comp.sun_index, &sun) == SUNLIT_OK)
+    if (sunlit_extraction_source(ex, c.sun_index, &sun) == SUNLIT_OK)
         add_sky_advice(j, map, ex, sun.elevation_deg, sun.azimuth_deg, 0);
     *scale = c.scale;
     return j;

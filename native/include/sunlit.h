@@ -1603,13 +1603,14 @@ typedef struct sunlit_compensation_params {
     sunlit_ratio_mode ratio_mode;
     double fixed_ratio;             /* > 0, finite */
     /* The source taken as the sun (its elevation sets the IES ratio and its
-     * flux is reported); 0 = the brightest. Every source is scaled. */
+     * flux is reported): -1 = the one detection marked is_sun, else the
+     * brightest; 0.. = that source. Every source is scaled. */
     int sun_index;
     int day_of_year;                /* for the IES ratio; 0 = mean distance, else 1..366 */
     sunlit_sky_condition condition; /* for the IES ratio; not OVERCAST */
 } sunlit_compensation_params;
 
-/* Defaults: SUNLIT_RATIO_FIXED, fixed_ratio 4, sun_index 0, day_of_year 0,
+/* Defaults: SUNLIT_RATIO_FIXED, fixed_ratio 4, sun_index -1, day_of_year 0,
  * SUNLIT_SKY_CLEAR. */
 SUNLIT_API void sunlit_compensation_params_init(sunlit_compensation_params *params);
 
@@ -1644,6 +1645,7 @@ typedef struct sunlit_compensation {
     double open_sky_fraction;
     double extraterrestrial_lx;        /* IES E_xn for day_of_year, lux */
     int sun_clipped;                   /* the sun source's clipped flag */
+    int sun_index;                     /* the source taken as the sun */
 } sunlit_compensation;
 
 /* Zero every field and set size (results: call before passing it). */
@@ -1824,7 +1826,7 @@ typedef struct sunlit_reconstruction_params {
     double sky_radius_deg;          /* neighbourhood averaged, (0, 10] */
     int cie_type;                   /* 1..15, or 0: the best fitting type */
     sunlit_sky_condition condition; /* the IES levels; not OVERCAST */
-    int sun_index;                  /* the source taken as the sun */
+    int sun_index;                  /* the sun: -1 = is_sun, else the brightest */
     /* The sky pixel must be at least this far from the sun (its aureole
      * changes fast and holds the detection's fill) and this high above the
      * horizon (obstacles; the model's steep gradation), degrees. */
@@ -1833,7 +1835,7 @@ typedef struct sunlit_reconstruction_params {
 } sunlit_reconstruction_params;
 
 /* Defaults: sky pixel (-1, -1) (the best suggestion), sky_radius_deg 1, cie_type 0, SUNLIT_SKY_CLEAR,
- * sun_index 0, min_sun_distance_deg 10, min_sky_elevation_deg 2. */
+ * sun_index -1, min_sun_distance_deg 10, min_sky_elevation_deg 2. */
 SUNLIT_API void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params);
 
 typedef struct sunlit_reconstruction {
@@ -1869,6 +1871,7 @@ typedef struct sunlit_reconstruction {
     /* The scale the model asked for; differs from scale only when a
      * clipped sun was kept instead of scaled down. */
     double scale_model;
+    int sun_index;                   /* the source taken as the sun */
 } sunlit_reconstruction;
 
 /* Zero every field and set size (results: call before passing it). */

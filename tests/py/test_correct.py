@@ -165,3 +165,23 @@ def test_cli_reconstruct_json(scene, tmp_path):
          "--sky-pixel", "0.25,0.2"], capture_output=True, text=True)
     assert night.returncode == 1
     assert "polar night" in night.stderr
+
+
+def test_corrections_take_the_sun_detection_marked_not_a_brighter_lamp():
+    """A corrupted blue source brighter than the real sun: detection marks
+    the real one is_sun, and both corrections take it as the sun (its
+    elevation sets the IES ratio), not the brightest."""
+    height, width = 256, 512
+    rgb = np.full((height, width, 3), 1.0, np.float32)
+    rgb[30:32, 100:102] = (0.136 * 4e5, 0.113 * 4e5, 3.63 * 4e5)  # blue, high in the sky
+    rgb[90:92, 300:302] = 3e4                                    # the sun, white, lower
+    image = native.Image.from_array(rgb)
+    with native.detect(image) as found:
+        sources = found.sources
+        assert not sources[0]["is_sun"] and not sources[0]["colour_plausible"]
+        sun = next(i for i, s in enumerate(sources) if s["is_sun"])
+        assert sun > 0
+        result = native.compensate(image, found, ratio="ies")
+        assert result["sun_index"] == sun
+        assert result["sun_elevation_deg"] == pytest.approx(sources[sun]["elevation_deg"])
+        assert native.compensate(image, found, ratio="ies", sun_index=0)["sun_index"] == 0

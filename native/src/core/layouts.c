@@ -275,6 +275,7 @@ static const sunlit__field_layout compensation_fields[] = {
     FIELD(sunlit_compensation, open_sky_fraction),
     FIELD(sunlit_compensation, extraterrestrial_lx),
     FIELD(sunlit_compensation, sun_clipped),
+    FIELD(sunlit_compensation, sun_index),
 };
 static const sunlit__field_layout sun_fit_params_fields[] = {
     FIELD(sunlit_sun_fit_params, size),
@@ -357,6 +358,7 @@ static const sunlit__field_layout reconstruction_fields[] = {
     FIELD(sunlit_reconstruction, sky_pixel_texture),
     FIELD(sunlit_reconstruction, sun_clipped),
     FIELD(sunlit_reconstruction, scale_model),
+    FIELD(sunlit_reconstruction, sun_index),
 };
 static const sunlit__field_layout environment_params_fields[] = {
     FIELD(sunlit_environment_params, size),

@@ -23,7 +23,7 @@ void sunlit_compensation_params_init(sunlit_compensation_params *params)
     params->size = sizeof *params;
     params->ratio_mode = SUNLIT_RATIO_FIXED;
     params->fixed_ratio = 4.0; /* the paper, section 4 */
-    params->sun_index = 0;
+    params->sun_index = -1; /* the sun detection marked, else the brightest */
     params->day_of_year = 0;
     params->condition = SUNLIT_SKY_CLEAR;
 }
@@ -72,15 +72,11 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     if (status != SUNLIT_OK)
         return status;
 
-    int count = sunlit_extraction_source_count(extraction);
-    if (count <= 0)
-        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
-                            "sunlit_correct_compensate: no source was detected, so there is "
-                            "no sun to scale");
-    if (p.sun_index < 0 || p.sun_index >= count)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_compensate: sun_index %d is outside 0..%d",
-                            p.sun_index, count - 1);
+    int sun_index = 0;
+    status = sunlit__correct_sun_index(extraction, p.sun_index, "sunlit_correct_compensate",
+                                       &sun_index);
+    if (status != SUNLIT_OK)
+        return status;
 
     sunlit_analysis analysis;
     sunlit_analysis_init(&analysis);
@@ -89,7 +85,7 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
         return status;
     sunlit_source sun;
     sunlit_source_init(&sun);
-    status = sunlit_extraction_source(extraction, p.sun_index, &sun);
+    status = sunlit_extraction_source(extraction, sun_index, &sun);
     if (status != SUNLIT_OK)
         return status;
 
@@ -147,6 +143,7 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     r.sources_illuminance_h_corrected_lx = r.scale * r.sources_illuminance_h_lx;
 
     r.sun_clipped = sun.clipped;
+    r.sun_index = sun_index;
     if (sun.clipped)
         r.warnings |= SUNLIT_CORRECT_WARN_CLIPPED_SUN;
     /* E_xn of the date: IES 127.5 klx times the eccentricity factor

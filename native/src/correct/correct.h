@@ -30,6 +30,13 @@ double sunlit__correct_wrap_deg(double angle_deg);
  * that turns the source's stored lux figures (made with the map's
  * nits_per_unit at detection time) into lux at nits_per_unit `nits`. */
 double sunlit__correct_source_luminance(const sunlit_source *source);
+
+/* The source a correction takes as the sun: `requested` when >= 0, else
+ * the one detection marked is_sun, else the brightest (0). Checks the
+ * range: SUNLIT_ERROR_INVALID_ARGUMENT naming `function`, or
+ * SUNLIT_ERROR_NO_SOLUTION with no source at all. */
+sunlit_status sunlit__correct_sun_index(const sunlit_extraction *extraction, int requested,
+                                        const char *function, int *index);
 double sunlit__correct_source_rescale(const sunlit_source *source, double nits);
 
 /* True when direction `dir` (unit) lies within margin_deg outside the disc

@@ -81,3 +81,27 @@ int sunlit__correct_day_of_year(const sunlit_datetime *time)
     int leap = gregorian ? ((y % 4 == 0 && y % 100 != 0) || y % 400 == 0) : (y % 4 == 0);
     return before_month[m - 1] + time->day + (leap && m > 2 ? 1 : 0);
 }
+
+sunlit_status sunlit__correct_sun_index(const sunlit_extraction *extraction, int requested,
+                                        const char *function, int *index)
+{
+    int count = sunlit_extraction_source_count(extraction);
+    if (count <= 0)
+        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
+                            "%s: no source was detected, so there is no sun to correct",
+                            function);
+    if (requested >= count || requested < -1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: sun_index %d is outside -1..%d", function, requested,
+                            count - 1);
+    *index = requested >= 0 ? requested : 0;
+    for (int i = 0; requested < 0 && i < count; ++i) {
+        sunlit_source source;
+        sunlit_source_init(&source);
+        if (sunlit_extraction_source(extraction, i, &source) == SUNLIT_OK && source.is_sun) {
+            *index = i;
+            break;
+        }
+    }
+    return SUNLIT_OK;
+}

@@ -33,7 +33,7 @@ void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params)
     params->sky_radius_deg = 1.0;
     params->cie_type = 0;
     params->condition = SUNLIT_SKY_CLEAR;
-    params->sun_index = 0;
+    params->sun_index = -1; /* the sun detection marked, else the brightest */
     params->min_sun_distance_deg = 10.0;
     params->min_sky_elevation_deg = 2.0;
 }
@@ -281,23 +281,20 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
         status = check_params(&p);
     if (status != SUNLIT_OK)
         return status;
-    int count = sunlit_extraction_source_count(extraction);
-    if (count <= 0)
-        return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
-                            "sunlit_correct_reconstruct: no source was detected, so there is "
-                            "no sun to fit or to correct");
-    if (p.sun_index < 0 || p.sun_index >= count)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_correct_reconstruct: sun_index %d is outside 0..%d",
-                            p.sun_index, count - 1);
+    int sun_index = 0;
+    status = sunlit__correct_sun_index(extraction, p.sun_index, "sunlit_correct_reconstruct",
+                                       &sun_index);
+    if (status != SUNLIT_OK)
+        return status;
     sunlit_source sun;
     sunlit_source_init(&sun);
-    status = sunlit_extraction_source(extraction, p.sun_index, &sun);
+    status = sunlit_extraction_source(extraction, sun_index, &sun);
     if (status != SUNLIT_OK)
         return status;
 
     sunlit_reconstruction r;
     sunlit_reconstruction_init(&r);
+    r.sun_index = sun_index;
     sunlit_sun_fit sun_fit;
     sunlit_sun_fit_init(&sun_fit);
     sunlit_daylight levels;
