@@ -166,6 +166,13 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
         node.image = residual_image
         settings.original_image = path
 
+        # A corrupted file's colour (a blue "sun") is not trusted: its lamp is
+        # a daylight white of the same luminance (docs/detection.md, Colour).
+        untrusted = [i + 1 for i, s in enumerate(sources) if not s["colour_plausible"]]
+        settings.report = ("source(s) %s: colour implausible for daylight or a lamp, lit in "
+                           "daylight white" % untrusted) if untrusted else ""
+        if untrusted:
+            self.report({"WARNING"}, "%s of %s" % (settings.report, path))
         sun = next((s for s in sources if s["is_sun"]), sources[0])
         direction = world_hdri.world_direction(sun["direction"], rotation)
         self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; residual %s"

@@ -336,6 +336,36 @@ def case_several(folder, checks):
     checks += case.checks
 
 
+def case_blue_source(folder, checks):
+    """A corrupted blue source (RGB 0.136, 0.113, 3.63 in shape) beside a
+    white sun: its lamp is a daylight white of its luminance, and Extract
+    says so."""
+    case = Case("blue source", folder)
+    scene = bpy.context.scene
+    panorama = os.path.join(folder, "blue.exr")
+    make_panorama(panorama, [(40.0, 150.0, 0.6, 600.0, (1.0, 1.0, 1.0)),
+                             (25.0, 260.0, 0.6, 300.0, (0.136, 0.113, 3.63))])
+    fresh_world(panorama, 0.0)
+    assert bpy.ops.sunlit.extract_sun() == {"FINISHED"}
+    found = detected(panorama).sources
+    blue = [i for i, s in enumerate(found) if not s["colour_plausible"]]
+    case.check("the blue source is found and not trusted", len(found) == 2 and len(blue) == 1,
+               "%d sources, untrusted %s" % (len(found), blue))
+    lamps = {lamp.name: lamp for lamp in added_lamps(scene)}
+    lamp = lamps.get("Sunlit Source %d" % (blue[0] + 1)) if blue else None
+    colour = tuple(lamp.data.color) if lamp else (0.0, 0.0, 0.0)
+    case.check("its lamp is white, not blue", lamp is not None
+               and max(colour) - min(colour) < 1e-6, str(colour))
+    if blue and lamp:
+        luminance = sum(c * w for c, w in zip(found[blue[0]]["irradiance_rgb"], LUMA))
+        case.check("its lamp keeps the source's luminance",
+                   abs(lamp.data.energy * (np.array(colour) @ LUMA) / luminance - 1) < 1e-5,
+                   "%.6g vs %.6g" % (lamp.data.energy, luminance))
+    case.check("Extract says so", "implausible" in scene.sunlit.report, scene.sunlit.report)
+    assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
+    checks += case.checks
+
+
 def case_interior(folder, checks):
     """Blender's interior.exr: one lamp per source, the lamps' total equal
     to the sources' (luminance of irradiance_rgb)."""
@@ -491,6 +521,7 @@ def main():
         energy_at_1 = case_basic(folder, checks)
         case_strength(folder, checks, energy_at_1)
         case_several(folder, checks)
+        case_blue_source(folder, checks)
         case_interior(folder, checks)
         case_twice(folder, checks)
         case_failure(folder, checks)
