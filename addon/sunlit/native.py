@@ -843,6 +843,23 @@ def _daylight_dict(out):
     return result
 
 
+def _sky_render_params(options, caller, refused):
+    """sunlit_sky_render_params from keyword options over the library's
+    defaults; an option not a field (or in `refused`) is a TypeError."""
+    params = _SkyRenderParams()
+    library().sunlit_sky_render_params_init(ctypes.byref(params))
+    names = set(_field_names(_SkyRenderParams)) - refused
+    for name, value in options.items():
+        if name not in names:
+            raise TypeError("%s: unknown option %r" % (caller, name))
+        if name == "condition":
+            value = _condition_code(value)
+        elif name == "include_sun":
+            value = int(bool(value))
+        setattr(params, name, value)
+    return params
+
+
 def render_sky(**options):
     """Render a sky panorama; keyword options are the fields of
     sunlit_sky_render_params (width, cie_type, sun_elevation_deg,
@@ -850,17 +867,7 @@ def render_sky(**options):
     sun_angular_radius_deg, hdri_rotation_deg, ground_albedo, supersampling,
     threads), unset ones keep the library's defaults. Returns (Image, info)
     with info a dict of sunlit_sky_render_info."""
-    params = _SkyRenderParams()
-    library().sunlit_sky_render_params_init(ctypes.byref(params))
-    names = set(_field_names(_SkyRenderParams))
-    for name, value in options.items():
-        if name not in names:
-            raise TypeError("render_sky: unknown option %r" % name)
-        if name == "condition":
-            value = _condition_code(value)
-        elif name == "include_sun":
-            value = int(bool(value))
-        setattr(params, name, value)
+    params = _sky_render_params(options, "render_sky", set())
     handle = _c_void_p()
     info = _SkyRenderInfo()
     levels = _Daylight()
@@ -1857,17 +1864,7 @@ class Device(_Handle):
         """render_sky() on this device's threads: the same options but
         `threads` (the device decides), the same (Image, info) and the same
         pixels, bit for bit."""
-        params = _SkyRenderParams()
-        library().sunlit_sky_render_params_init(ctypes.byref(params))
-        names = set(_field_names(_SkyRenderParams)) - {"threads"}
-        for name, value in options.items():
-            if name not in names:
-                raise TypeError("Device.render_sky: unknown option %r" % name)
-            if name == "condition":
-                value = _condition_code(value)
-            elif name == "include_sun":
-                value = int(bool(value))
-            setattr(params, name, value)
+        params = _sky_render_params(options, "Device.render_sky", {"threads"})
         handle = _c_void_p()
         info = _SkyRenderInfo()
         levels = _Daylight()

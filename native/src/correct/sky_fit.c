@@ -218,18 +218,28 @@ double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
     return sunlit__clamp(open / sample->band_weight, 0.0, 1.0);
 }
 
-sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
-                                       const sunlit_extraction *extraction,
-                                       double sun_elevation_deg, double sun_azimuth_deg,
-                                       double *fraction, double *rms)
+/* The open-sky sample of the residual of `extraction` on `map` (the
+ * residual is built for the collection and freed). */
+static sunlit_status residual_sky_sample(const sunlit_image *map,
+                                         const sunlit_extraction *extraction,
+                                         sunlit__sky_sample *sample)
 {
     sunlit_image *residual = NULL;
     sunlit_status status = sunlit_extraction_residual(extraction, map, &residual);
     if (status != SUNLIT_OK)
         return status;
-    sunlit__sky_sample sample;
-    status = sunlit__sky_sample_collect(residual, extraction, &sample);
+    status = sunlit__sky_sample_collect(residual, extraction, sample);
     sunlit_image_destroy(residual);
+    return status;
+}
+
+sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
+                                       const sunlit_extraction *extraction,
+                                       double sun_elevation_deg, double sun_azimuth_deg,
+                                       double *fraction, double *rms)
+{
+    sunlit__sky_sample sample;
+    sunlit_status status = residual_sky_sample(map, extraction, &sample);
     if (status != SUNLIT_OK)
         return status;
     sunlit_sky_type_fit fit;
@@ -268,13 +278,8 @@ sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
         status = check_sun("sunlit_correct_fit_sky_type", sun_elevation_deg, sun_azimuth_deg);
     if (status != SUNLIT_OK)
         return status;
-    sunlit_image *residual = NULL;
-    status = sunlit_extraction_residual(extraction, map, &residual);
-    if (status != SUNLIT_OK)
-        return status;
     sunlit__sky_sample sample;
-    status = sunlit__sky_sample_collect(residual, extraction, &sample);
-    sunlit_image_destroy(residual);
+    status = residual_sky_sample(map, extraction, &sample);
     if (status != SUNLIT_OK)
         return status;
     sunlit_sky_type_fit r;

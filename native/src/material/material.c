@@ -146,6 +146,21 @@ static void ggx_sample_visible(const float wo[3], float alpha, float u1, float u
     normalize3(h);
 }
 
+/* A direction reflected about a GGX visible normal (the mirror direction
+ * when alpha is 0): wi, and c = wo . h for the Fresnel term. 0 when wi
+ * falls below the surface (no sample). */
+static int ggx_reflect_sample(const float wo[3], float alpha, float u1, float u2, float wi[3],
+                              float *c)
+{
+    float h[3] = {0.0f, 0.0f, 1.0f};
+    if (alpha > 0.0f)
+        ggx_sample_visible(wo, alpha, u1, u2, h);
+    *c = dot3(wo, h);
+    for (int k = 0; k < 3; ++k)
+        wi[k] = 2.0f * *c * h[k] - wo[k];
+    return wi[2] > 0.0f;
+}
+
 /* D_wo(h): the density of visible normals (Heitz 2018, eq. 3). */
 static float ggx_visible_pdf(const float wo[3], const float h[3], float alpha)
 {
@@ -581,13 +596,8 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         s->flags = SUNLIT__BSDF_REFLECTION;
         break;
     case SUNLIT__MAT_CONDUCTOR: {
-        float h[3] = {0.0f, 0.0f, 1.0f};
-        if (m->alpha > 0.0f)
-            ggx_sample_visible(o, m->alpha, u1, u2, h);
-        float c = dot3(o, h);
-        for (int k = 0; k < 3; ++k)
-            s->wi[k] = 2.0f * c * h[k] - o[k];
-        if (!(s->wi[2] > 0.0f)) {
+        float c;
+        if (!ggx_reflect_sample(o, m->alpha, u1, u2, s->wi, &c)) {
             no_sample(s);
             return;
         }
@@ -657,13 +667,8 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     case SUNLIT__MAT_COAT: {
         float pc = coat_choice(m, o[2]);
         if (u3 < pc) {
-            float h[3] = {0.0f, 0.0f, 1.0f};
-            if (m->alpha > 0.0f)
-                ggx_sample_visible(o, m->alpha, u1, u2, h);
-            float c = dot3(o, h);
-            for (int k = 0; k < 3; ++k)
-                s->wi[k] = 2.0f * c * h[k] - o[k];
-            if (!(s->wi[2] > 0.0f)) {
+            float c;
+            if (!ggx_reflect_sample(o, m->alpha, u1, u2, s->wi, &c)) {
                 no_sample(s);
                 return;
             }
