@@ -16,6 +16,8 @@
  */
 #include "sunlit.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -26,30 +28,13 @@
 #define DEG (PI / 180.0)
 #define PAIRS 200000
 
-static uint64_t rng_state = 0x9E3779B97F4A7C15ULL;
-
-static double next_uniform(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 0x2545F4914F6CDD1DULL) >> 11) * 0x1.0p-53;
-}
-
 static void hemisphere(double w[3])
 {
-    double z = next_uniform();
-    double r = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * PI * next_uniform();
+    double z = bench_uniform();
+    double r = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * PI * bench_uniform();
     w[0] = r * cos(phi);
     w[1] = r * sin(phi);
     w[2] = z;
-}
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 static double lum(const double rgb[3])
@@ -108,14 +93,14 @@ int main(void)
         for (size_t r = 0; r < sizeof resolutions / sizeof *resolutions; ++r) {
             int n = resolutions[r];
             sunlit_brdf *b = NULL;
-            double t0 = now();
+            double t0 = bench_now();
             if (sunlit_brdf_bake(&p, n, n, n, &b) != SUNLIT_OK) {
                 fprintf(stderr, "bench_brdf: %s\n", sunlit_last_error());
                 return 1;
             }
-            double bake_ms = (now() - t0) * 1e3;
+            double bake_ms = (bench_now() - t0) * 1e3;
             double num = 0, den = 0, num30 = 0, den30 = 0, checksum = 0;
-            t0 = now();
+            t0 = bench_now();
             for (int i = 0; i < PAIRS; ++i) {
                 double rgb[3];
                 sunlit_brdf_evaluate(b, wi[i], wo[i], rgb);
@@ -128,14 +113,14 @@ int main(void)
                     den30 += model[i] * model[i];
                 }
             }
-            double ns_eval = (now() - t0) / PAIRS * 1e9;
-            t0 = now();
+            double ns_eval = (bench_now() - t0) / PAIRS * 1e9;
+            t0 = bench_now();
             for (int i = 0; i < PAIRS; ++i) {
                 double out[3], pdf, rgb[3];
-                sunlit_brdf_sample(b, wi[i], next_uniform(), next_uniform(), out, &pdf, rgb);
+                sunlit_brdf_sample(b, wi[i], bench_uniform(), bench_uniform(), out, &pdf, rgb);
                 checksum += pdf;
             }
-            double ns_sample = (now() - t0) / PAIRS * 1e9;
+            double ns_sample = (bench_now() - t0) / PAIRS * 1e9;
             double albedo_err = 0.0;
             for (int s = 0; s < 9; ++s) {
                 double rgb[3];

@@ -14,16 +14,11 @@
  */
 #include "sunlit.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 static double lum(const double rgb[3])
 {
@@ -68,12 +63,12 @@ int main(void)
         for (size_t g = 0; g < sizeof grids / sizeof *grids; ++g) {
             int n[3] = {grids[g][0], grids[g][1], grids[g][2]};
             sunlit_brdf *b = NULL;
-            double t0 = now();
+            double t0 = bench_now();
             if (sunlit_brdf_bake(&p, n[0], n[1], n[2], &b) != SUNLIT_OK) {
                 fprintf(stderr, "bench_brdf_defaults: %s\n", sunlit_last_error());
                 return 1;
             }
-            double ms = (now() - t0) * 1e3;
+            double ms = (bench_now() - t0) * 1e3;
             double e80 = 0.0, e85 = 0.0;
             for (int s = 0; s < 10; ++s) {
                 double rgb[3];

@@ -17,6 +17,8 @@
  */
 #include "sunlit.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,13 +27,6 @@
 
 #define PI 3.14159265358979323846
 #define RUNS 5
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + t.tv_nsec * 1e-9;
-}
 
 static int by_value(const void *a, const void *b)
 {
@@ -175,12 +170,12 @@ int main(int argc, char **argv)
     for (int run = 0; run < RUNS; ++run) {
         sunlit_image_destroy(map);
         map = NULL;
-        double t0 = now();
+        double t0 = bench_now();
         if (sunlit_image_load(path, &map) != SUNLIT_OK) {
             fprintf(stderr, "bench_detect: %s\n", sunlit_last_error());
             return 1;
         }
-        read_s[run] = now() - t0;
+        read_s[run] = bench_now() - t0;
     }
 
     long rss_before = status_kb("VmRSS:");
@@ -190,13 +185,13 @@ int main(int argc, char **argv)
     int sources = 0;
     for (int run = 0; run < RUNS; ++run) {
         sunlit_extraction *ex = NULL;
-        double t0 = now();
+        double t0 = bench_now();
         if (sunlit_detect(map, NULL, &ex) != SUNLIT_OK ||
             sunlit_analyze(map, ex, &analysis) != SUNLIT_OK) {
             fprintf(stderr, "bench_detect: %s\n", sunlit_last_error());
             return 1;
         }
-        detect_s[run] = now() - t0;
+        detect_s[run] = bench_now() - t0;
         sources = sunlit_extraction_source_count(ex);
         sunlit_extraction_destroy(ex);
     }

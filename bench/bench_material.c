@@ -7,6 +7,8 @@
  */
 #include "sunlit.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -14,23 +16,6 @@
 
 #define PI 3.14159265358979323846
 #define PAIRS 200000
-
-static uint64_t rng_state = 0x9E3779B97F4A7C15ULL;
-
-static double next_uniform(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 0x2545F4914F6CDD1DULL) >> 11) * 0x1.0p-53;
-}
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 static sunlit_material *make(sunlit_material_params *p)
 {
@@ -45,15 +30,15 @@ int main(void)
     static double wo[PAIRS][3], wi[PAIRS][3], u[PAIRS][3];
     for (int i = 0; i < PAIRS; ++i) {
         for (int k = 0; k < 2; ++k) {
-            double z = next_uniform(), r = sqrt(fmax(0.0, 1.0 - z * z));
-            double phi = 2.0 * PI * next_uniform();
+            double z = bench_uniform(), r = sqrt(fmax(0.0, 1.0 - z * z));
+            double phi = 2.0 * PI * bench_uniform();
             double *w = k ? wi[i] : wo[i];
             w[0] = r * cos(phi);
             w[1] = r * sin(phi);
             w[2] = z;
         }
         for (int k = 0; k < 3; ++k)
-            u[i][k] = next_uniform();
+            u[i][k] = bench_uniform();
     }
     sunlit_material_params p;
     sunlit_material *m[9];
@@ -101,26 +86,26 @@ int main(void)
     for (int k = 0; k < 9; ++k) {
         if (!m[k])
             return 1;
-        double f[3], pdf, t0 = now();
+        double f[3], pdf, t0 = bench_now();
         for (int i = 0; i < PAIRS; ++i) {
             sunlit_material_evaluate(m[k], wo[i], wi[i], f);
             checksum += f[1];
         }
-        double t_eval = (now() - t0) / PAIRS * 1e9;
-        t0 = now();
+        double t_eval = (bench_now() - t0) / PAIRS * 1e9;
+        t0 = bench_now();
         for (int i = 0; i < PAIRS; ++i) {
             sunlit_material_pdf(m[k], wo[i], wi[i], &pdf);
             checksum += pdf;
         }
-        double t_pdf = (now() - t0) / PAIRS * 1e9;
+        double t_pdf = (bench_now() - t0) / PAIRS * 1e9;
         sunlit_material_sample s;
         sunlit_material_sample_init(&s);
-        t0 = now();
+        t0 = bench_now();
         for (int i = 0; i < PAIRS; ++i) {
             sunlit_material_sample_direction(m[k], wo[i], u[i][0], u[i][1], u[i][2], &s);
             checksum += s.weight[1];
         }
-        double t_sample = (now() - t0) / PAIRS * 1e9;
+        double t_sample = (bench_now() - t0) / PAIRS * 1e9;
         printf("%s\t%.0f\t%.0f\t%.0f\n", names[k], t_eval, t_pdf, t_sample);
         fflush(stdout);
     }
