@@ -1,20 +1,19 @@
 /*
  * test_environment_fast.c — the tracer's float fast paths of the
  * environment (environment.h), which the shared library does not export:
- * the module's sources are compiled into this test (with core's error
- * helpers and the sampling module), the public functions they call come
- * from the library. The float path must agree with itself exactly (a
+ * a white-box test, linked with the library's object files
+ * (CMakeLists.txt, SUNLIT_WHITEBOX_TESTS). The float path must agree with itself exactly (a
  * sample's pdf is pdf_f of the float direction returned, its rgb eval_f of
  * it) and with the public double path to float precision.
  */
-#include "../../native/src/core/status.c"
-#include "../../native/src/core/structs.c"
-#include "../../native/src/sampling/distribution.c"
-#include "../../native/src/sampling/search.c"
-#include "../../native/src/environment/environment.c"
+
+#include "environment/environment.h"
+#include "sampling/sampling.h"
 
 #include "check.h"
 #include "chi2.h"
+
+#include <string.h>
 
 static void test_float_paths(void)
 {

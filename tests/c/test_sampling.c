@@ -1,13 +1,12 @@
 /*
  * test_sampling.c — the sampling module: 1D/2D piecewise-constant
  * distributions and the warps. Its functions are internal (not exported by
- * the shared library), so the module's sources are compiled into this test
- * directly; the module is pure math and needs only core's error helpers.
+ * the shared library), so this white-box test links the library's object
+ * files (CMakeLists.txt, SUNLIT_WHITEBOX_TESTS) and includes its internal
+ * header.
  */
-#include "../../native/src/core/status.c"
-#include "../../native/src/sampling/distribution.c"
-#include "../../native/src/sampling/search.c"
-#include "../../native/src/sampling/warp.c"
+
+#include "sampling/sampling.h"
 
 #include "check.h"
 #include "chi2.h"
