@@ -23,7 +23,8 @@
  * in non-decreasing order; 0 when x < nodes[1] (x below nodes[0] or NaN
  * included). nodes[0] itself is never compared, so callers may pass an axis
  * whose first node is a sentinel. O(log count). Pure, thread-safe. The one
- * binary search of the library: distributions, BRDF axes, panorama rows. */
+ * binary search of the library: distributions, BRDF axes, panorama rows,
+ * time-zone transitions. */
 int sunlit__search_sorted(const double *nodes, int count, double x);
 int sunlit__search_sorted_u32(const uint32_t *nodes, int count, uint32_t x);
 int sunlit__search_sorted_i64(const int64_t *nodes, int count, int64_t x);

@@ -18,9 +18,11 @@
  * just to the last rule change, leaving every later year to the footer.
  */
 #include "../core/core.h"
+#include "../sampling/sampling.h"
 
 #include <ctype.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -329,7 +331,8 @@ static sunlit_status parse_tzif(const char *path, const unsigned char *data, siz
         int64_t isutcnt = read_be(p + 20, 4), isstdcnt = read_be(p + 24, 4),
                 leapcnt = read_be(p + 28, 4), timecnt = read_be(p + 32, 4),
                 typecnt = read_be(p + 36, 4), charcnt = read_be(p + 40, 4);
-        if (isutcnt < 0 || isstdcnt < 0 || leapcnt < 0 || timecnt < 0 || typecnt < 1 ||
+        if (isutcnt < 0 || isstdcnt < 0 || leapcnt < 0 || timecnt < 0 || timecnt > INT_MAX ||
+            typecnt < 1 ||
             typecnt > TZ_MAX_TYPES || charcnt < 0 || (isutcnt && isutcnt != typecnt) ||
             (isstdcnt && isstdcnt != typecnt))
             return fail_file(path, "header counts out of range");
@@ -449,15 +452,9 @@ static const tz_type *type_at(const tz_zone *z, int64_t t)
     }
     if (t >= z->times[z->time_count - 1] && z->footer.present)
         return posix_type_at(&z->footer, t);
-    int64_t lo = 0, hi = z->time_count - 1; /* times[lo] <= t */
-    while (lo < hi) {
-        int64_t mid = lo + (hi - lo + 1) / 2;
-        if (z->times[mid] <= t)
-            lo = mid;
-        else
-            hi = mid - 1;
-    }
-    return &z->types[z->indices[lo]];
+    /* times[0] <= t here: the last transition at or before t. */
+    int last = sunlit__search_sorted_i64(z->times, (int)z->time_count, t);
+    return &z->types[z->indices[last]];
 }
 
 static void fill(const tz_type *t, sunlit_time_zone_offset *out)
