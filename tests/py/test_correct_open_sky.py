@@ -470,3 +470,94 @@ def test_cli_failures_do_not_name_library_functions(sky, tmp_path):
     assert run.returncode == 1, run.stderr
     assert "below the" in run.stderr and str(path) in run.stderr
     assert "sunlit_" not in run.stderr, run.stderr
+
+
+def _paint_smooth_walls(rgb, mask, factor=0.3):
+    """Walls with no texture and the sky's own colour, at `factor` of the
+    sky behind them: they pass the texture and colour tests, so only their
+    luminance can set them apart."""
+    out = rgb.copy()
+    out[mask] = rgb[mask] * factor
+    return out
+
+
+def _smooth_canyon_mask(elevation, azimuth):
+    """Facades east and west, up to 70 deg: about 70 % of the 5-88 deg
+    band (the user's Rome street)."""
+    across = np.abs(np.sin(np.radians(azimuth)))
+    return (elevation > -1.0) & (elevation < 70.0) & (across > 0.4)
+
+
+@pytest.fixture(scope="module")
+def smooth_canyon(sky):
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    mask = _smooth_canyon_mask(elevation, azimuth)
+    return (sun, info, mask) + _detect(_paint_smooth_walls(rgb, mask))
+
+
+def test_smooth_darker_walls_do_not_pull_the_fit_down(smooth_canyon):
+    """Issue 7: smooth, sky-coloured walls at 0.3x the sky over ~70 % of
+    the band used to pull k down to the walls' level (open sky 73 % for 30 %,
+    CIE type 2, a sun above the extraterrestrial illuminance scaled x0.40).
+    The fit follows the open sky, the upper envelope."""
+    sun, info, mask, image, extraction = smooth_canyon
+    truth = _open_fraction(mask)
+    assert 0.2 < truth < 0.4
+    source = extraction.sources[0]
+    assert not source["clipped"]
+    fit = native.fit_sky_type(image, extraction, source["elevation_deg"],
+                              source["azimuth_deg"])
+    best = fit["best_type"]
+    assert best == 12 or abs(math.log(fit["zenith_map_value"][best - 1]
+                                      / fit["zenith_map_value"][11])) < 0.405
+    assert fit["zenith_map_value"][11] == pytest.approx(
+        info["zenith_luminance_nits"], rel=0.05)
+    # pixels_used counts the open sky kept, not the walls.
+    assert fit["pixels_used"] < 0.6 * 20000
+    for cie_type in {best, 12}:
+        pixels = native.suggest_sky_pixels(image, extraction, cie_type,
+                                           source["elevation_deg"],
+                                           source["azimuth_deg"], capacity=5)
+        assert pixels
+        for p in pixels:
+            assert _open_at(mask, p["u"], p["v"]), p
+    for cie_type in (0, 12):
+        result = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                                    sky_pixel=None, cie_type=cie_type)
+        assert _open_at(mask, result["sky_u"], result["sky_v"])
+        assert result["open_sky_fraction"] == pytest.approx(truth, abs=0.1)
+        assert "sky_obstructed" in result["warnings"]
+        assert "sun_above_extraterrestrial" not in result["warnings"]
+        ratio = result["sun_flux_corrected_lx"] / result["sun_flux_measured_lx"]
+        assert 0.8 <= ratio <= 1.25, result
+
+
+def test_bright_clouds_do_not_break_the_clear_fit(sky):
+    """20 % of an open sky under smooth clouds 1.6x brighter than the clear
+    sky: the fit keeps to the clear part and the unclipped sun is kept."""
+    sun, info, rgb = sky
+    elevation, azimuth = _directions(WIDTH)
+    band = (elevation >= 5.0) & (elevation <= 88.0)
+    weight = np.cos(np.radians(elevation))
+    # A wedge of azimuths away from the sun (south), sized to 20 % of the band.
+    away = np.abs(((azimuth - sun["azimuth_deg"]) + 180.0) % 360.0 - 180.0)
+    clouds = band & (away > 180.0 - 0.2 * 180.0)
+    share = float((weight * clouds).sum() / (weight * band).sum())
+    assert share == pytest.approx(0.2, abs=0.02)
+    painted = rgb.copy()
+    painted[clouds] *= 1.6
+    image, extraction = _detect(painted)
+    source = extraction.sources[0]
+    fit = native.fit_sky_type(image, extraction, source["elevation_deg"],
+                              source["azimuth_deg"])
+    assert fit["zenith_map_value"][11] == pytest.approx(
+        info["zenith_luminance_nits"], rel=0.05)
+    best = fit["best_type"]
+    assert best == 12 or abs(math.log(fit["zenith_map_value"][best - 1]
+                                      / fit["zenith_map_value"][11])) < 0.262
+    result = native.reconstruct(image, extraction, TIME, LATITUDE, LONGITUDE,
+                                sky_pixel=None, cie_type=0)
+    ratio = result["sun_flux_corrected_lx"] / result["sun_flux_measured_lx"]
+    assert 0.8 <= ratio <= 1.25, result
+    assert result["open_sky_fraction"] > 0.9

@@ -63,6 +63,22 @@ double sunlit__sky_texture(const sunlit_image *image, int row, int col);
 #define SUNLIT__OPEN_SKY_MAX_LOG_ERROR 0.6931471805599453
 #define SUNLIT__SKY_PIXEL_MAX_LOG_ERROR 0.4054651081081644
 
+/* The robust CIE type fit (sky_fit.c). Obstacles that pass the sample's
+ * texture and colour tests (smooth, grey-blue walls) are almost always
+ * DARKER than the sky they hide, so k is fitted to the upper envelope of
+ * ln(map / model): started at this quantile of the sample's ratios (the
+ * open sky must be more than 25 % of the sample, and brighter outliers such
+ * as sunlit clouds less than 25 %), refitted on the pixels within the
+ * tolerance (ln 1.3: a clear sky fits its own type within a few percent, a
+ * wall at 0.3x the sky is ln 3.3 away, a cloud at 1.6x ln 1.6) until the
+ * kept set stops changing, at most MAX_PASSES times (2-4 in practice).
+ * Types are ranked by the same truncated loss over the whole sample (see
+ * sky_fit.c): at ln 1.5 a wrong type that bends through 1.6x clouds won on
+ * a partly cloudy sky, at ln 1.3 the clear sky's own type does. */
+#define SUNLIT__SKY_FIT_START_QUANTILE 0.75
+#define SUNLIT__SKY_FIT_LOG_TOLERANCE 0.26236426446749106
+#define SUNLIT__SKY_FIT_MAX_PASSES 10
+
 /* The open sky of a residual map as used by the CIE type fit: directions
  * (image frame) and luminances (map units) of an even sample of pixels
  * that are bright enough, sky-coloured and smooth. */
@@ -89,6 +105,13 @@ void sunlit__sky_sample_free(sunlit__sky_sample *sample);
 sunlit_status sunlit__sky_type_fit_sample(const sunlit__sky_sample *sample,
                                           double sun_elevation_deg, double sun_azimuth_deg,
                                           sunlit_sky_type_fit *out);
+
+/* RMS of ln(map / (k * L/L_z)) over the WHOLE sample about the given k
+ * (obstacles included): how much of the band the fitted sky fails to
+ * explain, the poor-fit warning's measure. INFINITY for no pixel. */
+double sunlit__sky_sample_rms(const sunlit__sky_sample *sample, int cie_type,
+                              double zenith_map_value, double sun_elevation_deg,
+                              double sun_azimuth_deg);
 
 /* The share of the band's solid angle (5-88 deg elevation, outside the
  * sources) that is open sky: sample pixels within a factor of 2 of CIE

@@ -109,8 +109,17 @@ static sunlit_status reconstruct_on_residual(const sunlit_image *map,
     if (!have_fit && (p->cie_type == 0 || p->sky_u < 0.0))
         return status;
     r->cie_type = p->cie_type ? p->cie_type : type_fit.best_type;
-    r->cie_rms_log_error = have_fit ? type_fit.rms_log_error[r->cie_type - 1] : 0.0;
+    r->cie_rms_log_error = 0.0;
     if (have_fit) {
+        /* Over the whole sample about the open sky's k, not over the kept
+         * pixels alone (whose RMS is below the fit's tolerance by
+         * construction): a sky no type describes must still be reported.
+         * Smooth obstacles count too, so a street of smooth walls reads as
+         * a poor fit as well as an obstructed sky. */
+        r->cie_rms_log_error =
+            sunlit__sky_sample_rms(&sample, r->cie_type,
+                                   type_fit.zenith_map_value[r->cie_type - 1], sun_elevation,
+                                   sun_azimuth_image);
         r->open_sky_fraction =
             sunlit__open_sky_fraction(&sample, r->cie_type,
                                       type_fit.zenith_map_value[r->cie_type - 1],

@@ -146,56 +146,147 @@ sunlit_status sunlit__sky_sample_collect(const sunlit_image *residual,
     return SUNLIT_OK;
 }
 
+/* ln(map / (L/L_z)) of every sample pixel for one type, NAN where the
+ * model gives no positive luminance. */
+static sunlit_status log_ratios(const sunlit__sky_sample *sample, int type,
+                                double sun_elevation_deg, double sun_azimuth_deg, double *d)
+{
+    for (int64_t i = 0; i < sample->count; ++i) {
+        double rel;
+        sunlit_status status = sunlit_cie_relative_luminance(
+            type, sun_elevation_deg, sun_azimuth_deg, sample->direction + 3 * i, &rel);
+        if (status != SUNLIT_OK)
+            return status;
+        d[i] = rel > 0.0 ? log(sample->luminance[i]) - log(rel) : NAN;
+    }
+    return SUNLIT_OK;
+}
+
+/* The robust zenith value of one type (see SKY_FIT_* in correct.h): start
+ * ln k at the upper-envelope quantile of the ratios, keep the pixels within
+ * the tolerance of it, refit ln k as their mean, until the kept set stops
+ * changing. This is the iteratively reweighted solution of the truncated
+ * quadratic loss sum min(r^2, tol^2) (Torr and Zisserman's MSAC, CVIU 78,
+ * 2000), started from the top so that a darker majority (walls, trees)
+ * cannot own it. `sorted` is scratch of sample->count doubles. */
+static void robust_zenith(const double *d, int64_t count, double *sorted, double *log_k,
+                          double *kept_rms, int64_t *kept, double *score)
+{
+    int64_t valid = 0;
+    for (int64_t i = 0; i < count; ++i)
+        if (!isnan(d[i]))
+            sorted[valid++] = d[i];
+    *kept = 0;
+    *kept_rms = INFINITY;
+    *score = INFINITY;
+    if (valid == 0)
+        return;
+    qsort(sorted, (size_t)valid, sizeof(double), compare_doubles);
+    double centre = sorted[(size_t)(SUNLIT__SKY_FIT_START_QUANTILE * (valid - 1))];
+    int64_t previous = -1;
+    double previous_sum = NAN;
+    for (int pass = 0; pass < SUNLIT__SKY_FIT_MAX_PASSES; ++pass) {
+        double sum = 0.0;
+        int64_t n = 0;
+        for (int64_t i = 0; i < count; ++i)
+            if (!isnan(d[i]) && fabs(d[i] - centre) <= SUNLIT__SKY_FIT_LOG_TOLERANCE) {
+                sum += d[i];
+                ++n;
+            }
+        if (n == 0)
+            break;
+        /* The same kept set as the pass before: converged. */
+        if (n == previous && sum == previous_sum)
+            break;
+        previous = n;
+        previous_sum = sum;
+        centre = sum / n;
+    }
+    double squares = 0.0, truncated = 0.0;
+    int64_t n = 0;
+    for (int64_t i = 0; i < count; ++i) {
+        if (isnan(d[i]))
+            continue;
+        double r = d[i] - centre;
+        if (fabs(r) <= SUNLIT__SKY_FIT_LOG_TOLERANCE) {
+            squares += r * r;
+            truncated += r * r;
+            ++n;
+        } else {
+            truncated += SUNLIT__SKY_FIT_LOG_TOLERANCE * SUNLIT__SKY_FIT_LOG_TOLERANCE;
+        }
+    }
+    if (n == 0)
+        return;
+    *log_k = centre;
+    *kept = n;
+    *kept_rms = sqrt(squares / n);
+    /* Over the WHOLE sample: a type that keeps only a sliver pays the full
+     * tolerance for every pixel it drops, so it cannot win on the sliver's
+     * small RMS. */
+    *score = sqrt(truncated / valid);
+}
+
 sunlit_status sunlit__sky_type_fit_sample(const sunlit__sky_sample *sample,
                                           double sun_elevation_deg, double sun_azimuth_deg,
                                           sunlit_sky_type_fit *out)
 {
     sunlit_sky_type_fit r;
     memset(&r, 0, sizeof r);
-    r.pixels_used = sample->count;
+    double *d = sunlit__alloc_array((size_t)sample->count, sizeof(double), "CIE sky fit");
+    double *sorted = sunlit__alloc_array((size_t)sample->count, sizeof(double), "CIE sky fit");
+    if (!d || !sorted) {
+        free(d);
+        free(sorted);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
     double best = INFINITY;
     for (int type = 1; type <= SUNLIT_CIE_SKY_TYPE_COUNT; ++type) {
-        /* Two passes (mean, then spread about it) for a numerically sound
-         * variance. */
-        double sum = 0.0;
-        int64_t used = 0;
-        for (int64_t i = 0; i < sample->count; ++i) {
-            double rel;
-            sunlit_status status = sunlit_cie_relative_luminance(
-                type, sun_elevation_deg, sun_azimuth_deg, sample->direction + 3 * i, &rel);
-            if (status != SUNLIT_OK)
-                return status;
-            if (!(rel > 0.0))
-                continue;
-            sum += log(sample->luminance[i]) - log(rel);
-            ++used;
+        sunlit_status status = log_ratios(sample, type, sun_elevation_deg, sun_azimuth_deg, d);
+        if (status != SUNLIT_OK) {
+            free(d);
+            free(sorted);
+            return status;
         }
-        if (used == 0) {
-            r.rms_log_error[type - 1] = INFINITY;
+        double log_k = 0.0, rms, score;
+        int64_t kept;
+        robust_zenith(d, sample->count, sorted, &log_k, &rms, &kept, &score);
+        r.rms_log_error[type - 1] = rms;
+        if (kept == 0)
             continue;
-        }
-        double mean = sum / used, squares = 0.0;
-        for (int64_t i = 0; i < sample->count; ++i) {
-            double rel;
-            sunlit_cie_relative_luminance(type, sun_elevation_deg, sun_azimuth_deg,
-                                          sample->direction + 3 * i, &rel);
-            if (!(rel > 0.0))
-                continue;
-            double d = log(sample->luminance[i]) - log(rel) - mean;
-            squares += d * d;
-        }
-        r.rms_log_error[type - 1] = sqrt(squares / used);
-        r.zenith_map_value[type - 1] = exp(mean);
-        if (r.rms_log_error[type - 1] < best) {
-            best = r.rms_log_error[type - 1];
+        r.zenith_map_value[type - 1] = exp(log_k);
+        if (score < best) {
+            best = score;
             r.best_type = type;
+            r.pixels_used = kept;
         }
     }
+    free(d);
+    free(sorted);
     if (r.best_type == 0)
         return sunlit__fail(SUNLIT_ERROR_NO_SOLUTION,
                             "CIE sky fit: no type gives a positive luminance on the sample");
     *out = r;
     return SUNLIT_OK;
+}
+
+double sunlit__sky_sample_rms(const sunlit__sky_sample *sample, int cie_type,
+                              double zenith_map_value, double sun_elevation_deg,
+                              double sun_azimuth_deg)
+{
+    double squares = 0.0;
+    int64_t n = 0;
+    for (int64_t i = 0; i < sample->count; ++i) {
+        double rel;
+        if (sunlit_cie_relative_luminance(cie_type, sun_elevation_deg, sun_azimuth_deg,
+                                          sample->direction + 3 * i, &rel) != SUNLIT_OK ||
+            !(rel > 0.0))
+            continue;
+        double e = log(sample->luminance[i] / (zenith_map_value * rel));
+        squares += e * e;
+        ++n;
+    }
+    return n ? sqrt(squares / n) : INFINITY;
 }
 
 double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
