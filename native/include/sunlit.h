@@ -1754,12 +1754,18 @@ SUNLIT_API sunlit_status sunlit_correct_fit_sun(const sunlit_solar_params *solar
 typedef struct sunlit_sky_type_fit {
     size_t size; /* sizeof(sunlit_sky_type_fit), set by its _init */
     int best_type;                                  /* 1..15 */
-    /* RMS of ln(map / (k * L/L_z)) over the pixels used, per type (index
-     * type - 1), k fitted per type by least squares in ln. */
+    /* RMS of ln(map / (k * L/L_z)) over the pixels each type keeps (index
+     * type - 1). k is fitted per type to the sample's upper envelope, which
+     * is the open sky (obstacles are darker than the sky they hide): from the
+     * 75th percentile of ln(map / model), the pixels within ln 1.3 are
+     * kept and k refitted as their least-squares value in ln, until the
+     * kept set is stable. best_type minimises the truncated loss
+     * sum min(r^2, ln(1.3)^2) over the WHOLE sample (MSAC, Torr and
+     * Zisserman 2000), so a type keeping a sliver pays for what it drops. */
     double rms_log_error[SUNLIT_CIE_SKY_TYPE_COUNT];
     /* k: the fitted zenith luminance in map units, per type. */
     double zenith_map_value[SUNLIT_CIE_SKY_TYPE_COUNT];
-    int64_t pixels_used;
+    int64_t pixels_used; /* pixels best_type kept (the open sky) */
 } sunlit_sky_type_fit;
 
 /* Zero every field and set size (results: call before passing it). */
@@ -1841,7 +1847,10 @@ SUNLIT_API void sunlit_reconstruction_params_init(sunlit_reconstruction_params *
 typedef struct sunlit_reconstruction {
     size_t size; /* sizeof(sunlit_reconstruction), set by its _init */
     int cie_type;                    /* used (given or best fitting) */
-    double cie_rms_log_error;        /* of that type on the open sky (0 if not fitted) */
+    /* RMS of ln(map / model) of that type over the whole fit sample about
+     * the open sky's k (smooth obstacles included, so a sky no type
+     * describes is reported), 0 if not fitted. */
+    double cie_rms_log_error;
     int day_of_year;                 /* of the fitted local date */
     double zenith_luminance_nits;    /* L_z making the CIE sky give E_kh */
     double sky_u, sky_v;             /* the pixel used */
