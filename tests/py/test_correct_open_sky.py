@@ -496,7 +496,7 @@ def smooth_canyon(sky):
     return (sun, info, mask) + _detect(_paint_smooth_walls(rgb, mask))
 
 
-def test_smooth_darker_walls_do_not_pull_the_fit_down(smooth_canyon):
+def test_smooth_darker_walls_do_not_pull_the_fit_down(smooth_canyon, sky):
     """Issue 7: smooth, sky-coloured walls at 0.3x the sky over ~70 % of
     the band used to pull k down to the walls' level (open sky 73 % for 30 %,
     CIE type 2, a sun above the extraterrestrial illuminance scaled x0.40).
@@ -513,8 +513,13 @@ def test_smooth_darker_walls_do_not_pull_the_fit_down(smooth_canyon):
                                       / fit["zenith_map_value"][11])) < 0.405
     assert fit["zenith_map_value"][11] == pytest.approx(
         info["zenith_luminance_nits"], rel=0.05)
-    # pixels_used counts the open sky kept, not the walls.
-    assert fit["pixels_used"] < 0.6 * 20000
+    # pixels_used counts the open sky kept, not the walls: well under what
+    # the same sky keeps with no walls at all.
+    open_image, open_extraction = _detect(sky[2])
+    s = open_extraction.sources[0]
+    open_fit = native.fit_sky_type(open_image, open_extraction, s["elevation_deg"],
+                                   s["azimuth_deg"])
+    assert fit["pixels_used"] < 0.6 * open_fit["pixels_used"]
     for cie_type in {best, 12}:
         pixels = native.suggest_sky_pixels(image, extraction, cie_type,
                                            source["elevation_deg"],

@@ -4,8 +4,10 @@
  *
  * Each type gives the sky's luminance relative to the zenith, L/L_z, so a
  * map agrees with type t when ln Y = ln k + ln(L/L_z)_t for one zenith value
- * k. The least-squares ln k is the mean of ln Y - ln(L/L_z)_t, and the RMS
- * of what is left measures the misfit in ln units (0.1 = about 10 %). The
+ * k. Obstacles that pass the sample's tests (smooth, grey-blue walls) are
+ * darker than the sky they hide, so ln k is fitted to the upper envelope of
+ * ln Y - ln(L/L_z)_t (robust_zenith below), and the RMS of what is left on
+ * the kept pixels measures the misfit in ln units (0.1 = about 10 %). The
  * fit is in logarithms because sky luminance spans a factor of 10-50 from
  * the aureole to the darkest part of a clear sky: a linear fit would be the
  * aureole's alone. The paper leaves the choice of the type to the user
