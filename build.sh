@@ -113,6 +113,10 @@ bench() {
   "$BUILD/bench_brdf" | tee "$ROOT/out/brdf_resolution.tsv"
   "$PYTHON" "$ROOT/bench/plot_brdf.py" "$ROOT/out/brdf_resolution.tsv" \
     "$ROOT/docs/img/brdf_resolution.png"
+  # The suggested sky pixels on Blender's forest and city, for docs/correction.md.
+  log "plot_sky_pixels"
+  SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" "$PYTHON" \
+    "$ROOT/bench/plot_sky_pixels.py" "$ROOT/docs/img/sky-pixels-forest-city.png"
   for b in "$ROOT"/bench/bench_*.py; do
     [[ -e "$b" ]] || continue
     log "$(basename "$b")"
