@@ -4,8 +4,11 @@
 #   ./build.sh            install what is missing, then build (build/)
 #   ./build.sh demo       build, then analyse, extract and correct the bundled
 #                         sample panoramas (Blender's sunrise and forest) into out/
-#   ./build.sh test       build, then run every test: ctest, pytest, Blender
+#   ./build.sh test       build, then run every test: ctest, pytest, Blender,
+#                         and the fuzz targets (build-fuzz/, fixed seed and runs)
 #   ./build.sh bench      build, then run the benchmarks under bench/
+#   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
+#                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
 #   ./build.sh deps       only install the Debian packages
 #
 # Safe to run again: packages already present are not reinstalled and the
@@ -27,6 +30,7 @@ PACKAGES=(
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib
   blender blender-data
+  clang-14 libclang-rt-14-dev
 )
 
 log() { printf '== %s\n' "$*"; }
@@ -97,6 +101,24 @@ run_tests() {
   done
   echo "blender: $passed passed, $failed failed"
   ((failed == 0))
+  fuzz_tests
+}
+
+# The libFuzzer targets, built by clang with ASan and UBSan in their own
+# folder (never in build/), then run from the committed seeds with a fixed
+# seed and a fixed number of runs: deterministic, about 2 minutes.
+build_fuzz() {
+  install_dependencies
+  log "building the fuzz targets in build-fuzz/"
+  cmake -S "$ROOT/tests/fuzz" -B "$ROOT/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
+  cmake --build "$ROOT/build-fuzz" -j "$(nproc)"
+}
+
+fuzz_tests() {
+  build_fuzz
+  log "fuzz targets (tests/fuzz/run.sh --ci)"
+  "$ROOT/tests/fuzz/run.sh" --ci
 }
 
 bench() {
@@ -126,5 +148,6 @@ case "${1:-build}" in
   demo) demo ;;
   test) run_tests ;;
   bench) bench ;;
-  *) echo "usage: $0 [build|demo|test|bench|deps]" >&2; exit 2 ;;
+  fuzz) build_fuzz; "$ROOT/tests/fuzz/run.sh" "${2:-30}" ;;
+  *) echo "usage: $0 [build|demo|test|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
 esac

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Run Sunlit's libFuzzer targets (tests/fuzz/fuzz_*.c, built in build-fuzz/).
+#
+#   tests/fuzz/run.sh [SECONDS_PER_TARGET]   a campaign: every target for that
+#                                            long (default 30), growing its
+#                                            corpus in build-fuzz/corpus/<target>
+#   tests/fuzz/run.sh --ci                   what ./build.sh test runs: fixed
+#                                            seed and a fixed number of runs per
+#                                            target from the committed seeds
+#                                            only, so the result never depends
+#                                            on chance or on machine speed
+#
+# Crashes, leaks and undefined behaviour stop a target; the input is kept in
+# build-fuzz/artifacts/<target>/ (reproduce with build-fuzz/fuzz_<target> FILE).
+# Ends with "fuzz: N passed, M failed" and exits 1 if any target failed.
+# FUZZ_TARGETS="ddr tzif" limits the run to some targets.
+set -uo pipefail
+
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${SUNLIT_FUZZ_BUILD:-$ROOT/build-fuzz}
+SEEDS=$ROOT/tests/fuzz/corpus
+
+# Per target: the largest input worth trying (bytes; larger ones only slow
+# the search) and the runs of the --ci mode, chosen so that all targets
+# together take about 2 minutes on 2 vCPUs (docs/reliability.md).
+declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200)
+declare -A CI_RUNS=([ddr]=20000 [merl]=20000 [datetime]=50000 [tzif]=20000 [detect]=4000)
+
+ci=0
+seconds=30
+case "${1:-}" in
+  --ci) ci=1 ;;
+  "") ;;
+  *[!0-9]*) echo "usage: $0 [SECONDS_PER_TARGET | --ci]" >&2; exit 2 ;;
+  *) seconds=$1 ;;
+esac
+
+targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect}
+passed=0
+failed=0
+for target in $targets; do
+  binary=$BUILD/fuzz_$target
+  if [[ ! -x $binary ]]; then
+    echo "FAILED: $target: $binary is not built"
+    failed=$((failed + 1))
+    continue
+  fi
+  artifacts=$BUILD/artifacts/$target
+  mkdir -p "$artifacts"
+  log=$BUILD/fuzz_$target.log
+  if ((ci)); then
+    # A fresh output folder each time: new inputs never feed the next run.
+    work=$(mktemp -d)
+    options=(-seed=1 "-runs=${CI_RUNS[$target]}")
+  else
+    work=$BUILD/corpus/$target
+    mkdir -p "$work"
+    options=("-max_total_time=$seconds")
+  fi
+  start=$(date +%s)
+  "$binary" "${options[@]}" "-max_len=${MAX_LEN[$target]}" -timeout=30 -rss_limit_mb=2048 \
+    -print_final_stats=1 "-artifact_prefix=$artifacts/" "$work" "$SEEDS/$target" >"$log" 2>&1
+  status=$?
+  elapsed=$(($(date +%s) - start))
+  ((ci)) && rm -rf "$work"
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  if ((status == 0)); then
+    passed=$((passed + 1))
+    echo "fuzz_$target: ok, ${runs:-?} runs in ${elapsed} s"
+  else
+    failed=$((failed + 1))
+    echo "FAILED: fuzz_$target (exit $status after ${elapsed} s; input in $artifacts/)"
+    grep -E "ERROR|runtime error|SUMMARY" "$log" | head -n 5
+  fi
+done
+echo "fuzz: $passed passed, $failed failed"
+((failed == 0))
