@@ -24,7 +24,7 @@ SEEDS=$ROOT/tests/fuzz/corpus
 # the search) and the runs of the --ci mode, chosen so that all targets
 # together take about 2 minutes on 2 vCPUs (docs/reliability.md).
 declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200)
-declare -A CI_RUNS=([ddr]=20000 [merl]=20000 [datetime]=50000 [tzif]=20000 [detect]=4000)
+declare -A CI_RUNS=([ddr]=100000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=100000)
 
 ci=0
 seconds=30
@@ -51,18 +51,28 @@ for target in $targets; do
   if ((ci)); then
     # A fresh output folder each time: new inputs never feed the next run.
     work=$(mktemp -d)
-    options=(-seed=1 "-runs=${CI_RUNS[$target]}")
+    # A fixed seed alone does not fix the inputs tried: libFuzzer's
+    # comparison tracing and input reduction feed back values that move
+    # with the addresses ASLR picks (fuzz_detect kept 2397 or 2452 features
+    # after 100 000 runs), so both are off and ASLR is off for the run.
+    options=(-seed=1 "-runs=${CI_RUNS[$target]}" -use_cmp=0 -reduce_inputs=0)
+    launcher=()
+    if setarch "$(uname -m)" -R true 2>/dev/null; then
+      launcher=(setarch "$(uname -m)" -R)
+    fi
   else
     work=$BUILD/corpus/$target
     mkdir -p "$work"
     options=("-max_total_time=$seconds")
+    launcher=()
   fi
   start=$(date +%s)
-  "$binary" "${options[@]}" "-max_len=${MAX_LEN[$target]}" -timeout=30 -rss_limit_mb=2048 \
+  "${launcher[@]}" "$binary" "${options[@]}" "-max_len=${MAX_LEN[$target]}" -timeout=30 -rss_limit_mb=2048 \
     -print_final_stats=1 "-artifact_prefix=$artifacts/" "$work" "$SEEDS/$target" >"$log" 2>&1
   status=$?
   elapsed=$(($(date +%s) - start))
   ((ci)) && rm -rf "$work"
+  ((ci)) && grep -h '^#.*DONE' "$log" | sed 's/ *exec.s: [0-9]*//; s/ *rss: [0-9]*Mb//; s/^/  /'
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   if ((status == 0)); then
     passed=$((passed + 1))
