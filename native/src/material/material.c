@@ -358,6 +358,22 @@ static float side_eta(const sunlit__material *m, float wo_z)
     return wo_z > 0.0f ? m->eta : 1.0f / m->eta;
 }
 
+/* The half vector of a refraction from o (outside, z > 0) to i (inside)
+ * with relative index e (Walter et al. 2007, eq. 16: h = -(o + e i),
+ * turned to the outside), and its cosines with o and i; 0 when the pair is
+ * not a refraction through that microfacet (o . h <= 0 or i . h >= 0). */
+static int transmission_half(const float o[3], const float i[3], float e, float h[3], float *co,
+                             float *ci)
+{
+    set3(h, -(o[0] + e * i[0]), -(o[1] + e * i[1]), -(o[2] + e * i[2]));
+    normalize3(h);
+    if (h[2] < 0.0f)
+        set3(h, -h[0], -h[1], -h[2]);
+    *co = dot3(o, h);
+    *ci = dot3(i, h);
+    return *co > 0.0f && *ci < 0.0f;
+}
+
 static void dielectric_eval(const sunlit__material *m, const float wo[3], const float wi[3],
                             float v[3])
 {
@@ -376,12 +392,8 @@ static void dielectric_eval(const sunlit__material *m, const float wo[3], const 
         set3(v, r, r, r);
         return;
     }
-    float h[3] = {-(o[0] + e * i[0]), -(o[1] + e * i[1]), -(o[2] + e * i[2])};
-    normalize3(h);
-    if (h[2] < 0.0f)
-        set3(h, -h[0], -h[1], -h[2]);
-    float co = dot3(o, h), ci = dot3(i, h);
-    if (!(co > 0.0f) || !(ci < 0.0f))
+    float h[3], co, ci;
+    if (!transmission_half(o, i, e, h, &co, &ci))
         return;
     float f = sunlit__fresnel_dielectric(co, e, NULL);
     float denom = e * ci + co;
@@ -406,12 +418,8 @@ static float dielectric_pdf(const sunlit__material *m, const float wo[3], const 
         float f = sunlit__fresnel_dielectric(co, e, NULL);
         return f * ggx_visible_pdf(o, h, a) / (4.0f * co);
     }
-    float h[3] = {-(o[0] + e * i[0]), -(o[1] + e * i[1]), -(o[2] + e * i[2])};
-    normalize3(h);
-    if (h[2] < 0.0f)
-        set3(h, -h[0], -h[1], -h[2]);
-    float co = dot3(o, h), ci = dot3(i, h);
-    if (!(co > 0.0f) || !(ci < 0.0f))
+    float h[3], co, ci;
+    if (!transmission_half(o, i, e, h, &co, &ci))
         return 0.0f;
     float f = sunlit__fresnel_dielectric(co, e, NULL);
     float denom = e * ci + co;
