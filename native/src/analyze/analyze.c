@@ -81,27 +81,6 @@ static sunlit_status residual_sky(const sunlit_image *map, const sunlit_extracti
     return SUNLIT_OK;
 }
 
-/* The scale the map implies (see sunlit_analysis.implied_nits_per_unit):
- * an unclipped sun above the horizon, whose normal illuminance is taken to
- * be the IES clear-sky E_dn for its elevation (Gillette 1984; module sky). */
-static double implied_scale(const sunlit_extraction *ex)
-{
-    for (int s = 0; s < ex->source_count; ++s) {
-        const sunlit_source *sun = &ex->sources[s];
-        if (!sun->is_sun)
-            continue;
-        double e_map = sunlit__luminance_d(sun->irradiance_rgb);
-        sunlit_daylight daylight;
-        sunlit_daylight_init(&daylight);
-        if (sun->clipped || !(sun->elevation_deg > 0.0) || !(e_map > 0.0) ||
-            sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) !=
-                SUNLIT_OK)
-            return 0.0;
-        return daylight.e_direct_normal_lx / e_map;
-    }
-    return 0.0;
-}
-
 /* The source taken as the sun (is_sun), or NULL. */
 static const sunlit_source *sun_of(const sunlit_extraction *ex)
 {
@@ -109,6 +88,31 @@ static const sunlit_source *sun_of(const sunlit_extraction *ex)
         if (ex->sources[s].is_sun)
             return &ex->sources[s];
     return NULL;
+}
+
+/* The IES clear-sky daylight at the sun's elevation (Gillette 1984; module
+ * sky), mean Earth-Sun distance; 0 with the sun at or below the horizon. */
+static int clear_sky_at(const sunlit_source *sun, sunlit_daylight *daylight)
+{
+    sunlit_daylight_init(daylight);
+    return sun->elevation_deg > 0.0 &&
+           sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, daylight) ==
+               SUNLIT_OK;
+}
+
+/* The scale the map implies (see sunlit_analysis.implied_nits_per_unit):
+ * an unclipped sun above the horizon, whose normal illuminance is taken to
+ * be the IES clear-sky E_dn for its elevation (Gillette 1984; module sky). */
+static double implied_scale(const sunlit_extraction *ex)
+{
+    const sunlit_source *sun = sun_of(ex);
+    sunlit_daylight daylight;
+    if (!sun || sun->clipped)
+        return 0.0;
+    double e_map = sunlit__luminance_d(sun->irradiance_rgb);
+    if (!(e_map > 0.0) || !clear_sky_at(sun, &daylight))
+        return 0.0;
+    return daylight.e_direct_normal_lx / e_map;
 }
 
 /* The sun:sky ratio below which the sun is called underestimated: 90% of the
@@ -120,10 +124,7 @@ static double underestimated_below(const sunlit_extraction *ex)
 {
     const sunlit_source *sun = sun_of(ex);
     sunlit_daylight daylight;
-    sunlit_daylight_init(&daylight);
-    if (!sun || !(sun->elevation_deg > 0.0) ||
-        sunlit_daylight_compute(sun->elevation_deg, 0, SUNLIT_SKY_CLEAR, &daylight) != SUNLIT_OK ||
-        !(daylight.e_sky_horizontal_lx > 0.0))
+    if (!sun || !clear_sky_at(sun, &daylight) || !(daylight.e_sky_horizontal_lx > 0.0))
         return 1.0;
     return 0.9 * daylight.e_direct_horizontal_lx / daylight.e_sky_horizontal_lx;
 }
