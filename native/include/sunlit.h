@@ -1191,7 +1191,7 @@ typedef struct sunlit_material_params {
     const sunlit_material *base;
     const sunlit_material *second; /* MIX */
     double mix_weight;             /* MIX: weight of second, [0, 1] */
-    const sunlit_brdf *table;      /* TABLE: prepared; not copied */
+    const sunlit_brdf *table;      /* TABLE: prepared; retained, not copied */
     double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
 } sunlit_material_params;
 
@@ -1221,6 +1221,11 @@ SUNLIT_API sunlit_status sunlit_metal_ior(sunlit_metal metal, double n[3], doubl
 SUNLIT_API sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                                 sunlit_material **out);
 SUNLIT_API void sunlit_material_destroy(sunlit_material *material);
+/* Reference counting (a scene retains its materials; a TABLE material
+ * retains its table, so the table's handle may be destroyed after create).
+ * _destroy releases the creator's reference. Thread-safe. */
+SUNLIT_API void sunlit_material_retain(sunlit_material *material);
+SUNLIT_API void sunlit_material_release(sunlit_material *material);
 
 /* Flags of a sample. */
 typedef enum sunlit_material_flags {
@@ -1992,6 +1997,10 @@ SUNLIT_API sunlit_status sunlit_environment_create(const sunlit_image *map,
                                                    sunlit_environment **out);
 
 SUNLIT_API void sunlit_environment_destroy(sunlit_environment *environment);
+/* Reference counting, as for images: _destroy releases the creator's
+ * reference; a scene retains the environment it is given. Thread-safe. */
+SUNLIT_API void sunlit_environment_retain(sunlit_environment *environment);
+SUNLIT_API void sunlit_environment_release(sunlit_environment *environment);
 
 /* What an environment holds (plain data; start with
  * sunlit_environment_info_init). */
@@ -2101,6 +2110,397 @@ SUNLIT_API sunlit_status sunlit_environment_light_sample(const sunlit_environmen
 SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment *environment,
                                                        int index, const double world_dir[3],
                                                        double radiance_rgb[3], double *pdf_w);
+
+
+/* ---- scenes: meshes, instances, materials and lamps (module scene) -------- */
+
+/* A scene: what a render traces, built on the Embree device of its
+ * sunlit_device. It holds
+ *   - meshes: triangle geometry in its own (object) frame, from caller
+ *     arrays, each built once into an Embree BVH;
+ *   - instances: a mesh placed in the world by a 4x4 transform (Embree
+ *     instancing: a thousand wheels share one mesh and one BVH);
+ *   - materials: a list the triangles index into (per-triangle material
+ *     index into the scene's list);
+ *   - lamps: Blender's point, spot, area and sun lamps;
+ *   - the environment (sunlit_environment): the panorama and its parallel
+ *     lights; none = black.
+ * Changes (add, replace, move, remove) are recorded and take effect at
+ * sunlit_scene_commit, Embree's idiom: only what changed is rebuilt (a
+ * moved instance refits the top level only, a replaced mesh rebuilds its
+ * own BVH only). A render takes the scene as it was at its start; the
+ * scene must not be changed or committed while a render on it runs.
+ *
+ * Ownership: mesh arrays are copied at add/replace (the caller may free
+ * them after the call); materials, the environment and the BRDF tables
+ * materials use are retained by the scene (the caller may destroy its
+ * handles at once; the scene releases them when destroyed).
+ *
+ * Ids are small non-negative ints, stable for the life of the scene (a
+ * removed id is not reused).
+ *
+ * Units: positions in scene units (metres in Blender; any scale from 1e-3
+ * to 1e4 renders without self-intersection or leaks: ray origins are
+ * offset by a few ULPs of the hit point, Waechter & Binder, "A Fast and
+ * Robust Method for Avoiding Self-Intersection", Ray Tracing Gems, 2019,
+ * ch. 6). Radiance in the environment's units (map units; cd/m^2 when
+ * calibrated); lamps give their power in the same units x m^2 x sr
+ * (docs/rendering.md, "Lamps"). */
+typedef struct sunlit_scene sunlit_scene;
+
+/* A new, empty scene on `device` (NULL = the library's default device,
+ * made on first use). The device must outlive the scene. */
+SUNLIT_API sunlit_status sunlit_scene_create(sunlit_device *device, sunlit_scene **out);
+/* Free the scene, releasing what it retained. No render on it may be
+ * running (destroy renders first). NULL is a no-op. */
+SUNLIT_API void sunlit_scene_destroy(sunlit_scene *scene);
+
+typedef enum sunlit_attribute_mode {
+    SUNLIT_ATTRIBUTE_NONE = 0,       /* absent (flat shading; no UVs) */
+    SUNLIT_ATTRIBUTE_PER_VERTEX = 1, /* one per vertex, interpolated */
+    SUNLIT_ATTRIBUTE_PER_CORNER = 2  /* three per triangle (Blender's split normals) */
+} sunlit_attribute_mode;
+
+typedef struct sunlit_mesh_params {
+    size_t size;                   /* set by sunlit_mesh_params_init */
+    int64_t vertex_count;          /* 1 .. 2^31 - 1 */
+    const float *positions;        /* vertex_count x 3, object frame */
+    int64_t triangle_count;        /* 1 .. 2^31 - 1 */
+    const uint32_t *indices;       /* triangle_count x 3, counter-clockwise = front */
+    sunlit_attribute_mode normal_mode;
+    const float *normals;          /* vertex_count x 3 or triangle_count x 9; need not be unit */
+    sunlit_attribute_mode uv_mode;
+    const float *uvs;              /* vertex_count x 2 or triangle_count x 6 */
+    /* Per triangle, an index into the scene's material list (checked at
+     * commit against the list's length); NULL = every triangle uses
+     * `material`. */
+    const uint32_t *material_indices;
+    uint32_t material;             /* when material_indices is NULL */
+} sunlit_mesh_params;
+
+/* Defaults: everything 0 / NULL (no normals, no UVs, material 0). */
+SUNLIT_API void sunlit_mesh_params_init(sunlit_mesh_params *params);
+
+/* Add a mesh (copied) and return its id in *mesh_id. Degenerate triangles
+ * (zero area) are kept but never hit; a NaN or Inf position, an index
+ * past vertex_count or a mode without its array is an error naming the
+ * first offending vertex or triangle. */
+SUNLIT_API sunlit_status sunlit_scene_add_mesh(sunlit_scene *scene,
+                                               const sunlit_mesh_params *params,
+                                               int *mesh_id);
+/* Replace mesh `mesh_id`'s geometry (copied); its instances keep their
+ * transforms and show the new geometry after the next commit. */
+SUNLIT_API sunlit_status sunlit_scene_replace_mesh(sunlit_scene *scene, int mesh_id,
+                                                   const sunlit_mesh_params *params);
+/* Remove a mesh and every instance of it. */
+SUNLIT_API sunlit_status sunlit_scene_remove_mesh(sunlit_scene *scene, int mesh_id);
+
+/* Place mesh `mesh_id` in the world: object_to_world is a row-major 4x4
+ * affine matrix (Blender's matrix_world; last row 0 0 0 1), finite and
+ * invertible (|det| of its 3x3 part > 1e-12); mirrored transforms (det < 0)
+ * are allowed. *instance_id receives the new instance's id. */
+SUNLIT_API sunlit_status sunlit_scene_add_instance(sunlit_scene *scene, int mesh_id,
+                                                   const double object_to_world[16],
+                                                   int *instance_id);
+SUNLIT_API sunlit_status sunlit_scene_set_instance_transform(sunlit_scene *scene,
+                                                             int instance_id,
+                                                             const double object_to_world[16]);
+SUNLIT_API sunlit_status sunlit_scene_remove_instance(sunlit_scene *scene, int instance_id);
+
+/* Append a material to the scene's list (retained) and return its index
+ * in *index; triangles refer to it by that index. */
+SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,
+                                                   sunlit_material *material, int *index);
+/* Replace the material at `index` (the old one is released). */
+SUNLIT_API sunlit_status sunlit_scene_set_material(sunlit_scene *scene, int index,
+                                                   sunlit_material *material);
+
+/* The environment that lights the scene and that camera rays see where
+ * they miss (retained; NULL = black, no parallel lights). */
+SUNLIT_API sunlit_status sunlit_scene_set_environment(sunlit_scene *scene,
+                                                      sunlit_environment *environment);
+
+/* Blender's lamp kinds, as its render engine hands them over. */
+typedef enum sunlit_lamp_type {
+    /* A sphere of `radius` (0 = a point) emitting uniformly: Blender's
+     * point lamp. */
+    SUNLIT_LAMP_POINT = 0,
+    /* A point lamp restricted to a cone about the lamp's -Z axis of
+     * half-angle spot_size_deg / 2, with Blender's smoothstep blend. */
+    SUNLIT_LAMP_SPOT = 1,
+    /* A rectangle size_x x size_y in the lamp's XY plane, emitting
+     * towards its -Z side (Blender's area lamp, shape rectangle / square). */
+    SUNLIT_LAMP_AREA_RECTANGLE = 2,
+    /* A disk (ellipse) of diameters size_x, size_y in the lamp's XY plane,
+     * emitting towards -Z. */
+    SUNLIT_LAMP_AREA_DISK = 3,
+    /* A distant light from the lamp's +Z axis (it shines along -Z) with an
+     * angular diameter angle_deg (0 = a delta): Blender's sun lamp. */
+    SUNLIT_LAMP_SUN = 4
+} sunlit_lamp_type;
+
+typedef struct sunlit_lamp_params {
+    size_t size;               /* set by sunlit_lamp_params_init */
+    sunlit_lamp_type type;
+    double lamp_to_world[16];  /* row-major 4x4 (Blender's matrix_world); rigid + uniform scale */
+    /* Emission = color_rgb x power, with Blender's conventions (Cycles):
+     * POINT and SPOT: radiant intensity power / (4 pi) per steradian (a
+     * spot is a point lamp masked by its cone, not renormalised), spread
+     * over the sphere of `radius` as uniform radiance; AREA: a one-sided
+     * Lambertian emitter of flux `power`, radiance power / (pi x area);
+     * SUN: irradiance `power` at normal incidence, uniform radiance inside
+     * its cone. Units: the environment's radiance units x m^2 x sr
+     * (POINT, SPOT, AREA; "W" in Blender) and radiance units x sr (SUN). */
+    double color_rgb[3];
+    double power;
+    double radius;             /* POINT, SPOT: sphere radius (Blender's shadow_soft_size); 0 = point */
+    double spot_size_deg;      /* SPOT: full cone angle, (0, 180] */
+    double spot_blend;         /* SPOT: [0, 1] */
+    double size_x, size_y;     /* AREA: extents in the lamp's X and Y, > 0 */
+    double angle_deg;          /* SUN: angular diameter, [0, 180) */
+    int visible_to_camera;     /* 1: camera rays see the lamp's surface (AREA, POINT with radius) */
+} sunlit_lamp_params;
+
+/* Defaults: POINT at the origin, white, power 0, radius 0, spot 45 deg,
+ * blend 0.15, size 1 x 1, angle 0.526 deg (the sun's mean angular
+ * diameter), visible_to_camera 0. */
+SUNLIT_API void sunlit_lamp_params_init(sunlit_lamp_params *params);
+SUNLIT_API sunlit_status sunlit_scene_add_lamp(sunlit_scene *scene,
+                                               const sunlit_lamp_params *params, int *lamp_id);
+SUNLIT_API sunlit_status sunlit_scene_set_lamp(sunlit_scene *scene, int lamp_id,
+                                               const sunlit_lamp_params *params);
+SUNLIT_API sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_id);
+
+/* Build what changed since the last commit: Embree BVHs of added or
+ * replaced meshes, the top level, the emissive-triangle and lamp
+ * distributions. Checks every triangle's material index against the
+ * material list (an error naming the mesh and the triangle). Runs on the
+ * device's threads. A scene that was never committed cannot be rendered. */
+SUNLIT_API sunlit_status sunlit_scene_commit(sunlit_scene *scene);
+
+/* What a committed scene holds and what it costs (plain data; start with
+ * sunlit_scene_info_init). */
+typedef struct sunlit_scene_info {
+    size_t size;                  /* set by sunlit_scene_info_init */
+    int mesh_count;
+    int instance_count;
+    int material_count;
+    int lamp_count;
+    int64_t triangle_count;       /* over meshes (each once) */
+    int64_t instanced_triangle_count; /* over instances */
+    int64_t emissive_triangle_count;  /* over instances, for next-event estimation */
+    /* Bytes the scene holds besides Embree's BVHs: mesh arrays
+     * (positions, indices, per-vertex normals, material ids), per-corner
+     * normals and UVs on their own, per-instance data, and the light
+     * distributions. */
+    size_t mesh_bytes;
+    size_t corner_attribute_bytes;
+    size_t instance_bytes;
+    size_t light_bytes;
+    /* Embree's own memory for the BVHs (its memory monitor). */
+    size_t embree_bytes;
+    double bounds_min[3], bounds_max[3]; /* world bounding box of the instances */
+    int committed;                /* 1 when nothing changed since the last commit */
+} sunlit_scene_info;
+
+SUNLIT_API void sunlit_scene_info_init(sunlit_scene_info *info);
+SUNLIT_API sunlit_status sunlit_scene_get_info(const sunlit_scene *scene, sunlit_scene_info *info);
+
+/* ---- camera and render (module render) ----------------------------------- */
+
+typedef enum sunlit_camera_type {
+    SUNLIT_CAMERA_PERSPECTIVE = 0,
+    SUNLIT_CAMERA_ORTHOGRAPHIC = 1
+} sunlit_camera_type;
+
+/* Blender's sensor fit. */
+typedef enum sunlit_sensor_fit {
+    SUNLIT_SENSOR_FIT_AUTO = 0,       /* sensor_width spans the larger image side */
+    SUNLIT_SENSOR_FIT_HORIZONTAL = 1, /* sensor_width spans the width */
+    SUNLIT_SENSOR_FIT_VERTICAL = 2    /* sensor_height spans the height */
+} sunlit_sensor_fit;
+
+/* A camera in Blender's convention: it looks down its local -Z with +Y up
+ * (+X to the right); camera_to_world is the camera object's matrix_world
+ * (row-major 4x4, rigid). */
+typedef struct sunlit_camera_params {
+    size_t size;                  /* set by sunlit_camera_params_init */
+    sunlit_camera_type type;
+    double camera_to_world[16];
+    double focal_length_mm;       /* PERSPECTIVE, > 0 */
+    double sensor_width_mm;       /* > 0 */
+    double sensor_height_mm;      /* > 0 (SENSOR_FIT_VERTICAL) */
+    sunlit_sensor_fit sensor_fit;
+    double shift_x, shift_y;      /* in units of the larger side, as Blender's */
+    double ortho_scale;           /* ORTHOGRAPHIC: the larger side's extent, scene units */
+    double clip_start, clip_end;  /* scene units along the view direction, 0 <= start < end */
+    /* Thin-lens depth of field: the aperture's f-number (0 = a pinhole,
+     * no defocus) and the distance in focus (scene units, > 0). The lens
+     * radius is focal_length / (2 f-number) (Blender's aperture_fstop). */
+    double aperture_fstop;
+    double focus_distance;
+} sunlit_camera_params;
+
+/* Defaults: PERSPECTIVE at the origin looking down -Z, 50 mm on a 36 x 24
+ * mm sensor, AUTO fit, no shift, ortho_scale 6, clip 0.1 .. 1000, no
+ * depth of field (fstop 0, focus 10). */
+SUNLIT_API void sunlit_camera_params_init(sunlit_camera_params *params);
+
+typedef struct sunlit_render sunlit_render;
+
+typedef struct sunlit_render_params {
+    size_t size;                  /* set by sunlit_render_params_init */
+    int width, height;            /* the full image, pixels, 1 .. 65536 each */
+    /* The sub-rectangle rendered (border render), in pixels of the full
+     * image, top-left origin; width or height 0 = the whole image. Its
+     * pixels are bit for bit those of the full render. */
+    int border_x, border_y, border_width, border_height;
+    int samples;                  /* samples per pixel, >= 1 (the most, with noise_threshold) */
+    /* Adaptive stop (0 = off): a pixel stops when its estimated standard
+     * error / max(its value, noise_floor) falls below it, checked after
+     * every pass from min_samples on. noise_floor is 1e-3 x the image's
+     * mean luminance after the first pass (noise_reference > 0 gives it
+     * instead: a farm passes the same to every tile so their pixels stop
+     * alike). */
+    double noise_threshold;
+    double noise_reference;
+    int min_samples;              /* >= 1; the adaptive stop's first check */
+    double time_limit_s;          /* wall time, 0 = none: stops after the pass that passes it */
+    int max_bounces;              /* 0 = direct light only, ..1024 */
+    int rr_start_bounce;          /* Russian roulette from this bounce on */
+    int tile_size;                /* pixels per tile side (scheduling only), 8..1024 */
+    uint64_t seed;
+    /* The pixel filter's width in pixels (Blackman-Harris, importance
+     * sampled, as Cycles: each sample counts only in its own pixel, which
+     * keeps pixels independent); 0.01 samples pixel centres only. */
+    double filter_width_px;
+    int samples_per_pass;         /* samples each pixel gets per pass, >= 1 */
+} sunlit_render_params;
+
+/* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
+ * (reference 0, min samples 16), no time limit, 8 bounces, Russian
+ * roulette from bounce 3, 32-pixel tiles, seed 0, filter 1.5 px, 1 sample
+ * per pass. */
+SUNLIT_API void sunlit_render_params_init(sunlit_render_params *params);
+
+/* A render of `scene` (committed) through `camera`: allocates the film
+ * for the sub-rectangle and validates everything (a message naming the
+ * field), but traces nothing until sunlit_render_start. The scene and its
+ * device must outlive the render and not change while it runs. */
+SUNLIT_API sunlit_status sunlit_render_create(sunlit_scene *scene,
+                                              const sunlit_camera_params *camera,
+                                              const sunlit_render_params *params,
+                                              sunlit_render **out);
+/* Cancel (if running), wait and free. NULL is a no-op. */
+SUNLIT_API void sunlit_render_destroy(sunlit_render *render);
+
+/* Start rendering on a thread of its own, which runs passes on the
+ * device's pool, and return at once. A render starts once. */
+SUNLIT_API sunlit_status sunlit_render_start(sunlit_render *render);
+/* Ask a running render to stop; returns at once (wait for it to end).
+ * Any thread; a render not running is a no-op. */
+SUNLIT_API sunlit_status sunlit_render_cancel(sunlit_render *render);
+/* Block until the render ends and return its status: SUNLIT_OK when it
+ * finished, SUNLIT_ERROR_CANCELLED when it was cancelled (its film keeps
+ * the passes completed), the worker's error otherwise (also recorded on
+ * the device). A render never started returns SUNLIT_ERROR_INVALID_ARGUMENT.
+ * Poll sunlit_render_get_progress to wait with a timeout; waiting twice
+ * returns the same status. */
+SUNLIT_API sunlit_status sunlit_render_wait(sunlit_render *render);
+/* start + wait: a render in the caller's thread's time. */
+SUNLIT_API sunlit_status sunlit_render_run(sunlit_render *render);
+
+typedef enum sunlit_render_state {
+    SUNLIT_RENDER_CREATED = 0,
+    SUNLIT_RENDER_RUNNING = 1,
+    SUNLIT_RENDER_FINISHED = 2,
+    SUNLIT_RENDER_CANCELLED = 3,
+    SUNLIT_RENDER_FAILED = 4
+} sunlit_render_state;
+
+/* Progress, readable at any time from any thread (plain data; start with
+ * sunlit_render_progress_init). */
+typedef struct sunlit_render_progress {
+    size_t size;                  /* set by sunlit_render_progress_init */
+    sunlit_render_state state;
+    int passes_done;              /* passes whose every pixel is on the film */
+    int samples_done;             /* samples of the pixels still sampling, after passes_done */
+    double fraction_done;         /* 0..1: samples taken over the most to take */
+    double elapsed_s;
+    /* The film's estimated error after passes_done: per-pixel standard
+     * error / max(value, noise floor), mean and 95th percentile over the
+     * rendered pixels. */
+    double relative_error_mean;
+    double relative_error_p95;
+    int64_t pixels_converged;     /* stopped by the noise threshold */
+    int64_t pixels;               /* in the sub-rectangle */
+} sunlit_render_progress;
+
+SUNLIT_API void sunlit_render_progress_init(sunlit_render_progress *progress);
+SUNLIT_API sunlit_status sunlit_render_get_progress(const sunlit_render *render,
+                                                    sunlit_render_progress *progress);
+
+/* The film's passes. */
+typedef enum sunlit_pass {
+    /* Linear RGB radiance in the environment's units (nits when the map
+     * is calibrated), and alpha = the fraction of samples that hit
+     * geometry (4 channels). */
+    SUNLIT_PASS_COMBINED = 0,
+    /* The first non-delta surface's albedo (denoising albedo), 3 channels. */
+    SUNLIT_PASS_ALBEDO = 1,
+    /* Its shading normal, world frame, 3 channels. */
+    SUNLIT_PASS_NORMAL = 2,
+    /* The variance of the combined pass's mean per channel (its squared
+     * standard error), 3 channels. */
+    SUNLIT_PASS_VARIANCE = 3,
+    /* Samples taken per pixel, 1 channel. */
+    SUNLIT_PASS_SAMPLE_COUNT = 4
+} sunlit_pass;
+
+/* Copy a pass of the sub-rectangle into a caller buffer of `channels`
+ * floats per pixel (1..4: fewer than the pass has drops the last ones,
+ * more pads with 0, and alpha with 1), rows `row_stride_bytes` apart (0 =
+ * packed), bottom row first when flip_vertical (Blender's order). Consistent
+ * at pass granularity: while the render runs it reads the last completed
+ * pass. Thread-safe against the running render. */
+SUNLIT_API sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass pass,
+                                                 float *buffer, int channels,
+                                                 size_t row_stride_bytes, int flip_vertical);
+/* Write a pass as an OpenEXR (float, its channels) of the sub-rectangle,
+ * atomically (a temporary file renamed). */
+SUNLIT_API sunlit_status sunlit_render_write_exr(const sunlit_render *render, sunlit_pass pass,
+                                                 const char *path);
+
+#define SUNLIT_RENDER_MAX_DEPTHS 33 /* bounce depths reported: 0..31, then 32 and more */
+
+/* Where the image's energy came from (plain data; start with
+ * sunlit_render_stats_init). "Energy" is the sum over the film of the
+ * luminance the samples carried. */
+typedef struct sunlit_render_stats {
+    size_t size;                  /* set by sunlit_render_stats_init */
+    /* By the bounce at which light was picked up: [0] what camera rays
+     * see directly (emitters, the background), [1] direct light on the
+     * first surface, [k] light after k - 1 further scatterings. */
+    double energy_by_depth[SUNLIT_RENDER_MAX_DEPTHS];
+    /* By source kind. */
+    double energy_background;     /* camera rays (and delta paths) that see the panorama */
+    double energy_environment;    /* the panorama lighting surfaces */
+    double energy_parallel;       /* the environment's parallel lights */
+    double energy_lamps;
+    double energy_emission;       /* emissive triangles */
+    double energy_total;
+    /* The smallest max_bounces that keeps 99.5% of the energy this render
+     * saw (meaningful when it ran with a larger max_bounces). */
+    int recommended_max_bounces;
+    int64_t camera_rays, intersection_rays, occlusion_rays;
+    double elapsed_s;
+    double rays_per_second;       /* (intersection + occlusion) / elapsed */
+    size_t film_bytes;
+} sunlit_render_stats;
+
+SUNLIT_API void sunlit_render_stats_init(sunlit_render_stats *stats);
+SUNLIT_API sunlit_status sunlit_render_get_stats(const sunlit_render *render,
+                                                 sunlit_render_stats *stats);
 
 #ifdef __cplusplus
 

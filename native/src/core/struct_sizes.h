@@ -43,5 +43,12 @@
 #define SUNLIT__MIN_SIZE_sunlit_device_params sizeof(sunlit_device_params)
 #define SUNLIT__MIN_SIZE_sunlit_material_params sizeof(sunlit_material_params)
 #define SUNLIT__MIN_SIZE_sunlit_material_sample sizeof(sunlit_material_sample)
+#define SUNLIT__MIN_SIZE_sunlit_mesh_params sizeof(sunlit_mesh_params)
+#define SUNLIT__MIN_SIZE_sunlit_lamp_params sizeof(sunlit_lamp_params)
+#define SUNLIT__MIN_SIZE_sunlit_scene_info sizeof(sunlit_scene_info)
+#define SUNLIT__MIN_SIZE_sunlit_camera_params sizeof(sunlit_camera_params)
+#define SUNLIT__MIN_SIZE_sunlit_render_params sizeof(sunlit_render_params)
+#define SUNLIT__MIN_SIZE_sunlit_render_progress sizeof(sunlit_render_progress)
+#define SUNLIT__MIN_SIZE_sunlit_render_stats sizeof(sunlit_render_stats)
 
 #endif

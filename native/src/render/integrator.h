@@ -1,0 +1,80 @@
+/*
+ * integrator.h — one camera path, traced backwards (internal): the
+ * boundary between light transport (integrator.c, over the scene module)
+ * and the render's control (render.c: camera, film, passes, threads).
+ *
+ * A path: camera ray -> hits -> at each non-delta hit next-event
+ * estimation to the parallel lights (every one, every hit: the sun is
+ * noise-free), to the panorama (its importance sampler) and to one local
+ * emitter (lamps, emissive triangles); BSDF sampling to continue;
+ * multiple importance sampling with the power heuristic (Veach 1997,
+ * thesis, sec. 9.2) wherever both strategies reach a light; Russian
+ * roulette from rr_start_bounce on.
+ */
+#ifndef SUNLIT_RENDER_INTEGRATOR_H
+#define SUNLIT_RENDER_INTEGRATOR_H
+
+#include "../core/core.h"
+#include "sampler.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Mirrors SUNLIT_RENDER_MAX_DEPTHS of sunlit.h. */
+#define SUNLIT__MAX_DEPTHS 33
+
+/* Where a path's light came from (sunlit_render_stats' energy_*). */
+enum {
+    SUNLIT__SOURCE_BACKGROUND = 0, /* the panorama seen by camera rays (and after delta bounces) */
+    SUNLIT__SOURCE_ENVIRONMENT,    /* the panorama lighting a surface */
+    SUNLIT__SOURCE_PARALLEL,       /* parallel lights: the environment's and sun lamps */
+    SUNLIT__SOURCE_LAMPS,
+    SUNLIT__SOURCE_EMISSION,       /* emissive triangles */
+    SUNLIT__SOURCE_KINDS
+};
+
+typedef struct sunlit__integrator_params {
+    int max_bounces;      /* 0 = direct light only */
+    int rr_start_bounce;
+} sunlit__integrator_params;
+
+/* Per-thread scratch and counters of the integrator (one per pool
+ * thread; the render sums the counters). record, when not NULL, receives
+ * every ray the integrator traces (for the throughput benchmark's replay);
+ * NULL in renders. */
+typedef struct sunlit__ray_record sunlit__ray_record;
+typedef struct sunlit__integrator_thread {
+    int64_t intersection_rays;
+    int64_t occlusion_rays;
+    sunlit__ray_record *record;
+} sunlit__integrator_thread;
+
+/* What one path gives the film. */
+typedef struct sunlit__path_result {
+    float radiance[3];     /* RGB, the environment's units; finite, >= 0 */
+    float alpha;           /* 1 when the camera ray hit geometry, else 0 */
+    float albedo[3];       /* first non-delta surface's albedo (0 on a miss) */
+    float normal[3];       /* its world shading normal (0 on a miss) */
+    /* Luminance of the radiance by depth (sunlit_render_stats'
+     * energy_by_depth) and by source kind; each sums to the luminance of
+     * `radiance`. */
+    float energy_by_depth[SUNLIT__MAX_DEPTHS];
+    float energy_by_source[SUNLIT__SOURCE_KINDS];
+} sunlit__path_result;
+
+/* Trace one path from a camera ray (origin, unit direction, the clip
+ * range along it) with the sample's random numbers. Never fails: a NaN
+ * or infinite estimate is dropped (radiance 0) so one bad sample cannot
+ * poison a pixel. The scene is committed and read-only; safe from any
+ * number of threads, each with its own `thread`. */
+void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
+                       const float origin[3], const float direction[3], float t_min,
+                       float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,
+                       sunlit__path_result *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
