@@ -16,6 +16,7 @@
 
 #include "../core/core.h"
 #include "sampler.h"
+#include "../scene/scene.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -24,15 +25,6 @@ extern "C" {
 /* Mirrors SUNLIT_RENDER_MAX_DEPTHS of sunlit.h. */
 #define SUNLIT__MAX_DEPTHS 33
 
-/* Where a path's light came from (sunlit_render_stats' energy_*). */
-enum {
-    SUNLIT__SOURCE_BACKGROUND = 0, /* the panorama seen by camera rays (and after delta bounces) */
-    SUNLIT__SOURCE_ENVIRONMENT,    /* the panorama lighting a surface */
-    SUNLIT__SOURCE_PARALLEL,       /* parallel lights: the environment's and sun lamps */
-    SUNLIT__SOURCE_LAMPS,
-    SUNLIT__SOURCE_EMISSION,       /* emissive triangles */
-    SUNLIT__SOURCE_KINDS
-};
 
 typedef struct sunlit__integrator_params {
     int max_bounces;      /* 0 = direct light only */

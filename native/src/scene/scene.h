@@ -1,0 +1,128 @@
+/*
+ * scene.h — what the integrator asks of a committed scene (internal):
+ * closest hits and occlusion through Embree, robust ray origins, and the
+ * scene's lights (the environment's parallel lights and sun lamps; local
+ * emitters: lamps and emissive triangles), in float, without validation.
+ *
+ * Everything here reads a committed scene only and is safe from any
+ * number of threads at once.
+ */
+#ifndef SUNLIT_SCENE_H
+#define SUNLIT_SCENE_H
+
+#include "../core/core.h"
+#include "../environment/environment.h"
+#include "../material/material.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SUNLIT__NOT_EMISSIVE UINT32_MAX
+
+/* Where a path's light came from (sunlit_render_stats' energy_*). */
+enum {
+    SUNLIT__SOURCE_BACKGROUND = 0, /* the panorama seen by camera rays (and after delta bounces) */
+    SUNLIT__SOURCE_ENVIRONMENT,    /* the panorama lighting a surface */
+    SUNLIT__SOURCE_PARALLEL,       /* parallel lights: the environment's and sun lamps */
+    SUNLIT__SOURCE_LAMPS,
+    SUNLIT__SOURCE_EMISSION,       /* emissive triangles */
+    SUNLIT__SOURCE_KINDS
+};
+
+/* A closest hit, in the world frame. */
+typedef struct sunlit__hit {
+    float t;                    /* along the ray's (unit) direction */
+    float position[3];
+    /* The triangle's face normal, unit, on its front side (counter-
+     * clockwise winding as seen from the front, corrected for mirroring
+     * instance transforms). Not flipped towards the ray. */
+    float geometric_normal[3];
+    /* Interpolated shading normal (the geometric one without normals),
+     * unit, in the same hemisphere as geometric_normal. */
+    float shading_normal[3];
+    float uv[2];                /* interpolated UVs (barycentrics without UVs) */
+    const sunlit__material *material;
+    int instance_id;
+    int mesh_id;
+    uint32_t triangle;
+    /* The triangle's index in the emissive-triangle distribution
+     * (SUNLIT__NOT_EMISSIVE when its material emits nothing). */
+    uint32_t emissive_index;
+} sunlit__hit;
+
+/* Closest hit of origin + t direction (direction unit) with t in
+ * (t_min, t_max); 1 and *hit filled, or 0. */
+int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
+                            const float direction[3], float t_min, float t_max,
+                            sunlit__hit *hit);
+
+/* 1 when anything blocks origin + t direction for t in (t_min, t_max). */
+int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
+                           const float direction[3], float t_min, float t_max);
+
+/* A ray origin for leaving the surface point p (geometric normal n, any
+ * orientation) on the side of `direction`: p pushed along +-n by a few
+ * ULPs of its coordinates (integer steps far from the origin, a fixed
+ * epsilon near it), Waechter & Binder, "A Fast and Robust Method for
+ * Avoiding Self-Intersection", Ray Tracing Gems (2019), ch. 6. Scale-free:
+ * correct for scenes from 1e-3 to 1e4 units across. */
+void sunlit__offset_ray_origin(const float p[3], const float n[3], const float direction[3],
+                               float out[3]);
+
+/* The environment (NULL = black, no parallel lights). */
+const sunlit_environment *sunlit__scene_environment(const sunlit_scene *scene);
+
+/* Parallel lights: the environment's lights followed by the sun lamps,
+ * in the world frame (sunlit__environment_light_sample draws from each). */
+int sunlit__scene_parallel_light_count(const sunlit_scene *scene);
+const sunlit__environment_light *sunlit__scene_parallel_lights(const sunlit_scene *scene);
+
+/* A sample of the local emitters (point, spot and area lamps, emissive
+ * triangles) for next-event estimation from point p: one emitter picked
+ * in proportion to its power, then a point on it. */
+typedef struct sunlit__local_light_sample {
+    float direction[3]; /* unit, from p towards the sampled point */
+    float distance;     /* from p to it (the shadow ray stops short of it) */
+    /* The estimator's weight: emitted radiance towards p / pdf_w (for a
+     * delta lamp, intensity / distance^2 / selection probability);
+     * spot cone and blend applied. */
+    float weight[3];
+    /* Density per steradian at p, the selection probability included;
+     * 0 for a delta (a point lamp of radius 0: no other strategy reaches
+     * it). */
+    float pdf_w;
+    int source_kind;    /* SUNLIT__SOURCE_LAMPS or SUNLIT__SOURCE_EMISSION */
+} sunlit__local_light_sample;
+
+/* 0 (nothing drawn) when the scene has no local emitter or the sample
+ * carries no light. */
+int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3],
+                                     float u_select, float u1, float u2,
+                                     sunlit__local_light_sample *out);
+
+/* For MIS when a BSDF-sampled ray from p hits an emissive triangle
+ * (`hit`, emissive_index set): the density per steradian with which
+ * sunlit__scene_sample_local_light would have drawn that point. */
+float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
+                                 const float direction[3], const sunlit__hit *hit);
+
+/* The lamps with a surface (point and spot of radius > 0, area lamps),
+ * which BSDF-sampled rays can hit: the closest such lamp along the ray
+ * with t < t_max (1; *t, its emitted radiance towards the ray in
+ * radiance[3], and the density sunlit__scene_sample_local_light would
+ * give that direction in *pdf_w), else 0. camera_ray 1 counts only lamps
+ * with visible_to_camera. */
+int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
+                                  const float direction[3], float t_max, int camera_ray,
+                                  float *t, float radiance[3], float *pdf_w);
+
+/* 1 when the scene has local emitters (lamps other than sun lamps, or
+ * emissive triangles): a scene without them pays nothing for them. */
+int sunlit__scene_has_local_lights(const sunlit_scene *scene);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
