@@ -26,9 +26,22 @@ extern "C" {
 #define SUNLIT__MAX_DEPTHS 33
 
 
+/* Which strategies reach the panorama, the cone lights and the area
+ * emitters. MIS is what renders use; the other two exist for the tests
+ * (the three must agree within noise) and for the benchmarks (BSDF-only
+ * is the naive renderer). Delta lights (a delta parallel light, a point
+ * lamp of radius 0) are sampled by next-event estimation in every mode:
+ * no other strategy can reach them. */
+typedef enum sunlit__strategy {
+    SUNLIT__STRATEGY_MIS = 0,
+    SUNLIT__STRATEGY_LIGHTS_ONLY = 1,
+    SUNLIT__STRATEGY_BSDF_ONLY = 2
+} sunlit__strategy;
+
 typedef struct sunlit__integrator_params {
     int max_bounces;      /* 0 = direct light only */
     int rr_start_bounce;
+    sunlit__strategy strategy;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool

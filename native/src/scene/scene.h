@@ -14,6 +14,8 @@
 #include "../environment/environment.h"
 #include "../material/material.h"
 
+#include <embree3/rtcore.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -116,6 +118,11 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int camera_ray,
                                   float *t, float radiance[3], float *pdf_w);
+
+/* The committed Embree top-level scene (for the throughput benchmark,
+ * which replays the integrator's rays through rtcIntersect1 and
+ * rtcOccluded1 directly). */
+RTCScene sunlit__scene_embree(const sunlit_scene *scene);
 
 /* 1 when the scene has local emitters (lamps other than sun lamps, or
  * emissive triangles): a scene without them pays nothing for them. */
