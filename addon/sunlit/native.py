@@ -2110,3 +2110,95 @@ class Material(_Handle):
         out = (_c_double * 3)()
         _check(library().sunlit_material_emission(self._handle, _vec3(wo), out))
         return np.array(out[:])
+
+
+# ---- scenes and renders (modules scene and render) -----------------------------
+# Mirrors of the scene, camera and render structs (sunlit.h "scenes" and
+# "camera and render"; docs/rendering.md). Enums are C ints.
+
+_RENDER_MAX_DEPTHS = 33  # SUNLIT_RENDER_MAX_DEPTHS
+
+
+class _MeshParams(_Struct):
+    _c_name = "sunlit_mesh_params"
+    _fields_ = [("size", _c_size_t), ("vertex_count", _c_int64),
+                ("positions", _c_void_p), ("triangle_count", _c_int64),
+                ("indices", _c_void_p), ("normal_mode", _c_int),
+                ("normals", _c_void_p), ("uv_mode", _c_int),
+                ("uvs", _c_void_p), ("material_indices", _c_void_p),
+                ("material", ctypes.c_uint32)]
+
+
+class _LampParams(_Struct):
+    _c_name = "sunlit_lamp_params"
+    _fields_ = [("size", _c_size_t), ("type", _c_int),
+                ("lamp_to_world", _c_double * 16),
+                ("color_rgb", _c_double * 3), ("power", _c_double),
+                ("radius", _c_double), ("spot_size_deg", _c_double),
+                ("spot_blend", _c_double), ("size_x", _c_double),
+                ("size_y", _c_double), ("angle_deg", _c_double),
+                ("visible_to_camera", _c_int)]
+
+
+class _SceneInfo(_Struct):
+    _c_name = "sunlit_scene_info"
+    _fields_ = [("size", _c_size_t), ("mesh_count", _c_int),
+                ("instance_count", _c_int), ("material_count", _c_int),
+                ("lamp_count", _c_int), ("triangle_count", _c_int64),
+                ("instanced_triangle_count", _c_int64),
+                ("emissive_triangle_count", _c_int64),
+                ("mesh_bytes", _c_size_t),
+                ("corner_attribute_bytes", _c_size_t),
+                ("instance_bytes", _c_size_t), ("light_bytes", _c_size_t),
+                ("embree_bytes", _c_size_t),
+                ("bounds_min", _c_double * 3), ("bounds_max", _c_double * 3),
+                ("committed", _c_int)]
+
+
+class _CameraParams(_Struct):
+    _c_name = "sunlit_camera_params"
+    _fields_ = [("size", _c_size_t), ("type", _c_int),
+                ("camera_to_world", _c_double * 16),
+                ("focal_length_mm", _c_double), ("sensor_width_mm", _c_double),
+                ("sensor_height_mm", _c_double), ("sensor_fit", _c_int),
+                ("shift_x", _c_double), ("shift_y", _c_double),
+                ("ortho_scale", _c_double), ("clip_start", _c_double),
+                ("clip_end", _c_double), ("aperture_fstop", _c_double),
+                ("focus_distance", _c_double)]
+
+
+class _RenderParams(_Struct):
+    _c_name = "sunlit_render_params"
+    _fields_ = [("size", _c_size_t), ("width", _c_int), ("height", _c_int),
+                ("border_x", _c_int), ("border_y", _c_int),
+                ("border_width", _c_int), ("border_height", _c_int),
+                ("samples", _c_int), ("noise_threshold", _c_double),
+                ("noise_reference", _c_double), ("min_samples", _c_int),
+                ("time_limit_s", _c_double), ("max_bounces", _c_int),
+                ("rr_start_bounce", _c_int), ("tile_size", _c_int),
+                ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
+                ("samples_per_pass", _c_int)]
+
+
+class _RenderProgress(_Struct):
+    _c_name = "sunlit_render_progress"
+    _fields_ = [("size", _c_size_t), ("state", _c_int),
+                ("passes_done", _c_int), ("samples_done", _c_int),
+                ("fraction_done", _c_double), ("elapsed_s", _c_double),
+                ("relative_error_mean", _c_double),
+                ("relative_error_p95", _c_double),
+                ("pixels_converged", _c_int64), ("pixels", _c_int64)]
+
+
+class _RenderStats(_Struct):
+    _c_name = "sunlit_render_stats"
+    _fields_ = [("size", _c_size_t),
+                ("energy_by_depth", _c_double * _RENDER_MAX_DEPTHS),
+                ("energy_background", _c_double),
+                ("energy_environment", _c_double),
+                ("energy_parallel", _c_double), ("energy_lamps", _c_double),
+                ("energy_emission", _c_double), ("energy_total", _c_double),
+                ("recommended_max_bounces", _c_int),
+                ("camera_rays", _c_int64), ("intersection_rays", _c_int64),
+                ("occlusion_rays", _c_int64), ("elapsed_s", _c_double),
+                ("rays_per_second", _c_double), ("film_bytes", _c_size_t)]
