@@ -27,6 +27,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools python3-openimageio
   libcjson-dev
   tzdata
+  fonts-dejavu-core
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib
   blender blender-data

@@ -367,6 +367,22 @@ SUNLIT_API sunlit_status sunlit_image_write_exr(const sunlit_image *image, const
 SUNLIT_API sunlit_status sunlit_image_write_ldr(const char *path, int width, int height,
                                                 const uint8_t *srgb);
 
+/* Draw one line of UTF-8 `text` into 8-bit sRGB pixels (width*height*3
+ * bytes, top row first: what sunlit_image_write_ldr takes), for labels on
+ * pictures. The left end of its baseline is at pixel (x, y); glyphs are
+ * text_height_px high nominally (4..512), in colour rgb, with a dark halo
+ * of max(1, text_height_px / 12) pixels so they read on any background;
+ * what falls outside the picture is clipped. srgb NULL only measures.
+ * *text_width_px (may be NULL) receives the text's width in pixels.
+ * The font (FreeType, through OpenImageIO's text renderer): the file named
+ * by $SUNLIT_FONT when set, else DejaVu Sans from the usual system font
+ * folders (Debian's fonts-dejavu-core), else the font OpenImageIO finds
+ * itself; SUNLIT_ERROR_UNSUPPORTED naming the places looked in when there
+ * is none. Thread-safe on distinct buffers. */
+SUNLIT_API sunlit_status sunlit_ldr_draw_text(uint8_t *srgb, int width, int height, int x, int y,
+                                              int text_height_px, const uint8_t rgb[3],
+                                              const char *text, int *text_width_px);
+
 /* ---- equirectangular geometry (module image) ----------------------------- */
 
 /* Blender's mapping (Cycles direction_to_equirectangular), with u, v in
