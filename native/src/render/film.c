@@ -1,0 +1,221 @@
+/*
+ * film.c — accumulation, the published snapshots and pass readback
+ * (film.h).
+ *
+ * Statistics: a pixel's n samples x_i give the mean m = sum / n, the
+ * sample variance s^2 = (sum_sq - sum^2 / n) / (n - 1) and the variance of
+ * the mean s^2 / n (the squared standard error). The samples of a pixel
+ * are independent (each starts its own random stream, sampler.h, and the
+ * importance-sampled filter keeps each in its own pixel), which is what
+ * makes s^2 / n an unbiased estimate of the mean's variance.
+ */
+#include "film.h"
+
+#include <math.h>
+#include <sched.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void snapshot_free(sunlit__film_snapshot *s)
+{
+    free(s->combined);
+    free(s->albedo);
+    free(s->normal);
+    free(s->variance);
+    free(s->count);
+}
+
+void sunlit__film_free(sunlit__film *film)
+{
+    if (!film)
+        return;
+    free(film->sum);
+    free(film->sum_sq);
+    free(film->lum_sq);
+    free(film->alpha);
+    free(film->albedo);
+    free(film->normal);
+    free(film->count);
+    free(film->converged);
+    for (int k = 0; k < 2; ++k) {
+        snapshot_free(&film->snapshot[k]);
+        pthread_rwlock_destroy(&film->snapshot[k].lock);
+    }
+    memset(film, 0, sizeof *film);
+}
+
+sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width, int height,
+                                  const char *function)
+{
+    memset(film, 0, sizeof *film);
+    int64_t pixels = (int64_t)width * height;
+    if (width < 1 || height < 1 || pixels > SUNLIT__FILM_MAX_PIXELS)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: a film of %d x %d pixels is outside 1 .. %lld pixels (2^28; "
+                            "render a border of it instead)",
+                            function, width, height, (long long)SUNLIT__FILM_MAX_PIXELS);
+    film->x0 = x0;
+    film->y0 = y0;
+    film->width = width;
+    film->height = height;
+    film->pixels = pixels;
+    size_t n = (size_t)pixels;
+    /* Zeroed memory: calloc maps large blocks lazily, so a film costs what
+     * its render touches. */
+    film->sum = sunlit__calloc_array(3 * n, sizeof(double), "film radiance sums");
+    film->sum_sq = sunlit__calloc_array(3 * n, sizeof(double), "film squared sums");
+    film->lum_sq = sunlit__calloc_array(n, sizeof(double), "film luminance squares");
+    film->alpha = sunlit__calloc_array(n, sizeof(float), "film alpha");
+    film->albedo = sunlit__calloc_array(3 * n, sizeof(float), "film albedo");
+    film->normal = sunlit__calloc_array(3 * n, sizeof(float), "film normal");
+    film->count = sunlit__calloc_array(n, sizeof(uint32_t), "film sample counts");
+    film->converged = sunlit__calloc_array(n, sizeof(uint8_t), "film convergence marks");
+    int ok = film->sum && film->sum_sq && film->lum_sq && film->alpha && film->albedo &&
+             film->normal && film->count && film->converged;
+    for (int k = 0; k < 2; ++k) {
+        sunlit__film_snapshot *s = &film->snapshot[k];
+        pthread_rwlock_init(&s->lock, NULL);
+        if (!ok)
+            continue;
+        s->combined = sunlit__calloc_array(4 * n, sizeof(float), "film snapshot combined");
+        s->albedo = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot albedo");
+        s->normal = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot normal");
+        s->variance = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot variance");
+        s->count = sunlit__calloc_array(n, sizeof(float), "film snapshot sample counts");
+        ok = s->combined && s->albedo && s->normal && s->variance && s->count;
+    }
+    atomic_init(&film->published, 0);
+    if (!ok) {
+        sunlit__film_free(film);
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for a film of %d x %d pixels (%zu bytes)", function,
+                            width, height, n * SUNLIT__FILM_BYTES_PER_PIXEL);
+    }
+    film->bytes = n * SUNLIT__FILM_BYTES_PER_PIXEL;
+    return SUNLIT_OK;
+}
+
+/* Variance of the pixel's sample values from n, their sum and the sum of
+ * their squares; 0 below two samples and never negative (rounding). */
+static double sample_variance(uint32_t n, double sum, double sum_sq)
+{
+    if (n < 2)
+        return 0.0;
+    double v = (sum_sq - sum * sum / n) / (n - 1.0);
+    return v > 0.0 ? v : 0.0;
+}
+
+void sunlit__film_pixel_error(const sunlit__film *film, int64_t index, double noise_floor,
+                              double *mean_luminance, double *relative_error)
+{
+    uint32_t n = film->count[index];
+    double lum_sum = sunlit__luminance_d(film->sum + 3 * index);
+    double mean = n ? lum_sum / n : 0.0;
+    *mean_luminance = mean;
+    if (n < 2) {
+        *relative_error = -1.0;
+        return;
+    }
+    double variance = sample_variance(n, lum_sum, film->lum_sq[index]);
+    double scale = mean > noise_floor ? mean : noise_floor;
+    *relative_error = scale > 0.0 ? sqrt(variance / n) / scale : 0.0;
+}
+
+int sunlit__film_begin_pass(sunlit__film *film)
+{
+    int target = 1 - atomic_load_explicit(&film->published, memory_order_acquire);
+    pthread_rwlock_wrlock(&film->snapshot[target].lock);
+    return target;
+}
+
+void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
+{
+    sunlit__film_snapshot *s = &film->snapshot[target];
+    uint32_t n = film->count[index];
+    double inv = n ? 1.0 / n : 0.0;
+    for (int c = 0; c < 3; ++c) {
+        double sum = film->sum[3 * index + c];
+        s->combined[4 * index + c] = (float)(sum * inv);
+        s->albedo[3 * index + c] = (float)(film->albedo[3 * index + c] * inv);
+        s->normal[3 * index + c] = (float)(film->normal[3 * index + c] * inv);
+        s->variance[3 * index + c] =
+            (float)(sample_variance(n, sum, film->sum_sq[3 * index + c]) * inv);
+    }
+    s->combined[4 * index + 3] = (float)(film->alpha[index] * inv);
+    s->count[index] = (float)n;
+}
+
+void sunlit__film_end_pass(sunlit__film *film, int target, int passes, int complete)
+{
+    if (complete)
+        film->snapshot[target].passes = passes;
+    pthread_rwlock_unlock(&film->snapshot[target].lock);
+    if (complete)
+        atomic_store_explicit(&film->published, target, memory_order_release);
+}
+
+int sunlit__film_pass_channels(sunlit_pass pass)
+{
+    switch (pass) {
+    case SUNLIT_PASS_COMBINED: return 4;
+    case SUNLIT_PASS_ALBEDO:
+    case SUNLIT_PASS_NORMAL:
+    case SUNLIT_PASS_VARIANCE: return 3;
+    case SUNLIT_PASS_SAMPLE_COUNT: return 1;
+    }
+    return 0;
+}
+
+static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
+{
+    switch (pass) {
+    case SUNLIT_PASS_COMBINED: return s->combined;
+    case SUNLIT_PASS_ALBEDO: return s->albedo;
+    case SUNLIT_PASS_NORMAL: return s->normal;
+    case SUNLIT_PASS_VARIANCE: return s->variance;
+    case SUNLIT_PASS_SAMPLE_COUNT: return s->count;
+    }
+    return NULL;
+}
+
+void sunlit__film_read(sunlit__film *film, sunlit_pass pass, float *buffer, int channels,
+                       size_t row_stride_bytes, int flip_vertical)
+{
+    int have = sunlit__film_pass_channels(pass);
+    size_t stride = row_stride_bytes ? row_stride_bytes
+                                     : (size_t)film->width * (size_t)channels * sizeof(float);
+    for (;;) {
+        int index = atomic_load_explicit(&film->published, memory_order_acquire);
+        sunlit__film_snapshot *s = &film->snapshot[index];
+        /* The pass may have flipped between the load and the lock, and the
+         * next pass may have taken this buffer: a try-lock never waits for
+         * that pass, and the buffer is read only if it is still the
+         * published one (then no writer can hold it). */
+        if (pthread_rwlock_tryrdlock(&s->lock) != 0) {
+            sched_yield();
+            continue;
+        }
+        if (atomic_load_explicit(&film->published, memory_order_acquire) != index) {
+            pthread_rwlock_unlock(&s->lock);
+            continue;
+        }
+        const float *data = pass_data(s, pass);
+        for (int y = 0; y < film->height; ++y) {
+            int out_row = flip_vertical ? film->height - 1 - y : y;
+            float *row = (float *)((char *)buffer + (size_t)out_row * stride);
+            const float *src = data + (size_t)y * film->width * have;
+            for (int x = 0; x < film->width; ++x) {
+                for (int c = 0; c < channels; ++c) {
+                    float v;
+                    if (c < have)
+                        v = src[(size_t)x * have + c];
+                    else /* padding: alpha 1 (a 4th channel), others 0 */
+                        v = c == 3 ? 1.0f : 0.0f;
+                    row[(size_t)x * channels + c] = v;
+                }
+            }
+        }
+        pthread_rwlock_unlock(&s->lock);
+        return;
+    }
+}

@@ -1,0 +1,122 @@
+/*
+ * film.h — the render's film (internal): per-pixel accumulation over the
+ * rendered sub-rectangle and the snapshot readers see.
+ *
+ * Accumulators (written by the pass that owns the pixel's tile, one
+ * thread at a time per pixel): the radiance sum and its per-channel sum of
+ * squares in double (the variance pass; double so that sum_sq - sum^2 / n
+ * keeps its digits), the luminance's sum of squares (the relative error:
+ * luminance variance needs the channels' covariance, which per-channel
+ * sums cannot give), the alpha, albedo and normal sums, the sample count
+ * and the adaptive stop's mark.
+ *
+ * Snapshot: two published buffers of the finished passes (combined RGBA,
+ * albedo, normal, variance, sample count, floats). A pass writes every
+ * pixel of its tiles into the buffer readers are NOT looking at, and the
+ * film flips to it only once the whole pass is there; a reader read-locks
+ * the published buffer and checks it is still the published one, so it
+ * never waits for a pass and never sees half of one.
+ */
+#ifndef SUNLIT_RENDER_FILM_H
+#define SUNLIT_RENDER_FILM_H
+
+#include "../core/core.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The most pixels one film holds: 2^28 (16384 x 16384), 200 bytes each
+ * (accumulators and the two snapshots: 54 GB at the limit). */
+#define SUNLIT__FILM_MAX_PIXELS ((int64_t)1 << 28)
+/* Bytes per pixel of a film (sunlit__film_create allocates exactly this
+ * many times its pixels). */
+#define SUNLIT__FILM_BYTES_PER_PIXEL \
+    (7 * sizeof(double) + 7 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
+     2 * 14 * sizeof(float))
+
+typedef struct sunlit__film_snapshot {
+    pthread_rwlock_t lock;
+    float *combined; /* 4 per pixel: the radiance mean and alpha */
+    float *albedo;   /* 3 */
+    float *normal;   /* 3 */
+    float *variance; /* 3: the mean's variance per channel */
+    float *count;    /* 1 */
+    int passes;      /* passes it holds */
+} sunlit__film_snapshot;
+
+typedef struct sunlit__film {
+    int x0, y0, width, height; /* the sub-rectangle, pixels of the full image */
+    int64_t pixels;
+    double *sum;        /* 3 per pixel */
+    double *sum_sq;     /* 3 */
+    double *lum_sq;     /* 1 */
+    float *alpha;       /* 1 */
+    float *albedo;      /* 3 */
+    float *normal;      /* 3 */
+    uint32_t *count;    /* 1 */
+    uint8_t *converged; /* 1: the adaptive stop's mark */
+    sunlit__film_snapshot snapshot[2];
+    atomic_int published; /* the snapshot readers see */
+    size_t bytes;
+} sunlit__film;
+
+/* A film of width x height pixels whose top-left is (x0, y0) of the full
+ * image; both snapshots black with count 0 (what a reader sees before the
+ * first pass). Fails naming `function` past SUNLIT__FILM_MAX_PIXELS or
+ * when memory runs out. */
+sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width, int height,
+                                  const char *function);
+void sunlit__film_free(sunlit__film *film);
+
+/* Add one sample to the film's pixel `index` (row-major in the
+ * sub-rectangle). */
+static inline void sunlit__film_add(sunlit__film *film, int64_t index, const float radiance[3],
+                                    float alpha, const float albedo[3], const float normal[3])
+{
+    double *sum = film->sum + 3 * index, *sum_sq = film->sum_sq + 3 * index;
+    for (int c = 0; c < 3; ++c) {
+        double v = radiance[c];
+        sum[c] += v;
+        sum_sq[c] += v * v;
+        film->albedo[3 * index + c] += albedo[c];
+        film->normal[3 * index + c] += normal[c];
+    }
+    double y = sunlit__luminance_f(radiance);
+    film->lum_sq[index] += y * y;
+    film->alpha[index] += alpha;
+    film->count[index] += 1u;
+}
+
+/* The pixel's mean luminance and the relative standard error of it,
+ * sqrt(variance / n) / max(mean, noise_floor): *relative_error is -1 with
+ * fewer than 2 samples (no variance yet) and 0 for a black pixel under a
+ * zero floor. */
+void sunlit__film_pixel_error(const sunlit__film *film, int64_t index, double noise_floor,
+                              double *mean_luminance, double *relative_error);
+
+/* The snapshot the next pass writes (not the published one): take it
+ * before the pass (waits only for readers still copying from it) ... */
+int sunlit__film_begin_pass(sunlit__film *film);
+/* ... write pixels into it ... */
+void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index);
+/* ... and make it the one readers see, holding `passes` passes; or
+ * abandon it (a cancelled pass: readers keep the last complete one). */
+void sunlit__film_end_pass(sunlit__film *film, int target, int passes, int complete);
+
+/* Copy a pass of the published snapshot (sunlit_render_read_pass's
+ * contract: channels 1..4, stride, vertical flip; arguments checked by
+ * the caller). */
+void sunlit__film_read(sunlit__film *film, sunlit_pass pass, float *buffer, int channels,
+                       size_t row_stride_bytes, int flip_vertical);
+/* Channels a pass has. */
+int sunlit__film_pass_channels(sunlit_pass pass);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,853 @@
+/*
+ * render.c — the render's control: parameters, tiles on the device's
+ * pool, passes, the adaptive stop and the time limit, progress, stats,
+ * pass readback and EXR output (sunlit.h, "camera and render";
+ * docs/rendering.md, "Render").
+ *
+ * A render runs as an asynchronous task (its own thread, core/
+ * thread_pool.h) that loops over passes; each pass is one parallel-for
+ * over the sub-rectangle's tiles on the device's pool, in which every
+ * pixel still sampling takes its next samples_per_pass samples, in sample
+ * order, and then writes itself into the film's next snapshot (film.h).
+ *
+ * Determinism: sample s of pixel (x, y) draws from
+ * sunlit__sampler_start(x, y, s, seed) with (x, y) in the FULL image, its
+ * first two numbers place it in the pixel (the filter), the next two on
+ * the lens, the integrator the rest; a pixel's samples are added in
+ * sample order by one thread at a time. Nothing depends on the thread,
+ * the tile or the sub-rectangle, so the film is bit for bit the same for
+ * any of them. The adaptive stop keeps that: a pixel's decision depends
+ * on its own samples and the noise floor, and the floor is one serial sum
+ * in raster order (or the caller's noise_reference).
+ */
+#include "render.h"
+
+#include "camera.h"
+#include "film.h"
+#include "filter.h"
+#include "../device/device.h"
+#include "../scene/scene.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* The device a scene was created on (scene module). */
+sunlit_device *sunlit__scene_device(const sunlit_scene *scene);
+
+/* Largest image side and pixel filter width accepted. */
+#define RENDER_MAX_SIDE 65536
+#define RENDER_MAX_FILTER_WIDTH_PX 64.0
+#define RENDER_MAX_BOUNCES 1024
+
+/* The relative-error histogram for the 95th percentile: log-spaced bins
+ * from 1e-7 to 1e3 (10 decades, 2.3% per bin), under- and overflow in the
+ * end bins. */
+#define ERROR_BINS 1000
+#define ERROR_LOG_MIN (-7.0)
+#define ERROR_LOG_MAX 3.0
+
+/* The adaptive stop's floor: 1e-3 of the image's mean luminance (the
+ * issue's definition: below it a pixel is black for the stop's purposes,
+ * so near-black pixels do not sample for ever). */
+#define NOISE_FLOOR_FRACTION 1e-3
+
+/* Share of the energy recommended_max_bounces keeps. */
+#define KEPT_ENERGY_FRACTION 0.995
+
+/* Per-thread accumulations, padded apart so threads do not share lines. */
+typedef struct thread_tally {
+    double pass_depth[SUNLIT__MAX_DEPTHS];
+    double pass_source[SUNLIT__SOURCE_KINDS];
+    int64_t pass_camera_rays;
+    double error_sum;
+    int64_t error_pixels;
+    int64_t converged;
+    double converged_remaining; /* samples the stopped pixels will not take */
+    int32_t error_histogram[ERROR_BINS];
+    char padding[64];
+} thread_tally;
+
+struct sunlit_render {
+    sunlit_scene *scene;
+    sunlit_device *device;
+    sunlit_render_params params;
+    sunlit__camera camera;
+    sunlit__filter filter;
+    sunlit__film film;
+    sunlit__integrator_params integrator;
+    int tiles_x, tiles_y;
+    int64_t tiles;
+    int thread_count;
+    sunlit__integrator_thread *integrator_threads;
+    thread_tally *tallies;
+
+    /* The pass being run (read by the tile function). */
+    int pass;
+    int pass_first_sample, pass_end_sample;
+    int snapshot_target;
+    int measure_in_tiles; /* the floor is known: tiles measure themselves */
+    double noise_floor;
+    int fail_pass;
+    int64_t fail_tile;
+
+    /* Control and results, guarded by `lock`. */
+    pthread_mutex_t lock;
+    sunlit__task *task;
+    int started, waited;
+    sunlit_status final_status;
+    char final_message[SUNLIT__DEVICE_MESSAGE_SIZE];
+    double start_time;
+    double end_time;
+    double trace_seconds;
+    sunlit_render_progress progress;
+    double energy_depth[SUNLIT__MAX_DEPTHS];
+    double energy_source[SUNLIT__SOURCE_KINDS];
+    int64_t samples_taken; /* camera rays of the complete passes */
+    int64_t camera_rays, intersection_rays, occlusion_rays; /* at the last pass's end */
+    atomic_int state;
+    pthread_mutex_t wait_lock; /* one waiter joins the task */
+};
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void sunlit_render_params_init(sunlit_render_params *params)
+{
+    if (!params)
+        return;
+    memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
+    params->width = 640;
+    params->height = 360;
+    params->samples = 64;
+    params->noise_threshold = 0.0;
+    params->noise_reference = 0.0;
+    params->min_samples = 16;
+    params->time_limit_s = 0.0;
+    params->max_bounces = 8;
+    params->rr_start_bounce = 3;
+    params->tile_size = 32;
+    params->seed = 0;
+    /* Blender's default pixel filter width (Cycles' Blackman-Harris). */
+    params->filter_width_px = 1.5;
+    params->samples_per_pass = 1;
+}
+
+void sunlit_render_progress_init(sunlit_render_progress *progress)
+{
+    if (!progress)
+        return;
+    memset(progress, 0, sizeof *progress);
+    progress->size = sizeof *progress;
+}
+
+void sunlit_render_stats_init(sunlit_render_stats *stats)
+{
+    if (!stats)
+        return;
+    memset(stats, 0, sizeof *stats);
+    stats->size = sizeof *stats;
+}
+
+/* ---- parameters ------------------------------------------------------------ */
+
+static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
+{
+    if (p->width < 1 || p->width > RENDER_MAX_SIDE || p->height < 1 ||
+        p->height > RENDER_MAX_SIDE)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.width %d x params.height %d must each be 1..%d", fn,
+                            p->width, p->height, RENDER_MAX_SIDE);
+    if (p->border_width < 0 || p->border_height < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.border_width %d / border_height %d must be >= 0 (0 = "
+                            "the whole image)",
+                            fn, p->border_width, p->border_height);
+    if (p->border_width == 0 || p->border_height == 0) {
+        p->border_x = p->border_y = 0;
+        p->border_width = p->width;
+        p->border_height = p->height;
+    } else if (p->border_x < 0 || p->border_y < 0 ||
+               (int64_t)p->border_x + p->border_width > p->width ||
+               (int64_t)p->border_y + p->border_height > p->height) {
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.border (x %d, y %d, %d x %d) is not inside the %d x %d "
+                            "image",
+                            fn, p->border_x, p->border_y, p->border_width, p->border_height,
+                            p->width, p->height);
+    }
+    if (p->samples < 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: params.samples %d must be >= 1",
+                            fn, p->samples);
+    if (!isfinite(p->noise_threshold) || p->noise_threshold < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.noise_threshold %g must be finite and >= 0 (0 = off)", fn,
+                            p->noise_threshold);
+    if (!isfinite(p->noise_reference) || p->noise_reference < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.noise_reference %g must be finite and >= 0 (0 = from "
+                            "the image)",
+                            fn, p->noise_reference);
+    if (p->min_samples < 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.min_samples %d must be >= 1", fn, p->min_samples);
+    if (!isfinite(p->time_limit_s) || p->time_limit_s < 0.0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.time_limit_s %g must be finite and >= 0 (0 = none)", fn,
+                            p->time_limit_s);
+    if (p->max_bounces < 0 || p->max_bounces > RENDER_MAX_BOUNCES)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.max_bounces %d must be 0..%d", fn, p->max_bounces,
+                            RENDER_MAX_BOUNCES);
+    if (p->rr_start_bounce < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.rr_start_bounce %d must be >= 0", fn, p->rr_start_bounce);
+    if (p->tile_size < 8 || p->tile_size > 1024)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.tile_size %d must be 8..1024", fn, p->tile_size);
+    if (!isfinite(p->filter_width_px) || p->filter_width_px <= 0.0 ||
+        p->filter_width_px > RENDER_MAX_FILTER_WIDTH_PX)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.filter_width_px %g must be in (0, %g] (0.01 = pixel "
+                            "centres)",
+                            fn, p->filter_width_px, RENDER_MAX_FILTER_WIDTH_PX);
+    if (p->samples_per_pass < 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.samples_per_pass %d must be >= 1", fn,
+                            p->samples_per_pass);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_params *camera,
+                                   const sunlit_render_params *params, sunlit_render **out)
+{
+    static const char fn[] = "sunlit_render_create";
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: out is NULL", fn);
+    *out = NULL;
+    if (!scene || !camera || !params)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !scene ? "scene" : !camera ? "camera" : "params");
+    sunlit_camera_params cam;
+    sunlit_camera_params_init(&cam);
+    sunlit_status status = SUNLIT__STRUCT_IN(sunlit_camera_params, &cam, camera, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_render_params p;
+    sunlit_render_params_init(&p);
+    status = SUNLIT__STRUCT_IN(sunlit_render_params, &p, params, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    status = validate_params(&p, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_scene_info info;
+    sunlit_scene_info_init(&info);
+    status = sunlit_scene_get_info(scene, &info);
+    if (status != SUNLIT_OK)
+        return status;
+    if (!info.committed)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: scene has changes not committed (call sunlit_scene_commit)", fn);
+
+    sunlit_render *r = sunlit__calloc_array(1, sizeof *r, fn);
+    if (!r)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    r->scene = scene;
+    r->device = sunlit__scene_device(scene);
+    r->params = p;
+    status = sunlit__camera_prepare(&r->camera, &cam, p.width, p.height, fn);
+    if (status != SUNLIT_OK) {
+        free(r);
+        return status;
+    }
+    sunlit__filter_prepare(&r->filter, p.filter_width_px);
+    status = sunlit__film_create(&r->film, p.border_x, p.border_y, p.border_width,
+                                 p.border_height, fn);
+    if (status != SUNLIT_OK) {
+        free(r);
+        return status;
+    }
+    r->integrator.max_bounces = p.max_bounces;
+    r->integrator.rr_start_bounce = p.rr_start_bounce;
+    r->integrator.strategy = SUNLIT__STRATEGY_MIS;
+    r->tiles_x = (p.border_width + p.tile_size - 1) / p.tile_size;
+    r->tiles_y = (p.border_height + p.tile_size - 1) / p.tile_size;
+    r->tiles = (int64_t)r->tiles_x * r->tiles_y;
+    sunlit__pool *pool = sunlit__device_pool(r->device);
+    if (!pool) {
+        sunlit__film_free(&r->film);
+        free(r);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    r->thread_count = sunlit__pool_thread_count(pool);
+    r->integrator_threads =
+        sunlit__calloc_array((size_t)r->thread_count, sizeof *r->integrator_threads, fn);
+    r->tallies = sunlit__calloc_array((size_t)r->thread_count, sizeof *r->tallies, fn);
+    if (!r->integrator_threads || !r->tallies) {
+        free(r->integrator_threads);
+        free(r->tallies);
+        sunlit__film_free(&r->film);
+        free(r);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
+    r->fail_pass = -1;
+    r->fail_tile = -1;
+    pthread_mutex_init(&r->lock, NULL);
+    pthread_mutex_init(&r->wait_lock, NULL);
+    atomic_init(&r->state, SUNLIT_RENDER_CREATED);
+    sunlit_render_progress_init(&r->progress);
+    r->progress.state = SUNLIT_RENDER_CREATED;
+    r->progress.pixels = r->film.pixels;
+    r->progress.relative_error_mean = -1.0;
+    r->progress.relative_error_p95 = -1.0;
+    *out = r;
+    return SUNLIT_OK;
+}
+
+void sunlit__render_inject_failure(sunlit_render *render, int pass, int64_t tile)
+{
+    if (render) {
+        render->fail_pass = pass;
+        render->fail_tile = tile;
+    }
+}
+
+void sunlit__render_set_strategy(sunlit_render *render, sunlit__strategy strategy)
+{
+    if (render)
+        render->integrator.strategy = strategy;
+}
+
+double sunlit__render_trace_seconds(const sunlit_render *render)
+{
+    if (!render)
+        return 0.0;
+    pthread_mutex_t *lock = (pthread_mutex_t *)&render->lock;
+    pthread_mutex_lock(lock);
+    double s = render->trace_seconds;
+    pthread_mutex_unlock(lock);
+    return s;
+}
+
+/* ---- one pass ---------------------------------------------------------------- */
+
+static int error_bin(double e)
+{
+    if (!(e > 0.0))
+        return 0;
+    double b = (log10(e) - ERROR_LOG_MIN) / (ERROR_LOG_MAX - ERROR_LOG_MIN) * ERROR_BINS;
+    if (b < 0.0)
+        return 0;
+    if (b >= ERROR_BINS)
+        return ERROR_BINS - 1;
+    return (int)b;
+}
+
+static double error_bin_centre(int bin)
+{
+    return pow(10.0, ERROR_LOG_MIN + (bin + 0.5) * (ERROR_LOG_MAX - ERROR_LOG_MIN) / ERROR_BINS);
+}
+
+/* The pixel's relative error into the thread's tally, and the adaptive
+ * stop's decision, after a complete pass. */
+static void measure_pixel(sunlit_render *r, int64_t index, thread_tally *tally)
+{
+    double mean, error;
+    sunlit__film_pixel_error(&r->film, index, r->noise_floor, &mean, &error);
+    if (error < 0.0)
+        return; /* fewer than 2 samples: unknown */
+    tally->error_sum += error;
+    tally->error_pixels += 1;
+    tally->error_histogram[error_bin(error)] += 1;
+    if (r->params.noise_threshold > 0.0 && !r->film.converged[index] &&
+        (int64_t)r->film.count[index] >= r->params.min_samples &&
+        error < r->params.noise_threshold)
+        r->film.converged[index] = 1;
+    if (r->film.converged[index]) {
+        tally->converged += 1;
+        tally->converged_remaining += (double)r->params.samples - (double)r->film.count[index];
+    }
+}
+
+static void tile_bounds(const sunlit_render *r, int64_t tile, int *x0, int *y0, int *x1,
+                        int *y1)
+{
+    int tx = (int)(tile % r->tiles_x), ty = (int)(tile / r->tiles_x);
+    int s = r->params.tile_size;
+    *x0 = tx * s;
+    *y0 = ty * s;
+    *x1 = *x0 + s < r->film.width ? *x0 + s : r->film.width;
+    *y1 = *y0 + s < r->film.height ? *y0 + s : r->film.height;
+}
+
+static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thread_index)
+{
+    sunlit__integrator_thread *it = &r->integrator_threads[thread_index];
+    thread_tally *tally = &r->tallies[thread_index];
+    const uint32_t ax = (uint32_t)(r->film.x0 + px), ay = (uint32_t)(r->film.y0 + py);
+    for (int s = r->pass_first_sample; s < r->pass_end_sample; ++s) {
+        sunlit__sampler sampler;
+        sunlit__sampler_start(&sampler, ax, ay, (uint32_t)s, r->params.seed);
+        /* Always four numbers before the integrator's, so its stream is the
+         * same with or without depth of field. */
+        float fx = sunlit__filter_sample(&r->filter, sunlit__sampler_next(&sampler));
+        float fy = sunlit__filter_sample(&r->filter, sunlit__sampler_next(&sampler));
+        float lens0 = sunlit__sampler_next(&sampler);
+        float lens1 = sunlit__sampler_next(&sampler);
+        float origin[3], direction[3], t_min, t_max;
+        sunlit__camera_generate_ray(&r->camera, ax + 0.5 + fx, ay + 0.5 + fy, lens0, lens1,
+                                    origin, direction, &t_min, &t_max);
+        sunlit__path_result result;
+        sunlit__integrate(r->scene, &r->integrator, origin, direction, t_min, t_max, &sampler,
+                          it, &result);
+        sunlit__film_add(&r->film, index, result.radiance, result.alpha, result.albedo,
+                         result.normal);
+        for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
+            tally->pass_depth[d] += result.energy_by_depth[d];
+        for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
+            tally->pass_source[k] += result.energy_by_source[k];
+        tally->pass_camera_rays += 1;
+    }
+}
+
+static sunlit_status tile_pass(void *context, int64_t begin, int64_t end, int64_t chunk_index,
+                               int thread_index)
+{
+    (void)chunk_index;
+    sunlit_render *r = context;
+    for (int64_t tile = begin; tile < end; ++tile) {
+        if (r->pass == r->fail_pass && tile == r->fail_tile)
+            return sunlit__fail(SUNLIT_ERROR_INTERNAL,
+                                "sunlit_render: injected failure in pass %d, tile %lld", r->pass,
+                                (long long)tile);
+        int x0, y0, x1, y1;
+        tile_bounds(r, tile, &x0, &y0, &x1, &y1);
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                int64_t index = (int64_t)y * r->film.width + x;
+                if (!r->film.converged[index])
+                    trace_pixel(r, index, x, y, thread_index);
+                sunlit__film_publish_pixel(&r->film, r->snapshot_target, index);
+                if (r->measure_in_tiles)
+                    measure_pixel(r, index, &r->tallies[thread_index]);
+            }
+    }
+    return SUNLIT_OK;
+}
+
+static sunlit_status tile_measure(void *context, int64_t begin, int64_t end,
+                                  int64_t chunk_index, int thread_index)
+{
+    (void)chunk_index;
+    sunlit_render *r = context;
+    for (int64_t tile = begin; tile < end; ++tile) {
+        int x0, y0, x1, y1;
+        tile_bounds(r, tile, &x0, &y0, &x1, &y1);
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x)
+                measure_pixel(r, (int64_t)y * r->film.width + x, &r->tallies[thread_index]);
+    }
+    return SUNLIT_OK;
+}
+
+/* The image's mean luminance, one serial sum in raster order (the same
+ * for any thread count and tile size). */
+static double film_mean_luminance(const sunlit__film *film)
+{
+    double sum = 0.0;
+    for (int64_t i = 0; i < film->pixels; ++i) {
+        uint32_t n = film->count[i];
+        if (n)
+            sum += sunlit__luminance_d(film->sum + 3 * i) / n;
+    }
+    return sum / (double)film->pixels;
+}
+
+static void reset_measures(sunlit_render *r)
+{
+    for (int t = 0; t < r->thread_count; ++t) {
+        thread_tally *k = &r->tallies[t];
+        k->error_sum = 0.0;
+        k->error_pixels = 0;
+        k->converged = 0;
+        k->converged_remaining = 0.0;
+        memset(k->error_histogram, 0, sizeof k->error_histogram);
+    }
+}
+
+static void reset_pass_energy(sunlit_render *r)
+{
+    for (int t = 0; t < r->thread_count; ++t) {
+        memset(r->tallies[t].pass_depth, 0, sizeof r->tallies[t].pass_depth);
+        memset(r->tallies[t].pass_source, 0, sizeof r->tallies[t].pass_source);
+        r->tallies[t].pass_camera_rays = 0;
+    }
+}
+
+/* After a complete pass: merge what the threads measured into the
+ * progress and the stats (caller holds the lock). */
+static void merge_pass(sunlit_render *r, int passes_done, int samples_done)
+{
+    double error_sum = 0.0, remaining = 0.0;
+    int64_t error_pixels = 0, converged = 0;
+    int64_t histogram[ERROR_BINS];
+    memset(histogram, 0, sizeof histogram);
+    for (int t = 0; t < r->thread_count; ++t) {
+        thread_tally *k = &r->tallies[t];
+        error_sum += k->error_sum;
+        error_pixels += k->error_pixels;
+        converged += k->converged;
+        remaining += k->converged_remaining;
+        r->samples_taken += k->pass_camera_rays;
+        for (int b = 0; b < ERROR_BINS; ++b)
+            histogram[b] += k->error_histogram[b];
+        for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
+            r->energy_depth[d] += k->pass_depth[d];
+        for (int s = 0; s < SUNLIT__SOURCE_KINDS; ++s)
+            r->energy_source[s] += k->pass_source[s];
+    }
+    sunlit_render_progress *p = &r->progress;
+    p->passes_done = passes_done;
+    p->samples_done = samples_done;
+    p->pixels_converged = converged;
+    if (error_pixels == r->film.pixels && error_pixels > 0) {
+        p->relative_error_mean = error_sum / (double)error_pixels;
+        int64_t rank = (int64_t)ceil(0.95 * (double)error_pixels), cumulative = 0;
+        int bin = ERROR_BINS - 1;
+        for (int b = 0; b < ERROR_BINS; ++b) {
+            cumulative += histogram[b];
+            if (cumulative >= rank) {
+                bin = b;
+                break;
+            }
+        }
+        p->relative_error_p95 = error_bin_centre(bin);
+    } else {
+        p->relative_error_mean = -1.0;
+        p->relative_error_p95 = -1.0;
+    }
+    /* Samples taken, and those the stopped pixels will never take. */
+    double most = (double)r->film.pixels * (double)r->params.samples;
+    double done = (double)r->samples_taken + remaining;
+    p->fraction_done = most > 0.0 ? done / most : 1.0;
+    if (p->fraction_done > 1.0)
+        p->fraction_done = 1.0;
+}
+
+/* The ray counters, summed while no pass runs (caller holds the lock). */
+static void take_counters(sunlit_render *r)
+{
+    r->camera_rays = r->intersection_rays = r->occlusion_rays = 0;
+    for (int t = 0; t < r->thread_count; ++t) {
+        r->intersection_rays += r->integrator_threads[t].intersection_rays;
+        r->occlusion_rays += r->integrator_threads[t].occlusion_rays;
+    }
+    r->camera_rays = r->samples_taken;
+}
+
+static sunlit_status render_main(void *context, const sunlit__cancel_flag *cancel)
+{
+    sunlit_render *r = context;
+    const sunlit_render_params *p = &r->params;
+    const int passes = (p->samples + p->samples_per_pass - 1) / p->samples_per_pass;
+    sunlit_status status = SUNLIT_OK;
+    r->noise_floor = p->noise_reference;
+    r->measure_in_tiles = p->noise_reference > 0.0;
+    for (int pass = 0; pass < passes; ++pass) {
+        if (atomic_load(cancel)) {
+            status = SUNLIT_ERROR_CANCELLED;
+            break;
+        }
+        r->pass = pass;
+        r->pass_first_sample = pass * p->samples_per_pass;
+        r->pass_end_sample = r->pass_first_sample + p->samples_per_pass;
+        if (r->pass_end_sample > p->samples)
+            r->pass_end_sample = p->samples;
+        reset_measures(r);
+        reset_pass_energy(r);
+        r->snapshot_target = sunlit__film_begin_pass(&r->film);
+        double t0 = now_seconds();
+        status = sunlit__device_parallel_for(r->device, r->tiles, 1, tile_pass, r, cancel);
+        if (status == SUNLIT_OK && !r->measure_in_tiles) {
+            /* The first pass fixes the floor; from now on the tiles measure
+             * themselves as they publish. */
+            r->noise_floor = NOISE_FLOOR_FRACTION * film_mean_luminance(&r->film);
+            r->measure_in_tiles = 1;
+            status = sunlit__device_parallel_for(r->device, r->tiles, 1, tile_measure, r, NULL);
+        }
+        double t1 = now_seconds();
+        int complete = status == SUNLIT_OK;
+        pthread_mutex_lock(&r->lock);
+        r->trace_seconds += t1 - t0;
+        if (complete) {
+            merge_pass(r, pass + 1, r->pass_end_sample);
+            take_counters(r);
+        }
+        pthread_mutex_unlock(&r->lock);
+        sunlit__film_end_pass(&r->film, r->snapshot_target, pass + 1, complete);
+        if (!complete)
+            break;
+        if (p->noise_threshold > 0.0 && r->progress.pixels_converged == r->film.pixels)
+            break;
+        if (p->time_limit_s > 0.0 && t1 - r->start_time >= p->time_limit_s)
+            break;
+    }
+    pthread_mutex_lock(&r->lock);
+    r->end_time = now_seconds();
+    int state = status == SUNLIT_OK                ? SUNLIT_RENDER_FINISHED
+                : status == SUNLIT_ERROR_CANCELLED ? SUNLIT_RENDER_CANCELLED
+                                                   : SUNLIT_RENDER_FAILED;
+    take_counters(r);
+    r->progress.state = state;
+    atomic_store(&r->state, state);
+    pthread_mutex_unlock(&r->lock);
+    if (status == SUNLIT_ERROR_CANCELLED)
+        return sunlit__fail(SUNLIT_ERROR_CANCELLED,
+                            "sunlit_render: cancelled after %d complete passes",
+                            r->progress.passes_done);
+    return status;
+}
+
+/* ---- control ----------------------------------------------------------------- */
+
+sunlit_status sunlit_render_start(sunlit_render *render)
+{
+    if (!render)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_render_start: render is NULL");
+    pthread_mutex_lock(&render->lock);
+    if (render->started) {
+        pthread_mutex_unlock(&render->lock);
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_render_start: the render was started already (a render "
+                            "starts once)");
+    }
+    render->started = 1;
+    render->start_time = now_seconds();
+    render->progress.state = SUNLIT_RENDER_RUNNING;
+    atomic_store(&render->state, SUNLIT_RENDER_RUNNING);
+    sunlit_status status = sunlit__task_start(render_main, render, &render->task);
+    if (status != SUNLIT_OK) {
+        render->task = NULL;
+        render->waited = 1;
+        render->final_status = status;
+        snprintf(render->final_message, sizeof render->final_message, "%s", sunlit_last_error());
+        render->progress.state = SUNLIT_RENDER_FAILED;
+        atomic_store(&render->state, SUNLIT_RENDER_FAILED);
+    }
+    pthread_mutex_unlock(&render->lock);
+    return sunlit__device_record(render->device, status);
+}
+
+sunlit_status sunlit_render_cancel(sunlit_render *render)
+{
+    if (!render)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_render_cancel: render is NULL");
+    pthread_mutex_lock(&render->lock);
+    if (render->task && !render->waited)
+        sunlit__task_cancel(render->task);
+    pthread_mutex_unlock(&render->lock);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_wait(sunlit_render *render)
+{
+    if (!render)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_render_wait: render is NULL");
+    pthread_mutex_lock(&render->wait_lock);
+    pthread_mutex_lock(&render->lock);
+    int started = render->started, waited = render->waited;
+    sunlit__task *task = render->task;
+    pthread_mutex_unlock(&render->lock);
+    if (!started) {
+        pthread_mutex_unlock(&render->wait_lock);
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_render_wait: the render was never started");
+    }
+    if (!waited) {
+        sunlit_status status = sunlit__task_wait(task);
+        pthread_mutex_lock(&render->lock);
+        render->task = NULL;
+        render->waited = 1;
+        render->final_status = status;
+        snprintf(render->final_message, sizeof render->final_message, "%s",
+                 status == SUNLIT_OK ? "" : sunlit_last_error());
+        pthread_mutex_unlock(&render->lock);
+        if (status != SUNLIT_OK && status != SUNLIT_ERROR_CANCELLED)
+            sunlit__device_record(render->device, status);
+    }
+    sunlit_status status = render->final_status;
+    pthread_mutex_unlock(&render->wait_lock);
+    if (status != SUNLIT_OK)
+        return sunlit__fail(status, "%s", render->final_message);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_run(sunlit_render *render)
+{
+    sunlit_status status = sunlit_render_start(render);
+    if (status != SUNLIT_OK)
+        return status;
+    return sunlit_render_wait(render);
+}
+
+void sunlit_render_destroy(sunlit_render *render)
+{
+    if (!render)
+        return;
+    if (render->started) {
+        sunlit_render_cancel(render);
+        sunlit_render_wait(render);
+    }
+    sunlit__film_free(&render->film);
+    free(render->integrator_threads);
+    free(render->tallies);
+    pthread_mutex_destroy(&render->lock);
+    pthread_mutex_destroy(&render->wait_lock);
+    free(render);
+}
+
+sunlit_status sunlit_render_get_progress(const sunlit_render *render,
+                                         sunlit_render_progress *progress)
+{
+    static const char fn[] = "sunlit_render_get_progress";
+    if (!render || !progress)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "progress");
+    sunlit_status status = SUNLIT__STRUCT_CHECK(sunlit_render_progress, progress, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_render *r = (sunlit_render *)render;
+    pthread_mutex_lock(&r->lock);
+    sunlit_render_progress local = r->progress;
+    if (r->started)
+        local.elapsed_s = (local.state == SUNLIT_RENDER_RUNNING ? now_seconds() : r->end_time) -
+                          r->start_time;
+    pthread_mutex_unlock(&r->lock);
+    return SUNLIT__STRUCT_OUT(sunlit_render_progress, progress, &local, fn);
+}
+
+sunlit_status sunlit_render_get_stats(const sunlit_render *render, sunlit_render_stats *stats)
+{
+    static const char fn[] = "sunlit_render_get_stats";
+    if (!render || !stats)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "stats");
+    sunlit_status status = SUNLIT__STRUCT_CHECK(sunlit_render_stats, stats, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_render *r = (sunlit_render *)render;
+    sunlit_render_stats s;
+    sunlit_render_stats_init(&s);
+    pthread_mutex_lock(&r->lock);
+    double total = 0.0;
+    for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d) {
+        s.energy_by_depth[d] = r->energy_depth[d];
+        total += r->energy_depth[d];
+    }
+    s.energy_background = r->energy_source[SUNLIT__SOURCE_BACKGROUND];
+    s.energy_environment = r->energy_source[SUNLIT__SOURCE_ENVIRONMENT];
+    s.energy_parallel = r->energy_source[SUNLIT__SOURCE_PARALLEL];
+    s.energy_lamps = r->energy_source[SUNLIT__SOURCE_LAMPS];
+    s.energy_emission = r->energy_source[SUNLIT__SOURCE_EMISSION];
+    s.energy_total = total;
+    /* max_bounces B keeps depths 0 .. B + 1 (integrator.c: B + 1
+     * scatterings), so the smallest B whose depths hold 99.5%. */
+    int recommended = 0;
+    if (total > 0.0) {
+        double kept = 0.0;
+        for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d) {
+            kept += r->energy_depth[d];
+            if (kept >= KEPT_ENERGY_FRACTION * total) {
+                recommended = d > 0 ? d - 1 : 0;
+                break;
+            }
+        }
+    }
+    s.recommended_max_bounces = recommended;
+    s.camera_rays = r->camera_rays;
+    s.intersection_rays = r->intersection_rays;
+    s.occlusion_rays = r->occlusion_rays;
+    s.elapsed_s = r->started ? (r->progress.state == SUNLIT_RENDER_RUNNING ? now_seconds()
+                                                                          : r->end_time) -
+                                   r->start_time
+                             : 0.0;
+    pthread_mutex_unlock(&r->lock);
+    int64_t isect = s.intersection_rays, occl = s.occlusion_rays;
+    s.rays_per_second = s.elapsed_s > 0.0 ? (double)(isect + occl) / s.elapsed_s : 0.0;
+    s.film_bytes = r->film.bytes;
+    return SUNLIT__STRUCT_OUT(sunlit_render_stats, stats, &s, fn);
+}
+
+/* ---- passes ---------------------------------------------------------------------- */
+
+static sunlit_status check_pass(sunlit_pass pass, const char *fn)
+{
+    if (sunlit__film_pass_channels(pass) == 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d is not a sunlit_pass (0..4)", fn, (int)pass);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass pass,
+                                      float *buffer, int channels, size_t row_stride_bytes,
+                                      int flip_vertical)
+{
+    static const char fn[] = "sunlit_render_read_pass";
+    if (!render || !buffer)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "buffer");
+    sunlit_status status = check_pass(pass, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    if (channels < 1 || channels > 4)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: channels %d must be 1..4", fn,
+                            channels);
+    size_t packed = (size_t)render->film.width * (size_t)channels * sizeof(float);
+    if (row_stride_bytes != 0 &&
+        (row_stride_bytes < packed || row_stride_bytes % sizeof(float) != 0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: row_stride_bytes %zu must be 0 (packed) or a multiple of %zu "
+                            "of at least %zu (a row of %d pixels x %d channels)",
+                            fn, row_stride_bytes, sizeof(float), packed, render->film.width,
+                            channels);
+    sunlit__film_read((sunlit__film *)&render->film, pass, buffer, channels, row_stride_bytes,
+                      flip_vertical);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_write_exr(const sunlit_render *render, sunlit_pass pass,
+                                      const char *path)
+{
+    static const char fn[] = "sunlit_render_write_exr";
+    if (!render || !path)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "path");
+    sunlit_status status = check_pass(pass, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    int channels = sunlit__film_pass_channels(pass);
+    float *pixels = sunlit__alloc_array((size_t)render->film.pixels * (size_t)channels,
+                                        sizeof(float), fn);
+    if (!pixels)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    sunlit__film_read((sunlit__film *)&render->film, pass, pixels, channels, 0, 0);
+    sunlit_image *image = NULL;
+    status = sunlit_image_create_from_buffer(render->film.width, render->film.height, channels,
+                                             0, 0, pixels, &image);
+    free(pixels);
+    if (status != SUNLIT_OK)
+        return status;
+    status = sunlit_image_write_exr(image, path);
+    sunlit_image_destroy(image);
+    return status;
+}
