@@ -1,0 +1,647 @@
+/*
+ * integrator.c — unidirectional path tracing with next-event estimation
+ * and multiple importance sampling (integrator.h; docs/rendering.md,
+ * "Integrator").
+ *
+ * The estimator is Veach's (1997, thesis, ch. 9; PBRT 3rd ed. 14.5.4, 4th
+ * ed. 13.4, PathIntegrator): at every vertex with a non-delta lobe, each
+ * light is reached by two strategies, its own sampler (next-event
+ * estimation) and the BSDF sample that continues the path, and each
+ * strategy's contribution is weighted by the power heuristic (beta = 2,
+ * Veach eq. 9.13) between the two densities of that light. The lights,
+ * each with its own pair of strategies:
+ *   - every parallel light, every vertex (a cone light: uniform in its
+ *     cone, pdf 1 / solid angle; a delta light: NEE only, weight 1);
+ *   - the lighting map (the residual with an extraction): its importance
+ *     sampler, pdf sunlit__environment_pdf_f;
+ *   - the local emitters (lamps, emissive triangles): one drawn per vertex
+ *     by the scene in proportion to power (pdf with the selection
+ *     probability); delta lamps NEE only.
+ * After a delta bounce (mirror, smooth glass) no light was sampled at the
+ * vertex, so whatever the ray reaches counts in full, and an escaping ray
+ * sees what the camera sees: the original map, whose sun is the one the
+ * extraction turned into a parallel light, so that light is not added
+ * again (docs/rendering.md, "Which path picks up which light").
+ *
+ * Depth: a contribution's depth is the number of surface scatterings on
+ * its path (0 for what the camera sees directly, 1 for direct light on the
+ * first surface). max_bounces B allows B + 1 scatterings (B = 0: direct
+ * light only, Cycles' convention).
+ */
+#include "integrator.h"
+#include "ray_record.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+/* Russian roulette's smallest survival probability: a path is never
+ * divided by more than 20 (PBRT 4th ed. 13.4.3 uses the throughput's
+ * largest component; the floor keeps the variance a killed path adds
+ * bounded). */
+#define RR_MIN_SURVIVAL 0.05f
+
+/* At most this many scatterings are reported in their own depth bin. */
+#define LAST_DEPTH (SUNLIT__MAX_DEPTHS - 1)
+
+/* ---- small vector helpers -------------------------------------------------- */
+
+static inline float dot3(const float a[3], const float b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void copy3(float d[3], const float s[3])
+{
+    d[0] = s[0];
+    d[1] = s[1];
+    d[2] = s[2];
+}
+
+static inline float max3(const float v[3])
+{
+    return fmaxf(v[0], fmaxf(v[1], v[2]));
+}
+
+static inline int finite3(const float v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+/* The power heuristic with beta = 2 (Veach 1997, eq. 9.13), for one sample
+ * of each strategy: the weight of the strategy of density `a` against the
+ * one of density `b`. */
+static inline float power_heuristic(float a, float b)
+{
+    float a2 = a * a, b2 = b * b;
+    if (!(a2 > 0.0f))
+        return 0.0f;
+    if (isinf(a2))
+        return 1.0f;
+    return a2 / (a2 + b2);
+}
+
+/* ---- the shading frame ------------------------------------------------------ */
+
+/* An orthonormal frame (t, b, n) around a unit n, continuous everywhere
+ * but across n.z = 0's sign change: Duff, Burgess, Christensen, Hery,
+ * Kensler, Liani, Villemin, "Building an Orthonormal Basis, Revisited",
+ * JCGT 6(1), 2017, listing 3. */
+typedef struct frame {
+    float t[3], b[3], n[3];
+} frame;
+
+static void frame_from_normal(const float n[3], frame *f)
+{
+    float sign = copysignf(1.0f, n[2]);
+    float a = -1.0f / (sign + n[2]);
+    float b = n[0] * n[1] * a;
+    f->t[0] = 1.0f + sign * n[0] * n[0] * a;
+    f->t[1] = sign * b;
+    f->t[2] = -sign * n[0];
+    f->b[0] = b;
+    f->b[1] = sign + n[1] * n[1] * a;
+    f->b[2] = -n[1];
+    copy3(f->n, n);
+}
+
+static inline void to_local(const frame *f, const float w[3], float l[3])
+{
+    l[0] = dot3(f->t, w);
+    l[1] = dot3(f->b, w);
+    l[2] = dot3(f->n, w);
+}
+
+static inline void to_world(const frame *f, const float l[3], float w[3])
+{
+    for (int k = 0; k < 3; ++k)
+        w[k] = l[0] * f->t[k] + l[1] * f->b[k] + l[2] * f->n[k];
+}
+
+/* ---- materials, as the integrator needs them -------------------------------- */
+
+/* 1 when the material has a lobe that eval and pdf see (so next-event
+ * estimation can reach it); 0 for pure mirrors, smooth glass, thin glass
+ * and pure emitters. */
+static int has_smooth_lobe(const sunlit__material *m)
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_TABLE:
+        return 1;
+    case SUNLIT__MAT_CONDUCTOR:
+    case SUNLIT__MAT_DIELECTRIC:
+        return m->alpha > 0.0f;
+    case SUNLIT__MAT_THIN_GLASS:
+    case SUNLIT__MAT_EMISSION:
+        return 0;
+    case SUNLIT__MAT_COAT:
+        return m->alpha > 0.0f || has_smooth_lobe(m->base);
+    case SUNLIT__MAT_MIX:
+        return has_smooth_lobe(m->base) || has_smooth_lobe(m->second);
+    }
+    return 0;
+}
+
+static int contains_table(const sunlit__material *m)
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_TABLE:
+        return 1;
+    case SUNLIT__MAT_COAT:
+        return contains_table(m->base);
+    case SUNLIT__MAT_MIX:
+        return contains_table(m->base) || contains_table(m->second);
+    default:
+        return 0;
+    }
+}
+
+/* The coat interface's directional albedo E_c at cos theta = mu, linear in
+ * the table the material prepared (material.h). */
+static float coat_albedo_at(const sunlit__material *m, float mu)
+{
+    float x = fminf(fmaxf(fabsf(mu), 0.0f), 1.0f) * (SUNLIT__COAT_ALBEDO_POINTS - 1);
+    int i = (int)x;
+    if (i >= SUNLIT__COAT_ALBEDO_POINTS - 1)
+        return m->coat_albedo[SUNLIT__COAT_ALBEDO_POINTS - 1];
+    float f = x - (float)i;
+    return (1.0f - f) * m->coat_albedo[i] + f * m->coat_albedo[i + 1];
+}
+
+/* The denoising albedo of a material seen at cos theta_o = mu: what a
+ * denoiser divides by, cheap and deterministic for the analytic kinds —
+ * Lambert: its colour; conductor: its reflectance at normal incidence
+ * (Schlick's F0, or ((n-1)^2 + k^2) / ((n+1)^2 + k^2), Born & Wolf 14.2);
+ * dielectric: its tint; coat: E_c + (1 - E_c) tint base (the albedo
+ * scaling of material.c); mix: the weighted mean; emission: 0. Tables go
+ * through albedo_of_sample instead. */
+static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+        copy3(out, m->rgb);
+        return;
+    case SUNLIT__MAT_CONDUCTOR:
+        if (m->schlick) {
+            copy3(out, m->rgb);
+        } else {
+            for (int c = 0; c < 3; ++c) {
+                float n = m->n[c], k = m->k[c];
+                out[c] = ((n - 1.0f) * (n - 1.0f) + k * k) / ((n + 1.0f) * (n + 1.0f) + k * k);
+            }
+        }
+        return;
+    case SUNLIT__MAT_DIELECTRIC:
+    case SUNLIT__MAT_THIN_GLASS:
+        copy3(out, m->rgb);
+        return;
+    case SUNLIT__MAT_COAT: {
+        float base[3];
+        analytic_albedo(m->base, mu, base);
+        float e = coat_albedo_at(m, mu);
+        for (int c = 0; c < 3; ++c)
+            out[c] = e + (1.0f - e) * m->rgb[c] * base[c];
+        return;
+    }
+    case SUNLIT__MAT_MIX: {
+        float a[3], b[3];
+        analytic_albedo(m->base, mu, a);
+        analytic_albedo(m->second, mu, b);
+        for (int c = 0; c < 3; ++c)
+            out[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
+        return;
+    }
+    case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_TABLE:
+        out[0] = out[1] = out[2] = 0.0f;
+        return;
+    }
+}
+
+/* ---- the path ---------------------------------------------------------------- */
+
+typedef struct path {
+    const sunlit_scene *scene;
+    const sunlit_environment *env; /* NULL: black, no environment lights */
+    int env_light_count;           /* the first parallel lights are the environment's */
+    int parallel_count;
+    const sunlit__environment_light *parallel;
+    int has_local;
+    int env_sampled;               /* the lighting map has a sampler with power */
+    sunlit__strategy strategy;
+    sunlit__integrator_thread *thread;
+    sunlit__sampler *sampler;
+    sunlit__path_result *out;
+} path;
+
+static inline float next(path *p)
+{
+    return sunlit__sampler_next(p->sampler);
+}
+
+/* Add throughput x radiance x weight to the result, booked under a depth
+ * and a source; a non-finite contribution is dropped on its own, so one
+ * bad term cannot poison the others. */
+static void add_light(path *p, const float throughput[3], const float radiance[3], float weight,
+                      int depth, int source)
+{
+    float c[3];
+    for (int k = 0; k < 3; ++k)
+        c[k] = throughput[k] * radiance[k] * weight;
+    if (!finite3(c))
+        return;
+    for (int k = 0; k < 3; ++k)
+        p->out->radiance[k] += c[k];
+    float y = (float)sunlit__luminance_f(c);
+    p->out->energy_by_depth[depth < LAST_DEPTH ? depth : LAST_DEPTH] += y;
+    p->out->energy_by_source[source] += y;
+}
+
+static int trace(path *p, const float origin[3], const float direction[3], float t_min,
+                 float t_max, sunlit__hit *hit)
+{
+    ++p->thread->intersection_rays;
+    if (p->thread->record)
+        sunlit__ray_record_add(p->thread->record, origin, direction, t_min, t_max,
+                               SUNLIT__RAY_INTERSECT);
+    return sunlit__scene_intersect(p->scene, origin, direction, t_min, t_max, hit);
+}
+
+static int occluded(path *p, const float origin[3], const float direction[3], float t_max)
+{
+    ++p->thread->occlusion_rays;
+    if (p->thread->record)
+        sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
+                               SUNLIT__RAY_OCCLUDED);
+    return sunlit__scene_occluded(p->scene, origin, direction, 0.0f, t_max);
+}
+
+/* Radiance of parallel light `l` along unit direction d (0 outside its
+ * cone; a delta light is never reached by a direction). The containment
+ * test is in double: the sun's cone has 1 - cos alpha = 1.08e-5, which a
+ * float dot product would resolve to 1 %. */
+static int cone_radiance(const sunlit__environment_light *l, const float d[3], float rgb[3])
+{
+    if (!(l->solid_angle > 0.0))
+        return 0;
+    double x = d[0], y = d[1], z = d[2];
+    double n = sqrt(x * x + y * y + z * z);
+    double c = (x * l->direction[0] + y * l->direction[1] + z * l->direction[2]) / n;
+    if (c < l->cos_radius)
+        return 0;
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = (float)l->radiance[k];
+    return 1;
+}
+
+/* One surface vertex: where it is and how directions are seen there. */
+typedef struct vertex {
+    sunlit__hit hit;
+    frame shading;
+    float ng[3];   /* geometric normal, front side */
+    float wo[3];   /* world, towards where the path came from */
+    float wo_local[3];
+} vertex;
+
+/* The shading frame of a hit. A shading normal that puts wo on the other
+ * side than the geometric normal does (grazing views of smooth-shaded
+ * meshes) is replaced by the geometric one for this vertex: the material
+ * would otherwise see the surface from the wrong side. */
+static void vertex_setup(vertex *v, const float ray_dir[3])
+{
+    copy3(v->ng, v->hit.geometric_normal);
+    for (int k = 0; k < 3; ++k)
+        v->wo[k] = -ray_dir[k];
+    const float *ns = v->hit.shading_normal;
+    float cg = dot3(v->wo, v->ng), cs = dot3(v->wo, ns);
+    if ((cg > 0.0f) != (cs > 0.0f) || cs == 0.0f)
+        ns = v->ng;
+    frame_from_normal(ns, &v->shading);
+    to_local(&v->shading, v->wo, v->wo_local);
+}
+
+/* A direction wi (world) is usable at v when the shading frame and the
+ * geometry agree on which side of the surface it lies: a direction below
+ * the geometric surface is never lit through it as a reflection, nor one
+ * above it as a transmission (Veach 1997, sec. 5.3; PBRT 3rd ed. 9.1's
+ * reflect test). wi_local receives it in the shading frame. */
+static int direction_consistent(const vertex *v, const float wi[3], float wi_local[3])
+{
+    to_local(&v->shading, wi, wi_local);
+    float cg = dot3(wi, v->ng);
+    return cg != 0.0f && wi_local[2] != 0.0f && (cg > 0.0f) == (wi_local[2] > 0.0f);
+}
+
+/* f |cos| at v for world direction wi, and the BSDF's density of it (0 for
+ * an inconsistent direction). */
+static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf)
+{
+    float l[3];
+    if (!direction_consistent(v, wi, l))
+        return 0;
+    sunlit__material_eval(v->hit.material, v->wo_local, l, value);
+    if (!(max3(value) > 0.0f))
+        return 0;
+    *pdf = sunlit__material_pdf(v->hit.material, v->wo_local, l);
+    return 1;
+}
+
+/* Next-event estimation at v, whose path carries `throughput` and whose
+ * contributions count at `depth` scatterings. */
+static void sample_lights(path *p, const vertex *v, const float throughput[3], int depth)
+{
+    const int mis = p->strategy == SUNLIT__STRATEGY_MIS;
+    const int bsdf_only = p->strategy == SUNLIT__STRATEGY_BSDF_ONLY;
+    float value[3], pdf_b, origin[3];
+
+    /* Every parallel light, every vertex: a sun's direct light is then
+     * exact for a delta and nearly noise-free for a cone. */
+    for (int i = 0; i < p->parallel_count; ++i) {
+        const sunlit__environment_light *l = &p->parallel[i];
+        int delta = !(l->solid_angle > 0.0);
+        if (!delta && bsdf_only)
+            continue;
+        double dd[3], wd[3], pdf_l;
+        sunlit__environment_light_sample(l, next(p), next(p), dd, wd, &pdf_l);
+        float wi[3] = {(float)dd[0], (float)dd[1], (float)dd[2]};
+        float weight[3] = {(float)wd[0], (float)wd[1], (float)wd[2]};
+        if (!(max3(weight) > 0.0f) || !vertex_eval(v, wi, value, &pdf_b))
+            continue;
+        float w = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
+        sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
+        if (occluded(p, origin, wi, INFINITY))
+            continue;
+        float t[3];
+        for (int k = 0; k < 3; ++k)
+            t[k] = throughput[k] * value[k];
+        add_light(p, t, weight, w, depth, SUNLIT__SOURCE_PARALLEL);
+    }
+
+    /* The lighting map through its importance sampler. */
+    if (p->env_sampled && !bsdf_only) {
+        float wi[3], rgb[3];
+        float pdf_e = sunlit__environment_sample_f(p->env, next(p), next(p), wi, rgb);
+        if (pdf_e > 0.0f && max3(rgb) > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
+            sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
+            if (!occluded(p, origin, wi, INFINITY)) {
+                float w = mis ? power_heuristic(pdf_e, pdf_b) : 1.0f;
+                float t[3];
+                for (int k = 0; k < 3; ++k)
+                    t[k] = throughput[k] * value[k] / pdf_e;
+                add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT);
+            }
+        }
+    }
+
+    /* One local emitter. */
+    if (p->has_local) {
+        sunlit__local_light_sample s;
+        float u0 = next(p), u1 = next(p), u2 = next(p);
+        if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s)) {
+            int delta = !(s.pdf_w > 0.0f);
+            if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b)) {
+                sunlit__offset_ray_origin(v->hit.position, v->ng, s.direction, origin);
+                /* Stop short of the emitter itself: 1e-4 of the distance
+                 * clears its own surface at any scene scale. */
+                if (!occluded(p, origin, s.direction, s.distance * (1.0f - 1e-4f))) {
+                    float w = (delta || !mis) ? 1.0f : power_heuristic(s.pdf_w, pdf_b);
+                    float t[3];
+                    for (int k = 0; k < 3; ++k)
+                        t[k] = throughput[k] * value[k];
+                    add_light(p, t, s.weight, w, depth, s.source_kind);
+                }
+            }
+        }
+    }
+}
+
+/* The weight of a BSDF-sampled ray's light of NEE density pdf_l, the ray
+ * drawn with density pdf_b (delta_bounce: drawn by a delta lobe, which NEE
+ * cannot reach). */
+static inline float bsdf_weight(const path *p, int delta_bounce, float pdf_b, float pdf_l)
+{
+    if (delta_bounce)
+        return 1.0f;
+    switch (p->strategy) {
+    case SUNLIT__STRATEGY_MIS:
+        return power_heuristic(pdf_b, pdf_l);
+    case SUNLIT__STRATEGY_BSDF_ONLY:
+        return 1.0f;
+    case SUNLIT__STRATEGY_LIGHTS_ONLY:
+        return pdf_l > 0.0f ? 0.0f : 1.0f;
+    }
+    return 0.0f;
+}
+
+/* What a ray that escapes the scene sees. camera_view: a camera ray or
+ * one after a delta bounce (the original map; the sun lamps' discs), else
+ * the lighting map and every cone light containing the direction, each
+ * weighted against its own sampler. */
+static void escape(path *p, const float throughput[3], const float d[3], int camera_view,
+                   int delta_bounce, float pdf_b, int depth)
+{
+    float rgb[3];
+    if (camera_view) {
+        if (p->env) {
+            sunlit__environment_eval_f(p->env, d, 1, rgb);
+            add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_BACKGROUND);
+        }
+        /* The environment's own lights are inside the original map; the
+         * sun lamps are not, and a mirror shows their discs. Camera rays
+         * do not see sun lamps (Cycles' default). */
+        if (depth > 0)
+            for (int i = p->env_light_count; i < p->parallel_count; ++i)
+                if (cone_radiance(&p->parallel[i], d, rgb))
+                    add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_PARALLEL);
+        return;
+    }
+    if (p->env) {
+        sunlit__environment_eval_f(p->env, d, 0, rgb);
+        if (max3(rgb) > 0.0f) {
+            float pdf_e = p->env_sampled ? sunlit__environment_pdf_f(p->env, d) : 0.0f;
+            add_light(p, throughput, rgb, bsdf_weight(p, delta_bounce, pdf_b, pdf_e), depth,
+                      SUNLIT__SOURCE_ENVIRONMENT);
+        }
+    }
+    for (int i = 0; i < p->parallel_count; ++i) {
+        const sunlit__environment_light *l = &p->parallel[i];
+        if (cone_radiance(l, d, rgb))
+            add_light(p, throughput, rgb,
+                      bsdf_weight(p, delta_bounce, pdf_b, (float)(1.0 / l->solid_angle)),
+                      depth, SUNLIT__SOURCE_PARALLEL);
+    }
+}
+
+/* Light the current ray reaches at its end (lamps in front of the hit, the
+ * hit's emission, or the sky when it escapes), booked at `depth`. */
+static void pick_up(path *p, const float origin[3], const float dir[3], float t_min,
+                    float t_max, int hit_any, const sunlit__hit *hit, const float throughput[3],
+                    int depth, int delta_bounce, float pdf_b, const float prev_position[3])
+{
+    const int camera_ray = depth == 0;
+    const int camera_view = camera_ray || delta_bounce;
+
+    /* Lamps with a surface in front of the hit. They are not Embree
+     * geometry and do not stop the ray (as in Cycles): shadow rays pass
+     * them too, so both strategies see the same scene. The lamp query has
+     * no t_min, so a camera ray's clip start moves its origin. */
+    if (p->has_local) {
+        float lo[3], t_lamp, le[3], pdf_l;
+        for (int k = 0; k < 3; ++k)
+            lo[k] = origin[k] + t_min * dir[k];
+        float reach = (hit_any ? hit->t : t_max) - t_min;
+        if (reach > 0.0f &&
+            sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray, &t_lamp, le,
+                                          &pdf_l))
+            add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l),
+                      depth, SUNLIT__SOURCE_LAMPS);
+    }
+
+    if (!hit_any) {
+        escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth);
+        return;
+    }
+
+    /* Emission towards the ray, from the front side of the geometry (the
+     * side the emitter sampler lights). */
+    if (hit->emissive_index != SUNLIT__NOT_EMISSIVE) {
+        float le[3], wo_g[3] = {0.0f, 0.0f, -dot3(dir, hit->geometric_normal)};
+        sunlit__material_emission(hit->material, wo_g, le);
+        if (max3(le) > 0.0f) {
+            float w = 1.0f;
+            if (!camera_view) {
+                float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, dir, hit);
+                w = bsdf_weight(p, 0, pdf_b, pdf_l);
+            }
+            add_light(p, throughput, le, w, depth, SUNLIT__SOURCE_EMISSION);
+        }
+    }
+}
+
+/* The denoising passes from the first vertex with a smooth lobe (or an
+ * emitter): its shading normal turned towards the viewer and its albedo. */
+static void record_albedo(sunlit__path_result *out, const vertex *v,
+                          const sunlit__bsdf_sample *s)
+{
+    const sunlit__material *m = v->hit.material;
+    const float *ns = v->shading.n;
+    float side = dot3(ns, v->wo) < 0.0f ? -1.0f : 1.0f;
+    for (int k = 0; k < 3; ++k)
+        out->normal[k] = side * ns[k];
+    if (contains_table(m)) {
+        /* The sample's weight: an unbiased one-sample estimate of the
+         * directional albedo at wo, which the path draws anyway (a table
+         * has no closed form and integrating it per hit costs too much). */
+        if (s->flags && finite3(s->weight))
+            copy3(out->albedo, s->weight);
+    } else {
+        analytic_albedo(m, v->wo_local[2], out->albedo);
+    }
+}
+
+void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
+                       const float origin_in[3], const float direction_in[3], float t_min,
+                       float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,
+                       sunlit__path_result *out)
+{
+    memset(out, 0, sizeof *out);
+    path p;
+    p.scene = scene;
+    p.env = sunlit__scene_environment(scene);
+    p.env_light_count = p.env ? p.env->light_count : 0;
+    p.parallel_count = sunlit__scene_parallel_light_count(scene);
+    p.parallel = sunlit__scene_parallel_lights(scene);
+    p.has_local = sunlit__scene_has_local_lights(scene);
+    p.env_sampled = p.env && p.env->lighting_power > 0.0 && p.env->strength > 0.0;
+    p.strategy = params->strategy;
+    p.thread = thread;
+    p.sampler = sampler;
+    p.out = out;
+
+    const int max_scatterings = (params->max_bounces < 0 ? 0 : params->max_bounces) + 1;
+    float throughput[3] = {1.0f, 1.0f, 1.0f};
+    float origin[3], dir[3];
+    copy3(origin, origin_in);
+    copy3(dir, direction_in);
+    float ray_t_min = t_min, ray_t_max = t_max;
+
+    int depth = 0;        /* scatterings before the current ray */
+    int delta_bounce = 0; /* the current ray left a delta lobe */
+    float pdf_b = 0.0f;   /* the density that drew the current ray */
+    float prev_position[3] = {0.0f, 0.0f, 0.0f};
+    int albedo_done = 0;
+
+    for (;;) {
+        sunlit__hit hit;
+        int hit_any = trace(&p, origin, dir, ray_t_min, ray_t_max, &hit);
+        if (depth == 0)
+            out->alpha = hit_any ? 1.0f : 0.0f;
+        pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
+                delta_bounce, pdf_b, prev_position);
+        /* The hit would be scattering depth + 1: beyond max_bounces + 1 the
+         * ray only brought back what it reached (the BSDF half of the last
+         * vertex's direct light). */
+        if (!hit_any || depth >= max_scatterings)
+            break;
+
+        vertex v;
+        v.hit = hit;
+        vertex_setup(&v, dir);
+        const sunlit__material *m = hit.material;
+        const int smooth = has_smooth_lobe(m);
+        if (smooth)
+            sample_lights(&p, &v, throughput, depth + 1);
+
+        sunlit__bsdf_sample s;
+        sunlit__material_sample(m, v.wo_local, next(&p), next(&p), next(&p), &s);
+        if (!albedo_done && (smooth || m->kind == SUNLIT__MAT_EMISSION)) {
+            albedo_done = 1;
+            record_albedo(out, &v, &s);
+        }
+        if (!s.flags)
+            break;
+
+        float wi[3], wi_local[3];
+        to_world(&v.shading, s.wi, wi);
+        float len = sqrtf(dot3(wi, wi));
+        if (!(len > 0.0f))
+            break;
+        for (int k = 0; k < 3; ++k)
+            wi[k] /= len;
+        if (!direction_consistent(&v, wi, wi_local))
+            break;
+        for (int k = 0; k < 3; ++k)
+            throughput[k] *= s.weight[k];
+        if (!finite3(throughput) || !(max3(throughput) > 0.0f))
+            break;
+        ++depth;
+        delta_bounce = (s.flags & SUNLIT__BSDF_DELTA) != 0;
+        pdf_b = s.pdf_w;
+
+        /* Russian roulette on the ray leaving scattering number `depth`,
+         * from rr_start_bounce on (PBRT 4th ed. 13.4.3): survive with
+         * q = max throughput component, floored, and carry 1 / q. */
+        if (depth >= params->rr_start_bounce) {
+            float q = fminf(1.0f, fmaxf(RR_MIN_SURVIVAL, max3(throughput)));
+            if (q < 1.0f) {
+                if (next(&p) >= q)
+                    break;
+                for (int k = 0; k < 3; ++k)
+                    throughput[k] /= q;
+            }
+        }
+
+        copy3(prev_position, hit.position);
+        sunlit__offset_ray_origin(hit.position, v.ng, wi, origin);
+        copy3(dir, wi);
+        ray_t_min = 0.0f;
+        ray_t_max = INFINITY;
+    }
+
+    if (!finite3(out->radiance)) {
+        memset(out->radiance, 0, sizeof out->radiance);
+        memset(out->energy_by_depth, 0, sizeof out->energy_by_depth);
+        memset(out->energy_by_source, 0, sizeof out->energy_by_source);
+    }
+}
