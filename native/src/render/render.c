@@ -103,7 +103,6 @@ struct sunlit_render {
     char final_message[SUNLIT__DEVICE_MESSAGE_SIZE];
     double start_time;
     double end_time;
-    double trace_seconds;
     sunlit_render_progress progress;
     double energy_depth[SUNLIT__MAX_DEPTHS];
     double energy_source[SUNLIT__SOURCE_KINDS];
@@ -326,17 +325,6 @@ void sunlit__render_set_strategy(sunlit_render *render, sunlit__strategy strateg
 {
     if (render)
         render->integrator.strategy = strategy;
-}
-
-double sunlit__render_trace_seconds(const sunlit_render *render)
-{
-    if (!render)
-        return 0.0;
-    pthread_mutex_t *lock = (pthread_mutex_t *)&render->lock;
-    pthread_mutex_lock(lock);
-    double s = render->trace_seconds;
-    pthread_mutex_unlock(lock);
-    return s;
 }
 
 /* ---- one pass ---------------------------------------------------------------- */
@@ -576,7 +564,6 @@ static sunlit_status render_main(void *context, const sunlit__cancel_flag *cance
         reset_measures(r);
         reset_pass_energy(r);
         r->snapshot_target = sunlit__film_begin_pass(&r->film);
-        double t0 = now_seconds();
         status = sunlit__device_parallel_for(r->device, r->tiles, 1, tile_pass, r, cancel);
         if (status == SUNLIT_OK && !r->measure_in_tiles) {
             /* The first pass fixes the floor; from now on the tiles measure
@@ -588,7 +575,6 @@ static sunlit_status render_main(void *context, const sunlit__cancel_flag *cance
         double t1 = now_seconds();
         int complete = status == SUNLIT_OK;
         pthread_mutex_lock(&r->lock);
-        r->trace_seconds += t1 - t0;
         if (complete) {
             merge_pass(r, pass + 1, r->pass_end_sample);
             take_counters(r);

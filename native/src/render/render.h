@@ -22,10 +22,6 @@ void sunlit__render_inject_failure(sunlit_render *render, int pass, int64_t tile
  * and the benchmarks compare the others). Call before start. */
 void sunlit__render_set_strategy(sunlit_render *render, sunlit__strategy strategy);
 
-/* Seconds spent inside the passes' parallel loops (the tracing itself,
- * without the film's bookkeeping between passes). */
-double sunlit__render_trace_seconds(const sunlit_render *render);
-
 #ifdef __cplusplus
 }
 #endif
