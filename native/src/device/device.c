@@ -46,7 +46,9 @@ sunlit_status sunlit_device_create(const sunlit_device_params *params, sunlit_de
     }
     device->thread_count = sunlit__pool_thread_count(device->pool);
     pthread_mutex_init(&device->lock, NULL);
+    pthread_mutex_init(&device->build_lock, NULL);
     atomic_init(&device->has_rtc, 0);
+    atomic_init(&device->embree_bytes, 0);
     device->last_status = SUNLIT_OK;
     *out = device;
     return SUNLIT_OK;
@@ -60,6 +62,7 @@ void sunlit_device_destroy(sunlit_device *device)
         rtcReleaseDevice(device->rtc);
     sunlit__pool_destroy(device->pool);
     pthread_mutex_destroy(&device->lock);
+    pthread_mutex_destroy(&device->build_lock);
     free(device);
 }
 
@@ -165,6 +168,45 @@ static void embree_error(void *user, enum RTCError code, const char *text)
     store_error(device, status, sunlit_last_error());
 }
 
+/* rtcSetDeviceMemoryMonitorFunction's callback: Embree reports every
+ * allocation (bytes > 0) and free (bytes < 0; a failed allocation is
+ * reported again negated, post = true), from any thread. Counting only,
+ * never refusing. */
+static bool embree_memory(void *user, ssize_t bytes, bool post)
+{
+    (void)post;
+    sunlit_device *device = user;
+    atomic_fetch_add_explicit(&device->embree_bytes, (long long)bytes, memory_order_relaxed);
+    return true;
+}
+
+int64_t sunlit__device_embree_bytes(const sunlit_device *device)
+{
+    return device ? (int64_t)atomic_load(&((sunlit_device *)device)->embree_bytes) : 0;
+}
+
+static pthread_once_t default_once = PTHREAD_ONCE_INIT;
+static sunlit_device *default_device;
+static sunlit_status default_status = SUNLIT_OK;
+static char default_message[SUNLIT__DEVICE_MESSAGE_SIZE];
+
+static void make_default_device(void)
+{
+    default_status = sunlit_device_create(NULL, &default_device);
+    if (default_status != SUNLIT_OK) {
+        default_device = NULL;
+        snprintf(default_message, sizeof default_message, "%s", sunlit_last_error());
+    }
+}
+
+sunlit_device *sunlit__device_default(void)
+{
+    pthread_once(&default_once, make_default_device);
+    if (!default_device)
+        sunlit__fail(default_status, "the default device: %s", default_message);
+    return default_device;
+}
+
 sunlit_status sunlit__device_embree(sunlit_device *device, RTCDevice *out)
 {
     if (!device || !out)
@@ -188,6 +230,7 @@ sunlit_status sunlit__device_embree(sunlit_device *device, RTCDevice *out)
             snprintf(device->last_error, sizeof device->last_error, "%s", sunlit_last_error());
         } else {
             rtcSetDeviceErrorFunction(rtc, embree_error, device);
+            rtcSetDeviceMemoryMonitorFunction(rtc, embree_memory, device);
             device->rtc = rtc;
             atomic_store(&device->has_rtc, 1);
         }

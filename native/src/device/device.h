@@ -26,6 +26,13 @@ struct sunlit_device {
     atomic_int has_rtc;
     sunlit_status last_status;
     char last_error[SUNLIT__DEVICE_MESSAGE_SIZE];
+    /* Bytes Embree holds on this device, from its memory monitor
+     * (rtcSetDeviceMemoryMonitorFunction): what scenes report as
+     * embree_bytes. */
+    atomic_llong embree_bytes;
+    /* Serialises scene commits on the device, so that the change of
+     * embree_bytes over one commit is that commit's. */
+    pthread_mutex_t build_lock;
 };
 
 /* The pool a call on `device` runs on: the device's, or the process's
@@ -49,6 +56,15 @@ sunlit_status sunlit__device_parallel_for(sunlit_device *device, int64_t n, int6
 
 /* The device's Embree device, created on first use (thread-safe). */
 sunlit_status sunlit__device_embree(sunlit_device *device, RTCDevice *out);
+
+/* The library's default device (thread count 0: one per online
+ * processor), made on first use and kept for the life of the process:
+ * what a scene created on a NULL device belongs to. NULL with the last
+ * error set if it cannot be made. Thread-safe. */
+sunlit_device *sunlit__device_default(void);
+
+/* Bytes Embree holds on the device now (its memory monitor). */
+int64_t sunlit__device_embree_bytes(const sunlit_device *device);
 
 #ifdef __cplusplus
 }

@@ -391,10 +391,19 @@ void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9])
     memcpy(rotation, r, sizeof r);
 }
 
+void sunlit_environment_retain(sunlit_environment *env)
+{
+    if (env)
+        atomic_fetch_add_explicit(&env->references, 1, memory_order_relaxed);
+}
+
 void sunlit_environment_destroy(sunlit_environment *env)
 {
-    if (!env)
-        return;
+    sunlit_environment_release(env);
+}
+
+static void free_environment(sunlit_environment *env)
+{
     free(env->lighting);
     free(env->changed_index);
     free(env->changed_rgb);
@@ -403,6 +412,16 @@ void sunlit_environment_destroy(sunlit_environment *env)
     sunlit__distribution_1d_free(&env->marginal);
     free(env->lights);
     free(env);
+}
+
+void sunlit_environment_release(sunlit_environment *env)
+{
+    if (!env)
+        return;
+    /* acq_rel: every holder's use happens before the free. */
+    if (atomic_fetch_sub_explicit(&env->references, 1, memory_order_acq_rel) != 1)
+        return;
+    free_environment(env);
 }
 
 sunlit_status sunlit_environment_create(const sunlit_image *map,
@@ -434,6 +453,7 @@ sunlit_status sunlit_environment_create(const sunlit_image *map,
     sunlit_environment *env = calloc(1, sizeof *env);
     if (!env)
         return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory", fn);
+    atomic_init(&env->references, 1);
     env->width = w;
     env->height = h;
     memcpy(env->rotation, p.rotation, sizeof env->rotation);

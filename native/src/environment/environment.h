@@ -12,6 +12,8 @@
 #include "../core/core.h"
 #include "../sampling/sampling.h"
 
+#include <stdatomic.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,6 +35,7 @@ typedef struct sunlit__environment_light {
 } sunlit__environment_light;
 
 struct sunlit_environment {
+    atomic_int references;  /* sunlit_environment_retain / _release; 1 at creation */
     int width, height;
     double rotation[9];   /* world = R * image, row-major */
     double strength;

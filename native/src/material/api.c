@@ -7,15 +7,21 @@
 #include "../brdf/brdf.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define MAX_DEPTH 8
 
+/* A material tree: the node the tracer reads, its deep-copied children,
+ * and a reference count on the root (sunlit_material_retain / _release;
+ * 1 at creation). Every TABLE node holds a reference on its sunlit_brdf,
+ * dropped when the node is freed. */
 struct sunlit_material {
     sunlit__material node;
     sunlit_material *child[2];
     int depth;
+    atomic_int references;
 };
 
 void sunlit_material_params_init(sunlit_material_params *params)
@@ -76,12 +82,30 @@ static void destroy_tree(sunlit_material *m)
         return;
     destroy_tree(m->child[0]);
     destroy_tree(m->child[1]);
+    if (m->node.kind == SUNLIT__MAT_TABLE)
+        sunlit_brdf_release((sunlit_brdf *)m->node.table);
     free(m);
+}
+
+void sunlit_material_retain(sunlit_material *material)
+{
+    if (material)
+        atomic_fetch_add_explicit(&material->references, 1, memory_order_relaxed);
+}
+
+void sunlit_material_release(sunlit_material *material)
+{
+    if (!material)
+        return;
+    /* acq_rel: every holder's use happens before the free. */
+    if (atomic_fetch_sub_explicit(&material->references, 1, memory_order_acq_rel) != 1)
+        return;
+    destroy_tree(material);
 }
 
 void sunlit_material_destroy(sunlit_material *material)
 {
-    destroy_tree(material);
+    sunlit_material_release(material);
 }
 
 static sunlit_material *clone(const sunlit_material *m)
@@ -89,8 +113,12 @@ static sunlit_material *clone(const sunlit_material *m)
     sunlit_material *c = sunlit__calloc_array(1, sizeof *c, "material");
     if (!c)
         return NULL;
-    *c = *m;
+    c->node = m->node;
+    c->depth = m->depth;
+    atomic_init(&c->references, 1);
     c->child[0] = c->child[1] = NULL;
+    if (c->node.kind == SUNLIT__MAT_TABLE)
+        sunlit_brdf_retain((sunlit_brdf *)c->node.table);
     for (int k = 0; k < 2; ++k)
         if (m->child[k]) {
             c->child[k] = clone(m->child[k]);
@@ -196,6 +224,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     sunlit_material *m = sunlit__calloc_array(1, sizeof *m, "material");
     if (!m)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
+    atomic_init(&m->references, 1);
     sunlit__material *n = &m->node;
     n->kind = (sunlit__material_kind)p.type;
     for (int c = 0; c < 3; ++c) {
@@ -244,6 +273,8 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
             destroy_tree(m);
             return status;
         }
+        /* Retained: the caller may destroy its table handle at once. */
+        sunlit_brdf_retain((sunlit_brdf *)p.table);
         n->table = p.table;
         n->table_swap = error < SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE;
     }

@@ -1,0 +1,241 @@
+/*
+ * intersect.c — rays against a committed scene (scene.h): closest hits
+ * and occlusion through Embree's rtcIntersect1 / rtcOccluded1 on the
+ * top-level scene, the hit's surface data from the library's own copies,
+ * and robust ray origins.
+ *
+ * Frames. Embree hands back, for a hit inside an instance, the instance id
+ * (instID[0]), the triangle (primID) and its barycentrics (u, v); its Ng
+ * is in the instanced mesh's object space and not normalised (RTCHit,
+ * Embree 3 API reference), so it is not used: the face normal is computed
+ * here from the object-space vertices, counter-clockwise = front
+ * (n = (p1 - p0) x (p2 - p0)), and carried to the world by the inverse
+ * transpose of the instance's 3x3 part. That matrix maps a side's normal
+ * to the same side's normal, so a mirroring instance (det < 0, which
+ * reverses the winding seen in the world) keeps its front side the front.
+ */
+#include "scene_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static inline void xform_point(const float m[12], const float p[3], float out[3])
+{
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+static inline void xform_normal(const float m[9], const float n[3], float out[3])
+{
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[3 * r] * n[0] + m[3 * r + 1] * n[1] + m[3 * r + 2] * n[2];
+}
+
+static inline float normalise(float v[3])
+{
+    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0.0f && isfinite(l)) {
+        v[0] /= l;
+        v[1] /= l;
+        v[2] /= l;
+    }
+    return l;
+}
+
+static void init_ray(struct RTCRay *ray, const float origin[3], const float direction[3],
+                     float t_min, float t_max)
+{
+    ray->org_x = origin[0];
+    ray->org_y = origin[1];
+    ray->org_z = origin[2];
+    ray->tnear = t_min;
+    ray->dir_x = direction[0];
+    ray->dir_y = direction[1];
+    ray->dir_z = direction[2];
+    ray->time = 0.0f;
+    ray->tfar = t_max;
+    ray->mask = 0xFFFFFFFFu;
+    ray->id = 0;
+    ray->flags = 0;
+}
+
+int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
+                            const float direction[3], float t_min, float t_max,
+                            sunlit__hit *hit)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRayHit rh;
+    init_ray(&rh.ray, origin, direction, t_min, t_max);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene->top, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID)
+        return 0;
+
+    int instance_id = (int)rh.hit.instID[0];
+    const scene_instance *in = &scene->instances[instance_id];
+    const scene_mesh *mesh = &scene->meshes[in->mesh_id];
+    const scene_mesh_data *d = mesh->live;
+    uint32_t tri = rh.hit.primID;
+    const uint32_t *idx = d->indices + 3 * (size_t)tri;
+    const float *p0 = d->positions + 3 * (size_t)idx[0];
+    const float *p1 = d->positions + 3 * (size_t)idx[1];
+    const float *p2 = d->positions + 3 * (size_t)idx[2];
+    float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+
+    /* Position from the barycentrics rather than origin + t direction: its
+     * error is that of the triangle's own coordinates, whatever the
+     * ray's length (Waechter & Binder 2019, sec. 6.2.1). */
+    float p_obj[3], e1[3], e2[3], n_obj[3];
+    for (int k = 0; k < 3; ++k) {
+        p_obj[k] = w * p0[k] + u * p1[k] + v * p2[k];
+        e1[k] = p1[k] - p0[k];
+        e2[k] = p2[k] - p0[k];
+    }
+    n_obj[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n_obj[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n_obj[2] = e1[0] * e2[1] - e1[1] * e2[0];
+
+    hit->t = rh.ray.tfar;
+    xform_point(in->to_world, p_obj, hit->position);
+    xform_normal(in->normal_matrix, n_obj, hit->geometric_normal);
+    if (!(normalise(hit->geometric_normal) > 0.0f)) {
+        /* A sliver Embree hit although its float normal underflows: face
+         * the ray. */
+        for (int k = 0; k < 3; ++k)
+            hit->geometric_normal[k] = -direction[k];
+    }
+    const float *ng = hit->geometric_normal;
+
+    /* Shading normal. */
+    int smooth = 0;
+    if (d->normal_mode != SUNLIT_ATTRIBUTE_NONE) {
+        const float *a, *b, *c;
+        if (d->normal_mode == SUNLIT_ATTRIBUTE_PER_VERTEX) {
+            a = d->normals + 3 * (size_t)idx[0];
+            b = d->normals + 3 * (size_t)idx[1];
+            c = d->normals + 3 * (size_t)idx[2];
+        } else {
+            a = d->normals + 9 * (size_t)tri;
+            b = a + 3;
+            c = a + 6;
+        }
+        float ns_obj[3];
+        for (int k = 0; k < 3; ++k)
+            ns_obj[k] = w * a[k] + u * b[k] + v * c[k];
+        xform_normal(in->normal_matrix, ns_obj, hit->shading_normal);
+        if (normalise(hit->shading_normal) > 0.0f) {
+            smooth = 1;
+            float dot = hit->shading_normal[0] * ng[0] + hit->shading_normal[1] * ng[1] +
+                        hit->shading_normal[2] * ng[2];
+            if (dot < 0.0f) /* the same hemisphere as the face normal */
+                for (int k = 0; k < 3; ++k)
+                    hit->shading_normal[k] = -hit->shading_normal[k];
+        }
+    }
+    if (!smooth)
+        memcpy(hit->shading_normal, ng, sizeof hit->shading_normal);
+
+    if (d->uv_mode != SUNLIT_ATTRIBUTE_NONE) {
+        const float *a, *b, *c;
+        if (d->uv_mode == SUNLIT_ATTRIBUTE_PER_VERTEX) {
+            a = d->uvs + 2 * (size_t)idx[0];
+            b = d->uvs + 2 * (size_t)idx[1];
+            c = d->uvs + 2 * (size_t)idx[2];
+        } else {
+            a = d->uvs + 6 * (size_t)tri;
+            b = a + 2;
+            c = a + 4;
+        }
+        hit->uv[0] = w * a[0] + u * b[0] + v * c[0];
+        hit->uv[1] = w * a[1] + u * b[1] + v * c[1];
+    } else {
+        hit->uv[0] = u;
+        hit->uv[1] = v;
+    }
+    uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
+    hit->material = sunlit__material_node(scene->live_materials[material]);
+    hit->instance_id = instance_id;
+    hit->mesh_id = in->mesh_id;
+    hit->triangle = tri;
+    hit->emissive_index = SUNLIT__NOT_EMISSIVE;
+    if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
+        hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];
+    return 1;
+}
+
+int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
+                           const float direction[3], float t_min, float t_max)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRay ray;
+    init_ray(&ray, origin, direction, t_min, t_max);
+    rtcOccluded1(scene->top, &context, &ray);
+    /* Embree marks an occluded ray by setting tfar to -inf. */
+    return ray.tfar < 0.0f;
+}
+
+/* ---- robust ray origins ------------------------------------------------------------ */
+
+/* How far, in units in the last place of the point's largest coordinate,
+ * a new origin is pushed off the surface. The world-space hit point's
+ * error is a few rounding errors of that magnitude (the barycentric sum of
+ * the object-space vertices and the instance transform: about 10 ulps);
+ * 128 leaves a margin of more than 10. Waechter & Binder, "A Fast and
+ * Robust Method for Avoiding Self-Intersection", Ray Tracing Gems (2019),
+ * ch. 6, push each coordinate by 256 ulps of itself; the push here is
+ * measured in ulps of the largest coordinate and applied along the normal,
+ * so that a coordinate near zero (a point on a plane through an axis) is
+ * moved as far as the others and the new origin stays on the normal. */
+#define OFFSET_ULPS 7 /* log2(128) */
+/* Below this magnitude of the largest coordinate the push stops
+ * shrinking (the fixed epsilon of Waechter & Binder near the origin):
+ * 2^-12 scene units gives a push of 2^-28 = 3.7e-9, a few times the error
+ * of a hit on a triangle 1e-3 units across, and still 4e-6 of such a
+ * scene, so thin gaps of 1 mm scenes stay closed. */
+#define OFFSET_FLOOR 0x1p-12f
+
+void sunlit__offset_ray_origin(const float p[3], const float n[3], const float direction[3],
+                               float out[3])
+{
+    float m = fmaxf(fmaxf(fabsf(p[0]), fabsf(p[1])), fabsf(p[2]));
+    if (!(m > OFFSET_FLOOR))
+        m = OFFSET_FLOOR;
+    int e;
+    frexpf(m, &e); /* m = f 2^e, f in [0.5, 1): one ulp is 2^(e - 24) */
+    float push = ldexpf(1.0f, e - 24 + OFFSET_ULPS);
+    float side = n[0] * direction[0] + n[1] * direction[1] + n[2] * direction[2];
+    if (side < 0.0f)
+        push = -push;
+    for (int k = 0; k < 3; ++k)
+        out[k] = p[k] + push * n[k];
+}
+
+/* ---- accessors --------------------------------------------------------------------------- */
+
+const sunlit_environment *sunlit__scene_environment(const sunlit_scene *scene)
+{
+    return scene->live_environment;
+}
+
+int sunlit__scene_parallel_light_count(const sunlit_scene *scene)
+{
+    return scene->parallel_count;
+}
+
+const sunlit__environment_light *sunlit__scene_parallel_lights(const sunlit_scene *scene)
+{
+    return scene->parallel;
+}
+
+RTCScene sunlit__scene_embree(const sunlit_scene *scene)
+{
+    return scene->top;
+}
+
+int sunlit__scene_has_local_lights(const sunlit_scene *scene)
+{
+    return scene->has_local;
+}

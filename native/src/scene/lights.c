@@ -1,0 +1,328 @@
+/*
+ * lights.c — the committed scene's lights (scene.h): the parallel lights
+ * (the environment's, then the sun lamps), and the local emitters — point,
+ * spot and area lamps and every emissive triangle of every instance, in
+ * the world frame — in one distribution by power for next-event
+ * estimation (sampling/distribution.c).
+ *
+ * Power, the selection weight, is the luminance of each emitter's flux:
+ * a lamp's (lamps.c), and for a triangle of area A emitting radiance L
+ * from its front side, pi A L (a Lambertian emitter: the integral of
+ * L cos over the hemisphere is pi L). Selecting by power puts the samples
+ * where the light is, whatever the emitter (PBRT 3rd ed. 14.6.5).
+ *
+ * A triangle is sampled uniformly by area (PBRT 3rd ed. 13.6.5: the
+ * square-root warp), so its density per steradian at a point p is
+ * selection x dist^2 / (cos_l A), cos_l the cosine at the light.
+ */
+#include "scene_internal.h"
+#include "../environment/environment.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void sunlit__scene_free_lights(sunlit_scene *scene)
+{
+    free(scene->live_lamps);
+    scene->live_lamps = NULL;
+    scene->live_lamp_count = 0;
+    free(scene->parallel);
+    scene->parallel = NULL;
+    scene->parallel_count = 0;
+    free(scene->emissive);
+    scene->emissive = NULL;
+    scene->emissive_count = 0;
+    if (scene->has_local || scene->local.cdf)
+        sunlit__distribution_1d_free(&scene->local);
+    memset(&scene->local, 0, sizeof scene->local);
+    scene->has_local = 0;
+}
+
+/* The front-side emission of a material node (zero when it emits nothing). */
+static void front_emission(const sunlit__material *m, float rgb[3])
+{
+    const float up[3] = {0.0f, 0.0f, 1.0f};
+    sunlit__material_emission(m, up, rgb);
+}
+
+static int emits(const float rgb[3])
+{
+    return rgb[0] > 0.0f || rgb[1] > 0.0f || rgb[2] > 0.0f;
+}
+
+/* Per mesh, the rank of each emissive triangle. */
+static sunlit_status rank_emissive(sunlit_scene *scene, scene_mesh *mesh)
+{
+    free(mesh->emissive_rank);
+    mesh->emissive_rank = NULL;
+    mesh->emissive_count = 0;
+    const scene_mesh_data *d = mesh->live;
+    if (!d)
+        return SUNLIT_OK;
+    /* Which of the scene's materials emit. */
+    int any = 0;
+    for (int k = 0; k < scene->live_material_count && !any; ++k) {
+        float e[3];
+        front_emission(sunlit__material_node(scene->live_materials[k]), e);
+        any = emits(e);
+    }
+    if (!any)
+        return SUNLIT_OK;
+    uint32_t count = 0;
+    uint32_t *rank = NULL;
+    for (int64_t t = 0; t < d->triangle_count; ++t) {
+        uint32_t mi = d->material_indices ? d->material_indices[t] : d->material;
+        float e[3];
+        front_emission(sunlit__material_node(scene->live_materials[mi]), e);
+        if (!emits(e))
+            continue;
+        if (!rank) {
+            rank = sunlit__alloc_array((size_t)d->triangle_count, sizeof *rank,
+                                       "emissive triangle ranks");
+            if (!rank)
+                return SUNLIT_ERROR_OUT_OF_MEMORY;
+            for (int64_t k = 0; k < d->triangle_count; ++k)
+                rank[k] = SUNLIT__NOT_EMISSIVE;
+        }
+        rank[t] = count++;
+    }
+    mesh->emissive_rank = rank;
+    mesh->emissive_count = count;
+    return SUNLIT_OK;
+}
+
+static void world_point(const double m[12], const float p[3], double out[3])
+{
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
+{
+    const char *fn = "sunlit_scene_commit";
+    sunlit__scene_free_lights(scene);
+    sunlit_status status = SUNLIT_OK;
+
+    /* Parallel lights: the environment's first, then the sun lamps. */
+    int env_lights = scene->live_environment ? scene->live_environment->light_count : 0;
+    int suns = 0, locals = 0;
+    for (int k = 0; k < scene->lamp_count; ++k)
+        if (scene->lamp_exists[k]) {
+            if (scene->lamps[k].type == SUNLIT_LAMP_SUN)
+                ++suns;
+            else
+                ++locals;
+        }
+    if (env_lights + suns > 0) {
+        scene->parallel = sunlit__alloc_array((size_t)(env_lights + suns),
+                                              sizeof *scene->parallel, "parallel lights");
+        if (!scene->parallel)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        if (env_lights)
+            memcpy(scene->parallel, scene->live_environment->lights,
+                   (size_t)env_lights * sizeof *scene->parallel);
+        int n = env_lights;
+        for (int k = 0; k < scene->lamp_count; ++k)
+            if (scene->lamp_exists[k] && scene->lamps[k].type == SUNLIT_LAMP_SUN) {
+                sunlit__lamp_prepare_sun(&scene->lamps[k], &scene->parallel[n]);
+                scene->parallel[n].source_index = -1 - k; /* a lamp, not an extracted source */
+                ++n;
+            }
+        scene->parallel_count = n;
+    }
+    if (locals > 0) {
+        scene->live_lamps = sunlit__alloc_array((size_t)locals, sizeof *scene->live_lamps,
+                                                "lamps");
+        if (!scene->live_lamps)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        int n = 0;
+        for (int k = 0; k < scene->lamp_count; ++k)
+            if (scene->lamp_exists[k] && scene->lamps[k].type != SUNLIT_LAMP_SUN)
+                sunlit__lamp_prepare(&scene->lamps[k], &scene->live_lamps[n++]);
+        scene->live_lamp_count = n;
+    }
+
+    /* Emissive triangles. */
+    for (int m = 0; m < scene->mesh_count && status == SUNLIT_OK; ++m)
+        status = rank_emissive(scene, &scene->meshes[m]);
+    if (status != SUNLIT_OK)
+        return status;
+    int64_t total = 0;
+    for (int i = 0; i < scene->instance_count; ++i) {
+        scene_instance *in = &scene->instances[i];
+        in->emissive_base = (uint32_t)total;
+        if (in->live)
+            total += scene->meshes[in->mesh_id].emissive_count;
+    }
+    if (total + scene->live_lamp_count > INT32_MAX)
+        return sunlit__fail(SUNLIT_ERROR_UNSUPPORTED,
+                            "%s: %lld emissive triangles over the instances, more than the "
+                            "light distribution holds (2^31 - 1)",
+                            fn, (long long)total);
+    if (total > 0) {
+        scene->emissive = sunlit__alloc_array((size_t)total, sizeof *scene->emissive,
+                                              "emissive triangles");
+        if (!scene->emissive)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
+        for (int i = 0; i < scene->instance_count; ++i) {
+            const scene_instance *in = &scene->instances[i];
+            const scene_mesh *mesh = &scene->meshes[in->mesh_id];
+            if (!in->live || !mesh->emissive_rank)
+                continue;
+            const scene_mesh_data *d = mesh->live;
+            const double *x = in->live_to_world;
+            double det = x[0] * (x[5] * x[10] - x[6] * x[9]) -
+                         x[1] * (x[4] * x[10] - x[6] * x[8]) +
+                         x[2] * (x[4] * x[9] - x[5] * x[8]);
+            for (int64_t t = 0; t < d->triangle_count; ++t) {
+                uint32_t r = mesh->emissive_rank[t];
+                if (r == SUNLIT__NOT_EMISSIVE)
+                    continue;
+                scene_emissive *e = &scene->emissive[in->emissive_base + r];
+                const uint32_t *idx = d->indices + 3 * (size_t)t;
+                double p[3][3];
+                for (int c = 0; c < 3; ++c)
+                    world_point(x, d->positions + 3 * (size_t)idx[c], p[c]);
+                double e1[3], e2[3], n[3];
+                for (int k = 0; k < 3; ++k) {
+                    e1[k] = p[1][k] - p[0][k];
+                    e2[k] = p[2][k] - p[0][k];
+                }
+                n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+                n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+                n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                /* A mirroring instance reverses the world winding; the
+                 * front stays the side the object-space winding names. */
+                double sign = det < 0.0 ? -1.0 : 1.0;
+                for (int k = 0; k < 3; ++k) {
+                    e->p0[k] = (float)p[0][k];
+                    e->e1[k] = (float)e1[k];
+                    e->e2[k] = (float)e2[k];
+                    e->normal[k] = len > 0.0 ? (float)(sign * n[k] / len) : 0.0f;
+                }
+                e->area = (float)(0.5 * len);
+                uint32_t mi = d->material_indices ? d->material_indices[t] : d->material;
+                front_emission(sunlit__material_node(scene->live_materials[mi]), e->radiance);
+            }
+        }
+    }
+    scene->emissive_count = total;
+
+    /* One distribution over lamps then triangles. */
+    int count = scene->live_lamp_count + (int)total;
+    if (count == 0)
+        return SUNLIT_OK;
+    double *w = sunlit__alloc_array((size_t)count, sizeof *w, "local light weights");
+    if (!w)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    for (int k = 0; k < scene->live_lamp_count; ++k)
+        w[k] = scene->live_lamps[k].power;
+    for (int64_t k = 0; k < total; ++k) {
+        const scene_emissive *e = &scene->emissive[k];
+        double l = sunlit__luminance_f(e->radiance);
+        double power = SUNLIT__PI * e->area * l;
+        w[scene->live_lamp_count + k] = isfinite(power) && power > 0.0 ? power : 0.0;
+    }
+    status = sunlit__distribution_1d_init(&scene->local, w, count);
+    free(w);
+    if (status != SUNLIT_OK)
+        return status;
+    scene->has_local = scene->local.total > 0.0;
+    return SUNLIT_OK;
+}
+
+/* ---- sampling ------------------------------------------------------------------------ */
+
+static inline float dotf(const float a[3], const float b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3],
+                                     float u_select, float u1, float u2,
+                                     sunlit__local_light_sample *out)
+{
+    if (!scene->has_local)
+        return 0;
+    int k = sunlit__distribution_1d_sample_discrete(&scene->local, u_select, NULL);
+    float select = (float)sunlit__distribution_1d_pmf(&scene->local, k);
+    if (!(select > 0.0f))
+        return 0;
+    if (k < scene->live_lamp_count) {
+        float weight[3], pdf;
+        if (!sunlit__lamp_sample(&scene->live_lamps[k], p, u1, u2, out->direction,
+                                 &out->distance, weight, &pdf))
+            return 0;
+        for (int c = 0; c < 3; ++c)
+            out->weight[c] = weight[c] / select;
+        out->pdf_w = pdf * select;
+        out->source_kind = SUNLIT__SOURCE_LAMPS;
+        return out->weight[0] > 0.0f || out->weight[1] > 0.0f || out->weight[2] > 0.0f;
+    }
+    const scene_emissive *e = &scene->emissive[k - scene->live_lamp_count];
+    /* Uniform on the triangle: the square-root warp (PBRT 3rd ed. 13.6.5). */
+    float su = sqrtf(u1), b1 = su * (1.0f - u2), b2 = su * u2;
+    float q[3];
+    for (int c = 0; c < 3; ++c)
+        q[c] = e->p0[c] + b1 * e->e1[c] + b2 * e->e2[c] - p[c];
+    float d2 = dotf(q, q), d = sqrtf(d2);
+    if (!(d > 0.0f))
+        return 0;
+    for (int c = 0; c < 3; ++c)
+        out->direction[c] = q[c] / d;
+    float cos_l = -dotf(out->direction, e->normal);
+    if (!(cos_l > 0.0f) || !(e->area > 0.0f))
+        return 0; /* the back, which emits nothing */
+    float pdf = select * d2 / (cos_l * e->area);
+    if (!(pdf > 0.0f) || !isfinite(pdf))
+        return 0;
+    for (int c = 0; c < 3; ++c)
+        out->weight[c] = e->radiance[c] / pdf;
+    out->distance = d;
+    out->pdf_w = pdf;
+    out->source_kind = SUNLIT__SOURCE_EMISSION;
+    return 1;
+}
+
+float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
+                                 const float direction[3], const sunlit__hit *hit)
+{
+    if (!scene->has_local || hit->emissive_index == SUNLIT__NOT_EMISSIVE ||
+        (int64_t)hit->emissive_index >= scene->emissive_count)
+        return 0.0f;
+    const scene_emissive *e = &scene->emissive[hit->emissive_index];
+    float cos_l = -dotf(direction, e->normal);
+    if (!(cos_l > 0.0f) || !(e->area > 0.0f))
+        return 0.0f;
+    float q[3] = {hit->position[0] - p[0], hit->position[1] - p[1], hit->position[2] - p[2]};
+    float select = (float)sunlit__distribution_1d_pmf(
+        &scene->local, scene->live_lamp_count + (int)hit->emissive_index);
+    return select * dotf(q, q) / (cos_l * e->area);
+}
+
+int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
+                                  const float direction[3], float t_max, int camera_ray,
+                                  float *t, float radiance[3], float *pdf_w)
+{
+    int found = 0;
+    float best = t_max;
+    for (int k = 0; k < scene->live_lamp_count; ++k) {
+        const scene_lamp *lamp = &scene->live_lamps[k];
+        if (camera_ray && !lamp->visible_to_camera)
+            continue;
+        float hit_t, rgb[3], pdf;
+        if (!sunlit__lamp_intersect(lamp, origin, direction, best, &hit_t, rgb, &pdf))
+            continue;
+        best = hit_t;
+        *t = hit_t;
+        for (int c = 0; c < 3; ++c)
+            radiance[c] = rgb[c];
+        *pdf_w = scene->has_local
+                     ? pdf * (float)sunlit__distribution_1d_pmf(&scene->local, k)
+                     : 0.0f;
+        found = 1;
+    }
+    return found;
+}
