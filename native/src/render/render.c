@@ -27,6 +27,7 @@
 #include "filter.h"
 #include "../device/device.h"
 #include "../scene/scene.h"
+#include "../scene/scene_internal.h" /* the scene's device and commit state */
 
 #include <math.h>
 #include <pthread.h>
@@ -35,9 +36,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-/* The device a scene was created on (scene module). */
-sunlit_device *sunlit__scene_device(const sunlit_scene *scene);
 
 /* Largest image side and pixel filter width accepted. */
 #define RENDER_MAX_SIDE 65536
@@ -249,20 +247,17 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     status = validate_params(&p, fn);
     if (status != SUNLIT_OK)
         return status;
-    sunlit_scene_info info;
-    sunlit_scene_info_init(&info);
-    status = sunlit_scene_get_info(scene, &info);
-    if (status != SUNLIT_OK)
-        return status;
-    if (!info.committed)
+    if (!scene->ever_committed || !scene->committed)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: scene has changes not committed (call sunlit_scene_commit)", fn);
+                            "%s: scene %s (call sunlit_scene_commit first)", fn,
+                            scene->ever_committed ? "has changes not committed"
+                                                  : "was never committed");
 
     sunlit_render *r = sunlit__calloc_array(1, sizeof *r, fn);
     if (!r)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     r->scene = scene;
-    r->device = sunlit__scene_device(scene);
+    r->device = scene->device;
     r->params = p;
     status = sunlit__camera_prepare(&r->camera, &cam, p.width, p.height, fn);
     if (status != SUNLIT_OK) {
