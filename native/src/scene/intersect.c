@@ -183,16 +183,18 @@ int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
  * a new origin is pushed off the surface. The world-space hit point's
  * error is a few rounding errors of that magnitude (the barycentric sum of
  * the object-space vertices and the instance transform: about 10 ulps);
- * 128 leaves a margin of more than 10. Waechter & Binder, "A Fast and
+ * 32 leaves a margin of 3 (test_scene_fast finds no self-intersection at
+ * scales 1e-3 to 1e4 down to 8), and keeps the push at 4e-6 of the
+ * coordinates, so that gaps of 1.5e-5 of them stay closed. Waechter & Binder, "A Fast and
  * Robust Method for Avoiding Self-Intersection", Ray Tracing Gems (2019),
  * ch. 6, push each coordinate by 256 ulps of itself; the push here is
  * measured in ulps of the largest coordinate and applied along the normal,
  * so that a coordinate near zero (a point on a plane through an axis) is
  * moved as far as the others and the new origin stays on the normal. */
-#define OFFSET_ULPS 7 /* log2(128) */
+#define OFFSET_ULPS 5 /* log2(32) */
 /* Below this magnitude of the largest coordinate the push stops
  * shrinking (the fixed epsilon of Waechter & Binder near the origin):
- * 2^-12 scene units gives a push of 2^-28 = 3.7e-9, a few times the error
+ * 2^-12 scene units gives a push of 2^-30 = 9.3e-10, a few times the error
  * of a hit on a triangle 1e-3 units across, and still 4e-6 of such a
  * scene, so thin gaps of 1 mm scenes stay closed. */
 #define OFFSET_FLOOR 0x1p-12f
