@@ -61,7 +61,8 @@ target_link_libraries(sunlit_cli PRIVATE sunlit PkgConfig::CJSON m)
 # C tests: one executable per tests/c/test_*.c, each a ctest. Most link the
 # shared library and see the public API only; the white-box tests listed here
 # link the object library and may include internal headers (native/src).
-set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast)
+set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast test_integrator
+                          test_integrator_chain)
 enable_testing()
 file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})
