@@ -94,6 +94,7 @@ int correct_options_parse(correct_options *o, const char *command, int argc, cha
             bad = 1;
         }
     } else if (!strcmp(a, "--ratio")) {
+        o->have_ratio = 1;
         if (!strcmp(v, "ies")) {
             o->comp.ratio_mode = SUNLIT_RATIO_IES;
         } else {

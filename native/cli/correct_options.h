@@ -13,6 +13,7 @@
 typedef struct correct_options {
     place_options where;
     int fit, have_azimuth, day, auto_pixel, have_sky_pixel;
+    int have_ratio; /* --ratio was given */
     sunlit_compensation_params comp;
     sunlit_reconstruction_params rec;
     /* The reconstruction's sun fit: its parts are separate arguments

@@ -22,6 +22,7 @@ static const command commands[] = {
     {"sunpos", sunlit_cmd_sunpos, "sun position (NREL SPA), sunrise, transit, sunset; places"},
     {"brdf", sunlit_cmd_brdf, "tabular BRDFs: info, bake, convert (MERL), plot"},
     {"correct", sunlit_cmd_correct, "correct an underestimated sun: compensation, reconstruction"},
+    {"probe", sunlit_cmd_probe, "render grey, chrome and car-paint spheres under a panorama"},
 };
 
 static void usage(FILE *stream)

@@ -1,0 +1,364 @@
+/*
+ * probe_scene.c — see probe_scene.h. Metres, world Z up (Blender's frame):
+ * the spheres rest on the ground z = 0 in a row along X, the camera looks
+ * at them from the south (-Y), a little above their centres.
+ */
+#include "probe_scene.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const probe_sphere probe_spheres[PROBE_SPHERE_COUNT] = {
+    {"grey", {-2.3, 0.0, 1.0}, 1.0},
+    {"chrome", {0.0, 0.0, 1.0}, 1.0},
+    {"car paint", {2.3, 0.0, 1.0}, 1.0},
+};
+
+/* The ground: a square of this half-size about the origin, large enough
+ * that its edge sits within half a degree of the horizon seen from the
+ * camera (2 m up, 500 m away: 0.23 deg), so it hides the lower hemisphere
+ * of the panorama as a real ground would. */
+static const double ground_half_size_m = 500.0;
+
+/* The camera: 35 mm on a 36 mm wide sensor (a horizontal field of view of
+ * 2 atan(18/35) = 54.4 deg), 7.5 m south of the middle sphere and 1.9 m up,
+ * aimed at a point 0.85 m above the ground between them: the row of
+ * spheres (6.6 m) fills about 85% of the width, the horizon near the top. */
+static const double camera_eye[3] = {0.0, -7.5, 1.9};
+static const double camera_target[3] = {0.0, 0.0, 0.85};
+static const double camera_focal_mm = 35.0;
+static const double camera_sensor_mm = 36.0;
+
+/* Sphere tessellation: 96 x 48 keeps the silhouette within
+ * 1 - cos(pi / 96) = 5e-4 of the radius (under a pixel at 2000 px wide);
+ * the smooth normals hide the facets inside it. */
+static const int sphere_segments = 96, sphere_rings = 48;
+
+int probe_height(int width)
+{
+    int height = width / 2;
+    return height < 1 ? 1 : height;
+}
+
+static void normalize(double v[3])
+{
+    double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int i = 0; i < 3; ++i)
+        v[i] /= n;
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The camera's axes in the world: right (+X), up (+Y) and back (+Z: the
+ * camera looks down its -Z), from a look-at with the world's Z up. */
+static void camera_axes(double right[3], double up[3], double back[3])
+{
+    double forward[3], world_up[3] = {0.0, 0.0, 1.0};
+    for (int i = 0; i < 3; ++i)
+        forward[i] = camera_target[i] - camera_eye[i];
+    normalize(forward);
+    cross(forward, world_up, right);
+    normalize(right);
+    cross(right, forward, up);
+    for (int i = 0; i < 3; ++i)
+        back[i] = -forward[i];
+}
+
+void probe_camera(int width, int height, sunlit_camera_params *camera)
+{
+    (void)width;
+    (void)height;
+    sunlit_camera_params_init(camera);
+    double right[3], up[3], back[3];
+    camera_axes(right, up, back);
+    /* Row-major camera_to_world: the columns are the camera's axes and
+     * its position (Blender's matrix_world). */
+    double *m = camera->camera_to_world;
+    for (int r = 0; r < 3; ++r) {
+        m[4 * r + 0] = right[r];
+        m[4 * r + 1] = up[r];
+        m[4 * r + 2] = back[r];
+        m[4 * r + 3] = camera_eye[r];
+    }
+    m[12] = m[13] = m[14] = 0.0;
+    m[15] = 1.0;
+    camera->type = SUNLIT_CAMERA_PERSPECTIVE;
+    camera->focal_length_mm = camera_focal_mm;
+    camera->sensor_width_mm = camera_sensor_mm;
+    camera->sensor_fit = SUNLIT_SENSOR_FIT_AUTO;
+    camera->clip_start = 0.01;
+    camera->clip_end = 1.0e4;
+}
+
+void probe_pixel_ray(int width, int height, double px, double py, double origin[3],
+                     double direction[3])
+{
+    double right[3], up[3], back[3];
+    camera_axes(right, up, back);
+    /* The sensor's width spans the larger side (SENSOR_FIT_AUTO); the
+     * image plane at the focal length, in millimetres. */
+    double larger = width > height ? width : height;
+    double x = (px - 0.5 * width) / larger * camera_sensor_mm;
+    double y = (0.5 * height - py) / larger * camera_sensor_mm;
+    for (int i = 0; i < 3; ++i) {
+        origin[i] = camera_eye[i];
+        direction[i] = x * right[i] + y * up[i] - camera_focal_mm * back[i];
+    }
+    normalize(direction);
+}
+
+int probe_sphere_mesh(int segments, int rings, probe_mesh *mesh)
+{
+    memset(mesh, 0, sizeof *mesh);
+    if (segments < 3 || rings < 2)
+        return -1;
+    int64_t vertices = (int64_t)(rings - 1) * segments + 2;
+    int64_t triangles = 2 * (int64_t)segments * (rings - 1);
+    mesh->positions = malloc((size_t)vertices * 3 * sizeof(float));
+    mesh->normals = malloc((size_t)vertices * 3 * sizeof(float));
+    mesh->indices = malloc((size_t)triangles * 3 * sizeof(uint32_t));
+    if (!mesh->positions || !mesh->normals || !mesh->indices) {
+        probe_mesh_free(mesh);
+        return -1;
+    }
+    const double pi = 3.14159265358979323846;
+    float *p = mesh->positions;
+    /* Vertex 0 the north pole, then rings 1 .. rings-1 of `segments` each,
+     * then the south pole. */
+    *p++ = 0.0f, *p++ = 0.0f, *p++ = 1.0f;
+    for (int ring = 1; ring < rings; ++ring) {
+        double theta = pi * ring / rings;
+        for (int s = 0; s < segments; ++s) {
+            double phi = 2.0 * pi * s / segments;
+            *p++ = (float)(sin(theta) * cos(phi));
+            *p++ = (float)(sin(theta) * sin(phi));
+            *p++ = (float)cos(theta);
+        }
+    }
+    *p++ = 0.0f, *p++ = 0.0f, *p++ = -1.0f;
+    /* On a unit sphere at the origin the normal is the position. */
+    memcpy(mesh->normals, mesh->positions, (size_t)vertices * 3 * sizeof(float));
+
+    uint32_t *t = mesh->indices;
+    uint32_t south = (uint32_t)(vertices - 1);
+#define RING_VERTEX(ring, s) ((uint32_t)(1 + ((ring) - 1) * segments + ((s) % segments)))
+    for (int s = 0; s < segments; ++s) {
+        /* Counter-clockwise seen from outside: around +Z with phi growing. */
+        *t++ = 0, *t++ = RING_VERTEX(1, s), *t++ = RING_VERTEX(1, s + 1);
+    }
+    for (int ring = 1; ring < rings - 1; ++ring) {
+        for (int s = 0; s < segments; ++s) {
+            uint32_t a = RING_VERTEX(ring, s), b = RING_VERTEX(ring, s + 1);
+            uint32_t c = RING_VERTEX(ring + 1, s), d = RING_VERTEX(ring + 1, s + 1);
+            *t++ = a, *t++ = c, *t++ = d;
+            *t++ = a, *t++ = d, *t++ = b;
+        }
+    }
+    for (int s = 0; s < segments; ++s)
+        *t++ = RING_VERTEX(rings - 1, s), *t++ = south, *t++ = RING_VERTEX(rings - 1, s + 1);
+#undef RING_VERTEX
+    mesh->vertex_count = vertices;
+    mesh->triangle_count = triangles;
+    return 0;
+}
+
+void probe_mesh_free(probe_mesh *mesh)
+{
+    free(mesh->positions);
+    free(mesh->normals);
+    free(mesh->indices);
+    memset(mesh, 0, sizeof *mesh);
+}
+
+static sunlit_status add_material(sunlit_scene *scene, const sunlit_material_params *params,
+                                  int *index)
+{
+    sunlit_material *material = NULL;
+    sunlit_status status = sunlit_material_create(params, &material);
+    if (status == SUNLIT_OK)
+        status = sunlit_scene_add_material(scene, material, index);
+    sunlit_material_destroy(material); /* the scene retained it */
+    return status;
+}
+
+/* The three materials and the ground's (the grey one): indices 0 grey,
+ * 1 chrome, 2 car paint. */
+static sunlit_status add_materials(sunlit_scene *scene, int paint_nodes[3])
+{
+    sunlit_material_params grey;
+    sunlit_material_params_init(&grey);
+    grey.type = SUNLIT_MATERIAL_LAMBERT;
+    grey.color_rgb[0] = grey.color_rgb[1] = grey.color_rgb[2] = PROBE_GREY_ALBEDO;
+    int index = 0;
+    sunlit_status status = add_material(scene, &grey, &index);
+    if (status != SUNLIT_OK)
+        return status;
+
+    /* Chrome: a smooth conductor (roughness 0, a delta mirror) with
+     * chromium's complex index. */
+    sunlit_material_params chrome;
+    sunlit_material_params_init(&chrome);
+    chrome.type = SUNLIT_MATERIAL_CONDUCTOR;
+    chrome.roughness = 0.0;
+    chrome.fresnel_schlick = 0;
+    status = sunlit_metal_ior(SUNLIT_METAL_CHROMIUM, chrome.ior_n, chrome.ior_k);
+    if (status == SUNLIT_OK)
+        status = add_material(scene, &chrome, &index);
+    if (status != SUNLIT_OK)
+        return status;
+
+    /* Car paint: the library's layered model (clear coat over a base and
+     * flakes, docs/brdf.md) baked into a table at its default nodes, which
+     * keep the albedo within 1% of the model. The coat is part of the
+     * model, so the table is the whole paint. A deep red metallic base. */
+    sunlit_brdf_model_params paint;
+    sunlit_brdf_model_params_init(&paint);
+    paint.model = SUNLIT_BRDF_CAR_PAINT;
+    paint.albedo_rgb[0] = 0.50;
+    paint.albedo_rgb[1] = 0.03;
+    paint.albedo_rgb[2] = 0.05;
+    int nodes[3] = {0, 0, 0};
+    status = sunlit_brdf_bake_default_nodes(SUNLIT_BRDF_CAR_PAINT, &nodes[0], &nodes[1],
+                                            &nodes[2]);
+    sunlit_brdf *table = NULL;
+    if (status == SUNLIT_OK)
+        status = sunlit_brdf_bake(&paint, nodes[0], nodes[1], nodes[2], &table);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_material_params tabular;
+    sunlit_material_params_init(&tabular);
+    tabular.type = SUNLIT_MATERIAL_TABLE;
+    tabular.table = table;
+    status = add_material(scene, &tabular, &index);
+    sunlit_brdf_destroy(table); /* the material retained it */
+    if (paint_nodes)
+        memcpy(paint_nodes, nodes, sizeof nodes);
+    return status;
+}
+
+static void translation(const double offset[3], double scale, double m[16])
+{
+    memset(m, 0, 16 * sizeof(double));
+    for (int i = 0; i < 3; ++i) {
+        m[5 * i] = scale;
+        m[4 * i + 3] = offset[i];
+    }
+    m[15] = 1.0;
+}
+
+sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3])
+{
+    sunlit_status status = add_materials(scene, paint_nodes);
+    if (status != SUNLIT_OK)
+        return status;
+
+    probe_mesh sphere;
+    if (probe_sphere_mesh(sphere_segments, sphere_rings, &sphere))
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    /* One mesh per sphere: the material index belongs to the mesh. */
+    for (int k = 0; k < PROBE_SPHERE_COUNT && status == SUNLIT_OK; ++k) {
+        sunlit_mesh_params mesh;
+        sunlit_mesh_params_init(&mesh);
+        mesh.vertex_count = sphere.vertex_count;
+        mesh.positions = sphere.positions;
+        mesh.triangle_count = sphere.triangle_count;
+        mesh.indices = sphere.indices;
+        mesh.normal_mode = SUNLIT_ATTRIBUTE_PER_VERTEX;
+        mesh.normals = sphere.normals;
+        mesh.material = (uint32_t)k;
+        int mesh_id = -1, instance_id = -1;
+        double m[16];
+        translation(probe_spheres[k].center, probe_spheres[k].radius, m);
+        status = sunlit_scene_add_mesh(scene, &mesh, &mesh_id);
+        if (status == SUNLIT_OK)
+            status = sunlit_scene_add_instance(scene, mesh_id, m, &instance_id);
+    }
+    probe_mesh_free(&sphere);
+    if (status != SUNLIT_OK)
+        return status;
+
+    /* The ground: two triangles, counter-clockwise seen from above (+Z). */
+    const float h = (float)ground_half_size_m;
+    const float positions[12] = {-h, -h, 0.0f, h, -h, 0.0f, h, h, 0.0f, -h, h, 0.0f};
+    const uint32_t indices[6] = {0, 1, 2, 0, 2, 3};
+    sunlit_mesh_params ground;
+    sunlit_mesh_params_init(&ground);
+    ground.vertex_count = 4;
+    ground.positions = positions;
+    ground.triangle_count = 2;
+    ground.indices = indices;
+    ground.material = PROBE_GREY_SPHERE; /* the grey Lambert */
+    int mesh_id = -1, instance_id = -1;
+    double identity[16];
+    const double origin[3] = {0.0, 0.0, 0.0};
+    translation(origin, 1.0, identity);
+    status = sunlit_scene_add_mesh(scene, &ground, &mesh_id);
+    if (status == SUNLIT_OK)
+        status = sunlit_scene_add_instance(scene, mesh_id, identity, &instance_id);
+    return status;
+}
+
+static int compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Whether the ray meets the sphere of centre c and radius r. */
+static int ray_meets_sphere(const double o[3], const double d[3], const double c[3], double r)
+{
+    double oc[3] = {o[0] - c[0], o[1] - c[1], o[2] - c[2]};
+    double b = oc[0] * d[0] + oc[1] * d[1] + oc[2] * d[2];
+    double cc = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - r * r;
+    return b < 0.0 && b * b - cc > 0.0;
+}
+
+void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,
+                              const float *albedo, double *mean, double *lit_mean,
+                              int64_t *pixels)
+{
+    *mean = *lit_mean = 0.0;
+    *pixels = 0;
+    const probe_sphere *grey = &probe_spheres[PROBE_GREY_SPHERE];
+    double *values = malloc((size_t)width * (size_t)height * sizeof(double));
+    if (!values)
+        return;
+    int64_t n = 0;
+    for (int py = 0; py < height; ++py) {
+        for (int px = 0; px < width; ++px) {
+            double o[3], d[3];
+            probe_pixel_ray(width, height, px + 0.5, py + 0.5, o, d);
+            if (!ray_meets_sphere(o, d, grey->center, 0.9 * grey->radius))
+                continue;
+            const float *a = albedo + 3 * ((int64_t)py * width + px);
+            int is_grey = 1;
+            for (int c = 0; c < 3; ++c)
+                is_grey = is_grey && fabs(a[c] - PROBE_GREY_ALBEDO) < 0.02;
+            const float *p = rgb + (int64_t)channels * ((int64_t)py * width + px);
+            /* ITU-R BT.709 luminance, as everywhere in the library. */
+            double y = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+            if (is_grey && isfinite(y))
+                values[n++] = y;
+        }
+    }
+    if (n > 0) {
+        qsort(values, (size_t)n, sizeof *values, compare_doubles);
+        double all = 0.0, lit = 0.0;
+        int64_t half = n / 2;
+        for (int64_t i = 0; i < n; ++i) {
+            all += values[i];
+            if (i >= half)
+                lit += values[i];
+        }
+        *mean = all / (double)n;
+        *lit_mean = lit / (double)(n - half);
+        *pixels = n;
+    }
+    free(values);
+}
