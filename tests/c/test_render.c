@@ -303,11 +303,15 @@ static void test_cancel(sunlit_scene *scene)
     uint64_t state = 0x1234567ull;
     int cancelled = 0, finished = 0, half = 0, reads_while_running = 0;
     for (int trial = 0; trial < 25; ++trial) {
+        /* Every fifth render is short enough to finish before its cancel. */
+        p.samples = trial % 5 == 4 ? 2 : 400;
         sunlit_render *render = NULL;
         CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
         CHECK_OK(sunlit_render_start(render));
         state = state * 6364136223846793005ull + 1442695040888963407ull;
         long wait_us = (long)((state >> 33) % 60000); /* 0 .. 60 ms */
+        if (p.samples == 2)
+            wait_us = 200000;
         long waited = 0;
         while (waited < wait_us) {
             CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, count, 1, 0, 0));
@@ -342,7 +346,7 @@ static void test_cancel(sunlit_scene *scene)
     CHECK_OK(sunlit_render_start(render));
     sunlit_render_destroy(render);
     CHECK(half == 0);
-    CHECK(cancelled > 0);
+    CHECK(cancelled > 0 && finished > 0);
     printf("cancel: %d cancelled, %d finished, %d reads while running, %d half passes\n",
            cancelled, finished, reads_while_running, half);
     free(count);
@@ -584,8 +588,8 @@ static void test_readback_and_stats(sunlit_scene *scene)
     CHECK_OK(sunlit_render_run(render));
     float packed[24 * 16 * 4];
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, packed, 4, 0, 0));
-    /* RGB, flipped, rows of 30 floats. */
-    enum { STRIDE = 30 };
+    /* RGB, flipped, rows of 80 floats (72 used). */
+    enum { STRIDE = 80 };
     float strided[16 * STRIDE];
     for (int i = 0; i < 16 * STRIDE; ++i)
         strided[i] = -1.0f;
@@ -602,10 +606,9 @@ static void test_readback_and_stats(sunlit_scene *scene)
     CHECK(wrong == 0);
 
     /* EXR: written atomically, read back equal. */
-    char path[] = "/tmp/sunlit_test_render_XXXXXX.exr";
-    int fd = mkstemps(path, 4);
-    CHECK(fd >= 0);
-    close(fd);
+    char folder[] = "/tmp/sunlit-test-render-XXXXXX", path[64];
+    CHECK(mkdtemp(folder) != NULL);
+    snprintf(path, sizeof path, "%s/combined.exr", folder);
     CHECK_OK(sunlit_render_write_exr(render, SUNLIT_PASS_COMBINED, path));
     sunlit_image *image = NULL;
     CHECK_OK(sunlit_image_load(path, &image));
@@ -620,6 +623,7 @@ static void test_readback_and_stats(sunlit_scene *scene)
         sunlit_image_destroy(image);
     }
     remove(path);
+    rmdir(folder);
     CHECK_STATUS(sunlit_render_write_exr(render, SUNLIT_PASS_COMBINED,
                                          "/nonexistent-dir/x.exr"),
                  SUNLIT_ERROR_IO);

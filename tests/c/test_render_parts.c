@@ -24,7 +24,10 @@
  *     channels, honours a stride (padding untouched) and the vertical flip;
  *     a pass abandoned half way is never seen, and readers racing a writer
  *     that publishes pass after pass never see two passes mixed;
- *   - a film past 2^28 pixels is refused, naming the limit.
+ *   - a film past 2^28 pixels is refused, naming the limit;
+ *   - a render whose worker fails (an injected failure in one tile of the
+ *     second pass) returns that error from wait, records it on the device,
+ *     ends FAILED and keeps the first pass whole on its film.
  */
 #include "check.h"
 #include "chi2.h"
@@ -32,6 +35,8 @@
 #include "render/camera.h"
 #include "render/film.h"
 #include "render/filter.h"
+#include "render/render.h"
+#include "render_scene.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -566,6 +571,51 @@ static void test_film_race(void)
     sunlit__film_free(&film);
 }
 
+static void test_worker_failure(void)
+{
+    sunlit_device_params dp;
+    sunlit_device_params_init(&dp);
+    dp.thread_count = 2;
+    sunlit_device *device = NULL;
+    CHECK_OK(sunlit_device_create(&dp, &device));
+    sunlit_scene *scene = NULL;
+    CHECK_OK(render_scene_create(device, &scene));
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render_params p;
+    sunlit_render_params_init(&p);
+    p.width = 40;
+    p.height = 24;
+    p.samples = 5;
+    p.tile_size = 8;
+    sunlit_render *render = NULL;
+    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    sunlit__render_inject_failure(render, 1, 7);
+    CHECK_STATUS(sunlit_render_run(render), SUNLIT_ERROR_INTERNAL);
+    CHECK(strstr(sunlit_last_error(), "tile 7") != NULL);
+    sunlit_status device_status;
+    const char *message = sunlit_device_last_error(device, &device_status);
+    CHECK(device_status == SUNLIT_ERROR_INTERNAL);
+    CHECK(strstr(message, "tile 7") != NULL);
+    /* Waiting again gives the same status and message. */
+    CHECK_STATUS(sunlit_render_wait(render), SUNLIT_ERROR_INTERNAL);
+    CHECK(strstr(sunlit_last_error(), "tile 7") != NULL);
+    sunlit_render_progress progress;
+    sunlit_render_progress_init(&progress);
+    CHECK_OK(sunlit_render_get_progress(render, &progress));
+    CHECK(progress.state == SUNLIT_RENDER_FAILED);
+    CHECK(progress.passes_done == 1);
+    float count[40 * 24];
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, count, 1, 0, 0));
+    int whole = 1;
+    for (int i = 0; i < 40 * 24; ++i)
+        whole &= count[i] == 1.0f;
+    CHECK(whole);
+    sunlit_render_destroy(render);
+    sunlit_scene_destroy(scene);
+    sunlit_device_destroy(device);
+}
+
 int main(void)
 {
     test_perspective_fit_and_shift();
@@ -579,5 +629,6 @@ int main(void)
     test_film_statistics();
     test_film_readback();
     test_film_race();
+    test_worker_failure();
     return check_report("test_render_parts");
 }
