@@ -2202,3 +2202,483 @@ class _RenderStats(_Struct):
                 ("camera_rays", _c_int64), ("intersection_rays", _c_int64),
                 ("occlusion_rays", _c_int64), ("elapsed_s", _c_double),
                 ("rays_per_second", _c_double), ("film_bytes", _c_size_t)]
+
+
+_DECLARATIONS.update({
+    "sunlit_scene_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_scene_destroy": (None, [_c_void_p]),
+    "sunlit_mesh_params_init": (None, [_c_void_p]),
+    "sunlit_scene_add_mesh": (_c_int, [_c_void_p, _c_void_p, ctypes.POINTER(_c_int)]),
+    "sunlit_scene_replace_mesh": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_scene_remove_mesh": (_c_int, [_c_void_p, _c_int]),
+    "sunlit_scene_add_instance": (_c_int, [_c_void_p, _c_int, _c_double * 16,
+                                           ctypes.POINTER(_c_int)]),
+    "sunlit_scene_set_instance_transform": (_c_int, [_c_void_p, _c_int,
+                                                     _c_double * 16]),
+    "sunlit_scene_remove_instance": (_c_int, [_c_void_p, _c_int]),
+    "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
+                                           ctypes.POINTER(_c_int)]),
+    "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_scene_set_environment": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_lamp_params_init": (None, [_c_void_p]),
+    "sunlit_scene_add_lamp": (_c_int, [_c_void_p, _c_void_p, ctypes.POINTER(_c_int)]),
+    "sunlit_scene_set_lamp": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_scene_remove_lamp": (_c_int, [_c_void_p, _c_int]),
+    "sunlit_scene_commit": (_c_int, [_c_void_p]),
+    "sunlit_scene_info_init": (None, [_c_void_p]),
+    "sunlit_scene_get_info": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_camera_params_init": (None, [_c_void_p]),
+    "sunlit_render_params_init": (None, [_c_void_p]),
+    "sunlit_render_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+                                      ctypes.POINTER(_c_void_p)]),
+    "sunlit_render_destroy": (None, [_c_void_p]),
+    "sunlit_render_start": (_c_int, [_c_void_p]),
+    "sunlit_render_cancel": (_c_int, [_c_void_p]),
+    "sunlit_render_wait": (_c_int, [_c_void_p]),
+    "sunlit_render_run": (_c_int, [_c_void_p]),
+    "sunlit_render_progress_init": (None, [_c_void_p]),
+    "sunlit_render_get_progress": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_render_read_pass": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_int,
+                                         _c_size_t, _c_int]),
+    "sunlit_render_write_exr": (_c_int, [_c_void_p, _c_int, _c_char_p]),
+    "sunlit_render_stats_init": (None, [_c_void_p]),
+    "sunlit_render_get_stats": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_ldr_draw_text": (_c_int, [_c_void_p, _c_int, _c_int, _c_int, _c_int,
+                                      _c_int, _c_void_p, _c_char_p,
+                                      ctypes.POINTER(_c_int)]),
+})
+
+ATTRIBUTE_MODES = {"none": 0, "vertex": 1, "corner": 2}
+LAMP_TYPES = {"point": 0, "spot": 1, "area-rectangle": 2, "area-disk": 3,
+              "sun": 4}
+CAMERA_TYPES = {"perspective": 0, "orthographic": 1}
+SENSOR_FITS = {"auto": 0, "horizontal": 1, "vertical": 2}
+RENDER_STATES = {0: "created", 1: "running", 2: "finished", 3: "cancelled",
+                 4: "failed"}
+# Passes: the library's number and the channels it holds.
+PASSES = {"combined": (0, 4), "albedo": (1, 3), "normal": (2, 3),
+          "variance": (3, 3), "sample_count": (4, 1)}
+
+
+def _matrix16(matrix, what):
+    """A row-major 4 x 4 matrix (any nested sequence or array) as 16
+    doubles; ValueError naming `what` for another shape."""
+    m = np.asarray(matrix, dtype=np.float64)
+    if m.shape != (4, 4):
+        raise ValueError("%s must be a 4 x 4 matrix, got shape %s"
+                         % (what, m.shape))
+    return (_c_double * 16)(*m.reshape(16))
+
+
+def _mesh_array(array, name, dtype, columns, rows=None):
+    """One mesh array as the library reads it: `dtype` (float32 or uint32)
+    in C order with `columns` values a row. Passed as it is when it already
+    is that (no copy in the binding: the library copies it once); converted
+    once (np.ascontiguousarray) otherwise. A flat array of rows x columns
+    values is taken as rows x columns. `rows` (when given) is the count the
+    array must have. ValueError naming the array for a wrong shape, a
+    non-numeric dtype, integers asked for and floats given, or indices out
+    of uint32."""
+    a = np.asarray(array)
+    kind = a.dtype.kind
+    if dtype == np.uint32:
+        if kind not in "iu":
+            raise ValueError("%s must hold integers (uint32), got %s"
+                             % (name, a.dtype))
+        if a.size and a.dtype != np.uint32 and (a.min() < 0 or a.max() > 0xFFFFFFFF):
+            raise ValueError("%s holds values outside 0 .. 2^32 - 1" % name)
+    elif kind not in "fiu":
+        raise ValueError("%s must hold real numbers (float32), got %s"
+                         % (name, a.dtype))
+    if a.ndim == 1 and columns > 1 and a.size % columns == 0:
+        a = a.reshape(-1, columns)
+    shape_ok = (a.ndim == 2 and a.shape[1] == columns) or (columns == 1 and a.ndim == 1)
+    if not shape_ok:
+        raise ValueError("%s must be N x %d, got shape %s" % (name, columns, a.shape))
+    if rows is not None and a.shape[0] != rows:
+        raise ValueError("%s has %d rows, expected %d" % (name, a.shape[0], rows))
+    if a.dtype != dtype or not a.flags.c_contiguous:
+        a = np.ascontiguousarray(a, dtype=dtype)
+    return a
+
+
+def _attribute(array, name, per_vertex_rows, per_corner_rows, columns, mode):
+    """(mode code, array) of an optional per-vertex or per-corner
+    attribute: shape vertex_count x columns per vertex, triangle_count x
+    3 x columns (or 3 triangle_count x columns) per corner; mode "auto"
+    picks by shape, per vertex when both fit."""
+    if array is None:
+        return ATTRIBUTE_MODES["none"], None
+    a = np.asarray(array)
+    if mode == "auto":
+        rows = (a.shape[0] if a.ndim == 2 and a.shape[1] == columns else
+                a.size // columns if a.ndim == 1 and a.size % columns == 0 else
+                3 * a.shape[0] if a.ndim == 3 and a.shape[1:] == (3, columns) else
+                None)
+        if rows == per_vertex_rows and a.ndim != 3:
+            mode = "vertex"
+        elif rows == per_corner_rows:
+            mode = "corner"
+        else:
+            raise ValueError(
+                "%s has shape %s: expected %d x %d (per vertex) or %d x 3 x %d "
+                "(per corner)" % (name, a.shape, per_vertex_rows, columns,
+                                  per_corner_rows // 3, columns))
+    if mode not in ("vertex", "corner"):
+        raise ValueError("%s mode must be auto, vertex or corner, got %r"
+                         % (name, mode))
+    rows = per_vertex_rows if mode == "vertex" else per_corner_rows
+    if a.ndim == 3:
+        a = a.reshape(-1, columns)
+    return ATTRIBUTE_MODES[mode], _mesh_array(a, name, np.float32, columns, rows)
+
+
+def _mesh_params(positions, indices, normals=None, uvs=None,
+                 material_indices=None, material=0, normal_mode="auto",
+                 uv_mode="auto"):
+    """A _MeshParams pointing into the arrays it was built from, and those
+    arrays (keep them alive for the call)."""
+    p = _mesh_array(positions, "positions", np.float32, 3)
+    t = _mesh_array(indices, "indices", np.uint32, 3)
+    if t.size and int(t.max()) >= p.shape[0]:
+        raise ValueError("indices refer to vertex %d; there are %d"
+                         % (int(t.max()), p.shape[0]))
+    keep = [p, t]
+    params = _MeshParams()
+    library().sunlit_mesh_params_init(ctypes.byref(params))
+    params.vertex_count, params.positions = p.shape[0], p.ctypes.data
+    params.triangle_count, params.indices = t.shape[0], t.ctypes.data
+    mode, n = _attribute(normals, "normals", p.shape[0], 3 * t.shape[0], 3,
+                         normal_mode)
+    params.normal_mode = mode
+    if n is not None:
+        params.normals = n.ctypes.data
+        keep.append(n)
+    mode, uv = _attribute(uvs, "uvs", p.shape[0], 3 * t.shape[0], 2, uv_mode)
+    params.uv_mode = mode
+    if uv is not None:
+        params.uvs = uv.ctypes.data
+        keep.append(uv)
+    if material_indices is not None:
+        m = _mesh_array(material_indices, "material_indices", np.uint32, 1,
+                        t.shape[0])
+        params.material_indices = m.ctypes.data
+        keep.append(m)
+    params.material = int(material)
+    return params, keep
+
+
+def look_at(eye, target, up=(0.0, 0.0, 1.0)):
+    """The 4 x 4 camera_to_world (Blender's convention: the camera looks
+    down its -Z with +Y up) of a camera at `eye` aimed at `target`."""
+    eye = np.asarray(eye, dtype=np.float64)
+    forward = np.asarray(target, dtype=np.float64) - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, np.asarray(up, dtype=np.float64))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = right, true_up, -forward, eye
+    return m
+
+
+def camera_params(kind="perspective", matrix=None, sensor_fit="auto",
+                  **fields):
+    """A sunlit_camera_params with the library's defaults, `kind`
+    ("perspective" or "orthographic"), camera_to_world `matrix` (4 x 4,
+    e.g. look_at(...)) and any other field by keyword (focal_length_mm,
+    sensor_width_mm, shift_x, ortho_scale, clip_start, aperture_fstop,
+    ...)."""
+    params = _CameraParams()
+    library().sunlit_camera_params_init(ctypes.byref(params))
+    if kind not in CAMERA_TYPES:
+        raise ValueError("unknown camera type %r (expected one of %s)"
+                         % (kind, ", ".join(CAMERA_TYPES)))
+    params.type = CAMERA_TYPES[kind]
+    if sensor_fit not in SENSOR_FITS:
+        raise ValueError("unknown sensor fit %r" % sensor_fit)
+    params.sensor_fit = SENSOR_FITS[sensor_fit]
+    if matrix is not None:
+        params.camera_to_world = _matrix16(matrix, "camera matrix")
+    for name, value in fields.items():
+        if name in ("size", "type", "sensor_fit", "camera_to_world") or \
+                not hasattr(params, name):
+            raise TypeError("unknown camera parameter %r" % name)
+        setattr(params, name, float(value))
+    return params
+
+
+def render_params(**fields):
+    """A sunlit_render_params with the library's defaults and any field by
+    keyword (width, height, samples, noise_threshold, time_limit_s,
+    max_bounces, seed, border_x, ..., samples_per_pass)."""
+    params = _RenderParams()
+    library().sunlit_render_params_init(ctypes.byref(params))
+    for name, value in fields.items():
+        if name == "size" or not hasattr(params, name):
+            raise TypeError("unknown render parameter %r" % name)
+        current = getattr(params, name)
+        setattr(params, name, int(value) if isinstance(current, int) else float(value))
+    return params
+
+
+def _lamp_params(kind="point", matrix=None, **fields):
+    params = _LampParams()
+    library().sunlit_lamp_params_init(ctypes.byref(params))
+    if kind not in LAMP_TYPES:
+        raise ValueError("unknown lamp type %r (expected one of %s)"
+                         % (kind, ", ".join(LAMP_TYPES)))
+    params.type = LAMP_TYPES[kind]
+    if matrix is not None:
+        params.lamp_to_world = _matrix16(matrix, "lamp matrix")
+    for name, value in fields.items():
+        if name in ("size", "type", "lamp_to_world") or not hasattr(params, name):
+            raise TypeError("unknown lamp parameter %r" % name)
+        current = getattr(params, name)
+        if isinstance(current, ctypes.Array):
+            setattr(params, name, _vec3(value))
+        elif isinstance(current, int):
+            setattr(params, name, int(value))
+        else:
+            setattr(params, name, float(value))
+    return params
+
+
+class Scene(_Handle):
+    """A sunlit_scene on a Device (None: the library's default device):
+    meshes from numpy arrays (copied by the library, so the arrays may be
+    changed or freed afterwards), instances of them by 4 x 4 transforms,
+    materials, lamps and the environment. Changes take effect at commit().
+    The scene keeps its device alive; a Render keeps its scene alive."""
+
+    _destroy = "sunlit_scene_destroy"
+
+    def __init__(self, device=None):
+        handle = _c_void_p()
+        _check(library().sunlit_scene_create(
+            device.handle if device is not None else None, ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self._device = device
+
+    def add_mesh(self, positions, indices, normals=None, uvs=None,
+                 material_indices=None, material=0, normal_mode="auto",
+                 uv_mode="auto"):
+        """Add a triangle mesh and return its id. positions: N x 3 (or 3N)
+        float32 in the object frame; indices: M x 3 uint32, counter-clockwise
+        front; normals: N x 3 per vertex or M x 3 x 3 per corner (need not be
+        unit); uvs: N x 2 or M x 3 x 2; material_indices: M uint32 into the
+        scene's materials, else every triangle uses `material`. Arrays that
+        are already float32 / uint32 and C-contiguous are read where they
+        are; others are converted once."""
+        params, keep = _mesh_params(positions, indices, normals, uvs,
+                                    material_indices, material, normal_mode,
+                                    uv_mode)
+        mesh_id = _c_int()
+        _check(library().sunlit_scene_add_mesh(self._handle, ctypes.byref(params),
+                                               ctypes.byref(mesh_id)))
+        del keep
+        return mesh_id.value
+
+    def replace_mesh(self, mesh_id, positions, indices, normals=None, uvs=None,
+                     material_indices=None, material=0, normal_mode="auto",
+                     uv_mode="auto"):
+        """New geometry for mesh `mesh_id` (its instances keep their
+        transforms), as add_mesh takes it."""
+        params, keep = _mesh_params(positions, indices, normals, uvs,
+                                    material_indices, material, normal_mode,
+                                    uv_mode)
+        _check(library().sunlit_scene_replace_mesh(self._handle, int(mesh_id),
+                                                   ctypes.byref(params)))
+        del keep
+
+    def remove_mesh(self, mesh_id):
+        _check(library().sunlit_scene_remove_mesh(self._handle, int(mesh_id)))
+
+    def add_instance(self, mesh_id, matrix=None):
+        """Place mesh `mesh_id` by a 4 x 4 object_to_world (identity when
+        None); returns the instance's id."""
+        m = _matrix16(np.eye(4) if matrix is None else matrix, "instance matrix")
+        instance_id = _c_int()
+        _check(library().sunlit_scene_add_instance(self._handle, int(mesh_id), m,
+                                                   ctypes.byref(instance_id)))
+        return instance_id.value
+
+    def set_instance_transform(self, instance_id, matrix):
+        _check(library().sunlit_scene_set_instance_transform(
+            self._handle, int(instance_id), _matrix16(matrix, "instance matrix")))
+
+    def remove_instance(self, instance_id):
+        _check(library().sunlit_scene_remove_instance(self._handle, int(instance_id)))
+
+    def add_material(self, material):
+        """Append a Material (retained by the scene) and return its index."""
+        index = _c_int()
+        _check(library().sunlit_scene_add_material(self._handle, material.handle,
+                                                   ctypes.byref(index)))
+        return index.value
+
+    def set_material(self, index, material):
+        _check(library().sunlit_scene_set_material(self._handle, int(index),
+                                                   material.handle))
+
+    def set_environment(self, environment):
+        """The Environment lighting the scene (retained), or None (black)."""
+        _check(library().sunlit_scene_set_environment(
+            self._handle, environment.handle if environment is not None else None))
+
+    def add_lamp(self, kind="point", matrix=None, **fields):
+        """Add a lamp: kind in LAMP_TYPES, lamp_to_world `matrix` (4 x 4),
+        and the fields of sunlit_lamp_params (color_rgb, power, radius,
+        spot_size_deg, spot_blend, size_x, size_y, angle_deg,
+        visible_to_camera). Returns its id."""
+        params = _lamp_params(kind, matrix, **fields)
+        lamp_id = _c_int()
+        _check(library().sunlit_scene_add_lamp(self._handle, ctypes.byref(params),
+                                               ctypes.byref(lamp_id)))
+        return lamp_id.value
+
+    def set_lamp(self, lamp_id, kind="point", matrix=None, **fields):
+        params = _lamp_params(kind, matrix, **fields)
+        _check(library().sunlit_scene_set_lamp(self._handle, int(lamp_id),
+                                               ctypes.byref(params)))
+
+    def remove_lamp(self, lamp_id):
+        _check(library().sunlit_scene_remove_lamp(self._handle, int(lamp_id)))
+
+    def commit(self):
+        """Build what changed (Embree BVHs, light distributions)."""
+        _check(library().sunlit_scene_commit(self._handle))
+
+    @property
+    def info(self):
+        """sunlit_scene_info as a dict (counts, bytes, bounds, committed)."""
+        info = _SceneInfo()
+        library().sunlit_scene_info_init(ctypes.byref(info))
+        _check(library().sunlit_scene_get_info(self._handle, ctypes.byref(info)))
+        result = _struct_dict(info)
+        result["committed"] = bool(result["committed"])
+        return result
+
+
+class Render(_Handle):
+    """A sunlit_render of a committed Scene through a camera
+    (camera_params(...)) with render_params(...) fields by keyword:
+
+        render = Render(scene, camera_params(matrix=look_at(eye, target)),
+                        width=320, height=180, samples=16)
+        render.run()                       # or start(); ...; wait()
+        rgba = render.read_pass("combined")  # H x W x 4 float32
+
+    Every call is a ctypes call, which releases the GIL: wait() blocks in
+    the library without holding it, so another Python thread can poll
+    progress or cancel() meanwhile."""
+
+    _destroy = "sunlit_render_destroy"
+
+    def __init__(self, scene, camera=None, **params):
+        if camera is None:
+            camera = camera_params()
+        p = render_params(**params)
+        handle = _c_void_p()
+        _check(library().sunlit_render_create(scene.handle, ctypes.byref(camera),
+                                              ctypes.byref(p), ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self._scene = scene  # the scene must outlive the render
+        self.width = p.border_width if p.border_width else p.width
+        self.height = p.border_height if p.border_height else p.height
+
+    def start(self):
+        _check(library().sunlit_render_start(self._handle))
+
+    def cancel(self):
+        """Ask a running render to stop (any thread); returns at once."""
+        _check(library().sunlit_render_cancel(self._handle))
+
+    def wait(self):
+        """Block until the render ends. Returns "finished" or "cancelled"
+        (the film keeps the passes completed); raises SunlitError when the
+        render failed."""
+        status = library().sunlit_render_wait(self._handle)
+        if status == 7:  # SUNLIT_ERROR_CANCELLED
+            return "cancelled"
+        _check(status)
+        return "finished"
+
+    def run(self):
+        """start() + wait()."""
+        self.start()
+        return self.wait()
+
+    @property
+    def progress(self):
+        """A dict: state ("created", "running", "finished", "cancelled",
+        "failed"), passes_done, samples_done, fraction_done, elapsed_s,
+        relative_error_mean, relative_error_p95, pixels_converged, pixels."""
+        out = _RenderProgress()
+        library().sunlit_render_progress_init(ctypes.byref(out))
+        _check(library().sunlit_render_get_progress(self._handle, ctypes.byref(out)))
+        result = _struct_dict(out)
+        result["state"] = RENDER_STATES.get(out.state, "unknown")
+        return result
+
+    def read_pass(self, name="combined", channels=None, flip=False, out=None):
+        """A pass of the rendered rectangle as an H x W x channels float32
+        array (channels 1..4; default the pass's own: combined 4, albedo,
+        normal and variance 3, sample_count 1), written by the library into
+        `out` when given (a float32 array of that shape with contiguous
+        pixels; padded and row-reversed views included). flip=True puts the
+        bottom row first (Blender's order). Readable while the render runs:
+        the last completed pass."""
+        if name not in PASSES:
+            raise ValueError("unknown pass %r (expected one of %s)"
+                             % (name, ", ".join(PASSES)))
+        number, own = PASSES[name]
+        channels = own if channels is None else int(channels)
+        if not 1 <= channels <= 4:
+            raise ValueError("channels must be 1..4, got %d" % channels)
+        shape = (self.height, self.width, channels)
+        if out is None:
+            out = np.empty(shape, dtype=np.float32)
+        elif out.shape != shape and not (channels == 1 and out.shape == shape[:2]):
+            raise ValueError("out has shape %s, expected %s" % (out.shape, shape))
+        _, pointer, stride, flipped, _ = _buffer_view(out, True)
+        _check(library().sunlit_render_read_pass(
+            self._handle, number, pointer, channels, stride,
+            int(bool(flip) != flipped)))
+        return out
+
+    def write_exr(self, path, name="combined"):
+        if name not in PASSES:
+            raise ValueError("unknown pass %r" % name)
+        _check(library().sunlit_render_write_exr(self._handle, PASSES[name][0],
+                                                 _path_bytes(path)))
+
+    @property
+    def stats(self):
+        """sunlit_render_stats as a dict (energy_by_depth a list of 33,
+        energy by source kind, recommended_max_bounces, rays, ...)."""
+        out = _RenderStats()
+        library().sunlit_render_stats_init(ctypes.byref(out))
+        _check(library().sunlit_render_get_stats(self._handle, ctypes.byref(out)))
+        return _struct_dict(out)
+
+
+def draw_text(srgb, x, y, text, height_px=16, rgb=(255, 255, 255)):
+    """Draw one line of text into an H x W x 3 uint8 sRGB array (C order,
+    changed in place) with its baseline's left end at (x, y); returns the
+    text's width in pixels. srgb None only measures."""
+    width_px = _c_int()
+    colour = (ctypes.c_uint8 * 3)(*[int(c) for c in rgb])
+    if srgb is None:
+        _check(library().sunlit_ldr_draw_text(None, 0, 0, 0, 0, int(height_px),
+                                              colour, str(text).encode(),
+                                              ctypes.byref(width_px)))
+        return width_px.value
+    if (srgb.dtype != np.uint8 or srgb.ndim != 3 or srgb.shape[2] != 3
+            or not srgb.flags.c_contiguous or not srgb.flags.writeable):
+        raise ValueError("srgb must be a writable C-contiguous H x W x 3 uint8 "
+                         "array, got %s %s" % (srgb.dtype, srgb.shape))
+    _check(library().sunlit_ldr_draw_text(
+        srgb.ctypes.data, srgb.shape[1], srgb.shape[0], int(x), int(y),
+        int(height_px), colour, str(text).encode(), ctypes.byref(width_px)))
+    return width_px.value
