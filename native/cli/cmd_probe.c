@@ -49,6 +49,7 @@ static void help(FILE *stream)
             "  --width W           pixels, 16..8192 (default 480); the height is W / 2\n"
             "  --threads N         0 (default): one per processor\n"
             "  --seed S            the random sequence, >= 0 (default 0)\n"
+            "  --max-bounces N     0 (direct light only) .. 1024 (default 8)\n"
             "  --json              the report as one JSON object on stdout\n\n"
             "The correction (as `sunlit correct`):\n%s\n"
             "The place and time (reconstruct; --time alone dates the IES ratio):\n%s\n"
@@ -62,7 +63,7 @@ typedef struct options {
     const char *input, *output_path, *exr_path;
     probe_mode mode;
     int have_mode, compare, json;
-    int width, samples, threads, seed;
+    int width, samples, threads, seed, max_bounces;
     double noise_threshold;
 } options;
 
@@ -122,7 +123,7 @@ static int parse(options *o, int argc, char **argv)
         if (a[0] == '-' && a[1] != '\0') {
             static const char *const known[] = {"-o", "--output", "--exr", "--mode",
                                                 "--samples", "--noise-threshold", "--width",
-                                                "--threads", "--seed"};
+                                                "--threads", "--seed", "--max-bounces"};
             int is_known = 0;
             for (size_t k = 0; k < sizeof known / sizeof known[0]; ++k)
                 is_known = is_known || !strcmp(a, known[k]);
@@ -153,6 +154,9 @@ static int parse(options *o, int argc, char **argv)
             else if (!strcmp(a, "--threads"))
                 bad = cli_parse_int(a, v, &o->threads) ||
                       place_check_int("probe", a, o->threads, 0, 1024, "threads");
+            else if (!strcmp(a, "--max-bounces"))
+                bad = cli_parse_int(a, v, &o->max_bounces) ||
+                      place_check_int("probe", a, o->max_bounces, 0, 1024, "bounces");
             else
                 bad = cli_parse_int(a, v, &o->seed) ||
                       place_check_int("probe", a, o->seed, 0, 2147483647, "seed");
@@ -296,6 +300,7 @@ static int render_panel(probe_run *run, panel *p)
     params.samples = o->samples;
     params.noise_threshold = o->noise_threshold;
     params.seed = (uint64_t)o->seed;
+    params.max_bounces = o->max_bounces;
     sunlit_render *render = NULL;
     status = sunlit_render_create(run->scene, &camera, &params, &render);
     if (status == SUNLIT_OK)
@@ -485,6 +490,7 @@ int sunlit_cmd_probe(int argc, char **argv)
     o.mode = MODE_EXTRACT;
     o.width = 480;
     o.samples = 64;
+    o.max_bounces = 8;
     int code = parse(&o, argc, argv);
     if (code)
         return code < 0 ? 0 : code;

@@ -51,16 +51,18 @@ sunlit_status probe_picture_label(uint8_t *srgb_strip, int width, int height, in
         size = height / 3 < 4 ? 4 : height / 3;
     const uint8_t colour[3] = {235, 235, 235};
     int margin = size / 2;
-    /* A long name is set smaller rather than run into the next panel. */
-    int text_width = 0;
-    sunlit_status status = sunlit_ldr_draw_text(NULL, 0, 0, 0, 0, size, colour, text,
-                                                &text_width);
-    if (status != SUNLIT_OK)
-        return status;
-    if (text_width > width - 2 * margin && text_width > 0) {
-        size = (int)((double)size * (width - 2 * margin) / text_width);
-        if (size < 4)
-            size = 4;
+    /* A long name is set smaller rather than run into the next panel
+     * (measured again at each size: hinted glyphs do not scale exactly). */
+    int halo = size / 12 < 1 ? 1 : size / 12;
+    for (;;) {
+        int text_width = 0;
+        sunlit_status status = sunlit_ldr_draw_text(NULL, 0, 0, 0, 0, size, colour, text,
+                                                    &text_width);
+        if (status != SUNLIT_OK)
+            return status;
+        if (text_width + halo <= width - 2 * margin || size <= 4)
+            break;
+        --size;
     }
     return sunlit_ldr_draw_text(srgb_strip, width * panels, height, panel * width + margin,
                                 margin + size, size, colour, text, NULL);
