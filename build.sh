@@ -3,7 +3,8 @@
 #
 #   ./build.sh            install what is missing, then build (build/)
 #   ./build.sh demo       build, then analyse, extract and correct the bundled
-#                         sample panoramas (Blender's sunrise and forest) into out/
+#                         sample panoramas (Blender's sunrise and forest) and
+#                         render the probe spheres under them, into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
 #                         and the fuzz targets (build-fuzz/, fixed seed and runs)
 #   ./build.sh bench      build, then run the benchmarks under bench/
@@ -77,8 +78,15 @@ demo() {
     "$BUILD/sunlit" correct "$worlds/$name.exr" --compensate --ratio ies \
       --lights "$ROOT/out/$name-lights-corrected.json"
   done
+  # The probe scene under each map, original / extracted / compensated side by
+  # side: small and few samples, so the demo stays quick (a few seconds each).
+  log "rendering the probe spheres under them (sunlit probe --compare)"
+  for name in sunrise forest; do
+    "$BUILD/sunlit" probe "$worlds/$name.exr" --compare --width 240 --samples 16 \
+      -o "$ROOT/out/$name-probe.png"
+  done
   log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png,"
-  log "  -lights-corrected.json"
+  log "  -lights-corrected.json, -probe.png"
 }
 
 run_tests() {

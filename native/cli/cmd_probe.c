@@ -469,8 +469,21 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
         else
             printf("%d parallel light%s%s + residual", p->light_count,
                    p->light_count == 1 ? "" : "s", p->sun_light ? " (sun among them)" : "");
-        if (p->mode >= MODE_COMPENSATE)
-            printf(", sources x %.4g", p->scale);
+        if (p->mode == MODE_COMPENSATE) {
+            const cJSON *c = p->correction;
+            printf(", sources x %.4g (sun:sky %.3g, target %.3g%s)", p->scale,
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(c, "ratio_before")),
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(c, "target_ratio")),
+                   cJSON_IsTrue(cJSON_GetObjectItem(c, "already_met"))
+                       ? ": already met, unchanged"
+                       : "");
+        } else if (p->mode == MODE_RECONSTRUCT) {
+            printf(", sources x %.4g (sun E_n %.5g lx -> %.5g lx)", p->scale,
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(p->correction,
+                                                            "sun_flux_measured_lx")),
+                   cJSON_GetNumberValue(cJSON_GetObjectItem(p->correction,
+                                                            "sun_flux_corrected_lx")));
+        }
         printf("\n              %.1f samples/pixel (most %d), %.2f s, estimated error %.2f%% "
                "mean, %.2f%% p95; grey sphere lit side %.5g\n",
                p->samples_mean, p->samples_most, p->elapsed_s, 100.0 * p->error_mean,
