@@ -302,3 +302,29 @@ def test_draw_text_marks_only_its_box():
         native.draw_text(np.zeros((4, 4, 3), np.float32), 0, 0, "x")
     with pytest.raises(native.SunlitError, match="4..512"):
         native.draw_text(picture, 0, 0, "x", height_px=2)
+
+
+def test_two_renders_at_once_on_two_scenes(device, sky_environment):
+    """Each from its own Python thread, at the same time: both give the
+    furnace value, and the same pixels as when rendered alone."""
+    scenes = [_plane_scene(device, sky_environment) for _ in range(2)]
+    alone = native.Render(scenes[0], _top_camera(1.0), width=32, height=16, samples=8, seed=5)
+    alone.run()
+    renders = [native.Render(s, _top_camera(1.0), width=32, height=16, samples=8, seed=5)
+               for s in scenes]
+    outcomes = [None, None]
+
+    def work(k):
+        outcomes[k] = renders[k].run()
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert outcomes == ["finished", "finished"]
+    for render in renders:
+        np.testing.assert_array_equal(render.read_pass(), alone.read_pass())
+        variance = render.read_pass("variance")
+        standard_error = np.sqrt(variance.sum()) / variance.size
+        assert abs(render.read_pass()[..., :3].mean() - ALBEDO * SKY) < 4 * standard_error
