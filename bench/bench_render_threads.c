@@ -6,7 +6,9 @@
  *
  * Prints per thread count: render_s (the render's own time, start to end,
  * from sunlit_render_get_stats), call_s (the whole call as a client sees
- * it: create + run + read the combined pass), rays/s, and last the line
+ * it: create + run + read the combined pass), cpu_s and cores_used (CPU
+ * time over call_s: below the thread count when the machine is shared,
+ * which caps the scaling), rays/s, and last the line
  * thread_scaling=<render_s(1) / render_s(2)> (goal >= 1.8 on 2 cores).
  * Usage: bench_render_threads [REPEATS] (default 3).
  */
@@ -17,6 +19,18 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/resource.h>
+
+/* CPU seconds this process has used (all threads): with render_s it shows
+ * how many cores the render really had, which on a shared machine can be
+ * fewer than its threads. */
+static double cpu_seconds(void)
+{
+    struct rusage u;
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+           1e-6 * u.ru_stime.tv_usec;
+}
 
 static void ok(sunlit_status status, const char *what)
 {
@@ -28,7 +42,7 @@ static void ok(sunlit_status status, const char *what)
 }
 
 typedef struct figures {
-    double render_s, call_s, rays_per_second;
+    double render_s, call_s, cpu_s, rays_per_second;
     int64_t rays;
 } figures;
 
@@ -44,18 +58,18 @@ static figures run_once(sunlit_scene *scene)
     params.samples_per_pass = 4;
     params.max_bounces = 4;
     float *pixels = malloc(sizeof(float) * 4 * 320 * 180);
-    double t0 = bench_now();
+    double t0 = bench_now(), c0 = cpu_seconds();
     sunlit_render *render = NULL;
     ok(sunlit_render_create(scene, &camera, &params, &render), "create");
     ok(sunlit_render_run(render), "run");
     ok(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, pixels, 4, 0, 0), "read");
-    double t1 = bench_now();
+    double t1 = bench_now(), c1 = cpu_seconds();
     sunlit_render_stats stats;
     sunlit_render_stats_init(&stats);
     ok(sunlit_render_get_stats(render, &stats), "stats");
     sunlit_render_destroy(render);
     free(pixels);
-    figures f = {stats.elapsed_s, t1 - t0, stats.rays_per_second,
+    figures f = {stats.elapsed_s, t1 - t0, c1 - c0, stats.rays_per_second,
                  stats.intersection_rays + stats.occlusion_rays};
     return f;
 }
@@ -81,8 +95,10 @@ int main(int argc, char **argv)
             if (r == 0 || f.render_s < best[k].render_s)
                 best[k] = f;
         }
-        printf("threads=%d render_s=%.4f call_s=%.4f rays=%lld rays_per_s=%.4g\n", threads[k],
-               best[k].render_s, best[k].call_s, (long long)best[k].rays,
+        printf("threads=%d render_s=%.4f call_s=%.4f cpu_s=%.4f cores_used=%.2f rays=%lld "
+               "rays_per_s=%.4g\n",
+               threads[k], best[k].render_s, best[k].call_s, best[k].cpu_s,
+               best[k].cpu_s / best[k].call_s, (long long)best[k].rays,
                best[k].rays_per_second);
         sunlit_scene_destroy(scene);
         sunlit_device_destroy(device);
