@@ -425,8 +425,12 @@ static void test_pixel_limit(sunlit_scene *scene)
     p.border_height = 32;
     CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
     sunlit_render_destroy(render);
-    if (UNDER_SANITIZER) {
-        printf("pixel limit: 16384 x 8192 not created under a sanitizer\n");
+    /* Valgrind's allocator zeroes what calloc returns, touching all 27 GB:
+     * its preload library in LD_PRELOAD tells it is there. */
+    const char *preload = getenv("LD_PRELOAD");
+    int under_valgrind = preload && strstr(preload, "vgpreload") != NULL;
+    if (UNDER_SANITIZER || under_valgrind) {
+        printf("pixel limit: 16384 x 8192 not created under a sanitizer or valgrind\n");
         return;
     }
     p = small_params(16384, 8192, 1);

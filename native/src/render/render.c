@@ -70,6 +70,14 @@ typedef struct thread_tally {
     char padding[64];
 } thread_tally;
 
+/* The integrator's per-thread counters, a cache line apart: they are
+ * incremented on every ray, and two threads writing one line would make
+ * every increment a cache miss. */
+typedef struct padded_integrator_thread {
+    sunlit__integrator_thread state;
+    char padding[64];
+} padded_integrator_thread;
+
 struct sunlit_render {
     sunlit_scene *scene;
     sunlit_device *device;
@@ -81,7 +89,7 @@ struct sunlit_render {
     int tiles_x, tiles_y;
     int64_t tiles;
     int thread_count;
-    sunlit__integrator_thread *integrator_threads;
+    padded_integrator_thread *integrator_threads;
     thread_tally *tallies;
 
     /* The pass being run (read by the tile function). */
@@ -375,7 +383,7 @@ static void tile_bounds(const sunlit_render *r, int64_t tile, int *x0, int *y0, 
 
 static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thread_index)
 {
-    sunlit__integrator_thread *it = &r->integrator_threads[thread_index];
+    sunlit__integrator_thread *it = &r->integrator_threads[thread_index].state;
     thread_tally *tally = &r->tallies[thread_index];
     const uint32_t ax = (uint32_t)(r->film.x0 + px), ay = (uint32_t)(r->film.y0 + py);
     for (int s = r->pass_first_sample; s < r->pass_end_sample; ++s) {
@@ -532,8 +540,8 @@ static void take_counters(sunlit_render *r)
 {
     r->camera_rays = r->intersection_rays = r->occlusion_rays = 0;
     for (int t = 0; t < r->thread_count; ++t) {
-        r->intersection_rays += r->integrator_threads[t].intersection_rays;
-        r->occlusion_rays += r->integrator_threads[t].occlusion_rays;
+        r->intersection_rays += r->integrator_threads[t].state.intersection_rays;
+        r->occlusion_rays += r->integrator_threads[t].state.occlusion_rays;
     }
     r->camera_rays = r->samples_taken;
 }
