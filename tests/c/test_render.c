@@ -10,6 +10,7 @@
  *   - determinism: the same seed gives the same bits on a 1- and a
  *     2-thread device, with 8- and 64-pixel tiles, with samples_per_pass 1
  *     and 4, and a border render equals the same pixels of the full one;
+ *     so do adaptive renders given a noise_reference;
  *   - cancel at many random moments: wait returns OK or CANCELLED, the
  *     film holds whole passes only (every pixel the same sample count,
  *     passes_done x samples_per_pass), also when read while running;
@@ -256,6 +257,39 @@ static void test_determinism(void)
                     ++mismatches;
         }
     CHECK(mismatches == 0);
+    /* Adaptive renders too, given one noise reference: 1 against 2
+     * threads, and the border against the full image. */
+    passes f, g, k;
+    p = small_params(40, 24, 64);
+    p.noise_threshold = 0.05;
+    p.noise_reference = 0.01;
+    p.min_samples = 4;
+    p.samples_per_pass = 2;
+    CHECK_OK(render_passes(s1, &p, &f));
+    CHECK_OK(render_passes(s2, &p, &g));
+    CHECK(same_bits(&f, &g));
+    int stopped_early = 0;
+    for (int i = 0; i < f.pixels; ++i)
+        stopped_early += f.data[13 * f.pixels + i] < 64.0f;
+    CHECK(stopped_early > 0);
+    p.border_x = 13;
+    p.border_y = 5;
+    p.border_width = 17;
+    p.border_height = 11;
+    CHECK_OK(render_passes(s2, &p, &k));
+    int adaptive_mismatches = 0;
+    for (int y = 0; y < 11; ++y)
+        for (int x = 0; x < 17; ++x)
+            adaptive_mismatches += memcmp(k.data + 4 * (y * 17 + x),
+                                          f.data + 4 * ((y + 5) * 40 + x + 13),
+                                          4 * sizeof(float)) != 0 ||
+                                   k.data[13 * k.pixels + y * 17 + x] !=
+                                       f.data[13 * f.pixels + (y + 5) * 40 + x + 13];
+    CHECK(adaptive_mismatches == 0);
+    free(f.data);
+    free(g.data);
+    free(k.data);
+
     /* Another seed gives another image (the test can fail). */
     p = small_params(40, 24, 6);
     p.seed = 8;
