@@ -195,7 +195,7 @@ int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
 /* Below this magnitude of the largest coordinate the push stops
  * shrinking (the fixed epsilon of Waechter & Binder near the origin):
  * 2^-12 scene units gives a push of 2^-30 = 9.3e-10, a few times the error
- * of a hit on a triangle 1e-3 units across, and still 4e-6 of such a
+ * of a hit on a triangle 1e-3 units across, and 1e-6 of such a
  * scene, so thin gaps of 1 mm scenes stay closed. */
 #define OFFSET_FLOOR 0x1p-12f
 

@@ -171,7 +171,7 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
             if (!in->live || !mesh->emissive_rank)
                 continue;
             const scene_mesh_data *d = mesh->live;
-            const double *x = in->live_to_world;
+            const double *x = in->staged_to_world; /* = the live one after commit */
             double det = x[0] * (x[5] * x[10] - x[6] * x[9]) -
                          x[1] * (x[4] * x[10] - x[6] * x[8]) +
                          x[2] * (x[4] * x[9] - x[5] * x[8]);

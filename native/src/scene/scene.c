@@ -648,7 +648,6 @@ static sunlit_status build_mesh(sunlit_scene *scene, const scene_mesh_data *d, R
 static void prepare_instance(scene_instance *in)
 {
     const double *m = in->staged_to_world;
-    memcpy(in->live_to_world, m, sizeof in->live_to_world);
     for (int k = 0; k < 12; ++k)
         in->to_world[k] = (float)m[k];
     /* inverse transpose = cofactor matrix / det */

@@ -49,7 +49,9 @@ typedef struct scene_instance {
     int exists;                 /* staged */
     int mesh_id;
     int dirty;                  /* staged transform differs from the live one */
-    double staged_to_world[12]; /* rows 0..2 of the 4x4 */
+    /* Rows 0..2 of the 4x4; after a commit also the live transform's
+     * double-precision form (the emissive triangles are built from it). */
+    double staged_to_world[12];
     /* Live: */
     int live;                   /* attached to the committed top level */
     float to_world[12];         /* object -> world, rows 0..2 */
@@ -57,7 +59,6 @@ typedef struct scene_instance {
      * keeps the front side of a surface its front side under a mirroring
      * transform (det < 0) as well. */
     float normal_matrix[9];
-    double live_to_world[12];
     RTCGeometry geometry;       /* RTC_GEOMETRY_TYPE_INSTANCE, geomID = instance id */
     uint32_t emissive_base;     /* first emissive index of this instance */
 } scene_instance;
