@@ -2127,8 +2127,8 @@ SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment 
  *     lights; none = black.
  * Changes (add, replace, move, remove) are recorded and take effect at
  * sunlit_scene_commit, Embree's idiom: only what changed is rebuilt (a
- * moved instance refits the top level only, a replaced mesh rebuilds its
- * own BVH only). A render takes the scene as it was at its start; the
+ * moved instance rebuilds the top level only, a BVH over the instances'
+ * boxes; a replaced mesh rebuilds its own BVH only). A render takes the scene as it was at its start; the
  * scene must not be changed or committed while a render on it runs.
  *
  * Ownership: mesh arrays are copied at add/replace (the caller may free
@@ -2247,7 +2247,8 @@ typedef struct sunlit_lamp_params {
      * POINT and SPOT: radiant intensity power / (4 pi) per steradian (a
      * spot is a point lamp masked by its cone, not renormalised), spread
      * over the sphere of `radius` as uniform radiance; AREA: a one-sided
-     * Lambertian emitter of flux `power`, radiance power / (pi x area);
+     * Lambertian emitter of radiance power / (4 x area) (Cycles' area.h:
+     * Blender's area "power" is not the flux, which is pi/4 x power);
      * SUN: irradiance `power` at normal incidence, uniform radiance inside
      * its cone. Units: the environment's radiance units x m^2 x sr
      * (POINT, SPOT, AREA; "W" in Blender) and radiance units x sr (SUN). */

@@ -854,8 +854,9 @@ sunlit_status sunlit_scene_get_info(const sunlit_scene *scene, sunlit_scene_info
         ++local.instance_count;
         local.instanced_triangle_count += scene->meshes[in->mesh_id].live->triangle_count;
     }
-    /* Every slot costs its bytes, removed ones too (ids are not reused). */
-    local.instance_bytes = (size_t)scene->instance_capacity * sizeof(scene_instance);
+    /* Every id handed out keeps its record, removed ones too (ids are not
+     * reused); the array's spare capacity (under 2x) is not counted. */
+    local.instance_bytes = (size_t)scene->instance_count * sizeof(scene_instance);
     local.material_count = scene->live_material_count;
     local.lamp_count = 0;
     for (int k = 0; k < scene->lamp_count; ++k)
