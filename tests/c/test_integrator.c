@@ -163,8 +163,11 @@ static void test_furnace_conductor(void)
     for (int i = 0; i < 32 * 16 * 3; ++i)
         p[i] = (float)radiance;
     sunlit_environment *env = it_environment(map, NULL, 1, 1.0);
+    const double angles[3] = {0.0, 45.0, 75.0};
+    double albedo[3];
     sunlit_material *m = it_conductor(alpha, 1.0);
-    sunlit_material_retain(m);
+    for (int a = 0; a < 3; ++a)
+        albedo[a] = directional_albedo(sunlit__material_node(m), cos(angles[a] * IT_PI / 180.0));
     sunlit_scene *scene = it_scene(&m, 1);
     it_mesh mesh = {0};
     double lo[2] = {-100.0, -100.0}, hi[2] = {100.0, 100.0};
@@ -174,10 +177,9 @@ static void test_furnace_conductor(void)
     CHECK_OK(sunlit_scene_set_environment(scene, env));
     CHECK_OK(sunlit_scene_commit(scene));
 
-    const double angles[3] = {0.0, 45.0, 75.0};
     for (int a = 0; a < 3; ++a) {
         double th = angles[a] * IT_PI / 180.0;
-        double e = directional_albedo(sunlit__material_node(m), cos(th));
+        double e = albedo[a];
         double dir[3] = {-sin(th), 0.0, -cos(th)};
         double centre[3] = {10.0 * sin(th), 0.0, 10.0 * cos(th)};
         double u[3] = {0.0, 1.0, 0.0}, v[3] = {cos(th), 0.0, -sin(th)};
@@ -201,7 +203,6 @@ static void test_furnace_conductor(void)
             CHECK(1.0 - e > 0.02);
         free(rays);
     }
-    sunlit_material_release(m);
     sunlit_scene_destroy(scene);
     sunlit_environment_destroy(env);
     sunlit_image_destroy(map);
