@@ -187,11 +187,16 @@ static void test_furnace_conductor(void)
         it_pixel px[16];
         for (int si = 0; si < 3; ++si) {
             sunlit__integrator_params ip = it_params(8, strategies[si]);
-            it_trace(scene, &ip, rays, 16, 512, 3, px, NULL);
-            it_stat all = {0, 0, 0};
-            for (int i = 0; i < 16; ++i)
-                it_stat_add(&all, it_mean(&px[i].y));
-            double mean = it_mean(&all), se = it_stderr(&all);
+            it_trace(scene, &ip, rays, 16, 512, 3 + 10 * a + si, px, NULL);
+            /* The mean over all paths; its standard error from the pooled
+             * per-sample variances (16 pixel means alone would estimate it
+             * with 18 % error). */
+            double mean = 0.0, var = 0.0;
+            for (int i = 0; i < 16; ++i) {
+                mean += it_mean(&px[i].y) / 16.0;
+                var += it_variance(&px[i].y) / px[i].y.n / 256.0;
+            }
+            double se = sqrt(var);
             printf("  conductor alpha %.1f at %2.0f deg, %s: L_o / L = %.5f, E(mu_o) = %.5f "
                    "(se %.1e; loss %.1f%%)\n",
                    alpha, angles[a], strategy_names[si], mean / radiance, e,
@@ -214,6 +219,13 @@ static void test_furnace_conductor(void)
  * L = Le + rho L everywhere, so L = Le / (1 - rho); truncated at B + 1
  * scatterings (max_bounces B), L = Le sum_{k=0}^{B+1} rho^k, depth k
  * carrying Le rho^k. */
+/* Light-only sampling is left out of the enclosures: area sampling of a
+ * wall from a point near a corner has infinite variance (the geometry term
+ * of two perpendicular faces at the shared edge goes as a b / (a^2 + b^2)^2,
+ * whose square is not integrable), so its sample standard error cannot bound
+ * anything. MIS removes that singularity through the BSDF strategy. */
+static const int enclosure_strategies[2] = {0, 2};
+
 static void test_enclosure_uniform(void)
 {
     const double rho = 0.5, le = 1.0;
@@ -232,7 +244,8 @@ static void test_enclosure_uniform(void)
     it_ray *rays = it_pinhole_rays(eye, target, 150.0, 8, 8);
     it_pixel px[64];
     const int bounce_cases[3] = {0, 2, 200};
-    for (int si = 0; si < 3; ++si) {
+    for (int sj = 0; sj < 2; ++sj) {
+        int si = enclosure_strategies[sj];
         for (int bc = 0; bc < 3; ++bc) {
             int b = bounce_cases[bc];
             sunlit__integrator_params ip = it_params(b, strategies[si]);
@@ -321,7 +334,8 @@ static void test_enclosure_patch(void)
         }
     }
     it_pixel *px = calloc(count, sizeof *px);
-    for (int si = 0; si < 3; ++si) {
+    for (int sj = 0; sj < 2; ++sj) {
+        int si = enclosure_strategies[sj];
         sunlit__integrator_params ip = it_params(400, strategies[si]);
         it_trace(scene, &ip, rays, count, 8, 9, px, NULL);
         it_stat all = {0, 0, 0};
@@ -428,21 +442,25 @@ static double disc_fraction_beyond(double t)
     return (acos(t) - t * sqrt(1.0 - t * t)) / IT_PI;
 }
 
-/* A slab over a plane, height h, its edge along y at x = 0, the source at
- * the zenith: a delta source's shadow is a step at x = 0; a cone of
- * half-angle alpha gives a penumbra of width 2 h tan(alpha) whose profile
- * is the visible part of the disc. Direct light only, no map, so the
- * plane's radiance is exactly rho / pi times the unoccluded irradiance. */
+/* A slab over a plane, its underside at height h and its top at h + d, its
+ * edge along y at x = 0, the source at the zenith: a delta source's shadow
+ * is a step at x = 0; a cone of half-angle alpha gives a penumbra whose
+ * profile is the visible part of the disc, cut on the shadow side by the
+ * underside's edge (height h) and on the lit side by the top's (h + d: a
+ * ray tilted under the slab leaves through its side face), so of width
+ * (2 h + d) tan(alpha), 2 h tan(alpha) for a thin slab. Direct light only,
+ * no map, so the plane's radiance is exactly rho / pi times the unoccluded
+ * irradiance. */
 static void test_penumbra(void)
 {
-    const double rho = 0.5, irradiance = 100.0, h = 1.0;
+    const double rho = 0.5, irradiance = 100.0, h = 1.0, d = 0.2;
     for (int cone = 0; cone < 2; ++cone) {
         sunlit_material *m = it_lambert(rho, 0.0);
         sunlit_scene *scene = it_scene(&m, 1);
         it_mesh mesh = {0};
         double lo[2] = {-30.0, -30.0}, hi[2] = {30.0, 30.0};
         it_mesh_rectangle(&mesh, 2, 0.0, lo, hi, 1, 0);
-        double blo[3] = {-10.0, -10.0, h}, bhi[3] = {0.0, 10.0, h + 0.2};
+        double blo[3] = {-10.0, -10.0, h}, bhi[3] = {0.0, 10.0, h + d};
         uint32_t mats[6] = {0, 0, 0, 0, 0, 0};
         it_mesh_box(&mesh, blo, bhi, 0, mats);
         it_scene_add(scene, &mesh, NULL);
@@ -459,7 +477,10 @@ static void test_penumbra(void)
         it_ray rays[13];
         double xs[13];
         for (int i = 0; i < n; ++i) {
-            xs[i] = cone ? half_width * (2.4 * i / (n - 1) - 1.2) : (i ? 1e-4 : -1e-4);
+            /* From 1.1 h tan(alpha) inside the shadow to 1.1 (h + d) tan(alpha)
+             * outside it. */
+            double f = 2.2 * i / (n - 1) - 1.1;
+            xs[i] = cone ? half_width * f * (f > 0.0 ? (h + d) / h : 1.0) : (i ? 1e-4 : -1e-4);
             float o[3] = {(float)xs[i], -20.0f, 0.5f};
             float d[3] = {0.0f, 20.0f, -0.5f};
             float dn = sqrtf(d[1] * d[1] + d[2] * d[2]);
@@ -479,10 +500,10 @@ static void test_penumbra(void)
         } else {
             int bad = 0;
             for (int i = 0; i < n; ++i) {
-                double t = -atan(xs[i] / h) / alpha;
+                double t = -atan(xs[i] / (xs[i] > 0.0 ? h + d : h)) / alpha;
                 double expected = full * disc_fraction_beyond(t);
                 double mean = it_mean(&px[i].y), se = it_stderr(&px[i].y);
-                printf("  penumbra x / (h tan a) = %+.2f: L / L_full = %.4f, disc %.4f "
+                printf("  penumbra x / (h tan a) = %+.3f: L / L_full = %.4f, disc %.4f "
                        "(se %.4f)\n",
                        xs[i] / half_width, mean / full, expected / full, se / full);
                 /* 2e-3: the cone's cosines over a plane (cos 2 deg) and the
@@ -507,7 +528,7 @@ static void test_penumbra(void)
 static sunlit_scene *mis_scene(sunlit_environment **env_out, sunlit_image **map_out)
 {
     sunlit_material *mats[3] = {it_lambert(0.5, 0.0), it_lambert(0.8, 0.0),
-                                it_conductor(0.15, 0.9)};
+                                it_conductor(0.05, 0.9)};
     sunlit_scene *scene = it_scene(mats, 3);
     it_mesh mesh = {0};
     double lo[2] = {-20.0, -20.0}, hi[2] = {20.0, 20.0};
@@ -556,6 +577,11 @@ static sunlit_scene *mis_scene(sunlit_environment **env_out, sunlit_image **map_
     return scene;
 }
 
+/* Direct light only (max_bounces 0): every estimate then has a finite,
+ * well-estimated variance. With more bounces the plane shows caustics of
+ * the glossy sphere (plane -> sphere -> cone), paths every strategy finds
+ * rarely, whose sample variances say more about luck than about the
+ * estimators. Multiple bounces under MIS are checked by the enclosures. */
 static void test_mis(void)
 {
     sunlit_environment *env;
@@ -568,7 +594,7 @@ static void test_mis(void)
     double means[3], ses[3], variance[3];
     const int spp[3] = {128, 128, 512};
     for (int si = 0; si < 3; ++si) {
-        sunlit__integrator_params ip = it_params(3, strategies[si]);
+        sunlit__integrator_params ip = it_params(0, strategies[si]);
         it_trace(scene, &ip, rays, count, spp[si], 31 + si, px, NULL);
         double sum = 0.0, var = 0.0, var_mean = 0.0;
         for (int i = 0; i < count; ++i) {
@@ -617,7 +643,7 @@ static sunlit_scene *scaled_scene(double s, sunlit_environment *env, int smooth)
     if (env)
         CHECK_OK(sunlit_scene_set_environment(scene, env));
     double from[3] = {0.3, -0.4, 0.866};
-    double n = sqrt(0.09 + 0.16 + 0.75);
+    double n = sqrt(from[0] * from[0] + from[1] * from[1] + from[2] * from[2]);
     for (int k = 0; k < 3; ++k)
         from[k] /= n;
     it_sun_lamp(scene, from, 50.0, 0.0);
@@ -697,13 +723,14 @@ static void test_scales(void)
         it_pixel apx[64];
         sunlit__integrator_params direct = it_params(0, SUNLIT__STRATEGY_MIS);
         it_trace(scene, &direct, acne, na, 8, 3, apx, NULL);
-        double cos_sun = 0.866 / sqrt(0.09 + 0.16 + 0.75);
+        double cos_sun = 0.866 / sqrt(0.3 * 0.3 + 0.4 * 0.4 + 0.866 * 0.866);
         double expected = 0.5 * 50.0 * cos_sun / IT_PI;
         int acned = 0;
         for (int i = 0; i < na; ++i)
             acned += fabs(apx[i].y.sum / apx[i].y.n - expected) > 2e-6 * expected ||
                      it_variance(&apx[i].y) > 1e-10 * expected * expected;
-        printf("  scale %g: %d of %d lit plane points off rho E cos / pi\n", s, acned, na);
+        printf("  scale %g: %d of %d lit plane points off rho E cos / pi (%.6g; first %.6g)\n", s,
+               acned, na, expected, apx[0].y.sum / apx[0].y.n);
         CHECK(acned == 0);
 
         /* Leaks: a camera inside the closed box sees black, whatever

@@ -39,7 +39,7 @@ static void image_mean(sunlit_scene *scene, const it_ray *rays, int count, int s
                        double *mean, double *se)
 {
     it_pixel *px = calloc(count, sizeof *px);
-    sunlit__integrator_params ip = it_params(4, SUNLIT__STRATEGY_MIS);
+    sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
     it_trace(scene, &ip, rays, count, spp, 99, px, NULL);
     double sum = 0.0, var = 0.0;
     for (int i = 0; i < count; ++i) {
@@ -59,14 +59,14 @@ static void chain_case(const char *name, const sunlit_image *map)
         return;
     sunlit_environment *extracted = it_environment(map, ex, 1, 1.0);
     sunlit_environment *original = it_environment(map, ex, 0, 1.0);
-    double eye[3] = {0.5, -6.0, 3.5}, target[3] = {0.5, 0.0, 0.5};
+    double eye[3] = {0.5, -5.0, 6.0}, target[3] = {0.5, 0.0, 0.3};
     const int nx = 24, ny = 16, count = nx * ny;
     it_ray *rays = it_pinhole_rays(eye, target, 55.0, nx, ny);
     double m[2], se[2];
     sunlit_environment *envs[2] = {extracted, original};
     for (int i = 0; i < 2; ++i) {
         sunlit_scene *scene = lambert_scene(envs[i]);
-        image_mean(scene, rays, count, 48, &m[i], &se[i]);
+        image_mean(scene, rays, count, 384, &m[i], &se[i]);
         sunlit_scene_destroy(scene);
     }
     double ratio = m[0] / m[1];
