@@ -814,6 +814,137 @@ static void test_shading_normals(void)
     sunlit_scene_destroy(scene);
 }
 
+/* ---- what delta bounces and camera rays see --------------------------------------- */
+
+/* A mirror (F = 1) shows what the camera sees: the original map, its sun
+ * included, even when the extraction moved the sun into a parallel light
+ * (which the mirror must then not add again), and a sun lamp's disc (which
+ * the map does not hold); a camera ray looking straight at a sun lamp sees
+ * the map only (Cycles' default). */
+static void test_mirror_views(void)
+{
+    sunlit_sky_render_params sp;
+    sunlit_sky_render_params_init(&sp);
+    sp.width = 256;
+    sp.supersampling = 1;
+    sp.sun_elevation_deg = 35.0;
+    sunlit_image *sky = NULL;
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
+    sunlit_extraction *ex = NULL;
+    CHECK_OK(sunlit_detect(sky, NULL, &ex));
+    sunlit_environment *env = it_environment(sky, ex, 1, 1.0);
+    CHECK(env && env->light_count >= 1 && env->changed_count > 0);
+    if (!env || env->light_count < 1) {
+        sunlit_environment_destroy(env);
+        sunlit_extraction_destroy(ex);
+        sunlit_image_destroy(sky);
+        return;
+    }
+    sunlit_material *mirror = it_conductor(0.0, 1.0);
+    sunlit_scene *scene = it_scene(&mirror, 1);
+    it_mesh mesh = {0};
+    double lo[2] = {-100.0, -100.0}, hi[2] = {100.0, 100.0};
+    it_mesh_rectangle(&mesh, 2, 0.0, lo, hi, 1, 0);
+    it_scene_add(scene, &mesh, NULL);
+    it_mesh_free(&mesh);
+    CHECK_OK(sunlit_scene_set_environment(scene, env));
+    /* A sun lamp elsewhere in the sky: 4 deg across, irradiance 50. */
+    double lamp_from[3] = {0.0, 0.6, 0.8};
+    it_sun_lamp(scene, lamp_from, 50.0, 4.0);
+    CHECK_OK(sunlit_scene_commit(scene));
+
+    const sunlit__environment_light *sun = &env->lights[0];
+    double targets[3][3] = {
+        {sun->direction[0], sun->direction[1], sun->direction[2]}, /* the sun's disc */
+        {0.0, 0.6, 0.8},                                           /* the lamp's */
+        {0.5, -0.3, 0.81}};                                        /* sky */
+    for (int t = 0; t < 3; ++t) {
+        double n = sqrt(targets[t][0] * targets[t][0] + targets[t][1] * targets[t][1] +
+                        targets[t][2] * targets[t][2]);
+        it_ray ray;
+        for (int k = 0; k < 3; ++k) {
+            double r = targets[t][k] / n;
+            ray.direction[k] = (float)(k == 2 ? -r : r);
+            ray.origin[k] = (float)(-10.0 * (k == 2 ? -r : r));
+        }
+        it_pixel px;
+        for (int b = 0; b < 2; ++b) {
+            sunlit__integrator_params ip = it_params(b ? 6 : 0, SUNLIT__STRATEGY_MIS);
+            it_trace(scene, &ip, &ray, 1, 4, 3, &px, NULL);
+            float r[3] = {ray.direction[0], ray.direction[1], -ray.direction[2]}, rgb[3];
+            sunlit__environment_eval_f(env, r, 1, rgb);
+            double expected = sunlit__luminance_f(rgb);
+            if (t == 1)
+                expected += 50.0 / (IT_PI * pow(sin(2.0 * IT_PI / 180.0), 2.0));
+            double got = it_mean(&px.y);
+            printf("  mirror towards %s, max_bounces %d: L = %.6g, expected %.6g "
+                   "(background %.3g, parallel %.3g)\n",
+                   t == 0 ? "the map's sun" : t == 1 ? "the sun lamp" : "the sky", b ? 6 : 0,
+                   got, expected, px.by_source[SUNLIT__SOURCE_BACKGROUND] / px.y.n,
+                   px.by_source[SUNLIT__SOURCE_PARALLEL] / px.y.n);
+            CHECK_REL(got, expected, 1e-4);
+            CHECK(it_variance(&px.y) <= 1e-10 * got * got);
+            if (t == 0)
+                CHECK(px.by_source[SUNLIT__SOURCE_PARALLEL] == 0.0);
+        }
+        /* Straight at the lamp from the camera: the map only. */
+        if (t == 1) {
+            it_ray up = {{0.0f, 0.0f, 1.0f}, {0.0f, 0.6f, 0.8f}};
+            sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
+            it_trace(scene, &ip, &up, 1, 2, 3, &px, NULL);
+            float rgb[3];
+            sunlit__environment_eval_f(env, up.direction, 1, rgb);
+            CHECK_REL(it_mean(&px.y), sunlit__luminance_f(rgb), 1e-6);
+            CHECK(px.alpha == 0.0);
+        }
+    }
+    sunlit_scene_destroy(scene);
+    sunlit_environment_destroy(env);
+    sunlit_extraction_destroy(ex);
+    sunlit_image_destroy(sky);
+}
+
+/* An area lamp seen by camera rays: the radiance the scene gives its
+ * emitting side when visible_to_camera is set (the lamp's own convention,
+ * lamps.c), booked as a lamp; nothing otherwise, nor from behind. */
+static void test_visible_lamp(void)
+{
+    for (int visible = 0; visible < 2; ++visible) {
+        sunlit_material *m = it_lambert(0.5, 0.0);
+        sunlit_scene *scene = it_scene(&m, 1);
+        sunlit_lamp_params lp;
+        sunlit_lamp_params_init(&lp);
+        lp.type = SUNLIT_LAMP_AREA_RECTANGLE;
+        double t[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 3, 0, 0, 0, 1};
+        memcpy(lp.lamp_to_world, t, sizeof t);
+        lp.color_rgb[0] = lp.color_rgb[1] = lp.color_rgb[2] = 1.0;
+        lp.power = 40.0;
+        lp.size_x = 2.0;
+        lp.size_y = 0.5;
+        lp.visible_to_camera = visible;
+        int id = -1;
+        CHECK_OK(sunlit_scene_add_lamp(scene, &lp, &id));
+        CHECK_OK(sunlit_scene_commit(scene));
+        it_ray rays[2] = {{{0.1f, 0.1f, 0.0f}, {0.0f, 0.0f, 1.0f}},   /* from below */
+                          {{0.1f, 0.1f, 6.0f}, {0.0f, 0.0f, -1.0f}}}; /* from above */
+        it_pixel px[2];
+        sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
+        it_trace(scene, &ip, rays, 2, 2, 1, px, NULL);
+        float lt, le[3] = {0.0f, 0.0f, 0.0f}, pdf;
+        int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
+                                                 INFINITY, 0, &lt, le, &pdf);
+        double expected = visible ? sunlit__luminance_f(le) : 0.0;
+        printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
+               "%.6g), from behind %.3g\n",
+               visible, it_mean(&px[0].y), sunlit__luminance_f(le), it_mean(&px[1].y));
+        CHECK(seen && sunlit__luminance_f(le) > 0.0);
+        CHECK(fabs(it_mean(&px[0].y) - expected) <= 1e-5 * sunlit__luminance_f(le));
+        CHECK(px[1].y.sum == 0.0);
+        CHECK(fabs(px[0].by_source[SUNLIT__SOURCE_LAMPS] - px[0].y.sum) <= 1e-5 * px[0].y.sum);
+        sunlit_scene_destroy(scene);
+    }
+}
+
 /* ---- ray recording and determinism --------------------------------------------- */
 
 static void test_record(void)
@@ -885,6 +1016,8 @@ int main(void)
     test_mis();
     test_scales();
     test_shading_normals();
+    test_mirror_views();
+    test_visible_lamp();
     test_record();
     return check_report("test_integrator");
 }
