@@ -163,8 +163,11 @@ static void test_furnace_conductor(void)
     for (int i = 0; i < 32 * 16 * 3; ++i)
         p[i] = (float)radiance;
     sunlit_environment *env = it_environment(map, NULL, 1, 1.0);
+    const double angles[3] = {0.0, 45.0, 75.0};
+    double albedo[3];
     sunlit_material *m = it_conductor(alpha, 1.0);
-    sunlit_material_retain(m);
+    for (int a = 0; a < 3; ++a)
+        albedo[a] = directional_albedo(sunlit__material_node(m), cos(angles[a] * IT_PI / 180.0));
     sunlit_scene *scene = it_scene(&m, 1);
     it_mesh mesh = {0};
     double lo[2] = {-100.0, -100.0}, hi[2] = {100.0, 100.0};
@@ -174,10 +177,9 @@ static void test_furnace_conductor(void)
     CHECK_OK(sunlit_scene_set_environment(scene, env));
     CHECK_OK(sunlit_scene_commit(scene));
 
-    const double angles[3] = {0.0, 45.0, 75.0};
     for (int a = 0; a < 3; ++a) {
         double th = angles[a] * IT_PI / 180.0;
-        double e = directional_albedo(sunlit__material_node(m), cos(th));
+        double e = albedo[a];
         double dir[3] = {-sin(th), 0.0, -cos(th)};
         double centre[3] = {10.0 * sin(th), 0.0, 10.0 * cos(th)};
         double u[3] = {0.0, 1.0, 0.0}, v[3] = {cos(th), 0.0, -sin(th)};
@@ -185,11 +187,16 @@ static void test_furnace_conductor(void)
         it_pixel px[16];
         for (int si = 0; si < 3; ++si) {
             sunlit__integrator_params ip = it_params(8, strategies[si]);
-            it_trace(scene, &ip, rays, 16, 512, 3, px, NULL);
-            it_stat all = {0, 0, 0};
-            for (int i = 0; i < 16; ++i)
-                it_stat_add(&all, it_mean(&px[i].y));
-            double mean = it_mean(&all), se = it_stderr(&all);
+            it_trace(scene, &ip, rays, 16, 512, 3 + 10 * a + si, px, NULL);
+            /* The mean over all paths; its standard error from the pooled
+             * per-sample variances (16 pixel means alone would estimate it
+             * with 18 % error). */
+            double mean = 0.0, var = 0.0;
+            for (int i = 0; i < 16; ++i) {
+                mean += it_mean(&px[i].y) / 16.0;
+                var += it_variance(&px[i].y) / px[i].y.n / 256.0;
+            }
+            double se = sqrt(var);
             printf("  conductor alpha %.1f at %2.0f deg, %s: L_o / L = %.5f, E(mu_o) = %.5f "
                    "(se %.1e; loss %.1f%%)\n",
                    alpha, angles[a], strategy_names[si], mean / radiance, e,
@@ -201,7 +208,6 @@ static void test_furnace_conductor(void)
             CHECK(1.0 - e > 0.02);
         free(rays);
     }
-    sunlit_material_release(m);
     sunlit_scene_destroy(scene);
     sunlit_environment_destroy(env);
     sunlit_image_destroy(map);
@@ -213,6 +219,13 @@ static void test_furnace_conductor(void)
  * L = Le + rho L everywhere, so L = Le / (1 - rho); truncated at B + 1
  * scatterings (max_bounces B), L = Le sum_{k=0}^{B+1} rho^k, depth k
  * carrying Le rho^k. */
+/* Light-only sampling is left out of the enclosures: area sampling of a
+ * wall from a point near a corner has infinite variance (the geometry term
+ * of two perpendicular faces at the shared edge goes as a b / (a^2 + b^2)^2,
+ * whose square is not integrable), so its sample standard error cannot bound
+ * anything. MIS removes that singularity through the BSDF strategy. */
+static const int enclosure_strategies[2] = {0, 2};
+
 static void test_enclosure_uniform(void)
 {
     const double rho = 0.5, le = 1.0;
@@ -231,7 +244,8 @@ static void test_enclosure_uniform(void)
     it_ray *rays = it_pinhole_rays(eye, target, 150.0, 8, 8);
     it_pixel px[64];
     const int bounce_cases[3] = {0, 2, 200};
-    for (int si = 0; si < 3; ++si) {
+    for (int sj = 0; sj < 2; ++sj) {
+        int si = enclosure_strategies[sj];
         for (int bc = 0; bc < 3; ++bc) {
             int b = bounce_cases[bc];
             sunlit__integrator_params ip = it_params(b, strategies[si]);
@@ -320,7 +334,8 @@ static void test_enclosure_patch(void)
         }
     }
     it_pixel *px = calloc(count, sizeof *px);
-    for (int si = 0; si < 3; ++si) {
+    for (int sj = 0; sj < 2; ++sj) {
+        int si = enclosure_strategies[sj];
         sunlit__integrator_params ip = it_params(400, strategies[si]);
         it_trace(scene, &ip, rays, count, 8, 9, px, NULL);
         it_stat all = {0, 0, 0};
@@ -427,21 +442,25 @@ static double disc_fraction_beyond(double t)
     return (acos(t) - t * sqrt(1.0 - t * t)) / IT_PI;
 }
 
-/* A slab over a plane, height h, its edge along y at x = 0, the source at
- * the zenith: a delta source's shadow is a step at x = 0; a cone of
- * half-angle alpha gives a penumbra of width 2 h tan(alpha) whose profile
- * is the visible part of the disc. Direct light only, no map, so the
- * plane's radiance is exactly rho / pi times the unoccluded irradiance. */
+/* A slab over a plane, its underside at height h and its top at h + d, its
+ * edge along y at x = 0, the source at the zenith: a delta source's shadow
+ * is a step at x = 0; a cone of half-angle alpha gives a penumbra whose
+ * profile is the visible part of the disc, cut on the shadow side by the
+ * underside's edge (height h) and on the lit side by the top's (h + d: a
+ * ray tilted under the slab leaves through its side face), so of width
+ * (2 h + d) tan(alpha), 2 h tan(alpha) for a thin slab. Direct light only,
+ * no map, so the plane's radiance is exactly rho / pi times the unoccluded
+ * irradiance. */
 static void test_penumbra(void)
 {
-    const double rho = 0.5, irradiance = 100.0, h = 1.0;
+    const double rho = 0.5, irradiance = 100.0, h = 1.0, d = 0.2;
     for (int cone = 0; cone < 2; ++cone) {
         sunlit_material *m = it_lambert(rho, 0.0);
         sunlit_scene *scene = it_scene(&m, 1);
         it_mesh mesh = {0};
         double lo[2] = {-30.0, -30.0}, hi[2] = {30.0, 30.0};
         it_mesh_rectangle(&mesh, 2, 0.0, lo, hi, 1, 0);
-        double blo[3] = {-10.0, -10.0, h}, bhi[3] = {0.0, 10.0, h + 0.2};
+        double blo[3] = {-10.0, -10.0, h}, bhi[3] = {0.0, 10.0, h + d};
         uint32_t mats[6] = {0, 0, 0, 0, 0, 0};
         it_mesh_box(&mesh, blo, bhi, 0, mats);
         it_scene_add(scene, &mesh, NULL);
@@ -458,7 +477,10 @@ static void test_penumbra(void)
         it_ray rays[13];
         double xs[13];
         for (int i = 0; i < n; ++i) {
-            xs[i] = cone ? half_width * (2.4 * i / (n - 1) - 1.2) : (i ? 1e-4 : -1e-4);
+            /* From 1.1 h tan(alpha) inside the shadow to 1.1 (h + d) tan(alpha)
+             * outside it. */
+            double f = 2.2 * i / (n - 1) - 1.1;
+            xs[i] = cone ? half_width * f * (f > 0.0 ? (h + d) / h : 1.0) : (i ? 1e-4 : -1e-4);
             float o[3] = {(float)xs[i], -20.0f, 0.5f};
             float d[3] = {0.0f, 20.0f, -0.5f};
             float dn = sqrtf(d[1] * d[1] + d[2] * d[2]);
@@ -478,10 +500,10 @@ static void test_penumbra(void)
         } else {
             int bad = 0;
             for (int i = 0; i < n; ++i) {
-                double t = -atan(xs[i] / h) / alpha;
+                double t = -atan(xs[i] / (xs[i] > 0.0 ? h + d : h)) / alpha;
                 double expected = full * disc_fraction_beyond(t);
                 double mean = it_mean(&px[i].y), se = it_stderr(&px[i].y);
-                printf("  penumbra x / (h tan a) = %+.2f: L / L_full = %.4f, disc %.4f "
+                printf("  penumbra x / (h tan a) = %+.3f: L / L_full = %.4f, disc %.4f "
                        "(se %.4f)\n",
                        xs[i] / half_width, mean / full, expected / full, se / full);
                 /* 2e-3: the cone's cosines over a plane (cos 2 deg) and the
@@ -506,7 +528,7 @@ static void test_penumbra(void)
 static sunlit_scene *mis_scene(sunlit_environment **env_out, sunlit_image **map_out)
 {
     sunlit_material *mats[3] = {it_lambert(0.5, 0.0), it_lambert(0.8, 0.0),
-                                it_conductor(0.15, 0.9)};
+                                it_conductor(0.05, 0.9)};
     sunlit_scene *scene = it_scene(mats, 3);
     it_mesh mesh = {0};
     double lo[2] = {-20.0, -20.0}, hi[2] = {20.0, 20.0};
@@ -555,6 +577,11 @@ static sunlit_scene *mis_scene(sunlit_environment **env_out, sunlit_image **map_
     return scene;
 }
 
+/* Direct light only (max_bounces 0): every estimate then has a finite,
+ * well-estimated variance. With more bounces the plane shows caustics of
+ * the glossy sphere (plane -> sphere -> cone), paths every strategy finds
+ * rarely, whose sample variances say more about luck than about the
+ * estimators. Multiple bounces under MIS are checked by the enclosures. */
 static void test_mis(void)
 {
     sunlit_environment *env;
@@ -567,7 +594,7 @@ static void test_mis(void)
     double means[3], ses[3], variance[3];
     const int spp[3] = {128, 128, 512};
     for (int si = 0; si < 3; ++si) {
-        sunlit__integrator_params ip = it_params(3, strategies[si]);
+        sunlit__integrator_params ip = it_params(0, strategies[si]);
         it_trace(scene, &ip, rays, count, spp[si], 31 + si, px, NULL);
         double sum = 0.0, var = 0.0, var_mean = 0.0;
         for (int i = 0; i < count; ++i) {
@@ -616,7 +643,7 @@ static sunlit_scene *scaled_scene(double s, sunlit_environment *env, int smooth)
     if (env)
         CHECK_OK(sunlit_scene_set_environment(scene, env));
     double from[3] = {0.3, -0.4, 0.866};
-    double n = sqrt(0.09 + 0.16 + 0.75);
+    double n = sqrt(from[0] * from[0] + from[1] * from[1] + from[2] * from[2]);
     for (int k = 0; k < 3; ++k)
         from[k] /= n;
     it_sun_lamp(scene, from, 50.0, 0.0);
@@ -696,13 +723,14 @@ static void test_scales(void)
         it_pixel apx[64];
         sunlit__integrator_params direct = it_params(0, SUNLIT__STRATEGY_MIS);
         it_trace(scene, &direct, acne, na, 8, 3, apx, NULL);
-        double cos_sun = 0.866 / sqrt(0.09 + 0.16 + 0.75);
+        double cos_sun = 0.866 / sqrt(0.3 * 0.3 + 0.4 * 0.4 + 0.866 * 0.866);
         double expected = 0.5 * 50.0 * cos_sun / IT_PI;
         int acned = 0;
         for (int i = 0; i < na; ++i)
             acned += fabs(apx[i].y.sum / apx[i].y.n - expected) > 2e-6 * expected ||
                      it_variance(&apx[i].y) > 1e-10 * expected * expected;
-        printf("  scale %g: %d of %d lit plane points off rho E cos / pi\n", s, acned, na);
+        printf("  scale %g: %d of %d lit plane points off rho E cos / pi (%.6g; first %.6g)\n", s,
+               acned, na, expected, apx[0].y.sum / apx[0].y.n);
         CHECK(acned == 0);
 
         /* Leaks: a camera inside the closed box sees black, whatever
@@ -786,6 +814,137 @@ static void test_shading_normals(void)
     sunlit_scene_destroy(scene);
 }
 
+/* ---- what delta bounces and camera rays see --------------------------------------- */
+
+/* A mirror (F = 1) shows what the camera sees: the original map, its sun
+ * included, even when the extraction moved the sun into a parallel light
+ * (which the mirror must then not add again), and a sun lamp's disc (which
+ * the map does not hold); a camera ray looking straight at a sun lamp sees
+ * the map only (Cycles' default). */
+static void test_mirror_views(void)
+{
+    sunlit_sky_render_params sp;
+    sunlit_sky_render_params_init(&sp);
+    sp.width = 256;
+    sp.supersampling = 1;
+    sp.sun_elevation_deg = 35.0;
+    sunlit_image *sky = NULL;
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
+    sunlit_extraction *ex = NULL;
+    CHECK_OK(sunlit_detect(sky, NULL, &ex));
+    sunlit_environment *env = it_environment(sky, ex, 1, 1.0);
+    CHECK(env && env->light_count >= 1 && env->changed_count > 0);
+    if (!env || env->light_count < 1) {
+        sunlit_environment_destroy(env);
+        sunlit_extraction_destroy(ex);
+        sunlit_image_destroy(sky);
+        return;
+    }
+    sunlit_material *mirror = it_conductor(0.0, 1.0);
+    sunlit_scene *scene = it_scene(&mirror, 1);
+    it_mesh mesh = {0};
+    double lo[2] = {-100.0, -100.0}, hi[2] = {100.0, 100.0};
+    it_mesh_rectangle(&mesh, 2, 0.0, lo, hi, 1, 0);
+    it_scene_add(scene, &mesh, NULL);
+    it_mesh_free(&mesh);
+    CHECK_OK(sunlit_scene_set_environment(scene, env));
+    /* A sun lamp elsewhere in the sky: 4 deg across, irradiance 50. */
+    double lamp_from[3] = {0.0, 0.6, 0.8};
+    it_sun_lamp(scene, lamp_from, 50.0, 4.0);
+    CHECK_OK(sunlit_scene_commit(scene));
+
+    const sunlit__environment_light *sun = &env->lights[0];
+    double targets[3][3] = {
+        {sun->direction[0], sun->direction[1], sun->direction[2]}, /* the sun's disc */
+        {0.0, 0.6, 0.8},                                           /* the lamp's */
+        {0.5, -0.3, 0.81}};                                        /* sky */
+    for (int t = 0; t < 3; ++t) {
+        double n = sqrt(targets[t][0] * targets[t][0] + targets[t][1] * targets[t][1] +
+                        targets[t][2] * targets[t][2]);
+        it_ray ray;
+        for (int k = 0; k < 3; ++k) {
+            double r = targets[t][k] / n;
+            ray.direction[k] = (float)(k == 2 ? -r : r);
+            ray.origin[k] = (float)(-10.0 * (k == 2 ? -r : r));
+        }
+        it_pixel px;
+        for (int b = 0; b < 2; ++b) {
+            sunlit__integrator_params ip = it_params(b ? 6 : 0, SUNLIT__STRATEGY_MIS);
+            it_trace(scene, &ip, &ray, 1, 4, 3, &px, NULL);
+            float r[3] = {ray.direction[0], ray.direction[1], -ray.direction[2]}, rgb[3];
+            sunlit__environment_eval_f(env, r, 1, rgb);
+            double expected = sunlit__luminance_f(rgb);
+            if (t == 1)
+                expected += 50.0 / (IT_PI * pow(sin(2.0 * IT_PI / 180.0), 2.0));
+            double got = it_mean(&px.y);
+            printf("  mirror towards %s, max_bounces %d: L = %.6g, expected %.6g "
+                   "(background %.3g, parallel %.3g)\n",
+                   t == 0 ? "the map's sun" : t == 1 ? "the sun lamp" : "the sky", b ? 6 : 0,
+                   got, expected, px.by_source[SUNLIT__SOURCE_BACKGROUND] / px.y.n,
+                   px.by_source[SUNLIT__SOURCE_PARALLEL] / px.y.n);
+            CHECK_REL(got, expected, 1e-4);
+            CHECK(it_variance(&px.y) <= 1e-10 * got * got);
+            if (t == 0)
+                CHECK(px.by_source[SUNLIT__SOURCE_PARALLEL] == 0.0);
+        }
+        /* Straight at the lamp from the camera: the map only. */
+        if (t == 1) {
+            it_ray up = {{0.0f, 0.0f, 1.0f}, {0.0f, 0.6f, 0.8f}};
+            sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
+            it_trace(scene, &ip, &up, 1, 2, 3, &px, NULL);
+            float rgb[3];
+            sunlit__environment_eval_f(env, up.direction, 1, rgb);
+            CHECK_REL(it_mean(&px.y), sunlit__luminance_f(rgb), 1e-6);
+            CHECK(px.alpha == 0.0);
+        }
+    }
+    sunlit_scene_destroy(scene);
+    sunlit_environment_destroy(env);
+    sunlit_extraction_destroy(ex);
+    sunlit_image_destroy(sky);
+}
+
+/* An area lamp seen by camera rays: the radiance the scene gives its
+ * emitting side when visible_to_camera is set (the lamp's own convention,
+ * lamps.c), booked as a lamp; nothing otherwise, nor from behind. */
+static void test_visible_lamp(void)
+{
+    for (int visible = 0; visible < 2; ++visible) {
+        sunlit_material *m = it_lambert(0.5, 0.0);
+        sunlit_scene *scene = it_scene(&m, 1);
+        sunlit_lamp_params lp;
+        sunlit_lamp_params_init(&lp);
+        lp.type = SUNLIT_LAMP_AREA_RECTANGLE;
+        double t[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 3, 0, 0, 0, 1};
+        memcpy(lp.lamp_to_world, t, sizeof t);
+        lp.color_rgb[0] = lp.color_rgb[1] = lp.color_rgb[2] = 1.0;
+        lp.power = 40.0;
+        lp.size_x = 2.0;
+        lp.size_y = 0.5;
+        lp.visible_to_camera = visible;
+        int id = -1;
+        CHECK_OK(sunlit_scene_add_lamp(scene, &lp, &id));
+        CHECK_OK(sunlit_scene_commit(scene));
+        it_ray rays[2] = {{{0.1f, 0.1f, 0.0f}, {0.0f, 0.0f, 1.0f}},   /* from below */
+                          {{0.1f, 0.1f, 6.0f}, {0.0f, 0.0f, -1.0f}}}; /* from above */
+        it_pixel px[2];
+        sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
+        it_trace(scene, &ip, rays, 2, 2, 1, px, NULL);
+        float lt, le[3] = {0.0f, 0.0f, 0.0f}, pdf;
+        int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
+                                                 INFINITY, 0, &lt, le, &pdf);
+        double expected = visible ? sunlit__luminance_f(le) : 0.0;
+        printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
+               "%.6g), from behind %.3g\n",
+               visible, it_mean(&px[0].y), sunlit__luminance_f(le), it_mean(&px[1].y));
+        CHECK(seen && sunlit__luminance_f(le) > 0.0);
+        CHECK(fabs(it_mean(&px[0].y) - expected) <= 1e-5 * sunlit__luminance_f(le));
+        CHECK(px[1].y.sum == 0.0);
+        CHECK(fabs(px[0].by_source[SUNLIT__SOURCE_LAMPS] - px[0].y.sum) <= 1e-5 * px[0].y.sum);
+        sunlit_scene_destroy(scene);
+    }
+}
+
 /* ---- ray recording and determinism --------------------------------------------- */
 
 static void test_record(void)
@@ -857,6 +1016,8 @@ int main(void)
     test_mis();
     test_scales();
     test_shading_normals();
+    test_mirror_views();
+    test_visible_lamp();
     test_record();
     return check_report("test_integrator");
 }
