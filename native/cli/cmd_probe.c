@@ -216,7 +216,7 @@ typedef struct panel {
     int samples_most;
     double elapsed_s, error_mean, error_p95;
     double grey_mean, grey_lit_mean;
-    int64_t grey_pixels;
+    int64_t grey_pixels, grey_pixels_expected;
     cJSON *correction; /* the correction's report (compensate, reconstruct) */
 } panel;
 
@@ -308,8 +308,9 @@ static int render_panel(probe_run *run, panel *p)
     size_t pixels = (size_t)run->width * (size_t)run->height;
     p->rgba = malloc(pixels * 4 * sizeof(float));
     float *albedo = malloc(pixels * 3 * sizeof(float));
+    float *normal = malloc(pixels * 3 * sizeof(float));
     float *count = malloc(pixels * sizeof(float));
-    if (status == SUNLIT_OK && (!p->rgba || !albedo || !count)) {
+    if (status == SUNLIT_OK && (!p->rgba || !albedo || !normal || !count)) {
         fprintf(stderr, "sunlit probe: out of memory\n");
         status = SUNLIT_ERROR_OUT_OF_MEMORY;
     }
@@ -317,6 +318,8 @@ static int render_panel(probe_run *run, panel *p)
         status = sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, p->rgba, 4, 0, 0);
     if (status == SUNLIT_OK)
         status = sunlit_render_read_pass(render, SUNLIT_PASS_ALBEDO, albedo, 3, 0, 0);
+    if (status == SUNLIT_OK)
+        status = sunlit_render_read_pass(render, SUNLIT_PASS_NORMAL, normal, 3, 0, 0);
     if (status == SUNLIT_OK)
         status = sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, count, 1, 0, 0);
     sunlit_render_progress progress;
@@ -326,6 +329,7 @@ static int render_panel(probe_run *run, panel *p)
     if (status != SUNLIT_OK) {
         sunlit_render_destroy(render);
         free(albedo);
+        free(normal);
         free(count);
         if (status != SUNLIT_ERROR_OUT_OF_MEMORY)
             fail(status);
@@ -342,10 +346,12 @@ static int render_panel(probe_run *run, panel *p)
     p->elapsed_s = progress.elapsed_s;
     p->error_mean = progress.relative_error_mean;
     p->error_p95 = progress.relative_error_p95;
-    probe_grey_sphere_levels(run->width, run->height, p->rgba, 4, albedo, &p->grey_mean,
-                             &p->grey_lit_mean, &p->grey_pixels);
+    probe_grey_sphere_levels(run->width, run->height, p->rgba, 4, albedo, normal,
+                             &p->grey_mean, &p->grey_lit_mean, &p->grey_pixels,
+                             &p->grey_pixels_expected);
     sunlit_render_destroy(render);
     free(albedo);
+    free(normal);
     free(count);
     return 0;
 }
@@ -449,6 +455,7 @@ static cJSON *report_json(const probe_run *run, const panel *panels, int count, 
         cli_json_add_number(q, "grey_mean", p->grey_mean);
         cli_json_add_number(q, "grey_lit_mean", p->grey_lit_mean);
         cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey_pixels);
+        cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey_pixels_expected);
         if (p->correction)
             cJSON_AddItemReferenceToObject(q, "correction", p->correction);
         cJSON_AddItemToArray(list, q);

@@ -310,21 +310,29 @@ static int compare_doubles(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Whether the ray meets the sphere of centre c and radius r. */
-static int ray_meets_sphere(const double o[3], const double d[3], const double c[3], double r)
+/* Whether the ray meets the sphere of centre c and radius `inner`; if so,
+ * the unit normal in *n of the sphere of the same centre and radius
+ * `outer` where the ray first hits it (the rendered sphere). */
+static int ray_hits_sphere(const double o[3], const double d[3], const double c[3],
+                           double inner, double outer, double n[3])
 {
     double oc[3] = {o[0] - c[0], o[1] - c[1], o[2] - c[2]};
     double b = oc[0] * d[0] + oc[1] * d[1] + oc[2] * d[2];
-    double cc = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - r * r;
-    return b < 0.0 && b * b - cc > 0.0;
+    double oc2 = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2];
+    if (!(b < 0.0 && b * b - (oc2 - inner * inner) > 0.0))
+        return 0;
+    double t = -b - sqrt(b * b - (oc2 - outer * outer));
+    for (int i = 0; i < 3; ++i)
+        n[i] = (oc[i] + t * d[i]) / outer;
+    return 1;
 }
 
 void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,
-                              const float *albedo, double *mean, double *lit_mean,
-                              int64_t *pixels)
+                              const float *albedo, const float *normal, double *mean,
+                              double *lit_mean, int64_t *pixels, int64_t *pixels_expected)
 {
     *mean = *lit_mean = 0.0;
-    *pixels = 0;
+    *pixels = *pixels_expected = 0;
     const probe_sphere *grey = &probe_spheres[PROBE_GREY_SPHERE];
     double *values = malloc((size_t)width * (size_t)height * sizeof(double));
     if (!values)
@@ -332,12 +340,19 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
     int64_t n = 0;
     for (int py = 0; py < height; ++py) {
         for (int px = 0; px < width; ++px) {
-            double o[3], d[3];
+            double o[3], d[3], sphere_normal[3];
             probe_pixel_ray(width, height, px + 0.5, py + 0.5, o, d);
-            if (!ray_meets_sphere(o, d, grey->center, 0.9 * grey->radius))
+            if (!ray_hits_sphere(o, d, grey->center, 0.9 * grey->radius, grey->radius,
+                                 sphere_normal))
                 continue;
+            ++*pixels_expected;
+            /* The render must agree: the grey card's albedo (the ground has
+             * it too) and the sphere's normal there (the ground's is +Z). */
             const float *a = albedo + 3 * ((int64_t)py * width + px);
-            int is_grey = 1;
+            const float *m = normal + 3 * ((int64_t)py * width + px);
+            double cosine = sphere_normal[0] * m[0] + sphere_normal[1] * m[1] +
+                            sphere_normal[2] * m[2];
+            int is_grey = cosine > 0.9;
             for (int c = 0; c < 3; ++c)
                 is_grey = is_grey && fabs(a[c] - PROBE_GREY_ALBEDO) < 0.02;
             const float *p = rgb + (int64_t)channels * ((int64_t)py * width + px);

@@ -62,14 +62,16 @@ void probe_pixel_ray(int width, int height, double px, double py, double origin[
 sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3]);
 
 /* The grey sphere as the render sees it, for the exposure: among the
- * pixels whose ray meets the grey sphere (shrunk by 10% against edge
- * pixels that mix it with what is behind) and whose albedo pass is the
- * grey card's, the mean luminance of all (*mean) and of the brighter half
+ * pixels whose centre's ray meets the grey sphere shrunk by 10% (against
+ * edge pixels that mix it with what is behind; *pixels_expected counts
+ * them), those where the render agrees (the albedo pass is the grey
+ * card's and the normal pass within 26 deg of the sphere's normal there);
+ * of these, the mean luminance of all (*mean) and of the brighter half
  * (*lit_mean, "the lit side": above the median). rgb: width x height x
- * `channels` floats, albedo: x 3. *pixels receives the count (0: the
- * sphere is not in the picture; the means are then 0). */
+ * `channels` floats; albedo and normal: x 3. *pixels receives the count
+ * (0: the sphere is not in the picture; the means are then 0). */
 void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,
-                              const float *albedo, double *mean, double *lit_mean,
-                              int64_t *pixels);
+                              const float *albedo, const float *normal, double *mean,
+                              double *lit_mean, int64_t *pixels, int64_t *pixels_expected);
 
 #endif

@@ -84,6 +84,10 @@ def test_each_mode_writes_its_picture_and_exr(sunny, mode):
     assert panel["mode"] == mode
     assert panel["lights"] == (0 if mode == "off" else 1)
     assert panel["samples_mean"] == 16 and panel["grey_pixels"] > 100
+    # The CLI's pinhole model of the camera finds the grey sphere where the
+    # renderer drew it: every pixel it expects there has the grey albedo and
+    # the sphere's normal in the render's passes.
+    assert panel["grey_pixels"] == panel["grey_pixels_expected"]
     assert 0 < panel["relative_error_mean"] < 1
     linear = native.Image.load(sunny / (mode + ".exr")).to_array()
     assert linear.shape == (WIDTH // 2, WIDTH, 3)

@@ -83,7 +83,7 @@ def test_a_small_scene_renders_the_furnace_value(device, sky_environment):
     assert info["bounds_min"] == [-1.0, -1.0, 0.0]
 
 
-def test_read_pass_shapes_channels_flip_and_out(device, sky_environment):
+def test_read_pass_shapes_channels_flip_and_out(device, sky_environment, tmp_path):
     scene = _plane_scene(device, sky_environment)
     # A 2-unit view of a plane that is only the square |x|, |y| <= 1 moved
     # up by 1 in y: the picture's top half is the plane, the bottom the sky.
@@ -116,6 +116,10 @@ def test_read_pass_shapes_channels_flip_and_out(device, sky_environment):
     reversed_rows = np.zeros((16, 16, 4), np.float32)
     render.read_pass("combined", out=reversed_rows[::-1])
     np.testing.assert_array_equal(reversed_rows, top_first[::-1])
+    # write_exr: the pass as the file holds it (the reader drops alpha).
+    render.write_exr(tmp_path / "combined.exr")
+    np.testing.assert_array_equal(native.Image.load(tmp_path / "combined.exr").to_array(),
+                                  top_first[..., :3])
     with pytest.raises(ValueError, match="shape"):
         render.read_pass("combined", out=np.zeros((16, 16, 3), np.float32))
     with pytest.raises(ValueError, match="float32"):
