@@ -50,19 +50,29 @@ set_target_properties(sunlit PROPERTIES
 target_link_libraries(sunlit PRIVATE PkgConfig::OIIO embree Threads::Threads m)
 target_link_options(sunlit PRIVATE -Wl,--no-undefined)
 
-# The CLI: a thin main() over the public API only (no internal headers).
+# The CLI: a thin main() over the public API only (no internal headers). Its
+# sources but main.c are an object library too, for the tests of its parts.
 file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
-add_executable(sunlit_cli ${SUNLIT_CLI_SOURCES})
+list(FILTER SUNLIT_CLI_SOURCES EXCLUDE REGEX "/native/cli/main\\.c$")
+add_library(sunlit_cli_objects OBJECT ${SUNLIT_CLI_SOURCES})
+target_compile_definitions(sunlit_cli_objects PRIVATE _POSIX_C_SOURCE=200809L)
+target_compile_options(sunlit_cli_objects PRIVATE ${SUNLIT_WARNINGS})
+target_include_directories(sunlit_cli_objects PUBLIC ${CMAKE_SOURCE_DIR}/native/include
+                           ${CMAKE_SOURCE_DIR}/native/cli)
+target_link_libraries(sunlit_cli_objects PUBLIC PkgConfig::CJSON)
+add_executable(sunlit_cli ${CMAKE_SOURCE_DIR}/native/cli/main.c)
 set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit)
 target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
-target_link_libraries(sunlit_cli PRIVATE sunlit PkgConfig::CJSON m)
+target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
 
 # C tests: one executable per tests/c/test_*.c, each a ctest. Most link the
 # shared library and see the public API only; the white-box tests listed here
 # link the object library and may include internal headers (native/src).
 set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast test_scene_fast
     test_render_parts test_integrator test_integrator_chain)
+# Tests of the CLI's own parts (native/cli), linking its object library.
+set(SUNLIT_CLI_TESTS test_probe_scene)
 enable_testing()
 file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})
@@ -72,7 +82,9 @@ foreach(test_source ${SUNLIT_TESTS})
     SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
   target_compile_options(${test_name} PRIVATE ${SUNLIT_WARNINGS})
   target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
-  if(test_name IN_LIST SUNLIT_WHITEBOX_TESTS)
+  if(test_name IN_LIST SUNLIT_CLI_TESTS)
+    target_link_libraries(${test_name} PRIVATE sunlit_cli_objects sunlit m)
+  elseif(test_name IN_LIST SUNLIT_WHITEBOX_TESTS)
     target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
     target_link_libraries(${test_name} PRIVATE sunlit_objects m)
     set_target_properties(${test_name} PROPERTIES LINKER_LANGUAGE CXX)
