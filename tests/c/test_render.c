@@ -69,16 +69,25 @@ typedef struct passes {
     float *data; /* 14 floats per pixel */
 } passes;
 
-static void read_all(const sunlit_render *render, int pixels, passes *out)
+/* No CHECK here: it runs on several threads at once in test_two_at_once,
+ * and the check counters are plain ints. The first failure is returned. */
+static sunlit_status read_all(const sunlit_render *render, int pixels, passes *out)
 {
     out->pixels = pixels;
     out->data = calloc((size_t)pixels * 14, sizeof(float));
+    if (!out->data)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
     float *p = out->data;
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, p, 4, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_ALBEDO, p + 4 * pixels, 3, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_NORMAL, p + 7 * pixels, 3, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, p + 10 * pixels, 3, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, p + 13 * pixels, 1, 0, 0));
+    const sunlit_pass which[5] = {SUNLIT_PASS_COMBINED, SUNLIT_PASS_ALBEDO, SUNLIT_PASS_NORMAL,
+                                  SUNLIT_PASS_VARIANCE, SUNLIT_PASS_SAMPLE_COUNT};
+    const int channels[5] = {4, 3, 3, 3, 1};
+    for (int k = 0; k < 5; ++k) {
+        sunlit_status s = sunlit_render_read_pass(render, which[k], p, channels[k], 0, 0);
+        if (s != SUNLIT_OK)
+            return s;
+        p += (size_t)channels[k] * pixels;
+    }
+    return SUNLIT_OK;
 }
 
 static sunlit_status render_passes(sunlit_scene *scene, const sunlit_render_params *p,
@@ -93,9 +102,9 @@ static sunlit_status render_passes(sunlit_scene *scene, const sunlit_render_para
     s = sunlit_render_run(render);
     int w = p->border_width ? p->border_width : p->width;
     int h = p->border_height ? p->border_height : p->height;
-    read_all(render, w * h, out);
+    sunlit_status r = read_all(render, w * h, out);
     sunlit_render_destroy(render);
-    return s;
+    return s != SUNLIT_OK ? s : r;
 }
 
 static int same_bits(const passes *a, const passes *b)

@@ -114,7 +114,6 @@ struct sunlit_render {
     double energy_source[SUNLIT__SOURCE_KINDS];
     int64_t samples_taken; /* camera rays of the complete passes */
     int64_t camera_rays, intersection_rays, occlusion_rays; /* at the last pass's end */
-    atomic_int state;
     pthread_mutex_t wait_lock; /* one waiter joins the task */
 };
 
@@ -306,7 +305,6 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->fail_tile = -1;
     pthread_mutex_init(&r->lock, NULL);
     pthread_mutex_init(&r->wait_lock, NULL);
-    atomic_init(&r->state, SUNLIT_RENDER_CREATED);
     sunlit_render_progress_init(&r->progress);
     r->progress.state = SUNLIT_RENDER_CREATED;
     r->progress.pixels = r->film.pixels;
@@ -598,7 +596,6 @@ static sunlit_status render_main(void *context, const sunlit__cancel_flag *cance
                                                    : SUNLIT_RENDER_FAILED;
     take_counters(r);
     r->progress.state = state;
-    atomic_store(&r->state, state);
     pthread_mutex_unlock(&r->lock);
     if (status == SUNLIT_ERROR_CANCELLED)
         return sunlit__fail(SUNLIT_ERROR_CANCELLED,
@@ -623,7 +620,6 @@ sunlit_status sunlit_render_start(sunlit_render *render)
     render->started = 1;
     render->start_time = now_seconds();
     render->progress.state = SUNLIT_RENDER_RUNNING;
-    atomic_store(&render->state, SUNLIT_RENDER_RUNNING);
     sunlit_status status = sunlit__task_start(render_main, render, &render->task);
     if (status != SUNLIT_OK) {
         render->task = NULL;
@@ -631,7 +627,6 @@ sunlit_status sunlit_render_start(sunlit_render *render)
         render->final_status = status;
         snprintf(render->final_message, sizeof render->final_message, "%s", sunlit_last_error());
         render->progress.state = SUNLIT_RENDER_FAILED;
-        atomic_store(&render->state, SUNLIT_RENDER_FAILED);
     }
     pthread_mutex_unlock(&render->lock);
     return sunlit__device_record(render->device, status);
