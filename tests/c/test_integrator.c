@@ -13,7 +13,8 @@
  *     face gives the area-mean Le A_e / (A (1 - rho));
  *   - a plane under one parallel source: rho E cos(theta) / pi, exact for a
  *     delta; a slab's shadow edge is a step for a delta and has the cone's
- *     penumbra profile and width 2 h tan(alpha);
+ *     penumbra profile and width ((2 h + d) tan(alpha) for a slab of
+ *     thickness d, 2 h tan(alpha) when thin);
  *   - MIS: light-only, BSDF-only and MIS agree within noise, and MIS's
  *     variance is not larger than the better of the two;
  *   - robustness: the same image at scales 1e-3, 1 and 1e4, no acne, no
@@ -40,7 +41,7 @@ static const char *strategy_names[3] = {"MIS", "lights only", "BSDF only"};
 /* ---- furnaces ------------------------------------------------------------------ */
 
 static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *rays, int count,
-                         double expected, double background)
+                         double rho, double expected, double background)
 {
     it_pixel *px = calloc((size_t)count, sizeof *px);
     for (int si = 0; si < 3; ++si) {
@@ -67,7 +68,7 @@ static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *ra
                 /* A convex object under a map: everything is direct light. */
                 double total = px[i].y.sum;
                 bad_depth += fabs(px[i].by_depth[1] - total) > 1e-5 * total;
-                bad_albedo += fabs(px[i].albedo[0] - 0.7f) > 1e-6f;
+                bad_albedo += fabs(px[i].albedo[0] - rho) > 1e-6;
             }
             double m = it_mean(&all), se = it_stderr(&all);
             printf("  %s, %s, max_bounces %d: %d pixels, mean %.6f (expected %.6f, se %.2g), "
@@ -118,7 +119,7 @@ static void test_furnace_lambert(void)
         CHECK_OK(sunlit_scene_commit(scene));
         double centre[3] = {-5.0 * dir[0], -5.0 * dir[1], -5.0 * dir[2]};
         it_ray *rays = it_ortho_rays(centre, u, v, dir, 16, 16);
-        furnace_case(shape == 0 ? "Lambert sphere" : "Lambert box", scene, rays, 256,
+        furnace_case(shape == 0 ? "Lambert sphere" : "Lambert box", scene, rays, 256, rho,
                      rho * radiance, radiance);
         free(rays);
         sunlit_scene_destroy(scene);
