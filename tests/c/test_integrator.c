@@ -946,6 +946,55 @@ static void test_visible_lamp(void)
     }
 }
 
+/* A map whose radiance overflows float once its strength is applied
+ * (3e38 x 100): every estimate is dropped rather than returned as Inf or
+ * NaN, and its books stay consistent (all zero). */
+static void test_non_finite(void)
+{
+    sunlit_image *map = NULL;
+    CHECK_OK(sunlit_image_create(8, 4, NULL, &map));
+    float *p = sunlit_image_pixels_mutable(map);
+    for (int i = 0; i < 8 * 4 * 3; ++i)
+        p[i] = 3e38f;
+    sunlit_environment *env = it_environment(map, NULL, 1, 100.0);
+    sunlit_material *m = it_lambert(0.5, 0.0);
+    sunlit_scene *scene = it_scene(&m, 1);
+    it_mesh mesh = {0};
+    double c[3] = {0.0, 0.0, 0.0};
+    it_mesh_sphere(&mesh, c, 1.0, 8, 16, 0, 0);
+    it_scene_add(scene, &mesh, NULL);
+    it_mesh_free(&mesh);
+    CHECK_OK(sunlit_scene_set_environment(scene, env));
+    CHECK_OK(sunlit_scene_commit(scene));
+    it_ray rays[2] = {{{0.0f, -5.0f, 0.0f}, {0.0f, 1.0f, 0.0f}},  /* the sphere */
+                      {{0.0f, -5.0f, 0.0f}, {0.0f, -1.0f, 0.0f}}}; /* the sky */
+    int bad = 0;
+    for (int si = 0; si < 3; ++si) {
+        sunlit__integrator_params ip = it_params(4, strategies[si]);
+        for (int i = 0; i < 2; ++i)
+            for (int s = 0; s < 16; ++s) {
+                sunlit__sampler sampler;
+                sunlit__sampler_start(&sampler, (uint32_t)i, 0, (uint32_t)s, 5);
+                sunlit__integrator_thread th = {0, 0, NULL};
+                sunlit__path_result r;
+                sunlit__integrate(scene, &ip, rays[i].origin, rays[i].direction, 0.0f,
+                                  INFINITY, &sampler, &th, &r);
+                double books = 0.0;
+                for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
+                    books += r.energy_by_source[k];
+                bad += !isfinite(r.radiance[0] + r.radiance[1] + r.radiance[2]) ||
+                       r.radiance[0] < 0.0f || !isfinite(books) ||
+                       fabs(books - sunlit__luminance_f(r.radiance)) >
+                           1e-5 * sunlit__luminance_f(r.radiance);
+            }
+    }
+    printf("  overflowing map: %d non-finite or inconsistent estimates of 96\n", bad);
+    CHECK(bad == 0);
+    sunlit_scene_destroy(scene);
+    sunlit_environment_destroy(env);
+    sunlit_image_destroy(map);
+}
+
 /* ---- ray recording and determinism --------------------------------------------- */
 
 static void test_record(void)
@@ -1019,6 +1068,7 @@ int main(void)
     test_shading_normals();
     test_mirror_views();
     test_visible_lamp();
+    test_non_finite();
     test_record();
     return check_report("test_integrator");
 }
