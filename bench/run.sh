@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# bench/run.sh — run one group of benchmarks and print their figures.
+#
+#   bench/run.sh tracer [--quick]
+#
+# tracer: builds the library and the benchmarks (Release), then runs
+#   bench_throughput    the integrator's rays/s against raw Embree on the same
+#                       rays (Lambertian and glossy/tabular scenes)
+#   bench_extraction    RMSE at equal wall time, sun extracted or not, on the
+#                       CIE clear sky and Blender's forest.exr; plots into
+#                       docs/img (RMSE against time; against samples by bounces)
+#   bench_render_threads  the same render on 1 and 2 threads
+# and ends with the lines throughput_ratio=X, extraction_rmse_ratio=Y and
+# thread_scaling=Z. About 10 minutes on 2 cores (--quick: about 2).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="$ROOT/build"
+OUT="$ROOT/out"
+group="${1:-}"
+quick="${2:-}"
+if [[ "$group" != tracer || ( -n "$quick" && "$quick" != --quick ) ]]; then
+  echo "usage: bench/run.sh tracer [--quick]" >&2
+  exit 2
+fi
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD" -j "$(nproc)" --target bench_throughput bench_extraction \
+  bench_render_threads >/dev/null
+mkdir -p "$OUT"
+
+echo "== bench_throughput"
+"$BUILD/bench_throughput" $quick | tee "$OUT/tracer_throughput.txt"
+echo "== bench_extraction"
+"$BUILD/bench_extraction" $quick | tee "$OUT/tracer_extraction.tsv"
+if python3 -c "import matplotlib" 2>/dev/null; then
+  python3 "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$ROOT/docs/img"
+fi
+echo "== bench_render_threads"
+"$BUILD/bench_render_threads" $quick | tee "$OUT/tracer_threads.txt"
+
+echo "== figures"
+grep -h '^throughput_ratio=' "$OUT/tracer_throughput.txt" | tail -1
+grep -h '^extraction_rmse_ratio=' "$OUT/tracer_extraction.tsv" | tail -1
+grep -h '^thread_scaling=' "$OUT/tracer_threads.txt" | tail -1
