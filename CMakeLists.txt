@@ -96,12 +96,22 @@ if(SUNLIT_VALGRIND)
   set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
 endif()
 
-# Benchmarks are built, never run by the tests.
+# Benchmarks are built, never run by the tests. The white-box ones time the
+# tracer's internal fast paths: they link the object library, as the white-box
+# tests do.
+set(SUNLIT_WHITEBOX_BENCHES bench_environment bench_integrator_env)
 file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
 foreach(bench_source ${SUNLIT_BENCHES})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
   target_compile_definitions(${bench_name} PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_options(${bench_name} PRIVATE ${SUNLIT_WARNINGS})
-  target_link_libraries(${bench_name} PRIVATE sunlit m)
+  if(bench_name IN_LIST SUNLIT_WHITEBOX_BENCHES)
+    target_include_directories(${bench_name} PRIVATE ${CMAKE_SOURCE_DIR}/native/src
+                                                     ${CMAKE_SOURCE_DIR}/tests/c)
+    target_link_libraries(${bench_name} PRIVATE sunlit_objects m)
+    set_target_properties(${bench_name} PROPERTIES LINKER_LANGUAGE CXX)
+  else()
+    target_link_libraries(${bench_name} PRIVATE sunlit m)
+  endif()
 endforeach()

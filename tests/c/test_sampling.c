@@ -321,9 +321,77 @@ static void test_cdf32(void)
     CHECK(sunlit__cdf32_sample(start, 3, 0.4, NULL) == 2);
 }
 
+/* The guided searches (guide.c) against the plain ones: the same cell and
+ * the same remainder, bit for bit, for every u drawn and at the cells' own
+ * ends (where a rounded u * cuts could pick the neighbouring cut), on
+ * uneven weights with empty cells (a sun in its row), with more and fewer
+ * cuts than cells, one cell, and all-zero weights. */
+static void test_guides(void)
+{
+    enum { N = 61 };
+    double w[N];
+    for (int k = 0; k < N; ++k)
+        w[k] = (k % 7 == 3) ? 0.0 : 1.0 + (k % 5);
+    w[20] = 1e7; /* the sun */
+    w[21] = 1e-25;
+    w[N - 1] = 0.0;
+    const int cell_counts[3] = {N, 1, 5};
+    const int cut_counts[4] = {1, 7, N, 4 * N};
+    test_rng rng = {4242};
+    int differ = 0, tried = 0;
+    for (int c = 0; c < 3; ++c) {
+        int n = cell_counts[c];
+        for (int zero = 0; zero < 2; ++zero) {
+            double *weights = malloc((size_t)n * sizeof *weights);
+            for (int k = 0; k < n; ++k)
+                weights[k] = zero ? 0.0 : w[k];
+            uint32_t start[N];
+            sunlit__cdf32_build(weights, n, start);
+            sunlit__distribution_1d d;
+            CHECK_OK(sunlit__distribution_1d_init(&d, weights, n));
+            for (int g = 0; g < 4; ++g) {
+                int cuts = cut_counts[g];
+                uint32_t *guide32 = malloc((size_t)(cuts + 1) * sizeof *guide32);
+                int *guide = malloc((size_t)(cuts + 1) * sizeof *guide);
+                sunlit__cdf32_guide_build(start, n, cuts, guide32);
+                sunlit__distribution_1d_guide_build(&d, cuts, guide);
+                for (int i = 0; i < 20000 + 4 * n; ++i) {
+                    double u;
+                    if (i < 4 * n) { /* at and next to the cells' ends */
+                        int k = i / 4;
+                        double e32 = start[k] / SUNLIT__CDF32_TICKS;
+                        double edge = (i % 2) ? d.cdf[k] : e32;
+                        u = (i % 4 < 2) ? edge : nextafter(edge, 2.0);
+                        if (u > 1.0)
+                            u = 1.0;
+                    } else {
+                        u = test_rng_next(&rng);
+                    }
+                    double r1, r2, q1, q2;
+                    int a = sunlit__cdf32_sample(start, n, u, &r1);
+                    int b = sunlit__cdf32_sample_guided(start, n, guide32, cuts, u, &r2);
+                    int e = sunlit__distribution_1d_sample_discrete(&d, u, &q1);
+                    int f = sunlit__distribution_1d_sample_discrete_guided(&d, guide, cuts, u,
+                                                                           &q2);
+                    differ += a != b || r1 != r2 || e != f || q1 != q2;
+                    ++tried;
+                }
+                free(guide32);
+                free(guide);
+            }
+            sunlit__distribution_1d_free(&d);
+            free(weights);
+        }
+    }
+    printf("  guided searches: %d of %d draws differ from the plain search\n", differ, tried);
+    CHECK(tried > 100000);
+    CHECK(differ == 0);
+}
+
 int main(void)
 {
     test_search();
+    test_guides();
     test_cdf32();
     test_1d();
     test_2d();

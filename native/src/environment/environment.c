@@ -86,24 +86,46 @@ static const float *camera_pixel(const sunlit_environment *env, int64_t index)
     return env->lighting + 3 * (size_t)index;
 }
 
-void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
-                              int camera_ray, double rgb[3])
+static const float *lookup_pixel(const sunlit_environment *env, int64_t index, int camera_ray)
 {
-    int row, column;
-    int64_t index = pixel_of(env, world_dir, &row, &column);
-    const float *p = camera_ray ? camera_pixel(env, index) : env->lighting + 3 * (size_t)index;
-    for (int k = 0; k < 3; ++k)
-        rgb[k] = env->strength * p[k];
+    return camera_ray ? camera_pixel(env, index) : env->lighting + 3 * (size_t)index;
 }
 
+/* The sampler's density per steradian over pixel (row, column): its
+ * ticks times the row's density per tick (build_sampler). */
 static double pixel_pdf(const sunlit_environment *env, int row, int column)
 {
     if (!(env->lighting_power > 0.0))
         return 0.0;
-    double pmf = sunlit__distribution_1d_pmf(&env->marginal, row) *
-                 sunlit__cdf32_pmf(env->row_start + (size_t)row * env->width, env->width,
-                                   column);
-    return pmf / env->row_solid_angle[row];
+    const uint32_t *start = env->row_start + (size_t)row * env->width;
+    double end = column + 1 < env->width ? (double)start[column + 1] : SUNLIT__CDF32_TICKS;
+    return (end - start[column]) * env->row_pdf_per_tick[row];
+}
+
+/* The pixel and the in-pixel position (a: across the column, azimuth; b:
+ * down the row, z) the sampler draws from (u1, u2): the row from the
+ * marginal and u1's remainder in it, the column from the row's ticks and
+ * u2's remainder, both searches guided (sampling.h). */
+static void draw_pixel(const sunlit_environment *env, double u1, double u2, int *row,
+                       int *column, double *a, double *b)
+{
+    int r = sunlit__distribution_1d_sample_discrete_guided(&env->marginal, env->marginal_guide,
+                                                           env->marginal_cuts, u1, b);
+    *row = r;
+    *column = sunlit__cdf32_sample_guided(env->row_start + (size_t)r * env->width, env->width,
+                                          env->row_guide + (size_t)r * (env->row_cuts + 1),
+                                          env->row_cuts, u2, a);
+}
+
+/* ---- double paths (the public calls) ---------------------------------------- */
+
+void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
+                              int camera_ray, double rgb[3])
+{
+    int row, column;
+    const float *p = lookup_pixel(env, pixel_of(env, world_dir, &row, &column), camera_ray);
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = env->strength * p[k];
 }
 
 double sunlit__environment_pdf(const sunlit_environment *env, const double world_dir[3])
@@ -113,26 +135,16 @@ double sunlit__environment_pdf(const sunlit_environment *env, const double world
     return pixel_pdf(env, row, column);
 }
 
-/* Direction inside pixel (row, column) at in-pixel position (a, b) in
- * [0, 1)^2, uniform in solid angle: azimuth linear in a, z = sin(elevation)
- * linear in b between the row's edges. */
-static void pixel_direction(const sunlit_environment *env, int row, int column, double a,
-                            double b, double world[3])
-{
-    double u = (column + a) / env->width;
-    double phi = 2.0 * SUNLIT__PI * (0.5 - u);
-    double z_top = sin(sunlit__row_top_elevation(env->height, row));
-    double z_bottom = sin(sunlit__row_top_elevation(env->height, row + 1));
-    double z = z_top - b * (z_top - z_bottom);
-    double s = sqrt(fmax(0.0, 1.0 - z * z));
-    double image[3] = {s * cos(phi), s * sin(phi), z};
-    rotate(env->rotation, image, world);
-}
+/* The double path keeps this fraction of a pixel clear on each side: its
+ * round trip through sin, cos, the rotation and atan2 is good to 1e-15 rad,
+ * 2e-7 of the narrowest column of a 2^31-pixel map. */
+#define DOUBLE_MARGIN 0x1p-20
 
-/* Sample; as_float: the direction is rounded to float before it is looked
- * up, so that the float path's pdf is that of the direction it returns. */
-static double sample_core(const sunlit_environment *env, double u1, double u2, int as_float,
-                          double dir[3], double rgb[3])
+/* Uniform in solid angle inside the pixel: azimuth linear in a, z =
+ * sin(elevation) linear in b between the row's edges (Archimedes'
+ * hat-box theorem). */
+double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
+                                  double dir[3], double rgb[3])
 {
     if (!(env->lighting_power > 0.0)) {
         dir[0] = dir[1] = 0.0;
@@ -140,70 +152,135 @@ static double sample_core(const sunlit_environment *env, double u1, double u2, i
         rgb[0] = rgb[1] = rgb[2] = 0.0;
         return 0.0;
     }
-    /* a: position across the column (azimuth), from u2's remainder in the
-     * row's cdf; b: down the row (z), from u1's remainder in the marginal. */
+    int row, column;
     double a, b;
-    int row = sunlit__distribution_1d_sample_discrete(&env->marginal, u1, &b);
-    int column = sunlit__cdf32_sample(env->row_start + (size_t)row * env->width, env->width, u2,
-                                      &a);
-    /* A point near a pixel's edge can round into its neighbour on the way
-     * through sin, cos, the rotation and back through atan2; pull it
-     * towards the centre until it looks up as the pixel drawn (the change
-     * of density is of the order of the rounding, 1e-16 of the pixel). */
-    int r = row, c = column;
-    for (int attempt = 0; attempt < 8; ++attempt) {
-        if (attempt == 7)
-            a = b = 0.5;
-        pixel_direction(env, row, column, a, b, dir);
-        if (as_float)
-            for (int k = 0; k < 3; ++k)
-                dir[k] = (float)dir[k];
-        pixel_of(env, dir, &r, &c);
-        if (r == row && c == column)
-            break;
-        a = 0.5 + 0.25 * (a - 0.5);
-        b = 0.5 + 0.25 * (b - 0.5);
-    }
-    /* The lookup of dir is pixel (r, c) (the drawn one but for a failure
-     * of the centre itself): rgb and pdf are those of eval and pdf at dir,
-     * without looking it up again. */
-    const float *p = env->lighting + 3 * ((size_t)r * env->width + c);
+    draw_pixel(env, u1, u2, &row, &column, &a, &b);
+    a = sunlit__clamp(a, DOUBLE_MARGIN, 1.0 - DOUBLE_MARGIN);
+    b = sunlit__clamp(b, DOUBLE_MARGIN, 1.0 - DOUBLE_MARGIN);
+    double phi = 2.0 * SUNLIT__PI * (0.5 - (column + a) / env->width);
+    double z = env->row_z[row] - b * (env->row_z[row] - env->row_z[row + 1]);
+    double s = sqrt(fmax(0.0, (1.0 - z) * (1.0 + z)));
+    double image[3] = {s * cos(phi), s * sin(phi), z};
+    rotate(env->rotation, image, dir);
+    /* The margin keeps the point inside its pixel; the one lookup makes
+     * rgb and pdf those of eval and pdf at dir whatever happens. */
+    int r, c;
+    int64_t index = pixel_of(env, dir, &r, &c);
+    const float *p = env->lighting + 3 * (size_t)index;
     for (int k = 0; k < 3; ++k)
         rgb[k] = env->strength * p[k];
     return pixel_pdf(env, r, c);
 }
 
-double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
-                                  double dir[3], double rgb[3])
+/* ---- float paths (the tracer's) --------------------------------------------- */
+
+#define PI_F 3.14159265358979323846f
+
+/* The pixel a float world direction falls in; the one lookup of the four
+ * float calls. Column: the azimuth by atan2f, u = 1/2 - phi / (2 pi) as
+ * sunlit_equirect_uv. Row: by z = sin(elevation) against the float row
+ * edges, the row r with row_z_f[r + 1] < z <= row_z_f[r] (the double
+ * path's convention, v in [r/H, (r+1)/H)), found from an asinf estimate
+ * by a walk of a step or two: exact for z itself, so a sample whose image
+ * z is kept inside its row's float range looks up in that row. */
+static int64_t pixel_of_f(const sunlit_environment *env, const float world[3], int *row_out,
+                          int *column_out)
 {
-    return sample_core(env, u1, u2, 0, dir, rgb);
+    const float *m = env->rotation_f; /* image = R^T world */
+    float x = m[0] * world[0] + m[3] * world[1] + m[6] * world[2];
+    float y = m[1] * world[0] + m[4] * world[1] + m[7] * world[2];
+    float z = m[2] * world[0] + m[5] * world[1] + m[8] * world[2];
+    int w = env->width, h = env->height;
+    float u = 0.5f - atan2f(y, x) * (0.5f / PI_F);
+    int column = (int)(u * (float)w);
+    column = column < 0 ? 0 : (column >= w ? w - 1 : column);
+    float zc = z > 1.0f ? 1.0f : (z < -1.0f ? -1.0f : z);
+    int row = (int)((0.5f - asinf(zc) * (1.0f / PI_F)) * (float)h);
+    row = row < 0 ? 0 : (row >= h ? h - 1 : row);
+    const float *edge = env->row_z_f;
+    while (row > 0 && z > edge[row])
+        --row;
+    while (row < h - 1 && z <= edge[row + 1])
+        ++row;
+    *row_out = row;
+    *column_out = column;
+    return (int64_t)row * w + column;
+}
+
+static void scaled_rgb_f(const sunlit_environment *env, const float *p, float rgb[3])
+{
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = (float)(env->strength * p[k]); /* as eval, rounded once */
 }
 
 void sunlit__environment_eval_f(const sunlit_environment *env, const float world_dir[3],
                                 int camera_ray, float rgb[3])
 {
-    double d[3] = {world_dir[0], world_dir[1], world_dir[2]}, c[3];
-    sunlit__environment_eval(env, d, camera_ray, c);
-    for (int k = 0; k < 3; ++k)
-        rgb[k] = (float)c[k];
+    int row, column;
+    scaled_rgb_f(env, lookup_pixel(env, pixel_of_f(env, world_dir, &row, &column), camera_ray),
+                 rgb);
 }
 
 float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3])
 {
-    double d[3] = {world_dir[0], world_dir[1], world_dir[2]};
-    return (float)sunlit__environment_pdf(env, d);
+    int row, column;
+    pixel_of_f(env, world_dir, &row, &column);
+    return (float)pixel_pdf(env, row, column);
 }
 
+void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float world_dir[3],
+                                    int camera_ray, float rgb[3], float *pdf)
+{
+    int row, column;
+    int64_t index = pixel_of_f(env, world_dir, &row, &column);
+    scaled_rgb_f(env, lookup_pixel(env, index, camera_ray), rgb);
+    *pdf = (float)pixel_pdf(env, row, column);
+}
+
+/* A sample lands inside its pixel by construction: the in-pixel position
+ * is kept column_margin / row_margin of a pixel away from the edges (the
+ * float round trip azimuth -> sinf, cosf -> rotation -> atan2f -> u * W
+ * is good to a few 2^-24 of the azimuth range, and the margin is 16 of
+ * them, build_sampler), and the image z is rounded into the row's own
+ * float range (row_z_f), which pixel_of_f compares z with. Under a
+ * rotation about Z the image z is the world z exactly, so the row cannot
+ * change; the column cannot change but near the poles, where a float
+ * direction no longer resolves the azimuth of a pixel under a tilted
+ * rotation. The one lookup that checks the point covers that case: rgb and
+ * pdf are those of the pixel the returned direction looks up as (what
+ * pdf_f and eval_f give), so the promise holds without a loop. The clamp
+ * moves a 2 x margin share of the pixel's samples by under a margin: a
+ * change of density of that order inside the pixel, none in which pixel
+ * is drawn. */
 float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
                                    float dir[3], float rgb[3])
 {
-    double d[3], c[3];
-    double pdf = sample_core(env, u1, u2, 1, d, c);
-    for (int k = 0; k < 3; ++k) {
-        dir[k] = (float)d[k]; /* exact: d was rounded to float */
-        rgb[k] = (float)c[k];
+    if (!(env->lighting_power > 0.0)) {
+        dir[0] = dir[1] = 0.0f;
+        dir[2] = 1.0f;
+        rgb[0] = rgb[1] = rgb[2] = 0.0f;
+        return 0.0f;
     }
-    return (float)pdf;
+    int row, column;
+    double a, b;
+    draw_pixel(env, u1, u2, &row, &column, &a, &b);
+    float fa = (float)sunlit__clamp(a, env->column_margin, 1.0 - env->column_margin);
+    double fb = sunlit__clamp(b, env->row_margin, 1.0 - env->row_margin);
+    float phi = PI_F - ((float)column + fa) * (2.0f * PI_F / (float)env->width);
+    float z = (float)(env->row_z[row] - fb * (env->row_z[row] - env->row_z[row + 1]));
+    if (z > env->row_z_f[row])
+        z = env->row_z_f[row];
+    if (z <= env->row_z_f[row + 1])
+        z = nextafterf(env->row_z_f[row + 1], 2.0f);
+    float s = sqrtf(fmaxf(0.0f, (1.0f - z) * (1.0f + z)));
+    float image[3] = {s * cosf(phi), s * sinf(phi), z};
+    const float *m = env->rotation_f;
+    for (int i = 0; i < 3; ++i)
+        dir[i] = m[3 * i] * image[0] + m[3 * i + 1] * image[1] + m[3 * i + 2] * image[2];
+    int r, c;
+    int64_t index = pixel_of_f(env, dir, &r, &c);
+    scaled_rgb_f(env, env->lighting + 3 * (size_t)index, rgb);
+    return (float)pixel_pdf(env, r, c);
 }
 
 /* ---- lights ------------------------------------------------------------------ */
@@ -337,6 +414,61 @@ static void sanitize(const float *in, float *out, size_t n)
         sunlit__valid_rgb(in + 3 * i, out + 3 * i);
 }
 
+/* Cells per guide cut in a row: half a byte per pixel for the guide
+ * (4-byte entries), and about 1 + 8 cells searched per draw (Chen & Asau's
+ * expected count, 1 + cells / cuts). */
+#define ROW_CELLS_PER_CUT 8
+
+/* The float round trip of an azimuth (sample_f -> pixel_of_f) is good to a
+ * few 2^-24 of its range (float sinf/cosf/atan2f are within 1-2 ulp, the
+ * rotation and u * W add a few more); the margin kept clear is 16 of them,
+ * as a fraction of a pixel: 16 x 2^-24 x W, 0.008 of a pixel at W = 8192.
+ * A quarter of the pixel at most (a map 2^18 wide): beyond it, the lookup
+ * check of sample_f does the work. */
+static float float_margin(int cells)
+{
+    double m = 16.0 * 0x1p-24 * cells;
+    return (float)(m < 0.25 ? m : 0.25);
+}
+
+/* The tracer's tables (environment.h): guides, row edges in z, the
+ * density per tick, the float rotation and the margins. */
+static sunlit_status build_fast_tables(sunlit_environment *env)
+{
+    int w = env->width, h = env->height;
+    env->row_cuts = w / ROW_CELLS_PER_CUT > 1 ? w / ROW_CELLS_PER_CUT : 1;
+    env->marginal_cuts = h;
+    env->row_guide = sunlit__alloc_array((size_t)h * (env->row_cuts + 1), sizeof(uint32_t),
+                                         "environment row guides");
+    env->marginal_guide = sunlit__alloc_array((size_t)h + 1, sizeof(int),
+                                              "environment marginal guide");
+    env->row_z = sunlit__alloc_array((size_t)h + 1, sizeof(double), "environment row edges");
+    env->row_z_f = sunlit__alloc_array((size_t)h + 1, sizeof(float), "environment row edges");
+    env->row_pdf_per_tick = sunlit__alloc_array((size_t)h, sizeof(double),
+                                                "environment row densities");
+    if (!env->row_guide || !env->marginal_guide || !env->row_z || !env->row_z_f ||
+        !env->row_pdf_per_tick)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    for (int r = 0; r < h; ++r)
+        sunlit__cdf32_guide_build(env->row_start + (size_t)r * w, w, env->row_cuts,
+                                  env->row_guide + (size_t)r * (env->row_cuts + 1));
+    sunlit__distribution_1d_guide_build(&env->marginal, env->marginal_cuts, env->marginal_guide);
+    for (int r = 0; r <= h; ++r) {
+        /* The ends exactly +-1 (sin(+-pi/2) is 1 in double anyway). */
+        double z = r == 0 ? 1.0 : (r == h ? -1.0 : sin(sunlit__row_top_elevation(h, r)));
+        env->row_z[r] = z;
+        env->row_z_f[r] = (float)z;
+    }
+    for (int r = 0; r < h; ++r)
+        env->row_pdf_per_tick[r] = sunlit__distribution_1d_pmf(&env->marginal, r) /
+                                   (SUNLIT__CDF32_TICKS * env->row_solid_angle[r]);
+    for (int k = 0; k < 9; ++k)
+        env->rotation_f[k] = (float)env->rotation[k];
+    env->column_margin = float_margin(w);
+    env->row_margin = float_margin(h);
+    return SUNLIT_OK;
+}
+
 static sunlit_status build_sampler(sunlit_environment *env)
 {
     int w = env->width, h = env->height;
@@ -365,6 +497,8 @@ static sunlit_status build_sampler(sunlit_environment *env)
         status = sunlit__distribution_1d_init(&env->marginal, row_power, h);
     free(weights);
     free(row_power);
+    if (status == SUNLIT_OK)
+        status = build_fast_tables(env);
     return status;
 }
 
@@ -409,6 +543,11 @@ static void free_environment(sunlit_environment *env)
     free(env->changed_rgb);
     free(env->row_start);
     free(env->row_solid_angle);
+    free(env->row_guide);
+    free(env->marginal_guide);
+    free(env->row_z);
+    free(env->row_z_f);
+    free(env->row_pdf_per_tick);
     sunlit__distribution_1d_free(&env->marginal);
     free(env->lights);
     free(env);
@@ -554,9 +693,13 @@ sunlit_status sunlit_environment_get_info(const sunlit_environment *env,
     local.camera_map_power = env->strength * env->camera_power;
     local.changed_pixels = env->changed_count;
     size_t n = (size_t)env->width * env->height;
-    local.sampler_bytes = n * sizeof(uint32_t) + (size_t)env->height * sizeof(double) +
+    size_t h = (size_t)env->height;
+    local.sampler_bytes = n * sizeof(uint32_t) + h * sizeof(double) +
                           (size_t)env->marginal.count * sizeof(double) +
-                          ((size_t)env->marginal.count + 1) * sizeof(double);
+                          ((size_t)env->marginal.count + 1) * sizeof(double) +
+                          h * ((size_t)env->row_cuts + 1) * sizeof(uint32_t) +
+                          ((size_t)env->marginal_cuts + 1) * sizeof(int) +
+                          (h + 1) * (sizeof(double) + sizeof(float)) + h * sizeof(double);
     local.total_bytes = sizeof *env + local.sampler_bytes + n * 3 * sizeof(float) +
                         (size_t)env->changed_count * (sizeof(int64_t) + 3 * sizeof(float)) +
                         (size_t)env->light_count * sizeof(sunlit__environment_light);

@@ -59,6 +59,26 @@ struct sunlit_environment {
     uint32_t *row_start;     /* height * width */
     double *row_solid_angle; /* height */
     double lighting_power;   /* sum of the weights, strength not applied */
+    /* Search acceleration (sampling.h, guide tables, Chen & Asau 1974):
+     * row_cuts + 1 cutpoints per row (row_cuts = width / 8: half a byte
+     * per pixel) and marginal_cuts + 1 = height + 1 for the marginal. */
+    int row_cuts;
+    uint32_t *row_guide;     /* height * (row_cuts + 1) */
+    int marginal_cuts;
+    int *marginal_guide;     /* marginal_cuts + 1 */
+    /* Per row: z = sin(elevation) of its top edge (height + 1 values, 1 at
+     * the top and -1 at the bottom) in double, what sampling interpolates
+     * between, and in float, the edges the float lookup compares z with;
+     * and the density per tick, marginal pmf / (ticks x pixel solid angle),
+     * so that a pixel's pdf is one product. */
+    double *row_z;
+    float *row_z_f;
+    double *row_pdf_per_tick;
+    /* The float paths: the rotation, and the fraction of a pixel on each
+     * side that sample_f keeps clear so that the float direction it makes
+     * looks up as the pixel drawn (environment.c, "float paths"). */
+    float rotation_f[9];
+    float column_margin, row_margin;
     double camera_power;     /* the same sum over what camera rays see */
 
     int light_count;
@@ -78,13 +98,21 @@ double sunlit__environment_pdf(const sunlit_environment *env, const double world
 double sunlit__environment_sample(const sunlit_environment *env, double u1, double u2,
                                   double dir[3], double rgb[3]);
 
-/* The same in float for the tracer. A float direction is looked up as
- * itself, so sample_f's pdf equals pdf_f of the float direction it gives. */
+/* The same in float for the tracer: float arithmetic, one pixel lookup
+ * (pixel_of_f in environment.c) shared by all four calls, so sample_f's
+ * pdf and rgb are exactly pdf_f and eval_f of the float direction it
+ * returns. Not bit-equal to the double calls: the same pixel but for
+ * directions within float rounding of a pixel's edge. */
 void sunlit__environment_eval_f(const sunlit_environment *env, const float world_dir[3],
                                 int camera_ray, float rgb[3]);
 float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3]);
 float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
                                    float dir[3], float rgb[3]);
+/* An escaped ray: eval_f and pdf_f from one lookup (bit for bit what the
+ * two calls give). The pdf is the sampler's, of the lighting map, for
+ * either value of camera_ray. */
+void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float world_dir[3],
+                                    int camera_ray, float rgb[3], float *pdf);
 
 /* Light `i` (valid index): a direction in its cone (uniform in solid
  * angle), the estimator's weight radiance / pdf_w (for a delta: the

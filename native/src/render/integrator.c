@@ -13,7 +13,8 @@
  *   - every parallel light, every vertex (a cone light: uniform in its
  *     cone, pdf 1 / solid angle; a delta light: NEE only, weight 1);
  *   - the lighting map (the residual with an extraction): its importance
- *     sampler, pdf sunlit__environment_pdf_f;
+ *     sampler, pdf sunlit__environment_pdf_f (with the radiance, for an
+ *     escaped ray, by sunlit__environment_eval_pdf_f);
  *   - the local emitters (lamps, emissive triangles): one drawn per vertex
  *     by the scene in proportion to power (pdf with the selection
  *     probability); delta lamps NEE only.
@@ -457,9 +458,12 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         return;
     }
     if (p->env) {
-        sunlit__environment_eval_f(p->env, d, 0, rgb);
+        /* Radiance and the sampler's density from one pixel lookup. */
+        float pdf_e;
+        sunlit__environment_eval_pdf_f(p->env, d, 0, rgb, &pdf_e);
         if (max3(rgb) > 0.0f) {
-            float pdf_e = p->env_sampled ? sunlit__environment_pdf_f(p->env, d) : 0.0f;
+            if (!p->env_sampled)
+                pdf_e = 0.0f;
             add_light(p, throughput, rgb, bsdf_weight(p, delta_bounce, pdf_b, pdf_e), depth,
                       SUNLIT__SOURCE_ENVIRONMENT);
         }

@@ -73,7 +73,13 @@ int sunlit__distribution_1d_sample_discrete(const sunlit__distribution_1d *d, do
     u = sunlit__clamp(u, 0.0, 1.0);
     /* Largest k with cdf[k] <= u, restricted to cells with mass: the search
      * runs over cdf[1..count-1] so k lands in [0, count - 1]. */
-    int lo = sunlit__search_sorted(d->cdf, d->count, u);
+    return sunlit__distribution_1d_finish(d, u, sunlit__search_sorted(d->cdf, d->count, u),
+                                          u_remapped);
+}
+
+int sunlit__distribution_1d_finish(const sunlit__distribution_1d *d, double u, int lo,
+                                   double *u_remapped)
+{
     /* u == cdf[lo] with an empty cell at lo (or u = 1): move to the next cell
      * that has mass, backwards if needed, so a zero-probability cell is never
      * returned. */
@@ -269,14 +275,22 @@ int sunlit__cdf32_sample(const uint32_t *start, int count, double u, double *rem
     /* t in [0, TICKS): the tick drawn is floor(t), owned by the last cell
      * whose start is <= it (cells of no tick share their start with the
      * next cell and are skipped by "last"). */
-    double t = sunlit__clamp(u, 0.0, 1.0) * SUNLIT__CDF32_TICKS;
-    if (!(t < SUNLIT__CDF32_TICKS))
-        t = SUNLIT__CDF32_TICKS - 0.5;
+    double t = sunlit__cdf32_tick(u);
     int k = sunlit__search_sorted_u32(start, count, (uint32_t)t);
-    if (remainder) {
-        double width = cdf32_end(start, count, k) - start[k];
-        double r = width > 0.0 ? (t - start[k]) / width : 0.5;
-        *remainder = sunlit__clamp(r, 0.0, 0x1.fffffffffffffp-1);
-    }
+    if (remainder)
+        *remainder = sunlit__cdf32_remainder(start, count, k, t);
     return k;
+}
+
+double sunlit__cdf32_tick(double u)
+{
+    double t = sunlit__clamp(u, 0.0, 1.0) * SUNLIT__CDF32_TICKS;
+    return t < SUNLIT__CDF32_TICKS ? t : SUNLIT__CDF32_TICKS - 0.5;
+}
+
+double sunlit__cdf32_remainder(const uint32_t *start, int count, int k, double t)
+{
+    double width = cdf32_end(start, count, k) - start[k];
+    double r = width > 0.0 ? (t - start[k]) / width : 0.5;
+    return sunlit__clamp(r, 0.0, 0x1.fffffffffffffp-1);
 }

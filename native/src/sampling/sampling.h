@@ -93,6 +93,12 @@ double sunlit__distribution_2d_pdf(const sunlit__distribution_2d *d, const doubl
 void sunlit__distribution_2d_invert(const sunlit__distribution_2d *d, const double x[2],
                                     double u[2]);
 
+/* The part of sample_discrete after its search: from lo, the largest k
+ * with cdf[k] <= u (sunlit__search_sorted over cdf, count), the cell with
+ * mass and the remainder. Shared with the guided search. */
+int sunlit__distribution_1d_finish(const sunlit__distribution_1d *d, double u, int lo,
+                                   double *u_remapped);
+
 /* ---- compact rows: a cdf in 32-bit fixed point -------------------------- */
 
 /* A discrete distribution over count cells held as count uint32 starts of
@@ -120,6 +126,32 @@ double sunlit__cdf32_pmf(const uint32_t *start, int count, int k);
 /* Cell of u in [0, 1) and the position of u inside its ticks, in [0, 1),
  * into *remainder (may be NULL). */
 int sunlit__cdf32_sample(const uint32_t *start, int count, double u, double *remainder);
+/* Its two halves: the tick t in [0, TICKS) that u draws, and the remainder
+ * of t inside cell k. */
+double sunlit__cdf32_tick(double u);
+double sunlit__cdf32_remainder(const uint32_t *start, int count, int k, double t);
+
+/* ---- guide tables: where a cdf search starts (guide.c) ----------------- */
+
+/* Chen's cutpoint method (H.-C. Chen and Y. Asau, "On generating random
+ * variates from an empirical distribution", AIIE Transactions 6(2), 1974):
+ * [0, 1) is cut into `cuts` equal intervals and, for each cut, the cell the
+ * interval's first point falls in is stored; a draw then only searches the
+ * cells between its interval's two cutpoints (on average 1 + count / cuts
+ * of them). The guided calls return exactly what the unguided ones do. */
+
+/* For the double cdf of a distribution_1d: guide[0..cuts], cuts >= 1. */
+void sunlit__distribution_1d_guide_build(const sunlit__distribution_1d *d, int cuts, int *guide);
+int sunlit__distribution_1d_sample_discrete_guided(const sunlit__distribution_1d *d,
+                                                   const int *guide, int cuts, double u,
+                                                   double *u_remapped);
+
+/* For a cdf32 row: guide[0..cuts], cuts >= 1; cut j starts at tick
+ * ceil(j 2^32 / cuts), so the cut of tick x is (x * cuts) >> 32, integer
+ * arithmetic and exact. */
+void sunlit__cdf32_guide_build(const uint32_t *start, int count, int cuts, uint32_t *guide);
+int sunlit__cdf32_sample_guided(const uint32_t *start, int count, const uint32_t *guide, int cuts,
+                                double u, double *remainder);
 
 /* ---- warps: [0, 1)^2 to directions, with pdf per unit solid angle ------- */
 
