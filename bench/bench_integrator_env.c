@@ -6,9 +6,11 @@
  * that every vertex samples the map and every escaped ray looks it up.
  * One thread; pinhole camera rays of tests/c/integrator_scenes.h, MIS, 4
  * bounces. Prints rays per second (Embree intersection + occlusion rays
- * over the wall-clock time of the tracing loop), paths per second and the
- * image's mean luminance (a checksum: equal between builds that sample the
- * same). White-box (CMakeLists.txt, SUNLIT_WHITEBOX_BENCHES).
+ * over the wall-clock time of the tracing loop), the same rays replayed
+ * through raw rtcIntersect1 / rtcOccluded1 (ray_record.h) and the ratio
+ * of the two rates, paths per second and the image's mean luminance (a
+ * checksum: equal between builds that sample the same). White-box
+ * (CMakeLists.txt, SUNLIT_WHITEBOX_BENCHES).
  * Usage: bench_integrator_env [WIDTH [SPP]].
  */
 #include "integrator_scenes.h"
@@ -60,10 +62,19 @@ int main(int argc, char **argv)
         return 1;
     }
     sunlit__integrator_params ip = it_params(4, SUNLIT__STRATEGY_MIS);
-    sunlit__integrator_thread thread = {0, 0, NULL};
+    /* Room for every ray: at most 2 per bounce and one for the camera. */
+    sunlit__ray_record record;
+    if (sunlit__ray_record_init(&record, (size_t)count * spp * (2 * 5 + 1)) != SUNLIT_OK) {
+        fprintf(stderr, "bench_integrator_env: record: %s\n", sunlit_last_error());
+        return 1;
+    }
+    sunlit__integrator_thread thread = {0, 0, &record};
     double t0 = bench_now();
     it_trace(scene, &ip, rays, count, spp, 7, px, &thread);
     double seconds = bench_now() - t0;
+    t0 = bench_now();
+    int64_t hits = sunlit__ray_record_replay(sunlit__scene_embree(scene), &record);
+    double replay_seconds = bench_now() - t0;
     double mean = 0.0;
     for (int i = 0; i < count; ++i)
         mean += it_mean(&px[i].y) / count;
@@ -74,8 +85,14 @@ int main(int argc, char **argv)
     printf("rays_per_second            %.4g  (%lld intersection + %lld occlusion)\n",
            rays_traced / seconds, (long long)thread.intersection_rays,
            (long long)thread.occlusion_rays);
+    printf("raw_embree_rays_per_second %.4g  (the same %zu rays replayed, %lld hits, %lld "
+           "not recorded)\n", (double)record.count / replay_seconds, record.count,
+           (long long)hits, (long long)record.dropped);
+    printf("ratio_to_raw_embree        %.3f\n",
+           (rays_traced / seconds) / ((double)record.count / replay_seconds));
     printf("paths_per_second           %.4g\n", (double)count * spp / seconds);
     printf("mean_luminance             %.6g\n", mean);
+    sunlit__ray_record_free(&record);
     free(rays);
     free(px);
     sunlit_scene_destroy(scene);

@@ -33,6 +33,9 @@ sunlit_status sunlit__fail(sunlit_status status, const char *format, ...)
  * the last error set to SUNLIT_ERROR_OUT_OF_MEMORY naming `what`. */
 void *sunlit__alloc_array(size_t count, size_t element_size, const char *what);
 void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
+/* The same for a table of 2 MiB or more read at random (table_alloc.c):
+ * aligned to 2 MiB and advised to be backed by huge pages. free() it. */
+void *sunlit__alloc_table(size_t count, size_t element_size, const char *what);
 
 /* Outputs are written to a temporary beside their destination and renamed
  * over it when complete (files.c), so a failure never leaves a partial file

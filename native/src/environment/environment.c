@@ -264,6 +264,10 @@ float sunlit__environment_sample_f(const sunlit_environment *env, float u1, floa
     int row, column;
     double a, b;
     draw_pixel(env, u1, u2, &row, &column, &a, &b);
+    /* The drawn pixel is almost always the one looked up below: start the
+     * fetch of its rgb (a cache miss in a map of hundreds of MiB) now, so
+     * that it overlaps the direction's arithmetic. A hint only. */
+    __builtin_prefetch(env->lighting + 3 * ((size_t)row * env->width + column));
     float fa = (float)sunlit__clamp(a, env->column_margin, 1.0 - env->column_margin);
     double fb = sunlit__clamp(b, env->row_margin, 1.0 - env->row_margin);
     float phi = PI_F - ((float)column + fa) * (2.0f * PI_F / (float)env->width);
@@ -438,7 +442,7 @@ static sunlit_status build_fast_tables(sunlit_environment *env)
     int w = env->width, h = env->height;
     env->row_cuts = w / ROW_CELLS_PER_CUT > 1 ? w / ROW_CELLS_PER_CUT : 1;
     env->marginal_cuts = h;
-    env->row_guide = sunlit__alloc_array((size_t)h * (env->row_cuts + 1), sizeof(uint32_t),
+    env->row_guide = sunlit__alloc_table((size_t)h * (env->row_cuts + 1), sizeof(uint32_t),
                                          "environment row guides");
     env->marginal_guide = sunlit__alloc_array((size_t)h + 1, sizeof(int),
                                               "environment marginal guide");
@@ -472,7 +476,7 @@ static sunlit_status build_fast_tables(sunlit_environment *env)
 static sunlit_status build_sampler(sunlit_environment *env)
 {
     int w = env->width, h = env->height;
-    env->row_start = sunlit__alloc_array((size_t)w * h, sizeof(uint32_t), "environment sampler");
+    env->row_start = sunlit__alloc_table((size_t)w * h, sizeof(uint32_t), "environment sampler");
     env->row_solid_angle = sunlit__alloc_array((size_t)h, sizeof(double),
                                                "environment row solid angles");
     double *weights = sunlit__alloc_array((size_t)w, sizeof(double), "environment row weights");
@@ -601,7 +605,7 @@ sunlit_status sunlit_environment_create(const sunlit_image *map,
     env->has_extraction = extraction && p.use_extraction;
 
     size_t n = (size_t)w * h;
-    env->lighting = sunlit__alloc_array(n * 3, sizeof(float), "environment lighting map");
+    env->lighting = sunlit__alloc_table(n * 3, sizeof(float), "environment lighting map");
     if (!env->lighting)
         status = SUNLIT_ERROR_OUT_OF_MEMORY;
     if (status == SUNLIT_OK && env->has_extraction) {
