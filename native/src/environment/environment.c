@@ -267,7 +267,9 @@ float sunlit__environment_sample_f(const sunlit_environment *env, float u1, floa
     /* The drawn pixel is almost always the one looked up below: start the
      * fetch of its rgb (a cache miss in a map of hundreds of MiB) now, so
      * that it overlaps the direction's arithmetic. A hint only. */
+#if defined(__GNUC__)
     __builtin_prefetch(env->lighting + 3 * ((size_t)row * env->width + column));
+#endif
     float fa = (float)sunlit__clamp(a, env->column_margin, 1.0 - env->column_margin);
     double fb = sunlit__clamp(b, env->row_margin, 1.0 - env->row_margin);
     float phi = PI_F - ((float)column + fa) * (2.0f * PI_F / (float)env->width);
