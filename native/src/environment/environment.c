@@ -135,9 +135,10 @@ double sunlit__environment_pdf(const sunlit_environment *env, const double world
     return pixel_pdf(env, row, column);
 }
 
-/* The double path keeps this fraction of a pixel clear on each side: its
- * round trip through sin, cos, the rotation and atan2 is good to 1e-15 rad,
- * 2e-7 of the narrowest column of a 2^31-pixel map. */
+/* The double path keeps this fraction of a pixel (1e-6) clear on each
+ * side: its round trip through sin, cos, the rotation and atan2 is good to
+ * about 1e-15 rad, 3.4e-7 of the narrowest column a map may have (2^31
+ * pixels in one row); the lookup after it covers anything beyond. */
 #define DOUBLE_MARGIN 0x1p-20
 
 /* Uniform in solid angle inside the pixel: azimuth linear in a, z =
