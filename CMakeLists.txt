@@ -111,8 +111,9 @@ endif()
 # Benchmarks are built, never run by the tests. Most see the public API
 # only; the white-box ones listed here link the object library (the
 # throughput benchmark replays the integrator's own rays through Embree,
-# the extraction benchmark picks the integrator's sampling strategy).
-set(SUNLIT_WHITEBOX_BENCHES bench_throughput bench_extraction)
+# the extraction benchmark picks the integrator's sampling strategy, the
+# environment benchmark times the tracer's float fast paths).
+set(SUNLIT_WHITEBOX_BENCHES bench_throughput bench_extraction bench_environment)
 file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
 foreach(bench_source ${SUNLIT_BENCHES})
   get_filename_component(bench_name ${bench_source} NAME_WE)

@@ -20,7 +20,11 @@
  * Prints each scene's figures and ends with `throughput_ratio=X` (the
  * Lambertian scene's).
  *
- * usage: bench_throughput [--quick] [--threads N]
+ * The sky is 1024 x 512 by default; --sky-width 8192 takes the environment
+ * to the size of a production HDRI, where its tables no longer fit in the
+ * caches.
+ *
+ * usage: bench_throughput [--quick] [--threads N] [--sky-width W]
  */
 #include "bench_scenes.h"
 #include "bench_util.h"
@@ -205,14 +209,16 @@ static double run_scene(sunlit_device *device, sunlit_environment *env, bench_ma
 
 int main(int argc, char **argv)
 {
-    int quick = 0, threads = 0;
+    int quick = 0, threads = 0, sky_width = 1024;
     for (int i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--quick"))
             quick = 1;
         else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
             threads = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--sky-width") && i + 1 < argc)
+            sky_width = atoi(argv[++i]);
         else {
-            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N]\n");
+            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N] [--sky-width W]\n");
             return 2;
         }
     }
@@ -224,10 +230,11 @@ int main(int argc, char **argv)
 
     sunlit_sky_render_params sp;
     sunlit_sky_render_params_init(&sp);
-    sp.width = 1024;
+    sp.width = sky_width;
     sp.include_sun = 1;
     sunlit_image *sky = NULL;
     bench_check(sunlit_sky_render(&sp, &sky, NULL, NULL), "sky");
+    printf("sky: CIE clear sky with its sun, %d x %d, sun extracted\n", sky_width, sky_width / 2);
     sunlit_detect_params detect;
     sunlit_detect_params_init(&detect);
     sunlit_extraction *extraction = NULL;
