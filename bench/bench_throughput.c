@@ -22,9 +22,12 @@
  *
  * The sky is 1024 x 512 by default; --sky-width 8192 takes the environment
  * to the size of a production HDRI, where its tables no longer fit in the
- * caches.
+ * caches. --sphere-rings R tessellates the two spheres with 4 R^2
+ * triangles each (48 by default: 9216; 512 gives a million, a car's
+ * worth), which makes each ray dearer to Embree and the integrator's
+ * share smaller.
  *
- * usage: bench_throughput [--quick] [--threads N] [--sky-width W]
+ * usage: bench_throughput [--quick] [--threads N] [--sky-width W] [--sphere-rings R]
  */
 #include "bench_scenes.h"
 #include "bench_util.h"
@@ -113,10 +116,11 @@ static int64_t thread_rays(const job *j, int threads)
     return total;
 }
 
+static int sphere_rings = 48;
 static double run_scene(sunlit_device *device, sunlit_environment *env, bench_material_set set,
                         const char *name, int spp)
 {
-    sunlit_scene *scene = bench_scene_create(device, env, set, 48);
+    sunlit_scene *scene = bench_scene_create(device, env, set, sphere_rings);
     const int threads = sunlit_device_thread_count(device);
     job *j = (job *)calloc(1, sizeof *j);
     if (!j) {
@@ -217,8 +221,10 @@ int main(int argc, char **argv)
             threads = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--sky-width") && i + 1 < argc)
             sky_width = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--sphere-rings") && i + 1 < argc)
+            sphere_rings = atoi(argv[++i]);
         else {
-            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N] [--sky-width W]\n");
+            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N] [--sky-width W] [--sphere-rings R]\n");
             return 2;
         }
     }
