@@ -648,7 +648,6 @@ static sunlit_status build_mesh(sunlit_scene *scene, const scene_mesh_data *d, R
 static void prepare_instance(scene_instance *in)
 {
     const double *m = in->staged_to_world;
-    memcpy(in->live_to_world, m, sizeof in->live_to_world);
     for (int k = 0; k < 12; ++k)
         in->to_world[k] = (float)m[k];
     /* inverse transpose = cofactor matrix / det */
@@ -855,8 +854,9 @@ sunlit_status sunlit_scene_get_info(const sunlit_scene *scene, sunlit_scene_info
         ++local.instance_count;
         local.instanced_triangle_count += scene->meshes[in->mesh_id].live->triangle_count;
     }
-    /* Every slot costs its bytes, removed ones too (ids are not reused). */
-    local.instance_bytes = (size_t)scene->instance_capacity * sizeof(scene_instance);
+    /* Every id handed out keeps its record, removed ones too (ids are not
+     * reused); the array's spare capacity (under 2x) is not counted. */
+    local.instance_bytes = (size_t)scene->instance_count * sizeof(scene_instance);
     local.material_count = scene->live_material_count;
     local.lamp_count = 0;
     for (int k = 0; k < scene->lamp_count; ++k)
