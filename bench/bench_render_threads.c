@@ -2,7 +2,7 @@
  * bench_render_threads.c — the render's thread scaling: the same render
  * (tests/c/render_scene.h: a Lambertian ground and cube under a smooth
  * sky, 320 x 180, 16 samples, 4 bounces) on a 1-thread and a 2-thread
- * device in one run, the best of REPEATS each.
+ * device in one run, alternating, the best of REPEATS each.
  *
  * Prints per thread count: render_s (the render's own time, start to end,
  * from sunlit_render_get_stats), call_s (the whole call as a client sees
@@ -81,27 +81,32 @@ int main(int argc, char **argv)
         repeats = 1;
     figures best[2];
     const int threads[2] = {1, 2};
+    sunlit_device *devices[2];
+    sunlit_scene *scenes[2];
     for (int k = 0; k < 2; ++k) {
         sunlit_device_params dp;
         sunlit_device_params_init(&dp);
         dp.thread_count = threads[k];
-        sunlit_device *device = NULL;
-        ok(sunlit_device_create(&dp, &device), "device");
-        sunlit_scene *scene = NULL;
-        ok(render_scene_create(device, &scene), "scene");
-        run_once(scene); /* warm-up: page in the film, Embree's first use */
-        for (int r = 0; r < repeats; ++r) {
-            figures f = run_once(scene);
+        ok(sunlit_device_create(&dp, &devices[k]), "device");
+        ok(render_scene_create(devices[k], &scenes[k]), "scene");
+        run_once(scenes[k]); /* warm-up: page in the film, Embree's first use */
+    }
+    /* The two alternate, so a change in the machine's load between them
+     * falls on both. */
+    for (int r = 0; r < repeats; ++r)
+        for (int k = 0; k < 2; ++k) {
+            figures f = run_once(scenes[k]);
             if (r == 0 || f.render_s < best[k].render_s)
                 best[k] = f;
         }
+    for (int k = 0; k < 2; ++k) {
         printf("threads=%d render_s=%.4f call_s=%.4f cpu_s=%.4f cores_used=%.2f rays=%lld "
                "rays_per_s=%.4g\n",
                threads[k], best[k].render_s, best[k].call_s, best[k].cpu_s,
                best[k].cpu_s / best[k].call_s, (long long)best[k].rays,
                best[k].rays_per_second);
-        sunlit_scene_destroy(scene);
-        sunlit_device_destroy(device);
+        sunlit_scene_destroy(scenes[k]);
+        sunlit_device_destroy(devices[k]);
     }
     printf("thread_scaling=%.3f\n", best[0].render_s / best[1].render_s);
     return 0;
