@@ -8,7 +8,8 @@
  * from sunlit_render_get_stats), call_s (the whole call as a client sees
  * it: create + run + read the combined pass), cpu_s and cores_used (CPU
  * time over call_s: below the thread count when the machine is shared,
- * which caps the scaling), rays/s, and last the line
+ * which caps the scaling), rays/s, the CPU time of each thread of one
+ * more 2-thread render (the split of the work), and last the line
  * thread_scaling=<render_s(1) / render_s(2)> (goal >= 1.8 on 2 cores).
  * Usage: bench_render_threads [REPEATS] (default 3).
  */
@@ -17,9 +18,52 @@
 #include "bench_util.h"
 #include "../tests/c/render_scene.h"
 
+#include <string.h>
+
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
+#include <unistd.h>
+
+/* CPU seconds of each of this process's threads (Linux: /proc/self/task),
+ * up to `capacity`, with their thread ids; returns how many. Shows whether
+ * a render's work was split over its threads, whatever cores the machine
+ * could give them. */
+static int thread_cpu(long *ids, double *seconds, int capacity)
+{
+    DIR *dir = opendir("/proc/self/task");
+    if (!dir)
+        return 0;
+    int n = 0;
+    long ticks = sysconf(_SC_CLK_TCK);
+    struct dirent *e;
+    while ((e = readdir(dir)) && n < capacity) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[300];
+        snprintf(path, sizeof path, "/proc/self/task/%s/stat", e->d_name);
+        FILE *f = fopen(path, "r");
+        if (!f)
+            continue;
+        char line[1024];
+        if (fgets(line, sizeof line, f)) {
+            /* utime and stime are fields 14 and 15, after the ")" of the
+             * name (which may hold spaces). */
+            char *p = strrchr(line, ')');
+            unsigned long utime = 0, stime = 0;
+            if (p && sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu",
+                            &utime, &stime) == 2) {
+                ids[n] = atol(e->d_name);
+                seconds[n] = (double)(utime + stime) / (double)ticks;
+                ++n;
+            }
+        }
+        fclose(f);
+    }
+    closedir(dir);
+    return n;
+}
 
 /* CPU seconds this process has used (all threads): with render_s it shows
  * how many cores the render really had, which on a shared machine can be
@@ -99,6 +143,31 @@ int main(int argc, char **argv)
             if (r == 0 || f.render_s < best[k].render_s)
                 best[k] = f;
         }
+    /* One more 2-thread render with each thread's CPU time taken before
+     * and after: the split of the work between the pool's worker and the
+     * render's own thread (a task thread, gone when the render ends: its
+     * share is the process's total less the live threads'). */
+    enum { MAX_THREADS = 64 };
+    long ids0[MAX_THREADS], ids1[MAX_THREADS];
+    double cpu0[MAX_THREADS], cpu1[MAX_THREADS];
+    int n0 = thread_cpu(ids0, cpu0, MAX_THREADS);
+    double total0 = cpu_seconds();
+    run_once(scenes[1]);
+    double total = cpu_seconds() - total0;
+    int n1 = thread_cpu(ids1, cpu1, MAX_THREADS);
+    double live = 0.0, worker = 0.0;
+    for (int i = 0; i < n1; ++i) {
+        double before = 0.0;
+        for (int j = 0; j < n0; ++j)
+            if (ids0[j] == ids1[i])
+                before = cpu0[j];
+        double d = cpu1[i] - before;
+        live += d;
+        if (d > worker)
+            worker = d;
+    }
+    printf("threads=2 work split: pool worker %.2f s, render thread %.2f s, of %.2f s CPU\n",
+           worker, total - live, total);
     for (int k = 0; k < 2; ++k) {
         printf("threads=%d render_s=%.4f call_s=%.4f cpu_s=%.4f cores_used=%.2f rays=%lld "
                "rays_per_s=%.4g\n",
