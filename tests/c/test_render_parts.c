@@ -27,7 +27,10 @@
  *   - a film past 2^28 pixels is refused, naming the limit;
  *   - a render whose worker fails (an injected failure in one tile of the
  *     second pass) returns that error from wait, records it on the device,
- *     ends FAILED and keeps the first pass whole on its film.
+ *     ends FAILED and keeps the first pass whole on its film;
+ *   - the strategy a render is given reaches the integrator: BSDF-only
+ *     sampling gives other pixels than MIS but the same image mean within
+ *     5 standard errors (from the variance passes).
  */
 #include "check.h"
 #include "chi2.h"
@@ -616,6 +619,62 @@ static void test_worker_failure(void)
     sunlit_device_destroy(device);
 }
 
+/* The image's mean luminance and its variance, from the combined and
+ * variance passes of a finished render (pixels are independent). */
+static void image_mean(sunlit_render *render, int pixels, double *mean, double *variance)
+{
+    float *combined = malloc(sizeof(float) * 4 * pixels);
+    float *var = malloc(sizeof(float) * 3 * pixels);
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, combined, 4, 0, 0));
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, var, 3, 0, 0));
+    *mean = 0.0;
+    *variance = 0.0;
+    for (int i = 0; i < pixels; ++i) {
+        *mean += sunlit__luminance_f(combined + 4 * i) / pixels;
+        /* Channels are correlated: bound the luminance's variance by the
+         * fully correlated case, (sum_c w_c sigma_c)^2. */
+        double sigma = 0.2126 * sqrt(var[3 * i]) + 0.7152 * sqrt(var[3 * i + 1]) +
+                       0.0722 * sqrt(var[3 * i + 2]);
+        *variance += sigma * sigma / ((double)pixels * pixels);
+    }
+    free(combined);
+    free(var);
+}
+
+static void test_strategy_reaches_integrator(void)
+{
+    sunlit_scene *scene = NULL;
+    CHECK_OK(render_scene_create(NULL, &scene));
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render_params p;
+    sunlit_render_params_init(&p);
+    p.width = 32;
+    p.height = 24;
+    p.samples = 32;
+    p.samples_per_pass = 8;
+    p.max_bounces = 2;
+    double mean[2], variance[2];
+    float first[2];
+    for (int k = 0; k < 2; ++k) {
+        sunlit_render *render = NULL;
+        CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+        if (k == 1)
+            sunlit__render_set_strategy(render, SUNLIT__STRATEGY_BSDF_ONLY);
+        CHECK_OK(sunlit_render_run(render));
+        image_mean(render, 32 * 24, &mean[k], &variance[k]);
+        float c[32 * 24 * 4];
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, c, 4, 0, 0));
+        first[k] = c[4 * (20 * 32 + 16)]; /* a ground pixel */
+        sunlit_render_destroy(render);
+    }
+    CHECK(first[0] != first[1]);
+    CHECK_NEAR(mean[1], mean[0], 5.0 * sqrt(variance[0] + variance[1]));
+    printf("strategy: MIS mean %.5f, BSDF-only mean %.5f (5 sigma %.5f)\n", mean[0], mean[1],
+           5.0 * sqrt(variance[0] + variance[1]));
+    sunlit_scene_destroy(scene);
+}
+
 int main(void)
 {
     test_perspective_fit_and_shift();
@@ -630,5 +689,6 @@ int main(void)
     test_film_readback();
     test_film_race();
     test_worker_failure();
+    test_strategy_reaches_integrator();
     return check_report("test_render_parts");
 }
