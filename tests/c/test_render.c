@@ -655,7 +655,9 @@ static void test_readback_and_stats(sunlit_scene *scene)
     CHECK(wrong == 0);
 
     /* EXR: written atomically, read back equal. */
-    char folder[] = "/tmp/sunlit-test-render-XXXXXX", path[64];
+    /* A fresh folder in the working directory (the build folder under
+     * ctest). */
+    char folder[] = "sunlit-test-render-XXXXXX", path[64];
     CHECK(mkdtemp(folder) != NULL);
     snprintf(path, sizeof path, "%s/combined.exr", folder);
     CHECK_OK(sunlit_render_write_exr(render, SUNLIT_PASS_COMBINED, path));
