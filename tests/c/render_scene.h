@@ -44,8 +44,10 @@ static inline void render_scene_look_at(const double eye[3], const double target
 }
 
 /* The sky: width x height equirect, radiance 0.5 + 1.5 sin(elevation) above
- * the horizon (bluish), 0.1 below. */
-static inline sunlit_status render_scene_sky(int width, int height, sunlit_environment **out)
+ * the horizon (bluish), 0.1 below; sun > 0 makes pixel (20, 10) a small
+ * bright light of that radiance (not extracted: lit by the map itself). */
+static inline sunlit_status render_scene_sky_sun(int width, int height, double sun,
+                                                 sunlit_environment **out)
 {
     float *rgb = malloc((size_t)width * height * 3 * sizeof *rgb);
     if (!rgb)
@@ -58,6 +60,8 @@ static inline sunlit_status render_scene_sky(int width, int height, sunlit_envir
             p[0] = (float)(0.8 * v);
             p[1] = (float)(0.9 * v);
             p[2] = (float)(1.0 * v);
+            if (sun > 0.0 && x == 20 && y == 10)
+                p[0] = p[1] = p[2] = (float)sun;
         }
     }
     sunlit_image *image = NULL;
@@ -68,6 +72,11 @@ static inline sunlit_status render_scene_sky(int width, int height, sunlit_envir
     status = sunlit_environment_create(image, NULL, NULL, out);
     sunlit_image_destroy(image);
     return status;
+}
+
+static inline sunlit_status render_scene_sky(int width, int height, sunlit_environment **out)
+{
+    return render_scene_sky_sun(width, height, 0.0, out);
 }
 
 static inline sunlit_status render_scene_lambert(double albedo, sunlit_material **out)

@@ -22,7 +22,8 @@
  *     surface pixels go on; every stopped pixel is under the threshold;
  *     fewer samples in all;
  *   - the estimated relative error (progress) is within 1.5x of the error
- *     measured against a reference render of 64x the samples;
+ *     measured against a reference render of 1024 samples, under the
+ *     smooth sky and with a small bright light in the map;
  *   - the time limit stops a long render after the pass that crosses it;
  *   - readback: channels, stride and flip against the packed read; the EXR
  *     reads back; stats add up (depths = sources = total, camera rays =
@@ -540,7 +541,10 @@ static void test_noise_threshold(sunlit_scene *scene)
     sunlit_render_destroy(render);
 }
 
-static void test_error_estimate(sunlit_scene *scene)
+/* The estimate against the error measured on a reference render of 1024
+ * samples per pixel (another seed), at `count` sample counts. */
+static void check_error_estimate(sunlit_scene *scene, const char *name, const int *samples,
+                                 int count)
 {
     sunlit_camera_params camera;
     render_scene_camera(&camera);
@@ -556,9 +560,8 @@ static void test_error_estimate(sunlit_scene *scene)
         mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / pixels;
     }
     const double floor = 1e-3 * mean_lum;
-    const int sample_counts[2] = {16, 64};
-    for (int k = 0; k < 2; ++k) {
-        sunlit_render_params p = small_params(w, h, sample_counts[k]);
+    for (int k = 0; k < count; ++k) {
+        sunlit_render_params p = small_params(w, h, samples[k]);
         p.seed = 5 + k;
         p.samples_per_pass = 4;
         sunlit_render *render = NULL;
@@ -571,8 +574,8 @@ static void test_error_estimate(sunlit_scene *scene)
         CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, combined, 4, 0, 0));
         /* Measured: E|X - mu| = sigma sqrt(2 / pi) for a normal error, so
          * mean |error| x sqrt(pi / 2) estimates the mean sigma that the
-         * render's figure estimates; the reference's own error (1/64 of
-         * the variance at 16 samples) is taken out in quadrature. */
+         * render's figure estimates; the reference's own error (samples /
+         * 1024 of the variance) is taken out in quadrature. */
         double measured = 0.0, measured_sq = 0.0;
         for (int i = 0; i < pixels; ++i) {
             const float *c = combined + 4 * i, *r = reference.data + 4 * i;
@@ -582,18 +585,37 @@ static void test_error_estimate(sunlit_scene *scene)
             measured += e / pixels;
             measured_sq += e * e / pixels;
         }
-        double ref_share = (double)sample_counts[k] / 1024.0;
+        double ref_share = (double)samples[k] / 1024.0;
         double measured_sigma = measured * sqrt(3.14159265358979 / 2.0) / sqrt(1.0 + ref_share);
         double ratio = progress.relative_error_mean / measured_sigma;
-        printf("error estimate at %d spp: estimated mean %.4f (p95 %.4f), measured %.4f (rms "
-               "%.4f): ratio %.3f\n",
-               sample_counts[k], progress.relative_error_mean, progress.relative_error_p95,
+        printf("error estimate, %s, %d spp: estimated mean %.4f (p95 %.4f), measured %.4f "
+               "(rms %.4f): ratio %.3f\n",
+               name, samples[k], progress.relative_error_mean, progress.relative_error_p95,
                measured_sigma, sqrt(measured_sq / (1.0 + ref_share)), ratio);
         CHECK(ratio > 1.0 / 1.5 && ratio < 1.5);
         CHECK(progress.relative_error_p95 >= progress.relative_error_mean * 0.5);
         sunlit_render_destroy(render);
     }
     free(reference.data);
+}
+
+static void test_error_estimate(sunlit_scene *scene)
+{
+    const int smooth[2] = {16, 64};
+    check_error_estimate(scene, "smooth sky", smooth, 2);
+    /* One map pixel of radiance 50000 (0.0083 sr at 31 degrees elevation:
+     * 98% of the map's power), not extracted: heavy-tailed pixels, where a
+     * pixel's own variance runs low. */
+    sunlit_scene *sunny = NULL;
+    sunlit_environment *sky = NULL;
+    CHECK_OK(render_scene_create(NULL, &sunny));
+    CHECK_OK(render_scene_sky_sun(64, 32, 50000.0, &sky));
+    CHECK_OK(sunlit_scene_set_environment(sunny, sky));
+    sunlit_environment_destroy(sky);
+    CHECK_OK(sunlit_scene_commit(sunny));
+    const int bright[1] = {64};
+    check_error_estimate(sunny, "sun in the map", bright, 1);
+    sunlit_scene_destroy(sunny);
 }
 
 static void test_time_limit(sunlit_scene *scene)

@@ -37,6 +37,7 @@ void sunlit__film_free(sunlit__film *film)
     free(film->normal);
     free(film->count);
     free(film->converged);
+    free(film->error_sq);
     for (int k = 0; k < 2; ++k) {
         snapshot_free(&film->snapshot[k]);
         pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -70,8 +71,9 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
     film->normal = sunlit__calloc_array(3 * n, sizeof(float), "film normal");
     film->count = sunlit__calloc_array(n, sizeof(uint32_t), "film sample counts");
     film->converged = sunlit__calloc_array(n, sizeof(uint8_t), "film convergence marks");
+    film->error_sq = sunlit__calloc_array(n, sizeof(float), "film relative errors");
     int ok = film->sum && film->sum_sq && film->lum_sq && film->alpha && film->albedo &&
-             film->normal && film->count && film->converged;
+             film->normal && film->count && film->converged && film->error_sq;
     for (int k = 0; k < 2; ++k) {
         sunlit__film_snapshot *s = &film->snapshot[k];
         pthread_rwlock_init(&s->lock, NULL);

@@ -29,13 +29,14 @@
 extern "C" {
 #endif
 
-/* The most pixels one film holds: 2^28 (16384 x 16384), 200 bytes each
- * (accumulators and the two snapshots: 54 GB at the limit). */
+/* The most pixels one film holds: 2^28 (16384 x 16384), 205 bytes each
+ * (accumulators, the relative error and the two snapshots: 55 GB at the
+ * limit). */
 #define SUNLIT__FILM_MAX_PIXELS ((int64_t)1 << 28)
 /* Bytes per pixel of a film (sunlit__film_create allocates exactly this
  * many times its pixels). */
 #define SUNLIT__FILM_BYTES_PER_PIXEL \
-    (7 * sizeof(double) + 7 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
+    (7 * sizeof(double) + 8 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
      2 * 14 * sizeof(float))
 
 typedef struct sunlit__film_snapshot {
@@ -59,6 +60,10 @@ typedef struct sunlit__film {
     float *normal;      /* 3 */
     uint32_t *count;    /* 1 */
     uint8_t *converged; /* 1: the adaptive stop's mark */
+    /* The pixel's own squared relative error after the last complete
+     * pass (sunlit__film_pixel_error squared; -1 = unknown), which the
+     * render pools over neighbours for its error estimate. */
+    float *error_sq;
     sunlit__film_snapshot snapshot[2];
     atomic_int published; /* the snapshot readers see */
     size_t bytes;

@@ -347,21 +347,57 @@ static double error_bin_centre(int bin)
     return pow(10.0, ERROR_LOG_MIN + (bin + 0.5) * (ERROR_LOG_MAX - ERROR_LOG_MIN) / ERROR_BINS);
 }
 
-/* The pixel's relative error into the thread's tally, and the adaptive
- * stop's decision, after a complete pass. */
-static void measure_pixel(sunlit_render *r, int64_t index, thread_tally *tally)
+/* The pixel's own relative error onto the film, and the adaptive stop's
+ * decision, after a complete pass: from the pixel's own samples only, so
+ * that the decision is the same in a border render. */
+static void measure_pixel(sunlit_render *r, int64_t index)
 {
     double mean, error;
     sunlit__film_pixel_error(&r->film, index, r->noise_floor, &mean, &error);
+    r->film.error_sq[index] = error < 0.0 ? -1.0f : (float)(error * error);
     if (error < 0.0)
         return; /* fewer than 2 samples: unknown */
-    tally->error_sum += error;
-    tally->error_pixels += 1;
-    tally->error_histogram[error_bin(error)] += 1;
     if (r->params.noise_threshold > 0.0 && !r->film.converged[index] &&
         (int64_t)r->film.count[index] >= r->params.min_samples &&
         error < r->params.noise_threshold)
         r->film.converged[index] = 1;
+}
+
+/* The error the progress reports for a pixel: the root mean square of the
+ * own relative errors over its 3 x 3 neighbourhood (clipped to the film).
+ * A pixel's own sample variance misses the rare large samples it has not
+ * drawn yet (a bright light reached by few paths), and its neighbours,
+ * which see nearly the same light, often have drawn them: pooled, the
+ * estimate stays honest under heavy-tailed light (docs/rendering.md, "The
+ * error estimate"). -1 while the pixel itself is unknown. */
+static double pooled_error(const sunlit_render *r, int x, int y)
+{
+    const sunlit__film *f = &r->film;
+    if (f->error_sq[(int64_t)y * f->width + x] < 0.0f)
+        return -1.0;
+    double sum = 0.0;
+    int n = 0;
+    for (int yy = y > 0 ? y - 1 : 0; yy <= y + 1 && yy < f->height; ++yy)
+        for (int xx = x > 0 ? x - 1 : 0; xx <= x + 1 && xx < f->width; ++xx) {
+            float e2 = f->error_sq[(int64_t)yy * f->width + xx];
+            if (e2 >= 0.0f) {
+                sum += e2;
+                ++n;
+            }
+        }
+    return sqrt(sum / n);
+}
+
+/* The pooled error and the stop's state into the thread's tally. */
+static void tally_pixel(sunlit_render *r, int x, int y, thread_tally *tally)
+{
+    int64_t index = (int64_t)y * r->film.width + x;
+    double error = pooled_error(r, x, y);
+    if (error >= 0.0) {
+        tally->error_sum += error;
+        tally->error_pixels += 1;
+        tally->error_histogram[error_bin(error)] += 1;
+    }
     if (r->film.converged[index]) {
         tally->converged += 1;
         tally->converged_remaining += (double)r->params.samples - (double)r->film.count[index];
@@ -428,14 +464,33 @@ static sunlit_status tile_pass(void *context, int64_t begin, int64_t end, int64_
                     trace_pixel(r, index, x, y, thread_index);
                 sunlit__film_publish_pixel(&r->film, r->snapshot_target, index);
                 if (r->measure_in_tiles)
-                    measure_pixel(r, index, &r->tallies[thread_index]);
+                    measure_pixel(r, index);
             }
     }
     return SUNLIT_OK;
 }
 
+/* The pixels' own errors (the first pass, once the floor is known). */
 static sunlit_status tile_measure(void *context, int64_t begin, int64_t end,
                                   int64_t chunk_index, int thread_index)
+{
+    (void)chunk_index;
+    (void)thread_index;
+    sunlit_render *r = context;
+    for (int64_t tile = begin; tile < end; ++tile) {
+        int x0, y0, x1, y1;
+        tile_bounds(r, tile, &x0, &y0, &x1, &y1);
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x)
+                measure_pixel(r, (int64_t)y * r->film.width + x);
+    }
+    return SUNLIT_OK;
+}
+
+/* The progress's figures, after every tile has measured itself (the pooled
+ * error reads the neighbouring tiles). */
+static sunlit_status tile_tally(void *context, int64_t begin, int64_t end, int64_t chunk_index,
+                                int thread_index)
 {
     (void)chunk_index;
     sunlit_render *r = context;
@@ -444,7 +499,7 @@ static sunlit_status tile_measure(void *context, int64_t begin, int64_t end,
         tile_bounds(r, tile, &x0, &y0, &x1, &y1);
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x)
-                measure_pixel(r, (int64_t)y * r->film.width + x, &r->tallies[thread_index]);
+                tally_pixel(r, x, y, &r->tallies[thread_index]);
     }
     return SUNLIT_OK;
 }
@@ -573,6 +628,8 @@ static sunlit_status render_main(void *context, const sunlit__cancel_flag *cance
             r->measure_in_tiles = 1;
             status = sunlit__device_parallel_for(r->device, r->tiles, 1, tile_measure, r, NULL);
         }
+        if (status == SUNLIT_OK)
+            status = sunlit__device_parallel_for(r->device, r->tiles, 1, tile_tally, r, NULL);
         double t1 = now_seconds();
         int complete = status == SUNLIT_OK;
         pthread_mutex_lock(&r->lock);
