@@ -9,7 +9,9 @@
  * it: create + run + read the combined pass), cpu_s and cores_used (CPU
  * time over call_s: below the thread count when the machine is shared,
  * which caps the scaling), rays/s, the CPU time of each thread of one
- * more 2-thread render (the split of the work), and last the line
+ * more 2-thread render (the split of the work) with cpu_split_bound, the
+ * scaling that split allows if every thread had a core (an upper bound),
+ * and last the line
  * thread_scaling=<render_s(1) / render_s(2)> (goal >= 1.8 on 2 cores).
  * Usage: bench_render_threads [REPEATS] (default 3).
  */
@@ -166,8 +168,9 @@ int main(int argc, char **argv)
         if (d > worker)
             worker = d;
     }
+    double render_thread = total - live;
     printf("threads=2 work split: pool worker %.2f s, render thread %.2f s, of %.2f s CPU\n",
-           worker, total - live, total);
+           worker, render_thread, total);
     for (int k = 0; k < 2; ++k) {
         printf("threads=%d render_s=%.4f call_s=%.4f cpu_s=%.4f cores_used=%.2f rays=%lld "
                "rays_per_s=%.4g\n",
@@ -177,6 +180,12 @@ int main(int argc, char **argv)
         sunlit_scene_destroy(scenes[k]);
         sunlit_device_destroy(devices[k]);
     }
+    /* The scaling the split allows if each thread had a core of its own:
+     * one thread's CPU time over the busier thread's. An upper bound (time
+     * a thread waits at a pass's end costs no CPU), printed because on a
+     * shared machine thread_scaling measures the machine. */
+    double busier = worker > render_thread ? worker : render_thread;
+    printf("cpu_split_bound=%.3f\n", busier > 0.0 ? best[0].cpu_s / busier : 0.0);
     printf("thread_scaling=%.3f\n", best[0].render_s / best[1].render_s);
     return 0;
 }
