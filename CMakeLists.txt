@@ -19,6 +19,26 @@ find_package(embree 3 REQUIRED)
 
 set(SUNLIT_WARNINGS -Wall -Wextra -Werror)
 
+# Sanitizer builds (docs/reliability.md; ./build.sh sanitize and tsan): every
+# target, the library, the CLI, the tests and the benchmarks, compiled with
+# the same sanitizers, each build in its own folder (build-asan/, build-tsan/)
+# so the normal build/ is never instrumented. "address,undefined" also turns
+# on LeakSanitizer; "thread" is ThreadSanitizer. Any finding stops the
+# program (no recovery), so ctest reports it as a failure.
+set(SUNLIT_SANITIZE "" CACHE STRING "sanitizers for every target: address,undefined or thread")
+if(SUNLIT_SANITIZE)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SUNLIT_SANITIZE needs clang (Debian's clang-14): "
+                        "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # UBSan's vptr check (C++ dynamic types) needs its C++ runtime, which a C
+  # executable's link does not bring; the one C++ file only calls
+  # OpenImageIO, whose objects are not instrumented, so nothing is lost.
+  add_compile_options(-fsanitize=${SUNLIT_SANITIZE} -fno-sanitize-recover=all
+                      -fno-sanitize=vptr -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${SUNLIT_SANITIZE})
+endif()
+
 # The library: every module folder under native/src contributes its sources.
 file(GLOB SUNLIT_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/native/src/*/*.c
@@ -48,7 +68,12 @@ set_target_properties(sunlit PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
 target_link_libraries(sunlit PRIVATE PkgConfig::OIIO embree Threads::Threads m)
-target_link_options(sunlit PRIVATE -Wl,--no-undefined)
+# Every symbol resolved at link time, except in sanitizer builds: there the
+# sanitizers' runtime is linked into the executables and the library's calls
+# into it stay undefined until then.
+if(NOT SUNLIT_SANITIZE)
+  target_link_options(sunlit PRIVATE -Wl,--no-undefined)
+endif()
 
 # The CLI: a thin main() over the public API only (no internal headers).
 file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
@@ -87,12 +112,24 @@ endforeach()
 # (the default pool's threads live as long as the process, so "possibly
 # lost" thread stacks are not counted).
 find_program(SUNLIT_VALGRIND valgrind)
-if(SUNLIT_VALGRIND)
+if(SUNLIT_VALGRIND AND NOT SUNLIT_SANITIZE)
   add_test(NAME test_device_valgrind
            COMMAND ${SUNLIT_VALGRIND} -q --child-silent-after-fork=yes --leak-check=full
                    --errors-for-leak-kinds=definite,indirect --error-exitcode=3
                    $<TARGET_FILE:test_device>)
   set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
+endif()
+
+# In a sanitizer build every test runs with the options and suppressions of
+# tests/sanitizers/ (why each suppression is there is written beside it).
+if(SUNLIT_SANITIZE)
+  set(SUNLIT_SANITIZER_DIR ${CMAKE_SOURCE_DIR}/tests/sanitizers)
+  get_property(SUNLIT_ALL_TESTS DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${SUNLIT_ALL_TESTS} PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1;\
+UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=${SUNLIT_SANITIZER_DIR}/ubsan.supp;\
+LSAN_OPTIONS=suppressions=${SUNLIT_SANITIZER_DIR}/lsan.supp:print_suppressions=0;\
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${SUNLIT_SANITIZER_DIR}/tsan.supp")
 endif()
 
 # Benchmarks are built, never run by the tests.

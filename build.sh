@@ -5,7 +5,13 @@
 #   ./build.sh demo       build, then analyse, extract and correct the bundled
 #                         sample panoramas (Blender's sunrise and forest) into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
-#                         and the fuzz targets (build-fuzz/, fixed seed and runs)
+#                         ctest again under the sanitizers (build-asan/), and
+#                         the fuzz targets (build-fuzz/, fixed seed and runs)
+#   ./build.sh sanitize   build every target with AddressSanitizer, Undefined-
+#                         BehaviorSanitizer and LeakSanitizer (clang-14, in
+#                         build-asan/), then run every C test under them
+#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/), for the
+#                         tests of threads, pools, devices and environments
 #   ./build.sh bench      build, then run the benchmarks under bench/
 #   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
@@ -101,7 +107,37 @@ run_tests() {
   done
   echo "blender: $passed passed, $failed failed"
   ((failed == 0))
+  sanitize_tests
   fuzz_tests
+}
+
+# A sanitizer build of the whole project in its own folder (never build/):
+# the C tests run under it with the options and suppressions that
+# CMakeLists.txt gives them (tests/sanitizers/, docs/reliability.md).
+build_sanitized() {
+  local folder=$1 sanitizers=$2
+  install_dependencies
+  log "building with -fsanitize=$sanitizers in $(basename "$folder")/"
+  cmake -S "$ROOT" -B "$folder" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    "-DSUNLIT_SANITIZE=$sanitizers" >/dev/null
+  cmake --build "$folder" -j "$(nproc)"
+}
+
+sanitize_tests() {
+  build_sanitized "$ROOT/build-asan" address,undefined
+  log "C tests under AddressSanitizer, UndefinedBehaviorSanitizer, LeakSanitizer"
+  (cd "$ROOT/build-asan" && ctest --output-on-failure -j 2)
+}
+
+# ThreadSanitizer: the tests whose code runs on several threads (the thread
+# pool, devices, environments; the rest is single-threaded and only slower).
+TSAN_TESTS='^test_(device|environment|environment_fast|sky|races)$'
+
+tsan_tests() {
+  build_sanitized "$ROOT/build-tsan" thread
+  log "threaded C tests under ThreadSanitizer"
+  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2 -R "$TSAN_TESTS")
 }
 
 # The libFuzzer targets, built by clang with ASan and UBSan in their own
@@ -153,5 +189,7 @@ case "${1:-build}" in
   test) run_tests ;;
   bench) bench ;;
   fuzz) build_fuzz; "$ROOT/tests/fuzz/run.sh" "${2:-30}" ;;
-  *) echo "usage: $0 [build|demo|test|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
+  sanitize) sanitize_tests ;;
+  tsan) tsan_tests ;;
+  *) echo "usage: $0 [build|demo|test|sanitize|tsan|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
 esac

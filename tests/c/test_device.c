@@ -231,9 +231,13 @@ static sunlit_status busy_chunk(void *context, int64_t begin, int64_t end, int64
     (void)context;
     (void)chunk_index;
     (void)thread_index;
-    volatile double s = 0.0;
+    /* Work the compiler cannot drop: the sum is stored through a volatile
+     * (clang warns of a volatile local only ever written). */
+    double s = 0.0;
     for (int64_t i = begin; i < end; ++i)
         s += term(i);
+    volatile double sink = s;
+    (void)sink;
     return SUNLIT_OK;
 }
 
