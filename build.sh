@@ -130,14 +130,12 @@ sanitize_tests() {
   (cd "$ROOT/build-asan" && ctest --output-on-failure -j 2)
 }
 
-# ThreadSanitizer: the tests whose code runs on several threads (the thread
-# pool, devices, environments; the rest is single-threaded and only slower).
-TSAN_TESTS='^test_(device|environment|environment_fast|sky|races)$'
-
+# ThreadSanitizer: every C test (test_races, test_device and test_environment
+# are the ones written for it; the rest costs under a minute more).
 tsan_tests() {
   build_sanitized "$ROOT/build-tsan" thread
-  log "threaded C tests under ThreadSanitizer"
-  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2 -R "$TSAN_TESTS")
+  log "C tests under ThreadSanitizer"
+  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2)
 }
 
 # The libFuzzer targets, built by clang with ASan and UBSan in their own

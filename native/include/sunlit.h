@@ -210,6 +210,13 @@ typedef enum sunlit_nits_source {
     SUNLIT_NITS_CALLER = 2    /* set by sunlit_image_set_nits_per_unit() */
 } sunlit_nits_source;
 
+/* The largest map sunlit_image_load reads, in pixels, for the file's display
+ * window and for its data window alike: 2^29 (32768 x 16384, 6 GiB as RGB
+ * floats), twice the largest panoramas published. A header claiming more is
+ * refused with SUNLIT_ERROR_UNSUPPORTED before anything is allocated, since
+ * a file of a few hundred bytes can claim any size. */
+#define SUNLIT_IMAGE_MAX_PIXELS ((int64_t)1 << 29)
+
 /* Read any format OpenImageIO reads (.exr, .hdr, .tif, .pfm, .png, .jpg, ...)
  * as linear float RGB: grey images are replicated, alpha and extra channels
  * dropped.
@@ -238,7 +245,12 @@ typedef enum sunlit_nits_source {
  * (docs/detection.md, "What detection and analysis read").
  * *out receives a new image the caller destroys. Pixel values are kept as
  * read, NaN, Inf and negative values included: the analyses count them and
- * keep them out of every sum. Thread-safe (distinct paths or not). */
+ * keep them out of every sum.
+ * Failures name the file: SUNLIT_ERROR_IO when it cannot be opened or is
+ * not a regular file (a folder, a device, a FIFO), SUNLIT_ERROR_FORMAT when
+ * it is empty, not an image, or truncated or damaged in its pixel data,
+ * SUNLIT_ERROR_UNSUPPORTED beyond SUNLIT_IMAGE_MAX_PIXELS or for a volume.
+ * Thread-safe (distinct paths or not). */
 SUNLIT_API sunlit_status sunlit_image_load(const char *path, sunlit_image **out);
 
 /* How a loaded file was turned into the image (plain data; start with

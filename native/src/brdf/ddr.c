@@ -183,9 +183,10 @@ static int channel_of(const lexer *lx)
 
 static sunlit_status read_file(const char *path, char **text, size_t *size)
 {
-    FILE *file = fopen(path, "rb");
-    if (!file)
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE *file = NULL;
+    sunlit_status status = sunlit__open_input(path, "a DDR file", &file);
+    if (status != SUNLIT_OK)
+        return status;
     long length = -1;
     if (fseek(file, 0, SEEK_END) == 0)
         length = ftell(file);

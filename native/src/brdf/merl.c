@@ -60,9 +60,10 @@ static int32_t read_le_int32(const unsigned char *p)
 
 static sunlit_status read_merl(const char *path, merl *m, size_t *negatives)
 {
-    FILE *file = fopen(path, "rb");
-    if (!file)
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE *file = NULL;
+    sunlit_status status = sunlit__open_input(path, "a MERL file", &file);
+    if (status != SUNLIT_OK)
+        return status;
     unsigned char head[12];
     if (fread(head, 1, sizeof head, file) != sizeof head) {
         fclose(file);
@@ -112,7 +113,6 @@ static sunlit_status read_merl(const char *path, merl *m, size_t *negatives)
     /* Matusik et al.'s channel scales, making stored values f_r in 1/sr. */
     static const double scale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
     *negatives = 0;
-    sunlit_status status = SUNLIT_OK;
     for (int c = 0; c < 3 && status == SUNLIT_OK; ++c) {
         if (fread(raw, 8, m->count, file) != m->count) {
             status = sunlit__fail(SUNLIT_ERROR_IO, "%s: read error in channel %d", path, c);

@@ -9,6 +9,7 @@
 #include "struct_sizes.h"
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -41,6 +42,13 @@ void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
  * renames it over `path`, or removes it and fails naming `path`. */
 sunlit_status sunlit__temporary_path(const char *path, char *out, size_t capacity);
 sunlit_status sunlit__replace_with_temporary(const char *temporary, const char *path);
+
+/* Open `path` to read it (open_input.c): only a regular file is opened; a
+ * folder, FIFO, socket or device fails with SUNLIT_ERROR_IO naming the path
+ * and saying `what` was expected ("a DDR file"), as does a failed open
+ * ("PATH: cannot open: REASON", errno kept). *out receives the stream,
+ * which the caller closes. */
+sunlit_status sunlit__open_input(const char *path, const char *what, FILE **out);
 
 /* The binary-compatibility rule of public structs (Embree's byteSize
  * idiom; docs/api.md): a struct's first field is `size_t size`, which its

@@ -255,6 +255,12 @@ sunlit_status load(const char *path, sunlit_image **out)
         return sunlit__fail(SUNLIT_ERROR_IO, "%s: cannot open: %s", path, std::strerror(errno));
     if (S_ISDIR(st.st_mode))
         return sunlit__fail(SUNLIT_ERROR_IO, "%s: is a folder, not an image", path);
+    /* A FIFO, socket or device has no size to check and may block or never
+     * end (a FIFO with no writer, /dev/zero): only regular files are maps. */
+    if (!S_ISREG(st.st_mode))
+        return sunlit__fail(SUNLIT_ERROR_IO,
+                            "%s: not a regular file (a device, FIFO or socket), not an image",
+                            path);
     if (st.st_size == 0)
         return sunlit__fail(SUNLIT_ERROR_FORMAT, "%s: the file is empty (0 bytes)", path);
 
@@ -279,6 +285,22 @@ sunlit_status load(const char *path, sunlit_image **out)
         spec.full_y = spec.y;
         spec.full_width = spec.width;
         spec.full_height = spec.height;
+    }
+    /* The header's sizes are the file's claim, checked before anything is
+     * allocated: a few hundred bytes may claim 1e10 pixels (the display
+     * window alone sets the allocation, and is filled black where the data
+     * do not cover it). */
+    const int64_t display_pixels = int64_t(spec.full_width) * int64_t(spec.full_height);
+    const int64_t data_pixels = int64_t(spec.width) * int64_t(spec.height);
+    if (display_pixels > SUNLIT_IMAGE_MAX_PIXELS || data_pixels > SUNLIT_IMAGE_MAX_PIXELS) {
+        const bool display = display_pixels > SUNLIT_IMAGE_MAX_PIXELS;
+        return sunlit__fail(SUNLIT_ERROR_UNSUPPORTED,
+                            "%s: the file's %s window of %d x %d pixels is larger than the "
+                            "%lld pixels (32768 x 16384) a map may have",
+                            path, display ? "display" : "data",
+                            display ? spec.full_width : spec.width,
+                            display ? spec.full_height : spec.height,
+                            (long long)SUNLIT_IMAGE_MAX_PIXELS);
     }
     /* Grey maps (Y, or Y and alpha) are replicated; of 3 channels or more,
      * the first three are R, G, B (OpenImageIO orders R, G, B, A first). */

@@ -415,13 +415,17 @@ static sunlit_status zone_load(const char *zone, tz_zone *z)
     sunlit_status status = zone_path(zone, path, sizeof path);
     if (status != SUNLIT_OK)
         return status;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sunlit__fail(errno == ENOENT ? SUNLIT_ERROR_INVALID_ARGUMENT : SUNLIT_ERROR_IO,
+    FILE *f = NULL;
+    if (sunlit__open_input(path, "a TZif file", &f) != SUNLIT_OK) {
+        /* A zone that is a folder (Europe) is no zone either. */
+        int error = errno;
+        return sunlit__fail(error == ENOENT || error == EISDIR ? SUNLIT_ERROR_INVALID_ARGUMENT
+                                                               : SUNLIT_ERROR_IO,
                             "time zone '%s': cannot open %s (%s); the IANA tz database "
                             "(Debian package tzdata) is read from /usr/share/zoneinfo or "
                             "$TZDIR",
-                            zone, path, strerror(errno));
+                            zone, path, error == ENODEV ? "not a regular file" : strerror(error));
+    }
     unsigned char *data = malloc(TZ_MAX_FILE_BYTES);
     if (!data) {
         fclose(f);
