@@ -956,7 +956,15 @@ SUNLIT_API sunlit_status sunlit_brdf_axis_values(const sunlit_brdf *brdf, sunlit
 /* Bytes of memory the table and its sampling tables take. */
 SUNLIT_API size_t sunlit_brdf_memory_bytes(const sunlit_brdf *brdf);
 
-/* Node values, pi * f_r per RGB channel (finite, >= 0). set_value leaves the
+/* The largest node value a table takes (pi * f_r, 1/sr times pi): 1e100.
+ * Far beyond any surface (a mirror tabulated at 0.01 degree has pi f_r of
+ * about 1e8), and small enough that the interpolation, the albedo
+ * quadrature and the sampling tables' sums of up to 2^26 nodes stay finite
+ * (DBL_MAX itself overflows the first sum, which made NaN). Larger values
+ * are refused by set_value, set_values and the DDR and MERL readers. */
+#define SUNLIT_BRDF_MAX_VALUE 1e100
+
+/* Node values, pi * f_r per RGB channel (finite, 0..SUNLIT_BRDF_MAX_VALUE). set_value leaves the
  * sampling tables stale until sunlit_brdf_prepare(); set_values replaces
  * every node (n_sigma * n_theta * n_phi * 3 doubles, order
  * [sigma][theta][phi][rgb]) and prepares. Not thread-safe on the handle. */

@@ -494,6 +494,16 @@ sunlit_status sunlit_brdf_load_ddr(const char *path, sunlit_brdf **out)
                                                         h.phi[ip] * SUNLIT__DEG);
                         v = c > 1e-6 ? SUNLIT__PI * v / c : 0.0;
                     }
+                    /* After the kbdf factor and the cosine, which may take
+                     * a finite value past DBL_MAX. */
+                    if (!(v <= SUNLIT_BRDF_MAX_VALUE)) {
+                        status = sunlit__fail(SUNLIT_ERROR_FORMAT,
+                                              "%s: line %d: BRDF value %g (sigma %g, phi %g, "
+                                              "theta %g, with its factors) exceeds %g",
+                                              path, lx.token_line, v, h.sigma[is_], h.phi[ip],
+                                              h.theta[it], SUNLIT_BRDF_MAX_VALUE);
+                        break;
+                    }
                     dst[((size_t)is_ * h.n_theta + it) * h.n_phi + ip] = v;
                 }
         }

@@ -120,10 +120,10 @@ static sunlit_status read_merl(const char *path, merl *m, size_t *negatives)
         }
         for (size_t k = 0; k < m->count; ++k) {
             double v = read_le_double(raw + 8 * k);
-            if (!isfinite(v)) {
+            if (!isfinite(v) || v * scale[c] > SUNLIT_BRDF_MAX_VALUE) {
                 status = sunlit__fail(SUNLIT_ERROR_FORMAT,
                                       "%s: offset %llu: sample %zu of channel %d is %g, expected "
-                                      "a finite number",
+                                      "a finite number of at most SUNLIT_BRDF_MAX_VALUE",
                                       path, 12ull + 8ull * ((unsigned long long)c * m->count + k),
                                       k, c, v);
                 break;

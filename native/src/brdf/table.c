@@ -236,7 +236,7 @@ static sunlit_status check_index(const sunlit_brdf *b, int is, int it, int ip, c
 static int valid_rgb(const double rgb[3])
 {
     for (int c = 0; c < 3; ++c)
-        if (!isfinite(rgb[c]) || rgb[c] < 0.0)
+        if (!(rgb[c] >= 0.0 && rgb[c] <= SUNLIT_BRDF_MAX_VALUE)) /* NaN fails too */
             return 0;
     return 1;
 }
@@ -276,7 +276,8 @@ sunlit_status sunlit_brdf_set_value(sunlit_brdf *brdf, int i_sigma, int i_theta,
         return status;
     if (!rgb || !valid_rgb(rgb))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "sunlit_brdf_set_value: values must be finite and >= 0");
+                            "sunlit_brdf_set_value: values must be in [0, %g]",
+                            SUNLIT_BRDF_MAX_VALUE);
     double *v = brdf->value + sunlit__brdf_index(brdf, i_sigma, i_theta, i_phi);
     for (int c = 0; c < 3; ++c)
         v[c] = rgb[c];
@@ -311,10 +312,10 @@ sunlit_status sunlit_brdf_set_values(sunlit_brdf *brdf, const double *rgb, size_
                             "x 3)",
                             count, expected, brdf->n[0], brdf->n[1], brdf->n[2]);
     for (size_t k = 0; k < count; ++k)
-        if (!isfinite(rgb[k]) || rgb[k] < 0.0)
+        if (!(rgb[k] >= 0.0 && rgb[k] <= SUNLIT_BRDF_MAX_VALUE))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                "sunlit_brdf_set_values: value %zu is %g, expected finite >= 0",
-                                k, rgb[k]);
+                                "sunlit_brdf_set_values: value %zu is %g, expected 0 to %g", k,
+                                rgb[k], SUNLIT_BRDF_MAX_VALUE);
     memcpy(brdf->value, rgb, count * sizeof(double));
     for (int is = 0; is < brdf->n[0]; ++is)
         sunlit__brdf_update_pole(brdf, is);

@@ -239,6 +239,14 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
         first = 0;
     if (last > labels->rows - 1)
         last = labels->rows - 1;
+    /* The seed belongs first, unconditionally (t3 <= t1 < its luminance):
+     * with R a fraction of a pixel the cone test below can reject the seed
+     * itself (its dot product with itself rounds below cos R, or its row's
+     * bound rounds above 1), which left an empty region. */
+    labels->label[seed] = label;
+    sunlit_status pushed = push_pixel(region, seed);
+    if (pushed != SUNLIT_OK)
+        return pushed;
     int taken;
     for (int r = first; r <= last; ++r) {
         /* cos(distance) = sin e sin e_s + cos e cos e_s cos(dphi) >= cos R
