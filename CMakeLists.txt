@@ -120,13 +120,27 @@ if(SUNLIT_VALGRIND AND NOT SUNLIT_SANITIZE)
   set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
 endif()
 
+# In a sanitizer build the pytest files that drive the CLI only (no ctypes:
+# Python itself is not instrumented, so the library cannot be loaded into
+# it) run once more against the instrumented CLI, as one more ctest.
+find_program(SUNLIT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
+  add_test(NAME cli_pytest_sanitized
+           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
+                   ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
+                   ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
+  set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900)
+endif()
+
 # In a sanitizer build every test runs with the options and suppressions of
 # tests/sanitizers/ (why each suppression is there is written beside it).
 if(SUNLIT_SANITIZE)
   set(SUNLIT_SANITIZER_DIR ${CMAKE_SOURCE_DIR}/tests/sanitizers)
   get_property(SUNLIT_ALL_TESTS DIRECTORY PROPERTY TESTS)
   set_tests_properties(${SUNLIT_ALL_TESTS} PROPERTIES ENVIRONMENT
-    "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1;\
+    "SUNLIT_CLI=$<TARGET_FILE:sunlit_cli>;\
+ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1;\
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=${SUNLIT_SANITIZER_DIR}/ubsan.supp;\
 LSAN_OPTIONS=suppressions=${SUNLIT_SANITIZER_DIR}/lsan.supp:print_suppressions=0;\
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${SUNLIT_SANITIZER_DIR}/tsan.supp")

@@ -29,6 +29,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(Threads REQUIRED)
 find_package(embree 3 REQUIRED)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 set(SUNLIT_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all
     -fno-omit-frame-pointer)
@@ -55,3 +56,11 @@ foreach(source ${SUNLIT_FUZZ_TARGETS})
   target_link_libraries(${name} PRIVATE sunlit_fuzz_library)
   set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
 endforeach()
+
+# fuzz_cli calls the CLI's own parsers and its sunpos command, so it
+# compiles those sources of native/cli (not main.c, whose main() would clash
+# with libFuzzer's), instrumented like the library.
+target_sources(fuzz_cli PRIVATE ${SUNLIT_ROOT}/native/cli/cli_util.c
+               ${SUNLIT_ROOT}/native/cli/place_options.c ${SUNLIT_ROOT}/native/cli/cmd_sunpos.c)
+target_include_directories(fuzz_cli PRIVATE ${SUNLIT_ROOT}/native/cli)
+target_link_libraries(fuzz_cli PRIVATE PkgConfig::CJSON)

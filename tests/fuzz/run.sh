@@ -23,8 +23,12 @@ SEEDS=$ROOT/tests/fuzz/corpus
 # Per target: the largest input worth trying (bytes; larger ones only slow
 # the search) and the runs of the --ci mode, chosen so that all targets
 # together take about 2 minutes on 2 vCPUs (docs/reliability.md).
-declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200)
-declare -A CI_RUNS=([ddr]=100000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=100000)
+declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200 [cli]=512)
+# Options of one target only: the CLI's messages on stderr (one per refused
+# argument) would flood the log.
+declare -A EXTRA_OPTIONS=([cli]=-close_fd_mask=2)
+declare -A CI_RUNS=([ddr]=100000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=100000
+                    [cli]=300000)
 
 ci=0
 seconds=30
@@ -35,7 +39,7 @@ case "${1:-}" in
   *) seconds=$1 ;;
 esac
 
-targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect}
+targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect cli}
 passed=0
 failed=0
 for target in $targets; do
@@ -68,7 +72,8 @@ for target in $targets; do
   fi
   start=$(date +%s)
   "${launcher[@]}" "$binary" "${options[@]}" "-max_len=${MAX_LEN[$target]}" -timeout=30 -rss_limit_mb=2048 \
-    -print_final_stats=1 "-artifact_prefix=$artifacts/" "$work" "$SEEDS/$target" >"$log" 2>&1
+    -print_final_stats=1 ${EXTRA_OPTIONS[$target]:-} "-artifact_prefix=$artifacts/" "$work" \
+    "$SEEDS/$target" >"$log" 2>&1
   status=$?
   elapsed=$(($(date +%s) - start))
   ((ci)) && rm -rf "$work"
