@@ -3,15 +3,16 @@
 #
 #   ./build.sh            install what is missing, then build (build/)
 #   ./build.sh demo       build, then analyse, extract and correct the bundled
-#                         sample panoramas (Blender's sunrise and forest) into out/
+#                         sample panoramas (Blender's sunrise and forest) and
+#                         render the probe spheres under them, into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
 #                         ctest again under the sanitizers (build-asan/), and
 #                         the fuzz targets (build-fuzz/, fixed seed and runs)
 #   ./build.sh sanitize   build every target with AddressSanitizer, Undefined-
 #                         BehaviorSanitizer and LeakSanitizer (clang-14, in
 #                         build-asan/), then run every C test under them
-#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/), for the
-#                         tests of threads, pools, devices and environments
+#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/); not part
+#                         of ./build.sh test (a separate CI step)
 #   ./build.sh bench      build, then run the benchmarks under bench/
 #   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
@@ -33,6 +34,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools python3-openimageio
   libcjson-dev
   tzdata
+  fonts-dejavu-core
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib
   blender blender-data
@@ -82,8 +84,15 @@ demo() {
     "$BUILD/sunlit" correct "$worlds/$name.exr" --compensate --ratio ies \
       --lights "$ROOT/out/$name-lights-corrected.json"
   done
+  # The probe scene under each map, original / extracted / compensated side by
+  # side: small and few samples, so the demo stays quick (a few seconds each).
+  log "rendering the probe spheres under them (sunlit probe --compare)"
+  for name in sunrise forest; do
+    "$BUILD/sunlit" probe "$worlds/$name.exr" --compare --width 240 --samples 16 \
+      -o "$ROOT/out/$name-probe.png"
+  done
   log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png,"
-  log "  -lights-corrected.json"
+  log "  -lights-corrected.json, -probe.png"
 }
 
 run_tests() {
