@@ -280,10 +280,6 @@ static void test_one_lit_pixel(void)
 static void test_detect_bounds(void)
 {
     sunlit_image *map = make_map(MAP_NAN_ROW, 32, 16);
-    typedef struct bound {
-        const char *name;
-        void (*set)(sunlit_detect_params *p, int past);
-    } bound;
     sunlit_detect_params params;
     /* At the bound: accepted and detected; just past: refused naming the
      * field (sunlit_detect_params_validate's messages). */
@@ -326,7 +322,6 @@ static void test_detect_bounds(void)
     BOUND(clip_tolerance, 0.999999, 1.0);
 #undef BOUND
 #undef BOUND2
-    (void)sizeof(bound);
     sunlit_image_destroy(map);
 }
 
