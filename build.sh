@@ -6,7 +6,13 @@
 #                         sample panoramas (Blender's sunrise and forest) and
 #                         render the probe spheres under them, into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
-#                         and the fuzz targets (build-fuzz/, fixed seed and runs)
+#                         ctest again under the sanitizers (build-asan/), and
+#                         the fuzz targets (build-fuzz/, fixed seed and runs)
+#   ./build.sh sanitize   build every target with AddressSanitizer, Undefined-
+#                         BehaviorSanitizer and LeakSanitizer (clang-14, in
+#                         build-asan/), then run every C test under them
+#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/); not part
+#                         of ./build.sh test (a separate CI step)
 #   ./build.sh bench      build, then run the benchmarks under bench/
 #   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
@@ -110,7 +116,35 @@ run_tests() {
   done
   echo "blender: $passed passed, $failed failed"
   ((failed == 0))
+  sanitize_tests
   fuzz_tests
+}
+
+# A sanitizer build of the whole project in its own folder (never build/):
+# the C tests run under it with the options and suppressions that
+# CMakeLists.txt gives them (tests/sanitizers/, docs/reliability.md).
+build_sanitized() {
+  local folder=$1 sanitizers=$2
+  install_dependencies
+  log "building with -fsanitize=$sanitizers in $(basename "$folder")/"
+  cmake -S "$ROOT" -B "$folder" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    "-DSUNLIT_SANITIZE=$sanitizers" >/dev/null
+  cmake --build "$folder" -j "$(nproc)"
+}
+
+sanitize_tests() {
+  build_sanitized "$ROOT/build-asan" address,undefined
+  log "C tests under AddressSanitizer, UndefinedBehaviorSanitizer, LeakSanitizer"
+  (cd "$ROOT/build-asan" && ctest --output-on-failure -j 2)
+}
+
+# ThreadSanitizer: every C test (test_races, test_device and test_environment
+# are the ones written for it; the rest costs under a minute more).
+tsan_tests() {
+  build_sanitized "$ROOT/build-tsan" thread
+  log "C tests under ThreadSanitizer"
+  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2)
 }
 
 # The libFuzzer targets, built by clang with ASan and UBSan in their own
@@ -162,5 +196,7 @@ case "${1:-build}" in
   test) run_tests ;;
   bench) bench ;;
   fuzz) build_fuzz; "$ROOT/tests/fuzz/run.sh" "${2:-30}" ;;
-  *) echo "usage: $0 [build|demo|test|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
+  sanitize) sanitize_tests ;;
+  tsan) tsan_tests ;;
+  *) echo "usage: $0 [build|demo|test|sanitize|tsan|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
 esac
