@@ -22,6 +22,10 @@ if [[ "$group" != tracer || ( -n "$quick" && "$quick" != --quick ) ]]; then
   echo "usage: bench/run.sh tracer [--quick]" >&2
   exit 2
 fi
+# Debian's packages (the compiler, Embree, OpenImageIO, matplotlib) first,
+# and Debian's interpreter for the plots whatever python3 comes first on PATH.
+"$ROOT/build.sh" deps
+PYTHON=/usr/bin/python3
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j "$(nproc)" --target bench_throughput bench_extraction \
   bench_render_threads >/dev/null
@@ -31,9 +35,7 @@ echo "== bench_throughput"
 "$BUILD/bench_throughput" $quick | tee "$OUT/tracer_throughput.txt"
 echo "== bench_extraction"
 "$BUILD/bench_extraction" $quick | tee "$OUT/tracer_extraction.tsv"
-if python3 -c "import matplotlib" 2>/dev/null; then
-  python3 "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$ROOT/docs/img"
-fi
+"$PYTHON" "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$ROOT/docs/img"
 echo "== bench_render_threads"
 "$BUILD/bench_render_threads" $quick | tee "$OUT/tracer_threads.txt"
 
