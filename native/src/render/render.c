@@ -757,6 +757,16 @@ void sunlit_render_destroy(sunlit_render *render)
     free(render);
 }
 
+/* Seconds since the render started: up to now while it runs, up to its end
+ * after; 0 before it starts. Called with r->lock held. */
+static double elapsed_locked(const sunlit_render *r)
+{
+    if (!r->started)
+        return 0.0;
+    double end = r->progress.state == SUNLIT_RENDER_RUNNING ? now_seconds() : r->end_time;
+    return end - r->start_time;
+}
+
 sunlit_status sunlit_render_get_progress(const sunlit_render *render,
                                          sunlit_render_progress *progress)
 {
@@ -770,9 +780,7 @@ sunlit_status sunlit_render_get_progress(const sunlit_render *render,
     sunlit_render *r = (sunlit_render *)render;
     pthread_mutex_lock(&r->lock);
     sunlit_render_progress local = r->progress;
-    if (r->started)
-        local.elapsed_s = (local.state == SUNLIT_RENDER_RUNNING ? now_seconds() : r->end_time) -
-                          r->start_time;
+    local.elapsed_s = elapsed_locked(r);
     pthread_mutex_unlock(&r->lock);
     return SUNLIT__STRUCT_OUT(sunlit_render_progress, progress, &local, fn);
 }
@@ -818,10 +826,7 @@ sunlit_status sunlit_render_get_stats(const sunlit_render *render, sunlit_render
     s.camera_rays = r->camera_rays;
     s.intersection_rays = r->intersection_rays;
     s.occlusion_rays = r->occlusion_rays;
-    s.elapsed_s = r->started ? (r->progress.state == SUNLIT_RENDER_RUNNING ? now_seconds()
-                                                                          : r->end_time) -
-                                   r->start_time
-                             : 0.0;
+    s.elapsed_s = elapsed_locked(r);
     pthread_mutex_unlock(&r->lock);
     int64_t isect = s.intersection_rays, occl = s.occlusion_rays;
     s.rays_per_second = s.elapsed_s > 0.0 ? (double)(isect + occl) / s.elapsed_s : 0.0;
