@@ -2164,8 +2164,12 @@ SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment 
  * Changes (add, replace, move, remove) are recorded and take effect at
  * sunlit_scene_commit, Embree's idiom: only what changed is rebuilt (a
  * moved instance rebuilds the top level only, a BVH over the instances'
- * boxes; a replaced mesh rebuilds its own BVH only). A render takes the scene as it was at its start; the
- * scene must not be changed or committed while a render on it runs.
+ * boxes; a replaced mesh rebuilds its own BVH only). A render reads the
+ * scene as committed when it started: changes may be staged while renders
+ * run (they are not seen), but sunlit_scene_commit refuses
+ * (SUNLIT_ERROR_INVALID_ARGUMENT) while a render of the scene is running
+ * (started and not yet ended: cancel it or wait for it first), and
+ * sunlit_scene_destroy must come after every render of it is destroyed.
  *
  * Ownership: mesh arrays are copied at add/replace (the caller may free
  * them after the call); materials, the environment and the BRDF tables
@@ -2311,8 +2315,10 @@ SUNLIT_API sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_
 /* Build what changed since the last commit: Embree BVHs of added or
  * replaced meshes, the top level, the emissive-triangle and lamp
  * distributions. Checks every triangle's material index against the
- * material list (an error naming the mesh and the triangle). Runs on the
- * device's threads. A scene that was never committed cannot be rendered. */
+ * material list (an error naming the mesh, and the triangle when the mesh
+ * has per-triangle indices). Refused while a render of the scene runs.
+ * Runs on the device's threads. A scene that was never committed cannot be
+ * rendered. */
 SUNLIT_API sunlit_status sunlit_scene_commit(sunlit_scene *scene);
 
 /* What a committed scene holds and what it costs (plain data; start with

@@ -14,6 +14,8 @@
  *     plane: all energy at depth 1 ("direct light"), all of it parallel,
  *     recommended max_bounces 0.
  *   - The same plane under a uniform map only: all of it "environment".
+ * And the rule that keeps a running render's scene alive: commit is
+ * refused while a render of the scene runs, and accepted once it ended.
  */
 #include "check.h"
 
@@ -206,8 +208,37 @@ static void test_plane_under_map(void)
     sunlit_scene_destroy(scene);
 }
 
+static void test_commit_while_rendering(void)
+{
+    sunlit_scene *scene = plane_scene();
+    CHECK_OK(sunlit_scene_commit(scene));
+    sunlit_camera_params camera;
+    camera_down(&camera);
+    sunlit_render_params rp;
+    sunlit_render_params_init(&rp);
+    rp.width = 64;
+    rp.height = 64;
+    rp.samples = 1 << 20; /* runs until cancelled */
+    sunlit_render *render = NULL;
+    CHECK_OK(sunlit_render_create(scene, &camera, &rp, &render));
+    CHECK_OK(sunlit_render_start(render));
+    /* Staging is allowed (the render does not see it); commit is not. */
+    double moved[16];
+    memcpy(moved, IDENTITY4, sizeof moved);
+    moved[11] = 0.5;
+    CHECK_OK(sunlit_scene_set_instance_transform(scene, 0, moved));
+    CHECK_STATUS(sunlit_scene_commit(scene), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "running") != NULL);
+    CHECK_OK(sunlit_render_cancel(render));
+    CHECK_STATUS(sunlit_render_wait(render), SUNLIT_ERROR_CANCELLED);
+    CHECK_OK(sunlit_scene_commit(scene)); /* the render has ended */
+    sunlit_render_destroy(render);
+    sunlit_scene_destroy(scene);
+}
+
 int main(void)
 {
+    test_commit_while_rendering();
     test_closed_box();
     test_plane_under_sun();
     test_plane_under_map();

@@ -654,6 +654,8 @@ static sunlit_status render_main(void *context, const sunlit__cancel_flag *cance
     take_counters(r);
     r->progress.state = state;
     pthread_mutex_unlock(&r->lock);
+    /* The last touch of the scene: from here on it may be committed. */
+    atomic_fetch_sub(&r->scene->running_renders, 1);
     if (status == SUNLIT_ERROR_CANCELLED)
         return sunlit__fail(SUNLIT_ERROR_CANCELLED,
                             "sunlit_render: cancelled after %d complete passes",
@@ -677,8 +679,12 @@ sunlit_status sunlit_render_start(sunlit_render *render)
     render->started = 1;
     render->start_time = now_seconds();
     render->progress.state = SUNLIT_RENDER_RUNNING;
+    /* Counted before the task can run, so a commit can never slip in
+     * between; render_main uncounts it when it ends. */
+    atomic_fetch_add(&render->scene->running_renders, 1);
     sunlit_status status = sunlit__task_start(render_main, render, &render->task);
     if (status != SUNLIT_OK) {
+        atomic_fetch_sub(&render->scene->running_renders, 1);
         render->task = NULL;
         render->waited = 1;
         render->final_status = status;

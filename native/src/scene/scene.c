@@ -666,6 +666,14 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
     const char *fn = "sunlit_scene_commit";
     if (!scene)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    int running = atomic_load(&scene->running_renders);
+    if (running > 0)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: %d render%s of this scene %s running: cancel or "
+                                          "wait for %s first (the staged changes are kept)",
+                                          fn, running, running == 1 ? "" : "s",
+                                          running == 1 ? "is" : "are",
+                                          running == 1 ? "it" : "them"));
     sunlit_status status = check_materials(scene);
     if (status != SUNLIT_OK)
         return record(scene, status);

@@ -127,6 +127,9 @@ struct sunlit_scene {
     sunlit__distribution_1d local;
     int has_local;
 
+    /* Renders of this scene started and not yet ended (render.c counts
+     * them): commit refuses to replace the live data while one reads it. */
+    atomic_int running_renders;
     int committed;              /* nothing changed since the last commit */
     int ever_committed;
     int64_t embree_bytes;       /* the device's Embree bytes gained over our commits */
