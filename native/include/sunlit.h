@@ -1999,9 +1999,12 @@ typedef struct sunlit_environment_params {
      * extraction is given); 0: light with the original map and no lights,
      * the baseline "extraction off" (the extraction is then ignored). */
     int use_extraction;
-    /* Multiplies the lights' irradiance only: the correction's scale
-     * (sunlit_compensation.scale, sunlit_reconstruction.scale), as
-     * sunlit_correct_scaled_sources applies it. Finite, >= 0. */
+    /* The correction's scale (sunlit_compensation.scale,
+     * sunlit_reconstruction.scale): multiplies the lights' irradiance, as
+     * sunlit_correct_scaled_sources applies it, and what camera rays see of
+     * the sources (the pixels the extraction changed become residual +
+     * scale x (original - residual)), so that a mirror reflects the sun
+     * that lights the scene. The lighting map is not scaled. Finite, >= 0. */
     double source_scale;
 } sunlit_environment_params;
 

@@ -722,11 +722,66 @@ static void test_blender_worlds(void)
     }
 }
 
+/* A corrected source looks corrected: with source_scale s, what camera
+ * rays see of the sun (and mirrors reflect) is residual + s (original -
+ * residual), the same s as the parallel light's irradiance; the camera's
+ * integral over the sphere then equals the lighting map's plus the
+ * scaled lights'. */
+static void test_scaled_camera_sources(void)
+{
+    sunlit_sky_render_params sp;
+    sunlit_sky_render_params_init(&sp);
+    sp.width = 256;
+    sp.supersampling = 1;
+    sp.threads = 1;
+    sp.sun_elevation_deg = 30.0;
+    sunlit_image *sky = NULL;
+    CHECK_OK(sunlit_sky_render(&sp, &sky, NULL, NULL));
+    sunlit_extraction *ex = NULL;
+    CHECK_OK(sunlit_detect(sky, NULL, &ex));
+    sunlit_source sun;
+    sunlit_source_init(&sun);
+    CHECK_OK(sunlit_extraction_source(ex, 0, &sun));
+    const double scale = 4.0;
+    sunlit_environment_params p;
+    sunlit_environment_params_init(&p);
+    sunlit_environment *plain = NULL, *scaled = NULL;
+    CHECK_OK(sunlit_environment_create(sky, ex, &p, &plain));
+    p.source_scale = scale;
+    CHECK_OK(sunlit_environment_create(sky, ex, &p, &scaled));
+    double original[3], residual[3], seen[3], far[3], far_plain[3];
+    CHECK_OK(sunlit_environment_eval(plain, sun.direction, 1, original));
+    CHECK_OK(sunlit_environment_eval(plain, sun.direction, 0, residual));
+    CHECK_OK(sunlit_environment_eval(scaled, sun.direction, 1, seen));
+    for (int c = 0; c < 3; ++c)
+        CHECK_REL(seen[c], residual[c] + scale * (original[c] - residual[c]), 1e-6);
+    CHECK(seen[1] > 3.0 * original[1]); /* the sun holds nearly all of its pixel */
+    /* Away from the sun nothing changes. */
+    const double zenith[3] = {0.0, 0.0, 1.0};
+    CHECK_OK(sunlit_environment_eval(scaled, zenith, 1, far));
+    CHECK_OK(sunlit_environment_eval(plain, zenith, 1, far_plain));
+    for (int c = 0; c < 3; ++c)
+        CHECK(far[c] == far_plain[c]);
+    sunlit_environment_info a, b;
+    sunlit_environment_info_init(&a);
+    sunlit_environment_info_init(&b);
+    CHECK_OK(sunlit_environment_get_info(plain, &a));
+    CHECK_OK(sunlit_environment_get_info(scaled, &b));
+    CHECK_REL(b.lights_power, scale * a.lights_power, 1e-9);
+    CHECK_REL(b.camera_map_power - b.map_power, scale * (a.camera_map_power - a.map_power),
+              1e-5);
+    sunlit_environment_destroy(plain);
+    sunlit_environment_destroy(scaled);
+    sunlit_extraction_destroy(ex);
+    sunlit_image_destroy(sky);
+}
+
 int main(void)
 {
     test_sampler_chi2();
     test_pdf_normalised();
     test_energy();
+    test_scaled_camera_sources();
     test_rotation();
     test_invalid_pixels();
     test_black();

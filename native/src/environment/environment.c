@@ -570,6 +570,24 @@ void sunlit_environment_release(sunlit_environment *env)
     free_environment(env);
 }
 
+/* A corrected source must also look corrected: what camera rays (and rays
+ * after a mirror or a pane of glass) see where the extraction took the
+ * source out is the residual plus `scale` times what was taken, the same
+ * scale the parallel light carries, so a chrome sphere reflects the sun
+ * that lights the scene. Negative differences (ringing lobes joined to a
+ * region) scale too; the result is clamped to the validity rule's >= 0. */
+static void scale_camera_sources(sunlit_environment *env, double scale)
+{
+    for (int k = 0; k < env->changed_count; ++k) {
+        const float *residual = env->lighting + 3 * (size_t)env->changed_index[k];
+        float *camera = env->changed_rgb + 3 * (size_t)k;
+        for (int c = 0; c < 3; ++c) {
+            double v = residual[c] + scale * ((double)camera[c] - residual[c]);
+            camera[c] = v > 0.0 ? (float)v : 0.0f;
+        }
+    }
+}
+
 sunlit_status sunlit_environment_create(const sunlit_image *map,
                                         const sunlit_extraction *extraction,
                                         const sunlit_environment_params *params,
@@ -642,6 +660,8 @@ sunlit_status sunlit_environment_create(const sunlit_image *map,
                     }
                 env->changed_count = (int)changed;
                 sanitize(residual->rgb, env->lighting, n);
+                if (p.source_scale != 1.0)
+                    scale_camera_sources(env, p.source_scale);
             }
         }
         sunlit_image_destroy(residual);
