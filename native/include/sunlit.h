@@ -2531,8 +2531,8 @@ typedef struct sunlit_render_stats {
     /* By source kind. */
     double energy_background;     /* camera rays (and delta paths) that see the panorama */
     double energy_environment;    /* the panorama lighting surfaces */
-    double energy_parallel;       /* the environment's parallel lights */
-    double energy_lamps;
+    double energy_parallel;       /* parallel lights: the environment's and sun lamps */
+    double energy_lamps;          /* point, spot and area lamps */
     double energy_emission;       /* emissive triangles */
     double energy_total;
     /* The smallest max_bounces that keeps 99.5% of the energy this render
