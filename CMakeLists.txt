@@ -104,7 +104,8 @@ foreach(test_source ${SUNLIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   target_compile_definitions(${test_name} PRIVATE _POSIX_C_SOURCE=200809L
-    SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+    SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
+    SUNLIT_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")
   target_compile_options(${test_name} PRIVATE ${SUNLIT_WARNINGS})
   target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
   if(test_name IN_LIST SUNLIT_CLI_TESTS)
@@ -157,18 +158,6 @@ ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_check
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=${SUNLIT_SANITIZER_DIR}/ubsan.supp;\
 LSAN_OPTIONS=suppressions=${SUNLIT_SANITIZER_DIR}/lsan.supp:print_suppressions=0;\
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${SUNLIT_SANITIZER_DIR}/tsan.supp")
-  # test_integrator's per-pixel statistical checks fail in any clang-14
-  # build, sanitizers or not (one pixel of the MIS Lambert sphere at 5.3
-  # sigma; its random sequence differs from gcc's, where it passes; see
-  # docs/reliability.md). Here only what the sanitizers report is judged: a
-  # report halts the program before its summary line, or (leaks) follows
-  # it. The normal build judges the statistics.
-  set(SUNLIT_SANITIZER_REPORT "Sanitizer|runtime error")
-  foreach(test_name test_integrator)
-    set_tests_properties(${test_name} PROPERTIES
-      PASS_REGULAR_EXPRESSION "${test_name}: [0-9]+ checks"
-      FAIL_REGULAR_EXPRESSION "${SUNLIT_SANITIZER_REPORT}")
-  endforeach()
 endif()
 
 # Benchmarks are built, never run by the tests. Most see the public API

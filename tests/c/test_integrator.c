@@ -52,7 +52,26 @@ static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *ra
             int hits = 0, bad = 0, bad_background = 0, bad_books = 0, bad_depth = 0,
                 bad_albedo = 0;
             it_stat all = {0, 0, 0};
-            double worst = 0.0;
+            double worst = 0.0, worst_own = 0.0;
+            /* Every hit pixel draws from the same distribution here (a
+             * uniform map, a convex Lambertian object: neither the light,
+             * the BSDF nor either sampler depends on the normal), so the
+             * per-sample variance is pooled over the hit pixels. A pixel's
+             * own variance from 32 samples is itself noisy: the estimator is
+             * skewed (light samples below the horizon give 0), and a pixel
+             * whose few samples happen to lie close together shows a small
+             * s and a large |m - mu| / s (the t statistic's heavy tail). That
+             * is what put one pixel of 112 at 5.3 sigma. The pooled sigma
+             * from ~3600 samples is exact to ~2%, so the per-pixel z is a
+             * standardised mean of 32 bounded samples, close to normal. */
+            double pooled = 0.0;
+            int64_t pooled_n = 0;
+            for (int i = 0; i < count; ++i)
+                if (px[i].alpha != 0.0) {
+                    pooled += it_variance(&px[i].y) * (double)(px[i].y.n - 1);
+                    pooled_n += px[i].y.n - 1;
+                }
+            pooled = pooled_n > 0 ? pooled / (double)pooled_n : 0.0;
             for (int i = 0; i < count; ++i) {
                 bad_books += px[i].bad_books;
                 if (px[i].alpha == 0.0) {
@@ -60,8 +79,9 @@ static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *ra
                     continue;
                 }
                 ++hits;
-                double m = it_mean(&px[i].y), se = it_stderr(&px[i].y);
+                double m = it_mean(&px[i].y), se = sqrt(pooled / (double)px[i].y.n);
                 double z = fabs(m - expected) / (se + 1e-6 * expected);
+                worst_own = fmax(worst_own, fabs(m - expected) / (it_stderr(&px[i].y) + 1e-6 * expected));
                 worst = fmax(worst, z);
                 bad += z > PIXEL_SIGMAS;
                 it_stat_add(&all, m);
@@ -72,8 +92,8 @@ static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *ra
             }
             double m = it_mean(&all), se = it_stderr(&all);
             printf("  %s, %s, max_bounces %d: %d pixels, mean %.6f (expected %.6f, se %.2g), "
-                   "worst pixel %.2f sigma\n",
-                   what, strategy_names[si], bounces[bi], hits, m, expected, se, worst);
+                   "worst pixel %.2f sigma (own sigma: %.2f)\n",
+                   what, strategy_names[si], bounces[bi], hits, m, expected, se, worst, worst_own);
             CHECK(hits > count / 4);
             CHECK(bad == 0);
             CHECK(fabs(m - expected) <= MEAN_SIGMAS * se + 1e-6 * expected);

@@ -236,6 +236,11 @@ typedef struct path {
     sunlit__path_result *out;
 } path;
 
+/* The path's next uniform number. Never call it twice in one function
+ * call's arguments: their order of evaluation is unspecified (C11
+ * 6.5.2.2p10; gcc on x86-64 evaluates right to left, clang left to right),
+ * so the same seed would give another image with another compiler. Draw
+ * into named locals, in the order they are written. */
 static inline float next(path *p)
 {
     return sunlit__sampler_next(p->sampler);
@@ -364,7 +369,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         if (!delta && bsdf_only)
             continue;
         double dd[3], wd[3], pdf_l;
-        sunlit__environment_light_sample(l, next(p), next(p), dd, wd, &pdf_l);
+        const float u0 = next(p), u1 = next(p);
+        sunlit__environment_light_sample(l, u0, u1, dd, wd, &pdf_l);
         float wi[3] = {(float)dd[0], (float)dd[1], (float)dd[2]};
         float weight[3] = {(float)wd[0], (float)wd[1], (float)wd[2]};
         if (!(max3(weight) > 0.0f) || !vertex_eval(v, wi, value, &pdf_b))
@@ -382,7 +388,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     /* The lighting map through its importance sampler. */
     if (p->env_sampled && !bsdf_only) {
         float wi[3], rgb[3];
-        float pdf_e = sunlit__environment_sample_f(p->env, next(p), next(p), wi, rgb);
+        const float u0 = next(p), u1 = next(p);
+        float pdf_e = sunlit__environment_sample_f(p->env, u0, u1, wi, rgb);
         if (pdf_e > 0.0f && max3(rgb) > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
             sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
             if (!occluded(p, origin, wi, INFINITY)) {
@@ -598,7 +605,8 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             sample_lights(&p, &v, throughput, depth + 1);
 
         sunlit__bsdf_sample s;
-        sunlit__material_sample(m, v.wo_local, next(&p), next(&p), next(&p), &s);
+        const float u0 = next(&p), u1 = next(&p), u2 = next(&p);
+        sunlit__material_sample(m, v.wo_local, u0, u1, u2, &s);
         if (!albedo_done && (smooth || m->kind == SUNLIT__MAT_EMISSION)) {
             albedo_done = 1;
             record_albedo(out, &v, &s);
