@@ -572,13 +572,14 @@ static inline sunlit_status regression_lamps(const regression_options *o,
 typedef struct regression_case {
     const char *name;
     regression_build_fn build;
+    int has_reference; /* 0: compared with another case's (its setup names it) */
 } regression_case;
 
 static const regression_case regression_cases[] = {
-    {"sun_sky", regression_sun_sky},     {"specular", regression_specular},
-    {"car_paint", regression_car_paint}, {"lamps", regression_lamps},
-    {"dof", regression_dof},             {"ortho", regression_ortho},
-    {"border", regression_border},
+    {"sun_sky", regression_sun_sky, 1},     {"specular", regression_specular, 1},
+    {"car_paint", regression_car_paint, 1}, {"lamps", regression_lamps, 1},
+    {"dof", regression_dof, 1},             {"ortho", regression_ortho, 1},
+    {"border", regression_border, 0},
 };
 #define REGRESSION_CASE_COUNT ((int)(sizeof regression_cases / sizeof regression_cases[0]))
 

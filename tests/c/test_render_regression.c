@@ -427,12 +427,7 @@ static int update(const char *folder)
     const regression_options none = {0.0};
     for (int k = 0; k < REGRESSION_CASE_COUNT; ++k) {
         const regression_case *c = &regression_cases[k];
-        regression_setup probe;
-        memset(&probe, 0, sizeof probe);
-        if (c->build(&none, &probe) != SUNLIT_OK)
-            return 1;
-        sunlit_scene_destroy(probe.scene);
-        if (probe.reference_name)
+        if (!c->has_reference)
             continue; /* compared with another case's reference */
         picture p = {0, 0, NULL, NULL};
         if (render_case(c, &none, REFERENCE_SAMPLE_FACTOR, REFERENCE_SEED, folder, &p, NULL) !=
@@ -444,9 +439,11 @@ static int update(const char *folder)
     return 0;
 }
 
-/* One case against its reference; *rendered keeps the render. */
+/* One case against its reference; when it matches, *rendered and
+ * *reference (may be NULL) keep the two pictures for the caller. */
 static int check_case(const regression_case *c, const regression_options *options,
-                      uint64_t seed, const char *what, int expect_same, picture *rendered)
+                      uint64_t seed, const char *what, int expect_same, picture *rendered,
+                      picture *reference)
 {
     regression_setup setup;
     picture a = {0, 0, NULL, NULL}, b = {0, 0, NULL, NULL};
@@ -472,9 +469,10 @@ static int check_case(const regression_case *c, const regression_options *option
         snprintf(name, sizeof name, "%s%s", c->name, expect_same ? "" : "_changed");
         report_failure(name, &a, &b, &r, expect_same);
     }
-    if (rendered && r.pass) {
+    if (rendered && reference && r.pass) {
         *rendered = a;
-        a.rgb = a.variance = NULL;
+        *reference = b;
+        a.rgb = a.variance = b.rgb = b.variance = NULL;
     }
     picture_free(&a);
     picture_free(&b);
@@ -500,7 +498,7 @@ int main(int argc, char **argv)
                 char what[32];
                 snprintf(what, sizeof what, "seed %d", 100 + s);
                 failures += !check_case(&regression_cases[k], &none, (uint64_t)(100 + s), what,
-                                        1, NULL);
+                                        1, NULL, NULL);
             }
         printf("false alarms: %d of %d comparisons\n", failures, seeds * REGRESSION_CASE_COUNT);
         return failures ? 1 : 0;
@@ -509,40 +507,30 @@ int main(int argc, char **argv)
     const regression_options moved = {PERTURB_SUN_DEG};
     for (int k = 0; k < REGRESSION_CASE_COUNT; ++k) {
         const regression_case *c = &regression_cases[k];
-        picture a = {0, 0, NULL, NULL};
-        if (!check_case(c, &none, 0, "", 1, &a))
+        picture a = {0, 0, NULL, NULL}, b = {0, 0, NULL, NULL};
+        if (!check_case(c, &none, 0, "", 1, &a, &b))
             continue;
         /* A 2% brighter render in its noisy pixels must be refused. */
-        regression_setup setup;
-        memset(&setup, 0, sizeof setup);
-        CHECK_OK(c->build(&none, &setup));
-        sunlit_scene_destroy(setup.scene);
-        const char *ref = setup.reference_name ? setup.reference_name : c->name;
-        picture b = {0, 0, NULL, NULL};
-        CHECK_OK(load_reference(ref, setup.reference_x, setup.reference_y, a.width, a.height,
-                                &b));
-        if (b.rgb) {
-            const double level = fabs(picture_mean(&b));
-            int noisy = 0;
-            for (size_t i = 0; i < (size_t)a.width * a.height * 3; ++i) {
-                double floor = FLOOR_RELATIVE * fabs(a.rgb[i]) + FLOOR_ABSOLUTE * level;
-                if (a.variance[i] > floor * floor) {
-                    a.rgb[i] = (float)(a.rgb[i] * PERTURB_SCALE);
-                    ++noisy;
-                }
+        const double level = fabs(picture_mean(&b));
+        int noisy = 0;
+        for (size_t i = 0; i < (size_t)a.width * a.height * 3; ++i) {
+            double floor = FLOOR_RELATIVE * fabs(a.rgb[i]) + FLOOR_ABSOLUTE * level;
+            if (a.variance[i] > floor * floor) {
+                a.rgb[i] = (float)(a.rgb[i] * PERTURB_SCALE);
+                ++noisy;
             }
-            comparison r = compare(&a, &b, NULL);
-            char what[64];
-            snprintf(what, sizeof what, "x%.2f (%d values)", PERTURB_SCALE, noisy);
-            print_comparison(c->name, what, &r);
-            CHECK(!r.pass);
         }
+        comparison r = compare(&a, &b, NULL);
+        char what[64];
+        snprintf(what, sizeof what, "x%.2f (%d values)", PERTURB_SCALE, noisy);
+        print_comparison(c->name, what, &r);
+        CHECK(!r.pass);
         picture_free(&a);
         picture_free(&b);
     }
-    /* A real change of the scene: the sun 3 degrees further round. */
+    /* A real change of the scene: the sun PERTURB_SUN_DEG further round. */
     for (int k = 0; k < REGRESSION_CASE_COUNT; ++k)
         if (strcmp(regression_cases[k].name, "sun_sky") == 0)
-            check_case(&regression_cases[k], &moved, 0, "sun moved", 0, NULL);
+            check_case(&regression_cases[k], &moved, 0, "sun moved", 0, NULL, NULL);
     return check_report("test_render_regression");
 }
