@@ -2287,7 +2287,9 @@ typedef struct sunlit_lamp_params {
      * Blender's area "power" is not the flux, which is pi/4 x power);
      * SUN: irradiance `power` at normal incidence, uniform radiance inside
      * its cone. Units: the environment's radiance units x m^2 x sr
-     * (POINT, SPOT, AREA; "W" in Blender) and radiance units x sr (SUN). */
+     * (POINT, SPOT, AREA; "W" in Blender) and radiance units x sr (SUN).
+     * Each color_rgb[k] x power is at most 1e30 (the integrator carries
+     * radiance in float). */
     double color_rgb[3];
     double power;
     double radius;             /* POINT, SPOT: sphere radius (Blender's shadow_soft_size); 0 = point */
@@ -2378,6 +2380,12 @@ typedef struct sunlit_camera_params {
     double focus_distance;
 } sunlit_camera_params;
 
+/* Every camera ray must start and point where Embree takes rays (each
+ * coordinate within 1e18): sunlit_render_create refuses, naming the
+ * fields, a camera position, an orthographic plane (ortho_scale, shift),
+ * a lens radius, a focus distance or a clip_start past 1e18 scene units,
+ * and a perspective view plane (sensor / focal length, shift) reaching past
+ * 1e6 at unit distance (a field of view of about 180 deg). */
 /* Defaults: PERSPECTIVE at the origin looking down -Z, 50 mm on a 36 x 24
  * mm sensor, AUTO fit, no shift, ortho_scale 6, clip 0.1 .. 1000, no
  * depth of field (fstop 0, focus 10). */
@@ -2477,7 +2485,9 @@ SUNLIT_API void sunlit_render_progress_init(sunlit_render_progress *progress);
 SUNLIT_API sunlit_status sunlit_render_get_progress(const sunlit_render *render,
                                                     sunlit_render_progress *progress);
 
-/* The film's passes. */
+/* The film's passes. Every value is finite: a mean or a variance past
+ * FLT_MAX (a variance does from sample values of 1.8e19 on) reads as
+ * FLT_MAX, "at least this much". */
 typedef enum sunlit_pass {
     /* Linear RGB radiance in the environment's units (nits when the map
      * is calibrated), and alpha = the fraction of samples that hit

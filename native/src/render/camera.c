@@ -117,6 +117,65 @@ static sunlit_status prepare_rotation(sunlit__camera *camera, const double m[16]
     return SUNLIT_OK;
 }
 
+/* Embree takes a ray only if every component of its origin and direction
+ * is at most FLT_LARGE = 1.844e18 in magnitude (Embree 3, RayK::valid() in
+ * kernels/common/ray.h, FLT_LARGE in common/math/constants.h; Debian's
+ * build asserts it and aborts). Every camera ray stays within it when the
+ * camera's position, its orthographic plane, its lens and its clip start
+ * are within CAMERA_MAX_COORDINATE scene units, and a perspective view
+ * plane at unit distance within CAMERA_MAX_PLANE: tan(89.99994 deg), so
+ * that its direction, normalised in double, is finite and its z not 0. */
+#define CAMERA_MAX_COORDINATE 1e18
+#define CAMERA_MAX_PLANE 1e6
+
+static sunlit_status check_ray_range(const sunlit__camera *camera, const sunlit_camera_params *p,
+                                     const char *function)
+{
+    double reach = 0.0; /* the largest |coordinate| of the plane's corners */
+    const double xs[2] = {camera->plane_left,
+                          camera->plane_left + camera->width * camera->pixel_size};
+    const double ys[2] = {camera->plane_top,
+                          camera->plane_top - camera->height * camera->pixel_size};
+    for (int k = 0; k < 2; ++k) {
+        reach = fmax(reach, fabs(xs[k]));
+        reach = fmax(reach, fabs(ys[k]));
+        if (isnan(xs[k]) || isnan(ys[k]))
+            reach = INFINITY;
+    }
+    if (p->type == SUNLIT_CAMERA_PERSPECTIVE && !(reach <= CAMERA_MAX_PLANE))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: camera.focal_length_mm %g, sensor_width_mm / sensor_height_mm "
+                            "and shift_x %g / shift_y %g give a view plane reaching %g at unit "
+                            "distance (a field of view of 180 deg or more); at most %g",
+                            function, p->focal_length_mm, p->shift_x, p->shift_y, reach,
+                            CAMERA_MAX_PLANE);
+    double position = fmax(fabs(camera->position[0]),
+                           fmax(fabs(camera->position[1]), fabs(camera->position[2])));
+    if (!(position <= CAMERA_MAX_COORDINATE))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: camera.camera_to_world's translation reaches %g scene units; "
+                            "rays start within %g",
+                            function, position, CAMERA_MAX_COORDINATE);
+    if (p->type == SUNLIT_CAMERA_ORTHOGRAPHIC && !(position + reach <= CAMERA_MAX_COORDINATE))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: camera.ortho_scale %g and shift_x %g / shift_y %g put the view "
+                            "plane %g scene units out; rays start within %g",
+                            function, p->ortho_scale, p->shift_x, p->shift_y, position + reach,
+                            CAMERA_MAX_COORDINATE);
+    if (!(position + camera->lens_radius <= CAMERA_MAX_COORDINATE) ||
+        (camera->lens_radius > 0.0 && !(camera->focus_distance <= CAMERA_MAX_COORDINATE)))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: camera.focal_length_mm %g / aperture_fstop %g (a lens of radius "
+                            "%g) or focus_distance %g reach past %g scene units",
+                            function, p->focal_length_mm, p->aperture_fstop, camera->lens_radius,
+                            camera->focus_distance, CAMERA_MAX_COORDINATE);
+    if (!(p->clip_start <= CAMERA_MAX_COORDINATE))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: camera.clip_start %g is past %g scene units", function,
+                            p->clip_start, CAMERA_MAX_COORDINATE);
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit__camera_prepare(sunlit__camera *camera, const sunlit_camera_params *p,
                                      int width, int height, const char *function)
 {
@@ -199,7 +258,7 @@ sunlit_status sunlit__camera_prepare(sunlit__camera *camera, const sunlit_camera
     camera->clip_end = p->clip_end;
     camera->lens_radius = dof ? p->focal_length_mm * 1e-3 / (2.0 * p->aperture_fstop) : 0.0;
     camera->focus_distance = p->focus_distance;
-    return SUNLIT_OK;
+    return check_ray_range(camera, p, function);
 }
 
 static void rotate(const sunlit__camera *camera, const double v[3], double out[3])

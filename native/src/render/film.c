@@ -11,6 +11,7 @@
  */
 #include "film.h"
 
+#include <float.h>
 #include <math.h>
 #include <sched.h>
 #include <stdlib.h>
@@ -130,6 +131,16 @@ int sunlit__film_begin_pass(sunlit__film *film)
     return target;
 }
 
+/* A double mean or variance as a pass's float. Past FLT_MAX a plain
+ * conversion gives Inf (C11 6.3.1.5 with IEEE 754), which a pass must never
+ * hold: the value saturates at FLT_MAX, "at least this much", as sunlit.h
+ * documents for the passes. Radiance samples are finite floats, but their
+ * squares (the variance) pass FLT_MAX from 1.8e19 on. */
+static float to_pass(double v)
+{
+    return v < (double)FLT_MAX ? (float)v : FLT_MAX;
+}
+
 void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
 {
     sunlit__film_snapshot *s = &film->snapshot[target];
@@ -137,11 +148,11 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     double inv = n ? 1.0 / n : 0.0;
     for (int c = 0; c < 3; ++c) {
         double sum = film->sum[3 * index + c];
-        s->combined[4 * index + c] = (float)(sum * inv);
+        s->combined[4 * index + c] = to_pass(sum * inv);
         s->albedo[3 * index + c] = (float)(film->albedo[3 * index + c] * inv);
         s->normal[3 * index + c] = (float)(film->normal[3 * index + c] * inv);
         s->variance[3 * index + c] =
-            (float)(sample_variance(n, sum, film->sum_sq[3 * index + c]) * inv);
+            to_pass(sample_variance(n, sum, film->sum_sq[3 * index + c]) * inv);
     }
     s->combined[4 * index + 3] = (float)(film->alpha[index] * inv);
     s->count[index] = (float)n;

@@ -37,6 +37,9 @@
 
 #define PI_F 3.14159265358979323846f
 
+/* The most a lamp's colour x power may be (see sunlit__lamp_check). */
+#define LAMP_MAX_EMISSION 1e30
+
 static int in_range(double x, double lo, double hi)
 {
     return x >= lo && x <= hi; /* false for NaN */
@@ -109,6 +112,15 @@ sunlit_status sunlit__lamp_check(const sunlit_lamp_params *p, const char *fn)
     if (!in_range(p->power, 0.0, 1e30))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: power = %g, expected finite and >= 0", fn, p->power);
+    /* The emission itself is bounded too: the integrator carries radiance
+     * in float (at most FLT_MAX = 3.4e38), and a term past it is dropped
+     * (black, not bright). 1e30 leaves eight orders of magnitude for the
+     * geometric factors (1 / r^2, 1 / pdf) of the paths that carry it. */
+    for (int k = 0; k < 3; ++k)
+        if (!(p->color_rgb[k] * p->power <= LAMP_MAX_EMISSION))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: color_rgb[%d] x power = %g x %g exceeds %g", fn, k,
+                                p->color_rgb[k], p->power, LAMP_MAX_EMISSION);
     if ((p->type == SUNLIT_LAMP_POINT || p->type == SUNLIT_LAMP_SPOT) &&
         !in_range(p->radius, 0.0, 1e30))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
