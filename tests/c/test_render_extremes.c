@@ -689,6 +689,32 @@ static void test_hostile_geometry(void)
     }
     free(c);
 
+    /* A mesh whose one triangle is a single point, instanced twice at one
+     * place (found by fuzz_scene: Embree's top-level builder asserted on
+     * the two point boxes and aborted): commits, renders the sky. */
+    const float point[3] = {0.25f, 0.25f, 0.0f};
+    const uint32_t same[3] = {0, 0, 0};
+    sunlit_mesh_params_init(&p);
+    p.vertex_count = 1;
+    p.positions = point;
+    p.triangle_count = 1;
+    p.indices = same;
+    int point_mesh, point_a, point_b;
+    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &point_mesh));
+    CHECK_OK(sunlit_scene_add_instance(scene, point_mesh, identity, &point_a));
+    CHECK_OK(sunlit_scene_add_instance(scene, point_mesh, identity, &point_b));
+    CHECK_OK(sunlit_scene_commit(scene));
+    CHECK_OK(render_checked(scene, &camera, &rp, "point mesh", &c));
+    if (c)
+        CHECK(c[3] == 0.0f && fabsf(c[0] - 1.0f) < 1e-6f);
+    free(c);
+    CHECK_OK(sunlit_scene_remove_mesh(scene, point_mesh));
+    sunlit_mesh_params_init(&p);
+    p.vertex_count = 3;
+    p.positions = line;
+    p.triangle_count = 1;
+    p.indices = tri;
+
     /* Vertices at 1e30 (finite floats): refused naming the vertex, or
      * built and rendered finite. */
     const float huge[9] = {-1e30f, -1e30f, 0, 1e30f, -1e30f, 0, 0, 1e30f, 0};

@@ -614,9 +614,47 @@ static sunlit_status check_materials(const sunlit_scene *scene)
     return SUNLIT_OK;
 }
 
-/* A mesh's BVH over the shared buffers of `d`. */
+/* 1 when some triangle of `d` has a non-zero area (its edge vectors'
+ * cross product, in double, is not 0). */
+static int has_area(const scene_mesh_data *d)
+{
+    for (int64_t t = 0; t < d->triangle_count; ++t) {
+        const float *a = d->positions + 3 * (size_t)d->indices[3 * t];
+        const float *b = d->positions + 3 * (size_t)d->indices[3 * t + 1];
+        const float *c = d->positions + 3 * (size_t)d->indices[3 * t + 2];
+        double u[3], v[3];
+        for (int k = 0; k < 3; ++k) {
+            u[k] = (double)b[k] - a[k];
+            v[k] = (double)c[k] - a[k];
+        }
+        if (u[1] * v[2] - u[2] * v[1] != 0.0 || u[2] * v[0] - u[0] * v[2] != 0.0 ||
+            u[0] * v[1] - u[1] * v[0] != 0.0)
+            return 1;
+    }
+    return 0;
+}
+
+/* A mesh's BVH over the shared buffers of `d`. A mesh whose triangles all
+ * have zero area can never be hit (sunlit.h), and its bounds may be a
+ * single point; two instances of such a point at one place make Embree's
+ * top-level builder fail an assertion (Debian's Embree 3.13 keeps its
+ * asserts: HeuristicArrayOpenMergeSAH, "diag[dim] > 0", an abort). So its
+ * Embree scene holds no geometry: empty bounds, which the top level skips. */
 static sunlit_status build_mesh(sunlit_scene *scene, const scene_mesh_data *d, RTCScene *out)
 {
+    if (!has_area(d)) {
+        RTCScene empty = rtcNewScene(scene->rtc_device);
+        if (!empty)
+            return embree_check(scene, "rtcNewScene");
+        rtcCommitScene(empty);
+        sunlit_status status = embree_check(scene, "building an empty mesh BVH");
+        if (status != SUNLIT_OK) {
+            rtcReleaseScene(empty);
+            return status;
+        }
+        *out = empty;
+        return SUNLIT_OK;
+    }
     RTCGeometry g = rtcNewGeometry(scene->rtc_device, RTC_GEOMETRY_TYPE_TRIANGLE);
     if (!g)
         return embree_check(scene, "rtcNewGeometry");
