@@ -2218,7 +2218,8 @@ typedef struct sunlit_mesh_params {
 SUNLIT_API void sunlit_mesh_params_init(sunlit_mesh_params *params);
 
 /* Add a mesh (copied) and return its id in *mesh_id. Degenerate triangles
- * (zero area) are kept but never hit; a NaN or Inf position, an index
+ * (zero area) are kept but never hit; a NaN or Inf position, one past 1e18
+ * scene units (Embree takes no box or ray beyond 1.844e18), an index
  * past vertex_count or a mode without its array is an error naming the
  * first offending vertex or triangle. */
 SUNLIT_API sunlit_status sunlit_scene_add_mesh(sunlit_scene *scene,
@@ -2234,7 +2235,9 @@ SUNLIT_API sunlit_status sunlit_scene_remove_mesh(sunlit_scene *scene, int mesh_
 /* Place mesh `mesh_id` in the world: object_to_world is a row-major 4x4
  * affine matrix (Blender's matrix_world; last row 0 0 0 1), finite and
  * invertible (|det| of its 3x3 part > 1e-12); mirrored transforms (det < 0)
- * are allowed. *instance_id receives the new instance's id. */
+ * are allowed. *instance_id receives the new instance's id.
+ * sunlit_scene_commit refuses, naming the instance, one that takes its
+ * mesh past 1e18 scene units in the world. */
 SUNLIT_API sunlit_status sunlit_scene_add_instance(sunlit_scene *scene, int mesh_id,
                                                    const double object_to_world[16],
                                                    int *instance_id);

@@ -715,62 +715,44 @@ static void test_hostile_geometry(void)
     p.triangle_count = 1;
     p.indices = tri;
 
-    /* Vertices at 1e30 (finite floats): refused naming the vertex, or
-     * built and rendered finite. */
-    const float huge[9] = {-1e30f, -1e30f, 0, 1e30f, -1e30f, 0, 0, 1e30f, 0};
-    p.positions = huge;
-    int huge_mesh = -1;
-    sunlit_status s = sunlit_scene_add_mesh(scene, &p, &huge_mesh);
-    CHECK(s == SUNLIT_OK || (s == SUNLIT_ERROR_INVALID_ARGUMENT && message_has("vertex")));
-    if (s == SUNLIT_OK) {
-        CHECK_OK(sunlit_scene_add_instance(scene, huge_mesh, identity, &inst));
-        s = sunlit_scene_commit(scene);
-        CHECK(s == SUNLIT_OK || s == SUNLIT_ERROR_INVALID_ARGUMENT);
-        if (s == SUNLIT_OK)
-            CHECK_OK(render_checked(scene, &camera, &rp, "1e30 vertices", NULL));
-        CHECK_OK(sunlit_scene_remove_mesh(scene, huge_mesh));
-    }
-    /* A plane 1e20 below the camera: hit points, and so the next rays'
-     * origins, 1e20 out. */
-    const float deep[9] = {-1e30f, -1e30f, -1e20f, 1e30f, -1e30f, -1e20f, 0, 1e30f, -1e20f};
-    p.positions = deep;
-    s = sunlit_scene_add_mesh(scene, &p, &huge_mesh);
-    CHECK(s == SUNLIT_OK || (s == SUNLIT_ERROR_INVALID_ARGUMENT && message_has("vertex")));
-    if (s == SUNLIT_OK) {
-        CHECK_OK(sunlit_scene_add_instance(scene, huge_mesh, identity, &inst));
-        s = sunlit_scene_commit(scene);
-        CHECK(s == SUNLIT_OK || s == SUNLIT_ERROR_INVALID_ARGUMENT);
-        if (s == SUNLIT_OK) {
-            sunlit_camera_params down = top_camera(1.0);
-            down.clip_end = INFINITY;
-            CHECK_OK(render_checked(scene, &down, &rp, "1e20 plane", NULL));
+    /* Vertices past 1e18 scene units (finite floats: 1e30, 1.7e22 as the
+     * fuzzer found, 2e18): refused naming the vertex; 1e18 itself is
+     * taken. Embree takes no box or ray past 1.844e18 (sunlit.h). */
+    const float limits[4] = {1e30f, 1.7e22f, 2e18f, 1e18f};
+    for (int k = 0; k < 4; ++k) {
+        const float far_pos[9] = {-limits[k], 0, 0, 1, 0, 0, 0, 1, 0};
+        p.positions = far_pos;
+        int far_mesh = -1;
+        sunlit_status s = sunlit_scene_add_mesh(scene, &p, &far_mesh);
+        if (k < 3) {
+            CHECK_STATUS(s, SUNLIT_ERROR_INVALID_ARGUMENT);
+            CHECK(message_has("vertex 0"));
+        } else {
+            CHECK_OK(s);
+            CHECK_OK(sunlit_scene_remove_mesh(scene, far_mesh));
         }
-        CHECK_OK(sunlit_scene_remove_mesh(scene, huge_mesh));
     }
-    /* A translation of 1e30, and a scale of 1e20 (bounds past float). */
+    p.positions = line;
+    /* Instances that take a mesh past 1e18 in the world: a translation of
+     * 1e30, a scale of 1e20 (whose 3x3 determinant is fine). Taken by
+     * add_instance, refused by the commit naming the instance; the scene
+     * commits again once they are gone. */
     double far[16];
     memcpy(far, identity, sizeof far);
     far[3] = 1e30;
-    s = sunlit_scene_add_instance(scene, mesh, far, &inst);
-    CHECK(s == SUNLIT_OK ||
-          (s == SUNLIT_ERROR_INVALID_ARGUMENT && message_has("object_to_world")));
     double scaled[16];
     memcpy(scaled, identity, sizeof scaled);
     scaled[0] = scaled[5] = scaled[10] = 1e20;
-    int inst2 = -1;
-    sunlit_status s2 = sunlit_scene_add_instance(scene, mesh, scaled, &inst2);
-    CHECK(s2 == SUNLIT_OK ||
-          (s2 == SUNLIT_ERROR_INVALID_ARGUMENT && message_has("object_to_world")));
-    if (s == SUNLIT_OK || s2 == SUNLIT_OK) {
-        sunlit_status sc = sunlit_scene_commit(scene);
-        CHECK(sc == SUNLIT_OK || sc == SUNLIT_ERROR_INVALID_ARGUMENT);
-        if (sc == SUNLIT_OK)
-            CHECK_OK(render_checked(scene, &camera, &rp, "far instance", NULL));
-        if (s == SUNLIT_OK)
-            CHECK_OK(sunlit_scene_remove_instance(scene, inst));
-        if (s2 == SUNLIT_OK)
-            CHECK_OK(sunlit_scene_remove_instance(scene, inst2));
+    const double *placements[2] = {far, scaled};
+    for (int k = 0; k < 2; ++k) {
+        int far_instance;
+        CHECK_OK(sunlit_scene_add_instance(scene, mesh, placements[k], &far_instance));
+        CHECK_STATUS(sunlit_scene_commit(scene), SUNLIT_ERROR_INVALID_ARGUMENT);
+        CHECK(message_has("instance"));
+        CHECK_OK(sunlit_scene_remove_instance(scene, far_instance));
+        CHECK_OK(sunlit_scene_commit(scene));
     }
+    CHECK_OK(render_checked(scene, &camera, &rp, "after far instances", NULL));
 
     /* NaN and Inf in a transform: refused, naming the element. */
     double bad[16];

@@ -290,8 +290,10 @@ static void render(reader *r, sunlit_scene *scene)
     trap_unless_clean(s);
     if (s == SUNLIT_OK) {
         float combined[4 * 16], albedo[3 * 16], normal[3 * 16], variance[3 * 16];
-        int w = p.border_width ? p.border_width : p.width;
-        int h = p.border_height ? p.border_height : p.height;
+        /* A border of width or height 0 is the whole image. */
+        int whole = p.border_width == 0 || p.border_height == 0;
+        int w = whole ? p.width : p.border_width;
+        int h = whole ? p.height : p.border_height;
         size_t n = (size_t)w * h;
         if (sunlit_render_read_pass(job, SUNLIT_PASS_COMBINED, combined, 4, 0, 0) != SUNLIT_OK ||
             sunlit_render_read_pass(job, SUNLIT_PASS_ALBEDO, albedo, 3, 0, 0) != SUNLIT_OK ||

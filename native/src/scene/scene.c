@@ -22,6 +22,15 @@
 
 #define MAX_COUNT ((int64_t)INT32_MAX) /* vertices or triangles per mesh */
 
+/* The largest |coordinate| of a vertex, in the object frame and in the
+ * world (scene units). Embree takes boxes and rays only within FLT_LARGE =
+ * 1.844e18 (Embree 3, common/math/constants.h; RayK::valid()): past it a
+ * primitive's box is invalid and Debian's Embree, which keeps its asserts,
+ * aborts in the top-level builder (HeuristicArrayOpenMergeSAH, "diag[dim] >
+ * 0", found by fuzz_scene with a vertex at 1.7e22), and a hit there would
+ * start a ray Embree refuses. */
+#define SCENE_MAX_COORDINATE 1e18
+
 /* ---- small helpers ------------------------------------------------------------ */
 
 static sunlit_status record(const sunlit_scene *scene, sunlit_status status)
@@ -224,12 +233,20 @@ static sunlit_status copy_mesh(const sunlit_mesh_params *given, const char *fn,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: uv_mode %d without uvs", fn,
                             (int)p.uv_mode);
     /* Positions first: the first offending vertex is named. */
-    for (int64_t v = 0; v < p.vertex_count; ++v)
-        if (!finite3(p.positions + 3 * (size_t)v))
+    double largest = 0.0;
+    for (int64_t v = 0; v < p.vertex_count; ++v) {
+        const float *x = p.positions + 3 * (size_t)v;
+        if (!finite3(x))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 "%s: vertex %lld has a NaN or infinite position (%g, %g, %g)", fn,
-                                (long long)v, p.positions[3 * v], p.positions[3 * v + 1],
-                                p.positions[3 * v + 2]);
+                                (long long)v, x[0], x[1], x[2]);
+        double m = fmax(fabs((double)x[0]), fmax(fabs((double)x[1]), fabs((double)x[2])));
+        if (m > SCENE_MAX_COORDINATE)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: vertex %lld at (%g, %g, %g) is past %g scene units", fn,
+                                (long long)v, x[0], x[1], x[2], SCENE_MAX_COORDINATE);
+        largest = fmax(largest, m);
+    }
     for (int64_t t = 0; t < p.triangle_count; ++t)
         for (int k = 0; k < 3; ++k)
             if ((int64_t)p.indices[3 * t + k] >= p.vertex_count)
@@ -247,6 +264,7 @@ static sunlit_status copy_mesh(const sunlit_mesh_params *given, const char *fn,
     d->normal_mode = p.normal_mode;
     d->uv_mode = p.uv_mode;
     d->material = p.material;
+    d->largest_coordinate = largest;
     d->positions = sunlit__alloc_array((size_t)p.vertex_count * 3 + 1, sizeof(float),
                                        "mesh positions");
     d->indices = sunlit__alloc_array((size_t)p.triangle_count * 3, sizeof(uint32_t),
@@ -588,6 +606,36 @@ sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_id)
 /* ---- commit ------------------------------------------------------------------------------ */
 
 /* Every triangle's material index against the staged list. */
+/* Every instance to be built must keep its mesh within SCENE_MAX_COORDINATE
+ * in the world: a bound on |R x + t| from the mesh's largest coordinate c,
+ * |t_i| + c (|r_i0| + |r_i1| + |r_i2|) per row i. */
+static sunlit_status check_extents(const sunlit_scene *scene)
+{
+    for (int i = 0; i < scene->instance_count; ++i) {
+        const scene_instance *in = &scene->instances[i];
+        if (!in->exists)
+            continue;
+        const scene_mesh *mesh = &scene->meshes[in->mesh_id];
+        const scene_mesh_data *d = mesh->staged ? mesh->staged : mesh->live;
+        if (!d)
+            continue;
+        const double *m = in->staged_to_world;
+        for (int r = 0; r < 3; ++r) {
+            double reach = fabs(m[4 * r + 3]) + d->largest_coordinate * (fabs(m[4 * r]) +
+                                                                         fabs(m[4 * r + 1]) +
+                                                                         fabs(m[4 * r + 2]));
+            if (!(reach <= SCENE_MAX_COORDINATE))
+                return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                    "sunlit_scene_commit: instance %d of mesh %d reaches %g "
+                                    "scene units (object_to_world row %d on a mesh of "
+                                    "coordinates up to %g); the most is %g",
+                                    i, in->mesh_id, reach, r, d->largest_coordinate,
+                                    SCENE_MAX_COORDINATE);
+        }
+    }
+    return SUNLIT_OK;
+}
+
 static sunlit_status check_materials(const sunlit_scene *scene)
 {
     for (int m = 0; m < scene->mesh_count; ++m) {
@@ -705,6 +753,8 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
     if (!scene)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     sunlit_status status = check_materials(scene);
+    if (status == SUNLIT_OK)
+        status = check_extents(scene);
     if (status != SUNLIT_OK)
         return record(scene, status);
     pthread_mutex_lock(&scene->device->build_lock);

@@ -32,6 +32,7 @@ typedef struct scene_mesh_data {
     float *uvs;                 /* vertex_count x 2 or triangle_count x 6 */
     uint32_t *material_indices; /* triangle_count, or NULL: all use `material` */
     uint32_t material;
+    double largest_coordinate;  /* the largest |position component| */
 } scene_mesh_data;
 
 typedef struct scene_mesh {
