@@ -310,9 +310,21 @@ static void render(reader *r, sunlit_scene *scene)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
+    /* One device of one thread for the whole run (still reachable at exit,
+     * so not a leak): with more, which thread takes which tile and how
+     * long the render thread waits vary from run to run, and the coverage
+     * with them, so the deterministic --ci run would not be. */
+    static sunlit_device *device = NULL;
+    if (!device) {
+        sunlit_device_params dp;
+        sunlit_device_params_init(&dp);
+        dp.thread_count = 1;
+        if (sunlit_device_create(&dp, &device) != SUNLIT_OK)
+            return 0;
+    }
     reader r = {data, size, 0};
     sunlit_scene *scene = NULL;
-    if (sunlit_scene_create(NULL, &scene) != SUNLIT_OK)
+    if (sunlit_scene_create(device, &scene) != SUNLIT_OK)
         return 0;
     add_materials(&r, scene);
     add_mesh(&r, scene);
