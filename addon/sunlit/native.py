@@ -9,6 +9,7 @@ this file (an installed add-on); build/libsunlit.so of the source tree.
 """
 
 import ctypes
+import numbers
 import os
 
 import numpy as np
@@ -2408,17 +2409,40 @@ def camera_params(kind="perspective", matrix=None, sensor_fit="auto",
     return params
 
 
+def _integer_field(params, name, value, what):
+    """`value` for the integer field `name` of the ctypes struct `params`:
+    a whole number (Python or numpy integer; bool is refused, being a flag,
+    and so are floats, which int() would truncate) within the range of the
+    field's C type, which ctypes would otherwise wrap silently (a seed of -1
+    becoming 2^64 - 1). TypeError or ValueError naming the parameter."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError("%s parameter %r must be an integer, got %r"
+                        % (what, name, value))
+    c_type = dict(params._fields_)[name]
+    bits = 8 * ctypes.sizeof(c_type)
+    signed = c_type(-1).value < 0
+    lo, hi = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signed else (0, (1 << bits) - 1)
+    value = int(value)
+    if not lo <= value <= hi:
+        raise ValueError("%s parameter %r = %d is outside %d..%d"
+                         % (what, name, value, lo, hi))
+    return value
+
+
 def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
-    max_bounces, seed, border_x, ..., samples_per_pass)."""
+    max_bounces, seed, border_x, ..., samples_per_pass). Integer fields
+    take integers only, within their C type's range (_integer_field); the
+    library checks the rest of their ranges."""
     params = _RenderParams()
     library().sunlit_render_params_init(ctypes.byref(params))
     for name, value in fields.items():
         if name == "size" or not hasattr(params, name):
             raise TypeError("unknown render parameter %r" % name)
         current = getattr(params, name)
-        setattr(params, name, int(value) if isinstance(current, int) else float(value))
+        setattr(params, name, _integer_field(params, name, value, "render")
+                if isinstance(current, int) else float(value))
     return params
 
 

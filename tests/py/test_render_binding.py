@@ -267,6 +267,30 @@ def test_library_errors_raise_with_its_message(device, sky_environment):
     assert lamp >= 0 and scene.info["lamp_count"] == 1
 
 
+@pytest.mark.parametrize("field, value, error, words", [
+    ("seed", -1, ValueError, "0..18446744073709551615"),      # would wrap to 2^64 - 1
+    ("seed", 1 << 64, ValueError, "outside"),
+    ("width", 1 << 31, ValueError, "-2147483648..2147483647"),  # would wrap negative
+    ("samples", 2.7, TypeError, "must be an integer"),          # int() would truncate
+    ("samples", 16.0, TypeError, "must be an integer"),
+    ("max_bounces", True, TypeError, "must be an integer"),
+    ("seed", np.bool_(True), TypeError, "must be an integer"),
+    ("samples", "16", TypeError, "must be an integer"),
+])
+def test_integer_render_parameters_take_whole_numbers_in_range(field, value, error, words):
+    with pytest.raises(error) as raised:
+        native.render_params(**{field: value})
+    assert repr(field) in str(raised.value) and words in str(raised.value)
+
+
+def test_integer_render_parameters_keep_their_value_exactly():
+    top = (1 << 64) - 1
+    params = native.render_params(seed=top, samples=np.int64(7), width=np.uint16(40),
+                                  height=np.int32(20), noise_threshold=1)
+    assert (params.seed, params.samples, params.width, params.height) == (top, 7, 40, 20)
+    assert params.noise_threshold == 1.0  # a float field still takes an int
+
+
 def test_mirrors_carry_the_library_defaults():
     camera = native.camera_params()
     assert camera.size == native.ctypes.sizeof(native._CameraParams)
