@@ -304,10 +304,69 @@ sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3])
     return status;
 }
 
-static int compare_doubles(const void *a, const void *b)
+/* A grey-sphere pixel: its luminance and how far its normal faces the
+ * light (the key the lit side is chosen by). */
+typedef struct grey_pixel {
+    double luminance, facing;
+} grey_pixel;
+
+static int compare_facing(const void *a, const void *b)
 {
-    double x = *(const double *)a, y = *(const double *)b;
+    double x = ((const grey_pixel *)a)->facing, y = ((const grey_pixel *)b)->facing;
     return (x > y) - (x < y);
+}
+
+/* The direction the light comes from as the sphere shows it: the slope b
+ * of the least-squares fit luminance = a + b . normal over the pixels. A
+ * Lambertian surface's irradiance is, to first order in spherical
+ * harmonics, exactly of that form (Ramamoorthi and Hanrahan 2001, "An
+ * efficient representation for irradiance environment maps": the l <= 1
+ * terms), b pointing to the light's side. The fit, not the plain
+ * luminance-weighted mean of the normals, because the visible normals
+ * lean towards the camera: their own mean would tilt the side that way.
+ * A fit over all pixels: its noise is that of a mean over the sphere. */
+static void light_side(const grey_pixel *found, const double (*normals)[3], int64_t n,
+                       double b[3])
+{
+    double mean_n[3] = {0.0, 0.0, 0.0}, mean_y = 0.0;
+    for (int64_t i = 0; i < n; ++i) {
+        mean_y += found[i].luminance / (double)n;
+        for (int c = 0; c < 3; ++c)
+            mean_n[c] += normals[i][c] / (double)n;
+    }
+    double cov[3][3] = {{0.0}}, cross[3] = {0.0, 0.0, 0.0};
+    for (int64_t i = 0; i < n; ++i) {
+        double d[3] = {normals[i][0] - mean_n[0], normals[i][1] - mean_n[1],
+                       normals[i][2] - mean_n[2]};
+        for (int r = 0; r < 3; ++r) {
+            cross[r] += d[r] * (found[i].luminance - mean_y);
+            for (int c = 0; c < 3; ++c)
+                cov[r][c] += d[r] * d[c];
+        }
+    }
+    /* Solve cov b = cross by Cramer's rule; the normals of a cap of the
+     * sphere span all three directions, so cov is regular unless the
+     * sphere shows a handful of pixels, when the covariance alone (b's
+     * direction without the correction for the normals' spread) is used. */
+    double det = cov[0][0] * (cov[1][1] * cov[2][2] - cov[1][2] * cov[2][1]) -
+                 cov[0][1] * (cov[1][0] * cov[2][2] - cov[1][2] * cov[2][0]) +
+                 cov[0][2] * (cov[1][0] * cov[2][1] - cov[1][1] * cov[2][0]);
+    double scale = cov[0][0] + cov[1][1] + cov[2][2];
+    if (!(fabs(det) > 1e-9 * scale * scale * scale)) {
+        for (int c = 0; c < 3; ++c)
+            b[c] = cross[c];
+        return;
+    }
+    for (int k = 0; k < 3; ++k) {
+        double m[3][3];
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                m[r][c] = c == k ? cross[r] : cov[r][c];
+        b[k] = (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
+               det;
+    }
 }
 
 /* Whether the ray meets the sphere of centre c and radius `inner`; if so,
@@ -334,10 +393,16 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
     *mean = *lit_mean = 0.0;
     *pixels = *pixels_expected = 0;
     const probe_sphere *grey = &probe_spheres[PROBE_GREY_SPHERE];
-    double *values = malloc((size_t)width * (size_t)height * sizeof(double));
-    if (!values)
+    size_t capacity = (size_t)width * (size_t)height;
+    grey_pixel *found = malloc(capacity * sizeof *found);
+    double (*normals)[3] = malloc(capacity * sizeof *normals);
+    if (!found || !normals) {
+        free(found);
+        free(normals);
         return;
+    }
     int64_t n = 0;
+    double all = 0.0;
     for (int py = 0; py < height; ++py) {
         for (int px = 0; px < width; ++px) {
             double o[3], d[3], sphere_normal[3];
@@ -358,22 +423,36 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
             const float *p = rgb + (int64_t)channels * ((int64_t)py * width + px);
             /* ITU-R BT.709 luminance, as everywhere in the library. */
             double y = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-            if (is_grey && isfinite(y))
-                values[n++] = y;
+            if (!is_grey || !isfinite(y))
+                continue;
+            found[n].luminance = y;
+            for (int c = 0; c < 3; ++c)
+                normals[n][c] = sphere_normal[c];
+            all += y;
+            ++n;
         }
     }
     if (n > 0) {
-        qsort(values, (size_t)n, sizeof *values, compare_doubles);
-        double all = 0.0, lit = 0.0;
+        /* The lit side: the half of the pixels whose (exact, geometric)
+         * normal faces the light's side most (light_side). Choosing them by their own
+         * noisy values instead would pick the pixels that drew bright
+         * samples, and read a noisy render brighter than a clean one of
+         * the same light. */
+        double toward_light[3];
+        light_side(found, normals, n, toward_light);
+        for (int64_t i = 0; i < n; ++i)
+            found[i].facing = normals[i][0] * toward_light[0] +
+                              normals[i][1] * toward_light[1] +
+                              normals[i][2] * toward_light[2];
+        qsort(found, (size_t)n, sizeof *found, compare_facing);
         int64_t half = n / 2;
-        for (int64_t i = 0; i < n; ++i) {
-            all += values[i];
-            if (i >= half)
-                lit += values[i];
-        }
+        double lit = 0.0;
+        for (int64_t i = half; i < n; ++i)
+            lit += found[i].luminance;
         *mean = all / (double)n;
         *lit_mean = lit / (double)(n - half);
         *pixels = n;
     }
-    free(values);
+    free(found);
+    free(normals);
 }

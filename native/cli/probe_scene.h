@@ -66,8 +66,11 @@ sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3]);
  * edge pixels that mix it with what is behind; *pixels_expected counts
  * them), those where the render agrees (the albedo pass is the grey
  * card's and the normal pass within 26 deg of the sphere's normal there);
- * of these, the mean luminance of all (*mean) and of the brighter half
- * (*lit_mean, "the lit side": above the median). rgb: width x height x
+ * of these, the mean luminance of all (*mean) and of "the lit side"
+ * (*lit_mean): the half of them whose sphere normal has the largest dot
+ * product with the slope of the least-squares fit luminance = a + b . n
+ * (the side the light comes from), chosen by geometry so that the
+ * pixels' noise does not pick them. rgb: width x height x
  * `channels` floats; albedo and normal: x 3. *pixels receives the count
  * (0: the sphere is not in the picture; the means are then 0). */
 void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,

@@ -239,3 +239,35 @@ def test_a_link_to_the_input_is_refused(sunny, tmp_path):
                  tmp_path / "link.exr", *FAST)
     assert result.returncode == 2 and "is the input" in result.stderr
     assert sorted(os.listdir(tmp_path)) == ["link.exr"]
+
+
+STUDIO = "/usr/share/blender/datafiles/studiolights/world/studio.exr"
+
+
+@pytest.mark.skipif(not os.path.exists(STUDIO), reason="Blender's studio.exr is not installed")
+def test_the_lit_side_does_not_depend_on_the_renders_noise(tmp_path):
+    # Blender's studio.exr: soft lights the map importance sampling finds
+    # with noise at 16 samples, while the extraction samples them exactly.
+    # Both panels light the sphere with the same light, so their lit-side
+    # figures must agree within their statistics. (Picking the lit side
+    # by the pixels' noisy values read the noisier panel ~9% brighter.)
+    # 192 pixels wide: ~1600 on the sphere, so that 4 standard errors of
+    # the lit half are ~4%, half the bias a selection by value had.
+    result = run("probe", STUDIO, "-o", "s.png", "--compare", "--ratio", "4", "--json",
+                 "--width", "192", "--samples", "16", "--threads", "2", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    off, extract = json.loads(result.stdout)["panels"][:2]
+    assert extract["lights"] >= 1
+    # The standard error of a mean over the lit half of the sphere's pixels,
+    # each with the render's own estimated relative error.
+    errors = [p["grey_lit_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"] / 2)
+              for p in (off, extract)]
+    tolerance = 4.0 * np.hypot(*errors)
+    assert abs(off["grey_lit_mean"] - extract["grey_lit_mean"]) < tolerance, \
+        (off["grey_lit_mean"], extract["grey_lit_mean"], tolerance)
+    assert tolerance < 0.05 * extract["grey_lit_mean"]  # a test that can fail
+    # And the figure is that of a clean render: the whole-sphere means,
+    # which never depended on a selection, agree as closely.
+    assert abs(off["grey_mean"] - extract["grey_mean"]) < 4.0 * np.hypot(
+        *[p["grey_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"])
+          for p in (off, extract)])
