@@ -218,7 +218,14 @@ typedef struct panel {
     double grey_mean, grey_lit_mean;
     int64_t grey_pixels, grey_pixels_expected;
     cJSON *correction; /* the correction's report (compensate, reconstruct) */
+    /* A correction panel of --compare on a map with no detected source:
+     * there is no sun to correct, so the panel shows the extracted render
+     * and says why. */
+    int not_applicable;
 } panel;
+
+/* Why a correction panel is not applicable (the library's words). */
+static const char no_sun_reason[] = "no source was detected, so there is no sun to correct";
 
 /* What every panel of a run shares: the map, its detection, and the scene
  * on its device (built once: the car paint bake is the slow part). */
@@ -383,8 +390,11 @@ static int write_pictures(const probe_run *run, cli_outputs *outputs, const pane
     if (o->compare) {
         for (int k = 0; k < count; ++k) {
             char label[256];
-            snprintf(label, sizeof label, "%s: %s", mode_labels[panels[k].mode],
-                     base_name(o->input));
+            if (panels[k].not_applicable)
+                snprintf(label, sizeof label, "%s: no sun found", mode_labels[panels[k].mode]);
+            else
+                snprintf(label, sizeof label, "%s: %s", mode_labels[panels[k].mode],
+                         base_name(o->input));
             sunlit_status status =
                 probe_picture_label(srgb, run->width, run->height, k, count, label);
             if (status != SUNLIT_OK) {
@@ -456,6 +466,11 @@ static cJSON *report_json(const probe_run *run, const panel *panels, int count, 
         cli_json_add_number(q, "grey_lit_mean", p->grey_lit_mean);
         cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey_pixels);
         cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey_pixels_expected);
+        cJSON_AddBoolToObject(q, "applicable", !p->not_applicable);
+        if (p->not_applicable) {
+            cJSON_AddStringToObject(q, "not_applicable", no_sun_reason);
+            cJSON_AddStringToObject(q, "shows", mode_names[MODE_EXTRACT]);
+        }
         if (p->correction)
             cJSON_AddItemReferenceToObject(q, "correction", p->correction);
         cJSON_AddItemToArray(list, q);
@@ -471,6 +486,11 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
     for (int k = 0; k < count; ++k) {
         const panel *p = &panels[k];
         printf("  %-11s ", mode_names[p->mode]);
+        if (p->not_applicable) {
+            printf("not applicable: %s; the panel repeats the extracted render\n",
+                   no_sun_reason);
+            continue;
+        }
         if (p->mode == MODE_OFF)
             printf("the map alone, no parallel lights");
         else
@@ -574,8 +594,39 @@ int sunlit_cmd_probe(int argc, char **argv)
         status = probe_scene_build(run.scene, run.paint_nodes);
     if (status != SUNLIT_OK)
         failed = fail(status);
-    for (int k = 0; k < count && !failed; ++k)
+    /* A correction needs a detected sun. Alone it is asked for the
+     * impossible (an error); in --compare its panel is marked not
+     * applicable and repeats the extracted render, so the strip keeps its
+     * three panels and the off/extract comparison is still written. */
+    int no_sun = need_detection && sunlit_extraction_source_count(run.extraction) <= 0;
+    if (no_sun && !o.compare && (o.mode == MODE_COMPENSATE || o.mode == MODE_RECONSTRUCT)) {
+        fprintf(stderr,
+                "sunlit probe: %s: %s; --mode %s needs a detected sun (--mode off or "
+                "extract renders this map; --compare shows the correction as not "
+                "applicable)\n",
+                o.input, no_sun_reason, mode_names[o.mode]);
+        failed = 1;
+    }
+    for (int k = 0; k < count && !failed; ++k) {
+        if (no_sun && k == 2) {
+            panel *q = &panels[2];
+            size_t values = (size_t)run.width * (size_t)run.height * 4;
+            probe_mode mode = q->mode;
+            *q = panels[1];
+            q->mode = mode;
+            q->not_applicable = 1;
+            q->correction = NULL;
+            q->rgba = malloc(values * sizeof(float));
+            if (!q->rgba) {
+                fprintf(stderr, "sunlit probe: out of memory\n");
+                failed = 1;
+            } else {
+                memcpy(q->rgba, panels[1].rgba, values * sizeof(float));
+            }
+            continue;
+        }
         failed = render_panel(&run, &panels[k]);
+    }
 
     double exposure = 1.0;
     if (!failed) {

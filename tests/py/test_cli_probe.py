@@ -271,3 +271,36 @@ def test_the_lit_side_does_not_depend_on_the_renders_noise(tmp_path):
     assert abs(off["grey_mean"] - extract["grey_mean"]) < 4.0 * np.hypot(
         *[p["grey_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"])
           for p in (off, extract)])
+
+
+def test_compare_on_a_map_without_a_sun_marks_the_correction_not_applicable(tmp_path):
+    # A uniform sky: nothing to detect, so nothing to compensate.
+    native.Image.from_array(np.full((64, 128, 3), 0.5, np.float32)).write_exr(
+        tmp_path / "overcast.exr")
+    result = run("probe", "overcast.exr", "-o", "c.png", "--exr", "c.exr", "--compare",
+                 "--json", *FAST, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    panels = report["panels"]
+    assert [p["mode"] for p in panels] == ["off", "extract", "compensate"]
+    assert [p["applicable"] for p in panels] == [True, True, False]
+    assert "no sun" in panels[2]["not_applicable"] and panels[2]["shows"] == "extract"
+    assert "correction" not in panels[2] and panels[1]["lights"] == 0
+    # The strip keeps three panels; the last repeats the extracted render.
+    linear = native.Image.load(tmp_path / "c.exr").to_array()
+    assert linear.shape == (WIDTH // 2, 3 * WIDTH, 3)
+    assert np.array_equal(linear[:, 2 * WIDTH:], linear[:, WIDTH:2 * WIDTH])
+    # The text report says so too.
+    result = run("probe", "overcast.exr", "-o", "t.png", "--compare", *FAST, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "not applicable: no source was detected" in result.stdout
+    # The correction alone asks for the impossible: an error that says why
+    # and what works, and writes nothing.
+    before = snapshot(tmp_path)
+    for mode in ("compensate", "reconstruct"):
+        result = run("probe", "overcast.exr", "-o", "x.png", "--mode", mode, *FAST,
+                     *(RECONSTRUCT if mode == "reconstruct" else []), cwd=tmp_path)
+        assert result.returncode == 1, result.stderr
+        assert "no source was detected" in result.stderr
+        assert "--mode " + mode + " needs a detected sun" in result.stderr
+        assert snapshot(tmp_path) == before
