@@ -10,13 +10,31 @@
 #include <string.h>
 #include <unistd.h>
 
+/* The subcommand running, for the messages of the helpers below. */
+static const char *current_command;
+
+void cli_set_command(const char *command)
+{
+    current_command = command;
+}
+
+/* "sunlit COMMAND: " when a subcommand runs, else "sunlit: ". */
+static void print_prefix(void)
+{
+    if (current_command)
+        fprintf(stderr, "sunlit %s: ", current_command);
+    else
+        fputs("sunlit: ", stderr);
+}
+
 int cli_parse_double(const char *option, const char *text, double *out)
 {
     char *end = NULL;
     errno = 0;
     double value = text ? strtod(text, &end) : 0.0;
     if (!text || end == text || *end != '\0' || errno == ERANGE || !isfinite(value)) {
-        fprintf(stderr, "sunlit: %s expects a finite number, got '%s'\n", option,
+        print_prefix();
+        fprintf(stderr, "%s expects a finite number, got '%s'\n", option,
                 text ? text : "(nothing)");
         return -1;
     }
@@ -31,7 +49,8 @@ int cli_parse_int(const char *option, const char *text, int *out)
     long value = text ? strtol(text, &end, 10) : 0;
     if (!text || end == text || *end != '\0' || errno == ERANGE || value < INT_MIN ||
         value > INT_MAX) {
-        fprintf(stderr, "sunlit: %s expects a whole number, got '%s'\n", option,
+        print_prefix();
+        fprintf(stderr, "%s expects a whole number, got '%s'\n", option,
                 text ? text : "(nothing)");
         return -1;
     }
@@ -42,7 +61,8 @@ int cli_parse_int(const char *option, const char *text, int *out)
 const char *cli_option_value(int argc, char **argv, int *i)
 {
     if (*i + 1 >= argc) {
-        fprintf(stderr, "sunlit: %s needs a value\n", argv[*i]);
+        print_prefix();
+        fprintf(stderr, "%s needs a value\n", argv[*i]);
         return NULL;
     }
     return argv[++*i];

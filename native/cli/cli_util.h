@@ -10,13 +10,17 @@
 #include <cjson/cJSON.h>
 #include <stdio.h>
 
+/* The subcommand now running ("probe"; NULL: none), so that the helpers'
+ * messages start "sunlit probe: " like the command's own. main() sets it. */
+void cli_set_command(const char *command);
+
 /* Parse the whole of `text` as a finite double / an int; 0 on success, -1
  * with a message on stderr naming `option` otherwise. */
 int cli_parse_double(const char *option, const char *text, double *out);
 int cli_parse_int(const char *option, const char *text, int *out);
 
 /* The value of option argv[*i]: advances *i and returns argv[*i + 1], or
- * NULL with "sunlit: OPTION needs a value" on stderr. */
+ * NULL with "sunlit COMMAND: OPTION needs a value" on stderr. */
 const char *cli_option_value(int argc, char **argv, int *i);
 
 /* The library's last error as the CLI shows it: without a leading

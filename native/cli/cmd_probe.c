@@ -65,6 +65,9 @@ typedef struct options {
     int have_mode, compare, json;
     int width, samples, threads, seed, max_bounces;
     double noise_threshold;
+    /* The first correction option given (they only act on a correction
+     * panel), for refusing them in off and extract. */
+    const char *correction_option;
 } options;
 
 static int parse_mode(const char *text, probe_mode *mode)
@@ -96,13 +99,29 @@ static int is_ldr_name(const char *path)
     return 0;
 }
 
+/* An output path given once: 0, or -1 (reported) when `option` repeats it. */
+static int set_output(const char **slot, const char *option, const char *value)
+{
+    if (*slot) {
+        fprintf(stderr, "sunlit probe: %s is given twice ('%s' and '%s'): give it once\n",
+                option, *slot, value);
+        return -1;
+    }
+    *slot = value;
+    return 0;
+}
+
 /* 0 ok, 2 usage error (reported), -1: --help was printed. */
 static int parse(options *o, int argc, char **argv)
 {
     for (int i = 1; i < argc; ++i) {
+        int first = i;
         int used = map_options_parse(&o->map, argc, argv, &i);
-        if (used == 0)
+        if (used == 0) {
             used = correct_options_parse(&o->correct, "probe", argc, argv, &i);
+            if (used > 0 && !o->correction_option)
+                o->correction_option = argv[first];
+        }
         if (used < 0)
             return 2;
         if (used)
@@ -136,9 +155,9 @@ static int parse(options *o, int argc, char **argv)
                 return 2;
             int bad = 0;
             if (!strcmp(a, "-o") || !strcmp(a, "--output"))
-                o->output_path = v;
+                bad = set_output(&o->output_path, "-o", v);
             else if (!strcmp(a, "--exr"))
-                o->exr_path = v;
+                bad = set_output(&o->exr_path, "--exr", v);
             else if (!strcmp(a, "--mode"))
                 bad = parse_mode(v, &o->mode), o->have_mode = 1;
             else if (!strcmp(a, "--samples"))
@@ -186,7 +205,14 @@ static int parse(options *o, int argc, char **argv)
                   "compensate or reconstruct for its last panel";
     if (problem) {
         fprintf(stderr, "sunlit probe: %s\n", problem);
-        help(stderr);
+        return 2;
+    }
+    if (!o->compare && o->correction_option &&
+        (o->mode == MODE_OFF || o->mode == MODE_EXTRACT)) {
+        fprintf(stderr,
+                "sunlit probe: %s is a correction option, and --mode %s%s renders no "
+                "correction (--mode compensate, reconstruct or --compare use it)\n",
+                o->correction_option, mode_names[o->mode], o->have_mode ? "" : " (the default)");
         return 2;
     }
     /* Reconstruction: asked for, or the last panel of --compare when its
@@ -521,6 +547,13 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
            exposure, log2(exposure), mode_labels[panels[0].mode], PROBE_MID_GREY);
 }
 
+/* After a usage error's one line (already on stderr): where the usage is. */
+static int usage_error(void)
+{
+    fputs("sunlit probe: see `sunlit probe --help`\n", stderr);
+    return 2;
+}
+
 int sunlit_cmd_probe(int argc, char **argv)
 {
     options o;
@@ -533,14 +566,14 @@ int sunlit_cmd_probe(int argc, char **argv)
     o.max_bounces = 8;
     int code = parse(&o, argc, argv);
     if (code)
-        return code < 0 ? 0 : code;
+        return code < 0 ? 0 : usage_error();
     /* Compensation to the IES clear-sky ratio unless --ratio says otherwise. */
     if (!o.correct.have_ratio)
         o.correct.comp.ratio_mode = SUNLIT_RATIO_IES;
     if (correct_options_resolve(&o.correct, "probe", o.mode == MODE_RECONSTRUCT))
-        return 2;
+        return usage_error();
     if (cli_require_exr("probe", "--exr", o.exr_path))
-        return 2;
+        return usage_error();
     cli_outputs outputs;
     cli_outputs_init(&outputs, "probe");
     cli_outputs_input(&outputs, "FILE", o.input);
@@ -548,7 +581,7 @@ int sunlit_cmd_probe(int argc, char **argv)
     cli_outputs_add(&outputs, "--exr", o.exr_path);
     int refused = cli_outputs_check(&outputs);
     if (refused)
-        return refused;
+        return refused == 2 ? usage_error() : refused;
 
     probe_run run;
     memset(&run, 0, sizeof run);

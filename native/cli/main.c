@@ -2,6 +2,7 @@
  * main.c — `sunlit`: dispatches to a subcommand. The CLI uses the public
  * API only (sunlit.h); everything it prints is its own.
  */
+#include "cli_util.h"
 #include "commands.h"
 
 #include "sunlit.h"
@@ -52,8 +53,10 @@ int main(int argc, char **argv)
         return 0;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
-        if (!strcmp(argv[1], commands[i].name))
+        if (!strcmp(argv[1], commands[i].name)) {
+            cli_set_command(commands[i].name);
             return commands[i].run(argc - 1, argv + 1);
+        }
     fprintf(stderr, "sunlit: unknown command '%s'\n\n", argv[1]);
     usage(stderr);
     return 2;

@@ -76,8 +76,9 @@ def load_codes(path):
 
 @pytest.mark.parametrize("mode", ["off", "extract", "compensate"])
 def test_each_mode_writes_its_picture_and_exr(sunny, mode):
+    ratio = ["--ratio", "400"] if mode == "compensate" else []
     result = run("probe", "sunny.exr", "-o", mode + ".png", "--exr", mode + ".exr",
-                 "--mode", mode, "--ratio", "400", "--json", *FAST, cwd=sunny)
+                 "--mode", mode, *ratio, "--json", *FAST, cwd=sunny)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     (panel,) = report["panels"]
@@ -224,6 +225,14 @@ def test_a_missing_panorama_is_named(tmp_path):
     (["-o", "out.png", "--mode", "sideways"], 2, "--mode expects"),
     (["-o", "out.png", "--ratio", "-1"], 2, "--ratio"),
     (["--exr", "out.exr"], 2, "-o OUT.png is required"),
+    (["-o", "out.png", "--width", "abc"], 2, "sunlit probe: --width expects a whole number"),
+    (["-o", "out.png", "--seed", "1.5"], 2, "sunlit probe: --seed expects a whole number"),
+    (["-o", "a.png", "--exr", "a.exr", "--exr", "b.exr"], 2, "--exr is given twice"),
+    (["-o", "a.png", "--output", "b.png"], 2, "-o is given twice"),
+    (["-o", "out.png", "--mode", "off", "--ratio", "4"], 2,
+     "--ratio is a correction option, and --mode off renders no correction"),
+    (["-o", "out.png", "--day", "100"], 2, "--mode extract (the default) renders no"),
+    (["-o", "out.png", "--mode", "extract", "--lat", "10"], 2, "--lat is a correction option"),
 ])
 def test_conflicting_outputs_and_bad_options_are_refused(sunny, args, code, words):
     before = snapshot(sunny)
@@ -231,6 +240,19 @@ def test_conflicting_outputs_and_bad_options_are_refused(sunny, args, code, word
     assert result.returncode == code, result.stderr
     assert words in result.stderr, result.stderr
     assert snapshot(sunny) == before
+    if code == 2:
+        # A usage error is its one line and where the usage is, never the
+        # whole usage.
+        lines = result.stderr.splitlines()
+        assert len(lines) == 2 and lines[1] == "sunlit probe: see `sunlit probe --help`", \
+            result.stderr
+
+
+def test_a_missing_file_is_a_usage_error_of_two_lines(sunny):
+    result = run("probe", "-o", "out.png", *FAST, cwd=sunny)
+    assert result.returncode == 2
+    assert result.stderr.splitlines() == ["sunlit probe: FILE is required",
+                                          "sunlit probe: see `sunlit probe --help`"]
 
 
 def test_a_link_to_the_input_is_refused(sunny, tmp_path):
