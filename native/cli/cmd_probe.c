@@ -65,6 +65,9 @@ typedef struct options {
     int have_mode, compare, json;
     int width, samples, threads, seed, max_bounces;
     double noise_threshold;
+    /* The first correction option given (they only act on a correction
+     * panel), for refusing them in off and extract. */
+    const char *correction_option;
 } options;
 
 static int parse_mode(const char *text, probe_mode *mode)
@@ -96,13 +99,29 @@ static int is_ldr_name(const char *path)
     return 0;
 }
 
+/* An output path given once: 0, or -1 (reported) when `option` repeats it. */
+static int set_output(const char **slot, const char *option, const char *value)
+{
+    if (*slot) {
+        fprintf(stderr, "sunlit probe: %s is given twice ('%s' and '%s'): give it once\n",
+                option, *slot, value);
+        return -1;
+    }
+    *slot = value;
+    return 0;
+}
+
 /* 0 ok, 2 usage error (reported), -1: --help was printed. */
 static int parse(options *o, int argc, char **argv)
 {
     for (int i = 1; i < argc; ++i) {
+        int first = i;
         int used = map_options_parse(&o->map, argc, argv, &i);
-        if (used == 0)
+        if (used == 0) {
             used = correct_options_parse(&o->correct, "probe", argc, argv, &i);
+            if (used > 0 && !o->correction_option)
+                o->correction_option = argv[first];
+        }
         if (used < 0)
             return 2;
         if (used)
@@ -136,9 +155,9 @@ static int parse(options *o, int argc, char **argv)
                 return 2;
             int bad = 0;
             if (!strcmp(a, "-o") || !strcmp(a, "--output"))
-                o->output_path = v;
+                bad = set_output(&o->output_path, "-o", v);
             else if (!strcmp(a, "--exr"))
-                o->exr_path = v;
+                bad = set_output(&o->exr_path, "--exr", v);
             else if (!strcmp(a, "--mode"))
                 bad = parse_mode(v, &o->mode), o->have_mode = 1;
             else if (!strcmp(a, "--samples"))
@@ -186,7 +205,14 @@ static int parse(options *o, int argc, char **argv)
                   "compensate or reconstruct for its last panel";
     if (problem) {
         fprintf(stderr, "sunlit probe: %s\n", problem);
-        help(stderr);
+        return 2;
+    }
+    if (!o->compare && o->correction_option &&
+        (o->mode == MODE_OFF || o->mode == MODE_EXTRACT)) {
+        fprintf(stderr,
+                "sunlit probe: %s is a correction option, and --mode %s%s renders no "
+                "correction (--mode compensate, reconstruct or --compare use it)\n",
+                o->correction_option, mode_names[o->mode], o->have_mode ? "" : " (the default)");
         return 2;
     }
     /* Reconstruction: asked for, or the last panel of --compare when its
@@ -218,7 +244,14 @@ typedef struct panel {
     double grey_mean, grey_lit_mean;
     int64_t grey_pixels, grey_pixels_expected;
     cJSON *correction; /* the correction's report (compensate, reconstruct) */
+    /* A correction panel of --compare on a map with no detected source:
+     * there is no sun to correct, so the panel shows the extracted render
+     * and says why. */
+    int not_applicable;
 } panel;
+
+/* Why a correction panel is not applicable (the library's words). */
+static const char no_sun_reason[] = "no source was detected, so there is no sun to correct";
 
 /* What every panel of a run shares: the map, its detection, and the scene
  * on its device (built once: the car paint bake is the slow part). */
@@ -383,8 +416,11 @@ static int write_pictures(const probe_run *run, cli_outputs *outputs, const pane
     if (o->compare) {
         for (int k = 0; k < count; ++k) {
             char label[256];
-            snprintf(label, sizeof label, "%s: %s", mode_labels[panels[k].mode],
-                     base_name(o->input));
+            if (panels[k].not_applicable)
+                snprintf(label, sizeof label, "%s: no sun found", mode_labels[panels[k].mode]);
+            else
+                snprintf(label, sizeof label, "%s: %s", mode_labels[panels[k].mode],
+                         base_name(o->input));
             sunlit_status status =
                 probe_picture_label(srgb, run->width, run->height, k, count, label);
             if (status != SUNLIT_OK) {
@@ -456,6 +492,11 @@ static cJSON *report_json(const probe_run *run, const panel *panels, int count, 
         cli_json_add_number(q, "grey_lit_mean", p->grey_lit_mean);
         cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey_pixels);
         cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey_pixels_expected);
+        cJSON_AddBoolToObject(q, "applicable", !p->not_applicable);
+        if (p->not_applicable) {
+            cJSON_AddStringToObject(q, "not_applicable", no_sun_reason);
+            cJSON_AddStringToObject(q, "shows", mode_names[MODE_EXTRACT]);
+        }
         if (p->correction)
             cJSON_AddItemReferenceToObject(q, "correction", p->correction);
         cJSON_AddItemToArray(list, q);
@@ -471,6 +512,11 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
     for (int k = 0; k < count; ++k) {
         const panel *p = &panels[k];
         printf("  %-11s ", mode_names[p->mode]);
+        if (p->not_applicable) {
+            printf("not applicable: %s; the panel repeats the extracted render\n",
+                   no_sun_reason);
+            continue;
+        }
         if (p->mode == MODE_OFF)
             printf("the map alone, no parallel lights");
         else
@@ -501,6 +547,13 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
            exposure, log2(exposure), mode_labels[panels[0].mode], PROBE_MID_GREY);
 }
 
+/* After a usage error's one line (already on stderr): where the usage is. */
+static int usage_error(void)
+{
+    fputs("sunlit probe: see `sunlit probe --help`\n", stderr);
+    return 2;
+}
+
 int sunlit_cmd_probe(int argc, char **argv)
 {
     options o;
@@ -513,14 +566,14 @@ int sunlit_cmd_probe(int argc, char **argv)
     o.max_bounces = 8;
     int code = parse(&o, argc, argv);
     if (code)
-        return code < 0 ? 0 : code;
+        return code < 0 ? 0 : usage_error();
     /* Compensation to the IES clear-sky ratio unless --ratio says otherwise. */
     if (!o.correct.have_ratio)
         o.correct.comp.ratio_mode = SUNLIT_RATIO_IES;
     if (correct_options_resolve(&o.correct, "probe", o.mode == MODE_RECONSTRUCT))
-        return 2;
+        return usage_error();
     if (cli_require_exr("probe", "--exr", o.exr_path))
-        return 2;
+        return usage_error();
     cli_outputs outputs;
     cli_outputs_init(&outputs, "probe");
     cli_outputs_input(&outputs, "FILE", o.input);
@@ -528,7 +581,7 @@ int sunlit_cmd_probe(int argc, char **argv)
     cli_outputs_add(&outputs, "--exr", o.exr_path);
     int refused = cli_outputs_check(&outputs);
     if (refused)
-        return refused;
+        return refused == 2 ? usage_error() : refused;
 
     probe_run run;
     memset(&run, 0, sizeof run);
@@ -574,8 +627,39 @@ int sunlit_cmd_probe(int argc, char **argv)
         status = probe_scene_build(run.scene, run.paint_nodes);
     if (status != SUNLIT_OK)
         failed = fail(status);
-    for (int k = 0; k < count && !failed; ++k)
+    /* A correction needs a detected sun. Alone it is asked for the
+     * impossible (an error); in --compare its panel is marked not
+     * applicable and repeats the extracted render, so the strip keeps its
+     * three panels and the off/extract comparison is still written. */
+    int no_sun = need_detection && sunlit_extraction_source_count(run.extraction) <= 0;
+    if (no_sun && !o.compare && (o.mode == MODE_COMPENSATE || o.mode == MODE_RECONSTRUCT)) {
+        fprintf(stderr,
+                "sunlit probe: %s: %s; --mode %s needs a detected sun (--mode off or "
+                "extract renders this map; --compare shows the correction as not "
+                "applicable)\n",
+                o.input, no_sun_reason, mode_names[o.mode]);
+        failed = 1;
+    }
+    for (int k = 0; k < count && !failed; ++k) {
+        if (no_sun && k == 2) {
+            panel *q = &panels[2];
+            size_t values = (size_t)run.width * (size_t)run.height * 4;
+            probe_mode mode = q->mode;
+            *q = panels[1];
+            q->mode = mode;
+            q->not_applicable = 1;
+            q->correction = NULL;
+            q->rgba = malloc(values * sizeof(float));
+            if (!q->rgba) {
+                fprintf(stderr, "sunlit probe: out of memory\n");
+                failed = 1;
+            } else {
+                memcpy(q->rgba, panels[1].rgba, values * sizeof(float));
+            }
+            continue;
+        }
         failed = render_panel(&run, &panels[k]);
+    }
 
     double exposure = 1.0;
     if (!failed) {

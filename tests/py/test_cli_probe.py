@@ -76,8 +76,9 @@ def load_codes(path):
 
 @pytest.mark.parametrize("mode", ["off", "extract", "compensate"])
 def test_each_mode_writes_its_picture_and_exr(sunny, mode):
+    ratio = ["--ratio", "400"] if mode == "compensate" else []
     result = run("probe", "sunny.exr", "-o", mode + ".png", "--exr", mode + ".exr",
-                 "--mode", mode, "--ratio", "400", "--json", *FAST, cwd=sunny)
+                 "--mode", mode, *ratio, "--json", *FAST, cwd=sunny)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     (panel,) = report["panels"]
@@ -224,6 +225,14 @@ def test_a_missing_panorama_is_named(tmp_path):
     (["-o", "out.png", "--mode", "sideways"], 2, "--mode expects"),
     (["-o", "out.png", "--ratio", "-1"], 2, "--ratio"),
     (["--exr", "out.exr"], 2, "-o OUT.png is required"),
+    (["-o", "out.png", "--width", "abc"], 2, "sunlit probe: --width expects a whole number"),
+    (["-o", "out.png", "--seed", "1.5"], 2, "sunlit probe: --seed expects a whole number"),
+    (["-o", "a.png", "--exr", "a.exr", "--exr", "b.exr"], 2, "--exr is given twice"),
+    (["-o", "a.png", "--output", "b.png"], 2, "-o is given twice"),
+    (["-o", "out.png", "--mode", "off", "--ratio", "4"], 2,
+     "--ratio is a correction option, and --mode off renders no correction"),
+    (["-o", "out.png", "--day", "100"], 2, "--mode extract (the default) renders no"),
+    (["-o", "out.png", "--mode", "extract", "--lat", "10"], 2, "--lat is a correction option"),
 ])
 def test_conflicting_outputs_and_bad_options_are_refused(sunny, args, code, words):
     before = snapshot(sunny)
@@ -231,6 +240,19 @@ def test_conflicting_outputs_and_bad_options_are_refused(sunny, args, code, word
     assert result.returncode == code, result.stderr
     assert words in result.stderr, result.stderr
     assert snapshot(sunny) == before
+    if code == 2:
+        # A usage error is its one line and where the usage is, never the
+        # whole usage.
+        lines = result.stderr.splitlines()
+        assert len(lines) == 2 and lines[1] == "sunlit probe: see `sunlit probe --help`", \
+            result.stderr
+
+
+def test_a_missing_file_is_a_usage_error_of_two_lines(sunny):
+    result = run("probe", "-o", "out.png", *FAST, cwd=sunny)
+    assert result.returncode == 2
+    assert result.stderr.splitlines() == ["sunlit probe: FILE is required",
+                                          "sunlit probe: see `sunlit probe --help`"]
 
 
 def test_a_link_to_the_input_is_refused(sunny, tmp_path):
@@ -239,3 +261,68 @@ def test_a_link_to_the_input_is_refused(sunny, tmp_path):
                  tmp_path / "link.exr", *FAST)
     assert result.returncode == 2 and "is the input" in result.stderr
     assert sorted(os.listdir(tmp_path)) == ["link.exr"]
+
+
+STUDIO = "/usr/share/blender/datafiles/studiolights/world/studio.exr"
+
+
+@pytest.mark.skipif(not os.path.exists(STUDIO), reason="Blender's studio.exr is not installed")
+def test_the_lit_side_does_not_depend_on_the_renders_noise(tmp_path):
+    # Blender's studio.exr: soft lights the map importance sampling finds
+    # with noise at 16 samples, while the extraction samples them exactly.
+    # Both panels light the sphere with the same light, so their lit-side
+    # figures must agree within their statistics. (Picking the lit side
+    # by the pixels' noisy values read the noisier panel ~9% brighter.)
+    # 192 pixels wide: ~1600 on the sphere, so that 4 standard errors of
+    # the lit half are ~4%, half the bias a selection by value had.
+    result = run("probe", STUDIO, "-o", "s.png", "--compare", "--ratio", "4", "--json",
+                 "--width", "192", "--samples", "16", "--threads", "2", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    off, extract = json.loads(result.stdout)["panels"][:2]
+    assert extract["lights"] >= 1
+    # The standard error of a mean over the lit half of the sphere's pixels,
+    # each with the render's own estimated relative error.
+    errors = [p["grey_lit_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"] / 2)
+              for p in (off, extract)]
+    tolerance = 4.0 * np.hypot(*errors)
+    assert abs(off["grey_lit_mean"] - extract["grey_lit_mean"]) < tolerance, \
+        (off["grey_lit_mean"], extract["grey_lit_mean"], tolerance)
+    assert tolerance < 0.05 * extract["grey_lit_mean"]  # a test that can fail
+    # And the figure is that of a clean render: the whole-sphere means,
+    # which never depended on a selection, agree as closely.
+    assert abs(off["grey_mean"] - extract["grey_mean"]) < 4.0 * np.hypot(
+        *[p["grey_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"])
+          for p in (off, extract)])
+
+
+def test_compare_on_a_map_without_a_sun_marks_the_correction_not_applicable(tmp_path):
+    # A uniform sky: nothing to detect, so nothing to compensate.
+    native.Image.from_array(np.full((64, 128, 3), 0.5, np.float32)).write_exr(
+        tmp_path / "overcast.exr")
+    result = run("probe", "overcast.exr", "-o", "c.png", "--exr", "c.exr", "--compare",
+                 "--json", *FAST, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    panels = report["panels"]
+    assert [p["mode"] for p in panels] == ["off", "extract", "compensate"]
+    assert [p["applicable"] for p in panels] == [True, True, False]
+    assert "no sun" in panels[2]["not_applicable"] and panels[2]["shows"] == "extract"
+    assert "correction" not in panels[2] and panels[1]["lights"] == 0
+    # The strip keeps three panels; the last repeats the extracted render.
+    linear = native.Image.load(tmp_path / "c.exr").to_array()
+    assert linear.shape == (WIDTH // 2, 3 * WIDTH, 3)
+    assert np.array_equal(linear[:, 2 * WIDTH:], linear[:, WIDTH:2 * WIDTH])
+    # The text report says so too.
+    result = run("probe", "overcast.exr", "-o", "t.png", "--compare", *FAST, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "not applicable: no source was detected" in result.stdout
+    # The correction alone asks for the impossible: an error that says why
+    # and what works, and writes nothing.
+    before = snapshot(tmp_path)
+    for mode in ("compensate", "reconstruct"):
+        result = run("probe", "overcast.exr", "-o", "x.png", "--mode", mode, *FAST,
+                     *(RECONSTRUCT if mode == "reconstruct" else []), cwd=tmp_path)
+        assert result.returncode == 1, result.stderr
+        assert "no source was detected" in result.stderr
+        assert "--mode " + mode + " needs a detected sun" in result.stderr
+        assert snapshot(tmp_path) == before
