@@ -27,7 +27,15 @@
  * worth), which makes each ray dearer to Embree and the integrator's
  * share smaller.
  *
+ * --scene lambert|glossy runs one scene only (for a profiler; the last line
+ * is then that scene's ratio). Phases 2 and 3 run alternately --repeat N
+ * times (3 by default) and the fastest of each counts: the machine may be
+ * shared, and time lost to other work is no property of the tracer. The
+ * ratio over CPU time (process CPU seconds per phase) is printed beside
+ * the wall-time one; throughput_ratio is the wall-time one.
+ *
  * usage: bench_throughput [--quick] [--threads N] [--sky-width W] [--sphere-rings R]
+ *                         [--scene lambert|glossy] [--repeat N]
  */
 #include "bench_scenes.h"
 #include "bench_util.h"
@@ -117,6 +125,7 @@ static int64_t thread_rays(const job *j, int threads)
 }
 
 static int sphere_rings = 48;
+static int repeats = 3;
 static double run_scene(sunlit_device *device, sunlit_environment *env, bench_material_set set,
                         const char *name, int spp)
 {
@@ -159,25 +168,40 @@ static double run_scene(sunlit_device *device, sunlit_environment *env, bench_ma
         fprintf(stderr, "%s: %lld rays past the record's capacity were not replayed\n", name,
                 (long long)dropped);
 
-    /* 2. The integrator, timed, on the same paths. */
-    double start = bench_now();
-    bench_check(sunlit__device_parallel_for(device, pixels, 64, chunk, j, NULL), "integrate");
-    const double integrator_s = bench_now() - start;
-    const int64_t integrator_rays = thread_rays(j, threads);
+    /* 2. and 3., alternating, `repeats` times each; the fastest of each
+     * counts (on a shared machine the others lost time to other work).
+     * 2. The integrator, timed, on the same paths. 3. Raw Embree on the
+     * recorded rays, one record per chunk. Wall and CPU time both. */
+    double integrator_s = INFINITY, raw_s = INFINITY;
+    double integrator_cpu = INFINITY, raw_cpu = INFINITY;
+    int64_t integrator_rays = 0;
+    for (int r = 0; r < repeats; ++r) {
+        for (int t = 0; t < threads; ++t)
+            j->threads[t].intersection_rays = j->threads[t].occlusion_rays = 0;
+        j->replay = 0;
+        double cpu = bench_cpu_now(), start = bench_now();
+        bench_check(sunlit__device_parallel_for(device, pixels, 64, chunk, j, NULL), "integrate");
+        integrator_s = fmin(integrator_s, bench_now() - start);
+        integrator_cpu = fmin(integrator_cpu, bench_cpu_now() - cpu);
+        integrator_rays = thread_rays(j, threads);
 
-    /* 3. Raw Embree on the recorded rays, one record per chunk. */
-    j->replay = 1;
-    start = bench_now();
-    bench_check(sunlit__device_parallel_for(device, threads, 1, chunk, j, NULL), "replay");
-    const double raw_s = bench_now() - start;
+        j->replay = 1;
+        cpu = bench_cpu_now();
+        start = bench_now();
+        bench_check(sunlit__device_parallel_for(device, threads, 1, chunk, j, NULL), "replay");
+        raw_s = fmin(raw_s, bench_now() - start);
+        raw_cpu = fmin(raw_cpu, bench_cpu_now() - cpu);
+    }
 
     const double integrator_rate = integrator_rays / integrator_s;
     const double raw_rate = recorded / raw_s;
     const double ratio = integrator_rate / raw_rate;
-    printf("%s: %d threads, %d x %d px x %d spp, %lld rays (%lld replayed)\n", name, threads,
-           WIDTH, HEIGHT, spp, (long long)integrator_rays, (long long)recorded);
-    printf("%s: integrator %.3f s, %.2f Mrays/s; raw Embree %.3f s, %.2f Mrays/s; ratio %.3f\n",
-           name, integrator_s, integrator_rate * 1e-6, raw_s, raw_rate * 1e-6, ratio);
+    const double cpu_ratio = (integrator_rays / integrator_cpu) / (recorded / raw_cpu);
+    printf("%s: %d threads, %d x %d px x %d spp, %lld rays (%lld replayed), best of %d\n", name,
+           threads, WIDTH, HEIGHT, spp, (long long)integrator_rays, (long long)recorded, repeats);
+    printf("%s: integrator %.3f s, %.2f Mrays/s; raw Embree %.3f s, %.2f Mrays/s; ratio %.3f "
+           "(over CPU time %.3f)\n",
+           name, integrator_s, integrator_rate * 1e-6, raw_s, raw_rate * 1e-6, ratio, cpu_ratio);
 
     /* The whole public render of the same image: what a user runs. */
     sunlit_render_params p;
@@ -185,7 +209,7 @@ static double run_scene(sunlit_device *device, sunlit_environment *env, bench_ma
     p.width = WIDTH;
     p.height = HEIGHT;
     p.samples = spp;
-    start = bench_now();
+    double start = bench_now();
     sunlit_render *render = NULL;
     bench_check(sunlit_render_create(scene, &camera, &p, &render), "render create");
     bench_check(sunlit_render_run(render), "render");
@@ -214,6 +238,7 @@ static double run_scene(sunlit_device *device, sunlit_environment *env, bench_ma
 int main(int argc, char **argv)
 {
     int quick = 0, threads = 0, sky_width = 1024;
+    const char *only = NULL;
     for (int i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--quick"))
             quick = 1;
@@ -223,8 +248,14 @@ int main(int argc, char **argv)
             sky_width = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--sphere-rings") && i + 1 < argc)
             sphere_rings = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--repeat") && i + 1 < argc && atoi(argv[i + 1]) > 0)
+            repeats = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--scene") && i + 1 < argc &&
+                 (!strcmp(argv[i + 1], "lambert") || !strcmp(argv[i + 1], "glossy")))
+            only = argv[++i];
         else {
-            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N] [--sky-width W] [--sphere-rings R]\n");
+            fprintf(stderr, "usage: bench_throughput [--quick] [--threads N] [--sky-width W] "
+                            "[--sphere-rings R] [--scene lambert|glossy] [--repeat N]\n");
             return 2;
         }
     }
@@ -251,8 +282,14 @@ int main(int argc, char **argv)
     sunlit_image_destroy(sky);
 
     const int spp = quick ? 4 : 16;
-    const double lambert = run_scene(device, env, BENCH_LAMBERT, "lambert", spp);
-    run_scene(device, env, BENCH_GLOSSY, "glossy_table", spp);
+    double lambert = 0.0;
+    if (!only || !strcmp(only, "lambert"))
+        lambert = run_scene(device, env, BENCH_LAMBERT, "lambert", spp);
+    if (!only || !strcmp(only, "glossy")) {
+        double glossy = run_scene(device, env, BENCH_GLOSSY, "glossy_table", spp);
+        if (only)
+            lambert = glossy;
+    }
     sunlit_environment_destroy(env);
     sunlit_device_destroy(device);
     printf("throughput_ratio=%.3f\n", lambert);

@@ -18,6 +18,16 @@ static inline double bench_now(void)
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+/* CPU seconds of the whole process (CLOCK_PROCESS_CPUTIME_ID: every
+ * thread), for differences only: on a machine shared with other work a
+ * phase's CPU time moves far less than its wall time. */
+static inline double bench_cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 /* A uniform double in [0, 1) from a xorshift64* generator (Vigna 2016,
  * "An experimental exploration of Marsaglia's xorshift generators"); the
  * fixed seed makes every run draw the same numbers. */

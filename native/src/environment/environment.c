@@ -229,13 +229,32 @@ float sunlit__environment_pdf_f(const sunlit_environment *env, const float world
     return (float)pixel_pdf(env, row, column);
 }
 
+void sunlit__environment_locate_f(const sunlit_environment *env, const float world_dir[3],
+                                  sunlit__environment_pixel *pixel)
+{
+    pixel->index = pixel_of_f(env, world_dir, &pixel->row, &pixel->column);
+#if defined(__GNUC__)
+    /* What eval_pdf_located_f reads: the lighting rgb and the pixel's
+     * ticks. Hints only. */
+    __builtin_prefetch(env->lighting + 3 * (size_t)pixel->index);
+    __builtin_prefetch(env->row_start + (size_t)pixel->index);
+#endif
+}
+
+void sunlit__environment_eval_pdf_located_f(const sunlit_environment *env,
+                                            const sunlit__environment_pixel *pixel,
+                                            int camera_ray, float rgb[3], float *pdf)
+{
+    scaled_rgb_f(env, lookup_pixel(env, pixel->index, camera_ray), rgb);
+    *pdf = (float)pixel_pdf(env, pixel->row, pixel->column);
+}
+
 void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float world_dir[3],
                                     int camera_ray, float rgb[3], float *pdf)
 {
-    int row, column;
-    int64_t index = pixel_of_f(env, world_dir, &row, &column);
-    scaled_rgb_f(env, lookup_pixel(env, index, camera_ray), rgb);
-    *pdf = (float)pixel_pdf(env, row, column);
+    sunlit__environment_pixel pixel;
+    pixel.index = pixel_of_f(env, world_dir, &pixel.row, &pixel.column);
+    sunlit__environment_eval_pdf_located_f(env, &pixel, camera_ray, rgb, pdf);
 }
 
 /* A sample lands inside its pixel by construction: the in-pixel position
@@ -253,21 +272,45 @@ void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float w
  * moves a 2 x margin share of the pixel's samples by under a margin: a
  * change of density of that order inside the pixel, none in which pixel
  * is drawn. */
-float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
-                                   float dir[3], float rgb[3])
+void sunlit__environment_sample_begin_f(const sunlit_environment *env, float u1, float u2,
+                                       sunlit__environment_draw *draw)
 {
+    draw->u2 = u2;
+    draw->index = 0;
     if (!(env->lighting_power > 0.0)) {
+        draw->row = -1;
+        return;
+    }
+    draw->row = sunlit__distribution_1d_sample_discrete_guided(&env->marginal, env->marginal_guide,
+                                                               env->marginal_cuts, u1, &draw->b);
+#if defined(__GNUC__)
+    /* The row's guide entry of u2's tick (the cut sunlit__cdf32_sample_guided
+     * reads), the first of the draw's dependent loads from the big tables:
+     * a hint, started here so that it overlaps what the caller does before
+     * sample_end_f. */
+    uint32_t x = (uint32_t)sunlit__cdf32_tick(u2);
+    int j = (int)(((uint64_t)x * (uint64_t)env->row_cuts) >> 32);
+    __builtin_prefetch(env->row_guide + (size_t)draw->row * (env->row_cuts + 1) + j);
+#endif
+}
+
+float sunlit__environment_sample_end_f(const sunlit_environment *env,
+                                       sunlit__environment_draw *draw, float dir[3])
+{
+    if (draw->row < 0) {
         dir[0] = dir[1] = 0.0f;
         dir[2] = 1.0f;
-        rgb[0] = rgb[1] = rgb[2] = 0.0f;
         return 0.0f;
     }
-    int row, column;
-    double a, b;
-    draw_pixel(env, u1, u2, &row, &column, &a, &b);
+    int row = draw->row;
+    double a, b = draw->b;
+    int column = sunlit__cdf32_sample_guided(env->row_start + (size_t)row * env->width, env->width,
+                                             env->row_guide + (size_t)row * (env->row_cuts + 1),
+                                             env->row_cuts, draw->u2, &a);
     /* The drawn pixel is almost always the one looked up below: start the
      * fetch of its rgb (a cache miss in a map of hundreds of MiB) now, so
-     * that it overlaps the direction's arithmetic. A hint only. */
+     * that it overlaps the direction's arithmetic and whatever the caller
+     * does before sunlit__environment_pixel_rgb_f. A hint only. */
 #if defined(__GNUC__)
     __builtin_prefetch(env->lighting + 3 * ((size_t)row * env->width + column));
 #endif
@@ -285,9 +328,28 @@ float sunlit__environment_sample_f(const sunlit_environment *env, float u1, floa
     for (int i = 0; i < 3; ++i)
         dir[i] = m[3 * i] * image[0] + m[3 * i + 1] * image[1] + m[3 * i + 2] * image[2];
     int r, c;
-    int64_t index = pixel_of_f(env, dir, &r, &c);
-    scaled_rgb_f(env, env->lighting + 3 * (size_t)index, rgb);
+    draw->index = pixel_of_f(env, dir, &r, &c);
     return (float)pixel_pdf(env, r, c);
+}
+
+void sunlit__environment_pixel_rgb_f(const sunlit_environment *env,
+                                     const sunlit__environment_draw *draw, float rgb[3])
+{
+    if (draw->row < 0) {
+        rgb[0] = rgb[1] = rgb[2] = 0.0f;
+        return;
+    }
+    scaled_rgb_f(env, env->lighting + 3 * (size_t)draw->index, rgb);
+}
+
+float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
+                                   float dir[3], float rgb[3])
+{
+    sunlit__environment_draw draw;
+    sunlit__environment_sample_begin_f(env, u1, u2, &draw);
+    float pdf = sunlit__environment_sample_end_f(env, &draw, dir);
+    sunlit__environment_pixel_rgb_f(env, &draw, rgb);
+    return pdf;
 }
 
 /* ---- lights ------------------------------------------------------------------ */

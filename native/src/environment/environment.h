@@ -108,11 +108,45 @@ void sunlit__environment_eval_f(const sunlit_environment *env, const float world
 float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3]);
 float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
                                    float dir[3], float rgb[3]);
+/* sample_f in three steps, bit for bit the same, for a caller with other
+ * work to overlap with the draw's cache misses (the tables of a large map
+ * do not fit in any cache, and each step's loads depend on the last's):
+ * begin_f draws the row (the marginal is small) and starts the fetch of
+ * the row's guide entry; end_f draws the column, makes the direction and
+ * its pdf and starts the fetch of the pixel's rgb; pixel_rgb_f reads it.
+ * The calls between the steps may be anything that leaves env alone. */
+typedef struct sunlit__environment_draw {
+    int row;       /* -1: a map without light (pdf 0, dir +Z, rgb 0) */
+    double b;      /* u1's remainder in the row */
+    float u2;
+    int64_t index; /* the pixel the direction looks up as (end_f) */
+} sunlit__environment_draw;
+void sunlit__environment_sample_begin_f(const sunlit_environment *env, float u1, float u2,
+                                        sunlit__environment_draw *draw);
+float sunlit__environment_sample_end_f(const sunlit_environment *env,
+                                       sunlit__environment_draw *draw, float dir[3]);
+void sunlit__environment_pixel_rgb_f(const sunlit_environment *env,
+                                     const sunlit__environment_draw *draw, float rgb[3]);
 /* An escaped ray: eval_f and pdf_f from one lookup (bit for bit what the
  * two calls give). The pdf is the sampler's, of the lighting map, for
  * either value of camera_ray. */
 void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float world_dir[3],
                                     int camera_ray, float rgb[3], float *pdf);
+
+/* eval_pdf_f in two steps, bit for bit the same: locate_f finds the pixel
+ * of a direction and starts the fetch of what the lookup reads (a miss in
+ * a large map); eval_pdf_located_f reads it. The tracer locates a ray's
+ * direction before tracing it, so that the fetch overlaps the trace and
+ * an escaped ray finds its pixel in the cache. */
+typedef struct sunlit__environment_pixel {
+    int64_t index;
+    int row, column;
+} sunlit__environment_pixel;
+void sunlit__environment_locate_f(const sunlit_environment *env, const float world_dir[3],
+                                  sunlit__environment_pixel *pixel);
+void sunlit__environment_eval_pdf_located_f(const sunlit_environment *env,
+                                            const sunlit__environment_pixel *pixel,
+                                            int camera_ray, float rgb[3], float *pdf);
 
 /* Light `i` (valid index): a direction in its cone (uniform in solid
  * angle), the estimator's weight radiance / pdf_w (for a delta: the

@@ -348,8 +348,39 @@ static int vertex_eval(const vertex *v, const float wi[3], float value[3], float
     return 1;
 }
 
+/* At most this many parallel lights have their shadow rays deferred past
+ * the map's draw (sample_lights); more are traced at once. Extraction
+ * gives one to a few. */
+#define DEFERRED_PARALLEL 8
+
+/* A parallel light's estimate, waiting for its shadow ray. */
+typedef struct parallel_pending {
+    float wi[3], weight[3], value[3], mis;
+} parallel_pending;
+
+static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
+                            const float throughput[3], int depth)
+{
+    float origin[3];
+    sunlit__offset_ray_origin(v->hit.position, v->ng, q->wi, origin);
+    if (occluded(p, origin, q->wi, INFINITY))
+        return;
+    float t[3];
+    for (int k = 0; k < 3; ++k)
+        t[k] = throughput[k] * q->value[k];
+    add_light(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL);
+}
+
 /* Next-event estimation at v, whose path carries `throughput` and whose
- * contributions count at `depth` scatterings. */
+ * contributions count at `depth` scatterings.
+ *
+ * Order of work. The map's draw is three dependent loads from tables too
+ * big for the caches (environment.h, sample_begin_f); each is started as
+ * early as it can be and waited for as late: the row's guide entry before
+ * the parallel lights' shadow rays, the pixel's rgb before the map's own
+ * shadow ray. The random numbers are drawn, and the contributions added,
+ * in the order of a straight loop (parallel lights, map, local emitter),
+ * so the estimate is bit for bit that of doing each light in turn. */
 static void sample_lights(path *p, const vertex *v, const float throughput[3], int depth)
 {
     const int mis = p->strategy == SUNLIT__STRATEGY_MIS;
@@ -358,6 +389,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
 
     /* Every parallel light, every vertex: a sun's direct light is then
      * exact for a delta and nearly noise-free for a cone. */
+    parallel_pending pending[DEFERRED_PARALLEL];
+    int pending_count = 0;
     for (int i = 0; i < p->parallel_count; ++i) {
         const sunlit__environment_light *l = &p->parallel[i];
         int delta = !(l->solid_angle > 0.0);
@@ -365,32 +398,45 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
             continue;
         double dd[3], wd[3], pdf_l;
         sunlit__environment_light_sample(l, next(p), next(p), dd, wd, &pdf_l);
-        float wi[3] = {(float)dd[0], (float)dd[1], (float)dd[2]};
-        float weight[3] = {(float)wd[0], (float)wd[1], (float)wd[2]};
-        if (!(max3(weight) > 0.0f) || !vertex_eval(v, wi, value, &pdf_b))
+        parallel_pending q;
+        q.wi[0] = (float)dd[0];
+        q.wi[1] = (float)dd[1];
+        q.wi[2] = (float)dd[2];
+        q.weight[0] = (float)wd[0];
+        q.weight[1] = (float)wd[1];
+        q.weight[2] = (float)wd[2];
+        if (!(max3(q.weight) > 0.0f) || !vertex_eval(v, q.wi, q.value, &pdf_b))
             continue;
-        float w = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
-        sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
-        if (occluded(p, origin, wi, INFINITY))
-            continue;
-        float t[3];
-        for (int k = 0; k < 3; ++k)
-            t[k] = throughput[k] * value[k];
-        add_light(p, t, weight, w, depth, SUNLIT__SOURCE_PARALLEL);
+        q.mis = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
+        if (pending_count < DEFERRED_PARALLEL)
+            pending[pending_count++] = q;
+        else
+            parallel_finish(p, v, &q, throughput, depth);
     }
 
     /* The lighting map through its importance sampler. */
-    if (p->env_sampled && !bsdf_only) {
+    const int map = p->env_sampled && !bsdf_only;
+    sunlit__environment_draw draw;
+    if (map)
+        sunlit__environment_sample_begin_f(p->env, next(p), next(p), &draw);
+    for (int i = 0; i < pending_count; ++i)
+        parallel_finish(p, v, &pending[i], throughput, depth);
+    if (map) {
         float wi[3], rgb[3];
-        float pdf_e = sunlit__environment_sample_f(p->env, next(p), next(p), wi, rgb);
-        if (pdf_e > 0.0f && max3(rgb) > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
+        float pdf_e = sunlit__environment_sample_end_f(p->env, &draw, wi);
+        /* A pixel the sampler draws has weight, so light (pdf > 0 implies
+         * rgb > 0 with env_sampled's strength > 0); the rgb is read after
+         * the shadow ray, which hides its fetch. */
+        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
             sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
             if (!occluded(p, origin, wi, INFINITY)) {
+                sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
                 float w = mis ? power_heuristic(pdf_e, pdf_b) : 1.0f;
                 float t[3];
                 for (int k = 0; k < 3; ++k)
                     t[k] = throughput[k] * value[k] / pdf_e;
-                add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT);
+                if (max3(rgb) > 0.0f)
+                    add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT);
             }
         }
     }
@@ -440,7 +486,8 @@ static inline float bsdf_weight(const path *p, int delta_bounce, float pdf_b, fl
  * the lighting map and every cone light containing the direction, each
  * weighted against its own sampler. */
 static void escape(path *p, const float throughput[3], const float d[3], int camera_view,
-                   int delta_bounce, float pdf_b, int depth)
+                   int delta_bounce, float pdf_b, int depth,
+                   const sunlit__environment_pixel *located)
 {
     float rgb[3];
     if (camera_view) {
@@ -458,9 +505,10 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         return;
     }
     if (p->env) {
-        /* Radiance and the sampler's density from one pixel lookup. */
+        /* Radiance and the sampler's density from one pixel lookup, the
+         * pixel located before the ray was traced (sunlit__integrate). */
         float pdf_e;
-        sunlit__environment_eval_pdf_f(p->env, d, 0, rgb, &pdf_e);
+        sunlit__environment_eval_pdf_located_f(p->env, located, 0, rgb, &pdf_e);
         if (max3(rgb) > 0.0f) {
             if (!p->env_sampled)
                 pdf_e = 0.0f;
@@ -481,7 +529,8 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
  * hit's emission, or the sky when it escapes), booked at `depth`. */
 static void pick_up(path *p, const float origin[3], const float dir[3], float t_min,
                     float t_max, int hit_any, const sunlit__hit *hit, const float throughput[3],
-                    int depth, int delta_bounce, float pdf_b, const float prev_position[3])
+                    int depth, int delta_bounce, float pdf_b, const float prev_position[3],
+                    const sunlit__environment_pixel *located)
 {
     const int camera_ray = depth == 0;
     const int camera_view = camera_ray || delta_bounce;
@@ -503,7 +552,7 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
     }
 
     if (!hit_any) {
-        escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth);
+        escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
         return;
     }
 
@@ -577,12 +626,17 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     int albedo_done = 0;
 
     for (;;) {
+        /* A ray that sees the lighting map if it escapes: find its pixel
+         * now, so that the lookup's cache miss overlaps the trace. */
+        sunlit__environment_pixel located;
+        if (p.env && depth > 0 && !delta_bounce)
+            sunlit__environment_locate_f(p.env, dir, &located);
         sunlit__hit hit;
         int hit_any = trace(&p, origin, dir, ray_t_min, ray_t_max, &hit);
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
-                delta_bounce, pdf_b, prev_position);
+                delta_bounce, pdf_b, prev_position, &located);
         /* The hit would be scattering depth + 1: beyond max_bounces + 1 the
          * ray only brought back what it reached (the BSDF half of the last
          * vertex's direct light). */
