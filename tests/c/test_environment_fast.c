@@ -139,6 +139,20 @@ static void test_float_paths(void)
             p[3 * x + k] = 1.0f + (x % 3);
             p[3 * ((size_t)127 * 256 + x) + k] = 2.0f;
         }
+    /* The same map under a rotation about Z, where sample_f skips its
+     * lookup (the point lies in the pixel drawn by construction) but at
+     * the poles themselves: every sample must still be its own lookup's. */
+    env = make_env(poles, NULL, r, 1.0);
+    self_mismatch = zero = far = 0;
+    moved = float_against_double(env, 100000, 24, &self_mismatch, &zero, &far);
+    printf("  rotation about Z, light in the pole rows: %d of 100000 float samples looked "
+           "up as a neighbour; %d left their pixel\n", far, moved);
+    CHECK(self_mismatch == 0);
+    CHECK(zero == 0);
+    CHECK(far == 0);
+    CHECK(moved == 0);
+    sunlit_environment_destroy(env);
+
     env = make_env(poles, NULL, tilt, 1.0);
     self_mismatch = zero = far = 0;
     moved = float_against_double(env, 100000, 23, &self_mismatch, &zero, &far);

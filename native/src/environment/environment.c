@@ -327,6 +327,14 @@ float sunlit__environment_sample_end_f(const sunlit_environment *env,
     const float *m = env->rotation_f;
     for (int i = 0; i < 3; ++i)
         dir[i] = m[3 * i] * image[0] + m[3 * i + 1] * image[1] + m[3 * i + 2] * image[2];
+    /* Under a rotation about Z the direction looks up as the pixel drawn
+     * (the comment above sample_begin_f), but at a pole (s = 0: +-Z has no
+     * azimuth, atan2f(0, 0) picks a column of its own): there, and under
+     * any other rotation, the lookup decides. */
+    if (env->rotation_about_z && s > 0.0f) {
+        draw->index = (int64_t)row * env->width + column;
+        return (float)pixel_pdf(env, row, column);
+    }
     int r, c;
     draw->index = pixel_of_f(env, dir, &r, &c);
     return (float)pixel_pdf(env, r, c);
@@ -533,6 +541,11 @@ static sunlit_status build_fast_tables(sunlit_environment *env)
                                    (SUNLIT__CDF32_TICKS * env->row_solid_angle[r]);
     for (int k = 0; k < 9; ++k)
         env->rotation_f[k] = (float)env->rotation[k];
+    /* Exact zeros and one: the float rotation then leaves z bit for bit
+     * (0 x + 0 y + 1 z = z), so a sample's row is its lookup's. */
+    const float *m = env->rotation_f;
+    env->rotation_about_z = m[2] == 0.0f && m[5] == 0.0f && m[6] == 0.0f && m[7] == 0.0f &&
+                            m[8] == 1.0f;
     env->column_margin = float_margin(w);
     env->row_margin = float_margin(h);
     return SUNLIT_OK;

@@ -79,6 +79,10 @@ struct sunlit_environment {
      * looks up as the pixel drawn (environment.c, "float paths"). */
     float rotation_f[9];
     float column_margin, row_margin;
+    /* The float rotation turns about Z only (exact 0 and 1 off the xy
+     * block, as sunlit_environment_rotation_z makes): sample_f's point then
+     * lies in the pixel drawn by construction and skips its lookup. */
+    int rotation_about_z;
     double camera_power;     /* the same sum over what camera rays see */
 
     int light_count;
