@@ -14,9 +14,7 @@
  *     cone, pdf 1 / solid angle; a delta light: NEE only, weight 1);
  *   - the lighting map (the residual with an extraction): its importance
  *     sampler, pdf sunlit__environment_pdf_f (with the radiance, for an
- *     escaped ray, by sunlit__environment_eval_pdf_f), times the
- *     probability of sampling it at a vertex (map_selection: 1 without
- *     parallel lights, else its power share, floored);
+ *     escaped ray, by sunlit__environment_eval_pdf_f), at every vertex;
  *   - the local emitters (lamps, emissive triangles): one drawn per vertex
  *     by the scene in proportion to power (pdf with the selection
  *     probability); delta lamps NEE only.
