@@ -605,7 +605,6 @@ sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_id)
 
 /* ---- commit ------------------------------------------------------------------------------ */
 
-/* Every triangle's material index against the staged list. */
 /* Every instance to be built must keep its mesh within SCENE_MAX_COORDINATE
  * in the world: a bound on |R x + t| from the mesh's largest coordinate c,
  * |t_i| + c (|r_i0| + |r_i1| + |r_i2|) per row i. */
@@ -636,6 +635,7 @@ static sunlit_status check_extents(const sunlit_scene *scene)
     return SUNLIT_OK;
 }
 
+/* Every triangle's material index against the staged list. */
 static sunlit_status check_materials(const sunlit_scene *scene)
 {
     for (int m = 0; m < scene->mesh_count; ++m) {
