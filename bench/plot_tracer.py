@@ -66,7 +66,7 @@ def plot_bounces(name, methods, out):
                   label="max_bounces %s" % method.split("_")[1])
     ax.set_xlabel("samples per pixel")
     ax.set_ylabel("relative RMSE against the 8-bounce reference")
-    ax.set_title("Error against samples by max_bounces under %s (sun extracted)" % name)
+    ax.set_title("Error by max_bounces, %s, sun extracted" % name)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
