@@ -1,0 +1,126 @@
+"""What differs between the Blender versions the add-on supports (Debian's
+3.4 and current 4.x / 5.x): one small function per difference, each naming
+the version that needs its branch. Nothing else in the add-on tests
+bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
+
+Sections per area (helpers add theirs): meshes, render results, viewport.
+"""
+
+import bpy
+import numpy as np
+
+
+def version_at_least(major, minor, patch=0):
+    return bpy.app.version >= (major, minor, patch)
+
+
+# ---- meshes ----
+# Blender 4.1 replaced auto smooth and split normals (`mesh.use_auto_smooth`,
+# `calc_normals_split()`, `loop.normal`) by `mesh.corner_normals` and
+# `mesh.normals_domain`; 3.5 added `mesh.vertex_normals` beside
+# `vertex.normal`, which 3.4 has alone.
+
+
+def normals_domain(mesh):
+    """Where the mesh's shading normals live: 'FACE' (all flat: the library
+    uses the face normal), 'POINT' (all smooth, no sharp edges or custom
+    normals: one normal per vertex) or 'CORNER' (mixed, sharp edges, auto
+    smooth or custom normals: one per face corner).
+
+    4.1+: `mesh.normals_domain` says it. 3.4 (before 4.1): worked out from
+    the faces' smooth flags, auto smooth and custom normals, which is what
+    4.1's property replaced."""
+    if version_at_least(4, 1):
+        return mesh.normals_domain
+    count = len(mesh.polygons)
+    if count == 0:
+        return "FACE"
+    smooth = np.empty(count, dtype=bool)
+    mesh.polygons.foreach_get("use_smooth", smooth)
+    if not smooth.any():
+        return "FACE"
+    if mesh.use_auto_smooth or mesh.has_custom_normals or not smooth.all():
+        return "CORNER"
+    return "POINT"
+
+
+def vertex_normals(mesh):
+    """Per-vertex normals as a float32 (vertex count x 3) array.
+
+    3.5+ has `mesh.vertex_normals` (the normals `vertex.normal` computes);
+    3.4 reads `vertex.normal`."""
+    out = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    if version_at_least(3, 5):
+        mesh.vertex_normals.foreach_get("vector", out)
+    else:
+        mesh.vertices.foreach_get("normal", out)
+    return out.reshape(-1, 3)
+
+
+def corner_normals(mesh):
+    """Per-corner (loop) normals as a float32 (loop count x 3) array: the
+    normals Blender shades with, custom and split normals included.
+
+    4.1+: `mesh.corner_normals` (computed on demand). Before 4.1 (3.4):
+    `calc_normals_split()` fills `loop.normal`; without auto smooth it
+    still gives smooth faces their vertex normal and flat faces their face
+    normal."""
+    out = np.empty(3 * len(mesh.loops), dtype=np.float32)
+    if version_at_least(4, 1):
+        mesh.corner_normals.foreach_get("vector", out)
+    else:
+        mesh.calc_normals_split()
+        mesh.loops.foreach_get("normal", out)
+    return out.reshape(-1, 3)
+
+
+def active_uv_corners(mesh):
+    """The active UV map's coordinates per corner (loop count x 2 float32),
+    or None without a UV map.
+
+    3.5+ stores UVs as a float2 attribute, `uv_layer.uv[i].vector`; 3.4
+    has only `uv_layer.data[i].uv` (which 3.5+ still offers, slower)."""
+    layer = mesh.uv_layers.active
+    if layer is None:
+        return None
+    out = np.empty(2 * len(mesh.loops), dtype=np.float32)
+    if version_at_least(3, 5):
+        layer.uv.foreach_get("vector", out)
+    else:
+        layer.data.foreach_get("uv", out)
+    return out.reshape(-1, 2)
+
+
+# ---- render results ----
+
+
+def set_pass_pixels(render_pass, pixels):
+    """Copy an (H x W x C) float32 array into a RenderPass's rect in one
+    call (no per-pixel Python).
+
+    3.4 (before 4.0): `rect.foreach_set` counts the array's first
+    dimension (pixels, each a C-vector), so it takes the (H*W) x C array;
+    4.0+ takes the flat H*W*C floats. Assigning `rect = ...` works in both
+    but goes through a Python sequence per pixel (0.9 s at 1920 x 1080)."""
+    channels = pixels.shape[-1]
+    flat = np.ascontiguousarray(pixels, dtype=np.float32)
+    forms = [flat.reshape(-1), flat.reshape(-1, channels)]
+    if not version_at_least(4, 0):
+        forms.reverse()
+    try:
+        render_pass.rect.foreach_set(forms[0])
+    except (TypeError, ValueError):
+        # Measured: 3.4.1 wants the 2-D form, 5.0.1 the flat one; the
+        # version in between that switched is not pinned down here.
+        render_pass.rect.foreach_set(forms[1])
+
+
+# ---- viewport ----
+# bgl went in 5.0; the `gpu` module draws in every supported version.
+
+
+def image_shader_name():
+    """The name of gpu's built-in textured-quad shader: '2D_IMAGE' before
+    4.0 (3.4), 'IMAGE' from 4.0 on (the 2D_ / 3D_ prefixes were dropped)."""
+    return "IMAGE" if version_at_least(4, 0) else "2D_IMAGE"
+

@@ -1,0 +1,104 @@
+"""The Render properties of the Sunlit engine (scene.sunlit), and Blender's
+generic panels (Dimensions, Output, Format, Frame Range, Color Management,
+Metadata, camera and lamp data, materials and world surface) told to show
+for it. No other module imports this one."""
+
+import bpy
+
+ENGINE = "SUNLIT"
+
+# Blender's own panels that list 'BLENDER_RENDER' in COMPAT_ENGINES are the
+# engine-independent ones (the render-engine template's rule); the EEVEE
+# panels below also describe data Sunlit reads (lamp power and shape, the
+# node surfaces). Names missing in a version are skipped.
+EXCLUDED = {"VIEWLAYER_PT_filter", "VIEWLAYER_PT_layer_passes"}
+EXTRA = ("DATA_PT_EEVEE_light", "DATA_PT_EEVEE_light_distance", "DATA_PT_spot",
+         "DATA_PT_area", "EEVEE_WORLD_PT_surface", "EEVEE_MATERIAL_PT_context_material",
+         "EEVEE_MATERIAL_PT_surface", "EEVEE_MATERIAL_PT_settings")
+
+
+def _generic_panels():
+    found = []
+    for panel in bpy.types.Panel.__subclasses__():
+        engines = getattr(panel, "COMPAT_ENGINES", None)
+        if engines is None or panel.__name__ in EXCLUDED:
+            continue
+        if "BLENDER_RENDER" in engines or panel.__name__ in EXTRA:
+            found.append(panel)
+    return found
+
+
+class SunlitRenderPanel:
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "render"
+    COMPAT_ENGINES = {ENGINE}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES
+
+
+class RENDER_PT_sunlit_sampling(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Sampling"
+
+    def draw(self, context):
+        settings = context.scene.sunlit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        column = layout.column(align=True)
+        column.prop(settings, "samples")
+        column.prop(settings, "noise_threshold")
+        column.prop(settings, "time_limit_s")
+        layout.prop(settings, "seed")
+
+
+class RENDER_PT_sunlit_light_paths(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Light Paths"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(context.scene.sunlit, "max_bounces")
+
+
+class RENDER_PT_sunlit_film(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Film"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(context.scene.sunlit, "filter_width")
+        layout.prop(context.scene.render, "film_transparent")
+
+
+class RENDER_PT_sunlit_performance(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Performance"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(context.scene.sunlit, "threads")
+
+
+CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_light_paths,
+           RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    for panel in _generic_panels():
+        panel.COMPAT_ENGINES.add(ENGINE)
+
+
+def unregister():
+    for panel in _generic_panels():
+        panel.COMPAT_ENGINES.discard(ENGINE)
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,50 @@
+"""scene.sunlit: the render settings of the Sunlit engine.
+
+The names are fixed (issue 9): batch scripts and saved .blend files refer
+to them. Each maps onto one field of the library's sunlit_render_params
+(sunlit.h; docs/rendering.md, "Render") or of its device.
+"""
+
+import bpy
+from bpy.props import FloatProperty, IntProperty, PointerProperty
+
+
+class SunlitRenderSettings(bpy.types.PropertyGroup):
+    # 128 samples: a clean-enough look at a sunny exterior at 1080p in a
+    # minute on a laptop; the noise threshold stops converged pixels early.
+    samples: IntProperty(
+        name="Samples", default=128, min=1, max=1 << 20, soft_max=4096,
+        description="Samples per pixel (the most, when a noise threshold is set)")
+    max_bounces: IntProperty(
+        name="Max Bounces", default=8, min=0, max=1024, soft_max=64,
+        description="Scatterings after the first hit (0: direct light only)")
+    threads: IntProperty(
+        name="Threads", default=0, min=0, max=1024, soft_max=256,
+        description="Render threads (0: one per processor core)")
+    seed: IntProperty(
+        name="Seed", default=0, min=0,
+        description="Random seed: the same seed renders the same pixels, bit for bit")
+    noise_threshold: FloatProperty(
+        name="Noise Threshold", default=0.0, min=0.0, max=1.0, soft_max=0.1,
+        precision=4, step=0.1,
+        description="A pixel stops once its relative standard error is below this "
+                    "(0: off, every pixel takes all samples)")
+    time_limit_s: FloatProperty(
+        name="Time Limit", default=0.0, min=0.0, soft_max=3600.0, unit="TIME_ABSOLUTE",
+        description="Stop after this many seconds of rendering, at the end of a pass "
+                    "(0: no limit)")
+    filter_width: FloatProperty(
+        name="Filter Width", default=1.5, min=0.01, max=64.0, soft_max=10.0,
+        subtype="PIXEL",
+        description="Pixel filter width in pixels (Blackman-Harris, as Cycles; "
+                    "0.01: no filtering)")
+
+
+def register():
+    bpy.utils.register_class(SunlitRenderSettings)
+    bpy.types.Scene.sunlit = PointerProperty(type=SunlitRenderSettings)
+
+
+def unregister():
+    del bpy.types.Scene.sunlit
+    bpy.utils.unregister_class(SunlitRenderSettings)

@@ -1,0 +1,323 @@
+"""One render of one view layer: build the native scene (export.py), the
+camera and the render parameters from scene.sunlit, start the library's
+render, poll it, and hand each completed pass to a sink (Blender's render
+result through the engine, or numpy arrays for scripts).
+
+The library renders on its own threads and is polled (docs/rendering.md,
+"The asynchronous protocol"): nothing calls back into Python, so the loop
+here stays responsive; a cancel returns at once and abandons the pass
+under way. BlendLuxCore's engine/final.py has the same shape.
+
+Batch scripts (sunlit.batch) call render_frame(depsgraph, overrides=...)
+with the settings they override; the engine calls it with an EngineSink.
+"""
+
+import sys
+import threading
+import time
+
+import bpy
+import numpy as np
+
+from .. import native
+from . import export
+
+try:  # helper B's contract (sun/lighting.py); absent until merged
+    from ..sun.lighting import world_lighting
+except ImportError:  # pragma: no cover - the engine renders unlit meanwhile
+    world_lighting = None
+
+try:  # helper C's contract (materials/export.py)
+    from ..materials.export import MaterialCache
+except ImportError:  # pragma: no cover
+    MaterialCache = None
+
+# scene.sunlit's fields (properties.py) and their render_params names.
+SETTINGS = {"samples": "samples", "max_bounces": "max_bounces", "seed": "seed",
+            "noise_threshold": "noise_threshold", "time_limit_s": "time_limit_s",
+            "filter_width": "filter_width_px"}
+POLL_S = 0.05          # how often the loop looks at the render: Esc reacts in 50 ms
+PASSES_WANTED = 16     # about this many image updates (and log lines) per render
+
+
+class RenderFailed(RuntimeError):
+    """The frame could not be rendered; the message says why (object, file)."""
+
+
+class _GreyMaterials:
+    """Stand-in for materials.export.MaterialCache when that package is
+    absent: every slot a grey Lambert (albedo 0.8)."""
+
+    def __init__(self):
+        self.warnings = []
+        self._index = None
+
+    def material_index(self, scene, material):
+        if self._index is None:
+            self._index = scene.add_material(native.Material("lambert",
+                                                             color_rgb=(0.8, 0.8, 0.8)))
+        return self._index
+
+
+def material_cache():
+    return MaterialCache() if MaterialCache is not None else _GreyMaterials()
+
+
+# ---- the device, kept across renders ----
+# One native.Device (its thread pool and Embree device) serves every render
+# of the session; it is remade only when scene.sunlit.threads changes.
+_device_lock = threading.Lock()
+_device = {"threads": None, "device": None}
+
+
+def device(threads=0):
+    with _device_lock:
+        if _device["device"] is None or _device["threads"] != threads:
+            _device["device"] = None  # the old one goes when its scenes do
+            _device["device"] = native.Device(thread_count=threads)
+            _device["threads"] = threads
+        return _device["device"]
+
+
+def release_device():
+    with _device_lock:
+        _device["device"] = None
+        _device["threads"] = None
+
+
+# ---- settings ----
+
+
+def settings(scene, overrides=None):
+    """scene.sunlit as a dict, `overrides` (same names) on top."""
+    values = {name: getattr(scene.sunlit, name) for name in
+              ("samples", "max_bounces", "threads", "seed", "noise_threshold",
+               "time_limit_s", "filter_width")}
+    for name, value in (overrides or {}).items():
+        if name not in values:
+            raise ValueError("unknown Sunlit setting %r (expected one of %s)"
+                             % (name, ", ".join(sorted(values))))
+        values[name] = value
+    return values
+
+
+def samples_per_pass(samples, time_limit_s):
+    """Samples each pixel gets per pass: about PASSES_WANTED passes, at most
+    16 samples each; 1 under a time limit, which stops at a pass's end."""
+    if time_limit_s > 0:
+        return 1
+    return max(1, min(16, samples // PASSES_WANTED))
+
+
+# ---- sinks: where the passes go ----
+
+
+class ArraySink:
+    """Keeps the last passes as numpy arrays (bottom row first, Blender's
+    order): for scripts and tests. `cancel_after` passes (None: never)
+    simulates Esc."""
+
+    def __init__(self, cancel_after=None):
+        self.passes = {}
+        self.updates = 0
+        self.cancel_after = cancel_after
+        self.messages = []
+        self.lines = []
+
+    def begin(self, frame):
+        self.frame = frame
+
+    def update(self, passes, final):
+        self.passes = {name: array.copy() for name, array in passes.items()}
+        self.updates += 1
+
+    def end(self, cancelled):
+        self.cancelled = cancelled
+
+    def test_break(self):
+        return self.cancel_after is not None and self.updates >= self.cancel_after
+
+    def progress(self, fraction, text):
+        self.lines.append(text)
+
+    def report(self, level, text):
+        self.messages.append((level, text))
+
+
+# ---- one frame ----
+
+
+class FrameRender:
+    """Everything one render of one view layer needs, built by prepare():
+    the native scene, camera and render parameters."""
+
+    def __init__(self, depsgraph, overrides=None, border="scene", log=None):
+        self.depsgraph = depsgraph
+        self.scene = depsgraph.scene
+        self.values = settings(self.scene, overrides)
+        self.border_mode = border
+        self.log = log or (lambda text: None)
+        self.warnings = []
+        self.export_stats = None
+        self.native_scene = None
+        self.render = None
+
+    def _warn(self, text):
+        if text not in self.warnings:
+            self.warnings.append(text)
+
+    def _environment(self):
+        world = self.scene.world
+        if world_lighting is None or world is None:
+            return None
+        try:
+            lighting = world_lighting(world, report=self.log)
+        except Exception as error:  # WorldHdriError and library errors
+            raise RenderFailed("world '%s': %s" % (world.name, error)) from error
+        for text in getattr(lighting, "warnings", []) or []:
+            self._warn("world '%s': %s" % (world.name, text))
+        return lighting.environment
+
+    def prepare(self):
+        scene = self.scene
+        camera = scene.camera
+        if camera is None:
+            raise RenderFailed("scene '%s' has no camera" % scene.name)
+        width, height = export.render_size(scene.render)
+        if abs(scene.render.pixel_aspect_x - scene.render.pixel_aspect_y) > 1e-6:
+            self._warn("pixel aspect %.3g:%.3g is not supported: square pixels rendered"
+                       % (scene.render.pixel_aspect_x, scene.render.pixel_aspect_y))
+        border = export.border_rect(scene.render, width, height) \
+            if self.border_mode == "scene" else self.border_mode
+        self.full_size = (width, height)
+        self.rect = border or (0, 0, width, height)
+        try:
+            start = time.perf_counter()
+            self.native_scene = native.Scene(device(int(self.values["threads"])))
+            materials = material_cache()
+            self.export_stats = export.export_scene(self.depsgraph, self.native_scene,
+                                                    materials)
+            for text in self.export_stats.warnings + list(getattr(materials, "warnings", [])):
+                self._warn(text)
+            environment = self._environment()
+            if environment is not None:
+                self.native_scene.set_environment(environment)
+            self.native_scene.commit()
+            self.build_seconds = time.perf_counter() - start
+            cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
+            samples = int(self.values["samples"])
+            params = dict(width=width, height=height, samples=samples,
+                          max_bounces=int(self.values["max_bounces"]),
+                          seed=int(self.values["seed"]),
+                          noise_threshold=float(self.values["noise_threshold"]),
+                          time_limit_s=float(self.values["time_limit_s"]),
+                          filter_width_px=float(self.values["filter_width"]),
+                          samples_per_pass=samples_per_pass(
+                              samples, float(self.values["time_limit_s"])))
+            if border:
+                params.update(border_x=border[0], border_y=border[1],
+                              border_width=border[2], border_height=border[3])
+            self.params = params
+            self.render = native.Render(self.native_scene, cam, **params)
+        except native.SunlitError as error:
+            raise RenderFailed(str(error)) from error
+        except export.ExportError as error:
+            raise RenderFailed(str(error)) from error
+        return self
+
+    def passes(self):
+        """The last complete pass: combined (RGBA), albedo, normal, each
+        H x W x C float32, bottom row first (Blender's order)."""
+        combined = self.render.read_pass("combined", flip=True)
+        if not self.scene.render.film_transparent:
+            combined[..., 3] = 1.0
+        return {"Combined": combined,
+                "Denoising Albedo": self.render.read_pass("albedo", flip=True),
+                "Denoising Normal": self.render.read_pass("normal", flip=True)}
+
+    def progress_line(self, progress):
+        total = -(-self.params["samples"] // self.params["samples_per_pass"])
+        error = progress["relative_error_mean"]
+        return ("Sunlit | frame %d | pass %d/%d | %d samples | %.1f s | rel. error %s"
+                % (self.scene.frame_current, progress["passes_done"], total,
+                   progress["samples_done"], progress["elapsed_s"],
+                   "%.3f" % error if error >= 0 else "-"))
+
+    def run(self, sink, print_lines=None):
+        """Start, poll, hand passes to `sink`; returns "finished" or
+        "cancelled". Raises RenderFailed for a failed render."""
+        if print_lines is None:
+            print_lines = bpy.app.background
+        sink.begin(self)
+        self.render.start()
+        shown = 0
+        cancelled = False
+        try:
+            while True:
+                if sink.test_break():
+                    self.render.cancel()
+                    cancelled = True
+                    break
+                progress = self.render.progress
+                if progress["passes_done"] > shown:
+                    shown = progress["passes_done"]
+                    line = self.progress_line(progress)
+                    sink.update(self.passes(), final=False)
+                    sink.progress(progress["fraction_done"], line)
+                    if print_lines:
+                        print(line, flush=True)
+                if progress["state"] != "running":
+                    break
+                time.sleep(POLL_S)
+            status = self.render.wait()
+        except native.SunlitError as error:
+            sink.end(cancelled=True)
+            raise RenderFailed(str(error)) from error
+        cancelled = cancelled or status == "cancelled"
+        progress = self.render.progress
+        if progress["passes_done"] > shown or shown == 0:
+            sink.update(self.passes(), final=True)
+        if progress["passes_done"] > shown:
+            line = self.progress_line(progress)
+            sink.progress(progress["fraction_done"], line)
+            if print_lines:
+                print(line, flush=True)
+        sink.end(cancelled)
+        self.status = "cancelled" if cancelled else "finished"
+        self.final_progress = progress
+        return self.status
+
+    def close(self):
+        """Free the render and the scene (the device stays for the next)."""
+        if self.render is not None:
+            self.render.close()
+            self.render = None
+        if self.native_scene is not None:
+            self.native_scene.close()
+            self.native_scene = None
+
+
+def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None):
+    """Render the depsgraph's view layer with scene.sunlit (and `overrides`:
+    samples, max_bounces, threads, seed, noise_threshold, time_limit_s,
+    filter_width) into `sink` (an ArraySink when None). `border`: "scene"
+    (the scene's border settings), None (the whole image) or (x, y, w, h)
+    in pixels, top-left origin. Returns the FrameRender (closed) with
+    .status, .warnings, .export_stats, .final_progress; raises
+    RenderFailed with a message naming what failed."""
+    sink = sink if sink is not None else ArraySink()
+    frame = FrameRender(depsgraph, overrides, border, log)
+    try:
+        frame.prepare()
+        for text in frame.warnings:
+            sink.report({"WARNING"}, text)
+        frame.run(sink)
+    finally:
+        frame.close()
+    frame.sink = sink
+    return frame
+
+
+def log_error(text):
+    print("Sunlit: error: %s" % text, file=sys.stderr, flush=True)
+

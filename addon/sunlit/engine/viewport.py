@@ -1,0 +1,142 @@
+"""The Rendered viewport: a progressive render of the 3D view at reduced
+resolution, restarted when the scene or the view changes.
+
+No drawing here (engine.py draws with the `gpu` module): this module turns
+the view's matrices into library camera parameters and keeps one native
+scene and one running render, so that it can be tested in `blender -b`,
+where there is no GPU.
+"""
+
+import numpy as np
+
+from .. import native
+from . import export, session
+
+# The viewport renders at this fraction of the region's size, and at most
+# MAX_PIXELS pixels: a first pass in a fraction of a second on two cores.
+SCALE = 0.5
+MAX_PIXELS = 160_000
+
+
+def view_camera(view_matrix, window_matrix, is_perspective, clip_start, clip_end):
+    """native.camera_params of a 3D view: camera_to_world is the inverse of
+    the view matrix; the projection (window) matrix gives the field of view
+    and the off-centre shift. With the library's horizontal fit on a 36 mm
+    sensor (docs/rendering.md, "Camera"): perspective P00 = 2 f / sensor,
+    the view plane's centre at (P02 / P00, P12 / P11) at unit distance and
+    a shift of (P02 / 2, P12 P00 / (2 P11)) frame widths; orthographic
+    P00 = 2 / ortho_scale and the centre at (-P03 / P00, -P13 / P11)."""
+    camera_to_world = np.linalg.inv(np.array(view_matrix, dtype=np.float64))
+    p = np.array(window_matrix, dtype=np.float64)
+    sensor = 36.0
+    if is_perspective:
+        return native.camera_params(
+            "perspective", matrix=camera_to_world, sensor_fit="horizontal",
+            focal_length_mm=p[0, 0] * sensor / 2.0, sensor_width_mm=sensor,
+            sensor_height_mm=sensor, shift_x=p[0, 2] / 2.0,
+            shift_y=p[1, 2] * p[0, 0] / (2.0 * p[1, 1]),
+            clip_start=clip_start, clip_end=clip_end, aperture_fstop=0.0)
+    # Blender's orthographic view clips at +-clip_end / 2 around its view
+    # point (ED_view3d_clip_range_get): start the rays that far behind it.
+    back = camera_to_world[:3, 2] / np.linalg.norm(camera_to_world[:3, 2])
+    camera_to_world[:3, 3] += back * (clip_end / 2.0)
+    return native.camera_params(
+        "orthographic", matrix=camera_to_world, sensor_fit="horizontal",
+        ortho_scale=2.0 / p[0, 0], shift_x=-p[0, 3] / 2.0,
+        shift_y=-p[1, 3] * p[0, 0] / (2.0 * p[1, 1]),
+        clip_start=0.0, clip_end=max(clip_end, 1e-3), aperture_fstop=0.0)
+
+
+def reduced_size(width, height):
+    """The viewport render's size for a region of width x height pixels."""
+    scale = SCALE
+    if width * height * scale * scale > MAX_PIXELS:
+        scale = (MAX_PIXELS / float(width * height)) ** 0.5
+    return max(1, int(width * scale)), max(1, int(height * scale))
+
+
+class ViewportRender:
+    """One native scene of the depsgraph and one progressive render of a
+    view of it. sync() on every depsgraph change rebuilds the scene;
+    view() restarts the render when the camera or the size changes."""
+
+    def __init__(self):
+        self.scene = None
+        self.render = None
+        self.key = None
+        self.warnings = []
+        self.error = None
+        self.generation = 0  # counts restarts (the tests read it)
+
+    def stop(self):
+        if self.render is not None:
+            self.render.close()  # cancels, waits (the pass under way is dropped)
+            self.render = None
+        self.key = None
+
+    def free(self):
+        self.stop()
+        if self.scene is not None:
+            self.scene.close()
+            self.scene = None
+
+    def sync(self, depsgraph):
+        """Export the depsgraph anew (an edit restarts the render)."""
+        self.free()
+        self.error = None
+        values = session.settings(depsgraph.scene)
+        self.values = values
+        scene = native.Scene(session.device(int(values["threads"])))
+        try:
+            stats = export.export_scene(depsgraph, scene, session.material_cache())
+            self.warnings = list(stats.warnings)
+            frame = session.FrameRender(depsgraph)
+            environment = frame._environment()
+            self.warnings += frame.warnings
+            if environment is not None:
+                scene.set_environment(environment)
+            scene.commit()
+        except (native.SunlitError, export.ExportError, session.RenderFailed) as error:
+            scene.close()
+            self.error = str(error)
+            return
+        self.scene = scene
+
+    def view(self, camera, width, height):
+        """(Re)start the render for `camera` (camera_params) on a region of
+        width x height when either differs from the running one's."""
+        if self.scene is None:
+            return
+        size = reduced_size(width, height)
+        key = (bytes(camera), size)
+        if key == self.key:
+            return
+        self.stop()
+        values = self.values
+        try:
+            self.render = native.Render(
+                self.scene, camera, width=size[0], height=size[1],
+                samples=int(values["samples"]), max_bounces=int(values["max_bounces"]),
+                seed=int(values["seed"]), filter_width_px=float(values["filter_width"]),
+                samples_per_pass=1)
+            self.render.start()
+        except native.SunlitError as error:
+            self.error = str(error)
+            self.render = None
+            return
+        self.key = key
+        self.size = size
+        self.shown = -1
+        self.generation += 1
+
+    def pixels(self):
+        """(rgba H x W x 4 bottom row first, passes done, still running) of
+        the last complete pass; None before the first pass."""
+        if self.render is None:
+            return None
+        progress = self.render.progress
+        if progress["passes_done"] == 0:
+            return None
+        rgba = self.render.read_pass("combined", flip=True)
+        rgba[..., 3] = 1.0
+        return rgba, progress["passes_done"], progress["state"] == "running"
