@@ -4,9 +4,10 @@ of the same energy; put the original back on request.
 
 The add-on is a thin layer: every computation happens in the Sunlit C
 library, reached through native.py (the only module that uses ctypes).
-Import order: native (no bpy) <- world_hdri (bpy helpers) <- extracted
-(what Extract adds, how Restore removes it) <- properties <- operators <-
-ui; only register() touches Blender's registry.
+Import order: native and compat (nothing of ours) <- world_hdri (bpy
+helpers) <- extracted (what Extract adds, how Restore removes it) <- sun
+(world.sunlit, the world's lighting, the sun panel) <- operators; only
+register() touches Blender's registry.
 """
 
 bl_info = {
@@ -26,9 +27,10 @@ except ImportError:
     bpy = None
 
 if bpy is not None:
-    from . import operators, properties, ui
+    from . import operators, sun
 
-    _modules = (properties, operators, ui)
+    # The agreed order: materials, sun, engine, operators.
+    _modules = (sun, operators)
 
     def register():
         for module in _modules:

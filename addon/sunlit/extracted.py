@@ -20,7 +20,7 @@ import uuid
 import bpy
 import numpy as np
 
-from . import native
+from . import native, world_hdri
 
 TAG = "sunlit_extraction"
 ORIGINAL_PATH = "sunlit_original_path"
@@ -49,6 +49,15 @@ def record(image):
         "original_image": original if isinstance(original, bpy.types.Image) else None,
         "original_colorspace": str(image.get(ORIGINAL_COLORSPACE, "")),
     }
+
+
+def shown(world):
+    """The record of the extraction whose residual `world` shows, or None
+    (no world, no Environment Texture, another image)."""
+    try:
+        return record(world_hdri.environment_node(world).image)
+    except world_hdri.WorldHdriError:
+        return None
 
 
 def tag_image(image, token, original_path, original_image):

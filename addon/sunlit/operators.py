@@ -30,7 +30,7 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
     bl_options = {"REGISTER"}
 
     def execute(self, context):
-        settings = context.scene.sunlit
+        settings = context.scene.world.sunlit
         try:
             node = world_hdri.environment_node(context.scene.world)
             path = _original_path(node)
@@ -120,7 +120,7 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
 
     def execute(self, context):
         scene = context.scene
-        settings = scene.sunlit
+        settings = scene.world.sunlit
         # Everything that can fail happens before the scene is touched, so
         # a failure leaves the world as it was.
         try:
@@ -190,7 +190,7 @@ class SUNLIT_OT_restore_world(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        settings = context.scene.sunlit
+        settings = context.scene.world.sunlit
         try:
             node = world_hdri.environment_node(context.scene.world)
         except world_hdri.WorldHdriError as error:

@@ -130,7 +130,7 @@ def fresh_world(panorama, rotation_deg):
 
 def detected(path):
     """The sources the add-on's own settings find in `path`."""
-    return sunlit.operators._detect(bpy.context.scene.sunlit, path)[1]
+    return sunlit.operators._detect(bpy.context.scene.world.sunlit, path)[1]
 
 
 def background(scene):
@@ -193,7 +193,7 @@ def case_basic(folder, checks):
     fresh_world(panorama, ROTATION_DEG)
 
     assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
-    settings = scene.sunlit
+    settings = scene.world.sunlit
     case.check("one source", settings.source_count == 1)
     # World azimuth = map azimuth + rotation (Mapping node, POINT: the map's
     # pixel at d is seen at R_z(-rotation) d, azimuth clockwise from above).
@@ -212,7 +212,7 @@ def case_basic(folder, checks):
     case.check("residual beside the .blend file", os.path.dirname(residual) == folder)
     case.check("... with a relative path", texture(scene).image.filepath.startswith("//"),
                texture(scene).image.filepath)
-    shown = sunlit.ui._extraction(scene.world)
+    shown = extracted.shown(scene.world)
     case.check("the panel sees the extraction", shown is not None
                and shown["original_path"] == panorama)
     found = detected(panorama)
@@ -361,7 +361,7 @@ def case_blue_source(folder, checks):
         case.check("its lamp keeps the source's luminance",
                    abs(lamp.data.energy * (np.array(colour) @ LUMA) / luminance - 1) < 1e-5,
                    "%.6g vs %.6g" % (lamp.data.energy, luminance))
-    case.check("Extract says so", "implausible" in scene.sunlit.report, scene.sunlit.report)
+    case.check("Extract says so", "implausible" in scene.world.sunlit.report, scene.world.sunlit.report)
     assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
     checks += case.checks
 

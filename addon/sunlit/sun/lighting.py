@@ -1,0 +1,469 @@
+"""The world's lighting pipeline: from a Blender world to a native
+Environment (docs/addon.md, "World settings").
+
+    panorama (a file, or a packed / generated image's pixels)
+      -> detection (paper section 2) and analysis (section 3)
+      -> the mode's correction (section 4): none, compensation to a
+         sun:sky ratio, or reconstruction from the place and time
+      -> native.Environment: the residual map, the parallel lights scaled
+         by the correction, the Mapping node's Z rotation, the world's
+         strength
+
+exactly as `sunlit correct` and `sunlit probe` run it (native/cli/
+correct_options.c, cmd_probe.c): the lights are the extraction's sources
+times the correction's scale (Environment's source_scale), the residual map
+unscaled. Everything is computed by the library; this module reads Blender
+data and keeps the results.
+
+Results are cached per panorama (a file's path, size and modification time;
+a packed or generated image's name, size and a checksum of its pixels) and
+every parameter, so a second render or a redraw analyses nothing."""
+
+import collections
+import datetime
+import hashlib
+import math
+import os
+
+import bpy
+import numpy as np
+
+from .. import compat, extracted, native, world_hdri
+
+# Two entries: the world being rendered and the one before it (a toggled
+# setting). An entry holds a copy of the map (about 40 bytes per pixel with
+# the sampler), so the cache stays small.
+CACHE_SIZE = 2
+_cache = collections.OrderedDict()
+_analyses = 0
+
+
+class CorrectionError(world_hdri.WorldHdriError):
+    """The mode's correction cannot be computed for this world (an invalid
+    date, a sun the model never reaches, a sky pixel refused, ...)."""
+
+
+class WorldLighting:
+    """What a world lights a scene with.
+
+    environment: a native.Environment for Scene.set_environment, or None
+    when the world gives no light the library can represent. It belongs to
+    the cache (other renders reuse it): do not close it.
+    summary: a dict (see _summary) of what was found and applied.
+    warnings: list of str, each naming the world or file."""
+
+    def __init__(self, environment, summary, warnings):
+        self.environment = environment
+        self.summary = summary
+        self.warnings = warnings
+
+
+def analysis_count():
+    """How many analyses (detections) this module ran since Blender
+    started: the cache's tests count them."""
+    return _analyses
+
+
+def clear_cache():
+    _cache.clear()
+
+
+# ---- what the world shows --------------------------------------------------------
+
+def _environment_nodes(world):
+    """The world's Environment Texture nodes (the world uses nodes)."""
+    return [n for n in world.node_tree.nodes if n.type == "TEX_ENVIRONMENT"]
+
+
+def _uniform(world, reason):
+    """The world's uniform colour x strength as a 1 x 1 map, or None with a
+    warning when the colour cannot be evaluated (a sky texture, ...)."""
+    colour, strength, warning = None, 1.0, None
+    if not compat.world_uses_nodes(world):
+        colour = tuple(world.color)
+    else:
+        outputs = [n for n in world.node_tree.nodes
+                   if n.type == "OUTPUT_WORLD" and n.is_active_output]
+        links = outputs[0].inputs["Surface"].links if outputs else ()
+        node = links[0].from_node if links else None
+        if node is None:
+            colour = (0.0, 0.0, 0.0)  # no shader at the output: Cycles renders black
+        elif node.type == "BACKGROUND" and not node.inputs["Color"].links:
+            colour = tuple(node.inputs["Color"].default_value)[:3]
+            try:
+                strength = world_hdri._constant(node.inputs["Strength"],
+                                                "the Strength of Background '%s'" % node.name)
+            except world_hdri.WorldHdriError as error:
+                warning = "%s; strength 1 used" % error
+        else:
+            warning = ("world '%s' %s and its Surface comes from '%s' (%s), which the add-on "
+                       "cannot evaluate: the world gives no light" % (world.name, reason,
+                                                                     node.name, node.type))
+    summary = {"panorama": None, "mode": "UNIFORM", "sources": []}
+    if colour is None:
+        return WorldLighting(None, summary, [warning])
+    pixel = np.array(colour[:3], dtype=np.float32).reshape(1, 1, 3)
+    with native.image_from_buffer(pixel) as image:
+        environment = native.Environment.create(image, None, strength=max(strength, 0.0))
+    summary.update(colour=list(map(float, colour[:3])), strength=strength)
+    return WorldLighting(environment, summary, [warning] if warning else [])
+
+
+def _file_key(image):
+    path = bpy.path.abspath(image.filepath, library=image.library)
+    if not path or not os.path.isfile(path):
+        raise world_hdri.WorldHdriError(
+            "the HDRI file of image '%s' is missing: %s" % (image.name, path or "(no path)"))
+    stat = os.stat(path)
+    return path, ("file", os.path.realpath(path), stat.st_size, stat.st_mtime_ns)
+
+
+def _pixels(image):
+    """A packed or generated image's pixels as H x W x 4 float32, rows
+    bottom first (Blender's order), linear."""
+    width, height = image.size
+    if width == 0 or height == 0:
+        raise world_hdri.WorldHdriError("image '%s' has no pixels (its packed data could not "
+                                        "be read)" % image.name)
+    flat = np.empty(width * height * 4, dtype=np.float32)
+    image.pixels.foreach_get(flat)
+    rgba = flat.reshape(height, width, 4)
+    if not compat.image_pixels_are_linear(image):
+        # The sRGB transfer function (IEC 61966-2-1), inverted: byte images
+        # hold encoded values.
+        rgb = rgba[:, :, :3]
+        rgba[:, :, :3] = np.where(rgb <= 0.04045, rgb / 12.92,
+                                  ((rgb + 0.055) / 1.055) ** 2.4)
+    return rgba
+
+
+def _pixels_key(image, rgba):
+    digest = hashlib.blake2b(rgba.tobytes(), digest_size=16).hexdigest()
+    return ("pixels", image.name, rgba.shape[1], rgba.shape[0], digest)
+
+
+# ---- parameters -------------------------------------------------------------------
+
+def _detection(settings):
+    return {"t1_factor": settings.t1_factor, "t3_factor": settings.t3_factor,
+            "radius_deg": settings.radius_deg, "fill": settings.fill.lower()}
+
+
+def _place(settings):
+    """(latitude, longitude, elevation_m, place dict or None)."""
+    if settings.location == "PLACE":
+        if not settings.place:
+            raise CorrectionError("reconstruction needs a place (or coordinates)")
+        try:
+            place = native.find_location(settings.place)
+        except native.SunlitError as error:
+            raise CorrectionError("unknown place '%s': %s" % (settings.place, error)) from error
+        return place["latitude_deg"], place["longitude_deg"], place["elevation_m"], place
+    return settings.latitude, settings.longitude, settings.elevation_m, None
+
+
+def _clock(settings):
+    """(year, month, day, hour, minute, second) of the date and time fields."""
+    try:
+        date = datetime.date.fromisoformat(settings.date.strip())
+    except ValueError as error:
+        raise CorrectionError("date '%s' is not YYYY-MM-DD (%s)" % (settings.date, error)) \
+            from error
+    parts = settings.time.strip().split(":")
+    try:
+        if not 2 <= len(parts) <= 3:
+            raise ValueError("expected HH:MM or HH:MM:SS")
+        hour, minute = int(parts[0]), int(parts[1])
+        second = float(parts[2]) if len(parts) == 3 else 0.0
+        if not (0 <= hour < 24 and 0 <= minute < 60 and 0.0 <= second < 60.0):
+            raise ValueError("out of range")
+    except ValueError as error:
+        raise CorrectionError("time '%s' is not HH:MM[:SS] (%s)" % (settings.time, error)) \
+            from error
+    return date.year, date.month, date.day, hour, minute, second
+
+
+def _offset_text(hours):
+    sign = "-" if hours < 0 else "+"
+    minutes = int(round(abs(hours) * 60.0))
+    return "%s%02d:%02d" % (sign, minutes // 60, minutes % 60)
+
+
+def reconstruction_inputs(settings, mapping_rotation_deg):
+    """The reconstruction's place and time as `sunlit correct` takes them:
+    a dict with time (ISO 8601 with its offset), latitude_deg,
+    longitude_deg, elevation_m, hdri_azimuth_deg, fit, cie_type,
+    sky_pixel (None: auto), offset_note."""
+    latitude, longitude, elevation, place = _place(settings)
+    year, month, day, hour, minute, second = _clock(settings)
+    if settings.utc_offset_mode == "VALUE":
+        offset, note = settings.utc_offset, "as given"
+    elif place is None:
+        raise CorrectionError("UTC offset 'Auto' needs a named place (its time zone); with "
+                              "coordinates give the offset")
+    elif place.get("time_zone"):
+        try:
+            zone = native.time_zone_localize(place["time_zone"], year, month, day, hour,
+                                             minute, second)
+            offset = zone["utc_offset_hours"]
+            note = "%s %s" % (place["time_zone"], zone["abbreviation"])
+        except native.SunlitError:
+            # The zone's rules cannot be read here: the place's standard
+            # offset, as the CLI does (place_options.c).
+            offset, note = place["utc_offset_hours"], "standard time"
+    else:
+        offset, note = place["utc_offset_hours"], "standard time"
+    time = "%04d-%02d-%02dT%02d:%02d:%06.3f%s" % (year, month, day, hour, minute, second,
+                                                 _offset_text(offset))
+    azimuth = (mapping_rotation_deg if settings.hdri_azimuth_mode == "MAPPING"
+               else settings.hdri_azimuth)
+    cie_type = 0 if settings.sky_type == "AUTO" else int(settings.sky_type.split("_")[1])
+    pixel = (None if settings.sky_pixel_mode == "AUTO"
+             else (float(settings.sky_pixel[0]), float(settings.sky_pixel[1])))
+    return {"time": time, "latitude_deg": latitude, "longitude_deg": longitude,
+            "elevation_m": elevation, "hdri_azimuth_deg": azimuth, "fit": settings.fit,
+            "cie_type": cie_type, "sky_pixel": pixel, "offset_note": note,
+            "utc_offset_hours": offset}
+
+
+def _parameters(settings, rotation):
+    """Everything the result depends on besides the pixels, hashable."""
+    values = [settings.extract, settings.nits_per_unit, tuple(sorted(_detection(settings)
+                                                                     .items()))]
+    if settings.extract:
+        values += [settings.mode, settings.compensation_ratio]
+        if settings.mode == "RECONSTRUCT":
+            inputs = reconstruction_inputs(settings, rotation)
+            values.append(tuple(sorted((k, v) for k, v in inputs.items())))
+    return tuple(values)
+
+
+# ---- the analysis -----------------------------------------------------------------
+
+def _world_source(source, rotation, scale):
+    direction = world_hdri.world_direction(source["direction"], rotation)
+    elevation, azimuth = native.elevation_azimuth(direction)
+    return {"direction": list(direction), "elevation_deg": elevation, "azimuth_deg": azimuth,
+            "angular_size_deg": 2.0 * source["disc_radius_deg"],
+            "flux_lx": source["illuminance_normal"],
+            "flux_corrected_lx": source["illuminance_normal"] * scale,
+            "clipped": source["clipped"], "is_sun": source["is_sun"],
+            "colour_plausible": source["colour_plausible"]}
+
+
+def _correction_text(names):
+    return ["%s: %s" % (name, native.correction_warning_text(name)) for name in names]
+
+
+def _sky_advice(image, found, sun, cie_type):
+    """The best CIE type and the suggested sky pixels for the sun (image
+    frame), as `sunlit correct` adds them; empty when the sky has too few
+    open pixels."""
+    try:
+        fit = native.fit_sky_type(image, found, sun["elevation_deg"], sun["azimuth_deg"])
+        best = fit["best_type"]
+        pixels = native.suggest_sky_pixels(image, found, cie_type or best,
+                                           sun["elevation_deg"], sun["azimuth_deg"],
+                                           capacity=5)
+    except native.SunlitError:
+        return None, []
+    return best, pixels
+
+
+def _analyse(image, label, settings, rotation):
+    """Detect, analyse and correct; returns (extraction or None, scale,
+    summary, warnings). The caller keeps `image` alive."""
+    global _analyses
+    _analyses += 1
+    warnings = []
+    found = native.detect(image, **_detection(settings))
+    analysis = native.analyze(image, found)
+    sources = found.sources
+    summary = {"mode": settings.mode, "verdict": analysis["verdict"],
+               "dynamic_range": analysis["dynamic_range"],
+               "sun_sky_ratio": analysis["sun_sky_ratio"],
+               "nits_per_unit": image.nits_per_unit, "nits_source": image.nits_source,
+               "analysis_warnings": analysis["warnings"]}
+    warnings += ["%s: %s" % (label, w) for w in analysis["warnings"]]
+    if not sources:
+        warnings.append("%s: no bright source found; the map lights the scene as it is"
+                        % label)
+        summary.update(sources=[], scale=1.0, sun_flux_measured_lx=0.0,
+                       sun_flux_corrected_lx=0.0, target_ratio=None, suggested_sky_pixels=[])
+        return found, 1.0, summary, warnings
+    # The correction's ratios and sun, always (the read-outs compare the
+    # ratio with its target in every mode); applied only in COMPENSATE.
+    ratio = "ies" if settings.compensation_ratio == "IES" else 4.0
+    compensation = native.compensate(image, found, ratio=ratio)
+    sun = sources[compensation["sun_index"]]
+    summary.update(target_ratio=compensation["target_ratio"],
+                   ies_ratio=compensation["ies_ratio"],
+                   sun_index=compensation["sun_index"])
+    scale = 1.0
+    measured = compensation["sun_flux_measured_lx"]
+    corrected = measured
+    if settings.mode == "COMPENSATE":
+        scale = compensation["scale"]
+        corrected = compensation["sun_flux_corrected_lx"]
+        summary.update(already_met=compensation["already_met"],
+                       ratio_after=compensation["ratio_before"] * scale)
+        warnings += ["%s: %s" % (label, w) for w in _correction_text(compensation["warnings"])]
+    elif settings.mode == "RECONSTRUCT":
+        inputs = reconstruction_inputs(settings, rotation)
+        try:
+            result = native.reconstruct(
+                image, found, inputs["time"], inputs["latitude_deg"], inputs["longitude_deg"],
+                sky_pixel=inputs["sky_pixel"], hdri_azimuth_deg=inputs["hdri_azimuth_deg"],
+                fit=inputs["fit"], cie_type=inputs["cie_type"],
+                elevation_m=inputs["elevation_m"])
+        except native.SunlitError as error:
+            raise CorrectionError("%s: reconstruction failed: %s" % (label, error)) from error
+        scale = result["scale"]
+        measured = result["sun_flux_measured_lx"]
+        corrected = result["sun_flux_corrected_lx"]
+        fit = result["fit"]
+        summary.update(reconstruction={
+            "time": inputs["time"], "utc_offset_note": inputs["offset_note"],
+            "fitted_time": fit["time_iso"], "hdri_azimuth_deg": fit["hdri_azimuth_deg"],
+            "fit_residual_deg": fit["residual_deg"],
+            "model_sun_elevation_deg": fit["model_elevation_deg"],
+            "model_sun_azimuth_deg": fit["model_azimuth_deg"],
+            "sky_type": result["cie_type"], "sky_pixel": [result["sky_u"], result["sky_v"]],
+            "nits_per_unit": result["nits_per_unit"],
+            "nits_per_unit_before": result["nits_per_unit_before"]})
+        sky_model = result["sky_illuminance_h_model_lx"]
+        if sky_model > 0.0:
+            summary["target_ratio"] = result["sun_illuminance_h_corrected_lx"] / sky_model
+        warnings += ["%s: %s" % (label, w) for w in _correction_text(result["warnings"])]
+    best, pixels = _sky_advice(image, found, sun,
+                               summary.get("reconstruction", {}).get("sky_type", 0))
+    untrusted = [i + 1 for i, s in enumerate(sources) if not s["colour_plausible"]]
+    if untrusted:
+        warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
+                        "daylight white" % (label, untrusted))
+    summary.update(sources=[_world_source(s, rotation, scale) for s in sources], scale=scale,
+                   sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
+                   best_sky_type=best, suggested_sky_pixels=pixels)
+    return found, scale, summary, warnings
+
+
+def _build(image, label, settings, rotation, strength, residual_shown):
+    """(environment, summary, warnings) of a loaded panorama."""
+    if residual_shown or not settings.extract:
+        summary = {"mode": "NONE", "sources": [], "scale": 1.0}
+        warnings = []
+        if residual_shown:
+            summary["residual_of_extract_sun"] = True
+            warnings.append("%s is the residual of Extract Sun: its Sun lamps carry the sources, "
+                            "so the map lights the scene as it is" % label)
+        environment = native.Environment.create(image, None, hdri_rotation_deg=rotation,
+                                                strength=strength)
+        return environment, summary, warnings
+    found, scale, summary, warnings = _analyse(image, label, settings, rotation)
+    with found:
+        environment = native.Environment.create(image, found, hdri_rotation_deg=rotation,
+                                                strength=strength, use_extraction=True,
+                                                source_scale=scale)
+    return environment, summary, warnings
+
+
+def world_lighting(world, *, report=None):
+    """The world's lighting (module docstring) as a WorldLighting.
+
+    Raises world_hdri.WorldHdriError naming the file when the HDRI file is
+    missing, and CorrectionError (a WorldHdriError) when the mode's
+    correction cannot be computed. A world without nodes or without an
+    Environment Texture lights the scene with its uniform colour x strength
+    (environment None when that colour cannot be evaluated). report: an
+    optional callable(type_set, message) such as RenderEngine.report."""
+    def tell(level, message):
+        if report is not None:
+            report({level}, message)
+
+    if world is None:
+        lighting = WorldLighting(None, {"panorama": None, "mode": "NONE", "sources": []},
+                                 ["the scene has no world: no environment light"])
+    elif not compat.world_uses_nodes(world):
+        lighting = _uniform(world, "does not use nodes")
+    elif not _environment_nodes(world):
+        lighting = _uniform(world, "has no Environment Texture")
+    else:
+        lighting = _panorama(world, tell)
+    for warning in lighting.warnings:
+        tell("WARNING", warning)
+    return lighting
+
+
+def _panorama(world, tell):
+    node = _environment_nodes(world)[0]
+    if node.image is None:
+        return WorldLighting(None, {"panorama": None, "mode": "NONE", "sources": []},
+                             ["the Environment Texture of world '%s' has no image: no "
+                              "environment light" % world.name])
+    if node.projection != "EQUIRECTANGULAR":
+        raise world_hdri.WorldHdriError("the Environment Texture of world '%s' is not "
+                                        "equirectangular (%s)" % (world.name, node.projection))
+    settings = world.sunlit
+    blender_image = node.image
+    rotation = world_hdri.rotation_z_deg(node)
+    warnings = []
+    try:
+        strength = world_hdri.map_scale(world, node)
+    except world_hdri.UnevaluableWorld as error:
+        strength = 1.0
+        warnings.append("%s; strength 1 used" % error)
+    residual_shown = extracted.record(blender_image) is not None
+    rgba = None
+    if blender_image.source == "FILE" and blender_image.packed_file is None:
+        path, key = _file_key(blender_image)
+        label = path
+    else:
+        rgba = _pixels(blender_image)
+        key = _pixels_key(blender_image, rgba)
+        path, label = None, "image '%s'" % blender_image.name
+    full_key = (key, _parameters(settings, rotation), rotation, strength, residual_shown)
+    cached = _cache.get(full_key)
+    if cached is not None:
+        _cache.move_to_end(full_key)
+        environment, summary, found_warnings = cached
+    else:
+        try:
+            if path is not None:
+                image = native.Image.load(path)
+            else:
+                image = native.image_from_buffer(rgba, flip_vertical=True)
+        except native.SunlitError as error:
+            raise world_hdri.WorldHdriError("cannot read %s: %s" % (label, error)) from error
+        with image:
+            if settings.nits_per_unit > 0.0:
+                image.nits_per_unit = settings.nits_per_unit
+            try:
+                environment, summary, found_warnings = _build(image, label, settings, rotation,
+                                                              strength, residual_shown)
+            except native.SunlitError as error:
+                raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
+            summary.update(panorama=label, rotation_deg=rotation, strength=strength,
+                           width=image.width, height=image.height, extract=settings.extract)
+        _cache[full_key] = (environment, summary, found_warnings)
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+        sources = summary.get("sources", [])
+        tell("INFO", "%s: %d source(s), mode %s, sun scale %.4g"
+             % (label, len(sources), summary["mode"], summary.get("scale", 1.0)))
+    summary = dict(summary)
+    all_warnings = warnings + list(found_warnings)
+    summary["warnings"] = all_warnings
+    return WorldLighting(environment, summary, all_warnings)
+
+
+def uv_from_image_editor(x, y, width, height):
+    """The panorama's (u, v) of a point of the Image Editor's image space:
+    Blender's image space has (0, 0) at the bottom-left corner and (1, 1)
+    at the top-right (Region.view2d.region_to_view); the library's v is 0
+    at the top row. Pixel centres: a click anywhere in pixel (i, j) from
+    the top gives ((i + 0.5) / width, (j + 0.5) / height). None outside."""
+    if not (0.0 <= x <= 1.0 and 0.0 <= y <= 1.0) or width <= 0 or height <= 0:
+        return None
+    column = min(int(math.floor(x * width)), width - 1)
+    row = min(int(math.floor((1.0 - y) * height)), height - 1)
+    return (column + 0.5) / width, (row + 0.5) / height

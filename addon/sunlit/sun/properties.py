@@ -1,0 +1,255 @@
+"""world.sunlit: how the world's HDRI is turned into lighting (detection,
+correction mode and its parameters) and the read-outs of the last
+analysis; and the load handler that moves the detection settings of files
+saved by the first add-on (scene["sunlit"]) onto the scene's world.
+
+The settings belong to the world because they describe its panorama: two
+scenes sharing a world share its sun. Enum items carry fixed numbers (the
+4th element) so that saved files keep their meaning when items are added
+or reordered."""
+
+import bpy
+from bpy.app.handlers import persistent
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
+
+from .. import native
+
+MODE_ITEMS = [
+    ("OFF", "Off", "Extract the sources as parallel lights of the energy the map holds, "
+     "without correction", 0),
+    ("COMPENSATE", "Compensate", "Raise an underestimated sun to the sun:sky ratio target "
+     "(never lowers it; the paper's first algorithm)", 1),
+    ("RECONSTRUCT", "Reconstruct", "Give the sun the IES clear-sky flux for the place, date "
+     "and time, the map calibrated on an open-sky pixel (the paper's second algorithm)", 2),
+]
+
+FILL_ITEMS = [
+    ("SURROUND", "Surround", "Fill the sources' pixels from the sky around them", 1),
+    ("ZERO", "Zero", "Zero the sources' pixels, as the paper does", 0),
+]
+
+RATIO_ITEMS = [
+    ("FIXED_4", "Fixed 4:1", "The paper's sun:sky ratio of 4 (holds for a sun 35-40 deg high)", 0),
+    ("IES", "IES clear sky", "The IES clear-sky ratio at the sun's elevation "
+     "(0.94 at 10 deg, 4.5 at 40 deg, 6.3 at 90 deg)", 1),
+]
+
+LOCATION_ITEMS = [
+    ("PLACE", "Place", "A named place of the library's table", 0),
+    ("COORDINATES", "Coordinates", "Latitude, longitude and elevation", 1),
+]
+
+OFFSET_ITEMS = [
+    ("AUTO", "Auto", "The place's time zone on that date (daylight saving included)", 0),
+    ("VALUE", "Value", "The UTC offset given here", 1),
+]
+
+AZIMUTH_ITEMS = [
+    ("MAPPING", "Mapping", "The Z rotation of the world's Mapping node", 0),
+    ("VALUE", "Value", "The azimuth given here", 1),
+]
+
+# The item's number is the CIE S 011 type itself; 0 lets the library pick the
+# best fitting type.
+SKY_TYPE_ITEMS = [("AUTO", "Auto", "The best fitting of the 15 CIE types", 0)] + [
+    ("TYPE_%d" % n, "CIE type %d" % n, "CIE S 011/E:2003 general sky type %d" % n, n)
+    for n in range(1, 16)]
+
+SKY_PIXEL_ITEMS = [
+    ("AUTO", "Auto", "The best suggested open-sky pixel", 0),
+    ("PIXEL", "Pixel", "The (u, v) given here (v = 0 at the top row)", 1),
+]
+
+# The detection fields of the first add-on's scene.sunlit, moved here.
+DETECTION_FIELDS = ("t1_factor", "t3_factor", "radius_deg", "fill", "nits_per_unit")
+# Its read-outs (kept under the same names).
+OLD_READOUT_FIELDS = ("analysed_path", "report", "source_count", "sun_elevation", "sun_azimuth",
+                      "sun_clipped", "sun_sky_ratio", "verdict", "original_image")
+
+
+def _place_search(self, context, edit_text):
+    """Names of the library's places for the place field's search list."""
+    try:
+        names = [p["name"] for p in native.locations()]
+    except (OSError, native.SunlitError):
+        return []
+    text = edit_text.lower()
+    return [n for n in names if text in n.lower()]
+
+
+class SunlitSource(bpy.types.PropertyGroup):
+    """One detected source as the panel shows it (world frame)."""
+    elevation: FloatProperty(name="Elevation", description="Degrees above the horizon")
+    azimuth: FloatProperty(name="Azimuth", description="Degrees from north (+Y) towards "
+                           "east (+X), in the world (after the Mapping rotation)")
+    angular_size: FloatProperty(name="Angular size",
+                                description="Diameter of the disc that casts the shadow, degrees")
+    flux_lx: FloatProperty(name="Flux", description="Illuminance at normal incidence, lux "
+                           "(map units when the map has no absolute scale)")
+    flux_corrected_lx: FloatProperty(name="Corrected flux", description="After the mode's "
+                                     "correction, lux")
+    clipped: BoolProperty(name="Clipped")
+    is_sun: BoolProperty(name="Sun")
+
+
+class SunlitSkyPixel(bpy.types.PropertyGroup):
+    """A suggested open-sky calibration pixel."""
+    u: FloatProperty(name="u")
+    v: FloatProperty(name="v")
+    elevation: FloatProperty(name="Elevation")
+    score: FloatProperty(name="Score")
+
+
+class SunlitText(bpy.types.PropertyGroup):
+    text: StringProperty(name="Text")
+
+
+class SunlitWorldSettings(bpy.types.PropertyGroup):
+    extract: BoolProperty(name="Extract Sun", default=True,
+                          description="Light the scene with the panorama's bright sources as "
+                                      "parallel lights and the residual map")
+    mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="COMPENSATE",
+                       description="Correction of the extracted sun")
+    # ---- detection (paper section 2; docs/detection.md) ----
+    t1_factor: FloatProperty(name="T1 factor", default=30.0, min=1.0, soft_max=1000.0,
+                             description="A pixel may seed a source above T1 = this x the "
+                                         "mean of its 45 degree segment")
+    t3_factor: FloatProperty(name="T3 factor", default=3.0, min=0.1, soft_max=100.0,
+                             description="A source's pixels are above T3 = this x the "
+                                         "segment mean")
+    radius_deg: FloatProperty(name="Radius", default=6.0, min=0.05, max=90.0,
+                              description="Largest angular radius of one source, degrees")
+    fill: EnumProperty(name="Fill", items=FILL_ITEMS, default="SURROUND")
+    nits_per_unit: FloatProperty(name="Nits per unit", default=0.0, min=0.0,
+                                 description="cd/m^2 per unit of pixel luminance "
+                                             "(0: from the file, else 1)")
+    # ---- compensation (paper section 4, first algorithm) ----
+    compensation_ratio: EnumProperty(name="Ratio", items=RATIO_ITEMS, default="IES",
+                                     description="Target sun:sky horizontal illuminance ratio")
+    # ---- reconstruction (paper section 4, second algorithm) ----
+    location: EnumProperty(name="Location", items=LOCATION_ITEMS, default="PLACE")
+    place: StringProperty(name="Place", default="", search=_place_search,
+                          description="A place of the library's table (sunlit sunpos "
+                                      "--list-locations)")
+    latitude: FloatProperty(name="Latitude", default=0.0, min=-90.0, max=90.0,
+                            description="Degrees, north positive")
+    longitude: FloatProperty(name="Longitude", default=0.0, min=-180.0, max=180.0,
+                             description="Degrees, east positive")
+    elevation_m: FloatProperty(name="Elevation", default=0.0, min=-500.0, max=9000.0,
+                               description="The site's height above sea level, metres")
+    date: StringProperty(name="Date", default="2024-06-21",
+                         description="Local date of the photograph, YYYY-MM-DD")
+    time: StringProperty(name="Time", default="12:00",
+                         description="Local clock time of the photograph, HH:MM[:SS]")
+    utc_offset_mode: EnumProperty(name="UTC offset", items=OFFSET_ITEMS, default="AUTO")
+    utc_offset: FloatProperty(name="UTC offset", default=0.0, min=-14.0, max=14.0,
+                              description="Hours east of UTC (+02:00 is 2)")
+    hdri_azimuth_mode: EnumProperty(name="HDRI azimuth", items=AZIMUTH_ITEMS, default="MAPPING")
+    hdri_azimuth: FloatProperty(name="HDRI azimuth", default=0.0, min=-360.0, max=360.0,
+                                description="The panorama's rotation about Z, degrees "
+                                            "(as the Mapping node's)")
+    fit: BoolProperty(name="Fit time and azimuth", default=False,
+                      description="Shift the time and the azimuth so the model sun meets "
+                                  "the detected one")
+    sky_type: EnumProperty(name="Sky type", items=SKY_TYPE_ITEMS, default="AUTO")
+    sky_pixel_mode: EnumProperty(name="Sky pixel", items=SKY_PIXEL_ITEMS, default="AUTO")
+    sky_pixel: FloatVectorProperty(name="Sky pixel", size=2, default=(0.5, 0.1), min=0.0,
+                                   max=1.0, description="Open-sky calibration pixel (u, v), "
+                                                        "v = 0 at the top row")
+    # ---- read-outs of the last analysis (the panel shows them) ----
+    analysed_path: StringProperty(name="Analysed file")
+    analysed_mode: StringProperty(name="Analysed mode")
+    report: StringProperty(name="Report")
+    source_count: IntProperty(name="Sources")
+    sources: CollectionProperty(type=SunlitSource)
+    sun_elevation: FloatProperty(name="Sun elevation")
+    sun_azimuth: FloatProperty(name="Sun azimuth")
+    sun_clipped: BoolProperty(name="Clipped")
+    sun_sky_ratio: FloatProperty(name="Sun:sky")
+    target_ratio: FloatProperty(name="Target sun:sky")
+    sun_flux_measured: FloatProperty(name="Measured sun flux")
+    sun_flux_corrected: FloatProperty(name="Corrected sun flux")
+    scale: FloatProperty(name="Scale", default=1.0)
+    dynamic_range: FloatProperty(name="Dynamic range")
+    verdict: StringProperty(name="Verdict")
+    fitted_time: StringProperty(name="Fitted time")
+    fitted_azimuth: FloatProperty(name="Fitted azimuth")
+    used_sky_type: IntProperty(name="Sky type used")
+    used_sky_pixel: FloatVectorProperty(name="Sky pixel used", size=2)
+    warnings: CollectionProperty(type=SunlitText)
+    suggested_pixels: CollectionProperty(type=SunlitSkyPixel)
+    # Informative only: Restore and a second Extract read the original from
+    # the residual image itself (extracted.py), which follows its world.
+    original_image: StringProperty(name="Original image",
+                                   description="The panorama the last Extract Sun worked from")
+
+
+def settings(world):
+    """world.sunlit, or None for no world."""
+    return None if world is None else world.sunlit
+
+
+# ---- migration of files saved by the first add-on ------------------------------
+
+def _old_group(scene):
+    """The ID property group the first add-on stored as scene.sunlit, or
+    None. Blender up to 4.x keeps bpy.props values among the ID's custom
+    properties (scene["sunlit"]); 5.0 keeps them apart, as system
+    properties, and reads an older file's values there (compat)."""
+    from .. import compat
+    for group in compat.id_property_groups(scene, "sunlit"):
+        if any(name in group for name in DETECTION_FIELDS + OLD_READOUT_FIELDS):
+            return group
+    return None
+
+
+def migrate_scene(scene):
+    """Move the first add-on's fields from scene["sunlit"] onto the scene's
+    world's world.sunlit (once: they are deleted from the scene after the
+    move). Returns the names moved."""
+    group = _old_group(scene)
+    if group is None or scene.world is None:
+        return []
+    target = scene.world.sunlit
+    moved = []
+    for name in DETECTION_FIELDS + OLD_READOUT_FIELDS:
+        if name not in group:
+            continue
+        value = group[name]
+        if name == "fill":
+            # An enum is stored as its item's number; the numbers are the
+            # same in both add-ons.
+            value = {item[3]: item[0] for item in FILL_ITEMS}.get(int(value), "SURROUND")
+        try:
+            setattr(target, name, value)
+        except (TypeError, ValueError):
+            continue
+        moved.append(name)
+        del group[name]
+    return moved
+
+
+@persistent
+def load_post(*_args):
+    for scene in bpy.data.scenes:
+        migrate_scene(scene)
+
+
+_classes = (SunlitSource, SunlitSkyPixel, SunlitText, SunlitWorldSettings)
+
+
+def register():
+    for cls in _classes:
+        bpy.utils.register_class(cls)
+    bpy.types.World.sunlit = PointerProperty(type=SunlitWorldSettings)
+    if load_post not in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.append(load_post)
+
+
+def unregister():
+    if load_post in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.remove(load_post)
+    del bpy.types.World.sunlit
+    for cls in reversed(_classes):
+        bpy.utils.unregister_class(cls)
