@@ -2706,3 +2706,17 @@ def draw_text(srgb, x, y, text, height_px=16, rgb=(255, 255, 255)):
         srgb.ctypes.data, srgb.shape[1], srgb.shape[0], int(x), int(y),
         int(height_px), colour, str(text).encode(), ctypes.byref(width_px)))
     return width_px.value
+
+
+# ---- world lighting (the add-on's sun panel) -----------------------------------
+
+
+def analysis_warning_text(name):
+    """The sentence explaining an analysis warning (sunlit_warning_text), by
+    its name as analyze() lists it."""
+    lib = library()
+    for bit in _WARNING_BITS:
+        found = lib.sunlit_warning_name(bit)
+        if found is not None and found.decode() == name:
+            return lib.sunlit_warning_text(bit).decode()
+    raise KeyError(name)

@@ -1,58 +1,76 @@
-"""Operators: analyse the world's panorama; extract its bright sources into
-Sun lamps and a residual map; restore the original map. The idnames are
-frozen: scripts call them."""
+"""Operators of the sun panel: analyse the world's panorama (read-outs);
+extract its bright sources into Sun lamps, with the mode's correction, and
+a residual map; restore the original map; choose the reconstruction's sky
+pixel (a suggested one, typed, or clicked in an Image Editor). The idnames
+analyze_world, extract_sun and restore_world are frozen: scripts call them."""
 
 import math
 import tempfile
 
 import bpy
+from bpy.props import FloatProperty, IntProperty
 from mathutils import Vector
 
 from . import extracted, native, world_hdri
+from .sun import lighting, properties
 
 
-def _detect(settings, path):
-    image = native.Image.load(path)
-    if settings.nits_per_unit > 0.0:
-        image.nits_per_unit = settings.nits_per_unit
-    found = native.detect(image, t1_factor=settings.t1_factor, t3_factor=settings.t3_factor,
-                          radius_deg=settings.radius_deg, fill=settings.fill.lower())
-    return image, found
+def _settings(context):
+    """The scene's world's world.sunlit, or raise WorldHdriError."""
+    world = context.scene.world
+    if world is None:
+        raise world_hdri.WorldHdriError("scene '%s' has no world" % context.scene.name)
+    return world.sunlit
+
+
+def _strength(world, node, warnings):
+    try:
+        return world_hdri.map_scale(world, node)
+    except world_hdri.UnevaluableWorld as error:
+        warnings.append("%s; strength 1 used" % error)
+        return 1.0
 
 
 class SUNLIT_OT_analyze_world(bpy.types.Operator):
     """Find the sun and other bright sources in the world's HDRI (the
-    original map when the world shows a residual) and report whether the
-    panorama is physically plausible"""
+    original map when the world shows a residual), apply the mode's
+    correction and show the read-outs: sources, fluxes, sun:sky ratio
+    against its target, dynamic range, warnings. A second call with the
+    same map and settings reuses the cached analysis"""
 
     bl_idname = "sunlit.analyze_world"
     bl_label = "Analyze World HDRI"
     bl_options = {"REGISTER"}
 
     def execute(self, context):
-        settings = context.scene.world.sunlit
         try:
-            node = world_hdri.environment_node(context.scene.world)
-            path = _original_path(node)
-            image, found = _detect(settings, path)
-            report = native.analyze(image, found)
+            settings = _settings(context)
+            world = context.scene.world
+            node = world_hdri.environment_node(world)
+            warnings = []
+            strength = _strength(world, node, warnings)
+            rotation = world_hdri.rotation_z_deg(node)
+            rec = extracted.record(node.image)
+            if rec is None:
+                source = {"image": node.image}
+            elif rec["original_image"] is not None and extracted.TAG not in rec["original_image"]:
+                source = {"image": rec["original_image"]}
+            else:
+                source = {"path": rec["original_path"]}
+            result = lighting.panorama_lighting(settings, rotation, strength, extract=True,
+                                                **source)
         except (world_hdri.WorldHdriError, native.SunlitError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        sources = found.sources
-        settings.analysed_path = path
-        settings.source_count = len(sources)
-        settings.verdict = report["verdict"]
-        settings.sun_sky_ratio = report["sun_sky_ratio"]
-        settings.report = ", ".join(report["warnings"]) or "no warnings"
-        if sources:
-            sun = next((s for s in sources if s["is_sun"]), sources[0])
-            rotation = world_hdri.rotation_z_deg(node)
-            direction = world_hdri.world_direction(sun["direction"], rotation)
-            settings.sun_elevation, settings.sun_azimuth = native.elevation_azimuth(direction)
-            settings.sun_clipped = sun["clipped"]
-        self.report({"INFO"}, "%d source(s); %s; sun:sky %.2f"
-                    % (len(sources), report["verdict"], report["sun_sky_ratio"]))
+        summary = dict(result.summary)
+        summary["warnings"] = warnings + summary["warnings"]
+        properties.store_readouts(settings, summary)
+        for warning in summary["warnings"]:
+            self.report({"WARNING"}, warning)
+        self.report({"INFO"}, "%d source(s); %s; sun:sky %.3g (target %.3g); sun %.5g -> %.5g lx"
+                    % (len(summary["sources"]), summary.get("verdict", ""),
+                       settings.sun_sky_ratio, settings.target_ratio,
+                       settings.sun_flux_measured, settings.sun_flux_corrected))
         return {"FINISHED"}
 
 
@@ -66,13 +84,6 @@ def _luminance(rgb):
     """Luminance of linear Rec. 709 RGB (ITU-R BT.709 primaries, the
     library's sunlit_luminance weights)."""
     return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
-
-
-def _original_path(node):
-    """The map to work from: the original behind a residual Extract wrote,
-    else the node's own image file."""
-    rec = extracted.record(node.image)
-    return rec["original_path"] if rec else world_hdri.image_path(node)
 
 
 def _add_lamp(scene, source, index, rotation, scale, token):
@@ -111,8 +122,9 @@ def _add_lamp(scene, source, index, rotation, scale, token):
 
 class SUNLIT_OT_extract_sun(bpy.types.Operator):
     """Take the bright sources out of the world's HDRI: the world gets the
-    residual map and one Sun lamp per source carries the energy it held.
-    On a world already extracted, start again from the original map"""
+    residual map and one Sun lamp per source carries the energy it held,
+    times the mode's correction (Compensate, Reconstruct). On a world
+    already extracted, start again from the original map"""
 
     bl_idname = "sunlit.extract_sun"
     bl_label = "Extract Sun"
@@ -120,33 +132,43 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
 
     def execute(self, context):
         scene = context.scene
-        settings = scene.world.sunlit
         # Everything that can fail happens before the scene is touched, so
         # a failure leaves the world as it was.
+        warnings = []
         try:
+            settings = _settings(context)
             node = world_hdri.environment_node(scene.world)
             previous = extracted.record(node.image)
-            path = _original_path(node)
-            scale = world_hdri.map_scale(scene.world, node)
-            image, found = _detect(settings, path)
-            sources = found.sources
-            if not sources:
-                self.report({"WARNING"}, "no bright source in %s" % path)
-                return {"CANCELLED"}
-            dark = [i + 1 for i, s in enumerate(sources) if not _luminance(s["irradiance_rgb"]) > 0]
-            if dark:
-                # A lamp cannot emit negative light: the residual would
-                # lose energy no lamp gives back.
-                self.report({"WARNING"}, "source(s) %s of %s carry no positive energy; "
-                            "nothing extracted" % (dark, path))
-                return {"CANCELLED"}
-            with found.residual_image() as residual:
-                out = extracted.write_residual(residual, path, _output_folder())
+            original = extracted.original_image(previous) if previous else node.image
+            strength = world_hdri.map_scale(scene.world, node)
+            rotation = world_hdri.rotation_z_deg(node)
+            image, label, path = lighting.open_panorama(settings, image=original)
+            with image:
+                with native.detect(image, **lighting.detection_overrides(settings)) as found:
+                    sources = found.sources
+                    if not sources:
+                        self.report({"WARNING"}, "no bright source in %s" % label)
+                        return {"CANCELLED"}
+                    dark = [i + 1 for i, s in enumerate(sources)
+                            if not _luminance(s["irradiance_rgb"]) > 0]
+                    if dark:
+                        # A lamp cannot emit negative light: the residual
+                        # would lose energy no lamp gives back.
+                        self.report({"WARNING"}, "source(s) %s of %s carry no positive energy; "
+                                    "nothing extracted" % (dark, label))
+                        return {"CANCELLED"}
+                    correction, summary, warnings = lighting.correct_sources(
+                        image, found, label, settings, rotation)
+                    # The lamps carry the corrected sources, exactly as the
+                    # engine's parallel lights (sunlit_correct_scaled_sources).
+                    sources = native.scaled_sources(found, correction)
+                    with found.residual_image() as residual:
+                        out = extracted.write_residual(residual, path or original.name + ".exr",
+                                                       _output_folder())
             residual_image = bpy.data.images.load(out, check_existing=False)
             if bpy.data.filepath and context.preferences.filepaths.use_relative_paths:
                 # Beside the .blend file: relative, so the project can move.
                 residual_image.filepath = bpy.path.relpath(out)
-            original = extracted.original_image(previous) if previous else node.image
         except world_hdri.UnevaluableWorld as error:
             self.report({"WARNING"}, "%s; nothing extracted" % error)
             return {"CANCELLED"}
@@ -160,24 +182,25 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             node.image = original
             extracted.remove(previous["token"], old)
         token = extracted.new_token()
-        extracted.tag_image(residual_image, token, path, original)
-        rotation = world_hdri.rotation_z_deg(node)
-        added = [_add_lamp(scene, s, i, rotation, scale, token) for i, s in enumerate(sources)]
+        extracted.tag_image(residual_image, token, path or "", original)
+        added = [_add_lamp(scene, s, i, rotation, strength, token) for i, s in enumerate(sources)]
         node.image = residual_image
-        settings.original_image = path
-
-        # A corrupted file's colour (a blue "sun") is not trusted: its lamp is
-        # a daylight white of the same luminance (docs/detection.md, Colour).
-        untrusted = [i + 1 for i, s in enumerate(sources) if not s["colour_plausible"]]
-        settings.report = ("source(s) %s: colour implausible for daylight or a lamp, lit in "
-                           "daylight white" % untrusted) if untrusted else ""
-        if untrusted:
-            self.report({"WARNING"}, "%s of %s" % (settings.report, path))
+        settings.original_image = label
+        summary = dict(summary, panorama=label)
+        summary["warnings"] = warnings
+        properties.store_readouts(settings, summary)
+        for warning in warnings:
+            if "implausible" in warning:
+                # A corrupted file's colour (a blue "sun") is not trusted: its
+                # lamp is a daylight white of the same luminance
+                # (docs/detection.md, Colour).
+                self.report({"WARNING"}, warning)
         sun = next((s for s in sources if s["is_sun"]), sources[0])
         direction = world_hdri.world_direction(sun["direction"], rotation)
-        self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; residual %s"
-                    % (len(added), "sun" if sun["is_sun"] else "brightest source",
-                       *native.elevation_azimuth(direction), out))
+        self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; mode %s, sun x%.4g; "
+                    "residual %s" % (len(added), "sun" if sun["is_sun"] else "brightest source",
+                                     *native.elevation_azimuth(direction), settings.mode,
+                                     correction, out))
         return {"FINISHED"}
 
 
@@ -190,8 +213,8 @@ class SUNLIT_OT_restore_world(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        settings = context.scene.world.sunlit
         try:
+            settings = _settings(context)
             node = world_hdri.environment_node(context.scene.world)
         except world_hdri.WorldHdriError as error:
             self.report({"ERROR"}, str(error))
@@ -215,7 +238,105 @@ class SUNLIT_OT_restore_world(bpy.types.Operator):
         return {"FINISHED"}
 
 
-_classes = (SUNLIT_OT_analyze_world, SUNLIT_OT_extract_sun, SUNLIT_OT_restore_world)
+class SUNLIT_OT_use_sky_pixel(bpy.types.Operator):
+    """Calibrate the reconstruction on this suggested open-sky pixel"""
+
+    bl_idname = "sunlit.use_sky_pixel"
+    bl_label = "Use Sky Pixel"
+    bl_options = {"REGISTER", "UNDO"}
+
+    index: IntProperty(name="Index", min=0, description="Which suggested pixel (0: the best)")
+
+    def execute(self, context):
+        try:
+            settings = _settings(context)
+        except world_hdri.WorldHdriError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        if self.index >= len(settings.suggested_pixels):
+            self.report({"ERROR"}, "no suggested sky pixel %d (%d suggested; run Analyze World "
+                        "HDRI first)" % (self.index, len(settings.suggested_pixels)))
+            return {"CANCELLED"}
+        pixel = settings.suggested_pixels[self.index]
+        settings.sky_pixel = (pixel.u, pixel.v)
+        settings.sky_pixel_mode = "PIXEL"
+        return {"FINISHED"}
+
+
+def _image_editor_at(screen, x, y):
+    """The Image Editor's main region under window coordinates (x, y) and
+    the size of the image it shows, or None."""
+    for area in screen.areas:
+        if area.type != "IMAGE_EDITOR" or area.spaces.active.image is None:
+            continue
+        for region in area.regions:
+            if region.type == "WINDOW" and region.x <= x < region.x + region.width \
+                    and region.y <= y < region.y + region.height:
+                return region, tuple(area.spaces.active.image.size)
+    return None
+
+
+class SUNLIT_OT_pick_sky_pixel(bpy.types.Operator):
+    """Set the reconstruction's sky pixel: click the open sky in an Image
+    Editor showing the panorama (Esc or right click cancels). From a
+    script, give u and v"""
+
+    bl_idname = "sunlit.pick_sky_pixel"
+    bl_label = "Pick Sky Pixel"
+    bl_options = {"REGISTER", "UNDO"}
+
+    u: FloatProperty(name="u", default=-1.0, min=-1.0, max=1.0,
+                     description="Column, 0 at the left edge, 1 at the right")
+    v: FloatProperty(name="v", default=-1.0, min=-1.0, max=1.0,
+                     description="Row, 0 at the top edge, 1 at the bottom")
+
+    def execute(self, context):
+        if not (0.0 <= self.u <= 1.0 and 0.0 <= self.v <= 1.0):
+            self.report({"ERROR"}, "sky pixel (%.4f, %.4f) is outside [0, 1]; click in an "
+                        "Image Editor or give u and v" % (self.u, self.v))
+            return {"CANCELLED"}
+        try:
+            settings = _settings(context)
+        except world_hdri.WorldHdriError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        settings.sky_pixel = (self.u, self.v)
+        settings.sky_pixel_mode = "PIXEL"
+        self.report({"INFO"}, "sky pixel (%.4f, %.4f)" % (self.u, self.v))
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        if context.window is None or not any(
+                a.type == "IMAGE_EDITOR" for a in context.window.screen.areas):
+            self.report({"ERROR"}, "open an Image Editor showing the panorama, then pick")
+            return {"CANCELLED"}
+        context.window_manager.modal_handler_add(self)
+        context.workspace.status_text_set("Click the open sky in the Image Editor; "
+                                          "Esc cancels")
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type in {"ESC", "RIGHTMOUSE"}:
+            context.workspace.status_text_set(None)
+            return {"CANCELLED"}
+        if event.type != "LEFTMOUSE" or event.value != "PRESS":
+            return {"PASS_THROUGH"}
+        found = _image_editor_at(context.window.screen, event.mouse_x, event.mouse_y)
+        if found is None:
+            return {"PASS_THROUGH"}
+        region, (width, height) = found
+        x, y = region.view2d.region_to_view(event.mouse_x - region.x, event.mouse_y - region.y)
+        uv = lighting.uv_from_image_editor(x, y, width, height)
+        if uv is None:
+            self.report({"WARNING"}, "the click is outside the image")
+            return {"RUNNING_MODAL"}
+        context.workspace.status_text_set(None)
+        self.u, self.v = uv
+        return self.execute(context)
+
+
+_classes = (SUNLIT_OT_analyze_world, SUNLIT_OT_extract_sun, SUNLIT_OT_restore_world,
+            SUNLIT_OT_use_sky_pixel, SUNLIT_OT_pick_sky_pixel)
 
 
 def register():

@@ -40,6 +40,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 from sunlit import extracted, native  # noqa: E402
+from sunlit.sun import lighting  # noqa: E402
 
 ALBEDO = 0.8
 ROTATION_DEG = 40.0
@@ -122,15 +123,20 @@ def set_up_scene(folder):
 
 def fresh_world(panorama, rotation_deg):
     """A new world showing `panorama`, and no lamp left from an earlier
-    case, so each case's figures are its own."""
+    case, so each case's figures are its own. Mode OFF: these cases check
+    that the lamps carry the map's own energy (test_sun_operators.py checks
+    the corrections)."""
     for obj in [o for o in bpy.context.scene.objects if o.type == "LIGHT"]:
         bpy.data.objects.remove(obj, do_unlink=True)
-    return blender_probe.show_world(panorama, rotation_deg)
+    node = blender_probe.show_world(panorama, rotation_deg)
+    bpy.context.scene.world.sunlit.mode = "OFF"
+    return node
 
 
 def detected(path):
     """The sources the add-on's own settings find in `path`."""
-    return sunlit.operators._detect(bpy.context.scene.world.sunlit, path)[1]
+    settings = bpy.context.scene.world.sunlit
+    return native.detect(native.Image.load(path), **lighting.detection_overrides(settings))
 
 
 def background(scene):

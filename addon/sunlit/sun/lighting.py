@@ -144,7 +144,8 @@ def _pixels_key(image, rgba):
 
 # ---- parameters -------------------------------------------------------------------
 
-def _detection(settings):
+def detection_overrides(settings):
+    """world.sunlit's detection parameters as native.detect takes them."""
     return {"t1_factor": settings.t1_factor, "t3_factor": settings.t3_factor,
             "radius_deg": settings.radius_deg, "fill": settings.fill.lower()}
 
@@ -226,11 +227,10 @@ def reconstruction_inputs(settings, mapping_rotation_deg):
             "utc_offset_hours": offset}
 
 
-def _parameters(settings, rotation):
+def _parameters(settings, rotation, extract):
     """Everything the result depends on besides the pixels, hashable."""
-    values = [settings.extract, settings.nits_per_unit, tuple(sorted(_detection(settings)
-                                                                     .items()))]
-    if settings.extract:
+    values = [extract, settings.nits_per_unit, tuple(sorted(detection_overrides(settings).items()))]
+    if extract:
         values += [settings.mode, settings.compensation_ratio]
         if settings.mode == "RECONSTRUCT":
             inputs = reconstruction_inputs(settings, rotation)
@@ -251,10 +251,6 @@ def _world_source(source, rotation, scale):
             "colour_plausible": source["colour_plausible"]}
 
 
-def _correction_text(names):
-    return ["%s: %s" % (name, native.correction_warning_text(name)) for name in names]
-
-
 def _sky_advice(image, found, sun, cie_type):
     """The best CIE type and the suggested sky pixels for the sun (image
     frame), as `sunlit correct` adds them; empty when the sky has too few
@@ -270,44 +266,53 @@ def _sky_advice(image, found, sun, cie_type):
     return best, pixels
 
 
-def _analyse(image, label, settings, rotation):
-    """Detect, analyse and correct; returns (extraction or None, scale,
-    summary, warnings). The caller keeps `image` alive."""
-    global _analyses
-    _analyses += 1
-    warnings = []
-    found = native.detect(image, **_detection(settings))
+def _warning_lines(label, names, text):
+    lines = []
+    for name in names:
+        try:
+            lines.append("%s: %s: %s" % (label, name, text(name)))
+        except KeyError:
+            lines.append("%s: %s" % (label, name))
+    return lines
+
+
+def correct_sources(image, found, label, settings, rotation):
+    """Apply world.sunlit's mode to a detection, as `sunlit correct` does:
+    (scale, summary, warnings). scale multiplies every source's energy
+    (1 for OFF or when nothing was found). The summary also holds what the
+    read-outs show in every mode: the sun:sky ratio and its target, the
+    sun's measured and corrected flux (E_n, lux), the dynamic range, the
+    suggested sky pixels. Raises CorrectionError when the reconstruction
+    cannot be computed."""
     analysis = native.analyze(image, found)
     sources = found.sources
+    warnings = _warning_lines(label, analysis["warnings"], native.analysis_warning_text)
     summary = {"mode": settings.mode, "verdict": analysis["verdict"],
                "dynamic_range": analysis["dynamic_range"],
                "sun_sky_ratio": analysis["sun_sky_ratio"],
                "nits_per_unit": image.nits_per_unit, "nits_source": image.nits_source,
-               "analysis_warnings": analysis["warnings"]}
-    warnings += ["%s: %s" % (label, w) for w in analysis["warnings"]]
+               "scale": 1.0, "sun_flux_measured_lx": 0.0, "sun_flux_corrected_lx": 0.0,
+               "target_ratio": None, "suggested_sky_pixels": [], "best_sky_type": None,
+               "sources": []}
     if not sources:
         warnings.append("%s: no bright source found; the map lights the scene as it is"
                         % label)
-        summary.update(sources=[], scale=1.0, sun_flux_measured_lx=0.0,
-                       sun_flux_corrected_lx=0.0, target_ratio=None, suggested_sky_pixels=[])
-        return found, 1.0, summary, warnings
-    # The correction's ratios and sun, always (the read-outs compare the
-    # ratio with its target in every mode); applied only in COMPENSATE.
+        return 1.0, summary, warnings
+    # The compensation's ratios and its choice of the sun, in every mode (the
+    # read-outs compare the ratio with its target); applied in COMPENSATE.
     ratio = "ies" if settings.compensation_ratio == "IES" else 4.0
     compensation = native.compensate(image, found, ratio=ratio)
     sun = sources[compensation["sun_index"]]
     summary.update(target_ratio=compensation["target_ratio"],
-                   ies_ratio=compensation["ies_ratio"],
-                   sun_index=compensation["sun_index"])
+                   ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"])
     scale = 1.0
-    measured = compensation["sun_flux_measured_lx"]
-    corrected = measured
+    measured = corrected = compensation["sun_flux_measured_lx"]
     if settings.mode == "COMPENSATE":
         scale = compensation["scale"]
         corrected = compensation["sun_flux_corrected_lx"]
-        summary.update(already_met=compensation["already_met"],
-                       ratio_after=compensation["ratio_before"] * scale)
-        warnings += ["%s: %s" % (label, w) for w in _correction_text(compensation["warnings"])]
+        summary["already_met"] = compensation["already_met"]
+        warnings += _warning_lines(label, compensation["warnings"],
+                                   native.correction_warning_text)
     elif settings.mode == "RECONSTRUCT":
         inputs = reconstruction_inputs(settings, rotation)
         try:
@@ -322,21 +327,23 @@ def _analyse(image, label, settings, rotation):
         measured = result["sun_flux_measured_lx"]
         corrected = result["sun_flux_corrected_lx"]
         fit = result["fit"]
-        summary.update(reconstruction={
-            "time": inputs["time"], "utc_offset_note": inputs["offset_note"],
-            "fitted_time": fit["time_iso"], "hdri_azimuth_deg": fit["hdri_azimuth_deg"],
-            "fit_residual_deg": fit["residual_deg"],
+        summary["reconstruction"] = {
+            "time": inputs["time"], "utc_offset_hours": inputs["utc_offset_hours"],
+            "utc_offset_note": inputs["offset_note"], "fitted_time": fit["time_iso"],
+            "hdri_azimuth_deg": fit["hdri_azimuth_deg"], "fit_residual_deg": fit["residual_deg"],
             "model_sun_elevation_deg": fit["model_elevation_deg"],
             "model_sun_azimuth_deg": fit["model_azimuth_deg"],
             "sky_type": result["cie_type"], "sky_pixel": [result["sky_u"], result["sky_v"]],
             "nits_per_unit": result["nits_per_unit"],
-            "nits_per_unit_before": result["nits_per_unit_before"]})
-        sky_model = result["sky_illuminance_h_model_lx"]
-        if sky_model > 0.0:
-            summary["target_ratio"] = result["sun_illuminance_h_corrected_lx"] / sky_model
-        warnings += ["%s: %s" % (label, w) for w in _correction_text(result["warnings"])]
-    best, pixels = _sky_advice(image, found, sun,
-                               summary.get("reconstruction", {}).get("sky_type", 0))
+            "nits_per_unit_before": result["nits_per_unit_before"]}
+        # The model's own sun:sky ratio: the IES sun over the IES sky.
+        if result["sky_illuminance_h_model_lx"] > 0.0:
+            summary["target_ratio"] = (result["sun_illuminance_h_corrected_lx"]
+                                       / result["sky_illuminance_h_model_lx"])
+        warnings += _warning_lines(label, result["warnings"], native.correction_warning_text)
+    # The sky advice `sunlit correct` prints, for the sun in the image frame.
+    sky_type = summary.get("reconstruction", {}).get("sky_type", 0)
+    best, pixels = _sky_advice(image, found, sun, sky_type)
     untrusted = [i + 1 for i, s in enumerate(sources) if not s["colour_plausible"]]
     if untrusted:
         warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
@@ -344,12 +351,13 @@ def _analyse(image, label, settings, rotation):
     summary.update(sources=[_world_source(s, rotation, scale) for s in sources], scale=scale,
                    sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
                    best_sky_type=best, suggested_sky_pixels=pixels)
-    return found, scale, summary, warnings
+    return scale, summary, warnings
 
 
-def _build(image, label, settings, rotation, strength, residual_shown):
+def _build(image, label, settings, rotation, strength, extract, residual_shown):
     """(environment, summary, warnings) of a loaded panorama."""
-    if residual_shown or not settings.extract:
+    global _analyses
+    if residual_shown or not extract:
         summary = {"mode": "NONE", "sources": [], "scale": 1.0}
         warnings = []
         if residual_shown:
@@ -359,8 +367,9 @@ def _build(image, label, settings, rotation, strength, residual_shown):
         environment = native.Environment.create(image, None, hdri_rotation_deg=rotation,
                                                 strength=strength)
         return environment, summary, warnings
-    found, scale, summary, warnings = _analyse(image, label, settings, rotation)
-    with found:
+    _analyses += 1
+    with native.detect(image, **detection_overrides(settings)) as found:
+        scale, summary, warnings = correct_sources(image, found, label, settings, rotation)
         environment = native.Environment.create(image, found, hdri_rotation_deg=rotation,
                                                 strength=strength, use_extraction=True,
                                                 source_scale=scale)
@@ -375,7 +384,8 @@ def world_lighting(world, *, report=None):
     correction cannot be computed. A world without nodes or without an
     Environment Texture lights the scene with its uniform colour x strength
     (environment None when that colour cannot be evaluated). report: an
-    optional callable(type_set, message) such as RenderEngine.report."""
+    optional callable(type_set, message) such as RenderEngine.report; it
+    gets the warnings on every call and one INFO line per analysis."""
     def tell(level, message):
         if report is not None:
             report({level}, message)
@@ -388,13 +398,13 @@ def world_lighting(world, *, report=None):
     elif not _environment_nodes(world):
         lighting = _uniform(world, "has no Environment Texture")
     else:
-        lighting = _panorama(world, tell)
+        lighting = _world_panorama(world, tell)
     for warning in lighting.warnings:
         tell("WARNING", warning)
     return lighting
 
 
-def _panorama(world, tell):
+def _world_panorama(world, tell):
     node = _environment_nodes(world)[0]
     if node.image is None:
         return WorldLighting(None, {"panorama": None, "mode": "NONE", "sources": []},
@@ -403,57 +413,88 @@ def _panorama(world, tell):
     if node.projection != "EQUIRECTANGULAR":
         raise world_hdri.WorldHdriError("the Environment Texture of world '%s' is not "
                                         "equirectangular (%s)" % (world.name, node.projection))
-    settings = world.sunlit
-    blender_image = node.image
-    rotation = world_hdri.rotation_z_deg(node)
     warnings = []
     try:
         strength = world_hdri.map_scale(world, node)
     except world_hdri.UnevaluableWorld as error:
         strength = 1.0
         warnings.append("%s; strength 1 used" % error)
-    residual_shown = extracted.record(blender_image) is not None
-    rgba = None
-    if blender_image.source == "FILE" and blender_image.packed_file is None:
-        path, key = _file_key(blender_image)
-        label = path
-    else:
-        rgba = _pixels(blender_image)
-        key = _pixels_key(blender_image, rgba)
-        path, label = None, "image '%s'" % blender_image.name
-    full_key = (key, _parameters(settings, rotation), rotation, strength, residual_shown)
+    lighting = panorama_lighting(world.sunlit, world_hdri.rotation_z_deg(node), strength,
+                                 image=node.image,
+                                 residual_shown=extracted.record(node.image) is not None,
+                                 tell=tell)
+    lighting.warnings[:0] = warnings
+    lighting.summary["warnings"] = list(lighting.warnings)
+    return lighting
+
+
+def _locate(image, path):
+    """(cache key, label, file path or None, pixels or None) of a Blender
+    image data-block or a file path."""
+    if image is not None and not (image.source == "FILE" and image.packed_file is None):
+        rgba = _pixels(image)
+        return _pixels_key(image, rgba), "image '%s'" % image.name, None, rgba
+    if image is not None:
+        path, key = _file_key(image)
+        return key, path, path, None
+    if not os.path.isfile(path):
+        raise world_hdri.WorldHdriError("the HDRI file is missing: %s" % path)
+    stat = os.stat(path)
+    return ("file", os.path.realpath(path), stat.st_size, stat.st_mtime_ns), path, path, None
+
+
+def _load(path, rgba, label, settings):
+    try:
+        loaded = (native.Image.load(path) if rgba is None
+                  else native.image_from_buffer(rgba, flip_vertical=True))
+    except native.SunlitError as error:
+        raise world_hdri.WorldHdriError("cannot read %s: %s" % (label, error)) from error
+    if settings.nits_per_unit > 0.0:
+        loaded.nits_per_unit = settings.nits_per_unit
+    return loaded
+
+
+def open_panorama(settings, image=None, path=None):
+    """(native.Image, label, file path or None) of a Blender image or a
+    file, with world.sunlit's nits per unit; the caller closes the image.
+    Raises world_hdri.WorldHdriError for a missing or unreadable file."""
+    _, label, path, rgba = _locate(image, path)
+    return _load(path, rgba, label, settings), label, path
+
+
+def panorama_lighting(settings, rotation, strength, *, image=None, path=None, extract=None,
+                      residual_shown=False, tell=None):
+    """The lighting of one panorama, a Blender image data-block (`image`)
+    or a file (`path`), under world.sunlit `settings`, through the cache.
+    extract None: settings.extract. The Analyze operator calls it with the
+    original map behind a residual and extract=True."""
+    extract = settings.extract if extract is None else extract
+    key, label, path, rgba = _locate(image, path)
+    full_key = (key, _parameters(settings, rotation, extract), rotation, strength,
+                residual_shown)
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
-        environment, summary, found_warnings = cached
     else:
-        try:
-            if path is not None:
-                image = native.Image.load(path)
-            else:
-                image = native.image_from_buffer(rgba, flip_vertical=True)
-        except native.SunlitError as error:
-            raise world_hdri.WorldHdriError("cannot read %s: %s" % (label, error)) from error
-        with image:
-            if settings.nits_per_unit > 0.0:
-                image.nits_per_unit = settings.nits_per_unit
+        with _load(path, rgba, label, settings) as loaded:
             try:
-                environment, summary, found_warnings = _build(image, label, settings, rotation,
-                                                              strength, residual_shown)
+                environment, summary, warnings = _build(loaded, label, settings, rotation,
+                                                        strength, extract, residual_shown)
             except native.SunlitError as error:
                 raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
             summary.update(panorama=label, rotation_deg=rotation, strength=strength,
-                           width=image.width, height=image.height, extract=settings.extract)
-        _cache[full_key] = (environment, summary, found_warnings)
+                           width=loaded.width, height=loaded.height, extract=extract)
+        cached = (environment, summary, warnings)
+        _cache[full_key] = cached
         while len(_cache) > CACHE_SIZE:
             _cache.popitem(last=False)
-        sources = summary.get("sources", [])
-        tell("INFO", "%s: %d source(s), mode %s, sun scale %.4g"
-             % (label, len(sources), summary["mode"], summary.get("scale", 1.0)))
+        if tell is not None:
+            tell("INFO", "%s: %d source(s), mode %s, sun scale %.4g"
+                 % (label, len(summary.get("sources", [])), summary["mode"], summary["scale"]))
+    environment, summary, warnings = cached
     summary = dict(summary)
-    all_warnings = warnings + list(found_warnings)
-    summary["warnings"] = all_warnings
-    return WorldLighting(environment, summary, all_warnings)
+    summary["warnings"] = list(warnings)
+    return WorldLighting(environment, summary, list(warnings))
 
 
 def uv_from_image_editor(x, y, width, height):

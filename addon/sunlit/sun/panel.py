@@ -1,11 +1,22 @@
-"""The sun panel in the World properties (first version: the detection
-settings and the last analysis)."""
+"""The sun panel in the World properties (the paper's figure 6): the
+detection parameters, the mode and its parameters, the operators, and the
+read-outs of the last analysis. draw() only reads world.sunlit: the
+Analyze operator computes (through the cache) and stores the read-outs."""
+
+import os
+import textwrap
 
 import bpy
 
+from .. import extracted
+
+# Characters per line of a warning: the Properties editor's default width
+# shows about this many at Blender's default UI scale.
+WRAP = 58
+
 
 class SUNLIT_PT_world(bpy.types.Panel):
-    bl_label = "Sunlit"
+    bl_label = "Sunlit Sun"
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
     bl_context = "world"
@@ -17,20 +28,152 @@ class SUNLIT_PT_world(bpy.types.Panel):
     def draw(self, context):
         settings = context.world.sunlit
         layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
         layout.prop(settings, "extract")
-        layout.prop(settings, "mode")
-        column = layout.column(align=True)
-        for name in ("t1_factor", "t3_factor", "radius_deg", "fill", "nits_per_unit"):
-            column.prop(settings, name)
-        layout.operator("sunlit.analyze_world")
+        column = layout.column()
+        column.active = settings.extract
+        column.prop(settings, "mode")
+        if settings.mode == "COMPENSATE":
+            column.prop(settings, "compensation_ratio")
+        layout.operator("sunlit.analyze_world", icon="VIEWZOOM")
         row = layout.row(align=True)
-        row.operator("sunlit.extract_sun")
-        row.operator("sunlit.restore_world")
+        row.operator("sunlit.extract_sun", icon="LIGHT_SUN")
+        row.operator("sunlit.restore_world", icon="LOOP_BACK")
+        rec = extracted.shown(context.world)
+        if rec is not None:
+            layout.label(text="Extracted from %s: %d lamp(s)"
+                         % (os.path.basename(rec["original_path"]) or "a packed image",
+                            len(extracted.lamps(rec["token"]))), icon="INFO")
+
+
+class SUNLIT_PT_world_detection(bpy.types.Panel):
+    bl_label = "Detection"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "world"
+    bl_parent_id = "SUNLIT_PT_world"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.world.sunlit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        for name in ("t1_factor", "t3_factor", "radius_deg", "fill", "nits_per_unit"):
+            layout.prop(settings, name)
+
+
+class SUNLIT_PT_world_reconstruction(bpy.types.Panel):
+    bl_label = "Reconstruction"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "world"
+    bl_parent_id = "SUNLIT_PT_world"
+
+    @classmethod
+    def poll(cls, context):
+        return context.world is not None and context.world.sunlit.mode == "RECONSTRUCT"
+
+    def draw(self, context):
+        settings = context.world.sunlit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "location", expand=True)
+        if settings.location == "PLACE":
+            layout.prop(settings, "place", icon="WORLD")
+        else:
+            column = layout.column(align=True)
+            column.prop(settings, "latitude")
+            column.prop(settings, "longitude")
+            column.prop(settings, "elevation_m")
+        layout.prop(settings, "date")
+        layout.prop(settings, "time")
+        layout.prop(settings, "utc_offset_mode")
+        if settings.utc_offset_mode == "VALUE":
+            layout.prop(settings, "utc_offset")
+        layout.prop(settings, "hdri_azimuth_mode")
+        if settings.hdri_azimuth_mode == "VALUE":
+            layout.prop(settings, "hdri_azimuth")
+        layout.prop(settings, "fit")
+        layout.prop(settings, "sky_type")
+        layout.prop(settings, "sky_pixel_mode")
+        if settings.sky_pixel_mode == "PIXEL":
+            layout.prop(settings, "sky_pixel")
+        layout.operator("sunlit.pick_sky_pixel", text="Pick Sky Pixel in Image Editor",
+                        icon="EYEDROPPER")
+        if settings.suggested_pixels:
+            box = layout.box()
+            box.label(text="Suggested sky pixels (best first)")
+            for index, pixel in enumerate(settings.suggested_pixels):
+                row = box.row()
+                row.label(text="(%.4f, %.4f), %.0f° up" % (pixel.u, pixel.v, pixel.elevation))
+                row.operator("sunlit.use_sky_pixel", text="Use").index = index
+
+
+class SUNLIT_PT_world_readouts(bpy.types.Panel):
+    bl_label = "Analysis"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "world"
+    bl_parent_id = "SUNLIT_PT_world"
+
+    @classmethod
+    def poll(cls, context):
+        return context.world is not None and bool(context.world.sunlit.analysed_path)
+
+    def draw(self, context):
+        settings = context.world.sunlit
+        layout = self.layout
+        column = layout.column(align=True)
+        column.label(text=os.path.basename(settings.analysed_path) or settings.analysed_path,
+                     icon="IMAGE_DATA")
+        column.label(text="Mode %s, %s" % (settings.analysed_mode.lower(), settings.verdict))
+        box = layout.box()
+        grid = box.grid_flow(row_major=True, columns=5, even_columns=False, align=True)
+        for title in ("Source", "Up / az °", "Size °", "Flux lx", ""):
+            grid.label(text=title)
+        for index, source in enumerate(settings.sources):
+            grid.label(text="Sun" if source.is_sun else "%d" % (index + 1))
+            grid.label(text="%.1f / %.1f" % (source.elevation, source.azimuth))
+            grid.label(text="%.3g" % source.angular_size)
+            if abs(source.flux_corrected_lx - source.flux_lx) > 1e-9 * abs(source.flux_lx):
+                grid.label(text="%.4g → %.4g" % (source.flux_lx, source.flux_corrected_lx))
+            else:
+                grid.label(text="%.4g" % source.flux_lx)
+            grid.label(text="clipped" if source.clipped else "",
+                       icon="ERROR" if source.clipped else "NONE")
+        column = layout.column(align=True)
+        column.label(text="Sun flux %.5g lx measured, %.5g lx corrected (x%.4g)"
+                     % (settings.sun_flux_measured, settings.sun_flux_corrected,
+                        settings.scale))
+        column.label(text="Sun:sky %.3g, target %.3g" % (settings.sun_sky_ratio,
+                                                         settings.target_ratio))
+        column.label(text="Dynamic range %.3g" % settings.dynamic_range)
+        if settings.fitted_time:
+            column.label(text="Fitted %s, HDRI azimuth %.2f°" % (settings.fitted_time,
+                                                                settings.fitted_azimuth))
+            column.label(text="CIE type %d, sky pixel (%.4f, %.4f)"
+                         % (settings.used_sky_type, *settings.used_sky_pixel))
+        if settings.warnings:
+            box = layout.box()
+            for warning in settings.warnings:
+                lines = textwrap.wrap(warning.text, WRAP) or [""]
+                box.label(text=lines[0], icon="ERROR")
+                for line in lines[1:]:
+                    box.label(text=line, icon="BLANK1")
+
+
+_classes = (SUNLIT_PT_world, SUNLIT_PT_world_detection, SUNLIT_PT_world_reconstruction,
+            SUNLIT_PT_world_readouts)
 
 
 def register():
-    bpy.utils.register_class(SUNLIT_PT_world)
+    for cls in _classes:
+        bpy.utils.register_class(cls)
 
 
 def unregister():
-    bpy.utils.unregister_class(SUNLIT_PT_world)
+    for cls in reversed(_classes):
+        bpy.utils.unregister_class(cls)

@@ -185,9 +185,51 @@ class SunlitWorldSettings(bpy.types.PropertyGroup):
                                    description="The panorama the last Extract Sun worked from")
 
 
-def settings(world):
-    """world.sunlit, or None for no world."""
-    return None if world is None else world.sunlit
+def store_readouts(settings, summary):
+    """Keep an analysis summary (sun.lighting) on world.sunlit, where the
+    panel reads it (draw() computes nothing)."""
+    sources = summary.get("sources", [])
+    settings.analysed_path = summary.get("panorama") or ""
+    settings.analysed_mode = summary.get("mode", "")
+    settings.verdict = summary.get("verdict", "")
+    settings.source_count = len(sources)
+    settings.sources.clear()
+    for source in sources:
+        item = settings.sources.add()
+        item.elevation = source["elevation_deg"]
+        item.azimuth = source["azimuth_deg"]
+        item.angular_size = source["angular_size_deg"]
+        item.flux_lx = source["flux_lx"]
+        item.flux_corrected_lx = source["flux_corrected_lx"]
+        item.clipped = source["clipped"]
+        item.is_sun = source["is_sun"]
+    sun = summary.get("sun_index")
+    if sources:
+        chosen = sources[sun] if sun is not None and 0 <= sun < len(sources) else sources[0]
+        settings.sun_elevation = chosen["elevation_deg"]
+        settings.sun_azimuth = chosen["azimuth_deg"]
+        settings.sun_clipped = chosen["clipped"]
+    settings.sun_sky_ratio = summary.get("sun_sky_ratio") or 0.0
+    settings.target_ratio = summary.get("target_ratio") or 0.0
+    settings.sun_flux_measured = summary.get("sun_flux_measured_lx", 0.0)
+    settings.sun_flux_corrected = summary.get("sun_flux_corrected_lx", 0.0)
+    settings.scale = summary.get("scale", 1.0)
+    settings.dynamic_range = summary.get("dynamic_range") or 0.0
+    rec = summary.get("reconstruction")
+    settings.fitted_time = rec["fitted_time"] if rec else ""
+    settings.fitted_azimuth = rec["hdri_azimuth_deg"] if rec else 0.0
+    settings.used_sky_type = rec["sky_type"] if rec else 0
+    settings.used_sky_pixel = rec["sky_pixel"] if rec else (0.0, 0.0)
+    settings.warnings.clear()
+    for text in summary.get("warnings", []):
+        settings.warnings.add().text = text
+    settings.suggested_pixels.clear()
+    for pixel in summary.get("suggested_sky_pixels", []):
+        item = settings.suggested_pixels.add()
+        item.u, item.v = pixel["u"], pixel["v"]
+        item.elevation = pixel["elevation_deg"]
+        item.score = pixel["score"]
+    settings.report = "; ".join(summary.get("warnings", [])) or "no warnings"
 
 
 # ---- migration of files saved by the first add-on ------------------------------
