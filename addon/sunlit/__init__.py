@@ -26,9 +26,9 @@ except ImportError:
     bpy = None
 
 if bpy is not None:
-    from . import operators, properties, ui
+    from . import materials, operators, properties, ui
 
-    _modules = (properties, operators, ui)
+    _modules = (materials, properties, operators, ui)
 
     def register():
         for module in _modules:
