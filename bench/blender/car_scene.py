@@ -331,8 +331,8 @@ def sky_folder():
 
 def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     """Cycles as the comparison needs it: CPU on all cores, clamping off,
-    the same bounce limit for every kind of bounce, a box-like pixel filter
-    (width 0.01 px: every sample at the pixel's centre region), no
+    the same bounce limit for every kind of bounce, a pixel filter of width
+    0.01 px (box-like: every sample at the pixel's centre), no
     denoising, no adaptive sampling, caustics on (Sunlit renders them)."""
     scene.render.engine = "CYCLES"
     cycles = scene.cycles
@@ -353,7 +353,12 @@ def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     cycles.caustics_reflective = True
     cycles.caustics_refractive = True
     cycles.blur_glossy = 0.0
-    cycles.pixel_filter_type = "BOX"
+    # Blackman-Harris, Cycles' default and Sunlit's filter, at width 0.01 px:
+    # every sample within 0.01 px of the pixel's centre in both engines.
+    # Not Cycles' BOX: Blender's sync gives the box filter a width of 1 px
+    # whatever filter_width says (blender/sync.cpp), so the edges would be
+    # antialiased in Cycles and not in Sunlit.
+    cycles.pixel_filter_type = "BLACKMAN_HARRIS"
     cycles.filter_width = 0.01
     cycles.use_auto_tile = False
     scene.render.threads_mode = "AUTO"
