@@ -40,7 +40,7 @@ def settings(quick):
     if quick:
         return dict(width=160, height=120, reference=2048,
                     samples=[2, 4, 8, 16, 32, 64, 128])
-    return dict(width=320, height=240, reference=8192,
+    return dict(width=320, height=240, reference=4096,
                 samples=[2, 4, 8, 16, 32, 64, 128, 256, 512])
 
 

@@ -57,6 +57,13 @@ SKY_AZIMUTH_DEG = 225.0
 SKY_WIDTH = 1024
 SKY_STRENGTH = 1e-4  # Background strength: cd/m^2 -> map units of order 1
 
+# The Mapping node's Z rotation that puts a bundled map's sun at a world
+# azimuth of about 235 degrees (behind the car on the camera's left), so its
+# shadow falls towards the camera: the detected sun is at image azimuth
+# 125.3 deg (forest) and 126.0 deg (city), world = image + rotation
+# (docs/rendering.md, "Frames").
+SIDE_LIGHT_ROTATION_DEG = {"forest": 110.0, "city": 110.0}
+
 # Bounce limits both engines get (Cycles' max_bounces B = Sunlit's: B + 1
 # scatterings, docs/rendering.md "Depth, max_bounces").
 MAX_BOUNCES = 4
@@ -274,6 +281,9 @@ def picture_materials():
                                       "coat_roughness": 0.03})
     if hasattr(paint, "sunlit") and hasattr(paint.sunlit, "kind"):
         paint.sunlit.kind = "CAR_PAINT"
+        paint.sunlit.albedo = (0.5, 0.03, 0.02)      # the Principled's base colour
+        paint.sunlit.flake_rgb = (0.7, 0.2, 0.15)    # red metallic flakes
+        paint.sunlit.flake_weight = 0.3
     chrome = _principled("Chrome", {"base_color": (0.9, 0.9, 0.9, 1.0), "metallic": 1.0,
                                     "roughness": 0.02})
     glass, nodes, output = _new_material("Glass")
