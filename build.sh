@@ -3,8 +3,10 @@
 #
 #   ./build.sh            install what is missing, then build (build/)
 #   ./build.sh demo       build, then analyse, extract and correct the bundled
-#                         sample panoramas (Blender's sunrise and forest) and
-#                         render the probe spheres under them, into out/
+#                         sample panoramas (Blender's sunrise and forest),
+#                         render the probe spheres under them, and render the
+#                         demo car in Blender with forest's sun recovered,
+#                         into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
 #                         ctest again under the sanitizers (build-asan/), and
 #                         the fuzz targets (build-fuzz/, fixed seed and runs)
@@ -91,8 +93,20 @@ demo() {
     "$BUILD/sunlit" probe "$worlds/$name.exr" --compare --width 240 --samples 16 \
       -o "$ROOT/out/$name-probe.png"
   done
+  # The demo car in Blender, headless: Sunlit with forest.exr's sun
+  # recovered (compensated), bench/blender/demo.py; about a minute.
+  log "rendering the demo car in Blender (Sunlit, forest.exr, the sun compensated)"
+  if ! SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_ROOT="$ROOT" \
+    blender -b --factory-startup --python-exit-code 1 -P "$ROOT/bench/blender/demo.py" \
+    -- --out "$ROOT/out" >"$ROOT/out/demo-car.log" 2>&1; then
+    tail -n 40 "$ROOT/out/demo-car.log"
+    echo "demo: the Blender render failed (log: out/demo-car.log)" >&2
+    return 1
+  fi
+  grep '^demo:' "$ROOT/out/demo-car.log"
   log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png,"
-  log "  -lights-corrected.json, -probe.png"
+  log "  -lights-corrected.json, -probe.png; demo-car.blend, .png, .exr, -sun.json,"
+  log "  -before-after.png"
 }
 
 run_tests() {
