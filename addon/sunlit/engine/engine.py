@@ -59,7 +59,10 @@ class EngineSink:
 
     def progress(self, fraction, text):
         self.engine.update_progress(min(max(fraction, 0.0), 1.0))
-        self.engine.update_stats("", text)
+        # In background mode the session prints the line itself; Blender
+        # 3.4 would print update_stats' text a second time (5.0 does not).
+        if not bpy.app.background:
+            self.engine.update_stats("", text)
 
     def report(self, level, text):
         self.engine.report(level, text)

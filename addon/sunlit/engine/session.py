@@ -19,18 +19,11 @@ import time
 import bpy
 import numpy as np
 
-from .. import native
+from .. import native, world_hdri
 from . import export
 
-try:  # helper B's contract (sun/lighting.py); absent until merged
-    from ..sun.lighting import world_lighting
-except ImportError:  # pragma: no cover - the engine renders unlit meanwhile
-    world_lighting = None
-
-try:  # helper C's contract (materials/export.py)
-    from ..materials.export import MaterialCache
-except ImportError:  # pragma: no cover
-    MaterialCache = None
+from ..materials.export import MaterialCache, MaterialError
+from ..sun.lighting import world_lighting
 
 # scene.sunlit's fields (properties.py) and their render_params names.
 SETTINGS = {"samples": "samples", "max_bounces": "max_bounces", "seed": "seed",
@@ -44,23 +37,8 @@ class RenderFailed(RuntimeError):
     """The frame could not be rendered; the message says why (object, file)."""
 
 
-class _GreyMaterials:
-    """Stand-in for materials.export.MaterialCache when that package is
-    absent: every slot a grey Lambert (albedo 0.8)."""
-
-    def __init__(self):
-        self.warnings = []
-        self._index = None
-
-    def material_index(self, scene, material):
-        if self._index is None:
-            self._index = scene.add_material(native.Material("lambert",
-                                                             color_rgb=(0.8, 0.8, 0.8)))
-        return self._index
-
-
 def material_cache():
-    return MaterialCache() if MaterialCache is not None else _GreyMaterials()
+    return MaterialCache()
 
 
 # ---- the device, kept across renders ----
@@ -168,14 +146,20 @@ class FrameRender:
 
     def _environment(self):
         world = self.scene.world
-        if world_lighting is None or world is None:
-            return None
+
+        def info(levels, text):
+            # Warnings come back in lighting.warnings and are reported
+            # once with the export's; the analysis' INFO line is logged.
+            if "INFO" in levels:
+                self.log(text)
+
         try:
-            lighting = world_lighting(world, report=self.log)
-        except Exception as error:  # WorldHdriError and library errors
-            raise RenderFailed("world '%s': %s" % (world.name, error)) from error
-        for text in getattr(lighting, "warnings", []) or []:
-            self._warn("world '%s': %s" % (world.name, text))
+            lighting = world_lighting(world, report=info)
+        except (world_hdri.WorldHdriError, native.SunlitError) as error:
+            raise RenderFailed("world '%s': %s" % (world.name if world else "-", error)) \
+                from error
+        for text in lighting.warnings:
+            self._warn(text)
         return lighting.environment
 
     def prepare(self):
@@ -221,7 +205,7 @@ class FrameRender:
             self.render = native.Render(self.native_scene, cam, **params)
         except native.SunlitError as error:
             raise RenderFailed(str(error)) from error
-        except export.ExportError as error:
+        except (export.ExportError, MaterialError) as error:
             raise RenderFailed(str(error)) from error
         return self
 
