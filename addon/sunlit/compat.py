@@ -251,6 +251,19 @@ def set_pass_pixels(render_pass, pixels):
         render_pass.rect.foreach_set(forms[1])
 
 
+def use_multilayer_exr(image_settings, multilayer=True):
+    """Make image settings write OpenEXR, one layer per pass (multilayer)
+    or the Combined pass alone.
+
+    5.0 moved the choice into `media_type` ('MULTI_LAYER_IMAGE' | 'IMAGE');
+    before 5.0 (3.4) it is the file format 'OPEN_EXR_MULTILAYER'."""
+    if version_at_least(5, 0):
+        image_settings.media_type = "MULTI_LAYER_IMAGE" if multilayer else "IMAGE"
+        image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
+    else:
+        image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
+
+
 # ---- viewport ----
 # bgl went in 5.0; the `gpu` module draws in every supported version.
 

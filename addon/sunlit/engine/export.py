@@ -41,7 +41,7 @@ class ExportStats:
         self.meshes = 0              # library meshes (one per distinct mesh)
         self.instances = 0           # library instances placing them
         self.triangles = 0           # triangles stored (once per mesh)
-        self.instanced_triangles = 0  # triangles placed in the world
+        self.instanced_triangles = 0  # triangles placed (set after the commit)
         self.lamps = 0
         self.skipped = []            # names of objects with no faces
         self.warnings = []           # each once
@@ -179,8 +179,6 @@ class _Exporter:
             return
         self.scene.add_instance(mesh_id, matrix)
         self.stats.instances += 1
-        # The library counts placed triangles too (scene.info); this is for
-        # the progress line only.
 
     def lamp(self, instance):
         """A Blender lamp as a library lamp, with Cycles' power conventions
@@ -254,8 +252,6 @@ def export_scene(depsgraph, scene_native, materials, *, stats=None):
                 exporter.lamp(instance)
         except (native.SunlitError, ValueError) as error:
             raise ExportError("object '%s': %s" % (obj.name, error)) from error
-    stats.instanced_triangles = scene_native.info["instanced_triangle_count"] \
-        if stats.instances else 0
     stats.seconds = time.perf_counter() - start
     return stats
 

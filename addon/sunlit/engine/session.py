@@ -187,6 +187,8 @@ class FrameRender:
             if environment is not None:
                 self.native_scene.set_environment(environment)
             self.native_scene.commit()
+            self.export_stats.instanced_triangles = \
+                self.native_scene.info["instanced_triangle_count"]
             self.build_seconds = time.perf_counter() - start
             cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
             samples = int(self.values["samples"])

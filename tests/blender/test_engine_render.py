@@ -1,0 +1,148 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
+
+The engine against the library itself. The test scene (engine_testing.py:
+flat and smooth meshes, a mesh shared by two objects, a collection
+instanced three times, a point lamp, a uniform world) is rendered through
+bpy.ops.render.render with Sunlit, and again by the library from a
+native.Scene the test builds from the same Blender data read with plain
+Python loops. The tracer is deterministic per pixel (docs/rendering.md,
+"Determinism"), so with the same seed the two agree to float rounding: any
+difference is an export error (a lost normal, a wrong transform, a flipped
+image, a wrong material or camera).
+
+Also: the add-on registers and unregisters twice; instances are library
+instances of one mesh (scene info); a border render, cropped or not, holds
+exactly the full render's pixels; the Denoising Albedo and Normal passes
+exist and hold the materials' colours and the ground's normal.
+"""
+
+import os
+import sys
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import engine_testing as et  # noqa: E402
+from engine_testing import sunlit  # noqa: E402
+from sunlit.engine import session  # noqa: E402
+
+# Float rounding only: the same arrays, the same seed, the same library.
+# Radiance here is O(1); 1e-4 allows summation-order differences (the two
+# scenes list their instances in different orders).
+TOLERANCE = 1e-4
+
+
+def case_register(checks):
+    for round_ in range(2):
+        sunlit.register()
+        ok = "SUNLIT" in {getattr(e, "bl_idname", None) for e in bpy.types.RenderEngine.__subclasses__()} and \
+            hasattr(bpy.types.Scene, "sunlit")
+        sunlit.unregister()
+        gone = not hasattr(bpy.types.Scene, "sunlit") and not hasattr(bpy.types, "SunlitRenderEngine")
+        checks.check("register/unregister round %d" % (round_ + 1), ok and gone)
+    sunlit.register()
+
+
+def case_pixels(checks, folder):
+    scene = et.build_scene()
+    path = et.render_to_exr(scene, folder, "full")
+    blender = et.exr_rgba(path)
+    reference, info = et.reference_render(scene)
+    ref = reference["combined"]
+    difference = float(np.max(np.abs(blender[..., :3] - ref[..., :3])))
+    checks.check("bpy.ops.render.render equals the library's render of the same arrays",
+                 difference <= TOLERANCE * max(1.0, float(ref[..., :3].max())),
+                 "max |difference| %.2e, image mean %.4f vs %.4f"
+                 % (difference, blender[..., :3].mean(), ref[..., :3].mean()))
+    checks.check("alpha is 1 without Film Transparent", np.all(blender[..., 3] == 1.0))
+    # Not a blank image: the lamp, the world and the objects all show.
+    checks.check("the image has structure", float(ref[..., 1].std()) > 0.05,
+                 "green std %.3f" % ref[..., 1].std())
+    return scene, blender, info
+
+
+def case_instances(checks, scene, reference_info):
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    frame = session.FrameRender(depsgraph).prepare()
+    info, stats = frame.native_scene.info, frame.export_stats
+    frame.close()
+    # ground, cube, sphere (shared by two objects), block (three instances)
+    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 4,
+                 "mesh_count %d" % info["mesh_count"])
+    checks.check("instances are placed, not copied", info["instance_count"] == 7,
+                 "instance_count %d" % info["instance_count"])
+    checks.check("the same triangles as the reference",
+                 info["triangle_count"] == reference_info["triangle_count"] and
+                 info["instanced_triangle_count"] == reference_info["instanced_triangle_count"],
+                 "%d / %d placed, reference %d / %d"
+                 % (info["triangle_count"], info["instanced_triangle_count"],
+                    reference_info["triangle_count"], reference_info["instanced_triangle_count"]))
+    checks.check("export stats agree with the library", stats.meshes == 4 and stats.instances == 7)
+
+
+def case_border(checks, scene, full, folder):
+    render = scene.render
+    render.use_border = True
+    render.border_min_x, render.border_max_x = 0.25, 0.7
+    render.border_min_y, render.border_max_y = 0.2, 0.6
+    width, height = render.resolution_x, render.resolution_y
+    x0, x1 = int(0.25 * width), int(0.7 * width)
+    y0, y1 = int(0.2 * height), int(0.6 * height)
+    # Blender's rows count from the bottom; the EXR's from the top.
+    rows = slice(height - y1, height - y0)
+    for crop in (True, False):
+        render.use_crop_to_border = crop
+        image = et.exr_rgba(et.render_to_exr(scene, folder, "border-%d" % crop))
+        if crop:
+            ok = image.shape[:2] == (y1 - y0, x1 - x0) and \
+                np.array_equal(image[..., :3], full[rows, x0:x1, :3])
+        else:
+            inside = np.zeros(image.shape[:2], dtype=bool)
+            inside[rows, x0:x1] = True
+            ok = image.shape == full.shape and \
+                np.array_equal(image[inside][:, :3], full[inside][:, :3]) and \
+                not image[~inside][:, 3].any()
+        checks.check("border render (crop %s) holds the full render's pixels" % crop, ok,
+                     "shape %s" % (image.shape,))
+    render.use_border = False
+
+
+def case_denoising_passes(checks, scene, folder):
+    path = et.render_to_exr(scene, folder, "passes", multilayer=True)
+    channels = et.read_exr(path)
+    layer = bpy.context.view_layer.name
+    names = ["%s.Denoising Albedo.%s" % (layer, c) for c in "RGB"] + \
+        ["%s.Denoising Normal.%s" % (layer, c) for c in "XYZ"]
+    present = all(name in channels for name in names)
+    checks.check("Denoising Albedo and Normal passes in the result", present,
+                 ", ".join(sorted(k for k in channels if "Denoising" in k)))
+    if not present:
+        return
+    albedo = np.stack([channels[n] for n in names[:3]], axis=-1)
+    normal = np.stack([channels[n] for n in names[3:]], axis=-1)
+    # The bottom centre of the frame looks at the ground: grey 0.5, normal +Z.
+    h, w = albedo.shape[:2]
+    patch = (slice(h - 4, h), slice(w // 2 - 2, w // 2 + 2))
+    checks.check("albedo holds the ground's colour",
+                 np.allclose(albedo[patch], 0.5, atol=1e-3),
+                 "%s" % albedo[patch].reshape(-1, 3).mean(axis=0))
+    checks.check("normal holds the ground's normal",
+                 np.allclose(normal[patch], (0, 0, 1), atol=1e-3),
+                 "%s" % normal[patch].reshape(-1, 3).mean(axis=0))
+    reds = np.all(np.abs(albedo - (0.8, 0.2, 0.2)) < 1e-3, axis=-1).sum()
+    checks.check("albedo holds the red cube's colour", reds > 20, "%d pixels" % reds)
+
+
+def main(checks):
+    case_register(checks)
+    folder = et.temp_folder()
+    scene, full, info = case_pixels(checks, folder)
+    case_instances(checks, scene, info)
+    case_border(checks, scene, full, folder)
+    case_denoising_passes(checks, scene, folder)
+    sunlit.unregister()
+
+
+et.run("engine render", main)
