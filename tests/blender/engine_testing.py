@@ -147,8 +147,16 @@ def build_scene(width=64, height=48, samples=8, seed=3):
     blue = diffuse_material("blue", (0.2, 0.3, 0.8))
     mesh_object("ground", [(-6, -6, 0), (6, -6, 0), (6, 6, 0), (-6, 6, 0)], [(0, 1, 2, 3)],
                 grey)
-    mesh_object("cube", [(x * 0.7, y * 0.7, z * 0.7 + 0.7) for x, y, z in CUBE_VERTS],
-                CUBE_FACES, red, location=(-1.5, 0.5, 0))
+    cube = mesh_object("cube", [(x * 0.7, y * 0.7, z * 0.7 + 0.7) for x, y, z in CUBE_VERTS],
+                       CUBE_FACES, red, location=(-1.5, 0.5, 0))
+    # Two slots: the top face takes the second (per-triangle materials).
+    cube.data.materials.append(diffuse_material("yellow", (0.9, 0.8, 0.1)))
+    cube.data.polygons[1].material_index = 1
+    # Mixed shading (smooth sides, a flat top and bottom): per-corner normals.
+    verts, faces = uv_sphere(segments=12, rings=6, radius=0.5)
+    mixed = mesh_object("mixed", verts, faces, blue, location=(2.6, -1.8, 0.5), smooth=True)
+    mixed.data.polygons[0].use_smooth = False
+    mixed.data.polygons[len(faces) - 1].use_smooth = False
     verts, faces = uv_sphere()
     sphere = mesh_object("sphere", verts, faces, green, location=(1.2, -0.6, 1.0),
                          smooth=True)
@@ -174,6 +182,19 @@ def build_scene(width=64, height=48, samples=8, seed=3):
     lamp = bpy.data.objects.new("lamp", lamp_data)
     lamp.location = (2.0, -3.0, 4.5)
     scene.collection.objects.link(lamp)
+    spot = bpy.data.lights.new("spot", "SPOT")
+    spot.energy, spot.spot_size, spot.spot_blend = 600.0, 0.9, 0.3
+    spot.shadow_soft_size = 0.1
+    area = bpy.data.lights.new("area", "AREA")
+    area.energy, area.shape, area.size, area.size_y = 300.0, "RECTANGLE", 1.0, 0.5
+    sun = bpy.data.lights.new("sun", "SUN")
+    sun.energy, sun.angle = 1.5, 0.05
+    for data, location in ((spot, (-3.0, -2.0, 4.0)), (area, (0.0, 3.0, 3.0)),
+                           (sun, (0.0, 0.0, 8.0))):
+        obj = bpy.data.objects.new(data.name, data)
+        obj.location = location
+        obj.rotation_euler = (0.4, -0.3, 0.2)
+        scene.collection.objects.link(obj)
     cam_data = bpy.data.cameras.new("camera")
     cam_data.lens = 35.0
     camera = bpy.data.objects.new("camera", cam_data)
@@ -201,13 +222,23 @@ def _plain_mesh(mesh):
     mesh.calc_loop_triangles()
     positions = np.array([tuple(v.co) for v in mesh.vertices], dtype=np.float32)
     triangles = np.array([tuple(t.vertices) for t in mesh.loop_triangles], dtype=np.uint32)
+    slots = [t.material_index for t in mesh.loop_triangles]
     smooth = [p.use_smooth for p in mesh.polygons]
     normals = None
     if all(smooth):
         normals = np.array([tuple(v.normal) for v in mesh.vertices], dtype=np.float32)
     elif any(smooth):
-        raise AssertionError("the test scene has no mixed meshes")
-    return positions, triangles, normals
+        # Per corner, Blender's own corner normals one by one (4.1+ treats
+        # the edges between flat and smooth faces as sharp; 3.4 gives a
+        # smooth corner its vertex normal).
+        if hasattr(mesh, "corner_normals"):
+            corner = [tuple(c.vector) for c in mesh.corner_normals]
+        else:
+            mesh.calc_normals_split()
+            corner = [tuple(loop.normal) for loop in mesh.loops]
+        normals = np.array([[corner[i] for i in t.loops] for t in mesh.loop_triangles],
+                           dtype=np.float32)
+    return positions, triangles, normals, slots
 
 
 def reference_scene(scene, device=None):
@@ -225,9 +256,11 @@ def reference_scene(scene, device=None):
 
     def mesh_id(mesh):
         if mesh.name not in meshes:
-            positions, triangles, normals = _plain_mesh(mesh)
-            meshes[mesh.name] = ns.add_mesh(positions, triangles, normals=normals,
-                                            material=material_index(mesh.materials[0]))
+            positions, triangles, normals, slots = _plain_mesh(mesh)
+            indices = [material_index(m) for m in mesh.materials]
+            meshes[mesh.name] = ns.add_mesh(
+                positions, triangles, normals=normals,
+                material_indices=np.array([indices[i] for i in slots], dtype=np.uint32))
         return meshes[mesh.name]
 
     for obj in scene.objects:
@@ -239,10 +272,20 @@ def reference_scene(scene, device=None):
                     -obj.instance_collection.instance_offset) @ part.matrix_world)
                 ns.add_instance(mesh_id(part.data), np.array(matrix))
         elif obj.type == "LIGHT":
-            m = np.array(obj.matrix_world)
-            ns.add_lamp("point", m, color_rgb=tuple(obj.data.color), power=obj.data.energy,
-                        radius=obj.data.shadow_soft_size,
-                        visible_to_camera=int(getattr(obj, "visible_camera", True)))
+            m, light = np.array(obj.matrix_world), obj.data
+            common = dict(color_rgb=tuple(light.color), power=light.energy,
+                          visible_to_camera=int(getattr(obj, "visible_camera", True)))
+            if light.type == "POINT":
+                ns.add_lamp("point", m, radius=light.shadow_soft_size, **common)
+            elif light.type == "SPOT":
+                ns.add_lamp("spot", m, radius=light.shadow_soft_size,
+                            spot_size_deg=math.degrees(light.spot_size),
+                            spot_blend=light.spot_blend, **common)
+            elif light.type == "AREA":
+                ns.add_lamp("area-rectangle", m, size_x=light.size, size_y=light.size_y,
+                            **common)
+            elif light.type == "SUN":
+                ns.add_lamp("sun", m, angle_deg=math.degrees(light.angle), **common)
     background = scene.world.node_tree.nodes["Background"]
     rgb = np.array(background.inputs["Color"].default_value[:3], dtype=np.float32)
     with native.image_from_buffer(rgb.reshape(1, 1, 3)) as image:

@@ -68,10 +68,11 @@ def case_instances(checks, scene, reference_info):
     frame = session.FrameRender(depsgraph).prepare()
     info, stats = frame.native_scene.info, frame.export_stats
     frame.close()
-    # ground, cube, sphere (shared by two objects), block (three instances)
-    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 4,
+    # ground, cube, mixed, sphere (shared by two objects), block (three
+    # instances)
+    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 5,
                  "mesh_count %d" % info["mesh_count"])
-    checks.check("instances are placed, not copied", info["instance_count"] == 7,
+    checks.check("instances are placed, not copied", info["instance_count"] == 8,
                  "instance_count %d" % info["instance_count"])
     checks.check("the same triangles as the reference",
                  info["triangle_count"] == reference_info["triangle_count"] and
@@ -79,7 +80,8 @@ def case_instances(checks, scene, reference_info):
                  "%d / %d placed, reference %d / %d"
                  % (info["triangle_count"], info["instanced_triangle_count"],
                     reference_info["triangle_count"], reference_info["instanced_triangle_count"]))
-    checks.check("export stats agree with the library", stats.meshes == 4 and stats.instances == 7)
+    checks.check("export stats agree with the library", stats.meshes == 5 and stats.instances == 8
+                 and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
 def case_border(checks, scene, full, folder):
@@ -131,8 +133,9 @@ def case_denoising_passes(checks, scene, folder):
     checks.check("normal holds the ground's normal",
                  np.allclose(normal[patch], (0, 0, 1), atol=1e-3),
                  "%s" % normal[patch].reshape(-1, 3).mean(axis=0))
-    reds = np.all(np.abs(albedo - (0.8, 0.2, 0.2)) < 1e-3, axis=-1).sum()
-    checks.check("albedo holds the red cube's colour", reds > 20, "%d pixels" % reds)
+    for label, rgb in (("red", (0.8, 0.2, 0.2)), ("yellow (second slot)", (0.9, 0.8, 0.1))):
+        count = np.all(np.abs(albedo - rgb) < 1e-3, axis=-1).sum()
+        checks.check("albedo holds the cube's %s" % label, count >= 4, "%d pixels" % count)
 
 
 def main(checks):
