@@ -84,6 +84,31 @@ def case_instances(checks, scene, reference_info):
                  and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
+def case_particles(checks, scene):
+    """Hair particles rendered as the collection's block: 50 more instances
+    of the block's library mesh, no new mesh but the emitter's; with the
+    emitter hidden (show_instancer_for_render), not even that."""
+    emitter = et.mesh_object("emitter", [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)],
+                             [(0, 1, 2, 3)], bpy.data.materials["grey"], location=(0, 0, 3))
+    settings = emitter.modifiers.new("particles", "PARTICLE_SYSTEM").particle_system.settings
+    settings.type, settings.count, settings.hair_length = "HAIR", 50, 0.3
+    settings.render_type, settings.instance_object = "OBJECT", bpy.data.objects["block"]
+    for shown, meshes, instances in ((True, 6, 59), (False, 5, 58)):
+        # This depsgraph is the viewport's, which reads the viewport flag;
+        # a render's reads show_instancer_for_render.
+        emitter.show_instancer_for_render = emitter.show_instancer_for_viewport = shown
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        depsgraph.update()
+        frame = session.FrameRender(depsgraph).prepare()
+        info = frame.native_scene.info
+        frame.close()
+        checks.check("particles are instances of the block's mesh (emitter %s)"
+                     % ("shown" if shown else "hidden"),
+                     info["mesh_count"] == meshes and info["instance_count"] == instances,
+                     "%d meshes, %d instances" % (info["mesh_count"], info["instance_count"]))
+    bpy.data.objects.remove(emitter)
+
+
 def case_border(checks, scene, full, folder):
     render = scene.render
     render.use_border = True
@@ -145,6 +170,7 @@ def main(checks):
     case_instances(checks, scene, info)
     case_border(checks, scene, full, folder)
     case_denoising_passes(checks, scene, folder)
+    case_particles(checks, scene)
     sunlit.unregister()
 
 
