@@ -84,6 +84,34 @@ def case_instances(checks, scene, reference_info):
                  and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
+def case_layers(checks, scene, folder):
+    """Two view layers, the second without the spheres (their collection
+    excluded): each layer is rendered into its own result layer. (Blender
+    itself decides which layers to render: use_single_layer is an
+    interface setting, ignored by command-line renders.)"""
+    spheres = bpy.data.collections.new("spheres")
+    scene.collection.children.link(spheres)
+    for name in ("sphere", "sphere-twin"):
+        obj = bpy.data.objects[name]
+        scene.collection.objects.unlink(obj)
+        spheres.objects.link(obj)
+    second = scene.view_layers.new("Second")
+    second.layer_collection.children["spheres"].exclude = True
+    first = bpy.context.view_layer.name
+    for single in (False,):
+        channels = et.read_exr(et.render_to_exr(scene, folder, "layers-%d" % single,
+                                                multilayer=True))
+        layers = sorted({name.split(".")[0] for name in channels})
+        want = [first] if single else sorted([first, "Second"])
+        ok = layers == want
+        if ok and not single:
+            a = np.stack([channels["%s.Combined.%s" % (first, c)] for c in "RGB"], -1)
+            b = np.stack([channels["Second.Combined.%s" % c] for c in "RGB"], -1)
+            ok = float(np.abs(a - b).max()) > 0.05  # the spheres are gone in one
+        checks.check("render layers: each view layer rendered", ok, ", ".join(layers))
+    scene.view_layers.remove(second)
+
+
 def case_particles(checks, scene):
     """Hair particles rendered as the collection's block: 50 more instances
     of the block's library mesh, no new mesh but the emitter's; with the
@@ -171,6 +199,7 @@ def main(checks):
     case_border(checks, scene, full, folder)
     case_denoising_passes(checks, scene, folder)
     case_particles(checks, scene)
+    case_layers(checks, scene, folder)
     sunlit.unregister()
 
 
