@@ -131,6 +131,7 @@ def _same_image(path, residual, pixels):
 
 def write_residual(residual, original_path, folder):
     """Write the residual Image into `folder` as <stem>-sunlit-residual.exr
+    (`original_path` names the map: its file, or a packed image's name)
     (then -2, -3, ... when that name is taken) and return its path.
 
     A name already taken by a file with exactly the residual's pixels (the
@@ -148,7 +149,10 @@ def write_residual(residual, original_path, folder):
         if os.path.normpath(os.path.abspath(path)) == original:
             continue
         if os.path.lexists(path):
-            if os.path.isfile(path) and not os.path.samefile(path, original) and \
+            # A packed map has no file: nothing there can be the original.
+            is_original = (os.path.isfile(path) and os.path.exists(original)
+                           and os.path.samefile(path, original))
+            if os.path.isfile(path) and not is_original and \
                     _same_image(path, residual, pixels):
                 return path
             continue

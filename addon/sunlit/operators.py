@@ -163,7 +163,7 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
                     # engine's parallel lights (sunlit_correct_scaled_sources).
                     sources = native.scaled_sources(found, correction)
                     with found.residual_image() as residual:
-                        out = extracted.write_residual(residual, path or original.name + ".exr",
+                        out = extracted.write_residual(residual, path or original.name,
                                                        _output_folder())
             residual_image = bpy.data.images.load(out, check_existing=False)
             if bpy.data.filepath and context.preferences.filepaths.use_relative_paths:
