@@ -13,7 +13,7 @@ from bpy.app.handlers import persistent
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
-from .. import native
+from .. import compat, native
 
 MODE_ITEMS = [
     ("OFF", "Off", "Extract the sources as parallel lights of the energy the map holds, "
@@ -234,41 +234,41 @@ def store_readouts(settings, summary):
 
 # ---- migration of files saved by the first add-on ------------------------------
 
-def _old_group(scene):
-    """The ID property group the first add-on stored as scene.sunlit, or
-    None. Blender up to 4.x keeps bpy.props values among the ID's custom
-    properties (scene["sunlit"]); 5.0 keeps them apart, as system
-    properties, and reads an older file's values there (compat)."""
-    from .. import compat
-    for group in compat.id_property_groups(scene, "sunlit"):
-        if any(name in group for name in DETECTION_FIELDS + OLD_READOUT_FIELDS):
-            return group
-    return None
+def _old_groups(scene):
+    """The ID property groups holding what the first add-on stored as
+    scene.sunlit. Blender up to 4.x keeps bpy.props values among the ID's
+    custom properties (scene["sunlit"]); 5.0 keeps them apart, as system
+    properties, and reads an older file's values into both (compat)."""
+    return [group for group in compat.id_property_groups(scene, "sunlit")
+            if any(name in group for name in DETECTION_FIELDS + OLD_READOUT_FIELDS)]
 
 
 def migrate_scene(scene):
     """Move the first add-on's fields from scene["sunlit"] onto the scene's
-    world's world.sunlit (once: they are deleted from the scene after the
-    move). Returns the names moved."""
-    group = _old_group(scene)
-    if group is None or scene.world is None:
+    world's world.sunlit, once: they are deleted from the scene after the
+    move, so a value changed later is never overwritten. A scene without a
+    world keeps them until it has one. Returns the names moved."""
+    groups = _old_groups(scene)
+    if not groups or scene.world is None:
         return []
     target = scene.world.sunlit
     moved = []
     for name in DETECTION_FIELDS + OLD_READOUT_FIELDS:
-        if name not in group:
+        holders = [group for group in groups if name in group]
+        if not holders:
             continue
-        value = group[name]
+        value = holders[0][name]
         if name == "fill":
             # An enum is stored as its item's number; the numbers are the
             # same in both add-ons.
             value = {item[3]: item[0] for item in FILL_ITEMS}.get(int(value), "SURROUND")
         try:
             setattr(target, name, value)
+            moved.append(name)
         except (TypeError, ValueError):
-            continue
-        moved.append(name)
-        del group[name]
+            pass  # a value this version cannot hold: the default stays
+        for group in holders:
+            del group[name]
     return moved
 
 
