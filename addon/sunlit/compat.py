@@ -27,13 +27,20 @@ def id_property_groups(block, name):
     return groups
 
 
+def linear_colorspace():
+    """The name of the linear Rec.709 colour space: "Linear" up to 3.6,
+    "Linear Rec.709" from Blender 4.0 (its OpenColorIO configuration
+    renamed the spaces)."""
+    return "Linear Rec.709" if bpy.app.version >= (4, 0, 0) else "Linear"
+
+
 def image_pixels_are_linear(image):
     """Whether image.pixels holds scene-linear values. Float images
     (OpenEXR, Radiance HDR, float generated images) are stored linear in
     every version; byte images hold their colour space's encoded values
-    (sRGB), as they did in 3.4 and still do in 5.0."""
+    (sRGB) unless that space is linear or data."""
     return bool(image.is_float) or image.colorspace_settings.name in {
-        "Linear", "Linear Rec.709", "Linear CIE-XYZ E", "Non-Color", "Raw"}
+        linear_colorspace(), "Non-Color", "Raw"}
 
 
 def world_uses_nodes(world):

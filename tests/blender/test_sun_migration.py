@@ -13,7 +13,9 @@ last analysis on the scene (scene.sunlit); they now belong to the world
 - saved again and reopened, the world keeps them, and a value changed
   afterwards is not overwritten by a second migration;
 - the same fields written as ID properties by this Blender, and a scene
-  without a world (nothing to move to, nothing breaks).
+  without a world (nothing to move to, nothing breaks);
+- disabling and enabling the add-on twice leaves one handler and no
+  stale world.sunlit.
 """
 
 import os
@@ -97,5 +99,23 @@ def case_id_properties(c):
             lonely.world is None and "t1_factor" in left_on_scene(lonely))
 
 
+def case_reregister(c):
+    """Disable and enable twice: World.sunlit and the handler come and go
+    cleanly (a second handler would migrate twice; a stale one would run
+    with the add-on off)."""
+    from sunlit.sun import properties
+
+    for round_ in (1, 2):
+        sun_checks.sunlit.unregister()
+        c.check("off %d: no world.sunlit" % round_, not hasattr(bpy.types.World, "sunlit"))
+        c.check("off %d: no load handler" % round_,
+                properties.load_post not in bpy.app.handlers.load_post)
+        sun_checks.sunlit.register()
+        c.check("on %d: world.sunlit" % round_, hasattr(bpy.context.scene.world, "sunlit")
+                or bpy.context.scene.world is None)
+        c.check("on %d: one load handler" % round_,
+                bpy.app.handlers.load_post[:].count(properties.load_post) == 1)
+
+
 if __name__ == "__main__":
-    sun_checks.Checks("sun migration").run(case_fixture, case_id_properties)
+    sun_checks.Checks("sun migration").run(case_fixture, case_id_properties, case_reregister)

@@ -24,6 +24,7 @@ import datetime
 import hashlib
 import math
 import os
+import threading
 
 import bpy
 import numpy as np
@@ -36,6 +37,9 @@ from .. import compat, extracted, native, world_hdri
 CACHE_SIZE = 2
 _cache = collections.OrderedDict()
 _analyses = 0
+# A final render runs on its own thread while the viewport may ask on the
+# main one: one analysis at a time, and the second asker gets its result.
+_lock = threading.RLock()
 
 
 class CorrectionError(world_hdri.WorldHdriError):
@@ -65,7 +69,8 @@ def analysis_count():
 
 
 def clear_cache():
-    _cache.clear()
+    with _lock:
+        _cache.clear()
 
 
 # ---- what the world shows --------------------------------------------------------
@@ -472,6 +477,13 @@ def panorama_lighting(settings, rotation, strength, *, image=None, path=None, ex
     key, label, path, rgba = _locate(image, path)
     full_key = (key, _parameters(settings, rotation, extract), rotation, strength,
                 residual_shown)
+    with _lock:
+        return _cached_lighting(full_key, label, path, rgba, settings, rotation, strength,
+                                extract, residual_shown, tell)
+
+
+def _cached_lighting(full_key, label, path, rgba, settings, rotation, strength, extract,
+                     residual_shown, tell):
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
