@@ -78,6 +78,19 @@ def principled_dielectric_f0(values, blender_version=None):
     return min(1.0, max(0.0, 0.08 * specular))
 
 
+def principled_transmission_roughness(values, blender_version=None):
+    """The (perceptual) roughness of the Principled BSDF's refraction lobe.
+    Blender 3.x has a Transmission Roughness input that Cycles combines with
+    Roughness as 1 - (1 - r)(1 - r_t) (intern/cycles/kernel/svm/closure.h,
+    Principled, 3.x); Blender 4.0 dropped the input and refracts with
+    Roughness."""
+    roughness = float(values.get("roughness", 0.5))
+    if (blender_version or _version()) >= (4, 0, 0):
+        return roughness
+    extra = float(values.get("transmission_roughness", 0.0))
+    return 1.0 - (1.0 - roughness) * (1.0 - extra)
+
+
 def mix_shader_factor_input(node):
     """The Mix Shader's factor socket: named "Fac" in 3.x and "Factor" in
     5.0; it is the first input in every version, so take it by position."""

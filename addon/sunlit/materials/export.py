@@ -449,8 +449,9 @@ class _Builder:
         roughness = get("roughness", 0.5)
         ior = get("ior", 1.5)
         transmission = min(1.0, max(0.0, get("transmission", 0.0)))
-        transmission_roughness = (get("transmission_roughness", roughness)
-                                  if names.get("transmission_roughness") else roughness)
+        transmission_roughness = compat.principled_transmission_roughness(
+            {"roughness": roughness,
+             "transmission_roughness": get("transmission_roughness", 0.0)}, self.version)
         specular = get("specular", 0.5)
         coat_weight = min(1.0, max(0.0, get("coat_weight", 0.0)))
         emission_colour = get("emission_color", (0.0, 0.0, 0.0), colour=True)

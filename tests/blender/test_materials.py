@@ -1,0 +1,587 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(Blender 3.4), or python this (the bpy 5.x module).
+
+The material export (addon/sunlit/materials/export.py) against materials
+built directly with the library. Two materials are "the same" when
+evaluate, pdf, sample and emission agree at fixed directions and random
+numbers (the library is deterministic, so identical parameters give
+identical numbers; the tolerance only absorbs float32 rounding of
+parameters that went through a different arithmetic path). A negative
+control shows the comparison separates close materials (roughness r against
+r^2). Cases:
+
+- nodes: Principled (dielectric, metal, partial metal, glass, emission,
+  coat), Diffuse, Glossy, Glass (rough and smooth), Emission, Mix Shader
+  (of two BSDFs, of emission and a BSDF), Reroute, the Cycles output over
+  the ALL one, an empty slot, no Material Output;
+- naming: the Principled BSDF with Blender 3.x socket names and semantics
+  and with 4.x/5.x ones (stub nodes) give the material the real node gives;
+- textures: an input driven by an image takes its mean (float and sRGB
+  byte images); a procedural one its own value, with a warning;
+- warnings: an approximated node gives one warning naming the material and
+  the node, once per cache (render), however often the material is used;
+- tables: TABULAR from a DDR written by Brdf.save_ddr and from a MERL file,
+  CAR_PAINT baked; loaded/baked once across caches, again when the file's
+  mtime or a parameter changes; a missing, a corrupt and an empty BRDF path
+  raise MaterialError naming the material and the file.
+"""
+
+import math
+import os
+import sys
+import tempfile
+import traceback
+
+import bpy
+import numpy as np
+
+ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+import sunlit  # noqa: E402
+from sunlit import compat, native  # noqa: E402
+from sunlit.materials import export  # noqa: E402
+
+CHECKS = []
+
+
+def check(name, ok, detail=""):
+    CHECKS.append((name, bool(ok), detail))
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=float)
+    return tuple(v / np.linalg.norm(v))
+
+
+# (wo, wi) pairs in the local frame (normal +z): normal, oblique, grazing,
+# and wi below the surface (transmission).
+PAIRS = [(_unit(a), _unit(b)) for a, b in [
+    ((0, 0, 1), (0, 0, 1)), ((0.3, 0.1, 0.9), (-0.5, 0.2, 0.8)),
+    ((0.7, -0.2, 0.4), (-0.6, 0.1, 0.5)), ((0.95, 0, 0.1), (0.2, 0.9, 0.3)),
+    ((0.2, 0.3, 0.9), (-0.1, -0.2, -0.95)), ((0.5, 0.5, 0.6), (-0.4, -0.4, -0.7))]]
+UNIFORMS = [(0.1, 0.2, 0.3), (0.7, 0.4, 0.9), (0.5, 0.5, 0.05), (0.9, 0.05, 0.6),
+            (0.33, 0.81, 0.45), (0.02, 0.98, 0.75)]
+
+
+def behaviour(material):
+    """Every number the tracer would get from the material, flattened."""
+    out = []
+    for wo, wi in PAIRS:
+        out.extend(material.evaluate(wo, wi))
+        out.append(material.pdf(wo, wi))
+    for wo, _ in PAIRS:
+        for u in UNIFORMS:
+            s = material.sample(wo, *u)
+            out.extend(s["wi"])
+            out.extend(s["weight"])
+            out.extend((s["pdf_w"], float(s["flags"])))
+        out.extend(material.emission(wo))
+    return np.array(out)
+
+
+def difference(a, b):
+    """Largest relative difference of two materials' behaviours."""
+    x, y = behaviour(a), behaviour(b)
+    return float(np.max(np.abs(x - y) / np.maximum(1e-3, np.abs(y))))
+
+
+# Blender stores socket values as float32 (1.45 -> 1.4500000477), which the
+# samplers' arithmetic amplifies to ~1e-5 relative; a real mapping error
+# is orders of magnitude larger (the negative control: ~1e2).
+TOLERANCE = 1e-4
+
+
+def same(name, built, expected):
+    d = difference(built, expected)
+    check(name, d < TOLERANCE, "max relative difference %.2g" % d)
+
+
+def new_material(name):
+    material = bpy.data.materials.new(name)
+    if material.node_tree is None:  # 3.x: no tree until use_nodes (5.0 always has one)
+        material.use_nodes = True
+    return material
+
+
+def node_material(name, idname, values=None, names=None):
+    """A material whose output's Surface is one node of type idname with
+    the given input values (by socket name); returns (material, node)."""
+    material = new_material(name)
+    nodes, links = material.node_tree.nodes, material.node_tree.links
+    for node in list(nodes):
+        if node.bl_idname != "ShaderNodeOutputMaterial":
+            nodes.remove(node)
+    output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+    node = nodes.new(idname)
+    for socket, value in (values or {}).items():
+        node.inputs[socket].default_value = value
+    links.new(node.outputs[0], output.inputs["Surface"])
+    return material, node
+
+
+P = compat.principled_socket_names()
+
+
+def principled(name, **logical):
+    values = {}
+    for key, value in logical.items():
+        if isinstance(value, tuple) and len(value) == 3 and P[key] in (
+                P["base_color"], P["emission_color"], P["coat_tint"] or ""):
+            value = value + (1.0,)
+        values[P[key]] = value
+    # The IOR default differs (3.4: 1.45, 4.0+: 1.5); pin it so every case
+    # means the same in both Blenders. Specular (3.x) 0.5 and Specular IOR
+    # Level (4.x) 0.5 are both F0 = 0.04 at IOR 1.5.
+    values.setdefault(P["ior"], 1.5)
+    return node_material(name, "ShaderNodeBsdfPrincipled", values)
+
+
+def lam(c):
+    return native.Material("lambert", color_rgb=c)
+
+
+def plastic(base, alpha, ior=1.5):
+    return native.Material("coat", base=lam(base), ior=ior, roughness=alpha)
+
+
+def case_nodes(cache, scene):
+    base = (0.7, 0.2, 0.1)
+    m, _ = principled("P dielectric", base_color=base, roughness=0.6)
+    built = cache.native_material(m)
+    same("Principled dielectric -> coat(F0 0.04) over Lambert, alpha = r^2", built,
+         plastic(base, 0.36))
+    wrong = difference(built, plastic(base, 0.6))
+    check("negative control: alpha = r (not r^2) is told apart", wrong > 100 * TOLERANCE,
+          "difference %.2g" % wrong)
+
+    m, _ = principled("P metal", base_color=base, roughness=0.3, metallic=1.0)
+    metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=0.09)
+    same("Principled metallic 1 -> Schlick conductor", cache.native_material(m), metal)
+
+    m, _ = principled("P partial metal", base_color=base, roughness=0.3, metallic=0.4)
+    same("Principled metallic 0.4 -> mix(dielectric, conductor, 0.4)",
+         cache.native_material(m),
+         native.Material("mix", base=plastic(base, 0.09), second=metal, mix_weight=0.4))
+
+    m, _ = principled("P glass", base_color=(0.9, 0.95, 1.0), roughness=0.2,
+                      transmission=1.0, ior=1.45)
+    same("Principled transmission 1 -> rough dielectric, tint = base colour",
+         cache.native_material(m),
+         native.Material("dielectric", ior=1.45, roughness=0.04, tint_rgb=(0.9, 0.95, 1.0)))
+
+    m, _ = principled("P emission", base_color=base, roughness=0.5,
+                      emission_color=(1.0, 0.5, 0.25), emission_strength=3.0)
+    same("Principled emission = colour x strength on the material",
+         cache.native_material(m),
+         native.Material("coat", base=lam(base), ior=1.5, roughness=0.25,
+                         emission_rgb=(3.0, 1.5, 0.75)))
+
+    m, _ = principled("P coat", base_color=base, roughness=0.5, coat_weight=1.0,
+                      coat_roughness=0.2)
+    same("Principled coat 1 -> coat(1.5, alpha 0.04) over the dielectric",
+         cache.native_material(m),
+         native.Material("coat", base=plastic(base, 0.25), ior=1.5, roughness=0.04))
+
+    m, _ = principled("P half coat", base_color=base, roughness=0.5, coat_weight=0.5,
+                      coat_roughness=0.0)
+    under = plastic(base, 0.25)
+    same("Principled coat 0.5 -> mix(base, smooth coat over base, 0.5)",
+         cache.native_material(m),
+         native.Material("mix", base=under, mix_weight=0.5,
+                         second=native.Material("coat", base=under, ior=1.5, roughness=0.0)))
+
+    m, _ = node_material("Diffuse", "ShaderNodeBsdfDiffuse",
+                         {"Color": (0.3, 0.6, 0.9, 1.0)})
+    same("Diffuse -> Lambert", cache.native_material(m), lam((0.3, 0.6, 0.9)))
+
+    m, _ = node_material("Glossy", "ShaderNodeBsdfGlossy",
+                         {"Color": (0.9, 0.8, 0.5, 1.0), "Roughness": 0.4})
+    same("Glossy -> Schlick conductor, F0 = colour, alpha = r^2", cache.native_material(m),
+         native.Material("conductor", fresnel_schlick=1, color_rgb=(0.9, 0.8, 0.5),
+                         roughness=0.16))
+
+    m, _ = node_material("Glass rough", "ShaderNodeBsdfGlass",
+                         {"Color": (0.8, 1.0, 0.9, 1.0), "Roughness": 0.3, "IOR": 1.33})
+    same("Glass -> rough dielectric", cache.native_material(m),
+         native.Material("dielectric", ior=1.33, roughness=0.09, tint_rgb=(0.8, 1.0, 0.9)))
+
+    m, _ = node_material("Glass smooth", "ShaderNodeBsdfGlass",
+                         {"Color": (1.0, 1.0, 1.0, 1.0), "Roughness": 0.0, "IOR": 1.5})
+    same("Glass roughness 0 -> smooth (delta) dielectric", cache.native_material(m),
+         native.Material("dielectric", ior=1.5, roughness=0.0, tint_rgb=(1, 1, 1)))
+
+    m, _ = node_material("Emission", "ShaderNodeEmission",
+                         {"Color": (1.0, 0.9, 0.8, 1.0), "Strength": 5.0})
+    same("Emission -> black emitter of colour x strength", cache.native_material(m),
+         native.Material("emission", emission_rgb=(5.0, 4.5, 4.0)))
+
+    # Mix Shader of Diffuse and Glossy, through a Reroute.
+    m = new_material("Mix")
+    nodes, links = m.node_tree.nodes, m.node_tree.links
+    for node in list(nodes):
+        if node.bl_idname != "ShaderNodeOutputMaterial":
+            nodes.remove(node)
+    output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+    mix = nodes.new("ShaderNodeMixShader")
+    mix.inputs[0].default_value = 0.25
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (0.2, 0.5, 0.3, 1.0)
+    glossy = nodes.new("ShaderNodeBsdfGlossy")
+    glossy.inputs["Roughness"].default_value = 0.5
+    glossy.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    reroute = nodes.new("NodeReroute")
+    links.new(diffuse.outputs[0], mix.inputs[1])
+    links.new(glossy.outputs[0], mix.inputs[2])
+    links.new(mix.outputs[0], reroute.inputs[0])
+    links.new(reroute.outputs[0], output.inputs["Surface"])
+    same("Mix Shader 0.25 (through a Reroute) -> mix(Lambert, conductor, 0.25)",
+         cache.native_material(m),
+         native.Material("mix", base=lam((0.2, 0.5, 0.3)), mix_weight=0.25,
+                         second=native.Material("conductor", fresnel_schlick=1,
+                                                color_rgb=(1, 1, 1), roughness=0.25)))
+
+    # Mix of Emission and Diffuse: scattering (1 - w) Lambert, emission w E.
+    emitter = nodes.new("ShaderNodeEmission")
+    emitter.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    emitter.inputs["Strength"].default_value = 4.0
+    links.new(emitter.outputs[0], mix.inputs[2])
+    same("Mix Shader of Diffuse and Emission -> mix(Lambert, black, w), emission w E",
+         cache.native_material(m),
+         native.Material("mix", base=lam((0.2, 0.5, 0.3)), mix_weight=0.25,
+                         second=native.Material("emission"),
+                         emission_rgb=(1.0, 1.0, 1.0)))
+
+    # An output for Cycles beside the (active) one for all engines: the
+    # Cycles one is what Cycles renders, so Sunlit takes it.
+    m, _ = node_material("Two outputs", "ShaderNodeBsdfDiffuse",
+                         {"Color": (0.9, 0.1, 0.1, 1.0)})
+    cycles_out = m.node_tree.nodes.new("ShaderNodeOutputMaterial")
+    cycles_out.target = "CYCLES"
+    blue = m.node_tree.nodes.new("ShaderNodeBsdfDiffuse")
+    blue.inputs["Color"].default_value = (0.1, 0.1, 0.9, 1.0)
+    m.node_tree.links.new(blue.outputs[0], cycles_out.inputs["Surface"])
+    same("the Cycles-target Material Output wins over the ALL one",
+         cache.native_material(m), lam((0.1, 0.1, 0.9)))
+
+    m = new_material("No output")
+    for node in list(m.node_tree.nodes):
+        m.node_tree.nodes.remove(node)
+    same("no Material Output -> black (as Cycles)", cache.native_material(m),
+         native.Material("emission"))
+
+    same("an empty slot (None) -> grey Lambert 0.8", cache.native_material(None),
+         lam((0.8, 0.8, 0.8)))
+
+    a, _ = node_material("Index A", "ShaderNodeBsdfDiffuse")
+    b, _ = node_material("Index B", "ShaderNodeBsdfDiffuse")
+    # The scene numbers its materials in order, so a probe added before and
+    # after tells how many the cache added.
+    before = scene.add_material(lam((0.5, 0.5, 0.5)))
+    ia, ib = cache.material_index(scene, a), cache.material_index(scene, b)
+    again = (cache.material_index(scene, a), cache.material_index(scene, b))
+    grey, grey_again = cache.material_index(scene, None), cache.material_index(scene, None)
+    added = scene.add_material(lam((0.5, 0.5, 0.5))) - before - 1
+    check("material_index: one index per material, added once",
+          ia != ib and again == (ia, ib) and grey == grey_again and grey not in (ia, ib)
+          and added == 3, "indices %s %s %s, %d added" % (ia, ib, grey, added))
+
+
+class _Socket:
+    def __init__(self, name, value):
+        self.name, self.default_value = name, value
+        self.is_linked, self.links = False, []
+        self.type = "RGBA" if isinstance(value, tuple) else "VALUE"
+
+
+class _Inputs(list):
+    def get(self, name, default=None):
+        return next((s for s in self if s.name == name), default)
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            return self.get(key)
+        return list.__getitem__(self, key)
+
+
+class _Node:
+    bl_idname, mute = "ShaderNodeBsdfPrincipled", False
+
+    def __init__(self, name, values):
+        self.name = name
+        self.inputs = _Inputs(_Socket(k, v) for k, v in values.items())
+
+
+class _Stub:
+    def __init__(self, name):
+        self.name = name
+
+
+def case_naming(cache):
+    """The same Principled material written in 3.x and in 4.x/5.x terms."""
+    base, ior = (0.6, 0.3, 0.2), 1.45
+    f0 = ((ior - 1) / (ior + 1)) ** 2
+    logical = dict(base_color=base, metallic=0.25, roughness=0.4, transmission=0.3,
+                   ior=ior, coat_weight=0.5, coat_roughness=0.2,
+                   emission_color=(1.0, 0.5, 0.25), emission_strength=2.0)
+    v3, v4 = (3, 4, 1), (5, 0, 1)
+    names3, names4 = compat.principled_socket_names(v3), compat.principled_socket_names(v4)
+    # 3.x: F0 = 0.08 x Specular; 4.x: F0(IOR) x 2 x Specular IOR Level.
+    stub3 = _Node("Principled BSDF", dict(
+        {names3[k]: (v + (1.0,) if isinstance(v, tuple) else v) for k, v in logical.items()},
+        **{names3["specular"]: f0 / 0.08, names3["transmission_roughness"]: 0.0}))
+    stub4 = _Node("Principled BSDF", dict(
+        {names4[k]: (v + (1.0,) if isinstance(v, tuple) else v) for k, v in logical.items()},
+        **{names4["specular"]: 0.5, names4["coat_ior"]: 1.5,
+           names4["coat_tint"]: (1.0, 1.0, 1.0, 1.0)}))
+    check("3.x and 4.x socket names differ where Blender 4.0 renamed them",
+          names3["coat_weight"] == "Clearcoat" and names4["coat_weight"] == "Coat Weight"
+          and names3["emission_color"] == "Emission"
+          and names4["emission_color"] == "Emission Color")
+
+    # Expected, written out from the documented mapping.
+    alpha = 0.16
+    dielectric = native.Material("coat", base=lam(base), ior=export.ior_from_f0(f0),
+                                 roughness=alpha)
+    metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=alpha)
+    glass_w = 0.75 * 0.3
+    opaque = native.Material("mix", base=dielectric, second=metal,
+                             mix_weight=0.25 / (1 - glass_w))
+    coated = native.Material("mix", base=opaque, mix_weight=0.5,
+                             second=native.Material("coat", base=opaque, ior=1.5,
+                                                    roughness=0.04))
+    expected = native.Material(
+        "mix", base=coated, mix_weight=glass_w, emission_rgb=(2.0, 1.0, 0.5),
+        second=native.Material("dielectric", ior=ior, roughness=alpha, tint_rgb=base))
+
+    built = {}
+    for label, node, version in (("3.x names", stub3, v3), ("4.x names", stub4, v4)):
+        builder = export._Builder(_Stub("Naming " + label), version)
+        spec, emission = builder.principled(node)
+        built[label] = export.build_material(spec, emission)
+        same("Principled in %s -> the documented material" % label, built[label], expected)
+    d = difference(built["3.x names"], built["4.x names"])
+    check("Principled in 3.x and 4.x naming give the same material", d < TOLERANCE,
+          "difference %.2g" % d)
+
+    values = {P[k]: v for k, v in logical.items()}
+    values[P["specular"]] = 0.5 if bpy.app.version >= (4, 0, 0) else f0 / 0.08
+    m, _ = principled("Naming real", **{k: v for k, v in logical.items()})
+    m.node_tree.nodes["Principled BSDF"].inputs[P["specular"]].default_value = \
+        values[P["specular"]]
+    same("the real Principled node of Blender %d.%d -> the same material"
+         % bpy.app.version[:2], cache.native_material(m), expected)
+
+
+def case_textures(cache, folder):
+    size = (4, 2)
+    rng = np.random.default_rng(7)
+    rgba = np.concatenate([rng.random((8, 3)), np.ones((8, 1))], axis=1).astype(np.float32)
+    linear = bpy.data.images.new("linear-test", *size, float_buffer=True)
+    linear.pixels.foreach_set(rgba.ravel())
+    srgb = bpy.data.images.new("srgb-test", *size, float_buffer=False)
+    srgb.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
+
+    for image, expected, what in (
+            (linear, tuple(rgba[:, :3].mean(axis=0)), "a float image: its mean"),
+            (srgb, (((128 / 255 + 0.055) / 1.055) ** 2.4,) * 3,
+             "an sRGB byte image: the mean of its decoded (linear) pixels")):
+        m, diffuse = node_material("Textured " + image.name, "ShaderNodeBsdfDiffuse")
+        texture = m.node_tree.nodes.new("ShaderNodeTexImage")
+        texture.image = image
+        m.node_tree.links.new(texture.outputs["Color"], diffuse.inputs["Color"])
+        local = export.MaterialCache()
+        d = difference(local.native_material(m), lam(expected))
+        check("a Color driven by %s (%.4f)" % (what, expected[0]), d < 1e-3,
+              "difference %.2g" % d)
+        check("... with one warning naming the image", len(local.warnings) == 1
+              and image.name in local.warnings[0], "; ".join(local.warnings))
+
+
+def case_warnings(folder):
+    m, node = principled("Warned", base_color=(0.5, 0.5, 0.5), roughness=0.5)
+    node.name = "Skin shader"
+    node.inputs[P["subsurface"]].default_value = 0.3
+    node.inputs[P["sheen"]].default_value = 0.5
+    checker = m.node_tree.nodes.new("ShaderNodeTexChecker")
+    checker.name = "Checks"
+    m.node_tree.links.new(checker.outputs["Color"], node.inputs[P["roughness"]])
+    cache, scene = export.MaterialCache(), native.Scene()
+    for _ in range(3):
+        cache.material_index(scene, m)
+    cache.material_index(native.Scene(), m)
+    text = cache.warnings[0] if cache.warnings else ""
+    check("an approximated node: ONE warning, however often the material is used",
+          len(cache.warnings) == 1, "%d: %s" % (len(cache.warnings), cache.warnings))
+    check("... naming the material, the node and what is approximated",
+          all(word in text for word in ("'Warned'", "'Skin shader'", P["subsurface"],
+                                        P["sheen"], "'Checks'")), text)
+    same("... and rendering the nearest material (the linked roughness's own 0.5)",
+         cache.native_material(m), plastic((0.5, 0.5, 0.5), 0.25))
+    second = export.MaterialCache()
+    second.material_index(native.Scene(), m)
+    check("a new render (cache) warns again, once", len(second.warnings) == 1)
+
+    m, node = node_material("Translucent", "ShaderNodeBsdfTranslucent",
+                            {"Color": (0.2, 0.4, 0.6, 1.0)})
+    cache = export.MaterialCache()
+    built = cache.native_material(m)
+    same("an unsupported node -> a Lambert of its colour", built, lam((0.2, 0.4, 0.6)))
+    check("... with one warning naming material and node", len(cache.warnings) == 1
+          and "'Translucent'" in cache.warnings[0] and node.name in cache.warnings[0],
+          "; ".join(cache.warnings))
+
+    m, _ = node_material("Plain diffuse", "ShaderNodeBsdfDiffuse")
+    cache = export.MaterialCache()
+    cache.native_material(m)
+    check("an exactly mapped material gives no warning", cache.warnings == [],
+          "; ".join(cache.warnings))
+
+
+def _write_merl(path, pi_fr_red, sizes=(4, 4, 8)):
+    """A MERL file of a constant BRDF: raw values whose channel scales
+    (1, 1.15, 1.66)/1500 give pi f_r = pi_fr_red x (1, 1.15, 1.66)."""
+    count = sizes[0] * sizes[1] * sizes[2]
+    raw = pi_fr_red / math.pi * 1500.0
+    with open(path, "wb") as f:
+        f.write(np.array(sizes, dtype="<i4").tobytes())
+        f.write(np.full(3 * count, raw, dtype="<f8").tobytes())
+
+
+def case_tables(folder):
+    stats = export.table_cache_stats
+
+    # TABULAR, DDR written by the library.
+    path = os.path.join(folder, "gold.ddr")
+    native.Brdf.bake("ggx-conductor", 8, roughness=0.3).save_ddr(path)
+    m = new_material("Measured")
+    m.sunlit.kind = "TABULAR"
+    m.sunlit.brdf_path = path
+    loads = stats()["loads"]
+    first = export.MaterialCache()
+    built = first.native_material(m)
+    same("TABULAR (DDR from Brdf.save_ddr) -> the table material", built,
+         native.Material("table", table=native.Brdf.load_ddr(path)))
+    export.MaterialCache().material_index(native.Scene(), m)
+    first.material_index(native.Scene(), m)
+    check("the file is loaded once across renders", stats()["loads"] - loads == 1,
+          "%d loads" % (stats()["loads"] - loads))
+
+    native.Brdf.bake("ggx-conductor", 8, roughness=0.6).save_ddr(path)
+    st = os.stat(path)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 2_000_000_000))
+    rebuilt = export.MaterialCache().native_material(m)
+    check("a changed file (new mtime) is loaded again", stats()["loads"] - loads == 2,
+          "%d loads" % (stats()["loads"] - loads))
+    same("... and renders its new content", rebuilt,
+         native.Material("table", table=native.Brdf.load_ddr(path)))
+
+    # TABULAR, MERL (resampled at the material's resolution).
+    merl = os.path.join(folder, "constant.binary")
+    _write_merl(merl, 0.5)
+    m = new_material("MERL")
+    m.sunlit.kind = "TABULAR"
+    m.sunlit.brdf_path = merl
+    m.sunlit.resolution = 8
+    built = export.MaterialCache().native_material(m)
+    same("TABULAR (MERL, resolution 8) -> the table material", built,
+         native.Material("table", table=native.Brdf.load_merl(merl, 8)))
+    wo, wi = PAIRS[1]
+    value = built.evaluate(wo, wi)
+    analytic = 0.5 * np.array([1.0, 1.15, 1.66]) / math.pi * wi[2]
+    check("... whose value is MERL's f_r x cos (constant file)",
+          np.allclose(value, analytic, rtol=1e-5), "%s against %s" % (value, analytic))
+
+    # CAR_PAINT, baked once per parameter set.
+    m = new_material("Paint")
+    m.sunlit.kind = "CAR_PAINT"
+    m.sunlit.albedo = (0.5, 0.03, 0.05)
+    m.sunlit.pearlescent = True
+    m.sunlit.resolution = 8
+    bakes = stats()["bakes"]
+    built = export.MaterialCache().native_material(m)
+    direct = native.Brdf.bake("car-paint", 8, albedo_rgb=(0.5, 0.03, 0.05), pearlescent=1)
+    same("CAR_PAINT -> the baked car-paint table", built,
+         native.Material("table", table=direct))
+    export.MaterialCache().native_material(m)
+    check("the car paint is baked once for the same parameters",
+          stats()["bakes"] - bakes == 1, "%d bakes" % (stats()["bakes"] - bakes))
+    m.sunlit.flake_weight = 0.6
+    export.MaterialCache().native_material(m)
+    check("... and again when a parameter changes", stats()["bakes"] - bakes == 2,
+          "%d bakes" % (stats()["bakes"] - bakes))
+    defaults = bpy.data.materials.new("Paint defaults").sunlit
+    cli = native.brdf_model_params("car-paint")
+    check("the car-paint fields default to `sunlit brdf bake car-paint`'s",
+          tuple(defaults.albedo) == tuple(np.float32(cli.albedo_rgb[:]))
+          and abs(defaults.coat_ior - cli.coat_ior) < 1e-6
+          and abs(defaults.coat_roughness - cli.coat_roughness) < 1e-6
+          and abs(defaults.flake_roughness - cli.flake_roughness) < 1e-6
+          and abs(defaults.flake_weight - cli.flake_weight) < 1e-6
+          and np.allclose(defaults.flake_rgb, cli.flake_rgb[:])
+          and np.allclose(defaults.flake_rgb_far, cli.flake_rgb_far[:])
+          and defaults.pearlescent == bool(cli.pearlescent))
+
+    # Failures: clear errors naming the material and the file.
+    def error_of(material):
+        try:
+            export.MaterialCache().material_index(native.Scene(), material)
+        except export.MaterialError as error:
+            return str(error)
+        return None
+
+    m = new_material("Lost table")
+    m.sunlit.kind = "TABULAR"
+    m.sunlit.brdf_path = os.path.join(folder, "missing.ddr")
+    text = error_of(m) or ""
+    check("a missing BRDF file: MaterialError naming the material and the file",
+          "'Lost table'" in text and "missing.ddr" in text, text)
+    corrupt = os.path.join(folder, "corrupt.ddr")
+    with open(corrupt, "w") as f:
+        f.write("TypeSym PlaneSymmetrical\nsigma 3\n 0 45\n")
+    m.sunlit.brdf_path = corrupt
+    text = error_of(m) or ""
+    check("a corrupt BRDF file: MaterialError naming the material, the file and the line",
+          "'Lost table'" in text and "corrupt.ddr" in text and "line" in text, text)
+    m.sunlit.brdf_path = ""
+    text = error_of(m) or ""
+    check("TABULAR without a file: MaterialError naming the material",
+          "'Lost table'" in text and "no BRDF file" in text, text)
+    m = new_material("Coarse paint")
+    m.sunlit.kind = "CAR_PAINT"
+    m.sunlit.resolution = 1
+    text = error_of(m) or ""
+    check("a table resolution of 1: MaterialError naming the material",
+          "'Coarse paint'" in text and "resolution" in text, text)
+    ok, _ = node_material("After errors", "ShaderNodeBsdfDiffuse")
+    check("the cache still works after the errors",
+          export.MaterialCache().material_index(native.Scene(), ok) == 0)
+
+
+def main():
+    sunlit.register()
+    try:
+        cache, scene = export.MaterialCache(), native.Scene()
+        with tempfile.TemporaryDirectory() as folder:
+            case_nodes(cache, scene)
+            case_naming(cache)
+            case_textures(cache, folder)
+            case_warnings(folder)
+            case_tables(folder)
+    finally:
+        sunlit.unregister()
+    failed = [name for name, ok, _ in CHECKS if not ok]
+    for name, ok, detail in CHECKS:
+        print("%s %s%s" % ("ok  " if ok else "FAIL", name, " (%s)" % detail if detail else ""))
+    print("materials (Blender %s): %d passed, %d failed"
+          % (bpy.app.version_string, len(CHECKS) - len(failed), len(failed)))
+    if failed:
+        sys.exit(1)
+
+
+try:
+    main()
+except SystemExit:
+    raise
+except Exception:
+    traceback.print_exc()
+    sys.exit(1)
