@@ -43,9 +43,14 @@ _MIN_IOR, _MAX_IOR = 1.001, 4.0
 _COAT_IOR_3X = 1.5
 
 
-class MaterialError(RuntimeError):
+class MaterialError(native.SunlitError):
     """A material cannot be built (a missing or unreadable BRDF file, bad
-    parameters); the message names the material and the file or field."""
+    parameters); the message names the material and the file or field. A
+    SunlitError, so the engine reports it as it reports the library's own
+    failures (in the UI and the log; Blender keeps running)."""
+
+    def __init__(self, message, status="SUNLIT_ERROR_IO"):
+        super().__init__(status, message)
 
 
 def ggx_alpha(blender_roughness):
