@@ -40,6 +40,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 from sunlit import extracted, native  # noqa: E402
+from sunlit.sun import lighting  # noqa: E402
 
 ALBEDO = 0.8
 ROTATION_DEG = 40.0
@@ -122,15 +123,20 @@ def set_up_scene(folder):
 
 def fresh_world(panorama, rotation_deg):
     """A new world showing `panorama`, and no lamp left from an earlier
-    case, so each case's figures are its own."""
+    case, so each case's figures are its own. Mode OFF: these cases check
+    that the lamps carry the map's own energy (test_sun_operators.py checks
+    the corrections)."""
     for obj in [o for o in bpy.context.scene.objects if o.type == "LIGHT"]:
         bpy.data.objects.remove(obj, do_unlink=True)
-    return blender_probe.show_world(panorama, rotation_deg)
+    node = blender_probe.show_world(panorama, rotation_deg)
+    bpy.context.scene.world.sunlit.mode = "OFF"
+    return node
 
 
 def detected(path):
     """The sources the add-on's own settings find in `path`."""
-    return sunlit.operators._detect(bpy.context.scene.sunlit, path)[1]
+    settings = bpy.context.scene.world.sunlit
+    return native.detect(native.Image.load(path), **lighting.detection_overrides(settings))
 
 
 def background(scene):
@@ -193,7 +199,7 @@ def case_basic(folder, checks):
     fresh_world(panorama, ROTATION_DEG)
 
     assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
-    settings = scene.sunlit
+    settings = scene.world.sunlit
     case.check("one source", settings.source_count == 1)
     # World azimuth = map azimuth + rotation (Mapping node, POINT: the map's
     # pixel at d is seen at R_z(-rotation) d, azimuth clockwise from above).
@@ -212,7 +218,7 @@ def case_basic(folder, checks):
     case.check("residual beside the .blend file", os.path.dirname(residual) == folder)
     case.check("... with a relative path", texture(scene).image.filepath.startswith("//"),
                texture(scene).image.filepath)
-    shown = sunlit.ui._extraction(scene.world)
+    shown = extracted.shown(scene.world)
     case.check("the panel sees the extraction", shown is not None
                and shown["original_path"] == panorama)
     found = detected(panorama)
@@ -361,7 +367,7 @@ def case_blue_source(folder, checks):
         case.check("its lamp keeps the source's luminance",
                    abs(lamp.data.energy * (np.array(colour) @ LUMA) / luminance - 1) < 1e-5,
                    "%.6g vs %.6g" % (lamp.data.energy, luminance))
-    case.check("Extract says so", "implausible" in scene.sunlit.report, scene.sunlit.report)
+    case.check("Extract says so", "implausible" in scene.world.sunlit.report, scene.world.sunlit.report)
     assert bpy.ops.sunlit.restore_world() == {"FINISHED"}
     checks += case.checks
 
