@@ -1,0 +1,238 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(Blender 3.4), or python this (the bpy 5.x module).
+
+Materials through the whole engine: a smooth sphere under a uniform white
+world (radiance L = 1), rendered by bpy.ops.render.render with Sunlit. A
+convex object under a uniform sky sees only the sky, so each pixel is
+L x the material's directional albedo at that pixel's view angle (the
+white furnace):
+
+- a white Diffuse sphere must be exactly L (Lambert rho = 1);
+- a white Principled sphere (roughness 1, metallic 0) must be L times the
+  directional albedo of the material the cache built, integrated here by
+  Monte Carlo through native.Material.sample at each pixel's view angle
+  (the mapping is a coat of F0 = 0.04 over white Lambert, whose albedo
+  scaling loses ~2 % at roughness 1: docs/addon.md, "Materials");
+- the same scene in Cycles: the Principled sphere's mean against Sunlit's,
+  within the statistics plus the documented model difference.
+
+Tolerances: 4 standard errors of the mean over the sphere's pixels (their
+spread over the samples; pixels are independent) combined with the Monte
+Carlo error of the albedo.
+"""
+
+import math
+import os
+import sys
+import tempfile
+import traceback
+
+import bpy
+import numpy as np
+
+ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+import sunlit  # noqa: E402
+from sunlit import native  # noqa: E402
+from sunlit.materials import export  # noqa: E402
+
+CHECKS = []
+SIZE, FOV_DEG, DISTANCE, RADIUS = 48, 40.0, 4.0, 1.0
+SAMPLES = 64
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
+def check(name, ok, detail=""):
+    CHECKS.append((name, bool(ok), detail))
+
+
+def new_material(name):
+    material = bpy.data.materials.new(name)
+    if material.node_tree is None:  # 3.x: no tree until use_nodes (5.0 always has one)
+        material.use_nodes = True
+    return material
+
+
+def set_up():
+    scene = bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48, radius=RADIUS)
+    sphere = bpy.context.active_object
+    for polygon in sphere.data.polygons:
+        polygon.use_smooth = True
+    data = bpy.data.cameras.new("camera")
+    data.angle = math.radians(FOV_DEG)
+    data.sensor_fit = "HORIZONTAL"
+    camera = bpy.data.objects.new("camera", data)
+    scene.collection.objects.link(camera)
+    camera.location = (0.0, -DISTANCE, 0.0)
+    camera.rotation_euler = (math.pi / 2, 0.0, 0.0)  # looks along +Y
+    scene.camera = camera
+    world = bpy.data.worlds.new("uniform")
+    if world.node_tree is None:  # 3.x: no tree until use_nodes (5.0 always has one)
+        world.use_nodes = True
+    background = world.node_tree.nodes["Background"]
+    background.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    background.inputs["Strength"].default_value = 1.0
+    scene.world = world
+    scene.render.resolution_x = scene.render.resolution_y = SIZE
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = False
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    scene.render.image_settings.color_depth = "32"
+    scene.view_settings.view_transform = "Standard"
+    return sphere
+
+
+def geometry():
+    """Per pixel: whether its centre ray hits the sphere well inside its
+    outline (2 pixels from it, clear of the pixel filter), and cos of the
+    view angle there."""
+    focal = (SIZE / 2) / math.tan(math.radians(FOV_DEG) / 2)
+    c = np.arange(SIZE) + 0.5 - SIZE / 2
+    x, z = np.meshgrid(c / focal, -c / focal)  # image rows top first
+    d = np.stack([x, np.ones_like(x), z], axis=-1)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    # Ray from (0, -D, 0) along d against the sphere at the origin.
+    o = np.array([0.0, -DISTANCE, 0.0])
+    b = d @ o
+    disc = b * b - (o @ o - RADIUS ** 2)
+    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    normal = o + t[..., None] * d
+    cos_view = np.clip(-(normal * d).sum(axis=-1), 0.0, 1.0)
+    # Impact parameter in pixels from the outline: keep > 2 px inside.
+    offset = np.sqrt(np.maximum(o @ o - b * b, 0.0))  # distance of the ray from the centre
+    px_per_unit = focal / math.sqrt(DISTANCE ** 2 - RADIUS ** 2)
+    inside = (disc > 0) & ((RADIUS - offset) * px_per_unit > 2.0)
+    return inside, cos_view
+
+
+def render(folder, name, engine):
+    scene = bpy.context.scene
+    scene.render.engine = engine
+    if engine == "SUNLIT":
+        scene.sunlit.samples = SAMPLES
+        scene.sunlit.max_bounces = 4
+        scene.sunlit.filter_width = 1.0
+    else:
+        scene.cycles.device = "CPU"
+        scene.cycles.samples = SAMPLES * 4
+        scene.cycles.use_denoising = False
+        scene.cycles.max_bounces = 4
+        scene.cycles.sample_clamp_direct = scene.cycles.sample_clamp_indirect = 0.0
+        scene.cycles.filter_width = 1.0
+        if hasattr(scene.cycles, "use_adaptive_sampling"):
+            scene.cycles.use_adaptive_sampling = False
+    scene.render.filepath = os.path.join(folder, name + ".exr")
+    bpy.ops.render.render(write_still=True)
+    return native.Image.load(scene.render.filepath).to_array()
+
+
+def albedo_curve(material, cos_values, n=6000, seed=3):
+    """Directional albedo (luminance) of a native material at each cos of
+    the view angle, by Monte Carlo over its sampler; and its standard
+    error."""
+    rng = np.random.default_rng(seed)
+    means, errors = [], []
+    for cos_o in cos_values:
+        sin_o = math.sqrt(max(0.0, 1.0 - cos_o * cos_o))
+        wo = (sin_o, 0.0, cos_o)
+        values = np.zeros(n)
+        for i, u in enumerate(rng.random((n, 3))):
+            s = material.sample(wo, *u)
+            if s["flags"]:
+                values[i] = s["weight"] @ LUMA
+        means.append(values.mean())
+        errors.append(values.std() / math.sqrt(n))
+    return np.array(means), np.array(errors)
+
+
+def sphere_mean(pixels, inside):
+    values = pixels[..., :3][inside] @ LUMA
+    return values.mean(), values.std() / math.sqrt(values.size), values.size
+
+
+def main():
+    sunlit.register()
+    try:
+        sphere = set_up()
+        inside, cos_view = geometry()
+        with tempfile.TemporaryDirectory() as folder:
+            # White Lambert: exactly L.
+            white = new_material("white diffuse")
+            nodes = white.node_tree.nodes
+            for node in list(nodes):
+                if node.bl_idname != "ShaderNodeOutputMaterial":
+                    nodes.remove(node)
+            diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+            diffuse.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+            output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+            white.node_tree.links.new(diffuse.outputs[0], output.inputs["Surface"])
+            sphere.data.materials.clear()
+            sphere.data.materials.append(white)
+            pixels = render(folder, "diffuse", "SUNLIT")
+            mean, error, count = sphere_mean(pixels, inside)
+            check("white Diffuse sphere under L = 1 is L (furnace)",
+                  abs(mean - 1.0) < 4 * error + 1e-4,
+                  "mean %.5f +- %.5f over %d pixels" % (mean, error, count))
+            background = pixels[..., :3][~inside & (cos_view == 0)] @ LUMA
+            check("the background is the world's L = 1",
+                  abs(background.mean() - 1.0) < 1e-3, "%.5f" % background.mean())
+
+            # White Principled, roughness 1.
+            principled = new_material("white principled")
+            node = principled.node_tree.nodes["Principled BSDF"]
+            node.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+            node.inputs["Roughness"].default_value = 1.0
+            node.inputs["Metallic"].default_value = 0.0
+            node.inputs["IOR"].default_value = 1.5
+            sphere.data.materials.clear()
+            sphere.data.materials.append(principled)
+            pixels = render(folder, "principled", "SUNLIT")
+            mean, error, count = sphere_mean(pixels, inside)
+            built = export.MaterialCache().native_material(principled)
+            nodes_cos = np.linspace(0.05, 1.0, 12)
+            curve, curve_error = albedo_curve(built, nodes_cos)
+            expected = np.interp(cos_view[inside], nodes_cos, curve).mean()
+            tolerance = 4 * math.hypot(error, curve_error.max())
+            check("white Principled (r 1) sphere = L x the built material's albedo",
+                  abs(mean - expected) < tolerance,
+                  "Sunlit %.5f +- %.5f, albedo %.5f +- %.5f" % (mean, error, expected,
+                                                                curve_error.max()))
+            print("white Principled r=1: Sunlit mean %.4f (furnace-white would be 1)" % mean)
+
+            # The same in Cycles.
+            cycles = render(folder, "principled-cycles", "CYCLES")
+            c_mean, c_error, _ = sphere_mean(cycles, inside)
+            # Documented model difference (docs/addon.md, "Materials"): the
+            # library's coat keeps 98 % at r = 1 where Cycles 4.0+'s
+            # Principled is energy-conserving (measured 0.978 : 1, so 3 %
+            # bounds it), and Cycles 3.x adds its specular lobe on top of
+            # an undimmed Disney diffuse (measured 1.053, so 9 %).
+            gap = 0.03 if bpy.app.version >= (4, 0, 0) else 0.09
+            check("white Principled: Sunlit's mean against Cycles' (statistics + %.0f %% "
+                  "model difference)" % (100 * gap),
+                  abs(mean - c_mean) < 4 * math.hypot(error, c_error) + gap * c_mean,
+                  "Sunlit %.4f +- %.4f, Cycles %.4f +- %.4f, ratio %.4f"
+                  % (mean, error, c_mean, c_error, mean / c_mean))
+            print("white Principled r=1 in Blender %s: Sunlit %.4f, Cycles %.4f, ratio %.4f"
+                  % (bpy.app.version_string, mean, c_mean, mean / c_mean))
+    finally:
+        sunlit.unregister()
+    failed = [name for name, ok, _ in CHECKS if not ok]
+    for name, ok, detail in CHECKS:
+        print("%s %s%s" % ("ok  " if ok else "FAIL", name, " (%s)" % detail if detail else ""))
+    print("materials render (Blender %s): %d passed, %d failed"
+          % (bpy.app.version_string, len(CHECKS) - len(failed), len(failed)))
+    if failed:
+        sys.exit(1)
+
+
+try:
+    main()
+except SystemExit:
+    raise
+except Exception:
+    traceback.print_exc()
+    sys.exit(1)
