@@ -153,6 +153,12 @@ def case_nodes(cache, scene):
     wrong = difference(built, plastic(base, 0.6))
     check("negative control: alpha = r (not r^2) is told apart", wrong > 100 * TOLERANCE,
           "difference %.2g" % wrong)
+    again = export.MaterialCache().native_material(m)
+    check("an unchanged material is not built again by the next render (shared)",
+          again is built)
+    m.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.3
+    same("... and an edited one is (roughness 0.6 -> 0.3)",
+         export.MaterialCache().native_material(m), plastic(base, 0.09))
 
     m, _ = principled("P metal", base_color=base, roughness=0.3, metallic=1.0)
     metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=0.09)

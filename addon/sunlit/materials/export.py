@@ -215,10 +215,17 @@ def image_mean_rgb(image):
     rgb = pixels[:, :3] if channels >= 3 else np.repeat(pixels[:, :1], 3, axis=1)
     # Float images hold scene-linear values; byte images hold their colour
     # space's encoding, which for 'sRGB' is decoded here (other spaces, such
-    # as Non-Color data, are taken as they are).
+    # as Non-Color data, are taken as they are). A byte image has only 256
+    # levels: the mean of the decoded values is a histogram of the levels
+    # times the decoded level (one bincount per channel, no pow per pixel).
     if not image.is_float and image.colorspace_settings.name == "sRGB":
-        rgb = _srgb_to_linear(rgb.astype(np.float64))
-    mean = tuple(float(c) for c in rgb.mean(axis=0))
+        levels = np.rint(rgb * 255.0).astype(np.intp)
+        np.clip(levels, 0, 255, out=levels)
+        decoded = _srgb_to_linear(np.arange(256) / 255.0)
+        mean = tuple(float(np.bincount(levels[:, c], minlength=256) @ decoded / len(levels))
+                     for c in range(3))
+    else:
+        mean = tuple(float(c) for c in rgb.mean(axis=0, dtype=np.float64))
     if not image.is_dirty:
         _image_means[key] = mean
     return mean
@@ -559,15 +566,44 @@ def _active_output(tree):
     return output
 
 
+# Built materials by their spec: a library material is immutable and may be
+# shared by scenes (each retains it), and building one costs up to ~10 ms (a
+# rough coat tabulates its albedo at create), so a re-export (the viewport
+# restarts on every edit) reuses what an unchanged node tree gave before.
+_BUILT_LIMIT = 256
+_built = collections.OrderedDict()
+
+
+def _spec_key(spec):
+    kind, fields, base, second = spec
+    return (kind, tuple(sorted(fields.items())),
+            _spec_key(base) if base is not None else None,
+            _spec_key(second) if second is not None else None)
+
+
 def build_material(spec, emission=(0.0, 0.0, 0.0)):
-    """A native.Material from a spec tree; emission goes on the root (the
-    library takes a material's emission from its top node only)."""
+    """A native.Material from a spec tree (shared with earlier calls for an
+    equal spec); emission goes on the root (the library takes a material's
+    emission from its top node only)."""
+    key = (_spec_key(spec), tuple(float(c) for c in emission))
+    material = _built.get(key)
+    if material is None:
+        material = _build(spec, emission)
+        _built[key] = material
+        while len(_built) > _BUILT_LIMIT:
+            _built.popitem(last=False)
+    else:
+        _built.move_to_end(key)
+    return material
+
+
+def _build(spec, emission=(0.0, 0.0, 0.0)):
     kind, fields, base, second = spec
     fields = dict(fields)
     if base is not None:
-        fields["base"] = build_material(base)
+        fields["base"] = _build(base)
     if second is not None:
-        fields["second"] = build_material(second)
+        fields["second"] = _build(second)
     if any(c > 0.0 for c in emission):
         fields["emission_rgb"] = tuple(emission)
     return native.Material(kind, **fields)
