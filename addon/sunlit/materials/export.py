@@ -477,6 +477,13 @@ class _Builder:
             value = get(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
+        tint_socket = node.inputs.get(names.get("specular_tint") or "")
+        if tint_socket is not None:
+            # 3.x: a float, neutral 0; 4.0+: a colour, neutral white.
+            tint = get("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
+            neutral = (1.0, 1.0, 1.0) if isinstance(tint, tuple) else 0.0
+            if tint != neutral:
+                self.note(node, "Specular Tint is not rendered (untinted specular)")
         for logical in ("normal", "coat_normal"):
             socket = node.inputs.get(names.get(logical) or "")
             if socket is not None and _link_source(socket) is not None:
