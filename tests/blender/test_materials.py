@@ -436,6 +436,19 @@ def case_warnings(folder):
           and "'Translucent'" in cache.warnings[0] and node.name in cache.warnings[0],
           "; ".join(cache.warnings))
 
+    warned = {}
+    for distribution, roughness in (("MULTI_GGX", 0.7), ("GGX", 0.7), ("MULTI_GGX", 0.2)):
+        m, node = node_material("Glossy %s %.1f" % (distribution, roughness),
+                                "ShaderNodeBsdfGlossy", {"Roughness": roughness})
+        node.distribution = distribution
+        cache = export.MaterialCache()
+        cache.native_material(m)
+        warned[(distribution, roughness)] = [t for t in cache.warnings if "Multiscatter" in t]
+    check("Multiscatter GGX warns where single scattering loses energy (r 0.7), not for "
+          "GGX or a smooth lobe (r 0.2)",
+          len(warned[("MULTI_GGX", 0.7)]) == 1 and not warned[("GGX", 0.7)]
+          and not warned[("MULTI_GGX", 0.2)], str(warned))
+
     m, _ = node_material("Plain diffuse", "ShaderNodeBsdfDiffuse")
     cache = export.MaterialCache()
     cache.native_material(m)

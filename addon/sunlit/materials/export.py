@@ -76,6 +76,24 @@ def ior_from_f0(f0):
     return (1.0 + s) / (1.0 - s)
 
 
+_single_scatter = {}
+
+
+def single_scatter_albedo(alpha):
+    """Directional albedo at normal incidence of a white (F = 1) GGX lobe of
+    this alpha with single scattering only, as the library renders it
+    (sunlit_brdf_model_albedo, a quadrature of ~0.1 s, memoised): 0.988 at
+    alpha 0.1, 0.92 at 0.25, 0.69 at 0.5, 0.31 at 1. Cycles' Multiscatter
+    GGX keeps the rest (Heitz et al. 2016, "Multiple-scattering microfacet
+    BSDFs with the Smith model")."""
+    key = round(float(alpha), 3)
+    if key not in _single_scatter:
+        params = native.brdf_model_params("ggx-conductor", roughness=max(key, _MIN_ALPHA),
+                                          ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
+        _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
+    return _single_scatter[key]
+
+
 # ---- the table cache (module level: it outlives renders) ----
 
 _TABLE_LIMIT = 8  # a default car paint is 20 MiB; keep at most this many
@@ -329,6 +347,16 @@ class _Builder:
                       % (label, value, clamped))
         return clamped
 
+    def multiscatter(self, node, alpha, lobe):
+        """Note Cycles' Multiscatter GGX rendered single-scattering where
+        that loses more than 2 % (alpha > ~0.15)."""
+        if getattr(node, "distribution", None) != "MULTI_GGX" or alpha <= 0.0:
+            return
+        kept = single_scatter_albedo(alpha)
+        if kept < 0.98:
+            self.note(node, "Multiscatter GGX rendered single-scattering: the %s keeps "
+                      "%.0f %% of a white lobe's energy at this roughness" % (lobe, 100 * kept))
+
     # -- shaders: each returns (spec, emission rgb) --
     # A spec is a plain tuple tree (kind, {fields}, base, second), turned
     # into native.Material at the end (children are copied by the library).
@@ -388,6 +416,7 @@ class _Builder:
             alpha = 0.0
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
+        self.multiscatter(node, alpha, "glossy lobe")
         anisotropy = self.value(node, "Anisotropy", 0.0)
         if anisotropy != 0.0:
             self.note(node, "Anisotropy %.3g rendered isotropic" % anisotropy)
@@ -406,6 +435,7 @@ class _Builder:
             alpha = 0.0
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
+        self.multiscatter(node, alpha, "glass")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
         return (("dielectric", {"ior": ior, "roughness": alpha, "tint_rgb": colour},
                  None, None), (0.0, 0.0, 0.0))
@@ -490,6 +520,10 @@ class _Builder:
                 self.note(node, "%s is linked: normal maps are not rendered" % socket.name)
 
         alpha = ggx_alpha(roughness)
+        if metallic > 0.0:
+            self.multiscatter(node, alpha, "metal")
+        if transmission > 0.0 and metallic < 1.0:
+            self.multiscatter(node, ggx_alpha(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
         dielectric = _lambert(base)
         if f0 > 1e-6:
