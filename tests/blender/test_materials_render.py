@@ -218,6 +218,29 @@ def main():
                   % (mean, error, c_mean, c_error, mean / c_mean))
             print("white Principled r=1 in Blender %s: Sunlit %.4f, Cycles %.4f, ratio %.4f"
                   % (bpy.app.version_string, mean, c_mean, mean / c_mean))
+            # A missing BRDF file: the render fails with a message naming the
+            # material and the file, and Blender keeps running.
+            lost = new_material("lost table")
+            lost.sunlit.kind = "TABULAR"
+            lost.sunlit.brdf_path = os.path.join(folder, "missing.ddr")
+            sphere.data.materials.clear()
+            sphere.data.materials.append(lost)
+            scene = bpy.context.scene
+            scene.render.engine = "SUNLIT"
+            scene.render.filepath = os.path.join(folder, "lost.exr")
+            message = ""
+            try:
+                bpy.ops.render.render(write_still=True)
+            except RuntimeError as error:
+                message = str(error)
+            check("a missing BRDF file: the render reports the material and the file",
+                  "lost table" in message and "missing.ddr" in message, message.strip())
+            sphere.data.materials.clear()
+            sphere.data.materials.append(white)
+            pixels = render(folder, "after", "SUNLIT")
+            mean, error, _ = sphere_mean(pixels, inside)
+            check("... and the next render works", abs(mean - 1.0) < 4 * error + 1e-4,
+                  "mean %.5f" % mean)
     finally:
         sunlit.unregister()
     failed = [name for name, ok, _ in CHECKS if not ok]
