@@ -84,6 +84,37 @@ def case_instances(checks, scene, reference_info):
                  and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
+def case_geometry_nodes(checks, scene):
+    """Geometry nodes' Instance on Points (the block through Object Info on
+    20 points): 20 instances of one library mesh. Object Info hands the
+    instances a copy of the block's geometry, so that is one mesh more than
+    the collection's block (5 + 1), never one per instance."""
+    points = et.mesh_object("scatter", [(x, y, 3.0) for x in range(-2, 3) for y in range(-2, 2)],
+                            [], bpy.data.materials["grey"])
+    bpy.context.view_layer.objects.active = points
+    with bpy.context.temp_override(object=points, active_object=points):
+        bpy.ops.node.new_geometry_nodes_modifier()
+    tree = points.modifiers[-1].node_group
+    nodes, links = tree.nodes, tree.links
+    group_in = next(n for n in nodes if n.type == "GROUP_INPUT")
+    group_out = next(n for n in nodes if n.type == "GROUP_OUTPUT")
+    on_points = nodes.new("GeometryNodeInstanceOnPoints")
+    info = nodes.new("GeometryNodeObjectInfo")
+    info.inputs["Object"].default_value = bpy.data.objects["block"]
+    links.new(group_in.outputs[0], on_points.inputs["Points"])
+    links.new(info.outputs["Geometry"], on_points.inputs["Instance"])
+    links.new(on_points.outputs["Instances"], group_out.inputs[0])
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    depsgraph.update()
+    frame = session.FrameRender(depsgraph).prepare()
+    info = frame.native_scene.info
+    frame.close()
+    checks.check("geometry-nodes instances share one library mesh",
+                 info["mesh_count"] == 6 and info["instance_count"] == 8 + 20,
+                 "%d meshes, %d instances" % (info["mesh_count"], info["instance_count"]))
+    bpy.data.objects.remove(points)
+
+
 def case_layers(checks, scene, folder):
     """Two view layers, the second without the spheres (their collection
     excluded): each layer is rendered into its own result layer. (Blender
@@ -199,6 +230,7 @@ def main(checks):
     case_border(checks, scene, full, folder)
     case_denoising_passes(checks, scene, folder)
     case_particles(checks, scene)
+    case_geometry_nodes(checks, scene)
     case_layers(checks, scene, folder)
     sunlit.unregister()
 
