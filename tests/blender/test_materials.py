@@ -576,6 +576,47 @@ def case_tables(folder):
           export.MaterialCache().material_index(native.Scene(), ok) == 0)
 
 
+class _Context:
+    def __init__(self, engine, material):
+        self.engine, self.material = engine, material
+
+
+def case_saved(folder):
+    """material.sunlit survives a save and a reload (enum by its number)."""
+    m = new_material("Saved paint")
+    m.use_fake_user = True  # a material nothing uses is not saved otherwise
+    m.sunlit.kind = "CAR_PAINT"
+    m.sunlit.flake_weight = 0.55
+    m.sunlit.pearlescent = True
+    m.sunlit.resolution = 8
+    path = os.path.join(folder, "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    back = bpy.data.materials["Saved paint"].sunlit
+    check("material.sunlit reloads from a saved .blend",
+          back.kind == "CAR_PAINT" and abs(back.flake_weight - 0.55) < 1e-6
+          and back.pearlescent and back.resolution == 8)
+
+
+def case_registration():
+    from sunlit.materials import panel, properties
+    kinds = [(item[0], item[3]) for item in properties.KIND_ITEMS]
+    check("kind items carry fixed numbers AUTO 0, TABULAR 1, CAR_PAINT 2",
+          kinds == [("AUTO", 0), ("TABULAR", 1), ("CAR_PAINT", 2)], str(kinds))
+    m = bpy.data.materials.new("Panel")
+    check("the Material panel shows for Sunlit only",
+          panel.SUNLIT_PT_material.poll(_Context("SUNLIT", m))
+          and not panel.SUNLIT_PT_material.poll(_Context("CYCLES", m))
+          and not panel.SUNLIT_PT_material.poll(_Context("SUNLIT", None)))
+    for _ in range(2):
+        sunlit.unregister()
+        gone = not hasattr(bpy.types.Material, "sunlit")
+        sunlit.register()
+    check("the add-on unregisters cleanly (material.sunlit gone) and registers again, twice",
+          gone and hasattr(bpy.types.Material, "sunlit")
+          and hasattr(bpy.types, "SUNLIT_PT_material"))
+
+
 def main():
     sunlit.register()
     try:
@@ -586,6 +627,8 @@ def main():
             case_textures(cache, folder)
             case_warnings(folder)
             case_tables(folder)
+            case_registration()
+            case_saved(folder)
     finally:
         sunlit.unregister()
     failed = [name for name, ok, _ in CHECKS if not ok]
