@@ -449,6 +449,29 @@ def case_warnings(folder):
           len(warned[("MULTI_GGX", 0.7)]) == 1 and not warned[("GGX", 0.7)]
           and not warned[("MULTI_GGX", 0.2)], str(warned))
 
+    # Ten Mix Shaders nested, Diffuse leaves: deeper than the library's 8
+    # levels, so the deepest are cut to their heavier side, with a warning.
+    m = new_material("Deep")
+    nodes, links = m.node_tree.nodes, m.node_tree.links
+    output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+    socket = output.inputs["Surface"]
+    for level in range(10):
+        mix = nodes.new("ShaderNodeMixShader")
+        mix.inputs[0].default_value = 0.3
+        leaf = nodes.new("ShaderNodeBsdfDiffuse")
+        leaf.inputs["Color"].default_value = (0.1 * level, 0.5, 0.5, 1.0)
+        links.new(mix.outputs[0], socket)
+        links.new(leaf.outputs[0], mix.inputs[2])
+        socket = mix.inputs[1]
+    last = nodes.new("ShaderNodeBsdfDiffuse")
+    links.new(last.outputs[0], socket)
+    cache = export.MaterialCache()
+    built = cache.native_material(m)
+    spec, _, _ = export.spec_from_material(m)
+    check("a tree deeper than the library's 8 levels builds, cut to 8, with one warning",
+          built is not None and export._depth(spec) == 8 and len(cache.warnings) == 1
+          and "nests deeper" in cache.warnings[0], "; ".join(cache.warnings))
+
     m, _ = node_material("Plain diffuse", "ShaderNodeBsdfDiffuse")
     cache = export.MaterialCache()
     cache.native_material(m)

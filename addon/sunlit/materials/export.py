@@ -376,9 +376,8 @@ class _Builder:
             # An unconnected shader input is black in Cycles (no closure).
             return _BLACK, (0.0, 0.0, 0.0)
         node = source[0]
-        if depth > 6:
-            self.note(node, "shader nodes nest deeper than the library allows: rendered "
-                      "grey Lambert")
+        if depth > 32:  # a guard only: spec_from_material limits the depth
+            self.note(node, "shader nodes nest too deep: rendered grey Lambert")
             return _lambert(DEFAULT_GREY), (0.0, 0.0, 0.0)
         kind = node.bl_idname
         if node.mute:
@@ -658,7 +657,38 @@ def spec_from_material(material, blender_version=None):
         colour = builder.colour01(None, tuple(material.diffuse_color)[:3], "Viewport colour")
         return _lambert(colour), (0.0, 0.0, 0.0), builder.warnings()
     spec, emission = builder.surface()
+    if _depth(spec) > _MAX_DEPTH:
+        spec = _limit_depth(spec, _MAX_DEPTH)
+        builder.note(None, "the node tree nests deeper than the library's %d levels of "
+                     "mixes and coats: the lighter branch of the deepest ones is dropped"
+                     % _MAX_DEPTH)
     return spec, emission, builder.warnings()
+
+
+# The library's limit on nested materials (native/src/material/api.c,
+# MAX_DEPTH): a leaf is 1 level, a mix or coat one more than its deepest
+# child.
+_MAX_DEPTH = 8
+
+
+def _depth(spec):
+    _, _, base, second = spec
+    children = [c for c in (base, second) if c is not None]
+    return 1 + max((_depth(c) for c in children), default=0)
+
+
+def _limit_depth(spec, budget):
+    """The spec cut to `budget` levels: where no level is left for
+    children, a mix keeps its heavier side and a coat its base (the nearest
+    material that fits)."""
+    kind, fields, base, second = spec
+    if base is None:
+        return spec
+    if budget <= 1:
+        keep = second if kind == "mix" and fields["mix_weight"] >= 0.5 else base
+        return _limit_depth(keep, budget)
+    return (kind, fields, _limit_depth(base, budget - 1),
+            _limit_depth(second, budget - 1) if second is not None else None)
 
 
 class MaterialCache:
