@@ -153,6 +153,71 @@ def sphere_mean(pixels, inside):
     return values.mean(), values.std() / math.sqrt(values.size), values.size
 
 
+def node_material(name, idname, values, distribution=None):
+    material = new_material(name)
+    nodes = material.node_tree.nodes
+    for node in list(nodes):
+        if node.bl_idname != "ShaderNodeOutputMaterial":
+            nodes.remove(node)
+    node = nodes.new(idname)
+    for socket, value in values.items():
+        node.inputs[socket].default_value = value
+    if distribution:
+        node.distribution = distribution
+    output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+    material.node_tree.links.new(node.outputs[0], output.inputs["Surface"])
+    return material
+
+
+def channel_means(pixels, inside):
+    values = pixels[..., :3][inside]
+    return values.mean(axis=0), values.std(axis=0) / math.sqrt(len(values))
+
+
+def case_against_cycles(folder, sphere, inside):
+    """Mapped nodes against Cycles on the sphere, per RGB channel. GGX is
+    chosen explicitly where Cycles 4.0+ defaults to Multiscatter GGX, so
+    the lobes are the same model; what remains is documented
+    (docs/addon.md, "Materials"): Schlick's Fresnel for the metal against
+    Cycles 4.0+'s F82 (2 %), and the dielectric Principled's coat loss
+    (measured 5 % below 5.0 and 10 % below 3.4 at r = 0.5; bounds 7 % and
+    12 %)."""
+    from sunlit import compat
+    p = compat.principled_socket_names()
+    modern = bpy.app.version >= (4, 0, 0)
+    cases = [
+        ("Glossy white r 0.3 (GGX)", "ShaderNodeBsdfGlossy",
+         {"Color": (1.0, 1.0, 1.0, 1.0), "Roughness": 0.3}, "GGX", 0.0),
+        ("Principled gold metallic r 0.2 (GGX)", "ShaderNodeBsdfPrincipled",
+         {p["base_color"]: (1.0, 0.77, 0.34, 1.0), p["roughness"]: 0.2, p["metallic"]: 1.0},
+         "GGX", 0.02),
+        ("Glass clear r 0, IOR 1.5", "ShaderNodeBsdfGlass",
+         {"Color": (1.0, 1.0, 1.0, 1.0), "Roughness": 0.0, "IOR": 1.5}, None, 0.0),
+        ("Emission (1, 0.5, 0.25) x 2", "ShaderNodeEmission",
+         {"Color": (1.0, 0.5, 0.25, 1.0), "Strength": 2.0}, None, 0.0),
+        ("Principled red dielectric r 0.5", "ShaderNodeBsdfPrincipled",
+         {p["base_color"]: (0.8, 0.2, 0.1, 1.0), p["roughness"]: 0.5, p["ior"]: 1.5},
+         None, 0.07 if modern else 0.12),
+    ]
+    scene = bpy.context.scene
+    scene.sunlit.max_bounces = 16  # glass: light crosses the sphere
+    scene.cycles.max_bounces = scene.cycles.transmission_bounces = 16
+    scene.cycles.glossy_bounces = 16
+    for name, idname, values, distribution, gap in cases:
+        material = node_material(name, idname, values, distribution)
+        sphere.data.materials.clear()
+        sphere.data.materials.append(material)
+        s, s_error = channel_means(render(folder, "s", "SUNLIT"), inside)
+        c, c_error = channel_means(render(folder, "c", "CYCLES"), inside)
+        allowed = 4 * np.hypot(s_error, c_error) + gap * c + 1e-4
+        check("%s: Sunlit = Cycles per channel (4 s.e.%s)"
+              % (name, " + %.0f %%" % (100 * gap) if gap else ""),
+              np.all(np.abs(s - c) < allowed),
+              "Sunlit %s, Cycles %s, ratio %s" % (np.round(s, 4), np.round(c, 4),
+                                                  np.round(s / c, 3)))
+    scene.sunlit.max_bounces = scene.cycles.max_bounces = 4
+
+
 def main():
     sunlit.register()
     try:
@@ -218,6 +283,8 @@ def main():
                   % (mean, error, c_mean, c_error, mean / c_mean))
             print("white Principled r=1 in Blender %s: Sunlit %.4f, Cycles %.4f, ratio %.4f"
                   % (bpy.app.version_string, mean, c_mean, mean / c_mean))
+            case_against_cycles(folder, sphere, inside)
+
             # A missing BRDF file: the render fails with a message naming the
             # material and the file, and Blender keeps running.
             lost = new_material("lost table")

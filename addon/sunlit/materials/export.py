@@ -435,6 +435,11 @@ class _Builder:
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
         self.multiscatter(node, alpha, "glass")
+        if any(abs(c - 1.0) > 1e-6 for c in colour):
+            # Cycles' Glass colour scales reflection and refraction alike;
+            # the library's dielectric tints the refracted light only.
+            self.note(node, "Color tints the refraction only (Cycles tints the reflection "
+                      "too)")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
         return (("dielectric", {"ior": ior, "roughness": alpha, "tint_rgb": colour},
                  None, None), (0.0, 0.0, 0.0))
