@@ -30,6 +30,8 @@ import math
 import os
 import sys
 import tempfile
+import threading
+import time
 import traceback
 
 import bpy
@@ -562,6 +564,24 @@ def case_tables(folder):
           and np.allclose(defaults.flake_rgb, cli.flake_rgb[:])
           and np.allclose(defaults.flake_rgb_far, cli.flake_rgb_far[:])
           and defaults.pearlescent == bool(cli.pearlescent))
+
+    # Renders on several threads (final, viewport, previews) share the
+    # cache: a table asked for at once by four threads is made once.
+    made = []
+
+    def make():
+        made.append(1)
+        time.sleep(0.05)
+        return object()
+
+    threads = [threading.Thread(target=export._cached_table, args=(("lock test",), make))
+               for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    check("four threads asking for one table at once make it once", len(made) == 1,
+          "%d made" % len(made))
 
     # Failures: clear errors naming the material and the file.
     def error_of(material):

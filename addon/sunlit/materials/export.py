@@ -23,6 +23,7 @@ numpy, never a Python loop per pixel.
 
 import collections
 import os
+import threading
 
 import bpy
 import numpy as np
@@ -76,6 +77,12 @@ def ior_from_f0(f0):
     return (1.0 + s) / (1.0 - s)
 
 
+# The final render, the viewport and material previews build materials on
+# their own threads; one lock keeps the module's caches consistent (held
+# over a load or bake too, so two renders never bake the same paint twice).
+_lock = threading.RLock()
+
+
 _single_scatter = {}
 
 
@@ -87,11 +94,13 @@ def single_scatter_albedo(alpha):
     GGX keeps the rest (Heitz et al. 2016, "Multiple-scattering microfacet
     BSDFs with the Smith model")."""
     key = round(float(alpha), 3)
-    if key not in _single_scatter:
-        params = native.brdf_model_params("ggx-conductor", roughness=max(key, _MIN_ALPHA),
-                                          ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
-        _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
-    return _single_scatter[key]
+    with _lock:
+        if key not in _single_scatter:
+            params = native.brdf_model_params("ggx-conductor",
+                                              roughness=max(key, _MIN_ALPHA),
+                                              ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
+            _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
+        return _single_scatter[key]
 
 
 # ---- the table cache (module level: it outlives renders) ----
@@ -108,20 +117,22 @@ def table_cache_stats():
 
 
 def clear_table_cache():
-    _tables.clear()
-    _table_stats.update(loads=0, bakes=0)
+    with _lock:
+        _tables.clear()
+        _table_stats.update(loads=0, bakes=0)
 
 
 def _cached_table(key, make):
-    table = _tables.get(key)
-    if table is None:
-        table = make()
-        _tables[key] = table
-        while len(_tables) > _TABLE_LIMIT:
-            _tables.popitem(last=False)
-    else:
-        _tables.move_to_end(key)
-    return table
+    with _lock:
+        table = _tables.get(key)
+        if table is None:
+            table = make()
+            _tables[key] = table
+            while len(_tables) > _TABLE_LIMIT:
+                _tables.popitem(last=False)
+        else:
+            _tables.move_to_end(key)
+        return table
 
 
 def _resolution(material, settings):
@@ -631,15 +642,16 @@ def build_material(spec, emission=(0.0, 0.0, 0.0)):
     equal spec); emission goes on the root (the library takes a material's
     emission from its top node only)."""
     key = (_spec_key(spec), tuple(float(c) for c in emission))
-    material = _built.get(key)
-    if material is None:
-        material = _build(spec, emission)
-        _built[key] = material
-        while len(_built) > _BUILT_LIMIT:
-            _built.popitem(last=False)
-    else:
-        _built.move_to_end(key)
-    return material
+    with _lock:
+        material = _built.get(key)
+        if material is None:
+            material = _build(spec, emission)
+            _built[key] = material
+            while len(_built) > _BUILT_LIMIT:
+                _built.popitem(last=False)
+        else:
+            _built.move_to_end(key)
+        return material
 
 
 def _build(spec, emission=(0.0, 0.0, 0.0)):
