@@ -18,6 +18,12 @@
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
 #   ./build.sh deps       only install the Debian packages
 #
+# Every target but deps also installs the Blender add-on with its library
+# into the user's add-ons of Debian's Blender and of the bpy module (the
+# "bpy lane": current Blender as a Python module, in a virtual environment
+# under ${XDG_CACHE_HOME:-~/.cache}/sunlit/), enables it in their
+# preferences, and writes build/sunlit-addon-<version>.zip (docs/addon.md).
+#
 # Safe to run again: packages already present are not reinstalled and the
 # build is incremental.
 set -euo pipefail
@@ -36,10 +42,18 @@ PACKAGES=(
   tzdata
   fonts-dejavu-core
   libembree-dev
-  python3 python3-numpy python3-pytest python3-matplotlib
+  python3 python3-numpy python3-pytest python3-matplotlib python3-venv
   blender blender-data
   clang-14 libclang-rt-14-dev
 )
+
+# The bpy lane: Blender as a Python module from PyPI, the release verified
+# with the add-on (it needs Debian 12's Python 3.11). Its virtual
+# environment lives outside the checkout so that CI's fresh clone reuses it.
+BPY_VERSION=5.0.1
+BPY_VENV="${XDG_CACHE_HOME:-$HOME/.cache}/sunlit/bpy-$BPY_VERSION"
+BPY_PYTHON=""   # its interpreter, once bpy_lane found it ready
+BPY_SKIPPED=""  # why the lane is skipped, once it is
 
 log() { printf '== %s\n' "$*"; }
 
@@ -66,6 +80,90 @@ build() {
   log "building in build/"
   cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$BUILD" -j "$(nproc)"
+  install_addon
+}
+
+# Make the bpy lane's virtual environment if it is not there (once: bpy is
+# a large download), or say loudly why it cannot be had. Never fails: a
+# machine without PyPI still builds and tests under Debian's Blender.
+bpy_lane() {
+  [[ -n $BPY_PYTHON || -n $BPY_SKIPPED ]] && return 0
+  local python="$BPY_VENV/bin/python" venv_log="$BUILD/bpy-venv.log"
+  local check="import bpy, numpy; assert bpy.app.version_string.startswith('$BPY_VERSION'), bpy.app.version_string"
+  if [[ -e $BPY_VENV/.sunlit-ready ]] && "$python" -c "$check" >/dev/null 2>&1; then
+    BPY_PYTHON=$python
+    return 0
+  fi
+  log "bpy lane: creating ${BPY_VENV/#$HOME/\~} with bpy $BPY_VERSION from PyPI (once; a large download)"
+  rm -rf "$BPY_VENV"
+  mkdir -p "$(dirname "$BPY_VENV")" "$BUILD"
+  local why=""
+  if ! "$PYTHON" -m venv "$BPY_VENV" >"$venv_log" 2>&1; then
+    why="python3 -m venv failed ($(tail -n 1 "$venv_log"))"
+  elif ! "$python" -m pip install --disable-pip-version-check --timeout 60 --retries 2 \
+    "bpy==$BPY_VERSION" numpy >>"$venv_log" 2>&1; then
+    why="pip could not install bpy==$BPY_VERSION: $(grep -m 1 -E 'ERROR|Error' "$venv_log" || tail -n 1 "$venv_log")"
+  elif ! "$python" -c "$check" >>"$venv_log" 2>&1; then
+    why="import bpy failed in the new environment ($(tail -n 1 "$venv_log"))"
+  fi
+  if [[ -n $why ]]; then
+    rm -rf "$BPY_VENV"
+    BPY_SKIPPED=$why
+    printf '\n!!\n!! bpy lane SKIPPED: %s\n!! (no install into, and no tests under, current Blender; log: build/bpy-venv.log)\n!!\n\n' "$why"
+    return 0
+  fi
+  touch "$BPY_VENV/.sunlit-ready"
+  BPY_PYTHON=$python
+}
+
+# Install the add-on + library as a copy into one Blender's user add-ons and
+# enable it in that user's preferences. $1 names the Blender; the rest runs
+# a Python expression in it ("$@" EXPR) or a script with arguments.
+install_into() {
+  local name=$1 kind=$2 addons
+  local ask='import bpy; print("SUNLIT_ADDONS=" + bpy.utils.user_resource("SCRIPTS", path="addons", create=True))'
+  local enable_log="$BUILD/install-$kind.log"
+  if [[ $kind == blender ]]; then
+    addons=$(blender -b --factory-startup --python-expr "$ask" 2>/dev/null | sed -n 's/^SUNLIT_ADDONS=//p')
+  else
+    addons=$("$BPY_PYTHON" -c "$ask" 2>/dev/null | sed -n 's/^SUNLIT_ADDONS=//p')
+  fi
+  if [[ -z $addons ]]; then
+    echo "$name: could not ask it for its user add-ons folder" >&2
+    return 1
+  fi
+  "$PYTHON" "$ROOT/addon/install.py" copy --source "$ROOT/addon/sunlit" \
+    --library "$BUILD/libsunlit.so" --into "$addons" >/dev/null
+  # Without --factory-startup: the user's own preferences are loaded,
+  # changed and saved (factory ones saved would replace them).
+  local status=0
+  if [[ $kind == blender ]]; then
+    env -u SUNLIT_LIBRARY blender -b --python-exit-code 1 -P "$ROOT/addon/install.py" -- \
+      enable --expect "$addons/sunlit" >"$enable_log" 2>&1 || status=$?
+  else
+    env -u SUNLIT_LIBRARY "$BPY_PYTHON" "$ROOT/addon/install.py" enable \
+      --expect "$addons/sunlit" >"$enable_log" 2>&1 || status=$?
+  fi
+  if ((status != 0)); then
+    echo "$name: enabling the add-on failed:" >&2
+    tail -n 20 "$enable_log" >&2
+    return 1
+  fi
+  log "add-on installed and enabled: $name, ${addons/#$HOME/\~}/sunlit"
+}
+
+install_addon() {
+  local version zip
+  version=$("$PYTHON" "$ROOT/addon/install.py" version --source "$ROOT/addon/sunlit")
+  zip="$BUILD/sunlit-addon-$version.zip"
+  "$PYTHON" "$ROOT/addon/install.py" zip --source "$ROOT/addon/sunlit" \
+    --library "$BUILD/libsunlit.so" --output "$zip" >/dev/null
+  log "add-on zip for Install from Disk: build/$(basename "$zip")"
+  install_into "Debian's Blender $(blender --version 2>/dev/null | sed -n '1s/^Blender //p')" blender
+  bpy_lane
+  if [[ -n $BPY_PYTHON ]]; then
+    install_into "bpy module $BPY_VERSION" bpy
+  fi
 }
 
 demo() {
@@ -102,22 +200,24 @@ run_tests() {
   log "Python tests (pytest)"
   SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" \
     "$PYTHON" -m pytest -q -p no:cacheprovider "$ROOT/tests/py"
-  log "Blender tests (blender -b)"
-  local failed=0 passed=0
-  for script in "$ROOT"/tests/blender/test_*.py; do
-    [[ -e "$script" ]] || continue
-    if SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_ROOT="$ROOT" \
-      blender -b --factory-startup --python-exit-code 1 -P "$script" >"$BUILD/$(basename "$script").log" 2>&1; then
-      passed=$((passed + 1))
-    else
-      failed=$((failed + 1))
-      echo "FAILED: $script"; tail -n 40 "$BUILD/$(basename "$script").log"
-    fi
-  done
-  echo "blender: $passed passed, $failed failed"
-  ((failed == 0))
+  blender_tests
   sanitize_tests
   fuzz_tests
+}
+
+# Every tests/blender/test_*.py under Debian's Blender and under the bpy
+# module (tests/blender/run.py: logs and times in build/blender-tests/).
+blender_tests() {
+  log "Blender tests (Debian's blender -b, and the bpy $BPY_VERSION module)"
+  local lanes=(--lane "blender=blender")
+  if [[ -n $BPY_PYTHON ]]; then
+    lanes+=(--lane "bpy=$BPY_PYTHON")
+  else
+    lanes+=(--skipped "bpy=$BPY_SKIPPED")
+  fi
+  SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_ROOT="$ROOT" SUNLIT_CLI="$BUILD/sunlit" \
+    "$PYTHON" "$ROOT/tests/blender/run.py" "${lanes[@]}" --logs "$BUILD/blender-tests" \
+    "$ROOT"/tests/blender/test_*.py
 }
 
 # A sanitizer build of the whole project in its own folder (never build/):
@@ -195,8 +295,8 @@ case "${1:-build}" in
   demo) demo ;;
   test) run_tests ;;
   bench) bench ;;
-  fuzz) build_fuzz; "$ROOT/tests/fuzz/run.sh" "${2:-30}" ;;
-  sanitize) sanitize_tests ;;
-  tsan) tsan_tests ;;
+  fuzz) build; build_fuzz; "$ROOT/tests/fuzz/run.sh" "${2:-30}" ;;
+  sanitize) build; sanitize_tests ;;
+  tsan) build; tsan_tests ;;
   *) echo "usage: $0 [build|demo|test|sanitize|tsan|bench|fuzz [SECONDS]|deps]" >&2; exit 2 ;;
 esac

@@ -2,10 +2,13 @@
 through an Environment Texture behind a Mapping node, and a narrow camera
 that looks at the world along one direction with Cycles.
 
-Not a test itself (build.sh runs tests/blender/test_*.py only)."""
+Also what every test script uses to run under either Blender (run(),
+Checks, blender_argv()). Not a test itself (tests/blender/run.py runs
+tests/blender/test_*.py only)."""
 
 import math
 import os
+import sys
 
 import bpy
 import numpy as np
@@ -93,3 +96,99 @@ def bright_offset_deg(frame, threshold, fov_deg):
     focal = (size / 2) / math.tan(math.radians(fov_deg) / 2)
     return math.degrees(math.atan(math.hypot(cols.mean() + 0.5 - size / 2,
                                              rows.mean() + 0.5 - size / 2) / focal))
+
+
+# ---- running a test script under either Blender ----
+#
+# A script runs under the Blender executable (`blender -b --factory-startup
+# --python-exit-code 1 -P script -- ARGS`) or under the bpy module
+# (`python script ARGS`, no --python-exit-code there): run() makes both
+# exit 1 on a failed check or an exception, and says which Blender ran.
+
+
+def is_module():
+    """True under the bpy module (no Blender executable)."""
+    return not bpy.app.binary_path
+
+
+def script_args():
+    """The script's own arguments: after '--' under the executable, all of
+    them under the module."""
+    if "--" in sys.argv:
+        return sys.argv[sys.argv.index("--") + 1:]
+    return [] if not is_module() else sys.argv[1:]
+
+
+def blender_argv(*, blend=None, factory=True, script=None, expr=None, args=(), extra=()):
+    """The command line that runs `script` (or the Python `expr`) in a new
+    Blender of the same kind as this one, on the file `blend`. Under the
+    module there is no command line for a .blend file: `expr`/`script` are
+    wrapped so that the file is opened first. `extra` are Blender
+    options (-E, -f, -a, ...) for the executable only."""
+    if not is_module():
+        argv = [bpy.app.binary_path, "-b"]
+        if factory:
+            argv.append("--factory-startup")
+        if blend:
+            argv.append(blend)
+        argv += ["--python-exit-code", "1"]
+        if script:
+            argv += ["-P", script]
+        if expr:
+            argv += ["--python-expr", expr]
+        argv += list(extra)
+        if args:
+            argv += ["--"] + list(args)
+        return argv
+    prelude = []
+    if not factory:
+        prelude.append("bpy.ops.wm.read_userpref()")
+    if blend:
+        prelude.append("bpy.ops.wm.open_mainfile(filepath=%r)" % blend)
+    if script:
+        body = "import runpy, sys; sys.argv = [%r] + sys.argv[1:]; runpy.run_path(%r, run_name='__main__')" % (script, script)
+    else:
+        body = expr or ""
+    code = "import bpy\n" + "\n".join(prelude) + "\n" + body
+    return [sys.executable, "-c", code] + (["--"] + list(args) if args else [])
+
+
+class Checks:
+    """Named checks of a test script, printed at the end."""
+
+    def __init__(self, title):
+        self.title, self.items = title, []
+
+    def check(self, what, ok, detail=""):
+        self.items.append((what, bool(ok), str(detail)))
+        return bool(ok)
+
+    def failed(self):
+        return [what for what, ok, _ in self.items if not ok]
+
+    def report(self):
+        for what, ok, detail in self.items:
+            print("%s %s%s" % ("ok  " if ok else "FAIL", what, " (%s)" % detail if detail else ""))
+        print("%s: %d passed, %d failed" % (self.title, len(self.items) - len(self.failed()),
+                                            len(self.failed())))
+
+
+def run(main, title):
+    """Run main(checks) under either Blender; exit 1 when a check failed, an
+    exception escaped or nothing was checked."""
+    import time
+    import traceback
+
+    print("%s under Blender %s (%s)" % (title, bpy.app.version_string,
+                                        "bpy module" if is_module() else bpy.app.binary_path))
+    checks, start = Checks(title), time.monotonic()
+    try:
+        main(checks)
+    except Exception:  # a crash of the test is a failure, with its traceback
+        traceback.print_exc()
+        checks.check("the script ran to its end", False, "exception above")
+    checks.report()
+    print("%s: %.1f s" % (title, time.monotonic() - start))
+    sys.stdout.flush()
+    if checks.failed() or not checks.items:
+        sys.exit(1)
