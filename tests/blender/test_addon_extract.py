@@ -39,7 +39,7 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
-from sunlit import extracted, native  # noqa: E402
+from sunlit import compat, extracted, native  # noqa: E402
 
 ALBEDO = 0.8
 ROTATION_DEG = 40.0
@@ -471,7 +471,7 @@ def case_reopened(folder, checks):
                                      if os.path.normpath(bpy.path.abspath(i.filepath))
                                      == panorama]) == 1)
     case.check("nothing tagged left", not anything_tagged(), str(anything_tagged()))
-    texture(scene).image.colorspace_settings.name = "Linear"
+    texture(scene).image.colorspace_settings.name = compat.linear_colorspace()
     checks += case.checks
 
 
