@@ -27,10 +27,10 @@ except ImportError:
     bpy = None
 
 if bpy is not None:
-    from . import operators, sun
+    from . import engine, materials, operators, sun
 
     # The agreed order: materials, sun, engine, operators.
-    _modules = (sun, operators)
+    _modules = (materials, sun, engine, operators)
 
     def register():
         for module in _modules:

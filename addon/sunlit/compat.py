@@ -1,8 +1,19 @@
-"""What differs between the Blender versions the add-on supports (3.4 to
-5.x): one small function per difference, each naming the version that
-needs its branch. Imports nothing of the add-on's own."""
+"""What differs between the Blender versions the add-on supports (Debian's
+3.4 and current 4.x / 5.x): one small function per difference, each naming
+the version that needs its branch. Nothing else in the add-on tests
+bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
+
+Sections per area (helpers add theirs): world, materials, meshes, render
+results, viewport.
+"""
 
 import bpy
+import numpy as np
+
+
+def version_at_least(major, minor, patch=0):
+    return bpy.app.version >= (major, minor, patch)
+
 
 # ---- world ----
 
@@ -44,6 +55,210 @@ def world_uses_nodes(world):
     if bpy.app.version >= (5, 0, 0):
         return world.node_tree is not None
     return bool(world.use_nodes) and world.node_tree is not None
+
+
+# ---- materials ----
+
+def _version():
+    """Blender's version as a tuple, e.g. (3, 4, 1)."""
+    return tuple(bpy.app.version)
+
+
+# Logical input names of the Principled BSDF -> the socket names of each
+# Blender line. Blender 4.0 renamed and re-modelled the node (the OpenPBR-like
+# Principled v2): "Subsurface" -> "Subsurface Weight", "Specular" -> "Specular
+# IOR Level", "Clearcoat" -> "Coat Weight", "Transmission" -> "Transmission
+# Weight", "Emission" -> "Emission Color", "Sheen" -> "Sheen Weight", and
+# dropped "Transmission Roughness"; it added "Coat IOR" and "Coat Tint". None:
+# the version has no such input (the exporter uses the Cycles default then).
+_PRINCIPLED_3 = {
+    "base_color": "Base Color", "metallic": "Metallic", "roughness": "Roughness",
+    "ior": "IOR", "alpha": "Alpha", "normal": "Normal",
+    "subsurface": "Subsurface", "specular": "Specular",
+    "specular_tint": "Specular Tint", "anisotropic": "Anisotropic",
+    "sheen": "Sheen", "transmission": "Transmission",
+    "transmission_roughness": "Transmission Roughness",
+    "coat_weight": "Clearcoat", "coat_roughness": "Clearcoat Roughness",
+    "coat_ior": None, "coat_tint": None, "coat_normal": "Clearcoat Normal",
+    "emission_color": "Emission", "emission_strength": "Emission Strength",
+    "thin_film_thickness": None, "diffuse_roughness": None,
+}
+_PRINCIPLED_4 = {
+    "base_color": "Base Color", "metallic": "Metallic", "roughness": "Roughness",
+    "ior": "IOR", "alpha": "Alpha", "normal": "Normal",
+    "subsurface": "Subsurface Weight", "specular": "Specular IOR Level",
+    "specular_tint": "Specular Tint", "anisotropic": "Anisotropic",
+    "sheen": "Sheen Weight", "transmission": "Transmission Weight",
+    "transmission_roughness": None,
+    "coat_weight": "Coat Weight", "coat_roughness": "Coat Roughness",
+    "coat_ior": "Coat IOR", "coat_tint": "Coat Tint", "coat_normal": "Coat Normal",
+    "emission_color": "Emission Color", "emission_strength": "Emission Strength",
+    # 4.2 added thin film, 4.3 diffuse roughness; absent sockets read as
+    # missing, so one table serves 4.0 to 5.x.
+    "thin_film_thickness": "Thin Film Thickness",
+    "diffuse_roughness": "Diffuse Roughness",
+}
+
+
+def principled_socket_names(blender_version=None):
+    """{logical name: socket name or None} of the Principled BSDF.
+    Blender 4.0 renamed its inputs (see _PRINCIPLED_4); 3.x uses the old
+    names. blender_version defaults to the running Blender's."""
+    if (blender_version or _version()) >= (4, 0, 0):
+        return dict(_PRINCIPLED_4)
+    return dict(_PRINCIPLED_3)
+
+
+def principled_dielectric_f0(values, blender_version=None):
+    """Normal-incidence reflectance F0 of the Principled BSDF's dielectric
+    specular layer, from its logical input values (a dict).
+
+    Blender 3.x (Disney 2012 convention, Burley "Physically-based shading at
+    Disney", sec. 5.3): F0 = 0.08 x Specular, whatever the IOR (which only
+    drives transmission). Blender 4.0+: F0 = ((ior - 1) / (ior + 1))^2
+    scaled by 2 x Specular IOR Level (0.5 = the IOR's own reflectance; the
+    4.0 manual, Principled BSDF)."""
+    specular = float(values.get("specular", 0.5))
+    if (blender_version or _version()) >= (4, 0, 0):
+        ior = float(values.get("ior", 1.5))
+        f0 = ((ior - 1.0) / (ior + 1.0)) ** 2 if ior > 0 else 0.0
+        return min(1.0, max(0.0, f0 * 2.0 * specular))
+    return min(1.0, max(0.0, 0.08 * specular))
+
+
+def mix_shader_factor_input(node):
+    """The Mix Shader's factor socket: named "Fac" in 3.x and "Factor" in
+    5.0; it is the first input in every version, so take it by position."""
+    return node.inputs[0]
+
+
+def glossy_node_ids():
+    """bl_idnames that mean a Glossy BSDF. Blender 4.0 merged the Glossy and
+    Anisotropic BSDF nodes: new "Glossy" nodes are ShaderNodeBsdfAnisotropic
+    (with an Anisotropy input); 3.x has both ids."""
+    return ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfAnisotropic")
+
+
+def material_uses_nodes(material):
+    """Whether the material is shaded by its node tree. Blender 5.0
+    deprecates Material.use_nodes (node trees are always used; reading it
+    warns), so from 5.0 a material with a node tree uses it."""
+    if material.node_tree is None:
+        return False
+    if _version() >= (5, 0, 0):
+        return True
+    return bool(material.use_nodes)
+
+
+# ---- meshes ----
+# Blender 4.1 replaced auto smooth and split normals (`mesh.use_auto_smooth`,
+# `calc_normals_split()`, `loop.normal`) by `mesh.corner_normals` and
+# `mesh.normals_domain`; 3.5 added `mesh.vertex_normals` beside
+# `vertex.normal`, which 3.4 has alone.
+
+
+def normals_domain(mesh):
+    """Where the mesh's shading normals live: 'FACE' (all flat: the library
+    uses the face normal), 'POINT' (all smooth, no sharp edges or custom
+    normals: one normal per vertex) or 'CORNER' (mixed, sharp edges, auto
+    smooth or custom normals: one per face corner).
+
+    4.1+: `mesh.normals_domain` says it. 3.4 (before 4.1): worked out from
+    the faces' smooth flags, auto smooth and custom normals, which is what
+    4.1's property replaced."""
+    if version_at_least(4, 1):
+        return mesh.normals_domain
+    count = len(mesh.polygons)
+    if count == 0:
+        return "FACE"
+    smooth = np.empty(count, dtype=bool)
+    mesh.polygons.foreach_get("use_smooth", smooth)
+    if not smooth.any():
+        return "FACE"
+    if mesh.use_auto_smooth or mesh.has_custom_normals or not smooth.all():
+        return "CORNER"
+    return "POINT"
+
+
+def vertex_normals(mesh):
+    """Per-vertex normals as a float32 (vertex count x 3) array.
+
+    3.5+ has `mesh.vertex_normals` (the normals `vertex.normal` computes);
+    3.4 reads `vertex.normal`."""
+    out = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    if version_at_least(3, 5):
+        mesh.vertex_normals.foreach_get("vector", out)
+    else:
+        mesh.vertices.foreach_get("normal", out)
+    return out.reshape(-1, 3)
+
+
+def corner_normals(mesh):
+    """Per-corner (loop) normals as a float32 (loop count x 3) array: the
+    normals Blender shades with, custom and split normals included.
+
+    4.1+: `mesh.corner_normals` (computed on demand). Before 4.1 (3.4):
+    `calc_normals_split()` fills `loop.normal`; without auto smooth it
+    still gives smooth faces their vertex normal and flat faces their face
+    normal."""
+    out = np.empty(3 * len(mesh.loops), dtype=np.float32)
+    if version_at_least(4, 1):
+        mesh.corner_normals.foreach_get("vector", out)
+    else:
+        mesh.calc_normals_split()
+        mesh.loops.foreach_get("normal", out)
+    return out.reshape(-1, 3)
+
+
+def active_uv_corners(mesh):
+    """The active UV map's coordinates per corner (loop count x 2 float32),
+    or None without a UV map.
+
+    3.5+ stores UVs as a float2 attribute, `uv_layer.uv[i].vector`; 3.4
+    has only `uv_layer.data[i].uv` (which 3.5+ still offers, slower)."""
+    layer = mesh.uv_layers.active
+    if layer is None:
+        return None
+    out = np.empty(2 * len(mesh.loops), dtype=np.float32)
+    if version_at_least(3, 5):
+        layer.uv.foreach_get("vector", out)
+    else:
+        layer.data.foreach_get("uv", out)
+    return out.reshape(-1, 2)
+
+
+# ---- render results ----
+
+
+def set_pass_pixels(render_pass, pixels):
+    """Copy an (H x W x C) float32 array into a RenderPass's rect in one
+    call (no per-pixel Python).
+
+    3.4 (before 4.0): `rect.foreach_set` counts the array's first
+    dimension (pixels, each a C-vector), so it takes the (H*W) x C array;
+    4.0+ takes the flat H*W*C floats. Assigning `rect = ...` works in both
+    but goes through a Python sequence per pixel (0.9 s at 1920 x 1080)."""
+    channels = pixels.shape[-1]
+    flat = np.ascontiguousarray(pixels, dtype=np.float32)
+    forms = [flat.reshape(-1), flat.reshape(-1, channels)]
+    if not version_at_least(4, 0):
+        forms.reverse()
+    try:
+        render_pass.rect.foreach_set(forms[0])
+    except (TypeError, ValueError):
+        # Measured: 3.4.1 wants the 2-D form, 5.0.1 the flat one; the
+        # version in between that switched is not pinned down here.
+        render_pass.rect.foreach_set(forms[1])
+
+
+# ---- viewport ----
+# bgl went in 5.0; the `gpu` module draws in every supported version.
+
+
+def image_shader_name():
+    """The name of gpu's built-in textured-quad shader: '2D_IMAGE' before
+    4.0 (3.4), 'IMAGE' from 4.0 on (the 2D_ / 3D_ prefixes were dropped)."""
+    return "IMAGE" if version_at_least(4, 0) else "2D_IMAGE"
 
 
 # ---- install ----
