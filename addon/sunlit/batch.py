@@ -210,9 +210,16 @@ def _render_frame(scene, frame):
     """Render one frame to its output path; returns the path written.
     Raises RuntimeError with the engine's or Blender's message."""
     scene.frame_set(frame)
+    # A still render writes to render.filepath as it is (#### kept), so the
+    # frame's own path goes there for the call, as -a would name it.
+    pattern = scene.render.filepath
     path = bpy.path.abspath(scene.render.frame_path(frame=frame))
     before = os.stat(path).st_mtime_ns if os.path.exists(path) else None
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    scene.render.filepath = path
+    try:
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+    finally:
+        scene.render.filepath = pattern
     if not os.path.exists(path) or os.stat(path).st_mtime_ns == before:
         raise RuntimeError("nothing was written to %s (the render failed; see the messages "
                            "above)" % path)

@@ -90,9 +90,13 @@ def build_scene(folder, panorama):
     material = bpy.data.materials.new("white")
     material.diffuse_color = (ALBEDO, ALBEDO, ALBEDO, 1.0)
     material.use_nodes = True
-    principled = [n for n in material.node_tree.nodes if n.type == "BSDF_PRINCIPLED"][0]
-    principled.inputs["Base Color"].default_value = (ALBEDO, ALBEDO, ALBEDO, 1.0)
-    principled.inputs["Roughness"].default_value = 1.0
+    tree = material.node_tree
+    tree.nodes.remove([n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"][0])
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")  # Lambertian: the library's Lambert
+    diffuse.inputs["Color"].default_value = (ALBEDO, ALBEDO, ALBEDO, 1.0)
+    diffuse.inputs["Roughness"].default_value = 0.0
+    output = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"][0]
+    tree.links.new(diffuse.outputs["BSDF"], output.inputs["Surface"])
     plane.data.materials.append(material)
     camera_data = bpy.data.cameras.new("top")
     camera_data.type = "ORTHO"
@@ -228,7 +232,10 @@ def case_mode_analysis(checks, folder, blend, e_h):
             return
         with open(report) as f:
             reports[mode] = json.load(f)
-        means[mode] = mean_luminance(os.path.join(folder, "mode-%s" % mode, "m_0001.exr"))
+        frame = os.path.join(folder, "mode-%s" % mode, "m_0001.exr")
+        if not checks.check("--mode %s wrote its frame" % mode, os.path.isfile(frame), frame):
+            return
+        means[mode] = mean_luminance(frame)
     off = reports["OFF"]["frames"]
     checks.check("--analysis: one report per frame", [f["frame"] for f in off] == [1, 2],
                  [f.get("frame") for f in off])
@@ -244,7 +251,7 @@ def case_mode_analysis(checks, folder, blend, e_h):
                      and abs((sun["azimuth_deg"] - SUN_AZIMUTH + 180) % 360 - 180) < 0.5,
                      (sun["elevation_deg"], sun["azimuth_deg"]))
         checks.check("--analysis: the render of OFF is rho E_h / pi",
-                     abs(means["OFF"] / (ALBEDO * e_h / math.pi) - 1) < 0.02,
+                     abs(means["OFF"] / (ALBEDO * e_h / math.pi) - 1) < 0.01,
                      "%.4f vs %.4f" % (means["OFF"], ALBEDO * e_h / math.pi))
         compensated = reports["COMPENSATE"]["frames"][0]
         scale = compensated.get("scale", 1.0)
