@@ -9,7 +9,7 @@ render's mean is rho * E_h / pi of the world's horizontal illuminance E_h.
 
 - --frames/--output: the frames asked for and no other, named as
   Blender's #### patterns, one batch line and the engine's progress lines
-  (one per pass, the last one the final pass) per frame;
+  (at most one per pass, in order, the last one the final pass) per frame;
 - --samples: the renderer's own progress says it took that many samples;
 - --hdri: the same map twice as bright doubles the image (same seed);
 - --mode and --analysis: the JSON report has each frame, the mode asked
@@ -169,7 +169,10 @@ def check_progress(checks, what, child, frames, samples):
     for frame in frames:
         lines = progress.get(frame, [])
         passes = [done for done, _, _ in lines]
-        checks.check("%s: frame %d, one line per pass, the last the final pass" % (what, frame),
+        # The engine prints a line when it sees passes done, at most one per
+        # pass (passes finishing between two polls share a line).
+        checks.check("%s: frame %d, progress lines in pass order, the last the final pass"
+                     % (what, frame),
                      lines and passes == sorted(set(passes)) and passes[-1] == lines[-1][1],
                      lines)
         checks.check("%s: frame %d, the renderer took %d samples" % (what, frame, samples),
