@@ -271,21 +271,6 @@ def has_extensions():
     return bpy.app.version >= (4, 2, 0)
 
 
-def is_module_build():
-    """True inside the bpy Python module (PyPI's Blender 4.x/5.x wheels),
-    which has no Blender executable and does not read the user's
-    preferences at import. A build difference, the same in every version."""
-    return not bpy.app.binary_path
-
-
-def load_user_preferences():
-    """The user's preferences (their enabled add-ons) into this Blender.
-    The executable reads them at start-up (unless --factory-startup); the
-    bpy module starts from factory settings and needs the operator."""
-    if is_module_build():
-        bpy.ops.wm.read_userpref()
-
-
 def linear_colorspace():
     """The name of the linear Rec.709 colour space of images: 'Linear' up to
     3.6, 'Linear Rec.709' from 4.0 (the OpenColorIO configuration's

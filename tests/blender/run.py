@@ -20,6 +20,7 @@ over every lane and script; the exit status is 1 when any failed.
 import argparse
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -41,11 +42,27 @@ def blender_version(program):
     else:
         argv = [program, "-c", expr]
     try:
-        out = subprocess.run(argv, capture_output=True, text=True, timeout=120).stdout
+        out = subprocess.run(argv, capture_output=True, text=True, timeout=120,
+                             env=lane_env(program)).stdout
     except (OSError, subprocess.TimeoutExpired) as error:
         return "unavailable (%s)" % error
     found = re.search(r"BLENDER_VERSION=(\S+)", out)
     return found.group(1) if found else "unknown"
+
+
+def lane_env(program):
+    """The environment of a lane. Debian's Blender embeds the system Python
+    but takes its prefix from the first `python3` on PATH: with another
+    Python first (pyenv, a venv) it loses Debian's numpy. Its own folder
+    (/usr/bin) goes first on PATH."""
+    env = dict(os.environ)
+    if os.path.basename(program).startswith("blender"):
+        found = shutil.which(program)
+        if found:
+            folder = os.path.dirname(os.path.realpath(found))
+            env["PATH"] = os.pathsep.join([folder] + [p for p in env.get("PATH", "").split(
+                os.pathsep) if p and p != folder])
+    return env
 
 
 def run_one(lane, program, script, logs, timeout):
@@ -58,7 +75,7 @@ def run_one(lane, program, script, logs, timeout):
         try:
             process = subprocess.run(command(program, script), stdout=out,
                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                     timeout=timeout)
+                                     timeout=timeout, env=lane_env(program))
             status = "passed" if process.returncode == 0 else "failed (exit %d)" % process.returncode
         except subprocess.TimeoutExpired:
             status = "timed out after %d s" % timeout

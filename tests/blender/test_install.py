@@ -153,7 +153,9 @@ def case_zip(checks, folder):
               blender_probe.blender_argv(script=script, factory=False,
                                          args=["child-enabled", os.path.join(
                                              folder, "scripts", "addons", "sunlit")]), env)
-    if bpy.app.version >= (4, 2, 0):
+    from sunlit import compat
+
+    if compat.has_extensions():
         run_child(checks, "4.2+: the zip installs as an extension (blender_manifest.toml)",
                   blender_probe.blender_argv(script=script,
                                              args=["child-extension", archive, folder]),
