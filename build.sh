@@ -57,6 +57,11 @@ BPY_SKIPPED=""  # why the lane is skipped, once it is
 
 log() { printf '== %s\n' "$*"; }
 
+# Debian's Blender embeds the system Python but takes its prefix from the
+# first python3 on PATH: another one first (pyenv, an active venv) would
+# hide Debian's numpy from it. /usr/bin goes first for it.
+debian_blender() { PATH="/usr/bin:$PATH" blender "$@"; }
+
 install_dependencies() {
   local missing=()
   for package in "${PACKAGES[@]}"; do
@@ -102,7 +107,7 @@ bpy_lane() {
     why="python3 -m venv failed ($(tail -n 1 "$venv_log"))"
   elif ! "$python" -m pip install --disable-pip-version-check --timeout 60 --retries 2 \
     "bpy==$BPY_VERSION" numpy >>"$venv_log" 2>&1; then
-    why="pip could not install bpy==$BPY_VERSION: $(grep -m 1 -E 'ERROR|Error' "$venv_log" || tail -n 1 "$venv_log")"
+    why="pip could not install bpy==$BPY_VERSION (PyPI unreachable?): $(grep -m 1 '^ERROR' "$venv_log" || tail -n 1 "$venv_log")"
   elif ! "$python" -c "$check" >>"$venv_log" 2>&1; then
     why="import bpy failed in the new environment ($(tail -n 1 "$venv_log"))"
   fi
@@ -124,7 +129,7 @@ install_into() {
   local ask='import bpy; print("SUNLIT_ADDONS=" + bpy.utils.user_resource("SCRIPTS", path="addons", create=True))'
   local enable_log="$BUILD/install-$kind.log"
   if [[ $kind == blender ]]; then
-    addons=$(blender -b --factory-startup --python-expr "$ask" 2>/dev/null | sed -n 's/^SUNLIT_ADDONS=//p')
+    addons=$(debian_blender -b --factory-startup --python-expr "$ask" 2>/dev/null | sed -n 's/^SUNLIT_ADDONS=//p')
   else
     addons=$("$BPY_PYTHON" -c "$ask" 2>/dev/null | sed -n 's/^SUNLIT_ADDONS=//p')
   fi
@@ -138,7 +143,7 @@ install_into() {
   # changed and saved (factory ones saved would replace them).
   local status=0
   if [[ $kind == blender ]]; then
-    env -u SUNLIT_LIBRARY blender -b --python-exit-code 1 -P "$ROOT/addon/install.py" -- \
+    SUNLIT_LIBRARY="" debian_blender -b --python-exit-code 1 -P "$ROOT/addon/install.py" -- \
       enable --expect "$addons/sunlit" >"$enable_log" 2>&1 || status=$?
   else
     env -u SUNLIT_LIBRARY "$BPY_PYTHON" "$ROOT/addon/install.py" enable \
@@ -159,7 +164,7 @@ install_addon() {
   "$PYTHON" "$ROOT/addon/install.py" zip --source "$ROOT/addon/sunlit" \
     --library "$BUILD/libsunlit.so" --output "$zip" >/dev/null
   log "add-on zip for Install from Disk: build/$(basename "$zip")"
-  install_into "Debian's Blender $(blender --version 2>/dev/null | sed -n '1s/^Blender //p')" blender
+  install_into "Debian's Blender $(debian_blender --version 2>/dev/null | sed -n '1s/^Blender //p')" blender
   bpy_lane
   if [[ -n $BPY_PYTHON ]]; then
     install_into "bpy module $BPY_VERSION" bpy
