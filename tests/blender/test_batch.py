@@ -375,16 +375,34 @@ def case_headless(checks, folder, blend):
                 ("blender -b file -E SUNLIT -s 1 -e 3 -a",
                  [blender, "-b", blend, "-E", "SUNLIT", "-o", os.path.join(out, "a_####"),
                   "-s", "1", "-e", "3", "-a"], [1, 2, 3])]
+    # The documented batch command, with nothing on sys.path but what the
+    # installed add-on brings.
+    batch_args = ["--frames", "2", "--samples", "4", "--output", os.path.join(out, "b_####")]
+    if blender_probe.is_module():
+        code = ("import bpy; bpy.ops.wm.read_userpref(); bpy.ops.wm.open_mainfile(filepath=%r)\n"
+                "import sunlit.batch; print('sunlit.batch from ' + sunlit.batch.__file__)\n"
+                "sunlit.batch.main(%r)" % (blend, batch_args))
+        runs.append(("bpy module: the installed sunlit.batch", [sys.executable, "-c", code], [2]))
+    else:
+        runs.append(("blender -b file --python-expr 'import sunlit.batch; ...' -- ...",
+                     [bpy.app.binary_path, "-b", blend, "--python-expr",
+                      "import sunlit.batch; print('sunlit.batch from ' + sunlit.batch.__file__); "
+                      "sunlit.batch.main()", "--"] + batch_args, [2]))
     for what, argv, frames in runs:
         child = Child(argv, env)
-        prefix = "f_" if "-f" in argv else "a_"
+        prefix = "b_" if "sunlit.batch" in " ".join(argv) else "f_" if "-f" in argv else "a_"
         written = sorted(n for n in os.listdir(out) if n.startswith(prefix)) \
             if os.path.isdir(out) else []
         ok = checks.check("%s: exit 0, the frames written" % what, child.status == 0
                           and written == ["%s%04d.exr" % (prefix, f) for f in frames], written)
         if not ok:
             child.show(what)
-        check_progress(checks, what, child, frames, SAMPLES)
+        check_progress(checks, what, child, frames, 4 if prefix == "b_" else SAMPLES)
+        if prefix == "b_":
+            found = re.search(r"^sunlit\.batch from (\S+)$", child.output, re.M)
+            installed = os.path.join(bpy.utils.user_resource("SCRIPTS", path="addons"), "sunlit")
+            checks.check("%s: the installed copy's module" % what, found and os.path.dirname(
+                found.group(1)) == installed, found and found.group(1))
 
 
 def main(checks):
