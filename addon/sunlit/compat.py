@@ -38,13 +38,20 @@ def id_property_groups(block, name):
     return groups
 
 
+def linear_colorspace():
+    """The name of the linear Rec.709 colour space: "Linear" up to 3.6,
+    "Linear Rec.709" from Blender 4.0 (its OpenColorIO configuration
+    renamed the spaces)."""
+    return "Linear Rec.709" if bpy.app.version >= (4, 0, 0) else "Linear"
+
+
 def image_pixels_are_linear(image):
     """Whether image.pixels holds scene-linear values. Float images
     (OpenEXR, Radiance HDR, float generated images) are stored linear in
     every version; byte images hold their colour space's encoded values
-    (sRGB), as they did in 3.4 and still do in 5.0."""
+    (sRGB) unless that space is linear or data."""
     return bool(image.is_float) or image.colorspace_settings.name in {
-        "Linear", "Linear Rec.709", "Linear CIE-XYZ E", "Non-Color", "Raw"}
+        linear_colorspace(), "Non-Color", "Raw"}
 
 
 def world_uses_nodes(world):
@@ -124,6 +131,19 @@ def principled_dielectric_f0(values, blender_version=None):
         f0 = ((ior - 1.0) / (ior + 1.0)) ** 2 if ior > 0 else 0.0
         return min(1.0, max(0.0, f0 * 2.0 * specular))
     return min(1.0, max(0.0, 0.08 * specular))
+
+
+def principled_transmission_roughness(values, blender_version=None):
+    """The (perceptual) roughness of the Principled BSDF's refraction lobe.
+    Blender 3.x has a Transmission Roughness input that Cycles combines with
+    Roughness as 1 - (1 - r)(1 - r_t) (intern/cycles/kernel/svm/closure.h,
+    Principled, 3.x); Blender 4.0 dropped the input and refracts with
+    Roughness."""
+    roughness = float(values.get("roughness", 0.5))
+    if (blender_version or _version()) >= (4, 0, 0):
+        return roughness
+    extra = float(values.get("transmission_roughness", 0.0))
+    return 1.0 - (1.0 - roughness) * (1.0 - extra)
 
 
 def mix_shader_factor_input(node):
@@ -249,6 +269,19 @@ def set_pass_pixels(render_pass, pixels):
         # Measured: 3.4.1 wants the 2-D form, 5.0.1 the flat one; the
         # version in between that switched is not pinned down here.
         render_pass.rect.foreach_set(forms[1])
+
+
+def use_multilayer_exr(image_settings, multilayer=True):
+    """Make image settings write OpenEXR, one layer per pass (multilayer)
+    or the Combined pass alone.
+
+    5.0 moved the choice into `media_type` ('MULTI_LAYER_IMAGE' | 'IMAGE');
+    before 5.0 (3.4) it is the file format 'OPEN_EXR_MULTILAYER'."""
+    if version_at_least(5, 0):
+        image_settings.media_type = "MULTI_LAYER_IMAGE" if multilayer else "IMAGE"
+        image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
+    else:
+        image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
 
 
 # ---- viewport ----

@@ -43,9 +43,14 @@ _MIN_IOR, _MAX_IOR = 1.001, 4.0
 _COAT_IOR_3X = 1.5
 
 
-class MaterialError(RuntimeError):
+class MaterialError(native.SunlitError):
     """A material cannot be built (a missing or unreadable BRDF file, bad
-    parameters); the message names the material and the file or field."""
+    parameters); the message names the material and the file or field. A
+    SunlitError, so the engine reports it as it reports the library's own
+    failures (in the UI and the log; Blender keeps running)."""
+
+    def __init__(self, message, status="SUNLIT_ERROR_IO"):
+        super().__init__(status, message)
 
 
 def ggx_alpha(blender_roughness):
@@ -69,6 +74,24 @@ def ior_from_f0(f0):
     F0 = ((n - 1) / (n + 1))^2 (Born & Wolf, 1.5.3), solved for n."""
     s = min(0.999, max(0.0, float(f0))) ** 0.5
     return (1.0 + s) / (1.0 - s)
+
+
+_single_scatter = {}
+
+
+def single_scatter_albedo(alpha):
+    """Directional albedo at normal incidence of a white (F = 1) GGX lobe of
+    this alpha with single scattering only, as the library renders it
+    (sunlit_brdf_model_albedo, a quadrature of ~0.1 s, memoised): 0.988 at
+    alpha 0.1, 0.92 at 0.25, 0.69 at 0.5, 0.31 at 1. Cycles' Multiscatter
+    GGX keeps the rest (Heitz et al. 2016, "Multiple-scattering microfacet
+    BSDFs with the Smith model")."""
+    key = round(float(alpha), 3)
+    if key not in _single_scatter:
+        params = native.brdf_model_params("ggx-conductor", roughness=max(key, _MIN_ALPHA),
+                                          ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
+        _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
+    return _single_scatter[key]
 
 
 # ---- the table cache (module level: it outlives renders) ----
@@ -210,10 +233,17 @@ def image_mean_rgb(image):
     rgb = pixels[:, :3] if channels >= 3 else np.repeat(pixels[:, :1], 3, axis=1)
     # Float images hold scene-linear values; byte images hold their colour
     # space's encoding, which for 'sRGB' is decoded here (other spaces, such
-    # as Non-Color data, are taken as they are).
+    # as Non-Color data, are taken as they are). A byte image has only 256
+    # levels: the mean of the decoded values is a histogram of the levels
+    # times the decoded level (one bincount per channel, no pow per pixel).
     if not image.is_float and image.colorspace_settings.name == "sRGB":
-        rgb = _srgb_to_linear(rgb.astype(np.float64))
-    mean = tuple(float(c) for c in rgb.mean(axis=0))
+        levels = np.rint(rgb * 255.0).astype(np.intp)
+        np.clip(levels, 0, 255, out=levels)
+        decoded = _srgb_to_linear(np.arange(256) / 255.0)
+        mean = tuple(float(np.bincount(levels[:, c], minlength=256) @ decoded / len(levels))
+                     for c in range(3))
+    else:
+        mean = tuple(float(c) for c in rgb.mean(axis=0, dtype=np.float64))
     if not image.is_dirty:
         _image_means[key] = mean
     return mean
@@ -317,6 +347,16 @@ class _Builder:
                       % (label, value, clamped))
         return clamped
 
+    def multiscatter(self, node, alpha, lobe):
+        """Note Cycles' Multiscatter GGX rendered single-scattering where
+        that loses more than 2 % (alpha > ~0.15)."""
+        if getattr(node, "distribution", None) != "MULTI_GGX" or alpha <= 0.0:
+            return
+        kept = single_scatter_albedo(alpha)
+        if kept < 0.98:
+            self.note(node, "Multiscatter GGX rendered single-scattering: the %s keeps "
+                      "%.0f %% of a white lobe's energy at this roughness" % (lobe, 100 * kept))
+
     # -- shaders: each returns (spec, emission rgb) --
     # A spec is a plain tuple tree (kind, {fields}, base, second), turned
     # into native.Material at the end (children are copied by the library).
@@ -376,6 +416,7 @@ class _Builder:
             alpha = 0.0
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
+        self.multiscatter(node, alpha, "glossy lobe")
         anisotropy = self.value(node, "Anisotropy", 0.0)
         if anisotropy != 0.0:
             self.note(node, "Anisotropy %.3g rendered isotropic" % anisotropy)
@@ -394,6 +435,7 @@ class _Builder:
             alpha = 0.0
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
+        self.multiscatter(node, alpha, "glass")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
         return (("dielectric", {"ior": ior, "roughness": alpha, "tint_rgb": colour},
                  None, None), (0.0, 0.0, 0.0))
@@ -449,8 +491,9 @@ class _Builder:
         roughness = get("roughness", 0.5)
         ior = get("ior", 1.5)
         transmission = min(1.0, max(0.0, get("transmission", 0.0)))
-        transmission_roughness = (get("transmission_roughness", roughness)
-                                  if names.get("transmission_roughness") else roughness)
+        transmission_roughness = compat.principled_transmission_roughness(
+            {"roughness": roughness,
+             "transmission_roughness": get("transmission_roughness", 0.0)}, self.version)
         specular = get("specular", 0.5)
         coat_weight = min(1.0, max(0.0, get("coat_weight", 0.0)))
         emission_colour = get("emission_color", (0.0, 0.0, 0.0), colour=True)
@@ -464,12 +507,23 @@ class _Builder:
             value = get(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
+        tint_socket = node.inputs.get(names.get("specular_tint") or "")
+        if tint_socket is not None:
+            # 3.x: a float, neutral 0; 4.0+: a colour, neutral white.
+            tint = get("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
+            neutral = (1.0, 1.0, 1.0) if isinstance(tint, tuple) else 0.0
+            if tint != neutral:
+                self.note(node, "Specular Tint is not rendered (untinted specular)")
         for logical in ("normal", "coat_normal"):
             socket = node.inputs.get(names.get(logical) or "")
             if socket is not None and _link_source(socket) is not None:
                 self.note(node, "%s is linked: normal maps are not rendered" % socket.name)
 
         alpha = ggx_alpha(roughness)
+        if metallic > 0.0:
+            self.multiscatter(node, alpha, "metal")
+        if transmission > 0.0 and metallic < 1.0:
+            self.multiscatter(node, ggx_alpha(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
         dielectric = _lambert(base)
         if f0 > 1e-6:
@@ -553,15 +607,44 @@ def _active_output(tree):
     return output
 
 
+# Built materials by their spec: a library material is immutable and may be
+# shared by scenes (each retains it), and building one costs up to ~10 ms (a
+# rough coat tabulates its albedo at create), so a re-export (the viewport
+# restarts on every edit) reuses what an unchanged node tree gave before.
+_BUILT_LIMIT = 256
+_built = collections.OrderedDict()
+
+
+def _spec_key(spec):
+    kind, fields, base, second = spec
+    return (kind, tuple(sorted(fields.items())),
+            _spec_key(base) if base is not None else None,
+            _spec_key(second) if second is not None else None)
+
+
 def build_material(spec, emission=(0.0, 0.0, 0.0)):
-    """A native.Material from a spec tree; emission goes on the root (the
-    library takes a material's emission from its top node only)."""
+    """A native.Material from a spec tree (shared with earlier calls for an
+    equal spec); emission goes on the root (the library takes a material's
+    emission from its top node only)."""
+    key = (_spec_key(spec), tuple(float(c) for c in emission))
+    material = _built.get(key)
+    if material is None:
+        material = _build(spec, emission)
+        _built[key] = material
+        while len(_built) > _BUILT_LIMIT:
+            _built.popitem(last=False)
+    else:
+        _built.move_to_end(key)
+    return material
+
+
+def _build(spec, emission=(0.0, 0.0, 0.0)):
     kind, fields, base, second = spec
     fields = dict(fields)
     if base is not None:
-        fields["base"] = build_material(base)
+        fields["base"] = _build(base)
     if second is not None:
-        fields["second"] = build_material(second)
+        fields["second"] = _build(second)
     if any(c > 0.0 for c in emission):
         fields["emission_rgb"] = tuple(emission)
     return native.Material(kind, **fields)
