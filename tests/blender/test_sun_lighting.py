@@ -303,14 +303,13 @@ def case_pixels(c):
         count = lighting.analysis_count()
         lighting.world_lighting(w)
         c.check("%s: cached by name and checksum" % kind, lighting.analysis_count() == count)
-        if not pack:
-            flat = np.empty(len(image.pixels), np.float32)
-            image.pixels.foreach_get(flat)
-            flat[0] += 1.0  # one pixel changes
-            image.pixels.foreach_set(flat)
-            lighting.world_lighting(w)
-            c.check("generated: changed pixels are analysed again",
-                    lighting.analysis_count() == count + 1)
+        flat = np.empty(len(image.pixels), np.float32)
+        image.pixels.foreach_get(flat)
+        flat[0] += 1.0  # one pixel changes (a packed image is then dirty)
+        image.pixels.foreach_set(flat)
+        lighting.world_lighting(w)
+        c.check("%s: changed pixels are analysed again" % kind,
+                lighting.analysis_count() == count + 1)
 
 
 def case_failures(c):

@@ -21,10 +21,10 @@ every parameter, so a second render or a redraw analyses nothing."""
 
 import collections
 import datetime
-import hashlib
 import math
 import os
 import threading
+import zlib
 
 import bpy
 import numpy as np
@@ -142,9 +142,22 @@ def _pixels(image):
     return rgba
 
 
-def _pixels_key(image, rgba):
-    digest = hashlib.blake2b(rgba.tobytes(), digest_size=16).hexdigest()
-    return ("pixels", image.name, rgba.shape[1], rgba.shape[0], digest)
+def _pixels_key(image):
+    """The cache key of a packed or generated image, and its pixels when
+    reading them was needed for the key (else None: read on analysis).
+
+    A packed image that Blender has not changed since it was packed is
+    keyed by a checksum of its packed file (12 MB for a 4096 x 2048 EXR:
+    about 30 ms), not of its decoded pixels (128 MB: about 0.3 s), so a
+    redraw stays quick; any other image by a checksum of its pixels.
+    CRC-32 (zlib) detects changes; nothing here is adversarial."""
+    meaning = (image.name, tuple(image.size), image.colorspace_settings.name,
+               bool(image.is_float))
+    packed = image.packed_file
+    if packed is not None and not image.is_dirty:
+        return ("packed",) + meaning + (packed.size, zlib.crc32(packed.data)), None
+    rgba = _pixels(image)
+    return ("pixels",) + meaning + (zlib.crc32(memoryview(rgba).cast("B")),), rgba
 
 
 # ---- parameters -------------------------------------------------------------------
@@ -435,10 +448,10 @@ def _world_panorama(world, tell):
 
 def _locate(image, path):
     """(cache key, label, file path or None, pixels or None) of a Blender
-    image data-block or a file path."""
+    image data-block or a file path; pixels: (image, its pixels or None)."""
     if image is not None and not (image.source == "FILE" and image.packed_file is None):
-        rgba = _pixels(image)
-        return _pixels_key(image, rgba), "image '%s'" % image.name, None, rgba
+        key, rgba = _pixels_key(image)
+        return key, "image '%s'" % image.name, None, (image, rgba)
     if image is not None:
         path, key = _file_key(image)
         return key, path, path, None
@@ -448,10 +461,17 @@ def _locate(image, path):
     return ("file", os.path.realpath(path), stat.st_size, stat.st_mtime_ns), path, path, None
 
 
-def _load(path, rgba, label, settings):
+def _load(path, pixels, label, settings):
+    """A native Image of a file (path) or of a Blender image's pixels
+    (pixels: (image, its pixels or None to read them now))."""
     try:
-        loaded = (native.Image.load(path) if rgba is None
-                  else native.image_from_buffer(rgba, flip_vertical=True))
+        if pixels is None:
+            loaded = native.Image.load(path)
+        else:
+            image, rgba = pixels
+            rgba = _pixels(image) if rgba is None else rgba
+            # Blender stores the bottom row first; the library the top row.
+            loaded = native.image_from_buffer(rgba, flip_vertical=True)
     except native.SunlitError as error:
         raise world_hdri.WorldHdriError("cannot read %s: %s" % (label, error)) from error
     if settings.nits_per_unit > 0.0:
@@ -463,8 +483,8 @@ def open_panorama(settings, image=None, path=None):
     """(native.Image, label, file path or None) of a Blender image or a
     file, with world.sunlit's nits per unit; the caller closes the image.
     Raises world_hdri.WorldHdriError for a missing or unreadable file."""
-    _, label, path, rgba = _locate(image, path)
-    return _load(path, rgba, label, settings), label, path
+    _, label, path, pixels = _locate(image, path)
+    return _load(path, pixels, label, settings), label, path
 
 
 def panorama_lighting(settings, rotation, strength, *, image=None, path=None, extract=None,
@@ -474,21 +494,21 @@ def panorama_lighting(settings, rotation, strength, *, image=None, path=None, ex
     extract None: settings.extract. The Analyze operator calls it with the
     original map behind a residual and extract=True."""
     extract = settings.extract if extract is None else extract
-    key, label, path, rgba = _locate(image, path)
+    key, label, path, pixels = _locate(image, path)
     full_key = (key, _parameters(settings, rotation, extract), rotation, strength,
                 residual_shown)
     with _lock:
-        return _cached_lighting(full_key, label, path, rgba, settings, rotation, strength,
+        return _cached_lighting(full_key, label, path, pixels, settings, rotation, strength,
                                 extract, residual_shown, tell)
 
 
-def _cached_lighting(full_key, label, path, rgba, settings, rotation, strength, extract,
+def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength, extract,
                      residual_shown, tell):
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
     else:
-        with _load(path, rgba, label, settings) as loaded:
+        with _load(path, pixels, label, settings) as loaded:
             try:
                 environment, summary, warnings = _build(loaded, label, settings, rotation,
                                                         strength, extract, residual_shown)
