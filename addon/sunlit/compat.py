@@ -302,10 +302,3 @@ def has_extensions():
     module name bl_ext.<repository>.<id>, Install from Disk). Before 4.2
     only the legacy scripts/addons folder and bl_info exist."""
     return bpy.app.version >= (4, 2, 0)
-
-
-def linear_colorspace():
-    """The name of the linear Rec.709 colour space of images: 'Linear' up to
-    3.6, 'Linear Rec.709' from 4.0 (the OpenColorIO configuration's
-    renaming)."""
-    return "Linear Rec.709" if bpy.app.version >= (4, 0, 0) else "Linear"
