@@ -449,6 +449,29 @@ def case_warnings(folder):
           len(warned[("MULTI_GGX", 0.7)]) == 1 and not warned[("GGX", 0.7)]
           and not warned[("MULTI_GGX", 0.2)], str(warned))
 
+    # Ten Mix Shaders nested, Diffuse leaves: deeper than the library's 8
+    # levels, so the deepest are cut to their heavier side, with a warning.
+    m = new_material("Deep")
+    nodes, links = m.node_tree.nodes, m.node_tree.links
+    output = [n for n in nodes if n.bl_idname == "ShaderNodeOutputMaterial"][0]
+    socket = output.inputs["Surface"]
+    for level in range(10):
+        mix = nodes.new("ShaderNodeMixShader")
+        mix.inputs[0].default_value = 0.3
+        leaf = nodes.new("ShaderNodeBsdfDiffuse")
+        leaf.inputs["Color"].default_value = (0.1 * level, 0.5, 0.5, 1.0)
+        links.new(mix.outputs[0], socket)
+        links.new(leaf.outputs[0], mix.inputs[2])
+        socket = mix.inputs[1]
+    last = nodes.new("ShaderNodeBsdfDiffuse")
+    links.new(last.outputs[0], socket)
+    cache = export.MaterialCache()
+    built = cache.native_material(m)
+    spec, _, _ = export.spec_from_material(m)
+    check("a tree deeper than the library's 8 levels builds, cut to 8, with one warning",
+          built is not None and export._depth(spec) == 8 and len(cache.warnings) == 1
+          and "nests deeper" in cache.warnings[0], "; ".join(cache.warnings))
+
     m, _ = node_material("Plain diffuse", "ShaderNodeBsdfDiffuse")
     cache = export.MaterialCache()
     cache.native_material(m)
@@ -576,6 +599,47 @@ def case_tables(folder):
           export.MaterialCache().material_index(native.Scene(), ok) == 0)
 
 
+class _Context:
+    def __init__(self, engine, material):
+        self.engine, self.material = engine, material
+
+
+def case_saved(folder):
+    """material.sunlit survives a save and a reload (enum by its number)."""
+    m = new_material("Saved paint")
+    m.use_fake_user = True  # a material nothing uses is not saved otherwise
+    m.sunlit.kind = "CAR_PAINT"
+    m.sunlit.flake_weight = 0.55
+    m.sunlit.pearlescent = True
+    m.sunlit.resolution = 8
+    path = os.path.join(folder, "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    back = bpy.data.materials["Saved paint"].sunlit
+    check("material.sunlit reloads from a saved .blend",
+          back.kind == "CAR_PAINT" and abs(back.flake_weight - 0.55) < 1e-6
+          and back.pearlescent and back.resolution == 8)
+
+
+def case_registration():
+    from sunlit.materials import panel, properties
+    kinds = [(item[0], item[3]) for item in properties.KIND_ITEMS]
+    check("kind items carry fixed numbers AUTO 0, TABULAR 1, CAR_PAINT 2",
+          kinds == [("AUTO", 0), ("TABULAR", 1), ("CAR_PAINT", 2)], str(kinds))
+    m = bpy.data.materials.new("Panel")
+    check("the Material panel shows for Sunlit only",
+          panel.SUNLIT_PT_material.poll(_Context("SUNLIT", m))
+          and not panel.SUNLIT_PT_material.poll(_Context("CYCLES", m))
+          and not panel.SUNLIT_PT_material.poll(_Context("SUNLIT", None)))
+    for _ in range(2):
+        sunlit.unregister()
+        gone = not hasattr(bpy.types.Material, "sunlit")
+        sunlit.register()
+    check("the add-on unregisters cleanly (material.sunlit gone) and registers again, twice",
+          gone and hasattr(bpy.types.Material, "sunlit")
+          and hasattr(bpy.types, "SUNLIT_PT_material"))
+
+
 def main():
     sunlit.register()
     try:
@@ -586,6 +650,8 @@ def main():
             case_textures(cache, folder)
             case_warnings(folder)
             case_tables(folder)
+            case_registration()
+            case_saved(folder)
     finally:
         sunlit.unregister()
     failed = [name for name, ok, _ in CHECKS if not ok]
