@@ -42,7 +42,7 @@ def main(tsv, png):
     axes.set_ylabel("relative RMSE of luminance vs converged reference (1)")
     axes.set_title("Car scene under %s, %s x %s px, Blender %s\n"
                    "reference: Cycles %s spp (its noise removed); labels: samples per pixel;"
-                   " RMSE ratio %s"
+                   " Sunlit / Cycles RMSE at equal time (median) %s"
                    % (header.get("hdri", "?"), header.get("width", "?"),
                       header.get("height", "?"), header.get("blender", "?"),
                       header.get("reference_spp", "?"), header.get("speed_rmse_ratio", "?")),
