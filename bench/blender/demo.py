@@ -111,7 +111,7 @@ def main():
                            (rgb, "compensated, sun x%.3g" % summary.get("scale", 1.0),
                             scales[1])):
         panels.append(strip.srgb8(image, s))
-        labels.append("%s, light %+.1f EV" % (text, math.log2(scales[0] / s)))
+        labels.append("%s, light %+.1f EV" % (text, round(math.log2(scales[0] / s), 1) + 0.0))
     picture = strip.strip(panels, labels,
                           "Sunlit, %s.exr, %d spp, exposure per panel; Blender %s"
                           % (HDRI, samples, bpy.app.version_string))

@@ -106,7 +106,7 @@ def main():
         labels, panels, notes = render_strip(name, width, height, cycles_samples,
                                              sunlit_samples, folder)
         scales = [strip.grey_card_scale(p) for p in panels]
-        labels = ["%s, light %+.1f EV" % (text, math.log2(scales[0] / s))
+        labels = ["%s, light %+.1f EV" % (text, round(math.log2(scales[0] / s), 1) + 0.0)
                   for text, s in zip(labels, scales)]
         picture = strip.strip([strip.srgb8(p, s) for p, s in zip(panels, scales)], labels,
                               "%s.exr; reconstruction at %s; exposure per panel (median "
