@@ -64,7 +64,7 @@ def main():
     car_scene.enable_sunlit()
     from sunlit.sun import lighting
 
-    width, height, samples = (320, 240, 32) if args.quick else (640, 480, 128)
+    width, height, samples = (320, 240, 32) if args.quick else (480, 360, 64)
     scene = car_scene.build("pictures", hdri=car_scene.bundled(HDRI), strength=1.0,
                             rotation_deg=car_scene.SIDE_LIGHT_ROTATION_DEG[HDRI],
                             interpolation="Linear", width=width, height=height)
