@@ -36,6 +36,7 @@ import argparse
 import math
 import os
 import sys
+import time
 
 import bpy
 import numpy as np
@@ -371,14 +372,9 @@ def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     cycles.pixel_filter_type = "BLACKMAN_HARRIS"
     cycles.filter_width = 0.01
     cycles.use_auto_tile = False
+    cycles.time_limit = 0.0
     scene.render.threads_mode = "AUTO"
-    compat_cycles_time_limit(scene, 0.0)
     _common_output(scene)
-
-
-def compat_cycles_time_limit(scene, seconds):
-    """Cycles' render time limit (0 = none), present in every version used."""
-    scene.cycles.time_limit = seconds
 
 
 def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extract=True):
@@ -410,8 +406,6 @@ def _common_output(scene):
 def render(scene, path):
     """bpy.ops.render.render to `path` (EXR, linear); returns (H x W x 3
     float64 pixels, top row first, wall seconds of the render call)."""
-    import time
-
     scene.render.filepath = path
     start = time.perf_counter()
     bpy.ops.render.render(write_still=True)
@@ -428,7 +422,6 @@ def luminance(rgb):
 
 def enable_sunlit():
     """Register the add-on from the source tree (as the tests do)."""
-    import addon_utils  # noqa: F401  (Blender's; makes sure bpy is complete)
     import sunlit
 
     if not hasattr(bpy.types.Scene, "sunlit") or "SUNLIT" not in _engine_ids():
