@@ -4,7 +4,7 @@ the version that needs its branch. Nothing else in the add-on tests
 bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
 
 Sections per area (helpers add theirs): world, materials, meshes, render
-results, viewport.
+results.
 """
 
 import bpy
@@ -282,14 +282,3 @@ def use_multilayer_exr(image_settings, multilayer=True):
         image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
     else:
         image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
-
-
-# ---- viewport ----
-# bgl went in 5.0; the `gpu` module draws in every supported version.
-
-
-def image_shader_name():
-    """The name of gpu's built-in textured-quad shader: '2D_IMAGE' before
-    4.0 (3.4), 'IMAGE' from 4.0 on (the 2D_ / 3D_ prefixes were dropped)."""
-    return "IMAGE" if version_at_least(4, 0) else "2D_IMAGE"
-

@@ -19,6 +19,7 @@ Goal (issue 9): export < 2 s. Not a test; docs/addon.md records the figures.
 import os
 import resource
 import sys
+import tempfile
 import time
 
 import bpy
@@ -96,7 +97,7 @@ def main():
                           info["triangle_count"], info["instanced_triangle_count"]))
     print("commit (Embree BVHs): %.3f s" % committed)
     print("peak RSS after export: %.0f MiB" % peak_rss_mib())
-    scene.render.filepath = os.path.join(bpy.app.tempdir or "/tmp", "bench-export.png")
+    scene.render.filepath = os.path.join(tempfile.gettempdir(), "bench-export.png")
     start = time.perf_counter()
     bpy.ops.render.render(write_still=False)
     print("bpy.ops.render.render 320 x 240, 4 samples: %.2f s wall" % (time.perf_counter() - start))

@@ -4,9 +4,9 @@ properties showing Sunlit's panels. It needs a window (no GPU drawing in
 background mode), e.g. under Xvfb:
 
     blender -b --factory-startup --python-expr "import bpy; \\
-        bpy.ops.wm.save_as_mainfile(filepath='/tmp/empty.blend')"
+        bpy.ops.wm.save_as_mainfile(filepath='empty.blend')"
     SUNLIT_ROOT=. xvfb-run -a -s "-screen 0 1280x800x24" \\
-        blender --factory-startup /tmp/empty.blend -P tests/blender/screenshot_engine.py \\
+        blender --factory-startup empty.blend -P tests/blender/screenshot_engine.py \\
         -- docs/img/engine-viewport.png
 
 (opening a file keeps the splash screen away). The scene is the engine
