@@ -19,6 +19,7 @@ exist and hold the materials' colours and the ground's normal.
 
 import os
 import sys
+import time
 
 import bpy
 import numpy as np
@@ -113,6 +114,44 @@ def case_geometry_nodes(checks, scene):
                  info["mesh_count"] == 6 and info["instance_count"] == 8 + 20,
                  "%d meshes, %d instances" % (info["mesh_count"], info["instance_count"]))
     bpy.data.objects.remove(points)
+
+
+def case_settings(checks, scene):
+    """scene.sunlit reaches the library: threads (the device's pool), the
+    time limit (a million samples stop after the pass that passes 0.4 s),
+    the noise threshold (pixels stop early) and the seed (another seed,
+    other pixels; the same seed, the same)."""
+    settings = scene.sunlit
+    saved = {name: getattr(settings, name) for name in
+             ("samples", "threads", "time_limit_s", "noise_threshold", "seed")}
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    settings.threads = 1
+    frame = session.render_frame(depsgraph)
+    checks.check("threads: the device's pool", session.device(1).thread_count == 1)
+    settings.threads = 0
+    settings.samples, settings.time_limit_s = 1000000, 0.4
+    start = time.perf_counter()
+    frame = session.render_frame(depsgraph)
+    took = time.perf_counter() - start
+    progress = frame.final_progress
+    checks.check("time_limit_s stops the render", frame.status == "finished" and
+                 0.4 <= progress["elapsed_s"] < 1.5 and took < 3.0,
+                 "%.2f s in the library, %.2f s in all, %d samples"
+                 % (progress["elapsed_s"], took, progress["samples_done"]))
+    settings.time_limit_s, settings.samples, settings.noise_threshold = 0.0, 256, 0.05
+    progress = session.render_frame(depsgraph).final_progress
+    checks.check("noise_threshold stops converged pixels",
+                 0 < progress["pixels_converged"] <= progress["pixels"],
+                 "%d of %d pixels stopped" % (progress["pixels_converged"], progress["pixels"]))
+    settings.noise_threshold, settings.samples = 0.0, 4
+    images = []
+    for seed in (1, 2, 1):
+        settings.seed = seed
+        images.append(session.render_frame(depsgraph).sink.passes["Combined"])
+    checks.check("seed: the same seed the same pixels, another seed others",
+                 np.array_equal(images[0], images[2]) and not np.array_equal(images[0], images[1]))
+    for name, value in saved.items():
+        setattr(settings, name, value)
 
 
 def case_layers(checks, scene, folder):
@@ -231,6 +270,7 @@ def main(checks):
     case_denoising_passes(checks, scene, folder)
     case_particles(checks, scene)
     case_geometry_nodes(checks, scene)
+    case_settings(checks, scene)
     case_layers(checks, scene, folder)
     sunlit.unregister()
 
