@@ -7,9 +7,11 @@ would hand view_draw for the scene camera (Object.calc_matrix_camera)
 renders, at half the region's size, the same image as a final render of
 that size (the camera reaches the library through another path, the
 projection matrix, so pixels agree to rounding of the rays, not bit for
-bit); it renders progressively (passes grow while it runs); an edit
-(sync after moving an object) restarts it and changes the image; the same
-view does not restart it.
+bit); it renders progressively (passes grow while it runs); the same view
+does not restart it; a moved object or lamp is moved in place (no export)
+and restarts it with the image a fresh export gives; a selection changes
+nothing; a changed setting restarts the render without an export; an
+edited material exports the scene again.
 """
 
 import os
@@ -33,6 +35,24 @@ def wait_passes(view, passes, timeout=20.0):
             return shown
         time.sleep(0.02)
     return view.pixels()
+
+
+def updated(view, depsgraph, change):
+    """Make `change`, let the depsgraph evaluate it and hand its updates to
+    view.update, as Blender calls view_update: depsgraph.updates is only
+    filled inside the update handlers."""
+    outcome = []
+
+    def handler(scene, handed):
+        outcome.append(view.update(handed))
+
+    bpy.app.handlers.depsgraph_update_post.append(handler)
+    try:
+        change()
+        depsgraph.update()
+    finally:
+        bpy.app.handlers.depsgraph_update_post.remove(handler)
+    return outcome[-1] if outcome else None
 
 
 def main(checks):
@@ -66,16 +86,47 @@ def main(checks):
     generation = view.generation
     view.view(params, *region)
     checks.check("viewport: the same view does not restart", view.generation == generation)
-    bpy.data.objects["cube"].location.x += 0.8
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    depsgraph.update()
-    view.sync(depsgraph)
+    # A moved object (and a moved lamp) is moved in place: no export, the
+    # render restarts, and the image is a fresh export's.
+    exports = view.exports
+
+    def move():
+        bpy.data.objects["cube"].location.x += 0.8
+        bpy.data.objects["lamp"].location.z += 1.0
+
+    outcome = updated(view, depsgraph, move)
     view.view(params, *region)
     moved = wait_passes(view, 16)
-    checks.check("viewport: an edit restarts it and shows the change",
-                 view.generation == generation + 1 and moved is not None and
+    fresh = viewport.ViewportRender()
+    fresh.sync(depsgraph)
+    fresh.view(params, *region)
+    again = wait_passes(fresh, 16)
+    fresh.free()
+    checks.check("viewport: a move is applied in place and restarts the render",
+                 outcome == "moved" and view.exports == exports and
+                 view.generation == generation + 1 and
                  float(np.abs(moved[0] - final[0]).max()) > 0.05,
-                 "generation %d -> %d" % (generation, view.generation))
+                 "%s, exports %d -> %d, generation %d -> %d"
+                 % (outcome, exports, view.exports, generation, view.generation))
+    checks.check("viewport: the moved scene renders as a fresh export",
+                 float(np.abs(moved[0] - again[0]).max()) <= 1e-5,
+                 "max |difference| %.2e" % float(np.abs(moved[0] - again[0]).max()))
+    # A selection changes nothing; a setting or a material exports again.
+    outcome = updated(view, depsgraph, lambda: bpy.data.objects["cube"].select_set(True))
+    checks.check("viewport: a selection changes nothing", outcome == "unchanged", str(outcome))
+    generation = view.generation
+    bpy.context.scene.sunlit.max_bounces = 1
+    view.view(params, *region, bpy.context.scene)
+    checks.check("viewport: a changed setting restarts the render, no export",
+                 view.generation == generation + 1 and view.exports == exports)
+
+    def recolour():
+        node = bpy.data.materials["red"].node_tree.nodes["Diffuse BSDF"]
+        node.inputs["Color"].default_value = (0.1, 0.9, 0.1, 1.0)
+
+    outcome = updated(view, depsgraph, recolour)
+    checks.check("viewport: an edited material exports again",
+                 outcome == "exported" and view.exports == exports + 1, str(outcome))
     view.free()
     sunlit.unregister()
 

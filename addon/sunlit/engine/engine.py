@@ -123,7 +123,8 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
         if self.viewport is None:
             self.viewport = viewport.ViewportRender()
         try:
-            self.viewport.sync(depsgraph)
+            if self.viewport.update(depsgraph) == "unchanged":
+                return
         except Exception as error:
             self.viewport.error = str(error)
             session.log_error(traceback.format_exc())
@@ -138,7 +139,7 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
         space = context.space_data
         camera = viewport.view_camera(view.view_matrix, view.window_matrix,
                                       view.is_perspective, space.clip_start, space.clip_end)
-        self.viewport.view(camera, region.width, region.height)
+        self.viewport.view(camera, region.width, region.height, depsgraph.scene)
         shown = self.viewport.pixels()
         if shown is None:
             self.tag_redraw()

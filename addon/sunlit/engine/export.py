@@ -44,6 +44,10 @@ class ExportStats:
         self.instanced_triangles = 0  # triangles placed (set after the commit)
         self.lamps = 0
         self.skipped = []            # names of objects with no faces
+        # Objects placed directly (not through an instancer): original
+        # object's address -> ("instance", id) or ("lamp", id), so that the
+        # viewport can move them without exporting again.
+        self.placements = {}
         self.warnings = []           # each once
         self.seconds = 0.0
 
@@ -177,57 +181,69 @@ class _Exporter:
         if abs(np.linalg.det(matrix[:3, :3])) <= 1e-12:
             self.stats.warn("object '%s' has a zero scale: not rendered" % obj.name)
             return
-        self.scene.add_instance(mesh_id, matrix)
+        instance_id = self.scene.add_instance(mesh_id, matrix)
         self.stats.instances += 1
+        if not instance.is_instance:
+            self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
 
     def lamp(self, instance):
-        """A Blender lamp as a library lamp, with Cycles' power conventions
-        (docs/rendering.md, "Lamps"): point and spot power in W over 4 pi
-        sr, area power over 4 x area, sun strength = irradiance."""
-        obj = instance.object
-        light = obj.data
-        matrix = _matrix(instance.matrix_world)
-        # The library takes rigid frames (sunlit.h): the object's scale is
-        # taken out, and folded into an area lamp's size as Cycles does.
-        scale = np.linalg.norm(matrix[:3, :3], axis=0)
-        if scale.min() <= 1e-12:
-            self.stats.warn("lamp '%s' has a zero scale: not rendered" % obj.name)
+        lamp = lamp_params(instance.object, instance.matrix_world, self.stats)
+        if lamp is None:
             return
-        matrix[:3, :3] /= scale
-        fields = {"color_rgb": tuple(light.color), "power": float(light.energy)}
-        kind = light.type
-        if kind == "POINT":
-            lamp = "point"
-            fields["radius"] = float(light.shadow_soft_size)
-        elif kind == "SPOT":
-            lamp = "spot"
-            fields["radius"] = float(light.shadow_soft_size)
-            fields["spot_size_deg"] = math.degrees(light.spot_size)
-            fields["spot_blend"] = float(light.spot_blend)
-        elif kind == "AREA":
-            lamp = AREA_SHAPES[light.shape]
-            size_y = light.size_y if light.shape in {"RECTANGLE", "ELLIPSE"} else light.size
-            fields["size_x"] = float(light.size) * scale[0]
-            fields["size_y"] = float(size_y) * scale[1]
-            spread = getattr(light, "spread", math.pi)
-            if spread < math.pi - 1e-6:
-                self.stats.warn("area lamp '%s': a spread of %.0f° is not supported "
-                                "(rendered as 180°)" % (obj.name, math.degrees(spread)))
-        elif kind == "SUN":
-            lamp = "sun"  # Blender's Strength is the irradiance, W/m^2
-            fields["angle_deg"] = min(math.degrees(light.angle), 179.0)
-        else:
-            self.stats.warn("lamp '%s' of type %s is not supported" % (obj.name, kind))
-            return
-        if getattr(light, "use_nodes", False) and light.node_tree is not None:
-            self.stats.warn("lamp '%s': light nodes are not supported (its colour "
-                            "and power are used)" % obj.name)
-        visible = bool(getattr(obj, "visible_camera", True))
-        if kind in {"POINT", "SPOT"} and fields["radius"] <= 0:
-            visible = False
-        fields["visible_to_camera"] = int(visible)
-        self.scene.add_lamp(lamp, matrix, **fields)
+        lamp_id = self.scene.add_lamp(lamp[0], lamp[1], **lamp[2])
         self.stats.lamps += 1
+        if not instance.is_instance:
+            self.stats.placements[instance.object.original.as_pointer()] = ("lamp", lamp_id)
+
+
+def lamp_params(obj, matrix_world, stats):
+    """(library lamp kind, matrix, fields) of a Blender lamp object, with
+    Cycles' power conventions (docs/rendering.md, "Lamps"): point and spot
+    power in W over 4 pi sr, area power over 4 x area, sun strength =
+    irradiance; None (with a warning in `stats`) for what cannot be
+    rendered."""
+    light = obj.data
+    matrix = _matrix(matrix_world)
+    # The library takes rigid frames (sunlit.h): the object's scale is
+    # taken out, and folded into an area lamp's size as Cycles does.
+    scale = np.linalg.norm(matrix[:3, :3], axis=0)
+    if scale.min() <= 1e-12:
+        stats.warn("lamp '%s' has a zero scale: not rendered" % obj.name)
+        return None
+    matrix[:3, :3] /= scale
+    fields = {"color_rgb": tuple(light.color), "power": float(light.energy)}
+    kind = light.type
+    if kind == "POINT":
+        lamp = "point"
+        fields["radius"] = float(light.shadow_soft_size)
+    elif kind == "SPOT":
+        lamp = "spot"
+        fields["radius"] = float(light.shadow_soft_size)
+        fields["spot_size_deg"] = math.degrees(light.spot_size)
+        fields["spot_blend"] = float(light.spot_blend)
+    elif kind == "AREA":
+        lamp = AREA_SHAPES[light.shape]
+        size_y = light.size_y if light.shape in {"RECTANGLE", "ELLIPSE"} else light.size
+        fields["size_x"] = float(light.size) * scale[0]
+        fields["size_y"] = float(size_y) * scale[1]
+        spread = getattr(light, "spread", math.pi)
+        if spread < math.pi - 1e-6:
+            stats.warn("area lamp '%s': a spread of %.0f° is not supported "
+                       "(rendered as 180°)" % (obj.name, math.degrees(spread)))
+    elif kind == "SUN":
+        lamp = "sun"  # Blender's Strength is the irradiance, W/m^2
+        fields["angle_deg"] = min(math.degrees(light.angle), 179.0)
+    else:
+        stats.warn("lamp '%s' of type %s is not supported" % (obj.name, kind))
+        return None
+    if getattr(light, "use_nodes", False) and light.node_tree is not None:
+        stats.warn("lamp '%s': light nodes are not supported (its colour "
+                   "and power are used)" % obj.name)
+    visible = bool(getattr(obj, "visible_camera", True))
+    if kind in {"POINT", "SPOT"} and fields["radius"] <= 0:
+        visible = False
+    fields["visible_to_camera"] = int(visible)
+    return lamp, matrix, fields
 
 
 def export_scene(depsgraph, scene_native, materials, *, stats=None):

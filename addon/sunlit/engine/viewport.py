@@ -7,6 +7,7 @@ scene and one running render, so that it can be tested in `blender -b`,
 where there is no GPU.
 """
 
+import bpy
 import numpy as np
 
 from .. import native
@@ -55,14 +56,26 @@ def reduced_size(width, height):
     return max(1, int(width * scale)), max(1, int(height * scale))
 
 
+def _instancer(obj):
+    """Whether moving `obj` moves geometry other than its own: instances of
+    a collection, vertices or faces, particles, geometry-nodes output."""
+    original = obj.original
+    return (original.instance_type != "NONE" or len(original.particle_systems) > 0 or
+            any(modifier.type == "NODES" for modifier in original.modifiers))
+
+
 class ViewportRender:
     """One native scene of the depsgraph and one progressive render of a
-    view of it. sync() on every depsgraph change rebuilds the scene;
-    view() restarts the render when the camera or the size changes."""
+    view of it. update() on every depsgraph change moves objects in place
+    or exports anew; view() restarts the render when the camera or the
+    size changes."""
 
     def __init__(self):
         self.scene = None
         self.render = None
+        self.placements = {}
+        self.values = None
+        self.exports = 0  # full exports (the tests read it)
         self.key = None
         self.warnings = []
         self.error = None
@@ -90,6 +103,7 @@ class ViewportRender:
         try:
             stats = export.export_scene(depsgraph, scene, session.material_cache())
             self.warnings = list(stats.warnings)
+            self.placements = stats.placements
             frame = session.FrameRender(depsgraph)
             environment = frame._environment()
             self.warnings += frame.warnings
@@ -101,18 +115,68 @@ class ViewportRender:
             self.error = str(error)
             return
         self.scene = scene
+        self.exports += 1
 
-    def view(self, camera, width, height):
+    def update(self, depsgraph):
+        """Apply the depsgraph's changes: objects that only moved (not
+        instancers) get their new transform in the library's scene (its top
+        level is rebuilt, no mesh), a Scene update that leaves scene.sunlit
+        as it was (a selection) changes nothing, anything else exports the
+        whole scene again. Returns "moved", "unchanged" or "exported"."""
+        if self.scene is None:
+            self.sync(depsgraph)
+            return "exported"
+        moves = []
+        for update in depsgraph.updates:
+            block = update.id
+            flags = (update.is_updated_transform, update.is_updated_geometry,
+                     update.is_updated_shading)
+            if isinstance(block, bpy.types.Scene):
+                # A selection, or scene.sunlit (which view() reads: the
+                # render restarts, the scene stays).
+                continue
+            if isinstance(block, bpy.types.Object) and not any(flags[1:]):
+                if not flags[0]:
+                    continue  # selected, renamed: nothing the render shows
+                placed = self.placements.get(block.original.as_pointer())
+                if placed is not None and not _instancer(block):
+                    moves.append((placed, block))
+                    continue
+            self.sync(depsgraph)
+            return "exported"
+        if not moves:
+            return "unchanged"
+        self.stop()  # the scene cannot commit while a render of it runs
+        stats = export.ExportStats()
+        try:
+            for (kind, ident), obj in moves:
+                if kind == "instance":
+                    self.scene.set_instance_transform(ident, np.array(obj.matrix_world))
+                else:
+                    lamp = export.lamp_params(obj, obj.matrix_world, stats)
+                    if lamp is None:
+                        self.sync(depsgraph)
+                        return "exported"
+                    self.scene.set_lamp(ident, lamp[0], lamp[1], **lamp[2])
+            self.scene.commit()
+        except native.SunlitError as error:
+            self.error = str(error)
+            self.sync(depsgraph)
+            return "exported"
+        return "moved"
+
+    def view(self, camera, width, height, scene=None):
         """(Re)start the render for `camera` (camera_params) on a region of
-        width x height when either differs from the running one's."""
+        width x height with `scene`'s scene.sunlit (the exported scene's
+        when None) when any of them differs from the running one's."""
         if self.scene is None:
             return
+        values = session.settings(scene) if scene is not None else self.values
         size = reduced_size(width, height)
-        key = (bytes(camera), size)
+        key = (bytes(camera), size, tuple(sorted(values.items())))
         if key == self.key:
             return
         self.stop()
-        values = self.values
         try:
             self.render = native.Render(
                 self.scene, camera, width=size[0], height=size[1],
