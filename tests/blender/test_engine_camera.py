@@ -91,6 +91,7 @@ CASES = [
 def main(checks):
     sunlit.register()
     scene, cube, camera = set_up()
+    defaults_clip = (camera.data.clip_start, camera.data.clip_end)
     defaults = {name: getattr(camera.data, name) for name in
                 ("type", "lens", "sensor_fit", "sensor_width", "sensor_height", "shift_x",
                  "shift_y", "ortho_scale")}
@@ -108,6 +109,22 @@ def main(checks):
         checks.check("camera: %s" % label, error <= TOLERANCE_PX,
                      "centroid (%.2f, %.2f), Blender's (%.2f, %.2f), %.3f px"
                      % (got[0], got[1], want[0], want[1], error))
+    # Clipping: the square 10 m away vanishes with clip_end 9 m or clip_start
+    # 11 m, and shows with 9.5 .. 10.5 m around it.
+    for name, value in defaults.items():
+        setattr(camera.data, name, value)
+    scene.render.resolution_x, scene.render.resolution_y = 80, 60
+    cube.location = (0.0, 0.0, 0.0)
+    bpy.context.view_layer.update()
+    seen = {}
+    for label, start, end in (("clip_end 9 m", 0.1, 9.0), ("clip_start 11 m", 11.0, 100.0),
+                              ("clip 9.5 .. 10.5 m", 9.5, 10.5)):
+        camera.data.clip_start, camera.data.clip_end = start, end
+        seen[label] = int((dark(scene) > 0.5).sum())
+    camera.data.clip_start, camera.data.clip_end = defaults_clip
+    checks.check("clipping: clip start and end are depths along the view axis",
+                 seen["clip_end 9 m"] == 0 and seen["clip_start 11 m"] == 0 and
+                 seen["clip 9.5 .. 10.5 m"] > 10, str(seen))
     # Depth of field: a wide aperture focused on the square (through the
     # focus object) keeps its edge as sharp as the pinhole's; focused at 3 m
     # (7 m in front of it), the blur spreads the dark over partly dark pixels.

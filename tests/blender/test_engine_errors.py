@@ -9,6 +9,7 @@ render stops within a second, keeping its last complete pass). And a .blend
 saved with Sunlit settings reloads with them and renders the same pixels.
 """
 
+import math
 import os
 import sys
 import time
@@ -42,6 +43,25 @@ def case_no_faces(checks, folder):
                  "; ".join(frame.warnings))
     pixels, error = render_ok(scene, folder, "wire")
     checks.check("an object with no faces: the render goes on", pixels is not None, error)
+
+
+def case_unsupported(checks, folder):
+    """What the library has no model of: a panoramic camera is refused with
+    a message naming it; an area lamp's spread and light nodes warn once,
+    naming the lamp, and the render goes on."""
+    scene = et.build_scene(samples=2)
+    area = bpy.data.objects["area"].data
+    area.spread = math.radians(90.0)
+    area.use_nodes = True
+    frame = session.render_frame(bpy.context.evaluated_depsgraph_get())
+    checks.check("an area lamp's spread and light nodes warn, naming the lamp",
+                 any("'area'" in t and "spread" in t for t in frame.warnings) and
+                 any("'area'" in t and "light nodes" in t for t in frame.warnings),
+                 "; ".join(frame.warnings))
+    scene.camera.data.type = "PANO"
+    pixels, error = render_ok(scene, folder, "panoramic")
+    checks.check("a panoramic camera is refused, naming it",
+                 pixels is None and "'camera'" in error and "panoramic" in error, error.strip())
 
 
 def case_no_camera(checks, folder):
@@ -153,6 +173,7 @@ def main(checks):
     sunlit.register()
     folder = et.temp_folder()
     case_no_faces(checks, folder)
+    case_unsupported(checks, folder)
     case_no_camera(checks, folder)
     case_missing_hdri(checks, folder)
     case_cancel(checks, folder)

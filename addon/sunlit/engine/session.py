@@ -176,6 +176,8 @@ class FrameRender:
         self.full_size = (width, height)
         self.rect = border or (0, 0, width, height)
         try:
+            # The camera first: a panoramic one is refused before any export.
+            cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
             start = time.perf_counter()
             self.native_scene = native.Scene(device(int(self.values["threads"])))
             materials = material_cache()
@@ -190,7 +192,6 @@ class FrameRender:
             self.export_stats.instanced_triangles = \
                 self.native_scene.info["instanced_triangle_count"]
             self.build_seconds = time.perf_counter() - start
-            cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
             samples = int(self.values["samples"])
             params = dict(width=width, height=height, samples=samples,
                           max_bounces=int(self.values["max_bounces"]),
