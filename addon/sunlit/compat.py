@@ -191,11 +191,13 @@ def normals_domain(mesh):
     count = len(mesh.polygons)
     if count == 0:
         return "FACE"
+    if mesh.use_auto_smooth and mesh.has_custom_normals:
+        return "CORNER"  # custom normals shade flat faces too
     smooth = np.empty(count, dtype=bool)
     mesh.polygons.foreach_get("use_smooth", smooth)
     if not smooth.any():
         return "FACE"
-    if mesh.use_auto_smooth or mesh.has_custom_normals or not smooth.all():
+    if mesh.use_auto_smooth or not smooth.all():
         return "CORNER"
     return "POINT"
 

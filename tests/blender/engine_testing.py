@@ -22,7 +22,7 @@ from mathutils import Matrix, Vector
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 
-import sunlit  # noqa: E402
+import sunlit  # noqa: E402,F401  (the tests take it from here)
 from sunlit import compat, native  # noqa: E402
 
 

@@ -17,7 +17,6 @@ import threading
 import time
 
 import bpy
-import numpy as np
 
 from .. import native, world_hdri
 from . import export
