@@ -157,6 +157,14 @@ def build_scene(width=64, height=48, samples=8, seed=3):
     mixed = mesh_object("mixed", verts, faces, blue, location=(2.6, -1.8, 0.5), smooth=True)
     mixed.data.polygons[0].use_smooth = False
     mixed.data.polygons[len(faces) - 1].use_smooth = False
+    # Custom normals on a flat panel, tilted 40° off its face normal: they
+    # shade it (per corner), as Cycles does. 3.4 needs auto smooth for them.
+    panel = mesh_object("panel", [(0, 0, 0), (1.2, 0, 0), (1.2, 0, 1.2), (0, 0, 1.2)],
+                        [(0, 1, 2, 3)], grey, location=(0.2, -3.5, 0.05))
+    if hasattr(panel.data, "use_auto_smooth"):
+        panel.data.use_auto_smooth = True
+    tilt = (math.sin(math.radians(40)), -math.cos(math.radians(40)), 0.0)
+    panel.data.normals_split_custom_set([tilt] * len(panel.data.loops))
     verts, faces = uv_sphere()
     sphere = mesh_object("sphere", verts, faces, green, location=(1.2, -0.6, 1.0),
                          smooth=True)
@@ -225,9 +233,9 @@ def _plain_mesh(mesh):
     slots = [t.material_index for t in mesh.loop_triangles]
     smooth = [p.use_smooth for p in mesh.polygons]
     normals = None
-    if all(smooth):
+    if all(smooth) and not mesh.has_custom_normals:
         normals = np.array([tuple(v.normal) for v in mesh.vertices], dtype=np.float32)
-    elif any(smooth):
+    elif any(smooth) or mesh.has_custom_normals:
         # Per corner, Blender's own corner normals one by one (4.1+ treats
         # the edges between flat and smooth faces as sharp; 3.4 gives a
         # smooth corner its vertex normal).

@@ -2,8 +2,10 @@
 (or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
 
 The engine against the library itself. The test scene (engine_testing.py:
-flat and smooth meshes, a mesh shared by two objects, a collection
-instanced three times, a point lamp, a uniform world) is rendered through
+flat and smooth meshes, a mixed smooth/flat mesh, a flat panel with
+custom normals, a two-slot cube, a mesh shared by two objects, a collection
+instanced three times, point, spot, area and sun lamps, a uniform world) is
+rendered through
 bpy.ops.render.render with Sunlit, and again by the library from a
 native.Scene the test builds from the same Blender data read with plain
 Python loops. The tracer is deterministic per pixel (docs/rendering.md,
@@ -14,7 +16,9 @@ image, a wrong material or camera).
 Also: the add-on registers and unregisters twice; instances are library
 instances of one mesh (scene info); a border render, cropped or not, holds
 exactly the full render's pixels; the Denoising Albedo and Normal passes
-exist and hold the materials' colours and the ground's normal.
+exist and hold the materials' colours and the ground's normal; hair
+particles and geometry-nodes instances are instances too; two view layers
+give two result layers; scene.sunlit's settings reach the library.
 """
 
 import os
@@ -69,11 +73,11 @@ def case_instances(checks, scene, reference_info):
     frame = session.FrameRender(depsgraph).prepare()
     info, stats = frame.native_scene.info, frame.export_stats
     frame.close()
-    # ground, cube, mixed, sphere (shared by two objects), block (three
-    # instances)
-    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 5,
+    # ground, cube, mixed, panel, sphere (shared by two objects), block
+    # (three instances)
+    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 6,
                  "mesh_count %d" % info["mesh_count"])
-    checks.check("instances are placed, not copied", info["instance_count"] == 8,
+    checks.check("instances are placed, not copied", info["instance_count"] == 9,
                  "instance_count %d" % info["instance_count"])
     checks.check("the same triangles as the reference",
                  info["triangle_count"] == reference_info["triangle_count"] and
@@ -81,7 +85,7 @@ def case_instances(checks, scene, reference_info):
                  "%d / %d placed, reference %d / %d"
                  % (info["triangle_count"], info["instanced_triangle_count"],
                     reference_info["triangle_count"], reference_info["instanced_triangle_count"]))
-    checks.check("export stats agree with the library", stats.meshes == 5 and stats.instances == 8
+    checks.check("export stats agree with the library", stats.meshes == 6 and stats.instances == 9
                  and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
@@ -89,7 +93,7 @@ def case_geometry_nodes(checks, scene):
     """Geometry nodes' Instance on Points (the block through Object Info on
     20 points): 20 instances of one library mesh. Object Info hands the
     instances a copy of the block's geometry, so that is one mesh more than
-    the collection's block (5 + 1), never one per instance."""
+    the collection's block (6 + 1), never one per instance."""
     points = et.mesh_object("scatter", [(x, y, 3.0) for x in range(-2, 3) for y in range(-2, 2)],
                             [], bpy.data.materials["grey"])
     bpy.context.view_layer.objects.active = points
@@ -111,7 +115,7 @@ def case_geometry_nodes(checks, scene):
     info = frame.native_scene.info
     frame.close()
     checks.check("geometry-nodes instances share one library mesh",
-                 info["mesh_count"] == 6 and info["instance_count"] == 8 + 20,
+                 info["mesh_count"] == 7 and info["instance_count"] == 9 + 20,
                  "%d meshes, %d instances" % (info["mesh_count"], info["instance_count"]))
     bpy.data.objects.remove(points)
 
@@ -191,7 +195,7 @@ def case_particles(checks, scene):
     settings = emitter.modifiers.new("particles", "PARTICLE_SYSTEM").particle_system.settings
     settings.type, settings.count, settings.hair_length = "HAIR", 50, 0.3
     settings.render_type, settings.instance_object = "OBJECT", bpy.data.objects["block"]
-    for shown, meshes, instances in ((True, 6, 59), (False, 5, 58)):
+    for shown, meshes, instances in ((True, 7, 60), (False, 6, 59)):
         # This depsgraph is the viewport's, which reads the viewport flag;
         # a render's reads show_instancer_for_render.
         emitter.show_instancer_for_render = emitter.show_instancer_for_viewport = shown
