@@ -26,10 +26,13 @@ class EngineSink:
     """session's sink over Blender's render result: one begin_result per
     view layer, update_result per pass, end_result at the end."""
 
-    def __init__(self, engine, layer_name):
+    def __init__(self, engine, layer_name, quiet=False):
         self.engine = engine
         self.layer_name = layer_name
         self.result = None
+        # Material previews render Blender's preview scene, whose own
+        # materials (a checker floor) would warn on every thumbnail.
+        self.quiet = quiet
 
     def begin(self, frame):
         _, _, width, height = frame.rect
@@ -65,6 +68,8 @@ class EngineSink:
             self.engine.update_stats("", text)
 
     def report(self, level, text):
+        if self.quiet:
+            return
         self.engine.report(level, text)
         print("Sunlit: warning: %s" % text, file=sys.stderr, flush=True)
 
@@ -99,10 +104,12 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
             # Material previews: a quick look, not the scene's sample count.
             overrides = {"samples": min(depsgraph.scene.sunlit.samples, 16),
                          "time_limit_s": 0.0}
-        sink = EngineSink(self, layer_name)
+        sink = EngineSink(self, layer_name, quiet=self.is_preview)
         try:
-            frame = session.render_frame(depsgraph, sink=sink, overrides=overrides,
-                                         log=lambda text: print(text, flush=True))
+            frame = session.render_frame(
+                depsgraph, sink=sink, overrides=overrides,
+                log=None if self.is_preview else (lambda text: print(text, flush=True)),
+                print_lines=not self.is_preview)
             if frame.status == "cancelled":
                 self.update_stats("", "Sunlit | cancelled")
         except session.RenderFailed as error:

@@ -283,12 +283,14 @@ class FrameRender:
             self.native_scene = None
 
 
-def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None):
+def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None,
+                 print_lines=None):
     """Render the depsgraph's view layer with scene.sunlit (and `overrides`:
     samples, max_bounces, threads, seed, noise_threshold, time_limit_s,
     filter_width) into `sink` (an ArraySink when None). `border`: "scene"
     (the scene's border settings), None (the whole image) or (x, y, w, h)
-    in pixels, top-left origin. Returns the FrameRender (closed) with
+    in pixels, top-left origin. print_lines: one progress line per pass on
+    stdout (None: in background mode). Returns the FrameRender (closed) with
     .status, .warnings, .export_stats, .final_progress; raises
     RenderFailed with a message naming what failed."""
     sink = sink if sink is not None else ArraySink()
@@ -297,7 +299,7 @@ def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None)
         frame.prepare()
         for text in frame.warnings:
             sink.report({"WARNING"}, text)
-        frame.run(sink)
+        frame.run(sink, print_lines=print_lines)
     finally:
         frame.close()
     frame.sink = sink
