@@ -58,6 +58,11 @@ def case_unsupported(checks, folder):
                  any("'area'" in t and "spread" in t for t in frame.warnings) and
                  any("'area'" in t and "light nodes" in t for t in frame.warnings),
                  "; ".join(frame.warnings))
+    scene.render.use_motion_blur = True
+    frame = session.render_frame(bpy.context.evaluated_depsgraph_get())
+    checks.check("motion blur warns", any("motion blur" in t for t in frame.warnings),
+                 "; ".join(frame.warnings))
+    scene.render.use_motion_blur = False
     scene.camera.data.type = "PANO"
     pixels, error = render_ok(scene, folder, "panoramic")
     checks.check("a panoramic camera is refused, naming it",

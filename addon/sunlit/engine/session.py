@@ -170,6 +170,9 @@ class FrameRender:
         if abs(scene.render.pixel_aspect_x - scene.render.pixel_aspect_y) > 1e-6:
             self._warn("pixel aspect %.3g:%.3g is not supported: square pixels rendered"
                        % (scene.render.pixel_aspect_x, scene.render.pixel_aspect_y))
+        if scene.render.use_motion_blur:
+            self._warn("motion blur is not supported: objects are rendered where they are at "
+                       "the current frame")
         border = export.border_rect(scene.render, width, height) \
             if self.border_mode == "scene" else self.border_mode
         self.full_size = (width, height)
