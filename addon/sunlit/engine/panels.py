@@ -13,7 +13,7 @@ ENGINE = "SUNLIT"
 # node surfaces). Names missing in a version are skipped.
 # Freestyle strokes are not drawn by Sunlit: its panel stays hidden.
 EXCLUDED = {"VIEWLAYER_PT_filter", "VIEWLAYER_PT_layer_passes", "RENDER_PT_freestyle"}
-EXTRA = ("DATA_PT_EEVEE_light", "DATA_PT_EEVEE_light_distance", "DATA_PT_spot",
+EXTRA = ("DATA_PT_EEVEE_light", "DATA_PT_spot",
          "DATA_PT_area", "EEVEE_WORLD_PT_surface", "EEVEE_MATERIAL_PT_context_material",
          "EEVEE_MATERIAL_PT_surface", "EEVEE_MATERIAL_PT_settings")
 
