@@ -172,6 +172,12 @@ def case_reconstruct(c):
     c.check("reconstruct: the CLI's corrected flux",
             relative(result.summary["sun_flux_corrected_lx"],
                      expected["sun_flux_corrected_lx"]) < 1e-9)
+    sun = result.summary["sources"][0]
+    c.check("reconstruct: the source's flux in lux at the calibrated scale (the CLI's %.5g)"
+            % expected["sun_flux_measured_lx"],
+            relative(sun["flux_lx"], expected["sun_flux_measured_lx"]) < 1e-9
+            and relative(sun["flux_corrected_lx"], expected["sun_flux_corrected_lx"]) < 1e-9,
+            (sun["flux_lx"], sun["flux_corrected_lx"]))
 
     # A named place, the offset from its time zone (CEST in June), the
     # Mapping node's rotation as the HDRI azimuth, sky type 12 and a pixel.

@@ -258,13 +258,17 @@ def _parameters(settings, rotation, extract):
 
 # ---- the analysis -----------------------------------------------------------------
 
-def _world_source(source, rotation, scale):
+def _world_source(source, rotation, scale, lux_per_unit):
+    """A source for the read-outs, in the world frame. lux_per_unit turns
+    the source's illuminance, measured at the map's nits per unit, into lux
+    at the calibrated one after a reconstruction (as `sunlit correct
+    --lights` reports it), 1 otherwise."""
     direction = world_hdri.world_direction(source["direction"], rotation)
     elevation, azimuth = native.elevation_azimuth(direction)
+    flux = source["illuminance_normal"] * lux_per_unit
     return {"direction": list(direction), "elevation_deg": elevation, "azimuth_deg": azimuth,
             "angular_size_deg": 2.0 * source["disc_radius_deg"],
-            "flux_lx": source["illuminance_normal"],
-            "flux_corrected_lx": source["illuminance_normal"] * scale,
+            "flux_lx": flux, "flux_corrected_lx": flux * scale,
             "clipped": source["clipped"], "is_sun": source["is_sun"],
             "colour_plausible": source["colour_plausible"]}
 
@@ -323,7 +327,7 @@ def correct_sources(image, found, label, settings, rotation):
     sun = sources[compensation["sun_index"]]
     summary.update(target_ratio=compensation["target_ratio"],
                    ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"])
-    scale = 1.0
+    scale, lux_per_unit = 1.0, 1.0
     measured = corrected = compensation["sun_flux_measured_lx"]
     if settings.mode == "COMPENSATE":
         scale = compensation["scale"]
@@ -342,6 +346,8 @@ def correct_sources(image, found, label, settings, rotation):
         except native.SunlitError as error:
             raise CorrectionError("%s: reconstruction failed: %s" % (label, error)) from error
         scale = result["scale"]
+        if result["nits_per_unit_before"] > 0.0:
+            lux_per_unit = result["nits_per_unit"] / result["nits_per_unit_before"]
         measured = result["sun_flux_measured_lx"]
         corrected = result["sun_flux_corrected_lx"]
         fit = result["fit"]
@@ -366,7 +372,8 @@ def correct_sources(image, found, label, settings, rotation):
     if untrusted:
         warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
                         "daylight white" % (label, untrusted))
-    summary.update(sources=[_world_source(s, rotation, scale) for s in sources], scale=scale,
+    summary.update(sources=[_world_source(s, rotation, scale, lux_per_unit) for s in sources],
+                   scale=scale,
                    sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
                    best_sky_type=best, suggested_sky_pixels=pixels)
     return scale, summary, warnings

@@ -139,9 +139,9 @@ class SUNLIT_PT_world_readouts(bpy.types.Panel):
             grid.label(text="%.1f / %.1f" % (source.elevation, source.azimuth))
             grid.label(text="%.3g" % source.angular_size)
             if abs(source.flux_corrected_lx - source.flux_lx) > 1e-9 * abs(source.flux_lx):
-                grid.label(text="%.4g → %.4g" % (source.flux_lx, source.flux_corrected_lx))
+                grid.label(text="%.5g → %.5g" % (source.flux_lx, source.flux_corrected_lx))
             else:
-                grid.label(text="%.4g" % source.flux_lx)
+                grid.label(text="%.5g" % source.flux_lx)
             grid.label(text="clipped" if source.clipped else "",
                        icon="ERROR" if source.clipped else "NONE")
         column = layout.column(align=True)

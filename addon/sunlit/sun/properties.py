@@ -221,8 +221,10 @@ def store_readouts(settings, summary):
     settings.used_sky_type = rec["sky_type"] if rec else 0
     settings.used_sky_pixel = rec["sky_pixel"] if rec else (0.0, 0.0)
     settings.warnings.clear()
+    # The panel names the map above its warnings: each without it.
+    prefix = "%s: " % summary.get("panorama")
     for text in summary.get("warnings", []):
-        settings.warnings.add().text = text
+        settings.warnings.add().text = text[len(prefix):] if text.startswith(prefix) else text
     settings.suggested_pixels.clear()
     for pixel in summary.get("suggested_sky_pixels", []):
         item = settings.suggested_pixels.add()
