@@ -6,8 +6,10 @@ last analysis on the scene (scene.sunlit); they now belong to the world
 (world.sunlit). The load handler moves them:
 
 - data/addon-0.1.0-settings.blend, saved by Blender 3.4.1 with add-on
-  0.1.0 (T1 factor 50, T3 factor 2.5, radius 4, fill Zero, 120 nits per
-  unit, one analysed source 19.2 deg up), opens with those values in
+  0.1.0 registered (T1 factor 50, T3 factor 2.5, radius 4, fill Zero, 120
+  nits per unit, one analysed source 19.2 deg up; only the scene and its
+  world, written by bpy.data.libraries.write, so no window or file browser
+  state is in it), opens with those values in
   world.sunlit and none left on the scene (Blender 5.0 reads such a file's
   values twice, among the custom and the system properties: both go);
 - saved again and reopened, the world keeps them, and a value changed
