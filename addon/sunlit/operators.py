@@ -234,7 +234,37 @@ class SUNLIT_OT_restore_world(bpy.types.Operator):
         node.image = original
         removed = extracted.remove(rec["token"], residual)
         settings.original_image = ""
-        self.report({"INFO"}, "restored %s; removed %d lamp(s)" % (rec["original_path"], removed))
+        self.report({"INFO"}, "restored %s; removed %d lamp(s)"
+                    % (rec["original_path"] or "image '%s'" % original.name, removed))
+        return {"FINISHED"}
+
+
+class SUNLIT_OT_apply_fitted_azimuth(bpy.types.Operator):
+    """Turn the world's panorama to the HDRI azimuth the reconstruction
+    fitted (the Mapping node's Z rotation; one is added when there is
+    none), so that the world's north is true north and the sun stands
+    where the model puts it for the place and time"""
+
+    bl_idname = "sunlit.apply_fitted_azimuth"
+    bl_label = "Turn World to Fitted Azimuth"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        try:
+            settings = _settings(context)
+            if not settings.fitted_time or settings.analysed_mode != "RECONSTRUCT":
+                raise world_hdri.WorldHdriError("no fitted azimuth: analyse with mode "
+                                                "Reconstruct first")
+            world = context.scene.world
+            node = world_hdri.environment_node(world)
+            world_hdri.set_rotation_z_deg(world, node, settings.fitted_azimuth)
+        except world_hdri.WorldHdriError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        # The panorama's azimuth is now the Mapping node's.
+        settings.hdri_azimuth_mode = "MAPPING"
+        self.report({"INFO"}, "world '%s' turned to %.3f deg" % (world.name,
+                                                                 settings.fitted_azimuth))
         return {"FINISHED"}
 
 
@@ -336,7 +366,7 @@ class SUNLIT_OT_pick_sky_pixel(bpy.types.Operator):
 
 
 _classes = (SUNLIT_OT_analyze_world, SUNLIT_OT_extract_sun, SUNLIT_OT_restore_world,
-            SUNLIT_OT_use_sky_pixel, SUNLIT_OT_pick_sky_pixel)
+            SUNLIT_OT_apply_fitted_azimuth, SUNLIT_OT_use_sky_pixel, SUNLIT_OT_pick_sky_pixel)
 
 
 def register():

@@ -65,6 +65,36 @@ def rotation_z_deg(node):
     return -angle if source.vector_type == "TEXTURE" else angle
 
 
+def set_rotation_z_deg(world, node, rotation_deg):
+    """Make the world show `node`'s panorama rotated by rotation_deg about
+    Z, as rotation_z_deg reads it: the Mapping node before the texture gets
+    that Z rotation (negated for a Mapping of type Texture, which applies
+    the inverse). With nothing linked to the texture's Vector, a Texture
+    Coordinate (Generated) and a Mapping node of type Point are added, the
+    set-up Blender's own equirectangular lookup expects. Raises
+    WorldHdriError when something else feeds the texture's Vector."""
+    links = node.inputs["Vector"].links
+    if links:
+        mapping = links[0].from_node
+        if mapping.type != "MAPPING" or mapping.vector_type not in {"POINT", "TEXTURE"}:
+            raise WorldHdriError("the Environment Texture of world '%s' gets its vector from "
+                                 "'%s' (%s), not a Mapping node of type Point or Texture: "
+                                 "turn it by hand" % (world.name, mapping.name, mapping.type))
+    else:
+        tree = world.node_tree
+        coordinates = tree.nodes.new("ShaderNodeTexCoord")
+        mapping = tree.nodes.new("ShaderNodeMapping")
+        mapping.vector_type = "POINT"
+        coordinates.location = (node.location.x - 400.0, node.location.y)
+        mapping.location = (node.location.x - 200.0, node.location.y)
+        tree.links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
+        tree.links.new(mapping.outputs["Vector"], node.inputs["Vector"])
+    angle = math.radians(rotation_deg)
+    rotation = mapping.inputs["Rotation"].default_value
+    rotation[2] = -angle if mapping.vector_type == "TEXTURE" else angle
+    return mapping
+
+
 def world_direction(direction, rotation_deg):
     """The world direction of a direction of the unrotated map."""
     t = math.radians(-rotation_deg)

@@ -14,7 +14,10 @@ through leaves that the map underestimates about 30-fold):
   Restore brings the original map back and removes the lamp;
 - the sky pixel: a suggested one chosen by index, one typed as u, v, and
   refusals of an index or a pixel that does not exist;
-- the panel draws (every sub-panel's draw() runs without error).
+- the panel draws (every sub-panel's draw() runs without error);
+- after a reconstruction with the fit, Turn World to Fitted Azimuth moves
+  the sun onto the model sun's azimuth (with a Mapping node, and with none:
+  one is added).
 """
 
 import json
@@ -259,8 +262,58 @@ def case_packed_extract(c):
             and w.node_tree.nodes["Environment Texture"].image == blender_image)
 
 
+def case_fitted_azimuth(c):
+    """After a reconstruction with the fit, the world turned to the fitted
+    azimuth puts the sun where the model has it for the place and time
+    (NREL SPA), as `sunlit correct --fit` reports it."""
+    for with_mapping in (True, False):
+        what = "Mapping node" if with_mapping else "no Mapping node"
+        w = forest_world("RECONSTRUCT")
+        if not with_mapping:
+            texture = w.node_tree.nodes["Environment Texture"]
+            for link in list(texture.inputs["Vector"].links):
+                w.node_tree.links.remove(link)
+        s = w.sunlit
+        s.location = "COORDINATES"
+        s.latitude, s.longitude = 48.0, 8.0
+        s.date, s.time = "2024-09-20", "09:00"
+        s.utc_offset_mode, s.utc_offset = "VALUE", 2.0
+        s.fit = True
+        assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
+        before = s.sun_azimuth
+        fitted = s.fitted_azimuth
+        c.check("%s: Apply fitted azimuth" % what,
+                bpy.ops.sunlit.apply_fitted_azimuth() == {"FINISHED"})
+        result = lighting.world_lighting(w)
+        rec = result.summary["reconstruction"]
+        sun = result.summary["sources"][0]
+        c.check("%s: the world turned to %.3f deg" % (what, fitted),
+                abs(result.summary["rotation_deg"] - fitted) < 1e-4,
+                result.summary["rotation_deg"])
+        c.check("%s: the sun moved (%.2f -> %.2f deg azimuth) onto the model sun's %.2f deg"
+                % (what, before, sun["azimuth_deg"], rec["model_sun_azimuth_deg"]),
+                abs(sun["azimuth_deg"] - rec["model_sun_azimuth_deg"]) < 0.01
+                and abs(before - sun["azimuth_deg"]) > 1.0,
+                (sun["azimuth_deg"], rec["model_sun_azimuth_deg"]))
+        light = result.environment.lights[0]
+        elevation, azimuth = native.elevation_azimuth(light["direction"])
+        c.check("%s: the parallel light comes from there" % what,
+                abs(azimuth - rec["model_sun_azimuth_deg"]) < 0.01)
+        c.check("%s: the fit stays (the same azimuth)" % what,
+                abs(rec["hdri_azimuth_deg"] - fitted) < 1e-6)
+    w = forest_world("COMPENSATE")
+    assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
+    try:
+        bpy.ops.sunlit.apply_fitted_azimuth()
+        c.check("Apply fitted azimuth without a reconstruction is refused", False)
+    except RuntimeError as error:
+        c.check("Apply fitted azimuth without a reconstruction is refused",
+                "Reconstruct" in str(error), str(error))
+
+
 if __name__ == "__main__":
     # Saved first, so Extract writes its residuals beside the file, in a
     # folder of the test's own.
     bpy.ops.wm.save_as_mainfile(filepath=os.path.join(tempfile.mkdtemp(), "operators.blend"))
-    sun_checks.Checks("sun operators").run(case_analyze, case_extract, case_packed_extract)
+    sun_checks.Checks("sun operators").run(case_analyze, case_extract, case_packed_extract,
+                                           case_fitted_azimuth)

@@ -156,6 +156,7 @@ class SUNLIT_PT_world_readouts(bpy.types.Panel):
                                                                 settings.fitted_azimuth))
             column.label(text="CIE type %d, sky pixel (%.4f, %.4f)"
                          % (settings.used_sky_type, *settings.used_sky_pixel))
+            layout.operator("sunlit.apply_fitted_azimuth", icon="ORIENTATION_GIMBAL")
         if settings.warnings:
             box = layout.box()
             for warning in settings.warnings:
