@@ -2,7 +2,7 @@
 under a virtual X server, the World properties full-window, forest.exr
 analysed with Compensate, then with Reconstruct.
 
-    xvfb-run -a -s "-screen 0 900x1800x24" blender --factory-startup START.blend \
+    xvfb-run -a -s "-screen 0 900x2000x24" blender --factory-startup START.blend \
         -P docs/screenshots/sun_panel.py
 
 (START.blend: any saved file, so that no splash screen covers the panel.)
