@@ -355,7 +355,10 @@ class SUNLIT_OT_pick_sky_pixel(bpy.types.Operator):
         if found is None:
             return {"PASS_THROUGH"}
         region, (width, height) = found
-        x, y = region.view2d.region_to_view(event.mouse_x - region.x, event.mouse_y - region.y)
+        # The centre of the screen pixel clicked (region coordinates count
+        # whole pixels from the region's corner): the image pixel seen there.
+        x, y = region.view2d.region_to_view(event.mouse_x - region.x + 0.5,
+                                            event.mouse_y - region.y + 0.5)
         uv = lighting.uv_from_image_editor(x, y, width, height)
         if uv is None:
             self.report({"WARNING"}, "the click is outside the image")
