@@ -156,6 +156,13 @@ def _constant(socket, what):
                                                          node.name, node.type))
 
 
+def constant(socket, what):
+    """The constant value of a float input socket (followed through Value,
+    Reroute and simple Math nodes), or raise UnevaluableWorld naming
+    `what`."""
+    return _constant(socket, what)
+
+
 def _shader_weight(node, socket_index, world):
     """The weight with which a shader arriving at input `socket_index` of
     `node` reaches the world's active output."""

@@ -16,8 +16,9 @@ unscaled. Everything is computed by the library; this module reads Blender
 data and keeps the results.
 
 Results are cached per panorama (a file's path, size and modification time;
-a packed or generated image's name, size and a checksum of its pixels) and
-every parameter, so a second render or a redraw analyses nothing."""
+a packed image's name and a checksum of its packed file; a generated or
+edited image's name and a checksum of its pixels) and every parameter, so a
+second render or a redraw analyses nothing."""
 
 import collections
 import datetime
@@ -53,7 +54,8 @@ class WorldLighting:
     environment: a native.Environment for Scene.set_environment, or None
     when the world gives no light the library can represent. It belongs to
     the cache (other renders reuse it): do not close it.
-    summary: a dict (see _summary) of what was found and applied.
+    summary: a dict of what was found and applied (its keys: docs/addon.md,
+    "The world's lighting").
     warnings: list of str, each naming the world or file."""
 
     def __init__(self, environment, summary, warnings):
@@ -96,8 +98,8 @@ def _uniform(world, reason):
         elif node.type == "BACKGROUND" and not node.inputs["Color"].links:
             colour = tuple(node.inputs["Color"].default_value)[:3]
             try:
-                strength = world_hdri._constant(node.inputs["Strength"],
-                                                "the Strength of Background '%s'" % node.name)
+                strength = world_hdri.constant(node.inputs["Strength"],
+                                               "the Strength of Background '%s'" % node.name)
             except world_hdri.WorldHdriError as error:
                 warning = "%s; strength 1 used" % error
         else:
