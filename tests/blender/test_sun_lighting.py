@@ -172,6 +172,12 @@ def case_reconstruct(c):
     c.check("reconstruct: the CLI's corrected flux",
             relative(result.summary["sun_flux_corrected_lx"],
                      expected["sun_flux_corrected_lx"]) < 1e-9)
+    sun = result.summary["sources"][0]
+    c.check("reconstruct: the source's flux in lux at the calibrated scale (the CLI's %.5g)"
+            % expected["sun_flux_measured_lx"],
+            relative(sun["flux_lx"], expected["sun_flux_measured_lx"]) < 1e-9
+            and relative(sun["flux_corrected_lx"], expected["sun_flux_corrected_lx"]) < 1e-9,
+            (sun["flux_lx"], sun["flux_corrected_lx"]))
 
     # A named place, the offset from its time zone (CEST in June), the
     # Mapping node's rotation as the HDRI azimuth, sky type 12 and a pixel.
@@ -303,14 +309,13 @@ def case_pixels(c):
         count = lighting.analysis_count()
         lighting.world_lighting(w)
         c.check("%s: cached by name and checksum" % kind, lighting.analysis_count() == count)
-        if not pack:
-            flat = np.empty(len(image.pixels), np.float32)
-            image.pixels.foreach_get(flat)
-            flat[0] += 1.0  # one pixel changes
-            image.pixels.foreach_set(flat)
-            lighting.world_lighting(w)
-            c.check("generated: changed pixels are analysed again",
-                    lighting.analysis_count() == count + 1)
+        flat = np.empty(len(image.pixels), np.float32)
+        image.pixels.foreach_get(flat)
+        flat[0] += 1.0  # one pixel changes (a packed image is then dirty)
+        image.pixels.foreach_set(flat)
+        lighting.world_lighting(w)
+        c.check("%s: changed pixels are analysed again" % kind,
+                lighting.analysis_count() == count + 1)
 
 
 def case_failures(c):

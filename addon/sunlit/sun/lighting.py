@@ -16,15 +16,16 @@ unscaled. Everything is computed by the library; this module reads Blender
 data and keeps the results.
 
 Results are cached per panorama (a file's path, size and modification time;
-a packed or generated image's name, size and a checksum of its pixels) and
-every parameter, so a second render or a redraw analyses nothing."""
+a packed image's name and a checksum of its packed file; a generated or
+edited image's name and a checksum of its pixels) and every parameter, so a
+second render or a redraw analyses nothing."""
 
 import collections
 import datetime
-import hashlib
 import math
 import os
 import threading
+import zlib
 
 import bpy
 import numpy as np
@@ -53,7 +54,8 @@ class WorldLighting:
     environment: a native.Environment for Scene.set_environment, or None
     when the world gives no light the library can represent. It belongs to
     the cache (other renders reuse it): do not close it.
-    summary: a dict (see _summary) of what was found and applied.
+    summary: a dict of what was found and applied (its keys: docs/addon.md,
+    "The world's lighting").
     warnings: list of str, each naming the world or file."""
 
     def __init__(self, environment, summary, warnings):
@@ -96,8 +98,8 @@ def _uniform(world, reason):
         elif node.type == "BACKGROUND" and not node.inputs["Color"].links:
             colour = tuple(node.inputs["Color"].default_value)[:3]
             try:
-                strength = world_hdri._constant(node.inputs["Strength"],
-                                                "the Strength of Background '%s'" % node.name)
+                strength = world_hdri.constant(node.inputs["Strength"],
+                                               "the Strength of Background '%s'" % node.name)
             except world_hdri.WorldHdriError as error:
                 warning = "%s; strength 1 used" % error
         else:
@@ -142,9 +144,22 @@ def _pixels(image):
     return rgba
 
 
-def _pixels_key(image, rgba):
-    digest = hashlib.blake2b(rgba.tobytes(), digest_size=16).hexdigest()
-    return ("pixels", image.name, rgba.shape[1], rgba.shape[0], digest)
+def _pixels_key(image):
+    """The cache key of a packed or generated image, and its pixels when
+    reading them was needed for the key (else None: read on analysis).
+
+    A packed image that Blender has not changed since it was packed is
+    keyed by a checksum of its packed file (12 MB for a 4096 x 2048 EXR:
+    about 30 ms), not of its decoded pixels (128 MB: about 0.3 s), so a
+    redraw stays quick; any other image by a checksum of its pixels.
+    CRC-32 (zlib) detects changes; nothing here is adversarial."""
+    meaning = (image.name, tuple(image.size), image.colorspace_settings.name,
+               bool(image.is_float))
+    packed = image.packed_file
+    if packed is not None and not image.is_dirty:
+        return ("packed",) + meaning + (packed.size, zlib.crc32(packed.data)), None
+    rgba = _pixels(image)
+    return ("pixels",) + meaning + (zlib.crc32(memoryview(rgba).cast("B")),), rgba
 
 
 # ---- parameters -------------------------------------------------------------------
@@ -245,13 +260,17 @@ def _parameters(settings, rotation, extract):
 
 # ---- the analysis -----------------------------------------------------------------
 
-def _world_source(source, rotation, scale):
+def _world_source(source, rotation, scale, lux_per_unit):
+    """A source for the read-outs, in the world frame. lux_per_unit turns
+    the source's illuminance, measured at the map's nits per unit, into lux
+    at the calibrated one after a reconstruction (as `sunlit correct
+    --lights` reports it), 1 otherwise."""
     direction = world_hdri.world_direction(source["direction"], rotation)
     elevation, azimuth = native.elevation_azimuth(direction)
+    flux = source["illuminance_normal"] * lux_per_unit
     return {"direction": list(direction), "elevation_deg": elevation, "azimuth_deg": azimuth,
             "angular_size_deg": 2.0 * source["disc_radius_deg"],
-            "flux_lx": source["illuminance_normal"],
-            "flux_corrected_lx": source["illuminance_normal"] * scale,
+            "flux_lx": flux, "flux_corrected_lx": flux * scale,
             "clipped": source["clipped"], "is_sun": source["is_sun"],
             "colour_plausible": source["colour_plausible"]}
 
@@ -310,7 +329,7 @@ def correct_sources(image, found, label, settings, rotation):
     sun = sources[compensation["sun_index"]]
     summary.update(target_ratio=compensation["target_ratio"],
                    ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"])
-    scale = 1.0
+    scale, lux_per_unit = 1.0, 1.0
     measured = corrected = compensation["sun_flux_measured_lx"]
     if settings.mode == "COMPENSATE":
         scale = compensation["scale"]
@@ -329,6 +348,8 @@ def correct_sources(image, found, label, settings, rotation):
         except native.SunlitError as error:
             raise CorrectionError("%s: reconstruction failed: %s" % (label, error)) from error
         scale = result["scale"]
+        if result["nits_per_unit_before"] > 0.0:
+            lux_per_unit = result["nits_per_unit"] / result["nits_per_unit_before"]
         measured = result["sun_flux_measured_lx"]
         corrected = result["sun_flux_corrected_lx"]
         fit = result["fit"]
@@ -353,7 +374,8 @@ def correct_sources(image, found, label, settings, rotation):
     if untrusted:
         warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
                         "daylight white" % (label, untrusted))
-    summary.update(sources=[_world_source(s, rotation, scale) for s in sources], scale=scale,
+    summary.update(sources=[_world_source(s, rotation, scale, lux_per_unit) for s in sources],
+                   scale=scale,
                    sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
                    best_sky_type=best, suggested_sky_pixels=pixels)
     return scale, summary, warnings
@@ -435,10 +457,10 @@ def _world_panorama(world, tell):
 
 def _locate(image, path):
     """(cache key, label, file path or None, pixels or None) of a Blender
-    image data-block or a file path."""
+    image data-block or a file path; pixels: (image, its pixels or None)."""
     if image is not None and not (image.source == "FILE" and image.packed_file is None):
-        rgba = _pixels(image)
-        return _pixels_key(image, rgba), "image '%s'" % image.name, None, rgba
+        key, rgba = _pixels_key(image)
+        return key, "image '%s'" % image.name, None, (image, rgba)
     if image is not None:
         path, key = _file_key(image)
         return key, path, path, None
@@ -448,10 +470,17 @@ def _locate(image, path):
     return ("file", os.path.realpath(path), stat.st_size, stat.st_mtime_ns), path, path, None
 
 
-def _load(path, rgba, label, settings):
+def _load(path, pixels, label, settings):
+    """A native Image of a file (path) or of a Blender image's pixels
+    (pixels: (image, its pixels or None to read them now))."""
     try:
-        loaded = (native.Image.load(path) if rgba is None
-                  else native.image_from_buffer(rgba, flip_vertical=True))
+        if pixels is None:
+            loaded = native.Image.load(path)
+        else:
+            image, rgba = pixels
+            rgba = _pixels(image) if rgba is None else rgba
+            # Blender stores the bottom row first; the library the top row.
+            loaded = native.image_from_buffer(rgba, flip_vertical=True)
     except native.SunlitError as error:
         raise world_hdri.WorldHdriError("cannot read %s: %s" % (label, error)) from error
     if settings.nits_per_unit > 0.0:
@@ -463,8 +492,8 @@ def open_panorama(settings, image=None, path=None):
     """(native.Image, label, file path or None) of a Blender image or a
     file, with world.sunlit's nits per unit; the caller closes the image.
     Raises world_hdri.WorldHdriError for a missing or unreadable file."""
-    _, label, path, rgba = _locate(image, path)
-    return _load(path, rgba, label, settings), label, path
+    _, label, path, pixels = _locate(image, path)
+    return _load(path, pixels, label, settings), label, path
 
 
 def panorama_lighting(settings, rotation, strength, *, image=None, path=None, extract=None,
@@ -474,21 +503,21 @@ def panorama_lighting(settings, rotation, strength, *, image=None, path=None, ex
     extract None: settings.extract. The Analyze operator calls it with the
     original map behind a residual and extract=True."""
     extract = settings.extract if extract is None else extract
-    key, label, path, rgba = _locate(image, path)
+    key, label, path, pixels = _locate(image, path)
     full_key = (key, _parameters(settings, rotation, extract), rotation, strength,
                 residual_shown)
     with _lock:
-        return _cached_lighting(full_key, label, path, rgba, settings, rotation, strength,
+        return _cached_lighting(full_key, label, path, pixels, settings, rotation, strength,
                                 extract, residual_shown, tell)
 
 
-def _cached_lighting(full_key, label, path, rgba, settings, rotation, strength, extract,
+def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength, extract,
                      residual_shown, tell):
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
     else:
-        with _load(path, rgba, label, settings) as loaded:
+        with _load(path, pixels, label, settings) as loaded:
             try:
                 environment, summary, warnings = _build(loaded, label, settings, rotation,
                                                         strength, extract, residual_shown)
