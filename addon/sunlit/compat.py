@@ -86,6 +86,7 @@ _PRINCIPLED_3 = {
     "sheen": "Sheen", "transmission": "Transmission",
     "transmission_roughness": "Transmission Roughness",
     "coat_weight": "Clearcoat", "coat_roughness": "Clearcoat Roughness",
+    "subsurface_color": "Subsurface Color",
     "coat_ior": None, "coat_tint": None, "coat_normal": "Clearcoat Normal",
     "emission_color": "Emission", "emission_strength": "Emission Strength",
     "thin_film_thickness": None, "diffuse_roughness": None,
@@ -98,6 +99,7 @@ _PRINCIPLED_4 = {
     "sheen": "Sheen Weight", "transmission": "Transmission Weight",
     "transmission_roughness": None,
     "coat_weight": "Coat Weight", "coat_roughness": "Coat Roughness",
+    "subsurface_color": None,
     "coat_ior": "Coat IOR", "coat_tint": "Coat Tint", "coat_normal": "Coat Normal",
     "emission_color": "Emission Color", "emission_strength": "Emission Strength",
     # 4.2 added thin film, 4.3 diffuse roughness; absent sockets read as
@@ -131,6 +133,19 @@ def principled_dielectric_f0(values, blender_version=None):
         f0 = ((ior - 1.0) / (ior + 1.0)) ** 2 if ior > 0 else 0.0
         return min(1.0, max(0.0, f0 * 2.0 * specular))
     return min(1.0, max(0.0, 0.08 * specular))
+
+
+def principled_diffuse_color(values, blender_version=None):
+    """The colour of the Principled BSDF's diffuse (and subsurface) base.
+    Blender 3.x blends Base Color towards Subsurface Color by Subsurface
+    (Cycles 3.x, svm_node_closure_bsdf: mixed_ss_base_color); Blender 4.0
+    dropped Subsurface Color and uses Base Color."""
+    base = tuple(values["base_color"])
+    if (blender_version or _version()) >= (4, 0, 0):
+        return base
+    weight = min(1.0, max(0.0, float(values.get("subsurface", 0.0))))
+    other = tuple(values.get("subsurface_color", base))
+    return tuple((1.0 - weight) * b + weight * o for b, o in zip(base, other))
 
 
 def principled_transmission_roughness(values, blender_version=None):

@@ -218,6 +218,20 @@ def case_nodes(cache, scene):
     same("Glass roughness 0 -> smooth (delta) dielectric", cache.native_material(m),
          native.Material("dielectric", ior=1.5, roughness=0.0, tint_rgb=(1, 1, 1)))
 
+    m, _ = node_material("Transparent", "ShaderNodeBsdfTransparent",
+                         {"Color": (0.9, 0.7, 0.5, 1.0)})
+    same("Transparent BSDF -> thin glass of index 1.001 (R 2.5e-7), tint = colour",
+         cache.native_material(m),
+         native.Material("thin-glass", ior=1.001, tint_rgb=(0.9, 0.7, 0.5)))
+
+    m, _ = principled("P alpha", base_color=base, roughness=0.5, alpha=0.4,
+                      emission_color=(1.0, 1.0, 1.0), emission_strength=2.0)
+    same("Principled Alpha 0.4 -> mix(material, transparent, 0.6), emission x 0.4",
+         cache.native_material(m),
+         native.Material("mix", base=plastic(base, 0.25), mix_weight=0.6,
+                         second=native.Material("thin-glass", ior=1.001, tint_rgb=(1, 1, 1)),
+                         emission_rgb=(0.8, 0.8, 0.8)))
+
     m, _ = node_material("Emission", "ShaderNodeEmission",
                          {"Color": (1.0, 0.9, 0.8, 1.0), "Strength": 5.0})
     same("Emission -> black emitter of colour x strength", cache.native_material(m),
@@ -371,6 +385,20 @@ def case_naming(cache):
     check("Principled in 3.x and 4.x naming give the same material", d < TOLERANCE,
           "difference %.2g" % d)
 
+    # Subsurface: 3.x blends the diffuse colour towards Subsurface Color
+    # (Cycles 3.x); 4.0+ keeps Base Color. Both render diffuse, with a note.
+    sss = {"Base Color": (0.8, 0.6, 0.4, 1.0), "Roughness": 0.5}
+    stub3 = _Node("Principled BSDF", dict(sss, **{"Subsurface": 0.5, "Specular": 0.5,
+                                                  "Subsurface Color": (0.2, 0.4, 0.8, 1.0)}))
+    stub4 = _Node("Principled BSDF", dict(sss, **{"Subsurface Weight": 0.5, "IOR": 1.5,
+                                                  "Specular IOR Level": 0.5}))
+    for label, node, version, colour in (("3.x", stub3, v3, (0.5, 0.5, 0.6)),
+                                         ("4.x", stub4, v4, (0.8, 0.6, 0.4))):
+        builder = export._Builder(_Stub("SSS " + label), version)
+        spec, emission = builder.principled(node)
+        same("Principled subsurface 0.5 in %s -> diffuse of %s" % (label, colour),
+             export.build_material(spec, emission), plastic(colour, 0.25))
+
     values = {P[k]: v for k, v in logical.items()}
     values[P["specular"]] = 0.5 if bpy.app.version >= (4, 0, 0) else f0 / 0.08
     m, _ = principled("Naming real", **{k: v for k, v in logical.items()})
@@ -423,8 +451,10 @@ def case_warnings(folder):
     check("... naming the material, the node and what is approximated",
           all(word in text for word in ("'Warned'", "'Skin shader'", P["subsurface"],
                                         P["sheen"], "'Checks'")), text)
+    # 3.x: diffuse colour 0.7 x 0.5 + 0.3 x Subsurface Color's default 0.8.
+    grey = 0.59 if bpy.app.version < (4, 0, 0) else 0.5
     same("... and rendering the nearest material (the linked roughness's own 0.5)",
-         cache.native_material(m), plastic((0.5, 0.5, 0.5), 0.25))
+         cache.native_material(m), plastic((grey, grey, grey), 0.25))
     second = export.MaterialCache()
     second.material_index(native.Scene(), m)
     check("a new render (cache) warns again, once", len(second.warnings) == 1)

@@ -193,6 +193,8 @@ def case_against_cycles(folder, sphere, inside):
          "GGX", 0.02),
         ("Glass clear r 0, IOR 1.5", "ShaderNodeBsdfGlass",
          {"Color": (1.0, 1.0, 1.0, 1.0), "Roughness": 0.0, "IOR": 1.5}, None, 0.0),
+        ("Transparent (0.9, 0.7, 0.5)", "ShaderNodeBsdfTransparent",
+         {"Color": (0.9, 0.7, 0.5, 1.0)}, None, 0.0),
         ("Emission (1, 0.5, 0.25) x 2", "ShaderNodeEmission",
          {"Color": (1.0, 0.5, 0.25, 1.0), "Strength": 2.0}, None, 0.0),
         ("Principled red dielectric r 0.5", "ShaderNodeBsdfPrincipled",

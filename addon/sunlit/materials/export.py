@@ -408,6 +408,8 @@ class _Builder:
             return self.mix(node, depth)
         if kind == "ShaderNodeAddShader":
             return self.add(node, depth)
+        if kind == "ShaderNodeBsdfTransparent":
+            return self.transparent(node)
         return self.unsupported(node)
 
     def diffuse(self, node):
@@ -477,6 +479,11 @@ class _Builder:
                   "scattering halved; emission summed)")
         return _mix(first, second, 0.5), tuple(a + b for a, b in zip(e1, e2))
 
+    def transparent(self, node):
+        colour = self.colour01(node, self.value(node, "Color", (1.0, 1.0, 1.0), colour=True),
+                               "Color")
+        return _transparent(colour), (0.0, 0.0, 0.0)
+
     def unsupported(self, node):
         colour = DEFAULT_GREY
         for name in ("Color", "Base Color"):
@@ -534,13 +541,19 @@ class _Builder:
             if socket is not None and _link_source(socket) is not None:
                 self.note(node, "%s is linked: normal maps are not rendered" % socket.name)
 
+        diffuse_colour = base
+        if names.get("subsurface_color"):
+            diffuse_colour = self.colour01(node, compat.principled_diffuse_color(
+                {"base_color": base, "subsurface": get("subsurface", 0.0),
+                 "subsurface_color": get("subsurface_color", base, colour=True)},
+                self.version), "the diffuse colour")
         alpha = ggx_alpha(roughness)
         if metallic > 0.0:
             self.multiscatter(node, alpha, "metal")
         if transmission > 0.0 and metallic < 1.0:
             self.multiscatter(node, ggx_alpha(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
-        dielectric = _lambert(base)
+        dielectric = _lambert(diffuse_colour)
         if f0 > 1e-6:
             dielectric = ("coat", {"ior": self.ior(node, ior_from_f0(f0), "specular index"),
                                    "roughness": alpha}, dielectric, None)
@@ -574,6 +587,12 @@ class _Builder:
                                     "tint_rgb": base}, None, None)
             spec = glass if opaque is None else _mix(opaque, glass, glass_weight)
         emission = tuple(max(0.0, c * emission_strength) for c in emission_colour)
+        # Alpha: Cycles mixes the whole closure (emission too) with a
+        # Transparent BSDF by 1 - alpha (svm_node_closure_bsdf, Principled).
+        alpha_value = min(1.0, max(0.0, get("alpha", 1.0)))
+        if alpha_value < 1.0:
+            spec = _mix(spec, _transparent((1.0, 1.0, 1.0)), 1.0 - alpha_value)
+            emission = tuple(alpha_value * c for c in emission)
         return spec, emission
 
 
@@ -582,7 +601,8 @@ _PRINCIPLED_IGNORED = (
     ("subsurface", 0.0, "subsurface scattering is rendered as diffuse"),
     ("sheen", 0.0, "sheen is not rendered"),
     ("anisotropic", 0.0, "rendered isotropic"),
-    ("alpha", 1.0, "transparency is not rendered (opaque)"),
+    ("alpha", 1.0, "rendered as a mix with a transparent sheet, whose shadows the "
+              "tracer finds by BSDF rays only (slow to converge under a sun)"),
     ("thin_film_thickness", 0.0, "thin-film interference is not rendered"),
     ("diffuse_roughness", 0.0, "rendered as Lambert"),
 )
@@ -594,6 +614,16 @@ _BLACK = ("emission", {}, None, None)
 
 def _lambert(colour):
     return ("lambert", {"color_rgb": tuple(colour)}, None, None)
+
+
+# A Transparent BSDF: the library's thin glass at the smallest index it takes,
+# whose reflectance 2F/(1 + F), F = ((n - 1)/(n + 1))^2 = 2.5e-7 at normal
+# incidence, leaves light going straight through, tinted.
+_TRANSPARENT_IOR = _MIN_IOR
+
+
+def _transparent(colour):
+    return ("thin-glass", {"ior": _TRANSPARENT_IOR, "tint_rgb": tuple(colour)}, None, None)
 
 
 def _mix(first, second, weight):
