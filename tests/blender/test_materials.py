@@ -11,19 +11,25 @@ control shows the comparison separates close materials (roughness r against
 r^2). Cases:
 
 - nodes: Principled (dielectric, metal, partial metal, glass, emission,
-  coat), Diffuse, Glossy, Glass (rough and smooth), Emission, Mix Shader
-  (of two BSDFs, of emission and a BSDF), Reroute, the Cycles output over
-  the ALL one, an empty slot, no Material Output;
+  coat, alpha), Diffuse, Glossy, Glass (rough and smooth), Transparent,
+  Emission, Mix Shader (of two BSDFs, of emission and a BSDF), Reroute, the
+  Cycles output over the ALL one, an empty slot, no Material Output, a tree
+  nested deeper than the library allows; an unchanged material is shared
+  by the next render, an edited one rebuilt;
 - naming: the Principled BSDF with Blender 3.x socket names and semantics
   and with 4.x/5.x ones (stub nodes) give the material the real node gives;
+  3.x's Subsurface Color blend;
 - textures: an input driven by an image takes its mean (float and sRGB
   byte images); a procedural one its own value, with a warning;
 - warnings: an approximated node gives one warning naming the material and
   the node, once per cache (render), however often the material is used;
 - tables: TABULAR from a DDR written by Brdf.save_ddr and from a MERL file,
   CAR_PAINT baked; loaded/baked once across caches, again when the file's
-  mtime or a parameter changes; a missing, a corrupt and an empty BRDF path
-  raise MaterialError naming the material and the file.
+  mtime or a parameter changes, made once when four threads ask at once; a
+  missing, a corrupt and an empty BRDF path raise MaterialError naming the
+  material and the file;
+- the add-on: fixed enum numbers, the panel's poll and draw, unregister and
+  register twice, material.sunlit through a saved and reopened .blend.
 """
 
 import math
@@ -681,6 +687,38 @@ def case_registration():
           panel.SUNLIT_PT_material.poll(_Context("SUNLIT", m))
           and not panel.SUNLIT_PT_material.poll(_Context("CYCLES", m))
           and not panel.SUNLIT_PT_material.poll(_Context("SUNLIT", None)))
+    class Layout:
+        """Records what draw() asks for; every property must exist."""
+        use_property_split, active = False, True
+
+        def __init__(self, seen):
+            self.seen = seen
+
+        def prop(self, data, name, **_):
+            self.seen.append((name, hasattr(data, name)))
+
+        def row(self, **_):
+            return self
+
+        column = row
+
+        def label(self, **_):
+            pass
+
+    drawn = {}
+    for kind in ("AUTO", "TABULAR", "CAR_PAINT"):
+        m.sunlit.kind = kind
+        seen = []
+        try:
+            panel.SUNLIT_PT_material.draw(
+                type("P", (), {"layout": Layout(seen)})(), _Context("SUNLIT", m))
+        except Exception as error:  # a typo in draw() shows here
+            seen.append((repr(error), False))
+        drawn[kind] = seen
+    check("the panel draws every kind with existing properties (car paint: all 9)",
+          all(ok for seen in drawn.values() for _, ok in seen)
+          and len(drawn["CAR_PAINT"]) == 10 and ("brdf_path", True) in drawn["TABULAR"],
+          str(drawn))
     for _ in range(2):
         sunlit.unregister()
         gone = not hasattr(bpy.types.Material, "sunlit")
