@@ -422,11 +422,15 @@ def case_textures(cache, folder):
     linear.pixels.foreach_set(rgba.ravel())
     srgb = bpy.data.images.new("srgb-test", *size, float_buffer=False)
     srgb.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
+    data = bpy.data.images.new("data-test", *size, float_buffer=False)
+    data.colorspace_settings.name = "Non-Color"
+    data.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
 
     for image, expected, what in (
             (linear, tuple(rgba[:, :3].mean(axis=0)), "a float image: its mean"),
             (srgb, (((128 / 255 + 0.055) / 1.055) ** 2.4,) * 3,
-             "an sRGB byte image: the mean of its decoded (linear) pixels")):
+             "an sRGB byte image: the mean of its decoded (linear) pixels"),
+            (data, (128 / 255,) * 3, "a Non-Color byte image: its stored values")):
         m, diffuse = node_material("Textured " + image.name, "ShaderNodeBsdfDiffuse")
         texture = m.node_tree.nodes.new("ShaderNodeTexImage")
         texture.image = image

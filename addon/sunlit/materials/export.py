@@ -243,11 +243,11 @@ def image_mean_rgb(image):
     pixels = pixels.reshape(-1, channels)
     rgb = pixels[:, :3] if channels >= 3 else np.repeat(pixels[:, :1], 3, axis=1)
     # Float images hold scene-linear values; byte images hold their colour
-    # space's encoding, which for 'sRGB' is decoded here (other spaces, such
-    # as Non-Color data, are taken as they are). A byte image has only 256
+    # space's encoding (compat.image_pixels_are_linear, shared with the
+    # world's panorama), decoded here as sRGB. A byte image has only 256
     # levels: the mean of the decoded values is a histogram of the levels
     # times the decoded level (one bincount per channel, no pow per pixel).
-    if not image.is_float and image.colorspace_settings.name == "sRGB":
+    if not compat.image_pixels_are_linear(image):
         levels = np.rint(rgb * 255.0).astype(np.intp)
         np.clip(levels, 0, 255, out=levels)
         decoded = _srgb_to_linear(np.arange(256) / 255.0)
