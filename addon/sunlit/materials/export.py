@@ -6,8 +6,9 @@ material becomes depends on material.sunlit.kind:
 
 - AUTO: the node tree feeding the active Material Output's Surface is mapped
   node by node to the nearest library material (Principled, Diffuse,
-  Glossy/Anisotropic, Glass, Emission, Mix Shader); what has no exact
-  counterpart is approximated with ONE warning per material and node.
+  Glossy/Anisotropic, Glass, Transparent, Emission, Mix and Add Shader);
+  what has no exact counterpart is approximated with ONE warning per
+  material and node.
 - TABULAR: a measured BRDF table read from a DDR or MERL file.
 - CAR_PAINT: the library's layered car-paint model baked into a table with
   the parameters of `sunlit brdf bake car-paint`.
