@@ -14,7 +14,11 @@ white furnace):
   (the mapping is a coat of F0 = 0.04 over white Lambert, whose albedo
   scaling loses ~2 % at roughness 1: docs/addon.md, "Materials");
 - the same scene in Cycles: the Principled sphere's mean against Sunlit's,
-  within the statistics plus the documented model difference.
+  within the statistics plus the documented model difference; Glossy,
+  metal, glass, Transparent, Emission and a red Principled per channel;
+- a CAR_PAINT sphere: the baked table's own albedo at each view angle;
+- a missing BRDF file fails the render naming the material and the file,
+  and the next render works.
 
 Tolerances: 4 standard errors of the mean over the sphere's pixels (their
 spread over the samples; pixels are independent) combined with the Monte
@@ -286,6 +290,29 @@ def main():
             print("white Principled r=1 in Blender %s: Sunlit %.4f, Cycles %.4f, ratio %.4f"
                   % (bpy.app.version_string, mean, c_mean, mean / c_mean))
             case_against_cycles(folder, sphere, inside)
+
+            # CAR_PAINT through the engine: each pixel is the table's albedo
+            # at its view angle (reciprocity: the baked paint's error is
+            # ~1e-5), the table's own quadrature (Brdf.albedo).
+            paint = new_material("paint")
+            paint.sunlit.kind = "CAR_PAINT"
+            paint.sunlit.albedo = (0.5, 0.03, 0.05)
+            paint.sunlit.pearlescent = True
+            paint.sunlit.resolution = 24
+            sphere.data.materials.clear()
+            sphere.data.materials.append(paint)
+            s, s_error = channel_means(render(folder, "paint", "SUNLIT"), inside)
+            table = export._car_paint_table(paint, paint.sunlit)
+            angles = np.linspace(0.0, 89.0, 90)
+            curve = np.array([table.albedo(a) for a in angles])
+            view = np.degrees(np.arccos(cos_view[inside]))
+            expected = np.stack([np.interp(view, angles, curve[:, c]) for c in range(3)],
+                                axis=1).mean(axis=0)
+            check("CAR_PAINT sphere = L x the table's albedo at each view angle (4 s.e. + 1 %)",
+                  np.all(np.abs(s - expected) < 4 * s_error + 0.01 * expected + 1e-4),
+                  "Sunlit %s, table albedo %s, ratio %s, reciprocity error %.1g"
+                  % (np.round(s, 4), np.round(expected, 4), np.round(s / expected, 3),
+                     table.reciprocity_error()))
 
             # A missing BRDF file: the render fails with a message naming the
             # material and the file, and Blender keeps running.
