@@ -6,8 +6,9 @@ material becomes depends on material.sunlit.kind:
 
 - AUTO: the node tree feeding the active Material Output's Surface is mapped
   node by node to the nearest library material (Principled, Diffuse,
-  Glossy/Anisotropic, Glass, Emission, Mix Shader); what has no exact
-  counterpart is approximated with ONE warning per material and node.
+  Glossy/Anisotropic, Glass, Transparent, Emission, Mix and Add Shader);
+  what has no exact counterpart is approximated with ONE warning per
+  material and node.
 - TABULAR: a measured BRDF table read from a DDR or MERL file.
 - CAR_PAINT: the library's layered car-paint model baked into a table with
   the parameters of `sunlit brdf bake car-paint`.
@@ -23,6 +24,7 @@ numpy, never a Python loop per pixel.
 
 import collections
 import os
+import threading
 
 import bpy
 import numpy as np
@@ -76,6 +78,12 @@ def ior_from_f0(f0):
     return (1.0 + s) / (1.0 - s)
 
 
+# The final render, the viewport and material previews build materials on
+# their own threads; one lock keeps the module's caches consistent (held
+# over a load or bake too, so two renders never bake the same paint twice).
+_lock = threading.RLock()
+
+
 _single_scatter = {}
 
 
@@ -87,11 +95,13 @@ def single_scatter_albedo(alpha):
     GGX keeps the rest (Heitz et al. 2016, "Multiple-scattering microfacet
     BSDFs with the Smith model")."""
     key = round(float(alpha), 3)
-    if key not in _single_scatter:
-        params = native.brdf_model_params("ggx-conductor", roughness=max(key, _MIN_ALPHA),
-                                          ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
-        _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
-    return _single_scatter[key]
+    with _lock:
+        if key not in _single_scatter:
+            params = native.brdf_model_params("ggx-conductor",
+                                              roughness=max(key, _MIN_ALPHA),
+                                              ior_n=(0.0, 0.0, 0.0), ior_k=(0.0, 0.0, 0.0))
+            _single_scatter[key] = float(native.brdf_model_albedo(params, 0.0)[1])
+        return _single_scatter[key]
 
 
 # ---- the table cache (module level: it outlives renders) ----
@@ -108,20 +118,22 @@ def table_cache_stats():
 
 
 def clear_table_cache():
-    _tables.clear()
-    _table_stats.update(loads=0, bakes=0)
+    with _lock:
+        _tables.clear()
+        _table_stats.update(loads=0, bakes=0)
 
 
 def _cached_table(key, make):
-    table = _tables.get(key)
-    if table is None:
-        table = make()
-        _tables[key] = table
-        while len(_tables) > _TABLE_LIMIT:
-            _tables.popitem(last=False)
-    else:
-        _tables.move_to_end(key)
-    return table
+    with _lock:
+        table = _tables.get(key)
+        if table is None:
+            table = make()
+            _tables[key] = table
+            while len(_tables) > _TABLE_LIMIT:
+                _tables.popitem(last=False)
+        else:
+            _tables.move_to_end(key)
+        return table
 
 
 def _resolution(material, settings):
@@ -232,11 +244,11 @@ def image_mean_rgb(image):
     pixels = pixels.reshape(-1, channels)
     rgb = pixels[:, :3] if channels >= 3 else np.repeat(pixels[:, :1], 3, axis=1)
     # Float images hold scene-linear values; byte images hold their colour
-    # space's encoding, which for 'sRGB' is decoded here (other spaces, such
-    # as Non-Color data, are taken as they are). A byte image has only 256
+    # space's encoding (compat.image_pixels_are_linear, shared with the
+    # world's panorama), decoded here as sRGB. A byte image has only 256
     # levels: the mean of the decoded values is a histogram of the levels
     # times the decoded level (one bincount per channel, no pow per pixel).
-    if not image.is_float and image.colorspace_settings.name == "sRGB":
+    if not compat.image_pixels_are_linear(image):
         levels = np.rint(rgb * 255.0).astype(np.intp)
         np.clip(levels, 0, 255, out=levels)
         decoded = _srgb_to_linear(np.arange(256) / 255.0)
@@ -376,9 +388,8 @@ class _Builder:
             # An unconnected shader input is black in Cycles (no closure).
             return _BLACK, (0.0, 0.0, 0.0)
         node = source[0]
-        if depth > 6:
-            self.note(node, "shader nodes nest deeper than the library allows: rendered "
-                      "grey Lambert")
+        if depth > 32:  # a guard only: spec_from_material limits the depth
+            self.note(node, "shader nodes nest too deep: rendered grey Lambert")
             return _lambert(DEFAULT_GREY), (0.0, 0.0, 0.0)
         kind = node.bl_idname
         if node.mute:
@@ -398,6 +409,8 @@ class _Builder:
             return self.mix(node, depth)
         if kind == "ShaderNodeAddShader":
             return self.add(node, depth)
+        if kind == "ShaderNodeBsdfTransparent":
+            return self.transparent(node)
         return self.unsupported(node)
 
     def diffuse(self, node):
@@ -436,6 +449,11 @@ class _Builder:
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
         self.multiscatter(node, alpha, "glass")
+        if any(abs(c - 1.0) > 1e-6 for c in colour):
+            # Cycles' Glass colour scales reflection and refraction alike;
+            # the library's dielectric tints the refracted light only.
+            self.note(node, "Color tints the refraction only (Cycles tints the reflection "
+                      "too)")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
         return (("dielectric", {"ior": ior, "roughness": alpha, "tint_rgb": colour},
                  None, None), (0.0, 0.0, 0.0))
@@ -461,6 +479,11 @@ class _Builder:
         self.note(node, "Add Shader rendered as an equal mix of its shaders (their "
                   "scattering halved; emission summed)")
         return _mix(first, second, 0.5), tuple(a + b for a, b in zip(e1, e2))
+
+    def transparent(self, node):
+        colour = self.colour01(node, self.value(node, "Color", (1.0, 1.0, 1.0), colour=True),
+                               "Color")
+        return _transparent(colour), (0.0, 0.0, 0.0)
 
     def unsupported(self, node):
         colour = DEFAULT_GREY
@@ -519,13 +542,19 @@ class _Builder:
             if socket is not None and _link_source(socket) is not None:
                 self.note(node, "%s is linked: normal maps are not rendered" % socket.name)
 
+        diffuse_colour = base
+        if names.get("subsurface_color"):
+            diffuse_colour = self.colour01(node, compat.principled_diffuse_color(
+                {"base_color": base, "subsurface": get("subsurface", 0.0),
+                 "subsurface_color": get("subsurface_color", base, colour=True)},
+                self.version), "the diffuse colour")
         alpha = ggx_alpha(roughness)
         if metallic > 0.0:
             self.multiscatter(node, alpha, "metal")
         if transmission > 0.0 and metallic < 1.0:
             self.multiscatter(node, ggx_alpha(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
-        dielectric = _lambert(base)
+        dielectric = _lambert(diffuse_colour)
         if f0 > 1e-6:
             dielectric = ("coat", {"ior": self.ior(node, ior_from_f0(f0), "specular index"),
                                    "roughness": alpha}, dielectric, None)
@@ -559,6 +588,12 @@ class _Builder:
                                     "tint_rgb": base}, None, None)
             spec = glass if opaque is None else _mix(opaque, glass, glass_weight)
         emission = tuple(max(0.0, c * emission_strength) for c in emission_colour)
+        # Alpha: Cycles mixes the whole closure (emission too) with a
+        # Transparent BSDF by 1 - alpha (svm_node_closure_bsdf, Principled).
+        alpha_value = min(1.0, max(0.0, get("alpha", 1.0)))
+        if alpha_value < 1.0:
+            spec = _mix(spec, _transparent((1.0, 1.0, 1.0)), 1.0 - alpha_value)
+            emission = tuple(alpha_value * c for c in emission)
         return spec, emission
 
 
@@ -567,7 +602,8 @@ _PRINCIPLED_IGNORED = (
     ("subsurface", 0.0, "subsurface scattering is rendered as diffuse"),
     ("sheen", 0.0, "sheen is not rendered"),
     ("anisotropic", 0.0, "rendered isotropic"),
-    ("alpha", 1.0, "transparency is not rendered (opaque)"),
+    ("alpha", 1.0, "rendered as a mix with a transparent sheet, whose shadows the "
+              "tracer finds by BSDF rays only (slow to converge under a sun)"),
     ("thin_film_thickness", 0.0, "thin-film interference is not rendered"),
     ("diffuse_roughness", 0.0, "rendered as Lambert"),
 )
@@ -579,6 +615,16 @@ _BLACK = ("emission", {}, None, None)
 
 def _lambert(colour):
     return ("lambert", {"color_rgb": tuple(colour)}, None, None)
+
+
+# A Transparent BSDF: the library's thin glass at the smallest index it takes,
+# whose reflectance 2F/(1 + F), F = ((n - 1)/(n + 1))^2 = 2.5e-7 at normal
+# incidence, leaves light going straight through, tinted.
+_TRANSPARENT_IOR = _MIN_IOR
+
+
+def _transparent(colour):
+    return ("thin-glass", {"ior": _TRANSPARENT_IOR, "tint_rgb": tuple(colour)}, None, None)
 
 
 def _mix(first, second, weight):
@@ -627,15 +673,16 @@ def build_material(spec, emission=(0.0, 0.0, 0.0)):
     equal spec); emission goes on the root (the library takes a material's
     emission from its top node only)."""
     key = (_spec_key(spec), tuple(float(c) for c in emission))
-    material = _built.get(key)
-    if material is None:
-        material = _build(spec, emission)
-        _built[key] = material
-        while len(_built) > _BUILT_LIMIT:
-            _built.popitem(last=False)
-    else:
-        _built.move_to_end(key)
-    return material
+    with _lock:
+        material = _built.get(key)
+        if material is None:
+            material = _build(spec, emission)
+            _built[key] = material
+            while len(_built) > _BUILT_LIMIT:
+                _built.popitem(last=False)
+        else:
+            _built.move_to_end(key)
+        return material
 
 
 def _build(spec, emission=(0.0, 0.0, 0.0)):
@@ -658,7 +705,38 @@ def spec_from_material(material, blender_version=None):
         colour = builder.colour01(None, tuple(material.diffuse_color)[:3], "Viewport colour")
         return _lambert(colour), (0.0, 0.0, 0.0), builder.warnings()
     spec, emission = builder.surface()
+    if _depth(spec) > _MAX_DEPTH:
+        spec = _limit_depth(spec, _MAX_DEPTH)
+        builder.note(None, "the node tree nests deeper than the library's %d levels of "
+                     "mixes and coats: the lighter branch of the deepest ones is dropped"
+                     % _MAX_DEPTH)
     return spec, emission, builder.warnings()
+
+
+# The library's limit on nested materials (native/src/material/api.c,
+# MAX_DEPTH): a leaf is 1 level, a mix or coat one more than its deepest
+# child.
+_MAX_DEPTH = 8
+
+
+def _depth(spec):
+    _, _, base, second = spec
+    children = [c for c in (base, second) if c is not None]
+    return 1 + max((_depth(c) for c in children), default=0)
+
+
+def _limit_depth(spec, budget):
+    """The spec cut to `budget` levels: where no level is left for
+    children, a mix keeps its heavier side and a coat its base (the nearest
+    material that fits)."""
+    kind, fields, base, second = spec
+    if base is None:
+        return spec
+    if budget <= 1:
+        keep = second if kind == "mix" and fields["mix_weight"] >= 0.5 else base
+        return _limit_depth(keep, budget)
+    return (kind, fields, _limit_depth(base, budget - 1),
+            _limit_depth(second, budget - 1) if second is not None else None)
 
 
 class MaterialCache:
