@@ -4,7 +4,7 @@ the version that needs its branch. Nothing else in the add-on tests
 bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
 
 Sections per area (helpers add theirs): world, materials, meshes, render
-results, viewport.
+results.
 """
 
 import bpy
@@ -86,6 +86,7 @@ _PRINCIPLED_3 = {
     "sheen": "Sheen", "transmission": "Transmission",
     "transmission_roughness": "Transmission Roughness",
     "coat_weight": "Clearcoat", "coat_roughness": "Clearcoat Roughness",
+    "subsurface_color": "Subsurface Color",
     "coat_ior": None, "coat_tint": None, "coat_normal": "Clearcoat Normal",
     "emission_color": "Emission", "emission_strength": "Emission Strength",
     "thin_film_thickness": None, "diffuse_roughness": None,
@@ -98,6 +99,7 @@ _PRINCIPLED_4 = {
     "sheen": "Sheen Weight", "transmission": "Transmission Weight",
     "transmission_roughness": None,
     "coat_weight": "Coat Weight", "coat_roughness": "Coat Roughness",
+    "subsurface_color": None,
     "coat_ior": "Coat IOR", "coat_tint": "Coat Tint", "coat_normal": "Coat Normal",
     "emission_color": "Emission Color", "emission_strength": "Emission Strength",
     # 4.2 added thin film, 4.3 diffuse roughness; absent sockets read as
@@ -131,6 +133,19 @@ def principled_dielectric_f0(values, blender_version=None):
         f0 = ((ior - 1.0) / (ior + 1.0)) ** 2 if ior > 0 else 0.0
         return min(1.0, max(0.0, f0 * 2.0 * specular))
     return min(1.0, max(0.0, 0.08 * specular))
+
+
+def principled_diffuse_color(values, blender_version=None):
+    """The colour of the Principled BSDF's diffuse (and subsurface) base.
+    Blender 3.x blends Base Color towards Subsurface Color by Subsurface
+    (Cycles 3.x, svm_node_closure_bsdf: mixed_ss_base_color); Blender 4.0
+    dropped Subsurface Color and uses Base Color."""
+    base = tuple(values["base_color"])
+    if (blender_version or _version()) >= (4, 0, 0):
+        return base
+    weight = min(1.0, max(0.0, float(values.get("subsurface", 0.0))))
+    other = tuple(values.get("subsurface_color", base))
+    return tuple((1.0 - weight) * b + weight * o for b, o in zip(base, other))
 
 
 def principled_transmission_roughness(values, blender_version=None):
@@ -191,11 +206,13 @@ def normals_domain(mesh):
     count = len(mesh.polygons)
     if count == 0:
         return "FACE"
+    if mesh.use_auto_smooth and mesh.has_custom_normals:
+        return "CORNER"  # custom normals shade flat faces too
     smooth = np.empty(count, dtype=bool)
     mesh.polygons.foreach_get("use_smooth", smooth)
     if not smooth.any():
         return "FACE"
-    if mesh.use_auto_smooth or mesh.has_custom_normals or not smooth.all():
+    if mesh.use_auto_smooth or not smooth.all():
         return "CORNER"
     return "POINT"
 
@@ -282,16 +299,6 @@ def use_multilayer_exr(image_settings, multilayer=True):
         image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
     else:
         image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
-
-
-# ---- viewport ----
-# bgl went in 5.0; the `gpu` module draws in every supported version.
-
-
-def image_shader_name():
-    """The name of gpu's built-in textured-quad shader: '2D_IMAGE' before
-    4.0 (3.4), 'IMAGE' from 4.0 on (the 2D_ / 3D_ prefixes were dropped)."""
-    return "IMAGE" if version_at_least(4, 0) else "2D_IMAGE"
 
 
 # ---- install ----

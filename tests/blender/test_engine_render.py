@@ -2,8 +2,10 @@
 (or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
 
 The engine against the library itself. The test scene (engine_testing.py:
-flat and smooth meshes, a mesh shared by two objects, a collection
-instanced three times, a point lamp, a uniform world) is rendered through
+flat and smooth meshes, a mixed smooth/flat mesh, a flat panel with
+custom normals, a two-slot cube, a mesh shared by two objects, a collection
+instanced three times, point, spot, area and sun lamps, a uniform world) is
+rendered through
 bpy.ops.render.render with Sunlit, and again by the library from a
 native.Scene the test builds from the same Blender data read with plain
 Python loops. The tracer is deterministic per pixel (docs/rendering.md,
@@ -14,11 +16,14 @@ image, a wrong material or camera).
 Also: the add-on registers and unregisters twice; instances are library
 instances of one mesh (scene info); a border render, cropped or not, holds
 exactly the full render's pixels; the Denoising Albedo and Normal passes
-exist and hold the materials' colours and the ground's normal.
+exist and hold the materials' colours and the ground's normal; hair
+particles and geometry-nodes instances are instances too; two view layers
+give two result layers; scene.sunlit's settings reach the library.
 """
 
 import os
 import sys
+import time
 
 import bpy
 import numpy as np
@@ -68,11 +73,11 @@ def case_instances(checks, scene, reference_info):
     frame = session.FrameRender(depsgraph).prepare()
     info, stats = frame.native_scene.info, frame.export_stats
     frame.close()
-    # ground, cube, mixed, sphere (shared by two objects), block (three
-    # instances)
-    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 5,
+    # ground, cube, mixed, panel, sphere (shared by two objects), block
+    # (three instances)
+    checks.check("one library mesh per distinct mesh", info["mesh_count"] == 6,
                  "mesh_count %d" % info["mesh_count"])
-    checks.check("instances are placed, not copied", info["instance_count"] == 8,
+    checks.check("instances are placed, not copied", info["instance_count"] == 9,
                  "instance_count %d" % info["instance_count"])
     checks.check("the same triangles as the reference",
                  info["triangle_count"] == reference_info["triangle_count"] and
@@ -80,7 +85,7 @@ def case_instances(checks, scene, reference_info):
                  "%d / %d placed, reference %d / %d"
                  % (info["triangle_count"], info["instanced_triangle_count"],
                     reference_info["triangle_count"], reference_info["instanced_triangle_count"]))
-    checks.check("export stats agree with the library", stats.meshes == 5 and stats.instances == 8
+    checks.check("export stats agree with the library", stats.meshes == 6 and stats.instances == 9
                  and stats.lamps == 4 and info["lamp_count"] == 4)
 
 
@@ -88,7 +93,7 @@ def case_geometry_nodes(checks, scene):
     """Geometry nodes' Instance on Points (the block through Object Info on
     20 points): 20 instances of one library mesh. Object Info hands the
     instances a copy of the block's geometry, so that is one mesh more than
-    the collection's block (5 + 1), never one per instance."""
+    the collection's block (6 + 1), never one per instance."""
     points = et.mesh_object("scatter", [(x, y, 3.0) for x in range(-2, 3) for y in range(-2, 2)],
                             [], bpy.data.materials["grey"])
     bpy.context.view_layer.objects.active = points
@@ -110,9 +115,47 @@ def case_geometry_nodes(checks, scene):
     info = frame.native_scene.info
     frame.close()
     checks.check("geometry-nodes instances share one library mesh",
-                 info["mesh_count"] == 6 and info["instance_count"] == 8 + 20,
+                 info["mesh_count"] == 7 and info["instance_count"] == 9 + 20,
                  "%d meshes, %d instances" % (info["mesh_count"], info["instance_count"]))
     bpy.data.objects.remove(points)
+
+
+def case_settings(checks, scene):
+    """scene.sunlit reaches the library: threads (the device's pool), the
+    time limit (a million samples stop after the pass that passes 0.4 s),
+    the noise threshold (pixels stop early) and the seed (another seed,
+    other pixels; the same seed, the same)."""
+    settings = scene.sunlit
+    saved = {name: getattr(settings, name) for name in
+             ("samples", "threads", "time_limit_s", "noise_threshold", "seed")}
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    settings.threads = 1
+    frame = session.render_frame(depsgraph)
+    checks.check("threads: the device's pool", session.device(1).thread_count == 1)
+    settings.threads = 0
+    settings.samples, settings.time_limit_s = 1000000, 0.4
+    start = time.perf_counter()
+    frame = session.render_frame(depsgraph)
+    took = time.perf_counter() - start
+    progress = frame.final_progress
+    checks.check("time_limit_s stops the render", frame.status == "finished" and
+                 0.4 <= progress["elapsed_s"] < 1.5 and took < 3.0,
+                 "%.2f s in the library, %.2f s in all, %d samples"
+                 % (progress["elapsed_s"], took, progress["samples_done"]))
+    settings.time_limit_s, settings.samples, settings.noise_threshold = 0.0, 256, 0.05
+    progress = session.render_frame(depsgraph).final_progress
+    checks.check("noise_threshold stops converged pixels",
+                 0 < progress["pixels_converged"] <= progress["pixels"],
+                 "%d of %d pixels stopped" % (progress["pixels_converged"], progress["pixels"]))
+    settings.noise_threshold, settings.samples = 0.0, 4
+    images = []
+    for seed in (1, 2, 1):
+        settings.seed = seed
+        images.append(session.render_frame(depsgraph).sink.passes["Combined"])
+    checks.check("seed: the same seed the same pixels, another seed others",
+                 np.array_equal(images[0], images[2]) and not np.array_equal(images[0], images[1]))
+    for name, value in saved.items():
+        setattr(settings, name, value)
 
 
 def case_layers(checks, scene, folder):
@@ -152,7 +195,7 @@ def case_particles(checks, scene):
     settings = emitter.modifiers.new("particles", "PARTICLE_SYSTEM").particle_system.settings
     settings.type, settings.count, settings.hair_length = "HAIR", 50, 0.3
     settings.render_type, settings.instance_object = "OBJECT", bpy.data.objects["block"]
-    for shown, meshes, instances in ((True, 6, 59), (False, 5, 58)):
+    for shown, meshes, instances in ((True, 7, 60), (False, 6, 59)):
         # This depsgraph is the viewport's, which reads the viewport flag;
         # a render's reads show_instancer_for_render.
         emitter.show_instancer_for_render = emitter.show_instancer_for_viewport = shown
@@ -231,6 +274,7 @@ def main(checks):
     case_denoising_passes(checks, scene, folder)
     case_particles(checks, scene)
     case_geometry_nodes(checks, scene)
+    case_settings(checks, scene)
     case_layers(checks, scene, folder)
     sunlit.unregister()
 

@@ -11,19 +11,25 @@ control shows the comparison separates close materials (roughness r against
 r^2). Cases:
 
 - nodes: Principled (dielectric, metal, partial metal, glass, emission,
-  coat), Diffuse, Glossy, Glass (rough and smooth), Emission, Mix Shader
-  (of two BSDFs, of emission and a BSDF), Reroute, the Cycles output over
-  the ALL one, an empty slot, no Material Output;
+  coat, alpha), Diffuse, Glossy, Glass (rough and smooth), Transparent,
+  Emission, Mix Shader (of two BSDFs, of emission and a BSDF), Reroute, the
+  Cycles output over the ALL one, an empty slot, no Material Output, a tree
+  nested deeper than the library allows; an unchanged material is shared
+  by the next render, an edited one rebuilt;
 - naming: the Principled BSDF with Blender 3.x socket names and semantics
   and with 4.x/5.x ones (stub nodes) give the material the real node gives;
+  3.x's Subsurface Color blend;
 - textures: an input driven by an image takes its mean (float and sRGB
   byte images); a procedural one its own value, with a warning;
 - warnings: an approximated node gives one warning naming the material and
   the node, once per cache (render), however often the material is used;
 - tables: TABULAR from a DDR written by Brdf.save_ddr and from a MERL file,
   CAR_PAINT baked; loaded/baked once across caches, again when the file's
-  mtime or a parameter changes; a missing, a corrupt and an empty BRDF path
-  raise MaterialError naming the material and the file.
+  mtime or a parameter changes, made once when four threads ask at once; a
+  missing, a corrupt and an empty BRDF path raise MaterialError naming the
+  material and the file;
+- the add-on: fixed enum numbers, the panel's poll and draw, unregister and
+  register twice, material.sunlit through a saved and reopened .blend.
 """
 
 import math
@@ -218,6 +224,20 @@ def case_nodes(cache, scene):
     same("Glass roughness 0 -> smooth (delta) dielectric", cache.native_material(m),
          native.Material("dielectric", ior=1.5, roughness=0.0, tint_rgb=(1, 1, 1)))
 
+    m, _ = node_material("Transparent", "ShaderNodeBsdfTransparent",
+                         {"Color": (0.9, 0.7, 0.5, 1.0)})
+    same("Transparent BSDF -> thin glass of index 1.001 (R 2.5e-7), tint = colour",
+         cache.native_material(m),
+         native.Material("thin-glass", ior=1.001, tint_rgb=(0.9, 0.7, 0.5)))
+
+    m, _ = principled("P alpha", base_color=base, roughness=0.5, alpha=0.4,
+                      emission_color=(1.0, 1.0, 1.0), emission_strength=2.0)
+    same("Principled Alpha 0.4 -> mix(material, transparent, 0.6), emission x 0.4",
+         cache.native_material(m),
+         native.Material("mix", base=plastic(base, 0.25), mix_weight=0.6,
+                         second=native.Material("thin-glass", ior=1.001, tint_rgb=(1, 1, 1)),
+                         emission_rgb=(0.8, 0.8, 0.8)))
+
     m, _ = node_material("Emission", "ShaderNodeEmission",
                          {"Color": (1.0, 0.9, 0.8, 1.0), "Strength": 5.0})
     same("Emission -> black emitter of colour x strength", cache.native_material(m),
@@ -371,6 +391,20 @@ def case_naming(cache):
     check("Principled in 3.x and 4.x naming give the same material", d < TOLERANCE,
           "difference %.2g" % d)
 
+    # Subsurface: 3.x blends the diffuse colour towards Subsurface Color
+    # (Cycles 3.x); 4.0+ keeps Base Color. Both render diffuse, with a note.
+    sss = {"Base Color": (0.8, 0.6, 0.4, 1.0), "Roughness": 0.5}
+    stub3 = _Node("Principled BSDF", dict(sss, **{"Subsurface": 0.5, "Specular": 0.5,
+                                                  "Subsurface Color": (0.2, 0.4, 0.8, 1.0)}))
+    stub4 = _Node("Principled BSDF", dict(sss, **{"Subsurface Weight": 0.5, "IOR": 1.5,
+                                                  "Specular IOR Level": 0.5}))
+    for label, node, version, colour in (("3.x", stub3, v3, (0.5, 0.5, 0.6)),
+                                         ("4.x", stub4, v4, (0.8, 0.6, 0.4))):
+        builder = export._Builder(_Stub("SSS " + label), version)
+        spec, emission = builder.principled(node)
+        same("Principled subsurface 0.5 in %s -> diffuse of %s" % (label, colour),
+             export.build_material(spec, emission), plastic(colour, 0.25))
+
     values = {P[k]: v for k, v in logical.items()}
     values[P["specular"]] = 0.5 if bpy.app.version >= (4, 0, 0) else f0 / 0.08
     m, _ = principled("Naming real", **{k: v for k, v in logical.items()})
@@ -388,11 +422,15 @@ def case_textures(cache, folder):
     linear.pixels.foreach_set(rgba.ravel())
     srgb = bpy.data.images.new("srgb-test", *size, float_buffer=False)
     srgb.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
+    data = bpy.data.images.new("data-test", *size, float_buffer=False)
+    data.colorspace_settings.name = "Non-Color"
+    data.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
 
     for image, expected, what in (
             (linear, tuple(rgba[:, :3].mean(axis=0)), "a float image: its mean"),
             (srgb, (((128 / 255 + 0.055) / 1.055) ** 2.4,) * 3,
-             "an sRGB byte image: the mean of its decoded (linear) pixels")):
+             "an sRGB byte image: the mean of its decoded (linear) pixels"),
+            (data, (128 / 255,) * 3, "a Non-Color byte image: its stored values")):
         m, diffuse = node_material("Textured " + image.name, "ShaderNodeBsdfDiffuse")
         texture = m.node_tree.nodes.new("ShaderNodeTexImage")
         texture.image = image
@@ -423,8 +461,10 @@ def case_warnings(folder):
     check("... naming the material, the node and what is approximated",
           all(word in text for word in ("'Warned'", "'Skin shader'", P["subsurface"],
                                         P["sheen"], "'Checks'")), text)
+    # 3.x: diffuse colour 0.7 x 0.5 + 0.3 x Subsurface Color's default 0.8.
+    grey = 0.59 if bpy.app.version < (4, 0, 0) else 0.5
     same("... and rendering the nearest material (the linked roughness's own 0.5)",
-         cache.native_material(m), plastic((0.5, 0.5, 0.5), 0.25))
+         cache.native_material(m), plastic((grey, grey, grey), 0.25))
     second = export.MaterialCache()
     second.material_index(native.Scene(), m)
     check("a new render (cache) warns again, once", len(second.warnings) == 1)
@@ -651,6 +691,38 @@ def case_registration():
           panel.SUNLIT_PT_material.poll(_Context("SUNLIT", m))
           and not panel.SUNLIT_PT_material.poll(_Context("CYCLES", m))
           and not panel.SUNLIT_PT_material.poll(_Context("SUNLIT", None)))
+    class Layout:
+        """Records what draw() asks for; every property must exist."""
+        use_property_split, active = False, True
+
+        def __init__(self, seen):
+            self.seen = seen
+
+        def prop(self, data, name, **_):
+            self.seen.append((name, hasattr(data, name)))
+
+        def row(self, **_):
+            return self
+
+        column = row
+
+        def label(self, **_):
+            pass
+
+    drawn = {}
+    for kind in ("AUTO", "TABULAR", "CAR_PAINT"):
+        m.sunlit.kind = kind
+        seen = []
+        try:
+            panel.SUNLIT_PT_material.draw(
+                type("P", (), {"layout": Layout(seen)})(), _Context("SUNLIT", m))
+        except Exception as error:  # a typo in draw() shows here
+            seen.append((repr(error), False))
+        drawn[kind] = seen
+    check("the panel draws every kind with existing properties (car paint: all 9)",
+          all(ok for seen in drawn.values() for _, ok in seen)
+          and len(drawn["CAR_PAINT"]) == 10 and ("brdf_path", True) in drawn["TABULAR"],
+          str(drawn))
     for _ in range(2):
         sunlit.unregister()
         gone = not hasattr(bpy.types.Material, "sunlit")

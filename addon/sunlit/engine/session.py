@@ -17,7 +17,6 @@ import threading
 import time
 
 import bpy
-import numpy as np
 
 from .. import native, world_hdri
 from . import export
@@ -171,11 +170,16 @@ class FrameRender:
         if abs(scene.render.pixel_aspect_x - scene.render.pixel_aspect_y) > 1e-6:
             self._warn("pixel aspect %.3g:%.3g is not supported: square pixels rendered"
                        % (scene.render.pixel_aspect_x, scene.render.pixel_aspect_y))
+        if scene.render.use_motion_blur:
+            self._warn("motion blur is not supported: objects are rendered where they are at "
+                       "the current frame")
         border = export.border_rect(scene.render, width, height) \
             if self.border_mode == "scene" else self.border_mode
         self.full_size = (width, height)
         self.rect = border or (0, 0, width, height)
         try:
+            # The camera first: a panoramic one is refused before any export.
+            cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
             start = time.perf_counter()
             self.native_scene = native.Scene(device(int(self.values["threads"])))
             materials = material_cache()
@@ -190,7 +194,6 @@ class FrameRender:
             self.export_stats.instanced_triangles = \
                 self.native_scene.info["instanced_triangle_count"]
             self.build_seconds = time.perf_counter() - start
-            cam = export.camera_params(camera.evaluated_get(self.depsgraph), self.depsgraph)
             samples = int(self.values["samples"])
             params = dict(width=width, height=height, samples=samples,
                           max_bounces=int(self.values["max_bounces"]),
@@ -283,12 +286,14 @@ class FrameRender:
             self.native_scene = None
 
 
-def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None):
+def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None,
+                 print_lines=None):
     """Render the depsgraph's view layer with scene.sunlit (and `overrides`:
     samples, max_bounces, threads, seed, noise_threshold, time_limit_s,
     filter_width) into `sink` (an ArraySink when None). `border`: "scene"
     (the scene's border settings), None (the whole image) or (x, y, w, h)
-    in pixels, top-left origin. Returns the FrameRender (closed) with
+    in pixels, top-left origin. print_lines: one progress line per pass on
+    stdout (None: in background mode). Returns the FrameRender (closed) with
     .status, .warnings, .export_stats, .final_progress; raises
     RenderFailed with a message naming what failed."""
     sink = sink if sink is not None else ArraySink()
@@ -297,7 +302,7 @@ def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None)
         frame.prepare()
         for text in frame.warnings:
             sink.report({"WARNING"}, text)
-        frame.run(sink)
+        frame.run(sink, print_lines=print_lines)
     finally:
         frame.close()
     frame.sink = sink

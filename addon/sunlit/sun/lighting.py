@@ -16,8 +16,9 @@ unscaled. Everything is computed by the library; this module reads Blender
 data and keeps the results.
 
 Results are cached per panorama (a file's path, size and modification time;
-a packed or generated image's name, size and a checksum of its pixels) and
-every parameter, so a second render or a redraw analyses nothing."""
+a packed image's name and a checksum of its packed file; a generated or
+edited image's name and a checksum of its pixels) and every parameter, so a
+second render or a redraw analyses nothing."""
 
 import collections
 import datetime
@@ -53,7 +54,8 @@ class WorldLighting:
     environment: a native.Environment for Scene.set_environment, or None
     when the world gives no light the library can represent. It belongs to
     the cache (other renders reuse it): do not close it.
-    summary: a dict (see _summary) of what was found and applied.
+    summary: a dict of what was found and applied (its keys: docs/addon.md,
+    "The world's lighting").
     warnings: list of str, each naming the world or file."""
 
     def __init__(self, environment, summary, warnings):
@@ -96,8 +98,8 @@ def _uniform(world, reason):
         elif node.type == "BACKGROUND" and not node.inputs["Color"].links:
             colour = tuple(node.inputs["Color"].default_value)[:3]
             try:
-                strength = world_hdri._constant(node.inputs["Strength"],
-                                                "the Strength of Background '%s'" % node.name)
+                strength = world_hdri.constant(node.inputs["Strength"],
+                                               "the Strength of Background '%s'" % node.name)
             except world_hdri.WorldHdriError as error:
                 warning = "%s; strength 1 used" % error
         else:
@@ -258,13 +260,17 @@ def _parameters(settings, rotation, extract):
 
 # ---- the analysis -----------------------------------------------------------------
 
-def _world_source(source, rotation, scale):
+def _world_source(source, rotation, scale, lux_per_unit):
+    """A source for the read-outs, in the world frame. lux_per_unit turns
+    the source's illuminance, measured at the map's nits per unit, into lux
+    at the calibrated one after a reconstruction (as `sunlit correct
+    --lights` reports it), 1 otherwise."""
     direction = world_hdri.world_direction(source["direction"], rotation)
     elevation, azimuth = native.elevation_azimuth(direction)
+    flux = source["illuminance_normal"] * lux_per_unit
     return {"direction": list(direction), "elevation_deg": elevation, "azimuth_deg": azimuth,
             "angular_size_deg": 2.0 * source["disc_radius_deg"],
-            "flux_lx": source["illuminance_normal"],
-            "flux_corrected_lx": source["illuminance_normal"] * scale,
+            "flux_lx": flux, "flux_corrected_lx": flux * scale,
             "clipped": source["clipped"], "is_sun": source["is_sun"],
             "colour_plausible": source["colour_plausible"]}
 
@@ -323,7 +329,7 @@ def correct_sources(image, found, label, settings, rotation):
     sun = sources[compensation["sun_index"]]
     summary.update(target_ratio=compensation["target_ratio"],
                    ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"])
-    scale = 1.0
+    scale, lux_per_unit = 1.0, 1.0
     measured = corrected = compensation["sun_flux_measured_lx"]
     if settings.mode == "COMPENSATE":
         scale = compensation["scale"]
@@ -342,6 +348,8 @@ def correct_sources(image, found, label, settings, rotation):
         except native.SunlitError as error:
             raise CorrectionError("%s: reconstruction failed: %s" % (label, error)) from error
         scale = result["scale"]
+        if result["nits_per_unit_before"] > 0.0:
+            lux_per_unit = result["nits_per_unit"] / result["nits_per_unit_before"]
         measured = result["sun_flux_measured_lx"]
         corrected = result["sun_flux_corrected_lx"]
         fit = result["fit"]
@@ -366,7 +374,8 @@ def correct_sources(image, found, label, settings, rotation):
     if untrusted:
         warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
                         "daylight white" % (label, untrusted))
-    summary.update(sources=[_world_source(s, rotation, scale) for s in sources], scale=scale,
+    summary.update(sources=[_world_source(s, rotation, scale, lux_per_unit) for s in sources],
+                   scale=scale,
                    sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
                    best_sky_type=best, suggested_sky_pixels=pixels)
     return scale, summary, warnings
