@@ -72,15 +72,15 @@ def parser():
     p.add_argument("--mode", choices=MODES, help="the world's sun correction (world.sunlit.mode)")
     p.add_argument("--samples", type=_positive, metavar="N", help="samples per pixel")
     p.add_argument("--frames", type=_frames, metavar="A-B",
-                   help="frames to render, inclusive (default: the scene's range)")
+                   help="frames to render, inclusive (default: the scene's range and step)")
     p.add_argument("--border", type=_fraction, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
                    help="render only this region, as fractions of the frame from its "
                         "bottom-left corner (Blender's border); the image keeps its size")
     p.add_argument("--analysis", metavar="FILE",
                    help="write the sun report of each frame's world here (JSON)")
     p.add_argument("--output", metavar="PATTERN",
-                   help="output path; #### is the frame number, as Blender's (default: "
-                        "the scene's output path)")
+                   help="output path; #### is the frame number, as Blender's, // the .blend "
+                        "file's folder (default: the scene's output path)")
     return p
 
 
@@ -131,7 +131,9 @@ class Overrides:
                                 ("border_max_x", x1), ("border_max_y", y1)):
                 self.set(render, name, value)
         if args.output is not None:
-            self.set(render, "filepath", os.path.abspath(args.output))
+            # '//' is Blender's "relative to the .blend file": kept for Blender.
+            output = args.output if args.output.startswith("//") else os.path.abspath(args.output)
+            self.set(render, "filepath", output)
         if args.mode is not None or args.hdri is not None:
             world = scene.world
             if world is None:
@@ -232,13 +234,15 @@ def run(args, scene=None, out=sys.stdout):
     override cannot be applied."""
     scene = scene or bpy.context.scene
     _ensure_engine()
+    # The scene's range steps as `blender -a` does; --frames renders each.
     first, last = args.frames or (scene.frame_start, scene.frame_end)
+    step = 1 if args.frames else max(1, scene.frame_step)
     overrides = Overrides(scene)
     failed, analyses = [], []
     frame_before = scene.frame_current
     try:
         overrides.apply(args)
-        for frame in range(first, last + 1):
+        for frame in range(first, last + 1, step):
             start = time.monotonic()
             if args.analysis:
                 scene.frame_set(frame)

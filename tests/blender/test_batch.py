@@ -7,8 +7,9 @@ on a saved .blend: a white Lambertian plane (albedo 0.8, direct light only)
 seen from above under a sky of radiance 1 with a sun disc, so that a
 render's mean is rho * E_h / pi of the world's horizontal illuminance E_h.
 
-- --frames/--output: the frames asked for and no other, named as
-  Blender's #### patterns, one batch line and the engine's progress lines
+- --frames/--output: the frames asked for and no other (without
+  --frames the scene's range and step), named as Blender's #### and //
+  patterns, one batch line and the engine's progress lines
   (at most one per pass, in order, the last one the final pass) per frame;
 - --samples: the renderer's own progress says it took that many samples;
 - --hdri: the same map twice as bright doubles the image (same seed);
@@ -318,6 +319,23 @@ def case_failures(checks, folder, blend):
                      child.status == 2 and "sunlit.batch: error:" in child.output, child.status)
 
 
+def case_default_range(checks, folder, blend):
+    """No --frames: the scene's range and step, as -a; --output relative to
+    the .blend file (//)."""
+    bpy.ops.wm.open_mainfile(filepath=blend)
+    bpy.context.scene.frame_step = 2
+    stepped = os.path.join(folder, "stepped.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=stepped)
+    child = batch(stepped, "--samples", "1", "--output", "//relative/r_####")
+    if child.status != 0:
+        child.show("default range")
+    out = os.path.join(folder, "relative")
+    written = sorted(os.listdir(out)) if os.path.isdir(out) else []
+    checks.check("no --frames: the scene's frames 1-5 by 2, under // the .blend's folder",
+                 child.status == 0 and written == ["r_0001.exr", "r_0003.exr", "r_0005.exr"],
+                 written)
+
+
 def case_in_process(checks, folder, blend):
     """run() in this Blender: every override is put back afterwards."""
     import sunlit.batch
@@ -424,6 +442,7 @@ def main(checks):
         case_headless(checks, folder, blend)
         checks.check("the .blend is never saved by the batch runs", digest(blend) == saved)
         case_failures(checks, folder, blend)
+        case_default_range(checks, folder, blend)
         case_in_process(checks, folder, blend)
     addon_utils.disable("sunlit", default_set=False)
 
