@@ -312,11 +312,20 @@ def case_failures(checks, folder, blend):
     child = batch(blend, "--hdri", os.path.join(folder, "nowhere.exr"))
     checks.check("--hdri of a missing file: exit 1 naming it", child.status == 1
                  and "nowhere.exr" in child.output, child.status)
-    for args in (["--frames", "3-1"], ["--mode", "SOMETIMES"], ["--samples", "0"],
-                 ["--border", "0.5", "0", "0.2", "1"]):
-        child = batch(blend, *args)
-        checks.check("usage error %s: exit 2 with a message" % " ".join(args),
-                     child.status == 2 and "sunlit.batch: error:" in child.output, child.status)
+    child = batch(blend, "--frames", "3-1")
+    checks.check("usage error --frames 3-1: Blender exits 2 with a message",
+                 child.status == 2 and "sunlit.batch: error:" in child.output, child.status)
+    # The other usage errors in this process (argparse exits 2 the same way).
+    import sunlit.batch
+
+    for args in (["--mode", "SOMETIMES"], ["--samples", "0"], ["--frames", "x"],
+                 ["--border", "0.5", "0", "0.2", "1"], ["--border", "0", "0", "1.5", "1"]):
+        try:
+            sunlit.batch.parse(args)
+            status = 0
+        except SystemExit as exit:
+            status = exit.code
+        checks.check("usage error %s: exit 2" % " ".join(args), status == 2, status)
 
 
 def case_default_range(checks, folder, blend):
