@@ -41,11 +41,12 @@ def main(tsv, png):
     axes.set_xlabel("wall time of bpy.ops.render.render (s)")
     axes.set_ylabel("relative RMSE of luminance vs converged reference (1)")
     axes.set_title("Car scene under %s, %s x %s px, Blender %s\n"
-                   "reference: Cycles %s spp (its noise removed); labels: samples per pixel;"
-                   " Sunlit / Cycles RMSE at equal time (median) %s"
+                   "reference: Cycles %s spp, its noise removed; point labels: samples per "
+                   "pixel\nSunlit / Cycles RMSE at equal time, median: %s"
                    % (header.get("hdri", "?"), header.get("width", "?"),
                       header.get("height", "?"), header.get("blender", "?"),
-                      header.get("reference_spp", "?"), header.get("speed_rmse_ratio", "?")),
+                      header.get("reference_spp", "?"),
+                      header.get("speed_rmse_ratio", "?")[:5]),
                    fontsize=9)
     axes.grid(True, which="both", alpha=0.3)
     axes.legend()
