@@ -3,7 +3,7 @@
 the version that needs its branch. Nothing else in the add-on tests
 bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
 
-Sections per area (helpers add theirs): world, materials, meshes, render
+Sections per area (each part adds its own): world, materials, meshes, render
 results.
 """
 
