@@ -288,6 +288,20 @@ def set_pass_pixels(render_pass, pixels):
         render_pass.rect.foreach_set(forms[1])
 
 
+def compositor_tree(scene):
+    """The scene's compositor node tree, made when missing.
+
+    5.0 keeps it as a node group, `scene.compositing_node_group`; before
+    5.0 (3.4) it is `scene.node_tree`, made by `scene.use_nodes = True`."""
+    if version_at_least(5, 0):
+        if scene.compositing_node_group is None:
+            scene.compositing_node_group = bpy.data.node_groups.new(
+                "Compositing", "CompositorNodeTree")
+        return scene.compositing_node_group
+    scene.use_nodes = True
+    return scene.node_tree
+
+
 def use_multilayer_exr(image_settings, multilayer=True):
     """Make image settings write OpenEXR, one layer per pass (multilayer)
     or the Combined pass alone.

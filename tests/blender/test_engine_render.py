@@ -186,6 +186,19 @@ def case_layers(checks, scene, folder):
     scene.view_layers.remove(second)
 
 
+def case_compositor(checks, scene):
+    """The passes registered in update_render_passes are outputs of the
+    compositor's Render Layers node (what the Denoise node takes)."""
+    tree = et.compat.compositor_tree(scene)
+    node = tree.nodes.new("CompositorNodeRLayers")
+    node.scene = scene
+    outputs = {o.name for o in node.outputs if o.enabled}
+    checks.check("the compositor's Render Layers node offers the Denoising passes",
+                 {"Image", "Denoising Albedo", "Denoising Normal"} <= outputs,
+                 ", ".join(sorted(outputs)))
+    tree.nodes.remove(node)
+
+
 def case_particles(checks, scene):
     """Hair particles rendered as the collection's block: 50 more instances
     of the block's library mesh, no new mesh but the emitter's; with the
@@ -276,6 +289,7 @@ def main(checks):
     case_geometry_nodes(checks, scene)
     case_settings(checks, scene)
     case_layers(checks, scene, folder)
+    case_compositor(checks, scene)  # last: it turns the compositor on
     sunlit.unregister()
 
 
