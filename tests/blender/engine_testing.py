@@ -38,6 +38,8 @@ class Checks:
         return ok
 
     def finish(self):
+        # "NAME: N passed, N failed": one word before the counts, the form
+        # test runners' summaries are read in.
         failed = [r for r in self.results if not r[1]]
         print("%s: %d passed, %d failed" % (self.name, len(self.results) - len(failed),
                                             len(failed)), flush=True)

@@ -155,4 +155,4 @@ def main(checks):
     sunlit.unregister()
 
 
-et.run("engine camera", main)
+et.run("test_engine_camera", main)

@@ -186,4 +186,4 @@ def main(checks):
     sunlit.unregister()
 
 
-et.run("engine errors", main)
+et.run("test_engine_errors", main)

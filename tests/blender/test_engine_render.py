@@ -293,4 +293,4 @@ def main(checks):
     sunlit.unregister()
 
 
-et.run("engine render", main)
+et.run("test_engine_render", main)

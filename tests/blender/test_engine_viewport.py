@@ -131,4 +131,4 @@ def main(checks):
     sunlit.unregister()
 
 
-et.run("engine viewport", main)
+et.run("test_engine_viewport", main)
