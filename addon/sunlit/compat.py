@@ -3,7 +3,7 @@
 the version that needs its branch. Nothing else in the add-on tests
 bpy.app.version. Imports nothing of the add-on's own (docs/addon.md).
 
-Sections per area (helpers add theirs): world, materials, meshes, render
+Sections per area (each part adds its own): world, materials, meshes, render
 results.
 """
 
@@ -286,6 +286,20 @@ def set_pass_pixels(render_pass, pixels):
         # Measured: 3.4.1 wants the 2-D form, 5.0.1 the flat one; the
         # version in between that switched is not pinned down here.
         render_pass.rect.foreach_set(forms[1])
+
+
+def compositor_tree(scene):
+    """The scene's compositor node tree, made when missing.
+
+    5.0 keeps it as a node group, `scene.compositing_node_group`; before
+    5.0 (3.4) it is `scene.node_tree`, made by `scene.use_nodes = True`."""
+    if version_at_least(5, 0):
+        if scene.compositing_node_group is None:
+            scene.compositing_node_group = bpy.data.node_groups.new(
+                "Compositing", "CompositorNodeTree")
+        return scene.compositing_node_group
+    scene.use_nodes = True
+    return scene.node_tree
 
 
 def use_multilayer_exr(image_settings, multilayer=True):
