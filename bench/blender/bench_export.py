@@ -1,5 +1,5 @@
 """Run inside Blender: blender -b --factory-startup -P bench/blender/bench_export.py
-(or $HOME/.cache/sunlit-bpy-test/bin/python bench/blender/bench_export.py).
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python bench/blender/bench_export.py).
 
 The engine's export of a scene of about a million triangles: subdivided
 meshes (Subdivision Surface modifiers, smooth shading, UVs) and a mesh

@@ -1,5 +1,5 @@
 """Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
-(or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
 
 The engine's camera against Blender's own definition of it. A small black
 square under a white uniform world is rendered by Sunlit; the centroid of its

@@ -1,5 +1,5 @@
 """Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
-(or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
 
 What must leave Blender running with a clear message: an object with no
 faces (rendered without it, a warning naming it), a scene without a camera,

@@ -1,5 +1,5 @@
 """Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
-(or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
 
 The engine against the library itself. The test scene (engine_testing.py:
 flat and smooth meshes, a mixed smooth/flat mesh, a flat panel with

@@ -1,5 +1,5 @@
 """Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
-(or $HOME/.cache/sunlit-bpy-test/bin/python this, Blender 5.0 as a module).
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
 
 The Rendered viewport's logic without a GPU (background mode has none):
 viewport.ViewportRender given the view and projection matrices Blender
