@@ -47,6 +47,15 @@ ROOT = os.environ.get("SUNLIT_ROOT",
 if os.path.join(ROOT, "addon") not in sys.path:
     sys.path.insert(0, os.path.join(ROOT, "addon"))
 
+# The world comes from the Blender tests' shared builder (blender_probe.py),
+# imported from their folder as test_cycles_agreement.py imports this file
+# from ours: six test scripts build worlds with it and the bench is one more
+# user, so it lives with the tests, which then need nothing from the bench
+# for a fixture this basic.
+if os.path.join(ROOT, "tests", "blender") not in sys.path:
+    sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
+
+import blender_probe  # noqa: E402
 from sunlit import native  # noqa: E402
 
 BUNDLED_WORLDS = "/usr/share/blender/datafiles/studiolights/world"
@@ -101,32 +110,16 @@ def bundled(name):
 
 def set_world(scene, hdri, strength=1.0, rotation_deg=0.0, interpolation="Linear"):
     """The world the way an artist makes it: Environment Texture behind a
-    Mapping node (Point, Z rotation), Background of `strength`. Returns the
-    world."""
-    world = bpy.data.worlds.new("car-world")
-    scene.world = world
-    world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
-    nodes.clear()
-    coordinates = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_deg))
-    texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(hdri, check_existing=True)
-    texture.interpolation = interpolation
-    texture.projection = "EQUIRECTANGULAR"
-    background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = strength
-    output = nodes.new("ShaderNodeOutputWorld")
-    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
-    links.new(texture.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], output.inputs["Surface"])
+    Mapping node (Point, Z rotation), Background of `strength`
+    (blender_probe.show_world), and Cycles' importance map at the
+    panorama's resolution. Returns the world."""
+    image = bpy.data.images.load(hdri, check_existing=True)
+    world = blender_probe.show_world(image, rotation_deg, strength, interpolation,
+                                     name="car-world", scene=scene)
     # Cycles: the world's importance map at the panorama's own resolution,
     # so a sun of a few pixels is sampled by its own pixels.
     world.cycles.sampling_method = "MANUAL"
-    world.cycles.sample_map_resolution = texture.image.size[0]
+    world.cycles.sample_map_resolution = image.size[0]
     return world
 
 

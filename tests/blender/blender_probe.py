@@ -15,30 +15,40 @@ import numpy as np
 from mathutils import Vector
 
 
-def show_world(panorama_path, rotation_z_deg=0.0, interpolation="Linear", name="sunlit-probe"):
-    """Make the scene's world show `panorama_path`, rotated about Z by the
-    Mapping node (type POINT). Returns the Environment Texture node."""
+def show_world(image, rotation_deg=0.0, strength=1.0, interpolation="Linear",
+               name="sunlit-probe", scene=None):
+    """Make `scene`'s world (the context scene's by default) a new world
+    `name` showing `image` the way an artist makes it: Environment Texture
+    (equirectangular, `interpolation`) behind a Mapping node (Point, Z
+    rotation `rotation_deg`), into a Background of `strength`.
+
+    `image` is an image data-block or a path, which is loaded as a new
+    data-block. Returns the world. The one world builder of the Blender
+    tests, sun_checks.py and bench/blender/car_scene.py."""
+    from sunlit import compat  # the add-on is on sys.path in every caller
+
     world = bpy.data.worlds.new(name)
-    bpy.context.scene.world = world
-    world.use_nodes = True
+    (scene or bpy.context.scene).world = world
+    if not compat.world_uses_nodes(world):  # before 5.0 (5.0: always nodes)
+        world.use_nodes = True
     nodes, links = world.node_tree.nodes, world.node_tree.links
     nodes.clear()
     coordinates = nodes.new("ShaderNodeTexCoord")
     mapping = nodes.new("ShaderNodeMapping")
     mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_z_deg))
+    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_deg))
     texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = bpy.data.images.load(panorama_path)
+    texture.image = bpy.data.images.load(image) if isinstance(image, str) else image
     texture.interpolation = interpolation
     texture.projection = "EQUIRECTANGULAR"
     background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = 1.0
+    background.inputs["Strength"].default_value = strength
     output = nodes.new("ShaderNodeOutputWorld")
     links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
     links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
     links.new(texture.outputs["Color"], background.inputs["Color"])
     links.new(background.outputs["Background"], output.inputs["Surface"])
-    return texture
+    return world
 
 
 def set_cycles(samples, width, height, filter_width=1.5):

@@ -18,6 +18,7 @@ ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(os.path.abspat
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 
 WORLDS = "/usr/share/blender/datafiles/studiolights/world"
@@ -92,26 +93,6 @@ def sun_panorama(width=256, elevation=35.0, azimuth=120.0, radius=2.0, peak=2000
     return np.repeat(rgb[:, :, None], 3, axis=2)
 
 
-def world(image, rotation_deg=0.0, strength=1.0, name="sunlit-test"):
-    """A world showing `image` (a data-block) through a Mapping node
-    (Point, Z rotation) and a Background of `strength`."""
-    w = bpy.data.worlds.new(name)
-    bpy.context.scene.world = w
-    if bpy.app.version < (5, 0, 0):  # 5.0: always nodes (use_nodes is deprecated)
-        w.use_nodes = True
-    nodes, links = w.node_tree.nodes, w.node_tree.links
-    nodes.clear()
-    coordinates = nodes.new("ShaderNodeTexCoord")
-    mapping = nodes.new("ShaderNodeMapping")
-    mapping.vector_type = "POINT"
-    mapping.inputs["Rotation"].default_value = (0.0, 0.0, math.radians(rotation_deg))
-    texture = nodes.new("ShaderNodeTexEnvironment")
-    texture.image = image
-    background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = strength
-    output = nodes.new("ShaderNodeOutputWorld")
-    links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
-    links.new(mapping.outputs["Vector"], texture.inputs["Vector"])
-    links.new(texture.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], output.inputs["Surface"])
-    return w
+# A world showing an image data-block through a Mapping node (Point, Z
+# rotation) and a Background: world(image, rotation_deg, strength, name=...).
+world = blender_probe.show_world

@@ -128,9 +128,7 @@ def fresh_world(panorama, rotation_deg):
     the corrections)."""
     for obj in [o for o in bpy.context.scene.objects if o.type == "LIGHT"]:
         bpy.data.objects.remove(obj, do_unlink=True)
-    node = blender_probe.show_world(panorama, rotation_deg)
-    bpy.context.scene.world.sunlit.mode = "OFF"
-    return node
+    blender_probe.show_world(panorama, rotation_deg).sunlit.mode = "OFF"
 
 
 def detected(path):
