@@ -47,6 +47,18 @@ class Checks:
             self.failed.append(name)
             print("FAIL %s %s" % (name, detail))
 
+    def refused(self, name, call, needle, error=RuntimeError, raised_name=None):
+        """Check that call() raises `error` (an operator's RuntimeError by
+        default) whose message holds `needle`: fails `name` when it returns,
+        checks `raised_name` (default `name`) on the message when it raises.
+        Any other exception escapes, as from the case itself."""
+        try:
+            call()
+        except error as exception:
+            self.check(raised_name or name, needle in str(exception), str(exception))
+            return
+        self.check(name, False)
+
     def run(self, *cases):
         """Run each case (a function of this Checks); an exception fails the
         case and the others still run. Exits 1 on any failure."""

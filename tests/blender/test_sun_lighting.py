@@ -203,19 +203,13 @@ def case_reconstruct(c):
     c.check("reconstruct (place): the given type", rec["sky_type"] == 12)
 
     s.date = "2024-02-30"
-    try:
-        lighting.world_lighting(w)
-        c.check("an invalid date is refused", False)
-    except world_hdri.WorldHdriError as error:
-        c.check("an invalid date is refused, naming it", "2024-02-30" in str(error), str(error))
+    c.refused("an invalid date is refused", lambda: lighting.world_lighting(w), "2024-02-30",
+              world_hdri.WorldHdriError, raised_name="an invalid date is refused, naming it")
     s.date = "2024-06-21"
     s.location = "COORDINATES"
     s.utc_offset_mode = "AUTO"
-    try:
-        lighting.world_lighting(w)
-        c.check("AUTO offset without a place is refused", False)
-    except world_hdri.WorldHdriError as error:
-        c.check("AUTO offset without a place is refused", "offset" in str(error), str(error))
+    c.refused("AUTO offset without a place is refused", lambda: lighting.world_lighting(w),
+              "offset", world_hdri.WorldHdriError)
 
 
 def case_cache(c):
@@ -327,17 +321,11 @@ def case_failures(c):
     blender_image = bpy.data.images.load(path)
     w = sun_checks.world(blender_image, name="missing")
     os.unlink(path)
-    try:
-        lighting.world_lighting(w)
-        c.check("missing HDRI raises", False)
-    except world_hdri.WorldHdriError as error:
-        c.check("missing HDRI: WorldHdriError naming the file", path in str(error), str(error))
-    try:
-        bpy.ops.sunlit.analyze_world()
-        c.check("missing HDRI: Analyze reports an error", False)
-    except RuntimeError as error:
-        c.check("missing HDRI: Analyze reports an error naming the file", path in str(error),
-                str(error))
+    c.refused("missing HDRI raises", lambda: lighting.world_lighting(w), path,
+              world_hdri.WorldHdriError,
+              raised_name="missing HDRI: WorldHdriError naming the file")
+    c.refused("missing HDRI: Analyze reports an error", bpy.ops.sunlit.analyze_world, path,
+              raised_name="missing HDRI: Analyze reports an error naming the file")
 
     # No Environment Texture: the Background's colour x strength.
     w = bpy.data.worlds.new("plain")
@@ -353,23 +341,16 @@ def case_failures(c):
             all(relative(rgb, np.array([0.2, 0.3, 0.4]) * 1.5) < 1e-6 for rgb in seen), seen)
     c.check("no Environment Texture: no parallel light",
             result.environment.info["light_count"] == 0)
-    try:
-        bpy.ops.sunlit.extract_sun()
-        c.check("no Environment Texture: Extract reports an error", False)
-    except RuntimeError as error:
-        c.check("no Environment Texture: Extract says so", "Environment Texture" in str(error),
-                str(error))
+    c.refused("no Environment Texture: Extract reports an error", bpy.ops.sunlit.extract_sun,
+              "Environment Texture", raised_name="no Environment Texture: Extract says so")
 
     # No nodes at all: black, as Cycles renders a world without an output.
     w.node_tree.nodes.clear()
     result = lighting.world_lighting(w)
     c.check("no nodes: a black environment, no crash",
             result.environment is not None and not result.environment.eval((0, 0, 1)).any())
-    try:
-        bpy.ops.sunlit.analyze_world()
-        c.check("no nodes: Analyze reports an error", False)
-    except RuntimeError as error:
-        c.check("no nodes: Analyze says so", "Environment Texture" in str(error), str(error))
+    c.refused("no nodes: Analyze reports an error", bpy.ops.sunlit.analyze_world,
+              "Environment Texture", raised_name="no nodes: Analyze says so")
     if bpy.app.version < (5, 0, 0):
         # Before 5.0 a world may switch its nodes off: its plain colour.
         w.use_nodes = False
@@ -381,11 +362,8 @@ def case_failures(c):
     result = lighting.world_lighting(None)
     c.check("no world: no environment, a warning", result.environment is None
             and result.warnings)
-    try:
-        bpy.ops.sunlit.analyze_world()
-        c.check("no world: Analyze reports an error", False)
-    except RuntimeError as error:
-        c.check("no world: Analyze says so", "no world" in str(error), str(error))
+    c.refused("no world: Analyze reports an error", bpy.ops.sunlit.analyze_world, "no world",
+              raised_name="no world: Analyze says so")
 
 
 def case_image_editor(c):

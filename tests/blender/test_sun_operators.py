@@ -107,19 +107,12 @@ def case_analyze(c):
     c.check("use suggested sky pixel 0", bpy.ops.sunlit.use_sky_pixel(index=0) == {"FINISHED"}
             and s.sky_pixel_mode == "PIXEL"
             and tuple(s.sky_pixel) == (np.float32(first.u), np.float32(first.v)))
-    try:
-        bpy.ops.sunlit.use_sky_pixel(index=99)
-        c.check("use sky pixel 99 is refused", False)
-    except RuntimeError as error:
-        c.check("use sky pixel 99 is refused", "99" in str(error), str(error))
+    c.refused("use sky pixel 99 is refused", lambda: bpy.ops.sunlit.use_sky_pixel(index=99), "99")
     c.check("pick sky pixel (0.3, 0.2)", bpy.ops.sunlit.pick_sky_pixel(u=0.3, v=0.2)
             == {"FINISHED"} and abs(s.sky_pixel[0] - 0.3) < 1e-6
             and abs(s.sky_pixel[1] - 0.2) < 1e-6)
-    try:
-        bpy.ops.sunlit.pick_sky_pixel()
-        c.check("pick without a pixel or an Image Editor is refused", False)
-    except RuntimeError as error:
-        c.check("pick without a pixel is refused", "outside" in str(error), str(error))
+    c.refused("pick without a pixel or an Image Editor is refused", bpy.ops.sunlit.pick_sky_pixel,
+              "outside", raised_name="pick without a pixel is refused")
 
 
 def _with(block, name, value, call):
@@ -230,12 +223,8 @@ def case_extract(c):
     # A reconstruction that cannot be computed changes nothing.
     w = forest_world("RECONSTRUCT")
     w.sunlit.location, w.sunlit.place = "PLACE", ""
-    try:
-        bpy.ops.sunlit.extract_sun()
-        c.check("Extract RECONSTRUCT without a place is refused", False)
-    except RuntimeError as error:
-        c.check("Extract RECONSTRUCT without a place is refused", "place" in str(error),
-                str(error))
+    c.refused("Extract RECONSTRUCT without a place is refused", bpy.ops.sunlit.extract_sun,
+              "place")
     c.check("... and adds no lamp", not sun_lamps())
 
 
@@ -303,12 +292,8 @@ def case_fitted_azimuth(c):
                 abs(rec["hdri_azimuth_deg"] - fitted) < 1e-6)
     w = forest_world("COMPENSATE")
     assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
-    try:
-        bpy.ops.sunlit.apply_fitted_azimuth()
-        c.check("Apply fitted azimuth without a reconstruction is refused", False)
-    except RuntimeError as error:
-        c.check("Apply fitted azimuth without a reconstruction is refused",
-                "Reconstruct" in str(error), str(error))
+    c.refused("Apply fitted azimuth without a reconstruction is refused",
+              bpy.ops.sunlit.apply_fitted_azimuth, "Reconstruct")
 
 
 if __name__ == "__main__":
