@@ -51,6 +51,36 @@ def show_world(image, rotation_deg=0.0, strength=1.0, interpolation="Linear",
     return world
 
 
+def white_plane_from_above(albedo):
+    """Empty the context scene, then a 200 m plane at the origin of an
+    exactly Lambertian material (a Diffuse BSDF of roughness 0, colour
+    `albedo`) and an orthographic camera 1 m above it seeing 1 m of it,
+    the scene's camera. Returns the material."""
+    scene = bpy.context.scene
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    bpy.ops.mesh.primitive_plane_add(size=200.0, location=(0.0, 0.0, 0.0))
+    plane = bpy.context.active_object
+    material = bpy.data.materials.new("white")
+    material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.remove([n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"][0])
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (albedo, albedo, albedo, 1.0)
+    diffuse.inputs["Roughness"].default_value = 0.0
+    output = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"][0]
+    tree.links.new(diffuse.outputs["BSDF"], output.inputs["Surface"])
+    plane.data.materials.append(material)
+    camera_data = bpy.data.cameras.new("top")
+    camera_data.type = "ORTHO"
+    camera_data.ortho_scale = 1.0
+    camera = bpy.data.objects.new("top", camera_data)
+    camera.location = (0.0, 0.0, 1.0)
+    scene.collection.objects.link(camera)
+    scene.camera = camera
+    return material
+
+
 def set_cycles(samples, width, height, filter_width=1.5):
     """Cycles on the CPU, no denoising, float EXR output."""
     scene = bpy.context.scene

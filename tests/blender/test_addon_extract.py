@@ -94,27 +94,7 @@ def set_up_scene(folder):
     """A 200 m white plane seen from above by an orthographic camera; the
     file saved in `folder` so Extract writes its residuals there."""
     scene = bpy.context.scene
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    bpy.ops.mesh.primitive_plane_add(size=200.0, location=(0.0, 0.0, 0.0))
-    plane = bpy.context.active_object
-    material = bpy.data.materials.new("white")
-    material.use_nodes = True
-    tree = material.node_tree
-    tree.nodes.remove(tree.nodes["Principled BSDF"])
-    bsdf = tree.nodes.new("ShaderNodeBsdfDiffuse")  # exactly Lambertian (roughness 0)
-    bsdf.inputs["Color"].default_value = (ALBEDO, ALBEDO, ALBEDO, 1.0)
-    bsdf.inputs["Roughness"].default_value = 0.0
-    tree.links.new(bsdf.outputs["BSDF"], tree.nodes["Material Output"].inputs["Surface"])
-    plane.data.materials.append(material)
-
-    camera_data = bpy.data.cameras.new("top")
-    camera_data.type = "ORTHO"
-    camera_data.ortho_scale = 1.0
-    camera = bpy.data.objects.new("top", camera_data)
-    camera.location = (0.0, 0.0, 1.0)
-    scene.collection.objects.link(camera)
-    scene.camera = camera
+    blender_probe.white_plane_from_above(ALBEDO)
     blender_probe.set_cycles(512, 16, 16)
     scene.cycles.max_bounces = 0  # direct light only: the analytic answer
     scene.view_settings.view_transform = "Standard"

@@ -84,28 +84,8 @@ def build_scene(folder, panorama):
     """The plane, an orthographic camera from above and the world; Sunlit
     settings of the file: 16 samples, direct light only, 32 x 24 EXR."""
     scene = bpy.context.scene
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    bpy.ops.mesh.primitive_plane_add(size=200.0)
-    plane = bpy.context.active_object
-    material = bpy.data.materials.new("white")
+    material = blender_probe.white_plane_from_above(ALBEDO)
     material.diffuse_color = (ALBEDO, ALBEDO, ALBEDO, 1.0)
-    material.use_nodes = True
-    tree = material.node_tree
-    tree.nodes.remove([n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"][0])
-    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")  # Lambertian: the library's Lambert
-    diffuse.inputs["Color"].default_value = (ALBEDO, ALBEDO, ALBEDO, 1.0)
-    diffuse.inputs["Roughness"].default_value = 0.0
-    output = [n for n in tree.nodes if n.type == "OUTPUT_MATERIAL"][0]
-    tree.links.new(diffuse.outputs["BSDF"], output.inputs["Surface"])
-    plane.data.materials.append(material)
-    camera_data = bpy.data.cameras.new("top")
-    camera_data.type = "ORTHO"
-    camera_data.ortho_scale = 1.0
-    camera = bpy.data.objects.new("top", camera_data)
-    camera.location = (0.0, 0.0, 1.0)
-    scene.collection.objects.link(camera)
-    scene.camera = camera
     blender_probe.show_world(panorama, 0.0, name="batch-world")
     scene.render.engine = "SUNLIT"
     scene.sunlit.samples = SAMPLES
