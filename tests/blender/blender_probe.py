@@ -213,15 +213,18 @@ class Checks:
                                             len(self.failed())))
 
 
-def run(main, title):
+def run(main, title, checks=None):
     """Run main(checks) under either Blender; exit 1 when a check failed, an
-    exception escaped or nothing was checked."""
+    exception escaped or nothing was checked. `checks`: a Checks the script
+    fills already (through a module-level check = CHECKS.check), else a new
+    one titled `title`."""
     import time
     import traceback
 
     print("%s under Blender %s (%s)" % (title, bpy.app.version_string,
                                         "bpy module" if is_module() else bpy.app.binary_path))
-    checks, start = Checks(title), time.monotonic()
+    checks = checks if checks is not None else Checks(title)
+    start = time.monotonic()
     try:
         main(checks)
     except Exception:  # a crash of the test is a failure, with its traceback

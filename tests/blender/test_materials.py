@@ -38,22 +38,22 @@ import sys
 import tempfile
 import threading
 import time
-import traceback
 
 import bpy
 import numpy as np
 
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 from sunlit import compat, native  # noqa: E402
 from sunlit.materials import export  # noqa: E402
 
-CHECKS = []
+CHECKS = blender_probe.Checks("materials")
 
 
-def check(name, ok, detail=""):
-    CHECKS.append((name, bool(ok), detail))
+check = CHECKS.check
 
 
 def _unit(v):
@@ -746,19 +746,6 @@ def main():
             case_saved(folder)
     finally:
         sunlit.unregister()
-    failed = [name for name, ok, _ in CHECKS if not ok]
-    for name, ok, detail in CHECKS:
-        print("%s %s%s" % ("ok  " if ok else "FAIL", name, " (%s)" % detail if detail else ""))
-    print("materials (Blender %s): %d passed, %d failed"
-          % (bpy.app.version_string, len(CHECKS) - len(failed), len(failed)))
-    if failed:
-        sys.exit(1)
 
 
-try:
-    main()
-except SystemExit:
-    raise
-except Exception:
-    traceback.print_exc()
-    sys.exit(1)
+blender_probe.run(lambda checks: main(), "materials", CHECKS)

@@ -29,25 +29,25 @@ import math
 import os
 import sys
 import tempfile
-import traceback
 
 import bpy
 import numpy as np
 
 ROOT = os.environ.get("SUNLIT_ROOT", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_probe  # noqa: E402
 import sunlit  # noqa: E402
 from sunlit import native  # noqa: E402
 from sunlit.materials import export  # noqa: E402
 
-CHECKS = []
+CHECKS = blender_probe.Checks("materials render")
 SIZE, FOV_DEG, DISTANCE, RADIUS = 48, 40.0, 4.0, 1.0
 SAMPLES = 64
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
-def check(name, ok, detail=""):
-    CHECKS.append((name, bool(ok), detail))
+check = CHECKS.check
 
 
 def new_material(name):
@@ -339,19 +339,6 @@ def main():
                   "mean %.5f" % mean)
     finally:
         sunlit.unregister()
-    failed = [name for name, ok, _ in CHECKS if not ok]
-    for name, ok, detail in CHECKS:
-        print("%s %s%s" % ("ok  " if ok else "FAIL", name, " (%s)" % detail if detail else ""))
-    print("materials render (Blender %s): %d passed, %d failed"
-          % (bpy.app.version_string, len(CHECKS) - len(failed), len(failed)))
-    if failed:
-        sys.exit(1)
 
 
-try:
-    main()
-except SystemExit:
-    raise
-except Exception:
-    traceback.print_exc()
-    sys.exit(1)
+blender_probe.run(lambda checks: main(), "materials render", CHECKS)
