@@ -371,12 +371,4 @@ class SUNLIT_OT_pick_sky_pixel(bpy.types.Operator):
 _classes = (SUNLIT_OT_analyze_world, SUNLIT_OT_extract_sun, SUNLIT_OT_restore_world,
             SUNLIT_OT_apply_fitted_azimuth, SUNLIT_OT_use_sky_pixel, SUNLIT_OT_pick_sky_pixel)
 
-
-def register():
-    for cls in _classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_classes)

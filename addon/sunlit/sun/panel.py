@@ -15,11 +15,15 @@ from .. import extracted
 WRAP = 58
 
 
-class SUNLIT_PT_world(bpy.types.Panel):
-    bl_label = "Sunlit Sun"
+class WorldPanel:
+    """Where the sun panel and its sub-panels show: the World properties."""
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
     bl_context = "world"
+
+
+class SUNLIT_PT_world(WorldPanel, bpy.types.Panel):
+    bl_label = "Sunlit Sun"
 
     @classmethod
     def poll(cls, context):
@@ -47,11 +51,8 @@ class SUNLIT_PT_world(bpy.types.Panel):
                             len(extracted.lamps(rec["token"]))), icon="INFO")
 
 
-class SUNLIT_PT_world_detection(bpy.types.Panel):
+class SUNLIT_PT_world_detection(WorldPanel, bpy.types.Panel):
     bl_label = "Detection"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
-    bl_context = "world"
     bl_parent_id = "SUNLIT_PT_world"
     bl_options = {"DEFAULT_CLOSED"}
 
@@ -64,11 +65,8 @@ class SUNLIT_PT_world_detection(bpy.types.Panel):
             layout.prop(settings, name)
 
 
-class SUNLIT_PT_world_reconstruction(bpy.types.Panel):
+class SUNLIT_PT_world_reconstruction(WorldPanel, bpy.types.Panel):
     bl_label = "Reconstruction"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
-    bl_context = "world"
     bl_parent_id = "SUNLIT_PT_world"
 
     @classmethod
@@ -112,11 +110,8 @@ class SUNLIT_PT_world_reconstruction(bpy.types.Panel):
                 row.operator("sunlit.use_sky_pixel", text="Use").index = index
 
 
-class SUNLIT_PT_world_readouts(bpy.types.Panel):
+class SUNLIT_PT_world_readouts(WorldPanel, bpy.types.Panel):
     bl_label = "Analysis"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
-    bl_context = "world"
     bl_parent_id = "SUNLIT_PT_world"
 
     @classmethod
@@ -169,12 +164,4 @@ class SUNLIT_PT_world_readouts(bpy.types.Panel):
 _classes = (SUNLIT_PT_world, SUNLIT_PT_world_detection, SUNLIT_PT_world_reconstruction,
             SUNLIT_PT_world_readouts)
 
-
-def register():
-    for cls in _classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_classes)
