@@ -20,6 +20,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 import time
 
 import bpy
@@ -210,22 +211,62 @@ def _engine_registered():
 
 def _render_frame(scene, frame):
     """Render one frame to its output path; returns the path written.
-    Raises RuntimeError with the engine's or Blender's message."""
+    Raises RuntimeError with the engine's or Blender's message.
+
+    Blender writes the image under a temporary name beside the output,
+    which is read back and only then renamed over it: Blender writes in
+    place, and its OpenEXR writer on a full disk prints an error, says
+    "Saved" and leaves a cut file. So a failed write keeps the frame's
+    earlier file as it was."""
     scene.frame_set(frame)
     # A still render writes to render.filepath as it is (#### kept), so the
     # frame's own path goes there for the call, as -a would name it.
     pattern = scene.render.filepath
     path = bpy.path.abspath(scene.render.frame_path(frame=frame))
-    before = os.stat(path).st_mtime_ns if os.path.exists(path) else None
-    scene.render.filepath = path
+    folder, name = os.path.split(path)
+    if not os.path.isdir(folder):
+        try:
+            os.makedirs(folder, exist_ok=True)  # as Blender does for its outputs
+        except OSError as error:
+            raise RuntimeError("cannot create the folder of %s (%s)"
+                               % (path, error.strerror or error)) from error
+    temporary = os.path.join(folder, ".sunlit-%d-%s" % (os.getpid(), name))
+    scene.render.filepath = temporary
     try:
-        bpy.ops.render.render(write_still=True, scene=scene.name)
+        try:
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+        finally:
+            scene.render.filepath = pattern
+        if not os.path.exists(temporary):
+            raise RuntimeError("nothing was written to %s (the render failed; see the "
+                               "messages above)" % path)
+        problem = _unreadable(temporary)
+        if problem:
+            raise RuntimeError("%s was not written whole (%s; is the disk full?); an earlier "
+                               "file there is unchanged" % (path, problem))
+        try:
+            os.replace(temporary, path)
+        except OSError as error:
+            raise RuntimeError("cannot rename the frame to %s (%s)"
+                               % (path, error.strerror or error)) from error
     finally:
-        scene.render.filepath = pattern
-    if not os.path.exists(path) or os.stat(path).st_mtime_ns == before:
-        raise RuntimeError("nothing was written to %s (the render failed; see the messages "
-                           "above)" % path)
+        if os.path.lexists(temporary):
+            os.unlink(temporary)
     return path
+
+
+def _unreadable(path):
+    """Why the image file at `path` cannot be read back whole ('' when it
+    can, or when its format is one the library does not read)."""
+    from . import native
+
+    if os.path.getsize(path) == 0:
+        return "it is empty"
+    try:
+        with native.Image.load(path):
+            return ""
+    except native.SunlitError as error:
+        return "" if error.status == "SUNLIT_ERROR_UNSUPPORTED" else str(error)
 
 
 def run(args, scene=None, out=sys.stdout):
@@ -269,13 +310,27 @@ def run(args, scene=None, out=sys.stdout):
 
 
 def _write_json(path, frames):
-    """The sun reports, written whole under a temporary name, then renamed."""
+    """The sun reports, written whole under a temporary name beside `path`,
+    then renamed over it; on any failure the temporary is removed, an
+    existing file is left as it was, and BatchError names the file."""
     path = os.path.abspath(path)
-    partial = path + ".partial"
-    with open(partial, "w") as f:
-        json.dump({"frames": frames}, f, indent=1)
-        f.write("\n")
-    os.replace(partial, path)
+    text = json.dumps({"frames": frames}, indent=1) + "\n"
+    partial = None
+    try:
+        handle, partial = tempfile.mkstemp(prefix=".sunlit-", suffix=".json",
+                                           dir=os.path.dirname(path))
+        with os.fdopen(handle, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(partial, path)
+        partial = None
+    except OSError as error:
+        raise BatchError("--analysis %s: cannot write it (%s); an earlier file there is "
+                         "unchanged" % (path, error.strerror or error)) from error
+    finally:
+        if partial is not None and os.path.lexists(partial):
+            os.unlink(partial)
 
 
 def main(argv=None):

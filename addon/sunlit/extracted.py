@@ -156,16 +156,20 @@ def write_residual(residual, original_path, folder):
                     _same_image(path, residual, pixels):
                 return path
             continue
-        if _write_new(residual, path):
+        if _write_new(residual, path, pixels):
             return path
     raise native.SunlitError("SUNLIT_ERROR_IO",
                              "%s: %d residual files of this map already exist; remove some"
                              % (folder, MAX_CANDIDATES))
 
 
-def _write_new(residual, path):
+def _write_new(residual, path, pixels):
     """Write `residual` to `path` only if `path` does not exist. False
-    when the name was taken in the meantime."""
+    when the name was taken in the meantime.
+
+    The temporary is read back before it gets its name: on a full disk
+    the library's EXR writer can end without an error and leave an empty
+    or cut file (OpenEXR does not report the failed write to it)."""
     folder = os.path.dirname(path)
     try:
         handle, temporary = tempfile.mkstemp(prefix=".sunlit-", suffix=".exr", dir=folder)
@@ -175,6 +179,10 @@ def _write_new(residual, path):
     os.close(handle)
     try:
         residual.write_exr(temporary)
+        if not _same_image(temporary, residual, pixels):
+            raise native.SunlitError(
+                "SUNLIT_ERROR_IO", "%s: the residual could not be written whole (%d bytes "
+                "written; is the disk full?)" % (path, os.path.getsize(temporary)))
         try:
             os.link(temporary, path)
         except FileExistsError:

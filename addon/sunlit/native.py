@@ -51,15 +51,36 @@ def library():
     """The loaded CDLL, loaded and version-checked on first use."""
     global _lib
     if _lib is None:
-        lib = ctypes.CDLL(_library_path())
-        _declare_all(lib)
-        number = lib.sunlit_version_number()
+        path = _library_path()
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError as error:
+            # ctypes' OSError holds dlopen's text: missing, not a shared
+            # object, of another architecture, a dependency missing.
+            raise SunlitError("SUNLIT_ERROR_IO", "cannot load the Sunlit library %s: %s; "
+                              "build it with ./build.sh or set SUNLIT_LIBRARY"
+                              % (path, error)) from error
+        # The version first, through the one function every version has:
+        # another version may lack functions this module declares.
+        try:
+            version_number = lib.sunlit_version_number
+        except AttributeError:
+            raise SunlitError("SUNLIT_ERROR_UNSUPPORTED", "%s is not the Sunlit library (it "
+                              "has no sunlit_version_number)" % path) from None
+        version_number.restype, version_number.argtypes = ctypes.c_uint, []
+        number = version_number()
         found = (number // 10000, number // 100 % 100)
         if found != EXPECTED_VERSION:
             raise SunlitError(
                 "SUNLIT_ERROR_UNSUPPORTED",
-                "libsunlit %s does not match this add-on (expects %d.%d.x)"
-                % (lib.sunlit_version_string().decode(), *EXPECTED_VERSION))
+                "the Sunlit library %s is version %d.%d.%d; this add-on needs %d.%d.x"
+                % (path, number // 10000, number // 100 % 100, number % 100,
+                   *EXPECTED_VERSION))
+        try:
+            _declare_all(lib)
+        except AttributeError as error:
+            raise SunlitError("SUNLIT_ERROR_UNSUPPORTED", "the Sunlit library %s lacks a "
+                              "function this add-on needs: %s" % (path, error)) from None
         for mirror in _mirrors():
             check_mirror(lib, mirror)
         _lib = lib

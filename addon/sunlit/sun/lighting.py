@@ -118,6 +118,9 @@ def _uniform(world, reason):
 
 def _file_key(image):
     path = bpy.path.abspath(image.filepath, library=image.library)
+    if path and os.path.isdir(path):
+        raise world_hdri.WorldHdriError(
+            "the HDRI file of image '%s' is a folder, not a file: %s" % (image.name, path))
     if not path or not os.path.isfile(path):
         raise world_hdri.WorldHdriError(
             "the HDRI file of image '%s' is missing: %s" % (image.name, path or "(no path)"))
@@ -464,6 +467,8 @@ def _locate(image, path):
     if image is not None:
         path, key = _file_key(image)
         return key, path, path, None
+    if os.path.isdir(path):
+        raise world_hdri.WorldHdriError("the HDRI file is a folder, not a file: %s" % path)
     if not os.path.isfile(path):
         raise world_hdri.WorldHdriError("the HDRI file is missing: %s" % path)
     stat = os.stat(path)
