@@ -21,10 +21,16 @@ that names what failed, and touches no user file:
   and a file already there with known bytes stays byte for byte the same,
   with no temporary left beside it;
 - Blender quitting during a render: a child sent SIGTERM mid-render, a
-  child whose render calls bpy.ops.wm.quit_blender mid-render, and a child
-  that exits (sys.exit) while the library's render threads run: no crash
-  (no other signal, no "Segmentation fault", no abort), no hang, and the
-  output either complete or absent.
+  child whose render calls bpy.ops.wm.quit_blender mid-render, one with a
+  bpy.app.timers timer that would quit (it cannot fire during a background
+  render), with the UI under xvfb-run (executable only) a timer quitting
+  while an F12 render job runs, and a child that exits (sys.exit) while
+  the library's render threads run: no crash (no other signal, no
+  "Segmentation fault", no abort), no hang, and the output either complete
+  or absent.
+
+The disk-full cases run on a tmpfs the script mounts when it runs as root;
+it unmounts it at the end.
 """
 
 import os
@@ -32,7 +38,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 
@@ -393,6 +398,52 @@ def child_render(folder, quit_at=None):
     print("RENDERED: the render ended", flush=True)
 
 
+def child_timer(folder):
+    """A bpy.app.timers timer that would quit during the render."""
+    sunlit.register()
+    big_scene(folder)
+    start = time.monotonic()
+
+    def quit_now():
+        print("TIMER: fired after %.1f s" % (time.monotonic() - start), flush=True)
+        bpy.ops.wm.quit_blender()
+
+    bpy.app.timers.register(quit_now, first_interval=1.0)
+    bpy.ops.render.render(write_still=True)
+    print("RENDERED: after %.1f s" % (time.monotonic() - start), flush=True)
+
+
+def child_gui_quit(folder):
+    """With Blender's UI (under Xvfb): F12 as a render job, then
+    wm.quit_blender from a timer once the job has shown two passes."""
+    sunlit.register()
+    bpy.context.preferences.view.use_save_prompt = False  # no dialog to answer
+    big_scene(folder)
+    passes = []
+    update = engine.EngineSink.update
+
+    def counting(sink, pass_pixels, final):
+        update(sink, pass_pixels, final)
+        passes.append(final)
+
+    engine.EngineSink.update = counting
+
+    def start():
+        print("STARTED: %s" % bpy.ops.render.render("INVOKE_DEFAULT", write_still=True),
+              flush=True)
+
+    def quit_when_rendering():
+        if len(passes) < 2:
+            return 0.1
+        print("QUITTING: after pass %d, render job running %s"
+              % (len(passes), bpy.app.is_job_running("RENDER")), flush=True)
+        bpy.ops.wm.quit_blender()
+        return None
+
+    bpy.app.timers.register(start, first_interval=0.5)
+    bpy.app.timers.register(quit_when_rendering, first_interval=1.0)
+
+
 def child_exit(folder):
     """sys.exit while the library's render threads run."""
     sunlit.register()
@@ -469,6 +520,50 @@ def case_quit(checks, folder):
                  state in ("absent", "complete"), state)
 
 
+def case_timer(checks, folder):
+    out = os.path.join(folder, "timer")
+    os.mkdir(out)
+    status, output = run_child("timer", folder=out)
+    fired = marker(output, "TIMER")
+    # Without Blender's UI there is no event loop while a render runs, so
+    # a timer cannot fire during it (measured in both Blenders).
+    checks.check("a quit timer in background mode: no crash, no hang, the output whole",
+                 status == 0 and not crash_words(output) and marker(output, "RENDERED")
+                 and output_ok(os.path.join(out, "out.exr")) == "complete",
+                 "status %s %s; timer fired: %s" % (status, crash_words(output),
+                                                   fired or "no (no event loop)"))
+
+
+def case_gui_quit(checks, folder):
+    xvfb = shutil.which("xvfb-run")
+    if blender_probe.is_module() or not xvfb:
+        print("skipped: quitting from a timer during an F12 render job (%s)"
+              % ("the bpy module has no UI" if xvfb else "no xvfb-run"))
+        return
+    out = os.path.join(folder, "gui")
+    os.mkdir(out)
+    argv = [xvfb, "-a", "-s", "-screen 0 1024x768x24", bpy.app.binary_path,
+            "--factory-startup", "--python-exit-code", "3", "-P", HERE, "--",
+            "child", "gui-quit", out]
+    try:
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=CHILD_TIMEOUT_S,
+                              env=child_env(), stdin=subprocess.DEVNULL)
+        status, output = done.returncode, done.stdout + done.stderr
+    except subprocess.TimeoutExpired:
+        status, output = "timeout", ""
+    quitting = marker(output, "QUITTING")
+    checks.check("UI: wm.quit_blender from a timer while an F12 render job runs",
+                 bool(quitting) and quitting[0].endswith("running True"),
+                 quitting or output[-300:])
+    checks.check("UI: Blender quits, no crash, no hang",
+                 status == 0 and not crash_words(output),
+                 "status %s %s" % (status, crash_words(output) or output[-300:]))
+    # Blender stops the job; the engine sees test_break, keeps its last
+    # complete pass and Blender writes it: a whole image of fewer samples.
+    state = output_ok(os.path.join(out, "out.exr"))
+    checks.check("UI: the output complete or absent", state in ("absent", "complete"), state)
+
+
 def case_exit(checks, folder):
     out = os.path.join(folder, "exit")
     os.mkdir(out)
@@ -492,6 +587,8 @@ def main(checks):
             sunlit.unregister()
         case_sigterm(checks, folder)
         case_quit(checks, folder)
+        case_timer(checks, folder)
+        case_gui_quit(checks, folder)
         case_exit(checks, folder)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
@@ -506,6 +603,10 @@ if args[:1] == ["child"]:
         child_render(where)
     elif kind == "quit":
         child_render(where, quit_at=2)
+    elif kind == "timer":
+        child_timer(where)
+    elif kind == "gui-quit":
+        child_gui_quit(where)
     elif kind == "exit":
         child_exit(where)
 else:
