@@ -206,3 +206,56 @@ def test_a_long_image_name_is_refused_before_the_work_or_written(folder):
     assert result.returncode == 2, result.stderr
     assert "too long" in result.stderr and ".tmp" not in result.stderr
     assert snapshot(folder) == before
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A 256 kB tmpfs filled to its last block, holding old.exr and old.png
+    of known bytes; the test is skipped where it cannot be mounted (not
+    root, or no mount in the container), saying why."""
+    if os.geteuid() != 0:
+        pytest.skip("a full disk needs a tmpfs, and mounting one needs root")
+    mount_point = tmp_path / "full"
+    mount_point.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mount_point)],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        pytest.skip("mount -t tmpfs failed: %s" % done.stderr.strip())
+    try:
+        (mount_point / "old.exr").write_bytes(b"known exr bytes")
+        (mount_point / "old.png").write_bytes(b"known png bytes")
+        with open(mount_point / "filler", "wb", buffering=0) as filler:
+            try:
+                while True:  # unbuffered: nothing is left to fail at close
+                    filler.write(b"\0" * 512)
+            except OSError:
+                pass
+        yield mount_point
+    finally:
+        subprocess.run(["umount", str(mount_point)], check=False)
+
+
+def test_an_exr_written_on_a_full_disk_fails_and_keeps_the_old_file(full_disk):
+    # OpenImageIO's OpenEXR writer reports no error when the disk is full;
+    # the library reads the temporary back before renaming it over the file.
+    # A flat map compresses to a few kB: the writer's buffered bytes fail
+    # at close, the case OpenImageIO does not report (noise would fail
+    # earlier, in write_image, which it does report).
+    image = native.Image.from_array(np.full((128, 256, 3), 0.5, np.float32))
+    with pytest.raises(native.SunlitError, match="old.exr: write failed.*unchanged"):
+        image.write_exr(full_disk / "old.exr")
+    assert (full_disk / "old.exr").read_bytes() == b"known exr bytes"
+    assert sorted(os.listdir(full_disk)) == ["filler", "old.exr", "old.png"]
+
+
+def test_cli_outputs_on_a_full_disk_fail_and_keep_the_old_files(folder, full_disk):
+    done = run("extract", folder / "in.exr", "--residual", full_disk / "old.exr",
+               "--lights", folder / "lights.json")
+    assert done.returncode != 0
+    assert "old.exr" in done.stderr
+    assert (full_disk / "old.exr").read_bytes() == b"known exr bytes"
+    done = run("sky", "--sun-elevation", "30", "--sun-azimuth", "180", "--sun",
+               "--width", "256", "--output", full_disk / "old.exr")
+    assert done.returncode != 0, done.stderr
+    assert (full_disk / "old.exr").read_bytes() == b"known exr bytes"
+    assert sorted(os.listdir(full_disk)) == ["filler", "old.exr", "old.png"]

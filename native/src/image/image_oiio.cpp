@@ -399,6 +399,45 @@ sunlit_status load(const char *path, sunlit_image **out)
     return SUNLIT_OK;
 }
 
+/* Whether the file just written at `temporary` reads back whole: its
+ * header says width x height x channels and every scanline decodes. The
+ * check is needed because OpenImageIO 2.4's OpenEXR writer does not report
+ * a failed write: on a full disk write_image() and close() both succeed and
+ * leave an empty or cut file, which the rename would put over the caller's
+ * good one. The scanlines are read in bands so the check costs a band of
+ * memory, not a second copy of the image. false with `why` on failure. */
+bool reads_back(const char *temporary, int width, int height, int channels, std::string &why)
+{
+    std::unique_ptr<ImageInput> input = ImageInput::open(temporary);
+    if (!input) {
+        why = one_line(OIIO::geterror());
+        return false;
+    }
+    const ImageSpec &spec = input->spec();
+    if (spec.width != width || spec.height != height || spec.nchannels != channels) {
+        why = "the written file reads back as " + std::to_string(spec.width) + "x" +
+              std::to_string(spec.height) + "x" + std::to_string(spec.nchannels);
+        return false;
+    }
+    const int band = 64;
+    std::vector<float> scratch(size_t(band) * size_t(width) * size_t(channels));
+    for (int top = 0; top < height; top += band) {
+        int bottom = std::min(height, top + band);
+        /* write() never asks for tiles: the file is in scanlines. */
+        bool ok = input->read_scanlines(0, 0, spec.y + top, spec.y + bottom, 0, 0, channels,
+                                        TypeDesc::FLOAT, scratch.data());
+        if (!ok) {
+            why = one_line(input->geterror());
+            if (why.empty())
+                why = "rows " + std::to_string(top) + ".." + std::to_string(bottom - 1) +
+                      " do not read back";
+            return false;
+        }
+    }
+    input->close();
+    return true;
+}
+
 /* white_luminance 0 leaves the attribute out. */
 sunlit_status write(const char *path, int width, int height, int channels, TypeDesc format,
                     const void *pixels, TypeDesc pixel_type, double white_luminance)
@@ -429,9 +468,12 @@ sunlit_status write(const char *path, int width, int height, int channels, TypeD
         ok = false;
         why = one_line(output->geterror());
     }
+    if (ok && !reads_back(temporary, width, height, channels, why))
+        ok = false;
     if (!ok) {
         std::remove(temporary);
-        return sunlit__fail(SUNLIT_ERROR_IO, "%s: write failed (%s)", path, why.c_str());
+        return sunlit__fail(SUNLIT_ERROR_IO, "%s: write failed (%s); the file is unchanged",
+                            path, why.c_str());
     }
     return sunlit__replace_with_temporary(temporary, path);
 }
