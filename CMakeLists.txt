@@ -95,7 +95,7 @@ target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJ
 # shared library and see the public API only; the white-box tests listed here
 # link the object library and may include internal headers (native/src).
 set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast test_scene_fast
-    test_render_parts test_integrator test_integrator_chain)
+    test_render_parts test_integrator test_integrator_chain test_sampler)
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene)
 enable_testing()
@@ -120,6 +120,9 @@ foreach(test_source ${SUNLIT_TESTS})
   add_test(NAME ${test_name} COMMAND ${test_name})
   set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
 endforeach()
+# The integrator's estimators once more with the Sobol sampler.
+add_test(NAME test_integrator_sobol COMMAND test_integrator --sobol)
+set_tests_properties(test_integrator_sobol PROPERTIES TIMEOUT 300)
 
 # The device test once more under valgrind, when Debian's valgrind is
 # there: threads, pools and devices created and destroyed must leak nothing

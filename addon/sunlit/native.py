@@ -2178,7 +2178,11 @@ class _RenderParams(_Struct):
                 ("time_limit_s", _c_double), ("max_bounces", _c_int),
                 ("rr_start_bounce", _c_int), ("tile_size", _c_int),
                 ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
-                ("samples_per_pass", _c_int)]
+                ("samples_per_pass", _c_int), ("sampler", _c_int)]
+
+
+# sunlit_sampler's pinned values (sunlit.h).
+SAMPLERS = {"independent": 0, "sobol": 1}
 
 
 class _RenderProgress(_Struct):
@@ -2432,14 +2436,20 @@ def _integer_field(params, name, value, what):
 def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
-    max_bounces, seed, border_x, ..., samples_per_pass). Integer fields
-    take integers only, within their C type's range (_integer_field); the
-    library checks the rest of their ranges."""
+    max_bounces, seed, border_x, ..., samples_per_pass, sampler). Integer
+    fields take integers only, within their C type's range (_integer_field);
+    the library checks the rest of their ranges. sampler is "independent"
+    or "sobol" (SAMPLERS; the integer values are accepted too)."""
     params = _RenderParams()
     library().sunlit_render_params_init(ctypes.byref(params))
     for name, value in fields.items():
         if name == "size" or not hasattr(params, name):
             raise TypeError("unknown render parameter %r" % name)
+        if name == "sampler" and isinstance(value, str):
+            if value not in SAMPLERS:
+                raise ValueError("unknown sampler %r (expected one of %s)"
+                                 % (value, ", ".join(SAMPLERS)))
+            value = SAMPLERS[value]
         current = getattr(params, name)
         setattr(params, name, _integer_field(params, name, value, "render")
                 if isinstance(current, int) else float(value))

@@ -2405,6 +2405,21 @@ SUNLIT_API void sunlit_camera_params_init(sunlit_camera_params *params);
 
 typedef struct sunlit_render sunlit_render;
 
+/* Where a render's random numbers come from (docs/rendering.md, "Sampler").
+ * INDEPENDENT: independent uniform numbers per (pixel, sample, seed)
+ * (PCG32), whose sample variance is an honest estimate of the error. SOBOL:
+ * an Owen-scrambled Sobol sequence, padded in pairs of dimensions (Burley,
+ * "Practical Hash-based Owen Scrambling", JCGT 2020): the error falls
+ * faster with the samples; the per-pixel error estimate and
+ * noise_threshold still assume independent samples, so with SOBOL they
+ * overstate the error (conservative: pixels stop later than they could,
+ * never earlier). Both are deterministic per (pixel of the full image,
+ * sample, seed). The values are pinned. */
+typedef enum sunlit_sampler {
+    SUNLIT_SAMPLER_INDEPENDENT = 0,
+    SUNLIT_SAMPLER_SOBOL = 1
+} sunlit_sampler;
+
 typedef struct sunlit_render_params {
     size_t size;                  /* set by sunlit_render_params_init */
     int width, height;            /* the full image, pixels, 1 .. 65536 each */
@@ -2432,12 +2447,13 @@ typedef struct sunlit_render_params {
      * keeps pixels independent); 0.01 samples pixel centres only. */
     double filter_width_px;
     int samples_per_pass;         /* samples each pixel gets per pass, >= 1 */
+    int sampler;                  /* a sunlit_sampler */
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
  * (reference 0, min samples 16), no time limit, 8 bounces, Russian
  * roulette from bounce 3, 32-pixel tiles, seed 0, filter 1.5 px, 1 sample
- * per pass. */
+ * per pass, the independent sampler. */
 SUNLIT_API void sunlit_render_params_init(sunlit_render_params *params);
 
 /* A render of `scene` (committed) through `camera`: allocates the film

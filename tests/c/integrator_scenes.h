@@ -368,6 +368,11 @@ typedef struct it_pixel {
     int bad_books; /* paths whose books did not sum to their luminance */
 } it_pixel;
 
+/* The sampler it_trace draws with (SUNLIT__SAMPLER_*): test_integrator
+ * runs once with each (its --sobol run: the estimators stay unbiased, and
+ * the tolerances, from the sample variance, only grow conservative). */
+static int it_sampler = SUNLIT__SAMPLER_INDEPENDENT;
+
 static inline void it_trace(const sunlit_scene *scene, const sunlit__integrator_params *ip,
                             const it_ray *rays, int count, int spp, uint64_t seed,
                             it_pixel *pixels, sunlit__integrator_thread *thread)
@@ -380,7 +385,7 @@ static inline void it_trace(const sunlit_scene *scene, const sunlit__integrator_
         memset(px, 0, sizeof *px);
         for (int s = 0; s < spp; ++s) {
             sunlit__sampler sampler;
-            sunlit__sampler_start(&sampler, (uint32_t)i, 0, (uint32_t)s, seed);
+            sunlit__sampler_start_kind(&sampler, it_sampler, (uint32_t)i, 0, (uint32_t)s, seed);
             sunlit__path_result r;
             sunlit__integrate(scene, ip, rays[i].origin, rays[i].direction, 0.0f, INFINITY,
                               &sampler, thread, &r);

@@ -994,7 +994,7 @@ static void test_non_finite(void)
         for (int i = 0; i < 2; ++i)
             for (int s = 0; s < 16; ++s) {
                 sunlit__sampler sampler;
-                sunlit__sampler_start(&sampler, (uint32_t)i, 0, (uint32_t)s, 5);
+                sunlit__sampler_start_kind(&sampler, it_sampler, (uint32_t)i, 0, (uint32_t)s, 5);
                 sunlit__integrator_thread th = {0, 0, NULL};
                 sunlit__path_result r;
                 sunlit__integrate(scene, &ip, rays[i].origin, rays[i].direction, 0.0f,
@@ -1075,8 +1075,13 @@ static void test_record(void)
     sunlit_image_destroy(map);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    /* --sobol: every estimator again with the Sobol sampler. */
+    if (argc > 1 && strcmp(argv[1], "--sobol") == 0) {
+        it_sampler = SUNLIT__SAMPLER_SOBOL;
+        printf("sampler: sobol\n");
+    }
     test_furnace_lambert();
     test_furnace_conductor();
     test_enclosure_uniform();

@@ -7,10 +7,11 @@
  *   - every bad field of the render params is refused, the message naming
  *     it; NULL arguments, an uncommitted scene, start twice, wait before
  *     start are refused; a 1 x 1 image renders;
- *   - determinism: the same seed gives the same bits on a 1- and a
- *     2-thread device, with 8- and 64-pixel tiles, with samples_per_pass 1
- *     and 4, and a border render equals the same pixels of the full one;
- *     so do adaptive renders given a noise_reference;
+ *   - determinism, for each sampler (independent, Sobol): the same seed
+ *     gives the same bits on a 1- and a 2-thread device, with 8- and
+ *     64-pixel tiles, with samples_per_pass 1 and 4, and a border render
+ *     equals the same pixels of the full one; so do adaptive renders given
+ *     a noise_reference; another seed or the other sampler another image;
  *   - cancel at many random moments: wait returns OK or CANCELLED, the
  *     film holds whole passes only (every pixel the same sample count,
  *     passes_done x samples_per_pass), also when read while running;
@@ -23,7 +24,9 @@
  *     fewer samples in all;
  *   - the estimated relative error (progress) is within 1.5x of the error
  *     measured against a reference render of 1024 samples, under the
- *     smooth sky and with a small bright light in the map;
+ *     smooth sky and with a small bright light in the map, with the
+ *     independent sampler (the estimate's assumption); with the Sobol
+ *     sampler it is not below 1 / 1.5 of the measured error (conservative);
  *   - the time limit stops a long render after the pass that crosses it;
  *   - readback: channels, stride and flip against the packed read; the EXR
  *     reads back; stats add up (depths = sources = total, camera rays =
@@ -134,6 +137,8 @@ static void test_bad_params(sunlit_scene *scene)
 {
     sunlit_render_params base = small_params(32, 16, 4), p;
     p = base; p.width = 0; expect_refused(scene, &p, "params.width");
+    p = base; p.sampler = 2; expect_refused(scene, &p, "params.sampler");
+    p = base; p.sampler = -1; expect_refused(scene, &p, "params.sampler");
     p = base; p.height = 70000; expect_refused(scene, &p, "params.height");
     p = base; p.border_width = -1; expect_refused(scene, &p, "params.border_width");
     p = base; p.border_x = 30; p.border_width = 8; p.border_height = 4;
@@ -224,7 +229,7 @@ static void test_one_pixel(sunlit_scene *scene)
 
 /* ---- determinism ---------------------------------------------------------------- */
 
-static void test_determinism(void)
+static void test_determinism(int sampler)
 {
     sunlit_device_params dp;
     sunlit_device_params_init(&dp);
@@ -238,6 +243,7 @@ static void test_determinism(void)
     CHECK_OK(render_scene_create(two, &s2));
 
     sunlit_render_params p = small_params(40, 24, 6);
+    p.sampler = sampler;
     p.tile_size = 8;
     passes a, b, c, d, e;
     CHECK_OK(render_passes(s1, &p, &a));
@@ -271,6 +277,7 @@ static void test_determinism(void)
      * threads, and the border against the full image. */
     passes f, g, k;
     p = small_params(40, 24, 64);
+    p.sampler = sampler;
     p.noise_threshold = 0.05;
     p.noise_reference = 0.01;
     p.min_samples = 4;
@@ -302,7 +309,14 @@ static void test_determinism(void)
 
     /* Another seed gives another image (the test can fail). */
     p = small_params(40, 24, 6);
+    p.sampler = sampler;
     p.seed = 8;
+    CHECK_OK(render_passes(s1, &p, &e));
+    CHECK(!same_bits(&a, &e));
+    /* And the other sampler another image. */
+    p.seed = 7;
+    p.sampler = sampler == SUNLIT_SAMPLER_SOBOL ? SUNLIT_SAMPLER_INDEPENDENT : SUNLIT_SAMPLER_SOBOL;
+    free(e.data);
     CHECK_OK(render_passes(s1, &p, &e));
     CHECK(!same_bits(&a, &e));
     free(a.data);
@@ -500,6 +514,8 @@ static void test_noise_threshold(sunlit_scene *scene)
     sunlit_camera_params camera;
     render_scene_camera(&camera);
     sunlit_render_params p = small_params(32, 24, 256);
+    /* The adaptive stop's figures assume independent samples. */
+    p.sampler = SUNLIT_SAMPLER_INDEPENDENT;
     p.noise_threshold = 0.02;
     p.min_samples = 8;
     p.samples_per_pass = 4;
@@ -542,14 +558,19 @@ static void test_noise_threshold(sunlit_scene *scene)
 }
 
 /* The estimate against the error measured on a reference render of 1024
- * samples per pixel (another seed), at `count` sample counts. */
+ * samples per pixel (another seed), at `count` sample counts. The estimate
+ * assumes independent samples: with the independent sampler it must be
+ * within 1.5x of the measured error; with the Sobol sampler (whose error
+ * falls faster than the sample variance says) it must only not be
+ * optimistic (at least 1 / 1.5 of it). */
 static void check_error_estimate(sunlit_scene *scene, const char *name, const int *samples,
-                                 int count)
+                                 int count, int sampler)
 {
     sunlit_camera_params camera;
     render_scene_camera(&camera);
     const int w = 32, h = 24, pixels = w * h;
     sunlit_render_params ref = small_params(w, h, 1024);
+    ref.sampler = SUNLIT_SAMPLER_INDEPENDENT;
     ref.seed = 1000;
     ref.samples_per_pass = 64;
     passes reference;
@@ -562,6 +583,7 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
     const double floor = 1e-3 * mean_lum;
     for (int k = 0; k < count; ++k) {
         sunlit_render_params p = small_params(w, h, samples[k]);
+        p.sampler = sampler;
         p.seed = 5 + k;
         p.samples_per_pass = 4;
         sunlit_render *render = NULL;
@@ -588,11 +610,14 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
         double ref_share = (double)samples[k] / 1024.0;
         double measured_sigma = measured * sqrt(3.14159265358979 / 2.0) / sqrt(1.0 + ref_share);
         double ratio = progress.relative_error_mean / measured_sigma;
-        printf("error estimate, %s, %d spp: estimated mean %.4f (p95 %.4f), measured %.4f "
+        printf("error estimate, %s, %s, %d spp: estimated mean %.4f (p95 %.4f), measured %.4f "
                "(rms %.4f): ratio %.3f\n",
-               name, samples[k], progress.relative_error_mean, progress.relative_error_p95,
+               name, sampler == SUNLIT_SAMPLER_SOBOL ? "sobol" : "independent", samples[k],
+               progress.relative_error_mean, progress.relative_error_p95,
                measured_sigma, sqrt(measured_sq / (1.0 + ref_share)), ratio);
-        CHECK(ratio > 1.0 / 1.5 && ratio < 1.5);
+        CHECK(ratio > 1.0 / 1.5);
+        if (sampler == SUNLIT_SAMPLER_INDEPENDENT)
+            CHECK(ratio < 1.5);
         CHECK(progress.relative_error_p95 >= progress.relative_error_mean * 0.5);
         sunlit_render_destroy(render);
     }
@@ -602,7 +627,9 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
 static void test_error_estimate(sunlit_scene *scene)
 {
     const int smooth[2] = {16, 64};
-    check_error_estimate(scene, "smooth sky", smooth, 2);
+    check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_INDEPENDENT);
+    /* The Sobol sampler: conservative, never optimistic. */
+    check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_SOBOL);
     /* One map pixel of radiance 50000 (0.0083 sr at 31 degrees elevation:
      * 98% of the map's power), not extracted: heavy-tailed pixels, where a
      * pixel's own variance runs low. */
@@ -614,7 +641,7 @@ static void test_error_estimate(sunlit_scene *scene)
     sunlit_environment_destroy(sky);
     CHECK_OK(sunlit_scene_commit(sunny));
     const int bright[1] = {64};
-    check_error_estimate(sunny, "sun in the map", bright, 1);
+    check_error_estimate(sunny, "sun in the map", bright, 1, SUNLIT_SAMPLER_INDEPENDENT);
     sunlit_scene_destroy(sunny);
 }
 
@@ -745,7 +772,8 @@ int main(void)
         return check_report("test_render");
     test_bad_params(scene);
     test_one_pixel(scene);
-    test_determinism();
+    test_determinism(SUNLIT_SAMPLER_INDEPENDENT);
+    test_determinism(SUNLIT_SAMPLER_SOBOL);
     test_cancel(scene);
     test_two_at_once();
     test_pixel_limit(scene);

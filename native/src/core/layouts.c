@@ -472,6 +472,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, seed),
     FIELD(sunlit_render_params, filter_width_px),
     FIELD(sunlit_render_params, samples_per_pass),
+    FIELD(sunlit_render_params, sampler),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

@@ -233,8 +233,32 @@ typedef struct path {
     sunlit__strategy strategy;
     sunlit__integrator_thread *thread;
     sunlit__sampler *sampler;
+    uint32_t dim_base;             /* the current bounce's first Sobol dimension */
     sunlit__path_result *out;
 } path;
+
+/* The Sobol sampler's dimensions (sampler.h), fixed per bounce so that a
+ * dimension is the same draw in every sample of a pixel whatever the path
+ * did before: the camera takes 0..3 (render.c), bounce b (the vertex after
+ * b scatterings) starts at CAMERA_DIMS + b * stride, with stride =
+ * BOUNCE_DIMS + 2 x the parallel lights (fixed per scene), and within it:
+ *   0, 1  the BSDF's lobe direction (u0, u1)    2  the BSDF's lobe choice
+ *   3     Russian roulette                      4, 5  the lighting map
+ *   6..8  the local emitter (9 unused)          10 + 2 i, + 1  parallel light i
+ * Pairs start on even dimensions, so each 2D draw is one Sobol pair. The
+ * independent sampler ignores the counter (its stream is unchanged). */
+#define CAMERA_DIMS 4u
+#define BOUNCE_DIMS 10u
+#define DIM_BSDF 0u
+#define DIM_ROULETTE 3u
+#define DIM_MAP 4u
+#define DIM_LOCAL 6u
+#define DIM_PARALLEL 10u
+
+static inline void at_dimension(path *p, uint32_t offset)
+{
+    sunlit__sampler_set_dimension(p->sampler, p->dim_base + offset);
+}
 
 /* The path's next uniform number. Never call it twice in one function
  * call's arguments: their order of evaluation is unspecified (C11
@@ -402,6 +426,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         if (!delta && bsdf_only)
             continue;
         double dd[3], wd[3], pdf_l;
+        at_dimension(p, DIM_PARALLEL + 2u * (uint32_t)i);
         /* Two statements: the order of a call's arguments is unspecified
          * (gcc and clang differ), and the image must not depend on it. */
         const float u0 = next(p), u1 = next(p);
@@ -426,6 +451,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     const int map = p->env_sampled && !bsdf_only;
     sunlit__environment_draw draw;
     if (map) {
+        at_dimension(p, DIM_MAP);
         const float u0 = next(p), u1 = next(p);
         sunlit__environment_sample_begin_f(p->env, u0, u1, &draw);
     }
@@ -454,6 +480,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     /* One local emitter. */
     if (p->has_local) {
         sunlit__local_light_sample s;
+        at_dimension(p, DIM_LOCAL);
         float u0 = next(p), u1 = next(p), u2 = next(p);
         if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s)) {
             int delta = !(s.pdf_w > 0.0f);
@@ -620,7 +647,9 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     p.strategy = params->strategy;
     p.thread = thread;
     p.sampler = sampler;
+    p.dim_base = CAMERA_DIMS;
     p.out = out;
+    const uint32_t dim_stride = BOUNCE_DIMS + 2u * (uint32_t)p.parallel_count;
 
     const int max_scatterings = (params->max_bounces < 0 ? 0 : params->max_bounces) + 1;
     float throughput[3] = {1.0f, 1.0f, 1.0f};
@@ -658,10 +687,12 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         vertex_setup(&v, dir);
         const sunlit__material *m = hit.material;
         const int smooth = has_smooth_lobe(m);
+        p.dim_base = CAMERA_DIMS + (uint32_t)depth * dim_stride;
         if (smooth)
             sample_lights(&p, &v, throughput, depth + 1);
 
         sunlit__bsdf_sample s;
+        at_dimension(&p, DIM_BSDF);
         const float u0 = next(&p), u1 = next(&p), u2 = next(&p);
         sunlit__material_sample(m, v.wo_local, u0, u1, u2, &s);
         if (!albedo_done && (smooth || m->kind == SUNLIT__MAT_EMISSION)) {
@@ -694,6 +725,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         if (depth >= params->rr_start_bounce) {
             float q = fminf(1.0f, fmaxf(RR_MIN_SURVIVAL, max3(throughput)));
             if (q < 1.0f) {
+                at_dimension(&p, DIM_ROULETTE);
                 if (next(&p) >= q)
                     break;
                 for (int k = 0; k < 3; ++k)

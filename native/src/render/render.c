@@ -11,7 +11,8 @@
  * order, and then writes itself into the film's next snapshot (film.h).
  *
  * Determinism: sample s of pixel (x, y) draws from
- * sunlit__sampler_start(x, y, s, seed) with (x, y) in the FULL image, its
+ * sunlit__sampler_start_kind(params.sampler, x, y, s, seed) with (x, y) in
+ * the FULL image (the Sobol sampler: dimensions 0..3 here), its
  * first two numbers place it in the pixel (the filter), the next two on
  * the lens, the integrator the rest; a pixel's samples are added in
  * sample order by one thread at a time. Nothing depends on the thread,
@@ -144,6 +145,7 @@ void sunlit_render_params_init(sunlit_render_params *params)
     /* Blender's default pixel filter width (Cycles' Blackman-Harris). */
     params->filter_width_px = 1.5;
     params->samples_per_pass = 1;
+    params->sampler = SUNLIT_SAMPLER_INDEPENDENT;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -228,6 +230,11 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.samples_per_pass %d must be >= 1", fn,
                             p->samples_per_pass);
+    if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
+                            "SUNLIT_SAMPLER_SOBOL (1)",
+                            fn, p->sampler);
     return SUNLIT_OK;
 }
 
@@ -422,7 +429,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
     const uint32_t ax = (uint32_t)(r->film.x0 + px), ay = (uint32_t)(r->film.y0 + py);
     for (int s = r->pass_first_sample; s < r->pass_end_sample; ++s) {
         sunlit__sampler sampler;
-        sunlit__sampler_start(&sampler, ax, ay, (uint32_t)s, r->params.seed);
+        sunlit__sampler_start_kind(&sampler, r->params.sampler, ax, ay, (uint32_t)s,
+                                   r->params.seed);
         /* Always four numbers before the integrator's, so its stream is the
          * same with or without depth of field. */
         float fx = sunlit__filter_sample(&r->filter, sunlit__sampler_next(&sampler));
