@@ -5,6 +5,7 @@ bpy.ops.render.render call, both on all cores. Goal: Sunlit's RMSE at most
 0.5 x Cycles' at the same time.
 
     blender -b --factory-startup -P bench/blender/bench_speed.py -- [--quick] [--tsv F]
+                                                                 [--sampler independent|sobol]
     /usr/bin/python3 bench/blender/plot_speed.py F docs/img/speed-NAME.png
 
 The scene is bench_agreement's (Lambertian car, CIE clear sky with its
@@ -44,11 +45,11 @@ def settings(quick):
                 samples=[2, 4, 8, 16, 32, 64, 128, 256, 512])
 
 
-def set_engine(scene, engine, samples, seed):
+def set_engine(scene, engine, samples, seed, sampler=None):
     if engine == "CYCLES":
         car_scene.set_cycles(scene, samples, seed=seed)
     else:
-        car_scene.set_sunlit(scene, samples, seed=seed, mode="OFF")
+        car_scene.set_sunlit(scene, samples, seed=seed, mode="OFF", sampler=sampler)
 
 
 def ratio_at_equal_time(curves):
@@ -72,7 +73,10 @@ def main():
     parser.add_argument("--strength", type=float)
     parser.add_argument("--tsv", help="write engine, samples, seconds, relative RMSE here")
     parser.add_argument("--folder", help="where the renders go (default out/bench)")
+    parser.add_argument("--sampler", choices=("independent", "sobol"),
+                        help="Sunlit's sampler (default: scene.sunlit's default)")
     args = parser.parse_args(car_scene.script_arguments())
+    sampler = args.sampler.upper() if args.sampler else None
     car_scene.enable_sunlit()
     folder = args.folder or car_scene.sky_folder()
     config = settings(args.quick)
@@ -97,10 +101,10 @@ def main():
     curves = {"SUNLIT": [], "CYCLES": []}
     rows = []
     for engine in ("CYCLES", "SUNLIT"):
-        set_engine(scene, engine, 1, 7)
+        set_engine(scene, engine, 1, 7, sampler)
         car_scene.render(scene, os.path.join(folder, "warm-up.exr"))  # unmeasured
         for samples in config["samples"]:
-            set_engine(scene, engine, samples, 11)
+            set_engine(scene, engine, samples, 11, sampler)
             rgb, seconds = car_scene.render(scene, os.path.join(folder, "speed.exr"))
             error = compare.relative_rmse(rgb, reference.image, reference.variance)
             curves[engine].append((seconds, error))

@@ -377,10 +377,12 @@ def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     _common_output(scene)
 
 
-def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extract=True):
+def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extract=True,
+               sampler=None):
     """Sunlit with the same limits: filter width 0.01 px, all cores, no
     noise threshold or time limit; the world's sun extracted, corrected by
-    `mode`."""
+    `mode`. sampler: 'INDEPENDENT' or 'SOBOL' (None: the property's
+    default)."""
     scene.render.engine = "SUNLIT"
     settings = scene.sunlit
     settings.samples = samples
@@ -390,6 +392,8 @@ def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extr
     settings.filter_width = 0.01
     settings.noise_threshold = 0.0
     settings.time_limit_s = 0.0
+    if sampler is not None:
+        settings.sampler = sampler
     scene.world.sunlit.extract = extract
     scene.world.sunlit.mode = mode
     _common_output(scene)

@@ -49,6 +49,9 @@ static void help(FILE *stream)
             "  --width W           pixels, 16..8192 (default 480); the height is W / 2\n"
             "  --threads N         0 (default): one per processor\n"
             "  --seed S            the random sequence, >= 0 (default 0)\n"
+            "  --sampler K         independent (default) or sobol (Owen-scrambled Sobol:\n"
+            "                      less noise per sample; --noise-threshold then stops\n"
+            "                      pixels later than it needs to)\n"
             "  --max-bounces N     0 (direct light only) .. 1024 (default 8)\n"
             "  --json              the report as one JSON object on stdout\n\n"
             "The correction (as `sunlit correct`):\n%s\n"
@@ -64,6 +67,7 @@ typedef struct options {
     probe_mode mode;
     int have_mode, compare, json;
     int width, samples, threads, seed, max_bounces;
+    int sampler; /* a sunlit_sampler */
     double noise_threshold;
     /* The first correction option given (they only act on a correction
      * panel), for refusing them in off and extract. */
@@ -82,6 +86,20 @@ static int parse_mode(const char *text, probe_mode *mode)
                     "got '%s'\n",
             text);
     return -1;
+}
+
+static int parse_sampler(const char *text, int *sampler)
+{
+    if (!strcmp(text, "independent"))
+        *sampler = SUNLIT_SAMPLER_INDEPENDENT;
+    else if (!strcmp(text, "sobol"))
+        *sampler = SUNLIT_SAMPLER_SOBOL;
+    else {
+        fprintf(stderr, "sunlit probe: --sampler expects independent or sobol, got '%s'\n",
+                text);
+        return -1;
+    }
+    return 0;
 }
 
 /* Whether a path names a file format `probe` writes as 8-bit sRGB. */
@@ -142,7 +160,8 @@ static int parse(options *o, int argc, char **argv)
         if (a[0] == '-' && a[1] != '\0') {
             static const char *const known[] = {"-o", "--output", "--exr", "--mode",
                                                 "--samples", "--noise-threshold", "--width",
-                                                "--threads", "--seed", "--max-bounces"};
+                                                "--threads", "--seed", "--max-bounces",
+                                                "--sampler"};
             int is_known = 0;
             for (size_t k = 0; k < sizeof known / sizeof known[0]; ++k)
                 is_known = is_known || !strcmp(a, known[k]);
@@ -173,6 +192,8 @@ static int parse(options *o, int argc, char **argv)
             else if (!strcmp(a, "--threads"))
                 bad = cli_parse_int(a, v, &o->threads) ||
                       place_check_int("probe", a, o->threads, 0, 1024, "threads");
+            else if (!strcmp(a, "--sampler"))
+                bad = parse_sampler(v, &o->sampler);
             else if (!strcmp(a, "--max-bounces"))
                 bad = cli_parse_int(a, v, &o->max_bounces) ||
                       place_check_int("probe", a, o->max_bounces, 0, 1024, "bounces");
@@ -334,6 +355,7 @@ static int render_panel(probe_run *run, panel *p)
     params.noise_threshold = o->noise_threshold;
     params.seed = (uint64_t)o->seed;
     params.max_bounces = o->max_bounces;
+    params.sampler = o->sampler;
     sunlit_render *render = NULL;
     status = sunlit_render_create(run->scene, &camera, &params, &render);
     if (status == SUNLIT_OK)
@@ -564,6 +586,9 @@ int sunlit_cmd_probe(int argc, char **argv)
     o.width = 480;
     o.samples = 64;
     o.max_bounces = 8;
+    sunlit_render_params defaults;
+    sunlit_render_params_init(&defaults);
+    o.sampler = defaults.sampler;
     int code = parse(&o, argc, argv);
     if (code)
         return code < 0 ? 0 : usage_error();

@@ -102,6 +102,20 @@ def test_each_mode_writes_its_picture_and_exr(sunny, mode):
             400.0 / panel["correction"]["ratio_before"], rel=1e-9)
 
 
+def test_the_sobol_sampler_renders_the_same_picture_twice_and_another_than_independent(sunny):
+    images = {}
+    for name, sampler in (("s1", "sobol"), ("s2", "sobol"), ("i", "independent")):
+        result = run("probe", "sunny.exr", "-o", name + ".png", "--exr", name + ".exr",
+                     "--sampler", sampler, *FAST, cwd=sunny)
+        assert result.returncode == 0, result.stderr
+        images[name] = native.Image.load(sunny / (name + ".exr")).to_array()
+    np.testing.assert_array_equal(images["s1"], images["s2"])
+    assert not np.array_equal(images["s1"], images["i"])
+    # The same picture within noise (the median: the chrome sphere's
+    # reflections of the sun are rare, bright samples).
+    assert abs(np.median(images["s1"]) / np.median(images["i"]) - 1) < 0.05
+
+
 def test_the_text_report_says_mode_sources_scale_samples_time_error(sunny):
     result = run("probe", "sunny.exr", "-o", "t.png", "--mode", "compensate", *FAST,
                  cwd=sunny)
@@ -227,6 +241,8 @@ def test_a_missing_panorama_is_named(tmp_path):
     (["--exr", "out.exr"], 2, "-o OUT.png is required"),
     (["-o", "out.png", "--width", "abc"], 2, "sunlit probe: --width expects a whole number"),
     (["-o", "out.png", "--seed", "1.5"], 2, "sunlit probe: --seed expects a whole number"),
+    (["-o", "out.png", "--sampler", "halton"], 2,
+     "sunlit probe: --sampler expects independent or sobol, got 'halton'"),
     (["-o", "a.png", "--exr", "a.exr", "--exr", "b.exr"], 2, "--exr is given twice"),
     (["-o", "a.png", "--output", "b.png"], 2, "-o is given twice"),
     (["-o", "out.png", "--mode", "off", "--ratio", "4"], 2,

@@ -60,9 +60,13 @@ def _top_camera(scale=1.0):
                                 ortho_scale=scale)
 
 
-def test_a_small_scene_renders_the_furnace_value(device, sky_environment):
+@pytest.mark.parametrize("sampler", ["independent", "sobol"])
+def test_a_small_scene_renders_the_furnace_value(device, sky_environment, sampler):
+    # With Sobol the variance pass overstates the error: the tolerance
+    # only grows conservative.
     scene = _plane_scene(device, sky_environment)
-    render = native.Render(scene, _top_camera(1.0), width=24, height=12, samples=32)
+    render = native.Render(scene, _top_camera(1.0), width=24, height=12, samples=32,
+                           sampler=sampler)
     assert render.run() == "finished"
     rgba = render.read_pass("combined")
     variance = render.read_pass("variance")
@@ -289,6 +293,31 @@ def test_integer_render_parameters_keep_their_value_exactly():
                                   height=np.int32(20), noise_threshold=1)
     assert (params.seed, params.samples, params.width, params.height) == (top, 7, 40, 20)
     assert params.noise_threshold == 1.0  # a float field still takes an int
+
+
+def test_sampler_by_name_or_number():
+    assert native.render_params().sampler == native.SAMPLERS["independent"] == 0
+    assert native.render_params(sampler="sobol").sampler == native.SAMPLERS["sobol"] == 1
+    assert native.render_params(sampler="independent").sampler == 0
+    assert native.render_params(sampler=1).sampler == 1
+    with pytest.raises(ValueError) as raised:
+        native.render_params(sampler="halton")
+    assert "halton" in str(raised.value) and "sobol" in str(raised.value)
+
+
+def test_the_sobol_sampler_is_deterministic_and_another_image(device, sky_environment):
+    scene = _plane_scene(device, sky_environment, half=0.3)
+    images = []
+    for sampler in ("sobol", "sobol", "independent"):
+        render = native.Render(scene, _top_camera(1.0), width=16, height=8, samples=8,
+                               sampler=sampler)
+        render.run()
+        images.append(render.read_pass("combined"))
+    np.testing.assert_array_equal(images[0], images[1])
+    assert not np.array_equal(images[0], images[2])
+    with pytest.raises(native.SunlitError) as raised:
+        native.Render(scene, _top_camera(1.0), width=16, height=8, samples=8, sampler=2)
+    assert "params.sampler" in str(raised.value)
 
 
 def test_mirrors_carry_the_library_defaults():

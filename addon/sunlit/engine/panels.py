@@ -52,6 +52,7 @@ class RENDER_PT_sunlit_sampling(SunlitRenderPanel, bpy.types.Panel):
         column.prop(settings, "samples")
         column.prop(settings, "noise_threshold")
         column.prop(settings, "time_limit_s")
+        layout.prop(settings, "sampler")
         layout.prop(settings, "seed")
 
 

@@ -6,7 +6,7 @@ to them. Each maps onto one field of the library's sunlit_render_params
 """
 
 import bpy
-from bpy.props import FloatProperty, IntProperty, PointerProperty
+from bpy.props import EnumProperty, FloatProperty, IntProperty, PointerProperty
 
 
 class SunlitRenderSettings(bpy.types.PropertyGroup):
@@ -33,6 +33,16 @@ class SunlitRenderSettings(bpy.types.PropertyGroup):
         name="Time Limit", default=0.0, min=0.0, soft_max=3600.0, unit="TIME_ABSOLUTE",
         description="Stop after this many seconds of rendering, at the end of a pass "
                     "(0: no limit)")
+    # The identifiers and numbers are sunlit_sampler's (pinned, sunlit.h).
+    sampler: EnumProperty(
+        name="Sampler", default="INDEPENDENT",
+        items=(("INDEPENDENT", "Independent",
+                "Independent random numbers per sample: the noise threshold's "
+                "error estimate is exact for them", 0),
+               ("SOBOL", "Sobol",
+                "An Owen-scrambled Sobol sequence: less noise for the same samples; "
+                "the noise threshold then stops pixels later than it needs to", 1)),
+        description="Where the samples' random numbers come from")
     filter_width: FloatProperty(
         name="Filter Width", default=1.5, min=0.01, max=64.0, soft_max=10.0,
         subtype="PIXEL",

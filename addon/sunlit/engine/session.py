@@ -27,7 +27,7 @@ from ..sun.lighting import world_lighting
 # scene.sunlit's fields (properties.py) and their render_params names.
 SETTINGS = {"samples": "samples", "max_bounces": "max_bounces", "seed": "seed",
             "noise_threshold": "noise_threshold", "time_limit_s": "time_limit_s",
-            "filter_width": "filter_width_px"}
+            "filter_width": "filter_width_px", "sampler": "sampler"}
 POLL_S = 0.05          # how often the loop looks at the render: Esc reacts in 50 ms
 PASSES_WANTED = 16     # about this many image updates (and log lines) per render
 
@@ -69,13 +69,23 @@ def settings(scene, overrides=None):
     """scene.sunlit as a dict, `overrides` (same names) on top."""
     values = {name: getattr(scene.sunlit, name) for name in
               ("samples", "max_bounces", "threads", "seed", "noise_threshold",
-               "time_limit_s", "filter_width")}
+               "time_limit_s", "filter_width", "sampler")}
     for name, value in (overrides or {}).items():
         if name not in values:
             raise ValueError("unknown Sunlit setting %r (expected one of %s)"
                              % (name, ", ".join(sorted(values))))
         values[name] = value
     return values
+
+
+def sampler_name(value):
+    """scene.sunlit.sampler ('INDEPENDENT', 'SOBOL', any case) as
+    native.render_params takes it."""
+    name = str(value).lower()
+    if name not in native.SAMPLERS:
+        raise ValueError("unknown Sunlit sampler %r (expected one of %s)"
+                         % (value, ", ".join(n.upper() for n in native.SAMPLERS)))
+    return name
 
 
 def samples_per_pass(samples, time_limit_s):
@@ -201,6 +211,7 @@ class FrameRender:
                           noise_threshold=float(self.values["noise_threshold"]),
                           time_limit_s=float(self.values["time_limit_s"]),
                           filter_width_px=float(self.values["filter_width"]),
+                          sampler=sampler_name(self.values["sampler"]),
                           samples_per_pass=samples_per_pass(
                               samples, float(self.values["time_limit_s"])))
             if border:
@@ -290,7 +301,7 @@ def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None,
                  print_lines=None):
     """Render the depsgraph's view layer with scene.sunlit (and `overrides`:
     samples, max_bounces, threads, seed, noise_threshold, time_limit_s,
-    filter_width) into `sink` (an ArraySink when None). `border`: "scene"
+    filter_width, sampler) into `sink` (an ArraySink when None). `border`: "scene"
     (the scene's border settings), None (the whole image) or (x, y, w, h)
     in pixels, top-left origin. print_lines: one progress line per pass on
     stdout (None: in background mode). Returns the FrameRender (closed) with

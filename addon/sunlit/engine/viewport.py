@@ -182,7 +182,7 @@ class ViewportRender:
                 self.scene, camera, width=size[0], height=size[1],
                 samples=int(values["samples"]), max_bounces=int(values["max_bounces"]),
                 seed=int(values["seed"]), filter_width_px=float(values["filter_width"]),
-                samples_per_pass=1)
+                sampler=session.sampler_name(values["sampler"]), samples_per_pass=1)
             self.render.start()
         except native.SunlitError as error:
             self.error = str(error)
