@@ -2453,7 +2453,7 @@ typedef struct sunlit_render_params {
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
  * (reference 0, min samples 16), no time limit, 8 bounces, Russian
  * roulette from bounce 3, 32-pixel tiles, seed 0, filter 1.5 px, 1 sample
- * per pass, the independent sampler. */
+ * per pass, the Sobol sampler. */
 SUNLIT_API void sunlit_render_params_init(sunlit_render_params *params);
 
 /* A render of `scene` (committed) through `camera`: allocates the film

@@ -547,9 +547,13 @@ static void test_light_extremes(void)
     sunlit_scene_destroy(scene);
 
     /* Irradiance 1e30 (the largest power a lamp takes): lit pixels RHO E
-     * cos / pi = 1.65e29, within float. */
+     * cos / pi = 1.65e29, within float. Direct light only: that is exact,
+     * while light bounced off the raised square's underside adds to some
+     * ground pixels, more or less as the samples fall. */
     scene = sun_scene(1.0, 1.0, 1e30);
-    CHECK_OK(render_checked(scene, &camera, &p, "sun 1e30", &c));
+    sunlit_render_params direct = p;
+    direct.max_bounces = 0;
+    CHECK_OK(render_checked(scene, &camera, &direct, "sun 1e30", &c));
     if (c) {
         float most = 0.0f;
         for (int i = 0; i < 256; ++i)

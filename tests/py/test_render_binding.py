@@ -296,7 +296,8 @@ def test_integer_render_parameters_keep_their_value_exactly():
 
 
 def test_sampler_by_name_or_number():
-    assert native.render_params().sampler == native.SAMPLERS["independent"] == 0
+    # The default is Sobol (sunlit.h).
+    assert native.render_params().sampler == native.SAMPLERS["sobol"] == 1
     assert native.render_params(sampler="sobol").sampler == native.SAMPLERS["sobol"] == 1
     assert native.render_params(sampler="independent").sampler == 0
     assert native.render_params(sampler=1).sampler == 1

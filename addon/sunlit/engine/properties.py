@@ -35,7 +35,7 @@ class SunlitRenderSettings(bpy.types.PropertyGroup):
                     "(0: no limit)")
     # The identifiers and numbers are sunlit_sampler's (pinned, sunlit.h).
     sampler: EnumProperty(
-        name="Sampler", default="INDEPENDENT",
+        name="Sampler", default="SOBOL",
         items=(("INDEPENDENT", "Independent",
                 "Independent random numbers per sample: the noise threshold's "
                 "error estimate is exact for them", 0),

@@ -145,7 +145,10 @@ void sunlit_render_params_init(sunlit_render_params *params)
     /* Blender's default pixel filter width (Cycles' Blackman-Harris). */
     params->filter_width_px = 1.5;
     params->samples_per_pass = 1;
-    params->sampler = SUNLIT_SAMPLER_INDEPENDENT;
+    /* Measured (docs/rendering.md, "Sampler"): at equal time its error is
+     * 0.6 of the independent sampler's, and the adaptive stop only grows
+     * conservative with it. */
+    params->sampler = SUNLIT_SAMPLER_SOBOL;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
