@@ -30,7 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define UNIFORM_TESTS (2 * 48 * 2 + 2 * 24)
+#define UNIFORM_TESTS (2 * (2 * 48 + 2 * 24)) /* both samplers */
 #define ALPHA (1e-3 / UNIFORM_TESTS)
 
 static float draw_at(int kind, uint32_t x, uint32_t y, uint32_t s, uint64_t seed, uint32_t d)
