@@ -146,7 +146,7 @@ void sunlit_render_params_init(sunlit_render_params *params)
     params->filter_width_px = 1.5;
     params->samples_per_pass = 1;
     /* Measured (docs/rendering.md, "Sampler"): at equal time its error is
-     * 0.6 of the independent sampler's, and the adaptive stop only grows
+     * 0.57 of the independent sampler's, and the adaptive stop only grows
      * conservative with it. */
     params->sampler = SUNLIT_SAMPLER_SOBOL;
 }
