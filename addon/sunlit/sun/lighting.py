@@ -38,6 +38,14 @@ from .. import compat, extracted, native, world_hdri
 CACHE_SIZE = 2
 _cache = collections.OrderedDict()
 _analyses = 0
+# Corrections (the mode's compensation or reconstruction and the sky
+# advice, correct_sources) computed here, and the ones taken from a farm
+# job's shared analysis instead (sunlit.farm.analysis): full cache key ->
+# (scale, summary, warnings, sources). _recorder, when a list, receives
+# (full key, scale, summary, warnings, sources) of every analysis.
+_corrections = 0
+_shared = {}
+_recorder = None
 # A final render runs on its own thread while the viewport may ask on the
 # main one: one analysis at a time, and the second asker gets its result.
 _lock = threading.RLock()
@@ -68,6 +76,13 @@ def analysis_count():
     """How many analyses (detections) this module ran since Blender
     started: the cache's tests count them."""
     return _analyses
+
+
+def correction_count():
+    """How many corrections (correct_sources: the analysis report, the
+    mode's compensation or reconstruction, the sky advice) this module
+    computed; one taken from a shared analysis is not counted."""
+    return _corrections
 
 
 def clear_cache():
@@ -384,9 +399,13 @@ def correct_sources(image, found, label, settings, rotation):
     return scale, summary, warnings
 
 
-def _build(image, label, settings, rotation, strength, extract, residual_shown):
-    """(environment, summary, warnings) of a loaded panorama."""
-    global _analyses
+def _build(image, label, settings, rotation, strength, extract, residual_shown, full_key=None):
+    """(environment, summary, warnings) of a loaded panorama. With a shared
+    analysis for full_key (sunlit.farm.analysis), its correction is used
+    instead of computed: the detection still runs (the library builds the
+    residual and the lights from its extraction) and must find the saved
+    sources exactly."""
+    global _analyses, _corrections
     if residual_shown or not extract:
         summary = {"mode": "NONE", "sources": [], "scale": 1.0}
         warnings = []
@@ -398,12 +417,43 @@ def _build(image, label, settings, rotation, strength, extract, residual_shown):
                                                 strength=strength)
         return environment, summary, warnings
     _analyses += 1
+    shared = _shared.get(full_key) if full_key is not None else None
     with native.detect(image, **detection_overrides(settings)) as found:
-        scale, summary, warnings = correct_sources(image, found, label, settings, rotation)
+        sources = found.sources
+        if shared is not None:
+            scale, summary, warnings, saved_sources = shared
+            if not _same_floats(sources, saved_sources):
+                raise CorrectionError("%s: the shared analysis does not match this map (its "
+                                      "detection found other sources)" % label)
+            summary, warnings = _copy(summary), list(warnings)
+        else:
+            _corrections += 1
+            scale, summary, warnings = correct_sources(image, found, label, settings, rotation)
         environment = native.Environment.create(image, found, hdri_rotation_deg=rotation,
                                                 strength=strength, use_extraction=True,
                                                 source_scale=scale)
+    if _recorder is not None:
+        _recorder.append((full_key, scale, _copy(summary), list(warnings), sources))
     return environment, summary, warnings
+
+
+def _copy(value):
+    if isinstance(value, dict):
+        return {k: _copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_copy(v) for v in value]
+    return value
+
+
+def _same_floats(a, b):
+    """Equal values, floats compared bit for bit (NaN equals NaN)."""
+    if isinstance(a, float) or isinstance(b, float):
+        return isinstance(a, float) and isinstance(b, float) and a.hex() == b.hex()
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same_floats(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same_floats(x, y) for x, y in zip(a, b))
+    return a == b
 
 
 def world_lighting(world, *, report=None):
@@ -525,7 +575,8 @@ def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength
         with _load(path, pixels, label, settings) as loaded:
             try:
                 environment, summary, warnings = _build(loaded, label, settings, rotation,
-                                                        strength, extract, residual_shown)
+                                                        strength, extract, residual_shown,
+                                                        full_key)
             except native.SunlitError as error:
                 raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
             summary.update(panorama=label, rotation_deg=rotation, strength=strength,

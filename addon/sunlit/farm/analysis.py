@@ -1,0 +1,157 @@
+"""The sun analysis of a farm job, done once before its tasks and shared
+by them (DIR/analysis.json).
+
+prepare() (inside Blender, on the job's .blend) builds the world's
+lighting once and saves what sun.lighting built the environment from:
+for each panorama analysed, its cache key (the file, its size and time,
+or the image's checksum; every world.sunlit parameter; the Mapping
+rotation; the strength), the correction's scale, the summary and
+warnings, and the detected sources. The file is lossless: every float is
+written as its exact hexadecimal (float.hex), tuples stay tuples, so
+load() gives back values equal to the saved ones bit for bit.
+
+A task installs the file (shared()): for a matching key sun.lighting
+takes the saved correction instead of computing it (no analysis report,
+compensation, reconstruction or sky fit: lighting.correction_count()
+stays 0) and builds the environment with the saved scale. The detection
+itself still runs in each task, because the library builds the residual
+and the lights only from a detection's extraction (it has no
+constructor of an extraction from saved sources); it must find the saved
+sources exactly, or the task fails naming the map. A key that does not
+match (another map, a changed setting) is analysed as usual.
+
+No bpy at import time (load/dump/encode run anywhere)."""
+
+import contextlib
+import json
+import math
+import os
+
+FILE = "analysis.json"
+FORMAT = "sunlit-farm-analysis 1"
+
+
+def encode(value):
+    """JSON-ready, lossless: floats {"f": hex}, tuples {"t": [...]}, dicts
+    with any keys {"d": [[key, value], ...]}; numpy scalars and arrays as
+    their Python values."""
+    if hasattr(value, "tolist") and not isinstance(value, (bool, int, float, str)):
+        value = value.tolist()
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float):
+        return {"f": value.hex()}
+    if isinstance(value, tuple):
+        return {"t": [encode(v) for v in value]}
+    if isinstance(value, list):
+        return [encode(v) for v in value]
+    if isinstance(value, dict):
+        return {"d": [[encode(k), encode(v)] for k, v in value.items()]}
+    raise TypeError("cannot save %r (%s) losslessly" % (value, type(value).__name__))
+
+
+def decode(value):
+    if isinstance(value, list):
+        return [decode(v) for v in value]
+    if isinstance(value, dict):
+        if "f" in value:
+            return float.fromhex(value["f"])
+        if "t" in value:
+            return tuple(decode(v) for v in value["t"])
+        return {decode(k): decode(v) for k, v in value["d"]}
+    return value
+
+
+def dump(records, path):
+    """Write records [(key, scale, summary, warnings, sources)] to `path`,
+    whole under a temporary name then renamed."""
+    data = {"format": FORMAT, "records": [encode(list(record)) for record in records]}
+    partial = "%s.partial-%d" % (path, os.getpid())
+    try:
+        with open(partial, "w") as f:
+            json.dump(data, f, indent=None, separators=(",", ":"))
+            f.write("\n")
+        os.replace(partial, path)
+    finally:
+        if os.path.lexists(partial):
+            os.unlink(partial)
+    return path
+
+
+def load(path):
+    """{key: (scale, summary, warnings, sources)} of a saved analysis."""
+    with open(path) as f:
+        data = json.load(f)
+    if data.get("format") != FORMAT:
+        raise ValueError("%s is not a Sunlit farm analysis (%r)" % (path, data.get("format")))
+    records = {}
+    for record in data["records"]:
+        key, scale, summary, warnings, sources = decode(record)
+        records[key] = (scale, summary, warnings, sources)
+    return records
+
+
+def same(a, b):
+    """Equal, floats bit for bit (NaN equals NaN)."""
+    if isinstance(a, float) or isinstance(b, float):
+        return isinstance(a, float) and isinstance(b, float) and (
+            a.hex() == b.hex() or (math.isnan(a) and math.isnan(b)))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(same(x, y)
+                                                               for x, y in zip(a, b))
+    return type(a) is type(b) and a == b
+
+
+def path_of(folder):
+    return os.path.join(folder, FILE)
+
+
+def prepare(folder, scene=None):
+    """Inside Blender: the world lighting of the scene's current frame,
+    analysed once and saved to folder/analysis.json; returns its path, or
+    None when the world analysed no panorama (nothing to share)."""
+    import bpy
+
+    from ..sun import lighting
+
+    scene = scene or bpy.context.scene
+    os.makedirs(folder, exist_ok=True)
+    lighting.clear_cache()
+    records = []
+    lighting._recorder = records
+    try:
+        lighting.world_lighting(scene.world)
+    finally:
+        lighting._recorder = None
+    if not records:
+        return None
+    return dump(records, path_of(folder))
+
+
+def load_beside(job):
+    """The job's shared analysis, or None when there is none."""
+    path = os.path.join(job["out"], job.get("analysis") or FILE)
+    return load(path) if os.path.isfile(path) else None
+
+
+@contextlib.contextmanager
+def shared(records):
+    """Inside Blender: sun.lighting uses `records` (from load) while the
+    block runs."""
+    if not records:
+        yield
+        return
+    from ..sun import lighting
+
+    before = dict(lighting._shared)
+    lighting._shared.update(records)
+    lighting.clear_cache()
+    try:
+        yield
+    finally:
+        lighting._shared.clear()
+        lighting._shared.update(before)

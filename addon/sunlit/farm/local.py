@@ -1,0 +1,160 @@
+"""Run a farm job on this machine, its tasks one after another:
+
+    python3 -m sunlit.farm.local scene.blend --out DIR [--tiles N]
+        [--frames A-B] [--samples N] [--blender PROGRAM]
+
+Reads the .blend's image size and frame in a first Blender, which also
+analyses the world's sun once (DIR/analysis.json); writes DIR/job.json;
+runs each task in its own `blender -b` (sunlit.farm.task); then merges the
+tiles of each tiled frame (sunlit.farm.merge, OpenImageIO). A rerun skips
+the tasks whose output is already whole. PROGRAM: a Blender executable
+(its name starts with "blender"; default: blender on PATH) or a Python
+with the bpy module. Exit status 0 when every task and merge succeeded,
+1 otherwise (the failed tasks are named), 2 usage.
+
+No bpy here: this is the orchestrating side."""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+from . import merge, plan
+
+ADDON = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCENE_LINE = "SUNLIT_FARM_SCENE "
+
+
+def _frames(text):
+    first, _, last = text.partition("-")
+    try:
+        first, last = int(first), int(last) if last else int(first)
+    except ValueError:
+        raise argparse.ArgumentTypeError("%r is not A-B or A" % text) from None
+    if last < first:
+        raise argparse.ArgumentTypeError("%r: the last frame is before the first" % text)
+    return first, last
+
+
+def _positive(text):
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("%s: at least 1" % text)
+    return value
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="sunlit.farm.local", description=__doc__.split("\n")[0])
+    p.add_argument("blend")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--tiles", type=_positive, default=1, metavar="N")
+    p.add_argument("--frames", type=_frames, metavar="A-B")
+    p.add_argument("--samples", type=_positive, metavar="N")
+    p.add_argument("--blender", default="blender", metavar="PROGRAM")
+    return p
+
+
+def is_executable(program):
+    return os.path.basename(program).startswith("blender")
+
+
+def environment(program):
+    """Debian's Blender takes its Python prefix from the first python3 on
+    PATH: its own folder goes first (as tests/blender/run.py does)."""
+    env = dict(os.environ)
+    if is_executable(program):
+        found = shutil.which(program)
+        if found:
+            folder = os.path.dirname(os.path.realpath(found))
+            env["PATH"] = os.pathsep.join([folder] + [p for p in env.get("PATH", "").split(
+                os.pathsep) if p and p != folder])
+    return env
+
+
+def command(program, blend, arguments):
+    """The command line running sunlit.farm.task.main(arguments) on `blend`."""
+    code = ("import sys; sys.path.insert(0, %r); import sunlit.farm.task as t; t.main(%r)"
+            % (ADDON, list(arguments)))
+    if is_executable(program):
+        return [program, "-b", "--factory-startup", blend, "--python-exit-code", "1",
+                "--python-expr", code]
+    return [program, "-c", "import bpy; bpy.ops.wm.open_mainfile(filepath=%r)\n%s"
+            % (blend, code)]
+
+
+def child(program, blend, arguments, log):
+    """(exit status, output) of one Blender run; the output goes to `log`."""
+    process = subprocess.run(command(program, blend, arguments), capture_output=True,
+                             text=True, stdin=subprocess.DEVNULL, env=environment(program))
+    output = process.stdout + process.stderr
+    with open(log, "w") as f:
+        f.write(output)
+    return process.returncode, output
+
+
+def run(args, out=sys.stdout):
+    """The job; returns (failed [(task index, reason)], timings dict)."""
+    blend, folder = os.path.abspath(args.blend), os.path.abspath(args.out)
+    logs = os.path.join(folder, "logs")
+    os.makedirs(logs, exist_ok=True)
+    timings, start = {}, time.monotonic()
+    status, output = child(args.blender, blend, [folder, "--prepare"],
+                           os.path.join(logs, "prepare.log"))
+    facts = [line[len(SCENE_LINE):] for line in output.splitlines()
+             if line.startswith(SCENE_LINE)]
+    if status != 0 or not facts:
+        raise RuntimeError("cannot read %s or analyse its world (exit %d):\n%s"
+                           % (blend, status, output[-3000:]))
+    facts = json.loads(facts[-1])
+    timings["prepare"] = time.monotonic() - start
+    job = plan.describe(blend, folder, facts["width"], facts["height"], frames=args.frames,
+                        tiles_count=args.tiles, samples=args.samples,
+                        frame_current=facts["frame_current"])
+    plan.write(job)
+    failed, rendered, skipped = [], 0, 0
+    task_start = time.monotonic()
+    for task in plan.tasks(job):
+        status, output = child(args.blender, blend, [folder, str(task["index"])],
+                               os.path.join(logs, "task%d.log" % task["index"]))
+        if status != 0:
+            reason = [line for line in output.splitlines() if line.startswith("sunlit.farm:")]
+            failed.append((task["index"], reason[-1] if reason else "exit %d" % status))
+            print("sunlit.farm: task %d FAILED: %s" % failed[-1], file=out, flush=True)
+        elif "is whole, skipped" in output:
+            skipped += 1
+        else:
+            rendered += 1
+    timings["tasks"] = time.monotonic() - task_start
+    merge_start = time.monotonic()
+    if not failed:
+        try:
+            merge.merge_job(job, out=out)
+        except merge.MergeError as error:
+            failed.append(("merge", str(error)))
+    timings["merge"] = time.monotonic() - merge_start
+    timings["total"] = time.monotonic() - start
+    timings.update(rendered=rendered, skipped=skipped)
+    print("sunlit.farm: %d task(s) rendered, %d skipped, %d failed; %.2f s"
+          % (rendered, skipped, len(failed), timings["total"]), file=out, flush=True)
+    return failed, timings
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    try:
+        failed, _ = run(args)
+    except (RuntimeError, plan.PlanError, OSError) as error:
+        print("sunlit.farm.local: %s" % error, file=sys.stderr)
+        return 1
+    if failed:
+        print("sunlit.farm.local: failed: %s" % ", ".join("%s (%s)" % item for item in failed),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
