@@ -65,7 +65,7 @@ def make_panorama(path, width=256):
         .write_exr(path)
 
 
-def build_scene(folder, panorama):
+def build_scene(folder, panorama, width=WIDTH, height=HEIGHT):
     scene = bpy.context.scene
     blender_probe.white_plane_from_above(0.8)
     bpy.ops.mesh.primitive_cube_add(size=0.3, location=(0.1, -0.05, 0.15))
@@ -75,7 +75,7 @@ def build_scene(folder, panorama):
     scene.sunlit.max_bounces = 1
     scene.sunlit.seed = 3
     scene.world.sunlit.mode = "COMPENSATE"
-    scene.render.resolution_x, scene.render.resolution_y = WIDTH, HEIGHT
+    scene.render.resolution_x, scene.render.resolution_y = width, height
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"  # the farm writes EXR whatever
     os.makedirs(os.path.join(folder, "own-output"))
@@ -235,4 +235,5 @@ def main(checks):
         addon_utils.disable("sunlit", default_set=False)
 
 
-blender_probe.run(main, "farm tiles")
+if __name__ == "__main__":  # bench/blender/farm_local.py imports the scene
+    blender_probe.run(main, "farm tiles")

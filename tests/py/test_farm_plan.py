@@ -96,6 +96,11 @@ def test_tasks(tmp_path):
     assert [m[2] for m in plan.merges(both)] == [
         os.path.join(str(tmp_path), "scene_0005.exr"), os.path.join(str(tmp_path),
                                                                      "scene_0006.exr")]
+    with pytest.raises(plan.PlanError, match="Noise Threshold"):
+        plan.describe("scene.blend", tmp_path, 32, 24, tiles_count=2, noise_threshold=0.01)
+    with pytest.raises(plan.PlanError, match="Time Limit"):
+        plan.describe("scene.blend", tmp_path, 32, 24, tiles_count=2, time_limit_s=5.0)
+    assert plan.describe("scene.blend", tmp_path, 32, 24, frames=(1, 2), time_limit_s=5.0)
     plan.write(both)
     assert plan.read(tmp_path) == both
 
@@ -161,3 +166,31 @@ def test_merge_refuses_bad_tiles(tmp_path):
     assert not os.path.exists(os.path.join(str(tmp_path), "scene.exr"))
     assert merge.problem(tasks[5]["output"], 33, 17)
     assert merge.problem(tasks[0]["output"], 33, 17) == ""
+
+
+def test_analysis_file_round_trips_every_float(tmp_path):
+    from sunlit.farm import analysis
+
+    rng = np.random.default_rng(11)
+    floats = list(rng.standard_normal(200) * 10.0 ** rng.integers(-300, 300, 200))
+    floats += [0.0, -0.0, 5e-324, -2.2250738585072014e-308, 1.7976931348623157e308,
+               float("inf"), -float("inf"), float("nan"), 0.1, 1.0 / 3.0]
+    key = ("file", "/maps/sunny.exr", 123, 1700000000123456789,
+           (True, 3.5, (("fill", "mean"), ("radius_deg", 2.0000000000000004))), 30.0, 1.0)
+    summary = {"scale": floats[0], "sources": [{"direction": floats[1:4], "is_sun": True}],
+               "mode": "COMPENSATE", "target_ratio": None, "pixels": np.float64(floats[4]),
+               "all": floats, "array": np.array(floats[:5])}
+    records = [(key, floats[5], summary, ["a warning"], [{"flux": floats[6], "n": 7}])]
+    path = analysis.dump(records, str(tmp_path / "analysis.json"))
+    loaded = analysis.load(path)
+    assert list(loaded) == [key]
+    scale, summary2, warnings, sources = loaded[key]
+    assert scale.hex() == floats[5].hex() and warnings == ["a warning"]
+    assert [f.hex() for f in summary2["all"]] == [float(f).hex() for f in floats]
+    assert summary2["pixels"].hex() == float(floats[4]).hex()
+    assert isinstance(summary2["array"], list) and analysis.same(summary2["array"],
+                                                                 [float(f) for f in floats[:5]])
+    assert analysis.same(sources, [{"flux": float(floats[6]), "n": 7}])
+    assert not analysis.same(1.0, 1.0000000000000002) and not analysis.same((1.0,), [1.0])
+    assert not analysis.same(0.0, -0.0)
+    assert os.listdir(tmp_path) == ["analysis.json"]

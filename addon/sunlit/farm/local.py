@@ -112,7 +112,9 @@ def run(args, out=sys.stdout):
     timings["prepare"] = time.monotonic() - start
     job = plan.describe(blend, folder, facts["width"], facts["height"], frames=args.frames,
                         tiles_count=args.tiles, samples=args.samples,
-                        frame_current=facts["frame_current"])
+                        frame_current=facts["frame_current"],
+                        noise_threshold=facts.get("noise_threshold", 0.0),
+                        time_limit_s=facts.get("time_limit_s", 0.0))
     plan.write(job)
     failed, rendered, skipped = [], 0, 0
     task_start = time.monotonic()

@@ -95,11 +95,19 @@ def frame_text(frame):
 
 
 def describe(blend, out, width, height, frames=None, tiles_count=1, samples=None, name=None,
-             frame_current=1):
+             frame_current=1, noise_threshold=0.0, time_limit_s=0.0):
     """The job's description (a dict, job.json's content). frames: (A, B)
-    inclusive, or None for a still of frame_current."""
+    inclusive, or None for a still of frame_current. Tiles are refused
+    with the scene's noise threshold or time limit on: a tile's adaptive
+    floor comes from its own first pass, and a time limit stops each tile
+    after its own number of passes, so the tiles would not merge into the
+    single render (docs/rendering.md, "The noise threshold")."""
     if width < 1 or height < 1:
         raise PlanError("image size %d x %d" % (width, height))
+    if tiles_count > 1 and (noise_threshold > 0 or time_limit_s > 0):
+        raise PlanError("tiles need a render that depends on the pixel only: set the "
+                        "scene's Noise Threshold and Time Limit to 0 (now %g and %g s), or "
+                        "render without --tiles" % (noise_threshold, time_limit_s))
     name = name or os.path.splitext(os.path.basename(blend))[0]
     job = {"version": VERSION, "blend": os.path.abspath(blend), "out": os.path.abspath(out),
            "name": name, "width": int(width), "height": int(height),

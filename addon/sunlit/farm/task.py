@@ -37,7 +37,9 @@ def scene_facts(scene=None):
     return {"width": max(1, int(render.resolution_x * scale)),
             "height": max(1, int(render.resolution_y * scale)),
             "frame_current": scene.frame_current, "frame_start": scene.frame_start,
-            "frame_end": scene.frame_end}
+            "frame_end": scene.frame_end,
+            "noise_threshold": scene.sunlit.noise_threshold,
+            "time_limit_s": scene.sunlit.time_limit_s}
 
 
 def problem(path, width, height):
