@@ -173,8 +173,9 @@ def main(checks):
         c("4 tiles: the .blend's own output folder stays empty",
           os.listdir(os.path.join(folder, "own-output")) == [])
         c("no temporary files are left",
+          os.path.isdir(os.path.join(still, ".parts")) and
           not [n for n in os.listdir(still) if "partial" in n or n.startswith(".sunlit-")]
-          and os.listdir(os.path.join(still, ".parts")) == [])
+          and not os.listdir(os.path.join(still, ".parts")))
 
         # The shared analysis: lossless against one made here.
         saved = analysis.load(os.path.join(still, "analysis.json"))
@@ -203,8 +204,9 @@ def main(checks):
           status == 0 and equal(os.path.join(whole, "scene.exr"), single))
 
         # Rerun after deleting one tile.
-        os.unlink(os.path.join(still, "tiles", "scene_t2.exr"))
-        os.unlink(merged)
+        for path in (os.path.join(still, "tiles", "scene_t2.exr"), merged):
+            if os.path.exists(path):
+                os.unlink(path)
         status, output = farm(blend, still, "--tiles", str(TILES))
         c("rerun: only the deleted tile is rendered",
           status == 0 and "1 task(s) rendered, 3 skipped" in output, output[-300:])
@@ -212,7 +214,7 @@ def main(checks):
 
         # A truncated tile.
         tile = os.path.join(still, "tiles", "scene_t1.exr")
-        with open(tile, "r+b") as f:
+        with open(tile, "ab") as f:  # opened without emptying it
             f.truncate(os.path.getsize(tile) // 2)
         status, output = farm(blend, still, "--tiles", str(TILES))
         text = open(os.path.join(still, "logs", "task1.log")).read()

@@ -64,6 +64,7 @@ def run(folder, index, scene=None, out=sys.stdout):
     whole; returns 'skipped' or 'rendered'. Raises RuntimeError naming the
     task when it fails."""
     scene = scene or bpy.context.scene
+    batch._ensure_engine()  # scene.sunlit: the add-on's properties
     job = plan.read(folder)
     items = plan.tasks(job)
     if not 0 <= index < len(items):
@@ -134,12 +135,12 @@ def _arguments():
 def main(argv=None):
     argv = _arguments() if argv is None else argv
     if len(argv) == 2 and argv[1] == "--prepare":
-        print(SCENE_LINE + json.dumps(scene_facts()), flush=True)
         try:
-            batch._ensure_engine()  # world.sunlit: the add-on's properties
+            batch._ensure_engine()  # scene.sunlit, world.sunlit: the add-on's properties
+            print(SCENE_LINE + json.dumps(scene_facts()), flush=True)
             saved = analysis.prepare(argv[0])
         except Exception as error:  # noqa: BLE001 - reported, exit 1
-            print("sunlit.farm: the sun analysis failed: %s" % error, file=sys.stderr,
+            print("sunlit.farm: cannot prepare the job (the scene or its sun analysis): %s" % error, file=sys.stderr,
                   flush=True)
             sys.exit(1)
         if saved:
