@@ -26,6 +26,7 @@ import time
 import bpy
 
 from . import compat
+from .arguments import frame_range, positive_int
 from .sun import lighting
 
 ENGINE = "SUNLIT"
@@ -35,25 +36,6 @@ MODES = ("OFF", "COMPENSATE", "RECONSTRUCT")  # world.sunlit.mode's items
 class BatchError(RuntimeError):
     """An override that cannot be applied to this file (no world, no
     Environment Texture, an HDRI that cannot be read)."""
-
-
-def _frames(text):
-    """'A-B' or 'A' -> (A, B), inclusive, A <= B."""
-    try:
-        first, _, last = text.partition("-")
-        first, last = int(first), int(last) if last else int(first)
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not A-B or A (frame numbers)" % text) from None
-    if last < first:
-        raise argparse.ArgumentTypeError("%r: the last frame is before the first" % text)
-    return first, last
-
-
-def _positive(text):
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("%s: at least 1" % text)
-    return value
 
 
 def _fraction(text):
@@ -71,8 +53,8 @@ def parser():
     p.add_argument("--hdri", metavar="FILE",
                    help="panorama shown by the world's Environment Texture instead of its image")
     p.add_argument("--mode", choices=MODES, help="the world's sun correction (world.sunlit.mode)")
-    p.add_argument("--samples", type=_positive, metavar="N", help="samples per pixel")
-    p.add_argument("--frames", type=_frames, metavar="A-B",
+    p.add_argument("--samples", type=positive_int, metavar="N", help="samples per pixel")
+    p.add_argument("--frames", type=frame_range, metavar="A-B",
                    help="frames to render, inclusive (default: the scene's range and step)")
     p.add_argument("--border", type=_fraction, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
                    help="render only this region, as fractions of the frame from its "

@@ -23,36 +23,19 @@ import sys
 import time
 
 from . import merge, plan
+from ..arguments import frame_range, positive_int
 
 ADDON = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENE_LINE = "SUNLIT_FARM_SCENE "
-
-
-def _frames(text):
-    first, _, last = text.partition("-")
-    try:
-        first, last = int(first), int(last) if last else int(first)
-    except ValueError:
-        raise argparse.ArgumentTypeError("%r is not A-B or A" % text) from None
-    if last < first:
-        raise argparse.ArgumentTypeError("%r: the last frame is before the first" % text)
-    return first, last
-
-
-def _positive(text):
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("%s: at least 1" % text)
-    return value
 
 
 def parser():
     p = argparse.ArgumentParser(prog="sunlit.farm.local", description=__doc__.split("\n")[0])
     p.add_argument("blend")
     p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--tiles", type=_positive, default=1, metavar="N")
-    p.add_argument("--frames", type=_frames, metavar="A-B")
-    p.add_argument("--samples", type=_positive, metavar="N")
+    p.add_argument("--tiles", type=positive_int, default=1, metavar="N")
+    p.add_argument("--frames", type=frame_range, metavar="A-B")
+    p.add_argument("--samples", type=positive_int, metavar="N")
     p.add_argument("--blender", default="blender", metavar="PROGRAM")
     return p
 
