@@ -126,20 +126,7 @@ int main(int argc, char **argv)
     sunlit_device *device = NULL;
     bench_check(sunlit_device_create(&dp, &device), "device");
 
-    sunlit_sky_render_params sp;
-    sunlit_sky_render_params_init(&sp);
-    sp.width = 1024;
-    sp.include_sun = 1;
-    sunlit_image *sky = NULL;
-    bench_check(sunlit_sky_render(&sp, &sky, NULL, NULL), "sky");
-    sunlit_detect_params detect;
-    sunlit_detect_params_init(&detect);
-    sunlit_extraction *extraction = NULL;
-    bench_check(sunlit_detect(sky, &detect, &extraction), "detect");
-    sunlit_environment *env = NULL;
-    bench_check(sunlit_environment_create(sky, extraction, NULL, &env), "environment");
-    sunlit_extraction_destroy(extraction);
-    sunlit_image_destroy(sky);
+    sunlit_environment *env = bench_clear_sky_environment(1024);
     sunlit_scene *scene = bench_scene_create(device, env, set, 48);
     printf("scene: %s under the CIE clear sky (sun extracted), %d x %d, 8 bounces\n",
            set == BENCH_GLOSSY ? "glossy" : "lambert", WIDTH, HEIGHT);

@@ -180,6 +180,28 @@ static inline int bench_add_material(sunlit_scene *scene, const sunlit_material_
     return index;
 }
 
+/* The benchmarks' lighting: the CIE clear sky with its sun (the library's
+ * sky renderer, `sky_width` x sky_width/2), the sun detected and extracted
+ * with the default parameters, as one environment. Caller destroys it. */
+static inline sunlit_environment *bench_clear_sky_environment(int sky_width)
+{
+    sunlit_sky_render_params sp;
+    sunlit_sky_render_params_init(&sp);
+    sp.width = sky_width;
+    sp.include_sun = 1;
+    sunlit_image *sky = NULL;
+    bench_check(sunlit_sky_render(&sp, &sky, NULL, NULL), "sky");
+    sunlit_detect_params detect;
+    sunlit_detect_params_init(&detect);
+    sunlit_extraction *extraction = NULL;
+    bench_check(sunlit_detect(sky, &detect, &extraction), "detect");
+    sunlit_environment *env = NULL;
+    bench_check(sunlit_environment_create(sky, extraction, NULL, &env), "environment");
+    sunlit_extraction_destroy(extraction);
+    sunlit_image_destroy(sky);
+    return env;
+}
+
 /* The benchmark scene on `device`, lit by `environment` (retained),
  * committed. sphere_rings sets the spheres' tessellation (4 rings^2
  * triangles each). */

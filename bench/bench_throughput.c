@@ -265,21 +265,8 @@ int main(int argc, char **argv)
     sunlit_device *device = NULL;
     bench_check(sunlit_device_create(&dp, &device), "device");
 
-    sunlit_sky_render_params sp;
-    sunlit_sky_render_params_init(&sp);
-    sp.width = sky_width;
-    sp.include_sun = 1;
-    sunlit_image *sky = NULL;
-    bench_check(sunlit_sky_render(&sp, &sky, NULL, NULL), "sky");
+    sunlit_environment *env = bench_clear_sky_environment(sky_width);
     printf("sky: CIE clear sky with its sun, %d x %d, sun extracted\n", sky_width, sky_width / 2);
-    sunlit_detect_params detect;
-    sunlit_detect_params_init(&detect);
-    sunlit_extraction *extraction = NULL;
-    bench_check(sunlit_detect(sky, &detect, &extraction), "detect");
-    sunlit_environment *env = NULL;
-    bench_check(sunlit_environment_create(sky, extraction, NULL, &env), "environment");
-    sunlit_extraction_destroy(extraction);
-    sunlit_image_destroy(sky);
 
     const int spp = quick ? 4 : 16;
     double lambert = 0.0;
