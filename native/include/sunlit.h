@@ -581,6 +581,53 @@ SUNLIT_API sunlit_status sunlit_extraction_region(const sunlit_extraction *extra
                                                   int index, int64_t *indices,
                                                   int64_t capacity, int64_t *count);
 
+/* Rebuild the extraction a detection made, from what it saved, without
+ * detecting again (a render farm detects once per job and its tasks
+ * rebuild): `map`, the map that was detected, with the nits_per_unit it
+ * had then; `params`, the detection's parameters (NULL = the defaults; the
+ * fill mode decides the residual, radius_deg the overlay); its sources
+ * (sunlit_extraction_source, brightest first) and each one's region
+ * (sunlit_extraction_region): region_sizes[i] pixel indices for source i,
+ * all of them one after another in region_pixels (pixel_count in all).
+ * The residual is made from the map and the regions as sunlit_detect makes
+ * it, so it equals the detection's bit for bit, and so do the sources
+ * (copied), the regions (in the order given), the segment means and
+ * everything built on them: sunlit_analyze, sunlit_environment_create,
+ * the corrections. The sources are taken as given, after these checks:
+ *   - source_count in [0, params.max_sources] (0: a detection that found
+ *     nothing; the residual is the map); sources, region_sizes and
+ *     region_pixels may be NULL only when they hold nothing; each element
+ *     of `sources` set by sunlit_source_init (the first one's size is the
+ *     stride);
+ *   - region_sizes[i] >= 1 (a region holds its seed) and equal to
+ *     sources[i].pixels; the sizes add up to pixel_count;
+ *   - every index in [0, width * height), and none twice, within a region
+ *     or across regions (regions are disjoint);
+ *   - every field of every source a number (no NaN), all finite except the
+ *     illuminances when the map's nits_per_unit made them overflow;
+ *     direction of unit length (1e-9), elevation_deg in [-90, 90],
+ *     azimuth_deg in [0, 360), radii in [0, 180], solid_angle_sr equal
+ *     (1e-9 relative) to the solid angle of the region's pixels,
+ *     illuminance_normal_lx the luminance of irradiance_rgb times the map's
+ *     nits_per_unit (1e-12 relative: a map of another scale is refused),
+ *     the flags 0 or 1, at most one is_sun, illuminance_normal_lx not
+ *     increasing from one source to the next;
+ *   - the map as sunlit_detect takes it: at least 4 x 2 pixels, at least
+ *     one valid pixel.
+ * Each failure is SUNLIT_ERROR_INVALID_ARGUMENT with a message naming the
+ * source, the field or the index (SUNLIT_ERROR_OUT_OF_MEMORY when memory
+ * runs out); *out is then left untouched. On success *out receives a new
+ * extraction the caller destroys; it does not refer to the map or the
+ * arrays afterwards. Memory: one byte per map pixel of the rows the
+ * regions reach during the call, 20 bytes per region pixel after it.
+ * Thread-safe; reads its inputs only. */
+SUNLIT_API sunlit_status sunlit_extraction_create(const sunlit_image *map,
+                                                  const sunlit_detect_params *params,
+                                                  const sunlit_source *sources, int source_count,
+                                                  const int64_t *region_sizes,
+                                                  const int64_t *region_pixels,
+                                                  int64_t pixel_count, sunlit_extraction **out);
+
 /* The 16 segment means (2 rings of elevation [0,45) and [45,90] degrees by 8
  * sectors of 45 degrees of u, ring-major, u from 0), in map units, that the
  * thresholds were derived from. means must hold 16 doubles. */

@@ -85,6 +85,15 @@ sunlit_status sunlit__struct_out_array(void *out, const void *local, int count,
                                        size_t local_size, size_t min_size, const char *type,
                                        const char *function);
 
+/* An array of `count` params structs a caller passes in: the stride is
+ * given[0].size and every element's size must equal it. Element i's first
+ * `stride` bytes (its size field excepted) go over local[i] (local_size
+ * apart, already filled with the defaults by the struct's _init). Nothing
+ * is copied unless every size is right. */
+sunlit_status sunlit__struct_in_array(void *local, int count, size_t local_size,
+                                      const void *given, size_t min_size, const char *type,
+                                      const char *function);
+
 /* The same with the minimum of struct_sizes.h and the type's name. */
 #define SUNLIT__MIN_SIZE(T) SUNLIT__MIN_SIZE_##T
 #define SUNLIT__STRUCT_IN(T, local, given, function) \
@@ -93,6 +102,9 @@ sunlit_status sunlit__struct_out_array(void *out, const void *local, int count,
     sunlit__struct_out((out), (local), sizeof(T), SUNLIT__MIN_SIZE(T), #T, (function))
 #define SUNLIT__STRUCT_CHECK(T, given, function) \
     sunlit__struct_check((given), sizeof(T), SUNLIT__MIN_SIZE(T), #T, (function))
+#define SUNLIT__STRUCT_IN_ARRAY(T, local, count, given, function) \
+    sunlit__struct_in_array((local), (count), sizeof(T), (given), SUNLIT__MIN_SIZE(T), #T, \
+                            (function))
 #define SUNLIT__STRUCT_OUT_ARRAY(T, out, local, count, function) \
     sunlit__struct_out_array((out), (local), (count), sizeof(T), SUNLIT__MIN_SIZE(T), #T, \
                              (function))

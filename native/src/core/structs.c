@@ -58,6 +58,36 @@ sunlit_status sunlit__struct_check(const void *given, size_t local_size, size_t 
     return check_size(size, local_size, min_size, type, function);
 }
 
+sunlit_status sunlit__struct_in_array(void *local, int count, size_t local_size,
+                                      const void *given, size_t min_size, const char *type,
+                                      const char *function)
+{
+    if (count <= 0)
+        return SUNLIT_OK;
+    if (!given)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s array is NULL", function,
+                            type);
+    size_t stride;
+    memcpy(&stride, given, sizeof stride);
+    sunlit_status status = check_size(stride, local_size, min_size, type, function);
+    if (status != SUNLIT_OK)
+        return status;
+    for (int i = 1; i < count; i++) {
+        size_t size;
+        memcpy(&size, (const char *)given + (size_t)i * stride, sizeof size);
+        if (size != stride)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: element %d of the %s array has size %zu, element 0 %zu "
+                                "(initialise every element with its _init)",
+                                function, i, type, size, stride);
+    }
+    /* Each element's fields over the defaults already in local[i]. */
+    for (int i = 0; i < count; i++)
+        memcpy((char *)local + (size_t)i * local_size + sizeof stride,
+               (const char *)given + (size_t)i * stride + sizeof stride, stride - sizeof stride);
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit__struct_out_array(void *out, const void *local, int count,
                                        size_t local_size, size_t min_size, const char *type,
                                        const char *function)

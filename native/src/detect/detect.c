@@ -119,21 +119,6 @@ static void pixel_direction(int width, int row, const row_geometry *g, int colum
     d[2] = g[row].sin_e;
 }
 
-/* ---- region labels ------------------------------------------------------- */
-
-/* Which region holds a pixel (0: none). Regions start in the upper
- * hemisphere and reach at most R below it, so labels are kept only for the
- * rows [0, rows): about half the map, one byte a pixel. */
-typedef struct label_map {
-    uint8_t *label;
-    int width, rows;
-} label_map;
-
-static inline uint8_t label_of(const label_map *labels, int row, int column)
-{
-    return row < labels->rows ? labels->label[(size_t)row * labels->width + column] : 0;
-}
-
 /* ---- candidate seeds ----------------------------------------------------- */
 
 typedef struct candidate {
@@ -164,18 +149,18 @@ static sunlit_status push_pixel(sunlit__region *region, int64_t index)
 }
 
 /* Segment means of luminance, weighted by solid angle, over valid pixels of
- * the upper hemisphere, from the map's per-row sector sums. A segment with
- * no valid pixel gets mean 0. */
-static void segment_means(const sunlit__image_stats *stats, const row_geometry *g,
-                          double means[], double *hemisphere_mean)
+ * the upper hemisphere, from the map's per-row sector sums (detect.h). */
+void sunlit__segment_means(const sunlit__image_stats *stats, double means[SUNLIT__SEGMENTS],
+                           double *hemisphere_mean)
 {
     double sum[SUNLIT__SEGMENTS] = {0}, weight[SUNLIT__SEGMENTS] = {0};
     int width = stats->width, rows = stats->upper_rows;
     for (int r = 0; r < rows; ++r) {
         int base = sunlit__segment_of(width, stats->height, r, 0);
+        double solid_angle = sunlit_equirect_pixel_solid_angle(width, stats->height, r);
         for (int s = 0; s < SUNLIT__SEGMENT_SECTORS; ++s) {
-            sum[base + s] += stats->rows[r].sector_sum[s] * g[r].solid_angle;
-            weight[base + s] += (double)stats->rows[r].sector_valid[s] * g[r].solid_angle;
+            sum[base + s] += stats->rows[r].sector_sum[s] * solid_angle;
+            weight[base + s] += (double)stats->rows[r].sector_valid[s] * solid_angle;
         }
     }
     double total = 0.0, total_weight = 0.0;
@@ -194,7 +179,7 @@ static void segment_means(const sunlit__image_stats *stats, const row_geometry *
  * `take_negative`, of negative luminance (the codec's ringing around the
  * source, docs/detection.md). Sets *taken. */
 static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
-                                label_map *labels, uint8_t label, sunlit__region *region, int r,
+                                sunlit__label_map *labels, uint8_t label, sunlit__region *region, int r,
                                 int c, const double s[3], double cos_radius, double floor,
                                 int take_negative, int *taken)
 {
@@ -224,7 +209,7 @@ static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
  * of elevations the cone can reach; in each row only the columns the cone
  * can reach (all of them when the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
-                                 label_map *labels, uint8_t label, int64_t seed, double radius,
+                                 sunlit__label_map *labels, uint8_t label, int64_t seed, double radius,
                                  double t3, sunlit__region *region)
 {
     int width = map->width, height = map->height;
@@ -300,72 +285,6 @@ static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
     return SUNLIT_OK;
 }
 
-/* ---- fill ---------------------------------------------------------------- */
-
-/* The nearest valid pixel outside every region along a row (step +-1,
- * wrapping) or a column (step +-1, stopping at the top and bottom edges),
- * its channels as the sums take them (clamped) into found[3]. Returns the
- * distance in pixels, or 0 when there is none within `limit`. */
-static int nearest_outside(const sunlit_image *map, const label_map *labels, int row, int column,
-                           int d_row, int d_column, int limit, float found[3])
-{
-    int width = map->width, height = map->height;
-    for (int step = 1; step <= limit; ++step) {
-        int r = row + d_row * step;
-        int c = column + d_column * step;
-        if (r < 0 || r >= height)
-            return 0;
-        c = ((c % width) + width) % width;
-        if (label_of(labels, r, c))
-            continue;
-        const float *p = map->rgb + ((size_t)r * width + c) * 3;
-        if (sunlit__valid_rgb(p, found) < 0.0)
-            continue;
-        return step;
-    }
-    return 0;
-}
-
-/* The surrounding-sky estimate at a region pixel: linear interpolation
- * between the nearest outside pixels to its left and right, and likewise
- * above and below, the two combined with weights inversely proportional to
- * their spans (the shorter span is the better local estimate). Continuous
- * at the region's border; no estimate at all leaves 0 (the paper's zero). */
-static void surround_fill(const sunlit_image *map, const label_map *labels, int64_t index,
-                          float fill[3])
-{
-    int width = map->width;
-    int row = (int)(index / width), column = (int)(index % width);
-    int limit = width / 2;
-    float left[3], right[3], up[3], down[3];
-    int dl = nearest_outside(map, labels, row, column, 0, -1, limit, left);
-    int dr = nearest_outside(map, labels, row, column, 0, +1, limit, right);
-    int du = nearest_outside(map, labels, row, column, -1, 0, map->height, up);
-    int dd = nearest_outside(map, labels, row, column, +1, 0, map->height, down);
-    double acc[3] = {0, 0, 0}, weight = 0.0;
-    if (dl && dr) {
-        double w = 1.0 / (dl + dr);
-        for (int k = 0; k < 3; ++k)
-            acc[k] += w * ((double)left[k] * dr + (double)right[k] * dl) / (dl + dr);
-        weight += w;
-    }
-    if (du && dd) {
-        double w = 1.0 / (du + dd);
-        for (int k = 0; k < 3; ++k)
-            acc[k] += w * ((double)up[k] * dd + (double)down[k] * du) / (du + dd);
-        weight += w;
-    }
-    if (weight == 0.0) {
-        /* Only one side (a region at the top edge): take the nearest. */
-        const float *any = dl ? left : dr ? right : du ? up : dd ? down : NULL;
-        for (int k = 0; k < 3; ++k)
-            fill[k] = any ? any[k] : 0.0f;
-        return;
-    }
-    for (int k = 0; k < 3; ++k)
-        fill[k] = (float)(acc[k] / weight);
-}
-
 /* ---- the source of a region ---------------------------------------------- */
 
 /* What the residual loses at a region pixel, per channel: the pixel as the
@@ -392,35 +311,18 @@ static double cap_radius_deg(double omega)
  * total what the source takes. Fills are read from the map, never from
  * other fills, so the result does not depend on the order of the pixels. */
 static sunlit_status remove_region(const sunlit_image *map, const row_geometry *g,
-                                   const label_map *labels, sunlit__region *region,
+                                   const sunlit__label_map *labels, sunlit__region *region,
                                    sunlit_fill_mode fill_mode, double ceiling,
                                    double clip_tolerance, sunlit_source *source)
 {
     int width = map->width;
-    float *fills = sunlit__alloc_array((size_t)region->count, 3 * sizeof(float), "region fill");
-    if (!fills)
-        return SUNLIT_ERROR_OUT_OF_MEMORY;
-    region->fill = fills;
     /* The sky around the region is estimated in both modes: the clipping
      * test compares the source with it. */
     double surround_sum = 0.0;
-    for (int64_t i = 0; i < region->count; ++i) {
-        float *f = fills + i * 3;
-        surround_fill(map, labels, region->pixels[i], f);
-        surround_sum += sunlit__luminance_f(f);
-        if (fill_mode == SUNLIT_FILL_ZERO)
-            f[0] = f[1] = f[2] = 0.0f;
-        /* A valid pixel gives the source no negative energy: a fill brighter
-         * than the pixel (a bright sky just outside R) is lowered to the
-         * pixel. A pixel of negative luminance (ringing) keeps the fill: the
-         * residual gets sky there and the source takes the lobe's negative
-         * energy, which cancels the positive lobes it also took. */
-        float v[3];
-        if (sunlit__valid_rgb(map->rgb + (size_t)region->pixels[i] * 3, v) >= 0.0)
-            for (int k = 0; k < 3; ++k)
-                if (f[k] > v[k])
-                    f[k] = v[k];
-    }
+    sunlit_status filled = sunlit__region_fill(map, labels, region, fill_mode, &surround_sum);
+    if (filled != SUNLIT_OK)
+        return filled;
+    const float *fills = region->fill;
 
     double irradiance[3] = {0, 0, 0}, horizontal = 0.0, solid_angle = 0.0, peak = 0.0;
     double weighted[3] = {0, 0, 0}, peak_excess = 0.0;
@@ -528,7 +430,7 @@ static int carries_clear_sky_sun(const sunlit_image *map, const sunlit_source *s
 
 /* ---- the whole detection ------------------------------------------------- */
 
-static void free_regions(sunlit__region *regions, int count)
+void sunlit__free_regions(sunlit__region *regions, int count)
 {
     if (!regions)
         return;
@@ -543,7 +445,7 @@ void sunlit_extraction_destroy(sunlit_extraction *extraction)
 {
     if (!extraction)
         return;
-    free_regions(extraction->regions, extraction->source_count);
+    sunlit__free_regions(extraction->regions, extraction->source_count);
     free(extraction->sources);
     free(extraction);
 }
@@ -590,7 +492,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
     row_geometry *g = make_rows(width, height);
     /* Rows a region can reach: the upper hemisphere and R below it (plus the
      * rim of one pixel and rounding). */
-    label_map labels = {NULL, width, 0};
+    sunlit__label_map labels = {NULL, width, 0};
     int reach = (int)ceil(p.radius_deg / 180.0 * height) + 3;
     labels.rows = sunlit__upper_rows(height) + reach;
     if (labels.rows > height)
@@ -617,7 +519,7 @@ sunlit_status sunlit_detect(const sunlit_image *map, const sunlit_detect_params 
         goto fail;
     }
     double hemisphere_mean;
-    segment_means(stats, g, ex->segment_means, &hemisphere_mean);
+    sunlit__segment_means(stats, ex->segment_means, &hemisphere_mean);
     double seed_floor = fmax(p.min_seed_luminance, p.hemisphere_factor * hemisphere_mean);
 
     /* The map's ceiling (largest channel value of a valid pixel, where a

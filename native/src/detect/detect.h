@@ -45,6 +45,39 @@ static inline int sunlit__segment_of(int width, int height, int row, int column)
     return ring * SUNLIT__SEGMENT_SECTORS + sector;
 }
 
+/* Which region holds a pixel (0: none). Regions start in the upper
+ * hemisphere and reach at most R below it, so detection keeps labels only
+ * for the rows [0, rows): about half the map, one byte a pixel; rows below
+ * hold no region. */
+typedef struct sunlit__label_map {
+    uint8_t *label;
+    int width, rows;
+} sunlit__label_map;
+
+static inline uint8_t sunlit__label_of(const sunlit__label_map *labels, int row, int column)
+{
+    return row < labels->rows ? labels->label[(size_t)row * labels->width + column] : 0;
+}
+
+/* fill.c: the residual's value at each pixel of `region` into region->fill
+ * (allocated here, 3 floats a pixel, replacing any earlier one): the sky
+ * around the regions of `labels` (every region of the extraction labelled),
+ * or 0 in SUNLIT_FILL_ZERO, never above the pixel. *surround_sum receives
+ * the sum of the surround estimate's luminance over the pixels (before the
+ * zero fill and the lowering), which the clipping test compares with. */
+sunlit_status sunlit__region_fill(const sunlit_image *map, const sunlit__label_map *labels,
+                                  sunlit__region *region, sunlit_fill_mode fill_mode,
+                                  double *surround_sum);
+
+/* detect.c: the 16 segment means of luminance (weighted by solid angle,
+ * valid pixels of the upper hemisphere; 0 for a segment with none) from the
+ * map's statistics, and the mean of the whole upper hemisphere. */
+void sunlit__segment_means(const sunlit__image_stats *stats, double means[SUNLIT__SEGMENTS],
+                           double *hemisphere_mean);
+
+/* detect.c: frees every region's pixels and fill, then the array. */
+void sunlit__free_regions(sunlit__region *regions, int count);
+
 /* colour.c: 1 when a source's irradiance rgb (Rec.709, any scale) is
  * plausible for daylight or a lamp: within a set distance of the Planckian
  * locus (1000-20000 K) in CIE 1960 (u, v). *duv receives the signed
