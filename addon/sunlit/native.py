@@ -327,6 +327,11 @@ _DECLARATIONS = {
     "sunlit_extraction_region": (_c_int, [_c_void_p, _c_int,
                                           ctypes.POINTER(_c_int64), _c_int64,
                                           ctypes.POINTER(_c_int64)]),
+    "sunlit_extraction_create": (_c_int, [_c_void_p, ctypes.POINTER(_DetectParams),
+                                          ctypes.POINTER(_Source), _c_int,
+                                          ctypes.POINTER(_c_int64),
+                                          ctypes.POINTER(_c_int64), _c_int64,
+                                          ctypes.POINTER(_c_void_p)]),
     "sunlit_extraction_segment_means": (_c_int, [_c_void_p, _c_double * 16]),
     "sunlit_extraction_write_overlay": (_c_int, [_c_void_p, _c_void_p,
                                                  _c_char_p]),
@@ -657,9 +662,34 @@ def _source_dict(source):
     }
 
 
+# The fields of sunlit_source that _source_dict names otherwise.
+_SOURCE_KEYS = {"illuminance_normal_lx": "illuminance_normal",
+                "illuminance_h_lx": "illuminance_h"}
+
+
+def _source_struct(source, into):
+    """Fill the _Source `into` from a dict of _source_dict (every key)."""
+    keys = set(source)
+    for name in _field_names(_Source):
+        key = _SOURCE_KEYS.get(name, name)
+        if key not in source:
+            raise ValueError("a saved source lacks %r" % key)
+        value = source[key]
+        if isinstance(value, (list, tuple)):
+            getattr(into, name)[:] = [float(v) for v in value]
+        elif isinstance(value, bool):
+            setattr(into, name, int(value))
+        else:
+            setattr(into, name, value)
+        keys.discard(key)
+    if keys:
+        raise ValueError("a saved source has unknown fields %s" % sorted(keys))
+    return into
+
+
 class Extraction(_Handle):
-    """The result of detect(): sources (list of dicts), the residual map,
-    each source's region."""
+    """The result of detect() or rebuild_extraction(): sources (list of
+    dicts), the residual map, each source's region."""
 
     _destroy = "sunlit_extraction_destroy"
 
@@ -717,6 +747,31 @@ def detect(image, **overrides):
     handle = _c_void_p()
     _check(library().sunlit_detect(image.handle, ctypes.byref(params),
                                    ctypes.byref(handle)))
+    return Extraction(handle.value, image)
+
+
+def rebuild_extraction(image, sources, regions, **overrides):
+    """The extraction detect(image, **overrides) made, rebuilt without
+    detecting (sunlit_extraction_create): `sources` as Extraction.sources
+    gave them (dicts), `regions` one sequence of pixel indices per source
+    (Extraction.region, in any order). The residual, sources and lights
+    equal the detection's bit for bit; SunlitError names what does not
+    fit (an index outside the map, a pixel twice, a NaN, a count)."""
+    if len(sources) != len(regions):
+        raise ValueError("%d sources but %d regions" % (len(sources), len(regions)))
+    params = detect_params(**overrides)
+    structs = _struct_array(_Source, len(sources))
+    for source, element in zip(sources, structs):
+        _source_struct(source, element)
+    parts = [np.ascontiguousarray(region, dtype=np.int64).ravel() for region in regions]
+    sizes = np.array([part.size for part in parts] or [0], dtype=np.int64)
+    pixels = np.ascontiguousarray(np.concatenate(parts) if parts else np.zeros(1, np.int64))
+    count = int(sum(part.size for part in parts))
+    handle = _c_void_p()
+    _check(library().sunlit_extraction_create(
+        image.handle, ctypes.byref(params), structs, len(sources),
+        sizes.ctypes.data_as(ctypes.POINTER(_c_int64)),
+        pixels.ctypes.data_as(ctypes.POINTER(_c_int64)), count, ctypes.byref(handle)))
     return Extraction(handle.value, image)
 
 

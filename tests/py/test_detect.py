@@ -108,6 +108,44 @@ def test_sun_across_seam_is_one_source_and_energy_is_conserved(fill):
         assert (residual[taken] == 0).all()
 
 
+@pytest.mark.parametrize("fill", ["surround", "zero"])
+def test_rebuilt_extraction_equals_the_detection(fill):
+    """rebuild_extraction from the saved sources and sorted regions gives
+    the detection's sources, residual and analysis, bit for bit."""
+    rgb, _ = sun_across_seam()
+    image = native.Image.from_array(rgb)
+    detected = native.detect(image, fill=fill)
+    sources = detected.sources
+    regions = [np.sort(detected.region(i)) for i in range(len(sources))]
+    rebuilt = native.rebuild_extraction(image, sources, regions, fill=fill)
+    assert rebuilt.sources == sources
+    assert np.array_equal(rebuilt.residual().view(np.uint32),
+                          detected.residual().view(np.uint32))
+    assert [list(rebuilt.region(i)) for i in range(len(sources))] == \
+        [list(region) for region in regions]
+    assert native.analyze(image, rebuilt) == native.analyze(image, detected)
+
+
+def test_rebuild_refuses_what_no_detection_saved():
+    rgb, _ = sun_across_seam()
+    image = native.Image.from_array(rgb)
+    detected = native.detect(image)
+    sources = detected.sources
+    region = detected.region(0)
+    with pytest.raises(native.SunlitError, match="outside the map"):
+        native.rebuild_extraction(image, sources, [np.append(region[1:], 1024 * 512)])
+    with pytest.raises(native.SunlitError, match="twice"):
+        native.rebuild_extraction(image, sources, [np.append(region[1:], region[1])])
+    with pytest.raises(native.SunlitError, match="is nan"):
+        native.rebuild_extraction(image, [dict(sources[0], peak_luminance=math.nan)],
+                                  [region])
+    with pytest.raises(native.SunlitError, match="has pixels"):
+        native.rebuild_extraction(image, sources, [region[1:]])
+    with pytest.raises(ValueError, match="lacks 'colour_duv'"):
+        native.rebuild_extraction(image, [{k: v for k, v in sources[0].items()
+                                           if k != "colour_duv"}], [region])
+
+
 def test_analysis_reports_through_binding():
     rgb, _ = sun_across_seam()
     rgb[0, 0, 0] = np.nan
