@@ -11,9 +11,13 @@ other than 1), 33 x 17 pixels (odd), 4 samples.
 - a 4-tile still through the tasks and the merge equals sunlit.batch's
   single render of the whole image (which analysed the world itself), bit
   for bit, and so does a 1-tile job; the PNG is written beside the EXR;
-- the sun analysis is saved once (DIR/analysis.json) and every task takes
-  its correction from it: 0 corrections computed in each task; the file
-  loads back equal, float for float, to an analysis made in this process;
+- the sun analysis is saved once (DIR/analysis.json), with each source's
+  region, and every task rebuilds its extraction and takes its correction
+  from it: 0 detections and 0 corrections in each task; the file loads
+  back equal, float for float, to an analysis made in this process;
+- installed here, the shared analysis gives the same environment (lights,
+  lookups) with no detection; a changed setting (another key) is analysed
+  in full;
 - a 3-frame animation writes <name>_0001.exr .. <name>_0003.exr, each
   equal to sunlit.batch's render of that frame;
 - a rerun after deleting one tile renders only that tile (3 skipped);
@@ -142,6 +146,43 @@ def logs(out):
                    if n.startswith("task"))
 
 
+def environment_probe(environment):
+    """What an environment lights with: its lights and a few lookups, for
+    an exact comparison."""
+    directions = [(0.3, 0.2, 0.93), (-0.5, 0.4, 0.2), (0.0, 0.0, 1.0), (0.6, -0.7, -0.1)]
+    directions += [light["direction"] for light in environment.lights]
+    samples = [environment.sample(u1, u2) for u1 in (0.1, 0.5, 0.93) for u2 in (0.2, 0.77)]
+    return (environment.lights,
+            [environment.eval(d, camera_ray=camera).tolist() for d in directions
+             for camera in (0, 1)],
+            [environment.pdf(d) for d in directions],
+            [(d.tolist(), rgb.tolist(), pdf) for d, rgb, pdf in samples])
+
+
+def check_shared_in_process(c, lighting, saved):
+    """The shared analysis installed here: no detection, no correction, the
+    same lights and lookups as the full analysis; another key (a changed
+    setting) is analysed in full."""
+    world = bpy.context.scene.world
+    lighting.clear_cache()
+    full = environment_probe(lighting.world_lighting(world).environment)
+    detections, corrections = lighting.analysis_count(), lighting.correction_count()
+    with analysis.shared(saved):
+        rebuilt = lighting.world_lighting(world)
+        c("shared in process: no detection and no correction",
+          (lighting.analysis_count(), lighting.correction_count()) == (detections, corrections),
+          (lighting.analysis_count() - detections, lighting.correction_count() - corrections))
+        c("shared in process: the same lights and lookups as the full analysis",
+          analysis.same(environment_probe(rebuilt.environment), full))
+        world.sunlit.t1_factor += 1.0  # another key: the shared record does not apply
+        lighting.world_lighting(world)
+        c("shared in process: a changed setting is analysed in full",
+          (lighting.analysis_count(), lighting.correction_count()) ==
+          (detections + 1, corrections + 1))
+        world.sunlit.t1_factor -= 1.0
+    lighting.clear_cache()
+
+
 def main(checks):
     c = checks.check
     addon_utils.enable("sunlit", default_set=False)
@@ -168,8 +209,9 @@ def main(checks):
         c("4 tiles: four tile files", tiles == ["scene_t%d.exr" % k for k in range(TILES)],
           tiles)
         found = counts(logs(still))
-        c("4 tiles: each task took its correction from the shared analysis (0 computed)",
-          len(found) == TILES and all(n == ("1", "0", "used") for n in found), found)
+        c("4 tiles: each task rebuilt its extraction and took its correction from the shared "
+          "analysis (0 detections, 0 corrections)",
+          len(found) == TILES and all(n == ("0", "0", "used") for n in found), found)
         c("4 tiles: the .blend's own output folder stays empty",
           os.listdir(os.path.join(folder, "own-output")) == [])
         c("no temporary files are left",
@@ -189,13 +231,18 @@ def main(checks):
             lighting.world_lighting(bpy.context.scene.world)
         finally:
             lighting._recorder = None
-        here = {r[0]: r[1:] for r in records}
+        here = {r[0]: r[1:] for r in map(analysis.saved_record, records)}
         c("the shared analysis has the world's one panorama", len(saved) == 1, len(saved))
         c("the shared analysis loads back equal to this process's, float for float",
           here.keys() == saved.keys() and all(analysis.same(list(here[k]), list(saved[k]))
                                                for k in here))
         scale = next(iter(saved.values()))[0] if saved else None
         c("the correction's scale is not 1 (COMPENSATE acts)", scale not in (None, 1.0), scale)
+        regions = next(iter(saved.values()))[4] if saved else []
+        c("the shared analysis holds one region per source, as runs",
+          saved and len(regions) == len(next(iter(saved.values()))[3]) and
+          all(len(r) >= 2 for r in regions), regions)
+        check_shared_in_process(c, lighting, saved)
 
         # A 1-tile still: the whole image through one task.
         whole = os.path.join(folder, "whole")

@@ -180,11 +180,15 @@ def test_analysis_file_round_trips_every_float(tmp_path):
     summary = {"scale": floats[0], "sources": [{"direction": floats[1:4], "is_sun": True}],
                "mode": "COMPENSATE", "target_ratio": None, "pixels": np.float64(floats[4]),
                "all": floats, "array": np.array(floats[:5])}
-    records = [(key, floats[5], summary, ["a warning"], [{"flux": floats[6], "n": 7}])]
+    region = np.array([5, 9, 6, 7, 1023, 1024, 2047, 0, 1025, 3 * 2 ** 40], dtype=np.int64)
+    record = (key, floats[5], summary, ["a warning"], [{"flux": floats[6], "n": 7}], [region])
+    records = [analysis.saved_record(record)]
     path = analysis.dump(records, str(tmp_path / "analysis.json"))
     loaded = analysis.load(path)
     assert list(loaded) == [key]
-    scale, summary2, warnings, sources = loaded[key]
+    scale, summary2, warnings, sources, regions = loaded[key]
+    assert regions == [[0, 1, 5, 3, 9, 1, 1023, 3, 2047, 1, 3 * 2 ** 40, 1]]
+    assert np.array_equal(analysis.pixels(regions[0]), np.sort(region))
     assert scale.hex() == floats[5].hex() and warnings == ["a warning"]
     assert [f.hex() for f in summary2["all"]] == [float(f).hex() for f in floats]
     assert summary2["pixels"].hex() == float(floats[4]).hex()
@@ -194,3 +198,34 @@ def test_analysis_file_round_trips_every_float(tmp_path):
     assert not analysis.same(1.0, 1.0000000000000002) and not analysis.same((1.0,), [1.0])
     assert not analysis.same(0.0, -0.0)
     assert os.listdir(tmp_path) == ["analysis.json"]
+
+
+def test_region_runs_are_lossless_and_compact():
+    from sunlit.farm import analysis
+
+    rng = np.random.default_rng(5)
+    # A disc of 20 pixels radius on a 1024-wide map: one run per row.
+    rows, columns = np.mgrid[-20:21, -20:21]
+    inside = rows ** 2 + columns ** 2 <= 400
+    disc = ((rows + 100) * 1024 + (columns + 1010) % 1024)[inside]  # across the seam
+    for region in (disc, rng.choice(10 ** 6, 5000, replace=False), np.array([7]),
+                   np.array([], dtype=np.int64)):
+        runs = analysis.runs(rng.permutation(region))
+        assert all(isinstance(v, int) for v in runs)
+        assert np.array_equal(analysis.pixels(runs), np.sort(region))
+    # At most two runs per row (the seam splits a row), for 1257 pixels.
+    assert disc.size == 1257 and len(analysis.runs(disc)) // 2 <= 2 * 41
+    # A repeated index stays (the library refuses it, naming it).
+    assert np.array_equal(analysis.pixels(analysis.runs([3, 3, 4])), [3, 3, 4])
+    for bad in ([1], [4, 0], [4, -2]):
+        with pytest.raises(ValueError):
+            analysis.pixels(bad)
+
+
+def test_an_analysis_file_of_another_format_is_refused(tmp_path):
+    from sunlit.farm import analysis
+
+    path = tmp_path / "analysis.json"
+    path.write_text('{"format": "sunlit-farm-analysis 1", "records": []}')
+    with pytest.raises(ValueError, match="prepare the job again"):
+        analysis.load(str(path))

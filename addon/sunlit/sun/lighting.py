@@ -39,10 +39,11 @@ CACHE_SIZE = 2
 _cache = collections.OrderedDict()
 _analyses = 0
 # Corrections (the mode's compensation or reconstruction and the sky
-# advice, correct_sources) computed here, and the ones taken from a farm
-# job's shared analysis instead (sunlit.farm.analysis): full cache key ->
-# (scale, summary, warnings, sources). _recorder, when a list, receives
-# (full key, scale, summary, warnings, sources) of every analysis.
+# advice, correct_sources) computed here, and the analyses taken from a
+# farm job's shared analysis instead (sunlit.farm.analysis): full cache key
+# -> (scale, summary, warnings, sources, regions), regions one array of
+# pixel indices per source. _recorder, when a list, receives (full key,
+# scale, summary, warnings, sources, regions) of every extraction built.
 _corrections = 0
 _shared = {}
 _recorder = None
@@ -401,10 +402,10 @@ def correct_sources(image, found, label, settings, rotation):
 
 def _build(image, label, settings, rotation, strength, extract, residual_shown, full_key=None):
     """(environment, summary, warnings) of a loaded panorama. With a shared
-    analysis for full_key (sunlit.farm.analysis), its correction is used
-    instead of computed: the detection still runs (the library builds the
-    residual and the lights from its extraction) and must find the saved
-    sources exactly."""
+    analysis for full_key (sunlit.farm.analysis), nothing is analysed: the
+    extraction is rebuilt from the saved sources and regions
+    (native.rebuild_extraction, equal to the detection's bit for bit) and
+    the saved correction is used."""
     global _analyses, _corrections
     if residual_shown or not extract:
         summary = {"mode": "NONE", "sources": [], "scale": 1.0}
@@ -416,24 +417,30 @@ def _build(image, label, settings, rotation, strength, extract, residual_shown, 
         environment = native.Environment.create(image, None, hdri_rotation_deg=rotation,
                                                 strength=strength)
         return environment, summary, warnings
-    _analyses += 1
     shared = _shared.get(full_key) if full_key is not None else None
-    with native.detect(image, **detection_overrides(settings)) as found:
+    if shared is not None:
+        scale, summary, warnings, saved_sources, saved_regions = shared
+        summary, warnings = _copy(summary), list(warnings)
+        try:
+            found = native.rebuild_extraction(image, saved_sources, saved_regions,
+                                              **detection_overrides(settings))
+        except native.SunlitError as error:
+            raise CorrectionError("%s: the shared analysis does not fit this map: %s"
+                                  % (label, error)) from error
+    else:
+        _analyses += 1
+        found = native.detect(image, **detection_overrides(settings))
+    with found:
         sources = found.sources
-        if shared is not None:
-            scale, summary, warnings, saved_sources = shared
-            if not _same_floats(sources, saved_sources):
-                raise CorrectionError("%s: the shared analysis does not match this map (its "
-                                      "detection found other sources)" % label)
-            summary, warnings = _copy(summary), list(warnings)
-        else:
+        if shared is None:
             _corrections += 1
             scale, summary, warnings = correct_sources(image, found, label, settings, rotation)
         environment = native.Environment.create(image, found, hdri_rotation_deg=rotation,
                                                 strength=strength, use_extraction=True,
                                                 source_scale=scale)
-    if _recorder is not None:
-        _recorder.append((full_key, scale, _copy(summary), list(warnings), sources))
+        if _recorder is not None:
+            regions = [found.region(i) for i in range(len(sources))]
+            _recorder.append((full_key, scale, _copy(summary), list(warnings), sources, regions))
     return environment, summary, warnings
 
 
@@ -443,17 +450,6 @@ def _copy(value):
     if isinstance(value, list):
         return [_copy(v) for v in value]
     return value
-
-
-def _same_floats(a, b):
-    """Equal values, floats compared bit for bit (NaN equals NaN)."""
-    if isinstance(a, float) or isinstance(b, float):
-        return isinstance(a, float) and isinstance(b, float) and a.hex() == b.hex()
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same_floats(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same_floats(x, y) for x, y in zip(a, b))
-    return a == b
 
 
 def world_lighting(world, *, report=None):
