@@ -230,6 +230,7 @@ typedef struct path {
     const sunlit__environment_light *parallel;
     int has_local;
     int env_sampled;               /* the lighting map has a sampler with power */
+    float map_probability;         /* of sampling the map at a vertex (map_selection) */
     sunlit__strategy strategy;
     sunlit__integrator_thread *thread;
     sunlit__sampler *sampler;
@@ -305,6 +306,31 @@ static int occluded(path *p, const float origin[3], const float direction[3], fl
         sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
                                SUNLIT__RAY_OCCLUDED);
     return sunlit__scene_occluded(p->scene, origin, direction, 0.0f, t_max);
+}
+
+/* The probability of sampling the lighting map at a vertex, where the
+ * parallel lights are sampled every time: the map's share of the power of
+ * the two (luminance x solid angle for the map, the luminance of the
+ * irradiance for a light), floored at MAP_SELECTION_FLOOR. One-sample
+ * light selection with the selection probability in the strategy's
+ * density (Veach 1997, sec. 9.2.4; PBRT 4th ed. 12.6 "light sampling"):
+ * unbiased for any probability in (0, 1], and the BSDF's rays are weighed
+ * against the same product. The floor keeps the map's own light, all there
+ * is in a sun shadow, from being sampled too rarely there. Without
+ * parallel lights the map is sampled at every vertex, as before. */
+#define MAP_SELECTION_FLOOR 0.25
+
+static float map_selection(const sunlit_environment *env,
+                           const sunlit__environment_light *parallel, int count)
+{
+    double lights = 0.0;
+    for (int i = 0; i < count; ++i)
+        lights += parallel[i].power;
+    double map = env->strength * env->lighting_power;
+    if (!(lights > 0.0))
+        return 1.0f;
+    double q = map / (map + lights);
+    return (float)(q > MAP_SELECTION_FLOOR ? (q < 1.0 ? q : 1.0) : MAP_SELECTION_FLOOR);
 }
 
 /* Radiance of parallel light `l` along unit direction d (0 outside its
@@ -448,7 +474,9 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     }
 
     /* The lighting map through its importance sampler. */
-    const int map = p->env_sampled && !bsdf_only;
+    int map = p->env_sampled && !bsdf_only;
+    if (map && p->map_probability < 1.0f)
+        map = next(p) < p->map_probability;
     sunlit__environment_draw draw;
     if (map) {
         at_dimension(p, DIM_MAP);
@@ -459,11 +487,14 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         parallel_finish(p, v, &pending[i], throughput, depth);
     if (map) {
         float wi[3], rgb[3];
-        float pdf_e = sunlit__environment_sample_end_f(p->env, &draw, wi);
+        float pdf_map = sunlit__environment_sample_end_f(p->env, &draw, wi);
+        /* The strategy's density: the map's, times the chance it was
+         * chosen (the same product weighs the BSDF's rays, escape). */
+        float pdf_e = pdf_map * p->map_probability;
         /* A pixel the sampler draws has weight, so light (pdf > 0 implies
          * rgb > 0 with env_sampled's strength > 0); the rgb is read after
          * the shadow ray, which hides its fetch. */
-        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
+        if (pdf_map > 0.0f && pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
             sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
             if (!occluded(p, origin, wi, INFINITY)) {
                 sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
@@ -547,8 +578,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         float pdf_e;
         sunlit__environment_eval_pdf_located_f(p->env, located, 0, rgb, &pdf_e);
         if (max3(rgb) > 0.0f) {
-            if (!p->env_sampled)
-                pdf_e = 0.0f;
+            pdf_e = p->env_sampled ? pdf_e * p->map_probability : 0.0f;
             add_light(p, throughput, rgb, bsdf_weight(p, delta_bounce, pdf_b, pdf_e), depth,
                       SUNLIT__SOURCE_ENVIRONMENT);
         }
@@ -644,6 +674,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     p.parallel = sunlit__scene_parallel_lights(scene);
     p.has_local = sunlit__scene_has_local_lights(scene);
     p.env_sampled = p.env && p.env->lighting_power > 0.0 && p.env->strength > 0.0;
+    p.map_probability = p.env_sampled ? map_selection(p.env, p.parallel, p.parallel_count) : 0.0f;
     p.strategy = params->strategy;
     p.thread = thread;
     p.sampler = sampler;
