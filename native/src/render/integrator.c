@@ -245,7 +245,8 @@ typedef struct path {
  * BOUNCE_DIMS + 2 x the parallel lights (fixed per scene), and within it:
  *   0, 1  the BSDF's lobe direction (u0, u1)    2  the BSDF's lobe choice
  *   3     Russian roulette                      4, 5  the lighting map
- *   6..8  the local emitter (9 unused)          10 + 2 i, + 1  parallel light i
+ *   6..8  the local emitter                     9  whether the map is sampled
+ *   10 + 2 i, + 1  parallel light i
  * Pairs start on even dimensions, so each 2D draw is one Sobol pair. The
  * independent sampler ignores the counter (its stream is unchanged). */
 #define CAMERA_DIMS 4u
@@ -254,6 +255,7 @@ typedef struct path {
 #define DIM_ROULETTE 3u
 #define DIM_MAP 4u
 #define DIM_LOCAL 6u
+#define DIM_MAP_CHOICE 9u
 #define DIM_PARALLEL 10u
 
 static inline void at_dimension(path *p, uint32_t offset)
@@ -475,8 +477,10 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
 
     /* The lighting map through its importance sampler. */
     int map = p->env_sampled && !bsdf_only;
-    if (map && p->map_probability < 1.0f)
+    if (map && p->map_probability < 1.0f) {
+        at_dimension(p, DIM_MAP_CHOICE);
         map = next(p) < p->map_probability;
+    }
     sunlit__environment_draw draw;
     if (map) {
         at_dimension(p, DIM_MAP);
