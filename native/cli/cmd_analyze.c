@@ -1,8 +1,9 @@
 /*
- * cmd_analyze.c — `sunlit analyze FILE... [--json] [detection options]`:
- * the plausibility report of each panorama (the paper, section 3), one
- * line (or one JSON object) per file. A file that fails is reported and
- * the others go on; the exit status is 1 if any failed.
+ * cmd_analyze.c — `sunlit analyze FILE... [--json] [--overlay OUT.png]
+ * [detection options]`: the plausibility report of each panorama (the
+ * paper, section 3), one line (or one JSON object) per file, and for a
+ * single file optionally the picture of its detection. A file that fails
+ * is reported and the others go on; the exit status is 1 if any failed.
  */
 #include "commands.h"
 #include "map_report.h"
@@ -13,12 +14,14 @@
 static void help(FILE *stream)
 {
     fprintf(stream,
-            "usage: sunlit analyze FILE... [--json] [options]\n\n"
+            "usage: sunlit analyze FILE... [--json] [--overlay OUT.png] [options]\n\n"
             "Finds the bright sources of each equirectangular panorama and reports its\n"
             "dynamic range, the horizontal illuminance of the sources and of the sky, their\n"
             "ratio and the verdict against the paper's ranges (needs_calibration when the\n"
             "map has no absolute scale; implied_nits_per_unit offers the sun's).\n\n"
-            "  --json              one JSON object per file and line\n%s",
+            "  --json              one JSON object per file and line\n"
+            "  --overlay OUT.png   with one FILE: also draw what was found over the map\n"
+            "                      (segments, regions, sources), as `sunlit extract` does\n%s",
             map_options_help);
 }
 
@@ -109,6 +112,7 @@ int sunlit_cmd_analyze(int argc, char **argv)
     map_options options;
     map_options_init(&options);
     int json = 0;
+    const char *overlay_path = NULL;
     char **files = calloc((size_t)argc, sizeof *files);
     int file_count = 0;
     if (!files) {
@@ -125,6 +129,12 @@ int sunlit_cmd_analyze(int argc, char **argv)
             continue;
         if (!strcmp(argv[i], "--json")) {
             json = 1;
+        } else if (!strcmp(argv[i], "--overlay")) {
+            overlay_path = cli_option_value(argc, argv, &i);
+            if (!overlay_path) {
+                free(files);
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             help(stdout);
             free(files);
@@ -147,6 +157,21 @@ int sunlit_cmd_analyze(int argc, char **argv)
         free(files);
         return 2;
     }
+    /* One overlay names one picture: with several files it would be
+     * overwritten by each, so that is a usage error, said before any work. */
+    if (overlay_path && file_count > 1) {
+        fprintf(stderr, "sunlit analyze: --overlay draws one map; %d files were given\n",
+                file_count);
+        free(files);
+        return 2;
+    }
+    if (overlay_path) {
+        int refused = cli_check_output("analyze", "FILE", files[0], "--overlay", overlay_path);
+        if (refused) {
+            free(files);
+            return refused;
+        }
+    }
     int width = name_width(files, file_count);
     if (!json)
         print_header(width);
@@ -159,7 +184,19 @@ int sunlit_cmd_analyze(int argc, char **argv)
         sunlit_extraction *ex = NULL;
         sunlit_analysis analysis;
         sunlit_analysis_init(&analysis);
-        if (map_load_and_detect("analyze", files[f], &options, &map, &ex, &analysis)) {
+        int failed = map_load_and_detect("analyze", files[f], &options, &map, &ex, &analysis);
+        /* The library's overlay writer is atomic: a failure leaves no
+         * picture, and the file is then reported as failed, not analysed. */
+        if (!failed && overlay_path) {
+            sunlit_status status = sunlit_extraction_write_overlay(ex, map, overlay_path);
+            if (status != SUNLIT_OK) {
+                cli_report_failure("analyze", status);
+                sunlit_extraction_destroy(ex);
+                sunlit_image_destroy(map);
+                failed = 1;
+            }
+        }
+        if (failed) {
             ++failures;
             if (json) {
                 cJSON *o = cJSON_CreateObject();

@@ -235,3 +235,40 @@ def test_help_gives_the_radiance_default_scale(command):
     # A Radiance .hdr without EXPOSURE gets 179 (docs/files.md), not 1.
     text = " ".join(run(command, "--help").stdout.split())
     assert "179 / EXPOSURE" in text and "179 without an EXPOSURE line" in text
+
+
+def test_analyze_overlay_is_extract_s_picture_of_the_same_detection(sunny_map, tmp_path):
+    overlay = tmp_path / "analyze-overlay.png"
+    result = run("analyze", "--json", "--overlay", overlay, sunny_map)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert len(report["sources"]) == 1
+    extracted = tmp_path / "extract-overlay.png"
+    assert run("extract", sunny_map, "--residual", tmp_path / "r.exr", "--lights",
+               tmp_path / "l.json", "--overlay", extracted).returncode == 0
+    assert overlay.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert overlay.read_bytes() == extracted.read_bytes()
+    # The text table takes the option too.
+    again = tmp_path / "text-overlay.png"
+    assert run("analyze", "--overlay", again, sunny_map).returncode == 0
+    assert again.read_bytes() == overlay.read_bytes()
+
+
+def test_analyze_overlay_refusals_leave_no_picture(sunny_map, tmp_path):
+    overlay = tmp_path / "o.png"
+    # One picture for one map: two files are a usage error before any work.
+    two = run("analyze", "--overlay", overlay, sunny_map, sunny_map)
+    assert two.returncode == 2 and "--overlay draws one map; 2 files" in two.stderr
+    assert run("analyze", sunny_map, "--overlay").returncode == 2
+    # The input itself, and a folder that does not exist.
+    assert run("analyze", "--overlay", sunny_map, sunny_map).returncode == 2
+    missing = run("analyze", "--overlay", tmp_path / "no" / "o.png", sunny_map)
+    assert missing.returncode == 1 and "no/o.png" in missing.stderr
+    # A map that cannot be read: its error line, no picture.
+    broken = tmp_path / "broken.exr"
+    broken.write_bytes(sunny_map.read_bytes()[:400])
+    failed = run("analyze", "--json", "--overlay", overlay, broken)
+    assert failed.returncode == 1 and str(broken) in failed.stderr
+    assert "error" in json.loads(failed.stdout)
+    assert not overlay.exists()
+    assert sorted(os.listdir(tmp_path)) == ["broken.exr", "sunny.exr"]
