@@ -1,0 +1,522 @@
+"""The HDRI library survey (docs/farm.md, "HDRI library survey"): `sunlit
+analyze --json --overlay` over every panorama under a folder, one task per
+map, gathered into one table, as the paper surveys its HDRIs (section 3).
+
+    python3 -m sunlit.farm.survey FOLDER --out DIR --local [--jobs N]
+        [--ldr] [-- ANALYZE OPTIONS]
+    python3 -m sunlit.farm.survey task DIR INDEX
+    python3 -m sunlit.farm.survey gather DIR
+
+The three steps:
+- plan: every panorama under FOLDER, sorted by its path relative to FOLDER
+  (so a map's index is stable while the folder is unchanged), written with
+  the `sunlit` program to use and the analyze options to DIR/survey-job.json;
+- task INDEX: `sunlit analyze --json --overlay` on map INDEX, which writes
+  DIR/maps/<name>.json (the record: the analysis, or the failure and the
+  program's own message) and DIR/maps/<name>.png (the overlay);
+- gather: DIR/survey.jsonl (one line per map, in index order, failures
+  included) and DIR/survey.md (the table, with each map's overlay).
+
+Every file is written under a temporary name and renamed. A task whose map
+already has a whole record and overlay, made from the map's present size
+and modification time, is skipped, so a rerun only analyses what is missing
+or failed or changed.
+
+No bpy and no ctypes here, except the gather's one call for the IES
+clear-sky ratio through sunlit.native."""
+
+import argparse
+import concurrent.futures
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import urllib.parse
+
+from ..arguments import positive_int
+
+ADDON = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+JOB_FILE = "survey-job.json"
+JOB_FORMAT = "sunlit-survey 1"
+MAPS_FOLDER = "maps"
+
+# What `sunlit analyze` reads through OpenImageIO (docs/files.md). High
+# dynamic range formats by default; PNG and JPEG only when asked (--ldr),
+# because an HDRI library keeps its preview pictures in those formats beside
+# the panoramas, and each would be one more `ldr_file` row.
+HDR_EXTENSIONS = (".exr", ".hdr", ".pic", ".pfm", ".tif", ".tiff")
+LDR_EXTENSIONS = (".png", ".jpg", ".jpeg")
+
+# The last chunk of every PNG (ISO/IEC 15948, 11.2.5): an empty IEND chunk
+# and its CRC. A file that does not end with it was cut short.
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+
+
+class SurveyError(RuntimeError):
+    """A survey that cannot be planned, run or gathered; the message names
+    the file or folder and the problem."""
+
+
+# ---- finding the program and the maps -------------------------------------
+
+def find_cli():
+    """The `sunlit` program: $SUNLIT_CLI, else `sunlit` on PATH, else the
+    source tree's build/sunlit. Its absolute path goes into the job, so the
+    tasks (on the farm's nodes too) run that same path."""
+    explicit = os.environ.get("SUNLIT_CLI")
+    if explicit:
+        if not (os.path.isfile(explicit) and os.access(explicit, os.X_OK)):
+            raise SurveyError("SUNLIT_CLI=%s is not an executable file" % explicit)
+        return os.path.abspath(explicit)
+    on_path = shutil.which("sunlit")
+    if on_path:
+        return os.path.abspath(on_path)
+    built = os.path.normpath(os.path.join(ADDON, "..", "build", "sunlit"))
+    if os.path.isfile(built) and os.access(built, os.X_OK):
+        return built
+    raise SurveyError("the sunlit program was not found (SUNLIT_CLI is not set, no sunlit on "
+                      "PATH, no %s); build it with ./build.sh or set SUNLIT_CLI" % built)
+
+
+def find_maps(folder, out, ldr=False):
+    """The panoramas under `folder`, as paths relative to it with '/'
+    between folders, sorted. Hidden files and folders and the output folder
+    `out` (which may lie inside `folder`) are left out."""
+    extensions = HDR_EXTENSIONS + (LDR_EXTENSIONS if ldr else ())
+    out_real = os.path.realpath(out)
+    found = []
+    for root, folders, files in os.walk(folder):
+        folders[:] = sorted(f for f in folders if not f.startswith(".")
+                            and os.path.realpath(os.path.join(root, f)) != out_real)
+        for name in files:
+            if name.startswith(".") or not name.lower().endswith(extensions):
+                continue
+            relative = os.path.relpath(os.path.join(root, name), folder)
+            found.append(relative.replace(os.sep, "/"))
+    return sorted(found)
+
+
+def output_names(paths):
+    """One file name per map for its record and overlay, unique within the
+    survey: the relative path without its extension, folders joined by '_'
+    (sub/a.exr -> sub_a); maps that would share a name keep their extension
+    (a.exr, a.hdr -> a_exr, a_hdr); any still shared gets its index."""
+    def base(path, keep_extension):
+        stem, extension = os.path.splitext(path)
+        name = stem.replace("/", "_")
+        return name + "_" + extension[1:].lower() if keep_extension else name
+
+    plain = [base(p, False) for p in paths]
+    names = [base(p, plain.count(name) > 1) for p, name in zip(paths, plain)]
+    taken = {}
+    for name in names:
+        taken[name] = taken.get(name, 0) + 1
+    return [name + "_%d" % i if taken[name] > 1 else name for i, name in enumerate(names)]
+
+
+# ---- plan -----------------------------------------------------------------
+
+def write_json_atomic(path, value):
+    partial = "%s.part%d" % (path, os.getpid())
+    with open(partial, "w") as f:
+        json.dump(value, f, indent=1)
+        f.write("\n")
+    os.replace(partial, path)
+
+
+def describe(folder, out, cli, analyze_options=(), ldr=False):
+    """The survey's job: every map with its index, relative path and output
+    name. Raises SurveyError for a folder without panoramas."""
+    folder, out = os.path.abspath(folder), os.path.abspath(out)
+    if not os.path.isdir(folder):
+        raise SurveyError("%s is not a folder" % folder)
+    paths = find_maps(folder, out, ldr)
+    if not paths:
+        raise SurveyError("no panoramas (%s) under %s" % (
+            " ".join(HDR_EXTENSIONS + (LDR_EXTENSIONS if ldr else ())), folder))
+    maps = [{"index": i, "path": path, "name": name}
+            for i, (path, name) in enumerate(zip(paths, output_names(paths)))]
+    return {"format": JOB_FORMAT, "folder": folder, "out": out, "cli": cli,
+            "analyze_options": list(analyze_options), "ldr": bool(ldr), "maps": maps}
+
+
+def read_job(out):
+    path = os.path.join(out, JOB_FILE)
+    try:
+        with open(path) as f:
+            job = json.load(f)
+    except FileNotFoundError:
+        raise SurveyError("%s: no survey here (plan it first)" % path) from None
+    except (OSError, ValueError) as error:
+        raise SurveyError("%s: unreadable: %s" % (path, error)) from None
+    if not isinstance(job, dict) or job.get("format") != JOB_FORMAT:
+        raise SurveyError("%s: not a survey job (format %r, expected %r)"
+                          % (path, job.get("format") if isinstance(job, dict) else None,
+                             JOB_FORMAT))
+    # The survey is known by its folder: a copied or moved one is still
+    # whole there.
+    job["out"] = os.path.abspath(out)
+    return job
+
+
+def plan(folder, out, analyze_options=(), ldr=False, cli=None):
+    """Plan the survey into `out` (created) and return the job. A folder
+    that already holds a survey made with other analyze options is refused:
+    its whole records would be skipped and mixed with the new ones."""
+    os.makedirs(os.path.join(out, MAPS_FOLDER), exist_ok=True)
+    job = describe(folder, out, cli or find_cli(), analyze_options, ldr)
+    if os.path.exists(os.path.join(out, JOB_FILE)):
+        old = read_job(out)
+        if old.get("analyze_options") != job["analyze_options"]:
+            raise SurveyError("%s holds a survey made with the analyze options %r, not %r: "
+                              "use another --out or remove it"
+                              % (job["out"], old.get("analyze_options"),
+                                 job["analyze_options"]))
+    write_json_atomic(os.path.join(out, JOB_FILE), job)
+    return job
+
+
+# ---- task -----------------------------------------------------------------
+
+def record_path(job, entry):
+    return os.path.join(job["out"], MAPS_FOLDER, entry["name"] + ".json")
+
+
+def overlay_path(job, entry):
+    return os.path.join(job["out"], MAPS_FOLDER, entry["name"] + ".png")
+
+
+def png_is_whole(path):
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(PNG_SIGNATURE))
+            f.seek(0, os.SEEK_END)
+            if f.tell() < len(PNG_SIGNATURE) + len(PNG_END):
+                return False
+            f.seek(-len(PNG_END), os.SEEK_END)
+            return head == PNG_SIGNATURE and f.read() == PNG_END
+    except OSError:
+        return False
+
+
+def read_record(path):
+    """The record at `path`, or None when it is missing or not whole."""
+    try:
+        with open(path) as f:
+            record = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return record if isinstance(record, dict) and "status" in record else None
+
+
+def source_stamp(path):
+    info = os.stat(path)
+    return info.st_size, info.st_mtime_ns
+
+
+def is_whole(job, entry):
+    """A map is done when its record says ok, was made from the map as it
+    is now (size and modification time) and its overlay is a whole PNG."""
+    record = read_record(record_path(job, entry))
+    if not record or record.get("status") != "ok":
+        return False
+    try:
+        size, mtime_ns = source_stamp(os.path.join(job["folder"], entry["path"]))
+    except OSError:
+        return False
+    return (record.get("source_size") == size and record.get("source_mtime_ns") == mtime_ns
+            and png_is_whole(overlay_path(job, entry)))
+
+
+def failure_message(process, cli):
+    """What went wrong, in the program's own words: its stderr (which names
+    the file), else the error of its JSON line, else how it ended."""
+    text = process.stderr.strip()
+    if text:
+        return text
+    for line in reversed(process.stdout.splitlines()):
+        try:
+            line = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(line, dict) and line.get("error"):
+            return line["error"]
+    if process.returncode < 0:
+        return "%s was killed by signal %d" % (cli, -process.returncode)
+    return "%s exited with status %d and no message" % (cli, process.returncode)
+
+
+def analysis_line(stdout):
+    """The analysis object of a successful run: its one JSON line."""
+    lines = [line for line in stdout.splitlines() if line.strip()]
+    if len(lines) != 1:
+        return None
+    try:
+        value = json.loads(lines[0])
+    except ValueError:
+        return None
+    return value if isinstance(value, dict) and "error" not in value else None
+
+
+def run_task(job, index, out=sys.stdout):
+    """Analyse map `index` of `job` unless it is whole; returns
+    ("skipped" | "ok" | "failed", the record or None)."""
+    maps = job["maps"]
+    if not 0 <= index < len(maps):
+        raise SurveyError("map index %d: the survey in %s has maps 0 to %d"
+                          % (index, job["out"], len(maps) - 1))
+    entry = maps[index]
+    if is_whole(job, entry):
+        print("sunlit.farm: map %d %s is whole, skipped" % (index, entry["path"]), file=out,
+              flush=True)
+        return "skipped", None
+    source = os.path.join(job["folder"], entry["path"])
+    final_record, final_overlay = record_path(job, entry), overlay_path(job, entry)
+    # The staging picture keeps .png last: the library picks the format by
+    # the extension.
+    staging_overlay = "%s.part%d.png" % (final_overlay[:-len(".png")], os.getpid())
+    record = {"index": index, "map": entry["path"], "name": entry["name"]}
+    start = time.monotonic()
+    try:
+        size, mtime_ns = source_stamp(source)
+        record.update(source_size=size, source_mtime_ns=mtime_ns)
+    except OSError as error:
+        process = None
+        message = "%s: %s" % (source, error.strerror or error)
+    else:
+        command = [job["cli"], "analyze", "--json", *job["analyze_options"],
+                   "--overlay", staging_overlay, source]
+        try:
+            process = subprocess.run(command, capture_output=True, text=True,
+                                     stdin=subprocess.DEVNULL)
+        except OSError as error:
+            raise SurveyError("cannot run %s: %s" % (job["cli"], error)) from None
+        message = None
+    analysis = analysis_line(process.stdout) if process and process.returncode == 0 else None
+    record["seconds"] = round(time.monotonic() - start, 3)
+    if analysis is not None and png_is_whole(staging_overlay):
+        os.replace(staging_overlay, final_overlay)
+        record.update(status="ok", analysis=analysis,
+                      overlay=MAPS_FOLDER + "/" + os.path.basename(final_overlay))
+        if process.stderr.strip():
+            # A note the program gave beside a good analysis (such as
+            # --calibrate-from-sun finding nothing to apply).
+            record["notes"] = process.stderr.strip()
+    else:
+        if message is None:
+            message = (failure_message(process, job["cli"]) if process.returncode != 0
+                       else "%s gave no analysis or no overlay for %s" % (job["cli"], source))
+        for stale in (staging_overlay, final_overlay):
+            if os.path.exists(stale):
+                os.remove(stale)
+        record.update(status="failed", error=message)
+    write_json_atomic(final_record, record)
+    if record["status"] == "ok":
+        print("sunlit.farm: map %d %s: %s (%.2f s)" % (index, entry["path"],
+              analysis.get("verdict"), record["seconds"]), file=out, flush=True)
+    else:
+        print("sunlit.farm: map %d %s FAILED: %s" % (index, entry["path"], message),
+              file=out, flush=True)
+    return record["status"], record
+
+
+# ---- gather ---------------------------------------------------------------
+
+def the_sun(analysis):
+    """The source the analysis takes for the sun (is_sun), or None."""
+    for source in analysis.get("sources") or ():
+        if source.get("is_sun"):
+            return source
+    return None
+
+
+def ies_clear_ratio(elevation_deg):
+    """E_sun,h / E_sky,h of the IES clear sky at the sun's elevation
+    (Gillette 1984, sunlit_daylight_compute; docs/sky.md): the figure a
+    photographed sun:sky ratio is measured against, the target of the
+    analysis's sun_underestimated warning. None below the horizon."""
+    if elevation_deg is None or not elevation_deg > 0.0:
+        return None
+    from .. import native
+    return native.daylight(elevation_deg)["ratio"]
+
+
+def gather_lines(job):
+    """One dict per map, in index order: its record, or a `missing` line
+    for a map whose task left nothing whole."""
+    lines = []
+    for entry in job["maps"]:
+        record = read_record(record_path(job, entry))
+        if record is None:
+            record = {"index": entry["index"], "map": entry["path"], "name": entry["name"],
+                      "status": "missing",
+                      "error": "no result: the task of map %d did not run or did not finish"
+                               % entry["index"]}
+        elif record.get("status") == "ok":
+            sun = the_sun(record["analysis"])
+            record["ies_clear_sun_sky_ratio"] = (
+                ies_clear_ratio(sun.get("elevation_deg")) if sun else None)
+        lines.append(record)
+    return lines
+
+
+def figure(value, digits=3):
+    """A number as the CLI's table prints it (%g); None (JSON's NaN/Inf)
+    as a dash."""
+    return "—" if value is None else "%.*g" % (digits, value)
+
+
+def cell(text):
+    """Text for a Markdown table cell: a '|' would end the cell."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+MD_COLUMNS = ("#", "map", "size", "sources", "sun", "elevation / azimuth °",
+              "DR floored", "E_h sources", "E_h sky", "sun:sky", "IES clear sun:sky",
+              "scale (nits/unit)", "verdict", "warnings", "overlay")
+
+
+def markdown_row(line):
+    name = cell(line["map"])
+    if line["status"] != "ok":
+        blank = ["—"] * (len(MD_COLUMNS) - 5)
+        return [str(line["index"]), name] + blank + [
+            "**%s**: %s" % (line["status"], cell(line["error"])), "—", "—"]
+    a = line["analysis"]
+    sun = the_sun(a)
+    if sun:
+        found = "clipped" if sun.get("clipped") else "yes"
+        direction = "%s / %s" % (figure(sun.get("elevation_deg"), 4),
+                                 figure(sun.get("azimuth_deg"), 4))
+    else:
+        found, direction = "no", "—"
+    scale = "%s (%s)" % (figure(a.get("nits_per_unit")), a.get("nits_per_unit_source"))
+    overlay = urllib.parse.quote(line["overlay"])
+    return [str(line["index"]), name, "%d × %d" % (a["width"], a["height"]),
+            str(len(a.get("sources") or ())), found, direction,
+            figure(a.get("dynamic_range_floored")), figure(a.get("sources_illuminance_h")),
+            figure(a.get("sky_illuminance_h")), figure(a.get("sun_sky_ratio")),
+            figure(line.get("ies_clear_sun_sky_ratio")), scale, a.get("verdict", "—"),
+            cell(", ".join(a.get("warnings") or ()) or "—"),
+            '[<img src="%s" width="256" alt="%s overlay">](%s)' % (overlay, name, overlay)]
+
+
+def markdown(job, lines):
+    ok = [line for line in lines if line["status"] == "ok"]
+    suns = [line for line in ok if the_sun(line["analysis"])]
+    failed = [line for line in lines if line["status"] != "ok"]
+    text = ["# HDRI survey of %s" % job["folder"], "",
+            "%d map(s): %d analysed, %d with a sun, %d failed. `sunlit analyze --json%s` on "
+            "each; the overlays show the 45° segments, the regions and a cross at each source."
+            % (len(lines), len(ok), len(suns), len(failed),
+               "".join(" " + o for o in job["analyze_options"])), "",
+            "Columns (docs/detection.md): the sun is the source taken for it (`is_sun`), "
+            "*clipped* when its plateau says the file lost most of its energy; elevation and "
+            "azimuth are from the horizon and from north towards east; DR floored is the "
+            "dynamic range with values under 1 cd/m² raised to 1 (the paper: ≥ 1e6 with a "
+            "visible sun, ≥ 1e5 partly cloudy); E_h is the horizontal illuminance of the "
+            "sources (the sun and any other) and of the rest of the sky, in lux when the scale is known and in map units when "
+            "it is only assumed (`default`); sun:sky is their ratio, against the IES clear "
+            "sky's ratio at the sun's elevation (the paper's 4:1 holds near 35–40°).", "",
+            "| " + " | ".join(MD_COLUMNS) + " |",
+            "|" + "---|" * len(MD_COLUMNS)]
+    text += ["| " + " | ".join(markdown_row(line)) + " |" for line in lines]
+    return "\n".join(text) + "\n"
+
+
+def write_text_atomic(path, text):
+    partial = "%s.part%d" % (path, os.getpid())
+    with open(partial, "w") as f:
+        f.write(text)
+    os.replace(partial, path)
+
+
+def gather(job, out=sys.stdout):
+    """Write DIR/survey.jsonl and DIR/survey.md; returns the lines."""
+    lines = gather_lines(job)
+    write_text_atomic(os.path.join(job["out"], "survey.jsonl"),
+                      "".join(json.dumps(line, sort_keys=True) + "\n" for line in lines))
+    write_text_atomic(os.path.join(job["out"], "survey.md"), markdown(job, lines))
+    failed = [line for line in lines if line["status"] != "ok"]
+    print("sunlit.farm: survey of %d map(s) gathered, %d failed: %s"
+          % (len(lines), len(failed), os.path.join(job["out"], "survey.md")), file=out,
+          flush=True)
+    return lines
+
+
+# ---- the local runner -----------------------------------------------------
+
+def run_local(job, jobs=1, out=sys.stdout):
+    """Every task here, `jobs` at a time, then the gather. Returns
+    (lines, counts) with counts of ok, failed, skipped and the wall time."""
+    start = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        results = list(pool.map(lambda i: run_task(job, i, out)[0], range(len(job["maps"]))))
+    lines = gather(job, out)
+    counts = {state: results.count(state) for state in ("ok", "failed", "skipped")}
+    counts["seconds"] = time.monotonic() - start
+    return lines, counts
+
+
+# ---- command line ---------------------------------------------------------
+
+def parser(prog="sunlit.farm.survey"):
+    p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n")[0])
+    p.add_argument("folder", metavar="FOLDER")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--local", action="store_true",
+                   help="run the tasks on this machine, then gather")
+    p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
+                   help="with --local: N tasks at a time (default 1)")
+    p.add_argument("--ldr", action="store_true",
+                   help="also survey PNG and JPEG files (display-referred)")
+    return p
+
+
+def split_analyze_options(argv):
+    """The arguments before '--', and the analyze options after it."""
+    argv = list(argv)
+    if "--" in argv:
+        at = argv.index("--")
+        return argv[:at], argv[at + 1:]
+    return argv, []
+
+
+def main(argv=None, prog="sunlit.farm.survey"):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        if argv[:1] == ["task"] and len(argv) == 3:
+            try:
+                index = int(argv[2])
+            except ValueError:
+                raise SurveyError("task INDEX: %r is not a whole number" % argv[2]) from None
+            status, _ = run_task(read_job(os.path.abspath(argv[1])), index)
+            return 1 if status == "failed" else 0
+        if argv[:1] == ["gather"] and len(argv) == 2:
+            lines = gather(read_job(os.path.abspath(argv[1])))
+            return 1 if any(line["status"] != "ok" for line in lines) else 0
+        ours, analyze_options = split_analyze_options(argv)
+        args = parser(prog).parse_args(ours)
+        if not args.local:
+            raise SurveyError("no cluster submission in this module: use --local")
+        job = plan(args.folder, args.out, analyze_options, args.ldr)
+        lines, counts = run_local(job, args.jobs)
+    except SurveyError as error:
+        print("%s: %s" % (prog, error), file=sys.stderr)
+        return 1
+    print("sunlit.farm: %d map(s): %d analysed, %d skipped, %d failed; %.2f s"
+          % (len(lines), counts["ok"], counts["skipped"], counts["failed"], counts["seconds"]),
+          flush=True)
+    failed = [line for line in lines if line["status"] != "ok"]
+    if failed:
+        print("%s: failed: %s" % (prog, ", ".join(line["map"] for line in failed)),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
