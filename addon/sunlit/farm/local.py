@@ -57,10 +57,11 @@ def environment(program):
     return env
 
 
-def command(program, blend, arguments):
-    """The command line running sunlit.farm.task.main(arguments) on `blend`."""
-    code = ("import sys; sys.path.insert(0, %r); import sunlit.farm.task as t; t.main(%r)"
-            % (ADDON, list(arguments)))
+def command(program, blend, arguments, module="sunlit.farm.task", before=""):
+    """The command line running `module`.main(arguments) (sunlit.farm.task
+    by default) on `blend`; `before`: Python statements run first."""
+    code = ("import sys; sys.path.insert(0, %r)\n%s\nimport %s as t; t.main(%r)"
+            % (ADDON, before, module, list(arguments)))
     if is_executable(program):
         return [program, "-b", "--factory-startup", blend, "--python-exit-code", "1",
                 "--python-expr", code]
@@ -68,9 +69,9 @@ def command(program, blend, arguments):
             % (blend, code)]
 
 
-def child(program, blend, arguments, log):
+def child(program, blend, arguments, log, module="sunlit.farm.task"):
     """(exit status, output) of one Blender run; the output goes to `log`."""
-    process = subprocess.run(command(program, blend, arguments), capture_output=True,
+    process = subprocess.run(command(program, blend, arguments, module), capture_output=True,
                              text=True, stdin=subprocess.DEVNULL, env=environment(program))
     output = process.stdout + process.stderr
     with open(log, "w") as f:
