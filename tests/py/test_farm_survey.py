@@ -54,9 +54,15 @@ def library(tmp_path_factory):
 
 def run_survey(folder, out, *extra):
     env = dict(os.environ, SUNLIT_CLI=CLI, PYTHONPATH=ADDON)
-    return subprocess.run([sys.executable, "-m", "sunlit.farm.survey", str(folder), "--out",
-                           str(out), "--local", *extra], capture_output=True, text=True,
-                          env=env, timeout=600)
+    return subprocess.run([sys.executable, "-m", "sunlit.farm", "analyze", str(folder),
+                           "--out", str(out), "--local", *extra], capture_output=True,
+                          text=True, env=env, timeout=600)
+
+
+def farm(*args):
+    env = dict(os.environ, SUNLIT_CLI=CLI, PYTHONPATH=ADDON)
+    return subprocess.run([sys.executable, "-m", "sunlit.farm", *map(str, args)],
+                          capture_output=True, text=True, env=env, timeout=600)
 
 
 def jsonl(out):
@@ -193,7 +199,7 @@ def test_rerun_skips_whole_outputs_and_redoes_the_rest(library, surveyed, tmp_pa
     for name in MAPS[1:]:
         assert "map %d %s is whole, skipped" % (MAPS.index(name), name) in again.stdout
     assert "broken.exr FAILED" in again.stdout    # a failure is tried again
-    assert "3 skipped, 1 failed" in again.stdout
+    assert "3 analysed, 1 failed; 3 skipped (whole)" in again.stdout
     for name, base in zip(MAPS[1:], ["clear", "clipped", "sky_overcast"]):
         assert os.stat(out / "maps" / (base + ".json")).st_mtime_ns == records[name]
     # A missing overlay, a cut one and a map changed since: those three are
@@ -208,7 +214,8 @@ def test_rerun_skips_whole_outputs_and_redoes_the_rest(library, surveyed, tmp_pa
         third = run_survey(library, out)
     finally:
         os.utime(changed, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
-    assert "0 skipped" in third.stdout and "3 analysed" in third.stdout
+    assert "0 skipped (whole)" in third.stdout
+    assert third.stdout.count("is whole, skipped") == 0
     first, now = jsonl(surveyed[0]), jsonl(out)
     for a, b in zip(first, now):
         for line in (a, b):
@@ -232,18 +239,25 @@ def test_gather_names_a_map_whose_task_left_nothing(library, surveyed, tmp_path)
     out = tmp_path / "gather"
     subprocess.run(["cp", "-a", str(surveyed[0]), str(out)], check=True)
     (out / "maps" / "clipped.json").unlink()
-    env = dict(os.environ, SUNLIT_CLI=CLI, PYTHONPATH=ADDON)
-    gathered = subprocess.run([sys.executable, "-m", "sunlit.farm.survey", "gather", str(out)],
-                              capture_output=True, text=True, env=env, timeout=120)
-    assert gathered.returncode == 1
+    gathered = farm("analyze-gather", out)
+    assert gathered.returncode == 1 and "clipped.exr (no result" in gathered.stderr
     line = by_map(jsonl(out))["clipped.exr"]
     assert line["status"] == "missing" and "map 2 did not run" in line["error"]
     assert "**missing**" in (out / "survey.md").read_text()
 
 
-def test_task_refuses_an_index_outside_the_survey(surveyed):
-    env = dict(os.environ, SUNLIT_CLI=CLI, PYTHONPATH=ADDON)
-    task = subprocess.run([sys.executable, "-m", "sunlit.farm.survey", "task",
-                           str(surveyed[0]), "7"], capture_output=True, text=True, env=env,
-                          timeout=120)
+def test_task_and_usage_refusals(library, surveyed, tmp_path):
+    task = farm("analyze-task", surveyed[0], 7)
     assert task.returncode == 1 and "maps 0 to 3" in task.stderr
+    assert farm("analyze-task", surveyed[0], "one").returncode == 2
+    assert farm("analyze-task", tmp_path, 0).returncode == 1   # no survey there
+    # A task on its own: a whole map is skipped, the broken one fails again.
+    assert "is whole, skipped" in farm("analyze-task", surveyed[0], 1).stdout
+    assert farm("analyze-task", surveyed[0], 0).returncode == 1
+    # Options of the two paths are not mixed; no panoramas is no survey.
+    assert farm("analyze", library, "--out", tmp_path / "o", "--local",
+                "--partition", "p").returncode == 2
+    assert farm("analyze", library, "--out", tmp_path / "o", "--jobs", "2").returncode == 2
+    (tmp_path / "none").mkdir()
+    empty = farm("analyze", tmp_path / "none", "--out", tmp_path / "o", "--local")
+    assert empty.returncode == 2 and "no panoramas" in empty.stderr

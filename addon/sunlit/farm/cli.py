@@ -29,6 +29,12 @@ COMMANDS = {
     "local": ("sunlit.farm.local", "main",
               "run a whole job on this machine, its tasks one after another"),
     "merge": ("sunlit.farm.merge", "main", "merge a job's tiles only"),
+    "analyze": ("sunlit.farm.survey", "analyze_main",
+                "survey an HDRI library: sunlit analyze on every panorama of a folder"),
+    "analyze-task": ("sunlit.farm.survey", "task_main",
+                     "analyse one map of a survey (what each array element runs)"),
+    "analyze-gather": ("sunlit.farm.survey", "gather_main",
+                       "gather a survey's survey.jsonl and survey.md (the job after it)"),
 }
 
 
@@ -40,7 +46,7 @@ def register(name, module, function, summary):
 def usage(stream):
     stream.write("usage: sunlit farm COMMAND [options]  (sunlit farm COMMAND --help for each)\n\n")
     for name, (_, _, summary) in COMMANDS.items():
-        stream.write("  %-8s %s\n" % (name, summary))
+        stream.write("  %-14s %s\n" % (name, summary))
 
 
 def main(argv=None):

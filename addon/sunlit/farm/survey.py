@@ -2,10 +2,11 @@
 analyze --json --overlay` over every panorama under a folder, one task per
 map, gathered into one table, as the paper surveys its HDRIs (section 3).
 
-    python3 -m sunlit.farm.survey FOLDER --out DIR --local [--jobs N]
-        [--ldr] [-- ANALYZE OPTIONS]
-    python3 -m sunlit.farm.survey task DIR INDEX
-    python3 -m sunlit.farm.survey gather DIR
+    python3 -m sunlit.farm analyze FOLDER --out DIR [--local [--jobs N]]
+        [--partition P] [--cpus-per-task N] [--mem M] [--wait] [--ldr]
+        [-- ANALYZE OPTIONS]
+    python3 -m sunlit.farm analyze-task DIR INDEX      (one map: an array element)
+    python3 -m sunlit.farm analyze-gather DIR          (the job after the array)
 
 The three steps:
 - plan: every panorama under FOLDER, sorted by its path relative to FOLDER
@@ -16,6 +17,9 @@ The three steps:
   program's own message) and DIR/maps/<name>.png (the overlay);
 - gather: DIR/survey.jsonl (one line per map, in index order, failures
   included) and DIR/survey.md (the table, with each map's overlay).
+
+On Slurm (sunlit.farm.slurm) the tasks are one job array, one element per
+map not yet whole, and the gather a job after it; --local runs them here.
 
 Every file is written under a temporary name and renamed. A task whose map
 already has a whole record and overlay, made from the map's present size
@@ -461,16 +465,95 @@ def run_local(job, jobs=1, out=sys.stdout):
     return lines, counts
 
 
+# ---- on Slurm -------------------------------------------------------------
+
+# The same file and fields as a render job's (sunlit.farm.submit), so that
+# `sunlit farm cancel DIR` cancels a survey too.
+SLURM_FILE = "slurm.json"
+
+
+def slurm_ids(record):
+    return [j for j in ((record or {}).get("array"), (record or {}).get("after")) if j]
+
+
+def read_slurm_record(folder):
+    try:
+        with open(os.path.join(folder, SLURM_FILE)) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def submit(job, python, partition=None, cpus_per_task=None, mem=None, out=sys.stdout):
+    """Queue one array element per map not yet whole and, after the whole
+    array (afterany: also when maps failed), the gather; the job ids go to
+    DIR/slurm.json. Returns that record."""
+    from . import slurm
+    folder = job["out"]
+    previous = read_slurm_record(folder)
+    if previous and slurm.active(slurm_ids(previous)):
+        raise SurveyError("%s has a survey in the queue (Slurm jobs %s): wait for it, or "
+                          "`sunlit farm cancel %s`" % (folder, ", ".join(
+                              slurm_ids(previous)), folder))
+    todo = [entry["index"] for entry in job["maps"] if not is_whole(job, entry)]
+    task = [python, "-m", "sunlit.farm", "analyze-task", folder, slurm.ARRAY_INDEX]
+    after = [python, "-m", "sunlit.farm", "analyze-gather", folder]
+    env = {"PYTHONPATH": ADDON}
+    if os.environ.get("SUNLIT_LIBRARY"):
+        env["SUNLIT_LIBRARY"] = os.environ["SUNLIT_LIBRARY"]
+    for stale in ("survey.jsonl", "survey.md"):
+        if os.path.exists(os.path.join(folder, stale)):
+            os.unlink(os.path.join(folder, stale))  # the previous run's
+    record = slurm.submit_array("sunlit-survey", task, todo, os.path.join(folder, "logs"),
+                                after=after, options=slurm.resources(partition,
+                                                                     cpus_per_task, mem),
+                                env=env, chdir=folder)
+    record.update(task_command=task, after_command=after)
+    write_json_atomic(os.path.join(folder, SLURM_FILE), record)
+    print("sunlit.farm: submitted the survey of %s: %d of %d map(s) (%s) as Slurm job array "
+          "%s, then job %s (gather)%s" % (
+              job["folder"], len(todo), len(job["maps"]), record["array_spec"] or "none left",
+              record["array"] or "-", record["after"],
+              "; %d already whole" % (len(job["maps"]) - len(todo))
+              if len(todo) != len(job["maps"]) else ""), file=out, flush=True)
+    return record
+
+
+def wait(job, record, out=sys.stdout, poll_s=2.0):
+    """Block until the array and the gather have ended; the survey's lines
+    (gathered here when the gather job did not write them: cancelled)."""
+    from . import slurm
+    slurm.wait(slurm_ids(record), poll_s=poll_s)
+    if not os.path.exists(os.path.join(job["out"], "survey.jsonl")):
+        return gather(job, out)
+    with open(os.path.join(job["out"], "survey.jsonl")) as f:
+        return [json.loads(line) for line in f]
+
+
 # ---- command line ---------------------------------------------------------
 
-def parser(prog="sunlit.farm.survey"):
-    p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n")[0])
+def parser():
+    p = argparse.ArgumentParser(
+        prog="sunlit farm analyze",
+        description="Survey an HDRI library: sunlit analyze on every panorama under FOLDER, "
+                    "one task per map, gathered into DIR/survey.jsonl and DIR/survey.md. "
+                    "Options after '--' go to sunlit analyze (--calibrate-from-sun, "
+                    "--nits-per-unit K, the detection options).")
     p.add_argument("folder", metavar="FOLDER")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="the survey's folder (on storage every node sees, for Slurm)")
     p.add_argument("--local", action="store_true",
-                   help="run the tasks on this machine, then gather")
-    p.add_argument("--jobs", type=positive_int, default=1, metavar="N",
+                   help="run the tasks on this machine instead of Slurm, then gather")
+    p.add_argument("--jobs", type=positive_int, metavar="N",
                    help="with --local: N tasks at a time (default 1)")
+    p.add_argument("--partition", metavar="P", help="Slurm: default the cluster's")
+    p.add_argument("--cpus-per-task", type=positive_int, metavar="N",
+                   help="Slurm: CPUs of each task (default the cluster's)")
+    p.add_argument("--mem", metavar="M", help="Slurm: memory of each task (default none asked)")
+    p.add_argument("--python", default=sys.executable, metavar="PROGRAM",
+                   help="Slurm: the nodes' Python 3 (default this one)")
+    p.add_argument("--wait", action="store_true",
+                   help="Slurm: wait for the survey; exit 1 when a map failed")
     p.add_argument("--ldr", action="store_true",
                    help="also survey PNG and JPEG files (display-referred)")
     return p
@@ -485,38 +568,90 @@ def split_analyze_options(argv):
     return argv, []
 
 
-def main(argv=None, prog="sunlit.farm.survey"):
-    argv = sys.argv[1:] if argv is None else list(argv)
-    try:
-        if argv[:1] == ["task"] and len(argv) == 3:
-            try:
-                index = int(argv[2])
-            except ValueError:
-                raise SurveyError("task INDEX: %r is not a whole number" % argv[2]) from None
-            status, _ = run_task(read_job(os.path.abspath(argv[1])), index)
-            return 1 if status == "failed" else 0
-        if argv[:1] == ["gather"] and len(argv) == 2:
-            lines = gather(read_job(os.path.abspath(argv[1])))
-            return 1 if any(line["status"] != "ok" for line in lines) else 0
-        ours, analyze_options = split_analyze_options(argv)
-        args = parser(prog).parse_args(ours)
-        if not args.local:
-            raise SurveyError("no cluster submission in this module: use --local")
-        job = plan(args.folder, args.out, analyze_options, args.ldr)
-        lines, counts = run_local(job, args.jobs)
-    except SurveyError as error:
-        print("%s: %s" % (prog, error), file=sys.stderr)
-        return 1
-    print("sunlit.farm: %d map(s): %d analysed, %d skipped, %d failed; %.2f s"
-          % (len(lines), counts["ok"], counts["skipped"], counts["failed"], counts["seconds"]),
-          flush=True)
+def report(lines, out=sys.stdout, err=sys.stderr, skipped=None, seconds=None):
+    """The closing lines; the exit status (1 when a map failed)."""
     failed = [line for line in lines if line["status"] != "ok"]
+    print("sunlit.farm: survey of %d map(s): %d analysed, %d failed%s%s"
+          % (len(lines), len(lines) - len(failed), len(failed),
+             "" if skipped is None else "; %d skipped (whole)" % skipped,
+             "" if seconds is None else "; %.2f s" % seconds), file=out, flush=True)
     if failed:
-        print("%s: failed: %s" % (prog, ", ".join(line["map"] for line in failed)),
-              file=sys.stderr)
+        print("sunlit farm analyze: failed: %s" % "; ".join(
+            "%s (%s)" % (line["map"], line["error"].splitlines()[0]) for line in failed),
+            file=err)
         return 1
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def analyze_main(argv=None):
+    """`sunlit farm analyze`: plan, then run here (--local) or on Slurm.
+    Exit status 0, 1 (a map failed, or the survey could not run), 2 (usage,
+    or no survey to make)."""
+    ours, analyze_options = split_analyze_options(sys.argv[1:] if argv is None else argv)
+    args = parser().parse_args(ours)
+    slurm_only = [name for name, value in (("--partition", args.partition),
+                                           ("--cpus-per-task", args.cpus_per_task),
+                                           ("--mem", args.mem), ("--wait", args.wait))
+                  if value]
+    if args.local and slurm_only:
+        print("sunlit farm analyze: %s: for Slurm, not with --local" % ", ".join(slurm_only),
+              file=sys.stderr)
+        return 2
+    if args.jobs and not args.local:
+        print("sunlit farm analyze: --jobs: with --local only", file=sys.stderr)
+        return 2
+    try:
+        job = plan(args.folder, args.out, analyze_options, args.ldr)
+    except SurveyError as error:
+        print("sunlit farm analyze: %s" % error, file=sys.stderr)
+        return 2
+    try:
+        if args.local:
+            lines, counts = run_local(job, args.jobs or 1)
+            return report(lines, skipped=counts["skipped"], seconds=counts["seconds"])
+        if shutil.which("sbatch") is None:
+            raise SurveyError("sbatch is not on PATH (Slurm's client commands; Debian: "
+                              "slurm-client); --local runs the survey here")
+        record = submit(job, args.python, args.partition, args.cpus_per_task, args.mem)
+        if args.wait:
+            return report(wait(job, record))
+        return 0
+    except (RuntimeError, OSError) as error:  # SurveyError, slurm.SlurmError
+        print("sunlit farm analyze: %s" % error, file=sys.stderr)
+        return 1
+
+
+def task_main(argv=None):
+    """`sunlit farm analyze-task DIR INDEX`: one map (an array element).
+    Exit status 0 (analysed or whole), 1 (the map failed, recorded)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if len(argv) != 2:
+        print("usage: sunlit farm analyze-task DIR INDEX", file=sys.stderr)
+        return 2
+    try:
+        index = int(argv[1])
+    except ValueError:
+        print("sunlit farm analyze-task: INDEX %r is not a whole number" % argv[1],
+              file=sys.stderr)
+        return 2
+    try:
+        status, _ = run_task(read_job(os.path.abspath(argv[0])), index)
+    except (SurveyError, OSError) as error:
+        print("sunlit farm analyze-task: %s" % error, file=sys.stderr)
+        return 1
+    return 1 if status == "failed" else 0
+
+
+def gather_main(argv=None):
+    """`sunlit farm analyze-gather DIR`: survey.jsonl and survey.md (the job
+    after the array). Exit status 1 when a map failed or has no result."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if len(argv) != 1:
+        print("usage: sunlit farm analyze-gather DIR", file=sys.stderr)
+        return 2
+    try:
+        lines = gather(read_job(os.path.abspath(argv[0])))
+    except (SurveyError, OSError) as error:
+        print("sunlit farm analyze-gather: %s" % error, file=sys.stderr)
+        return 1
+    return report(lines)
