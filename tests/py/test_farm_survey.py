@@ -12,7 +12,6 @@ import os
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 ADDON = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "addon")
@@ -20,9 +19,12 @@ sys.path.insert(0, ADDON)
 from sunlit import native  # noqa: E402
 from sunlit.farm import survey  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import survey_maps  # noqa: E402
+
 CLI = os.path.abspath(os.environ.get("SUNLIT_CLI") or os.path.join(
     os.path.dirname(__file__), "..", "..", "build", "sunlit"))
-ELEVATION, AZIMUTH = 35.0, 160.0
+ELEVATION, AZIMUTH = survey_maps.ELEVATION, survey_maps.AZIMUTH
 MAPS = ["broken.exr", "clear.exr", "clipped.exr", "sky/overcast.exr"]
 
 
@@ -31,21 +33,7 @@ def library(tmp_path_factory):
     """The folder of panoramas, with a preview picture and a hidden file
     that are no panoramas."""
     folder = tmp_path_factory.mktemp("library")
-    (folder / "sky").mkdir()
-    clear, _ = native.render_sky(width=512, cie_type=12, sun_elevation_deg=ELEVATION,
-                                 sun_azimuth_deg=AZIMUTH, include_sun=True)
-    clear.write_exr(folder / "clear.exr")
-    # A camera's ceiling, as in test_detect_model_skies: 40 times the
-    # brightest sky away from the sun, which keeps a small share of the sun.
-    rgb = clear.to_array()
-    ceiling = 40.0 * np.percentile(rgb[:128], 99.5)
-    native.Image.from_array(np.minimum(rgb, ceiling), nits_per_unit=1.0).write_exr(
-        folder / "clipped.exr")
-    overcast, _ = native.render_sky(width=512, cie_type=1, sun_elevation_deg=ELEVATION,
-                                    sun_azimuth_deg=AZIMUTH, include_sun=False,
-                                    condition="overcast")
-    overcast.write_exr(folder / "sky" / "overcast.exr")
-    (folder / "broken.exr").write_bytes((folder / "clear.exr").read_bytes()[:400])
+    survey_maps.write_library(native, folder, MAPS)
     # Picked by its name only: the survey leaves PNG files out unless asked.
     (folder / "preview.png").write_bytes(b"\x89PNG\r\n\x1a\n")
     (folder / ".hidden.exr").write_bytes(b"")
