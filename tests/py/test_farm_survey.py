@@ -187,7 +187,7 @@ def test_rerun_skips_whole_outputs_and_redoes_the_rest(library, surveyed, tmp_pa
     for name in MAPS[1:]:
         assert "map %d %s is whole, skipped" % (MAPS.index(name), name) in again.stdout
     assert "broken.exr FAILED" in again.stdout    # a failure is tried again
-    assert "3 analysed, 1 failed; 3 skipped (whole)" in again.stdout
+    assert "3 ok, 1 failed (this run: 1 analysed, 3 skipped as whole" in again.stdout
     for name, base in zip(MAPS[1:], ["clear", "clipped", "sky_overcast"]):
         assert os.stat(out / "maps" / (base + ".json")).st_mtime_ns == records[name]
     # A missing overlay, a cut one and a map changed since: those three are
@@ -202,7 +202,7 @@ def test_rerun_skips_whole_outputs_and_redoes_the_rest(library, surveyed, tmp_pa
         third = run_survey(library, out)
     finally:
         os.utime(changed, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
-    assert "0 skipped (whole)" in third.stdout
+    assert "(this run: 4 analysed, 0 skipped as whole" in third.stdout
     assert third.stdout.count("is whole, skipped") == 0
     first, now = jsonl(surveyed[0]), jsonl(out)
     for a, b in zip(first, now):

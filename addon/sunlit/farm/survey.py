@@ -393,8 +393,9 @@ def markdown_row(line):
     sun = the_sun(a)
     if sun:
         found = "clipped" if sun.get("clipped") else "yes"
-        direction = "%s / %s" % (figure(sun.get("elevation_deg"), 4),
-                                 figure(sun.get("azimuth_deg"), 4))
+        # Two decimals, as the CLI's own table prints them.
+        direction = "%s / %s" % tuple("—" if sun.get(k) is None else "%.2f" % sun[k]
+                                      for k in ("elevation_deg", "azimuth_deg"))
     else:
         found, direction = "no", "—"
     scale = "%s (%s)" % (figure(a.get("nits_per_unit")), a.get("nits_per_unit_source"))
@@ -568,13 +569,16 @@ def split_analyze_options(argv):
     return argv, []
 
 
-def report(lines, out=sys.stdout, err=sys.stderr, skipped=None, seconds=None):
-    """The closing lines; the exit status (1 when a map failed)."""
+def report(lines, out=sys.stdout, err=sys.stderr, counts=None):
+    """The closing lines; the exit status (1 when a map failed). `counts`:
+    what this run did (the local runner's), when known."""
     failed = [line for line in lines if line["status"] != "ok"]
-    print("sunlit.farm: survey of %d map(s): %d analysed, %d failed%s%s"
-          % (len(lines), len(lines) - len(failed), len(failed),
-             "" if skipped is None else "; %d skipped (whole)" % skipped,
-             "" if seconds is None else "; %.2f s" % seconds), file=out, flush=True)
+    done = ""
+    if counts is not None:
+        done = " (this run: %d analysed, %d skipped as whole; %.2f s)" % (
+            counts["ok"] + counts["failed"], counts["skipped"], counts["seconds"])
+    print("sunlit.farm: survey of %d map(s): %d ok, %d failed%s"
+          % (len(lines), len(lines) - len(failed), len(failed), done), file=out, flush=True)
     if failed:
         print("sunlit farm analyze: failed: %s" % "; ".join(
             "%s (%s)" % (line["map"], line["error"].splitlines()[0]) for line in failed),
@@ -608,7 +612,7 @@ def analyze_main(argv=None):
     try:
         if args.local:
             lines, counts = run_local(job, args.jobs or 1)
-            return report(lines, skipped=counts["skipped"], seconds=counts["seconds"])
+            return report(lines, counts=counts)
         if shutil.which("sbatch") is None:
             raise SurveyError("sbatch is not on PATH (Slurm's client commands; Debian: "
                               "slurm-client); --local runs the survey here")
