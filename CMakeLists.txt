@@ -85,6 +85,10 @@ target_compile_options(sunlit_cli_objects PRIVATE ${SUNLIT_WARNINGS})
 target_include_directories(sunlit_cli_objects PUBLIC ${CMAKE_SOURCE_DIR}/native/include
                            ${CMAKE_SOURCE_DIR}/native/cli)
 target_link_libraries(sunlit_cli_objects PUBLIC PkgConfig::CJSON)
+# `sunlit farm` finds the add-on's farm tool in the source tree it was built
+# from when it is not beside the executable (a build folder elsewhere).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/native/cli/cmd_farm.c PROPERTIES
+  COMPILE_DEFINITIONS "SUNLIT_SOURCE_ADDON_DIR=\"${CMAKE_SOURCE_DIR}/addon\"")
 add_executable(sunlit_cli ${CMAKE_SOURCE_DIR}/native/cli/main.c)
 set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit)
 target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)

@@ -13,5 +13,6 @@ int sunlit_cmd_sunpos(int argc, char **argv);
 int sunlit_cmd_brdf(int argc, char **argv);
 int sunlit_cmd_correct(int argc, char **argv);
 int sunlit_cmd_probe(int argc, char **argv);
+int sunlit_cmd_farm(int argc, char **argv);
 
 #endif

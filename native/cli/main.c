@@ -24,6 +24,7 @@ static const command commands[] = {
     {"brdf", sunlit_cmd_brdf, "tabular BRDFs: info, bake, convert (MERL), plot"},
     {"correct", sunlit_cmd_correct, "correct an underestimated sun: compensation, reconstruction"},
     {"probe", sunlit_cmd_probe, "render grey, chrome and car-paint spheres under a panorama"},
+    {"farm", sunlit_cmd_farm, "render farms: submit a .blend to Slurm (the add-on's Python tool)"},
 };
 
 static void usage(FILE *stream)

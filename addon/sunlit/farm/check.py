@@ -19,18 +19,21 @@ analysis is a problem too.
 
 Prints one line "SUNLIT_FARM_CHECK {json}": the scene's facts
 (sunlit.farm.task.scene_facts), "problems" (list of text) and "analysis"
-(the file's path, or null when the world has no panorama to share)."""
+(the file's path, or null when the world has no panorama to share).
+
+bpy is imported by the functions that run inside Blender only: the
+submitting side reads LINE from here."""
 
 import json
 import os
-
-import bpy
 
 LINE = "SUNLIT_FARM_CHECK "
 
 
 def _where(path, library):
     """How a relative path was resolved, for a message."""
+    import bpy
+
     if library is not None:
         return "relative to the library %s" % bpy.path.abspath(library.filepath)
     return "relative to the .blend's folder %s" % os.path.dirname(bpy.data.filepath)
@@ -38,6 +41,8 @@ def _where(path, library):
 
 def _file_problem(raw, library, what):
     """'' when the file `raw` (a Blender path) is found, else why not."""
+    import bpy
+
     path = os.path.normpath(bpy.path.abspath(raw, library=library))
     if os.path.isfile(path):
         return ""
@@ -114,6 +119,8 @@ def problems(scene):
 
 
 def main(argv):
+    import bpy
+
     from .. import batch
     from . import analysis, task
 

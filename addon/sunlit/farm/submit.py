@@ -150,7 +150,8 @@ def commands(args, folder):
     return task, after
 
 
-def submit(args, out=sys.stdout, err=sys.stderr):
+def submit(args, out=None, err=None):
+    out, err = out or sys.stdout, err or sys.stderr
     folder = os.path.abspath(args.out)
     if not os.path.isfile(args.blend):
         print("sunlit farm submit: %s: no such file" % args.blend, file=err)
@@ -233,7 +234,8 @@ def final_summary(folder, record):
     return made
 
 
-def wait_for(folder, record, out=sys.stdout, poll_s=2.0):
+def wait_for(folder, record, out=None, poll_s=2.0):
+    out = out or sys.stdout
     def progress(listing):
         states = {}
         for elements in listing.values():
@@ -266,7 +268,8 @@ def queued_indices(listing, record):
     return found
 
 
-def status(folder, out=sys.stdout):
+def status(folder, out=None):
+    out = out or sys.stdout
     job = plan.read(folder)
     record = read_record(folder) or {}
     listing = slurm.queue(job_ids(record)) if job_ids(record) else {}

@@ -81,7 +81,8 @@ def summarize(folder, merged=None, merge_failed=None, running=()):
             "complete": not failed and not merge_failed, "written": time.time()}
 
 
-def merge_frames(folder, out=sys.stdout):
+def merge_frames(folder, out=None):
+    out = out or sys.stdout
     """Merge every tiled frame of the job that can be; (merged paths,
     [{frame, reason}] of the others)."""
     job = plan.read(folder)
@@ -117,7 +118,8 @@ def describe_failure(item):
     return "task %d (%s): %s" % (item["index"], where, item["reason"])
 
 
-def report(summary, out=sys.stdout):
+def report(summary, out=None):
+    out = out or sys.stdout
     """Print the summary's verdict and every failure, one per line."""
     print("sunlit.farm: %s: %d of %d task(s) done, %d failed%s" % (
         summary["name"], summary["done"], summary["tasks"], len(summary["failed"]),
@@ -130,7 +132,8 @@ def report(summary, out=sys.stdout):
               file=out, flush=True)
 
 
-def finish(folder, out=sys.stdout):
+def finish(folder, out=None):
+    out = out or sys.stdout
     merged, merge_failed = merge_frames(folder, out=out)
     summary = summarize(folder, merged, merge_failed)
     write(folder, summary)

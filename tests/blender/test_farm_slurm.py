@@ -1,0 +1,280 @@
+"""Run inside Blender (tests/blender/run.py runs it under both lanes; the
+cluster part under Debian's Blender only, to keep the run short):
+    blender -b --factory-startup --python-exit-code 1 -P this
+
+`sunlit farm` (the C CLI, $SUNLIT_CLI, handing over to python3 -m
+sunlit.farm) through a one-node Slurm cluster that the test starts on
+this machine (slurm_cluster.py: munged, slurmctld and slurmd with a
+throw-away configuration, stopped at the end), on the scene of
+test_farm_tiles.py (33 x 17 pixels, 4 samples):
+
+- a .blend with four problems (engine, camera, a missing HDRI behind a
+  '//' path, a missing BRDF file) is refused before anything is queued,
+  exit 2, every problem named, DIR not created;
+- a 4-tile still: one task held (SUNLIT_FARM_TEST_FAULTS) is stopped mid-
+  run with scancel <array>_<index>; the summary names it as cancelled and
+  the merge names its missing tile; status exits 1; a resubmission queues
+  only that task, leaves the other tiles untouched (same modification
+  times), and its merged still equals sunlit.batch's single render bit
+  for bit, the PNG beside it;
+- a 3-frame animation with one task failing once (retried by requeueing
+  itself, then rendered) and one failing every time: --wait exits 1 and
+  names that frame with its reason after 2 attempts; frames 1 and 2 equal
+  sunlit.batch's renders; a resubmission renders only frame 3, equal to
+  sunlit.batch's, and exits 0; status of the whole job exits 0;
+- `sunlit farm cancel DIR` empties the queue of a job.
+
+Without root or without Slurm and munge the test fails under CI (CI set)
+and says loudly that it is skipped otherwise."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import bpy
+
+ROOT = os.path.abspath(os.environ.get("SUNLIT_ROOT",
+                                      os.path.join(os.path.dirname(__file__), "..", "..")))
+ADDON = os.path.join(ROOT, "addon")
+sys.path.insert(0, ADDON)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import addon_utils  # noqa: E402
+import blender_probe  # noqa: E402
+import slurm_cluster  # noqa: E402
+import test_farm_tiles as tiles_test  # noqa: E402  (its own run is guarded)
+from sunlit.farm import slurm, worker  # noqa: E402
+
+SAMPLES, TILES = tiles_test.SAMPLES, 4
+PYTHON = "/usr/bin/python3"
+TIMEOUT_S = 180
+
+
+def farm_command():
+    cli = os.environ.get("SUNLIT_CLI") or os.path.join(ROOT, "build", "sunlit")
+    if os.path.isfile(cli):
+        return [cli, "farm"]
+    return [PYTHON, "-m", "sunlit.farm"]
+
+
+class Farm:
+    def __init__(self, cluster):
+        self.env = dict(cluster.env, SUNLIT_PYTHON=PYTHON, PYTHONPATH=ADDON)
+        self.env.pop(worker.FAULTS_VARIABLE, None)
+
+    def run(self, *args, faults=None):
+        env = dict(self.env)
+        if faults:
+            env[worker.FAULTS_VARIABLE] = faults
+        process = subprocess.run(farm_command() + list(args), capture_output=True, text=True,
+                                 stdin=subprocess.DEVNULL, env=env, timeout=TIMEOUT_S)
+        output = process.stdout + process.stderr
+        print("---- sunlit farm %s: exit %d\n%s----" % (" ".join(args), process.returncode,
+                                                      output[-2500:]))
+        return process.returncode, output
+
+    def submit(self, blend, out, *args, faults=None):
+        return self.run("submit", blend, "--out", out, "--samples", str(SAMPLES),
+                        "--blender", bpy.app.binary_path, "--python", PYTHON, *args,
+                        faults=faults)
+
+    def wait(self, out):
+        record = json.load(open(os.path.join(out, "slurm.json")))
+        ids = [j for j in (record["array"], record["after"]) if j]
+        return slurm.wait(ids, poll_s=0.5, env=self.env, timeout_s=TIMEOUT_S)
+
+
+def wait_until(condition, timeout_s=60.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def broken_scene(folder):
+    """The test scene saved with four problems."""
+    folder = os.path.join(folder, "broken")
+    os.makedirs(folder)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon_utils.enable("sunlit", default_set=False)
+    panorama = os.path.join(folder, "gone.exr")
+    tiles_test.make_panorama(panorama, width=64)
+    blend = tiles_test.build_scene(folder, panorama)
+    scene = bpy.context.scene
+    image = [n for n in scene.world.node_tree.nodes if n.type == "TEX_ENVIRONMENT"][0].image
+    image.filepath = "//maps/gone.exr"  # relative, and missing
+    scene.render.engine = "CYCLES"
+    bpy.data.objects.remove(scene.camera)
+    material = bpy.data.materials.new("paint")
+    material.sunlit.kind = "TABULAR"
+    material.sunlit.brdf_path = "//brdf/paint.ddr"
+    [o for o in scene.objects if o.type == "MESH"][0].data.materials.append(material)
+    path = os.path.join(folder, "broken.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    os.unlink(panorama)
+    return path
+
+
+def mtimes(paths):
+    return {p: os.stat(p).st_mtime_ns for p in paths}
+
+
+def cluster_checks(c, folder, cluster):
+    farm = Farm(cluster)
+    panorama = os.path.join(folder, "sunny.exr")
+    tiles_test.make_panorama(panorama)
+    blend = tiles_test.build_scene(folder, panorama)
+    single = tiles_test.reference(blend, folder, 2)
+
+    # The check before anything is queued.
+    broken = broken_scene(folder)
+    out = os.path.join(folder, "broken-job")
+    status, output = farm.submit(broken, out, "--tiles", "2")
+    c("check: a broken .blend is refused with exit 2", status == 2, status)
+    for what, text in (("the engine", "not Sunlit"), ("the camera", "has no camera"),
+                       ("the HDRI", "gone.exr"), ("the BRDF file", "paint.ddr")):
+        c("check: %s is named" % what, text in output)
+    c("check: the relative HDRI path is resolved against the .blend's folder",
+      os.path.join(folder, "broken", "maps", "gone.exr") in output)
+    c("check: nothing is written (DIR not created)", not os.path.exists(out))
+    queued = subprocess.run(["squeue", "--noheader", "--states=all"], capture_output=True,
+                            text=True, env=farm.env).stdout.strip()
+    c("check: nothing is queued", queued == "", queued)
+
+    # A 4-tile still; one task stopped mid-run with scancel.
+    still = os.path.join(folder, "still")
+    status, output = farm.submit(blend, still, "--tiles", str(TILES), faults="0:hold:120")
+    record = read_json(os.path.join(still, "slurm.json")) or {}
+    c("still: submitted (exit 0), one array of 4 and a job after it",
+      status == 0 and record.get("array_spec") == "0-3" and record.get("after"), record)
+    c("still: job.json and analysis.json are in DIR",
+      all(os.path.isfile(os.path.join(still, n)) for n in ("job.json", "analysis.json")))
+    held = wait_until(lambda: "holding" in open(os.path.join(still, "logs", "task0.log")).read()
+                      if os.path.isfile(os.path.join(still, "logs", "task0.log")) else False)
+    c("still: task 0 is running", held)
+    subprocess.run(["scancel", "%s_0" % record.get("array")], env=farm.env, check=False)
+    c("still: the job ends after the scancel", farm.wait(still))
+    report = read_json(os.path.join(still, "summary.json")) or {}
+    failed = report.get("failed", [])
+    c("still: the summary names task 0 (tile 0) as cancelled",
+      [(f["index"], f["tile"], f["state"]) for f in failed] == [(0, 0, "cancelled")], failed)
+    c("still: the merge names the missing tile",
+      any("scene_t0.exr" in m["reason"] for m in report.get("merge_failed", [])),
+      report.get("merge_failed"))
+    status, output = farm.run("status", still)
+    c("still: status exits 1 and names the cancelled task",
+      status == 1 and "task 0 (frame 2, tile 0): cancelled" in output)
+    others = [os.path.join(still, "tiles", "scene_t%d.exr" % k) for k in range(1, TILES)]
+    before = mtimes(others) if all(os.path.isfile(p) for p in others) else {}
+    c("still: the other three tiles were rendered", len(before) == 3)
+    status, output = farm.submit(blend, still, "--tiles", str(TILES), "--wait")
+    record = read_json(os.path.join(still, "slurm.json")) or {}
+    c("still: the resubmission queues task 0 only and exits 0 (--wait)",
+      status == 0 and record.get("array_spec") == "0", record.get("array_spec"))
+    c("still: the finished tiles are not rendered again (same modification times)",
+      before and mtimes(others) == before)
+    merged = os.path.join(still, "scene.exr")
+    c("still: the merged EXR equals the single render bit for bit",
+      os.path.isfile(merged) and tiles_test.equal(merged, single))
+    c("still: the PNG is beside it", os.path.isfile(os.path.join(still, "scene.png")))
+    c("still: the summary is complete",
+      (read_json(os.path.join(still, "summary.json")) or {}).get("complete") is True)
+    c("still: the .blend's own output folder stays empty",
+      os.listdir(os.path.join(folder, "own-output")) == [])
+
+    # A 3-frame animation: a task that fails once, one that always fails.
+    animation = os.path.join(folder, "animation")
+    start = time.monotonic()
+    status, output = farm.submit(blend, animation, "--frames", "1-3", "--retries", "1",
+                                 "--wait", faults="1:fail:1,2:fail")
+    seconds = time.monotonic() - start
+    c("animation: --wait exits 1 when a task failed", status == 1, status)
+    c("animation: the failed frame is named with its reason",
+      "FAILED task 2 (frame 3): task 2 (frame 3): failing on purpose" in output)
+    report = read_json(os.path.join(animation, "summary.json")) or {}
+    c("animation: summary.json names task 2 after 2 attempts",
+      [(f["index"], f["frame"], f["attempts"]) for f in report.get("failed", [])]
+      == [(2, 3, 2)], report.get("failed"))
+    log = open(os.path.join(animation, "logs", "task1.log")).read()
+    c("animation: task 1 failed once, was requeued and rendered on its second attempt",
+      "requeued for attempt 2" in log and "attempt 2" in log and "rendered in" in log)
+    names = sorted(n for n in os.listdir(animation) if n.endswith(".exr"))
+    c("animation: frames 1 and 2 are written", names == ["scene_0001.exr", "scene_0002.exr"],
+      names)
+    c("animation: frame 2 equals the single render",
+      tiles_test.equal(os.path.join(animation, "scene_0002.exr"), single))
+    c("animation: frame 1 equals sunlit.batch's frame 1",
+      tiles_test.equal(os.path.join(animation, "scene_0001.exr"),
+                       tiles_test.reference(blend, folder, 1)))
+    print("animation with two retries: %.1f s" % seconds)
+    status, output = farm.submit(blend, animation, "--frames", "1-3", "--wait")
+    record = read_json(os.path.join(animation, "slurm.json")) or {}
+    c("animation: the resubmission renders frame 3 only and exits 0",
+      status == 0 and record.get("array_spec") == "2", (status, record.get("array_spec")))
+    c("animation: frame 3 equals sunlit.batch's frame 3",
+      tiles_test.equal(os.path.join(animation, "scene_0003.exr"),
+                       tiles_test.reference(blend, folder, 3)))
+    status, output = farm.run("status", animation)
+    c("animation: status of the finished job exits 0", status == 0 and "3 done" in output,
+      status)
+
+    # cancel.
+    stopped = os.path.join(folder, "stopped")
+    status, _ = farm.submit(blend, stopped, faults="0:hold:120")
+    c("cancel: submitted", status == 0)
+    wait_until(lambda: (read_json(os.path.join(stopped, "state", "task0.json")) or {})
+               .get("state") == "running")
+    status, output = farm.run("cancel", stopped)
+    c("cancel: exits 0 naming the jobs", status == 0 and "cancelled Slurm job" in output)
+    c("cancel: the queue empties", farm.wait(stopped))
+    c("cancel: the task's state says cancelled",
+      (read_json(os.path.join(stopped, "state", "task0.json")) or {}).get("state")
+      == "cancelled")
+
+
+def main(checks):
+    c = checks.check
+    why = slurm_cluster.why_unavailable()
+    if why:
+        if os.environ.get("CI"):
+            c("a Slurm cluster can be started here (CI)", False, why)
+        else:
+            print("\n!!\n!! farm Slurm test SKIPPED: %s\n!!\n" % why)
+            c("skipped loudly: %s" % why, True)
+        return
+    if blender_probe.is_module():
+        print("farm Slurm test: the cluster part runs under Debian's Blender lane only")
+        c("skipped under the bpy module (the cluster part runs in the Blender lane)", True)
+        return
+    addon_utils.enable("sunlit", default_set=False)
+    folder = os.path.realpath(tempfile.mkdtemp(prefix="sunlit-farm-slurm-"))
+    os.chmod(folder, 0o755)
+    start = time.monotonic()
+    try:
+        with slurm_cluster.Cluster() as cluster:
+            c("the cluster started", True, "%.1f s" % (time.monotonic() - start))
+            try:
+                cluster_checks(c, folder, cluster)
+            finally:
+                print(cluster.logs(tail=15))
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    seconds = time.monotonic() - start
+    c("the cluster part takes under 4 minutes", seconds < 240, "%.1f s" % seconds)
+
+
+if __name__ == "__main__":
+    blender_probe.run(main, "farm on Slurm")
