@@ -47,6 +47,9 @@ PACKAGES=(
   python3 python3-numpy python3-pytest python3-matplotlib python3-venv
   blender blender-data
   clang-14 libclang-rt-14-dev
+  # The farm's Slurm test starts its own one-node cluster from these
+  # (tests/blender/slurm_cluster.py); the packages' services stay unused.
+  slurm-wlm munge
 )
 
 # The bpy lane: Blender as a Python module from PyPI, the release verified
