@@ -315,6 +315,19 @@ def test_cancel_and_status(fake, tmp_path, capsys):
     assert json.load(open(out / "summary.json"))["complete"] is False
 
 
+def test_plan_writes_the_job_for_another_manager(fake, tmp_path, capsys):
+    out = tmp_path / "job"
+    assert submit.plan_main([fake.scene, "--out", str(out), "--frames", "1-4", "--blender",
+                             fake.blender, "--python", "python3"]) == 0
+    text = capsys.readouterr().out
+    assert "4 task(s), indices 0 to 3" in text
+    assert "each task:   python3 -m sunlit.farm task %s INDEX --blender %s" % (
+        out, fake.blender) in text
+    assert "after them:  python3 -m sunlit.farm finish %s" % out in text
+    assert "PYTHONPATH=" in text
+    assert len(plan.tasks(plan.read(str(out)))) == 4 and fake.calls() == []
+
+
 # ---- the task runner ----
 
 def planned(fake, tmp_path, frames="1-3"):

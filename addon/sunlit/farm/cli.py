@@ -22,6 +22,8 @@ COMMANDS = {
                "the state of a job, known by its output folder"),
     "cancel": ("sunlit.farm.submit", "cancel_main",
                "cancel a job's array and merge, known by its output folder"),
+    "plan": ("sunlit.farm.submit", "plan_main",
+             "check a .blend and write its job for another farm manager"),
     "task": ("sunlit.farm.worker", "main",
              "run one task of a job (what each array element runs; any farm manager)"),
     "finish": ("sunlit.farm.summary", "main",

@@ -30,6 +30,7 @@ No bpy here."""
 import argparse
 import json
 import os
+import shlex
 import shutil
 import sys
 import tempfile
@@ -44,9 +45,14 @@ SLURM_FILE = "slurm.json"
 PLAN_FIELDS = ("blend", "name", "width", "height", "frames", "still_frame", "tiles")
 
 
-def submit_parser():
-    p = argparse.ArgumentParser(prog="sunlit farm submit",
-                                description="Check a .blend, then render it on Slurm.")
+def submit_parser(slurm_options=True):
+    if slurm_options:
+        p = argparse.ArgumentParser(prog="sunlit farm submit",
+                                    description="Check a .blend, then render it on Slurm.")
+    else:
+        p = argparse.ArgumentParser(prog="sunlit farm plan", description=(
+            "Check a .blend and write its job (job.json, analysis.json) for another farm "
+            "manager; print the commands to run."))
     p.add_argument("blend")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="the job's folder, on storage every node sees")
@@ -55,19 +61,22 @@ def submit_parser():
     p.add_argument("--tiles", type=positive_int, default=1, metavar="N",
                    help="split each frame into N border tiles, merged afterwards")
     p.add_argument("--samples", type=positive_int, metavar="N")
-    p.add_argument("--partition", metavar="P", help="default: the cluster's default")
-    p.add_argument("--cpus-per-task", type=positive_int, metavar="N",
-                   help="CPUs of each task (its render threads); default: the cluster's")
-    p.add_argument("--mem", metavar="M", help="memory of each task (sbatch --mem); "
-                   "default: none asked")
-    p.add_argument("--retries", type=int, default=1, metavar="K",
-                   help="run a failed task again up to K times (default 1)")
+    if slurm_options:
+        p.add_argument("--partition", metavar="P", help="default: the cluster's default")
+        p.add_argument("--cpus-per-task", type=positive_int, metavar="N",
+                       help="CPUs of each task (its render threads); default: the cluster's")
+        p.add_argument("--mem", metavar="M", help="memory of each task (sbatch --mem); "
+                       "default: none asked")
+    p.add_argument("--retries", type=int, default=1 if slurm_options else 0, metavar="K",
+                   help="under Slurm: run a failed task again up to K times (default 1 for "
+                        "submit)")
     p.add_argument("--blender", default="blender", metavar="PROGRAM",
                    help="Blender here and on the nodes (default: blender on PATH)")
     p.add_argument("--python", default=sys.executable, metavar="PROGRAM",
                    help="the nodes' Python 3 with numpy and OpenImageIO (default: this one)")
-    p.add_argument("--wait", action="store_true",
-                   help="wait for the job; exit 1 when a task failed")
+    if slurm_options:
+        p.add_argument("--wait", action="store_true",
+                       help="wait for the job; exit 1 when a task failed")
     return p
 
 
@@ -145,9 +154,39 @@ def pending(job):
 
 def commands(args, folder):
     task = [args.python, "-m", "sunlit.farm", "task", folder, slurm.ARRAY_INDEX,
-            "--blender", args.blender, "--retries", str(args.retries)]
+            "--blender", args.blender] + (["--retries", str(args.retries)] if args.retries
+                                          else [])
     after = [args.python, "-m", "sunlit.farm", "finish", folder]
     return task, after
+
+
+def prepare(args, folder, err, command):
+    """Check the .blend and plan the job; when nothing is wrong, write
+    DIR/job.json and DIR/analysis.json and return the job. Otherwise
+    report every problem and return None, DIR untouched."""
+    facts, problems, scratch = check_scene(args, folder)
+    try:
+        job = None
+        if facts is not None:
+            job, more = plan_job(args, folder, facts)
+            problems += more
+        if problems:
+            print("sunlit farm %s: %s cannot be rendered on the farm:" % (command, args.blend),
+                  file=err)
+            for problem in problems:
+                print("  - %s" % problem, file=err)
+            return None
+        os.makedirs(folder, exist_ok=True)
+        saved = os.path.join(scratch, "analysis.json")
+        target = os.path.join(folder, job["analysis"])
+        if os.path.isfile(saved):
+            shutil.move(saved, target)
+        elif os.path.exists(target):
+            os.unlink(target)  # a previous world's: not this job's
+        plan.write(job)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return job
 
 
 def submit(args, out=None, err=None):
@@ -169,28 +208,9 @@ def submit(args, out=None, err=None):
               "or `sunlit farm cancel %s`" % (folder, ", ".join(job_ids(previous)), folder),
               file=err)
         return 1
-    facts, problems, scratch = check_scene(args, folder)
-    try:
-        job = None
-        if facts is not None:
-            job, more = plan_job(args, folder, facts)
-            problems += more
-        if problems:
-            print("sunlit farm submit: %s cannot be rendered on the farm:" % args.blend,
-                  file=err)
-            for problem in problems:
-                print("  - %s" % problem, file=err)
-            return 2
-        os.makedirs(folder, exist_ok=True)
-        saved = os.path.join(scratch, "analysis.json")
-        target = os.path.join(folder, job["analysis"])
-        if os.path.isfile(saved):
-            shutil.move(saved, target)
-        elif os.path.exists(target):
-            os.unlink(target)  # a previous world's: not this job's
-        plan.write(job)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    job = prepare(args, folder, err, "submit")
+    if job is None:
+        return 2
     todo = pending(job)
     for index in todo:
         state.write(folder, index, "queued")
@@ -308,6 +328,27 @@ def status(folder, out=None):
     result = final_summary(folder, record) if record else summary.summarize(folder)
     summary.report(result, out=out)
     return 0 if result["complete"] else 1
+
+
+def plan_main(argv=None):
+    """`sunlit farm plan`: the check and the job's files only, for a farm
+    manager other than Slurm; prints the per-task and finishing commands."""
+    args = submit_parser(slurm_options=False).parse_args(argv)
+    folder = os.path.abspath(args.out)
+    if not os.path.isfile(args.blend):
+        print("sunlit farm plan: %s: no such file" % args.blend, file=sys.stderr)
+        return 2
+    job = prepare(args, folder, sys.stderr, "plan")
+    if job is None:
+        return 2
+    count = len(plan.tasks(job))
+    task, after = commands(args, folder)
+    print("sunlit.farm: planned %s: %d task(s), indices 0 to %d" % (folder, count, count - 1))
+    print("environment: PYTHONPATH=%s" % shlex.quote(local.ADDON))
+    print("each task:   %s" % " ".join(shlex.quote(w) if w != slurm.ARRAY_INDEX else "INDEX"
+                                       for w in task))
+    print("after them:  %s" % " ".join(shlex.quote(w) for w in after))
+    return 0
 
 
 def submit_main(argv=None):
