@@ -176,7 +176,8 @@ def cluster_checks(c, folder, cluster):
       report.get("merge_failed"))
     status, output = farm.run("status", still)
     c("still: status exits 1 and names the cancelled task",
-      status == 1 and "task 0 (frame 2, tile 0): cancelled" in output)
+      status == 1 and "task 0 (frame 2, tile 0): cancelled, attempt 1: cancelled (SIGTERM)"
+      in output)
     others = [os.path.join(still, "tiles", "scene_t%d.exr" % k) for k in range(1, TILES)]
     before = mtimes(others) if all(os.path.isfile(p) for p in others) else {}
     c("still: the other three tiles were rendered", len(before) == 3)
@@ -203,7 +204,7 @@ def cluster_checks(c, folder, cluster):
     seconds = time.monotonic() - start
     c("animation: --wait exits 1 when a task failed", status == 1, status)
     c("animation: the failed frame is named with its reason",
-      "FAILED task 2 (frame 3): task 2 (frame 3): failing on purpose" in output)
+      "FAILED task 2 (frame 3): failing on purpose, attempt 2" in output)
     report = read_json(os.path.join(animation, "summary.json")) or {}
     c("animation: summary.json names task 2 after 2 attempts",
       [(f["index"], f["frame"], f["attempts"]) for f in report.get("failed", [])]

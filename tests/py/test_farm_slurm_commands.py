@@ -311,7 +311,7 @@ def test_cancel_and_status(fake, tmp_path, capsys):
     state.write(str(out), 0, "cancelled", reason="task 0 (frame 1): cancelled (SIGTERM)")
     assert submit.status(str(out)) == 1
     text = capsys.readouterr().out
-    assert "FAILED task 0 (frame 1): task 0 (frame 1): cancelled (SIGTERM)" in text
+    assert "FAILED task 0 (frame 1): cancelled (SIGTERM)" in text
     assert json.load(open(out / "summary.json"))["complete"] is False
 
 

@@ -34,7 +34,6 @@ import shlex
 import shutil
 import sys
 import tempfile
-import time
 
 from . import check, local, merge, plan, slurm, state, summary
 from ..arguments import frame_range, positive_int
@@ -308,13 +307,15 @@ def status(folder, out=None):
             if kind in ("running", "queued"):
                 kind = "lost"  # not in the queue, yet not finished
         counts[kind] = counts.get(kind, 0) + 1
-        if kind not in ("done",):
-            word = record_state.get("reason") or state.last_word(folder, index)
-            lines.append("  task %d (frame %d%s): %s%s" % (
-                index, task["frame"], "" if task["tile"] is None else ", tile %d"
-                % task["tile"], kind, " (attempt %d)" % record_state["attempt"]
-                if record_state.get("attempt") else "") + (": %s" % word if word and kind
-                                                            not in ("pending",) else ""))
+        if kind != "done":
+            name = summary.task_name(index, task["frame"], task["tile"])
+            word = record_state.get("reason") or state.last_word(folder, index)[
+                len(state.PREFIX):].strip()
+            attempt = record_state.get("attempt")
+            lines.append("  %s: %s%s%s" % (
+                name, kind, ", attempt %d" % attempt if attempt else "",
+                ": %s" % summary.without_name(word, name) if word and kind != "pending"
+                else ""))
     after = record.get("after")
     print("sunlit.farm: %s (%s): %s; Slurm array %s, job after it %s %s" % (
         folder, job["name"], ", ".join("%d %s" % (n, k) for k, n in sorted(counts.items())),

@@ -111,11 +111,19 @@ def write(folder, summary):
     return path
 
 
+def task_name(index, frame, tile):
+    return "task %d (frame %d%s)" % (index, frame, "" if tile is None else ", tile %d" % tile)
+
+
+def without_name(reason, name):
+    """A reason without the task's name in front (the task's own lines
+    start with it)."""
+    return reason[len(name) + 2:] if reason.startswith(name + ": ") else reason
+
+
 def describe_failure(item):
-    where = "frame %d" % item["frame"]
-    if item["tile"] is not None:
-        where += ", tile %d" % item["tile"]
-    return "task %d (%s): %s" % (item["index"], where, item["reason"])
+    name = task_name(item["index"], item["frame"], item["tile"])
+    return "%s: %s" % (name, without_name(item["reason"], name))
 
 
 def report(summary, out=None):
