@@ -30,10 +30,10 @@ No bpy here."""
 import argparse
 import json
 import os
+import shlex
 import shutil
 import sys
 import tempfile
-import time
 
 from . import check, local, merge, plan, slurm, state, summary
 from ..arguments import frame_range, positive_int
@@ -44,9 +44,14 @@ SLURM_FILE = "slurm.json"
 PLAN_FIELDS = ("blend", "name", "width", "height", "frames", "still_frame", "tiles")
 
 
-def submit_parser():
-    p = argparse.ArgumentParser(prog="sunlit farm submit",
-                                description="Check a .blend, then render it on Slurm.")
+def submit_parser(slurm_options=True):
+    if slurm_options:
+        p = argparse.ArgumentParser(prog="sunlit farm submit",
+                                    description="Check a .blend, then render it on Slurm.")
+    else:
+        p = argparse.ArgumentParser(prog="sunlit farm plan", description=(
+            "Check a .blend and write its job (job.json, analysis.json) for another farm "
+            "manager; print the commands to run."))
     p.add_argument("blend")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="the job's folder, on storage every node sees")
@@ -55,19 +60,22 @@ def submit_parser():
     p.add_argument("--tiles", type=positive_int, default=1, metavar="N",
                    help="split each frame into N border tiles, merged afterwards")
     p.add_argument("--samples", type=positive_int, metavar="N")
-    p.add_argument("--partition", metavar="P", help="default: the cluster's default")
-    p.add_argument("--cpus-per-task", type=positive_int, metavar="N",
-                   help="CPUs of each task (its render threads); default: the cluster's")
-    p.add_argument("--mem", metavar="M", help="memory of each task (sbatch --mem); "
-                   "default: none asked")
-    p.add_argument("--retries", type=int, default=1, metavar="K",
-                   help="run a failed task again up to K times (default 1)")
+    if slurm_options:
+        p.add_argument("--partition", metavar="P", help="default: the cluster's default")
+        p.add_argument("--cpus-per-task", type=positive_int, metavar="N",
+                       help="CPUs of each task (its render threads); default: the cluster's")
+        p.add_argument("--mem", metavar="M", help="memory of each task (sbatch --mem); "
+                       "default: none asked")
+    p.add_argument("--retries", type=int, default=1 if slurm_options else 0, metavar="K",
+                   help="under Slurm: run a failed task again up to K times (default 1 for "
+                        "submit)")
     p.add_argument("--blender", default="blender", metavar="PROGRAM",
                    help="Blender here and on the nodes (default: blender on PATH)")
     p.add_argument("--python", default=sys.executable, metavar="PROGRAM",
                    help="the nodes' Python 3 with numpy and OpenImageIO (default: this one)")
-    p.add_argument("--wait", action="store_true",
-                   help="wait for the job; exit 1 when a task failed")
+    if slurm_options:
+        p.add_argument("--wait", action="store_true",
+                       help="wait for the job; exit 1 when a task failed")
     return p
 
 
@@ -145,12 +153,43 @@ def pending(job):
 
 def commands(args, folder):
     task = [args.python, "-m", "sunlit.farm", "task", folder, slurm.ARRAY_INDEX,
-            "--blender", args.blender, "--retries", str(args.retries)]
+            "--blender", args.blender] + (["--retries", str(args.retries)] if args.retries
+                                          else [])
     after = [args.python, "-m", "sunlit.farm", "finish", folder]
     return task, after
 
 
-def submit(args, out=sys.stdout, err=sys.stderr):
+def prepare(args, folder, err, command):
+    """Check the .blend and plan the job; when nothing is wrong, write
+    DIR/job.json and DIR/analysis.json and return the job. Otherwise
+    report every problem and return None, DIR untouched."""
+    facts, problems, scratch = check_scene(args, folder)
+    try:
+        job = None
+        if facts is not None:
+            job, more = plan_job(args, folder, facts)
+            problems += more
+        if problems:
+            print("sunlit farm %s: %s cannot be rendered on the farm:" % (command, args.blend),
+                  file=err)
+            for problem in problems:
+                print("  - %s" % problem, file=err)
+            return None
+        os.makedirs(folder, exist_ok=True)
+        saved = os.path.join(scratch, "analysis.json")
+        target = os.path.join(folder, job["analysis"])
+        if os.path.isfile(saved):
+            shutil.move(saved, target)
+        elif os.path.exists(target):
+            os.unlink(target)  # a previous world's: not this job's
+        plan.write(job)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return job
+
+
+def submit(args, out=None, err=None):
+    out, err = out or sys.stdout, err or sys.stderr
     folder = os.path.abspath(args.out)
     if not os.path.isfile(args.blend):
         print("sunlit farm submit: %s: no such file" % args.blend, file=err)
@@ -168,28 +207,9 @@ def submit(args, out=sys.stdout, err=sys.stderr):
               "or `sunlit farm cancel %s`" % (folder, ", ".join(job_ids(previous)), folder),
               file=err)
         return 1
-    facts, problems, scratch = check_scene(args, folder)
-    try:
-        job = None
-        if facts is not None:
-            job, more = plan_job(args, folder, facts)
-            problems += more
-        if problems:
-            print("sunlit farm submit: %s cannot be rendered on the farm:" % args.blend,
-                  file=err)
-            for problem in problems:
-                print("  - %s" % problem, file=err)
-            return 2
-        os.makedirs(folder, exist_ok=True)
-        saved = os.path.join(scratch, "analysis.json")
-        target = os.path.join(folder, job["analysis"])
-        if os.path.isfile(saved):
-            shutil.move(saved, target)
-        elif os.path.exists(target):
-            os.unlink(target)  # a previous world's: not this job's
-        plan.write(job)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    job = prepare(args, folder, err, "submit")
+    if job is None:
+        return 2
     todo = pending(job)
     for index in todo:
         state.write(folder, index, "queued")
@@ -233,7 +253,8 @@ def final_summary(folder, record):
     return made
 
 
-def wait_for(folder, record, out=sys.stdout, poll_s=2.0):
+def wait_for(folder, record, out=None, poll_s=2.0):
+    out = out or sys.stdout
     def progress(listing):
         states = {}
         for elements in listing.values():
@@ -266,7 +287,8 @@ def queued_indices(listing, record):
     return found
 
 
-def status(folder, out=sys.stdout):
+def status(folder, out=None):
+    out = out or sys.stdout
     job = plan.read(folder)
     record = read_record(folder) or {}
     listing = slurm.queue(job_ids(record)) if job_ids(record) else {}
@@ -285,13 +307,15 @@ def status(folder, out=sys.stdout):
             if kind in ("running", "queued"):
                 kind = "lost"  # not in the queue, yet not finished
         counts[kind] = counts.get(kind, 0) + 1
-        if kind not in ("done",):
-            word = record_state.get("reason") or state.last_word(folder, index)
-            lines.append("  task %d (frame %d%s): %s%s" % (
-                index, task["frame"], "" if task["tile"] is None else ", tile %d"
-                % task["tile"], kind, " (attempt %d)" % record_state["attempt"]
-                if record_state.get("attempt") else "") + (": %s" % word if word and kind
-                                                            not in ("pending",) else ""))
+        if kind != "done":
+            name = summary.task_name(index, task["frame"], task["tile"])
+            word = record_state.get("reason") or state.last_word(folder, index)[
+                len(state.PREFIX):].strip()
+            attempt = record_state.get("attempt")
+            lines.append("  %s: %s%s%s" % (
+                name, kind, ", attempt %d" % attempt if attempt else "",
+                ": %s" % summary.without_name(word, name) if word and kind != "pending"
+                else ""))
     after = record.get("after")
     print("sunlit.farm: %s (%s): %s; Slurm array %s, job after it %s %s" % (
         folder, job["name"], ", ".join("%d %s" % (n, k) for k, n in sorted(counts.items())),
@@ -305,6 +329,27 @@ def status(folder, out=sys.stdout):
     result = final_summary(folder, record) if record else summary.summarize(folder)
     summary.report(result, out=out)
     return 0 if result["complete"] else 1
+
+
+def plan_main(argv=None):
+    """`sunlit farm plan`: the check and the job's files only, for a farm
+    manager other than Slurm; prints the per-task and finishing commands."""
+    args = submit_parser(slurm_options=False).parse_args(argv)
+    folder = os.path.abspath(args.out)
+    if not os.path.isfile(args.blend):
+        print("sunlit farm plan: %s: no such file" % args.blend, file=sys.stderr)
+        return 2
+    job = prepare(args, folder, sys.stderr, "plan")
+    if job is None:
+        return 2
+    count = len(plan.tasks(job))
+    task, after = commands(args, folder)
+    print("sunlit.farm: planned %s: %d task(s), indices 0 to %d" % (folder, count, count - 1))
+    print("environment: PYTHONPATH=%s" % shlex.quote(local.ADDON))
+    print("each task:   %s" % " ".join(shlex.quote(w) if w != slurm.ARRAY_INDEX else "INDEX"
+                                       for w in task))
+    print("after them:  %s" % " ".join(shlex.quote(w) for w in after))
+    return 0
 
 
 def submit_main(argv=None):

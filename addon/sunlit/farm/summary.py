@@ -81,7 +81,8 @@ def summarize(folder, merged=None, merge_failed=None, running=()):
             "complete": not failed and not merge_failed, "written": time.time()}
 
 
-def merge_frames(folder, out=sys.stdout):
+def merge_frames(folder, out=None):
+    out = out or sys.stdout
     """Merge every tiled frame of the job that can be; (merged paths,
     [{frame, reason}] of the others)."""
     job = plan.read(folder)
@@ -110,14 +111,23 @@ def write(folder, summary):
     return path
 
 
+def task_name(index, frame, tile):
+    return "task %d (frame %d%s)" % (index, frame, "" if tile is None else ", tile %d" % tile)
+
+
+def without_name(reason, name):
+    """A reason without the task's name in front (the task's own lines
+    start with it)."""
+    return reason[len(name) + 2:] if reason.startswith(name + ": ") else reason
+
+
 def describe_failure(item):
-    where = "frame %d" % item["frame"]
-    if item["tile"] is not None:
-        where += ", tile %d" % item["tile"]
-    return "task %d (%s): %s" % (item["index"], where, item["reason"])
+    name = task_name(item["index"], item["frame"], item["tile"])
+    return "%s: %s" % (name, without_name(item["reason"], name))
 
 
-def report(summary, out=sys.stdout):
+def report(summary, out=None):
+    out = out or sys.stdout
     """Print the summary's verdict and every failure, one per line."""
     print("sunlit.farm: %s: %d of %d task(s) done, %d failed%s" % (
         summary["name"], summary["done"], summary["tasks"], len(summary["failed"]),
@@ -130,7 +140,8 @@ def report(summary, out=sys.stdout):
               file=out, flush=True)
 
 
-def finish(folder, out=sys.stdout):
+def finish(folder, out=None):
+    out = out or sys.stdout
     merged, merge_failed = merge_frames(folder, out=out)
     summary = summarize(folder, merged, merge_failed)
     write(folder, summary)
