@@ -22,13 +22,19 @@ test_farm_tiles.py (33 x 17 pixels, 4 samples):
   names that frame with its reason after 2 attempts; frames 1 and 2 equal
   sunlit.batch's renders; a resubmission renders only frame 3, equal to
   sunlit.batch's, and exits 0; status of the whole job exits 0;
-- `sunlit farm cancel DIR` empties the queue of a job.
+- `sunlit farm cancel DIR` empties the queue of a job;
+- the HDRI library survey, `sunlit farm analyze --wait`, on three maps (a
+  clear sky, an overcast one, a truncated file): one array element per
+  map and the gather, the same survey as the local runner's, and a
+  resubmission queueing only the failed map and one whose overlay went
+  missing.
 
 Without root or without Slurm and munge the test fails under CI (CI set)
 and says loudly that it is skipped otherwise."""
 
 import json
 import os
+import pathlib
 import shutil
 import subprocess
 import sys
@@ -246,6 +252,64 @@ def cluster_checks(c, folder, cluster):
       == "cancelled")
 
 
+SURVEY_MAPS = ["broken.exr", "clear.exr", "sky/overcast.exr"]
+
+
+def survey_lines(out):
+    """survey.jsonl without the seconds each task took."""
+    with open(os.path.join(out, "survey.jsonl")) as f:
+        lines = [json.loads(line) for line in f]
+    for line in lines:
+        line.pop("seconds", None)
+    return lines
+
+
+def survey_checks(c, folder, cluster):
+    """`sunlit farm analyze` (the HDRI library survey) on three maps: one
+    array element per map and the gather after them."""
+    sys.path.insert(0, os.path.join(ROOT, "tests", "py"))
+    import survey_maps
+    from sunlit import native
+    farm = Farm(cluster)
+    library, out = os.path.join(folder, "library"), os.path.join(folder, "survey")
+    survey_maps.write_library(native, pathlib.Path(library), SURVEY_MAPS)
+    status, output = farm.run("analyze", library, "--out", out, "--python", PYTHON, "--wait")
+    c("survey: --wait exits 1 (a map failed) after queueing one element per map",
+      status == 1 and "3 of 3 map(s) (0-2)" in output, status)
+    c("survey: the broken map is named with the program's error",
+      "broken.exr (sunlit analyze: %s" % os.path.join(library, "broken.exr") in output)
+    record = read_json(os.path.join(out, "slurm.json")) or {}
+    c("survey: slurm.json has the array and the gather job",
+      bool(record.get("array") and record.get("after")),
+      "array %s, gather %s" % (record.get("array"), record.get("after")))
+    c("survey: Slurm's log of every element",
+      all(os.path.exists(os.path.join(out, "logs", "slurm-%s_%d.out" % (record.get("array"), i)))
+          for i in range(3)))
+    lines = survey_lines(out)
+    found = [(line["map"], line["status"]) for line in lines]
+    c("survey: one line per map in index order",
+      found == [("broken.exr", "failed"), ("clear.exr", "ok"), ("sky/overcast.exr", "ok")],
+      found)
+    c("survey: the clear sky is visible_sun, the overcast one has no source",
+      lines[1]["analysis"]["verdict"] == "visible_sun"
+      and "no_source" in lines[2]["analysis"]["warnings"])
+    local = os.path.join(folder, "survey-local")
+    status, _ = farm.run("analyze", library, "--out", local, "--local")
+    c("survey: the same lines as the local runner's", status == 1
+      and survey_lines(local) == lines)
+    kept = os.stat(os.path.join(out, "maps", "sky_overcast.json")).st_mtime_ns
+    os.unlink(os.path.join(out, "maps", "clear.png"))
+    status, output = farm.run("analyze", library, "--out", out, "--python", PYTHON, "--wait")
+    c("survey: a resubmission queues the failed map and the one whose overlay went missing",
+      status == 1 and "2 of 3 map(s) (0-1)" in output and "1 already whole" in output, status)
+    c("survey: the whole map's record is untouched, the survey the same",
+      os.stat(os.path.join(out, "maps", "sky_overcast.json")).st_mtime_ns == kept
+      and survey_lines(out) == lines)
+    status, output = farm.run("cancel", out)
+    c("survey: cancel knows it by its folder (nothing left in the queue)",
+      status == 0 and "nothing in the queue" in output, status)
+
+
 def main(checks):
     c = checks.check
     why = slurm_cluster.why_unavailable()
@@ -269,6 +333,7 @@ def main(checks):
             c("the cluster started", True, "%.1f s" % (time.monotonic() - start))
             try:
                 cluster_checks(c, folder, cluster)
+                survey_checks(c, folder, cluster)
             finally:
                 print(cluster.logs(tail=15))
     finally:

@@ -1,5 +1,5 @@
-"""Small panoramas for the library survey's tests (test_farm_survey.py,
-test_farm_survey_slurm.py): model skies rendered by the library, so each
+"""Small panoramas for the library survey's tests (tests/py/test_farm_survey.py
+and the survey part of tests/blender/test_farm_slurm.py): model skies rendered by the library, so each
 map's verdict is known from physics, and a file cut short. Not a test."""
 
 import numpy as np
