@@ -344,8 +344,12 @@ def ies_clear_ratio(elevation_deg):
     analysis's sun_underestimated warning. None below the horizon."""
     if elevation_deg is None or not elevation_deg > 0.0:
         return None
-    from .. import native
-    return native.daylight(elevation_deg)["ratio"]
+    try:
+        from .. import native
+        return native.daylight(elevation_deg)["ratio"]
+    except (ImportError, RuntimeError) as error:  # no numpy, or native.SunlitError
+        raise SurveyError("the gather needs the Sunlit library for the IES clear-sky ratio: "
+                          "%s" % error) from None
 
 
 def gather_lines(job):
