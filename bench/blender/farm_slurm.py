@@ -13,7 +13,8 @@ CPUs, each rendering on that many threads) and waits for it. Prints one
 row per job: tiles, the submission (a Blender here checks the file and
 analyses the sun, then sbatch), the time from submission to the end of
 the merge, the whole, the sum of the tasks' own Blender times, and
-whether the merged image equals the 1-tile render bit for bit."""
+whether the merged image equals the 1-tile render bit for bit, and the
+machine's 1-minute load average at the end (others share it)."""
 
 import glob
 import json
@@ -63,8 +64,8 @@ with tempfile.TemporaryDirectory() as folder, slurm_cluster.Cluster() as cluster
     print("farm on Slurm: %d x %d, %d samples, one node of %d CPUs, --cpus-per-task %d, "
           "Blender %s" % (width, height, samples, cluster.cpus, cpus, bpy.app.version_string))
     print("| tiles | submit s | queue to merged s | wall s | tasks' renders s | "
-          "equals 1 tile |")
-    print("|---|---|---|---|---|---|")
+          "equals 1 tile | load average |")
+    print("|---|---|---|---|---|---|---|")
     first = None
     for count in counts:
         out = os.path.join(folder, "tiles%d" % count)
@@ -85,6 +86,6 @@ with tempfile.TemporaryDirectory() as folder, slurm_cluster.Cluster() as cluster
             raise SystemExit("the %d-tile job failed: %s" % (count, report["failed"]))
         merged = os.path.join(out, "scene.exr")
         first = first or merged
-        print("| %d | %.1f | %.1f | %.1f | %.1f | %s |" % (
+        print("| %d | %.1f | %.1f | %.1f | %.1f | %s | %.1f |" % (
             count, submitted - start, end - submitted, end - start, task_seconds(out),
-            "yes" if scene_of.equal(merged, first) else "NO"), flush=True)
+            "yes" if scene_of.equal(merged, first) else "NO", os.getloadavg()[0]), flush=True)
