@@ -339,7 +339,8 @@ def main(checks):
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     seconds = time.monotonic() - start
-    c("the cluster part takes under 4 minutes", seconds < 240, "%.1f s" % seconds)
+    # Its time is reported, not asserted: speed is measured in bench/blender/farm_slurm.py.
+    print("farm on Slurm: the cluster part took %.1f s" % seconds)
 
 
 if __name__ == "__main__":
