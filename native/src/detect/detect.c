@@ -179,9 +179,9 @@ void sunlit__segment_means(const sunlit__image_stats *stats, double means[SUNLIT
  * `take_negative`, of negative luminance (the codec's ringing around the
  * source, docs/detection.md). Sets *taken. */
 static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
-                                sunlit__label_map *labels, uint8_t label, sunlit__region *region, int r,
-                                int c, const double s[3], double cos_radius, double floor,
-                                int take_negative, int *taken)
+                                sunlit__label_map *labels, uint8_t label,
+                                sunlit__region *region, int r, int c, const double s[3],
+                                double cos_radius, double floor, int take_negative, int *taken)
 {
     int64_t index = (int64_t)r * map->width + c;
     *taken = 0;
@@ -209,8 +209,8 @@ static sunlit_status take_pixel(const sunlit_image *map, const row_geometry *g,
  * of elevations the cone can reach; in each row only the columns the cone
  * can reach (all of them when the cone holds a pole). */
 static sunlit_status grow_region(const sunlit_image *map, const row_geometry *g,
-                                 sunlit__label_map *labels, uint8_t label, int64_t seed, double radius,
-                                 double t3, sunlit__region *region)
+                                 sunlit__label_map *labels, uint8_t label, int64_t seed,
+                                 double radius, double t3, sunlit__region *region)
 {
     int width = map->width, height = map->height;
     int seed_row = (int)(seed / width), seed_column = (int)(seed % width);
