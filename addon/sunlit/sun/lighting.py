@@ -75,7 +75,8 @@ class WorldLighting:
 
 def analysis_count():
     """How many analyses (detections) this module ran since Blender
-    started: the cache's tests count them."""
+    started: the cache's tests count them. An extraction rebuilt from a
+    farm job's shared analysis is not one."""
     return _analyses
 
 
