@@ -2227,7 +2227,8 @@ class _RenderStats(_Struct):
                 ("recommended_max_bounces", _c_int),
                 ("camera_rays", _c_int64), ("intersection_rays", _c_int64),
                 ("occlusion_rays", _c_int64), ("elapsed_s", _c_double),
-                ("rays_per_second", _c_double), ("film_bytes", _c_size_t)]
+                ("rays_per_second", _c_double), ("film_bytes", _c_size_t),
+                ("dropped_contributions", _c_int64)]
 
 
 _DECLARATIONS.update({

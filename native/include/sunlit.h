@@ -1987,13 +1987,26 @@ SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
  * strength; irradiance in map units x sr; pdf_w per steradian. */
 typedef struct sunlit_environment sunlit_environment;
 
+/* The largest environment strength, the figure of the lamps' bound on
+ * colour x power (sunlit_lamp_params): it keeps everything the environment
+ * computes in double finite (a map's power is at most 4 pi x FLT_MAX =
+ * 4.3e39 per unit strength, the lights' irradiance likewise) and leaves
+ * eight orders of magnitude below FLT_MAX for a map of pixels about 1.
+ * Below it a bright map can still pass float in the integrator (pixel x
+ * strength x the path's factors): those terms are dropped and counted
+ * (sunlit_render_stats.dropped_contributions). */
+#define SUNLIT_ENVIRONMENT_MAX_STRENGTH 1e30
+
 typedef struct sunlit_environment_params {
     size_t size;         /* sizeof(sunlit_environment_params), set by _init */
     /* world = rotation * image direction; row-major 3x3, orthonormal with
      * determinant +1 (within 1e-6). */
     double rotation[9];
     /* Multiplies everything: the map (lighting and camera) and the lights;
-     * Blender's Background Strength. Finite, >= 0. */
+     * Blender's Background Strength. In [0, SUNLIT_ENVIRONMENT_MAX_STRENGTH].
+     * The product with a pixel is carried in float by the integrator: a
+     * pixel x strength past FLT_MAX (3.4e38) lights nothing and is counted
+     * in sunlit_render_stats.dropped_contributions. */
     double strength;
     /* 1: light with the residual and the parallel lights (when an
      * extraction is given); 0: light with the original map and no lights,
@@ -2027,8 +2040,9 @@ SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double r
  * and 20 bytes per pixel the extraction changed. A map that gives no light
  * (black, or only invalid pixels) is accepted: its sampler reports zero
  * power. SUNLIT_ERROR_INVALID_ARGUMENT for a NULL map or out, an
- * extraction of another map's size, a rotation that is not one, or a
- * negative or non-finite strength or source scale. *out receives a new
+ * extraction of another map's size, a rotation that is not one, a
+ * strength outside [0, SUNLIT_ENVIRONMENT_MAX_STRENGTH], or a negative or
+ * non-finite source scale. *out receives a new
  * handle the caller destroys. Thread-safe (no shared state). */
 SUNLIT_API sunlit_status sunlit_environment_create(const sunlit_image *map,
                                                    const sunlit_extraction *extraction,
@@ -2571,6 +2585,17 @@ typedef struct sunlit_render_stats {
     double elapsed_s;
     double rays_per_second;       /* (intersection + occlusion) / elapsed */
     size_t film_bytes;
+    /* Light terms the integrator left out because they were not finite in
+     * its float arithmetic (past FLT_MAX = 3.4e38, or NaN): a lamp of
+     * power 1e30 seen from 1e-5 scene units, a map pixel near FLT_MAX
+     * times a large strength. Each term is one light reached by one
+     * strategy at one path vertex; a path whose finite terms sum past
+     * FLT_MAX loses all of them. Such light renders black, not saturated,
+     * so a render with a count above 0 is darker than its scene: scale the
+     * emitters or the strength down. 0 for every scene within the
+     * ordinary ranges. Of the complete passes, like the energies, so the
+     * same for any thread count. */
+    int64_t dropped_contributions;
 } sunlit_render_stats;
 
 SUNLIT_API void sunlit_render_stats_init(sunlit_render_stats *stats);

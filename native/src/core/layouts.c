@@ -502,6 +502,7 @@ static const sunlit__field_layout render_stats_fields[] = {
     FIELD(sunlit_render_stats, elapsed_s),
     FIELD(sunlit_render_stats, rays_per_second),
     FIELD(sunlit_render_stats, film_bytes),
+    FIELD(sunlit_render_stats, dropped_contributions),
 };
 
 static const sunlit__struct_layout layouts[] = {

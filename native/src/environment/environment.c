@@ -470,9 +470,11 @@ static sunlit_status check_params(const sunlit_environment_params *p)
                             "%s: rotation is not a rotation (|R R^T - I| = %g, det %g; "
                             "expected an orthonormal matrix with determinant +1)",
                             fn, worst, det);
-    if (!isfinite(p->strength) || p->strength < 0.0)
+    if (!isfinite(p->strength) || p->strength < 0.0 ||
+        p->strength > SUNLIT_ENVIRONMENT_MAX_STRENGTH)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: strength is %g, expected a finite value >= 0", fn, p->strength);
+                            "%s: strength is %g, expected a finite value in [0, %g]", fn,
+                            p->strength, SUNLIT_ENVIRONMENT_MAX_STRENGTH);
     if (!isfinite(p->source_scale) || p->source_scale < 0.0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: source_scale is %g, expected a finite value >= 0", fn,

@@ -272,15 +272,23 @@ static inline float next(path *p)
 
 /* Add throughput x radiance x weight to the result, booked under a depth
  * and a source; a non-finite contribution is dropped on its own, so one
- * bad term cannot poison the others. */
+ * bad term cannot poison the others, and counted, so that light too
+ * bright for float (a lamp of 1e30 seen from 1e-5, a map pixel near
+ * FLT_MAX times a large strength) is reported instead of silently black.
+ * A zero weight is no contribution: MIS and cones give it to terms that
+ * were never meant to count, and 0 x Inf is NaN there. */
 static void add_light(path *p, const float throughput[3], const float radiance[3], float weight,
                       int depth, int source)
 {
     float c[3];
     for (int k = 0; k < 3; ++k)
         c[k] = throughput[k] * radiance[k] * weight;
-    if (!finite3(c))
+    if (!finite3(c)) {
+        if (weight != 0.0f)
+            ++p->out->dropped;
         return;
+    }
+    ++p->out->contributions;
     for (int k = 0; k < 3; ++k)
         p->out->radiance[k] += c[k];
     float y = (float)sunlit__luminance_f(c);
@@ -741,6 +749,9 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     }
 
     if (!finite3(out->radiance)) {
+        /* Each term was finite but their sum is not: the whole path goes. */
+        out->dropped += out->contributions;
+        out->contributions = 0;
         memset(out->radiance, 0, sizeof out->radiance);
         memset(out->energy_by_depth, 0, sizeof out->energy_by_depth);
         memset(out->energy_by_source, 0, sizeof out->energy_by_source);

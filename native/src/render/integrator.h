@@ -66,13 +66,20 @@ typedef struct sunlit__path_result {
      * `radiance`. */
     float energy_by_depth[SUNLIT__MAX_DEPTHS];
     float energy_by_source[SUNLIT__SOURCE_KINDS];
+    /* Light terms left out because they were not finite in float
+     * (sunlit_render_stats' dropped_contributions): each term whose
+     * product overflowed or was NaN, and every term of a path whose sum
+     * overflowed. */
+    int contributions;     /* finite terms added to radiance */
+    int dropped;
 } sunlit__path_result;
 
 /* Trace one path from a camera ray (origin, unit direction, the clip
  * range along it) with the sample's random numbers. Never fails: a NaN
  * or infinite estimate is dropped (radiance 0) so one bad sample cannot
  * poison a pixel. The scene is committed and read-only; safe from any
- * number of threads, each with its own `thread`. */
+ * number of threads, each with its own `thread`. What was dropped is
+ * counted in out->dropped. */
 void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
                        const float origin[3], const float direction[3], float t_min,
                        float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,

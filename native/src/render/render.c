@@ -63,6 +63,7 @@ typedef struct thread_tally {
     double pass_depth[SUNLIT__MAX_DEPTHS];
     double pass_source[SUNLIT__SOURCE_KINDS];
     int64_t pass_camera_rays;
+    int64_t pass_dropped;
     double error_sum;
     int64_t error_pixels;
     int64_t converged;
@@ -114,6 +115,7 @@ struct sunlit_render {
     double energy_depth[SUNLIT__MAX_DEPTHS];
     double energy_source[SUNLIT__SOURCE_KINDS];
     int64_t samples_taken; /* camera rays of the complete passes */
+    int64_t dropped_contributions; /* of the complete passes */
     int64_t camera_rays, intersection_rays, occlusion_rays; /* at the last pass's end */
     pthread_mutex_t wait_lock; /* one waiter joins the task */
 };
@@ -453,6 +455,7 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
         for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
             tally->pass_source[k] += result.energy_by_source[k];
         tally->pass_camera_rays += 1;
+        tally->pass_dropped += result.dropped;
     }
 }
 
@@ -546,6 +549,7 @@ static void reset_pass_energy(sunlit_render *r)
         memset(r->tallies[t].pass_depth, 0, sizeof r->tallies[t].pass_depth);
         memset(r->tallies[t].pass_source, 0, sizeof r->tallies[t].pass_source);
         r->tallies[t].pass_camera_rays = 0;
+        r->tallies[t].pass_dropped = 0;
     }
 }
 
@@ -564,6 +568,7 @@ static void merge_pass(sunlit_render *r, int passes_done, int samples_done)
         converged += k->converged;
         remaining += k->converged_remaining;
         r->samples_taken += k->pass_camera_rays;
+        r->dropped_contributions += k->pass_dropped;
         for (int b = 0; b < ERROR_BINS; ++b)
             histogram[b] += k->error_histogram[b];
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
@@ -844,6 +849,7 @@ sunlit_status sunlit_render_get_stats(const sunlit_render *render, sunlit_render
     s.intersection_rays = r->intersection_rays;
     s.occlusion_rays = r->occlusion_rays;
     s.elapsed_s = elapsed_locked(r);
+    s.dropped_contributions = r->dropped_contributions;
     pthread_mutex_unlock(&r->lock);
     int64_t isect = s.intersection_rays, occl = s.occlusion_rays;
     s.rays_per_second = s.elapsed_s > 0.0 ? (double)(isect + occl) / s.elapsed_s : 0.0;
