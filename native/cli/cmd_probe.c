@@ -264,6 +264,10 @@ typedef struct panel {
     double elapsed_s, error_mean, error_p95;
     double grey_mean, grey_lit_mean;
     int64_t grey_pixels, grey_pixels_expected;
+    /* Light terms too bright for the renderer's float, left out
+     * (sunlit_render_stats.dropped_contributions): above 0 the panel is
+     * darker than its light. */
+    int64_t dropped_contributions;
     cJSON *correction; /* the correction's report (compensate, reconstruct) */
     /* A correction panel of --compare on a map with no detected source:
      * there is no sun to correct, so the panel shows the extracted render
@@ -381,6 +385,10 @@ static int render_panel(probe_run *run, panel *p)
     sunlit_render_progress_init(&progress);
     if (status == SUNLIT_OK)
         status = sunlit_render_get_progress(render, &progress);
+    sunlit_render_stats stats;
+    sunlit_render_stats_init(&stats);
+    if (status == SUNLIT_OK)
+        status = sunlit_render_get_stats(render, &stats);
     if (status != SUNLIT_OK) {
         sunlit_render_destroy(render);
         free(albedo);
@@ -399,6 +407,7 @@ static int render_panel(probe_run *run, panel *p)
     }
     p->samples_mean = total / (double)pixels;
     p->elapsed_s = progress.elapsed_s;
+    p->dropped_contributions = stats.dropped_contributions;
     p->error_mean = progress.relative_error_mean;
     p->error_p95 = progress.relative_error_p95;
     probe_grey_sphere_levels(run->width, run->height, p->rgba, 4, albedo, normal,
@@ -514,6 +523,7 @@ static cJSON *report_json(const probe_run *run, const panel *panels, int count, 
         cli_json_add_number(q, "grey_lit_mean", p->grey_lit_mean);
         cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey_pixels);
         cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey_pixels_expected);
+        cJSON_AddNumberToObject(q, "dropped_contributions", (double)p->dropped_contributions);
         cJSON_AddBoolToObject(q, "applicable", !p->not_applicable);
         if (p->not_applicable) {
             cJSON_AddStringToObject(q, "not_applicable", no_sun_reason);
@@ -563,6 +573,11 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
                "mean, %.2f%% p95; grey sphere lit side %.5g\n",
                p->samples_mean, p->samples_most, p->elapsed_s, 100.0 * p->error_mean,
                100.0 * p->error_p95, p->grey_lit_mean);
+        if (p->dropped_contributions > 0)
+            printf("              warning: %lld light terms were too bright for the renderer's "
+                   "float and left out (black, not saturated): this panel is darker than its "
+                   "light\n",
+                   (long long)p->dropped_contributions);
     }
     printf("  exposure x %.5g (%+.2f EV) puts the %s grey sphere's lit side at mid grey "
            "(%.2f linear)\n",

@@ -7,6 +7,10 @@ a world whose HDRI file is missing (an error naming the file), and a
 render cancelled mid-way (Esc: the engine's loop sees test_break and the
 render stops within a second, keeping its last complete pass). And a .blend
 saved with Sunlit settings reloads with them and renders the same pixels.
+A world of colour 3e38 (light too bright for the renderer's float): the
+render finishes and the engine reports, as a warning, how many light terms
+it left out (sunlit_render_stats.dropped_contributions); an ordinary scene
+reports none.
 """
 
 import math
@@ -152,6 +156,42 @@ def case_cancel(checks, folder):
                  and sink.cancelled, "%s after %.2f s" % (frame.status, time.perf_counter() - start))
 
 
+def case_dropped_light(checks, folder):
+    scene = et.build_scene(samples=2)
+    frame = session.render_frame(bpy.context.evaluated_depsgraph_get())
+    checks.check("an ordinary scene leaves no light out",
+                 frame.final_stats["dropped_contributions"] == 0 and
+                 not any("too bright" in t for t in frame.warnings), "; ".join(frame.warnings))
+    background = scene.world.node_tree.nodes["Background"]
+    background.inputs["Color"].default_value = (3e38, 3e38, 3e38, 1.0)
+    sink = session.ArraySink()
+    frame = session.render_frame(bpy.context.evaluated_depsgraph_get(), sink=sink)
+    dropped = frame.final_stats["dropped_contributions"]
+    warned = [text for level, text in sink.messages
+              if "WARNING" in level and "too bright for the renderer's float" in text]
+    checks.check("a world of 3e38: the light left out is counted and warned of",
+                 dropped > 0 and len(warned) == 1 and warned[0].startswith("%d " % dropped),
+                 "%d dropped; messages %s" % (dropped, sink.messages))
+    # The engine's own report (bpy.ops.render.render), as the user sees it.
+    reported = []
+    original = engine.EngineSink.report
+
+    def keep(sink, level, text):
+        reported.append((set(level), text))
+        original(sink, level, text)
+
+    engine.EngineSink.report = keep
+    try:
+        pixels, error = render_ok(scene, folder, "too-bright")
+    finally:
+        engine.EngineSink.report = original
+    checks.check("the render engine reports the count as a warning",
+                 pixels is not None and any(level == {"WARNING"} and
+                                            "%d light terms were too bright" % dropped in text
+                                            for level, text in reported),
+                 error or str(reported))
+
+
 def case_reload(checks, folder):
     scene = et.build_scene(samples=5, seed=11)
     settings = {"samples": 5, "max_bounces": 2, "threads": 1, "seed": 11,
@@ -182,6 +222,7 @@ def main(checks):
     case_no_camera(checks, folder)
     case_missing_hdri(checks, folder)
     case_cancel(checks, folder)
+    case_dropped_light(checks, folder)
     case_reload(checks, folder)
     sunlit.unregister()
 

@@ -14,7 +14,9 @@ horizontal illuminance (ratio_before ~ 100). Checks:
   it neither adds nor loses any);
 - compensation to --ratio 400 scales the sun by s = 400 / ratio_before,
   and the lit side, 99% sunlight, brightens by s within 5%;
-- a broken panorama and conflicting outputs write nothing.
+- a broken panorama and conflicting outputs write nothing;
+- a map of FLT_MAX pixels: the light terms past the renderer's float are
+  counted (the same on 1 and 2 threads) and the text report warns.
 """
 import json
 import os
@@ -90,6 +92,8 @@ def test_each_mode_writes_its_picture_and_exr(sunny, mode):
     # the sphere's normal in the render's passes.
     assert panel["grey_pixels"] == panel["grey_pixels_expected"]
     assert 0 < panel["relative_error_mean"] < 1
+    # An ordinary map: no light too bright for the renderer's float.
+    assert panel["dropped_contributions"] == 0
     linear = native.Image.load(sunny / (mode + ".exr")).to_array()
     assert linear.shape == (WIDTH // 2, WIDTH, 3)
     assert report["exposure"] == pytest.approx(0.18 / panel["grey_lit_mean"], rel=1e-12)
@@ -342,3 +346,23 @@ def test_compare_on_a_map_without_a_sun_marks_the_correction_not_applicable(tmp_
         assert "no source was detected" in result.stderr
         assert "--mode " + mode + " needs a detected sun" in result.stderr
         assert snapshot(tmp_path) == before
+
+
+def test_a_map_at_the_float_maximum_reports_the_light_left_out(tmp_path):
+    # Every pixel FLT_MAX: the grey sphere's direct light from the map
+    # (FLT_MAX x albedo x cos / pdf) passes float in some samples.
+    rgb = np.full((32, 64, 3), np.finfo(np.float32).max, np.float32)
+    native.Image.from_array(rgb).write_exr(tmp_path / "max.exr")
+    counts = []
+    for threads in (1, 2):
+        result = run("probe", "max.exr", "-o", "max.png", "--mode", "off", "--json",
+                     "--width", WIDTH, "--samples", 4, "--threads", threads, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        (panel,) = json.loads(result.stdout)["panels"]
+        counts.append(panel["dropped_contributions"])
+    assert counts[0] > 0 and counts[0] == counts[1]
+    result = run("probe", "max.exr", "-o", "max.png", "--mode", "off",
+                 "--width", WIDTH, "--samples", 4, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert ("warning: %d light terms were too bright for the renderer's float" % counts[0]
+            in result.stdout)

@@ -146,6 +146,7 @@ class FrameRender:
         self.log = log or (lambda text: None)
         self.warnings = []
         self.export_stats = None
+        self.final_stats = None
         self.native_scene = None
         self.render = None
 
@@ -282,6 +283,11 @@ class FrameRender:
             sink.progress(progress["fraction_done"], line)
             if print_lines:
                 print(line, flush=True)
+        self.final_stats = self.render.stats
+        text = dropped_light_warning(self.final_stats["dropped_contributions"])
+        if text:
+            self.warnings.append(text)
+            sink.report({"WARNING"}, text)
         sink.end(cancelled)
         self.status = "cancelled" if cancelled else "finished"
         self.final_progress = progress
@@ -295,6 +301,17 @@ class FrameRender:
         if self.native_scene is not None:
             self.native_scene.close()
             self.native_scene = None
+
+
+def dropped_light_warning(count):
+    """The warning for a render whose integrator left out `count` light
+    terms too bright for its float (sunlit_render_stats'
+    dropped_contributions), or None for 0."""
+    if count <= 0:
+        return None
+    return ("%d light term%s too bright for the renderer's float (past 3.4e38) and left out: "
+            "those paths render black, not saturated; lower the lamps' power or the "
+            "world's strength" % (count, " was" if count == 1 else "s were"))
 
 
 def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None,
