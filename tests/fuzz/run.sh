@@ -24,12 +24,12 @@ SEEDS=$ROOT/tests/fuzz/corpus
 # the search) and the runs of the --ci mode, chosen so that all targets
 # together take about 2 minutes on 2 vCPUs (docs/reliability.md).
 declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200 [cli]=512
-                 [scene]=1024)
+                 [scene]=1024 [scene_update]=1024)
 # Options of one target only: the CLI's messages on stderr (one per refused
 # argument) would flood the log.
 declare -A EXTRA_OPTIONS=([cli]=-close_fd_mask=2)
 declare -A CI_RUNS=([ddr]=100000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=100000
-                    [cli]=300000 [scene]=2000)
+                    [cli]=300000 [scene]=2000 [scene_update]=1000)
 
 ci=0
 seconds=30
@@ -40,7 +40,7 @@ case "${1:-}" in
   *) seconds=$1 ;;
 esac
 
-targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect cli scene}
+targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect cli scene scene_update}
 passed=0
 failed=0
 for target in $targets; do
