@@ -30,6 +30,7 @@ import math
 import os
 
 import numpy as np
+from . import files
 
 FILE = "analysis.json"
 # Format 2 added the regions; a file of format 1 is refused (a rerun of the
@@ -111,16 +112,7 @@ def dump(records, path):
     """Write records [(key, scale, summary, warnings, sources, region
     runs)] to `path`, whole under a temporary name then renamed."""
     data = {"format": FORMAT, "records": [encode(list(record)) for record in records]}
-    partial = "%s.partial-%d" % (path, os.getpid())
-    try:
-        with open(partial, "w") as f:
-            json.dump(data, f, indent=None, separators=(",", ":"))
-            f.write("\n")
-        os.replace(partial, path)
-    finally:
-        if os.path.lexists(partial):
-            os.unlink(partial)
-    return path
+    return files.write_json(path, data, indent=None)
 
 
 def load(path):

@@ -23,6 +23,7 @@ import math
 import os
 
 import numpy as np
+from . import files
 
 JOB_FILE = "job.json"
 VERSION = 1
@@ -167,13 +168,7 @@ def merges(job):
 def write(job):
     """DIR/job.json, written whole under a temporary name then renamed."""
     os.makedirs(job["out"], exist_ok=True)
-    path = os.path.join(job["out"], JOB_FILE)
-    partial = path + ".partial-%d" % os.getpid()
-    with open(partial, "w") as f:
-        json.dump(job, f, indent=1)
-        f.write("\n")
-    os.replace(partial, path)
-    return path
+    return files.write_json(os.path.join(job["out"], JOB_FILE), job)
 
 
 def read(folder):

@@ -15,6 +15,7 @@ import json
 import os
 import socket
 import time
+from . import files
 
 PREFIX = "sunlit.farm:"
 STATES = ("queued", "running", "done", "skipped", "failed", "cancelled")
@@ -37,11 +38,7 @@ def write(folder, index, state, **fields):
     record.update(fields)
     path = path_of(folder, index)
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    partial = "%s.partial-%d" % (path, os.getpid())
-    with open(partial, "w") as f:
-        json.dump(record, f)
-        f.write("\n")
-    os.replace(partial, path)
+    files.write_json(path, record, indent=None)
     return record
 
 

@@ -35,7 +35,7 @@ import shutil
 import sys
 import tempfile
 
-from . import check, local, merge, plan, slurm, state, summary
+from . import check, files, local, merge, plan, slurm, state, summary
 from ..arguments import frame_range, positive_int
 
 SLURM_FILE = "slurm.json"
@@ -95,13 +95,7 @@ def read_record(folder):
 
 
 def write_record(folder, record):
-    path = os.path.join(folder, SLURM_FILE)
-    partial = "%s.partial-%d" % (path, os.getpid())
-    with open(partial, "w") as f:
-        json.dump(record, f, indent=1)
-        f.write("\n")
-    os.replace(partial, path)
-    return path
+    return files.write_json(os.path.join(folder, SLURM_FILE), record)
 
 
 def job_ids(record):

@@ -20,12 +20,11 @@ Exit status 0 when complete, 1 otherwise.
 
 No bpy here; the merge needs OpenImageIO's Python module."""
 
-import json
 import os
 import sys
 import time
 
-from . import merge, plan, state
+from . import files, merge, plan, state
 
 FILE = "summary.json"
 
@@ -102,13 +101,7 @@ def merge_frames(folder, out=None):
 
 
 def write(folder, summary):
-    path = path_of(folder)
-    partial = "%s.partial-%d" % (path, os.getpid())
-    with open(partial, "w") as f:
-        json.dump(summary, f, indent=1)
-        f.write("\n")
-    os.replace(partial, path)
-    return path
+    return files.write_json(path_of(folder), summary)
 
 
 def task_name(index, frame, tile):

@@ -39,6 +39,7 @@ import sys
 import time
 import urllib.parse
 
+from . import files
 from ..arguments import positive_int
 
 ADDON = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -92,10 +93,10 @@ def find_maps(folder, out, ldr=False):
     extensions = HDR_EXTENSIONS + (LDR_EXTENSIONS if ldr else ())
     out_real = os.path.realpath(out)
     found = []
-    for root, folders, files in os.walk(folder):
+    for root, folders, names in os.walk(folder):
         folders[:] = sorted(f for f in folders if not f.startswith(".")
                             and os.path.realpath(os.path.join(root, f)) != out_real)
-        for name in files:
+        for name in names:
             if name.startswith(".") or not name.lower().endswith(extensions):
                 continue
             relative = os.path.relpath(os.path.join(root, name), folder)
@@ -122,14 +123,6 @@ def output_names(paths):
 
 
 # ---- plan -----------------------------------------------------------------
-
-def write_json_atomic(path, value):
-    partial = "%s.part%d" % (path, os.getpid())
-    with open(partial, "w") as f:
-        json.dump(value, f, indent=1)
-        f.write("\n")
-    os.replace(partial, path)
-
 
 def describe(folder, out, cli, analyze_options=(), ldr=False):
     """The survey's job: every map with its index, relative path and output
@@ -179,7 +172,7 @@ def plan(folder, out, analyze_options=(), ldr=False, cli=None):
                               "use another --out or remove it"
                               % (job["out"], old.get("analyze_options"),
                                  job["analyze_options"]))
-    write_json_atomic(os.path.join(out, JOB_FILE), job)
+    files.write_json(os.path.join(out, JOB_FILE), job)
     return job
 
 
@@ -317,7 +310,7 @@ def run_task(job, index, out=sys.stdout):
             if os.path.exists(stale):
                 os.remove(stale)
         record.update(status="failed", error=message)
-    write_json_atomic(final_record, record)
+    files.write_json(final_record, record)
     if record["status"] == "ok":
         print("sunlit.farm: map %d %s: %s (%.2f s)" % (index, entry["path"],
               analysis.get("verdict"), record["seconds"]), file=out, flush=True)
@@ -436,19 +429,12 @@ def markdown(job, lines):
     return "\n".join(text) + "\n"
 
 
-def write_text_atomic(path, text):
-    partial = "%s.part%d" % (path, os.getpid())
-    with open(partial, "w") as f:
-        f.write(text)
-    os.replace(partial, path)
-
-
 def gather(job, out=sys.stdout):
     """Write DIR/survey.jsonl and DIR/survey.md; returns the lines."""
     lines = gather_lines(job)
-    write_text_atomic(os.path.join(job["out"], "survey.jsonl"),
+    files.write_text(os.path.join(job["out"], "survey.jsonl"),
                       "".join(json.dumps(line, sort_keys=True) + "\n" for line in lines))
-    write_text_atomic(os.path.join(job["out"], "survey.md"), markdown(job, lines))
+    files.write_text(os.path.join(job["out"], "survey.md"), markdown(job, lines))
     failed = [line for line in lines if line["status"] != "ok"]
     print("sunlit.farm: survey of %d map(s) gathered, %d failed: %s"
           % (len(lines), len(failed), os.path.join(job["out"], "survey.md")), file=out,
@@ -514,7 +500,7 @@ def submit(job, python, partition=None, cpus_per_task=None, mem=None, out=sys.st
                                                                      cpus_per_task, mem),
                                 env=env, chdir=folder)
     record.update(task_command=task, after_command=after)
-    write_json_atomic(os.path.join(folder, SLURM_FILE), record)
+    files.write_json(os.path.join(folder, SLURM_FILE), record)
     print("sunlit.farm: submitted the survey of %s: %d of %d map(s) (%s) as Slurm job array "
           "%s, then job %s (gather)%s" % (
               job["folder"], len(todo), len(job["maps"]), record["array_spec"] or "none left",
