@@ -502,6 +502,25 @@ static void test_camera_extremes(void)
         CHECK(s == SUNLIT_OK || (s == SUNLIT_ERROR_INVALID_ARGUMENT &&
                                  message_has("focal_length_mm")));
     }
+    /* Depth of field on a plane of focus DBL_MIN away, through a lens of
+     * denormal radius (focal length and sensor DBL_MIN mm, f/0.999999),
+     * both camera types (found by fuzz_scene_update): the lens ray's
+     * components were about 1e-308, their squares underflowed, and the
+     * normalised direction was 0 / 0, a NaN ray (UBSan: a NaN converted
+     * to int in the map lookup; Embree asserts on such rays). Now a finite
+     * image that sees the plane. */
+    for (int k = 0; k < 2; ++k) {
+        camera = top_camera(1.0);
+        camera.type = k ? SUNLIT_CAMERA_ORTHOGRAPHIC : SUNLIT_CAMERA_PERSPECTIVE;
+        camera.focal_length_mm = DBL_MIN;
+        camera.sensor_width_mm = DBL_MIN;
+        camera.aperture_fstop = 0.999999;
+        camera.focus_distance = DBL_MIN;
+        CHECK_OK(render_checked(scene, &camera, &p, "focus at DBL_MIN", &c));
+        if (c)
+            CHECK(c[4 * (4 * 8 + 4) + 3] == 1.0f); /* a centre pixel hits the plane */
+        free(c);
+    }
     /* The sensor and the orthographic scale at extremes. */
     const double sizes[4] = {1e-300, 1e-6, 1e6, 1e300};
     for (int k = 0; k < 4; ++k) {

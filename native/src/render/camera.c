@@ -38,6 +38,11 @@
 #include <math.h>
 #include <string.h>
 
+/* Below this length a ray direction's squared components may have
+ * underflowed (1e-150 squared is 1e-300, well above DBL_MIN = 2.2e-308), so
+ * sunlit__camera_generate_ray rescales it before normalising. */
+#define RAY_LENGTH_SAFE 1e-150
+
 void sunlit_camera_params_init(sunlit_camera_params *params)
 {
     if (!params)
@@ -303,6 +308,18 @@ void sunlit__camera_generate_ray(const sunlit__camera *camera, double raster_x, 
             d[i] = focus[i] - o[i];
     }
     double length = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(length >= RAY_LENGTH_SAFE)) {
+        /* A lens ray towards a plane of focus at a distance near DBL_MIN
+         * has components of about 1e-308, whose squares underflow to 0:
+         * d / |d| was 0 / 0, a NaN ray (found by fuzz_scene_update). d_z is
+         * -focus_distance < 0, so the largest component is never 0; divided
+         * by it first, |d| is at least 1. Ordinary rays (|d| >= 1) never
+         * come here, so their directions stay bit for bit. */
+        double largest = fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2])));
+        for (int i = 0; i < 3; ++i)
+            d[i] /= largest;
+        length = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    }
     for (int i = 0; i < 3; ++i)
         d[i] /= length;
     /* Clip planes are depths along the view axis: t = depth / |d_z|. */
