@@ -11,8 +11,16 @@
  * which caps the scaling), rays/s, the CPU time of each thread of one
  * more 2-thread render (the split of the work) with cpu_split_bound, the
  * scaling that split allows if every thread had a core (an upper bound),
- * and last the line
+ * process_scaling_bound (below), and last the line
  * thread_scaling=<render_s(1) / render_s(2)> (goal >= 1.8 on 2 cores).
+ *
+ * process_scaling_bound is what the machine gives work of this kind that
+ * shares nothing: the same 1-thread render run by this process and by a
+ * forked neighbour process at the same moment, 2 x render_s(1 alone) /
+ * the slower of the two. Two processes share no memory, lock or cache
+ * line, so what they lose against one alone is the machine's (shared
+ * caches, memory bandwidth, clock speed with both cores busy); a thread
+ * scaling close to this bound is all the code can get here.
  * Usage: bench_render_threads [REPEATS] (default 3).
  */
 #include "sunlit.h"
@@ -26,6 +34,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* CPU seconds of each of this process's threads (Linux: /proc/self/task),
@@ -120,11 +129,54 @@ static figures run_once(sunlit_scene *scene)
     return f;
 }
 
+/* The neighbour process of process_scaling_bound: its own 1-thread device
+ * and scene; for each 'r' read from `commands` one render, its render_s
+ * written to `replies`; ends at end of file. Forked before the parent made
+ * any thread, so it starts from a single-threaded copy. */
+static void neighbour(int commands, int replies)
+{
+    sunlit_device_params dp;
+    sunlit_device_params_init(&dp);
+    dp.thread_count = 1;
+    sunlit_device *device = NULL;
+    sunlit_scene *scene = NULL;
+    ok(sunlit_device_create(&dp, &device), "neighbour device");
+    ok(render_scene_create(device, &scene), "neighbour scene");
+    run_once(scene); /* warm-up, as the parent's */
+    char command;
+    while (read(commands, &command, 1) == 1) {
+        double seconds = run_once(scene).render_s;
+        if (write(replies, &seconds, sizeof seconds) != (ssize_t)sizeof seconds)
+            break;
+    }
+    sunlit_scene_destroy(scene);
+    sunlit_device_destroy(device);
+    _exit(0);
+}
+
 int main(int argc, char **argv)
 {
     int repeats = argc > 1 ? atoi(argv[1]) : 3;
     if (repeats < 1)
         repeats = 1;
+    /* Fork first, while this process has one thread. */
+    int to_neighbour[2], from_neighbour[2];
+    if (pipe(to_neighbour) != 0 || pipe(from_neighbour) != 0) {
+        perror("bench_render_threads: pipe");
+        return 1;
+    }
+    pid_t neighbour_pid = fork();
+    if (neighbour_pid < 0) {
+        perror("bench_render_threads: fork");
+        return 1;
+    }
+    if (neighbour_pid == 0) {
+        close(to_neighbour[1]);
+        close(from_neighbour[0]);
+        neighbour(to_neighbour[0], from_neighbour[1]);
+    }
+    close(to_neighbour[0]);
+    close(from_neighbour[1]);
     figures best[2];
     const int threads[2] = {1, 2};
     sunlit_device *devices[2];
@@ -137,14 +189,34 @@ int main(int argc, char **argv)
         ok(render_scene_create(devices[k], &scenes[k]), "scene");
         run_once(scenes[k]); /* warm-up: page in the film, Embree's first use */
     }
-    /* The two alternate, so a change in the machine's load between them
-     * falls on both. */
-    for (int r = 0; r < repeats; ++r)
+    /* The three alternate, so a change in the machine's load between them
+     * falls on all: 1 thread, 2 threads, and 1 thread here while the
+     * neighbour renders the same on the other core. */
+    double best_pair = 0.0;
+    for (int r = 0; r < repeats; ++r) {
         for (int k = 0; k < 2; ++k) {
             figures f = run_once(scenes[k]);
             if (r == 0 || f.render_s < best[k].render_s)
                 best[k] = f;
         }
+        /* The neighbour starts on reading the byte; this process starts
+         * at once, so the two renders overlap but for a pipe's latency. */
+        double theirs = 0.0;
+        if (write(to_neighbour[1], "r", 1) != 1) {
+            perror("bench_render_threads: neighbour");
+            return 1;
+        }
+        double mine = run_once(scenes[0]).render_s;
+        if (read(from_neighbour[0], &theirs, sizeof theirs) != (ssize_t)sizeof theirs) {
+            fprintf(stderr, "bench_render_threads: the neighbour process stopped\n");
+            return 1;
+        }
+        double slower = mine > theirs ? mine : theirs;
+        if (r == 0 || slower < best_pair)
+            best_pair = slower;
+    }
+    close(to_neighbour[1]); /* end of file: the neighbour ends */
+    waitpid(neighbour_pid, NULL, 0);
     /* One more 2-thread render with each thread's CPU time taken before
      * and after: the split of the work between the pool's worker and the
      * render's own thread (a task thread, gone when the render ends: its
@@ -186,6 +258,9 @@ int main(int argc, char **argv)
      * shared machine thread_scaling measures the machine. */
     double busier = worker > render_thread ? worker : render_thread;
     printf("cpu_split_bound=%.3f\n", busier > 0.0 ? best[0].cpu_s / busier : 0.0);
+    printf("pair of 1-thread processes: slower render_s=%.4f (1 thread alone %.4f)\n", best_pair,
+           best[0].render_s);
+    printf("process_scaling_bound=%.3f\n", 2.0 * best[0].render_s / best_pair);
     printf("thread_scaling=%.3f\n", best[0].render_s / best[1].render_s);
     return 0;
 }

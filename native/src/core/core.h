@@ -37,6 +37,12 @@ void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
 /* The same for a table of 2 MiB or more read at random (table_alloc.c):
  * aligned to 2 MiB and advised to be backed by huge pages. free() it. */
 void *sunlit__alloc_table(size_t count, size_t element_size, const char *what);
+/* A zeroed block of `bytes` that threads write at once, such as a film
+ * (zeroed_block.c): anonymous memory, lazily zero, in huge pages from
+ * 2 MiB on. NULL with the last error set when it cannot be had. Freed with
+ * sunlit__free_zeroed_block and the same `bytes`, never with free(). */
+void *sunlit__alloc_zeroed_block(size_t bytes, const char *what);
+void sunlit__free_zeroed_block(void *block, size_t bytes);
 
 /* Outputs are written to a temporary beside their destination and renamed
  * over it when complete (files.c), so a failure never leaves a partial file

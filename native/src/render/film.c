@@ -17,33 +17,30 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void snapshot_free(sunlit__film_snapshot *s)
-{
-    free(s->combined);
-    free(s->albedo);
-    free(s->normal);
-    free(s->variance);
-    free(s->count);
-}
-
 void sunlit__film_free(sunlit__film *film)
 {
     if (!film)
         return;
-    free(film->sum);
-    free(film->sum_sq);
-    free(film->lum_sq);
-    free(film->alpha);
-    free(film->albedo);
-    free(film->normal);
-    free(film->count);
-    free(film->converged);
-    free(film->error_sq);
-    for (int k = 0; k < 2; ++k) {
-        snapshot_free(&film->snapshot[k]);
-        pthread_rwlock_destroy(&film->snapshot[k].lock);
-    }
+    sunlit__free_zeroed_block(film->block, film->block_bytes);
+    for (int k = 0; k < 2; ++k)
+        if (film->snapshot[k].lock_ready)
+            pthread_rwlock_destroy(&film->snapshot[k].lock);
     memset(film, 0, sizeof *film);
+}
+
+/* The film's arrays, one after the other in one block, each starting on
+ * its own 64-byte cache line so that no two share one. */
+#define FILM_ARRAY_ALIGNMENT 64
+#define FILM_ARRAYS 19
+
+typedef struct film_array {
+    void **slot; /* the film's pointer to set */
+    size_t bytes;
+} film_array;
+
+static size_t aligned_size(size_t bytes)
+{
+    return (bytes + FILM_ARRAY_ALIGNMENT - 1) / FILM_ARRAY_ALIGNMENT * FILM_ARRAY_ALIGNMENT;
 }
 
 sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width, int height,
@@ -62,38 +59,49 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
     film->height = height;
     film->pixels = pixels;
     size_t n = (size_t)pixels;
-    /* Zeroed memory: calloc maps large blocks lazily, so a film costs what
-     * its render touches. */
-    film->sum = sunlit__calloc_array(3 * n, sizeof(double), "film radiance sums");
-    film->sum_sq = sunlit__calloc_array(3 * n, sizeof(double), "film squared sums");
-    film->lum_sq = sunlit__calloc_array(n, sizeof(double), "film luminance squares");
-    film->alpha = sunlit__calloc_array(n, sizeof(float), "film alpha");
-    film->albedo = sunlit__calloc_array(3 * n, sizeof(float), "film albedo");
-    film->normal = sunlit__calloc_array(3 * n, sizeof(float), "film normal");
-    film->count = sunlit__calloc_array(n, sizeof(uint32_t), "film sample counts");
-    film->converged = sunlit__calloc_array(n, sizeof(uint8_t), "film convergence marks");
-    film->error_sq = sunlit__calloc_array(n, sizeof(float), "film relative errors");
-    int ok = film->sum && film->sum_sq && film->lum_sq && film->alpha && film->albedo &&
-             film->normal && film->count && film->converged && film->error_sq;
+    film_array arrays[FILM_ARRAYS] = {
+        {(void **)&film->sum, 3 * n * sizeof(double)},
+        {(void **)&film->sum_sq, 3 * n * sizeof(double)},
+        {(void **)&film->lum_sq, n * sizeof(double)},
+        {(void **)&film->alpha, n * sizeof(float)},
+        {(void **)&film->albedo, 3 * n * sizeof(float)},
+        {(void **)&film->normal, 3 * n * sizeof(float)},
+        {(void **)&film->count, n * sizeof(uint32_t)},
+        {(void **)&film->converged, n * sizeof(uint8_t)},
+        {(void **)&film->error_sq, n * sizeof(float)},
+    };
+    int count = 9;
     for (int k = 0; k < 2; ++k) {
         sunlit__film_snapshot *s = &film->snapshot[k];
-        pthread_rwlock_init(&s->lock, NULL);
-        if (!ok)
-            continue;
-        s->combined = sunlit__calloc_array(4 * n, sizeof(float), "film snapshot combined");
-        s->albedo = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot albedo");
-        s->normal = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot normal");
-        s->variance = sunlit__calloc_array(3 * n, sizeof(float), "film snapshot variance");
-        s->count = sunlit__calloc_array(n, sizeof(float), "film snapshot sample counts");
-        ok = s->combined && s->albedo && s->normal && s->variance && s->count;
+        arrays[count++] = (film_array){(void **)&s->combined, 4 * n * sizeof(float)};
+        arrays[count++] = (film_array){(void **)&s->albedo, 3 * n * sizeof(float)};
+        arrays[count++] = (film_array){(void **)&s->normal, 3 * n * sizeof(float)};
+        arrays[count++] = (film_array){(void **)&s->variance, 3 * n * sizeof(float)};
+        arrays[count++] = (film_array){(void **)&s->count, n * sizeof(float)};
     }
-    atomic_init(&film->published, 0);
-    if (!ok) {
-        sunlit__film_free(film);
+    /* One zeroed block (core.h, zeroed_block.c): lazily zero, so a film
+     * costs what its render touches, and faulted in 2 MiB at a time by the
+     * threads that write it. n < 2^28 keeps every size far from overflow. */
+    size_t bytes = 0;
+    for (int i = 0; i < count; ++i)
+        bytes += aligned_size(arrays[i].bytes);
+    char *block = sunlit__alloc_zeroed_block(bytes, "film");
+    if (!block)
         return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
                             "%s: no memory for a film of %d x %d pixels (%zu bytes)", function,
-                            width, height, n * SUNLIT__FILM_BYTES_PER_PIXEL);
+                            width, height, bytes);
+    film->block = block;
+    film->block_bytes = bytes;
+    size_t offset = 0;
+    for (int i = 0; i < count; ++i) {
+        *arrays[i].slot = block + offset;
+        offset += aligned_size(arrays[i].bytes);
     }
+    for (int k = 0; k < 2; ++k) {
+        pthread_rwlock_init(&film->snapshot[k].lock, NULL);
+        film->snapshot[k].lock_ready = 1;
+    }
+    atomic_init(&film->published, 0);
     film->bytes = n * SUNLIT__FILM_BYTES_PER_PIXEL;
     return SUNLIT_OK;
 }

@@ -33,8 +33,8 @@ extern "C" {
  * (accumulators, the relative error and the two snapshots: 55 GB at the
  * limit). */
 #define SUNLIT__FILM_MAX_PIXELS ((int64_t)1 << 28)
-/* Bytes per pixel of a film (sunlit__film_create allocates exactly this
- * many times its pixels). */
+/* Bytes per pixel of a film: sunlit__film_create allocates this many times
+ * its pixels, in one block whose arrays each start on a 64-byte line. */
 #define SUNLIT__FILM_BYTES_PER_PIXEL \
     (7 * sizeof(double) + 8 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
      2 * 14 * sizeof(float))
@@ -47,6 +47,7 @@ typedef struct sunlit__film_snapshot {
     float *variance; /* 3: the mean's variance per channel */
     float *count;    /* 1 */
     int passes;      /* passes it holds */
+    int lock_ready;  /* `lock` was initialised */
 } sunlit__film_snapshot;
 
 typedef struct sunlit__film {
@@ -66,7 +67,9 @@ typedef struct sunlit__film {
     float *error_sq;
     sunlit__film_snapshot snapshot[2];
     atomic_int published; /* the snapshot readers see */
-    size_t bytes;
+    size_t bytes;         /* pixels x SUNLIT__FILM_BYTES_PER_PIXEL */
+    void *block;          /* every array above, one zeroed block (core.h) */
+    size_t block_bytes;   /* its size, for sunlit__free_zeroed_block */
 } sunlit__film;
 
 /* A film of width x height pixels whose top-left is (x0, y0) of the full
