@@ -414,6 +414,67 @@ static void test_filter_distribution(void)
 
 /* ---- film -------------------------------------------------------------------- */
 
+/* The film's arrays in their one block (film.c, core/zeroed_block.c): each
+ * starts on its own 64-byte line, none overlaps the next, all read zero
+ * before the first sample, and the block holds them all; at sizes below,
+ * at and past the 2 MiB from which huge pages are asked for. */
+static void test_film_layout(void)
+{
+    const int sides[][2] = {{1, 1}, {3, 2}, {100, 101}, {1000, 600}};
+    for (size_t k = 0; k < sizeof sides / sizeof sides[0]; ++k) {
+        sunlit__film film;
+        CHECK_OK(sunlit__film_create(&film, 0, 0, sides[k][0], sides[k][1], "test"));
+        size_t n = (size_t)film.pixels;
+        struct {
+            const void *data;
+            size_t bytes;
+        } arrays[] = {
+            {film.sum, 3 * n * sizeof(double)},  {film.sum_sq, 3 * n * sizeof(double)},
+            {film.lum_sq, n * sizeof(double)},   {film.alpha, n * sizeof(float)},
+            {film.albedo, 3 * n * sizeof(float)}, {film.normal, 3 * n * sizeof(float)},
+            {film.count, n * sizeof(uint32_t)},  {film.converged, n},
+            {film.error_sq, n * sizeof(float)},
+            {film.snapshot[0].combined, 4 * n * sizeof(float)},
+            {film.snapshot[0].albedo, 3 * n * sizeof(float)},
+            {film.snapshot[0].normal, 3 * n * sizeof(float)},
+            {film.snapshot[0].variance, 3 * n * sizeof(float)},
+            {film.snapshot[0].count, n * sizeof(float)},
+            {film.snapshot[1].combined, 4 * n * sizeof(float)},
+            {film.snapshot[1].albedo, 3 * n * sizeof(float)},
+            {film.snapshot[1].normal, 3 * n * sizeof(float)},
+            {film.snapshot[1].variance, 3 * n * sizeof(float)},
+            {film.snapshot[1].count, n * sizeof(float)},
+        };
+        const int count = (int)(sizeof arrays / sizeof arrays[0]);
+        const char *block = film.block;
+        size_t total = 0;
+        int zero = 1, inside = 1, apart = 1;
+        for (int i = 0; i < count; ++i) {
+            const char *a = arrays[i].data;
+            total += arrays[i].bytes;
+            CHECK((uintptr_t)a % 64 == 0);
+            inside = inside && a >= block && a + arrays[i].bytes <= block + film.block_bytes;
+            for (int j = 0; j < count; ++j) {
+                const char *b = arrays[j].data;
+                if (j != i && a <= b && b < a + arrays[i].bytes)
+                    apart = 0;
+            }
+            for (size_t byte = 0; byte < arrays[i].bytes; byte += 997)
+                zero = zero && a[byte] == 0;
+            zero = zero && a[arrays[i].bytes - 1] == 0;
+        }
+        CHECK(zero && inside && apart);
+        CHECK(total == film.bytes && film.bytes == n * SUNLIT__FILM_BYTES_PER_PIXEL);
+        CHECK(film.block_bytes >= total && film.block_bytes <= total + 64 * (size_t)count);
+        /* Every byte writable: the last sample of the last pixel lands. */
+        const float one[3] = {1, 1, 1};
+        sunlit__film_add(&film, film.pixels - 1, one, 1.0f, one, one);
+        CHECK(film.count[film.pixels - 1] == 1 && film.sum[3 * n - 1] == 1.0);
+        sunlit__film_free(&film);
+        CHECK(film.block == NULL);
+    }
+}
+
 static void test_film_statistics(void)
 {
     sunlit__film film;
@@ -685,6 +746,7 @@ int main(void)
     test_bad_camera();
     test_filter_centres();
     test_filter_distribution();
+    test_film_layout();
     test_film_statistics();
     test_film_readback();
     test_film_race();
