@@ -50,6 +50,8 @@ PACKAGES=(
   # The farm's Slurm test starts its own one-node cluster from these
   # (tests/blender/slurm_cluster.py); the packages' services stay unused.
   slurm-wlm munge
+  # bench/embree_share.sh samples Cycles' and Sunlit's render threads with it.
+  linux-perf
 )
 
 # The bpy lane: Blender as a Python module from PyPI, the release verified

@@ -10,6 +10,9 @@
 #                       CIE clear sky and Blender's forest.exr; plots into
 #                       docs/img (RMSE against time; against samples by bounces)
 #   bench_render_threads  the same render on 1 and 2 threads
+#   embree_share.sh     the share of Cycles' and this engine's per-sample time
+#                       spent inside Embree on bench_throughput's scene
+#                       (Blender and perf; the yardstick of throughput_ratio)
 # and ends with the lines throughput_ratio=X, extraction_rmse_ratio=Y and
 # thread_scaling=Z. About 10 minutes on 2 cores (--quick: about 2).
 set -euo pipefail
@@ -28,7 +31,7 @@ fi
 PYTHON=/usr/bin/python3
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j "$(nproc)" --target bench_throughput bench_extraction \
-  bench_render_threads >/dev/null
+  bench_render_threads sunlit_cli sunlit >/dev/null
 mkdir -p "$OUT"
 
 echo "== bench_throughput"
@@ -38,6 +41,8 @@ echo "== bench_extraction"
 "$PYTHON" "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$ROOT/docs/img"
 echo "== bench_render_threads"
 "$BUILD/bench_render_threads" $quick | tee "$OUT/tracer_threads.txt"
+echo "== embree_share"
+"$ROOT/bench/embree_share.sh" "$BUILD" | tee "$OUT/tracer_embree_share.txt"
 
 echo "== figures"
 grep -h '^throughput_ratio=' "$OUT/tracer_throughput.txt" | tail -1
