@@ -1238,7 +1238,11 @@ typedef enum sunlit_material_type {
     /* A dielectric coat of index ior and GGX roughness (0 = smooth) over
      * the opaque material `base`, which it attenuates by
      * (1 - E_c(wo)) (1 - E_c(wi)) tint, E_c the coat's directional albedo
-     * (albedo scaling, Kulla & Conty 2017): energy-conserving. */
+     * (albedo scaling, Kulla & Conty 2017): energy-conserving. Over a
+     * LAMBERT base also divided by 1 - E_avg, the coat's hemispherical
+     * albedo (Kelemen & Szirmay-Kalos 2001): the light the coat returns to
+     * the base, so that a base of albedo rho reflects E_c + (1 - E_c) rho in
+     * all (white: exactly 1, as Cycles 4's Principled dielectric layer). */
     SUNLIT_MATERIAL_COAT = 4,
     /* (1 - mix_weight) base + mix_weight second. */
     SUNLIT_MATERIAL_MIX = 5,

@@ -11,8 +11,8 @@ white furnace):
 - a white Principled sphere (roughness 1, metallic 0) must be L times the
   directional albedo of the material the cache built, integrated here by
   Monte Carlo through native.Material.sample at each pixel's view angle
-  (the mapping is a coat of F0 = 0.04 over white Lambert, whose albedo
-  scaling loses ~2 % at roughness 1: docs/addon.md, "Materials");
+  (the mapping is a coat of F0 = 0.04 over white Lambert, energy-conserving
+  by the coupled model: docs/addon.md, "Materials");
 - the same scene in Cycles: the Principled sphere's mean against Sunlit's,
   within the statistics plus the documented model difference; Glossy,
   metal, glass, Transparent, Emission and a red Principled per channel;
@@ -183,9 +183,10 @@ def case_against_cycles(folder, sphere, inside):
     chosen explicitly where Cycles 4.0+ defaults to Multiscatter GGX, so
     the lobes are the same model; what remains is documented
     (docs/addon.md, "Materials"): Schlick's Fresnel for the metal against
-    Cycles 4.0+'s F82 (2 %), and the dielectric Principled's coat loss
-    (measured 5 % below 5.0 and 10 % below 3.4 at r = 0.5; bounds 7 % and
-    12 %)."""
+    Cycles 4.0+'s F82 (2 %), and for the dielectric Principled at r = 0.5
+    Cycles 3.x's own model (its specular lobe over an undimmed diffuse:
+    Sunlit measured 4-5 % below it; bound 7 %) or, in 4.0+, the rounding of
+    the two layerings (measured within 0.3 %; bound 1.5 %)."""
     from sunlit import compat
     p = compat.principled_socket_names()
     modern = bpy.app.version >= (4, 0, 0)
@@ -203,7 +204,7 @@ def case_against_cycles(folder, sphere, inside):
          {"Color": (1.0, 0.5, 0.25, 1.0), "Strength": 2.0}, None, 0.0),
         ("Principled red dielectric r 0.5", "ShaderNodeBsdfPrincipled",
          {p["base_color"]: (0.8, 0.2, 0.1, 1.0), p["roughness"]: 0.5, p["ior"]: 1.5},
-         None, 0.07 if modern else 0.12),
+         None, 0.015 if modern else 0.07),
     ]
     scene = bpy.context.scene
     scene.sunlit.max_bounces = 16  # glass: light crosses the sphere
@@ -276,12 +277,12 @@ def main():
             # The same in Cycles.
             cycles = render(folder, "principled-cycles", "CYCLES")
             c_mean, c_error, _ = sphere_mean(cycles, inside)
-            # Documented model difference (docs/addon.md, "Materials"): the
-            # library's coat keeps 98 % at r = 1 where Cycles 4.0+'s
-            # Principled is energy-conserving (measured 0.978 : 1, so 3 %
-            # bounds it), and Cycles 3.x adds its specular lobe on top of
-            # an undimmed Disney diffuse (measured 1.053, so 9 %).
-            gap = 0.03 if bpy.app.version >= (4, 0, 0) else 0.09
+            # Documented model difference (docs/addon.md, "Materials"): both
+            # the library's coat over Lambert (the coupled model) and Cycles
+            # 4.0+'s Principled are energy-conserving (measured 0.999 : 1,
+            # so 1 % bounds it); Cycles 3.x adds its specular lobe on top of
+            # an undimmed Disney diffuse (measured 1.053 : 0.999, so 7 %).
+            gap = 0.01 if bpy.app.version >= (4, 0, 0) else 0.07
             check("white Principled: Sunlit's mean against Cycles' (statistics + %.0f %% "
                   "model difference)" % (100 * gap),
                   abs(mean - c_mean) < 4 * math.hypot(error, c_error) + gap * c_mean,

@@ -464,11 +464,52 @@ static void test_furnaces(void)
         printf("furnace %-12s: highest albedo %.5f\n", names[k], highest);
         CHECK(highest <= 1.0 + 0.01);
     }
-    /* The smooth coat over white Lambert: F + (1 - F)^2-weighted base,
-     * strictly less than 1 and more than the coat alone. */
+    /* A coat over a Lambert base keeps the coupled model's energy
+     * (material.c, Kelemen and Szirmay-Kalos 2001): over white it is a
+     * white furnace, 1 at every angle, smooth or rough; over a base of
+     * albedo rho it reflects E_c + (1 - E_c) rho, E_c the coat alone (the
+     * coat over black). By quadrature of evaluate (the smooth coat's mirror
+     * is a delta: its mass F(wo) is added), and through the sampler. */
+    {
+        sunlit_material *black = lambert(0.0), *half = lambert(0.5);
+        const double coat_alphas[] = {0.0, 0.15, 0.3, 1.0};
+        const double coat_thetas[] = {0.0, 45.0, 75.0, 88.0};
+        double worst_white = 0.0, worst_half = 0.0;
+        for (int ka = 0; ka < 4; ++ka) {
+            sunlit_material *on_white = coat(white, coat_alphas[ka]);
+            sunlit_material *on_black = coat(black, coat_alphas[ka]);
+            sunlit_material *on_half = coat(half, coat_alphas[ka]);
+            for (int kt = 0; kt < 4; ++kt) {
+                direction_at(coat_thetas[kt], 30.0, wo);
+                double e_white, e_black, e_half;
+                if (coat_alphas[ka] > 0.0) {
+                    e_white = quadrature_albedo(on_white, wo, 400);
+                    e_black = quadrature_albedo(on_black, wo, 400);
+                    e_half = quadrature_albedo(on_half, wo, 400);
+                } else {
+                    double mirror = fresnel_exact(wo[2], 1.5);
+                    e_white = mirror + quadrature_albedo(on_white, wo, 400);
+                    e_black = mirror;
+                    e_half = mirror + quadrature_albedo(on_half, wo, 400);
+                }
+                worst_white = fmax(worst_white, fabs(e_white - 1.0));
+                worst_half = fmax(worst_half, fabs(e_half - (e_black + (1.0 - e_black) * 0.5)));
+                double sampled[3];
+                mc_albedo(on_white, wo, n, 1.0, sampled, NULL);
+                CHECK_NEAR(sampled[1], 1.0, 0.01);
+            }
+            sunlit_material_destroy(on_white);
+            sunlit_material_destroy(on_black);
+            sunlit_material_destroy(on_half);
+        }
+        printf("coat over Lambert: white furnace off by at most %.5f, rho 0.5 off the coupled "
+               "model by at most %.5f\n", worst_white, worst_half);
+        CHECK(worst_white < 0.004);
+        CHECK(worst_half < 0.004);
+        sunlit_material_destroy(black);
+        sunlit_material_destroy(half);
+    }
     direction_at(0.0, 0.0, wo);
-    mc_albedo(smooth_coat, wo, n, 1.0, a, NULL);
-    CHECK(a[1] > 0.04 && a[1] < 1.0);
     /* The rough dielectric loses only by masking: within 5% of 1 at
      * alpha 0.3, normal incidence, R + T in energy. */
     mc_albedo(rough_glass, wo, n, 1.5, a, NULL);

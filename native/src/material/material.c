@@ -45,6 +45,21 @@
  * reciprocal when the base is. It neglects the refraction of the base's
  * directions and the inter-reflections under the coat (the car paint model
  * of brdf/models.c keeps them).
+ *
+ * Over a Lambert base the inter-reflections are put back as in Kelemen and
+ * Szirmay-Kalos's coupled specular-matte model (2001, "A microfacet based
+ * coupled specular-matte BRDF model with importance sampling", Eurographics
+ * short papers, eq. 4): the base's term is also divided by 1 - E_avg, with
+ * E_avg = 2 Int_0^1 E_c(mu) mu dmu the coat's hemispherical albedo. A
+ * diffuse base of albedo rho then reflects E_c(wo) + (1 - E_c(wo)) rho in
+ * all, exactly 1 for a white one (a white furnace; the light a diffuse
+ * base sends up is spread as the base's cosine, which is what the 1 - E_avg
+ * of its escape assumes), still reciprocal, and what Cycles 4's Principled
+ * BSDF gives for its dielectric layer over the diffuse one (its albedo
+ * scaling, one-sided: 1 - E(wo) only). Other bases keep the factor 1: a
+ * glossy base sends its light up in its own lobe, not as a cosine, and the
+ * same division could make a mirror under a coat reflect more than it
+ * receives.
  */
 #include "material.h"
 #include "../brdf/brdf.h"
@@ -331,6 +346,30 @@ void sunlit__material_prepare_coat(sunlit__material *m)
             }
         m->coat_albedo[k] = (float)(sum / (n * n));
     }
+    m->coat_base_scale = 1.0f;
+    if (m->base && m->base->kind == SUNLIT__MAT_LAMBERT) {
+        /* A rough coat: E_avg of the interpolant coat_albedo() evaluates
+         * (piecewise linear in mu), integrated exactly segment by segment: with E linear from
+         * e0 at mu0 to e1 at mu1, Int E 2 mu dmu = (mu1 - mu0) (e0 (2 mu0 +
+         * mu1) + e1 (mu0 + 2 mu1)) / 3. So Int (1 - E_c) 2 mu dmu is
+         * 1 - E_avg to rounding, and the white furnace holds to it. */
+        const int last = SUNLIT__COAT_ALBEDO_POINTS - 1;
+        double e_avg = 0.0;
+        /* A smooth coat's coat_albedo() is the exact Fresnel reflectance:
+         * its average by a 4096-point midpoint rule (error ~1e-7). */
+        for (int k = 0; m->alpha <= 0.0f && k < 4096; ++k) {
+            double mu = (k + 0.5) / 4096.0;
+            e_avg += 2.0 * mu * sunlit__fresnel_dielectric((float)mu, m->eta, NULL) / 4096.0;
+        }
+        for (int k = 0; m->alpha > 0.0f && k < last; ++k) {
+            double mu0 = (double)k / last, mu1 = (double)(k + 1) / last;
+            e_avg += (mu1 - mu0) *
+                     (m->coat_albedo[k] * (2.0 * mu0 + mu1) + m->coat_albedo[k + 1] * (mu0 + 2.0 * mu1)) /
+                     3.0;
+        }
+        if (e_avg < 1.0)
+            m->coat_base_scale = (float)(1.0 / (1.0 - e_avg));
+    }
 }
 
 /* ---- dispatch ------------------------------------------------------------- */
@@ -454,7 +493,8 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_COAT: {
         float b[3];
         sunlit__material_eval(m->base, o, i, b);
-        float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, i[2]));
+        float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, i[2])) *
+                    m->coat_base_scale;
         float lobe = m->alpha > 0.0f ? coat_lobe_eval(m, o, i) : 0.0f;
         for (int c = 0; c < 3; ++c)
             v[c] = lobe + att * m->rgb[c] * b[c];
@@ -699,7 +739,8 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             }
             memcpy(s->wi, b.wi, sizeof s->wi);
             if (b.flags & SUNLIT__BSDF_DELTA) {
-                float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, b.wi[2]));
+                float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, b.wi[2])) *
+                            m->coat_base_scale;
                 s->pdf_w = (1.0f - pc) * b.pdf_w;
                 for (int c = 0; c < 3; ++c) {
                     s->value[c] = att * m->rgb[c] * b.value[c];

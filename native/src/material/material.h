@@ -72,6 +72,10 @@ struct sunlit__material {
     /* Coat: directional albedo of the coat interface alone at
      * cos theta = k / (points - 1), for the base's attenuation 1 - E_c. */
     float coat_albedo[SUNLIT__COAT_ALBEDO_POINTS];
+    /* Coat: the base's extra factor, 1 / (1 - E_c,avg) over a Lambert base
+     * (the light the coat's underside returns to a diffuse base, material.c),
+     * else 1. */
+    float coat_base_scale;
     int opaque;        /* 1: two-sided and reflecting only */
 };
 
