@@ -2643,8 +2643,10 @@ typedef struct sunlit_render_stats {
      * strategy at one path vertex; a path whose finite terms sum past
      * FLT_MAX loses all of them. Such light renders black, not saturated,
      * so a render with a count above 0 is darker than its scene: scale the
-     * emitters or the strength down. 0 for every scene within the
-     * ordinary ranges. Of the complete passes, like the energies, so the
+     * emitters or the strength down. Also counted, one each: paths ended
+     * by a ray Embree cannot take (a coordinate past 1.844e18; the scene
+     * and camera limits keep every ray inside it, so this is a last guard).
+     * 0 for every scene within the ordinary ranges. Of the complete passes, like the energies, so the
      * same for any thread count. */
     int64_t dropped_contributions;
 } sunlit_render_stats;

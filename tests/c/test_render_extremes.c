@@ -833,6 +833,53 @@ static void test_hostile_geometry(void)
     sunlit_scene_destroy(scene);
 }
 
+/* The largest triangle the scene takes, vertices at +-1e18 (found by
+ * fuzz_scene): its float normal's squares overflow, the normal stayed
+ * unnormalised (4e36 long), the first bounce's origin was pushed to
+ * 1.6e26 and Debian's Embree aborted the process on it. The plane now
+ * renders as any Lambertian plane under a uniform sky of L = 1: rho L. */
+static void test_largest_triangle(void)
+{
+    sunlit_scene *scene = NULL;
+    CHECK_OK(sunlit_scene_create(NULL, &scene));
+    sunlit_material *m = lambert(RHO);
+    int index, mesh, inst;
+    CHECK_OK(sunlit_scene_add_material(scene, m, &index));
+    sunlit_material_destroy(m);
+    sunlit_environment *env = uniform_environment(1.0);
+    CHECK_OK(sunlit_scene_set_environment(scene, env));
+    sunlit_environment_destroy(env);
+    const float huge[9] = {-1e18f, -1e18f, 0, 1e18f, -1e18f, 0, 0, 1e18f, 0};
+    const uint32_t tri[3] = {0, 1, 2};
+    sunlit_mesh_params p;
+    sunlit_mesh_params_init(&p);
+    p.vertex_count = 3;
+    p.positions = huge;
+    p.triangle_count = 1;
+    p.indices = tri;
+    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &mesh));
+    CHECK_OK(sunlit_scene_add_instance(scene, mesh, identity, &inst));
+    CHECK_OK(sunlit_scene_commit(scene));
+    sunlit_camera_params camera = top_camera(1.0);
+    sunlit_render_params rp = params_of(8, 8, 16, 4);
+    float *c = NULL;
+    CHECK_OK(render_checked(scene, &camera, &rp, "largest triangle", &c));
+    if (c) {
+        double mean = 0.0;
+        int covered = 1;
+        for (int i = 0; i < 64; ++i) {
+            mean += c[4 * i + 1] / 64.0;
+            covered &= c[4 * i + 3] == 1.0f;
+        }
+        printf("largest triangle: alpha 1 everywhere %d, mean green %.4f (rho L = %.2f)\n",
+               covered, mean, RHO);
+        CHECK(covered);
+        CHECK_NEAR(mean, RHO, 0.1 * RHO);
+    }
+    free(c);
+    sunlit_scene_destroy(scene);
+}
+
 /* 10^5 instances of one triangle: a 400 x 250 grid of cells 0.005 x 0.008
  * over a 2 x 2 square, each holding the lower-right half-cell triangle.
  * Seen from above, they cover half of the view: alpha averages 0.5 (one
@@ -968,6 +1015,7 @@ int main(void)
     test_camera_extremes();
     test_light_extremes();
     test_hostile_geometry();
+    test_largest_triangle();
     test_many_instances();
     test_cancel_and_destroy();
     return check_report("test_render_extremes");

@@ -715,6 +715,12 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             sunlit__environment_locate_f(p.env, dir, &located);
         sunlit__hit hit;
         int hit_any = trace(&p, origin, dir, ray_t_min, ray_t_max, &hit);
+        if (hit_any == SUNLIT__RAY_REFUSED) {
+            /* A ray past Embree's range (scene.h): the path ends, and what
+             * it would have gathered counts as dropped. */
+            out->dropped += 1;
+            break;
+        }
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,

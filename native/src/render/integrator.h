@@ -68,8 +68,8 @@ typedef struct sunlit__path_result {
     float energy_by_source[SUNLIT__SOURCE_KINDS];
     /* Light terms left out because they were not finite in float
      * (sunlit_render_stats' dropped_contributions): each term whose
-     * product overflowed or was NaN, and every term of a path whose sum
-     * overflowed. */
+     * product overflowed or was NaN, every term of a path whose sum
+     * overflowed, and one for a path ended by a ray Embree cannot take. */
     int contributions;     /* finite terms added to radiance */
     int dropped;
 } sunlit__path_result;

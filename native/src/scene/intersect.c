@@ -31,15 +31,42 @@ static inline void xform_normal(const float m[9], const float n[3], float out[3]
         out[r] = m[3 * r] * n[0] + m[3 * r + 1] * n[1] + m[3 * r + 2] * n[2];
 }
 
-static inline float normalise(float v[3])
+/* v scaled to unit length; returns 1 when it was, 0 when v is 0 or not
+ * finite (v unchanged). Scaled by its largest component first: the normal
+ * of a large triangle (edges near the 1e18 limit give components near
+ * 4e36) squares past FLT_MAX, and its float length would be infinite (found
+ * by fuzz_scene: such a normal was kept unnormalised, the next ray's origin
+ * was pushed to 1.6e26 and Embree aborted on it). */
+static inline int normalise(float v[3])
 {
-    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (l > 0.0f && isfinite(l)) {
-        v[0] /= l;
-        v[1] /= l;
-        v[2] /= l;
-    }
-    return l;
+    if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]))
+        return 0;
+    float m = fmaxf(fmaxf(fabsf(v[0]), fabsf(v[1])), fabsf(v[2]));
+    if (!(m > 0.0f))
+        return 0;
+    float x = v[0] / m, y = v[1] / m, z = v[2] / m;
+    float l = sqrtf(x * x + y * y + z * z); /* in [1, sqrt 3] */
+    v[0] = x / l;
+    v[1] = y / l;
+    v[2] = z / l;
+    return 1;
+}
+
+/* Embree's bound on ray origins and directions: FLT_LARGE = 1.844e18 of
+ * its ray.h, which Ray::valid() checks, with NaN-free tnear and tfar.
+ * Debian's Embree asserts it, so a ray past it would abort the process
+ * (inside Blender, the artist's session). The scene keeps geometry within
+ * 1e18 and the camera within its own 1e18 (scene.c, camera.c), so no ray
+ * the integrator makes should fail this; it is the last guard. */
+#define EMBREE_FLT_LARGE 1.844e18f
+
+static inline int embree_takes(const float origin[3], const float direction[3], float t_min,
+                               float t_max)
+{
+    for (int k = 0; k < 3; ++k)
+        if (!(fabsf(origin[k]) <= EMBREE_FLT_LARGE) || !(fabsf(direction[k]) <= EMBREE_FLT_LARGE))
+            return 0;
+    return !isnan(t_min) && !isnan(t_max);
 }
 
 static void init_ray(struct RTCRay *ray, const float origin[3], const float direction[3],
@@ -63,6 +90,8 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                             const float direction[3], float t_min, float t_max,
                             sunlit__hit *hit)
 {
+    if (!embree_takes(origin, direction, t_min, t_max))
+        return SUNLIT__RAY_REFUSED;
     struct RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     struct RTCRayHit rh;
@@ -100,7 +129,7 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
     hit->t = rh.ray.tfar;
     xform_point(in->to_world, p_obj, hit->position);
     xform_normal(in->normal_matrix, n_obj, hit->geometric_normal);
-    if (!(normalise(hit->geometric_normal) > 0.0f)) {
+    if (!normalise(hit->geometric_normal)) {
         /* A sliver Embree hit although its float normal underflows: face
          * the ray. */
         for (int k = 0; k < 3; ++k)
@@ -125,7 +154,7 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
         for (int k = 0; k < 3; ++k)
             ns_obj[k] = w * a[k] + u * b[k] + v * c[k];
         xform_normal(in->normal_matrix, ns_obj, hit->shading_normal);
-        if (normalise(hit->shading_normal) > 0.0f) {
+        if (normalise(hit->shading_normal)) {
             smooth = 1;
             float dot = hit->shading_normal[0] * ng[0] + hit->shading_normal[1] * ng[1] +
                         hit->shading_normal[2] * ng[2];
@@ -168,6 +197,8 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
 int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
                            const float direction[3], float t_min, float t_max)
 {
+    if (!embree_takes(origin, direction, t_min, t_max))
+        return 1; /* no light along a ray that cannot be traced */
     struct RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     struct RTCRay ray;

@@ -54,12 +54,16 @@ typedef struct sunlit__hit {
 } sunlit__hit;
 
 /* Closest hit of origin + t direction (direction unit) with t in
- * (t_min, t_max); 1 and *hit filled, or 0. */
+ * (t_min, t_max); 1 and *hit filled, or 0; SUNLIT__RAY_REFUSED for a ray
+ * Embree cannot take (a coordinate past its 1.844e18, or NaN), which the
+ * caller must treat as neither a hit nor a miss. */
+#define SUNLIT__RAY_REFUSED (-1)
 int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                             const float direction[3], float t_min, float t_max,
                             sunlit__hit *hit);
 
-/* 1 when anything blocks origin + t direction for t in (t_min, t_max). */
+/* 1 when anything blocks origin + t direction for t in (t_min, t_max), and
+ * for a ray Embree cannot take (no light arrives along it). */
 int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
                            const float direction[3], float t_min, float t_max);
 
