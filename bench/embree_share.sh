@@ -5,9 +5,9 @@
 #
 #   bench/embree_share.sh [BUILD_DIR]     (default build/; needs perf, blender)
 #
-# Renders bench_throughput's Lambertian scene (bench/cycles_scene.py: ground,
-# two spheres, a box; the CIE clear sky with its sun, 1024 x 512; 160 x 90,
-# 8 bounces, one thread) with Blender's Cycles, with current Blender's Cycles
+# Renders bench_throughput's Lambertian scene (bench/blender/throughput_scene.py:
+# ground, two spheres, a box; the CIE clear sky with its sun, 1024 x 512;
+# 160 x 90, 8 bounces, one thread) with Blender's Cycles, with current Blender's Cycles
 # (the bpy module of build.sh's test set-up, when present) and with this
 # project's engine, each at LOW and HIGH samples per pixel under perf
 # (sampling the CPU at 2999 Hz). In the render thread (the one thread that
@@ -28,9 +28,8 @@ PATH=/usr/bin:$PATH
 for tool in perf blender; do
   command -v "$tool" >/dev/null || { echo "embree_share: $tool is not installed" >&2; exit 2; }
 done
-[[ -x $BUILD/sunlit ]] || { echo "embree_share: $BUILD/sunlit is not built" >&2; exit 2; }
-"$BUILD/sunlit" sky -o "$WORK/sky.exr" --sun-elevation 45 --sun-azimuth 180 --sun \
-  --width 1024 >/dev/null
+[[ -f $BUILD/libsunlit.so ]] || { echo "embree_share: $BUILD/libsunlit.so is not built" >&2; exit 2; }
+export SUNLIT_LIBRARY=$BUILD/libsunlit.so SUNLIT_BENCH_CACHE=$WORK
 
 # The render thread's samples, all and inside Embree: "TOTAL EMBREE" for one perf file.
 thread_counts() {
@@ -48,12 +47,12 @@ print(sum(render.values()), embree(render))
 '
 }
 
-measure() {  # NAME COMMAND... (the command takes SAMPLES OUT.png ENGINE after "--")
-  local name=$1; shift
+measure() {  # NAME ENGINE COMMAND... (the command takes SAMPLES OUT.exr ENGINE last)
+  local name=$1 engine=$2; shift 2
   local -a counts
   for samples in $LOW $HIGH; do
     perf record -q -F 2999 -o "$WORK/$name.$samples.data" -- "$@" "$samples" \
-      "$WORK/$name.$samples.png" "${ENGINE:-CYCLES}" >"$WORK/$name.$samples.log" 2>&1 ||
+      "$WORK/$name.$samples.exr" "$engine" >"$WORK/$name.$samples.log" 2>&1 ||
       { echo "embree_share: $name at $samples samples failed:" >&2; tail -5 "$WORK/$name.$samples.log" >&2; exit 1; }
     counts+=($(thread_counts "$WORK/$name.$samples.data"))
   done
@@ -67,13 +66,13 @@ print("embree_share_%s=%.3f" % (name, share))
 PY
 }
 
-scene=$ROOT/bench/cycles_scene.py
-blender_cmd=(blender -b --factory-startup --python-exit-code 1 -P "$scene" -- "$WORK/sky.exr")
-ENGINE=CYCLES measure cycles_$(blender --version 2>/dev/null | awk 'NR==1 {print $2}' | tr . _) \
+scene=$ROOT/bench/blender/throughput_scene.py
+blender_cmd=(blender -b --factory-startup --python-exit-code 1 -P "$scene" --)
+measure "cycles_$(blender --version 2>/dev/null | awk 'NR==1 {print $2}' | tr . _)" CYCLES \
   "${blender_cmd[@]}"
 bpy_python=$(ls -d "$HOME"/.cache/sunlit/bpy-*/bin/python 2>/dev/null | tail -1 || true)
 if [[ -n $bpy_python ]]; then
   version=$(basename "$(dirname "$(dirname "$bpy_python")")" | sed 's/bpy-//; s/\./_/g')
-  ENGINE=CYCLES measure "cycles_$version" "$bpy_python" "$scene" -- "$WORK/sky.exr"
+  measure "cycles_$version" CYCLES "$bpy_python" "$scene"
 fi
-SUNLIT_LIBRARY=$BUILD/libsunlit.so ENGINE=SUNLIT measure sunlit "${blender_cmd[@]}"
+measure sunlit SUNLIT "${blender_cmd[@]}"

@@ -31,7 +31,7 @@ fi
 PYTHON=/usr/bin/python3
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j "$(nproc)" --target bench_throughput bench_extraction \
-  bench_render_threads sunlit_cli sunlit >/dev/null
+  bench_render_threads sunlit >/dev/null
 mkdir -p "$OUT"
 
 echo "== bench_throughput"

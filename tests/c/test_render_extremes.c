@@ -674,32 +674,41 @@ static void test_light_extremes(void)
 
 /* ---- hostile geometry --------------------------------------------------------------- */
 
-static void test_hostile_geometry(void)
+/* A scene of one Lambertian (RHO) triangle at `positions` under a uniform
+ * sky of L = 1, committed; its mesh id in *mesh. */
+static sunlit_scene *one_triangle_scene(const float positions[9], int *mesh)
 {
     sunlit_scene *scene = NULL;
     CHECK_OK(sunlit_scene_create(NULL, &scene));
     sunlit_material *m = lambert(RHO);
-    int index;
+    int index, inst;
     CHECK_OK(sunlit_scene_add_material(scene, m, &index));
     sunlit_material_destroy(m);
     sunlit_environment *env = uniform_environment(1.0);
     CHECK_OK(sunlit_scene_set_environment(scene, env));
     sunlit_environment_destroy(env);
+    static const uint32_t tri[3] = {0, 1, 2};
+    sunlit_mesh_params p;
+    sunlit_mesh_params_init(&p);
+    p.vertex_count = 3;
+    p.positions = positions;
+    p.triangle_count = 1;
+    p.indices = tri;
+    CHECK_OK(sunlit_scene_add_mesh(scene, &p, mesh));
+    CHECK_OK(sunlit_scene_add_instance(scene, *mesh, identity, &inst));
+    CHECK_OK(sunlit_scene_commit(scene));
+    return scene;
+}
 
+static void test_hostile_geometry(void)
+{
     /* One degenerate triangle only: kept, never hit; the camera sees the
      * sky (alpha 0, radiance 1). */
     const float line[9] = {0, 0, 0, 0.5f, 0.5f, 0, 1, 1, 0};
     const uint32_t tri[3] = {0, 1, 2};
-    sunlit_mesh_params p;
-    sunlit_mesh_params_init(&p);
-    p.vertex_count = 3;
-    p.positions = line;
-    p.triangle_count = 1;
-    p.indices = tri;
     int mesh, inst;
-    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &mesh));
-    CHECK_OK(sunlit_scene_add_instance(scene, mesh, identity, &inst));
-    CHECK_OK(sunlit_scene_commit(scene));
+    sunlit_scene *scene = one_triangle_scene(line, &mesh);
+    sunlit_mesh_params p;
     sunlit_camera_params camera = top_camera(1.0);
     sunlit_render_params rp = params_of(8, 8, 2, 2);
     float *c = NULL;
@@ -840,26 +849,9 @@ static void test_hostile_geometry(void)
  * renders as any Lambertian plane under a uniform sky of L = 1: rho L. */
 static void test_largest_triangle(void)
 {
-    sunlit_scene *scene = NULL;
-    CHECK_OK(sunlit_scene_create(NULL, &scene));
-    sunlit_material *m = lambert(RHO);
-    int index, mesh, inst;
-    CHECK_OK(sunlit_scene_add_material(scene, m, &index));
-    sunlit_material_destroy(m);
-    sunlit_environment *env = uniform_environment(1.0);
-    CHECK_OK(sunlit_scene_set_environment(scene, env));
-    sunlit_environment_destroy(env);
     const float huge[9] = {-1e18f, -1e18f, 0, 1e18f, -1e18f, 0, 0, 1e18f, 0};
-    const uint32_t tri[3] = {0, 1, 2};
-    sunlit_mesh_params p;
-    sunlit_mesh_params_init(&p);
-    p.vertex_count = 3;
-    p.positions = huge;
-    p.triangle_count = 1;
-    p.indices = tri;
-    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &mesh));
-    CHECK_OK(sunlit_scene_add_instance(scene, mesh, identity, &inst));
-    CHECK_OK(sunlit_scene_commit(scene));
+    int mesh;
+    sunlit_scene *scene = one_triangle_scene(huge, &mesh);
     sunlit_camera_params camera = top_camera(1.0);
     sunlit_render_params rp = params_of(8, 8, 16, 4);
     float *c = NULL;
