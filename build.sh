@@ -8,13 +8,14 @@
 #                         demo car in Blender with forest's sun recovered,
 #                         into out/
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
-#                         ctest again under the sanitizers (build-asan/), and
-#                         the fuzz targets (build-fuzz/, fixed seed and runs)
+#                         ctest again under the sanitizers (build-asan/), the
+#                         threaded tests under ThreadSanitizer (build-tsan/),
+#                         and the fuzz targets (build-fuzz/, fixed seed and runs)
 #   ./build.sh sanitize   build every target with AddressSanitizer, Undefined-
 #                         BehaviorSanitizer and LeakSanitizer (clang-14, in
 #                         build-asan/), then run every C test under them
-#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/); not part
-#                         of ./build.sh test (a separate CI step)
+#   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/): every C
+#                         test (./build.sh test runs the threaded ones only)
 #   ./build.sh bench      build, then run the benchmarks under bench/
 #   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
@@ -226,6 +227,7 @@ run_tests() {
     "$PYTHON" -m pytest -q -p no:cacheprovider "$ROOT/tests/py"
   blender_tests
   sanitize_tests
+  tsan_threaded_tests
   fuzz_tests
 }
 
@@ -247,14 +249,16 @@ blender_tests() {
 # A sanitizer build of the whole project in its own folder (never build/):
 # the C tests run under it with the options and suppressions that
 # CMakeLists.txt gives them (tests/sanitizers/, docs/reliability.md).
+# build_sanitized FOLDER SANITIZERS [TARGET...]: every target, or the ones named.
 build_sanitized() {
   local folder=$1 sanitizers=$2
+  shift 2
   install_dependencies
-  log "building with -fsanitize=$sanitizers in $(basename "$folder")/"
+  log "building with -fsanitize=$sanitizers in $(basename "$folder")/${*:+: $*}"
   cmake -S "$ROOT" -B "$folder" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
     "-DSUNLIT_SANITIZE=$sanitizers" >/dev/null
-  cmake --build "$folder" -j "$(nproc)"
+  cmake --build "$folder" -j "$(nproc)" ${*:+--target "$@"}
 }
 
 sanitize_tests() {
@@ -264,11 +268,24 @@ sanitize_tests() {
 }
 
 # ThreadSanitizer: every C test (test_races, test_device and test_environment
-# are the ones written for it; the rest costs under a minute more).
+# are the ones written for it; the rest costs about two minutes more).
 tsan_tests() {
   build_sanitized "$ROOT/build-tsan" thread
   log "C tests under ThreadSanitizer"
   (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2)
+}
+
+# What ./build.sh test runs under ThreadSanitizer: the tests whose work runs
+# on several threads (the races, the device's pool, the environment's
+# parallel build, renders started, read, cancelled and destroyed from other
+# threads), built alone with the library: about a minute on 2 cores.
+TSAN_THREADED_TESTS=(test_races test_device test_environment test_render)
+tsan_threaded_tests() {
+  build_sanitized "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
+  log "threaded C tests under ThreadSanitizer"
+  local pattern
+  pattern="^($(IFS='|'; echo "${TSAN_THREADED_TESTS[*]}"))\$"
+  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2 -R "$pattern")
 }
 
 # The libFuzzer targets, built by clang with ASan and UBSan in their own
