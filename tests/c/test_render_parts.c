@@ -35,6 +35,7 @@
 #include "check.h"
 #include "chi2.h"
 
+#include "core/core.h"
 #include "render/camera.h"
 #include "render/film.h"
 #include "render/filter.h"
@@ -414,6 +415,38 @@ static void test_filter_distribution(void)
 
 /* ---- film -------------------------------------------------------------------- */
 
+/* The zeroed blocks films live in (core/zeroed_block.c): zero, writable,
+ * 2 MiB-aligned from 2 MiB on (what a huge page needs), a block of 0 bytes
+ * usable, one past the library's ceiling refused naming what it was for. */
+static void test_zeroed_block(void)
+{
+    const size_t sizes[] = {0, 1, 4095, 4097, ((size_t)2 << 20) - 1, (size_t)2 << 20,
+                            ((size_t)3 << 20) + 5};
+    for (size_t k = 0; k < sizeof sizes / sizeof *sizes; ++k) {
+        size_t bytes = sizes[k];
+        unsigned char *block = sunlit__alloc_zeroed_block(bytes, "test block");
+        CHECK(block != NULL);
+        if (!block)
+            continue;
+        if (bytes >= ((size_t)2 << 20))
+            CHECK((uintptr_t)block % ((uintptr_t)2 << 20) == 0);
+        int zero = 1;
+        for (size_t i = 0; i < bytes; i += 509)
+            zero = zero && block[i] == 0;
+        if (bytes)
+            zero = zero && block[bytes - 1] == 0;
+        CHECK(zero);
+        block[0] = 1;
+        if (bytes)
+            block[bytes - 1] = 2;
+        sunlit__free_zeroed_block(block, bytes);
+    }
+    sunlit__free_zeroed_block(NULL, 5); /* as free(NULL) */
+    void *huge = sunlit__alloc_zeroed_block(SUNLIT__MAX_ALLOCATION + 1, "test huge block");
+    CHECK(huge == NULL);
+    CHECK(strstr(sunlit_last_error(), "test huge block") != NULL);
+}
+
 /* The film's arrays in their one block (film.c, core/zeroed_block.c): each
  * starts on its own 64-byte line, none overlaps the next, all read zero
  * before the first sample, and the block holds them all; at sizes below,
@@ -746,6 +779,7 @@ int main(void)
     test_bad_camera();
     test_filter_centres();
     test_filter_distribution();
+    test_zeroed_block();
     test_film_layout();
     test_film_statistics();
     test_film_readback();
