@@ -95,6 +95,24 @@ target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
 target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
 
+# The AddressSanitizer build's pytest run (library_pytest_sanitized, below)
+# preloads clang's shared ASan runtime into Python; the CLI those tests start
+# inherits the preload, and an executable with the static runtime refuses a
+# second one. So in that build the CLI links the same shared runtime
+# (-shared-libasan), found again through its rpath when nothing preloads it.
+if(SUNLIT_SANITIZE MATCHES "address")
+  execute_process(COMMAND ${CMAKE_C_COMPILER}
+                          -print-file-name=libclang_rt.asan-${CMAKE_SYSTEM_PROCESSOR}.so
+                  OUTPUT_VARIABLE SUNLIT_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(EXISTS "${SUNLIT_ASAN_RUNTIME}")
+    get_filename_component(SUNLIT_ASAN_RUNTIME_DIR "${SUNLIT_ASAN_RUNTIME}" DIRECTORY)
+    target_link_options(sunlit_cli PRIVATE -shared-libasan
+                        "-Wl,-rpath,${SUNLIT_ASAN_RUNTIME_DIR}")
+  else()
+    set(SUNLIT_ASAN_RUNTIME "")
+  endif()
+endif()
+
 # C tests: one executable per tests/c/test_*.c, each a ctest. Most link the
 # shared library and see the public API only; the white-box tests listed here
 # link the object library and may include internal headers (native/src).
@@ -141,9 +159,8 @@ if(SUNLIT_VALGRIND AND NOT SUNLIT_SANITIZE)
   set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
 endif()
 
-# In a sanitizer build the pytest files that drive the CLI only (no ctypes:
-# Python itself is not instrumented, so the library cannot be loaded into
-# it) run once more against the instrumented CLI, as one more ctest.
+# In a sanitizer build the pytest files that drive the CLI only run once more
+# against the instrumented CLI, as one more ctest (with LeakSanitizer).
 find_program(SUNLIT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
   add_test(NAME cli_pytest_sanitized
@@ -165,6 +182,28 @@ ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_check
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=${SUNLIT_SANITIZER_DIR}/ubsan.supp;\
 LSAN_OPTIONS=suppressions=${SUNLIT_SANITIZER_DIR}/lsan.supp:print_suppressions=0;\
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${SUNLIT_SANITIZER_DIR}/tsan.supp")
+endif()
+
+# In the AddressSanitizer build the rest of the pytest suite (all but the
+# three files above) runs once more with the instrumented library loaded into
+# Python through ctypes. Debian's Python is
+# not instrumented, so the shared ASan runtime (which carries UBSan's handlers
+# too) is preloaded into it; the tests' children inherit it (Python ones, and
+# the CLI, linked with that same runtime above). LeakSanitizer is off for this
+# one test: it would report the interpreter's own allocations at exit (the C
+# tests and cli_pytest_sanitized keep it).
+if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
+  add_test(NAME library_pytest_sanitized
+           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py
+                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
+                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
+                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
+  set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800
+    ENVIRONMENT_MODIFICATION
+      "LD_PRELOAD=set:${SUNLIT_ASAN_RUNTIME};SUNLIT_LIBRARY=set:$<TARGET_FILE:sunlit>;\
+SUNLIT_CLI=set:$<TARGET_FILE:sunlit_cli>;\
+ASAN_OPTIONS=set:halt_on_error=1:abort_on_error=0:detect_leaks=0:strict_string_checks=1:check_initialization_order=1;\
+UBSAN_OPTIONS=set:halt_on_error=1:print_stacktrace=1:suppressions=${SUNLIT_SANITIZER_DIR}/ubsan.supp")
 endif()
 
 # Benchmarks are built, never run by the tests. Most see the public API
