@@ -13,8 +13,9 @@
  *
  * Error: relative RMSE of the image, sqrt(mean over pixels and channels of
  * (x - ref)^2) / mean(ref), with the reference's own variance (its
- * variance pass) subtracted from the mean square so a finite reference
- * does not flatter the slower method.
+ * variance pass, honest for the reference's independent sampler)
+ * subtracted from the mean square so a finite reference does not flatter
+ * the slower method. The compared renders use the default sampler.
  *
  * Output: a TSV on stdout (map, method, time_s, spp, rmse) for
  * plot_tracer.py, then per map the ratio at equal time, and a last line
@@ -154,10 +155,18 @@ static double bench_map(sunlit_device *device, const char *name, sunlit_image *m
     }
     sunlit_extraction_destroy(extraction);
 
-    /* The converged reference: the original map, MIS, many samples. */
+    /* The converged reference: the original map, MIS, many samples, with
+     * the independent sampler, whose variance pass is an honest estimate of
+     * its own error (with the default Sobol sampler the pass overstates the
+     * error 2.6-3.2 times, docs/rendering.md "Sampler", and subtracting it
+     * drove the compared renders' corrected errors below 0). The compared
+     * renders keep the default sampler, as users render; their error per
+     * sample is about half the independent sampler's, hence the reference's
+     * 4 times more samples than when both were independent. */
     sunlit_render_params p;
     base_params(&p, 8);
-    p.samples = quick ? 512 : 4096;
+    p.sampler = SUNLIT_SAMPLER_INDEPENDENT;
+    p.samples = quick ? 2048 : 16384;
     image_result reference;
     render_image(scenes[0], &p, SUNLIT__STRATEGY_MIS, &reference);
     fprintf(stderr, "%s: reference %d spp in %.1f s\n", name, reference.samples,
