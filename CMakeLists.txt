@@ -168,7 +168,9 @@ if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
                    ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
                    ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
                    ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
-  set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900)
+  # The longest tests of a sanitizer build start first (ctest -j runs the
+  # dearest first), so that they overlap the C tests instead of ending alone.
+  set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900 COST 5000)
 endif()
 
 # In a sanitizer build every test runs with the options and suppressions of
@@ -198,7 +200,7 @@ if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
                    --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
                    --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
                    --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
-  set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800
+  set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800 COST 10000
     ENVIRONMENT_MODIFICATION
       "LD_PRELOAD=set:${SUNLIT_ASAN_RUNTIME};SUNLIT_LIBRARY=set:$<TARGET_FILE:sunlit>;\
 SUNLIT_CLI=set:$<TARGET_FILE:sunlit_cli>;\
