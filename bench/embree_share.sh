@@ -70,7 +70,7 @@ scene=$ROOT/bench/blender/throughput_scene.py
 blender_cmd=(blender -b --factory-startup --python-exit-code 1 -P "$scene" --)
 measure "cycles_$(blender --version 2>/dev/null | awk 'NR==1 {print $2}' | tr . _)" CYCLES \
   "${blender_cmd[@]}"
-bpy_python=$(ls -d "$HOME"/.cache/sunlit/bpy-*/bin/python 2>/dev/null | tail -1 || true)
+bpy_python=$(ls -d "${XDG_CACHE_HOME:-$HOME/.cache}"/sunlit/bpy-*/bin/python 2>/dev/null | tail -1 || true)
 if [[ -n $bpy_python ]]; then
   version=$(basename "$(dirname "$(dirname "$bpy_python")")" | sed 's/bpy-//; s/\./_/g')
   measure "cycles_$version" CYCLES "$bpy_python" "$scene"
