@@ -264,14 +264,7 @@ static inline sunlit_status regression_sun_sky_scene(const regression_options *o
         s = regression_cie_environment(o, &env);
         s = regression_set_environment(scene, env, s);
     }
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    *out = scene;
-    return SUNLIT_OK;
+    return render_scene_commit_or_destroy(scene, s, out);
 }
 
 static inline sunlit_status regression_sun_sky(const regression_options *o,
@@ -378,14 +371,7 @@ static inline sunlit_status regression_specular_scene(sunlit_scene **out)
         s = render_scene_sky(64, 32, &env);
         s = regression_set_environment(scene, env, s);
     }
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    *out = scene;
-    return SUNLIT_OK;
+    return render_scene_commit_or_destroy(scene, s, out);
 }
 
 static inline sunlit_status regression_specular(const regression_options *o,
@@ -473,14 +459,7 @@ static inline sunlit_status regression_car_paint(const regression_options *o,
         s = render_scene_sky(64, 32, &env);
         s = regression_set_environment(scene, env, s);
     }
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    setup->scene = scene;
-    return SUNLIT_OK;
+    return render_scene_commit_or_destroy(scene, s, &setup->scene);
 }
 
 /* A lamp at `from` whose -Z points at `at` (Blender's lamp frame). */
@@ -559,14 +538,7 @@ static inline sunlit_status regression_lamps(const regression_options *o,
         lamp.radius = 0.1;
         s = sunlit_scene_add_lamp(scene, &lamp, &id);
     }
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    setup->scene = scene;
-    return SUNLIT_OK;
+    return render_scene_commit_or_destroy(scene, s, &setup->scene);
 }
 
 typedef struct regression_case {

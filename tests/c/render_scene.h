@@ -16,6 +16,22 @@
 
 #define RENDER_SCENE_PI 3.14159265358979323846
 
+/* The common ending of the tests' scene builders: commit `scene` if `s` is
+ * still SUNLIT_OK and hand it out in *out; otherwise destroy it and pass the
+ * first failure on. */
+static inline sunlit_status render_scene_commit_or_destroy(sunlit_scene *scene, sunlit_status s,
+                                                           sunlit_scene **out)
+{
+    if (s == SUNLIT_OK)
+        s = sunlit_scene_commit(scene);
+    if (s != SUNLIT_OK) {
+        sunlit_scene_destroy(scene);
+        return s;
+    }
+    *out = scene;
+    return SUNLIT_OK;
+}
+
 /* A row-major camera-to-world matrix in Blender's convention (looks down
  * its -Z, +Y up) at `eye` looking at `target`, world +Z up. */
 static inline void render_scene_look_at(const double eye[3], const double target[3],
@@ -137,17 +153,10 @@ static inline sunlit_status render_scene_create(sunlit_device *device, sunlit_sc
         goto done;
     s = sunlit_scene_set_environment(scene, sky);
     sunlit_environment_destroy(sky);
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
 done:
     sunlit_material_destroy(ground);
     sunlit_material_destroy(box);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    *out = scene;
-    return SUNLIT_OK;
+    return render_scene_commit_or_destroy(scene, s, out);
 }
 
 /* The camera: 50 mm from (0, -5, 2.5) at (0, 0, 0.4); the top rows of the

@@ -74,20 +74,6 @@ static sunlit_status add_plane(sunlit_scene *scene, float half)
     return s;
 }
 
-/* Commit `scene` if `s` is still SUNLIT_OK and hand it out; otherwise
- * destroy it and pass the first failure on. */
-static sunlit_status commit_or_destroy(sunlit_scene *scene, sunlit_status s, sunlit_scene **out)
-{
-    if (s == SUNLIT_OK)
-        s = sunlit_scene_commit(scene);
-    if (s != SUNLIT_OK) {
-        sunlit_scene_destroy(scene);
-        return s;
-    }
-    *out = scene;
-    return SUNLIT_OK;
-}
-
 /* A grey plane of half-side 1e-3 at z = 0 under a point lamp (radius 0,
  * power 1e30, the largest a lamp takes) at height `height`. */
 static sunlit_status lamp_scene(sunlit_device *device, double height, sunlit_scene **out)
@@ -106,7 +92,7 @@ static sunlit_status lamp_scene(sunlit_device *device, double height, sunlit_sce
     int lamp_id;
     if (s == SUNLIT_OK)
         s = sunlit_scene_add_lamp(scene, &lamp, &lamp_id);
-    return commit_or_destroy(scene, s, out);
+    return render_scene_commit_or_destroy(scene, s, out);
 }
 
 /* A uniform 8 x 4 map of FLT_MAX at strength `strength`; with_plane adds a
@@ -136,7 +122,7 @@ static sunlit_status bright_map_scene(sunlit_device *device, double strength, in
     if (s == SUNLIT_OK)
         s = sunlit_scene_set_environment(scene, env);
     sunlit_environment_destroy(env);
-    return commit_or_destroy(scene, s, out);
+    return render_scene_commit_or_destroy(scene, s, out);
 }
 
 static sunlit_status map_sky_only(sunlit_device *device, double strength, sunlit_scene **out)
