@@ -162,12 +162,13 @@ endif()
 # In a sanitizer build the pytest files that drive the CLI only run once more
 # against the instrumented CLI, as one more ctest (with LeakSanitizer).
 find_program(SUNLIT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(SUNLIT_CLI_ONLY_PYTESTS
+    ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
+    ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
+    ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
 if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
   add_test(NAME cli_pytest_sanitized
-           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
-                   ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
-                   ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
+           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_CLI_ONLY_PYTESTS})
   # The longest tests of a sanitizer build start first (ctest -j runs the
   # dearest first), so that they overlap the C tests instead of ending alone.
   set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900 COST 5000)
@@ -195,11 +196,10 @@ endif()
 # one test: it would report the interpreter's own allocations at exit (the C
 # tests and cli_pytest_sanitized keep it).
 if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
+  list(TRANSFORM SUNLIT_CLI_ONLY_PYTESTS PREPEND "--ignore=" OUTPUT_VARIABLE SUNLIT_PYTEST_IGNORES)
   add_test(NAME library_pytest_sanitized
            COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py
-                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
-                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
-                   --ignore=${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
+                   ${SUNLIT_PYTEST_IGNORES})
   set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800 COST 10000
     ENVIRONMENT_MODIFICATION
       "LD_PRELOAD=set:${SUNLIT_ASAN_RUNTIME};SUNLIT_LIBRARY=set:$<TARGET_FILE:sunlit>;\
