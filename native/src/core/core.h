@@ -34,6 +34,10 @@ sunlit_status sunlit__fail(sunlit_status status, const char *format, ...)
  * the last error set to SUNLIT_ERROR_OUT_OF_MEMORY naming `what`. */
 void *sunlit__alloc_array(size_t count, size_t element_size, const char *what);
 void *sunlit__calloc_array(size_t count, size_t element_size, const char *what);
+/* The huge page size of x86-64 and arm64 Linux (4 KiB base pages), which
+ * the large tables and zeroed blocks below are aligned to and advised to be
+ * backed by. */
+#define SUNLIT__HUGE_PAGE_BYTES ((size_t)2 << 20)
 /* The same for a table of 2 MiB or more read at random (table_alloc.c):
  * aligned to 2 MiB and advised to be backed by huge pages. free() it. */
 void *sunlit__alloc_table(size_t count, size_t element_size, const char *what);

@@ -16,20 +16,18 @@
 #include <stdlib.h>
 #include <sys/mman.h>
 
-/* The huge page size of x86-64 and arm64 Linux (4 KiB base pages). */
-#define HUGE_PAGE_BYTES ((size_t)2 << 20)
-
 void *sunlit__alloc_table(size_t count, size_t element_size, const char *what)
 {
-    if (element_size == 0 || count < HUGE_PAGE_BYTES / element_size)
+    if (element_size == 0 || count < SUNLIT__HUGE_PAGE_BYTES / element_size)
         return sunlit__alloc_array(count, element_size, what);
     if (count > SUNLIT__MAX_ALLOCATION / element_size)
         return sunlit__alloc_array(count, element_size, what); /* fails with its message */
     size_t bytes = count * element_size;
     /* Whole huge pages, so the tail of the block gets one too. */
-    size_t rounded = (bytes + HUGE_PAGE_BYTES - 1) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
+    size_t rounded =
+        (bytes + SUNLIT__HUGE_PAGE_BYTES - 1) / SUNLIT__HUGE_PAGE_BYTES * SUNLIT__HUGE_PAGE_BYTES;
     void *block = NULL;
-    if (posix_memalign(&block, HUGE_PAGE_BYTES, rounded) != 0 || !block) {
+    if (posix_memalign(&block, SUNLIT__HUGE_PAGE_BYTES, rounded) != 0 || !block) {
         sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory allocating %zu bytes", what,
                      bytes);
         return NULL;

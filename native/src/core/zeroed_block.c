@@ -19,14 +19,11 @@
 #include <stdint.h>
 #include <sys/mman.h>
 
-/* The huge page size of x86-64 and arm64 Linux (4 KiB base pages). */
-#define HUGE_PAGE_BYTES ((size_t)2 << 20)
-
 /* The mapping's length for `bytes`: whole huge pages from 2 MiB on (so
  * the tail gets one too), else whole 4 KiB pages (mmap rounds to those). */
 static size_t mapped_bytes(size_t bytes)
 {
-    size_t unit = bytes >= HUGE_PAGE_BYTES ? HUGE_PAGE_BYTES : 4096;
+    size_t unit = bytes >= SUNLIT__HUGE_PAGE_BYTES ? SUNLIT__HUGE_PAGE_BYTES : 4096;
     return (bytes + unit - 1) / unit * unit;
 }
 
@@ -43,7 +40,7 @@ void *sunlit__alloc_zeroed_block(size_t bytes, const char *what)
     size_t length = mapped_bytes(bytes);
     /* A huge page needs a 2 MiB-aligned range: map one huge page more than
      * needed and give back what lies before and after the aligned part. */
-    size_t slack = length >= HUGE_PAGE_BYTES ? HUGE_PAGE_BYTES : 0;
+    size_t slack = length >= SUNLIT__HUGE_PAGE_BYTES ? SUNLIT__HUGE_PAGE_BYTES : 0;
     char *mapping = mmap(NULL, length + slack, PROT_READ | PROT_WRITE,
                          MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (mapping == MAP_FAILED) {
@@ -54,7 +51,8 @@ void *sunlit__alloc_zeroed_block(size_t bytes, const char *what)
     char *block = mapping;
     if (slack) {
         uintptr_t address = (uintptr_t)mapping;
-        uintptr_t aligned = (address + HUGE_PAGE_BYTES - 1) & ~(uintptr_t)(HUGE_PAGE_BYTES - 1);
+        uintptr_t mask = (uintptr_t)SUNLIT__HUGE_PAGE_BYTES - 1;
+        uintptr_t aligned = (address + mask) & ~mask;
         block = mapping + (aligned - address);
         size_t head = (size_t)(block - mapping), tail = slack - head;
         if (head)
