@@ -318,6 +318,41 @@ static float coat_lobe_eval(const sunlit__material *m, const float wo[3], const 
     return f * ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
 }
 
+/* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what coat_albedo() evaluates, for the
+ * coupled model's 1 / (1 - E_avg) (the file's comment), so that
+ * Int (1 - E_c) 2 mu dmu is 1 - E_avg to rounding and the white furnace
+ * holds to it. A smooth coat's coat_albedo() is the exact Fresnel
+ * reflectance: a 4096-point midpoint rule (error ~1e-7). A rough coat's is
+ * the table, linear between nodes: integrated exactly segment by segment,
+ * with E linear from e0 at mu0 to e1 at mu1,
+ * Int E 2 mu dmu = (mu1 - mu0) (e0 (2 mu0 + mu1) + e1 (mu0 + 2 mu1)) / 3. */
+static double coat_hemispherical_albedo(const sunlit__material *m)
+{
+    double e_avg = 0.0;
+    if (m->alpha <= 0.0f) {
+        const int n = 4096;
+        for (int k = 0; k < n; ++k) {
+            double mu = (k + 0.5) / n;
+            e_avg += 2.0 * mu * sunlit__fresnel_dielectric((float)mu, m->eta, NULL) / n;
+        }
+        return e_avg;
+    }
+    const int last = SUNLIT__COAT_ALBEDO_POINTS - 1;
+    for (int k = 0; k < last; ++k) {
+        double mu0 = (double)k / last, mu1 = (double)(k + 1) / last;
+        double e0 = m->coat_albedo[k], e1 = m->coat_albedo[k + 1];
+        e_avg += (mu1 - mu0) * (e0 * (2.0 * mu0 + mu1) + e1 * (mu0 + 2.0 * mu1)) / 3.0;
+    }
+    return e_avg;
+}
+
+/* The base's weight under the coat for cosines mu_o and mu_i: the albedo
+ * scaling (1 - E_c(wo)) (1 - E_c(wi)) times the coupled model's factor. */
+static float coat_base_weight(const sunlit__material *m, float mu_o, float mu_i)
+{
+    return (1.0f - coat_albedo(m, mu_o)) * (1.0f - coat_albedo(m, mu_i)) * m->coat_base_scale;
+}
+
 void sunlit__material_prepare_coat(sunlit__material *m)
 {
     /* E_c(mu) = Int F G2 / G1 over visible normals: a 64 x 64 stratified
@@ -348,25 +383,7 @@ void sunlit__material_prepare_coat(sunlit__material *m)
     }
     m->coat_base_scale = 1.0f;
     if (m->base && m->base->kind == SUNLIT__MAT_LAMBERT) {
-        /* A rough coat: E_avg of the interpolant coat_albedo() evaluates
-         * (piecewise linear in mu), integrated exactly segment by segment: with E linear from
-         * e0 at mu0 to e1 at mu1, Int E 2 mu dmu = (mu1 - mu0) (e0 (2 mu0 +
-         * mu1) + e1 (mu0 + 2 mu1)) / 3. So Int (1 - E_c) 2 mu dmu is
-         * 1 - E_avg to rounding, and the white furnace holds to it. */
-        const int last = SUNLIT__COAT_ALBEDO_POINTS - 1;
-        double e_avg = 0.0;
-        /* A smooth coat's coat_albedo() is the exact Fresnel reflectance:
-         * its average by a 4096-point midpoint rule (error ~1e-7). */
-        for (int k = 0; m->alpha <= 0.0f && k < 4096; ++k) {
-            double mu = (k + 0.5) / 4096.0;
-            e_avg += 2.0 * mu * sunlit__fresnel_dielectric((float)mu, m->eta, NULL) / 4096.0;
-        }
-        for (int k = 0; m->alpha > 0.0f && k < last; ++k) {
-            double mu0 = (double)k / last, mu1 = (double)(k + 1) / last;
-            e_avg += (mu1 - mu0) *
-                     (m->coat_albedo[k] * (2.0 * mu0 + mu1) + m->coat_albedo[k + 1] * (mu0 + 2.0 * mu1)) /
-                     3.0;
-        }
+        double e_avg = coat_hemispherical_albedo(m);
         if (e_avg < 1.0)
             m->coat_base_scale = (float)(1.0 / (1.0 - e_avg));
     }
@@ -493,8 +510,7 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_COAT: {
         float b[3];
         sunlit__material_eval(m->base, o, i, b);
-        float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, i[2])) *
-                    m->coat_base_scale;
+        float att = coat_base_weight(m, o[2], i[2]);
         float lobe = m->alpha > 0.0f ? coat_lobe_eval(m, o, i) : 0.0f;
         for (int c = 0; c < 3; ++c)
             v[c] = lobe + att * m->rgb[c] * b[c];
@@ -739,8 +755,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             }
             memcpy(s->wi, b.wi, sizeof s->wi);
             if (b.flags & SUNLIT__BSDF_DELTA) {
-                float att = (1.0f - coat_albedo(m, o[2])) * (1.0f - coat_albedo(m, b.wi[2])) *
-                            m->coat_base_scale;
+                float att = coat_base_weight(m, o[2], b.wi[2]);
                 s->pdf_w = (1.0f - pc) * b.pdf_w;
                 for (int c = 0; c < 3; ++c) {
                     s->value[c] = att * m->rgb[c] * b.value[c];
