@@ -14,8 +14,13 @@
  * Printed per sampler and sample count: the RMSE of the linear RGB against
  * the reference (over pixels and channels), its ratio to the independent
  * sampler's, the render's wall time; the slope of log RMSE against log N
- * (-0.5 for independent samples); then equal-time runs (time_limit_s T,
- * samples 1e6, one sample per pass) and their RMSE ratio. The last line:
+ * (-0.5 for independent samples); the render's own estimated relative
+ * error (the progress's relative_error_mean) against the measured one,
+ * mean |Y - Y_ref| / max(Y_ref, floor) x sqrt(pi / 2) over pixels (the
+ * mean sigma for normal errors; the reference's own estimated error taken
+ * out in quadrature), and their ratio (docs/rendering.md, "The error
+ * estimate"); then equal-time runs (time_limit_s T, samples 1e6, one
+ * sample per pass) and their RMSE ratio. The last line:
  * `sobol_rmse_ratio=X` (Sobol / independent RMSE at equal time, the
  * largest T).
  *
@@ -39,9 +44,11 @@ static const char *sampler_name(int s)
     return s == SUNLIT_SAMPLER_SOBOL ? "sobol" : "independent";
 }
 
-/* Render and return the RGB (3 floats a pixel) and the wall time. */
+/* Render and return the RGB (3 floats a pixel), the wall time and (may be
+ * NULL) the render's estimated mean relative error. */
 static float *render_rgb(sunlit_scene *scene, int sampler, int samples, double time_limit,
-                         uint64_t seed, int samples_per_pass, double *seconds, int *spp_done)
+                         uint64_t seed, int samples_per_pass, double *seconds, int *spp_done,
+                         double *estimated_error)
 {
     sunlit_camera_params camera;
     bench_camera(&camera);
@@ -68,6 +75,12 @@ static float *render_rgb(sunlit_scene *scene, int sampler, int samples, double t
     *seconds = bench_now() - start;
     if (spp_done)
         *spp_done = (int)count[0];
+    if (estimated_error) {
+        sunlit_render_progress progress;
+        sunlit_render_progress_init(&progress);
+        bench_check(sunlit_render_get_progress(render, &progress), "progress");
+        *estimated_error = progress.relative_error_mean;
+    }
     sunlit_render_destroy(render);
     float *rgb = (float *)malloc(sizeof(float) * 3 * PIXELS);
     if (!rgb)
@@ -88,6 +101,29 @@ static double mse(const float *a, const float *ref)
         s += d * d;
     }
     return s / (3.0 * PIXELS);
+}
+
+static double luminance(const float *rgb)
+{
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
+/* The measured mean relative error of `a` against the reference: mean
+ * |Y - Y_ref| / max(Y_ref, floor) x sqrt(pi / 2), the mean sigma if the
+ * errors are normal (E|X| = sigma sqrt(2 / pi)), floor 1e-3 x the
+ * reference's mean luminance (the render's noise floor). */
+static double measured_relative_error(const float *a, const float *ref)
+{
+    double mean = 0.0;
+    for (int i = 0; i < PIXELS; ++i)
+        mean += luminance(ref + 3 * i) / PIXELS;
+    const double floor = 1e-3 * mean;
+    double sum = 0.0;
+    for (int i = 0; i < PIXELS; ++i) {
+        double yr = luminance(ref + 3 * i);
+        sum += fabs(luminance(a + 3 * i) - yr) / (yr > floor ? yr : floor);
+    }
+    return sum / PIXELS * sqrt(3.14159265358979 / 2.0);
 }
 
 int main(int argc, char **argv)
@@ -131,14 +167,14 @@ int main(int argc, char **argv)
     printf("scene: %s under the CIE clear sky (sun extracted), %d x %d, 8 bounces\n",
            set == BENCH_GLOSSY ? "glossy" : "lambert", WIDTH, HEIGHT);
 
-    double ref_s;
+    double ref_s, ref_error;
     float *ref = render_rgb(scene, SUNLIT_SAMPLER_INDEPENDENT, reference_spp, 0.0, 1000003u, 64,
-                            &ref_s, NULL);
+                            &ref_s, NULL, &ref_error);
     printf("reference: independent, %d spp, %.1f s\n", reference_spp, ref_s);
 
     /* The reference's own error, from the independent sampler at 16 spp. */
     double t16;
-    float *i16 = render_rgb(scene, SUNLIT_SAMPLER_INDEPENDENT, 16, 0.0, 1u, 4, &t16, NULL);
+    float *i16 = render_rgb(scene, SUNLIT_SAMPLER_INDEPENDENT, 16, 0.0, 1u, 4, &t16, NULL, NULL);
     const double c = mse(i16, ref) / (1.0 / 16.0 + 1.0 / reference_spp);
     const double ref_mse = c / reference_spp;
     free(i16);
@@ -152,16 +188,20 @@ int main(int argc, char **argv)
         if (which >= 0 && samplers[si] != which)
             continue;
         for (int n = 0; n < ncounts; ++n) {
+            double estimated;
             float *img = render_rgb(scene, samplers[si], counts_full[n], 0.0, 1u, 4,
-                                    &secs[si][n], NULL);
+                                    &secs[si][n], NULL, &estimated);
             double m = mse(img, ref) - ref_mse;
             rmse[si][n] = sqrt(m > 0.0 ? m : 0.0);
+            double measured = measured_relative_error(img, ref);
+            measured = sqrt(fmax(measured * measured - ref_error * ref_error, 0.0));
             free(img);
             printf("equal samples: %-11s %5d spp: RMSE %.5f, %.3f s", sampler_name(samplers[si]),
                    counts_full[n], rmse[si][n], secs[si][n]);
             if (si == 1 && rmse[0][n] > 0.0)
                 printf(", ratio to independent %.3f", rmse[1][n] / rmse[0][n]);
-            printf("\n");
+            printf("; error estimate %.5f against measured %.5f, ratio %.3f\n", estimated,
+                   measured, measured > 0.0 ? estimated / measured : 0.0);
         }
         /* Least-squares slope of log RMSE on log N. */
         double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -187,7 +227,8 @@ int main(int argc, char **argv)
                 continue;
             double s;
             int done = 0;
-            float *img = render_rgb(scene, samplers[si], 1000000, limits[l], 1u, 1, &s, &done);
+            float *img =
+                render_rgb(scene, samplers[si], 1000000, limits[l], 1u, 1, &s, &done, NULL);
             double m = mse(img, ref) - ref_mse;
             r[si] = sqrt(m > 0.0 ? m : 0.0);
             free(img);

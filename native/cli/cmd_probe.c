@@ -262,8 +262,7 @@ typedef struct panel {
     double samples_mean;
     int samples_most;
     double elapsed_s, error_mean, error_p95;
-    double grey_mean, grey_lit_mean;
-    int64_t grey_pixels, grey_pixels_expected;
+    probe_grey_levels grey;
     /* Light terms too bright for the renderer's float, left out
      * (sunlit_render_stats.dropped_contributions): above 0 the panel is
      * darker than its light. */
@@ -369,7 +368,8 @@ static int render_panel(probe_run *run, panel *p)
     float *albedo = malloc(pixels * 3 * sizeof(float));
     float *normal = malloc(pixels * 3 * sizeof(float));
     float *count = malloc(pixels * sizeof(float));
-    if (status == SUNLIT_OK && (!p->rgba || !albedo || !normal || !count)) {
+    float *variance = malloc(pixels * 3 * sizeof(float));
+    if (status == SUNLIT_OK && (!p->rgba || !albedo || !normal || !count || !variance)) {
         fprintf(stderr, "sunlit probe: out of memory\n");
         status = SUNLIT_ERROR_OUT_OF_MEMORY;
     }
@@ -381,6 +381,8 @@ static int render_panel(probe_run *run, panel *p)
         status = sunlit_render_read_pass(render, SUNLIT_PASS_NORMAL, normal, 3, 0, 0);
     if (status == SUNLIT_OK)
         status = sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, count, 1, 0, 0);
+    if (status == SUNLIT_OK)
+        status = sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, variance, 3, 0, 0);
     sunlit_render_progress progress;
     sunlit_render_progress_init(&progress);
     if (status == SUNLIT_OK)
@@ -394,6 +396,7 @@ static int render_panel(probe_run *run, panel *p)
         free(albedo);
         free(normal);
         free(count);
+        free(variance);
         if (status != SUNLIT_ERROR_OUT_OF_MEMORY)
             fail(status);
         return 1;
@@ -410,13 +413,13 @@ static int render_panel(probe_run *run, panel *p)
     p->dropped_contributions = stats.dropped_contributions;
     p->error_mean = progress.relative_error_mean;
     p->error_p95 = progress.relative_error_p95;
-    probe_grey_sphere_levels(run->width, run->height, p->rgba, 4, albedo, normal,
-                             &p->grey_mean, &p->grey_lit_mean, &p->grey_pixels,
-                             &p->grey_pixels_expected);
+    probe_grey_sphere_levels(run->width, run->height, p->rgba, 4, albedo, normal, variance,
+                             &p->grey);
     sunlit_render_destroy(render);
     free(albedo);
     free(normal);
     free(count);
+    free(variance);
     return 0;
 }
 
@@ -519,10 +522,12 @@ static cJSON *report_json(const probe_run *run, const panel *panels, int count, 
         cli_json_add_number(q, "elapsed_s", p->elapsed_s);
         cli_json_add_number(q, "relative_error_mean", p->error_mean);
         cli_json_add_number(q, "relative_error_p95", p->error_p95);
-        cli_json_add_number(q, "grey_mean", p->grey_mean);
-        cli_json_add_number(q, "grey_lit_mean", p->grey_lit_mean);
-        cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey_pixels);
-        cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey_pixels_expected);
+        cli_json_add_number(q, "grey_mean", p->grey.mean);
+        cli_json_add_number(q, "grey_lit_mean", p->grey.lit_mean);
+        cli_json_add_number(q, "grey_mean_error", p->grey.mean_error);
+        cli_json_add_number(q, "grey_lit_mean_error", p->grey.lit_mean_error);
+        cJSON_AddNumberToObject(q, "grey_pixels", (double)p->grey.pixels);
+        cJSON_AddNumberToObject(q, "grey_pixels_expected", (double)p->grey.pixels_expected);
         cJSON_AddNumberToObject(q, "dropped_contributions", (double)p->dropped_contributions);
         cJSON_AddBoolToObject(q, "applicable", !p->not_applicable);
         if (p->not_applicable) {
@@ -572,7 +577,7 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
         printf("\n              %.1f samples/pixel (most %d), %.2f s, estimated error %.2f%% "
                "mean, %.2f%% p95; grey sphere lit side %.5g\n",
                p->samples_mean, p->samples_most, p->elapsed_s, 100.0 * p->error_mean,
-               100.0 * p->error_p95, p->grey_lit_mean);
+               100.0 * p->error_p95, p->grey.lit_mean);
         if (p->dropped_contributions > 0)
             printf("              warning: %lld light terms were too bright for the renderer's "
                    "float and left out (black, not saturated): this panel is darker than its "
@@ -703,7 +708,7 @@ int sunlit_cmd_probe(int argc, char **argv)
 
     double exposure = 1.0;
     if (!failed) {
-        exposure = probe_exposure(panels[0].grey_lit_mean);
+        exposure = probe_exposure(panels[0].grey.lit_mean);
         failed = write_pictures(&run, &outputs, panels, count, exposure);
     }
     /* All or none: a failing --exr leaves no picture behind. */

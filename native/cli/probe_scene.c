@@ -308,6 +308,7 @@ sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3])
  * light (the key the lit side is chosen by). */
 typedef struct grey_pixel {
     double luminance, facing;
+    double variance; /* of the luminance's mean */
 } grey_pixel;
 
 static int compare_facing(const void *a, const void *b)
@@ -387,11 +388,10 @@ static int ray_hits_sphere(const double o[3], const double d[3], const double c[
 }
 
 void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,
-                              const float *albedo, const float *normal, double *mean,
-                              double *lit_mean, int64_t *pixels, int64_t *pixels_expected)
+                              const float *albedo, const float *normal, const float *variance,
+                              probe_grey_levels *levels)
 {
-    *mean = *lit_mean = 0.0;
-    *pixels = *pixels_expected = 0;
+    memset(levels, 0, sizeof *levels);
     const probe_sphere *grey = &probe_spheres[PROBE_GREY_SPHERE];
     size_t capacity = (size_t)width * (size_t)height;
     grey_pixel *found = malloc(capacity * sizeof *found);
@@ -410,7 +410,7 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
             if (!ray_hits_sphere(o, d, grey->center, 0.9 * grey->radius, grey->radius,
                                  sphere_normal))
                 continue;
-            ++*pixels_expected;
+            ++levels->pixels_expected;
             /* The render must agree: the grey card's albedo (the ground has
              * it too) and the sphere's normal there (the ground's is +Z). */
             const float *a = albedo + 3 * ((int64_t)py * width + px);
@@ -426,6 +426,14 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
             if (!is_grey || !isfinite(y))
                 continue;
             found[n].luminance = y;
+            /* The luminance's variance from the channels': the channels of
+             * a grey surface move together, so their standard errors add
+             * (the weighted sum, squared), an upper bound whatever their
+             * correlation. */
+            const float *v = variance + 3 * ((int64_t)py * width + px);
+            double sd = 0.2126 * sqrt(fmax(v[0], 0.0f)) + 0.7152 * sqrt(fmax(v[1], 0.0f)) +
+                        0.0722 * sqrt(fmax(v[2], 0.0f));
+            found[n].variance = sd * sd;
             for (int c = 0; c < 3; ++c)
                 normals[n][c] = sphere_normal[c];
             all += y;
@@ -446,12 +454,19 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
                               normals[i][2] * toward_light[2];
         qsort(found, (size_t)n, sizeof *found, compare_facing);
         int64_t half = n / 2;
-        double lit = 0.0;
-        for (int64_t i = half; i < n; ++i)
-            lit += found[i].luminance;
-        *mean = all / (double)n;
-        *lit_mean = lit / (double)(n - half);
-        *pixels = n;
+        double lit = 0.0, lit_variance = 0.0, all_variance = 0.0;
+        for (int64_t i = 0; i < n; ++i) {
+            all_variance += found[i].variance;
+            if (i >= half) {
+                lit += found[i].luminance;
+                lit_variance += found[i].variance;
+            }
+        }
+        levels->mean = all / (double)n;
+        levels->lit_mean = lit / (double)(n - half);
+        levels->mean_error = sqrt(all_variance) / (double)n;
+        levels->lit_mean_error = sqrt(lit_variance) / (double)(n - half);
+        levels->pixels = n;
     }
     free(found);
     free(normals);

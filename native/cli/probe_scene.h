@@ -61,20 +61,32 @@ void probe_pixel_ray(int width, int height, double px, double py, double origin[
  * (may be NULL) receives the car paint table's node counts. */
 sunlit_status probe_scene_build(sunlit_scene *scene, int paint_nodes[3]);
 
+/* The grey sphere's levels, probe_grey_sphere_levels's result. */
+typedef struct probe_grey_levels {
+    double mean, lit_mean; /* luminance, the map's units */
+    /* Their standard errors, from the variance pass: sqrt(sum of the
+     * pixels' variances of the mean) / pixels, the pixels' errors being
+     * independent (each pixel its own random numbers). The variance pass
+     * is the samples' variance / n, so with the Sobol sampler they are
+     * conservative (docs/rendering.md, "Sampler"). */
+    double mean_error, lit_mean_error;
+    int64_t pixels, pixels_expected;
+} probe_grey_levels;
+
 /* The grey sphere as the render sees it, for the exposure: among the
  * pixels whose centre's ray meets the grey sphere shrunk by 10% (against
- * edge pixels that mix it with what is behind; *pixels_expected counts
+ * edge pixels that mix it with what is behind; pixels_expected counts
  * them), those where the render agrees (the albedo pass is the grey
  * card's and the normal pass within 26 deg of the sphere's normal there);
- * of these, the mean luminance of all (*mean) and of "the lit side"
- * (*lit_mean): the half of them whose sphere normal has the largest dot
+ * of these, the mean luminance of all (mean) and of "the lit side"
+ * (lit_mean): the half of them whose sphere normal has the largest dot
  * product with the slope of the least-squares fit luminance = a + b . n
  * (the side the light comes from), chosen by geometry so that the
- * pixels' noise does not pick them. rgb: width x height x
- * `channels` floats; albedo and normal: x 3. *pixels receives the count
- * (0: the sphere is not in the picture; the means are then 0). */
+ * pixels' noise does not pick them. rgb: width x height x `channels`
+ * floats; albedo, normal and variance (the passes): x 3. pixels is the
+ * count (0: the sphere is not in the picture; the means are then 0). */
 void probe_grey_sphere_levels(int width, int height, const float *rgb, int channels,
-                              const float *albedo, const float *normal, double *mean,
-                              double *lit_mean, int64_t *pixels, int64_t *pixels_expected);
+                              const float *albedo, const float *normal, const float *variance,
+                              probe_grey_levels *levels);
 
 #endif

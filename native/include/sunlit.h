@@ -2474,12 +2474,14 @@ typedef struct sunlit_render sunlit_render;
  * INDEPENDENT: independent uniform numbers per (pixel, sample, seed)
  * (PCG32), whose sample variance is an honest estimate of the error. SOBOL:
  * an Owen-scrambled Sobol sequence, padded in pairs of dimensions (Burley,
- * "Practical Hash-based Owen Scrambling", JCGT 2020): the error falls
- * faster with the samples; the per-pixel error estimate and
- * noise_threshold still assume independent samples, so with SOBOL they
- * overstate the error (conservative: pixels stop later than they could,
- * never earlier). Both are deterministic per (pixel of the full image,
- * sample, seed). The values are pinned. */
+ * "Practical Hash-based Owen Scrambling", JCGT 2020), as two independently
+ * scrambled replicates interleaved (even and odd samples): the error falls
+ * faster with the samples, and the spread of the two replicates' means
+ * gives the progress's error estimate. The variance pass and
+ * noise_threshold use the samples' variance with either sampler, which
+ * with SOBOL overstates the error (conservative: pixels stop later than
+ * they could, never earlier). Both are deterministic per (pixel of the
+ * full image, sample, seed). The values are pinned. */
 typedef enum sunlit_sampler {
     SUNLIT_SAMPLER_INDEPENDENT = 0,
     SUNLIT_SAMPLER_SOBOL = 1
@@ -2566,8 +2568,12 @@ typedef struct sunlit_render_progress {
     double fraction_done;         /* 0..1: samples taken over the most to take */
     double elapsed_s;
     /* The film's estimated error after passes_done: per-pixel standard
-     * error / max(value, noise floor), mean and 95th percentile over the
-     * rendered pixels. */
+     * error / max(value, noise floor), pooled over each pixel's 5 x 5
+     * neighbourhood, mean and 95th percentile over the rendered pixels
+     * (-1 until every pixel has 2 samples). From the samples' variance
+     * with INDEPENDENT, from the two replicates with SOBOL: within 1.5x of
+     * the measured error with either (docs/rendering.md, "The error
+     * estimate"). */
     double relative_error_mean;
     double relative_error_p95;
     int64_t pixels_converged;     /* stopped by the noise threshold */
@@ -2591,7 +2597,9 @@ typedef enum sunlit_pass {
     /* Its shading normal, world frame, 3 channels. */
     SUNLIT_PASS_NORMAL = 2,
     /* The variance of the combined pass's mean per channel (its squared
-     * standard error), 3 channels. */
+     * standard error) from the samples' variance, s^2 / n, 3 channels:
+     * unbiased with the independent sampler, an overstatement with Sobol
+     * (see sunlit_sampler). */
     SUNLIT_PASS_VARIANCE = 3,
     /* Samples taken per pixel, 1 channel. */
     SUNLIT_PASS_SAMPLE_COUNT = 4

@@ -10,7 +10,11 @@
  *     pixels' rays are the 54.4 deg field of view apart, the three spheres
  *     lie inside the picture, left to right, above the ground;
  *   - the grey sphere's levels on synthetic passes: the median split, the
- *     albedo and normal filters;
+ *     albedo and normal filters, the standard errors from the variance
+ *     pass; under heavy multiplicative noise (400 pictures) the lit side's
+ *     mean is the noise-free one within 4 standard errors and its reported
+ *     error within 15% of its spread, where the brighter half by value
+ *     reads 25% high;
  *   - the strip: panel k at columns [kW, (k+1)W), the IEC 61966-2-1
  *     encoding at known codes, the exposure to mid grey.
  */
@@ -201,6 +205,11 @@ static void test_grey_sphere_levels(void)
     float *rgb = calloc(pixels * 4, sizeof(float));
     float *albedo = malloc(pixels * 3 * sizeof(float));
     float *normal = calloc(pixels * 3, sizeof(float));
+    /* Every pixel's channels have a variance of the mean of 0.04: a
+     * luminance standard error of 0.2 (the weights sum to 1). */
+    float *variance = malloc(pixels * 3 * sizeof(float));
+    for (size_t i = 0; i < 3 * pixels; ++i)
+        variance[i] = 0.04f;
     int64_t inside = 0, upper = 0, lower = 0;
     for (int py = 0; py < height; ++py) {
         for (int px = 0; px < width; ++px) {
@@ -223,22 +232,23 @@ static void test_grey_sphere_levels(void)
         }
     }
     CHECK(inside > 500);
-    double mean = 0.0, lit = 0.0;
-    int64_t found = 0, expected = 0;
-    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, &mean, &lit, &found,
-                             &expected);
-    CHECK(expected == inside);
-    CHECK(found == inside);
-    CHECK_NEAR(mean, (3.0 * upper + 1.0 * lower) / (double)inside, 1e-9);
+    probe_grey_levels levels;
+    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, variance, &levels);
+    CHECK(levels.pixels_expected == inside);
+    CHECK(levels.pixels == inside);
+    CHECK_NEAR(levels.mean, (3.0 * upper + 1.0 * lower) / (double)inside, 1e-9);
     /* The brighter half: all 3 when more than half the pixels are lit. */
     if (upper >= inside - inside / 2)
-        CHECK_NEAR(lit, 3.0, 1e-9);
+        CHECK_NEAR(levels.lit_mean, 3.0, 1e-9);
+    /* Independent pixels: 0.2 / sqrt(pixels averaged). */
+    CHECK_NEAR(levels.mean_error, 0.2 / sqrt((double)inside), 1e-6);
+    CHECK_NEAR(levels.lit_mean_error, 0.2 / sqrt((double)(inside - inside / 2)), 1e-6);
     /* Another albedo (the chrome's, the paint's) is not the grey card. */
     for (size_t i = 0; i < pixels; ++i)
         albedo[3 * i + 1] = 0.5f;
-    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, &mean, &lit, &found,
-                             &expected);
-    CHECK(found == 0 && expected == inside && mean == 0.0 && lit == 0.0);
+    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, variance, &levels);
+    CHECK(levels.pixels == 0 && levels.pixels_expected == inside && levels.mean == 0.0 &&
+          levels.lit_mean == 0.0 && levels.mean_error == 0.0);
     /* One normal everywhere, the sphere's towards the camera: only the
      * pixels whose sphere normal is within acos(0.9) = 26 deg of it pass. */
     sunlit_camera_params camera;
@@ -263,11 +273,11 @@ static void test_grey_sphere_levels(void)
             }
         }
     }
-    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, &mean, &lit, &found,
-                             &expected);
+    probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, variance, &levels);
     CHECK(near > 20 && near < inside / 2);
-    CHECK(found == near);
-    CHECK_NEAR(mean, near_sum / (double)near, 1e-9);
+    CHECK(levels.pixels == near);
+    CHECK_NEAR(levels.mean, near_sum / (double)near, 1e-9);
+    free(variance);
     free(rgb);
     free(albedo);
     free(normal);
@@ -313,6 +323,95 @@ static void test_strip(void)
     CHECK(linear_right);
 }
 
+/* A uniform number in [0, 1) from a 64-bit LCG (Knuth's MMIX constants):
+ * the test's noise, reproducible. */
+static double next_uniform(uint64_t *state)
+{
+    *state = *state * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(*state >> 11) * 0x1p-53;
+}
+
+static int compare_descending(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x < y) - (x > y);
+}
+
+/* The levels under noise: a sphere lit from above (luminance 0.5 + 2
+ * max(n_z, 0)), each pixel multiplied by an independent exponential
+ * factor of mean 1 (variance 1: heavy noise, skewed as a render's). Over
+ * many such pictures the lit side's mean must be the noise-free one (the
+ * side is chosen by geometry, not by the noisy values), and its reported
+ * standard error the spread it really has; picking the brighter half by
+ * value instead reads high, which shows the test can fail. */
+static void test_grey_sphere_levels_under_noise(void)
+{
+    const int width = 96, height = probe_height(96), trials = 400;
+    size_t pixels = (size_t)width * height;
+    float *clean = calloc(pixels * 4, sizeof(float)), *rgb = calloc(pixels * 4, sizeof(float));
+    float *albedo = malloc(pixels * 3 * sizeof(float)), *normal = calloc(pixels * 3, sizeof(float));
+    float *variance = calloc(pixels * 3, sizeof(float));
+    for (int py = 0; py < height; ++py)
+        for (int px = 0; px < width; ++px) {
+            size_t i = (size_t)py * width + px;
+            double n[3];
+            for (int c = 0; c < 3; ++c)
+                albedo[3 * i + c] = (float)PROBE_GREY_ALBEDO;
+            if (!grey_normal(width, height, px, py, 1.0, n))
+                continue;
+            float value = (float)(0.5 + 2.0 * (n[2] > 0.0 ? n[2] : 0.0));
+            for (int c = 0; c < 3; ++c) {
+                normal[3 * i + c] = (float)n[c];
+                clean[4 * i + c] = value;
+                variance[3 * i + c] = value * value; /* Exp(1) x value */
+            }
+        }
+    probe_grey_levels truth;
+    probe_grey_sphere_levels(width, height, clean, 4, albedo, normal, variance, &truth);
+    CHECK(truth.pixels > 200);
+    uint64_t state = 12345;
+    double sum = 0.0, sum_sq = 0.0, by_value = 0.0, reported = 0.0;
+    float *values = malloc(pixels * sizeof(float));
+    for (int t = 0; t < trials; ++t) {
+        for (size_t i = 0; i < pixels; ++i) {
+            float factor = (float)-log(1.0 - next_uniform(&state));
+            for (int c = 0; c < 3; ++c)
+                rgb[4 * i + c] = clean[4 * i + c] * factor;
+        }
+        probe_grey_levels levels;
+        probe_grey_sphere_levels(width, height, rgb, 4, albedo, normal, variance, &levels);
+        sum += levels.lit_mean;
+        sum_sq += levels.lit_mean * levels.lit_mean;
+        reported += levels.lit_mean_error / trials;
+        /* The brighter half by value, among the sphere's pixels (the same
+         * count as the lit side: n - n / 2). */
+        int64_t n = 0;
+        for (size_t i = 0; i < pixels; ++i)
+            if (clean[4 * i] > 0.0f)
+                values[n++] = rgb[4 * i];
+        qsort(values, (size_t)n, sizeof *values, compare_descending);
+        double top = 0.0;
+        for (int64_t i = 0; i < n - n / 2; ++i)
+            top += values[i];
+        by_value += top / (double)(n - n / 2) / trials;
+    }
+    double mean = sum / trials;
+    double spread = sqrt(fmax(sum_sq / trials - mean * mean, 0.0));
+    double standard_error = spread / sqrt((double)trials);
+    printf("lit side under noise: %.5f against %.5f noise-free (standard error %.5f); "
+           "reported error %.5f, measured spread %.5f; by value %.5f\n",
+           mean, truth.lit_mean, standard_error, reported, spread, by_value);
+    CHECK(fabs(mean - truth.lit_mean) < 4.0 * standard_error);
+    CHECK(reported > 0.85 * spread && reported < 1.15 * spread);
+    CHECK(by_value > truth.lit_mean + 10.0 * standard_error);
+    free(values);
+    free(clean);
+    free(rgb);
+    free(albedo);
+    free(normal);
+    free(variance);
+}
+
 int main(void)
 {
     test_sphere_mesh(96, 48);
@@ -323,6 +422,7 @@ int main(void)
     CHECK(probe_sphere_mesh(8, 1, &mesh) == -1);
     test_camera();
     test_grey_sphere_levels();
+    test_grey_sphere_levels_under_noise();
     test_strip();
     return check_report("test_probe_scene");
 }

@@ -23,10 +23,12 @@
  *     surface pixels go on; every stopped pixel is under the threshold;
  *     fewer samples in all;
  *   - the estimated relative error (progress) is within 1.5x of the error
- *     measured against a reference render of 1024 samples, under the
- *     smooth sky and with a small bright light in the map, with the
- *     independent sampler (the estimate's assumption); with the Sobol
- *     sampler it is not below 1 / 1.5 of the measured error (conservative);
+ *     measured against a reference render of 4096 samples, under the
+ *     smooth sky and with a small bright light in the map, with either
+ *     sampler (the samples' variance for the independent one, the spread
+ *     of the two replicates for Sobol); Sobol's samples' variance alone
+ *     (what the estimate was before the replicates) is more than 1.5x off,
+ *     so the check can fail;
  *   - the time limit stops a long render after the pass that crosses it;
  *   - readback: channels, stride and flip against the packed read; the EXR
  *     reads back; stats add up (depths = sources = total, camera rays =
@@ -557,32 +559,65 @@ static void test_noise_threshold(sunlit_scene *scene)
     sunlit_render_destroy(render);
 }
 
-/* The estimate against the error measured on a reference render of 1024
- * samples per pixel (another seed), at `count` sample counts. The estimate
- * assumes independent samples: with the independent sampler it must be
- * within 1.5x of the measured error; with the Sobol sampler (whose error
- * falls faster than the sample variance says) it must only not be
- * optimistic (at least 1 / 1.5 of it). */
+/* The mean relative error of a render's pixels from its samples' variance
+ * alone (the variance pass, s^2 / n per channel), sqrt(s_Y^2 / n) /
+ * max(Y, floor), the luminance's standard error taken as the weighted sum
+ * of the channels' (channels moving together: close for these grey and
+ * bluish pixels). What the Sobol sampler's estimate was before its
+ * replicates, kept to show that the check below can fail. */
+static double sample_variance_error(sunlit_render *render, const float *combined, int pixels,
+                                    double floor)
+{
+    float *variance = malloc(sizeof(float) * 3 * (size_t)pixels);
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, variance, 3, 0, 0));
+    const double weight[3] = {0.2126, 0.7152, 0.0722};
+    double sum = 0.0;
+    for (int i = 0; i < pixels; ++i) {
+        double y = 0.0, sd = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            y += weight[c] * combined[4 * i + c];
+            sd += weight[c] * sqrt(variance[3 * i + c]);
+        }
+        sum += sd / (y > floor ? y : floor) / pixels;
+    }
+    free(variance);
+    return sum;
+}
+
+/* The estimate against the error measured on a reference render of 4096
+ * Sobol samples per pixel (another seed), at `count` sample counts: within
+ * 1.5x either way, with either sampler. The reference's own error is a few
+ * tenths of a percent of the renders' (its estimate is taken out in
+ * quadrature: the estimate under test, but a correction far below the
+ * tolerance). */
 static void check_error_estimate(sunlit_scene *scene, const char *name, const int *samples,
                                  int count, int sampler)
 {
     sunlit_camera_params camera;
     render_scene_camera(&camera);
-    const int w = 32, h = 24, pixels = w * h;
-    sunlit_render_params ref = small_params(w, h, 1024);
-    ref.sampler = SUNLIT_SAMPLER_INDEPENDENT;
+    enum { W = 32, H = 24, PIXELS = W * H };
+    sunlit_render_params ref = small_params(W, H, 4096);
+    ref.sampler = SUNLIT_SAMPLER_SOBOL;
     ref.seed = 1000;
-    ref.samples_per_pass = 64;
-    passes reference;
-    CHECK_OK(render_passes(scene, &ref, &reference));
+    ref.samples_per_pass = 256;
+    sunlit_render *ref_render = NULL;
+    CHECK_OK(sunlit_render_create(scene, &camera, &ref, &ref_render));
+    CHECK_OK(sunlit_render_run(ref_render));
+    static float reference[PIXELS * 4];
+    CHECK_OK(sunlit_render_read_pass(ref_render, SUNLIT_PASS_COMBINED, reference, 4, 0, 0));
+    sunlit_render_progress ref_progress;
+    sunlit_render_progress_init(&ref_progress);
+    CHECK_OK(sunlit_render_get_progress(ref_render, &ref_progress));
+    sunlit_render_destroy(ref_render);
     double mean_lum = 0.0;
-    for (int i = 0; i < pixels; ++i) {
-        const float *c = reference.data + 4 * i;
-        mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / pixels;
+    for (int i = 0; i < PIXELS; ++i) {
+        const float *c = reference + 4 * i;
+        mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / PIXELS;
     }
     const double floor = 1e-3 * mean_lum;
+    const char *sampler_name = sampler == SUNLIT_SAMPLER_SOBOL ? "sobol" : "independent";
     for (int k = 0; k < count; ++k) {
-        sunlit_render_params p = small_params(w, h, samples[k]);
+        sunlit_render_params p = small_params(W, H, samples[k]);
         p.sampler = sampler;
         p.seed = 5 + k;
         p.samples_per_pass = 4;
@@ -592,43 +627,46 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
         sunlit_render_progress progress;
         sunlit_render_progress_init(&progress);
         CHECK_OK(sunlit_render_get_progress(render, &progress));
-        float combined[32 * 24 * 4];
+        static float combined[PIXELS * 4];
         CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, combined, 4, 0, 0));
         /* Measured: E|X - mu| = sigma sqrt(2 / pi) for a normal error, so
          * mean |error| x sqrt(pi / 2) estimates the mean sigma that the
-         * render's figure estimates; the reference's own error (samples /
-         * 1024 of the variance) is taken out in quadrature. */
-        double measured = 0.0, measured_sq = 0.0;
-        for (int i = 0; i < pixels; ++i) {
-            const float *c = combined + 4 * i, *r = reference.data + 4 * i;
+         * render's figure estimates. */
+        double measured = 0.0;
+        for (int i = 0; i < PIXELS; ++i) {
+            const float *c = combined + 4 * i, *r = reference + 4 * i;
             double y = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
             double yr = 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2];
-            double e = fabs(y - yr) / (yr > floor ? yr : floor);
-            measured += e / pixels;
-            measured_sq += e * e / pixels;
+            measured += fabs(y - yr) / (yr > floor ? yr : floor) / PIXELS;
         }
-        double ref_share = (double)samples[k] / 1024.0;
-        double measured_sigma = measured * sqrt(3.14159265358979 / 2.0) / sqrt(1.0 + ref_share);
+        measured *= sqrt(3.14159265358979 / 2.0);
+        double ref_error = ref_progress.relative_error_mean;
+        double measured_sigma = sqrt(fmax(measured * measured - ref_error * ref_error, 0.0));
         double ratio = progress.relative_error_mean / measured_sigma;
         printf("error estimate, %s, %s, %d spp: estimated mean %.4f (p95 %.4f), measured %.4f "
-               "(rms %.4f): ratio %.3f\n",
-               name, sampler == SUNLIT_SAMPLER_SOBOL ? "sobol" : "independent", samples[k],
-               progress.relative_error_mean, progress.relative_error_p95,
-               measured_sigma, sqrt(measured_sq / (1.0 + ref_share)), ratio);
-        CHECK(ratio > 1.0 / 1.5);
-        if (sampler == SUNLIT_SAMPLER_INDEPENDENT)
-            CHECK(ratio < 1.5);
+               "(reference's own %.4f): ratio %.3f\n",
+               name, sampler_name, samples[k], progress.relative_error_mean,
+               progress.relative_error_p95, measured_sigma, ref_error, ratio);
+        CHECK(ratio > 1.0 / 1.5 && ratio < 1.5);
         CHECK(progress.relative_error_p95 >= progress.relative_error_mean * 0.5);
+        if (sampler == SUNLIT_SAMPLER_SOBOL) {
+            /* The samples' variance of a scrambled sequence overstates
+             * its error: this check would fail without the replicates. */
+            double naive = sample_variance_error(render, combined, PIXELS, floor);
+            printf("error estimate, %s, sobol, %d spp: from the samples' variance %.4f, "
+                   "ratio %.3f\n",
+                   name, samples[k], naive, naive / measured_sigma);
+            if (!strcmp(name, "smooth sky"))
+                CHECK(naive / measured_sigma > 1.5);
+        }
         sunlit_render_destroy(render);
     }
-    free(reference.data);
 }
 
 static void test_error_estimate(sunlit_scene *scene)
 {
     const int smooth[2] = {16, 64};
     check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_INDEPENDENT);
-    /* The Sobol sampler: conservative, never optimistic. */
     check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_SOBOL);
     /* One map pixel of radiance 50000 (0.0083 sr at 31 degrees elevation:
      * 98% of the map's power), not extracted: heavy-tailed pixels, where a
@@ -642,6 +680,7 @@ static void test_error_estimate(sunlit_scene *scene)
     CHECK_OK(sunlit_scene_commit(sunny));
     const int bright[1] = {64};
     check_error_estimate(sunny, "sun in the map", bright, 1, SUNLIT_SAMPLER_INDEPENDENT);
+    check_error_estimate(sunny, "sun in the map", bright, 1, SUNLIT_SAMPLER_SOBOL);
     sunlit_scene_destroy(sunny);
 }
 

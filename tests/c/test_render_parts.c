@@ -463,7 +463,8 @@ static void test_film_layout(void)
             size_t bytes;
         } arrays[] = {
             {film.sum, 3 * n * sizeof(double)},  {film.sum_sq, 3 * n * sizeof(double)},
-            {film.lum_sq, n * sizeof(double)},   {film.alpha, n * sizeof(float)},
+            {film.lum_sq, n * sizeof(double)},   {film.lum_even, n * sizeof(double)},
+            {film.alpha, n * sizeof(float)},
             {film.albedo, 3 * n * sizeof(float)}, {film.normal, 3 * n * sizeof(float)},
             {film.count, n * sizeof(uint32_t)},  {film.converged, n},
             {film.error_sq, n * sizeof(float)},
@@ -501,7 +502,7 @@ static void test_film_layout(void)
         CHECK(film.block_bytes >= total && film.block_bytes <= total + 64 * (size_t)count);
         /* Every byte writable: the last sample of the last pixel lands. */
         const float one[3] = {1, 1, 1};
-        sunlit__film_add(&film, film.pixels - 1, one, 1.0f, one, one);
+        sunlit__film_add(&film, film.pixels - 1, 0, one, 1.0f, one, one);
         CHECK(film.count[film.pixels - 1] == 1 && film.sum[3 * n - 1] == 1.0);
         sunlit__film_free(&film);
         CHECK(film.block == NULL);
@@ -517,7 +518,7 @@ static void test_film_statistics(void)
     const float rad[3][3] = {{1, 2, 3}, {3, 2, 1}, {2, 5, 2}};
     const float alb[3] = {0.5f, 0.25f, 1.0f}, nrm[3] = {0, 0, 1};
     for (int s = 0; s < 3; ++s)
-        sunlit__film_add(&film, 4, rad[s], s == 2 ? 0.0f : 1.0f, alb, nrm);
+        sunlit__film_add(&film, 4, (uint32_t)s, rad[s], s == 2 ? 0.0f : 1.0f, alb, nrm);
     int target = sunlit__film_begin_pass(&film);
     for (int64_t i = 0; i < film.pixels; ++i)
         sunlit__film_publish_pixel(&film, target, i);
@@ -549,14 +550,31 @@ static void test_film_statistics(void)
     double vy = 0.0;
     for (int s = 0; s < 3; ++s)
         vy += (y[s] - my) * (y[s] - my) / 2.0;
-    double mean, error;
-    sunlit__film_pixel_error(&film, 4, 0.0, &mean, &error);
+    /* Replicates: the even samples 0 and 2 (n_0 = 2) against the odd
+     * sample 1 (n_1 = 1): (m_0 - m_1)^2 / 2 x (n_0^2 + n_1^2) / n^2. */
+    double d = (y[0] + y[2]) / 2.0 - y[1];
+    double v_rep = d * d / 2.0 * (4.0 + 1.0) / 9.0;
+    double mean, error, rep_error;
+    sunlit__film_pixel_error(&film, 4, 0.0, &mean, &error, &rep_error);
     CHECK_NEAR(mean, my, 1e-12);
     CHECK_NEAR(error, sqrt(vy / 3.0) / my, 1e-12);
-    sunlit__film_pixel_error(&film, 4, 100.0, &mean, &error);
+    CHECK_NEAR(rep_error, sqrt(v_rep) / my, 1e-12);
+    sunlit__film_pixel_error(&film, 4, 100.0, &mean, &error, &rep_error);
     CHECK_NEAR(error, sqrt(vy / 3.0) / 100.0, 1e-12);
-    sunlit__film_pixel_error(&film, 0, 0.0, &mean, &error);
-    CHECK(error == -1.0); /* no samples: unknown */
+    CHECK_NEAR(rep_error, sqrt(v_rep) / 100.0, 1e-12);
+    sunlit__film_pixel_error(&film, 0, 0.0, &mean, &error, &rep_error);
+    CHECK(error == -1.0 && rep_error == -1.0); /* no samples: unknown */
+    /* Two equal halves: (m_0 - m_1)^2 / 4, the R = 2 replicate estimate
+     * sum_r (m_r - m)^2 / (R (R - 1)). */
+    const float dark[3] = {1, 1, 1}, bright[3] = {3, 3, 3}; /* luminance 1 and 3 */
+    for (uint32_t s = 0; s < 4; ++s)
+        sunlit__film_add(&film, 5, s, s & 1u ? bright : dark, 1.0f, alb, nrm);
+    /* Even samples 1, 1, odd 3, 3: mean 2, replicate variance (1 - 3)^2 / 4
+     * = 1; the samples' variance 4 / 3, over n = 4: 1 / 3. */
+    sunlit__film_pixel_error(&film, 5, 0.0, &mean, &error, &rep_error);
+    CHECK_NEAR(mean, 2.0, 1e-12);
+    CHECK_NEAR(rep_error, 1.0 / 2.0, 1e-12);
+    CHECK_NEAR(error, sqrt(1.0 / 3.0) / 2.0, 1e-12);
     sunlit__film_free(&film);
 }
 
@@ -567,7 +585,7 @@ static void test_film_readback(void)
     /* Pixel i gets radiance (i, 10 i, 100 i), alpha 1, albedo/normal i. */
     for (int64_t i = 0; i < film.pixels; ++i) {
         float r[3] = {(float)i, 10.0f * i, 100.0f * i}, a[3] = {(float)i, 0, 0};
-        sunlit__film_add(&film, i, r, 1.0f, a, a);
+        sunlit__film_add(&film, i, 0, r, 1.0f, a, a);
     }
     int target = sunlit__film_begin_pass(&film);
     for (int64_t i = 0; i < film.pixels; ++i)
@@ -602,7 +620,7 @@ static void test_film_readback(void)
     /* A pass abandoned half way is never seen. */
     target = sunlit__film_begin_pass(&film);
     float big[3] = {1000, 1000, 1000};
-    sunlit__film_add(&film, 0, big, 1.0f, big, big);
+    sunlit__film_add(&film, 0, 0, big, 1.0f, big, big);
     sunlit__film_publish_pixel(&film, target, 0);
     sunlit__film_end_pass(&film, target, 2, 0);
     float c1[12];
@@ -654,7 +672,7 @@ static void test_film_race(void)
     for (int pass = 1; pass <= 300; ++pass) {
         int target = sunlit__film_begin_pass(&film);
         for (int64_t i = 0; i < film.pixels; ++i) {
-            sunlit__film_add(&film, i, z, 0.0f, z, z);
+            sunlit__film_add(&film, i, (uint32_t)(pass - 1), z, 0.0f, z, z);
             sunlit__film_publish_pixel(&film, target, i);
         }
         sunlit__film_end_pass(&film, target, pass, 1);

@@ -8,15 +8,17 @@
  *     Bonferroni over the tests run) of one sample per pixel over 32768
  *     pixels, for dimensions 0..47 and two sample indices; each pair of
  *     dimensions is uniform on the square (16 x 16 bins);
- *   - stratification: the first 2^k samples of one pixel in any pair
- *     (camera and padded pairs, several pixels, seeds, k = 1..12) put
- *     exactly one point in each of the 2^k elementary intervals of each
- *     shape 2^-a x 2^-(k-a): the (0,2)-sequence's nets survive the index
- *     shuffle and the Owen scramble;
+ *   - stratification: the first 2^k points of either replicate of one
+ *     pixel (samples r, r + 2, ..., r + 2 (2^k - 1)) in any pair (camera
+ *     and padded pairs, several pixels, seeds, k = 1..12) put exactly one
+ *     point in each of the 2^k elementary intervals of each shape 2^-a x
+ *     2^-(k-a): the (0,2)-sequence's nets survive the index shuffle and the
+ *     Owen scramble; the two replicates together are not such nets (they
+ *     are independent scrambles, which is what the error estimate needs);
  *   - decorrelation: the correlation coefficient between two dimensions of
- *     different pairs of one pixel, between the two of one pair, and
- *     between one dimension of neighbouring pixels is within 5 standard
- *     errors (1 / sqrt(n)) of 0;
+ *     different pairs of one pixel, between the two of one pair, between
+ *     one dimension of neighbouring pixels and between the two replicates'
+ *     points of one index is within 5 standard errors (1 / sqrt(n)) of 0;
  *   - determinism: the same (pixel, sample, seed, dimension) gives the
  *     same bits, whatever was drawn before; another pixel, sample or seed
  *     other numbers; the independent sampler ignores the dimension
@@ -100,8 +102,10 @@ static void test_uniform(int kind)
 }
 
 /* One point in each elementary interval of each shape: the first 2^k
- * samples of pixel (x, y), pair `pair`. */
-static int stratified(uint32_t x, uint32_t y, uint64_t seed, uint32_t pair, int k)
+ * points of replicate `replicate` (0, 1; 2 = the first 2^k samples of
+ * both, interleaved) of pixel (x, y), pair `pair`. */
+static int stratified(uint32_t x, uint32_t y, uint64_t seed, uint32_t pair, int k,
+                      uint32_t replicate)
 {
     const uint32_t n = 1u << k;
     uint32_t *u = malloc(sizeof *u * n), *v = malloc(sizeof *v * n);
@@ -109,7 +113,10 @@ static int stratified(uint32_t x, uint32_t y, uint64_t seed, uint32_t pair, int 
     int ok = 1;
     for (uint32_t s = 0; s < n; ++s) {
         sunlit__sampler sm;
-        sunlit__sampler_start_sobol(&sm, x, y, s, seed);
+        uint32_t sample = replicate < SUNLIT__SOBOL_REPLICATES
+                              ? SUNLIT__SOBOL_REPLICATES * s + replicate
+                              : s;
+        sunlit__sampler_start_sobol(&sm, x, y, sample, seed);
         sunlit__sampler_set_dimension(&sm, 2 * pair);
         /* The float's 24 bits decide the intervals (k <= 24). */
         float a = sunlit__sampler_next(&sm), b = sunlit__sampler_next(&sm);
@@ -136,18 +143,29 @@ static void test_stratified(void)
     const uint32_t pixels[4][2] = {{0, 0}, {1, 0}, {517, 33}, {65535, 65535}};
     const uint32_t pairs[5] = {0, 1, 2, 7, 500};
     const uint64_t seeds[2] = {0, 0x123456789ull};
-    int bad = 0, checked = 0;
+    int bad = 0, checked = 0, interleaved_ok = 0;
     for (int pi = 0; pi < 4; ++pi)
         for (int qi = 0; qi < 5; ++qi)
             for (int si = 0; si < 2; ++si)
                 for (int k = 1; k <= 12; ++k) {
-                    bad += !stratified(pixels[pi][0], pixels[pi][1], seeds[si], pairs[qi], k);
-                    ++checked;
+                    for (uint32_t r = 0; r < SUNLIT__SOBOL_REPLICATES; ++r) {
+                        bad += !stratified(pixels[pi][0], pixels[pi][1], seeds[si], pairs[qi],
+                                           k, r);
+                        ++checked;
+                    }
+                    if (k >= 4)
+                        interleaved_ok += stratified(pixels[pi][0], pixels[pi][1], seeds[si],
+                                                     pairs[qi], k, SUNLIT__SOBOL_REPLICATES);
                 }
-    printf("stratified: %d of %d (pixel, pair, seed, 2^k) point sets hold one point in "
-           "every elementary interval\n",
-           checked - bad, checked);
+    printf("stratified: %d of %d (pixel, pair, seed, 2^k, replicate) point sets hold one "
+           "point in every elementary interval; the two replicates interleaved do in %d of "
+           "360 (k >= 4)\n",
+           checked - bad, checked, interleaved_ok);
     CHECK(bad == 0);
+    /* Independent replicates: together they are two nets, not one (a
+     * shared scramble would make them one and their difference useless
+     * for the error). */
+    CHECK(interleaved_ok == 0);
     /* The test can fail: independent numbers are not stratified. */
     int independent_ok = 1;
     {
@@ -210,8 +228,27 @@ static void test_decorrelated(void)
                    cases[c][0], cases[c][1], cases[c][2], r, z);
         CHECK(z < 5.0);
     }
-    printf("decorrelated: %d cases of %d pairs, largest |r| %.2f standard errors\n", count, n,
-           worst);
+    /* The replicates: point i of replicate 0 (sample 2 i) against point i
+     * of replicate 1 (sample 2 i + 1), same dimension. */
+    const int replicate_dims[4] = {0, 1, 4, 11};
+    for (int c = 0; c < 4; ++c) {
+        int i = 0;
+        for (int p = 0; p < PX; ++p)
+            for (int s = 0; s < SPP; ++s, ++i) {
+                a[i] = draw_at(SUNLIT__SAMPLER_SOBOL, (uint32_t)p, 9, (uint32_t)(2 * s), 11,
+                               (uint32_t)replicate_dims[c]);
+                b[i] = draw_at(SUNLIT__SAMPLER_SOBOL, (uint32_t)p, 9, (uint32_t)(2 * s + 1), 11,
+                               (uint32_t)replicate_dims[c]);
+            }
+        double z = fabs(correlation(a, b, n)) * sqrt((double)n);
+        worst = z > worst ? z : worst;
+        if (!(z < 5.0))
+            printf("decorrelated: replicates, dimension %d: %.1f sigma\n", replicate_dims[c], z);
+        CHECK(z < 5.0);
+    }
+    printf("decorrelated: %d cases of %d pairs (4 of them the two replicates), largest |r| "
+           "%.2f standard errors\n",
+           count + 4, n, worst);
     /* The test can fail: one dimension against itself is correlated. */
     int i = 0;
     for (int p = 0; p < PX; ++p)

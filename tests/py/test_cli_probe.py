@@ -289,30 +289,28 @@ STUDIO = "/usr/share/blender/datafiles/studiolights/world/studio.exr"
 @pytest.mark.skipif(not os.path.exists(STUDIO), reason="Blender's studio.exr is not installed")
 def test_the_lit_side_does_not_depend_on_the_renders_noise(tmp_path):
     # Blender's studio.exr: soft lights the map importance sampling finds
-    # with noise at 16 samples, while the extraction samples them exactly.
-    # Both panels light the sphere with the same light, so their lit-side
-    # figures must agree within their statistics. (Picking the lit side
-    # by the pixels' noisy values read the noisier panel ~9% brighter.)
-    # 192 pixels wide: ~1600 on the sphere, so that 4 standard errors of
-    # the lit half are ~4%, half the bias a selection by value had.
+    # with noise, while the extraction samples them exactly. Both panels
+    # light the sphere with the same light, so their lit-side figures must
+    # agree within their statistics: the standard errors the probe reports
+    # for them (from the variance pass; test_probe_scene checks them, and
+    # the lit side's freedom from selection bias, on synthetic noise).
+    # Picking the lit side by the pixels' noisy values read the noisier
+    # panel ~9% brighter at 16 samples. 64 samples, 192 pixels wide (~1600
+    # on the sphere): at 16, a pixel that drew one of the map's rare
+    # bright samples can make a panel's own error several percent.
     result = run("probe", STUDIO, "-o", "s.png", "--compare", "--ratio", "4", "--json",
-                 "--width", "192", "--samples", "16", "--threads", "2", cwd=tmp_path)
+                 "--width", "192", "--samples", "64", "--threads", "2", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     off, extract = json.loads(result.stdout)["panels"][:2]
     assert extract["lights"] >= 1
-    # The standard error of a mean over the lit half of the sphere's pixels,
-    # each with the render's own estimated relative error.
-    errors = [p["grey_lit_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"] / 2)
-              for p in (off, extract)]
-    tolerance = 4.0 * np.hypot(*errors)
+    tolerance = 4.0 * np.hypot(off["grey_lit_mean_error"], extract["grey_lit_mean_error"])
     assert abs(off["grey_lit_mean"] - extract["grey_lit_mean"]) < tolerance, \
         (off["grey_lit_mean"], extract["grey_lit_mean"], tolerance)
-    assert tolerance < 0.05 * extract["grey_lit_mean"]  # a test that can fail
+    assert 0.0 < tolerance < 0.08 * extract["grey_lit_mean"]  # a test that can fail
     # And the figure is that of a clean render: the whole-sphere means,
     # which never depended on a selection, agree as closely.
     assert abs(off["grey_mean"] - extract["grey_mean"]) < 4.0 * np.hypot(
-        *[p["grey_mean"] * p["relative_error_mean"] / np.sqrt(p["grey_pixels"])
-          for p in (off, extract)])
+        off["grey_mean_error"], extract["grey_mean_error"])
 
 
 def test_compare_on_a_map_without_a_sun_marks_the_correction_not_applicable(tmp_path):

@@ -5,9 +5,20 @@
  * Statistics: a pixel's n samples x_i give the mean m = sum / n, the
  * sample variance s^2 = (sum_sq - sum^2 / n) / (n - 1) and the variance of
  * the mean s^2 / n (the squared standard error). The samples of a pixel
- * are independent (each starts its own random stream, sampler.h, and the
- * importance-sampled filter keeps each in its own pixel), which is what
- * makes s^2 / n an unbiased estimate of the mean's variance.
+ * are independent with the independent sampler (each starts its own
+ * random stream, sampler.h, and the importance-sampled filter keeps each in
+ * its own pixel), which is what makes s^2 / n an unbiased estimate of the
+ * mean's variance.
+ *
+ * The Sobol sampler's samples are not independent, but its two replicates
+ * (even and odd sample indices) are: with replicate means m_0, m_1 of n_0 =
+ * ceil(n / 2) and n_1 = floor(n / 2) samples, m = (n_0 m_0 + n_1 m_1) / n
+ * has Var(m) = (n_0^2 V_0 + n_1^2 V_1) / n^2, and with V_0 = V_1 = V
+ * (replicates of nearly equal size) E[(m_0 - m_1)^2] = 2 V, so
+ *     (m_0 - m_1)^2 / 2 x (n_0^2 + n_1^2) / n^2
+ * is unbiased for Var(m): (m_0 - m_1)^2 / 4 for equal halves, the
+ * randomised QMC estimate with R = 2 replicates, sum_r (m_r - m)^2 /
+ * (R (R - 1)) (Owen 1997; L'Ecuyer, Lemieux 2002).
  */
 #include "film.h"
 
@@ -31,7 +42,7 @@ void sunlit__film_free(sunlit__film *film)
 /* The film's arrays, one after the other in one block, each starting on
  * its own 64-byte cache line so that no two share one. */
 #define FILM_ARRAY_ALIGNMENT 64
-#define FILM_ARRAYS 19
+#define FILM_ARRAYS 20
 
 typedef struct film_array {
     void **slot; /* the film's pointer to set */
@@ -63,6 +74,7 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
         {(void **)&film->sum, 3 * n * sizeof(double)},
         {(void **)&film->sum_sq, 3 * n * sizeof(double)},
         {(void **)&film->lum_sq, n * sizeof(double)},
+        {(void **)&film->lum_even, n * sizeof(double)},
         {(void **)&film->alpha, n * sizeof(float)},
         {(void **)&film->albedo, 3 * n * sizeof(float)},
         {(void **)&film->normal, 3 * n * sizeof(float)},
@@ -70,7 +82,7 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
         {(void **)&film->converged, n * sizeof(uint8_t)},
         {(void **)&film->error_sq, n * sizeof(float)},
     };
-    int count = 9;
+    int count = 10;
     for (int k = 0; k < 2; ++k) {
         sunlit__film_snapshot *s = &film->snapshot[k];
         arrays[count++] = (film_array){(void **)&s->combined, 4 * n * sizeof(float)};
@@ -116,20 +128,35 @@ static double sample_variance(uint32_t n, double sum, double sum_sq)
     return v > 0.0 ? v : 0.0;
 }
 
+/* The variance of the mean of n samples from the means of its even and
+ * odd ones (the file's comment); n >= 2. */
+static double replicate_variance(uint32_t n, double sum, double even_sum)
+{
+    const double n0 = (n + 1u) / 2u, n1 = n / 2u;
+    const double d = even_sum / n0 - (sum - even_sum) / n1;
+    return d * d * 0.5 * (n0 * n0 + n1 * n1) / ((double)n * n);
+}
+
 void sunlit__film_pixel_error(const sunlit__film *film, int64_t index, double noise_floor,
-                              double *mean_luminance, double *relative_error)
+                              double *mean_luminance, double *sample_error,
+                              double *replicate_error)
 {
     uint32_t n = film->count[index];
     double lum_sum = sunlit__luminance_d(film->sum + 3 * index);
     double mean = n ? lum_sum / n : 0.0;
     *mean_luminance = mean;
     if (n < 2) {
-        *relative_error = -1.0;
+        *sample_error = *replicate_error = -1.0;
+        return;
+    }
+    double scale = mean > noise_floor ? mean : noise_floor;
+    if (!(scale > 0.0)) {
+        *sample_error = *replicate_error = 0.0;
         return;
     }
     double variance = sample_variance(n, lum_sum, film->lum_sq[index]);
-    double scale = mean > noise_floor ? mean : noise_floor;
-    *relative_error = scale > 0.0 ? sqrt(variance / n) / scale : 0.0;
+    *sample_error = sqrt(variance / n) / scale;
+    *replicate_error = sqrt(replicate_variance(n, lum_sum, film->lum_even[index])) / scale;
 }
 
 int sunlit__film_begin_pass(sunlit__film *film)

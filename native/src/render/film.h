@@ -7,8 +7,10 @@
  * squares in double (the variance pass; double so that sum_sq - sum^2 / n
  * keeps its digits), the luminance's sum of squares (the relative error:
  * luminance variance needs the channels' covariance, which per-channel
- * sums cannot give), the alpha, albedo and normal sums, the sample count
- * and the adaptive stop's mark.
+ * sums cannot give), the luminance sum of replicate 0's samples (the even
+ * sample indices: the Sobol sampler's first replicate, sampler.h, whose
+ * mean against the other replicate's gives the honest error), the alpha,
+ * albedo and normal sums, the sample count and the adaptive stop's mark.
  *
  * Snapshot: two published buffers of the finished passes (combined RGBA,
  * albedo, normal, variance, sample count, floats). A pass writes every
@@ -29,14 +31,14 @@
 extern "C" {
 #endif
 
-/* The most pixels one film holds: 2^28 (16384 x 16384), 205 bytes each
+/* The most pixels one film holds: 2^28 (16384 x 16384), 213 bytes each
  * (accumulators, the relative error and the two snapshots: 55 GB at the
  * limit). */
 #define SUNLIT__FILM_MAX_PIXELS ((int64_t)1 << 28)
 /* Bytes per pixel of a film: sunlit__film_create allocates this many times
  * its pixels, in one block whose arrays each start on a 64-byte line. */
 #define SUNLIT__FILM_BYTES_PER_PIXEL \
-    (7 * sizeof(double) + 8 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
+    (8 * sizeof(double) + 8 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
      2 * 14 * sizeof(float))
 
 typedef struct sunlit__film_snapshot {
@@ -56,14 +58,15 @@ typedef struct sunlit__film {
     double *sum;        /* 3 per pixel */
     double *sum_sq;     /* 3 */
     double *lum_sq;     /* 1 */
+    double *lum_even;   /* 1: the luminance sum of the even samples (replicate 0) */
     float *alpha;       /* 1 */
     float *albedo;      /* 3 */
     float *normal;      /* 3 */
     uint32_t *count;    /* 1 */
     uint8_t *converged; /* 1: the adaptive stop's mark */
     /* The pixel's own squared relative error after the last complete
-     * pass (sunlit__film_pixel_error squared; -1 = unknown), which the
-     * render pools over neighbours for its error estimate. */
+     * pass (one of sunlit__film_pixel_error's, squared; -1 = unknown),
+     * which the render pools over neighbours for its error estimate. */
     float *error_sq;
     sunlit__film_snapshot snapshot[2];
     atomic_int published; /* the snapshot readers see */
@@ -80,10 +83,12 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
                                   const char *function);
 void sunlit__film_free(sunlit__film *film);
 
-/* Add one sample to the film's pixel `index` (row-major in the
- * sub-rectangle). */
-static inline void sunlit__film_add(sunlit__film *film, int64_t index, const float radiance[3],
-                                    float alpha, const float albedo[3], const float normal[3])
+/* Add sample `sample_index` to the film's pixel `index` (row-major in the
+ * sub-rectangle). A pixel's samples arrive in the order of their indices
+ * from 0, so of its n samples ceil(n / 2) are even. */
+static inline void sunlit__film_add(sunlit__film *film, int64_t index, uint32_t sample_index,
+                                    const float radiance[3], float alpha, const float albedo[3],
+                                    const float normal[3])
 {
     double *sum = film->sum + 3 * index, *sum_sq = film->sum_sq + 3 * index;
     for (int c = 0; c < 3; ++c) {
@@ -95,16 +100,27 @@ static inline void sunlit__film_add(sunlit__film *film, int64_t index, const flo
     }
     double y = sunlit__luminance_f(radiance);
     film->lum_sq[index] += y * y;
+    if (!(sample_index & 1u))
+        film->lum_even[index] += y;
     film->alpha[index] += alpha;
     film->count[index] += 1u;
 }
 
-/* The pixel's mean luminance and the relative standard error of it,
- * sqrt(variance / n) / max(mean, noise_floor): *relative_error is -1 with
- * fewer than 2 samples (no variance yet) and 0 for a black pixel under a
- * zero floor. */
+/* The pixel's mean luminance and two estimates of its relative standard
+ * error, sqrt(variance of the mean) / max(mean, noise_floor):
+ *   - *sample_error from the samples' variance, s^2 / n: unbiased when
+ *     the samples are independent (the independent sampler), an
+ *     overstatement for a low-discrepancy sequence, whose mean converges
+ *     faster than s^2 / n says;
+ *   - *replicate_error from the spread of the means of the even and the
+ *     odd samples: unbiased when the two halves are independent replicates
+ *     (the Sobol sampler's, sampler.h), with one degree of freedom (pool
+ *     it over neighbours).
+ * Each is -1 with fewer than 2 samples (unknown yet) and 0 for a black
+ * pixel under a zero floor. */
 void sunlit__film_pixel_error(const sunlit__film *film, int64_t index, double noise_floor,
-                              double *mean_luminance, double *relative_error);
+                              double *mean_luminance, double *sample_error,
+                              double *replicate_error);
 
 /* The snapshot the next pass writes (not the published one): take it
  * before the pass (waits only for readers still copying from it) ... */

@@ -50,6 +50,15 @@
 #define ERROR_LOG_MIN (-7.0)
 #define ERROR_LOG_MAX 3.0
 
+/* The neighbourhood the reported error pools over: (2 r + 1)^2 pixels.
+ * 5 x 5 gives the Sobol sampler's replicate estimate, one degree of
+ * freedom a pixel, 25 together; 3 x 3 (9) left it 0.68-0.80 of the measured
+ * error under a heavy-tailed map in test_render, 5 x 5 0.78-0.89 (and
+ * 1.04-1.32 under the smooth sky, where pooling over edges overstates a
+ * little in that 32 x 24 image; less in larger ones, whose neighbourhoods
+ * are more alike). docs/rendering.md, "The error estimate". */
+#define ERROR_POOL_RADIUS 2
+
 /* The adaptive stop's floor: 1e-3 of the image's mean luminance (the
  * issue's definition: below it a pixel is black for the stop's purposes,
  * so near-black pixels do not sample for ever). */
@@ -361,22 +370,35 @@ static double error_bin_centre(int bin)
 
 /* The pixel's own relative error onto the film, and the adaptive stop's
  * decision, after a complete pass: from the pixel's own samples only, so
- * that the decision is the same in a border render. */
+ * that the decision is the same in a border render.
+ *
+ * Two estimates (film.h). The one the progress pools and reports is the
+ * honest one for the sampler: the samples' variance for independent
+ * samples, the spread of the two replicates for Sobol (whose samples'
+ * variance overstates its error 1.8-3x, docs/rendering.md, "The error
+ * estimate"). The stop takes the samples' variance with either: it has
+ * n - 1 degrees of freedom in the pixel alone, where the replicates have
+ * one, and a one-degree estimate falls below a third of the truth in a
+ * quarter of the pixels - they would stop at random, early. With Sobol
+ * the stop is therefore conservative. */
 static void measure_pixel(sunlit_render *r, int64_t index)
 {
-    double mean, error;
-    sunlit__film_pixel_error(&r->film, index, r->noise_floor, &mean, &error);
-    r->film.error_sq[index] = error < 0.0 ? -1.0f : (float)(error * error);
-    if (error < 0.0)
+    double mean, sample_error, replicate_error;
+    sunlit__film_pixel_error(&r->film, index, r->noise_floor, &mean, &sample_error,
+                             &replicate_error);
+    const double reported =
+        r->params.sampler == SUNLIT_SAMPLER_SOBOL ? replicate_error : sample_error;
+    r->film.error_sq[index] = reported < 0.0 ? -1.0f : (float)(reported * reported);
+    if (sample_error < 0.0)
         return; /* fewer than 2 samples: unknown */
     if (r->params.noise_threshold > 0.0 && !r->film.converged[index] &&
         (int64_t)r->film.count[index] >= r->params.min_samples &&
-        error < r->params.noise_threshold)
+        sample_error < r->params.noise_threshold)
         r->film.converged[index] = 1;
 }
 
 /* The error the progress reports for a pixel: the root mean square of the
- * own relative errors over its 3 x 3 neighbourhood (clipped to the film).
+ * own relative errors over its 5 x 5 neighbourhood (clipped to the film).
  * A pixel's own sample variance misses the rare large samples it has not
  * drawn yet (a bright light reached by few paths), and its neighbours,
  * which see nearly the same light, often have drawn them: pooled, the
@@ -387,10 +409,11 @@ static double pooled_error(const sunlit_render *r, int x, int y)
     const sunlit__film *f = &r->film;
     if (f->error_sq[(int64_t)y * f->width + x] < 0.0f)
         return -1.0;
+    const int radius = ERROR_POOL_RADIUS;
     double sum = 0.0;
     int n = 0;
-    for (int yy = y > 0 ? y - 1 : 0; yy <= y + 1 && yy < f->height; ++yy)
-        for (int xx = x > 0 ? x - 1 : 0; xx <= x + 1 && xx < f->width; ++xx) {
+    for (int yy = y > radius ? y - radius : 0; yy <= y + radius && yy < f->height; ++yy)
+        for (int xx = x > radius ? x - radius : 0; xx <= x + radius && xx < f->width; ++xx) {
             float e2 = f->error_sq[(int64_t)yy * f->width + xx];
             if (e2 >= 0.0f) {
                 sum += e2;
@@ -448,8 +471,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
         sunlit__path_result result;
         sunlit__integrate(r->scene, &r->integrator, origin, direction, t_min, t_max, &sampler,
                           it, &result);
-        sunlit__film_add(&r->film, index, result.radiance, result.alpha, result.albedo,
-                         result.normal);
+        sunlit__film_add(&r->film, index, (uint32_t)s, result.radiance, result.alpha,
+                         result.albedo, result.normal);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
             tally->pass_depth[d] += result.energy_by_depth[d];
         for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)

@@ -38,9 +38,21 @@
  * The integrator sets the counter at fixed places per bounce
  * (sunlit__sampler_set_dimension), so a dimension means the same draw in
  * every sample of a pixel. Everything depends on (pixel, sample, seed,
- * dimension) only, as for the independent sampler. The sample variance of
- * such samples overstates their mean's error (their error falls faster
- * than 1/sqrt(N)): the adaptive stop is conservative with it.
+ * dimension) only, as for the independent sampler.
+ *
+ * Replicates: the samples of a pixel are two independently scrambled
+ * copies of the sequence, interleaved (sample s is point s / 2 of replicate
+ * s mod 2, whose key - and so every scramble and index shuffle - is its
+ * own). The sample variance of one scrambled sequence overstates its
+ * mean's error (the error falls faster than 1 / sqrt(N)); the spread of
+ * independent replicates' means does not: randomised quasi-Monte Carlo's
+ * error estimate (Owen, "Scrambled Net Variance for Integrals of Smooth
+ * Functions", Annals of Statistics 25(4), 1997; L'Ecuyer, Lemieux, "Recent
+ * Advances in Randomized Quasi-Monte Carlo Methods", 2002, section 2).
+ * Each replicate keeps the nets (its first 2^k points, samples r, r + 2,
+ * ..., fill every elementary interval); two is the fewest that give an
+ * estimate, and the one that costs the least of Sobol's gain
+ * (docs/rendering.md, "Sampler").
  */
 #ifndef SUNLIT_RENDER_SAMPLER_H
 #define SUNLIT_RENDER_SAMPLER_H
@@ -157,16 +169,26 @@ static inline uint32_t sunlit__sobol_u32(const sunlit__sampler *s, uint32_t dime
     return sunlit__nested_uniform_scramble(x, seed);
 }
 
+/* The Sobol sampler's replicates per pixel, and the one a sample belongs
+ * to (the film keeps replicate 0's sums beside the total for the error). */
+#define SUNLIT__SOBOL_REPLICATES 2u
+static inline uint32_t sunlit__sobol_replicate(uint32_t sample_index)
+{
+    return sample_index % SUNLIT__SOBOL_REPLICATES;
+}
+
 /* A Sobol sampler on sample `sample_index` of pixel (x, y) of the full
- * image, dimension 0 next. */
+ * image, dimension 0 next: point sample_index / 2 of the pixel's replicate
+ * sample_index mod 2. */
 static inline void sunlit__sampler_start_sobol(sunlit__sampler *s, uint32_t x, uint32_t y,
                                                uint32_t sample_index, uint64_t seed)
 {
+    const uint64_t pixel_key = sunlit__mix64(seed ^ sunlit__mix64(((uint64_t)y << 32) | x) ^
+                                             0x5851F42D4C957F2Dull);
     s->state = 0;
     s->increment = 1;
-    s->key = sunlit__mix64(seed ^ sunlit__mix64(((uint64_t)y << 32) | x) ^
-                           0x5851F42D4C957F2Dull);
-    s->index = sample_index;
+    s->key = sunlit__mix64(pixel_key + sunlit__sobol_replicate(sample_index));
+    s->index = sample_index / SUNLIT__SOBOL_REPLICATES;
     s->dimension = 0;
     s->kind = SUNLIT__SAMPLER_SOBOL;
 }
