@@ -296,11 +296,11 @@ static float table_pdf(const sunlit__material *m, const float wo[3], const float
     return 0.5f * (fmaxf(0.0f, wi[2]) * INV_PI_F) + 0.5f * swap;
 }
 
-/* Coat interface albedo at cos theta (>= 0). */
-static float coat_albedo(const sunlit__material *m, float mu)
+float sunlit__material_coat_albedo(const sunlit__material *m, float mu)
 {
+    mu = fabsf(mu);
     if (m->alpha <= 0.0f)
-        return sunlit__fresnel_dielectric(mu, m->eta, NULL);
+        return sunlit__fresnel_dielectric(fminf(mu, 1.0f), m->eta, NULL);
     float x = clampf(mu, 0.0f, 1.0f) * (SUNLIT__COAT_ALBEDO_POINTS - 1);
     int k = (int)x;
     if (k >= SUNLIT__COAT_ALBEDO_POINTS - 1)
@@ -318,10 +318,10 @@ static float coat_lobe_eval(const sunlit__material *m, const float wo[3], const 
     return f * ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
 }
 
-/* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what coat_albedo() evaluates, for the
+/* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what sunlit__material_coat_albedo evaluates, for the
  * coupled model's 1 / (1 - E_avg) (the file's comment), so that
  * Int (1 - E_c) 2 mu dmu is 1 - E_avg to rounding and the white furnace
- * holds to it. A smooth coat's coat_albedo() is the exact Fresnel
+ * holds to it. A smooth coat's albedo is the exact Fresnel
  * reflectance: a 4096-point midpoint rule (error ~1e-7). A rough coat's is
  * the table, linear between nodes: integrated exactly segment by segment,
  * with E linear from e0 at mu0 to e1 at mu1,
@@ -350,7 +350,8 @@ static double coat_hemispherical_albedo(const sunlit__material *m)
  * scaling (1 - E_c(wo)) (1 - E_c(wi)) times the coupled model's factor. */
 static float coat_base_weight(const sunlit__material *m, float mu_o, float mu_i)
 {
-    return (1.0f - coat_albedo(m, mu_o)) * (1.0f - coat_albedo(m, mu_i)) * m->coat_base_scale;
+    return (1.0f - sunlit__material_coat_albedo(m, mu_o)) *
+           (1.0f - sunlit__material_coat_albedo(m, mu_i)) * m->coat_base_scale;
 }
 
 void sunlit__material_prepare_coat(sunlit__material *m)
@@ -530,7 +531,7 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
 /* Probability that the coat's sampler picks the coat lobe. */
 static float coat_choice(const sunlit__material *m, float mu)
 {
-    return clampf(coat_albedo(m, mu), 0.0f, 1.0f);
+    return clampf(sunlit__material_coat_albedo(m, mu), 0.0f, 1.0f);
 }
 
 float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const float wi[3])

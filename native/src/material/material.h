@@ -109,6 +109,12 @@ float sunlit__fresnel_dielectric(float cos_i, float eta, float *cos_t);
 /* Fill the coat's albedo table (at create). */
 void sunlit__material_prepare_coat(sunlit__material *m);
 
+/* A coat's interface albedo E_c at cos theta = |mu|: the exact Fresnel
+ * reflectance for a smooth coat, the prepared table (linear) for a rough
+ * one. The one definition the material's energy terms and the tracer's
+ * denoising albedo share. */
+float sunlit__material_coat_albedo(const sunlit__material *m, float mu);
+
 /* The prepared node of a public handle (for the tracer); NULL for NULL. */
 const sunlit__material *sunlit__material_node(const sunlit_material *material);
 

@@ -158,18 +158,6 @@ static int contains_table(const sunlit__material *m)
     }
 }
 
-/* The coat interface's directional albedo E_c at cos theta = mu, linear in
- * the table the material prepared (material.h). */
-static float coat_albedo_at(const sunlit__material *m, float mu)
-{
-    float x = fminf(fmaxf(fabsf(mu), 0.0f), 1.0f) * (SUNLIT__COAT_ALBEDO_POINTS - 1);
-    int i = (int)x;
-    if (i >= SUNLIT__COAT_ALBEDO_POINTS - 1)
-        return m->coat_albedo[SUNLIT__COAT_ALBEDO_POINTS - 1];
-    float f = x - (float)i;
-    return (1.0f - f) * m->coat_albedo[i] + f * m->coat_albedo[i + 1];
-}
-
 /* The denoising albedo of a material seen at cos theta_o = mu: what a
  * denoiser divides by, cheap and deterministic for the analytic kinds —
  * Lambert: its colour; conductor: its reflectance at normal incidence
@@ -200,7 +188,7 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
     case SUNLIT__MAT_COAT: {
         float base[3];
         analytic_albedo(m->base, mu, base);
-        float e = coat_albedo_at(m, mu);
+        float e = sunlit__material_coat_albedo(m, mu);
         for (int c = 0; c < 3; ++c)
             out[c] = e + (1.0f - e) * m->rgb[c] * base[c];
         return;
@@ -230,7 +218,6 @@ typedef struct path {
     const sunlit__environment_light *parallel;
     int has_local;
     int env_sampled;               /* the lighting map has a sampler with power */
-    float map_probability;         /* of sampling the map at a vertex (map_selection) */
     sunlit__strategy strategy;
     sunlit__integrator_thread *thread;
     sunlit__sampler *sampler;
@@ -245,7 +232,7 @@ typedef struct path {
  * BOUNCE_DIMS + 2 x the parallel lights (fixed per scene), and within it:
  *   0, 1  the BSDF's lobe direction (u0, u1)    2  the BSDF's lobe choice
  *   3     Russian roulette                      4, 5  the lighting map
- *   6..8  the local emitter                     9  whether the map is sampled
+ *   6..8  the local emitter                     9  unused (keeps 10 even)
  *   10 + 2 i, + 1  parallel light i
  * Pairs start on even dimensions, so each 2D draw is one Sobol pair. The
  * independent sampler ignores the counter (its stream is unchanged). */
@@ -255,7 +242,6 @@ typedef struct path {
 #define DIM_ROULETTE 3u
 #define DIM_MAP 4u
 #define DIM_LOCAL 6u
-#define DIM_MAP_CHOICE 9u
 #define DIM_PARALLEL 10u
 
 static inline void at_dimension(path *p, uint32_t offset)
@@ -318,30 +304,16 @@ static int occluded(path *p, const float origin[3], const float direction[3], fl
     return sunlit__scene_occluded(p->scene, origin, direction, 0.0f, t_max);
 }
 
-/* The probability of sampling the lighting map at a vertex, where the
- * parallel lights are sampled every time: the map's share of the power of
- * the two (luminance x solid angle for the map, the luminance of the
- * irradiance for a light), floored at MAP_SELECTION_FLOOR. One-sample
- * light selection with the selection probability in the strategy's
- * density (Veach 1997, sec. 9.2.4; PBRT 4th ed. 12.6 "light sampling"):
- * unbiased for any probability in (0, 1], and the BSDF's rays are weighed
- * against the same product. The floor keeps the map's own light, all there
- * is in a sun shadow, from being sampled too rarely there. Without
- * parallel lights the map is sampled at every vertex, as before. */
-#define MAP_SELECTION_FLOOR 0.25
-
-static float map_selection(const sunlit_environment *env,
-                           const sunlit__environment_light *parallel, int count)
-{
-    double lights = 0.0;
-    for (int i = 0; i < count; ++i)
-        lights += parallel[i].power;
-    double map = env->strength * env->lighting_power;
-    if (!(lights > 0.0))
-        return 1.0f;
-    double q = map / (map + lights);
-    return (float)(q > MAP_SELECTION_FLOOR ? (q < 1.0 ? q : 1.0) : MAP_SELECTION_FLOOR);
-}
+/* The lighting map is sampled at every vertex, beside every parallel
+ * light. Sampling it with probability q by its share of the power (one-
+ * sample light selection, Veach 1997, 9.2.4) was tried and measured: it
+ * makes a sample cheaper, but under a smooth sky the map's estimate at a
+ * vertex is nearly exact, so the choice's own variance, (1/q - 1) x its
+ * square, becomes the pixel's noise. On the car under the CIE clear sky
+ * with its sun extracted (bench/blender/bench_speed.py --quick), relative
+ * RMSE at 128 samples 0.57% with q = 1/4, 0.43% with q = 0.9, 0.35% with
+ * the map at every vertex, for 1.50, 2.03 and 1.82 s: the map every time
+ * is 2x as efficient (docs/rendering.md, "The estimator"). */
 
 /* Radiance of parallel light `l` along unit direction d (0 outside its
  * cone; a delta light is never reached by a direction). The containment
@@ -484,11 +456,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     }
 
     /* The lighting map through its importance sampler. */
-    int map = p->env_sampled && !bsdf_only;
-    if (map && p->map_probability < 1.0f) {
-        at_dimension(p, DIM_MAP_CHOICE);
-        map = next(p) < p->map_probability;
-    }
+    const int map = p->env_sampled && !bsdf_only;
     sunlit__environment_draw draw;
     if (map) {
         at_dimension(p, DIM_MAP);
@@ -499,14 +467,11 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         parallel_finish(p, v, &pending[i], throughput, depth);
     if (map) {
         float wi[3], rgb[3];
-        float pdf_map = sunlit__environment_sample_end_f(p->env, &draw, wi);
-        /* The strategy's density: the map's, times the chance it was
-         * chosen (the same product weighs the BSDF's rays, escape). */
-        float pdf_e = pdf_map * p->map_probability;
+        float pdf_e = sunlit__environment_sample_end_f(p->env, &draw, wi);
         /* A pixel the sampler draws has weight, so light (pdf > 0 implies
          * rgb > 0 with env_sampled's strength > 0); the rgb is read after
          * the shadow ray, which hides its fetch. */
-        if (pdf_map > 0.0f && pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
+        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
             sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
             if (!occluded(p, origin, wi, INFINITY)) {
                 sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
@@ -590,7 +555,8 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         float pdf_e;
         sunlit__environment_eval_pdf_located_f(p->env, located, 0, rgb, &pdf_e);
         if (max3(rgb) > 0.0f) {
-            pdf_e = p->env_sampled ? pdf_e * p->map_probability : 0.0f;
+            if (!p->env_sampled)
+                pdf_e = 0.0f;
             add_light(p, throughput, rgb, bsdf_weight(p, delta_bounce, pdf_b, pdf_e), depth,
                       SUNLIT__SOURCE_ENVIRONMENT);
         }
@@ -686,7 +652,6 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     p.parallel = sunlit__scene_parallel_lights(scene);
     p.has_local = sunlit__scene_has_local_lights(scene);
     p.env_sampled = p.env && p.env->lighting_power > 0.0 && p.env->strength > 0.0;
-    p.map_probability = p.env_sampled ? map_selection(p.env, p.parallel, p.parallel_count) : 0.0f;
     p.strategy = params->strategy;
     p.thread = thread;
     p.sampler = sampler;
