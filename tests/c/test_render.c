@@ -584,37 +584,54 @@ static double sample_variance_error(sunlit_render *render, const float *combined
     return sum;
 }
 
+enum { ESTIMATE_W = 32, ESTIMATE_H = 24, ESTIMATE_PIXELS = ESTIMATE_W * ESTIMATE_H };
+
+/* The converged picture the estimates are measured against. */
+typedef struct estimate_reference {
+    float rgba[ESTIMATE_PIXELS * 4];
+    double error;     /* its own estimated mean relative error */
+    double floor;     /* 1e-3 x its mean luminance */
+} estimate_reference;
+
+static void render_estimate_reference(sunlit_scene *scene, estimate_reference *out)
+{
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render_params ref = small_params(ESTIMATE_W, ESTIMATE_H, 4096);
+    ref.sampler = SUNLIT_SAMPLER_SOBOL;
+    ref.seed = 1000;
+    ref.samples_per_pass = 256;
+    sunlit_render *render = NULL;
+    CHECK_OK(sunlit_render_create(scene, &camera, &ref, &render));
+    CHECK_OK(sunlit_render_run(render));
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, out->rgba, 4, 0, 0));
+    sunlit_render_progress progress;
+    sunlit_render_progress_init(&progress);
+    CHECK_OK(sunlit_render_get_progress(render, &progress));
+    sunlit_render_destroy(render);
+    out->error = progress.relative_error_mean;
+    double mean_lum = 0.0;
+    for (int i = 0; i < ESTIMATE_PIXELS; ++i) {
+        const float *c = out->rgba + 4 * i;
+        mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / ESTIMATE_PIXELS;
+    }
+    out->floor = 1e-3 * mean_lum;
+}
+
 /* The estimate against the error measured on a reference render of 4096
  * Sobol samples per pixel (another seed), at `count` sample counts: within
  * 1.5x either way, with either sampler. The reference's own error is a few
  * tenths of a percent of the renders' (its estimate is taken out in
  * quadrature: the estimate under test, but a correction far below the
  * tolerance). */
-static void check_error_estimate(sunlit_scene *scene, const char *name, const int *samples,
+static void check_error_estimate(sunlit_scene *scene, const char *name,
+                                 const estimate_reference *reference, const int *samples,
                                  int count, int sampler)
 {
+    enum { W = ESTIMATE_W, H = ESTIMATE_H, PIXELS = ESTIMATE_PIXELS };
     sunlit_camera_params camera;
     render_scene_camera(&camera);
-    enum { W = 32, H = 24, PIXELS = W * H };
-    sunlit_render_params ref = small_params(W, H, 4096);
-    ref.sampler = SUNLIT_SAMPLER_SOBOL;
-    ref.seed = 1000;
-    ref.samples_per_pass = 256;
-    sunlit_render *ref_render = NULL;
-    CHECK_OK(sunlit_render_create(scene, &camera, &ref, &ref_render));
-    CHECK_OK(sunlit_render_run(ref_render));
-    static float reference[PIXELS * 4];
-    CHECK_OK(sunlit_render_read_pass(ref_render, SUNLIT_PASS_COMBINED, reference, 4, 0, 0));
-    sunlit_render_progress ref_progress;
-    sunlit_render_progress_init(&ref_progress);
-    CHECK_OK(sunlit_render_get_progress(ref_render, &ref_progress));
-    sunlit_render_destroy(ref_render);
-    double mean_lum = 0.0;
-    for (int i = 0; i < PIXELS; ++i) {
-        const float *c = reference + 4 * i;
-        mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / PIXELS;
-    }
-    const double floor = 1e-3 * mean_lum;
+    const double floor = reference->floor;
     const char *sampler_name = sampler == SUNLIT_SAMPLER_SOBOL ? "sobol" : "independent";
     for (int k = 0; k < count; ++k) {
         sunlit_render_params p = small_params(W, H, samples[k]);
@@ -634,13 +651,13 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
          * render's figure estimates. */
         double measured = 0.0;
         for (int i = 0; i < PIXELS; ++i) {
-            const float *c = combined + 4 * i, *r = reference + 4 * i;
+            const float *c = combined + 4 * i, *r = reference->rgba + 4 * i;
             double y = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
             double yr = 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2];
             measured += fabs(y - yr) / (yr > floor ? yr : floor) / PIXELS;
         }
         measured *= sqrt(3.14159265358979 / 2.0);
-        double ref_error = ref_progress.relative_error_mean;
+        double ref_error = reference->error;
         double measured_sigma = sqrt(fmax(measured * measured - ref_error * ref_error, 0.0));
         double ratio = progress.relative_error_mean / measured_sigma;
         printf("error estimate, %s, %s, %d spp: estimated mean %.4f (p95 %.4f), measured %.4f "
@@ -665,9 +682,11 @@ static void check_error_estimate(sunlit_scene *scene, const char *name, const in
 
 static void test_error_estimate(sunlit_scene *scene)
 {
+    static estimate_reference reference;
     const int smooth[2] = {16, 64};
-    check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_INDEPENDENT);
-    check_error_estimate(scene, "smooth sky", smooth, 2, SUNLIT_SAMPLER_SOBOL);
+    render_estimate_reference(scene, &reference);
+    check_error_estimate(scene, "smooth sky", &reference, smooth, 2, SUNLIT_SAMPLER_INDEPENDENT);
+    check_error_estimate(scene, "smooth sky", &reference, smooth, 2, SUNLIT_SAMPLER_SOBOL);
     /* One map pixel of radiance 50000 (0.0083 sr at 31 degrees elevation:
      * 98% of the map's power), not extracted: heavy-tailed pixels, where a
      * pixel's own variance runs low. */
@@ -679,8 +698,10 @@ static void test_error_estimate(sunlit_scene *scene)
     sunlit_environment_destroy(sky);
     CHECK_OK(sunlit_scene_commit(sunny));
     const int bright[1] = {64};
-    check_error_estimate(sunny, "sun in the map", bright, 1, SUNLIT_SAMPLER_INDEPENDENT);
-    check_error_estimate(sunny, "sun in the map", bright, 1, SUNLIT_SAMPLER_SOBOL);
+    render_estimate_reference(sunny, &reference);
+    check_error_estimate(sunny, "sun in the map", &reference, bright, 1,
+                         SUNLIT_SAMPLER_INDEPENDENT);
+    check_error_estimate(sunny, "sun in the map", &reference, bright, 1, SUNLIT_SAMPLER_SOBOL);
     sunlit_scene_destroy(sunny);
 }
 
