@@ -402,7 +402,7 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
         return;
     }
     int64_t n = 0;
-    double all = 0.0;
+    double all = 0.0, all_variance = 0.0;
     for (int py = 0; py < height; ++py) {
         for (int px = 0; px < width; ++px) {
             double o[3], d[3], sphere_normal[3];
@@ -421,8 +421,7 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
             for (int c = 0; c < 3; ++c)
                 is_grey = is_grey && fabs(a[c] - PROBE_GREY_ALBEDO) < 0.02;
             const float *p = rgb + (int64_t)channels * ((int64_t)py * width + px);
-            /* ITU-R BT.709 luminance, as everywhere in the library. */
-            double y = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+            double y = sunlit_luminance(p); /* ITU-R BT.709, as everywhere in Sunlit */
             if (!is_grey || !isfinite(y))
                 continue;
             found[n].luminance = y;
@@ -431,12 +430,14 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
              * (the weighted sum, squared), an upper bound whatever their
              * correlation. */
             const float *v = variance + 3 * ((int64_t)py * width + px);
-            double sd = 0.2126 * sqrt(fmax(v[0], 0.0f)) + 0.7152 * sqrt(fmax(v[1], 0.0f)) +
-                        0.0722 * sqrt(fmax(v[2], 0.0f));
+            const float channel_sd[3] = {sqrtf(fmaxf(v[0], 0.0f)), sqrtf(fmaxf(v[1], 0.0f)),
+                                         sqrtf(fmaxf(v[2], 0.0f))};
+            double sd = sunlit_luminance(channel_sd);
             found[n].variance = sd * sd;
             for (int c = 0; c < 3; ++c)
                 normals[n][c] = sphere_normal[c];
             all += y;
+            all_variance += found[n].variance;
             ++n;
         }
     }
@@ -454,13 +455,10 @@ void probe_grey_sphere_levels(int width, int height, const float *rgb, int chann
                               normals[i][2] * toward_light[2];
         qsort(found, (size_t)n, sizeof *found, compare_facing);
         int64_t half = n / 2;
-        double lit = 0.0, lit_variance = 0.0, all_variance = 0.0;
-        for (int64_t i = 0; i < n; ++i) {
-            all_variance += found[i].variance;
-            if (i >= half) {
-                lit += found[i].luminance;
-                lit_variance += found[i].variance;
-            }
+        double lit = 0.0, lit_variance = 0.0;
+        for (int64_t i = half; i < n; ++i) {
+            lit += found[i].luminance;
+            lit_variance += found[i].variance;
         }
         levels->mean = all / (double)n;
         levels->lit_mean = lit / (double)(n - half);

@@ -518,7 +518,7 @@ static void test_film_statistics(void)
     const float rad[3][3] = {{1, 2, 3}, {3, 2, 1}, {2, 5, 2}};
     const float alb[3] = {0.5f, 0.25f, 1.0f}, nrm[3] = {0, 0, 1};
     for (int s = 0; s < 3; ++s)
-        sunlit__film_add(&film, 4, (uint32_t)s, rad[s], s == 2 ? 0.0f : 1.0f, alb, nrm);
+        sunlit__film_add(&film, 4, (uint32_t)s % 2u, rad[s], s == 2 ? 0.0f : 1.0f, alb, nrm);
     int target = sunlit__film_begin_pass(&film);
     for (int64_t i = 0; i < film.pixels; ++i)
         sunlit__film_publish_pixel(&film, target, i);
@@ -568,7 +568,7 @@ static void test_film_statistics(void)
      * sum_r (m_r - m)^2 / (R (R - 1)). */
     const float dark[3] = {1, 1, 1}, bright[3] = {3, 3, 3}; /* luminance 1 and 3 */
     for (uint32_t s = 0; s < 4; ++s)
-        sunlit__film_add(&film, 5, s, s & 1u ? bright : dark, 1.0f, alb, nrm);
+        sunlit__film_add(&film, 5, s % 2u, s % 2u ? bright : dark, 1.0f, alb, nrm);
     /* Even samples 1, 1, odd 3, 3: mean 2, replicate variance (1 - 3)^2 / 4
      * = 1; the samples' variance 4 / 3, over n = 4: 1 / 3. */
     sunlit__film_pixel_error(&film, 5, 0.0, &mean, &error, &rep_error);
@@ -672,7 +672,7 @@ static void test_film_race(void)
     for (int pass = 1; pass <= 300; ++pass) {
         int target = sunlit__film_begin_pass(&film);
         for (int64_t i = 0; i < film.pixels; ++i) {
-            sunlit__film_add(&film, i, (uint32_t)(pass - 1), z, 0.0f, z, z);
+            sunlit__film_add(&film, i, (uint32_t)(pass - 1) % 2u, z, 0.0f, z, z);
             sunlit__film_publish_pixel(&film, target, i);
         }
         sunlit__film_end_pass(&film, target, pass, 1);

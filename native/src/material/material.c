@@ -318,8 +318,8 @@ static float coat_lobe_eval(const sunlit__material *m, const float wo[3], const 
     return f * ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
 }
 
-/* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what sunlit__material_coat_albedo evaluates, for the
- * coupled model's 1 / (1 - E_avg) (the file's comment), so that
+/* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what sunlit__material_coat_albedo
+ * evaluates, for the coupled model's 1 / (1 - E_avg) (the file's comment), so that
  * Int (1 - E_c) 2 mu dmu is 1 - E_avg to rounding and the white furnace
  * holds to it. A smooth coat's albedo is the exact Fresnel
  * reflectance: a 4096-point midpoint rule (error ~1e-7). A rough coat's is

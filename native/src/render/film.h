@@ -83,10 +83,12 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
                                   const char *function);
 void sunlit__film_free(sunlit__film *film);
 
-/* Add sample `sample_index` to the film's pixel `index` (row-major in the
- * sub-rectangle). A pixel's samples arrive in the order of their indices
- * from 0, so of its n samples ceil(n / 2) are even. */
-static inline void sunlit__film_add(sunlit__film *film, int64_t index, uint32_t sample_index,
+/* Add a sample of replicate `replicate` (0 or 1, sampler.h's
+ * sunlit__sobol_replicate of its index) to the film's pixel `index`
+ * (row-major in the sub-rectangle). A pixel's samples arrive in the order
+ * of their indices from 0 and the replicates alternate, so of its n
+ * samples ceil(n / 2) are replicate 0's. */
+static inline void sunlit__film_add(sunlit__film *film, int64_t index, uint32_t replicate,
                                     const float radiance[3], float alpha, const float albedo[3],
                                     const float normal[3])
 {
@@ -100,7 +102,7 @@ static inline void sunlit__film_add(sunlit__film *film, int64_t index, uint32_t 
     }
     double y = sunlit__luminance_f(radiance);
     film->lum_sq[index] += y * y;
-    if (!(sample_index & 1u))
+    if (replicate == 0)
         film->lum_even[index] += y;
     film->alpha[index] += alpha;
     film->count[index] += 1u;

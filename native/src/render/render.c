@@ -471,8 +471,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
         sunlit__path_result result;
         sunlit__integrate(r->scene, &r->integrator, origin, direction, t_min, t_max, &sampler,
                           it, &result);
-        sunlit__film_add(&r->film, index, (uint32_t)s, result.radiance, result.alpha,
-                         result.albedo, result.normal);
+        sunlit__film_add(&r->film, index, sunlit__sobol_replicate((uint32_t)s), result.radiance,
+                         result.alpha, result.albedo, result.normal);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
             tally->pass_depth[d] += result.energy_by_depth[d];
         for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
