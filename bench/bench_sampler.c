@@ -103,11 +103,6 @@ static double mse(const float *a, const float *ref)
     return s / (3.0 * PIXELS);
 }
 
-static double luminance(const float *rgb)
-{
-    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-}
-
 /* The measured mean relative error of `a` against the reference: mean
  * |Y - Y_ref| / max(Y_ref, floor) x sqrt(pi / 2), the mean sigma if the
  * errors are normal (E|X| = sigma sqrt(2 / pi)), floor 1e-3 x the
@@ -116,12 +111,12 @@ static double measured_relative_error(const float *a, const float *ref)
 {
     double mean = 0.0;
     for (int i = 0; i < PIXELS; ++i)
-        mean += luminance(ref + 3 * i) / PIXELS;
+        mean += sunlit_luminance(ref + 3 * i) / PIXELS;
     const double floor = 1e-3 * mean;
     double sum = 0.0;
     for (int i = 0; i < PIXELS; ++i) {
-        double yr = luminance(ref + 3 * i);
-        sum += fabs(luminance(a + 3 * i) - yr) / (yr > floor ? yr : floor);
+        double yr = sunlit_luminance(ref + 3 * i);
+        sum += fabs(sunlit_luminance(a + 3 * i) - yr) / (yr > floor ? yr : floor);
     }
     return sum / PIXELS * sqrt(3.14159265358979 / 2.0);
 }

@@ -13,6 +13,7 @@
  */
 #include "check.h"
 #include "synthetic.h"
+#include "test_random.h"
 
 #include <stdint.h>
 #include <stdlib.h>
@@ -132,14 +133,6 @@ static int same_light(const sunlit_environment_light *a, const sunlit_environmen
            a->source_index == b->source_index && a->is_sun == b->is_sun;
 }
 
-/* A small deterministic generator for the lookups (xorshift64*). */
-static double next_uniform(uint64_t *state)
-{
-    *state ^= *state >> 12;
-    *state ^= *state << 25;
-    *state ^= *state >> 27;
-    return (double)((*state * 2685821657736338717ull) >> 11) / 9007199254740992.0;
-}
 
 /* Two environments built from the two extractions (rotated 37 degrees,
  * sources scaled 1.7, strength 0.8): the same info, lights, lookups,
@@ -195,7 +188,7 @@ static void compare_environments(const sunlit_image *map, const sunlit_extractio
     uint64_t state = 0x9e3779b97f4a7c15ull;
     int lookups_same = 1;
     for (int k = 0; k < 2000; ++k) {
-        double u1 = next_uniform(&state), u2 = next_uniform(&state);
+        double u1 = test_next_uniform(&state), u2 = test_next_uniform(&state);
         double da[3], db[3], rgb_a[3], rgb_b[3], pdf_a, pdf_b;
         CHECK_OK(sunlit_environment_sample(ea, u1, u2, da, rgb_a, &pdf_a));
         CHECK_OK(sunlit_environment_sample(eb, u1, u2, db, rgb_b, &pdf_b));

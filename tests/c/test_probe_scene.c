@@ -21,6 +21,7 @@
 #include "check.h"
 #include "probe_picture.h"
 #include "probe_scene.h"
+#include "test_random.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -323,14 +324,6 @@ static void test_strip(void)
     CHECK(linear_right);
 }
 
-/* A uniform number in [0, 1) from a 64-bit LCG (Knuth's MMIX constants):
- * the test's noise, reproducible. */
-static double next_uniform(uint64_t *state)
-{
-    *state = *state * 6364136223846793005ull + 1442695040888963407ull;
-    return (double)(*state >> 11) * 0x1p-53;
-}
-
 static int compare_descending(const void *a, const void *b)
 {
     float x = *(const float *)a, y = *(const float *)b;
@@ -374,7 +367,7 @@ static void test_grey_sphere_levels_under_noise(void)
     float *values = malloc(pixels * sizeof(float));
     for (int t = 0; t < trials; ++t) {
         for (size_t i = 0; i < pixels; ++i) {
-            float factor = (float)-log(1.0 - next_uniform(&state));
+            float factor = (float)-log(1.0 - test_next_uniform(&state));
             for (int c = 0; c < 3; ++c)
                 rgb[4 * i + c] = clean[4 * i + c] * factor;
         }

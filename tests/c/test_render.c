@@ -570,15 +570,12 @@ static double sample_variance_error(sunlit_render *render, const float *combined
 {
     float *variance = malloc(sizeof(float) * 3 * (size_t)pixels);
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, variance, 3, 0, 0));
-    const double weight[3] = {0.2126, 0.7152, 0.0722};
     double sum = 0.0;
     for (int i = 0; i < pixels; ++i) {
-        double y = 0.0, sd = 0.0;
-        for (int c = 0; c < 3; ++c) {
-            y += weight[c] * combined[4 * i + c];
-            sd += weight[c] * sqrt(variance[3 * i + c]);
-        }
-        sum += sd / (y > floor ? y : floor) / pixels;
+        const float *v = variance + 3 * i;
+        const float channel_sd[3] = {sqrtf(v[0]), sqrtf(v[1]), sqrtf(v[2])};
+        double y = sunlit_luminance(combined + 4 * i);
+        sum += sunlit_luminance(channel_sd) / (y > floor ? y : floor) / pixels;
     }
     free(variance);
     return sum;
@@ -613,7 +610,7 @@ static void render_estimate_reference(sunlit_scene *scene, estimate_reference *o
     double mean_lum = 0.0;
     for (int i = 0; i < ESTIMATE_PIXELS; ++i) {
         const float *c = out->rgba + 4 * i;
-        mean_lum += (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]) / ESTIMATE_PIXELS;
+        mean_lum += sunlit_luminance(c) / ESTIMATE_PIXELS;
     }
     out->floor = 1e-3 * mean_lum;
 }
@@ -652,8 +649,7 @@ static void check_error_estimate(sunlit_scene *scene, const char *name,
         double measured = 0.0;
         for (int i = 0; i < PIXELS; ++i) {
             const float *c = combined + 4 * i, *r = reference->rgba + 4 * i;
-            double y = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
-            double yr = 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2];
+            double y = sunlit_luminance(c), yr = sunlit_luminance(r);
             measured += fabs(y - yr) / (yr > floor ? yr : floor) / PIXELS;
         }
         measured *= sqrt(3.14159265358979 / 2.0);
