@@ -1400,7 +1400,7 @@ class Brdf(_Handle):
 # docs/correction.md): compensation to a sun:sky ratio, reconstruction from
 # the CIE/IES model with a fitted sun, the best CIE type, sky pixels.
 
-RATIO_MODES = {"fixed": 0, "ies": 1}
+RATIO_MODES = {"fixed": 0, "ies": 1, "fitted": 2}
 
 
 class _CompensationParams(_Struct):
@@ -1408,7 +1408,7 @@ class _CompensationParams(_Struct):
     _fields_ = [("size", ctypes.c_size_t),
                 ("ratio_mode", _c_int), ("fixed_ratio", _c_double),
                 ("sun_index", _c_int), ("day_of_year", _c_int),
-                ("condition", _c_int)]
+                ("condition", _c_int), ("force", _c_int)]
 
 
 class _Compensation(_Struct):
@@ -1428,7 +1428,10 @@ class _Compensation(_Struct):
                 ("warnings", ctypes.c_uint),
                 ("open_sky_fraction", _c_double),
                 ("extraterrestrial_lx", _c_double),
-                ("sun_clipped", _c_int), ("sun_index", _c_int)]
+                ("sun_clipped", _c_int), ("sun_index", _c_int),
+                ("scene_kind", _c_int), ("scene_confidence", _c_double),
+                ("sky_cie_type", _c_int), ("sky_ratio", _c_double),
+                ("scale_asked", _c_double)]
 
 
 class _SunFitParams(_Struct):
@@ -1480,7 +1483,7 @@ class _ReconstructionParams(_Struct):
                 ("sky_v", _c_double), ("sky_radius_deg", _c_double),
                 ("cie_type", _c_int), ("condition", _c_int),
                 ("sun_index", _c_int), ("min_sun_distance_deg", _c_double),
-                ("min_sky_elevation_deg", _c_double)]
+                ("min_sky_elevation_deg", _c_double), ("force", _c_int)]
 
 
 class _Reconstruction(_Struct):
@@ -1508,7 +1511,9 @@ class _Reconstruction(_Struct):
                 ("sky_pixel_log_error", _c_double),
                 ("sky_pixel_texture", _c_double),
                 ("sun_clipped", _c_int),
-                ("scale_model", _c_double), ("sun_index", _c_int)]
+                ("scale_model", _c_double), ("sun_index", _c_int),
+                ("scene_kind", _c_int), ("scene_confidence", _c_double),
+                ("sun_position_mismatch_deg", _c_double)]
 
 _CORRECTION_WARNING_BITS = [1 << i for i in range(32)]
 
@@ -1549,10 +1554,12 @@ def _fit_dict(fit, solar, time):
 
 
 def compensate(image, extraction, ratio=4.0, day_of_year=0,
-               condition="clear", sun_index=-1):
+               condition="clear", sun_index=-1, force=False):
     """The paper's compensation: scale the sources so sun_h = ratio x
-    sky_h (never down). ratio is a number (the paper's 4) or "ies";
-    sun_index -1 takes the source detection marked as the sun."""
+    sky_h (never down). ratio is a number (the paper's 4), "ies" or
+    "fitted" (the fitted CIE sky's own ratio); sun_index -1 takes the
+    source detection marked as the sun. Only a daylight map is scaled
+    (scene_kind; warning not_daylight otherwise) unless force."""
     params = _CompensationParams()
     library().sunlit_compensation_params_init(ctypes.byref(params))
     if isinstance(ratio, str):
@@ -1563,11 +1570,13 @@ def compensate(image, extraction, ratio=4.0, day_of_year=0,
     params.day_of_year = int(day_of_year)
     params.condition = _condition_code(condition)
     params.sun_index = int(sun_index)
+    params.force = int(bool(force))
     out = _Compensation()
     _check(library().sunlit_correct_compensate(
         image.handle, extraction.handle, ctypes.byref(params),
         ctypes.byref(out)))
     result = _struct_dict(out)
+    result["scene_kind"] = scene_kind_name(out.scene_kind)
     result["already_met"] = bool(out.already_met)
     result["sun_clipped"] = bool(out.sun_clipped)
     result["warnings"] = _correction_warnings(out.warnings)
@@ -1644,11 +1653,13 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
                 sky_pixel=None, hdri_azimuth_deg=0.0, fit=False,
                 cie_type=0, condition="clear", window_hours=12.0,
                 sky_radius_deg=1.0, min_sun_distance_deg=10.0,
-                min_sky_elevation_deg=2.0, **solar_options):
+                min_sky_elevation_deg=2.0, force=False, **solar_options):
     """The paper's reconstruction. sky_pixel (u, v) or None for the best
     suggested one; cie_type 0 for the best fitting one. A dict with
     sun_flux_measured_lx, sun_flux_corrected_lx, scale, nits_per_unit,
-    the fit (fit: time_iso, hdri_azimuth_deg, residual_deg), ..."""
+    the fit (fit: time_iso, hdri_azimuth_deg, residual_deg), scene_kind,
+    sun_position_mismatch_deg, ... Only a daylight map is corrected (scale
+    1 and warning not_daylight otherwise) unless force."""
     params = _ReconstructionParams()
     library().sunlit_reconstruction_params_init(ctypes.byref(params))
     solar, given, fit_params = _sun_fit_params(
@@ -1661,6 +1672,7 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     params.sky_radius_deg = float(sky_radius_deg)
     params.min_sun_distance_deg = float(min_sun_distance_deg)
     params.min_sky_elevation_deg = float(min_sky_elevation_deg)
+    params.force = int(bool(force))
     out = _Reconstruction()
     fit_out = _SunFit()
     levels = _Daylight()
@@ -1672,8 +1684,86 @@ def reconstruct(image, extraction, time, latitude_deg, longitude_deg,
     result["fit"] = _fit_dict(fit_out, solar, given)
     result["daylight"] = _daylight_dict(levels)
     result["sun_clipped"] = bool(out.sun_clipped)
+    result["scene_kind"] = scene_kind_name(out.scene_kind)
     result["warnings"] = _correction_warnings(out.warnings)
     return result
+
+
+# ---- what kind of panorama (module classify) ----------------------------------
+# The classification the corrections follow (docs/correction.md, "What kind
+# of panorama"): daylight with a sun, without, twilight, night, interior,
+# studio, with its confidence and the evidence it rests on.
+
+SCENE_KINDS = ("daylight_sun", "daylight_no_sun", "twilight", "night", "interior",
+               "studio")
+
+
+class _SceneClass(_Struct):
+    _c_name = "sunlit_scene_class"
+    _fields_ = [("size", ctypes.c_size_t), ("kind", _c_int),
+                ("confidence", _c_double), ("evidence", ctypes.c_uint),
+                ("sun_index", _c_int), ("sun_elevation_deg", _c_double),
+                ("sun_core_radius_deg", _c_double), ("sun_contrast", _c_double),
+                ("sun_clipped", _c_int), ("sun_cct_k", _c_double),
+                ("sun_duv", _c_double), ("sun_expected_cct_k", _c_double),
+                ("second_source_share", _c_double),
+                ("sources_near_horizon", _c_int),
+                ("open_sky_fraction", _c_double), ("sky_cie_type", _c_int),
+                ("sky_cie_rms_log_error", _c_double), ("sky_cct_k", _c_double),
+                ("sky_daylight_distance", _c_double),
+                ("upper_lower_ratio", _c_double),
+                ("sky_luminance_nits", _c_double), ("calibrated", _c_int),
+                ("sources_share", _c_double)]
+
+
+_EVIDENCE_BITS = [1 << i for i in range(32)]
+
+
+def scene_kind_name(kind):
+    """The name of a sunlit_scene_kind value ("studio")."""
+    name = library().sunlit_scene_kind_name(int(kind))
+    return name.decode() if name else "unknown"
+
+
+def _evidence_names(flags):
+    lib = library()
+    return [lib.sunlit_scene_evidence_name(bit).decode()
+            for bit in _EVIDENCE_BITS if flags & bit]
+
+
+def scene_evidence_text(name):
+    """The sentence explaining one piece of evidence, by name."""
+    lib = library()
+    for bit in _EVIDENCE_BITS:
+        found = lib.sunlit_scene_evidence_name(bit)
+        if found is not None and found.decode() == name:
+            return lib.sunlit_scene_evidence_text(bit).decode()
+    raise KeyError(name)
+
+
+def classify(image, extraction):
+    """What kind of panorama `image` is (its extraction from detect): a dict
+    of sunlit_scene_class's fields, kind as its name ("interior"), evidence
+    as a list of names, the flags as bools."""
+    out = _SceneClass()
+    _check(library().sunlit_classify_scene(image.handle, extraction.handle,
+                                           ctypes.byref(out)))
+    result = _struct_dict(out)
+    result["kind"] = scene_kind_name(out.kind)
+    result["evidence"] = _evidence_names(out.evidence)
+    result["sun_clipped"] = bool(out.sun_clipped)
+    result["sources_near_horizon"] = bool(out.sources_near_horizon)
+    result["calibrated"] = bool(out.calibrated)
+    return result
+
+
+_DECLARATIONS.update({
+    "sunlit_scene_class_init": (None, [_c_void_p]),
+    "sunlit_classify_scene": (_c_int, [_c_void_p, _c_void_p, _c_void_p]),
+    "sunlit_scene_kind_name": (ctypes.c_char_p, [_c_int]),
+    "sunlit_scene_evidence_name": (ctypes.c_char_p, [ctypes.c_uint]),
+    "sunlit_scene_evidence_text": (ctypes.c_char_p, [ctypes.c_uint]),
+})
 
 
 # ---- environment -------------------------------------------------------------

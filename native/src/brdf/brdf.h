@@ -139,6 +139,11 @@ typedef void (*sunlit__angles_function)(const void *context, double sigma, doubl
 void sunlit__albedo_quadrature(sunlit__angles_function f, const void *context, double sigma,
                                int theta_rings, int phi_points, double rgb[3]);
 
+/* The CIE 1931 2-degree colour-matching functions at wavelength l (nm),
+ * from Wyman, Sloan and Shirley's analytic fit (JCGT 2(2), 2013), within
+ * about 1% of the tabulated functions. See spectral.c. */
+void sunlit__cie1931_xyz(double l, double xyz[3]);
+
 /* Spectral samples (wavelengths in nm, increasing) to linear Rec.709 RGB,
  * white-balanced so a flat spectrum of 1 gives (1, 1, 1). See spectral.c. */
 void sunlit__spectrum_to_rgb(const double *wavelength_nm, const double *value, int count,

@@ -26,7 +26,7 @@ static double lobe(double l, double mu, double s1, double s2)
     return exp(-0.5 * t * t);
 }
 
-static void cie_xyz(double l, double xyz[3])
+void sunlit__cie1931_xyz(double l, double xyz[3])
 {
     xyz[0] = 1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7) -
              0.065 * lobe(l, 501.1, 20.4, 26.2);
@@ -60,7 +60,7 @@ void sunlit__spectrum_to_rgb(const double *wavelength_nm, const double *value, i
     double xyz[3] = {0, 0, 0}, white[3] = {0, 0, 0};
     for (int l = 360; l <= 830; ++l) {
         double cmf[3];
-        cie_xyz(l, cmf);
+        sunlit__cie1931_xyz(l, cmf);
         double s = spectrum_at(wavelength_nm, value, count, l);
         for (int c = 0; c < 3; ++c) {
             xyz[c] += s * cmf[c];
@@ -83,7 +83,7 @@ void sunlit__spectrum_rgb_weights(const double *wavelength_nm, int count, double
         weights[k] = 0.0;
     for (int l = 360; l <= 830; ++l) {
         double cmf[3], rgb[3];
-        cie_xyz(l, cmf);
+        sunlit__cie1931_xyz(l, cmf);
         xyz_to_rec709(cmf, rgb);
         for (int c = 0; c < 3; ++c)
             white[c] += rgb[c];

@@ -247,6 +247,31 @@ static const sunlit__field_layout time_zone_offset_fields[] = {
     FIELD(sunlit_time_zone_offset, abbreviation),
     FIELD(sunlit_time_zone_offset, kind),
 };
+static const sunlit__field_layout scene_class_fields[] = {
+    FIELD(sunlit_scene_class, size),
+    FIELD(sunlit_scene_class, kind),
+    FIELD(sunlit_scene_class, confidence),
+    FIELD(sunlit_scene_class, evidence),
+    FIELD(sunlit_scene_class, sun_index),
+    FIELD(sunlit_scene_class, sun_elevation_deg),
+    FIELD(sunlit_scene_class, sun_core_radius_deg),
+    FIELD(sunlit_scene_class, sun_contrast),
+    FIELD(sunlit_scene_class, sun_clipped),
+    FIELD(sunlit_scene_class, sun_cct_k),
+    FIELD(sunlit_scene_class, sun_duv),
+    FIELD(sunlit_scene_class, sun_expected_cct_k),
+    FIELD(sunlit_scene_class, second_source_share),
+    FIELD(sunlit_scene_class, sources_near_horizon),
+    FIELD(sunlit_scene_class, open_sky_fraction),
+    FIELD(sunlit_scene_class, sky_cie_type),
+    FIELD(sunlit_scene_class, sky_cie_rms_log_error),
+    FIELD(sunlit_scene_class, sky_cct_k),
+    FIELD(sunlit_scene_class, sky_daylight_distance),
+    FIELD(sunlit_scene_class, upper_lower_ratio),
+    FIELD(sunlit_scene_class, sky_luminance_nits),
+    FIELD(sunlit_scene_class, calibrated),
+    FIELD(sunlit_scene_class, sources_share),
+};
 static const sunlit__field_layout compensation_params_fields[] = {
     FIELD(sunlit_compensation_params, size),
     FIELD(sunlit_compensation_params, ratio_mode),
@@ -254,6 +279,7 @@ static const sunlit__field_layout compensation_params_fields[] = {
     FIELD(sunlit_compensation_params, sun_index),
     FIELD(sunlit_compensation_params, day_of_year),
     FIELD(sunlit_compensation_params, condition),
+    FIELD(sunlit_compensation_params, force),
 };
 static const sunlit__field_layout compensation_fields[] = {
     FIELD(sunlit_compensation, size),
@@ -276,6 +302,11 @@ static const sunlit__field_layout compensation_fields[] = {
     FIELD(sunlit_compensation, extraterrestrial_lx),
     FIELD(sunlit_compensation, sun_clipped),
     FIELD(sunlit_compensation, sun_index),
+    FIELD(sunlit_compensation, scene_kind),
+    FIELD(sunlit_compensation, scene_confidence),
+    FIELD(sunlit_compensation, sky_cie_type),
+    FIELD(sunlit_compensation, sky_ratio),
+    FIELD(sunlit_compensation, scale_asked),
 };
 static const sunlit__field_layout sun_fit_params_fields[] = {
     FIELD(sunlit_sun_fit_params, size),
@@ -329,6 +360,7 @@ static const sunlit__field_layout reconstruction_params_fields[] = {
     FIELD(sunlit_reconstruction_params, sun_index),
     FIELD(sunlit_reconstruction_params, min_sun_distance_deg),
     FIELD(sunlit_reconstruction_params, min_sky_elevation_deg),
+    FIELD(sunlit_reconstruction_params, force),
 };
 static const sunlit__field_layout reconstruction_fields[] = {
     FIELD(sunlit_reconstruction, size),
@@ -359,6 +391,9 @@ static const sunlit__field_layout reconstruction_fields[] = {
     FIELD(sunlit_reconstruction, sun_clipped),
     FIELD(sunlit_reconstruction, scale_model),
     FIELD(sunlit_reconstruction, sun_index),
+    FIELD(sunlit_reconstruction, scene_kind),
+    FIELD(sunlit_reconstruction, scene_confidence),
+    FIELD(sunlit_reconstruction, sun_position_mismatch_deg),
 };
 static const sunlit__field_layout environment_params_fields[] = {
     FIELD(sunlit_environment_params, size),
@@ -523,6 +558,7 @@ static const sunlit__struct_layout layouts[] = {
     STRUCT(sunlit_sun_day, sun_day_fields),
     STRUCT(sunlit_location, location_fields),
     STRUCT(sunlit_time_zone_offset, time_zone_offset_fields),
+    STRUCT(sunlit_scene_class, scene_class_fields),
     STRUCT(sunlit_compensation_params, compensation_params_fields),
     STRUCT(sunlit_compensation, compensation_fields),
     STRUCT(sunlit_sun_fit_params, sun_fit_params_fields),

@@ -122,13 +122,13 @@ double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
 
 /* The open-sky fraction of `map`'s residual with the sun at (elevation,
  * azimuth) in the panorama's frame, on the best fitting CIE type; also
- * that type's RMS log error when rms is not NULL. A map whose sky cannot
+ * that type and its RMS log error when type and rms are not NULL. A map whose sky cannot
  * be fitted (too few open pixels) gives SUNLIT_ERROR_NO_SOLUTION and
  * leaves *fraction alone. */
 sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
                                        const sunlit_extraction *extraction,
                                        double sun_elevation_deg, double sun_azimuth_deg,
-                                       double *fraction, double *rms);
+                                       double *fraction, int *type, double *rms);
 
 /* Means over the pixels of `residual` whose centres lie within radius_deg
  * of `dir` (image frame; the nearest pixel when none does): the map's

@@ -36,6 +36,7 @@ void sunlit_reconstruction_params_init(sunlit_reconstruction_params *params)
     params->sun_index = -1; /* the sun detection marked, else the brightest */
     params->min_sun_distance_deg = 10.0;
     params->min_sky_elevation_deg = 2.0;
+    params->force = 0;
 }
 
 static sunlit_status check_params(const sunlit_reconstruction_params *p)
@@ -48,6 +49,9 @@ static sunlit_status check_params(const sunlit_reconstruction_params *p)
                             f, p->sky_u, p->sky_v);
     if (isnan(p->sky_u) || isnan(p->sky_v))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: sky pixel is NaN", f);
+    if (p->force != 0 && p->force != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: force %d is neither 0 nor 1", f,
+                            p->force);
     if (!(p->sky_radius_deg > 0.0 && p->sky_radius_deg <= 10.0))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: sky_radius_deg %g is outside (0, 10]", f, p->sky_radius_deg);
@@ -301,6 +305,20 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
     if (status != SUNLIT_OK)
         return status;
 
+    /* The model's premise is a daylight sky with its sun (sunlit.h,
+     * sunlit_classify_scene): anything else keeps its sources as measured
+     * unless forced, and a model with no answer for it (a lamp the sun
+     * never reaches, a night) is then no failure. */
+    sunlit_scene_class scene;
+    sunlit_scene_class_init(&scene);
+    status = sunlit_classify_scene(map, extraction, &scene);
+    if (status != SUNLIT_OK)
+        return status;
+    int daylight_sun = scene.kind == SUNLIT_SCENE_DAYLIGHT_SUN ||
+                       (scene.kind == SUNLIT_SCENE_TWILIGHT &&
+                        (scene.evidence & SUNLIT_EVIDENCE_SOLAR_DISC) && sun.elevation_deg > 0.0);
+    int applies = daylight_sun || p.force;
+
     sunlit_reconstruction r;
     sunlit_reconstruction_init(&r);
     r.sun_index = sun_index;
@@ -309,17 +327,36 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
     sunlit_daylight levels;
     sunlit_daylight_init(&levels);
     status = sunlit__correct_fit_sun(&s, &t, &fp, sun.direction, &sun_fit);
+    if (status == SUNLIT_OK) {
+        sunlit_image *residual = NULL;
+        status = sunlit_extraction_residual(extraction, map, &residual);
+        if (status != SUNLIT_OK)
+            return status;
+        status = reconstruct_on_residual(map, extraction, &p, &sun, residual, &t, &sun_fit, &r,
+                                         &levels);
+        sunlit_image_destroy(residual);
+    }
+    if (status == SUNLIT_ERROR_NO_SOLUTION && !applies) {
+        /* Kept as measured: the map's own scale, the model's ask unknown. */
+        r.nits_per_unit_before = r.nits_per_unit = sunlit_image_nits_per_unit(map, NULL);
+        r.scale_model = 0.0;
+        r.sun_clipped = sun.clipped;
+        status = SUNLIT_OK;
+    }
     if (status != SUNLIT_OK)
         return status;
-    sunlit_image *residual = NULL;
-    status = sunlit_extraction_residual(extraction, map, &residual);
-    if (status != SUNLIT_OK)
-        return status;
-    status = reconstruct_on_residual(map, extraction, &p, &sun, residual, &t, &sun_fit, &r,
-                                     &levels);
-    sunlit_image_destroy(residual);
-    if (status != SUNLIT_OK)
-        return status;
+    r.scene_kind = scene.kind;
+    r.scene_confidence = scene.confidence;
+    r.sun_position_mismatch_deg = sun_fit.residual_before_deg;
+    if (sun_fit.residual_before_deg > SUNLIT_CORRECT_SUN_MISMATCH_DEG)
+        r.warnings |= SUNLIT_CORRECT_WARN_SUN_POSITION_MISMATCH;
+    if (!daylight_sun)
+        r.warnings |= SUNLIT_CORRECT_WARN_NOT_DAYLIGHT;
+    if (!applies) {
+        r.scale = 1.0;
+        r.sun_flux_corrected_lx = r.sun_flux_measured_lx;
+        r.sun_illuminance_h_corrected_lx = r.sun_illuminance_h_measured_lx;
+    }
     /* The sizes were checked above: these copies cannot fail. */
     if (fit)
         SUNLIT__STRUCT_OUT(sunlit_sun_fit, fit, &sun_fit, f);

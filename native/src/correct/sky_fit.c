@@ -329,7 +329,7 @@ static sunlit_status residual_sky_sample(const sunlit_image *map,
 sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
                                        const sunlit_extraction *extraction,
                                        double sun_elevation_deg, double sun_azimuth_deg,
-                                       double *fraction, double *rms)
+                                       double *fraction, int *type, double *rms)
 {
     sunlit__sky_sample sample;
     sunlit_status status = residual_sky_sample(map, extraction, &sample);
@@ -341,6 +341,8 @@ sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
         *fraction = sunlit__open_sky_fraction(&sample, fit.best_type,
                                               fit.zenith_map_value[fit.best_type - 1],
                                               sun_elevation_deg, sun_azimuth_deg);
+        if (type)
+            *type = fit.best_type;
         if (rms)
             *rms = fit.rms_log_error[fit.best_type - 1];
     }

@@ -39,6 +39,19 @@ static const warning_entry entries[] = {
     {SUNLIT_CORRECT_WARN_UNCALIBRATED, "uncalibrated",
      "the map's nits_per_unit was assumed (1), so the lux are relative and the sun cannot be "
      "checked against the solar constant"},
+    {SUNLIT_CORRECT_WARN_NOT_DAYLIGHT, "not_daylight",
+     "the panorama is not daylight with a sun (a studio, an interior, a night, an overcast "
+     "day or a twilight without a disc): its sources were left as measured unless the "
+     "correction was forced"},
+    {SUNLIT_CORRECT_WARN_NO_SUN_TARGET, "no_sun_target",
+     "the best fitting CIE sky is overcast, under which the sun is legitimately weak: the "
+     "fitted-sky target has no direct sun, so the sources were left as measured"},
+    {SUNLIT_CORRECT_WARN_RATIO_FAR_FROM_SKY, "ratio_far_from_sky",
+     "the target sun:sky ratio is more than 3 times away from the fitted sky's own ratio at "
+     "the sun's elevation: the correction imposes a sky the map does not show"},
+    {SUNLIT_CORRECT_WARN_SUN_POSITION_MISMATCH, "sun_position_mismatch",
+     "at the given place, date, time and HDRI azimuth the model sun is more than 5 deg from "
+     "the detected one: one of them is wrong, or the fit moved the time or the azimuth"},
 };
 
 static const warning_entry *find(sunlit_correction_warning flag)

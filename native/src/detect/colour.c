@@ -43,34 +43,52 @@ static const double coldest_k = 20000.0, warmest_k = 1000.0;
  * 3.63) are 0.1 or more away. */
 static const double plausible_duv = 0.05;
 
-int sunlit__daylight_colour(const double rgb[3], double *duv, double daylight_rgb[3])
+int sunlit__planckian_cct(const double rgb[3], double *cct_k, double *duv)
 {
-    double y = sunlit__luminance_d(rgb);
     double xyz[3];
     rec709_to_xyz(rgb, xyz);
     double denominator = xyz[0] + 15.0 * xyz[1] + 3.0 * xyz[2];
-    int plausible = 0;
-    double distance = INFINITY;
-    if (y > 0.0 && denominator > 0.0) {
-        double u = 4.0 * xyz[0] / denominator, v = 6.0 * xyz[1] / denominator;
-        /* The nearest point of the locus, searched in steps of 1 mired
-         * (1e6 / T), a step along which the locus moves by at most 0.0012. */
-        double best = INFINITY, sign = 1.0;
-        for (double mired = 1e6 / coldest_k; mired <= 1e6 / warmest_k; mired += 1.0) {
-            double lu, lv, nu, nv;
-            planckian_uv(1e6 / mired, &lu, &lv);
-            double d = hypot(u - lu, v - lv);
-            if (d < best) {
-                best = d;
-                /* Positive above the locus (towards green), as Duv is. */
-                planckian_uv(1e6 / (mired + 1.0), &nu, &nv);
-                double cross = (nu - lu) * (v - lv) - (nv - lv) * (u - lu);
-                sign = cross >= 0.0 ? 1.0 : -1.0;
-            }
+    if (!(xyz[1] > 0.0) || !(denominator > 0.0) || !isfinite(denominator))
+        return 0;
+    double u = 4.0 * xyz[0] / denominator, v = 6.0 * xyz[1] / denominator;
+    /* The nearest point of the locus, searched in steps of 1 mired
+     * (1e6 / T), a step along which the locus moves by at most 0.0012. */
+    double best = INFINITY, sign = 1.0, best_mired = 1e6 / coldest_k;
+    for (double mired = 1e6 / coldest_k; mired <= 1e6 / warmest_k; mired += 1.0) {
+        double lu, lv, nu, nv;
+        planckian_uv(1e6 / mired, &lu, &lv);
+        double d = hypot(u - lu, v - lv);
+        if (d < best) {
+            best = d;
+            best_mired = mired;
+            /* Positive above the locus (towards green), as Duv is. */
+            planckian_uv(1e6 / (mired + 1.0), &nu, &nv);
+            double cross = (nu - lu) * (v - lv) - (nv - lv) * (u - lu);
+            sign = cross >= 0.0 ? 1.0 : -1.0;
         }
-        distance = sign * best;
-        plausible = best <= plausible_duv;
     }
+    if (cct_k)
+        *cct_k = 1e6 / best_mired;
+    if (duv)
+        *duv = sign * best;
+    return 1;
+}
+
+void sunlit__rec709_to_uv(const double rgb[3], double *u, double *v)
+{
+    double xyz[3];
+    rec709_to_xyz(rgb, xyz);
+    double denominator = xyz[0] + 15.0 * xyz[1] + 3.0 * xyz[2];
+    *u = denominator > 0.0 ? 4.0 * xyz[0] / denominator : 0.0;
+    *v = denominator > 0.0 ? 6.0 * xyz[1] / denominator : 0.0;
+}
+
+int sunlit__daylight_colour(const double rgb[3], double *duv, double daylight_rgb[3])
+{
+    double y = sunlit__luminance_d(rgb), distance = INFINITY;
+    int plausible = 0;
+    if (y > 0.0 && sunlit__planckian_cct(rgb, NULL, &distance))
+        plausible = fabs(distance) <= plausible_duv;
     if (duv)
         *duv = isfinite(distance) ? distance : 1.0;
     /* A lamp's colour at luminance 1: the source's own when plausible, else

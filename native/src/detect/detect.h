@@ -86,4 +86,14 @@ void sunlit__free_regions(sunlit__region *regions, int count);
  * else the D65 white (1, 1, 1). Pure. */
 int sunlit__daylight_colour(const double rgb[3], double *duv, double daylight_rgb[3]);
 
+/* The correlated colour temperature (K, 1000-20000, to 1 mired) and the
+ * signed distance Duv from the Planckian locus in CIE 1960 (u, v) of a
+ * linear Rec.709 colour (CIE 15:2004, 9.5); 0 when the colour has no
+ * chromaticity (black, or not finite), the outputs then untouched. Either
+ * output may be NULL. colour.c. */
+int sunlit__planckian_cct(const double rgb[3], double *cct_k, double *duv);
+
+/* CIE 1960 (u, v) of a linear Rec.709 colour ((0, 0) for black). */
+void sunlit__rec709_to_uv(const double rgb[3], double *u, double *v);
+
 #endif
