@@ -488,7 +488,14 @@ static void test_round_trip(void)
     /* Open sky, a calibration within bounds: no warning but the clip flag
      * (see compensation above). */
     printf("reconstruction warnings %#x, clipped %d, scale %g model %g\n", r.warnings, r.sun_clipped, r.scale, r.scale_model);
-    CHECK((r.warnings & ~(unsigned)SUNLIT_CORRECT_WARN_CLIPPED_SUN) == 0);
+    /* The given time and azimuth put the model sun far from the detected
+     * one, which the fit put right: said, not hidden. */
+    CHECK((r.warnings & ~(unsigned)(SUNLIT_CORRECT_WARN_CLIPPED_SUN |
+                                    SUNLIT_CORRECT_WARN_SUN_POSITION_MISMATCH)) == 0);
+    CHECK(r.warnings & SUNLIT_CORRECT_WARN_SUN_POSITION_MISMATCH);
+    CHECK_NEAR(r.sun_position_mismatch_deg, rfit.residual_before_deg, 1e-12);
+    CHECK(r.sun_position_mismatch_deg > SUNLIT_CORRECT_SUN_MISMATCH_DEG);
+    CHECK(r.scene_kind == SUNLIT_SCENE_DAYLIGHT_SUN);
     CHECK(r.open_sky_fraction > 0.95);
     CHECK(r.scale == r.scale_model); /* scaled up: nothing held back */
     CHECK(r.sky_pixel_log_error < 0.05 && r.sky_pixel_texture < 0.05);
@@ -626,15 +633,17 @@ static void test_warning_names(void)
     const char *names[] = {"sun_above_extraterrestrial", "clipped_sun",
                            "clipped_not_scaled_down",    "poor_sky_fit",
                            "sky_pixel_not_open",         "sky_obstructed",
-                           "corrected_above_extraterrestrial", "uncalibrated"};
-    for (int bit = 0; bit < 8; ++bit) {
+                           "corrected_above_extraterrestrial", "uncalibrated",
+                           "not_daylight",               "no_sun_target",
+                           "ratio_far_from_sky",         "sun_position_mismatch"};
+    for (int bit = 0; bit < 12; ++bit) {
         sunlit_correction_warning flag = (sunlit_correction_warning)(1 << bit);
         const char *name = sunlit_correction_warning_name(flag);
         CHECK(name && !strcmp(name, names[bit]));
         const char *text = sunlit_correction_warning_text(flag);
         CHECK(text && strlen(text) > 20);
     }
-    CHECK(sunlit_correction_warning_name((sunlit_correction_warning)(1 << 8)) == NULL);
+    CHECK(sunlit_correction_warning_name((sunlit_correction_warning)(1 << 12)) == NULL);
     CHECK(sunlit_correction_warning_name((sunlit_correction_warning)3) == NULL);
     CHECK(sunlit_correction_warning_text((sunlit_correction_warning)0) == NULL);
 }

@@ -178,6 +178,12 @@ static sunlit_status call_compensation(void *s)
     return sunlit_correct_compensate(sky_map, sky_ex, NULL, s);
 }
 
+static void init_scene_class(void *s) { sunlit_scene_class_init(s); }
+static sunlit_status call_scene_class(void *s)
+{
+    return sunlit_classify_scene(sky_map, sky_ex, s);
+}
+
 static void init_sun_fit_params(void *s) { sunlit_sun_fit_params_init(s); }
 static sunlit_status call_sun_fit_params(void *s)
 {
@@ -282,6 +288,7 @@ static const size_case cases[] = {
     CASE(sunlit_sun_day, init_sun_day, call_sun_day, 1),
     CASE(sunlit_location, init_location, call_location, 1),
     CASE(sunlit_time_zone_offset, init_time_zone_offset, call_time_zone_offset, 1),
+    CASE(sunlit_scene_class, init_scene_class, call_scene_class, 1),
     CASE(sunlit_compensation_params, init_compensation_params, call_compensation_params, 0),
     CASE(sunlit_compensation, init_compensation, call_compensation, 1),
     CASE(sunlit_sun_fit_params, init_sun_fit_params, call_sun_fit_params, 0),
@@ -326,6 +333,18 @@ static void refuse_size(const size_case *c, size_t size, const char *what)
         CHECK(memcmp(&b, &copy, sizeof b) == 0);
 }
 
+/* The public structs with fields appended after 0.2 (struct_sizes.h). */
+static int appended_since_0_2(const char *type)
+{
+    static const char *const appended[] = {"sunlit_compensation_params", "sunlit_compensation",
+                                           "sunlit_reconstruction_params",
+                                           "sunlit_reconstruction"};
+    for (size_t i = 0; i < sizeof appended / sizeof appended[0]; ++i)
+        if (!strcmp(type, appended[i]))
+            return 1;
+    return 0;
+}
+
 static void test_size_rule(void)
 {
     for (int i = 0; i < CASE_COUNT; ++i) {
@@ -333,8 +352,10 @@ static void test_size_rule(void)
         size_t size = 0, min_size = 0;
         CHECK_OK(sunlit_struct_layout(c->type, &size, &min_size, NULL));
         CHECK(size == c->size);
-        /* 0.2 is the one renumbering: every minimum is the whole struct. */
-        CHECK(min_size == c->size);
+        /* 0.2 is the one renumbering: every minimum is the whole struct,
+         * except for the structs that have had fields appended since, whose
+         * minimum is their 0.2 size. */
+        CHECK(min_size == c->size || (appended_since_0_2(c->type) && min_size < c->size));
 
         /* An older caller passes the minimum: served, its size kept. */
         buffer b;

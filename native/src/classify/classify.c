@@ -12,7 +12,7 @@
  *   2. artificial light: several sources of comparable power (a daylight
  *      map's sun outshines any other source a hundredfold), or sources
  *      brighter against their sky than any sun can be at that elevation,
- *      or a dark surround over a lit floor: a studio (dark surround, or
+ *      or a dark surround over a lit floor with no solar disc: a studio (dark surround, or
  *      lamps carrying most of the light in a closed space), a night (every
  *      lamp at the horizon under an open sky), else an interior;
  *   3. a solar disc: twilight below 5 deg, else daylight with a sun;
@@ -134,8 +134,14 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
         rests_on(&d, clarity_ratio(c->sky_luminance_nits, NIGHT_MAX_SKY_NITS));
         return d;
     }
+    /* A dark sky over a bright floor is a studio's only when no solar
+     * disc lights the floor: a high sun over snow or concrete makes the
+     * ground brighter than the sky too (0.6 under a CIE clear sky at 80 deg
+     * over albedo 0.2, about 0.15 over snow). */
     unsigned artificial = SUNLIT_EVIDENCE_COMPARABLE_SOURCES |
-                          SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY | SUNLIT_EVIDENCE_DARK_SURROUND;
+                          SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY;
+    if (!(e & SUNLIT_EVIDENCE_SOLAR_DISC))
+        artificial |= SUNLIT_EVIDENCE_DARK_SURROUND;
     if (e & artificial) {
         /* The artificial light's clearest sign. */
         double sign = 0.5;
@@ -148,6 +154,7 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
             sign = fmax(sign, clarity_ratio(c->upper_lower_ratio, SURROUND_MAX_UPPER_LOWER));
         rests_on(&d, sign);
         if (e & SUNLIT_EVIDENCE_DARK_SURROUND) {
+            /* A lit floor under a dark surround, lamps giving the light. */
             decide(&d, SUNLIT_SCENE_STUDIO);
         } else if ((e & SUNLIT_EVIDENCE_LAMPS_AT_HORIZON) &&
                    ((e & SUNLIT_EVIDENCE_OPEN_SKY) ||
