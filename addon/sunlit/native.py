@@ -397,6 +397,11 @@ _DECLARATIONS = {
                                         _c_double * 3, _c_void_p]),
     "sunlit_correct_fit_sky_type": (_c_int, [_c_void_p, _c_void_p, _c_double,
                                              _c_double, _c_void_p]),
+    "sunlit_correct_open_sky_points": (_c_int, [_c_void_p, _c_void_p, _c_double,
+                                                _c_double, ctypes.POINTER(_c_double),
+                                                ctypes.c_int64,
+                                                ctypes.POINTER(ctypes.c_int64),
+                                                ctypes.POINTER(_c_int)]),
     "sunlit_correct_suggest_sky_pixels": (_c_int, [_c_void_p, _c_void_p,
                                                    _c_int, _c_double,
                                                    _c_double, _c_void_p,
@@ -1647,6 +1652,23 @@ def suggest_sky_pixels(image, extraction, cie_type, sun_elevation_deg,
         float(sun_elevation_deg), float(sun_azimuth_deg), array,
         int(capacity), ctypes.byref(count)))
     return [_struct_dict(array[i]) for i in range(count.value)]
+
+
+def open_sky_points(image, extraction, sun_elevation_deg, sun_azimuth_deg):
+    """The open-sky sample behind open_sky_fraction (sun in the panorama's
+    frame): (points, best_type), points a float64 array of rows (u, v,
+    open), open 1.0 for a pixel within a factor of 2 of the fitted CIE
+    sky, 0.0 for a smooth, sky-coloured one that is not."""
+    lib = library()
+    count = ctypes.c_int64()
+    best = _c_int()
+    args = (image.handle, extraction.handle, float(sun_elevation_deg), float(sun_azimuth_deg))
+    _check(lib.sunlit_correct_open_sky_points(*args, None, 0, ctypes.byref(count), None))
+    points = np.zeros((count.value, 3), dtype=np.float64)
+    _check(lib.sunlit_correct_open_sky_points(
+        *args, points.ctypes.data_as(ctypes.POINTER(_c_double)), count.value,
+        ctypes.byref(count), ctypes.byref(best)))
+    return points[:count.value], best.value
 
 
 def reconstruct(image, extraction, time, latitude_deg, longitude_deg,

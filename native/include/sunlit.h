@@ -2126,6 +2126,25 @@ SUNLIT_API sunlit_status sunlit_correct_suggest_sky_pixels(const sunlit_image *m
                                                            sunlit_sky_pixel *pixels,
                                                            int capacity, int *count);
 
+/* The open-sky sample behind open_sky_fraction (sunlit_compensation), for
+ * pictures and checks: the sampled pixels of the sky from 5 to 88 deg that
+ * are sky-coloured and smooth (see sunlit_correct_fit_sky_type), each as
+ * three doubles (u, v, open) with u, v the pixel centre in [0, 1] (v = 0
+ * the top) and open 1 when the pixel lies within a factor of 2 of the best
+ * fitting CIE type (open sky), 0 when it does not (a smooth wall, a cloud).
+ * The sun at (sun_elevation_deg, sun_azimuth_deg) in the panorama's frame.
+ * Size query first: with points NULL, *count receives the number of
+ * sampled pixels; otherwise up to capacity are written (3 * capacity
+ * doubles) and *count receives the number written. *best_type (may be
+ * NULL) receives the fitted type. SUNLIT_ERROR_NO_SOLUTION when the sky
+ * has too few open pixels to fit. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_correct_open_sky_points(const sunlit_image *map,
+                                                        const sunlit_extraction *extraction,
+                                                        double sun_elevation_deg,
+                                                        double sun_azimuth_deg, double *points,
+                                                        int64_t capacity, int64_t *count,
+                                                        int *best_type);
+
 typedef struct sunlit_reconstruction_params {
     size_t size; /* sizeof(sunlit_reconstruction_params), set by its _init */
     /* The open-sky pixel calibrating the model (u, v in [0, 1], v = 0 top);

@@ -291,6 +291,20 @@ double sunlit__sky_sample_rms(const sunlit__sky_sample *sample, int cie_type,
     return n ? sqrt(squares / n) : INFINITY;
 }
 
+/* Sample pixel i is open sky: within a factor of 2 of CIE type `cie_type`
+ * scaled by zenith value k. */
+static int sample_open(const sunlit__sky_sample *sample, int64_t i, int cie_type,
+                       double zenith_map_value, double sun_elevation_deg, double sun_azimuth_deg)
+{
+    double rel;
+    if (sunlit_cie_relative_luminance(cie_type, sun_elevation_deg, sun_azimuth_deg,
+                                      sample->direction + 3 * i, &rel) != SUNLIT_OK ||
+        !(rel > 0.0))
+        return 0;
+    return fabs(log(sample->luminance[i] / (zenith_map_value * rel))) <=
+           SUNLIT__OPEN_SKY_MAX_LOG_ERROR;
+}
+
 double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
                                  double zenith_map_value, double sun_elevation_deg,
                                  double sun_azimuth_deg)
@@ -298,16 +312,10 @@ double sunlit__open_sky_fraction(const sunlit__sky_sample *sample, int cie_type,
     if (!(sample->band_weight > 0.0) || !(zenith_map_value > 0.0))
         return 0.0;
     double open = 0.0;
-    for (int64_t i = 0; i < sample->count; ++i) {
-        double rel;
-        if (sunlit_cie_relative_luminance(cie_type, sun_elevation_deg, sun_azimuth_deg,
-                                          sample->direction + 3 * i, &rel) != SUNLIT_OK ||
-            !(rel > 0.0))
-            continue;
-        if (fabs(log(sample->luminance[i] / (zenith_map_value * rel))) <=
-            SUNLIT__OPEN_SKY_MAX_LOG_ERROR)
+    for (int64_t i = 0; i < sample->count; ++i)
+        if (sample_open(sample, i, cie_type, zenith_map_value, sun_elevation_deg,
+                        sun_azimuth_deg))
             open += sample->weight[i];
-    }
     return sunlit__clamp(open / sample->band_weight, 0.0, 1.0);
 }
 
@@ -356,6 +364,50 @@ static sunlit_status check_sun(const char *function, double elevation, double az
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: sun elevation %g must be in -90..90 and azimuth %g finite",
                             function, elevation, azimuth);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_correct_open_sky_points(const sunlit_image *map,
+                                             const sunlit_extraction *extraction,
+                                             double sun_elevation_deg, double sun_azimuth_deg,
+                                             double *points, int64_t capacity, int64_t *count,
+                                             int *best_type)
+{
+    const char *f = "sunlit_correct_open_sky_points";
+    if (!map || !extraction || !count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: NULL map, extraction or count",
+                            f);
+    if (points && capacity < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: capacity %lld is negative", f,
+                            (long long)capacity);
+    sunlit_status status = check_sun(f, sun_elevation_deg, sun_azimuth_deg);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__sky_sample sample;
+    status = residual_sky_sample(map, extraction, &sample);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_sky_type_fit fit;
+    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
+    if (status != SUNLIT_OK) {
+        sunlit__sky_sample_free(&sample);
+        return status;
+    }
+    int64_t written = points ? (sample.count < capacity ? sample.count : capacity) : sample.count;
+    double k = fit.zenith_map_value[fit.best_type - 1];
+    for (int64_t i = 0; points && i < written; ++i) {
+        double u, v;
+        sunlit_equirect_uv(sample.direction + 3 * i, &u, &v);
+        points[3 * i] = u;
+        points[3 * i + 1] = v;
+        /* The open-sky fraction's own test. */
+        points[3 * i + 2] =
+            sample_open(&sample, i, fit.best_type, k, sun_elevation_deg, sun_azimuth_deg);
+    }
+    sunlit__sky_sample_free(&sample);
+    *count = written;
+    if (best_type)
+        *best_type = fit.best_type;
     return SUNLIT_OK;
 }
 
