@@ -1735,7 +1735,8 @@ class _SceneClass(_Struct):
                 ("sky_daylight_distance", _c_double),
                 ("upper_lower_ratio", _c_double),
                 ("sky_luminance_nits", _c_double), ("calibrated", _c_int),
-                ("sources_share", _c_double)]
+                ("sources_share", _c_double), ("light_concentration", _c_double),
+                ("median_over_mean", _c_double)]
 
 
 _EVIDENCE_BITS = [1 << i for i in range(32)]

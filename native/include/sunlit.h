@@ -1694,15 +1694,21 @@ typedef enum sunlit_scene_evidence {
      * the sky's, that the IES clear sky's sun gives at the candidate's
      * elevation: no sun outshines its sky that much (the clearest sky has
      * the highest ratio), lamps over a dark surround do. */
-    SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY = 1 << 16
+    SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY = 1 << 16,
+    /* The light from above comes from a few bright patches over a dark
+     * surround that detection did not take as sources (softboxes wider than
+     * its R): the brightest 5% of the upper hemisphere's solid angle carries
+     * more than 65% of its light and the hemisphere's median is under a
+     * tenth of its mean. A sky's brightest 5% carry 7-35%. */
+    SUNLIT_EVIDENCE_CONCENTRATED_LIGHT = 1 << 17
 } sunlit_scene_evidence;
 
 /* "solar_disc", "no_solar_disc", "open_sky", "little_open_sky",
  * "comparable_sources", "dark_surround", "low_sun", "dark_sky",
  * "daylight_level", "lamps_at_horizon", "daylight_sky_colour",
  * "sky_colour_not_daylight", "sun_colour_fits_elevation", "lamp_colour",
- * "overcast_sky", "sunny_sky", "sources_outshine_sky"; NULL for anything
- * but one flag. Static
+ * "overcast_sky", "sunny_sky", "sources_outshine_sky", "concentrated_light";
+ * NULL for anything but one flag. Static
  * storage, thread-safe. */
 SUNLIT_API const char *sunlit_scene_evidence_name(sunlit_scene_evidence evidence);
 /* One sentence saying what the flag measured. NULL as above. */
@@ -1757,14 +1763,20 @@ typedef struct sunlit_scene_class {
     /* Mean luminance of the upper hemisphere (above 5 deg) over that of
      * the lower (below -5 deg), sources excluded. */
     double upper_lower_ratio;
-    /* Median luminance of the upper hemisphere outside the sources, cd/m^2
-     * with the map's nits_per_unit; meaningful when calibrated is 1 (the
-     * scale came from the file or the caller). */
+    /* Median luminance of the upper hemisphere outside the sources (over
+     * solid angle), cd/m^2 with the map's nits_per_unit; meaningful when
+     * calibrated is 1 (the scale came from the file or the caller). */
     double sky_luminance_nits;
     int calibrated;
     /* The sources' share of the horizontal illuminance from above,
      * sources / (sources + residual sky), 0..1. */
     double sources_share;
+    /* The share of the upper hemisphere's light (luminance times solid
+     * angle above 5 deg, outside the sources) that its brightest 5% of
+     * solid angle carries, 0..1, and the hemisphere's median luminance over
+     * its mean (about 0.4-1.2 for a sky, under 0.1 for a dark surround). */
+    double light_concentration;
+    double median_over_mean;
 } sunlit_scene_class;
 
 /* Zero every field and set size (results: call before passing it). */

@@ -317,10 +317,10 @@ static void test_names_and_refusals(void)
         CHECK((name == NULL) == (text == NULL));
         if (name) {
             ++named;
-            CHECK(bit <= 16 && strlen(text) > 30);
+            CHECK(bit <= 17 && strlen(text) > 30);
         }
     }
-    CHECK(named == 17);
+    CHECK(named == 18);
     CHECK(sunlit_scene_evidence_name((sunlit_scene_evidence)3) == NULL);
 
     sunlit_image *map = cie_sky(12, SUNLIT_SKY_CLEAR, 40.0, 1, NULL);

@@ -44,6 +44,11 @@ def test_header_parser_reads_known_structs():
     assert len(HEADER) >= 22  # 0.2's structs; later ones only add
 
 
+# The structs whose fields grew after 0.2 (native/src/core/struct_sizes.h).
+APPENDED_SINCE_0_2 = {"sunlit_compensation_params", "sunlit_compensation",
+                      "sunlit_reconstruction_params", "sunlit_reconstruction"}
+
+
 def test_every_header_struct_has_a_layout_entry():
     lib = native.library()
     assert sorted(_library_structs(lib)) == sorted(name for name, _ in HEADER)
@@ -52,8 +57,12 @@ def test_every_header_struct_has_a_layout_entry():
         assert [f for f, _, _ in layout] == fields, name
         assert fields[0] == "size" and layout[0][1] == 0
         assert layout[0][2] == ctypes.sizeof(ctypes.c_size_t)
-        # 0.2 renumbered every struct: each minimum is its whole size.
-        assert min_size == size
+        # 0.2 renumbered every struct: each minimum is its whole size, but
+        # for the structs with fields appended since (their 0.2 size).
+        if name in APPENDED_SINCE_0_2:
+            assert min_size < size, name
+        else:
+            assert min_size == size, name
 
 
 def test_every_header_struct_has_a_matching_mirror():

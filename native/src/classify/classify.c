@@ -16,8 +16,10 @@
  *      lamps carrying most of the light in a closed space), a night (every
  *      lamp at the horizon under an open sky), else an interior;
  *   3. a solar disc: twilight below 5 deg, else daylight with a sun;
- *   4. no disc: an interior when there is neither open sky nor a daylight
- *      sky colour, else daylight without a sun.
+ *   4. no disc: a studio when the light from above comes from a few bright
+ *      patches over a dark surround (softboxes too wide to be sources), an
+ *      interior when there is neither open sky nor a daylight sky colour,
+ *      else daylight without a sun.
  * The thresholds are the sunlit_scene_evidence definitions in sunlit.h.
  */
 #include "classify.h"
@@ -44,6 +46,8 @@
 #define SUN_COLOUR_MAX_MIRED 120.0
 #define SUN_COLOUR_MAX_DUV 0.012
 #define OUTSHINE_FACTOR 3.0
+#define CONCENTRATED_MIN_SHARE 0.65
+#define CONCENTRATED_MAX_MEDIAN_OVER_MEAN 0.1
 
 /* How clearly a measured value passed its threshold, 0.5 (on it) to 1:
  * 0.5 + 0.5 tanh(distance / scale), with the distance in ln units for
@@ -118,6 +122,9 @@ static unsigned evidence_of(const sunlit__scene_figures *f)
         e |= SUNLIT_EVIDENCE_OVERCAST_SKY;
     else if (c->sky_cie_type >= 6)
         e |= SUNLIT_EVIDENCE_SUNNY_SKY;
+    if (c->light_concentration > CONCENTRATED_MIN_SHARE &&
+        c->median_over_mean < CONCENTRATED_MAX_MEDIAN_OVER_MEAN)
+        e |= SUNLIT_EVIDENCE_CONCENTRATED_LIGHT;
     if (candidate && f->clear_sky_ratio > 0.0 &&
         !(f->sun_sky_ratio <= OUTSHINE_FACTOR * f->clear_sky_ratio))
         e |= SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY;
@@ -182,7 +189,12 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
     }
     if (c->sun_index >= 0)
         rests_on(&d, clarity_ratio(c->sun_contrast, DISC_MIN_CONTRAST));
-    if ((e & SUNLIT_EVIDENCE_LITTLE_OPEN_SKY) && (e & SUNLIT_EVIDENCE_SKY_COLOUR_NOT_DAYLIGHT)) {
+    if (e & SUNLIT_EVIDENCE_CONCENTRATED_LIGHT) {
+        decide(&d, SUNLIT_SCENE_STUDIO);
+        rests_on(&d, fmin(clarity_linear(c->light_concentration, CONCENTRATED_MIN_SHARE, 0.1),
+                          clarity_ratio(c->median_over_mean, CONCENTRATED_MAX_MEDIAN_OVER_MEAN)));
+    } else if ((e & SUNLIT_EVIDENCE_LITTLE_OPEN_SKY) &&
+               (e & SUNLIT_EVIDENCE_SKY_COLOUR_NOT_DAYLIGHT)) {
         decide(&d, SUNLIT_SCENE_INTERIOR);
         rests_on(&d, clarity_ratio(open, OPEN_SKY_MIN_FRACTION));
     } else {

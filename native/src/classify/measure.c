@@ -34,14 +34,62 @@
 /* Every source this close to the horizon, degrees, is "at the horizon":
  * street lamps and a town's lights seen from a distance. */
 #define NEAR_HORIZON_DEG 15.0
-/* At most this many pixels go into the sky's median (an even subsample of
- * larger maps: the median of 250 000 samples is within 0.3% of the whole). */
-#define MEDIAN_SAMPLES 250000
+/* At most this many pixels go into the sky's median and concentration (an
+ * even subsample of larger maps: the median of 250 000 samples is within
+ * 0.3% of the whole). */
+#define HEMISPHERE_SAMPLES 250000
+/* The share of the upper hemisphere's solid angle whose light the
+ * concentration measures: the brightest 5%. */
+#define CONCENTRATION_SOLID_ANGLE_SHARE 0.05
 
 static int by_value(const void *a, const void *b)
 {
     float x = *(const float *)a, y = *(const float *)b;
     return (x > y) - (x < y);
+}
+
+/* A pixel of the upper hemisphere: its luminance and solid angle. */
+typedef struct weighted_value {
+    float value, weight;
+} weighted_value;
+
+static int by_weighted_value(const void *a, const void *b)
+{
+    float x = ((const weighted_value *)a)->value, y = ((const weighted_value *)b)->value;
+    return (x > y) - (x < y);
+}
+
+/* The solid-angle-weighted median of the samples and the share of their
+ * light (value times weight) held by the brightest `share` of their solid
+ * angle; the samples end sorted. */
+static void weighted_median_and_concentration(weighted_value *samples, size_t count,
+                                              double share, double *median,
+                                              double *concentration)
+{
+    *median = 0.0;
+    *concentration = 0.0;
+    if (count == 0)
+        return;
+    qsort(samples, count, sizeof *samples, by_weighted_value);
+    double total_weight = 0.0, total_light = 0.0;
+    for (size_t i = 0; i < count; ++i) {
+        total_weight += samples[i].weight;
+        total_light += (double)samples[i].value * samples[i].weight;
+    }
+    double below = 0.0;
+    for (size_t i = 0; i < count; ++i) {
+        below += samples[i].weight;
+        if (below >= 0.5 * total_weight) {
+            *median = samples[i].value;
+            break;
+        }
+    }
+    double above = 0.0, light = 0.0;
+    for (size_t i = count; i-- > 0 && above < share * total_weight;) {
+        above += samples[i].weight;
+        light += (double)samples[i].value * samples[i].weight;
+    }
+    *concentration = total_light > 0.0 ? light / total_light : 0.0;
 }
 
 static double median_of(float *values, size_t count)
@@ -165,15 +213,16 @@ static sunlit_status ring_contrast(const sunlit_image *map, const uint8_t *in_so
 
 /* One pass over the map outside the sources: the luminance-weighted colour
  * and the mean luminance of the upper hemisphere, the mean of the lower,
- * and a subsample of the upper one's luminances for its median. */
+ * and a subsample of the upper one's luminances for its median and the
+ * concentration of its light. */
 static sunlit_status hemispheres(const sunlit_image *map, const uint8_t *in_source,
                                  sunlit__scene_figures *f)
 {
     int width = map->width, height = map->height;
     size_t upper_pixels = (size_t)width * (size_t)sunlit__upper_rows(height);
-    size_t stride = upper_pixels / MEDIAN_SAMPLES + 1;
-    float *samples = sunlit__alloc_array(upper_pixels / stride + 1, sizeof *samples,
-                                         "the sky's median");
+    size_t stride = upper_pixels / HEMISPHERE_SAMPLES + 1;
+    weighted_value *samples = sunlit__alloc_array(upper_pixels / stride + 1, sizeof *samples,
+                                                  "the sky's median");
     if (!samples)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     size_t count = 0, seen = 0;
@@ -203,13 +252,19 @@ static sunlit_status hemispheres(const sunlit_image *map, const uint8_t *in_sour
             upper_weight += weight;
             for (int k = 0; k < 3; ++k)
                 colour[k] += rgb[k] * weight;
-            if (seen++ % stride == 0)
-                samples[count++] = (float)y;
+            if (seen++ % stride == 0) {
+                samples[count].value = (float)y;
+                samples[count++].weight = (float)weight;
+            }
         }
     }
-    f->c.sky_luminance_nits = median_of(samples, count) * map->nits_per_unit;
+    double median = 0.0;
+    weighted_median_and_concentration(samples, count, CONCENTRATION_SOLID_ANGLE_SHARE, &median,
+                                      &f->c.light_concentration);
     free(samples);
+    f->c.sky_luminance_nits = median * map->nits_per_unit;
     double upper_mean = upper_weight > 0.0 ? upper_sum / upper_weight : 0.0;
+    f->c.median_over_mean = upper_mean > 0.0 ? median / upper_mean : 0.0;
     double lower_mean = lower_weight > 0.0 ? lower_sum / lower_weight : 0.0;
     f->c.upper_lower_ratio = lower_mean > 0.0 ? upper_mean / lower_mean
                              : upper_mean > 0.0 ? 1e30 : 1.0;

@@ -65,6 +65,10 @@ static const evidence_entry entries[] = {
     {SUNLIT_EVIDENCE_SOURCES_OUTSHINE_SKY, "sources_outshine_sky",
      "the sources outshine the sky more than 3 times as much as the IES clear sky's sun "
      "does at the candidate's elevation, which no sun can"},
+    {SUNLIT_EVIDENCE_CONCENTRATED_LIGHT, "concentrated_light",
+     "the brightest 5% of the upper hemisphere carries more than 65% of its light over a "
+     "surround whose median is under a tenth of its mean: bright panels (softboxes) over a "
+     "dark surround, not a sky"},
 };
 
 static const evidence_entry *find(sunlit_scene_evidence flag)

@@ -271,6 +271,8 @@ static const sunlit__field_layout scene_class_fields[] = {
     FIELD(sunlit_scene_class, sky_luminance_nits),
     FIELD(sunlit_scene_class, calibrated),
     FIELD(sunlit_scene_class, sources_share),
+    FIELD(sunlit_scene_class, light_concentration),
+    FIELD(sunlit_scene_class, median_over_mean),
 };
 static const sunlit__field_layout compensation_params_fields[] = {
     FIELD(sunlit_compensation_params, size),

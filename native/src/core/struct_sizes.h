@@ -5,7 +5,9 @@
  * each minimum is the struct's size in 0.2. From here on fields are only
  * appended: when one is, this line keeps the struct's 0.2 size by naming
  * the first appended field, e.g.
- *   #define SUNLIT__MIN_SIZE_sunlit_x offsetof(sunlit_x, first_new_field)
+ *   #define SUNLIT__MIN_SIZE_sunlit_x SUNLIT__SIZE_BEFORE(sunlit_x, first_new_field)
+ * (the offset of the first new field rounded up to the struct's alignment:
+ * the padding that ended the old struct may now hold the new field).
  * A new struct gets its own line (its first release's size).
  */
 #ifndef SUNLIT_STRUCT_SIZES_H
@@ -14,6 +16,9 @@
 #include "sunlit.h"
 
 #include <stddef.h>
+
+#define SUNLIT__SIZE_BEFORE(T, field) \
+    ((offsetof(T, field) + _Alignof(T) - 1) / _Alignof(T) * _Alignof(T))
 
 #define SUNLIT__MIN_SIZE_sunlit_image_file_info sizeof(sunlit_image_file_info)
 #define SUNLIT__MIN_SIZE_sunlit_detect_params sizeof(sunlit_detect_params)
@@ -30,14 +35,14 @@
 #define SUNLIT__MIN_SIZE_sunlit_location sizeof(sunlit_location)
 #define SUNLIT__MIN_SIZE_sunlit_time_zone_offset sizeof(sunlit_time_zone_offset)
 #define SUNLIT__MIN_SIZE_sunlit_scene_class sizeof(sunlit_scene_class)
-#define SUNLIT__MIN_SIZE_sunlit_compensation_params offsetof(sunlit_compensation_params, force)
-#define SUNLIT__MIN_SIZE_sunlit_compensation offsetof(sunlit_compensation, scene_kind)
+#define SUNLIT__MIN_SIZE_sunlit_compensation_params SUNLIT__SIZE_BEFORE(sunlit_compensation_params, force)
+#define SUNLIT__MIN_SIZE_sunlit_compensation SUNLIT__SIZE_BEFORE(sunlit_compensation, scene_kind)
 #define SUNLIT__MIN_SIZE_sunlit_sun_fit_params sizeof(sunlit_sun_fit_params)
 #define SUNLIT__MIN_SIZE_sunlit_sun_fit sizeof(sunlit_sun_fit)
 #define SUNLIT__MIN_SIZE_sunlit_sky_type_fit sizeof(sunlit_sky_type_fit)
 #define SUNLIT__MIN_SIZE_sunlit_sky_pixel sizeof(sunlit_sky_pixel)
-#define SUNLIT__MIN_SIZE_sunlit_reconstruction_params offsetof(sunlit_reconstruction_params, force)
-#define SUNLIT__MIN_SIZE_sunlit_reconstruction offsetof(sunlit_reconstruction, scene_kind)
+#define SUNLIT__MIN_SIZE_sunlit_reconstruction_params SUNLIT__SIZE_BEFORE(sunlit_reconstruction_params, force)
+#define SUNLIT__MIN_SIZE_sunlit_reconstruction SUNLIT__SIZE_BEFORE(sunlit_reconstruction, scene_kind)
 #define SUNLIT__MIN_SIZE_sunlit_environment_params sizeof(sunlit_environment_params)
 #define SUNLIT__MIN_SIZE_sunlit_environment_info sizeof(sunlit_environment_info)
 #define SUNLIT__MIN_SIZE_sunlit_environment_light sizeof(sunlit_environment_light)
