@@ -1970,13 +1970,20 @@ SUNLIT_API void sunlit_compensation_init(sunlit_compensation *value);
 /* The paper's first correction: scale the sources of `extraction` (from
  * sunlit_detect on `map`) so that their horizontal illuminance is
  * target_ratio times the residual sky's. params NULL: the defaults.
- * `warnings` reports a clipped sun, a sun above the extraterrestrial
- * illuminance (before or after; calibrated maps only), an assumed
- * nits_per_unit, and an obstructed sky (the target is then unreliable:
- * walls or trees cut the sky's light, so the ratio is met too easily).
+ * The map is classified first (sunlit_classify_scene, reported in
+ * scene_kind): only a daylight_sun map, or a twilight one whose solar disc
+ * is above the horizon, is scaled unless params->force; any other keeps
+ * scale 1 (scale_asked says what the target asked) with
+ * SUNLIT_CORRECT_WARN_NOT_DAYLIGHT. `warnings` also reports a clipped sun,
+ * a sun above the extraterrestrial illuminance (before or after;
+ * calibrated maps only), an assumed nits_per_unit, an obstructed sky (the
+ * target is then unreliable: walls or trees cut the sky's light, so the
+ * ratio is met too easily), an overcast fitted sky without a target, and
+ * a target more than 3 times from the fitted sky's own ratio.
  * SUNLIT_ERROR_NO_SOLUTION when there is no source, no sky light, or (IES
- * mode) the sun at or below the horizon where IES has no ratio. Pure,
- * thread-safe; one pass over the map. */
+ * mode, a correction that applies) the sun at or below the horizon where
+ * IES has no ratio. Pure, thread-safe; one detection-sized pass over the
+ * map and one CIE type fit. */
 SUNLIT_API sunlit_status sunlit_correct_compensate(const sunlit_image *map,
                                                    const sunlit_extraction *extraction,
                                                    const sunlit_compensation_params *params,
@@ -2232,9 +2239,18 @@ typedef struct sunlit_reconstruction {
 /* Zero every field and set size (results: call before passing it). */
 SUNLIT_API void sunlit_reconstruction_init(sunlit_reconstruction *value);
 
-/* The paper's second correction. SUNLIT_ERROR_NO_SOLUTION when the fit has
+/* The paper's second correction. The map is classified first, as for
+ * compensation: a map that is not daylight with a sun keeps scale 1 (and
+ * SUNLIT_CORRECT_WARN_NOT_DAYLIGHT) unless params->force, and when the
+ * model has no answer for it (a lamp higher than the sun gets on the
+ * date, a night) the result is still given, with scale_model 0 and the
+ * map's own nits_per_unit. With the given time and rotation putting the
+ * model sun more than SUNLIT_CORRECT_SUN_MISMATCH_DEG from the detected
+ * one, SUNLIT_CORRECT_WARN_SUN_POSITION_MISMATCH (the fit, if asked, then
+ * moved them: see fit). SUNLIT_ERROR_NO_SOLUTION when the fit has
  * none, the model sun is at or below the horizon at the time used (IES has
- * no daylight), or the sky pixel's map value is not positive;
+ * no daylight), or the sky pixel's map value is not positive, for a map the
+ * correction applies to;
  * SUNLIT_ERROR_INVALID_ARGUMENT for a sky pixel outside [0, 1], too low or
  * too near the sun. Physical bounds are always checked and reported in
  * `warnings`, not as failures: a measured sun above the date's
