@@ -183,16 +183,20 @@ demo() {
   build
   local worlds=/usr/share/blender/datafiles/studiolights/world
   mkdir -p "$ROOT/out"
-  log "analysing Blender's sunrise and forest panoramas"
-  "$BUILD/sunlit" analyze "$worlds/sunrise.exr" "$worlds/forest.exr"
-  "$BUILD/sunlit" analyze --json "$worlds/sunrise.exr" "$worlds/forest.exr" >"$ROOT/out/analysis.jsonl"
+  # Interior and studio beside them show the classification: their lamps
+  # are not a sun, and no correction scales them.
+  log "analysing Blender's sunrise and forest panoramas (and interior, studio: not daylight)"
+  local analysed=("$worlds/sunrise.exr" "$worlds/forest.exr" "$worlds/interior.exr"
+                  "$worlds/studio.exr")
+  "$BUILD/sunlit" analyze "${analysed[@]}"
+  "$BUILD/sunlit" analyze --json "${analysed[@]}" >"$ROOT/out/analysis.jsonl"
   for name in sunrise forest; do
     "$BUILD/sunlit" extract "$worlds/$name.exr" --residual "$ROOT/out/$name-residual.exr" \
       --lights "$ROOT/out/$name-lights.json" --overlay "$ROOT/out/$name-overlay.png"
   done
-  log "correcting their suns (the paper's compensation, IES clear-sky ratio)"
+  log "correcting their suns (the paper's compensation, to the fitted sky's own sun:sky ratio)"
   for name in sunrise forest; do
-    "$BUILD/sunlit" correct "$worlds/$name.exr" --compensate --ratio ies \
+    "$BUILD/sunlit" correct "$worlds/$name.exr" --compensate \
       --lights "$ROOT/out/$name-lights-corrected.json"
   done
   # The probe scene under each map, original / extracted / compensated side by
