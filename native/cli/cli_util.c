@@ -134,6 +134,12 @@ cJSON *cli_json_add_number(cJSON *object, const char *name, double value)
     return cJSON_AddNullToObject(object, name);
 }
 
+cJSON *cli_json_add_number_if(cJSON *object, const char *name, double value, int measured)
+{
+    return measured ? cli_json_add_number(object, name, value)
+                    : cJSON_AddNullToObject(object, name);
+}
+
 cJSON *cli_json_add_doubles(cJSON *object, const char *name, const double *values, int n)
 {
     cJSON *array = cJSON_AddArrayToObject(object, name);

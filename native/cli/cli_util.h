@@ -129,4 +129,9 @@ cJSON *cli_json_add_doubles(cJSON *object, const char *name, const double *value
  * become null. */
 cJSON *cli_json_add_number(cJSON *object, const char *name, double value);
 
+/* The same, or null when `measured` is 0: a figure the library left at a
+ * sentinel (0, -1) because it could not measure it, which would otherwise
+ * read as a measured value. */
+cJSON *cli_json_add_number_if(cJSON *object, const char *name, double value, int measured);
+
 #endif

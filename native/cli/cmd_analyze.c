@@ -1,9 +1,11 @@
 /*
  * cmd_analyze.c — `sunlit analyze FILE... [--json] [--overlay OUT.png]
  * [detection options]`: the plausibility report of each panorama (the
- * paper, section 3), one line (or one JSON object) per file, and for a
- * single file optionally the picture of its detection. A file that fails
- * is reported and the others go on; the exit status is 1 if any failed.
+ * paper, section 3) and what kind of panorama it is (daylight with a sun,
+ * without, twilight, night, interior, studio), one line (or one JSON
+ * object) per file, and for a single file optionally the picture of its
+ * detection. A file that fails is reported and the others go on; the exit
+ * status is 1 if any failed.
  */
 #include "commands.h"
 #include "map_report.h"
@@ -18,7 +20,10 @@ static void help(FILE *stream)
             "Finds the bright sources of each equirectangular panorama and reports its\n"
             "dynamic range, the horizontal illuminance of the sources and of the sky, their\n"
             "ratio and the verdict against the paper's ranges (needs_calibration when the\n"
-            "map has no absolute scale; implied_nits_per_unit offers the sun's).\n\n"
+            "map has no absolute scale; implied_nits_per_unit offers the sun's), and what\n"
+            "kind of panorama it is with the classification's confidence (0.5..1):\n"
+            "daylight_sun, daylight_no_sun, twilight, night, interior or studio. `sunlit\n"
+            "correct` scales the sun of daylight_sun maps only (docs/correction.md).\n\n"
             "  --json              one JSON object per file and line\n"
             "  --overlay OUT.png   with one FILE: also draw what was found over the map\n"
             "                      (segments, regions, sources), as `sunlit extract` does\n%s",
@@ -47,11 +52,16 @@ static int name_width(char **files, int count)
     return width > 4096 ? 4096 : (int)width;
 }
 
+/* The kind column holds "daylight_no_sun 0.87", its longest. It comes after
+ * every older column, so they keep their places counted from the left, and
+ * before the flags, which stay last (a list of any length). */
+enum { KIND_WIDTH = 20 };
+
 static void print_header(int width)
 {
-    printf("%-*s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %-12s %s\n", width, "file",
-           "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
-           "E_h src", "E_h sky", "ratio", "nits/u", "flags");
+    printf("%-*s %11s %9s %9s %-17s %3s %7s %7s %6s %6s %10s %10s %8s %-12s %-*s %s\n", width,
+           "file", "size", "DR", "DR>=1nit", "verdict", "src", "elev", "azim", "r_disc", "r_reg",
+           "E_h src", "E_h sky", "ratio", "nits/u", KIND_WIDTH, "kind", "flags");
 }
 
 /* A file that failed gets its own row in the table: its name, then the
@@ -66,8 +76,9 @@ static void print_error_row(int width, const char *path, const char *message)
     printf("%-*s error: %s\n", width, base_name(path), message);
 }
 
+/* scene NULL: the classification failed (said on stderr), its column "-". */
 static void print_row(int width, const char *path, const sunlit_analysis *a,
-                      const sunlit_extraction *ex)
+                      const sunlit_extraction *ex, const sunlit_scene_class *scene)
 {
     const char *name = base_name(path);
     char size[32];
@@ -85,12 +96,16 @@ static void print_row(int width, const char *path, const sunlit_analysis *a,
     /* The scale used and where from: "1(default)", "179(file)", "3.2e+04(sun)". */
     char scale[40];
     snprintf(scale, sizeof scale, "%.3g(%s)", a->nits_per_unit, map_calibration_name(a));
+    char kind[48] = "-";
+    if (scene)
+        map_scene_label(scene->kind, scene->confidence, kind, sizeof kind);
     /* Every ratio in %g, so a ratio of 3e4 keeps the column's width as the
      * dynamic ranges do (at most 8 characters: 1.23e+45). */
-    printf("%-*s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %-12s ", width, name,
-           size, a->dynamic_range, a->dynamic_range_floored, sunlit_verdict_name(a->verdict),
-           a->source_count, elevation, azimuth, disc, region, a->sources_illuminance_h,
-           a->sky_illuminance_h, a->sun_sky_ratio, scale);
+    printf("%-*s %11s %9.3g %9.3g %-17s %3d %7s %7s %6s %6s %10.4g %10.4g %8.3g %-12s %-*s ",
+           width, name, size, a->dynamic_range, a->dynamic_range_floored,
+           sunlit_verdict_name(a->verdict), a->source_count, elevation, azimuth, disc, region,
+           a->sources_illuminance_h, a->sky_illuminance_h, a->sun_sky_ratio, scale, KIND_WIDTH,
+           kind);
     /* The flags: one comma-separated list, the implied scale an item of it,
      * and "-" only when the list is empty. */
     int first = 1;
@@ -210,13 +225,22 @@ int sunlit_cmd_analyze(int argc, char **argv)
             fflush(stdout);
             continue;
         }
-        if (json) {
-            cJSON *o = map_analysis_json(files[f], map, &analysis, ex);
-            cli_print_json_line(o);
-            cJSON_Delete(o);
-        } else {
-            print_row(width, files[f], &analysis, ex);
+        cJSON *o = map_analysis_json(files[f], map, &analysis, ex);
+        sunlit_scene_class scene;
+        sunlit_status classified = map_add_scene_json(o, map, ex, &scene);
+        /* The analysis stands without the classification, so it is still
+         * reported; the file counts as failed, as any computation that did
+         * not complete. */
+        if (classified != SUNLIT_OK) {
+            ++failures;
+            fprintf(stderr, "sunlit analyze: %s: what kind of panorama it is: %s\n", files[f],
+                    cJSON_GetStringValue(cJSON_GetObjectItem(o, "scene_error")));
         }
+        if (json)
+            cli_print_json_line(o);
+        else
+            print_row(width, files[f], &analysis, ex, classified == SUNLIT_OK ? &scene : NULL);
+        cJSON_Delete(o);
         fflush(stdout);
         sunlit_extraction_destroy(ex);
         sunlit_image_destroy(map);

@@ -15,11 +15,15 @@
 static void help(FILE *stream)
 {
     fprintf(stream,
-            "usage: sunlit correct FILE --compensate [--ratio 4|ies|R] [options]\n"
+            "usage: sunlit correct FILE --compensate [--ratio fitted|ies|4|R] [--force]\n"
+            "                          [options]\n"
             "       sunlit correct FILE --reconstruct (--lat DEG --lon DEG | --location NAME)\n"
             "                          --time ISO8601 [--azimuth DEG] [--fit]\n"
-            "                          --sky-pixel U,V|auto [--sky-type N] [options]\n\n"
-            "Corrects a sun the panorama underestimated (docs/correction.md).\n"
+            "                          --sky-pixel U,V|auto [--sky-type N] [--force] [options]\n\n"
+            "Corrects a sun the panorama underestimated (docs/correction.md). Only a\n"
+            "daylight panorama with a sun is corrected: a studio, an interior, a night, an\n"
+            "overcast day or a twilight without a solar disc keeps its sources as measured\n"
+            "(warning not_daylight, exit status 0) unless --force is given.\n"
             "  --compensate        scale the sources so sun_h = ratio x sky_h, the sky\n"
             "                      untouched, never scaling down\n"
             "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
@@ -110,37 +114,103 @@ static int parse(options *o, int argc, char **argv)
     return 0;
 }
 
-static void print_warnings(const cJSON *o)
+static double number_of(const cJSON *o, const char *name)
 {
-    const cJSON *w;
-    cJSON_ArrayForEach(w, cJSON_GetObjectItem(o, "warnings"))
-    {
-        printf("  warning: %s: %s\n", cJSON_GetStringValue(cJSON_GetObjectItem(w, "name")),
-               cJSON_GetStringValue(cJSON_GetObjectItem(w, "text")));
+    return cJSON_GetNumberValue(cJSON_GetObjectItem(o, name));
+}
+
+/* What the compensation aimed at, in words. */
+static void print_target(const cJSON *o)
+{
+    const char *mode = cJSON_GetStringValue(cJSON_GetObjectItem(o, "ratio_mode"));
+    const cJSON *type = cJSON_GetObjectItem(o, "sky_cie_type");
+    char aim[96];
+    if (mode && !strcmp(mode, "fitted") && cJSON_IsNumber(type))
+        snprintf(aim, sizeof aim, "the fitted sky's: CIE type %d, %s",
+                 (int)cJSON_GetNumberValue(type),
+                 cJSON_GetStringValue(cJSON_GetObjectItem(o, "sky_cie_condition")));
+    else if (mode && !strcmp(mode, "fitted"))
+        snprintf(aim, sizeof aim, "the fitted sky's: no CIE type fitted, so the clear sky's");
+    else if (mode && !strcmp(mode, "ies"))
+        snprintf(aim, sizeof aim, "IES");
+    else
+        snprintf(aim, sizeof aim, "fixed");
+    /* An overcast fitted sky, or a sun at or below the horizon, has no
+     * direct-sun ratio (the library's 0). */
+    char sky[32] = "none", target[32] = "none";
+    if (number_of(o, "sky_ratio") > 0.0)
+        snprintf(sky, sizeof sky, "%.4g", number_of(o, "sky_ratio"));
+    if (number_of(o, "target_ratio") > 0.0)
+        snprintf(target, sizeof target, "%.4g", number_of(o, "target_ratio"));
+    printf("  target ratio %s (%s); fixed %.4g, IES %.4g, fitted sky %s at %.2f deg; "
+           "ratio before %.4g, sky_h %.5g lx%s\n",
+           target, aim, number_of(o, "fixed_ratio"),
+           number_of(o, "ies_ratio"), sky,
+           number_of(o, "sun_elevation_deg"), number_of(o, "ratio_before"),
+           number_of(o, "sky_illuminance_h_lx"),
+           cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
+               ? "; the map already meets the target: unchanged"
+               : "");
+}
+
+/* The suns at the given time and rotation, what the fit moved, and the
+ * calibration. */
+static void print_reconstruction(const cJSON *o)
+{
+    printf("  given time %s (UTC offset %s)\n",
+           cJSON_GetStringValue(cJSON_GetObjectItem(o, "given_time")),
+           cJSON_GetStringValue(cJSON_GetObjectItem(o, "utc_offset_note")));
+    const cJSON *given = cJSON_GetObjectItem(o, "sun_position_given");
+    if (cJSON_IsObject(given)) {
+        printf("  at the given time and azimuth %.2f deg: model sun at elevation %.2f deg, "
+               "azimuth %.2f deg; detected at elevation %.2f deg, azimuth %.2f deg",
+               number_of(given, "hdri_azimuth_deg"), number_of(given, "model_elevation_deg"),
+               number_of(given, "model_azimuth_deg"), number_of(given, "detected_elevation_deg"),
+               number_of(given, "detected_azimuth_world_deg"));
+        if (cJSON_IsNumber(cJSON_GetObjectItem(given, "angle_deg")))
+            printf("; %.2f deg apart", number_of(given, "angle_deg"));
+        printf("\n");
     }
+    const cJSON *change = cJSON_GetObjectItem(o, "fit_change");
+    if (cJSON_IsObject(change))
+        printf("  fitted time %s (shift %s), azimuth %.3f deg (moved %+.3f deg), fit residual "
+               "%.4f deg\n",
+               cJSON_GetStringValue(cJSON_GetObjectItem(o, "fitted_time")),
+               cJSON_GetStringValue(cJSON_GetObjectItem(change, "time_shift")),
+               number_of(change, "hdri_azimuth_fitted_deg"),
+               number_of(change, "azimuth_change_deg"), number_of(change, "residual_deg"));
+    else if (cJSON_IsTrue(cJSON_GetObjectItem(o, "fitted")))
+        printf("  the fit found no time at which the model sun meets the detected one\n");
+    else
+        printf("  the time and azimuth as given (--fit solves them)\n");
+    if (cJSON_IsTrue(cJSON_GetObjectItem(o, "model_answered")))
+        printf("  CIE type %d, sky pixel (%.4f, %.4f): nits_per_unit %.6g (was %.6g)\n",
+               (int)number_of(o, "sky_type"), number_of(o, "sky_u"), number_of(o, "sky_v"),
+               number_of(o, "nits_per_unit"), number_of(o, "nits_per_unit_before"));
+    else
+        printf("  the model has no daylight sun for this map at this place and time: nothing "
+               "was reconstructed\n");
 }
 
 static void print_text(const cJSON *o)
 {
     const char *mode = cJSON_GetStringValue(cJSON_GetObjectItem(o, "correction"));
-    double measured = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_flux_measured_lx"));
-    double corrected = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_flux_corrected_lx"));
-    double scale = cJSON_GetNumberValue(cJSON_GetObjectItem(o, "scale"));
-    printf("%s: %s: sun E_n %.5g lx -> %.5g lx (scale %.4g)\n",
-           cJSON_GetStringValue(cJSON_GetObjectItem(o, "file")), mode, measured, corrected,
-           scale);
-    if (!strcmp(mode, "compensation")) {
-        printf("  target ratio %.4g (fixed %.4g, IES %.4g at %.2f deg); ratio before %.4g, "
-               "sky_h %.5g lx%s\n",
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "target_ratio")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "fixed_ratio")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "ies_ratio")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sun_elevation_deg")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "ratio_before")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_illuminance_h_lx")),
-               cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met"))
-                   ? "; the map already meets the target: unchanged"
-                   : "");
+    int compensation = !strcmp(mode, "compensation");
+    double scale = number_of(o, "scale"), asked = 1.0;
+    char kept[64] = "";
+    if (correct_scale_not_applied(o, &asked))
+        snprintf(kept, sizeof kept, "; the correction asked %.4g", asked);
+    printf("%s: %s: sun E_n %.5g lx -> %.5g lx (scale %.4g%s)\n",
+           cJSON_GetStringValue(cJSON_GetObjectItem(o, "file")), mode,
+           number_of(o, "sun_flux_measured_lx"), number_of(o, "sun_flux_corrected_lx"), scale,
+           kept);
+    const char *kind = cJSON_GetStringValue(cJSON_GetObjectItem(o, "scene_kind"));
+    printf("  panorama: %s (confidence %.2f)%s\n", kind ? kind : "unknown",
+           number_of(o, "scene_confidence"),
+           cJSON_IsTrue(cJSON_GetObjectItem(o, "force")) ? "; --force: treated as daylight with a sun"
+                                                         : "");
+    if (compensation) {
+        print_target(o);
         const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
         if (cJSON_IsTrue(cJSON_GetObjectItem(o, "already_met")) && cJSON_IsNumber(open) &&
             cJSON_GetNumberValue(open) < SUNLIT_CORRECT_MIN_OPEN_SKY_FRACTION)
@@ -150,22 +220,7 @@ static void print_text(const cJSON *o)
         if (cJSON_IsTrue(cJSON_GetObjectItem(o, "sun_clipped")))
             printf("  the sun is clipped: its measured energy is a lower bound\n");
     } else {
-        printf("  given time %s (UTC offset %s)\n",
-               cJSON_GetStringValue(cJSON_GetObjectItem(o, "given_time")),
-               cJSON_GetStringValue(cJSON_GetObjectItem(o, "utc_offset_note")));
-        printf("  time %s (shift %.2f min), azimuth %.3f deg, fit residual %.4f deg "
-               "(before %.4f)\n",
-               cJSON_GetStringValue(cJSON_GetObjectItem(o, "fitted_time")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "time_shift_minutes")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "hdri_azimuth_deg")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "fit_residual_deg")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "residual_before_deg")));
-        printf("  CIE type %d, sky pixel (%.4f, %.4f): nits_per_unit %.6g (was %.6g)\n",
-               (int)cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_type")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_u")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "sky_v")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit")),
-               cJSON_GetNumberValue(cJSON_GetObjectItem(o, "nits_per_unit_before")));
+        print_reconstruction(o);
     }
     const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");
     if (cJSON_IsNumber(open) && cJSON_GetNumberValue(open) >= 0.0)
@@ -185,7 +240,7 @@ static void print_text(const cJSON *o)
     }
     if (n)
         printf("\n");
-    print_warnings(o);
+    correct_print_warnings(o, "  ");
 }
 
 /* Write --lights and --residual to their staging files in `outputs`; 0 or

@@ -37,9 +37,11 @@ static void help(FILE *stream)
             "  --exr OUT.exr       the same, linear (the panorama's units)\n"
             "  --mode M            off: the map as it is; extract (default): its sources as\n"
             "                      parallel lights and the residual; compensate: their sun\n"
-            "                      scaled to the IES clear-sky ratio (or --ratio);\n"
+            "                      scaled to the fitted sky's own ratio (or --ratio);\n"
             "                      reconstruct: to the model sun (needs correct's place,\n"
-            "                      time and --sky-pixel)\n"
+            "                      time and --sky-pixel); both keep the sources of a map\n"
+            "                      that is not daylight with a sun as measured (warning\n"
+            "                      not_daylight) unless --force is given\n"
             "  --compare           one strip: original, extracted, compensated (or\n"
             "                      reconstructed when its options are given), one\n"
             "                      exposure (the original's), each panel labelled\n"
@@ -559,20 +561,28 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
         else
             printf("%d parallel light%s%s + residual", p->light_count,
                    p->light_count == 1 ? "" : "s", p->sun_light ? " (sun among them)" : "");
+        /* As `sunlit correct` says it: the scale asked for when it was not
+         * applied (not daylight, an overcast fitted sky, a clipped sun). */
+        double asked = 1.0;
+        char kept[64] = "";
+        if (p->correction && correct_scale_not_applied(p->correction, &asked))
+            snprintf(kept, sizeof kept, "; asked %.4g", asked);
         if (p->mode == MODE_COMPENSATE) {
             const cJSON *c = p->correction;
-            printf(", sources x %.4g (sun:sky %.3g, target %.3g%s)", p->scale,
+            printf(", sources x %.4g (sun:sky %.3g, target %.3g%s%s)", p->scale,
                    cJSON_GetNumberValue(cJSON_GetObjectItem(c, "ratio_before")),
                    cJSON_GetNumberValue(cJSON_GetObjectItem(c, "target_ratio")),
                    cJSON_IsTrue(cJSON_GetObjectItem(c, "already_met"))
                        ? ": already met, unchanged"
-                       : "");
+                       : "",
+                   kept);
         } else if (p->mode == MODE_RECONSTRUCT) {
-            printf(", sources x %.4g (sun E_n %.5g lx -> %.5g lx)", p->scale,
+            printf(", sources x %.4g (sun E_n %.5g lx -> %.5g lx%s)", p->scale,
                    cJSON_GetNumberValue(cJSON_GetObjectItem(p->correction,
                                                             "sun_flux_measured_lx")),
                    cJSON_GetNumberValue(cJSON_GetObjectItem(p->correction,
-                                                            "sun_flux_corrected_lx")));
+                                                            "sun_flux_corrected_lx")),
+                   kept);
         }
         printf("\n              %.1f samples/pixel (most %d), %.2f s, estimated error %.2f%% "
                "mean, %.2f%% p95; grey sphere lit side %.5g\n",
@@ -583,6 +593,10 @@ static void print_text(const probe_run *run, const panel *panels, int count, dou
                    "float and left out (black, not saturated): this panel is darker than its "
                    "light\n",
                    (long long)p->dropped_contributions);
+        /* The correction's own warnings, as `sunlit correct` prints them:
+         * not_daylight says why a compensated panel looks extracted. */
+        if (p->correction)
+            correct_print_warnings(p->correction, "              ");
     }
     printf("  exposure x %.5g (%+.2f EV) puts the %s grey sphere's lit side at mid grey "
            "(%.2f linear)\n",
@@ -612,9 +626,6 @@ int sunlit_cmd_probe(int argc, char **argv)
     int code = parse(&o, argc, argv);
     if (code)
         return code < 0 ? 0 : usage_error();
-    /* Compensation to the IES clear-sky ratio unless --ratio says otherwise. */
-    if (!o.correct.have_ratio)
-        o.correct.comp.ratio_mode = SUNLIT_RATIO_IES;
     if (correct_options_resolve(&o.correct, "probe", o.mode == MODE_RECONSTRUCT))
         return usage_error();
     if (cli_require_exr("probe", "--exr", o.exr_path))

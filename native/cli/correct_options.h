@@ -2,8 +2,9 @@
  * correct_options.h — the sun correction as `correct` and `probe` both run
  * it: the options of the paper's compensation (--ratio, --day, --condition)
  * and reconstruction (the place and time of place_options.h, --azimuth,
- * --fit, --window, --sky-pixel, --sky-type), their checks and resolution,
- * and the two corrections with their JSON reports.
+ * --fit, --window, --sky-pixel, --sky-type), --force for both (correct a
+ * panorama the classification says is not daylight with a sun), their
+ * checks and resolution, and the two corrections with their JSON reports.
  */
 #ifndef SUNLIT_CLI_CORRECT_OPTIONS_H
 #define SUNLIT_CLI_CORRECT_OPTIONS_H
@@ -13,7 +14,6 @@
 typedef struct correct_options {
     place_options where;
     int fit, have_azimuth, day, auto_pixel, have_sky_pixel;
-    int have_ratio; /* --ratio was given */
     sunlit_compensation_params comp;
     sunlit_reconstruction_params rec;
     /* The reconstruction's sun fit: its parts are separate arguments
@@ -53,20 +53,36 @@ int correct_options_resolve(correct_options *options, const char *command, int r
 
 /* The paper's compensation of the map's sun (section 4): the report as a
  * JSON object ("file" = input, "correction" = "compensation", the fluxes,
- * scale, ratios, open sky, warnings, sky advice), *scale the sources'
- * scale. NULL on failure (reported on stderr naming the input). */
+ * scale and scale_asked, the classification followed (scene_kind,
+ * scene_confidence, force), ratios with the fitted sky's (sky_cie_type,
+ * sky_ratio), open sky, warnings (name, text and, where the figures say
+ * more, detail), sky advice), *scale the sources' scale. NULL on failure
+ * (reported on stderr naming the input). */
 cJSON *correct_run_compensation(correct_options *options, const char *command, const char *input,
                                 const sunlit_image *map, const sunlit_extraction *extraction,
                                 double *scale);
 
 /* The paper's reconstruction: the same report with "correction" =
- * "reconstruction", the fit, the calibration pixel and nits_per_unit;
+ * "reconstruction", the classification, the fit (with both suns at the
+ * given time and rotation, sun_position_given, and what a fit changed,
+ * fit_change), the calibration pixel and nits_per_unit;
  * *scale the sources' scale in the map's units before calibration, *nits
  * the calibrated nits_per_unit. NULL on failure (reported on stderr). */
 cJSON *correct_run_reconstruction(correct_options *options, const char *command,
                                   const char *input, const sunlit_image *map,
                                   const sunlit_extraction *extraction, double *scale,
                                   double *nits);
+
+/* 1 when the correction asked for another scale than it applied (a map
+ * that is not daylight with a sun, an overcast fitted sky, a clipped sun
+ * kept), with *asked the scale asked for (compensation's scale_asked,
+ * reconstruction's scale_model); 0 otherwise. */
+int correct_scale_not_applied(const cJSON *report, double *asked);
+
+/* Print the "warnings" of a correction's report on stdout, one line each
+ * after `indent`: "warning: NAME: " and its figures on this map when the
+ * report has them ("detail"), else the library's general sentence. */
+void correct_print_warnings(const cJSON *report, const char *indent);
 
 /* The help lines of the correction options that are not place options. */
 extern const char correct_options_help[];

@@ -280,3 +280,92 @@ cJSON *map_analysis_json(const char *path, const sunlit_image *map, const sunlit
     }
     return o;
 }
+
+cJSON *map_scene_evidence_json(unsigned evidence)
+{
+    cJSON *names = cJSON_CreateArray();
+    for (unsigned bit = 1; bit && bit <= evidence; bit <<= 1) {
+        const char *name = (evidence & bit)
+                               ? sunlit_scene_evidence_name((sunlit_scene_evidence)bit)
+                               : NULL;
+        if (name)
+            cJSON_AddItemToArray(names, cJSON_CreateString(name));
+    }
+    return names;
+}
+
+void map_scene_label(sunlit_scene_kind kind, double confidence, char *text, size_t size)
+{
+    const char *name = sunlit_scene_kind_name(kind);
+    if (name)
+        snprintf(text, size, "%s %.2f", name, confidence);
+    else
+        snprintf(text, size, "-");
+}
+
+static void add_kind_name(cJSON *object, const char *name, sunlit_scene_kind kind)
+{
+    const char *text = sunlit_scene_kind_name(kind);
+    if (text)
+        cJSON_AddStringToObject(object, name, text);
+    else
+        cJSON_AddNullToObject(object, name);
+}
+
+/* Every field of sunlit_scene_class under its own name; sunlit.h says what
+ * each measures and in which unit. */
+static cJSON *scene_json(const sunlit_scene_class *c)
+{
+    cJSON *o = cJSON_CreateObject();
+    add_kind_name(o, "kind", c->kind);
+    cli_json_add_number(o, "confidence", c->confidence);
+    cJSON_AddItemToObject(o, "evidence", map_scene_evidence_json(c->evidence));
+    /* Without a sun candidate (sun_index -1) its figures are 0 by the
+     * library's convention, which would read as a measured 0 K or 0 deg. */
+    int sun = c->sun_index >= 0;
+    cli_json_add_number_if(o, "sun_index", c->sun_index, sun);
+    cli_json_add_number_if(o, "sun_elevation_deg", c->sun_elevation_deg, sun);
+    cli_json_add_number_if(o, "sun_core_radius_deg", c->sun_core_radius_deg, sun);
+    cli_json_add_number_if(o, "sun_contrast", c->sun_contrast, sun);
+    if (sun)
+        cJSON_AddBoolToObject(o, "sun_clipped", c->sun_clipped);
+    else
+        cJSON_AddNullToObject(o, "sun_clipped");
+    cli_json_add_number_if(o, "sun_cct_k", c->sun_cct_k, sun);
+    cli_json_add_number_if(o, "sun_duv", c->sun_duv, sun);
+    cli_json_add_number_if(o, "sun_expected_cct_k", c->sun_expected_cct_k, sun);
+    cli_json_add_number(o, "second_source_share", c->second_source_share);
+    cJSON_AddBoolToObject(o, "sources_near_horizon", c->sources_near_horizon);
+    /* -1 and type 0: no CIE sky could be fitted (too few open pixels). */
+    cli_json_add_number_if(o, "open_sky_fraction", c->open_sky_fraction, c->open_sky_fraction >= 0.0);
+    cli_json_add_number_if(o, "sky_cie_type", c->sky_cie_type, c->sky_cie_type > 0);
+    cli_json_add_number_if(o, "sky_cie_rms_log_error", c->sky_cie_rms_log_error,
+                       c->sky_cie_type > 0);
+    cli_json_add_number(o, "sky_cct_k", c->sky_cct_k);
+    cli_json_add_number(o, "sky_daylight_distance", c->sky_daylight_distance);
+    cli_json_add_number(o, "upper_lower_ratio", c->upper_lower_ratio);
+    cli_json_add_number(o, "sky_luminance_nits", c->sky_luminance_nits);
+    cJSON_AddBoolToObject(o, "calibrated", c->calibrated);
+    cli_json_add_number(o, "sources_share", c->sources_share);
+    return o;
+}
+
+sunlit_status map_add_scene_json(cJSON *report, const sunlit_image *map,
+                                 const sunlit_extraction *extraction, sunlit_scene_class *scene)
+{
+    sunlit_scene_class_init(scene);
+    sunlit_status status = sunlit_classify_scene(map, extraction, scene);
+    if (status != SUNLIT_OK) {
+        cJSON_AddNullToObject(report, "scene_kind");
+        cJSON_AddNullToObject(report, "scene_confidence");
+        cJSON_AddNullToObject(report, "scene_evidence");
+        cJSON_AddNullToObject(report, "scene");
+        cJSON_AddStringToObject(report, "scene_error", cli_error_message(status));
+        return status;
+    }
+    add_kind_name(report, "scene_kind", scene->kind);
+    cli_json_add_number(report, "scene_confidence", scene->confidence);
+    cJSON_AddItemToObject(report, "scene_evidence", map_scene_evidence_json(scene->evidence));
+    cJSON_AddItemToObject(report, "scene", scene_json(scene));
+    return SUNLIT_OK;
+}

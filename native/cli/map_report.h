@@ -1,7 +1,7 @@
 /*
  * map_report.h — what `analyze` and `extract` share: the detection options
- * of the command line, loading a map with them, and the JSON of a source
- * and of an analysis.
+ * of the command line, loading a map with them, the JSON of a source and of
+ * an analysis, and what kind of panorama the map is.
  */
 #ifndef SUNLIT_CLI_MAP_REPORT_H
 #define SUNLIT_CLI_MAP_REPORT_H
@@ -48,5 +48,22 @@ cJSON *map_source_json(const sunlit_source *source);
  * how the file was read ("file_info": windows, decoding) from `map`. */
 cJSON *map_analysis_json(const char *path, const sunlit_image *map,
                          const sunlit_analysis *analysis, const sunlit_extraction *extraction);
+
+/* Classify `map` from its detection (sunlit_classify_scene) into *scene and
+ * add to `report`: "scene_kind" (its name), "scene_confidence",
+ * "scene_evidence" (the names of the evidence flags measured true) and
+ * "scene", every figure of the classification (null where the library's
+ * sentinel says "not measured": no sun candidate, no CIE sky fitted). On
+ * failure those four are null, "scene_error" says why, and the status is
+ * returned (nothing printed). */
+sunlit_status map_add_scene_json(cJSON *report, const sunlit_image *map,
+                                 const sunlit_extraction *extraction, sunlit_scene_class *scene);
+
+/* The names of the evidence flags set in `evidence`, as a JSON array. */
+cJSON *map_scene_evidence_json(unsigned evidence);
+
+/* "interior 0.91": a kind and its confidence as the text reports print
+ * them; "-" for an unknown kind. */
+void map_scene_label(sunlit_scene_kind kind, double confidence, char *text, size_t size);
 
 #endif

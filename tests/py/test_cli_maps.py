@@ -165,7 +165,9 @@ def test_failing_file_and_large_ratio_keep_the_table_aligned(sunny_map, tmp_path
     for row in (rows[0], rows[2]):
         assert row[flags_at - 1] == " " and row[flags_at] != " ", row
         assert "nits_assumed" in row[flags_at:].split()[0].split(",")
-    ratio = float(rows[2][:flags_at].split()[-2])  # the ratio, then nits/u
+    # The ratio is the last figure before the nits/u column (the kind
+    # column stands between nits/u and the flags).
+    ratio = float(rows[2][:header.index("nits/u")].split()[-1])
     assert ratio > 1e4
 
 

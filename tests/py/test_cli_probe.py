@@ -13,7 +13,10 @@ horizontal illuminance (ratio_before ~ 100). Checks:
   without extraction within 3% (the extraction moves the sun's energy,
   it neither adds nor loses any);
 - compensation to --ratio 400 scales the sun by s = 400 / ratio_before,
-  and the lit side, 99% sunlight, brightens by s within 5%;
+  and the lit side, 99% sunlight, brightens by s within 5%; the map, one
+  small sun over a uniform grey sky, is not a daylight panorama to the
+  classification (it reads as a studio: a lamp over an even surround), so
+  these checks of the scaling pass --force;
 - a broken panorama and conflicting outputs write nothing;
 - a map of FLT_MAX pixels: the light terms past the renderer's float are
   counted (the same on 1 and 2 threads) and the text report warns.
@@ -58,7 +61,7 @@ def sunny(tmp_path_factory):
 @pytest.fixture(scope="module")
 def strip(sunny):
     result = run("probe", "sunny.exr", "-o", "strip.png", "--exr", "strip.exr",
-                 "--compare", "--ratio", "400", "--json", *FAST, cwd=sunny)
+                 "--compare", "--ratio", "400", "--force", "--json", *FAST, cwd=sunny)
     assert result.returncode == 0, result.stderr
     return json.loads(result.stdout), sunny
 
@@ -78,7 +81,7 @@ def load_codes(path):
 
 @pytest.mark.parametrize("mode", ["off", "extract", "compensate"])
 def test_each_mode_writes_its_picture_and_exr(sunny, mode):
-    ratio = ["--ratio", "400"] if mode == "compensate" else []
+    ratio = ["--ratio", "400", "--force"] if mode == "compensate" else []
     result = run("probe", "sunny.exr", "-o", mode + ".png", "--exr", mode + ".exr",
                  "--mode", mode, *ratio, "--json", *FAST, cwd=sunny)
     assert result.returncode == 0, result.stderr

@@ -337,8 +337,13 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
         sunlit_image_destroy(residual);
     }
     if (status == SUNLIT_ERROR_NO_SOLUTION && !applies) {
-        /* Kept as measured: the map's own scale, the model's ask unknown. */
-        r.nits_per_unit_before = r.nits_per_unit = sunlit_image_nits_per_unit(map, NULL);
+        /* Kept as measured: the map's own scale and the detected sun's
+         * flux, the model's ask unknown (0). */
+        double nits = sunlit_image_nits_per_unit(map, NULL);
+        r.nits_per_unit_before = r.nits_per_unit = nits;
+        r.sun_flux_measured_lx = sunlit__correct_source_luminance(&sun) * nits;
+        r.sun_illuminance_h_measured_lx =
+            sun.illuminance_h_lx * sunlit__correct_source_rescale(&sun, nits);
         r.scale_model = 0.0;
         r.sun_clipped = sun.clipped;
         status = SUNLIT_OK;
