@@ -355,7 +355,7 @@ static void test_size_rule(void)
         /* 0.2 is the one renumbering: every minimum is the whole struct,
          * except for the structs that have had fields appended since, whose
          * minimum is their 0.2 size. */
-        CHECK(min_size == c->size || (appended_since_0_2(c->type) && min_size < c->size));
+        CHECK(min_size == c->size || (appended_since_0_2(c->type) && min_size <= c->size));
 
         /* An older caller passes the minimum: served, its size kept. */
         buffer b;

@@ -60,7 +60,9 @@ def test_every_header_struct_has_a_layout_entry():
         # 0.2 renumbered every struct: each minimum is its whole size, but
         # for the structs with fields appended since (their 0.2 size).
         if name in APPENDED_SINCE_0_2:
-            assert min_size < size, name
+            # A field may fit in the old struct's tail padding (as
+            # sunlit_compensation_params.force does): the size stays.
+            assert min_size <= size, name
         else:
             assert min_size == size, name
 
