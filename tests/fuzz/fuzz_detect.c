@@ -19,6 +19,7 @@
 
 #include <sunlit.h>
 
+#include <math.h>
 #include <stddef.h>
 
 /* The bytes of `data` from `at` on (wrapping), as a value of `size` bytes;
@@ -154,10 +155,31 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         sunlit_analysis_init(&analysis);
         (void)sunlit_analyze(map, extraction, &analysis);
 
+        /* The classification of anything: a kind, a confidence in
+         * [0.5, 1], and every figure a number (NaN would reach the JSON
+         * and the add-on's panel). */
+        sunlit_scene_class scene;
+        sunlit_scene_class_init(&scene);
+        if (sunlit_classify_scene(map, extraction, &scene) == SUNLIT_OK) {
+            const double figures[] = {
+                scene.confidence, scene.sun_elevation_deg, scene.sun_core_radius_deg,
+                scene.sun_contrast, scene.sun_cct_k, scene.sun_duv, scene.sun_expected_cct_k,
+                scene.second_source_share, scene.open_sky_fraction,
+                scene.sky_cie_rms_log_error, scene.sky_cct_k, scene.sky_daylight_distance,
+                scene.upper_lower_ratio, scene.sky_luminance_nits, scene.sources_share,
+                scene.light_concentration, scene.median_over_mean};
+            for (size_t i = 0; i < sizeof figures / sizeof figures[0]; ++i)
+                if (isnan(figures[i]))
+                    abort();
+            if (!sunlit_scene_kind_name(scene.kind) ||
+                !(scene.confidence >= 0.5 && scene.confidence <= 1.0))
+                abort();
+        }
+
         sunlit_compensation_params params;
         sunlit_compensation_params_init(&params);
-        if (options & 1)
-            params.ratio_mode = SUNLIT_RATIO_IES;
+        /* The CLI's default target, or the IES clear sky's. */
+        params.ratio_mode = options & 1 ? SUNLIT_RATIO_IES : SUNLIT_RATIO_FITTED_SKY;
         sunlit_compensation compensation;
         sunlit_compensation_init(&compensation);
         (void)sunlit_correct_compensate(map, extraction, &params, &compensation);
