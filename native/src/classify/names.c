@@ -15,12 +15,7 @@ const char *sunlit_scene_kind_name(sunlit_scene_kind kind)
     return (int)kind >= 0 && (int)kind < SUNLIT_SCENE_KIND_COUNT ? kind_names[kind] : NULL;
 }
 
-typedef struct evidence_entry {
-    sunlit_scene_evidence flag;
-    const char *name, *text;
-} evidence_entry;
-
-static const evidence_entry entries[] = {
+static const sunlit__flag_text entries[] = {
     {SUNLIT_EVIDENCE_SOLAR_DISC, "solar_disc",
      "the brightest source is a solar disc: a core no wider than 1.5 deg in radius (or "
      "clipped) at least 30 times brighter than the sky 5-10 deg around it"},
@@ -71,22 +66,19 @@ static const evidence_entry entries[] = {
      "dark surround, not a sky"},
 };
 
-static const evidence_entry *find(sunlit_scene_evidence flag)
+static const sunlit__flag_text *find(unsigned flag)
 {
-    for (size_t i = 0; i < sizeof entries / sizeof entries[0]; ++i)
-        if (entries[i].flag == flag)
-            return &entries[i];
-    return NULL;
+    return sunlit__flag_text_find(entries, sizeof entries / sizeof entries[0], flag);
 }
 
 const char *sunlit_scene_evidence_name(sunlit_scene_evidence evidence)
 {
-    const evidence_entry *e = find(evidence);
+    const sunlit__flag_text *e = find(evidence);
     return e ? e->name : NULL;
 }
 
 const char *sunlit_scene_evidence_text(sunlit_scene_evidence evidence)
 {
-    const evidence_entry *e = find(evidence);
+    const sunlit__flag_text *e = find(evidence);
     return e ? e->text : NULL;
 }

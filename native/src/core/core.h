@@ -119,6 +119,16 @@ sunlit_status sunlit__struct_in_array(void *local, int count, size_t local_size,
     sunlit__struct_out_array((out), (local), (count), sizeof(T), SUNLIT__MIN_SIZE(T), #T, \
                              (function))
 
+/* One flag of a public enum with its stable name and its sentence, and the
+ * search of a table of them for exactly `flag` (NULL when absent: 0, two
+ * flags at once, an unknown bit). flag_text.c. */
+typedef struct sunlit__flag_text {
+    unsigned flag;
+    const char *name, *text;
+} sunlit__flag_text;
+const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, size_t count,
+                                                unsigned flag);
+
 /* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
  * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */
 #define SUNLIT__MAX_ALLOCATION ((size_t)16 << 30)

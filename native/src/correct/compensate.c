@@ -120,14 +120,13 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     status = sunlit_analyze(map, extraction, &analysis);
     if (status != SUNLIT_OK)
         return status;
-    sunlit_scene_class scene;
-    sunlit_scene_class_init(&scene);
-    status = sunlit_classify_scene(map, extraction, &scene);
-    if (status != SUNLIT_OK)
-        return status;
     sunlit_source sun;
     sunlit_source_init(&sun);
     status = sunlit_extraction_source(extraction, sun_index, &sun);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_scene_class scene;
+    int daylight_sun = sunlit__correct_premise_holds(map, extraction, &sun, &scene, &status);
     if (status != SUNLIT_OK)
         return status;
 
@@ -148,12 +147,6 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     status = sky_own_ratio(&scene, elevation, p.day_of_year, &r.sky_ratio);
     if (status != SUNLIT_OK)
         return status;
-    /* Only a daylight sun is the paper's premise: a twilight sun counts
-     * while its disc is above the horizon (the IES formulas then still give
-     * its ratio). */
-    int daylight_sun = scene.kind == SUNLIT_SCENE_DAYLIGHT_SUN ||
-                       (scene.kind == SUNLIT_SCENE_TWILIGHT &&
-                        (scene.evidence & SUNLIT_EVIDENCE_SOLAR_DISC) && sun.elevation_deg > 0.0);
     int applies = daylight_sun || p.force;
     if (!daylight_sun)
         r.warnings |= SUNLIT_CORRECT_WARN_NOT_DAYLIGHT;

@@ -44,6 +44,14 @@ double sunlit__correct_source_rescale(const sunlit_source *source, double nits);
 int sunlit__correct_near_source(const sunlit_extraction *extraction, const double dir[3],
                                 double margin_deg);
 
+/* Classify the map into *scene (sunlit_classify_scene) and say whether the
+ * corrections' premise holds: daylight with a sun, or twilight with its
+ * solar disc (`sun`) above the horizon (premise.c). 0 with *status set
+ * when the classification fails. */
+int sunlit__correct_premise_holds(const sunlit_image *map, const sunlit_extraction *extraction,
+                                  const sunlit_source *sun, sunlit_scene_class *scene,
+                                  sunlit_status *status);
+
 /* Open-sky tests of one pixel (open_sky.c). A sky colour: no negative
  * channel and blue at least 0.55 of green (foliage, brick, soil fail).
  * Texture: the standard deviation of ln(luminance) over a 5 x 5 window of

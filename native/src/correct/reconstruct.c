@@ -310,13 +310,9 @@ sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
      * unless forced, and a model with no answer for it (a lamp the sun
      * never reaches, a night) is then no failure. */
     sunlit_scene_class scene;
-    sunlit_scene_class_init(&scene);
-    status = sunlit_classify_scene(map, extraction, &scene);
+    int daylight_sun = sunlit__correct_premise_holds(map, extraction, &sun, &scene, &status);
     if (status != SUNLIT_OK)
         return status;
-    int daylight_sun = scene.kind == SUNLIT_SCENE_DAYLIGHT_SUN ||
-                       (scene.kind == SUNLIT_SCENE_TWILIGHT &&
-                        (scene.evidence & SUNLIT_EVIDENCE_SOLAR_DISC) && sun.elevation_deg > 0.0);
     int applies = daylight_sun || p.force;
 
     sunlit_reconstruction r;

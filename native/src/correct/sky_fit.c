@@ -334,28 +334,43 @@ static sunlit_status residual_sky_sample(const sunlit_image *map,
     return status;
 }
 
+/* The residual's open-sky sample and the CIE types fitted to it; on
+ * failure nothing is left to free. */
+static sunlit_status fitted_residual_sample(const sunlit_image *map,
+                                            const sunlit_extraction *extraction,
+                                            double sun_elevation_deg, double sun_azimuth_deg,
+                                            sunlit__sky_sample *sample, sunlit_sky_type_fit *fit)
+{
+    sunlit_status status = residual_sky_sample(map, extraction, sample);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit_sky_type_fit_init(fit);
+    status = sunlit__sky_type_fit_sample(sample, sun_elevation_deg, sun_azimuth_deg, fit);
+    if (status != SUNLIT_OK)
+        sunlit__sky_sample_free(sample);
+    return status;
+}
+
 sunlit_status sunlit__correct_open_sky(const sunlit_image *map,
                                        const sunlit_extraction *extraction,
                                        double sun_elevation_deg, double sun_azimuth_deg,
                                        double *fraction, int *type, double *rms)
 {
     sunlit__sky_sample sample;
-    sunlit_status status = residual_sky_sample(map, extraction, &sample);
+    sunlit_sky_type_fit fit;
+    sunlit_status status = fitted_residual_sample(map, extraction, sun_elevation_deg,
+                                                  sun_azimuth_deg, &sample, &fit);
     if (status != SUNLIT_OK)
         return status;
-    sunlit_sky_type_fit fit;
-    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
-    if (status == SUNLIT_OK) {
-        *fraction = sunlit__open_sky_fraction(&sample, fit.best_type,
-                                              fit.zenith_map_value[fit.best_type - 1],
-                                              sun_elevation_deg, sun_azimuth_deg);
-        if (type)
-            *type = fit.best_type;
-        if (rms)
-            *rms = fit.rms_log_error[fit.best_type - 1];
-    }
+    *fraction = sunlit__open_sky_fraction(&sample, fit.best_type,
+                                          fit.zenith_map_value[fit.best_type - 1],
+                                          sun_elevation_deg, sun_azimuth_deg);
+    if (type)
+        *type = fit.best_type;
+    if (rms)
+        *rms = fit.rms_log_error[fit.best_type - 1];
     sunlit__sky_sample_free(&sample);
-    return status;
+    return SUNLIT_OK;
 }
 
 static sunlit_status check_sun(const char *function, double elevation, double azimuth)
@@ -384,15 +399,11 @@ sunlit_status sunlit_correct_open_sky_points(const sunlit_image *map,
     if (status != SUNLIT_OK)
         return status;
     sunlit__sky_sample sample;
-    status = residual_sky_sample(map, extraction, &sample);
+    sunlit_sky_type_fit fit;
+    status = fitted_residual_sample(map, extraction, sun_elevation_deg, sun_azimuth_deg, &sample,
+                                    &fit);
     if (status != SUNLIT_OK)
         return status;
-    sunlit_sky_type_fit fit;
-    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &fit);
-    if (status != SUNLIT_OK) {
-        sunlit__sky_sample_free(&sample);
-        return status;
-    }
     int64_t written = points ? (sample.count < capacity ? sample.count : capacity) : sample.count;
     double k = fit.zenith_map_value[fit.best_type - 1];
     for (int64_t i = 0; points && i < written; ++i) {
@@ -426,13 +437,11 @@ sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
     if (status != SUNLIT_OK)
         return status;
     sunlit__sky_sample sample;
-    status = residual_sky_sample(map, extraction, &sample);
-    if (status != SUNLIT_OK)
-        return status;
     sunlit_sky_type_fit r;
-    sunlit_sky_type_fit_init(&r);
-    status = sunlit__sky_type_fit_sample(&sample, sun_elevation_deg, sun_azimuth_deg, &r);
-    sunlit__sky_sample_free(&sample);
+    status = fitted_residual_sample(map, extraction, sun_elevation_deg, sun_azimuth_deg, &sample,
+                                    &r);
+    if (status == SUNLIT_OK)
+        sunlit__sky_sample_free(&sample);
     if (status != SUNLIT_OK)
         return status;
     return SUNLIT__STRUCT_OUT(sunlit_sky_type_fit, out, &r, "sunlit_correct_fit_sky_type");

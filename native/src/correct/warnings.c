@@ -6,12 +6,7 @@
 
 #include <stddef.h>
 
-typedef struct warning_entry {
-    sunlit_correction_warning flag;
-    const char *name, *text;
-} warning_entry;
-
-static const warning_entry entries[] = {
+static const sunlit__flag_text entries[] = {
     {SUNLIT_CORRECT_WARN_SUN_ABOVE_EXTRATERRESTRIAL, "sun_above_extraterrestrial",
      "the measured sun exceeds the extraterrestrial illuminance of its date (IES E_xn, at most "
      "~132 klx), which is impossible: the map's absolute scale is wrong, either its "
@@ -54,22 +49,19 @@ static const warning_entry entries[] = {
      "the detected one: one of them is wrong, or the fit moved the time or the azimuth"},
 };
 
-static const warning_entry *find(sunlit_correction_warning flag)
+static const sunlit__flag_text *find(unsigned flag)
 {
-    for (size_t i = 0; i < sizeof entries / sizeof entries[0]; ++i)
-        if (entries[i].flag == flag)
-            return &entries[i];
-    return NULL;
+    return sunlit__flag_text_find(entries, sizeof entries / sizeof entries[0], flag);
 }
 
 const char *sunlit_correction_warning_name(sunlit_correction_warning warning)
 {
-    const warning_entry *e = find(warning);
+    const sunlit__flag_text *e = find(warning);
     return e ? e->name : NULL;
 }
 
 const char *sunlit_correction_warning_text(sunlit_correction_warning warning)
 {
-    const warning_entry *e = find(warning);
+    const sunlit__flag_text *e = find(warning);
     return e ? e->text : NULL;
 }

@@ -1,0 +1,16 @@
+/*
+ * flag_text.c — the look-up behind every "name and sentence of one flag"
+ * function (sunlit_correction_warning_name/_text, sunlit_scene_evidence_
+ * name/_text): one table of entries per enum, searched for exactly one
+ * flag.
+ */
+#include "core.h"
+
+const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, size_t count,
+                                                unsigned flag)
+{
+    for (size_t i = 0; i < count; ++i)
+        if (table[i].flag == flag)
+            return &table[i];
+    return NULL;
+}
