@@ -67,8 +67,10 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
         properties.store_readouts(settings, summary)
         for warning in summary["warnings"]:
             self.report({"WARNING"}, warning)
-        self.report({"INFO"}, "%d source(s); %s; sun:sky %.3g (target %.3g); sun %.5g -> %.5g lx"
-                    % (len(summary["sources"]), summary.get("verdict", ""),
+        self.report({"INFO"}, "%d source(s); %s (confidence %.2f); %s; sun:sky %.3g (target "
+                    "%.3g); sun %.5g -> %.5g lx"
+                    % (len(summary["sources"]), settings.scene_kind, settings.scene_confidence,
+                       summary.get("verdict", ""),
                        settings.sun_sky_ratio, settings.target_ratio,
                        settings.sun_flux_measured, settings.sun_flux_corrected))
         return {"FINISHED"}
@@ -123,8 +125,9 @@ def _add_lamp(scene, source, index, rotation, scale, token):
 class SUNLIT_OT_extract_sun(bpy.types.Operator):
     """Take the bright sources out of the world's HDRI: the world gets the
     residual map and one Sun lamp per source carries the energy it held,
-    times the mode's correction (Compensate, Reconstruct). On a world
-    already extracted, start again from the original map"""
+    times the mode's correction (Compensate, Reconstruct) when the map is
+    daylight with a sun or Force Correction is on. On a world already
+    extracted, start again from the original map"""
 
     bl_idname = "sunlit.extract_sun"
     bl_label = "Extract Sun"
@@ -160,7 +163,10 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
                     correction, summary, warnings = lighting.correct_sources(
                         image, found, label, settings, rotation)
                     # The lamps carry the corrected sources, exactly as the
-                    # engine's parallel lights (sunlit_correct_scaled_sources).
+                    # engine's parallel lights (sunlit_correct_scaled_sources):
+                    # a map that is not daylight keeps its sources' own
+                    # energy (scale 1) unless Force Correction is on, and
+                    # its lamps still give the sharp, noise-free shadows.
                     sources = native.scaled_sources(found, correction)
                     with found.residual_image() as residual:
                         out = extracted.write_residual(residual, path or original.name,
@@ -187,6 +193,11 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
         node.image = residual_image
         settings.original_image = label
         summary = dict(summary, panorama=label)
+        not_daylight = lighting.not_daylight_warning(summary, scene.world.name, label)
+        if not_daylight:
+            warnings.insert(0, not_daylight)
+            # The lamps' energy is not what the mode promises: say why.
+            self.report({"WARNING"}, not_daylight)
         summary["warnings"] = warnings
         properties.store_readouts(settings, summary)
         for warning in warnings:
@@ -197,10 +208,11 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
                 self.report({"WARNING"}, warning)
         sun = next((s for s in sources if s["is_sun"]), sources[0])
         direction = world_hdri.world_direction(sun["direction"], rotation)
-        self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; mode %s, sun x%.4g; "
-                    "residual %s" % (len(added), "sun" if sun["is_sun"] else "brightest source",
-                                     *native.elevation_azimuth(direction), settings.mode,
-                                     correction, out))
+        self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; %s, mode %s, sun "
+                    "x%.4g; residual %s"
+                    % (len(added), "sun" if sun["is_sun"] else "brightest source",
+                       *native.elevation_azimuth(direction), summary["scene_kind"],
+                       settings.mode, correction, out))
         return {"FINISHED"}
 
 

@@ -92,6 +92,10 @@ def build_scene(folder, panorama):
     scene.sunlit.max_bounces = 0
     scene.sunlit.seed = 7
     scene.world.sunlit.mode = "OFF"
+    # The uniform sky fits CIE type 5, an overcast one, under which the
+    # default Fitted sky ratio asks for no direct sun (no_sun_target): the
+    # IES clear ratio gives COMPENSATE a scale to check (2.32).
+    scene.world.sunlit.compensation_ratio = "IES"
     scene.render.resolution_x, scene.render.resolution_y = WIDTH, HEIGHT
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "OPEN_EXR"

@@ -79,6 +79,10 @@ def build_scene(folder, panorama, width=WIDTH, height=HEIGHT):
     scene.sunlit.max_bounces = 1
     scene.sunlit.seed = 3
     scene.world.sunlit.mode = "COMPENSATE"
+    # The uniform sky fits CIE type 5, an overcast one, under which the
+    # default Fitted sky ratio asks for no direct sun (no_sun_target): the
+    # IES clear ratio gives the correction a scale other than 1.
+    scene.world.sunlit.compensation_ratio = "IES"
     scene.render.resolution_x, scene.render.resolution_y = width, height
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"  # the farm writes EXR whatever

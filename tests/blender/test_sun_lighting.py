@@ -9,7 +9,8 @@ inputs:
   native.Environment.create on the same file, detection and rotation;
   extract off gives the plain map (no light, the same map power);
 - compensate: the lights are OFF's times native.compensate's scale, for
-  the IES ratio and for the fixed 4;
+  the fitted sky's ratio (the default), the IES ratio and the fixed 4,
+  with the library's kind of panorama;
 - reconstruct: the scale, fitted time and azimuth, sky type and pixel of
   `sunlit correct --reconstruct --json` with the same place and time, for
   coordinates with a given offset and fitting, and for a named place with
@@ -120,7 +121,7 @@ def case_compensate(c):
     off = irradiance(lighting.world_lighting(w).environment)
     image = native.Image.load(FOREST)
     found = native.detect(image, **lighting.detection_overrides(w.sunlit))
-    for ratio, native_ratio in (("IES", "ies"), ("FIXED_4", 4.0)):
+    for ratio, native_ratio in (("FITTED", "fitted"), ("IES", "ies"), ("FIXED_4", 4.0)):
         w.sunlit.mode = "COMPENSATE"
         w.sunlit.compensation_ratio = ratio
         result = lighting.world_lighting(w)
@@ -135,6 +136,10 @@ def case_compensate(c):
         c.check("compensate %s: corrected sun flux" % ratio,
                 relative(result.summary["sun_flux_corrected_lx"],
                          expected["sun_flux_corrected_lx"]) < 1e-12)
+        c.check("compensate %s: the kind the library found (daylight_sun)" % ratio,
+                result.summary["scene_kind"] == expected["scene_kind"] == "daylight_sun"
+                and result.summary["scene_confidence"] == expected["scene_confidence"],
+                result.summary["scene_kind"])
 
 
 def cli_json(*arguments):

@@ -9,7 +9,8 @@ through leaves that the map underestimates about 30-fold):
   range, warnings, suggested sky pixels); a second Analyze analyses
   nothing (the cache);
 - Extract Sun with mode OFF gives the lamp the source's own energy; with
-  COMPENSATE the lamp's strength is OFF's times native.compensate's scale;
+  COMPENSATE the lamp's strength is OFF's times native.compensate's scale
+  (the fitted sky's ratio, the default; IES; 4:1);
   with RECONSTRUCT times the scale `sunlit correct --reconstruct` gives;
   Restore brings the original map back and removes the lamp;
 - the sky pixel: a suggested one chosen by index, one typed as u, v, and
@@ -64,7 +65,7 @@ def case_analyze(c):
     s = w.sunlit
     image, found = detected(w)
     analysis = native.analyze(image, found)
-    compensation = native.compensate(image, found, ratio="ies")
+    compensation = native.compensate(image, found, ratio="fitted")  # the default Ratio
     source = found.sources[0]
     c.check("read-out: one source, the sun", s.source_count == 1 == len(s.sources)
             and s.sources[0].is_sun)
@@ -81,7 +82,7 @@ def case_analyze(c):
     c.check("read-out: elevation", abs(s.sun_elevation - source["elevation_deg"]) < 1e-4)
     c.check("read-out: sun:sky ratio", relative(s.sun_sky_ratio, analysis["sun_sky_ratio"])
             < 1e-6)
-    c.check("read-out: its target (IES)",
+    c.check("read-out: its target (the fitted sky's)",
             relative(s.target_ratio, compensation["target_ratio"]) < 1e-6)
     c.check("read-out: measured and corrected sun flux",
             relative(s.sun_flux_measured, compensation["sun_flux_measured_lx"]) < 1e-6
@@ -188,12 +189,18 @@ def case_extract(c):
             and w.node_tree.nodes["Environment Texture"].image.filepath == FOREST)
 
     w, compensated, restored = lamp_strength("COMPENSATE")
-    scale = native.compensate(image, found, ratio="ies")["scale"]
+    scale = native.compensate(image, found, ratio="fitted")["scale"]
     c.check("Extract COMPENSATE: the lamp x native.compensate's scale (%.4g)" % scale,
             compensated is not None and relative(compensated, own * scale) < 1e-5
             and scale > 10.0, (compensated, own * scale))
     c.check("Extract COMPENSATE: read-outs kept", relative(w.sunlit.scale, scale) < 1e-6)
     c.check("Extract COMPENSATE: Restore removes the lamp", restored and not sun_lamps())
+
+    w, ies, restored = lamp_strength("COMPENSATE",
+                                     lambda s: setattr(s, "compensation_ratio", "IES"))
+    scale_ies = native.compensate(image, found, ratio="ies")["scale"]
+    c.check("Extract COMPENSATE IES: x %.4g" % scale_ies,
+            ies is not None and relative(ies, own * scale_ies) < 1e-5, (ies, own * scale_ies))
 
     w, fixed, restored = lamp_strength("COMPENSATE",
                                        lambda s: setattr(s, "compensation_ratio", "FIXED_4"))

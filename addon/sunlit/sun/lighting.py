@@ -271,7 +271,7 @@ def _parameters(settings, rotation, extract):
     """Everything the result depends on besides the pixels, hashable."""
     values = [extract, settings.nits_per_unit, tuple(sorted(detection_overrides(settings).items()))]
     if extract:
-        values += [settings.mode, settings.compensation_ratio]
+        values += [settings.mode, settings.compensation_ratio, settings.force_correction]
         if settings.mode == "RECONSTRUCT":
             inputs = reconstruction_inputs(settings, rotation)
             values.append(tuple(sorted((k, v) for k, v in inputs.items())))
@@ -320,22 +320,77 @@ def _warning_lines(label, names, text):
     return lines
 
 
+# world.sunlit's Ratio items as native.compensate takes them.
+_RATIOS = {"FITTED": "fitted", "IES": "ies", "FIXED_4": 4.0}
+
+
+def not_daylight_warning(summary, world_name, label):
+    """The line saying that the mode's correction met a panorama that is not
+    daylight with a sun (the library's not_daylight), naming the world and
+    the file; None when it did not. Made for each caller rather than kept
+    in the cache: two worlds with the same map share its analysis but not
+    their names."""
+    if not summary.get("not_daylight"):
+        return None
+    head = "world '%s': %s is %s (confidence %.2f)" % (
+        world_name, label, summary["scene_kind"], summary["scene_confidence"])
+    if summary.get("force_correction") and summary["scale"] != 1.0:
+        return ("%s: Force Correction scaled its sources all the same, x%.4g (not_daylight)"
+                % (head, summary["scale"]))
+    if summary.get("force_correction"):
+        # Forced, yet the target itself asked for nothing (an overcast
+        # fitted sky's no_sun_target, a sun already at its target).
+        return ("%s: Force Correction is on, but the correction asked for no scale: the sun "
+                "was left as measured (not_daylight)" % head)
+    return ("%s: the sun was left as measured (not_daylight); tick Force Correction to scale "
+            "it anyway" % head)
+
+
+def _sun_position_line(label, rec):
+    """The sun_position_mismatch warning with what it compares: the model
+    sun at the given time and HDRI azimuth against the map's sun turned by
+    that azimuth, and what the fit changed."""
+    given = rec["given"]
+    line = ("%s: sun_position_mismatch: at %s with HDRI azimuth %.2f° the model sun stands "
+            "%.1f° up at azimuth %.1f°, the map's sun %.1f° up at azimuth %.1f°: %.1f° apart"
+            % (label, rec["time"], given["hdri_azimuth_deg"], given["model_elevation_deg"],
+               given["model_azimuth_deg"], given["detected_elevation_deg"],
+               given["detected_azimuth_world_deg"], rec["sun_position_mismatch_deg"]))
+    if rec["fit"]:
+        return line + ("; the fit moved the time by %+.1f min to %s and the HDRI azimuth to "
+                       "%.2f°, leaving %.2f°" % (rec["time_shift_minutes"], rec["fitted_time"],
+                                                 rec["hdri_azimuth_deg"],
+                                                 rec["fit_residual_deg"]))
+    return line + ("; check the place, date, time and HDRI azimuth, or tick Fit time and "
+                   "azimuth")
+
+
 def correct_sources(image, found, label, settings, rotation):
     """Apply world.sunlit's mode to a detection, as `sunlit correct` does:
     (scale, summary, warnings). scale multiplies every source's energy
-    (1 for OFF or when nothing was found). The summary also holds what the
-    read-outs show in every mode: the sun:sky ratio and its target, the
-    sun's measured and corrected flux (E_n, lux), the dynamic range, the
-    suggested sky pixels. Raises CorrectionError when the reconstruction
-    cannot be computed."""
+    (1 for OFF, when nothing was found, and when the library finds the map
+    is not daylight with a sun and Force Correction is off). The summary
+    also holds what the read-outs show in every mode: the kind of
+    panorama, the sun:sky ratio and its target, the sun's measured and
+    corrected flux (E_n, lux), the dynamic range, the suggested sky pixels.
+    The not_daylight warning is not among the warnings: the caller adds
+    not_daylight_warning's line, which names its world. Raises
+    CorrectionError when the reconstruction cannot be computed."""
     analysis = native.analyze(image, found)
+    # The corrections classify the map themselves and follow the result;
+    # this reports what they saw, in every mode.
+    scene = native.classify(image, found)
     sources = found.sources
     warnings = _warning_lines(label, analysis["warnings"], native.analysis_warning_text)
     summary = {"mode": settings.mode, "verdict": analysis["verdict"],
                "dynamic_range": analysis["dynamic_range"],
                "sun_sky_ratio": analysis["sun_sky_ratio"],
                "nits_per_unit": image.nits_per_unit, "nits_source": image.nits_source,
-               "scale": 1.0, "sun_flux_measured_lx": 0.0, "sun_flux_corrected_lx": 0.0,
+               "scene_kind": scene["kind"], "scene_confidence": scene["confidence"],
+               "scene_evidence": list(scene["evidence"]),
+               "force_correction": settings.force_correction, "not_daylight": False,
+               "scale": 1.0, "scale_asked": 1.0,
+               "sun_flux_measured_lx": 0.0, "sun_flux_corrected_lx": 0.0,
                "target_ratio": None, "suggested_sky_pixels": [], "best_sky_type": None,
                "sources": []}
     if not sources:
@@ -344,19 +399,22 @@ def correct_sources(image, found, label, settings, rotation):
         return 1.0, summary, warnings
     # The compensation's ratios and its choice of the sun, in every mode (the
     # read-outs compare the ratio with its target); applied in COMPENSATE.
-    ratio = "ies" if settings.compensation_ratio == "IES" else 4.0
-    compensation = native.compensate(image, found, ratio=ratio)
+    compensation = native.compensate(image, found, ratio=_RATIOS[settings.compensation_ratio],
+                                     force=settings.force_correction)
     sun = sources[compensation["sun_index"]]
     summary.update(target_ratio=compensation["target_ratio"],
-                   ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"])
+                   ies_ratio=compensation["ies_ratio"], sun_index=compensation["sun_index"],
+                   sky_cie_type=compensation["sky_cie_type"],
+                   sky_ratio=compensation["sky_ratio"])
     scale, lux_per_unit = 1.0, 1.0
     measured = corrected = compensation["sun_flux_measured_lx"]
+    applied = []  # the warnings of the correction applied
     if settings.mode == "COMPENSATE":
         scale = compensation["scale"]
         corrected = compensation["sun_flux_corrected_lx"]
         summary["already_met"] = compensation["already_met"]
-        warnings += _warning_lines(label, compensation["warnings"],
-                                   native.correction_warning_text)
+        summary["scale_asked"] = compensation["scale_asked"]
+        applied = compensation["warnings"]
     elif settings.mode == "RECONSTRUCT":
         inputs = reconstruction_inputs(settings, rotation)
         try:
@@ -364,7 +422,13 @@ def correct_sources(image, found, label, settings, rotation):
                 image, found, inputs["time"], inputs["latitude_deg"], inputs["longitude_deg"],
                 sky_pixel=inputs["sky_pixel"], hdri_azimuth_deg=inputs["hdri_azimuth_deg"],
                 fit=inputs["fit"], cie_type=inputs["cie_type"],
-                elevation_m=inputs["elevation_m"])
+                elevation_m=inputs["elevation_m"], force=settings.force_correction)
+            # The model sun at the given time and azimuth (the fit's answer
+            # is after it moved them): what the mismatch compares.
+            given = native.fit_sun(sources[result["sun_index"]]["direction"], inputs["time"],
+                                   inputs["latitude_deg"], inputs["longitude_deg"],
+                                   hdri_azimuth_deg=inputs["hdri_azimuth_deg"], fit=False,
+                                   elevation_m=inputs["elevation_m"])
         except native.SunlitError as error:
             raise CorrectionError("%s: reconstruction failed: %s" % (label, error)) from error
         scale = result["scale"]
@@ -372,13 +436,19 @@ def correct_sources(image, found, label, settings, rotation):
             lux_per_unit = result["nits_per_unit"] / result["nits_per_unit_before"]
         measured = result["sun_flux_measured_lx"]
         corrected = result["sun_flux_corrected_lx"]
+        summary["scale_asked"] = result["scale_model"]
         fit = result["fit"]
         summary["reconstruction"] = {
             "time": inputs["time"], "utc_offset_hours": inputs["utc_offset_hours"],
-            "utc_offset_note": inputs["offset_note"], "fitted_time": fit["time_iso"],
+            "utc_offset_note": inputs["offset_note"], "fit": inputs["fit"],
+            "fitted_time": fit["time_iso"], "time_shift_minutes": fit["time_shift_minutes"],
             "hdri_azimuth_deg": fit["hdri_azimuth_deg"], "fit_residual_deg": fit["residual_deg"],
             "model_sun_elevation_deg": fit["model_elevation_deg"],
             "model_sun_azimuth_deg": fit["model_azimuth_deg"],
+            "sun_position_mismatch_deg": result["sun_position_mismatch_deg"],
+            "given": {key: given[key] for key in (
+                "hdri_azimuth_deg", "model_elevation_deg", "model_azimuth_deg",
+                "detected_elevation_deg", "detected_azimuth_world_deg")},
             "sky_type": result["cie_type"], "sky_pixel": [result["sky_u"], result["sky_v"]],
             "nits_per_unit": result["nits_per_unit"],
             "nits_per_unit_before": result["nits_per_unit_before"]}
@@ -386,7 +456,13 @@ def correct_sources(image, found, label, settings, rotation):
         if result["sky_illuminance_h_model_lx"] > 0.0:
             summary["target_ratio"] = (result["sun_illuminance_h_corrected_lx"]
                                        / result["sky_illuminance_h_model_lx"])
-        warnings += _warning_lines(label, result["warnings"], native.correction_warning_text)
+        applied = result["warnings"]
+        if "sun_position_mismatch" in applied:
+            warnings.append(_sun_position_line(label, summary["reconstruction"]))
+    summary["not_daylight"] = "not_daylight" in applied
+    warnings += _warning_lines(label, [name for name in applied if name not in
+                                       ("not_daylight", "sun_position_mismatch")],
+                               native.correction_warning_text)
     # The sky advice `sunlit correct` prints, for the sun in the image frame.
     sky_type = summary.get("reconstruction", {}).get("sky_type", 0)
     best, pixels = _sky_advice(image, found, sun, sky_type)
@@ -583,12 +659,16 @@ def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength
         while len(_cache) > CACHE_SIZE:
             _cache.popitem(last=False)
         if tell is not None:
-            tell("INFO", "%s: %d source(s), mode %s, sun scale %.4g"
-                 % (label, len(summary.get("sources", [])), summary["mode"], summary["scale"]))
+            tell("INFO", "%s: %d source(s), %s, mode %s, sun scale %.4g"
+                 % (label, len(summary.get("sources", [])),
+                    summary.get("scene_kind") or "not classified", summary["mode"],
+                    summary["scale"]))
     environment, summary, warnings = cached
     summary = dict(summary)
+    line = not_daylight_warning(summary, settings.id_data.name, label)
+    warnings = ([line] if line else []) + list(warnings)
     summary["warnings"] = list(warnings)
-    return WorldLighting(environment, summary, list(warnings))
+    return WorldLighting(environment, summary, warnings)
 
 
 def uv_from_image_editor(x, y, width, height):

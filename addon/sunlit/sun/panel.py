@@ -13,6 +13,9 @@ from .. import extracted
 # Characters per line of a warning: the Properties editor's default width
 # shows about this many at Blender's default UI scale.
 WRAP = 58
+# The library's sun_position_mismatch threshold (sunlit.h,
+# SUNLIT_CORRECT_SUN_MISMATCH_DEG): beyond it the line is marked.
+MISMATCH_DEG = 5.0
 
 
 class WorldPanel:
@@ -40,6 +43,8 @@ class SUNLIT_PT_world(WorldPanel, bpy.types.Panel):
         column.prop(settings, "mode")
         if settings.mode == "COMPENSATE":
             column.prop(settings, "compensation_ratio")
+        if settings.mode != "OFF":
+            column.prop(settings, "force_correction")
         layout.operator("sunlit.analyze_world", icon="VIEWZOOM")
         row = layout.row(align=True)
         row.operator("sunlit.extract_sun", icon="LIGHT_SUN")
@@ -125,6 +130,13 @@ class SUNLIT_PT_world_readouts(WorldPanel, bpy.types.Panel):
         column.label(text=os.path.basename(settings.analysed_path) or settings.analysed_path,
                      icon="IMAGE_DATA")
         column.label(text="Mode %s, %s" % (settings.analysed_mode.lower(), settings.verdict))
+        if settings.scene_kind:
+            daylight = settings.scene_kind == "daylight_sun"
+            column.label(text="%s (confidence %.2f)" % (settings.scene_kind.replace("_", " "),
+                                                        settings.scene_confidence),
+                         icon="LIGHT_SUN" if daylight else "LIGHT_AREA")
+            for line in textwrap.wrap(settings.scene_evidence, WRAP):
+                column.label(text=line, icon="BLANK1")
         box = layout.box()
         grid = box.grid_flow(row_major=True, columns=5, even_columns=False, align=True)
         for title in ("Source", "Up / az °", "Size °", "Flux lx", ""):
@@ -143,14 +155,24 @@ class SUNLIT_PT_world_readouts(WorldPanel, bpy.types.Panel):
         column.label(text="Sun flux %.5g lx measured, %.5g lx corrected (x%.4g)"
                      % (settings.sun_flux_measured, settings.sun_flux_corrected,
                         settings.scale))
-        column.label(text="Sun:sky %.3g, target %.3g" % (settings.sun_sky_ratio,
-                                                         settings.target_ratio))
+        if abs(settings.scale_asked - settings.scale) > 1e-9 * settings.scale_asked:
+            column.label(text="The target asked x%.4g; the sources were left as measured"
+                         % settings.scale_asked)
+        target = ("%.3g" % settings.target_ratio if settings.target_ratio > 0.0
+                  else "none (no direct sun)")
+        sky = (", fitted CIE type %d" % settings.sky_cie_type
+               if settings.sky_cie_type and settings.analysed_mode == "COMPENSATE" else "")
+        column.label(text="Sun:sky %.3g, target %s%s" % (settings.sun_sky_ratio, target, sky))
         column.label(text="Dynamic range %.3g" % settings.dynamic_range)
         if settings.fitted_time:
             column.label(text="Fitted %s, HDRI azimuth %.2f°" % (settings.fitted_time,
                                                                 settings.fitted_azimuth))
             column.label(text="CIE type %d, sky pixel (%.4f, %.4f)"
                          % (settings.used_sky_type, *settings.used_sky_pixel))
+            column.label(text="Model sun %.2f° from the map's at the given time; fit %+.1f min"
+                         % (settings.sun_position_mismatch, settings.fit_time_shift),
+                         icon="ERROR" if settings.sun_position_mismatch > MISMATCH_DEG
+                         else "NONE")
             layout.operator("sunlit.apply_fitted_azimuth", icon="ORIENTATION_GIMBAL")
         if settings.warnings:
             box = layout.box()

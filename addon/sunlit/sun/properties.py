@@ -1,7 +1,9 @@
 """world.sunlit: how the world's HDRI is turned into lighting (detection,
 correction mode and its parameters) and the read-outs of the last
-analysis; and the load handler that moves the detection settings of files
-saved by the first add-on (scene["sunlit"]) onto the scene's world.
+analysis; the load handler that moves the detection settings of files
+saved by the first add-on (scene["sunlit"]) onto the scene's world, and
+the load and save handlers that keep the Ratio of files saved before its
+default changed.
 
 The settings belong to the world because they describe its panorama: two
 scenes sharing a world share its sun. Enum items carry fixed numbers (the
@@ -30,10 +32,18 @@ FILL_ITEMS = [
 ]
 
 RATIO_ITEMS = [
-    ("FIXED_4", "Fixed 4:1", "The paper's sun:sky ratio of 4 (holds for a sun 35-40 deg high)", 0),
+    ("FITTED", "Fitted sky", "The ratio of the sky the map shows: the CIE type fitted to its "
+     "open sky gives the IES clear ratio (types 11-15) or the partly cloudy one (6-10) at the "
+     "sun's elevation; an overcast type (1-5) has no direct sun, so the sources stay as "
+     "measured", 2),
     ("IES", "IES clear sky", "The IES clear-sky ratio at the sun's elevation "
      "(0.94 at 10 deg, 4.5 at 40 deg, 6.3 at 90 deg)", 1),
+    ("FIXED_4", "Fixed 4:1", "The paper's sun:sky ratio of 4 (holds for a sun 35-40 deg high)", 0),
 ]
+# The Ratio's default before Fitted sky existed: a world saved then without
+# the ratio stored (Blender stores a property only once it is set) meant
+# this one.
+RATIO_DEFAULT_BEFORE_FITTED = "IES"
 
 LOCATION_ITEMS = [
     ("PLACE", "Place", "A named place of the library's table", 0),
@@ -125,8 +135,15 @@ class SunlitWorldSettings(bpy.types.PropertyGroup):
                                  description="cd/m^2 per unit of pixel luminance "
                                              "(0: from the file, else 1)")
     # ---- compensation (paper section 4, first algorithm) ----
-    compensation_ratio: EnumProperty(name="Ratio", items=RATIO_ITEMS, default="IES",
+    compensation_ratio: EnumProperty(name="Ratio", items=RATIO_ITEMS, default="FITTED",
                                      description="Target sun:sky horizontal illuminance ratio")
+    # The paper's corrections assume daylight with a sun; the library
+    # classifies the map first and leaves the sources of any other kind
+    # (a studio, an interior, a night, an overcast day) as measured.
+    force_correction: BoolProperty(name="Force Correction", default=False,
+                                   description="Correct the sources even when the map is not "
+                                               "daylight with a sun (the lamps of a studio or "
+                                               "an interior, a night, an overcast sky)")
     # ---- reconstruction (paper section 4, second algorithm) ----
     location: EnumProperty(name="Location", items=LOCATION_ITEMS, default="PLACE")
     place: StringProperty(name="Place", default="", search=_place_search,
@@ -173,6 +190,22 @@ class SunlitWorldSettings(bpy.types.PropertyGroup):
     scale: FloatProperty(name="Scale", default=1.0)
     dynamic_range: FloatProperty(name="Dynamic range")
     verdict: StringProperty(name="Verdict")
+    scene_kind: StringProperty(name="Kind", description="What kind of panorama the library "
+                               "found (daylight_sun, daylight_no_sun, twilight, night, "
+                               "interior, studio)")
+    scene_confidence: FloatProperty(name="Confidence", description="0.5 (on a threshold) to 1")
+    scene_evidence: StringProperty(name="Evidence", description="The measured facts the "
+                                   "kind rests on, comma separated")
+    scale_asked: FloatProperty(name="Scale asked", default=1.0,
+                               description="The scale the correction's target asked for, "
+                                           "applied or not")
+    sky_cie_type: IntProperty(name="Fitted CIE type", description="The CIE type that fits "
+                              "the open sky best (0: none could be fitted)")
+    sun_position_mismatch: FloatProperty(name="Sun position mismatch",
+                                         description="Degrees between the model sun at the "
+                                                     "given time and azimuth and the map's")
+    fit_time_shift: FloatProperty(name="Fit time shift", description="Minutes the fit moved "
+                                  "the time by")
     fitted_time: StringProperty(name="Fitted time")
     fitted_azimuth: FloatProperty(name="Fitted azimuth")
     used_sky_type: IntProperty(name="Sky type used")
@@ -215,7 +248,14 @@ def store_readouts(settings, summary):
     settings.sun_flux_corrected = summary.get("sun_flux_corrected_lx", 0.0)
     settings.scale = summary.get("scale", 1.0)
     settings.dynamic_range = summary.get("dynamic_range") or 0.0
+    settings.scene_kind = summary.get("scene_kind") or ""
+    settings.scene_confidence = summary.get("scene_confidence") or 0.0
+    settings.scene_evidence = ", ".join(summary.get("scene_evidence", []))
+    settings.scale_asked = summary.get("scale_asked", settings.scale)
+    settings.sky_cie_type = summary.get("sky_cie_type") or 0
     rec = summary.get("reconstruction")
+    settings.sun_position_mismatch = rec["sun_position_mismatch_deg"] if rec else 0.0
+    settings.fit_time_shift = rec["time_shift_minutes"] if rec else 0.0
     settings.fitted_time = rec["fitted_time"] if rec else ""
     settings.fitted_azimuth = rec["hdri_azimuth_deg"] if rec else 0.0
     settings.used_sky_type = rec["sky_type"] if rec else 0
@@ -274,10 +314,47 @@ def migrate_scene(scene):
     return moved
 
 
+def _ratio_stored(world):
+    return any("compensation_ratio" in group
+               for group in compat.id_property_groups(world, "sunlit"))
+
+
+def keep_earlier_ratio(world):
+    """Give a world saved before the Fitted sky ratio existed the Ratio it
+    was corrected with.
+
+    Blender stores a property in the file only once it has been set, so a
+    world that kept the earlier default (IES) has settings but no ratio,
+    and would read as today's default (Fitted sky): an old file would
+    render differently. Such a world gets IES stored. A file saved now
+    always stores the ratio of a world with settings (save_pre), so its
+    default stays. Returns whether the world was changed."""
+    if world.library is not None or _ratio_stored(world) \
+            or not compat.id_property_groups(world, "sunlit"):
+        return False
+    world.sunlit.compensation_ratio = RATIO_DEFAULT_BEFORE_FITTED
+    return True
+
+
 @persistent
 def load_post(*_args):
     for scene in bpy.data.scenes:
         migrate_scene(scene)
+    # After the migration: a world that just received 0.1.0's settings is
+    # an earlier add-on's too.
+    for world in bpy.data.worlds:
+        keep_earlier_ratio(world)
+
+
+@persistent
+def save_pre(*_args):
+    """Store the ratio of every world with settings, default or not, so
+    that the file never reads as one saved before the Fitted sky ratio
+    (keep_earlier_ratio)."""
+    for world in bpy.data.worlds:
+        if world.library is None and compat.id_property_groups(world, "sunlit") \
+                and not _ratio_stored(world):
+            world.sunlit.compensation_ratio = world.sunlit.compensation_ratio
 
 
 _classes = (SunlitSource, SunlitSkyPixel, SunlitText, SunlitWorldSettings)
@@ -289,9 +366,13 @@ def register():
     bpy.types.World.sunlit = PointerProperty(type=SunlitWorldSettings)
     if load_post not in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.append(load_post)
+    if save_pre not in bpy.app.handlers.save_pre:
+        bpy.app.handlers.save_pre.append(save_pre)
 
 
 def unregister():
+    if save_pre in bpy.app.handlers.save_pre:
+        bpy.app.handlers.save_pre.remove(save_pre)
     if load_post in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.remove(load_post)
     del bpy.types.World.sunlit
