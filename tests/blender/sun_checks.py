@@ -80,6 +80,16 @@ class Checks:
             sys.exit(1)
 
 
+def reconstruct_forest_setting(settings):
+    """The place and clock time the tests reconstruct forest.exr at: 48 N
+    8 E, 2024-09-20 09:00 at UTC+2 (the sun then stands east-south-east,
+    near the map's own), mode and fit left to the caller."""
+    settings.location = "COORDINATES"
+    settings.latitude, settings.longitude = 48.0, 8.0
+    settings.date, settings.time = "2024-09-20", "09:00"
+    settings.utc_offset_mode, settings.utc_offset = "VALUE", 2.0
+
+
 def relative(a, b):
     """|a - b| / |b| (elementwise max for sequences)."""
     a, b = np.asarray(a, float), np.asarray(b, float)

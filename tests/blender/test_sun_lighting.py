@@ -153,10 +153,7 @@ def case_reconstruct(c):
     off = irradiance(lighting.world_lighting(w).environment)
     s = w.sunlit
     s.mode = "RECONSTRUCT"
-    s.location = "COORDINATES"
-    s.latitude, s.longitude = 48.0, 8.0
-    s.date, s.time = "2024-09-20", "09:00"
-    s.utc_offset_mode, s.utc_offset = "VALUE", 2.0
+    sun_checks.reconstruct_forest_setting(s)
     s.hdri_azimuth_mode, s.hdri_azimuth = "VALUE", 0.0
     s.fit = True
     result = lighting.world_lighting(w)

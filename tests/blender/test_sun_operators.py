@@ -209,10 +209,7 @@ def case_extract(c):
             fixed is not None and relative(fixed, own * scale4) < 1e-5, (fixed, own * scale4))
 
     def place(s):
-        s.location = "COORDINATES"
-        s.latitude, s.longitude = 48.0, 8.0
-        s.date, s.time = "2024-09-20", "09:00"
-        s.utc_offset_mode, s.utc_offset = "VALUE", 2.0
+        sun_checks.reconstruct_forest_setting(s)
         s.fit = True
 
     w, reconstructed, restored = lamp_strength("RECONSTRUCT", place)
@@ -270,10 +267,7 @@ def case_fitted_azimuth(c):
             for link in list(texture.inputs["Vector"].links):
                 w.node_tree.links.remove(link)
         s = w.sunlit
-        s.location = "COORDINATES"
-        s.latitude, s.longitude = 48.0, 8.0
-        s.date, s.time = "2024-09-20", "09:00"
-        s.utc_offset_mode, s.utc_offset = "VALUE", 2.0
+        sun_checks.reconstruct_forest_setting(s)
         s.fit = True
         assert bpy.ops.sunlit.analyze_world() == {"FINISHED"}
         before = s.sun_azimuth

@@ -287,10 +287,7 @@ def case_mismatch(c):
     w = sun_checks.world(image, 30.0, 1.0, name="mismatch")
     s = w.sunlit
     s.mode = "RECONSTRUCT"
-    s.location = "COORDINATES"
-    s.latitude, s.longitude = 48.0, 8.0
-    s.date, s.time = "2024-09-20", "09:00"
-    s.utc_offset_mode, s.utc_offset = "VALUE", 2.0
+    sun_checks.reconstruct_forest_setting(s)
     time = "2024-09-20T09:00:00+02:00"
     _, found, _ = classified(FOREST, s)
     sun = found.sources[0]

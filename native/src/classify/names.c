@@ -66,19 +66,14 @@ static const sunlit__flag_text entries[] = {
      "dark surround, not a sky"},
 };
 
-static const sunlit__flag_text *find(unsigned flag)
-{
-    return sunlit__flag_text_find(entries, sizeof entries / sizeof entries[0], flag);
-}
+#define ENTRY_COUNT (sizeof entries / sizeof entries[0])
 
 const char *sunlit_scene_evidence_name(sunlit_scene_evidence evidence)
 {
-    const sunlit__flag_text *e = find(evidence);
-    return e ? e->name : NULL;
+    return sunlit__flag_text_of(entries, ENTRY_COUNT, evidence, 0);
 }
 
 const char *sunlit_scene_evidence_text(sunlit_scene_evidence evidence)
 {
-    const sunlit__flag_text *e = find(evidence);
-    return e ? e->text : NULL;
+    return sunlit__flag_text_of(entries, ENTRY_COUNT, evidence, 1);
 }

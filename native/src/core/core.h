@@ -128,6 +128,10 @@ typedef struct sunlit__flag_text {
 } sunlit__flag_text;
 const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, size_t count,
                                                 unsigned flag);
+/* The found entry's name (text = 0) or sentence (text = 1), NULL when
+ * absent. */
+const char *sunlit__flag_text_of(const sunlit__flag_text *table, size_t count, unsigned flag,
+                                 int text);
 
 /* The ceiling of one allocation, bytes (16 GiB: an 8192 x 4096 RGB float map
  * is 384 MiB, a 65536 x 32768 one 24 GiB and beyond this machine class). */

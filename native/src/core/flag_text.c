@@ -14,3 +14,10 @@ const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, 
             return &table[i];
     return NULL;
 }
+
+const char *sunlit__flag_text_of(const sunlit__flag_text *table, size_t count, unsigned flag,
+                                 int text)
+{
+    const sunlit__flag_text *e = sunlit__flag_text_find(table, count, flag);
+    return e ? (text ? e->text : e->name) : NULL;
+}

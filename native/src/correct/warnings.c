@@ -49,19 +49,14 @@ static const sunlit__flag_text entries[] = {
      "the detected one: one of them is wrong, or the fit moved the time or the azimuth"},
 };
 
-static const sunlit__flag_text *find(unsigned flag)
-{
-    return sunlit__flag_text_find(entries, sizeof entries / sizeof entries[0], flag);
-}
+#define ENTRY_COUNT (sizeof entries / sizeof entries[0])
 
 const char *sunlit_correction_warning_name(sunlit_correction_warning warning)
 {
-    const sunlit__flag_text *e = find(warning);
-    return e ? e->name : NULL;
+    return sunlit__flag_text_of(entries, ENTRY_COUNT, warning, 0);
 }
 
 const char *sunlit_correction_warning_text(sunlit_correction_warning warning)
 {
-    const sunlit__flag_text *e = find(warning);
-    return e ? e->text : NULL;
+    return sunlit__flag_text_of(entries, ENTRY_COUNT, warning, 1);
 }
