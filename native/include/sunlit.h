@@ -1779,7 +1779,8 @@ typedef struct sunlit_scene_class {
     double median_over_mean;
 } sunlit_scene_class;
 
-/* Zero every field and set size (results: call before passing it). */
+/* Zero every field but sun_index and open_sky_fraction (-1: none), and set
+ * size (results: call before passing it). */
 SUNLIT_API void sunlit_scene_class_init(sunlit_scene_class *value);
 
 /* Classify `map` from its extraction (sunlit_detect on the same map).
