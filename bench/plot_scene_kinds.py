@@ -26,6 +26,7 @@ import math
 import os
 import sys
 import tempfile
+import textwrap
 
 import matplotlib
 
@@ -50,7 +51,7 @@ OFF_COLOUR = "#ff7f0e"
 def maps():
     """(label, image) pairs: the bundled maps, then the synthetic ones."""
     for path in sorted(glob.glob(os.path.join(BLENDER_WORLDS, "*.exr"))):
-        yield os.path.basename(path), None, native.Image.load(path)
+        yield os.path.basename(path) + " (Blender)", None, native.Image.load(path)
     for name, build in scene_panoramas.ALL:
         rgb, nits, kind = build(seed=0, width=SYNTHETIC_WIDTH)
         # Through a file, as a user's panorama comes: half floats, the
@@ -59,16 +60,18 @@ def maps():
             path = os.path.join(folder, name + ".exr")
             scene_panoramas.write_exr(path, rgb, nits)
             image = native.Image.load(path)
-        yield name, kind, image
+        yield name + " (synthetic)", kind, image
 
 
 def tone_mapped(image):
-    """The panorama as display RGB: exposure from the median luminance,
-    Reinhard's L / (1 + L) on luminance, sRGB-like gamma 1/2.2."""
+    """The panorama as display RGB: Reinhard et al.'s global operator (2002),
+    the luminance scaled to a key of 0.18 over its log-average and mapped
+    by L / (1 + L), then gamma 1/2.2."""
     rgb = np.clip(np.nan_to_num(image.to_array(), nan=0.0, posinf=0.0, neginf=0.0), 0.0, None)
     y = rgb @ np.array([0.2126, 0.7152, 0.0722])
-    key = np.median(y[y > 0]) if np.any(y > 0) else 1.0
-    scaled = y / (4.0 * key)
+    positive = y[y > 0]
+    log_average = float(np.exp(np.mean(np.log(positive)))) if positive.size else 1.0
+    scaled = 0.18 * y / log_average
     ratio = np.where(y > 0, scaled / (1.0 + scaled) / np.maximum(y, 1e-30), 0.0)
     return np.clip(rgb * ratio[..., None], 0.0, 1.0) ** (1.0 / 2.2)
 
@@ -108,13 +111,13 @@ def draw(rows, path):
     for axis, row in zip(axes.flat, rows):
         picture = row["picture"]
         axis.imshow(picture, extent=(0.0, 1.0, -90.0, 90.0), aspect="auto")
-        # Every third sampled pixel, small and half transparent, so the
-        # panorama stays readable under them.
-        points = row["points"][::3]
+        # Every second sampled pixel, small, so the panorama stays
+        # readable under them.
+        points = row["points"][::2]
         for value, colour in ((1.0, OPEN_COLOUR), (0.0, OFF_COLOUR)):
             chosen = points[points[:, 2] == value]
-            axis.scatter(chosen[:, 0], 90.0 - 180.0 * chosen[:, 1], s=0.6, c=colour,
-                         alpha=0.6, linewidths=0)
+            axis.scatter(chosen[:, 0], 90.0 - 180.0 * chosen[:, 1], s=2.0, c=colour,
+                         alpha=0.85, linewidths=0)
         for number, source in enumerate(row["sources"], 1):
             u, v = native.equirect_uv(source["direction"])
             axis.scatter([u], [90.0 - 180.0 * v], s=90, facecolors="none", edgecolors="red",
@@ -126,8 +129,9 @@ def draw(rows, path):
         if row["expected"] and row["expected"] != scene["kind"]:
             verdict += ", expected %s" % row["expected"]
         axis.set_title("%s: %s" % (row["map"], verdict), fontsize=10)
-        axis.text(0.005, -88.0, " ".join(scene["evidence"]), fontsize=6.5, color="white",
-                  va="bottom", bbox={"facecolor": "black", "alpha": 0.6, "pad": 1.5})
+        axis.text(0.005, -88.0, textwrap.fill(" ".join(scene["evidence"]), 95), fontsize=7,
+                  color="white", va="bottom",
+                  bbox={"facecolor": "black", "alpha": 0.6, "pad": 1.5})
         axis.axhline(0.0, color="white", linewidth=0.5, linestyle=":")
         axis.set_xlim(0.0, 1.0)
         axis.set_ylim(-90.0, 90.0)

@@ -23,7 +23,9 @@ static void help(FILE *stream)
             "map has no absolute scale; implied_nits_per_unit offers the sun's), and what\n"
             "kind of panorama it is with the classification's confidence (0.5..1):\n"
             "daylight_sun, daylight_no_sun, twilight, night, interior or studio. `sunlit\n"
-            "correct` scales the sun of daylight_sun maps only (docs/correction.md).\n\n"
+            "correct` scales the sun of daylight_sun maps only, and of twilight ones\n"
+            "while their disc is above the horizon (docs/correction.md);\n"
+            "sun_underestimated is said of those kinds only.\n\n"
             "  --json              one JSON object per file and line\n"
             "  --overlay OUT.png   with one FILE: also draw what was found over the map\n"
             "                      (segments, regions, sources), as `sunlit extract` does\n%s",
@@ -235,6 +237,8 @@ int sunlit_cmd_analyze(int argc, char **argv)
             ++failures;
             fprintf(stderr, "sunlit analyze: %s: what kind of panorama it is: %s\n", files[f],
                     cJSON_GetStringValue(cJSON_GetObjectItem(o, "scene_error")));
+        } else {
+            map_drop_daylight_warnings(o, &analysis, &scene);
         }
         if (json)
             cli_print_json_line(o);

@@ -22,8 +22,8 @@ static void help(FILE *stream)
             "                          --sky-pixel U,V|auto [--sky-type N] [--force] [options]\n\n"
             "Corrects a sun the panorama underestimated (docs/correction.md). Only a\n"
             "daylight panorama with a sun is corrected: a studio, an interior, a night, an\n"
-            "overcast day or a twilight without a solar disc keeps its sources as measured\n"
-            "(warning not_daylight, exit status 0) unless --force is given.\n"
+            "overcast day or a twilight whose disc is below the horizon keeps its sources\n"
+            "as measured (warning not_daylight, exit status 0) unless --force is given.\n"
             "  --compensate        scale the sources so sun_h = ratio x sky_h, the sky\n"
             "                      untouched, never scaling down\n"
             "  --reconstruct       the model sun's flux (IES E_dn), the map calibrated on an\n"
@@ -207,8 +207,10 @@ static void print_text(const cJSON *o)
     const char *kind = cJSON_GetStringValue(cJSON_GetObjectItem(o, "scene_kind"));
     printf("  panorama: %s (confidence %.2f)%s\n", kind ? kind : "unknown",
            number_of(o, "scene_confidence"),
-           cJSON_IsTrue(cJSON_GetObjectItem(o, "force")) ? "; --force: treated as daylight with a sun"
-                                                         : "");
+           cJSON_IsTrue(cJSON_GetObjectItem(o, "force")) &&
+                   !(kind && (!strcmp(kind, "daylight_sun") || !strcmp(kind, "twilight")))
+               ? "; --force: treated as daylight with a sun"
+               : "");
     if (compensation) {
         print_target(o);
         const cJSON *open = cJSON_GetObjectItem(o, "open_sky_fraction");

@@ -347,6 +347,8 @@ static cJSON *scene_json(const sunlit_scene_class *c)
     cli_json_add_number(o, "sky_luminance_nits", c->sky_luminance_nits);
     cJSON_AddBoolToObject(o, "calibrated", c->calibrated);
     cli_json_add_number(o, "sources_share", c->sources_share);
+    cli_json_add_number(o, "light_concentration", c->light_concentration);
+    cli_json_add_number(o, "median_over_mean", c->median_over_mean);
     return o;
 }
 
@@ -368,4 +370,22 @@ sunlit_status map_add_scene_json(cJSON *report, const sunlit_image *map,
     cJSON_AddItemToObject(report, "scene_evidence", map_scene_evidence_json(scene->evidence));
     cJSON_AddItemToObject(report, "scene", scene_json(scene));
     return SUNLIT_OK;
+}
+
+void map_drop_daylight_warnings(cJSON *report, sunlit_analysis *analysis,
+                                const sunlit_scene_class *scene)
+{
+    /* sun_underestimated compares the sources with a daylight sky's sun
+     * (the IES clear sky at the sun's elevation): said of a lamp, it is
+     * wrong, and the corrections leave a lamp alone anyway. */
+    if (scene->kind == SUNLIT_SCENE_DAYLIGHT_SUN || scene->kind == SUNLIT_SCENE_TWILIGHT)
+        return;
+    analysis->warnings &= ~(unsigned)SUNLIT_WARN_SUN_UNDERESTIMATED;
+    cJSON *warnings = cJSON_GetObjectItem(report, "warnings");
+    const char *name = sunlit_warning_name(SUNLIT_WARN_SUN_UNDERESTIMATED);
+    for (int i = cJSON_GetArraySize(warnings) - 1; i >= 0; --i) {
+        const char *item = cJSON_GetStringValue(cJSON_GetArrayItem(warnings, i));
+        if (item && !strcmp(item, name))
+            cJSON_DeleteItemFromArray(warnings, i);
+    }
 }

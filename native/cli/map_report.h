@@ -59,6 +59,12 @@ cJSON *map_analysis_json(const char *path, const sunlit_image *map,
 sunlit_status map_add_scene_json(cJSON *report, const sunlit_image *map,
                                  const sunlit_extraction *extraction, sunlit_scene_class *scene);
 
+/* For a panorama that is not daylight (scene's kind), take the warnings
+ * that only mean something of daylight (sun_underestimated) out of the
+ * analysis and of the report's "warnings". */
+void map_drop_daylight_warnings(cJSON *report, sunlit_analysis *analysis,
+                                const sunlit_scene_class *scene);
+
 /* The names of the evidence flags set in `evidence`, as a JSON array. */
 cJSON *map_scene_evidence_json(unsigned evidence);
 

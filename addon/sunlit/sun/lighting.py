@@ -324,6 +324,10 @@ def _warning_lines(label, names, text):
 _RATIOS = {"FITTED": "fitted", "IES": "ies", "FIXED_4": 4.0}
 
 
+# The kinds the corrections apply to (a twilight while its disc is up).
+DAYLIGHT_KINDS = ("daylight_sun", "twilight")
+
+
 def not_daylight_warning(summary, world_name, label):
     """The line saying that the mode's correction met a panorama that is not
     daylight with a sun (the library's not_daylight), naming the world and
@@ -338,10 +342,17 @@ def not_daylight_warning(summary, world_name, label):
         return ("%s: Force Correction scaled its sources all the same, x%.4g (not_daylight)"
                 % (head, summary["scale"]))
     if summary.get("force_correction"):
-        # Forced, yet the target itself asked for nothing (an overcast
-        # fitted sky's no_sun_target, a sun already at its target).
-        return ("%s: Force Correction is on, but the correction asked for no scale: the sun "
-                "was left as measured (not_daylight)" % head)
+        # Forced, yet the target itself asked for nothing: an overcast
+        # fitted sky has no direct-sun target (no_sun_target), or the
+        # sources already meet the target.
+        if summary.get("target_ratio") in (None, 0.0):
+            why = ("its sky fits an overcast CIE type, which has no direct-sun target "
+                   "(no_sun_target); set Ratio to IES clear sky or Fixed 4:1 to aim at a "
+                   "clear sky's")
+        else:
+            why = "its sources already meet the target ratio"
+        return ("%s: Force Correction is on, but the correction asked for no scale: %s; the "
+                "sun was left as measured (not_daylight)" % (head, why))
     return ("%s: the sun was left as measured (not_daylight); tick Force Correction to scale "
             "it anyway" % head)
 
@@ -381,7 +392,12 @@ def correct_sources(image, found, label, settings, rotation):
     # this reports what they saw, in every mode.
     scene = native.classify(image, found)
     sources = found.sources
-    warnings = _warning_lines(label, analysis["warnings"], native.analysis_warning_text)
+    # sun_underestimated compares the sources with a daylight sky's sun:
+    # said of a lamp it is wrong (the library's classification; `sunlit
+    # analyze` leaves it out the same way).
+    said = [name for name in analysis["warnings"]
+            if name != "sun_underestimated" or scene["kind"] in DAYLIGHT_KINDS]
+    warnings = _warning_lines(label, said, native.analysis_warning_text)
     summary = {"mode": settings.mode, "verdict": analysis["verdict"],
                "dynamic_range": analysis["dynamic_range"],
                "sun_sky_ratio": analysis["sun_sky_ratio"],
