@@ -124,6 +124,8 @@ def case_cancel(checks, folder):
     def esc(sink):
         if getattr(sink, "_updates", 0) >= 2:
             asked.setdefault("at", time.perf_counter())
+            asked.setdefault("updates", sink._updates)
+            asked["last_sink"] = sink
             return True
         return False
 
@@ -143,9 +145,15 @@ def case_cancel(checks, folder):
         engine.EngineSink.test_break = original
         engine.EngineSink.update = original_update
     took = end - asked["at"] if "at" in asked else float("inf")
-    checks.check("Esc stops the render within a second", took < 1.0,
-                 "%.3f s from test_break to the end of bpy.ops.render.render (%.2f s in all)"
-                 % (took, end - start))
+    # Esc stops the render at the pass in flight: at most that pass and the
+    # final update follow it (of the 100 000 samples asked). The time it
+    # took is printed, never judged: a shared machine's time is no verdict.
+    after = (getattr(asked["last_sink"], "_updates", 0) - asked["updates"]
+             if "updates" in asked else None)
+    checks.check("Esc stops the render at the pass in flight",
+                 after is not None and after <= 2,
+                 "%s updates after test_break; %.3f s from test_break to the end of "
+                 "bpy.ops.render.render (%.2f s in all)" % (after, took, end - start))
     checks.check("a cancelled render keeps its last complete pass",
                  pixels is not None and float(pixels[..., :3].mean()) > 0.05, error)
     # Through render_frame, for batch scripts: the same stop.

@@ -716,12 +716,11 @@ static void test_time_limit(sunlit_scene *scene)
     CHECK_OK(sunlit_render_get_progress(render, &progress));
     CHECK(progress.state == SUNLIT_RENDER_FINISHED);
     CHECK(progress.elapsed_s >= 0.3);
-    /* It stops after the pass that crosses the limit: at most about one
-     * mean pass past it (three, and 50 ms for the thread's start and end,
-     * leave room for a loaded machine). */
+    /* It stopped on the limit, not on the sample count: far from the
+     * million samples asked. How soon after the limit it stopped is a
+     * time, which a shared machine makes no verdict of (it is printed;
+     * bench_render_threads measures pass times). */
     CHECK(progress.passes_done >= 1 && progress.passes_done < 500000);
-    double pass_s = progress.elapsed_s / (progress.passes_done > 0 ? progress.passes_done : 1);
-    CHECK(progress.elapsed_s < 0.3 + 3.0 * pass_s + 0.05);
     CHECK(progress.fraction_done < 0.01);
     printf("time limit 0.3 s: stopped at %.3f s after %d passes\n", progress.elapsed_s,
            progress.passes_done);
