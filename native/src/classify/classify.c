@@ -72,11 +72,6 @@ typedef struct decision {
     double confidence;
 } decision;
 
-static void decide(decision *d, sunlit_scene_kind kind)
-{
-    d->kind = kind;
-}
-
 /* The deciding measurement's clarity lowers the decision's confidence to
  * its own when smaller: a decision is as clear as its least clear step. */
 static void rests_on(decision *d, double clarity)
@@ -137,7 +132,7 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
     decision d = {SUNLIT_SCENE_DAYLIGHT_NO_SUN, 1.0};
     double open = c->open_sky_fraction > 0.0 ? c->open_sky_fraction : 0.0;
     if (e & SUNLIT_EVIDENCE_DARK_SKY) {
-        decide(&d, SUNLIT_SCENE_NIGHT);
+        d.kind = SUNLIT_SCENE_NIGHT;
         rests_on(&d, clarity_ratio(c->sky_luminance_nits, NIGHT_MAX_SKY_NITS));
         return d;
     }
@@ -162,19 +157,19 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
         rests_on(&d, sign);
         if (e & SUNLIT_EVIDENCE_DARK_SURROUND) {
             /* A lit floor under a dark surround, lamps giving the light. */
-            decide(&d, SUNLIT_SCENE_STUDIO);
+            d.kind = SUNLIT_SCENE_STUDIO;
         } else if ((e & SUNLIT_EVIDENCE_LAMPS_AT_HORIZON) &&
                    ((e & SUNLIT_EVIDENCE_OPEN_SKY) ||
                     c->upper_lower_ratio >= NIGHT_MIN_UPPER_LOWER)) {
-            decide(&d, SUNLIT_SCENE_NIGHT);
+            d.kind = SUNLIT_SCENE_NIGHT;
             rests_on(&d, fmax(clarity_ratio(open, OPEN_SKY_MIN_FRACTION),
                               clarity_ratio(c->upper_lower_ratio, NIGHT_MIN_UPPER_LOWER)));
         } else if (c->sources_share >= STUDIO_MIN_SOURCES_SHARE &&
                    (e & SUNLIT_EVIDENCE_LITTLE_OPEN_SKY)) {
-            decide(&d, SUNLIT_SCENE_STUDIO);
+            d.kind = SUNLIT_SCENE_STUDIO;
             rests_on(&d, clarity_linear(c->sources_share, STUDIO_MIN_SOURCES_SHARE, 0.1));
         } else {
-            decide(&d, SUNLIT_SCENE_INTERIOR);
+            d.kind = SUNLIT_SCENE_INTERIOR;
         }
         return d;
     }
@@ -182,23 +177,22 @@ static decision classify(const sunlit__scene_figures *f, unsigned e)
         rests_on(&d, clarity_ratio(c->sun_contrast, DISC_MIN_CONTRAST));
         if (!c->sun_clipped)
             rests_on(&d, clarity_ratio(c->sun_core_radius_deg, DISC_MAX_CORE_RADIUS_DEG));
-        decide(&d, (e & SUNLIT_EVIDENCE_LOW_SUN) ? SUNLIT_SCENE_TWILIGHT
-                                                 : SUNLIT_SCENE_DAYLIGHT_SUN);
+        d.kind = (e & SUNLIT_EVIDENCE_LOW_SUN) ? SUNLIT_SCENE_TWILIGHT : SUNLIT_SCENE_DAYLIGHT_SUN;
         rests_on(&d, clarity_linear(c->sun_elevation_deg, LOW_SUN_MAX_ELEVATION_DEG, 3.0));
         return d;
     }
     if (c->sun_index >= 0)
         rests_on(&d, clarity_ratio(c->sun_contrast, DISC_MIN_CONTRAST));
     if (e & SUNLIT_EVIDENCE_CONCENTRATED_LIGHT) {
-        decide(&d, SUNLIT_SCENE_STUDIO);
+        d.kind = SUNLIT_SCENE_STUDIO;
         rests_on(&d, fmin(clarity_linear(c->light_concentration, CONCENTRATED_MIN_SHARE, 0.1),
                           clarity_ratio(c->median_over_mean, CONCENTRATED_MAX_MEDIAN_OVER_MEAN)));
     } else if ((e & SUNLIT_EVIDENCE_LITTLE_OPEN_SKY) &&
                (e & SUNLIT_EVIDENCE_SKY_COLOUR_NOT_DAYLIGHT)) {
-        decide(&d, SUNLIT_SCENE_INTERIOR);
+        d.kind = SUNLIT_SCENE_INTERIOR;
         rests_on(&d, clarity_ratio(open, OPEN_SKY_MIN_FRACTION));
     } else {
-        decide(&d, SUNLIT_SCENE_DAYLIGHT_NO_SUN);
+        d.kind = SUNLIT_SCENE_DAYLIGHT_NO_SUN;
     }
     return d;
 }

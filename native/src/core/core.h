@@ -120,16 +120,13 @@ sunlit_status sunlit__struct_in_array(void *local, int count, size_t local_size,
                              (function))
 
 /* One flag of a public enum with its stable name and its sentence, and the
- * search of a table of them for exactly `flag` (NULL when absent: 0, two
- * flags at once, an unknown bit). flag_text.c. */
+ * look-up in a table of them of exactly `flag`: its name (text = 0) or its
+ * sentence (text = 1), NULL when absent (0, two flags at once, an unknown
+ * bit). flag_text.c. */
 typedef struct sunlit__flag_text {
     unsigned flag;
     const char *name, *text;
 } sunlit__flag_text;
-const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, size_t count,
-                                                unsigned flag);
-/* The found entry's name (text = 0) or sentence (text = 1), NULL when
- * absent. */
 const char *sunlit__flag_text_of(const sunlit__flag_text *table, size_t count, unsigned flag,
                                  int text);
 

@@ -6,8 +6,8 @@
  */
 #include "core.h"
 
-const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, size_t count,
-                                                unsigned flag)
+static const sunlit__flag_text *find(const sunlit__flag_text *table, size_t count,
+                                    unsigned flag)
 {
     for (size_t i = 0; i < count; ++i)
         if (table[i].flag == flag)
@@ -18,6 +18,6 @@ const sunlit__flag_text *sunlit__flag_text_find(const sunlit__flag_text *table, 
 const char *sunlit__flag_text_of(const sunlit__flag_text *table, size_t count, unsigned flag,
                                  int text)
 {
-    const sunlit__flag_text *e = sunlit__flag_text_find(table, count, flag);
+    const sunlit__flag_text *e = find(table, count, flag);
     return e ? (text ? e->text : e->name) : NULL;
 }

@@ -208,8 +208,6 @@ sunlit_status sunlit_correct_compensate(const sunlit_image *map,
     r.sun_flux_corrected_lx = r.scale * r.sun_flux_measured_lx;
     r.sun_illuminance_h_corrected_lx = r.scale * r.sun_illuminance_h_measured_lx;
     r.sources_illuminance_h_corrected_lx = r.scale * r.sources_illuminance_h_lx;
-    if (!has_target)
-        r.target_ratio = 0.0;
 
     r.sun_clipped = sun.clipped;
     r.sun_index = sun_index;

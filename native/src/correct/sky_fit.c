@@ -440,10 +440,9 @@ sunlit_status sunlit_correct_fit_sky_type(const sunlit_image *map,
     sunlit_sky_type_fit r;
     status = fitted_residual_sample(map, extraction, sun_elevation_deg, sun_azimuth_deg, &sample,
                                     &r);
-    if (status == SUNLIT_OK)
-        sunlit__sky_sample_free(&sample);
     if (status != SUNLIT_OK)
         return status;
+    sunlit__sky_sample_free(&sample);
     return SUNLIT__STRUCT_OUT(sunlit_sky_type_fit, out, &r, "sunlit_correct_fit_sky_type");
 }
 
