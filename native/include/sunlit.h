@@ -1217,6 +1217,9 @@ SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params
  *
  * Formulas and their sources: docs/rendering.md, "Materials". */
 typedef struct sunlit_material sunlit_material;
+/* A shading program (module shading, below): what drives a material's
+ * inputs per hit. */
+typedef struct sunlit_shader sunlit_shader;
 
 typedef enum sunlit_material_type {
     /* f = color / pi (Lambert 1760); cosine-weighted sampling. */
@@ -1280,11 +1283,31 @@ typedef struct sunlit_material_params {
     double mix_weight;             /* MIX: weight of second, [0, 1] */
     const sunlit_brdf *table;      /* TABLE: prepared; retained, not copied */
     double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
+    /* Inputs that vary over the surface (appended in 0.3; module shading):
+     * the register of the tree's program (the root's `shader`) each field
+     * reads per hit, or -1 for the constant above. Values are clamped at
+     * the hit to the ranges above (colours and weights to [0, 1], an alpha
+     * below 0.001 is smooth). A material with inputs but no program above
+     * it renders its constants. */
+    int color_input;      /* color_rgb, from .rgb */
+    int tint_input;       /* tint_rgb, from .rgb */
+    int roughness_input;  /* roughness (GGX alpha), from .x */
+    int mix_weight_input; /* mix_weight, from .x */
+    int emission_input;   /* emission_rgb, from .rgb (the root's) */
+    /* The root's program (retained), which every node's inputs read. */
+    const sunlit_shader *shader;
+    /* The root's: the shading normal (world frame, e.g. a NORMAL_MAP op's
+     * output; bent where it would reflect below the surface), and the
+     * coverage .x in [0, 1] (1 opaque, 0 a hole: cut-outs and blended
+     * glass; shadow rays pass it by 1 - coverage). -1: none. */
+    int normal_input;
+    int alpha_input;
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex
  * index of aluminium (SUNLIT_METAL_ALUMINIUM), complex Fresnel, no
- * children, mix_weight 0.5, no table, no emission. */
+ * children, mix_weight 0.5, no table, no emission, every *_input -1, no
+ * shader. */
 SUNLIT_API void sunlit_material_params_init(sunlit_material_params *params);
 
 /* Complex indices of refraction (R, G, B) for conductor presets; n then k.
@@ -2487,6 +2510,358 @@ SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment 
                                                        double radiance_rgb[3], double *pdf_w);
 
 
+/* ---- textures and shading programs (module shading) ---------------------- */
+
+/* A material's inputs can vary over the surface: a shading program, run at
+ * every hit from the hit's attributes (UV maps, tangents, colour
+ * attributes, positions, normals, the viewing direction), computes values
+ * into registers, and the material's fields read them (sunlit_material_params'
+ * *_input fields). This is the split of pbrt-v4 (Material::GetBSDF with a
+ * texture evaluator) and Mitsuba 3 (BSDF(si)): a material is a compiled
+ * description of its inputs plus a BSDF model, turned into a BSDF per hit.
+ *
+ * The programs are what Blender's shader node graphs compile to (the
+ * add-on's compiler, docs/addon.md, "Node graphs"): every opcode below is one
+ * node, or one mode of it, with the formula Blender and Cycles give it
+ * (intern/cycles/kernel/svm/, a header per node), cited at each opcode in
+ * native/src/shading/. Values are float4 registers (colours RGBA, vectors
+ * XYZ and 0, scalars in .x).
+ *
+ * Image textures are read through OpenImageIO's TextureSystem (tiled,
+ * cached, thread-safe; 8-bit images stay 8-bit in memory). */
+
+/* An image texture (reference counted; caller destroys). */
+typedef struct sunlit_texture sunlit_texture;
+
+/* How the stored values become the texture's output (Blender's image
+ * colour space). */
+typedef enum sunlit_texture_colorspace {
+    /* sRGB-encoded colour: interpolated as stored, then decoded (IEC
+     * 61966-2-1), as Cycles does with 8-bit sRGB images. Alpha is not
+     * decoded. */
+    SUNLIT_TEXTURE_SRGB = 0,
+    /* Scene-linear colour (EXR, HDR, "Linear Rec.709"): as stored. */
+    SUNLIT_TEXTURE_LINEAR = 1,
+    /* Non-colour data (normal maps, roughness, ORM): as stored. */
+    SUNLIT_TEXTURE_DATA = 2
+} sunlit_texture_colorspace;
+
+/* How the file's alpha relates to its colour (Blender's alpha mode). */
+typedef enum sunlit_texture_alpha {
+    SUNLIT_TEXTURE_ALPHA_STRAIGHT = 0,      /* colour not multiplied by alpha */
+    /* Colour multiplied by alpha in the file: divided by it after the
+     * lookup (where alpha > 0), so the output is straight. */
+    SUNLIT_TEXTURE_ALPHA_PREMULTIPLIED = 1,
+    /* The alpha channel holds other data (packed masks): returned as is,
+     * and colour as stored. */
+    SUNLIT_TEXTURE_ALPHA_CHANNEL_PACKED = 2,
+    SUNLIT_TEXTURE_ALPHA_IGNORE = 3         /* alpha reads 1 */
+} sunlit_texture_alpha;
+
+typedef struct sunlit_texture_params {
+    size_t size; /* set by sunlit_texture_params_init */
+    /* An image file OpenImageIO reads (PNG, JPEG, TGA, TIFF, EXR, HDR, ...;
+     * UTF-8). NULL when the pixels are given below. */
+    const char *path;
+    /* Or pixels in memory (Blender's generated, packed-and-decoded or
+     * painted images), copied at create: width x height pixels of
+     * `channels` (1..4) values, rows from the BOTTOM of the image up
+     * (Blender's order), as float (bits_per_channel 32) or as bytes
+     * (bits_per_channel 8: value / 255; kept 8-bit in memory). */
+    int width, height, channels;
+    int bits_per_channel;
+    const void *pixels;
+    sunlit_texture_colorspace colorspace;
+    sunlit_texture_alpha alpha;
+} sunlit_texture_params;
+
+/* Defaults: no file, no pixels, SRGB, STRAIGHT. */
+SUNLIT_API void sunlit_texture_params_init(sunlit_texture_params *params);
+
+/* A new texture (caller destroys). A file is opened and its header read
+ * here, so a missing, unreadable or non-image file fails now with a
+ * message naming it (SUNLIT_ERROR_IO / SUNLIT_ERROR_FORMAT); its pixels are
+ * read on demand, tile by tile, by the shared texture cache. */
+SUNLIT_API sunlit_status sunlit_texture_create(const sunlit_texture_params *params,
+                                               sunlit_texture **out);
+SUNLIT_API void sunlit_texture_destroy(sunlit_texture *texture);
+/* Reference counting (programs retain their textures). Thread-safe. */
+SUNLIT_API void sunlit_texture_retain(sunlit_texture *texture);
+SUNLIT_API void sunlit_texture_release(sunlit_texture *texture);
+
+/* Blender's Image Texture interpolation (Cycles' meanings: Closest = the
+ * nearest texel, Linear = bilinear, Cubic and Smart = uniform cubic
+ * B-spline, as Cycles' CPU kernel). */
+typedef enum sunlit_texture_interpolation {
+    SUNLIT_INTERPOLATION_LINEAR = 0,
+    SUNLIT_INTERPOLATION_CLOSEST = 1,
+    SUNLIT_INTERPOLATION_CUBIC = 2,
+    SUNLIT_INTERPOLATION_SMART = 3
+} sunlit_texture_interpolation;
+
+/* Blender's Image Texture extension: what lies outside [0, 1]. */
+typedef enum sunlit_texture_extension {
+    SUNLIT_EXTENSION_REPEAT = 0, /* periodic */
+    SUNLIT_EXTENSION_EXTEND = 1, /* the edge texels */
+    SUNLIT_EXTENSION_CLIP = 2,   /* transparent black */
+    SUNLIT_EXTENSION_MIRROR = 3  /* reflected every period */
+} sunlit_texture_extension;
+
+/* The texture's RGBA at Blender coordinates (u, v) (v = 0 the bottom
+ * row), after interpolation, colour-space decoding and alpha handling: what
+ * an Image Texture node outputs (Color, Alpha). Thread-safe. */
+SUNLIT_API sunlit_status sunlit_texture_lookup(const sunlit_texture *texture, double u,
+                                               double v,
+                                               sunlit_texture_interpolation interpolation,
+                                               sunlit_texture_extension extension,
+                                               double rgba[4]);
+
+/* The image's size and storage as the texture cache holds it. */
+typedef struct sunlit_texture_info {
+    size_t size; /* set by sunlit_texture_info_init */
+    int width, height, channels;
+    int bits_per_channel;   /* as stored in memory: 8, 16 or 32 */
+    int64_t image_bytes;    /* width x height x channels x bits / 8 */
+} sunlit_texture_info;
+SUNLIT_API void sunlit_texture_info_init(sunlit_texture_info *info);
+SUNLIT_API sunlit_status sunlit_texture_get_info(const sunlit_texture *texture,
+                                                 sunlit_texture_info *info);
+
+/* Bytes of pixels the shared texture cache holds now (OpenImageIO's
+ * stat:cache_memory_used), for memory budgets. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_texture_cache_memory(int64_t *bytes);
+
+/* What an INPUT opcode reads at the hit (world frame unless named). */
+typedef enum sunlit_shader_input {
+    SUNLIT_INPUT_POSITION = 0,          /* the hit point, world (Geometry > Position) */
+    SUNLIT_INPUT_NORMAL = 1,            /* the interpolated (shading) normal, towards the viewer's side of the face */
+    SUNLIT_INPUT_GEOMETRIC_NORMAL = 2,  /* the face normal, same side */
+    SUNLIT_INPUT_INCOMING = 3,          /* unit, from the hit towards the viewer (Geometry > Incoming) */
+    SUNLIT_INPUT_UV = 4,                /* the mesh's default UV map (x, y, 0) */
+    SUNLIT_INPUT_OBJECT = 5,            /* the hit in the object's frame (Texture Coordinate > Object) */
+    SUNLIT_INPUT_GENERATED = 6,         /* the object-frame hit in its texture space, [0, 1]^3 over the bounding box */
+    SUNLIT_INPUT_BACKFACING = 7,        /* 1 when the ray hit the face's back, else 0 */
+    SUNLIT_INPUT_OBJECT_NORMAL = 8,     /* the shading normal in the object's frame */
+    SUNLIT_INPUT_COUNT
+} sunlit_shader_input;
+
+/* The operations. Registers: in[k] are read (-1: zero), out is written. */
+typedef enum sunlit_shader_opcode {
+    /* out = constant. */
+    SUNLIT_OP_CONSTANT = 0,
+    /* out = the hit's value named by mode (sunlit_shader_input). */
+    SUNLIT_OP_INPUT = 1,
+    /* out = the mesh attribute attribute_names[resource] at the hit,
+     * interpolated (mode 0: a generic one, e.g. a UV map (x, y, 0, 0) or a
+     * colour attribute (r, g, b, a); mode 1: the tangent of that UV map,
+     * world frame, w its bitangent sign); missing: (0, 0, 0, 0), as Cycles. */
+    SUNLIT_OP_ATTRIBUTE = 2,
+    /* out = textures[resource] at in[0].xy (Blender UV), mode =
+     * interpolation | extension << 4: (r, g, b, alpha). */
+    SUNLIT_OP_IMAGE = 3,
+    /* out.x = Math node operation `mode` (sunlit_math_operation) of
+     * in[0].x, in[1].x, in[2].x; constant[0] != 0 clamps to [0, 1]. */
+    SUNLIT_OP_MATH = 4,
+    /* out = Vector Math operation `mode` (sunlit_vector_math_operation) of
+     * in[0], in[1], in[2] (xyz) and the scale in[3].x. */
+    SUNLIT_OP_VECTOR_MATH = 5,
+    /* out.rgb = Mix (colour) blend `mode` (sunlit_blend_mode) of in[1]
+     * (A) and in[2] (B) by factor in[0].x (clamped to [0, 1] first when
+     * constant[0] != 0); constant[1] != 0 clamps the result; alpha from A. */
+    SUNLIT_OP_MIX_COLOR = 6,
+    /* out = in[1] + (in[2] - in[1]) * in[0] per component (Mix float and
+     * vector, the vector factor per component; a scalar factor is given as
+     * a register with it in every component). */
+    SUNLIT_OP_MIX_LINEAR = 7,
+    /* out[k] = in[k][c_k]: component c_k = (mode >> 4k) & 3 of register
+     * in[k] (-1: 0). Separate and Combine nodes. */
+    SUNLIT_OP_SWIZZLE = 8,
+    /* Colour models on in[0].rgb, mode: 0 RGB -> HSV, 1 HSV -> RGB, 2 RGB ->
+     * HSL, 3 HSL -> RGB (Blender's rgb_to_hsv and hsl, hue in [0, 1]). */
+    SUNLIT_OP_COLOR_MODEL = 9,
+    /* Hue/Saturation/Value: in[0] = (hue, saturation, value, factor),
+     * in[1] the colour. */
+    SUNLIT_OP_HUE_SATURATION = 10,
+    /* Bright/Contrast: in[0] colour, in[1] = (bright, contrast). */
+    SUNLIT_OP_BRIGHT_CONTRAST = 11,
+    /* Gamma: in[0] colour, in[1].x gamma (channels > 0 only). */
+    SUNLIT_OP_GAMMA = 12,
+    /* Invert: in[0].x factor, in[1] colour. */
+    SUNLIT_OP_INVERT = 13,
+    /* Map Range (float): in[0].x value, in[1] = (from min, from max, to
+     * min, to max), in[2].x steps; mode 0 linear, 1 stepped, 2 smoothstep,
+     * 3 smootherstep; constant[0] != 0 clamps (linear and stepped). */
+    SUNLIT_OP_MAP_RANGE = 14,
+    /* Clamp: in[0].x value, in[1] = (min, max); mode 0 min-max, 1 range
+     * (either order). */
+    SUNLIT_OP_CLAMP = 15,
+    /* ColorRamp: in[0].x the factor, clamped to [0, 1]; data[resource ..]
+     * holds constant[0] (2 .. 4096) RGBA samples of the ramp at factors
+     * k / (count - 1) (the add-on samples Blender's own ColorRamp.evaluate,
+     * as Cycles bakes its ramp table); mode 0 linear between samples, 1 the
+     * sample at or below (Constant interpolation). out = (r, g, b, alpha). */
+    SUNLIT_OP_COLOR_RAMP = 16,
+    /* Curves (RGB Curves, Vector Curves, Float Curve): data[resource ..]
+     * holds constant[0] (2 .. 4096) RGBA samples of the per-channel curves
+     * at x = constant[1] + k / (count - 1) (constant[2] - constant[1]),
+     * each channel of in[1] looked up in its own column, linear between
+     * samples and extrapolated along the end segments (Cycles'
+     * rgb_ramp_lookup with extrapolation); out = in[1] + in[0].x (curve -
+     * in[1]) for x, y, z; out.w = in[1].w. */
+    SUNLIT_OP_CURVES = 17,
+    /* Normal Map: in[0] the map's colour, in[1].x the strength; mode
+     * 0 tangent space (the tangent attribute_names[resource]), 1 object, 2
+     * world (colour * 2 - 1 in each), 3 Blender object and 4 Blender world
+     * (y and z negated); out the shading normal, world, unit. */
+    SUNLIT_OP_NORMAL_MAP = 18,
+    /* Fresnel: in[0].x the IOR, in[1] a normal (-1: the shading normal). */
+    SUNLIT_OP_FRESNEL = 19,
+    /* Layer Weight: in[0].x the blend, in[1] a normal (-1: shading);
+     * out = (fresnel, facing). */
+    SUNLIT_OP_LAYER_WEIGHT = 20,
+    /* Mapping: in[0] the vector, in[1] location, in[2] rotation (XYZ Euler,
+     * radians), in[3] scale; mode 0 point, 1 texture, 2 vector, 3 normal. */
+    SUNLIT_OP_MAPPING = 21,
+    /* Checker Texture: in[0] vector, in[1] colour 1, in[2] colour 2, in[3].x
+     * scale; out = colour, out.w the factor. */
+    SUNLIT_OP_CHECKER = 22,
+    /* Gradient Texture: in[0] vector; mode 0 linear, 1 quadratic, 2 easing,
+     * 3 diagonal, 4 spherical, 5 quadratic sphere, 6 radial; out.x. */
+    SUNLIT_OP_GRADIENT = 23,
+    /* Procedural textures, 3D, as Blender defines them (Cycles
+     * kernel/svm/noise_texture.h, voronoi.h, wave.h, brick.h, musgrave.h;
+     * native/src/shading/procedural.c). */
+    /* Noise: in[0] vector, in[1] = (scale, detail, roughness, distortion),
+     * in[2].x lacunarity (Blender 4.0+; 2 before); mode bit 0: normalize
+     * (always on before 4.0). out = (colour r, g, b, factor). */
+    SUNLIT_OP_NOISE = 24,
+    /* Voronoi F1: in[0] vector, in[1] = (scale, randomness, Minkowski
+     * exponent); mode = metric (0 Euclidean, 1 Manhattan, 2 Chebychev, 3
+     * Minkowski) | output << 4 (0: (colour, distance), 1: (position,
+     * distance)) | hash << 8 (0: Blender before 5.0; 1: 5.0 and later,
+     * whose cell hash changed, so the pattern differs). */
+    SUNLIT_OP_VORONOI = 25,
+    /* Wave: in[0] vector, in[1] = (scale, distortion, detail, detail
+     * scale), in[2] = (detail roughness, phase offset); mode = type (0
+     * bands, 1 rings) | direction << 4 (bands: 0 X, 1 Y, 2 Z, 3 diagonal;
+     * rings: 0 X, 1 Y, 2 Z, 3 spherical) | profile << 8 (0 sine, 1 saw, 2
+     * triangle). out = (colour, factor). */
+    SUNLIT_OP_WAVE = 26,
+    /* Brick: in[0] vector, in[1] colour 1, in[2] colour 2, in[3] mortar
+     * colour; constant = (offset, offset frequency, squash, squash
+     * frequency); data[resource .. + 6] = (scale, mortar size, mortar
+     * smooth, bias, brick width, row height). out = (colour, factor). */
+    SUNLIT_OP_BRICK = 27,
+    /* Musgrave (Blender before 4.1): in[0] vector, in[1] = (scale, detail,
+     * dimension, lacunarity), in[2] = (offset, gain); mode 0 fBM, 1
+     * multifractal, 2 ridged multifractal, 3 hybrid multifractal, 4
+     * hetero terrain. out.x. */
+    SUNLIT_OP_MUSGRAVE = 28,
+    SUNLIT_OP_COUNT
+} sunlit_shader_opcode;
+
+/* The Math node's operations, numbered as this header lists them (the
+ * add-on maps Blender's names). */
+typedef enum sunlit_math_operation {
+    SUNLIT_MATH_ADD = 0, SUNLIT_MATH_SUBTRACT, SUNLIT_MATH_MULTIPLY, SUNLIT_MATH_DIVIDE,
+    SUNLIT_MATH_MULTIPLY_ADD, SUNLIT_MATH_POWER, SUNLIT_MATH_LOGARITHM, SUNLIT_MATH_SQRT,
+    SUNLIT_MATH_INVERSE_SQRT, SUNLIT_MATH_ABSOLUTE, SUNLIT_MATH_EXPONENT, SUNLIT_MATH_MINIMUM,
+    SUNLIT_MATH_MAXIMUM, SUNLIT_MATH_LESS_THAN, SUNLIT_MATH_GREATER_THAN, SUNLIT_MATH_SIGN,
+    SUNLIT_MATH_COMPARE, SUNLIT_MATH_SMOOTH_MIN, SUNLIT_MATH_SMOOTH_MAX, SUNLIT_MATH_ROUND,
+    SUNLIT_MATH_FLOOR, SUNLIT_MATH_CEIL, SUNLIT_MATH_TRUNC, SUNLIT_MATH_FRACT,
+    SUNLIT_MATH_MODULO, SUNLIT_MATH_FLOORED_MODULO, SUNLIT_MATH_WRAP, SUNLIT_MATH_SNAP,
+    SUNLIT_MATH_PINGPONG, SUNLIT_MATH_SINE, SUNLIT_MATH_COSINE, SUNLIT_MATH_TANGENT,
+    SUNLIT_MATH_ARCSINE, SUNLIT_MATH_ARCCOSINE, SUNLIT_MATH_ARCTANGENT, SUNLIT_MATH_ARCTAN2,
+    SUNLIT_MATH_SINH, SUNLIT_MATH_COSH, SUNLIT_MATH_TANH, SUNLIT_MATH_RADIANS,
+    SUNLIT_MATH_DEGREES,
+    SUNLIT_MATH_OPERATION_COUNT
+} sunlit_math_operation;
+
+typedef enum sunlit_vector_math_operation {
+    SUNLIT_VMATH_ADD = 0, SUNLIT_VMATH_SUBTRACT, SUNLIT_VMATH_MULTIPLY, SUNLIT_VMATH_DIVIDE,
+    SUNLIT_VMATH_MULTIPLY_ADD, SUNLIT_VMATH_CROSS_PRODUCT, SUNLIT_VMATH_PROJECT,
+    SUNLIT_VMATH_REFLECT, SUNLIT_VMATH_REFRACT, SUNLIT_VMATH_FACEFORWARD,
+    SUNLIT_VMATH_DOT_PRODUCT, SUNLIT_VMATH_DISTANCE, SUNLIT_VMATH_LENGTH, SUNLIT_VMATH_SCALE,
+    SUNLIT_VMATH_NORMALIZE, SUNLIT_VMATH_ABSOLUTE, SUNLIT_VMATH_POWER, SUNLIT_VMATH_SIGN,
+    SUNLIT_VMATH_MINIMUM, SUNLIT_VMATH_MAXIMUM, SUNLIT_VMATH_FLOOR, SUNLIT_VMATH_CEIL,
+    SUNLIT_VMATH_FRACTION, SUNLIT_VMATH_MODULO, SUNLIT_VMATH_WRAP, SUNLIT_VMATH_SNAP,
+    SUNLIT_VMATH_SINE, SUNLIT_VMATH_COSINE, SUNLIT_VMATH_TANGENT,
+    SUNLIT_VMATH_OPERATION_COUNT
+} sunlit_vector_math_operation;
+
+/* Blender's colour blend modes (Mix node, MixRGB). */
+typedef enum sunlit_blend_mode {
+    SUNLIT_BLEND_MIX = 0, SUNLIT_BLEND_DARKEN, SUNLIT_BLEND_MULTIPLY, SUNLIT_BLEND_BURN,
+    SUNLIT_BLEND_LIGHTEN, SUNLIT_BLEND_SCREEN, SUNLIT_BLEND_DODGE, SUNLIT_BLEND_ADD,
+    SUNLIT_BLEND_OVERLAY, SUNLIT_BLEND_SOFT_LIGHT, SUNLIT_BLEND_LINEAR_LIGHT,
+    SUNLIT_BLEND_DIFFERENCE, SUNLIT_BLEND_EXCLUSION, SUNLIT_BLEND_SUBTRACT, SUNLIT_BLEND_DIVIDE,
+    SUNLIT_BLEND_HUE, SUNLIT_BLEND_SATURATION, SUNLIT_BLEND_COLOR, SUNLIT_BLEND_VALUE,
+    SUNLIT_BLEND_MODE_COUNT
+} sunlit_blend_mode;
+
+typedef struct sunlit_shader_op {
+    size_t size;      /* set by sunlit_shader_op_init; every op the same */
+    int32_t opcode;   /* sunlit_shader_opcode */
+    int32_t mode;     /* the opcode's variant (see each) */
+    int32_t out;      /* register written, [0, register_count) */
+    int32_t in[4];    /* registers read, or -1 */
+    int32_t resource; /* texture, attribute or data index (see each) */
+    float constant[4];
+} sunlit_shader_op;
+
+typedef struct sunlit_shader_program {
+    size_t size; /* set by sunlit_shader_program_init */
+    /* Run in order, op_count of them (1 .. 65536); the array's stride is
+     * ops[0].size. */
+    const sunlit_shader_op *ops;
+    int op_count;
+    int register_count;          /* 1 .. 1024 float4 registers, zero at the start */
+    /* The textures IMAGE ops read by index (retained by the program). */
+    sunlit_texture *const *textures;
+    int texture_count;
+    /* Mesh attributes ATTRIBUTE and NORMAL_MAP ops read by index, by name
+     * (UTF-8; "" = the mesh's default UV map and its tangent). */
+    const char *const *attribute_names;
+    int attribute_count;
+    const float *data;           /* ramp and curve tables (copied) */
+    int64_t data_count;
+} sunlit_shader_program;
+
+/* Defaults: CONSTANT 0 into register 0, no inputs (-1), resource 0. */
+SUNLIT_API void sunlit_shader_op_init(sunlit_shader_op *op);
+SUNLIT_API void sunlit_shader_program_init(sunlit_shader_program *program);
+
+/* A compiled program (reference counted; caller destroys; the type is
+ * declared with the materials, which read it). Every op is checked here
+ * (its opcode, mode, registers, resource and data ranges), with a message
+ * naming the op's index. */
+SUNLIT_API sunlit_status sunlit_shader_create(const sunlit_shader_program *program,
+                                              sunlit_shader **out);
+SUNLIT_API void sunlit_shader_destroy(sunlit_shader *shader);
+SUNLIT_API void sunlit_shader_retain(sunlit_shader *shader);
+SUNLIT_API void sunlit_shader_release(sunlit_shader *shader);
+
+/* A hit as the program sees it, for running a program outside a render
+ * (tests, previews). Directions unit, world frame. */
+typedef struct sunlit_shading_point {
+    size_t size; /* set by sunlit_shading_point_init */
+    double position[3], normal[3], geometric_normal[3], incoming[3];
+    double uv[2];
+    double object_position[3], generated[3], object_normal[3];
+    int backfacing;
+    /* The value of each of the program's attributes (attribute_count x 4),
+     * and of their tangents (world, w the sign), or NULL (zeros). */
+    const double *attributes;
+    const double *tangents;
+} sunlit_shading_point;
+SUNLIT_API void sunlit_shading_point_init(sunlit_shading_point *point);
+
+/* Run the program at `point` and copy its registers into
+ * registers[register_count x 4]. Thread-safe. */
+SUNLIT_API sunlit_status sunlit_shader_evaluate(const sunlit_shader *shader,
+                                                const sunlit_shading_point *point,
+                                                double *registers, int register_count);
+
 /* ---- scenes: meshes, instances, materials and lamps (module scene) -------- */
 
 /* A scene: what a render traces, built on the Embree device of its
@@ -2540,6 +2915,26 @@ typedef enum sunlit_attribute_mode {
     SUNLIT_ATTRIBUTE_PER_CORNER = 2  /* three per triangle (Blender's split normals) */
 } sunlit_attribute_mode;
 
+typedef enum sunlit_mesh_attribute_kind {
+    SUNLIT_MESH_ATTRIBUTE_GENERIC = 0, /* a UV map, a colour attribute, any float attribute */
+    /* The tangent of the UV map of the same name: x, y, z (object frame)
+     * and the bitangent's sign, 4 components (Blender's calc_tangents,
+     * MikkTSpace). A map without one gets a per-face tangent from its UV
+     * derivatives at the hit. */
+    SUNLIT_MESH_ATTRIBUTE_TANGENT = 1
+} sunlit_mesh_attribute_kind;
+
+typedef struct sunlit_mesh_attribute {
+    size_t size;                    /* set by sunlit_mesh_attribute_init */
+    const char *name;               /* UTF-8, what shading programs ask for */
+    sunlit_mesh_attribute_kind kind;
+    int components;                 /* 1 .. 4 (TANGENT: 4) */
+    sunlit_attribute_mode mode;     /* PER_VERTEX or PER_CORNER */
+    const float *data;              /* vertex_count or 3 x triangle_count x components */
+} sunlit_mesh_attribute;
+
+SUNLIT_API void sunlit_mesh_attribute_init(sunlit_mesh_attribute *attribute);
+
 typedef struct sunlit_mesh_params {
     size_t size;                   /* set by sunlit_mesh_params_init */
     int64_t vertex_count;          /* 1 .. 2^31 - 1 */
@@ -2555,6 +2950,17 @@ typedef struct sunlit_mesh_params {
      * `material`. */
     const uint32_t *material_indices;
     uint32_t material;             /* when material_indices is NULL */
+    /* Named attributes the shading programs read (appended in 0.3): UV
+     * maps besides the default one, their tangents, colour attributes
+     * (copied). */
+    int attribute_count;
+    const sunlit_mesh_attribute *attributes;
+    /* Texture space for generated coordinates (Blender's texspace
+     * location and size, object frame): generated = (p - location) /
+     * (2 size) + 1/2. size 0 0 0 = the mesh's bounding box (Blender's
+     * auto texture space). */
+    float texspace_location[3];
+    float texspace_size[3];
 } sunlit_mesh_params;
 
 /* Defaults: everything 0 / NULL (no normals, no UVs, material 0). */

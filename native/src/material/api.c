@@ -5,6 +5,7 @@
  */
 #include "material.h"
 #include "../brdf/brdf.h"
+#include "../shading/shading.h"
 
 #include <math.h>
 #include <stdatomic.h>
@@ -39,6 +40,9 @@ void sunlit_material_params_init(sunlit_material_params *params)
     params->ior = 1.5;
     sunlit_metal_ior(SUNLIT_METAL_ALUMINIUM, params->ior_n, params->ior_k);
     params->mix_weight = 0.5;
+    params->color_input = params->tint_input = params->roughness_input = -1;
+    params->mix_weight_input = params->emission_input = -1;
+    params->normal_input = params->alpha_input = -1;
 }
 
 void sunlit_material_sample_init(sunlit_material_sample *sample)
@@ -84,6 +88,8 @@ static void destroy_tree(sunlit_material *m)
     destroy_tree(m->child[1]);
     if (m->node.kind == SUNLIT__MAT_TABLE)
         sunlit_brdf_release((sunlit_brdf *)m->node.table);
+    free((void *)m->node.coat_grid);
+    sunlit_shader_release((sunlit_shader *)m->node.shader);
     free(m);
 }
 
@@ -119,6 +125,21 @@ static sunlit_material *clone(const sunlit_material *m)
     c->child[0] = c->child[1] = NULL;
     if (c->node.kind == SUNLIT__MAT_TABLE)
         sunlit_brdf_retain((sunlit_brdf *)c->node.table);
+    /* A child is never a root: its copy reads the program of the tree it
+     * joins. */
+    c->node.shader = NULL;
+    c->node.normal_input = c->node.alpha_input = -1;
+    if (m->node.coat_grid) {
+        size_t bytes = sizeof(float) * SUNLIT__COAT_GRID * SUNLIT__COAT_GRID_ROW;
+        float *grid = malloc(bytes);
+        if (!grid) {
+            c->node.coat_grid = NULL;
+            destroy_tree(c);
+            return NULL;
+        }
+        memcpy(grid, m->node.coat_grid, bytes);
+        c->node.coat_grid = grid;
+    }
     for (int k = 0; k < 2; ++k)
         if (m->child[k]) {
             c->child[k] = clone(m->child[k]);
@@ -148,6 +169,43 @@ static sunlit_status check_unit_rgb(const double rgb[3], const char *name)
     return SUNLIT_OK;
 }
 
+/* Every register the tree reads exists in the root's program, and at most
+ * SUNLIT__MAX_BOUND_NODES nodes read registers (their per-hit copies live
+ * on the tracer's stack). */
+static int count_bound(const sunlit_material *m)
+{
+    if (!m || !m->node.bound)
+        return 0;
+    return 1 + count_bound(m->child[0]) + count_bound(m->child[1]);
+}
+
+static int largest_register(const sunlit_material *m)
+{
+    if (!m)
+        return -1;
+    int top = -1;
+    for (int k = 0; k < SUNLIT__INPUT_FIELDS; ++k)
+        if (m->node.input[k] > top)
+            top = m->node.input[k];
+    int a = largest_register(m->child[0]), b = largest_register(m->child[1]);
+    return a > top ? (b > a ? b : a) : (b > top ? b : top);
+}
+
+static sunlit_status check_registers(const sunlit_material *m, const sunlit_shader *shader)
+{
+    int top = largest_register(m);
+    if (top >= shader->register_count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": the material reads register %d, past the shader's %d", top,
+                            shader->register_count);
+    int bound = count_bound(m);
+    if (bound > SUNLIT__MAX_BOUND_NODES)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": %d nodes read registers, at most %d may", bound,
+                            SUNLIT__MAX_BOUND_NODES);
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                      sunlit_material **out)
 {
@@ -156,7 +214,8 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     *out = NULL;
     sunlit_material_params p;
     sunlit_material_params_init(&p);
-    sunlit_status status = sunlit__struct_in(&p, sizeof p, params, sizeof p,
+    sunlit_status status = sunlit__struct_in(&p, sizeof p, params,
+                                             SUNLIT__MIN_SIZE(sunlit_material_params),
                                              "sunlit_material_params", FN);
     if (status != SUNLIT_OK)
         return status;
@@ -221,11 +280,34 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                 "sunlit_brdf_prepare first");
     }
 
+    const int inputs[SUNLIT__INPUT_FIELDS] = {p.color_input, p.tint_input, p.roughness_input,
+                                              p.mix_weight_input, p.emission_input};
+    static const char *input_names[SUNLIT__INPUT_FIELDS] = {
+        "color_input", "tint_input", "roughness_input", "mix_weight_input", "emission_input"};
+    for (int k = 0; k < SUNLIT__INPUT_FIELDS; ++k)
+        if (inputs[k] < -1 || inputs[k] >= SUNLIT__MAX_REGISTERS)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": %s = %d, expected -1 (none) or a register 0 .. %d",
+                                input_names[k], inputs[k], SUNLIT__MAX_REGISTERS - 1);
+    if (p.normal_input < -1 || p.alpha_input < -1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": normal_input %d, alpha_input %d: expected -1 or a register",
+                            p.normal_input, p.alpha_input);
+    if (!p.shader && (p.normal_input >= 0 || p.alpha_input >= 0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": normal_input or alpha_input without a shader to read them");
+
     sunlit_material *m = sunlit__calloc_array(1, sizeof *m, "material");
     if (!m)
         return SUNLIT_ERROR_OUT_OF_MEMORY;
     atomic_init(&m->references, 1);
     sunlit__material *n = &m->node;
+    n->bound = 0;
+    for (int k = 0; k < SUNLIT__INPUT_FIELDS; ++k) {
+        n->input[k] = inputs[k];
+        n->bound |= inputs[k] >= 0;
+    }
+    n->normal_input = n->alpha_input = -1;
     n->kind = (sunlit__material_kind)p.type;
     for (int c = 0; c < 3; ++c) {
         n->rgb[c] = (float)(tinted ? p.tint_rgb[c] : p.color_rgb[c]);
@@ -280,6 +362,34 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     }
     if (p.type == SUNLIT_MATERIAL_COAT)
         sunlit__material_prepare_coat(n);
+    if (n->base)
+        n->bound |= n->base->bound;
+    if (n->second)
+        n->bound |= n->second->bound;
+    if (p.type == SUNLIT_MATERIAL_COAT && n->input[SUNLIT__INPUT_ROUGHNESS] >= 0 &&
+        !sunlit__material_prepare_coat_grid(n)) {
+        destroy_tree(m);
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, FN ": out of memory (coat grid)");
+    }
+    if (p.shader) {
+        status = check_registers(m, p.shader);
+        if (status != SUNLIT_OK) {
+            destroy_tree(m);
+            return status;
+        }
+        int registers = p.shader->register_count;
+        if (p.normal_input >= registers || p.alpha_input >= registers) {
+            destroy_tree(m);
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": normal_input %d or alpha_input %d past the shader's %d "
+                                "registers",
+                                p.normal_input, p.alpha_input, registers);
+        }
+        sunlit_shader_retain((sunlit_shader *)p.shader);
+        n->shader = p.shader;
+        n->normal_input = p.normal_input;
+        n->alpha_input = p.alpha_input;
+    }
     *out = m;
     return SUNLIT_OK;
 }

@@ -52,6 +52,28 @@ typedef enum sunlit__material_kind {
 /* Points of the coat's directional albedo table E_c(cos theta). */
 #define SUNLIT__COAT_ALBEDO_POINTS 33
 
+/* A coat whose roughness varies per hit keeps its albedo table at these
+ * roughnesses r = k / (SUNLIT__COAT_GRID - 1) (alpha = r^2, the grid even
+ * in Blender's perceptual roughness), each row the table and then its
+ * coat_base_scale; a hit interpolates linearly in r between rows. */
+#define SUNLIT__COAT_GRID 17
+#define SUNLIT__COAT_GRID_ROW (SUNLIT__COAT_ALBEDO_POINTS + 1)
+
+/* The fields a shading program can drive per hit (sunlit_material_params'
+ * *_input), in this order in sunlit__material.input. */
+enum {
+    SUNLIT__INPUT_COLOR = 0,
+    SUNLIT__INPUT_TINT,
+    SUNLIT__INPUT_ROUGHNESS,
+    SUNLIT__INPUT_WEIGHT,
+    SUNLIT__INPUT_EMISSION,
+    SUNLIT__INPUT_FIELDS
+};
+
+/* At most this many nodes of a material tree read registers (the per-hit
+ * copy lives on the tracer's stack). */
+#define SUNLIT__MAX_BOUND_NODES 16
+
 typedef struct sunlit__material sunlit__material;
 struct sunlit__material {
     sunlit__material_kind kind;
@@ -77,7 +99,37 @@ struct sunlit__material {
      * else 1. */
     float coat_base_scale;
     int opaque;        /* 1: two-sided and reflecting only */
+    /* Per-hit inputs: the register each field reads (SUNLIT__INPUT_*), or
+     * -1; `bound` is 1 when this node or one below it reads one. */
+    int input[SUNLIT__INPUT_FIELDS];
+    int bound;
+    /* Coat with a per-hit roughness: SUNLIT__COAT_GRID rows (owned). */
+    const float *coat_grid;
+    /* The root's program and its normal and coverage registers (-1 none);
+     * NULL / -1 below the root. */
+    const sunlit_shader *shader;
+    int normal_input;
+    int alpha_input;
 };
+
+/* The BSDF of a bound material at one hit: the bound nodes copied with
+ * their inputs read from the program's registers (clamped to their
+ * ranges), the unbound subtrees shared with the material. */
+typedef struct sunlit__bsdf_storage {
+    sunlit__material nodes[SUNLIT__MAX_BOUND_NODES];
+    int used;
+} sunlit__bsdf_storage;
+
+/* m itself when nothing in it is bound; else its per-hit copy in
+ * `storage`. */
+const sunlit__material *sunlit__material_at(const sunlit__material *m,
+                                            const float (*registers)[4],
+                                            sunlit__bsdf_storage *storage);
+
+/* Fill a coat's roughness grid (at create). Returns 0 when out of memory. */
+int sunlit__material_prepare_coat_grid(sunlit__material *m);
+
+
 
 typedef struct sunlit__bsdf_sample {
     float wi[3];
@@ -118,5 +170,19 @@ float sunlit__material_coat_albedo(const sunlit__material *m, float mu);
 /* The prepared node of a public handle (for the tracer); NULL for NULL. */
 const sunlit__material *sunlit__material_node(const sunlit_material *material);
 
+
+/* ---- what the tracer asks of a BSDF (queries.c) ---- */
+
+/* 1 when the BSDF has a lobe that eval and pdf see (so next-event
+ * estimation can reach it); 0 for pure mirrors, smooth glass, thin glass
+ * and pure emitters. */
+int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m);
+/* 1 for a BSDF that only emits (scatters nothing). */
+int sunlit__bsdf_is_emitter_only(const sunlit__material *m);
+/* The denoising albedo at cos theta_o = mu: closed forms for the analytic
+ * kinds; for a BSDF holding a table, the path's own sample weight (an
+ * unbiased one-sample estimate) when it has one. */
+void sunlit__bsdf_albedo(const sunlit__material *m, float mu, const sunlit__bsdf_sample *sample,
+                         float out[3]);
 
 #endif

@@ -119,95 +119,6 @@ static inline void to_world(const frame *f, const float l[3], float w[3])
         w[k] = l[0] * f->t[k] + l[1] * f->b[k] + l[2] * f->n[k];
 }
 
-/* ---- materials, as the integrator needs them -------------------------------- */
-
-/* 1 when the material has a lobe that eval and pdf see (so next-event
- * estimation can reach it); 0 for pure mirrors, smooth glass, thin glass
- * and pure emitters. */
-static int has_smooth_lobe(const sunlit__material *m)
-{
-    switch (m->kind) {
-    case SUNLIT__MAT_LAMBERT:
-    case SUNLIT__MAT_TABLE:
-        return 1;
-    case SUNLIT__MAT_CONDUCTOR:
-    case SUNLIT__MAT_DIELECTRIC:
-        return m->alpha > 0.0f;
-    case SUNLIT__MAT_THIN_GLASS:
-    case SUNLIT__MAT_EMISSION:
-        return 0;
-    case SUNLIT__MAT_COAT:
-        return m->alpha > 0.0f || has_smooth_lobe(m->base);
-    case SUNLIT__MAT_MIX:
-        return has_smooth_lobe(m->base) || has_smooth_lobe(m->second);
-    }
-    return 0;
-}
-
-static int contains_table(const sunlit__material *m)
-{
-    switch (m->kind) {
-    case SUNLIT__MAT_TABLE:
-        return 1;
-    case SUNLIT__MAT_COAT:
-        return contains_table(m->base);
-    case SUNLIT__MAT_MIX:
-        return contains_table(m->base) || contains_table(m->second);
-    default:
-        return 0;
-    }
-}
-
-/* The denoising albedo of a material seen at cos theta_o = mu: what a
- * denoiser divides by, cheap and deterministic for the analytic kinds —
- * Lambert: its colour; conductor: its reflectance at normal incidence
- * (Schlick's F0, or ((n-1)^2 + k^2) / ((n+1)^2 + k^2), Born & Wolf 14.2);
- * dielectric: its tint; coat: E_c + (1 - E_c) tint base (the albedo
- * scaling of material.c); mix: the weighted mean; emission: 0. Tables go
- * through albedo_of_sample instead. */
-static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
-{
-    switch (m->kind) {
-    case SUNLIT__MAT_LAMBERT:
-        copy3(out, m->rgb);
-        return;
-    case SUNLIT__MAT_CONDUCTOR:
-        if (m->schlick) {
-            copy3(out, m->rgb);
-        } else {
-            for (int c = 0; c < 3; ++c) {
-                float n = m->n[c], k = m->k[c];
-                out[c] = ((n - 1.0f) * (n - 1.0f) + k * k) / ((n + 1.0f) * (n + 1.0f) + k * k);
-            }
-        }
-        return;
-    case SUNLIT__MAT_DIELECTRIC:
-    case SUNLIT__MAT_THIN_GLASS:
-        copy3(out, m->rgb);
-        return;
-    case SUNLIT__MAT_COAT: {
-        float base[3];
-        analytic_albedo(m->base, mu, base);
-        float e = sunlit__material_coat_albedo(m, mu);
-        for (int c = 0; c < 3; ++c)
-            out[c] = e + (1.0f - e) * m->rgb[c] * base[c];
-        return;
-    }
-    case SUNLIT__MAT_MIX: {
-        float a[3], b[3];
-        analytic_albedo(m->base, mu, a);
-        analytic_albedo(m->second, mu, b);
-        for (int c = 0; c < 3; ++c)
-            out[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
-        return;
-    }
-    case SUNLIT__MAT_EMISSION:
-    case SUNLIT__MAT_TABLE:
-        out[0] = out[1] = out[2] = 0.0f;
-        return;
-    }
-}
-
 /* ---- the path ---------------------------------------------------------------- */
 
 typedef struct path {
@@ -232,7 +143,7 @@ typedef struct path {
  * BOUNCE_DIMS + 2 x the parallel lights (fixed per scene), and within it:
  *   0, 1  the BSDF's lobe direction (u0, u1)    2  the BSDF's lobe choice
  *   3     Russian roulette                      4, 5  the lighting map
- *   6..8  the local emitter                     9  unused (keeps 10 even)
+ *   6..8  the local emitter                     9  the first cut-out crossing
  *   10 + 2 i, + 1  parallel light i
  * Pairs start on even dimensions, so each 2D draw is one Sobol pair. The
  * independent sampler ignores the counter (its stream is unchanged). */
@@ -242,6 +153,7 @@ typedef struct path {
 #define DIM_ROULETTE 3u
 #define DIM_MAP 4u
 #define DIM_LOCAL 6u
+#define DIM_CUTOUT 9u
 #define DIM_PARALLEL 10u
 
 static inline void at_dimension(path *p, uint32_t offset)
@@ -295,13 +207,15 @@ static int trace(path *p, const float origin[3], const float direction[3], float
     return sunlit__scene_intersect(p->scene, origin, direction, t_min, t_max, hit);
 }
 
-static int occluded(path *p, const float origin[3], const float direction[3], float t_max)
+/* The fraction of light a shadow ray lets through: 0 or 1, or between
+ * them behind cut-outs (scene.h, sunlit__scene_visibility). */
+static float visibility(path *p, const float origin[3], const float direction[3], float t_max)
 {
     ++p->thread->occlusion_rays;
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
                                SUNLIT__RAY_OCCLUDED);
-    return sunlit__scene_occluded(p->scene, origin, direction, 0.0f, t_max);
+    return sunlit__scene_visibility(p->scene, origin, direction, 0.0f, t_max);
 }
 
 /* The lighting map is sampled at every vertex, beside every parallel
@@ -400,11 +314,12 @@ static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
 {
     float origin[3];
     sunlit__offset_ray_origin(v->hit.position, v->ng, q->wi, origin);
-    if (occluded(p, origin, q->wi, INFINITY))
+    float through = visibility(p, origin, q->wi, INFINITY);
+    if (!(through > 0.0f))
         return;
     float t[3];
     for (int k = 0; k < 3; ++k)
-        t[k] = throughput[k] * q->value[k];
+        t[k] = throughput[k] * q->value[k] * through;
     add_light(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL);
 }
 
@@ -473,12 +388,13 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * the shadow ray, which hides its fetch. */
         if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
             sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
-            if (!occluded(p, origin, wi, INFINITY)) {
+            float through = visibility(p, origin, wi, INFINITY);
+            if (through > 0.0f) {
                 sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
                 float w = mis ? power_heuristic(pdf_e, pdf_b) : 1.0f;
                 float t[3];
                 for (int k = 0; k < 3; ++k)
-                    t[k] = throughput[k] * value[k] / pdf_e;
+                    t[k] = throughput[k] * value[k] / pdf_e * through;
                 if (max3(rgb) > 0.0f)
                     add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT);
             }
@@ -496,11 +412,12 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                 sunlit__offset_ray_origin(v->hit.position, v->ng, s.direction, origin);
                 /* Stop short of the emitter itself: 1e-4 of the distance
                  * clears its own surface at any scene scale. */
-                if (!occluded(p, origin, s.direction, s.distance * (1.0f - 1e-4f))) {
+                float through = visibility(p, origin, s.direction, s.distance * (1.0f - 1e-4f));
+                if (through > 0.0f) {
                     float w = (delta || !mis) ? 1.0f : power_heuristic(s.pdf_w, pdf_b);
                     float t[3];
                     for (int k = 0; k < 3; ++k)
-                        t[k] = throughput[k] * value[k];
+                        t[k] = throughput[k] * value[k] * through;
                     add_light(p, t, s.weight, w, depth, s.source_kind);
                 }
             }
@@ -570,6 +487,28 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
     }
 }
 
+/* Lamps with a surface on the ray between t_min and t_end. They are not
+ * Embree geometry and do not stop the ray (as in Cycles): shadow rays pass
+ * them too, so both strategies see the same scene. The lamp query has no
+ * t_min, so a camera ray's clip start moves its origin. */
+static void pick_up_lamps(path *p, const float origin[3], const float dir[3], float t_min,
+                          float t_end, const float throughput[3], int depth, int delta_bounce,
+                          float pdf_b)
+{
+    if (!p->has_local)
+        return;
+    const int camera_ray = depth == 0;
+    const int camera_view = camera_ray || delta_bounce;
+    float lo[3], t_lamp, le[3], pdf_l;
+    for (int k = 0; k < 3; ++k)
+        lo[k] = origin[k] + t_min * dir[k];
+    float reach = t_end - t_min;
+    if (reach > 0.0f &&
+        sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray, &t_lamp, le, &pdf_l))
+        add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l), depth,
+                  SUNLIT__SOURCE_LAMPS);
+}
+
 /* Light the current ray reaches at its end (lamps in front of the hit, the
  * hit's emission, or the sky when it escapes), booked at `depth`. */
 static void pick_up(path *p, const float origin[3], const float dir[3], float t_min,
@@ -580,21 +519,8 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
     const int camera_ray = depth == 0;
     const int camera_view = camera_ray || delta_bounce;
 
-    /* Lamps with a surface in front of the hit. They are not Embree
-     * geometry and do not stop the ray (as in Cycles): shadow rays pass
-     * them too, so both strategies see the same scene. The lamp query has
-     * no t_min, so a camera ray's clip start moves its origin. */
-    if (p->has_local) {
-        float lo[3], t_lamp, le[3], pdf_l;
-        for (int k = 0; k < 3; ++k)
-            lo[k] = origin[k] + t_min * dir[k];
-        float reach = (hit_any ? hit->t : t_max) - t_min;
-        if (reach > 0.0f &&
-            sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray, &t_lamp, le,
-                                          &pdf_l))
-            add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l),
-                      depth, SUNLIT__SOURCE_LAMPS);
-    }
+    pick_up_lamps(p, origin, dir, t_min, hit_any ? hit->t : t_max, throughput, depth,
+                  delta_bounce, pdf_b);
 
     if (!hit_any) {
         escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
@@ -603,12 +529,15 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
 
     /* Emission towards the ray, from the front side of the geometry (the
      * side the emitter sampler lights). */
-    if (hit->emissive_index != SUNLIT__NOT_EMISSIVE) {
+    /* Emission a program drives is not in the emitter sampler (lights.c):
+     * BSDF rays alone find it, with full weight. */
+    const int emission_bound = hit->material->input[SUNLIT__INPUT_EMISSION] >= 0;
+    if (hit->emissive_index != SUNLIT__NOT_EMISSIVE || emission_bound) {
         float le[3], wo_g[3] = {0.0f, 0.0f, -dot3(dir, hit->geometric_normal)};
         sunlit__material_emission(hit->material, wo_g, le);
         if (max3(le) > 0.0f) {
             float w = 1.0f;
-            if (!camera_view) {
+            if (!camera_view && !emission_bound) {
                 float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, dir, hit);
                 w = bsdf_weight(p, 0, pdf_b, pdf_l);
             }
@@ -617,25 +546,90 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
     }
 }
 
+/* ---- materials evaluated at the hit ------------------------------------------ */
+
+/* At most this many cut-out surfaces are passed between two scatterings
+ * (as shadow rays do, intersect.c); the next one is treated as opaque. */
+#define MAX_CUTOUT_CROSSINGS 64
+
+/* A number in [0, 1) for the k-th cut-out crossing after the first, drawn
+ * from the first's (a 32-bit integer hash, Jarzynski & Olano, "Hash
+ * Functions for GPU Rendering", JCGT 9(3), 2020, PCG): the sampler's
+ * dimensions are fixed per bounce, and these decisions are rare. */
+static float crossing_number(float first, int k)
+{
+    uint32_t bits;
+    memcpy(&bits, &first, sizeof bits);
+    uint32_t state = bits * 747796405u + 2891336453u + (uint32_t)k * 2654435769u;
+    uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    word = (word >> 22u) ^ word;
+    return (float)(word >> 8) * 0x1p-24f;
+}
+
+/* A material whose inputs a program drives, at `hit` seen along `dir`:
+ * the program runs, the coverage decides whether the ray passes (0: a hole
+ * here, stochastically with probability 1 - coverage, an unbiased estimate
+ * of the blend Cycles makes with a Transparent BSDF), the normal input
+ * replaces the shading normal (bent by Cycles' ensure_valid_reflection so
+ * no reflection leaves below the surface), and the BSDF gets the values
+ * (material.h, sunlit__material_at). Returns 1 for a surface to scatter on. */
+static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], sunlit__bsdf_storage *storage,
+                     int *crossings, float *first_number)
+{
+    const sunlit__material *m = hit->material;
+    if (!m->shader)
+        return 1;
+    sunlit__shading_point sp;
+    sunlit__scene_shading_point(hit, dir, &sp);
+    float registers[SUNLIT__MAX_REGISTERS][4];
+    sunlit__shader_run(m->shader, &sp, registers);
+    if (m->alpha_input >= 0 && *crossings < MAX_CUTOUT_CROSSINGS) {
+        float coverage = registers[m->alpha_input][0];
+        coverage = coverage > 0.0f ? coverage : 0.0f; /* NaN: a hole */
+        if (coverage < 1.0f) {
+            float u;
+            if (*crossings == 0) {
+                at_dimension(p, DIM_CUTOUT);
+                u = next(p);
+                *first_number = u;
+            } else {
+                u = crossing_number(*first_number, *crossings);
+            }
+            if (u >= coverage) {
+                ++*crossings;
+                return 0;
+            }
+        }
+    }
+    if (m->normal_input >= 0) {
+        float n[3];
+        copy3(n, registers[m->normal_input]);
+        float len = sqrtf(dot3(n, n));
+        if (len > 0.0f && isfinite(len)) {
+            for (int k = 0; k < 3; ++k)
+                n[k] /= len;
+            /* The program's normal faces the viewer (Cycles' sd->N); the
+             * hit's faces the front of the triangle. */
+            sunlit__ensure_valid_reflection(sp.geometric_normal, sp.incoming, n);
+            float side = sp.backfacing ? -1.0f : 1.0f;
+            for (int k = 0; k < 3; ++k)
+                hit->shading_normal[k] = side * n[k];
+        }
+    }
+    hit->material = sunlit__material_at(m, (const float(*)[4])registers, storage);
+    return 1;
+}
+
 /* The denoising passes from the first vertex with a smooth lobe (or an
  * emitter): its shading normal turned towards the viewer and its albedo. */
 static void record_albedo(sunlit__path_result *out, const vertex *v,
                           const sunlit__bsdf_sample *s)
 {
-    const sunlit__material *m = v->hit.material;
     const float *ns = v->shading.n;
     float side = dot3(ns, v->wo) < 0.0f ? -1.0f : 1.0f;
     for (int k = 0; k < 3; ++k)
         out->normal[k] = side * ns[k];
-    if (contains_table(m)) {
-        /* The sample's weight: an unbiased one-sample estimate of the
-         * directional albedo at wo, which the path draws anyway (a table
-         * has no closed form and integrating it per hit costs too much). */
-        if (s->flags && finite3(s->weight))
-            copy3(out->albedo, s->weight);
-    } else {
-        analytic_albedo(m, v->wo_local[2], out->albedo);
-    }
+    sunlit__bsdf_albedo(v->hit.material, v->wo_local[2], s, out->albedo);
 }
 
 void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
@@ -671,6 +665,12 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     float pdf_b = 0.0f;   /* the density that drew the current ray */
     float prev_position[3] = {0.0f, 0.0f, 0.0f};
     int albedo_done = 0;
+    /* The per-hit BSDF of a material with inputs (its storage outlives the
+     * vertex that points at it), and the cut-outs passed since the last
+     * scattering. */
+    sunlit__bsdf_storage bsdf_storage;
+    int crossings = 0;
+    float crossing_first = 0.0f;
 
     for (;;) {
         /* A ray that sees the lighting map if it escapes: find its pixel
@@ -688,6 +688,20 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         }
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
+        p.dim_base = CAMERA_DIMS + (uint32_t)depth * dim_stride;
+        if (hit_any && !shade_hit(&p, &hit, dir, &bsdf_storage, &crossings, &crossing_first)) {
+            /* A hole in a cut-out: the lamps before it, then the same ray
+             * goes on from just past the surface, with the same depth,
+             * throughput and density (nothing scattered). */
+            pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
+                          pdf_b);
+            float through[3];
+            sunlit__offset_ray_origin(hit.position, hit.geometric_normal, dir, through);
+            copy3(origin, through);
+            ray_t_max = isinf(ray_t_max) ? ray_t_max : fmaxf(ray_t_max - hit.t, 0.0f);
+            ray_t_min = 0.0f;
+            continue;
+        }
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
                 delta_bounce, pdf_b, prev_position, &located);
         /* The hit would be scattering depth + 1: beyond max_bounces + 1 the
@@ -700,8 +714,8 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         v.hit = hit;
         vertex_setup(&v, dir);
         const sunlit__material *m = hit.material;
-        const int smooth = has_smooth_lobe(m);
-        p.dim_base = CAMERA_DIMS + (uint32_t)depth * dim_stride;
+        const int smooth = sunlit__bsdf_has_smooth_lobe(m);
+        crossings = 0;
         if (smooth)
             sample_lights(&p, &v, throughput, depth + 1);
 
@@ -709,7 +723,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         at_dimension(&p, DIM_BSDF);
         const float u0 = next(&p), u1 = next(&p), u2 = next(&p);
         sunlit__material_sample(m, v.wo_local, u0, u1, u2, &s);
-        if (!albedo_done && (smooth || m->kind == SUNLIT__MAT_EMISSION)) {
+        if (!albedo_done && (smooth || sunlit__bsdf_is_emitter_only(m))) {
             albedo_done = 1;
             record_albedo(out, &v, &s);
         }

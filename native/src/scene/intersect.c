@@ -86,32 +86,21 @@ static void init_ray(struct RTCRay *ray, const float origin[3], const float dire
     ray->flags = 0;
 }
 
-int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
-                            const float direction[3], float t_min, float t_max,
-                            sunlit__hit *hit)
+/* The hit on triangle prim_id of instance inst_id at Embree's (u, v), found
+ * at distance t along `direction`. */
+static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_id, float u,
+                     float v, float t, const float direction[3], sunlit__hit *hit)
 {
-    if (!embree_takes(origin, direction, t_min, t_max))
-        return SUNLIT__RAY_REFUSED;
-    struct RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    struct RTCRayHit rh;
-    init_ray(&rh.ray, origin, direction, t_min, t_max);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene->top, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID)
-        return 0;
-
-    int instance_id = (int)rh.hit.instID[0];
+    int instance_id = (int)inst_id;
     const scene_instance *in = &scene->instances[instance_id];
     const scene_mesh *mesh = &scene->meshes[in->mesh_id];
     const scene_mesh_data *d = mesh->live;
-    uint32_t tri = rh.hit.primID;
+    uint32_t tri = prim_id;
     const uint32_t *idx = d->indices + 3 * (size_t)tri;
     const float *p0 = d->positions + 3 * (size_t)idx[0];
     const float *p1 = d->positions + 3 * (size_t)idx[1];
     const float *p2 = d->positions + 3 * (size_t)idx[2];
-    float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+    float w = 1.0f - u - v;
 
     /* Position from the barycentrics rather than origin + t direction: its
      * error is that of the triangle's own coordinates, whatever the
@@ -126,7 +115,7 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
     n_obj[1] = e1[2] * e2[0] - e1[0] * e2[2];
     n_obj[2] = e1[0] * e2[1] - e1[1] * e2[0];
 
-    hit->t = rh.ray.tfar;
+    hit->t = t;
     xform_point(in->to_world, p_obj, hit->position);
     xform_normal(in->normal_matrix, n_obj, hit->geometric_normal);
     if (!normalise(hit->geometric_normal)) {
@@ -188,10 +177,99 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
     hit->instance_id = instance_id;
     hit->mesh_id = in->mesh_id;
     hit->triangle = tri;
+    hit->barycentric[0] = u;
+    hit->barycentric[1] = v;
+    hit->mesh_data = d;
+    hit->instance = in;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
         hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];
+}
+
+int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
+                            const float direction[3], float t_min, float t_max,
+                            sunlit__hit *hit)
+{
+    if (!embree_takes(origin, direction, t_min, t_max))
+        return SUNLIT__RAY_REFUSED;
+    shadow_context context;
+    rtcInitIntersectContext(&context.base);
+    context.scene = NULL;
+    struct RTCRayHit rh;
+    init_ray(&rh.ray, origin, direction, t_min, t_max);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene->top, &context.base, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID)
+        return 0;
+    fill_hit(scene, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, direction,
+             hit);
     return 1;
+}
+
+/* ---- shadow rays through cut-outs --------------------------------------------------- */
+
+/* At most this many cut-out surfaces are crossed by one shadow ray; past
+ * them it is blocked (Cycles' Transparent max bounces plays this part). */
+#define MAX_CUTOUT_CROSSINGS 64
+/* Light below this fraction is not worth more traversal. */
+#define MIN_TRANSMITTANCE 1e-4f
+
+void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    /* Only sunlit__scene_visibility's rays carry this filter, in its
+     * shadow_context. */
+    shadow_context *context = (shadow_context *)args->context;
+    if (args->N != 1 || !args->valid[0])
+        return;
+    /* With N = 1 the SOA packets are laid out as one RTCRay and one RTCHit
+     * (rtcore_ray.h's RTCRayN_* / RTCHitN_* accessors, C++ only, index
+     * them so). */
+    const struct RTCHit *h = (const struct RTCHit *)args->hit;
+    const struct RTCRay *r = (const struct RTCRay *)args->ray;
+    unsigned inst = h->instID[0], prim = h->primID;
+    const sunlit_scene *scene = context->scene;
+    if (inst >= (unsigned)scene->instance_count)
+        return;
+    const scene_instance *in = &scene->instances[inst];
+    const scene_mesh_data *d = scene->meshes[in->mesh_id].live;
+    uint32_t material = d->material_indices ? d->material_indices[prim] : d->material;
+    const sunlit__material *m = sunlit__material_node(scene->live_materials[material]);
+    if (!m->shader || m->alpha_input < 0)
+        return; /* opaque: blocks */
+    float direction[3] = {r->dir_x, r->dir_y, r->dir_z};
+    sunlit__hit hit;
+    fill_hit(scene, inst, prim, h->u, h->v, r->tfar, direction, &hit);
+    sunlit__shading_point sp;
+    sunlit__scene_shading_point(&hit, direction, &sp);
+    float registers[SUNLIT__MAX_REGISTERS][4];
+    sunlit__shader_run(m->shader, &sp, registers);
+    float coverage = registers[m->alpha_input][0];
+    coverage = coverage > 0.0f ? (coverage < 1.0f ? coverage : 1.0f) : 0.0f;
+    context->transmittance *= 1.0f - coverage;
+    if (context->transmittance > MIN_TRANSMITTANCE &&
+        ++context->crossings <= MAX_CUTOUT_CROSSINGS)
+        args->valid[0] = 0; /* passed through: traversal goes on */
+}
+
+float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
+                               const float direction[3], float t_min, float t_max)
+{
+    if (!embree_takes(origin, direction, t_min, t_max))
+        return 0.0f;
+    shadow_context context;
+    rtcInitIntersectContext(&context.base);
+    context.scene = scene;
+    if (scene->has_cutouts)
+        context.base.filter = sunlit__occlusion_filter;
+    context.transmittance = 1.0f;
+    context.crossings = 0;
+    struct RTCRay ray;
+    init_ray(&ray, origin, direction, t_min, t_max);
+    rtcOccluded1(scene->top, &context.base, &ray);
+    if (ray.tfar < 0.0f)
+        return 0.0f;
+    return context.transmittance;
 }
 
 int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
@@ -199,11 +277,12 @@ int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
 {
     if (!embree_takes(origin, direction, t_min, t_max))
         return 1; /* no light along a ray that cannot be traced */
-    struct RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    shadow_context context;
+    rtcInitIntersectContext(&context.base);
+    context.scene = NULL;
     struct RTCRay ray;
     init_ray(&ray, origin, direction, t_min, t_max);
-    rtcOccluded1(scene->top, &context, &ray);
+    rtcOccluded1(scene->top, &context.base, &ray);
     /* Embree marks an occluded ray by setting tfar to -inf. */
     return ray.tfar < 0.0f;
 }

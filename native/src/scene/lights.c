@@ -39,10 +39,17 @@ void sunlit__scene_free_lights(sunlit_scene *scene)
     scene->has_local = 0;
 }
 
-/* The front-side emission of a material node (zero when it emits nothing). */
+/* The front-side emission of a material node (zero when it emits nothing).
+ * Emission that a shading program drives is zero here: it varies over the
+ * triangle, so the emitter sampler cannot weigh it, and BSDF-sampled rays
+ * alone find it (the integrator then gives it full weight). */
 static void front_emission(const sunlit__material *m, float rgb[3])
 {
     const float up[3] = {0.0f, 0.0f, 1.0f};
+    if (m->shader && m->input[SUNLIT__INPUT_EMISSION] >= 0) {
+        rgb[0] = rgb[1] = rgb[2] = 0.0f;
+        return;
+    }
     sunlit__material_emission(m, up, rgb);
 }
 

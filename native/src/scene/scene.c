@@ -75,6 +75,9 @@ static void free_mesh_data(scene_mesh_data *d)
     free(d->normals);
     free(d->uvs);
     free(d->material_indices);
+    for (int k = 0; k < d->attribute_count; ++k)
+        free(d->attributes[k].data);
+    free(d->attributes);
     free(d);
 }
 
@@ -112,8 +115,10 @@ sunlit_status sunlit_scene_create(sunlit_device *device, sunlit_scene **out)
      * between them (a light leak); DYNAMIC with LOW quality: the top
      * level is rebuilt whenever an instance moves, and a fast build over a
      * few thousand instance boxes is what Embree recommends for that
-     * (rtcSetSceneFlags, rtcSetSceneBuildQuality). */
-    rtcSetSceneFlags(scene->top, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+     * (rtcSetSceneFlags, rtcSetSceneBuildQuality). CONTEXT_FILTER_FUNCTION:
+     * shadow rays through cut-outs carry a filter (intersect.c). */
+    rtcSetSceneFlags(scene->top, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC |
+                                     RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(scene->top, RTC_BUILD_QUALITY_LOW);
     *out = scene;
     return SUNLIT_OK;
@@ -164,6 +169,17 @@ void sunlit_mesh_params_init(sunlit_mesh_params *params)
     params->uv_mode = SUNLIT_ATTRIBUTE_NONE;
 }
 
+void sunlit_mesh_attribute_init(sunlit_mesh_attribute *attribute)
+{
+    if (!attribute)
+        return;
+    memset(attribute, 0, sizeof *attribute);
+    attribute->size = sizeof *attribute;
+    attribute->kind = SUNLIT_MESH_ATTRIBUTE_GENERIC;
+    attribute->components = 2;
+    attribute->mode = SUNLIT_ATTRIBUTE_PER_CORNER;
+}
+
 static int finite3(const float *v)
 {
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
@@ -198,6 +214,89 @@ static sunlit_status copy_attribute(const float *in, int64_t count, int dim, int
     }
     *out = a;
     return SUNLIT_OK;
+}
+
+/* The named attributes (sunlit_mesh_attribute), each checked and copied;
+ * the first bad one is named by its index and name. */
+static sunlit_status copy_named_attributes(const sunlit_mesh_params *p, const char *fn,
+                                           scene_mesh_data *d)
+{
+    if (p->attribute_count < 0 || p->attribute_count > 4096 ||
+        (p->attribute_count > 0 && !p->attributes))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: attribute_count %d%s, expected 0 .. 4096 with an array", fn,
+                            p->attribute_count, p->attributes ? "" : " (attributes NULL)");
+    if (p->attribute_count == 0)
+        return SUNLIT_OK;
+    d->attributes = sunlit__calloc_array((size_t)p->attribute_count, sizeof *d->attributes,
+                                         "mesh attributes");
+    if (!d->attributes)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    for (int k = 0; k < p->attribute_count; ++k) {
+        sunlit_mesh_attribute a;
+        sunlit_mesh_attribute_init(&a);
+        sunlit_status status = SUNLIT__STRUCT_IN(sunlit_mesh_attribute, &a, &p->attributes[k],
+                                                 fn);
+        if (status != SUNLIT_OK)
+            return status;
+        const char *name = a.name ? a.name : "";
+        if ((int)a.kind < 0 || (int)a.kind > SUNLIT_MESH_ATTRIBUTE_TANGENT ||
+            a.components < 1 || a.components > 4 ||
+            (a.kind == SUNLIT_MESH_ATTRIBUTE_TANGENT && a.components != 4) ||
+            (a.mode != SUNLIT_ATTRIBUTE_PER_VERTEX && a.mode != SUNLIT_ATTRIBUTE_PER_CORNER) ||
+            !a.data)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: attribute %d ('%s'): kind %d, %d components, mode %d%s: "
+                                "expected GENERIC with 1 .. 4 or TANGENT with 4, per vertex or "
+                                "per corner, with data",
+                                fn, k, name, (int)a.kind, a.components, (int)a.mode,
+                                a.data ? "" : ", no data");
+        int per_vertex = a.mode == SUNLIT_ATTRIBUTE_PER_VERTEX;
+        int64_t n = per_vertex ? p->vertex_count : p->triangle_count * 3;
+        scene_attribute *o = &d->attributes[d->attribute_count];
+        status = copy_attribute(a.data, n, a.components, 0, fn, name,
+                                per_vertex ? "vertex" : "corner", &o->data);
+        if (status != SUNLIT_OK)
+            return status;
+        o->hash = sunlit__attribute_hash(name);
+        o->kind = (int)a.kind;
+        o->components = a.components;
+        o->mode = a.mode;
+        ++d->attribute_count;
+    }
+    return SUNLIT_OK;
+}
+
+/* Blender's texture space: the one given, or the mesh's bounding box
+ * (its "auto texture space": location the box's centre, size its half
+ * extents, a flat axis given size 1, BKE_mesh_texspace_calc). */
+static void set_texspace(const sunlit_mesh_params *p, scene_mesh_data *d)
+{
+    float loc[3], size[3];
+    int given = p->texspace_size[0] != 0.0f || p->texspace_size[1] != 0.0f ||
+                p->texspace_size[2] != 0.0f;
+    if (given) {
+        memcpy(loc, p->texspace_location, sizeof loc);
+        memcpy(size, p->texspace_size, sizeof size);
+    } else {
+        float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int64_t v = 0; v < d->vertex_count; ++v)
+            for (int k = 0; k < 3; ++k) {
+                float x = d->positions[3 * (size_t)v + k];
+                lo[k] = fminf(lo[k], x);
+                hi[k] = fmaxf(hi[k], x);
+            }
+        for (int k = 0; k < 3; ++k) {
+            loc[k] = 0.5f * (lo[k] + hi[k]);
+            size[k] = 0.5f * (hi[k] - lo[k]);
+        }
+    }
+    for (int k = 0; k < 3; ++k) {
+        if (!(size[k] != 0.0f) || !isfinite(size[k]))
+            size[k] = 1.0f;
+        d->texspace_location[k] = isfinite(loc[k]) ? loc[k] : 0.0f;
+        d->texspace_scale[k] = 0.5f / size[k];
+    }
 }
 
 static sunlit_status copy_mesh(const sunlit_mesh_params *given, const char *fn,
@@ -297,6 +396,10 @@ static sunlit_status copy_mesh(const sunlit_mesh_params *given, const char *fn,
             memcpy(d->material_indices, p.material_indices,
                    (size_t)p.triangle_count * sizeof(uint32_t));
     }
+    if (status == SUNLIT_OK)
+        status = copy_named_attributes(&p, fn, d);
+    if (status == SUNLIT_OK)
+        set_texspace(&p, d);
     if (status != SUNLIT_OK) {
         free_mesh_data(d);
         return status;
@@ -716,7 +819,9 @@ static sunlit_status build_mesh(sunlit_scene *scene, const scene_mesh_data *d, R
         rtcReleaseGeometry(g);
         return embree_check(scene, "rtcNewScene");
     }
-    rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+    /* The context filter: shadow rays through cut-outs pass their own
+     * (intersect.c, sunlit__scene_visibility); other rays none. */
+    rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_MEDIUM);
     rtcAttachGeometryByID(s, g, 0);
     rtcReleaseGeometry(g);
@@ -867,6 +972,10 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
             free(scene->live_materials);
             scene->live_materials = live;
             scene->live_material_count = scene->material_count;
+            scene->has_cutouts = 0;
+            for (int k = 0; k < scene->live_material_count; ++k)
+                if (sunlit__material_node(live[k])->alpha_input >= 0)
+                    scene->has_cutouts = 1;
             sunlit_environment_retain(scene->environment);
             sunlit_environment_release(scene->live_environment);
             scene->live_environment = scene->environment;

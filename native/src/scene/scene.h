@@ -13,6 +13,7 @@
 #include "../core/core.h"
 #include "../environment/environment.h"
 #include "../material/material.h"
+#include "../shading/shading.h"
 
 #include <embree3/rtcore.h>
 
@@ -31,6 +32,9 @@ enum {
     SUNLIT__SOURCE_EMISSION,       /* emissive triangles */
     SUNLIT__SOURCE_KINDS
 };
+
+struct scene_mesh_data;
+struct scene_instance;
 
 /* A closest hit, in the world frame. */
 typedef struct sunlit__hit {
@@ -51,7 +55,28 @@ typedef struct sunlit__hit {
     /* The triangle's index in the emissive-triangle distribution
      * (SUNLIT__NOT_EMISSIVE when its material emits nothing). */
     uint32_t emissive_index;
+    /* Where on the triangle (Embree's u, v) and whose, for the shading
+     * program's attributes (sunlit__scene_shading_point). */
+    float barycentric[2];
+    const struct scene_mesh_data *mesh_data;
+    const struct scene_instance *instance;
 } sunlit__hit;
+
+/* The shading point of a hit seen along ray direction `direction` (what a
+ * material's program reads, shading.h): positions, normals on the viewer's
+ * side, the default UV map, object and generated coordinates, and the
+ * mesh's named attributes through its reader. */
+void sunlit__scene_shading_point(const sunlit__hit *hit, const float direction[3],
+                                 sunlit__shading_point *out);
+
+/* The fraction of light that passes from origin along direction for t in
+ * (t_min, t_max): 0 when an opaque surface blocks it, else the product of
+ * (1 - coverage) over the cut-out surfaces it crosses (materials with an
+ * alpha input; sunlit_material_params), 1 when nothing is in the way and
+ * for no surface of a material without one. A ray Embree cannot take
+ * passes nothing. */
+float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
+                               const float direction[3], float t_min, float t_max);
 
 /* Closest hit of origin + t direction (direction unit) with t in
  * (t_min, t_max); 1 and *hit filled, or 0; SUNLIT__RAY_REFUSED for a ray

@@ -16,7 +16,18 @@
 
 #include "scene.h"
 #include "../device/device.h"
+#include "../shading/shading.h"
 #include "../sampling/sampling.h"
+
+/* A named attribute of a mesh (sunlit_mesh_attribute), matched by the hash
+ * of its name (shading.h, sunlit__attribute_hash). */
+typedef struct scene_attribute {
+    uint32_t hash;
+    int kind;       /* sunlit_mesh_attribute_kind */
+    int components; /* 1 .. 4 */
+    sunlit_attribute_mode mode;
+    float *data;
+} scene_attribute;
 
 /* One mesh's arrays, as copied from the caller. */
 typedef struct scene_mesh_data {
@@ -33,6 +44,11 @@ typedef struct scene_mesh_data {
     uint32_t *material_indices; /* triangle_count, or NULL: all use `material` */
     uint32_t material;
     double largest_coordinate;  /* the largest |position component| */
+    int attribute_count;
+    scene_attribute *attributes;
+    /* Generated coordinates: (p - texspace_location) * texspace_scale + 1/2,
+     * texspace_scale = 1 / (2 size) per axis. */
+    float texspace_location[3], texspace_scale[3];
 } scene_mesh_data;
 
 typedef struct scene_mesh {
@@ -63,6 +79,21 @@ typedef struct scene_instance {
     RTCGeometry geometry;       /* RTC_GEOMETRY_TYPE_INSTANCE, geomID = instance id */
     uint32_t emissive_base;     /* first emissive index of this instance */
 } scene_instance;
+
+/* The context of every ray the scene traces: Embree's, and for shadow
+ * rays through cut-outs the scene (NULL otherwise: every hit blocks) and
+ * the light that got through so far (intersect.c). */
+typedef struct shadow_context {
+    struct RTCIntersectContext base; /* first: Embree hands this pointer back */
+    const struct sunlit_scene *scene;
+    float transmittance;
+    int crossings;
+} shadow_context;
+
+/* The context filter of shadow rays in a scene with cut-outs
+ * (intersect.c): a hit on a material with an alpha input lets
+ * (1 - coverage) through. */
+void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args);
 
 /* A lamp prepared for sampling, world frame. */
 typedef struct scene_lamp {
@@ -108,6 +139,9 @@ struct sunlit_scene {
     sunlit_material **materials;
     int live_material_count;
     sunlit_material **live_materials;
+    /* Live: 1 when a live material has an alpha input, so shadow rays
+     * evaluate coverage (sunlit__scene_visibility); 0 keeps them binary. */
+    int has_cutouts;
 
     sunlit_environment *environment;      /* staged, retained */
     sunlit_environment *live_environment; /* retained */

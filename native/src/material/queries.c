@@ -1,0 +1,112 @@
+/*
+ * queries.c — what the tracer asks of a BSDF besides eval, pdf and sample
+ * (material.h): whether next-event estimation can reach it, whether it
+ * only emits, and its denoising albedo. The integrator asks these, never a
+ * material's kind.
+ */
+#include "material.h"
+
+#include <math.h>
+#include <string.h>
+
+int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_TABLE:
+        return 1;
+    case SUNLIT__MAT_CONDUCTOR:
+    case SUNLIT__MAT_DIELECTRIC:
+        return m->alpha > 0.0f;
+    case SUNLIT__MAT_THIN_GLASS:
+    case SUNLIT__MAT_EMISSION:
+        return 0;
+    case SUNLIT__MAT_COAT:
+        return m->alpha > 0.0f || sunlit__bsdf_has_smooth_lobe(m->base);
+    case SUNLIT__MAT_MIX:
+        return sunlit__bsdf_has_smooth_lobe(m->base) || sunlit__bsdf_has_smooth_lobe(m->second);
+    }
+    return 0;
+}
+
+int sunlit__bsdf_is_emitter_only(const sunlit__material *m)
+{
+    return m->kind == SUNLIT__MAT_EMISSION;
+}
+
+static int contains_table(const sunlit__material *m)
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_TABLE:
+        return 1;
+    case SUNLIT__MAT_COAT:
+        return contains_table(m->base);
+    case SUNLIT__MAT_MIX:
+        return contains_table(m->base) || contains_table(m->second);
+    default:
+        return 0;
+    }
+}
+
+/* Closed forms, cheap and deterministic: Lambert: its colour; conductor:
+ * its reflectance at normal incidence (Schlick's F0, or ((n-1)^2 + k^2) /
+ * ((n+1)^2 + k^2), Born & Wolf 14.2); dielectric: its tint; coat: E_c +
+ * (1 - E_c) tint base (the albedo scaling of material.c); mix: the weighted
+ * mean; emission: 0. */
+static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+        memcpy(out, m->rgb, 3 * sizeof(float));
+        return;
+    case SUNLIT__MAT_CONDUCTOR:
+        if (m->schlick) {
+            memcpy(out, m->rgb, 3 * sizeof(float));
+        } else {
+            for (int c = 0; c < 3; ++c) {
+                float n = m->n[c], k = m->k[c];
+                out[c] = ((n - 1.0f) * (n - 1.0f) + k * k) / ((n + 1.0f) * (n + 1.0f) + k * k);
+            }
+        }
+        return;
+    case SUNLIT__MAT_DIELECTRIC:
+    case SUNLIT__MAT_THIN_GLASS:
+        memcpy(out, m->rgb, 3 * sizeof(float));
+        return;
+    case SUNLIT__MAT_COAT: {
+        float base[3];
+        analytic_albedo(m->base, mu, base);
+        float e = sunlit__material_coat_albedo(m, mu);
+        for (int c = 0; c < 3; ++c)
+            out[c] = e + (1.0f - e) * m->rgb[c] * base[c];
+        return;
+    }
+    case SUNLIT__MAT_MIX: {
+        float a[3], b[3];
+        analytic_albedo(m->base, mu, a);
+        analytic_albedo(m->second, mu, b);
+        for (int c = 0; c < 3; ++c)
+            out[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
+        return;
+    }
+    case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_TABLE:
+        out[0] = out[1] = out[2] = 0.0f;
+        return;
+    }
+}
+
+void sunlit__bsdf_albedo(const sunlit__material *m, float mu, const sunlit__bsdf_sample *s,
+                         float out[3])
+{
+    if (contains_table(m)) {
+        /* A table has no closed form and integrating it per hit costs too
+         * much: the path's sample weight is an unbiased estimate. */
+        out[0] = out[1] = out[2] = 0.0f;
+        if (s && s->flags && isfinite(s->weight[0]) && isfinite(s->weight[1]) &&
+            isfinite(s->weight[2]))
+            memcpy(out, s->weight, 3 * sizeof(float));
+        return;
+    }
+    analytic_albedo(m, mu, out);
+}

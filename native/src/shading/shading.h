@@ -1,0 +1,101 @@
+/*
+ * shading.h — the internal side of the shading programs (module shading):
+ * what the tracer calls per hit, in float, without validation (programs are
+ * checked once, at sunlit_shader_create).
+ *
+ * Thread safety: a created shader is read-only; running it writes only the
+ * caller's registers, so any number of threads may run one at once.
+ */
+#ifndef SUNLIT_SHADING_H
+#define SUNLIT_SHADING_H
+
+#include "../core/core.h"
+
+#include <stdint.h>
+#ifndef __cplusplus
+#include <stdatomic.h>
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SUNLIT__MAX_REGISTERS 1024
+
+#ifndef __cplusplus
+/* A created program: the ops (validated), its textures (retained), its
+ * attributes by the hash of their names, and its tables. */
+struct sunlit_shader {
+    atomic_int references;
+    sunlit_shader_op *ops;
+    int op_count;
+    int register_count;
+    sunlit_texture **textures;
+    int texture_count;
+    uint32_t *attribute_hashes;
+    int attribute_count;
+    float *data;
+    int64_t data_count;
+    /* 1 when an op reads the viewing direction or a normal (Fresnel, Layer
+     * Weight, INPUT of those): such a program's values depend on the ray,
+     * not only on the surface point. */
+    int view_dependent;
+};
+#endif
+
+/* The name hash attributes are matched by (FNV-1a, 32 bits; Fowler, Noll,
+ * Vo): the mesh's names are hashed at add_mesh, the program's at create,
+ * and a hit compares integers. "" hashes to 0: the mesh's default UV map. */
+uint32_t sunlit__attribute_hash(const char *name);
+
+/* Where a program reads a mesh attribute at the hit: the scene's callback
+ * (scene/attributes.c), or the public evaluate's table. kind: 0 generic, 1
+ * the tangent (world frame, w the sign). Returns 0 and zeros when the mesh
+ * has no such attribute. */
+typedef int (*sunlit__attribute_reader)(const void *context, uint32_t name_hash, int kind,
+                                        float out[4]);
+
+/* The hit as a program sees it (world frame, unit directions). normal and
+ * geometric_normal face the viewer's side (Cycles' sd->N and sd->Ng);
+ * backfacing says the ray hit the face's back. */
+typedef struct sunlit__shading_point {
+    float position[3];
+    float normal[3];
+    float geometric_normal[3];
+    float incoming[3];
+    float uv[2];
+    float object_position[3];
+    float generated[3];
+    float object_normal[3];
+    /* The object's normal transform (row-major 3 x 3, the inverse
+     * transpose of object_to_world's 3 x 3), for object-space normal maps. */
+    float object_normal_to_world[9];
+    int backfacing;
+    sunlit__attribute_reader read_attribute;
+    const void *attribute_context;
+} sunlit__shading_point;
+
+/* Run the program: registers[register_count][4] are zeroed, then every op
+ * writes its output. */
+void sunlit__shader_run(const sunlit_shader *shader, const sunlit__shading_point *point,
+                        float (*registers)[4]);
+
+/* A texture's RGBA at Blender (u, v), as sunlit_texture_lookup without
+ * checks (texture_oiio.cpp). Never throws; a failed lookup reads
+ * (0, 0, 0, 1). */
+void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
+                              int interpolation, int extension, float rgba[4]);
+
+/* Cycles' ensure_valid_reflection (kernel/closure/bsdf_util.h): the
+ * shading normal n bent towards the geometric one ng (both unit, on the
+ * side of the viewer direction wo) just enough that wo's mirror reflection
+ * about it lies above the surface by a small margin; n itself when it
+ * already does. Used for normal and bump maps, where a perturbed normal
+ * would otherwise reflect into the surface and render black facets. */
+void sunlit__ensure_valid_reflection(const float ng[3], const float wo[3], float n[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,515 @@
+/*
+ * texture_oiio.cpp — image textures through OpenImageIO's TextureSystem
+ * (sunlit.h, "textures and shading programs"). The library keeps no pixel
+ * cache of its own: the TextureSystem already is one (tiled, thread-safe,
+ * each image kept at its stored depth, 8-bit stays 8-bit), and it is the
+ * one Blender's own OSL and many production renderers read through.
+ *
+ * One TextureSystem serves the process (made on first use, never freed: it
+ * stays reachable, and renders on other threads may still read it while a
+ * Python interpreter shuts down). Its settings, and why:
+ *   - max_memory_MB 16384: the cache evicts tiles past it; an untiled file
+ *     (PNG, JPEG: what car assets ship) is one tile of the whole image, and
+ *     re-reading an evicted one decodes the whole file again, so the limit
+ *     sits above what a 24 GB machine renders (a scene of 2 GB of textures
+ *     never evicts).
+ *   - autotile 0, automip 0: untiled files are read once, whole, at their
+ *     own depth; no MIP levels are made (lookups are at the full
+ *     resolution, as Cycles' CPU kernel does without ray differentials).
+ *   - unassociatedalpha 1: PNG and TGA alpha is returned as stored
+ *     (straight), as Blender reads it, instead of premultiplied.
+ *
+ * Pixels given in memory are served by an ImageInput of this file
+ * (memory_input) registered per texture under a unique name, so the cache
+ * treats them like any file.
+ *
+ * Every entry point has C linkage and catches every exception.
+ */
+#include "shading.h"
+
+#include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/texture.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+struct sunlit_texture {
+    std::atomic<int> references{1};
+    OIIO::ustring name;
+    OIIO::TextureSystem::TextureHandle *handle = nullptr;
+    int width = 0, height = 0, channels = 0, bits = 0;
+    sunlit_texture_colorspace colorspace = SUNLIT_TEXTURE_SRGB;
+    sunlit_texture_alpha alpha = SUNLIT_TEXTURE_ALPHA_STRAIGHT;
+    bool in_memory = false;
+};
+
+namespace {
+
+using OIIO::ImageInput;
+using OIIO::ImageSpec;
+using OIIO::TextureOpt;
+using OIIO::TextureSystem;
+using OIIO::TypeDesc;
+using OIIO::ustring;
+
+constexpr float kCacheMegabytes = 16384.0f;
+
+/* ---- pixels in memory, as an image "file" ---------------------------------- */
+
+struct memory_image {
+    int width, height, channels;
+    TypeDesc format;
+    std::vector<unsigned char> bytes; /* rows top first (OpenImageIO's order) */
+};
+
+std::mutex g_memory_mutex;
+std::unordered_map<std::string, std::shared_ptr<const memory_image>> g_memory_images;
+std::atomic<unsigned long long> g_memory_serial{0};
+
+std::shared_ptr<const memory_image> find_memory_image(const std::string &name)
+{
+    std::lock_guard<std::mutex> lock(g_memory_mutex);
+    auto it = g_memory_images.find(name);
+    return it == g_memory_images.end() ? nullptr : it->second;
+}
+
+/* Reads a registered memory_image by its name; the cache opens it as it
+ * opens files (ImageInput::Creator takes no argument, hence the registry). */
+class memory_input final : public ImageInput {
+public:
+    const char *format_name() const override { return "sunlit-memory"; }
+    bool open(const std::string &name, ImageSpec &spec) override
+    {
+        image_ = find_memory_image(name);
+        if (!image_)
+            return false;
+        m_spec = ImageSpec(image_->width, image_->height, image_->channels, image_->format);
+        spec = m_spec;
+        return true;
+    }
+    bool close() override
+    {
+        image_.reset();
+        return true;
+    }
+    bool read_native_scanline(int subimage, int miplevel, int y, int /*z*/,
+                              void *data) override
+    {
+        if (!image_ || subimage != 0 || miplevel != 0 || y < 0 || y >= image_->height)
+            return false;
+        size_t row = size_t(image_->width) * image_->channels * image_->format.size();
+        std::memcpy(data, image_->bytes.data() + row * size_t(y), row);
+        return true;
+    }
+
+private:
+    std::shared_ptr<const memory_image> image_;
+};
+
+ImageInput *create_memory_input()
+{
+    return new memory_input;
+}
+
+/* ---- the process's texture system ------------------------------------------ */
+
+TextureSystem *texture_system()
+{
+    static std::once_flag once;
+    static TextureSystem *system = nullptr;
+    std::call_once(once, [] {
+        system = TextureSystem::create(false);
+        if (!system)
+            return;
+        system->attribute("max_memory_MB", kCacheMegabytes);
+        system->attribute("autotile", 0);
+        system->attribute("automip", 0);
+        system->attribute("unassociatedalpha", 1);
+        system->attribute("accept_untiled", 1);
+        system->attribute("accept_unmipped", 1);
+        /* A file that fails stays failed until invalidated; retries on a
+         * renderer's hot path only repeat the error. */
+        system->attribute("failure_retries", 0);
+    });
+    return system;
+}
+
+std::string one_line(std::string text)
+{
+    for (char &c : text)
+        if (c == '\n' || c == '\r')
+            c = ' ';
+    while (!text.empty() && (text.back() == ' ' || text.back() == '\t'))
+        text.pop_back();
+    return text;
+}
+
+/* IEC 61966-2-1 (sRGB) EOTF: the encoded value in [0, 1] to linear light;
+ * values outside are extended (negative mirrored, above 1 the power law),
+ * as Blender's colour management does for float data. */
+inline float srgb_to_linear(float v)
+{
+    float a = std::fabs(v);
+    float l = a <= 0.04045f ? a / 12.92f : std::pow((a + 0.055f) / 1.055f, 2.4f);
+    return std::copysign(l, v);
+}
+
+TextureOpt::Wrap wrap_of(sunlit_texture_extension extension)
+{
+    switch (extension) {
+    case SUNLIT_EXTENSION_EXTEND:
+        return TextureOpt::WrapClamp;
+    case SUNLIT_EXTENSION_CLIP:
+        return TextureOpt::WrapBlack;
+    case SUNLIT_EXTENSION_MIRROR:
+        return TextureOpt::WrapMirror;
+    default:
+        return TextureOpt::WrapPeriodic;
+    }
+}
+
+/* Cycles' CPU kernel treats Smart as Cubic (kernel/device/cpu/image.h:
+ * INTERPOLATION_SMART falls through to the cubic B-spline), and
+ * OpenImageIO's InterpBicubic is the same uniform cubic B-spline. */
+TextureOpt::InterpMode interp_of(sunlit_texture_interpolation interpolation)
+{
+    switch (interpolation) {
+    case SUNLIT_INTERPOLATION_CLOSEST:
+        return TextureOpt::InterpClosest;
+    case SUNLIT_INTERPOLATION_CUBIC:
+    case SUNLIT_INTERPOLATION_SMART:
+        return TextureOpt::InterpBicubic;
+    default:
+        return TextureOpt::InterpBilinear;
+    }
+}
+
+int bits_of(TypeDesc format)
+{
+    return int(format.size() * 8);
+}
+
+void release(sunlit_texture *texture)
+{
+    if (texture->in_memory) {
+        TextureSystem *system = texture_system();
+        if (system)
+            system->invalidate(texture->name, true);
+        std::lock_guard<std::mutex> lock(g_memory_mutex);
+        g_memory_images.erase(texture->name.string());
+    }
+    delete texture;
+}
+
+#define FN "sunlit_texture_create"
+
+sunlit_status create(const sunlit_texture_params &p, sunlit_texture **out)
+{
+    TextureSystem *system = texture_system();
+    if (!system)
+        return sunlit__fail(SUNLIT_ERROR_INTERNAL, FN ": OpenImageIO's TextureSystem could "
+                                                     "not be created");
+    auto texture = std::make_unique<sunlit_texture>();
+    texture->colorspace = p.colorspace;
+    texture->alpha = p.alpha;
+    if (p.path) {
+        if (p.pixels)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": give a path or pixels, not both ('%s')", p.path);
+        if (!*p.path)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": empty path");
+        /* Open it here, so a missing or unreadable file is an error of the
+         * call that names it, not a silent black texture during the render. */
+        auto input = ImageInput::open(p.path);
+        if (!input) {
+            std::string error = one_line(OIIO::geterror());
+            FILE *probe = std::fopen(p.path, "rb");
+            if (!probe)
+                return sunlit__fail(SUNLIT_ERROR_IO, FN ": '%s' cannot be opened: %s", p.path,
+                                    std::strerror(errno));
+            std::fclose(probe);
+            return sunlit__fail(SUNLIT_ERROR_FORMAT, FN ": '%s' is not an image OpenImageIO "
+                                                       "reads: %s",
+                                p.path, error.empty() ? "unknown format" : error.c_str());
+        }
+        const ImageSpec &spec = input->spec();
+        if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+            return sunlit__fail(SUNLIT_ERROR_FORMAT, FN ": '%s' has no pixels (%d x %d x %d)",
+                                p.path, spec.width, spec.height, spec.nchannels);
+        texture->width = spec.width;
+        texture->height = spec.height;
+        texture->channels = spec.nchannels;
+        texture->bits = bits_of(spec.format);
+        input->close();
+        texture->name = ustring(p.path);
+        /* The file may have changed since the cache last read it (an artist
+         * re-saves a texture between renders). */
+        system->invalidate(texture->name, true);
+    } else {
+        if (!p.pixels)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": neither a path nor pixels");
+        if (p.width <= 0 || p.height <= 0 || p.width > (1 << 16) || p.height > (1 << 16))
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": pixels of %d x %d, expected 1 .. 65536 each", p.width,
+                                p.height);
+        if (p.channels < 1 || p.channels > 4)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": %d channels, expected 1 .. 4", p.channels);
+        if (p.bits_per_channel != 8 && p.bits_per_channel != 32)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": bits_per_channel %d, expected 8 (bytes) or 32 (float)",
+                                p.bits_per_channel);
+        auto image = std::make_shared<memory_image>();
+        image->width = p.width;
+        image->height = p.height;
+        image->channels = p.channels;
+        image->format = p.bits_per_channel == 8 ? TypeDesc::UINT8 : TypeDesc::FLOAT;
+        size_t row = size_t(p.width) * size_t(p.channels) * image->format.size();
+        image->bytes.resize(row * size_t(p.height));
+        const unsigned char *src = static_cast<const unsigned char *>(p.pixels);
+        for (int y = 0; y < p.height; ++y) /* Blender's bottom row first -> top first */
+            std::memcpy(image->bytes.data() + row * size_t(p.height - 1 - y),
+                        src + row * size_t(y), row);
+        if (image->format == TypeDesc::FLOAT) {
+            const float *f = reinterpret_cast<const float *>(image->bytes.data());
+            size_t n = image->bytes.size() / sizeof(float);
+            for (size_t k = 0; k < n; ++k)
+                if (!std::isfinite(f[k]))
+                    return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                        FN ": pixel value %zu is %g (not finite)", k,
+                                        double(f[k]));
+        }
+        char name[64];
+        std::snprintf(name, sizeof name, "sunlit-memory-%llu.mem",
+                      (unsigned long long)(g_memory_serial.fetch_add(1) + 1));
+        texture->name = ustring(name);
+        texture->width = p.width;
+        texture->height = p.height;
+        texture->channels = p.channels;
+        texture->bits = p.bits_per_channel;
+        {
+            std::lock_guard<std::mutex> lock(g_memory_mutex);
+            g_memory_images[name] = image;
+        }
+        texture->in_memory = true;
+        OIIO::ImageCache *cache = system->imagecache();
+        if (!cache || !cache->add_file(texture->name, create_memory_input)) {
+            std::string error = one_line(system->geterror());
+            release(texture.release());
+            return sunlit__fail(SUNLIT_ERROR_INTERNAL, FN ": the texture cache refused the "
+                                                         "pixels: %s",
+                                error.c_str());
+        }
+    }
+    texture->handle = system->get_texture_handle(texture->name);
+    ImageSpec spec;
+    if (!texture->handle || !system->get_imagespec(texture->handle, nullptr, 0, spec)) {
+        std::string error = one_line(system->geterror());
+        std::string name = texture->name.string();
+        release(texture.release());
+        return sunlit__fail(SUNLIT_ERROR_FORMAT, FN ": the texture cache cannot read '%s': %s",
+                            name.c_str(), error.c_str());
+    }
+    *out = texture.release();
+    return SUNLIT_OK;
+}
+
+#undef FN
+
+} // namespace
+
+extern "C" {
+
+void sunlit_texture_params_init(sunlit_texture_params *params)
+{
+    if (!params)
+        return;
+    std::memset(params, 0, sizeof *params);
+    params->size = sizeof *params;
+    params->colorspace = SUNLIT_TEXTURE_SRGB;
+    params->alpha = SUNLIT_TEXTURE_ALPHA_STRAIGHT;
+}
+
+void sunlit_texture_info_init(sunlit_texture_info *info)
+{
+    if (!info)
+        return;
+    std::memset(info, 0, sizeof *info);
+    info->size = sizeof *info;
+}
+
+sunlit_status sunlit_texture_create(const sunlit_texture_params *params, sunlit_texture **out)
+{
+    if (!out)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_texture_create: NULL output");
+    *out = nullptr;
+    sunlit_texture_params p;
+    sunlit_texture_params_init(&p);
+    sunlit_status status = sunlit__struct_in(&p, sizeof p, params, sizeof p,
+                                             "sunlit_texture_params", "sunlit_texture_create");
+    if (status != SUNLIT_OK)
+        return status;
+    if (int(p.colorspace) < 0 || int(p.colorspace) > SUNLIT_TEXTURE_DATA)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_texture_create: unknown colorspace %d", int(p.colorspace));
+    if (int(p.alpha) < 0 || int(p.alpha) > SUNLIT_TEXTURE_ALPHA_IGNORE)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_texture_create: unknown alpha mode %d", int(p.alpha));
+    try {
+        return create(p, out);
+    } catch (const std::bad_alloc &) {
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "sunlit_texture_create: out of memory");
+    } catch (const std::exception &error) {
+        return sunlit__fail(SUNLIT_ERROR_INTERNAL, "sunlit_texture_create: %s", error.what());
+    }
+}
+
+void sunlit_texture_retain(sunlit_texture *texture)
+{
+    if (texture)
+        texture->references.fetch_add(1, std::memory_order_relaxed);
+}
+
+void sunlit_texture_release(sunlit_texture *texture)
+{
+    if (texture && texture->references.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        try {
+            release(texture);
+        } catch (...) {
+            /* Freeing must not throw into C; what could not be unregistered
+             * stays in the cache until the process ends. */
+        }
+    }
+}
+
+void sunlit_texture_destroy(sunlit_texture *texture)
+{
+    sunlit_texture_release(texture);
+}
+
+sunlit_status sunlit_texture_get_info(const sunlit_texture *texture, sunlit_texture_info *info)
+{
+    if (!texture || !info)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_texture_get_info: NULL "
+                                                           "argument");
+    sunlit_texture_info out;
+    sunlit_texture_info_init(&out);
+    out.width = texture->width;
+    out.height = texture->height;
+    out.channels = texture->channels;
+    out.bits_per_channel = texture->bits;
+    out.image_bytes = int64_t(texture->width) * texture->height * texture->channels *
+                      texture->bits / 8;
+    return sunlit__struct_out(info, &out, sizeof out, sizeof out, "sunlit_texture_info",
+                              "sunlit_texture_get_info");
+}
+
+sunlit_status sunlit_texture_cache_memory(int64_t *bytes)
+{
+    if (!bytes)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_texture_cache_memory: NULL output");
+    *bytes = 0;
+    TextureSystem *system = texture_system();
+    long long used = 0;
+    if (system && system->getattribute("stat:cache_memory_used", TypeDesc::INT64, &used))
+        *bytes = int64_t(used);
+    return SUNLIT_OK;
+}
+
+void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
+                              int interpolation, int extension, float rgba[4])
+{
+    rgba[0] = rgba[1] = rgba[2] = 0.0f;
+    rgba[3] = 1.0f;
+    TextureSystem *system = texture_system();
+    if (!system || !texture->handle || !std::isfinite(u) || !std::isfinite(v))
+        return;
+    TextureOpt opt;
+    opt.swrap = opt.twrap = wrap_of(sunlit_texture_extension(extension));
+    opt.interpmode = interp_of(sunlit_texture_interpolation(interpolation));
+    opt.mipmode = TextureOpt::MipModeNoMIP;
+    int channels = texture->channels < 4 ? texture->channels : 4;
+    float value[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    /* OpenImageIO's t runs down the image; Blender's v runs up. */
+    if (!system->texture(texture->handle, nullptr, opt, u, 1.0f - v, 0.0f, 0.0f, 0.0f, 0.0f,
+                         channels, value)) {
+        (void)system->geterror(); /* cleared: a failed lookup reads black */
+        return;
+    }
+    /* Grey and grey + alpha images read as grey colour (Blender's rule). */
+    float rgb[3], a = 1.0f;
+    switch (channels) {
+    case 1:
+        rgb[0] = rgb[1] = rgb[2] = value[0];
+        break;
+    case 2:
+        rgb[0] = rgb[1] = rgb[2] = value[0];
+        a = value[1];
+        break;
+    case 3:
+        rgb[0] = value[0], rgb[1] = value[1], rgb[2] = value[2];
+        break;
+    default:
+        rgb[0] = value[0], rgb[1] = value[1], rgb[2] = value[2];
+        a = value[3];
+    }
+    /* With Clip, the border blends towards transparent black: alpha too. */
+    switch (texture->alpha) {
+    case SUNLIT_TEXTURE_ALPHA_PREMULTIPLIED:
+        if (a > 0.0f && a < 1.0f)
+            for (float &c : rgb)
+                c /= a;
+        break;
+    case SUNLIT_TEXTURE_ALPHA_IGNORE:
+        a = 1.0f;
+        break;
+    default:
+        break;
+    }
+    if (texture->colorspace == SUNLIT_TEXTURE_SRGB)
+        for (float &c : rgb)
+            c = srgb_to_linear(c);
+    rgba[0] = rgb[0];
+    rgba[1] = rgb[1];
+    rgba[2] = rgb[2];
+    rgba[3] = a;
+}
+
+sunlit_status sunlit_texture_lookup(const sunlit_texture *texture, double u, double v,
+                                    sunlit_texture_interpolation interpolation,
+                                    sunlit_texture_extension extension, double rgba[4])
+{
+    if (!texture || !rgba)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "sunlit_texture_lookup: NULL "
+                                                           "argument");
+    if (int(interpolation) < 0 || int(interpolation) > SUNLIT_INTERPOLATION_SMART ||
+        int(extension) < 0 || int(extension) > SUNLIT_EXTENSION_MIRROR)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_texture_lookup: unknown interpolation %d or extension %d",
+                            int(interpolation), int(extension));
+    if (!std::isfinite(u) || !std::isfinite(v))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "sunlit_texture_lookup: (u, v) = (%g, %g) is not finite", u, v);
+    float out[4];
+    try {
+        sunlit__texture_lookup_f(texture, float(u), float(v), int(interpolation),
+                                 int(extension), out);
+    } catch (...) {
+        return sunlit__fail(SUNLIT_ERROR_INTERNAL, "sunlit_texture_lookup: the lookup failed");
+    }
+    for (int k = 0; k < 4; ++k)
+        rgba[k] = out[k];
+    return SUNLIT_OK;
+}
+
+} // extern "C"
