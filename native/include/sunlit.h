@@ -1258,15 +1258,36 @@ typedef enum sunlit_material_type {
      * SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE, else by an equal mixture of
      * cosine-weighted sampling and that swapped sampler (one-sample MIS,
      * balance heuristic). */
-    SUNLIT_MATERIAL_TABLE = 7
+    SUNLIT_MATERIAL_TABLE = 7,
+    /* Cycles 3.x Principled's diffuse (Burley 2012, "Physically-based
+     * shading at Disney", with Cycles' retro-reflection term,
+     * kernel/closure/bsdf_principled_diffuse.h): color_rgb, and roughness
+     * the GGX alpha of the Principled's Roughness r (alpha = r^2; the
+     * term uses r). Cosine-weighted sampling. */
+    SUNLIT_MATERIAL_DISNEY_DIFFUSE = 8,
+    /* base + mix_weight x second: Blender's Add Shader, and the lobes of
+     * Cycles 3.x's Principled, which are added, not layered (so not
+     * energy-conserving, as there). Sampled by each side's albedo. */
+    SUNLIT_MATERIAL_ADD = 9
 } sunlit_material_type;
+
+/* CONDUCTOR's Fresnel (the fresnel_schlick field). */
+typedef enum sunlit_fresnel_model {
+    SUNLIT_FRESNEL_COMPLEX = 0,       /* exact, from ior_n + i ior_k */
+    SUNLIT_FRESNEL_SCHLICK = 1,       /* Schlick's, F0 = color_rgb */
+    /* Cycles 3.x Principled's specular: the dielectric Fresnel of index
+     * `ior`, normalised to [0, 1], blending color_rgb (its cspec0) to
+     * white (kernel/closure/bsdf_util.h, interpolate_fresnel_color). */
+    SUNLIT_FRESNEL_PRINCIPLED_3X = 2
+} sunlit_fresnel_model;
 
 #define SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE 0.05
 
 typedef struct sunlit_material_params {
     size_t size; /* set by sunlit_material_params_init */
     sunlit_material_type type;
-    /* LAMBERT: albedo; CONDUCTOR with fresnel_schlick: F0. [0, 1]. */
+    /* LAMBERT, DISNEY_DIFFUSE: albedo; CONDUCTOR with fresnel_schlick:
+     * F0 (cspec0). [0, 1]. */
     double color_rgb[3];
     /* DIELECTRIC, THIN_GLASS: transmission tint; COAT: the coat's tint of
      * the base (absorption in the coat). [0, 1]. */
@@ -1275,12 +1296,12 @@ typedef struct sunlit_material_params {
     double ior;          /* DIELECTRIC, THIN_GLASS, COAT: (1, 4] */
     double ior_n[3];     /* CONDUCTOR: complex index, real part, [0, 100] */
     double ior_k[3];     /* CONDUCTOR: imaginary part (extinction), [0, 100] */
-    int fresnel_schlick; /* CONDUCTOR: 1 Schlick from color_rgb, 0 complex */
-    /* COAT: the base (opaque); MIX: the first. Copied at create: the
-     * caller may destroy them afterwards. */
+    int fresnel_schlick; /* CONDUCTOR: a sunlit_fresnel_model (1 Schlick from color_rgb, 0 complex) */
+    /* COAT: the base (opaque); MIX, ADD: the first. Copied at create:
+     * the caller may destroy them afterwards. */
     const sunlit_material *base;
-    const sunlit_material *second; /* MIX */
-    double mix_weight;             /* MIX: weight of second, [0, 1] */
+    const sunlit_material *second; /* MIX, ADD */
+    double mix_weight;             /* MIX: weight of second; ADD: its scale; [0, 1] */
     const sunlit_brdf *table;      /* TABLE: prepared; retained, not copied */
     double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
     /* Inputs that vary over the surface (appended in 0.3; module shading):
@@ -1302,6 +1323,11 @@ typedef struct sunlit_material_params {
      * glass; shadow rays pass it by 1 - coverage). -1: none. */
     int normal_input;
     int alpha_input;
+    /* CONDUCTOR: 1 adds the light that scatters between microfacets more
+     * than once (Cycles' Multiscatter GGX; energy compensation after
+     * Turquin 2019, so a white rough metal reflects all the light at every
+     * roughness), 0 single scattering only (Cycles' GGX). Appended in 0.3. */
+    int multiscatter;
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex

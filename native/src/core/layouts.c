@@ -184,6 +184,7 @@ static const sunlit__field_layout material_params_fields[] = {
     FIELD(sunlit_material_params, shader),
     FIELD(sunlit_material_params, normal_input),
     FIELD(sunlit_material_params, alpha_input),
+    FIELD(sunlit_material_params, multiscatter),
 };
 static const sunlit__field_layout material_sample_fields[] = {
     FIELD(sunlit_material_sample, size),

@@ -219,7 +219,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                              "sunlit_material_params", FN);
     if (status != SUNLIT_OK)
         return status;
-    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_TABLE)
+    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_ADD)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": unknown type %d", (int)p.type);
     for (int c = 0; c < 3; ++c)
         if (!in_range(p.emission_rgb[c], 0.0, 1e30))
@@ -227,7 +227,16 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                 FN ": emission_rgb[%d] = %g, expected finite and >= 0", c,
                                 p.emission_rgb[c]);
     int rough = p.type == SUNLIT_MATERIAL_CONDUCTOR || p.type == SUNLIT_MATERIAL_DIELECTRIC ||
-                p.type == SUNLIT_MATERIAL_COAT;
+                p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE;
+    if (p.type == SUNLIT_MATERIAL_CONDUCTOR &&
+        (p.fresnel_schlick < 0 || p.fresnel_schlick > SUNLIT_FRESNEL_PRINCIPLED_3X))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": fresnel_schlick = %d, expected a sunlit_fresnel_model (0 .. 2)",
+                            p.fresnel_schlick);
+    if (p.type == SUNLIT_MATERIAL_CONDUCTOR && p.fresnel_schlick == SUNLIT_FRESNEL_PRINCIPLED_3X &&
+        !(p.ior > 1.0 && p.ior <= 4.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": ior = %g, expected (1, 4] for the Cycles 3.x Fresnel", p.ior);
     if (rough && !(p.roughness == 0.0 || in_range(p.roughness, 1e-3, 1.0)))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": roughness (GGX alpha) = %g, expected 0 (smooth) or "
@@ -239,7 +248,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": ior = %g, expected (1, 4]",
                             p.ior);
     int tinted = glass; /* dielectric, thin glass and coat use the tint */
-    if ((p.type == SUNLIT_MATERIAL_LAMBERT ||
+    if ((p.type == SUNLIT_MATERIAL_LAMBERT || p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE ||
          (p.type == SUNLIT_MATERIAL_CONDUCTOR && p.fresnel_schlick)) &&
         (status = check_unit_rgb(p.color_rgb, "color_rgb")) != SUNLIT_OK)
         return status;
@@ -251,8 +260,9 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                 return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                     FN ": ior_n, ior_k [%d] = %g, %g, expected [0, 100]", c,
                                     p.ior_n[c], p.ior_k[c]);
-    if (p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_MIX) {
-        if (!p.base || (p.type == SUNLIT_MATERIAL_MIX && !p.second))
+    int pair = p.type == SUNLIT_MATERIAL_MIX || p.type == SUNLIT_MATERIAL_ADD;
+    if (p.type == SUNLIT_MATERIAL_COAT || pair) {
+        if (!p.base || (pair && !p.second))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": %s needs %s", p.type == SUNLIT_MATERIAL_COAT ? "a coat"
                                                                                    : "a mix",
@@ -261,7 +271,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": a coat's base must be opaque (Lambert, conductor, table, "
                                 "coat, or a mix of those), not a transmitting material");
-        if (p.type == SUNLIT_MATERIAL_MIX && !in_range(p.mix_weight, 0.0, 1.0))
+        if (pair && !in_range(p.mix_weight, 0.0, 1.0))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": mix_weight = %g, expected [0, 1]", p.mix_weight);
         int depth = p.base->depth;
@@ -317,14 +327,17 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     }
     n->alpha = rough ? (float)p.roughness : 0.0f;
     n->eta = (float)p.ior;
-    n->schlick = p.fresnel_schlick ? 1 : 0;
+    n->schlick = p.type == SUNLIT_MATERIAL_CONDUCTOR ? p.fresnel_schlick : 0;
+    n->multiscatter = p.type == SUNLIT_MATERIAL_CONDUCTOR && p.multiscatter;
+    if (n->multiscatter)
+        sunlit__material_multiscatter_prepare(); /* the table, once, off the render path */
     n->weight = (float)p.mix_weight;
     m->depth = 1;
-    if (p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_MIX) {
+    if (p.type == SUNLIT_MATERIAL_COAT || pair) {
         m->child[0] = clone(p.base);
-        if (p.type == SUNLIT_MATERIAL_MIX)
+        if (pair)
             m->child[1] = clone(p.second);
-        if (!m->child[0] || (p.type == SUNLIT_MATERIAL_MIX && !m->child[1])) {
+        if (!m->child[0] || (pair && !m->child[1])) {
             destroy_tree(m);
             return SUNLIT_ERROR_OUT_OF_MEMORY;
         }
@@ -336,6 +349,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     }
     switch (p.type) {
     case SUNLIT_MATERIAL_LAMBERT:
+    case SUNLIT_MATERIAL_DISNEY_DIFFUSE:
     case SUNLIT_MATERIAL_CONDUCTOR:
     case SUNLIT_MATERIAL_TABLE:
     case SUNLIT_MATERIAL_COAT:
@@ -343,6 +357,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         n->opaque = 1;
         break;
     case SUNLIT_MATERIAL_MIX:
+    case SUNLIT_MATERIAL_ADD:
         n->opaque = n->base->opaque && n->second->opaque;
         break;
     default:

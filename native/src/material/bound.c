@@ -63,7 +63,8 @@ static const sunlit__material *copy_bound(const sunlit__material *m, const float
     *c = *m;
     const int *in = m->input;
     if (in[SUNLIT__INPUT_COLOR] >= 0 &&
-        (m->kind == SUNLIT__MAT_LAMBERT || (m->kind == SUNLIT__MAT_CONDUCTOR && m->schlick)))
+        (m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
+         (m->kind == SUNLIT__MAT_CONDUCTOR && m->schlick)))
         for (int k = 0; k < 3; ++k)
             c->rgb[k] = clamp01(r[in[SUNLIT__INPUT_COLOR]][k]);
     if (in[SUNLIT__INPUT_TINT] >= 0 &&
@@ -73,13 +74,13 @@ static const sunlit__material *copy_bound(const sunlit__material *m, const float
             c->rgb[k] = clamp01(r[in[SUNLIT__INPUT_TINT]][k]);
     if (in[SUNLIT__INPUT_ROUGHNESS] >= 0 &&
         (m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_DIELECTRIC ||
-         m->kind == SUNLIT__MAT_COAT)) {
+         m->kind == SUNLIT__MAT_COAT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE)) {
         float alpha = clamp01(r[in[SUNLIT__INPUT_ROUGHNESS]][0]);
         c->alpha = alpha < MIN_ROUGH_ALPHA ? 0.0f : alpha;
         if (m->kind == SUNLIT__MAT_COAT && m->coat_grid)
             coat_from_grid(c);
     }
-    if (in[SUNLIT__INPUT_WEIGHT] >= 0 && m->kind == SUNLIT__MAT_MIX)
+    if (in[SUNLIT__INPUT_WEIGHT] >= 0 && (m->kind == SUNLIT__MAT_MIX || m->kind == SUNLIT__MAT_ADD))
         c->weight = clamp01(r[in[SUNLIT__INPUT_WEIGHT]][0]);
     if (in[SUNLIT__INPUT_EMISSION] >= 0)
         for (int k = 0; k < 3; ++k) {

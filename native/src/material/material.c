@@ -66,6 +66,7 @@
 
 #include <complex.h>
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 
 #define PI_F 3.14159265358979323846f
@@ -220,6 +221,18 @@ static float fresnel_complex(float cos_i, float n, float k)
 
 static void fresnel_conductor(const sunlit__material *m, float cos_i, float f[3])
 {
+    if (m->schlick == SUNLIT_FRESNEL_PRINCIPLED_3X) {
+        /* Cycles 3.x Principled's specular colour (kernel/closure/
+         * bsdf_util.h, interpolate_fresnel_color): the dielectric Fresnel
+         * of index eta, normalised to 0 at normal incidence and 1 at
+         * grazing, blends from cspec0 (rgb) to white. */
+        float f0 = sunlit__fresnel_dielectric(1.0f, m->eta, NULL);
+        float fh = (sunlit__fresnel_dielectric(clampf(cos_i, 0.0f, 1.0f), m->eta, NULL) - f0) /
+                   (1.0f - f0);
+        for (int c = 0; c < 3; ++c)
+            f[c] = m->rgb[c] * (1.0f - fh) + fh;
+        return;
+    }
     if (m->schlick) {
         float x = 1.0f - clampf(cos_i, 0.0f, 1.0f);
         float x5 = x * x * x * x * x;
@@ -246,6 +259,108 @@ static void lambert_eval(const sunlit__material *m, const float wi[3], float v[3
         v[c] = m->rgb[c] * INV_PI_F * wi[2];
 }
 
+/* ---- multiple scattering compensation (Turquin 2019) ----------------------- */
+
+/* E(mu, r): the directional albedo of a white (F = 1) single-scattering
+ * GGX lobe with height-correlated Smith masking at cos theta_o = mu and
+ * perceptual roughness r (alpha = r^2), on a MS_POINTS x MS_POINTS grid,
+ * made once per process. Each entry is a 64 x 64 stratified midpoint rule
+ * over the visible-normal sampler, whose estimator is G2 / G1 (Heitz 2018),
+ * so the table is what the sampler itself integrates. */
+#define MS_POINTS 33
+static float ms_albedo[MS_POINTS][MS_POINTS];
+static pthread_once_t ms_once = PTHREAD_ONCE_INIT;
+
+static void ms_prepare(void)
+{
+    for (int j = 0; j < MS_POINTS; ++j) {
+        float r = (float)j / (MS_POINTS - 1);
+        float alpha = fmaxf(r * r, 1e-4f);
+        for (int k = 0; k < MS_POINTS; ++k) {
+            float mu = fmaxf((float)k / (MS_POINTS - 1), 1e-3f);
+            float wo[3] = {sqrtf(fmaxf(0.0f, 1.0f - mu * mu)), 0.0f, mu};
+            double sum = 0.0;
+            const int n = 64;
+            for (int a = 0; a < n; ++a)
+                for (int b = 0; b < n; ++b) {
+                    float h[3];
+                    ggx_sample_visible(wo, alpha, (a + 0.5f) / n, (b + 0.5f) / n, h);
+                    float c = dot3(wo, h);
+                    float wi_z = 2.0f * c * h[2] - wo[2];
+                    if (wi_z <= 0.0f)
+                        continue;
+                    sum += ggx_g2(wo[2], wi_z, alpha) / ggx_g1(wo[2], alpha);
+                }
+            ms_albedo[j][k] = (float)(sum / (n * n));
+        }
+    }
+}
+
+/* E at (mu, alpha), bilinear in (r, mu). */
+static float ms_single_albedo(float mu, float alpha)
+{
+    pthread_once(&ms_once, ms_prepare);
+    float x = clampf(sqrtf(alpha), 0.0f, 1.0f) * (MS_POINTS - 1);
+    float y = clampf(mu, 0.0f, 1.0f) * (MS_POINTS - 1);
+    int j = (int)x, k = (int)y;
+    if (j > MS_POINTS - 2)
+        j = MS_POINTS - 2;
+    if (k > MS_POINTS - 2)
+        k = MS_POINTS - 2;
+    float tx = x - (float)j, ty = y - (float)k;
+    float e0 = ms_albedo[j][k] + ty * (ms_albedo[j][k + 1] - ms_albedo[j][k]);
+    float e1 = ms_albedo[j + 1][k] + ty * (ms_albedo[j + 1][k + 1] - ms_albedo[j + 1][k]);
+    return e0 + tx * (e1 - e0);
+}
+
+/* The factor by which a conductor's single-scattering lobe is scaled for
+ * the light its microfacets scatter more than once: 1 + F0 (1 - E) / E
+ * (Turquin, "Practical multiple scattering compensation for microfacet
+ * models", 2019, eq. 18; the form Cycles 4's Multiscatter GGX uses), E the
+ * white lobe's albedo at wo. A white lobe (F0 = 1) then reflects all the
+ * light at every roughness; a coloured one its F0 times that, more
+ * saturated, as multiple bounces are. */
+static void ms_factor(const sunlit__material *m, float mu_o, float factor[3])
+{
+    factor[0] = factor[1] = factor[2] = 1.0f;
+    if (!m->multiscatter || !(m->alpha > 0.0f))
+        return;
+    float e = ms_single_albedo(mu_o, m->alpha);
+    if (!(e > 1e-3f))
+        return;
+    float f0[3];
+    fresnel_conductor(m, 1.0f, f0);
+    for (int c = 0; c < 3; ++c)
+        factor[c] = 1.0f + f0[c] * (1.0f - e) / e;
+}
+
+void sunlit__material_multiscatter_prepare(void)
+{
+    pthread_once(&ms_once, ms_prepare);
+}
+
+float sunlit__ggx_single_albedo(float mu, float alpha)
+{
+    return ms_single_albedo(mu, alpha);
+}
+
+/* Cycles 3.x Principled's diffuse (kernel/closure/bsdf_principled_diffuse.h,
+ * PRINCIPLED_DIFFUSE_FULL: Burley 2012, "Physically-based shading at
+ * Disney", sec. 5.3, in Cycles' split form): the Lambertian part
+ * (1 - FV/2)(1 - FL/2) and the retro-reflection R (FL + FV + FL FV (R - 1)),
+ * R = roughness (1 + L.V), F = (1 - cos)^5, times colour / pi. roughness
+ * is Blender's (perceptual), the square root of the node's alpha. */
+static float disney_diffuse_factor(const sunlit__material *m, const float wo[3],
+                                   const float wi[3])
+{
+    float fv = powf(1.0f - clampf(wo[2], 0.0f, 1.0f), 5.0f);
+    float fl = powf(1.0f - clampf(wi[2], 0.0f, 1.0f), 5.0f);
+    float f = (1.0f - 0.5f * fv) * (1.0f - 0.5f * fl);
+    float r = sqrtf(m->alpha) * (dot3(wi, wo) + 1.0f);
+    f += r * (fl + fv + fl * fv * (r - 1.0f));
+    return f;
+}
+
 static void conductor_eval(const sunlit__material *m, const float wo[3], const float wi[3],
                            float v[3])
 {
@@ -254,8 +369,10 @@ static void conductor_eval(const sunlit__material *m, const float wo[3], const f
     float f[3];
     fresnel_conductor(m, dot3(wo, h), f);
     float s = ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
+    float ms[3];
+    ms_factor(m, wo[2], ms);
     for (int c = 0; c < 3; ++c)
-        v[c] = f[c] * s;
+        v[c] = f[c] * s * ms[c];
 }
 
 static float conductor_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
@@ -495,6 +612,12 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_LAMBERT:
         lambert_eval(m, i, v);
         return;
+    case SUNLIT__MAT_DISNEY_DIFFUSE: {
+        float f = disney_diffuse_factor(m, o, i);
+        for (int c = 0; c < 3; ++c)
+            v[c] = m->rgb[c] * f * INV_PI_F * i[2];
+        return;
+    }
     case SUNLIT__MAT_CONDUCTOR:
         if (m->alpha > 0.0f)
             conductor_eval(m, o, i, v);
@@ -525,6 +648,14 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
             v[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
         return;
     }
+    case SUNLIT__MAT_ADD: {
+        float a[3], b[3];
+        sunlit__material_eval(m->base, wo, wi, a);
+        sunlit__material_eval(m->second, wo, wi, b);
+        for (int c = 0; c < 3; ++c)
+            v[c] = a[c] + m->weight * b[c];
+        return;
+    }
     }
 }
 
@@ -532,6 +663,24 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
 static float coat_choice(const sunlit__material *m, float mu)
 {
     return clampf(sunlit__material_coat_albedo(m, mu), 0.0f, 1.0f);
+}
+
+/* An ADD's probability of sampling its second lobe: in proportion to each
+ * side's reflectance estimate at wo (the closed-form denoising albedo's
+ * luminance, queries.c), the second weighted; an even split when both
+ * are black. One-sample MIS over the two (Veach 1997, 9.2.4): the pdf is
+ * the mixture, so any choice is unbiased, a good one less noisy. */
+static float add_choice(const sunlit__material *m, const float wo[3])
+{
+    float a[3], b[3];
+    float mu = fabsf(wo[2]);
+    sunlit__bsdf_albedo(m->base, mu, NULL, a);
+    sunlit__bsdf_albedo(m->second, mu, NULL, b);
+    float ya = 0.2126f * a[0] + 0.7152f * a[1] + 0.0722f * a[2];
+    float yb = m->weight * (0.2126f * b[0] + 0.7152f * b[1] + 0.0722f * b[2]);
+    if (!(ya + yb > 0.0f))
+        return 0.5f;
+    return clampf(yb / (ya + yb), 0.05f, 0.95f);
 }
 
 float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const float wi[3])
@@ -542,6 +691,7 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
         return 0.0f;
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_DISNEY_DIFFUSE:
         return i[2] * INV_PI_F;
     case SUNLIT__MAT_CONDUCTOR:
         return m->alpha > 0.0f ? conductor_pdf(m, o, i) : 0.0f;
@@ -562,6 +712,11 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_MIX:
         return (1.0f - m->weight) * sunlit__material_pdf(m->base, wo, wi) +
                m->weight * sunlit__material_pdf(m->second, wo, wi);
+    case SUNLIT__MAT_ADD: {
+        float q = add_choice(m, wo);
+        return (1.0f - q) * sunlit__material_pdf(m->base, wo, wi) +
+               q * sunlit__material_pdf(m->second, wo, wi);
+    }
     }
     return 0.0f;
 }
@@ -612,6 +767,7 @@ static void sample_dielectric(const sunlit__material *m, const float wo[3], floa
         return;
     }
     set3(s->wi, i[0], i[1], sgn * i[2]);
+    s->eta_scale = reflect ? 1.0f : e * e;
     if (m->alpha <= 0.0f) {
         s->flags = SUNLIT__BSDF_DELTA | (reflect ? SUNLIT__BSDF_REFLECTION
                                                  : SUNLIT__BSDF_TRANSMISSION);
@@ -660,6 +816,21 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         }
         s->flags = SUNLIT__BSDF_REFLECTION;
         break;
+    case SUNLIT__MAT_DISNEY_DIFFUSE: {
+        cosine_sample(u1, u2, s->wi);
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        s->pdf_w = s->wi[2] * INV_PI_F;
+        float f = disney_diffuse_factor(m, o, s->wi);
+        for (int c = 0; c < 3; ++c) {
+            s->weight[c] = m->rgb[c] * f;
+            s->value[c] = s->weight[c] * s->pdf_w;
+        }
+        s->flags = SUNLIT__BSDF_REFLECTION;
+        break;
+    }
     case SUNLIT__MAT_CONDUCTOR: {
         float c;
         if (!ggx_reflect_sample(o, m->alpha, u1, u2, s->wi, &c)) {
@@ -670,9 +841,11 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         fresnel_conductor(m, c, f);
         if (m->alpha > 0.0f) {
             float g = ggx_g2(o[2], s->wi[2], m->alpha) / ggx_g1(o[2], m->alpha);
+            float ms[3];
+            ms_factor(m, o[2], ms);
             s->pdf_w = conductor_pdf(m, o, s->wi);
             for (int k = 0; k < 3; ++k) {
-                s->weight[k] = f[k] * g;
+                s->weight[k] = f[k] * g * ms[k];
                 s->value[k] = s->weight[k] * s->pdf_w;
             }
             s->flags = SUNLIT__BSDF_REFLECTION;
@@ -790,6 +963,33 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         }
         memcpy(s->wi, b.wi, sizeof s->wi);
         finish_from_eval(m, wo, b.flags, s);
+        s->eta_scale = b.eta_scale;
+        return;
+    }
+    case SUNLIT__MAT_ADD: {
+        float q = add_choice(m, wo);
+        int second = u3 < q;
+        float v = second ? u3 / q : (u3 - q) / (1.0f - q);
+        const sunlit__material *child = second ? m->second : m->base;
+        sunlit__bsdf_sample b;
+        sunlit__material_sample(child, wo, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
+        if (!b.flags) {
+            no_sample(s);
+            return;
+        }
+        if (b.flags & SUNLIT__BSDF_DELTA) {
+            float scale = second ? m->weight : 1.0f, p = second ? q : 1.0f - q;
+            *s = b;
+            s->pdf_w = p * b.pdf_w;
+            for (int c = 0; c < 3; ++c) {
+                s->value[c] = scale * b.value[c];
+                s->weight[c] = s->value[c] / s->pdf_w;
+            }
+            return;
+        }
+        memcpy(s->wi, b.wi, sizeof s->wi);
+        finish_from_eval(m, wo, b.flags, s);
+        s->eta_scale = b.eta_scale;
         return;
     }
     }

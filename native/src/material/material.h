@@ -46,7 +46,9 @@ typedef enum sunlit__material_kind {
     SUNLIT__MAT_COAT,
     SUNLIT__MAT_MIX,
     SUNLIT__MAT_EMISSION,
-    SUNLIT__MAT_TABLE
+    SUNLIT__MAT_TABLE,
+    SUNLIT__MAT_DISNEY_DIFFUSE,
+    SUNLIT__MAT_ADD
 } sunlit__material_kind;
 
 /* Points of the coat's directional albedo table E_c(cos theta). */
@@ -81,11 +83,11 @@ struct sunlit__material {
     float alpha;       /* GGX alpha; 0 = smooth (delta) for dielectric and coat */
     float eta;         /* dielectric, thin glass, coat: index of refraction (> 1) */
     float n[3], k[3];  /* conductor: complex index per channel */
-    int schlick;       /* conductor: 1 Schlick's approximation from rgb, 0 complex */
+    int schlick;       /* conductor: a sunlit_fresnel_model (0 complex, 1 Schlick, 2 Cycles 3.x) */
     float emission[3]; /* emitted radiance towards the +z side */
-    float weight;      /* mix: weight of `second` */
-    const sunlit__material *base;   /* coat: the base; mix: the first */
-    const sunlit__material *second; /* mix: the second */
+    float weight;      /* mix: weight of `second`; add: its scale */
+    const sunlit__material *base;   /* coat: the base; mix, add: the first */
+    const sunlit__material *second; /* mix, add: the second */
     /* Table: the shared tabular BRDF; swap 1 samples by reciprocity
      * (reciprocity error below the tolerance), 0 by the cosine + swap
      * mixture. */
@@ -99,6 +101,9 @@ struct sunlit__material {
      * else 1. */
     float coat_base_scale;
     int opaque;        /* 1: two-sided and reflecting only */
+    /* Conductor: 1 adds the light of multiple scattering between
+     * microfacets (Turquin 2019 energy compensation; material.c). */
+    int multiscatter;
     /* Per-hit inputs: the register each field reads (SUNLIT__INPUT_*), or
      * -1; `bound` is 1 when this node or one below it reads one. */
     int input[SUNLIT__INPUT_FIELDS];
@@ -136,6 +141,11 @@ typedef struct sunlit__bsdf_sample {
     float weight[3]; /* f |cos theta_i| / pdf_w (delta: the lobe's weight) */
     float pdf_w;     /* per steradian; for a delta lobe its discrete probability */
     unsigned flags;  /* SUNLIT__BSDF_*; 0 = no sample (absorbed) */
+    /* A transmission through a dielectric: (eta_t / eta_i)^2 of the
+     * interface crossed, whose inverse the weight carries (radiance's
+     * 1/eta^2); what Russian roulette divides out (pbrt-v4's etaScale). 0
+     * or 1 otherwise. */
+    float eta_scale;
     /* f |cos theta_i| of the sample (delta: the lobe's mass), so that
      * composites can mix samples: weight = value / pdf_w. */
     float value[3];
@@ -157,6 +167,12 @@ void sunlit__material_emission(const sunlit__material *m, const float wo[3], flo
  * side (>= 0), eta = eta_t / eta_i. 1 beyond total internal reflection;
  * *cos_t receives the cosine of the refracted direction (0 then). */
 float sunlit__fresnel_dielectric(float cos_i, float eta, float *cos_t);
+
+/* The white single-scattering GGX lobe's directional albedo E(mu, alpha)
+ * (the multiple-scattering compensation's table, made once per process on
+ * first use, or now by _prepare). */
+float sunlit__ggx_single_albedo(float mu, float alpha);
+void sunlit__material_multiscatter_prepare(void);
 
 /* Fill the coat's albedo table (at create). */
 void sunlit__material_prepare_coat(sunlit__material *m);

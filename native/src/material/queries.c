@@ -13,6 +13,7 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
 {
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_DISNEY_DIFFUSE:
     case SUNLIT__MAT_TABLE:
         return 1;
     case SUNLIT__MAT_CONDUCTOR:
@@ -24,6 +25,7 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
     case SUNLIT__MAT_COAT:
         return m->alpha > 0.0f || sunlit__bsdf_has_smooth_lobe(m->base);
     case SUNLIT__MAT_MIX:
+    case SUNLIT__MAT_ADD:
         return sunlit__bsdf_has_smooth_lobe(m->base) || sunlit__bsdf_has_smooth_lobe(m->second);
     }
     return 0;
@@ -42,6 +44,7 @@ static int contains_table(const sunlit__material *m)
     case SUNLIT__MAT_COAT:
         return contains_table(m->base);
     case SUNLIT__MAT_MIX:
+    case SUNLIT__MAT_ADD:
         return contains_table(m->base) || contains_table(m->second);
     default:
         return 0;
@@ -57,10 +60,11 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
 {
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_DISNEY_DIFFUSE: /* its albedo is near its colour */
         memcpy(out, m->rgb, 3 * sizeof(float));
         return;
     case SUNLIT__MAT_CONDUCTOR:
-        if (m->schlick) {
+        if (m->schlick) { /* Schlick and Cycles 3.x: F0 is the colour */
             memcpy(out, m->rgb, 3 * sizeof(float));
         } else {
             for (int c = 0; c < 3; ++c) {
@@ -87,6 +91,14 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
         analytic_albedo(m->second, mu, b);
         for (int c = 0; c < 3; ++c)
             out[c] = (1.0f - m->weight) * a[c] + m->weight * b[c];
+        return;
+    }
+    case SUNLIT__MAT_ADD: {
+        float a[3], b[3];
+        analytic_albedo(m->base, mu, a);
+        analytic_albedo(m->second, mu, b);
+        for (int c = 0; c < 3; ++c)
+            out[c] = a[c] + m->weight * b[c];
         return;
     }
     case SUNLIT__MAT_EMISSION:

@@ -668,6 +668,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     /* The per-hit BSDF of a material with inputs (its storage outlives the
      * vertex that points at it), and the cut-outs passed since the last
      * scattering. */
+    float eta_scale = 1.0f; /* the product of the crossed interfaces' (eta_t / eta_i)^2 */
     sunlit__bsdf_storage bsdf_storage;
     int crossings = 0;
     float crossing_first = 0.0f;
@@ -747,11 +748,16 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         delta_bounce = (s.flags & SUNLIT__BSDF_DELTA) != 0;
         pdf_b = s.pdf_w;
 
+        if ((s.flags & SUNLIT__BSDF_TRANSMISSION) && s.eta_scale > 0.0f)
+            eta_scale *= s.eta_scale;
+
         /* Russian roulette on the ray leaving scattering number `depth`,
          * from rr_start_bounce on (PBRT 4th ed. 13.4.3): survive with
-         * q = max throughput component, floored, and carry 1 / q. */
+         * q = max throughput component times the paths' eta scale
+         * (radiance's 1/eta^2 inside glass is no loss of energy, so it must
+         * not kill paths: pbrt-v4's etaScale), floored, and carry 1 / q. */
         if (depth >= params->rr_start_bounce) {
-            float q = fminf(1.0f, fmaxf(RR_MIN_SURVIVAL, max3(throughput)));
+            float q = fminf(1.0f, fmaxf(RR_MIN_SURVIVAL, max3(throughput) * eta_scale));
             if (q < 1.0f) {
                 at_dimension(&p, DIM_ROULETTE);
                 if (next(&p) >= q)
