@@ -2675,12 +2675,16 @@ typedef enum sunlit_shader_input {
 typedef enum sunlit_shader_opcode {
     /* out = constant. */
     SUNLIT_OP_CONSTANT = 0,
-    /* out = the hit's value named by mode (sunlit_shader_input). */
+    /* out = the hit's value named by mode (sunlit_shader_input).
+     * constant[0] = 1 or 2 reads it at the hit moved a pixel's footprint
+     * along the surface in one of two directions (the height samples of
+     * a Bump, as Cycles' ray differentials give them); 0 at the hit. */
     SUNLIT_OP_INPUT = 1,
     /* out = the mesh attribute attribute_names[resource] at the hit,
      * interpolated (mode 0: a generic one, e.g. a UV map (x, y, 0, 0) or a
      * colour attribute (r, g, b, a); mode 1: the tangent of that UV map,
-     * world frame, w its bitangent sign); missing: (0, 0, 0, 0), as Cycles. */
+     * world frame, w its bitangent sign); missing: (0, 0, 0, 0), as Cycles.
+     * constant[0]: the shift, as INPUT's. */
     SUNLIT_OP_ATTRIBUTE = 2,
     /* out = textures[resource] at in[0].xy (Blender UV), mode =
      * interpolation | extension << 4: (r, g, b, alpha). */
@@ -2699,7 +2703,7 @@ typedef enum sunlit_shader_opcode {
      * vector, the vector factor per component; a scalar factor is given as
      * a register with it in every component). */
     SUNLIT_OP_MIX_LINEAR = 7,
-    /* out[k] = in[k][c_k]: component c_k = (mode >> 4k) & 3 of register
+    /* out[k] = in[k][c_k]: component c_k = (mode >> 2k) & 3 of register
      * in[k] (-1: 0). Separate and Combine nodes. */
     SUNLIT_OP_SWIZZLE = 8,
     /* Colour models on in[0].rgb, mode: 0 RGB -> HSV, 1 HSV -> RGB, 2 RGB ->
@@ -2783,6 +2787,12 @@ typedef enum sunlit_shader_opcode {
      * multifractal, 2 ridged multifractal, 3 hybrid multifractal, 4
      * hetero terrain. out.x. */
     SUNLIT_OP_MUSGRAVE = 28,
+    /* Bump (Cycles svm_node_set_bump): in[0] = (height at the hit, at
+     * shift 1, at shift 2) (the height's ops emitted three times, the
+     * copies' INPUT and ATTRIBUTE ops shifted), in[1] = (strength,
+     * distance), in[2] the normal to perturb (-1: the shading normal;
+     * a Normal Map's output chains); mode 1 inverts. out the normal. */
+    SUNLIT_OP_BUMP = 29,
     SUNLIT_OP_COUNT
 } sunlit_shader_opcode;
 

@@ -634,8 +634,90 @@ static void test_cutouts(void)
     sunlit_material_destroy(sheet);
 }
 
+/* A Bump of height s x (INPUT position, its x scaled) on a plane lit by a
+ * sun 45 degrees up from +x: the bumped normal is (-s, 0, 1) / |.| (for
+ * strength 1, distance 1: Cycles' svm_node_set_bump on a linear height),
+ * so a Lambert plane's radiance falls by (sin 45 - s cos 45) / sqrt(1 + s^2)
+ * / sin 45 against the flat one's. The heights at the two offsets come from
+ * shifted INPUT ops, as the add-on emits them. */
+static double bump_radiance(float slope, int with_bump)
+{
+    sunlit_shader_op ops[12];
+    int n = 0;
+    for (int shift = 0; shift < 3; ++shift) {
+        ops[n] = op(SUNLIT_OP_INPUT, SUNLIT_INPUT_POSITION, shift, -1, -1, -1, -1);
+        ops[n++].constant[0] = (float)shift;
+    }
+    ops[n++] = constant(3, slope, 0, 0, 0);
+    ops[n++] = op(SUNLIT_OP_MATH, SUNLIT_MATH_MULTIPLY, 4, 0, 3, -1, -1);
+    ops[n++] = op(SUNLIT_OP_MATH, SUNLIT_MATH_MULTIPLY, 5, 1, 3, -1, -1);
+    ops[n++] = op(SUNLIT_OP_MATH, SUNLIT_MATH_MULTIPLY, 6, 2, 3, -1, -1);
+    ops[n] = op(SUNLIT_OP_SWIZZLE, 0, 7, 4, 5, 6, -1); /* (h, h_x, h_y) */
+    ops[n++].mode = 0;
+    ops[n++] = constant(8, 1.0f, 1.0f, 0, 0); /* strength 1, distance 1 */
+    ops[n++] = op(SUNLIT_OP_BUMP, 0, 9, 7, 8, -1, -1);
+    sunlit_shader_program prog;
+    sunlit_shader_program_init(&prog);
+    prog.ops = ops;
+    prog.op_count = n;
+    prog.register_count = 10;
+    sunlit_shader *shader = NULL;
+    CHECK(sunlit_shader_create(&prog, &shader) == SUNLIT_OK);
+    sunlit_material_params mp;
+    sunlit_material_params_init(&mp);
+    mp.type = SUNLIT_MATERIAL_LAMBERT;
+    mp.color_rgb[0] = mp.color_rgb[1] = mp.color_rgb[2] = 0.5;
+    if (with_bump) {
+        mp.shader = shader;
+        mp.normal_input = 9;
+    }
+    sunlit_material *m = NULL;
+    CHECK(sunlit_material_create(&mp, &m) == SUNLIT_OK);
+    sunlit_shader_destroy(shader);
+    sunlit_scene *scene = NULL;
+    double level = -1.0;
+    int index, lamp_id;
+    if (!m || sunlit_scene_create(NULL, &scene) != SUNLIT_OK)
+        goto done;
+    sunlit_scene_add_material(scene, m, &index);
+    CHECK(add_quad(scene, 0.0f, 4.0f, 0));
+    sunlit_lamp_params lamp;
+    sunlit_lamp_params_init(&lamp);
+    lamp.type = SUNLIT_LAMP_SUN;
+    lamp.power = 2.0;
+    /* The lamp shines along its -Z: rotated 45 degrees about Y, its +Z
+     * points to (sin 45, 0, cos 45), up and towards +x. */
+    const double c = sqrt(0.5);
+    const double to_world[16] = {c, 0, c, 0, 0, 1, 0, 0, -c, 0, c, 0, 0, 0, 0, 1};
+    memcpy(lamp.lamp_to_world, to_world, sizeof to_world);
+    CHECK(sunlit_scene_add_lamp(scene, &lamp, &lamp_id) == SUNLIT_OK);
+    CHECK(sunlit_scene_commit(scene) == SUNLIT_OK);
+    float *px = render_top(scene, 16, 16, 4, 2.0);
+    if (px) {
+        level = box_mean(px, 16, 2, 14, 2, 14, 1);
+        free(px);
+    }
+done:
+    sunlit_scene_destroy(scene);
+    sunlit_material_destroy(m);
+    return level;
+}
+
+static void test_bump(void)
+{
+    const float slope = 0.5f;
+    double flat = bump_radiance(slope, 0), bumped = bump_radiance(slope, 1);
+    double c = sqrt(0.5);
+    double expected = (c - slope * c) / sqrt(1.0 + slope * slope) / c;
+    printf("  bump of slope %.1f under a 45-degree sun: radiance ratio %.4f (expected %.4f)\n",
+           slope, bumped / flat, expected);
+    CHECK(flat > 0.0);
+    CHECK_REL(bumped / flat, expected, 0.01);
+}
+
 int main(void)
 {
+    test_bump();
     test_texture_lookups();
     test_math();
     test_mix_and_colour();

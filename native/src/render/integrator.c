@@ -573,14 +573,14 @@ static float crossing_number(float first, int k)
  * replaces the shading normal (bent by Cycles' ensure_valid_reflection so
  * no reflection leaves below the surface), and the BSDF gets the values
  * (material.h, sunlit__material_at). Returns 1 for a surface to scatter on. */
-static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], sunlit__bsdf_storage *storage,
-                     int *crossings, float *first_number)
+static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], float footprint,
+                     sunlit__bsdf_storage *storage, int *crossings, float *first_number)
 {
     const sunlit__material *m = hit->material;
     if (!m->shader)
         return 1;
     sunlit__shading_point sp;
-    sunlit__scene_shading_point(hit, dir, &sp);
+    sunlit__scene_shading_point(hit, dir, footprint, &sp);
     float registers[SUNLIT__MAX_REGISTERS][4];
     sunlit__shader_run(m->shader, &sp, registers);
     if (m->alpha_input >= 0 && *crossings < MAX_CUTOUT_CROSSINGS) {
@@ -669,6 +669,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
      * vertex that points at it), and the cut-outs passed since the last
      * scattering. */
     float eta_scale = 1.0f; /* the product of the crossed interfaces' (eta_t / eta_i)^2 */
+    float travelled = 0.0f; /* path length to the current ray's origin */
     sunlit__bsdf_storage bsdf_storage;
     int crossings = 0;
     float crossing_first = 0.0f;
@@ -690,7 +691,14 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
         p.dim_base = CAMERA_DIMS + (uint32_t)depth * dim_stride;
-        if (hit_any && !shade_hit(&p, &hit, dir, &bsdf_storage, &crossings, &crossing_first)) {
+        /* The ray's footprint at the hit: the pixel's cone over the
+         * distance the path has travelled (a cone-width estimate; curved
+         * surfaces, which widen it, are ignored). */
+        float footprint = 0.0f;
+        if (hit_any > 0)
+            footprint = params->pixel_width + params->pixel_spread * (travelled + hit.t);
+        if (hit_any > 0 && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
+                                      &crossing_first)) {
             /* A hole in a cut-out: the lamps before it, then the same ray
              * goes on from just past the surface, with the same depth,
              * throughput and density (nothing scattered). */
@@ -701,6 +709,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             copy3(origin, through);
             ray_t_max = isinf(ray_t_max) ? ray_t_max : fmaxf(ray_t_max - hit.t, 0.0f);
             ray_t_min = 0.0f;
+            travelled += hit.t;
             continue;
         }
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
@@ -767,6 +776,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             }
         }
 
+        travelled += hit.t;
         copy3(prev_position, hit.position);
         sunlit__offset_ray_origin(hit.position, v.ng, wi, origin);
         copy3(dir, wi);

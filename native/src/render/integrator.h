@@ -42,6 +42,11 @@ typedef struct sunlit__integrator_params {
     int max_bounces;      /* 0 = direct light only */
     int rr_start_bounce;
     sunlit__strategy strategy;
+    /* The pixel's cone for a ray footprint (Bump's offsets): its width at
+     * the camera (orthographic: the pixel; perspective: 0) and its growth
+     * per unit of distance travelled (perspective: the pixel's angle). */
+    float pixel_width;
+    float pixel_spread;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool

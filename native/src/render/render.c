@@ -302,6 +302,13 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.max_bounces = p.max_bounces;
     r->integrator.rr_start_bounce = p.rr_start_bounce;
     r->integrator.strategy = SUNLIT__STRATEGY_MIS;
+    if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
+        r->integrator.pixel_width = (float)r->camera.pixel_size;
+        r->integrator.pixel_spread = 0.0f;
+    } else {
+        r->integrator.pixel_width = 0.0f;
+        r->integrator.pixel_spread = (float)r->camera.pixel_size;
+    }
     r->tiles_x = (p.border_width + p.tile_size - 1) / p.tile_size;
     r->tiles_y = (p.border_height + p.tile_size - 1) / p.tile_size;
     r->tiles = (int64_t)r->tiles_x * r->tiles_y;

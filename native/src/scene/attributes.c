@@ -118,9 +118,87 @@ static int face_tangent(const sunlit__hit *hit, uint32_t hash, float t[4])
     return 1;
 }
 
-static int read_attribute(const void *context, uint32_t hash, int kind, float out[4])
+/* The hit moved by its barycentric step `shift` (1: along u, 2: along v):
+ * the position and default UVs there; the rest is the hit's. */
+static void shifted(const sunlit__hit *hit, int shift, sunlit__hit *out)
 {
+    *out = *hit;
+    if (shift == 1)
+        out->barycentric[0] += hit->barycentric_step[0];
+    else if (shift == 2)
+        out->barycentric[1] += hit->barycentric_step[1];
+    else
+        return;
+    const scene_mesh_data *d = hit->mesh_data;
+    float p[4];
+    interpolate(d->positions, SUNLIT_ATTRIBUTE_PER_VERTEX, 3, out, p);
+    const float *m = hit->instance->to_world;
+    for (int r = 0; r < 3; ++r)
+        out->position[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] +
+                           m[4 * r + 3];
+    if (d->uv_mode != SUNLIT_ATTRIBUTE_NONE) {
+        float uv[4];
+        interpolate(d->uvs, d->uv_mode, 2, out, uv);
+        out->uv[0] = uv[0];
+        out->uv[1] = uv[1];
+    }
+}
+
+static void object_coordinates(const sunlit__hit *hit, float object[3], float generated[3])
+{
+    const scene_mesh_data *d = hit->mesh_data;
+    float p[4];
+    interpolate(d->positions, SUNLIT_ATTRIBUTE_PER_VERTEX, 3, hit, p);
+    for (int k = 0; k < 3; ++k) {
+        object[k] = p[k];
+        generated[k] = (p[k] - d->texspace_location[k]) * d->texspace_scale[k] + 0.5f;
+    }
+}
+
+static void read_shifted_input(const void *context, int which, int shift, float out[4])
+{
+    sunlit__hit h;
+    shifted(context, shift, &h);
+    float object[3], generated[3];
+    out[0] = out[1] = out[2] = out[3] = 0.0f;
+    switch (which) {
+    case SUNLIT_INPUT_POSITION:
+        memcpy(out, h.position, 3 * sizeof(float));
+        return;
+    case SUNLIT_INPUT_UV:
+        out[0] = h.uv[0];
+        out[1] = h.uv[1];
+        return;
+    case SUNLIT_INPUT_OBJECT:
+    case SUNLIT_INPUT_GENERATED:
+        object_coordinates(&h, object, generated);
+        memcpy(out, which == SUNLIT_INPUT_OBJECT ? object : generated, 3 * sizeof(float));
+        return;
+    default: {
+        /* Normals, the view and the face's side: the hit's own (Cycles
+         * shifts only the position for a bump's samples). */
+        sunlit__shading_point sp;
+        float direction[3] = {-h.shading_normal[0], -h.shading_normal[1],
+                              -h.shading_normal[2]};
+        sunlit__scene_shading_point(&h, direction, 0.0f, &sp);
+        const float *v = which == SUNLIT_INPUT_NORMAL             ? sp.normal
+                         : which == SUNLIT_INPUT_GEOMETRIC_NORMAL ? sp.geometric_normal
+                         : which == SUNLIT_INPUT_OBJECT_NORMAL    ? sp.object_normal
+                                                                  : sp.incoming;
+        memcpy(out, v, 3 * sizeof(float));
+    }
+    }
+}
+
+static int read_attribute(const void *context, uint32_t hash, int kind, int shift,
+                          float out[4])
+{
+    sunlit__hit moved;
     const sunlit__hit *hit = context;
+    if (shift) {
+        shifted(hit, shift, &moved);
+        hit = &moved;
+    }
     const scene_mesh_data *d = hit->mesh_data;
     out[0] = out[1] = out[2] = out[3] = 0.0f;
     if (kind == 0) {
@@ -163,7 +241,7 @@ static int read_attribute(const void *context, uint32_t hash, int kind, float ou
     return 1;
 }
 
-void sunlit__scene_shading_point(const sunlit__hit *hit, const float direction[3],
+void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], float footprint,
                                  sunlit__shading_point *sp)
 {
     const scene_mesh_data *d = hit->mesh_data;
@@ -205,6 +283,24 @@ void sunlit__scene_shading_point(const sunlit__hit *hit, const float direction[3
     for (int k = 0; k < 3; ++k)
         sp->object_normal[k] *= side;
     memcpy(sp->object_normal_to_world, in->normal_matrix, sizeof sp->object_normal_to_world);
+    /* The two surface offsets: a footprint along each of the triangle's
+     * edges from its first corner, as barycentric steps. */
+    float e[2][3];
+    for (int k = 0; k < 3; ++k) {
+        float a = d->positions[3 * (size_t)idx[0] + k];
+        e[0][k] = d->positions[3 * (size_t)idx[1] + k] - a;
+        e[1][k] = d->positions[3 * (size_t)idx[2] + k] - a;
+    }
+    for (int j = 0; j < 2; ++j) {
+        float world[3];
+        xform_direction(in->to_world, e[j], world);
+        float length = sqrtf(dot3(world, world));
+        float step = footprint > 0.0f && length > 0.0f ? footprint / length : 0.0f;
+        hit->barycentric_step[j] = step;
+        for (int k = 0; k < 3; ++k)
+            sp->dP[j][k] = step * world[k];
+    }
     sp->read_attribute = read_attribute;
+    sp->read_shifted_input = read_shifted_input;
     sp->attribute_context = hit;
 }

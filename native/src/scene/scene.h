@@ -60,13 +60,18 @@ typedef struct sunlit__hit {
     float barycentric[2];
     const struct scene_mesh_data *mesh_data;
     const struct scene_instance *instance;
+    /* The barycentric steps of the shading point's two surface offsets
+     * (set by sunlit__scene_shading_point). */
+    float barycentric_step[2];
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a
  * material's program reads, shading.h): positions, normals on the viewer's
  * side, the default UV map, object and generated coordinates, and the
- * mesh's named attributes through its reader. */
-void sunlit__scene_shading_point(const sunlit__hit *hit, const float direction[3],
+ * mesh's named attributes through its reader. footprint: about the width
+ * of the pixel's cone at the hit (world units; 0 when unknown), the length
+ * of the two surface offsets Bump samples its height at. */
+void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], float footprint,
                                  sunlit__shading_point *out);
 
 /* The fraction of light that passes from origin along direction for t in

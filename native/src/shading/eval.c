@@ -630,7 +630,7 @@ static void normal_map(const sunlit__shading_point *sp, const sunlit_shader *s,
     if (op->mode == 0) {
         float t[4];
         if (!sp->read_attribute ||
-            !sp->read_attribute(sp->attribute_context, s->attribute_hashes[op->resource], 1,
+            !sp->read_attribute(sp->attribute_context, s->attribute_hashes[op->resource], 1, 0,
                                 t)) {
             /* No tangent: Cycles outputs a zero normal, which its closure
              * setup replaces by the shading normal. */
@@ -669,6 +669,42 @@ static void normal_map(const sunlit__shading_point *sp, const sunlit_shader *s,
     if (n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f)
         memcpy(n, sp->normal, sizeof n);
     set4(out, n[0], n[1], n[2], 0.0f);
+}
+
+/* ---- Bump (Cycles svm_node_set_bump, kernel/svm/bump.h) --------------------- */
+
+/* The surface gradient of the height sampled at the hit and at the two
+ * offsets dP (Mikkelsen, "Bump Mapping Unparametrized Surfaces on the GPU",
+ * 2010, as Cycles does): heights (h, h_x, h_y) in h[0..2], (strength,
+ * distance) in sd[0..1], the normal to perturb (NULL: the shading normal);
+ * mode 1 inverts. The result is bent by the tracer's
+ * ensure_valid_reflection like every program normal. */
+static void bump(const sunlit__shading_point *sp, const sunlit_shader_op *op, const float h[4],
+                 const float sd[4], const float *normal, float out[4])
+{
+    const float *n = normal ? normal : sp->normal;
+    const float *dx = sp->dP[0], *dy = sp->dP[1];
+    float rx[3] = {dy[1] * n[2] - dy[2] * n[1], dy[2] * n[0] - dy[0] * n[2],
+                   dy[0] * n[1] - dy[1] * n[0]};
+    float ry[3] = {n[1] * dx[2] - n[2] * dx[1], n[2] * dx[0] - n[0] * dx[2],
+                   n[0] * dx[1] - n[1] * dx[0]};
+    float det = dot3(dx, rx);
+    float g[3];
+    for (int k = 0; k < 3; ++k)
+        g[k] = (h[1] - h[0]) * rx[k] + (h[2] - h[0]) * ry[k];
+    float strength = fmaxf(sd[0], 0.0f), distance = (op->mode & 1) ? -sd[1] : sd[1];
+    float r[3];
+    for (int k = 0; k < 3; ++k)
+        r[k] = fabsf(det) * n[k] - distance * signf(det) * g[k];
+    safe_normalize3(r);
+    if (r[0] == 0.0f && r[1] == 0.0f && r[2] == 0.0f) {
+        set4(out, n[0], n[1], n[2], 0.0f);
+        return;
+    }
+    for (int k = 0; k < 3; ++k)
+        r[k] = strength * r[k] + (1.0f - strength) * n[k];
+    safe_normalize3(r);
+    set4(out, r[0], r[1], r[2], 0.0f);
 }
 
 /* ---- Checker and Gradient (Cycles svm/checker.h, gradient.h) ---------------- */
@@ -741,13 +777,21 @@ void sunlit__shader_run(const sunlit_shader *s, const sunlit__shading_point *sp,
         case SUNLIT_OP_CONSTANT:
             memcpy(out, op->constant, sizeof out);
             break;
-        case SUNLIT_OP_INPUT:
-            read_input(sp, op->mode, out);
+        case SUNLIT_OP_INPUT: {
+            int shift = (int)op->constant[0];
+            if (shift && sp->read_shifted_input)
+                sp->read_shifted_input(sp->attribute_context, op->mode, shift, out);
+            else
+                read_input(sp, op->mode, out);
             break;
+        }
         case SUNLIT_OP_ATTRIBUTE:
             if (sp->read_attribute)
                 sp->read_attribute(sp->attribute_context, s->attribute_hashes[op->resource],
-                                   op->mode, out);
+                                   op->mode, (int)op->constant[0], out);
+            break;
+        case SUNLIT_OP_BUMP:
+            bump(sp, op, a, b, op->in[2] >= 0 ? c : NULL, out);
             break;
         case SUNLIT_OP_IMAGE:
             sunlit__texture_lookup_f(s->textures[op->resource], a[0], a[1], op->mode & 15,

@@ -104,6 +104,7 @@ static int max_mode(int opcode)
         return 3;
     case SUNLIT_OP_CLAMP:
     case SUNLIT_OP_COLOR_RAMP:
+    case SUNLIT_OP_BUMP:
         return 1;
     case SUNLIT_OP_NORMAL_MAP:
         return 4;
@@ -178,6 +179,11 @@ static sunlit_status check_op(const sunlit_shader_program *p, const sunlit_shade
         if (!isfinite(op->constant[k]))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": op %d: constant[%d] is not finite", index, k);
+    if ((op->opcode == SUNLIT_OP_INPUT || op->opcode == SUNLIT_OP_ATTRIBUTE) &&
+        !(op->constant[0] == 0.0f || op->constant[0] == 1.0f || op->constant[0] == 2.0f))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": op %d: constant[0] = %g, expected the shift 0, 1 or 2", index,
+                            (double)op->constant[0]);
     int top = max_mode(op->opcode);
     if (top >= 0 && (op->mode < 0 || op->mode > top))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -338,9 +344,11 @@ typedef struct table_attributes {
     const double *values, *tangents;
 } table_attributes;
 
-static int read_table(const void *context, uint32_t name_hash, int kind, float out[4])
+static int read_table(const void *context, uint32_t name_hash, int kind, int shift,
+                      float out[4])
 {
     const table_attributes *t = context;
+    (void)shift; /* a table has one point: its offsets read the same */
     const double *source = kind ? t->tangents : t->values;
     out[0] = out[1] = out[2] = out[3] = 0.0f;
     if (!source)

@@ -53,7 +53,10 @@ uint32_t sunlit__attribute_hash(const char *name);
  * the tangent (world frame, w the sign). Returns 0 and zeros when the mesh
  * has no such attribute. */
 typedef int (*sunlit__attribute_reader)(const void *context, uint32_t name_hash, int kind,
-                                        float out[4]);
+                                        int shift, float out[4]);
+/* The same for the hit's own inputs (sunlit_shader_input) at a shifted
+ * point (shift 1 or 2, for Bump's height samples). */
+typedef void (*sunlit__input_reader)(const void *context, int which, int shift, float out[4]);
 
 /* The hit as a program sees it (world frame, unit directions). normal and
  * geometric_normal face the viewer's side (Cycles' sd->N and sd->Ng);
@@ -71,7 +74,13 @@ typedef struct sunlit__shading_point {
      * transpose of object_to_world's 3 x 3), for object-space normal maps. */
     float object_normal_to_world[9];
     int backfacing;
+    /* Two small offsets along the surface (world), about one pixel's
+     * footprint long, at which INPUT and ATTRIBUTE ops with constant[0] 1
+     * or 2 read (finite differences for Bump, as Cycles' ray
+     * differentials); zero when unknown (Bump then leaves the normal). */
+    float dP[2][3];
     sunlit__attribute_reader read_attribute;
+    sunlit__input_reader read_shifted_input;
     const void *attribute_context;
 } sunlit__shading_point;
 
