@@ -247,21 +247,121 @@ def corner_normals(mesh):
     return out.reshape(-1, 3)
 
 
-def active_uv_corners(mesh):
-    """The active UV map's coordinates per corner (loop count x 2 float32),
-    or None without a UV map.
+def render_uv_layer(mesh):
+    """The UV map Cycles renders with by default (an Image Texture with no
+    Vector, a Normal Map with no UV map): the one marked for rendering
+    (active_render, the camera icon), else the active one; None without
+    UV maps. The same in every version."""
+    for layer in mesh.uv_layers:
+        if layer.active_render:
+            return layer
+    return mesh.uv_layers.active
+
+
+def uv_corners(layer, loop_count):
+    """A UV map's coordinates per corner (loop count x 2 float32).
 
     3.5+ stores UVs as a float2 attribute, `uv_layer.uv[i].vector`; 3.4
     has only `uv_layer.data[i].uv` (which 3.5+ still offers, slower)."""
-    layer = mesh.uv_layers.active
-    if layer is None:
-        return None
-    out = np.empty(2 * len(mesh.loops), dtype=np.float32)
+    out = np.empty(2 * loop_count, dtype=np.float32)
     if version_at_least(3, 5):
         layer.uv.foreach_get("vector", out)
     else:
         layer.data.foreach_get("uv", out)
     return out.reshape(-1, 2)
+
+
+def active_uv_corners(mesh):
+    """The render UV map's coordinates per corner (loop count x 2
+    float32), or None without a UV map (render_uv_layer, uv_corners)."""
+    layer = render_uv_layer(mesh)
+    if layer is None:
+        return None
+    return uv_corners(layer, len(mesh.loops))
+
+
+def default_color_attribute_name(mesh):
+    """The colour attribute a Color Attribute node without a name reads
+    (Cycles: the render colour attribute), or None.
+
+    3.4 has `color_attributes.render_color_index`; 3.5+ adds
+    `default_color_name` (the same attribute by name); before 3.2 the
+    layers were `vertex_colors`, the active_render one."""
+    attributes = getattr(mesh, "color_attributes", None)
+    if attributes is None:
+        layers = [layer for layer in mesh.vertex_colors if layer.active_render]
+        return layers[0].name if layers else None
+    name = getattr(attributes, "default_color_name", "") or ""
+    if name:
+        return name
+    index = getattr(attributes, "render_color_index", -1)
+    if 0 <= index < len(attributes):
+        return attributes[index].name
+    return attributes[0].name if len(attributes) else None
+
+
+# Generic attribute data types -> (their foreach_get property, components).
+_ATTRIBUTE_PROPERTIES = {"FLOAT": ("value", 1), "FLOAT2": ("vector", 2),
+                         "FLOAT_VECTOR": ("vector", 3), "FLOAT_COLOR": ("color", 4),
+                         "BYTE_COLOR": ("color", 4), "INT": ("value", 1),
+                         "BOOLEAN": ("value", 1)}
+
+
+def attribute_values(mesh, name):
+    """(values, domain) of mesh attribute `name`: values an N x C float32
+    array over its domain ('POINT', 'CORNER' or 'FACE'), colours
+    scene-linear (a byte colour's `color` is decoded from sRGB in every
+    version), or None when the mesh has no such float attribute.
+
+    3.2+: the generic `mesh.attributes` hold colour attributes too (3.5+
+    also UV maps); before 3.2 the colours are `vertex_colors` (per corner,
+    as stored)."""
+    attributes = getattr(mesh, "attributes", None)
+    attribute = attributes.get(name) if attributes is not None else None
+    if attribute is None:
+        layers = getattr(mesh, "vertex_colors", None)
+        layer = layers.get(name) if layers is not None and not hasattr(
+            mesh, "color_attributes") else None
+        if layer is None:
+            return None
+        out = np.empty(4 * len(mesh.loops), dtype=np.float32)
+        layer.data.foreach_get("color", out)
+        return out.reshape(-1, 4), "CORNER"
+    found = _ATTRIBUTE_PROPERTIES.get(attribute.data_type)
+    if found is None or attribute.domain not in ("POINT", "CORNER", "FACE"):
+        return None
+    prop, components = found
+    dtype = {"INT": np.int32, "BOOLEAN": bool}.get(attribute.data_type, np.float32)
+    out = np.empty(components * len(attribute.data), dtype=dtype)
+    attribute.data.foreach_get(prop, out)
+    return out.astype(np.float32, copy=False).reshape(-1, components), attribute.domain
+
+
+def corner_tangents(mesh, uv_name):
+    """MikkTSpace tangents of UV map `uv_name` per corner: (loop count x 4
+    float32: the tangent, object frame, and the bitangent's sign), or None
+    when Blender cannot compute them (faces of more than four corners;
+    calc_tangents raises), the same call in every version."""
+    try:
+        mesh.calc_tangents(uvmap=uv_name)
+    except RuntimeError:
+        return None
+    count = len(mesh.loops)
+    tangents = np.empty(3 * count, dtype=np.float32)
+    signs = np.empty(count, dtype=np.float32)
+    mesh.loops.foreach_get("tangent", tangents)
+    mesh.loops.foreach_get("bitangent_sign", signs)
+    return np.concatenate([tangents.reshape(-1, 3), signs[:, np.newaxis]], axis=1)
+
+
+def texture_space(mesh):
+    """(location, size) of the mesh's texture space, which Generated
+    coordinates map to [0, 1]: `texspace_location` and `texspace_size` in
+    3.x to 5.x (an auto texture space is computed on reading); None when a
+    version lacks them."""
+    if not hasattr(mesh, "texspace_location") or not hasattr(mesh, "texspace_size"):
+        return None
+    return tuple(mesh.texspace_location), tuple(mesh.texspace_size)
 
 
 # ---- render results ----

@@ -2159,6 +2159,360 @@ def image_to_buffer(image, channels=4, flip_vertical=False, out=None):
     return out
 
 
+# ---- textures and shading programs (module shading) ---------------------------
+# Image textures and the register programs that make a material's inputs
+# vary over the surface (sunlit.h "textures and shading programs"; the
+# add-on's compiler from Blender node graphs is materials/compile.py). Enum
+# names are the header's without their prefix, in lower case with hyphens.
+
+TEXTURE_COLORSPACES = {"srgb": 0, "linear": 1, "data": 2}
+TEXTURE_ALPHA_MODES = {"straight": 0, "premultiplied": 1, "channel-packed": 2,
+                       "ignore": 3}
+TEXTURE_INTERPOLATIONS = {"linear": 0, "closest": 1, "cubic": 2, "smart": 3}
+TEXTURE_EXTENSIONS = {"repeat": 0, "extend": 1, "clip": 2, "mirror": 3}
+SHADER_INPUTS = {"position": 0, "normal": 1, "geometric-normal": 2,
+                 "incoming": 3, "uv": 4, "object": 5, "generated": 6,
+                 "backfacing": 7, "object-normal": 8}
+SHADER_OPCODES = {name: number for number, name in enumerate((
+    "constant", "input", "attribute", "image", "math", "vector-math",
+    "mix-color", "mix-linear", "swizzle", "color-model", "hue-saturation",
+    "bright-contrast", "gamma", "invert", "map-range", "clamp", "color-ramp",
+    "curves", "normal-map", "fresnel", "layer-weight", "mapping", "checker",
+    "gradient", "noise", "voronoi", "wave", "brick", "musgrave"))}
+# sunlit_math_operation, sunlit_vector_math_operation and sunlit_blend_mode:
+# the names are Blender's own operation and blend identifiers (lower case,
+# hyphens), in the header's order.
+MATH_OPERATIONS = {name: number for number, name in enumerate((
+    "add", "subtract", "multiply", "divide", "multiply-add", "power",
+    "logarithm", "sqrt", "inverse-sqrt", "absolute", "exponent", "minimum",
+    "maximum", "less-than", "greater-than", "sign", "compare", "smooth-min",
+    "smooth-max", "round", "floor", "ceil", "trunc", "fract", "modulo",
+    "floored-modulo", "wrap", "snap", "pingpong", "sine", "cosine", "tangent",
+    "arcsine", "arccosine", "arctangent", "arctan2", "sinh", "cosh", "tanh",
+    "radians", "degrees"))}
+VECTOR_MATH_OPERATIONS = {name: number for number, name in enumerate((
+    "add", "subtract", "multiply", "divide", "multiply-add", "cross-product",
+    "project", "reflect", "refract", "faceforward", "dot-product", "distance",
+    "length", "scale", "normalize", "absolute", "power", "sign", "minimum",
+    "maximum", "floor", "ceil", "fraction", "modulo", "wrap", "snap", "sine",
+    "cosine", "tangent"))}
+BLEND_MODES = {name: number for number, name in enumerate((
+    "mix", "darken", "multiply", "burn", "lighten", "screen", "dodge", "add",
+    "overlay", "soft-light", "linear-light", "difference", "exclusion",
+    "subtract", "divide", "hue", "saturation", "color", "value"))}
+MESH_ATTRIBUTE_KINDS = {"generic": 0, "tangent": 1}
+
+# sunlit_shader_program's limits (sunlit.h).
+SHADER_MAX_OPS, SHADER_MAX_REGISTERS = 65536, 1024
+
+
+class _TextureParams(_Struct):
+    _c_name = "sunlit_texture_params"
+    _fields_ = [("size", _c_size_t), ("path", _c_char_p),
+                ("width", _c_int), ("height", _c_int), ("channels", _c_int),
+                ("bits_per_channel", _c_int), ("pixels", _c_void_p),
+                ("colorspace", _c_int), ("alpha", _c_int)]
+
+
+class _TextureInfo(_Struct):
+    _c_name = "sunlit_texture_info"
+    _fields_ = [("size", _c_size_t), ("width", _c_int), ("height", _c_int),
+                ("channels", _c_int), ("bits_per_channel", _c_int),
+                ("image_bytes", _c_int64)]
+
+
+class _ShaderOp(_Struct):
+    """Mirror of sunlit_shader_op (the program's array's stride is its
+    size)."""
+    _c_name = "sunlit_shader_op"
+    _fields_ = [("size", _c_size_t), ("opcode", ctypes.c_int32), ("mode", ctypes.c_int32),
+                ("out", ctypes.c_int32), ("in", ctypes.c_int32 * 4),
+                ("resource", ctypes.c_int32), ("constant", ctypes.c_float * 4)]
+
+
+class _ShaderProgram(_Struct):
+    _c_name = "sunlit_shader_program"
+    _fields_ = [("size", _c_size_t), ("ops", _c_void_p), ("op_count", _c_int),
+                ("register_count", _c_int), ("textures", _c_void_p),
+                ("texture_count", _c_int), ("attribute_names", _c_void_p),
+                ("attribute_count", _c_int), ("data", _c_void_p),
+                ("data_count", _c_int64)]
+
+
+class _ShadingPoint(_Struct):
+    _c_name = "sunlit_shading_point"
+    _fields_ = [("size", _c_size_t), ("position", _c_double * 3),
+                ("normal", _c_double * 3), ("geometric_normal", _c_double * 3),
+                ("incoming", _c_double * 3), ("uv", _c_double * 2),
+                ("object_position", _c_double * 3), ("generated", _c_double * 3),
+                ("object_normal", _c_double * 3), ("backfacing", _c_int),
+                ("attributes", _c_void_p), ("tangents", _c_void_p)]
+
+
+class _MeshAttribute(_Struct):
+    _c_name = "sunlit_mesh_attribute"
+    _fields_ = [("size", _c_size_t), ("name", _c_char_p), ("kind", _c_int),
+                ("components", _c_int), ("mode", _c_int), ("data", _c_void_p)]
+
+
+_DECLARATIONS.update({
+    "sunlit_texture_params_init": (None, [_c_void_p]),
+    "sunlit_texture_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_texture_destroy": (None, [_c_void_p]),
+    "sunlit_texture_retain": (None, [_c_void_p]),
+    "sunlit_texture_release": (None, [_c_void_p]),
+    "sunlit_texture_lookup": (_c_int, [_c_void_p, _c_double, _c_double, _c_int,
+                                       _c_int, _c_double * 4]),
+    "sunlit_texture_info_init": (None, [_c_void_p]),
+    "sunlit_texture_get_info": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_texture_cache_memory": (_c_int, [ctypes.POINTER(_c_int64)]),
+    "sunlit_shader_program_init": (None, [_c_void_p]),
+    "sunlit_shader_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_shader_destroy": (None, [_c_void_p]),
+    "sunlit_shader_retain": (None, [_c_void_p]),
+    "sunlit_shader_release": (None, [_c_void_p]),
+    "sunlit_shading_point_init": (None, [_c_void_p]),
+    "sunlit_shader_evaluate": (_c_int, [_c_void_p, _c_void_p, _c_double_p,
+                                        _c_int]),
+    "sunlit_mesh_attribute_init": (None, [_c_void_p]),
+})
+
+
+def _enum_value(table, value, what):
+    """The number of an enum given by name (or already as its number)."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        if int(value) not in table.values():
+            raise ValueError("%s %d is not one of %s" % (what, value,
+                                                         sorted(table.values())))
+        return int(value)
+    if value not in table:
+        raise ValueError("unknown %s %r (expected one of %s)"
+                         % (what, value, ", ".join(table)))
+    return table[value]
+
+
+class Texture(_Handle):
+    """A sunlit_texture: an image file read on demand through OpenImageIO's
+    texture cache, or pixels in memory (copied at creation):
+
+        Texture.load("paint.png", colorspace="srgb")
+        Texture.from_pixels(rgba)   # H x W x C, float32 or uint8, BOTTOM row first
+
+    colorspace: "srgb" (decoded after interpolation), "linear" or "data";
+    alpha: "straight", "premultiplied", "channel-packed" or "ignore"
+    (Blender's image alpha modes)."""
+
+    _destroy = "sunlit_texture_destroy"
+
+    def __init__(self, path=None, pixels=None, colorspace="srgb", alpha="straight"):
+        if (path is None) == (pixels is None):
+            raise ValueError("a Texture needs a path or pixels (one of them)")
+        params = _TextureParams()
+        library().sunlit_texture_params_init(ctypes.byref(params))
+        params.colorspace = _enum_value(TEXTURE_COLORSPACES, colorspace,
+                                        "texture colour space")
+        params.alpha = _enum_value(TEXTURE_ALPHA_MODES, alpha, "texture alpha mode")
+        keep = None
+        if path is not None:
+            params.path = _path_bytes(path)
+        else:
+            keep = self._pixel_array(pixels)
+            params.height, params.width, params.channels = keep.shape
+            params.bits_per_channel = 8 if keep.dtype == np.uint8 else 32
+            params.pixels = keep.ctypes.data
+        handle = _c_void_p()
+        _check(library().sunlit_texture_create(ctypes.byref(params),
+                                               ctypes.byref(handle)))
+        del keep  # the library copied the pixels
+        super().__init__(handle.value)
+        self.path = os.fspath(path) if path is not None else None
+
+    @staticmethod
+    def _pixel_array(pixels):
+        """H x W x C (C 1..4; H x W is grey) as uint8 (kept 8-bit) or
+        float32, C-contiguous."""
+        a = np.asarray(pixels)
+        if a.ndim == 2:
+            a = a[:, :, np.newaxis]
+        if a.ndim != 3 or not 1 <= a.shape[2] <= 4 or a.shape[0] < 1 or a.shape[1] < 1:
+            raise ValueError("texture pixels must be H x W x C with C in 1..4, got "
+                             "shape %s" % (a.shape,))
+        if a.dtype == np.uint8:
+            return np.ascontiguousarray(a)
+        if a.dtype.kind not in "fiu":
+            raise ValueError("texture pixels must be uint8 or real numbers, got %s"
+                             % a.dtype)
+        return np.ascontiguousarray(a, dtype=np.float32)
+
+    @classmethod
+    def load(cls, path, colorspace="srgb", alpha="straight"):
+        return cls(path=path, colorspace=colorspace, alpha=alpha)
+
+    @classmethod
+    def from_pixels(cls, pixels, colorspace="srgb", alpha="straight"):
+        return cls(pixels=pixels, colorspace=colorspace, alpha=alpha)
+
+    def lookup(self, u, v, interpolation="linear", extension="repeat"):
+        """The RGBA an Image Texture node outputs at Blender's (u, v) (v = 0
+        the bottom row)."""
+        out = (_c_double * 4)()
+        _check(library().sunlit_texture_lookup(
+            self._handle, float(u), float(v),
+            _enum_value(TEXTURE_INTERPOLATIONS, interpolation, "interpolation"),
+            _enum_value(TEXTURE_EXTENSIONS, extension, "extension"), out))
+        return np.array(out[:])
+
+    @property
+    def info(self):
+        """{width, height, channels, bits_per_channel, image_bytes} as the
+        texture cache stores the image."""
+        info = _TextureInfo()
+        library().sunlit_texture_info_init(ctypes.byref(info))
+        _check(library().sunlit_texture_get_info(self._handle, ctypes.byref(info)))
+        return _struct_dict(info)
+
+
+def texture_cache_memory():
+    """Bytes the shared texture cache holds now."""
+    now = _c_int64()
+    _check(library().sunlit_texture_cache_memory(ctypes.byref(now)))
+    return now.value
+
+
+class ShaderOp:
+    """One op of a shading program (sunlit_shader_op): opcode by name
+    (SHADER_OPCODES) or number, the register written, up to four registers
+    read (-1: none, read as zero), the opcode's mode, resource index and
+    four float constants, each as sunlit.h documents it at the opcode."""
+
+    __slots__ = ("opcode", "out", "inputs", "mode", "resource", "constant")
+
+    def __init__(self, opcode, out, inputs=(), mode=0, resource=0,
+                 constant=(0.0, 0.0, 0.0, 0.0)):
+        self.opcode = _enum_value(SHADER_OPCODES, opcode, "shader opcode")
+        self.out = int(out)
+        inputs = tuple(int(r) for r in inputs)
+        if len(inputs) > 4:
+            raise ValueError("a shader op reads at most 4 registers, got %d" % len(inputs))
+        self.inputs = inputs + (-1,) * (4 - len(inputs))
+        self.mode = int(mode)
+        self.resource = int(resource)
+        constant = tuple(float(c) for c in constant)
+        if len(constant) > 4:
+            raise ValueError("a shader op has 4 constants, got %d" % len(constant))
+        self.constant = constant + (0.0,) * (4 - len(constant))
+
+    def key(self):
+        """The op as a tuple of numbers (equal ops, equal keys)."""
+        return (self.opcode, self.mode, self.out, self.inputs, self.resource,
+                self.constant)
+
+    def __repr__(self):
+        name = next(n for n, v in SHADER_OPCODES.items() if v == self.opcode)
+        return ("ShaderOp(%r, out=%d, inputs=%s, mode=%d, resource=%d, constant=%s)"
+                % (name, self.out, self.inputs, self.mode, self.resource,
+                   self.constant))
+
+
+def _as_shader_op(op):
+    if isinstance(op, ShaderOp):
+        return op
+    if isinstance(op, dict):
+        return ShaderOp(**op)
+    return ShaderOp(*op)
+
+
+class Shader(_Handle):
+    """A compiled sunlit_shader from a list of ops (ShaderOp, or their
+    argument tuples or dicts), the Textures its IMAGE ops read by index
+    (kept alive here and retained by the library), the names of the mesh
+    attributes its ATTRIBUTE and NORMAL_MAP ops read by index ("" = the
+    mesh's default UV map), and the float data of its ramps and curves.
+    register_count defaults to one past the highest register used. The
+    library checks every op and names the first bad one."""
+
+    _destroy = "sunlit_shader_destroy"
+
+    def __init__(self, ops, textures=(), attribute_names=(), data=None,
+                 register_count=None):
+        ops = [_as_shader_op(op) for op in ops]
+        if register_count is None:
+            used = [op.out for op in ops] + [r for op in ops for r in op.inputs]
+            register_count = max(used, default=0) + 1
+        array = _struct_array(_ShaderOp, len(ops))
+        for slot, op in zip(array, ops):
+            slot.opcode, slot.mode, slot.out = op.opcode, op.mode, op.out
+            slot.resource = op.resource
+            # "in" is a Python keyword: the field is set by name.
+            setattr(slot, "in", (ctypes.c_int32 * 4)(*op.inputs))
+            slot.constant = (ctypes.c_float * 4)(*op.constant)
+        textures = list(textures)
+        texture_handles = (_c_void_p * max(len(textures), 1))(
+            *[t.handle.value for t in textures])
+        names = [name.encode("utf-8") if isinstance(name, str) else bytes(name)
+                 for name in attribute_names]
+        name_pointers = (_c_char_p * max(len(names), 1))(*names)
+        values = np.ascontiguousarray(data if data is not None else [], dtype=np.float32)
+        values = values.reshape(-1)
+        program = _ShaderProgram()
+        library().sunlit_shader_program_init(ctypes.byref(program))
+        program.ops, program.op_count = ctypes.addressof(array), len(ops)
+        program.register_count = int(register_count)
+        program.textures = ctypes.addressof(texture_handles)
+        program.texture_count = len(textures)
+        program.attribute_names = ctypes.addressof(name_pointers)
+        program.attribute_count = len(names)
+        program.data = values.ctypes.data if values.size else None
+        program.data_count = values.size
+        handle = _c_void_p()
+        _check(library().sunlit_shader_create(ctypes.byref(program),
+                                              ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self.ops = ops
+        self.textures = textures  # the Python objects outlive the program
+        self.attribute_names = [n.decode("utf-8") for n in names]
+        self.register_count = int(register_count)
+
+    def evaluate(self, point=None, **fields):
+        """Run the program at a shading point and return its registers as a
+        register_count x 4 float64 array. The point is a dict (or keywords)
+        of sunlit_shading_point's fields: position, normal,
+        geometric_normal, incoming, uv, object_position, generated,
+        object_normal (sequences), backfacing (bool), attributes and
+        tangents (attribute_count x 4 arrays, or None: zeros)."""
+        values = dict(point or {}, **fields)
+        p = _ShadingPoint()
+        library().sunlit_shading_point_init(ctypes.byref(p))
+        keep = []
+        for name, value in values.items():
+            if name in ("attributes", "tangents"):
+                if value is None:
+                    continue
+                a = np.ascontiguousarray(value, dtype=np.float64).reshape(-1, 4)
+                if a.shape[0] != len(self.attribute_names):
+                    raise ValueError("%s has %d rows; the program has %d attributes"
+                                     % (name, a.shape[0], len(self.attribute_names)))
+                keep.append(a)
+                setattr(p, name, a.ctypes.data)
+            elif name == "backfacing":
+                p.backfacing = int(bool(value))
+            elif name != "size" and hasattr(p, name):
+                current = getattr(p, name)
+                v = np.asarray(value, dtype=np.float64).reshape(-1)
+                if v.size != len(current):
+                    raise ValueError("shading point %s needs %d values, got %d"
+                                     % (name, len(current), v.size))
+                setattr(p, name, type(current)(*v))
+            else:
+                raise TypeError("unknown shading point field %r" % name)
+        registers = np.zeros((self.register_count, 4), dtype=np.float64)
+        _check(library().sunlit_shader_evaluate(
+            self._handle, ctypes.byref(p),
+            registers.ctypes.data_as(_c_double_p), self.register_count))
+        del keep
+        return registers
+
+
 # ---- materials (module material) ---------------------------------------------
 # Declared here rather than in _DECLARATIONS above so this section stays in one
 # place; library() declares them with the rest (it runs after import).
@@ -2180,7 +2534,12 @@ class _MaterialParams(_Struct):
                 ("ior_k", _c_double * 3), ("fresnel_schlick", _c_int),
                 ("base", _c_void_p), ("second", _c_void_p),
                 ("mix_weight", _c_double), ("table", _c_void_p),
-                ("emission_rgb", _c_double * 3)]
+                ("emission_rgb", _c_double * 3),
+                ("color_input", _c_int), ("tint_input", _c_int),
+                ("roughness_input", _c_int), ("mix_weight_input", _c_int),
+                ("emission_input", _c_int), ("shader", _c_void_p),
+                ("normal_input", _c_int), ("alpha_input", _c_int),
+                ("multiscatter", _c_int)]
 
 
 class _MaterialSample(_Struct):
@@ -2238,7 +2597,13 @@ class Material(_Handle):
     second=b, mix_weight=0.3), Material("table", table=brdf). Children are
     copied by the library; a table must outlive the material (it is kept
     referenced here). Directions: local frame, normal +z; wo towards the
-    camera, wi towards the light."""
+    camera, wi towards the light.
+
+    Inputs that vary over the surface: `shader=` a Shader on the root, and
+    any node's color_input, tint_input, roughness_input, mix_weight_input
+    (and the root's emission_input, normal_input, alpha_input) the register
+    of that program the field reads at each hit (-1, the default: the
+    constant field)."""
 
     _destroy = "sunlit_material_destroy"
 
@@ -2252,12 +2617,14 @@ class Material(_Handle):
         if metal is not None:
             n, k = metal_ior(metal)
             params.ior_n, params.ior_k = _vec3(n), _vec3(k)
-        self._table = None
+        self._table = self._shader = None
         for name, value in fields.items():
-            if name in ("base", "second", "table"):
+            if name in ("base", "second", "table", "shader"):
                 setattr(params, name, value.handle if value is not None else None)
                 if name == "table":
                     self._table = value
+                elif name == "shader":
+                    self._shader = value  # the library retains it too
                 continue
             if not hasattr(params, name) or name in ("size", "type"):
                 raise ValueError("unknown material parameter %r" % name)
@@ -2316,7 +2683,10 @@ class _MeshParams(_Struct):
                 ("indices", _c_void_p), ("normal_mode", _c_int),
                 ("normals", _c_void_p), ("uv_mode", _c_int),
                 ("uvs", _c_void_p), ("material_indices", _c_void_p),
-                ("material", ctypes.c_uint32)]
+                ("material", ctypes.c_uint32), ("attribute_count", _c_int),
+                ("attributes", _c_void_p),
+                ("texspace_location", ctypes.c_float * 3),
+                ("texspace_size", ctypes.c_float * 3)]
 
 
 class _LampParams(_Struct):
@@ -2528,9 +2898,45 @@ def _attribute(array, name, per_vertex_rows, per_corner_rows, columns, mode):
     return ATTRIBUTE_MODES[mode], _mesh_array(a, name, np.float32, columns, rows)
 
 
+def _mesh_attributes(attributes, vertex_count, triangle_count, keep):
+    """The sunlit_mesh_attribute array of add_mesh's `attributes`: (name,
+    kind, array) or (name, kind, array, mode) each, kind "generic" or
+    "tangent" (MESH_ATTRIBUTE_KINDS), the array vertex_count x C (per
+    vertex) or triangle_count x 3 x C (per corner; also 3 triangle_count x
+    C), C in 1..4 (a tangent: 4, xyz and the bitangent sign), mode "auto"
+    (by shape), "vertex" or "corner". The arrays and names go into `keep`."""
+    attributes = list(attributes)
+    array = _struct_array(_MeshAttribute, len(attributes))
+    for slot, attribute in zip(array, attributes):
+        if len(attribute) == 3:
+            (name, kind, data), mode = attribute, "auto"
+        elif len(attribute) == 4:
+            name, kind, data, mode = attribute
+        else:
+            raise ValueError("a mesh attribute is (name, kind, array[, mode]), got %d "
+                             "items" % len(attribute))
+        data = np.asarray(data)
+        components = data.shape[-1] if data.ndim >= 2 else 1
+        if data.ndim == 1:
+            data = data[:, np.newaxis]
+        what = "attribute %r" % (name,)
+        if not 1 <= components <= 4:
+            raise ValueError("%s has %d components, expected 1..4" % (what, components))
+        code, values = _attribute(data, what, vertex_count, 3 * triangle_count,
+                                  components, mode)
+        encoded = name.encode("utf-8") if isinstance(name, str) else bytes(name)
+        keep.extend((values, encoded))
+        slot.name = encoded
+        slot.kind = _enum_value(MESH_ATTRIBUTE_KINDS, kind, "mesh attribute kind")
+        slot.components, slot.mode = components, code
+        slot.data = values.ctypes.data
+    keep.append(array)
+    return array, len(attributes)
+
+
 def _mesh_params(positions, indices, normals=None, uvs=None,
                  material_indices=None, material=0, normal_mode="auto",
-                 uv_mode="auto"):
+                 uv_mode="auto", attributes=None, texspace=None):
     """A _MeshParams pointing into the arrays it was built from, and those
     arrays (keep them alive for the call)."""
     p = _mesh_array(positions, "positions", np.float32, 3)
@@ -2560,6 +2966,13 @@ def _mesh_params(positions, indices, normals=None, uvs=None,
         params.material_indices = m.ctypes.data
         keep.append(m)
     params.material = int(material)
+    if attributes:
+        array, count = _mesh_attributes(attributes, p.shape[0], t.shape[0], keep)
+        params.attributes, params.attribute_count = ctypes.addressof(array), count
+    if texspace is not None:
+        location, size = texspace
+        params.texspace_location = (ctypes.c_float * 3)(*_vec3(location))
+        params.texspace_size = (ctypes.c_float * 3)(*_vec3(size))
     return params, keep
 
 
@@ -2686,17 +3099,21 @@ class Scene(_Handle):
 
     def add_mesh(self, positions, indices, normals=None, uvs=None,
                  material_indices=None, material=0, normal_mode="auto",
-                 uv_mode="auto"):
+                 uv_mode="auto", attributes=None, texspace=None):
         """Add a triangle mesh and return its id. positions: N x 3 (or 3N)
         float32 in the object frame; indices: M x 3 uint32, counter-clockwise
         front; normals: N x 3 per vertex or M x 3 x 3 per corner (need not be
-        unit); uvs: N x 2 or M x 3 x 2; material_indices: M uint32 into the
-        scene's materials, else every triangle uses `material`. Arrays that
-        are already float32 / uint32 and C-contiguous are read where they
-        are; others are converted once."""
+        unit); uvs: N x 2 or M x 3 x 2 (the default UV map); material_indices:
+        M uint32 into the scene's materials, else every triangle uses
+        `material`. attributes: named attributes the shading programs read,
+        [(name, kind, array[, mode])] (_mesh_attributes: UV maps, their
+        tangents, colour attributes); texspace: (location, size) of the
+        generated coordinates (None or a zero size: the bounding box).
+        Arrays that are already float32 / uint32 and C-contiguous are read
+        where they are; others are converted once."""
         params, keep = _mesh_params(positions, indices, normals, uvs,
                                     material_indices, material, normal_mode,
-                                    uv_mode)
+                                    uv_mode, attributes, texspace)
         mesh_id = _c_int()
         _check(library().sunlit_scene_add_mesh(self._handle, ctypes.byref(params),
                                                ctypes.byref(mesh_id)))
@@ -2705,12 +3122,12 @@ class Scene(_Handle):
 
     def replace_mesh(self, mesh_id, positions, indices, normals=None, uvs=None,
                      material_indices=None, material=0, normal_mode="auto",
-                     uv_mode="auto"):
+                     uv_mode="auto", attributes=None, texspace=None):
         """New geometry for mesh `mesh_id` (its instances keep their
         transforms), as add_mesh takes it."""
         params, keep = _mesh_params(positions, indices, normals, uvs,
                                     material_indices, material, normal_mode,
-                                    uv_mode)
+                                    uv_mode, attributes, texspace)
         _check(library().sunlit_scene_replace_mesh(self._handle, int(mesh_id),
                                                    ctypes.byref(params)))
         del keep

@@ -19,8 +19,9 @@ r^2). Cases:
 - naming: the Principled BSDF with Blender 3.x socket names and semantics
   and with 4.x/5.x ones (stub nodes) give the material the real node gives;
   3.x's Subsurface Color blend;
-- textures: an input driven by an image takes its mean (float and sRGB
-  byte images); a procedural one its own value, with a warning;
+- textures: an input driven by an image reads it at the hit's UV (float,
+  sRGB and Non-Color byte images); a node the compiler does not evaluate
+  gives its own warning and the input its own value;
 - warnings: an approximated node gives one warning naming the material and
   the node, once per cache (render), however often the material is used;
 - tables: TABULAR from a DDR written by Brdf.save_ddr and from a MERL file,
@@ -414,7 +415,24 @@ def case_naming(cache):
          % bpy.app.version[:2], cache.native_material(m), expected)
 
 
+def _lambert_colour_register(spec):
+    """The register a Lambert's colour reads, anywhere in a spec tree."""
+    kind, fields, base, second = spec
+    if kind == "lambert" and "color_input" in fields:
+        return fields["color_input"]
+    for child in (base, second):
+        if child is not None:
+            found = _lambert_colour_register(child)
+            if found is not None:
+                return found
+    return None
+
+
 def case_textures(cache, folder):
+    """An input driven by an image reads the image at the hit's UV (the
+    material's program, compile.py), texel by texel: a float image as
+    stored, an sRGB byte image decoded, a Non-Color one as stored; no
+    warning. Node graphs in depth: test_node_graphs.py."""
     size = (4, 2)
     rng = np.random.default_rng(7)
     rgba = np.concatenate([rng.random((8, 3)), np.ones((8, 1))], axis=1).astype(np.float32)
@@ -425,22 +443,30 @@ def case_textures(cache, folder):
     data = bpy.data.images.new("data-test", *size, float_buffer=False)
     data.colorspace_settings.name = "Non-Color"
     data.pixels.foreach_set(np.full(32, 0.5, dtype=np.float32))
+    texel = (2, 1)  # column, row from the bottom
+    uv = ((texel[0] + 0.5) / size[0], (texel[1] + 0.5) / size[1])
 
     for image, expected, what in (
-            (linear, tuple(rgba[:, :3].mean(axis=0)), "a float image: its mean"),
+            (linear, tuple(rgba[texel[1] * size[0] + texel[0], :3]), "a float image: its texel"),
             (srgb, (((128 / 255 + 0.055) / 1.055) ** 2.4,) * 3,
-             "an sRGB byte image: the mean of its decoded (linear) pixels"),
-            (data, (128 / 255,) * 3, "a Non-Color byte image: its stored values")):
+             "an sRGB byte image: its texel decoded (linear)"),
+            (data, (128 / 255,) * 3, "a Non-Color byte image: its stored value")):
         m, diffuse = node_material("Textured " + image.name, "ShaderNodeBsdfDiffuse")
         texture = m.node_tree.nodes.new("ShaderNodeTexImage")
         texture.image = image
+        texture.interpolation = "Closest"
         m.node_tree.links.new(texture.outputs["Color"], diffuse.inputs["Color"])
         local = export.MaterialCache()
-        d = difference(local.native_material(m), lam(expected))
-        check("a Color driven by %s (%.4f)" % (what, expected[0]), d < 1e-3,
-              "difference %.2g" % d)
-        check("... with one warning naming the image", len(local.warnings) == 1
-              and image.name in local.warnings[0], "; ".join(local.warnings))
+        local.native_material(m)
+        build = export.compile_material(m)
+        register = _lambert_colour_register(build.spec)
+        shader = build.spec[1].get("shader")
+        value = (shader.evaluate(uv=uv)[register][:3] if shader is not None
+                 and register is not None else (0.0, 0.0, 0.0))
+        d = float(np.max(np.abs(np.asarray(value) - expected)))
+        check("a Color driven by %s (%.4f)" % (what, expected[0]), d < 1e-5,
+              "got %s, difference %.2g" % (tuple(value), d))
+        check("... without a warning", not local.warnings, "; ".join(local.warnings))
 
 
 def case_warnings(folder):
@@ -448,26 +474,31 @@ def case_warnings(folder):
     node.name = "Skin shader"
     node.inputs[P["subsurface"]].default_value = 0.3
     node.inputs[P["sheen"]].default_value = 0.5
-    checker = m.node_tree.nodes.new("ShaderNodeTexChecker")
-    checker.name = "Checks"
-    m.node_tree.links.new(checker.outputs["Color"], node.inputs[P["roughness"]])
+    # A node the compiler does not evaluate (Wireframe needs the
+    # triangle's edges) feeding Roughness: its own warning, and the input
+    # takes its own value.
+    wires = m.node_tree.nodes.new("ShaderNodeWireframe")
+    wires.name = "Checks"
+    m.node_tree.links.new(wires.outputs["Fac"], node.inputs[P["roughness"]])
     cache, scene = export.MaterialCache(), native.Scene()
     for _ in range(3):
         cache.material_index(scene, m)
     cache.material_index(native.Scene(), m)
-    text = cache.warnings[0] if cache.warnings else ""
-    check("an approximated node: ONE warning, however often the material is used",
-          len(cache.warnings) == 1, "%d: %s" % (len(cache.warnings), cache.warnings))
+    text = next((w for w in cache.warnings if "'Skin shader'" in w), "")
+    check("approximated nodes: ONE warning per node, however often the material is used",
+          len(cache.warnings) == 2, "%d: %s" % (len(cache.warnings), cache.warnings))
     check("... naming the material, the node and what is approximated",
-          all(word in text for word in ("'Warned'", "'Skin shader'", P["subsurface"],
-                                        P["sheen"], "'Checks'")), text)
+          all(word in text for word in ("'Warned'", P["subsurface"], P["sheen"])), text)
+    check("... and the node not evaluated", any(
+        "'Checks'" in w and "'Warned'" in w and "not evaluated" in w for w in cache.warnings),
+        "; ".join(cache.warnings))
     # 3.x: diffuse colour 0.7 x 0.5 + 0.3 x Subsurface Color's default 0.8.
     grey = 0.59 if bpy.app.version < (4, 0, 0) else 0.5
     same("... and rendering the nearest material (the linked roughness's own 0.5)",
          cache.native_material(m), plastic((grey, grey, grey), 0.25))
     second = export.MaterialCache()
     second.material_index(native.Scene(), m)
-    check("a new render (cache) warns again, once", len(second.warnings) == 1)
+    check("a new render (cache) warns again, once per node", len(second.warnings) == 2)
 
     m, node = node_material("Translucent", "ShaderNodeBsdfTranslucent",
                             {"Color": (0.2, 0.4, 0.6, 1.0)})

@@ -69,12 +69,14 @@ def _matrix(matrix_world):
                      matrix_world[3][:]], dtype=np.float64)
 
 
-def mesh_arrays(mesh):
+def mesh_arrays(mesh, attributes=(), warn=None):
     """The arrays of `mesh` as native.Scene.add_mesh takes them: positions
     (N x 3 float32), indices (M x 3 uint32), normals (None for flat
     shading, N x 3 per vertex or M x 3 x 3 per corner), uvs (M x 3 x 2 of
-    the active UV map, or None) and the Blender material index of each
-    triangle (M int32). None for a mesh without faces."""
+    the render UV map, or None), the Blender material index of each
+    triangle (M int32), the named `attributes` the materials' programs
+    read (mesh_attributes) and the texture space. None for a mesh without
+    faces."""
     mesh.calc_loop_triangles()
     triangles = mesh.loop_triangles
     count = len(triangles)
@@ -98,15 +100,82 @@ def mesh_arrays(mesh):
         normals = compat.corner_normals(mesh)[corners].reshape(count, 3, 3)
     uv_corners = compat.active_uv_corners(mesh)
     uvs = None
-    if uv_corners is not None:
+    if uv_corners is not None or attributes:
         if corners is None:
             corners = np.empty(3 * count, dtype=np.int32)
             triangles.foreach_get("loops", corners)
+    if uv_corners is not None:
         uvs = uv_corners[corners].reshape(count, 3, 2)
+    named = (mesh_attributes(mesh, attributes, corners, triangles, warn or (lambda text: None))
+             if attributes else [])
     # int32 and uint32 share their bytes: a view, not a copy.
     return {"positions": positions.reshape(-1, 3),
             "indices": indices.view(np.uint32).reshape(-1, 3),
-            "normals": normals, "uvs": uvs, "slots": slots}
+            "normals": normals, "uvs": uvs, "slots": slots, "attributes": named,
+            "texspace": compat.texture_space(mesh)}
+
+
+def mesh_attributes(mesh, needed, corners, triangles, warn):
+    """The named attributes of `mesh` that the materials' programs read,
+    as native.Scene.add_mesh takes them: [(name, kind, array, mode)].
+
+    `needed` holds (name, "generic" or "tangent") pairs (the materials'
+    MaterialBuild.attributes). A generic name is a UV map (per corner,
+    2 components), else a colour or other float attribute of the mesh
+    (per vertex or per corner; a face attribute is spread to its corners);
+    compile.DEFAULT_COLOR_ATTRIBUTE names the render colour attribute.
+    A one-component attribute is given as (f, f, f, 1) and a vector as
+    (x, y, z, 1), so that the Attribute node's Color, Fac (the average of
+    x, y, z) and Alpha read what Cycles gives. A tangent is Blender's
+    MikkTSpace tangent of that UV map ("" the render UV map), computed
+    only when a Normal Map asks for it (calc_tangents takes time); where
+    Blender cannot compute it the library derives one per face from the
+    UV map. Missing names are left out: the program reads zeros, as
+    Cycles does."""
+    from ..materials import compile  # the add-on's, loaded with it
+
+    count = len(triangles)
+    out = []
+    render_layer = compat.render_uv_layer(mesh)
+    for name, kind in sorted(needed):
+        if kind == "tangent":
+            layer = render_layer if name == "" else mesh.uv_layers.get(name)
+            if layer is None:
+                continue
+            tangents = compat.corner_tangents(mesh, layer.name)
+            if tangents is None:
+                warn("mesh '%s': Blender cannot compute the tangents of UV map '%s' (faces "
+                     "of more than four corners): the normal map uses per-face tangents"
+                     % (mesh.name, layer.name))
+                continue
+            out.append((name, "tangent", tangents[corners].reshape(count, 3, 4), "corner"))
+            continue
+        layer = mesh.uv_layers.get(name) if name else render_layer
+        if layer is not None:
+            values = compat.uv_corners(layer, len(mesh.loops))
+            out.append((name, "generic", values[corners].reshape(count, 3, 2), "corner"))
+            continue
+        lookup = (compat.default_color_attribute_name(mesh)
+                  if name == compile.DEFAULT_COLOR_ATTRIBUTE else name)
+        found = compat.attribute_values(mesh, lookup) if lookup else None
+        if found is None:
+            continue
+        values, domain = found
+        if values.shape[1] == 1:
+            values = np.concatenate([np.repeat(values, 3, axis=1),
+                                     np.ones_like(values)], axis=1)
+        elif values.shape[1] == 3:
+            values = np.concatenate([values, np.ones_like(values[:, :1])], axis=1)
+        if domain == "POINT":
+            out.append((name, "generic", values, "vertex"))
+        elif domain == "CORNER":
+            out.append((name, "generic", values[corners].reshape(count, 3, -1), "corner"))
+        else:  # FACE: each triangle's polygon, on its three corners
+            polygons = np.empty(count, dtype=np.int32)
+            triangles.foreach_get("polygon_index", polygons)
+            out.append((name, "generic", np.repeat(values[polygons], 3, axis=0)
+                        .reshape(count, 3, -1), "corner"))
+    return out
 
 
 def _slot_materials(obj, mesh):
@@ -134,6 +203,15 @@ class _Exporter:
         return tuple(self.materials.material_index(self.scene, m)
                      for m in blender_materials)
 
+    def _attributes(self, materials):
+        """The mesh attributes the library materials `materials` read."""
+        lookup = getattr(self.materials, "attributes", None)
+        needed = set()
+        if lookup is not None:
+            for index in materials:
+                needed |= lookup(index)
+        return needed
+
     def _add_mesh(self, obj, key_data):
         """The library mesh for evaluated `obj`, exported on first sight."""
         # The evaluated mesh's address is shared by every instance of the
@@ -148,9 +226,11 @@ class _Exporter:
         key = (key_data, materials)
         if key in self.meshes:
             return self.meshes[key]
+        attributes = self._attributes(materials)
         mesh = obj.to_mesh()
         try:
-            arrays = mesh_arrays(mesh) if mesh is not None else None
+            arrays = (mesh_arrays(mesh, attributes, self.stats.warn)
+                      if mesh is not None else None)
             if arrays is None:
                 self.meshes[key] = None
                 if obj.name not in self.stats.skipped:
@@ -165,7 +245,8 @@ class _Exporter:
                 per_triangle, single = table[slots], 0
             mesh_id = self.scene.add_mesh(
                 arrays["positions"], arrays["indices"], normals=arrays["normals"],
-                uvs=arrays["uvs"], material_indices=per_triangle, material=single)
+                uvs=arrays["uvs"], material_indices=per_triangle, material=single,
+                attributes=arrays["attributes"] or None, texspace=arrays["texspace"])
         finally:
             obj.to_mesh_clear()
         self.meshes[key] = mesh_id

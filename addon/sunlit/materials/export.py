@@ -7,8 +7,10 @@ material becomes depends on material.sunlit.kind:
 - AUTO: the node tree feeding the active Material Output's Surface is mapped
   node by node to the nearest library material (Principled, Diffuse,
   Glossy/Anisotropic, Glass, Transparent, Emission, Mix and Add Shader);
-  what has no exact counterpart is approximated with ONE warning per
-  material and node.
+  the graphs feeding their inputs (textures, colour and math nodes, normal
+  maps) compile into one shading program (compile.py) whose registers the
+  material's *_input fields read; what has no exact counterpart is
+  approximated with ONE warning per material and node.
 - TABULAR: a measured BRDF table read from a DDR or MERL file.
 - CAR_PAINT: the library's layered car-paint model baked into a table with
   the parameters of `sunlit brdf bake car-paint`.
@@ -18,8 +20,8 @@ renders, keyed by (file, mtime, size, resolution) or by the bake's
 parameters, so an edited file is read again and an unchanged one never.
 
 The add-on stays thin: this module only reads node sockets and hands
-numbers to native.Material; image means are taken with foreach_get into
-numpy, never a Python loop per pixel.
+numbers and programs to native.Material; image pixels (packed or generated
+images) go through foreach_get into numpy, never a Python loop per pixel.
 """
 
 import collections
@@ -27,9 +29,9 @@ import os
 import threading
 
 import bpy
-import numpy as np
 
 from .. import compat, native
+from . import compile
 
 # Blender's default surface (an empty slot renders 0.8 grey in Cycles and
 # EEVEE) and the library's own Lambert default.
@@ -217,68 +219,12 @@ def _car_paint_table(material, settings):
     return _cached_table(key, bake)
 
 
-# ---- image means (texture-driven inputs) ----
-
-_image_means = {}
-
-
-def _srgb_to_linear(values):
-    """IEC 61966-2-1 sRGB decoding (the transfer function Blender applies
-    to 8-bit sRGB images), elementwise on a numpy array."""
-    return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4)
-
-
-def image_mean_rgb(image):
-    """The mean linear RGB of an image's pixels, or None when it has none.
-    One foreach_get into a numpy buffer; cached per image (name, file,
-    size) unless the image is being painted."""
-    key = (image.name_full, image.filepath_raw, tuple(image.size), image.source)
-    if not image.is_dirty and key in _image_means:
-        return _image_means[key]
-    count = len(image.pixels)
-    channels = max(1, image.channels)
-    if count == 0 or count % channels:
-        return None
-    pixels = np.empty(count, dtype=np.float32)
-    image.pixels.foreach_get(pixels)
-    pixels = pixels.reshape(-1, channels)
-    rgb = pixels[:, :3] if channels >= 3 else np.repeat(pixels[:, :1], 3, axis=1)
-    # Float images hold scene-linear values; byte images hold their colour
-    # space's encoding (compat.image_pixels_are_linear, shared with the
-    # world's panorama), decoded here as sRGB. A byte image has only 256
-    # levels: the mean of the decoded values is a histogram of the levels
-    # times the decoded level (one bincount per channel, no pow per pixel).
-    if not compat.image_pixels_are_linear(image):
-        levels = np.rint(rgb * 255.0).astype(np.intp)
-        np.clip(levels, 0, 255, out=levels)
-        decoded = _srgb_to_linear(np.arange(256) / 255.0)
-        mean = tuple(float(np.bincount(levels[:, c], minlength=256) @ decoded / len(levels))
-                     for c in range(3))
-    else:
-        mean = tuple(float(c) for c in rgb.mean(axis=0, dtype=np.float64))
-    if not image.is_dirty:
-        _image_means[key] = mean
-    return mean
-
-
 # ---- reading node sockets ----
 
 def _link_source(socket):
     """(node, output socket) feeding an input socket, through Reroute
-    nodes, or None when it is unlinked (or fed by a muted link or by a
-    Reroute that leads nowhere)."""
-    seen = 0
-    while socket is not None and socket.is_linked and seen < 64:
-        links = [link for link in socket.links
-                 if getattr(link, "is_valid", True) and not getattr(link, "is_muted", False)]
-        if not links:
-            return None
-        node, output = links[0].from_node, links[0].from_socket
-        if node.bl_idname != "NodeReroute":
-            return node, output
-        socket = node.inputs[0] if len(node.inputs) else None
-        seen += 1
-    return None
+    nodes, or None (compile.link_source)."""
+    return compile.link_source(socket)
 
 
 def _luminance(rgb):
@@ -287,17 +233,66 @@ def _luminance(rgb):
     return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
 
 
+# The library field each constant field's register input goes to
+# (sunlit_material_params, the *_input fields).
+_INPUT_FIELDS = {"color_rgb": "color_input", "tint_rgb": "tint_input",
+                 "roughness": "roughness_input", "mix_weight": "mix_weight_input"}
+
+
+def _set_field(fields, name, value):
+    """fields[name] = a constant Value's number or colour, or the register
+    of a varying one in the field's *_input (the library clamps it at the
+    hit to the field's range)."""
+    if value.is_constant:
+        fields[name] = tuple(value.rgb) if name.endswith("_rgb") else value.scalar
+    else:
+        fields[_INPUT_FIELDS[name]] = value.register
+
+
+class _Closure:
+    """What a shader socket gives: the spec tree, the emitted radiance (a
+    COLOR Value) and the coverage (a FLOAT Value: 1 opaque; below 1 where
+    a varying Alpha or a Mix with a Transparent BSDF cuts holes). A white
+    Transparent BSDF is marked, so that a Mix Shader whose factor varies
+    turns it into coverage (a cut-out) rather than into a mix."""
+
+    __slots__ = ("spec", "emission", "coverage", "transparent")
+
+    def __init__(self, spec, emission=None, coverage=None, transparent=False):
+        self.spec = spec
+        self.emission = emission if emission is not None else _NO_EMISSION
+        self.coverage = coverage if coverage is not None else _OPAQUE
+        self.transparent = transparent
+
+
+_NO_EMISSION = compile.constant(compile.COLOR, (0.0, 0.0, 0.0, 1.0))
+_OPAQUE = compile.constant(compile.FLOAT, 1.0)
+
+
+def _emission_tuple(value):
+    return tuple(value.rgb) if value.is_constant else value
+
+
 class _Builder:
     """Maps one Blender material's node tree; collects notes per node (one
-    warning per node in the end)."""
+    warning per node in the end). Inputs fed by node graphs compile into
+    one shading program (compile.GraphCompiler) for the whole tree."""
 
     def __init__(self, material, blender_version=None):
         self.material = material
         self.version = blender_version
         self.notes = collections.OrderedDict()  # node name -> [text]
+        self.compiler = compile.GraphCompiler(self.note_named, blender_version)
+        # The root's shading normal (a VECTOR Value) and the node that set it.
+        self.normal, self.normal_node = None, None
+        # The group nodes around the shader node being mapped (its inputs
+        # are read in that context).
+        self.context = ()
 
     def note(self, node, text):
-        name = node.name if node is not None else ""
+        self.note_named(node.name if node is not None else "", text)
+
+    def note_named(self, name, text):
         texts = self.notes.setdefault(name, [])
         if text not in texts:
             texts.append(text)
@@ -312,39 +307,29 @@ class _Builder:
 
     # -- values --
 
-    def value(self, node, socket_name, default, colour=False, label=None):
-        """An input's value: its default, or for a linked input the mean of
-        the image texture feeding it or, failing that, its default value,
-        with a note either way."""
+    def input(self, node, socket_name, default, kind):
+        """An input's Value (compile.Value): its own value, or what the
+        graph feeding it computes (a constant when it does not vary)."""
         socket = node.inputs.get(socket_name) if socket_name else None
         if socket is None:
-            return default
-        own = socket.default_value
-        own = tuple(float(c) for c in own)[:3] if colour else float(own)
-        source = _link_source(socket)
-        if source is None:
-            return own
-        from_node, from_socket = source
-        label = label or socket_name
-        if from_node.bl_idname == "ShaderNodeTexImage" and from_node.image is not None:
-            mean = image_mean_rgb(from_node.image)
-            if mean is not None:
-                if from_socket.name == "Alpha":
-                    value = None  # the alpha channel's mean is not kept; rare
-                elif colour:
-                    value = mean
-                else:
-                    value = _luminance(mean)
-                if value is not None:
-                    self.note(node, "%s is driven by image '%s': its mean %s used"
-                              % (label, from_node.image.name,
-                                 "(%.3g, %.3g, %.3g)" % value if colour else "%.3g" % value))
-                    return value
-        self.note(node, "%s is driven by node '%s' (%s), which Sunlit does not evaluate: "
-                  "the input's own value %s used"
-                  % (label, from_node.name, from_node.bl_idname,
-                     "(%.3g, %.3g, %.3g)" % own if colour else "%.3g" % own))
-        return own
+            return compile.constant(kind, default)
+        return self.compiler.socket_value(socket, kind, self.context)
+
+    def value(self, node, socket_name, default, colour=False, label=None):
+        """An input the library can only take as a constant (an IOR, a
+        Specular level): its value, or for a graph that varies over the
+        surface the input's own value, with a note."""
+        kind = compile.COLOR if colour else compile.FLOAT
+        value = self.input(node, socket_name, default, kind)
+        if not value.is_constant:
+            socket = node.inputs.get(socket_name)
+            value = compile.constant(kind, socket.default_value
+                                     if hasattr(socket, "default_value") else default)
+            self.note(node, "%s varies over the surface, which the library cannot render: "
+                      "its own value %s used"
+                      % (label or socket_name, "(%.3g, %.3g, %.3g)" % value.rgb if colour
+                         else "%.3g" % value.scalar))
+        return tuple(value.rgb) if colour else value.scalar
 
     def colour01(self, node, rgb, label):
         clamped = tuple(min(1.0, max(0.0, c)) for c in rgb)
@@ -352,16 +337,92 @@ class _Builder:
             self.note(node, "%s (%.3g, %.3g, %.3g) clamped to [0, 1]" % ((label,) + tuple(rgb)))
         return clamped
 
-    def ior(self, node, value, label="IOR"):
-        clamped = min(_MAX_IOR, max(_MIN_IOR, value))
-        if abs(clamped - value) > 1e-6:
-            self.note(node, "%s %.4g outside the library's (1, 4]: %.4g used"
-                      % (label, value, clamped))
-        return clamped
+    def colour_input(self, node, socket_name, default, label=None):
+        """A colour input as a Value, a constant clamped to [0, 1] with a
+        note (the library clamps a varying one at the hit)."""
+        value = self.input(node, socket_name, default, compile.COLOR)
+        if value.is_constant:
+            return compile.constant(compile.COLOR, self.colour01(
+                node, value.rgb, label or socket_name))
+        return value
+
+    def factor_input(self, node, socket_name, default):
+        """A weight in [0, 1] as a Value (a varying one clamped by an op,
+        since it also enters arithmetic)."""
+        value = self.input(node, socket_name, default, compile.FLOAT)
+        if value.is_constant:
+            return compile.constant(compile.FLOAT, min(1.0, max(0.0, value.scalar)))
+        return self.compiler.math("add", value, 0.0, clamp=True)
+
+    def alpha_of(self, roughness):
+        """The GGX alpha of a Blender roughness Value: ggx_alpha for a
+        constant; r clamped to [0, 1] and squared by ops for a varying one
+        (the library makes alphas below 0.001 smooth at the hit, as
+        ggx_alpha does)."""
+        if roughness.is_constant:
+            return compile.constant(compile.FLOAT, ggx_alpha(roughness.scalar))
+        clamped = self.compiler.math("add", roughness, 0.0, clamp=True)
+        return self.compiler.math("multiply", clamped, clamped)
+
+    # Arithmetic on FLOAT Values: Python for constants (the same numbers the
+    # mapping gave before node graphs were compiled), ops otherwise.
+    def _arith(self, operation, a, b, python):
+        if a.is_constant and b.is_constant:
+            return compile.constant(compile.FLOAT, python(a.scalar, b.scalar))
+        return self.compiler.math(operation, a, b)
+
+    # The identities keep a varying value out of what a constant decides
+    # (a varying Metallic times a Transmission of 0 is no glass at all).
+    def mul(self, a, b):
+        for x, y in ((a, b), (b, a)):
+            if x.is_constant and x.scalar == 0.0:
+                return x
+            if x.is_constant and x.scalar == 1.0:
+                return y
+        return self._arith("multiply", a, b, lambda x, y: x * y)
+
+    def sub(self, a, b):
+        if b.is_constant and b.scalar == 0.0:
+            return a
+        return self._arith("subtract", a, b, lambda x, y: x - y)
+
+    def add(self, a, b):
+        for x, y in ((a, b), (b, a)):
+            if x.is_constant and x.scalar == 0.0:
+                return y
+        return self._arith("add", a, b, lambda x, y: x + y)
+
+    def div(self, a, b):
+        if b.is_constant and b.scalar == 1.0:
+            return a
+        # Cycles' safe_divide: 0 where the divisor is 0.
+        return self._arith("divide", a, b, lambda x, y: x / y if y != 0.0 else 0.0)
+
+    def set_normal(self, node, socket_name):
+        """Take a linked Normal input as the root's shading normal (the
+        library has one per material: the first found wins, a different
+        one elsewhere is noted)."""
+        socket = node.inputs.get(socket_name or "")
+        if socket is None or _link_source(socket) is None:
+            return
+        value = self.compiler.socket_value(socket, compile.VECTOR, self.context)
+        if value.is_constant:
+            self.note(node, "%s is a constant vector: the interpolated normal used"
+                      % socket.name)
+            return
+        if self.normal is None:
+            self.normal, self.normal_node = value, node
+        elif self.normal.register != value.register:
+            self.note(node, "%s differs from the normal of node '%s': the library takes one "
+                      "normal per material, that one" % (socket.name, self.normal_node.name))
 
     def multiscatter(self, node, alpha, lobe):
         """Note Cycles' Multiscatter GGX rendered single-scattering where
         that loses more than 2 % (alpha > ~0.15)."""
+        if isinstance(alpha, compile.Value):
+            if not alpha.is_constant:
+                return
+            alpha = alpha.scalar
         if getattr(node, "distribution", None) != "MULTI_GGX" or alpha <= 0.0:
             return
         kept = single_scatter_albedo(alpha)
@@ -369,7 +430,43 @@ class _Builder:
             self.note(node, "Multiscatter GGX rendered single-scattering: the %s keeps "
                       "%.0f %% of a white lobe's energy at this roughness" % (lobe, 100 * kept))
 
-    # -- shaders: each returns (spec, emission rgb) --
+    def mix_closures(self, first, second, weight, node=None):
+        """The Mix Shader of two closures by a FLOAT weight Value (of the
+        second). Where the weight varies and one side is a white
+        Transparent BSDF, that side becomes coverage: the other material
+        with a cut-out of 1 - its weight, which the library's shadow rays
+        see through (a mix with a transparent sheet they would not)."""
+        if not weight.is_constant and (first.transparent or second.transparent) and \
+                not (first.transparent and second.transparent):
+            # The library passes a hole with probability 1 - coverage, so
+            # the emission seen where it does not is the solid side's own.
+            solid, visible = ((second, weight) if first.transparent else
+                              (first, self.sub(_OPAQUE, weight)))
+            return _Closure(solid.spec, solid.emission, self.mul(solid.coverage, visible))
+        if first.coverage.is_constant and second.coverage.is_constant and \
+                first.coverage.scalar == 1.0 and second.coverage.scalar == 1.0:
+            return _Closure(_mix(first.spec, second.spec, weight),
+                            self.mix_emission(first.emission, second.emission, weight))
+        # Coverage mixes; the covered part's mix weight is renormalised to
+        # it: c = (1 - w) c1 + w c2, w' = w c2 / c (each side's transparent
+        # share leaves through the hole, the rest scatters and emits), so
+        # that c x the covered part is Cycles' (1 - w) c1 A + w c2 B.
+        coverage = self.add(self.mul(self.sub(_OPAQUE, weight), first.coverage),
+                            self.mul(weight, second.coverage))
+        inner = self.div(self.mul(weight, second.coverage), coverage)
+        return _Closure(_mix(first.spec, second.spec, inner),
+                        self.mix_emission(first.emission, second.emission, inner), coverage)
+
+    def mix_emission(self, first, second, weight):
+        """(1 - w) E1 + w E2 (Python for constants, as before)."""
+        if weight.is_constant and first.is_constant and second.is_constant:
+            w = weight.scalar
+            return compile.constant(compile.COLOR, tuple((1.0 - w) * a + w * b
+                                                         for a, b in zip(first.rgb,
+                                                                         second.rgb)))
+        return self.compiler.mix_linear(first, second, weight, compile.COLOR)
+
+    # -- shaders: each returns a _Closure --
     # A spec is a plain tuple tree (kind, {fields}, base, second), turned
     # into native.Material at the end (children are copied by the library).
 
@@ -378,7 +475,7 @@ class _Builder:
         output = _active_output(tree)
         if output is None:
             self.note(None, "no Material Output node: rendered black, as Cycles does")
-            return _BLACK, (0.0, 0.0, 0.0)
+            return _Closure(_BLACK)
         surface = output.inputs.get("Surface") if hasattr(output.inputs, "get") else None
         return self.shader(surface, output)
 
@@ -386,17 +483,30 @@ class _Builder:
         source = _link_source(socket) if socket is not None else None
         if source is None:
             # An unconnected shader input is black in Cycles (no closure).
-            return _BLACK, (0.0, 0.0, 0.0)
-        node = source[0]
+            return _Closure(_BLACK)
+        node, output = source
+        if node.bl_idname == "NodeGroupInput":
+            # A shader handed into the group: the group node's input, outside.
+            if not self.context:
+                return _Closure(_BLACK)
+            group, outer = self.context[-1], self.context[:-1]
+            inner = compile.find_socket(group.inputs, output.identifier)
+            saved, self.context = self.context, outer
+            try:
+                return self.shader(inner, consumer, depth + 1)
+            finally:
+                self.context = saved
         if depth > 32:  # a guard only: spec_from_material limits the depth
             self.note(node, "shader nodes nest too deep: rendered grey Lambert")
-            return _lambert(DEFAULT_GREY), (0.0, 0.0, 0.0)
+            return _Closure(_lambert(DEFAULT_GREY))
         kind = node.bl_idname
         if node.mute:
             self.note(node, "the node is muted: rendered black")
-            return _BLACK, (0.0, 0.0, 0.0)
+            return _Closure(_BLACK)
+        if kind == "ShaderNodeGroup" and node.node_tree is not None:
+            return self.group_shader(node, output, depth)
         if kind == "ShaderNodeBsdfPrincipled":
-            return self.principled(node)
+            return self._principled(node)
         if kind == "ShaderNodeBsdfDiffuse":
             return self.diffuse(node)
         if kind in compat.glossy_node_ids():
@@ -408,193 +518,296 @@ class _Builder:
         if kind == "ShaderNodeMixShader":
             return self.mix(node, depth)
         if kind == "ShaderNodeAddShader":
-            return self.add(node, depth)
+            return self.add_shader(node, depth)
         if kind == "ShaderNodeBsdfTransparent":
             return self.transparent(node)
         return self.unsupported(node)
 
+    def group_shader(self, node, output, depth):
+        """A shader coming out of a node group: the Group Output's input of
+        the same identifier, its nodes read in the group's context (nested
+        groups too)."""
+        tree = node.node_tree
+        outputs = [n for n in tree.nodes if n.bl_idname == "NodeGroupOutput"]
+        active = [n for n in outputs if getattr(n, "is_active_output", False)]
+        group_output = (active or outputs or [None])[0]
+        inner = (compile.find_socket(group_output.inputs, output.identifier)
+                 if group_output is not None else None)
+        saved, self.context = self.context, self.context + (node,)
+        try:
+            return self.shader(inner, node, depth + 1)
+        finally:
+            self.context = saved
+
     def diffuse(self, node):
-        colour = self.colour01(node, self.value(node, "Color", DEFAULT_GREY, colour=True),
-                               "Color")
-        roughness = self.value(node, "Roughness", 0.0)
-        if roughness > 0.0:
-            self.note(node, "Oren-Nayar roughness %.3g rendered as Lambert" % roughness)
-        return _lambert(colour), (0.0, 0.0, 0.0)
+        colour = self.colour_input(node, "Color", DEFAULT_GREY)
+        roughness = self.input(node, "Roughness", 0.0, compile.FLOAT)
+        if not roughness.is_constant or roughness.scalar > 0.0:
+            self.note(node, "Oren-Nayar roughness %s rendered as Lambert"
+                      % ("%.3g" % roughness.scalar if roughness.is_constant else "(varying)"))
+        self.set_normal(node, "Normal")
+        return _Closure(_lambert(colour))
 
     def glossy(self, node):
-        colour = self.colour01(node, self.value(node, "Color", DEFAULT_GREY, colour=True),
-                               "Color")
-        alpha = ggx_alpha(self.value(node, "Roughness", 0.5))
+        colour = self.colour_input(node, "Color", DEFAULT_GREY)
+        alpha = self.alpha_of(self.input(node, "Roughness", 0.5, compile.FLOAT))
         if getattr(node, "distribution", "GGX") == "SHARP":
-            alpha = 0.0
+            alpha = compile.constant(compile.FLOAT, 0.0)
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
         self.multiscatter(node, alpha, "glossy lobe")
-        anisotropy = self.value(node, "Anisotropy", 0.0)
-        if anisotropy != 0.0:
-            self.note(node, "Anisotropy %.3g rendered isotropic" % anisotropy)
+        anisotropy = self.input(node, "Anisotropy", 0.0, compile.FLOAT)
+        if not anisotropy.is_constant or anisotropy.scalar != 0.0:
+            self.note(node, "Anisotropy %s rendered isotropic"
+                      % ("%.3g" % anisotropy.scalar if anisotropy.is_constant else "(varying)"))
+        self.set_normal(node, "Normal")
         # Cycles' Glossy has no Fresnel (its colour scales the lobe); the
         # nearest library lobe is a conductor with Schlick's Fresnel of
         # F0 = the colour: equal at and near normal incidence, brighter
         # towards grazing, exact for white.
-        return (("conductor", {"fresnel_schlick": 1, "color_rgb": colour,
-                               "roughness": alpha}, None, None), (0.0, 0.0, 0.0))
+        fields = {"fresnel_schlick": 1}
+        _set_field(fields, "color_rgb", colour)
+        _set_field(fields, "roughness", alpha)
+        return _Closure(("conductor", fields, None, None))
 
     def glass(self, node):
-        colour = self.colour01(node, self.value(node, "Color", (1.0, 1.0, 1.0), colour=True),
-                               "Color")
-        alpha = ggx_alpha(self.value(node, "Roughness", 0.0))
+        colour = self.colour_input(node, "Color", (1.0, 1.0, 1.0))
+        alpha = self.alpha_of(self.input(node, "Roughness", 0.0, compile.FLOAT))
         if getattr(node, "distribution", "GGX") == "SHARP":
-            alpha = 0.0
+            alpha = compile.constant(compile.FLOAT, 0.0)
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
         self.multiscatter(node, alpha, "glass")
-        if any(abs(c - 1.0) > 1e-6 for c in colour):
+        if not colour.is_constant or any(abs(c - 1.0) > 1e-6 for c in colour.rgb):
             # Cycles' Glass colour scales reflection and refraction alike;
             # the library's dielectric tints the refracted light only.
             self.note(node, "Color tints the refraction only (Cycles tints the reflection "
                       "too)")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
-        return (("dielectric", {"ior": ior, "roughness": alpha, "tint_rgb": colour},
-                 None, None), (0.0, 0.0, 0.0))
+        self.set_normal(node, "Normal")
+        fields = {"ior": ior}
+        _set_field(fields, "roughness", alpha)
+        _set_field(fields, "tint_rgb", colour)
+        return _Closure(("dielectric", fields, None, None))
 
     def emission(self, node):
-        colour = self.value(node, "Color", (1.0, 1.0, 1.0), colour=True)
-        strength = self.value(node, "Strength", 1.0)
+        colour = self.input(node, "Color", (1.0, 1.0, 1.0), compile.COLOR)
+        strength = self.input(node, "Strength", 1.0, compile.FLOAT)
         # Blender's Emission: radiance = colour x strength (W/(m^2 sr) per
         # unit, the same unit the library's emission_rgb carries).
-        return _BLACK, tuple(max(0.0, c * strength) for c in colour)
+        return _Closure(_BLACK, self._radiance(colour, strength))
+
+    def _radiance(self, colour, strength):
+        if colour.is_constant and strength.is_constant:
+            return compile.constant(compile.COLOR, tuple(max(0.0, c * strength.scalar)
+                                                         for c in colour.rgb))
+        return self.compiler.scale_colour(colour, strength)
 
     def mix(self, node, depth):
         factor = compat.mix_shader_factor_input(node)
-        weight = min(1.0, max(0.0, self.value(node, factor.name, 0.5, label="Factor")))
-        first, e1 = self.shader(node.inputs[1], node, depth + 1)
-        second, e2 = self.shader(node.inputs[2], node, depth + 1)
-        emission = tuple((1.0 - weight) * a + weight * b for a, b in zip(e1, e2))
-        return _mix(first, second, weight), emission
+        weight = self.factor_input(node, factor.name, 0.5)
+        first = self.shader(node.inputs[1], node, depth + 1)
+        second = self.shader(node.inputs[2], node, depth + 1)
+        return self.mix_closures(first, second, weight, node)
 
-    def add(self, node, depth):
-        first, e1 = self.shader(node.inputs[0], node, depth + 1)
-        second, e2 = self.shader(node.inputs[1], node, depth + 1)
+    def add_shader(self, node, depth):
+        first = self.shader(node.inputs[0], node, depth + 1)
+        second = self.shader(node.inputs[1], node, depth + 1)
         self.note(node, "Add Shader rendered as an equal mix of its shaders (their "
                   "scattering halved; emission summed)")
-        return _mix(first, second, 0.5), tuple(a + b for a, b in zip(e1, e2))
+        half = compile.constant(compile.FLOAT, 0.5)
+        mixed = self.mix_closures(first, second, half, node)
+        if first.emission.is_constant and second.emission.is_constant:
+            mixed.emission = compile.constant(compile.COLOR, tuple(
+                a + b for a, b in zip(first.emission.rgb, second.emission.rgb)))
+        else:
+            mixed.emission = self.compiler.emit(
+                "vector-math", compile.COLOR, [first.emission, second.emission],
+                mode=native.VECTOR_MATH_OPERATIONS["add"])
+        return mixed
 
     def transparent(self, node):
-        colour = self.colour01(node, self.value(node, "Color", (1.0, 1.0, 1.0), colour=True),
-                               "Color")
-        return _transparent(colour), (0.0, 0.0, 0.0)
+        colour = self.colour_input(node, "Color", (1.0, 1.0, 1.0))
+        white = colour.is_constant and all(c >= 1.0 - 1e-6 for c in colour.rgb)
+        if colour.is_constant:
+            return _Closure(_transparent(colour.rgb), transparent=white)
+        fields = {"ior": _TRANSPARENT_IOR, "tint_rgb": (1.0, 1.0, 1.0)}
+        _set_field(fields, "tint_rgb", colour)
+        return _Closure(("thin-glass", fields, None, None))
 
     def unsupported(self, node):
-        colour = DEFAULT_GREY
+        colour = compile.constant(compile.COLOR, DEFAULT_GREY)
         for name in ("Color", "Base Color"):
             if node.inputs.get(name) is not None and \
                     getattr(node.inputs[name], "type", "RGBA") == "RGBA":
-                colour = self.colour01(node, self.value(node, name, DEFAULT_GREY,
-                                                        colour=True), name)
+                colour = self.colour_input(node, name, DEFAULT_GREY)
                 break
-        self.note(node, "%s is not supported: rendered as a Lambert of colour "
-                  "(%.3g, %.3g, %.3g)" % ((node.bl_idname,) + tuple(colour)))
-        return _lambert(colour), (0.0, 0.0, 0.0)
+        described = ("(%.3g, %.3g, %.3g)" % colour.rgb if colour.is_constant
+                     else "(its Color input's graph)")
+        self.note(node, "%s is not supported: rendered as a Lambert of colour %s"
+                  % (node.bl_idname, described))
+        return _Closure(_lambert(colour))
+
+    def ior(self, node, value, label="IOR"):
+        clamped = min(_MAX_IOR, max(_MIN_IOR, value))
+        if abs(clamped - value) > 1e-6:
+            self.note(node, "%s %.4g outside the library's (1, 4]: %.4g used"
+                      % (label, value, clamped))
+        return clamped
 
     def principled(self, node, names=None):
+        """(spec, emission) of a Principled BSDF; the emission a tuple when
+        constant (see _principled)."""
+        closure = self._principled(node, names)
+        return closure.spec, _emission_tuple(closure.emission)
+
+    def _principled(self, node, names=None):
         """Principled BSDF (either naming; see compat.principled_socket_names)
         -> coat(dielectric F0) over Lambert, mixed with a Schlick conductor
         by Metallic and with a dielectric by Transmission, under an optional
-        clear coat; see docs/addon.md, "Materials"."""
+        clear coat; see docs/addon.md, "Materials". Inputs fed by graphs
+        that vary over the surface become the library's *_input registers:
+        Base Color the Lambert's and the conductor's colour and the glass
+        tint, Roughness (squared) their roughness, Metallic, Transmission
+        and Coat Weight the mixes' weights, Coat Roughness and Coat Tint the
+        coat's, Emission Color x Strength the emission, Normal the shading
+        normal, Alpha the coverage."""
         names = names or compat.principled_socket_names(self.version)
+        F, C = compile.FLOAT, compile.COLOR
 
-        def get(logical, default, colour=False):
+        def constant_of(logical, default, colour=False):
             return self.value(node, names.get(logical), default, colour=colour,
                               label=names.get(logical))
 
-        base = self.colour01(node, get("base_color", DEFAULT_GREY, colour=True),
-                             names["base_color"])
-        metallic = min(1.0, max(0.0, get("metallic", 0.0)))
-        roughness = get("roughness", 0.5)
-        ior = get("ior", 1.5)
-        transmission = min(1.0, max(0.0, get("transmission", 0.0)))
-        transmission_roughness = compat.principled_transmission_roughness(
-            {"roughness": roughness,
-             "transmission_roughness": get("transmission_roughness", 0.0)}, self.version)
-        specular = get("specular", 0.5)
-        coat_weight = min(1.0, max(0.0, get("coat_weight", 0.0)))
-        emission_colour = get("emission_color", (0.0, 0.0, 0.0), colour=True)
-        emission_strength = get("emission_strength", 1.0)
+        base = self.colour_input(node, names["base_color"], DEFAULT_GREY)
+        metallic = self.factor_input(node, names["metallic"], 0.0)
+        roughness = self.input(node, names["roughness"], 0.5, F)
+        ior = constant_of("ior", 1.5)
+        transmission = self.factor_input(node, names["transmission"], 0.0)
+        specular = constant_of("specular", 0.5)
+        coat_weight = self.factor_input(node, names["coat_weight"], 0.0)
+        emission_colour = self.input(node, names["emission_color"], (0.0, 0.0, 0.0), C)
+        emission_strength = self.input(node, names["emission_strength"], 1.0, F)
+        alpha_value = self.factor_input(node, names["alpha"], 1.0)
+
+        # The refraction's roughness: 3.x combines Roughness with
+        # Transmission Roughness (compat.principled_transmission_roughness);
+        # 4.0+ has no such input and refracts with Roughness.
+        if names.get("transmission_roughness"):
+            extra = self.input(node, names["transmission_roughness"], 0.0, F)
+            if extra.is_constant and extra.scalar == 0.0 and not roughness.is_constant:
+                transmission_roughness = roughness  # 1 - (1 - r)(1 - 0) = r
+            elif roughness.is_constant and extra.is_constant:
+                transmission_roughness = compile.constant(
+                    F, compat.principled_transmission_roughness(
+                        {"roughness": roughness.scalar,
+                         "transmission_roughness": extra.scalar}, self.version))
+            else:
+                # 1 - (1 - r)(1 - r_t), by ops.
+                transmission_roughness = self.sub(_OPAQUE, self.mul(
+                    self.sub(_OPAQUE, roughness), self.sub(_OPAQUE, extra)))
+        else:
+            transmission_roughness = roughness
 
         # What the library cannot render, noted once with the value found.
         for logical, neutral, what in _PRINCIPLED_IGNORED:
             socket_name = names.get(logical)
             if not socket_name or node.inputs.get(socket_name) is None:
                 continue
-            value = get(logical, neutral)
+            if logical == "alpha":
+                if not alpha_value.is_constant:
+                    continue  # a varying alpha is the material's coverage
+                value = alpha_value.scalar
+            else:
+                value = constant_of(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
         tint_socket = node.inputs.get(names.get("specular_tint") or "")
         if tint_socket is not None:
             # 3.x: a float, neutral 0; 4.0+: a colour, neutral white.
-            tint = get("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
+            tint = constant_of("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
             neutral = (1.0, 1.0, 1.0) if isinstance(tint, tuple) else 0.0
             if tint != neutral:
                 self.note(node, "Specular Tint is not rendered (untinted specular)")
-        for logical in ("normal", "coat_normal"):
-            socket = node.inputs.get(names.get(logical) or "")
-            if socket is not None and _link_source(socket) is not None:
-                self.note(node, "%s is linked: normal maps are not rendered" % socket.name)
+        self.set_normal(node, names.get("normal"))
+        coat_normal = node.inputs.get(names.get("coat_normal") or "")
+        if coat_normal is not None and _link_source(coat_normal) is not None:
+            self.note(node, "%s is linked: the coat takes the base's normal" % coat_normal.name)
 
         diffuse_colour = base
         if names.get("subsurface_color"):
-            diffuse_colour = self.colour01(node, compat.principled_diffuse_color(
-                {"base_color": base, "subsurface": get("subsurface", 0.0),
-                 "subsurface_color": get("subsurface_color", base, colour=True)},
-                self.version), "the diffuse colour")
-        alpha = ggx_alpha(roughness)
-        if metallic > 0.0:
+            subsurface = self.factor_input(node, names["subsurface"], 0.0)
+            other = self.input(node, names["subsurface_color"], base.rgb if base.is_constant
+                               else DEFAULT_GREY, C)
+            if subsurface.is_constant and subsurface.scalar == 0.0 and not base.is_constant:
+                pass  # no blend: the diffuse colour is Base Color
+            elif base.is_constant and subsurface.is_constant and other.is_constant:
+                diffuse_colour = compile.constant(C, self.colour01(
+                    node, compat.principled_diffuse_color(
+                        {"base_color": base.rgb, "subsurface": subsurface.scalar,
+                         "subsurface_color": other.rgb}, self.version), "the diffuse colour"))
+            else:
+                # Cycles 3.x: mix(Base Color, Subsurface Color, Subsurface).
+                diffuse_colour = self.compiler.mix_linear(base, other, subsurface, C)
+        alpha = self.alpha_of(roughness)
+        if not metallic.is_constant or metallic.scalar > 0.0:
             self.multiscatter(node, alpha, "metal")
-        if transmission > 0.0 and metallic < 1.0:
-            self.multiscatter(node, ggx_alpha(transmission_roughness), "transmission")
+        if not transmission.is_constant or (transmission.scalar > 0.0
+                                            and not (metallic.is_constant
+                                                     and metallic.scalar >= 1.0)):
+            self.multiscatter(node, self.alpha_of(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
         dielectric = _lambert(diffuse_colour)
         if f0 > 1e-6:
-            dielectric = ("coat", {"ior": self.ior(node, ior_from_f0(f0), "specular index"),
-                                   "roughness": alpha}, dielectric, None)
-        metal = ("conductor", {"fresnel_schlick": 1, "color_rgb": base,
-                               "roughness": alpha}, None, None)
-        glass_weight = (1.0 - metallic) * transmission
-        opaque_weight = 1.0 - glass_weight
-        opaque = (_mix(dielectric, metal, metallic / opaque_weight)
-                  if opaque_weight > 1e-9 else None)
+            fields = {"ior": self.ior(node, ior_from_f0(f0), "specular index")}
+            _set_field(fields, "roughness", alpha)
+            dielectric = ("coat", fields, dielectric, None)
+        metal_fields = {"fresnel_schlick": 1}
+        _set_field(metal_fields, "color_rgb", base)
+        _set_field(metal_fields, "roughness", alpha)
+        metal = ("conductor", metal_fields, None, None)
+        glass_weight = self.mul(self.sub(_OPAQUE, metallic), transmission)
+        opaque_weight = self.sub(_OPAQUE, glass_weight)
+        opaque = (_mix(dielectric, metal, self.div(metallic, opaque_weight))
+                  if not opaque_weight.is_constant or opaque_weight.scalar > 1e-9 else None)
 
-        if coat_weight > 0.0:
-            coat_ior = (get("coat_ior", _COAT_IOR_3X) if names.get("coat_ior")
+        if not coat_weight.is_constant or coat_weight.scalar > 0.0:
+            coat_ior = (constant_of("coat_ior", _COAT_IOR_3X) if names.get("coat_ior")
                         else _COAT_IOR_3X)
-            coat_tint = (self.colour01(node, get("coat_tint", (1.0, 1.0, 1.0), colour=True),
-                                       names["coat_tint"])
-                         if names.get("coat_tint") else (1.0, 1.0, 1.0))
-            coat_alpha = ggx_alpha(get("coat_roughness", 0.03))
+            coat_tint = (self.colour_input(node, names["coat_tint"], (1.0, 1.0, 1.0))
+                         if names.get("coat_tint") else compile.constant(C, (1.0, 1.0, 1.0)))
+            coat_alpha = self.alpha_of(self.input(node, names["coat_roughness"], 0.03, F))
             if opaque is not None:
-                coated = ("coat", {"ior": self.ior(node, coat_ior, "coat IOR"),
-                                   "roughness": coat_alpha, "tint_rgb": coat_tint},
-                          opaque, None)
-                opaque = _mix(opaque, coated, coat_weight)
-            if glass_weight > 1e-9:
+                fields = {"ior": self.ior(node, coat_ior, "coat IOR")}
+                _set_field(fields, "roughness", coat_alpha)
+                _set_field(fields, "tint_rgb", coat_tint)
+                opaque = _mix(opaque, ("coat", fields, opaque, None), coat_weight)
+            if not glass_weight.is_constant or glass_weight.scalar > 1e-9:
                 self.note(node, "the coat is not applied over the transmitting part "
                           "(the library's coat needs an opaque base)")
 
         spec = opaque
-        if glass_weight > 1e-9:
-            glass = ("dielectric", {"ior": self.ior(node, ior),
-                                    "roughness": ggx_alpha(transmission_roughness),
-                                    "tint_rgb": base}, None, None)
+        if not glass_weight.is_constant or glass_weight.scalar > 1e-9:
+            fields = {"ior": self.ior(node, ior)}
+            _set_field(fields, "roughness", self.alpha_of(transmission_roughness))
+            _set_field(fields, "tint_rgb", base)
+            glass = ("dielectric", fields, None, None)
             spec = glass if opaque is None else _mix(opaque, glass, glass_weight)
-        emission = tuple(max(0.0, c * emission_strength) for c in emission_colour)
+        emission = self._radiance(emission_colour, emission_strength)
         # Alpha: Cycles mixes the whole closure (emission too) with a
         # Transparent BSDF by 1 - alpha (svm_node_closure_bsdf, Principled).
-        alpha_value = min(1.0, max(0.0, get("alpha", 1.0)))
-        if alpha_value < 1.0:
-            spec = _mix(spec, _transparent((1.0, 1.0, 1.0)), 1.0 - alpha_value)
-            emission = tuple(alpha_value * c for c in emission)
-        return spec, emission
+        # A constant alpha stays that mix; a varying one is the coverage,
+        # whose holes the library passes stochastically (emission with them).
+        if alpha_value.is_constant:
+            if alpha_value.scalar < 1.0:
+                spec = _mix(spec, _transparent((1.0, 1.0, 1.0)),
+                            compile.constant(F, 1.0 - alpha_value.scalar))
+                emission = (compile.constant(C, tuple(alpha_value.scalar * c
+                                                      for c in emission.rgb))
+                            if emission.is_constant else
+                            self.compiler.scale_colour(emission, alpha_value))
+            return _Closure(spec, emission)
+        return _Closure(spec, emission, alpha_value)
 
 
 # (logical input, value at which it has no effect, what Sunlit does instead)
@@ -614,7 +827,12 @@ _BLACK = ("emission", {}, None, None)
 
 
 def _lambert(colour):
-    return ("lambert", {"color_rgb": tuple(colour)}, None, None)
+    """A Lambert of a colour (a tuple, or a compile.Value)."""
+    if not isinstance(colour, compile.Value):
+        return ("lambert", {"color_rgb": tuple(colour)}, None, None)
+    fields = {}
+    _set_field(fields, "color_rgb", colour)
+    return ("lambert", fields, None, None)
 
 
 # A Transparent BSDF: the library's thin glass at the smallest index it takes,
@@ -628,7 +846,13 @@ def _transparent(colour):
 
 
 def _mix(first, second, weight):
-    """(1 - weight) first + weight second, with the trivial ends folded."""
+    """(1 - weight) first + weight second, with the trivial ends folded; a
+    weight that varies (a compile.Value register) is the mix's
+    mix_weight_input."""
+    if isinstance(weight, compile.Value):
+        if not weight.is_constant:
+            return ("mix", {"mix_weight_input": weight.register}, first, second)
+        weight = weight.scalar
     if weight <= 1e-9:
         return first
     if weight >= 1.0 - 1e-9:
@@ -697,20 +921,92 @@ def _build(spec, emission=(0.0, 0.0, 0.0)):
     return native.Material(kind, **fields)
 
 
-def spec_from_material(material, blender_version=None):
-    """(spec, emission, warnings) of an AUTO material: its node tree, or
-    without one its viewport colour as a Lambert (what Cycles renders)."""
+class MaterialBuild:
+    """What an AUTO material maps to: the spec tree (the root's fields
+    holding the shading program and its normal, coverage and emission
+    registers when its graphs vary over the surface), the constant
+    emission, the warnings, and the mesh attributes its program reads
+    ((name, "generic" or "tangent"): UV maps, their tangents, colour
+    attributes) that the meshes using it must provide."""
+
+    def __init__(self, spec, emission, warnings, attributes=frozenset()):
+        self.spec, self.emission, self.warnings = spec, emission, warnings
+        self.attributes = frozenset(attributes)
+
+
+def compile_material(material, blender_version=None):
+    """The MaterialBuild of an AUTO material: its node tree, or without
+    one its viewport colour as a Lambert (what Cycles renders)."""
     builder = _Builder(material, blender_version)
     if not compat.material_uses_nodes(material):
         colour = builder.colour01(None, tuple(material.diffuse_color)[:3], "Viewport colour")
-        return _lambert(colour), (0.0, 0.0, 0.0), builder.warnings()
-    spec, emission = builder.surface()
+        return MaterialBuild(_lambert(colour), (0.0, 0.0, 0.0), builder.warnings())
+    try:
+        closure = builder.surface()
+    except compile.CompileError as error:
+        # Too large a program: the inputs' own values, as before graphs
+        # were compiled.
+        builder = _Builder(material, blender_version)
+        builder.compiler.disabled = True
+        closure = builder.surface()
+        builder.note(None, "%s: rendered with the inputs' own values" % error)
+    spec = closure.spec
     if _depth(spec) > _MAX_DEPTH:
         spec = _limit_depth(spec, _MAX_DEPTH)
         builder.note(None, "the node tree nests deeper than the library's %d levels of "
                      "mixes and coats: the lighter branch of the deepest ones is dropped"
                      % _MAX_DEPTH)
-    return spec, emission, builder.warnings()
+    emission = (0.0, 0.0, 0.0)
+    root = {}
+    if closure.emission.is_constant:
+        emission = tuple(closure.emission.rgb)
+    else:
+        root["emission_input"] = closure.emission.register
+    coverage = closure.coverage
+    if not coverage.is_constant or coverage.scalar < 1.0:
+        root["alpha_input"] = builder.compiler.register_of(coverage)
+    if builder.normal is not None:
+        root["normal_input"] = builder.normal.register
+    attributes = frozenset()
+    if root or _reads_registers(spec):
+        root["shader"] = _cached_shader(builder.compiler)
+        kind, fields, base, second = spec
+        spec = (kind, dict(fields, **root), base, second)
+        attributes = builder.compiler.attributes_needed
+    return MaterialBuild(spec, emission, builder.warnings(), attributes)
+
+
+def spec_from_material(material, blender_version=None):
+    """(spec, emission, warnings) of an AUTO material (compile_material)."""
+    build = compile_material(material, blender_version)
+    return build.spec, build.emission, build.warnings
+
+
+def _reads_registers(spec):
+    kind, fields, base, second = spec
+    return (any(name.endswith("_input") for name in fields)
+            or any(child is not None and _reads_registers(child) for child in (base, second)))
+
+
+# Compiled programs by their ops, textures, attribute names and data: an
+# unchanged node tree gives the same native.Shader, so the material built
+# from it (keyed by its fields, the shader among them) is reused too.
+_SHADER_LIMIT = 64
+_shaders = collections.OrderedDict()
+
+
+def _cached_shader(compiler):
+    key = compiler.program_key()
+    with _lock:
+        shader = _shaders.get(key)
+        if shader is None:
+            shader = compiler.shader()
+            _shaders[key] = shader
+            while len(_shaders) > _SHADER_LIMIT:
+                _shaders.popitem(last=False)
+        else:
+            _shaders.move_to_end(key)
+        return shader
 
 
 # The library's limit on nested materials (native/src/material/api.c,
@@ -733,7 +1029,7 @@ def _limit_depth(spec, budget):
     if base is None:
         return spec
     if budget <= 1:
-        keep = second if kind == "mix" and fields["mix_weight"] >= 0.5 else base
+        keep = second if kind == "mix" and fields.get("mix_weight", 0.5) >= 0.5 else base
         return _limit_depth(keep, budget)
     return (kind, fields, _limit_depth(base, budget - 1),
             _limit_depth(second, budget - 1) if second is not None else None)
@@ -752,6 +1048,9 @@ class MaterialCache:
         self._seen_warnings = set()
         self._indices = {}
         self._scene = None
+        # Library material index -> the mesh attributes its program reads.
+        self._attributes = {}
+        self._last_attributes = frozenset()
 
     def _warn(self, text):
         if text not in self._seen_warnings:
@@ -767,12 +1066,19 @@ class MaterialCache:
             native_material = self.native_material(blender_material)
             index = scene.add_material(native_material)
             self._indices[key] = index
+            self._attributes[index] = self._last_attributes
         return index
+
+    def attributes(self, index):
+        """The mesh attributes ((name, "generic" or "tangent")) that the
+        library material `index` of the current scene reads."""
+        return self._attributes.get(index, frozenset())
 
     def native_material(self, blender_material):
         """The native.Material of a Blender material (None: default grey)."""
         if blender_material is None:
             return native.Material("lambert", color_rgb=DEFAULT_GREY)
+        self._last_attributes = frozenset()
         material = getattr(blender_material, "original", None) or blender_material
         settings = getattr(material, "sunlit", None)
         kind = settings.kind if settings is not None else "AUTO"
@@ -780,11 +1086,12 @@ class MaterialCache:
             return native.Material("table", table=_brdf_file_table(material, settings))
         if kind == "CAR_PAINT":
             return native.Material("table", table=_car_paint_table(material, settings))
-        spec, emission, warnings = spec_from_material(material)
-        for text in warnings:
+        build = compile_material(material)
+        for text in build.warnings:
             self._warn(text)
+        self._last_attributes = build.attributes
         try:
-            return build_material(spec, emission)
+            return build_material(build.spec, build.emission)
         except (native.SunlitError, ValueError) as error:
             raise MaterialError("material '%s' cannot be built: %s"
                                 % (material.name, error)) from None
