@@ -118,6 +118,13 @@ def principled_socket_names(blender_version=None):
     return dict(_PRINCIPLED_3)
 
 
+def principled_is_layered(blender_version=None):
+    """True for Blender 4.0+, whose Principled BSDF (v2) layers its lobes
+    energy-conservingly; before, Cycles' Principled (v1) adds a specular
+    lobe over its Disney diffuse (kernel/svm/closure.h in 3.x)."""
+    return (blender_version or _version()) >= (4, 0, 0)
+
+
 def principled_dielectric_f0(values, blender_version=None):
     """Normal-incidence reflectance F0 of the Principled BSDF's dielectric
     specular layer, from its logical input values (a dict).

@@ -2178,7 +2178,7 @@ SHADER_OPCODES = {name: number for number, name in enumerate((
     "mix-color", "mix-linear", "swizzle", "color-model", "hue-saturation",
     "bright-contrast", "gamma", "invert", "map-range", "clamp", "color-ramp",
     "curves", "normal-map", "fresnel", "layer-weight", "mapping", "checker",
-    "gradient", "noise", "voronoi", "wave", "brick", "musgrave"))}
+    "gradient", "noise", "voronoi", "wave", "brick", "musgrave", "bump"))}
 # sunlit_math_operation, sunlit_vector_math_operation and sunlit_blend_mode:
 # the names are Blender's own operation and blend identifiers (lower case,
 # hyphens), in the header's order.
@@ -2519,7 +2519,9 @@ class Shader(_Handle):
 
 MATERIAL_TYPES = {"lambert": 0, "conductor": 1, "dielectric": 2,
                   "thin-glass": 3, "coat": 4, "mix": 5, "emission": 6,
-                  "table": 7}
+                  "table": 7, "disney-diffuse": 8, "add": 9}
+# sunlit_fresnel_model: a CONDUCTOR's fresnel_schlick field.
+FRESNEL_MODELS = {"complex": 0, "schlick": 1, "principled-3x": 2}
 METALS = {"aluminium": 0, "chromium": 1, "gold": 2, "silver": 3, "copper": 4}
 MATERIAL_REFLECTION, MATERIAL_TRANSMISSION, MATERIAL_DELTA = 1, 2, 4
 

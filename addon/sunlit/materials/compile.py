@@ -203,6 +203,10 @@ class GraphCompiler:
         # Set when a program would outgrow the library's limits: every
         # input then takes its own value.
         self.disabled = False
+        # 0 at the hit; 1 or 2 while a Bump's height is compiled at one of
+        # the two surface offsets (its copies' INPUT and ATTRIBUTE ops read
+        # there: SUNLIT_OP_BUMP).
+        self.shift = 0
 
     # ---- the program ----
 
@@ -258,6 +262,8 @@ class GraphCompiler:
         added to the program and `resource` set to their index unless the
         op folds."""
         inputs = list(inputs)
+        if opcode in ("input", "attribute") and self.shift:
+            constants = (float(self.shift),) + tuple(constants)[1:]
         if opcode not in _READS_THE_HIT and all(v is None or v.is_constant for v in inputs):
             return Value(kind, constant=self._fold(opcode, kind, inputs, mode, resource,
                                                    constants, texture, data))
@@ -414,7 +420,7 @@ class GraphCompiler:
         """The Value of a node's output socket (memoised per node, output
         and group instance), or None when it is not evaluated (noted)."""
         key = (tuple(_pointer(n) for n in context), _pointer(node),
-               getattr(output, "identifier", output.name))
+               getattr(output, "identifier", output.name), self.shift)
         if key in self._memo:
             return self._memo[key]
         if key in self._in_progress:
@@ -434,7 +440,7 @@ class GraphCompiler:
     def once(self, node, context, name, make):
         """A value shared by several outputs of one node (e.g. an Image
         Texture's lookup, read by Color and Alpha)."""
-        key = (tuple(_pointer(n) for n in context), _pointer(node), "#" + name)
+        key = (tuple(_pointer(n) for n in context), _pointer(node), "#" + name, self.shift)
         if key not in self._memo:
             self._memo[key] = make()
         return self._memo[key]
@@ -959,9 +965,33 @@ def _normal_map(c, node, output, context):
 
 
 def _bump(c, node, output, context):
-    c.note(c.label(node, context), "Bump is not evaluated (no height derivatives): its "
-           "Normal input passes through")
-    return _normal_input(c, node, context)
+    """Cycles' Bump (svm_node_set_bump): the Height graph compiled three
+    times, at the hit and at the library's two surface offsets (a pixel's
+    footprint along the surface, where Cycles uses the ray differentials),
+    and the surface gradient of those samples bends the Normal input."""
+    normal = _normal_input(c, node, context)
+    socket = find_socket(node.inputs, "Height")
+    if not c.linked(socket) or c.shift:
+        # No height: the normal passes (a nested Bump inside a height is
+        # compiled at the hit only).
+        return normal
+    heights, outer = [], c.shift
+    try:
+        for shift in (0, 1, 2):
+            c.shift = shift
+            heights.append(c.socket_value(socket, FLOAT, context))
+    finally:
+        c.shift = outer
+    if all(h.is_constant for h in heights):
+        return normal
+    if getattr(node, "use_object_space", False):
+        c.note(c.label(node, context), "object-space Bump rendered in world space")
+    if c.linked(find_socket(node.inputs, "Filter Width")):
+        c.note(c.label(node, context), "Filter Width is not evaluated (one pixel's footprint)")
+    strength = c.input(node, "Strength", context, FLOAT)
+    distance = c.input(node, "Distance", context, FLOAT)
+    return c.emit("bump", VECTOR, [c.pack(heights), c.pack([strength, distance]), normal],
+                  mode=1 if getattr(node, "invert", False) else 0)
 
 
 def _checker(c, node, output, context):

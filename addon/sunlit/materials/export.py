@@ -555,7 +555,6 @@ class _Builder:
             alpha = compile.constant(compile.FLOAT, 0.0)
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
-        self.multiscatter(node, alpha, "glossy lobe")
         anisotropy = self.input(node, "Anisotropy", 0.0, compile.FLOAT)
         if not anisotropy.is_constant or anisotropy.scalar != 0.0:
             self.note(node, "Anisotropy %s rendered isotropic"
@@ -565,7 +564,7 @@ class _Builder:
         # nearest library lobe is a conductor with Schlick's Fresnel of
         # F0 = the colour: equal at and near normal incidence, brighter
         # towards grazing, exact for white.
-        fields = {"fresnel_schlick": 1}
+        fields = {"fresnel_schlick": 1, "multiscatter": _multiscatter(node)}
         _set_field(fields, "color_rgb", colour)
         _set_field(fields, "roughness", alpha)
         return _Closure(("conductor", fields, None, None))
@@ -723,7 +722,7 @@ class _Builder:
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
         tint_socket = node.inputs.get(names.get("specular_tint") or "")
-        if tint_socket is not None:
+        if tint_socket is not None and compat.principled_is_layered(self.version):
             # 3.x: a float, neutral 0; 4.0+: a colour, neutral white.
             tint = constant_of("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
             neutral = (1.0, 1.0, 1.0) if isinstance(tint, tuple) else 0.0
@@ -750,8 +749,11 @@ class _Builder:
                 # Cycles 3.x: mix(Base Color, Subsurface Color, Subsurface).
                 diffuse_colour = self.compiler.mix_linear(base, other, subsurface, C)
         alpha = self.alpha_of(roughness)
-        if not metallic.is_constant or metallic.scalar > 0.0:
-            self.multiscatter(node, alpha, "metal")
+        if not compat.principled_is_layered(self.version):
+            spec = self._principled_3x(node, names, base, diffuse_colour, metallic, transmission,
+                                       transmission_roughness, alpha, ior, coat_weight)
+            return self._principled_closure(spec, emission_colour, emission_strength,
+                                            alpha_value)
         if not transmission.is_constant or (transmission.scalar > 0.0
                                             and not (metallic.is_constant
                                                      and metallic.scalar >= 1.0)):
@@ -762,7 +764,7 @@ class _Builder:
             fields = {"ior": self.ior(node, ior_from_f0(f0), "specular index")}
             _set_field(fields, "roughness", alpha)
             dielectric = ("coat", fields, dielectric, None)
-        metal_fields = {"fresnel_schlick": 1}
+        metal_fields = {"fresnel_schlick": 1, "multiscatter": _multiscatter(node)}
         _set_field(metal_fields, "color_rgb", base)
         _set_field(metal_fields, "roughness", alpha)
         metal = ("conductor", metal_fields, None, None)
@@ -793,6 +795,12 @@ class _Builder:
             _set_field(fields, "tint_rgb", base)
             glass = ("dielectric", fields, None, None)
             spec = glass if opaque is None else _mix(opaque, glass, glass_weight)
+        return self._principled_closure(spec, emission_colour, emission_strength, alpha_value)
+
+    def _principled_closure(self, spec, emission_colour, emission_strength, alpha_value):
+        """The Principled's closure from its BSDF tree, its emission and its
+        alpha."""
+        F, C = compile.FLOAT, compile.COLOR
         emission = self._radiance(emission_colour, emission_strength)
         # Alpha: Cycles mixes the whole closure (emission too) with a
         # Transparent BSDF by 1 - alpha (svm_node_closure_bsdf, Principled).
@@ -808,6 +816,109 @@ class _Builder:
                             self.compiler.scale_colour(emission, alpha_value))
             return _Closure(spec, emission)
         return _Closure(spec, emission, alpha_value)
+
+
+    def _principled_3x(self, node, names, base, diffuse_colour, metallic, transmission,
+                       transmission_roughness, alpha, ior, coat_weight):
+        """Cycles 3.x's Principled BSDF (kernel/svm/closure.h,
+        CLOSURE_BSDF_PRINCIPLED_ID, Blender before 4.0), whose lobes are
+        added, not layered: the principled diffuse (with its
+        retro-reflection) of Base Color x (1 - Metallic)(1 - Transmission),
+        plus x (1 - Transmission) a GGX specular whose colour runs from
+        cspec0 = mix(0.08 Specular tint, Base Color, Metallic) at normal
+        incidence to white (interpolate_fresnel_color, index
+        2 / (1 - sqrt(0.08 Specular)) - 1), plus 0.25 Clearcoat x a GGX
+        clear coat (cspec0 0.04, index 1.5), plus (1 - Metallic)
+        Transmission x glass. Multiscatter GGX where the node asks for it
+        (Cycles 3.x uses it above roughness 0.075 only)."""
+        F, C = compile.FLOAT, compile.COLOR
+        one = _OPAQUE
+        specular = self.value(node, names.get("specular"), 0.5, label=names.get("specular"))
+        specular = min(1.0, max(0.0, specular))
+        tint = self.value(node, names.get("specular_tint"), 0.0,
+                          label=names.get("specular_tint")) if names.get("specular_tint") else 0.0
+        tint = min(1.0, max(0.0, float(tint)))
+        diffuse_weight = self.mul(self.sub(one, metallic), self.sub(one, transmission))
+        if diffuse_colour.is_constant and diffuse_weight.is_constant:
+            diffuse_rgb = compile.constant(C, tuple(c * diffuse_weight.scalar
+                                                    for c in diffuse_colour.rgb))
+        else:
+            diffuse_rgb = self.compiler.scale_colour(diffuse_colour, diffuse_weight)
+        fields = {}
+        _set_field(fields, "color_rgb", diffuse_rgb)
+        _set_field(fields, "roughness", alpha)
+        tree = ("disney-diffuse", fields, None, None)
+
+        # The specular lobe's colour at normal incidence.
+        if tint > 0.0:
+            if base.is_constant:
+                r, g, b = base.rgb[:3]
+                lum = 0.3 * r + 0.6 * g + 0.1 * b
+                hue = tuple(c / lum for c in (r, g, b)) if lum > 0.0 else (1.0, 1.0, 1.0)
+                tint_rgb = tuple((1.0 - tint) + h * tint for h in hue)
+            else:
+                self.note(node, "Specular Tint with a varying Base Color rendered untinted")
+                tint_rgb = (1.0, 1.0, 1.0)
+        else:
+            tint_rgb = (1.0, 1.0, 1.0)
+        dielectric_spec = compile.constant(C, tuple(min(1.0, specular * 0.08 * t)
+                                                    for t in tint_rgb))
+        if metallic.is_constant and base.is_constant:
+            m = metallic.scalar
+            cspec0 = compile.constant(C, tuple((1.0 - m) * d + m * b for d, b in
+                                               zip(dielectric_spec.rgb, base.rgb)))
+        else:
+            cspec0 = self.compiler.mix_linear(dielectric_spec, base, metallic, C)
+        has_specular = specular > 0.0 or not metallic.is_constant or metallic.scalar > 0.0
+        specular_weight = self.sub(one, transmission)
+        if has_specular and (not specular_weight.is_constant or specular_weight.scalar > 0.0):
+            index = 2.0 / (1.0 - (0.08 * max(specular, 1e-6)) ** 0.5) - 1.0
+            # Cycles 3.x's Multiscatter GGX is a random walk (Heitz 2016)
+            # whose lobe shape the library's energy compensation does not
+            # follow: under a sun it renders darker than its own single
+            # scattering where the compensation renders brighter
+            # (tests/blender/test_principled_versions.py). Single
+            # scattering, which matches Cycles 3.x's GGX, is kept, noted.
+            self.multiscatter(node, alpha, "specular lobe (Cycles 3.x's random walk)")
+            fields = {"fresnel_schlick": native.FRESNEL_MODELS["principled-3x"],
+                      "ior": self.ior(node, index, "specular index")}
+            _set_field(fields, "color_rgb", cspec0)
+            _set_field(fields, "roughness", alpha)
+            tree = _add(tree, ("conductor", fields, None, None), specular_weight)
+
+        if not coat_weight.is_constant or coat_weight.scalar > 0.0:
+            coat_alpha = self.alpha_of(self.input(node, names["coat_roughness"], 0.03, F))
+            fields = {"fresnel_schlick": native.FRESNEL_MODELS["principled-3x"], "ior": 1.5,
+                      "color_rgb": (0.04, 0.04, 0.04)}
+            _set_field(fields, "roughness", coat_alpha)
+            tree = _add(tree, ("conductor", fields, None, None),
+                        self.mul(compile.constant(F, 0.25), coat_weight))
+
+        glass_weight = self.mul(self.sub(one, metallic), transmission)
+        if not glass_weight.is_constant or glass_weight.scalar > 1e-9:
+            self.multiscatter(node, self.alpha_of(transmission_roughness), "transmission")
+            fields = {"ior": self.ior(node, ior)}
+            _set_field(fields, "roughness", self.alpha_of(transmission_roughness))
+            _set_field(fields, "tint_rgb", base)
+            tree = _add(tree, ("dielectric", fields, None, None), glass_weight)
+        return tree
+
+
+def _multiscatter(node):
+    """1 for a node whose distribution is Cycles' Multiscatter GGX."""
+    return 1 if getattr(node, "distribution", None) == "MULTI_GGX" else 0
+
+
+def _add(first, second, weight):
+    """first + weight x second (the library's ADD), the weight a number or a
+    compile.Value (varying: the add's mix_weight_input)."""
+    if isinstance(weight, compile.Value):
+        if not weight.is_constant:
+            return ("add", {"mix_weight_input": weight.register}, first, second)
+        weight = weight.scalar
+    if weight <= 1e-9:
+        return first
+    return ("add", {"mix_weight": float(min(1.0, weight))}, first, second)
 
 
 # (logical input, value at which it has no effect, what Sunlit does instead)

@@ -1,0 +1,125 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(or, under the bpy module, PYTHON this).
+
+The Principled BSDF as the running Blender defines it, against Cycles in
+the same Blender: under 3.x Cycles' Principled v1 (a Disney diffuse with
+its retro-reflection, plus an added GGX specular whose colour runs from
+cspec0 to white, plus a clear coat of 0.25 x Clearcoat), under 4.x/5.x the
+layered, energy-conserving v2; and Multiscatter GGX metals (Cycles' default
+from 4.0 on, and selectable in 3.x).
+
+Cells seen from straight above, each its own material with the node's
+default Specular and distribution unless the cell says otherwise, under
+the synthetic sky and a sun at 35 degrees (texture_testing): a rough grey
+dielectric (the ground of a car shot: in 3.4.1 it rendered 17-25 % darker
+in Sunlit before Principled v1 was modelled), a smooth one, a tinted
+specular, a Multiscatter rough metal, a GGX rough metal, a clear-coated
+blue paint. The criterion is the textured tests' (texture_testing: mean
+within 1 %, p90 of the 8 x 8 blocks within 4 %, noise a quarter of that).
+"""
+
+import os
+import sys
+import tempfile
+
+import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
+import blender_probe  # noqa: E402
+
+SUNLIT_SAMPLES, CYCLES_SAMPLES = 256, 256  # each in two halves
+IS_3X = bpy.app.version < (4, 0, 0)
+
+
+def principled(name, values, distribution=None):
+    material = tt.new_material(name)
+    node = material.node_tree.nodes.new("ShaderNodeBsdfPrincipled")
+    if distribution:
+        node.distribution = distribution
+    for socket, value in values.items():
+        if socket in node.inputs:
+            node.inputs[socket].default_value = value
+    material.node_tree.links.new(node.outputs["BSDF"],
+                                 tt.output_node(material).inputs["Surface"])
+    return material
+
+
+# Known model differences, checked against their measured size so that they
+# cannot grow unnoticed (docs/addon.md, "Materials"): (cell, Blender is 3.x)
+# -> the largest |mean error| allowed. Under 4.x/5.x the library's coat
+# attenuates its base for both directions (Kulla & Conty's albedo scaling)
+# where Cycles' layering does for the view only: the clear-coated paint
+# renders 6.7 % darker; Specular Tint is not rendered there (the tinted cell
+# 3.3 % brighter), and Cycles 4's Multiscatter GGX metal is its own fit
+# (1.6 %). Under 3.x the clear coat is 1.6 % brighter than Cycles 3.4.1's,
+# and a Multiscatter metal (3.x's random walk, rendered single-scattering)
+# 32 % brighter under this sun.
+KNOWN_GAPS = {("clear-coated paint", False): 0.08, ("tinted specular", False): 0.045,
+              ("multiscatter metal", False): 0.025, ("clear-coated paint", True): 0.025,
+              ("multiscatter metal", True): 0.40}
+
+
+def cells():
+    """(name, socket values, distribution or None for the node's default)."""
+    coat = "Clearcoat" if IS_3X else "Coat Weight"
+    coat_roughness = "Clearcoat Roughness" if IS_3X else "Coat Roughness"
+    tint = ("Specular Tint", 0.6) if IS_3X else ("Specular Tint", (1.0, 0.6, 0.3, 1.0))
+    return [
+        ("rough grey", {"Base Color": (0.5, 0.5, 0.5, 1.0), "Roughness": 0.8}, None),
+        ("smooth grey", {"Base Color": (0.4, 0.4, 0.4, 1.0), "Roughness": 0.15}, None),
+        ("tinted specular", {"Base Color": (0.6, 0.2, 0.1, 1.0), "Roughness": 0.4,
+                             tint[0]: tint[1]}, None),
+        ("multiscatter metal", {"Base Color": (0.9, 0.8, 0.6, 1.0), "Metallic": 1.0,
+                                "Roughness": 0.7}, "MULTI_GGX"),
+        ("GGX metal", {"Base Color": (0.9, 0.8, 0.6, 1.0), "Metallic": 1.0,
+                       "Roughness": 0.7}, "GGX"),
+        ("clear-coated paint", {"Base Color": (0.05, 0.1, 0.4, 1.0), "Roughness": 0.5,
+                                coat: 1.0, coat_roughness: 0.1}, None),
+    ]
+
+
+def main(checks):
+    import sunlit
+
+    sunlit.register()
+    try:
+        run_cells(checks.check)
+    finally:
+        sunlit.unregister()
+
+
+def run_cells(check):
+    with tempfile.TemporaryDirectory() as folder, tt.Timer("principled cells"):
+        sky = tt.sky_image(folder)
+        scene = tt.reset_scene(sky)
+        tt.add_sun(scene, 35.0, 30.0)
+        layout = cells()
+        grid = tt.Grid(scene, 3, 2)
+        regions = []
+        for k, (name, values, distribution) in enumerate(layout):
+            row, col = divmod(k, 3)
+            material = principled(name, values, distribution)
+            tt.plane(name, grid.centre(row, col), material, size=1.0)
+            top, bottom, left, right = grid.region(row, col)
+            # The cell's inner part (its edge pixels mix with the next).
+            regions.append((name, (top + 8, bottom - 8, left + 8, right - 8)))
+        sunlit, cycles = tt.render_both(scene, folder, "principled", SUNLIT_SAMPLES,
+                                        CYCLES_SAMPLES)
+        case = "Principled (%s)" % ("v1, Blender 3.x" if IS_3X else "v2")
+        exact = [(n, r) for n, r in regions if (n, IS_3X) not in KNOWN_GAPS]
+        tt.check_regions(check, case, sunlit, cycles, exact)
+        for name, region in regions:
+            bound = KNOWN_GAPS.get((name, IS_3X))
+            if bound is None:
+                continue
+            figures = tt.compare(sunlit, cycles, region)
+            print("%s / %s (a known model difference): %s"
+                  % (case, name, tt.describe(figures)))
+            check("%s / %s: within its known difference (|mean| <= %.1f%%)"
+                  % (case, name, 100 * bound), abs(figures["mean_error"]) <= bound,
+                  tt.describe(figures))
+
+
+if __name__ == "__main__":
+    blender_probe.run(main, "Principled as the running Blender defines it")
