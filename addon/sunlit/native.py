@@ -2541,7 +2541,8 @@ class _MaterialParams(_Struct):
                 ("roughness_input", _c_int), ("mix_weight_input", _c_int),
                 ("emission_input", _c_int), ("shader", _c_void_p),
                 ("normal_input", _c_int), ("alpha_input", _c_int),
-                ("multiscatter", _c_int)]
+                ("multiscatter", _c_int), ("coat_layering", _c_int),
+                ("reflection_tint_rgb", _c_double * 3)]
 
 
 class _MaterialSample(_Struct):

@@ -1328,6 +1328,17 @@ typedef struct sunlit_material_params {
      * Turquin 2019, so a white rough metal reflects all the light at every
      * roughness), 0 single scattering only (Cycles' GGX). Appended in 0.3. */
     int multiscatter;
+    /* COAT: how the coat passes light to its base. 0: reciprocal albedo
+     * scaling, (1 - E_c(wo)) (1 - E_c(wi)) tint (above). 1: Cycles 4's
+     * Principled layering (closure_layering_weight): the base keeps
+     * 1 - max(reflection_tint) E_c(wo), the view direction's only (exact
+     * energy balance at every angle; not reciprocal, as Cycles), and the
+     * tint is Beer's law over the refracted path, tint^(1 / cos theta_t).
+     * Appended in 0.3. */
+    int coat_layering;
+    /* COAT: the colour of the coat's own reflection (Principled v2's
+     * Specular Tint), [0, 1]; default 1 (clear). Appended in 0.3. */
+    double reflection_tint_rgb[3];
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex

@@ -13,8 +13,10 @@ default Specular and distribution unless the cell says otherwise, under
 the synthetic sky and a sun at 35 degrees (texture_testing): a rough grey
 dielectric (the ground of a car shot: in 3.4.1 it rendered 17-25 % darker
 in Sunlit before Principled v1 was modelled), a smooth one, a tinted
-specular, a Multiscatter rough metal, a GGX rough metal, a clear-coated
-blue paint. The criterion is the textured tests' (texture_testing: mean
+specular (4.x: the dielectric layer's reflection tint), a Multiscatter
+rough metal, a GGX rough metal, a clear-coated blue paint (4.x: Cycles'
+layering, the base keeping 1 - E(view) of the light; it rendered 6.7 %
+darker with the reciprocal layering). The criterion is the textured tests' (texture_testing: mean
 within 1 %, p90 of the 8 x 8 blocks within 4 %, noise a quarter of that).
 """
 
@@ -47,16 +49,12 @@ def principled(name, values, distribution=None):
 
 # Known model differences, checked against their measured size so that they
 # cannot grow unnoticed (docs/addon.md, "Materials"): (cell, Blender is 3.x)
-# -> the largest |mean error| allowed. Under 4.x/5.x the library's coat
-# attenuates its base for both directions (Kulla & Conty's albedo scaling)
-# where Cycles' layering does for the view only: the clear-coated paint
-# renders 6.7 % darker; Specular Tint is not rendered there (the tinted cell
-# 3.3 % brighter), and Cycles 4's Multiscatter GGX metal is its own fit
-# (1.6 %). Under 3.x the clear coat is 1.6 % brighter than Cycles 3.4.1's,
-# and a Multiscatter metal (3.x's random walk, rendered single-scattering)
-# 32 % brighter under this sun.
-KNOWN_GAPS = {("clear-coated paint", False): 0.08, ("tinted specular", False): 0.045,
-              ("multiscatter metal", False): 0.025, ("clear-coated paint", True): 0.025,
+# -> the largest |mean error| allowed. Cycles 4's Multiscatter GGX metal is
+# its own fit, 1.6 % darker than the library's Turquin compensation here.
+# Under 3.x the clear coat renders 1.6 % brighter than Cycles 3.4.1's, and
+# a Multiscatter metal (3.x's random walk, which the library renders
+# single-scattering) 35 % brighter under this sun.
+KNOWN_GAPS = {("multiscatter metal", False): 0.025, ("clear-coated paint", True): 0.025,
               ("multiscatter metal", True): 0.40}
 
 

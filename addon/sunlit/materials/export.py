@@ -721,13 +721,14 @@ class _Builder:
                 value = constant_of(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
+        # 4.0+: Specular Tint colours the dielectric layer's reflection
+        # (Cycles' dielectric tint Fresnel), the coat's reflection_tint_rgb.
+        specular_tint = (1.0, 1.0, 1.0)
         tint_socket = node.inputs.get(names.get("specular_tint") or "")
-        if tint_socket is not None and compat.principled_is_layered(self.version):
-            # 3.x: a float, neutral 0; 4.0+: a colour, neutral white.
-            tint = constant_of("specular_tint", 0.0, colour=tint_socket.type == "RGBA")
-            neutral = (1.0, 1.0, 1.0) if isinstance(tint, tuple) else 0.0
-            if tint != neutral:
-                self.note(node, "Specular Tint is not rendered (untinted specular)")
+        if tint_socket is not None and compat.principled_is_layered(self.version) and \
+                tint_socket.type == "RGBA":
+            specular_tint = self.colour01(node, constant_of("specular_tint", (1.0, 1.0, 1.0),
+                                                            colour=True), "Specular Tint")
         self.set_normal(node, names.get("normal"))
         coat_normal = node.inputs.get(names.get("coat_normal") or "")
         if coat_normal is not None and _link_source(coat_normal) is not None:
@@ -761,7 +762,11 @@ class _Builder:
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
         dielectric = _lambert(diffuse_colour)
         if f0 > 1e-6:
-            fields = {"ior": self.ior(node, ior_from_f0(f0), "specular index")}
+            # Cycles 4's layering: the diffuse keeps 1 - E(wo) of the light
+            # (closure_layering_weight), which the library's coat_layering 1
+            # is.
+            fields = {"ior": self.ior(node, ior_from_f0(f0), "specular index"),
+                      "coat_layering": 1, "reflection_tint_rgb": tuple(specular_tint)}
             _set_field(fields, "roughness", alpha)
             dielectric = ("coat", fields, dielectric, None)
         metal_fields = {"fresnel_schlick": 1, "multiscatter": _multiscatter(node)}
@@ -780,7 +785,7 @@ class _Builder:
                          if names.get("coat_tint") else compile.constant(C, (1.0, 1.0, 1.0)))
             coat_alpha = self.alpha_of(self.input(node, names["coat_roughness"], 0.03, F))
             if opaque is not None:
-                fields = {"ior": self.ior(node, coat_ior, "coat IOR")}
+                fields = {"ior": self.ior(node, coat_ior, "coat IOR"), "coat_layering": 1}
                 _set_field(fields, "roughness", coat_alpha)
                 _set_field(fields, "tint_rgb", coat_tint)
                 opaque = _mix(opaque, ("coat", fields, opaque, None), coat_weight)

@@ -185,6 +185,8 @@ static const sunlit__field_layout material_params_fields[] = {
     FIELD(sunlit_material_params, normal_input),
     FIELD(sunlit_material_params, alpha_input),
     FIELD(sunlit_material_params, multiscatter),
+    FIELD(sunlit_material_params, coat_layering),
+    FIELD(sunlit_material_params, reflection_tint_rgb),
 };
 static const sunlit__field_layout material_sample_fields[] = {
     FIELD(sunlit_material_sample, size),

@@ -43,6 +43,8 @@ void sunlit_material_params_init(sunlit_material_params *params)
     params->color_input = params->tint_input = params->roughness_input = -1;
     params->mix_weight_input = params->emission_input = -1;
     params->normal_input = params->alpha_input = -1;
+    for (int c = 0; c < 3; ++c)
+        params->reflection_tint_rgb[c] = 1.0;
 }
 
 void sunlit_material_sample_init(sunlit_material_sample *sample)
@@ -254,6 +256,15 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         return status;
     if (tinted && (status = check_unit_rgb(p.tint_rgb, "tint_rgb")) != SUNLIT_OK)
         return status;
+    if (p.type == SUNLIT_MATERIAL_COAT) {
+        if ((status = check_unit_rgb(p.reflection_tint_rgb, "reflection_tint_rgb")) != SUNLIT_OK)
+            return status;
+        if (p.coat_layering != 0 && p.coat_layering != 1)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                FN ": coat_layering = %d, expected 0 (reciprocal) or 1 "
+                                "(Cycles 4)",
+                                p.coat_layering);
+    }
     if (p.type == SUNLIT_MATERIAL_CONDUCTOR && !p.fresnel_schlick)
         for (int c = 0; c < 3; ++c)
             if (!in_range(p.ior_n[c], 0.0, 100.0) || !in_range(p.ior_k[c], 0.0, 100.0))
@@ -329,6 +340,10 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     n->eta = (float)p.ior;
     n->schlick = p.type == SUNLIT_MATERIAL_CONDUCTOR ? p.fresnel_schlick : 0;
     n->multiscatter = p.type == SUNLIT_MATERIAL_CONDUCTOR && p.multiscatter;
+    n->coat_layering = p.type == SUNLIT_MATERIAL_COAT ? p.coat_layering : 0;
+    for (int c = 0; c < 3; ++c)
+        n->reflection_tint[c] = p.type == SUNLIT_MATERIAL_COAT ? (float)p.reflection_tint_rgb[c]
+                                                               : 1.0f;
     if (n->multiscatter)
         sunlit__material_multiscatter_prepare(); /* the table, once, off the render path */
     n->weight = (float)p.mix_weight;

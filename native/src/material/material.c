@@ -471,6 +471,32 @@ static float coat_base_weight(const sunlit__material *m, float mu_o, float mu_i)
            (1.0f - sunlit__material_coat_albedo(m, mu_i)) * m->coat_base_scale;
 }
 
+/* The base's per-channel weight under the coat, its absorption included.
+ * Reciprocal layering (coat_layering 0): the albedo scaling above times the
+ * tint. Cycles 4's (1): the base keeps 1 - max(reflection tint) E_c(wo) of
+ * the light (closure_layering_weight: the view direction only, so a white
+ * base under any coat reflects exactly 1, at every angle), and the tint is
+ * Beer's law over the coat's path for the refracted view direction,
+ * tint^(1 / cos theta_t) (kernel/svm/closure.h, Principled coat). */
+static void coat_base_attenuation(const sunlit__material *m, float mu_o, float mu_i,
+                                  float att[3])
+{
+    if (!m->coat_layering) {
+        float a = coat_base_weight(m, mu_o, mu_i);
+        for (int c = 0; c < 3; ++c)
+            att[c] = a * m->rgb[c];
+        return;
+    }
+    float tint_max = fmaxf(m->reflection_tint[0],
+                           fmaxf(m->reflection_tint[1], m->reflection_tint[2]));
+    float a = clampf(1.0f - tint_max * sunlit__material_coat_albedo(m, mu_o), 0.0f, 1.0f);
+    float mu = fabsf(mu_o);
+    float cos_t = sqrtf(fmaxf(0.0f, 1.0f - (1.0f - mu * mu) / (m->eta * m->eta)));
+    for (int c = 0; c < 3; ++c)
+        att[c] = a * (m->rgb[c] >= 1.0f ? 1.0f
+                                        : (cos_t > 0.0f ? powf(m->rgb[c], 1.0f / cos_t) : 0.0f));
+}
+
 void sunlit__material_prepare_coat(sunlit__material *m)
 {
     /* E_c(mu) = Int F G2 / G1 over visible normals: a 64 x 64 stratified
@@ -632,12 +658,12 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_EMISSION:
         return;
     case SUNLIT__MAT_COAT: {
-        float b[3];
+        float b[3], att[3];
         sunlit__material_eval(m->base, o, i, b);
-        float att = coat_base_weight(m, o[2], i[2]);
+        coat_base_attenuation(m, o[2], i[2], att);
         float lobe = m->alpha > 0.0f ? coat_lobe_eval(m, o, i) : 0.0f;
         for (int c = 0; c < 3; ++c)
-            v[c] = lobe + att * m->rgb[c] * b[c];
+            v[c] = lobe * m->reflection_tint[c] + att[c] * b[c];
         return;
     }
     case SUNLIT__MAT_MIX: {
@@ -915,8 +941,10 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             } else {
                 /* The smooth coat's mirror: mass F, chosen with probability F. */
                 s->pdf_w = pc;
-                set3(s->value, pc, pc, pc);
-                set3(s->weight, 1.0f, 1.0f, 1.0f);
+                for (int c = 0; c < 3; ++c) {
+                    s->value[c] = pc * m->reflection_tint[c];
+                    s->weight[c] = m->reflection_tint[c];
+                }
                 s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
             }
         } else {
@@ -929,10 +957,11 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             }
             memcpy(s->wi, b.wi, sizeof s->wi);
             if (b.flags & SUNLIT__BSDF_DELTA) {
-                float att = coat_base_weight(m, o[2], b.wi[2]);
+                float att[3];
+                coat_base_attenuation(m, o[2], b.wi[2], att);
                 s->pdf_w = (1.0f - pc) * b.pdf_w;
                 for (int c = 0; c < 3; ++c) {
-                    s->value[c] = att * m->rgb[c] * b.value[c];
+                    s->value[c] = att[c] * b.value[c];
                     s->weight[c] = s->value[c] / s->pdf_w;
                 }
                 s->flags = b.flags;

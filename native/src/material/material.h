@@ -101,6 +101,11 @@ struct sunlit__material {
      * else 1. */
     float coat_base_scale;
     int opaque;        /* 1: two-sided and reflecting only */
+    /* Coat: 0 reciprocal albedo scaling, 1 Cycles 4's layering (the view
+     * direction only, the tint by the refracted path; material.c); the
+     * tint of the coat's own reflection (1 = clear). */
+    int coat_layering;
+    float reflection_tint[3];
     /* Conductor: 1 adds the light of multiple scattering between
      * microfacets (Turquin 2019 energy compensation; material.c). */
     int multiscatter;

@@ -82,7 +82,7 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
         analytic_albedo(m->base, mu, base);
         float e = sunlit__material_coat_albedo(m, mu);
         for (int c = 0; c < 3; ++c)
-            out[c] = e + (1.0f - e) * m->rgb[c] * base[c];
+            out[c] = e * m->reflection_tint[c] + (1.0f - e) * m->rgb[c] * base[c];
         return;
     }
     case SUNLIT__MAT_MIX: {
