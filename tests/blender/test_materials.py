@@ -149,8 +149,42 @@ def lam(c):
     return native.Material("lambert", color_rgb=c)
 
 
-def plastic(base, alpha, ior=1.5):
-    return native.Material("coat", base=lam(base), ior=ior, roughness=alpha)
+def _default_distribution(idname):
+    """The distribution a new node of this kind starts with (4.0+: Multiscatter
+    GGX for Principled and Glossy; 3.x: GGX)."""
+    material = new_material("probe " + idname)
+    node = material.node_tree.nodes.new(idname)
+    distribution = node.distribution
+    bpy.data.materials.remove(material)
+    return distribution
+
+
+PRINCIPLED_MS = 1 if _default_distribution("ShaderNodeBsdfPrincipled") == "MULTI_GGX" else 0
+GLOSSY_MS = 1 if _default_distribution("ShaderNodeBsdfGlossy") == "MULTI_GGX" else 0
+
+
+def _layered(version=None):
+    return compat.principled_is_layered(version)
+
+
+def specular_3x(cspec0, alpha, ior=1.5):
+    """Cycles 3.x Principled's specular lobe: the interpolated Fresnel from
+    cspec0 to white, of index `ior`."""
+    return native.Material("conductor", fresnel_schlick=native.FRESNEL_MODELS["principled-3x"],
+                           ior=ior, color_rgb=cspec0, roughness=alpha)
+
+
+def plastic(base, alpha, ior=1.5, version=None, **root):
+    """A Principled dielectric of Base Color `base`, Specular 0.5 (F0 of
+    `ior`): 4.0+ a coat with Cycles 4's layering over Lambert; 3.x the
+    Disney diffuse plus the specular lobe (Cycles' Principled v1)."""
+    if _layered(version):
+        return native.Material("coat", base=lam(base), ior=ior, roughness=alpha, coat_layering=1,
+                               **root)
+    f0 = ((ior - 1.0) / (ior + 1.0)) ** 2
+    return native.Material("add", base=native.Material("disney-diffuse", color_rgb=base,
+                                                       roughness=alpha),
+                           second=specular_3x((f0,) * 3, alpha, ior), mix_weight=1.0, **root)
 
 
 def case_nodes(cache, scene):
@@ -170,40 +204,65 @@ def case_nodes(cache, scene):
          export.MaterialCache().native_material(m), plastic(base, 0.09))
 
     m, _ = principled("P metal", base_color=base, roughness=0.3, metallic=1.0)
-    metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=0.09)
-    same("Principled metallic 1 -> Schlick conductor", cache.native_material(m), metal)
+    if _layered():
+        metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=0.09,
+                                multiscatter=PRINCIPLED_MS)
+        partial = native.Material("mix", base=plastic(base, 0.09), second=metal, mix_weight=0.4)
+    else:
+        # 3.x: the diffuse weighs (1 - Metallic); the specular's cspec0 runs
+        # from 0.08 Specular to Base Color with Metallic.
+        metal = native.Material("add", base=native.Material(
+            "disney-diffuse", color_rgb=(0.0, 0.0, 0.0), roughness=0.09),
+            second=specular_3x(base, 0.09), mix_weight=1.0)
+        partial = native.Material("add", base=native.Material(
+            "disney-diffuse", color_rgb=tuple(0.6 * c for c in base), roughness=0.09),
+            second=specular_3x(tuple(0.6 * 0.04 + 0.4 * c for c in base), 0.09),
+            mix_weight=1.0)
+    same("Principled metallic 1 -> Schlick conductor (3.x: the v1 specular)",
+         cache.native_material(m), metal)
 
     m, _ = principled("P partial metal", base_color=base, roughness=0.3, metallic=0.4)
-    same("Principled metallic 0.4 -> mix(dielectric, conductor, 0.4)",
-         cache.native_material(m),
-         native.Material("mix", base=plastic(base, 0.09), second=metal, mix_weight=0.4))
+    same("Principled metallic 0.4 -> mix(dielectric, conductor, 0.4) (3.x: v1's lobes)",
+         cache.native_material(m), partial)
 
     m, _ = principled("P glass", base_color=(0.9, 0.95, 1.0), roughness=0.2,
                       transmission=1.0, ior=1.45)
+    glass = native.Material("dielectric", ior=1.45, roughness=0.04, tint_rgb=(0.9, 0.95, 1.0))
+    if not _layered():  # 3.x: the (black) diffuse plus the glass lobe
+        glass = native.Material("add", base=native.Material(
+            "disney-diffuse", color_rgb=(0.0, 0.0, 0.0), roughness=0.04), second=glass,
+            mix_weight=1.0)
     same("Principled transmission 1 -> rough dielectric, tint = base colour",
-         cache.native_material(m),
-         native.Material("dielectric", ior=1.45, roughness=0.04, tint_rgb=(0.9, 0.95, 1.0)))
+         cache.native_material(m), glass)
 
     m, _ = principled("P emission", base_color=base, roughness=0.5,
                       emission_color=(1.0, 0.5, 0.25), emission_strength=3.0)
     same("Principled emission = colour x strength on the material",
-         cache.native_material(m),
-         native.Material("coat", base=lam(base), ior=1.5, roughness=0.25,
-                         emission_rgb=(3.0, 1.5, 0.75)))
+         cache.native_material(m), plastic(base, 0.25, emission_rgb=(3.0, 1.5, 0.75)))
 
     m, _ = principled("P coat", base_color=base, roughness=0.5, coat_weight=1.0,
                       coat_roughness=0.2)
-    same("Principled coat 1 -> coat(1.5, alpha 0.04) over the dielectric",
-         cache.native_material(m),
-         native.Material("coat", base=plastic(base, 0.25), ior=1.5, roughness=0.04))
+    if _layered():
+        coated = native.Material("coat", base=plastic(base, 0.25), ior=1.5, roughness=0.04,
+                                 coat_layering=1)
+    else:  # 3.x: 0.25 Clearcoat x a GGX lobe of cspec0 0.04
+        coated = native.Material("add", base=plastic(base, 0.25),
+                                 second=specular_3x((0.04,) * 3, 0.04), mix_weight=0.25)
+    same("Principled coat 1 -> coat(1.5, alpha 0.04) over the dielectric (3.x: added)",
+         cache.native_material(m), coated)
 
     m, _ = principled("P half coat", base_color=base, roughness=0.5, coat_weight=0.5,
                       coat_roughness=0.0)
     under = plastic(base, 0.25)
-    same("Principled coat 0.5 -> mix(base, smooth coat over base, 0.5)",
-         cache.native_material(m),
-         native.Material("mix", base=under, mix_weight=0.5,
-                         second=native.Material("coat", base=under, ior=1.5, roughness=0.0)))
+    if _layered():
+        half = native.Material("mix", base=under, mix_weight=0.5,
+                               second=native.Material("coat", base=under, ior=1.5,
+                                                      roughness=0.0, coat_layering=1))
+    else:
+        half = native.Material("add", base=under, second=specular_3x((0.04,) * 3, 0.0),
+                               mix_weight=0.125)
+    same("Principled coat 0.5 -> mix(base, smooth coat over base, 0.5) (3.x: added)",
+         cache.native_material(m), half)
 
     m, _ = node_material("Diffuse", "ShaderNodeBsdfDiffuse",
                          {"Color": (0.3, 0.6, 0.9, 1.0)})
@@ -213,7 +272,7 @@ def case_nodes(cache, scene):
                          {"Color": (0.9, 0.8, 0.5, 1.0), "Roughness": 0.4})
     same("Glossy -> Schlick conductor, F0 = colour, alpha = r^2", cache.native_material(m),
          native.Material("conductor", fresnel_schlick=1, color_rgb=(0.9, 0.8, 0.5),
-                         roughness=0.16))
+                         roughness=0.16, multiscatter=GLOSSY_MS))
 
     m, _ = node_material("Glass rough", "ShaderNodeBsdfGlass",
                          {"Color": (0.8, 1.0, 0.9, 1.0), "Roughness": 0.3, "IOR": 1.33})
@@ -233,11 +292,15 @@ def case_nodes(cache, scene):
 
     m, _ = principled("P alpha", base_color=base, roughness=0.5, alpha=0.4,
                       emission_color=(1.0, 1.0, 1.0), emission_strength=2.0)
-    same("Principled Alpha 0.4 -> mix(material, transparent, 0.6), emission x 0.4",
-         cache.native_material(m),
-         native.Material("mix", base=plastic(base, 0.25), mix_weight=0.6,
-                         second=native.Material("thin-glass", ior=1.001, tint_rgb=(1, 1, 1)),
-                         emission_rgb=(0.8, 0.8, 0.8)))
+    # The surface where it is there, and a coverage of 0.4: the library
+    # passes the holes (emission with them) and its shadow rays keep 0.6.
+    same("Principled Alpha 0.4 -> the material, its emission whole, where it covers",
+         cache.native_material(m), plastic(base, 0.25, emission_rgb=(2.0, 2.0, 2.0)))
+    root = export.compile_material(m).spec[1]
+    coverage = (root["shader"].evaluate()[root["alpha_input"]][0]
+                if "alpha_input" in root and root.get("shader") is not None else None)
+    check("... with a coverage of 0.4 (the root's alpha input)",
+          coverage is not None and abs(coverage - 0.4) < 1e-6, "coverage %s" % coverage)
 
     m, _ = node_material("Emission", "ShaderNodeEmission",
                          {"Color": (1.0, 0.9, 0.8, 1.0), "Strength": 5.0})
@@ -267,7 +330,8 @@ def case_nodes(cache, scene):
          cache.native_material(m),
          native.Material("mix", base=lam((0.2, 0.5, 0.3)), mix_weight=0.25,
                          second=native.Material("conductor", fresnel_schlick=1,
-                                                color_rgb=(1, 1, 1), roughness=0.25)))
+                                                color_rgb=(1, 1, 1), roughness=0.25,
+                                                multiscatter=GLOSSY_MS)))
 
     # Mix of Emission and Diffuse: scattering (1 - w) Lambert, emission w E.
     emitter = nodes.new("ShaderNodeEmission")
@@ -367,30 +431,42 @@ def case_naming(cache):
           and names3["emission_color"] == "Emission"
           and names4["emission_color"] == "Emission Color")
 
-    # Expected, written out from the documented mapping.
+    # Expected, written out from the documented mappings: 4.0+ layered
+    # (Principled v2), 3.x added (Cycles' Principled v1).
     alpha = 0.16
-    dielectric = native.Material("coat", base=lam(base), ior=export.ior_from_f0(f0),
-                                 roughness=alpha)
-    metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=alpha)
     glass_w = 0.75 * 0.3
+    glass = native.Material("dielectric", ior=ior, roughness=alpha, tint_rgb=base)
+    dielectric = native.Material("coat", base=lam(base), ior=export.ior_from_f0(f0),
+                                 roughness=alpha, coat_layering=1)
+    metal = native.Material("conductor", fresnel_schlick=1, color_rgb=base, roughness=alpha)
     opaque = native.Material("mix", base=dielectric, second=metal,
                              mix_weight=0.25 / (1 - glass_w))
     coated = native.Material("mix", base=opaque, mix_weight=0.5,
                              second=native.Material("coat", base=opaque, ior=1.5,
-                                                    roughness=0.04))
-    expected = native.Material(
-        "mix", base=coated, mix_weight=glass_w, emission_rgb=(2.0, 1.0, 0.5),
-        second=native.Material("dielectric", ior=ior, roughness=alpha, tint_rgb=base))
+                                                    roughness=0.04, coat_layering=1))
+    expected4 = native.Material("mix", base=coated, mix_weight=glass_w,
+                                emission_rgb=(2.0, 1.0, 0.5), second=glass)
+    diffuse3 = native.Material("disney-diffuse", color_rgb=tuple(0.75 * 0.7 * c for c in base),
+                               roughness=alpha)
+    specular3 = specular_3x(tuple(0.75 * f0 + 0.25 * c for c in base), alpha, ior)
+    clearcoat3 = specular_3x((0.04,) * 3, 0.04)
+    expected3 = native.Material(
+        "add", base=native.Material("add", base=native.Material(
+            "add", base=diffuse3, second=specular3, mix_weight=0.7),
+            second=clearcoat3, mix_weight=0.125),
+        second=glass, mix_weight=glass_w, emission_rgb=(2.0, 1.0, 0.5))
 
     built = {}
-    for label, node, version in (("3.x names", stub3, v3), ("4.x names", stub4, v4)):
+    for label, node, version, expected in (("3.x names", stub3, v3, expected3),
+                                           ("4.x names", stub4, v4, expected4)):
         builder = export._Builder(_Stub("Naming " + label), version)
         spec, emission = builder.principled(node)
         built[label] = export.build_material(spec, emission)
         same("Principled in %s -> the documented material" % label, built[label], expected)
     d = difference(built["3.x names"], built["4.x names"])
-    check("Principled in 3.x and 4.x naming give the same material", d < TOLERANCE,
-          "difference %.2g" % d)
+    check("Principled in 3.x and 4.x naming give Cycles' two models (v1 added, v2 layered)",
+          d > 100 * TOLERANCE, "difference %.2g" % d)
+    expected = expected4 if _layered() else expected3
 
     # Subsurface: 3.x blends the diffuse colour towards Subsurface Color
     # (Cycles 3.x); 4.0+ keeps Base Color. Both render diffuse, with a note.
@@ -404,13 +480,14 @@ def case_naming(cache):
         builder = export._Builder(_Stub("SSS " + label), version)
         spec, emission = builder.principled(node)
         same("Principled subsurface 0.5 in %s -> diffuse of %s" % (label, colour),
-             export.build_material(spec, emission), plastic(colour, 0.25))
+             export.build_material(spec, emission), plastic(colour, 0.25, version=version))
 
     values = {P[k]: v for k, v in logical.items()}
     values[P["specular"]] = 0.5 if bpy.app.version >= (4, 0, 0) else f0 / 0.08
     m, _ = principled("Naming real", **{k: v for k, v in logical.items()})
     m.node_tree.nodes["Principled BSDF"].inputs[P["specular"]].default_value = \
         values[P["specular"]]
+    m.node_tree.nodes["Principled BSDF"].distribution = "GGX"  # as the stubs (no attribute)
     same("the real Principled node of Blender %d.%d -> the same material"
          % bpy.app.version[:2], cache.native_material(m), expected)
 
@@ -517,10 +594,8 @@ def case_warnings(folder):
         cache = export.MaterialCache()
         cache.native_material(m)
         warned[(distribution, roughness)] = [t for t in cache.warnings if "Multiscatter" in t]
-    check("Multiscatter GGX warns where single scattering loses energy (r 0.7), not for "
-          "GGX or a smooth lobe (r 0.2)",
-          len(warned[("MULTI_GGX", 0.7)]) == 1 and not warned[("GGX", 0.7)]
-          and not warned[("MULTI_GGX", 0.2)], str(warned))
+    check("Multiscatter GGX is rendered (the library's energy compensation): no warning",
+          not any(warned.values()), str(warned))
 
     # Ten Mix Shaders nested, Diffuse leaves: deeper than the library's 8
     # levels, so the deepest are cut to their heavier side, with a warning.

@@ -165,9 +165,15 @@ def case_gltf_like():
         check("... the program asks for the render UV map's tangent",
               ("", "tangent") in build.attributes, str(build.attributes))
         conductor = find(build.spec, "conductor", "roughness_input")
-        lambert = find(build.spec, "lambert", "color_input")
-        metal_mix = find(build.spec, "mix", "mix_weight_input")
-        ok = conductor is not None and lambert is not None and metal_mix is not None
+        if compat.principled_is_layered():
+            diffuse = find(build.spec, "lambert", "color_input")
+            metal = find(build.spec, "mix", "mix_weight_input")
+        else:
+            # 3.x (Principled v1): Metallic enters the diffuse's colour and
+            # the specular's cspec0, both registers.
+            diffuse = find(build.spec, "disney-diffuse", "color_input")
+            metal = find(build.spec, "conductor", "color_input")
+        ok = conductor is not None and diffuse is not None and metal is not None
         check("... Base Color, Roughness and Metallic read registers", ok, str(build.spec))
         if not ok:
             continue
@@ -176,11 +182,20 @@ def case_gltf_like():
             for j in range(SIZE[1]):
                 regs = registers(build, uv=uv_of(i, j))
                 colour = srgb_to_linear(albedo[j, i, :3]) * (0.5, 1.0, 0.25)
+                metallic = orm[j, i, 2]
+                if compat.principled_is_layered():
+                    expected = ((diffuse, "color_input", colour),
+                                (conductor, "color_input", colour),
+                                (metal, "mix_weight_input", metallic))
+                else:  # v1: diffuse x (1 - m); cspec0 from 0.04 to the colour
+                    expected = ((diffuse, "color_input", colour * (1.0 - metallic)),
+                                (metal, "color_input", 0.04 * (1.0 - metallic) + colour * metallic))
+                for spec, field, value in expected:
+                    got = regs[spec[field]]
+                    worst = max(worst, float(np.abs(np.atleast_1d(got[:3] if np.ndim(value)
+                                                                  else got[0]) - value).max()))
                 worst = max(worst,
-                            np.abs(regs[lambert["color_input"]][:3] - colour).max(),
-                            np.abs(regs[conductor["color_input"]][:3] - colour).max(),
                             abs(regs[conductor["roughness_input"]][0] - orm[j, i, 1] ** 2),
-                            abs(regs[metal_mix["mix_weight_input"]][0] - orm[j, i, 2]),
                             abs(regs[root["alpha_input"]][0] - albedo[j, i, 3]))
         check("... at every texel: colour x tint, roughness^2, metallic, alpha", worst < 2e-6,
               "largest difference %.2g" % worst)

@@ -432,11 +432,11 @@ class _Builder:
 
     def mix_closures(self, first, second, weight, node=None):
         """The Mix Shader of two closures by a FLOAT weight Value (of the
-        second). Where the weight varies and one side is a white
-        Transparent BSDF, that side becomes coverage: the other material
-        with a cut-out of 1 - its weight, which the library's shadow rays
-        see through (a mix with a transparent sheet they would not)."""
-        if not weight.is_constant and (first.transparent or second.transparent) and \
+        second). Where one side is a white Transparent BSDF, that side
+        becomes coverage: the other material with a cut-out of 1 - its
+        weight, which the library's shadow rays see through (a mix with a
+        transparent sheet they would not)."""
+        if (first.transparent or second.transparent) and \
                 not (first.transparent and second.transparent):
             # The library passes a hole with probability 1 - coverage, so
             # the emission seen where it does not is the solid side's own.
@@ -713,12 +713,7 @@ class _Builder:
             socket_name = names.get(logical)
             if not socket_name or node.inputs.get(socket_name) is None:
                 continue
-            if logical == "alpha":
-                if not alpha_value.is_constant:
-                    continue  # a varying alpha is the material's coverage
-                value = alpha_value.scalar
-            else:
-                value = constant_of(logical, neutral)
+            value = constant_of(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
         # 4.0+: Specular Tint colours the dielectric layer's reflection
@@ -809,16 +804,11 @@ class _Builder:
         emission = self._radiance(emission_colour, emission_strength)
         # Alpha: Cycles mixes the whole closure (emission too) with a
         # Transparent BSDF by 1 - alpha (svm_node_closure_bsdf, Principled).
-        # A constant alpha stays that mix; a varying one is the coverage,
-        # whose holes the library passes stochastically (emission with them).
-        if alpha_value.is_constant:
-            if alpha_value.scalar < 1.0:
-                spec = _mix(spec, _transparent((1.0, 1.0, 1.0)),
-                            compile.constant(F, 1.0 - alpha_value.scalar))
-                emission = (compile.constant(C, tuple(alpha_value.scalar * c
-                                                      for c in emission.rgb))
-                            if emission.is_constant else
-                            self.compiler.scale_colour(emission, alpha_value))
+        # Constant or varying, it is the material's coverage: the library
+        # passes its holes stochastically (the emission with them), and its
+        # shadow rays keep 1 - alpha of the light, as Cycles' transparent
+        # shadows do (a mix with a transparent sheet would block them).
+        if alpha_value.is_constant and alpha_value.scalar >= 1.0:
             return _Closure(spec, emission)
         return _Closure(spec, emission, alpha_value)
 
@@ -931,8 +921,6 @@ _PRINCIPLED_IGNORED = (
     ("subsurface", 0.0, "subsurface scattering is rendered as diffuse"),
     ("sheen", 0.0, "sheen is not rendered"),
     ("anisotropic", 0.0, "rendered isotropic"),
-    ("alpha", 1.0, "rendered as a mix with a transparent sheet, whose shadows the "
-              "tracer finds by BSDF rays only (slow to converge under a sun)"),
     ("thin_film_thickness", 0.0, "thin-film interference is not rendered"),
     ("diffuse_roughness", 0.0, "rendered as Lambert"),
 )
