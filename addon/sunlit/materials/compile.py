@@ -30,6 +30,7 @@ falls back to its own default value, as the material export did before.
 
 import itertools
 import os
+import tempfile
 
 import numpy as np
 
@@ -1228,6 +1229,37 @@ def _cached_texture(key, make):
     return texture
 
 
+def _unpacked_file(image, packed):
+    """The path of a packed image's bytes written once to Blender's session
+    temporary folder (bpy.app.tempdir, removed when Blender exits), named by
+    their hash, with the extension of the image's file so that the format
+    is recognised; None when they cannot be read or written (the pixels
+    path is taken then)."""
+    import hashlib
+
+    import bpy  # only inside Blender
+
+    try:
+        data = bytes(packed.data)
+    except (AttributeError, TypeError, ValueError):
+        return None
+    if not data:
+        return None
+    extension = os.path.splitext(image.filepath_raw or image.name)[1].lower() or ".png"
+    folder = os.path.join(bpy.app.tempdir or tempfile.gettempdir(), "sunlit-packed")
+    path = os.path.join(folder, hashlib.sha1(data).hexdigest()[:20] + extension)
+    if not os.path.exists(path):
+        try:
+            os.makedirs(folder, exist_ok=True)
+            partial = path + ".part"
+            with open(partial, "wb") as out:
+                out.write(data)
+            os.replace(partial, path)
+        except OSError:
+            return None
+    return path
+
+
 def image_texture(image, node, note):
     """(key, native.Texture) of the image an Image Texture node shows.
 
@@ -1243,7 +1275,26 @@ def image_texture(image, node, note):
 
     source = image.source
     alpha = _ALPHA_MODES.get(image.alpha_mode, "straight")
-    in_memory = (source == "GENERATED" or image.packed_file is not None
+    packed = image.packed_file
+    if packed is not None and not image.is_dirty and source in ("FILE", "SEQUENCE"):
+        # A packed file (a .glb's images, a packed .blend): its own encoded
+        # bytes into the session's temporary folder, read there like any
+        # file, so that the texture costs the cache's one decoded copy
+        # (image.pixels would make Blender decode it as well, and the
+        # library would hold a second copy).
+        path = _unpacked_file(image, packed)
+        if path is not None:
+            colorspace = image_colorspace(image, note)
+            key = ("packed", path, colorspace, alpha)
+
+            def load_packed():
+                try:
+                    return native.Texture.load(path, colorspace=colorspace, alpha=alpha)
+                except native.SunlitError as error:
+                    raise TextureError("image '%s': %s" % (image.name, error)) from None
+
+            return key, _cached_texture(key, load_packed)
+    in_memory = (source == "GENERATED" or packed is not None
                  or image.is_dirty or source == "VIEWER")
     if not in_memory:
         if source in ("SEQUENCE", "MOVIE"):
