@@ -2542,7 +2542,7 @@ class _MaterialParams(_Struct):
                 ("emission_input", _c_int), ("shader", _c_void_p),
                 ("normal_input", _c_int), ("alpha_input", _c_int),
                 ("multiscatter", _c_int), ("coat_layering", _c_int),
-                ("reflection_tint_rgb", _c_double * 3)]
+                ("reflection_tint_rgb", _c_double * 3), ("bump_shadowing", _c_int)]
 
 
 class _MaterialSample(_Struct):

@@ -1339,6 +1339,15 @@ typedef struct sunlit_material_params {
     /* COAT: the colour of the coat's own reflection (Principled v2's
      * Specular Tint), [0, 1]; default 1 (clear). Appended in 0.3. */
     double reflection_tint_rgb[3];
+    /* The root's, with a normal_input: how diffuse lobes (LAMBERT,
+     * DISNEY_DIFFUSE) under a bent normal are shadowed by the true surface,
+     * as Cycles does against the bump terminator. 0 none; 1 Chiang,
+     * Kutz, Burley 2019 ("Taming the Shadow Terminator", Cycles 2.90 to
+     * 3.x's bump_shadowing_term); 2 Estevez, Kulla, Ortiz 2019 ("A
+     * Microfacet-Based Shadowing Function to Solve the Bump Terminator
+     * Problem", Cycles 4's, against the unperturbed shading normal).
+     * Appended in 0.3. */
+    int bump_shadowing;
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex

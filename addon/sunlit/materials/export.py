@@ -1071,6 +1071,10 @@ def compile_material(material, blender_version=None):
         root["alpha_input"] = builder.compiler.register_of(coverage)
     if builder.normal is not None:
         root["normal_input"] = builder.normal.register
+        # Cycles shadows diffuse light under a bent normal against the true
+        # surface (the bump terminator): 3.x with Chiang et al. 2019, 4.0+
+        # with Estevez et al. 2019 (the library's bump_shadowing 1 and 2).
+        root["bump_shadowing"] = 2 if compat.principled_is_layered(builder.version) else 1
     attributes = frozenset()
     if root or _reads_registers(spec):
         root["shader"] = _cached_shader(builder.compiler)

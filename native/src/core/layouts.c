@@ -187,6 +187,7 @@ static const sunlit__field_layout material_params_fields[] = {
     FIELD(sunlit_material_params, multiscatter),
     FIELD(sunlit_material_params, coat_layering),
     FIELD(sunlit_material_params, reflection_tint_rgb),
+    FIELD(sunlit_material_params, bump_shadowing),
 };
 static const sunlit__field_layout material_sample_fields[] = {
     FIELD(sunlit_material_sample, size),

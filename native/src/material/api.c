@@ -193,6 +193,20 @@ static int largest_register(const sunlit_material *m)
     return a > top ? (b > a ? b : a) : (b > top ? b : top);
 }
 
+/* Mark the diffuse nodes of the tree bound (and their ancestors); 1 when
+ * the subtree has one. */
+static int mark_diffuse(sunlit_material *m)
+{
+    if (!m)
+        return 0;
+    int found = m->node.kind == SUNLIT__MAT_LAMBERT || m->node.kind == SUNLIT__MAT_DISNEY_DIFFUSE;
+    found |= mark_diffuse(m->child[0]);
+    found |= mark_diffuse(m->child[1]);
+    if (found)
+        m->node.bound = 1;
+    return found;
+}
+
 static sunlit_status check_registers(const sunlit_material *m, const sunlit_shader *shader)
 {
     int top = largest_register(m);
@@ -314,6 +328,11 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": normal_input %d, alpha_input %d: expected -1 or a register",
                             p.normal_input, p.alpha_input);
+    if (p.bump_shadowing < 0 || p.bump_shadowing > 2)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": bump_shadowing = %d, expected 0 (none), 1 (Chiang 2019) or 2 "
+                            "(Estevez 2019)",
+                            p.bump_shadowing);
     if (!p.shader && (p.normal_input >= 0 || p.alpha_input >= 0))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": normal_input or alpha_input without a shader to read them");
@@ -400,6 +419,12 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         !sunlit__material_prepare_coat_grid(n)) {
         destroy_tree(m);
         return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, FN ": out of memory (coat grid)");
+    }
+    if (p.shader && p.normal_input >= 0 && p.bump_shadowing) {
+        /* Each diffuse node takes the hit's geometric normal on its per-hit
+         * copy, so it and its ancestors are copied per hit. */
+        mark_diffuse(m);
+        n->bump_shadowing = p.bump_shadowing;
     }
     if (p.shader) {
         status = check_registers(m, p.shader);

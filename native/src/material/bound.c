@@ -99,3 +99,15 @@ const sunlit__material *sunlit__material_at(const sunlit__material *m,
     storage->used = 0;
     return copy_bound(m, registers, storage);
 }
+
+void sunlit__material_set_shadowing(sunlit__bsdf_storage *storage, int model,
+                                    const float ng_local[3])
+{
+    for (int k = 0; k < storage->used; ++k) {
+        sunlit__material *n = &storage->nodes[k];
+        if (n->kind != SUNLIT__MAT_LAMBERT && n->kind != SUNLIT__MAT_DISNEY_DIFFUSE)
+            continue;
+        n->shadow_model = model;
+        memcpy(n->shadow_ng, ng_local, sizeof n->shadow_ng);
+    }
+}

@@ -253,6 +253,39 @@ static void cosine_sample(float u1, float u2, float w[3])
     set3(w, (float)d[0], (float)d[1], (float)d[2]);
 }
 
+/* How much of a diffuse lobe's light the true surface lets through under a
+ * bent shading normal (+z), for light from wi; ng the geometric normal in
+ * the frame the opaque lobes see (mirrored by the tracer when the surface
+ * is seen from below, as the directions are). Model 1: Chiang, Kutz, Burley 2019 ("Taming the
+ * Shadow Terminator", Ray Tracing Gems): g = (Ng.I) / ((N.I)(Ng.N)),
+ * smoothed to -g^3 + g^2 + g below 1 (Cycles 3.x bump_shadowing_term).
+ * Model 2: Estevez, Kulla, Ortiz 2019: Smith's G1 of a GGX of
+ * alpha^2 = tan^2(d) / 8, d the angle between the bent and the unperturbed
+ * normal, at the light's angle to the unperturbed one (Cycles 4's); for
+ * it shadow_ng holds that unperturbed normal. */
+static float shadow_term(const sunlit__material *m, const float wi[3])
+{
+    if (!m->shadow_model)
+        return 1.0f;
+    const float *ng = m->shadow_ng;
+    if (m->shadow_model == 1) {
+        float g = ng[2] * wi[2] != 0.0f ? dot3(ng, wi) / (wi[2] * ng[2]) : 1.0f;
+        if (g >= 1.0f)
+            return 1.0f;
+        if (g < 0.0f)
+            return 0.0f;
+        return -g * g * g + g * g + g;
+    }
+    float cos_d = fminf(fabsf(ng[2]), 1.0f);
+    if (!(cos_d > 0.0f))
+        return 1.0f;
+    float tan2_d = (1.0f - cos_d * cos_d) / (cos_d * cos_d);
+    float alpha2 = clampf(0.125f * tan2_d, 0.0f, 1.0f);
+    float cos_i = fmaxf(fabsf(dot3(ng, wi)), 1e-6f);
+    float tan2_i = (1.0f - cos_i * cos_i) / (cos_i * cos_i);
+    return 2.0f / (1.0f + sqrtf(1.0f + alpha2 * tan2_i));
+}
+
 static void lambert_eval(const sunlit__material *m, const float wi[3], float v[3])
 {
     for (int c = 0; c < 3; ++c)
@@ -635,11 +668,15 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return;
     switch (m->kind) {
-    case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_LAMBERT: {
         lambert_eval(m, i, v);
+        float t = shadow_term(m, i);
+        for (int c = 0; c < 3; ++c)
+            v[c] *= t;
         return;
+    }
     case SUNLIT__MAT_DISNEY_DIFFUSE: {
-        float f = disney_diffuse_factor(m, o, i);
+        float f = disney_diffuse_factor(m, o, i) * shadow_term(m, i);
         for (int c = 0; c < 3; ++c)
             v[c] = m->rgb[c] * f * INV_PI_F * i[2];
         return;
@@ -836,9 +873,10 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             return;
         }
         s->pdf_w = s->wi[2] * INV_PI_F;
+        float t = shadow_term(m, s->wi);
         for (int c = 0; c < 3; ++c) {
-            s->weight[c] = m->rgb[c];
-            s->value[c] = m->rgb[c] * s->pdf_w;
+            s->weight[c] = m->rgb[c] * t;
+            s->value[c] = s->weight[c] * s->pdf_w;
         }
         s->flags = SUNLIT__BSDF_REFLECTION;
         break;
@@ -849,7 +887,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             return;
         }
         s->pdf_w = s->wi[2] * INV_PI_F;
-        float f = disney_diffuse_factor(m, o, s->wi);
+        float f = disney_diffuse_factor(m, o, s->wi) * shadow_term(m, s->wi);
         for (int c = 0; c < 3; ++c) {
             s->weight[c] = m->rgb[c] * f;
             s->value[c] = s->weight[c] * s->pdf_w;

@@ -115,11 +115,17 @@ struct sunlit__material {
     int bound;
     /* Coat with a per-hit roughness: SUNLIT__COAT_GRID rows (owned). */
     const float *coat_grid;
+    /* Diffuse lobes under a bent normal: the shadowing model (sunlit.h,
+     * bump_shadowing; 0 none) and the geometric normal in the shading
+     * frame, set per hit by the tracer on the per-hit copy. */
+    int shadow_model;
+    float shadow_ng[3];
     /* The root's program and its normal and coverage registers (-1 none);
      * NULL / -1 below the root. */
     const sunlit_shader *shader;
     int normal_input;
     int alpha_input;
+    int bump_shadowing; /* the root's: the model its diffuse copies take */
 };
 
 /* The BSDF of a bound material at one hit: the bound nodes copied with
@@ -131,10 +137,17 @@ typedef struct sunlit__bsdf_storage {
 } sunlit__bsdf_storage;
 
 /* m itself when nothing in it is bound; else its per-hit copy in
- * `storage`. */
+ * `storage`. A root with bump shadowing has its diffuse nodes bound, so
+ * that their copies can take the hit's geometric normal
+ * (sunlit__material_set_shadowing). */
 const sunlit__material *sunlit__material_at(const sunlit__material *m,
                                             const float (*registers)[4],
                                             sunlit__bsdf_storage *storage);
+
+/* Give every diffuse node of the per-hit copy the geometric normal in its
+ * shading frame (ng_local, unit), for the root's bump shadowing. */
+void sunlit__material_set_shadowing(sunlit__bsdf_storage *storage, int model,
+                                    const float ng_local[3]);
 
 /* Fill a coat's roughness grid (at create). Returns 0 when out of memory. */
 int sunlit__material_prepare_coat_grid(sunlit__material *m);

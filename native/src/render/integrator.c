@@ -697,6 +697,13 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         float footprint = 0.0f;
         if (hit_any > 0)
             footprint = params->pixel_width + params->pixel_spread * (travelled + hit.t);
+        const sunlit__material *bump_root = hit_any > 0 ? hit.material : NULL;
+        float unbent[3] = {0.0f, 0.0f, 1.0f}; /* the interpolated normal, before any map */
+        if (hit_any > 0)
+            copy3(unbent, hit.shading_normal);
+        int bump_shadowing = hit_any > 0 && bump_root->shader && bump_root->normal_input >= 0
+                                 ? bump_root->bump_shadowing
+                                 : 0;
         if (hit_any > 0 && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
                                       &crossing_first)) {
             /* A hole in a cut-out: the lamps before it, then the same ray
@@ -723,6 +730,18 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         vertex v;
         v.hit = hit;
         vertex_setup(&v, dir);
+        if (bump_shadowing && hit.material != bump_root) {
+            /* The diffuse copies take the geometric normal in the shading
+             * frame, mirrored as the opaque lobes mirror the directions
+             * when the surface is seen from below. */
+            /* Chiang et al. measure against the geometric normal, Estevez
+             * et al. against the unperturbed shading normal. */
+            float ng_local[3];
+            to_local(&v.shading, bump_shadowing == 1 ? v.ng : unbent, ng_local);
+            if (v.wo_local[2] < 0.0f)
+                ng_local[2] = -ng_local[2];
+            sunlit__material_set_shadowing(&bsdf_storage, bump_shadowing, ng_local);
+        }
         const sunlit__material *m = hit.material;
         const int smooth = sunlit__bsdf_has_smooth_lobe(m);
         crossings = 0;
