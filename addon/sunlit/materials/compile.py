@@ -1016,12 +1016,42 @@ def _gradient(c, node, output, context):
     return factor if output.identifier == "Fac" else c.convert(factor, COLOR)
 
 
-def _noise(c, node, output, context):
+def _noise_fractal(c, node, output, context, noise_type):
+    """Blender 4.1+'s Noise of another fractal type than fBM: the former
+    Musgrave's formulas (Cycles 4.1 noise_select), whose Roughness r is
+    Musgrave's lacunarity^-Dimension, so Dimension = -log_lacunarity(r)."""
+    label = c.label(node, context)
+
     def run():
         c.dimensions_3d(node, context, "noise_dimensions")
-        noise_type = getattr(node, "noise_type", "FBM")
-        if noise_type != "FBM":
-            c.note(c.label(node, context), "Noise type %s evaluated as fBM" % noise_type)
+        distortion = c.input(node, "Distortion", context, FLOAT)
+        if not distortion.is_constant or distortion.scalar != 0.0:
+            c.note(label, "Distortion of a %s Noise is not evaluated (0 used)" % noise_type)
+        lacunarity = c.input(node, "Lacunarity", context, FLOAT)
+        dimension = c.math("multiply", c.math("logarithm",
+                                              c.input(node, "Roughness", context, FLOAT),
+                                              lacunarity), -1.0)
+        first = c.pack([c.input(node, "Scale", context, FLOAT),
+                        c.input(node, "Detail", context, FLOAT), dimension, lacunarity])
+        second = c.pack([c.input(node, "Offset", context, FLOAT),
+                         c.input(node, "Gain", context, FLOAT)])
+        return c.emit("musgrave", FLOAT, [c.vector_or(node, context, "generated"), first,
+                                          second], mode=_MUSGRAVE_TYPES[noise_type])
+
+    fac = c.once(node, context, "noise-fractal", run)
+    if output.identifier != "Fac":
+        c.note(label, "the Color of a %s Noise is its Fac in grey" % noise_type)
+        return c.convert(fac, COLOR)
+    return fac
+
+
+def _noise(c, node, output, context):
+    noise_type = getattr(node, "noise_type", "FBM")
+    if noise_type in _MUSGRAVE_TYPES and noise_type != "FBM":
+        return _noise_fractal(c, node, output, context, noise_type)
+
+    def run():
+        c.dimensions_3d(node, context, "noise_dimensions")
         parameters = c.pack([c.input(node, key, context, FLOAT)
                              for key in ("Scale", "Detail", "Roughness", "Distortion")])
         # Lacunarity: an input from Blender 4.1, 2 before; Normalize: a
@@ -1038,6 +1068,12 @@ def _noise(c, node, output, context):
 
 
 _VORONOI_METRICS = {"EUCLIDEAN": 0, "MANHATTAN": 1, "CHEBYCHEV": 2, "MINKOWSKI": 3}
+
+
+def _running_version():
+    import bpy  # only inside Blender
+
+    return tuple(bpy.app.version)
 
 
 def _voronoi(c, node, output, context):
@@ -1059,7 +1095,10 @@ def _voronoi(c, node, output, context):
                        "detail 0 used")
         parameters = c.pack([c.input(node, key, context, FLOAT)
                              for key in ("Scale", "Randomness", "Exponent")])
-        mode = _VORONOI_METRICS.get(node.distance, 0) | (1 if position else 0) << 4
+        # Blender 5.0 changed the cells' hash (sunlit.h, SUNLIT_OP_VORONOI).
+        version = c.version or _running_version()
+        mode = (_VORONOI_METRICS.get(node.distance, 0) | (1 if position else 0) << 4
+                | (1 if version >= (5, 0, 0) else 0) << 8)
         return c.emit("voronoi", COLOR, [c.vector_or(node, context, "generated"),
                                          parameters], mode=mode)
 
