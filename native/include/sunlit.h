@@ -2573,8 +2573,13 @@ SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment 
  * native/src/shading/. Values are float4 registers (colours RGBA, vectors
  * XYZ and 0, scalars in .x).
  *
- * Image textures are read through OpenImageIO's TextureSystem (tiled,
- * cached, thread-safe; 8-bit images stay 8-bit in memory). */
+ * Image textures are held by OpenImageIO's TextureSystem and its image
+ * cache (read on demand, thread-safe; 8-bit images stay 8-bit in memory);
+ * an untiled image, pinned whole in the cache on its first lookup, is
+ * filtered by the library itself with Cycles' CPU interpolation (faster
+ * than the TextureSystem's per-call tile search, and Cycles' numbers
+ * exactly); a tiled file is filtered by the TextureSystem (docs/rendering.md,
+ * "Textures"). */
 
 /* An image texture (reference counted; caller destroys). */
 typedef struct sunlit_texture sunlit_texture;

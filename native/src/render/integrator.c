@@ -580,7 +580,7 @@ static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], float footpr
     if (!m->shader)
         return 1;
     sunlit__shading_point sp;
-    sunlit__scene_shading_point(hit, dir, footprint, &sp);
+    sunlit__scene_shading_point(hit, dir, footprint, sunlit__shader_needs(m->shader), &sp);
     float registers[SUNLIT__MAX_REGISTERS][4];
     sunlit__shader_run(m->shader, &sp, registers);
     if (m->alpha_input >= 0 && *crossings < MAX_CUTOUT_CROSSINGS) {
@@ -704,8 +704,14 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         int bump_shadowing = hit_any > 0 && bump_root->shader && bump_root->normal_input >= 0
                                  ? bump_root->bump_shadowing
                                  : 0;
-        if (hit_any > 0 && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
-                                      &crossing_first)) {
+        /* A hit past the last scattering only brings back its emission:
+         * its program runs only if the emission or the coverage read it. */
+        const sunlit__material *hm = hit_any > 0 ? hit.material : NULL;
+        int shade = hm && hm->shader &&
+                    (depth < max_scatterings || hm->alpha_input >= 0 ||
+                     hm->input[SUNLIT__INPUT_EMISSION] >= 0);
+        if (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
+                                &crossing_first)) {
             /* A hole in a cut-out: the lamps before it, then the same ray
              * goes on from just past the surface, with the same depth,
              * throughput and density (nothing scattered). */

@@ -180,7 +180,7 @@ static void read_shifted_input(const void *context, int which, int shift, float 
         sunlit__shading_point sp;
         float direction[3] = {-h.shading_normal[0], -h.shading_normal[1],
                               -h.shading_normal[2]};
-        sunlit__scene_shading_point(&h, direction, 0.0f, &sp);
+        sunlit__scene_shading_point(&h, direction, 0.0f, SUNLIT__NEEDS_OBJECT_NORMAL, &sp);
         const float *v = which == SUNLIT_INPUT_NORMAL             ? sp.normal
                          : which == SUNLIT_INPUT_GEOMETRIC_NORMAL ? sp.geometric_normal
                          : which == SUNLIT_INPUT_OBJECT_NORMAL    ? sp.object_normal
@@ -242,7 +242,7 @@ static int read_attribute(const void *context, uint32_t hash, int kind, int shif
 }
 
 void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], float footprint,
-                                 sunlit__shading_point *sp)
+                                 int needs, sunlit__shading_point *sp)
 {
     const scene_mesh_data *d = hit->mesh_data;
     const scene_instance *in = hit->instance;
@@ -258,14 +258,21 @@ void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], flo
     sp->uv[1] = hit->uv[1];
     const uint32_t *idx = d->indices + 3 * (size_t)hit->triangle;
     float u = hit->barycentric[0], v = hit->barycentric[1], w = 1.0f - u - v;
-    for (int k = 0; k < 3; ++k) {
+    memset(sp->object_position, 0, sizeof sp->object_position);
+    memset(sp->generated, 0, sizeof sp->generated);
+    memset(sp->object_normal, 0, sizeof sp->object_normal);
+    memset(sp->dP, 0, sizeof sp->dP);
+    hit->barycentric_step[0] = hit->barycentric_step[1] = 0.0f;
+    for (int k = 0; (needs & SUNLIT__NEEDS_OBJECT) && k < 3; ++k) {
         float p = w * d->positions[3 * (size_t)idx[0] + k] +
                   u * d->positions[3 * (size_t)idx[1] + k] +
                   v * d->positions[3 * (size_t)idx[2] + k];
         sp->object_position[k] = p;
         sp->generated[k] = (p - d->texspace_location[k]) * d->texspace_scale[k] + 0.5f;
     }
-    if (d->normal_mode != SUNLIT_ATTRIBUTE_NONE) {
+    if (!(needs & SUNLIT__NEEDS_OBJECT_NORMAL)) {
+        /* not read */
+    } else if (d->normal_mode != SUNLIT_ATTRIBUTE_NONE) {
         float n[4];
         interpolate(d->normals, d->normal_mode, 3, hit, n);
         memcpy(sp->object_normal, n, sizeof sp->object_normal);
@@ -291,7 +298,7 @@ void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], flo
         e[0][k] = d->positions[3 * (size_t)idx[1] + k] - a;
         e[1][k] = d->positions[3 * (size_t)idx[2] + k] - a;
     }
-    for (int j = 0; j < 2; ++j) {
+    for (int j = 0; (needs & SUNLIT__NEEDS_OFFSETS) && j < 2; ++j) {
         float world[3];
         xform_direction(in->to_world, e[j], world);
         float length = sqrtf(dot3(world, world));

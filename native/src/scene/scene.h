@@ -70,9 +70,11 @@ typedef struct sunlit__hit {
  * side, the default UV map, object and generated coordinates, and the
  * mesh's named attributes through its reader. footprint: about the width
  * of the pixel's cone at the hit (world units; 0 when unknown), the length
- * of the two surface offsets Bump samples its height at. */
+ * of the two surface offsets Bump samples its height at. needs
+ * (SUNLIT__NEEDS_*): the parts to fill beyond the hit's frame and UVs (the
+ * others are left zero). */
 void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], float footprint,
-                                 sunlit__shading_point *out);
+                                 int needs, sunlit__shading_point *out);
 
 /* The fraction of light that passes from origin along direction for t in
  * (t_min, t_max): 0 when an opaque surface blocks it, else the product of

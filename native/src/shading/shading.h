@@ -40,6 +40,11 @@ struct sunlit_shader {
      * Weight, INPUT of those): such a program's values depend on the ray,
      * not only on the surface point. */
     int view_dependent;
+    /* What the ops read of the hit: bit k for sunlit_shader_input k, and
+     * whether any op reads a shifted point (Bump), so that the tracer
+     * fills only those parts of the shading point. */
+    unsigned inputs_read;
+    int reads_shifted;
 };
 #endif
 
@@ -57,6 +62,17 @@ typedef int (*sunlit__attribute_reader)(const void *context, uint32_t name_hash,
 /* The same for the hit's own inputs (sunlit_shader_input) at a shifted
  * point (shift 1 or 2, for Bump's height samples). */
 typedef void (*sunlit__input_reader)(const void *context, int which, int shift, float out[4]);
+
+/* Parts of a shading point the scene may leave out when no op reads them. */
+enum {
+    SUNLIT__NEEDS_OBJECT = 1,  /* object_position, generated */
+    SUNLIT__NEEDS_OBJECT_NORMAL = 2,
+    SUNLIT__NEEDS_OFFSETS = 4, /* dP (Bump) */
+    SUNLIT__NEEDS_ALL = 7
+};
+
+/* What `shader` needs filled (SUNLIT__NEEDS_*). */
+int sunlit__shader_needs(const sunlit_shader *shader);
 
 /* The hit as a program sees it (world frame, unit directions). normal and
  * geometric_normal face the viewer's side (Cycles' sd->N and sd->Ng);

@@ -1,9 +1,15 @@
 /*
  * texture_oiio.cpp — image textures through OpenImageIO's TextureSystem
  * (sunlit.h, "textures and shading programs"). The library keeps no pixel
- * cache of its own: the TextureSystem already is one (tiled, thread-safe,
- * each image kept at its stored depth, 8-bit stays 8-bit), and it is the
- * one Blender's own OSL and many production renderers read through.
+ * cache of its own: the TextureSystem's image cache already is one
+ * (thread-safe, each image at its stored depth, 8-bit stays 8-bit, read on
+ * demand), the one Blender's own OSL and many production renderers read
+ * through. The filtering of an untiled image (what car assets ship: PNG,
+ * JPEG) is the library's: the whole image is one tile of the cache, which
+ * a texture pins on its first lookup and interpolates as Cycles' CPU kernel
+ * does (TextureSystem::texture searched the cache for the tile on every
+ * call, which made a textured sample 1.9x the untextured one against 1.4x
+ * now, bench/bench_textures.c; it is still used for tiled files).
  *
  * One TextureSystem serves the process (made on first use, never freed: it
  * stays reachable, and renders on other threads may still read it while a
@@ -50,6 +56,16 @@ struct sunlit_texture {
     sunlit_texture_colorspace colorspace = SUNLIT_TEXTURE_SRGB;
     sunlit_texture_alpha alpha = SUNLIT_TEXTURE_ALPHA_STRAIGHT;
     bool in_memory = false;
+    /* The whole image as the cache holds it, pinned on the first lookup
+     * (ImageCache::get_tile of an untiled file, which autotile 0 makes one
+     * tile): the lookups filter it here (pinned_lookup). NULL for a tiled
+     * file, which goes through TextureSystem::texture. */
+    std::once_flag pin_once;
+    std::atomic<bool> pin_tried{false};
+    OIIO::ImageCache::Tile *tile = nullptr;
+    const unsigned char *pixels = nullptr; /* rows top first, `channels` values a pixel */
+    OIIO::TypeDesc::BASETYPE basetype = OIIO::TypeDesc::UNKNOWN;
+    size_t value_bytes = 0;
 };
 
 namespace {
@@ -156,11 +172,38 @@ std::string one_line(std::string text)
 /* IEC 61966-2-1 (sRGB) EOTF: the encoded value in [0, 1] to linear light;
  * values outside are extended (negative mirrored, above 1 the power law),
  * as Blender's colour management does for float data. */
-inline float srgb_to_linear(float v)
+inline float srgb_to_linear_exact(float v)
 {
     float a = std::fabs(v);
     float l = a <= 0.04045f ? a / 12.92f : std::pow((a + 0.055f) / 1.055f, 2.4f);
     return std::copysign(l, v);
+}
+
+/* The EOTF on [0, 1] as a 4097-point table, linear between points: within
+ * 2e-7 of the exact curve there (its second derivative is below 3), where a
+ * powf per channel cost a textured sample about a tenth of its time. */
+constexpr int kSrgbTableSize = 4096;
+
+struct srgb_table {
+    float value[kSrgbTableSize + 1];
+    srgb_table()
+    {
+        for (int k = 0; k <= kSrgbTableSize; ++k)
+            value[k] = srgb_to_linear_exact(float(k) / kSrgbTableSize);
+    }
+};
+
+inline float srgb_to_linear(float v)
+{
+    static const srgb_table table;
+    if (!(v >= 0.0f && v <= 1.0f))
+        return srgb_to_linear_exact(v);
+    float x = v * kSrgbTableSize;
+    int k = int(x);
+    if (k >= kSrgbTableSize)
+        return table.value[kSrgbTableSize];
+    float t = x - float(k);
+    return table.value[k] + t * (table.value[k + 1] - table.value[k]);
 }
 
 TextureOpt::Wrap wrap_of(sunlit_texture_extension extension)
@@ -200,6 +243,12 @@ int bits_of(TypeDesc format)
 
 void release(sunlit_texture *texture)
 {
+    if (texture->tile) {
+        TextureSystem *system = texture_system();
+        if (system && system->imagecache())
+            system->imagecache()->release_tile(texture->tile);
+        texture->tile = nullptr;
+    }
     if (texture->in_memory) {
         TextureSystem *system = texture_system();
         if (system)
@@ -325,6 +374,192 @@ sunlit_status create(const sunlit_texture_params &p, sunlit_texture **out)
 
 #undef FN
 
+/* ---- filtering the pinned image (Cycles' CPU image kernel) ------------------ */
+
+/* Pin the whole image once: the tile of an untiled file is the image. */
+void pin(sunlit_texture *t)
+{
+    TextureSystem *system = texture_system();
+    OIIO::ImageCache *cache = system ? system->imagecache() : nullptr;
+    if (!cache)
+        return;
+    OIIO::ImageCache::Tile *tile = cache->get_tile(t->name, 0, 0, 0, 0, 0);
+    if (!tile) {
+        (void)cache->geterror();
+        return;
+    }
+    OIIO::ROI roi = cache->tile_roi(tile);
+    TypeDesc format;
+    const void *data = cache->tile_pixels(tile, format);
+    bool whole = roi.xbegin == 0 && roi.ybegin == 0 && roi.xend == t->width &&
+                 roi.yend == t->height && roi.chbegin == 0 && roi.chend == t->channels;
+    bool known = format.basetype == TypeDesc::UINT8 || format.basetype == TypeDesc::UINT16 ||
+                 format.basetype == TypeDesc::HALF || format.basetype == TypeDesc::FLOAT;
+    if (!data || !whole || !known) {
+        cache->release_tile(tile);
+        return;
+    }
+    t->basetype = TypeDesc::BASETYPE(format.basetype);
+    t->value_bytes = format.size();
+    t->pixels = static_cast<const unsigned char *>(data);
+    t->tile = tile;
+}
+
+/* IEEE 754 binary16 to float (exact; subnormals, infinities and NaN
+ * kept), without Imath's library. */
+inline float half_to_float(uint16_t h)
+{
+    uint32_t sign = uint32_t(h & 0x8000u) << 16, exponent = (h >> 10) & 0x1Fu,
+             mantissa = h & 0x3FFu, bits;
+    if (exponent == 0x1Fu) {
+        bits = sign | 0x7F800000u | (mantissa << 13);
+    } else if (exponent != 0) {
+        bits = sign | ((exponent + 112u) << 23) | (mantissa << 13);
+    } else if (mantissa == 0) {
+        bits = sign;
+    } else { /* subnormal: m 2^-24 */
+        float f = std::ldexp(float(mantissa), -24);
+        return sign ? -f : f;
+    }
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    return f;
+}
+
+/* Cycles' wrap of a texel index (kernel/device/cpu/image.h): 1 and the
+ * index inside, or 0 for a texel outside a clipped image (zero). */
+inline bool wrap_index(int x, int size, int extension, int *out)
+{
+    switch (extension) {
+    case SUNLIT_EXTENSION_EXTEND:
+        *out = x < 0 ? 0 : (x >= size ? size - 1 : x);
+        return true;
+    case SUNLIT_EXTENSION_CLIP:
+        *out = x;
+        return x >= 0 && x < size;
+    case SUNLIT_EXTENSION_MIRROR: {
+        int m = std::abs(x + (x < 0)) % (2 * size);
+        *out = m >= size ? 2 * size - m - 1 : m;
+        return true;
+    }
+    default:
+        x %= size;
+        *out = x < 0 ? x + size : x;
+        return true;
+    }
+}
+
+/* A stored value as a float: bytes and 16-bit integers scaled to [0, 1]
+ * (OpenImageIO's and Blender's convention), half and float as they are. */
+inline float to_float(uint8_t v) { return float(v) * (1.0f / 255.0f); }
+inline float to_float(uint16_t v) { return float(v) * (1.0f / 65535.0f); }
+inline float to_float(float v) { return v; }
+struct half_bits {
+    uint16_t bits;
+};
+inline float to_float(half_bits v) { return half_to_float(v.bits); }
+
+/* The texel at wrapped indices (ix, iy), iy counted from the bottom, its
+ * first four channels added into out with weight w. */
+template <typename T>
+inline void add_texel(const sunlit_texture *t, int ix, int iy, float w, float out[4])
+{
+    const T *row = reinterpret_cast<const T *>(t->pixels) +
+                   size_t(t->height - 1 - iy) * size_t(t->width) * size_t(t->channels);
+    const T *p = row + size_t(ix) * size_t(t->channels);
+    int n = t->channels < 4 ? t->channels : 4;
+    for (int c = 0; c < n; ++c)
+        out[c] += w * to_float(p[c]);
+}
+
+/* Cycles' cubic B-spline weights (kernel/device/cpu/image.h). */
+inline void bspline_weights(float x, float w[4])
+{
+    w[0] = (((-1.0f / 6.0f) * x + 0.5f) * x - 0.5f) * x + (1.0f / 6.0f);
+    w[1] = ((0.5f * x - 1.0f) * x) * x + (2.0f / 3.0f);
+    w[2] = ((-0.5f * x + 0.5f) * x + 0.5f) * x + (1.0f / 6.0f);
+    w[3] = (1.0f / 6.0f) * x * x * x;
+}
+
+/* Wrapped indices of `count` neighbours from `first` along an axis; 0 marks
+ * a clipped one. The common case, inside the image, takes no division. */
+inline void wrap_run(int first, int count, int size, int extension, int *index, bool *inside)
+{
+    for (int k = 0; k < count; ++k) {
+        int x = first + k;
+        if (x >= 0 && x < size) {
+            index[k] = x;
+            inside[k] = true;
+        } else {
+            inside[k] = wrap_index(x, size, extension, &index[k]);
+        }
+    }
+}
+
+template <typename T>
+void filter(const sunlit_texture *t, float x, float y, int interpolation, int extension,
+            float out[4])
+{
+    int xi[4], yi[4];
+    bool xin[4], yin[4];
+    if (interpolation == SUNLIT_INTERPOLATION_CLOSEST) {
+        wrap_run(int(std::floor(x)), 1, t->width, extension, xi, xin);
+        wrap_run(int(std::floor(y)), 1, t->height, extension, yi, yin);
+        if (xin[0] && yin[0])
+            add_texel<T>(t, xi[0], yi[0], 1.0f, out);
+        return;
+    }
+    const float fx = x - 0.5f, fy = y - 0.5f;
+    const int ix = int(std::floor(fx)), iy = int(std::floor(fy));
+    const float tx = fx - float(ix), ty = fy - float(iy);
+    if (interpolation == SUNLIT_INTERPOLATION_LINEAR) {
+        wrap_run(ix, 2, t->width, extension, xi, xin);
+        wrap_run(iy, 2, t->height, extension, yi, yin);
+        const float wx[2] = {1.0f - tx, tx}, wy[2] = {1.0f - ty, ty};
+        for (int j = 0; j < 2; ++j)
+            for (int i = 0; i < 2; ++i)
+                if (xin[i] && yin[j])
+                    add_texel<T>(t, xi[i], yi[j], wx[i] * wy[j], out);
+        return;
+    }
+    float wx[4], wy[4];
+    bspline_weights(tx, wx);
+    bspline_weights(ty, wy);
+    wrap_run(ix - 1, 4, t->width, extension, xi, xin);
+    wrap_run(iy - 1, 4, t->height, extension, yi, yin);
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+            if (xin[i] && yin[j])
+                add_texel<T>(t, xi[i], yi[j], wx[i] * wy[j], out);
+}
+
+/* The stored channels at Blender's (u, v), interpolated as Cycles' CPU
+ * kernel does (TextureInterpolator: closest at floor(u w); linear and
+ * cubic about the texel centres, x = u w - 1/2; Smart as Cubic); texels
+ * outside a clipped image are zero. */
+void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation, int extension,
+                   float out[4])
+{
+    out[0] = out[1] = out[2] = out[3] = 0.0f;
+    if (extension == SUNLIT_EXTENSION_CLIP &&
+        (u < 0.0f || v < 0.0f || u > 1.0f || v > 1.0f))
+        return;
+    const float x = u * float(t->width), y = v * float(t->height);
+    switch (t->basetype) {
+    case TypeDesc::UINT8:
+        filter<uint8_t>(t, x, y, interpolation, extension, out);
+        return;
+    case TypeDesc::UINT16:
+        filter<uint16_t>(t, x, y, interpolation, extension, out);
+        return;
+    case TypeDesc::HALF:
+        filter<half_bits>(t, x, y, interpolation, extension, out);
+        return;
+    default:
+        filter<float>(t, x, y, interpolation, extension, out);
+    }
+}
+
 } // namespace
 
 extern "C" {
@@ -434,17 +669,31 @@ void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
     TextureSystem *system = texture_system();
     if (!system || !texture->handle || !std::isfinite(u) || !std::isfinite(v))
         return;
-    TextureOpt opt;
-    opt.swrap = opt.twrap = wrap_of(sunlit_texture_extension(extension));
-    opt.interpmode = interp_of(sunlit_texture_interpolation(interpolation));
-    opt.mipmode = TextureOpt::MipModeNoMIP;
     int channels = texture->channels < 4 ? texture->channels : 4;
     float value[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-    /* OpenImageIO's t runs down the image; Blender's v runs up. */
-    if (!system->texture(texture->handle, nullptr, opt, u, 1.0f - v, 0.0f, 0.0f, 0.0f, 0.0f,
-                         channels, value)) {
-        (void)system->geterror(); /* cleared: a failed lookup reads black */
-        return;
+    sunlit_texture *t = const_cast<sunlit_texture *>(texture);
+    if (!t->pin_tried.load(std::memory_order_acquire)) {
+        std::call_once(t->pin_once, pin, t);
+        t->pin_tried.store(true, std::memory_order_release);
+    }
+    if (texture->pixels) {
+        /* The pinned image, filtered here: Cycles' interpolation exactly,
+         * and without TextureSystem::texture's per-call tile search (the
+         * per-thread microcache holds two tiles; a car material reads
+         * three to six images a hit), about half a textured sample's
+         * time (bench/bench_textures.c). */
+        pinned_lookup(texture, u, v, interpolation, extension, value);
+    } else {
+        TextureOpt opt;
+        opt.swrap = opt.twrap = wrap_of(sunlit_texture_extension(extension));
+        opt.interpmode = interp_of(sunlit_texture_interpolation(interpolation));
+        opt.mipmode = TextureOpt::MipModeNoMIP;
+        /* OpenImageIO's t runs down the image; Blender's v runs up. */
+        if (!system->texture(texture->handle, nullptr, opt, u, 1.0f - v, 0.0f, 0.0f, 0.0f, 0.0f,
+                             channels, value)) {
+            (void)system->geterror(); /* cleared: a failed lookup reads black */
+            return;
+        }
     }
     /* Grey and grey + alpha images read as grey colour (Blender's rule). */
     float rgb[3], a = 1.0f;
