@@ -150,8 +150,24 @@ static sunlit_shader_op op(int opcode, int mode, int out, int i0, int i1)
     return o;
 }
 
+/* The mean over the texture of channel c (square: its square), from a
+ * 64 x 64 grid of lookups: what the untextured scene's constants are, so
+ * that both scenes scatter the same light on average and their paths are
+ * as long. */
+static double texture_mean(sunlit_texture *t, int c, int square)
+{
+    double sum = 0.0, rgba[4];
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            sunlit_texture_lookup(t, (x + 0.5) / 64, (y + 0.5) / 64, SUNLIT_INTERPOLATION_LINEAR,
+                                  SUNLIT_EXTENSION_REPEAT, rgba);
+            sum += square ? rgba[c] * rgba[c] : rgba[c];
+        }
+    return sum / 4096.0;
+}
+
 /* Coat (index 1.5) over Lambert: textured (albedo, roughness = G^2 of a
- * data image, a normal map) or its constants. */
+ * data image, a normal map) or the textures' means as constants. */
 static sunlit_material *paint(sunlit_texture *albedo, sunlit_texture *data,
                               sunlit_texture *normals, int textured)
 {
@@ -189,7 +205,8 @@ static sunlit_material *paint(sunlit_texture *albedo, sunlit_texture *data,
     sunlit_material_params mp;
     sunlit_material_params_init(&mp);
     mp.type = SUNLIT_MATERIAL_LAMBERT;
-    mp.color_rgb[0] = 0.5, mp.color_rgb[1] = 0.2, mp.color_rgb[2] = 0.1;
+    for (int c = 0; c < 3; ++c)
+        mp.color_rgb[c] = texture_mean(albedo, c, 0);
     if (textured)
         mp.color_input = 1;
     sunlit_material *base = NULL, *coat = NULL;
@@ -199,7 +216,7 @@ static sunlit_material *paint(sunlit_texture *albedo, sunlit_texture *data,
     mp.type = SUNLIT_MATERIAL_COAT;
     mp.base = base;
     mp.ior = 1.5;
-    mp.roughness = 0.25;
+    mp.roughness = fmax(texture_mean(data, 1, 1), 1e-3);
     mp.coat_layering = 1;
     if (textured) {
         mp.roughness_input = 4;
@@ -284,6 +301,8 @@ static sunlit_scene *car_like(sunlit_material *material)
     return scene;
 }
 
+static double last_rays_per_sample;
+
 static double seconds_per_sample(sunlit_scene *scene, int samples)
 {
     sunlit_camera_params camera;
@@ -311,6 +330,10 @@ static double seconds_per_sample(sunlit_scene *scene, int samples)
     if (sunlit_render_run(render) != SUNLIT_OK)
         FAIL("render run");
     double t = bench_now() - t0;
+    sunlit_render_stats stats;
+    sunlit_render_stats_init(&stats);
+    sunlit_render_get_stats(render, &stats);
+    last_rays_per_sample = (double)(stats.intersection_rays + stats.occlusion_rays) / samples;
     sunlit_render_destroy(render);
     return t / samples;
 }
@@ -342,16 +365,20 @@ int main(int argc, char **argv)
     sunlit_material *plain = paint(albedo, data, normals, 0);
     sunlit_scene *textured_scene = car_like(textured), *plain_scene = car_like(plain);
     int samples = quick ? 8 : 32, rounds = quick ? 2 : 4;
-    double best_textured = INFINITY, best_plain = INFINITY;
+    double best_textured = INFINITY, best_plain = INFINITY, rays_plain = 0, rays_textured = 0;
     seconds_per_sample(textured_scene, 2); /* the cache and the tables, warm */
     for (int k = 0; k < rounds; ++k) {
         best_plain = fmin(best_plain, seconds_per_sample(plain_scene, samples));
+        rays_plain = last_rays_per_sample;
         best_textured = fmin(best_textured, seconds_per_sample(textured_scene, samples));
+        rays_textured = last_rays_per_sample;
     }
     double ratio = best_textured / best_plain;
-    printf("time: 160 x 90, %d samples, best of %d alternated: constants %.2f ms a sample, "
-           "textured (albedo, roughness channel, normal map) %.2f ms: %.3fx\n",
-           samples, rounds, 1e3 * best_plain, 1e3 * best_textured, ratio);
+    printf("time: 160 x 90, %d samples, best of %d alternated: the textures' means as "
+           "constants %.2f ms a sample (%.0f rays), textured (albedo, roughness channel, normal "
+           "map) %.2f ms (%.0f rays): %.3fx a sample, %.3fx a ray\n",
+           samples, rounds, 1e3 * best_plain, rays_plain, 1e3 * best_textured, rays_textured,
+           ratio, ratio * rays_plain / rays_textured);
     printf("texture_memory_ratio=%.3f\n", memory_ratio);
     printf("texture_time_ratio=%.3f\n", ratio);
     sunlit_scene_destroy(textured_scene);

@@ -15,15 +15,35 @@
 #                       (Blender and perf; the yardstick of throughput_ratio)
 # and ends with the lines throughput_ratio=X, extraction_rmse_ratio=Y and
 # thread_scaling=Z. About 10 minutes on 2 cores (--quick: about 2).
+#
+#   bench/run.sh textures [--quick]
+#
+# textures: bench_textures (bench/bench_textures.c): the texture cache's
+#   memory against the images' bytes, 2 GB of textures in one scene (not
+#   with --quick), and a textured sample's time against the untextured
+#   one; ends with texture_memory_ratio=X and texture_time_ratio=Y. About
+#   a minute (--quick: 10 s); writes 2 GB of PPM files under out/textures.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 OUT="$ROOT/out"
 group="${1:-}"
 quick="${2:-}"
-if [[ "$group" != tracer || ( -n "$quick" && "$quick" != --quick ) ]]; then
-  echo "usage: bench/run.sh tracer [--quick]" >&2
+if [[ ( "$group" != tracer && "$group" != textures ) || ( -n "$quick" && "$quick" != --quick ) ]]; then
+  echo "usage: bench/run.sh tracer|textures [--quick]" >&2
   exit 2
+fi
+if [[ "$group" == textures ]]; then
+  "$ROOT/build.sh" deps
+  cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD" -j "$(nproc)" --target bench_textures >/dev/null
+  mkdir -p "$OUT/textures"
+  big=--big
+  [[ -n "$quick" ]] && big=
+  echo "== bench_textures"
+  /usr/bin/time -f "whole command: %e s wall, peak resident %M KiB" \
+    "$BUILD/bench_textures" $quick $big --folder "$OUT/textures" | tee "$OUT/textures.txt"
+  exit 0
 fi
 # Debian's packages (the compiler, Embree, OpenImageIO, matplotlib) first,
 # and Debian's interpreter for the plots whatever python3 comes first on PATH.

@@ -1,5 +1,7 @@
 """The Blender part of `./build.sh demo`: the demo car (car paint, chrome,
-glass) under Blender's bundled forest.exr, rendered by Sunlit with the sun
+glass; textured tyres with a tread normal map, a decal with alpha on its
+flank, an asphalt ground of albedo and ORM images: demo_textures.py) under
+Blender's bundled forest.exr, rendered by Sunlit with the sun
 recovered (world.sunlit.mode 'COMPENSATE', the default: the sun raised to
 the IES clear-sky sun:sky ratio for its elevation), headless.
 
@@ -30,6 +32,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import car_scene  # noqa: E402
+import demo_textures  # noqa: E402
 import strip  # noqa: E402
 
 HDRI = "forest"
@@ -68,6 +71,10 @@ def main():
     scene = car_scene.build("pictures", hdri=car_scene.bundled(HDRI), strength=1.0,
                             rotation_deg=car_scene.SIDE_LIGHT_ROTATION_DEG[HDRI],
                             interpolation="Linear", width=width, height=height)
+    parts = {"tyre": [o for o in scene.objects if o.name.startswith("Wheel.")],
+             "ground": [scene.objects["Ground"]]}
+    written = demo_textures.apply(scene, parts, os.path.join(out, "textures"))
+    print("demo: textures %s" % ", ".join(os.path.basename(p) for p in written))
     car_scene.set_sunlit(scene, samples, mode="COMPENSATE")
     scene.world.sunlit.compensation_ratio = "IES"
     scene.view_settings.view_transform = "Standard"  # not Filmic (3.4) / AgX (4.x+)
