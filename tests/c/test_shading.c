@@ -91,7 +91,14 @@ static void test_texture_lookups(void)
     CHECK(sunlit_texture_lookup(t, 1.6, 0.2, SUNLIT_INTERPOLATION_CLOSEST, SUNLIT_EXTENSION_CLIP,
                                 a) == SUNLIT_OK);
     CHECK_NEAR(a[0] + a[1] + a[2] + a[3], 0.0, 1e-6);
-    CHECK(sunlit_texture_lookup(t, 1.1, 0.2, SUNLIT_INTERPOLATION_CLOSEST,
+    /* Clip blends the border towards the transparent black outside (Cycles):
+     * a quarter texel past the right edge, on a row's centre, reads a
+     * quarter of the last texel. */
+    CHECK(sunlit_texture_lookup(t, 1.0 + 0.25 / 4.0, 0.25, SUNLIT_INTERPOLATION_LINEAR,
+                                SUNLIT_EXTENSION_CLIP, a) == SUNLIT_OK);
+    CHECK_NEAR(a[0], 0.25 * 0.75, 1e-6);
+    CHECK_NEAR(a[3], 0.25, 1e-6);
+        CHECK(sunlit_texture_lookup(t, 1.1, 0.2, SUNLIT_INTERPOLATION_CLOSEST,
                                 SUNLIT_EXTENSION_MIRROR, a) == SUNLIT_OK);
     CHECK(sunlit_texture_lookup(t, 0.9, 0.2, SUNLIT_INTERPOLATION_CLOSEST,
                                 SUNLIT_EXTENSION_MIRROR, b) == SUNLIT_OK);

@@ -536,14 +536,11 @@ void filter(const sunlit_texture *t, float x, float y, int interpolation, int ex
 /* The stored channels at Blender's (u, v), interpolated as Cycles' CPU
  * kernel does (TextureInterpolator: closest at floor(u w); linear and
  * cubic about the texel centres, x = u w - 1/2; Smart as Cubic); texels
- * outside a clipped image are zero. */
+ * outside a clipped image are zero, so its border blends towards them. */
 void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation, int extension,
                    float out[4])
 {
     out[0] = out[1] = out[2] = out[3] = 0.0f;
-    if (extension == SUNLIT_EXTENSION_CLIP &&
-        (u < 0.0f || v < 0.0f || u > 1.0f || v > 1.0f))
-        return;
     const float x = u * float(t->width), y = v * float(t->height);
     switch (t->basetype) {
     case TypeDesc::UINT8:
