@@ -423,6 +423,10 @@ def case_car(check, folder, sky):
     # away, so only the car and the ground are seen, not the sky.
     tt.perspective_camera(scene, (4.2, -4.8, 4.2), (0.0, 0.0, 0.5), 40.0, 128, 96)
     sunlit, cycles = tt.render_both(scene, folder, "car", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+    keep = os.environ.get("SUNLIT_TEXTURED_CAR_OUT")
+    if keep:  # the picture of docs/addon.md (bench/plot_textured_car.py)
+        np.savez(keep, sunlit=sunlit.image, cycles=cycles.image,
+                 blender=np.array(bpy.app.version_string))
     width, height = scene.render.resolution_x, scene.render.resolution_y
     tt.check_regions(check, "car", sunlit, cycles, [
         ("the whole frame", (0, height, 0, width)),
