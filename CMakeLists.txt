@@ -31,11 +31,13 @@ if(SUNLIT_SANITIZE)
     message(FATAL_ERROR "SUNLIT_SANITIZE needs clang (Debian's clang-14): "
                         "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
-  # UBSan's vptr check (C++ dynamic types) needs its C++ runtime, which a C
-  # executable's link does not bring; the one C++ file only calls
-  # OpenImageIO, whose objects are not instrumented, so nothing is lost.
+  # UBSan's vptr and function checks (C++ dynamic types, calls through
+  # function pointers of C++ types) need its C++ runtime, which a C
+  # executable's link does not bring; the C++ files only call OpenImageIO,
+  # whose objects are not instrumented, and hand it a creator function, so
+  # nothing of the library's own is lost.
   add_compile_options(-fsanitize=${SUNLIT_SANITIZE} -fno-sanitize-recover=all
-                      -fno-sanitize=vptr -fno-omit-frame-pointer -g)
+                      -fno-sanitize=vptr -fno-sanitize=function -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${SUNLIT_SANITIZE})
 endif()
 

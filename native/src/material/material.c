@@ -856,6 +856,40 @@ static void sample_dielectric(const sunlit__material *m, const float wo[3], floa
     }
 }
 
+/* A MIX or ADD: one child drawn, the second with probability q, and the
+ * sample's value the pair's (k_first f_base + k_second f_second: a mix's
+ * weights, an add's 1 and scale). A delta child's lobe is the pair's
+ * directly (the other child has no delta at that direction); a smooth
+ * one's value and density come from the whole pair (one-sample MIS,
+ * Veach 1997, 9.2.4). */
+static void sample_pair(const sunlit__material *m, const float wo[3], float u1, float u2,
+                        float u3, float q, float k_first, float k_second,
+                        sunlit__bsdf_sample *s)
+{
+    int second = u3 < q;
+    float v = second ? u3 / q : (u3 - q) / (1.0f - q);
+    const sunlit__material *child = second ? m->second : m->base;
+    sunlit__bsdf_sample b;
+    sunlit__material_sample(child, wo, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
+    if (!b.flags) {
+        no_sample(s);
+        return;
+    }
+    if (b.flags & SUNLIT__BSDF_DELTA) {
+        float k = second ? k_second : k_first, p = second ? q : 1.0f - q;
+        *s = b;
+        s->pdf_w = p * b.pdf_w;
+        for (int c = 0; c < 3; ++c) {
+            s->value[c] = k * b.value[c];
+            s->weight[c] = s->value[c] / s->pdf_w;
+        }
+        return;
+    }
+    memcpy(s->wi, b.wi, sizeof s->wi);
+    finish_from_eval(m, wo, b.flags, s);
+    s->eta_scale = b.eta_scale;
+}
+
 void sunlit__material_sample(const sunlit__material *m, const float wo[3], float u1, float u2,
                              float u3, sunlit__bsdf_sample *s)
 {
@@ -1009,56 +1043,12 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         }
         break;
     }
-    case SUNLIT__MAT_MIX: {
-        float w = m->weight;
-        int second = u3 < w;
-        float v = second ? u3 / w : (u3 - w) / (1.0f - w);
-        const sunlit__material *child = second ? m->second : m->base;
-        sunlit__bsdf_sample b;
-        sunlit__material_sample(child, wo, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
-        if (!b.flags) {
-            no_sample(s);
-            return;
-        }
-        if (b.flags & SUNLIT__BSDF_DELTA) {
-            float p = second ? w : 1.0f - w;
-            *s = b;
-            s->pdf_w = p * b.pdf_w;
-            for (int c = 0; c < 3; ++c)
-                s->value[c] = p * b.value[c];
-            return;
-        }
-        memcpy(s->wi, b.wi, sizeof s->wi);
-        finish_from_eval(m, wo, b.flags, s);
-        s->eta_scale = b.eta_scale;
+    case SUNLIT__MAT_MIX:
+        sample_pair(m, wo, u1, u2, u3, m->weight, 1.0f - m->weight, m->weight, s);
         return;
-    }
-    case SUNLIT__MAT_ADD: {
-        float q = add_choice(m, wo);
-        int second = u3 < q;
-        float v = second ? u3 / q : (u3 - q) / (1.0f - q);
-        const sunlit__material *child = second ? m->second : m->base;
-        sunlit__bsdf_sample b;
-        sunlit__material_sample(child, wo, u1, u2, clampf(v, 0.0f, 0x1.fffffep-1f), &b);
-        if (!b.flags) {
-            no_sample(s);
-            return;
-        }
-        if (b.flags & SUNLIT__BSDF_DELTA) {
-            float scale = second ? m->weight : 1.0f, p = second ? q : 1.0f - q;
-            *s = b;
-            s->pdf_w = p * b.pdf_w;
-            for (int c = 0; c < 3; ++c) {
-                s->value[c] = scale * b.value[c];
-                s->weight[c] = s->value[c] / s->pdf_w;
-            }
-            return;
-        }
-        memcpy(s->wi, b.wi, sizeof s->wi);
-        finish_from_eval(m, wo, b.flags, s);
-        s->eta_scale = b.eta_scale;
+    case SUNLIT__MAT_ADD:
+        sample_pair(m, wo, u1, u2, u3, add_choice(m, wo), 1.0f, m->weight, s);
         return;
-    }
     }
     if (flip && s->flags)
         s->wi[2] = -s->wi[2];
