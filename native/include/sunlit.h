@@ -2712,7 +2712,11 @@ typedef enum sunlit_shader_opcode {
      * constant[0]: the shift, as INPUT's. */
     SUNLIT_OP_ATTRIBUTE = 2,
     /* out = textures[resource] at in[0].xy (Blender UV), mode =
-     * interpolation | extension << 4: (r, g, b, alpha). */
+     * interpolation | extension << 4: (r, g, b, alpha). With mode bit 8
+     * (UDIM tiles), resource is instead an offset into data: a count n,
+     * then n pairs (tile number, texture index); the tile 1001 + floor(u)
+     * + 10 floor(v) is looked up at the fractional UV, and a UV on no
+     * tile reads (0, 0, 0, 0). */
     SUNLIT_OP_IMAGE = 3,
     /* out.x = Math node operation `mode` (sunlit_math_operation) of
      * in[0].x, in[1].x, in[2].x; constant[0] != 0 clamps to [0, 1]. */

@@ -493,6 +493,39 @@ def case_gltf_round_trip(folder):
     check("... and the scene commits (%d triangles)" % stats.triangles, stats.triangles > 0)
 
 
+def case_udim(folder):
+    """A tiled (UDIM) image: tile 1001 red, 1002 green, files named
+    paint.<UDIM>.png as Blender writes them; the Base Color reads each
+    tile's own image at the UV's tile (Blender's numbering), and a UV on no
+    tile reads black."""
+    for number, colour in ((1001, (1.0, 0.0, 0.0, 1.0)), (1002, (0.0, 1.0, 0.0, 1.0))):
+        image = bpy.data.images.new("udim-%d" % number, 4, 4)
+        image.pixels.foreach_set(np.tile(colour, 16).astype(np.float32))
+        image.filepath_raw = os.path.join(folder, "paint.%d.png" % number)
+        image.file_format = "PNG"
+        image.save()
+    tiled = bpy.data.images.load(os.path.join(folder, "paint.1001.png"))
+    tiled.source = "TILED"
+    check("UDIM: Blender finds the two tiles", [t.number for t in tiled.tiles] == [1001, 1002],
+          str([t.number for t in tiled.tiles]))
+    m = new_material("UDIM")
+    tree = m.node_tree
+    bsdf = surface(m, "ShaderNodeBsdfPrincipled")
+    texture = tree.nodes.new("ShaderNodeTexImage")
+    texture.image = tiled
+    texture.interpolation = "Closest"
+    tree.links.new(texture.outputs["Color"], bsdf.inputs[P["base_color"]])
+    build = export.compile_material(m)
+    check("... no warning", not build.warnings, "; ".join(build.warnings))
+    colour = find(build.spec, "lambert" if compat.principled_is_layered() else "disney-diffuse",
+                  "color_input")
+    got = {uv: tuple(np.round(registers(build, uv=uv)[colour["color_input"]][:3], 6))
+           for uv in ((0.5, 0.5), (1.5, 0.5), (0.5, 1.5))} if colour else {}
+    check("... tile 1001 red, 1002 green, no tile (1011) black",
+          got == {(0.5, 0.5): (1.0, 0.0, 0.0), (1.5, 0.5): (0.0, 1.0, 0.0),
+                  (0.5, 1.5): (0.0, 0.0, 0.0)}, str(got))
+
+
 def main():
     sunlit.register()
     try:
@@ -503,6 +536,7 @@ def main():
             case_ramps_and_curves()
             case_nodes_compile_quietly()
             case_gltf_round_trip(folder)
+            case_udim(folder)
     finally:
         sunlit.unregister()
 

@@ -722,8 +722,55 @@ static void test_bump(void)
     CHECK_REL(bumped / flat, expected, 0.01);
 }
 
+/* UDIM: two tiles, 1001 red and 1012 (u in [1, 2), v in [1, 2)) green;
+ * (0.5, 0.5) reads red, (1.5, 1.5) green, (2.5, 0.5) no tile (zero). */
+static void test_udim(void)
+{
+    const float red[4] = {1, 0, 0, 1}, green[4] = {0, 1, 0, 1};
+    sunlit_texture *t[2] = {
+        make_texture(SUNLIT_TEXTURE_LINEAR, SUNLIT_TEXTURE_ALPHA_STRAIGHT, red, 1, 1, 4),
+        make_texture(SUNLIT_TEXTURE_LINEAR, SUNLIT_TEXTURE_ALPHA_STRAIGHT, green, 1, 1, 4)};
+    const float table[5] = {2, 1001, 0, 1012, 1};
+    sunlit_shader_op ops[2] = {op(SUNLIT_OP_INPUT, SUNLIT_INPUT_UV, 0, -1, -1, -1, -1),
+                               op(SUNLIT_OP_IMAGE, SUNLIT_INTERPOLATION_CLOSEST | 1 << 8, 1, 0,
+                                  -1, -1, -1)};
+    ops[1].resource = 0;
+    sunlit_shader_program p;
+    sunlit_shader_program_init(&p);
+    p.ops = ops;
+    p.op_count = 2;
+    p.register_count = 2;
+    p.textures = t;
+    p.texture_count = 2;
+    p.data = table;
+    p.data_count = 5;
+    sunlit_shader *s = NULL;
+    CHECK(sunlit_shader_create(&p, &s) == SUNLIT_OK);
+    const double uvs[3][2] = {{0.5, 0.5}, {1.5, 1.5}, {2.5, 0.5}};
+    const double expected[3][4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 0, 0}};
+    for (int k = 0; s && k < 3; ++k) {
+        sunlit_shading_point point;
+        sunlit_shading_point_init(&point);
+        point.uv[0] = uvs[k][0];
+        point.uv[1] = uvs[k][1];
+        double regs[8];
+        CHECK(sunlit_shader_evaluate(s, &point, regs, 2) == SUNLIT_OK);
+        for (int c = 0; c < 4; ++c)
+            CHECK_NEAR(regs[4 + c], expected[k][c], 1e-6);
+    }
+    sunlit_shader_destroy(s);
+    /* A table naming a texture the program lacks is refused. */
+    const float bad[3] = {1, 1001, 5};
+    p.data = bad;
+    p.data_count = 3;
+    CHECK(sunlit_shader_create(&p, &s) == SUNLIT_ERROR_INVALID_ARGUMENT);
+    for (int k = 0; k < 2; ++k)
+        sunlit_texture_destroy(t[k]);
+}
+
 int main(void)
 {
+    test_udim();
     test_bump();
     test_texture_lookups();
     test_math();

@@ -314,6 +314,21 @@ class GraphCompiler:
             self._texture_index[key] = index
         return index
 
+    def udim(self, vector, mode, tiles):
+        """An IMAGE op over UDIM tiles [(number, (key, texture))]: its table
+        (count, then tile number and texture index pairs) in the data (never
+        folded: the tile depends on the UV)."""
+        table = [float(len(tiles))]
+        for number, texture in tiles:
+            table.extend((float(number), float(self._add_texture(texture))))
+        resource = len(self.data)
+        self.data.extend(table)
+        register = self.register_of(vector)
+        out = self._new_register()
+        self._append(native.ShaderOp("image", out, [register], mode=mode | 1 << 8,
+                                     resource=resource))
+        return Value(COLOR, register=out)
+
     def attribute_index(self, name, kind="generic"):
         """The index of mesh attribute `name` in the program's names (a
         tangent is named by its UV map), noted as needed by the meshes."""
@@ -586,6 +601,8 @@ def _image(c, node, output, context):
         vector = c.vector_or(node, context, "uv")
         mode = (_INTERPOLATIONS.get(getattr(node, "interpolation", "Linear"), 0)
                 | _EXTENSIONS.get(getattr(node, "extension", "REPEAT"), 0) << 4)
+        if isinstance(texture, list):
+            return c.udim(vector, mode, texture)
         return c.emit("image", COLOR, [vector], mode=mode, texture=texture)
 
     rgba = c.once(node, context, "image", lookup)
@@ -1299,6 +1316,39 @@ def _unpacked_file(image, packed):
     return path
 
 
+def _udim_tiles(image, path, alpha, note):
+    """[(tile number, (key, native.Texture))] of a tiled (UDIM) image: each
+    tile's file, its path from the image's with <UDIM> (1001, 1002, ...) or
+    <UVTILE> (u1_v1, ...) replaced (Blender's two tokens)."""
+    import bpy  # only inside Blender
+
+    colorspace = image_colorspace(image, note)
+    tiles = []
+    for tile in image.tiles:
+        offset = tile.number - 1001
+        tile_path = path.replace("<UDIM>", str(tile.number)).replace(
+            "<UVTILE>", "u%d_v%d" % (offset % 10 + 1, offset // 10 + 1))
+        tile_path = os.path.normpath(bpy.path.abspath(tile_path, library=image.library))
+        try:
+            stat = os.stat(tile_path)
+        except OSError:
+            note("UDIM tile %d: file '%s' not found (the tile reads black)"
+                 % (tile.number, tile_path))
+            continue
+        key = ("file", tile_path, stat.st_mtime_ns, stat.st_size, colorspace, alpha)
+
+        def load(tile_path=tile_path):
+            try:
+                return native.Texture.load(tile_path, colorspace=colorspace, alpha=alpha)
+            except native.SunlitError as error:
+                raise TextureError("image '%s': %s" % (image.name, error)) from None
+
+        tiles.append((tile.number, (key, _cached_texture(key, load))))
+    if not tiles:
+        raise TextureError("image '%s': none of its UDIM tiles' files was found" % image.name)
+    return tiles
+
+
 def image_texture(image, node, note):
     """(key, native.Texture) of the image an Image Texture node shows.
 
@@ -1341,8 +1391,7 @@ def image_texture(image, node, note):
         else:
             path = image.filepath
         if source == "TILED":
-            note("UDIM tiles are not evaluated: tile 1001 is used everywhere")
-            path = path.replace("<UDIM>", "1001").replace("<UVTILE>", "u1_v1")
+            return _udim_tiles(image, path, alpha, note)
         path = os.path.normpath(bpy.path.abspath(path, library=image.library))
         try:
             stat = os.stat(path)

@@ -736,6 +736,30 @@ static float gradient(int mode, const float p[4])
     }
 }
 
+/* ---- UDIM tiles (Blender's tiled images) ----------------------------------- */
+
+/* The tile of (u, v) is 1001 + floor(u) + 10 floor(v) (Blender's UDIM
+ * numbering: ten tiles a row, u in [0, 10)); its texture is read at the
+ * fractional UV. No such tile: (0, 0, 0, 0), as Cycles reads a missing
+ * tile. */
+static void udim_lookup(const sunlit_shader *s, const sunlit_shader_op *op, float u, float v,
+                        float out[4])
+{
+    set4(out, 0.0f, 0.0f, 0.0f, 0.0f);
+    float fu = floorf(u), fv = floorf(v);
+    if (!(fu >= 0.0f && fu < 10.0f && fv >= 0.0f && fv < 10.0f))
+        return;
+    float tile = 1001.0f + fu + 10.0f * fv;
+    const float *table = s->data + op->resource;
+    int n = (int)table[0];
+    for (int k = 0; k < n; ++k)
+        if (table[1 + 2 * k] == tile) {
+            sunlit__texture_lookup_f(s->textures[(int)table[2 + 2 * k]], u - fu, v - fv,
+                                     op->mode & 15, (op->mode >> 4) & 15, out);
+            return;
+        }
+}
+
 /* ---- the interpreter -------------------------------------------------------- */
 
 static const float zero4[4] = {0.0f, 0.0f, 0.0f, 0.0f};
@@ -794,8 +818,11 @@ void sunlit__shader_run(const sunlit_shader *s, const sunlit__shading_point *sp,
             bump(sp, op, a, b, op->in[2] >= 0 ? c : NULL, out);
             break;
         case SUNLIT_OP_IMAGE:
-            sunlit__texture_lookup_f(s->textures[op->resource], a[0], a[1], op->mode & 15,
-                                     op->mode >> 4, out);
+            if (op->mode >> 8)
+                udim_lookup(s, op, a[0], a[1], out);
+            else
+                sunlit__texture_lookup_f(s->textures[op->resource], a[0], a[1], op->mode & 15,
+                                         (op->mode >> 4) & 15, out);
             break;
         case SUNLIT_OP_MATH: {
             float v = math_op(op->mode, a[0], b[0], c[0]);

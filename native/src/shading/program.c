@@ -203,15 +203,40 @@ static sunlit_status check_op(const sunlit_shader_program *p, const sunlit_shade
                             op->opcode, op->mode, top);
     switch (op->opcode) {
     case SUNLIT_OP_IMAGE:
-        if ((op->mode & 15) > SUNLIT_INTERPOLATION_SMART || (op->mode >> 4) < 0 ||
-            (op->mode >> 4) > SUNLIT_EXTENSION_MIRROR)
+        if ((op->mode & 15) > SUNLIT_INTERPOLATION_SMART || ((op->mode >> 4) & 15) >
+            SUNLIT_EXTENSION_MIRROR || (op->mode >> 8) < 0 || (op->mode >> 8) > 1)
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                FN ": op %d: mode %#x is not interpolation | extension << 4",
+                                FN ": op %d: mode %#x is not interpolation | extension << 4 | "
+                                "udim << 8",
                                 index, (unsigned)op->mode);
-        if (op->resource < 0 || op->resource >= p->texture_count)
+        if (op->mode >> 8) {
+            int64_t at = op->resource;
+            if (at < 0 || at >= p->data_count)
+                return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                    FN ": op %d: its UDIM table at data[%lld] is past the data",
+                                    index, (long long)at);
+            float n = p->data[at];
+            if (!(n >= 1.0f && n <= 1000.0f) || n != floorf(n) || at + 1 + 2 * (int64_t)n >
+                                                                     p->data_count)
+                return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                    FN ": op %d: UDIM table of %g tiles does not fit the data",
+                                    index, (double)n);
+            for (int64_t k = 0; k < (int64_t)n; ++k) {
+                float tile = p->data[at + 1 + 2 * k], texture = p->data[at + 2 + 2 * k];
+                if (!(tile >= 1001.0f && tile <= 1100.0f) || tile != floorf(tile) ||
+                    !(texture >= 0.0f && texture < (float)p->texture_count) ||
+                    texture != floorf(texture))
+                    return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                        FN ": op %d: UDIM entry %lld: tile %g, texture %g (of "
+                                        "%d): expected a tile 1001 .. 1100 and a texture index",
+                                        index, (long long)k, (double)tile, (double)texture,
+                                        p->texture_count);
+            }
+        } else if (op->resource < 0 || op->resource >= p->texture_count) {
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": op %d reads texture %d of %d", index, op->resource,
                                 p->texture_count);
+        }
         break;
     case SUNLIT_OP_ATTRIBUTE:
         if (op->resource < 0 || op->resource >= p->attribute_count)
