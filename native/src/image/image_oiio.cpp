@@ -4,6 +4,7 @@
  * C++ crosses into the C side.
  */
 #include "image.h"
+#include "oiio_message.hpp"
 
 #include <OpenImageIO/imageio.h>
 
@@ -33,15 +34,7 @@ using OIIO::TypeDesc;
  * 179 * (0.265 R + 0.670 G + 0.065 B) (Ward, Radiance manual, "pvalue"). */
 constexpr double kRadianceEfficacy = 179.0;
 
-std::string one_line(std::string text)
-{
-    for (char &c : text)
-        if (c == '\n' || c == '\r')
-            c = ' ';
-    while (!text.empty() && text.back() == ' ')
-        text.pop_back();
-    return text;
-}
+using sunlit_oiio::one_line;
 
 /* IEC 61966-2-1 (sRGB) electro-optical transfer function: the encoded value
  * v in [0, 1] to linear light. */

@@ -901,19 +901,6 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     }
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
-        cosine_sample(u1, u2, s->wi);
-        if (!(s->wi[2] > 0.0f)) {
-            no_sample(s);
-            return;
-        }
-        s->pdf_w = s->wi[2] * INV_PI_F;
-        float t = shadow_term(m, s->wi);
-        for (int c = 0; c < 3; ++c) {
-            s->weight[c] = m->rgb[c] * t;
-            s->value[c] = s->weight[c] * s->pdf_w;
-        }
-        s->flags = SUNLIT__BSDF_REFLECTION;
-        break;
     case SUNLIT__MAT_DISNEY_DIFFUSE: {
         cosine_sample(u1, u2, s->wi);
         if (!(s->wi[2] > 0.0f)) {
@@ -921,7 +908,11 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             return;
         }
         s->pdf_w = s->wi[2] * INV_PI_F;
-        float f = disney_diffuse_factor(m, o, s->wi) * shadow_term(m, s->wi);
+        /* Cosine sampling: the weight is the colour times the lobe's
+         * factor (1 for Lambert) and its bump shadowing. */
+        float f = shadow_term(m, s->wi);
+        if (m->kind == SUNLIT__MAT_DISNEY_DIFFUSE)
+            f *= disney_diffuse_factor(m, o, s->wi);
         for (int c = 0; c < 3; ++c) {
             s->weight[c] = m->rgb[c] * f;
             s->value[c] = s->weight[c] * s->pdf_w;

@@ -241,7 +241,7 @@ void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
     sunlit__hit hit;
     fill_hit(scene, inst, prim, h->u, h->v, r->tfar, direction, &hit);
     sunlit__shading_point sp;
-    sunlit__scene_shading_point(&hit, direction, 0.0f, sunlit__shader_needs(m->shader), &sp);
+    sunlit__scene_shading_point(&hit, direction, 0.0f, m->shader->needs, &sp);
     float registers[SUNLIT__MAX_REGISTERS][4];
     sunlit__shader_run(m->shader, &sp, registers);
     float coverage = registers[m->alpha_input][0];

@@ -9,18 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int sunlit__shader_needs(const sunlit_shader *shader)
-{
-    int needs = 0;
-    if (shader->inputs_read & ((1u << SUNLIT_INPUT_OBJECT) | (1u << SUNLIT_INPUT_GENERATED)))
-        needs |= SUNLIT__NEEDS_OBJECT;
-    if (shader->inputs_read & (1u << SUNLIT_INPUT_OBJECT_NORMAL))
-        needs |= SUNLIT__NEEDS_OBJECT_NORMAL;
-    if (shader->reads_shifted)
-        needs |= SUNLIT__NEEDS_OFFSETS;
-    return needs;
-}
-
 uint32_t sunlit__attribute_hash(const char *name)
 {
     /* FNV-1a, 32 bits (offset basis 2166136261, prime 16777619). The empty
@@ -279,12 +267,21 @@ static sunlit_status check_op(const sunlit_shader_program *p, const sunlit_shade
     return op_table(op, index, p->data_count);
 }
 
-static int reads_view(const sunlit_shader_op *op)
+/* What an op needs of the shading point beyond its frame and UVs
+ * (SUNLIT__NEEDS_*). */
+static int op_needs(const sunlit_shader_op *op)
 {
-    if (op->opcode == SUNLIT_OP_FRESNEL || op->opcode == SUNLIT_OP_LAYER_WEIGHT)
-        return 1;
-    return op->opcode == SUNLIT_OP_INPUT &&
-           (op->mode == SUNLIT_INPUT_INCOMING || op->mode == SUNLIT_INPUT_BACKFACING);
+    int needs = 0;
+    if ((op->opcode == SUNLIT_OP_INPUT || op->opcode == SUNLIT_OP_ATTRIBUTE) &&
+        op->constant[0] != 0.0f)
+        needs |= SUNLIT__NEEDS_OFFSETS;
+    if (op->opcode == SUNLIT_OP_INPUT &&
+        (op->mode == SUNLIT_INPUT_OBJECT || op->mode == SUNLIT_INPUT_GENERATED))
+        needs |= SUNLIT__NEEDS_OBJECT;
+    if ((op->opcode == SUNLIT_OP_INPUT && op->mode == SUNLIT_INPUT_OBJECT_NORMAL) ||
+        (op->opcode == SUNLIT_OP_NORMAL_MAP && (op->mode == 1 || op->mode == 3)))
+        needs |= SUNLIT__NEEDS_OBJECT_NORMAL;
+    return needs;
 }
 
 sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_shader **out)
@@ -366,17 +363,8 @@ sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_
     if (p.data_count)
         memcpy(s->data, p.data, (size_t)p.data_count * sizeof *s->data);
     s->data_count = p.data_count;
-    for (int k = 0; k < p.op_count; ++k) {
-        const sunlit_shader_op *o = &s->ops[k];
-        s->view_dependent |= reads_view(o);
-        if (o->opcode == SUNLIT_OP_INPUT)
-            s->inputs_read |= 1u << o->mode;
-        if ((o->opcode == SUNLIT_OP_INPUT || o->opcode == SUNLIT_OP_ATTRIBUTE) &&
-            o->constant[0] != 0.0f)
-            s->reads_shifted = 1;
-        if (o->opcode == SUNLIT_OP_NORMAL_MAP && (o->mode == 1 || o->mode == 3))
-            s->inputs_read |= 1u << SUNLIT_INPUT_OBJECT_NORMAL; /* its object frame */
-    }
+    for (int k = 0; k < p.op_count; ++k)
+        s->needs |= op_needs(&s->ops[k]);
     *out = s;
     return SUNLIT_OK;
 }

@@ -36,15 +36,9 @@ struct sunlit_shader {
     int attribute_count;
     float *data;
     int64_t data_count;
-    /* 1 when an op reads the viewing direction or a normal (Fresnel, Layer
-     * Weight, INPUT of those): such a program's values depend on the ray,
-     * not only on the surface point. */
-    int view_dependent;
-    /* What the ops read of the hit: bit k for sunlit_shader_input k, and
-     * whether any op reads a shifted point (Bump), so that the tracer
-     * fills only those parts of the shading point. */
-    unsigned inputs_read;
-    int reads_shifted;
+    /* What the ops read of the hit beyond its frame and UVs
+     * (SUNLIT__NEEDS_*), so that the tracer fills only that. */
+    int needs;
 };
 #endif
 
@@ -67,12 +61,8 @@ typedef void (*sunlit__input_reader)(const void *context, int which, int shift, 
 enum {
     SUNLIT__NEEDS_OBJECT = 1,  /* object_position, generated */
     SUNLIT__NEEDS_OBJECT_NORMAL = 2,
-    SUNLIT__NEEDS_OFFSETS = 4, /* dP (Bump) */
-    SUNLIT__NEEDS_ALL = 7
+    SUNLIT__NEEDS_OFFSETS = 4  /* dP (Bump) */
 };
-
-/* What `shader` needs filled (SUNLIT__NEEDS_*). */
-int sunlit__shader_needs(const sunlit_shader *shader);
 
 /* The hit as a program sees it (world frame, unit directions). normal and
  * geometric_normal face the viewer's side (Cycles' sd->N and sd->Ng);

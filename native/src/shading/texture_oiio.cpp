@@ -32,6 +32,7 @@
  * Every entry point has C linkage and catches every exception.
  */
 #include "shading.h"
+#include "../image/oiio_message.hpp"
 
 #include <OpenImageIO/imagecache.h>
 #include <OpenImageIO/imageio.h>
@@ -61,7 +62,6 @@ struct sunlit_texture {
      * tile): the lookups filter it here (pinned_lookup). NULL for a tiled
      * file, which goes through TextureSystem::texture. */
     std::once_flag pin_once;
-    std::atomic<bool> pin_tried{false};
     OIIO::ImageCache::Tile *tile = nullptr;
     const unsigned char *pixels = nullptr; /* rows top first, `channels` values a pixel */
     OIIO::TypeDesc::BASETYPE basetype = OIIO::TypeDesc::UNKNOWN;
@@ -159,15 +159,7 @@ TextureSystem *texture_system()
     return system;
 }
 
-std::string one_line(std::string text)
-{
-    for (char &c : text)
-        if (c == '\n' || c == '\r')
-            c = ' ';
-    while (!text.empty() && (text.back() == ' ' || text.back() == '\t'))
-        text.pop_back();
-    return text;
-}
+using sunlit_oiio::one_line;
 
 /* IEC 61966-2-1 (sRGB) EOTF: the encoded value in [0, 1] to linear light;
  * values outside are extended (negative mirrored, above 1 the power law),
@@ -669,10 +661,7 @@ void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
     int channels = texture->channels < 4 ? texture->channels : 4;
     float value[4] = {0.0f, 0.0f, 0.0f, 1.0f};
     sunlit_texture *t = const_cast<sunlit_texture *>(texture);
-    if (!t->pin_tried.load(std::memory_order_acquire)) {
-        std::call_once(t->pin_once, pin, t);
-        t->pin_tried.store(true, std::memory_order_release);
-    }
+    std::call_once(t->pin_once, pin, t); /* once done, an atomic load */
     if (texture->pixels) {
         /* The pinned image, filtered here: Cycles' interpolation exactly,
          * and without TextureSystem::texture's per-call tile search (the
