@@ -2178,7 +2178,7 @@ SHADER_OPCODES = {name: number for number, name in enumerate((
     "mix-color", "mix-linear", "swizzle", "color-model", "hue-saturation",
     "bright-contrast", "gamma", "invert", "map-range", "clamp", "color-ramp",
     "curves", "normal-map", "fresnel", "layer-weight", "mapping", "checker",
-    "gradient", "noise", "voronoi", "wave", "brick", "musgrave", "bump"))}
+    "gradient", "noise", "voronoi", "wave", "brick", "musgrave", "bump", "tangent"))}
 # sunlit_math_operation, sunlit_vector_math_operation and sunlit_blend_mode:
 # the names are Blender's own operation and blend identifiers (lower case,
 # hyphens), in the header's order.
@@ -2542,7 +2542,9 @@ class _MaterialParams(_Struct):
                 ("emission_input", _c_int), ("shader", _c_void_p),
                 ("normal_input", _c_int), ("alpha_input", _c_int),
                 ("multiscatter", _c_int), ("coat_layering", _c_int),
-                ("reflection_tint_rgb", _c_double * 3), ("bump_shadowing", _c_int)]
+                ("reflection_tint_rgb", _c_double * 3), ("bump_shadowing", _c_int),
+                ("tangent_input", _c_int), ("anisotropy_aspect", _c_double),
+                ("anisotropic_rotation", _c_double), ("node_normal_input", _c_int)]
 
 
 class _MaterialSample(_Struct):

@@ -1348,12 +1348,38 @@ typedef struct sunlit_material_params {
      * Problem", Cycles 4's, against the unperturbed shading normal).
      * Appended in 0.3. */
     int bump_shadowing;
+    /* A node's own frame (appended in 0.3). CONDUCTOR, COAT (its own
+     * reflection lobe): anisotropic GGX, the alpha along the tangent
+     * roughness / anisotropy_aspect and across it roughness x
+     * anisotropy_aspect (1 isotropic; Cycles' Principled: aspect
+     * sqrt(1 - 0.9 anisotropic); its Glossy/Anisotropic BSDF: 1 / (1 - a)
+     * for a >= 0, 1 + a below), in [0.01, 100]. The tangent is the
+     * register tangent_input (world frame; a TANGENT op's output: Cycles'
+     * Tangent node or Geometry > Tangent), which an aspect other than 1
+     * needs, projected onto the plane of the node's normal and turned
+     * about it by anisotropic_rotation (turns: 1 = 360 degrees; Blender's
+     * Anisotropic Rotation, finite). Directional albedo tables (coat,
+     * multiple scattering) take the mean alpha roughness, as Cycles'.
+     * Outside a render (sunlit_material_evaluate and friends), where no
+     * hit gives a tangent or a normal, the lobe is isotropic and in the
+     * shading frame. */
+    int tangent_input;
+    double anisotropy_aspect;
+    double anisotropic_rotation;
+    /* LAMBERT, DISNEY_DIFFUSE, CONDUCTOR, DIELECTRIC, COAT (its own lobe
+     * and the cosines of its layering): the node's own normal, the
+     * register node_normal_input (world frame, facing the viewer, bent as
+     * the root's normal_input is), in place of the shading normal: a BSDF's
+     * Normal input inside a mix, Principled's Coat Normal (Cycles gives
+     * the coat the interpolated normal when the input is unlinked, not
+     * the base's normal map). -1: the shading normal. Needs a shader. */
+    int node_normal_input;
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex
  * index of aluminium (SUNLIT_METAL_ALUMINIUM), complex Fresnel, no
  * children, mix_weight 0.5, no table, no emission, every *_input -1, no
- * shader. */
+ * shader, anisotropy_aspect 1, anisotropic_rotation 0. */
 SUNLIT_API void sunlit_material_params_init(sunlit_material_params *params);
 
 /* Complex indices of refraction (R, G, B) for conductor presets; n then k.
@@ -2822,6 +2848,16 @@ typedef enum sunlit_shader_opcode {
      * distance), in[2] the normal to perturb (-1: the shading normal;
      * a Normal Map's output chains); mode 1 inverts. out the normal. */
     SUNLIT_OP_BUMP = 29,
+    /* Tangent (Cycles svm_node_tangent; Geometry > Tangent is mode 2 on
+     * the Generated coordinates): out = N x normalize(D x N), N the
+     * interpolated normal on the viewer's side, D in the world frame.
+     * Modes 0, 1, 2: radial about the object's X, Y, Z axis through in[0]
+     * (the generated coordinates g): D = (0, -(g.z - 0.5), g.y - 0.5),
+     * (-(g.z - 0.5), 0, g.x - 0.5), (-(g.y - 0.5), g.x - 0.5, 0) in the
+     * object frame, taken to the world as normals are; mode 3: D = in[0],
+     * already in the world frame (a UV map's tangent, ATTRIBUTE mode 1).
+     * A zero D gives (0, 0, 0). Appended in 0.3. */
+    SUNLIT_OP_TANGENT = 30,
     SUNLIT_OP_COUNT
 } sunlit_shader_opcode;
 

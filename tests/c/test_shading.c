@@ -365,6 +365,25 @@ static void test_mapping_and_normals(void)
         sunlit_shader_destroy(s);
     }
 
+    /* Tangent (Cycles' svm_node_tangent): radial about Z through generated
+     * (0.8, 0.5, 0.7) under the normal +z is the direction (0, 0.3, 0)
+     * made perpendicular to the normal, +y; about X through (0.5, 0.5,
+     * 0.9) it is (0, -0.4, 0) -> -y; a world direction along the normal
+     * has no tangent (zero). */
+    sunlit_shader_op tg[6] = {constant(0, 0.8f, 0.5f, 0.7f, 0), constant(1, 0.5f, 0.5f, 0.9f, 0),
+                              op(SUNLIT_OP_TANGENT, 2, 2, 0, -1, -1, -1),
+                              op(SUNLIT_OP_TANGENT, 0, 3, 1, -1, -1, -1),
+                              constant(4, 0, 0, 2, 0), op(SUNLIT_OP_TANGENT, 3, 5, 4, -1, -1, -1)};
+    double r6t[24];
+    CHECK(run(tg, 6, 6, r6t, NULL));
+    CHECK_NEAR(r6t[8], 0.0, 1e-6);
+    CHECK_NEAR(r6t[9], 1.0, 1e-6);
+    CHECK_NEAR(r6t[10], 0.0, 1e-6);
+    CHECK_NEAR(r6t[13], -1.0, 1e-6);
+    CHECK_NEAR(r6t[20] * r6t[20] + r6t[21] * r6t[21] + r6t[22] * r6t[22], 0.0, 1e-12);
+    tg[2].mode = 4; /* no such mode */
+    CHECK(!run(tg, 6, 6, r6t, NULL));
+
     /* Layer Weight's facing at normal incidence is 0, Fresnel of blend 0.5
      * (eta = 2) is ((2 - 1) / (2 + 1))^2. */
     sunlit_shader_op lw[2] = {constant(0, 0.5f, 0, 0, 0),

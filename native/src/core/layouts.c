@@ -188,6 +188,10 @@ static const sunlit__field_layout material_params_fields[] = {
     FIELD(sunlit_material_params, coat_layering),
     FIELD(sunlit_material_params, reflection_tint_rgb),
     FIELD(sunlit_material_params, bump_shadowing),
+    FIELD(sunlit_material_params, tangent_input),
+    FIELD(sunlit_material_params, anisotropy_aspect),
+    FIELD(sunlit_material_params, anisotropic_rotation),
+    FIELD(sunlit_material_params, node_normal_input),
 };
 static const sunlit__field_layout material_sample_fields[] = {
     FIELD(sunlit_material_sample, size),

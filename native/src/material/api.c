@@ -45,6 +45,8 @@ void sunlit_material_params_init(sunlit_material_params *params)
     params->normal_input = params->alpha_input = -1;
     for (int c = 0; c < 3; ++c)
         params->reflection_tint_rgb[c] = 1.0;
+    params->tangent_input = params->node_normal_input = -1;
+    params->anisotropy_aspect = 1.0;
 }
 
 void sunlit_material_sample_init(sunlit_material_sample *sample)
@@ -315,10 +317,13 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                 "sunlit_brdf_prepare first");
     }
 
-    const int inputs[SUNLIT__INPUT_FIELDS] = {p.color_input, p.tint_input, p.roughness_input,
-                                              p.mix_weight_input, p.emission_input};
+    const int inputs[SUNLIT__INPUT_FIELDS] = {p.color_input,      p.tint_input,
+                                              p.roughness_input,  p.mix_weight_input,
+                                              p.emission_input,   p.tangent_input,
+                                              p.node_normal_input};
     static const char *input_names[SUNLIT__INPUT_FIELDS] = {
-        "color_input", "tint_input", "roughness_input", "mix_weight_input", "emission_input"};
+        "color_input",    "tint_input",    "roughness_input",  "mix_weight_input",
+        "emission_input", "tangent_input", "node_normal_input"};
     for (int k = 0; k < SUNLIT__INPUT_FIELDS; ++k)
         if (inputs[k] < -1 || inputs[k] >= SUNLIT__MAX_REGISTERS)
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -328,6 +333,28 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": normal_input %d, alpha_input %d: expected -1 or a register",
                             p.normal_input, p.alpha_input);
+    int anisotropic = p.type == SUNLIT_MATERIAL_CONDUCTOR || p.type == SUNLIT_MATERIAL_COAT;
+    if (!in_range(p.anisotropy_aspect, 0.01, 100.0) ||
+        (!anisotropic && p.anisotropy_aspect != 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": anisotropy_aspect = %g, expected [0.01, 100] for a conductor "
+                            "or a coat, 1 for the other types",
+                            p.anisotropy_aspect);
+    if (p.anisotropy_aspect != 1.0 && p.tangent_input < 0)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": anisotropy_aspect %g needs a tangent_input",
+                            p.anisotropy_aspect);
+    if (!isfinite(p.anisotropic_rotation))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": anisotropic_rotation = %g, expected finite (turns)",
+                            p.anisotropic_rotation);
+    int framable = anisotropic || p.type == SUNLIT_MATERIAL_LAMBERT ||
+                   p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE ||
+                   p.type == SUNLIT_MATERIAL_DIELECTRIC;
+    if (p.node_normal_input >= 0 && !framable)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": node_normal_input on a type that has no lobe of its own "
+                            "(thin glass, emission, table, mix, add)");
     if (p.bump_shadowing < 0 || p.bump_shadowing > 2)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": bump_shadowing = %d, expected 0 (none), 1 (Chiang 2019) or 2 "
@@ -366,6 +393,10 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     if (n->multiscatter)
         sunlit__material_multiscatter_prepare(); /* the table, once, off the render path */
     n->weight = (float)p.mix_weight;
+    n->aspect = (float)p.anisotropy_aspect;
+    /* Only the fraction of a turn matters; reduced in double so that a
+     * large count of turns keeps its fraction in float. */
+    n->rotation = (float)(p.anisotropic_rotation - floor(p.anisotropic_rotation));
     m->depth = 1;
     if (p.type == SUNLIT_MATERIAL_COAT || pair) {
         m->child[0] = clone(p.base);

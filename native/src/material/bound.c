@@ -5,6 +5,7 @@
  * checks at create, so the BSDF code sees an ordinary material.
  */
 #include "material.h"
+#include "../shading/shading.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -87,6 +88,11 @@ static const sunlit__material *copy_bound(const sunlit__material *m, const float
             float e = r[in[SUNLIT__INPUT_EMISSION]][k];
             c->emission[k] = e > 0.0f && isfinite(e) ? e : 0.0f;
         }
+    c->framed = 0;
+    if (in[SUNLIT__INPUT_TANGENT] >= 0)
+        memcpy(c->world_tangent, r[in[SUNLIT__INPUT_TANGENT]], sizeof c->world_tangent);
+    if (in[SUNLIT__INPUT_NODE_NORMAL] >= 0)
+        memcpy(c->world_normal, r[in[SUNLIT__INPUT_NODE_NORMAL]], sizeof c->world_normal);
     c->base = copy_bound(m->base, r, st);
     c->second = copy_bound(m->second, r, st);
     return c;
@@ -109,5 +115,122 @@ void sunlit__material_set_shadowing(sunlit__bsdf_storage *storage, int model,
             continue;
         n->shadow_model = model;
         memcpy(n->shadow_ng, ng_local, sizeof n->shadow_ng);
+    }
+}
+
+static inline float dot3(const float a[3], const float b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void cross3(const float a[3], const float b[3], float out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* v / |v|; 0 when v is zero or not finite. */
+static int normalize_or_fail(float v[3])
+{
+    float l = sqrtf(dot3(v, v));
+    if (!(l > 0.0f) || !isfinite(l))
+        return 0;
+    for (int k = 0; k < 3; ++k)
+        v[k] /= l;
+    return 1;
+}
+
+/* Some unit vector perpendicular to unit n (Duff et al. 2017, "Building an
+ * Orthonormal Basis, Revisited"). */
+static void any_perpendicular(const float n[3], float x[3])
+{
+    float sign = copysignf(1.0f, n[2]);
+    float a = -1.0f / (sign + n[2]);
+    float b = n[0] * n[1] * a;
+    x[0] = 1.0f + sign * n[0] * n[0] * a;
+    x[1] = sign * b;
+    x[2] = -sign * n[0];
+}
+
+void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3],
+                                 const float b[3], const float n[3], float side, int mirrored,
+                                 const float ng_viewer[3], const float incoming[3])
+{
+    for (int k = 0; k < storage->used; ++k) {
+        sunlit__material *node = &storage->nodes[k];
+        int has_normal = node->input[SUNLIT__INPUT_NODE_NORMAL] >= 0;
+        int has_tangent = node->input[SUNLIT__INPUT_TANGENT] >= 0 && node->aspect != 1.0f;
+        if (!has_normal && !has_tangent)
+            continue;
+        /* The node's normal in the shading frame: the register's (bent as
+         * the root's, then on the front as the shading normal is) or the
+         * shading normal itself. A zero or non-finite one is the latter. */
+        float z[3] = {0.0f, 0.0f, 1.0f};
+        float w[3];
+        memcpy(w, node->world_normal, sizeof w);
+        if (has_normal && normalize_or_fail(w)) {
+            sunlit__ensure_valid_reflection(ng_viewer, incoming, w);
+            for (int c = 0; c < 3; ++c)
+                w[c] *= side;
+            z[0] = dot3(w, t);
+            z[1] = dot3(w, b);
+            z[2] = dot3(w, n);
+            if (!normalize_or_fail(z))
+                z[0] = z[1] = 0.0f, z[2] = 1.0f;
+        }
+        /* The tangent: projected onto the plane of z (Cycles'
+         * make_orthonormals_tangent), turned about z by the rotation
+         * (about the viewer's normal: the other way seen from the back). */
+        float x[3];
+        int tangent_ok = 0;
+        if (has_tangent) {
+            float tw[3];
+            memcpy(tw, node->world_tangent, sizeof tw);
+            float tl[3] = {dot3(tw, t), dot3(tw, b), dot3(tw, n)};
+            float along = dot3(tl, z);
+            for (int c = 0; c < 3; ++c)
+                x[c] = tl[c] - along * z[c];
+            tangent_ok = normalize_or_fail(x);
+        }
+        if (!tangent_ok)
+            any_perpendicular(z, x);
+        float y[3];
+        cross3(z, x, y);
+        if (has_tangent && node->rotation != 0.0f) {
+            float angle = 6.28318530718f * node->rotation * side;
+            float c = cosf(angle), s = sinf(angle);
+            float xr[3];
+            for (int i = 0; i < 3; ++i)
+                xr[i] = c * x[i] + s * y[i];
+            memcpy(x, xr, sizeof x);
+            cross3(z, x, y);
+        }
+        memcpy(node->frame, x, sizeof x);
+        memcpy(node->frame + 3, y, sizeof y);
+        memcpy(node->frame + 6, z, sizeof z);
+        if (mirrored && node->opaque)
+            /* Seen from below, an opaque node mirrors its directions
+             * through the surface (material.c, flip_for: z negated) before
+             * it turns them, and sees the surface from its viewer's side:
+             * its normal there is the mirror image of the viewer-side
+             * normal -z_front, (-x, -y, z) of z_front; the tangent's sign
+             * does not matter to the lobe, so the whole frame takes that
+             * half turn about z (a rotation: the frame stays right-handed). */
+            for (int r = 0; r < 3; ++r) {
+                node->frame[3 * r] = -node->frame[3 * r];
+                node->frame[3 * r + 1] = -node->frame[3 * r + 1];
+            }
+        node->framed = 1;
+        if (node->shadow_model) {
+            /* The bump shadowing's reference normal, into the node's frame,
+             * where its diffuse lobe now reads it. */
+            const float *f = node->frame;
+            const float *g = node->shadow_ng;
+            float ng[3] = {f[0] * g[0] + f[1] * g[1] + f[2] * g[2],
+                           f[3] * g[0] + f[4] * g[1] + f[5] * g[2],
+                           f[6] * g[0] + f[7] * g[1] + f[8] * g[2]};
+            memcpy(node->shadow_ng, ng, sizeof ng);
+        }
     }
 }

@@ -107,38 +107,53 @@ static void no_sample(sunlit__bsdf_sample *s)
 
 /* ---- GGX ----------------------------------------------------------------- */
 
-static float ggx_d(float hz, float alpha)
+/* Anisotropic GGX (Trowbridge-Reitz) in the lobe's frame, x along the
+ * tangent: alpha_x along x, alpha_y along y (Heitz 2014, "Understanding the
+ * Masking-Shadowing Function in Microfacet-Based BRDFs", eq. 85 for D and
+ * eq. 86 for Lambda; isotropic when ax = ay). */
+typedef struct ggx_alpha {
+    float x, y;
+} ggx_alpha;
+
+static inline ggx_alpha isotropic(float alpha)
 {
-    if (hz <= 0.0f)
-        return 0.0f;
-    float a2 = alpha * alpha;
-    float x = hz * hz * (a2 - 1.0f) + 1.0f;
-    return a2 / (PI_F * x * x);
+    ggx_alpha a = {alpha, alpha};
+    return a;
 }
 
-static float ggx_lambda(float cos_t, float alpha)
+static float ggx_d(const float h[3], ggx_alpha a)
 {
-    float c2 = cos_t * cos_t;
+    if (h[2] <= 0.0f)
+        return 0.0f;
+    float sx = h[0] / a.x, sy = h[1] / a.y;
+    float x = sx * sx + sy * sy + h[2] * h[2];
+    return 1.0f / (PI_F * a.x * a.y * x * x);
+}
+
+static float ggx_lambda(const float w[3], ggx_alpha a)
+{
+    float c2 = w[2] * w[2];
     if (c2 <= 0.0f)
         return INFINITY;
-    float tan2 = fmaxf(0.0f, 1.0f - c2) / c2;
-    return 0.5f * (-1.0f + sqrtf(1.0f + alpha * alpha * tan2));
+    float t2 = (a.x * a.x * w[0] * w[0] + a.y * a.y * w[1] * w[1]) / c2;
+    return 0.5f * (-1.0f + sqrtf(1.0f + t2));
 }
 
-static float ggx_g1(float cos_t, float alpha)
+static float ggx_g1(const float w[3], ggx_alpha a)
 {
-    return 1.0f / (1.0f + ggx_lambda(cos_t, alpha));
+    return 1.0f / (1.0f + ggx_lambda(w, a));
 }
 
-static float ggx_g2(float cos_o, float cos_i, float alpha)
+static float ggx_g2(const float wo[3], const float wi[3], ggx_alpha a)
 {
-    return 1.0f / (1.0f + ggx_lambda(cos_o, alpha) + ggx_lambda(cos_i, alpha));
+    return 1.0f / (1.0f + ggx_lambda(wo, a) + ggx_lambda(wi, a));
 }
 
-/* Heitz 2018, listing 1, isotropic alpha; wo.z > 0. */
-static void ggx_sample_visible(const float wo[3], float alpha, float u1, float u2, float h[3])
+/* Heitz 2018, "Sampling the GGX Distribution of Visible Normals", listing
+ * 1 (anisotropic); wo.z > 0. */
+static void ggx_sample_visible(const float wo[3], ggx_alpha a, float u1, float u2, float h[3])
 {
-    float v[3] = {alpha * wo[0], alpha * wo[1], wo[2]};
+    float v[3] = {a.x * wo[0], a.y * wo[1], wo[2]};
     normalize3(v);
     float lensq = v[0] * v[0] + v[1] * v[1];
     float t1[3];
@@ -158,19 +173,19 @@ static void ggx_sample_visible(const float wo[3], float alpha, float u1, float u
     float nh[3];
     for (int c = 0; c < 3; ++c)
         nh[c] = p1 * t1[c] + p2 * t2[c] + pz * v[c];
-    set3(h, alpha * nh[0], alpha * nh[1], fmaxf(1e-7f, nh[2]));
+    set3(h, a.x * nh[0], a.y * nh[1], fmaxf(1e-7f, nh[2]));
     normalize3(h);
 }
 
 /* A direction reflected about a GGX visible normal (the mirror direction
  * when alpha is 0): wi, and c = wo . h for the Fresnel term. 0 when wi
  * falls below the surface (no sample). */
-static int ggx_reflect_sample(const float wo[3], float alpha, float u1, float u2, float wi[3],
+static int ggx_reflect_sample(const float wo[3], ggx_alpha a, float u1, float u2, float wi[3],
                               float *c)
 {
     float h[3] = {0.0f, 0.0f, 1.0f};
-    if (alpha > 0.0f)
-        ggx_sample_visible(wo, alpha, u1, u2, h);
+    if (a.x > 0.0f)
+        ggx_sample_visible(wo, a, u1, u2, h);
     *c = dot3(wo, h);
     for (int k = 0; k < 3; ++k)
         wi[k] = 2.0f * *c * h[k] - wo[k];
@@ -178,12 +193,50 @@ static int ggx_reflect_sample(const float wo[3], float alpha, float u1, float u2
 }
 
 /* D_wo(h): the density of visible normals (Heitz 2018, eq. 3). */
-static float ggx_visible_pdf(const float wo[3], const float h[3], float alpha)
+static float ggx_visible_pdf(const float wo[3], const float h[3], ggx_alpha a)
 {
     float c = dot3(wo, h);
     if (c <= 0.0f || wo[2] <= 0.0f)
         return 0.0f;
-    return ggx_g1(wo[2], alpha) * c * ggx_d(h[2], alpha) / wo[2];
+    return ggx_g1(wo, a) * c * ggx_d(h, a) / wo[2];
+}
+
+/* The lobe's alphas: alpha / aspect along the tangent, alpha x aspect
+ * across (material.h), whose product keeps alpha^2. */
+static inline ggx_alpha lobe_alpha(const sunlit__material *m)
+{
+    if (m->aspect == 1.0f || !m->framed)
+        return isotropic(m->alpha);
+    ggx_alpha a = {m->alpha / m->aspect, m->alpha * m->aspect};
+    return a;
+}
+
+/* Directions between the shading frame and the node's own (material.h,
+ * "node frames"); the identity for a node without one. */
+static inline void to_node(const sunlit__material *m, const float w[3], float out[3])
+{
+    if (!m->framed) {
+        memcpy(out, w, 3 * sizeof(float));
+        return;
+    }
+    const float *f = m->frame;
+    float x = f[0] * w[0] + f[1] * w[1] + f[2] * w[2];
+    float y = f[3] * w[0] + f[4] * w[1] + f[5] * w[2];
+    float z = f[6] * w[0] + f[7] * w[1] + f[8] * w[2];
+    set3(out, x, y, z);
+}
+
+static inline void from_node(const sunlit__material *m, const float w[3], float out[3])
+{
+    if (!m->framed) {
+        memcpy(out, w, 3 * sizeof(float));
+        return;
+    }
+    const float *f = m->frame;
+    float x = f[0] * w[0] + f[3] * w[1] + f[6] * w[2];
+    float y = f[1] * w[0] + f[4] * w[1] + f[7] * w[2];
+    float z = f[2] * w[0] + f[5] * w[1] + f[8] * w[2];
+    set3(out, x, y, z);
 }
 
 /* ---- Fresnel -------------------------------------------------------------- */
@@ -317,12 +370,14 @@ static void ms_prepare(void)
             for (int a = 0; a < n; ++a)
                 for (int b = 0; b < n; ++b) {
                     float h[3];
-                    ggx_sample_visible(wo, alpha, (a + 0.5f) / n, (b + 0.5f) / n, h);
+                    ggx_sample_visible(wo, isotropic(alpha), (a + 0.5f) / n, (b + 0.5f) / n,
+                                       h);
                     float c = dot3(wo, h);
-                    float wi_z = 2.0f * c * h[2] - wo[2];
-                    if (wi_z <= 0.0f)
+                    float wi[3] = {2.0f * c * h[0] - wo[0], 2.0f * c * h[1] - wo[1],
+                                   2.0f * c * h[2] - wo[2]};
+                    if (wi[2] <= 0.0f)
                         continue;
-                    sum += ggx_g2(wo[2], wi_z, alpha) / ggx_g1(wo[2], alpha);
+                    sum += ggx_g2(wo, wi, isotropic(alpha)) / ggx_g1(wo, isotropic(alpha));
                 }
             ms_albedo[j][k] = (float)(sum / (n * n));
         }
@@ -401,7 +456,8 @@ static void conductor_eval(const sunlit__material *m, const float wo[3], const f
     normalize3(h);
     float f[3];
     fresnel_conductor(m, dot3(wo, h), f);
-    float s = ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
+    ggx_alpha a = lobe_alpha(m);
+    float s = ggx_d(h, a) * ggx_g2(wo, wi, a) / (4.0f * wo[2]);
     float ms[3];
     ms_factor(m, wo[2], ms);
     for (int c = 0; c < 3; ++c)
@@ -415,7 +471,7 @@ static float conductor_pdf(const sunlit__material *m, const float wo[3], const f
     float c = dot3(wo, h);
     if (c <= 0.0f)
         return 0.0f;
-    return ggx_visible_pdf(wo, h, m->alpha) / (4.0f * c);
+    return ggx_visible_pdf(wo, h, lobe_alpha(m)) / (4.0f * c);
 }
 
 static void table_eval(const sunlit__material *m, const float wo[3], const float wi[3],
@@ -465,7 +521,8 @@ static float coat_lobe_eval(const sunlit__material *m, const float wo[3], const 
     float h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
     normalize3(h);
     float f = sunlit__fresnel_dielectric(dot3(wo, h), m->eta, NULL);
-    return f * ggx_d(h[2], m->alpha) * ggx_g2(wo[2], wi[2], m->alpha) / (4.0f * wo[2]);
+    ggx_alpha a = lobe_alpha(m);
+    return f * ggx_d(h, a) * ggx_g2(wo, wi, a) / (4.0f * wo[2]);
 }
 
 /* E_avg = 2 Int_0^1 E_c(mu) mu dmu of what sunlit__material_coat_albedo
@@ -547,14 +604,14 @@ void sunlit__material_prepare_coat(sunlit__material *m)
         for (int a = 0; a < n; ++a)
             for (int b = 0; b < n; ++b) {
                 float h[3];
-                ggx_sample_visible(wo, m->alpha, (a + 0.5f) / n, (b + 0.5f) / n, h);
+                ggx_sample_visible(wo, isotropic(m->alpha), (a + 0.5f) / n, (b + 0.5f) / n, h);
                 float c = dot3(wo, h);
                 float wi[3] = {2.0f * c * h[0] - wo[0], 2.0f * c * h[1] - wo[1],
                                2.0f * c * h[2] - wo[2]};
                 if (wi[2] <= 0.0f)
                     continue;
                 sum += sunlit__fresnel_dielectric(c, m->eta, NULL) *
-                       ggx_g2(wo[2], wi[2], m->alpha) / ggx_g1(wo[2], m->alpha);
+                       ggx_g2(wo, wi, isotropic(m->alpha)) / ggx_g1(wo, isotropic(m->alpha));
             }
         m->coat_albedo[k] = (float)(sum / (n * n));
     }
@@ -582,6 +639,19 @@ static int flip_for(const sunlit__material *m, const float wo[3], float o[3], co
         i[2] = flip ? -wi[2] : wi[2];
     }
     return flip;
+}
+
+/* A leaf evaluated in its own frame (material.h, "node frames"): its
+ * directions, already on the side flip_for chose, turned into the frame.
+ * 0 when either falls below the node's own horizon (opaque leaves). */
+static int node_directions(const sunlit__material *m, float o[3], float i[3])
+{
+    if (!m->framed)
+        return 1;
+    to_node(m, o, o);
+    if (i)
+        to_node(m, i, i);
+    return o[2] > 0.0f && (!i || i[2] > 0.0f);
 }
 
 /* Rough dielectric helpers: everything relative to wo's side (o.z > 0),
@@ -616,12 +686,12 @@ static void dielectric_eval(const sunlit__material *m, const float wo[3], const 
     float e = side_eta(m, wo[2]);
     float s = wo[2] > 0.0f ? 1.0f : -1.0f;
     float o[3] = {wo[0], wo[1], s * wo[2]}, i[3] = {wi[0], wi[1], s * wi[2]};
-    float a = m->alpha;
+    ggx_alpha a = isotropic(m->alpha);
     if (i[2] > 0.0f) {
         float h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
         normalize3(h);
         float f = sunlit__fresnel_dielectric(dot3(o, h), e, NULL);
-        float r = f * ggx_d(h[2], a) * ggx_g2(o[2], i[2], a) / (4.0f * o[2]);
+        float r = f * ggx_d(h, a) * ggx_g2(o, i, a) / (4.0f * o[2]);
         set3(v, r, r, r);
         return;
     }
@@ -630,7 +700,8 @@ static void dielectric_eval(const sunlit__material *m, const float wo[3], const 
         return;
     float f = sunlit__fresnel_dielectric(co, e, NULL);
     float denom = e * ci + co;
-    float t = fabsf(ci) * co * (1.0f - f) * ggx_d(h[2], a) * ggx_g2(o[2], -i[2], a) /
+    const float below[3] = {i[0], i[1], -i[2]};
+    float t = fabsf(ci) * co * (1.0f - f) * ggx_d(h, a) * ggx_g2(o, below, a) /
               (o[2] * denom * denom);
     for (int c = 0; c < 3; ++c)
         v[c] = t * m->rgb[c];
@@ -643,7 +714,7 @@ static float dielectric_pdf(const sunlit__material *m, const float wo[3], const 
     float e = side_eta(m, wo[2]);
     float s = wo[2] > 0.0f ? 1.0f : -1.0f;
     float o[3] = {wo[0], wo[1], s * wo[2]}, i[3] = {wi[0], wi[1], s * wi[2]};
-    float a = m->alpha;
+    ggx_alpha a = isotropic(m->alpha);
     if (i[2] > 0.0f) {
         float h[3] = {o[0] + i[0], o[1] + i[1], o[2] + i[2]};
         normalize3(h);
@@ -667,6 +738,10 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     flip_for(m, wo, o, wi, i);
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return;
+    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
+               m->kind == SUNLIT__MAT_CONDUCTOR;
+    if (leaf && !node_directions(m, o, i))
+        return;
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT: {
         lambert_eval(m, i, v);
@@ -688,17 +763,26 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     case SUNLIT__MAT_TABLE:
         table_eval(m, o, i, v);
         return;
-    case SUNLIT__MAT_DIELECTRIC:
-        dielectric_eval(m, wo, wi, v);
+    case SUNLIT__MAT_DIELECTRIC: {
+        float dn[3], din[3];
+        to_node(m, wo, dn);
+        to_node(m, wi, din);
+        dielectric_eval(m, dn, din, v);
         return;
+    }
     case SUNLIT__MAT_THIN_GLASS:
     case SUNLIT__MAT_EMISSION:
         return;
     case SUNLIT__MAT_COAT: {
-        float b[3], att[3];
+        /* The base in the shading frame, the coat's lobe and layering in
+         * the coat's own. */
+        float b[3], att[3], oc[3], ic[3];
         sunlit__material_eval(m->base, o, i, b);
-        coat_base_attenuation(m, o[2], i[2], att);
-        float lobe = m->alpha > 0.0f ? coat_lobe_eval(m, o, i) : 0.0f;
+        to_node(m, o, oc);
+        to_node(m, i, ic);
+        coat_base_attenuation(m, fabsf(oc[2]), fabsf(ic[2]), att);
+        float lobe = m->alpha > 0.0f && oc[2] > 0.0f && ic[2] > 0.0f ? coat_lobe_eval(m, oc, ic)
+                                                                      : 0.0f;
         for (int c = 0; c < 3; ++c)
             v[c] = lobe * m->reflection_tint[c] + att[c] * b[c];
         return;
@@ -752,6 +836,10 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
     flip_for(m, wo, o, wi, i);
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return 0.0f;
+    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
+               m->kind == SUNLIT__MAT_CONDUCTOR;
+    if (leaf && !node_directions(m, o, i))
+        return 0.0f;
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
     case SUNLIT__MAT_DISNEY_DIFFUSE:
@@ -760,16 +848,23 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
         return m->alpha > 0.0f ? conductor_pdf(m, o, i) : 0.0f;
     case SUNLIT__MAT_TABLE:
         return table_pdf(m, o, i);
-    case SUNLIT__MAT_DIELECTRIC:
-        return dielectric_pdf(m, wo, wi);
+    case SUNLIT__MAT_DIELECTRIC: {
+        float dn[3], din[3];
+        to_node(m, wo, dn);
+        to_node(m, wi, din);
+        return dielectric_pdf(m, dn, din);
+    }
     case SUNLIT__MAT_THIN_GLASS:
     case SUNLIT__MAT_EMISSION:
         return 0.0f;
     case SUNLIT__MAT_COAT: {
-        float pc = coat_choice(m, o[2]);
+        float oc[3], ic[3];
+        to_node(m, o, oc);
+        to_node(m, i, ic);
+        float pc = coat_choice(m, fabsf(oc[2]));
         float p = (1.0f - pc) * sunlit__material_pdf(m->base, o, i);
-        if (m->alpha > 0.0f)
-            p += pc * conductor_pdf(m, o, i); /* same visible-normal lobe */
+        if (m->alpha > 0.0f && oc[2] > 0.0f && ic[2] > 0.0f)
+            p += pc * conductor_pdf(m, oc, ic); /* same visible-normal lobe */
         return p;
     }
     case SUNLIT__MAT_MIX:
@@ -812,7 +907,7 @@ static void sample_dielectric(const sunlit__material *m, const float wo[3], floa
     float o[3] = {wo[0], wo[1], sgn * wo[2]};
     float h[3] = {0.0f, 0.0f, 1.0f};
     if (m->alpha > 0.0f)
-        ggx_sample_visible(o, m->alpha, u1, u2, h);
+        ggx_sample_visible(o, isotropic(m->alpha), u1, u2, h);
     float co = dot3(o, h), ct;
     float f = sunlit__fresnel_dielectric(co, e, &ct);
     float i[3];
@@ -841,9 +936,10 @@ static void sample_dielectric(const sunlit__material *m, const float wo[3], floa
         }
         return;
     }
-    float a = m->alpha;
-    float g = reflect ? ggx_g2(o[2], i[2], a) / ggx_g1(o[2], a)
-                      : ggx_g2(o[2], -i[2], a) / (ggx_g1(o[2], a) * e * e);
+    ggx_alpha a = isotropic(m->alpha);
+    const float below[3] = {i[0], i[1], -i[2]};
+    float g = reflect ? ggx_g2(o, i, a) / ggx_g1(o, a)
+                      : ggx_g2(o, below, a) / (ggx_g1(o, a) * e * e);
     s->flags = reflect ? SUNLIT__BSDF_REFLECTION : SUNLIT__BSDF_TRANSMISSION;
     s->pdf_w = dielectric_pdf(m, wo, s->wi);
     if (!(s->pdf_w > 0.0f)) {
@@ -899,6 +995,15 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         no_sample(s);
         return;
     }
+    /* A framed leaf samples in its own frame (on: o there) and turns the
+     * direction back below. */
+    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
+               m->kind == SUNLIT__MAT_CONDUCTOR;
+    float on[3] = {o[0], o[1], o[2]};
+    if (leaf && !node_directions(m, on, NULL)) {
+        no_sample(s);
+        return;
+    }
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
     case SUNLIT__MAT_DISNEY_DIFFUSE: {
@@ -912,7 +1017,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
          * factor (1 for Lambert) and its bump shadowing. */
         float f = shadow_term(m, s->wi);
         if (m->kind == SUNLIT__MAT_DISNEY_DIFFUSE)
-            f *= disney_diffuse_factor(m, o, s->wi);
+            f *= disney_diffuse_factor(m, on, s->wi);
         for (int c = 0; c < 3; ++c) {
             s->weight[c] = m->rgb[c] * f;
             s->value[c] = s->weight[c] * s->pdf_w;
@@ -922,17 +1027,18 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     }
     case SUNLIT__MAT_CONDUCTOR: {
         float c;
-        if (!ggx_reflect_sample(o, m->alpha, u1, u2, s->wi, &c)) {
+        ggx_alpha a = lobe_alpha(m);
+        if (!ggx_reflect_sample(on, a, u1, u2, s->wi, &c)) {
             no_sample(s);
             return;
         }
         float f[3];
         fresnel_conductor(m, c, f);
         if (m->alpha > 0.0f) {
-            float g = ggx_g2(o[2], s->wi[2], m->alpha) / ggx_g1(o[2], m->alpha);
+            float g = ggx_g2(on, s->wi, a) / ggx_g1(on, a);
             float ms[3];
-            ms_factor(m, o[2], ms);
-            s->pdf_w = conductor_pdf(m, o, s->wi);
+            ms_factor(m, on[2], ms);
+            s->pdf_w = conductor_pdf(m, on, s->wi);
             for (int k = 0; k < 3; ++k) {
                 s->weight[k] = f[k] * g * ms[k];
                 s->value[k] = s->weight[k] * s->pdf_w;
@@ -966,9 +1072,14 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         finish_from_eval(m, o, SUNLIT__BSDF_REFLECTION, s);
         break;
     }
-    case SUNLIT__MAT_DIELECTRIC:
-        sample_dielectric(m, wo, u1, u2, u3, s);
+    case SUNLIT__MAT_DIELECTRIC: {
+        float dn[3];
+        to_node(m, wo, dn);
+        sample_dielectric(m, dn, u1, u2, u3, s);
+        if (s->flags)
+            from_node(m, s->wi, s->wi);
         return; /* knows its own side */
+    }
     case SUNLIT__MAT_THIN_GLASS: {
         float f = sunlit__fresnel_dielectric(fabsf(wo[2]), m->eta, NULL);
         float r = 2.0f * f / (1.0f + f);
@@ -992,10 +1103,17 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         no_sample(s);
         return;
     case SUNLIT__MAT_COAT: {
-        float pc = coat_choice(m, o[2]);
+        float oc[3];
+        to_node(m, o, oc);
+        float pc = coat_choice(m, fabsf(oc[2]));
         if (u3 < pc) {
             float c;
-            if (!ggx_reflect_sample(o, m->alpha, u1, u2, s->wi, &c)) {
+            if (!(oc[2] > 0.0f) || !ggx_reflect_sample(oc, lobe_alpha(m), u1, u2, s->wi, &c)) {
+                no_sample(s);
+                return;
+            }
+            from_node(m, s->wi, s->wi);
+            if (!(s->wi[2] > 0.0f)) {
                 no_sample(s);
                 return;
             }
@@ -1021,7 +1139,9 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             memcpy(s->wi, b.wi, sizeof s->wi);
             if (b.flags & SUNLIT__BSDF_DELTA) {
                 float att[3];
-                coat_base_attenuation(m, o[2], b.wi[2], att);
+                float ic[3];
+                to_node(m, b.wi, ic);
+                coat_base_attenuation(m, fabsf(oc[2]), fabsf(ic[2]), att);
                 s->pdf_w = (1.0f - pc) * b.pdf_w;
                 for (int c = 0; c < 3; ++c) {
                     s->value[c] = att[c] * b.value[c];
@@ -1040,6 +1160,13 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     case SUNLIT__MAT_ADD:
         sample_pair(m, wo, u1, u2, u3, add_choice(m, wo), 1.0f, m->weight, s);
         return;
+    }
+    if (leaf && m->framed && s->flags) {
+        from_node(m, s->wi, s->wi);
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
     }
     if (flip && s->flags)
         s->wi[2] = -s->wi[2];

@@ -69,6 +69,8 @@ enum {
     SUNLIT__INPUT_ROUGHNESS,
     SUNLIT__INPUT_WEIGHT,
     SUNLIT__INPUT_EMISSION,
+    SUNLIT__INPUT_TANGENT,     /* the anisotropy's tangent, world */
+    SUNLIT__INPUT_NODE_NORMAL, /* the node's own normal, world */
     SUNLIT__INPUT_FIELDS
 };
 
@@ -126,6 +128,18 @@ struct sunlit__material {
     int normal_input;
     int alpha_input;
     int bump_shadowing; /* the root's: the model its diffuse copies take */
+    /* The node's own frame ("node frames" below). aspect: the GGX lobe's
+     * alpha_x = alpha / aspect along the frame's x (the tangent), alpha_y =
+     * alpha x aspect; 1 isotropic. rotation: turns of the tangent about the
+     * node's normal. Per hit, from the registers: the world tangent and
+     * normal, and then `frame` (rows: the node's x, y, z in the shading
+     * frame) with framed 1. */
+    float aspect;
+    float rotation;
+    float world_tangent[3];
+    float world_normal[3];
+    int framed;
+    float frame[9];
 };
 
 /* The BSDF of a bound material at one hit: the bound nodes copied with
@@ -148,6 +162,26 @@ const sunlit__material *sunlit__material_at(const sunlit__material *m,
  * shading frame (ng_local, unit), for the root's bump shadowing. */
 void sunlit__material_set_shadowing(sunlit__bsdf_storage *storage, int model,
                                     const float ng_local[3]);
+
+/* Node frames: a node with its own normal (SUNLIT__INPUT_NODE_NORMAL) or
+ * an anisotropic lobe (aspect != 1, with SUNLIT__INPUT_TANGENT) evaluates
+ * its lobe in a frame of its own: directions in the shading frame are
+ * turned by `frame` before the lobe and sampled directions turned back
+ * (a rotation: densities are unchanged). Composites hand their children
+ * the shading-frame directions; a coat turns only for its own lobe and
+ * the cosines of its layering, its base keeping the shading frame.
+ *
+ * After sunlit__material_at, the tracer gives every such node of the
+ * per-hit copy its frame: the shading frame's axes t, b, n (world, n on
+ * the front of the triangle), side (1 when the viewer sees the front, -1
+ * the back), mirrored (1 when wo lies below the shading frame, so that
+ * opaque nodes mirror their directions), and the geometric normal and the
+ * direction to the viewer (world, the viewer's side) against which a
+ * node's normal is bent as Cycles' ensure_valid_reflection bends the
+ * root's. Call it after sunlit__material_set_shadowing. */
+void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3],
+                                 const float b[3], const float n[3], float side, int mirrored,
+                                 const float ng_viewer[3], const float incoming[3]);
 
 /* Fill a coat's roughness grid (at create). Returns 0 when out of memory. */
 int sunlit__material_prepare_coat_grid(sunlit__material *m);

@@ -748,6 +748,16 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
                 ng_local[2] = -ng_local[2];
             sunlit__material_set_shadowing(&bsdf_storage, bump_shadowing, ng_local);
         }
+        if (hit_any > 0 && hit.material != bump_root) {
+            /* Nodes with a normal or a tangent of their own take their
+             * frames in this vertex's shading frame (material.h). */
+            float side = dot3(v.wo, v.ng) < 0.0f ? -1.0f : 1.0f;
+            float ng_viewer[3];
+            for (int k = 0; k < 3; ++k)
+                ng_viewer[k] = side * v.ng[k];
+            sunlit__material_set_frames(&bsdf_storage, v.shading.t, v.shading.b, v.shading.n,
+                                        side, v.wo_local[2] < 0.0f, ng_viewer, v.wo);
+        }
         const sunlit__material *m = hit.material;
         const int smooth = sunlit__bsdf_has_smooth_lobe(m);
         crossings = 0;

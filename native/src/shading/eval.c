@@ -614,6 +614,42 @@ static const float *normal_or_shading(const sunlit__shading_point *sp, const flo
 
 /* ---- Normal Map (Cycles svm_node_normal_map) ------------------------------- */
 
+/* Cycles' Tangent node (kernel/svm/tex_coord.h, svm_node_tangent): a
+ * direction D (radial about an object axis through the generated
+ * coordinates g, taken to the world as normals are, or a world direction
+ * as given), made perpendicular to the interpolated normal N:
+ * N x normalize(D x N). */
+static void tangent(const sunlit__shading_point *sp, int mode, const float g[4], float out[4])
+{
+    float d[3];
+    if (mode == 3) {
+        memcpy(d, g, sizeof d);
+    } else {
+        float o[3];
+        if (mode == 0)
+            o[0] = 0.0f, o[1] = -(g[2] - 0.5f), o[2] = g[1] - 0.5f;
+        else if (mode == 1)
+            o[0] = -(g[2] - 0.5f), o[1] = 0.0f, o[2] = g[0] - 0.5f;
+        else
+            o[0] = -(g[1] - 0.5f), o[1] = g[0] - 0.5f, o[2] = 0.0f;
+        const float *m = sp->object_normal_to_world;
+        for (int k = 0; k < 3; ++k)
+            d[k] = m[3 * k] * o[0] + m[3 * k + 1] * o[1] + m[3 * k + 2] * o[2];
+    }
+    const float *n = sp->normal;
+    float c[3] = {d[1] * n[2] - d[2] * n[1], d[2] * n[0] - d[0] * n[2],
+                  d[0] * n[1] - d[1] * n[0]};
+    float len = sqrtf(dot3(c, c));
+    if (!(len > 0.0f) || !isfinite(len)) {
+        set4(out, 0.0f, 0.0f, 0.0f, 0.0f);
+        return;
+    }
+    for (int k = 0; k < 3; ++k)
+        c[k] /= len;
+    set4(out, n[1] * c[2] - n[2] * c[1], n[2] * c[0] - n[0] * c[2], n[0] * c[1] - n[1] * c[0],
+         0.0f);
+}
+
 static void normal_map(const sunlit__shading_point *sp, const sunlit_shader *s,
                        const sunlit_shader_op *op, const float colour[4], float strength,
                        float out[4])
@@ -928,6 +964,9 @@ void sunlit__shader_run(const sunlit_shader *s, const sunlit__shading_point *sp,
         }
         case SUNLIT_OP_NORMAL_MAP:
             normal_map(sp, s, op, a, op->in[1] >= 0 ? b[0] : 1.0f, out);
+            break;
+        case SUNLIT_OP_TANGENT:
+            tangent(sp, op->mode, a, out);
             break;
         case SUNLIT_OP_FRESNEL: {
             const float *n = normal_or_shading(sp, op->in[1] >= 0 ? b : NULL);

@@ -108,6 +108,8 @@ static int max_mode(int opcode)
         return 1;
     case SUNLIT_OP_NORMAL_MAP:
         return 4;
+    case SUNLIT_OP_TANGENT:
+        return 3;
     case SUNLIT_OP_GRADIENT:
         return 6;
     case SUNLIT_OP_NOISE:
