@@ -88,6 +88,7 @@ _PRINCIPLED_3 = {
     "coat_weight": "Clearcoat", "coat_roughness": "Clearcoat Roughness",
     "subsurface_color": "Subsurface Color",
     "coat_ior": None, "coat_tint": None, "coat_normal": "Clearcoat Normal",
+    "anisotropic_rotation": "Anisotropic Rotation", "tangent": "Tangent",
     "emission_color": "Emission", "emission_strength": "Emission Strength",
     "thin_film_thickness": None, "diffuse_roughness": None,
 }
@@ -101,6 +102,7 @@ _PRINCIPLED_4 = {
     "coat_weight": "Coat Weight", "coat_roughness": "Coat Roughness",
     "subsurface_color": None,
     "coat_ior": "Coat IOR", "coat_tint": "Coat Tint", "coat_normal": "Coat Normal",
+    "anisotropic_rotation": "Anisotropic Rotation", "tangent": "Tangent",
     "emission_color": "Emission Color", "emission_strength": "Emission Strength",
     # 4.2 added thin film, 4.3 diffuse roughness; absent sockets read as
     # missing, so one table serves 4.0 to 5.x.

@@ -2605,10 +2605,11 @@ class Material(_Handle):
     camera, wi towards the light.
 
     Inputs that vary over the surface: `shader=` a Shader on the root, and
-    any node's color_input, tint_input, roughness_input, mix_weight_input
-    (and the root's emission_input, normal_input, alpha_input) the register
-    of that program the field reads at each hit (-1, the default: the
-    constant field)."""
+    any node's color_input, tint_input, roughness_input, mix_weight_input,
+    tangent_input (anisotropy_aspect != 1) and node_normal_input (and the
+    root's emission_input, normal_input, alpha_input) the register of that
+    program the field reads at each hit (-1, the default: the constant
+    field)."""
 
     _destroy = "sunlit_material_destroy"
 

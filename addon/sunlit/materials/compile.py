@@ -656,12 +656,37 @@ def _texture_coordinate(c, node, output, context):
                          "takes its own value" % which)
 
 
+def default_tangent(c):
+    """Cycles' Geometry > Tangent, what an unlinked Tangent input of an
+    anisotropic BSDF reads (ShaderGraph's LINK_TANGENT default;
+    primitive_tangent): radial about the object's Z axis through the
+    generated coordinates."""
+    return c.emit("tangent", VECTOR, [c.hit("generated")], mode=2)
+
+
+_TANGENT_AXES = {"X": 0, "Y": 1, "Z": 2}
+
+
+def _tangent(c, node, output, context):
+    """Cycles' Tangent node (svm_node_tangent): radial about an object
+    axis through the generated coordinates, or a UV map's tangent."""
+    if getattr(node, "direction_type", "RADIAL") == "UV_MAP":
+        name = getattr(node, "uv_map", "")
+        tangent = c.emit("attribute", VECTOR, resource=c.attribute_index(name, "tangent"),
+                         mode=1)
+        return c.emit("tangent", VECTOR, [tangent], mode=3)
+    return c.emit("tangent", VECTOR, [c.hit("generated")],
+                  mode=_TANGENT_AXES.get(getattr(node, "axis", "Z"), 2))
+
+
 def _geometry(c, node, output, context):
     which = output.identifier
     inputs = {"Position": "position", "Normal": "normal", "True Normal": "geometric-normal",
               "Incoming": "incoming", "Backfacing": "backfacing"}
     if which in inputs:
         return c.hit(inputs[which])
+    if which == "Tangent":
+        return default_tangent(c)
     return c.unsupported(node, context, "output %s is not evaluated: the input it feeds "
                          "takes its own value" % which)
 
@@ -1193,6 +1218,7 @@ _HANDLERS = {
     "ShaderNodeUVMap": _uv_map,
     "ShaderNodeTexCoord": _texture_coordinate,
     "ShaderNodeNewGeometry": _geometry,
+    "ShaderNodeTangent": _tangent,
     "ShaderNodeAttribute": _attribute,
     "ShaderNodeVertexColor": _color_attribute,
     "ShaderNodeMapping": _mapping,

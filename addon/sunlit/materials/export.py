@@ -285,6 +285,8 @@ class _Builder:
         self.compiler = compile.GraphCompiler(self.note_named, blender_version)
         # The root's shading normal (a VECTOR Value) and the node that set it.
         self.normal, self.normal_node = None, None
+        # Cycles' default tangent (Geometry > Tangent), made once.
+        self._default_tangent = None
         # The group nodes around the shader node being mapped (its inputs
         # are read in that context).
         self.context = ()
@@ -399,22 +401,41 @@ class _Builder:
         return self._arith("divide", a, b, lambda x, y: x / y if y != 0.0 else 0.0)
 
     def set_normal(self, node, socket_name):
-        """Take a linked Normal input as the root's shading normal (the
-        library has one per material: the first found wins, a different
-        one elsewhere is noted)."""
+        """A BSDF's Normal input: the VECTOR Value of a linked one, else
+        None (the interpolated normal, as Cycles). The first linked one
+        found becomes the root's shading normal; a lobe whose normal
+        differs from it gets its own (_resolve_normals)."""
         socket = node.inputs.get(socket_name or "")
         if socket is None or _link_source(socket) is None:
-            return
+            return None
         value = self.compiler.socket_value(socket, compile.VECTOR, self.context)
         if value.is_constant:
             self.note(node, "%s is a constant vector: the interpolated normal used"
                       % socket.name)
-            return
+            return None
         if self.normal is None:
             self.normal, self.normal_node = value, node
-        elif self.normal.register != value.register:
-            self.note(node, "%s differs from the normal of node '%s': the library takes one "
-                      "normal per material, that one" % (socket.name, self.normal_node.name))
+        return value
+
+    def anisotropy(self, node, fields, aspect, rotation, tangent_socket="Tangent"):
+        """Give a GGX lobe's fields Cycles' anisotropy: the library's
+        aspect (alpha / aspect along the tangent, alpha x aspect across),
+        the rotation in turns, and the tangent: the node's Tangent input,
+        or unlinked Cycles' default (Geometry > Tangent, radial about the
+        object's Z axis)."""
+        if abs(aspect - 1.0) < 1e-6:
+            return
+        fields["anisotropy_aspect"] = min(100.0, max(0.01, aspect))
+        fields["anisotropic_rotation"] = rotation
+        socket = node.inputs.get(tangent_socket)
+        tangent = None
+        if socket is not None and _link_source(socket) is not None:
+            tangent = self.compiler.socket_value(socket, compile.VECTOR, self.context)
+        if tangent is None:
+            if self._default_tangent is None:
+                self._default_tangent = compile.default_tangent(self.compiler)
+            tangent = self._default_tangent
+        fields["tangent_input"] = self.compiler.register_of(tangent)
 
     def multiscatter(self, node, alpha, lobe):
         """Note Cycles' Multiscatter GGX rendered single-scattering where
@@ -545,8 +566,8 @@ class _Builder:
         if not roughness.is_constant or roughness.scalar > 0.0:
             self.note(node, "Oren-Nayar roughness %s rendered as Lambert"
                       % ("%.3g" % roughness.scalar if roughness.is_constant else "(varying)"))
-        self.set_normal(node, "Normal")
-        return _Closure(_lambert(colour))
+        normal = self.set_normal(node, "Normal")
+        return _Closure(_with_normal(_lambert(colour), normal))
 
     def glossy(self, node):
         colour = self.colour_input(node, "Color", DEFAULT_GREY)
@@ -555,11 +576,7 @@ class _Builder:
             alpha = compile.constant(compile.FLOAT, 0.0)
         elif getattr(node, "distribution", "GGX") not in ("GGX", "MULTI_GGX"):
             self.note(node, "distribution %s rendered as GGX" % node.distribution)
-        anisotropy = self.input(node, "Anisotropy", 0.0, compile.FLOAT)
-        if not anisotropy.is_constant or anisotropy.scalar != 0.0:
-            self.note(node, "Anisotropy %s rendered isotropic"
-                      % ("%.3g" % anisotropy.scalar if anisotropy.is_constant else "(varying)"))
-        self.set_normal(node, "Normal")
+        normal = self.set_normal(node, "Normal")
         # Cycles' Glossy has no Fresnel (its colour scales the lobe); the
         # nearest library lobe is a conductor with Schlick's Fresnel of
         # F0 = the colour: equal at and near normal incidence, brighter
@@ -567,7 +584,17 @@ class _Builder:
         fields = {"fresnel_schlick": 1, "multiscatter": _multiscatter(node)}
         _set_field(fields, "color_rgb", colour)
         _set_field(fields, "roughness", alpha)
-        return _Closure(("conductor", fields, None, None))
+        # Anisotropy (Blender 4.0+'s Glossy, 3.x's Anisotropic BSDF):
+        # Cycles' svm_node_closure_bsdf, a clamped to [-0.99, 0.99]:
+        # alpha_x = alpha (1 - a), alpha_y = alpha / (1 - a) for a >= 0,
+        # alpha / (1 + a) and alpha (1 + a) below.
+        if node.inputs.get("Anisotropy") is not None:
+            a = max(-0.99, min(0.99, self.value(node, "Anisotropy", 0.0)))
+            if abs(a) > 1e-4 and not (isinstance(alpha, compile.Value) and alpha.is_constant
+                                      and alpha.scalar <= 0.0):
+                aspect = 1.0 / (1.0 - a) if a >= 0.0 else 1.0 + a
+                self.anisotropy(node, fields, aspect, self.value(node, "Rotation", 0.0))
+        return _Closure(_with_normal(("conductor", fields, None, None), normal))
 
     def glass(self, node):
         colour = self.colour_input(node, "Color", (1.0, 1.0, 1.0))
@@ -583,11 +610,11 @@ class _Builder:
             self.note(node, "Color tints the refraction only (Cycles tints the reflection "
                       "too)")
         ior = self.ior(node, self.value(node, "IOR", 1.5))
-        self.set_normal(node, "Normal")
+        normal = self.set_normal(node, "Normal")
         fields = {"ior": ior}
         _set_field(fields, "roughness", alpha)
         _set_field(fields, "tint_rgb", colour)
-        return _Closure(("dielectric", fields, None, None))
+        return _Closure(_with_normal(("dielectric", fields, None, None), normal))
 
     def emission(self, node):
         colour = self.input(node, "Color", (1.0, 1.0, 1.0), compile.COLOR)
@@ -724,10 +751,27 @@ class _Builder:
                 tint_socket.type == "RGBA":
             specular_tint = self.colour01(node, constant_of("specular_tint", (1.0, 1.0, 1.0),
                                                             colour=True), "Specular Tint")
-        self.set_normal(node, names.get("normal"))
-        coat_normal = node.inputs.get(names.get("coat_normal") or "")
-        if coat_normal is not None and _link_source(coat_normal) is not None:
-            self.note(node, "%s is linked: the coat takes the base's normal" % coat_normal.name)
+        normal = self.set_normal(node, names.get("normal"))
+        # The coat's own normal: Coat Normal (3.x Clearcoat Normal) when
+        # linked, else the interpolated normal, not the base's map (Cycles).
+        coat_normal = None
+        coat_socket = node.inputs.get(names.get("coat_normal") or "")
+        if coat_socket is not None and _link_source(coat_socket) is not None:
+            coat_normal = self.compiler.socket_value(coat_socket, compile.VECTOR, self.context)
+            if coat_normal.is_constant:
+                coat_normal = None
+        # Anisotropic and its rotation (both Principled versions): Cycles'
+        # aspect sqrt(1 - 0.9 a), alpha_x = alpha / aspect along the
+        # tangent, on the specular and metallic lobes.
+        anisotropic = min(1.0, max(0.0, constant_of("anisotropic", 0.0)))
+        aspect = (1.0 - 0.9 * anisotropic) ** 0.5
+        rotation = constant_of("anisotropic_rotation", 0.0) if names.get(
+            "anisotropic_rotation") else 0.0
+
+        def anisotropic_lobe(fields):
+            if anisotropic > 0.0 and not (alpha.is_constant and alpha.scalar <= 0.0):
+                self.anisotropy(node, fields, aspect, rotation, names.get("tangent") or "Tangent")
+            return fields
 
         diffuse_colour = base
         if names.get("subsurface_color"):
@@ -747,7 +791,8 @@ class _Builder:
         alpha = self.alpha_of(roughness)
         if not compat.principled_is_layered(self.version):
             spec = self._principled_3x(node, names, base, diffuse_colour, metallic, transmission,
-                                       transmission_roughness, alpha, ior, coat_weight)
+                                       transmission_roughness, alpha, ior, coat_weight,
+                                       normal, coat_normal, anisotropic_lobe)
             return self._principled_closure(spec, emission_colour, emission_strength,
                                             alpha_value)
         if not transmission.is_constant or (transmission.scalar > 0.0
@@ -755,7 +800,7 @@ class _Builder:
                                                      and metallic.scalar >= 1.0)):
             self.multiscatter(node, self.alpha_of(transmission_roughness), "transmission")
         f0 = compat.principled_dielectric_f0({"specular": specular, "ior": ior}, self.version)
-        dielectric = _lambert(diffuse_colour)
+        dielectric = _with_normal(_lambert(diffuse_colour), normal)
         if f0 > 1e-6:
             # Cycles 4's layering: the diffuse keeps 1 - E(wo) of the light
             # (closure_layering_weight), which the library's coat_layering 1
@@ -763,11 +808,12 @@ class _Builder:
             fields = {"ior": self.ior(node, ior_from_f0(f0), "specular index"),
                       "coat_layering": 1, "reflection_tint_rgb": tuple(specular_tint)}
             _set_field(fields, "roughness", alpha)
-            dielectric = ("coat", fields, dielectric, None)
+            dielectric = _with_normal(("coat", anisotropic_lobe(fields), dielectric, None),
+                                      normal)
         metal_fields = {"fresnel_schlick": 1, "multiscatter": _multiscatter(node)}
         _set_field(metal_fields, "color_rgb", base)
         _set_field(metal_fields, "roughness", alpha)
-        metal = ("conductor", metal_fields, None, None)
+        metal = _with_normal(("conductor", anisotropic_lobe(metal_fields), None, None), normal)
         glass_weight = self.mul(self.sub(_OPAQUE, metallic), transmission)
         opaque_weight = self.sub(_OPAQUE, glass_weight)
         opaque = (_mix(dielectric, metal, self.div(metallic, opaque_weight))
@@ -783,7 +829,8 @@ class _Builder:
                 fields = {"ior": self.ior(node, coat_ior, "coat IOR"), "coat_layering": 1}
                 _set_field(fields, "roughness", coat_alpha)
                 _set_field(fields, "tint_rgb", coat_tint)
-                opaque = _mix(opaque, ("coat", fields, opaque, None), coat_weight)
+                opaque = _mix(opaque, _with_normal(("coat", fields, opaque, None), coat_normal),
+                              coat_weight)
             if not glass_weight.is_constant or glass_weight.scalar > 1e-9:
                 self.note(node, "the coat is not applied over the transmitting part "
                           "(the library's coat needs an opaque base)")
@@ -793,7 +840,7 @@ class _Builder:
             fields = {"ior": self.ior(node, ior)}
             _set_field(fields, "roughness", self.alpha_of(transmission_roughness))
             _set_field(fields, "tint_rgb", base)
-            glass = ("dielectric", fields, None, None)
+            glass = _with_normal(("dielectric", fields, None, None), normal)
             spec = glass if opaque is None else _mix(opaque, glass, glass_weight)
         return self._principled_closure(spec, emission_colour, emission_strength, alpha_value)
 
@@ -814,7 +861,8 @@ class _Builder:
 
 
     def _principled_3x(self, node, names, base, diffuse_colour, metallic, transmission,
-                       transmission_roughness, alpha, ior, coat_weight):
+                       transmission_roughness, alpha, ior, coat_weight, normal, coat_normal,
+                       anisotropic_lobe):
         """Cycles 3.x's Principled BSDF (kernel/svm/closure.h,
         CLOSURE_BSDF_PRINCIPLED_ID, Blender before 4.0), whose lobes are
         added, not layered: the principled diffuse (with its
@@ -842,7 +890,7 @@ class _Builder:
         fields = {}
         _set_field(fields, "color_rgb", diffuse_rgb)
         _set_field(fields, "roughness", alpha)
-        tree = ("disney-diffuse", fields, None, None)
+        tree = _with_normal(("disney-diffuse", fields, None, None), normal)
 
         # The specular lobe's colour at normal incidence.
         if tint > 0.0:
@@ -879,14 +927,15 @@ class _Builder:
                       "ior": self.ior(node, index, "specular index")}
             _set_field(fields, "color_rgb", cspec0)
             _set_field(fields, "roughness", alpha)
-            tree = _add(tree, ("conductor", fields, None, None), specular_weight)
+            tree = _add(tree, _with_normal(("conductor", anisotropic_lobe(fields), None, None),
+                                           normal), specular_weight)
 
         if not coat_weight.is_constant or coat_weight.scalar > 0.0:
             coat_alpha = self.alpha_of(self.input(node, names["coat_roughness"], 0.03, F))
             fields = {"fresnel_schlick": native.FRESNEL_MODELS["principled-3x"], "ior": 1.5,
                       "color_rgb": (0.04, 0.04, 0.04)}
             _set_field(fields, "roughness", coat_alpha)
-            tree = _add(tree, ("conductor", fields, None, None),
+            tree = _add(tree, _with_normal(("conductor", fields, None, None), coat_normal),
                         self.mul(compile.constant(F, 0.25), coat_weight))
 
         glass_weight = self.mul(self.sub(one, metallic), transmission)
@@ -895,8 +944,35 @@ class _Builder:
             fields = {"ior": self.ior(node, ior)}
             _set_field(fields, "roughness", self.alpha_of(transmission_roughness))
             _set_field(fields, "tint_rgb", base)
-            tree = _add(tree, ("dielectric", fields, None, None), glass_weight)
+            tree = _add(tree, _with_normal(("dielectric", fields, None, None), normal),
+                        glass_weight)
         return tree
+
+
+def _with_normal(spec, normal):
+    """A lobe's spec marked with its BSDF's normal (a VECTOR Value, or None
+    for the interpolated one), which _resolve_normals turns into its own
+    normal where it differs from the root's."""
+    kind, fields, base, second = spec
+    return (kind, dict(fields, _normal=normal), base, second)
+
+
+def _resolve_normals(spec, root, interpolated):
+    """The spec without _normal marks: a lobe whose normal is not the
+    root's (`root`, a Value or None) reads its own (node_normal_input; the
+    interpolated normal from `interpolated()` for an unlinked one)."""
+    if spec is None:
+        return None
+    kind, fields, base, second = spec
+    if "_normal" in fields:
+        fields = dict(fields)
+        own = fields.pop("_normal")
+        if own is not None and (root is None or own.register != root.register):
+            fields["node_normal_input"] = own.register
+        elif own is None and root is not None:
+            fields["node_normal_input"] = interpolated().register
+    return (kind, fields, _resolve_normals(base, root, interpolated),
+            _resolve_normals(second, root, interpolated))
 
 
 def _multiscatter(node):
@@ -920,7 +996,6 @@ def _add(first, second, weight):
 _PRINCIPLED_IGNORED = (
     ("subsurface", 0.0, "subsurface scattering is rendered as diffuse"),
     ("sheen", 0.0, "sheen is not rendered"),
-    ("anisotropic", 0.0, "rendered isotropic"),
     ("thin_film_thickness", 0.0, "thin-film interference is not rendered"),
     ("diffuse_roughness", 0.0, "rendered as Lambert"),
 )
@@ -1060,6 +1135,14 @@ def compile_material(material, blender_version=None):
         builder.note(None, "the node tree nests deeper than the library's %d levels of "
                      "mixes and coats: the lighter branch of the deepest ones is dropped"
                      % _MAX_DEPTH)
+    interpolated = []
+
+    def interpolated_normal():
+        if not interpolated:
+            interpolated.append(builder.compiler.hit("normal"))
+        return interpolated[0]
+
+    spec = _resolve_normals(spec, builder.normal, interpolated_normal)
     emission = (0.0, 0.0, 0.0)
     root = {}
     if closure.emission.is_constant:
