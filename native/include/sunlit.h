@@ -3060,6 +3060,35 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_transform(sunlit_scene *scene
                                                              const double object_to_world[16]);
 SUNLIT_API sunlit_status sunlit_scene_remove_instance(sunlit_scene *scene, int instance_id);
 
+/* Cycles' per-object Shadow Terminator settings (Blender: Object
+ * properties > Shading > Shadow Terminator) for instance `instance_id`,
+ * taking effect at the next sunlit_scene_commit (no BVH is rebuilt). A new
+ * instance has both 0, which renders as before these settings existed;
+ * Blender's defaults are 0.1 and 0, and the add-on always passes the
+ * object's values. Both are dimensionless, 0 .. SUNLIT_TERMINATOR_OFFSET_MAX
+ * (Blender 3.4 allows 0 .. 1, 5.0 any value >= 0 with 0 .. 1 in the UI).
+ *   geometry_offset: the cut-off of the shadow-ray lift (Hanika, "Hacking
+ *     the Shadow Terminator", Ray Tracing Gems II, 2021, ch. 4): a shadow
+ *     ray from a smooth-shaded triangle (a mesh with normals) whose light
+ *     lies within about this cosine of grazing the face or the shading
+ *     normal starts on the smooth surface the vertex normals describe
+ *     instead of the flat triangle, so the triangles next to it no longer
+ *     cut a faceted shadow along the terminator. 0: off. Every shadow ray
+ *     (parallel lights, the lighting map, lamps, emissive triangles); the
+ *     rays that continue paths are not moved.
+ *   shading_offset: s, pushing the terminator towards the light: the
+ *     cosine of every reflected direction (the BSDF's value for light and
+ *     sampled rays alike) at angle theta from the shading normal is
+ *     replaced by cos(theta / (1 - s / 2)), 0 past that angle's 90
+ *     degrees; 0: off; 1 darkens to black at 45 degrees; 2 and above: off
+ *     (Cycles' multiplier is then negative or infinite).
+ * docs/rendering.md, "Where shadow rays start". */
+#define SUNLIT_TERMINATOR_OFFSET_MAX 1e6
+SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene,
+                                                                     int instance_id,
+                                                                     double geometry_offset,
+                                                                     double shading_offset);
+
 /* Append a material to the scene's list (retained) and return its index
  * in *index; triangles refer to it by that index. */
 SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,

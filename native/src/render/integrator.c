@@ -285,14 +285,32 @@ static int direction_consistent(const vertex *v, const float wi[3], float wi_loc
     return cg != 0.0f && wi_local[2] != 0.0f && (cg > 0.0f) == (wi_local[2] > 0.0f);
 }
 
-/* f |cos| at v for world direction wi, and the BSDF's density of it (0 for
- * an inconsistent direction). */
+/* The shading offset's factor (scene.h, sunlit__shading_offset_factor) for
+ * a direction wi_local (shading frame) leaving v: Cycles shifts the cosine
+ * of reflections only (closure/bsdf.h, bsdf_eval and bsdf_sample: the
+ * directions on the viewer's side of the closure's normal); 1 for a
+ * transmission and for an instance without a shading offset. */
+static inline float shading_offset(const vertex *v, const float wi_local[3])
+{
+    float m = v->hit.shading_offset_multiplier;
+    if (!(m > 1.0f) || (wi_local[2] > 0.0f) != (v->wo_local[2] > 0.0f))
+        return 1.0f;
+    return sunlit__shading_offset_factor(fabsf(wi_local[2]), m);
+}
+
+/* f |cos| at v for world direction wi (with the shading offset's shift),
+ * and the BSDF's density of it (0 for an inconsistent direction). The
+ * shift changes the value only, not the density, as in Cycles. */
 static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf)
 {
     float l[3];
     if (!direction_consistent(v, wi, l))
         return 0;
     sunlit__material_eval(v->hit.material, v->wo_local, l, value);
+    float shift = shading_offset(v, l);
+    if (shift != 1.0f)
+        for (int k = 0; k < 3; ++k)
+            value[k] *= shift;
     if (!(max3(value) > 0.0f))
         return 0;
     *pdf = sunlit__material_pdf(v->hit.material, v->wo_local, l);
@@ -313,7 +331,7 @@ static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
                             const float throughput[3], int depth)
 {
     float origin[3];
-    sunlit__offset_ray_origin(v->hit.position, v->ng, q->wi, origin);
+    sunlit__shadow_ray_origin(&v->hit, q->wi, origin);
     float through = visibility(p, origin, q->wi, INFINITY);
     if (!(through > 0.0f))
         return;
@@ -387,7 +405,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * rgb > 0 with env_sampled's strength > 0); the rgb is read after
          * the shadow ray, which hides its fetch. */
         if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
-            sunlit__offset_ray_origin(v->hit.position, v->ng, wi, origin);
+            sunlit__shadow_ray_origin(&v->hit, wi, origin);
             float through = visibility(p, origin, wi, INFINITY);
             if (through > 0.0f) {
                 sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
@@ -409,7 +427,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s)) {
             int delta = !(s.pdf_w > 0.0f);
             if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b)) {
-                sunlit__offset_ray_origin(v->hit.position, v->ng, s.direction, origin);
+                sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
                 /* Stop short of the emitter itself: 1e-4 of the distance
                  * clears its own surface at any scene scale. */
                 float through = visibility(p, origin, s.direction, s.distance * (1.0f - 1e-4f));
@@ -774,8 +792,11 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             wi[k] /= len;
         if (!direction_consistent(&v, wi, wi_local))
             break;
+        /* The shading offset shifts a sampled reflection's value as it
+         * does a light's (vertex_eval); its density stays. */
+        float shift = shading_offset(&v, wi_local);
         for (int k = 0; k < 3; ++k)
-            throughput[k] *= s.weight[k];
+            throughput[k] *= s.weight[k] * shift;
         if (!finite3(throughput) || !(max3(throughput) > 0.0f))
             break;
         ++depth;

@@ -181,6 +181,7 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     hit->barycentric[1] = v;
     hit->mesh_data = d;
     hit->instance = in;
+    hit->shading_offset_multiplier = in->shading_offset_multiplier;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
         hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];

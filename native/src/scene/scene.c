@@ -572,6 +572,43 @@ sunlit_status sunlit_scene_set_instance_transform(sunlit_scene *scene, int insta
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, int instance_id,
+                                                          double geometry_offset,
+                                                          double shading_offset)
+{
+    const char *fn = "sunlit_scene_set_instance_shadow_terminator";
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    sunlit_status status;
+    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    if (!in)
+        return record(scene, status);
+    if (!(geometry_offset >= 0.0 && geometry_offset <= SUNLIT_TERMINATOR_OFFSET_MAX) ||
+        !(shading_offset >= 0.0 && shading_offset <= SUNLIT_TERMINATOR_OFFSET_MAX))
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: instance %d's geometry_offset %g or "
+                                          "shading_offset %g is outside 0 .. %g",
+                                          fn, instance_id, geometry_offset, shading_offset,
+                                          SUNLIT_TERMINATOR_OFFSET_MAX));
+    in->staged_terminator[0] = geometry_offset;
+    in->staged_terminator[1] = shading_offset;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
+/* The live shadow terminator settings from the staged ones: the shading
+ * offset s as Cycles' frequency multiplier 1 / (1 - s / 2) (object.cpp),
+ * which is 1 (none) at s = 0 and 2 at s = 1; past s = 2 it is negative or
+ * infinite, which Cycles' "> 1" test and sunlit__shading_offset_factor
+ * both take as no shift. */
+static void prepare_terminator(scene_instance *in)
+{
+    in->geometry_offset = (float)in->staged_terminator[0];
+    double s = in->staged_terminator[1];
+    double m = s < 2.0 ? 1.0 / (1.0 - 0.5 * s) : 1.0;
+    in->shading_offset_multiplier = (float)m;
+}
+
 sunlit_status sunlit_scene_remove_instance(sunlit_scene *scene, int instance_id)
 {
     const char *fn = "sunlit_scene_remove_instance";
@@ -919,6 +956,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
             }
             continue;
         }
+        prepare_terminator(in); /* no rebuild: only hits read it */
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
         if (!in->geometry) {

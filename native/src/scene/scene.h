@@ -63,6 +63,9 @@ typedef struct sunlit__hit {
     /* The barycentric steps of the shading point's two surface offsets
      * (set by sunlit__scene_shading_point). */
     float barycentric_step[2];
+    /* The instance's shading offset as Cycles' frequency multiplier
+     * m = 1 / (1 - s / 2) (1: none; sunlit__shading_offset_factor). */
+    float shading_offset_multiplier;
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a
@@ -107,6 +110,38 @@ int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],
  * correct for scenes from 1e-3 to 1e4 units across. */
 void sunlit__offset_ray_origin(const float p[3], const float n[3], const float direction[3],
                                float out[3]);
+
+/* The origin of a shadow ray (next-event estimation) from `hit` towards
+ * unit direction wi: on a smooth-shaded triangle (vertex normals) of an
+ * instance with a geometry offset > 0 (sunlit_scene_set_instance_shadow_
+ * terminator), the hit point lifted onto Hanika's smooth surface by the
+ * fraction of the lift Cycles applies at wi's angle (terminator.c), then
+ * pushed off the face like every other origin (sunlit__offset_ray_origin);
+ * otherwise just that push. */
+void sunlit__shadow_ray_origin(const sunlit__hit *hit, const float wi[3], float out[3]);
+
+/* The lift of Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II
+ * (2021), ch. 4, in the triangle's own frame: from the point of
+ * barycentrics (1 - b1 - b2, b1, b2) of triangle v[0..2] with unit vertex
+ * normals n[0..2] to the smooth surface the normals describe, towards the
+ * side the normals face (towards_normals 1) or against it (0); the
+ * interpolated normal times the height. 0 0 0 when the normals are the
+ * face normal, for a degenerate triangle and for any non-finite input or
+ * result; never longer than twice the triangle's longest edge. */
+void sunlit__smooth_surface_lift(const float v[3][3], const float n[3][3], float b1, float b2,
+                                 int towards_normals, float out[3]);
+
+/* The fraction of the lift applied (Cycles' shadow_ray_offset): 0 .. 1
+ * from cos_shading = |N_s . L| (interpolated normal), cos_geometric = N_g .
+ * L (face normal on the light's side of N_s) and the cut-off (the geometry
+ * offset, > 0; else 0). NaN gives 0. */
+float sunlit__terminator_blend(float cos_shading, float cos_geometric, float cutoff);
+
+/* The shading offset's factor on a reflection's BSDF value, for the cosine
+ * cos_in of the reflected direction against the shading normal and the
+ * frequency multiplier m: cos(m acos(cos_in)) / cos_in, clamped at 0 (1
+ * for m <= 1 or not finite; 0 for cos_in <= 0 or NaN). */
+float sunlit__shading_offset_factor(float cos_in, float multiplier);
 
 /* The environment (NULL = black, no parallel lights). */
 const sunlit_environment *sunlit__scene_environment(const sunlit_scene *scene);

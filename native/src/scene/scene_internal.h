@@ -78,6 +78,12 @@ typedef struct scene_instance {
     float normal_matrix[9];
     RTCGeometry geometry;       /* RTC_GEOMETRY_TYPE_INSTANCE, geomID = instance id */
     uint32_t emissive_base;     /* first emissive index of this instance */
+    /* Cycles' Shadow Terminator settings (terminator.c): staged as set
+     * (geometry offset, shading offset), live as used (the cut-off, and
+     * the shading offset as its frequency multiplier). */
+    double staged_terminator[2];
+    float geometry_offset;
+    float shading_offset_multiplier;
 } scene_instance;
 
 /* The context of every ray the scene traces: Embree's, and for shadow
