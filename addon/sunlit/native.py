@@ -2784,6 +2784,8 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_transform": (_c_int, [_c_void_p, _c_int,
                                                      _c_double * 16]),
     "sunlit_scene_remove_instance": (_c_int, [_c_void_p, _c_int]),
+    "sunlit_scene_set_instance_shadow_terminator": (_c_int, [_c_void_p, _c_int, _c_double,
+                                                             _c_double]),
     "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
@@ -3153,6 +3155,13 @@ class Scene(_Handle):
 
     def remove_instance(self, instance_id):
         _check(library().sunlit_scene_remove_instance(self._handle, int(instance_id)))
+
+    def set_instance_shadow_terminator(self, instance_id, geometry_offset, shading_offset):
+        """Cycles' Shadow Terminator settings of an instance (Blender's
+        Geometry Offset and Shading Offset, 0 .. 1 in its UI); a new instance
+        has 0 and 0. Taken at the next commit."""
+        _check(library().sunlit_scene_set_instance_shadow_terminator(
+            self._handle, int(instance_id), float(geometry_offset), float(shading_offset)))
 
     def add_material(self, material):
         """Append a Material (retained by the scene) and return its index."""

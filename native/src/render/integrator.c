@@ -285,6 +285,22 @@ static int direction_consistent(const vertex *v, const float wi[3], float wi_loc
     return cg != 0.0f && wi_local[2] != 0.0f && (cg > 0.0f) == (wi_local[2] > 0.0f);
 }
 
+/* A light direction (wi_local, shading frame) that the shading normal
+ * reflects but the flat face does not see (below it), on a smooth-shaded
+ * triangle of an instance with a geometry offset: Cycles evaluates the
+ * BSDF against the shading normal alone (closure/bsdf.h, bsdf_eval: light
+ * "leaks" through the flat geometry near the terminator on purpose) and
+ * lets the shadow ray from the lifted origin decide, which is what removes
+ * the faceted terminator (scene.h, sunlit__shadow_ray_origin; without the
+ * offset a closed mesh shadows these points itself). Without a geometry
+ * offset such light stays rejected (direction_consistent), so scenes that
+ * do not ask for the offset render as before. */
+static inline int terminator_light(const vertex *v, const float wi_local[3])
+{
+    return v->hit.terminator_offset > 0.0f && wi_local[2] != 0.0f &&
+           (wi_local[2] > 0.0f) == (v->wo_local[2] > 0.0f);
+}
+
 /* The shading offset's factor (scene.h, sunlit__shading_offset_factor) for
  * a direction wi_local (shading frame) leaving v: Cycles shifts the cosine
  * of reflections only (closure/bsdf.h, bsdf_eval and bsdf_sample: the
@@ -304,7 +320,7 @@ static inline float shading_offset(const vertex *v, const float wi_local[3])
 static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf)
 {
     float l[3];
-    if (!direction_consistent(v, wi, l))
+    if (!direction_consistent(v, wi, l) && !terminator_light(v, l))
         return 0;
     sunlit__material_eval(v->hit.material, v->wo_local, l, value);
     float shift = shading_offset(v, l);

@@ -66,6 +66,11 @@ typedef struct sunlit__hit {
     /* The instance's shading offset as Cycles' frequency multiplier
      * m = 1 / (1 - s / 2) (1: none; sunlit__shading_offset_factor). */
     float shading_offset_multiplier;
+    /* The instance's geometry offset when the triangle is smooth-shaded
+     * (its mesh has normals), else 0: > 0 lifts shadow-ray origins
+     * (sunlit__shadow_ray_origin) and lets light below the face but above
+     * the shading normal be sampled, as Cycles does (integrator.c). */
+    float terminator_offset;
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a

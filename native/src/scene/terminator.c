@@ -142,7 +142,7 @@ static int shadow_lift(const sunlit__hit *hit, const float wi[3], float lift[3])
 {
     const scene_instance *in = hit->instance;
     const scene_mesh_data *d = hit->mesh_data;
-    if (!in || !d || !(in->geometry_offset > 0.0f) || d->normal_mode == SUNLIT_ATTRIBUTE_NONE)
+    if (!in || !d || !(hit->terminator_offset > 0.0f))
         return 0;
     const uint32_t *idx = d->indices + 3 * (size_t)hit->triangle;
     float v[3][3], n[3][3];
@@ -177,7 +177,7 @@ static int shadow_lift(const sunlit__hit *hit, const float wi[3], float lift[3])
     float cos_s = dot3(ns, wi) / len;
     float light_side = cos_s < 0.0f ? -1.0f : 1.0f;
     float cos_g = light_side * dot3(hit->geometric_normal, wi);
-    float amount = sunlit__terminator_blend(fabsf(cos_s), cos_g, in->geometry_offset);
+    float amount = sunlit__terminator_blend(fabsf(cos_s), cos_g, hit->terminator_offset);
     if (!(amount > 0.0f))
         return 0;
 
