@@ -371,6 +371,35 @@ def texture_space(mesh):
     return tuple(mesh.texspace_location), tuple(mesh.texspace_size)
 
 
+# ---- objects ----
+
+# Blender's defaults of the shadow terminator settings (Object properties >
+# Shading > Shadow Terminator), what Cycles renders where neither property
+# exists.
+SHADOW_TERMINATOR_DEFAULTS = (0.1, 0.0)
+
+
+def shadow_terminator(obj):
+    """(geometry offset, shading offset) of `obj`, where Cycles reads them:
+    Object.shadow_terminator_geometry_offset / _shading_offset in current
+    Blender (5.0; hard range 0 .. FLT_MAX, soft 0 .. 1), the Cycles
+    add-on's Object.cycles.shadow_terminator_geometry_offset /
+    shadow_terminator_offset in 3.x (0 .. 1; 5.0 still registers these, but
+    its Cycles reads the Object's). Found by attribute rather than version:
+    the release that moved them is not pinned here. Negative values (no UI
+    allows them) become 0."""
+    geometry, shading = SHADOW_TERMINATOR_DEFAULTS
+    if hasattr(obj, "shadow_terminator_geometry_offset"):
+        geometry = obj.shadow_terminator_geometry_offset
+        shading = obj.shadow_terminator_shading_offset
+    else:
+        cycles = getattr(obj, "cycles", None)
+        if cycles is not None and hasattr(cycles, "shadow_terminator_geometry_offset"):
+            geometry = cycles.shadow_terminator_geometry_offset
+            shading = getattr(cycles, "shadow_terminator_offset", shading)
+    return max(float(geometry), 0.0), max(float(shading), 0.0)
+
+
 # ---- render results ----
 
 

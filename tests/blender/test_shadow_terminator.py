@@ -54,7 +54,7 @@ CASES = [("offset 0", 0.0, 0.0), ("offset 0.1 (default)", 0.1, 0.0),
 
 def set_terminator(obj, geometry, shading):
     """Both settings where this Blender keeps them (the names
-    export.shadow_terminator reads)."""
+    compat.shadow_terminator reads)."""
     if hasattr(obj, "shadow_terminator_geometry_offset"):
         obj.shadow_terminator_geometry_offset = geometry
         obj.shadow_terminator_shading_offset = shading
@@ -111,7 +111,7 @@ def main(checks):
 
 
 def compare_cases(check, folder):
-    from sunlit.engine import export
+    from sunlit import compat
 
     sky = tt.sky_image(folder)
     scene = tt.reset_scene(sky)
@@ -127,7 +127,7 @@ def compare_cases(check, folder):
 
     # What the add-on reads is what Blender shows, in either lane.
     set_terminator(sphere, 0.3, 0.2)
-    read = export.shadow_terminator(sphere)
+    read = compat.shadow_terminator(sphere)
     check("export reads the object's two settings", abs(read[0] - 0.3) < 1e-6
           and abs(read[1] - 0.2) < 1e-6, "read %r" % (read,))
 

@@ -178,31 +178,6 @@ def mesh_attributes(mesh, needed, corners, triangles, warn):
     return out
 
 
-# Blender's defaults of the two settings (Object properties > Shading >
-# Shadow Terminator), what Cycles renders when neither property exists.
-SHADOW_TERMINATOR_DEFAULTS = (0.1, 0.0)
-
-
-def shadow_terminator(obj):
-    """(geometry offset, shading offset) of `obj` as Cycles reads them:
-    Object.shadow_terminator_geometry_offset and _shading_offset where
-    Blender has them (4.x, 5.0), else the Cycles add-on's
-    Object.cycles.shadow_terminator_geometry_offset and
-    shadow_terminator_offset (3.x; 5.0 still registers these, but its
-    Cycles no longer reads them), else Blender's defaults. Values below 0
-    (which no UI allows) are taken as 0."""
-    geometry, shading = SHADOW_TERMINATOR_DEFAULTS
-    if hasattr(obj, "shadow_terminator_geometry_offset"):
-        geometry = obj.shadow_terminator_geometry_offset
-        shading = obj.shadow_terminator_shading_offset
-    else:
-        cycles = getattr(obj, "cycles", None)
-        if cycles is not None and hasattr(cycles, "shadow_terminator_geometry_offset"):
-            geometry = cycles.shadow_terminator_geometry_offset
-            shading = getattr(cycles, "shadow_terminator_offset", shading)
-    return max(float(geometry), 0.0), max(float(shading), 0.0)
-
-
 def _slot_materials(obj, mesh):
     """The Blender materials of an evaluated object's slots (an object's
     own link='OBJECT' slots included), else its mesh's."""
@@ -294,7 +269,7 @@ class _Exporter:
         instance_id = self.scene.add_instance(mesh_id, _matrix(matrix_world))
         # Per object, as in Cycles: a particle's or collection's instance
         # takes the instanced object's settings.
-        self.scene.set_instance_shadow_terminator(instance_id, *shadow_terminator(obj))
+        self.scene.set_instance_shadow_terminator(instance_id, *compat.shadow_terminator(obj))
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
