@@ -267,6 +267,9 @@ class _Exporter:
             self.stats.warn("object '%s' has a zero scale: not rendered" % obj.name)
             return
         instance_id = self.scene.add_instance(mesh_id, _matrix(matrix_world))
+        # Per object, as in Cycles: a particle's or collection's instance
+        # takes the instanced object's settings.
+        self.scene.set_instance_shadow_terminator(instance_id, *compat.shadow_terminator(obj))
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
