@@ -83,7 +83,7 @@ _PRINCIPLED_3 = {
     "ior": "IOR", "alpha": "Alpha", "normal": "Normal",
     "subsurface": "Subsurface", "specular": "Specular",
     "specular_tint": "Specular Tint", "anisotropic": "Anisotropic",
-    "sheen": "Sheen", "transmission": "Transmission",
+    "sheen": "Sheen", "sheen_tint": "Sheen Tint", "transmission": "Transmission",
     "transmission_roughness": "Transmission Roughness",
     "coat_weight": "Clearcoat", "coat_roughness": "Clearcoat Roughness",
     "subsurface_color": "Subsurface Color",

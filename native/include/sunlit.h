@@ -1268,7 +1268,14 @@ typedef enum sunlit_material_type {
     /* base + mix_weight x second: Blender's Add Shader, and the lobes of
      * Cycles 3.x's Principled, which are added, not layered (so not
      * energy-conserving, as there). Sampled by each side's albedo. */
-    SUNLIT_MATERIAL_ADD = 9
+    SUNLIT_MATERIAL_ADD = 9,
+    /* Cycles 3.x Principled's sheen (kernel/closure/bsdf_principled_sheen.h,
+     * after Burley 2012, sec. 5.2: a grazing retro-reflection for cloth):
+     * f = color_rgb (1 - wi.h)^5, h the half vector, with no 1/pi (as
+     * Burley's and Cycles' sheen term, outside the diffuse's). Meant to be
+     * added to a DISNEY_DIFFUSE (ADD, its weight the sheen); cosine-weighted
+     * sampling. Appended in 0.3. */
+    SUNLIT_MATERIAL_SHEEN_3X = 10
 } sunlit_material_type;
 
 /* CONDUCTOR's Fresnel (the fresnel_schlick field). */
@@ -1301,7 +1308,9 @@ typedef struct sunlit_material_params {
      * the caller may destroy them afterwards. */
     const sunlit_material *base;
     const sunlit_material *second; /* MIX, ADD */
-    double mix_weight;             /* MIX: weight of second; ADD: its scale; [0, 1] */
+    /* MIX: weight of second, [0, 1]; ADD: its scale, [0, 16] (a tinted
+     * sheen's colour can pass 1). */
+    double mix_weight;
     const sunlit_brdf *table;      /* TABLE: prepared; retained, not copied */
     double emission_rgb[3];        /* emitted radiance (any type), >= 0 */
     /* Inputs that vary over the surface (appended in 0.3; module shading):
@@ -1313,7 +1322,7 @@ typedef struct sunlit_material_params {
     int color_input;      /* color_rgb, from .rgb */
     int tint_input;       /* tint_rgb, from .rgb */
     int roughness_input;  /* roughness (GGX alpha), from .x */
-    int mix_weight_input; /* mix_weight, from .x */
+    int mix_weight_input; /* mix_weight, from .x (clamped to its type's range) */
     int emission_input;   /* emission_rgb, from .rgb (the root's) */
     /* The root's program (retained), which every node's inputs read. */
     const sunlit_shader *shader;

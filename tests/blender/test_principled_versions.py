@@ -20,11 +20,13 @@ darker with the reciprocal layering). The criterion is the textured tests' (text
 within 1 %, p90 of the 8 x 8 blocks within 4 %, noise a quarter of that).
 """
 
+import math
 import os
 import sys
 import tempfile
 
 import bpy
+from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
@@ -83,6 +85,7 @@ def main(checks):
     sunlit.register()
     try:
         run_cells(checks.check)
+        run_sheen(checks.check)
     finally:
         sunlit.unregister()
 
@@ -117,6 +120,53 @@ def run_cells(check):
             check("%s / %s: within its known difference (|mean| <= %.1f%%)"
                   % (case, name, 100 * bound), abs(figures["mean_error"]) <= bound,
                   tt.describe(figures))
+
+
+def run_sheen(check):
+    """Principled v1's sheen (Blender 3.x): cloth seen at grazing and lit
+    from behind, where the lobe (1 - wi.h)^5 is strong, against the same
+    cloth without sheen. 4.0+'s sheen (Zeltner et al. 2022's microfibre
+    model) is not rendered: its node warns, checked here."""
+    from bpy_extras.object_utils import world_to_camera_view
+
+    with tempfile.TemporaryDirectory() as folder, tt.Timer("sheen"):
+        sky = tt.sky_image(folder)
+        scene = tt.reset_scene(sky)
+        tt.add_sun(scene, 12.0, 90.0, strength=3.0)  # in front of the camera
+        tt.perspective_camera(scene, (0.0, -5.0, 1.4), (0.0, 0.5, 0.0), 35.0, 192, 96)
+        regions, materials = [], []
+        for name, x, sheen in (("cloth with sheen", -1.1, 1.0), ("cloth without", 1.1, 0.0)):
+            values = {"Base Color": (0.05, 0.08, 0.25, 1.0), "Roughness": 0.9,
+                      "Specular": 0.0, "Specular IOR Level": 0.0}
+            values["Sheen" if IS_3X else "Sheen Weight"] = sheen
+            material = principled(name, values)
+            materials.append(material)
+            bpy.ops.mesh.primitive_plane_add(size=2.0, location=(x, 0.5, 0.0))
+            cloth = bpy.context.active_object
+            cloth.scale = (1.0, 2.5, 1.0)  # 2 m wide, 5 m deep
+            cloth.data.materials.append(material)
+            # The plane's middle in pixels, whole blocks.
+            corners = [world_to_camera_view(scene, scene.camera, Vector((x + dx, dy, 0.0)))
+                       for dx in (-0.7, 0.7) for dy in (-1.0, 2.0)]
+            w, h = scene.render.resolution_x, scene.render.resolution_y
+            left = int(math.ceil(min(c.x for c in corners) * w / 8.0)) * 8
+            right = int(math.floor(max(c.x for c in corners) * w / 8.0)) * 8
+            top = int(math.ceil((1.0 - max(c.y for c in corners)) * h / 8.0)) * 8
+            bottom = int(math.floor((1.0 - min(c.y for c in corners)) * h / 8.0)) * 8
+            regions.append((name, (top, bottom, left, right)))
+        if not IS_3X:
+            from sunlit.materials import export
+            warnings = " ".join(export.compile_material(materials[0]).warnings)
+            check("4.0+: Sheen Weight warns (not rendered)", "heen" in warnings, warnings)
+            return
+        sunlit, cycles = tt.render_both(scene, folder, "sheen", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+        tt.check_regions(check, "sheen (v1)", sunlit, cycles, regions)
+        with_sheen = tt.compare(sunlit, cycles, regions[0][1])
+        plain = cycles.image[slice(*regions[1][1][:2]), slice(*regions[1][1][2:])].mean()
+        shiny = cycles.image[slice(*regions[0][1][:2]), slice(*regions[0][1][2:])].mean()
+        print("sheen: Cycles' cloth %.4f with sheen, %.4f without" % (shiny, plain))
+        check("sheen (v1): Cycles' sheen brightens the cloth by more than the tolerance "
+              "(%.1f x)" % (shiny / plain), shiny > 1.2 * plain, tt.describe(with_sheen))
 
 
 if __name__ == "__main__":

@@ -9,7 +9,10 @@
  *   - ADD: evaluate is the sum, the sample weight is evaluate / pdf, and the
  *     albedo of two Lambert lobes is their weighted sum;
  *   - the interpolated Fresnel of a smooth conductor: cspec0 at normal
- *     incidence, the normalised dielectric curve towards white at grazing.
+ *     incidence, the normalised dielectric curve towards white at grazing;
+ *   - the sheen: evaluate = colour (1 - wi.h)^5 cos (no 1/pi), the
+ *     sampler's estimate of its albedo against a quadrature of that, dark
+ *     at normal incidence and bright at grazing.
  */
 #include "check.h"
 #include "sunlit.h"
@@ -182,8 +185,46 @@ static void test_interpolated_fresnel(void)
     CHECK(sunlit_material_create(&p, &m) == SUNLIT_ERROR_INVALID_ARGUMENT);
 }
 
+static double sheen_reference(const double wo[3], const double wi[3])
+{
+    double h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    double l = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    double c = (wi[0] * h[0] + wi[1] * h[1] + wi[2] * h[2]) / l;
+    return pow(1.0 - c, 5.0) * wi[2];
+}
+
+static void test_sheen(void)
+{
+    sunlit_material *m = make(SUNLIT_MATERIAL_SHEEN_3X, 0.5, 0.2);
+    const double mus[] = {1.0, 0.5, 0.1};
+    double albedo[3];
+    for (int k = 0; k < 3; ++k) {
+        double mu = mus[k], wo[3] = {sqrt(1.0 - mu * mu), 0.0, mu};
+        const double wi[3] = {-0.6, 0.3, sqrt(1.0 - 0.45)};
+        double v[3];
+        CHECK(sunlit_material_evaluate(m, wo, wi, v) == SUNLIT_OK);
+        CHECK_REL(v[0], 0.5 * sheen_reference(wo, wi), 1e-4);
+        double sum = 0.0;
+        const int nt = 256, np = 256;
+        for (int a = 0; a < nt; ++a) {
+            double ct = (a + 0.5) / nt, st = sqrt(1.0 - ct * ct);
+            for (int b = 0; b < np; ++b) {
+                double phi = 2.0 * PI * (b + 0.5) / np;
+                double w[3] = {st * cos(phi), st * sin(phi), ct};
+                sum += 0.5 * sheen_reference(wo, w);
+            }
+        }
+        albedo[k] = sum * 2.0 * PI / ((double)nt * np);
+        CHECK_NEAR(sampled_albedo(m, mu, 128), albedo[k], 2e-3 + 0.02 * albedo[k]);
+    }
+    /* Grazing retro-reflection: the lobe grows towards the horizon. */
+    CHECK(albedo[0] < 0.02 && albedo[2] > 5.0 * albedo[0]);
+    sunlit_material_destroy(m);
+}
+
 int main(void)
 {
+    test_sheen();
     test_diffuse();
     test_add();
     test_interpolated_fresnel();

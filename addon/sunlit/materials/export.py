@@ -740,6 +740,8 @@ class _Builder:
             socket_name = names.get(logical)
             if not socket_name or node.inputs.get(socket_name) is None:
                 continue
+            if logical == "sheen" and not compat.principled_is_layered(self.version):
+                continue  # 3.x's sheen is rendered (_principled_3x)
             value = constant_of(logical, neutral)
             if abs(value - neutral) > 1e-6:
                 self.note(node, "%s %.3g: %s" % (socket_name, value, what))
@@ -892,6 +894,28 @@ class _Builder:
         _set_field(fields, "roughness", alpha)
         tree = _with_normal(("disney-diffuse", fields, None, None), normal)
 
+        # The sheen: Sheen x (1 - Metallic)(1 - Transmission) x a lobe of
+        # mix(white, Base Color / its luminance, Sheen Tint), added.
+        sheen = min(1.0, max(0.0, self.value(node, names.get("sheen"), 0.0,
+                                             label=names.get("sheen"))))
+        if sheen > 0.0:
+            sheen_tint = min(1.0, max(0.0, self.value(node, names.get("sheen_tint"), 0.5,
+                                                      label=names.get("sheen_tint"))))
+            hue = (1.0, 1.0, 1.0)
+            if sheen_tint > 0.0 and base.is_constant:
+                r, g, b = base.rgb[:3]
+                lum = 0.3 * r + 0.6 * g + 0.1 * b
+                hue = tuple(c / lum for c in (r, g, b)) if lum > 0.0 else hue
+            elif sheen_tint > 0.0:
+                self.note(node, "Sheen Tint with a varying Base Color rendered untinted")
+            colour = tuple((1.0 - sheen_tint) + h * sheen_tint for h in hue)
+            # The library's colours are in [0, 1]: the largest channel goes
+            # into the add's weight.
+            top = max(colour)
+            weight = self.mul(compile.constant(F, sheen * top), diffuse_weight)
+            tree = _add(tree, _with_normal(("sheen-3x", {"color_rgb": tuple(
+                c / top for c in colour)}, None, None), normal), weight)
+
         # The specular lobe's colour at normal incidence.
         if tint > 0.0:
             if base.is_constant:
@@ -989,7 +1013,11 @@ def _add(first, second, weight):
         weight = weight.scalar
     if weight <= 1e-9:
         return first
-    return ("add", {"mix_weight": float(min(1.0, weight))}, first, second)
+    return ("add", {"mix_weight": float(min(_MAX_ADD_SCALE, weight))}, first, second)
+
+
+# The library's largest ADD scale (sunlit.h, mix_weight).
+_MAX_ADD_SCALE = 16.0
 
 
 # (logical input, value at which it has no effect, what Sunlit does instead)

@@ -237,7 +237,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                              "sunlit_material_params", FN);
     if (status != SUNLIT_OK)
         return status;
-    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_ADD)
+    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_SHEEN_3X)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": unknown type %d", (int)p.type);
     for (int c = 0; c < 3; ++c)
         if (!in_range(p.emission_rgb[c], 0.0, 1e30))
@@ -267,6 +267,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                             p.ior);
     int tinted = glass; /* dielectric, thin glass and coat use the tint */
     if ((p.type == SUNLIT_MATERIAL_LAMBERT || p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE ||
+         p.type == SUNLIT_MATERIAL_SHEEN_3X ||
          (p.type == SUNLIT_MATERIAL_CONDUCTOR && p.fresnel_schlick)) &&
         (status = check_unit_rgb(p.color_rgb, "color_rgb")) != SUNLIT_OK)
         return status;
@@ -298,9 +299,10 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": a coat's base must be opaque (Lambert, conductor, table, "
                                 "coat, or a mix of those), not a transmitting material");
-        if (pair && !in_range(p.mix_weight, 0.0, 1.0))
+        double most = p.type == SUNLIT_MATERIAL_ADD ? SUNLIT__MAX_ADD_SCALE : 1.0;
+        if (pair && !in_range(p.mix_weight, 0.0, most))
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                FN ": mix_weight = %g, expected [0, 1]", p.mix_weight);
+                                FN ": mix_weight = %g, expected [0, %g]", p.mix_weight, most);
         int depth = p.base->depth;
         if (p.second && p.second->depth > depth)
             depth = p.second->depth;
@@ -350,7 +352,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                             p.anisotropic_rotation);
     int framable = anisotropic || p.type == SUNLIT_MATERIAL_LAMBERT ||
                    p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE ||
-                   p.type == SUNLIT_MATERIAL_DIELECTRIC;
+                   p.type == SUNLIT_MATERIAL_SHEEN_3X || p.type == SUNLIT_MATERIAL_DIELECTRIC;
     if (p.node_normal_input >= 0 && !framable)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": node_normal_input on a type that has no lobe of its own "
@@ -419,6 +421,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     case SUNLIT_MATERIAL_TABLE:
     case SUNLIT_MATERIAL_COAT:
     case SUNLIT_MATERIAL_EMISSION:
+    case SUNLIT_MATERIAL_SHEEN_3X:
         n->opaque = 1;
         break;
     case SUNLIT_MATERIAL_MIX:

@@ -65,7 +65,7 @@ static const sunlit__material *copy_bound(const sunlit__material *m, const float
     const int *in = m->input;
     if (in[SUNLIT__INPUT_COLOR] >= 0 &&
         (m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-         (m->kind == SUNLIT__MAT_CONDUCTOR && m->schlick)))
+         m->kind == SUNLIT__MAT_SHEEN_3X || (m->kind == SUNLIT__MAT_CONDUCTOR && m->schlick)))
         for (int k = 0; k < 3; ++k)
             c->rgb[k] = clamp01(r[in[SUNLIT__INPUT_COLOR]][k]);
     if (in[SUNLIT__INPUT_TINT] >= 0 &&
@@ -81,8 +81,12 @@ static const sunlit__material *copy_bound(const sunlit__material *m, const float
         if (m->kind == SUNLIT__MAT_COAT && m->coat_grid)
             coat_from_grid(c);
     }
-    if (in[SUNLIT__INPUT_WEIGHT] >= 0 && (m->kind == SUNLIT__MAT_MIX || m->kind == SUNLIT__MAT_ADD))
+    if (in[SUNLIT__INPUT_WEIGHT] >= 0 && m->kind == SUNLIT__MAT_MIX)
         c->weight = clamp01(r[in[SUNLIT__INPUT_WEIGHT]][0]);
+    if (in[SUNLIT__INPUT_WEIGHT] >= 0 && m->kind == SUNLIT__MAT_ADD) {
+        float w = r[in[SUNLIT__INPUT_WEIGHT]][0];
+        c->weight = w > 0.0f ? (w < SUNLIT__MAX_ADD_SCALE ? w : SUNLIT__MAX_ADD_SCALE) : 0.0f;
+    }
     if (in[SUNLIT__INPUT_EMISSION] >= 0)
         for (int k = 0; k < 3; ++k) {
             float e = r[in[SUNLIT__INPUT_EMISSION]][k];

@@ -449,6 +449,17 @@ static float disney_diffuse_factor(const sunlit__material *m, const float wo[3],
     return f;
 }
 
+/* Cycles 3.x's sheen factor (bsdf_principled_sheen.h): Schlick's weight
+ * (1 - wi.h)^5 of the half vector, the lobe's f without 1/pi. */
+static float sheen_factor(const float wo[3], const float wi[3])
+{
+    float h[3] = {wo[0] + wi[0], wo[1] + wi[1], wo[2] + wi[2]};
+    normalize3(h);
+    float x = 1.0f - clampf(dot3(wi, h), 0.0f, 1.0f);
+    float x2 = x * x;
+    return x2 * x2 * x;
+}
+
 static void conductor_eval(const sunlit__material *m, const float wo[3], const float wi[3],
                            float v[3])
 {
@@ -739,7 +750,7 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return;
     int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR;
+               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
     if (leaf && !node_directions(m, o, i))
         return;
     switch (m->kind) {
@@ -754,6 +765,12 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
         float f = disney_diffuse_factor(m, o, i) * shadow_term(m, i);
         for (int c = 0; c < 3; ++c)
             v[c] = m->rgb[c] * f * INV_PI_F * i[2];
+        return;
+    }
+    case SUNLIT__MAT_SHEEN_3X: {
+        float f = sheen_factor(o, i) * i[2];
+        for (int c = 0; c < 3; ++c)
+            v[c] = m->rgb[c] * f;
         return;
     }
     case SUNLIT__MAT_CONDUCTOR:
@@ -837,12 +854,13 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return 0.0f;
     int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR;
+               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
     if (leaf && !node_directions(m, o, i))
         return 0.0f;
     switch (m->kind) {
     case SUNLIT__MAT_LAMBERT:
     case SUNLIT__MAT_DISNEY_DIFFUSE:
+    case SUNLIT__MAT_SHEEN_3X:
         return i[2] * INV_PI_F;
     case SUNLIT__MAT_CONDUCTOR:
         return m->alpha > 0.0f ? conductor_pdf(m, o, i) : 0.0f;
@@ -998,7 +1016,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     /* A framed leaf samples in its own frame (on: o there) and turns the
      * direction back below. */
     int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR;
+               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
     float on[3] = {o[0], o[1], o[2]};
     if (leaf && !node_directions(m, on, NULL)) {
         no_sample(s);
@@ -1054,6 +1072,21 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             no_sample(s);
             return;
         }
+        break;
+    }
+    case SUNLIT__MAT_SHEEN_3X: {
+        cosine_sample(u1, u2, s->wi);
+        if (!(s->wi[2] > 0.0f)) {
+            no_sample(s);
+            return;
+        }
+        s->pdf_w = s->wi[2] * INV_PI_F;
+        float f = PI_F * sheen_factor(on, s->wi); /* f cos / (cos / pi) */
+        for (int c = 0; c < 3; ++c) {
+            s->weight[c] = m->rgb[c] * f;
+            s->value[c] = s->weight[c] * s->pdf_w;
+        }
+        s->flags = SUNLIT__BSDF_REFLECTION;
         break;
     }
     case SUNLIT__MAT_TABLE: {

@@ -48,7 +48,8 @@ typedef enum sunlit__material_kind {
     SUNLIT__MAT_EMISSION,
     SUNLIT__MAT_TABLE,
     SUNLIT__MAT_DISNEY_DIFFUSE,
-    SUNLIT__MAT_ADD
+    SUNLIT__MAT_ADD,
+    SUNLIT__MAT_SHEEN_3X
 } sunlit__material_kind;
 
 /* Points of the coat's directional albedo table E_c(cos theta). */
@@ -73,6 +74,9 @@ enum {
     SUNLIT__INPUT_NODE_NORMAL, /* the node's own normal, world */
     SUNLIT__INPUT_FIELDS
 };
+
+/* The largest scale of an ADD's second lobe (sunlit.h, mix_weight). */
+#define SUNLIT__MAX_ADD_SCALE 16.0f
 
 /* At most this many nodes of a material tree read registers (the per-hit
  * copy lives on the tracer's stack). */

@@ -15,6 +15,7 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
     case SUNLIT__MAT_LAMBERT:
     case SUNLIT__MAT_DISNEY_DIFFUSE:
     case SUNLIT__MAT_TABLE:
+    case SUNLIT__MAT_SHEEN_3X:
         return 1;
     case SUNLIT__MAT_CONDUCTOR:
     case SUNLIT__MAT_DIELECTRIC:
@@ -99,6 +100,16 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
         analytic_albedo(m->second, mu, b);
         for (int c = 0; c < 3; ++c)
             out[c] = a[c] + m->weight * b[c];
+        return;
+    }
+    case SUNLIT__MAT_SHEEN_3X: {
+        /* Cycles' estimate of the lobe (its avg_value, the half vector
+         * taken at the normal): (1 - mu)^5 mu, times pi for this lobe's
+         * missing 1/pi. */
+        float f = 1.0f - fminf(fmaxf(mu, 0.0f), 1.0f);
+        float e = 3.14159265f * f * f * f * f * f * fmaxf(mu, 0.0f);
+        for (int c = 0; c < 3; ++c)
+            out[c] = e * m->rgb[c];
         return;
     }
     case SUNLIT__MAT_EMISSION:
