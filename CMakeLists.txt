@@ -118,7 +118,8 @@ endif()
 # C tests: one executable per tests/c/test_*.c, each a ctest. Most link the
 # shared library and see the public API only; the white-box tests listed here
 # link the object library and may include internal headers (native/src).
-set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast test_scene_fast
+set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
+    test_environment_interpolation test_scene_fast
     test_render_parts test_integrator test_integrator_chain test_sampler test_procedural)
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene)

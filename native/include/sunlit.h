@@ -2410,15 +2410,52 @@ typedef struct sunlit_environment_params {
      * scale x (original - residual)), so that a mirror reflects the sun
      * that lights the scene. The lighting map is not scaled. Finite, >= 0. */
     double source_scale;
+    /* How every lookup of the map reads it (camera rays, escaped rays and
+     * the sampler's rgb alike): Blender's Environment Texture
+     * interpolation, a sunlit_texture_interpolation value (declared with
+     * the textures below) with Cycles' meanings: SUNLIT_INTERPOLATION_CLOSEST
+     * (1, the default) the pixel containing the direction; _LINEAR (0)
+     * bilinear between the four pixel centres around it; _CUBIC (2) and
+     * _SMART (3) the uniform cubic B-spline over 4 x 4 centres (Smart is
+     * Cubic, as Cycles' CPU kernel reads it). Both axes wrap periodically,
+     * as Cycles' environment image does (docs/rendering.md, "The
+     * environment"). Under Linear and Cubic the sampler's weights cover
+     * the interpolation's footprint, so that every direction with radiance
+     * has a density > 0. The parallel lights are not affected. */
+    int interpolation;
 } sunlit_environment_params;
 
-/* Defaults: identity rotation, strength 1, use_extraction 1, source_scale 1. */
+/* Defaults: identity rotation, strength 1, use_extraction 1, source_scale
+ * 1, interpolation SUNLIT_INTERPOLATION_CLOSEST. */
 SUNLIT_API void sunlit_environment_params_init(sunlit_environment_params *params);
 
 /* R = Rz(-hdri_rotation_deg) (row-major) for a panorama shown with
  * Blender's Mapping node Z rotation (type Point) of hdri_rotation_deg, the
  * "HDRI azimuth" of the correct section. Pure, thread-safe. */
 SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9]);
+
+/* A panorama seen through a general Blender Mapping node, resampled into
+ * the world frame: *out (the map's size and nits_per_unit; the caller
+ * destroys it) holds at each pixel, of world direction d at its centre,
+ * the map's value at the image direction normalize(linear * d + offset)
+ * (linear row-major 3 x 3, both finite; any matrix, singular or not),
+ * read with `interpolation` (a sunlit_texture_interpolation: Cycles'
+ * Closest, Linear, Cubic; Smart = Cubic) and both axes wrapped, under
+ * the validity rule (invalid pixels black, negative channels 0). That is
+ * how Cycles' Environment Texture reads a vector from a Mapping node
+ * (Point: linear = R S, offset = location; Texture: linear = S^-1 R^T,
+ * offset = -S^-1 R^T location; Vector: R S, offset 0; Normal: R S^-1,
+ * offset 0, with R the Euler XYZ rotation Rz Ry Rx and S the diagonal
+ * scale). The result lights a scene as a map with the identity rotation.
+ * A direction whose vector is 0 reads Cycles' (u, v) of a zero vector.
+ * For a rigid mapping (linear a positive multiple of a rotation, offset 0)
+ * sunlit_environment_params.rotation = that rotation's transpose gives the
+ * same picture without resampling. SUNLIT_ERROR_INVALID_ARGUMENT for a
+ * NULL argument, a non-finite entry or an unknown interpolation.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
+                                               const double offset[3], int interpolation,
+                                               sunlit_image **out);
 
 /* Build an environment from `map` (any size from 1 x 1 to 2^31 pixels)
  * and `extraction` (from sunlit_detect on that map, or NULL for none);

@@ -415,6 +415,7 @@ static const sunlit__field_layout environment_params_fields[] = {
     FIELD(sunlit_environment_params, strength),
     FIELD(sunlit_environment_params, use_extraction),
     FIELD(sunlit_environment_params, source_scale),
+    FIELD(sunlit_environment_params, interpolation),
 };
 static const sunlit__field_layout environment_info_fields[] = {
     FIELD(sunlit_environment_info, size),

@@ -43,7 +43,8 @@
 #define SUNLIT__MIN_SIZE_sunlit_sky_pixel sizeof(sunlit_sky_pixel)
 #define SUNLIT__MIN_SIZE_sunlit_reconstruction_params SUNLIT__SIZE_BEFORE(sunlit_reconstruction_params, force)
 #define SUNLIT__MIN_SIZE_sunlit_reconstruction SUNLIT__SIZE_BEFORE(sunlit_reconstruction, scene_kind)
-#define SUNLIT__MIN_SIZE_sunlit_environment_params sizeof(sunlit_environment_params)
+#define SUNLIT__MIN_SIZE_sunlit_environment_params \
+    SUNLIT__SIZE_BEFORE(sunlit_environment_params, interpolation)
 #define SUNLIT__MIN_SIZE_sunlit_environment_info sizeof(sunlit_environment_info)
 #define SUNLIT__MIN_SIZE_sunlit_environment_light sizeof(sunlit_environment_light)
 #define SUNLIT__MIN_SIZE_sunlit_device_params sizeof(sunlit_device_params)

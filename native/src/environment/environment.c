@@ -10,11 +10,22 @@
  * the pixel (sunlit_equirect_pixel_solid_angle), so that the density per
  * steradian is the pixel's probability over its solid angle, constant over
  * the pixel and sampled uniformly in solid angle inside it (uniform in
- * azimuth and in z = sin(elevation), Archimedes' hat-box theorem). That is
- * why the lookups take the nearest pixel: the density then matches them
- * exactly, pixel for pixel.
+ * azimuth and in z = sin(elevation), Archimedes' hat-box theorem). By
+ * default the lookups take the nearest pixel (Cycles' Closest), so the
+ * density matches them pixel for pixel. Under Linear or Cubic (Cycles'
+ * Environment Texture interpolation, equirect_filter.h) every lookup -
+ * camera rays, escaped rays, the sampler's own rgb - reads the same
+ * interpolated radiance, and the sampler's weights are the pixel's
+ * footprint: its luminance spread over the pixels whose directions it
+ * reaches through the interpolation (build_sampler). The density stays
+ * constant per pixel and exact (pdf and sample agree as before); an
+ * estimator is unbiased wherever the density is positive where the
+ * radiance is, and the footprint makes it so: a direction in pixel P
+ * interpolates only pixels within the interpolation's radius of P, and
+ * each of those gives P a weight > 0.
  */
 #include "environment.h"
+#include "equirect_filter.h"
 
 #include "../image/image.h"
 
@@ -91,6 +102,53 @@ static const float *lookup_pixel(const sunlit_environment *env, int64_t index, i
     return camera_ray ? camera_pixel(env, index) : env->lighting + 3 * (size_t)index;
 }
 
+/* The interpolated radiance at continuous pixel position (x, y), strength
+ * applied, in double (the float paths round it once). Pixels are already
+ * under the validity rule, and the weights are >= 0, so the result is >= 0
+ * and finite (each channel a convex combination of finite pixels). */
+static void filtered_rgb(const sunlit_environment *env, double x, double y, int camera_ray,
+                         double rgb[3])
+{
+    sunlit__equirect_taps taps;
+    sunlit__equirect_taps_at(env->interpolation, env->width, env->height, x, y, &taps);
+    double sum[3] = {0.0, 0.0, 0.0};
+    for (int j = 0; j < taps.count; ++j) {
+        if (taps.row_weight[j] == 0.0f)
+            continue;
+        int64_t row_index = (int64_t)taps.rows[j] * env->width;
+        for (int i = 0; i < taps.count; ++i) {
+            double w = (double)taps.row_weight[j] * taps.column_weight[i];
+            if (w == 0.0)
+                continue;
+            const float *p = lookup_pixel(env, row_index + taps.columns[i], camera_ray);
+            for (int k = 0; k < 3; ++k)
+                sum[k] += w * p[k];
+        }
+    }
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = env->strength * sum[k];
+}
+
+static void filtered_rgb_f(const sunlit_environment *env, float x, float y, int camera_ray,
+                           float rgb[3])
+{
+    double d[3];
+    filtered_rgb(env, x, y, camera_ray, d);
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = (float)d[k];
+}
+
+/* The double path's continuous position of a world direction. */
+static void position_of(const sunlit_environment *env, const double world[3], double *x,
+                        double *y)
+{
+    double image[3], u, v;
+    rotate_inverse(env->rotation, world, image);
+    sunlit_equirect_uv(image, &u, &v);
+    *x = u * env->width;
+    *y = v * env->height;
+}
+
 /* The sampler's density per steradian over pixel (row, column): its
  * ticks times the row's density per tick (build_sampler). */
 static double pixel_pdf(const sunlit_environment *env, int row, int column)
@@ -122,6 +180,12 @@ static void draw_pixel(const sunlit_environment *env, double u1, double u2, int 
 void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
                               int camera_ray, double rgb[3])
 {
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
+        double x, y;
+        position_of(env, world_dir, &x, &y);
+        filtered_rgb(env, x, y, camera_ray, rgb);
+        return;
+    }
     int row, column;
     const float *p = lookup_pixel(env, pixel_of(env, world_dir, &row, &column), camera_ray);
     for (int k = 0; k < 3; ++k)
@@ -167,6 +231,10 @@ double sunlit__environment_sample(const sunlit_environment *env, double u1, doub
      * rgb and pdf those of eval and pdf at dir whatever happens. */
     int r, c;
     int64_t index = pixel_of(env, dir, &r, &c);
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
+        sunlit__environment_eval(env, dir, 0, rgb);
+        return pixel_pdf(env, r, c);
+    }
     const float *p = env->lighting + 3 * (size_t)index;
     for (int k = 0; k < 3; ++k)
         rgb[k] = env->strength * p[k];
@@ -185,12 +253,16 @@ double sunlit__environment_sample(const sunlit_environment *env, double u1, doub
  * by a walk of a step or two: exact for z itself, so a sample whose image
  * z is kept inside its row's float range looks up in that row. */
 static int64_t pixel_of_f(const sunlit_environment *env, const float world[3], int *row_out,
-                          int *column_out)
+                          int *column_out, float *x_out, float *y_out)
 {
     const float *m = env->rotation_f; /* image = R^T world */
     float x = m[0] * world[0] + m[3] * world[1] + m[6] * world[2];
     float y = m[1] * world[0] + m[4] * world[1] + m[7] * world[2];
     float z = m[2] * world[0] + m[5] * world[1] + m[8] * world[2];
+    /* An interpolated map also needs the continuous position (x_out,
+     * y_out non-NULL): what the taps of the lookup are placed by. */
+    if (x_out)
+        sunlit__equirect_position_f(env->width, env->height, x, y, z, x_out, y_out);
     int w = env->width, h = env->height;
     float u = 0.5f - atan2f(y, x) * (0.5f / PI_F);
     int column = (int)(u * (float)w);
@@ -218,21 +290,30 @@ void sunlit__environment_eval_f(const sunlit_environment *env, const float world
                                 int camera_ray, float rgb[3])
 {
     int row, column;
-    scaled_rgb_f(env, lookup_pixel(env, pixel_of_f(env, world_dir, &row, &column), camera_ray),
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
+        float x, y;
+        pixel_of_f(env, world_dir, &row, &column, &x, &y);
+        filtered_rgb_f(env, x, y, camera_ray, rgb);
+        return;
+    }
+    scaled_rgb_f(env, lookup_pixel(env, pixel_of_f(env, world_dir, &row, &column, NULL, NULL),
+                                   camera_ray),
                  rgb);
 }
 
 float sunlit__environment_pdf_f(const sunlit_environment *env, const float world_dir[3])
 {
     int row, column;
-    pixel_of_f(env, world_dir, &row, &column);
+    pixel_of_f(env, world_dir, &row, &column, NULL, NULL);
     return (float)pixel_pdf(env, row, column);
 }
 
 void sunlit__environment_locate_f(const sunlit_environment *env, const float world_dir[3],
                                   sunlit__environment_pixel *pixel)
 {
-    pixel->index = pixel_of_f(env, world_dir, &pixel->row, &pixel->column);
+    int filtered = env->interpolation != SUNLIT_INTERPOLATION_CLOSEST;
+    pixel->index = pixel_of_f(env, world_dir, &pixel->row, &pixel->column,
+                              filtered ? &pixel->x : NULL, filtered ? &pixel->y : NULL);
 #if defined(__GNUC__)
     /* What eval_pdf_located_f reads: the lighting rgb and the pixel's
      * ticks. Hints only. */
@@ -245,7 +326,10 @@ void sunlit__environment_eval_pdf_located_f(const sunlit_environment *env,
                                             const sunlit__environment_pixel *pixel,
                                             int camera_ray, float rgb[3], float *pdf)
 {
-    scaled_rgb_f(env, lookup_pixel(env, pixel->index, camera_ray), rgb);
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST)
+        filtered_rgb_f(env, pixel->x, pixel->y, camera_ray, rgb);
+    else
+        scaled_rgb_f(env, lookup_pixel(env, pixel->index, camera_ray), rgb);
     *pdf = (float)pixel_pdf(env, pixel->row, pixel->column);
 }
 
@@ -253,7 +337,7 @@ void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float w
                                     int camera_ray, float rgb[3], float *pdf)
 {
     sunlit__environment_pixel pixel;
-    pixel.index = pixel_of_f(env, world_dir, &pixel.row, &pixel.column);
+    sunlit__environment_locate_f(env, world_dir, &pixel);
     sunlit__environment_eval_pdf_located_f(env, &pixel, camera_ray, rgb, pdf);
 }
 
@@ -277,6 +361,7 @@ void sunlit__environment_sample_begin_f(const sunlit_environment *env, float u1,
 {
     draw->u2 = u2;
     draw->index = 0;
+    draw->x = draw->y = 0.0f;
     if (!(env->lighting_power > 0.0)) {
         draw->row = -1;
         return;
@@ -330,13 +415,16 @@ float sunlit__environment_sample_end_f(const sunlit_environment *env,
     /* Under a rotation about Z the direction looks up as the pixel drawn
      * (the comment above sample_begin_f), but at a pole (s = 0: +-Z has no
      * azimuth, atan2f(0, 0) picks a column of its own): there, and under
-     * any other rotation, the lookup decides. */
-    if (env->rotation_about_z && s > 0.0f) {
+     * any other rotation, the lookup decides. An interpolated map always
+     * looks up: its rgb is read at the direction's continuous position. */
+    int filtered = env->interpolation != SUNLIT_INTERPOLATION_CLOSEST;
+    if (env->rotation_about_z && s > 0.0f && !filtered) {
         draw->index = (int64_t)row * env->width + column;
         return (float)pixel_pdf(env, row, column);
     }
     int r, c;
-    draw->index = pixel_of_f(env, dir, &r, &c);
+    draw->index = pixel_of_f(env, dir, &r, &c, filtered ? &draw->x : NULL,
+                             filtered ? &draw->y : NULL);
     return (float)pixel_pdf(env, r, c);
 }
 
@@ -347,7 +435,10 @@ void sunlit__environment_pixel_rgb_f(const sunlit_environment *env,
         rgb[0] = rgb[1] = rgb[2] = 0.0f;
         return;
     }
-    scaled_rgb_f(env, env->lighting + 3 * (size_t)draw->index, rgb);
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST)
+        filtered_rgb_f(env, draw->x, draw->y, 0, rgb);
+    else
+        scaled_rgb_f(env, env->lighting + 3 * (size_t)draw->index, rgb);
 }
 
 float sunlit__environment_sample_f(const sunlit_environment *env, float u1, float u2,
@@ -482,6 +573,12 @@ static sunlit_status check_params(const sunlit_environment_params *p)
     if (p->use_extraction != 0 && p->use_extraction != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: use_extraction is %d, expected 0 or 1", fn, p->use_extraction);
+    if (p->interpolation < SUNLIT_INTERPOLATION_LINEAR ||
+        p->interpolation > SUNLIT_INTERPOLATION_SMART)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: interpolation is %d, expected a sunlit_texture_interpolation "
+                            "(0 Linear, 1 Closest, 2 Cubic, 3 Smart)",
+                            fn, p->interpolation);
     return SUNLIT_OK;
 }
 
@@ -553,6 +650,51 @@ static sunlit_status build_fast_tables(sunlit_environment *env)
     return SUNLIT_OK;
 }
 
+/* The luminance of every pixel spread over the interpolation's footprint
+ * (equirect_filter.h, sunlit__equirect_footprint), wrapped as the lookups
+ * wrap: footprint[i] is the integral over pixel i of the interpolated
+ * luminance in (u, v) measure, and > 0 wherever a lookup inside the pixel
+ * reads a pixel of light (the kernel is > 0 over the whole radius the taps
+ * reach: 1 pixel for Linear, 2 for Cubic). One float per pixel, freed by
+ * the caller; NULL when out of memory. */
+static float *footprint_luminance(const sunlit_environment *env)
+{
+    int w = env->width, h = env->height, radius;
+    double kernel[5];
+    sunlit__equirect_footprint(env->interpolation, &radius, kernel);
+    size_t n = (size_t)w * h;
+    float *across = sunlit__alloc_table(n, sizeof(float), "environment footprint");
+    float *out = sunlit__alloc_table(n, sizeof(float), "environment footprint");
+    if (!across || !out) {
+        free(across);
+        free(out);
+        return NULL;
+    }
+    for (int r = 0; r < h; ++r)
+        for (int c = 0; c < w; ++c) {
+            double sum = 0.0;
+            for (int k = -radius; k <= radius; ++k) {
+                int cc = ((c + k) % w + w) % w;
+                sum += kernel[k + radius] *
+                       sunlit__luminance_f(env->lighting + 3 * ((size_t)r * w + cc));
+            }
+            across[(size_t)r * w + c] = (float)sum;
+        }
+    for (int r = 0; r < h; ++r)
+        for (int c = 0; c < w; ++c) {
+            double sum = 0.0;
+            for (int k = -radius; k <= radius; ++k) {
+                int rr = ((r + k) % h + h) % h;
+                sum += kernel[k + radius] * across[(size_t)rr * w + c];
+            }
+            /* A float sum of positive terms stays positive: a tap of light
+             * never rounds to weight 0 (float keeps 1e-45 and up). */
+            out[(size_t)r * w + c] = (float)sum;
+        }
+    free(across);
+    return out;
+}
+
 static sunlit_status build_sampler(sunlit_environment *env)
 {
     int w = env->width, h = env->height;
@@ -561,15 +703,26 @@ static sunlit_status build_sampler(sunlit_environment *env)
                                                "environment row solid angles");
     double *weights = sunlit__alloc_array((size_t)w, sizeof(double), "environment row weights");
     double *row_power = sunlit__alloc_array((size_t)h, sizeof(double), "environment rows");
+    /* An interpolated map: weights over the footprint (footprint_luminance). */
+    float *footprint = NULL;
     sunlit_status status = SUNLIT_OK;
+    if (env->interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
+        footprint = footprint_luminance(env);
+        if (!footprint)
+            status = SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
     if (!env->row_start || !env->row_solid_angle || !weights || !row_power)
         status = SUNLIT_ERROR_OUT_OF_MEMORY;
     for (int r = 0; r < h && status == SUNLIT_OK; ++r) {
         double dw = sunlit_equirect_pixel_solid_angle(w, h, r);
         env->row_solid_angle[r] = dw;
         const float *p = env->lighting + 3 * (size_t)r * w;
-        for (int c = 0; c < w; ++c)
-            weights[c] = sunlit__luminance_f(p + 3 * c) * dw; /* >= 0: sanitized */
+        if (footprint)
+            for (int c = 0; c < w; ++c)
+                weights[c] = footprint[(size_t)r * w + c] * dw;
+        else
+            for (int c = 0; c < w; ++c)
+                weights[c] = sunlit__luminance_f(p + 3 * c) * dw; /* >= 0: sanitized */
         row_power[r] = sunlit__cdf32_build(weights, w, env->row_start + (size_t)r * w);
         env->lighting_power += row_power[r];
     }
@@ -581,6 +734,7 @@ static sunlit_status build_sampler(sunlit_environment *env)
         status = sunlit__distribution_1d_init(&env->marginal, row_power, h);
     free(weights);
     free(row_power);
+    free(footprint);
     if (status == SUNLIT_OK)
         status = build_fast_tables(env);
     return status;
@@ -596,6 +750,7 @@ void sunlit_environment_params_init(sunlit_environment_params *params)
     params->strength = 1.0;
     params->use_extraction = 1;
     params->source_scale = 1.0;
+    params->interpolation = SUNLIT_INTERPOLATION_CLOSEST;
 }
 
 void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9])
@@ -699,6 +854,10 @@ sunlit_status sunlit_environment_create(const sunlit_image *map,
     env->height = h;
     memcpy(env->rotation, p.rotation, sizeof env->rotation);
     env->strength = p.strength;
+    /* Smart is Cubic for an environment, as Cycles' CPU kernel reads it. */
+    env->interpolation = p.interpolation == SUNLIT_INTERPOLATION_SMART
+                             ? SUNLIT_INTERPOLATION_CUBIC
+                             : (sunlit_texture_interpolation)p.interpolation;
     env->nits_per_unit = map->nits_per_unit;
     env->has_extraction = extraction && p.use_extraction;
 

@@ -83,6 +83,11 @@ struct sunlit_environment {
      * block, as sunlit_environment_rotation_z makes): sample_f's point then
      * lies in the pixel drawn by construction and skips its lookup. */
     int rotation_about_z;
+    /* What every lookup of the map reads (equirect_filter.h): Closest, the
+     * pixel itself (the fast paths above), or Cycles' Linear or Cubic
+     * interpolation, then the sampler's weights cover the interpolation's
+     * footprint (build_sampler). Smart is stored as Cubic. */
+    sunlit_texture_interpolation interpolation;
     double camera_power;     /* the same sum over what camera rays see */
 
     int light_count;
@@ -91,7 +96,8 @@ struct sunlit_environment {
 };
 
 /* Radiance (strength applied) along a unit world direction: the lighting
- * map (camera_ray 0) or what the camera sees (1). Nearest pixel. */
+ * map (camera_ray 0) or what the camera sees (1), under the map's
+ * interpolation (the nearest pixel by default). */
 void sunlit__environment_eval(const sunlit_environment *env, const double world_dir[3],
                               int camera_ray, double rgb[3]);
 /* The sampler's density per steradian at a unit world direction; exactly
@@ -124,6 +130,7 @@ typedef struct sunlit__environment_draw {
     double b;      /* u1's remainder in the row */
     float u2;
     int64_t index; /* the pixel the direction looks up as (end_f) */
+    float x, y;    /* its continuous pixel position (interpolated maps only) */
 } sunlit__environment_draw;
 void sunlit__environment_sample_begin_f(const sunlit_environment *env, float u1, float u2,
                                         sunlit__environment_draw *draw);
@@ -145,6 +152,7 @@ void sunlit__environment_eval_pdf_f(const sunlit_environment *env, const float w
 typedef struct sunlit__environment_pixel {
     int64_t index;
     int row, column;
+    float x, y; /* the continuous pixel position (interpolated maps only) */
 } sunlit__environment_pixel;
 void sunlit__environment_locate_f(const sunlit_environment *env, const float world_dir[3],
                                   sunlit__environment_pixel *pixel);
