@@ -1800,7 +1800,7 @@ class _EnvironmentParams(_Struct):
     _c_name = "sunlit_environment_params"
     _fields_ = [("size", ctypes.c_size_t), ("rotation", _c_double * 9),
                 ("strength", _c_double), ("use_extraction", _c_int),
-                ("source_scale", _c_double)]
+                ("source_scale", _c_double), ("interpolation", _c_int)]
 
 
 class _EnvironmentInfo(_Struct):
@@ -1828,6 +1828,8 @@ class _EnvironmentLight(_Struct):
 _DECLARATIONS.update({
     "sunlit_environment_params_init": (None, [_c_void_p]),
     "sunlit_environment_rotation_z": (None, [_c_double, _c_double * 9]),
+    "sunlit_equirect_remap": (_c_int, [_c_void_p, _c_double * 9, _c_double * 3, _c_int,
+                                       ctypes.POINTER(_c_void_p)]),
     "sunlit_environment_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_void_p)]),
     "sunlit_environment_destroy": (None, [_c_void_p]),
@@ -1861,6 +1863,37 @@ def environment_rotation_z(hdri_rotation_deg):
     return np.array(r[:]).reshape(3, 3)
 
 
+# sunlit_texture_interpolation, by Blender's names of an Environment
+# Texture's interpolation.
+ENVIRONMENT_INTERPOLATIONS = {"LINEAR": 0, "CLOSEST": 1, "CUBIC": 2, "SMART": 3}
+
+
+def interpolation_code(name):
+    """The library's code of an interpolation named as Blender names it."""
+    try:
+        return ENVIRONMENT_INTERPOLATIONS[str(name).upper()]
+    except KeyError:
+        raise ValueError("interpolation %r: expected one of %s"
+                         % (name, ", ".join(sorted(ENVIRONMENT_INTERPOLATIONS)))) from None
+
+
+def equirect_remap(image, linear, offset, interpolation="CLOSEST"):
+    """A new Image: `image` resampled into the world frame through a
+    general Mapping node, each pixel the map at the image direction
+    normalize(linear @ d + offset) of its world direction d
+    (sunlit_equirect_remap). The caller closes it."""
+    matrix = np.asarray(linear, dtype=np.float64)
+    vector = np.asarray(offset, dtype=np.float64)
+    if matrix.shape != (3, 3) or vector.shape != (3,):
+        raise ValueError("linear must be 3 x 3 and offset 3 long, got %s and %s"
+                         % (matrix.shape, vector.shape))
+    handle = _c_void_p()
+    _check(library().sunlit_equirect_remap(
+        image.handle, (_c_double * 9)(*matrix.reshape(9)), (_c_double * 3)(*vector),
+        interpolation_code(interpolation), ctypes.byref(handle)))
+    return Image(handle.value)
+
+
 def _environment_params_struct():
     params = _EnvironmentParams()
     library().sunlit_environment_params_init(ctypes.byref(params))
@@ -1878,10 +1911,12 @@ class Environment(_Handle):
     @classmethod
     def create(cls, image, extraction=None, rotation=None,
                hdri_rotation_deg=None, strength=1.0, use_extraction=True,
-               source_scale=1.0):
+               source_scale=1.0, interpolation="CLOSEST"):
         """rotation: a 3 x 3 matrix (world = R @ image direction), or
         hdri_rotation_deg, Blender's Mapping Z rotation; neither: identity.
-        source_scale: the correction's scale for the lights."""
+        source_scale: the correction's scale for the lights.
+        interpolation: the Environment Texture's, a name of
+        ENVIRONMENT_INTERPOLATIONS (Closest, Linear, Cubic, Smart)."""
         params = _environment_params_struct()
         if rotation is not None and hdri_rotation_deg is not None:
             raise ValueError("give rotation or hdri_rotation_deg, not both")
@@ -1896,6 +1931,7 @@ class Environment(_Handle):
         params.strength = float(strength)
         params.use_extraction = 1 if use_extraction else 0
         params.source_scale = float(source_scale)
+        params.interpolation = interpolation_code(interpolation)
         handle = _c_void_p()
         _check(library().sunlit_environment_create(
             image.handle, extraction.handle if extraction is not None else None,

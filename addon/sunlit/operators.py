@@ -49,7 +49,9 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
             node = world_hdri.environment_node(world)
             warnings = []
             strength = _strength(world, node, warnings)
-            rotation = world_hdri.rotation_z_deg(node)
+            mapping = world_hdri.world_mapping(node)
+            warnings += list(mapping.warnings)
+            rotation = lighting._azimuth(mapping)
             rec = extracted.record(node.image)
             if rec is None:
                 source = {"image": node.image}
@@ -58,7 +60,7 @@ class SUNLIT_OT_analyze_world(bpy.types.Operator):
             else:
                 source = {"path": rec["original_path"]}
             result = lighting.panorama_lighting(settings, rotation, strength, extract=True,
-                                                **source)
+                                                mapping=mapping, **source)
         except (world_hdri.WorldHdriError, native.SunlitError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -88,7 +90,16 @@ def _luminance(rgb):
     return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
 
 
-def _add_lamp(scene, source, index, rotation, scale, token):
+def _world_direction(direction, rotation, frame):
+    """A direction of the map in the world: through the full rotation
+    `frame` (world = frame @ image) when the Mapping tilts the map, else
+    the Z rotation `rotation` (degrees)."""
+    if frame is None:
+        return world_hdri.world_direction(direction, rotation)
+    return tuple(sum(frame[i][k] * direction[k] for k in range(3)) for i in range(3))
+
+
+def _add_lamp(scene, source, index, rotation, scale, token, frame=None):
     """A Sun lamp standing in for one source: the direction it came from,
     the whole region's energy, the disc's size.
 
@@ -100,7 +111,7 @@ def _add_lamp(scene, source, index, rotation, scale, token):
     the source's own colour, or a daylight white when that colour is
     implausible). The angle is the full diameter of the disc that casts
     the shadow (2 x disc_radius_deg: the solar disc for the sun)."""
-    direction = Vector(world_hdri.world_direction(source["direction"], rotation))
+    direction = Vector(_world_direction(source["direction"], rotation, frame))
     name = "Sunlit Sun" if source["is_sun"] else "Sunlit Source %d" % (index + 1)
     data = bpy.data.lights.new(name, type="SUN")
     colour = source["daylight_rgb"]
@@ -144,7 +155,14 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             previous = extracted.record(node.image)
             original = extracted.original_image(previous) if previous else node.image
             strength = world_hdri.map_scale(scene.world, node)
-            rotation = world_hdri.rotation_z_deg(node)
+            mapping = world_hdri.world_mapping(node)
+            if mapping.rotation is None:
+                raise world_hdri.WorldHdriError(
+                    "the world's vector nodes warp the panorama (scale that is not uniform "
+                    "and positive, or a location a direction sees): a Sun lamp cannot stand "
+                    "in for a source of a warped map; make the Mapping a rotation first")
+            rotation = lighting._azimuth(mapping)
+            frame = mapping.rotation if mapping.tilted else None
             image, label, path = lighting.open_panorama(settings, image=original)
             with image:
                 with native.detect(image, **lighting.detection_overrides(settings)) as found:
@@ -161,7 +179,7 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
                                     "nothing extracted" % (dark, label))
                         return {"CANCELLED"}
                     correction, summary, warnings = lighting.correct_sources(
-                        image, found, label, settings, rotation)
+                        image, found, label, settings, rotation, frame)
                     # The lamps carry the corrected sources, exactly as the
                     # engine's parallel lights (sunlit_correct_scaled_sources):
                     # a map that is not daylight keeps its sources' own
@@ -189,7 +207,8 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
             extracted.remove(previous["token"], old)
         token = extracted.new_token()
         extracted.tag_image(residual_image, token, path or "", original)
-        added = [_add_lamp(scene, s, i, rotation, strength, token) for i, s in enumerate(sources)]
+        added = [_add_lamp(scene, s, i, rotation, strength, token, frame)
+                 for i, s in enumerate(sources)]
         node.image = residual_image
         settings.original_image = label
         summary = dict(summary, panorama=label)
@@ -207,7 +226,7 @@ class SUNLIT_OT_extract_sun(bpy.types.Operator):
                 # (docs/detection.md, Colour).
                 self.report({"WARNING"}, warning)
         sun = next((s for s in sources if s["is_sun"]), sources[0])
-        direction = world_hdri.world_direction(sun["direction"], rotation)
+        direction = _world_direction(sun["direction"], rotation, frame)
         self.report({"INFO"}, "%d lamp(s); %s %.1f deg up at azimuth %.1f; %s, mode %s, sun "
                     "x%.4g; residual %s"
                     % (len(added), "sun" if sun["is_sun"] else "brightest source",
@@ -275,6 +294,11 @@ class SUNLIT_OT_apply_fitted_azimuth(bpy.types.Operator):
             return {"CANCELLED"}
         # The panorama's azimuth is now the Mapping node's.
         settings.hdri_azimuth_mode = "MAPPING"
+        if world_hdri.world_mapping(node).tilted:
+            self.report({"WARNING"}, "the Mapping of world '%s' also turns the panorama about "
+                        "X or Y (kept as it was): only its Z rotation was set, and the world's "
+                        "north follows the fitted azimuth only as far as the tilt allows"
+                        % world.name)
         self.report({"INFO"}, "world '%s' turned to %.3f deg" % (world.name,
                                                                  settings.fitted_azimuth))
         return {"FINISHED"}

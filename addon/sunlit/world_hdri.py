@@ -1,10 +1,12 @@
 """Where a world's panorama is and how it is turned: the Environment
-Texture node feeding the world output, and the Z rotation of the Mapping
-node before it (Blender's convention: with rotation theta the map's pixel
-at direction d is seen in the world at R_z(-theta) d; see
+Texture node feeding the world output, the vector nodes before it (Mapping
+nodes of every type, Vector Rotate, Texture Coordinate) and its
+interpolation (Blender's convention: with a Mapping Z rotation theta the
+map's pixel at direction d is seen in the world at R_z(-theta) d; see
 tests/blender/test_equirect_convention.py)."""
 
 import math
+from typing import NamedTuple
 
 import bpy
 
@@ -50,19 +52,255 @@ def image_path(node):
     return bpy.path.abspath(image.filepath, library=image.library)
 
 
+def _mapping_node(node):
+    """The Mapping node feeding `node`'s Vector (through Reroutes), or None."""
+    links = _live_links(node.inputs["Vector"])
+    while links and links[0].from_node.type == "REROUTE":
+        links = _live_links(links[0].from_node.inputs[0])
+    if links and links[0].from_node.type == "MAPPING" and not links[0].from_node.mute:
+        return links[0].from_node
+    return None
+
+
 def rotation_z_deg(node):
-    """Z rotation (degrees) of the Mapping node feeding `node`, 0 if none."""
-    link = node.inputs["Vector"].links
-    if not link:
-        return 0.0
-    source = link[0].from_node
-    if source.type != "MAPPING":
-        return 0.0
-    if source.vector_type not in {"POINT", "TEXTURE"}:
+    """The HDRI azimuth (degrees) of the Mapping node feeding `node`: its Z
+    rotation, negated for a Mapping of type Texture (which applies the
+    inverse transform); 0 if none. With X or Y rotations too, this is the
+    turn of the panorama about its own vertical (Point, Vector, Normal:
+    Blender's Euler XYZ applies Z to the map's directions before the
+    tilt) or about the world's (Texture): world_mapping(node).tilted says
+    whether the notion of a level azimuth applies at all."""
+    source = _mapping_node(node)
+    if source is None:
         return 0.0
     angle = math.degrees(source.inputs["Rotation"].default_value[2])
-    # TEXTURE mapping applies the inverse transform.
     return -angle if source.vector_type == "TEXTURE" else angle
+
+
+# ---- the full vector chain before the Environment Texture -------------------------
+#
+# Cycles evaluates the world's Environment Texture at the vector its Vector
+# input receives, normalised (kernel/svm/image.h); with nothing linked that
+# is the ray's direction d, and Texture Coordinate's Generated and Object
+# (with no object) outputs are d as well for the world (the background's
+# position is its direction; scene/shader_nodes.cpp, TextureCoordinateNode).
+# Every node the add-on follows is affine in its vector, v -> A v + b, so
+# the chain is one affine map and the texture reads normalize(A d + b).
+
+def _matmul(a, b):
+    return tuple(tuple(sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3))
+                 for i in range(3))
+
+
+def _apply(a, v):
+    return tuple(sum(a[i][k] * v[k] for k in range(3)) for i in range(3))
+
+
+def _transpose(a):
+    return tuple(tuple(a[j][i] for j in range(3)) for i in range(3))
+
+
+_IDENTITY = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+IDENTITY = _IDENTITY
+
+
+def euler_xyz(rotation):
+    """Blender's Euler XYZ rotation matrix R = Rz Ry Rx (radians), as
+    Cycles' euler_to_transform builds it."""
+    x, y, z = (float(a) for a in rotation)
+    cx, sx, cy, sy, cz, sz = (math.cos(x), math.sin(x), math.cos(y), math.sin(y),
+                              math.cos(z), math.sin(z))
+    return ((cy * cz, sy * sx * cz - cx * sz, sy * cx * cz + sx * sz),
+            (cy * sz, sy * sx * sz + cx * cz, sy * cx * sz - sx * cz),
+            (-sy, cy * sx, cy * cx))
+
+
+def _axis_angle(axis, angle):
+    """Rotation by `angle` (radians, right-handed) about `axis` (Rodrigues'
+    formula), the identity for a zero axis as Cycles' Vector Rotate."""
+    n = math.sqrt(sum(a * a for a in axis))
+    if n == 0.0:
+        return _IDENTITY
+    x, y, z = (a / n for a in axis)
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return ((t * x * x + c, t * x * y - s * z, t * x * z + s * y),
+            (t * x * y + s * z, t * y * y + c, t * y * z - s * x),
+            (t * x * z - s * y, t * y * z + s * x, t * z * z + c))
+
+
+def _safe_inverse(values):
+    """1 / s per component, 0 where s is 0 (Cycles' safe_divide)."""
+    return tuple(1.0 / v if v != 0.0 else 0.0 for v in values)
+
+
+def _diagonal(values):
+    return tuple(tuple(values[i] if i == j else 0.0 for j in range(3)) for i in range(3))
+
+
+def _vector_input(node, name, warnings):
+    """A vector input's constant value; a linked one is warned about (by
+    node name) and its unlinked value used."""
+    socket = node.inputs[name]
+    if _live_links(socket):
+        warnings.append("the %s of node '%s' is linked; Sunlit uses its unlinked value"
+                        % (name, node.name))
+    return tuple(float(v) for v in socket.default_value)
+
+
+def _float_input(node, name, warnings):
+    socket = node.inputs[name]
+    if _live_links(socket):
+        warnings.append("the %s of node '%s' is linked; Sunlit uses its unlinked value"
+                        % (name, node.name))
+    return float(socket.default_value)
+
+
+def _mapping_affine(node, warnings):
+    """(A, b, normalises) of a Mapping node (Cycles' svm_mapping)."""
+    kind = node.vector_type
+    rotation = euler_xyz(_vector_input(node, "Rotation", warnings))
+    scale = _vector_input(node, "Scale", warnings)
+    location = ((0.0, 0.0, 0.0) if kind in ("VECTOR", "NORMAL")
+                else _vector_input(node, "Location", warnings))
+    if kind == "POINT":
+        return _matmul(rotation, _diagonal(scale)), location, False
+    if kind == "TEXTURE":
+        a = _matmul(_diagonal(_safe_inverse(scale)), _transpose(rotation))
+        return a, tuple(-v for v in _apply(a, location)), False
+    if kind == "VECTOR":
+        return _matmul(rotation, _diagonal(scale)), (0.0, 0.0, 0.0), False
+    return _matmul(rotation, _diagonal(_safe_inverse(scale))), (0.0, 0.0, 0.0), True
+
+
+def _vector_rotate_affine(node, warnings):
+    """(A, b) of a Vector Rotate node: R (v - c) + c, R^T with Invert."""
+    kind = node.rotation_type
+    if kind == "EULER_XYZ":
+        rotation = euler_xyz(_vector_input(node, "Rotation", warnings))
+    else:
+        axis = {"X_AXIS": (1.0, 0.0, 0.0), "Y_AXIS": (0.0, 1.0, 0.0),
+                "Z_AXIS": (0.0, 0.0, 1.0)}.get(kind)
+        if axis is None:
+            axis = _vector_input(node, "Axis", warnings)
+        rotation = _axis_angle(axis, _float_input(node, "Angle", warnings))
+    if node.invert:
+        rotation = _transpose(rotation)
+    centre = _vector_input(node, "Center", warnings)
+    moved = _apply(rotation, centre)
+    return rotation, tuple(c - m for c, m in zip(centre, moved))
+
+
+class WorldMapping(NamedTuple):
+    """How the world shows its panorama: the texture reads the map at
+    normalize(linear @ d + offset) for world direction d. rotation: when
+    that is a rotation of the map (linear a positive multiple of one,
+    offset without effect), world = rotation @ image direction (3 x 3
+    tuples), else None: the map must be resampled (native.equirect_remap).
+    tilted: the rotation moves the vertical (X/Y rotations), so the HDRI
+    azimuth tools and the correction's level-horizon frame do not apply as
+    such. Hashable (a cache key)."""
+    linear: tuple
+    offset: tuple
+    rotation: tuple
+    interpolation: str
+    azimuth_deg: float
+    tilted: bool
+    warnings: tuple
+
+
+def _rigid_rotation(linear, offset):
+    """The rotation Q with linear = c Q (c > 0) when offset is 0, else None."""
+    if max(abs(v) for v in offset) > 1e-9:
+        return None
+    gram = _matmul(_transpose(linear), linear)
+    c2 = (gram[0][0] + gram[1][1] + gram[2][2]) / 3.0
+    if not c2 > 1e-18:
+        return None
+    if max(abs(gram[i][j] - (c2 if i == j else 0.0)) for i in range(3) for j in range(3)) \
+            > 1e-6 * c2:
+        return None
+    a = linear
+    det = (a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+           - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+           + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]))
+    if not det > 0.0:
+        return None  # a mirror: no rotation shows it
+    c = math.sqrt(c2)
+    return tuple(tuple(v / c for v in row) for row in a)
+
+
+def world_mapping(node):
+    """The WorldMapping of Environment Texture `node`: its interpolation and
+    the affine chain of the nodes feeding its Vector (Mapping of any type,
+    Vector Rotate, Reroute, Texture Coordinate Generated or Object). A node
+    Sunlit does not follow ends the chain there with a warning naming it
+    (the world then shows what the nodes after it do to the ray
+    direction)."""
+    warnings = []
+    linear, offset = _IDENTITY, (0.0, 0.0, 0.0)
+    normalised_before = False
+    socket = node.inputs["Vector"]
+    while True:
+        links = _live_links(socket)
+        if not links:
+            if socket is not node.inputs["Vector"]:
+                # An unlinked vector input of a node on the chain: a constant.
+                constant = tuple(float(v) for v in socket.default_value)
+                offset = tuple(o + v for o, v in zip(offset, _apply(linear, constant)))
+                linear = ((0.0,) * 3,) * 3
+                warnings.append("the Vector of node '%s' is not linked: the world shows one "
+                                "colour of the panorama" % socket.node.name)
+            break
+        source = links[0].from_node
+        if source.mute:
+            warnings.append("node '%s' before the Environment Texture is muted; Sunlit "
+                            "stops following the vector there" % source.name)
+            break
+        if source.type == "REROUTE":
+            socket = source.inputs[0]
+            continue
+        if source.type == "MAPPING":
+            a, b, normalises = _mapping_affine(source, warnings)
+            if normalised_before and max(abs(v) for v in offset) > 0.0:
+                warnings.append("Mapping '%s' (Normal) normalises a vector that is then "
+                                "offset; Sunlit ignores that normalisation" % source.name)
+            normalised_before = normalises
+        elif source.type == "VECT_ROTATE":
+            a, b = _vector_rotate_affine(source, warnings)
+        elif source.type == "TEX_COORD":
+            output = links[0].from_socket.identifier
+            if output == "Generated" or (output == "Object" and source.object is None):
+                break
+            if output == "Object":
+                # Cycles transforms the direction as a point by the object's
+                # inverse matrix.
+                inverse = source.object.matrix_world.inverted()
+                a = tuple(tuple(float(inverse[i][j]) for j in range(3)) for i in range(3))
+                b = tuple(float(inverse[i][3]) for i in range(3))
+                offset = tuple(o + v for o, v in zip(offset, _apply(linear, b)))
+                linear = _matmul(linear, a)
+                break
+            warnings.append("the Environment Texture's vector comes from output '%s' of "
+                            "Texture Coordinate '%s', which is not a direction in the world; "
+                            "Sunlit uses the ray direction" % (output, source.name))
+            break
+        else:
+            warnings.append("the Environment Texture's vector passes through node '%s' (%s), "
+                            "which Sunlit does not follow; it uses the vector as if that node "
+                            "passed the ray direction" % (source.name, source.type))
+            break
+        # texture vector = linear (a v + b) + offset
+        offset = tuple(o + v for o, v in zip(offset, _apply(linear, b)))
+        linear = _matmul(linear, a)
+        socket = source.inputs["Vector"]
+    q = _rigid_rotation(linear, offset)
+    # The texture reads the map at q d: world = q^T image.
+    rotation = _transpose(q) if q is not None else None
+    tilted = rotation is None or abs(rotation[2][2] - 1.0) > 1e-9
+    interpolation = getattr(node, "interpolation", "Linear").upper()
+    return WorldMapping(linear, offset, rotation, interpolation, rotation_z_deg(node), tilted,
+                        tuple(warnings))
 
 
 def set_rotation_z_deg(world, node, rotation_deg):
@@ -75,11 +313,12 @@ def set_rotation_z_deg(world, node, rotation_deg):
     WorldHdriError when something else feeds the texture's Vector."""
     links = node.inputs["Vector"].links
     if links:
-        mapping = links[0].from_node
-        if mapping.type != "MAPPING" or mapping.vector_type not in {"POINT", "TEXTURE"}:
+        mapping = _mapping_node(node)
+        if mapping is None:
+            source = links[0].from_node
             raise WorldHdriError("the Environment Texture of world '%s' gets its vector from "
-                                 "'%s' (%s), not a Mapping node of type Point or Texture: "
-                                 "turn it by hand" % (world.name, mapping.name, mapping.type))
+                                 "'%s' (%s), not a Mapping node: turn it by hand"
+                                 % (world.name, source.name, source.type))
     else:
         tree = world.node_tree
         coordinates = tree.nodes.new("ShaderNodeTexCoord")
@@ -89,6 +328,7 @@ def set_rotation_z_deg(world, node, rotation_deg):
         mapping.location = (node.location.x - 200.0, node.location.y)
         tree.links.new(coordinates.outputs["Generated"], mapping.inputs["Vector"])
         tree.links.new(mapping.outputs["Vector"], node.inputs["Vector"])
+    # Only Z changes: X and Y rotations, location and scale are kept.
     angle = math.radians(rotation_deg)
     rotation = mapping.inputs["Rotation"].default_value
     rotation[2] = -angle if mapping.vector_type == "TEXTURE" else angle

@@ -198,3 +198,31 @@ def test_implausible_colour_lights_in_daylight():
 
 def _centre_of(row, column, width, height):
     return native.equirect_direction((column + 0.5) / width, (row + 0.5) / height)
+
+
+def test_interpolation_through_the_binding():
+    """Linear reproduces a pixel at its centre and blends halfway between
+    two; the default is Closest; an unknown name is refused."""
+    pixels = np.zeros((4, 8, 3), dtype=np.float32)
+    pixels[1, 2] = (4.0, 2.0, 1.0)
+    image = native.image_from_buffer(pixels)
+    centre = native.equirect_direction((2.5) / 8.0, (1.5) / 4.0)
+    between = native.equirect_direction((3.0) / 8.0, (1.5) / 4.0)
+    with native.Environment.create(image, interpolation="LINEAR") as linear, \
+            native.Environment.create(image) as closest:
+        assert np.allclose(linear.eval(centre), (4.0, 2.0, 1.0), rtol=1e-5)
+        assert np.allclose(linear.eval(between), (2.0, 1.0, 0.5), rtol=1e-5)
+        assert np.allclose(closest.eval(between), (0.0, 0.0, 0.0))
+        assert linear.pdf(between) > 0.0  # the footprint covers the blend
+    with pytest.raises(ValueError, match="interpolation"):
+        native.Environment.create(image, interpolation="BLURRY")
+
+
+def test_remap_through_the_binding():
+    """A mirror in z (scale (1, 1, -1)) flips the rows; the nits carry over."""
+    rng = np.random.default_rng(3)
+    pixels = rng.uniform(0.1, 2.0, size=(4, 8, 3)).astype(np.float32)
+    image = native.image_from_buffer(pixels)
+    with native.equirect_remap(image, np.diag([1.0, 1.0, -1.0]), (0.0, 0.0, 0.0)) as out:
+        assert out.width == 8 and out.height == 4
+        assert np.array_equal(out.to_array(), pixels[::-1])

@@ -280,12 +280,18 @@ def _parameters(settings, rotation, extract):
 
 # ---- the analysis -----------------------------------------------------------------
 
-def _world_source(source, rotation, scale, lux_per_unit):
+def _world_source(source, rotation, scale, lux_per_unit, frame=None):
     """A source for the read-outs, in the world frame. lux_per_unit turns
     the source's illuminance, measured at the map's nits per unit, into lux
     at the calibrated one after a reconstruction (as `sunlit correct
-    --lights` reports it), 1 otherwise."""
-    direction = world_hdri.world_direction(source["direction"], rotation)
+    --lights` reports it), 1 otherwise. frame: the world's full rotation
+    (world = frame @ image direction) when it is more than the Z rotation
+    `rotation`."""
+    if frame is not None:
+        d = source["direction"]
+        direction = tuple(sum(frame[i][k] * d[k] for k in range(3)) for i in range(3))
+    else:
+        direction = world_hdri.world_direction(source["direction"], rotation)
     elevation, azimuth = native.elevation_azimuth(direction)
     flux = source["illuminance_normal"] * lux_per_unit
     return {"direction": list(direction), "elevation_deg": elevation, "azimuth_deg": azimuth,
@@ -376,7 +382,7 @@ def _sun_position_line(label, rec):
                    "azimuth")
 
 
-def correct_sources(image, found, label, settings, rotation):
+def correct_sources(image, found, label, settings, rotation, frame=None):
     """Apply world.sunlit's mode to a detection, as `sunlit correct` does:
     (scale, summary, warnings). scale multiplies every source's energy
     (1 for OFF, when nothing was found, and when the library finds the map
@@ -486,14 +492,27 @@ def correct_sources(image, found, label, settings, rotation):
     if untrusted:
         warnings.append("%s: source(s) %s: colour implausible for daylight or a lamp, lit in "
                         "daylight white" % (label, untrusted))
-    summary.update(sources=[_world_source(s, rotation, scale, lux_per_unit) for s in sources],
+    summary.update(sources=[_world_source(s, rotation, scale, lux_per_unit, frame)
+                            for s in sources],
                    scale=scale,
                    sun_flux_measured_lx=measured, sun_flux_corrected_lx=corrected,
                    best_sky_type=best, suggested_sky_pixels=pixels)
     return scale, summary, warnings
 
 
-def _build(image, label, settings, rotation, strength, extract, residual_shown, full_key=None):
+def _environment_frame(mapping, rotation):
+    """(keyword arguments of native.Environment.create for the map's frame,
+    the full rotation for the read-outs or None)."""
+    if mapping is None:
+        return {"hdri_rotation_deg": rotation}, None
+    interpolation = {"interpolation": mapping.interpolation}
+    if mapping.rotation is None:  # resampled into the world frame already
+        return dict(interpolation, rotation=world_hdri.IDENTITY), world_hdri.IDENTITY
+    return dict(interpolation, rotation=mapping.rotation), mapping.rotation
+
+
+def _build(image, label, settings, rotation, strength, extract, residual_shown, full_key=None,
+           mapping=None):
     """(environment, summary, warnings) of a loaded panorama. With a shared
     analysis for full_key (sunlit.farm.analysis), nothing is analysed: the
     extraction is rebuilt from the saved sources and regions
@@ -507,8 +526,8 @@ def _build(image, label, settings, rotation, strength, extract, residual_shown, 
             summary["residual_of_extract_sun"] = True
             warnings.append("%s is the residual of Extract Sun: its Sun lamps carry the sources, "
                             "so the map lights the scene as it is" % label)
-        environment = native.Environment.create(image, None, hdri_rotation_deg=rotation,
-                                                strength=strength)
+        frame_args, _ = _environment_frame(mapping, rotation)
+        environment = native.Environment.create(image, None, strength=strength, **frame_args)
         return environment, summary, warnings
     shared = _shared.get(full_key) if full_key is not None else None
     if shared is not None:
@@ -527,10 +546,13 @@ def _build(image, label, settings, rotation, strength, extract, residual_shown, 
         sources = found.sources
         if shared is None:
             _corrections += 1
-            scale, summary, warnings = correct_sources(image, found, label, settings, rotation)
-        environment = native.Environment.create(image, found, hdri_rotation_deg=rotation,
-                                                strength=strength, use_extraction=True,
-                                                source_scale=scale)
+            _, frame = _environment_frame(mapping, rotation)
+            scale, summary, warnings = correct_sources(image, found, label, settings, rotation,
+                                                       frame)
+        frame_args, _ = _environment_frame(mapping, rotation)
+        environment = native.Environment.create(image, found, strength=strength,
+                                                use_extraction=True, source_scale=scale,
+                                                **frame_args)
         if _recorder is not None:
             regions = [found.region(i) for i in range(len(sources))]
             _recorder.append((full_key, scale, _copy(summary), list(warnings), sources, regions))
@@ -588,10 +610,21 @@ def _world_panorama(world, tell):
     except world_hdri.UnevaluableWorld as error:
         strength = 1.0
         warnings.append("%s; strength 1 used" % error)
-    lighting = panorama_lighting(world.sunlit, world_hdri.rotation_z_deg(node), strength,
+    mapping = world_hdri.world_mapping(node)
+    warnings += list(mapping.warnings)
+    if mapping.rotation is None:
+        warnings.append("the world's vector nodes warp the panorama (scale that is not "
+                        "uniform and positive, or a location a direction sees): Sunlit "
+                        "resamples it into the world frame; the HDRI azimuth tools do not "
+                        "apply")
+    elif mapping.tilted and world.sunlit.extract and world.sunlit.mode == "RECONSTRUCT":
+        warnings.append("the world's Mapping tilts the panorama (X/Y rotation): the "
+                        "reconstruction takes the map's own horizon as level and its Z "
+                        "rotation as the HDRI azimuth")
+    lighting = panorama_lighting(world.sunlit, _azimuth(mapping), strength,
                                  image=node.image,
                                  residual_shown=extracted.record(node.image) is not None,
-                                 tell=tell)
+                                 tell=tell, mapping=mapping)
     lighting.warnings[:0] = warnings
     lighting.summary["warnings"] = list(lighting.warnings)
     return lighting
@@ -640,32 +673,58 @@ def open_panorama(settings, image=None, path=None):
     return _load(path, pixels, label, settings), label, path
 
 
+def _azimuth(mapping):
+    """The HDRI azimuth (degrees) the correction and the read-outs use: the
+    Z rotation of a level rotation read off the matrix (world = Rz(-theta)
+    image), the Mapping's Z rotation of a tilted one, 0 for a resampled
+    map (its directions are the world's)."""
+    if mapping.rotation is None:
+        return 0.0
+    if not mapping.tilted:
+        r = mapping.rotation
+        return math.degrees(math.atan2(r[0][1], r[0][0]))
+    return mapping.azimuth_deg
+
+
 def panorama_lighting(settings, rotation, strength, *, image=None, path=None, extract=None,
-                      residual_shown=False, tell=None):
+                      residual_shown=False, tell=None, mapping=None):
     """The lighting of one panorama, a Blender image data-block (`image`)
     or a file (`path`), under world.sunlit `settings`, through the cache.
     extract None: settings.extract. The Analyze operator calls it with the
-    original map behind a residual and extract=True."""
+    original map behind a residual and extract=True. mapping: the world's
+    world_hdri.WorldMapping (its full rotation, resampling and
+    interpolation); None: the Z rotation `rotation` alone, Closest."""
     extract = settings.extract if extract is None else extract
     key, label, path, pixels = _locate(image, path)
     full_key = (key, _parameters(settings, rotation, extract), rotation, strength,
-                residual_shown)
+                residual_shown, mapping[:5] if mapping is not None else None)
     with _lock:
         return _cached_lighting(full_key, label, path, pixels, settings, rotation, strength,
-                                extract, residual_shown, tell)
+                                extract, residual_shown, tell, mapping)
 
 
 def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength, extract,
-                     residual_shown, tell):
+                     residual_shown, tell, mapping=None):
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
     else:
         with _load(path, pixels, label, settings) as loaded:
+            if mapping is not None and mapping.rotation is None:
+                # A warp no rotation gives: the map resampled into the world
+                # frame (docs/rendering.md, "The environment"), on which
+                # detection and the sampler then run.
+                try:
+                    remapped = native.equirect_remap(loaded, mapping.linear, mapping.offset,
+                                                     mapping.interpolation)
+                except native.SunlitError as error:
+                    raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
+                loaded.close()
+                loaded = remapped
             try:
                 environment, summary, warnings = _build(loaded, label, settings, rotation,
                                                         strength, extract, residual_shown,
-                                                        full_key)
+                                                        full_key, mapping)
             except native.SunlitError as error:
                 raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
             summary.update(panorama=label, rotation_deg=rotation, strength=strength,

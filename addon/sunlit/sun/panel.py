@@ -8,7 +8,21 @@ import textwrap
 
 import bpy
 
-from .. import extracted
+from .. import extracted, world_hdri
+
+
+def _azimuth_note(world):
+    """A line for the panel when the world's Mapping makes "HDRI azimuth"
+    (a turn about the vertical) only part of the story, else None."""
+    try:
+        mapping = world_hdri.world_mapping(world_hdri.environment_node(world))
+    except (world_hdri.WorldHdriError, AttributeError, KeyError):
+        return None
+    if mapping.rotation is None:
+        return "Mapping warps the map: azimuth does not apply"
+    if mapping.tilted:
+        return "Mapping tilts the map: azimuth = its Z rotation"
+    return None
 
 # Characters per line of a warning: the Properties editor's default width
 # shows about this many at Blender's default UI scale.
@@ -99,6 +113,9 @@ class SUNLIT_PT_world_reconstruction(WorldPanel, bpy.types.Panel):
         layout.prop(settings, "hdri_azimuth_mode")
         if settings.hdri_azimuth_mode == "VALUE":
             layout.prop(settings, "hdri_azimuth")
+        note = _azimuth_note(context.scene.world)
+        if note:
+            layout.label(text=note, icon="INFO")
         layout.prop(settings, "fit")
         layout.prop(settings, "sky_type")
         layout.prop(settings, "sky_pixel_mode")
