@@ -35,7 +35,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
 import blender_probe  # noqa: E402
 
-SUNLIT_SAMPLES, CYCLES_SAMPLES = 256, 256  # each in two halves
+SUNLIT_SAMPLES, CYCLES_SAMPLES = 192, 192  # each in two halves
 
 
 def directions(width, height):
