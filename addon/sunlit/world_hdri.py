@@ -241,10 +241,11 @@ def world_mapping(node):
     linear, offset = _IDENTITY, (0.0, 0.0, 0.0)
     normalised_before = False
     socket = node.inputs["Vector"]
+    on_chain = False  # past the texture: an unlinked Vector there is a constant
     while True:
         links = _live_links(socket)
         if not links:
-            if socket is not node.inputs["Vector"]:
+            if on_chain:
                 # An unlinked vector input of a node on the chain: a constant.
                 constant = tuple(float(v) for v in socket.default_value)
                 offset = tuple(o + v for o, v in zip(offset, _apply(linear, constant)))
@@ -294,6 +295,7 @@ def world_mapping(node):
         offset = tuple(o + v for o, v in zip(offset, _apply(linear, b)))
         linear = _matmul(linear, a)
         socket = source.inputs["Vector"]
+        on_chain = True
     q = _rigid_rotation(linear, offset)
     # The texture reads the map at q d: world = q^T image.
     rotation = _transpose(q) if q is not None else None

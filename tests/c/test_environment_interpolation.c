@@ -418,6 +418,23 @@ static void test_params(void)
     CHECK_NEAR(out[0], 1.0, 1e-6);
     sunlit_environment_destroy(env);
     sunlit_image_destroy(map);
+    /* The faintest light (float's smallest subnormal) still has density
+     * over its footprint, and the map's power is the pixels' integral. */
+    float faint[3 * 8 * 4] = {0};
+    faint[3 * (1 * 8 + 2) + 1] = 1e-45f;
+    sunlit_image *dim = make_map(8, 4, faint);
+    p.interpolation = SUNLIT_INTERPOLATION_CUBIC;
+    CHECK_OK(sunlit_environment_create(dim, NULL, &p, &env));
+    sunlit_environment_info info;
+    sunlit_environment_info_init(&info);
+    CHECK_OK(sunlit_environment_get_info(env, &info));
+    CHECK(info.map_power > 0.0);
+    double neighbour[3], pdf = 0.0;
+    sunlit_equirect_direction(3.5 / 8.0, 1.5 / 4.0, neighbour);
+    CHECK_OK(sunlit_environment_pdf(env, neighbour, &pdf));
+    CHECK(pdf > 0.0);
+    sunlit_environment_destroy(env);
+    sunlit_image_destroy(dim);
 }
 
 int main(void)

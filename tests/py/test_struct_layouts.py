@@ -47,7 +47,8 @@ def test_header_parser_reads_known_structs():
 # The structs whose fields grew after 0.2 (native/src/core/struct_sizes.h).
 APPENDED_SINCE_0_2 = {"sunlit_compensation_params", "sunlit_compensation",
                       "sunlit_reconstruction_params", "sunlit_reconstruction",
-                      "sunlit_material_params", "sunlit_mesh_params"}
+                      "sunlit_material_params", "sunlit_mesh_params",
+                      "sunlit_environment_params"}
 
 
 def test_every_header_struct_has_a_layout_entry():

@@ -29,6 +29,7 @@
 
 #include "../image/image.h"
 
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
@@ -657,6 +658,15 @@ static sunlit_status build_fast_tables(sunlit_environment *env)
  * reads a pixel of light (the kernel is > 0 over the whole radius the taps
  * reach: 1 pixel for Linear, 2 for Cubic). One float per pixel, freed by
  * the caller; NULL when out of memory. */
+/* A sum >= 0 in float, kept > 0 when it is > 0: a faint pixel (luminance
+ * near FLT_TRUE_MIN, 1.4e-45) times a kernel weight of 1/384 would round
+ * to 0 and leave a lit direction without density. */
+static float positive_float(double sum)
+{
+    float f = (float)sum;
+    return (sum > 0.0 && !(f > 0.0f)) ? FLT_TRUE_MIN : f;
+}
+
 static float *footprint_luminance(const sunlit_environment *env)
 {
     int w = env->width, h = env->height, radius;
@@ -678,7 +688,7 @@ static float *footprint_luminance(const sunlit_environment *env)
                 sum += kernel[k + radius] *
                        sunlit__luminance_f(env->lighting + 3 * ((size_t)r * w + cc));
             }
-            across[(size_t)r * w + c] = (float)sum;
+            across[(size_t)r * w + c] = positive_float(sum);
         }
     for (int r = 0; r < h; ++r)
         for (int c = 0; c < w; ++c) {
@@ -687,9 +697,7 @@ static float *footprint_luminance(const sunlit_environment *env)
                 int rr = ((r + k) % h + h) % h;
                 sum += kernel[k + radius] * across[(size_t)rr * w + c];
             }
-            /* A float sum of positive terms stays positive: a tap of light
-             * never rounds to weight 0 (float keeps 1e-45 and up). */
-            out[(size_t)r * w + c] = (float)sum;
+            out[(size_t)r * w + c] = positive_float(sum);
         }
     free(across);
     return out;
@@ -717,14 +725,24 @@ static sunlit_status build_sampler(sunlit_environment *env)
         double dw = sunlit_equirect_pixel_solid_angle(w, h, r);
         env->row_solid_angle[r] = dw;
         const float *p = env->lighting + 3 * (size_t)r * w;
-        if (footprint)
-            for (int c = 0; c < w; ++c)
+        for (int c = 0; c < w; ++c)
+            weights[c] = sunlit__luminance_f(p + 3 * c) * dw; /* >= 0: sanitized */
+        if (footprint) {
+            /* The map's power stays the pixels' integral (the interpolated
+             * map's to second order in the pixel size; 3.6e-5 relative for
+             * a smooth 128 x 64 map under Linear, test_environment_
+             * interpolation.c): what light selection and info report. */
+            double plain = 0.0;
+            for (int c = 0; c < w; ++c) {
+                plain += weights[c];
                 weights[c] = footprint[(size_t)r * w + c] * dw;
-        else
-            for (int c = 0; c < w; ++c)
-                weights[c] = sunlit__luminance_f(p + 3 * c) * dw; /* >= 0: sanitized */
-        row_power[r] = sunlit__cdf32_build(weights, w, env->row_start + (size_t)r * w);
-        env->lighting_power += row_power[r];
+            }
+            row_power[r] = sunlit__cdf32_build(weights, w, env->row_start + (size_t)r * w);
+            env->lighting_power += plain;
+        } else {
+            row_power[r] = sunlit__cdf32_build(weights, w, env->row_start + (size_t)r * w);
+            env->lighting_power += row_power[r];
+        }
     }
     if (status == SUNLIT_OK && !isfinite(env->lighting_power))
         status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
