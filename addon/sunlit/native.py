@@ -1829,7 +1829,7 @@ _DECLARATIONS.update({
     "sunlit_environment_params_init": (None, [_c_void_p]),
     "sunlit_environment_rotation_z": (None, [_c_double, _c_double * 9]),
     "sunlit_equirect_remap": (_c_int, [_c_void_p, _c_double * 9, _c_double * 3, _c_int,
-                                       ctypes.POINTER(_c_void_p)]),
+                                       _c_int, _c_int, ctypes.POINTER(_c_void_p)]),
     "sunlit_environment_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_void_p)]),
     "sunlit_environment_destroy": (None, [_c_void_p]),
@@ -1877,11 +1877,13 @@ def interpolation_code(name):
                          % (name, ", ".join(sorted(ENVIRONMENT_INTERPOLATIONS)))) from None
 
 
-def equirect_remap(image, linear, offset, interpolation="CLOSEST"):
+def equirect_remap(image, linear, offset, interpolation="CLOSEST", size=None):
     """A new Image: `image` resampled into the world frame through a
     general Mapping node, each pixel the map at the image direction
     normalize(linear @ d + offset) of its world direction d
-    (sunlit_equirect_remap). The caller closes it."""
+    (sunlit_equirect_remap); size (width, height), None for the map's.
+    The caller closes it."""
+    width, height = (0, 0) if size is None else (int(size[0]), int(size[1]))
     matrix = np.asarray(linear, dtype=np.float64)
     vector = np.asarray(offset, dtype=np.float64)
     if matrix.shape != (3, 3) or vector.shape != (3,):
@@ -1890,7 +1892,7 @@ def equirect_remap(image, linear, offset, interpolation="CLOSEST"):
     handle = _c_void_p()
     _check(library().sunlit_equirect_remap(
         image.handle, (_c_double * 9)(*matrix.reshape(9)), (_c_double * 3)(*vector),
-        interpolation_code(interpolation), ctypes.byref(handle)))
+        interpolation_code(interpolation), width, height, ctypes.byref(handle)))
     return Image(handle.value)
 
 

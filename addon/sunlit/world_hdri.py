@@ -267,7 +267,7 @@ def world_mapping(node):
                 warnings.append("Mapping '%s' (Normal) normalises a vector that is then "
                                 "offset; Sunlit ignores that normalisation" % source.name)
             normalised_before = normalises
-        elif source.type == "VECT_ROTATE":
+        elif source.type == "VECTOR_ROTATE":
             a, b = _vector_rotate_affine(source, warnings)
         elif source.type == "TEX_COORD":
             output = links[0].from_socket.identifier

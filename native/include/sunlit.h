@@ -2435,8 +2435,9 @@ SUNLIT_API void sunlit_environment_params_init(sunlit_environment_params *params
 SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9]);
 
 /* A panorama seen through a general Blender Mapping node, resampled into
- * the world frame: *out (the map's size and nits_per_unit; the caller
- * destroys it) holds at each pixel, of world direction d at its centre,
+ * the world frame: *out (out_width x out_height, both 0 for the map's own
+ * size; the map's nits_per_unit; the caller destroys it) holds at each
+ * pixel, of world direction d at its centre,
  * the map's value at the image direction normalize(linear * d + offset)
  * (linear row-major 3 x 3, both finite; any matrix, singular or not),
  * read with `interpolation` (a sunlit_texture_interpolation: Cycles'
@@ -2450,11 +2451,15 @@ SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double r
  * A direction whose vector is 0 reads Cycles' (u, v) of a zero vector.
  * For a rigid mapping (linear a positive multiple of a rotation, offset 0)
  * sunlit_environment_params.rotation = that rotation's transpose gives the
- * same picture without resampling. SUNLIT_ERROR_INVALID_ARGUMENT for a
- * NULL argument, a non-finite entry or an unknown interpolation.
+ * same picture without resampling. A result finer than the map keeps
+ * the resampling's own blur (the environment's lookup on top of the
+ * texture's) small against the map's pixels. SUNLIT_ERROR_INVALID_ARGUMENT
+ * for a NULL argument, a non-finite entry, an unknown interpolation, or
+ * one size 0 and not the other, a negative one or over 2^31 pixels.
  * Thread-safe. */
 SUNLIT_API sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
                                                const double offset[3], int interpolation,
+                                               int out_width, int out_height,
                                                sunlit_image **out);
 
 /* Build an environment from `map` (any size from 1 x 1 to 2^31 pixels)

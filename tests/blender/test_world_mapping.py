@@ -18,7 +18,13 @@ that a wrong turn, tilt or warp moves light the comparison sees.
 2. the background alone (camera rays only) through a coarse panorama
    under Closest, Linear and Cubic: each against Cycles, and Closest
    against Cycles' Linear, which must fail the criterion (the test sees
-   the interpolation).
+   the interpolation);
+3. a Vector Rotate node (inverted axis-angle about an off-centre point)
+   from Texture Coordinate Object, the background alone against Cycles,
+   and a linked Scale warned about by name;
+4. the sun tools under a tilted Mapping: Extract Sun's lamp where Cycles
+   shows the sun, the HDRI azimuth written into Z with X and Y kept, and
+   Extract refused under a warp.
 The add-on's own reading of each world is checked too (rotation or
 resampling, the warnings). About 30 s per lane on 2 cores.
 """
@@ -171,6 +177,99 @@ def case_background(check, folder):
           not tt.passes(figures), tt.describe(figures))
 
 
+def case_vector_rotate(check, folder):
+    """A Vector Rotate node (axis and angle, inverted, off-centre: a
+    rotation plus an offset, so a warp) between Texture Coordinate Object
+    and the texture: the background alone against Cycles; and a linked
+    Scale on a Mapping is a warning naming the node."""
+    from sunlit import world_hdri
+
+    image = tt.write_image(folder, "coarse-sky-2", blob_sky(32, 16), float_exr=True)
+    scene = tt.reset_scene(image)
+    world = world_with_mapping(scene, image, "POINT", interpolation="Cubic")
+    tree = world.node_tree
+    mapping = next(n for n in tree.nodes if n.type == "MAPPING")
+    texture = next(n for n in tree.nodes if n.type == "TEX_ENVIRONMENT")
+    coordinates = next(n for n in tree.nodes if n.type == "TEX_COORD")
+    rotate = tree.nodes.new("ShaderNodeVectorRotate")
+    rotate.name = "turn"
+    rotate.rotation_type = "AXIS_ANGLE"
+    rotate.invert = True
+    rotate.inputs["Axis"].default_value = (1.0, 1.0, 0.5)
+    rotate.inputs["Angle"].default_value = math.radians(50.0)
+    rotate.inputs["Center"].default_value = (0.15, 0.0, -0.1)
+    tree.nodes.remove(mapping)
+    tree.links.new(coordinates.outputs["Object"], rotate.inputs["Vector"])
+    tree.links.new(rotate.outputs["Vector"], texture.inputs["Vector"])
+    reading = world_hdri.world_mapping(texture)
+    check("vector rotate: read as a warp (the centre offsets the vector)",
+          reading.rotation is None and not reading.warnings, str(reading))
+    tt.perspective_camera(scene, (0.0, 0.0, 0.0), (-0.4, 1.0, 0.2), 14.0, 96, 64)
+    sunlit, cycles = tt.render_both(scene, folder, "vector-rotate", 16, 16)
+    tt.check_regions(check, "vector rotate, Cubic", sunlit, cycles,
+                     [("the whole frame", (0, 64, 0, 96))])
+    # A linked Scale: the warning names the node.
+    scene = tt.reset_scene(image)
+    world = world_with_mapping(scene, image, "POINT")
+    mapping = next(n for n in world.node_tree.nodes if n.type == "MAPPING")
+    value = world.node_tree.nodes.new("ShaderNodeCombineXYZ")
+    world.node_tree.links.new(value.outputs[0], mapping.inputs["Scale"])
+    node = world_hdri.environment_node(world)
+    warned = world_hdri.world_mapping(node).warnings
+    check("linked Scale: a warning naming the Mapping node",
+          any("Scale" in w and mapping.name in w for w in warned), str(warned))
+
+
+def case_sun_tools(check, folder):
+    """Extract Sun under a tilted Mapping puts the lamp where Cycles shows
+    the sun (the full rotation, not its Z part); under a warp it is refused;
+    setting the HDRI azimuth writes Z and keeps X and Y."""
+    from mathutils import Vector
+    from sunlit import world_hdri
+
+    sky = blob_sky(128, 64)
+    d = directions(128, 64)
+    sun_image_dir = unit(35.0, -60.0)  # one pixel there becomes a sun
+    sky[np.unravel_index(np.argmax(d @ sun_image_dir), d.shape[:2])] = (6.0e4, 5.6e4, 5.0e4)
+    image = tt.write_image(folder, "sun-sky", sky, float_exr=True)
+    scene = tt.reset_scene(image)
+    rotation_deg = (20.0, -15.0, 40.0)
+    world = world_with_mapping(scene, image, "POINT", rotation_deg=rotation_deg)
+    world.sunlit.extract = True
+    world.sunlit.mode = "OFF"
+    check("sun tools: Extract Sun under an X/Y/Z rotation finishes",
+          bpy.ops.sunlit.extract_sun() == {"FINISHED"})
+    lamps = [o for o in scene.objects if o.type == "LIGHT" and o.name.startswith("Sunlit")]
+    q = np.array(world_hdri.euler_xyz([math.radians(a) for a in rotation_deg]))
+    expected = q.T @ sun_image_dir  # the texture reads the map at q d
+    z_only = np.array(world_hdri.euler_xyz([0.0, 0.0, math.radians(rotation_deg[2])])).T \
+        @ sun_image_dir
+    if lamps:
+        towards = np.array(lamps[0].matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0)))
+        off = math.degrees(math.acos(min(1.0, float(towards @ expected))))
+        check("sun tools: the lamp comes from where Cycles shows the sun (%.2f deg off)" % off,
+              off < 1.0)
+        wrong = math.degrees(math.acos(min(1.0, float(z_only @ expected))))
+        check("sun tools: ... which the Z rotation alone misses by %.1f deg" % wrong,
+              wrong > 10.0)
+    else:
+        check("sun tools: Extract Sun added a lamp", False)
+    bpy.ops.sunlit.restore_world()
+    node = world_hdri.environment_node(world)
+    mapping = next(n for n in world.node_tree.nodes if n.type == "MAPPING")
+    world_hdri.set_rotation_z_deg(world, node, 55.0)
+    x, y, z = mapping.inputs["Rotation"].default_value
+    check("sun tools: setting the HDRI azimuth writes Z (55 deg) and keeps X and Y",
+          abs(math.degrees(z) - 55.0) < 1e-4 and abs(math.degrees(x) - 20.0) < 1e-4
+          and abs(math.degrees(y) + 15.0) < 1e-4)
+    mapping.inputs["Scale"].default_value = (1.0, 1.5, 1.0)
+    try:
+        refused = bpy.ops.sunlit.extract_sun() == {"CANCELLED"}
+    except RuntimeError as error:  # the operator's ERROR report
+        refused = "warp" in str(error)
+    check("sun tools: Extract Sun under a warping Mapping is refused", refused)
+
+
 def main(checks):
     import sunlit
 
@@ -180,6 +279,10 @@ def main(checks):
             image = tt.write_image(folder, "blob-sky", blob_sky(128, 64), float_exr=True)
             with tt.Timer("background"):
                 case_background(checks.check, folder)
+            with tt.Timer("vector rotate"):
+                case_vector_rotate(checks.check, folder)
+            with tt.Timer("sun tools"):
+                case_sun_tools(checks.check, folder)
             for case, rigid, mapping in (
                     ("point rotation xyz", True,
                      dict(vector_type="POINT", rotation_deg=(25.0, -30.0, 70.0))),

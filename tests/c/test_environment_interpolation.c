@@ -326,12 +326,14 @@ static void test_remap(void)
     sunlit_image *map = make_map(w, h, rgb), *out = NULL;
     /* Identity: a copy. */
     const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, zero[3] = {0, 0, 0};
-    CHECK_OK(sunlit_equirect_remap(map, identity, zero, SUNLIT_INTERPOLATION_CLOSEST, &out));
+    CHECK_OK(sunlit_equirect_remap(map, identity, zero, SUNLIT_INTERPOLATION_CLOSEST, 0, 0,
+                                   &out));
     CHECK(memcmp(sunlit_image_pixels(out), rgb, sizeof(float) * 3 * w * h) == 0);
     sunlit_image_destroy(out);
     /* Scale (1, 1, -1), a mirror no rotation gives: the rows flip. */
     const double flip[9] = {1, 0, 0, 0, 1, 0, 0, 0, -1};
-    CHECK_OK(sunlit_equirect_remap(map, flip, zero, SUNLIT_INTERPOLATION_CLOSEST, &out));
+    CHECK_OK(sunlit_equirect_remap(map, flip, zero, SUNLIT_INTERPOLATION_CLOSEST, 0, 0,
+                                   &out));
     const float *p = sunlit_image_pixels(out);
     int wrong = 0;
     for (int r = 0; r < h; ++r)
@@ -343,7 +345,8 @@ static void test_remap(void)
     /* Non-uniform scale and a location (a Point mapping): against the
      * formula, pixel by pixel, under Linear. */
     const double stretch[9] = {2, 0, 0, 0, 1, 0, 0, 0, 0.5}, location[3] = {0.3, -0.2, 0.4};
-    CHECK_OK(sunlit_equirect_remap(map, stretch, location, SUNLIT_INTERPOLATION_LINEAR, &out));
+    CHECK_OK(sunlit_equirect_remap(map, stretch, location, SUNLIT_INTERPOLATION_LINEAR, 0, 0,
+                                   &out));
     sunlit_environment *env = make_env(map, SUNLIT_INTERPOLATION_LINEAR, NULL);
     p = sunlit_image_pixels(out);
     for (int r = 0; r < h; ++r)
@@ -364,7 +367,7 @@ static void test_remap(void)
      * centres to pixel centres. */
     const double quarter[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1}, transpose[9] = {0, 1, 0, -1, 0, 0,
                                                                            0, 0, 1};
-    CHECK_OK(sunlit_equirect_remap(map, quarter, zero, SUNLIT_INTERPOLATION_CLOSEST, &out));
+    CHECK_OK(sunlit_equirect_remap(map, quarter, zero, SUNLIT_INTERPOLATION_CLOSEST, 0, 0, &out));
     sunlit_environment *a = make_env(out, SUNLIT_INTERPOLATION_CLOSEST, NULL);
     sunlit_environment *b = make_env(map, SUNLIT_INTERPOLATION_CLOSEST, transpose);
     for (int r = 0; r < h; ++r)
@@ -381,17 +384,34 @@ static void test_remap(void)
     /* A singular mapping (scale 0 on every axis, no location): every
      * vector is 0, every pixel Cycles' zero-vector lookup. */
     const double none[9] = {0};
-    CHECK_OK(sunlit_equirect_remap(map, none, zero, SUNLIT_INTERPOLATION_CLOSEST, &out));
+    CHECK_OK(sunlit_equirect_remap(map, none, zero, SUNLIT_INTERPOLATION_CLOSEST, 0, 0, &out));
     p = sunlit_image_pixels(out);
     CHECK(p[0] == rgb[3 * ((h - 1) * w)] && p[3 * (w * h - 1)] == rgb[3 * ((h - 1) * w)]);
     sunlit_image_destroy(out);
+    /* A finer result: 3 x the size, each pixel the formula at its own
+     * centre (identity under Closest: the source pixel containing it). */
+    CHECK_OK(sunlit_equirect_remap(map, identity, zero, SUNLIT_INTERPOLATION_CLOSEST, 3 * w,
+                                   3 * h, &out));
+    CHECK(sunlit_image_width(out) == 3 * w && sunlit_image_height(out) == 3 * h);
+    p = sunlit_image_pixels(out);
+    wrong = 0;
+    for (int r = 0; r < 3 * h; ++r)
+        for (int c = 0; c < 3 * w; ++c)
+            wrong += memcmp(p + 3 * (r * 3 * w + c), rgb + 3 * ((r / 3) * w + c / 3),
+                            3 * sizeof(float)) != 0;
+    CHECK(wrong == 0);
+    sunlit_image_destroy(out);
+    CHECK_STATUS(sunlit_equirect_remap(map, identity, zero, 0, 8, 0, &out),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_equirect_remap(map, identity, zero, 0, -2, -1, &out),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
     /* Errors. */
     const double nan_matrix[9] = {NAN, 0, 0, 0, 1, 0, 0, 0, 1};
-    CHECK_STATUS(sunlit_equirect_remap(map, nan_matrix, zero, 0, &out),
+    CHECK_STATUS(sunlit_equirect_remap(map, nan_matrix, zero, 0, 0, 0, &out),
                  SUNLIT_ERROR_INVALID_ARGUMENT);
-    CHECK_STATUS(sunlit_equirect_remap(map, identity, zero, 7, &out),
+    CHECK_STATUS(sunlit_equirect_remap(map, identity, zero, 7, 0, 0, &out),
                  SUNLIT_ERROR_INVALID_ARGUMENT);
-    CHECK_STATUS(sunlit_equirect_remap(NULL, identity, zero, 0, &out),
+    CHECK_STATUS(sunlit_equirect_remap(NULL, identity, zero, 0, 0, 0, &out),
                  SUNLIT_ERROR_INVALID_ARGUMENT);
     sunlit_image_destroy(map);
     free(rgb);

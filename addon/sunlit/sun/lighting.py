@@ -21,6 +21,7 @@ edited image's name and a checksum of its pixels) and every parameter, so a
 second render or a redraw analyses nothing."""
 
 import collections
+import contextlib
 import datetime
 import math
 import os
@@ -703,24 +704,38 @@ def panorama_lighting(settings, rotation, strength, *, image=None, path=None, ex
                                 extract, residual_shown, tell, mapping)
 
 
+# A resampled map is this wide at least (docs/rendering.md, "Mappings that
+# are not rotations"): 2048 x 1024 is 24 MiB of float RGB.
+REMAP_MIN_WIDTH = 2048
+
+
+def _world_frame(loaded, label, mapping):
+    """The map in the frame the environment is built in: `loaded` itself
+    (the caller closes it), or, under a warp no rotation gives, a new image
+    resampled into the world frame (docs/rendering.md, "Mappings that are
+    not rotations"), on which detection and the sampler then run."""
+    if mapping is None or mapping.rotation is not None:
+        return contextlib.nullcontext(loaded)
+    # At least REMAP_MIN_WIDTH wide, by a whole factor: the environment's
+    # lookup of the result adds its own blur, a pixel of the result, which
+    # on a small map would be a visible fraction of the map's pixels.
+    factor = max(1, -(-REMAP_MIN_WIDTH // loaded.width))
+    try:
+        return native.equirect_remap(loaded, mapping.linear, mapping.offset,
+                                     mapping.interpolation,
+                                     size=(factor * loaded.width, factor * loaded.height))
+    except native.SunlitError as error:
+        raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
+
+
 def _cached_lighting(full_key, label, path, pixels, settings, rotation, strength, extract,
                      residual_shown, tell, mapping=None):
     cached = _cache.get(full_key)
     if cached is not None:
         _cache.move_to_end(full_key)
     else:
-        with _load(path, pixels, label, settings) as loaded:
-            if mapping is not None and mapping.rotation is None:
-                # A warp no rotation gives: the map resampled into the world
-                # frame (docs/rendering.md, "The environment"), on which
-                # detection and the sampler then run.
-                try:
-                    remapped = native.equirect_remap(loaded, mapping.linear, mapping.offset,
-                                                     mapping.interpolation)
-                except native.SunlitError as error:
-                    raise world_hdri.WorldHdriError("%s: %s" % (label, error)) from error
-                loaded.close()
-                loaded = remapped
+        with _load(path, pixels, label, settings) as original, \
+                _world_frame(original, label, mapping) as loaded:
             try:
                 environment, summary, warnings = _build(loaded, label, settings, rotation,
                                                         strength, extract, residual_shown,

@@ -8,8 +8,8 @@
  * normalises its vector, kernel/svm/image.h). When M is not a positive
  * multiple of a rotation, or L is not 0, the panorama seen in world
  * directions is a warp no rotation of the map gives; resampling it at the
- * world directions of a panorama of the same size makes it a map in the
- * world frame (identity rotation), on which detection, the extraction and
+ * world directions of a panorama (of the map's size or finer) makes it a
+ * map in the world frame (identity rotation), on which detection, the extraction and
  * the sampler then work as on any map, consistent with what Cycles shows
  * to within the resampling (docs/rendering.md, "The environment").
  */
@@ -23,8 +23,8 @@
 #include <string.h>
 
 sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
-                                    const double offset[3], int interpolation,
-                                    sunlit_image **out)
+                                    const double offset[3], int interpolation, int out_width,
+                                    int out_height, sunlit_image **out)
 {
     const char *fn = "sunlit_equirect_remap";
     if (!map || !linear || !offset || !out)
@@ -45,12 +45,20 @@ sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear
                             "%s: interpolation is %d, expected a sunlit_texture_interpolation "
                             "(0 Linear, 1 Closest, 2 Cubic, 3 Smart)",
                             fn, interpolation);
+    if (out_width < 0 || out_height < 0 || (out_width == 0) != (out_height == 0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the result's size is %d x %d, expected both > 0 or both 0 "
+                            "(the map's)", fn, out_width, out_height);
     int w = map->width, h = map->height;
-    size_t n = (size_t)w * h;
+    int ow = out_width > 0 ? out_width : w, oh = out_height > 0 ? out_height : h;
+    if ((int64_t)ow * oh > ((int64_t)1 << 31))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the result's size %d x %d is over 2^31 pixels", fn, ow, oh);
+    size_t n = (size_t)w * h, out_n = (size_t)ow * oh;
     /* The source under the validity rule (image.h), as the environment
      * reads every map: invalid pixels black, negative channels 0. */
     float *valid = sunlit__alloc_table(n * 3, sizeof(float), "remap source");
-    float *rgb = sunlit__alloc_table(n * 3, sizeof(float), "remap result");
+    float *rgb = sunlit__alloc_table(out_n * 3, sizeof(float), "remap result");
     if (!valid || !rgb) {
         free(valid);
         free(rgb);
@@ -59,10 +67,10 @@ sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear
     for (size_t i = 0; i < n; ++i)
         sunlit__valid_rgb(map->rgb + 3 * i, valid + 3 * i);
     sunlit_texture_interpolation mode = (sunlit_texture_interpolation)interpolation;
-    for (int r = 0; r < h; ++r)
-        for (int c = 0; c < w; ++c) {
+    for (int r = 0; r < oh; ++r)
+        for (int c = 0; c < ow; ++c) {
             double d[3], q[3];
-            sunlit_equirect_direction((c + 0.5) / w, (r + 0.5) / h, d);
+            sunlit_equirect_direction((c + 0.5) / ow, (r + 0.5) / oh, d);
             for (int i = 0; i < 3; ++i)
                 q[i] = linear[3 * i] * d[0] + linear[3 * i + 1] * d[1] +
                        linear[3 * i + 2] * d[2] + offset[i];
@@ -90,13 +98,13 @@ sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear
                     for (int k = 0; k < 3; ++k)
                         sum[k] += weight * p[k];
                 }
-            float *o = rgb + 3 * ((size_t)r * w + c);
+            float *o = rgb + 3 * ((size_t)r * ow + c);
             for (int k = 0; k < 3; ++k)
                 o[k] = (float)sum[k];
         }
     free(valid);
     sunlit_image *result = NULL;
-    sunlit_status status = sunlit_image_create(w, h, rgb, &result);
+    sunlit_status status = sunlit_image_create(ow, oh, rgb, &result);
     free(rgb);
     if (status != SUNLIT_OK)
         return status;
