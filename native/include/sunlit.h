@@ -2362,8 +2362,11 @@ SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
  * Pixels follow the validity rule of the analyses (docs/detection.md,
  * "Which pixels count"): NaN, Inf and pixels of negative luminance are
  * black, negative channels of the others are 0, in the lookups and the
- * sampler's weights alike. Lookups take the nearest pixel, so the density
- * is constant over each pixel and matches the lookup exactly.
+ * sampler's weights alike. Lookups take the nearest pixel by default, so
+ * the density is constant over each pixel and matches the lookup exactly;
+ * under Linear or Cubic interpolation (sunlit_environment_params.
+ * interpolation) every lookup reads the interpolated map and the density,
+ * still constant per pixel, covers the interpolation's footprint.
  *
  * Frames: the panorama's own directions (the image frame, that of
  * sunlit_equirect_direction and of sunlit_source.direction) become world
@@ -2518,7 +2521,8 @@ SUNLIT_API sunlit_status sunlit_environment_get_info(const sunlit_environment *e
 /* Radiance along world_dir (non-zero, finite; need not be unit), RGB,
  * strength applied: what lights the scene (camera_ray 0: the lighting
  * map, without the lights) or what a camera ray sees (camera_ray 1: the
- * original map). Nearest pixel. Thread-safe (const). */
+ * original map), under the environment's interpolation (the nearest pixel
+ * by default). Thread-safe (const). */
 SUNLIT_API sunlit_status sunlit_environment_eval(const sunlit_environment *environment,
                                                  const double world_dir[3], int camera_ray,
                                                  double rgb[3]);
