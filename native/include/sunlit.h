@@ -2397,8 +2397,11 @@ SUNLIT_API sunlit_status sunlit_correct_reconstruct(const sunlit_image *map,
  * Pixels follow the validity rule of the analyses (docs/detection.md,
  * "Which pixels count"): NaN, Inf and pixels of negative luminance are
  * black, negative channels of the others are 0, in the lookups and the
- * sampler's weights alike. Lookups take the nearest pixel, so the density
- * is constant over each pixel and matches the lookup exactly.
+ * sampler's weights alike. Lookups take the nearest pixel by default, so
+ * the density is constant over each pixel and matches the lookup exactly;
+ * under Linear or Cubic interpolation (sunlit_environment_params.
+ * interpolation) every lookup reads the interpolated map and the density,
+ * still constant per pixel, covers the interpolation's footprint.
  *
  * Frames: the panorama's own directions (the image frame, that of
  * sunlit_equirect_direction and of sunlit_source.direction) become world
@@ -2445,15 +2448,57 @@ typedef struct sunlit_environment_params {
      * scale x (original - residual)), so that a mirror reflects the sun
      * that lights the scene. The lighting map is not scaled. Finite, >= 0. */
     double source_scale;
+    /* How every lookup of the map reads it (camera rays, escaped rays and
+     * the sampler's rgb alike): Blender's Environment Texture
+     * interpolation, a sunlit_texture_interpolation value (declared with
+     * the textures below) with Cycles' meanings: SUNLIT_INTERPOLATION_CLOSEST
+     * (1, the default) the pixel containing the direction; _LINEAR (0)
+     * bilinear between the four pixel centres around it; _CUBIC (2) and
+     * _SMART (3) the uniform cubic B-spline over 4 x 4 centres (Smart is
+     * Cubic, as Cycles' CPU kernel reads it). Both axes wrap periodically,
+     * as Cycles' environment image does (docs/rendering.md, "The
+     * environment"). Under Linear and Cubic the sampler's weights cover
+     * the interpolation's footprint, so that every direction with radiance
+     * has a density > 0. The parallel lights are not affected. */
+    int interpolation;
 } sunlit_environment_params;
 
-/* Defaults: identity rotation, strength 1, use_extraction 1, source_scale 1. */
+/* Defaults: identity rotation, strength 1, use_extraction 1, source_scale
+ * 1, interpolation SUNLIT_INTERPOLATION_CLOSEST. */
 SUNLIT_API void sunlit_environment_params_init(sunlit_environment_params *params);
 
 /* R = Rz(-hdri_rotation_deg) (row-major) for a panorama shown with
  * Blender's Mapping node Z rotation (type Point) of hdri_rotation_deg, the
  * "HDRI azimuth" of the correct section. Pure, thread-safe. */
 SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double rotation[9]);
+
+/* A panorama seen through a general Blender Mapping node, resampled into
+ * the world frame: *out (out_width x out_height, both 0 for the map's own
+ * size; the map's nits_per_unit; the caller destroys it) holds at each
+ * pixel, of world direction d at its centre,
+ * the map's value at the image direction normalize(linear * d + offset)
+ * (linear row-major 3 x 3, both finite; any matrix, singular or not),
+ * read with `interpolation` (a sunlit_texture_interpolation: Cycles'
+ * Closest, Linear, Cubic; Smart = Cubic) and both axes wrapped, under
+ * the validity rule (invalid pixels black, negative channels 0). That is
+ * how Cycles' Environment Texture reads a vector from a Mapping node
+ * (Point: linear = R S, offset = location; Texture: linear = S^-1 R^T,
+ * offset = -S^-1 R^T location; Vector: R S, offset 0; Normal: R S^-1,
+ * offset 0, with R the Euler XYZ rotation Rz Ry Rx and S the diagonal
+ * scale). The result lights a scene as a map with the identity rotation.
+ * A direction whose vector is 0 reads Cycles' (u, v) of a zero vector.
+ * For a rigid mapping (linear a positive multiple of a rotation, offset 0)
+ * sunlit_environment_params.rotation = that rotation's transpose gives the
+ * same picture without resampling. A result finer than the map keeps
+ * the resampling's own blur (the environment's lookup on top of the
+ * texture's) small against the map's pixels. SUNLIT_ERROR_INVALID_ARGUMENT
+ * for a NULL argument, a non-finite entry, an unknown interpolation, or
+ * one size 0 and not the other, a negative one or over 2^31 pixels.
+ * Thread-safe. */
+SUNLIT_API sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
+                                               const double offset[3], int interpolation,
+                                               int out_width, int out_height,
+                                               sunlit_image **out);
 
 /* Build an environment from `map` (any size from 1 x 1 to 2^31 pixels)
  * and `extraction` (from sunlit_detect on that map, or NULL for none);
@@ -2511,7 +2556,8 @@ SUNLIT_API sunlit_status sunlit_environment_get_info(const sunlit_environment *e
 /* Radiance along world_dir (non-zero, finite; need not be unit), RGB,
  * strength applied: what lights the scene (camera_ray 0: the lighting
  * map, without the lights) or what a camera ray sees (camera_ray 1: the
- * original map). Nearest pixel. Thread-safe (const). */
+ * original map), under the environment's interpolation (the nearest pixel
+ * by default). Thread-safe (const). */
 SUNLIT_API sunlit_status sunlit_environment_eval(const sunlit_environment *environment,
                                                  const double world_dir[3], int camera_ray,
                                                  double rgb[3]);
