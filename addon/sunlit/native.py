@@ -2274,7 +2274,7 @@ class _ShaderProgram(_Struct):
                 ("register_count", _c_int), ("textures", _c_void_p),
                 ("texture_count", _c_int), ("attribute_names", _c_void_p),
                 ("attribute_count", _c_int), ("data", _c_void_p),
-                ("data_count", _c_int64)]
+                ("data_count", _c_int64), ("bump_filter_width", _c_double)]
 
 
 class _ShadingPoint(_Struct):
@@ -2472,7 +2472,7 @@ class Shader(_Handle):
     _destroy = "sunlit_shader_destroy"
 
     def __init__(self, ops, textures=(), attribute_names=(), data=None,
-                 register_count=None):
+                 register_count=None, bump_filter_width=1.0):
         ops = [_as_shader_op(op) for op in ops]
         if register_count is None:
             used = [op.out for op in ops] + [r for op in ops for r in op.inputs]
@@ -2502,6 +2502,7 @@ class Shader(_Handle):
         program.attribute_count = len(names)
         program.data = values.ctypes.data if values.size else None
         program.data_count = values.size
+        program.bump_filter_width = float(bump_filter_width)
         handle = _c_void_p()
         _check(library().sunlit_shader_create(ctypes.byref(program),
                                               ctypes.byref(handle)))

@@ -2981,6 +2981,13 @@ typedef struct sunlit_shader_program {
     int attribute_count;
     const float *data;           /* ramp and curve tables (copied) */
     int64_t data_count;
+    /* The fraction of the ray's footprint that Bump's height samples lie
+     * apart (its surface offsets; Cycles reads them at P + w dP): Blender
+     * 4.1+'s Bump Filter Width, default 0.1; Cycles before 4.1 took the
+     * whole differential, 1. A finite difference over a whole footprint
+     * flattens bumps finer than a few pixels. (0, 1]; default 1.
+     * Appended in 0.3. */
+    double bump_filter_width;
 } sunlit_shader_program;
 
 /* Defaults: CONSTANT 0 into register 0, no inputs (-1), resource 0. */

@@ -18,7 +18,10 @@ reflection of it stretched by its material:
    Normal is a dimpled normal map under a clear coat whose Coat Normal is
    unlinked (Cycles keeps the coat smooth: the interpolated normal), and
    the same with the coat dimpled too (Blender 4.0+: under 3.x Principled
-   v1's clear coat differs from Cycles by itself, see below).
+   v1's clear coat differs from Cycles by itself, see below);
+3. Bump of a fine noise under a Glossy and a Diffuse: the height samples
+   lie the running Blender's filter width apart (4.1+'s Filter Width, 0.1
+   of a footprint; a whole one before), as Cycles reads them.
 
 The control sphere is the same geometry as the anisotropic ones (an
 orthographic camera sees every cell alike), and Cycles' anisotropic
@@ -176,6 +179,27 @@ def cells(dimples):
            ("Principled lacquer, anisotropic 0.8, UV tangent", lacquer),
            ("mix: dimpled Diffuse, smooth Glossy", mixed(True)),
            ("mix: smooth Diffuse, dimpled Glossy", mixed(False))]
+    def bumped(shader, distance):
+        """A Bump of a fine noise (features of a few pixels) bending a
+        Diffuse or a Glossy BSDF: its height samples lie the running
+        Blender's filter width apart (4.1+: 0.1 of a footprint; 3.x: all of
+        it), or the finite difference flattens it."""
+        def build(t):
+            noise = t.node("ShaderNodeTexNoise", Scale=12.0, Detail=2.0)
+            bump = t.node("ShaderNodeBump", Strength=0.6 if shader == "glossy" else 1.0,
+                          Distance=distance)
+            t.link(noise.outputs["Fac"], bump.inputs["Height"])
+            if shader == "glossy":
+                node = anisotropic_glossy(t, 0.0)
+                node.inputs["Roughness"].default_value = 0.15
+            else:
+                node = t.node("ShaderNodeBsdfDiffuse", Color=(0.6, 0.6, 0.6, 1.0))
+            t.link(bump.outputs["Normal"], node.inputs["Normal"])
+            return node.outputs[0]
+        return build
+
+    out += [("Bump of a fine noise under a Glossy", bumped("glossy", 0.02)),
+            ("Bump of a fine noise under a Diffuse", bumped("diffuse", 0.05))]
     if compat.principled_is_layered():
         out += [("dimpled base under a smooth coat", coat(False)),
                 ("dimpled base and coat", coat(True))]

@@ -208,6 +208,9 @@ class GraphCompiler:
         # the two surface offsets (its copies' INPUT and ATTRIBUTE ops read
         # there: SUNLIT_OP_BUMP).
         self.shift = 0
+        # The program's bump filter width (sunlit_shader_program): the
+        # first Bump's, None before one.
+        self.bump_filter_width = None
 
     # ---- the program ----
 
@@ -218,7 +221,8 @@ class GraphCompiler:
     def program_key(self):
         """What identifies the program (equal graphs, equal keys)."""
         return (tuple(op.key() for op in self.ops), tuple(self.texture_keys),
-                tuple(self.attribute_names), tuple(self.data), self.register_count)
+                tuple(self.attribute_names), tuple(self.data), self.register_count,
+                self.bump_filter_width)
 
     def shader(self):
         """The native.Shader of the ops emitted so far (None if none)."""
@@ -226,7 +230,8 @@ class GraphCompiler:
             return None
         return native.Shader(self.ops, textures=self.textures,
                              attribute_names=self.attribute_names, data=self.data,
-                             register_count=self.register_count)
+                             register_count=self.register_count,
+                             bump_filter_width=self.bump_filter_width or 1.0)
 
     def _new_register(self):
         if self.register_count >= native.SHADER_MAX_REGISTERS:
@@ -1009,9 +1014,10 @@ def _normal_map(c, node, output, context):
 
 def _bump(c, node, output, context):
     """Cycles' Bump (svm_node_set_bump): the Height graph compiled three
-    times, at the hit and at the library's two surface offsets (a pixel's
-    footprint along the surface, where Cycles uses the ray differentials),
-    and the surface gradient of those samples bends the Normal input."""
+    times, at the hit and at the library's two surface offsets (the filter
+    width times a pixel's footprint along the surface, where Cycles uses
+    the ray differentials), and the surface gradient of those samples
+    bends the Normal input."""
     normal = _normal_input(c, node, context)
     socket = find_socket(node.inputs, "Height")
     if not c.linked(socket) or c.shift:
@@ -1029,8 +1035,21 @@ def _bump(c, node, output, context):
         return normal
     if getattr(node, "use_object_space", False):
         c.note(c.label(node, context), "object-space Bump rendered in world space")
-    if c.linked(find_socket(node.inputs, "Filter Width")):
-        c.note(c.label(node, context), "Filter Width is not evaluated (one pixel's footprint)")
+    # The offsets: Blender 4.1+'s Filter Width (default 0.1) of the
+    # footprint, the whole footprint before (Cycles' differential).
+    width_socket = find_socket(node.inputs, "Filter Width")
+    width = 1.0
+    if width_socket is not None:
+        width = 0.1
+        if c.linked(width_socket):
+            c.note(c.label(node, context), "Filter Width varies: 0.1 used")
+        else:
+            width = min(1.0, max(1e-3, float(width_socket.default_value)))
+    if c.bump_filter_width is None:
+        c.bump_filter_width = width
+    elif abs(c.bump_filter_width - width) > 1e-6:
+        c.note(c.label(node, context), "Filter Width %.3g differs from the material's first "
+               "Bump's: %.3g used" % (width, c.bump_filter_width))
     strength = c.input(node, "Strength", context, FLOAT)
     distance = c.input(node, "Distance", context, FLOAT)
     return c.emit("bump", VECTOR, [c.pack(heights), c.pack([strength, distance]), normal],

@@ -510,6 +510,7 @@ static const sunlit__field_layout shader_program_fields[] = {
     FIELD(sunlit_shader_program, attribute_count),
     FIELD(sunlit_shader_program, data),
     FIELD(sunlit_shader_program, data_count),
+    FIELD(sunlit_shader_program, bump_filter_width),
 };
 static const sunlit__field_layout shading_point_fields[] = {
     FIELD(sunlit_shading_point, size),

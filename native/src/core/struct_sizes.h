@@ -55,7 +55,8 @@
 #define SUNLIT__MIN_SIZE_sunlit_texture_params sizeof(sunlit_texture_params)
 #define SUNLIT__MIN_SIZE_sunlit_texture_info sizeof(sunlit_texture_info)
 #define SUNLIT__MIN_SIZE_sunlit_shader_op sizeof(sunlit_shader_op)
-#define SUNLIT__MIN_SIZE_sunlit_shader_program sizeof(sunlit_shader_program)
+#define SUNLIT__MIN_SIZE_sunlit_shader_program \
+    SUNLIT__SIZE_BEFORE(sunlit_shader_program, bump_filter_width)
 #define SUNLIT__MIN_SIZE_sunlit_shading_point sizeof(sunlit_shading_point)
 #define SUNLIT__MIN_SIZE_sunlit_lamp_params sizeof(sunlit_lamp_params)
 #define SUNLIT__MIN_SIZE_sunlit_scene_info sizeof(sunlit_scene_info)

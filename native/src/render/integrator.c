@@ -614,7 +614,8 @@ static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], float footpr
     if (!m->shader)
         return 1;
     sunlit__shading_point sp;
-    sunlit__scene_shading_point(hit, dir, footprint, m->shader->needs, &sp);
+    sunlit__scene_shading_point(hit, dir, footprint * m->shader->bump_filter_width,
+                                m->shader->needs, &sp);
     float registers[SUNLIT__MAX_REGISTERS][4];
     sunlit__shader_run(m->shader, &sp, registers);
     if (m->alpha_input >= 0 && *crossings < MAX_CUTOUT_CROSSINGS) {

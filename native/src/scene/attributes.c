@@ -290,8 +290,9 @@ void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], flo
     for (int k = 0; k < 3; ++k)
         sp->object_normal[k] *= side;
     memcpy(sp->object_normal_to_world, in->normal_matrix, sizeof sp->object_normal_to_world);
-    /* The two surface offsets: a footprint along each of the triangle's
-     * edges from its first corner, as barycentric steps. */
+    /* The two surface offsets: `footprint` along each of the triangle's
+     * edges from its first corner, as barycentric steps (the tracer passes
+     * the ray's footprint times the program's bump filter width). */
     float e[2][3];
     for (int k = 0; k < 3; ++k) {
         float a = d->positions[3 * (size_t)idx[0] + k];

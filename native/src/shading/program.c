@@ -41,6 +41,7 @@ void sunlit_shader_program_init(sunlit_shader_program *program)
         return;
     memset(program, 0, sizeof *program);
     program->size = sizeof *program;
+    program->bump_filter_width = 1.0;
 }
 
 void sunlit_shading_point_init(sunlit_shading_point *point)
@@ -293,7 +294,8 @@ sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_
     *out = NULL;
     sunlit_shader_program p;
     sunlit_shader_program_init(&p);
-    sunlit_status status = sunlit__struct_in(&p, sizeof p, program, sizeof p,
+    sunlit_status status = sunlit__struct_in(&p, sizeof p, program,
+                                             SUNLIT__MIN_SIZE(sunlit_shader_program),
                                              "sunlit_shader_program", FN);
     if (status != SUNLIT_OK)
         return status;
@@ -312,6 +314,9 @@ sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_
                             FN ": a count without its array (textures %d, attributes %d, "
                             "data %lld)",
                             p.texture_count, p.attribute_count, (long long)p.data_count);
+    if (!(p.bump_filter_width > 0.0 && p.bump_filter_width <= 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": bump_filter_width = %g, expected (0, 1]", p.bump_filter_width);
     for (int k = 0; k < p.texture_count; ++k)
         if (!p.textures[k])
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": textures[%d] is NULL", k);
@@ -367,6 +372,7 @@ sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_
     s->data_count = p.data_count;
     for (int k = 0; k < p.op_count; ++k)
         s->needs |= op_needs(&s->ops[k]);
+    s->bump_filter_width = (float)p.bump_filter_width;
     *out = s;
     return SUNLIT_OK;
 }

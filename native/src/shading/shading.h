@@ -39,6 +39,9 @@ struct sunlit_shader {
     /* What the ops read of the hit beyond its frame and UVs
      * (SUNLIT__NEEDS_*), so that the tracer fills only that. */
     int needs;
+    /* sunlit_shader_program.bump_filter_width: the tracer's surface
+     * offsets are the footprint times it. */
+    float bump_filter_width;
 };
 #endif
 
