@@ -5,6 +5,7 @@
  * checks at create, so the BSDF code sees an ordinary material.
  */
 #include "material.h"
+#include "../sampling/sampling.h"
 #include "../shading/shading.h"
 
 #include <math.h>
@@ -145,16 +146,11 @@ static int normalize_or_fail(float v[3])
     return 1;
 }
 
-/* Some unit vector perpendicular to unit n (Duff et al. 2017, "Building an
- * Orthonormal Basis, Revisited"). */
+/* Some unit vector perpendicular to unit n. */
 static void any_perpendicular(const float n[3], float x[3])
 {
-    float sign = copysignf(1.0f, n[2]);
-    float a = -1.0f / (sign + n[2]);
-    float b = n[0] * n[1] * a;
-    x[0] = 1.0f + sign * n[0] * n[0] * a;
-    x[1] = sign * b;
-    x[2] = -sign * n[0];
+    float unused[3];
+    sunlit__orthonormal_basis(n, x, unused);
 }
 
 void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3],

@@ -84,25 +84,15 @@ static inline float power_heuristic(float a, float b)
 
 /* ---- the shading frame ------------------------------------------------------ */
 
-/* An orthonormal frame (t, b, n) around a unit n, continuous everywhere
- * but across n.z = 0's sign change: Duff, Burgess, Christensen, Hery,
- * Kensler, Liani, Villemin, "Building an Orthonormal Basis, Revisited",
- * JCGT 6(1), 2017, listing 3. */
+/* An orthonormal frame (t, b, n) around a unit n (sampling.h,
+ * sunlit__orthonormal_basis). */
 typedef struct frame {
     float t[3], b[3], n[3];
 } frame;
 
 static void frame_from_normal(const float n[3], frame *f)
 {
-    float sign = copysignf(1.0f, n[2]);
-    float a = -1.0f / (sign + n[2]);
-    float b = n[0] * n[1] * a;
-    f->t[0] = 1.0f + sign * n[0] * n[0] * a;
-    f->t[1] = sign * b;
-    f->t[2] = -sign * n[0];
-    f->b[0] = b;
-    f->b[1] = sign + n[1] * n[1] * a;
-    f->b[2] = -n[1];
+    sunlit__orthonormal_basis(n, f->t, f->b);
     copy3(f->n, n);
 }
 

@@ -159,6 +159,12 @@ int sunlit__cdf32_sample_guided(const uint32_t *start, int count, const uint32_t
 void sunlit__warp_uniform_sphere(double u0, double u1, double w[3]);
 double sunlit__warp_uniform_sphere_pdf_w(void);
 
+/* Unit t and b completing unit n to a right-handed orthonormal frame
+ * (t, b, n), continuous everywhere but across n.z = 0's sign change: Duff,
+ * Burgess, Christensen, Hery, Kensler, Liani, Villemin, "Building an
+ * Orthonormal Basis, Revisited", JCGT 6(1), 2017, listing 3. */
+void sunlit__orthonormal_basis(const float n[3], float t[3], float b[3]);
+
 /* Uniform on the hemisphere z >= 0: pdf_w = 1 / (2 pi). */
 void sunlit__warp_uniform_hemisphere(double u0, double u1, double w[3]);
 double sunlit__warp_uniform_hemisphere_pdf_w(const double w[3]);

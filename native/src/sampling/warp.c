@@ -103,3 +103,16 @@ void sunlit__warp_cosine_hemisphere_invert(const double w[3], double u[2])
     double p[2] = {w[0], w[1]};
     sunlit__warp_concentric_disc_invert(p, u);
 }
+
+void sunlit__orthonormal_basis(const float n[3], float t[3], float b[3])
+{
+    float sign = copysignf(1.0f, n[2]);
+    float a = -1.0f / (sign + n[2]);
+    float c = n[0] * n[1] * a;
+    t[0] = 1.0f + sign * n[0] * n[0] * a;
+    t[1] = sign * c;
+    t[2] = -sign * n[0];
+    b[0] = c;
+    b[1] = sign + n[1] * n[1] * a;
+    b[2] = -n[1];
+}
