@@ -141,7 +141,13 @@ typedef struct fail_job {
 
 /* The caller's thread (index 0) dawdles so that the workers take chunks;
  * the first chunk a worker (index > 0) takes fails, with a message only
- * that worker's thread-local error holds. */
+ * that worker's thread-local error holds. Every chunk that starts after
+ * the failure dawdles too: between the failing chunk's return and the
+ * pool's stop flag the failing thread may be preempted (a loaded machine
+ * does it for milliseconds), and chunks that returned at once would then
+ * run the whole loop out before the stop is seen. Dawdling, the rest of
+ * the loop takes about a second of the two other threads, far more than
+ * any preemption of that one thread. */
 static sunlit_status fail_on_worker(void *context, int64_t begin, int64_t end,
                                     int64_t chunk_index, int thread_index)
 {
@@ -151,6 +157,10 @@ static sunlit_status fail_on_worker(void *context, int64_t begin, int64_t end,
     atomic_fetch_add(&job->processed, 1);
     if (thread_index == 0) {
         sleep_ms(2);
+        return SUNLIT_OK;
+    }
+    if (atomic_load(&job->failed)) {
+        sleep_ms(1);
         return SUNLIT_OK;
     }
     int expected = 0;
