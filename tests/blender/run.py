@@ -1,7 +1,8 @@
 """Run the Blender test scripts under each Blender ("lane") and report.
 
     python3 tests/blender/run.py --lane blender=blender --lane bpy=VENV/bin/python \
-        [--skipped "bpy=why"] [--logs DIR] [--timeout S] tests/blender/test_*.py
+        [--skipped "bpy=why"] [--logs DIR] [--timeout S] [--parallel] \
+        tests/blender/test_*.py
 
 A lane is NAME=PROGRAM. A PROGRAM whose name starts with "blender" is the
 Blender executable: a script runs as `PROGRAM -b --factory-startup
@@ -11,21 +12,40 @@ is no --python-exit-code there, so every script ends with sys.exit(1) on
 failure (blender_probe.run does it). Under both, a script fails when its
 exit status is not 0 or it runs past --timeout.
 
-Each script's output goes to DIR/<lane>/<script>.log; a failure prints the
-log's last lines. The times go to DIR/times.tsv (lane, Blender version,
-script, seconds, status). The last line is "blender: N passed, N failed"
-over every lane and script; the exit status is 1 when any failed.
+Most scripts of a lane run one after another in one process of it
+(shared_process.py: each on the factory settings, its modules imported
+afresh), which saves Blender's start and the add-on's load per script. A
+script that installs the add-on, judges exit codes or runs Blender batch
+or farm commands says so with a module-level OWN_PROCESS = "why" and keeps
+a process of its own. --parallel runs the lanes at the same time.
+
+Each script's output goes to DIR/<lane>/<script>.log (a shared process's
+own to DIR/<lane>/shared-N.log). The times go to DIR/times.tsv (lane,
+Blender version, script, seconds, status, process). At the end come the
+failures with their logs' last lines, each lane's slowest scripts, every
+check a script skipped (its "SKIPPED: what: why" lines, blender_probe.
+skipped) and every lane skipped (--skipped), and last "blender: N passed,
+N failed" over every lane and script; the exit status is 1 when any failed.
 """
 
 import argparse
+import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import threading
 import time
 
 TAIL_LINES = 60
+HERE = os.path.dirname(os.path.abspath(__file__))
+SHARED_PROCESS = os.path.join(HERE, "shared_process.py")
+# A script that needs a process of its own says why at module level.
+OWN_PROCESS = re.compile(r"""^OWN_PROCESS = ["'](.+)["']""", re.M)
+# What blender_probe.skipped prints: a check not made, and why.
+SKIPPED = re.compile(r"^SKIPPED: (.*)$")
 
 
 def command(program, script):
@@ -65,13 +85,28 @@ def lane_env(program):
     return env
 
 
+def log_path(logs, lane, script):
+    return os.path.join(logs, lane, os.path.basename(script) + ".log")
+
+
+def print_tail(lane, script, status, logs):
+    log = log_path(logs, lane, script)
+    try:
+        with open(log, errors="replace") as f:
+            lines = f.readlines()
+    except OSError:
+        lines = []
+    print("FAILED [%s] %s: %s; the log's last lines (%s):"
+          % (lane, os.path.basename(script), status, log))
+    sys.stdout.writelines("    " + line for line in lines[-TAIL_LINES:])
+
+
 def run_one(lane, program, script, logs, timeout):
     """(status, seconds): status 'passed', 'failed (exit N)' or 'timed out'."""
     folder = os.path.join(logs, lane)
     os.makedirs(folder, exist_ok=True)
-    log = os.path.join(folder, os.path.basename(script) + ".log")
     start = time.monotonic()
-    with open(log, "w") as out:
+    with open(log_path(logs, lane, script), "w") as out:
         try:
             process = subprocess.run(command(program, script), stdout=out,
                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
@@ -81,14 +116,118 @@ def run_one(lane, program, script, logs, timeout):
             status = "timed out after %d s" % timeout
         except OSError as error:
             status = "failed (%s)" % error
-    seconds = time.monotonic() - start
-    if status != "passed":
-        with open(log, errors="replace") as f:
-            lines = f.readlines()
-        print("FAILED [%s] %s: %s; the log's last lines (%s):"
-              % (lane, os.path.basename(script), status, log))
-        sys.stdout.writelines("    " + line for line in lines[-TAIL_LINES:])
-    return status, seconds
+    return status, time.monotonic() - start
+
+
+def own_process(script):
+    """Why `script` needs a Blender process of its own ('' when it does not):
+    its module-level OWN_PROCESS = "why"."""
+    with open(script, errors="replace") as f:
+        found = OWN_PROCESS.search(f.read())
+    return found.group(1) if found else ""
+
+
+def run_shared(lane, program, scripts, logs, timeout):
+    """Run `scripts` one after another in one process of the lane
+    (shared_process.py); yields (script, status, seconds) as each ends. A
+    script past `timeout` is stopped with its process; when the process
+    ends early, the script it was running fails, and a new process runs
+    the rest."""
+    folder = os.path.join(logs, lane)
+    os.makedirs(folder, exist_ok=True)
+    by_name = {os.path.basename(s): s for s in scripts}
+    remaining = list(scripts)
+    attempt = 0
+    while remaining:
+        attempt += 1
+        results = os.path.join(folder, "shared-%d.jsonl" % attempt)
+        open(results, "w").close()
+        if os.path.basename(program).startswith("blender"):
+            argv = command(program, SHARED_PROCESS) + ["--"]
+        else:
+            argv = [program, SHARED_PROCESS]
+        argv += [results, folder] + remaining
+        with open(os.path.join(folder, "shared-%d.log" % attempt), "w") as out:
+            process = subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT,
+                                       stdin=subprocess.DEVNULL, env=lane_env(program),
+                                       start_new_session=True)
+        current, started, done, offset = None, None, set(), 0
+        while True:
+            exited = process.poll() is not None
+            with open(results) as f:
+                f.seek(offset)
+                text = f.read()
+            complete = text[:text.rfind("\n") + 1]
+            offset += len(complete)
+            for line in complete.splitlines():
+                entry = json.loads(line)
+                if "start" in entry:
+                    current, started = entry["start"], time.monotonic()
+                else:
+                    done.add(entry["script"])
+                    current = None
+                    yield by_name[entry["script"]], entry["status"], entry["seconds"]
+            if current and time.monotonic() - started > timeout:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+                done.add(current)
+                yield by_name[current], "timed out after %d s" % timeout, timeout
+                current = None
+                break
+            if exited:
+                if current:
+                    done.add(current)
+                    yield (by_name[current], "failed (the shared process ended with %s)"
+                           % process.returncode, time.monotonic() - started)
+                elif not done:
+                    for script in remaining:
+                        yield script, "failed (the shared process ended with %s before " \
+                            "its first script; %s)" % (process.returncode, out.name), 0.0
+                    return
+                elif process.returncode != 0 and len(done) == len(remaining):
+                    # Every script ended, then the process failed on its way
+                    # out (with a process of its own, the last script would
+                    # have failed so): a failure of its own, its log shared-N.log.
+                    yield "shared-%d" % attempt, "failed (the shared process exited %s " \
+                        "after its last script)" % process.returncode, 0.0
+                break
+            time.sleep(0.2)
+        remaining = [s for s in remaining if os.path.basename(s) not in done]
+
+
+def run_lane(name, program, scripts, args, say):
+    """Every script under one lane: those with OWN_PROCESS each in its own
+    process, the rest in one shared process. Returns the rows of
+    times.tsv."""
+    version = blender_version(program)
+    say("== lane %s: Blender %s (%s)" % (name, version, program))
+    start = time.monotonic()
+    own = [s for s in scripts if own_process(s)]
+    shared = [s for s in scripts if not own_process(s)]
+    rows = []
+
+    def record(script, status, seconds, kind):
+        say("   %-32s %-12s %6.1f s  %s" % (os.path.basename(script), status.split(" (")[0],
+                                            seconds, kind))
+        rows.append((name, version, os.path.basename(script), "%.1f" % seconds, status, kind))
+
+    for script, status, seconds in run_shared(name, program, shared, args.logs, args.timeout):
+        record(script, status, seconds, "shared")
+    for script in own:
+        status, seconds = run_one(name, program, script, args.logs, args.timeout)
+        record(script, status, seconds, "own process")
+    say("   lane %s: %.0f s in all (%d scripts in one shared process, %d in their own)"
+        % (name, time.monotonic() - start, len(shared), len(own)))
+    return rows
+
+
+def skip_lines(logs, lane, script):
+    """The SKIPPED: lines a script printed (blender_probe.skipped)."""
+    try:
+        with open(log_path(logs, lane, script), errors="replace") as f:
+            return [m.group(1) for m in map(SKIPPED.match, f) if m]
+    except OSError:
+        return []
 
 
 def main(argv=None):
@@ -97,33 +236,56 @@ def main(argv=None):
     parser.add_argument("--skipped", action="append", default=[], metavar="NAME=WHY")
     parser.add_argument("--logs", default="blender-tests")
     parser.add_argument("--timeout", type=float, default=300.0)
+    parser.add_argument("--parallel", action="store_true",
+                        help="run the lanes at the same time (output lines tagged by lane)")
+    parser.add_argument("--slowest", type=int, default=5, metavar="N",
+                        help="list each lane's N slowest scripts at the end")
     parser.add_argument("scripts", nargs="+")
     args = parser.parse_args(argv)
     lanes = [lane.split("=", 1) for lane in args.lane]
+    scripts = sorted(args.scripts)
     os.makedirs(args.logs, exist_ok=True)
-    rows, passed, failed = [], 0, 0
-    for name, program in lanes:
-        version = blender_version(program)
-        print("== lane %s: Blender %s (%s)" % (name, version, program))
-        lane_start = time.monotonic()
-        for script in sorted(args.scripts):
-            status, seconds = run_one(name, program, script, args.logs, args.timeout)
-            print("   %-32s %-12s %6.1f s" % (os.path.basename(script), status.split(" (")[0],
-                                               seconds))
-            rows.append((name, version, os.path.basename(script), "%.1f" % seconds, status))
-            if status == "passed":
-                passed += 1
-            else:
-                failed += 1
-        print("   lane %s: %.0f s in all" % (name, time.monotonic() - lane_start))
+    lock = threading.Lock()
+
+    def sayer(tag):
+        def say(line):
+            with lock:
+                print(tag + line, flush=True)
+        return say
+
+    rows_by_lane = {}
+    if args.parallel and len(lanes) > 1:
+        threads = []
+        for name, program in lanes:
+            def work(name=name, program=program):
+                rows_by_lane[name] = run_lane(name, program, scripts, args,
+                                              sayer("[%s] " % name))
+            threads.append(threading.Thread(target=work))
+            threads[-1].start()
+        for thread in threads:
+            thread.join()
+    else:
+        for name, program in lanes:
+            rows_by_lane[name] = run_lane(name, program, scripts, args, sayer(""))
+    rows = [row for name, _ in lanes for row in rows_by_lane.get(name, [])]
     with open(os.path.join(args.logs, "times.tsv"), "w") as f:
-        f.write("lane\tblender\tscript\tseconds\tstatus\n")
+        f.write("lane\tblender\tscript\tseconds\tstatus\tprocess\n")
         for row in rows:
             f.write("\t".join(row) + "\n")
+    failed = [row for row in rows if row[4] != "passed"]
+    for row in failed:
+        print_tail(row[0], row[2], row[4], args.logs)
+    for name, _ in lanes:
+        lane_rows = sorted(rows_by_lane.get(name, []), key=lambda r: -float(r[3]))
+        print("slowest under lane %s: %s" % (name, ", ".join(
+            "%s %s s" % (r[2], r[3]) for r in lane_rows[:args.slowest])))
+    for row in rows:
+        for line in skip_lines(args.logs, row[0], row[2]):
+            print("!! [%s] %s SKIPPED: %s" % (row[0], row[2], line))
     for skipped in args.skipped:
         name, _, why = skipped.partition("=")
         print("!! lane %s SKIPPED: %s" % (name, why))
-    print("blender: %d passed, %d failed" % (passed, failed))
+    print("blender: %d passed, %d failed" % (len(rows) - len(failed), len(failed)))
     return 1 if failed else 0
 
 

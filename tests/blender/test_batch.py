@@ -27,6 +27,9 @@ render's mean is rho * E_h / pi of the world's horizontal illuminance E_h.
   bpy module the same through read_userpref and render.render).
 """
 
+# tests/blender/run.py runs this in a process of its own, not a shared one:
+OWN_PROCESS = "it runs blender -b batch renders and judges their exit codes"
+
 import hashlib
 import json
 import math

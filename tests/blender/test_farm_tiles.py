@@ -26,6 +26,9 @@ other than 1), 33 x 17 pixels (odd), 4 samples.
 - the outputs go to DIR only (the .blend's own output folder stays empty).
 """
 
+# tests/blender/run.py runs this in a process of its own, not a shared one:
+OWN_PROCESS = "it runs the farm's local runner, whose tasks are child Blenders"
+
 import math
 import os
 import re

@@ -17,6 +17,9 @@ The add-on's life in a Blender's preferences:
   (not stale) and enabled in this user's preferences.
 """
 
+# tests/blender/run.py runs this in a process of its own, not a shared one:
+OWN_PROCESS = "it installs the add-on into the user's add-ons and preferences"
+
 import filecmp
 import importlib.util
 import os
