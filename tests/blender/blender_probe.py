@@ -193,6 +193,12 @@ def blender_argv(*, blend=None, factory=True, script=None, expr=None, args=(), e
     return [sys.executable, "-c", code] + (["--"] + list(args) if args else [])
 
 
+def skipped(what, why):
+    """Say that `what` is not checked here, and why: tests/blender/run.py
+    lists every such line in the last lines of the run."""
+    print("SKIPPED: %s: %s" % (what, why), flush=True)
+
+
 class Checks:
     """Named checks of a test script, printed at the end."""
 

@@ -40,6 +40,47 @@ def why_unavailable():
     return ""
 
 
+def archive_unreachable():
+    """Why Debian's package archive cannot be reached from here ('' when it
+    can): where ./build.sh would install slurm-wlm and munge from. Asks
+    apt's own sources (sources.list, sources.list.d/*.list and *.sources)
+    for their hosts and tries a TCP connection to each (5 s)."""
+    import glob
+    import urllib.parse
+    uris = []
+    files = ["/etc/apt/sources.list"] + glob.glob("/etc/apt/sources.list.d/*.list") \
+        + glob.glob("/etc/apt/sources.list.d/*.sources")
+    for name in files:
+        try:
+            with open(name) as f:
+                lines = f.read().splitlines()
+        except OSError:
+            continue
+        for line in lines:
+            words = line.split("#", 1)[0].split()
+            if words[:1] == ["URIs:"]:
+                uris += words[1:]
+            elif words[:1] == ["deb"]:
+                uris += [w for w in words[1:] if "://" in w][:1]
+    hosts = []
+    for uri in uris:
+        parsed = urllib.parse.urlsplit(uri)
+        if parsed.hostname:
+            port = parsed.port or (443 if parsed.scheme == "https" else 80)
+            if (parsed.hostname, port) not in hosts:
+                hosts.append((parsed.hostname, port))
+    if not hosts:
+        return "no archive in apt's sources"
+    errors = []
+    for host, port in hosts:
+        try:
+            socket.create_connection((host, port), timeout=5).close()
+            return ""
+        except OSError as error:
+            errors.append("%s:%d %s" % (host, port, error))
+    return "; ".join(errors)
+
+
 def _free_port():
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("", 0))

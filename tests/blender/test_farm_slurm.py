@@ -29,8 +29,13 @@ test_farm_tiles.py (33 x 17 pixels, 4 samples):
   resubmission queueing only the failed map and one whose overlay went
   missing.
 
-Without root or without Slurm and munge the test fails under CI (CI set)
-and says loudly that it is skipped otherwise."""
+Without root or without Slurm and munge the test fails under CI (CI set),
+unless Slurm cannot be had: its packages missing and Debian's archive out
+of reach (probed); otherwise, and then, it says loudly that it is skipped
+(a SKIPPED: line, which tests/blender/run.py lists at the end)."""
+
+# tests/blender/run.py runs this in a process of its own, not a shared one:
+OWN_PROCESS = "it starts a Slurm cluster whose jobs are child Blenders"
 
 import json
 import os
@@ -314,14 +319,24 @@ def main(checks):
     c = checks.check
     why = slurm_cluster.why_unavailable()
     if why:
-        if os.environ.get("CI"):
-            c("a Slurm cluster can be started here (CI)", False, why)
+        # Under CI the farm's Slurm side goes untested only when Slurm cannot
+        # be had: its packages missing and Debian's archive, which
+        # ./build.sh installs them from, out of reach.
+        unreachable = slurm_cluster.archive_unreachable() if "missing" in why else ""
+        if os.environ.get("CI") and not unreachable:
+            c("a Slurm cluster can be started here (CI)", False,
+              why + ("" if "missing" not in why else "; yet Debian's archive is reachable"))
         else:
+            if unreachable:
+                why += "; Debian's archive unreachable: " + unreachable
             print("\n!!\n!! farm Slurm test SKIPPED: %s\n!!\n" % why)
+            blender_probe.skipped("the farm on Slurm", why)
             c("skipped loudly: %s" % why, True)
         return
     if blender_probe.is_module():
         print("farm Slurm test: the cluster part runs under Debian's Blender lane only")
+        blender_probe.skipped("the farm on Slurm under the bpy module",
+                              "the cluster part runs under Debian's Blender lane only")
         c("skipped under the bpy module (the cluster part runs in the Blender lane)", True)
         return
     addon_utils.enable("sunlit", default_set=False)

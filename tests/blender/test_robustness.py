@@ -33,6 +33,9 @@ The disk-full cases run on a tmpfs the script mounts when it runs as root;
 it unmounts it at the end.
 """
 
+# tests/blender/run.py runs this in a process of its own, not a shared one:
+OWN_PROCESS = "it judges child Blenders' exit codes, signals and quits"
+
 import os
 import shutil
 import signal
@@ -233,8 +236,8 @@ def case_hdri(checks, folder):
         shutil.copy(good, bad["no read permission"])
         os.chmod(bad["no read permission"], 0)
     else:
-        print("skipped: an HDRI without read permission (running as root, which reads it "
-              "anyway)")
+        blender_probe.skipped("an HDRI without read permission",
+                              "running as root, which reads it anyway")
     scene = et.build_scene(width=16, height=12, samples=1)
     for what, path in bad.items():
         world_with_map(scene, path)
@@ -537,8 +540,8 @@ def case_timer(checks, folder):
 def case_gui_quit(checks, folder):
     xvfb = shutil.which("xvfb-run")
     if blender_probe.is_module() or not xvfb:
-        print("skipped: quitting from a timer during an F12 render job (%s)"
-              % ("the bpy module has no UI" if xvfb else "no xvfb-run"))
+        blender_probe.skipped("quitting from a timer during an F12 render job",
+                              "the bpy module has no UI" if xvfb else "no xvfb-run")
         return
     out = os.path.join(folder, "gui")
     os.mkdir(out)

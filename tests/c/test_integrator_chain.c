@@ -133,7 +133,8 @@ int main(void)
         chain_case("Blender's forest.exr", map);
         sunlit_image_destroy(map);
     } else {
-        printf("  forest.exr: not installed, skipped (%s)\n", sunlit_last_error());
+        /* "SKIPPED: " lines are listed at the end of ./build.sh test. */
+        printf("SKIPPED: the chain under forest.exr: not installed (%s)\n", sunlit_last_error());
     }
     return check_report("test_integrator_chain");
 }
