@@ -147,6 +147,13 @@ endforeach()
 # The integrator's estimators once more with the Sobol sampler.
 add_test(NAME test_integrator_sobol COMMAND test_integrator --sobol)
 set_tests_properties(test_integrator_sobol PROPERTIES TIMEOUT 300)
+# ctest -j starts the dearest tests first: these are the longest (their
+# times in docs/reliability.md, "The whole test run"), so that they overlap
+# the short ones instead of running alone at the end. ctest learns the
+# costs itself (Testing/Temporary/CTestCostData.txt), but only from an
+# earlier run in the same folder, which CI's fresh clone has not.
+set_tests_properties(test_material test_brdf test_render test_render_regression
+                     PROPERTIES COST 100)
 
 # The device test once more under valgrind, when Debian's valgrind is
 # there: threads, pools and devices created and destroyed must leak nothing
@@ -158,19 +165,32 @@ if(SUNLIT_VALGRIND AND NOT SUNLIT_SANITIZE)
            COMMAND ${SUNLIT_VALGRIND} -q --child-silent-after-fork=yes --leak-check=full
                    --errors-for-leak-kinds=definite,indirect --error-exitcode=3
                    $<TARGET_FILE:test_device>)
-  set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600)
+  set_tests_properties(test_device_valgrind PROPERTIES TIMEOUT 600 COST 200)
 endif()
 
 # In a sanitizer build the pytest files that drive the CLI only run once more
 # against the instrumented CLI, as one more ctest (with LeakSanitizer).
 find_program(SUNLIT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+# With pytest-xdist (Debian's python3-pytest-xdist, in build.sh's packages)
+# those pytest runs take a worker per core, a file per worker (its module
+# fixtures made once): library_pytest_sanitized alone is the longest test
+# of the ASan build, most of it on one thread (docs/reliability.md).
+set(SUNLIT_PYTEST_WORKERS)
+if(SUNLIT_PYTHON)
+  execute_process(COMMAND ${SUNLIT_PYTHON} -c "import xdist"
+                  RESULT_VARIABLE SUNLIT_XDIST_MISSING OUTPUT_QUIET ERROR_QUIET)
+  if(SUNLIT_XDIST_MISSING EQUAL 0)
+    set(SUNLIT_PYTEST_WORKERS -n auto --dist loadfile)
+  endif()
+endif()
 set(SUNLIT_CLI_ONLY_PYTESTS
     ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
     ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
     ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
 if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
   add_test(NAME cli_pytest_sanitized
-           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_CLI_ONLY_PYTESTS})
+           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+                   ${SUNLIT_CLI_ONLY_PYTESTS})
   # The longest tests of a sanitizer build start first (ctest -j runs the
   # dearest first), so that they overlap the C tests instead of ending alone.
   set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900 COST 5000)
@@ -200,8 +220,8 @@ endif()
 if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
   list(TRANSFORM SUNLIT_CLI_ONLY_PYTESTS PREPEND "--ignore=" OUTPUT_VARIABLE SUNLIT_PYTEST_IGNORES)
   add_test(NAME library_pytest_sanitized
-           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/py
-                   ${SUNLIT_PYTEST_IGNORES})
+           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+                   ${CMAKE_SOURCE_DIR}/tests/py ${SUNLIT_PYTEST_IGNORES})
   set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800 COST 10000
     ENVIRONMENT_MODIFICATION
       "LD_PRELOAD=set:${SUNLIT_ASAN_RUNTIME};SUNLIT_LIBRARY=set:$<TARGET_FILE:sunlit>;\

@@ -10,7 +10,11 @@
 #   ./build.sh test       build, then run every test: ctest, pytest, Blender,
 #                         ctest again under the sanitizers (build-asan/), the
 #                         threaded tests under ThreadSanitizer (build-tsan/),
-#                         and the fuzz targets (build-fuzz/, fixed seed and runs)
+#                         and the fuzz targets (build-fuzz/, fixed seed and runs);
+#                         each stage logs to build/test-logs/<stage>.log, and
+#                         the run ends with failed stages' last lines, a table
+#                         of stage times, the slowest Blender scripts and every
+#                         skip with its reason (docs/reliability.md)
 #   ./build.sh sanitize   build every target with AddressSanitizer, Undefined-
 #                         BehaviorSanitizer and LeakSanitizer (clang-14, in
 #                         build-asan/), then run every C test under them
@@ -46,6 +50,8 @@ PACKAGES=(
   fonts-dejavu-core
   libembree-dev
   python3 python3-numpy python3-pytest python3-matplotlib python3-venv
+  # pytest -n: the Python tests on every core (./build.sh test).
+  python3-pytest-xdist
   blender blender-data
   clang-14 libclang-rt-14-dev
   # The farm's Slurm test starts its own one-node cluster from these
@@ -222,32 +228,247 @@ demo() {
   log "  -before-after.png"
 }
 
+# ---- ./build.sh test: stages, their logs and the summary ----------------
+#
+# Each stage's output goes to build/test-logs/<stage>.log; its end prints
+# one line (result, seconds, the log's last line). A stage may run in the
+# background beside others (stage_start ... stage_wait). The run ends with
+# the logs' last lines of every failed stage, the table of stages (name,
+# seconds, passed/failed/skipped), each Blender lane's slowest scripts,
+# every skipped lane or test with its reason, and one verdict line.
+TEST_LOGS="$BUILD/test-logs"
+STAGE_ORDER=()
+declare -A STAGE_PID=() STAGE_BESIDE=()
+# A stage's command exits with this to say it skipped (its last line why).
+SKIP_STATUS=77
+
+# stage_start NAME COMMAND...: run COMMAND in the background as stage NAME.
+stage_start() {
+  local name=$1
+  shift
+  STAGE_ORDER+=("$name")
+  (
+    start=$EPOCHREALTIME
+    # In the background (not in an || list), so that set -e holds in it.
+    ("$@") >"$TEST_LOGS/$name.log" 2>&1 </dev/null &
+    status=0
+    wait $! || status=$?
+    seconds=$(awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')
+    # The CPU time of the stage's processes (user + system, the second line
+    # of `times`, run in this shell: in $(...) it would count a subshell's
+    # children): beside the wall time, how many cores it kept busy.
+    times >"$TEST_LOGS/$name.times"
+    cpu=$(awk 'NR == 2 { n = split($0, t, " "); s = 0
+      for (i = 1; i <= n; i++) { split(t[i], p, "m"); s += p[1] * 60 + p[2] } printf "%.0f", s }' \
+      "$TEST_LOGS/$name.times")
+    case $status in
+      0) result=passed ;;
+      "$SKIP_STATUS") result=skipped ;;
+      *) result=failed ;;
+    esac
+    printf '%s\t%s\t%s\t%s\t%s\n' "$result" "$seconds" "$cpu" "$start" "$EPOCHREALTIME" \
+      >"$TEST_LOGS/$name.result"
+    printf '== %-16s %-7s %5s s (CPU %s s) | %s\n' "$name" "$result" "$seconds" "$cpu" \
+      "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1 | cut -c 1-90)"
+  ) &
+  STAGE_PID[$name]=$!
+}
+
+# stage_wait NAME...: until those stages ended.
+stage_wait() {
+  local name
+  for name in "$@"; do
+    wait "${STAGE_PID[$name]}" || true
+  done
+}
+
+# stage NAME COMMAND...: run stage NAME now, waiting for it.
+stage() {
+  stage_start "$@"
+  stage_wait "$1"
+}
+
+# stage_beside NAME COMMAND...: stage_start, marked in the table as run
+# beside other stages (its time is not theirs to add).
+stage_beside() {
+  STAGE_BESIDE[$1]=1
+  stage_start "$@"
+}
+
+stage_result() { cut -f "$2" "$TEST_LOGS/$1.result" 2>/dev/null || echo "${3:-}"; }
+
+# The last lines of ./build.sh test; exits 1 when a stage failed.
+test_summary() {
+  local total name result failed=() skipped_stages=()
+  total=$(awk -v a="$RUN_START" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')
+  for name in "${STAGE_ORDER[@]}"; do
+    result=$(stage_result "$name" 1 failed)
+    if [[ $result == failed ]]; then
+      failed+=("$name")
+      printf '\n!! stage %s FAILED; the last lines of build/test-logs/%s.log:\n' "$name" "$name"
+      tail -n 40 "$TEST_LOGS/$name.log" | sed 's/^/    /'
+    fi
+    [[ $result == skipped ]] && skipped_stages+=("$name")
+  done
+  printf '\n== stage times (%s cores; %s)\n' "$(nproc)" \
+    "load average at the start: $RUN_LOAD; at the end: $(cut -d ' ' -f 1-3 /proc/loadavg)"
+  printf '   %-16s %8s %8s  %s\n' stage seconds "CPU s" result
+  for name in "${STAGE_ORDER[@]}"; do
+    printf '   %-16s %8s %8s  %s\n' "$name${STAGE_BESIDE[$name]:+ &}" \
+      "$(stage_result "$name" 2 -)" "$(stage_result "$name" 3 -)" "$(stage_result "$name" 1 failed)"
+  done
+  printf '   %-16s %8s %8s  (the whole run; & ran beside other stages)\n' total "$total" ""
+  # How much of the background builds the tests hid: the time the run
+  # waited for them after the Blender stage ended.
+  if [[ -e $TEST_LOGS/sanitized-builds.result && -e $TEST_LOGS/blender.result ]]; then
+    awk -v built="$(stage_result sanitized-builds 5)" -v tested="$(stage_result blender 5)" \
+      'BEGIN { w = built - tested; printf "== the run waited %.0f s for the sanitized builds after the Blender stage\n", w > 0 ? w : 0 }'
+  fi
+  grep -h -E '^(\[[a-z]+\] )? *lane [a-z]+: [0-9]+ s in all' "$TEST_LOGS"/*.log 2>/dev/null \
+    | sed 's/^ */== /' || true
+  grep -h '^slowest under lane' "$TEST_LOGS"/*.log 2>/dev/null | sed 's/^/== /' || true
+  # Every skip: pytest's -rs lines, the Blender runner's !! lines, the
+  # SKIPPED: lines of the C tests and of the Blender scripts, a stage's why.
+  grep -h -E '^(SKIPPED \[|SKIPPED: |!! .*SKIPPED)' "$TEST_LOGS"/*.log 2>/dev/null \
+    | sort -u | sed 's/^/!! /; s/^!! !! /!! /' || true
+  for name in "${skipped_stages[@]}"; do
+    printf '!! stage %s SKIPPED: %s\n' "$name" "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1)"
+  done
+  if ((${#failed[@]})); then
+    printf 'test: FAILED: %s (%s s)\n' "${failed[*]}" "$total"
+    return 1
+  fi
+  printf 'test: every stage passed%s (%s s)\n' \
+    "${skipped_stages[*]:+, skipped: ${skipped_stages[*]}}" "$total"
+}
+
 run_tests() {
+  RUN_START=$EPOCHREALTIME
+  RUN_LOAD=$(cut -d ' ' -f 1-3 /proc/loadavg)
+  mkdir -p "$TEST_LOGS"
+  rm -f "$TEST_LOGS"/*.log "$TEST_LOGS"/*.result "$TEST_LOGS"/*.env "$TEST_LOGS"/*.times
+  log "every stage logs to build/test-logs/<stage>.log; the table of stages comes last"
+  stage build build_stage
+  if [[ $(stage_result build 1 failed) != passed ]]; then
+    test_summary
+    return 1
+  fi
+  # shellcheck source=/dev/null
+  source "$TEST_LOGS/bpy-lane.env"  # BPY_PYTHON or BPY_SKIPPED, as the build found them
+  # The sanitizer and fuzz builds (clang, three more compilations of the
+  # library) at the lowest priority beside the tests of build/: they take
+  # the CPU those leave idle (pytest's and Blender's single-threaded
+  # stretches, child processes starting, the farm waiting on its queue).
+  stage_beside sanitized-builds lowest_priority sanitized_builds
+  stage ctest ctest_stage "$BUILD"
+  stage pytest pytest_stage
+  stage blender blender_tests
+  # Nothing else of the run's is left to yield to: the builds still going
+  # back to the normal priority (where allowed: lowering a nice value needs
+  # root), so that other users' work does not starve them.
+  normal_priority "${STAGE_PID[sanitized-builds]}"
+  stage_wait sanitized-builds
+  if [[ $(stage_result sanitized-builds 1 failed) == passed ]]; then
+    stage asan-ctest ctest_stage "$ROOT/build-asan"
+    stage tsan-ctest ctest_stage "$ROOT/build-tsan" "${TSAN_THREADED_TESTS[@]}"
+    stage fuzz "$ROOT/tests/fuzz/run.sh" --ci
+  fi
+  test_summary
+}
+
+# The build, and the bpy lane's state for the stages after it.
+build_stage() {
   build
-  log "C tests (ctest)"
-  (cd "$BUILD" && ctest --output-on-failure -j 2)
-  log "Python tests (pytest)"
+  printf 'BPY_PYTHON=%q\nBPY_SKIPPED=%q\n' "$BPY_PYTHON" "$BPY_SKIPPED" >"$TEST_LOGS/bpy-lane.env"
+}
+
+# ctest_stage FOLDER [TEST...]: the C tests of that build (every one, or
+# those named), then the SKIPPED: lines they printed (ctest keeps every
+# test's output in Testing/Temporary/LastTest.log).
+ctest_stage() {
+  local folder=$1 status=0
+  shift
+  local pattern=()
+  if (($#)); then
+    pattern=(-R "^($(IFS='|'; echo "$*"))\$")
+  fi
+  (cd "$folder" && ctest --output-on-failure -j "$(nproc)" "${pattern[@]}") || status=$?
+  grep -h '^SKIPPED: ' "$folder/Testing/Temporary/LastTest.log" 2>/dev/null || true
+  return "$status"
+}
+
+# The Python tests, a file per worker and a worker per core (pytest-xdist;
+# --dist loadfile keeps a file's module fixtures made once), with the
+# reasons of the skipped (-rs) and the slowest tests.
+pytest_stage() {
   SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" \
-    "$PYTHON" -m pytest -q -p no:cacheprovider "$ROOT/tests/py"
-  blender_tests
-  sanitize_tests
-  tsan_threaded_tests
-  fuzz_tests
+    "$PYTHON" -m pytest -q -p no:cacheprovider -n "$(nproc)" --dist loadfile -rs \
+    --durations=15 "$ROOT/tests/py"
+}
+
+# Whether PyPI answers ('' when it does, else why not): under CI a missing
+# bpy lane is excused only by PyPI out of reach.
+pypi_unreachable() {
+  "$PYTHON" - "${PIP_INDEX_URL:-https://pypi.org/simple}" <<'PY'
+import sys, urllib.request
+url = sys.argv[1].rstrip("/") + "/bpy/"
+try:
+    urllib.request.urlopen(url, timeout=15).close()
+except Exception as error:  # any failure to get the page is "unreachable"
+    print("%s: %s" % (url, error))
+PY
 }
 
 # Every tests/blender/test_*.py under Debian's Blender and under the bpy
 # module (tests/blender/run.py: logs and times in build/blender-tests/).
+# Without the bpy lane the stage still runs Debian's Blender's, then fails
+# under CI unless PyPI is out of reach (the lane's skip is then reported).
 blender_tests() {
   log "Blender tests (Debian's blender -b, and the bpy $BPY_VERSION module)"
-  local lanes=(--lane "blender=blender")
+  local lanes=(--lane "blender=blender") status=0 unreachable=""
   if [[ -n $BPY_PYTHON ]]; then
     lanes+=(--lane "bpy=$BPY_PYTHON")
   else
-    lanes+=(--skipped "bpy=$BPY_SKIPPED")
+    unreachable=$(pypi_unreachable)
+    if [[ -n ${CI:-} && -z $unreachable ]]; then
+      lanes+=(--skipped "bpy=$BPY_SKIPPED; PyPI is reachable, so under CI this fails the run")
+    else
+      lanes+=(--skipped "bpy=$BPY_SKIPPED${unreachable:+; PyPI unreachable: $unreachable}")
+    fi
   fi
   SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_ROOT="$ROOT" SUNLIT_CLI="$BUILD/sunlit" \
-    "$PYTHON" "$ROOT/tests/blender/run.py" "${lanes[@]}" --logs "$BUILD/blender-tests" \
-    "$ROOT"/tests/blender/test_*.py
+    "$PYTHON" "$ROOT/tests/blender/run.py" "${lanes[@]}" --parallel \
+    --logs "$BUILD/blender-tests" "$ROOT"/tests/blender/test_*.py || status=$?
+  if [[ -z $BPY_PYTHON && -n ${CI:-} && -z $unreachable ]]; then
+    echo "blender: FAILED: the bpy lane is missing under CI and PyPI is reachable"
+    return 1
+  fi
+  return "$status"
+}
+
+# lowest_priority COMMAND...: COMMAND (a function too) and its children at
+# nice 19, so that they take only the CPU that other work leaves idle.
+lowest_priority() {
+  renice -n 19 -p "$BASHPID" >/dev/null
+  "$@"
+}
+
+# normal_priority PID: PID and every process under it back to nice 0, if
+# this user may (best effort).
+normal_priority() {
+  local pids=("$1") i=0
+  while ((i < ${#pids[@]})); do
+    mapfile -t -O "${#pids[@]}" pids < <(ps -o pid= --ppid "${pids[i]}" 2>/dev/null | tr -d ' ')
+    i=$((i + 1))
+  done
+  renice -n 0 -p "${pids[@]}" >/dev/null 2>&1 || true
+}
+
+# The sanitizer and fuzz builds of ./build.sh test, one after another.
+sanitized_builds() {
+  build_sanitized "$ROOT/build-asan" address,undefined
+  build_sanitized "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
+  build_fuzz
 }
 
 # A sanitizer build of the whole project in its own folder (never build/):

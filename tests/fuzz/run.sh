@@ -13,7 +13,9 @@
 # Crashes, leaks and undefined behaviour stop a target; the input is kept in
 # build-fuzz/artifacts/<target>/ (reproduce with build-fuzz/fuzz_<target> FILE).
 # Ends with "fuzz: N passed, M failed" and exits 1 if any target failed.
-# FUZZ_TARGETS="ddr tzif" limits the run to some targets.
+# FUZZ_TARGETS="ddr tzif" limits the run to some targets. FUZZ_JOBS targets
+# run at a time (default: one per core; each target is one process on one
+# thread), each reported as it ends.
 set -uo pipefail
 
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -22,7 +24,7 @@ SEEDS=$ROOT/tests/fuzz/corpus
 
 # Per target: the largest input worth trying (bytes; larger ones only slow
 # the search) and the runs of the --ci mode, chosen so that all targets
-# together take about 2 minutes on 2 vCPUs (docs/reliability.md).
+# together take about 2 minutes of one vCPU each (docs/reliability.md).
 declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=6200 [cli]=512
                  [scene]=1024 [scene_update]=1024)
 # Options of one target only: the CLI's messages on stderr (one per refused
@@ -41,14 +43,18 @@ case "${1:-}" in
 esac
 
 targets=${FUZZ_TARGETS:-ddr merl datetime tzif detect cli scene scene_update}
-passed=0
-failed=0
-for target in $targets; do
-  binary=$BUILD/fuzz_$target
+jobs=${FUZZ_JOBS:-$(nproc)}
+results=$(mktemp -d)
+trap 'rm -rf "$results"' EXIT
+
+# run_target TARGET: one target, its report to $results/TARGET (the first
+# line "ok" or "failed", then the lines to print).
+run_target() {
+  local target=$1
+  local binary=$BUILD/fuzz_$target
   if [[ ! -x $binary ]]; then
-    echo "FAILED: $target: $binary is not built"
-    failed=$((failed + 1))
-    continue
+    printf 'failed\nFAILED: %s: %s is not built\n' "$target" "$binary" >"$results/$target"
+    return
   fi
   artifacts=$BUILD/artifacts/$target
   mkdir -p "$artifacts"
@@ -78,16 +84,39 @@ for target in $targets; do
   status=$?
   elapsed=$(($(date +%s) - start))
   ((ci)) && rm -rf "$work"
-  ((ci)) && grep -h '^#.*DONE' "$log" | sed 's/ *exec.s: [0-9]*//; s/ *rss: [0-9]*Mb//; s/^/  /'
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
-  if ((status == 0)); then
+  {
+    if ((status == 0)); then echo ok; else echo failed; fi
+    ((ci)) && grep -h '^#.*DONE' "$log" | sed 's/ *exec.s: [0-9]*//; s/ *rss: [0-9]*Mb//; s/^/  /'
+    if ((status == 0)); then
+      echo "fuzz_$target: ok, ${runs:-?} runs in ${elapsed} s"
+    else
+      echo "FAILED: fuzz_$target (exit $status after ${elapsed} s; input in $artifacts/)"
+      grep -E "ERROR|runtime error|SUMMARY" "$log" | head -n 5
+    fi
+  } >"$results/$target.part"
+  mv "$results/$target.part" "$results/$target"
+}
+
+running=0
+for target in $targets; do
+  if ((running >= jobs)); then
+    wait -n
+    running=$((running - 1))
+  fi
+  run_target "$target" &
+  running=$((running + 1))
+done
+wait
+passed=0
+failed=0
+for target in $targets; do
+  if [[ $(head -n 1 "$results/$target" 2>/dev/null) == ok ]]; then
     passed=$((passed + 1))
-    echo "fuzz_$target: ok, ${runs:-?} runs in ${elapsed} s"
   else
     failed=$((failed + 1))
-    echo "FAILED: fuzz_$target (exit $status after ${elapsed} s; input in $artifacts/)"
-    grep -E "ERROR|runtime error|SUMMARY" "$log" | head -n 5
   fi
+  tail -n +2 "$results/$target" 2>/dev/null || echo "FAILED: fuzz_$target: no report"
 done
-echo "fuzz: $passed passed, $failed failed"
+echo "fuzz: $passed passed, $failed failed ($jobs at a time)"
 ((failed == 0))
