@@ -322,7 +322,7 @@ test_summary() {
   # waited for them after the Blender stage ended.
   if [[ -e $TEST_LOGS/sanitized-builds.result && -e $TEST_LOGS/blender.result ]]; then
     awk -v built="$(stage_result sanitized-builds 5)" -v tested="$(stage_result blender 5)" \
-      'BEGIN { w = built - tested; printf "== the run waited %.0f s for the sanitized builds after the Blender stage\n", w > 0 ? w : 0 }'
+      'BEGIN { w = built - tested; printf "== the run waited %.0f s for the sanitized builds after the Blender stage\n", (w > 0 ? w : 0) }'
   fi
   grep -h -E '^(\[[a-z]+\] )? *lane [a-z]+: [0-9]+ s in all' "$TEST_LOGS"/*.log 2>/dev/null \
     | sed 's/^ */== /' || true
