@@ -274,13 +274,17 @@ def reference_scene(scene, device=None):
         return meshes[mesh.name]
 
     for obj in scene.objects:
+        # Each instance with its object's shadow terminator, as the
+        # engine exports it (Cycles' defaults: geometry offset 0.1).
         if obj.type == "MESH":
-            ns.add_instance(mesh_id(obj.data), np.array(obj.matrix_world))
+            instance = ns.add_instance(mesh_id(obj.data), np.array(obj.matrix_world))
+            ns.set_instance_shadow_terminator(instance, *compat.shadow_terminator(obj))
         elif obj.type == "EMPTY" and obj.instance_type == "COLLECTION":
             for part in obj.instance_collection.objects:
                 matrix = (obj.matrix_world @ Matrix.Translation(
                     -obj.instance_collection.instance_offset) @ part.matrix_world)
-                ns.add_instance(mesh_id(part.data), np.array(matrix))
+                instance = ns.add_instance(mesh_id(part.data), np.array(matrix))
+                ns.set_instance_shadow_terminator(instance, *compat.shadow_terminator(part))
         elif obj.type == "LIGHT":
             m, light = np.array(obj.matrix_world), obj.data
             common = dict(color_rgb=tuple(light.color), power=light.energy,

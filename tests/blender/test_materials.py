@@ -550,7 +550,10 @@ def case_warnings(folder):
     m, node = principled("Warned", base_color=(0.5, 0.5, 0.5), roughness=0.5)
     node.name = "Skin shader"
     node.inputs[P["subsurface"]].default_value = 0.3
-    node.inputs[P["sheen"]].default_value = 0.5
+    # 4.0+'s sheen is not rendered (warned); 3.x's is (test_principled_versions).
+    layered = bpy.app.version >= (4, 0, 0)
+    if layered:
+        node.inputs[P["sheen"]].default_value = 0.5
     # A node the compiler does not evaluate (Wireframe needs the
     # triangle's edges) feeding Roughness: its own warning, and the input
     # takes its own value.
@@ -565,7 +568,8 @@ def case_warnings(folder):
     check("approximated nodes: ONE warning per node, however often the material is used",
           len(cache.warnings) == 2, "%d: %s" % (len(cache.warnings), cache.warnings))
     check("... naming the material, the node and what is approximated",
-          all(word in text for word in ("'Warned'", P["subsurface"], P["sheen"])), text)
+          all(word in text for word in ("'Warned'", P["subsurface"])
+              + ((P["sheen"],) if layered else ())), text)
     check("... and the node not evaluated", any(
         "'Checks'" in w and "'Warned'" in w and "not evaluated" in w for w in cache.warnings),
         "; ".join(cache.warnings))

@@ -685,7 +685,8 @@ class _Builder:
         """(spec, emission) of a Principled BSDF; the emission a tuple when
         constant (see _principled)."""
         closure = self._principled(node, names)
-        return closure.spec, _emission_tuple(closure.emission)
+        spec = _resolve_normals(closure.spec, self.normal, lambda: self.compiler.hit("normal"))
+        return spec, _emission_tuple(closure.emission)
 
     def _principled(self, node, names=None):
         """Principled BSDF (either naming; see compat.principled_socket_names)
