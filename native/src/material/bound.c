@@ -225,12 +225,7 @@ void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3]
         if (node->shadow_model) {
             /* The bump shadowing's reference normal, into the node's frame,
              * where its diffuse lobe now reads it. */
-            const float *f = node->frame;
-            const float *g = node->shadow_ng;
-            float ng[3] = {f[0] * g[0] + f[1] * g[1] + f[2] * g[2],
-                           f[3] * g[0] + f[4] * g[1] + f[5] * g[2],
-                           f[6] * g[0] + f[7] * g[1] + f[8] * g[2]};
-            memcpy(node->shadow_ng, ng, sizeof ng);
+            sunlit__material_to_node(node, node->shadow_ng, node->shadow_ng);
         }
     }
 }

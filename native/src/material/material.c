@@ -211,34 +211,6 @@ static inline ggx_alpha lobe_alpha(const sunlit__material *m)
     return a;
 }
 
-/* Directions between the shading frame and the node's own (material.h,
- * "node frames"); the identity for a node without one. */
-static inline void to_node(const sunlit__material *m, const float w[3], float out[3])
-{
-    if (!m->framed) {
-        memcpy(out, w, 3 * sizeof(float));
-        return;
-    }
-    const float *f = m->frame;
-    float x = f[0] * w[0] + f[1] * w[1] + f[2] * w[2];
-    float y = f[3] * w[0] + f[4] * w[1] + f[5] * w[2];
-    float z = f[6] * w[0] + f[7] * w[1] + f[8] * w[2];
-    set3(out, x, y, z);
-}
-
-static inline void from_node(const sunlit__material *m, const float w[3], float out[3])
-{
-    if (!m->framed) {
-        memcpy(out, w, 3 * sizeof(float));
-        return;
-    }
-    const float *f = m->frame;
-    float x = f[0] * w[0] + f[3] * w[1] + f[6] * w[2];
-    float y = f[1] * w[0] + f[4] * w[1] + f[7] * w[2];
-    float z = f[2] * w[0] + f[5] * w[1] + f[8] * w[2];
-    set3(out, x, y, z);
-}
-
 /* ---- Fresnel -------------------------------------------------------------- */
 
 float sunlit__fresnel_dielectric(float cos_i, float eta, float *cos_t)
@@ -652,6 +624,14 @@ static int flip_for(const sunlit__material *m, const float wo[3], float o[3], co
     return flip;
 }
 
+/* The opaque leaves, which turn their own directions into their frame
+ * (node_directions); a dielectric turns its own, a coat its lobe only. */
+static inline int frames_its_lobe(const sunlit__material *m)
+{
+    return m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
+           m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
+}
+
 /* A leaf evaluated in its own frame (material.h, "node frames"): its
  * directions, already on the side flip_for chose, turned into the frame.
  * 0 when either falls below the node's own horizon (opaque leaves). */
@@ -659,9 +639,9 @@ static int node_directions(const sunlit__material *m, float o[3], float i[3])
 {
     if (!m->framed)
         return 1;
-    to_node(m, o, o);
+    sunlit__material_to_node(m, o, o);
     if (i)
-        to_node(m, i, i);
+        sunlit__material_to_node(m, i, i);
     return o[2] > 0.0f && (!i || i[2] > 0.0f);
 }
 
@@ -711,8 +691,7 @@ static void dielectric_eval(const sunlit__material *m, const float wo[3], const 
         return;
     float f = sunlit__fresnel_dielectric(co, e, NULL);
     float denom = e * ci + co;
-    const float below[3] = {i[0], i[1], -i[2]};
-    float t = fabsf(ci) * co * (1.0f - f) * ggx_d(h, a) * ggx_g2(o, below, a) /
+    float t = fabsf(ci) * co * (1.0f - f) * ggx_d(h, a) * ggx_g2(o, i, a) /
               (o[2] * denom * denom);
     for (int c = 0; c < 3; ++c)
         v[c] = t * m->rgb[c];
@@ -749,8 +728,7 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     flip_for(m, wo, o, wi, i);
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return;
-    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
+    int leaf = frames_its_lobe(m);
     if (leaf && !node_directions(m, o, i))
         return;
     switch (m->kind) {
@@ -782,8 +760,8 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
         return;
     case SUNLIT__MAT_DIELECTRIC: {
         float dn[3], din[3];
-        to_node(m, wo, dn);
-        to_node(m, wi, din);
+        sunlit__material_to_node(m, wo, dn);
+        sunlit__material_to_node(m, wi, din);
         dielectric_eval(m, dn, din, v);
         return;
     }
@@ -795,8 +773,8 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
          * the coat's own. */
         float b[3], att[3], oc[3], ic[3];
         sunlit__material_eval(m->base, o, i, b);
-        to_node(m, o, oc);
-        to_node(m, i, ic);
+        sunlit__material_to_node(m, o, oc);
+        sunlit__material_to_node(m, i, ic);
         coat_base_attenuation(m, fabsf(oc[2]), fabsf(ic[2]), att);
         float lobe = m->alpha > 0.0f && oc[2] > 0.0f && ic[2] > 0.0f ? coat_lobe_eval(m, oc, ic)
                                                                       : 0.0f;
@@ -853,8 +831,7 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
     flip_for(m, wo, o, wi, i);
     if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
         return 0.0f;
-    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
+    int leaf = frames_its_lobe(m);
     if (leaf && !node_directions(m, o, i))
         return 0.0f;
     switch (m->kind) {
@@ -868,8 +845,8 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
         return table_pdf(m, o, i);
     case SUNLIT__MAT_DIELECTRIC: {
         float dn[3], din[3];
-        to_node(m, wo, dn);
-        to_node(m, wi, din);
+        sunlit__material_to_node(m, wo, dn);
+        sunlit__material_to_node(m, wi, din);
         return dielectric_pdf(m, dn, din);
     }
     case SUNLIT__MAT_THIN_GLASS:
@@ -877,8 +854,8 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
         return 0.0f;
     case SUNLIT__MAT_COAT: {
         float oc[3], ic[3];
-        to_node(m, o, oc);
-        to_node(m, i, ic);
+        sunlit__material_to_node(m, o, oc);
+        sunlit__material_to_node(m, i, ic);
         float pc = coat_choice(m, fabsf(oc[2]));
         float p = (1.0f - pc) * sunlit__material_pdf(m->base, o, i);
         if (m->alpha > 0.0f && oc[2] > 0.0f && ic[2] > 0.0f)
@@ -955,9 +932,8 @@ static void sample_dielectric(const sunlit__material *m, const float wo[3], floa
         return;
     }
     ggx_alpha a = isotropic(m->alpha);
-    const float below[3] = {i[0], i[1], -i[2]};
-    float g = reflect ? ggx_g2(o, i, a) / ggx_g1(o, a)
-                      : ggx_g2(o, below, a) / (ggx_g1(o, a) * e * e);
+    /* Lambda reads the cosine squared: the refracted i (below) as is. */
+    float g = reflect ? ggx_g2(o, i, a) / ggx_g1(o, a) : ggx_g2(o, i, a) / (ggx_g1(o, a) * e * e);
     s->flags = reflect ? SUNLIT__BSDF_REFLECTION : SUNLIT__BSDF_TRANSMISSION;
     s->pdf_w = dielectric_pdf(m, wo, s->wi);
     if (!(s->pdf_w > 0.0f)) {
@@ -1015,8 +991,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     }
     /* A framed leaf samples in its own frame (on: o there) and turns the
      * direction back below. */
-    int leaf = m->kind == SUNLIT__MAT_LAMBERT || m->kind == SUNLIT__MAT_DISNEY_DIFFUSE ||
-               m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_SHEEN_3X;
+    int leaf = frames_its_lobe(m);
     float on[3] = {o[0], o[1], o[2]};
     if (leaf && !node_directions(m, on, NULL)) {
         no_sample(s);
@@ -1107,10 +1082,10 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
     }
     case SUNLIT__MAT_DIELECTRIC: {
         float dn[3];
-        to_node(m, wo, dn);
+        sunlit__material_to_node(m, wo, dn);
         sample_dielectric(m, dn, u1, u2, u3, s);
         if (s->flags)
-            from_node(m, s->wi, s->wi);
+            sunlit__material_from_node(m, s->wi, s->wi);
         return; /* knows its own side */
     }
     case SUNLIT__MAT_THIN_GLASS: {
@@ -1137,7 +1112,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         return;
     case SUNLIT__MAT_COAT: {
         float oc[3];
-        to_node(m, o, oc);
+        sunlit__material_to_node(m, o, oc);
         float pc = coat_choice(m, fabsf(oc[2]));
         if (u3 < pc) {
             float c;
@@ -1145,7 +1120,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
                 no_sample(s);
                 return;
             }
-            from_node(m, s->wi, s->wi);
+            sunlit__material_from_node(m, s->wi, s->wi);
             if (!(s->wi[2] > 0.0f)) {
                 no_sample(s);
                 return;
@@ -1173,7 +1148,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             if (b.flags & SUNLIT__BSDF_DELTA) {
                 float att[3];
                 float ic[3];
-                to_node(m, b.wi, ic);
+                sunlit__material_to_node(m, b.wi, ic);
                 coat_base_attenuation(m, fabsf(oc[2]), fabsf(ic[2]), att);
                 s->pdf_w = (1.0f - pc) * b.pdf_w;
                 for (int c = 0; c < 3; ++c) {
@@ -1195,7 +1170,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         return;
     }
     if (leaf && m->framed && s->flags) {
-        from_node(m, s->wi, s->wi);
+        sunlit__material_from_node(m, s->wi, s->wi);
         if (!(s->wi[2] > 0.0f)) {
             no_sample(s);
             return;

@@ -187,6 +187,37 @@ void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3]
                                  const float b[3], const float n[3], float side, int mirrored,
                                  const float ng_viewer[3], const float incoming[3]);
 
+/* A direction from the shading frame into the node's own (out = frame w)
+ * and back (out = frame^T w); the identity for a node without one. out
+ * may be w. */
+static inline void sunlit__material_to_node(const sunlit__material *m, const float w[3],
+                                            float out[3])
+{
+    if (!m->framed) {
+        out[0] = w[0], out[1] = w[1], out[2] = w[2];
+        return;
+    }
+    const float *f = m->frame;
+    float x = f[0] * w[0] + f[1] * w[1] + f[2] * w[2];
+    float y = f[3] * w[0] + f[4] * w[1] + f[5] * w[2];
+    float z = f[6] * w[0] + f[7] * w[1] + f[8] * w[2];
+    out[0] = x, out[1] = y, out[2] = z;
+}
+
+static inline void sunlit__material_from_node(const sunlit__material *m, const float w[3],
+                                              float out[3])
+{
+    if (!m->framed) {
+        out[0] = w[0], out[1] = w[1], out[2] = w[2];
+        return;
+    }
+    const float *f = m->frame;
+    float x = f[0] * w[0] + f[3] * w[1] + f[6] * w[2];
+    float y = f[1] * w[0] + f[4] * w[1] + f[7] * w[2];
+    float z = f[2] * w[0] + f[5] * w[1] + f[8] * w[2];
+    out[0] = x, out[1] = y, out[2] = z;
+}
+
 /* Fill a coat's roughness grid (at create). Returns 0 when out of memory. */
 int sunlit__material_prepare_coat_grid(sunlit__material *m);
 

@@ -267,18 +267,6 @@ static float sphere_one_minus_cos(float r, float d)
     return sin2 / (1.0f + sqrtf(fmaxf(0.0f, 1.0f - sin2)));
 }
 
-static void frame(const float n[3], float t[3], float b[3])
-{
-    float sign = n[2] >= 0.0f ? 1.0f : -1.0f;
-    float a = -1.0f / (sign + n[2]), c = n[0] * n[1] * a;
-    t[0] = 1.0f + sign * n[0] * n[0] * a;
-    t[1] = sign * c;
-    t[2] = -sign * n[0];
-    b[0] = c;
-    b[1] = sign + n[1] * n[1] * a;
-    b[2] = -n[1];
-}
-
 int sunlit__lamp_sample(const scene_lamp *lamp, const float p[3], float u1, float u2,
                         float dir[3], float *distance, float weight[3], float *pdf_w)
 {
@@ -302,7 +290,7 @@ int sunlit__lamp_sample(const scene_lamp *lamp, const float p[3], float u1, floa
             return 0; /* inside the lamp: it lights nothing there */
         float omc = sphere_one_minus_cos(lamp->radius, d);
         float axis[3] = {to[0] / d, to[1] / d, to[2] / d}, t[3], b[3];
-        frame(axis, t, b);
+        sunlit__orthonormal_basis(axis, t, b);
         float h = u1 * omc, cos_t = 1.0f - h, sin_t = sqrtf(fmaxf(0.0f, h * (2.0f - h)));
         float phi = 2.0f * PI_F * u2, x = sin_t * cosf(phi), y = sin_t * sinf(phi);
         for (int k = 0; k < 3; ++k)
