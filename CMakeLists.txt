@@ -125,6 +125,13 @@ set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene)
 enable_testing()
+# A test's timeout stops a hung test, never judges a slow one. A sanitizer
+# build's tests run several times slower, and ./build.sh test runs them at
+# the lowest priority beside the Blender tests: they get four times as long.
+set(SUNLIT_TEST_TIMEOUT 300)
+if(SUNLIT_SANITIZE)
+  set(SUNLIT_TEST_TIMEOUT 1200)
+endif()
 file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
@@ -144,11 +151,11 @@ foreach(test_source ${SUNLIT_TESTS})
     target_link_libraries(${test_name} PRIVATE sunlit m)
   endif()
   add_test(NAME ${test_name} COMMAND ${test_name})
-  set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
+  set_tests_properties(${test_name} PROPERTIES TIMEOUT ${SUNLIT_TEST_TIMEOUT})
 endforeach()
 # The integrator's estimators once more with the Sobol sampler.
 add_test(NAME test_integrator_sobol COMMAND test_integrator --sobol)
-set_tests_properties(test_integrator_sobol PROPERTIES TIMEOUT 300)
+set_tests_properties(test_integrator_sobol PROPERTIES TIMEOUT ${SUNLIT_TEST_TIMEOUT})
 # ctest -j starts the dearest tests first: these are the longest (their
 # times in docs/reliability.md, "The whole test run"), so that they overlap
 # the short ones instead of running alone at the end. ctest learns the
@@ -195,7 +202,7 @@ if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
                    ${SUNLIT_CLI_ONLY_PYTESTS})
   # The longest tests of a sanitizer build start first (ctest -j runs the
   # dearest first), so that they overlap the C tests instead of ending alone.
-  set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 900 COST 5000)
+  set_tests_properties(cli_pytest_sanitized PROPERTIES TIMEOUT 2400 COST 5000)
 endif()
 
 # In a sanitizer build every test runs with the options and suppressions of
@@ -224,7 +231,7 @@ if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
   add_test(NAME library_pytest_sanitized
            COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
                    ${CMAKE_SOURCE_DIR}/tests/py ${SUNLIT_PYTEST_IGNORES})
-  set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 1800 COST 10000
+  set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 3600 COST 10000
     ENVIRONMENT_MODIFICATION
       "LD_PRELOAD=set:${SUNLIT_ASAN_RUNTIME};SUNLIT_LIBRARY=set:$<TARGET_FILE:sunlit>;\
 SUNLIT_CLI=set:$<TARGET_FILE:sunlit_cli>;\
@@ -237,8 +244,15 @@ endif()
 # throughput benchmark replays the integrator's own rays through Embree,
 # the extraction benchmark picks the integrator's sampling strategy, the
 # environment benchmark times the tracer's float fast paths).
+# The sanitizer builds of ./build.sh test leave them out (SUNLIT_BENCHMARKS
+# OFF): no benchmark runs under a sanitizer, so compiling them there is
+# time the run does not need.
+option(SUNLIT_BENCHMARKS "build the benchmarks of bench/" ON)
 set(SUNLIT_WHITEBOX_BENCHES bench_throughput bench_extraction bench_environment)
-file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
+set(SUNLIT_BENCHES)
+if(SUNLIT_BENCHMARKS)
+  file(GLOB SUNLIT_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/bench_*.c)
+endif()
 foreach(bench_source ${SUNLIT_BENCHES})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})

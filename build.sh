@@ -242,36 +242,42 @@ declare -A STAGE_PID=() STAGE_BESIDE=()
 # A stage's command exits with this to say it skipped (its last line why).
 SKIP_STATUS=77
 
+# stage_run NAME COMMAND...: run COMMAND as stage NAME and wait for it: its
+# output to build/test-logs/NAME.log, its result, seconds and CPU seconds
+# to NAME.result, and one line at its end; it returns 0 (the result is in
+# the file). Call it in a subshell of its own (its CPU time is that shell's
+# children's), and not in an || or && list, so that set -e holds in it.
+stage_run() {
+  local name=$1 start status=0 seconds cpu result
+  shift
+  start=$EPOCHREALTIME
+  # In the background (not in an || list), so that set -e holds in it.
+  ("$@") >"$TEST_LOGS/$name.log" 2>&1 </dev/null &
+  wait $! || status=$?
+  seconds=$(awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')
+  # The CPU time of the stage's processes (user + system, the second line
+  # of `times`, run in this shell: in $(...) it would count a subshell's
+  # children): beside the wall time, how many cores it kept busy.
+  times >"$TEST_LOGS/$name.times"
+  cpu=$(awk 'NR == 2 { n = split($0, t, " "); s = 0
+    for (i = 1; i <= n; i++) { split(t[i], p, "m"); s += p[1] * 60 + p[2] } printf "%.0f", s }' \
+    "$TEST_LOGS/$name.times")
+  case $status in
+    0) result=passed ;;
+    "$SKIP_STATUS") result=skipped ;;
+    *) result=failed ;;
+  esac
+  printf '%s\t%s\t%s\t%s\t%s\n' "$result" "$seconds" "$cpu" "$start" "$EPOCHREALTIME" \
+    >"$TEST_LOGS/$name.result"
+  printf '== %-16s %-7s %5s s (CPU %s s) | %s\n' "$name" "$result" "$seconds" "$cpu" \
+    "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1 | cut -c 1-90)"
+}
+
 # stage_start NAME COMMAND...: run COMMAND in the background as stage NAME.
 stage_start() {
-  local name=$1
-  shift
-  STAGE_ORDER+=("$name")
-  (
-    start=$EPOCHREALTIME
-    # In the background (not in an || list), so that set -e holds in it.
-    ("$@") >"$TEST_LOGS/$name.log" 2>&1 </dev/null &
-    status=0
-    wait $! || status=$?
-    seconds=$(awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')
-    # The CPU time of the stage's processes (user + system, the second line
-    # of `times`, run in this shell: in $(...) it would count a subshell's
-    # children): beside the wall time, how many cores it kept busy.
-    times >"$TEST_LOGS/$name.times"
-    cpu=$(awk 'NR == 2 { n = split($0, t, " "); s = 0
-      for (i = 1; i <= n; i++) { split(t[i], p, "m"); s += p[1] * 60 + p[2] } printf "%.0f", s }' \
-      "$TEST_LOGS/$name.times")
-    case $status in
-      0) result=passed ;;
-      "$SKIP_STATUS") result=skipped ;;
-      *) result=failed ;;
-    esac
-    printf '%s\t%s\t%s\t%s\t%s\n' "$result" "$seconds" "$cpu" "$start" "$EPOCHREALTIME" \
-      >"$TEST_LOGS/$name.result"
-    printf '== %-16s %-7s %5s s (CPU %s s) | %s\n' "$name" "$result" "$seconds" "$cpu" \
-      "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1 | cut -c 1-90)"
-  ) &
-  STAGE_PID[$name]=$!
+  STAGE_ORDER+=("$1")
+  (stage_run "$@") &
+  STAGE_PID[$1]=$!
 }
 
 # stage_wait NAME...: until those stages ended.
@@ -286,13 +292,6 @@ stage_wait() {
 stage() {
   stage_start "$@"
   stage_wait "$1"
-}
-
-# stage_beside NAME COMMAND...: stage_start, marked in the table as run
-# beside other stages (its time is not theirs to add).
-stage_beside() {
-  STAGE_BESIDE[$1]=1
-  stage_start "$@"
 }
 
 stage_result() { cut -f "$2" "$TEST_LOGS/$1.result" 2>/dev/null || echo "${3:-}"; }
@@ -318,11 +317,11 @@ test_summary() {
       "$(stage_result "$name" 2 -)" "$(stage_result "$name" 3 -)" "$(stage_result "$name" 1 failed)"
   done
   printf '   %-16s %8s %8s  (the whole run; & ran beside other stages)\n' total "$total" ""
-  # How much of the background builds the tests hid: the time the run
-  # waited for them after the Blender stage ended.
-  if [[ -e $TEST_LOGS/sanitized-builds.result && -e $TEST_LOGS/blender.result ]]; then
-    awk -v built="$(stage_result sanitized-builds 5)" -v tested="$(stage_result blender 5)" \
-      'BEGIN { w = built - tested; printf "== the run waited %.0f s for the sanitized builds after the Blender stage\n", (w > 0 ? w : 0) }'
+  # How much of the sanitizer stages the tests of build/ hid: the time the
+  # run went on after the Blender stage ended.
+  if [[ -n ${BLENDER_END:-} ]]; then
+    awk -v a="$BLENDER_END" -v b="$EPOCHREALTIME" \
+      'BEGIN { printf "== the sanitizer stages went on %.0f s after the Blender stage\n", b - a }'
   fi
   grep -h -E '^(\[[a-z]+\] )? *lane [a-z]+: [0-9]+ s in all' "$TEST_LOGS"/*.log 2>/dev/null \
     | sed 's/^ */== /' || true
@@ -356,23 +355,26 @@ run_tests() {
   # shellcheck source=/dev/null
   source "$TEST_LOGS/bpy-lane.env"  # BPY_PYTHON or BPY_SKIPPED, as the build found them
   # The sanitizer and fuzz builds (clang, three more compilations of the
-  # library) at the lowest priority beside the tests of build/: they take
-  # the CPU those leave idle (pytest's and Blender's single-threaded
-  # stretches, child processes starting, the farm waiting on its queue).
-  stage_beside sanitized-builds lowest_priority sanitized_builds
+  # library) and their tests, one after another at the lowest priority
+  # beside the tests of build/: they take the CPU those leave idle
+  # (pytest's and Blender's single-threaded stretches, child processes
+  # starting, the farm waiting on its queue).
+  local sanitizer_stages=(asan-build asan-ctest tsan-build tsan-ctest fuzz-build fuzz) name
+  for name in "${sanitizer_stages[@]}"; do
+    STAGE_ORDER+=("$name")
+    STAGE_BESIDE[$name]=1
+  done
+  lowest_priority sanitizer_stages &
+  local sanitizers=$!
   stage ctest ctest_stage "$BUILD"
   stage pytest pytest_stage
   stage blender blender_tests
-  # Nothing else of the run's is left to yield to: the builds still going
-  # back to the normal priority (where allowed: lowering a nice value needs
-  # root), so that other users' work does not starve them.
-  normal_priority "${STAGE_PID[sanitized-builds]}"
-  stage_wait sanitized-builds
-  if [[ $(stage_result sanitized-builds 1 failed) == passed ]]; then
-    stage asan-ctest ctest_stage "$ROOT/build-asan"
-    stage tsan-ctest ctest_stage "$ROOT/build-tsan" "${TSAN_THREADED_TESTS[@]}"
-    stage fuzz "$ROOT/tests/fuzz/run.sh" --ci
-  fi
+  BLENDER_END=$EPOCHREALTIME
+  # Nothing else of the run's is left to yield to: the sanitizer stages
+  # still going back to the normal priority (where allowed: lowering a nice
+  # value needs root), so that other users' work does not starve them.
+  normal_priority "$sanitizers"
+  wait "$sanitizers" || true
   test_summary
 }
 
@@ -464,12 +466,46 @@ normal_priority() {
   renice -n 0 -p "${pids[@]}" >/dev/null 2>&1 || true
 }
 
-# The sanitizer and fuzz builds of ./build.sh test, one after another.
-sanitized_builds() {
-  build_sanitized "$ROOT/build-asan" address,undefined
-  build_sanitized "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
-  build_fuzz
+# The sanitizer stages of ./build.sh test, one after another (run_tests
+# names them in its table): each build, then its tests if it built.
+sanitizer_stages() {
+  sanitizer_stage_pair asan-build asan-ctest "$ROOT/build-asan" address,undefined
+  sanitizer_stage_pair tsan-build tsan-ctest "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
+  (stage_run fuzz-build build_fuzz)
+  if [[ $(stage_result fuzz-build 1 failed) == passed ]]; then
+    (stage_run fuzz "$ROOT/tests/fuzz/run.sh" --ci)
+  else
+    not_run fuzz fuzz-build
+  fi
 }
+
+# sanitizer_stage_pair BUILD_STAGE TEST_STAGE FOLDER SANITIZERS [TEST...]:
+# the sanitizer build of those tests (every target without them), then
+# ctest of them there.
+sanitizer_stage_pair() {
+  local built=$1 tested=$2 folder=$3 sanitizers=$4
+  shift 4
+  (stage_run "$built" build_sanitized "$folder" "$sanitizers" "$@")
+  if [[ $(stage_result "$built" 1 failed) == passed ]]; then
+    (stage_run "$tested" ctest_stage "$folder" "$@")
+  else
+    not_run "$tested" "$built"
+  fi
+}
+
+# not_run STAGE BECAUSE: STAGE's result when the stage it needs failed.
+not_run() {
+  echo "not run: $2 failed" >"$TEST_LOGS/$1.log"
+  printf 'not-run\t-\t-\t%s\t%s\n' "$EPOCHREALTIME" "$EPOCHREALTIME" >"$TEST_LOGS/$1.result"
+}
+
+# The sanitizer and fuzz builds' optimisation and debug information: line
+# tables only (function, file and line in every sanitizer report, inlined
+# frames included), which compile faster than full -g's types and
+# variables; a debugger session wants a build of its own.
+SANITIZER_DEBUG_INFO=(
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG"
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG")
 
 # A sanitizer build of the whole project in its own folder (never build/):
 # the C tests run under it with the options and suppressions that
@@ -482,6 +518,7 @@ build_sanitized() {
   log "building with -fsanitize=$sanitizers in $(basename "$folder")/${*:+: $*}"
   cmake -S "$ROOT" -B "$folder" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    "${SANITIZER_DEBUG_INFO[@]}" -DSUNLIT_BENCHMARKS=OFF \
     "-DSUNLIT_SANITIZE=$sanitizers" >/dev/null
   cmake --build "$folder" -j "$(nproc)" ${*:+--target "$@"}
 }
@@ -520,7 +557,8 @@ build_fuzz() {
   install_dependencies
   log "building the fuzz targets in build-fuzz/"
   cmake -S "$ROOT/tests/fuzz" -B "$ROOT/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
+    -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+    "${SANITIZER_DEBUG_INFO[@]}" >/dev/null
   cmake --build "$ROOT/build-fuzz" -j "$(nproc)"
 }
 

@@ -122,7 +122,17 @@ def look(direction, folder, name, fov_deg, frame):
     camera.rotation_mode = "QUATERNION"
     camera.rotation_quaternion = Vector(direction).to_track_quat("-Z", "Y")
     set_cycles(1, frame, frame, filter_width=0.01)
-    return render(folder, name)
+    # Camera rays only: no light is sampled, so the world's importance map
+    # (some seconds per render of a large map in Cycles 3.4) is not built.
+    world = scene.world
+    sampling = world.cycles.sampling_method if world else None
+    if world:
+        world.cycles.sampling_method = "NONE"
+    try:
+        return render(folder, name)
+    finally:
+        if world:
+            world.cycles.sampling_method = sampling
 
 
 def bright_offset_deg(frame, threshold, fov_deg):

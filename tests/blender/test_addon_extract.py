@@ -108,7 +108,16 @@ def fresh_world(panorama, rotation_deg):
     the corrections)."""
     for obj in [o for o in bpy.context.scene.objects if o.type == "LIGHT"]:
         bpy.data.objects.remove(obj, do_unlink=True)
-    blender_probe.show_world(panorama, rotation_deg).sunlit.mode = "OFF"
+    world = blender_probe.show_world(panorama, rotation_deg)
+    world.sunlit.mode = "OFF"
+    # Cycles 3.x builds its automatic importance map of the world (the
+    # map's own size) in 2-4 s at every render; one at half the map's width
+    # still gives the sun's pixel nearly all the sun's samples there (the
+    # energy checks below stay within 1%). Cycles 4+ builds its own quickly,
+    # and under 5.0 that coarser map lit the plane 1.4% dark: it keeps its own.
+    if bpy.app.version < (4, 0, 0):
+        world.cycles.sampling_method = "MANUAL"
+        world.cycles.sample_map_resolution = 256
 
 
 def detected(path):

@@ -42,7 +42,10 @@ import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.
 import blender_probe  # noqa: E402
 from sunlit import compat  # noqa: E402
 
-SUNLIT_SAMPLES, CYCLES_SAMPLES = 256, 256  # each in two halves
+# Each engine's samples, split in two seeded halves: the noisiest sphere's
+# block noise (p90) is 0.35% at 256, 0.5% at 128, half the limit the
+# comparison checks (texture_testing.check_regions).
+SUNLIT_SAMPLES, CYCLES_SAMPLES = 128, 128
 P = compat.principled_socket_names()
 # A sphere almost filling its 1 m cell; the comparison takes the square of
 # 4 x 4 blocks at its centre, inside its silhouette (the sky behind the

@@ -36,7 +36,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
 import blender_probe  # noqa: E402
 
-SUNLIT_SAMPLES, CYCLES_SAMPLES = 256, 256  # each in two halves
+# Each engine's samples, split in two seeded halves. The flat cells of both
+# grids leave a block noise (p90) of 0.06% at 256, a sixteenth of the limit
+# the comparison checks (texture_testing.check_regions); at 32 it is about
+# three times that, still a fifth of the limit.
+SUNLIT_SAMPLES, CYCLES_SAMPLES = 32, 32
 
 
 # ---- 1. colour and value nodes ----

@@ -51,7 +51,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
 import blender_probe  # noqa: E402
 
-SUNLIT_SAMPLES, CYCLES_SAMPLES = 256, 256  # each in two halves
+# Samples per case, each engine's split in two seeded halves. Each case
+# takes what its noise needs to stay far below the tolerances, a check the
+# comparison makes itself (texture_testing.check_regions): the noise of the
+# flat image grid and the alpha grille is a tenth of the limit at 256, so
+# they take 64 (twice their noise at 256); the normal maps' metal sphere
+# and the car's middle come within a factor of two of it and keep 256.
+SAMPLES_FLAT = 64
+SAMPLES_SHADED = 256
 HAS_MIRROR = "MIRROR" in bpy.types.ShaderNodeTexImage.bl_rna.properties[
     "extension"].enum_items.keys()  # Blender 3.5+
 
@@ -105,7 +112,7 @@ def case_images(check, folder, sky):
         texture = tt.image_node(material, **settings)
         tt.diffuse_surface(material, texture.outputs["Color"])
         tt.plane(name, grid.centre(row, col), material)
-    sunlit, cycles = tt.render_both(scene, folder, "images", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+    sunlit, cycles = tt.render_both(scene, folder, "images", SAMPLES_FLAT, SAMPLES_FLAT)
     regions = [(name, grid.region(row, col)) for name, row, col, _ in cells]
     tt.check_regions(check, "images", sunlit, cycles, regions)
     if not HAS_MIRROR:
@@ -184,7 +191,7 @@ def case_normal_maps(check, folder, sky):
     sphere.data.materials.append(normal_mapped(
         "bumped metal", bumps, scale=2.0,
         base={"Base Color": (0.9, 0.75, 0.5, 1.0), "Metallic": 1.0, "Roughness": 0.35}))
-    sunlit, cycles = tt.render_both(scene, folder, "normals", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+    sunlit, cycles = tt.render_both(scene, folder, "normals", SAMPLES_SHADED, SAMPLES_SHADED)
     regions = [("plane", grid.region(0, 0)), ("plane turned 90 deg", grid.region(0, 1)),
                ("half strength, UV x2", grid.region(1, 0)), ("metal sphere", grid.region(1, 1))]
     tt.check_regions(check, "normal maps", sunlit, cycles, regions)
@@ -224,7 +231,7 @@ def case_alpha(check, folder, sky):
     height, x = 1.0, -0.75
     tt.plane("grille", (x, 0.0, height), decal)
     shift = height / math.tan(math.radians(elevation))
-    sunlit, cycles = tt.render_both(scene, folder, "alpha", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+    sunlit, cycles = tt.render_both(scene, folder, "alpha", SAMPLES_FLAT, SAMPLES_FLAT)
     regions = [
         ("the grille", tt.metres_to_pixels(scene, x - 0.5, x + 0.5, -0.5, 0.5)),
         ("its shadow", tt.metres_to_pixels(scene, x - 0.5 + shift, x + 0.5 + shift,
@@ -422,7 +429,7 @@ def case_car(check, folder, sky):
     # Looking 30 degrees down: the frame's top edge meets the ground 21 m
     # away, so only the car and the ground are seen, not the sky.
     tt.perspective_camera(scene, (4.2, -4.8, 4.2), (0.0, 0.0, 0.5), 40.0, 128, 96)
-    sunlit, cycles = tt.render_both(scene, folder, "car", SUNLIT_SAMPLES, CYCLES_SAMPLES)
+    sunlit, cycles = tt.render_both(scene, folder, "car", SAMPLES_SHADED, SAMPLES_SHADED)
     keep = os.environ.get("SUNLIT_TEXTURED_CAR_OUT")
     if keep:  # the picture of docs/addon.md (bench/plot_textured_car.py)
         np.savez(keep, sunlit=sunlit.image, cycles=cycles.image,

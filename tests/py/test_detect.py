@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "addon"))
+from disc_coverage import disc_coverage  # noqa: E402
 from sunlit import native  # noqa: E402
 
 
@@ -66,21 +67,7 @@ def sun_across_seam(width=1024, radius_deg=1.5, radiance=2e5, sky=1.0):
     height = width // 2
     rgb = np.full((height, width, 3), sky, np.float32)
     centre = np.array([-math.cos(math.radians(25)), 0.0, math.sin(math.radians(25))])
-    cos_r = math.cos(math.radians(radius_deg))
-    n = 8
-    coverage = np.zeros((height, width))
-    for j in range(n):
-        for i in range(n):
-            u = (np.arange(width) + (i + 0.5) / n) / width
-            v = (np.arange(height) + (j + 0.5) / n) / height
-            phi = 2 * np.pi * (0.5 - u)[None, :]
-            e = np.pi * (0.5 - v)[:, None]
-            dot = (np.cos(e) * np.cos(phi) * centre[0] + np.cos(e) * np.sin(phi) * centre[1]
-                   + np.sin(e) * centre[2])
-            coverage += (dot >= cos_r) * np.cos(e)
-    total = sum(np.cos(np.pi * (0.5 - (np.arange(height) + (j + 0.5) / n) / height))
-                for j in range(n)) * n
-    rgb += (radiance * coverage / total[:, None])[..., None].astype(np.float32)
+    rgb += (radiance * disc_coverage(width, centre, radius_deg))[..., None].astype(np.float32)
     return rgb, centre
 
 

@@ -15,6 +15,7 @@ import pytest
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "addon"))
 sys.path.insert(0, os.path.dirname(__file__))
 from sunlit import native  # noqa: E402
+from disc_coverage import disc_coverage  # noqa: E402
 from test_detect import pixel_directions, solid_angles  # noqa: E402
 
 CLI = os.environ.get("SUNLIT_CLI") or os.path.join(
@@ -35,20 +36,7 @@ def direction(elevation_deg, azimuth_deg):
 def disc(width, centre, radius_deg, radiance, n=8):
     """A disc of `radiance` with its exact coverage (n x n subsamples, each
     weighted by its solid angle), as a height x width array."""
-    height = width // 2
-    coverage = np.zeros((height, width))
-    total = np.zeros(height)
-    cos_r = math.cos(math.radians(radius_deg))
-    for j in range(n):
-        e = np.pi * (0.5 - (np.arange(height) + (j + 0.5) / n) / height)
-        total += np.cos(e) * n
-        for i in range(n):
-            phi = 2 * np.pi * (0.5 - (np.arange(width) + (i + 0.5) / n) / width)
-            dot = (np.cos(e)[:, None] * (np.cos(phi)[None, :] * centre[0]
-                                         + np.sin(phi)[None, :] * centre[1])
-                   + np.sin(e)[:, None] * centre[2])
-            coverage += (dot >= cos_r) * np.cos(e)[:, None]
-    return radiance * coverage / total[:, None]
+    return radiance * disc_coverage(width, centre, radius_deg, n)
 
 
 def lanczos3(scale):
