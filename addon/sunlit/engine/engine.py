@@ -14,7 +14,7 @@ import traceback
 import bpy
 
 from .. import compat
-from . import session, viewport
+from . import reported, session, viewport
 
 # Passes the engine writes (name, channels, channel ids, type): registered
 # for the compositor (update_render_passes) and added to each result.
@@ -26,13 +26,16 @@ class EngineSink:
     """session's sink over Blender's render result: one begin_result per
     view layer, update_result per pass, end_result at the end."""
 
-    def __init__(self, engine, layer_name, quiet=False):
+    def __init__(self, engine, layer_name, quiet=False, said=None):
         self.engine = engine
         self.layer_name = layer_name
         self.result = None
         # Material previews render Blender's preview scene, whose own
         # materials (a checker floor) would warn on every thumbnail.
         self.quiet = quiet
+        # The frame's reported.FrameWarnings: each text once per frame,
+        # whatever the number of view layers (None: no bookkeeping).
+        self.said = said
 
     def begin(self, frame):
         _, _, width, height = frame.rect
@@ -70,8 +73,15 @@ class EngineSink:
     def report(self, level, text):
         if self.quiet:
             return
+        if self.said is not None and not self.said.first_time(text):
+            return
         self.engine.report(level, text)
-        print("Sunlit: warning: %s" % text, file=sys.stderr, flush=True)
+        if not bpy.app.background:
+            # In background mode (blender -b, the bpy module) Blender prints
+            # every report itself ("Warning: ..."; seen in 3.4 and 5.0); with
+            # the UI a report goes to the status bar and the Info editor
+            # only, so the terminal gets its line from here.
+            print("Sunlit: warning: %s" % text, file=sys.stderr, flush=True)
 
 
 class SunlitRenderEngine(bpy.types.RenderEngine):
@@ -87,6 +97,7 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
         self.viewport = None
         self.texture = None
         self.texture_key = None
+        self.warnings_said = reported.FrameWarnings()
 
     def __del__(self):
         viewport_render = getattr(self, "viewport", None)
@@ -104,7 +115,12 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
             # Material previews: a quick look, not the scene's sample count.
             overrides = {"samples": min(depsgraph.scene.sunlit.samples, 16),
                          "time_limit_s": 0.0}
-        sink = EngineSink(self, layer_name, quiet=self.is_preview)
+        said = None
+        if not self.is_preview:
+            scene = depsgraph.scene
+            said = self.warnings_said
+            said.begin_layer(scene.name, scene.frame_current, layer_name)
+        sink = EngineSink(self, layer_name, quiet=self.is_preview, said=said)
         try:
             frame = session.render_frame(
                 depsgraph, sink=sink, overrides=overrides,
@@ -114,9 +130,11 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
                 self.update_stats("", "Sunlit | cancelled")
         except session.RenderFailed as error:
             self.report({"ERROR"}, "Sunlit: %s" % error)
-            session.log_error(error)
+            if not bpy.app.background:  # Blender prints it itself there (above)
+                session.log_error(error)
         except Exception as error:  # never take Blender down with us
             self.report({"ERROR"}, "Sunlit: %s: %s" % (type(error).__name__, error))
+            # The traceback is no report: printed whatever the mode.
             session.log_error(traceback.format_exc())
 
     def update_render_passes(self, scene=None, renderlayer=None):
