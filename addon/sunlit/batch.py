@@ -1,15 +1,30 @@
-"""Batch renders of the open .blend with overrides, for scripts and farms:
+"""Batch renders of a .blend with overrides, for scripts and farms:
 
     blender -b scene.blend --python-expr "import sunlit.batch; sunlit.batch.main()" -- \\
-        [--hdri FILE] [--mode OFF|COMPENSATE|RECONSTRUCT] [--samples N] [--frames A-B] \\
-        [--border X0 Y0 X1 Y1] [--analysis FILE] [--output PATTERN]
+        [--hdri FILE] [--mode OFF|COMPENSATE|RECONSTRUCT] [--samples N] \\
+        [--frames A-B] [--animation] [--border X0 Y0 X1 Y1] [--analysis FILE] \\
+        [--output PATTERN]
+    PYTHONPATH=ADDONS python -m sunlit.batch scene.blend [the same options]
 
-Each frame renders through the Sunlit engine (bpy.ops.render.render with
-write_still, the engine forced to SUNLIT) and prints one line; the exit
-status is 1 when a frame failed (its line names the frame and the error),
-2 for a usage error, 0 otherwise. The overrides change the scene and world
-only while the frames render and are put back afterwards, whatever
-happens; this module never saves the .blend file.
+The second form is for a Python with Blender's bpy module (PyPI's bpy),
+which has no command line of its own: ADDONS is the folder that holds the
+add-on's folder `sunlit` (the user's add-ons folder build.sh installs
+into, or the source tree's addon/).
+
+Without --frames or --animation the scene's current frame renders, a still
+as `blender -f` renders it; --animation renders the scene's range by its
+step, as `blender -a`; --frames A-B renders A to B (with --animation, by
+the scene's step). The first line says what will render: the frames, the
+image size, the samples and the output pattern.
+
+Each frame renders through the Sunlit engine (bpy.ops.render.render, the
+engine forced to SUNLIT), is saved under a hidden temporary name beside
+its output, read back and renamed over the output, and prints one line
+naming the output; the exit status is 1 when a frame failed (its line
+names the frame and the error), 2 for a usage error, 0 otherwise. The
+overrides change the scene and world only while the frames render and are
+put back afterwards, whatever happens; this module never saves the .blend
+file.
 
 Not registered with Blender (no classes): it drives the engine and the
 sun pipeline (docs/addon.md, "Headless and batch").
@@ -23,10 +38,19 @@ import sys
 import tempfile
 import time
 
-import bpy
+try:
+    import bpy
+except ImportError:
+    if __name__ != "__main__":
+        raise
+    # python -m sunlit.batch under a Python without Blender's module.
+    sys.exit("sunlit.batch: this Python (%s) has no bpy module: run it with the Python that "
+             "has PyPI's bpy, or as blender -b FILE --python-expr \"import sunlit.batch; "
+             "sunlit.batch.main()\" -- ..." % sys.executable)
 
 from . import compat
 from .arguments import frame_range, positive_int
+from .engine import reported
 from .sun import lighting
 
 ENGINE = "SUNLIT"
@@ -48,14 +72,23 @@ def _fraction(text):
 def parser():
     p = argparse.ArgumentParser(
         prog="sunlit.batch",
-        description="Render the open .blend with the Sunlit engine, with overrides "
-                    "(never saved into the file).")
+        description="Render a .blend with the Sunlit engine, with overrides (never saved "
+                    "into the file): the scene's current frame, or with --animation its "
+                    "frame range, as blender -f and -a do.")
+    p.add_argument("blend", nargs="?", metavar="FILE.blend",
+                   help="the .blend to open first: needed with python -m sunlit.batch "
+                        "under the bpy module; blender -b FILE opens it itself")
     p.add_argument("--hdri", metavar="FILE",
                    help="panorama shown by the world's Environment Texture instead of its image")
     p.add_argument("--mode", choices=MODES, help="the world's sun correction (world.sunlit.mode)")
     p.add_argument("--samples", type=positive_int, metavar="N", help="samples per pixel")
     p.add_argument("--frames", type=frame_range, metavar="A-B",
-                   help="frames to render, inclusive (default: the scene's range and step)")
+                   help="frames to render, inclusive, every one ('A': that frame); with "
+                        "--animation, by the scene's frame step (default: the scene's "
+                        "current frame)")
+    p.add_argument("--animation", action="store_true",
+                   help="render the scene's frame range by its step, as blender -a "
+                        "(or the range --frames gives)")
     p.add_argument("--border", type=_fraction, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
                    help="render only this region, as fractions of the frame from its "
                         "bottom-left corner (Blender's border); the image keeps its size")
@@ -180,6 +213,13 @@ def _ensure_engine():
     import addon_utils
 
     package = __name__.rpartition(".")[0]  # 'sunlit', or bl_ext.<repository>.sunlit
+    module = sys.modules.get(package)
+    if module is not None and not hasattr(module, "__time__"):
+        # Imported before Blender loaded it as an add-on (python -m
+        # sunlit.batch, a script's import): addon_utils compares __time__,
+        # which it sets when it imports an add-on, with the file's time and
+        # otherwise reloads the package, printing "module changed on disk".
+        module.__time__ = os.path.getmtime(module.__file__)
     addon_utils.enable(package, default_set=False)
     if not _engine_registered():
         raise BatchError("the Sunlit engine is not registered: enable the add-on "
@@ -192,18 +232,19 @@ def _engine_registered():
 
 
 def _render_frame(scene, frame):
-    """Render one frame to its output path; returns the path written.
-    Raises RuntimeError with the engine's or Blender's message.
+    """Render one frame and save it to its output path; returns the path
+    written. Raises RuntimeError with the engine's or Blender's message.
 
-    Blender writes the image under a temporary name beside the output,
-    which is read back and only then renamed over it: Blender writes in
-    place, and its OpenEXR writer on a full disk prints an error, says
-    "Saved" and leaves a cut file. So a failed write keeps the frame's
-    earlier file as it was."""
+    The image is saved under a temporary name beside the output, read back
+    and only then renamed over it: Blender writes in place, and its OpenEXR
+    writer on a full disk says nothing wrong and leaves a cut file. So a
+    failed write keeps the frame's earlier file as it was. The render does
+    not write itself (write_still=False): Blender would print "Saved:" with
+    the temporary name. The Render Result is saved as Blender's Save As
+    Render does (Image.save_render: the scene's file format, colour
+    management and, for multilayer OpenEXR, every pass), which prints
+    nothing; the frame's line below names the output."""
     scene.frame_set(frame)
-    # A still render writes to render.filepath as it is (#### kept), so the
-    # frame's own path goes there for the call, as -a would name it.
-    pattern = scene.render.filepath
     path = bpy.path.abspath(scene.render.frame_path(frame=frame))
     folder, name = os.path.split(path)
     if not os.path.isdir(folder):
@@ -213,12 +254,16 @@ def _render_frame(scene, frame):
             raise RuntimeError("cannot create the folder of %s (%s)"
                                % (path, error.strerror or error)) from error
     temporary = os.path.join(folder, ".sunlit-%d-%s" % (os.getpid(), name))
-    scene.render.filepath = temporary
     try:
+        bpy.ops.render.render(write_still=False, scene=scene.name)
+        result = bpy.data.images.get("Render Result")
+        if result is None:  # has_data is False until an editor asks for its pixels
+            raise RuntimeError("the render of %s produced no image (see the messages above)"
+                               % path)
         try:
-            bpy.ops.render.render(write_still=True, scene=scene.name)
-        finally:
-            scene.render.filepath = pattern
+            result.save_render(temporary, scene=scene)
+        except RuntimeError as error:
+            raise RuntimeError("cannot save %s (%s)" % (path, str(error).strip())) from error
         if not os.path.exists(temporary):
             raise RuntimeError("nothing was written to %s (the render failed; see the "
                                "messages above)" % path)
@@ -251,25 +296,90 @@ def _unreadable(path):
         return "" if error.status == "SUNLIT_ERROR_UNSUPPORTED" else str(error)
 
 
+def frames_to_render(args, scene):
+    """The frame numbers the arguments ask for, in order: as blender -f
+    renders one frame (the scene's current one without --frames) and -a
+    the scene's range by its frame step (--animation; with --frames that
+    range instead of the scene's)."""
+    if args.animation:
+        first, last = args.frames or (scene.frame_start, scene.frame_end)
+        return list(range(first, last + 1, max(1, scene.frame_step)))
+    if args.frames:
+        first, last = args.frames
+        return list(range(first, last + 1))
+    return [scene.frame_current]
+
+
+def _size(scene):
+    render = scene.render
+    return (render.resolution_x * render.resolution_percentage // 100,
+            render.resolution_y * render.resolution_percentage // 100)
+
+
+def _frames_text(frames, args, scene):
+    if len(frames) == 1 and not args.frames and not args.animation:
+        return ("frame %d (the scene's current frame; --animation renders its frames %d-%d)"
+                % (frames[0], scene.frame_start, scene.frame_end))
+    if len(frames) == 1:
+        return "frame %d" % frames[0]
+    step = frames[1] - frames[0]
+    return "frames %d-%d%s (%d frames)" % (frames[0], frames[-1],
+                                           " by %d" % step if step > 1 else "", len(frames))
+
+
+def plan_line(frames, args, scene):
+    """The first line of a run: what will render, at what size and
+    samples, to which output pattern (#### kept, the extension added as
+    Blender adds it)."""
+    render = scene.render
+    pattern = bpy.path.abspath(render.filepath)
+    if render.use_file_extension and not pattern.endswith(render.file_extension):
+        pattern += render.file_extension
+    width, height = _size(scene)
+    return ("sunlit.batch: rendering %s, %dx%d, %d samples, to %s"
+            % (_frames_text(frames, args, scene), width, height, scene.sunlit.samples,
+               pattern))
+
+
+def _open_blend(path):
+    """Open the .blend named on the command line (python -m under the bpy
+    module, which has no blender -b FILE)."""
+    path = os.path.abspath(path)
+    if not os.path.isfile(path):
+        raise BatchError("%s: no such file" % path)
+    try:
+        bpy.ops.wm.open_mainfile(filepath=path)
+    except RuntimeError as error:
+        raise BatchError("cannot open %s: %s" % (path, str(error).strip())) from error
+
+
 def run(args, scene=None, out=sys.stdout):
     """Render the frames with the overrides; returns the failed frames as
     [(frame, message)]. Raises BatchError before any frame when an
-    override cannot be applied."""
-    scene = scene or bpy.context.scene
+    override cannot be applied. With --analysis, each frame's entry holds
+    the warnings its render reported (the log's, each once)."""
+    # The engine first: a file opened without it warns that its engine is
+    # not available.
     _ensure_engine()
-    # The scene's range steps as `blender -a` does; --frames renders each.
-    first, last = args.frames or (scene.frame_start, scene.frame_end)
-    step = 1 if args.frames else max(1, scene.frame_step)
+    if getattr(args, "blend", None):
+        _open_blend(args.blend)
+        scene = None  # the file's own scene
+    scene = scene or bpy.context.scene
     overrides = Overrides(scene)
     failed, analyses = [], []
     frame_before = scene.frame_current
     try:
         overrides.apply(args)
-        for frame in range(first, last + 1, step):
+        frames = frames_to_render(args, scene)
+        print(plan_line(frames, args, scene), file=out, flush=True)
+        for frame in frames:
             start = time.monotonic()
+            entry = None
             if args.analysis:
                 scene.frame_set(frame)
-                analyses.append(_analysis(scene, frame))
+                entry = _analysis(scene, frame)
+                analyses.append(entry)
+            reported.forget()
             try:
                 path = _render_frame(scene, frame)
             except RuntimeError as error:
@@ -278,11 +388,13 @@ def run(args, scene=None, out=sys.stdout):
                 print("sunlit.batch: frame %d FAILED after %.2f s: %s"
                       % (frame, time.monotonic() - start, message), file=out, flush=True)
                 continue
+            finally:
+                if entry is not None:
+                    # What the engine reported for this frame, as the log has it.
+                    entry["warnings"] = reported.last_reported(scene.name, frame)
             print("sunlit.batch: frame %d: %d samples, %dx%d, %.2f s -> %s"
-                  % (frame, scene.sunlit.samples, scene.render.resolution_x
-                     * scene.render.resolution_percentage // 100, scene.render.resolution_y
-                     * scene.render.resolution_percentage // 100,
-                     time.monotonic() - start, path), file=out, flush=True)
+                  % ((frame, scene.sunlit.samples) + _size(scene)
+                     + (time.monotonic() - start, path)), file=out, flush=True)
     finally:
         overrides.restore()
         scene.frame_set(frame_before)
@@ -315,9 +427,20 @@ def _write_json(path, frames):
             os.unlink(partial)
 
 
+def _module_args():
+    """The arguments: after '--' under Blender's executable; under the bpy
+    module (python -m sunlit.batch, no '--'), all of them."""
+    if "--" in sys.argv or bpy.app.binary_path:
+        return script_args()
+    return sys.argv[1:]
+
+
 def main(argv=None):
-    """Entry point for --python-expr; argv: the arguments after '--'."""
-    args = parse(script_args() if argv is None else argv)  # usage errors exit 2
+    """Entry point for --python-expr and python -m; argv: the arguments
+    (default: after '--', or all of them under the bpy module)."""
+    args = parse(_module_args() if argv is None else argv)  # usage errors exit 2
+    if args.blend is None and not bpy.app.binary_path and not bpy.data.filepath:
+        parser().error("name the .blend to render (python -m sunlit.batch FILE.blend ...)")
     try:
         failed = run(args)
     except BatchError as error:
@@ -333,3 +456,11 @@ def main(argv=None):
         print("sunlit.batch: %d frame(s) failed: %s" % (len(failed), ", ".join(
             "frame %d (%s)" % item for item in failed)), file=sys.stderr, flush=True)
         sys.exit(1)
+
+
+if __name__ == "__main__":
+    # python -m sunlit.batch: run the package's own module (the farm and
+    # scripts import that one), not this __main__ copy of it.
+    import importlib
+
+    importlib.import_module(__spec__.name).main()

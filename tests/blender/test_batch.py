@@ -7,10 +7,19 @@ on a saved .blend: a white Lambertian plane (albedo 0.8, direct light only)
 seen from above under a sky of radiance 1 with a sun disc, so that a
 render's mean is rho * E_h / pi of the world's horizontal illuminance E_h.
 
-- --frames/--output: the frames asked for and no other (without
-  --frames the scene's range and step), named as Blender's #### and //
-  patterns, one batch line and the engine's progress lines
-  (at most one per pass, in order, the last one the final pass) per frame;
+- --frames/--output: the frames asked for and no other, named as
+  Blender's #### and // patterns, one batch line and the engine's progress
+  lines (at most one per pass, in order, the last one the final pass) per
+  frame; without --frames the scene's current frame only, with
+  --animation the scene's range by its step (or --frames' range by it);
+  the first line says what will render (frames, size, samples, pattern);
+- the log: each warning of a frame once (Blender's report; no second
+  "Sunlit: warning:" line), the same set in --analysis' JSON for that
+  frame, and no line naming the hidden temporary file a frame is saved
+  under;
+- python -m sunlit.batch FILE.blend with the add-on's folder on
+  PYTHONPATH (the bpy module's form), and its messages for a missing
+  .blend and for a Python without bpy;
 - --samples: the renderer's own progress says it took that many samples;
 - --hdri: the same map twice as bright doubles the image (same seed);
 - --mode and --analysis: the JSON report has each frame, the mode asked
@@ -126,10 +135,13 @@ def mean_luminance(path):
 class Child:
     """One child Blender's run: exit status and output."""
 
-    def __init__(self, argv, env=None):
-        process = subprocess.run(argv, capture_output=True, text=True, timeout=180,
-                                 stdin=subprocess.DEVNULL, env=env)
-        self.status, self.output = process.returncode, process.stdout + process.stderr
+    def __init__(self, argv, env=None, cwd=None):
+        # One stream, so that the lines keep their order (a frame's warnings
+        # before its batch line).
+        process = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                 text=True, timeout=180, stdin=subprocess.DEVNULL, env=env,
+                                 cwd=cwd)
+        self.status, self.output = process.returncode, process.stdout
 
     def show(self, what):
         print("---- %s: exit %d\n%s\n----" % (what, self.status, self.output[-4000:]))
@@ -140,6 +152,55 @@ class Child:
         for frame, done, total, samples in PROGRESS.findall(self.output):
             lines.setdefault(int(frame), []).append((int(done), int(total), int(samples)))
         return lines
+
+    def first_batch_line(self):
+        found = re.search(r"^sunlit\.batch: .*$", self.output, re.M)
+        return found.group(0) if found else None
+
+    def warnings(self):
+        """{frame: [warning text, ...]}: every warning line between a
+        frame's start and its batch line, in Blender's report form
+        ('Warning: ...'; 5.0's log form '... | WARNING ...') or the
+        add-on's own ('Sunlit: warning: ...'), so a text said twice is
+        listed twice."""
+        frames, pending = {}, []
+        for line in self.output.splitlines():
+            done = re.match(r"^sunlit\.batch: frame (\d+)(:| FAILED)", line)
+            if done:
+                frames[int(done.group(1))] = pending
+                pending = []
+                continue
+            said = (re.match(r"^(?:Warning|Sunlit: warning): (.*)$", line)
+                    or re.match(r"^.*\|\s*WARNING (.*)$", line))
+            if said:
+                pending.append(said.group(1).strip())
+        return frames
+
+
+def check_log(checks, what, child, frames, folder):
+    """Each frame's warnings once each, and no line naming a temporary
+    file; returns {frame: warnings}."""
+    said = child.warnings()
+    checks.check("%s: warnings gathered for frames %s" % (what, list(frames)),
+                 sorted(said) == list(frames), sorted(said))
+    for frame in frames:
+        texts = said.get(frame, [])
+        # The test map's sun is clipped and its scale assumed: the world
+        # warns, so a frame that says nothing would hide the check.
+        checks.check("%s: frame %d warns (the test map's clipped sun)" % (what, frame),
+                     len(texts) >= 2, texts)
+        twice = sorted(t for t in set(texts) if texts.count(t) > 1)
+        checks.check("%s: frame %d, each warning once" % (what, frame), not twice, twice)
+    checks.check("%s: no 'Sunlit: warning:' line beside Blender's own" % what,
+                 "Sunlit: warning:" not in child.output)
+    hidden = [line for line in child.output.splitlines() if ".sunlit-" in line]
+    checks.check("%s: no line names a temporary file" % what, not hidden, hidden[:3])
+    saved = re.findall(r"^sunlit\.batch: frame \d+: .* -> (\S+)$", child.output, re.M)
+    checks.check("%s: each frame's line names its final file" % what,
+                 len(saved) == len(frames) and all(os.path.isfile(p) and os.path.dirname(
+                     p).startswith(folder) and not os.path.basename(p).startswith(".")
+                     for p in saved), saved)
+    return said
 
 
 def batch(blend, *args):
@@ -178,7 +239,12 @@ def case_frames_output(checks, folder, blend):
         "f_0002.exr", "f_0003.exr"], written)
     lines = re.findall(r"^sunlit\.batch: frame (\d+): ", child.output, re.M)
     checks.check("one batch line per frame", lines == ["2", "3"], lines)
+    first = child.first_batch_line()
+    checks.check("--frames 2-3: the first line says frames, size, samples and pattern",
+                 first == "sunlit.batch: rendering frames 2-3 (2 frames), %dx%d, %d samples, "
+                 "to %s" % (WIDTH, HEIGHT, SAMPLES, os.path.join(out, "f_####.exr")), first)
     check_progress(checks, "--frames 2-3", child, [2, 3], SAMPLES)
+    check_log(checks, "--frames 2-3", child, [2, 3], folder)
     return os.path.join(out, "f_0002.exr")
 
 
@@ -223,6 +289,14 @@ def case_mode_analysis(checks, folder, blend, e_h):
             return
         with open(report) as f:
             reports[mode] = json.load(f)
+        said = check_log(checks, "--mode %s" % mode, child, [1, 2], folder)
+        for entry in reports[mode]["frames"]:
+            logged = said.get(entry.get("frame"), [])
+            listed = entry.get("warnings")
+            checks.check("--analysis %s: frame %s's JSON warnings are the log's, once each"
+                         % (mode, entry.get("frame")), isinstance(listed, list) and logged
+                         and len(listed) == len(set(listed)) and set(listed) == set(logged),
+                         (listed, logged))
         frame = os.path.join(folder, "mode-%s" % mode, "m_0001.exr")
         if not checks.check("--mode %s wrote its frame" % mode, os.path.isfile(frame), frame):
             return
@@ -315,21 +389,92 @@ def case_failures(checks, folder, blend):
         checks.check("usage error %s: exit 2" % " ".join(args), status == 2, status)
 
 
-def case_default_range(checks, folder, blend):
-    """No --frames: the scene's range and step, as -a; --output relative to
-    the .blend file (//)."""
+def case_default_frames(checks, folder, blend):
+    """No --frames: the scene's current frame, a still (blender -f);
+    --animation: its range by its step (blender -a); --animation --frames:
+    that range by the step. --output relative to the .blend file (//)."""
     bpy.ops.wm.open_mainfile(filepath=blend)
     bpy.context.scene.frame_step = 2
+    bpy.context.scene.frame_current = 4
     stepped = os.path.join(folder, "stepped.blend")
     bpy.ops.wm.save_as_mainfile(filepath=stepped)
-    child = batch(stepped, "--samples", "1", "--output", "//relative/r_####")
+    runs = (("no --frames", [], "still", [4],
+             "frame 4 (the scene's current frame; --animation renders its frames 1-5)"),
+            ("--animation", ["--animation"], "anim", [1, 3, 5], "frames 1-5 by 2 (3 frames)"),
+            ("--animation --frames 2-5", ["--animation", "--frames", "2-5"], "animrange",
+             [2, 4], "frames 2-4 by 2 (2 frames)"))
+    for what, options, name, frames, said in runs:
+        child = batch(stepped, "--samples", "1", "--output", "//%s/r_####" % name, *options)
+        if child.status != 0:
+            child.show(what)
+        out = os.path.join(folder, name)
+        written = sorted(os.listdir(out)) if os.path.isdir(out) else []
+        checks.check("%s: frames %s under // the .blend's folder, no other file" % (
+            what, frames), child.status == 0 and written == [
+                "r_%04d.exr" % f for f in frames], written)
+        first = child.first_batch_line()
+        checks.check("%s: the first line says what renders" % what,
+                     first == "sunlit.batch: rendering %s, %dx%d, 1 samples, to %s"
+                     % (said, WIDTH, HEIGHT, os.path.join(out, "r_####.exr")), first)
+
+
+def case_view_layers(checks, folder, blend):
+    """Two view layers: the engine renders each (one render() call per
+    layer), and each warning is still said once for the frame, as the
+    JSON lists it."""
+    bpy.ops.wm.open_mainfile(filepath=blend)
+    scene = bpy.context.scene
+    scene.view_layers.new("second")
+    layered = os.path.join(folder, "layers.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=layered)
+    report = os.path.join(folder, "layers.json")
+    child = batch(layered, "--frames", "1", "--samples", "1", "--analysis", report,
+                  "--output", os.path.join(folder, "layers", "l_####"))
     if child.status != 0:
-        child.show("default range")
-    out = os.path.join(folder, "relative")
+        child.show("two view layers")
+    progress = child.progress().get(1, [])
+    finals = [line for line in progress if line[0] == line[1]]
+    checks.check("two view layers: both rendered (two final passes in frame 1's log)",
+                 child.status == 0 and len(finals) == 2, progress)
+    said = check_log(checks, "two view layers", child, [1], folder)
+    if checks.check("two view layers: --analysis written", os.path.isfile(report), report):
+        with open(report) as f:
+            listed = json.load(f)["frames"][0].get("warnings")
+        checks.check("two view layers: the JSON's warnings are the log's, once each",
+                     listed == said.get(1), (listed, said.get(1)))
+
+
+def case_python_module(checks, folder, blend):
+    """python -m sunlit.batch FILE.blend, the bpy module's form, with the
+    add-on's folder on PYTHONPATH; and its messages."""
+    env = dict(os.environ, PYTHONPATH=ADDON)
+    out = os.path.join(folder, "module")
+    # /usr/bin/python3: Debian's Python, which has no bpy (Blender's own
+    # Python is inside the executable).
+    plain = "/usr/bin/python3"
+    if os.path.exists(plain):
+        child = Child([plain, "-m", "sunlit.batch", blend], env, cwd=folder)
+        checks.check("python -m sunlit.batch without bpy: exit 1, saying why and what to run",
+                     child.status == 1 and "has no bpy module" in child.output
+                     and "blender -b" in child.output, (child.status, child.output[-300:]))
+    if not blender_probe.is_module():
+        blender_probe.skipped("python -m sunlit.batch rendering",
+                              "Debian's Blender has no bpy module for a Python of its own")
+        return
+    argv = [sys.executable, "-m", "sunlit.batch", blend, "--frames", "2", "--samples", "2",
+            "--output", os.path.join(out, "m_####")]
+    child = Child(argv, env, cwd=folder)
+    if child.status != 0:
+        child.show("python -m sunlit.batch")
     written = sorted(os.listdir(out)) if os.path.isdir(out) else []
-    checks.check("no --frames: the scene's frames 1-5 by 2, under // the .blend's folder",
-                 child.status == 0 and written == ["r_0001.exr", "r_0003.exr", "r_0005.exr"],
-                 written)
+    checks.check("python -m sunlit.batch FILE.blend --frames 2: exit 0, the frame written",
+                 child.status == 0 and written == ["m_0002.exr"], (child.status, written))
+    check_progress(checks, "python -m sunlit.batch", child, [2], 2)
+    checks.check("python -m sunlit.batch: no 'module changed on disk' reload",
+                 "module changed on disk" not in child.output)
+    child = Child([sys.executable, "-m", "sunlit.batch", "--frames", "2"], env, cwd=folder)
+    checks.check("python -m sunlit.batch without a .blend: exit 2 asking for it",
+                 child.status == 2 and "name the .blend" in child.output, child.status)
 
 
 def case_in_process(checks, folder, blend):
@@ -438,7 +583,9 @@ def main(checks):
         case_headless(checks, folder, blend)
         checks.check("the .blend is never saved by the batch runs", digest(blend) == saved)
         case_failures(checks, folder, blend)
-        case_default_range(checks, folder, blend)
+        case_default_frames(checks, folder, blend)
+        case_view_layers(checks, folder, blend)
+        case_python_module(checks, folder, blend)
         case_in_process(checks, folder, blend)
     addon_utils.disable("sunlit", default_set=False)
 
