@@ -212,7 +212,18 @@ def case_panel(c):
             any("(not_daylight)" in w_.text and "'panel room'" in w_.text
                 for w_ in s.warnings), [w_.text for w_ in s.warnings][:1])
     labels = drawn_labels(w)
-    kind = "interior (confidence %.2f)" % scene["confidence"]
+    from sunlit import readout_text
+
+    c.check("the panel gives the verdict in words, not its identifier %r" % s.verdict,
+            readout_text.verdict_words(s.verdict) in labels and s.verdict not in labels
+            and not any(s.verdict in label for label in labels), labels[:6])
+    # At the default width (no region here: the panel takes the default's).
+    fits = readout_text.chars_per_line(readout_text.DEFAULT_REGION_PX,
+                                       bpy.context.preferences.system.ui_scale)
+    long = [label for label in labels if len(label) > fits]
+    c.check("every line of the panel fits the default width (%d characters)" % fits,
+            not long, long[:3])
+    kind = "Interior (confidence %.2f)" % scene["confidence"]
     c.check("the panel shows the kind and its confidence", kind in labels, labels[:6])
     # The evidence names follow it, wrapped to the panel's width.
     at = labels.index(kind) + 1 if kind in labels else len(labels)
@@ -327,9 +338,12 @@ def case_mismatch(c):
             s.sun_position_mismatch > 5.0 and abs(s.fit_time_shift) > 1.0,
             (s.sun_position_mismatch, s.fit_time_shift))
     labels = drawn_labels(w)
+    # Label and value rows: each label followed by its value.
+    pairs = list(zip(labels, labels[1:]))
     c.check("the panel shows the mismatch and the fit's shift",
-            any("from the map's at the given time" in label and "min" in label
-                for label in labels), [label for label in labels if "Model" in label])
+            ("Model sun off", "%.2f°" % s.sun_position_mismatch) in pairs
+            and ("Fit shift", "%+.1f min" % s.fit_time_shift) in pairs,
+            [p for p in pairs if p[0] in ("Model sun off", "Fit shift")])
 
 
 def _unit(elevation_deg, azimuth_deg):

@@ -4,11 +4,11 @@ read-outs of the last analysis. draw() only reads world.sunlit: the
 Analyze operator computes (through the cache) and stores the read-outs."""
 
 import os
-import textwrap
 
 import bpy
 
 from .. import extracted, world_hdri
+from ..readout_text import DEFAULT_REGION_PX, chars_per_line, verdict_words, words, wrap
 
 
 def _azimuth_note(world):
@@ -24,9 +24,6 @@ def _azimuth_note(world):
         return "Mapping tilts the map: azimuth = its Z rotation"
     return None
 
-# Characters per line of a warning: the Properties editor's default width
-# shows about this many at Blender's default UI scale.
-WRAP = 58
 # The library's sun_position_mismatch threshold (sunlit.h,
 # SUNLIT_CORRECT_SUN_MISMATCH_DEG): beyond it the line is marked.
 MISMATCH_DEG = 5.0
@@ -60,9 +57,11 @@ class SUNLIT_PT_world(WorldPanel, bpy.types.Panel):
         if settings.mode != "OFF":
             column.prop(settings, "force_correction")
         layout.operator("sunlit.analyze_world", icon="VIEWZOOM")
-        row = layout.row(align=True)
-        row.operator("sunlit.extract_sun", icon="LIGHT_SUN")
-        row.operator("sunlit.restore_world", icon="LOOP_BACK")
+        # One above the other: side by side, "Restore Original HDRI" is cut
+        # at the Properties editor's default width.
+        column = layout.column(align=True)
+        column.operator("sunlit.extract_sun", icon="LIGHT_SUN")
+        column.operator("sunlit.restore_world", icon="LOOP_BACK")
         rec = extracted.shown(context.world)
         if rec is not None:
             layout.label(text="Extracted from %s: %d lamp(s)"
@@ -127,12 +126,30 @@ class SUNLIT_PT_world_reconstruction(WorldPanel, bpy.types.Panel):
             box = layout.box()
             box.label(text="Suggested sky pixels (best first)")
             for index, pixel in enumerate(settings.suggested_pixels):
-                row = box.row()
-                row.label(text="(%.4f, %.4f), %.0f° up" % (pixel.u, pixel.v, pixel.elevation))
+                row = box.split(factor=0.7)
+                row.label(text="%.4f, %.4f, %.0f° up" % (pixel.u, pixel.v, pixel.elevation))
                 row.operator("sunlit.use_sky_pixel", text="Use").index = index
 
 
+def _row(layout, label, value, icon="NONE"):
+    """One read-out as a label and its value, in two columns that keep
+    their share of any width (the Properties editor's default included)."""
+    split = layout.split(factor=0.45)
+    split.label(text=label)
+    split.label(text=value, icon=icon)
+
+
+def _wrapped(layout, text, width, icon):
+    lines = wrap(text, width)
+    layout.label(text=lines[0], icon=icon)
+    for line in lines[1:]:
+        layout.label(text=line, icon="BLANK1")
+
+
 class SUNLIT_PT_world_readouts(WorldPanel, bpy.types.Panel):
+    """The last analysis, laid out for the Properties editor's default
+    width: a box per source with a row per value, the verdict in words,
+    long texts wrapped to the region's width."""
     bl_label = "Analysis"
     bl_parent_id = "SUNLIT_PT_world"
 
@@ -143,61 +160,64 @@ class SUNLIT_PT_world_readouts(WorldPanel, bpy.types.Panel):
     def draw(self, context):
         settings = context.world.sunlit
         layout = self.layout
+        region = getattr(context, "region", None)
+        width = chars_per_line(region.width if region is not None else DEFAULT_REGION_PX,
+                               bpy.context.preferences.system.ui_scale)
         column = layout.column(align=True)
         column.label(text=os.path.basename(settings.analysed_path) or settings.analysed_path,
                      icon="IMAGE_DATA")
-        column.label(text="Mode %s, %s" % (settings.analysed_mode.lower(), settings.verdict))
+        _row(column, "Mode", words(settings.analysed_mode.lower()))
+        _wrapped(column, verdict_words(settings.verdict), width, "INFO")
         if settings.scene_kind:
             daylight = settings.scene_kind == "daylight_sun"
-            column.label(text="%s (confidence %.2f)" % (settings.scene_kind.replace("_", " "),
-                                                        settings.scene_confidence),
-                         icon="LIGHT_SUN" if daylight else "LIGHT_AREA")
-            for line in textwrap.wrap(settings.scene_evidence, WRAP):
+            _wrapped(column, "%s (confidence %.2f)" % (words(settings.scene_kind),
+                                                       settings.scene_confidence),
+                     width, "LIGHT_SUN" if daylight else "LIGHT_AREA")
+            for line in wrap(settings.scene_evidence, width) if settings.scene_evidence else []:
                 column.label(text=line, icon="BLANK1")
-        box = layout.box()
-        grid = box.grid_flow(row_major=True, columns=5, even_columns=False, align=True)
-        for title in ("Source", "Up / az °", "Size °", "Flux lx", ""):
-            grid.label(text=title)
         for index, source in enumerate(settings.sources):
-            grid.label(text="Sun" if source.is_sun else "%d" % (index + 1))
-            grid.label(text="%.1f / %.1f" % (source.elevation, source.azimuth))
-            grid.label(text="%.3g" % source.angular_size)
+            box = layout.box().column(align=True)
+            box.label(text="Sun" if source.is_sun else "Source %d" % (index + 1),
+                      icon="LIGHT_SUN" if source.is_sun else "LIGHT_POINT")
+            _row(box, "Elevation", "%.1f°" % source.elevation)
+            _row(box, "Azimuth", "%.1f°" % source.azimuth)
+            _row(box, "Size", "%.3g°" % source.angular_size)
+            _row(box, "Flux", "%.5g lx" % source.flux_lx)
             if abs(source.flux_corrected_lx - source.flux_lx) > 1e-9 * abs(source.flux_lx):
-                grid.label(text="%.5g → %.5g" % (source.flux_lx, source.flux_corrected_lx))
-            else:
-                grid.label(text="%.5g" % source.flux_lx)
-            grid.label(text="clipped" if source.clipped else "",
-                       icon="ERROR" if source.clipped else "NONE")
+                _row(box, "Corrected", "%.5g lx" % source.flux_corrected_lx)
+            if source.clipped:
+                _row(box, "Clipped", "a lower bound", icon="ERROR")
         column = layout.column(align=True)
-        column.label(text="Sun flux %.5g lx measured, %.5g lx corrected (x%.4g)"
-                     % (settings.sun_flux_measured, settings.sun_flux_corrected,
-                        settings.scale))
+        _row(column, "Sun measured", "%.5g lx" % settings.sun_flux_measured)
+        _row(column, "Sun corrected", "%.5g lx" % settings.sun_flux_corrected)
+        _row(column, "Correction", "× %.4g" % settings.scale)
         if abs(settings.scale_asked - settings.scale) > 1e-9 * settings.scale_asked:
-            column.label(text="The target asked x%.4g; the sources were left as measured"
-                         % settings.scale_asked)
-        target = ("%.3g" % settings.target_ratio if settings.target_ratio > 0.0
-                  else "none (no direct sun)")
-        sky = (", fitted CIE type %d" % settings.sky_cie_type
-               if settings.sky_cie_type and settings.analysed_mode == "COMPENSATE" else "")
-        column.label(text="Sun:sky %.3g, target %s%s" % (settings.sun_sky_ratio, target, sky))
-        column.label(text="Dynamic range %.3g" % settings.dynamic_range)
+            _row(column, "Target asked", "× %.4g" % settings.scale_asked)
+            _wrapped(column, "The sources were left as measured", width, "INFO")
+        _row(column, "Sun:sky", "%.3g" % settings.sun_sky_ratio)
+        _row(column, "Target", "%.3g" % settings.target_ratio if settings.target_ratio > 0.0
+             else "none (no direct sun)")
+        if settings.sky_cie_type and settings.analysed_mode == "COMPENSATE":
+            _row(column, "Fitted sky", "CIE type %d" % settings.sky_cie_type)
+        _row(column, "Dynamic range", "%.3g" % settings.dynamic_range)
         if settings.fitted_time:
-            column.label(text="Fitted %s, HDRI azimuth %.2f°" % (settings.fitted_time,
-                                                                settings.fitted_azimuth))
-            column.label(text="CIE type %d, sky pixel (%.4f, %.4f)"
-                         % (settings.used_sky_type, *settings.used_sky_pixel))
-            column.label(text="Model sun %.2f° from the map's at the given time; fit %+.1f min"
-                         % (settings.sun_position_mismatch, settings.fit_time_shift),
-                         icon="ERROR" if settings.sun_position_mismatch > MISMATCH_DEG
-                         else "NONE")
+            # ISO 8601 ("2024-09-20T09:14:30+02:00") is too long for one
+            # value at the default width: the date, then the time and offset.
+            day, _, clock = settings.fitted_time.partition("T")
+            _row(column, "Fitted date", day)
+            if clock:
+                _row(column, "Fitted time", clock)
+            _row(column, "HDRI azimuth", "%.2f°" % settings.fitted_azimuth)
+            _row(column, "Sky", "CIE type %d" % settings.used_sky_type)
+            _row(column, "Sky pixel", "%.4f, %.4f" % tuple(settings.used_sky_pixel))
+            _row(column, "Model sun off", "%.2f°" % settings.sun_position_mismatch,
+                 icon="ERROR" if settings.sun_position_mismatch > MISMATCH_DEG else "NONE")
+            _row(column, "Fit shift", "%+.1f min" % settings.fit_time_shift)
             layout.operator("sunlit.apply_fitted_azimuth", icon="ORIENTATION_GIMBAL")
         if settings.warnings:
-            box = layout.box()
+            box = layout.box().column(align=True)
             for warning in settings.warnings:
-                lines = textwrap.wrap(warning.text, WRAP) or [""]
-                box.label(text=lines[0], icon="ERROR")
-                for line in lines[1:]:
-                    box.label(text=line, icon="BLANK1")
+                _wrapped(box, warning.text, width, "ERROR")
 
 
 _classes = (SUNLIT_PT_world, SUNLIT_PT_world_detection, SUNLIT_PT_world_reconstruction,
