@@ -392,13 +392,19 @@ def case_failures(checks, folder, blend):
 def case_default_frames(checks, folder, blend):
     """No --frames: the scene's current frame, a still (blender -f);
     --animation: its range by its step (blender -a); --animation --frames:
-    that range by the step. --output relative to the .blend file (//)."""
+    that range by the step. --output relative to the .blend file (//).
+    The file has two view layers: the engine renders each (one render()
+    call per layer), and each warning is still said once for the frame, as
+    the JSON lists it."""
     bpy.ops.wm.open_mainfile(filepath=blend)
-    bpy.context.scene.frame_step = 2
-    bpy.context.scene.frame_current = 4
+    scene = bpy.context.scene
+    scene.frame_step = 2
+    scene.frame_current = 4
+    scene.view_layers.new("second")
     stepped = os.path.join(folder, "stepped.blend")
     bpy.ops.wm.save_as_mainfile(filepath=stepped)
-    runs = (("no --frames", [], "still", [4],
+    report = os.path.join(folder, "still.json")
+    runs = (("no --frames", ["--analysis", report], "still", [4],
              "frame 4 (the scene's current frame; --animation renders its frames 1-5)"),
             ("--animation", ["--animation"], "anim", [1, 3, 5], "frames 1-5 by 2 (3 frames)"),
             ("--animation --frames 2-5", ["--animation", "--frames", "2-5"], "animrange",
@@ -416,32 +422,17 @@ def case_default_frames(checks, folder, blend):
         checks.check("%s: the first line says what renders" % what,
                      first == "sunlit.batch: rendering %s, %dx%d, 1 samples, to %s"
                      % (said, WIDTH, HEIGHT, os.path.join(out, "r_####.exr")), first)
-
-
-def case_view_layers(checks, folder, blend):
-    """Two view layers: the engine renders each (one render() call per
-    layer), and each warning is still said once for the frame, as the
-    JSON lists it."""
-    bpy.ops.wm.open_mainfile(filepath=blend)
-    scene = bpy.context.scene
-    scene.view_layers.new("second")
-    layered = os.path.join(folder, "layers.blend")
-    bpy.ops.wm.save_as_mainfile(filepath=layered)
-    report = os.path.join(folder, "layers.json")
-    child = batch(layered, "--frames", "1", "--samples", "1", "--analysis", report,
-                  "--output", os.path.join(folder, "layers", "l_####"))
-    if child.status != 0:
-        child.show("two view layers")
-    progress = child.progress().get(1, [])
-    finals = [line for line in progress if line[0] == line[1]]
-    checks.check("two view layers: both rendered (two final passes in frame 1's log)",
-                 child.status == 0 and len(finals) == 2, progress)
-    said = check_log(checks, "two view layers", child, [1], folder)
-    if checks.check("two view layers: --analysis written", os.path.isfile(report), report):
-        with open(report) as f:
-            listed = json.load(f)["frames"][0].get("warnings")
-        checks.check("two view layers: the JSON's warnings are the log's, once each",
-                     listed == said.get(1), (listed, said.get(1)))
+        if name != "still":
+            continue
+        finals = [line for line in child.progress().get(4, []) if line[0] == line[1]]
+        checks.check("two view layers: both rendered (two final passes in frame 4's log)",
+                     len(finals) == 2, child.progress())
+        logged = check_log(checks, "two view layers", child, [4], folder)
+        if checks.check("two view layers: --analysis written", os.path.isfile(report), report):
+            with open(report) as f:
+                listed = json.load(f)["frames"][0].get("warnings")
+            checks.check("two view layers: the JSON's warnings are the log's, once each",
+                         listed == logged.get(4), (listed, logged.get(4)))
 
 
 def case_python_module(checks, folder, blend):
@@ -511,6 +502,26 @@ def case_in_process(checks, folder, blend):
     checks.check("run() in process renders its frame", not failed and os.path.isfile(
         os.path.join(folder, "inproc", "p_0004.exr")), failed)
     checks.check("run() puts every setting back", state() == before, (before, state()))
+
+    # What batch saves (the Render Result through save_render) is what
+    # Blender's write_still writes, bit for bit, float and colour-managed.
+    for file_format, extension in (("OPEN_EXR", ".exr"), ("PNG", ".png")):
+        scene.render.image_settings.file_format = file_format
+        failed = sunlit.batch.run(sunlit.batch.parse(
+            ["--samples", "2", "--frames", "1", "--output",
+             os.path.join(folder, "same", "batch_####")]), out=Out())
+        scene.render.engine = "SUNLIT"
+        scene.sunlit.samples = 2
+        scene.frame_set(1)
+        # A still writes to the pattern as it is (#### kept).
+        scene.render.filepath = os.path.join(folder, "same", "still")
+        bpy.ops.render.render(write_still=True)
+        ours = os.path.join(folder, "same", "batch_0001" + extension)
+        theirs = os.path.join(folder, "same", "still" + extension)
+        same = (not failed and os.path.isfile(ours) and os.path.isfile(theirs)
+                and np.array_equal(pixels(ours), pixels(theirs)))
+        checks.check("%s: batch's saved frame equals write_still's, bit for bit" % file_format,
+                     same, (failed, sorted(os.listdir(os.path.join(folder, "same")))))
 
 
 def case_headless(checks, folder, blend):
@@ -584,7 +595,6 @@ def main(checks):
         checks.check("the .blend is never saved by the batch runs", digest(blend) == saved)
         case_failures(checks, folder, blend)
         case_default_frames(checks, folder, blend)
-        case_view_layers(checks, folder, blend)
         case_python_module(checks, folder, blend)
         case_in_process(checks, folder, blend)
     addon_utils.disable("sunlit", default_set=False)
