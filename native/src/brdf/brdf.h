@@ -18,8 +18,8 @@
  * Isotropy: nothing depends on p; at s = 0 we take p = 0. At t = 0 phi is
  * undefined and is returned as 0.
  */
-#ifndef SUNLIT_BRDF_H
-#define SUNLIT_BRDF_H
+#ifndef SUNLIT__BRDF_H
+#define SUNLIT__BRDF_H
 
 #include "../core/core.h"
 #include "../sampling/sampling.h"

@@ -4,8 +4,8 @@
  * an elevation (sun_colour.c), and the decision (classify.c). Nothing here
  * is exported.
  */
-#ifndef SUNLIT_CLASSIFY_H
-#define SUNLIT_CLASSIFY_H
+#ifndef SUNLIT__CLASSIFY_H
+#define SUNLIT__CLASSIFY_H
 
 #include "../core/core.h"
 

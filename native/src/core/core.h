@@ -2,8 +2,8 @@
  * core.h — internal helpers shared by every module: error reporting,
  * checked allocation, small math. Nothing here is exported.
  */
-#ifndef SUNLIT_CORE_H
-#define SUNLIT_CORE_H
+#ifndef SUNLIT__CORE_H
+#define SUNLIT__CORE_H
 
 #include "sunlit.h"
 #include "struct_sizes.h"

@@ -4,8 +4,8 @@
  * sample shared by the CIE type fit and the sky pixel suggestions, and the
  * neighbourhood mean of a calibration pixel. Nothing here is exported.
  */
-#ifndef SUNLIT_CORRECT_H
-#define SUNLIT_CORRECT_H
+#ifndef SUNLIT__CORRECT_H
+#define SUNLIT__CORRECT_H
 
 #include "../core/core.h"
 #include "../solar/solar.h"

@@ -2,8 +2,8 @@
  * detect.h — the extraction handle's layout, shared by detection, overlay
  * and analysis. Internal.
  */
-#ifndef SUNLIT_DETECT_H
-#define SUNLIT_DETECT_H
+#ifndef SUNLIT__DETECT_H
+#define SUNLIT__DETECT_H
 
 #include "../image/image.h"
 

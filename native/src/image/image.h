@@ -2,8 +2,8 @@
  * image.h — the image handle's layout and the equirect helpers the other
  * modules share. Internal.
  */
-#ifndef SUNLIT_IMAGE_H
-#define SUNLIT_IMAGE_H
+#ifndef SUNLIT__IMAGE_H
+#define SUNLIT__IMAGE_H
 
 #include "../core/core.h"
 

@@ -4,8 +4,8 @@
  * and two exponentials), the hemisphere quadrature, and the IES constants the
  * renderer shares. Nothing here is exported.
  */
-#ifndef SUNLIT_SKY_H
-#define SUNLIT_SKY_H
+#ifndef SUNLIT__SKY_H
+#define SUNLIT__SKY_H
 
 #include "../core/core.h"
 

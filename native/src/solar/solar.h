@@ -3,8 +3,8 @@
  * the pieces of the algorithm shared between the position, the day events
  * (sunrise, transit, sunset) and the calendar code. Nothing here is exported.
  */
-#ifndef SUNLIT_SOLAR_H
-#define SUNLIT_SOLAR_H
+#ifndef SUNLIT__SOLAR_H
+#define SUNLIT__SOLAR_H
 
 #include "../core/core.h"
 
