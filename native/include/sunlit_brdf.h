@@ -71,8 +71,9 @@ SUNLIT_API void sunlit_brdf_destroy(sunlit_brdf *brdf);
 
 /* Reference counting, as for images: a table starts with its creator's
  * reference; retain adds one, release (= destroy) drops one and frees the
- * table at 0. A scene that uses a table retains it, so the caller may
- * destroy its handle early. Atomic counts: thread-safe on any table. A
+ * table at 0. A TABLE material retains its table (and a scene its
+ * materials), so the caller may destroy its handle once the material is
+ * made. Atomic counts: thread-safe on any table. A
  * shared table is read-only by contract: no set_value, set_values or
  * prepare while another holder has it. NULL is a no-op. */
 SUNLIT_API void sunlit_brdf_retain(sunlit_brdf *brdf);

@@ -101,7 +101,11 @@ typedef enum sunlit_status {
     SUNLIT_ERROR_UNSUPPORTED = 5, /* valid input this version does not handle */
     SUNLIT_ERROR_NO_SOLUTION = 6, /* a fit or a model has no answer for the input */
     SUNLIT_ERROR_CANCELLED = 7,
-    SUNLIT_ERROR_INTERNAL = 8     /* a bug: please report the message */
+    SUNLIT_ERROR_INTERNAL = 8,    /* a bug: please report the message */
+    /* The handle is in use by work that has not ended (sunlit_scene_commit
+     * while a render of the scene runs): the call may succeed once that
+     * work is cancelled or has finished; nothing was changed. */
+    SUNLIT_ERROR_BUSY = 9
 } sunlit_status;
 
 /* The enum's name as a string ("SUNLIT_ERROR_IO"); static storage. Unknown
@@ -139,6 +143,43 @@ SUNLIT_API sunlit_status sunlit_struct_field(const char *type, int index, const 
  * functions know. Thread-safe. */
 SUNLIT_API int sunlit_struct_count(void);
 SUNLIT_API const char *sunlit_struct_name(int index);
+
+/* What a field of a public struct holds, as the compiler sees its type:
+ * with sunlit_struct_field_type a binding checks that each mirror field
+ * has the field's type, not only its offset and size (a signed/unsigned or
+ * an int/float swap keeps both). Values are pinned. */
+typedef enum sunlit_field_kind {
+    SUNLIT_FIELD_SIGNED = 0,   /* a signed integer: int, int32_t, int64_t */
+    SUNLIT_FIELD_UNSIGNED = 1, /* an unsigned integer: unsigned, uint32_t, size_t */
+    SUNLIT_FIELD_FLOAT = 2,    /* float or double */
+    SUNLIT_FIELD_CHAR = 3,     /* char (the characters of a text array) */
+    SUNLIT_FIELD_POINTER = 4,  /* any pointer: a handle, a caller's array, a string */
+    SUNLIT_FIELD_ENUM = 5      /* a value of the public enum *enum_name names */
+} sunlit_field_kind;
+
+/* The type of field `index` of struct `type` (as for sunlit_struct_field):
+ * *kind, *element_size (sizeof one element: the field's whole size, or an
+ * array element's), *element_count (1, or the array's length) and
+ * *enum_name (the enum's name, static storage, for SUNLIT_FIELD_ENUM; else
+ * NULL). Any output may be NULL. SUNLIT_ERROR_INVALID_ARGUMENT naming the
+ * struct or the index when either is unknown. Static data; thread-safe. */
+SUNLIT_API sunlit_status sunlit_struct_field_type(const char *type, int index,
+                                                  sunlit_field_kind *kind,
+                                                  size_t *element_size, size_t *element_count,
+                                                  const char **enum_name);
+
+/* The public enums as this library was compiled, for bindings to check the
+ * values they hold (which are pinned, but a copy can be wrong): the number
+ * of enums, the name of enum `index` (0 .. count-1; NULL outside, static
+ * storage), the sizeof and the number of constants of enum `type`
+ * ("sunlit_sampler"), and the name (static storage) and value of its
+ * constant `index`, in declaration order. Any output may be NULL. SUNLIT_ERROR_INVALID_ARGUMENT
+ * naming `type` or the index when either is unknown. Thread-safe. */
+SUNLIT_API int sunlit_enum_count(void);
+SUNLIT_API const char *sunlit_enum_name(int index);
+SUNLIT_API sunlit_status sunlit_enum_layout(const char *type, size_t *size, int *constant_count);
+SUNLIT_API sunlit_status sunlit_enum_constant(const char *type, int index, const char **name,
+                                              int64_t *value);
 
 /* ---- devices and threads (module device) ---------------------------------- */
 

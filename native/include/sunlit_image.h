@@ -121,12 +121,13 @@ SUNLIT_API sunlit_status sunlit_image_clone(const sunlit_image *src, sunlit_imag
  * freed when no one else holds it; NULL is a no-op. */
 SUNLIT_API void sunlit_image_destroy(sunlit_image *image);
 
-/* Reference counting, for what scenes and environments share. An image
- * starts with one reference, its creator's. sunlit_image_retain adds one;
+/* Reference counting, for owners that share an image. An image starts
+ * with one reference, its creator's. sunlit_image_retain adds one;
  * sunlit_image_release (and sunlit_image_destroy, the same call) drops one
- * and frees the image when the count reaches 0. A scene that keeps an image
- * retains it, so its caller may destroy its own handle at once: the pixels
- * live on until the scene lets go. The counts are C11 atomics, so retain
+ * and frees the image when the count reaches 0. The library keeps no image
+ * beyond a call (sunlit_environment_create copies its map, which may be
+ * destroyed right after). The counts are C11
+ * atomics, so retain
  * and release are thread-safe on any image; but a shared image is
  * read-only by contract: do not change its pixels (pixels_mutable,
  * set_nits_per_unit, extraction_apply) while anyone else holds it. NULL is

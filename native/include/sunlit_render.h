@@ -85,8 +85,8 @@ typedef enum sunlit_material_type {
     SUNLIT_MATERIAL_MIX = 5,
     /* Black: emits emission_rgb and scatters nothing (lamps). */
     SUNLIT_MATERIAL_EMISSION = 6,
-    /* The tabular BRDF `table` (shared, read-only; it must outlive the
-     * material). Sampled through reciprocity (the table draws the outgoing
+    /* The tabular BRDF `table` (shared, read-only; the material retains
+     * it, so the caller may destroy its handle after create). Sampled through reciprocity (the table draws the outgoing
      * direction for a given incident one) when its
      * sunlit_brdf_reciprocity_error is below
      * SUNLIT_MATERIAL_TABLE_SWAP_TOLERANCE, else by an equal mixture of
@@ -137,7 +137,10 @@ typedef struct sunlit_material_params {
     double ior;          /* DIELECTRIC, THIN_GLASS, COAT: (1, 4] */
     double ior_n[3];     /* CONDUCTOR: complex index, real part, [0, 100] */
     double ior_k[3];     /* CONDUCTOR: imaginary part (extinction), [0, 100] */
-    int fresnel_schlick; /* CONDUCTOR: a sunlit_fresnel_model (1 Schlick from color_rgb, 0 complex) */
+    /* CONDUCTOR: the Fresnel term (SCHLICK from color_rgb, COMPLEX from
+     * ior_n and ior_k, PRINCIPLED_3X); the name is that of its first two
+     * values, when it was a flag. */
+    sunlit_fresnel_model fresnel_schlick;
     /* COAT: the base (opaque); MIX, ADD: the first. Copied at create:
      * the caller may destroy them afterwards. */
     const sunlit_material *base;
@@ -752,7 +755,7 @@ typedef struct sunlit_environment_params {
     /* How every lookup of the map reads it (camera rays, escaped rays and
      * the sampler's rgb alike): Blender's Environment Texture
      * interpolation, a sunlit_texture_interpolation value (declared with
-     * the textures below) with Cycles' meanings: SUNLIT_INTERPOLATION_CLOSEST
+     * the textures above) with Cycles' meanings: SUNLIT_INTERPOLATION_CLOSEST
      * (1, the default) the pixel containing the direction; _LINEAR (0)
      * bilinear between the four pixel centres around it; _CUBIC (2) and
      * _SMART (3) the uniform cubic B-spline over 4 x 4 centres (Smart is
@@ -761,7 +764,7 @@ typedef struct sunlit_environment_params {
      * environment"). Under Linear and Cubic the sampler's weights cover
      * the interpolation's footprint, so that every direction with radiance
      * has a density > 0. The parallel lights are not affected. */
-    int interpolation;
+    sunlit_texture_interpolation interpolation;
 } sunlit_environment_params;
 
 /* Defaults: identity rotation, strength 1, use_extraction 1, source_scale
@@ -797,7 +800,8 @@ SUNLIT_API void sunlit_environment_rotation_z(double hdri_rotation_deg, double r
  * one size 0 and not the other, a negative one or over 2^31 pixels.
  * Thread-safe. */
 SUNLIT_API sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
-                                               const double offset[3], int interpolation,
+                                               const double offset[3],
+                                               sunlit_texture_interpolation interpolation,
                                                int out_width, int out_height,
                                                sunlit_image **out);
 
@@ -956,14 +960,15 @@ SUNLIT_API sunlit_status sunlit_environment_light_eval(const sunlit_environment 
  * boxes; a replaced mesh rebuilds its own BVH only). A render reads the
  * scene as committed when it started: changes may be staged while renders
  * run (they are not seen), but sunlit_scene_commit refuses
- * (SUNLIT_ERROR_INVALID_ARGUMENT) while a render of the scene is running
+ * (SUNLIT_ERROR_BUSY) while a render of the scene is running
  * (started and not yet ended: cancel it or wait for it first), and
  * sunlit_scene_destroy must come after every render of it is destroyed.
  *
  * Ownership: mesh arrays are copied at add/replace (the caller may free
- * them after the call); materials, the environment and the BRDF tables
- * materials use are retained by the scene (the caller may destroy its
- * handles at once; the scene releases them when destroyed).
+ * them after the call); materials and the environment are retained by the
+ * scene, and the BRDF tables and shading programs materials use by their
+ * materials (the caller may destroy its handles at once; the scene
+ * releases them when destroyed).
  *
  * Ids are small non-negative ints, stable for the life of the scene (a
  * removed id is not reused).
@@ -1170,7 +1175,9 @@ SUNLIT_API sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_
  * replaced meshes, the top level, the emissive-triangle and lamp
  * distributions. Checks every triangle's material index against the
  * material list (an error naming the mesh, and the triangle when the mesh
- * has per-triangle indices). Refused while a render of the scene runs.
+ * has per-triangle indices). Refused with SUNLIT_ERROR_BUSY while a render
+ * of the scene runs (the staged changes are kept: commit again once it has
+ * ended).
  * Runs on the device's threads. A scene that was never committed cannot be
  * rendered. */
 SUNLIT_API sunlit_status sunlit_scene_commit(sunlit_scene *scene);
@@ -1295,7 +1302,7 @@ typedef struct sunlit_render_params {
      * keeps pixels independent); 0.01 samples pixel centres only. */
     double filter_width_px;
     int samples_per_pass;         /* samples each pixel gets per pass, >= 1 */
-    int sampler;                  /* a sunlit_sampler */
+    sunlit_sampler sampler;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0

@@ -15,7 +15,8 @@
  *     recommended max_bounces 0.
  *   - The same plane under a uniform map only: all of it "environment".
  * And the rule that keeps a running render's scene alive: commit is
- * refused while a render of the scene runs, and accepted once it ended.
+ * refused with SUNLIT_ERROR_BUSY while a render of the scene runs, and
+ * accepted once it ended.
  */
 #include "check.h"
 
@@ -227,8 +228,11 @@ static void test_commit_while_rendering(void)
     memcpy(moved, IDENTITY4, sizeof moved);
     moved[11] = 0.5;
     CHECK_OK(sunlit_scene_set_instance_transform(scene, 0, moved));
-    CHECK_STATUS(sunlit_scene_commit(scene), SUNLIT_ERROR_INVALID_ARGUMENT);
+    /* BUSY, not a bad argument: the same call succeeds once the render
+     * has ended. */
+    CHECK_STATUS(sunlit_scene_commit(scene), SUNLIT_ERROR_BUSY);
     CHECK(strstr(sunlit_last_error(), "running") != NULL);
+    CHECK(strcmp(sunlit_status_name(SUNLIT_ERROR_BUSY), "SUNLIT_ERROR_BUSY") == 0);
     CHECK_OK(sunlit_render_cancel(render));
     CHECK_STATUS(sunlit_render_wait(render), SUNLIT_ERROR_CANCELLED);
     CHECK_OK(sunlit_scene_commit(scene)); /* the render has ended */

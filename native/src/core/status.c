@@ -34,6 +34,7 @@ const char *sunlit_status_name(sunlit_status status)
     case SUNLIT_ERROR_NO_SOLUTION: return "SUNLIT_ERROR_NO_SOLUTION";
     case SUNLIT_ERROR_CANCELLED: return "SUNLIT_ERROR_CANCELLED";
     case SUNLIT_ERROR_INTERNAL: return "SUNLIT_ERROR_INTERNAL";
+    case SUNLIT_ERROR_BUSY: return "SUNLIT_ERROR_BUSY";
     }
     return "SUNLIT_ERROR_UNKNOWN";
 }

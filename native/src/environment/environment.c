@@ -574,12 +574,12 @@ static sunlit_status check_params(const sunlit_environment_params *p)
     if (p->use_extraction != 0 && p->use_extraction != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: use_extraction is %d, expected 0 or 1", fn, p->use_extraction);
-    if (p->interpolation < SUNLIT_INTERPOLATION_LINEAR ||
-        p->interpolation > SUNLIT_INTERPOLATION_SMART)
+    if ((int)p->interpolation < (int)SUNLIT_INTERPOLATION_LINEAR ||
+        (int)p->interpolation > (int)SUNLIT_INTERPOLATION_SMART)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: interpolation is %d, expected a sunlit_texture_interpolation "
                             "(0 Linear, 1 Closest, 2 Cubic, 3 Smart)",
-                            fn, p->interpolation);
+                            fn, (int)p->interpolation);
     return SUNLIT_OK;
 }
 

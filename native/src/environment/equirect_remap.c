@@ -23,9 +23,13 @@
 #include <string.h>
 
 sunlit_status sunlit_equirect_remap(const sunlit_image *map, const double linear[9],
-                                    const double offset[3], int interpolation, int out_width,
-                                    int out_height, sunlit_image **out)
+                                    const double offset[3],
+                                    sunlit_texture_interpolation interpolation_kind,
+                                    int out_width, int out_height, sunlit_image **out)
 {
+    /* Read as the int a caller (or a binding) may have passed: an enum
+     * parameter can hold any value of its size. */
+    int interpolation = (int)interpolation_kind;
     const char *fn = "sunlit_equirect_remap";
     if (!map || !linear || !offset || !out)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,

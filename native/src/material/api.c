@@ -247,10 +247,10 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     int rough = p.type == SUNLIT_MATERIAL_CONDUCTOR || p.type == SUNLIT_MATERIAL_DIELECTRIC ||
                 p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE;
     if (p.type == SUNLIT_MATERIAL_CONDUCTOR &&
-        (p.fresnel_schlick < 0 || p.fresnel_schlick > SUNLIT_FRESNEL_PRINCIPLED_3X))
+        ((int)p.fresnel_schlick < 0 || (int)p.fresnel_schlick > (int)SUNLIT_FRESNEL_PRINCIPLED_3X))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             FN ": fresnel_schlick = %d, expected a sunlit_fresnel_model (0 .. 2)",
-                            p.fresnel_schlick);
+                            (int)p.fresnel_schlick);
     if (p.type == SUNLIT_MATERIAL_CONDUCTOR && p.fresnel_schlick == SUNLIT_FRESNEL_PRINCIPLED_3X &&
         !(p.ior > 1.0 && p.ior <= 4.0))
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,

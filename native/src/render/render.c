@@ -248,7 +248,7 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
                             "SUNLIT_SAMPLER_SOBOL (1)",
-                            fn, p->sampler);
+                            fn, (int)p->sampler);
     return SUNLIT_OK;
 }
 

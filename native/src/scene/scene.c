@@ -896,7 +896,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     int running = atomic_load(&scene->running_renders);
     if (running > 0)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+        return record(scene, sunlit__fail(SUNLIT_ERROR_BUSY,
                                           "%s: %d render%s of this scene %s running: cancel or "
                                           "wait for %s first (the staged changes are kept)",
                                           fn, running, running == 1 ? "" : "s",
