@@ -27,6 +27,18 @@ class SunlitError(RuntimeError):
         self.status = status
 
 
+class SunlitBusy(SunlitError):
+    """SUNLIT_ERROR_BUSY: the handle is in use by work that has not ended (a
+    scene committed while a render of it runs). Nothing was changed: the
+    call may succeed once that work is cancelled or has finished."""
+
+
+def _error(status_name, message):
+    """The SunlitError (or its subclass for the status) of a failure."""
+    cls = SunlitBusy if status_name == "SUNLIT_ERROR_BUSY" else SunlitError
+    return cls(status_name, message)
+
+
 def _library_path():
     explicit = os.environ.get("SUNLIT_LIBRARY")
     if explicit:
@@ -83,6 +95,8 @@ def library():
                               "function this add-on needs: %s" % (path, error)) from None
         for mirror in _mirrors():
             check_mirror(lib, mirror)
+        for c_enum, values in _enum_mirrors():
+            check_enum(lib, c_enum, values)
         _lib = lib
     return _lib
 
@@ -97,7 +111,7 @@ def _check(status):
         lib = library()
         name = lib.sunlit_status_name(status).decode()
         message = lib.sunlit_last_error().decode(errors="replace")
-        raise SunlitError(name, message)
+        raise _error(name, message)
 
 
 def _path_bytes(path):
@@ -113,6 +127,19 @@ _c_int, _c_double, _c_char_p, _c_void_p = (ctypes.c_int, ctypes.c_double,
 _c_float_p = ctypes.POINTER(ctypes.c_float)
 _c_double_p = ctypes.POINTER(ctypes.c_double)
 _c_int64 = ctypes.c_int64
+
+
+class _struct_p:
+    """A parameter that points to public struct `c_name`, declared by name
+    because the tables come before some mirrors: ctypes.POINTER of its
+    mirror when the library is loaded (_resolve). ctypes then refuses,
+    by the argument's position, a pointer to any other type."""
+
+    def __init__(self, c_name):
+        self.c_name = c_name
+
+    def __repr__(self):
+        return "_struct_p(%r)" % self.c_name
 
 
 # ---- struct mirrors ----------------------------------------------------------
@@ -135,21 +162,43 @@ class _Struct(ctypes.Structure):
         self.size = ctypes.sizeof(self)
 
 
-def _mirrors():
-    """Every mirror class (the subclasses of _Struct naming a C struct)."""
-    found, pending = [], list(_Struct.__subclasses__())
+def _subclasses(base):
+    found, pending = [], list(base.__subclasses__())
     while pending:
         cls = pending.pop()
         pending.extend(cls.__subclasses__())
-        if cls._c_name:
-            found.append(cls)
-    return sorted(found, key=lambda cls: cls._c_name)
+        found.append(cls)
+    return found
+
+
+def _mirrors():
+    """Every mirror class (the subclasses of _Struct naming a C struct)."""
+    return sorted((cls for cls in _subclasses(_Struct) if cls._c_name),
+                  key=lambda cls: cls._c_name)
 
 
 def struct_layout(lib, c_name):
     """The library's layout of struct `c_name`: (sizeof, minimum size,
     [(field, offset, size), ...]). Raises SunlitError for a name the
     library does not know."""
+    size, min_size, fields = _struct_layout(lib, c_name, with_types=False)
+    return size, min_size, fields
+
+
+def struct_field_types(lib, c_name):
+    """The library's types of the fields of struct `c_name`, in order:
+    [(field, kind, element size, element count, enum name or None)], kind
+    one of FIELD_KINDS' names."""
+    return _struct_layout(lib, c_name, with_types=True)[2]
+
+
+# sunlit_field_kind's values (pinned; checked against the library's enum
+# table at load like every enum mirrored here).
+FIELD_KINDS = {"signed": 0, "unsigned": 1, "float": 2, "char": 3, "pointer": 4, "enum": 5}
+_FIELD_KIND_NAMES = {number: name for name, number in FIELD_KINDS.items()}
+
+
+def _struct_layout(lib, c_name, with_types):
     size, min_size, count = ctypes.c_size_t(), ctypes.c_size_t(), _c_int()
     status = lib.sunlit_struct_layout(c_name.encode(), ctypes.byref(size),
                                       ctypes.byref(min_size),
@@ -164,8 +213,42 @@ def struct_layout(lib, c_name):
         _ = lib.sunlit_struct_field(c_name.encode(), index, ctypes.byref(name),
                                     ctypes.byref(offset),
                                     ctypes.byref(field_size))
-        fields.append((name.value.decode(), offset.value, field_size.value))
+        if not with_types:
+            fields.append((name.value.decode(), offset.value, field_size.value))
+            continue
+        kind, element_size, element_count, enum_name = (
+            _c_int(), ctypes.c_size_t(), ctypes.c_size_t(), _c_char_p())
+        _ = lib.sunlit_struct_field_type(c_name.encode(), index, ctypes.byref(kind),
+                                         ctypes.byref(element_size),
+                                         ctypes.byref(element_count),
+                                         ctypes.byref(enum_name))
+        fields.append((name.value.decode(), _FIELD_KIND_NAMES.get(kind.value, kind.value),
+                       element_size.value, element_count.value,
+                       enum_name.value.decode() if enum_name.value else None))
     return size.value, min_size.value, fields
+
+
+# The ctypes simple types by the letter ctypes gives them (_type_): the
+# struct module's format characters.
+_SIGNED_CODES, _UNSIGNED_CODES, _FLOAT_CODES = "bhilq", "BHILQ", "fdg"
+
+
+def _mirror_field_type(ctype):
+    """What a mirror field's ctypes type holds, as sunlit_struct_field_type
+    says it: (kind, element size, element count)."""
+    count = 1
+    if issubclass(ctype, ctypes.Array):
+        count, ctype = ctype._length_, ctype._type_
+    if (issubclass(ctype, (ctypes._Pointer, ctypes.c_void_p, ctypes.c_char_p))
+            or getattr(ctype, "_type_", None) in ("P", "z", "Z")):
+        kind = "pointer"
+    elif ctype is ctypes.c_char:
+        kind = "char"
+    else:
+        code = getattr(ctype, "_type_", None)
+        kind = ("signed" if code in _SIGNED_CODES else "unsigned" if code in _UNSIGNED_CODES
+                else "float" if code in _FLOAT_CODES else "other %r" % (code,))
+    return kind, ctypes.sizeof(ctype), count
 
 
 def check_mirror(lib, cls):
@@ -203,6 +286,23 @@ def check_mirror(lib, cls):
             refuse("field %r is not in the library's struct" % name)
     if ctypes.sizeof(cls) != size:
         refuse("sizeof is %d, the library's %d" % (ctypes.sizeof(cls), size))
+    # The types: a signed/unsigned or an int/float swap keeps every offset
+    # and size, so each field's kind is compared too. An enum field is an
+    # integer of the enum's size in the mirror (its values are checked
+    # with the enum's, check_enum).
+    ctypes_of = dict(cls._fields_)
+    for name, kind, element_size, element_count, enum_name in struct_field_types(lib, c_name):
+        found = _mirror_field_type(ctypes_of[name])
+        if kind == "enum":
+            expected_kinds = ("signed", "unsigned")
+            what = "an integer holding a %s" % enum_name
+        else:
+            expected_kinds = (kind,)
+            what = kind
+        if found[0] not in expected_kinds or found[1:] != (element_size, element_count):
+            refuse("field %r is %s of %d bytes x %d; the library's is %s of %d bytes x %d"
+                   % (name, found[0], found[1], found[2], what, element_size,
+                      element_count))
 
 
 def _field_names(struct):
@@ -292,6 +392,16 @@ _DECLARATIONS = {
                                      ctypes.POINTER(ctypes.c_size_t)]),
     "sunlit_struct_count": (_c_int, []),
     "sunlit_struct_name": (_c_char_p, [_c_int]),
+    "sunlit_struct_field_type": (_c_int, [_c_char_p, _c_int, ctypes.POINTER(_c_int),
+                                          ctypes.POINTER(ctypes.c_size_t),
+                                          ctypes.POINTER(ctypes.c_size_t),
+                                          ctypes.POINTER(_c_char_p)]),
+    "sunlit_enum_count": (_c_int, []),
+    "sunlit_enum_name": (_c_char_p, [_c_int]),
+    "sunlit_enum_layout": (_c_int, [_c_char_p, ctypes.POINTER(ctypes.c_size_t),
+                                    ctypes.POINTER(_c_int)]),
+    "sunlit_enum_constant": (_c_int, [_c_char_p, _c_int, ctypes.POINTER(_c_char_p),
+                                      ctypes.POINTER(_c_int64)]),
     # image
     "sunlit_image_load": (_c_int, [_c_char_p, ctypes.POINTER(_c_void_p)]),
     "sunlit_image_create": (_c_int, [_c_int, _c_int, _c_float_p,
@@ -356,65 +466,78 @@ _DECLARATIONS = {
     "sunlit_air_mass": (_c_double, [_c_double]),
     "sunlit_eccentricity_factor": (_c_double, [_c_int]),
     "sunlit_daylight_compute": (_c_int, [_c_double, _c_int, _c_int,
-                                         _c_void_p]),
-    "sunlit_sky_render_params_init": (None, [_c_void_p]),
-    "sunlit_sky_render": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p),
-                                   _c_void_p, _c_void_p]),
+                                         _struct_p("sunlit_daylight")]),
+    "sunlit_sky_render_params_init": (None, [_struct_p("sunlit_sky_render_params")]),
+    "sunlit_sky_render": (_c_int, [_struct_p("sunlit_sky_render_params"),
+                                   ctypes.POINTER(_c_void_p),
+                                   _struct_p("sunlit_sky_render_info"),
+                                   _struct_p("sunlit_daylight")]),
     # solar (struct arguments are passed with ctypes.byref; their layouts are
     # the _Datetime, _SolarParams, _SunPosition, _SunDay and _Location
     # classes in the solar section at the end of this file)
-    "sunlit_datetime_validate": (_c_int, [_c_void_p]),
-    "sunlit_datetime_to_julian_day": (_c_int, [_c_void_p, _c_double_p]),
+    "sunlit_datetime_validate": (_c_int, [_struct_p("sunlit_datetime")]),
+    "sunlit_datetime_to_julian_day": (_c_int, [_struct_p("sunlit_datetime"), _c_double_p]),
     "sunlit_datetime_from_julian_day": (_c_int, [_c_double, _c_double,
-                                                 _c_void_p]),
-    "sunlit_datetime_parse": (_c_int, [_c_char_p, _c_void_p]),
-    "sunlit_datetime_format": (_c_int, [_c_void_p, _c_int, _c_char_p,
+                                                 _struct_p("sunlit_datetime")]),
+    "sunlit_datetime_parse": (_c_int, [_c_char_p, _struct_p("sunlit_datetime")]),
+    "sunlit_datetime_format": (_c_int, [_struct_p("sunlit_datetime"), _c_int, _c_char_p,
                                         ctypes.c_size_t]),
-    "sunlit_solar_params_init": (None, [_c_void_p]),
-    "sunlit_sun_position_compute": (_c_int, [_c_void_p, _c_void_p,
-                                             _c_void_p]),
-    "sunlit_sun_position_at_julian_day": (_c_int, [_c_void_p, _c_double,
-                                                   _c_void_p]),
-    "sunlit_sun_incidence_deg": (_c_double, [_c_void_p, _c_double,
+    "sunlit_solar_params_init": (None, [_struct_p("sunlit_solar_params")]),
+    "sunlit_sun_position_compute": (_c_int, [_struct_p("sunlit_solar_params"),
+                                             _struct_p("sunlit_datetime"),
+                                             _struct_p("sunlit_sun_position")]),
+    "sunlit_sun_position_at_julian_day": (_c_int, [_struct_p("sunlit_solar_params"),
+                                                   _c_double,
+                                                   _struct_p("sunlit_sun_position")]),
+    "sunlit_sun_incidence_deg": (_c_double, [_struct_p("sunlit_sun_position"), _c_double,
                                              _c_double]),
-    "sunlit_sun_day_compute": (_c_int, [_c_void_p, _c_void_p, _c_void_p]),
+    "sunlit_sun_day_compute": (_c_int, [_struct_p("sunlit_solar_params"),
+                                        _struct_p("sunlit_datetime"),
+                                        _struct_p("sunlit_sun_day")]),
     "sunlit_sun_day_kind_name": (_c_char_p, [_c_int]),
     "sunlit_location_count": (_c_int, []),
-    "sunlit_location_get": (_c_int, [_c_int, _c_void_p]),
-    "sunlit_location_find": (_c_int, [_c_char_p, _c_void_p]),
-    "sunlit_time_zone_offset_at": (_c_int, [_c_char_p, _c_double, _c_void_p]),
-    "sunlit_time_zone_localize": (_c_int, [_c_char_p, _c_void_p, _c_void_p]),
+    "sunlit_location_get": (_c_int, [_c_int, _struct_p("sunlit_location")]),
+    "sunlit_location_find": (_c_int, [_c_char_p, _struct_p("sunlit_location")]),
+    "sunlit_time_zone_offset_at": (_c_int, [_c_char_p, _c_double,
+                                            _struct_p("sunlit_time_zone_offset")]),
+    "sunlit_time_zone_localize": (_c_int, [_c_char_p, _struct_p("sunlit_datetime"),
+                                           _struct_p("sunlit_time_zone_offset")]),
     # correct (struct arguments are passed with ctypes.byref; their layouts
     # are the classes in the correct section at the end of this file)
-    "sunlit_compensation_params_init": (None, [_c_void_p]),
-    "sunlit_correct_compensate": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
-                                           _c_void_p]),
+    "sunlit_compensation_params_init": (None, [_struct_p("sunlit_compensation_params")]),
+    "sunlit_correct_compensate": (_c_int, [_c_void_p, _c_void_p,
+                                           _struct_p("sunlit_compensation_params"),
+                                           _struct_p("sunlit_compensation")]),
     "sunlit_correct_scaled_sources": (_c_int, [_c_void_p, _c_double,
-                                               _c_void_p, _c_int,
+                                               _struct_p("sunlit_source"), _c_int,
                                                ctypes.POINTER(_c_int)]),
-    "sunlit_sun_fit_params_init": (None, [_c_void_p]),
-    "sunlit_correct_fit_sun": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
-                                        _c_double * 3, _c_void_p]),
-    "sunlit_correct_fit_sky_type": (_c_int, [_c_void_p, _c_void_p, _c_double,
-                                             _c_double, _c_void_p]),
+    "sunlit_sun_fit_params_init": (None, [_struct_p("sunlit_sun_fit_params")]),
+    "sunlit_correct_fit_sun": (_c_int, [_struct_p("sunlit_solar_params"),
+                                        _struct_p("sunlit_datetime"),
+                                        _struct_p("sunlit_sun_fit_params"), _c_double * 3,
+                                        _struct_p("sunlit_sun_fit")]),
+    "sunlit_correct_fit_sky_type": (_c_int, [_c_void_p, _c_void_p, _c_double, _c_double,
+                                             _struct_p("sunlit_sky_type_fit")]),
     "sunlit_correct_open_sky_points": (_c_int, [_c_void_p, _c_void_p, _c_double,
                                                 _c_double, ctypes.POINTER(_c_double),
                                                 ctypes.c_int64,
                                                 ctypes.POINTER(ctypes.c_int64),
                                                 ctypes.POINTER(_c_int)]),
-    "sunlit_correct_suggest_sky_pixels": (_c_int, [_c_void_p, _c_void_p,
-                                                   _c_int, _c_double,
-                                                   _c_double, _c_void_p,
-                                                   _c_int,
-                                                   ctypes.POINTER(_c_int)]),
-    "sunlit_reconstruction_params_init": (None, [_c_void_p]),
-    "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
-                                            _c_void_p, _c_void_p, _c_void_p,
-                                            _c_void_p, _c_void_p, _c_void_p]),
+    "sunlit_correct_suggest_sky_pixels": (_c_int, [_c_void_p, _c_void_p, _c_int, _c_double,
+                                                   _c_double, _struct_p("sunlit_sky_pixel"),
+                                                   _c_int, ctypes.POINTER(_c_int)]),
+    "sunlit_reconstruction_params_init": (None, [_struct_p("sunlit_reconstruction_params")]),
+    "sunlit_correct_reconstruct": (_c_int, [_c_void_p, _c_void_p,
+                                            _struct_p("sunlit_solar_params"),
+                                            _struct_p("sunlit_datetime"),
+                                            _struct_p("sunlit_sun_fit_params"),
+                                            _struct_p("sunlit_reconstruction_params"),
+                                            _struct_p("sunlit_reconstruction"),
+                                            _struct_p("sunlit_sun_fit"),
+                                            _struct_p("sunlit_daylight")]),
     "sunlit_correction_warning_name": (_c_char_p, [_c_int]),
     "sunlit_correction_warning_text": (_c_char_p, [_c_int]),
-    # brdf (sunlit_brdf_model_params is passed with ctypes.byref; its layout
-    # is _BrdfModelParams in the brdf section at the end of this file)
+    # brdf
     "sunlit_brdf_create": (_c_int, [_c_int, _c_double_p, _c_int, _c_double_p,
                                     _c_int, _c_double_p,
                                     ctypes.POINTER(_c_void_p)]),
@@ -453,22 +576,32 @@ _DECLARATIONS = {
     "sunlit_brdf_save_ddr": (_c_int, [_c_void_p, _c_char_p]),
     "sunlit_brdf_load_merl": (_c_int, [_c_char_p, _c_int, _c_int, _c_int,
                                        ctypes.POINTER(_c_void_p)]),
-    "sunlit_brdf_model_params_init": (None, [_c_void_p]),
-    "sunlit_brdf_model_evaluate": (_c_int, [_c_void_p, _c_double * 3,
-                                            _c_double * 3, _c_double * 3]),
-    "sunlit_brdf_model_albedo": (_c_int, [_c_void_p, _c_double,
+    "sunlit_brdf_model_params_init": (None, [_struct_p("sunlit_brdf_model_params")]),
+    "sunlit_brdf_model_evaluate": (_c_int, [_struct_p("sunlit_brdf_model_params"),
+                                            _c_double * 3, _c_double * 3, _c_double * 3]),
+    "sunlit_brdf_model_albedo": (_c_int, [_struct_p("sunlit_brdf_model_params"), _c_double,
                                           _c_double * 3]),
-    "sunlit_brdf_bake": (_c_int, [_c_void_p, _c_int, _c_int, _c_int,
-                                  ctypes.POINTER(_c_void_p)]),
+    "sunlit_brdf_bake": (_c_int, [_struct_p("sunlit_brdf_model_params"), _c_int, _c_int,
+                                  _c_int, ctypes.POINTER(_c_void_p)]),
 }
 
 
 def _declare_all(lib):
+    mirrors = {cls._c_name: cls for cls in _subclasses(_Struct) if cls._c_name}
     for table in (_DECLARATIONS, _DEVICE_DECLARATIONS):
         for name, (restype, argtypes) in table.items():
             function = getattr(lib, name)
             function.restype = restype
-            function.argtypes = argtypes
+            function.argtypes = [_resolve(argtype, mirrors) for argtype in argtypes]
+
+
+def _resolve(argtype, mirrors):
+    if not isinstance(argtype, _struct_p):
+        return argtype
+    if argtype.c_name not in mirrors:
+        raise SunlitError("SUNLIT_ERROR_INTERNAL", "native.py declares a pointer to %s, "
+                          "which has no mirror" % argtype.c_name)
+    return ctypes.POINTER(mirrors[argtype.c_name])
 
 
 # ---- handles ---------------------------------------------------------------
@@ -1781,8 +1914,8 @@ def classify(image, extraction):
 
 
 _DECLARATIONS.update({
-    "sunlit_scene_class_init": (None, [_c_void_p]),
-    "sunlit_classify_scene": (_c_int, [_c_void_p, _c_void_p, _c_void_p]),
+    "sunlit_scene_class_init": (None, [_struct_p("sunlit_scene_class")]),
+    "sunlit_classify_scene": (_c_int, [_c_void_p, _c_void_p, _struct_p("sunlit_scene_class")]),
     "sunlit_scene_kind_name": (ctypes.c_char_p, [_c_int]),
     "sunlit_scene_evidence_name": (ctypes.c_char_p, [ctypes.c_uint]),
     "sunlit_scene_evidence_text": (ctypes.c_char_p, [ctypes.c_uint]),
@@ -1826,15 +1959,16 @@ class _EnvironmentLight(_Struct):
 
 
 _DECLARATIONS.update({
-    "sunlit_environment_params_init": (None, [_c_void_p]),
+    "sunlit_environment_params_init": (None, [_struct_p("sunlit_environment_params")]),
     "sunlit_environment_rotation_z": (None, [_c_double, _c_double * 9]),
     "sunlit_equirect_remap": (_c_int, [_c_void_p, _c_double * 9, _c_double * 3, _c_int,
                                        _c_int, _c_int, ctypes.POINTER(_c_void_p)]),
-    "sunlit_environment_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+    "sunlit_environment_create": (_c_int, [_c_void_p, _c_void_p,
+                                           _struct_p("sunlit_environment_params"),
                                            ctypes.POINTER(_c_void_p)]),
     "sunlit_environment_destroy": (None, [_c_void_p]),
-    "sunlit_environment_info_init": (None, [_c_void_p]),
-    "sunlit_environment_get_info": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_environment_info_init": (None, [_struct_p("sunlit_environment_info")]),
+    "sunlit_environment_get_info": (_c_int, [_c_void_p, _struct_p("sunlit_environment_info")]),
     "sunlit_environment_eval": (_c_int, [_c_void_p, _c_double * 3, _c_int,
                                          _c_double * 3]),
     "sunlit_environment_sample": (_c_int, [_c_void_p, _c_double, _c_double,
@@ -1842,9 +1976,10 @@ _DECLARATIONS.update({
                                            _c_double_p]),
     "sunlit_environment_pdf": (_c_int, [_c_void_p, _c_double * 3,
                                         _c_double_p]),
-    "sunlit_environment_light_init": (None, [_c_void_p]),
+    "sunlit_environment_light_init": (None, [_struct_p("sunlit_environment_light")]),
     "sunlit_environment_light_count": (_c_int, [_c_void_p]),
-    "sunlit_environment_get_light": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_environment_get_light": (_c_int, [_c_void_p, _c_int,
+                                              _struct_p("sunlit_environment_light")]),
     "sunlit_environment_light_sample": (_c_int, [_c_void_p, _c_int, _c_double,
                                                  _c_double, _c_double * 3,
                                                  _c_double * 3, _c_double_p]),
@@ -2019,8 +2154,9 @@ class _DeviceParams(_Struct):
 
 
 _DEVICE_DECLARATIONS = {
-    "sunlit_device_params_init": (None, [_c_void_p]),
-    "sunlit_device_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_device_params_init": (None, [_struct_p("sunlit_device_params")]),
+    "sunlit_device_create": (_c_int, [_struct_p("sunlit_device_params"),
+                                      ctypes.POINTER(_c_void_p)]),
     "sunlit_device_destroy": (None, [_c_void_p]),
     "sunlit_device_thread_count": (_c_int, [_c_void_p]),
     "sunlit_device_init_embree": (_c_int, [_c_void_p]),
@@ -2028,9 +2164,10 @@ _DEVICE_DECLARATIONS = {
     "sunlit_device_last_error": (_c_char_p, [_c_void_p,
                                              ctypes.POINTER(_c_int)]),
     "sunlit_device_clear_error": (None, [_c_void_p]),
-    "sunlit_sky_render_on": (_c_int, [_c_void_p, _c_void_p,
-                                      ctypes.POINTER(_c_void_p), _c_void_p,
-                                      _c_void_p]),
+    "sunlit_sky_render_on": (_c_int, [_c_void_p, _struct_p("sunlit_sky_render_params"),
+                                      ctypes.POINTER(_c_void_p),
+                                      _struct_p("sunlit_sky_render_info"),
+                                      _struct_p("sunlit_daylight")]),
     "sunlit_image_retain": (None, [_c_void_p]),
     "sunlit_image_release": (None, [_c_void_p]),
     "sunlit_image_reference_count": (_c_int, [_c_void_p]),
@@ -2294,25 +2431,27 @@ class _MeshAttribute(_Struct):
 
 
 _DECLARATIONS.update({
-    "sunlit_texture_params_init": (None, [_c_void_p]),
-    "sunlit_texture_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_texture_params_init": (None, [_struct_p("sunlit_texture_params")]),
+    "sunlit_texture_create": (_c_int, [_struct_p("sunlit_texture_params"),
+                                       ctypes.POINTER(_c_void_p)]),
     "sunlit_texture_destroy": (None, [_c_void_p]),
     "sunlit_texture_retain": (None, [_c_void_p]),
     "sunlit_texture_release": (None, [_c_void_p]),
     "sunlit_texture_lookup": (_c_int, [_c_void_p, _c_double, _c_double, _c_int,
                                        _c_int, _c_double * 4]),
-    "sunlit_texture_info_init": (None, [_c_void_p]),
-    "sunlit_texture_get_info": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_texture_info_init": (None, [_struct_p("sunlit_texture_info")]),
+    "sunlit_texture_get_info": (_c_int, [_c_void_p, _struct_p("sunlit_texture_info")]),
     "sunlit_texture_cache_memory": (_c_int, [ctypes.POINTER(_c_int64)]),
-    "sunlit_shader_program_init": (None, [_c_void_p]),
-    "sunlit_shader_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_shader_program_init": (None, [_struct_p("sunlit_shader_program")]),
+    "sunlit_shader_create": (_c_int, [_struct_p("sunlit_shader_program"),
+                                      ctypes.POINTER(_c_void_p)]),
     "sunlit_shader_destroy": (None, [_c_void_p]),
     "sunlit_shader_retain": (None, [_c_void_p]),
     "sunlit_shader_release": (None, [_c_void_p]),
-    "sunlit_shading_point_init": (None, [_c_void_p]),
-    "sunlit_shader_evaluate": (_c_int, [_c_void_p, _c_void_p, _c_double_p,
-                                        _c_int]),
-    "sunlit_mesh_attribute_init": (None, [_c_void_p]),
+    "sunlit_shading_point_init": (None, [_struct_p("sunlit_shading_point")]),
+    "sunlit_shader_evaluate": (_c_int, [_c_void_p, _struct_p("sunlit_shading_point"),
+                                        _c_double_p, _c_int]),
+    "sunlit_mesh_attribute_init": (None, [_struct_p("sunlit_mesh_attribute")]),
 })
 
 
@@ -2563,6 +2702,9 @@ MATERIAL_TYPES = {"lambert": 0, "conductor": 1, "dielectric": 2,
 FRESNEL_MODELS = {"complex": 0, "schlick": 1, "principled-3x": 2}
 METALS = {"aluminium": 0, "chromium": 1, "gold": 2, "silver": 3, "copper": 4}
 MATERIAL_REFLECTION, MATERIAL_TRANSMISSION, MATERIAL_DELTA = 1, 2, 4
+_MATERIAL_FLAGS = {"material-reflection": MATERIAL_REFLECTION,
+                   "material-transmission": MATERIAL_TRANSMISSION,
+                   "material-delta": MATERIAL_DELTA}
 
 
 class _MaterialParams(_Struct):
@@ -2595,18 +2737,19 @@ class _MaterialSample(_Struct):
 
 
 _DECLARATIONS.update({
-    "sunlit_material_params_init": (None, [_c_void_p]),
-    "sunlit_material_sample_init": (None, [_c_void_p]),
+    "sunlit_material_params_init": (None, [_struct_p("sunlit_material_params")]),
+    "sunlit_material_sample_init": (None, [_struct_p("sunlit_material_sample")]),
     "sunlit_metal_ior": (_c_int, [_c_int, _c_double * 3, _c_double * 3]),
-    "sunlit_material_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
+    "sunlit_material_create": (_c_int, [_struct_p("sunlit_material_params"),
+                                        ctypes.POINTER(_c_void_p)]),
     "sunlit_material_destroy": (None, [_c_void_p]),
     "sunlit_material_evaluate": (_c_int, [_c_void_p, _c_double * 3,
                                           _c_double * 3, _c_double * 3]),
     "sunlit_material_pdf": (_c_int, [_c_void_p, _c_double * 3, _c_double * 3,
                                      _c_double_p]),
-    "sunlit_material_sample_direction": (_c_int, [_c_void_p, _c_double * 3,
+    "sunlit_material_sample_direction": (_c_int, [_c_void_p, _c_double * 3, _c_double,
                                                   _c_double, _c_double,
-                                                  _c_double, _c_void_p]),
+                                                  _struct_p("sunlit_material_sample")]),
     "sunlit_material_emission": (_c_int, [_c_void_p, _c_double * 3,
                                           _c_double * 3]),
     "sunlit_brdf_bake_default_nodes": (_c_int, [_c_int, ctypes.POINTER(_c_int),
@@ -2817,9 +2960,10 @@ class _RenderStats(_Struct):
 _DECLARATIONS.update({
     "sunlit_scene_create": (_c_int, [_c_void_p, ctypes.POINTER(_c_void_p)]),
     "sunlit_scene_destroy": (None, [_c_void_p]),
-    "sunlit_mesh_params_init": (None, [_c_void_p]),
-    "sunlit_scene_add_mesh": (_c_int, [_c_void_p, _c_void_p, ctypes.POINTER(_c_int)]),
-    "sunlit_scene_replace_mesh": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_mesh_params_init": (None, [_struct_p("sunlit_mesh_params")]),
+    "sunlit_scene_add_mesh": (_c_int, [_c_void_p, _struct_p("sunlit_mesh_params"),
+                                       ctypes.POINTER(_c_int)]),
+    "sunlit_scene_replace_mesh": (_c_int, [_c_void_p, _c_int, _struct_p("sunlit_mesh_params")]),
     "sunlit_scene_remove_mesh": (_c_int, [_c_void_p, _c_int]),
     "sunlit_scene_add_instance": (_c_int, [_c_void_p, _c_int, _c_double * 16,
                                            ctypes.POINTER(_c_int)]),
@@ -2832,29 +2976,31 @@ _DECLARATIONS.update({
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
     "sunlit_scene_set_environment": (_c_int, [_c_void_p, _c_void_p]),
-    "sunlit_lamp_params_init": (None, [_c_void_p]),
-    "sunlit_scene_add_lamp": (_c_int, [_c_void_p, _c_void_p, ctypes.POINTER(_c_int)]),
-    "sunlit_scene_set_lamp": (_c_int, [_c_void_p, _c_int, _c_void_p]),
+    "sunlit_lamp_params_init": (None, [_struct_p("sunlit_lamp_params")]),
+    "sunlit_scene_add_lamp": (_c_int, [_c_void_p, _struct_p("sunlit_lamp_params"),
+                                       ctypes.POINTER(_c_int)]),
+    "sunlit_scene_set_lamp": (_c_int, [_c_void_p, _c_int, _struct_p("sunlit_lamp_params")]),
     "sunlit_scene_remove_lamp": (_c_int, [_c_void_p, _c_int]),
     "sunlit_scene_commit": (_c_int, [_c_void_p]),
-    "sunlit_scene_info_init": (None, [_c_void_p]),
-    "sunlit_scene_get_info": (_c_int, [_c_void_p, _c_void_p]),
-    "sunlit_camera_params_init": (None, [_c_void_p]),
-    "sunlit_render_params_init": (None, [_c_void_p]),
-    "sunlit_render_create": (_c_int, [_c_void_p, _c_void_p, _c_void_p,
+    "sunlit_scene_info_init": (None, [_struct_p("sunlit_scene_info")]),
+    "sunlit_scene_get_info": (_c_int, [_c_void_p, _struct_p("sunlit_scene_info")]),
+    "sunlit_camera_params_init": (None, [_struct_p("sunlit_camera_params")]),
+    "sunlit_render_params_init": (None, [_struct_p("sunlit_render_params")]),
+    "sunlit_render_create": (_c_int, [_c_void_p, _struct_p("sunlit_camera_params"),
+                                      _struct_p("sunlit_render_params"),
                                       ctypes.POINTER(_c_void_p)]),
     "sunlit_render_destroy": (None, [_c_void_p]),
     "sunlit_render_start": (_c_int, [_c_void_p]),
     "sunlit_render_cancel": (_c_int, [_c_void_p]),
     "sunlit_render_wait": (_c_int, [_c_void_p]),
     "sunlit_render_run": (_c_int, [_c_void_p]),
-    "sunlit_render_progress_init": (None, [_c_void_p]),
-    "sunlit_render_get_progress": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_render_progress_init": (None, [_struct_p("sunlit_render_progress")]),
+    "sunlit_render_get_progress": (_c_int, [_c_void_p, _struct_p("sunlit_render_progress")]),
     "sunlit_render_read_pass": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_int,
                                          _c_size_t, _c_int]),
     "sunlit_render_write_exr": (_c_int, [_c_void_p, _c_int, _c_char_p]),
-    "sunlit_render_stats_init": (None, [_c_void_p]),
-    "sunlit_render_get_stats": (_c_int, [_c_void_p, _c_void_p]),
+    "sunlit_render_stats_init": (None, [_struct_p("sunlit_render_stats")]),
+    "sunlit_render_get_stats": (_c_int, [_c_void_p, _struct_p("sunlit_render_stats")]),
     "sunlit_ldr_draw_text": (_c_int, [_c_void_p, _c_int, _c_int, _c_int, _c_int,
                                       _c_int, _c_void_p, _c_char_p,
                                       ctypes.POINTER(_c_int)]),
@@ -2870,6 +3016,7 @@ RENDER_STATES = {0: "created", 1: "running", 2: "finished", 3: "cancelled",
 # Passes: the library's number and the channels it holds.
 PASSES = {"combined": (0, 4), "albedo": (1, 3), "normal": (2, 3),
           "variance": (3, 3), "sample_count": (4, 1)}
+_PASS_NUMBERS = {name: number for name, (number, _) in PASSES.items()}
 
 
 def _matrix16(matrix, what):
@@ -3241,7 +3388,10 @@ class Scene(_Handle):
         _check(library().sunlit_scene_remove_lamp(self._handle, int(lamp_id)))
 
     def commit(self):
-        """Build what changed (Embree BVHs, light distributions)."""
+        """Build what changed (Embree BVHs, light distributions). Raises
+        SunlitBusy while a render of the scene runs: the staged changes are
+        kept, and a commit after the render is cancelled or has ended
+        builds them."""
         _check(library().sunlit_scene_commit(self._handle))
 
     @property
@@ -3391,3 +3541,114 @@ def analysis_warning_text(name):
         if found is not None and found.decode() == name:
             return lib.sunlit_warning_text(bit).decode()
     raise KeyError(name)
+
+
+# ---- enum mirrors --------------------------------------------------------------
+# Each table of named values above holds the numbers of a public enum. When
+# the library loads, every number here is compared with the library's own
+# (sunlit_enum_constant, compiled from the header's constants), and a
+# difference refuses to load, naming the enum, the constant and both
+# values. A Python name stands for the C constant named by the prefix and
+# the name upper-cased, "-" read as "_", but for the names listed with
+# their constant. Enums of flags (the warnings, the evidence) are not
+# copied: their names and texts come from the library itself.
+
+_ENUM_TABLES = (
+    # (C enum, constants' prefix, the table, {Python name: C constant})
+    ("sunlit_field_kind", "SUNLIT_FIELD_", "FIELD_KINDS", {}),
+    ("sunlit_nits_source", "SUNLIT_NITS_", "NITS_SOURCES", {}),
+    ("sunlit_fill_mode", "SUNLIT_FILL_", "FILL_MODES", {}),
+    ("sunlit_verdict", "SUNLIT_VERDICT_", "VERDICTS", {}),
+    ("sunlit_sky_condition", "SUNLIT_SKY_", "SKY_CONDITIONS",
+     {"partly": "SUNLIT_SKY_PARTLY_CLOUDY"}),
+    ("sunlit_local_time_kind", "SUNLIT_LOCAL_TIME_", "LOCAL_TIME_KINDS", {}),
+    ("sunlit_brdf_model", "SUNLIT_BRDF_", "BRDF_MODELS", {}),
+    ("sunlit_ratio_mode", "SUNLIT_RATIO_", "RATIO_MODES", {"fitted": "SUNLIT_RATIO_FITTED_SKY"}),
+    ("sunlit_scene_kind", "SUNLIT_SCENE_", "SCENE_KINDS", {}),
+    ("sunlit_texture_interpolation", "SUNLIT_INTERPOLATION_", "ENVIRONMENT_INTERPOLATIONS", {}),
+    ("sunlit_texture_interpolation", "SUNLIT_INTERPOLATION_", "TEXTURE_INTERPOLATIONS", {}),
+    ("sunlit_texture_colorspace", "SUNLIT_TEXTURE_", "TEXTURE_COLORSPACES", {}),
+    ("sunlit_texture_alpha", "SUNLIT_TEXTURE_ALPHA_", "TEXTURE_ALPHA_MODES", {}),
+    ("sunlit_texture_extension", "SUNLIT_EXTENSION_", "TEXTURE_EXTENSIONS", {}),
+    ("sunlit_shader_input", "SUNLIT_INPUT_", "SHADER_INPUTS", {}),
+    ("sunlit_shader_opcode", "SUNLIT_OP_", "SHADER_OPCODES", {}),
+    ("sunlit_math_operation", "SUNLIT_MATH_", "MATH_OPERATIONS", {}),
+    ("sunlit_vector_math_operation", "SUNLIT_VMATH_", "VECTOR_MATH_OPERATIONS", {}),
+    ("sunlit_blend_mode", "SUNLIT_BLEND_", "BLEND_MODES", {}),
+    ("sunlit_mesh_attribute_kind", "SUNLIT_MESH_ATTRIBUTE_", "MESH_ATTRIBUTE_KINDS", {}),
+    ("sunlit_material_type", "SUNLIT_MATERIAL_", "MATERIAL_TYPES", {}),
+    ("sunlit_fresnel_model", "SUNLIT_FRESNEL_", "FRESNEL_MODELS", {}),
+    ("sunlit_metal", "SUNLIT_METAL_", "METALS", {}),
+    ("sunlit_material_flags", "SUNLIT_", "_MATERIAL_FLAGS", {}),
+    ("sunlit_sampler", "SUNLIT_SAMPLER_", "SAMPLERS", {}),
+    ("sunlit_attribute_mode", "SUNLIT_ATTRIBUTE_", "ATTRIBUTE_MODES",
+     {"vertex": "SUNLIT_ATTRIBUTE_PER_VERTEX", "corner": "SUNLIT_ATTRIBUTE_PER_CORNER"}),
+    ("sunlit_lamp_type", "SUNLIT_LAMP_", "LAMP_TYPES", {}),
+    ("sunlit_camera_type", "SUNLIT_CAMERA_", "CAMERA_TYPES", {}),
+    ("sunlit_sensor_fit", "SUNLIT_SENSOR_FIT_", "SENSOR_FITS", {}),
+    ("sunlit_render_state", "SUNLIT_RENDER_", "RENDER_STATES", {}),
+    ("sunlit_pass", "SUNLIT_PASS_", "_PASS_NUMBERS", {}),
+)
+
+
+def _named_values(table):
+    """A table's (name, number) pairs, whichever way it is written: name ->
+    number, number -> name, or a sequence indexed by number."""
+    if isinstance(table, dict):
+        if all(isinstance(key, int) for key in table):
+            return [(name, number) for number, name in table.items()]
+        return list(table.items())
+    return [(name, number) for number, name in enumerate(table)]
+
+
+def _enum_mirrors():
+    """[(C enum, {C constant: (number, "TABLE[name]")})] for every table of
+    _ENUM_TABLES."""
+    found = []
+    for c_enum, prefix, table_name, exceptions in _ENUM_TABLES:
+        values = {}
+        for name, number in _named_values(globals()[table_name]):
+            constant = exceptions.get(name, prefix + str(name).upper().replace("-", "_"))
+            values[constant] = (number, "%s[%r]" % (table_name, name))
+        found.append((c_enum, values))
+    return found
+
+
+def enum_constants(lib, c_enum):
+    """The library's constants of enum `c_enum`: {name: value}. Raises
+    SunlitError for a name the library does not know."""
+    count = _c_int()
+    status = lib.sunlit_enum_layout(c_enum.encode(), None, ctypes.byref(count))
+    if status != 0:
+        raise SunlitError(lib.sunlit_status_name(status).decode(),
+                          lib.sunlit_last_error().decode(errors="replace"))
+    constants = {}
+    for index in range(count.value):
+        name, value = _c_char_p(), _c_int64()
+        _ = lib.sunlit_enum_constant(c_enum.encode(), index, ctypes.byref(name),
+                                     ctypes.byref(value))
+        constants[name.value.decode()] = value.value
+    return constants
+
+
+def check_enum(lib, c_enum, values):
+    """Compare the numbers a table holds for enum `c_enum` ({C constant:
+    (number, where)}) with the library's, and raise SunlitError
+    (SUNLIT_ERROR_UNSUPPORTED) naming the first constant the library lacks
+    or numbers otherwise."""
+    def refuse(detail):
+        raise SunlitError(
+            "SUNLIT_ERROR_UNSUPPORTED",
+            "the mirror of enum %s does not match libsunlit %s: %s"
+            % (c_enum, lib.sunlit_version_string().decode(), detail))
+
+    try:
+        constants = enum_constants(lib, c_enum)
+    except SunlitError as error:
+        refuse(str(error))
+    for constant, (number, where) in values.items():
+        if constant not in constants:
+            refuse("%s stands for %s, which the library does not have" % (where, constant))
+        if constants[constant] != number:
+            refuse("%s is %d; the library's %s is %d"
+                   % (where, number, constant, constants[constant]))

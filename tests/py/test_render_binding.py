@@ -181,6 +181,28 @@ def test_cancel_from_another_thread_while_wait_blocks(device, sky_environment):
     assert render.wait() == "cancelled"  # waiting twice: the same
 
 
+def test_commit_while_a_render_runs_is_busy_and_keeps_the_changes(device, sky_environment):
+    scene = _plane_scene(device, sky_environment)
+    render = native.Render(scene, _top_camera(1.0), width=64, height=64,
+                           samples=1 << 20)  # runs until cancelled
+    render.start()
+    try:
+        moved = np.identity(4)
+        moved[2, 3] = 0.5
+        scene.set_instance_transform(0, moved)
+        with pytest.raises(native.SunlitBusy) as caught:
+            scene.commit()
+        # A status of its own, not a bad argument; still a SunlitError.
+        assert caught.value.status == "SUNLIT_ERROR_BUSY"
+        assert isinstance(caught.value, native.SunlitError)
+        assert "running" in str(caught.value)
+    finally:
+        render.cancel()
+        assert render.wait() == "cancelled"
+    scene.commit()  # the render has ended: the staged move is built
+    assert scene.info["committed"]
+
+
 def test_meshes_take_numpy_arrays_without_a_second_copy(device):
     positions, indices = _quad()
     # Already float32 / uint32 in C order: passed as they are.

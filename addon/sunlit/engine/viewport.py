@@ -158,7 +158,14 @@ class ViewportRender:
                         self.sync(depsgraph)
                         return "exported"
                     self.scene.set_lamp(ident, lamp[0], lamp[1], **lamp[2])
-            self.scene.commit()
+            try:
+                self.scene.commit()
+            except native.SunlitBusy:
+                # A render of this scene still runs (stop() ends only the
+                # viewport's own): its changes are kept, so stop again and
+                # commit them rather than export the scene anew.
+                self.stop()
+                self.scene.commit()
         except native.SunlitError as error:
             self.error = str(error)
             self.sync(depsgraph)
