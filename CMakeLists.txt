@@ -97,6 +97,15 @@ target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
 target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
 
+# Public headers: sunlit.h, the one header users include, and the module
+# headers it includes (docs/api.md, "Headers"). Installed with the library
+# and the CLI (cmake --install build --prefix DIR).
+include(GNUInstallDirs)
+file(GLOB SUNLIT_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/include/sunlit*.h)
+install(TARGETS sunlit LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS sunlit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${SUNLIT_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
 # The AddressSanitizer build's pytest run (library_pytest_sanitized, below)
 # preloads clang's shared ASan runtime into Python; the CLI those tests start
 # inherits the preload, and an executable with the static runtime refuses a
@@ -156,6 +165,33 @@ set_tests_properties(test_integrator_sobol PROPERTIES TIMEOUT 300)
 # earlier run in the same folder, which CI's fresh clone has not.
 set_tests_properties(test_material test_brdf test_render test_render_regression
                      PROPERTIES COST 100)
+
+# Each public header compiled alone, as C11 and as C++11, warnings as
+# errors (tests/headers/header_alone.in): a header that misses an include
+# or C linkage fails the build, and its ctest names it. Then the installed
+# headers and library alone build and run a program (install_headers).
+foreach(header_path ${SUNLIT_PUBLIC_HEADERS})
+  get_filename_component(header ${header_path} NAME)
+  get_filename_component(header_name ${header_path} NAME_WE)
+  set(SUNLIT_HEADER ${header})
+  foreach(language c cpp)
+    set(alone ${CMAKE_BINARY_DIR}/header_alone/${header_name}.${language})
+    configure_file(${CMAKE_SOURCE_DIR}/tests/headers/header_alone.in ${alone} @ONLY)
+    set(target header_alone_${header_name}_${language})
+    add_executable(${target} ${alone})
+    target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/native/include)
+    target_compile_options(${target} PRIVATE ${SUNLIT_WARNINGS} -pedantic)
+    set_target_properties(${target} PROPERTIES C_STANDARD 11 CXX_STANDARD 11 CXX_EXTENSIONS OFF)
+    add_test(NAME ${target} COMMAND ${target})
+  endforeach()
+endforeach()
+add_test(NAME install_headers
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                 -DPREFIX=${CMAKE_BINARY_DIR}/install_check
+                 -DCC=${CMAKE_C_COMPILER} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DSOURCE=${CMAKE_SOURCE_DIR}/tests/headers/installed_program.c
+                 -DSOURCE_INCLUDE=${CMAKE_SOURCE_DIR}/native/include
+                 -P ${CMAKE_SOURCE_DIR}/tests/headers/install_check.cmake)
 
 # The device test once more under valgrind, when Debian's valgrind is
 # there: threads, pools and devices created and destroyed must leak nothing
