@@ -488,6 +488,134 @@ static void test_layout_table(void)
           field_size == SUNLIT_CIE_SKY_TYPE_COUNT * sizeof(double));
 }
 
+/* The index of field `name` of struct `type` in the layout table, -1 if
+ * it has none. */
+static int field_index(const char *type, const char *name)
+{
+    int fields = 0;
+    if (sunlit_struct_layout(type, NULL, NULL, &fields) != SUNLIT_OK)
+        return -1;
+    for (int k = 0; k < fields; ++k) {
+        const char *found = NULL;
+        if (sunlit_struct_field(type, k, &found, NULL, NULL) == SUNLIT_OK &&
+            strcmp(found, name) == 0)
+            return k;
+    }
+    return -1;
+}
+
+/* Each field's kind is its type's, as the compiler sees it: spot checks of
+ * every kind, then the whole table's consistency with the sizes. */
+static void test_field_types(void)
+{
+    sunlit_field_kind kind = SUNLIT_FIELD_POINTER;
+    size_t element_size = 0, element_count = 0;
+    const char *enum_name = "unset";
+#define FIELD_TYPE(type, index)                                                         \
+    CHECK_OK(sunlit_struct_field_type(type, index, &kind, &element_size, &element_count, \
+                                      &enum_name))
+    FIELD_TYPE("sunlit_render_params", 0); /* size */
+    CHECK(kind == SUNLIT_FIELD_UNSIGNED && element_size == sizeof(size_t) &&
+          element_count == 1 && enum_name == NULL);
+    FIELD_TYPE("sunlit_device_params", 1); /* thread_count */
+    CHECK(kind == SUNLIT_FIELD_SIGNED && element_size == sizeof(int) && element_count == 1);
+    FIELD_TYPE("sunlit_source", 1); /* direction[3] */
+    CHECK(kind == SUNLIT_FIELD_FLOAT && element_size == sizeof(double) && element_count == 3);
+    FIELD_TYPE("sunlit_time_zone_offset",
+               field_index("sunlit_time_zone_offset", "abbreviation"));
+    CHECK(kind == SUNLIT_FIELD_CHAR && element_size == 1 &&
+          element_count == SUNLIT_TIME_ZONE_ABBREVIATION_SIZE);
+    FIELD_TYPE("sunlit_time_zone_offset", field_index("sunlit_time_zone_offset", "kind"));
+    CHECK(kind == SUNLIT_FIELD_ENUM && element_size == sizeof(sunlit_local_time_kind) &&
+          enum_name && strcmp(enum_name, "sunlit_local_time_kind") == 0);
+    FIELD_TYPE("sunlit_analysis", field_index("sunlit_analysis", "warnings")); /* flags */
+    CHECK(kind == SUNLIT_FIELD_UNSIGNED && element_size == sizeof(unsigned));
+    /* The field that was an int: an enum now, the same size. */
+    int fields = 0;
+    CHECK_OK(sunlit_struct_layout("sunlit_render_params", NULL, NULL, &fields));
+    const char *name = NULL;
+    CHECK_OK(sunlit_struct_field("sunlit_render_params", fields - 1, &name, NULL, NULL));
+    CHECK(strcmp(name, "sampler") == 0);
+    FIELD_TYPE("sunlit_render_params", fields - 1);
+    CHECK(kind == SUNLIT_FIELD_ENUM && strcmp(enum_name, "sunlit_sampler") == 0 &&
+          element_size == sizeof(int));
+    /* Pointers, of a handle and of caller data. */
+    FIELD_TYPE("sunlit_material_params", field_index("sunlit_material_params", "base"));
+    CHECK(kind == SUNLIT_FIELD_POINTER && element_size == sizeof(void *) && element_count == 1);
+    /* Every field: element size x count is the field's size, and only an
+     * enum field names an enum. */
+    for (int i = 0; i < sunlit_struct_count(); ++i) {
+        const char *type = sunlit_struct_name(i);
+        CHECK_OK(sunlit_struct_layout(type, NULL, NULL, &fields));
+        for (int k = 0; k < fields; ++k) {
+            size_t field_size = 0;
+            CHECK_OK(sunlit_struct_field(type, k, NULL, NULL, &field_size));
+            FIELD_TYPE(type, k);
+            CHECK(element_size * element_count == field_size);
+            CHECK(kind >= SUNLIT_FIELD_SIGNED && kind <= SUNLIT_FIELD_ENUM);
+            CHECK((kind == SUNLIT_FIELD_ENUM) == (enum_name != NULL));
+        }
+    }
+#undef FIELD_TYPE
+    /* Refusals name what was wrong; outputs may be NULL. */
+    CHECK_OK(sunlit_struct_field_type("sunlit_source", 1, NULL, NULL, NULL, NULL));
+    CHECK_STATUS(sunlit_struct_field_type("sunlit_source", -1, &kind, NULL, NULL, NULL),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "-1") != NULL);
+    CHECK_STATUS(sunlit_struct_field_type("sunlit_source", 999, &kind, NULL, NULL, NULL),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_struct_field_type(NULL, 0, &kind, NULL, NULL, NULL),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_struct_field_type("sunlit_nothing", 0, &kind, NULL, NULL, NULL),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "sunlit_nothing") != NULL);
+}
+
+/* The enum table holds the compiled constants. */
+static void test_enum_table(void)
+{
+    int enums = sunlit_enum_count();
+    CHECK(enums >= 35);
+    for (int i = 0; i < enums; ++i) {
+        const char *type = sunlit_enum_name(i);
+        CHECK(type && strncmp(type, "sunlit_", 7) == 0);
+        size_t size = 0;
+        int constants = 0;
+        CHECK_OK(sunlit_enum_layout(type, &size, &constants));
+        CHECK(size == sizeof(int) && constants >= 2);
+        for (int k = 0; k < constants; ++k) {
+            const char *name = NULL;
+            int64_t value = -1;
+            CHECK_OK(sunlit_enum_constant(type, k, &name, &value));
+            CHECK(name && strncmp(name, "SUNLIT_", 7) == 0);
+            CHECK(value >= 0 && value <= INT32_MAX);
+        }
+    }
+    CHECK(sunlit_enum_name(enums) == NULL && sunlit_enum_name(-1) == NULL);
+    /* Spot checks against the constants themselves. */
+    const char *name = NULL;
+    int64_t value = 0;
+    int constants = 0;
+    CHECK_OK(sunlit_enum_layout("sunlit_status", NULL, &constants));
+    CHECK_OK(sunlit_enum_constant("sunlit_status", constants - 1, &name, &value));
+    CHECK(strcmp(name, "SUNLIT_ERROR_BUSY") == 0 && value == SUNLIT_ERROR_BUSY && value == 9);
+    CHECK(strcmp(sunlit_status_name(SUNLIT_ERROR_BUSY), "SUNLIT_ERROR_BUSY") == 0);
+    CHECK_OK(sunlit_enum_constant("sunlit_sampler", 1, &name, &value));
+    CHECK(strcmp(name, "SUNLIT_SAMPLER_SOBOL") == 0 && value == SUNLIT_SAMPLER_SOBOL);
+    CHECK_OK(sunlit_enum_constant("sunlit_math_operation", 1, &name, &value));
+    CHECK(strcmp(name, "SUNLIT_MATH_SUBTRACT") == 0 && value == 1); /* implicit values */
+    CHECK_OK(sunlit_enum_constant("sunlit_warning", 1, &name, &value));
+    CHECK(value == SUNLIT_WARN_NEGATIVE_PIXELS && value == 2); /* a flag */
+    CHECK_STATUS(sunlit_enum_layout("sunlit_nothing", NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "sunlit_nothing") != NULL);
+    CHECK_STATUS(sunlit_enum_layout(NULL, NULL, NULL), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_enum_constant("sunlit_status", constants, &name, &value),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_enum_constant("sunlit_status", -1, &name, &value),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_OK(sunlit_enum_constant("sunlit_status", 0, NULL, NULL));
+}
+
 int main(void)
 {
     if (setup()) {
@@ -496,6 +624,8 @@ int main(void)
         test_arrays();
     }
     test_layout_table();
+    test_field_types();
+    test_enum_table();
     sunlit_extraction_destroy(sky_ex);
     sunlit_image_destroy(sky_map);
     return check_report("test_structs");
