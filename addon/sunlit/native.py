@@ -147,8 +147,9 @@ class _struct_p:
 # and checked by the library (docs/api.md). Each mirror below subclasses
 # _Struct, which sets size on construction, and names its C struct in
 # _c_name: when the library is loaded, every mirror's sizeof and each field's
-# offset and size are compared with the library's own table
-# (sunlit_struct_layout / sunlit_struct_field), and a mismatch refuses to
+# offset, size and kind (signed, unsigned, float, char, pointer, enum; array
+# lengths) are compared with the library's own table (sunlit_struct_layout,
+# sunlit_struct_field, sunlit_struct_field_type), and a mismatch refuses to
 # load, naming the struct and the field.
 
 

@@ -271,7 +271,7 @@ SUNLIT_API sunlit_status sunlit_brdf_model_albedo(const sunlit_brdf_model_params
 
 /* A table of the model on sunlit_brdf_default_axes(n_sigma, n_theta, n_phi),
  * prepared for sampling. n_sigma = n_theta = n_phi = 0 takes the model's
- * default (sunlit_brdf_bake_default_nodes, declared with the materials). */
+ * default (sunlit_brdf_bake_default_nodes, below). */
 SUNLIT_API sunlit_status sunlit_brdf_bake(const sunlit_brdf_model_params *params, int n_sigma,
                                           int n_theta, int n_phi, sunlit_brdf **out);
 
