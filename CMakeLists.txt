@@ -177,28 +177,32 @@ set_tests_properties(test_material test_brdf test_render test_render_regression
 # errors (tests/headers/header_alone.in): a header that misses an include
 # or C linkage fails the build, and its ctest names it. Then the installed
 # headers and library alone build and run a program (install_headers).
-foreach(header_path ${SUNLIT_PUBLIC_HEADERS})
-  get_filename_component(header ${header_path} NAME)
-  get_filename_component(header_name ${header_path} NAME_WE)
-  set(SUNLIT_HEADER ${header})
-  foreach(language c cpp)
-    set(alone ${CMAKE_BINARY_DIR}/header_alone/${header_name}.${language})
-    configure_file(${CMAKE_SOURCE_DIR}/tests/headers/header_alone.in ${alone} @ONLY)
-    set(target header_alone_${header_name}_${language})
-    add_executable(${target} ${alone})
-    target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/native/include)
-    target_compile_options(${target} PRIVATE ${SUNLIT_WARNINGS} -pedantic)
-    set_target_properties(${target} PROPERTIES C_STANDARD 11 CXX_STANDARD 11 CXX_EXTENSIONS OFF)
-    add_test(NAME ${target} COMMAND ${target})
+# In the normal build only: what they check does not change under a
+# sanitizer, and a sanitizer build would link 22 more programs.
+if(NOT SUNLIT_SANITIZE)
+  foreach(header_path ${SUNLIT_PUBLIC_HEADERS})
+    get_filename_component(header ${header_path} NAME)
+    get_filename_component(header_name ${header_path} NAME_WE)
+    set(SUNLIT_HEADER ${header})
+    foreach(language c cpp)
+      set(alone ${CMAKE_BINARY_DIR}/header_alone/${header_name}.${language})
+      configure_file(${CMAKE_SOURCE_DIR}/tests/headers/header_alone.in ${alone} @ONLY)
+      set(target header_alone_${header_name}_${language})
+      add_executable(${target} ${alone})
+      target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/native/include)
+      target_compile_options(${target} PRIVATE ${SUNLIT_WARNINGS} -pedantic)
+      set_target_properties(${target} PROPERTIES C_STANDARD 11 CXX_STANDARD 11 CXX_EXTENSIONS OFF)
+      add_test(NAME ${target} COMMAND ${target})
+    endforeach()
   endforeach()
-endforeach()
-add_test(NAME install_headers
-         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
-                 -DPREFIX=${CMAKE_BINARY_DIR}/install_check
-                 -DCC=${CMAKE_C_COMPILER} -DCXX=${CMAKE_CXX_COMPILER}
-                 -DSOURCE=${CMAKE_SOURCE_DIR}/tests/headers/installed_program.c
-                 -DSOURCE_INCLUDE=${CMAKE_SOURCE_DIR}/native/include
-                 -P ${CMAKE_SOURCE_DIR}/tests/headers/install_check.cmake)
+  add_test(NAME install_headers
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                   -DPREFIX=${CMAKE_BINARY_DIR}/install_check
+                   -DCC=${CMAKE_C_COMPILER} -DCXX=${CMAKE_CXX_COMPILER}
+                   -DSOURCE=${CMAKE_SOURCE_DIR}/tests/headers/installed_program.c
+                   -DSOURCE_INCLUDE=${CMAKE_SOURCE_DIR}/native/include
+                   -P ${CMAKE_SOURCE_DIR}/tests/headers/install_check.cmake)
+endif()
 
 # The device test once more under valgrind, when Debian's valgrind is
 # there: threads, pools and devices created and destroyed must leak nothing
