@@ -79,20 +79,22 @@ endif()
 
 # The CLI: a thin main() over the public API only (no internal headers). Its
 # sources but main.c are an object library too, for the tests of its parts.
-file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c)
+# farm_merge.cpp, the farm's tile merge, calls OpenImageIO's C++ API itself.
+file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c
+     ${CMAKE_SOURCE_DIR}/native/cli/*.cpp)
 list(FILTER SUNLIT_CLI_SOURCES EXCLUDE REGEX "/native/cli/main\\.c$")
 add_library(sunlit_cli_objects OBJECT ${SUNLIT_CLI_SOURCES})
 target_compile_definitions(sunlit_cli_objects PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli_objects PRIVATE ${SUNLIT_WARNINGS})
 target_include_directories(sunlit_cli_objects PUBLIC ${CMAKE_SOURCE_DIR}/native/include
                            ${CMAKE_SOURCE_DIR}/native/cli)
-target_link_libraries(sunlit_cli_objects PUBLIC PkgConfig::CJSON)
+target_link_libraries(sunlit_cli_objects PUBLIC PkgConfig::CJSON PkgConfig::OIIO)
 # `sunlit farm` finds the add-on's farm tool in the source tree it was built
 # from when it is not beside the executable (a build folder elsewhere).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/native/cli/cmd_farm.c PROPERTIES
   COMPILE_DEFINITIONS "SUNLIT_SOURCE_ADDON_DIR=\"${CMAKE_SOURCE_DIR}/addon\"")
 add_executable(sunlit_cli ${CMAKE_SOURCE_DIR}/native/cli/main.c)
-set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit)
+set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit LINKER_LANGUAGE CXX)
 target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
 target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
@@ -136,6 +138,7 @@ foreach(test_source ${SUNLIT_TESTS})
   target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
   if(test_name IN_LIST SUNLIT_CLI_TESTS)
     target_link_libraries(${test_name} PRIVATE sunlit_cli_objects sunlit m)
+    set_target_properties(${test_name} PROPERTIES LINKER_LANGUAGE CXX)
   elseif(test_name IN_LIST SUNLIT_WHITEBOX_TESTS)
     target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/native/src)
     target_link_libraries(${test_name} PRIVATE sunlit_objects m)

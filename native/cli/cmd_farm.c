@@ -11,9 +11,15 @@
  * inside the source tree); ../share/sunlit/addon beside it (an installed
  * layout, PREFIX/bin/sunlit); the source tree this program was built from.
  * The Python is $SUNLIT_PYTHON, else python3 on PATH. PYTHONPATH gets the
- * add-on's folder in front, and SUNLIT_LIBRARY, when unset, the library this
+ * add-on's folder in front, SUNLIT_LIBRARY, when unset, the library this
  * program runs with, so that the tool and the Blenders it starts use the
- * same one.
+ * same one, and SUNLIT_CLI, when unset, this program, which the tool runs
+ * for the tile check and merge.
+ *
+ * One subcommand stays here: `sunlit farm merge --size WxH ...` (an option
+ * after `merge`), the tile check and merge that the tool runs
+ * (farm_merge.cpp), so that the tool needs no Python image module; `sunlit
+ * farm merge DIR` is the tool's, merging a job's frames through it.
  */
 #define _GNU_SOURCE /* dladdr */
 #include "commands.h"
@@ -100,6 +106,7 @@ static void help(FILE *stream)
             "usage: sunlit farm COMMAND [options]\n\n"
             "Render farms (docs/farm.md): hands over to `python3 -m sunlit.farm`, the\n"
             "add-on's farm tool (submit, status, cancel, task, finish, local, merge).\n"
+            "`sunlit farm merge --size WxH ...` is the tool's own tile check and merge.\n"
             "`sunlit farm --help` lists its commands when the tool is found.\n\n"
             "Environment: SUNLIT_ADDON_DIR, the folder holding the add-on's sunlit/ folder;\n"
             "SUNLIT_PYTHON, the Python to run it with (default python3).\n");
@@ -107,6 +114,9 @@ static void help(FILE *stream)
 
 int sunlit_cmd_farm(int argc, char **argv)
 {
+    if (argc >= 3 && strcmp(argv[1], "merge") == 0 && argv[2][0] == '-')
+        return sunlit_cmd_farm_merge(argc - 1, argv + 1);
+
     char addon[PATH_MAX], looked[4 * PATH_MAX + 64];
     if (find_addon(addon, sizeof addon, looked, sizeof looked) != 0) {
         fprintf(stderr,
@@ -143,6 +153,17 @@ int sunlit_cmd_farm(int argc, char **argv)
         if (dladdr((void *)sunlit_version_string, &info) != 0 && info.dli_fname != NULL &&
             realpath(info.dli_fname, resolved) != NULL)
             setenv("SUNLIT_LIBRARY", resolved, 1);
+    }
+
+    /* SUNLIT_CLI: this program, unless set. */
+    const char *cli = getenv("SUNLIT_CLI");
+    if (cli == NULL || cli[0] == '\0') {
+        char self[PATH_MAX];
+        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+        if (n > 0) {
+            self[n] = '\0';
+            setenv("SUNLIT_CLI", self, 1);
+        }
     }
 
     const char *python = getenv("SUNLIT_PYTHON");

@@ -14,5 +14,8 @@ int sunlit_cmd_brdf(int argc, char **argv);
 int sunlit_cmd_correct(int argc, char **argv);
 int sunlit_cmd_probe(int argc, char **argv);
 int sunlit_cmd_farm(int argc, char **argv);
+/* `sunlit farm merge --size WxH ...`: the farm's tile check and merge
+ * (farm_merge.cpp); argv[0] is "merge". */
+int sunlit_cmd_farm_merge(int argc, char **argv);
 
 #endif

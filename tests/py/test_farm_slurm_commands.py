@@ -461,8 +461,13 @@ def test_finish_merges_whole_frames_and_names_missing_tiles(fake, tmp_path):
     assert summary.main([folder]) == 0
     report = json.load(open(out / "summary.json"))
     assert report["complete"] and report["merged"] == [plan.merged_path(job, 1)]
-    pixels, _ = merge.read(plan.merged_path(job, 1))
+    oiio = pytest.importorskip("OpenImageIO")
+    merged = oiio.ImageInput.open(plan.merged_path(job, 1))
+    spec = merged.spec()
+    pixels = np.asarray(merged.read_image(0, 0, 0, spec.nchannels, "float"))
+    merged.close()
     assert pixels.shape == (4, 8, 4)
+    assert np.all(pixels[:, :4] == 0.5) and np.all(pixels[:, 4:] == 0.25)
 
 
 # ---- the C CLI's hand-over ----

@@ -3,5 +3,7 @@
 (merge), the sun analysis shared by the tasks (analysis) and a runner that
 renders the tasks one after another on this machine (local).
 
-plan and merge import no bpy: they run in any Python 3 with numpy (and
-OpenImageIO for merge)."""
+Everything but task, check and analysis (which run inside Blender) needs
+only the standard library: the tiles are checked and merged by the
+`sunlit` executable (`sunlit farm merge`), so a node's Python needs no
+image or array module."""

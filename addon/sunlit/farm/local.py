@@ -6,13 +6,15 @@
 Reads the .blend's image size and frame in a first Blender, which also
 analyses the world's sun once (DIR/analysis.json); writes DIR/job.json;
 runs each task in its own `blender -b` (sunlit.farm.task); then merges the
-tiles of each tiled frame (sunlit.farm.merge, OpenImageIO). A rerun skips
+tiles of each tiled frame (sunlit.farm.merge: the `sunlit` executable's
+`sunlit farm merge`). A rerun skips
 the tasks whose output is already whole. PROGRAM: a Blender executable
 (its name starts with "blender"; default: blender on PATH) or a Python
 with the bpy module. Exit status 0 when every task and merge succeeded,
 1 otherwise (the failed tasks are named), 2 usage.
 
-No bpy here: this is the orchestrating side."""
+No bpy and no numpy here: this is the orchestrating side, the standard
+library only."""
 
 import argparse
 import json
@@ -22,7 +24,7 @@ import subprocess
 import sys
 import time
 
-from . import merge, plan
+from . import merge, plan, programs
 from ..arguments import frame_range, positive_int
 
 ADDON = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -99,6 +101,8 @@ def run(args, out=sys.stdout):
                         frame_current=facts["frame_current"],
                         noise_threshold=facts.get("noise_threshold", 0.0),
                         time_limit_s=facts.get("time_limit_s", 0.0))
+    if plan.merges(job):
+        job["sunlit"] = programs.find_cli()  # the merge's, found before any task runs
     plan.write(job)
     failed, rendered, skipped = [], 0, 0
     task_start = time.monotonic()

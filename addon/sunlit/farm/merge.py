@@ -1,138 +1,88 @@
-"""Assemble a tiled frame: every tile's rectangle from its file (the full
-image size, as a border render writes it) into one EXR of float pixels
-and an sRGB PNG beside it, with OpenImageIO (Debian's python3-openimageio).
-Each is written under a temporary name in the same folder, then renamed.
+"""Check and assemble a job's tiles through the `sunlit` executable's
+`sunlit farm merge` (native/cli/farm_merge.cpp, OpenImageIO inside it), so
+that the farm needs no Python image module: every tile's rectangle from
+its file (the full image size, as a border render writes it) into one EXR
+of float pixels and an sRGB PNG beside it, each written under a temporary
+name in the same folder, then renamed.
 
     python3 -m sunlit.farm.merge DIR        (every tiled frame of the job)
 
-No bpy here."""
+The program is found by sunlit.farm.programs (the job's, $SUNLIT_CLI,
+PATH, the source tree's build). No bpy and no numpy here: the standard
+library only."""
 
+import json
 import os
+import subprocess
 import sys
 
-import numpy as np
+from . import plan, programs
 
-from . import plan
+# Files per `sunlit farm merge --check` run: far under any system's
+# argument-length limit (Linux: 2 MiB for the whole argv) for long paths.
+CHECK_BATCH = 256
 
 
 class MergeError(RuntimeError):
-    """Tiles missing, unreadable or of the wrong size; the message names
-    each."""
+    """Tiles missing, unreadable or of the wrong size, or the program that
+    checks and merges them missing or failing; the message names each."""
 
 
-def _oiio():
+def _run(job, arguments):
+    """(exit status, stdout, stderr) of `sunlit farm merge ARGUMENTS`."""
     try:
-        import OpenImageIO
-    except ImportError as error:
-        raise MergeError("the merge needs OpenImageIO's Python module (Debian: "
-                         "python3-openimageio)") from error
-    return OpenImageIO
-
-
-def read(path):
-    """(pixels H x W x C float32, channel names) of an image file; raises
-    MergeError naming the file when it cannot be read whole."""
-    oiio = _oiio()
-    if not os.path.isfile(path):
-        raise MergeError("%s: missing" % path)
-    source = oiio.ImageInput.open(path)
-    if source is None:
-        raise MergeError("%s: cannot be opened (%s)" % (path, oiio.geterror()))
+        program = programs.find_cli(job)
+    except programs.NotFound as error:
+        raise MergeError("the tile check and merge: %s" % error) from None
     try:
-        spec = source.spec()
-        pixels = source.read_image(0, 0, 0, spec.nchannels, "float")
-        if pixels is None or source.has_error:
-            raise MergeError("%s: cannot be read whole (%s)" % (path, source.geterror()
-                                                               or "truncated?"))
-        names = list(spec.channelnames)
-    finally:
-        source.close()
-    return np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width,
-                                                        spec.nchannels), names
+        process = subprocess.run([program, "farm", "merge"] + list(arguments),
+                                 capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    except OSError as error:
+        raise MergeError("cannot run %s farm merge: %s" % (program, error)) from None
+    return process.returncode, process.stdout, process.stderr
 
 
-def problem(path, width, height):
-    """Why a tile file is not usable ('' when it is)."""
-    try:
-        pixels, _ = read(path)
-    except MergeError as error:
-        return str(error)
-    if pixels.shape[:2] != (height, width):
-        return "%s: %d x %d, the job's image is %d x %d" % (
-            path, pixels.shape[1], pixels.shape[0], width, height)
-    return ""
+def _message(stderr, status):
+    """The program's message without its name in front."""
+    lines = [line for line in stderr.strip().splitlines() if line.strip()]
+    text = lines[-1] if lines else "exit %d" % status
+    prefix = "sunlit farm merge: "
+    return text[len(prefix):] if text.startswith(prefix) else text
 
 
-def assemble(items, width, height):
-    """The merged pixels of tile tasks [{"rect", "output"}, ...]; raises
-    MergeError naming every missing or mis-sized tile."""
-    problems, merged, names = [], None, None
-    for task in items:
-        x0, y0, x1, y1 = task["rect"]
+def problems(paths, width, height, job=None):
+    """For each path, why it is not a whole image of width x height ('' when
+    it is); the messages name the file."""
+    paths = [str(p) for p in paths]
+    found = []
+    for start in range(0, len(paths), CHECK_BATCH):
+        batch = paths[start:start + CHECK_BATCH]
+        status, out, err = _run(job, ["--size", "%dx%d" % (width, height), "--check"] + batch)
         try:
-            pixels, channels = read(task["output"])
-        except MergeError as error:
-            problems.append(str(error))
-            continue
-        if pixels.shape[:2] != (height, width):
-            problems.append("%s: %d x %d, the job's image is %d x %d" % (
-                task["output"], pixels.shape[1], pixels.shape[0], width, height))
-            continue
-        if merged is None:
-            merged, names = np.zeros((height, width, pixels.shape[2]), np.float32), channels
-        elif channels != names:
-            problems.append("%s: channels %s, the first tile's are %s"
-                            % (task["output"], channels, names))
-            continue
-        merged[y0:y1, x0:x1] = pixels[y0:y1, x0:x1]
-    if problems:
-        raise MergeError("cannot merge %d tile(s): %s" % (len(problems), "; ".join(problems)))
-    return merged, names
+            answer = json.loads(out) if status in (0, 1) else None
+        except ValueError:
+            answer = None
+        if not isinstance(answer, list) or len(answer) != len(batch):
+            raise MergeError("the tile check failed (exit %d): %s" % (status,
+                                                                     _message(err, status)))
+        found += [str(a) for a in answer]
+    return found
 
 
-def srgb8(pixels):
-    """Linear RGB(A) float -> sRGB-encoded 8-bit (IEC 61966-2-1), alpha
-    linear."""
-    out = np.clip(np.nan_to_num(pixels, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
-    rgb = out[..., :3]
-    out[..., :3] = np.where(rgb <= 0.0031308, rgb * 12.92,
-                            1.055 * np.power(rgb, 1.0 / 2.4) - 0.055)
-    return np.round(out * 255.0).astype(np.uint8)
-
-
-def _write(path, pixels, names, kind):
-    oiio = _oiio()
-    height, width, channels = pixels.shape
-    folder, base = os.path.split(path)
-    root, extension = os.path.splitext(base)
-    partial = os.path.join(folder, ".%s.partial-%d%s" % (root, os.getpid(), extension))
-    spec = oiio.ImageSpec(width, height, channels, kind)
-    spec.channelnames = tuple(names)
-    target = oiio.ImageOutput.create(partial)
-    try:
-        if target is None or not target.open(partial, spec):
-            raise MergeError("%s: cannot be written (%s)" % (path, oiio.geterror()))
-        ok = target.write_image(np.ascontiguousarray(pixels))
-        ok = target.close() and ok
-        if not ok:
-            raise MergeError("%s: cannot be written (%s)" % (path, target.geterror()))
-        os.replace(partial, path)
-    finally:
-        if os.path.lexists(partial):
-            os.unlink(partial)
-
-
-def write(path, pixels, names):
-    """The merged EXR (float) at `path` and its sRGB PNG beside it."""
-    _write(path, pixels, names, "float")
-    png_names = [n for n in names if n in ("R", "G", "B", "A")] or names[:3]
-    index = [names.index(n) for n in png_names]
-    _write(os.path.splitext(path)[0] + ".png", srgb8(pixels[..., index]), png_names, "uint8")
+def problem(path, width, height, job=None):
+    """Why a tile file is not usable ('' when it is)."""
+    return problems([path], width, height, job)[0]
 
 
 def merge_frame(job, items, path):
-    pixels, names = assemble(items, job["width"], job["height"])
-    write(path, pixels, names)
+    """Merge tile tasks [{"rect", "output"}, ...] into `path` (EXR) and its
+    PNG; raises MergeError naming every missing or unusable tile."""
+    arguments = ["--size", "%dx%d" % (job["width"], job["height"]), "--out", path]
+    for task in items:
+        arguments += ["--tile"] + [str(v) for v in task["rect"]] + [task["output"]]
+    status, _, err = _run(job, arguments)
+    if status != 0:
+        raise MergeError(_message(err, status))
     return path
 
 
@@ -148,12 +98,12 @@ def merge_job(job, out=sys.stdout):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 1:
+    if len(argv) != 1 or argv[0].startswith("-"):
         print("usage: python3 -m sunlit.farm.merge DIR", file=sys.stderr)
         return 2
     try:
-        merge_job(plan.read(argv[0]))
-    except MergeError as error:
+        merge_job(plan.read(os.path.abspath(argv[0])))
+    except (MergeError, OSError, ValueError) as error:
         print("sunlit.farm.merge: %s" % error, file=sys.stderr)
         return 1
     return 0

@@ -16,13 +16,13 @@ truncated (render_init_from_main, in single precision; the engine's
 export.border_rect the same in double). border_fraction() gives a
 fraction that truncates to the wanted edge in both.
 
-No bpy here."""
+No bpy and no numpy here: the standard library only."""
 
 import json
 import math
 import os
+import struct
 
-import numpy as np
 from . import files
 
 JOB_FILE = "job.json"
@@ -60,6 +60,12 @@ def tiles(width, height, count):
     return [(xs[i], ys[j], xs[i + 1], ys[j + 1]) for j in range(rows) for i in range(columns)]
 
 
+def single(value):
+    """`value` rounded to IEEE 754 single precision (round to nearest,
+    ties to even, as a C float conversion does), as a Python float."""
+    return struct.unpack("<f", struct.pack("<f", value))[0]
+
+
 def border_fraction(edge, size):
     """A fraction f (0..1) of `size` whose truncated product int(f x size)
     is `edge`, in single precision (Blender stores the border as float) and
@@ -70,13 +76,15 @@ def border_fraction(edge, size):
     if edge >= size:
         return 1.0
     # Blender keeps a float: the value it will hold, as Python reads it back.
-    return float(np.float32((edge + 0.5) / size))
+    return single((edge + 0.5) / size)
 
 
 def blender_edge(fraction, size):
     """Blender's pixel edge of a border fraction (single precision, as
     render_init_from_main computes it)."""
-    return int(np.float32(fraction) * np.float32(size))
+    # The product of two singles is exact in double (24 + 24 significant
+    # bits < 53), so rounding it once gives the single-precision product.
+    return int(single(single(fraction) * single(size)))
 
 
 def border(rect, width, height):

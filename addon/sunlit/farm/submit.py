@@ -7,7 +7,11 @@ Slurm"):
     sunlit farm status DIR
     sunlit farm cancel DIR
 
-submit checks the .blend in a Blender on this machine (sunlit.farm.check:
+submit first checks, in seconds, that every program and folder the tasks
+need is there (sunlit.farm.preflight: Blender, the add-on, the library,
+the `sunlit` executable that merges the tiles, the tasks' Python, DIR and
+whether the nodes can see it); then it checks the .blend in a Blender on
+this machine (sunlit.farm.check:
 engine, camera, the world's HDRI and every BRDF file reachable by the
 paths the nodes will open), plans the job (frames, tiles) and, in the same
 Blender, analyses the world's sun once. Every problem is reported
@@ -35,7 +39,7 @@ import shutil
 import sys
 import tempfile
 
-from . import check, files, local, merge, plan, slurm, state, summary
+from . import check, files, local, merge, plan, preflight, programs, slurm, state, summary
 from ..arguments import frame_range, positive_int
 
 SLURM_FILE = "slurm.json"
@@ -72,7 +76,8 @@ def submit_parser(slurm_options=True):
     p.add_argument("--blender", default="blender", metavar="PROGRAM",
                    help="Blender here and on the nodes (default: blender on PATH)")
     p.add_argument("--python", default=sys.executable, metavar="PROGRAM",
-                   help="the nodes' Python 3 with numpy and OpenImageIO (default: this one)")
+                   help="the nodes' Python 3 (the standard library is enough; default: this "
+                        "one)")
     if slurm_options:
         p.add_argument("--wait", action="store_true",
                        help="wait for the job; exit 1 when a task failed")
@@ -141,8 +146,9 @@ def plan_job(args, folder, facts):
 
 def pending(job):
     """Indices of the tasks whose output is not whole yet."""
-    return [t["index"] for t in plan.tasks(job)
-            if merge.problem(t["output"], job["width"], job["height"])]
+    items = plan.tasks(job)
+    whys = merge.problems([t["output"] for t in items], job["width"], job["height"], job)
+    return [t["index"] for t, why in zip(items, whys) if why]
 
 
 def commands(args, folder):
@@ -151,6 +157,24 @@ def commands(args, folder):
                                           else [])
     after = [args.python, "-m", "sunlit.farm", "finish", folder]
     return task, after
+
+
+def report_problems(command, what, problems, err):
+    print("sunlit farm %s: %s:" % (command, what), file=err)
+    for problem in problems:
+        print("  - %s" % problem, file=err)
+
+
+def check_needs(args, folder, err, command, nodes=None):
+    """The checks of what every task needs (sunlit.farm.preflight); False,
+    with every problem reported, when something is missing."""
+    found = preflight.problems(args.blender, args.python, folder,
+                               os.path.abspath(args.blend), nodes)
+    if found:
+        report_problems(command, "the job cannot run; what its tasks need is missing", found,
+                        err)
+        return False
+    return True
 
 
 def prepare(args, folder, err, command):
@@ -164,11 +188,12 @@ def prepare(args, folder, err, command):
             job, more = plan_job(args, folder, facts)
             problems += more
         if problems:
-            print("sunlit farm %s: %s cannot be rendered on the farm:" % (command, args.blend),
-                  file=err)
-            for problem in problems:
-                print("  - %s" % problem, file=err)
+            report_problems(command, "%s cannot be rendered on the farm" % args.blend,
+                            problems, err)
             return None
+        # The program that checks and merges the tiles, as found here: the
+        # nodes run that same path.
+        job["sunlit"] = programs.find_cli()
         os.makedirs(folder, exist_ok=True)
         saved = os.path.join(scratch, "analysis.json")
         target = os.path.join(folder, job["analysis"])
@@ -195,6 +220,8 @@ def submit(args, out=None, err=None):
         print("sunlit farm submit: sbatch is not on PATH (Slurm's client commands; Debian: "
               "slurm-client)", file=err)
         return 1
+    if not check_needs(args, folder, err, "submit", nodes=preflight.slurm_nodes()):
+        return 2
     previous = read_record(folder)
     if previous and slurm.active(job_ids(previous)):
         print("sunlit farm submit: %s has a job in the queue (Slurm jobs %s): wait for it, "
@@ -288,9 +315,11 @@ def status(folder, out=None):
     listing = slurm.queue(job_ids(record)) if job_ids(record) else {}
     queued = queued_indices(listing, record)
     counts, lines = {}, []
-    for task in plan.tasks(job):
+    items = plan.tasks(job)
+    whys = merge.problems([t["output"] for t in items], job["width"], job["height"], job)
+    for task, why in zip(items, whys):
         index = task["index"]
-        whole = not merge.problem(task["output"], job["width"], job["height"])
+        whole = not why
         record_state = (state.read(folder, index) or {})
         if index in queued:
             kind = queued[index].lower()
@@ -333,6 +362,8 @@ def plan_main(argv=None):
     if not os.path.isfile(args.blend):
         print("sunlit farm plan: %s: no such file" % args.blend, file=sys.stderr)
         return 2
+    if not check_needs(args, folder, sys.stderr, "plan"):
+        return 2
     job = prepare(args, folder, sys.stderr, "plan")
     if job is None:
         return 2
@@ -350,7 +381,7 @@ def submit_main(argv=None):
     args = submit_parser().parse_args(argv)
     try:
         return submit(args)
-    except (slurm.SlurmError, OSError) as error:
+    except (slurm.SlurmError, merge.MergeError, programs.NotFound, OSError) as error:
         print("sunlit farm submit: %s" % error, file=sys.stderr)
         return 1
 
@@ -365,7 +396,7 @@ def status_main(argv=None):
         return 2
     try:
         return status(folder)
-    except (slurm.SlurmError, OSError, ValueError) as error:
+    except (slurm.SlurmError, merge.MergeError, OSError, ValueError) as error:
         print("sunlit farm status: %s" % error, file=sys.stderr)
         return 1
 

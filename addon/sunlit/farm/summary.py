@@ -18,7 +18,8 @@ frame, tile, output, state, attempts, reason}], "merged": [paths],
 "merge_failed": [{frame, reason}], "complete": bool, "written": time}.
 Exit status 0 when complete, 1 otherwise.
 
-No bpy here; the merge needs OpenImageIO's Python module."""
+No bpy and no numpy here: the tiles are checked and merged by the
+`sunlit` executable (sunlit.farm.merge)."""
 
 import os
 import sys
@@ -33,11 +34,13 @@ def path_of(folder):
     return os.path.join(folder, FILE)
 
 
-def task_failure(folder, job, task, running=()):
+def task_failure(folder, job, task, running=(), why=None):
     """None when the task's output is whole, else its failure record.
     running: indices the queue still lists (pending, running or being
-    requeued), whose state is not final yet."""
-    why = merge.problem(task["output"], job["width"], job["height"])
+    requeued), whose state is not final yet. why: the output's problem
+    when already checked ('' when whole)."""
+    if why is None:
+        why = merge.problem(task["output"], job["width"], job["height"], job)
     if not why:
         return None
     index = task["index"]
@@ -65,11 +68,15 @@ def summarize(folder, merged=None, merge_failed=None, running=()):
     state files in `folder`."""
     job = plan.read(folder)
     items = plan.tasks(job)
-    failed = [f for f in (task_failure(folder, job, t, running) for t in items) if f]
+    whys = merge.problems([t["output"] for t in items], job["width"], job["height"], job)
+    failed = [f for f in (task_failure(folder, job, t, running, why)
+                          for t, why in zip(items, whys)) if f]
     if merged is None:  # not merging now: the merged images already there
         merged, merge_failed = [], []
-        for frame, _, path in plan.merges(job):
-            why = merge.problem(path, job["width"], job["height"])
+        frames = plan.merges(job)
+        whys = merge.problems([path for _, _, path in frames], job["width"], job["height"],
+                              job) if frames else []
+        for (frame, _, path), why in zip(frames, whys):
             if why:
                 merge_failed.append({"frame": frame, "reason": "not merged: %s" % why})
             else:
@@ -149,7 +156,7 @@ def main(argv=None):
         return 2
     try:
         summary = finish(os.path.abspath(argv[0]))
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, merge.MergeError) as error:
         print("sunlit.farm: finish: %s" % error, file=sys.stderr)
         return 1
     return 0 if summary["complete"] else 1

@@ -30,7 +30,8 @@ it mid-run).
 
 Exit status: 0 rendered or skipped, 1 failed, 2 usage, 143 cancelled.
 
-No bpy here: this runs in any Python 3 with numpy."""
+No bpy and no numpy here: this runs in any Python 3, the standard library
+only."""
 
 import argparse
 import os
