@@ -1,12 +1,17 @@
-"""Run inside Blender (tests/blender/run.py runs it under both lanes; the
-cluster part under Debian's Blender only, to keep the run short):
+"""Run inside Blender (tests/blender/run.py runs it under both lanes):
     blender -b --factory-startup --python-exit-code 1 -P this
+    VENV/bin/python this                        (the bpy module)
 
 `sunlit farm` (the C CLI, $SUNLIT_CLI, handing over to python3 -m
 sunlit.farm) through a one-node Slurm cluster that the test starts on
 this machine (slurm_cluster.py: munged, slurmctld and slurmd with a
 throw-away configuration, stopped at the end), on the scene of
-test_farm_tiles.py (33 x 17 pixels, 4 samples):
+test_farm_tiles.py (33 x 17 pixels, 4 samples). The render farm runs with
+a `python3` first on PATH that has neither OpenImageIO nor numpy (a venv
+the test makes without pip): `sunlit farm` runs it, submit's default
+--python is it, and so every task and the merge run it. The tasks' Blender
+is this lane's: Debian's `blender -b`, or under the bpy module the lane's
+Python with `import bpy`.
 
 - a .blend with four problems (engine, camera, a missing HDRI behind a
   '//' path, a missing BRDF file) is refused before anything is queued,
@@ -60,8 +65,19 @@ import test_farm_tiles as tiles_test  # noqa: E402  (its own run is guarded)
 from sunlit.farm import slurm, worker  # noqa: E402
 
 SAMPLES, TILES = tiles_test.SAMPLES, 4
+# Debian's Python, with numpy: the HDRI survey's gather computes the IES
+# ratio through the library's binding.
 PYTHON = "/usr/bin/python3"
 TIMEOUT_S = 180
+
+
+def bare_python(folder):
+    """A venv made without pip: a python3 with the standard library only
+    (its site-packages empty, the system's not visible)."""
+    venv = os.path.join(folder, "bare-python")
+    subprocess.run([PYTHON, "-m", "venv", "--without-pip", venv], check=True,
+                   capture_output=True)
+    return os.path.join(venv, "bin")
 
 
 def farm_command():
@@ -72,9 +88,21 @@ def farm_command():
 
 
 class Farm:
-    def __init__(self, cluster):
-        self.env = dict(cluster.env, SUNLIT_PYTHON=PYTHON, PYTHONPATH=ADDON)
-        self.env.pop(worker.FAULTS_VARIABLE, None)
+    """`sunlit farm` in the cluster's environment. path_first: a folder put
+    first on PATH, whose python3 `sunlit farm` then runs (SUNLIT_PYTHON
+    unset); without it, Debian's Python."""
+
+    def __init__(self, cluster, path_first=None):
+        self.env = dict(cluster.env, PYTHONPATH=ADDON)
+        self.python = PYTHON
+        if path_first:
+            self.env["PATH"] = os.pathsep.join([path_first, self.env.get("PATH", "")])
+            self.env.pop("SUNLIT_PYTHON", None)
+            self.python = None  # submit's default: the Python running it
+        else:
+            self.env["SUNLIT_PYTHON"] = PYTHON
+        for name in (worker.FAULTS_VARIABLE, "SUNLIT_CLI"):
+            self.env.pop(name, None)  # `sunlit farm` sets SUNLIT_CLI to itself
 
     def run(self, *args, faults=None):
         env = dict(self.env)
@@ -88,9 +116,9 @@ class Farm:
         return process.returncode, output
 
     def submit(self, blend, out, *args, faults=None):
+        python = ["--python", self.python] if self.python else []
         return self.run("submit", blend, "--out", out, "--samples", str(SAMPLES),
-                        "--blender", bpy.app.binary_path, "--python", PYTHON, *args,
-                        faults=faults)
+                        "--blender", tiles_test.program(), *python, *args, faults=faults)
 
     def wait(self, out):
         record = json.load(open(os.path.join(out, "slurm.json")))
@@ -144,11 +172,17 @@ def mtimes(paths):
 
 
 def cluster_checks(c, folder, cluster):
-    farm = Farm(cluster)
+    bare = bare_python(folder)
+    for module in ("OpenImageIO", "numpy"):
+        found = subprocess.run([os.path.join(bare, "python3"), "-c", "import " + module],
+                               capture_output=True).returncode == 0
+        c("the python3 first on PATH cannot import %s" % module, not found)
+    farm = Farm(cluster, path_first=bare)
     panorama = os.path.join(folder, "sunny.exr")
     tiles_test.make_panorama(panorama)
     blend = tiles_test.build_scene(folder, panorama)
-    single = tiles_test.reference(blend, folder, 2)
+    made = tiles_test.references(blend, folder, 1, 3)
+    single = made[2]
 
     # The check before anything is queued.
     broken = broken_scene(folder)
@@ -202,6 +236,12 @@ def cluster_checks(c, folder, cluster):
     c("still: the merged EXR equals the single render bit for bit",
       os.path.isfile(merged) and tiles_test.equal(merged, single))
     c("still: the PNG is beside it", os.path.isfile(os.path.join(still, "scene.png")))
+    job = read_json(os.path.join(still, "job.json")) or {}
+    c("still: the job names the sunlit program that merged it (the one submit ran)",
+      job.get("sunlit") == os.path.realpath(farm_command()[0]), job.get("sunlit"))
+    task_command = (read_json(os.path.join(still, "slurm.json")) or {}).get("task_command", [])
+    c("still: the tasks ran the python3 first on PATH (the venv)",
+      task_command[:1] == [os.path.join(bare, "python3")], task_command[:1])
     c("still: the summary is complete",
       (read_json(os.path.join(still, "summary.json")) or {}).get("complete") is True)
     c("still: the .blend's own output folder stays empty",
@@ -229,16 +269,14 @@ def cluster_checks(c, folder, cluster):
     c("animation: frame 2 equals the single render",
       tiles_test.equal(os.path.join(animation, "scene_0002.exr"), single))
     c("animation: frame 1 equals sunlit.batch's frame 1",
-      tiles_test.equal(os.path.join(animation, "scene_0001.exr"),
-                       tiles_test.reference(blend, folder, 1)))
+      tiles_test.equal(os.path.join(animation, "scene_0001.exr"), made[1]))
     print("animation with two retries: %.1f s" % seconds)
     status, output = farm.submit(blend, animation, "--frames", "1-3", "--wait")
     record = read_json(os.path.join(animation, "slurm.json")) or {}
     c("animation: the resubmission renders frame 3 only and exits 0",
       status == 0 and record.get("array_spec") == "2", (status, record.get("array_spec")))
     c("animation: frame 3 equals sunlit.batch's frame 3",
-      tiles_test.equal(os.path.join(animation, "scene_0003.exr"),
-                       tiles_test.reference(blend, folder, 3)))
+      tiles_test.equal(os.path.join(animation, "scene_0003.exr"), made[3]))
     status, output = farm.run("status", animation)
     c("animation: status of the finished job exits 0", status == 0 and "3 done" in output,
       status)
@@ -332,12 +370,6 @@ def main(checks):
             print("\n!!\n!! farm Slurm test SKIPPED: %s\n!!\n" % why)
             blender_probe.skipped("the farm on Slurm", why)
             c("skipped loudly: %s" % why, True)
-        return
-    if blender_probe.is_module():
-        print("farm Slurm test: the cluster part runs under Debian's Blender lane only")
-        blender_probe.skipped("the farm on Slurm under the bpy module",
-                              "the cluster part runs under Debian's Blender lane only")
-        c("skipped under the bpy module (the cluster part runs in the Blender lane)", True)
         return
     addon_utils.enable("sunlit", default_set=False)
     folder = os.path.realpath(tempfile.mkdtemp(prefix="sunlit-farm-slurm-"))

@@ -2,8 +2,8 @@
     blender -b --factory-startup --python-exit-code 1 -P this
     VENV/bin/python this                        (the bpy module)
 
-The farm's local runner (python3 -m sunlit.farm.local, Debian's Python
-with OpenImageIO for the merge), its tasks in child Blenders of the same
+The farm's local runner (python3 -m sunlit.farm.local; the merge is the
+`sunlit` executable's), its tasks in child Blenders of the same
 kind as this one, on a saved .blend: a white plane and a cube seen from
 above under a sky with a sun disc, the world in COMPENSATE (a sun scale
 other than 1), 33 x 17 pixels (odd), 4 samples.
@@ -20,7 +20,8 @@ other than 1), 33 x 17 pixels (odd), 4 samples.
   in full;
 - a 3-frame animation writes <name>_0001.exr .. <name>_0003.exr, each
   equal to sunlit.batch's render of that frame;
-- a rerun after deleting one tile renders only that tile (3 skipped);
+- a rerun after deleting one tile renders only that tile (3 skipped, with
+  no Blender started for them);
 - a truncated tile is detected, rendered again, and the merge is exact
   again;
 - the outputs go to DIR only (the .blend's own output folder stays empty).
@@ -51,7 +52,8 @@ from sunlit import native  # noqa: E402
 from sunlit.farm import analysis  # noqa: E402
 
 WIDTH, HEIGHT, SAMPLES, TILES = 33, 17, 4, 4
-# Debian's Python: numpy and OpenImageIO for the merge (python3-openimageio).
+# The runner needs the standard library only (its merge is the sunlit
+# executable's); Debian's Python.
 PYTHON = "/usr/bin/python3"
 
 
@@ -113,23 +115,28 @@ def farm(blend, out, *args):
     return process.returncode, output
 
 
-def reference(blend, folder, frame):
-    """sunlit.batch's render of the whole frame, in a child Blender that
-    analyses the world itself; the path of its EXR."""
+def references(blend, folder, first, last):
+    """sunlit.batch's renders of the whole frames first..last, in one child
+    Blender that analyses the world itself; {frame: path of its EXR}."""
     expr = ("import sys; sys.path.insert(0, %r); import bpy, sunlit.batch; "
             "s = bpy.context.scene.render.image_settings; s.file_format = 'OPEN_EXR'; "
             "s.color_depth = '32'; sunlit.batch.main()" % ADDON)
     pattern = os.path.join(folder, "reference_####")
     argv = blender_probe.blender_argv(blend=blend, expr=expr, args=[
-        "--frames", str(frame), "--samples", str(SAMPLES), "--output", pattern])
+        "--frames", "%d-%d" % (first, last), "--samples", str(SAMPLES), "--output", pattern])
     process = subprocess.run(argv, capture_output=True, text=True, stdin=subprocess.DEVNULL,
                              env=dict(os.environ, PATH="/usr/bin:" + os.environ.get("PATH", "")),
                              timeout=300)
-    path = os.path.join(folder, "reference_%04d.exr" % frame)
-    if process.returncode != 0 or not os.path.isfile(path):
+    paths = {f: os.path.join(folder, "reference_%04d.exr" % f) for f in range(first, last + 1)}
+    if process.returncode != 0 or not all(map(os.path.isfile, paths.values())):
         print(process.stdout[-3000:], process.stderr[-3000:])
-        raise RuntimeError("the reference render of frame %d failed" % frame)
-    return path
+        raise RuntimeError("the reference renders of frames %d-%d failed" % (first, last))
+    return paths
+
+
+def reference(blend, folder, frame):
+    """sunlit.batch's render of the whole frame: the path of its EXR."""
+    return references(blend, folder, frame, frame)[frame]
 
 
 def pixels(path):
@@ -198,7 +205,8 @@ def main(checks):
         panorama = os.path.join(folder, "sunny.exr")
         make_panorama(panorama)
         blend = build_scene(folder, panorama)
-        single = reference(blend, folder, 2)
+        made = references(blend, folder, 2, 3)
+        single = made[2]
         c("the reference renders differ across the image (a meaningful comparison)",
           np.unique(pixels(single)[..., 0]).size > 20)
 
@@ -264,6 +272,9 @@ def main(checks):
         status, output = farm(blend, still, "--tiles", str(TILES))
         c("rerun: only the deleted tile is rendered",
           status == 0 and "1 task(s) rendered, 3 skipped" in output, output[-300:])
+        c("rerun: no Blender is started for the whole tiles (their logs are the first run's)",
+          not any("skipped" in open(os.path.join(still, "logs", "task%d.log" % k)).read()
+                  for k in (0, 1, 3)))
         c("rerun: the merge is exact again", os.path.isfile(merged) and equal(merged, single))
 
         # A truncated tile.
@@ -287,7 +298,7 @@ def main(checks):
         c("animation: frame 2 equals the single render",
           equal(os.path.join(animation, "scene_0002.exr"), single))
         c("animation: frame 3 equals sunlit.batch's frame 3",
-          equal(os.path.join(animation, "scene_0003.exr"), reference(blend, folder, 3)))
+          equal(os.path.join(animation, "scene_0003.exr"), made[3]))
         addon_utils.disable("sunlit", default_set=False)
 
 

@@ -5,7 +5,8 @@
 
 Reads the .blend's image size and frame in a first Blender, which also
 analyses the world's sun once (DIR/analysis.json); writes DIR/job.json;
-runs each task in its own `blender -b` (sunlit.farm.task); then merges the
+runs each task whose output is not whole yet in its own `blender -b`
+(sunlit.farm.task); then merges the
 tiles of each tiled frame (sunlit.farm.merge: the `sunlit` executable's
 `sunlit farm merge`). A rerun skips
 the tasks whose output is already whole. PROGRAM: a Blender executable
@@ -101,12 +102,26 @@ def run(args, out=sys.stdout):
                         frame_current=facts["frame_current"],
                         noise_threshold=facts.get("noise_threshold", 0.0),
                         time_limit_s=facts.get("time_limit_s", 0.0))
-    if plan.merges(job):
+    try:
         job["sunlit"] = programs.find_cli()  # the merge's, found before any task runs
+    except programs.NotFound:
+        if plan.merges(job):
+            raise
     plan.write(job)
     failed, rendered, skipped = [], 0, 0
     task_start = time.monotonic()
-    for task in plan.tasks(job):
+    items = plan.tasks(job)
+    # An output already whole needs no Blender: the task would only read it
+    # and say so (a rerun then starts Blenders for the missing tasks only).
+    whys = (merge.problems([t["output"] for t in items], job["width"], job["height"], job)
+            if job.get("sunlit") else [None] * len(items))
+    for task, why in zip(items, whys):
+        if why == "":
+            skipped += 1
+            print("sunlit.farm: task %d: %s is whole, skipped" % (task["index"],
+                                                                 task["output"]),
+                  file=out, flush=True)
+            continue
         status, output = child(args.blender, blend, [folder, str(task["index"])],
                                os.path.join(logs, "task%d.log" % task["index"]))
         if status != 0:
@@ -136,7 +151,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         failed, _ = run(args)
-    except (RuntimeError, plan.PlanError, OSError) as error:
+    except (RuntimeError, plan.PlanError, OSError) as error:  # MergeError, NotFound too
         print("sunlit.farm.local: %s" % error, file=sys.stderr)
         return 1
     if failed:

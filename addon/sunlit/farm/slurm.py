@@ -181,20 +181,31 @@ def cancel(jobs, env=None):
     return jobs
 
 
+# The first poll of a wait comes this soon; each unchanged answer doubles
+# the interval up to poll_s. A job of seconds is seen to end within a
+# fraction of a second, and a job of hours costs one squeue per poll_s.
+FIRST_POLL_S = 0.25
+
+
 def wait(jobs, poll_s=2.0, env=None, timeout_s=None, progress=None):
     """Block until squeue lists none of `jobs`; progress(listing) is called
-    at each change. Returns True, or False after timeout_s."""
-    start, last = time.monotonic(), None
+    at each change. Polls after FIRST_POLL_S, doubling while nothing
+    changes, at most every poll_s. Returns True, or False after timeout_s."""
+    start, last, interval = time.monotonic(), None, min(FIRST_POLL_S, poll_s)
     while True:
         listing = queue(jobs, env=env)
         if not listing:
             return True
-        if progress is not None and listing != last:
-            progress(listing)
+        if listing != last:
+            if progress is not None:
+                progress(listing)
+            interval = min(FIRST_POLL_S, poll_s)
+        else:
+            interval = min(interval * 2.0, poll_s)
         last = listing
         if timeout_s is not None and time.monotonic() - start > timeout_s:
             return False
-        time.sleep(poll_s)
+        time.sleep(interval)
 
 
 # ---- inside an array element ----
