@@ -125,7 +125,7 @@ set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
     test_render_parts test_integrator test_integrator_chain test_sampler test_procedural
     test_node_frames test_terminator)
 # Tests of the CLI's own parts (native/cli), linking its object library.
-set(SUNLIT_CLI_TESTS test_probe_scene)
+set(SUNLIT_CLI_TESTS test_probe_scene test_farm_merge)
 enable_testing()
 file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})

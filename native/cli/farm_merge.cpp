@@ -32,6 +32,7 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -83,8 +84,11 @@ struct Picture {
     std::vector<float> pixels; /* row-major, top row first, interleaved */
 };
 
-/* Reads `path` whole as float; "" or why not (naming the file). */
-std::string read_picture(const std::string &path, Picture *out)
+/* Why `path` is no whole image of width x height ("" when it is), naming the
+ * file; when it is, its pixels as float in `out`. The size is compared with
+ * the header's before any pixel is read, so a file that claims a huge size
+ * costs no memory. */
+std::string tile_problem(const std::string &path, int width, int height, Picture *out)
 {
     struct stat info;
     if (stat(path.c_str(), &info) != 0 || !S_ISREG(info.st_mode))
@@ -93,18 +97,24 @@ std::string read_picture(const std::string &path, Picture *out)
     if (!input)
         return path + ": cannot be opened (" + one_line(OIIO::geterror()) + ")";
     const ImageSpec &spec = input->spec();
-    if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 ||
-        double(spec.width) * spec.height * spec.nchannels > double(SIZE_MAX / sizeof(float) / 2))
-        return path + ": cannot be read whole (an image of " +
-               format_size(spec.width, spec.height) + " pixels and " +
-               std::to_string(spec.nchannels) + " channels)";
+    if (spec.width != width || spec.height != height)
+        return path + ": " + format_size(spec.width, spec.height) + ", the job's image is " +
+               format_size(width, height);
+    if (spec.nchannels < 1)
+        return path + ": cannot be read whole (no channel)";
     out->width = spec.width;
     out->height = spec.height;
     out->channels = spec.nchannels;
     out->names.clear();
     for (int c = 0; c < spec.nchannels; ++c)
         out->names.push_back(c < int(spec.channelnames.size()) ? spec.channelnames[c] : "");
-    out->pixels.assign(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels), 0.0f);
+    try {
+        out->pixels.assign(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels),
+                           0.0f);
+    } catch (const std::bad_alloc &) {
+        return path + ": cannot be read whole (out of memory for " +
+               std::to_string(spec.nchannels) + " channels)";
+    }
     bool ok = input->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, out->pixels.data());
     if (!ok || input->has_error()) {
         std::string why = one_line(input->geterror());
@@ -112,18 +122,6 @@ std::string read_picture(const std::string &path, Picture *out)
         return path + ": cannot be read whole (" + (why.empty() ? "truncated?" : why) + ")";
     }
     input->close();
-    return "";
-}
-
-/* Why `path` is no whole image of width x height ("" when it is). */
-std::string tile_problem(const std::string &path, int width, int height, Picture *picture)
-{
-    std::string why = read_picture(path, picture);
-    if (!why.empty())
-        return why;
-    if (picture->width != width || picture->height != height)
-        return path + ": " + format_size(picture->width, picture->height) +
-               ", the job's image is " + format_size(width, height);
     return "";
 }
 

@@ -167,6 +167,19 @@ def broken_scene(folder):
     return path
 
 
+class Phases:
+    """Prints each phase's seconds (a report for finding the slow parts,
+    never a verdict)."""
+
+    def __init__(self):
+        self.last = time.monotonic()
+
+    def __call__(self, name):
+        now = time.monotonic()
+        print("phase %-34s %6.1f s" % (name, now - self.last), flush=True)
+        self.last = now
+
+
 def mtimes(paths):
     return {p: os.stat(p).st_mtime_ns for p in paths}
 
@@ -181,8 +194,10 @@ def cluster_checks(c, folder, cluster):
     panorama = os.path.join(folder, "sunny.exr")
     tiles_test.make_panorama(panorama)
     blend = tiles_test.build_scene(folder, panorama)
+    phase = Phases()
     made = tiles_test.references(blend, folder, 1, 3)
     single = made[2]
+    phase("the scene and its reference renders")
 
     # The check before anything is queued.
     broken = broken_scene(folder)
@@ -198,6 +213,7 @@ def cluster_checks(c, folder, cluster):
     queued = subprocess.run(["squeue", "--noheader", "--states=all"], capture_output=True,
                             text=True, env=farm.env).stdout.strip()
     c("check: nothing is queued", queued == "", queued)
+    phase("the refused .blend")
 
     # A 4-tile still; one task stopped mid-run with scancel.
     still = os.path.join(folder, "still")
@@ -219,6 +235,7 @@ def cluster_checks(c, folder, cluster):
     c("still: the merge names the missing tile",
       any("scene_t0.exr" in m["reason"] for m in report.get("merge_failed", [])),
       report.get("merge_failed"))
+    phase("still: submit, hold, scancel")
     status, output = farm.run("status", still)
     c("still: status exits 1 and names the cancelled task",
       status == 1 and "task 0 (frame 2, tile 0): cancelled, attempt 1: cancelled (SIGTERM)"
@@ -246,6 +263,8 @@ def cluster_checks(c, folder, cluster):
       (read_json(os.path.join(still, "summary.json")) or {}).get("complete") is True)
     c("still: the .blend's own output folder stays empty",
       os.listdir(os.path.join(folder, "own-output")) == [])
+
+    phase("still: status, resubmission")
 
     # A 3-frame animation: a task that fails once, one that always fails.
     animation = os.path.join(folder, "animation")
@@ -280,6 +299,7 @@ def cluster_checks(c, folder, cluster):
     status, output = farm.run("status", animation)
     c("animation: status of the finished job exits 0", status == 0 and "3 done" in output,
       status)
+    phase("animation: retries, resubmission")
 
     # cancel.
     stopped = os.path.join(folder, "stopped")
@@ -293,6 +313,7 @@ def cluster_checks(c, folder, cluster):
     c("cancel: the task's state says cancelled",
       (read_json(os.path.join(stopped, "state", "task0.json")) or {}).get("state")
       == "cancelled")
+    phase("cancel")
 
 
 SURVEY_MAPS = ["broken.exr", "clear.exr", "sky/overcast.exr"]
@@ -380,7 +401,9 @@ def main(checks):
             c("the cluster started", True, "%.1f s" % (time.monotonic() - start))
             try:
                 cluster_checks(c, folder, cluster)
+                survey_start = time.monotonic()
                 survey_checks(c, folder, cluster)
+                print("phase %-34s %6.1f s" % ("the survey", time.monotonic() - survey_start))
             finally:
                 print(cluster.logs(tail=15))
     finally:
