@@ -6,10 +6,9 @@
 Reads the .blend's image size and frame in a first Blender, which also
 analyses the world's sun once (DIR/analysis.json); writes DIR/job.json;
 runs each task whose output is not whole yet in its own `blender -b`
-(sunlit.farm.task); then merges the
-tiles of each tiled frame (sunlit.farm.merge: the `sunlit` executable's
-`sunlit farm merge`). A rerun skips
-the tasks whose output is already whole. PROGRAM: a Blender executable
+(sunlit.farm.task), so a rerun starts Blender only for what is missing;
+then merges the tiles of each tiled frame (sunlit.farm.merge: the
+`sunlit` executable's `sunlit farm merge`). PROGRAM: a Blender executable
 (its name starts with "blender"; default: blender on PATH) or a Python
 with the bpy module. Exit status 0 when every task and merge succeeded,
 1 otherwise (the failed tasks are named), 2 usage.
