@@ -1,12 +1,17 @@
-"""Run inside Blender (tests/blender/run.py runs it under both lanes; the
-cluster part under Debian's Blender only, to keep the run short):
+"""Run inside Blender (tests/blender/run.py runs it under both lanes):
     blender -b --factory-startup --python-exit-code 1 -P this
+    VENV/bin/python this                        (the bpy module)
 
 `sunlit farm` (the C CLI, $SUNLIT_CLI, handing over to python3 -m
 sunlit.farm) through a one-node Slurm cluster that the test starts on
 this machine (slurm_cluster.py: munged, slurmctld and slurmd with a
 throw-away configuration, stopped at the end), on the scene of
-test_farm_tiles.py (33 x 17 pixels, 4 samples):
+test_farm_tiles.py (33 x 17 pixels, 4 samples). The render farm runs with
+a `python3` first on PATH that has neither OpenImageIO nor numpy (a venv
+the test makes without pip): `sunlit farm` runs it, submit's default
+--python is it, and so every task and the merge run it. The tasks' Blender
+is this lane's: Debian's `blender -b`, or under the bpy module the lane's
+Python with `import bpy`.
 
 - a .blend with four problems (engine, camera, a missing HDRI behind a
   '//' path, a missing BRDF file) is refused before anything is queued,
@@ -60,8 +65,19 @@ import test_farm_tiles as tiles_test  # noqa: E402  (its own run is guarded)
 from sunlit.farm import slurm, worker  # noqa: E402
 
 SAMPLES, TILES = tiles_test.SAMPLES, 4
+# Debian's Python, with numpy: the HDRI survey's gather computes the IES
+# ratio through the library's binding.
 PYTHON = "/usr/bin/python3"
 TIMEOUT_S = 180
+
+
+def bare_python(folder):
+    """A venv made without pip: a python3 with the standard library only
+    (its site-packages empty, the system's not visible)."""
+    venv = os.path.join(folder, "bare-python")
+    subprocess.run([PYTHON, "-m", "venv", "--without-pip", venv], check=True,
+                   capture_output=True)
+    return os.path.join(venv, "bin")
 
 
 def farm_command():
@@ -72,9 +88,21 @@ def farm_command():
 
 
 class Farm:
-    def __init__(self, cluster):
-        self.env = dict(cluster.env, SUNLIT_PYTHON=PYTHON, PYTHONPATH=ADDON)
-        self.env.pop(worker.FAULTS_VARIABLE, None)
+    """`sunlit farm` in the cluster's environment. path_first: a folder put
+    first on PATH, whose python3 `sunlit farm` then runs (SUNLIT_PYTHON
+    unset); without it, Debian's Python."""
+
+    def __init__(self, cluster, path_first=None):
+        self.env = dict(cluster.env, PYTHONPATH=ADDON)
+        self.python = PYTHON
+        if path_first:
+            self.env["PATH"] = os.pathsep.join([path_first, self.env.get("PATH", "")])
+            self.env.pop("SUNLIT_PYTHON", None)
+            self.python = None  # submit's default: the Python running it
+        else:
+            self.env["SUNLIT_PYTHON"] = PYTHON
+        for name in (worker.FAULTS_VARIABLE, "SUNLIT_CLI"):
+            self.env.pop(name, None)  # `sunlit farm` sets SUNLIT_CLI to itself
 
     def run(self, *args, faults=None):
         env = dict(self.env)
@@ -88,9 +116,9 @@ class Farm:
         return process.returncode, output
 
     def submit(self, blend, out, *args, faults=None):
+        python = ["--python", self.python] if self.python else []
         return self.run("submit", blend, "--out", out, "--samples", str(SAMPLES),
-                        "--blender", bpy.app.binary_path, "--python", PYTHON, *args,
-                        faults=faults)
+                        "--blender", tiles_test.program(), *python, *args, faults=faults)
 
     def wait(self, out):
         record = json.load(open(os.path.join(out, "slurm.json")))
@@ -139,16 +167,37 @@ def broken_scene(folder):
     return path
 
 
+class Phases:
+    """Prints each phase's seconds (a report for finding the slow parts,
+    never a verdict)."""
+
+    def __init__(self):
+        self.last = time.monotonic()
+
+    def __call__(self, name):
+        now = time.monotonic()
+        print("phase %-34s %6.1f s" % (name, now - self.last), flush=True)
+        self.last = now
+
+
 def mtimes(paths):
     return {p: os.stat(p).st_mtime_ns for p in paths}
 
 
 def cluster_checks(c, folder, cluster):
-    farm = Farm(cluster)
+    bare = bare_python(folder)
+    for module in ("OpenImageIO", "numpy"):
+        found = subprocess.run([os.path.join(bare, "python3"), "-c", "import " + module],
+                               capture_output=True).returncode == 0
+        c("the python3 first on PATH cannot import %s" % module, not found)
+    farm = Farm(cluster, path_first=bare)
     panorama = os.path.join(folder, "sunny.exr")
     tiles_test.make_panorama(panorama)
     blend = tiles_test.build_scene(folder, panorama)
-    single = tiles_test.reference(blend, folder, 2)
+    phase = Phases()
+    made = tiles_test.references(blend, folder, 1, 3)
+    single = made[2]
+    phase("the scene and its reference renders")
 
     # The check before anything is queued.
     broken = broken_scene(folder)
@@ -164,6 +213,7 @@ def cluster_checks(c, folder, cluster):
     queued = subprocess.run(["squeue", "--noheader", "--states=all"], capture_output=True,
                             text=True, env=farm.env).stdout.strip()
     c("check: nothing is queued", queued == "", queued)
+    phase("the refused .blend")
 
     # A 4-tile still; one task stopped mid-run with scancel.
     still = os.path.join(folder, "still")
@@ -185,6 +235,7 @@ def cluster_checks(c, folder, cluster):
     c("still: the merge names the missing tile",
       any("scene_t0.exr" in m["reason"] for m in report.get("merge_failed", [])),
       report.get("merge_failed"))
+    phase("still: submit, hold, scancel")
     status, output = farm.run("status", still)
     c("still: status exits 1 and names the cancelled task",
       status == 1 and "task 0 (frame 2, tile 0): cancelled, attempt 1: cancelled (SIGTERM)"
@@ -202,10 +253,18 @@ def cluster_checks(c, folder, cluster):
     c("still: the merged EXR equals the single render bit for bit",
       os.path.isfile(merged) and tiles_test.equal(merged, single))
     c("still: the PNG is beside it", os.path.isfile(os.path.join(still, "scene.png")))
+    job = read_json(os.path.join(still, "job.json")) or {}
+    c("still: the job names the sunlit program that merged it (the one submit ran)",
+      job.get("sunlit") == os.path.realpath(farm_command()[0]), job.get("sunlit"))
+    task_command = (read_json(os.path.join(still, "slurm.json")) or {}).get("task_command", [])
+    c("still: the tasks ran the python3 first on PATH (the venv)",
+      task_command[:1] == [os.path.join(bare, "python3")], task_command[:1])
     c("still: the summary is complete",
       (read_json(os.path.join(still, "summary.json")) or {}).get("complete") is True)
     c("still: the .blend's own output folder stays empty",
       os.listdir(os.path.join(folder, "own-output")) == [])
+
+    phase("still: status, resubmission")
 
     # A 3-frame animation: a task that fails once, one that always fails.
     animation = os.path.join(folder, "animation")
@@ -229,19 +288,18 @@ def cluster_checks(c, folder, cluster):
     c("animation: frame 2 equals the single render",
       tiles_test.equal(os.path.join(animation, "scene_0002.exr"), single))
     c("animation: frame 1 equals sunlit.batch's frame 1",
-      tiles_test.equal(os.path.join(animation, "scene_0001.exr"),
-                       tiles_test.reference(blend, folder, 1)))
+      tiles_test.equal(os.path.join(animation, "scene_0001.exr"), made[1]))
     print("animation with two retries: %.1f s" % seconds)
     status, output = farm.submit(blend, animation, "--frames", "1-3", "--wait")
     record = read_json(os.path.join(animation, "slurm.json")) or {}
     c("animation: the resubmission renders frame 3 only and exits 0",
       status == 0 and record.get("array_spec") == "2", (status, record.get("array_spec")))
     c("animation: frame 3 equals sunlit.batch's frame 3",
-      tiles_test.equal(os.path.join(animation, "scene_0003.exr"),
-                       tiles_test.reference(blend, folder, 3)))
+      tiles_test.equal(os.path.join(animation, "scene_0003.exr"), made[3]))
     status, output = farm.run("status", animation)
     c("animation: status of the finished job exits 0", status == 0 and "3 done" in output,
       status)
+    phase("animation: retries, resubmission")
 
     # cancel.
     stopped = os.path.join(folder, "stopped")
@@ -255,6 +313,7 @@ def cluster_checks(c, folder, cluster):
     c("cancel: the task's state says cancelled",
       (read_json(os.path.join(stopped, "state", "task0.json")) or {}).get("state")
       == "cancelled")
+    phase("cancel")
 
 
 SURVEY_MAPS = ["broken.exr", "clear.exr", "sky/overcast.exr"]
@@ -333,12 +392,6 @@ def main(checks):
             blender_probe.skipped("the farm on Slurm", why)
             c("skipped loudly: %s" % why, True)
         return
-    if blender_probe.is_module():
-        print("farm Slurm test: the cluster part runs under Debian's Blender lane only")
-        blender_probe.skipped("the farm on Slurm under the bpy module",
-                              "the cluster part runs under Debian's Blender lane only")
-        c("skipped under the bpy module (the cluster part runs in the Blender lane)", True)
-        return
     addon_utils.enable("sunlit", default_set=False)
     folder = os.path.realpath(tempfile.mkdtemp(prefix="sunlit-farm-slurm-"))
     os.chmod(folder, 0o755)
@@ -348,7 +401,9 @@ def main(checks):
             c("the cluster started", True, "%.1f s" % (time.monotonic() - start))
             try:
                 cluster_checks(c, folder, cluster)
+                survey_start = time.monotonic()
                 survey_checks(c, folder, cluster)
+                print("phase %-34s %6.1f s" % ("the survey", time.monotonic() - survey_start))
             finally:
                 print(cluster.logs(tail=15))
     finally:
