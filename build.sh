@@ -531,28 +531,9 @@ fuzz_tests() {
 }
 
 bench() {
-  build
-  for b in "$BUILD"/bench_*; do
-    [[ -x "$b" ]] || continue
-    [[ $(basename "$b") == bench_brdf ]] && continue # below, with its plot
-    log "$(basename "$b")"
-    "$b"
-  done
-  # The BRDF resolution study, and its plot for docs/brdf.md.
-  log "bench_brdf"
-  mkdir -p "$ROOT/out"
-  "$BUILD/bench_brdf" | tee "$ROOT/out/brdf_resolution.tsv"
-  "$PYTHON" "$ROOT/bench/plot_brdf.py" "$ROOT/out/brdf_resolution.tsv" \
-    "$ROOT/docs/img/brdf_resolution.png"
-  # The suggested sky pixels on Blender's forest and city, for docs/correction.md.
-  log "plot_sky_pixels"
-  SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" "$PYTHON" \
-    "$ROOT/bench/plot_sky_pixels.py" "$ROOT/docs/img/sky-pixels-forest-city.png"
-  for b in "$ROOT"/bench/bench_*.py; do
-    [[ -e "$b" ]] || continue
-    log "$(basename "$b")"
-    SUNLIT_LIBRARY="$BUILD/libsunlit.so" "$PYTHON" "$b"
-  done
+  # Every benchmark that needs no Blender, group by group (bench/run.sh
+  # --list names them; `bench/run.sh all` adds the Blender ones).
+  "$ROOT/bench/run.sh" native
 }
 
 case "${1:-build}" in
