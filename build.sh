@@ -20,7 +20,8 @@
 #                         build-asan/), then run every C test under them
 #   ./build.sh tsan       the same with ThreadSanitizer (build-tsan/): every C
 #                         test (./build.sh test runs the threaded ones only)
-#   ./build.sh bench      build, then run the benchmarks under bench/
+#   ./build.sh bench      build, then run every benchmark that needs no
+#                         Blender (bench/run.sh native; bench/run.sh --list)
 #   ./build.sh fuzz [S]   build the fuzz targets, then run each for S seconds
 #                         (default 30; tests/fuzz/run.sh, docs/reliability.md)
 #   ./build.sh deps       only install the Debian packages
@@ -533,6 +534,7 @@ fuzz_tests() {
 bench() {
   # Every benchmark that needs no Blender, group by group (bench/run.sh
   # --list names them; `bench/run.sh all` adds the Blender ones).
+  build
   "$ROOT/bench/run.sh" native
 }
 
