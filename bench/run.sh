@@ -240,10 +240,11 @@ group_speed() {
   build sunlit
   mkdir -p "$OUT/bench"
   local tsv="$OUT/bench/speed${QUICK:+-quick}.tsv"
+  # The default run's plot is docs/addon.md's picture; --quick's stays in out/.
+  local png="$ROOT/docs/img/speed-cie-clear.png"
+  [[ -n $QUICK ]] && png="$OUT/bench/speed-cie-clear-quick.png"
   blender_script speed bench/blender/bench_speed.py $QUICK --tsv "$tsv"
-  "$PYTHON" "$ROOT/bench/blender/plot_speed.py" "$tsv" \
-    "$OUT/bench/speed-cie-clear${QUICK:+-quick}.png"
-  echo "(plot: out/bench/speed-cie-clear${QUICK:+-quick}.png; docs/img/speed-cie-clear.png is the default run's)"
+  "$PYTHON" "$ROOT/bench/blender/plot_speed.py" "$tsv" "$png"
 }
 
 group_export() {
@@ -254,8 +255,10 @@ group_export() {
 
 group_pictures() {
   build sunlit
-  blender_script pictures bench/blender/pictures.py $QUICK --out "$OUT/pictures"
-  echo "(strips in out/pictures; docs/img/car-forest.png and car-city.png are the default run's)"
+  # The default run's strips are docs/addon.md's pictures; --quick's stay in out/.
+  local folder="$ROOT/docs/img"
+  [[ -n $QUICK ]] && folder="$OUT/pictures"
+  blender_script pictures bench/blender/pictures.py $QUICK --out "$folder"
 }
 
 group_textured_car() {
