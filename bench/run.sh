@@ -138,7 +138,12 @@ group_tracer() {
   run tracer-throughput "$BUILD/bench_throughput" $QUICK
   run tracer-extraction "$BUILD/bench_extraction" $QUICK
   cp "$OUT/bench-tracer-extraction.txt" "$OUT/tracer_extraction.tsv"
-  "$PYTHON" "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$ROOT/docs/img"
+  # The full run's plots are docs/rendering.md's pictures; --quick's stay in out/.
+  local plots="$ROOT/docs/img"
+  [[ -n $QUICK ]] && plots="$OUT/bench"
+  mkdir -p "$plots"
+  "$PYTHON" "$ROOT/bench/plot_tracer.py" "$OUT/tracer_extraction.tsv" "$plots"
+
   run tracer-threads "$BUILD/bench_render_threads" ${QUICK:+1}
   if command -v perf >/dev/null && [[ -x $BLENDER ]]; then
     run tracer-embree-share "$ROOT/bench/embree_share.sh" "$BUILD"
