@@ -2,7 +2,7 @@
 a short phrase, and lines wrapped to the panel's width. No bpy: panel.py
 draws them, tests/py checks them.
 
-The verdicts are the library's sunlit_verdict (sunlit.h), named by
+The verdicts are the library's sunlit_verdict (sunlit_analyze.h), named by
 sunlit_verdict_name and mapped by native.VERDICTS ("unknown" for a value
 this add-on does not know); the thresholds are the paper's (section 3) on
 the dynamic range with values under 1 cd/m^2 floored to 1.
@@ -23,7 +23,7 @@ NOT_ANALYSED = "Not analysed yet"
 
 def verdict_words(name):
     """The phrase for a verdict name ('' before any analysis); a name not
-    in the table (never, while the table follows sunlit.h) is shown with
+    in the table (never, while the table follows sunlit_analyze.h) is shown with
     spaces for its underscores rather than hidden."""
     if not name:
         return NOT_ANALYSED

@@ -1,9 +1,11 @@
 """The sun panel's words (addon/sunlit/readout_text.py) without Blender:
-every verdict the library can give (each SUNLIT_VERDICT_ of sunlit.h, each
-name sunlit_verdict_name returns, each value native.VERDICTS maps) has a
-phrase that fits one row of the Properties editor at its default width,
-and wrap() keeps every word, in order, within the width."""
+every verdict the library can give (each SUNLIT_VERDICT_ of the public
+headers, each name sunlit_verdict_name returns, each value
+native.VERDICTS maps) has a phrase that fits one row of the Properties
+editor at its default width, and wrap() keeps every word, in order,
+within the width."""
 
+import glob
 import math
 import os
 import re
@@ -15,21 +17,23 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "addon"))
 from sunlit import native, readout_text  # noqa: E402
 
-HEADER = os.path.join(HERE, "..", "..", "native", "include", "sunlit.h")
+HEADERS = sorted(glob.glob(os.path.join(HERE, "..", "..", "native", "include", "sunlit*.h")))
 # UI scale under Xvfb at its 75 dpi (the screenshots of docs/addon.md).
 XVFB_UI_SCALE = 1.0416666
 
 
 def header_verdicts():
-    with open(HEADER) as f:
-        text = f.read()
+    text = ""
+    for header in HEADERS:
+        with open(header) as f:
+            text += f.read()
     return {name.lower(): int(value)
             for name, value in re.findall(r"SUNLIT_VERDICT_(\w+) = (\d+)", text)}
 
 
 def test_every_header_verdict_has_words():
     verdicts = header_verdicts()
-    assert verdicts, "no SUNLIT_VERDICT_ in sunlit.h"
+    assert verdicts, "no SUNLIT_VERDICT_ in the public headers"
     missing = sorted(set(verdicts) - set(readout_text.VERDICT_WORDS))
     assert not missing
 
