@@ -362,7 +362,6 @@ run_tests() {
   # starting, the farm waiting on its queue).
   local sanitizer_stages=(asan-build asan-ctest tsan-build tsan-ctest fuzz-build fuzz) name
   for name in "${sanitizer_stages[@]}"; do
-    STAGE_ORDER+=("$name")
     STAGE_BESIDE[$name]=1
   done
   lowest_priority sanitizer_stages &
@@ -371,6 +370,7 @@ run_tests() {
   stage pytest pytest_stage
   stage blender blender_tests
   BLENDER_END=$EPOCHREALTIME
+  STAGE_ORDER+=("${sanitizer_stages[@]}")  # the table lists them after the stages they ran beside
   # Nothing else of the run's is left to yield to: the sanitizer stages
   # still going back to the normal priority (where allowed: lowering a nice
   # value needs root), so that other users' work does not starve them.

@@ -52,6 +52,7 @@ GROUP_TABLE=(
   "agreement|blender|docs/addon.md: Agreement: measured|bench/blender/bench_agreement.py"
   "speed|blender|docs/addon.md: Speed: the error at equal wall time|bench/blender/bench_speed.py bench/blender/plot_speed.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
+  "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "pictures|blender|docs/addon.md: Pictures|bench/blender/pictures.py"
   "textured-car|blender|docs/addon.md: Node graphs|bench/plot_textured_car.py"
   "demo|blender|docs/addon.md: Demo|./build.sh demo (bench/blender/demo.py)"
@@ -250,6 +251,12 @@ group_speed() {
   [[ -n $QUICK ]] && png="$OUT/bench/speed-cie-clear-quick.png"
   blender_script speed bench/blender/bench_speed.py $QUICK --tsv "$tsv"
   "$PYTHON" "$ROOT/bench/blender/plot_speed.py" "$tsv" "$png"
+}
+
+group_world_lighting() {
+  build sunlit
+  blender_script world-lighting-3.4 bench/blender/bench_world_lighting.py
+  bpy_script world-lighting-bpy bench/blender/bench_world_lighting.py
 }
 
 group_export() {

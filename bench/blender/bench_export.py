@@ -13,6 +13,10 @@ once after a warm-up export:
   (Blender evaluates a render depsgraph of its own, modifiers included,
   then the engine exports, commits and renders).
 
+Then the cost of instances alone: 20 000 hair particles, each an instance
+of one small mesh, on an emitter plane (export_scene and commit, measured
+once after a warm-up export).
+
 Goal (issue 9): export < 2 s. Not a test; docs/addon.md records the figures.
 """
 
@@ -72,6 +76,29 @@ def build():
     return scene
 
 
+PARTICLES = 20000
+
+
+def build_particles():
+    """A plane emitting PARTICLES hair particles rendered as one small mesh
+    (an icosphere of 80 triangles): as many instances of one mesh."""
+    for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.particles):
+        for block in list(collection):
+            collection.remove(block)
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2, radius=0.02, location=(0, 0, -5))
+    pebble = bpy.context.active_object
+    bpy.ops.mesh.primitive_plane_add(size=20.0)
+    emitter = bpy.context.active_object
+    modifier = emitter.modifiers.new("hair", "PARTICLE_SYSTEM")
+    settings = modifier.particle_system.settings
+    settings.type = "HAIR"
+    settings.count = PARTICLES
+    settings.hair_length = 0.1
+    settings.render_type = "OBJECT"
+    settings.instance_object = pebble
+    return emitter
+
+
 def export_once(depsgraph):
     scene_native = native.Scene(session.device(0))
     start = time.perf_counter()
@@ -102,6 +129,12 @@ def main():
     bpy.ops.render.render(write_still=False)
     print("bpy.ops.render.render 320 x 240, 4 samples: %.2f s wall" % (time.perf_counter() - start))
     print("peak RSS after render: %.0f MiB" % peak_rss_mib())
+    build_particles()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    export_once(depsgraph)  # warm-up
+    stats, exported, committed, info = export_once(depsgraph)
+    print("%d hair particles of one mesh: export_scene %.3f s (%d instances), commit %.3f s"
+          % (PARTICLES, exported, info["instance_count"], committed))
     sunlit.unregister()
 
 
