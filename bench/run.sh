@@ -47,12 +47,13 @@ GROUP_TABLE=(
   "sky|native|docs/sky.md: Speed and the choice of supersampling|bench_sky"
   "solar|native|docs/solar.md: Accuracy|bench_solar"
   "detect|native|docs/detection.md: Speed and memory; The whole|bench_detect bench/bench_analyze_command.py"
-  "correct|native|docs/correction.md: Accuracy and speed; Every map the tests and the demo use; Physical bounds and warnings|bench_correct bench/plot_scene_kinds.py bench/plot_sky_pixels.py"
+  "correct|native|docs/correction.md: Accuracy and speed; Every map the tests and the demo use; Physical bounds and warnings|bench_correct bench/plot_scene_kinds.py bench/plot_sky_pixels.py bench/blender/bench_interior_command.py"
   "farm-survey|native|docs/farm.md: Measured: survey wall time|bench/farm_survey.py"
   "agreement|blender|docs/addon.md: Agreement: measured|bench/blender/bench_agreement.py"
   "speed|blender|docs/addon.md: Speed: the error at equal wall time|bench/blender/bench_speed.py bench/blender/plot_speed.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
+  "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
   "pictures|blender|docs/addon.md: Pictures|bench/blender/pictures.py"
   "textured-car|blender|docs/addon.md: Node graphs|bench/plot_textured_car.py"
   "demo|blender|docs/addon.md: Demo|./build.sh demo (bench/blender/demo.py)"
@@ -227,6 +228,10 @@ group_correct() {
   run correct-scene-kinds "$PYTHON" "$ROOT/bench/plot_scene_kinds.py" "$ROOT/docs/img"
   run correct-sky-pixels "$PYTHON" "$ROOT/bench/plot_sky_pixels.py" \
     "$ROOT/docs/img/sky-pixels-forest-city.png"
+  # The whole headless command of an interior render: wall time and peak memory.
+  PATH=/usr/bin:$PATH run correct-interior-command /usr/bin/time -o /dev/stdout \
+    -f "whole command: %e s wall, %M KiB peak" "$BLENDER" -b --factory-startup \
+    --python-exit-code 1 -P "$ROOT/bench/blender/bench_interior_command.py"
 }
 
 group_farm_survey() {
@@ -257,6 +262,12 @@ group_world_lighting() {
   build sunlit
   blender_script world-lighting-3.4 bench/blender/bench_world_lighting.py
   bpy_script world-lighting-bpy bench/blender/bench_world_lighting.py
+}
+
+group_material_build() {
+  build sunlit
+  blender_script material-build-3.4 bench/blender/bench_material_build.py
+  bpy_script material-build-bpy bench/blender/bench_material_build.py
 }
 
 group_export() {

@@ -71,3 +71,22 @@ def test_clamped_model_sun_is_flagged_clipped():
     assert sun["clipped"]
     assert "clipped_source" in native.analyze(clamped, found)["warnings"]
     assert sun["illuminance_normal"] < 0.2 * native.daylight(35.0)["e_direct_normal_lx"]
+
+
+def test_a_sun_clamped_below_the_seed_floor_is_not_found():
+    # docs/detection.md ("Clipping"): a seed must pass the hemisphere
+    # floor (100 x the hemisphere's mean), so a ceiling below it leaves no
+    # seed. On this map that is a ceiling of about 175 x the median sky:
+    # at 170 x no source is found (its energy stays in the residual sky),
+    # at 180 x the sun is found and flagged clipped.
+    image, _ = native.render_sky(width=1024, cie_type=12, sun_elevation_deg=35.0,
+                                 sun_azimuth_deg=160.0, include_sun=True)
+    rgb = image.to_array()
+    median_sky = float(np.median(rgb[:256]))
+    found = {}
+    for factor in (170.0, 180.0):
+        clamped = native.Image.from_array(np.minimum(rgb, factor * median_sky),
+                                          nits_per_unit=1.0)
+        found[factor] = native.detect(clamped).sources
+    assert found[170.0] == []
+    assert len(found[180.0]) == 1 and found[180.0][0]["clipped"]
