@@ -241,7 +241,9 @@ set(SUNLIT_CLI_ONLY_PYTESTS
     ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
 if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
   add_test(NAME cli_pytest_sanitized
-           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/sanitizers/without_reports.sh
+                   ${CMAKE_BINARY_DIR}/sanitizer-reports/cli_pytest
+                   ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
                    ${SUNLIT_CLI_ONLY_PYTESTS})
   # The longest tests of a sanitizer build start first (ctest -j runs the
   # dearest first), so that they overlap the C tests instead of ending alone.
@@ -271,8 +273,12 @@ endif()
 # tests and cli_pytest_sanitized keep it).
 if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
   list(TRANSFORM SUNLIT_CLI_ONLY_PYTESTS PREPEND "--ignore=" OUTPUT_VARIABLE SUNLIT_PYTEST_IGNORES)
+  # Every report of every process fails it (tests/sanitizers/without_reports.sh):
+  # an interpreter's teardown reports after pytest has counted its tests.
   add_test(NAME library_pytest_sanitized
-           COMMAND ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+           COMMAND ${SUNLIT_SANITIZER_DIR}/without_reports.sh
+                   ${CMAKE_BINARY_DIR}/sanitizer-reports/library_pytest
+                   ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
                    ${CMAKE_SOURCE_DIR}/tests/py ${SUNLIT_PYTEST_IGNORES})
   set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 3600 COST 10000
     ENVIRONMENT_MODIFICATION

@@ -611,18 +611,43 @@ def _resolve(argtype, mirrors):
 class _Handle:
     """Owns one library handle and destroys it once: on close(), at the end
     of a `with` block, or when collected. Subclasses name their destroy
-    function; a borrowed handle (owned=False) is never destroyed."""
+    function; a borrowed handle (owned=False) is never destroyed.
+
+    A handle the library says must outlive another (a scene's device, a
+    render's scene: sunlit_render.h) is kept by it (_outlives), and its
+    destroy waits for the last of those to be destroyed. Holding a Python
+    reference is not enough: objects in a reference cycle are finalized in
+    any order (at interpreter exit, for one), and a device destroyed before
+    its scene is a use after free in the scene's destroy."""
 
     _destroy = None
 
     def __init__(self, handle, owned=True):
         self._handle = _c_void_p(handle)
         self._owned = owned
+        self._dependents = 0      # live handles that need this one
+        self._close_pending = False
+        self._needs = []          # the handles this one needs
+
+    def _outlives(self, needed):
+        """Record that `needed` (a _Handle, or None) must outlive this one."""
+        if isinstance(needed, _Handle):
+            needed._dependents += 1
+            self._needs.append(needed)
 
     def close(self):
+        if self._dependents > 0:
+            self._close_pending = True  # destroyed when its last dependent is
+            return
         if self._handle and self._handle.value and self._owned:
             getattr(library(), self._destroy)(self._handle)
         self._handle = _c_void_p()
+        self._close_pending = False
+        needs, self._needs = self._needs, []
+        for needed in needs:
+            needed._dependents -= 1
+            if needed._close_pending and needed._dependents == 0:
+                needed.close()
 
     def __del__(self):
         try:
@@ -3291,6 +3316,7 @@ class Scene(_Handle):
             device.handle if device is not None else None, ctypes.byref(handle)))
         super().__init__(handle.value)
         self._device = device
+        self._outlives(device)
 
     def add_mesh(self, positions, indices, normals=None, uvs=None,
                  material_indices=None, material=0, normal_mode="auto",
@@ -3430,6 +3456,7 @@ class Render(_Handle):
                                               ctypes.byref(p), ctypes.byref(handle)))
         super().__init__(handle.value)
         self._scene = scene  # the scene must outlive the render
+        self._outlives(scene)
         self.width = p.border_width if p.border_width else p.width
         self.height = p.border_height if p.border_height else p.height
 

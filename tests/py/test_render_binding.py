@@ -8,6 +8,7 @@ whole panorama (a plane seen from its open side), so every pixel of it
 estimates rho L; the tolerance is four standard errors from the render's
 own variance pass.
 """
+import gc
 import os
 import sys
 import threading
@@ -408,3 +409,33 @@ def test_two_renders_at_once_on_two_scenes(device, sky_environment):
         variance = render.read_pass("variance")
         standard_error = np.sqrt(variance.sum()) / variance.size
         assert abs(render.read_pass()[..., :3].mean() - ALBEDO * SKY) < 4 * standard_error
+
+
+def test_a_device_outlives_its_scenes_and_a_scene_its_renders_in_any_close_order():
+    # The library's rule (sunlit_render.h): a scene's device outlives it, a
+    # render's scene outlives it. Closing (or collecting) the device first
+    # only marks it; it is destroyed with the last scene made on it.
+    device = native.Device(1)
+    scene = native.Scene(device)
+    scene.add_material(native.Material("lambert", color_rgb=(0.5, 0.5, 0.5)))
+    scene.add_mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32),
+                   np.array([[0, 1, 2]], np.uint32))
+    scene.commit()
+    render = native.Render(scene, width=4, height=4, samples=1)
+    device.close()
+    scene.close()
+    assert device.handle.value and scene.handle.value  # both still needed by the render
+    render.close()
+    assert not render.handle.value and not scene.handle.value and not device.handle.value
+    # The same pair in a reference cycle, collected together: the finalizers
+    # run in any order (as at interpreter exit), and the device goes last
+    # (under AddressSanitizer a device freed first is a use after free in
+    # the scene's destroy).
+    for _ in range(8):
+        device = native.Device(1)
+        scene = native.Scene(device)
+        cycle = {"device": device, "scene": scene}
+        cycle["itself"] = cycle
+        device.cycle = scene.cycle = cycle
+        del device, scene, cycle
+        gc.collect()
