@@ -10,7 +10,6 @@ nothing and leaves DIR uncreated. No Blender and no Slurm needed: fake
 Slurm commands and a fake Blender that records that it ran."""
 
 import os
-import stat
 import subprocess
 import sys
 import textwrap
@@ -21,6 +20,7 @@ import pytest
 ADDON = os.path.join(os.path.dirname(__file__), "..", "..", "addon")
 sys.path.insert(0, ADDON)
 from sunlit.farm import preflight, programs, submit  # noqa: E402
+from test_farm_slurm_commands import executable  # noqa: E402  (a script made runnable)
 
 CLI = os.environ.get("SUNLIT_CLI") or os.path.join(os.path.dirname(__file__), "..", "..",
                                                    "build", "sunlit")
@@ -38,12 +38,6 @@ FAKE = textwrap.dedent('''\
       sbatch) echo 100 ;;
     esac
     ''')
-
-
-def executable(path, text):
-    with open(path, "w") as f:
-        f.write(text)
-    os.chmod(path, os.stat(path).st_mode | stat.S_IXUSR)
 
 
 @pytest.fixture
