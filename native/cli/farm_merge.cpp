@@ -41,6 +41,11 @@
 
 #include <cjson/cJSON.h>
 
+/* OpenImageIO's error text on one line, as the library's messages carry it
+ * (header-only, so the executable shares it without the library's
+ * internals). */
+#include "../src/image/oiio_message.hpp"
+
 extern "C" int sunlit_cmd_farm_merge(int argc, char **argv);
 
 namespace {
@@ -52,16 +57,7 @@ using OIIO::TypeDesc;
 
 const char kProgram[] = "sunlit farm merge";
 
-/* OpenImageIO's error text on one line, for a message that names a file. */
-std::string one_line(std::string text)
-{
-    for (char &c : text)
-        if (c == '\n' || c == '\r')
-            c = ' ';
-    while (!text.empty() && text.back() == ' ')
-        text.pop_back();
-    return text;
-}
+using sunlit_oiio::one_line;
 
 std::string format_size(long width, long height)
 {
