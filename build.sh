@@ -232,14 +232,14 @@ demo() {
 # ---- ./build.sh test: stages, their logs and the summary ----------------
 #
 # Each stage's output goes to build/test-logs/<stage>.log; its end prints
-# one line (result, seconds, the log's last line). A stage may run in the
-# background beside others (stage_start ... stage_wait). The run ends with
+# one line (result, seconds, the log's last line). A stage may run beside
+# others (the sanitizer stages, marked in STAGE_BESIDE). The run ends with
 # the logs' last lines of every failed stage, the table of stages (name,
 # seconds, passed/failed/skipped), each Blender lane's slowest scripts,
 # every skipped lane or test with its reason, and one verdict line.
 TEST_LOGS="$BUILD/test-logs"
 STAGE_ORDER=()
-declare -A STAGE_PID=() STAGE_BESIDE=()
+declare -A STAGE_BESIDE=()
 # A stage's command exits with this to say it skipped (its last line why).
 SKIP_STATUS=77
 
@@ -252,7 +252,6 @@ stage_run() {
   local name=$1 start status=0 seconds cpu result
   shift
   start=$EPOCHREALTIME
-  # In the background (not in an || list), so that set -e holds in it.
   ("$@") >"$TEST_LOGS/$name.log" 2>&1 </dev/null &
   wait $! || status=$?
   seconds=$(awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.0f", b - a }')
@@ -274,25 +273,10 @@ stage_run() {
     "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1 | cut -c 1-90)"
 }
 
-# stage_start NAME COMMAND...: run COMMAND in the background as stage NAME.
-stage_start() {
-  STAGE_ORDER+=("$1")
-  (stage_run "$@") &
-  STAGE_PID[$1]=$!
-}
-
-# stage_wait NAME...: until those stages ended.
-stage_wait() {
-  local name
-  for name in "$@"; do
-    wait "${STAGE_PID[$name]}" || true
-  done
-}
-
 # stage NAME COMMAND...: run stage NAME now, waiting for it.
 stage() {
-  stage_start "$@"
-  stage_wait "$1"
+  STAGE_ORDER+=("$1")
+  (stage_run "$@")
 }
 
 stage_result() { cut -f "$2" "$TEST_LOGS/$1.result" 2>/dev/null || echo "${3:-}"; }
@@ -543,13 +527,6 @@ tsan_tests() {
 # parallel build, renders started, read, cancelled and destroyed from other
 # threads), built alone with the library: about a minute on 2 cores.
 TSAN_THREADED_TESTS=(test_races test_device test_environment test_render)
-tsan_threaded_tests() {
-  build_sanitized "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
-  log "threaded C tests under ThreadSanitizer"
-  local pattern
-  pattern="^($(IFS='|'; echo "${TSAN_THREADED_TESTS[*]}"))\$"
-  (cd "$ROOT/build-tsan" && ctest --output-on-failure -j 2 -R "$pattern")
-}
 
 # The libFuzzer targets, built by clang with ASan and UBSan in their own
 # folder (never in build/), then run from the committed seeds with a fixed
@@ -561,12 +538,6 @@ build_fuzz() {
     -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
     "${SANITIZER_DEBUG_INFO[@]}" >/dev/null
   cmake --build "$ROOT/build-fuzz" -j "$(nproc)"
-}
-
-fuzz_tests() {
-  build_fuzz
-  log "fuzz targets (tests/fuzz/run.sh --ci)"
-  "$ROOT/tests/fuzz/run.sh" --ci
 }
 
 bench() {
