@@ -265,7 +265,9 @@ endif()
 
 # In the AddressSanitizer build the rest of the pytest suite (all but the
 # three files above) runs once more with the instrumented library loaded into
-# Python through ctypes. Debian's Python is
+# Python through ctypes, less the tests marked python_side (the farm's Python
+# through fake Slurm commands) and statistical (a verdict over many samples
+# of paths cheaper tests take): tests/py/conftest.py. Debian's Python is
 # not instrumented, so the shared ASan runtime (which carries UBSan's handlers
 # too) is preloaded into it; the tests' children inherit it (Python ones, and
 # the CLI, linked with that same runtime above). LeakSanitizer is off for this
@@ -279,6 +281,7 @@ if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
            COMMAND ${SUNLIT_SANITIZER_DIR}/without_reports.sh
                    ${CMAKE_BINARY_DIR}/sanitizer-reports/library_pytest
                    ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+                   -m "not python_side and not statistical"
                    ${CMAKE_SOURCE_DIR}/tests/py ${SUNLIT_PYTEST_IGNORES})
   set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 3600 COST 10000
     ENVIRONMENT_MODIFICATION

@@ -311,9 +311,11 @@ test_summary() {
   grep -h -E '^(\[[a-z]+\] )? *lane [a-z]+: [0-9]+ s in all' "$TEST_LOGS"/*.log 2>/dev/null \
     | sed 's/^ */== /' || true
   grep -h '^slowest under lane' "$TEST_LOGS"/*.log 2>/dev/null | sed 's/^/== /' || true
-  # Every skip: pytest's -rs lines, the Blender runner's !! lines, the
-  # SKIPPED: lines of the C tests and of the Blender scripts, a stage's why.
-  grep -h -E '^(SKIPPED \[|SKIPPED: |!! .*SKIPPED)' "$TEST_LOGS"/*.log 2>/dev/null \
+  # Every skip: pytest's -rs lines, the Blender runner's !! lines (and the
+  # scripts it ran under one lane only), the SKIPPED: lines of the C tests
+  # and of the Blender scripts, a stage's why.
+  grep -h -E '^(SKIPPED \[|SKIPPED: |!! .*SKIPPED|!! .* runs under lane )' "$TEST_LOGS"/*.log \
+    2>/dev/null \
     | sort -u | sed 's/^/!! /; s/^!! !! /!! /' || true
   for name in "${skipped_stages[@]}"; do
     printf '!! stage %s SKIPPED: %s\n' "$name" "$(grep -v '^[[:space:]]*$' "$TEST_LOGS/$name.log" | tail -n 1)"
@@ -340,8 +342,8 @@ run_tests() {
   # shellcheck source=/dev/null
   source "$TEST_LOGS/bpy-lane.env"  # BPY_PYTHON or BPY_SKIPPED, as the build found them
   # The sanitizer and fuzz builds (clang, three more compilations of the
-  # library) and their tests, one after another at the lowest priority
-  # beside the tests of build/: they take the CPU those leave idle
+  # library) and their tests, in two chains at the lowest priority beside
+  # the tests of build/ (sanitizer_stages): they take the CPU those leave idle
   # (pytest's and Blender's single-threaded stretches, child processes
   # starting, the farm waiting on its queue).
   local sanitizer_stages=(asan-build asan-ctest tsan-build tsan-ctest fuzz-build fuzz) name
@@ -451,10 +453,15 @@ normal_priority() {
   renice -n 0 -p "${pids[@]}" >/dev/null 2>&1 || true
 }
 
-# The sanitizer stages of ./build.sh test, one after another (run_tests
-# names them in its table): each build, then its tests if it built.
+# The sanitizer stages of ./build.sh test (run_tests names them in its
+# table), in two chains side by side: AddressSanitizer's build and tests (the
+# longer), and ThreadSanitizer's then the fuzz targets'. Each build, then its
+# tests if it built. Two chains keep both cores busy once the stages they
+# yield to have ended, where one chain's single-threaded stretches (a link,
+# the last test) would leave one idle.
 sanitizer_stages() {
-  sanitizer_stage_pair asan-build asan-ctest "$ROOT/build-asan" address,undefined
+  sanitizer_stage_pair asan-build asan-ctest "$ROOT/build-asan" address,undefined &
+  local asan=$!
   sanitizer_stage_pair tsan-build tsan-ctest "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
   (stage_run fuzz-build build_fuzz)
   if [[ $(stage_result fuzz-build 1 failed) == passed ]]; then
@@ -462,6 +469,7 @@ sanitizer_stages() {
   else
     not_run fuzz fuzz-build
   fi
+  wait "$asan" || true
 }
 
 # sanitizer_stage_pair BUILD_STAGE TEST_STAGE FOLDER SANITIZERS [TEST...]:

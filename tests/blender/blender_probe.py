@@ -161,6 +161,13 @@ def is_module():
     return not bpy.app.binary_path
 
 
+def lane_independent_checks():
+    """True in the one lane that makes the checks which do not depend on the
+    Blender running them (tests/blender/run.py sets SUNLIT_TEST_LANE_
+    INDEPENDENT=1 there), and when a script runs alone, outside run.py."""
+    return os.environ.get("SUNLIT_TEST_LANE_INDEPENDENT", "1") == "1"
+
+
 def script_args():
     """The script's own arguments: after '--' under the executable, all of
     them under the module."""

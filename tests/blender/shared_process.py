@@ -26,12 +26,15 @@ and fails on any other exit code or an exception that escapes it, as with
 what Blender and the library's C code print) go to LOGDIR/<script>.log.
 
 RESULTS gets one JSON line as each script starts ({"start": script}) and one
-as it ends ({"script", "status", "seconds"}); run.py reads them as they come,
+as it ends ({"script", "status", "seconds", "cpu_seconds"}: its wall time, and
+the processor time of this process and of the children the script waited
+for); run.py reads them as they come,
 so that it can stop a script that runs past its timeout, or say which script
 took the process down if it died, and start a new process for the rest."""
 
 import json
 import os
+import resource
 import runpy
 import sys
 import time
@@ -102,6 +105,13 @@ def run_script(script, argv):
     return "passed"
 
 
+def cpu_seconds():
+    """User and system time of this process (every thread: Cycles' and the
+    library's) and of its children that have been waited for."""
+    return sum(r.ru_utime + r.ru_stime for r in (resource.getrusage(resource.RUSAGE_SELF),
+                                                  resource.getrusage(resource.RUSAGE_CHILDREN)))
+
+
 def main(argv):
     results_path, logs = argv[0], argv[1]
     scripts = argv[2:]
@@ -116,7 +126,7 @@ def main(argv):
             name = os.path.basename(script)
             results.write(json.dumps({"start": name}) + "\n")
             results.flush()
-            start = time.monotonic()
+            start, cpu_start = time.monotonic(), cpu_seconds()
             with open(os.path.join(logs, name + ".log"), "w") as log:
                 sys.stdout.flush()
                 sys.stderr.flush()
@@ -138,9 +148,10 @@ def main(argv):
                     sys.stderr.flush()
                     os.dup2(saved_stdout, 1)
                     os.dup2(saved_stderr, 2)
-            seconds = time.monotonic() - start
+            seconds, cpu = time.monotonic() - start, cpu_seconds() - cpu_start
             results.write(json.dumps({"script": name, "status": status,
-                                      "seconds": round(seconds, 2)}) + "\n")
+                                      "seconds": round(seconds, 2),
+                                      "cpu_seconds": round(cpu, 2)}) + "\n")
             results.flush()
 
 

@@ -32,7 +32,8 @@ Python with `import bpy`.
   clear sky, an overcast one, a truncated file): one array element per
   map and the gather, the same survey as the local runner's, and a
   resubmission queueing only the failed map and one whose overlay went
-  missing.
+  missing. It runs no Blender, so one lane makes it
+  (blender_probe.lane_independent_checks).
 
 Without root or without Slurm and munge the test fails under CI (CI set),
 unless Slurm cannot be had: its packages missing and Debian's archive out
@@ -401,9 +402,15 @@ def main(checks):
             c("the cluster started", True, "%.1f s" % (time.monotonic() - start))
             try:
                 cluster_checks(c, folder, cluster)
-                survey_start = time.monotonic()
-                survey_checks(c, folder, cluster)
-                print("phase %-34s %6.1f s" % ("the survey", time.monotonic() - survey_start))
+                # The survey runs `sunlit analyze` and Debian's Python, no
+                # Blender: one lane makes it (tests/blender/run.py).
+                if blender_probe.lane_independent_checks():
+                    survey_start = time.monotonic()
+                    survey_checks(c, folder, cluster)
+                    print("phase %-34s %6.1f s" % ("the survey",
+                                                   time.monotonic() - survey_start))
+                else:
+                    print("the survey: made in the lane-independent lane only")
             finally:
                 print(cluster.logs(tail=15))
     finally:

@@ -29,6 +29,8 @@ other than 1), 33 x 17 pixels (odd), 4 samples.
 
 # tests/blender/run.py runs this in a process of its own, not a shared one:
 OWN_PROCESS = "it runs the farm's local runner, whose tasks are child Blenders"
+# tests/blender/run.py runs it under one lane:
+LANE_INDEPENDENT = "the local runner is the farm's Python; test_farm_slurm runs lanes' tasks"
 
 import math
 import os

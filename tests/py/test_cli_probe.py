@@ -289,6 +289,7 @@ def test_a_link_to_the_input_is_refused(sunny, tmp_path):
 STUDIO = "/usr/share/blender/datafiles/studiolights/world/studio.exr"
 
 
+@pytest.mark.statistical
 @pytest.mark.skipif(not os.path.exists(STUDIO), reason="Blender's studio.exr is not installed")
 def test_the_lit_side_does_not_depend_on_the_renders_noise(tmp_path):
     # Blender's studio.exr: soft lights the map importance sampling finds

@@ -22,6 +22,10 @@ sys.path.insert(0, ADDON)
 from sunlit.farm import preflight, programs, submit  # noqa: E402
 from test_farm_slurm_commands import executable  # noqa: E402  (a script made runnable)
 
+# The farm's Python, through fake Slurm commands and a fake Blender; the C
+# CLI's hand-over is test_cli_farm_handover.py's (conftest.py).
+pytestmark = pytest.mark.python_side
+
 CLI = os.environ.get("SUNLIT_CLI") or os.path.join(os.path.dirname(__file__), "..", "..",
                                                    "build", "sunlit")
 LIBRARY = os.environ.get("SUNLIT_LIBRARY") or os.path.join(os.path.dirname(__file__), "..",
@@ -227,21 +231,3 @@ def test_every_problem_is_reported_together(fake, tmp_path, monkeypatch):
     refused(fake, out, status, err, seconds, "Blender: ", "the Sunlit library: ",
             "the tile merge: ", "the tasks' Python: ", "the output folder: ", "the .blend: ")
     assert err.count("\n  - ") == 6, err
-
-
-@needs_build
-def test_the_cli_hands_over_and_refuses_in_seconds(fake, tmp_path):
-    """The same through `sunlit farm submit` in a Python with no numpy."""
-    venv = tmp_path / "venv"
-    subprocess.run(["/usr/bin/python3", "-m", "venv", "--without-pip", str(venv)], check=True)
-    env = dict(os.environ, PATH="%s:%s" % (venv / "bin", os.environ["PATH"]))
-    env.pop("SUNLIT_PYTHON", None)
-    out = tmp_path / "job"
-    start = time.monotonic()
-    process = subprocess.run([CLI, "farm", "submit", fake.scene, "--out", str(out),
-                              "--blender", str(tmp_path / "no-blender")],
-                             capture_output=True, text=True, env=env)
-    seconds = time.monotonic() - start
-    refused(fake, out, process.returncode, process.stderr, seconds,
-            "Blender: %s is not an executable file" % (tmp_path / "no-blender"))
-    assert process.stderr.count("\n  - ") == 1, process.stderr

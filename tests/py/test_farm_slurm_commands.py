@@ -1,8 +1,8 @@
 """The farm's Slurm side without a cluster (addon/sunlit/farm: slurm,
 submit, worker, summary, state): fake sbatch, squeue, scancel and
 scontrol on PATH record what they are asked and answer as Slurm does; a
-fake `blender` answers the .blend check; `sunlit farm` (the C CLI) hands
-over to python3 -m sunlit.farm. Checks the sbatch command lines
+fake `blender` answers the .blend check (how `sunlit farm`, the C CLI,
+hands over to python3 -m sunlit.farm is test_cli_farm_handover.py's). Checks the sbatch command lines
 (one array of the tasks not yet whole, the job after it with afterany,
 CPUs only, the partition only when given), the scripts, slurm.json, the
 refusal of a folder with a job in the queue or planned otherwise, the
@@ -23,6 +23,10 @@ import pytest
 ADDON = os.path.join(os.path.dirname(__file__), "..", "..", "addon")
 sys.path.insert(0, ADDON)
 from sunlit.farm import merge, plan, slurm, state, submit, summary, worker  # noqa: E402
+
+# The farm's Python, through fake Slurm commands and a fake Blender; the C
+# CLI's hand-over is test_cli_farm_handover.py's (conftest.py).
+pytestmark = pytest.mark.python_side
 
 FAKE_SLURM = textwrap.dedent('''\
     #!{python}
@@ -468,50 +472,3 @@ def test_finish_merges_whole_frames_and_names_missing_tiles(fake, tmp_path):
     merged.close()
     assert pixels.shape == (4, 8, 4)
     assert np.all(pixels[:, :4] == 0.5) and np.all(pixels[:, 4:] == 0.25)
-
-
-# ---- the C CLI's hand-over ----
-
-CLI = os.environ.get("SUNLIT_CLI") or os.path.join(os.path.dirname(__file__), "..", "..",
-                                                   "build", "sunlit")
-needs_cli = pytest.mark.skipif(not os.path.isfile(CLI), reason="the sunlit CLI is not built")
-
-
-@needs_cli
-def test_sunlit_farm_hands_over_to_the_python_tool(tmp_path):
-    env = dict(os.environ, SUNLIT_PYTHON=sys.executable)
-    env.pop("SUNLIT_ADDON_DIR", None)
-    env.pop("SUNLIT_LIBRARY", None)
-    process = subprocess.run([CLI, "farm", "--help"], capture_output=True, text=True, env=env)
-    assert process.returncode == 0
-    for name in ("submit", "status", "cancel", "plan", "task", "finish"):
-        assert "\n  %s " % name in process.stdout
-    # What the tool is started with: a Python that prints it.
-    probe = tmp_path / "python3"
-    executable(probe, "#!/bin/sh\necho \"ARGS=$*\"\necho \"PYTHONPATH=$PYTHONPATH\"\n"
-               "echo \"SUNLIT_LIBRARY=$SUNLIT_LIBRARY\"\nexit 7\n")
-    env.update(SUNLIT_PYTHON=str(probe), PYTHONPATH="/elsewhere")
-    process = subprocess.run([CLI, "farm", "status", "/some dir"], capture_output=True,
-                             text=True, env=env)
-    assert process.returncode == 7  # the tool's own status
-    lines = dict(line.split("=", 1) for line in process.stdout.splitlines())
-    assert lines["ARGS"] == "-m sunlit.farm status /some dir"
-    addon, rest = lines["PYTHONPATH"].split(":", 1)
-    assert os.path.isfile(os.path.join(addon, "sunlit", "farm", "__main__.py"))
-    assert rest == "/elsewhere"
-    assert os.path.basename(lines["SUNLIT_LIBRARY"]).startswith("libsunlit.so")
-
-
-@needs_cli
-def test_sunlit_farm_says_what_it_did_not_find(tmp_path):
-    env = dict(os.environ, SUNLIT_ADDON_DIR=str(tmp_path))
-    process = subprocess.run([CLI, "farm", "status", "x"], capture_output=True, text=True,
-                             env=env)
-    assert process.returncode == 1
-    assert "farm tool (sunlit/farm/__main__.py) is not found" in process.stderr
-    assert str(tmp_path) in process.stderr and "SUNLIT_ADDON_DIR" in process.stderr
-    env = dict(os.environ, SUNLIT_PYTHON=str(tmp_path / "no-python"))
-    env.pop("SUNLIT_ADDON_DIR", None)
-    process = subprocess.run([CLI, "farm", "status", "x"], capture_output=True, text=True,
-                             env=env)
-    assert process.returncode == 1 and "cannot run" in process.stderr
