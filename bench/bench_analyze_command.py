@@ -10,7 +10,9 @@ The bare read is what a Python user of OpenImageIO does,
 ImageBuf(f).read(force=True), timed two ways: inside its process (the read
 alone) and as a whole process (interpreter start and import included), the
 second being like for like with a command. Goals (issue 7): the command's
-wall time <= 1.1 x the bare read, its peak RSS <= 1.25 x the map.
+wall time <= 1.1 x the bare read, its peak RSS <= 1.25 x the map. It also
+prints what the start of every `sunlit` process costs (`sunlit --version`,
+and the analysis of a 4 x 2 map), wall and CPU seconds.
 """
 
 import argparse
@@ -125,6 +127,14 @@ def main():
     write_map(tiny, 4)
     _, cli_base, _ = run_measured([cli, "analyze", tiny])
     _, python_base, _ = run_measured([python, "-c", BARE_READ, tiny])
+    # The start of every `sunlit` process: the dynamic loader binds those
+    # libraries' symbols (most of Debian's are linked to bind all of them at
+    # load), before any of Sunlit's work; `--version` does nothing else, the
+    # 4 x 2 map's analysis little more.
+    start_wall, start_cpu, tiny_wall, tiny_cpu = [], [], [], []
+    for _ in range(args.runs):
+        start_wall.append(run_measured([cli, "--version"], start_cpu)[0])
+        tiny_wall.append(run_measured([cli, "analyze", tiny], tiny_cpu)[0])
     os.remove(tiny)
 
     # One untimed pass of each so that both find the file in the page cache.
@@ -162,6 +172,8 @@ def main():
     print("ratio command / bare read process:    %.3f" % (m(command) / m(read_process)))
     print("CPU time (user + system): bare-read process %.3f s, command %.3f s, ratio %.3f"
           % (m(read_cpu), m(command_cpu), m(command_cpu) / m(read_cpu)))
+    print("start of a sunlit process: --version %.3f s (CPU %.3f s); analyze of a 4 x 2 map"
+          " %.3f s (CPU %.3f s)" % (m(start_wall), m(start_cpu), m(tiny_wall), m(tiny_cpu)))
     print("peak RSS above the process's own baseline (libraries, no pixels):")
     print("  bare read: %.0f MiB baseline, %.3f x map above it"
           % (python_base / 2**20, (m(read_rss) - python_base) / map_bytes))
