@@ -11,7 +11,9 @@ bit); it renders progressively (passes grow while it runs); the same view
 does not restart it; a moved object or lamp is moved in place (no export)
 and restarts it with the image a fresh export gives; a selection changes
 nothing; a changed setting restarts the render without an export; an
-edited material exports the scene again.
+edited material exports the scene again; a move while another render of
+the viewport's scene runs (the library refuses the commit as busy) exports
+the scene anew instead of failing.
 """
 
 import os
@@ -20,10 +22,12 @@ import time
 
 import bpy
 import numpy as np
+from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import engine_testing as et  # noqa: E402
 from engine_testing import sunlit  # noqa: E402
+from sunlit import native  # noqa: E402
 from sunlit.engine import session, viewport  # noqa: E402
 
 
@@ -127,6 +131,47 @@ def main(checks):
     outcome = updated(view, depsgraph, recolour)
     checks.check("viewport: an edited material exports again",
                  outcome == "exported" and view.exports == exports + 1, str(outcome))
+    # A move while another render of the viewport's scene runs: the library
+    # refuses the commit (SUNLIT_ERROR_BUSY, native.SunlitBusy); the viewport
+    # stops its own render and tries again, and with the scene still busy it
+    # exports the scene anew rather than fail. The other render goes on with
+    # the old scene, which outlives it.
+    view.view(params, *region, bpy.context.scene)
+    wait_passes(view, 1)
+    other = native.Render(view.scene, params, width=32, height=24, samples=1 << 20,
+                          samples_per_pass=1)
+    other.start()
+    busy_scene, exports = view.scene, view.exports
+    try:
+        cube = bpy.data.objects["cube"]
+        kind, ident = view.placements[cube.original.as_pointer()]
+        view.scene.set_instance_transform(ident, np.array(cube.matrix_world))
+        view.scene.commit()
+        refused = None
+    except native.SunlitBusy as error:
+        refused = str(error)
+    checks.check("viewport: a commit while a render of the scene runs is refused as busy",
+                 refused is not None, str(refused))
+    outcome = updated(view, depsgraph,
+                      lambda: setattr(bpy.data.objects["cube"], "location",
+                                      bpy.data.objects["cube"].location + Vector((0, 0.5, 0))))
+    checks.check("viewport: a move while the scene is busy exports it anew",
+                 outcome == "exported" and view.exports == exports + 1 and
+                 view.scene is not busy_scene and view.error is None,
+                 "%s, exports %d -> %d, error %s" % (outcome, exports, view.exports, view.error))
+    view.view(params, *region)
+    busy_moved = wait_passes(view, 16)
+    fresh = viewport.ViewportRender()
+    fresh.sync(depsgraph)
+    fresh.view(params, *region)
+    busy_fresh = wait_passes(fresh, 16)
+    fresh.free()
+    checks.check("viewport: ... and renders the moved scene as a fresh export",
+                 busy_moved is not None and busy_fresh is not None and
+                 float(np.abs(busy_moved[0] - busy_fresh[0]).max()) <= 1e-5)
+    checks.check("viewport: the other render still runs on the old scene, then stops",
+                 other.progress["state"] == "running")
+    other.close()
     view.free()
     sunlit.unregister()
 
