@@ -264,6 +264,12 @@ def cluster_checks(c, folder, cluster):
       (read_json(os.path.join(still, "summary.json")) or {}).get("complete") is True)
     c("still: the .blend's own output folder stays empty",
       os.listdir(os.path.join(folder, "own-output")) == [])
+    # The add-on is registered before a task's Blender reads the .blend.
+    logs = [os.path.join(still, "logs", n) for n in os.listdir(os.path.join(still, "logs"))
+            if n.endswith(".log")]
+    unknown = [os.path.basename(p) for p in logs if "not available" in open(p).read()]
+    c("still: no task log says the file's engine is not available",
+      logs and not unknown, "%d logs; %s" % (len(logs), unknown))
 
     phase("still: status, resubmission")
 

@@ -53,7 +53,7 @@ FAKE_BLENDER = textwrap.dedent('''\
     """A fake Blender: answers sunlit.farm.check with FAKE_CHECK, and runs
     a task as FAKE_TASK says (exit status and the lines it prints)."""
     import json, os, sys
-    code = sys.argv[sys.argv.index("--python-expr") + 1]
+    code = " ".join(sys.argv[i + 1] for i, a in enumerate(sys.argv) if a == "--python-expr")
     if "sunlit.farm.check" in code:
         print("SUNLIT_FARM_CHECK " + os.environ["FAKE_CHECK"])
         sys.exit(0)

@@ -61,14 +61,20 @@ def environment(program):
 
 def command(program, blend, arguments, module="sunlit.farm.task", before=""):
     """The command line running `module`.main(arguments) (sunlit.farm.task
-    by default) on `blend`; `before`: Python statements run first."""
+    by default) on `blend`; `before`: Python statements run first. The
+    add-on is registered before the .blend is read, so that Blender knows
+    the file's render engine (read first, a factory-settings Blender logs
+    "Error: Engine 'SUNLIT' not available" in every task's log); it stays
+    registered across the read."""
+    register = ("import sys; sys.path.insert(0, %r)\nimport sunlit.batch as b; b._ensure_engine()"
+                % ADDON)
     code = ("import sys; sys.path.insert(0, %r)\n%s\nimport %s as t; t.main(%r)"
             % (ADDON, before, module, list(arguments)))
     if is_executable(program):
-        return [program, "-b", "--factory-startup", blend, "--python-exit-code", "1",
-                "--python-expr", code]
-    return [program, "-c", "import bpy; bpy.ops.wm.open_mainfile(filepath=%r)\n%s"
-            % (blend, code)]
+        return [program, "-b", "--factory-startup", "--python-exit-code", "1",
+                "--python-expr", register, blend, "--python-expr", code]
+    return [program, "-c", "%s\nimport bpy; bpy.ops.wm.open_mainfile(filepath=%r)\n%s"
+            % (register, blend, code)]
 
 
 def child(program, blend, arguments, log, module="sunlit.farm.task"):
