@@ -174,6 +174,10 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     }
     uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
     hit->material = sunlit__material_node(scene->live_materials[material]);
+    /* The program's first lookups will read the texels at this UV: ask
+     * for them now (a cache miss overlaps the rest of the hit's set-up). */
+    if (hit->material->shader)
+        sunlit__shader_prefetch_uv(hit->material->shader, hit->uv);
     hit->instance_id = instance_id;
     hit->mesh_id = in->mesh_id;
     hit->triangle = tri;

@@ -1053,6 +1053,15 @@ void sunlit__shader_run(const sunlit_shader *s, const sunlit__shading_point *sp,
     }
 }
 
+void sunlit__shader_prefetch_uv(const sunlit_shader *s, const float uv[2])
+{
+    for (int k = 0; k < s->uv_image_count; ++k) {
+        const sunlit_shader_op *op = &s->ops[s->uv_images[k]];
+        sunlit__texture_prefetch(s->textures[op->resource], uv[0], uv[1], op->mode & 15,
+                                 (op->mode >> 4) & 15);
+    }
+}
+
 /* ---- bent normals (Cycles ensure_valid_reflection) ------------------------- */
 
 void sunlit__ensure_valid_reflection(const float ng[3], const float wo[3], float n[3])

@@ -62,6 +62,7 @@ static void destroy(sunlit_shader *s)
     free(s->ops);
     free(s->attribute_hashes);
     free(s->data);
+    free(s->uv_images);
     free(s);
 }
 
@@ -287,6 +288,35 @@ static int op_needs(const sunlit_shader_op *op)
     return needs;
 }
 
+/* The image ops whose coordinates are the hit's UV map unshifted
+ * (shading.h, uv_images): single images (UDIM tiles are chosen by the
+ * coordinates), whose coordinate register was last written, before them,
+ * by an INPUT op of the UV with no shift. Returns 0 when out of memory. */
+static int find_uv_images(sunlit_shader *s)
+{
+    for (int j = 0; j < s->op_count; ++j) {
+        const sunlit_shader_op *op = &s->ops[j];
+        if (op->opcode != SUNLIT_OP_IMAGE || (op->mode >> 8) || op->in[0] < 0)
+            continue;
+        int writer = j - 1;
+        while (writer >= 0 && s->ops[writer].out != op->in[0])
+            --writer;
+        if (writer < 0)
+            continue;
+        const sunlit_shader_op *w = &s->ops[writer];
+        if (w->opcode != SUNLIT_OP_INPUT || w->mode != SUNLIT_INPUT_UV || w->constant[0] != 0.0f)
+            continue;
+        if (!s->uv_images) {
+            s->uv_images = sunlit__calloc_array((size_t)s->op_count, sizeof(int),
+                                                "shader image list");
+            if (!s->uv_images)
+                return 0;
+        }
+        s->uv_images[s->uv_image_count++] = j;
+    }
+    return 1;
+}
+
 sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_shader **out)
 {
     if (!out)
@@ -373,6 +403,10 @@ sunlit_status sunlit_shader_create(const sunlit_shader_program *program, sunlit_
     for (int k = 0; k < p.op_count; ++k)
         s->needs |= op_needs(&s->ops[k]);
     s->bump_filter_width = (float)p.bump_filter_width;
+    if (!find_uv_images(s)) {
+        destroy(s);
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    }
     *out = s;
     return SUNLIT_OK;
 }

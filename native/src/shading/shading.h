@@ -11,6 +11,7 @@
 
 #include "../core/core.h"
 
+#include <stddef.h>
 #include <stdint.h>
 #ifndef __cplusplus
 #include <stdatomic.h>
@@ -42,6 +43,13 @@ struct sunlit_shader {
     /* sunlit_shader_program.bump_filter_width: the tracer's surface
      * offsets are the footprint times it. */
     float bump_filter_width;
+    /* The image ops that read the hit's own UV map (an INPUT UV op,
+     * unshifted, writes their coordinates): the tracer asks for their
+     * texels as soon as it knows the hit (sunlit__shader_prefetch_uv), so
+     * that the first lookup's wait for memory overlaps the shading
+     * point's set-up. NULL when there is none. */
+    int *uv_images;
+    int uv_image_count;
 };
 #endif
 
@@ -103,6 +111,22 @@ void sunlit__shader_run(const sunlit_shader *shader, const sunlit__shading_point
  * (0, 0, 0, 1). */
 void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
                               int interpolation, int extension, float rgba[4]);
+
+/* Start fetching the texels a lookup at (u, v) will read into the CPU's
+ * caches (a hint: no result, no effect on any lookup's value; nothing for
+ * a texture not yet pinned, a tiled file, or non-finite (u, v)). */
+void sunlit__texture_prefetch(const sunlit_texture *texture, float u, float v,
+                              int interpolation, int extension);
+/* What sunlit__texture_prefetch asks for, for tests: the addresses (at
+ * most 8, their count returned) and the pinned pixels' range (NULL and 0
+ * for a texture that is not pinned). Pins the texture. */
+int sunlit__texture_prefetch_lines(const sunlit_texture *texture, float u, float v,
+                                   int interpolation, int extension, const void *lines[8],
+                                   const void **pixels, size_t *bytes);
+
+/* Prefetch the texels of the program's UV-driven image ops at the hit's
+ * uv (shading.h, uv_images): a hint, no effect on any value. */
+void sunlit__shader_prefetch_uv(const sunlit_shader *shader, const float uv[2]);
 
 /* Cycles' ensure_valid_reflection (kernel/closure/bsdf_util.h): the
  * shading normal n bent towards the geometric one ng (both unit, on the

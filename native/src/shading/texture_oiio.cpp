@@ -62,6 +62,9 @@ struct sunlit_texture {
      * tile): the lookups filter it here (pinned_lookup). NULL for a tiled
      * file, which goes through TextureSystem::texture. */
     std::once_flag pin_once;
+    /* Set (release) once pin_once has run, so that a lookup's check is
+     * one acquire load instead of a std::call_once (texture_system()). */
+    std::atomic<bool> pin_done{false};
     OIIO::ImageCache::Tile *tile = nullptr;
     const unsigned char *pixels = nullptr; /* rows top first, `channels` values a pixel */
     OIIO::TypeDesc::BASETYPE basetype = OIIO::TypeDesc::UNKNOWN;
@@ -138,24 +141,30 @@ ImageInput *create_memory_input()
 
 /* ---- the process's texture system ------------------------------------------ */
 
+TextureSystem *make_texture_system()
+{
+    TextureSystem *system = TextureSystem::create(false);
+    if (!system)
+        return nullptr;
+    system->attribute("max_memory_MB", kCacheMegabytes);
+    system->attribute("autotile", 0);
+    system->attribute("automip", 0);
+    system->attribute("unassociatedalpha", 1);
+    system->attribute("accept_untiled", 1);
+    system->attribute("accept_unmipped", 1);
+    /* A file that fails stays failed until invalidated; retries on a
+     * renderer's hot path only repeat the error. */
+    system->attribute("failure_retries", 0);
+    return system;
+}
+
+/* A function-local static (C++11 [stmt.dcl]: initialised once, thread-
+ * safe), whose every later call is one load of its guard: std::call_once,
+ * which this was, writes two thread-local pointers and calls pthread_once
+ * on every call in libstdc++, and lookups called it per texel fetch. */
 TextureSystem *texture_system()
 {
-    static std::once_flag once;
-    static TextureSystem *system = nullptr;
-    std::call_once(once, [] {
-        system = TextureSystem::create(false);
-        if (!system)
-            return;
-        system->attribute("max_memory_MB", kCacheMegabytes);
-        system->attribute("autotile", 0);
-        system->attribute("automip", 0);
-        system->attribute("unassociatedalpha", 1);
-        system->attribute("accept_untiled", 1);
-        system->attribute("accept_unmipped", 1);
-        /* A file that fails stays failed until invalidated; retries on a
-         * renderer's hot path only repeat the error. */
-        system->attribute("failure_retries", 0);
-    });
+    static TextureSystem *const system = make_texture_system();
     return system;
 }
 
@@ -397,6 +406,15 @@ void pin(sunlit_texture *t)
     t->tile = tile;
 }
 
+/* Pin on the first lookup (from any thread; the others wait for it). */
+inline void ensure_pinned(sunlit_texture *t)
+{
+    if (t->pin_done.load(std::memory_order_acquire))
+        return;
+    std::call_once(t->pin_once, pin, t);
+    t->pin_done.store(true, std::memory_order_release);
+}
+
 /* IEEE 754 binary16 to float (exact; subnormals, infinities and NaN
  * kept), without Imath's library. */
 inline float half_to_float(uint16_t h)
@@ -529,11 +547,67 @@ void filter(const sunlit_texture *t, float x, float y, int interpolation, int ex
  * kernel does (TextureInterpolator: closest at floor(u w); linear and
  * cubic about the texel centres, x = u w - 1/2; Smart as Cubic); texels
  * outside a clipped image are zero, so its border blends towards them. */
+/* Linear filtering of an 8-bit image whose 2 x 2 texels all lie inside
+ * it: what nearly every lookup of a car's textures is. The same sums as
+ * filter<uint8_t> in the same order (so the same floats), with the four
+ * texels' addresses computed once and no wrap or clip tests per texel.
+ * N: the channels read, 1 to 4. */
+template <int N>
+inline void bilinear_u8_inside(const unsigned char *row0, const unsigned char *row1,
+                               size_t texel, float tx, float ty, float out[4])
+{
+    const float wx0 = 1.0f - tx, wy0 = 1.0f - ty;
+    const float w00 = wx0 * wy0, w10 = tx * wy0, w01 = wx0 * ty, w11 = tx * ty;
+    const unsigned char *p10 = row0 + texel, *p11 = row1 + texel;
+    for (int c = 0; c < N; ++c) {
+        float acc = 0.0f;
+        acc += w00 * to_float(uint8_t(row0[c]));
+        acc += w10 * to_float(uint8_t(p10[c]));
+        acc += w01 * to_float(uint8_t(row1[c]));
+        acc += w11 * to_float(uint8_t(p11[c]));
+        out[c] = acc;
+    }
+}
+
+/* The fast case of pinned_lookup; false when the lookup is not one. */
+inline bool bilinear_u8_fast(const sunlit_texture *t, float x, float y, float out[4])
+{
+    const float fx = x - 0.5f, fy = y - 0.5f;
+    const int ix = int(std::floor(fx)), iy = int(std::floor(fy));
+    if (!(ix >= 0 && ix + 1 < t->width && iy >= 0 && iy + 1 < t->height))
+        return false;
+    const float tx = fx - float(ix), ty = fy - float(iy);
+    const size_t texel = size_t(t->channels);
+    const size_t row_bytes = size_t(t->width) * texel;
+    /* Rows are stored top first; iy counts from the bottom, so iy + 1 is
+     * the row before iy's in memory. */
+    const unsigned char *row0 = t->pixels + size_t(t->height - 1 - iy) * row_bytes +
+                                size_t(ix) * texel;
+    const unsigned char *row1 = row0 - row_bytes;
+    switch (t->channels) {
+    case 1:
+        bilinear_u8_inside<1>(row0, row1, texel, tx, ty, out);
+        return true;
+    case 2:
+        bilinear_u8_inside<2>(row0, row1, texel, tx, ty, out);
+        return true;
+    case 3:
+        bilinear_u8_inside<3>(row0, row1, texel, tx, ty, out);
+        return true;
+    default:
+        bilinear_u8_inside<4>(row0, row1, texel, tx, ty, out);
+        return true;
+    }
+}
+
 void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation, int extension,
                    float out[4])
 {
     out[0] = out[1] = out[2] = out[3] = 0.0f;
     const float x = u * float(t->width), y = v * float(t->height);
+    if (t->basetype == TypeDesc::UINT8 && interpolation == SUNLIT_INTERPOLATION_LINEAR &&
+        bilinear_u8_fast(t, x, y, out))
+        return;
     switch (t->basetype) {
     case TypeDesc::UINT8:
         filter<uint8_t>(t, x, y, interpolation, extension, out);
@@ -549,9 +623,78 @@ void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation,
     }
 }
 
+/* The cache lines a lookup at (u, v) reads, as one address in each (the
+ * first and the last texel of every row of its footprint, which holds
+ * the lines between them for linear filtering's two texels): at most 8.
+ * None far outside the image or for NaN (no float-to-int conversion out
+ * of range). */
+int prefetch_addresses(const sunlit_texture *t, float u, float v, int interpolation,
+                       int extension, const void *out[8])
+{
+    float x = u * float(t->width), y = v * float(t->height);
+    const float far = 1073741824.0f; /* 2^30 */
+    if (!(std::fabs(x) < far && std::fabs(y) < far))
+        return 0;
+    int count = 1;
+    if (interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
+        x -= 0.5f;
+        y -= 0.5f;
+        count = interpolation == SUNLIT_INTERPOLATION_LINEAR ? 2 : 4;
+    }
+    int first_x = int(std::floor(x)), first_y = int(std::floor(y));
+    if (count == 4) {
+        first_x -= 1;
+        first_y -= 1;
+    }
+    int xi[4], yi[4];
+    bool xin[4], yin[4];
+    wrap_run(first_x, count, t->width, extension, xi, xin);
+    wrap_run(first_y, count, t->height, extension, yi, yin);
+    const size_t texel = size_t(t->channels) * t->value_bytes;
+    const size_t row_bytes = size_t(t->width) * texel;
+    int n = 0;
+    for (int j = 0; j < count; ++j) {
+        if (!yin[j])
+            continue;
+        const unsigned char *row = t->pixels + size_t(t->height - 1 - yi[j]) * row_bytes;
+        if (xin[0])
+            out[n++] = row + size_t(xi[0]) * texel;
+        if (xin[count - 1])
+            out[n++] = row + size_t(xi[count - 1]) * texel + texel - 1;
+    }
+    return n;
+}
+
 } // namespace
 
 extern "C" {
+
+/* Asks the cache hierarchy for the texels before the lookup reads them,
+ * so that a hit's several lookups wait for memory once, early, instead of
+ * one after another: a 1024^2 image is megabytes, past the caches, and a
+ * fetch from DRAM stalls for about 190 ns on the machine of
+ * docs/rendering.md's figures. */
+void sunlit__texture_prefetch(const sunlit_texture *texture, float u, float v,
+                              int interpolation, int extension)
+{
+    if (!texture->pin_done.load(std::memory_order_acquire) || !texture->pixels)
+        return;
+    const void *lines[8];
+    int n = prefetch_addresses(texture, u, v, interpolation, extension, lines);
+    for (int k = 0; k < n; ++k)
+        __builtin_prefetch(lines[k]);
+}
+
+int sunlit__texture_prefetch_lines(const sunlit_texture *texture, float u, float v,
+                                   int interpolation, int extension, const void *lines[8],
+                                   const void **pixels, size_t *bytes)
+{
+    sunlit_texture *t = const_cast<sunlit_texture *>(texture);
+    ensure_pinned(t);
+    *pixels = t->pixels;
+    *bytes = t->pixels ? size_t(t->width) * t->height * t->channels * t->value_bytes : 0;
+    return t->pixels ? prefetch_addresses(t, u, v, interpolation, extension, lines) : 0;
+}
 
 void sunlit_texture_params_init(sunlit_texture_params *params)
 {
@@ -655,13 +798,12 @@ void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
 {
     rgba[0] = rgba[1] = rgba[2] = 0.0f;
     rgba[3] = 1.0f;
-    TextureSystem *system = texture_system();
-    if (!system || !texture->handle || !std::isfinite(u) || !std::isfinite(v))
+    /* A handle means the TextureSystem exists (create fails without). */
+    if (!texture->handle || !std::isfinite(u) || !std::isfinite(v))
         return;
     int channels = texture->channels < 4 ? texture->channels : 4;
     float value[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-    sunlit_texture *t = const_cast<sunlit_texture *>(texture);
-    std::call_once(t->pin_once, pin, t); /* once done, an atomic load */
+    ensure_pinned(const_cast<sunlit_texture *>(texture));
     if (texture->pixels) {
         /* The pinned image, filtered here: Cycles' interpolation exactly,
          * and without TextureSystem::texture's per-call tile search (the
@@ -670,6 +812,9 @@ void sunlit__texture_lookup_f(const sunlit_texture *texture, float u, float v,
          * time (bench/bench_textures.c). */
         pinned_lookup(texture, u, v, interpolation, extension, value);
     } else {
+        TextureSystem *system = texture_system();
+        if (!system)
+            return;
         TextureOpt opt;
         opt.swrap = opt.twrap = wrap_of(sunlit_texture_extension(extension));
         opt.interpmode = interp_of(sunlit_texture_interpolation(interpolation));
