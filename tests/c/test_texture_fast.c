@@ -139,7 +139,7 @@ static void test_prefetch_addresses(void)
                                  SUNLIT_EXTENSION_CLIP); /* must not fault */
     }
     CHECK(pixels != NULL && size == (size_t)W * H * 3);
-    int outside = 0, wrong_first = 0, inside_linear = 0;
+    int outside = 0, wrong_first = 0, inside_linear = 0, uncovered = 0;
     for (int n = 0; n < 20000; ++n) {
         /* Half inside the image, half far around it. */
         float span = n % 8 < 4 ? 1.0f : 40.0f, u = span * (uniform() - 0.5f) + 0.5f,
@@ -153,7 +153,8 @@ static void test_prefetch_addresses(void)
             if (a < base || a >= base + size)
                 ++outside;
         }
-        /* Inside the image, linear: the first address is texel
+        /* Inside the image, linear: one address or two a row (the lines
+         * of its texel pair), the first texel
          * (floor(x - 1/2), floor(y - 1/2)), rows stored top first. */
         float x = u * W - 0.5f, y = v * H - 0.5f;
         if (interpolation == SUNLIT_INTERPOLATION_LINEAR && x >= 0.0f && x < W - 1 &&
@@ -162,13 +163,24 @@ static void test_prefetch_addresses(void)
             const unsigned char *want =
                 (const unsigned char *)pixels + ((size_t)(H - 1 - iy) * W + (size_t)ix) * 3;
             ++inside_linear;
-            if (count != 4 || lines[0] != want)
+            if (count < 2 || lines[0] != want)
                 ++wrong_first;
+            /* Every byte of the four texels lies in a line asked for. */
+            for (int j = 0; j < 2; ++j)
+                for (int b = 0; b < 6; ++b) {
+                    uintptr_t line = ((uintptr_t)want - (size_t)j * W * 3 + (size_t)b) >> 6;
+                    int found = 0;
+                    for (int k = 0; k < count; ++k)
+                        found |= ((uintptr_t)lines[k] >> 6) == line;
+                    if (!found)
+                        ++uncovered;
+                }
         }
     }
     CHECK(outside == 0);
     CHECK(wrong_first == 0);
     CHECK(inside_linear > 1000);
+    CHECK(uncovered == 0);
     sunlit_texture_destroy(t);
 }
 

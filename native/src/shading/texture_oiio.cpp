@@ -628,13 +628,36 @@ void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation,
  * the lines between them for linear filtering's two texels): at most 8.
  * None far outside the image or for NaN (no float-to-int conversion out
  * of range). */
-int prefetch_addresses(const sunlit_texture *t, float u, float v, int interpolation,
-                       int extension, const void *out[8])
+inline int prefetch_addresses(const sunlit_texture *t, float u, float v, int interpolation,
+                              int extension, const void *out[8])
 {
     float x = u * float(t->width), y = v * float(t->height);
     const float far = 1073741824.0f; /* 2^30 */
     if (!(std::fabs(x) < far && std::fabs(y) < far))
         return 0;
+    const size_t texel = size_t(t->channels) * t->value_bytes;
+    const size_t row_bytes = size_t(t->width) * texel;
+    if (interpolation == SUNLIT_INTERPOLATION_LINEAR) {
+        /* The common case, linear inside the image: each of the two rows'
+         * texel pairs, once per 64-byte line it touches (x86's line; the
+         * pair spans two lines only when it straddles a boundary). */
+        const float fx = x - 0.5f, fy = y - 0.5f;
+        if (fx >= 0.0f && fy >= 0.0f) {
+            const int ix = int(fx), iy = int(fy); /* floor: both are >= 0 */
+            if (ix + 1 < t->width && iy + 1 < t->height) {
+                const unsigned char *row0 =
+                    t->pixels + size_t(t->height - 1 - iy) * row_bytes + size_t(ix) * texel;
+                int n = 0;
+                for (const unsigned char *first : {row0, row0 - row_bytes}) {
+                    const unsigned char *last = first + 2 * texel - 1;
+                    out[n++] = first;
+                    if ((uintptr_t(first) >> 6) != (uintptr_t(last) >> 6))
+                        out[n++] = last;
+                }
+                return n;
+            }
+        }
+    }
     int count = 1;
     if (interpolation != SUNLIT_INTERPOLATION_CLOSEST) {
         x -= 0.5f;
@@ -650,8 +673,6 @@ int prefetch_addresses(const sunlit_texture *t, float u, float v, int interpolat
     bool xin[4], yin[4];
     wrap_run(first_x, count, t->width, extension, xi, xin);
     wrap_run(first_y, count, t->height, extension, yi, yin);
-    const size_t texel = size_t(t->channels) * t->value_bytes;
-    const size_t row_bytes = size_t(t->width) * texel;
     int n = 0;
     for (int j = 0; j < count; ++j) {
         if (!yin[j])
