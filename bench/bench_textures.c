@@ -16,7 +16,11 @@
  *           in one run: seconds per sample and their ratio (the goal: at
  *           most 1.3x).
  *
- *   bench_textures [--quick] [--big] [--folder DIR]
+ *   bench_textures [--quick] [--big] [--side S] [--folder DIR]
+ *
+ * --side S: the time figure's three images S x S instead of 1024 x 1024
+ * (e.g. 16: they stay in the first-level cache, so the ratio is the
+ * shading's arithmetic alone, without waiting for memory).
  *
  * Prints one line per figure and ends with texture_memory_ratio=X and
  * texture_time_ratio=Y.
@@ -340,7 +344,7 @@ static double seconds_per_sample(sunlit_scene *scene, int samples)
 
 int main(int argc, char **argv)
 {
-    int quick = 0, big = 0;
+    int quick = 0, big = 0, side = 1024;
     const char *folder = "/tmp";
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--quick"))
@@ -349,17 +353,28 @@ int main(int argc, char **argv)
             big = 1;
         else if (!strcmp(argv[k], "--folder") && k + 1 < argc)
             folder = argv[++k];
+        else if (!strcmp(argv[k], "--side") && k + 1 < argc)
+            side = atoi(argv[++k]);
     }
     double memory_ratio = memory_figure(folder, quick ? 4 : 16, 1024, "memory");
     if (big)
         memory_figure(folder, 160, 2048, "scale (about 2 GB)");
 
+    if (side < 2 || side > 16384) {
+        fprintf(stderr, "bench_textures: --side %d, expected 2 .. 16384\n", side);
+        return 2;
+    }
     char path[1024];
-    snprintf(path, sizeof path, "%s/texture-1024-0.ppm", folder);
+    for (int k = 0; k < 3; ++k) {
+        snprintf(path, sizeof path, "%s/texture-%d-%d.ppm", folder, side, k);
+        if (access(path, R_OK) != 0)
+            write_ppm(path, side, k);
+    }
+    snprintf(path, sizeof path, "%s/texture-%d-0.ppm", folder, side);
     sunlit_texture *albedo = open_texture(path, SUNLIT_TEXTURE_SRGB);
-    snprintf(path, sizeof path, "%s/texture-1024-1.ppm", folder);
+    snprintf(path, sizeof path, "%s/texture-%d-1.ppm", folder, side);
     sunlit_texture *data = open_texture(path, SUNLIT_TEXTURE_DATA);
-    snprintf(path, sizeof path, "%s/texture-1024-2.ppm", folder);
+    snprintf(path, sizeof path, "%s/texture-%d-2.ppm", folder, side);
     sunlit_texture *normals = open_texture(path, SUNLIT_TEXTURE_DATA);
     sunlit_material *textured = paint(albedo, data, normals, 1);
     sunlit_material *plain = paint(albedo, data, normals, 0);
@@ -374,11 +389,11 @@ int main(int argc, char **argv)
         rays_textured = last_rays_per_sample;
     }
     double ratio = best_textured / best_plain;
-    printf("time: 160 x 90, %d samples, best of %d alternated: the textures' means as "
-           "constants %.2f ms a sample (%.0f rays), textured (albedo, roughness channel, normal "
-           "map) %.2f ms (%.0f rays): %.3fx a sample, %.3fx a ray\n",
-           samples, rounds, 1e3 * best_plain, rays_plain, 1e3 * best_textured, rays_textured,
-           ratio, ratio * rays_plain / rays_textured);
+    printf("time: 160 x 90, %d samples, best of %d alternated, images of %d x %d: the textures' "
+           "means as constants %.2f ms a sample (%.0f rays), textured (albedo, roughness "
+           "channel, normal map) %.2f ms (%.0f rays): %.3fx a sample, %.3fx a ray\n",
+           samples, rounds, side, side, 1e3 * best_plain, rays_plain, 1e3 * best_textured,
+           rays_textured, ratio, ratio * rays_plain / rays_textured);
     printf("texture_memory_ratio=%.3f\n", memory_ratio);
     printf("texture_time_ratio=%.3f\n", ratio);
     sunlit_scene_destroy(textured_scene);
