@@ -294,7 +294,7 @@ void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], flo
      * edges from its first corner, as barycentric steps (the tracer passes
      * the ray's footprint times the program's bump filter width). */
     float e[2][3];
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; (needs & SUNLIT__NEEDS_OFFSETS) && k < 3; ++k) {
         float a = d->positions[3 * (size_t)idx[0] + k];
         e[0][k] = d->positions[3 * (size_t)idx[1] + k] - a;
         e[1][k] = d->positions[3 * (size_t)idx[2] + k] - a;

@@ -102,6 +102,31 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     const float *p2 = d->positions + 3 * (size_t)idx[2];
     float w = 1.0f - u - v;
 
+    if (d->uv_mode != SUNLIT_ATTRIBUTE_NONE) {
+        const float *a, *b, *c;
+        if (d->uv_mode == SUNLIT_ATTRIBUTE_PER_VERTEX) {
+            a = d->uvs + 2 * (size_t)idx[0];
+            b = d->uvs + 2 * (size_t)idx[1];
+            c = d->uvs + 2 * (size_t)idx[2];
+        } else {
+            a = d->uvs + 6 * (size_t)tri;
+            b = a + 2;
+            c = a + 4;
+        }
+        hit->uv[0] = w * a[0] + u * b[0] + v * c[0];
+        hit->uv[1] = w * a[1] + u * b[1] + v * c[1];
+    } else {
+        hit->uv[0] = u;
+        hit->uv[1] = v;
+    }
+    uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
+    hit->material = sunlit__material_node(scene->live_materials[material]);
+    /* The program's first lookups will read the texels at this UV: ask
+     * for them first (their DRAM misses overlap the rest of the hit's
+     * set-up, the position and the normals below). */
+    if (hit->material->shader)
+        sunlit__shader_prefetch_uv(hit->material->shader, hit->uv);
+
     /* Position from the barycentrics rather than origin + t direction: its
      * error is that of the triangle's own coordinates, whatever the
      * ray's length (Waechter & Binder 2019, sec. 6.2.1). */
@@ -155,29 +180,6 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     if (!smooth)
         memcpy(hit->shading_normal, ng, sizeof hit->shading_normal);
 
-    if (d->uv_mode != SUNLIT_ATTRIBUTE_NONE) {
-        const float *a, *b, *c;
-        if (d->uv_mode == SUNLIT_ATTRIBUTE_PER_VERTEX) {
-            a = d->uvs + 2 * (size_t)idx[0];
-            b = d->uvs + 2 * (size_t)idx[1];
-            c = d->uvs + 2 * (size_t)idx[2];
-        } else {
-            a = d->uvs + 6 * (size_t)tri;
-            b = a + 2;
-            c = a + 4;
-        }
-        hit->uv[0] = w * a[0] + u * b[0] + v * c[0];
-        hit->uv[1] = w * a[1] + u * b[1] + v * c[1];
-    } else {
-        hit->uv[0] = u;
-        hit->uv[1] = v;
-    }
-    uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
-    hit->material = sunlit__material_node(scene->live_materials[material]);
-    /* The program's first lookups will read the texels at this UV: ask
-     * for them now (a cache miss overlaps the rest of the hit's set-up). */
-    if (hit->material->shader)
-        sunlit__shader_prefetch_uv(hit->material->shader, hit->uv);
     hit->instance_id = instance_id;
     hit->mesh_id = in->mesh_id;
     hit->triangle = tri;
