@@ -8,8 +8,11 @@
  * JPEG) is the library's: the whole image is one tile of the cache, which
  * a texture pins on its first lookup and interpolates as Cycles' CPU kernel
  * does (TextureSystem::texture searched the cache for the tile on every
- * call, which made a textured sample 1.9x the untextured one against 1.4x
- * now, bench/bench_textures.c; it is still used for tiled files).
+ * call, which made a textured sample 1.9x the untextured one,
+ * bench/bench_textures.c; it is still used for tiled files). A hit asks
+ * for the texels of its UV-driven lookups before it shades
+ * (sunlit__texture_prefetch), since a megabyte image's texel is a DRAM
+ * miss and a hit's three lookups otherwise wait for three in a row.
  *
  * One TextureSystem serves the process (made on first use, never freed: it
  * stays reachable, and renders on other threads may still read it while a
@@ -543,10 +546,6 @@ void filter(const sunlit_texture *t, float x, float y, int interpolation, int ex
                 add_texel<T>(t, xi[i], yi[j], wx[i] * wy[j], out);
 }
 
-/* The stored channels at Blender's (u, v), interpolated as Cycles' CPU
- * kernel does (TextureInterpolator: closest at floor(u w); linear and
- * cubic about the texel centres, x = u w - 1/2; Smart as Cubic); texels
- * outside a clipped image are zero, so its border blends towards them. */
 /* Linear filtering of an 8-bit image whose 2 x 2 texels all lie inside
  * it: what nearly every lookup of a car's textures is. The same sums as
  * filter<uint8_t> in the same order (so the same floats), with the four
@@ -600,6 +599,10 @@ inline bool bilinear_u8_fast(const sunlit_texture *t, float x, float y, float ou
     }
 }
 
+/* The stored channels at Blender's (u, v), interpolated as Cycles' CPU
+ * kernel does (TextureInterpolator: closest at floor(u w); linear and
+ * cubic about the texel centres, x = u w - 1/2; Smart as Cubic); texels
+ * outside a clipped image are zero, so its border blends towards them. */
 void pinned_lookup(const sunlit_texture *t, float u, float v, int interpolation, int extension,
                    float out[4])
 {
@@ -692,9 +695,9 @@ extern "C" {
 
 /* Asks the cache hierarchy for the texels before the lookup reads them,
  * so that a hit's several lookups wait for memory once, early, instead of
- * one after another: a 1024^2 image is megabytes, past the caches, and a
- * fetch from DRAM stalls for about 190 ns on the machine of
- * docs/rendering.md's figures. */
+ * one after another: a 1024^2 image is megabytes, past the caches, and
+ * its texels are DRAM reads (docs/rendering.md, "Textures and shading
+ * programs"). */
 void sunlit__texture_prefetch(const sunlit_texture *texture, float u, float v,
                               int interpolation, int extension)
 {
