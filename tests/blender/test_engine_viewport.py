@@ -41,6 +41,19 @@ def wait_passes(view, passes, timeout=20.0):
     return view.pixels()
 
 
+def rendered_and_fresh(view, depsgraph, params, region):
+    """(the view's image after its restart, a fresh export's image of the
+    same depsgraph and view), each after 16 passes."""
+    view.view(params, *region)
+    shown = wait_passes(view, 16)
+    fresh = viewport.ViewportRender()
+    fresh.sync(depsgraph)
+    fresh.view(params, *region)
+    again = wait_passes(fresh, 16)
+    fresh.free()
+    return shown, again
+
+
 def updated(view, depsgraph, change):
     """Make `change`, let the depsgraph evaluate it and hand its updates to
     view.update, as Blender calls view_update: depsgraph.updates is only
@@ -99,13 +112,7 @@ def main(checks):
         bpy.data.objects["lamp"].location.z += 1.0
 
     outcome = updated(view, depsgraph, move)
-    view.view(params, *region)
-    moved = wait_passes(view, 16)
-    fresh = viewport.ViewportRender()
-    fresh.sync(depsgraph)
-    fresh.view(params, *region)
-    again = wait_passes(fresh, 16)
-    fresh.free()
+    moved, again = rendered_and_fresh(view, depsgraph, params, region)
     checks.check("viewport: a move is applied in place and restarts the render",
                  outcome == "moved" and view.exports == exports and
                  view.generation == generation + 1 and
@@ -159,13 +166,7 @@ def main(checks):
                  outcome == "exported" and view.exports == exports + 1 and
                  view.scene is not busy_scene and view.error is None,
                  "%s, exports %d -> %d, error %s" % (outcome, exports, view.exports, view.error))
-    view.view(params, *region)
-    busy_moved = wait_passes(view, 16)
-    fresh = viewport.ViewportRender()
-    fresh.sync(depsgraph)
-    fresh.view(params, *region)
-    busy_fresh = wait_passes(fresh, 16)
-    fresh.free()
+    busy_moved, busy_fresh = rendered_and_fresh(view, depsgraph, params, region)
     checks.check("viewport: ... and renders the moved scene as a fresh export",
                  busy_moved is not None and busy_fresh is not None and
                  float(np.abs(busy_moved[0] - busy_fresh[0]).max()) <= 1e-5)
