@@ -497,7 +497,8 @@ def case_udim(folder):
     """A tiled (UDIM) image: tile 1001 red, 1002 green, files named
     paint.<UDIM>.png as Blender writes them; the Base Color reads each
     tile's own image at the UV's tile (Blender's numbering), and a UV on no
-    tile reads black."""
+    tile reads black; the same once the tiles are packed into the .blend and
+    their files deleted."""
     for number, colour in ((1001, (1.0, 0.0, 0.0, 1.0)), (1002, (0.0, 1.0, 0.0, 1.0))):
         image = bpy.data.images.new("udim-%d" % number, 4, 4)
         image.pixels.foreach_set(np.tile(colour, 16).astype(np.float32))
@@ -521,9 +522,23 @@ def case_udim(folder):
                   "color_input")
     got = {uv: tuple(np.round(registers(build, uv=uv)[colour["color_input"]][:3], 6))
            for uv in ((0.5, 0.5), (1.5, 0.5), (0.5, 1.5))} if colour else {}
-    check("... tile 1001 red, 1002 green, no tile (1011) black",
-          got == {(0.5, 0.5): (1.0, 0.0, 0.0), (1.5, 0.5): (0.0, 1.0, 0.0),
-                  (0.5, 1.5): (0.0, 0.0, 0.0)}, str(got))
+    expected = {(0.5, 0.5): (1.0, 0.0, 0.0), (1.5, 0.5): (0.0, 1.0, 0.0),
+                (0.5, 1.5): (0.0, 0.0, 0.0)}
+    check("... tile 1001 red, 1002 green, no tile (1011) black", got == expected, str(got))
+    # Packed into the .blend, its files gone: each tile from its packed bytes.
+    tiled.pack()
+    for number in (1001, 1002):
+        os.remove(os.path.join(folder, "paint.%d.png" % number))
+    check("UDIM packed: one packed file per tile",
+          sorted(e.tile_number for e in tiled.packed_files) == [1001, 1002],
+          str([(e.tile_number, e.filepath) for e in tiled.packed_files]))
+    build = export.compile_material(m)
+    check("... no warning (the files are gone)", not build.warnings, "; ".join(build.warnings))
+    colour = find(build.spec, "lambert" if compat.principled_is_layered() else "disney-diffuse",
+                  "color_input")
+    got = {uv: tuple(np.round(registers(build, uv=uv)[colour["color_input"]][:3], 6))
+           for uv in expected} if colour else {}
+    check("... the same colours from the packed tiles", got == expected, str(got))
 
 
 def main():

@@ -1330,12 +1330,12 @@ def _cached_texture(key, make):
     return texture
 
 
-def _unpacked_file(image, packed):
+def _unpacked_file(image, packed, filepath=None):
     """The path of a packed image's bytes written once to Blender's session
     temporary folder (bpy.app.tempdir, removed when Blender exits), named by
-    their hash, with the extension of the image's file so that the format
-    is recognised; None when they cannot be read or written (the pixels
-    path is taken then)."""
+    their hash, with the extension of the image's file (`filepath`'s when
+    given: a packed UDIM tile's own) so that the format is recognised; None
+    when they cannot be read or written (the pixels path is taken then)."""
     import hashlib
 
     import bpy  # only inside Blender
@@ -1346,7 +1346,8 @@ def _unpacked_file(image, packed):
         return None
     if not data:
         return None
-    extension = os.path.splitext(image.filepath_raw or image.name)[1].lower() or ".png"
+    extension = os.path.splitext(filepath or image.filepath_raw or image.name)[1].lower() \
+        or ".png"
     folder = os.path.join(bpy.app.tempdir or tempfile.gettempdir(), "sunlit-packed")
     path = os.path.join(folder, hashlib.sha1(data).hexdigest()[:20] + extension)
     if not os.path.exists(path):
@@ -1361,15 +1362,44 @@ def _unpacked_file(image, packed):
     return path
 
 
+def _packed_tiles(image):
+    """{tile number: (bytes' path in the session folder, packed file's path)}
+    of a tiled image's packed tiles (Image.packed_files, one per tile since
+    Blender 3.0, each with its tile_number)."""
+    found = {}
+    for entry in getattr(image, "packed_files", ()):
+        number = getattr(entry, "tile_number", 0)
+        if number and number not in found:
+            path = _unpacked_file(image, entry.packed_file, entry.filepath)
+            if path is not None:
+                found[number] = (path, entry.filepath)
+    return found
+
+
 def _udim_tiles(image, path, alpha, note):
     """[(tile number, (key, native.Texture))] of a tiled (UDIM) image: each
-    tile's file, its path from the image's with <UDIM> (1001, 1002, ...) or
-    <UVTILE> (u1_v1, ...) replaced (Blender's two tokens)."""
+    tile packed in the .blend from its bytes (written once to the session
+    folder, as a packed image's), else its file, the path from the image's
+    with <UDIM> (1001, 1002, ...) or <UVTILE> (u1_v1, ...) replaced
+    (Blender's two tokens)."""
     import bpy  # only inside Blender
 
     colorspace = image_colorspace(image, note)
+    packed = _packed_tiles(image)
     tiles = []
     for tile in image.tiles:
+        if tile.number in packed:
+            unpacked = packed[tile.number][0]
+            key = ("packed", unpacked, colorspace, alpha)
+
+            def load_packed(unpacked=unpacked):
+                try:
+                    return native.Texture.load(unpacked, colorspace=colorspace, alpha=alpha)
+                except native.SunlitError as error:
+                    raise TextureError("image '%s': %s" % (image.name, error)) from None
+
+            tiles.append((tile.number, (key, _cached_texture(key, load_packed))))
+            continue
         offset = tile.number - 1001
         tile_path = path.replace("<UDIM>", str(tile.number)).replace(
             "<UVTILE>", "u%d_v%d" % (offset % 10 + 1, offset // 10 + 1))
@@ -1428,7 +1458,8 @@ def image_texture(image, node, note):
                     raise TextureError("image '%s': %s" % (image.name, error)) from None
 
             return key, _cached_texture(key, load_packed)
-    in_memory = (source == "GENERATED" or packed is not None
+    # A tiled image's packed tiles are read tile by tile (_udim_tiles).
+    in_memory = (source == "GENERATED" or (packed is not None and source != "TILED")
                  or image.is_dirty or source == "VIEWER")
     if not in_memory:
         if source in ("SEQUENCE", "MOVIE"):
