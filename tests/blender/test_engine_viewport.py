@@ -125,6 +125,30 @@ def main(checks):
     # A selection changes nothing; a setting or a material exports again.
     outcome = updated(view, depsgraph, lambda: bpy.data.objects["cube"].select_set(True))
     checks.check("viewport: a selection changes nothing", outcome == "unchanged", str(outcome))
+    # A Shadow Terminator offset: Blender 4+ tags the Object with no flag
+    # (sent in place, the render restarts); 3.x's Cycles setting tags nothing.
+    cube = bpy.data.objects["cube"]
+    generation = view.generation
+
+    def offset():
+        if hasattr(cube, "shadow_terminator_geometry_offset"):
+            cube.shadow_terminator_geometry_offset = 0.5
+        else:
+            cube.cycles.shadow_terminator_geometry_offset = 0.5
+
+    outcome = updated(view, depsgraph, offset)
+    if bpy.app.version >= (4, 0, 0):
+        checks.check("viewport: a changed Shadow Terminator offset is sent in place",
+                     outcome == "moved" and view.exports == exports and
+                     view.terminators[cube.original.as_pointer()] == (0.5, 0.0),
+                     "%s, exports %d -> %d" % (outcome, exports, view.exports))
+        shown, again = rendered_and_fresh(view, depsgraph, params, region)
+        checks.check("... the render restarts as a fresh export's",
+                     view.generation == generation + 1 and
+                     float(np.abs(shown[0] - again[0]).max()) <= 1e-5)
+    else:
+        checks.check("viewport: 3.x tags no update for a Shadow Terminator offset",
+                     outcome is None, str(outcome))
     generation = view.generation
     bpy.context.scene.sunlit.max_bounces = 1
     view.view(params, *region, bpy.context.scene)

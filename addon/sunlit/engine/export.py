@@ -48,6 +48,9 @@ class ExportStats:
         # object's address -> ("instance", id) or ("lamp", id), so that the
         # viewport can move them without exporting again.
         self.placements = {}
+        # Their Shadow Terminator offsets as exported (address -> (geometry,
+        # shading)): the viewport sends a changed one without an export.
+        self.terminators = {}
         self.warnings = []           # each once
         self.seconds = 0.0
 
@@ -269,10 +272,12 @@ class _Exporter:
         instance_id = self.scene.add_instance(mesh_id, _matrix(matrix_world))
         # Per object, as in Cycles: a particle's or collection's instance
         # takes the instanced object's settings.
-        self.scene.set_instance_shadow_terminator(instance_id, *compat.shadow_terminator(obj))
+        terminator = compat.shadow_terminator(obj)
+        self.scene.set_instance_shadow_terminator(instance_id, *terminator)
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
+            self.stats.terminators[obj.original.as_pointer()] = terminator
 
     def lamp(self, instance):
         lamp = lamp_params(instance.object, instance.matrix_world, self.stats)

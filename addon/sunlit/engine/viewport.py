@@ -10,7 +10,7 @@ where there is no GPU.
 import bpy
 import numpy as np
 
-from .. import native
+from .. import compat, native
 from . import export, session
 
 # The viewport renders at this fraction of the region's size, and at most
@@ -74,6 +74,7 @@ class ViewportRender:
         self.scene = None
         self.render = None
         self.placements = {}
+        self.terminators = {}
         self.values = None
         self.exports = 0  # full exports (the tests read it)
         self.key = None
@@ -104,6 +105,7 @@ class ViewportRender:
             stats = export.export_scene(depsgraph, scene, session.material_cache())
             self.warnings = list(stats.warnings)
             self.placements = stats.placements
+            self.terminators = stats.terminators
             frame = session.FrameRender(depsgraph)
             environment = frame._environment()
             self.warnings += frame.warnings
@@ -122,11 +124,14 @@ class ViewportRender:
         instancers) get their new transform in the library's scene (its top
         level is rebuilt, no mesh), a Scene update that leaves scene.sunlit
         as it was (a selection) changes nothing, anything else exports the
-        whole scene again. Returns "moved", "unchanged" or "exported"."""
+        whole scene again; an object whose update carries no flag but whose
+        Shadow Terminator offsets changed (Blender 4+ tags an Object so; 3.x's
+        Cycles settings tag nothing) gets them in place. Returns "moved" (a
+        change made in place), "unchanged" or "exported"."""
         if self.scene is None:
             self.sync(depsgraph)
             return "exported"
-        moves = []
+        moves, terminators = [], []
         for update in depsgraph.updates:
             block = update.id
             flags = (update.is_updated_transform, update.is_updated_geometry,
@@ -137,18 +142,28 @@ class ViewportRender:
                 continue
             if isinstance(block, bpy.types.Object) and not any(flags[1:]):
                 if not flags[0]:
-                    continue  # selected, renamed: nothing the render shows
+                    # Selected, renamed: nothing the render shows; or an
+                    # object setting such as its Shadow Terminator.
+                    address = block.original.as_pointer()
+                    offsets = compat.shadow_terminator(block)
+                    known = self.terminators.get(address)
+                    if known is not None and offsets != known:
+                        terminators.append((self.placements[address][1], address, offsets))
+                    continue
                 placed = self.placements.get(block.original.as_pointer())
                 if placed is not None and not _instancer(block):
                     moves.append((placed, block))
                     continue
             self.sync(depsgraph)
             return "exported"
-        if not moves:
+        if not moves and not terminators:
             return "unchanged"
         self.stop()  # the scene cannot commit while a render of it runs
         stats = export.ExportStats()
         try:
+            for ident, address, offsets in terminators:
+                self.scene.set_instance_shadow_terminator(ident, *offsets)
+                self.terminators[address] = offsets
             for (kind, ident), obj in moves:
                 if kind == "instance":
                     self.scene.set_instance_transform(ident, np.array(obj.matrix_world))
