@@ -1330,6 +1330,19 @@ def _cached_texture(key, make):
     return texture
 
 
+def _file_texture(image, key, path, colorspace, alpha):
+    """(key, native.Texture) of an image's file, or of its packed bytes
+    written to one, read by the library through the cache; a file the
+    library refuses raises TextureError naming the image."""
+    def load():
+        try:
+            return native.Texture.load(path, colorspace=colorspace, alpha=alpha)
+        except native.SunlitError as error:
+            raise TextureError("image '%s': %s" % (image.name, error)) from None
+
+    return key, _cached_texture(key, load)
+
+
 def _unpacked_file(image, packed, filepath=None):
     """The path of a packed image's bytes written once to Blender's session
     temporary folder (bpy.app.tempdir, removed when Blender exits), named by
@@ -1390,15 +1403,8 @@ def _udim_tiles(image, path, alpha, note):
     for tile in image.tiles:
         if tile.number in packed:
             unpacked = packed[tile.number][0]
-            key = ("packed", unpacked, colorspace, alpha)
-
-            def load_packed(unpacked=unpacked):
-                try:
-                    return native.Texture.load(unpacked, colorspace=colorspace, alpha=alpha)
-                except native.SunlitError as error:
-                    raise TextureError("image '%s': %s" % (image.name, error)) from None
-
-            tiles.append((tile.number, (key, _cached_texture(key, load_packed))))
+            tiles.append((tile.number, _file_texture(
+                image, ("packed", unpacked, colorspace, alpha), unpacked, colorspace, alpha)))
             continue
         offset = tile.number - 1001
         tile_path = path.replace("<UDIM>", str(tile.number)).replace(
@@ -1411,14 +1417,7 @@ def _udim_tiles(image, path, alpha, note):
                  % (tile.number, tile_path))
             continue
         key = ("file", tile_path, stat.st_mtime_ns, stat.st_size, colorspace, alpha)
-
-        def load(tile_path=tile_path):
-            try:
-                return native.Texture.load(tile_path, colorspace=colorspace, alpha=alpha)
-            except native.SunlitError as error:
-                raise TextureError("image '%s': %s" % (image.name, error)) from None
-
-        tiles.append((tile.number, (key, _cached_texture(key, load))))
+        tiles.append((tile.number, _file_texture(image, key, tile_path, colorspace, alpha)))
     if not tiles:
         raise TextureError("image '%s': none of its UDIM tiles' files was found" % image.name)
     return tiles
@@ -1449,15 +1448,8 @@ def image_texture(image, node, note):
         path = _unpacked_file(image, packed)
         if path is not None:
             colorspace = image_colorspace(image, note)
-            key = ("packed", path, colorspace, alpha)
-
-            def load_packed():
-                try:
-                    return native.Texture.load(path, colorspace=colorspace, alpha=alpha)
-                except native.SunlitError as error:
-                    raise TextureError("image '%s': %s" % (image.name, error)) from None
-
-            return key, _cached_texture(key, load_packed)
+            return _file_texture(image, ("packed", path, colorspace, alpha), path, colorspace,
+                                 alpha)
     # A tiled image's packed tiles are read tile by tile (_udim_tiles).
     in_memory = (source == "GENERATED" or (packed is not None and source != "TILED")
                  or image.is_dirty or source == "VIEWER")
@@ -1475,14 +1467,7 @@ def image_texture(image, node, note):
             raise TextureError("image '%s': file '%s' not found" % (image.name, path)) from None
         colorspace = image_colorspace(image, note)
         key = ("file", path, stat.st_mtime_ns, stat.st_size, colorspace, alpha)
-
-        def load():
-            try:
-                return native.Texture.load(path, colorspace=colorspace, alpha=alpha)
-            except native.SunlitError as error:
-                raise TextureError("image '%s': %s" % (image.name, error)) from None
-
-        return key, _cached_texture(key, load)
+        return _file_texture(image, key, path, colorspace, alpha)
 
     width, height = image.size
     channels = image.channels
