@@ -791,7 +791,8 @@ static void udim_lookup(const sunlit_shader *s, const sunlit_shader_op *op, floa
     for (int k = 0; k < n; ++k)
         if (table[1 + 2 * k] == tile) {
             sunlit__texture_lookup_f(s->textures[(int)table[2 + 2 * k]], u - fu, v - fv,
-                                     op->mode & 15, (op->mode >> 4) & 15, out);
+                                     sunlit__image_interpolation(op->mode),
+                                     sunlit__image_extension(op->mode), out);
             return;
         }
 }
@@ -854,11 +855,12 @@ void sunlit__shader_run(const sunlit_shader *s, const sunlit__shading_point *sp,
             bump(sp, op, a, b, op->in[2] >= 0 ? c : NULL, out);
             break;
         case SUNLIT_OP_IMAGE:
-            if (op->mode >> 8)
+            if (sunlit__image_is_udim(op->mode))
                 udim_lookup(s, op, a[0], a[1], out);
             else
-                sunlit__texture_lookup_f(s->textures[op->resource], a[0], a[1], op->mode & 15,
-                                         (op->mode >> 4) & 15, out);
+                sunlit__texture_lookup_f(s->textures[op->resource], a[0], a[1],
+                                         sunlit__image_interpolation(op->mode),
+                                         sunlit__image_extension(op->mode), out);
             break;
         case SUNLIT_OP_MATH: {
             float v = math_op(op->mode, a[0], b[0], c[0]);
@@ -1057,8 +1059,9 @@ void sunlit__shader_prefetch_uv(const sunlit_shader *s, const float uv[2])
 {
     for (int k = 0; k < s->uv_image_count; ++k) {
         const sunlit_shader_op *op = &s->ops[s->uv_images[k]];
-        sunlit__texture_prefetch(s->textures[op->resource], uv[0], uv[1], op->mode & 15,
-                                 (op->mode >> 4) & 15);
+        sunlit__texture_prefetch(s->textures[op->resource], uv[0], uv[1],
+                                 sunlit__image_interpolation(op->mode),
+                                 sunlit__image_extension(op->mode));
     }
 }
 

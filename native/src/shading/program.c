@@ -195,13 +195,14 @@ static sunlit_status check_op(const sunlit_shader_program *p, const sunlit_shade
                             op->opcode, op->mode, top);
     switch (op->opcode) {
     case SUNLIT_OP_IMAGE:
-        if ((op->mode & 15) > SUNLIT_INTERPOLATION_SMART || ((op->mode >> 4) & 15) >
-            SUNLIT_EXTENSION_MIRROR || (op->mode >> 8) < 0 || (op->mode >> 8) > 1)
+        if (sunlit__image_interpolation(op->mode) > SUNLIT_INTERPOLATION_SMART ||
+            sunlit__image_extension(op->mode) > SUNLIT_EXTENSION_MIRROR || (op->mode >> 8) < 0 ||
+            (op->mode >> 8) > 1)
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": op %d: mode %#x is not interpolation | extension << 4 | "
                                 "udim << 8",
                                 index, (unsigned)op->mode);
-        if (op->mode >> 8) {
+        if (sunlit__image_is_udim(op->mode)) {
             int64_t at = op->resource;
             if (at < 0 || at >= p->data_count)
                 return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -296,7 +297,7 @@ static int find_uv_images(sunlit_shader *s)
 {
     for (int j = 0; j < s->op_count; ++j) {
         const sunlit_shader_op *op = &s->ops[j];
-        if (op->opcode != SUNLIT_OP_IMAGE || (op->mode >> 8) || op->in[0] < 0)
+        if (op->opcode != SUNLIT_OP_IMAGE || sunlit__image_is_udim(op->mode) || op->in[0] < 0)
             continue;
         int writer = j - 1;
         while (writer >= 0 && s->ops[writer].out != op->in[0])

@@ -106,6 +106,12 @@ typedef struct sunlit__shading_point {
 void sunlit__shader_run(const sunlit_shader *shader, const sunlit__shading_point *point,
                         float (*registers)[4]);
 
+/* The fields of an IMAGE op's mode (sunlit_render.h, SUNLIT_OP_IMAGE):
+ * interpolation | extension << 4, and bit 8 for a UDIM tile table. */
+static inline int sunlit__image_interpolation(int mode) { return mode & 15; }
+static inline int sunlit__image_extension(int mode) { return (mode >> 4) & 15; }
+static inline int sunlit__image_is_udim(int mode) { return (mode >> 8) != 0; }
+
 /* A texture's RGBA at Blender (u, v), as sunlit_texture_lookup without
  * checks (texture_oiio.cpp). Never throws; a failed lookup reads
  * (0, 0, 0, 1). */

@@ -568,20 +568,33 @@ inline void bilinear_u8_inside(const unsigned char *row0, const unsigned char *r
     }
 }
 
-/* The fast case of pinned_lookup; false when the lookup is not one. */
-inline bool bilinear_u8_fast(const sunlit_texture *t, float x, float y, float out[4])
+/* Linear filtering's 2 x 2 texels at pixel coordinates (x, y) when all
+ * four lie inside the image: the lower-left texel's address (rows are
+ * stored top first and iy counts from the bottom, so the upper row is
+ * row_bytes before it) and the weights' fractions tx, ty; NULL when the
+ * footprint reaches outside (wrapping is filter's). texel, row_bytes: a
+ * texel's and a row's bytes. */
+inline const unsigned char *linear_inside(const sunlit_texture *t, float x, float y,
+                                          size_t texel, size_t row_bytes, float *tx, float *ty)
 {
     const float fx = x - 0.5f, fy = y - 0.5f;
     const int ix = int(std::floor(fx)), iy = int(std::floor(fy));
     if (!(ix >= 0 && ix + 1 < t->width && iy >= 0 && iy + 1 < t->height))
-        return false;
-    const float tx = fx - float(ix), ty = fy - float(iy);
+        return nullptr;
+    *tx = fx - float(ix);
+    *ty = fy - float(iy);
+    return t->pixels + size_t(t->height - 1 - iy) * row_bytes + size_t(ix) * texel;
+}
+
+/* The fast case of pinned_lookup; false when the lookup is not one. */
+inline bool bilinear_u8_fast(const sunlit_texture *t, float x, float y, float out[4])
+{
     const size_t texel = size_t(t->channels);
     const size_t row_bytes = size_t(t->width) * texel;
-    /* Rows are stored top first; iy counts from the bottom, so iy + 1 is
-     * the row before iy's in memory. */
-    const unsigned char *row0 = t->pixels + size_t(t->height - 1 - iy) * row_bytes +
-                                size_t(ix) * texel;
+    float tx, ty;
+    const unsigned char *row0 = linear_inside(t, x, y, texel, row_bytes, &tx, &ty);
+    if (!row0)
+        return false;
     const unsigned char *row1 = row0 - row_bytes;
     switch (t->channels) {
     case 1:
@@ -644,21 +657,16 @@ inline int prefetch_addresses(const sunlit_texture *t, float u, float v, int int
         /* The common case, linear inside the image: each of the two rows'
          * texel pairs, once per 64-byte line it touches (x86's line; the
          * pair spans two lines only when it straddles a boundary). */
-        const float fx = x - 0.5f, fy = y - 0.5f;
-        if (fx >= 0.0f && fy >= 0.0f) {
-            const int ix = int(fx), iy = int(fy); /* floor: both are >= 0 */
-            if (ix + 1 < t->width && iy + 1 < t->height) {
-                const unsigned char *row0 =
-                    t->pixels + size_t(t->height - 1 - iy) * row_bytes + size_t(ix) * texel;
-                int n = 0;
-                for (const unsigned char *first : {row0, row0 - row_bytes}) {
-                    const unsigned char *last = first + 2 * texel - 1;
-                    out[n++] = first;
-                    if ((uintptr_t(first) >> 6) != (uintptr_t(last) >> 6))
-                        out[n++] = last;
-                }
-                return n;
+        float tx, ty;
+        if (const unsigned char *row0 = linear_inside(t, x, y, texel, row_bytes, &tx, &ty)) {
+            int n = 0;
+            for (const unsigned char *first : {row0, row0 - row_bytes}) {
+                const unsigned char *last = first + 2 * texel - 1;
+                out[n++] = first;
+                if ((uintptr_t(first) >> 6) != (uintptr_t(last) >> 6))
+                    out[n++] = last;
             }
+            return n;
         }
     }
     int count = 1;
