@@ -39,6 +39,7 @@ N failed" over every lane and script; the exit status is 1 when any failed.
 """
 
 import argparse
+import collections
 import json
 import os
 import re
@@ -61,6 +62,8 @@ LANE_INDEPENDENT = re.compile(r"""^LANE_INDEPENDENT = ["'](.+)["']""", re.M)
 # lane (blender_probe.lane_independent_checks): the Blender artists run
 # today when it is there.
 LANE_INDEPENDENT_PREFERRED = "bpy"
+# A script's line of times.tsv, its fields as printed there.
+Row = collections.namedtuple("Row", "lane blender script seconds cpu_seconds status process")
 # What blender_probe.skipped prints: a check not made, and why.
 SKIPPED = re.compile(r"^SKIPPED: (.*)$")
 
@@ -263,8 +266,8 @@ def run_lane(name, program, scripts, args, say, independent_lane):
     def record(script, status, seconds, cpu, kind):
         say("   %-32s %-12s %6.1f s %6.1f s CPU  %s" % (
             os.path.basename(script), status.split(" (")[0], seconds, cpu, kind))
-        rows.append((name, version, os.path.basename(script), "%.1f" % seconds, "%.1f" % cpu,
-                     status, kind))
+        rows.append(Row(name, version, os.path.basename(script), "%.1f" % seconds,
+                        "%.1f" % cpu, status, kind))
 
     for script, status, seconds, cpu in run_shared(name, program, shared, args.logs,
                                                    args.timeout, lane_independent):
@@ -274,7 +277,7 @@ def run_lane(name, program, scripts, args, say, independent_lane):
                                        lane_independent)
         record(script, status, seconds, cpu, "own process")
     say("   lane %s: %.0f s in all, %.0f s CPU (%d scripts in one shared process, %d in "
-        "their own)" % (name, time.monotonic() - start, sum(float(r[4]) for r in rows),
+        "their own)" % (name, time.monotonic() - start, sum(float(r.cpu_seconds) for r in rows),
                         len(shared), len(own)))
     return rows
 
@@ -328,19 +331,20 @@ def main(argv=None):
             rows_by_lane[name] = run_lane(name, program, scripts, args, sayer(""), independent)
     rows = [row for name, _ in lanes for row in rows_by_lane.get(name, [])]
     with open(os.path.join(args.logs, "times.tsv"), "w") as f:
-        f.write("lane\tblender\tscript\tseconds\tcpu_seconds\tstatus\tprocess\n")
+        f.write("\t".join(Row._fields) + "\n")
         for row in rows:
             f.write("\t".join(row) + "\n")
-    failed = [row for row in rows if row[5] != "passed"]
+    failed = [row for row in rows if row.status != "passed"]
     for row in failed:
-        print_tail(row[0], row[2], row[5], args.logs)
+        print_tail(row.lane, row.script, row.status, args.logs)
     for name, _ in lanes:
-        lane_rows = sorted(rows_by_lane.get(name, []), key=lambda r: -float(r[4]))
+        lane_rows = sorted(rows_by_lane.get(name, []), key=lambda r: -float(r.cpu_seconds))
         print("slowest under lane %s: %s" % (name, ", ".join(
-            "%s %s s CPU (%s s)" % (r[2], r[4], r[3]) for r in lane_rows[:args.slowest])))
+            "%s %s s CPU (%s s)" % (r.script, r.cpu_seconds, r.seconds)
+            for r in lane_rows[:args.slowest])))
     for row in rows:
-        for line in skip_lines(args.logs, row[0], row[2]):
-            print("!! [%s] %s SKIPPED: %s" % (row[0], row[2], line))
+        for line in skip_lines(args.logs, row.lane, row.script):
+            print("!! [%s] %s SKIPPED: %s" % (row.lane, row.script, line))
     for script in scripts:
         why = module_says(LANE_INDEPENDENT, script)
         if why and len(lanes) > 1:

@@ -65,11 +65,11 @@ def command(program, blend, arguments, module="sunlit.farm.task", before=""):
     add-on is registered before the .blend is read, so that Blender knows
     the file's render engine (read first, a factory-settings Blender logs
     "Error: Engine 'SUNLIT' not available" in every task's log); it stays
-    registered across the read."""
+    registered across the read, and its sys.path entry serves the second
+    expression too (one interpreter runs both)."""
     register = ("import sys; sys.path.insert(0, %r)\nimport sunlit.batch as b; b._ensure_engine()"
                 % ADDON)
-    code = ("import sys; sys.path.insert(0, %r)\n%s\nimport %s as t; t.main(%r)"
-            % (ADDON, before, module, list(arguments)))
+    code = "%s\nimport %s as t; t.main(%r)" % (before, module, list(arguments))
     if is_executable(program):
         return [program, "-b", "--factory-startup", "--python-exit-code", "1",
                 "--python-expr", register, blend, "--python-expr", code]

@@ -1376,16 +1376,16 @@ def _unpacked_file(image, packed, filepath=None):
 
 
 def _packed_tiles(image):
-    """{tile number: (bytes' path in the session folder, packed file's path)}
-    of a tiled image's packed tiles (Image.packed_files, one per tile since
-    Blender 3.0, each with its tile_number)."""
+    """{tile number: its bytes' path in the session folder} of a tiled
+    image's packed tiles (Image.packed_files, one per tile since Blender
+    3.0, each with its tile_number)."""
     found = {}
     for entry in getattr(image, "packed_files", ()):
         number = getattr(entry, "tile_number", 0)
         if number and number not in found:
             path = _unpacked_file(image, entry.packed_file, entry.filepath)
             if path is not None:
-                found[number] = (path, entry.filepath)
+                found[number] = path
     return found
 
 
@@ -1402,7 +1402,7 @@ def _udim_tiles(image, path, alpha, note):
     tiles = []
     for tile in image.tiles:
         if tile.number in packed:
-            unpacked = packed[tile.number][0]
+            unpacked = packed[tile.number]
             tiles.append((tile.number, _file_texture(
                 image, ("packed", unpacked, colorspace, alpha), unpacked, colorspace, alpha)))
             continue
