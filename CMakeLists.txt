@@ -78,7 +78,8 @@ if(NOT SUNLIT_SANITIZE)
 endif()
 
 # The CLI: a thin main() over the public API only (no internal headers). Its
-# sources but main.c are an object library too, for the tests of its parts.
+# sources but main.c are an object library too, for the tests of its parts
+# and the tests' fork server (sunlit_cli_main, cli_main.c).
 # farm_merge.cpp, the farm's tile merge, calls OpenImageIO's C++ API itself.
 file(GLOB SUNLIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/native/cli/*.c
      ${CMAKE_SOURCE_DIR}/native/cli/*.cpp)
@@ -98,6 +99,20 @@ set_target_properties(sunlit_cli PROPERTIES OUTPUT_NAME sunlit LINKER_LANGUAGE C
 target_compile_definitions(sunlit_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_compile_options(sunlit_cli PRIVATE ${SUNLIT_WARNINGS})
 target_link_libraries(sunlit_cli PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
+
+# The tests' fork server (tests/fork_server/, docs/reliability.md "The
+# program's start, paid once"): `sunlit-fork-server` loads the library and
+# the CLI once and forks a child per command; `sunlit-forked`, which the
+# Python tests run as SUNLIT_CLI, hands it each command line. Neither is
+# installed.
+add_executable(sunlit_fork_server ${CMAKE_SOURCE_DIR}/tests/fork_server/fork_server.c)
+set_target_properties(sunlit_fork_server PROPERTIES OUTPUT_NAME sunlit-fork-server
+                      LINKER_LANGUAGE CXX)
+target_compile_options(sunlit_fork_server PRIVATE ${SUNLIT_WARNINGS})
+target_link_libraries(sunlit_fork_server PRIVATE sunlit_cli_objects sunlit PkgConfig::CJSON m)
+add_executable(sunlit_forked_cli ${CMAKE_SOURCE_DIR}/tests/fork_server/forked_cli.c)
+set_target_properties(sunlit_forked_cli PROPERTIES OUTPUT_NAME sunlit-forked)
+target_compile_options(sunlit_forked_cli PRIVATE ${SUNLIT_WARNINGS})
 
 # Public headers: sunlit.h, the one header users include, and the module
 # headers it includes (docs/api.md, "Headers"). Installed with the library
@@ -119,8 +134,10 @@ if(SUNLIT_SANITIZE MATCHES "address")
                   OUTPUT_VARIABLE SUNLIT_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
   if(EXISTS "${SUNLIT_ASAN_RUNTIME}")
     get_filename_component(SUNLIT_ASAN_RUNTIME_DIR "${SUNLIT_ASAN_RUNTIME}" DIRECTORY)
-    target_link_options(sunlit_cli PRIVATE -shared-libasan
-                        "-Wl,-rpath,${SUNLIT_ASAN_RUNTIME_DIR}")
+    foreach(program sunlit_cli sunlit_fork_server sunlit_forked_cli)
+      target_link_options(${program} PRIVATE -shared-libasan
+                          "-Wl,-rpath,${SUNLIT_ASAN_RUNTIME_DIR}")
+    endforeach()
   else()
     set(SUNLIT_ASAN_RUNTIME "")
   endif()

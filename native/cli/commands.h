@@ -6,6 +6,9 @@
 #ifndef SUNLIT_CLI_COMMANDS_H
 #define SUNLIT_CLI_COMMANDS_H
 
+/* The whole program: argv[1] names the subcommand (cli_main.c). */
+int sunlit_cli_main(int argc, char **argv);
+
 int sunlit_cmd_analyze(int argc, char **argv);
 int sunlit_cmd_extract(int argc, char **argv);
 int sunlit_cmd_sky(int argc, char **argv);

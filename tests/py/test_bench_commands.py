@@ -8,7 +8,7 @@ can be run from bench/run.sh (no benchmark is run here).
 - Every command docs/*.md and README.md name exists: `bench/run.sh GROUP`
   is a group, a path under bench/, tests/, native/ or addon/ is a file or
   folder, a `bench_NAME` program is a bench/ source, `sunlit SUBCOMMAND` is
-  one of the CLI's subcommands (native/cli/main.c's table), `./build.sh
+  one of the CLI's subcommands (native/cli/cli_main.c's table), `./build.sh
   TARGET` is one of build.sh's targets, and the options a manual gives a
   bench program or script are options that program parses.
 """
@@ -159,9 +159,9 @@ def test_manuals_name_only_existing_bench_programs():
 
 
 def cli_subcommands():
-    table = read(os.path.join("native", "cli", "main.c"))
+    table = read(os.path.join("native", "cli", "cli_main.c"))
     found = set(re.findall(r'^\s*\{"([a-z-]+)",\s*sunlit_cmd_', table, re.M))
-    assert {"analyze", "probe"} <= found, "native/cli/main.c's command table not found"
+    assert {"analyze", "probe"} <= found, "native/cli/cli_main.c's command table not found"
     return found
 
 
