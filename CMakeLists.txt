@@ -256,6 +256,12 @@ set(SUNLIT_CLI_ONLY_PYTESTS
     ${CMAKE_SOURCE_DIR}/tests/py/test_cli_arguments.py
     ${CMAKE_SOURCE_DIR}/tests/py/test_cli_hostile_files.py
     ${CMAKE_SOURCE_DIR}/tests/py/test_blender_worlds.py)
+# cli_pytest_sanitized starts the real program at each command, which ends
+# with LeakSanitizer's check; library_pytest_sanitized (below, leak checks
+# off) starts it through the fork server, as ./build.sh's pytest stage does
+# (tests/fork_server/fork_server.c says why a fork cannot be leak-checked).
+set(SUNLIT_FORK_SERVER_RUN ${CMAKE_SOURCE_DIR}/tests/fork_server/with_fork_server.sh
+    ${CMAKE_BINARY_DIR})
 if(SUNLIT_SANITIZE AND SUNLIT_PYTHON)
   add_test(NAME cli_pytest_sanitized
            COMMAND ${CMAKE_SOURCE_DIR}/tests/sanitizers/without_reports.sh
@@ -297,7 +303,7 @@ if(SUNLIT_SANITIZE MATCHES "address" AND SUNLIT_PYTHON AND SUNLIT_ASAN_RUNTIME)
   add_test(NAME library_pytest_sanitized
            COMMAND ${SUNLIT_SANITIZER_DIR}/without_reports.sh
                    ${CMAKE_BINARY_DIR}/sanitizer-reports/library_pytest
-                   ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
+                   ${SUNLIT_FORK_SERVER_RUN} ${SUNLIT_PYTHON} -m pytest -q -p no:cacheprovider ${SUNLIT_PYTEST_WORKERS}
                    -m "not python_side and not statistical"
                    ${CMAKE_SOURCE_DIR}/tests/py ${SUNLIT_PYTEST_IGNORES})
   set_tests_properties(library_pytest_sanitized PROPERTIES TIMEOUT 3600 COST 10000

@@ -388,9 +388,12 @@ ctest_stage() {
 
 # The Python tests, a file per worker and a worker per core (pytest-xdist;
 # --dist loadfile keeps a file's module fixtures made once), with the
-# reasons of the skipped (-rs) and the slowest tests.
+# reasons of the skipped (-rs) and the slowest tests. They start the
+# `sunlit` program through the fork server (tests/fork_server/), which pays
+# the program's start once instead of at each of some 350 commands.
 pytest_stage() {
   SUNLIT_LIBRARY="$BUILD/libsunlit.so" SUNLIT_CLI="$BUILD/sunlit" \
+    "$ROOT/tests/fork_server/with_fork_server.sh" "$BUILD" \
     "$PYTHON" -m pytest -q -p no:cacheprovider -n "$(nproc)" --dist loadfile -rs \
     --durations=15 "$ROOT/tests/py"
 }

@@ -46,9 +46,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+/* Whether this build carries LeakSanitizer (with ASan, clang's default). */
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(leak_sanitizer)
-#include <sanitizer/lsan_interface.h>
 #define SUNLIT_FORK_LEAK_CHECK 1
 #endif
 #endif
@@ -180,14 +180,10 @@ static int receive_request(int connection, struct fork_request *request, int str
  * only the server has. liblog4cplus, which OpenImageIO's DICOM reader
  * (DCMTK) brings, starts a pool of four threads when it is loaded, and its
  * destructor joins them; in a fork they do not exist and it waits forever.
- * A sanitizer build runs LeakSanitizer's end-of-process check first (it
- * honours detect_leaks), as exit would have. */
+ * (No leak check is lost: a server never runs with one on, serve.) */
 static void end_command(int status)
 {
     fflush(NULL);
-#if SUNLIT_FORK_LEAK_CHECK
-    __lsan_do_leak_check();
-#endif
     _exit(status);
 }
 
@@ -315,8 +311,34 @@ static int handle(int connection)
     return 1;
 }
 
+/* Whether the sanitizer options leave LeakSanitizer's check on (its default
+ * under ASan): the last detect_leaks of ASAN_OPTIONS and LSAN_OPTIONS. */
+static int leak_check_wanted(void)
+{
+    int wanted = SUNLIT_FORK_LEAK_CHECK;
+    const char *variables[] = {"ASAN_OPTIONS", "LSAN_OPTIONS"};
+    for (int i = 0; i < 2; ++i) {
+        const char *options = getenv(variables[i]), *at = options;
+        while (at != NULL && (at = strstr(at, "detect_leaks=")) != NULL) {
+            at += strlen("detect_leaks=");
+            wanted = *at != '0';
+        }
+    }
+    return wanted && SUNLIT_FORK_LEAK_CHECK;
+}
+
 static int serve(const char *path)
 {
+    /* LeakSanitizer cannot check a fork of this server: its registry holds
+     * the server's threads (log4cplus's pool), which the fork has not, and
+     * it reports them as running threads it could not stop. A run that
+     * wants leak checks starts the program itself (with_fork_server.sh
+     * carries on without a server). */
+    if (leak_check_wanted()) {
+        fprintf(stderr, "sunlit-fork-server: refused: LeakSanitizer is on (detect_leaks), and "
+                        "a forked command cannot be checked for leaks\n");
+        return 1;
+    }
     struct sockaddr_un address = {.sun_family = AF_UNIX};
     if (strlen(path) >= sizeof address.sun_path) {
         fprintf(stderr, "sunlit-fork-server: the socket path %s is too long\n", path);

@@ -5,10 +5,14 @@
 # and its children (fork_server.c says why and what a forked command keeps).
 # The server's last line, on standard error, counts the commands it ran.
 # When the server cannot start, COMMAND still runs, starting the program
-# itself as SUNLIT_CLI says.
+# itself as SUNLIT_CLI says; SUNLIT_FORK_SERVER_OFF=1 asks for that (to
+# compare, or to rule the server out).
 set -u
 build=$1
 shift
+if [[ -n ${SUNLIT_FORK_SERVER_OFF:-} ]]; then
+  exec "$@"
+fi
 folder=$(mktemp -d "${TMPDIR:-/tmp}/sunlit-fork-server.XXXXXX")
 socket=$folder/socket
 "$build/sunlit-fork-server" --serve "$socket" </dev/null >/dev/null 2>"$folder/server.log" &
