@@ -2951,7 +2951,8 @@ class _RenderParams(_Struct):
                 ("time_limit_s", _c_double), ("max_bounces", _c_int),
                 ("rr_start_bounce", _c_int), ("tile_size", _c_int),
                 ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
-                ("samples_per_pass", _c_int), ("sampler", _c_int)]
+                ("samples_per_pass", _c_int), ("sampler", _c_int),
+                ("film_transparent", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3259,7 +3260,8 @@ def _integer_field(params, name, value, what):
 def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
-    max_bounces, seed, border_x, ..., samples_per_pass, sampler). Integer
+    max_bounces, seed, border_x, ..., samples_per_pass, sampler,
+    film_transparent). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

@@ -1303,12 +1303,21 @@ typedef struct sunlit_render_params {
     double filter_width_px;
     int samples_per_pass;         /* samples each pixel gets per pass, >= 1 */
     sunlit_sampler sampler;
+    /* Appended in 0.3. 1: a transparent film (Blender's Film >
+     * Transparent): what camera rays see of the environment directly,
+     * through cut-out holes too, is left out of the combined pass, which
+     * is then transparent black where alpha is 0 and premultiplied by
+     * alpha at the edges. The environment still lights the scene and is
+     * seen in reflections and through glass, as in Cycles without its
+     * Transparent Glass option; lamps seen directly still add their light.
+     * 0 (default): the background in colour. */
+    int film_transparent;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
  * (reference 0, min samples 16), no time limit, 8 bounces, Russian
  * roulette from bounce 3, 32-pixel tiles, seed 0, filter 1.5 px, 1 sample
- * per pass, the Sobol sampler. */
+ * per pass, the Sobol sampler, an opaque film. */
 SUNLIT_API void sunlit_render_params_init(sunlit_render_params *params);
 
 /* A render of `scene` (committed) through `camera`: allocates the film

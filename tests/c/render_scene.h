@@ -104,8 +104,11 @@ static inline sunlit_status render_scene_lambert(double albedo, sunlit_material 
     return sunlit_material_create(&p, out);
 }
 
-/* The committed scene on `device` (NULL = the default device). */
-static inline sunlit_status render_scene_create(sunlit_device *device, sunlit_scene **out)
+/* The committed scene on `device` (NULL = the default device), its cube
+ * of `cube_material` (NULL: Lambertian 0.8; the caller keeps its own). */
+static inline sunlit_status render_scene_create_with(sunlit_device *device,
+                                                     sunlit_material *cube_material,
+                                                     sunlit_scene **out)
 {
     sunlit_scene *scene = NULL;
     sunlit_status s = sunlit_scene_create(device, &scene);
@@ -115,8 +118,9 @@ static inline sunlit_status render_scene_create(sunlit_device *device, sunlit_sc
     int index;
     if ((s = render_scene_lambert(0.5, &ground)) != SUNLIT_OK ||
         (s = sunlit_scene_add_material(scene, ground, &index)) != SUNLIT_OK ||
-        (s = render_scene_lambert(0.8, &box)) != SUNLIT_OK ||
-        (s = sunlit_scene_add_material(scene, box, &index)) != SUNLIT_OK)
+        (!cube_material && (s = render_scene_lambert(0.8, &box)) != SUNLIT_OK) ||
+        (s = sunlit_scene_add_material(scene, cube_material ? cube_material : box, &index)) !=
+            SUNLIT_OK)
         goto done;
     /* Ground: 20 x 20 at z = 0, material 0. */
     const float quad[] = {-10, -10, 0, 10, -10, 0, 10, 10, 0, -10, 10, 0};
@@ -157,6 +161,12 @@ done:
     sunlit_material_destroy(ground);
     sunlit_material_destroy(box);
     return render_scene_commit_or_destroy(scene, s, out);
+}
+
+/* The committed scene on `device` (NULL = the default device). */
+static inline sunlit_status render_scene_create(sunlit_device *device, sunlit_scene **out)
+{
+    return render_scene_create_with(device, NULL, out);
 }
 
 /* The camera: 50 mm from (0, -5, 2.5) at (0, 0, 0.4); the top rows of the

@@ -531,12 +531,11 @@ static void test_field_types(void)
     FIELD_TYPE("sunlit_analysis", field_index("sunlit_analysis", "warnings")); /* flags */
     CHECK(kind == SUNLIT_FIELD_UNSIGNED && element_size == sizeof(unsigned));
     /* The field that was an int: an enum now, the same size. */
-    int fields = 0;
-    CHECK_OK(sunlit_struct_layout("sunlit_render_params", NULL, NULL, &fields));
     const char *name = NULL;
-    CHECK_OK(sunlit_struct_field("sunlit_render_params", fields - 1, &name, NULL, NULL));
-    CHECK(strcmp(name, "sampler") == 0);
-    FIELD_TYPE("sunlit_render_params", fields - 1);
+    int sampler = field_index("sunlit_render_params", "sampler");
+    CHECK_OK(sunlit_struct_field("sunlit_render_params", sampler, &name, NULL, NULL));
+    CHECK(name && strcmp(name, "sampler") == 0);
+    FIELD_TYPE("sunlit_render_params", sampler);
     CHECK(kind == SUNLIT_FIELD_ENUM && strcmp(enum_name, "sunlit_sampler") == 0 &&
           element_size == sizeof(int));
     /* Pointers, of a handle and of caller data. */
@@ -546,6 +545,7 @@ static void test_field_types(void)
      * enum field names an enum. */
     for (int i = 0; i < sunlit_struct_count(); ++i) {
         const char *type = sunlit_struct_name(i);
+        int fields = 0;
         CHECK_OK(sunlit_struct_layout(type, NULL, NULL, &fields));
         for (int k = 0; k < fields; ++k) {
             size_t field_size = 0;

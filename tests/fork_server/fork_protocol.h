@@ -21,8 +21,11 @@
 #ifndef SUNLIT_FORK_PROTOCOL_H
 #define SUNLIT_FORK_PROTOCOL_H
 
+#include <errno.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 
 #define FORK_PROTOCOL_MAGIC 0x4b464c53u /* "SLFK" */
 
@@ -53,5 +56,23 @@ struct fork_reply {
     uint32_t kind;
     int32_t wait_status; /* FORK_ENDED only */
 };
+
+/* Moves exactly `size` bytes over `socket`: sends them (sending != 0) or
+ * receives them. 0, or -1 on an error or an early end. Sending never raises
+ * SIGPIPE (MSG_NOSIGNAL): a closed peer is an error like any other. */
+static inline int fork_transfer_all(int socket, void *buffer, size_t size, int sending)
+{
+    char *at = buffer;
+    while (size > 0) {
+        ssize_t n = sending ? send(socket, at, size, MSG_NOSIGNAL) : recv(socket, at, size, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return -1;
+        at += n;
+        size -= (size_t)n;
+    }
+    return 0;
+}
 
 #endif

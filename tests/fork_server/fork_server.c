@@ -117,22 +117,6 @@ static int loader_environment_differs(char *const *command_env, size_t command_c
     return in_command != in_server;
 }
 
-/* Reads exactly `size` bytes; 0, or -1 on an error or an early end. */
-static int read_all(int fd, void *buffer, size_t size)
-{
-    char *at = buffer;
-    while (size > 0) {
-        ssize_t n = read(fd, at, size);
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0)
-            return -1;
-        at += n;
-        size -= (size_t)n;
-    }
-    return 0;
-}
-
 static int send_reply(int connection, uint32_t kind, int32_t wait_status)
 {
     struct fork_reply reply = {kind, wait_status};
@@ -172,7 +156,7 @@ static int receive_request(int connection, struct fork_request *request, int str
     }
     if (streams[0] < 0 || streams[1] < 0 || streams[2] < 0)
         return -1;
-    return read_all(connection, (char *)request + n, sizeof *request - (size_t)n);
+    return fork_transfer_all(connection, (char *)request + n, sizeof *request - (size_t)n, 0);
 }
 
 /* Ends a forked command with `status` once its streams are flushed, with
@@ -248,7 +232,7 @@ static int handle(int connection)
     char **argv = calloc((size_t)request.argc + 1, sizeof *argv);
     char **env = calloc((size_t)request.envc + 1, sizeof *env);
     if (payload == NULL || argv == NULL || env == NULL ||
-        read_all(connection, payload, request.payload_bytes) != 0 ||
+        fork_transfer_all(connection, payload, request.payload_bytes, 0) != 0 ||
         payload[request.payload_bytes - 1] != '\0')
         return 1;
     /* The strings in order: working folder, arguments, environment. */
@@ -339,12 +323,15 @@ static int serve(const char *path)
                         "a forked command cannot be checked for leaks\n");
         return 1;
     }
+    /* Bound under a name of its own and renamed once it listens: a
+     * stand-in that finds the socket can connect (between bind and listen
+     * it would be refused and start the program itself). */
     struct sockaddr_un address = {.sun_family = AF_UNIX};
-    if (strlen(path) >= sizeof address.sun_path) {
+    int length = snprintf(address.sun_path, sizeof address.sun_path, "%s.binding", path);
+    if (length < 0 || (size_t)length >= sizeof address.sun_path) {
         fprintf(stderr, "sunlit-fork-server: the socket path %s is too long\n", path);
         return 2;
     }
-    strcpy(address.sun_path, path);
     /* Every command is waited for through a pidfd (Linux 5.3): without one
      * this server cannot run any, so it refuses to start. */
     int self = pidfd_open(getpid(), 0);
@@ -354,9 +341,11 @@ static int serve(const char *path)
     }
     close(self);
     int listener = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    unlink(address.sun_path);
     if (listener < 0 || bind(listener, (struct sockaddr *)&address, sizeof address) != 0 ||
-        listen(listener, 128) != 0) {
+        listen(listener, 128) != 0 || rename(address.sun_path, path) != 0) {
         fprintf(stderr, "sunlit-fork-server: cannot listen on %s: %s\n", path, strerror(errno));
+        unlink(address.sun_path);
         return 1;
     }
     /* Handlers are reaped by the kernel; SIGTERM and SIGINT end the loop

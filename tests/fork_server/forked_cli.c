@@ -68,21 +68,6 @@ static void run_yourself(char **argv)
     exit(127);
 }
 
-static int write_all(int fd, const void *buffer, size_t size)
-{
-    const char *at = buffer;
-    while (size > 0) {
-        ssize_t n = write(fd, at, size);
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0)
-            return -1;
-        at += n;
-        size -= (size_t)n;
-    }
-    return 0;
-}
-
 /* Connects to the server; the socket, or -1 when there is none to reach. */
 static int connect_to_server(void)
 {
@@ -175,8 +160,9 @@ static int send_request(int connection, int argc, char **argv)
         sent = sendmsg(connection, &message, MSG_NOSIGNAL);
     while (sent < 0 && errno == EINTR);
     int status = sent < 0 ? -1
-                 : write_all(connection, (char *)&request + sent, sizeof request - (size_t)sent) |
-                       write_all(connection, strings, size);
+                 : fork_transfer_all(connection, (char *)&request + sent,
+                                     sizeof request - (size_t)sent, 1) |
+                       fork_transfer_all(connection, strings, size, 1);
     free(strings);
     return status;
 }
@@ -260,7 +246,7 @@ int main(int argc, char **argv)
             unsigned char number;
             while (read(signal_pipe[0], &number, 1) == 1) {
                 uint32_t wire = number;
-                if (write_all(connection, &wire, sizeof wire) != 0)
+                if (fork_transfer_all(connection, &wire, sizeof wire, 1) != 0)
                     break;
             }
         }

@@ -72,7 +72,8 @@ def test_header_parser_reads_known_structs():
 APPENDED_SINCE_0_2 = {"sunlit_compensation_params", "sunlit_compensation",
                       "sunlit_reconstruction_params", "sunlit_reconstruction",
                       "sunlit_material_params", "sunlit_mesh_params",
-                      "sunlit_environment_params", "sunlit_shader_program"}
+                      "sunlit_environment_params", "sunlit_shader_program",
+                      "sunlit_render_params"}
 
 
 def test_every_header_struct_has_a_layout_entry():

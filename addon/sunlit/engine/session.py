@@ -214,7 +214,10 @@ class FrameRender:
                           filter_width_px=float(self.values["filter_width"]),
                           sampler=sampler_name(self.values["sampler"]),
                           samples_per_pass=samples_per_pass(
-                              samples, float(self.values["time_limit_s"])))
+                              samples, float(self.values["time_limit_s"])),
+                          # Film > Transparent: no background in colour;
+                          # alpha is the share of camera rays that hit.
+                          film_transparent=int(bool(self.scene.render.film_transparent)))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])

@@ -656,6 +656,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, filter_width_px),
     FIELD(sunlit_render_params, samples_per_pass),
     FIELD_ENUM(sunlit_render_params, sampler, sunlit_sampler),
+    FIELD(sunlit_render_params, film_transparent),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

@@ -61,7 +61,8 @@
 #define SUNLIT__MIN_SIZE_sunlit_lamp_params sizeof(sunlit_lamp_params)
 #define SUNLIT__MIN_SIZE_sunlit_scene_info sizeof(sunlit_scene_info)
 #define SUNLIT__MIN_SIZE_sunlit_camera_params sizeof(sunlit_camera_params)
-#define SUNLIT__MIN_SIZE_sunlit_render_params sizeof(sunlit_render_params)
+#define SUNLIT__MIN_SIZE_sunlit_render_params \
+    SUNLIT__SIZE_BEFORE(sunlit_render_params, film_transparent)
 #define SUNLIT__MIN_SIZE_sunlit_render_progress sizeof(sunlit_render_progress)
 #define SUNLIT__MIN_SIZE_sunlit_render_stats sizeof(sunlit_render_stats)
 

@@ -124,6 +124,7 @@ typedef struct path {
     sunlit__sampler *sampler;
     uint32_t dim_base;             /* the current bounce's first Sobol dimension */
     sunlit__path_result *out;
+    int film_transparent;          /* escaping camera rays bring back nothing */
 } path;
 
 /* The Sobol sampler's dimensions (sampler.h), fixed per bounce so that a
@@ -547,7 +548,10 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
                   delta_bounce, pdf_b);
 
     if (!hit_any) {
-        escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
+        /* A transparent film shows no background: alpha (the share of
+         * camera rays that hit) carries what covers it. */
+        if (!(camera_ray && p->film_transparent))
+            escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
         return;
     }
 
@@ -676,6 +680,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     p.sampler = sampler;
     p.dim_base = CAMERA_DIMS;
     p.out = out;
+    p.film_transparent = params->film_transparent;
     const uint32_t dim_stride = BOUNCE_DIMS + 2u * (uint32_t)p.parallel_count;
 
     const int max_scatterings = (params->max_bounces < 0 ? 0 : params->max_bounces) + 1;

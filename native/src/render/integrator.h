@@ -47,6 +47,9 @@ typedef struct sunlit__integrator_params {
      * per unit of distance travelled (perspective: the pixel's angle). */
     float pixel_width;
     float pixel_spread;
+    /* sunlit_render_params.film_transparent: camera rays that escape
+     * bring back nothing. */
+    int film_transparent;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool

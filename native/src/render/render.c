@@ -244,6 +244,10 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.samples_per_pass %d must be >= 1", fn,
                             p->samples_per_pass);
+    if (p->film_transparent != 0 && p->film_transparent != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.film_transparent %d must be 0 (opaque) or 1", fn,
+                            p->film_transparent);
     if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
@@ -302,6 +306,7 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.max_bounces = p.max_bounces;
     r->integrator.rr_start_bounce = p.rr_start_bounce;
     r->integrator.strategy = SUNLIT__STRATEGY_MIS;
+    r->integrator.film_transparent = p.film_transparent;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;
