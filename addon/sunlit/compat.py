@@ -381,6 +381,20 @@ def texture_space(mesh):
 SHADOW_TERMINATOR_DEFAULTS = (0.1, 0.0)
 
 
+def holdout(obj, view_layer):
+    """Whether Cycles holds `obj` out: its own Holdout (Object.is_holdout,
+    Visibility panel) or its collection's in `view_layer` (LayerCollection.
+    holdout, which Object.holdout_get reads through the view layer's bases;
+    it takes the original object, not the evaluated one)."""
+    if getattr(obj, "is_holdout", False):
+        return True
+    original = getattr(obj, "original", obj)
+    try:
+        return bool(original.holdout_get(view_layer=view_layer))
+    except (AttributeError, RuntimeError, TypeError):
+        return False  # not in that view layer (a depsgraph of another)
+
+
 def shadow_terminator(obj):
     """(geometry offset, shading offset) of `obj`, where Cycles reads them:
     Object.shadow_terminator_geometry_offset / _shading_offset in current

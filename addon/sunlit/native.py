@@ -2999,6 +2999,7 @@ _DECLARATIONS.update({
     "sunlit_scene_remove_instance": (_c_int, [_c_void_p, _c_int]),
     "sunlit_scene_set_instance_shadow_terminator": (_c_int, [_c_void_p, _c_int, _c_double,
                                                              _c_double]),
+    "sunlit_scene_set_instance_holdout": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
@@ -3380,6 +3381,13 @@ class Scene(_Handle):
         has 0 and 0. Taken at the next commit."""
         _check(library().sunlit_scene_set_instance_shadow_terminator(
             self._handle, int(instance_id), float(geometry_offset), float(shading_offset)))
+
+    def set_instance_holdout(self, instance_id, holdout):
+        """Hold an instance out of the image (Blender's Holdout): camera rays
+        that reach it bring back nothing and no coverage; other rays see
+        it. A new instance is not held out. Taken at the next commit."""
+        _check(library().sunlit_scene_set_instance_holdout(
+            self._handle, int(instance_id), 1 if holdout else 0))
 
     def add_material(self, material):
         """Append a Material (retained by the scene) and return its index."""

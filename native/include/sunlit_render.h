@@ -1104,6 +1104,18 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scen
                                                                      double geometry_offset,
                                                                      double shading_offset);
 
+/* Holdout (Blender: Object properties > Visibility > Holdout, and a
+ * collection's Holdout in the view layer) for instance `instance_id`,
+ * taking effect at the next sunlit_scene_commit (no BVH is rebuilt): 1
+ * cuts the instance out of the image as Cycles does. A camera ray that
+ * reaches it, directly or through cut-out holes, brings back nothing and
+ * counts as a miss in the combined pass's alpha: black, and with
+ * film_transparent transparent black. Every other ray sees the instance as
+ * it is: it casts its shadows, shows in reflections and lights the scene.
+ * 0 (a new instance's): rendered. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
+                                                           int holdout);
+
 /* Append a material to the scene's list (retained) and return its index
  * in *index; triangles refer to it by that index. */
 SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,

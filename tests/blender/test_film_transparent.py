@@ -7,7 +7,9 @@ the world still lights the scene. The scene, seen in perspective under the
 synthetic sky (texture_testing.sky_image) and a Sun lamp, with the world's
 background around it: a small ground, a grey cube casting its shadow, and a
 red card of coverage 0.5 (Diffuse and Transparent BSDF mixed half and half)
-standing against the background. (That
+standing against the background, and a sphere held out (Object > Visibility
+> Holdout) beside the cube, which casts its shadow on the ground all the
+same. (That
 reflections keep the world is tests/c/test_film_transparent.c's mirror.)
 
 Each engine renders two seeded halves (texture_testing's settings: a
@@ -25,6 +27,9 @@ Checks:
 - Sunlit with the film opaque gives, bit for bit, the same pixels where
   nothing of the background shows (alpha 1): the world lights the scene
   as before;
+- the held-out sphere: a hole (0, 0, 0, 0) where Cycles' is, its shadow on
+  the ground compared with the rest of the frame, and with the film opaque
+  black in both engines;
 - and the check can fail: the opaque film's image, background in colour,
   fails the first check.
 """
@@ -77,6 +82,12 @@ def build(folder):
                                      rotation=(math.radians(90.0), 0.0, math.radians(20.0)))
     bpy.context.active_object.name = "card"
     bpy.context.active_object.data.materials.append(card)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.35, location=(0.35, -0.5, 0.35),
+                                         segments=32, ring_count=16)
+    held = bpy.context.active_object
+    held.name = "held out"
+    held.data.materials.append(grey)
+    held.is_holdout = True
     tt.perspective_camera(scene, (0.4, -4.2, 1.9), (0.3, 0.2, 0.5), 40.0, WIDTH, HEIGHT)
     return scene
 
@@ -128,12 +139,15 @@ def main(checks):
             sunlit_halves = both_halves(scene, folder, "SUNLIT", "transparent")
             cycles_halves = both_halves(scene, folder, "CYCLES", "transparent")
             opaque = render(scene, folder, "SUNLIT", 0, "opaque", transparent=False)
-            compare(checks.check, scene, sunlit_halves, cycles_halves, opaque)
+            cycles_opaque = render(scene, folder, "CYCLES", 0, "opaque", transparent=False)
+            compare(checks.check, scene, sunlit_halves, cycles_halves, opaque, cycles_opaque)
+            compare_holdout(checks.check, scene, sunlit_halves, cycles_halves, opaque,
+                            cycles_opaque)
     finally:
         sunlit.unregister()
 
 
-def compare(check, scene, sunlit_halves, cycles_halves, opaque):
+def compare(check, scene, sunlit_halves, cycles_halves, opaque, cycles_opaque):
     cycles_alpha = 0.5 * (cycles_halves[0][..., 3] + cycles_halves[1][..., 3])
     background = (cycles_halves[0][..., 3] == 0.0) & (cycles_halves[1][..., 3] == 0.0)
     share = float(background.mean())
@@ -144,7 +158,10 @@ def compare(check, scene, sunlit_halves, cycles_halves, opaque):
         clear = np.all(half[background] == 0.0, axis=-1)
         check("Sunlit seed %d: (0, 0, 0, 0) wherever Cycles' alpha is 0" % seed,
               bool(clear.all()), "%d of %d pixels not" % (int((~clear).sum()), clear.size))
-    clear_opaque = np.all(opaque[background][..., :3] == 0.0, axis=-1)
+    # Where Cycles' opaque film shows the world (not the held-out sphere's
+    # black), so does Sunlit's.
+    world = background & ~np.all(cycles_opaque[..., :3] == 0.0, axis=-1)
+    clear_opaque = np.all(opaque[world][..., :3] == 0.0, axis=-1)
     check("control: the opaque film shows the background there", not clear_opaque.any(),
           "%d of %d pixels black" % (int(clear_opaque.sum()), clear_opaque.size))
 
@@ -174,6 +191,30 @@ def compare(check, scene, sunlit_halves, cycles_halves, opaque):
     check("where alpha is 1 the opaque film's colour is the same, bit for bit",
           bool(same_colour.all()), "%d of %d pixels differ" % (int((~same_colour).sum()),
                                                               same_colour.size))
+
+
+def compare_holdout(check, scene, sunlit_halves, cycles_halves, opaque, cycles_opaque):
+    top, bottom, left, right = object_region(scene, "held out")
+    cycles_alpha = np.minimum(cycles_halves[0][..., 3], cycles_halves[1][..., 3])
+    hole = np.zeros(cycles_alpha.shape, bool)
+    hole[top:bottom, left:right] = cycles_alpha[top:bottom, left:right] == 0.0
+    # The hole within the sphere's box: Cycles' pixels of alpha 0 there that
+    # are not background (the ground or the cube behind it in the opaque
+    # render: lit, not black, in Cycles' opaque image too would be the
+    # background; the held-out sphere is black there).
+    black = np.all(cycles_opaque[..., :3] == 0.0, axis=-1)
+    hole &= black
+    count = int(hole.sum())
+    check("the held-out sphere makes a hole in Cycles' image (100 pixels or more)",
+          count >= 100, "%d pixels" % count)
+    for seed, half in enumerate(sunlit_halves):
+        clear = np.all(half[hole] == 0.0, axis=-1)
+        check("Sunlit seed %d: the held-out sphere is (0, 0, 0, 0) where Cycles' is" % seed,
+              bool(clear.all()), "%d of %d pixels not" % (int((~clear).sum()), clear.size))
+    opaque_black = np.all(opaque[hole][..., :3] == 0.0, axis=-1)
+    check("with the film opaque the held-out sphere is black in Sunlit as in Cycles",
+          bool(opaque_black.all()), "%d of %d pixels not" % (int((~opaque_black).sum()),
+                                                             opaque_black.size))
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@
 #include "sunlit.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -167,6 +168,22 @@ done:
 static inline sunlit_status render_scene_create(sunlit_device *device, sunlit_scene **out)
 {
     return render_scene_create_with(device, NULL, out);
+}
+
+/* The render tests' parameters: width x height at `samples`, 3 bounces,
+ * 16-pixel tiles, seed `seed`, the library's defaults otherwise. */
+static inline sunlit_render_params render_scene_params(int width, int height, int samples,
+                                                       uint64_t seed)
+{
+    sunlit_render_params p;
+    sunlit_render_params_init(&p);
+    p.width = width;
+    p.height = height;
+    p.samples = samples;
+    p.max_bounces = 3;
+    p.tile_size = 16;
+    p.seed = seed;
+    return p;
 }
 
 /* The camera: 50 mm from (0, -5, 2.5) at (0, 0, 0.4); the top rows of the

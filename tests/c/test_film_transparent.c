@@ -12,11 +12,14 @@
  *   - the stats: the background's energy is gone from a Lambertian scene,
  *     and depths and sources still add up to the image;
  *   - 2 is refused naming the field, and a caller's struct of 0.2's size
- *     (before the field) renders an opaque film.
+ *     (before the field) renders an opaque film;
+ *   - holdout (sunlit_scene_set_instance_holdout) on the cube: a hole where
+ *     the camera saw it, with either film, and nothing else changed.
  */
 #include "check.h"
 #include "render_scene.h"
 
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,14 +35,7 @@ typedef struct film {
 
 static sunlit_render_params params(int transparent)
 {
-    sunlit_render_params p;
-    sunlit_render_params_init(&p);
-    p.width = WIDTH;
-    p.height = HEIGHT;
-    p.samples = SAMPLES;
-    p.max_bounces = 3;
-    p.tile_size = 16;
-    p.seed = 11;
+    sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, SAMPLES, 11);
     p.film_transparent = transparent;
     return p;
 }
@@ -153,6 +149,65 @@ static void test_params(sunlit_scene *scene)
     free(old);
 }
 
+/* Holdout (sunlit_scene_set_instance_holdout) on the cube, instance 1:
+ * where the camera saw only the cube (its albedo before) the image is a
+ * hole, (0, 0, 0, 0) with either film; where it saw only the ground it is
+ * bit for bit as before (the cube still casts its shadow and lights the
+ * ground); its outline loses coverage; a bad value or instance is
+ * refused. */
+static void test_holdout(sunlit_scene *scene)
+{
+    sunlit_render_params opaque_params = params(0), transparent_params = params(1);
+    film *before = malloc(sizeof *before), *opaque = malloc(sizeof *opaque),
+         *transparent = malloc(sizeof *transparent);
+    CHECK(before && opaque && transparent);
+    if (before && opaque && transparent) {
+        render(scene, &transparent_params, before);
+        CHECK_OK(sunlit_scene_set_instance_holdout(scene, 1, 1));
+        CHECK_OK(sunlit_scene_commit(scene));
+        render(scene, &opaque_params, opaque);
+        render(scene, &transparent_params, transparent);
+        int held = 0, kept = 0, wrong = 0, partly = 0, misplaced = 0;
+        for (int i = 0; i < PIXELS; ++i) {
+            const float *b = before->combined + 4 * i, *o = opaque->combined + 4 * i,
+                        *t = transparent->combined + 4 * i;
+            int differs = memcmp(b, t, 4 * sizeof *b) != 0;
+            /* Where each pixel looked, from its albedo before: the cube's
+             * 0.8 alone (a hole now) or the ground's 0.5 alone (as it was). */
+            float albedo = before->albedo[3 * i];
+            if (fabsf(albedo - 0.8f) < 1e-5f)
+                misplaced += !(differs && t[3] == 0.0f);
+            else if (fabsf(albedo - 0.5f) < 1e-5f)
+                misplaced += differs;
+            if (differs && t[3] == 0.0f) {
+                ++held; /* the cube's pixels: a hole in both films */
+                wrong += t[0] != 0.0f || t[1] != 0.0f || t[2] != 0.0f || o[3] != 0.0f ||
+                         o[0] != 0.0f || o[1] != 0.0f || o[2] != 0.0f;
+            } else if (differs) {
+                ++partly; /* its outline: some samples on it */
+                wrong += !(t[3] < b[3]);
+            } else {
+                ++kept;
+            }
+        }
+        printf("holdout: %d pixels held out, %d partly, %d kept\n", held, partly, kept);
+        CHECK(held >= 50 && kept >= PIXELS / 2);
+        CHECK(wrong == 0);
+        CHECK(misplaced == 0);
+        CHECK_OK(sunlit_scene_set_instance_holdout(scene, 1, 0));
+        CHECK_OK(sunlit_scene_commit(scene));
+        render(scene, &transparent_params, transparent);
+        CHECK(memcmp(before->combined, transparent->combined, sizeof before->combined) == 0);
+    }
+    free(before);
+    free(opaque);
+    free(transparent);
+    CHECK_STATUS(sunlit_scene_set_instance_holdout(scene, 1, 2), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "holdout") != NULL);
+    CHECK_STATUS(sunlit_scene_set_instance_holdout(scene, 99, 1), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(sunlit_scene_set_instance_holdout(NULL, 1, 1), SUNLIT_ERROR_INVALID_ARGUMENT);
+}
+
 static sunlit_status white_mirror(sunlit_material **out)
 {
     sunlit_material_params p;
@@ -171,6 +226,7 @@ int main(void)
     if (scene) {
         check_scene(scene, "lambertian cube", 0);
         test_params(scene);
+        test_holdout(scene);
         sunlit_scene_destroy(scene);
     }
     sunlit_material *mirror = NULL;

@@ -57,15 +57,7 @@
 
 static sunlit_render_params small_params(int width, int height, int samples)
 {
-    sunlit_render_params p;
-    sunlit_render_params_init(&p);
-    p.width = width;
-    p.height = height;
-    p.samples = samples;
-    p.max_bounces = 3;
-    p.tile_size = 16;
-    p.seed = 7;
-    return p;
+    return render_scene_params(width, height, samples, 7);
 }
 
 /* Render and read every pass into one buffer: combined (4), albedo (3),

@@ -43,6 +43,7 @@ class ExportStats:
         self.triangles = 0           # triangles stored (once per mesh)
         self.instanced_triangles = 0  # triangles placed (set after the commit)
         self.lamps = 0
+        self.holdouts = 0            # instances held out (object or collection Holdout)
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
         # object's address -> ("instance", id) or ("lamp", id), so that the
@@ -274,6 +275,13 @@ class _Exporter:
         # takes the instanced object's settings.
         terminator = compat.shadow_terminator(obj)
         self.scene.set_instance_shadow_terminator(instance_id, *terminator)
+        # Holdout, of the object or of its collection; an instance takes
+        # its parent's when the parent is held out, as Cycles' sync does.
+        parent = instance.parent if instance.is_instance else None
+        if compat.holdout(obj, self.depsgraph.view_layer) or (
+                parent is not None and compat.holdout(parent, self.depsgraph.view_layer)):
+            self.scene.set_instance_holdout(instance_id, True)
+            self.stats.holdouts += 1
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)

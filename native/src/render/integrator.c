@@ -720,6 +720,15 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         }
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
+        if (depth == 0 && hit_any > 0 && hit.holdout) {
+            /* A held-out instance seen by the camera (sunlit_scene_set_
+             * instance_holdout): the lamps before it, then a hole: no
+             * light, no coverage. Other rays see it as it is. */
+            pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
+                          pdf_b);
+            out->alpha = 0.0f;
+            break;
+        }
         p.dim_base = CAMERA_DIMS + (uint32_t)depth * dim_stride;
         /* The ray's footprint at the hit: the pixel's cone over the
          * distance the path has travelled (a cone-width estimate; curved

@@ -596,6 +596,25 @@ sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, i
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
+                                                int holdout)
+{
+    const char *fn = "sunlit_scene_set_instance_holdout";
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    sunlit_status status;
+    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    if (!in)
+        return record(scene, status);
+    if (holdout != 0 && holdout != 1)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: instance %d's holdout %d must be 0 or 1", fn,
+                                          instance_id, holdout));
+    in->staged_holdout = holdout;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
 /* The live shadow terminator settings from the staged ones: the shading
  * offset s as Cycles' frequency multiplier 1 / (1 - s / 2) (object.cpp),
  * which is 1 (none) at s = 0 and 2 at s = 1; past s = 2 it is negative or
@@ -957,6 +976,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
             continue;
         }
         prepare_terminator(in); /* no rebuild: only hits read it */
+        in->holdout = in->staged_holdout;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
         if (!in->geometry) {

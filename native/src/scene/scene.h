@@ -71,6 +71,7 @@ typedef struct sunlit__hit {
      * (sunlit__shadow_ray_origin) and lets light below the face but above
      * the shading normal be sampled, as Cycles does (integrator.c). */
     float terminator_offset;
+    int holdout;                /* the instance is held out (camera rays) */
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a

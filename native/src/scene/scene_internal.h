@@ -84,6 +84,9 @@ typedef struct scene_instance {
     double staged_terminator[2];
     float geometry_offset;
     float shading_offset_multiplier;
+    /* sunlit_scene_set_instance_holdout: staged as set, live as used. */
+    int staged_holdout;
+    int holdout;
 } scene_instance;
 
 /* The context of every ray the scene traces: Embree's, and for shadow
