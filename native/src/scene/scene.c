@@ -554,16 +554,30 @@ static scene_instance *find_instance(sunlit_scene *scene, int id, const char *fn
     return &scene->instances[id];
 }
 
+/* The instance a setter named `fn` changes: NULL with *status set (and
+ * recorded against the scene, when there is one) for a NULL scene or an
+ * instance that does not exist. */
+static scene_instance *instance_to_set(sunlit_scene *scene, int id, const char *fn,
+                                       sunlit_status *status)
+{
+    if (!scene) {
+        *status = sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+        return NULL;
+    }
+    scene_instance *in = find_instance(scene, id, fn, status);
+    if (!in)
+        *status = record(scene, *status);
+    return in;
+}
+
 sunlit_status sunlit_scene_set_instance_transform(sunlit_scene *scene, int instance_id,
                                                   const double object_to_world[16])
 {
     const char *fn = "sunlit_scene_set_instance_transform";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     sunlit_status status;
-    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
-        return record(scene, status);
+        return status;
     if ((status = check_transform(object_to_world, fn, "object_to_world")) != SUNLIT_OK)
         return record(scene, status);
     memcpy(in->staged_to_world, object_to_world, 12 * sizeof(double));
@@ -577,12 +591,10 @@ sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, i
                                                           double shading_offset)
 {
     const char *fn = "sunlit_scene_set_instance_shadow_terminator";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     sunlit_status status;
-    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
-        return record(scene, status);
+        return status;
     if (!(geometry_offset >= 0.0 && geometry_offset <= SUNLIT_TERMINATOR_OFFSET_MAX) ||
         !(shading_offset >= 0.0 && shading_offset <= SUNLIT_TERMINATOR_OFFSET_MAX))
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
@@ -600,12 +612,10 @@ sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instanc
                                                 int holdout)
 {
     const char *fn = "sunlit_scene_set_instance_holdout";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     sunlit_status status;
-    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
-        return record(scene, status);
+        return status;
     if (holdout != 0 && holdout != 1)
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                           "%s: instance %d's holdout %d must be 0 or 1", fn,
@@ -631,12 +641,10 @@ static void prepare_terminator(scene_instance *in)
 sunlit_status sunlit_scene_remove_instance(sunlit_scene *scene, int instance_id)
 {
     const char *fn = "sunlit_scene_remove_instance";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
     sunlit_status status;
-    scene_instance *in = find_instance(scene, instance_id, fn, &status);
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
-        return record(scene, status);
+        return status;
     in->exists = 0;
     scene->committed = 0;
     return SUNLIT_OK;
