@@ -395,6 +395,15 @@ def holdout(obj, view_layer):
         return False  # not in that view layer (a depsgraph of another)
 
 
+def camera_visible(obj):
+    """Whether camera rays see `obj`: Object.visible_camera (2.91+, which
+    Cycles reads; the Cycles add-on's cycles_visibility.camera before it)."""
+    if hasattr(obj, "visible_camera"):
+        return bool(obj.visible_camera)
+    visibility = getattr(obj, "cycles_visibility", None)
+    return bool(getattr(visibility, "camera", True))
+
+
 def shadow_terminator(obj):
     """(geometry offset, shading offset) of `obj`, where Cycles reads them:
     Object.shadow_terminator_geometry_offset / _shading_offset in current

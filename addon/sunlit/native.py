@@ -3000,6 +3000,7 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_shadow_terminator": (_c_int, [_c_void_p, _c_int, _c_double,
                                                              _c_double]),
     "sunlit_scene_set_instance_holdout": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_instance_camera_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
@@ -3388,6 +3389,13 @@ class Scene(_Handle):
         it. A new instance is not held out. Taken at the next commit."""
         _check(library().sunlit_scene_set_instance_holdout(
             self._handle, int(instance_id), 1 if holdout else 0))
+
+    def set_instance_camera_visible(self, instance_id, visible):
+        """Whether camera rays see an instance (Blender's Ray Visibility >
+        Camera); when not, they pass through it, and every other ray still
+        sees it. A new instance is seen. Taken at the next commit."""
+        _check(library().sunlit_scene_set_instance_camera_visible(
+            self._handle, int(instance_id), 1 if visible else 0))
 
     def add_material(self, material):
         """Append a Material (retained by the scene) and return its index."""

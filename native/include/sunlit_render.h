@@ -1116,6 +1116,17 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scen
 SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
                                                            int holdout);
 
+/* Camera visibility (Blender: Object properties > Visibility > Ray
+ * Visibility > Camera) for instance `instance_id`, taking effect at the next
+ * sunlit_scene_commit (no BVH is rebuilt). 0: camera rays pass through the
+ * instance, as through a cut-out's hole, and see what lies behind it (at
+ * most 64 such surfaces a ray; the next one is seen); every other ray sees
+ * it: it casts its shadows, shows in reflections and lights the scene (a
+ * reflector card or a light blocker out of the shot). 1 (a new instance's):
+ * seen. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene,
+                                                                  int instance_id, int visible);
+
 /* Append a material to the scene's list (retained) and return its index
  * in *index; triangles refer to it by that index. */
 SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,

@@ -7,9 +7,10 @@ the world still lights the scene. The scene, seen in perspective under the
 synthetic sky (texture_testing.sky_image) and a Sun lamp, with the world's
 background around it: a small ground, a grey cube casting its shadow, and a
 red card of coverage 0.5 (Diffuse and Transparent BSDF mixed half and half)
-standing against the background, and a sphere held out (Object > Visibility
+standing against the background, a sphere held out (Object > Visibility
 > Holdout) beside the cube, which casts its shadow on the ground all the
-same. (That
+same, and a white card the camera does not see (Ray Visibility > Camera
+off), which still shades the ground and lights the cube. (That
 reflections keep the world is tests/c/test_film_transparent.c's mirror.)
 
 Each engine renders two seeded halves (texture_testing's settings: a
@@ -30,6 +31,9 @@ Checks:
 - the held-out sphere: a hole (0, 0, 0, 0) where Cycles' is, its shadow on
   the ground compared with the rest of the frame, and with the film opaque
   black in both engines;
+- the unseen card: its box compared as a region of its own (what lies
+  behind it, and its light on the ground), and Sunlit with the card seen
+  fails that comparison (the control);
 - and the check can fail: the opaque film's image, background in colour,
   fails the first check.
 """
@@ -38,6 +42,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 
 import bpy
 import numpy as np
@@ -88,6 +93,16 @@ def build(folder):
     held.name = "held out"
     held.data.materials.append(grey)
     held.is_holdout = True
+    # A white card the camera does not see (Ray Visibility > Camera off):
+    # it still shades the ground and lights the cube's side.
+    white = tt.new_material("white")
+    tt.diffuse_surface(white, colour=(0.9, 0.9, 0.9))
+    bpy.ops.mesh.primitive_plane_add(size=0.9, location=(-1.25, -0.9, 0.5),
+                                     rotation=(0.0, math.radians(90.0), math.radians(-30.0)))
+    unseen = bpy.context.active_object
+    unseen.name = "unseen card"
+    unseen.data.materials.append(white)
+    unseen.visible_camera = False
     tt.perspective_camera(scene, (0.4, -4.2, 1.9), (0.3, 0.2, 0.5), 40.0, WIDTH, HEIGHT)
     return scene
 
@@ -103,13 +118,22 @@ def render(scene, folder, engine, seed, tag, transparent=True):
     return engine_testing.exr_rgba(path).astype(np.float64)  # top row first, as the file
 
 
+class Halves(list):
+    """The two seeded renders of an engine (RGBA, top row first) and the
+    wall seconds they took."""
+    seconds = 0.0
+
+
 def both_halves(scene, folder, engine, tag):
-    return [render(scene, folder, engine, seed, tag) for seed in range(2)]
+    start = time.monotonic()
+    halves = Halves(render(scene, folder, engine, seed, tag) for seed in range(2))
+    halves.seconds = time.monotonic() - start
+    return halves
 
 
 def as_render(halves):
     """texture_testing.Render of the halves' colour (premultiplied)."""
-    return tt.Render(halves[0][..., :3], halves[1][..., :3], 0.0)
+    return tt.Render(halves[0][..., :3], halves[1][..., :3], halves.seconds)
 
 
 def object_region(scene, name):
@@ -140,9 +164,13 @@ def main(checks):
             cycles_halves = both_halves(scene, folder, "CYCLES", "transparent")
             opaque = render(scene, folder, "SUNLIT", 0, "opaque", transparent=False)
             cycles_opaque = render(scene, folder, "CYCLES", 0, "opaque", transparent=False)
+            bpy.data.objects["unseen card"].visible_camera = True
+            seen = render(scene, folder, "SUNLIT", 0, "seen")
+            bpy.data.objects["unseen card"].visible_camera = False
             compare(checks.check, scene, sunlit_halves, cycles_halves, opaque, cycles_opaque)
             compare_holdout(checks.check, scene, sunlit_halves, cycles_halves, opaque,
                             cycles_opaque)
+            compare_unseen(checks.check, scene, sunlit_halves, cycles_halves, seen)
     finally:
         sunlit.unregister()
 
@@ -215,6 +243,17 @@ def compare_holdout(check, scene, sunlit_halves, cycles_halves, opaque, cycles_o
     check("with the film opaque the held-out sphere is black in Sunlit as in Cycles",
           bool(opaque_black.all()), "%d of %d pixels not" % (int((~opaque_black).sum()),
                                                              opaque_black.size))
+
+
+def compare_unseen(check, scene, sunlit_halves, cycles_halves, seen):
+    region = object_region(scene, "unseen card")
+    tt.check_regions(check, "camera-invisible card", as_render(sunlit_halves),
+                     as_render(cycles_halves), [("its box", region)])
+    # The control: the card seen, as the camera would without the setting.
+    seen_render = tt.Render(seen[..., :3], seen[..., :3], 0.0)  # its figures only
+    figures = tt.compare(seen_render, as_render(cycles_halves), region)
+    check("control: the card seen fails the comparison", not tt.passes(figures),
+          tt.describe(figures))
 
 
 if __name__ == "__main__":

@@ -14,7 +14,9 @@
  *   - 2 is refused naming the field, and a caller's struct of 0.2's size
  *     (before the field) renders an opaque film;
  *   - holdout (sunlit_scene_set_instance_holdout) on the cube: a hole where
- *     the camera saw it, with either film, and nothing else changed.
+ *     the camera saw it, with either film, and nothing else changed;
+ *   - the cube unseen by the camera (sunlit_scene_set_instance_camera_
+ *     visible): the camera sees past it, and nothing else changed.
  */
 #include "check.h"
 #include "render_scene.h"
@@ -208,6 +210,60 @@ static void test_holdout(sunlit_scene *scene)
     CHECK_STATUS(sunlit_scene_set_instance_holdout(NULL, 1, 1), SUNLIT_ERROR_INVALID_ARGUMENT);
 }
 
+/* The cube unseen by the camera (sunlit_scene_set_instance_camera_visible):
+ * where the camera saw only the cube it now sees what lies behind, the
+ * ground (its albedo, over the coverage) or the sky; where it saw only the
+ * ground
+ * nothing changes, bit for bit (the cube still shadows it); holdout on an
+ * unseen instance makes no hole; a bad value is refused. */
+static void test_camera_invisible(sunlit_scene *scene)
+{
+    sunlit_render_params p = params(1);
+    film *before = malloc(sizeof *before), *after = malloc(sizeof *after),
+         *held = malloc(sizeof *held);
+    CHECK(before && after && held);
+    if (before && after && held) {
+        render(scene, &p, before);
+        CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, 1, 0));
+        CHECK_OK(sunlit_scene_commit(scene));
+        render(scene, &p, after);
+        CHECK_OK(sunlit_scene_set_instance_holdout(scene, 1, 1));
+        CHECK_OK(sunlit_scene_commit(scene));
+        render(scene, &p, held);
+        int behind = 0, wrong = 0;
+        for (int i = 0; i < PIXELS; ++i) {
+            float albedo = before->albedo[3 * i];
+            const float *a = after->combined + 4 * i;
+            if (fabsf(albedo - 0.8f) < 1e-5f) {
+                ++behind;
+                float now = after->albedo[3 * i];
+                /* the ground's albedo over the share of samples that hit it
+                 * (a miss's albedo is 0): ground, sky, or both */
+                wrong += !(fabsf(now - 0.5f * a[3]) < 1e-5f);
+            } else if (fabsf(albedo - 0.5f) < 1e-5f) {
+                wrong += memcmp(before->combined + 4 * i, a, 4 * sizeof *a) != 0;
+            }
+        }
+        printf("camera-invisible cube: %d pixels see past it\n", behind);
+        CHECK(behind >= 50);
+        CHECK(wrong == 0);
+        CHECK(memcmp(after->combined, held->combined, sizeof held->combined) == 0);
+        CHECK_OK(sunlit_scene_set_instance_holdout(scene, 1, 0));
+        CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, 1, 1));
+        CHECK_OK(sunlit_scene_commit(scene));
+        render(scene, &p, after);
+        CHECK(memcmp(before->combined, after->combined, sizeof after->combined) == 0);
+    }
+    free(before);
+    free(after);
+    free(held);
+    CHECK_STATUS(sunlit_scene_set_instance_camera_visible(scene, 1, 2),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "visible") != NULL);
+    CHECK_STATUS(sunlit_scene_set_instance_camera_visible(scene, 99, 0),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+}
+
 static sunlit_status white_mirror(sunlit_material **out)
 {
     sunlit_material_params p;
@@ -227,6 +283,7 @@ int main(void)
         check_scene(scene, "lambertian cube", 0);
         test_params(scene);
         test_holdout(scene);
+        test_camera_invisible(scene);
         sunlit_scene_destroy(scene);
     }
     sunlit_material *mirror = NULL;

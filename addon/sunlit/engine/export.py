@@ -44,6 +44,7 @@ class ExportStats:
         self.instanced_triangles = 0  # triangles placed (set after the commit)
         self.lamps = 0
         self.holdouts = 0            # instances held out (object or collection Holdout)
+        self.camera_invisible = 0    # instances the camera does not see (Ray Visibility)
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
         # object's address -> ("instance", id) or ("lamp", id), so that the
@@ -282,6 +283,10 @@ class _Exporter:
                 parent is not None and compat.holdout(parent, self.depsgraph.view_layer)):
             self.scene.set_instance_holdout(instance_id, True)
             self.stats.holdouts += 1
+        if not compat.camera_visible(obj) or (
+                parent is not None and not compat.camera_visible(parent)):
+            self.scene.set_instance_camera_visible(instance_id, False)
+            self.stats.camera_invisible += 1
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
@@ -340,7 +345,7 @@ def lamp_params(obj, matrix_world, stats):
     if getattr(light, "use_nodes", False) and light.node_tree is not None:
         stats.warn("lamp '%s': light nodes are not supported (its colour "
                    "and power are used)" % obj.name)
-    visible = bool(getattr(obj, "visible_camera", True))
+    visible = compat.camera_visible(obj)
     if kind in {"POINT", "SPOT"} and fields["radius"] <= 0:
         visible = False
     fields["visible_to_camera"] = int(visible)

@@ -703,6 +703,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     sunlit__bsdf_storage bsdf_storage;
     int crossings = 0;
     float crossing_first = 0.0f;
+    int invisible_passed = 0; /* camera-invisible surfaces the camera ray went through */
 
     for (;;) {
         /* A ray that sees the lighting map if it escapes: find its pixel
@@ -720,10 +721,11 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         }
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
-        if (depth == 0 && hit_any > 0 && hit.holdout) {
+        if (depth == 0 && hit_any > 0 && hit.holdout && !hit.camera_invisible) {
             /* A held-out instance seen by the camera (sunlit_scene_set_
              * instance_holdout): the lamps before it, then a hole: no
-             * light, no coverage. Other rays see it as it is. */
+             * light, no coverage. Other rays see it as it is, and so does
+             * no camera ray if the camera does not see it (below). */
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
                           pdf_b);
             out->alpha = 0.0f;
@@ -749,11 +751,17 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         int shade = hm && hm->shader &&
                     (depth < max_scatterings || hm->alpha_input >= 0 ||
                      hm->input[SUNLIT__INPUT_EMISSION] >= 0);
-        if (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
-                                &crossing_first)) {
-            /* A hole in a cut-out: the lamps before it, then the same ray
-             * goes on from just past the surface, with the same depth,
-             * throughput and density (nothing scattered). */
+        /* A surface the ray goes through: a hole in a cut-out, or an
+         * instance the camera does not see (sunlit_scene_set_instance_
+         * camera_visible). The lamps before it, then the same ray goes on
+         * from just past the surface, with the same depth, throughput and
+         * density (nothing scattered). */
+        int through_invisible = depth == 0 && hit_any > 0 && hit.camera_invisible &&
+                                invisible_passed < MAX_CUTOUT_CROSSINGS;
+        if (through_invisible ||
+            (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
+                                 &crossing_first))) {
+            invisible_passed += through_invisible;
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
                           pdf_b);
             float through[3];

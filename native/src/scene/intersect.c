@@ -190,6 +190,7 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     hit->shading_offset_multiplier = in->shading_offset_multiplier;
     hit->terminator_offset = d->normal_mode != SUNLIT_ATTRIBUTE_NONE ? in->geometry_offset : 0.0f;
     hit->holdout = in->holdout;
+    hit->camera_invisible = in->camera_invisible;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
         hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];

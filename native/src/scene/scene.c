@@ -625,6 +625,23 @@ sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instanc
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int instance_id,
+                                                       int visible)
+{
+    const char *fn = "sunlit_scene_set_instance_camera_visible";
+    sunlit_status status;
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
+    if (!in)
+        return status;
+    if (visible != 0 && visible != 1)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: instance %d's visible %d must be 0 or 1", fn,
+                                          instance_id, visible));
+    in->staged_camera_invisible = !visible;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
 /* The live shadow terminator settings from the staged ones: the shading
  * offset s as Cycles' frequency multiplier 1 / (1 - s / 2) (object.cpp),
  * which is 1 (none) at s = 0 and 2 at s = 1; past s = 2 it is negative or
@@ -985,6 +1002,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         }
         prepare_terminator(in); /* no rebuild: only hits read it */
         in->holdout = in->staged_holdout;
+        in->camera_invisible = in->staged_camera_invisible;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
         if (!in->geometry) {

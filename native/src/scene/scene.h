@@ -72,6 +72,7 @@ typedef struct sunlit__hit {
      * the shading normal be sampled, as Cycles does (integrator.c). */
     float terminator_offset;
     int holdout;                /* the instance is held out (camera rays) */
+    int camera_invisible;       /* camera rays pass through the instance */
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a

@@ -84,9 +84,13 @@ typedef struct scene_instance {
     double staged_terminator[2];
     float geometry_offset;
     float shading_offset_multiplier;
-    /* sunlit_scene_set_instance_holdout: staged as set, live as used. */
+    /* sunlit_scene_set_instance_holdout and _camera_visible: staged as
+     * set, live as used (the camera's as "invisible", so that a zeroed
+     * instance is seen). */
     int staged_holdout;
     int holdout;
+    int staged_camera_invisible;
+    int camera_invisible;
 } scene_instance;
 
 /* The context of every ray the scene traces: Embree's, and for shadow
