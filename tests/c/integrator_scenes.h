@@ -411,9 +411,12 @@ static inline void it_trace(const sunlit_scene *scene, const sunlit__integrator_
     }
 }
 
+/* The integrator's parameters for the tests: every field not named here 0
+ * (no ray footprint, an opaque film). */
 static inline sunlit__integrator_params it_params(int max_bounces, sunlit__strategy strategy)
 {
     sunlit__integrator_params p;
+    memset(&p, 0, sizeof p);
     p.max_bounces = max_bounces;
     p.rr_start_bounce = 3;
     p.strategy = strategy;

@@ -608,38 +608,41 @@ sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, i
     return SUNLIT_OK;
 }
 
-sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
-                                                int holdout)
+/* The 0-or-1 settings of an instance, staged for the next commit. */
+typedef enum instance_switch { SWITCH_HOLDOUT, SWITCH_CAMERA_VISIBLE } instance_switch;
+
+/* Stages `value` (the setting `name`, as the caller gave it) for `which`. */
+static sunlit_status stage_instance_switch(sunlit_scene *scene, int instance_id, const char *fn,
+                                           instance_switch which, const char *name, int value)
 {
-    const char *fn = "sunlit_scene_set_instance_holdout";
     sunlit_status status;
     scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
         return status;
-    if (holdout != 0 && holdout != 1)
+    if (value != 0 && value != 1)
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: instance %d's holdout %d must be 0 or 1", fn,
-                                          instance_id, holdout));
-    in->staged_holdout = holdout;
+                                          "%s: instance %d's %s %d must be 0 or 1", fn,
+                                          instance_id, name, value));
+    if (which == SWITCH_HOLDOUT)
+        in->staged_holdout = value;
+    else
+        in->staged_camera_invisible = !value;
     scene->committed = 0;
     return SUNLIT_OK;
+}
+
+sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
+                                                int holdout)
+{
+    return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_holdout",
+                                 SWITCH_HOLDOUT, "holdout", holdout);
 }
 
 sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int instance_id,
                                                        int visible)
 {
-    const char *fn = "sunlit_scene_set_instance_camera_visible";
-    sunlit_status status;
-    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
-    if (!in)
-        return status;
-    if (visible != 0 && visible != 1)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: instance %d's visible %d must be 0 or 1", fn,
-                                          instance_id, visible));
-    in->staged_camera_invisible = !visible;
-    scene->committed = 0;
-    return SUNLIT_OK;
+    return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_camera_visible",
+                                 SWITCH_CAMERA_VISIBLE, "visible", visible);
 }
 
 /* The live shadow terminator settings from the staged ones: the shading
