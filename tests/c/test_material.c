@@ -136,6 +136,26 @@ static sunlit_brdf *skewed_table(void)
 
 static int chi2_tests = 0, chi2_failed = 0;
 
+/* The phi sub-grid's cosines and sines, the same for every material and
+ * row: made once (they were a third of this test's time). */
+typedef struct sub_grid_phi {
+    int count; /* sub-points per phi bin */
+    double cos_phi[NP * 10 * SUB_PHI], sin_phi[NP * 10 * SUB_PHI];
+} sub_grid_phi;
+
+static sub_grid_phi coarse_phi, fine_phi;
+
+static void sub_grid_phi_init(sub_grid_phi *grid, int count)
+{
+    grid->count = count;
+    for (int c = 0; c < NP; ++c)
+        for (int b = 0; b < count; ++b) {
+            double phi = (c + (b + 0.5) / count) * (2.0 * PI / NP);
+            grid->cos_phi[c * count + b] = cos(phi);
+            grid->sin_phi[c * count + b] = sin(phi);
+        }
+}
+
 /* The number of chi-square tests main() runs (for Bonferroni). */
 #define CHI2_TESTS_TOTAL 44
 
@@ -206,17 +226,19 @@ static void chi2_material(const sunlit_material *m, const char *name, double the
              * mirror direction): finer sub-grids there. */
             int pole = r == 0 || r == NT - 1, equator = r == NT / 2 - 1 || r == NT / 2;
             int sub_z = pole ? 10 * SUB_Z : (equator ? 2 * SUB_Z : SUB_Z);
-            int sub_phi = equator ? 10 * SUB_PHI : SUB_PHI;
-            for (int a = 0; a < sub_z; ++a)
-                for (int b = 0; b < sub_phi; ++b) {
-                    double z = -1.0 + (r + (a + 0.5) / sub_z) * dz;
-                    double phi = (c + (b + 0.5) / sub_phi) * dphi;
-                    double st = sqrt(fmax(0.0, 1.0 - z * z));
-                    double wi[3] = {st * cos(phi), st * sin(phi), z}, pdf;
+            const sub_grid_phi *grid = equator ? &fine_phi : &coarse_phi;
+            const double *cos_phi = grid->cos_phi + c * grid->count;
+            const double *sin_phi = grid->sin_phi + c * grid->count;
+            for (int a = 0; a < sub_z; ++a) {
+                double z = -1.0 + (r + (a + 0.5) / sub_z) * dz;
+                double st = sqrt(fmax(0.0, 1.0 - z * z));
+                for (int b = 0; b < grid->count; ++b) {
+                    double wi[3] = {st * cos_phi[b], st * sin_phi[b], z}, pdf;
                     sunlit_material_pdf(m, wo, wi, &pdf);
                     sum += pdf;
                 }
-            double p = sum / (sub_z * sub_phi) * dz * dphi;
+            }
+            double p = sum / (sub_z * grid->count) * dz * dphi;
             expected[r * NP + c] = p * samples;
             mass += p;
         }
@@ -237,6 +259,8 @@ static void chi2_material(const sunlit_material *m, const char *name, double the
 
 static void test_chi2(void)
 {
+    sub_grid_phi_init(&coarse_phi, SUB_PHI);
+    sub_grid_phi_init(&fine_phi, 10 * SUB_PHI);
     sunlit_material *white = lambert(0.8);
     sunlit_material *rough_metal = conductor(0.3, 0);
     sunlit_material *glossy_metal = conductor(0.1, 0);
