@@ -2952,7 +2952,7 @@ class _RenderParams(_Struct):
                 ("rr_start_bounce", _c_int), ("tile_size", _c_int),
                 ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
                 ("samples_per_pass", _c_int), ("sampler", _c_int),
-                ("film_transparent", _c_int)]
+                ("film_transparent", _c_int), ("shadow_catcher_pass", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3001,6 +3001,7 @@ _DECLARATIONS.update({
                                                              _c_double]),
     "sunlit_scene_set_instance_holdout": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_camera_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_instance_shadow_catcher": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
@@ -3044,7 +3045,8 @@ RENDER_STATES = {0: "created", 1: "running", 2: "finished", 3: "cancelled",
                  4: "failed"}
 # Passes: the library's number and the channels it holds.
 PASSES = {"combined": (0, 4), "albedo": (1, 3), "normal": (2, 3),
-          "variance": (3, 3), "sample_count": (4, 1)}
+          "variance": (3, 3), "sample_count": (4, 1), "shadow_catcher": (5, 3),
+          "shadow_catcher_matte": (6, 4)}
 _PASS_NUMBERS = {name: number for name, (number, _) in PASSES.items()}
 
 
@@ -3263,7 +3265,7 @@ def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
     max_bounces, seed, border_x, ..., samples_per_pass, sampler,
-    film_transparent). Integer
+    film_transparent, shadow_catcher_pass). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""
@@ -3396,6 +3398,15 @@ class Scene(_Handle):
         sees it. A new instance is seen. Taken at the next commit."""
         _check(library().sunlit_scene_set_instance_camera_visible(
             self._handle, int(instance_id), 1 if visible else 0))
+
+    def set_instance_shadow_catcher(self, instance_id, shadow_catcher):
+        """Make an instance a shadow catcher (Blender's Visibility > Shadow
+        Catcher): camera samples that reach it first record the light the
+        rest of the scene takes from it or gives it (the "shadow_catcher"
+        pass) instead of its own colour. A new instance is not one. Taken
+        at the next commit."""
+        _check(library().sunlit_scene_set_instance_shadow_catcher(
+            self._handle, int(instance_id), 1 if shadow_catcher else 0))
 
     def add_material(self, material):
         """Append a Material (retained by the scene) and return its index."""

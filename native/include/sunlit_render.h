@@ -1127,6 +1127,24 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, 
 SUNLIT_API sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene,
                                                                   int instance_id, int visible);
 
+/* Shadow catcher (Blender: Object properties > Visibility > Shadow
+ * Catcher) for instance `instance_id`, taking effect at the next
+ * sunlit_scene_commit: 1 makes the instance a ground that records what
+ * the rest of the scene does to the light on it, as Cycles 3.0 and later
+ * do (docs/rendering.md, "Shadow catcher"). A camera sample whose first
+ * surface is a catcher is traced twice with the same random numbers: once
+ * in the whole scene (the catcher lit, shadowed and reflecting as it is),
+ * once in the catchers alone (every other instance and its emission gone
+ * for every ray); the ratio of the two, per channel, is
+ * SUNLIT_PASS_SHADOW_CATCHER: 1 where nothing changes the light, below 1
+ * in shadows, above in reflected light. The combined pass then holds what
+ * sunlit_render_params.shadow_catcher_pass says. Every ray other than
+ * camera rays reaching the catcher first sees it as a surface of the
+ * scene. 0 (a new instance's): an ordinary surface. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_catcher(sunlit_scene *scene,
+                                                                  int instance_id,
+                                                                  int shadow_catcher);
+
 /* Append a material to the scene's list (retained) and return its index
  * in *index; triangles refer to it by that index. */
 SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,
@@ -1335,6 +1353,21 @@ typedef struct sunlit_render_params {
      * Transparent Glass option; lamps seen directly still add their light.
      * 0 (default): the background in colour. */
     int film_transparent;
+    /* Appended in 0.3. With a shadow catcher in the scene (sunlit_scene_
+     * set_instance_shadow_catcher), what the combined pass holds, as
+     * Cycles' View Layer > Passes > Shadow Catcher:
+     *   0 (default; the pass off): the approximate shadow catcher. With
+     *     film_transparent the catcher is black with alpha = the shadow's
+     *     density, 1 - the mean of SUNLIT_PASS_SHADOW_CATCHER's channels
+     *     (clamped to 0..1): an alpha-over onto the backplate darkens it
+     *     in grey; without it the catcher shows the background behind it
+     *     times that mean, alpha 1.
+     *   1 (the pass on): the matte alone, the scene without the catcher
+     *     (the catcher transparent black); the composite is
+     *     backplate x SUNLIT_PASS_SHADOW_CATCHER, then the combined pass
+     *     over it, which keeps coloured shadows and reflected light.
+     * Without a catcher it changes nothing. */
+    int shadow_catcher_pass;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1422,7 +1455,19 @@ typedef enum sunlit_pass {
      * (see sunlit_sampler). */
     SUNLIT_PASS_VARIANCE = 3,
     /* Samples taken per pixel, 1 channel. */
-    SUNLIT_PASS_SAMPLE_COUNT = 4
+    SUNLIT_PASS_SAMPLE_COUNT = 4,
+    /* The shadow catcher's light ratio, 3 channels (Cycles' Shadow Catcher
+     * pass): per channel, the catchers' light with the scene divided by
+     * their light alone, over the samples whose first surface was a
+     * catcher, alpha-overed onto 1 by the combined alpha; 1 where no
+     * sample reached a catcher and where the catchers alone are black.
+     * Multiply the backplate by it. */
+    SUNLIT_PASS_SHADOW_CATCHER = 5,
+    /* The matte (Cycles' Shadow Catcher Matte without its approximation),
+     * 4 channels: the scene without its catchers, which are transparent
+     * black in it (alpha = the share of samples that hit anything else);
+     * the combined pass with shadow_catcher_pass 1, and without a catcher. */
+    SUNLIT_PASS_SHADOW_CATCHER_MATTE = 6
 } sunlit_pass;
 
 /* Copy a pass of the sub-rectangle into a caller buffer of `channels`

@@ -657,6 +657,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, samples_per_pass),
     FIELD_ENUM(sunlit_render_params, sampler, sunlit_sampler),
     FIELD(sunlit_render_params, film_transparent),
+    FIELD(sunlit_render_params, shadow_catcher_pass),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1097,6 +1098,8 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_NORMAL),
     CONSTANT(SUNLIT_PASS_VARIANCE),
     CONSTANT(SUNLIT_PASS_SAMPLE_COUNT),
+    CONSTANT(SUNLIT_PASS_SHADOW_CATCHER),
+    CONSTANT(SUNLIT_PASS_SHADOW_CATCHER_MATTE),
 };
 
 static const sunlit__enum_layout enums[] = {

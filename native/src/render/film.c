@@ -33,6 +33,8 @@ void sunlit__film_free(sunlit__film *film)
     if (!film)
         return;
     sunlit__free_zeroed_block(film->block, film->block_bytes);
+    if (film->catcher_block)
+        sunlit__free_zeroed_block(film->catcher_block, film->catcher_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -118,6 +120,43 @@ sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width,
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit__film_enable_catcher(sunlit__film *film, int separate, int transparent,
+                                          const char *function)
+{
+    size_t n = (size_t)film->pixels;
+    film_array arrays[] = {
+        {(void **)&film->matte_sum, 3 * n * sizeof(double)},
+        {(void **)&film->catcher_sum, 3 * n * sizeof(float)},
+        {(void **)&film->behind_sum, 3 * n * sizeof(float)},
+        {(void **)&film->catcher_count, n * sizeof(uint32_t)},
+        {(void **)&film->snapshot[0].shadow_catcher, 3 * n * sizeof(float)},
+        {(void **)&film->snapshot[0].matte, 4 * n * sizeof(float)},
+        {(void **)&film->snapshot[1].shadow_catcher, 3 * n * sizeof(float)},
+        {(void **)&film->snapshot[1].matte, 4 * n * sizeof(float)},
+    };
+    const int count = (int)(sizeof arrays / sizeof *arrays);
+    size_t bytes = 0;
+    for (int i = 0; i < count; ++i)
+        bytes += aligned_size(arrays[i].bytes);
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (shadow catcher)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the shadow catcher's passes of a film of %d x %d "
+                            "pixels (%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->catcher_block = block;
+    film->catcher_block_bytes = bytes;
+    size_t offset = 0;
+    for (int i = 0; i < count; ++i) {
+        *arrays[i].slot = block + offset;
+        offset += aligned_size(arrays[i].bytes);
+    }
+    film->catcher_separate = separate;
+    film->film_transparent = transparent;
+    film->bytes += n * SUNLIT__FILM_CATCHER_BYTES_PER_PIXEL;
+    return SUNLIT_OK;
+}
+
 /* Variance of the pixel's sample values from n, their sum and the sum of
  * their squares; 0 below two samples and never negative (rounding). */
 static double sample_variance(uint32_t n, double sum, double sum_sq)
@@ -176,6 +215,59 @@ static float to_pass(double v)
     return v < (double)FLT_MAX ? (float)v : FLT_MAX;
 }
 
+/* The shadow catcher's passes of a pixel, from its sums, as Cycles reads
+ * its own (kernel/film/read.h, film_calculate_shadow_catcher and
+ * film_calculate_shadow_catcher_matte_with_shadow), with `inv` = 1 / n
+ * samples; the combined pass (already the plain mean) is then replaced by
+ * what the params ask for.
+ *   The ratio: (combined - matte) / catcher per channel over the pixel's
+ * samples (the counts cancel: the catcher's samples are the ones whose
+ * combined part is not matte), 1 where no sample split or the catcher
+ * alone is black, then alpha-overed onto 1 by the combined alpha (Cycles
+ * does it to hide the edge of a catcher against a transparent film).
+ *   The matte: its mean, alpha = the share of samples that hit something
+ * other than a catcher (a split sample is transparent in it).
+ *   The approximate combined: the matte over the shadow, alpha_m =
+ * (1 - alpha) (1 - clamp(mean of the ratio)) + alpha; without a
+ * transparent film, the background behind the catcher under it (alpha 1). */
+static void publish_catcher(sunlit__film *film, sunlit__film_snapshot *s, int64_t index,
+                            double inv)
+{
+    uint32_t split = film->catcher_count[index];
+    double alpha = film->alpha[index] * inv;
+    double matte_alpha = ((double)film->alpha[index] - split) * inv;
+    matte_alpha = matte_alpha > 0.0 ? (matte_alpha < 1.0 ? matte_alpha : 1.0) : 0.0;
+    double ratio[3] = {1.0, 1.0, 1.0}, matte[3];
+    for (int c = 0; c < 3; ++c) {
+        matte[c] = film->matte_sum[3 * index + c] * inv;
+        double catcher = film->catcher_sum[3 * index + c];
+        double with_scene = film->sum[3 * index + c] - film->matte_sum[3 * index + c];
+        if (split && catcher != 0.0)
+            ratio[c] = with_scene / catcher;
+        ratio[c] = (1.0 - alpha) + alpha * ratio[c];
+        if (!(ratio[c] >= 0.0))
+            ratio[c] = 0.0; /* rounding of combined - matte below 0 */
+        s->shadow_catcher[3 * index + c] = to_pass(ratio[c]);
+        s->matte[4 * index + c] = to_pass(matte[c]);
+    }
+    s->matte[4 * index + 3] = (float)matte_alpha;
+    float *combined = s->combined + 4 * index;
+    if (film->catcher_separate) {
+        memcpy(combined, s->matte + 4 * index, 4 * sizeof(float));
+        return;
+    }
+    double mean = (ratio[0] + ratio[1] + ratio[2]) / 3.0;
+    mean = mean > 0.0 ? (mean < 1.0 ? mean : 1.0) : 0.0;
+    double shadow_alpha = (1.0 - matte_alpha) * (1.0 - mean) + matte_alpha;
+    for (int c = 0; c < 3; ++c) {
+        double v = matte[c];
+        if (!film->film_transparent)
+            v += film->behind_sum[3 * index + c] * inv * (1.0 - shadow_alpha);
+        combined[c] = to_pass(v);
+    }
+    combined[3] = film->film_transparent ? (float)shadow_alpha : 1.0f;
+}
+
 void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
 {
     sunlit__film_snapshot *s = &film->snapshot[target];
@@ -191,6 +283,8 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     }
     s->combined[4 * index + 3] = (float)(film->alpha[index] * inv);
     s->count[index] = (float)n;
+    if (film->catcher_count)
+        publish_catcher(film, s, index, inv);
 }
 
 void sunlit__film_end_pass(sunlit__film *film, int target, int passes, int complete)
@@ -210,6 +304,8 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_NORMAL:
     case SUNLIT_PASS_VARIANCE: return 3;
     case SUNLIT_PASS_SAMPLE_COUNT: return 1;
+    case SUNLIT_PASS_SHADOW_CATCHER: return 3;
+    case SUNLIT_PASS_SHADOW_CATCHER_MATTE: return 4;
     }
     return 0;
 }
@@ -222,6 +318,10 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
     case SUNLIT_PASS_NORMAL: return s->normal;
     case SUNLIT_PASS_VARIANCE: return s->variance;
     case SUNLIT_PASS_SAMPLE_COUNT: return s->count;
+    /* Without a catcher the matte is the combined pass, and the ratio is
+     * 1 everywhere (NULL: sunlit__film_read's filler). */
+    case SUNLIT_PASS_SHADOW_CATCHER: return s->shadow_catcher;
+    case SUNLIT_PASS_SHADOW_CATCHER_MATTE: return s->matte ? s->matte : s->combined;
     }
     return NULL;
 }
@@ -251,11 +351,13 @@ void sunlit__film_read(sunlit__film *film, sunlit_pass pass, float *buffer, int 
         for (int y = 0; y < film->height; ++y) {
             int out_row = flip_vertical ? film->height - 1 - y : y;
             float *row = (float *)((char *)buffer + (size_t)out_row * stride);
-            const float *src = data + (size_t)y * film->width * have;
+            const float *src = data ? data + (size_t)y * film->width * have : NULL;
             for (int x = 0; x < film->width; ++x) {
                 for (int c = 0; c < channels; ++c) {
                     float v;
-                    if (c < have)
+                    if (!data)
+                        v = 1.0f; /* a catcher's ratio without a catcher */
+                    else if (c < have)
                         v = src[(size_t)x * have + c];
                     else /* padding: alpha 1 (a 4th channel), others 0 */
                         v = c == 3 ? 1.0f : 0.0f;

@@ -48,6 +48,10 @@ typedef struct sunlit__film_snapshot {
     float *normal;   /* 3 */
     float *variance; /* 3: the mean's variance per channel */
     float *count;    /* 1 */
+    /* With a shadow catcher (sunlit__film_enable_catcher), else NULL: */
+    float *shadow_catcher; /* 3: SUNLIT_PASS_SHADOW_CATCHER */
+    float *matte;          /* 4: the matte alone (combined holds what the
+                            * params ask: this or the approximate one) */
     int passes;      /* passes it holds */
     int lock_ready;  /* `lock` was initialised */
 } sunlit__film_snapshot;
@@ -68,6 +72,18 @@ typedef struct sunlit__film {
      * pass (one of sunlit__film_pixel_error's, squared; -1 = unknown),
      * which the render pools over neighbours for its error estimate. */
     float *error_sq;
+    /* The shadow catcher's accumulators (sunlit__film_enable_catcher;
+     * NULL without): the sums of the samples' matte, catcher light and
+     * background behind the catcher (3 each), and the samples that split
+     * at a catcher (1). */
+    double *matte_sum; /* double as `sum`, which the ratio subtracts it from */
+    float *catcher_sum;
+    float *behind_sum;
+    uint32_t *catcher_count;
+    int catcher_separate;  /* sunlit_render_params.shadow_catcher_pass */
+    int film_transparent;  /* sunlit_render_params.film_transparent */
+    void *catcher_block;
+    size_t catcher_block_bytes;
     sunlit__film_snapshot snapshot[2];
     atomic_int published; /* the snapshot readers see */
     size_t bytes;         /* pixels x SUNLIT__FILM_BYTES_PER_PIXEL */
@@ -82,6 +98,33 @@ typedef struct sunlit__film {
 sunlit_status sunlit__film_create(sunlit__film *film, int x0, int y0, int width, int height,
                                   const char *function);
 void sunlit__film_free(sunlit__film *film);
+
+/* Bytes per pixel the shadow catcher adds: its accumulators and its two
+ * passes in each snapshot. */
+#define SUNLIT__FILM_CATCHER_BYTES_PER_PIXEL \
+    (3 * sizeof(double) + 6 * sizeof(float) + sizeof(uint32_t) + 2 * 7 * sizeof(float))
+
+/* Give a created film the shadow catcher's accumulators and passes (a
+ * scene with a catcher): `separate` and `transparent` are the render
+ * params' shadow_catcher_pass and film_transparent, which decide what the
+ * combined pass holds (sunlit_render.h). Fails naming `function` when
+ * memory runs out. */
+sunlit_status sunlit__film_enable_catcher(sunlit__film *film, int separate, int transparent,
+                                          const char *function);
+
+/* A sample's shadow catcher parts (integrator.h's sunlit__path_result),
+ * after sunlit__film_add of the same sample. */
+static inline void sunlit__film_add_catcher(sunlit__film *film, int64_t index, int catcher_hit,
+                                            const float matte[3], const float catcher[3],
+                                            const float behind[3])
+{
+    for (int c = 0; c < 3; ++c) {
+        film->matte_sum[3 * index + c] += matte[c];
+        film->catcher_sum[3 * index + c] += catcher[c];
+        film->behind_sum[3 * index + c] += behind[c];
+    }
+    film->catcher_count[index] += (uint32_t)catcher_hit;
+}
 
 /* Add a sample of replicate `replicate` (0 or 1, sampler.h's
  * sunlit__sobol_replicate of its index) to the film's pixel `index`

@@ -125,6 +125,14 @@ typedef struct path {
     uint32_t dim_base;             /* the current bounce's first Sobol dimension */
     sunlit__path_result *out;
     int film_transparent;          /* escaping camera rays bring back nothing */
+    /* The shadow catcher (sunlit__integrate): the view rays are traced
+     * in, whether this is the catcher view's path, and whether the path
+     * has reached its catcher (contributions from then on are the
+     * catcher's: not the matte's in the main path, the catcher pass's in
+     * the catcher view's). */
+    sunlit__scene_view view;
+    int catcher_run;
+    int split;
 } path;
 
 /* The Sobol sampler's dimensions (sampler.h), fixed per bounce so that a
@@ -180,9 +188,20 @@ static void add_light(path *p, const float throughput[3], const float radiance[3
             ++p->out->dropped;
         return;
     }
+    if (p->catcher_run) {
+        /* The catcher view's path counts the catcher's light alone: what
+         * it met before the catcher is the main path's. */
+        if (p->split)
+            for (int k = 0; k < 3; ++k)
+                p->out->catcher[k] += c[k];
+        return;
+    }
     ++p->out->contributions;
     for (int k = 0; k < 3; ++k)
         p->out->radiance[k] += c[k];
+    if (!p->split)
+        for (int k = 0; k < 3; ++k)
+            p->out->matte[k] += c[k];
     float y = (float)sunlit__luminance_f(c);
     p->out->energy_by_depth[depth < LAST_DEPTH ? depth : LAST_DEPTH] += y;
     p->out->energy_by_source[source] += y;
@@ -195,7 +214,7 @@ static int trace(path *p, const float origin[3], const float direction[3], float
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, t_min, t_max,
                                SUNLIT__RAY_INTERSECT);
-    return sunlit__scene_intersect(p->scene, origin, direction, t_min, t_max, hit);
+    return sunlit__scene_intersect_in(p->scene, p->view, origin, direction, t_min, t_max, hit);
 }
 
 /* The fraction of light a shadow ray lets through: 0 or 1, or between
@@ -206,7 +225,7 @@ static float visibility(path *p, const float origin[3], const float direction[3]
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
                                SUNLIT__RAY_OCCLUDED);
-    return sunlit__scene_visibility(p->scene, origin, direction, 0.0f, t_max);
+    return sunlit__scene_visibility_in(p->scene, p->view, origin, direction, 0.0f, t_max);
 }
 
 /* The lighting map is sampled at every vertex, beside every parallel
@@ -431,7 +450,13 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         sunlit__local_light_sample s;
         at_dimension(p, DIM_LOCAL);
         float u0 = next(p), u1 = next(p), u2 = next(p);
-        if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s)) {
+        /* The catcher view has no emission but its catchers' (Cycles'
+         * light.h: mesh lights of other objects are skipped on the shadow
+         * catcher's path): another instance's triangle, once drawn, gives
+         * nothing, which leaves the estimate of the rest unbiased. */
+        if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s) &&
+            !(p->catcher_run && s.instance_id >= 0 &&
+              !sunlit__scene_instance_is_catcher(p->scene, s.instance_id))) {
             int delta = !(s.pdf_w > 0.0f);
             if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b)) {
                 sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
@@ -661,12 +686,13 @@ static void record_albedo(sunlit__path_result *out, const vertex *v,
     sunlit__bsdf_albedo(v->hit.material, v->wo_local[2], s, out->albedo);
 }
 
-void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
+/* One path of a camera sample in `view` (the whole scene, or the
+ * catchers alone for catcher_run), its light into *out. */
+static void trace_path(const sunlit_scene *scene, const sunlit__integrator_params *params,
                        const float origin_in[3], const float direction_in[3], float t_min,
                        float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,
-                       sunlit__path_result *out)
+                       sunlit__scene_view view, sunlit__path_result *out)
 {
-    memset(out, 0, sizeof *out);
     path p;
     p.scene = scene;
     p.env = sunlit__scene_environment(scene);
@@ -681,6 +707,10 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     p.dim_base = CAMERA_DIMS;
     p.out = out;
     p.film_transparent = params->film_transparent;
+    p.view = view;
+    p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
+    p.split = 0;
+    const int catchers = sunlit__scene_has_catchers(scene);
     const uint32_t dim_stride = BOUNCE_DIMS + 2u * (uint32_t)p.parallel_count;
 
     const int max_scatterings = (params->max_bounces < 0 ? 0 : params->max_bounces) + 1;
@@ -771,6 +801,17 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
             ray_t_min = 0.0f;
             travelled += hit.t;
             continue;
+        }
+        if (catchers && depth == 0 && hit_any > 0 && hit.shadow_catcher && !p.split) {
+            /* The camera ray's first surface is a shadow catcher: from
+             * here on the light is the catcher's (its own emission too, as
+             * Cycles splits before shading). */
+            p.split = 1;
+            if (!p.catcher_run) {
+                out->catcher_hit = 1;
+                if (p.env && !p.film_transparent)
+                    sunlit__environment_eval_f(p.env, dir, 1, out->behind);
+            }
         }
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
                 delta_bounce, pdf_b, prev_position, &located);
@@ -869,11 +910,43 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         ray_t_max = INFINITY;
     }
 
-    if (!finite3(out->radiance)) {
+}
+
+void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
+                       const float origin[3], const float direction[3], float t_min,
+                       float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,
+                       sunlit__path_result *out)
+{
+    memset(out, 0, sizeof *out);
+    /* The shadow catcher's second path takes the same random numbers as
+     * the first (a copy of the sampler as the camera ray left it): where
+     * nothing of the scene is in the way the two paths are one, and the
+     * pass's ratio is exactly 1 instead of the ratio of two noisy
+     * estimates (Cycles' split paths draw their own). */
+    const int catchers = sunlit__scene_has_catchers(scene);
+    sunlit__sampler at_camera;
+    if (catchers)
+        at_camera = *sampler;
+    trace_path(scene, params, origin, direction, t_min, t_max, sampler, thread,
+               SUNLIT__VIEW_ALL, out);
+    if (out->catcher_hit) {
+        sunlit__path_result alone;
+        memset(&alone, 0, sizeof alone);
+        trace_path(scene, params, origin, direction, t_min, t_max, &at_camera, thread,
+                   SUNLIT__VIEW_CATCHERS, &alone);
+        copy3(out->catcher, alone.catcher);
+        out->dropped += alone.dropped;
+        if (!finite3(out->catcher)) {
+            out->dropped += 1;
+            memset(out->catcher, 0, sizeof out->catcher);
+        }
+    }
+    if (!finite3(out->radiance) || !finite3(out->matte)) {
         /* Each term was finite but their sum is not: the whole path goes. */
         out->dropped += out->contributions;
         out->contributions = 0;
         memset(out->radiance, 0, sizeof out->radiance);
+        memset(out->matte, 0, sizeof out->matte);
         memset(out->energy_by_depth, 0, sizeof out->energy_by_depth);
         memset(out->energy_by_source, 0, sizeof out->energy_by_source);
     }

@@ -80,6 +80,21 @@ typedef struct sunlit__path_result {
      * overflowed, and one for a path ended by a ray Embree cannot take. */
     int contributions;     /* finite terms added to radiance */
     int dropped;
+    /* The shadow catcher's parts (sunlit_scene_set_instance_shadow_
+     * catcher), all 0 in a scene without one:
+     *   catcher_hit  1 when the camera ray's first surface is a catcher
+     *                (the sample split there), else 0;
+     *   matte        what the radiance holds from before the split: the
+     *                whole radiance of a sample that did not split;
+     *   catcher      the catcher's light in the catcher view, from the
+     *                split on (the same random numbers as the main path);
+     *   behind       the background the camera sees behind the catcher
+     *                (the original map along the camera ray; 0 with
+     *                film_transparent). */
+    int catcher_hit;
+    float matte[3];
+    float catcher[3];
+    float behind[3];
 } sunlit__path_result;
 
 /* Trace one path from a camera ray (origin, unit direction, the clip

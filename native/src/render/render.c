@@ -248,6 +248,11 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.film_transparent %d must be 0 (opaque) or 1", fn,
                             p->film_transparent);
+    if (p->shadow_catcher_pass != 0 && p->shadow_catcher_pass != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.shadow_catcher_pass %d must be 0 (the approximate "
+                            "shadow catcher) or 1 (the matte and the ratio apart)",
+                            fn, p->shadow_catcher_pass);
     if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
@@ -302,6 +307,15 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     if (status != SUNLIT_OK) {
         free(r);
         return status;
+    }
+    if (sunlit__scene_has_catchers(scene)) {
+        status = sunlit__film_enable_catcher(&r->film, p.shadow_catcher_pass,
+                                             p.film_transparent, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
     }
     r->integrator.max_bounces = p.max_bounces;
     r->integrator.rr_start_bounce = p.rr_start_bounce;
@@ -485,6 +499,9 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
                           it, &result);
         sunlit__film_add(&r->film, index, sunlit__sobol_replicate((uint32_t)s), result.radiance,
                          result.alpha, result.albedo, result.normal);
+        if (r->film.catcher_count)
+            sunlit__film_add_catcher(&r->film, index, result.catcher_hit, result.matte,
+                                     result.catcher, result.behind);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
             tally->pass_depth[d] += result.energy_by_depth[d];
         for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
@@ -898,7 +915,7 @@ static sunlit_status check_pass(sunlit_pass pass, const char *fn)
 {
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: pass %d is not a sunlit_pass (0..4)", fn, (int)pass);
+                            "%s: pass %d is not a sunlit_pass (0..6)", fn, (int)pass);
     return SUNLIT_OK;
 }
 

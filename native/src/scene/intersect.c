@@ -191,17 +191,35 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     hit->terminator_offset = d->normal_mode != SUNLIT_ATTRIBUTE_NONE ? in->geometry_offset : 0.0f;
     hit->holdout = in->holdout;
     hit->camera_invisible = in->camera_invisible;
+    hit->shadow_catcher = in->shadow_catcher;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
         hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];
+}
+
+/* The top level a view traces (NULL: nothing there). */
+static RTCScene view_top(const sunlit_scene *scene, sunlit__scene_view view)
+{
+    return view == SUNLIT__VIEW_CATCHERS ? scene->catchers : scene->top;
 }
 
 int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                             const float direction[3], float t_min, float t_max,
                             sunlit__hit *hit)
 {
+    return sunlit__scene_intersect_in(scene, SUNLIT__VIEW_ALL, origin, direction, t_min, t_max,
+                                      hit);
+}
+
+int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
+                               const float origin[3], const float direction[3], float t_min,
+                               float t_max, sunlit__hit *hit)
+{
     if (!embree_takes(origin, direction, t_min, t_max))
         return SUNLIT__RAY_REFUSED;
+    RTCScene top = view_top(scene, view);
+    if (!top)
+        return 0;
     shadow_context context;
     rtcInitIntersectContext(&context.base);
     context.scene = NULL;
@@ -209,7 +227,7 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
     init_ray(&rh.ray, origin, direction, t_min, t_max);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene->top, &context.base, &rh);
+    rtcIntersect1(top, &context.base, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID)
         return 0;
     fill_hit(scene, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, direction,
@@ -265,8 +283,18 @@ void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
 float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
                                const float direction[3], float t_min, float t_max)
 {
+    return sunlit__scene_visibility_in(scene, SUNLIT__VIEW_ALL, origin, direction, t_min, t_max);
+}
+
+float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view view,
+                                  const float origin[3], const float direction[3], float t_min,
+                                  float t_max)
+{
     if (!embree_takes(origin, direction, t_min, t_max))
         return 0.0f;
+    RTCScene top = view_top(scene, view);
+    if (!top)
+        return 1.0f;
     shadow_context context;
     rtcInitIntersectContext(&context.base);
     context.scene = scene;
@@ -276,7 +304,7 @@ float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
     context.crossings = 0;
     struct RTCRay ray;
     init_ray(&ray, origin, direction, t_min, t_max);
-    rtcOccluded1(scene->top, &context.base, &ray);
+    rtcOccluded1(top, &context.base, &ray);
     if (ray.tfar < 0.0f)
         return 0.0f;
     return context.transmittance;
@@ -360,4 +388,15 @@ RTCScene sunlit__scene_embree(const sunlit_scene *scene)
 int sunlit__scene_has_local_lights(const sunlit_scene *scene)
 {
     return scene->has_local;
+}
+
+int sunlit__scene_has_catchers(const sunlit_scene *scene)
+{
+    return scene->catchers != NULL;
+}
+
+int sunlit__scene_instance_is_catcher(const sunlit_scene *scene, int instance_id)
+{
+    return instance_id >= 0 && instance_id < scene->instance_count &&
+           scene->instances[instance_id].live && scene->instances[instance_id].shadow_catcher;
 }

@@ -187,6 +187,7 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
                 if (r == SUNLIT__NOT_EMISSIVE)
                     continue;
                 scene_emissive *e = &scene->emissive[in->emissive_base + r];
+                e->instance_id = i;
                 const uint32_t *idx = d->indices + 3 * (size_t)t;
                 double p[3][3];
                 for (int c = 0; c < 3; ++c)
@@ -266,6 +267,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
             out->weight[c] = weight[c] / select;
         out->pdf_w = pdf * select;
         out->source_kind = SUNLIT__SOURCE_LAMPS;
+        out->instance_id = -1;
         return out->weight[0] > 0.0f || out->weight[1] > 0.0f || out->weight[2] > 0.0f;
     }
     const scene_emissive *e = &scene->emissive[k - scene->live_lamp_count];
@@ -290,6 +292,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
     out->distance = d;
     out->pdf_w = pdf;
     out->source_kind = SUNLIT__SOURCE_EMISSION;
+    out->instance_id = e->instance_id;
     return 1;
 }
 

@@ -133,6 +133,8 @@ void sunlit_scene_destroy(sunlit_scene *scene)
             rtcReleaseGeometry(scene->instances[i].geometry);
     if (scene->top)
         rtcReleaseScene(scene->top);
+    if (scene->catchers)
+        rtcReleaseScene(scene->catchers);
     for (int m = 0; m < scene->mesh_count; ++m) {
         scene_mesh *mesh = &scene->meshes[m];
         if (mesh->rtc)
@@ -609,7 +611,11 @@ sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, i
 }
 
 /* The 0-or-1 settings of an instance, staged for the next commit. */
-typedef enum instance_switch { SWITCH_HOLDOUT, SWITCH_CAMERA_VISIBLE } instance_switch;
+typedef enum instance_switch {
+    SWITCH_HOLDOUT,
+    SWITCH_CAMERA_VISIBLE,
+    SWITCH_SHADOW_CATCHER
+} instance_switch;
 
 /* Stages `value` (the setting `name`, as the caller gave it) for `which`. */
 static sunlit_status stage_instance_switch(sunlit_scene *scene, int instance_id, const char *fn,
@@ -623,10 +629,11 @@ static sunlit_status stage_instance_switch(sunlit_scene *scene, int instance_id,
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                           "%s: instance %d's %s %d must be 0 or 1", fn,
                                           instance_id, name, value));
-    if (which == SWITCH_HOLDOUT)
-        in->staged_holdout = value;
-    else
-        in->staged_camera_invisible = !value;
+    switch (which) {
+    case SWITCH_HOLDOUT: in->staged_holdout = value; break;
+    case SWITCH_CAMERA_VISIBLE: in->staged_camera_invisible = !value; break;
+    case SWITCH_SHADOW_CATCHER: in->staged_shadow_catcher = value; break;
+    }
     scene->committed = 0;
     return SUNLIT_OK;
 }
@@ -643,6 +650,13 @@ sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int 
 {
     return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_camera_visible",
                                  SWITCH_CAMERA_VISIBLE, "visible", visible);
+}
+
+sunlit_status sunlit_scene_set_instance_shadow_catcher(sunlit_scene *scene, int instance_id,
+                                                       int shadow_catcher)
+{
+    return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_shadow_catcher",
+                                 SWITCH_SHADOW_CATCHER, "shadow_catcher", shadow_catcher);
 }
 
 /* The live shadow terminator settings from the staged ones: the shading
@@ -936,6 +950,50 @@ static void prepare_instance(scene_instance *in)
         in->normal_matrix[k] = (float)(cof[k] / det);
 }
 
+/* The catcher view (scene_internal.h), rebuilt at every commit from the
+ * live catchers: a handful of instance boxes, which costs nothing beside
+ * the top level's own build. */
+static sunlit_status build_catcher_view(sunlit_scene *scene)
+{
+    if (scene->catchers) {
+        rtcReleaseScene(scene->catchers);
+        scene->catchers = NULL;
+    }
+    int count = 0;
+    for (int i = 0; i < scene->instance_count; ++i)
+        count += scene->instances[i].live && scene->instances[i].shadow_catcher;
+    if (count == 0)
+        return SUNLIT_OK;
+    RTCScene view = rtcNewScene(scene->rtc_device);
+    if (!view)
+        return embree_check(scene, "rtcNewScene (the catcher view)");
+    rtcSetSceneFlags(view, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+    for (int i = 0; i < scene->instance_count; ++i) {
+        const scene_instance *in = &scene->instances[i];
+        if (!in->live || !in->shadow_catcher)
+            continue;
+        RTCGeometry g = rtcNewGeometry(scene->rtc_device, RTC_GEOMETRY_TYPE_INSTANCE);
+        if (!g) {
+            rtcReleaseScene(view);
+            return embree_check(scene, "rtcNewGeometry (a catcher's instance)");
+        }
+        rtcSetGeometryInstancedScene(g, scene->meshes[in->mesh_id].rtc);
+        rtcSetGeometryTimeStepCount(g, 1);
+        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, in->to_world);
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(view, g, (unsigned)i);
+        rtcReleaseGeometry(g); /* the view holds it */
+    }
+    rtcCommitScene(view);
+    sunlit_status status = embree_check(scene, "building the catcher view");
+    if (status != SUNLIT_OK) {
+        rtcReleaseScene(view);
+        return status;
+    }
+    scene->catchers = view;
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_scene_commit(sunlit_scene *scene)
 {
     const char *fn = "sunlit_scene_commit";
@@ -1006,6 +1064,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         prepare_terminator(in); /* no rebuild: only hits read it */
         in->holdout = in->staged_holdout;
         in->camera_invisible = in->staged_camera_invisible;
+        in->shadow_catcher = in->staged_shadow_catcher;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
         if (!in->geometry) {
@@ -1031,6 +1090,8 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         rtcCommitScene(scene->top);
         status = embree_check(scene, "building the top level");
     }
+    if (status == SUNLIT_OK)
+        status = build_catcher_view(scene);
     for (int k = 0; k < old_count; ++k) {
         if (old_rtc[k])
             rtcReleaseScene(old_rtc[k]);

@@ -73,6 +73,7 @@ typedef struct sunlit__hit {
     float terminator_offset;
     int holdout;                /* the instance is held out (camera rays) */
     int camera_invisible;       /* camera rays pass through the instance */
+    int shadow_catcher;         /* the instance is a shadow catcher */
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a
@@ -103,6 +104,28 @@ float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
 int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                             const float direction[3], float t_min, float t_max,
                             sunlit__hit *hit);
+
+/* Which instances a ray sees: all of them, or the shadow catchers alone
+ * (the catcher view, sunlit_scene_set_instance_shadow_catcher: the second
+ * path of a camera sample that reached a catcher; integrator.c). */
+typedef enum sunlit__scene_view {
+    SUNLIT__VIEW_ALL = 0,
+    SUNLIT__VIEW_CATCHERS = 1
+} sunlit__scene_view;
+
+/* sunlit__scene_visibility and sunlit__scene_intersect in a view; in the
+ * catcher view of a scene without catchers nothing is there. */
+float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view view,
+                                  const float origin[3], const float direction[3], float t_min,
+                                  float t_max);
+int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
+                               const float origin[3], const float direction[3], float t_min,
+                               float t_max, sunlit__hit *hit);
+
+/* 1 when the committed scene has a shadow catcher (its catcher view). */
+int sunlit__scene_has_catchers(const sunlit_scene *scene);
+/* 1 when live instance `instance_id` is a shadow catcher. */
+int sunlit__scene_instance_is_catcher(const sunlit_scene *scene, int instance_id);
 
 /* 1 when anything blocks origin + t direction for t in (t_min, t_max), and
  * for a ray Embree cannot take (no light arrives along it). */
@@ -173,6 +196,7 @@ typedef struct sunlit__local_light_sample {
      * it). */
     float pdf_w;
     int source_kind;    /* SUNLIT__SOURCE_LAMPS or SUNLIT__SOURCE_EMISSION */
+    int instance_id;    /* an emissive triangle's instance; -1 for a lamp */
 } sunlit__local_light_sample;
 
 /* 0 (nothing drawn) when the scene has no local emitter or the sample

@@ -87,10 +87,16 @@ typedef struct scene_instance {
     /* sunlit_scene_set_instance_holdout and _camera_visible: staged as
      * set, live as used (the camera's as "invisible", so that a zeroed
      * instance is seen). */
-    int staged_holdout;
-    int holdout;
-    int staged_camera_invisible;
-    int camera_invisible;
+    /* Bytes: an instance's record stays within 256 bytes (the budget
+     * test_scene holds). */
+    unsigned char staged_holdout;
+    unsigned char holdout;
+    unsigned char staged_camera_invisible;
+    unsigned char camera_invisible;
+    /* sunlit_scene_set_instance_shadow_catcher: staged as set, live as
+     * used (the catcher view holds the live catchers). */
+    unsigned char staged_shadow_catcher;
+    unsigned char shadow_catcher;
 } scene_instance;
 
 /* The context of every ray the scene traces: Embree's, and for shadow
@@ -133,12 +139,18 @@ typedef struct scene_emissive {
     float normal[3];            /* unit, front side (the side that emits) */
     float area;
     float radiance[3];
+    int instance_id;            /* whose triangle (the catcher view keeps catchers' only) */
 } scene_emissive;
 
 struct sunlit_scene {
     sunlit_device *device;
     RTCDevice rtc_device;
     RTCScene top;               /* instances; NULL until the first commit */
+    /* The catcher view: a top level of the live shadow catchers alone,
+     * each attached under its instance id (its own instance geometry: an
+     * Embree geometry belongs to one scene); NULL without catchers. The
+     * shadow catcher's second path traces in it (integrator.c). */
+    RTCScene catchers;
 
     int mesh_count, mesh_capacity;
     scene_mesh *meshes;
