@@ -395,6 +395,15 @@ def holdout(obj, view_layer):
         return False  # not in that view layer (a depsgraph of another)
 
 
+def shadow_catcher(obj):
+    """Whether `obj` is a shadow catcher: Object.is_shadow_catcher (3.0+,
+    Object properties > Visibility, which Cycles reads; the Cycles add-on's
+    Object.cycles.is_shadow_catcher before it)."""
+    if hasattr(obj, "is_shadow_catcher"):
+        return bool(obj.is_shadow_catcher)
+    return bool(getattr(getattr(obj, "cycles", None), "is_shadow_catcher", False))
+
+
 def camera_visible(obj):
     """Whether camera rays see `obj`: Object.visible_camera (2.91+, which
     Cycles reads; the Cycles add-on's cycles_visibility.camera before it)."""

@@ -1465,7 +1465,8 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_SHADOW_CATCHER = 5,
     /* The matte (Cycles' Shadow Catcher Matte without its approximation),
      * 4 channels: the scene without its catchers, which are transparent
-     * black in it (alpha = the share of samples that hit anything else);
+     * black in it (alpha = the share of samples that did not reach a
+     * catcher first; with film_transparent, that hit anything else);
      * the combined pass with shadow_catcher_pass 1, and without a catcher. */
     SUNLIT_PASS_SHADOW_CATCHER_MATTE = 6
 } sunlit_pass;

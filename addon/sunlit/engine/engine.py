@@ -20,6 +20,16 @@ from . import reported, session, viewport
 # for the compositor (update_render_passes) and added to each result.
 EXTRA_PASSES = (("Denoising Albedo", 3, "RGB", "COLOR"),
                 ("Denoising Normal", 3, "XYZ", "VECTOR"))
+# Passes a view layer asks for (view_layer.sunlit): its property, and the
+# pass (name, channels, channel ids, type) as Cycles names it.
+OPTIONAL_PASSES = (("use_pass_shadow_catcher", ("Shadow Catcher", 3, "RGB", "COLOR")),)
+
+
+def layer_passes(view_layer):
+    """EXTRA_PASSES and the optional ones `view_layer` asks for."""
+    settings = getattr(view_layer, "sunlit", None)
+    wanted = [spec for prop, spec in OPTIONAL_PASSES if getattr(settings, prop, False)]
+    return EXTRA_PASSES + tuple(wanted)
 
 
 class EngineSink:
@@ -108,7 +118,7 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
 
     def render(self, depsgraph):
         layer_name = depsgraph.view_layer.name
-        for name, channels, chan_id, _ in EXTRA_PASSES:
+        for name, channels, chan_id, _ in layer_passes(depsgraph.view_layer):
             self.add_pass(name, channels, chan_id, layer=layer_name)
         overrides = None
         if self.is_preview:
@@ -139,7 +149,7 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
 
     def update_render_passes(self, scene=None, renderlayer=None):
         self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
-        for name, channels, chan_id, kind in EXTRA_PASSES:
+        for name, channels, chan_id, kind in layer_passes(renderlayer):
             self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
 
     # ---- the Rendered viewport ----

@@ -45,6 +45,7 @@ class ExportStats:
         self.lamps = 0
         self.holdouts = 0            # instances held out (object or collection Holdout)
         self.camera_invisible = 0    # instances the camera does not see (Ray Visibility)
+        self.shadow_catchers = 0     # instances that are shadow catchers
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
         # object's address -> ("instance", id) or ("lamp", id), so that the
@@ -287,6 +288,12 @@ class _Exporter:
                 parent is not None and not compat.camera_visible(parent)):
             self.scene.set_instance_camera_visible(instance_id, False)
             self.stats.camera_invisible += 1
+        # Shadow Catcher, of the object or of its instancer (Cycles' sync
+        # takes either).
+        if compat.shadow_catcher(obj) or (
+                parent is not None and compat.shadow_catcher(parent)):
+            self.scene.set_instance_shadow_catcher(instance_id, True)
+            self.stats.shadow_catchers += 1
         self.stats.instances += 1
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)

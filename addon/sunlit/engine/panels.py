@@ -88,8 +88,46 @@ class RENDER_PT_sunlit_performance(SunlitRenderPanel, bpy.types.Panel):
         layout.prop(context.scene.sunlit, "threads")
 
 
+class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
+    """The passes Sunlit writes beside Combined (Blender's own Passes panel
+    lists Workbench's and EEVEE's, which Sunlit does not write)."""
+    bl_label = "Passes"
+    bl_context = "view_layer"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        column = layout.column(heading="Always")
+        column.label(text="Combined, Denoising Albedo, Denoising Normal")
+        layout.prop(context.view_layer.sunlit, "use_pass_shadow_catcher")
+
+
+class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
+    """The object's settings Sunlit reads as Cycles does (Cycles' own panel
+    shows for Cycles only): Ray Visibility > Camera, Holdout, Shadow
+    Catcher. Properties a Blender lacks are left out."""
+    bl_label = "Sunlit Visibility"
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context):
+        return super().poll(context) and context.object is not None and \
+            context.object.type in {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        obj = context.object
+        for name in ("visible_camera", "is_holdout", "is_shadow_catcher"):
+            if hasattr(obj, name):
+                layout.prop(obj, name)
+
+
 CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_light_paths,
-           RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance)
+           RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance,
+           VIEWLAYER_PT_sunlit_passes, OBJECT_PT_sunlit_visibility)
 
 
 def register():

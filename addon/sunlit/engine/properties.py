@@ -1,4 +1,5 @@
-"""scene.sunlit: the render settings of the Sunlit engine.
+"""scene.sunlit: the render settings of the Sunlit engine; view_layer.sunlit:
+the passes a view layer asks for.
 
 The names are fixed (issue 9): batch scripts and saved .blend files refer
 to them. Each maps onto one field of the library's sunlit_render_params
@@ -6,7 +7,7 @@ to them. Each maps onto one field of the library's sunlit_render_params
 """
 
 import bpy
-from bpy.props import EnumProperty, FloatProperty, IntProperty, PointerProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 
 
 class SunlitRenderSettings(bpy.types.PropertyGroup):
@@ -50,11 +51,27 @@ class SunlitRenderSettings(bpy.types.PropertyGroup):
                     "0.01: no filtering)")
 
 
+class SunlitViewLayerSettings(bpy.types.PropertyGroup):
+    # Cycles' View Layer > Passes > Light > Shadow Catcher (view_layer.
+    # cycles.use_pass_shadow_catcher), with its meaning: off, the combined
+    # pass is the approximate shadow catcher; on, the matte and this pass.
+    use_pass_shadow_catcher: BoolProperty(
+        name="Shadow Catcher", default=False,
+        description="Write the Shadow Catcher pass (the light the scene takes from or adds to "
+                    "the catcher, per channel: multiply the backplate by it) and leave the "
+                    "catcher transparent in Combined; off, Combined holds the catcher's shadow "
+                    "as alpha (Cycles' approximate shadow catcher)")
+
+
 def register():
     bpy.utils.register_class(SunlitRenderSettings)
+    bpy.utils.register_class(SunlitViewLayerSettings)
     bpy.types.Scene.sunlit = PointerProperty(type=SunlitRenderSettings)
+    bpy.types.ViewLayer.sunlit = PointerProperty(type=SunlitViewLayerSettings)
 
 
 def unregister():
+    del bpy.types.ViewLayer.sunlit
     del bpy.types.Scene.sunlit
+    bpy.utils.unregister_class(SunlitViewLayerSettings)
     bpy.utils.unregister_class(SunlitRenderSettings)

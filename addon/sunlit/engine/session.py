@@ -217,7 +217,10 @@ class FrameRender:
                               samples, float(self.values["time_limit_s"])),
                           # Film > Transparent: no background in colour;
                           # alpha is the share of camera rays that hit.
-                          film_transparent=int(bool(self.scene.render.film_transparent)))
+                          film_transparent=int(bool(self.scene.render.film_transparent)),
+                          # View Layer > Passes > Shadow Catcher: the matte
+                          # and the ratio apart, else the approximate one.
+                          shadow_catcher_pass=int(self.shadow_catcher_pass))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -229,15 +232,28 @@ class FrameRender:
             raise RenderFailed(str(error)) from error
         return self
 
+    @property
+    def shadow_catcher_pass(self):
+        """Whether the view layer asks for the Shadow Catcher pass."""
+        settings = getattr(self.depsgraph.view_layer, "sunlit", None)
+        return bool(getattr(settings, "use_pass_shadow_catcher", False))
+
     def passes(self):
-        """The last complete pass: combined (RGBA), albedo, normal, each
-        H x W x C float32, bottom row first (Blender's order)."""
+        """The last complete pass: combined (RGBA), albedo, normal, and the
+        Shadow Catcher pass when asked for, each H x W x C float32, bottom
+        row first (Blender's order)."""
         combined = self.render.read_pass("combined", flip=True)
-        if not self.scene.render.film_transparent:
+        # An opaque film's alpha is 1, but for the catcher's transparent
+        # ground in the matte that the Shadow Catcher pass goes with.
+        matte = self.shadow_catcher_pass and self.export_stats.shadow_catchers > 0
+        if not self.scene.render.film_transparent and not matte:
             combined[..., 3] = 1.0
-        return {"Combined": combined,
-                "Denoising Albedo": self.render.read_pass("albedo", flip=True),
-                "Denoising Normal": self.render.read_pass("normal", flip=True)}
+        passes = {"Combined": combined,
+                  "Denoising Albedo": self.render.read_pass("albedo", flip=True),
+                  "Denoising Normal": self.render.read_pass("normal", flip=True)}
+        if self.shadow_catcher_pass:
+            passes["Shadow Catcher"] = self.render.read_pass("shadow_catcher", flip=True)
+        return passes
 
     def progress_line(self, progress):
         total = -(-self.params["samples"] // self.params["samples_per_pass"])

@@ -225,8 +225,8 @@ static float to_pass(double v)
  * combined part is not matte), 1 where no sample split or the catcher
  * alone is black, then alpha-overed onto 1 by the combined alpha (Cycles
  * does it to hide the edge of a catcher against a transparent film).
- *   The matte: its mean, alpha = the share of samples that hit something
- * other than a catcher (a split sample is transparent in it).
+ *   The matte: its mean, alpha = the share of samples that did not split
+ * (with a transparent film: that hit something other than a catcher).
  *   The approximate combined: the matte over the shadow, alpha_m =
  * (1 - alpha) (1 - clamp(mean of the ratio)) + alpha; without a
  * transparent film, the background behind the catcher under it (alpha 1). */
@@ -234,8 +234,13 @@ static void publish_catcher(sunlit__film *film, sunlit__film_snapshot *s, int64_
                             double inv)
 {
     uint32_t split = film->catcher_count[index];
-    double alpha = film->alpha[index] * inv;
-    double matte_alpha = ((double)film->alpha[index] - split) * inv;
+    /* The combined alpha as Cycles has it: 1 on an opaque film. */
+    double alpha = film->film_transparent ? film->alpha[index] * inv : 1.0;
+    /* A split sample is transparent in the matte; the others are opaque,
+     * or with a transparent film those that hit something. */
+    double opaque = film->film_transparent ? (double)film->alpha[index]
+                                           : (double)film->count[index];
+    double matte_alpha = (opaque - split) * inv;
     matte_alpha = matte_alpha > 0.0 ? (matte_alpha < 1.0 ? matte_alpha : 1.0) : 0.0;
     double ratio[3] = {1.0, 1.0, 1.0}, matte[3];
     for (int c = 0; c < 3; ++c) {
