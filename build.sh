@@ -226,7 +226,7 @@ demo() {
   grep '^demo:' "$ROOT/out/demo-car.log"
   log "wrote out/: analysis.jsonl and, per map, -residual.exr, -lights.json, -overlay.png,"
   log "  -lights-corrected.json, -probe.png; demo-car.blend, .png, .exr, -sun.json,"
-  log "  -before-after.png"
+  log "  -before-after.png, -composite.png (the car over its backplate, the ground a shadow catcher)"
 }
 
 # ---- ./build.sh test: stages, their logs and the summary ----------------

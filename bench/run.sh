@@ -51,6 +51,7 @@ GROUP_TABLE=(
   "farm-survey|native|docs/farm.md: Measured: survey wall time|bench/farm_survey.py"
   "agreement|blender|docs/addon.md: Agreement: measured|bench/blender/bench_agreement.py"
   "speed|blender|docs/addon.md: Speed: the error at equal wall time|bench/blender/bench_speed.py bench/blender/plot_speed.py"
+  "shadow-catcher|blender|docs/addon.md: Shadow catcher: measured|bench/blender/bench_shadow_catcher.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
@@ -245,6 +246,14 @@ group_agreement() {
   blender_script agreement-3.4 bench/blender/bench_agreement.py --json "$OUT/agreement-3.4.json" \
     --picture "$ROOT/docs/img/agreement-cie-clear.png"
   bpy_script agreement-bpy bench/blender/bench_agreement.py --json "$OUT/agreement-bpy.json"
+}
+
+group_shadow_catcher() {
+  build sunlit
+  blender_script shadow-catcher-3.4 bench/blender/bench_shadow_catcher.py $QUICK
+  bpy_script shadow-catcher-bpy bench/blender/bench_shadow_catcher.py $QUICK
+  echo "== shadow-catcher figures"
+  grep -h '^time_to_1pct_ratio=' "$OUT"/bench-shadow-catcher-*.txt || true
 }
 
 group_speed() {

@@ -17,6 +17,12 @@ Writes into --out:
                             corrected flux, sun:sky ratio and target, warnings
     demo-car-before-after.png   Sunlit with extraction only (mode OFF)
                             beside Sunlit with the sun compensated
+    demo-car-composite.png  the car shot composited over its backplate, as
+                            an artist does it: the ground a shadow catcher
+                            with Film Transparent and the Shadow Catcher
+                            pass on; backplate (the HDRI as the camera sees
+                            it) x the pass, then the car (Combined) over it;
+                            beside the backplate and the pass
 Cycles-free; exit status 1 when a step fails.
 """
 
@@ -33,6 +39,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import car_scene  # noqa: E402
 import demo_textures  # noqa: E402
+import exr_layers  # noqa: E402
 import strip  # noqa: E402
 
 HDRI = "forest"
@@ -125,8 +132,72 @@ def main():
     before_after = os.path.join(out, "demo-car-before-after.png")
     strip.write_png(before_after, picture)
     means = [float(np.mean(p @ strip.LUMA)) for p in (before, rgb)]
-    print("demo: before/after %s: mean luminance %.4f (OFF) -> %.4f (COMPENSATE); "
-          "%.0f s in all" % (before_after, means[0], means[1], time.perf_counter() - started))
+    print("demo: before/after %s: mean luminance %.4f (OFF) -> %.4f (COMPENSATE)"
+          % (before_after, means[0], means[1]))
+    path, shaded = composite(scene, out, samples, scale)
+    print("demo: composite %s: the car's shadow darkens %.1f%% of the ground by a quarter or "
+          "more; %.0f s in all" % (path, 100 * shaded, time.perf_counter() - started))
+
+
+def render_passes(scene, path):
+    """bpy.ops.render.render into a multilayer EXR at `path`; returns
+    {pass name: H x W x C float64, top row first}."""
+    settings = scene.render.image_settings
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    settings.exr_codec = "NONE"
+    scene.render.filepath = path
+    bpy.ops.render.render(write_still=True)
+    channels = exr_layers.read_exr(path)
+    layer = scene.view_layers[0].name
+    out = {}
+    for name, letters in (("Combined", "RGBA"), ("Shadow Catcher", "RGB")):
+        out[name] = np.stack([channels["%s.%s.%s" % (layer, name, c)] for c in letters],
+                             axis=-1).astype(np.float64)
+    return out
+
+
+def composite(scene, out, samples, exposure_scale):
+    """demo-car-composite.png (the module's docstring); returns its path and
+    the share of the ground the car's shadow darkens by a quarter or more."""
+    ground = scene.objects["Ground"]
+    settings = scene.sunlit
+    # The backplate: the world alone, as the camera sees it (every object
+    # unseen by the camera; one sample is exact for a background).
+    hidden = [obj for obj in scene.objects if obj.type == "MESH"]
+    for obj in hidden:
+        obj.visible_camera = False
+    car_scene.set_sunlit(scene, 1, mode="COMPENSATE")
+    scene.world.sunlit.compensation_ratio = "IES"
+    backplate = render_passes(scene, os.path.join(out, "demo-car-backplate.exr"))["Combined"]
+    for obj in hidden:
+        obj.visible_camera = True
+    # The car on its catcher: the matte (Combined) and the ratio.
+    ground.is_shadow_catcher = True
+    scene.view_layers[0].sunlit.use_pass_shadow_catcher = True
+    car_scene.set_sunlit(scene, samples, mode="COMPENSATE")
+    scene.world.sunlit.compensation_ratio = "IES"
+    scene.render.film_transparent = True
+    passes = render_passes(scene, os.path.join(out, "demo-car-catcher.exr"))
+    ground.is_shadow_catcher = False
+    scene.view_layers[0].sunlit.use_pass_shadow_catcher = False
+    scene.render.film_transparent = False
+    matte, ratio = passes["Combined"], passes["Shadow Catcher"]
+    # Alpha Over of the premultiplied matte onto backplate x ratio.
+    shot = matte[..., :3] + backplate[..., :3] * ratio * (1.0 - matte[..., 3:4])
+    panels = [strip.srgb8(backplate, exposure_scale),
+              strip.srgb8(np.clip(ratio, 0.0, 1.0)),
+              strip.srgb8(shot, exposure_scale)]
+    picture = strip.strip(panels, ["backplate: %s.exr seen by the camera" % HDRI,
+                                   "Shadow Catcher pass (ratio, 0..1)",
+                                   "composite: backplate x pass, car over it"],
+                          "Sunlit, the ground a shadow catcher, Film Transparent, %d spp; "
+                          "Blender %s" % (samples, bpy.app.version_string))
+    path = os.path.join(out, "demo-car-composite.png")
+    strip.write_png(path, picture)
+    on_ground = matte[..., 3] == 0.0
+    shaded = float(np.mean(ratio[on_ground].mean(axis=-1) < 0.75)) if on_ground.any() else 0.0
+    return path, shaded
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@
  *   - the two paths share their random numbers: most lit ground pixels
  *     far from the cube read exactly 1 (no noise), where two independent
  *     estimates would not, with either sampler;
+ *   - the main path that met nothing but catchers stands for the second
+ *     one: bit for bit what forcing the second trace gives (through the
+ *     integrator, white-box), for far fewer rays;
  *   - the matte: the cube's pixels bit for bit the render without a
  *     catcher, the ground transparent black;
  *   - the combined pass as Cycles makes it: the matte with
@@ -20,10 +23,14 @@
  *     background behind the ground (a render with the ground unseen by the
  *     camera) times mean(ratio);
  *   - a held-out catcher is a hole and splits nothing;
+ *   - the film's bytes per pixel: 213, and 108 more with a catcher;
  *   - bad input refused naming the field.
  */
 #include "check.h"
 #include "render_scene.h"
+#include "render/camera.h"
+#include "render/integrator.h"
+#include "render/sampler.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -44,6 +51,7 @@ typedef struct film {
     float combined[PIXELS * 4];
     float ratio[PIXELS * 3];
     float matte[PIXELS * 4];
+    size_t film_bytes; /* the render's stats */
 } film;
 
 static void sun_direction(double s[3])
@@ -119,6 +127,10 @@ static void render(sunlit_scene *scene, int transparent, int separate, film *out
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SHADOW_CATCHER, out->ratio, 3, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SHADOW_CATCHER_MATTE, out->matte, 4,
                                      0, 0));
+    sunlit_render_stats stats;
+    sunlit_render_stats_init(&stats);
+    CHECK_OK(sunlit_render_get_stats(render, &stats));
+    out->film_bytes = stats.film_bytes;
     sunlit_render_destroy(render);
 }
 
@@ -223,6 +235,8 @@ static void test_without_catcher(sunlit_scene *scene, film *plain)
     }
     CHECK(ratio_not_one == 0);
     CHECK(matte_differs == 0);
+    /* docs/rendering.md's budget: 213 bytes a pixel, 108 more with a catcher. */
+    CHECK(plain->film_bytes == (size_t)PIXELS * 213u);
 }
 
 static void test_shadow(sunlit_scene *scene, const film *plain)
@@ -288,6 +302,7 @@ static void test_shadow(sunlit_scene *scene, const film *plain)
     CHECK(ground_in_matte == 0);
     CHECK(cube_differs == 0);
     CHECK(combined_not_matte == 0);
+    CHECK(f->film_bytes == (size_t)PIXELS * (213u + 108u));
     free(f);
 }
 
@@ -336,6 +351,69 @@ static void test_approximate(sunlit_scene *scene)
     free(transparent);
     free(opaque);
     free(behind);
+}
+
+/* The main path that met nothing but catchers after its split stands for
+ * the catcher view's path (integrator.c): over every pixel's samples, the
+ * catcher's light with that shortcut equals, bit for bit, what the second
+ * trace forced every time gives, and the shortcut is taken for most
+ * ground samples (the render above costs one path there). */
+static void test_shortcut(sunlit_scene *scene, int kind)
+{
+    set_switches(scene, 1, 0, 1);
+    sunlit_camera_params params;
+    render_scene_camera(&params);
+    sunlit__camera camera;
+    CHECK_OK(sunlit__camera_prepare(&camera, &params, WIDTH, HEIGHT, "test_shortcut"));
+    sunlit__integrator_params shortcut;
+    memset(&shortcut, 0, sizeof shortcut);
+    shortcut.max_bounces = 3;
+    shortcut.rr_start_bounce = 3;
+    shortcut.strategy = SUNLIT__STRATEGY_MIS;
+    sunlit__integrator_params forced = shortcut;
+    forced.trace_catchers_always = 1;
+    sunlit__integrator_thread thread;
+    memset(&thread, 0, sizeof thread);
+    int split = 0, differ = 0;
+    int64_t rays_shortcut = 0, rays_forced = 0;
+    for (int y = 0; y < HEIGHT; ++y)
+        for (int x = 0; x < WIDTH; ++x)
+            for (uint32_t k = 0; k < 4; ++k) {
+                sunlit__path_result a, b;
+                const sunlit__integrator_params *which[2] = {&shortcut, &forced};
+                sunlit__path_result *out[2] = {&a, &b};
+                for (int m = 0; m < 2; ++m) {
+                    sunlit__sampler sampler;
+                    sunlit__sampler_start_kind(&sampler, kind, (uint32_t)x, (uint32_t)y, k, 9);
+                    float fx = sunlit__sampler_next(&sampler) - 0.5f;
+                    float fy = sunlit__sampler_next(&sampler) - 0.5f;
+                    (void)sunlit__sampler_next(&sampler);
+                    (void)sunlit__sampler_next(&sampler);
+                    float origin[3], direction[3], t_min, t_max;
+                    sunlit__camera_generate_ray(&camera, x + 0.5 + fx, y + 0.5 + fy, 0.5, 0.5,
+                                                origin, direction, &t_min, &t_max);
+                    int64_t before = thread.intersection_rays + thread.occlusion_rays;
+                    sunlit__integrate(scene, which[m], origin, direction, t_min, t_max,
+                                      &sampler, &thread, out[m]);
+                    int64_t rays = thread.intersection_rays + thread.occlusion_rays - before;
+                    if (m == 0)
+                        rays_shortcut += rays;
+                    else
+                        rays_forced += rays;
+                }
+                split += a.catcher_hit;
+                differ += memcmp(a.catcher, b.catcher, sizeof a.catcher) != 0 ||
+                          memcmp(a.radiance, b.radiance, sizeof a.radiance) != 0 ||
+                          memcmp(a.matte, b.matte, sizeof a.matte) != 0;
+            }
+    printf("shadow catcher shortcut (%s sampler): %d split samples, %lld rays against %lld "
+           "with the second path always traced\n",
+           kind == SUNLIT__SAMPLER_SOBOL ? "Sobol" : "independent", split,
+           (long long)rays_shortcut, (long long)rays_forced);
+    CHECK(split >= PIXELS);
+    CHECK(differ == 0);
+    /* The ground is most of the frame: a third fewer rays or better. */
+    CHECK(rays_shortcut * 3 < rays_forced * 2);
 }
 
 static void test_holdout(sunlit_scene *scene)
@@ -405,6 +483,8 @@ int main(void)
         test_without_catcher(scene, plain);
         test_shadow(scene, plain);
         sampler = SUNLIT_SAMPLER_SOBOL;
+        test_shortcut(scene, SUNLIT__SAMPLER_SOBOL);
+        test_shortcut(scene, SUNLIT__SAMPLER_INDEPENDENT);
         test_approximate(scene);
         test_holdout(scene);
         test_bad_input(scene);

@@ -133,6 +133,13 @@ typedef struct path {
     sunlit__scene_view view;
     int catcher_run;
     int split;
+    /* The main path, from its split on, met something of the scene that
+     * the catcher view lacks: a ray's closest hit on another instance, a
+     * shadow ray not wholly through (blocked or dimmed: by what, Embree's
+     * occlusion query does not say), or a draw of another instance's
+     * emitter. Until then the catcher view's path, with the same numbers,
+     * would trace the same rays to the same ends (sunlit__integrate). */
+    int met_scene;
 } path;
 
 /* The Sobol sampler's dimensions (sampler.h), fixed per bounce so that a
@@ -202,6 +209,9 @@ static void add_light(path *p, const float throughput[3], const float radiance[3
     if (!p->split)
         for (int k = 0; k < 3; ++k)
             p->out->matte[k] += c[k];
+    else
+        for (int k = 0; k < 3; ++k)
+            p->out->catcher[k] += c[k]; /* the catcher's, until the scene is met */
     float y = (float)sunlit__luminance_f(c);
     p->out->energy_by_depth[depth < LAST_DEPTH ? depth : LAST_DEPTH] += y;
     p->out->energy_by_source[source] += y;
@@ -214,7 +224,11 @@ static int trace(path *p, const float origin[3], const float direction[3], float
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, t_min, t_max,
                                SUNLIT__RAY_INTERSECT);
-    return sunlit__scene_intersect_in(p->scene, p->view, origin, direction, t_min, t_max, hit);
+    int found = sunlit__scene_intersect_in(p->scene, p->view, origin, direction, t_min, t_max,
+                                           hit);
+    if (p->split && !p->catcher_run && found > 0 && !hit->shadow_catcher)
+        p->met_scene = 1;
+    return found;
 }
 
 /* The fraction of light a shadow ray lets through: 0 or 1, or between
@@ -225,7 +239,11 @@ static float visibility(path *p, const float origin[3], const float direction[3]
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
                                SUNLIT__RAY_OCCLUDED);
-    return sunlit__scene_visibility_in(p->scene, p->view, origin, direction, 0.0f, t_max);
+    float through = sunlit__scene_visibility_in(p->scene, p->view, origin, direction, 0.0f,
+                                                t_max);
+    if (p->split && !p->catcher_run && through < 1.0f)
+        p->met_scene = 1;
+    return through;
 }
 
 /* The lighting map is sampled at every vertex, beside every parallel
@@ -454,9 +472,12 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * light.h: mesh lights of other objects are skipped on the shadow
          * catcher's path): another instance's triangle, once drawn, gives
          * nothing, which leaves the estimate of the rest unbiased. */
-        if (sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s) &&
-            !(p->catcher_run && s.instance_id >= 0 &&
-              !sunlit__scene_instance_is_catcher(p->scene, s.instance_id))) {
+        int drawn = sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s);
+        int other = drawn && s.instance_id >= 0 &&
+                    !sunlit__scene_instance_is_catcher(p->scene, s.instance_id);
+        if (other && p->split && !p->catcher_run)
+            p->met_scene = 1;
+        if (drawn && !(p->catcher_run && other)) {
             int delta = !(s.pdf_w > 0.0f);
             if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b)) {
                 sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
@@ -687,8 +708,9 @@ static void record_albedo(sunlit__path_result *out, const vertex *v,
 }
 
 /* One path of a camera sample in `view` (the whole scene, or the
- * catchers alone for catcher_run), its light into *out. */
-static void trace_path(const sunlit_scene *scene, const sunlit__integrator_params *params,
+ * catchers alone for catcher_run), its light into *out; returns the path's
+ * met_scene. */
+static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params *params,
                        const float origin_in[3], const float direction_in[3], float t_min,
                        float t_max, sunlit__sampler *sampler, sunlit__integrator_thread *thread,
                        sunlit__scene_view view, sunlit__path_result *out)
@@ -710,6 +732,7 @@ static void trace_path(const sunlit_scene *scene, const sunlit__integrator_param
     p.view = view;
     p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
     p.split = 0;
+    p.met_scene = 0;
     const int catchers = sunlit__scene_has_catchers(scene);
     const uint32_t dim_stride = BOUNCE_DIMS + 2u * (uint32_t)p.parallel_count;
 
@@ -910,6 +933,7 @@ static void trace_path(const sunlit_scene *scene, const sunlit__integrator_param
         ray_t_max = INFINITY;
     }
 
+    return p.met_scene;
 }
 
 void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_params *params,
@@ -927,9 +951,15 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
     sunlit__sampler at_camera;
     if (catchers)
         at_camera = *sampler;
-    trace_path(scene, params, origin, direction, t_min, t_max, sampler, thread,
-               SUNLIT__VIEW_ALL, out);
-    if (out->catcher_hit) {
+    int met_scene = trace_path(scene, params, origin, direction, t_min, t_max, sampler, thread,
+                               SUNLIT__VIEW_ALL, out);
+    /* A main path that met nothing but catchers after its split is the
+     * catcher's path already: the same rays to the same ends with the same
+     * numbers, and its light from the split on (out->catcher) is what the
+     * second trace would give, bit for bit (test_shadow_catcher.c checks
+     * it against forcing the second trace). Open ground costs one path. */
+    if (out->catcher_hit && (met_scene || params->trace_catchers_always)) {
+        memset(out->catcher, 0, sizeof out->catcher);
         sunlit__path_result alone;
         memset(&alone, 0, sizeof alone);
         trace_path(scene, params, origin, direction, t_min, t_max, &at_camera, thread,

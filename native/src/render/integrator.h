@@ -50,6 +50,11 @@ typedef struct sunlit__integrator_params {
     /* sunlit_render_params.film_transparent: camera rays that escape
      * bring back nothing. */
     int film_transparent;
+    /* The shadow catcher's second path traced for every split sample,
+     * even where the main path met nothing but catchers and so already is
+     * it (sunlit__integrate): 0 in renders; the tests set it to check that
+     * shortcut bit for bit. */
+    int trace_catchers_always;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool
