@@ -25,10 +25,17 @@ EXTRA_PASSES = (("Denoising Albedo", 3, "RGB", "COLOR"),
 OPTIONAL_PASSES = (("use_pass_shadow_catcher", ("Shadow Catcher", 3, "RGB", "COLOR")),)
 
 
-def layer_passes(view_layer):
-    """EXTRA_PASSES and the optional ones `view_layer` asks for."""
+# With Render > Denoise on: the combined pass as rendered (Cycles' name).
+NOISY_PASS = ("Noisy Image", 4, "RGBA", "COLOR")
+
+
+def layer_passes(view_layer, scene=None):
+    """EXTRA_PASSES and the optional ones `view_layer` asks for, and the
+    noisy image when `scene` denoises."""
     settings = getattr(view_layer, "sunlit", None)
     wanted = [spec for prop, spec in OPTIONAL_PASSES if getattr(settings, prop, False)]
+    if scene is not None and getattr(getattr(scene, "sunlit", None), "use_denoising", False):
+        wanted.append(NOISY_PASS)
     return EXTRA_PASSES + tuple(wanted)
 
 
@@ -118,13 +125,14 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
 
     def render(self, depsgraph):
         layer_name = depsgraph.view_layer.name
-        for name, channels, chan_id, _ in layer_passes(depsgraph.view_layer):
+        for name, channels, chan_id, _ in layer_passes(depsgraph.view_layer, depsgraph.scene):
             self.add_pass(name, channels, chan_id, layer=layer_name)
         overrides = None
         if self.is_preview:
-            # Material previews: a quick look, not the scene's sample count.
+            # Material previews: a quick look, not the scene's sample count,
+            # and not denoised.
             overrides = {"samples": min(depsgraph.scene.sunlit.samples, 16),
-                         "time_limit_s": 0.0}
+                         "time_limit_s": 0.0, "use_denoising": False}
         said = None
         if not self.is_preview:
             scene = depsgraph.scene
@@ -149,7 +157,7 @@ class SunlitRenderEngine(bpy.types.RenderEngine):
 
     def update_render_passes(self, scene=None, renderlayer=None):
         self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
-        for name, channels, chan_id, kind in layer_passes(renderlayer):
+        for name, channels, chan_id, kind in layer_passes(renderlayer, scene):
             self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
 
     # ---- the Rendered viewport ----

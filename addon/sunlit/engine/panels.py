@@ -5,6 +5,8 @@ for it. No other module imports this one."""
 
 import bpy
 
+from . import denoise
+
 ENGINE = "SUNLIT"
 
 # Blender's own panels that list 'BLENDER_RENDER' in COMPAT_ENGINES are the
@@ -54,6 +56,29 @@ class RENDER_PT_sunlit_sampling(SunlitRenderPanel, bpy.types.Panel):
         column.prop(settings, "time_limit_s")
         layout.prop(settings, "sampler")
         layout.prop(settings, "seed")
+
+
+class RENDER_PT_sunlit_denoise(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Denoise"
+    bl_parent_id = "RENDER_PT_sunlit_sampling"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.sunlit, "use_denoising", text="")
+
+    def draw(self, context):
+        settings = context.scene.sunlit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        ok, why = denoise.available()
+        if not ok:
+            layout.label(text="Not available: OpenImageDenoise is not in this Blender build",
+                         icon="ERROR")
+        column = layout.column()
+        column.active = settings.use_denoising and ok
+        column.prop(settings, "denoising_input_passes")
+        column.prop(settings, "denoising_prefilter")
 
 
 class RENDER_PT_sunlit_light_paths(SunlitRenderPanel, bpy.types.Panel):
@@ -125,7 +150,7 @@ class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
                 layout.prop(obj, name)
 
 
-CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_light_paths,
+CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_denoise, RENDER_PT_sunlit_light_paths,
            RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance,
            VIEWLAYER_PT_sunlit_passes, OBJECT_PT_sunlit_visibility)
 

@@ -44,6 +44,30 @@ class SunlitRenderSettings(bpy.types.PropertyGroup):
                 "An Owen-scrambled Sobol sequence: less noise for the same samples; "
                 "the noise threshold then stops pixels later than it needs to", 1)),
         description="Where the samples' random numbers come from")
+    # Render properties > Sampling > Denoise, Cycles' settings and names
+    # (scene.cycles.use_denoising, denoising_prefilter,
+    # denoising_input_passes; their identifiers and numbers). Off by default,
+    # where Cycles' is on: Sunlit's renders are compared with Cycles'
+    # undenoised ones, and Debian's Blender has no OpenImageDenoise.
+    use_denoising: BoolProperty(
+        name="Denoise", default=False,
+        description="Denoise the final render with Blender's OpenImageDenoise, guided by the "
+                    "albedo and normal passes (the noisy image is kept as the Noisy Image pass)")
+    denoising_prefilter: EnumProperty(
+        name="Prefilter", default="ACCURATE",
+        items=(("NONE", "None", "No prefiltering: use when the guiding passes are noise-free",
+                1),
+               ("FAST", "Fast", "Denoise the image and the guiding passes together", 2),
+               ("ACCURATE", "Accurate",
+                "Denoise the guiding passes first, then the image (slower, sharper)", 3)),
+        description="How the guiding passes are cleaned before they guide the denoiser")
+    denoising_input_passes: EnumProperty(
+        name="Passes", default="RGB_ALBEDO_NORMAL",
+        items=(("RGB", "None", "The image alone", 1),
+               ("RGB_ALBEDO", "Albedo", "The image and the albedo pass", 2),
+               ("RGB_ALBEDO_NORMAL", "Albedo and Normal",
+                "The image, the albedo and the normal passes", 3)),
+        description="The passes that guide the denoiser")
     filter_width: FloatProperty(
         name="Filter Width", default=1.5, min=0.01, max=64.0, soft_max=10.0,
         subtype="PIXEL",

@@ -19,7 +19,7 @@ import time
 import bpy
 
 from .. import native, world_hdri
-from . import export
+from . import denoise, export
 
 from ..materials.export import MaterialCache, MaterialError
 from ..sun.lighting import world_lighting
@@ -69,7 +69,8 @@ def settings(scene, overrides=None):
     """scene.sunlit as a dict, `overrides` (same names) on top."""
     values = {name: getattr(scene.sunlit, name) for name in
               ("samples", "max_bounces", "threads", "seed", "noise_threshold",
-               "time_limit_s", "filter_width", "sampler")}
+               "time_limit_s", "filter_width", "sampler", "use_denoising",
+               "denoising_prefilter", "denoising_input_passes")}
     for name, value in (overrides or {}).items():
         if name not in values:
             raise ValueError("unknown Sunlit setting %r (expected one of %s)"
@@ -238,10 +239,11 @@ class FrameRender:
         settings = getattr(self.depsgraph.view_layer, "sunlit", None)
         return bool(getattr(settings, "use_pass_shadow_catcher", False))
 
-    def passes(self):
+    def passes(self, final=False):
         """The last complete pass: combined (RGBA), albedo, normal, and the
         Shadow Catcher pass when asked for, each H x W x C float32, bottom
-        row first (Blender's order)."""
+        row first (Blender's order). final: the render's last, denoised when
+        Denoise is on (the noisy combined kept as Noisy Image)."""
         combined = self.render.read_pass("combined", flip=True)
         # An opaque film's alpha is 1, but for the catcher's transparent
         # ground in the matte that the Shadow Catcher pass goes with.
@@ -253,7 +255,35 @@ class FrameRender:
                   "Denoising Normal": self.render.read_pass("normal", flip=True)}
         if self.shadow_catcher_pass:
             passes["Shadow Catcher"] = self.render.read_pass("shadow_catcher", flip=True)
+        if self.values["use_denoising"]:
+            passes["Noisy Image"] = combined
+            if final:
+                passes["Combined"] = self._denoised(passes)
         return passes
+
+    def _denoised(self, passes):
+        """Combined through OpenImageDenoise (denoise.py), timed into
+        self.denoise_seconds; the noisy one, with a warning once, when the
+        build has none or it fails."""
+        ok, why = denoise.available()
+        if not ok:
+            self._warn("denoising: %s: the image is not denoised" % why)
+            return passes["Combined"]
+        start = time.perf_counter()
+        try:
+            out = denoise.denoise(passes["Combined"], passes["Denoising Albedo"],
+                                  passes["Denoising Normal"],
+                                  prefilter=self.values["denoising_prefilter"],
+                                  input_passes=self.values["denoising_input_passes"],
+                                  threads=int(self.values["threads"]))
+        except denoise.DenoiseError as error:
+            self._warn("denoising: %s: the image is not denoised" % error)
+            return passes["Combined"]
+        self.denoise_seconds = time.perf_counter() - start
+        self.log("Sunlit | denoised in %.2f s (OpenImageDenoise, prefilter %s, %s)"
+                 % (self.denoise_seconds, self.values["denoising_prefilter"].lower(),
+                    self.values["denoising_input_passes"].lower()))
+        return out
 
     def progress_line(self, progress):
         total = -(-self.params["samples"] // self.params["samples_per_pass"])
@@ -295,8 +325,12 @@ class FrameRender:
             raise RenderFailed(str(error)) from error
         cancelled = cancelled or status == "cancelled"
         progress = self.render.progress
-        if progress["passes_done"] > shown or shown == 0:
-            sink.update(self.passes(), final=True)
+        if progress["passes_done"] > shown or shown == 0 or (
+                self.values["use_denoising"] and not cancelled):
+            said = len(self.warnings)
+            sink.update(self.passes(final=not cancelled), final=True)
+            for text in self.warnings[said:]:  # the denoiser's, if any
+                sink.report({"WARNING"}, text)
         if progress["passes_done"] > shown:
             line = self.progress_line(progress)
             sink.progress(progress["fraction_done"], line)
@@ -337,7 +371,8 @@ def render_frame(depsgraph, sink=None, overrides=None, border="scene", log=None,
                  print_lines=None):
     """Render the depsgraph's view layer with scene.sunlit (and `overrides`:
     samples, max_bounces, threads, seed, noise_threshold, time_limit_s,
-    filter_width, sampler) into `sink` (an ArraySink when None). `border`: "scene"
+    filter_width, sampler, use_denoising, denoising_prefilter,
+    denoising_input_passes) into `sink` (an ArraySink when None). `border`: "scene"
     (the scene's border settings), None (the whole image) or (x, y, w, h)
     in pixels, top-left origin. print_lines: one progress line per pass on
     stdout (None: in background mode). Returns the FrameRender (closed) with

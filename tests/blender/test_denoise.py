@@ -1,0 +1,107 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
+
+Render properties > Denoise (scene.sunlit.use_denoising, engine/denoise.py:
+Blender's own OpenImageDenoise through ctypes, guided by the Denoising
+Albedo and Normal passes). On engine_testing's scene (a ground, cubes,
+spheres, four lamps and a uniform world) at 8 samples against a 512-sample
+reference of the same seed family:
+
+Where the Blender build has OpenImageDenoise (the bpy module's):
+- the denoised Combined is closer to the reference than the noisy one by
+  a factor of 2 or more in RMSE, with each prefilter (None, Fast,
+  Accurate) and with the image alone as input; its mean within 2 % of the
+  reference's; every value finite and >= 0; alpha untouched;
+- the Noisy Image pass is, bit for bit, the render with Denoise off;
+- through bpy.ops.render.render, the multilayer EXR holds Combined
+  (denoised) and Noisy Image.
+Where it has none (Debian's 3.4.1): the render reports once that it is not
+denoised, naming why, and Combined is the noisy image, bit for bit.
+"""
+
+import os
+import sys
+import tempfile
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import engine_testing as et  # noqa: E402
+from engine_testing import sunlit  # noqa: E402
+from sunlit.engine import denoise, session  # noqa: E402
+
+NOISY_SAMPLES = 8
+REFERENCE_SAMPLES = 512
+
+
+def render(**overrides):
+    """(passes dict, FrameRender) of scene.sunlit with `overrides`."""
+    frame = session.render_frame(bpy.context.evaluated_depsgraph_get(), overrides=overrides)
+    return frame.sink.passes, frame
+
+
+def rmse(image, reference):
+    return float(np.sqrt(np.mean((image[..., :3] - reference[..., :3]) ** 2)))
+
+
+def main(checks):
+    sunlit.register()
+    try:
+        scene = et.build_scene(width=96, height=72, samples=NOISY_SAMPLES, seed=5)
+        reference, _ = render(samples=REFERENCE_SAMPLES, seed=11, use_denoising=False)
+        noisy, _ = render(use_denoising=False)
+        ok, why = denoise.available()
+        print("denoise: OpenImageDenoise %s" % (why if not ok else "at %s" % why))
+        if not ok:
+            passes, frame = render(use_denoising=True)
+            said = [t for t in frame.sink.messages if "denois" in t[1]]
+            checks.check("without OpenImageDenoise: one warning says the image is not denoised",
+                         len(said) == 1 and "not denoised" in said[0][1],
+                         "; ".join(t[1] for t in said))
+            checks.check("without OpenImageDenoise: Combined is the noisy image, bit for bit",
+                         np.array_equal(passes["Combined"], noisy["Combined"]))
+            return
+        base = rmse(noisy["Combined"], reference["Combined"])
+        for prefilter, inputs in (("ACCURATE", "RGB_ALBEDO_NORMAL"),
+                                  ("FAST", "RGB_ALBEDO_NORMAL"),
+                                  ("NONE", "RGB_ALBEDO_NORMAL"),
+                                  ("ACCURATE", "RGB")):
+            passes, frame = render(use_denoising=True, denoising_prefilter=prefilter,
+                                   denoising_input_passes=inputs)
+            combined = passes["Combined"]
+            error = rmse(combined, reference["Combined"])
+            mean = float(combined[..., :3].mean()) / float(reference["Combined"][..., :3].mean())
+            what = "%s, %s" % (prefilter.lower(), inputs.lower())
+            print("denoise: %s: RMSE %.4f against the noisy image's %.4f (%.2fx), mean ratio "
+                  "%.4f, %.2f s" % (what, error, base, base / error, mean,
+                                    getattr(frame, "denoise_seconds", float("nan"))))
+            checks.check("%s: RMSE against the reference halved or better" % what,
+                         error * 2.0 <= base, "%.4f against %.4f" % (error, base))
+            checks.check("%s: the mean within 2%% of the reference's" % what,
+                         abs(mean - 1.0) <= 0.02, "ratio %.4f" % mean)
+            checks.check("%s: finite and >= 0, alpha untouched" % what,
+                         bool(np.isfinite(combined).all() and (combined >= 0).all()
+                              and np.array_equal(combined[..., 3], noisy["Combined"][..., 3])))
+            checks.check("%s: the Noisy Image pass is the render without Denoise, bit for bit"
+                         % what, np.array_equal(passes["Noisy Image"], noisy["Combined"]))
+        scene.sunlit.use_denoising = True
+        with tempfile.TemporaryDirectory() as folder:
+            channels = et.read_exr(et.render_to_exr(scene, folder, "denoised", multilayer=True))
+        layer = scene.view_layers[0].name
+        present = all("%s.%s.%s" % (layer, name, c) in channels
+                      for name in ("Combined", "Noisy Image") for c in "RGBA")
+        checks.check("bpy.ops.render.render: Combined and Noisy Image in the multilayer EXR",
+                     present)
+        if present:
+            noisy_file = channels["%s.Noisy Image.R" % layer]
+            combined_file = channels["%s.Combined.R" % layer]
+            checks.check("bpy.ops.render.render: the file's Combined is denoised (differs from "
+                         "its Noisy Image)", not np.array_equal(noisy_file, combined_file))
+        scene.sunlit.use_denoising = False
+    finally:
+        sunlit.unregister()
+
+
+if __name__ == "__main__":
+    et.run("denoise", main)
