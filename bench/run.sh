@@ -52,6 +52,7 @@ GROUP_TABLE=(
   "agreement|blender|docs/addon.md: Agreement: measured|bench/blender/bench_agreement.py"
   "speed|blender|docs/addon.md: Speed: the error at equal wall time|bench/blender/bench_speed.py bench/blender/plot_speed.py"
   "shadow-catcher|blender|docs/addon.md: Shadow catcher: measured|bench/blender/bench_shadow_catcher.py"
+  "denoise|blender|docs/addon.md: Denoise: measured|bench/blender/bench_denoise.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
@@ -254,6 +255,12 @@ group_shadow_catcher() {
   bpy_script shadow-catcher-bpy bench/blender/bench_shadow_catcher.py $QUICK
   echo "== shadow-catcher figures"
   grep -h '^time_to_1pct_ratio=' "$OUT"/bench-shadow-catcher-*.txt || true
+}
+
+group_denoise() {
+  build sunlit
+  # The bpy module's Blender has OpenImageDenoise; Debian's 3.4.1 has none.
+  bpy_script denoise bench/blender/bench_denoise.py $QUICK
 }
 
 group_speed() {

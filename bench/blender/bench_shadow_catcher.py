@@ -40,8 +40,9 @@ import bpy
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import car_scene  # noqa: E402
+import car_scene  # noqa: E402  (puts the add-on on sys.path)
 import exr_layers  # noqa: E402
+from sunlit import compat  # noqa: E402
 
 WIDTH, HEIGHT = 320, 240
 BLOCK = 8
@@ -70,14 +71,14 @@ def build():
 def ratio_pass(scene, engine, samples, seed, folder):
     """(H x W x 3 ratio, top row first; H x W the matte's alpha, 0 on the
     ground; wall seconds of the render)."""
-    scene.render.image_settings.file_format = "OPEN_EXR"  # set_* below expects it
+    compat.use_multilayer_exr(scene.render.image_settings, False)  # set_* below expects it
     if engine == "CYCLES":
         car_scene.set_cycles(scene, samples, seed=seed)
     else:
         car_scene.set_sunlit(scene, samples, seed=seed, mode="OFF", extract=True)
     scene.render.film_transparent = True
     settings = scene.render.image_settings
-    settings.file_format = "OPEN_EXR_MULTILAYER"
+    compat.use_multilayer_exr(settings, True)
     settings.color_depth = "32"
     settings.exr_codec = "NONE"
     scene.render.filepath = os.path.join(folder, "%s-%d-%d.exr" % (engine, samples, seed))

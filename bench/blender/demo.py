@@ -37,10 +37,11 @@ import bpy
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import car_scene  # noqa: E402
+import car_scene  # noqa: E402  (puts the add-on on sys.path)
 import demo_textures  # noqa: E402
 import exr_layers  # noqa: E402
 import strip  # noqa: E402
+from sunlit import compat  # noqa: E402
 
 HDRI = "forest"
 
@@ -143,11 +144,12 @@ def render_passes(scene, path):
     """bpy.ops.render.render into a multilayer EXR at `path`; returns
     {pass name: H x W x C float64, top row first}."""
     settings = scene.render.image_settings
-    settings.file_format = "OPEN_EXR_MULTILAYER"
+    compat.use_multilayer_exr(settings, True)
     settings.color_depth = "32"
     settings.exr_codec = "NONE"
     scene.render.filepath = path
     bpy.ops.render.render(write_still=True)
+    compat.use_multilayer_exr(settings, False)  # what car_scene's settings expect next
     channels = exr_layers.read_exr(path)
     layer = scene.view_layers[0].name
     out = {}
