@@ -1118,9 +1118,10 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, 
 
 /* Camera visibility (Blender: Object properties > Visibility > Ray
  * Visibility > Camera) for instance `instance_id`, taking effect at the next
- * sunlit_scene_commit (no BVH is rebuilt). 0: camera rays pass through the
- * instance, as through a cut-out's hole, and see what lies behind it (at
- * most 64 such surfaces a ray; the next one is seen); every other ray sees
+ * sunlit_scene_commit (no BVH is rebuilt). 0: camera rays do not see the
+ * instance (Embree's traversal skips it, as Cycles' visibility masks do)
+ * and see what lies behind it, a surface coplanar with it included;
+ * mirrors and glass seen by the camera show it; every other ray sees
  * it: it casts its shadows, shows in reflections and lights the scene (a
  * reflector card or a light blocker out of the shot). 1 (a new instance's):
  * seen. */
@@ -1368,6 +1369,11 @@ typedef struct sunlit_render_params {
      *     over it, which keeps coloured shadows and reflected light.
      * Without a catcher it changes nothing. */
     int shadow_catcher_pass;
+    /* Appended in 0.3. 1: the film also keeps the data passes of each
+     * pixel's first sample (SUNLIT_PASS_DEPTH, _INSTANCE_ID,
+     * _MATERIAL_INDEX: 36 bytes a pixel more); 0 (default): it does not,
+     * and reading them fails naming this field. */
+    int data_passes;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1468,7 +1474,19 @@ typedef enum sunlit_pass {
      * black in it (alpha = the share of samples that did not reach a
      * catcher first; with film_transparent, that hit anything else);
      * the combined pass with shadow_catcher_pass 1, and without a catcher. */
-    SUNLIT_PASS_SHADOW_CATCHER_MATTE = 6
+    SUNLIT_PASS_SHADOW_CATCHER_MATTE = 6,
+    /* The data passes (params.data_passes 1), 1 channel each, of the pixel's
+     * first sample (index 0), as Cycles writes its Z and index passes: the
+     * first surface the camera ray scatters on (past cut-out holes and the
+     * instances the camera does not see):
+     * DEPTH: its distance along the camera's view axis, scene units
+     *   (Cycles' Z; 1e10 where the ray escapes or meets a held-out
+     *   instance);
+     * INSTANCE_ID: its instance id (-1 there);
+     * MATERIAL_INDEX: its material's index in the scene's list (-1 there). */
+    SUNLIT_PASS_DEPTH = 7,
+    SUNLIT_PASS_INSTANCE_ID = 8,
+    SUNLIT_PASS_MATERIAL_INDEX = 9
 } sunlit_pass;
 
 /* Copy a pass of the sub-rectangle into a caller buffer of `channels`

@@ -196,4 +196,30 @@ static inline void render_scene_camera(sunlit_camera_params *camera)
     camera->focal_length_mm = 30.0;
 }
 
+/* The ground point (z = 0, within the quad's 9.5 of its 10 half-width)
+ * seen through image point (u, v) in pixels, top row first, of a width x
+ * height render through render_scene_camera (30 mm on the default 36 mm
+ * wide sensor, width-fit): g its x and y, *depth its distance along the
+ * camera's view axis. 0 when the ray misses the ground ahead. */
+static inline int render_scene_ground_point(double u, double v, int width, int height,
+                                            double g[2], double *depth)
+{
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    const double *m = camera.camera_to_world;
+    double half = 0.5 * 36.0 / 30.0;
+    double cx = (u / width * 2.0 - 1.0) * half;
+    double cy = (1.0 - v / height * 2.0) * half * height / width;
+    double d[3];
+    for (int r = 0; r < 3; ++r)
+        d[r] = m[4 * r] * cx + m[4 * r + 1] * cy - m[4 * r + 2];
+    if (!(d[2] < 0.0))
+        return 0;
+    double t = -m[11] / d[2];
+    g[0] = m[3] + t * d[0];
+    g[1] = m[7] + t * d[1];
+    *depth = t; /* d's component along the view axis is 1 */
+    return fabs(g[0]) < 9.5 && fabs(g[1]) < 9.5;
+}
+
 #endif

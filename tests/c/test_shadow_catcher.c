@@ -136,26 +136,11 @@ static void render(sunlit_scene *scene, int transparent, int separate, film *out
 
 /* ---- where the geometry puts the shadow ------------------------------------ */
 
-/* The ground point (z = 0) seen through image point (u, v) in pixels, top
- * row first: render_scene_camera's view (30 mm on the default 36 mm wide
- * sensor, width-fit). 0 when the ray misses the ground ahead. */
+/* The ground point seen through image point (u, v) (render_scene.h). */
 static int ground_point(double u, double v, double g[2])
 {
-    sunlit_camera_params camera;
-    render_scene_camera(&camera);
-    const double *m = camera.camera_to_world;
-    double half = 0.5 * 36.0 / 30.0;
-    double cx = (u / WIDTH * 2.0 - 1.0) * half;
-    double cy = (1.0 - v / HEIGHT * 2.0) * half * HEIGHT / WIDTH;
-    double d[3];
-    for (int r = 0; r < 3; ++r)
-        d[r] = m[4 * r] * cx + m[4 * r + 1] * cy - m[4 * r + 2];
-    if (!(d[2] < 0.0))
-        return 0;
-    double t = -m[11] / d[2];
-    g[0] = m[3] + t * d[0];
-    g[1] = m[7] + t * d[1];
-    return fabs(g[0]) < 9.5 && fabs(g[1]) < 9.5;
+    double t;
+    return render_scene_ground_point(u, v, WIDTH, HEIGHT, g, &t);
 }
 
 /* 1 when the segment o + t d, 0 < t < t_max, meets the cube

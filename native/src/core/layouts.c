@@ -658,6 +658,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD_ENUM(sunlit_render_params, sampler, sunlit_sampler),
     FIELD(sunlit_render_params, film_transparent),
     FIELD(sunlit_render_params, shadow_catcher_pass),
+    FIELD(sunlit_render_params, data_passes),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1100,6 +1101,9 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_SAMPLE_COUNT),
     CONSTANT(SUNLIT_PASS_SHADOW_CATCHER),
     CONSTANT(SUNLIT_PASS_SHADOW_CATCHER_MATTE),
+    CONSTANT(SUNLIT_PASS_DEPTH),
+    CONSTANT(SUNLIT_PASS_INSTANCE_ID),
+    CONSTANT(SUNLIT_PASS_MATERIAL_INDEX),
 };
 
 static const sunlit__enum_layout enums[] = {

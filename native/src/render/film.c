@@ -35,6 +35,8 @@ void sunlit__film_free(sunlit__film *film)
     sunlit__free_zeroed_block(film->block, film->block_bytes);
     if (film->catcher_block)
         sunlit__free_zeroed_block(film->catcher_block, film->catcher_block_bytes);
+    if (film->data_block)
+        sunlit__free_zeroed_block(film->data_block, film->data_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -154,6 +156,43 @@ sunlit_status sunlit__film_enable_catcher(sunlit__film *film, int separate, int 
     film->catcher_separate = separate;
     film->film_transparent = transparent;
     film->bytes += n * SUNLIT__FILM_CATCHER_BYTES_PER_PIXEL;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__film_enable_data(sunlit__film *film, const char *function)
+{
+    size_t n = (size_t)film->pixels;
+    float **slots[] = {&film->depth,
+                       &film->instance_id,
+                       &film->material_index,
+                       &film->snapshot[0].depth,
+                       &film->snapshot[0].instance_id,
+                       &film->snapshot[0].material_index,
+                       &film->snapshot[1].depth,
+                       &film->snapshot[1].instance_id,
+                       &film->snapshot[1].material_index};
+    const int count = (int)(sizeof slots / sizeof *slots);
+    size_t each = aligned_size(n * sizeof(float)), bytes = each * (size_t)count;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (data passes)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the data passes of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->data_block = block;
+    film->data_block_bytes = bytes;
+    for (int i = 0; i < count; ++i)
+        *slots[i] = (float *)(block + (size_t)i * each);
+    /* What a pixel holds before its first sample, and what a miss gives. */
+    for (size_t i = 0; i < n; ++i) {
+        film->depth[i] = film->snapshot[0].depth[i] = film->snapshot[1].depth[i] =
+            SUNLIT__FILM_NO_DEPTH;
+        film->instance_id[i] = film->snapshot[0].instance_id[i] =
+            film->snapshot[1].instance_id[i] = -1.0f;
+        film->material_index[i] = film->snapshot[0].material_index[i] =
+            film->snapshot[1].material_index[i] = -1.0f;
+    }
+    film->bytes += n * SUNLIT__FILM_DATA_BYTES_PER_PIXEL;
     return SUNLIT_OK;
 }
 
@@ -290,6 +329,11 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     s->count[index] = (float)n;
     if (film->catcher_count)
         publish_catcher(film, s, index, inv);
+    if (film->depth) {
+        s->depth[index] = film->depth[index];
+        s->instance_id[index] = film->instance_id[index];
+        s->material_index[index] = film->material_index[index];
+    }
 }
 
 void sunlit__film_end_pass(sunlit__film *film, int target, int passes, int complete)
@@ -311,6 +355,9 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_SAMPLE_COUNT: return 1;
     case SUNLIT_PASS_SHADOW_CATCHER: return 3;
     case SUNLIT_PASS_SHADOW_CATCHER_MATTE: return 4;
+    case SUNLIT_PASS_DEPTH:
+    case SUNLIT_PASS_INSTANCE_ID:
+    case SUNLIT_PASS_MATERIAL_INDEX: return 1;
     }
     return 0;
 }
@@ -327,6 +374,10 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
      * 1 everywhere (NULL: sunlit__film_read's filler). */
     case SUNLIT_PASS_SHADOW_CATCHER: return s->shadow_catcher;
     case SUNLIT_PASS_SHADOW_CATCHER_MATTE: return s->matte ? s->matte : s->combined;
+    /* Read only with the data passes (render.c refuses them otherwise). */
+    case SUNLIT_PASS_DEPTH: return s->depth;
+    case SUNLIT_PASS_INSTANCE_ID: return s->instance_id;
+    case SUNLIT_PASS_MATERIAL_INDEX: return s->material_index;
     }
     return NULL;
 }

@@ -52,6 +52,8 @@ typedef struct sunlit__film_snapshot {
     float *shadow_catcher; /* 3: SUNLIT_PASS_SHADOW_CATCHER */
     float *matte;          /* 4: the matte alone (combined holds what the
                             * params ask: this or the approximate one) */
+    /* With the data passes (sunlit__film_enable_data), else NULL: */
+    float *depth, *instance_id, *material_index; /* 1 each */
     int passes;      /* passes it holds */
     int lock_ready;  /* `lock` was initialised */
 } sunlit__film_snapshot;
@@ -80,6 +82,11 @@ typedef struct sunlit__film {
     float *catcher_sum;
     float *behind_sum;
     uint32_t *catcher_count;
+    /* The data passes of each pixel's first sample (sunlit__film_
+     * enable_data; NULL without), set once, copied into the snapshots. */
+    float *depth, *instance_id, *material_index;
+    void *data_block;
+    size_t data_block_bytes;
     int catcher_separate;  /* sunlit_render_params.shadow_catcher_pass */
     int film_transparent;  /* sunlit_render_params.film_transparent */
     void *catcher_block;
@@ -111,6 +118,18 @@ void sunlit__film_free(sunlit__film *film);
  * memory runs out. */
 sunlit_status sunlit__film_enable_catcher(sunlit__film *film, int separate, int transparent,
                                           const char *function);
+
+/* The depth pass where the camera ray met no surface: Cycles' 1e10. */
+#define SUNLIT__FILM_NO_DEPTH 1e10f
+
+/* Bytes per pixel the data passes add: three floats and their copies in
+ * both snapshots. */
+#define SUNLIT__FILM_DATA_BYTES_PER_PIXEL (3 * 3 * sizeof(float))
+
+/* Give a created film the data passes (params.data_passes): depth 1e10,
+ * ids -1 until the first sample sets them. Fails naming `function` when
+ * memory runs out. */
+sunlit_status sunlit__film_enable_data(sunlit__film *film, const char *function);
 
 /* A sample's shadow catcher parts (integrator.h's sunlit__path_result),
  * after sunlit__film_add of the same sample. */

@@ -217,15 +217,19 @@ static void add_light(path *p, const float throughput[3], const float radiance[3
     p->out->energy_by_source[source] += y;
 }
 
-static int trace(path *p, const float origin[3], const float direction[3], float t_min,
-                 float t_max, sunlit__hit *hit)
+/* The closest hit of a ray; camera_ray: one of the camera's, for which
+ * the instances the camera does not see are not there. */
+static int trace(path *p, int camera_ray, const float origin[3], const float direction[3],
+                 float t_min, float t_max, sunlit__hit *hit)
 {
     ++p->thread->intersection_rays;
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, t_min, t_max,
                                SUNLIT__RAY_INTERSECT);
-    int found = sunlit__scene_intersect_in(p->scene, p->view, origin, direction, t_min, t_max,
-                                           hit);
+    int found = camera_ray ? sunlit__scene_intersect_camera(p->scene, p->view, origin,
+                                                            direction, t_min, t_max, hit)
+                           : sunlit__scene_intersect_in(p->scene, p->view, origin, direction,
+                                                        t_min, t_max, hit);
     if (p->split && !p->catcher_run && found > 0 && !hit->shadow_catcher)
         p->met_scene = 1;
     return found;
@@ -756,7 +760,6 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     sunlit__bsdf_storage bsdf_storage;
     int crossings = 0;
     float crossing_first = 0.0f;
-    int invisible_passed = 0; /* camera-invisible surfaces the camera ray went through */
 
     for (;;) {
         /* A ray that sees the lighting map if it escapes: find its pixel
@@ -765,7 +768,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (p.env && depth > 0 && !delta_bounce)
             sunlit__environment_locate_f(p.env, dir, &located);
         sunlit__hit hit;
-        int hit_any = trace(&p, origin, dir, ray_t_min, ray_t_max, &hit);
+        int hit_any = trace(&p, depth == 0, origin, dir, ray_t_min, ray_t_max, &hit);
         if (hit_any == SUNLIT__RAY_REFUSED) {
             /* A ray past Embree's range (scene.h): the path ends, and what
              * it would have gathered counts as dropped. */
@@ -774,11 +777,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         }
         if (depth == 0)
             out->alpha = hit_any ? 1.0f : 0.0f;
-        if (depth == 0 && hit_any > 0 && hit.holdout && !hit.camera_invisible) {
+        if (depth == 0 && hit_any > 0 && hit.holdout) {
             /* A held-out instance seen by the camera (sunlit_scene_set_
              * instance_holdout): the lamps before it, then a hole: no
-             * light, no coverage. Other rays see it as it is, and so does
-             * no camera ray if the camera does not see it (below). */
+             * light, no coverage. Other rays see it as it is, and no
+             * camera ray meets it if the camera does not see it (trace). */
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
                           pdf_b);
             out->alpha = 0.0f;
@@ -804,17 +807,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         int shade = hm && hm->shader &&
                     (depth < max_scatterings || hm->alpha_input >= 0 ||
                      hm->input[SUNLIT__INPUT_EMISSION] >= 0);
-        /* A surface the ray goes through: a hole in a cut-out, or an
-         * instance the camera does not see (sunlit_scene_set_instance_
-         * camera_visible). The lamps before it, then the same ray goes on
-         * from just past the surface, with the same depth, throughput and
-         * density (nothing scattered). */
-        int through_invisible = depth == 0 && hit_any > 0 && hit.camera_invisible &&
-                                invisible_passed < MAX_CUTOUT_CROSSINGS;
-        if (through_invisible ||
-            (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
-                                 &crossing_first))) {
-            invisible_passed += through_invisible;
+        /* A hole in a cut-out: the lamps before it, then the same ray
+         * goes on from just past the surface, with the same depth,
+         * throughput and density (nothing scattered). */
+        if (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
+                                &crossing_first)) {
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
                           pdf_b);
             float through[3];
@@ -824,6 +821,12 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             ray_t_min = 0.0f;
             travelled += hit.t;
             continue;
+        }
+        if (depth == 0 && hit_any > 0 && !p.catcher_run) {
+            out->first_hit = 1;
+            copy3(out->first_position, hit.position);
+            out->first_instance = hit.instance_id;
+            out->first_material = hit.material_index;
         }
         if (catchers && depth == 0 && hit_any > 0 && hit.shadow_catcher && !p.split) {
             /* The camera ray's first surface is a shadow catcher: from

@@ -97,6 +97,13 @@ typedef struct sunlit__path_result {
      *                (the original map along the camera ray; 0 with
      *                film_transparent). */
     int catcher_hit;
+    /* The data passes' first surface (sunlit_render_params.data_passes):
+     * first_hit 1 when the camera ray scattered on a surface (not a
+     * held-out one), its position, instance id and material index. */
+    int first_hit;
+    float first_position[3];
+    int first_instance;
+    int first_material;
     float matte[3];
     float catcher[3];
     float behind[3];

@@ -253,6 +253,11 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.shadow_catcher_pass %d must be 0 (the approximate "
                             "shadow catcher) or 1 (the matte and the ratio apart)",
                             fn, p->shadow_catcher_pass);
+    if (p->data_passes != 0 && p->data_passes != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.data_passes %d must be 0 (none) or 1 (depth, instance id "
+                            "and material index)",
+                            fn, p->data_passes);
     if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
@@ -307,6 +312,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     if (status != SUNLIT_OK) {
         free(r);
         return status;
+    }
+    if (p.data_passes) {
+        status = sunlit__film_enable_data(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
     }
     if (sunlit__scene_has_catchers(scene)) {
         status = sunlit__film_enable_catcher(&r->film, p.shadow_catcher_pass,
@@ -476,6 +489,20 @@ static void tile_bounds(const sunlit_render *r, int64_t tile, int *x0, int *y0, 
     *y1 = *y0 + s < r->film.height ? *y0 + s : r->film.height;
 }
 
+/* The data passes of a pixel's first sample (film.h): Cycles' Z, the
+ * distance along the camera's view axis (its -Z in the world), and the
+ * ids as floats (exact up to 2^24). */
+static void record_data(sunlit_render *r, int64_t index, const sunlit__path_result *result)
+{
+    const sunlit__camera *c = &r->camera;
+    double depth = 0.0;
+    for (int k = 0; k < 3; ++k)
+        depth -= (result->first_position[k] - c->position[k]) * c->rotation[k][2];
+    r->film.depth[index] = (float)depth;
+    r->film.instance_id[index] = (float)result->first_instance;
+    r->film.material_index[index] = (float)result->first_material;
+}
+
 static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thread_index)
 {
     sunlit__integrator_thread *it = &r->integrator_threads[thread_index].state;
@@ -502,6 +529,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
         if (r->film.catcher_count)
             sunlit__film_add_catcher(&r->film, index, result.catcher_hit, result.matte,
                                      result.catcher, result.behind);
+        if (s == 0 && r->film.depth && result.first_hit)
+            record_data(r, index, &result);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
             tally->pass_depth[d] += result.energy_by_depth[d];
         for (int k = 0; k < SUNLIT__SOURCE_KINDS; ++k)
@@ -911,11 +940,18 @@ sunlit_status sunlit_render_get_stats(const sunlit_render *render, sunlit_render
 
 /* ---- passes ---------------------------------------------------------------------- */
 
-static sunlit_status check_pass(sunlit_pass pass, const char *fn)
+static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, const char *fn)
 {
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: pass %d is not a sunlit_pass (0..6)", fn, (int)pass);
+                            "%s: pass %d is not a sunlit_pass (0..9)", fn, (int)pass);
+    int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
+               pass == SUNLIT_PASS_MATERIAL_INDEX;
+    if (data && !render->film.depth)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (a data pass) was not rendered: set "
+                            "params.data_passes to 1",
+                            fn, (int)pass);
     return SUNLIT_OK;
 }
 
@@ -927,7 +963,7 @@ sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass p
     if (!render || !buffer)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
                             !render ? "render" : "buffer");
-    sunlit_status status = check_pass(pass, fn);
+    sunlit_status status = check_pass(render, pass, fn);
     if (status != SUNLIT_OK)
         return status;
     if (channels < 1 || channels > 4)
@@ -953,7 +989,7 @@ sunlit_status sunlit_render_write_exr(const sunlit_render *render, sunlit_pass p
     if (!render || !path)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
                             !render ? "render" : "path");
-    sunlit_status status = check_pass(pass, fn);
+    sunlit_status status = check_pass(render, pass, fn);
     if (status != SUNLIT_OK)
         return status;
     int channels = sunlit__film_pass_channels(pass);

@@ -121,6 +121,7 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     }
     uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
     hit->material = sunlit__material_node(scene->live_materials[material]);
+    hit->material_index = (int)material;
     /* The program's first lookups will read the texels at this UV: ask
      * for them first (their DRAM misses overlap the rest of the hit's
      * set-up, the position and the normals below). */
@@ -190,7 +191,6 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     hit->shading_offset_multiplier = in->shading_offset_multiplier;
     hit->terminator_offset = d->normal_mode != SUNLIT_ATTRIBUTE_NONE ? in->geometry_offset : 0.0f;
     hit->holdout = in->holdout;
-    hit->camera_invisible = in->camera_invisible;
     hit->shadow_catcher = in->shadow_catcher;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
@@ -211,9 +211,25 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                                       hit);
 }
 
-int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
-                               const float origin[3], const float direction[3], float t_min,
-                               float t_max, sunlit__hit *hit)
+/* The context filter of camera rays in a scene with instances the camera
+ * does not see: a hit on one is no hit, and Embree's traversal goes on, so
+ * the ray finds what lies behind it at any distance, a surface coplanar
+ * with it included (as Cycles' visibility masks skip such objects). */
+static void camera_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    const shadow_context *context = (const shadow_context *)args->context;
+    if (args->N != 1 || !args->valid[0])
+        return;
+    const struct RTCHit *h = (const struct RTCHit *)args->hit;
+    unsigned inst = h->instID[0];
+    const sunlit_scene *scene = context->scene;
+    if (inst < (unsigned)scene->instance_count && scene->instances[inst].camera_invisible)
+        args->valid[0] = 0;
+}
+
+static int intersect(const sunlit_scene *scene, sunlit__scene_view view, int camera_ray,
+                     const float origin[3], const float direction[3], float t_min, float t_max,
+                     sunlit__hit *hit)
 {
     if (!embree_takes(origin, direction, t_min, t_max))
         return SUNLIT__RAY_REFUSED;
@@ -222,7 +238,9 @@ int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view vie
         return 0;
     shadow_context context;
     rtcInitIntersectContext(&context.base);
-    context.scene = NULL;
+    context.scene = scene;
+    if (camera_ray && scene->has_camera_invisible)
+        context.base.filter = camera_filter;
     struct RTCRayHit rh;
     init_ray(&rh.ray, origin, direction, t_min, t_max);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -233,6 +251,20 @@ int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view vie
     fill_hit(scene, rh.hit.instID[0], rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, direction,
              hit);
     return 1;
+}
+
+int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
+                               const float origin[3], const float direction[3], float t_min,
+                               float t_max, sunlit__hit *hit)
+{
+    return intersect(scene, view, 0, origin, direction, t_min, t_max, hit);
+}
+
+int sunlit__scene_intersect_camera(const sunlit_scene *scene, sunlit__scene_view view,
+                                   const float origin[3], const float direction[3],
+                                   float t_min, float t_max, sunlit__hit *hit)
+{
+    return intersect(scene, view, 1, origin, direction, t_min, t_max, hit);
 }
 
 /* ---- shadow rays through cut-outs --------------------------------------------------- */

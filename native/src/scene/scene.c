@@ -1092,6 +1092,10 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
     }
     if (status == SUNLIT_OK)
         status = build_catcher_view(scene);
+    scene->has_camera_invisible = 0;
+    for (int i = 0; i < scene->instance_count; ++i)
+        scene->has_camera_invisible |= scene->instances[i].live &&
+                                       scene->instances[i].camera_invisible;
     for (int k = 0; k < old_count; ++k) {
         if (old_rtc[k])
             rtcReleaseScene(old_rtc[k]);

@@ -49,6 +49,7 @@ typedef struct sunlit__hit {
     float shading_normal[3];
     float uv[2];                /* interpolated UVs (barycentrics without UVs) */
     const sunlit__material *material;
+    int material_index;         /* in the scene's list */
     int instance_id;
     int mesh_id;
     uint32_t triangle;
@@ -72,7 +73,6 @@ typedef struct sunlit__hit {
      * the shading normal be sampled, as Cycles does (integrator.c). */
     float terminator_offset;
     int holdout;                /* the instance is held out (camera rays) */
-    int camera_invisible;       /* camera rays pass through the instance */
     int shadow_catcher;         /* the instance is a shadow catcher */
 } sunlit__hit;
 
@@ -121,6 +121,13 @@ float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view 
 int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
                                const float origin[3], const float direction[3], float t_min,
                                float t_max, sunlit__hit *hit);
+
+/* sunlit__scene_intersect_in for a camera ray: the instances the camera
+ * does not see (sunlit_scene_set_instance_camera_visible) are not there
+ * for it. */
+int sunlit__scene_intersect_camera(const sunlit_scene *scene, sunlit__scene_view view,
+                                   const float origin[3], const float direction[3],
+                                   float t_min, float t_max, sunlit__hit *hit);
 
 /* 1 when the committed scene has a shadow catcher (its catcher view). */
 int sunlit__scene_has_catchers(const sunlit_scene *scene);

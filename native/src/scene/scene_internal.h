@@ -167,6 +167,9 @@ struct sunlit_scene {
     /* Live: 1 when a live material has an alpha input, so shadow rays
      * evaluate coverage (sunlit__scene_visibility); 0 keeps them binary. */
     int has_cutouts;
+    /* Live: 1 when a live instance is unseen by the camera, so camera rays
+     * carry the filter that passes it (sunlit__scene_intersect_camera). */
+    int has_camera_invisible;
 
     sunlit_environment *environment;      /* staged, retained */
     sunlit_environment *live_environment; /* retained */

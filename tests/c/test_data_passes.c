@@ -1,0 +1,179 @@
+/*
+ * test_data_passes.c — sunlit_render_params.data_passes and the passes it
+ * keeps (SUNLIT_PASS_DEPTH, _INSTANCE_ID, _MATERIAL_INDEX: Cycles' Z,
+ * IndexOB and IndexMA before the add-on maps ids to pass indices), on the
+ * render tests' scene (render_scene.h: the ground, instance 0 of material
+ * 0, and the cube, instance 1 of material 1, under a sky), rendered with a
+ * 0.01 px filter so that each pixel's first sample goes through its centre:
+ *   - on the ground, the depth is the ground point's distance along the
+ *     camera's view axis (computed here from the camera alone), within the
+ *     range the filter's 0.01 px reach gives it (and 1e-5 relative), the
+ *     ids 0 and 0; on the cube's pixels the ids 1 and 1, and
+ *     a depth nearer than the ground's behind it; where the sky is seen,
+ *     1e10 and -1;
+ *   - the camera not seeing the cube: the ground's depth and ids behind
+ *     it, also where the camera ray meets the cube's bottom face, which
+ *     lies on the ground (a pass-through from just past that face would
+ *     miss the ground); the cube held out: 1e10 and -1 there;
+ *   - the film's bytes: 36 a pixel more (213 + 36);
+ *   - bad input: data_passes 2, and a data pass read from a render
+ *     without them, refused naming the field.
+ */
+#include "check.h"
+#include "render_scene.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { WIDTH = 40, HEIGHT = 28, PIXELS = WIDTH * HEIGHT };
+enum { GROUND = 0, CUBE = 1 };
+
+typedef struct data {
+    float depth[PIXELS], instance[PIXELS], material[PIXELS];
+    size_t film_bytes;
+} data;
+
+static sunlit_render_params params(int data_passes)
+{
+    sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, 2, 3);
+    p.filter_width_px = 0.01;
+    p.data_passes = data_passes;
+    return p;
+}
+
+static void render(sunlit_scene *scene, data *out)
+{
+    sunlit_render_params p = params(1);
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render *render = NULL;
+    memset(out, 0, sizeof *out);
+    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    if (!render)
+        return;
+    CHECK_OK(sunlit_render_run(render));
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_DEPTH, out->depth, 1, 0, 0));
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, out->instance, 1, 0, 0));
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_MATERIAL_INDEX, out->material, 1, 0,
+                                     0));
+    sunlit_render_stats stats;
+    sunlit_render_stats_init(&stats);
+    CHECK_OK(sunlit_render_get_stats(render, &stats));
+    out->film_bytes = stats.film_bytes;
+    sunlit_render_destroy(render);
+}
+
+static void test_scene(sunlit_scene *scene)
+{
+    data *seen = malloc(sizeof *seen), *unseen = malloc(sizeof *unseen);
+    data *held = malloc(sizeof *held);
+    CHECK(seen && unseen && held);
+    if (!seen || !unseen || !held) {
+        free(seen);
+        free(unseen);
+        free(held);
+        return;
+    }
+    render(scene, seen);
+    CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, CUBE, 0));
+    CHECK_OK(sunlit_scene_commit(scene));
+    render(scene, unseen);
+    CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, CUBE, 1));
+    CHECK_OK(sunlit_scene_set_instance_holdout(scene, CUBE, 1));
+    CHECK_OK(sunlit_scene_commit(scene));
+    render(scene, held);
+    CHECK_OK(sunlit_scene_set_instance_holdout(scene, CUBE, 0));
+    CHECK_OK(sunlit_scene_commit(scene));
+
+    int ground = 0, depth_wrong = 0, ground_ids_wrong = 0, cube = 0, cube_wrong = 0;
+    int sky = 0, sky_wrong = 0, unseen_wrong = 0, held_wrong = 0, other = 0;
+    for (int y = 0; y < HEIGHT; ++y)
+        for (int x = 0; x < WIDTH; ++x) {
+            int i = y * WIDTH + x;
+            double g[2], expected = 0.0, lo = 1e30, hi = -1e30;
+            int on_ground = render_scene_ground_point(x + 0.5, y + 0.5, WIDTH, HEIGHT, g,
+                                                      &expected);
+            /* The first sample lands within the 0.01 px filter's reach of
+             * the centre: the depths at its corners bound it. */
+            for (int k = 0; k < 4; ++k) {
+                double corner;
+                if (render_scene_ground_point(x + 0.5 + (k & 1 ? 0.01 : -0.01),
+                                              y + 0.5 + (k & 2 ? 0.01 : -0.01), WIDTH, HEIGHT,
+                                              g, &corner)) {
+                    lo = corner < lo ? corner : lo;
+                    hi = corner > hi ? corner : hi;
+                }
+            }
+            lo -= 1e-5 * lo;
+            hi += 1e-5 * hi;
+            if (seen->instance[i] == (float)GROUND) {
+                ++ground;
+                depth_wrong += !on_ground || !(seen->depth[i] >= lo && seen->depth[i] <= hi);
+                ground_ids_wrong += seen->material[i] != 0.0f;
+            } else if (seen->instance[i] == (float)CUBE) {
+                ++cube;
+                /* The ground the cube hides lies farther; with the camera
+                 * not seeing the cube, it is what the pixel shows. */
+                cube_wrong += seen->material[i] != 1.0f ||
+                              !(on_ground && seen->depth[i] < expected);
+                unseen_wrong += unseen->instance[i] != (float)GROUND ||
+                                unseen->material[i] != 0.0f ||
+                                !(unseen->depth[i] >= lo && unseen->depth[i] <= hi);
+                held_wrong += held->instance[i] != -1.0f || held->material[i] != -1.0f ||
+                              held->depth[i] != 1e10f;
+            } else if (seen->instance[i] == -1.0f) {
+                ++sky;
+                sky_wrong += seen->depth[i] != 1e10f || seen->material[i] != -1.0f ||
+                             on_ground;
+            } else {
+                ++other;
+            }
+        }
+    printf("data passes: %d ground, %d cube and %d sky pixels\n", ground, cube, sky);
+    CHECK(ground >= 300 && cube >= 30 && sky >= 40);
+    CHECK(other == 0);
+    CHECK(depth_wrong == 0);
+    CHECK(ground_ids_wrong == 0);
+    CHECK(cube_wrong == 0);
+    CHECK(sky_wrong == 0);
+    CHECK(unseen_wrong == 0);
+    CHECK(held_wrong == 0);
+    CHECK(seen->film_bytes == (size_t)PIXELS * (213u + 36u));
+    free(seen);
+    free(unseen);
+    free(held);
+}
+
+static void test_bad_input(sunlit_scene *scene)
+{
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render_params p = params(2);
+    sunlit_render *render = NULL;
+    CHECK_STATUS(sunlit_render_create(scene, &camera, &p, &render),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "data_passes 2") != NULL);
+    p = params(0);
+    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    float buffer[PIXELS];
+    CHECK_STATUS(sunlit_render_read_pass(render, SUNLIT_PASS_DEPTH, buffer, 1, 0, 0),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "params.data_passes") != NULL);
+    CHECK_STATUS(sunlit_render_write_exr(render, SUNLIT_PASS_INSTANCE_ID, "unused.exr"),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    sunlit_render_destroy(render);
+}
+
+int main(void)
+{
+    sunlit_scene *scene = NULL;
+    CHECK_OK(render_scene_create(NULL, &scene));
+    if (scene) {
+        test_scene(scene);
+        test_bad_input(scene);
+    }
+    sunlit_scene_destroy(scene);
+    return check_report("test_data_passes");
+}
