@@ -472,6 +472,19 @@ def compositor_tree(scene):
     return scene.node_tree
 
 
+# Render pass names that Blender 5.0 spelled out (its release notes: the
+# passes got readable names, "IndexOB" became "Object Index"); the engine
+# registers the ones of the running Blender, as Cycles does.
+_PASS_NAMES_5_0 = {"IndexOB": "Object Index", "IndexMA": "Material Index"}
+
+
+def pass_name(name):
+    """A render pass's name in this Blender (given its pre-5.0 name)."""
+    if version_at_least(5, 0):
+        return _PASS_NAMES_5_0.get(name, name)
+    return name
+
+
 def use_multilayer_exr(image_settings, multilayer=True):
     """Make image settings write OpenEXR, one layer per pass (multilayer)
     or the Combined pass alone.

@@ -27,6 +27,12 @@ OPTIONAL_PASSES = (("use_pass_shadow_catcher", ("Shadow Catcher", 3, "RGB", "COL
 
 # With Render > Denoise on: the combined pass as rendered (Cycles' name).
 NOISY_PASS = ("Noisy Image", 4, "RGBA", "COLOR")
+# Blender's own data passes (ViewLayer flags, which Cycles and EEVEE read
+# too), under the names and channel ids Cycles registers (their 5.0 names
+# through compat.pass_name).
+DATA_PASSES = (("use_pass_z", ("Depth", 1, "Z", "VALUE")),
+               ("use_pass_object_index", ("IndexOB", 1, "X", "VALUE")),
+               ("use_pass_material_index", ("IndexMA", 1, "X", "VALUE")))
 
 
 def layer_passes(view_layer, scene=None):
@@ -34,6 +40,8 @@ def layer_passes(view_layer, scene=None):
     noisy image when `scene` denoises."""
     settings = getattr(view_layer, "sunlit", None)
     wanted = [spec for prop, spec in OPTIONAL_PASSES if getattr(settings, prop, False)]
+    wanted += [(compat.pass_name(spec[0]),) + spec[1:] for prop, spec in DATA_PASSES
+               if getattr(view_layer, prop, False)]
     if scene is not None and getattr(getattr(scene, "sunlit", None), "use_denoising", False):
         wanted.append(NOISY_PASS)
     return EXTRA_PASSES + tuple(wanted)

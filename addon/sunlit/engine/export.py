@@ -46,6 +46,7 @@ class ExportStats:
         self.holdouts = 0            # instances held out (object or collection Holdout)
         self.camera_invisible = 0    # instances the camera does not see (Ray Visibility)
         self.shadow_catchers = 0     # instances that are shadow catchers
+        self.pass_indices = {}       # instance id -> its object's pass index (IndexOB)
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
         # object's address -> ("instance", id) or ("lamp", id), so that the
@@ -295,6 +296,9 @@ class _Exporter:
             self.scene.set_instance_shadow_catcher(instance_id, True)
             self.stats.shadow_catchers += 1
         self.stats.instances += 1
+        # Object > Relations > Pass Index, for the IndexOB pass (an
+        # instance takes the instanced object's, as Cycles' object_pass_id).
+        self.stats.pass_indices[instance_id] = int(getattr(obj, "pass_index", 0))
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
             self.stats.terminators[obj.original.as_pointer()] = terminator

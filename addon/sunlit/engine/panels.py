@@ -125,7 +125,13 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
         layout.use_property_decorate = False
         column = layout.column(heading="Always")
         column.label(text="Combined, Denoising Albedo, Denoising Normal")
-        layout.prop(context.view_layer.sunlit, "use_pass_shadow_catcher")
+        layer = context.view_layer
+        column = layout.column(heading="Data")
+        for flag in ("use_pass_z", "use_pass_object_index", "use_pass_material_index"):
+            if hasattr(layer, flag):
+                column.prop(layer, flag)
+        column = layout.column(heading="Light")
+        column.prop(layer.sunlit, "use_pass_shadow_catcher")
 
 
 class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):

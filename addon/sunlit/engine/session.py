@@ -17,8 +17,9 @@ import threading
 import time
 
 import bpy
+import numpy as np
 
-from .. import native, world_hdri
+from .. import compat, native, world_hdri
 from . import denoise, export
 
 from ..materials.export import MaterialCache, MaterialError
@@ -77,6 +78,13 @@ def settings(scene, overrides=None):
                              % (name, ", ".join(sorted(values))))
         values[name] = value
     return values
+
+
+def data_passes_wanted(view_layer):
+    """Whether the view layer asks for a pass the library's data passes
+    make (Blender's ViewLayer.use_pass_z, _object_index, _material_index)."""
+    return any(getattr(view_layer, flag, False)
+               for flag in ("use_pass_z", "use_pass_object_index", "use_pass_material_index"))
 
 
 def sampler_name(value):
@@ -197,6 +205,7 @@ class FrameRender:
             materials = material_cache()
             self.export_stats = export.export_scene(self.depsgraph, self.native_scene,
                                                     materials)
+            self.material_pass_indices = dict(materials.pass_indices)
             for text in self.export_stats.warnings + list(getattr(materials, "warnings", [])):
                 self._warn(text)
             environment = self._environment()
@@ -221,7 +230,10 @@ class FrameRender:
                           film_transparent=int(bool(self.scene.render.film_transparent)),
                           # View Layer > Passes > Shadow Catcher: the matte
                           # and the ratio apart, else the approximate one.
-                          shadow_catcher_pass=int(self.shadow_catcher_pass))
+                          shadow_catcher_pass=int(self.shadow_catcher_pass),
+                          # View Layer > Passes > Data: Z, Object Index,
+                          # Material Index (Blender's own ViewLayer flags).
+                          data_passes=int(bool(data_passes_wanted(self.depsgraph.view_layer))))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -255,11 +267,38 @@ class FrameRender:
                   "Denoising Normal": self.render.read_pass("normal", flip=True)}
         if self.shadow_catcher_pass:
             passes["Shadow Catcher"] = self.render.read_pass("shadow_catcher", flip=True)
+        passes.update(self._data_passes())
         if self.values["use_denoising"]:
             passes["Noisy Image"] = combined
             if final:
                 passes["Combined"] = self._denoised(passes)
         return passes
+
+    def _data_passes(self):
+        """Depth, IndexOB and IndexMA as the view layer asks (H x W x 1):
+        the library's first-sample depth as it is (1e10 where nothing is
+        hit, as Cycles), its instance and material ids mapped to the Blender
+        objects' and materials' pass indices (0 where nothing is hit)."""
+        layer = self.depsgraph.view_layer
+        out = {}
+        if not data_passes_wanted(layer):
+            return out
+        if getattr(layer, "use_pass_z", False):
+            out["Depth"] = self.render.read_pass("depth", flip=True)
+        for flag, name, library_pass, table in (
+                ("use_pass_object_index", "IndexOB", "instance_id",
+                 self.export_stats.pass_indices),
+                ("use_pass_material_index", "IndexMA", "material_index",
+                 self.material_pass_indices)):
+            if not getattr(layer, flag, False):
+                continue
+            ids = self.render.read_pass(library_pass, flip=True)
+            lookup = np.zeros(max(table.keys(), default=-1) + 2, np.float32)
+            for key, value in table.items():
+                lookup[key + 1] = value  # -1 (nothing) reads slot 0: 0
+            index = np.clip(ids.astype(np.int64) + 1, 0, len(lookup) - 1)
+            out[compat.pass_name(name)] = lookup[index]
+        return out
 
     def _denoised(self, passes):
         """Combined through OpenImageDenoise (denoise.py), timed into

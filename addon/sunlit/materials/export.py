@@ -1271,6 +1271,8 @@ class MaterialCache:
         # Library material index -> the mesh attributes its program reads.
         self._attributes = {}
         self._last_attributes = frozenset()
+        # Library material index -> its Blender material's pass index.
+        self.pass_indices = {}
 
     def _warn(self, text):
         if text not in self._seen_warnings:
@@ -1279,7 +1281,7 @@ class MaterialCache:
 
     def material_index(self, scene, blender_material):
         if scene is not self._scene:
-            self._scene, self._indices = scene, {}
+            self._scene, self._indices, self.pass_indices = scene, {}, {}
         key = _material_key(blender_material)
         index = self._indices.get(key)
         if index is None:
@@ -1287,6 +1289,8 @@ class MaterialCache:
             index = scene.add_material(native_material)
             self._indices[key] = index
             self._attributes[index] = self._last_attributes
+            # Material > Settings > Pass Index, for the IndexMA pass.
+            self.pass_indices[index] = int(getattr(blender_material, "pass_index", 0) or 0)
         return index
 
     def attributes(self, index):

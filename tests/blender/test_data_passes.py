@@ -1,0 +1,140 @@
+"""Run inside Blender: blender -b --factory-startup --python-exit-code 1 -P this
+(or ~/.cache/sunlit/bpy-5.0.1/bin/python this, Blender 5.0 as a module).
+
+View Layer > Passes > Data: Z, Object Index and Material Index (Blender's
+own ViewLayer.use_pass_z, _object_index, _material_index) in Sunlit as in
+Cycles, in the same Blender: engine_testing's scene (a ground, a two-slot
+cube, spheres, a panel, a collection instanced three times, four lamps)
+with pass indices on its objects (the instanced block's too) and materials,
+both engines with a 0.01 px pixel filter (each pixel's first sample through
+its centre), written by bpy.ops.render.render into a multilayer EXR.
+
+Checks:
+- the Depth, IndexOB and IndexMA passes are in the file under Cycles'
+  names in both engines (5.0's "Object Index" and "Material Index");
+- IndexOB and IndexMA equal Cycles' on every pixel but the outlines (a
+  pixel whose 3 x 3 neighbourhood holds one index only, in both engines),
+  and every index the scene sets shows;
+- Depth: within 1e-3 relative of Cycles' on those pixels (the first
+  samples of the two engines land apart within the filter's 0.01 px at
+  grazing angles), and the same
+  "nothing" value (1e10) where the world is seen;
+- the check can fail: IndexOB with the cube's pass index changed after
+  Cycles rendered differs on the cube's pixels.
+"""
+
+import os
+import sys
+import tempfile
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import engine_testing as et  # noqa: E402
+from engine_testing import sunlit  # noqa: E402
+
+sys.path.insert(0, os.path.join(et.ROOT, "bench", "blender"))
+import car_scene  # noqa: E402
+
+OBJECT_INDICES = {"ground": 1, "cube": 3, "sphere": 5, "sphere-twin": 6, "block": 7,
+                  "mixed": 8, "panel": 9}
+MATERIAL_INDICES = {"grey": 10, "red": 11, "yellow": 12, "green": 13, "blue": 14}
+
+
+def build():
+    scene = et.build_scene(width=96, height=72, samples=4, seed=2)
+    for name, index in OBJECT_INDICES.items():
+        bpy.data.objects[name].pass_index = index
+    for name, index in MATERIAL_INDICES.items():
+        bpy.data.materials[name].pass_index = index
+    layer = scene.view_layers[0]
+    layer.use_pass_z = True
+    layer.use_pass_object_index = True
+    layer.use_pass_material_index = True
+    return scene
+
+
+def render(scene, folder, engine):
+    """{"Depth", "IndexOB", "IndexMA": H x W float64 or missing}."""
+    et.compat.use_multilayer_exr(scene.render.image_settings, False)
+    if engine == "CYCLES":
+        car_scene.set_cycles(scene, 4, seed=2, max_bounces=2)
+    else:
+        car_scene.set_sunlit(scene, 4, seed=2, max_bounces=2, mode="OFF", extract=False)
+    channels = et.read_exr(et.render_to_exr(scene, folder, "data-%s" % engine.lower(),
+                                            multilayer=True))
+    layer = scene.view_layers[0].name
+    out = {}
+    for name, channel in (("Depth", "Z"), ("IndexOB", "X"), ("IndexMA", "X")):
+        key = "%s.%s.%s" % (layer, et.compat.pass_name(name), channel)
+        if key in channels:
+            out[name] = channels[key].astype(np.float64)
+    return out
+
+
+def uniform(image):
+    """Pixels whose 3 x 3 neighbourhood holds one value (frame edges out)."""
+    ok = np.zeros(image.shape, bool)
+    centre = image[1:-1, 1:-1]
+    same = np.ones(centre.shape, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            same &= image[1 + dy:image.shape[0] - 1 + dy, 1 + dx:image.shape[1] - 1 + dx] == \
+                centre
+    ok[1:-1, 1:-1] = same
+    return ok
+
+
+def main(checks):
+    sunlit.register()
+    try:
+        scene = build()
+        with tempfile.TemporaryDirectory() as folder:
+            got = {engine: render(scene, folder, engine) for engine in ("SUNLIT", "CYCLES")}
+            bpy.data.objects["cube"].pass_index = 4
+            changed = render(scene, folder, "SUNLIT")
+            bpy.data.objects["cube"].pass_index = OBJECT_INDICES["cube"]
+        for engine in ("SUNLIT", "CYCLES"):
+            checks.check("%s: Depth, IndexOB and IndexMA in the multilayer EXR" % engine,
+                         len(got[engine]) == 3, ", ".join(sorted(got[engine])))
+        if any(len(got[e]) != 3 for e in got):
+            return
+        sunlit_, cycles = got["SUNLIT"], got["CYCLES"]
+        inside = np.ones(cycles["IndexOB"].shape, bool)
+        for image in (sunlit_["IndexOB"], cycles["IndexOB"], sunlit_["IndexMA"],
+                      cycles["IndexMA"]):
+            inside &= uniform(image)
+        share = float(inside.mean())
+        print("data passes: %.1f%% of the pixels away from the outlines" % (100 * share))
+        for name, indices in (("IndexOB", OBJECT_INDICES), ("IndexMA", MATERIAL_INDICES)):
+            differ = inside & (sunlit_[name] != cycles[name])
+            checks.check("%s: as Cycles' away from the outlines" % name, not differ.any(),
+                         "%d of %d pixels differ" % (int(differ.sum()), int(inside.sum())))
+            shown = set(np.unique(sunlit_[name][inside]).astype(int))
+            expected = set(indices.values())
+            checks.check("%s: the scene's indices show (%s)" % (name, sorted(expected)),
+                         expected <= shown, "shown %s" % sorted(shown))
+        world = inside & (cycles["Depth"] >= 1e9)
+        surface = inside & ~world
+        relative = np.abs(sunlit_["Depth"][surface] - cycles["Depth"][surface]) / \
+            cycles["Depth"][surface]
+        worst = float(relative.max()) if relative.size else float("nan")
+        print("data passes: Depth: %d surface pixels, worst relative difference %.2e; %d world "
+              "pixels, Cycles' value there %s" % (int(surface.sum()), worst, int(world.sum()),
+                                                  np.unique(cycles["Depth"][world])[:3]))
+        checks.check("Depth: within 1e-3 of Cycles' on the surfaces", worst <= 1e-3,
+                     "worst %.2e" % worst)
+        checks.check("Depth: the world's value as Cycles' (1e10)",
+                     bool(world.any()) and bool(np.all(sunlit_["Depth"][world] ==
+                                                       cycles["Depth"][world])),
+                     "%d pixels" % int(world.sum()))
+        cube = inside & (cycles["IndexOB"] == OBJECT_INDICES["cube"])
+        checks.check("control: the cube's pass index changed shows as 4 on its pixels",
+                     bool(cube.any()) and bool(np.all(changed["IndexOB"][cube] == 4)))
+    finally:
+        sunlit.unregister()
+
+
+if __name__ == "__main__":
+    et.run("data passes", main)
