@@ -2888,6 +2888,7 @@ class Material(_Handle):
 # "camera and render"; docs/rendering.md). Enums are C ints.
 
 _RENDER_MAX_DEPTHS = 33  # SUNLIT_RENDER_MAX_DEPTHS
+MAX_LIGHT_GROUPS = 32  # SUNLIT_MAX_LIGHT_GROUPS
 
 
 class _MeshParams(_Struct):
@@ -2953,7 +2954,7 @@ class _RenderParams(_Struct):
                 ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
                 ("samples_per_pass", _c_int), ("sampler", _c_int),
                 ("film_transparent", _c_int), ("shadow_catcher_pass", _c_int),
-                ("data_passes", _c_int)]
+                ("data_passes", _c_int), ("light_groups", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3003,6 +3004,9 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_holdout": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_camera_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_shadow_catcher": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_lamp_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_instance_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_environment_light_groups": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_add_material": (_c_int, [_c_void_p, _c_void_p,
                                            ctypes.POINTER(_c_int)]),
     "sunlit_scene_set_material": (_c_int, [_c_void_p, _c_int, _c_void_p]),
@@ -3029,6 +3033,8 @@ _DECLARATIONS.update({
     "sunlit_render_get_progress": (_c_int, [_c_void_p, _struct_p("sunlit_render_progress")]),
     "sunlit_render_read_pass": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_int,
                                          _c_size_t, _c_int]),
+    "sunlit_render_read_light_group": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_int,
+                                                _c_size_t, _c_int]),
     "sunlit_render_write_exr": (_c_int, [_c_void_p, _c_int, _c_char_p]),
     "sunlit_render_stats_init": (None, [_struct_p("sunlit_render_stats")]),
     "sunlit_render_get_stats": (_c_int, [_c_void_p, _struct_p("sunlit_render_stats")]),
@@ -3267,7 +3273,7 @@ def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
     max_bounces, seed, border_x, ..., samples_per_pass, sampler,
-    film_transparent, shadow_catcher_pass, data_passes). Integer
+    film_transparent, shadow_catcher_pass, data_passes, light_groups). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""
@@ -3410,6 +3416,22 @@ class Scene(_Handle):
         _check(library().sunlit_scene_set_instance_shadow_catcher(
             self._handle, int(instance_id), 1 if shadow_catcher else 0))
 
+    def set_lamp_light_group(self, lamp_id, group):
+        """A lamp's light group (0 .. MAX_LIGHT_GROUPS - 1; -1: none)."""
+        _check(library().sunlit_scene_set_lamp_light_group(self._handle, int(lamp_id),
+                                                           int(group)))
+
+    def set_instance_light_group(self, instance_id, group):
+        """The light group of an instance's emission (-1: none)."""
+        _check(library().sunlit_scene_set_instance_light_group(self._handle, int(instance_id),
+                                                               int(group)))
+
+    def set_environment_light_groups(self, map_group, sun_group):
+        """The light groups of the environment's map and of its extracted
+        sun (-1: none)."""
+        _check(library().sunlit_scene_set_environment_light_groups(
+            self._handle, int(map_group), int(sun_group)))
+
     def add_material(self, material):
         """Append a Material (retained by the scene) and return its index."""
         index = _c_int()
@@ -3549,6 +3571,15 @@ class Render(_Handle):
         _check(library().sunlit_render_read_pass(
             self._handle, number, pointer, channels, stride,
             int(bool(flip) != flipped)))
+        return out
+
+    def read_light_group(self, group, flip=False):
+        """Light group `group`'s pass (params light_groups) as an H x W x 3
+        float32 array; flip as read_pass."""
+        out = np.empty((self.height, self.width, 3), dtype=np.float32)
+        _, pointer, stride, flipped, _ = _buffer_view(out, True)
+        _check(library().sunlit_render_read_light_group(
+            self._handle, int(group), pointer, 3, stride, int(bool(flip) != flipped)))
         return out
 
     def write_exr(self, path, name="combined"):

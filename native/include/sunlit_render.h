@@ -1146,6 +1146,30 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_catcher(sunlit_scene *
                                                                   int instance_id,
                                                                   int shadow_catcher);
 
+/* Light groups (Blender 3.2+: View Layer > Light Groups, and a lamp's,
+ * an object's or the world's Light Group): each light source belongs to
+ * one group of 0 .. SUNLIT_MAX_LIGHT_GROUPS - 1 or to none (-1, every new
+ * source's), and a render of params.light_groups groups keeps, per group,
+ * the light its sources bring to the camera (sunlit_render_read_light_
+ * group): with every source in a group, the groups add up to the combined
+ * pass. Taken at the next sunlit_scene_commit; a group out of range is
+ * refused naming it. */
+#define SUNLIT_MAX_LIGHT_GROUPS 32
+
+/* The group of lamp `lamp_id` (a sun lamp's too). */
+SUNLIT_API sunlit_status sunlit_scene_set_lamp_light_group(sunlit_scene *scene, int lamp_id,
+                                                           int group);
+/* The group of instance `instance_id`'s emission. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_light_group(sunlit_scene *scene,
+                                                               int instance_id, int group);
+/* The environment's groups: `map_group` for its map (the background the
+ * camera sees and the light of the lighting map), `sun_group` for its
+ * parallel lights (the extracted sun), which Blender puts in the world's
+ * group and an artist may want apart to grade the sun against the sky. */
+SUNLIT_API sunlit_status sunlit_scene_set_environment_light_groups(sunlit_scene *scene,
+                                                                   int map_group,
+                                                                   int sun_group);
+
 /* Append a material to the scene's list (retained) and return its index
  * in *index; triangles refer to it by that index. */
 SUNLIT_API sunlit_status sunlit_scene_add_material(sunlit_scene *scene,
@@ -1374,6 +1398,12 @@ typedef struct sunlit_render_params {
      * _MATERIAL_INDEX: 36 bytes a pixel more); 0 (default): it does not,
      * and reading them fails naming this field. */
     int data_passes;
+    /* Appended in 0.3. The light groups the film keeps (0 = none, the
+     * default; at most SUNLIT_MAX_LIGHT_GROUPS): groups 0 .. light_groups - 1
+     * of the scene's sources (sunlit_scene_set_lamp_light_group), 12 bytes a
+     * pixel each, read with sunlit_render_read_light_group; light of a
+     * source in a higher group is in the combined pass only. */
+    int light_groups;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1488,6 +1518,15 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_INSTANCE_ID = 8,
     SUNLIT_PASS_MATERIAL_INDEX = 9
 } sunlit_pass;
+
+/* Light group `group`'s pass (params.light_groups; RGB, the combined
+ * pass's units and premultiplication), as sunlit_render_read_pass reads a
+ * pass of 3 channels. A group the render does not keep is refused naming
+ * it. */
+SUNLIT_API sunlit_status sunlit_render_read_light_group(const sunlit_render *render, int group,
+                                                        float *buffer, int channels,
+                                                        size_t row_stride_bytes,
+                                                        int flip_vertical);
 
 /* Copy a pass of the sub-rectangle into a caller buffer of `channels`
  * floats per pixel (1..4: fewer than the pass has drops the last ones,

@@ -952,8 +952,9 @@ static void test_visible_lamp(void)
         sunlit__integrator_params ip = it_params(2, SUNLIT__STRATEGY_MIS);
         it_trace(scene, &ip, rays, 2, 2, 1, px, NULL);
         float lt, le[3] = {0.0f, 0.0f, 0.0f}, pdf;
+        int group;
         int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
-                                                 INFINITY, 0, &lt, le, &pdf);
+                                                 INFINITY, 0, &lt, le, &pdf, &group);
         double expected = visible ? sunlit__luminance_f(le) : 0.0;
         printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
                "%.6g), from behind %.3g\n",

@@ -659,6 +659,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, film_transparent),
     FIELD(sunlit_render_params, shadow_catcher_pass),
     FIELD(sunlit_render_params, data_passes),
+    FIELD(sunlit_render_params, light_groups),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

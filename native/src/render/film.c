@@ -37,6 +37,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->catcher_block, film->catcher_block_bytes);
     if (film->data_block)
         sunlit__free_zeroed_block(film->data_block, film->data_block_bytes);
+    if (film->group_block)
+        sunlit__free_zeroed_block(film->group_block, film->group_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -196,6 +198,26 @@ sunlit_status sunlit__film_enable_data(sunlit__film *film, const char *function)
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit__film_enable_groups(sunlit__film *film, int count, const char *function)
+{
+    size_t each = aligned_size((size_t)count * 3 * (size_t)film->pixels * sizeof(float));
+    size_t bytes = 3 * each;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (light groups)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for %d light groups of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, count, film->width, film->height, bytes);
+    film->group_block = block;
+    film->group_block_bytes = bytes;
+    film->group_count = count;
+    film->group_sum = (float *)block;
+    film->snapshot[0].groups = (float *)(block + each);
+    film->snapshot[1].groups = (float *)(block + 2 * each);
+    film->bytes += (size_t)film->pixels * (size_t)count * 3 * 3 * sizeof(float);
+    return SUNLIT_OK;
+}
+
 /* Variance of the pixel's sample values from n, their sum and the sum of
  * their squares; 0 below two samples and never negative (rounding). */
 static double sample_variance(uint32_t n, double sum, double sum_sq)
@@ -329,6 +351,11 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     s->count[index] = (float)n;
     if (film->catcher_count)
         publish_catcher(film, s, index, inv);
+    for (int g = 0; g < film->group_count; ++g) {
+        size_t at = 3 * ((size_t)g * (size_t)film->pixels + (size_t)index);
+        for (int c = 0; c < 3; ++c)
+            s->groups[at + c] = (float)(film->group_sum[at + c] * inv);
+    }
     if (film->depth) {
         s->depth[index] = film->depth[index];
         s->instance_id[index] = film->instance_id[index];
@@ -382,10 +409,35 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
     return NULL;
 }
 
+static void read_snapshot(sunlit__film *film, int pass, int have, float *buffer, int channels,
+                          size_t row_stride_bytes, int flip_vertical);
+
+/* The snapshot array sunlit__film_read reads: a pass, or (pass < 0) light
+ * group -1 - pass. */
+static const float *snapshot_data(const sunlit__film *film, const sunlit__film_snapshot *s,
+                                  int pass)
+{
+    if (pass >= 0)
+        return pass_data(s, (sunlit_pass)pass);
+    return s->groups + 3 * (size_t)(-1 - pass) * (size_t)film->pixels;
+}
+
 void sunlit__film_read(sunlit__film *film, sunlit_pass pass, float *buffer, int channels,
                        size_t row_stride_bytes, int flip_vertical)
 {
-    int have = sunlit__film_pass_channels(pass);
+    read_snapshot(film, (int)pass, sunlit__film_pass_channels(pass), buffer, channels,
+                  row_stride_bytes, flip_vertical);
+}
+
+void sunlit__film_read_group(sunlit__film *film, int group, float *buffer, int channels,
+                             size_t row_stride_bytes, int flip_vertical)
+{
+    read_snapshot(film, -1 - group, 3, buffer, channels, row_stride_bytes, flip_vertical);
+}
+
+static void read_snapshot(sunlit__film *film, int pass, int have, float *buffer, int channels,
+                          size_t row_stride_bytes, int flip_vertical)
+{
     size_t stride = row_stride_bytes ? row_stride_bytes
                                      : (size_t)film->width * (size_t)channels * sizeof(float);
     for (;;) {
@@ -403,7 +455,7 @@ void sunlit__film_read(sunlit__film *film, sunlit_pass pass, float *buffer, int 
             pthread_rwlock_unlock(&s->lock);
             continue;
         }
-        const float *data = pass_data(s, pass);
+        const float *data = snapshot_data(film, s, pass);
         for (int y = 0; y < film->height; ++y) {
             int out_row = flip_vertical ? film->height - 1 - y : y;
             float *row = (float *)((char *)buffer + (size_t)out_row * stride);

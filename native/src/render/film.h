@@ -54,6 +54,10 @@ typedef struct sunlit__film_snapshot {
                             * params ask: this or the approximate one) */
     /* With the data passes (sunlit__film_enable_data), else NULL: */
     float *depth, *instance_id, *material_index; /* 1 each */
+    /* With light groups (sunlit__film_enable_groups), else NULL: each
+     * group's mean, 3 per group and pixel (group-major: a group's pixels
+     * one after the other, as a pass). */
+    float *groups;
     int passes;      /* passes it holds */
     int lock_ready;  /* `lock` was initialised */
 } sunlit__film_snapshot;
@@ -87,6 +91,12 @@ typedef struct sunlit__film {
     float *depth, *instance_id, *material_index;
     void *data_block;
     size_t data_block_bytes;
+    /* The light groups' sums (sunlit__film_enable_groups; NULL without):
+     * group_count groups of 3 per pixel, group-major. */
+    int group_count;
+    float *group_sum;
+    void *group_block;
+    size_t group_block_bytes;
     int catcher_separate;  /* sunlit_render_params.shadow_catcher_pass */
     int film_transparent;  /* sunlit_render_params.film_transparent */
     void *catcher_block;
@@ -130,6 +140,28 @@ sunlit_status sunlit__film_enable_catcher(sunlit__film *film, int separate, int 
  * ids -1 until the first sample sets them. Fails naming `function` when
  * memory runs out. */
 sunlit_status sunlit__film_enable_data(sunlit__film *film, const char *function);
+
+/* Give a created film `count` light groups (1 .. SUNLIT_MAX_LIGHT_GROUPS):
+ * 36 bytes a pixel each (the sums and both snapshots' means). Fails naming
+ * `function` when memory runs out. */
+sunlit_status sunlit__film_enable_groups(sunlit__film *film, int count, const char *function);
+
+/* A sample's light per group (its first film->group_count), after
+ * sunlit__film_add of the same sample. */
+static inline void sunlit__film_add_groups(sunlit__film *film, int64_t index,
+                                           const float groups[][3])
+{
+    for (int g = 0; g < film->group_count; ++g) {
+        float *sum = film->group_sum + 3 * ((size_t)g * (size_t)film->pixels + (size_t)index);
+        for (int c = 0; c < 3; ++c)
+            sum[c] += groups[g][c];
+    }
+}
+
+/* Copy light group `group`'s pass of the published snapshot (the
+ * contract of sunlit__film_read, 3 channels). */
+void sunlit__film_read_group(sunlit__film *film, int group, float *buffer, int channels,
+                             size_t row_stride_bytes, int flip_vertical);
 
 /* A sample's shadow catcher parts (integrator.h's sunlit__path_result),
  * after sunlit__film_add of the same sample. */

@@ -133,6 +133,11 @@ typedef struct path {
     sunlit__scene_view view;
     int catcher_run;
     int split;
+    /* Light groups (sunlit_scene_set_*_light_group): how many the film
+     * keeps, the map's group and each parallel light's. */
+    int light_groups;
+    int map_group;
+    const int *parallel_groups;
     /* The main path, from its split on, met something of the scene that
      * the catcher view lacks: a ray's closest hit on another instance, a
      * shadow ray not wholly through (blocked or dimmed: by what, Embree's
@@ -177,15 +182,15 @@ static inline float next(path *p)
     return sunlit__sampler_next(p->sampler);
 }
 
-/* Add throughput x radiance x weight to the result, booked under a depth
- * and a source; a non-finite contribution is dropped on its own, so one
+/* Add throughput x radiance x weight to the result, booked under a depth,
+ * a source and a light group (-1: none); a non-finite contribution is dropped on its own, so one
  * bad term cannot poison the others, and counted, so that light too
  * bright for float (a lamp of 1e30 seen from 1e-5, a map pixel near
  * FLT_MAX times a large strength) is reported instead of silently black.
  * A zero weight is no contribution: MIS and cones give it to terms that
  * were never meant to count, and 0 x Inf is NaN there. */
 static void add_light(path *p, const float throughput[3], const float radiance[3], float weight,
-                      int depth, int source)
+                      int depth, int source, int group)
 {
     float c[3];
     for (int k = 0; k < 3; ++k)
@@ -212,6 +217,9 @@ static void add_light(path *p, const float throughput[3], const float radiance[3
     else
         for (int k = 0; k < 3; ++k)
             p->out->catcher[k] += c[k]; /* the catcher's, until the scene is met */
+    if (group >= 0 && group < p->light_groups)
+        for (int k = 0; k < 3; ++k)
+            p->out->groups[group][k] += c[k];
     float y = (float)sunlit__luminance_f(c);
     p->out->energy_by_depth[depth < LAST_DEPTH ? depth : LAST_DEPTH] += y;
     p->out->energy_by_source[source] += y;
@@ -373,6 +381,7 @@ static int vertex_eval(const vertex *v, const float wi[3], float value[3], float
 /* A parallel light's estimate, waiting for its shadow ray. */
 typedef struct parallel_pending {
     float wi[3], weight[3], value[3], mis;
+    int group;
 } parallel_pending;
 
 static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
@@ -386,7 +395,7 @@ static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
     float t[3];
     for (int k = 0; k < 3; ++k)
         t[k] = throughput[k] * q->value[k] * through;
-    add_light(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL);
+    add_light(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL, q->group);
 }
 
 /* Next-event estimation at v, whose path carries `throughput` and whose
@@ -430,6 +439,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         if (!(max3(q.weight) > 0.0f) || !vertex_eval(v, q.wi, q.value, &pdf_b))
             continue;
         q.mis = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
+        q.group = p->parallel_groups ? p->parallel_groups[i] : -1;
         if (pending_count < DEFERRED_PARALLEL)
             pending[pending_count++] = q;
         else
@@ -462,7 +472,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                 for (int k = 0; k < 3; ++k)
                     t[k] = throughput[k] * value[k] / pdf_e * through;
                 if (max3(rgb) > 0.0f)
-                    add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT);
+                    add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT, p->map_group);
             }
         }
     }
@@ -493,7 +503,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                     float t[3];
                     for (int k = 0; k < 3; ++k)
                         t[k] = throughput[k] * value[k] * through;
-                    add_light(p, t, s.weight, w, depth, s.source_kind);
+                    add_light(p, t, s.weight, w, depth, s.source_kind, s.light_group);
                 }
             }
         }
@@ -530,7 +540,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
     if (camera_view) {
         if (p->env) {
             sunlit__environment_eval_f(p->env, d, 1, rgb);
-            add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_BACKGROUND);
+            add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_BACKGROUND, p->map_group);
         }
         /* The environment's own lights are inside the original map; the
          * sun lamps are not, and a mirror shows their discs. Camera rays
@@ -538,7 +548,8 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         if (depth > 0)
             for (int i = p->env_light_count; i < p->parallel_count; ++i)
                 if (cone_radiance(&p->parallel[i], d, rgb))
-                    add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_PARALLEL);
+                    add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_PARALLEL,
+                              p->parallel_groups[i]);
         return;
     }
     if (p->env) {
@@ -550,7 +561,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
             if (!p->env_sampled)
                 pdf_e = 0.0f;
             add_light(p, throughput, rgb, bsdf_weight(p, delta_bounce, pdf_b, pdf_e), depth,
-                      SUNLIT__SOURCE_ENVIRONMENT);
+                      SUNLIT__SOURCE_ENVIRONMENT, p->map_group);
         }
     }
     for (int i = 0; i < p->parallel_count; ++i) {
@@ -558,7 +569,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
         if (cone_radiance(l, d, rgb))
             add_light(p, throughput, rgb,
                       bsdf_weight(p, delta_bounce, pdf_b, (float)(1.0 / l->solid_angle)),
-                      depth, SUNLIT__SOURCE_PARALLEL);
+                      depth, SUNLIT__SOURCE_PARALLEL, p->parallel_groups[i]);
     }
 }
 
@@ -575,13 +586,14 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
     const int camera_ray = depth == 0;
     const int camera_view = camera_ray || delta_bounce;
     float lo[3], t_lamp, le[3], pdf_l;
+    int group;
     for (int k = 0; k < 3; ++k)
         lo[k] = origin[k] + t_min * dir[k];
     float reach = t_end - t_min;
-    if (reach > 0.0f &&
-        sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray, &t_lamp, le, &pdf_l))
+    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray,
+                                                      &t_lamp, le, &pdf_l, &group))
         add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l), depth,
-                  SUNLIT__SOURCE_LAMPS);
+                  SUNLIT__SOURCE_LAMPS, group);
 }
 
 /* Light the current ray reaches at its end (lamps in front of the hit, the
@@ -619,7 +631,7 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
                 float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, dir, hit);
                 w = bsdf_weight(p, 0, pdf_b, pdf_l);
             }
-            add_light(p, throughput, le, w, depth, SUNLIT__SOURCE_EMISSION);
+            add_light(p, throughput, le, w, depth, SUNLIT__SOURCE_EMISSION, hit->light_group);
         }
     }
 }
@@ -734,6 +746,9 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.out = out;
     p.film_transparent = params->film_transparent;
     p.view = view;
+    p.light_groups = params->light_groups;
+    p.map_group = sunlit__scene_map_light_group(scene);
+    p.parallel_groups = sunlit__scene_parallel_light_groups(scene);
     p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
     p.split = 0;
     p.met_scene = 0;
@@ -980,6 +995,7 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         out->contributions = 0;
         memset(out->radiance, 0, sizeof out->radiance);
         memset(out->matte, 0, sizeof out->matte);
+        memset(out->groups, 0, sizeof out->groups);
         memset(out->energy_by_depth, 0, sizeof out->energy_by_depth);
         memset(out->energy_by_source, 0, sizeof out->energy_by_source);
     }

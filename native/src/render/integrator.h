@@ -50,6 +50,9 @@ typedef struct sunlit__integrator_params {
     /* sunlit_render_params.film_transparent: camera rays that escape
      * bring back nothing. */
     int film_transparent;
+    /* sunlit_render_params.light_groups: contributions of sources in
+     * groups 0 .. light_groups - 1 are also booked per group. */
+    int light_groups;
     /* The shadow catcher's second path traced for every split sample,
      * even where the main path met nothing but catchers and so already is
      * it (sunlit__integrate): 0 in renders; the tests set it to check that
@@ -97,6 +100,10 @@ typedef struct sunlit__path_result {
      *                (the original map along the camera ray; 0 with
      *                film_transparent). */
     int catcher_hit;
+    /* The radiance per light group (params.light_groups of them; the
+     * others untouched): each contribution of a source in such a group,
+     * also in `radiance`. */
+    float groups[SUNLIT_MAX_LIGHT_GROUPS][3];
     /* The data passes' first surface (sunlit_render_params.data_passes):
      * first_hit 1 when the camera ray scattered on a surface (not a
      * held-out one), its position, instance id and material index. */

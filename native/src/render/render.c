@@ -253,6 +253,10 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.shadow_catcher_pass %d must be 0 (the approximate "
                             "shadow catcher) or 1 (the matte and the ratio apart)",
                             fn, p->shadow_catcher_pass);
+    if (p->light_groups < 0 || p->light_groups > SUNLIT_MAX_LIGHT_GROUPS)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.light_groups %d is outside 0 .. %d", fn, p->light_groups,
+                            SUNLIT_MAX_LIGHT_GROUPS);
     if (p->data_passes != 0 && p->data_passes != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.data_passes %d must be 0 (none) or 1 (depth, instance id "
@@ -313,6 +317,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
         free(r);
         return status;
     }
+    if (p.light_groups > 0) {
+        status = sunlit__film_enable_groups(&r->film, p.light_groups, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
     if (p.data_passes) {
         status = sunlit__film_enable_data(&r->film, fn);
         if (status != SUNLIT_OK) {
@@ -334,6 +346,7 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.rr_start_bounce = p.rr_start_bounce;
     r->integrator.strategy = SUNLIT__STRATEGY_MIS;
     r->integrator.film_transparent = p.film_transparent;
+    r->integrator.light_groups = p.light_groups;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;
@@ -529,6 +542,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
         if (r->film.catcher_count)
             sunlit__film_add_catcher(&r->film, index, result.catcher_hit, result.matte,
                                      result.catcher, result.behind);
+        if (r->film.group_count)
+            sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
         if (s == 0 && r->film.depth && result.first_hit)
             record_data(r, index, &result);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
@@ -955,17 +970,11 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
     return SUNLIT_OK;
 }
 
-sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass pass,
-                                      float *buffer, int channels, size_t row_stride_bytes,
-                                      int flip_vertical)
+/* A caller buffer's channels (1 .. 4) and row stride (0: packed; else a
+ * whole number of floats, at least a row). */
+static sunlit_status check_buffer_layout(const sunlit_render *render, int channels,
+                                         size_t row_stride_bytes, const char *fn)
 {
-    static const char fn[] = "sunlit_render_read_pass";
-    if (!render || !buffer)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
-                            !render ? "render" : "buffer");
-    sunlit_status status = check_pass(render, pass, fn);
-    if (status != SUNLIT_OK)
-        return status;
     if (channels < 1 || channels > 4)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: channels %d must be 1..4", fn,
                             channels);
@@ -977,8 +986,45 @@ sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass p
                             "of at least %zu (a row of %d pixels x %d channels)",
                             fn, row_stride_bytes, sizeof(float), packed, render->film.width,
                             channels);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_read_pass(const sunlit_render *render, sunlit_pass pass,
+                                      float *buffer, int channels, size_t row_stride_bytes,
+                                      int flip_vertical)
+{
+    static const char fn[] = "sunlit_render_read_pass";
+    if (!render || !buffer)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "buffer");
+    sunlit_status status = check_pass(render, pass, fn);
+    if (status == SUNLIT_OK)
+        status = check_buffer_layout(render, channels, row_stride_bytes, fn);
+    if (status != SUNLIT_OK)
+        return status;
     sunlit__film_read((sunlit__film *)&render->film, pass, buffer, channels, row_stride_bytes,
                       flip_vertical);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_read_light_group(const sunlit_render *render, int group,
+                                             float *buffer, int channels,
+                                             size_t row_stride_bytes, int flip_vertical)
+{
+    static const char fn[] = "sunlit_render_read_light_group";
+    if (!render || !buffer)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : "buffer");
+    if (group < 0 || group >= render->film.group_count)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: light group %d is not kept by this render (params.light_groups "
+                            "%d: groups 0 .. %d)",
+                            fn, group, render->film.group_count, render->film.group_count - 1);
+    sunlit_status status = check_buffer_layout(render, channels, row_stride_bytes, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    sunlit__film_read_group((sunlit__film *)&render->film, group, buffer, channels,
+                            row_stride_bytes, flip_vertical);
     return SUNLIT_OK;
 }
 

@@ -192,6 +192,7 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
     hit->terminator_offset = d->normal_mode != SUNLIT_ATTRIBUTE_NONE ? in->geometry_offset : 0.0f;
     hit->holdout = in->holdout;
     hit->shadow_catcher = in->shadow_catcher;
+    hit->light_group = in->light_group;
     hit->emissive_index = SUNLIT__NOT_EMISSIVE;
     if (mesh->emissive_rank && mesh->emissive_rank[tri] != SUNLIT__NOT_EMISSIVE)
         hit->emissive_index = in->emissive_base + mesh->emissive_rank[tri];
@@ -420,6 +421,16 @@ RTCScene sunlit__scene_embree(const sunlit_scene *scene)
 int sunlit__scene_has_local_lights(const sunlit_scene *scene)
 {
     return scene->has_local;
+}
+
+int sunlit__scene_map_light_group(const sunlit_scene *scene)
+{
+    return scene->map_group;
+}
+
+const int *sunlit__scene_parallel_light_groups(const sunlit_scene *scene)
+{
+    return scene->parallel_groups;
 }
 
 int sunlit__scene_has_catchers(const sunlit_scene *scene)

@@ -29,6 +29,8 @@ void sunlit__scene_free_lights(sunlit_scene *scene)
     scene->live_lamp_count = 0;
     free(scene->parallel);
     scene->parallel = NULL;
+    free(scene->parallel_groups);
+    scene->parallel_groups = NULL;
     scene->parallel_count = 0;
     free(scene->emissive);
     scene->emissive = NULL;
@@ -126,14 +128,22 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
                                               sizeof *scene->parallel, "parallel lights");
         if (!scene->parallel)
             return SUNLIT_ERROR_OUT_OF_MEMORY;
+        scene->parallel_groups = sunlit__alloc_array((size_t)(env_lights + suns),
+                                                     sizeof *scene->parallel_groups,
+                                                     "parallel lights' groups");
+        if (!scene->parallel_groups)
+            return SUNLIT_ERROR_OUT_OF_MEMORY;
         if (env_lights)
             memcpy(scene->parallel, scene->live_environment->lights,
                    (size_t)env_lights * sizeof *scene->parallel);
+        for (int i = 0; i < env_lights; ++i)
+            scene->parallel_groups[i] = scene->sun_group;
         int n = env_lights;
         for (int k = 0; k < scene->lamp_count; ++k)
             if (scene->lamp_exists[k] && scene->lamps[k].type == SUNLIT_LAMP_SUN) {
                 sunlit__lamp_prepare_sun(&scene->lamps[k], &scene->parallel[n]);
                 scene->parallel[n].source_index = -1 - k; /* a lamp, not an extracted source */
+                scene->parallel_groups[n] = scene->lamp_groups[k];
                 ++n;
             }
         scene->parallel_count = n;
@@ -145,8 +155,10 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
             return SUNLIT_ERROR_OUT_OF_MEMORY;
         int n = 0;
         for (int k = 0; k < scene->lamp_count; ++k)
-            if (scene->lamp_exists[k] && scene->lamps[k].type != SUNLIT_LAMP_SUN)
-                sunlit__lamp_prepare(&scene->lamps[k], &scene->live_lamps[n++]);
+            if (scene->lamp_exists[k] && scene->lamps[k].type != SUNLIT_LAMP_SUN) {
+                sunlit__lamp_prepare(&scene->lamps[k], &scene->live_lamps[n]);
+                scene->live_lamps[n++].light_group = scene->lamp_groups[k];
+            }
         scene->live_lamp_count = n;
     }
 
@@ -268,6 +280,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
         out->pdf_w = pdf * select;
         out->source_kind = SUNLIT__SOURCE_LAMPS;
         out->instance_id = -1;
+        out->light_group = scene->live_lamps[k].light_group;
         return out->weight[0] > 0.0f || out->weight[1] > 0.0f || out->weight[2] > 0.0f;
     }
     const scene_emissive *e = &scene->emissive[k - scene->live_lamp_count];
@@ -293,6 +306,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
     out->pdf_w = pdf;
     out->source_kind = SUNLIT__SOURCE_EMISSION;
     out->instance_id = e->instance_id;
+    out->light_group = scene->instances[e->instance_id].light_group;
     return 1;
 }
 
@@ -314,7 +328,7 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
 
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int camera_ray,
-                                  float *t, float radiance[3], float *pdf_w)
+                                  float *t, float radiance[3], float *pdf_w, int *light_group)
 {
     int found = 0;
     float best = t_max;
@@ -332,6 +346,7 @@ int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[
         *pdf_w = scene->has_local
                      ? pdf * (float)sunlit__distribution_1d_pmf(&scene->local, k)
                      : 0.0f;
+        *light_group = lamp->light_group;
         found = 1;
     }
     return found;

@@ -104,6 +104,8 @@ sunlit_status sunlit_scene_create(sunlit_device *device, sunlit_scene **out)
         return sunlit__device_record(device, SUNLIT_ERROR_OUT_OF_MEMORY);
     scene->device = device;
     scene->rtc_device = rtc;
+    scene->staged_map_group = scene->staged_sun_group = -1;
+    scene->map_group = scene->sun_group = -1;
     scene->top = rtcNewScene(rtc);
     if (!scene->top) {
         free(scene);
@@ -155,6 +157,7 @@ void sunlit_scene_destroy(sunlit_scene *scene)
     sunlit_environment_release(scene->live_environment);
     free(scene->lamps);
     free(scene->lamp_exists);
+    free(scene->lamp_groups);
     sunlit__scene_free_lights(scene);
     free(scene);
 }
@@ -536,6 +539,7 @@ sunlit_status sunlit_scene_add_instance(sunlit_scene *scene, int mesh_id,
     scene_instance *in = &scene->instances[id];
     memset(in, 0, sizeof *in);
     in->exists = 1;
+    in->staged_light_group = in->light_group = -1;
     in->mesh_id = mesh_id;
     in->dirty = 1;
     memcpy(in->staged_to_world, object_to_world, 12 * sizeof(double));
@@ -754,16 +758,20 @@ sunlit_status sunlit_scene_add_lamp(sunlit_scene *scene, const sunlit_lamp_param
                       sizeof *scene->lamps, fn);
     if (status == SUNLIT_OK && scene->lamp_capacity != capacity) {
         int *exists = realloc(scene->lamp_exists, (size_t)scene->lamp_capacity * sizeof(int));
-        if (!exists)
-            status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory", fn);
-        else
+        if (exists)
             scene->lamp_exists = exists;
+        int *groups = realloc(scene->lamp_groups, (size_t)scene->lamp_capacity * sizeof(int));
+        if (groups)
+            scene->lamp_groups = groups;
+        if (!exists || !groups)
+            status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory", fn);
     }
     if (status != SUNLIT_OK)
         return record(scene, status);
     int id = scene->lamp_count++;
     scene->lamps[id] = p;
     scene->lamp_exists[id] = 1;
+    scene->lamp_groups[id] = -1;
     scene->committed = 0;
     *lamp_id = id;
     return SUNLIT_OK;
@@ -800,6 +808,68 @@ sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_id)
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                           "%s: no lamp %d in the scene", fn, lamp_id));
     scene->lamp_exists[lamp_id] = 0;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
+/* ---- light groups ------------------------------------------------------------------------ */
+
+/* A light group as given: -1 (none) or 0 .. SUNLIT_MAX_LIGHT_GROUPS - 1. */
+static sunlit_status check_group(const sunlit_scene *scene, const char *fn, const char *what,
+                                 int group)
+{
+    if (group >= -1 && group < SUNLIT_MAX_LIGHT_GROUPS)
+        return SUNLIT_OK;
+    return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                      "%s: %s light group %d is outside -1 (none) .. %d", fn,
+                                      what, group, SUNLIT_MAX_LIGHT_GROUPS - 1));
+}
+
+sunlit_status sunlit_scene_set_lamp_light_group(sunlit_scene *scene, int lamp_id, int group)
+{
+    const char *fn = "sunlit_scene_set_lamp_light_group";
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: no lamp %d in the scene", fn, lamp_id));
+    sunlit_status status = check_group(scene, fn, "the lamp's", group);
+    if (status != SUNLIT_OK)
+        return status;
+    scene->lamp_groups[lamp_id] = group;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_scene_set_instance_light_group(sunlit_scene *scene, int instance_id,
+                                                    int group)
+{
+    const char *fn = "sunlit_scene_set_instance_light_group";
+    sunlit_status status;
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
+    if (!in)
+        return status;
+    status = check_group(scene, fn, "the instance's", group);
+    if (status != SUNLIT_OK)
+        return status;
+    in->staged_light_group = (signed char)group;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_scene_set_environment_light_groups(sunlit_scene *scene, int map_group,
+                                                        int sun_group)
+{
+    const char *fn = "sunlit_scene_set_environment_light_groups";
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    sunlit_status status = check_group(scene, fn, "the map's", map_group);
+    if (status == SUNLIT_OK)
+        status = check_group(scene, fn, "the sun's", sun_group);
+    if (status != SUNLIT_OK)
+        return status;
+    scene->staged_map_group = map_group;
+    scene->staged_sun_group = sun_group;
     scene->committed = 0;
     return SUNLIT_OK;
 }
@@ -1065,6 +1135,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         in->holdout = in->staged_holdout;
         in->camera_invisible = in->staged_camera_invisible;
         in->shadow_catcher = in->staged_shadow_catcher;
+        in->light_group = in->staged_light_group;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
         if (!in->geometry) {
@@ -1133,8 +1204,11 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
             scene->live_environment = scene->environment;
         }
     }
-    if (status == SUNLIT_OK)
+    if (status == SUNLIT_OK) {
+        scene->map_group = scene->staged_map_group;
+        scene->sun_group = scene->staged_sun_group;
         status = sunlit__scene_build_lights(scene);
+    }
     if (status == SUNLIT_OK) {
         struct RTCBounds b;
         rtcGetSceneBounds(scene->top, &b);

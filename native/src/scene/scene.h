@@ -74,6 +74,7 @@ typedef struct sunlit__hit {
     float terminator_offset;
     int holdout;                /* the instance is held out (camera rays) */
     int shadow_catcher;         /* the instance is a shadow catcher */
+    int light_group;            /* the instance's emission's light group; -1: none */
 } sunlit__hit;
 
 /* The shading point of a hit seen along ray direction `direction` (what a
@@ -204,6 +205,7 @@ typedef struct sunlit__local_light_sample {
     float pdf_w;
     int source_kind;    /* SUNLIT__SOURCE_LAMPS or SUNLIT__SOURCE_EMISSION */
     int instance_id;    /* an emissive triangle's instance; -1 for a lamp */
+    int light_group;    /* the lamp's or the instance's light group; -1: none */
 } sunlit__local_light_sample;
 
 /* 0 (nothing drawn) when the scene has no local emitter or the sample
@@ -226,7 +228,12 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
  * with visible_to_camera. */
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int camera_ray,
-                                  float *t, float radiance[3], float *pdf_w);
+                                  float *t, float radiance[3], float *pdf_w, int *light_group);
+
+/* The light groups of the environment's map and of each parallel light
+ * (sunlit_scene_set_environment_light_groups, _lamp_light_group): -1 none. */
+int sunlit__scene_map_light_group(const sunlit_scene *scene);
+const int *sunlit__scene_parallel_light_groups(const sunlit_scene *scene);
 
 /* The committed Embree top-level scene (for the throughput benchmark,
  * which replays the integrator's rays through rtcIntersect1 and

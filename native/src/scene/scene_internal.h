@@ -97,6 +97,10 @@ typedef struct scene_instance {
      * used (the catcher view holds the live catchers). */
     unsigned char staged_shadow_catcher;
     unsigned char shadow_catcher;
+    /* sunlit_scene_set_instance_light_group: its emission's group (-1:
+     * none), staged and live. */
+    signed char staged_light_group;
+    signed char light_group;
 } scene_instance;
 
 /* The context of every ray the scene traces: Embree's, and for shadow
@@ -130,6 +134,7 @@ typedef struct scene_lamp {
     float intensity[3];
     float radiance[3];
     int visible_to_camera;
+    int light_group;            /* sunlit_scene_set_lamp_light_group; -1: none */
     double power;               /* flux's luminance: selection weight */
 } scene_lamp;
 
@@ -177,12 +182,17 @@ struct sunlit_scene {
     int lamp_count, lamp_capacity;        /* staged */
     sunlit_lamp_params *lamps;
     int *lamp_exists;
+    int *lamp_groups;                     /* per lamp id: its light group, -1 none */
+    /* sunlit_scene_set_environment_light_groups: staged, and live. */
+    int staged_map_group, staged_sun_group;
+    int map_group, sun_group;
 
     /* Live lights. */
     int live_lamp_count;                  /* point, spot, area */
     scene_lamp *live_lamps;
     int parallel_count;                   /* environment's + sun lamps */
     sunlit__environment_light *parallel;
+    int *parallel_groups;                 /* each one's light group, -1 none */
     int64_t emissive_count;
     scene_emissive *emissive;
     /* One distribution over the local emitters: the lamps first, then the
