@@ -395,6 +395,25 @@ def holdout(obj, view_layer):
         return False  # not in that view layer (a depsgraph of another)
 
 
+def light_group_indices(view_layer):
+    """{light group name: index} of the view layer's Light Groups (3.2+:
+    ViewLayer.lightgroups), in their order, at most the library's
+    MAX_LIGHT_GROUPS; {} before 3.2."""
+    from . import native
+
+    groups = getattr(view_layer, "lightgroups", None) or []
+    names = [group.name for group in groups][:native.MAX_LIGHT_GROUPS]
+    return {name: index for index, name in enumerate(names)}
+
+
+def light_group_of(block, indices):
+    """The index of `block`'s Light Group (Object.lightgroup,
+    World.lightgroup, 3.2+) in `indices`; -1 when it has none or the view
+    layer has no such group (Cycles then leaves it in Combined only)."""
+    name = getattr(block, "lightgroup", "") or ""
+    return indices.get(name, -1)
+
+
 def shadow_catcher(obj):
     """Whether `obj` is a shadow catcher: Object.is_shadow_catcher (3.0+,
     Object properties > Visibility, which Cycles reads; the Cycles add-on's

@@ -44,6 +44,9 @@ def layer_passes(view_layer, scene=None):
                if getattr(view_layer, prop, False)]
     if scene is not None and getattr(getattr(scene, "sunlit", None), "use_denoising", False):
         wanted.append(NOISY_PASS)
+    # View Layer > Light Groups: "Combined_<name>", RGB, as Cycles names them.
+    wanted += [("Combined_%s" % name, 3, "RGB", "COLOR")
+               for name in compat.light_group_indices(view_layer)]
     return EXTRA_PASSES + tuple(wanted)
 
 

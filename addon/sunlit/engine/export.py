@@ -200,6 +200,8 @@ class _Exporter:
         self.scene = scene_native
         self.materials = materials
         self.stats = stats
+        # The view layer's Light Groups, name -> index (compat).
+        self.light_groups = compat.light_group_indices(depsgraph.view_layer)
         # (evaluated data pointer, material indices) -> library mesh id, or
         # None for geometry without faces.
         self.meshes = {}
@@ -296,6 +298,11 @@ class _Exporter:
             self.scene.set_instance_shadow_catcher(instance_id, True)
             self.stats.shadow_catchers += 1
         self.stats.instances += 1
+        # Object > Shading > Light Group: its emission's group; an instance
+        # takes the instanced object's.
+        group = compat.light_group_of(obj, self.light_groups)
+        if group >= 0:
+            self.scene.set_instance_light_group(instance_id, group)
         # Object > Relations > Pass Index, for the IndexOB pass (an
         # instance takes the instanced object's, as Cycles' object_pass_id).
         self.stats.pass_indices[instance_id] = int(getattr(obj, "pass_index", 0))
@@ -308,6 +315,9 @@ class _Exporter:
         if lamp is None:
             return
         lamp_id = self.scene.add_lamp(lamp[0], lamp[1], **lamp[2])
+        group = compat.light_group_of(instance.object, self.light_groups)
+        if group >= 0:
+            self.scene.set_lamp_light_group(lamp_id, group)
         self.stats.lamps += 1
         if not instance.is_instance:
             self.stats.placements[instance.object.original.as_pointer()] = ("lamp", lamp_id)

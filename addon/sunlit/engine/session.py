@@ -211,6 +211,8 @@ class FrameRender:
             environment = self._environment()
             if environment is not None:
                 self.native_scene.set_environment(environment)
+            self.light_groups = compat.light_group_indices(self.depsgraph.view_layer)
+            self._set_world_light_groups()
             self.native_scene.commit()
             self.export_stats.instanced_triangles = \
                 self.native_scene.info["instanced_triangle_count"]
@@ -233,7 +235,9 @@ class FrameRender:
                           shadow_catcher_pass=int(self.shadow_catcher_pass),
                           # View Layer > Passes > Data: Z, Object Index,
                           # Material Index (Blender's own ViewLayer flags).
-                          data_passes=int(bool(data_passes_wanted(self.depsgraph.view_layer))))
+                          data_passes=int(bool(data_passes_wanted(self.depsgraph.view_layer))),
+                          # View Layer > Light Groups: a pass each.
+                          light_groups=len(self.light_groups))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -268,11 +272,33 @@ class FrameRender:
         if self.shadow_catcher_pass:
             passes["Shadow Catcher"] = self.render.read_pass("shadow_catcher", flip=True)
         passes.update(self._data_passes())
+        passes.update(self.light_group_passes())
         if self.values["use_denoising"]:
             passes["Noisy Image"] = combined
             if final:
                 passes["Combined"] = self._denoised(passes)
         return passes
+
+    def _set_world_light_groups(self):
+        """The world's map in its Light Group, the extracted sun in its own
+        (world.sunlit.sun_lightgroup) or the world's; a group name the view
+        layer lacks is warned about once and left out."""
+        world = self.scene.world
+        if world is None or not self.light_groups:
+            return
+        map_group = compat.light_group_of(world, self.light_groups)
+        sun_name = getattr(getattr(world, "sunlit", None), "sun_lightgroup", "") or ""
+        sun_group = self.light_groups.get(sun_name, -1) if sun_name else map_group
+        if sun_name and sun_group < 0:
+            self._warn("world '%s': its sun's light group '%s' is not one of the view layer's "
+                       "light groups: the sun is in the Combined pass only"
+                       % (world.name, sun_name))
+        self.native_scene.set_environment_light_groups(map_group, sun_group)
+
+    def light_group_passes(self):
+        """{"Combined_<group>": H x W x 3} of the view layer's Light Groups."""
+        return {"Combined_%s" % name: self.render.read_light_group(index, flip=True)
+                for name, index in self.light_groups.items()}
 
     def _data_passes(self):
         """Depth, IndexOB and IndexMA as the view layer asks (H x W x 1):

@@ -56,6 +56,10 @@ class SUNLIT_PT_world(WorldPanel, bpy.types.Panel):
             column.prop(settings, "compensation_ratio")
         if settings.mode != "OFF":
             column.prop(settings, "force_correction")
+        layer = context.view_layer
+        if layer is not None and hasattr(layer, "lightgroups"):
+            # Among the view layer's Light Groups (Blender 3.2+).
+            column.prop_search(settings, "sun_lightgroup", layer, "lightgroups")
         layout.operator("sunlit.analyze_world", icon="VIEWZOOM")
         # One above the other: side by side, "Restore Original HDRI" is cut
         # at the Properties editor's default width.

@@ -121,6 +121,13 @@ class SunlitWorldSettings(bpy.types.PropertyGroup):
                                       "parallel lights and the residual map")
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="COMPENSATE",
                        description="Correction of the extracted sun")
+    # The extracted sun's light group (View Layer > Light Groups); empty:
+    # the world's own (World > Settings > Light Group), as the sun is part
+    # of the world's map in Blender.
+    sun_lightgroup: StringProperty(
+        name="Sun Light Group", default="",
+        description="The view layer's light group of the extracted sun, to grade it apart "
+                    "from the sky in the compositor (empty: the world's light group)")
     # ---- detection (paper section 2; docs/detection.md) ----
     t1_factor: FloatProperty(name="T1 factor", default=30.0, min=1.0, soft_max=1000.0,
                              description="A pixel may seed a source above T1 = this x the "
