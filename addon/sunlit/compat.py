@@ -414,6 +414,16 @@ def light_group_of(block, indices):
     return indices.get(name, -1)
 
 
+def shadow_visible(obj):
+    """Whether `obj` casts shadows: Object.visible_shadow (2.91+, Ray
+    Visibility > Shadow, which Cycles reads; the Cycles add-on's
+    cycles_visibility.shadow before it)."""
+    if hasattr(obj, "visible_shadow"):
+        return bool(obj.visible_shadow)
+    visibility = getattr(obj, "cycles_visibility", None)
+    return bool(getattr(visibility, "shadow", True))
+
+
 def shadow_catcher(obj):
     """Whether `obj` is a shadow catcher: Object.is_shadow_catcher (3.0+,
     Object properties > Visibility, which Cycles reads; the Cycles add-on's

@@ -3004,6 +3004,7 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_holdout": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_camera_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_shadow_catcher": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_instance_shadow_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_lamp_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_environment_light_groups": (_c_int, [_c_void_p, _c_int, _c_int]),
@@ -3405,6 +3406,12 @@ class Scene(_Handle):
         Camera); when not, they pass through it, and every other ray still
         sees it. A new instance is seen. Taken at the next commit."""
         _check(library().sunlit_scene_set_instance_camera_visible(
+            self._handle, int(instance_id), 1 if visible else 0))
+
+    def set_instance_shadow_visible(self, instance_id, visible):
+        """Whether an instance casts shadows (Blender's Ray Visibility >
+        Shadow); a new instance does. Taken at the next commit."""
+        _check(library().sunlit_scene_set_instance_shadow_visible(
             self._handle, int(instance_id), 1 if visible else 0))
 
     def set_instance_shadow_catcher(self, instance_id, shadow_catcher):

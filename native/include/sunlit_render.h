@@ -1128,6 +1128,15 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, 
 SUNLIT_API sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene,
                                                                   int instance_id, int visible);
 
+/* Shadow visibility (Blender: Object properties > Visibility > Ray
+ * Visibility > Shadow) for instance `instance_id`, taking effect at the next
+ * sunlit_scene_commit (no BVH is rebuilt). 0: shadow rays pass the instance
+ * (Embree's traversal skips it), so it casts no shadow, from the sun, the
+ * lamps or the sky; it is still seen, reflected and lit. 1 (a new
+ * instance's): it casts its shadows. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_visible(sunlit_scene *scene,
+                                                                  int instance_id, int visible);
+
 /* Shadow catcher (Blender: Object properties > Visibility > Shadow
  * Catcher) for instance `instance_id`, taking effect at the next
  * sunlit_scene_commit: 1 makes the instance a ground that records what

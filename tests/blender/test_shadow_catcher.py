@@ -2,8 +2,9 @@
 (or, under the bpy module, PYTHON this).
 
 The shadow catcher in Sunlit as in Cycles, in the same Blender: a car-like
-body (a box with a cabin and four wheels, grey and red Diffuse) on a ground
-plane marked Object > Visibility > Shadow Catcher, under the synthetic sky
+body (a box with a cabin and four wheels, grey and red Diffuse) and a ball
+that casts no shadow (Ray Visibility > Shadow off) on a ground plane marked
+Object > Visibility > Shadow Catcher, under the synthetic sky
 (texture_testing.sky_image) and a Sun lamp that throws the car's shadow
 towards the camera, with Film > Transparent on: the car over a transparent
 ground that keeps the shadow, the shot an artist composites over the
@@ -21,14 +22,17 @@ Each engine renders two seeded halves in each of Cycles' two workflows
 Checks (the issue's criterion: 8 x 8-pixel block means within 0.03 of
 Cycles', on values that live in 0..1):
 - the approximate Combined's alpha over the frame and over the shadow's
-  box, and its premultiplied colour where the car is (texture_testing's
-  criterion, mean within 1 %, p90 within 4 %);
+  box, and its premultiplied colour in the whole blocks inside the car's
+  projected bounding box (texture_testing's criterion, mean within 1 %, p90
+  within 4 %);
 - the Shadow Catcher pass over the frame and the shadow's box, and the
   shadow is there (its box's mean ratio under 0.6);
 - with the pass on, the ground is (0, 0, 0, 0) in Combined wherever it is
   in Cycles' (the matte), and the pass is in the result (the multilayer
   EXR) under Cycles' name;
-- the check can fail: a ratio of 1 everywhere (no shadow) fails it;
+- the check can fail: a ratio of 1 everywhere (no shadow) fails it, and so
+  does the ball casting its shadow (its Shadow visibility not exported:
+  worst block 0.64, found by hand);
 - and Sunlit's own advantage, printed: the pass's noise in the shadow (the
   halves' spread) beside Cycles', at the wall time each took.
 """
@@ -49,7 +53,7 @@ import car_scene  # noqa: E402
 import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 128, 96
-SAMPLES = 64  # per engine and workflow, in two seeded halves
+SAMPLES = 128  # per engine and workflow, in two seeded halves
 BLOCK = 8
 BLOCK_TOLERANCE = 0.03  # absolute, on alpha and the ratio
 
@@ -86,6 +90,18 @@ def build(folder):
         wheel = bpy.context.active_object
         wheel.name = "wheel %d" % k
         wheel.data.materials.append(dark)
+    # A ball above the ground beside the car that casts no shadow (Ray
+    # Visibility > Shadow off): where its sun shadow would fall the ratio
+    # stays the lit ground's, as in Cycles. It floats a metre up: near the
+    # ground it would also hide sky from the ground's bounce rays but not
+    # from its shadow rays, which the two engines weigh differently (their
+    # estimators disagree by design there: 3-6 % in a test of this scene).
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, location=(1.6, -1.0, 1.1), segments=24,
+                                         ring_count=12)
+    ball = bpy.context.active_object
+    ball.name = "shadowless ball"
+    ball.data.materials.append(paint)
+    ball.visible_shadow = False
     tt.perspective_camera(scene, (1.2, -5.5, 2.4), (0.0, -0.6, 0.3), 40.0, WIDTH, HEIGHT)
     return scene
 
@@ -159,6 +175,28 @@ def shadow_box(ratio):
     return (int(top), int(bottom), int(left), int(right))
 
 
+def car_region():
+    """(top, bottom, left, right): whole blocks inside the car's projected
+    bounding box (body, cabin, wheels; not the ball)."""
+    from bpy_extras.object_utils import world_to_camera_view
+    from mathutils import Vector
+
+    scene = bpy.context.scene
+    bpy.context.view_layer.update()  # the new camera's matrix_world
+    xs, ys = [], []
+    for obj in scene.objects:
+        if obj.name in ("body", "cabin") or obj.name.startswith("wheel"):
+            for corner in obj.bound_box:
+                p = world_to_camera_view(scene, scene.camera, obj.matrix_world @ Vector(corner))
+                xs.append(p.x * WIDTH)
+                ys.append((1.0 - p.y) * HEIGHT)
+    top = int(math.ceil(max(0.0, min(ys)) / BLOCK)) * BLOCK
+    bottom = int(min(HEIGHT, max(ys)) // BLOCK) * BLOCK
+    left = int(math.ceil(max(0.0, min(xs)) / BLOCK)) * BLOCK
+    right = int(min(WIDTH, max(xs)) // BLOCK) * BLOCK
+    return (top, bottom, left, right)
+
+
 def check_blocks(check, what, test, reference, regions):
     for region_name, region in regions:
         worst, mean = block_difference(test, reference, region)
@@ -216,9 +254,7 @@ def compare(check, approximate, separate):
     sunlit_alpha = mean_of(approximate["SUNLIT"], "Combined", slice(3, 4))
     cycles_alpha = mean_of(approximate["CYCLES"], "Combined", slice(3, 4))
     check_blocks(check, "approximate Combined's alpha", sunlit_alpha, cycles_alpha, regions)
-    car = np.nonzero(cycles_alpha[..., 0] == 1.0)
-    car_box = (int(car[0].min()) // BLOCK * BLOCK, int(car[0].max()) // BLOCK * BLOCK + BLOCK,
-               int(car[1].min()) // BLOCK * BLOCK, int(car[1].max()) // BLOCK * BLOCK + BLOCK)
+    car_box = car_region()
     tt.check_regions(check, "approximate Combined",
                      tt.Render(approximate["SUNLIT"][0]["Combined"][..., :3],
                                approximate["SUNLIT"][1]["Combined"][..., :3],

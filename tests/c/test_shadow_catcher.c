@@ -23,6 +23,8 @@
  *     background behind the ground (a render with the ground unseen by the
  *     camera) times mean(ratio);
  *   - a held-out catcher is a hole and splits nothing;
+ *   - the cube casting no shadow (sunlit_scene_set_instance_shadow_visible):
+ *     no sun shadow on the catcher, the cube still seen;
  *   - the film's bytes per pixel: 213, and 108 more with a catcher;
  *   - bad input refused naming the field.
  */
@@ -291,6 +293,46 @@ static void test_shadow(sunlit_scene *scene, const film *plain)
     free(f);
 }
 
+/* The cube casting no shadow (sunlit_scene_set_instance_shadow_visible 0):
+ * where its sun shadow fell the ratio is that of the lit ground (above
+ * 0.85: the cube still hides some sky from the rays that hit it), and the
+ * cube itself is still in the image (the matte holds it). */
+static void test_shadow_invisible(sunlit_scene *scene)
+{
+    film *f = malloc(sizeof *f);
+    CHECK(f != NULL);
+    if (!f)
+        return;
+    set_switches(scene, 1, 0, 1);
+    CHECK_OK(sunlit_scene_set_instance_shadow_visible(scene, CUBE, 0));
+    CHECK_OK(sunlit_scene_commit(scene));
+    render(scene, 1, 1, f);
+    CHECK_OK(sunlit_scene_set_instance_shadow_visible(scene, CUBE, 1));
+    CHECK_OK(sunlit_scene_commit(scene));
+    int shaded = 0, dark = 0, cube_pixels = 0;
+    double mean_sum = 0.0;
+    for (int py = 0; py < HEIGHT; ++py)
+        for (int px = 0; px < WIDTH; ++px) {
+            int i = py * WIDTH + px, in_shadow, in_light, near;
+            cube_pixels += f->matte[4 * i + 3] == 1.0f;
+            if (!footprint(px, py, &in_shadow, &in_light, &near) || !in_shadow)
+                continue;
+            const float *r = f->ratio + 3 * i;
+            double mean = (r[0] + r[1] + r[2]) / 3.0;
+            ++shaded;
+            mean_sum += mean;
+            dark += !(mean > 0.85);
+        }
+    printf("shadow catcher, the cube casting no shadow: %d pixels of its shadow, ratio mean "
+           "%.3f\n", shaded, shaded ? mean_sum / shaded : 0.0);
+    CHECK(shaded >= 12);
+    CHECK(dark == 0);
+    CHECK(cube_pixels >= 20);
+    CHECK_STATUS(sunlit_scene_set_instance_shadow_visible(scene, CUBE, 3),
+                 SUNLIT_ERROR_INVALID_ARGUMENT);
+    free(f);
+}
+
 /* The approximate shadow catcher, both films, against its definition. */
 static void test_approximate(sunlit_scene *scene)
 {
@@ -471,6 +513,7 @@ int main(void)
         test_shortcut(scene, SUNLIT__SAMPLER_SOBOL);
         test_shortcut(scene, SUNLIT__SAMPLER_INDEPENDENT);
         test_approximate(scene);
+        test_shadow_invisible(scene);
         test_holdout(scene);
         test_bad_input(scene);
     }

@@ -291,6 +291,9 @@ class _Exporter:
                 parent is not None and not compat.camera_visible(parent)):
             self.scene.set_instance_camera_visible(instance_id, False)
             self.stats.camera_invisible += 1
+        if not compat.shadow_visible(obj) or (
+                parent is not None and not compat.shadow_visible(parent)):
+            self.scene.set_instance_shadow_visible(instance_id, False)
         # Shadow Catcher, of the object or of its instancer (Cycles' sync
         # takes either).
         if compat.shadow_catcher(obj) or (

@@ -136,8 +136,8 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
 
 class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
     """The object's settings Sunlit reads as Cycles does (Cycles' own panel
-    shows for Cycles only): Ray Visibility > Camera, Holdout, Shadow
-    Catcher. Properties a Blender lacks are left out."""
+    shows for Cycles only): Ray Visibility > Camera and Shadow, Holdout,
+    Shadow Catcher. Properties a Blender lacks are left out."""
     bl_label = "Sunlit Visibility"
     bl_context = "object"
 
@@ -151,7 +151,7 @@ class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         obj = context.object
-        for name in ("visible_camera", "is_holdout", "is_shadow_catcher"):
+        for name in ("visible_camera", "visible_shadow", "is_holdout", "is_shadow_catcher"):
             if hasattr(obj, name):
                 layout.prop(obj, name)
 

@@ -279,7 +279,8 @@ int sunlit__scene_intersect_camera(const sunlit_scene *scene, sunlit__scene_view
 void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
 {
     /* Only sunlit__scene_visibility's rays carry this filter, in its
-     * shadow_context. */
+     * shadow_context: instances that cast no shadow are passed, cut-outs
+     * let (1 - coverage) through. */
     shadow_context *context = (shadow_context *)args->context;
     if (args->N != 1 || !args->valid[0])
         return;
@@ -293,6 +294,10 @@ void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
     if (inst >= (unsigned)scene->instance_count)
         return;
     const scene_instance *in = &scene->instances[inst];
+    if (in->shadow_invisible) {
+        args->valid[0] = 0; /* casts no shadow: traversal goes on, nothing counted */
+        return;
+    }
     const scene_mesh_data *d = scene->meshes[in->mesh_id].live;
     uint32_t material = d->material_indices ? d->material_indices[prim] : d->material;
     const sunlit__material *m = sunlit__material_node(scene->live_materials[material]);
@@ -331,7 +336,7 @@ float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view 
     shadow_context context;
     rtcInitIntersectContext(&context.base);
     context.scene = scene;
-    if (scene->has_cutouts)
+    if (scene->has_cutouts || scene->has_shadow_invisible)
         context.base.filter = sunlit__occlusion_filter;
     context.transmittance = 1.0f;
     context.crossings = 0;

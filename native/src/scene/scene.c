@@ -618,6 +618,7 @@ sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scene *scene, i
 typedef enum instance_switch {
     SWITCH_HOLDOUT,
     SWITCH_CAMERA_VISIBLE,
+    SWITCH_SHADOW_VISIBLE,
     SWITCH_SHADOW_CATCHER
 } instance_switch;
 
@@ -636,6 +637,7 @@ static sunlit_status stage_instance_switch(sunlit_scene *scene, int instance_id,
     switch (which) {
     case SWITCH_HOLDOUT: in->staged_holdout = value; break;
     case SWITCH_CAMERA_VISIBLE: in->staged_camera_invisible = !value; break;
+    case SWITCH_SHADOW_VISIBLE: in->staged_shadow_invisible = !value; break;
     case SWITCH_SHADOW_CATCHER: in->staged_shadow_catcher = value; break;
     }
     scene->committed = 0;
@@ -654,6 +656,13 @@ sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int 
 {
     return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_camera_visible",
                                  SWITCH_CAMERA_VISIBLE, "visible", visible);
+}
+
+sunlit_status sunlit_scene_set_instance_shadow_visible(sunlit_scene *scene, int instance_id,
+                                                       int visible)
+{
+    return stage_instance_switch(scene, instance_id, "sunlit_scene_set_instance_shadow_visible",
+                                 SWITCH_SHADOW_VISIBLE, "visible", visible);
 }
 
 sunlit_status sunlit_scene_set_instance_shadow_catcher(sunlit_scene *scene, int instance_id,
@@ -1135,6 +1144,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         in->holdout = in->staged_holdout;
         in->camera_invisible = in->staged_camera_invisible;
         in->shadow_catcher = in->staged_shadow_catcher;
+        in->shadow_invisible = in->staged_shadow_invisible;
         in->light_group = in->staged_light_group;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
@@ -1163,10 +1173,12 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
     }
     if (status == SUNLIT_OK)
         status = build_catcher_view(scene);
-    scene->has_camera_invisible = 0;
-    for (int i = 0; i < scene->instance_count; ++i)
-        scene->has_camera_invisible |= scene->instances[i].live &&
-                                       scene->instances[i].camera_invisible;
+    scene->has_camera_invisible = scene->has_shadow_invisible = 0;
+    for (int i = 0; i < scene->instance_count; ++i) {
+        const scene_instance *in = &scene->instances[i];
+        scene->has_camera_invisible |= in->live && in->camera_invisible;
+        scene->has_shadow_invisible |= in->live && in->shadow_invisible;
+    }
     for (int k = 0; k < old_count; ++k) {
         if (old_rtc[k])
             rtcReleaseScene(old_rtc[k]);

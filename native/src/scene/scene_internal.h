@@ -97,6 +97,10 @@ typedef struct scene_instance {
      * used (the catcher view holds the live catchers). */
     unsigned char staged_shadow_catcher;
     unsigned char shadow_catcher;
+    /* sunlit_scene_set_instance_shadow_visible, as "invisible" (a zeroed
+     * instance casts its shadows). */
+    unsigned char staged_shadow_invisible;
+    unsigned char shadow_invisible;
     /* sunlit_scene_set_instance_light_group: its emission's group (-1:
      * none), staged and live. */
     signed char staged_light_group;
@@ -175,6 +179,9 @@ struct sunlit_scene {
     /* Live: 1 when a live instance is unseen by the camera, so camera rays
      * carry the filter that passes it (sunlit__scene_intersect_camera). */
     int has_camera_invisible;
+    /* Live: 1 when a live instance casts no shadow, so shadow rays carry
+     * the filter that passes it (sunlit__scene_visibility). */
+    int has_shadow_invisible;
 
     sunlit_environment *environment;      /* staged, retained */
     sunlit_environment *live_environment; /* retained */
