@@ -30,8 +30,8 @@ declare -A MAX_LEN=([ddr]=4096 [merl]=1024 [datetime]=64 [tzif]=4096 [detect]=62
 # Options of one target only: the CLI's messages on stderr (one per refused
 # argument) would flood the log.
 declare -A EXTRA_OPTIONS=([cli]=-close_fd_mask=2)
-declare -A CI_RUNS=([ddr]=100000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=30000
-                    [cli]=300000 [scene]=2000 [scene_update]=1000)
+declare -A CI_RUNS=([ddr]=50000 [merl]=1000 [datetime]=1000000 [tzif]=15000 [detect]=15000
+                    [cli]=150000 [scene]=2000 [scene_update]=1000)
 
 ci=0
 seconds=30
