@@ -142,6 +142,7 @@ class _Context:
     def __init__(self, w):
         self.world = w
         self.scene = bpy.context.scene
+        self.view_layer = bpy.context.view_layer  # the Sun Light Group's list
 
 
 def _draw_panels(w):

@@ -56,7 +56,7 @@ class SUNLIT_PT_world(WorldPanel, bpy.types.Panel):
             column.prop(settings, "compensation_ratio")
         if settings.mode != "OFF":
             column.prop(settings, "force_correction")
-        layer = context.view_layer
+        layer = getattr(context, "view_layer", None)  # none when drawn for a script
         if layer is not None and hasattr(layer, "lightgroups"):
             # Among the view layer's Light Groups (Blender 3.2+).
             column.prop_search(settings, "sun_lightgroup", layer, "lightgroups")
