@@ -196,6 +196,15 @@ static inline void render_scene_camera(sunlit_camera_params *camera)
     camera->focal_length_mm = 30.0;
 }
 
+/* The film's bytes of a render (sunlit_render_stats.film_bytes), 0 when
+ * the stats cannot be read. */
+static inline size_t render_scene_film_bytes(const sunlit_render *render)
+{
+    sunlit_render_stats stats;
+    sunlit_render_stats_init(&stats);
+    return sunlit_render_get_stats(render, &stats) == SUNLIT_OK ? stats.film_bytes : 0;
+}
+
 /* The ground point (z = 0, within the quad's 9.5 of its 10 half-width)
  * seen through image point (u, v) in pixels, top row first, of a width x
  * height render through render_scene_camera (30 mm on the default 36 mm

@@ -58,10 +58,7 @@ static void render(sunlit_scene *scene, data *out)
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, out->instance, 1, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_MATERIAL_INDEX, out->material, 1, 0,
                                      0));
-    sunlit_render_stats stats;
-    sunlit_render_stats_init(&stats);
-    CHECK_OK(sunlit_render_get_stats(render, &stats));
-    out->film_bytes = stats.film_bytes;
+    out->film_bytes = render_scene_film_bytes(render);
     sunlit_render_destroy(render);
 }
 

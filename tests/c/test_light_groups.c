@@ -107,10 +107,7 @@ static void render(sunlit_scene *scene, int groups, uint64_t seed, frame *out)
                      SUNLIT_ERROR_INVALID_ARGUMENT);
         CHECK(strstr(sunlit_last_error(), "light group") != NULL);
     }
-    sunlit_render_stats stats;
-    sunlit_render_stats_init(&stats);
-    CHECK_OK(sunlit_render_get_stats(render, &stats));
-    out->film_bytes = stats.film_bytes;
+    out->film_bytes = render_scene_film_bytes(render);
     sunlit_render_destroy(render);
 }
 
