@@ -196,6 +196,24 @@ static inline void render_scene_camera(sunlit_camera_params *camera)
     camera->focal_length_mm = 30.0;
 }
 
+/* A render of `scene` through render_scene_camera with `params`, run to
+ * its end: *out the render (the caller destroys it), or NULL and the
+ * first failure. */
+static inline sunlit_status render_scene_run(sunlit_scene *scene,
+                                             const sunlit_render_params *params,
+                                             sunlit_render **out)
+{
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    *out = NULL;
+    sunlit_status s = sunlit_render_create(scene, &camera, params, out);
+    if (s == SUNLIT_OK && (s = sunlit_render_run(*out)) != SUNLIT_OK) {
+        sunlit_render_destroy(*out);
+        *out = NULL;
+    }
+    return s;
+}
+
 /* The film's bytes of a render (sunlit_render_stats.film_bytes), 0 when
  * the stats cannot be read. */
 static inline size_t render_scene_film_bytes(const sunlit_render *render)

@@ -46,14 +46,11 @@ static sunlit_render_params params(int data_passes)
 static void render(sunlit_scene *scene, data *out)
 {
     sunlit_render_params p = params(1);
-    sunlit_camera_params camera;
-    render_scene_camera(&camera);
     sunlit_render *render = NULL;
     memset(out, 0, sizeof *out);
-    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    CHECK_OK(render_scene_run(scene, &p, &render));
     if (!render)
         return;
-    CHECK_OK(sunlit_render_run(render));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_DEPTH, out->depth, 1, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, out->instance, 1, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_MATERIAL_INDEX, out->material, 1, 0,

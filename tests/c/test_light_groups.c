@@ -90,14 +90,11 @@ static void render(sunlit_scene *scene, int groups, uint64_t seed, frame *out)
 {
     sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, SAMPLES, seed);
     p.light_groups = groups;
-    sunlit_camera_params camera;
-    render_scene_camera(&camera);
     sunlit_render *render = NULL;
     memset(out, 0, sizeof *out);
-    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    CHECK_OK(render_scene_run(scene, &p, &render));
     if (!render)
         return;
-    CHECK_OK(sunlit_render_run(render));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, out->combined, 4, 0, 0));
     for (int g = 0; g < groups; ++g)
         CHECK_OK(sunlit_render_read_light_group(render, g, out->groups[g], 3, 0, 0));

@@ -117,14 +117,11 @@ static void render(sunlit_scene *scene, int transparent, int separate, film *out
     p.sampler = sampler;
     p.film_transparent = transparent;
     p.shadow_catcher_pass = separate;
-    sunlit_camera_params camera;
-    render_scene_camera(&camera);
     sunlit_render *render = NULL;
     memset(out, 0, sizeof *out);
-    CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
+    CHECK_OK(render_scene_run(scene, &p, &render));
     if (!render)
         return;
-    CHECK_OK(sunlit_render_run(render));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, out->combined, 4, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SHADOW_CATCHER, out->ratio, 3, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SHADOW_CATCHER_MATTE, out->matte, 4,
