@@ -457,14 +457,26 @@ normal_priority() {
 }
 
 # The sanitizer stages of ./build.sh test (run_tests names them in its
-# table), in two chains side by side: AddressSanitizer's build and tests (the
-# longer), and ThreadSanitizer's then the fuzz targets'. Each build, then its
-# tests if it built. Two chains keep both cores busy once the stages they
-# yield to have ended, where one chain's single-threaded stretches (a link,
-# the last test) would leave one idle.
+# table). AddressSanitizer's build first and alone: its chain (the build,
+# then the longest tests of the run) is the run's critical path, and alone
+# it takes all the CPU the Blender stage leaves idle, so its tests can start
+# while that stage still runs. Then two chains side by side: ASan's tests,
+# and ThreadSanitizer's build and tests then the fuzz targets'. Each build's
+# tests run if it built. Two chains keep both cores busy once the stages
+# they yield to have ended, where one chain's single-threaded stretches (a
+# link, the last test) would leave one idle. (With the three builds side by
+# side, as before 2026-12-25, the ASan build finished after the Blender
+# stage and its tests ran alone at the end: 984 s, against about 880 s
+# expected this way; docs/reliability.md, "The whole test run".)
 sanitizer_stages() {
-  sanitizer_stage_pair asan-build asan-ctest "$ROOT/build-asan" address,undefined &
-  local asan=$!
+  (stage_run asan-build build_sanitized "$ROOT/build-asan" address,undefined)
+  local asan=""
+  if [[ $(stage_result asan-build 1 failed) == passed ]]; then
+    (stage_run asan-ctest ctest_stage "$ROOT/build-asan") &
+    asan=$!
+  else
+    not_run asan-ctest asan-build
+  fi
   sanitizer_stage_pair tsan-build tsan-ctest "$ROOT/build-tsan" thread "${TSAN_THREADED_TESTS[@]}"
   (stage_run fuzz-build build_fuzz)
   if [[ $(stage_result fuzz-build 1 failed) == passed ]]; then
@@ -472,7 +484,9 @@ sanitizer_stages() {
   else
     not_run fuzz fuzz-build
   fi
-  wait "$asan" || true
+  if [[ -n $asan ]]; then
+    wait "$asan" || true
+  fi
 }
 
 # sanitizer_stage_pair BUILD_STAGE TEST_STAGE FOLDER SANITIZERS [TEST...]:
