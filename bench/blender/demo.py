@@ -142,7 +142,8 @@ def main():
 
 def render_passes(scene, path):
     """bpy.ops.render.render into a multilayer EXR at `path`; returns
-    {pass name: H x W x C float64, top row first}."""
+    {pass name: H x W x C float64, top row first} of Combined and, when the
+    view layer asks for it, Shadow Catcher."""
     settings = scene.render.image_settings
     compat.use_multilayer_exr(settings, True)
     settings.color_depth = "32"
@@ -154,8 +155,9 @@ def render_passes(scene, path):
     layer = scene.view_layers[0].name
     out = {}
     for name, letters in (("Combined", "RGBA"), ("Shadow Catcher", "RGB")):
-        out[name] = np.stack([channels["%s.%s.%s" % (layer, name, c)] for c in letters],
-                             axis=-1).astype(np.float64)
+        keys = ["%s.%s.%s" % (layer, name, c) for c in letters]
+        if all(key in channels for key in keys):  # the pass is there when asked for
+            out[name] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
     return out
 
 
@@ -190,9 +192,8 @@ def composite(scene, out, samples, exposure_scale):
     panels = [strip.srgb8(backplate, exposure_scale),
               strip.srgb8(np.clip(ratio, 0.0, 1.0)),
               strip.srgb8(shot, exposure_scale)]
-    picture = strip.strip(panels, ["backplate: %s.exr seen by the camera" % HDRI,
-                                   "Shadow Catcher pass (ratio, 0..1)",
-                                   "composite: backplate x pass, car over it"],
+    picture = strip.strip(panels, ["backplate (%s.exr)" % HDRI, "Shadow Catcher pass",
+                                   "backplate x pass, car over"],
                           "Sunlit, the ground a shadow catcher, Film Transparent, %d spp; "
                           "Blender %s" % (samples, bpy.app.version_string))
     path = os.path.join(out, "demo-car-composite.png")
