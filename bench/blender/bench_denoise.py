@@ -65,17 +65,10 @@ def render(scene, path):
     start = time.perf_counter()
     bpy.ops.render.render(write_still=True)
     seconds = time.perf_counter() - start
-    channels = exr_layers.read_exr(path)
-    layer = scene.view_layers[0].name
-
-    def rgb(name):
-        keys = ["%s.%s.%s" % (layer, name, c) for c in "RGB"]
-        if not all(k in channels for k in keys):
-            return None
-        return np.stack([channels[k] for k in keys], axis=-1).astype(np.float64)
-
+    found = exr_layers.passes(exr_layers.read_exr(path), scene.view_layers[0].name,
+                              (("Combined", "RGB"), ("Noisy Image", "RGB")))
     compat.use_multilayer_exr(settings, False)  # what car_scene's settings expect next
-    return rgb("Combined"), rgb("Noisy Image"), seconds
+    return found.get("Combined"), found.get("Noisy Image"), seconds
 
 
 def main():

@@ -85,11 +85,10 @@ def ratio_pass(scene, engine, samples, seed, folder):
     start = time.perf_counter()
     bpy.ops.render.render(write_still=True)
     seconds = time.perf_counter() - start
-    channels = exr_layers.read_exr(scene.render.filepath)
-    layer = scene.view_layers[0].name
-    ratio = np.stack([channels["%s.Shadow Catcher.%s" % (layer, c)] for c in "RGB"], axis=-1)
-    alpha = channels["%s.Combined.A" % layer]
-    return ratio.astype(np.float64), alpha.astype(np.float64), seconds
+    found = exr_layers.passes(exr_layers.read_exr(scene.render.filepath),
+                              scene.view_layers[0].name,
+                              (("Shadow Catcher", "RGB"), ("Combined", "RGBA")))
+    return found["Shadow Catcher"], found["Combined"][..., 3], seconds
 
 
 def shadow_box(ratio):

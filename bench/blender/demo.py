@@ -151,14 +151,8 @@ def render_passes(scene, path):
     scene.render.filepath = path
     bpy.ops.render.render(write_still=True)
     compat.use_multilayer_exr(settings, False)  # what car_scene's settings expect next
-    channels = exr_layers.read_exr(path)
-    layer = scene.view_layers[0].name
-    out = {}
-    for name, letters in (("Combined", "RGBA"), ("Shadow Catcher", "RGB")):
-        keys = ["%s.%s.%s" % (layer, name, c) for c in letters]
-        if all(key in channels for key in keys):  # the pass is there when asked for
-            out[name] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
-    return out
+    return exr_layers.passes(exr_layers.read_exr(path), scene.view_layers[0].name,
+                             (("Combined", "RGBA"), ("Shadow Catcher", "RGB")))
 
 
 def composite(scene, out, samples, exposure_scale):

@@ -83,3 +83,16 @@ def read_exr(path):
         for index, name in enumerate(channels):
             out[name][y - y0] = line[index * width:(index + 1) * width]
     return out
+
+
+def passes(channels, layer, wanted):
+    """{pass name: H x W x C float64} from read_exr's `channels` of view
+    layer `layer`, for each (name, channel letters) of `wanted` whose
+    channels are all in the file ("Combined", "RGBA" reads
+    LAYER.Combined.R ... .A); a pass the file lacks is left out."""
+    out = {}
+    for name, letters in wanted:
+        keys = ["%s.%s.%s" % (layer, name, c) for c in letters]
+        if all(key in channels for key in keys):
+            out[name] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
+    return out

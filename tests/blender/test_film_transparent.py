@@ -42,7 +42,6 @@ import math
 import os
 import sys
 import tempfile
-import time
 
 import bpy
 import numpy as np
@@ -118,17 +117,8 @@ def render(scene, folder, engine, seed, tag, transparent=True):
     return engine_testing.exr_rgba(path).astype(np.float64)  # top row first, as the file
 
 
-class Halves(list):
-    """The two seeded renders of an engine (RGBA, top row first) and the
-    wall seconds they took."""
-    seconds = 0.0
-
-
 def both_halves(scene, folder, engine, tag):
-    start = time.monotonic()
-    halves = Halves(render(scene, folder, engine, seed, tag) for seed in range(2))
-    halves.seconds = time.monotonic() - start
-    return halves
+    return tt.seeded_halves(lambda seed: render(scene, folder, engine, seed, tag))
 
 
 def as_render(halves):

@@ -27,7 +27,6 @@ import math
 import os
 import sys
 import tempfile
-import time
 
 import bpy
 import numpy as np
@@ -35,7 +34,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
 import car_scene  # noqa: E402
-import engine_testing  # noqa: E402
+import engine_testing  # noqa: E402  (puts bench/blender on sys.path)
+import exr_layers  # noqa: E402
 
 WIDTH, HEIGHT = 128, 96
 SAMPLES = 128  # per engine, in two seeded halves
@@ -92,20 +92,13 @@ def render(scene, folder, engine, seed, tag, samples=SAMPLES // 2, extract=False
                              mode="OFF", extract=extract)
     path = engine_testing.render_to_exr(scene, folder, "%s-%s-%d" % (tag, engine.lower(), seed),
                                         multilayer=True)
-    channels = engine_testing.read_exr(path)
-    layer = scene.view_layers[0].name
-    out = {}
-    for name in ("Combined",) + tuple("Combined_%s" % g for g in GROUPS):
-        keys = ["%s.%s.%s" % (layer, name, c) for c in "RGB"]
-        if all(k in channels for k in keys):
-            out[name] = np.stack([channels[k] for k in keys], axis=-1).astype(np.float64)
-    return out
+    names = ("Combined",) + tuple("Combined_%s" % g for g in GROUPS)
+    return exr_layers.passes(engine_testing.read_exr(path), scene.view_layers[0].name,
+                             [(name, "RGB") for name in names])
 
 
 def halves(scene, folder, engine, tag):
-    start = time.monotonic()
-    pair = [render(scene, folder, engine, seed, tag) for seed in range(2)]
-    return pair, time.monotonic() - start
+    return tt.seeded_halves(lambda seed: render(scene, folder, engine, seed, tag))
 
 
 def lit_region(image, block=8):
@@ -135,30 +128,30 @@ def main(checks):
             scene = build(folder)
             got = {engine: halves(scene, folder, engine, "groups")
                    for engine in ("SUNLIT", "CYCLES")}
-            for engine, (pair, _) in got.items():
+            for engine, pair in got.items():
                 present = all("Combined_%s" % g in half for half in pair for g in GROUPS)
                 check = checks.check
                 check("%s: Combined_sky, _sun, _lamp and _glow in the multilayer EXR" % engine,
                       present, ", ".join(sorted(pair[0])))
                 if not present:
                     return
-            sums_to_combined(checks.check, "Sunlit", got["SUNLIT"][0][0], GROUPS)
+            sums_to_combined(checks.check, "Sunlit", got["SUNLIT"][0], GROUPS)
             frame = (0, HEIGHT, 0, WIDTH)
             for group in GROUPS:
                 name = "Combined_%s" % group
-                sunlit_render = tt.Render(got["SUNLIT"][0][0][name], got["SUNLIT"][0][1][name],
-                                          got["SUNLIT"][1])
-                cycles_render = tt.Render(got["CYCLES"][0][0][name], got["CYCLES"][0][1][name],
-                                          got["CYCLES"][1])
+                sunlit_render = tt.Render(got["SUNLIT"][0][name], got["SUNLIT"][1][name],
+                                          got["SUNLIT"].seconds)
+                cycles_render = tt.Render(got["CYCLES"][0][name], got["CYCLES"][1][name],
+                                          got["CYCLES"].seconds)
                 # The glow lights its own neighbourhood only: compared where
                 # its light is (elsewhere its few, faint samples are noise).
                 region = frame if group != "glow" else lit_region(cycles_render.image)
                 tt.check_regions(checks.check, "light group %s" % group, sunlit_render,
                                  cycles_render, [("where it lights", region)])
-            wrong = tt.compare(tt.Render(got["SUNLIT"][0][0]["Combined_sky"],
-                                         got["SUNLIT"][0][1]["Combined_sky"], 0.0),
-                               tt.Render(got["CYCLES"][0][0]["Combined_sun"],
-                                         got["CYCLES"][0][1]["Combined_sun"], 0.0), frame)
+            wrong = tt.compare(tt.Render(got["SUNLIT"][0]["Combined_sky"],
+                                         got["SUNLIT"][1]["Combined_sky"], 0.0),
+                               tt.Render(got["CYCLES"][0]["Combined_sun"],
+                                         got["CYCLES"][1]["Combined_sun"], 0.0), frame)
             checks.check("control: Sunlit's sky against Cycles' sun fails the comparison",
                          not tt.passes(wrong), tt.describe(wrong))
             extracted_sun(checks, scene, folder)

@@ -41,7 +41,6 @@ import math
 import os
 import sys
 import tempfile
-import time
 
 import bpy
 import numpy as np
@@ -50,7 +49,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
 import blender_probe  # noqa: E402
 import car_scene  # noqa: E402
-import engine_testing  # noqa: E402
+import engine_testing  # noqa: E402  (puts bench/blender on sys.path)
+import exr_layers  # noqa: E402
 
 WIDTH, HEIGHT = 128, 96
 SAMPLES = 128  # per engine and workflow, in two seeded halves
@@ -125,25 +125,12 @@ def render(scene, folder, engine, seed, tag):
     scene.render.film_transparent = True  # after the settings, which clear it
     path = engine_testing.render_to_exr(scene, folder, "%s-%s-%d" % (tag, engine.lower(), seed),
                                         multilayer=True)
-    channels = engine_testing.read_exr(path)
-    layer = scene.view_layers[0].name
-    out = {}
-    for name, letters in (("Combined", "RGBA"), ("Shadow Catcher", "RGB")):
-        keys = ["%s.%s.%s" % (layer, name, c) for c in letters]
-        if all(k in channels for k in keys):
-            out[name] = np.stack([channels[k] for k in keys], axis=-1).astype(np.float64)
-    return out
-
-
-class Halves(list):
-    seconds = 0.0
+    return exr_layers.passes(engine_testing.read_exr(path), scene.view_layers[0].name,
+                             (("Combined", "RGBA"), ("Shadow Catcher", "RGB")))
 
 
 def both_halves(scene, folder, engine, tag):
-    start = time.monotonic()
-    halves = Halves(render(scene, folder, engine, seed, tag) for seed in range(2))
-    halves.seconds = time.monotonic() - start
-    return halves
+    return tt.seeded_halves(lambda seed: render(scene, folder, engine, seed, tag))
 
 
 def mean_of(halves, name, channels=slice(None)):

@@ -325,6 +325,20 @@ def perspective_camera(scene, location, target, lens_mm, width, height):
 # ---- renders ----
 
 
+class Halves(list):
+    """An engine's two seeded renders (seeds 0 and 1, in that order) and the
+    wall seconds the two took."""
+    seconds = 0.0
+
+
+def seeded_halves(render_seed):
+    """Halves of render_seed(0) and render_seed(1), timed together."""
+    start = time.monotonic()
+    halves = Halves(render_seed(seed) for seed in range(2))
+    halves.seconds = time.monotonic() - start
+    return halves
+
+
 class Render:
     """An engine's image of the scene from two halves of its samples:
     `image` (H x W x 3, their average) and `variance` (per pixel and

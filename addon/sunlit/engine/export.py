@@ -47,6 +47,7 @@ class ExportStats:
         self.camera_invisible = 0    # instances the camera does not see (Ray Visibility)
         self.shadow_catchers = 0     # instances that are shadow catchers
         self.pass_indices = {}       # instance id -> its object's pass index (IndexOB)
+        self.light_groups = {}       # the view layer's Light Groups: name -> index
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
         # object's address -> ("instance", id) or ("lamp", id), so that the
@@ -200,8 +201,10 @@ class _Exporter:
         self.scene = scene_native
         self.materials = materials
         self.stats = stats
-        # The view layer's Light Groups, name -> index (compat).
+        # The view layer's Light Groups, name -> index (compat); the render
+        # takes them from the stats.
         self.light_groups = compat.light_group_indices(depsgraph.view_layer)
+        stats.light_groups = self.light_groups
         # (evaluated data pointer, material indices) -> library mesh id, or
         # None for geometry without faces.
         self.meshes = {}

@@ -211,7 +211,7 @@ class FrameRender:
             environment = self._environment()
             if environment is not None:
                 self.native_scene.set_environment(environment)
-            self.light_groups = compat.light_group_indices(self.depsgraph.view_layer)
+            self.light_groups = self.export_stats.light_groups
             self._set_world_light_groups()
             self.native_scene.commit()
             self.export_stats.instanced_triangles = \

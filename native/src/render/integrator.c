@@ -183,8 +183,9 @@ static inline float next(path *p)
 }
 
 /* Add throughput x radiance x weight to the result, booked under a depth,
- * a source and a light group (-1: none); a non-finite contribution is dropped on its own, so one
- * bad term cannot poison the others, and counted, so that light too
+ * a source and a light group (-1: none); a non-finite contribution is
+ * dropped on its own, so one bad term cannot poison the others, and
+ * counted, so that light too
  * bright for float (a lamp of 1e30 seen from 1e-5, a map pixel near
  * FLT_MAX times a large strength) is reported instead of silently black.
  * A zero weight is no contribution: MIS and cones give it to terms that
@@ -439,7 +440,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         if (!(max3(q.weight) > 0.0f) || !vertex_eval(v, q.wi, q.value, &pdf_b))
             continue;
         q.mis = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
-        q.group = p->parallel_groups ? p->parallel_groups[i] : -1;
+        q.group = p->parallel_groups[i];
         if (pending_count < DEFERRED_PARALLEL)
             pending[pending_count++] = q;
         else
