@@ -2954,7 +2954,8 @@ class _RenderParams(_Struct):
                 ("seed", ctypes.c_uint64), ("filter_width_px", _c_double),
                 ("samples_per_pass", _c_int), ("sampler", _c_int),
                 ("film_transparent", _c_int), ("shadow_catcher_pass", _c_int),
-                ("data_passes", _c_int), ("light_groups", _c_int)]
+                ("data_passes", _c_int), ("light_groups", _c_int),
+                ("light_passes", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3055,7 +3056,12 @@ RENDER_STATES = {0: "created", 1: "running", 2: "finished", 3: "cancelled",
 PASSES = {"combined": (0, 4), "albedo": (1, 3), "normal": (2, 3),
           "variance": (3, 3), "sample_count": (4, 1), "shadow_catcher": (5, 3),
           "shadow_catcher_matte": (6, 4), "depth": (7, 1), "instance_id": (8, 1),
-          "material_index": (9, 1)}
+          "material_index": (9, 1),
+          # The light passes (render params light_passes), sunlit_pass 10..20.
+          "diffuse_direct": (10, 3), "diffuse_indirect": (11, 3), "diffuse_color": (12, 3),
+          "glossy_direct": (13, 3), "glossy_indirect": (14, 3), "glossy_color": (15, 3),
+          "transmission_direct": (16, 3), "transmission_indirect": (17, 3),
+          "transmission_color": (18, 3), "emission": (19, 3), "environment": (20, 3)}
 _PASS_NUMBERS = {name: number for name, (number, _) in PASSES.items()}
 
 
@@ -3274,7 +3280,8 @@ def render_params(**fields):
     """A sunlit_render_params with the library's defaults and any field by
     keyword (width, height, samples, noise_threshold, time_limit_s,
     max_bounces, seed, border_x, ..., samples_per_pass, sampler,
-    film_transparent, shadow_catcher_pass, data_passes, light_groups). Integer
+    film_transparent, shadow_catcher_pass, data_passes, light_groups,
+    light_passes). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

@@ -1413,6 +1413,12 @@ typedef struct sunlit_render_params {
      * pixel each, read with sunlit_render_read_light_group; light of a
      * source in a higher group is in the combined pass only. */
     int light_groups;
+    /* Appended in 0.3. 1: the film also keeps the light passes, Cycles'
+     * Diffuse / Glossy / Transmission Direct, Indirect and Color, Emission
+     * and Environment (SUNLIT_PASS_DIFFUSE_DIRECT .. _ENVIRONMENT: 396
+     * bytes a pixel more); 0 (default): it does not, and reading them fails
+     * naming this field. */
+    int light_passes;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1525,7 +1531,34 @@ typedef enum sunlit_pass {
      * MATERIAL_INDEX: its material's index in the scene's list (-1 there). */
     SUNLIT_PASS_DEPTH = 7,
     SUNLIT_PASS_INSTANCE_ID = 8,
-    SUNLIT_PASS_MATERIAL_INDEX = 9
+    SUNLIT_PASS_MATERIAL_INDEX = 9,
+    /* The light passes (params.light_passes 1), RGB, as Cycles defines them
+     * (Blender manual, render/layers/passes, "Lighting Passes"). The light
+     * of a sample is booked by the kind of lobe (diffuse, glossy,
+     * transmission) at the camera path's first scattering: the part of its
+     * next-event estimate each kind gives, and, for the light found past
+     * it, the kind that drew the path on. DIRECT: light after that one
+     * scattering; INDIRECT: after more; both divided by the kind's COLOR,
+     * the mean albedo of its lobes at the first surface (0 where that is
+     * 0). EMISSION: what the camera sees emitted (surfaces, lamps);
+     * ENVIRONMENT: the environment the camera sees, also with
+     * film_transparent, where the combined pass leaves it out. Without a
+     * shadow catcher the combined pass's colour is, per pixel,
+     *   sum over the kinds of (DIRECT + INDIRECT) x COLOR
+     *   + EMISSION + ENVIRONMENT (not with film_transparent),
+     * to float rounding; with one, the passes hold the scene's light with
+     * the catchers as ordinary surfaces. */
+    SUNLIT_PASS_DIFFUSE_DIRECT = 10,
+    SUNLIT_PASS_DIFFUSE_INDIRECT = 11,
+    SUNLIT_PASS_DIFFUSE_COLOR = 12,
+    SUNLIT_PASS_GLOSSY_DIRECT = 13,
+    SUNLIT_PASS_GLOSSY_INDIRECT = 14,
+    SUNLIT_PASS_GLOSSY_COLOR = 15,
+    SUNLIT_PASS_TRANSMISSION_DIRECT = 16,
+    SUNLIT_PASS_TRANSMISSION_INDIRECT = 17,
+    SUNLIT_PASS_TRANSMISSION_COLOR = 18,
+    SUNLIT_PASS_EMISSION = 19,
+    SUNLIT_PASS_ENVIRONMENT = 20
 } sunlit_pass;
 
 /* Light group `group`'s pass (params.light_groups; RGB, the combined

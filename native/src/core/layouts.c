@@ -660,6 +660,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, shadow_catcher_pass),
     FIELD(sunlit_render_params, data_passes),
     FIELD(sunlit_render_params, light_groups),
+    FIELD(sunlit_render_params, light_passes),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

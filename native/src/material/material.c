@@ -801,6 +801,69 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     }
 }
 
+/* The kind of a leaf's lobe that lights wi from wo (a dielectric's by the
+ * side wi lies on in its own frame). */
+static int leaf_lobe(const sunlit__material *m, const float wo[3], const float wi[3])
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_DISNEY_DIFFUSE:
+    case SUNLIT__MAT_SHEEN_3X:
+        return SUNLIT__LOBE_DIFFUSE;
+    case SUNLIT__MAT_DIELECTRIC: {
+        float o[3], i[3];
+        sunlit__material_to_node(m, wo, o);
+        sunlit__material_to_node(m, wi, i);
+        return (o[2] > 0.0f) == (i[2] > 0.0f) ? SUNLIT__LOBE_GLOSSY : SUNLIT__LOBE_TRANSMISSION;
+    }
+    default: /* conductor, table; thin glass and emission eval to 0 */
+        return SUNLIT__LOBE_GLOSSY;
+    }
+}
+
+/* The composites as sunlit__material_eval combines them, each kind of lobe
+ * on its own; a leaf's whole value goes to its kind. */
+void sunlit__material_eval_lobes(const sunlit__material *m, const float wo[3],
+                                 const float wi[3], float lobes[SUNLIT__LOBE_KINDS][3])
+{
+    memset(lobes, 0, SUNLIT__LOBE_KINDS * sizeof lobes[0]);
+    float o[3], i[3];
+    flip_for(m, wo, o, wi, i);
+    if (m->opaque && (!(o[2] > 0.0f) || !(i[2] > 0.0f)))
+        return;
+    switch (m->kind) {
+    case SUNLIT__MAT_COAT: {
+        float b[SUNLIT__LOBE_KINDS][3], att[3], oc[3], ic[3];
+        sunlit__material_eval_lobes(m->base, o, i, b);
+        sunlit__material_to_node(m, o, oc);
+        sunlit__material_to_node(m, i, ic);
+        coat_base_attenuation(m, fabsf(oc[2]), fabsf(ic[2]), att);
+        float lobe = m->alpha > 0.0f && oc[2] > 0.0f && ic[2] > 0.0f ? coat_lobe_eval(m, oc, ic)
+                                                                      : 0.0f;
+        for (int k = 0; k < SUNLIT__LOBE_KINDS; ++k)
+            for (int c = 0; c < 3; ++c)
+                lobes[k][c] = att[c] * b[k][c];
+        for (int c = 0; c < 3; ++c)
+            lobes[SUNLIT__LOBE_GLOSSY][c] += lobe * m->reflection_tint[c];
+        return;
+    }
+    case SUNLIT__MAT_MIX:
+    case SUNLIT__MAT_ADD: {
+        float a[SUNLIT__LOBE_KINDS][3], b[SUNLIT__LOBE_KINDS][3];
+        sunlit__material_eval_lobes(m->base, wo, wi, a);
+        sunlit__material_eval_lobes(m->second, wo, wi, b);
+        float ka = m->kind == SUNLIT__MAT_MIX ? 1.0f - m->weight : 1.0f;
+        for (int k = 0; k < SUNLIT__LOBE_KINDS; ++k)
+            for (int c = 0; c < 3; ++c)
+                lobes[k][c] = ka * a[k][c] + m->weight * b[k][c];
+        return;
+    }
+    default:
+        sunlit__material_eval(m, wo, wi, lobes[leaf_lobe(m, wo, wi)]);
+        return;
+    }
+}
+
 /* Probability that the coat's sampler picks the coat lobe. */
 static float coat_choice(const sunlit__material *m, float mu)
 {
@@ -978,6 +1041,7 @@ static void sample_pair(const sunlit__material *m, const float wo[3], float u1, 
     memcpy(s->wi, b.wi, sizeof s->wi);
     finish_from_eval(m, wo, b.flags, s);
     s->eta_scale = b.eta_scale;
+    s->lobe = b.lobe;
 }
 
 void sunlit__material_sample(const sunlit__material *m, const float wo[3], float u1, float u2,
@@ -1016,6 +1080,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             s->value[c] = s->weight[c] * s->pdf_w;
         }
         s->flags = SUNLIT__BSDF_REFLECTION;
+        s->lobe = SUNLIT__LOBE_DIFFUSE;
         break;
     }
     case SUNLIT__MAT_CONDUCTOR: {
@@ -1047,6 +1112,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             no_sample(s);
             return;
         }
+        s->lobe = SUNLIT__LOBE_GLOSSY;
         break;
     }
     case SUNLIT__MAT_SHEEN_3X: {
@@ -1062,6 +1128,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             s->value[c] = s->weight[c] * s->pdf_w;
         }
         s->flags = SUNLIT__BSDF_REFLECTION;
+        s->lobe = SUNLIT__LOBE_DIFFUSE;
         break;
     }
     case SUNLIT__MAT_TABLE: {
@@ -1078,6 +1145,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             return;
         }
         finish_from_eval(m, o, SUNLIT__BSDF_REFLECTION, s);
+        s->lobe = SUNLIT__LOBE_GLOSSY;
         break;
     }
     case SUNLIT__MAT_DIELECTRIC: {
@@ -1086,6 +1154,8 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         sample_dielectric(m, dn, u1, u2, u3, s);
         if (s->flags)
             sunlit__material_from_node(m, s->wi, s->wi);
+        s->lobe = s->flags & SUNLIT__BSDF_TRANSMISSION ? SUNLIT__LOBE_TRANSMISSION
+                                                       : SUNLIT__LOBE_GLOSSY;
         return; /* knows its own side */
     }
     case SUNLIT__MAT_THIN_GLASS: {
@@ -1096,12 +1166,14 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             s->pdf_w = r;
             set3(s->weight, 1.0f, 1.0f, 1.0f);
             s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
+            s->lobe = SUNLIT__LOBE_GLOSSY;
         } else {
             set3(s->wi, -wo[0], -wo[1], -wo[2]);
             s->pdf_w = 1.0f - r;
             for (int c = 0; c < 3; ++c)
                 s->weight[c] = m->rgb[c];
             s->flags = SUNLIT__BSDF_TRANSMISSION | SUNLIT__BSDF_DELTA;
+            s->lobe = SUNLIT__LOBE_TRANSMISSION;
         }
         for (int c = 0; c < 3; ++c)
             s->value[c] = s->weight[c] * s->pdf_w;
@@ -1136,6 +1208,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
                 }
                 s->flags = SUNLIT__BSDF_REFLECTION | SUNLIT__BSDF_DELTA;
             }
+            s->lobe = SUNLIT__LOBE_GLOSSY;
         } else {
             float v = pc < 1.0f ? (u3 - pc) / (1.0f - pc) : 0.0f;
             sunlit__bsdf_sample b;
@@ -1159,6 +1232,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             } else {
                 finish_from_eval(m, o, b.flags, s);
             }
+            s->lobe = b.lobe;
         }
         break;
     }

@@ -38,6 +38,19 @@ enum {
     SUNLIT__BSDF_DELTA = 4
 };
 
+/* The kinds of lobe that the light passes and the rays' visibility tell
+ * apart, as Cycles' closure classes do (kernel/svm/types.h,
+ * CLOSURE_IS_BSDF_DIFFUSE / _GLOSSY / _TRANSMISSION): diffuse (Lambert,
+ * Disney diffuse, the 3.x sheen), glossy (every reflection of a conductor,
+ * a table, a coat or a dielectric) and transmission (a dielectric's or
+ * thin glass's refraction). */
+enum {
+    SUNLIT__LOBE_DIFFUSE = 0,
+    SUNLIT__LOBE_GLOSSY = 1,
+    SUNLIT__LOBE_TRANSMISSION = 2,
+    SUNLIT__LOBE_KINDS = 3
+};
+
 typedef enum sunlit__material_kind {
     SUNLIT__MAT_LAMBERT = 0,
     SUNLIT__MAT_CONDUCTOR,
@@ -236,11 +249,19 @@ typedef struct sunlit__bsdf_sample {
     /* f |cos theta_i| of the sample (delta: the lobe's mass), so that
      * composites can mix samples: weight = value / pdf_w. */
     float value[3];
+    /* The kind of lobe that drew it (SUNLIT__LOBE_*). */
+    int lobe;
 } sunlit__bsdf_sample;
 
 /* f_s |cos theta_i| (no delta components). */
 void sunlit__material_eval(const sunlit__material *m, const float wo[3], const float wi[3],
                            float value[3]);
+/* sunlit__material_eval split by kind of lobe: lobes[k] is the part of
+ * f_s |cos theta_i| that lobes of kind k (SUNLIT__LOBE_*) give; the kinds
+ * sum to sunlit__material_eval's value. For the light passes, at the
+ * camera path's first surface only. */
+void sunlit__material_eval_lobes(const sunlit__material *m, const float wo[3],
+                                 const float wi[3], float lobes[SUNLIT__LOBE_KINDS][3]);
 /* Density per steradian with which sample draws wi (no delta components). */
 float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const float wi[3]);
 /* Draw wi from (u1, u2, u3) in [0, 1)^3; u3 picks the lobe. */
@@ -287,5 +308,12 @@ int sunlit__bsdf_is_emitter_only(const sunlit__material *m);
  * unbiased one-sample estimate) when it has one. */
 void sunlit__bsdf_albedo(const sunlit__material *m, float mu, const sunlit__bsdf_sample *sample,
                          float out[3]);
+/* The same albedo split by kind of lobe (the light passes' colours,
+ * Cycles' Diffuse / Glossy / Transmission Color): out[k] is what lobes of
+ * kind k give of it. A BSDF holding a table gives the path's sample weight
+ * to the kind of lobe that drew it. */
+void sunlit__bsdf_albedo_lobes(const sunlit__material *m, float mu,
+                               const sunlit__bsdf_sample *sample,
+                               float out[SUNLIT__LOBE_KINDS][3]);
 
 #endif

@@ -133,3 +133,71 @@ void sunlit__bsdf_albedo(const sunlit__material *m, float mu, const sunlit__bsdf
     }
     analytic_albedo(m, mu, out);
 }
+
+/* analytic_albedo's closed forms, each lobe under its kind: a dielectric's
+ * reflection (its Fresnel reflectance at mu, untinted as its lobe is) apart
+ * from its tinted transmission, thin glass's likewise with its two-sided
+ * reflectance 2F / (1 + F). */
+static void analytic_lobes(const sunlit__material *m, float mu, float out[SUNLIT__LOBE_KINDS][3])
+{
+    memset(out, 0, SUNLIT__LOBE_KINDS * sizeof out[0]);
+    switch (m->kind) {
+    case SUNLIT__MAT_LAMBERT:
+    case SUNLIT__MAT_DISNEY_DIFFUSE:
+    case SUNLIT__MAT_SHEEN_3X:
+        analytic_albedo(m, mu, out[SUNLIT__LOBE_DIFFUSE]);
+        return;
+    case SUNLIT__MAT_CONDUCTOR:
+        analytic_albedo(m, mu, out[SUNLIT__LOBE_GLOSSY]);
+        return;
+    case SUNLIT__MAT_DIELECTRIC:
+    case SUNLIT__MAT_THIN_GLASS: {
+        float f = sunlit__fresnel_dielectric(fminf(fabsf(mu), 1.0f), m->eta, NULL);
+        float r = m->kind == SUNLIT__MAT_THIN_GLASS ? 2.0f * f / (1.0f + f) : f;
+        for (int c = 0; c < 3; ++c) {
+            out[SUNLIT__LOBE_GLOSSY][c] = r;
+            out[SUNLIT__LOBE_TRANSMISSION][c] = (1.0f - r) * m->rgb[c];
+        }
+        return;
+    }
+    case SUNLIT__MAT_COAT: {
+        float base[SUNLIT__LOBE_KINDS][3];
+        analytic_lobes(m->base, mu, base);
+        float e = sunlit__material_coat_albedo(m, mu);
+        for (int k = 0; k < SUNLIT__LOBE_KINDS; ++k)
+            for (int c = 0; c < 3; ++c)
+                out[k][c] = (1.0f - e) * m->rgb[c] * base[k][c];
+        for (int c = 0; c < 3; ++c)
+            out[SUNLIT__LOBE_GLOSSY][c] += e * m->reflection_tint[c];
+        return;
+    }
+    case SUNLIT__MAT_MIX:
+    case SUNLIT__MAT_ADD: {
+        float a[SUNLIT__LOBE_KINDS][3], b[SUNLIT__LOBE_KINDS][3];
+        analytic_lobes(m->base, mu, a);
+        analytic_lobes(m->second, mu, b);
+        float ka = m->kind == SUNLIT__MAT_MIX ? 1.0f - m->weight : 1.0f;
+        for (int k = 0; k < SUNLIT__LOBE_KINDS; ++k)
+            for (int c = 0; c < 3; ++c)
+                out[k][c] = ka * a[k][c] + m->weight * b[k][c];
+        return;
+    }
+    case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_TABLE:
+        return;
+    }
+}
+
+void sunlit__bsdf_albedo_lobes(const sunlit__material *m, float mu,
+                               const sunlit__bsdf_sample *s, float out[SUNLIT__LOBE_KINDS][3])
+{
+    if (contains_table(m)) {
+        memset(out, 0, SUNLIT__LOBE_KINDS * sizeof out[0]);
+        float whole[3];
+        sunlit__bsdf_albedo(m, mu, s, whole);
+        if (s && s->flags && s->lobe >= 0 && s->lobe < SUNLIT__LOBE_KINDS)
+            memcpy(out[s->lobe], whole, sizeof whole);
+        return;
+    }
+    analytic_lobes(m, mu, out);
+}

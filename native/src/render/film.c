@@ -39,6 +39,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->data_block, film->data_block_bytes);
     if (film->group_block)
         sunlit__free_zeroed_block(film->group_block, film->group_block_bytes);
+    if (film->light_block)
+        sunlit__free_zeroed_block(film->light_block, film->light_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -218,6 +220,26 @@ sunlit_status sunlit__film_enable_groups(sunlit__film *film, int count, const ch
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit__film_enable_light_passes(sunlit__film *film, const char *function)
+{
+    size_t values = (size_t)SUNLIT__LIGHT_PASS_SLOTS * 3 * (size_t)film->pixels;
+    size_t each = aligned_size(values * sizeof(float));
+    size_t bytes = 3 * each;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (light passes)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the light passes of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->light_block = block;
+    film->light_block_bytes = bytes;
+    film->light_sum = (float *)block;
+    film->snapshot[0].light = (float *)(block + each);
+    film->snapshot[1].light = (float *)(block + 2 * each);
+    film->bytes += 3 * values * sizeof(float);
+    return SUNLIT_OK;
+}
+
 /* Variance of the pixel's sample values from n, their sum and the sum of
  * their squares; 0 below two samples and never negative (rounding). */
 static double sample_variance(uint32_t n, double sum, double sum_sq)
@@ -274,6 +296,35 @@ int sunlit__film_begin_pass(sunlit__film *film)
 static float to_pass(double v)
 {
     return v < (double)FLT_MAX ? (float)v : FLT_MAX;
+}
+
+/* The light passes' means: a kind's direct and indirect light divided by
+ * its colour, as Cycles' film divides them (film/read.h, the passes with a
+ * divide pass), so that (direct + indirect) x colour gives back the mean
+ * light; 0 where the colour is 0. The ratio of the sums is the ratio of the
+ * means. */
+static void publish_light_passes(sunlit__film *film, sunlit__film_snapshot *s, int64_t index,
+                                 double inv)
+{
+    const size_t plane = 3 * (size_t)film->pixels;
+    const float *sum = film->light_sum + 3 * (size_t)index;
+    float *out = s->light + 3 * (size_t)index;
+    for (int kind = 0; kind < SUNLIT__LIGHT_SLOT_EMISSION / 3; ++kind) {
+        const float *colour = sum + (size_t)(3 * kind + 2) * plane;
+        for (int c = 0; c < 3; ++c) {
+            double divisor = colour[c];
+            for (int part = 0; part < 2; ++part) {
+                size_t at = (size_t)(3 * kind + part) * plane + (size_t)c;
+                out[at] = divisor > 0.0 ? to_pass(sum[at] / divisor) : 0.0f;
+            }
+            out[(size_t)(3 * kind + 2) * plane + (size_t)c] = to_pass(colour[c] * inv);
+        }
+    }
+    for (int slot = SUNLIT__LIGHT_SLOT_EMISSION; slot < SUNLIT__LIGHT_PASS_SLOTS; ++slot)
+        for (int c = 0; c < 3; ++c) {
+            size_t at = (size_t)slot * plane + (size_t)c;
+            out[at] = to_pass(sum[at] * inv);
+        }
 }
 
 /* The shadow catcher's passes of a pixel, from its sums, as Cycles reads
@@ -356,6 +407,8 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
         for (int c = 0; c < 3; ++c)
             s->groups[at + c] = (float)(film->group_sum[at + c] * inv);
     }
+    if (film->light_sum)
+        publish_light_passes(film, s, index, inv);
     if (film->depth) {
         s->depth[index] = film->depth[index];
         s->instance_id[index] = film->instance_id[index];
@@ -385,11 +438,22 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_DEPTH:
     case SUNLIT_PASS_INSTANCE_ID:
     case SUNLIT_PASS_MATERIAL_INDEX: return 1;
+    case SUNLIT_PASS_DIFFUSE_DIRECT:
+    case SUNLIT_PASS_DIFFUSE_INDIRECT:
+    case SUNLIT_PASS_DIFFUSE_COLOR:
+    case SUNLIT_PASS_GLOSSY_DIRECT:
+    case SUNLIT_PASS_GLOSSY_INDIRECT:
+    case SUNLIT_PASS_GLOSSY_COLOR:
+    case SUNLIT_PASS_TRANSMISSION_DIRECT:
+    case SUNLIT_PASS_TRANSMISSION_INDIRECT:
+    case SUNLIT_PASS_TRANSMISSION_COLOR:
+    case SUNLIT_PASS_EMISSION:
+    case SUNLIT_PASS_ENVIRONMENT: return 3;
     }
     return 0;
 }
 
-static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
+static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass, int64_t pixels)
 {
     switch (pass) {
     case SUNLIT_PASS_COMBINED: return s->combined;
@@ -405,7 +469,11 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass)
     case SUNLIT_PASS_DEPTH: return s->depth;
     case SUNLIT_PASS_INSTANCE_ID: return s->instance_id;
     case SUNLIT_PASS_MATERIAL_INDEX: return s->material_index;
+    default: /* the light passes, read only with them (render.c) */
+        break;
     }
+    if (pass >= SUNLIT_PASS_DIFFUSE_DIRECT && pass <= SUNLIT_PASS_ENVIRONMENT && s->light)
+        return s->light + 3 * (size_t)(pass - SUNLIT_PASS_DIFFUSE_DIRECT) * (size_t)pixels;
     return NULL;
 }
 
@@ -418,7 +486,7 @@ static const float *snapshot_data(const sunlit__film *film, const sunlit__film_s
                                   int pass)
 {
     if (pass >= 0)
-        return pass_data(s, (sunlit_pass)pass);
+        return pass_data(s, (sunlit_pass)pass, film->pixels);
     return s->groups + 3 * (size_t)(-1 - pass) * (size_t)film->pixels;
 }
 

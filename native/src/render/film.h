@@ -41,6 +41,15 @@ extern "C" {
     (8 * sizeof(double) + 8 * sizeof(float) + sizeof(uint32_t) + sizeof(uint8_t) + \
      2 * 14 * sizeof(float))
 
+/* The light passes (sunlit_render_params.light_passes), one slot each
+ * from SUNLIT_PASS_DIFFUSE_DIRECT on, in the enum's order: for each kind
+ * of lobe (material.h, SUNLIT__LOBE_*) k, its direct light at 3k, its
+ * indirect light at 3k + 1 (both with the colour in them, as the film
+ * adds them up) and its colour at 3k + 2; then emission and environment. */
+#define SUNLIT__LIGHT_PASS_SLOTS (SUNLIT_PASS_ENVIRONMENT - SUNLIT_PASS_DIFFUSE_DIRECT + 1)
+#define SUNLIT__LIGHT_SLOT_EMISSION (SUNLIT_PASS_EMISSION - SUNLIT_PASS_DIFFUSE_DIRECT)
+#define SUNLIT__LIGHT_SLOT_ENVIRONMENT (SUNLIT_PASS_ENVIRONMENT - SUNLIT_PASS_DIFFUSE_DIRECT)
+
 typedef struct sunlit__film_snapshot {
     pthread_rwlock_t lock;
     float *combined; /* 4 per pixel: the radiance mean and alpha */
@@ -58,6 +67,9 @@ typedef struct sunlit__film_snapshot {
      * group's mean, 3 per group and pixel (group-major: a group's pixels
      * one after the other, as a pass). */
     float *groups;
+    /* With the light passes (sunlit__film_enable_light_passes), else
+     * NULL: SUNLIT__LIGHT_PASS_SLOTS of 3 per pixel, slot-major. */
+    float *light;
     int passes;      /* passes it holds */
     int lock_ready;  /* `lock` was initialised */
 } sunlit__film_snapshot;
@@ -97,6 +109,11 @@ typedef struct sunlit__film {
     float *group_sum;
     void *group_block;
     size_t group_block_bytes;
+    /* The light passes' sums (sunlit__film_enable_light_passes; NULL
+     * without): SUNLIT__LIGHT_PASS_SLOTS of 3 per pixel, slot-major. */
+    float *light_sum;
+    void *light_block;
+    size_t light_block_bytes;
     int catcher_separate;  /* sunlit_render_params.shadow_catcher_pass */
     int film_transparent;  /* sunlit_render_params.film_transparent */
     void *catcher_block;
@@ -162,6 +179,23 @@ static inline void sunlit__film_add_groups(sunlit__film *film, int64_t index,
  * contract of sunlit__film_read, 3 channels). */
 void sunlit__film_read_group(sunlit__film *film, int group, float *buffer, int channels,
                              size_t row_stride_bytes, int flip_vertical);
+
+/* Give a created film the light passes (params.light_passes): 396 bytes a
+ * pixel (the sums and both snapshots' passes). Fails naming `function`
+ * when memory runs out. */
+sunlit_status sunlit__film_enable_light_passes(sunlit__film *film, const char *function);
+
+/* A sample's light passes (integrator.h, sunlit__path_result.light), after
+ * sunlit__film_add of the same sample. */
+static inline void sunlit__film_add_light_passes(sunlit__film *film, int64_t index,
+                                                 const float light[][3])
+{
+    for (int k = 0; k < SUNLIT__LIGHT_PASS_SLOTS; ++k) {
+        float *sum = film->light_sum + 3 * ((size_t)k * (size_t)film->pixels + (size_t)index);
+        for (int c = 0; c < 3; ++c)
+            sum[c] += light[k][c];
+    }
+}
 
 /* A sample's shadow catcher parts (integrator.h's sunlit__path_result),
  * after sunlit__film_add of the same sample. */

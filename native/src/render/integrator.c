@@ -145,6 +145,11 @@ typedef struct path {
      * emitter. Until then the catcher view's path, with the same numbers,
      * would trace the same rays to the same ends (sunlit__integrate). */
     int met_scene;
+    /* The light passes (params.light_passes): whether the path books its
+     * light by kind of lobe, and the kind that drew it on from its first
+     * scattering (SUNLIT__LOBE_*; -1 before it). */
+    int light_passes;
+    int first_lobe;
 } path;
 
 /* The Sobol sampler's dimensions (sampler.h), fixed per bounce so that a
@@ -182,6 +187,36 @@ static inline float next(path *p)
     return sunlit__sampler_next(p->sampler);
 }
 
+/* The light passes' booking of a contribution c (film.h, "The light
+ * passes"): what the camera sees directly as emission or environment; past
+ * the first scattering, direct (one scattering) or indirect light under
+ * the kind of lobe there: split by `shares` (next-event estimation at that
+ * vertex: each kind's part of the BSDF's value, per channel), else under
+ * the kind that drew the path on (Cycles books a BSDF-sampled path by the
+ * closure it sampled at its first bounce). */
+static void book_light_pass(path *p, const float c[3], int depth, int source,
+                            const float (*shares)[3])
+{
+    float(*slot)[3] = p->out->light;
+    if (depth == 0) {
+        int at = source == SUNLIT__SOURCE_BACKGROUND ? SUNLIT__LIGHT_SLOT_ENVIRONMENT
+                                                     : SUNLIT__LIGHT_SLOT_EMISSION;
+        for (int k = 0; k < 3; ++k)
+            slot[at][k] += c[k];
+        return;
+    }
+    int part = depth == 1 ? 0 : 1;
+    if (shares) {
+        for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
+            for (int k = 0; k < 3; ++k)
+                slot[3 * kind + part][k] += c[k] * shares[kind][k];
+        return;
+    }
+    int kind = p->first_lobe >= 0 ? p->first_lobe : SUNLIT__LOBE_DIFFUSE;
+    for (int k = 0; k < 3; ++k)
+        slot[3 * kind + part][k] += c[k];
+}
+
 /* Add throughput x radiance x weight to the result, booked under a depth,
  * a source and a light group (-1: none); a non-finite contribution is
  * dropped on its own, so one bad term cannot poison the others, and
@@ -190,8 +225,9 @@ static inline float next(path *p)
  * FLT_MAX times a large strength) is reported instead of silently black.
  * A zero weight is no contribution: MIS and cones give it to terms that
  * were never meant to count, and 0 x Inf is NaN there. */
-static void add_light(path *p, const float throughput[3], const float radiance[3], float weight,
-                      int depth, int source, int group)
+static void add_light_split(path *p, const float throughput[3], const float radiance[3],
+                            float weight, int depth, int source, int group,
+                            const float (*shares)[3])
 {
     float c[3];
     for (int k = 0; k < 3; ++k)
@@ -221,9 +257,18 @@ static void add_light(path *p, const float throughput[3], const float radiance[3
     if (group >= 0 && group < p->light_groups)
         for (int k = 0; k < 3; ++k)
             p->out->groups[group][k] += c[k];
+    if (p->light_passes)
+        book_light_pass(p, c, depth, source, shares);
     float y = (float)sunlit__luminance_f(c);
     p->out->energy_by_depth[depth < LAST_DEPTH ? depth : LAST_DEPTH] += y;
     p->out->energy_by_source[source] += y;
+}
+
+/* A contribution booked in the light passes by the path's first lobe. */
+static inline void add_light(path *p, const float throughput[3], const float radiance[3],
+                             float weight, int depth, int source, int group)
+{
+    add_light_split(p, throughput, radiance, weight, depth, source, group, NULL);
 }
 
 /* The closest hit of a ray; camera_ray: one of the camera's, for which
@@ -355,15 +400,35 @@ static inline float shading_offset(const vertex *v, const float wi_local[3])
     return sunlit__shading_offset_factor(fabsf(wi_local[2]), m);
 }
 
+/* Each kind of lobe's share of a BSDF value per channel (0 where the
+ * value is), for the light passes' split of next-event estimation. */
+static void lobe_shares(const sunlit__material *m, const float wo[3], const float wi[3],
+                        float shares[SUNLIT__LOBE_KINDS][3])
+{
+    float lobes[SUNLIT__LOBE_KINDS][3];
+    sunlit__material_eval_lobes(m, wo, wi, lobes);
+    for (int k = 0; k < 3; ++k) {
+        float total = 0.0f;
+        for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
+            total += lobes[kind][k];
+        for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
+            shares[kind][k] = total > 0.0f ? lobes[kind][k] / total : 0.0f;
+    }
+}
+
 /* f |cos| at v for world direction wi (with the shading offset's shift),
  * and the BSDF's density of it (0 for an inconsistent direction). The
- * shift changes the value only, not the density, as in Cycles. */
-static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf)
+ * shift changes the value only, not the density, as in Cycles. shares,
+ * when not NULL, receives each kind of lobe's share of the value. */
+static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf,
+                       float (*shares)[3])
 {
     float l[3];
     if (!direction_consistent(v, wi, l) && !terminator_light(v, l))
         return 0;
     sunlit__material_eval(v->hit.material, v->wo_local, l, value);
+    if (shares)
+        lobe_shares(v->hit.material, v->wo_local, l, shares);
     float shift = shading_offset(v, l);
     if (shift != 1.0f)
         for (int k = 0; k < 3; ++k)
@@ -383,6 +448,8 @@ static int vertex_eval(const vertex *v, const float wi[3], float value[3], float
 typedef struct parallel_pending {
     float wi[3], weight[3], value[3], mis;
     int group;
+    float shares[SUNLIT__LOBE_KINDS][3]; /* the light passes' split, when split */
+    int split;
 } parallel_pending;
 
 static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
@@ -396,7 +463,8 @@ static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
     float t[3];
     for (int k = 0; k < 3; ++k)
         t[k] = throughput[k] * q->value[k] * through;
-    add_light(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL, q->group);
+    add_light_split(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL, q->group,
+                    q->split ? (const float(*)[3])q->shares : NULL);
 }
 
 /* Next-event estimation at v, whose path carries `throughput` and whose
@@ -414,6 +482,11 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
     const int mis = p->strategy == SUNLIT__STRATEGY_MIS;
     const int bsdf_only = p->strategy == SUNLIT__STRATEGY_BSDF_ONLY;
     float value[3], pdf_b, origin[3];
+    /* At the first scattering the light passes split the estimate by kind
+     * of lobe; further on a contribution follows the path's first lobe. */
+    const int split = p->light_passes && depth == 1;
+    float shares[SUNLIT__LOBE_KINDS][3];
+    float(*want)[3] = split ? shares : NULL;
 
     /* Every parallel light, every vertex: a sun's direct light is then
      * exact for a delta and nearly noise-free for a cone. */
@@ -437,7 +510,9 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         q.weight[0] = (float)wd[0];
         q.weight[1] = (float)wd[1];
         q.weight[2] = (float)wd[2];
-        if (!(max3(q.weight) > 0.0f) || !vertex_eval(v, q.wi, q.value, &pdf_b))
+        q.split = split;
+        if (!(max3(q.weight) > 0.0f) ||
+            !vertex_eval(v, q.wi, q.value, &pdf_b, split ? q.shares : NULL))
             continue;
         q.mis = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
         q.group = p->parallel_groups[i];
@@ -463,7 +538,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         /* A pixel the sampler draws has weight, so light (pdf > 0 implies
          * rgb > 0 with env_sampled's strength > 0); the rgb is read after
          * the shadow ray, which hides its fetch. */
-        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b)) {
+        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b, want)) {
             sunlit__shadow_ray_origin(&v->hit, wi, origin);
             float through = visibility(p, origin, wi, INFINITY);
             if (through > 0.0f) {
@@ -473,7 +548,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                 for (int k = 0; k < 3; ++k)
                     t[k] = throughput[k] * value[k] / pdf_e * through;
                 if (max3(rgb) > 0.0f)
-                    add_light(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT, p->map_group);
+                    add_light_split(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT,
+                                    p->map_group, (const float(*)[3])want);
             }
         }
     }
@@ -494,7 +570,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
             p->met_scene = 1;
         if (drawn && !(p->catcher_run && other)) {
             int delta = !(s.pdf_w > 0.0f);
-            if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b)) {
+            if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b, want)) {
                 sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
                 /* Stop short of the emitter itself: 1e-4 of the distance
                  * clears its own surface at any scene scale. */
@@ -504,7 +580,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                     float t[3];
                     for (int k = 0; k < 3; ++k)
                         t[k] = throughput[k] * value[k] * through;
-                    add_light(p, t, s.weight, w, depth, s.source_kind, s.light_group);
+                    add_light_split(p, t, s.weight, w, depth, s.source_kind, s.light_group,
+                                    (const float(*)[3])want);
                 }
             }
         }
@@ -599,6 +676,19 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
 
 /* Light the current ray reaches at its end (lamps in front of the hit, the
  * hit's emission, or the sky when it escapes), booked at `depth`. */
+/* The environment a camera ray sees through a transparent film: not in
+ * the combined pass, but in the Environment pass (Cycles writes it so that
+ * the background can be composited back). */
+static void book_background(path *p, const float throughput[3], const float dir[3])
+{
+    float rgb[3], c[3];
+    sunlit__environment_eval_f(p->env, dir, 1, rgb);
+    for (int k = 0; k < 3; ++k)
+        c[k] = throughput[k] * rgb[k];
+    if (finite3(c))
+        book_light_pass(p, c, 0, SUNLIT__SOURCE_BACKGROUND, NULL);
+}
+
 static void pick_up(path *p, const float origin[3], const float dir[3], float t_min,
                     float t_max, int hit_any, const sunlit__hit *hit, const float throughput[3],
                     int depth, int delta_bounce, float pdf_b, const float prev_position[3],
@@ -615,6 +705,8 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
          * camera rays that hit) carries what covers it. */
         if (!(camera_ray && p->film_transparent))
             escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
+        else if (p->light_passes && !p->catcher_run && p->env)
+            book_background(p, throughput, dir);
         return;
     }
 
@@ -753,6 +845,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
     p.split = 0;
     p.met_scene = 0;
+    p.light_passes = params->light_passes && !p.catcher_run;
+    p.first_lobe = -1;
     const int catchers = sunlit__scene_has_catchers(scene);
     const uint32_t dim_stride = BOUNCE_DIMS + 2u * (uint32_t)p.parallel_count;
 
@@ -902,6 +996,16 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             albedo_done = 1;
             record_albedo(out, &v, &s);
         }
+        if (p.light_passes && depth == 0) {
+            /* The colours of the first scattering (Cycles writes them at
+             * the camera path's first surface) and the kind of lobe its
+             * path goes on by. */
+            float colour[SUNLIT__LOBE_KINDS][3];
+            sunlit__bsdf_albedo_lobes(m, fabsf(v.wo_local[2]), &s, colour);
+            for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
+                copy3(out->light[3 * kind + 2], colour[kind]);
+            p.first_lobe = s.flags ? s.lobe : -1;
+        }
         if (!s.flags)
             break;
 
@@ -999,5 +1103,6 @@ void sunlit__integrate(const sunlit_scene *scene, const sunlit__integrator_param
         memset(out->groups, 0, sizeof out->groups);
         memset(out->energy_by_depth, 0, sizeof out->energy_by_depth);
         memset(out->energy_by_source, 0, sizeof out->energy_by_source);
+        memset(out->light, 0, sizeof out->light);
     }
 }

@@ -15,6 +15,7 @@
 #define SUNLIT_RENDER_INTEGRATOR_H
 
 #include "../core/core.h"
+#include "film.h"
 #include "sampler.h"
 #include "../scene/scene.h"
 
@@ -53,6 +54,9 @@ typedef struct sunlit__integrator_params {
     /* sunlit_render_params.light_groups: contributions of sources in
      * groups 0 .. light_groups - 1 are also booked per group. */
     int light_groups;
+    /* sunlit_render_params.light_passes: the path books its light into
+     * sunlit__path_result.light too. */
+    int light_passes;
     /* The shadow catcher's second path traced for every split sample,
      * even where the main path met nothing but catchers and so already is
      * it (sunlit__integrate): 0 in renders; the tests set it to check that
@@ -114,6 +118,12 @@ typedef struct sunlit__path_result {
     float matte[3];
     float catcher[3];
     float behind[3];
+    /* The light passes (params.light_passes; SUNLIT__LIGHT_PASS_SLOTS):
+     * the radiance booked by kind of lobe at the first scattering, direct
+     * or indirect, that scattering's colours, the emission and the
+     * environment the camera sees (the latter also with film_transparent,
+     * where it is not in `radiance`). */
+    float light[SUNLIT__LIGHT_PASS_SLOTS][3];
 } sunlit__path_result;
 
 /* Trace one path from a camera ray (origin, unit direction, the clip

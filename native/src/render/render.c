@@ -262,6 +262,12 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.data_passes %d must be 0 (none) or 1 (depth, instance id "
                             "and material index)",
                             fn, p->data_passes);
+    if (p->light_passes != 0 && p->light_passes != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.light_passes %d must be 0 (none) or 1 (diffuse, glossy "
+                            "and transmission direct, indirect and colour, emission and "
+                            "environment)",
+                            fn, p->light_passes);
     if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
@@ -333,6 +339,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
             return status;
         }
     }
+    if (p.light_passes) {
+        status = sunlit__film_enable_light_passes(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
     if (sunlit__scene_has_catchers(scene)) {
         status = sunlit__film_enable_catcher(&r->film, p.shadow_catcher_pass,
                                              p.film_transparent, fn);
@@ -347,6 +361,7 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.strategy = SUNLIT__STRATEGY_MIS;
     r->integrator.film_transparent = p.film_transparent;
     r->integrator.light_groups = p.light_groups;
+    r->integrator.light_passes = p.light_passes;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;
@@ -544,6 +559,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
                                      result.catcher, result.behind);
         if (r->film.group_count)
             sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
+        if (r->film.light_sum)
+            sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
         if (s == 0 && r->film.depth && result.first_hit)
             record_data(r, index, &result);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
@@ -959,13 +976,20 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
 {
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                            "%s: pass %d is not a sunlit_pass (0..9)", fn, (int)pass);
+                            "%s: pass %d is not a sunlit_pass (0..%d)", fn, (int)pass,
+                            (int)SUNLIT_PASS_ENVIRONMENT);
     int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
                pass == SUNLIT_PASS_MATERIAL_INDEX;
     if (data && !render->film.depth)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d (a data pass) was not rendered: set "
                             "params.data_passes to 1",
+                            fn, (int)pass);
+    int light = pass >= SUNLIT_PASS_DIFFUSE_DIRECT && pass <= SUNLIT_PASS_ENVIRONMENT;
+    if (light && !render->film.light_sum)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (a light pass) was not rendered: set "
+                            "params.light_passes to 1",
                             fn, (int)pass);
     return SUNLIT_OK;
 }
