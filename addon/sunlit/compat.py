@@ -504,7 +504,13 @@ def compositor_tree(scene):
 # Render pass names that Blender 5.0 spelled out (its release notes: the
 # passes got readable names, "IndexOB" became "Object Index"); the engine
 # registers the ones of the running Blender, as Cycles does.
-_PASS_NAMES_5_0 = {"IndexOB": "Object Index", "IndexMA": "Material Index"}
+_PASS_NAMES_5_0 = {"IndexOB": "Object Index", "IndexMA": "Material Index",
+                   "DiffDir": "Diffuse Direct", "DiffInd": "Diffuse Indirect",
+                   "DiffCol": "Diffuse Color", "GlossDir": "Glossy Direct",
+                   "GlossInd": "Glossy Indirect", "GlossCol": "Glossy Color",
+                   "TransDir": "Transmission Direct", "TransInd": "Transmission Indirect",
+                   "TransCol": "Transmission Color", "Emit": "Emission",
+                   "Env": "Environment"}
 
 
 def pass_name(name):

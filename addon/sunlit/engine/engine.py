@@ -33,8 +33,6 @@ NOISY_PASS = ("Noisy Image", 4, "RGBA", "COLOR")
 DATA_PASSES = (("use_pass_z", ("Depth", 1, "Z", "VALUE")),
                ("use_pass_object_index", ("IndexOB", 1, "X", "VALUE")),
                ("use_pass_material_index", ("IndexMA", 1, "X", "VALUE")))
-
-
 def layer_passes(view_layer, scene=None):
     """EXTRA_PASSES and the optional ones `view_layer` asks for, and the
     noisy image when `scene` denoises."""
@@ -42,6 +40,8 @@ def layer_passes(view_layer, scene=None):
     wanted = [spec for prop, spec in OPTIONAL_PASSES if getattr(settings, prop, False)]
     wanted += [(compat.pass_name(spec[0]),) + spec[1:] for prop, spec in DATA_PASSES
                if getattr(view_layer, prop, False)]
+    wanted += [(compat.pass_name(spec[0]),) + spec[1:]
+               for _, spec, _ in session.light_passes_wanted(view_layer)]
     if scene is not None and getattr(getattr(scene, "sunlit", None), "use_denoising", False):
         wanted.append(NOISY_PASS)
     # View Layer > Light Groups: "Combined_<name>", RGB, as Cycles names them.

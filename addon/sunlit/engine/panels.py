@@ -131,6 +131,16 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
             if hasattr(layer, flag):
                 column.prop(layer, flag)
         column = layout.column(heading="Light")
+        for kind in ("diffuse", "glossy", "transmission"):
+            row = column.row(align=True)
+            for part in ("direct", "indirect", "color"):
+                flag = "use_pass_%s_%s" % (kind, part)
+                if hasattr(layer, flag):
+                    row.prop(layer, flag, text="%s %s" % (kind.title(), part.title()),
+                             toggle=True)
+        for flag in ("use_pass_emit", "use_pass_environment"):
+            if hasattr(layer, flag):
+                column.prop(layer, flag)
         column.prop(layer.sunlit, "use_pass_shadow_catcher")
 
 

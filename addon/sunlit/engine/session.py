@@ -80,6 +80,32 @@ def settings(scene, overrides=None):
     return values
 
 
+# Blender's own light passes (ViewLayer flags), Cycles' names and channel
+# ids (their 5.0 names through compat.pass_name), and the library's pass
+# each reads (native.PASSES).
+LIGHT_PASSES = (("use_pass_diffuse_direct", ("DiffDir", 3, "RGB", "COLOR"), "diffuse_direct"),
+                ("use_pass_diffuse_indirect", ("DiffInd", 3, "RGB", "COLOR"),
+                 "diffuse_indirect"),
+                ("use_pass_diffuse_color", ("DiffCol", 3, "RGB", "COLOR"), "diffuse_color"),
+                ("use_pass_glossy_direct", ("GlossDir", 3, "RGB", "COLOR"), "glossy_direct"),
+                ("use_pass_glossy_indirect", ("GlossInd", 3, "RGB", "COLOR"),
+                 "glossy_indirect"),
+                ("use_pass_glossy_color", ("GlossCol", 3, "RGB", "COLOR"), "glossy_color"),
+                ("use_pass_transmission_direct", ("TransDir", 3, "RGB", "COLOR"),
+                 "transmission_direct"),
+                ("use_pass_transmission_indirect", ("TransInd", 3, "RGB", "COLOR"),
+                 "transmission_indirect"),
+                ("use_pass_transmission_color", ("TransCol", 3, "RGB", "COLOR"),
+                 "transmission_color"),
+                ("use_pass_emit", ("Emit", 3, "RGB", "COLOR"), "emission"),
+                ("use_pass_environment", ("Env", 3, "RGB", "COLOR"), "environment"))
+
+
+def light_passes_wanted(view_layer):
+    """The LIGHT_PASSES entries `view_layer` asks for."""
+    return [entry for entry in LIGHT_PASSES if getattr(view_layer, entry[0], False)]
+
+
 def data_passes_wanted(view_layer):
     """Whether the view layer asks for a pass the library's data passes
     make (Blender's ViewLayer.use_pass_z, _object_index, _material_index)."""
@@ -237,7 +263,10 @@ class FrameRender:
                           # Material Index (Blender's own ViewLayer flags).
                           data_passes=int(bool(data_passes_wanted(self.depsgraph.view_layer))),
                           # View Layer > Light Groups: a pass each.
-                          light_groups=len(self.light_groups))
+                          light_groups=len(self.light_groups),
+                          # View Layer > Passes > Light: Diffuse, Glossy,
+                          # Transmission, Emission, Environment.
+                          light_passes=int(bool(light_passes_wanted(self.depsgraph.view_layer))))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -257,7 +286,8 @@ class FrameRender:
 
     def passes(self, final=False):
         """The last complete pass: combined (RGBA), albedo, normal, and the
-        Shadow Catcher pass when asked for, each H x W x C float32, bottom
+        Shadow Catcher, data, light group and light passes the view layer
+        asks for, each H x W x C float32, bottom
         row first (Blender's order). final: the render's last, denoised when
         Denoise is on (the noisy combined kept as Noisy Image)."""
         combined = self.render.read_pass("combined", flip=True)
@@ -273,6 +303,8 @@ class FrameRender:
             passes["Shadow Catcher"] = self.render.read_pass("shadow_catcher", flip=True)
         passes.update(self._data_passes())
         passes.update(self.light_group_passes())
+        for _, spec, library_pass in light_passes_wanted(self.depsgraph.view_layer):
+            passes[compat.pass_name(spec[0])] = self.render.read_pass(library_pass, flip=True)
         if self.values["use_denoising"]:
             passes["Noisy Image"] = combined
             if final:
