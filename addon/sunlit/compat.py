@@ -433,6 +433,27 @@ def shadow_catcher(obj):
     return bool(getattr(getattr(obj, "cycles", None), "is_shadow_catcher", False))
 
 
+def bounce_visible(obj):
+    """{"diffuse": bool, "glossy": bool, "transmission": bool}: which bounce
+    rays see `obj` (Object.visible_diffuse, _glossy, _transmission, 2.91+,
+    Ray Visibility, which Cycles reads; the Cycles add-on's
+    cycles_visibility before it)."""
+    visibility = getattr(obj, "cycles_visibility", None)
+    return {ray: bool(getattr(obj, "visible_" + ray, getattr(visibility, ray, True)))
+            for ray in ("diffuse", "glossy", "transmission")}
+
+
+def indirect_only(obj, view_layer):
+    """Whether `obj`'s collection is Indirect Only in `view_layer`
+    (LayerCollection.indirect_only, read through Object.indirect_only_get
+    as holdout() reads Holdout)."""
+    original = getattr(obj, "original", obj)
+    try:
+        return bool(original.indirect_only_get(view_layer=view_layer))
+    except (AttributeError, RuntimeError, TypeError):
+        return False
+
+
 def camera_visible(obj):
     """Whether camera rays see `obj`: Object.visible_camera (2.91+, which
     Cycles reads; the Cycles add-on's cycles_visibility.camera before it)."""

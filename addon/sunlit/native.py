@@ -3006,6 +3006,7 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_camera_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_shadow_catcher": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_shadow_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
+    "sunlit_scene_set_instance_bounce_visible": (_c_int, [_c_void_p, _c_int, _c_int, _c_int]),
     "sunlit_scene_set_lamp_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_environment_light_groups": (_c_int, [_c_void_p, _c_int, _c_int]),
@@ -3049,6 +3050,8 @@ ATTRIBUTE_MODES = {"none": 0, "vertex": 1, "corner": 2}
 LAMP_TYPES = {"point": 0, "spot": 1, "area-rectangle": 2, "area-disk": 3,
               "sun": 4}
 CAMERA_TYPES = {"perspective": 0, "orthographic": 1}
+# sunlit_bounce_ray's pinned values.
+BOUNCE_RAYS = {"diffuse": 0, "glossy": 1, "transmission": 2}
 SENSOR_FITS = {"auto": 0, "horizontal": 1, "vertical": 2}
 RENDER_STATES = {0: "created", 1: "running", 2: "finished", 3: "cancelled",
                  4: "failed"}
@@ -3415,6 +3418,17 @@ class Scene(_Handle):
         _check(library().sunlit_scene_set_instance_camera_visible(
             self._handle, int(instance_id), 1 if visible else 0))
 
+    def set_instance_bounce_visible(self, instance_id, ray, visible):
+        """Whether bounce rays of kind `ray` ("diffuse", "glossy",
+        "transmission": BOUNCE_RAYS) see an instance (Blender's Ray
+        Visibility > Diffuse, Glossy, Transmission); a new instance is seen
+        by all. Taken at the next commit."""
+        if ray not in BOUNCE_RAYS:
+            raise ValueError("unknown bounce ray %r (expected one of %s)"
+                             % (ray, ", ".join(BOUNCE_RAYS)))
+        _check(library().sunlit_scene_set_instance_bounce_visible(
+            self._handle, int(instance_id), BOUNCE_RAYS[ray], 1 if visible else 0))
+
     def set_instance_shadow_visible(self, instance_id, visible):
         """Whether an instance casts shadows (Blender's Ray Visibility >
         Shadow); a new instance does. Taken at the next commit."""
@@ -3687,6 +3701,7 @@ _ENUM_TABLES = (
     ("sunlit_sampler", "SUNLIT_SAMPLER_", "SAMPLERS", {}),
     ("sunlit_attribute_mode", "SUNLIT_ATTRIBUTE_", "ATTRIBUTE_MODES",
      {"vertex": "SUNLIT_ATTRIBUTE_PER_VERTEX", "corner": "SUNLIT_ATTRIBUTE_PER_CORNER"}),
+    ("sunlit_bounce_ray", "SUNLIT_BOUNCE_", "BOUNCE_RAYS", {}),
     ("sunlit_lamp_type", "SUNLIT_LAMP_", "LAMP_TYPES", {}),
     ("sunlit_camera_type", "SUNLIT_CAMERA_", "CAMERA_TYPES", {}),
     ("sunlit_sensor_fit", "SUNLIT_SENSOR_FIT_", "SENSOR_FITS", {}),

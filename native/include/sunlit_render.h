@@ -1128,6 +1128,30 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, 
 SUNLIT_API sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene,
                                                                   int instance_id, int visible);
 
+/* The kinds of bounce ray (sunlit_scene_set_instance_bounce_visible): a
+ * ray drawn by a diffuse, a glossy or a transmission lobe (Cycles' closure
+ * classes: Lambert, Disney diffuse and sheen are diffuse; conductors,
+ * coats, tables and a dielectric's reflection glossy; a refraction
+ * transmission). The values are pinned. */
+typedef enum sunlit_bounce_ray {
+    SUNLIT_BOUNCE_DIFFUSE = 0,
+    SUNLIT_BOUNCE_GLOSSY = 1,
+    SUNLIT_BOUNCE_TRANSMISSION = 2
+} sunlit_bounce_ray;
+
+/* Bounce visibility (Blender: Object properties > Visibility > Ray
+ * Visibility > Diffuse, Glossy, Transmission) of instance `instance_id` to
+ * the rays of kind `ray`, taking effect at the next sunlit_scene_commit (no
+ * BVH is rebuilt). Appended in 0.3. 0: such rays pass the instance
+ * (Embree's traversal skips it, as Cycles' visibility masks do) and see
+ * what lies behind it; the camera, shadow rays and the other kinds see it,
+ * and its emission is still drawn by next-event estimation. 1 (a new
+ * instance's): seen. */
+SUNLIT_API sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene,
+                                                                  int instance_id,
+                                                                  sunlit_bounce_ray ray,
+                                                                  int visible);
+
 /* Shadow visibility (Blender: Object properties > Visibility > Ray
  * Visibility > Shadow) for instance `instance_id`, taking effect at the next
  * sunlit_scene_commit (no BVH is rebuilt). 0: shadow rays pass the instance

@@ -290,10 +290,21 @@ class _Exporter:
                 parent is not None and compat.holdout(parent, self.depsgraph.view_layer)):
             self.scene.set_instance_holdout(instance_id, True)
             self.stats.holdouts += 1
-        if not compat.camera_visible(obj) or (
-                parent is not None and not compat.camera_visible(parent)):
+        # Indirect Only (of the collection): seen by every ray but the
+        # camera's, which is how Cycles renders it (its objects are in the
+        # shadows and reflections only).
+        layer = self.depsgraph.view_layer
+        if not compat.camera_visible(obj) or compat.indirect_only(obj, layer) or (
+                parent is not None and (not compat.camera_visible(parent)
+                                        or compat.indirect_only(parent, layer))):
             self.scene.set_instance_camera_visible(instance_id, False)
             self.stats.camera_invisible += 1
+        # Ray Visibility > Diffuse, Glossy, Transmission.
+        own = compat.bounce_visible(obj)
+        parents = compat.bounce_visible(parent) if parent is not None else own
+        for ray, visible in own.items():
+            if not (visible and parents[ray]):
+                self.scene.set_instance_bounce_visible(instance_id, ray, False)
         if not compat.shadow_visible(obj) or (
                 parent is not None and not compat.shadow_visible(parent)):
             self.scene.set_instance_shadow_visible(instance_id, False)

@@ -161,7 +161,8 @@ class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
         layout.use_property_split = True
         layout.use_property_decorate = False
         obj = context.object
-        for name in ("visible_camera", "visible_shadow", "is_holdout", "is_shadow_catcher"):
+        for name in ("visible_camera", "visible_diffuse", "visible_glossy",
+                     "visible_transmission", "visible_shadow", "is_holdout", "is_shadow_catcher"):
             if hasattr(obj, name):
                 layout.prop(obj, name)
 

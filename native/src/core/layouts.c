@@ -1075,6 +1075,11 @@ static const sunlit__enum_constant lamp_type_constants[] = {
     CONSTANT(SUNLIT_LAMP_AREA_DISK),
     CONSTANT(SUNLIT_LAMP_SUN),
 };
+static const sunlit__enum_constant bounce_ray_constants[] = {
+    CONSTANT(SUNLIT_BOUNCE_DIFFUSE),
+    CONSTANT(SUNLIT_BOUNCE_GLOSSY),
+    CONSTANT(SUNLIT_BOUNCE_TRANSMISSION),
+};
 static const sunlit__enum_constant camera_type_constants[] = {
     CONSTANT(SUNLIT_CAMERA_PERSPECTIVE),
     CONSTANT(SUNLIT_CAMERA_ORTHOGRAPHIC),
@@ -1150,6 +1155,7 @@ static const sunlit__enum_layout enums[] = {
     ENUM(sunlit_blend_mode, blend_mode_constants),
     ENUM(sunlit_attribute_mode, attribute_mode_constants),
     ENUM(sunlit_mesh_attribute_kind, mesh_attribute_kind_constants),
+    ENUM(sunlit_bounce_ray, bounce_ray_constants),
     ENUM(sunlit_lamp_type, lamp_type_constants),
     ENUM(sunlit_camera_type, camera_type_constants),
     ENUM(sunlit_sensor_fit, sensor_fit_constants),

@@ -271,19 +271,28 @@ static inline void add_light(path *p, const float throughput[3], const float rad
     add_light_split(p, throughput, radiance, weight, depth, source, group, NULL);
 }
 
-/* The closest hit of a ray; camera_ray: one of the camera's, for which
- * the instances the camera does not see are not there. */
-static int trace(path *p, int camera_ray, const float origin[3], const float direction[3],
+/* A lobe's kind names the bounce ray it draws. */
+_Static_assert(SUNLIT__LOBE_DIFFUSE == (int)SUNLIT_BOUNCE_DIFFUSE &&
+                   SUNLIT__LOBE_GLOSSY == (int)SUNLIT_BOUNCE_GLOSSY &&
+                   SUNLIT__LOBE_TRANSMISSION == (int)SUNLIT_BOUNCE_TRANSMISSION,
+               "the lobe kinds are the sunlit_bounce_ray values");
+
+/* The closest hit of a ray; ray: SUNLIT__RAY_KIND_CAMERA for one of the
+ * camera's, else the kind of lobe that drew it (SUNLIT__LOBE_*, the
+ * sunlit_bounce_ray of the same value), for which the instances such rays
+ * do not see are not there. */
+static int trace(path *p, int ray, const float origin[3], const float direction[3],
                  float t_min, float t_max, sunlit__hit *hit)
 {
     ++p->thread->intersection_rays;
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, t_min, t_max,
                                SUNLIT__RAY_INTERSECT);
-    int found = camera_ray ? sunlit__scene_intersect_camera(p->scene, p->view, origin,
-                                                            direction, t_min, t_max, hit)
-                           : sunlit__scene_intersect_in(p->scene, p->view, origin, direction,
-                                                        t_min, t_max, hit);
+    int found = ray == SUNLIT__RAY_KIND_CAMERA
+                    ? sunlit__scene_intersect_camera(p->scene, p->view, origin, direction,
+                                                     t_min, t_max, hit)
+                    : sunlit__scene_intersect_bounce(p->scene, p->view, (sunlit_bounce_ray)ray,
+                                                     origin, direction, t_min, t_max, hit);
     if (p->split && !p->catcher_run && found > 0 && !hit->shadow_catcher)
         p->met_scene = 1;
     return found;
@@ -859,6 +868,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
 
     int depth = 0;        /* scatterings before the current ray */
     int delta_bounce = 0; /* the current ray left a delta lobe */
+    int ray_lobe = SUNLIT__LOBE_DIFFUSE; /* the kind of lobe that drew it */
     float pdf_b = 0.0f;   /* the density that drew the current ray */
     float prev_position[3] = {0.0f, 0.0f, 0.0f};
     int albedo_done = 0;
@@ -878,7 +888,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (p.env && depth > 0 && !delta_bounce)
             sunlit__environment_locate_f(p.env, dir, &located);
         sunlit__hit hit;
-        int hit_any = trace(&p, depth == 0, origin, dir, ray_t_min, ray_t_max, &hit);
+        int hit_any = trace(&p, depth == 0 ? SUNLIT__RAY_KIND_CAMERA : ray_lobe, origin, dir,
+                            ray_t_min, ray_t_max, &hit);
         if (hit_any == SUNLIT__RAY_REFUSED) {
             /* A ray past Embree's range (scene.h): the path ends, and what
              * it would have gathered counts as dropped. */
@@ -1028,6 +1039,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         ++depth;
         delta_bounce = (s.flags & SUNLIT__BSDF_DELTA) != 0;
         pdf_b = s.pdf_w;
+        ray_lobe = s.lobe;
 
         if ((s.flags & SUNLIT__BSDF_TRANSMISSION) && s.eta_scale > 0.0f)
             eta_scale *= s.eta_scale;

@@ -212,10 +212,12 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                                       hit);
 }
 
-/* The context filter of camera rays in a scene with instances the camera
- * does not see: a hit on one is no hit, and Embree's traversal goes on, so
- * the ray finds what lies behind it at any distance, a surface coplanar
- * with it included (as Cycles' visibility masks skip such objects). */
+/* The context filters of camera rays and of bounce rays in a scene with
+ * instances they do not see: a hit on one is no hit, and Embree's
+ * traversal goes on, so the ray finds what lies behind it at any distance,
+ * a surface coplanar with it included (as Cycles' visibility masks skip
+ * such objects). A bounce ray's context carries its kind's bit in
+ * `bounce_bit`. */
 static void camera_filter(const struct RTCFilterFunctionNArguments *args)
 {
     const shadow_context *context = (const shadow_context *)args->context;
@@ -228,7 +230,21 @@ static void camera_filter(const struct RTCFilterFunctionNArguments *args)
         args->valid[0] = 0;
 }
 
-static int intersect(const sunlit_scene *scene, sunlit__scene_view view, int camera_ray,
+static void bounce_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    const shadow_context *context = (const shadow_context *)args->context;
+    if (args->N != 1 || !args->valid[0])
+        return;
+    const struct RTCHit *h = (const struct RTCHit *)args->hit;
+    unsigned inst = h->instID[0];
+    const sunlit_scene *scene = context->scene;
+    if (inst < (unsigned)scene->instance_count &&
+        (scene->instances[inst].bounce_invisible & context->bounce_bit))
+        args->valid[0] = 0;
+}
+
+/* ray: SUNLIT__RAY_KIND_CAMERA, or a bounce ray's sunlit_bounce_ray. */
+static int intersect(const sunlit_scene *scene, sunlit__scene_view view, int ray,
                      const float origin[3], const float direction[3], float t_min, float t_max,
                      sunlit__hit *hit)
 {
@@ -240,8 +256,14 @@ static int intersect(const sunlit_scene *scene, sunlit__scene_view view, int cam
     shadow_context context;
     rtcInitIntersectContext(&context.base);
     context.scene = scene;
-    if (camera_ray && scene->has_camera_invisible)
-        context.base.filter = camera_filter;
+    context.bounce_bit = 0;
+    if (ray == SUNLIT__RAY_KIND_CAMERA) {
+        if (scene->has_camera_invisible)
+            context.base.filter = camera_filter;
+    } else if (ray >= 0 && (scene->bounce_invisible & (1 << ray))) {
+        context.bounce_bit = (unsigned char)(1u << (unsigned)ray);
+        context.base.filter = bounce_filter;
+    }
     struct RTCRayHit rh;
     init_ray(&rh.ray, origin, direction, t_min, t_max);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -258,14 +280,22 @@ int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view vie
                                const float origin[3], const float direction[3], float t_min,
                                float t_max, sunlit__hit *hit)
 {
-    return intersect(scene, view, 0, origin, direction, t_min, t_max, hit);
+    return intersect(scene, view, SUNLIT__RAY_KIND_ANY, origin, direction, t_min, t_max, hit);
 }
 
 int sunlit__scene_intersect_camera(const sunlit_scene *scene, sunlit__scene_view view,
                                    const float origin[3], const float direction[3],
                                    float t_min, float t_max, sunlit__hit *hit)
 {
-    return intersect(scene, view, 1, origin, direction, t_min, t_max, hit);
+    return intersect(scene, view, SUNLIT__RAY_KIND_CAMERA, origin, direction, t_min, t_max, hit);
+}
+
+int sunlit__scene_intersect_bounce(const sunlit_scene *scene, sunlit__scene_view view,
+                                   sunlit_bounce_ray ray, const float origin[3],
+                                   const float direction[3], float t_min, float t_max,
+                                   sunlit__hit *hit)
+{
+    return intersect(scene, view, (int)ray, origin, direction, t_min, t_max, hit);
 }
 
 /* ---- shadow rays through cut-outs --------------------------------------------------- */

@@ -658,6 +658,30 @@ sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int 
                                  SWITCH_CAMERA_VISIBLE, "visible", visible);
 }
 
+sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene, int instance_id,
+                                                       sunlit_bounce_ray ray, int visible)
+{
+    static const char fn[] = "sunlit_scene_set_instance_bounce_visible";
+    sunlit_status status;
+    scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
+    if (!in)
+        return status;
+    if ((int)ray < SUNLIT_BOUNCE_DIFFUSE || (int)ray > SUNLIT_BOUNCE_TRANSMISSION)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: ray %d is not a sunlit_bounce_ray (0 diffuse, 1 "
+                                          "glossy, 2 transmission)",
+                                          fn, (int)ray));
+    if (visible != 0 && visible != 1)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: instance %d's visible %d must be 0 or 1", fn,
+                                          instance_id, visible));
+    unsigned char bit = (unsigned char)(1u << (unsigned)ray);
+    in->staged_bounce_invisible = visible ? (unsigned char)(in->staged_bounce_invisible & ~bit)
+                                          : (unsigned char)(in->staged_bounce_invisible | bit);
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_scene_set_instance_shadow_visible(sunlit_scene *scene, int instance_id,
                                                        int visible)
 {
@@ -1145,6 +1169,7 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
         in->camera_invisible = in->staged_camera_invisible;
         in->shadow_catcher = in->staged_shadow_catcher;
         in->shadow_invisible = in->staged_shadow_invisible;
+        in->bounce_invisible = in->staged_bounce_invisible;
         in->light_group = in->staged_light_group;
         if (in->live && !in->dirty && !rebuilt[in->mesh_id])
             continue;
@@ -1173,11 +1198,12 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
     }
     if (status == SUNLIT_OK)
         status = build_catcher_view(scene);
-    scene->has_camera_invisible = scene->has_shadow_invisible = 0;
+    scene->has_camera_invisible = scene->has_shadow_invisible = scene->bounce_invisible = 0;
     for (int i = 0; i < scene->instance_count; ++i) {
         const scene_instance *in = &scene->instances[i];
         scene->has_camera_invisible |= in->live && in->camera_invisible;
         scene->has_shadow_invisible |= in->live && in->shadow_invisible;
+        scene->bounce_invisible |= in->live ? in->bounce_invisible : 0;
     }
     for (int k = 0; k < old_count; ++k) {
         if (old_rtc[k])

@@ -130,6 +130,20 @@ int sunlit__scene_intersect_camera(const sunlit_scene *scene, sunlit__scene_view
                                    const float origin[3], const float direction[3],
                                    float t_min, float t_max, sunlit__hit *hit);
 
+/* The kinds of ray intersect takes (scene.h's callers): any ray (every
+ * instance there), a camera ray, or a bounce ray's sunlit_bounce_ray
+ * (0 .. 2). */
+#define SUNLIT__RAY_KIND_ANY (-1)
+#define SUNLIT__RAY_KIND_CAMERA (-2)
+
+/* sunlit__scene_intersect_in for a ray a lobe of kind `ray` drew: the
+ * instances such rays do not see (sunlit_scene_set_instance_bounce_visible)
+ * are not there for it. */
+int sunlit__scene_intersect_bounce(const sunlit_scene *scene, sunlit__scene_view view,
+                                   sunlit_bounce_ray ray, const float origin[3],
+                                   const float direction[3], float t_min, float t_max,
+                                   sunlit__hit *hit);
+
 /* 1 when the committed scene has a shadow catcher (its catcher view). */
 int sunlit__scene_has_catchers(const sunlit_scene *scene);
 /* 1 when live instance `instance_id` is a shadow catcher. */

@@ -101,6 +101,10 @@ typedef struct scene_instance {
      * instance casts its shadows). */
     unsigned char staged_shadow_invisible;
     unsigned char shadow_invisible;
+    /* sunlit_scene_set_instance_bounce_visible, as the kinds of bounce ray
+     * that do not see it (bit k: sunlit_bounce_ray k), staged and live. */
+    unsigned char staged_bounce_invisible;
+    unsigned char bounce_invisible;
     /* sunlit_scene_set_instance_light_group: its emission's group (-1:
      * none), staged and live. */
     signed char staged_light_group;
@@ -115,6 +119,7 @@ typedef struct shadow_context {
     const struct sunlit_scene *scene;
     float transmittance;
     int crossings;
+    unsigned char bounce_bit; /* a bounce ray's kind (intersect.c), else 0 */
 } shadow_context;
 
 /* The context filter of shadow rays in a scene with cut-outs
@@ -182,6 +187,9 @@ struct sunlit_scene {
     /* Live: 1 when a live instance casts no shadow, so shadow rays carry
      * the filter that passes it (sunlit__scene_visibility). */
     int has_shadow_invisible;
+    /* The kinds of bounce ray some live instance is invisible to (bits of
+     * scene_instance.bounce_invisible). */
+    int bounce_invisible;
 
     sunlit_environment *environment;      /* staged, retained */
     sunlit_environment *live_environment; /* retained */
