@@ -56,28 +56,13 @@ def names():
 
 
 def build(folder):
-    sky = tt.sky_image(folder)
-    scene = tt.reset_scene(sky)
-    tt.add_sun(scene, 35.0, 210.0)
-    grey = tt.new_material("grey")
-    tt.diffuse_surface(grey, colour=(0.6, 0.6, 0.6))
-    tt.plane("ground", (0.0, 0.0, 0.0), grey, size=4.0)
+    scene = tt.sunny_ground(folder, 35.0, 210.0)
     red = tt.new_material("red")
     tt.diffuse_surface(red, colour=(0.7, 0.15, 0.1))
     bpy.ops.mesh.primitive_cube_add(size=0.6, location=(-0.9, 0.4, 0.3))
     bpy.context.active_object.data.materials.append(red)
-    metal = tt.new_material("metal")
-    glossy = metal.node_tree.nodes.new("ShaderNodeBsdfGlossy")
-    glossy.distribution = "GGX"
-    # White: every Fresnel model of a white F0 is 1, so both engines' lobes
-    # are the same single-scattering GGX, and only the passes differ.
-    glossy.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    glossy.inputs["Roughness"].default_value = 0.3
-    metal.node_tree.links.new(glossy.outputs["BSDF"], tt.output_node(metal).inputs["Surface"])
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.4, location=(-0.1, 0.2, 0.4),
-                                         segments=48, ring_count=24)
-    bpy.ops.object.shade_smooth()
-    bpy.context.active_object.data.materials.append(metal)
+    # White, so that only the passes differ between the engines.
+    tt.white_metal_sphere("metal", (-0.1, 0.2, 0.4), 0.4, 0.3)
     glow = tt.new_material("glow")
     emission = glow.node_tree.nodes.new("ShaderNodeEmission")
     emission.inputs["Color"].default_value = (1.0, 0.5, 0.2, 1.0)

@@ -30,6 +30,7 @@ import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
+import car_scene  # noqa: E402
 import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 96, 72
@@ -37,28 +38,14 @@ SAMPLES = 256  # per engine, in two seeded halves
 
 
 def build(folder):
-    sky = tt.sky_image(folder)
-    scene = tt.reset_scene(sky)
-    tt.add_sun(scene, 40.0, 120.0)
-    grey = tt.new_material("grey")
-    tt.diffuse_surface(grey, colour=(0.6, 0.6, 0.6))
-    tt.plane("ground", (0.0, 0.0, 0.0), grey, size=4.0)
+    scene = tt.sunny_ground(folder, 40.0, 120.0)
     red = tt.new_material("red")
     tt.diffuse_surface(red, colour=(0.8, 0.1, 0.05))
     bpy.ops.mesh.primitive_cube_add(size=0.7, location=(-0.45, 0.2, 0.35))
     cube = bpy.context.active_object
     cube.name = "cube"
     cube.data.materials.append(red)
-    metal = tt.new_material("metal")
-    glossy = metal.node_tree.nodes.new("ShaderNodeBsdfGlossy")
-    glossy.distribution = "GGX"
-    glossy.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    glossy.inputs["Roughness"].default_value = 0.3
-    metal.node_tree.links.new(glossy.outputs["BSDF"], tt.output_node(metal).inputs["Surface"])
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.35, location=(0.45, 0.0, 0.35),
-                                         segments=48, ring_count=24)
-    bpy.ops.object.shade_smooth()
-    bpy.context.active_object.data.materials.append(metal)
+    tt.white_metal_sphere("metal", (0.45, 0.0, 0.35), 0.35, 0.3)
     # The cube in a collection of its own, for Indirect Only.
     collection = bpy.data.collections.new("props")
     scene.collection.children.link(collection)
@@ -84,6 +71,14 @@ def setting(scene, case, on):
         layer_collection(scene, "props").indirect_only = on
 
 
+def sunlit_half(scene, folder, seed):
+    """Sunlit's render of half the samples with `seed` (H x W x 3)."""
+    car_scene.set_sunlit(scene, SAMPLES // 2, seed=seed, max_bounces=tt.MAX_BOUNCES,
+                         mode="OFF", extract=False)
+    rgb, _ = car_scene.render(scene, os.path.join(folder, "all-sunlit-%d.exr" % seed))
+    return rgb
+
+
 def both(scene, folder, tag):
     return tt.render_both(scene, folder, tag, SAMPLES, SAMPLES)
 
@@ -96,7 +91,9 @@ def main(checks):
         with tempfile.TemporaryDirectory() as folder:
             scene = build(folder)
             frame = (0, HEIGHT, 0, WIDTH)
-            sunlit_all, _ = both(scene, folder, "all")
+            # The scene with everything seen, Sunlit's alone: the control.
+            sunlit_all = tt.Render(*tt.seeded_halves(
+                lambda seed: sunlit_half(scene, folder, seed)), 0.0)
             # The glossy case around the sphere: elsewhere nothing changes.
             right = (16, 56, 48, 88)
             for case, what, region in (("diffuse", "the cube unseen by diffuse rays", frame),

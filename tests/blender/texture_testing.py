@@ -187,6 +187,37 @@ def diffuse_surface(material, colour_socket=None, colour=(0.8, 0.8, 0.8), normal
     return diffuse
 
 
+def sunny_ground(folder, sun_elevation_deg, sun_azimuth_deg):
+    """reset_scene under the test sky with a Sun lamp (add_sun) and a grey
+    ground (Diffuse BSDF 0.6, 4 m): the scene the pass and visibility
+    tests start from."""
+    scene = reset_scene(sky_image(folder))
+    add_sun(scene, sun_elevation_deg, sun_azimuth_deg)
+    grey = new_material("grey")
+    diffuse_surface(grey, colour=(0.6, 0.6, 0.6))
+    plane("ground", (0.0, 0.0, 0.0), grey, size=4.0)
+    return scene
+
+
+def white_metal_sphere(name, location, radius, roughness):
+    """A smooth-shaded UV sphere of a white Glossy BSDF (GGX): every Fresnel
+    model of a white F0 is 1, so both engines' lobes are the same
+    single-scattering GGX. Returns the object."""
+    metal = new_material(name)
+    glossy = metal.node_tree.nodes.new("ShaderNodeBsdfGlossy")
+    glossy.distribution = "GGX"
+    glossy.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    glossy.inputs["Roughness"].default_value = roughness
+    metal.node_tree.links.new(glossy.outputs["BSDF"], output_node(metal).inputs["Surface"])
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=radius, location=location, segments=48,
+                                         ring_count=24)
+    bpy.ops.object.shade_smooth()
+    sphere = bpy.context.active_object
+    sphere.name = name
+    sphere.data.materials.append(metal)
+    return sphere
+
+
 def principled_surface(material, values=None):
     """A Principled BSDF as the surface, GGX, constant inputs from `values`
     {socket name: value}. Returns the node."""

@@ -212,13 +212,13 @@ int sunlit__scene_intersect(const sunlit_scene *scene, const float origin[3],
                                       hit);
 }
 
-/* The context filters of camera rays and of bounce rays in a scene with
+/* The context filter of camera rays and of bounce rays in a scene with
  * instances they do not see: a hit on one is no hit, and Embree's
  * traversal goes on, so the ray finds what lies behind it at any distance,
  * a surface coplanar with it included (as Cycles' visibility masks skip
  * such objects). A bounce ray's context carries its kind's bit in
- * `bounce_bit`. */
-static void camera_filter(const struct RTCFilterFunctionNArguments *args)
+ * `bounce_bit`, a camera ray's none. */
+static void visibility_filter(const struct RTCFilterFunctionNArguments *args)
 {
     const shadow_context *context = (const shadow_context *)args->context;
     if (args->N != 1 || !args->valid[0])
@@ -226,20 +226,11 @@ static void camera_filter(const struct RTCFilterFunctionNArguments *args)
     const struct RTCHit *h = (const struct RTCHit *)args->hit;
     unsigned inst = h->instID[0];
     const sunlit_scene *scene = context->scene;
-    if (inst < (unsigned)scene->instance_count && scene->instances[inst].camera_invisible)
-        args->valid[0] = 0;
-}
-
-static void bounce_filter(const struct RTCFilterFunctionNArguments *args)
-{
-    const shadow_context *context = (const shadow_context *)args->context;
-    if (args->N != 1 || !args->valid[0])
+    if (inst >= (unsigned)scene->instance_count)
         return;
-    const struct RTCHit *h = (const struct RTCHit *)args->hit;
-    unsigned inst = h->instID[0];
-    const sunlit_scene *scene = context->scene;
-    if (inst < (unsigned)scene->instance_count &&
-        (scene->instances[inst].bounce_invisible & context->bounce_bit))
+    const scene_instance *in = &scene->instances[inst];
+    if (context->bounce_bit ? (in->bounce_invisible & context->bounce_bit) != 0
+                            : in->camera_invisible)
         args->valid[0] = 0;
 }
 
@@ -259,10 +250,10 @@ static int intersect(const sunlit_scene *scene, sunlit__scene_view view, int ray
     context.bounce_bit = 0;
     if (ray == SUNLIT__RAY_KIND_CAMERA) {
         if (scene->has_camera_invisible)
-            context.base.filter = camera_filter;
+            context.base.filter = visibility_filter;
     } else if (ray >= 0 && (scene->bounce_invisible & (1 << ray))) {
         context.bounce_bit = (unsigned char)(1u << (unsigned)ray);
-        context.base.filter = bounce_filter;
+        context.base.filter = visibility_filter;
     }
     struct RTCRayHit rh;
     init_ray(&rh.ray, origin, direction, t_min, t_max);
