@@ -2955,7 +2955,7 @@ class _RenderParams(_Struct):
                 ("samples_per_pass", _c_int), ("sampler", _c_int),
                 ("film_transparent", _c_int), ("shadow_catcher_pass", _c_int),
                 ("data_passes", _c_int), ("light_groups", _c_int),
-                ("light_passes", _c_int)]
+                ("light_passes", _c_int), ("cryptomatte_ranks", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3039,6 +3039,8 @@ _DECLARATIONS.update({
     "sunlit_render_read_light_group": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_int,
                                                 _c_size_t, _c_int]),
     "sunlit_render_write_exr": (_c_int, [_c_void_p, _c_int, _c_char_p]),
+    "sunlit_render_read_cryptomatte": (_c_int, [_c_void_p, _c_int, _c_void_p, _c_void_p,
+                                                _c_int]),
     "sunlit_render_stats_init": (None, [_struct_p("sunlit_render_stats")]),
     "sunlit_render_get_stats": (_c_int, [_c_void_p, _struct_p("sunlit_render_stats")]),
     "sunlit_ldr_draw_text": (_c_int, [_c_void_p, _c_int, _c_int, _c_int, _c_int,
@@ -3050,6 +3052,8 @@ ATTRIBUTE_MODES = {"none": 0, "vertex": 1, "corner": 2}
 LAMP_TYPES = {"point": 0, "spot": 1, "area-rectangle": 2, "area-disk": 3,
               "sun": 4}
 CAMERA_TYPES = {"perspective": 0, "orthographic": 1}
+# sunlit_id_kind's pinned values (Cryptomatte coverage).
+ID_KINDS = {"instance": 0, "material": 1}
 # sunlit_bounce_ray's pinned values.
 BOUNCE_RAYS = {"diffuse": 0, "glossy": 1, "transmission": 2}
 SENSOR_FITS = {"auto": 0, "horizontal": 1, "vertical": 2}
@@ -3284,7 +3288,7 @@ def render_params(**fields):
     keyword (width, height, samples, noise_threshold, time_limit_s,
     max_bounces, seed, border_x, ..., samples_per_pass, sampler,
     film_transparent, shadow_catcher_pass, data_passes, light_groups,
-    light_passes). Integer
+    light_passes, cryptomatte_ranks). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""
@@ -3540,6 +3544,7 @@ class Render(_Handle):
         self._outlives(scene)
         self.width = p.border_width if p.border_width else p.width
         self.height = p.border_height if p.border_height else p.height
+        self.cryptomatte_ranks = p.cryptomatte_ranks
 
     def start(self):
         _check(library().sunlit_render_start(self._handle))
@@ -3609,6 +3614,23 @@ class Render(_Handle):
         _check(library().sunlit_render_read_light_group(
             self._handle, int(group), pointer, 3, stride, int(bool(flip) != flipped)))
         return out
+
+    def read_cryptomatte(self, kind, flip=False):
+        """Cryptomatte coverage of ids of `kind` ("instance" or "material":
+        ID_KINDS; render params cryptomatte_ranks R) once the render has
+        ended: (ids int32 H x W x R, coverage float32 H x W x R), ranked by
+        coverage, the largest first; (-1, 0) past the ids a pixel met.
+        flip: bottom row first, as read_pass."""
+        if kind not in ID_KINDS:
+            raise ValueError("unknown id kind %r (expected one of %s)"
+                             % (kind, ", ".join(ID_KINDS)))
+        ranks = max(1, self.cryptomatte_ranks)
+        ids = np.empty((self.height, self.width, ranks), dtype=np.int32)
+        coverage = np.empty((self.height, self.width, ranks), dtype=np.float32)
+        _check(library().sunlit_render_read_cryptomatte(
+            self._handle, ID_KINDS[kind], ids.ctypes.data, coverage.ctypes.data,
+            int(bool(flip))))
+        return ids, coverage
 
     def write_exr(self, path, name="combined"):
         if name not in PASSES:
@@ -3707,6 +3729,7 @@ _ENUM_TABLES = (
     ("sunlit_sensor_fit", "SUNLIT_SENSOR_FIT_", "SENSOR_FITS", {}),
     ("sunlit_render_state", "SUNLIT_RENDER_", "RENDER_STATES", {}),
     ("sunlit_pass", "SUNLIT_PASS_", "_PASS_NUMBERS", {}),
+    ("sunlit_id_kind", "SUNLIT_ID_", "ID_KINDS", {}),
 )
 
 

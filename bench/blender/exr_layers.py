@@ -10,6 +10,19 @@ import struct
 import numpy as np
 
 
+def header_strings(path):
+    """{name: text} of the string attributes of an OpenEXR file's first
+    header (Blender writes a render's metadata there: its stamp and the
+    Cryptomatte manifest)."""
+    with open(path, "rb") as handle:
+        data = handle.read()
+    if data[:4] != b"\x76\x2f\x31\x01":
+        raise ValueError("%s is not an OpenEXR file" % path)
+    attributes, _ = _exr_header(data, 8)
+    return {name: value.decode("utf-8", "replace")
+            for name, (kind, value) in attributes.items() if kind == "string"}
+
+
 def _exr_header(data, pos):
     """(attributes {name: (type, bytes)}, position after the header)."""
     attributes = {}

@@ -1443,6 +1443,12 @@ typedef struct sunlit_render_params {
      * bytes a pixel more); 0 (default): it does not, and reading them fails
      * naming this field. */
     int light_passes;
+    /* Appended in 0.3. Cryptomatte's coverage (Friedman, Jones 2015,
+     * "Fully Automatic ID Mattes with Support for Motion Blur and
+     * Transparency"; read with sunlit_render_read_cryptomatte): the ranks
+     * kept per pixel for each kind of id, 0 (default) none, at most
+     * SUNLIT_MAX_CRYPTOMATTE_RANKS; 16 bytes a pixel a rank. */
+    int cryptomatte_ranks;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1584,6 +1590,34 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_EMISSION = 19,
     SUNLIT_PASS_ENVIRONMENT = 20
 } sunlit_pass;
+
+/* The most ranks of Cryptomatte coverage a render keeps per pixel and kind
+ * of id. */
+#define SUNLIT_MAX_CRYPTOMATTE_RANKS 16
+
+/* The ids that Cryptomatte coverage is kept for: the first surface's
+ * instance and its material's index in the scene's list. An object's
+ * Cryptomatte is its instances' coverage, an asset's its objects' (the
+ * caller merges ids that share a name). The values are pinned. */
+typedef enum sunlit_id_kind {
+    SUNLIT_ID_INSTANCE = 0,
+    SUNLIT_ID_MATERIAL = 1
+} sunlit_id_kind;
+
+/* Cryptomatte coverage of the ids of `kind` (params.cryptomatte_ranks R):
+ * per pixel of the sub-rectangle, R ids and R coverages into the caller's
+ * arrays of pixels x R (row-major, bottom row first when flip_vertical),
+ * ranked by coverage, the largest first: the share of the pixel's samples
+ * whose first surface the camera ray scatters on (past cut-out holes and
+ * the instances the camera does not see; not a held-out one) was that
+ * id's. The ranks past the ids the pixel met are (-1, 0); where a pixel
+ * met more than R ids, the samples of those it met after its first R are
+ * left out (Cycles' slots drop them alike). Read once the render has
+ * ended (refused while it runs, naming the state): the coverage is of
+ * every sample taken. */
+SUNLIT_API sunlit_status sunlit_render_read_cryptomatte(const sunlit_render *render,
+                                                        sunlit_id_kind kind, int32_t *ids,
+                                                        float *coverage, int flip_vertical);
 
 /* Light group `group`'s pass (params.light_groups; RGB, the combined
  * pass's units and premultiplication), as sunlit_render_read_pass reads a

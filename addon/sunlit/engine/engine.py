@@ -14,7 +14,7 @@ import traceback
 import bpy
 
 from .. import compat
-from . import reported, session, viewport
+from . import cryptomatte, reported, session, viewport
 
 # Passes the engine writes (name, channels, channel ids, type): registered
 # for the compositor (update_render_passes) and added to each result.
@@ -44,6 +44,8 @@ def layer_passes(view_layer, scene=None):
                for _, spec, _ in session.light_passes_wanted(view_layer)]
     if scene is not None and getattr(getattr(scene, "sunlit", None), "use_denoising", False):
         wanted.append(NOISY_PASS)
+    # View Layer > Passes > Cryptomatte: CryptoObject00 .. as Cycles names them.
+    wanted += cryptomatte.pass_specs(view_layer)
     # View Layer > Light Groups: "Combined_<name>", RGB, as Cycles names them.
     wanted += [("Combined_%s" % name, 3, "RGB", "COLOR")
                for name in compat.light_group_indices(view_layer)]
@@ -81,6 +83,15 @@ class EngineSink:
             if render_pass is not None:
                 compat.set_pass_pixels(render_pass, pixels)
         self.engine.update_result(self.result)
+
+    def stamp(self, fields):
+        """Metadata of the render ([(key, value)]: the Cryptomatte
+        manifest), which Blender writes into the EXR's header. It goes on
+        the engine's whole result (get_result, as Cycles' session stamps
+        it): a begin_result part's own stamp data is not kept."""
+        result = self.engine.get_result()
+        for key, value in fields:
+            result.stamp_data_add_field(key, value)
 
     def end(self, cancelled):
         if self.result is not None:

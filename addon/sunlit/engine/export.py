@@ -47,6 +47,7 @@ class ExportStats:
         self.camera_invisible = 0    # instances the camera does not see (Ray Visibility)
         self.shadow_catchers = 0     # instances that are shadow catchers
         self.pass_indices = {}       # instance id -> its object's pass index (IndexOB)
+        self.instance_names = {}     # instance id -> (object name, asset name): Cryptomatte
         self.light_groups = {}       # the view layer's Light Groups: name -> index
         self.skipped = []            # names of objects with no faces
         # Objects placed directly (not through an instancer): original
@@ -323,6 +324,12 @@ class _Exporter:
         # Object > Relations > Pass Index, for the IndexOB pass (an
         # instance takes the instanced object's, as Cycles' object_pass_id).
         self.stats.pass_indices[instance_id] = int(getattr(obj, "pass_index", 0))
+        # Cryptomatte Object and Asset: the object's name, and its topmost
+        # parent's (Cycles' asset name).
+        top = obj
+        while top.parent is not None:
+            top = top.parent
+        self.stats.instance_names[instance_id] = (obj.name, top.name)
         if not instance.is_instance:
             self.stats.placements[obj.original.as_pointer()] = ("instance", instance_id)
             self.stats.terminators[obj.original.as_pointer()] = terminator

@@ -142,6 +142,13 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
             if hasattr(layer, flag):
                 column.prop(layer, flag)
         column.prop(layer.sunlit, "use_pass_shadow_catcher")
+        column = layout.column(heading="Cryptomatte")
+        for flag in ("use_pass_cryptomatte_object", "use_pass_cryptomatte_material",
+                     "use_pass_cryptomatte_asset"):
+            if hasattr(layer, flag):
+                column.prop(layer, flag, text=flag.rsplit("_", 1)[-1].title())
+        if hasattr(layer, "pass_cryptomatte_depth"):
+            column.prop(layer, "pass_cryptomatte_depth", text="Levels")
 
 
 class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):

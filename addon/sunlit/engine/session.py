@@ -20,7 +20,7 @@ import bpy
 import numpy as np
 
 from .. import compat, native, world_hdri
-from . import denoise, export
+from . import cryptomatte, denoise, export
 
 from ..materials.export import MaterialCache, MaterialError
 from ..sun.lighting import world_lighting
@@ -232,6 +232,7 @@ class FrameRender:
             self.export_stats = export.export_scene(self.depsgraph, self.native_scene,
                                                     materials)
             self.material_pass_indices = dict(materials.pass_indices)
+            self.material_names = dict(materials.names)
             for text in self.export_stats.warnings + list(getattr(materials, "warnings", [])):
                 self._warn(text)
             environment = self._environment()
@@ -266,7 +267,11 @@ class FrameRender:
                           light_groups=len(self.light_groups),
                           # View Layer > Passes > Light: Diffuse, Glossy,
                           # Transmission, Emission, Environment.
-                          light_passes=int(bool(light_passes_wanted(self.depsgraph.view_layer))))
+                          light_passes=int(bool(light_passes_wanted(self.depsgraph.view_layer))),
+                          # View Layer > Passes > Cryptomatte: its Levels
+                          # of coverage, kept when a type is asked for.
+                          cryptomatte_ranks=(cryptomatte.levels(self.depsgraph.view_layer)
+                                             if self.cryptomatte else 0))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -277,6 +282,11 @@ class FrameRender:
         except (export.ExportError, MaterialError) as error:
             raise RenderFailed(str(error)) from error
         return self
+
+    @property
+    def cryptomatte(self):
+        """Whether the view layer asks for a Cryptomatte type."""
+        return bool(cryptomatte.wanted(self.depsgraph.view_layer))
 
     @property
     def shadow_catcher_pass(self):
@@ -305,6 +315,13 @@ class FrameRender:
         passes.update(self.light_group_passes())
         for _, spec, library_pass in light_passes_wanted(self.depsgraph.view_layer):
             passes[compat.pass_name(spec[0])] = self.render.read_pass(library_pass, flip=True)
+        if final and self.cryptomatte:
+            # The coverage of every sample, once the render has ended; its
+            # manifest goes into the result's metadata (run: sink.stamp).
+            crypto, self.stamp_fields = cryptomatte.layer_passes(
+                self.render, self.depsgraph.view_layer, self.export_stats.instance_names,
+                self.material_names)
+            passes.update(crypto)
         if self.values["use_denoising"]:
             passes["Noisy Image"] = combined
             if final:
@@ -423,9 +440,12 @@ class FrameRender:
         cancelled = cancelled or status == "cancelled"
         progress = self.render.progress
         if progress["passes_done"] > shown or shown == 0 or (
-                self.values["use_denoising"] and not cancelled):
+                (self.values["use_denoising"] or self.cryptomatte) and not cancelled):
             said = len(self.warnings)
+            self.stamp_fields = []
             sink.update(self.passes(final=not cancelled), final=True)
+            if self.stamp_fields and hasattr(sink, "stamp"):
+                sink.stamp(self.stamp_fields)
             for text in self.warnings[said:]:  # the denoiser's, if any
                 sink.report({"WARNING"}, text)
         if progress["passes_done"] > shown:

@@ -1271,8 +1271,10 @@ class MaterialCache:
         # Library material index -> the mesh attributes its program reads.
         self._attributes = {}
         self._last_attributes = frozenset()
-        # Library material index -> its Blender material's pass index.
+        # Library material index -> its Blender material's pass index, and
+        # its name (Cryptomatte Material; "" for the default material).
         self.pass_indices = {}
+        self.names = {}
 
     def _warn(self, text):
         if text not in self._seen_warnings:
@@ -1281,7 +1283,7 @@ class MaterialCache:
 
     def material_index(self, scene, blender_material):
         if scene is not self._scene:
-            self._scene, self._indices, self.pass_indices = scene, {}, {}
+            self._scene, self._indices, self.pass_indices, self.names = scene, {}, {}, {}
         key = _material_key(blender_material)
         index = self._indices.get(key)
         if index is None:
@@ -1291,6 +1293,7 @@ class MaterialCache:
             self._attributes[index] = self._last_attributes
             # Material > Settings > Pass Index, for the IndexMA pass.
             self.pass_indices[index] = int(getattr(blender_material, "pass_index", 0) or 0)
+            self.names[index] = blender_material.name if blender_material is not None else ""
         return index
 
     def attributes(self, index):

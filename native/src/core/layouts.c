@@ -661,6 +661,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, data_passes),
     FIELD(sunlit_render_params, light_groups),
     FIELD(sunlit_render_params, light_passes),
+    FIELD(sunlit_render_params, cryptomatte_ranks),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1100,6 +1101,10 @@ static const sunlit__enum_constant render_state_constants[] = {
     CONSTANT(SUNLIT_RENDER_CANCELLED),
     CONSTANT(SUNLIT_RENDER_FAILED),
 };
+static const sunlit__enum_constant id_kind_constants[] = {
+    CONSTANT(SUNLIT_ID_INSTANCE),
+    CONSTANT(SUNLIT_ID_MATERIAL),
+};
 static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_COMBINED),
     CONSTANT(SUNLIT_PASS_ALBEDO),
@@ -1162,6 +1167,7 @@ static const sunlit__enum_layout enums[] = {
     ENUM(sunlit_sampler, sampler_constants),
     ENUM(sunlit_render_state, render_state_constants),
     ENUM(sunlit_pass, pass_constants),
+    ENUM(sunlit_id_kind, id_kind_constants),
 };
 
 #define LAYOUT_COUNT ((int)(sizeof layouts / sizeof layouts[0]))

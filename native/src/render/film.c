@@ -41,6 +41,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->group_block, film->group_block_bytes);
     if (film->light_block)
         sunlit__free_zeroed_block(film->light_block, film->light_block_bytes);
+    if (film->id_block)
+        sunlit__free_zeroed_block(film->id_block, film->id_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);

@@ -114,6 +114,14 @@ typedef struct sunlit__film {
     float *light_sum;
     void *light_block;
     size_t light_block_bytes;
+    /* Cryptomatte coverage (sunlit__film_enable_ids; NULL without): for
+     * each kind of id (sunlit_id_kind), id_ranks slots per pixel of an id
+     * (-1: empty) and the samples that met it. */
+    int id_ranks;
+    int32_t *id_slot[2];
+    uint32_t *id_count[2];
+    void *id_block;
+    size_t id_block_bytes;
     int catcher_separate;  /* sunlit_render_params.shadow_catcher_pass */
     int film_transparent;  /* sunlit_render_params.film_transparent */
     void *catcher_block;
@@ -179,6 +187,26 @@ static inline void sunlit__film_add_groups(sunlit__film *film, int64_t index,
  * contract of sunlit__film_read, 3 channels). */
 void sunlit__film_read_group(sunlit__film *film, int group, float *buffer, int channels,
                              size_t row_stride_bytes, int flip_vertical);
+
+/* Bytes per pixel a rank of Cryptomatte coverage costs: an id and a count
+ * for each of the two kinds of id. */
+#define SUNLIT__FILM_ID_BYTES_PER_RANK (2 * (sizeof(int32_t) + sizeof(uint32_t)))
+
+/* Give a created film `ranks` ranks of Cryptomatte coverage (1 ..
+ * SUNLIT_MAX_CRYPTOMATTE_RANKS; every id -1). Fails naming `function` when
+ * memory runs out. */
+sunlit_status sunlit__film_enable_ids(sunlit__film *film, int ranks, const char *function);
+
+/* A sample whose first surface had instance `instance` and material
+ * `material` (the data passes' ids), after sunlit__film_add of the same
+ * sample: each kind's id counted in its slot, or in the first empty one;
+ * dropped when the pixel's slots hold other ids (film_ids.c). */
+void sunlit__film_add_ids(sunlit__film *film, int64_t index, int32_t instance,
+                          int32_t material);
+
+/* The coverage of `kind` (sunlit_render_read_cryptomatte's contract). */
+void sunlit__film_read_ids(const sunlit__film *film, sunlit_id_kind kind, int32_t *ids,
+                           float *coverage, int flip_vertical);
 
 /* Give a created film the light passes (params.light_passes): 396 bytes a
  * pixel (the sums and both snapshots' passes). Fails naming `function`

@@ -268,6 +268,10 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "and transmission direct, indirect and colour, emission and "
                             "environment)",
                             fn, p->light_passes);
+    if (p->cryptomatte_ranks < 0 || p->cryptomatte_ranks > SUNLIT_MAX_CRYPTOMATTE_RANKS)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.cryptomatte_ranks %d is outside 0 (none) .. %d", fn,
+                            p->cryptomatte_ranks, SUNLIT_MAX_CRYPTOMATTE_RANKS);
     if (p->sampler != SUNLIT_SAMPLER_INDEPENDENT && p->sampler != SUNLIT_SAMPLER_SOBOL)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.sampler %d must be SUNLIT_SAMPLER_INDEPENDENT (0) or "
@@ -333,6 +337,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     }
     if (p.data_passes) {
         status = sunlit__film_enable_data(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
+    if (p.cryptomatte_ranks > 0) {
+        status = sunlit__film_enable_ids(&r->film, p.cryptomatte_ranks, fn);
         if (status != SUNLIT_OK) {
             sunlit__film_free(&r->film);
             free(r);
@@ -561,6 +573,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
             sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
         if (r->film.light_sum)
             sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
+        if (r->film.id_ranks && result.first_hit)
+            sunlit__film_add_ids(&r->film, index, result.first_instance, result.first_material);
         if (s == 0 && r->film.depth && result.first_hit)
             record_data(r, index, &result);
         for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d)
@@ -1049,6 +1063,34 @@ sunlit_status sunlit_render_read_light_group(const sunlit_render *render, int gr
         return status;
     sunlit__film_read_group((sunlit__film *)&render->film, group, buffer, channels,
                             row_stride_bytes, flip_vertical);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit_render_read_cryptomatte(const sunlit_render *render, sunlit_id_kind kind,
+                                             int32_t *ids, float *coverage, int flip_vertical)
+{
+    static const char fn[] = "sunlit_render_read_cryptomatte";
+    if (!render || !ids || !coverage)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
+                            !render ? "render" : !ids ? "ids" : "coverage");
+    if (kind != SUNLIT_ID_INSTANCE && kind != SUNLIT_ID_MATERIAL)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: kind %d is not a sunlit_id_kind (0 instance, 1 material)", fn,
+                            (int)kind);
+    if (!render->film.id_ranks)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the render keeps no Cryptomatte coverage: set "
+                            "params.cryptomatte_ranks to 1 .. %d",
+                            fn, SUNLIT_MAX_CRYPTOMATTE_RANKS);
+    sunlit_render *r = (sunlit_render *)render;
+    pthread_mutex_lock(&r->lock);
+    sunlit_render_state state = r->progress.state;
+    pthread_mutex_unlock(&r->lock);
+    if (state == SUNLIT_RENDER_RUNNING)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: the render is running: read the coverage once it has ended",
+                            fn);
+    sunlit__film_read_ids(&render->film, kind, ids, coverage, flip_vertical);
     return SUNLIT_OK;
 }
 
