@@ -2723,7 +2723,8 @@ class Shader(_Handle):
 
 MATERIAL_TYPES = {"lambert": 0, "conductor": 1, "dielectric": 2,
                   "thin-glass": 3, "coat": 4, "mix": 5, "emission": 6,
-                  "table": 7, "disney-diffuse": 8, "add": 9, "sheen-3x": 10}
+                  "table": 7, "disney-diffuse": 8, "add": 9, "sheen-3x": 10,
+                  "holdout": 11}
 # sunlit_fresnel_model: a CONDUCTOR's fresnel_schlick field.
 FRESNEL_MODELS = {"complex": 0, "schlick": 1, "principled-3x": 2}
 METALS = {"aluminium": 0, "chromium": 1, "gold": 2, "silver": 3, "copper": 4}

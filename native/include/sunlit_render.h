@@ -109,7 +109,15 @@ typedef enum sunlit_material_type {
      * Burley's and Cycles' sheen term, outside the diffuse's). Meant to be
      * added to a DISNEY_DIFFUSE (ADD, its weight the sheen); cosine-weighted
      * sampling. Appended in 0.3. */
-    SUNLIT_MATERIAL_SHEEN_3X = 10
+    SUNLIT_MATERIAL_SHEEN_3X = 10,
+    /* Blender's Holdout shader: black, scattering nothing, casting its
+     * shadow; where the camera sees it (directly or through cut-out holes)
+     * its weight in the tree (the mixes' and adds' weights down to it,
+     * clamped to 1) is taken out of the pixel's alpha, as Cycles' holdout
+     * closure makes the film transparent by its weight
+     * (sunlit_scene_set_instance_holdout holds out a whole instance).
+     * Appended in 0.3. */
+    SUNLIT_MATERIAL_HOLDOUT = 11
 } sunlit_material_type;
 
 /* CONDUCTOR's Fresnel (the fresnel_schlick field). */

@@ -542,6 +542,8 @@ class _Builder:
             return self.add_shader(node, depth)
         if kind == "ShaderNodeBsdfTransparent":
             return self.transparent(node)
+        if kind == "ShaderNodeHoldout":
+            return _Closure(_HOLDOUT)
         return self.unsupported(node)
 
     def group_shader(self, node, output, depth):
@@ -1032,6 +1034,9 @@ _PRINCIPLED_IGNORED = (
 # Black and scattering nothing: the library's EMISSION type with no
 # emission (an unconnected shader socket in Cycles).
 _BLACK = ("emission", {}, None, None)
+# Blender's Holdout shader: the library's HOLDOUT type (black to every
+# ray; where the camera sees it, its weight leaves the pixel's alpha).
+_HOLDOUT = ("holdout", {}, None, None)
 
 
 def _lambert(colour):

@@ -875,6 +875,7 @@ static const sunlit__enum_constant material_type_constants[] = {
     CONSTANT(SUNLIT_MATERIAL_DISNEY_DIFFUSE),
     CONSTANT(SUNLIT_MATERIAL_ADD),
     CONSTANT(SUNLIT_MATERIAL_SHEEN_3X),
+    CONSTANT(SUNLIT_MATERIAL_HOLDOUT),
 };
 static const sunlit__enum_constant fresnel_model_constants[] = {
     CONSTANT(SUNLIT_FRESNEL_COMPLEX),

@@ -237,7 +237,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
                                              "sunlit_material_params", FN);
     if (status != SUNLIT_OK)
         return status;
-    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_SHEEN_3X)
+    if ((int)p.type < 0 || (int)p.type > SUNLIT_MATERIAL_HOLDOUT)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, FN ": unknown type %d", (int)p.type);
     for (int c = 0; c < 3; ++c)
         if (!in_range(p.emission_rgb[c], 0.0, 1e30))
@@ -422,6 +422,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
     case SUNLIT_MATERIAL_COAT:
     case SUNLIT_MATERIAL_EMISSION:
     case SUNLIT_MATERIAL_SHEEN_3X:
+    case SUNLIT_MATERIAL_HOLDOUT:
         n->opaque = 1;
         break;
     case SUNLIT_MATERIAL_MIX:

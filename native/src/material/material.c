@@ -767,6 +767,7 @@ void sunlit__material_eval(const sunlit__material *m, const float wo[3], const f
     }
     case SUNLIT__MAT_THIN_GLASS:
     case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_HOLDOUT:
         return;
     case SUNLIT__MAT_COAT: {
         /* The base in the shading frame, the coat's lobe and layering in
@@ -914,6 +915,7 @@ float sunlit__material_pdf(const sunlit__material *m, const float wo[3], const f
     }
     case SUNLIT__MAT_THIN_GLASS:
     case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_HOLDOUT:
         return 0.0f;
     case SUNLIT__MAT_COAT: {
         float oc[3], ic[3];
@@ -1180,6 +1182,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
         return;
     }
     case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_HOLDOUT:
         no_sample(s);
         return;
     case SUNLIT__MAT_COAT: {

@@ -62,7 +62,8 @@ typedef enum sunlit__material_kind {
     SUNLIT__MAT_TABLE,
     SUNLIT__MAT_DISNEY_DIFFUSE,
     SUNLIT__MAT_ADD,
-    SUNLIT__MAT_SHEEN_3X
+    SUNLIT__MAT_SHEEN_3X,
+    SUNLIT__MAT_HOLDOUT
 } sunlit__material_kind;
 
 /* Points of the coat's directional albedo table E_c(cos theta). */
@@ -301,6 +302,9 @@ const sunlit__material *sunlit__material_node(const sunlit_material *material);
  * estimation can reach it); 0 for pure mirrors, smooth glass, thin glass
  * and pure emitters. */
 int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m);
+/* The weight of the tree's holdout leaves (SUNLIT_MATERIAL_HOLDOUT): a
+ * mix's and an add's weights down to them, clamped to [0, 1]; 0 without. */
+float sunlit__bsdf_holdout_weight(const sunlit__material *m);
 /* 1 for a BSDF that only emits (scatters nothing). */
 int sunlit__bsdf_is_emitter_only(const sunlit__material *m);
 /* The denoising albedo at cos theta_o = mu: closed forms for the analytic

@@ -22,6 +22,7 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
         return m->alpha > 0.0f;
     case SUNLIT__MAT_THIN_GLASS:
     case SUNLIT__MAT_EMISSION:
+    case SUNLIT__MAT_HOLDOUT:
         return 0;
     case SUNLIT__MAT_COAT:
         return m->alpha > 0.0f || sunlit__bsdf_has_smooth_lobe(m->base);
@@ -30,6 +31,26 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m)
         return sunlit__bsdf_has_smooth_lobe(m->base) || sunlit__bsdf_has_smooth_lobe(m->second);
     }
     return 0;
+}
+
+float sunlit__bsdf_holdout_weight(const sunlit__material *m)
+{
+    float w;
+    switch (m->kind) {
+    case SUNLIT__MAT_HOLDOUT:
+        return 1.0f;
+    case SUNLIT__MAT_MIX:
+        w = (1.0f - m->weight) * sunlit__bsdf_holdout_weight(m->base) +
+            m->weight * sunlit__bsdf_holdout_weight(m->second);
+        break;
+    case SUNLIT__MAT_ADD:
+        w = sunlit__bsdf_holdout_weight(m->base) +
+            m->weight * sunlit__bsdf_holdout_weight(m->second);
+        break;
+    default: /* a coat's base is opaque and lit: no holdout under it */
+        return 0.0f;
+    }
+    return w < 1.0f ? w : 1.0f;
 }
 
 int sunlit__bsdf_is_emitter_only(const sunlit__material *m)
@@ -114,6 +135,7 @@ static void analytic_albedo(const sunlit__material *m, float mu, float out[3])
     }
     case SUNLIT__MAT_EMISSION:
     case SUNLIT__MAT_TABLE:
+    case SUNLIT__MAT_HOLDOUT:
         out[0] = out[1] = out[2] = 0.0f;
         return;
     }
@@ -184,6 +206,7 @@ static void analytic_lobes(const sunlit__material *m, float mu, float out[SUNLIT
     }
     case SUNLIT__MAT_EMISSION:
     case SUNLIT__MAT_TABLE:
+    case SUNLIT__MAT_HOLDOUT:
         return;
     }
 }

@@ -943,6 +943,22 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             travelled += hit.t;
             continue;
         }
+        if (depth == 0 && hit_any > 0) {
+            /* The Holdout shader the camera sees (sunlit.h,
+             * SUNLIT_MATERIAL_HOLDOUT): its weight leaves the alpha, the
+             * rest of the material renders (its holdout leaves are black);
+             * held out entirely, the surface is a hole as a held-out
+             * instance is. */
+            float held = sunlit__bsdf_holdout_weight(hit.material);
+            if (held > 0.0f) {
+                out->alpha = 1.0f - held;
+                if (held >= 1.0f) {
+                    pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth,
+                                  delta_bounce, pdf_b);
+                    break;
+                }
+            }
+        }
         if (depth == 0 && hit_any > 0 && !p.catcher_run) {
             out->first_hit = 1;
             copy3(out->first_position, hit.position);
