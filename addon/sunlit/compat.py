@@ -433,6 +433,16 @@ def shadow_catcher(obj):
     return bool(getattr(getattr(obj, "cycles", None), "is_shadow_catcher", False))
 
 
+def transparent_glass(scene):
+    """(on, roughness threshold) of Film > Transparent > Transparent Glass,
+    which the Cycles add-on keeps (scene.cycles.film_transparent_glass and
+    film_transparent_roughness, 3.x to 5.0; Cycles compares the threshold
+    with the closure's GGX alpha). (False, 0.1) without the Cycles add-on."""
+    cycles = getattr(scene, "cycles", None)
+    return (bool(getattr(cycles, "film_transparent_glass", False)),
+            float(getattr(cycles, "film_transparent_roughness", 0.1)))
+
+
 def bounce_visible(obj):
     """{"diffuse": bool, "glossy": bool, "transmission": bool}: which bounce
     rays see `obj` (Object.visible_diffuse, _glossy, _transmission, 2.91+,

@@ -2956,7 +2956,8 @@ class _RenderParams(_Struct):
                 ("samples_per_pass", _c_int), ("sampler", _c_int),
                 ("film_transparent", _c_int), ("shadow_catcher_pass", _c_int),
                 ("data_passes", _c_int), ("light_groups", _c_int),
-                ("light_passes", _c_int), ("cryptomatte_ranks", _c_int)]
+                ("light_passes", _c_int), ("cryptomatte_ranks", _c_int),
+                ("transparent_glass", _c_int), ("transparent_glass_roughness", _c_double)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3289,7 +3290,8 @@ def render_params(**fields):
     keyword (width, height, samples, noise_threshold, time_limit_s,
     max_bounces, seed, border_x, ..., samples_per_pass, sampler,
     film_transparent, shadow_catcher_pass, data_passes, light_groups,
-    light_passes, cryptomatte_ranks). Integer
+    light_passes, cryptomatte_ranks, transparent_glass,
+    transparent_glass_roughness). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

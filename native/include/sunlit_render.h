@@ -1457,6 +1457,15 @@ typedef struct sunlit_render_params {
      * kept per pixel for each kind of id, 0 (default) none, at most
      * SUNLIT_MAX_CRYPTOMATTE_RANKS; 16 bytes a pixel a rank. */
     int cryptomatte_ranks;
+    /* Appended in 0.3. With film_transparent, Cycles' Transparent Glass
+     * (Film > Transparent > Transparent Glass): 1 lets camera rays that
+     * only passed through glass, each crossing a transmission of GGX alpha
+     * at most transparent_glass_roughness (a dielectric's refraction or
+     * thin glass), leave the background out as well: what they carry of
+     * it is taken from alpha instead of added to the colour; 0 (default):
+     * the background seen through glass is in the colour, alpha 1. */
+    int transparent_glass;
+    double transparent_glass_roughness; /* GGX alpha, [0, 1]; default 0.1 (Cycles') */
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0

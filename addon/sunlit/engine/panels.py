@@ -100,6 +100,14 @@ class RENDER_PT_sunlit_film(SunlitRenderPanel, bpy.types.Panel):
         layout.use_property_decorate = False
         layout.prop(context.scene.sunlit, "filter_width")
         layout.prop(context.scene.render, "film_transparent")
+        cycles = getattr(context.scene, "cycles", None)
+        if cycles is not None and hasattr(cycles, "film_transparent_glass"):
+            column = layout.column()
+            column.active = context.scene.render.film_transparent
+            column.prop(cycles, "film_transparent_glass", text="Transparent Glass")
+            row = column.row()
+            row.active = context.scene.render.film_transparent and cycles.film_transparent_glass
+            row.prop(cycles, "film_transparent_roughness", text="Roughness Threshold")
 
 
 class RENDER_PT_sunlit_performance(SunlitRenderPanel, bpy.types.Panel):

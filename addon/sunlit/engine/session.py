@@ -257,6 +257,11 @@ class FrameRender:
                           # Film > Transparent: no background in colour;
                           # alpha is the share of camera rays that hit.
                           film_transparent=int(bool(self.scene.render.film_transparent)),
+                          # Film > Transparent > Transparent Glass (Cycles'
+                          # settings, read where the Cycles add-on keeps them).
+                          transparent_glass=int(compat.transparent_glass(self.scene)[0]),
+                          transparent_glass_roughness=min(max(
+                              compat.transparent_glass(self.scene)[1], 0.0), 1.0),
                           # View Layer > Passes > Shadow Catcher: the matte
                           # and the ratio apart, else the approximate one.
                           shadow_catcher_pass=int(self.shadow_catcher_pass),

@@ -662,6 +662,8 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, light_groups),
     FIELD(sunlit_render_params, light_passes),
     FIELD(sunlit_render_params, cryptomatte_ranks),
+    FIELD(sunlit_render_params, transparent_glass),
+    FIELD(sunlit_render_params, transparent_glass_roughness),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

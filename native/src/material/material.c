@@ -1044,6 +1044,7 @@ static void sample_pair(const sunlit__material *m, const float wo[3], float u1, 
     finish_from_eval(m, wo, b.flags, s);
     s->eta_scale = b.eta_scale;
     s->lobe = b.lobe;
+    s->roughness = b.roughness;
 }
 
 void sunlit__material_sample(const sunlit__material *m, const float wo[3], float u1, float u2,
@@ -1158,6 +1159,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             sunlit__material_from_node(m, s->wi, s->wi);
         s->lobe = s->flags & SUNLIT__BSDF_TRANSMISSION ? SUNLIT__LOBE_TRANSMISSION
                                                        : SUNLIT__LOBE_GLOSSY;
+        s->roughness = m->alpha;
         return; /* knows its own side */
     }
     case SUNLIT__MAT_THIN_GLASS: {
@@ -1177,6 +1179,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             s->flags = SUNLIT__BSDF_TRANSMISSION | SUNLIT__BSDF_DELTA;
             s->lobe = SUNLIT__LOBE_TRANSMISSION;
         }
+        s->roughness = 0.0f;
         for (int c = 0; c < 3; ++c)
             s->value[c] = s->weight[c] * s->pdf_w;
         return;
@@ -1236,6 +1239,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
                 finish_from_eval(m, o, b.flags, s);
             }
             s->lobe = b.lobe;
+            s->roughness = b.roughness;
         }
         break;
     }

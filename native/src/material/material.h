@@ -250,8 +250,11 @@ typedef struct sunlit__bsdf_sample {
     /* f |cos theta_i| of the sample (delta: the lobe's mass), so that
      * composites can mix samples: weight = value / pdf_w. */
     float value[3];
-    /* The kind of lobe that drew it (SUNLIT__LOBE_*). */
+    /* The kind of lobe that drew it (SUNLIT__LOBE_*), and for a
+     * transmission the GGX alpha of that lobe (0: smooth; Cycles'
+     * Transparent Glass threshold reads it). */
     int lobe;
+    float roughness;
 } sunlit__bsdf_sample;
 
 /* f_s |cos theta_i| (no delta components). */

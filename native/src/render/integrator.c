@@ -125,6 +125,11 @@ typedef struct path {
     uint32_t dim_base;             /* the current bounce's first Sobol dimension */
     sunlit__path_result *out;
     int film_transparent;          /* escaping camera rays bring back nothing */
+    /* The path still sees the background as the film does: a camera ray
+     * with film_transparent, and after it only crossings of glass under
+     * Transparent Glass (trace_path); escaping, it brings back nothing and
+     * takes its throughput out of alpha. */
+    int see_through;
     /* The shadow catcher (sunlit__integrate): the view rays are traced
      * in, whether this is the catcher view's path, and whether the path
      * has reached its catcher (contributions from then on are the
@@ -711,10 +716,18 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
 
     if (!hit_any) {
         /* A transparent film shows no background: alpha (the share of
-         * camera rays that hit) carries what covers it. */
-        if (!(camera_ray && p->film_transparent))
+         * camera rays that hit) carries what covers it; through glass
+         * (Transparent Glass) alpha loses what the glass lets through. */
+        if (!p->see_through) {
             escape(p, throughput, dir, camera_view, delta_bounce, pdf_b, depth, located);
-        else if (p->light_passes && !p->catcher_run && p->env)
+            return;
+        }
+        if (!camera_ray) {
+            float through = (throughput[0] + throughput[1] + throughput[2]) / 3.0f;
+            if (isfinite(through))
+                p->out->alpha = fmaxf(0.0f, p->out->alpha - through);
+        }
+        if (p->light_passes && !p->catcher_run && p->env)
             book_background(p, throughput, dir);
         return;
     }
@@ -847,6 +860,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.dim_base = CAMERA_DIMS;
     p.out = out;
     p.film_transparent = params->film_transparent;
+    p.see_through = params->film_transparent;
     p.view = view;
     p.light_groups = params->light_groups;
     p.map_group = sunlit__scene_map_light_group(scene);
@@ -1056,6 +1070,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         delta_bounce = (s.flags & SUNLIT__BSDF_DELTA) != 0;
         pdf_b = s.pdf_w;
         ray_lobe = s.lobe;
+        /* Cycles' Transparent Glass: the background stays transparent
+         * through refractions no rougher than the threshold. */
+        p.see_through = p.see_through && params->transparent_glass &&
+                        s.lobe == SUNLIT__LOBE_TRANSMISSION &&
+                        s.roughness <= params->transparent_glass_roughness;
 
         if ((s.flags & SUNLIT__BSDF_TRANSMISSION) && s.eta_scale > 0.0f)
             eta_scale *= s.eta_scale;

@@ -57,6 +57,10 @@ typedef struct sunlit__integrator_params {
     /* sunlit_render_params.light_passes: the path books its light into
      * sunlit__path_result.light too. */
     int light_passes;
+    /* sunlit_render_params.transparent_glass (with film_transparent) and
+     * its roughness threshold (a GGX alpha). */
+    int transparent_glass;
+    float transparent_glass_roughness;
     /* The shadow catcher's second path traced for every split sample,
      * even where the main path met nothing but catchers and so already is
      * it (sunlit__integrate): 0 in renders; the tests set it to check that

@@ -160,6 +160,8 @@ void sunlit_render_params_init(sunlit_render_params *params)
      * 0.57 of the independent sampler's, and the adaptive stop only grows
      * conservative with it. */
     params->sampler = SUNLIT_SAMPLER_SOBOL;
+    /* Cycles' Transparent Glass roughness threshold (its default). */
+    params->transparent_glass_roughness = 0.1;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -262,6 +264,15 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.data_passes %d must be 0 (none) or 1 (depth, instance id "
                             "and material index)",
                             fn, p->data_passes);
+    if (p->transparent_glass != 0 && p->transparent_glass != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.transparent_glass %d must be 0 or 1", fn,
+                            p->transparent_glass);
+    if (!(p->transparent_glass_roughness >= 0.0 && p->transparent_glass_roughness <= 1.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.transparent_glass_roughness %g is outside 0 .. 1 (a GGX "
+                            "alpha)",
+                            fn, p->transparent_glass_roughness);
     if (p->light_passes != 0 && p->light_passes != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.light_passes %d must be 0 (none) or 1 (diffuse, glossy "
@@ -374,6 +385,8 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.film_transparent = p.film_transparent;
     r->integrator.light_groups = p.light_groups;
     r->integrator.light_passes = p.light_passes;
+    r->integrator.transparent_glass = p.film_transparent && p.transparent_glass;
+    r->integrator.transparent_glass_roughness = (float)p.transparent_glass_roughness;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;
