@@ -1466,6 +1466,17 @@ typedef struct sunlit_render_params {
      * the background seen through glass is in the colour, alpha 1. */
     int transparent_glass;
     double transparent_glass_roughness; /* GGX alpha, [0, 1]; default 0.1 (Cycles') */
+    /* Appended in 0.3. 1: the film also keeps the mist pass
+     * (SUNLIT_PASS_MIST, 12 bytes a pixel), Cycles' Mist: per sample, the
+     * first surface's distance from the camera (perspective: from its
+     * position; orthographic: along its view axis), d, as
+     * m = clamp((d - mist_start) / mist_depth, 0, 1) ^ mist_exponent, and
+     * 1 where the camera ray meets no surface; the pass is the samples'
+     * mean. mist_start >= 0, mist_depth > 0 (scene units), mist_exponent
+     * > 0 (Blender's falloff: Quadratic 2, Linear 1, Inverse Quadratic
+     * 0.5). Defaults: off, 5, 25, 2 (Blender's world defaults). */
+    int mist;
+    double mist_start, mist_depth, mist_exponent;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1605,7 +1616,10 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_TRANSMISSION_INDIRECT = 17,
     SUNLIT_PASS_TRANSMISSION_COLOR = 18,
     SUNLIT_PASS_EMISSION = 19,
-    SUNLIT_PASS_ENVIRONMENT = 20
+    SUNLIT_PASS_ENVIRONMENT = 20,
+    /* The mist (params.mist), 1 channel, 0 near .. 1 far and where nothing
+     * is hit. */
+    SUNLIT_PASS_MIST = 21
 } sunlit_pass;
 
 /* The most ranks of Cryptomatte coverage a render keeps per pixel and kind

@@ -15,6 +15,9 @@ Checks:
 - IndexOB and IndexMA equal Cycles' on every pixel but the outlines (a
   pixel whose 3 x 3 neighbourhood holds one index only, in both engines),
   and every index the scene sets shows;
+- Mist (World > Mist Pass, linear from 2 over 8 units): within 2e-3 of
+  Cycles' on those pixels (the depth's spread below over the mist's 8
+  units), 1 where the world is seen;
 - Depth: within 1e-3 relative of Cycles' on those pixels (the first
   samples of the two engines land apart within the filter's 0.01 px at
   grazing angles), and the same
@@ -52,6 +55,10 @@ def build():
     layer.use_pass_z = True
     layer.use_pass_object_index = True
     layer.use_pass_material_index = True
+    layer.use_pass_mist = True
+    # World > Mist Pass: a linear falloff from 2 over 8 scene units.
+    mist = scene.world.mist_settings
+    mist.start, mist.depth, mist.falloff = 2.0, 8.0, "LINEAR"
     return scene
 
 
@@ -66,7 +73,7 @@ def render(scene, folder, engine):
                                             multilayer=True))
     layer = scene.view_layers[0].name
     out = {}
-    for name, channel in (("Depth", "Z"), ("IndexOB", "X"), ("IndexMA", "X")):
+    for name, channel in (("Depth", "Z"), ("IndexOB", "X"), ("IndexMA", "X"), ("Mist", "Z")):
         key = "%s.%s.%s" % (layer, et.compat.pass_name(name), channel)
         if key in channels:
             out[name] = channels[key].astype(np.float64)
@@ -96,9 +103,9 @@ def main(checks):
             changed = render(scene, folder, "SUNLIT")
             bpy.data.objects["cube"].pass_index = OBJECT_INDICES["cube"]
         for engine in ("SUNLIT", "CYCLES"):
-            checks.check("%s: Depth, IndexOB and IndexMA in the multilayer EXR" % engine,
-                         len(got[engine]) == 3, ", ".join(sorted(got[engine])))
-        if any(len(got[e]) != 3 for e in got):
+            checks.check("%s: Depth, IndexOB, IndexMA and Mist in the multilayer EXR" % engine,
+                         len(got[engine]) == 4, ", ".join(sorted(got[engine])))
+        if any(len(got[e]) != 4 for e in got):
             return
         sunlit_, cycles = got["SUNLIT"], got["CYCLES"]
         inside = np.ones(cycles["IndexOB"].shape, bool)
@@ -129,6 +136,19 @@ def main(checks):
                      bool(world.any()) and bool(np.all(sunlit_["Depth"][world] ==
                                                        cycles["Depth"][world])),
                      "%d pixels" % int(world.sum()))
+        # Mist: the mean over each pixel's samples in both engines (their
+        # own 4 samples within the 0.01 px filter), so away from the
+        # outlines within what the depth's spread gives.
+        mist_error = float(np.abs(sunlit_["Mist"] - cycles["Mist"])[inside].max())
+        print("data passes: Mist: from %.3f to %.3f, worst difference %.2e away from the "
+              "outlines" % (float(cycles["Mist"].min()), float(cycles["Mist"].max()),
+                            mist_error))
+        # The depth's 1e-3 (of about 10 units) over the mist's 8 units.
+        checks.check("Mist: within 2e-3 of Cycles' away from the outlines, 1 on the world, a "
+                     "range of values", mist_error <= 2e-3 and
+                     bool(np.all(sunlit_["Mist"][world] == 1.0)) and
+                     float(cycles["Mist"][inside].max() - cycles["Mist"][inside].min()) > 0.2,
+                     "worst %.2e" % mist_error)
         cube = inside & (cycles["IndexOB"] == OBJECT_INDICES["cube"])
         checks.check("control: the cube's pass index changed shows as 4 on its pixels",
                      bool(cube.any()) and bool(np.all(changed["IndexOB"][cube] == 4)))

@@ -17,7 +17,8 @@
  *     miss the ground); the cube held out: 1e10 and -1 there;
  *   - the film's bytes: 36 a pixel more (213 + 36);
  *   - bad input: data_passes 2, and a data pass read from a render
- *     without them, refused naming the field.
+ *     without them, refused naming the field;
+ *   - the mist pass (params.mist): see test_mist.
  */
 #include "check.h"
 #include "render_scene.h"
@@ -160,6 +161,93 @@ static void test_bad_input(sunlit_scene *scene)
     sunlit_render_destroy(render);
 }
 
+/* The mist pass (params.mist; start 3, depth 6, linear): on each ground
+ * pixel, clamp((distance from the camera - 3) / 6, 0, 1) of the ground
+ * point through its centre, within what the 0.01 px filter's reach gives;
+ * 1 where the sky is seen (instance -1 in the data passes); quadratic is
+ * the square of linear (the same samples); bad input refused. */
+static void test_mist(sunlit_scene *scene)
+{
+    sunlit_render_params p = params(1);
+    p.mist = 1;
+    p.mist_start = 3.0;
+    p.mist_depth = 6.0;
+    p.mist_exponent = 1.0;
+    float *linear = malloc(sizeof(float) * PIXELS), *square = malloc(sizeof(float) * PIXELS);
+    float *ids = malloc(sizeof(float) * PIXELS);
+    sunlit_render *render = NULL;
+    CHECK(linear && square && ids);
+    if (!linear || !square || !ids) {
+        free(linear);
+        free(square);
+        free(ids);
+        return;
+    }
+    CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render) {
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_MIST, linear, 1, 0, 0));
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, ids, 1, 0, 0));
+        sunlit_render_destroy(render);
+    }
+    p.mist_exponent = 2.0;
+    CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render) {
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_MIST, square, 1, 0, 0));
+        sunlit_render_destroy(render);
+    }
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    const double eye[3] = {camera.camera_to_world[3], camera.camera_to_world[7],
+                           camera.camera_to_world[11]};
+    int ground = 0, ground_wrong = 0, sky = 0, sky_wrong = 0, square_wrong = 0;
+    for (int y = 0; y < HEIGHT; ++y)
+        for (int x = 0; x < WIDTH; ++x) {
+            int i = y * WIDTH + x;
+            /* The mist over the filter's reach: its corners bound it. */
+            double lo = 1.0, hi = 0.0, g[2], depth;
+            int corners = 0;
+            for (int k = 0; k < 4; ++k)
+                if (render_scene_ground_point(x + 0.5 + (k & 1 ? 0.01 : -0.01),
+                                              y + 0.5 + (k & 2 ? 0.01 : -0.01), WIDTH, HEIGHT,
+                                              g, &depth)) {
+                    double dx = g[0] - eye[0], dy = g[1] - eye[1], dz = -eye[2];
+                    double m = (sqrt(dx * dx + dy * dy + dz * dz) - 3.0) / 6.0;
+                    m = m < 0.0 ? 0.0 : m > 1.0 ? 1.0 : m;
+                    lo = m < lo ? m : lo;
+                    hi = m > hi ? m : hi;
+                    ++corners;
+                }
+            if (ids[i] == (float)GROUND && corners == 4) {
+                ++ground;
+                ground_wrong += !(linear[i] >= lo - 1e-5 && linear[i] <= hi + 1e-5);
+            } else if (ids[i] < 0.0f) {
+                ++sky;
+                sky_wrong += linear[i] != 1.0f;
+            }
+            square_wrong += fabsf(square[i] - linear[i] * linear[i]) > 1e-5f;
+        }
+    printf("mist: %d ground pixels (%d wrong), %d sky (%d wrong), quadratic %d wrong\n", ground,
+           ground_wrong, sky, sky_wrong, square_wrong);
+    CHECK(ground > 100 && ground_wrong == 0);
+    CHECK(sky > 10 && sky_wrong == 0);
+    CHECK(square_wrong == 0);
+    sunlit_render *bad = NULL;
+    p.mist_depth = 0.0;
+    CHECK_STATUS(sunlit_render_create(scene, &camera, &p, &bad), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "mist_depth 0") != NULL);
+    p = params(0);
+    CHECK_OK(sunlit_render_create(scene, &camera, &p, &bad));
+    if (bad) {
+        CHECK_STATUS(sunlit_render_read_pass(bad, SUNLIT_PASS_MIST, linear, 1, 0, 0),
+                     SUNLIT_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(sunlit_last_error(), "params.mist") != NULL);
+        sunlit_render_destroy(bad);
+    }
+    free(linear);
+    free(square);
+    free(ids);
+}
+
 int main(void)
 {
     sunlit_scene *scene = NULL;
@@ -167,6 +255,7 @@ int main(void)
     if (scene) {
         test_scene(scene);
         test_bad_input(scene);
+        test_mist(scene);
     }
     sunlit_scene_destroy(scene);
     return check_report("test_data_passes");

@@ -106,6 +106,24 @@ def light_passes_wanted(view_layer):
     return [entry for entry in LIGHT_PASSES if getattr(view_layer, entry[0], False)]
 
 
+# Blender's World > Mist Pass > Falloff as the exponent Cycles raises the
+# mist to (kernel/film/data_passes.h).
+MIST_EXPONENTS = {"QUADRATIC": 2.0, "LINEAR": 1.0, "INVERSE_QUADRATIC": 0.5}
+
+
+def mist_params(scene, view_layer):
+    """The render params of the Mist pass: off unless the view layer asks
+    for it; then World > Mist Pass's start, depth and falloff (Blender's
+    defaults without a world)."""
+    if not getattr(view_layer, "use_pass_mist", False):
+        return {"mist": 0}
+    settings = getattr(scene.world, "mist_settings", None) if scene.world else None
+    return {"mist": 1,
+            "mist_start": max(float(getattr(settings, "start", 5.0)), 0.0),
+            "mist_depth": max(float(getattr(settings, "depth", 25.0)), 1e-6),
+            "mist_exponent": MIST_EXPONENTS.get(getattr(settings, "falloff", "QUADRATIC"), 2.0)}
+
+
 def data_passes_wanted(view_layer):
     """Whether the view layer asks for a pass the library's data passes
     make (Blender's ViewLayer.use_pass_z, _object_index, _material_index)."""
@@ -276,7 +294,9 @@ class FrameRender:
                           # View Layer > Passes > Cryptomatte: its Levels
                           # of coverage, kept when a type is asked for.
                           cryptomatte_ranks=(cryptomatte.levels(self.depsgraph.view_layer)
-                                             if self.cryptomatte else 0))
+                                             if self.cryptomatte else 0),
+                          # View Layer > Passes > Data > Mist, by World > Mist Pass.
+                          **mist_params(self.scene, self.depsgraph.view_layer))
             if border:
                 params.update(border_x=border[0], border_y=border[1],
                               border_width=border[2], border_height=border[3])
@@ -361,6 +381,8 @@ class FrameRender:
         objects' and materials' pass indices (0 where nothing is hit)."""
         layer = self.depsgraph.view_layer
         out = {}
+        if getattr(layer, "use_pass_mist", False):
+            out["Mist"] = self.render.read_pass("mist", flip=True)
         if not data_passes_wanted(layer):
             return out
         if getattr(layer, "use_pass_z", False):

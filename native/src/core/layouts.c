@@ -664,6 +664,10 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, cryptomatte_ranks),
     FIELD(sunlit_render_params, transparent_glass),
     FIELD(sunlit_render_params, transparent_glass_roughness),
+    FIELD(sunlit_render_params, mist),
+    FIELD(sunlit_render_params, mist_start),
+    FIELD(sunlit_render_params, mist_depth),
+    FIELD(sunlit_render_params, mist_exponent),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1130,6 +1134,7 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_TRANSMISSION_COLOR),
     CONSTANT(SUNLIT_PASS_EMISSION),
     CONSTANT(SUNLIT_PASS_ENVIRONMENT),
+    CONSTANT(SUNLIT_PASS_MIST),
 };
 
 static const sunlit__enum_layout enums[] = {

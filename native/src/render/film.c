@@ -43,6 +43,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->light_block, film->light_block_bytes);
     if (film->id_block)
         sunlit__free_zeroed_block(film->id_block, film->id_block_bytes);
+    if (film->mist_block)
+        sunlit__free_zeroed_block(film->mist_block, film->mist_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -219,6 +221,27 @@ sunlit_status sunlit__film_enable_groups(sunlit__film *film, int count, const ch
     film->snapshot[0].groups = (float *)(block + each);
     film->snapshot[1].groups = (float *)(block + 2 * each);
     film->bytes += (size_t)film->pixels * (size_t)count * 3 * 3 * sizeof(float);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function)
+{
+    size_t each = aligned_size((size_t)film->pixels * sizeof(float));
+    size_t bytes = 3 * each;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (mist)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the mist pass of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->mist_block = block;
+    film->mist_block_bytes = bytes;
+    film->mist_sum = (float *)block;
+    film->snapshot[0].mist = (float *)(block + each);
+    film->snapshot[1].mist = (float *)(block + 2 * each);
+    for (int64_t i = 0; i < film->pixels; ++i) /* what a reader sees first: nothing hit */
+        film->snapshot[0].mist[i] = film->snapshot[1].mist[i] = 1.0f;
+    film->bytes += 3 * (size_t)film->pixels * sizeof(float);
     return SUNLIT_OK;
 }
 
@@ -411,6 +434,8 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     }
     if (film->light_sum)
         publish_light_passes(film, s, index, inv);
+    if (film->mist_sum) /* Cycles' mist pass: 1 - the mean of (1 - m) */
+        s->mist[index] = n ? (float)(1.0 - film->mist_sum[index] * inv) : 1.0f;
     if (film->depth) {
         s->depth[index] = film->depth[index];
         s->instance_id[index] = film->instance_id[index];
@@ -451,6 +476,7 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_TRANSMISSION_COLOR:
     case SUNLIT_PASS_EMISSION:
     case SUNLIT_PASS_ENVIRONMENT: return 3;
+    case SUNLIT_PASS_MIST: return 1;
     }
     return 0;
 }
@@ -471,6 +497,7 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass, 
     case SUNLIT_PASS_DEPTH: return s->depth;
     case SUNLIT_PASS_INSTANCE_ID: return s->instance_id;
     case SUNLIT_PASS_MATERIAL_INDEX: return s->material_index;
+    case SUNLIT_PASS_MIST: return s->mist;
     default: /* the light passes, read only with them (render.c) */
         break;
     }

@@ -63,6 +63,8 @@ typedef struct sunlit__film_snapshot {
                             * params ask: this or the approximate one) */
     /* With the data passes (sunlit__film_enable_data), else NULL: */
     float *depth, *instance_id, *material_index; /* 1 each */
+    /* With the mist (sunlit__film_enable_mist), else NULL: 1 a pixel. */
+    float *mist;
     /* With light groups (sunlit__film_enable_groups), else NULL: each
      * group's mean, 3 per group and pixel (group-major: a group's pixels
      * one after the other, as a pass). */
@@ -109,6 +111,11 @@ typedef struct sunlit__film {
     float *group_sum;
     void *group_block;
     size_t group_block_bytes;
+    /* The mist's sum of 1 - m over the samples that hit
+     * (sunlit__film_enable_mist; NULL without). */
+    float *mist_sum;
+    void *mist_block;
+    size_t mist_block_bytes;
     /* The light passes' sums (sunlit__film_enable_light_passes; NULL
      * without): SUNLIT__LIGHT_PASS_SLOTS of 3 per pixel, slot-major. */
     float *light_sum;
@@ -207,6 +214,11 @@ void sunlit__film_add_ids(sunlit__film *film, int64_t index, int32_t instance,
 /* The coverage of `kind` (sunlit_render_read_cryptomatte's contract). */
 void sunlit__film_read_ids(const sunlit__film *film, sunlit_id_kind kind, int32_t *ids,
                            float *coverage, int flip_vertical);
+
+/* Give a created film the mist pass (params.mist): 12 bytes a pixel (the
+ * sum and both snapshots' passes). Fails naming `function` when memory runs
+ * out. */
+sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function);
 
 /* Give a created film the light passes (params.light_passes): 396 bytes a
  * pixel (the sums and both snapshots' passes). Fails naming `function`

@@ -162,6 +162,10 @@ void sunlit_render_params_init(sunlit_render_params *params)
     params->sampler = SUNLIT_SAMPLER_SOBOL;
     /* Cycles' Transparent Glass roughness threshold (its default). */
     params->transparent_glass_roughness = 0.1;
+    /* Blender's world mist defaults (World > Mist Pass). */
+    params->mist_start = 5.0;
+    params->mist_depth = 25.0;
+    params->mist_exponent = 2.0;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -273,6 +277,16 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.transparent_glass_roughness %g is outside 0 .. 1 (a GGX "
                             "alpha)",
                             fn, p->transparent_glass_roughness);
+    if (p->mist != 0 && p->mist != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: params.mist %d must be 0 or 1",
+                            fn, p->mist);
+    if (!(p->mist_start >= 0.0 && p->mist_start < 1e30) ||
+        !(p->mist_depth > 0.0 && p->mist_depth < 1e30) ||
+        !(p->mist_exponent > 0.0 && p->mist_exponent <= 16.0))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.mist_start %g must be >= 0, mist_depth %g > 0 and "
+                            "mist_exponent %g in (0, 16] (finite)",
+                            fn, p->mist_start, p->mist_depth, p->mist_exponent);
     if (p->light_passes != 0 && p->light_passes != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.light_passes %d must be 0 (none) or 1 (diffuse, glossy "
@@ -348,6 +362,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     }
     if (p.data_passes) {
         status = sunlit__film_enable_data(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
+    if (p.mist) {
+        status = sunlit__film_enable_mist(&r->film, fn);
         if (status != SUNLIT_OK) {
             sunlit__film_free(&r->film);
             free(r);
@@ -556,6 +578,30 @@ static void record_data(sunlit_render *r, int64_t index, const sunlit__path_resu
     r->film.material_index[index] = (float)result->first_material;
 }
 
+/* Cycles' mist of a sample's first surface (kernel/film/data_passes.h):
+ * its camera distance (perspective: from the camera's position;
+ * orthographic: along the view axis) mapped to 0..1 past mist_start over
+ * mist_depth, raised to mist_exponent. The film sums 1 - m. */
+static float mist_of(const sunlit_render *r, const sunlit__path_result *result)
+{
+    const sunlit__camera *c = &r->camera;
+    double d = 0.0;
+    if (c->type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
+        for (int k = 0; k < 3; ++k)
+            d -= (result->first_position[k] - c->position[k]) * c->rotation[k][2];
+        d = fabs(d);
+    } else {
+        for (int k = 0; k < 3; ++k) {
+            double e = result->first_position[k] - c->position[k];
+            d += e * e;
+        }
+        d = sqrt(d);
+    }
+    double m = (d - r->params.mist_start) / r->params.mist_depth;
+    m = m < 0.0 ? 0.0 : m > 1.0 ? 1.0 : m;
+    return (float)pow(m, r->params.mist_exponent);
+}
+
 static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thread_index)
 {
     sunlit__integrator_thread *it = &r->integrator_threads[thread_index].state;
@@ -586,6 +632,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
             sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
         if (r->film.light_sum)
             sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
+        if (r->film.mist_sum && result.first_hit)
+            r->film.mist_sum[index] += 1.0f - mist_of(r, &result);
         if (r->film.id_ranks && result.first_hit)
             sunlit__film_add_ids(&r->film, index, result.first_instance, result.first_material);
         if (s == 0 && r->film.depth && result.first_hit)
@@ -1004,7 +1052,7 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d is not a sunlit_pass (0..%d)", fn, (int)pass,
-                            (int)SUNLIT_PASS_ENVIRONMENT);
+                            (int)SUNLIT_PASS_MIST);
     int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
                pass == SUNLIT_PASS_MATERIAL_INDEX;
     if (data && !render->film.depth)
@@ -1012,6 +1060,10 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
                             "%s: pass %d (a data pass) was not rendered: set "
                             "params.data_passes to 1",
                             fn, (int)pass);
+    if (pass == SUNLIT_PASS_MIST && !render->film.mist_sum)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (the mist) was not rendered: set params.mist to 1", fn,
+                            (int)pass);
     int light = pass >= SUNLIT_PASS_DIFFUSE_DIRECT && pass <= SUNLIT_PASS_ENVIRONMENT;
     if (light && !render->film.light_sum)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
