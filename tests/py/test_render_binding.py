@@ -130,6 +130,9 @@ def test_read_pass_shapes_channels_flip_and_out(device, sky_environment, tmp_pat
     with pytest.raises(ValueError, match="float32"):
         render.read_pass("combined", out=np.zeros((16, 16, 4), np.float64))
     with pytest.raises(ValueError, match="unknown pass"):
+        render.read_pass("no_such_pass")
+    # The mist of a render that did not keep it: refused naming the field.
+    with pytest.raises(native.SunlitError, match="params.mist"):
         render.read_pass("mist")
     # A data pass of a render that did not keep them: refused naming the field.
     with pytest.raises(native.SunlitError, match="data_passes"):
