@@ -10,7 +10,8 @@ projection matrix, so pixels agree to rounding of the rays, not bit for
 bit); it renders progressively (passes grow while it runs); the same view
 does not restart it; a moved object or lamp is moved in place (no export)
 and restarts it with the image a fresh export gives; a selection changes
-nothing; a changed setting restarts the render without an export; an
+nothing; Film > Transparent restarts it with the final render's alpha; a
+changed setting restarts the render without an export; an
 edited material exports the scene again; a move while another render of
 the viewport's scene runs (the library refuses the commit as busy) exports
 the scene anew instead of failing.
@@ -149,6 +150,22 @@ def main(checks):
     else:
         checks.check("viewport: 3.x tags no update for a Shadow Terminator offset",
                      outcome is None, str(outcome))
+    # Film > Transparent: the viewport restarts and keeps the alpha (the
+    # background transparent, drawn premultiplied over the viewport's own
+    # background), as the final render of the same size does.
+    generation = view.generation
+    bpy.context.scene.render.film_transparent = True
+    view.view(params, *region, bpy.context.scene)
+    clear = wait_passes(view, 16)
+    frame = session.render_frame(depsgraph)
+    reference = frame.sink.passes["Combined"]
+    alpha_same = float(np.mean(np.abs(clear[0][..., 3] - reference[..., 3]) <= 1e-3))
+    checks.check("viewport: Film Transparent restarts it, and its alpha is the final "
+                 "render's (the background 0)",
+                 view.generation == generation + 1 and float(clear[0][..., 3].min()) == 0.0
+                 and alpha_same >= 0.98,
+                 "%.1f%% of pixels' alpha within 1e-3" % (100 * alpha_same))
+    bpy.context.scene.render.film_transparent = False
     generation = view.generation
     bpy.context.scene.sunlit.max_bounces = 1
     view.view(params, *region, bpy.context.scene)

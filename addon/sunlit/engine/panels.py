@@ -139,14 +139,14 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
                      "use_pass_material_index"):
             if hasattr(layer, flag):
                 column.prop(layer, flag)
-        column = layout.column(heading="Light")
+        # Cycles' layout: a column a kind of lobe, headed by its name.
         for kind in ("diffuse", "glossy", "transmission"):
-            row = column.row(align=True)
+            column = layout.column(heading=kind.title(), align=True)
             for part in ("direct", "indirect", "color"):
                 flag = "use_pass_%s_%s" % (kind, part)
                 if hasattr(layer, flag):
-                    row.prop(layer, flag, text="%s %s" % (kind.title(), part.title()),
-                             toggle=True)
+                    column.prop(layer, flag, text=part.title())
+        column = layout.column(heading="Other", align=True)
         for flag in ("use_pass_emit", "use_pass_environment"):
             if hasattr(layer, flag):
                 column.prop(layer, flag)

@@ -64,6 +64,13 @@ def _instancer(obj):
             any(modifier.type == "NODES" for modifier in original.modifiers))
 
 
+def film_settings(scene):
+    """(Film > Transparent, Transparent Glass, its roughness threshold) of
+    `scene`, as the final render takes them (session.FrameRender)."""
+    glass, roughness = compat.transparent_glass(scene)
+    return (bool(scene.render.film_transparent), glass, min(max(roughness, 0.0), 1.0))
+
+
 class ViewportRender:
     """One native scene of the depsgraph and one progressive render of a
     view of it. update() on every depsgraph change moves objects in place
@@ -76,6 +83,8 @@ class ViewportRender:
         self.placements = {}
         self.terminators = {}
         self.values = None
+        # Film > Transparent, Transparent Glass and its threshold.
+        self.film = (False, False, 0.1)
         self.exports = 0  # full exports (the tests read it)
         self.key = None
         self.warnings = []
@@ -100,6 +109,7 @@ class ViewportRender:
         self.error = None
         values = session.settings(depsgraph.scene)
         self.values = values
+        self.film = film_settings(depsgraph.scene)
         scene = native.Scene(session.device(int(values["threads"])))
         try:
             stats = export.export_scene(depsgraph, scene, session.material_cache())
@@ -194,8 +204,9 @@ class ViewportRender:
         if self.scene is None:
             return
         values = session.settings(scene) if scene is not None else self.values
+        film = film_settings(scene) if scene is not None else self.film
         size = reduced_size(width, height)
-        key = (bytes(camera), size, tuple(sorted(values.items())))
+        key = (bytes(camera), size, tuple(sorted(values.items())), film)
         if key == self.key:
             return
         self.stop()
@@ -204,13 +215,16 @@ class ViewportRender:
                 self.scene, camera, width=size[0], height=size[1],
                 samples=int(values["samples"]), max_bounces=int(values["max_bounces"]),
                 seed=int(values["seed"]), filter_width_px=float(values["filter_width"]),
-                sampler=session.sampler_name(values["sampler"]), samples_per_pass=1)
+                sampler=session.sampler_name(values["sampler"]), samples_per_pass=1,
+                film_transparent=int(film[0]), transparent_glass=int(film[1]),
+                transparent_glass_roughness=film[2])
             self.render.start()
         except native.SunlitError as error:
             self.error = str(error)
             self.render = None
             return
         self.key = key
+        self.film = film
         self.size = size
         self.shown = -1
         self.generation += 1
@@ -224,5 +238,6 @@ class ViewportRender:
         if progress["passes_done"] == 0:
             return None
         rgba = self.render.read_pass("combined", flip=True)
-        rgba[..., 3] = 1.0
+        if not self.film[0]:
+            rgba[..., 3] = 1.0  # an opaque film; a transparent one keeps its alpha
         return rgba, progress["passes_done"], progress["state"] == "running"
