@@ -25,7 +25,6 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
-import car_scene  # noqa: E402
 import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 96, 72
@@ -59,18 +58,7 @@ def build(folder):
 
 
 def halves(scene, folder, engine, tag):
-    def one(seed):
-        engine_testing.compat.use_multilayer_exr(scene.render.image_settings, False)
-        if engine == "CYCLES":
-            car_scene.set_cycles(scene, SAMPLES // 2, seed=seed, max_bounces=tt.MAX_BOUNCES)
-        else:
-            car_scene.set_sunlit(scene, SAMPLES // 2, seed=seed, max_bounces=tt.MAX_BOUNCES,
-                                 mode="OFF", extract=False)
-        scene.render.film_transparent = True  # after set_*, which reset the film
-        path = engine_testing.render_to_exr(scene, folder, "%s-%s-%d"
-                                            % (tag, engine.lower(), seed))
-        return engine_testing.exr_rgba(path).astype(np.float64)
-    return tt.seeded_halves(one)
+    return tt.transparent_film_halves(scene, folder, engine, tag, SAMPLES)
 
 
 def main(checks):

@@ -370,6 +370,26 @@ def seeded_halves(render_seed):
     return halves
 
 
+def transparent_film_halves(scene, folder, engine, tag, samples, setup=None):
+    """seeded_halves of RGBA renders (H x W x 4 float64, top row first) by
+    `engine` with the agreement settings and Film > Transparent (set after
+    car_scene.set_*, which reset the film), `setup(scene)` called last."""
+    def one(seed):
+        engine_testing.compat.use_multilayer_exr(scene.render.image_settings, False)
+        if engine == "CYCLES":
+            car_scene.set_cycles(scene, samples // 2, seed=seed, max_bounces=MAX_BOUNCES)
+        else:
+            car_scene.set_sunlit(scene, samples // 2, seed=seed, max_bounces=MAX_BOUNCES,
+                                 mode="OFF", extract=False)
+        scene.render.film_transparent = True
+        if setup is not None:
+            setup(scene)
+        path = engine_testing.render_to_exr(scene, folder, "%s-%s-%d"
+                                            % (tag, engine.lower(), seed))
+        return engine_testing.exr_rgba(path).astype(np.float64)
+    return seeded_halves(one)
+
+
 class Render:
     """An engine's image of the scene from two halves of its samples:
     `image` (H x W x 3, their average) and `variance` (per pixel and
