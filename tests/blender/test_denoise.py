@@ -15,13 +15,18 @@ Where the Blender build has OpenImageDenoise (the bpy module's):
 - the Noisy Image pass is, bit for bit, the render with Denoise off;
 - through bpy.ops.render.render, the multilayer EXR holds Combined
   (denoised) and Noisy Image.
+- Render properties > Denoise > Viewport: the Rendered viewport's image
+  (viewport.ViewportRender, at the final size) at 8 samples is 2x or more
+  closer to the reference with it on.
 Where it has none (Debian's 3.4.1): the render reports once that it is not
-denoised, naming why, and Combined is the noisy image, bit for bit.
+denoised, naming why, and Combined is the noisy image, bit for bit; the
+viewport's image is as it is, with one warning.
 """
 
 import os
 import sys
 import tempfile
+import time
 
 import bpy
 import numpy as np
@@ -29,7 +34,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import engine_testing as et  # noqa: E402
 from engine_testing import sunlit  # noqa: E402
-from sunlit.engine import denoise, session  # noqa: E402
+from sunlit.engine import denoise, session, viewport  # noqa: E402
 
 NOISY_SAMPLES = 8
 REFERENCE_SAMPLES = 512
@@ -45,6 +50,55 @@ def rmse(image, reference):
     return float(np.sqrt(np.mean((image[..., :3] - reference[..., :3]) ** 2)))
 
 
+def viewport_image(scene, denoised, passes=NOISY_SAMPLES):
+    """(the Rendered viewport's image of the scene camera after `passes`
+    passes, its warnings) with Viewport Denoise on or off; the region twice
+    the final size, so that the viewport renders at it."""
+    scene.sunlit.use_preview_denoising = denoised
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    region = (2 * scene.render.resolution_x, 2 * scene.render.resolution_y)
+    camera = scene.camera
+    window = camera.calc_matrix_camera(depsgraph, x=region[0], y=region[1])
+    params = viewport.view_camera(camera.matrix_world.inverted(), window, True,
+                                  camera.data.clip_start, camera.data.clip_end)
+    view = viewport.ViewportRender()
+    view.sync(depsgraph)
+    view.view(params, *region, scene)
+    shown = None
+    for _ in range(2000):
+        shown = view.pixels()
+        if shown is not None and (shown[1] >= passes or not shown[2]):
+            break
+        time.sleep(0.01)
+    warnings = list(view.warnings)
+    view.free()
+    scene.sunlit.use_preview_denoising = False
+    return (shown[0] if shown is not None else None), warnings
+
+
+def check_viewport(checks, scene, reference, ok):
+    """Render properties > Denoise > Viewport: the viewport's image at 8
+    samples denoised (closer to the reference by 2x or more), or, without
+    OpenImageDenoise, as it is with one warning."""
+    noisy, _ = viewport_image(scene, False)
+    denoised, warnings = viewport_image(scene, True)
+    if noisy is None or denoised is None:
+        checks.check("viewport denoising: the viewport renders", False)
+        return
+    if not ok:
+        checks.check("viewport denoising without OpenImageDenoise: the image as it is, one "
+                     "warning", np.array_equal(noisy, denoised) and
+                     sum("viewport" in t and "not denoised" in t for t in warnings) == 1,
+                     "; ".join(warnings))
+        return
+    base, error = rmse(noisy, reference["Combined"]), rmse(denoised, reference["Combined"])
+    print("denoise: viewport: RMSE %.4f against the noisy viewport's %.4f (%.2fx)"
+          % (error, base, base / error))
+    checks.check("viewport denoising: the viewport's image 2x closer to the reference or more",
+                 base / error >= 2.0 and bool(np.all(np.isfinite(denoised))),
+                 "%.2fx" % (base / error))
+
+
 def main(checks):
     sunlit.register()
     try:
@@ -53,6 +107,7 @@ def main(checks):
         noisy, _ = render(use_denoising=False)
         ok, why = denoise.available()
         print("denoise: OpenImageDenoise %s" % (why if not ok else "at %s" % why))
+        check_viewport(checks, scene, reference, ok)
         if not ok:
             passes, frame = render(use_denoising=True)
             said = [t for t in frame.sink.messages if "denois" in t[1]]

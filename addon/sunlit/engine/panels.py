@@ -79,6 +79,12 @@ class RENDER_PT_sunlit_denoise(SunlitRenderPanel, bpy.types.Panel):
         column.active = settings.use_denoising and ok
         column.prop(settings, "denoising_input_passes")
         column.prop(settings, "denoising_prefilter")
+        column = layout.column(heading="Viewport")
+        column.active = ok
+        column.prop(settings, "use_preview_denoising", text="Denoise")
+        row = column.row()
+        row.active = ok and settings.use_preview_denoising
+        row.prop(settings, "preview_denoising_start_sample")
 
 
 class RENDER_PT_sunlit_light_paths(SunlitRenderPanel, bpy.types.Panel):

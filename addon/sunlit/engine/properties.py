@@ -68,6 +68,16 @@ class SunlitRenderSettings(bpy.types.PropertyGroup):
                ("RGB_ALBEDO_NORMAL", "Albedo and Normal",
                 "The image, the albedo and the normal passes", 3)),
         description="The passes that guide the denoiser")
+    # Render properties > Sampling > Denoise > Viewport (Cycles'
+    # scene.cycles.use_preview_denoising and preview_denoising_start_sample).
+    use_preview_denoising: BoolProperty(
+        name="Viewport Denoise", default=False,
+        description="Denoise the Rendered viewport with Blender's OpenImageDenoise, guided by "
+                    "the albedo and normal passes, with the final render's Passes and "
+                    "Prefilter")
+    preview_denoising_start_sample: IntProperty(
+        name="Start Sample", default=1, min=1, max=1 << 24,
+        description="The viewport's samples before the denoiser starts")
     filter_width: FloatProperty(
         name="Filter Width", default=1.5, min=0.01, max=64.0, soft_max=10.0,
         subtype="PIXEL",

@@ -71,7 +71,8 @@ def settings(scene, overrides=None):
     values = {name: getattr(scene.sunlit, name) for name in
               ("samples", "max_bounces", "threads", "seed", "noise_threshold",
                "time_limit_s", "filter_width", "sampler", "use_denoising",
-               "denoising_prefilter", "denoising_input_passes")}
+               "denoising_prefilter", "denoising_input_passes", "use_preview_denoising",
+               "preview_denoising_start_sample")}
     for name, value in (overrides or {}).items():
         if name not in values:
             raise ValueError("unknown Sunlit setting %r (expected one of %s)"

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 
 from .. import compat, native
-from . import export, session
+from . import denoise, export, session
 
 # The viewport renders at this fraction of the region's size, and at most
 # MAX_PIXELS pixels: a first pass in a fraction of a second on two cores.
@@ -224,10 +224,36 @@ class ViewportRender:
             self.render = None
             return
         self.key = key
+        self.values = values
         self.film = film
         self.size = size
         self.shown = -1
         self.generation += 1
+
+    def _denoised(self, rgba, samples):
+        """The viewport's image through OpenImageDenoise (denoise.py) with
+        the final render's Passes and Prefilter, from the Start Sample on,
+        when Viewport Denoise is on; as it is otherwise, and, where the
+        build has no OpenImageDenoise or it fails, with one warning."""
+        values = self.values or {}
+        if not values.get("use_preview_denoising") or \
+                samples < int(values.get("preview_denoising_start_sample", 1)):
+            return rgba
+        ok, why = denoise.available()
+        if not ok:
+            text = "viewport denoising: %s: the viewport is not denoised" % why
+        else:
+            try:
+                return denoise.denoise(rgba, self.render.read_pass("albedo", flip=True),
+                                       self.render.read_pass("normal", flip=True),
+                                       prefilter=values.get("denoising_prefilter", "ACCURATE"),
+                                       input_passes=values.get("denoising_input_passes",
+                                                               "RGB_ALBEDO_NORMAL"))
+            except denoise.DenoiseError as error:
+                text = "viewport denoising failed: %s: the viewport is not denoised" % error
+        if text not in self.warnings:
+            self.warnings.append(text)
+        return rgba
 
     def pixels(self):
         """(rgba H x W x 4 bottom row first, passes done, still running) of
@@ -240,4 +266,5 @@ class ViewportRender:
         rgba = self.render.read_pass("combined", flip=True)
         if not self.film[0]:
             rgba[..., 3] = 1.0  # an opaque film; a transparent one keeps its alpha
+        rgba = self._denoised(rgba, progress["passes_done"])
         return rgba, progress["passes_done"], progress["state"] == "running"
