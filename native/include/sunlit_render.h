@@ -1477,6 +1477,12 @@ typedef struct sunlit_render_params {
      * 0.5). Defaults: off, 5, 25, 2 (Blender's world defaults). */
     int mist;
     double mist_start, mist_depth, mist_exponent;
+    /* Appended in 0.3. 1: the film also keeps the UV pass (SUNLIT_PASS_UV,
+     * 36 bytes a pixel), Cycles' UV: per sample, the first surface's UVs
+     * (its mesh's sunlit_mesh_params uvs: Blender's render UV map) and 1,
+     * or 0, 0, 0 where its mesh has none or nothing is hit; the samples'
+     * mean. */
+    int uv_pass;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1619,7 +1625,10 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_ENVIRONMENT = 20,
     /* The mist (params.mist), 1 channel, 0 near .. 1 far and where nothing
      * is hit. */
-    SUNLIT_PASS_MIST = 21
+    SUNLIT_PASS_MIST = 21,
+    /* The UVs (params.uv_pass), 3 channels: U, V and the share of samples
+     * that met a surface with UVs. */
+    SUNLIT_PASS_UV = 22
 } sunlit_pass;
 
 /* The most ranks of Cryptomatte coverage a render keeps per pixel and kind

@@ -15,6 +15,9 @@ Checks:
 - IndexOB and IndexMA equal Cycles' on every pixel but the outlines (a
   pixel whose 3 x 3 neighbourhood holds one index only, in both engines),
   and every index the scene sets shows;
+- UV (the render UV map, and the share of samples on a surface with UVs;
+  the cube has one, the rest none): within 1e-2 of Cycles' on those
+  pixels (the cube's UVs change by 0.1 a pixel);
 - Mist (World > Mist Pass, linear from 2 over 8 units): within 2e-3 of
   Cycles' on those pixels (the depth's spread below over the mist's 8
   units), 1 where the world is seen;
@@ -56,6 +59,10 @@ def build():
     layer.use_pass_object_index = True
     layer.use_pass_material_index = True
     layer.use_pass_mist = True
+    layer.use_pass_uv = True
+    # A UV map on the cube (Blender's default: each face the unit square);
+    # the other meshes have none, where both engines give 0.
+    bpy.data.objects["cube"].data.uv_layers.new(name="UVMap")
     # World > Mist Pass: a linear falloff from 2 over 8 scene units.
     mist = scene.world.mist_settings
     mist.start, mist.depth, mist.falloff = 2.0, 8.0, "LINEAR"
@@ -77,6 +84,9 @@ def render(scene, folder, engine):
         key = "%s.%s.%s" % (layer, et.compat.pass_name(name), channel)
         if key in channels:
             out[name] = channels[key].astype(np.float64)
+    keys = ["%s.UV.%s" % (layer, c) for c in "UVA"]
+    if all(key in channels for key in keys):
+        out["UV"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
     return out
 
 
@@ -103,9 +113,9 @@ def main(checks):
             changed = render(scene, folder, "SUNLIT")
             bpy.data.objects["cube"].pass_index = OBJECT_INDICES["cube"]
         for engine in ("SUNLIT", "CYCLES"):
-            checks.check("%s: Depth, IndexOB, IndexMA and Mist in the multilayer EXR" % engine,
-                         len(got[engine]) == 4, ", ".join(sorted(got[engine])))
-        if any(len(got[e]) != 4 for e in got):
+            checks.check("%s: Depth, IndexOB, IndexMA, Mist and UV in the multilayer EXR"
+                         % engine, len(got[engine]) == 5, ", ".join(sorted(got[engine])))
+        if any(len(got[e]) != 5 for e in got):
             return
         sunlit_, cycles = got["SUNLIT"], got["CYCLES"]
         inside = np.ones(cycles["IndexOB"].shape, bool)
@@ -149,6 +159,18 @@ def main(checks):
                      bool(np.all(sunlit_["Mist"][world] == 1.0)) and
                      float(cycles["Mist"][inside].max() - cycles["Mist"][inside].min()) > 0.2,
                      "worst %.2e" % mist_error)
+        # UV: the render UV map's coordinates and the share of samples on
+        # a surface with UVs, as Cycles' (0 where the world is seen).
+        uv_error = float(np.abs(sunlit_["UV"] - cycles["UV"])[inside].max())
+        with_uv = inside & (cycles["UV"][..., 2] == 1.0)
+        print("data passes: UV: %d pixels on surfaces with UVs, worst difference %.2e away "
+              "from the outlines" % (int(with_uv.sum()), uv_error))
+        # The cube's faces span about 10 pixels: its UVs change by 0.1 a
+        # pixel, and the two engines' first samples land apart within the
+        # filter's reach (the depth's 1e-3 above).
+        checks.check("UV: within 1e-2 of Cycles' away from the outlines, surfaces with UVs in "
+                     "view", uv_error <= 1e-2 and int(with_uv.sum()) > 40,
+                     "worst %.2e" % uv_error)
         cube = inside & (cycles["IndexOB"] == OBJECT_INDICES["cube"])
         checks.check("control: the cube's pass index changed shows as 4 on its pixels",
                      bool(cube.any()) and bool(np.all(changed["IndexOB"][cube] == 4)))

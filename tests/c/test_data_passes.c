@@ -18,7 +18,7 @@
  *   - the film's bytes: 36 a pixel more (213 + 36);
  *   - bad input: data_passes 2, and a data pass read from a render
  *     without them, refused naming the field;
- *   - the mist pass (params.mist): see test_mist.
+ *   - the mist pass (params.mist): see test_mist; the UV pass: test_uv.
  */
 #include "check.h"
 #include "render_scene.h"
@@ -248,6 +248,38 @@ static void test_mist(sunlit_scene *scene)
     free(ids);
 }
 
+/* The UV pass (params.uv_pass) of meshes without UVs (the render tests'
+ * scene has none): 0, 0, 0 everywhere, as Cycles gives; refused when not
+ * rendered. (Real UVs against Cycles: tests/blender/test_data_passes.py.) */
+static void test_uv(sunlit_scene *scene)
+{
+    sunlit_render_params p = params(0);
+    p.uv_pass = 1;
+    float *uv = malloc(sizeof(float) * 3 * PIXELS);
+    sunlit_render *render = NULL;
+    CHECK(uv != NULL);
+    if (!uv)
+        return;
+    CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render) {
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_UV, uv, 3, 0, 0));
+        int nonzero = 0;
+        for (int i = 0; i < 3 * PIXELS; ++i)
+            nonzero += uv[i] != 0.0f;
+        CHECK(nonzero == 0);
+        sunlit_render_destroy(render);
+    }
+    p.uv_pass = 0;
+    CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render) {
+        CHECK_STATUS(sunlit_render_read_pass(render, SUNLIT_PASS_UV, uv, 3, 0, 0),
+                     SUNLIT_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(sunlit_last_error(), "params.uv_pass") != NULL);
+        sunlit_render_destroy(render);
+    }
+    free(uv);
+}
+
 int main(void)
 {
     sunlit_scene *scene = NULL;
@@ -256,6 +288,7 @@ int main(void)
         test_scene(scene);
         test_bad_input(scene);
         test_mist(scene);
+        test_uv(scene);
     }
     sunlit_scene_destroy(scene);
     return check_report("test_data_passes");

@@ -296,6 +296,9 @@ class FrameRender:
                           # of coverage, kept when a type is asked for.
                           cryptomatte_ranks=(cryptomatte.levels(self.depsgraph.view_layer)
                                              if self.cryptomatte else 0),
+                          # View Layer > Passes > Data > UV (the render UV map).
+                          uv_pass=int(bool(getattr(self.depsgraph.view_layer, "use_pass_uv",
+                                                   False))),
                           # View Layer > Passes > Data > Mist, by World > Mist Pass.
                           **mist_params(self.scene, self.depsgraph.view_layer))
             if border:
@@ -384,6 +387,8 @@ class FrameRender:
         out = {}
         if getattr(layer, "use_pass_mist", False):
             out["Mist"] = self.render.read_pass("mist", flip=True)
+        if getattr(layer, "use_pass_uv", False):
+            out["UV"] = self.render.read_pass("uv", flip=True)
         if not data_passes_wanted(layer):
             return out
         if getattr(layer, "use_pass_z", False):

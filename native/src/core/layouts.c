@@ -668,6 +668,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, mist_start),
     FIELD(sunlit_render_params, mist_depth),
     FIELD(sunlit_render_params, mist_exponent),
+    FIELD(sunlit_render_params, uv_pass),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1135,6 +1136,7 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_EMISSION),
     CONSTANT(SUNLIT_PASS_ENVIRONMENT),
     CONSTANT(SUNLIT_PASS_MIST),
+    CONSTANT(SUNLIT_PASS_UV),
 };
 
 static const sunlit__enum_layout enums[] = {

@@ -45,6 +45,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->id_block, film->id_block_bytes);
     if (film->mist_block)
         sunlit__free_zeroed_block(film->mist_block, film->mist_block_bytes);
+    if (film->uv_block)
+        sunlit__free_zeroed_block(film->uv_block, film->uv_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -245,6 +247,25 @@ sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function)
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit__film_enable_uv(sunlit__film *film, const char *function)
+{
+    size_t each = aligned_size(3 * (size_t)film->pixels * sizeof(float));
+    size_t bytes = 3 * each;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (UV pass)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the UV pass of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->uv_block = block;
+    film->uv_block_bytes = bytes;
+    film->uv_sum = (float *)block;
+    film->snapshot[0].uv = (float *)(block + each);
+    film->snapshot[1].uv = (float *)(block + 2 * each);
+    film->bytes += 9 * (size_t)film->pixels * sizeof(float);
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit__film_enable_light_passes(sunlit__film *film, const char *function)
 {
     size_t values = (size_t)SUNLIT__LIGHT_PASS_SLOTS * 3 * (size_t)film->pixels;
@@ -434,6 +455,9 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     }
     if (film->light_sum)
         publish_light_passes(film, s, index, inv);
+    if (film->uv_sum)
+        for (int c = 0; c < 3; ++c)
+            s->uv[3 * index + c] = (float)(film->uv_sum[3 * index + c] * inv);
     if (film->mist_sum) /* Cycles' mist pass: 1 - the mean of (1 - m) */
         s->mist[index] = n ? (float)(1.0 - film->mist_sum[index] * inv) : 1.0f;
     if (film->depth) {
@@ -477,6 +501,7 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_EMISSION:
     case SUNLIT_PASS_ENVIRONMENT: return 3;
     case SUNLIT_PASS_MIST: return 1;
+    case SUNLIT_PASS_UV: return 3;
     }
     return 0;
 }
@@ -498,6 +523,7 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass, 
     case SUNLIT_PASS_INSTANCE_ID: return s->instance_id;
     case SUNLIT_PASS_MATERIAL_INDEX: return s->material_index;
     case SUNLIT_PASS_MIST: return s->mist;
+    case SUNLIT_PASS_UV: return s->uv;
     default: /* the light passes, read only with them (render.c) */
         break;
     }

@@ -65,6 +65,8 @@ typedef struct sunlit__film_snapshot {
     float *depth, *instance_id, *material_index; /* 1 each */
     /* With the mist (sunlit__film_enable_mist), else NULL: 1 a pixel. */
     float *mist;
+    /* With the UV pass (sunlit__film_enable_uv), else NULL: 3 a pixel. */
+    float *uv;
     /* With light groups (sunlit__film_enable_groups), else NULL: each
      * group's mean, 3 per group and pixel (group-major: a group's pixels
      * one after the other, as a pass). */
@@ -116,6 +118,10 @@ typedef struct sunlit__film {
     float *mist_sum;
     void *mist_block;
     size_t mist_block_bytes;
+    /* The UV pass's sums (sunlit__film_enable_uv; NULL without). */
+    float *uv_sum;
+    void *uv_block;
+    size_t uv_block_bytes;
     /* The light passes' sums (sunlit__film_enable_light_passes; NULL
      * without): SUNLIT__LIGHT_PASS_SLOTS of 3 per pixel, slot-major. */
     float *light_sum;
@@ -219,6 +225,11 @@ void sunlit__film_read_ids(const sunlit__film *film, sunlit_id_kind kind, int32_
  * sum and both snapshots' passes). Fails naming `function` when memory runs
  * out. */
 sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function);
+
+/* Give a created film the UV pass (params.uv_pass): 36 bytes a pixel (the
+ * sums and both snapshots' passes). Fails naming `function` when memory
+ * runs out. */
+sunlit_status sunlit__film_enable_uv(sunlit__film *film, const char *function);
 
 /* Give a created film the light passes (params.light_passes): 396 bytes a
  * pixel (the sums and both snapshots' passes). Fails naming `function`

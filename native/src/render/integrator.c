@@ -978,6 +978,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             copy3(out->first_position, hit.position);
             out->first_instance = hit.instance_id;
             out->first_material = hit.material_index;
+            if (hit.has_uv) {
+                out->first_uv[0] = hit.uv[0];
+                out->first_uv[1] = hit.uv[1];
+                out->first_uv[2] = 1.0f;
+            }
         }
         if (catchers && depth == 0 && hit_any > 0 && hit.shadow_catcher && !p.split) {
             /* The camera ray's first surface is a shadow catcher: from

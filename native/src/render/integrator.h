@@ -119,6 +119,8 @@ typedef struct sunlit__path_result {
     float first_position[3];
     int first_instance;
     int first_material;
+    /* Its UVs and 1 when its mesh has UVs, else 0, 0, 0 (the UV pass). */
+    float first_uv[3];
     float matte[3];
     float catcher[3];
     float behind[3];

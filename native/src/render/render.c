@@ -287,6 +287,9 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.mist_start %g must be >= 0, mist_depth %g > 0 and "
                             "mist_exponent %g in (0, 16] (finite)",
                             fn, p->mist_start, p->mist_depth, p->mist_exponent);
+    if (p->uv_pass != 0 && p->uv_pass != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.uv_pass %d must be 0 or 1", fn, p->uv_pass);
     if (p->light_passes != 0 && p->light_passes != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.light_passes %d must be 0 (none) or 1 (diffuse, glossy "
@@ -362,6 +365,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     }
     if (p.data_passes) {
         status = sunlit__film_enable_data(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
+    if (p.uv_pass) {
+        status = sunlit__film_enable_uv(&r->film, fn);
         if (status != SUNLIT_OK) {
             sunlit__film_free(&r->film);
             free(r);
@@ -632,6 +643,9 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
             sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
         if (r->film.light_sum)
             sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
+        if (r->film.uv_sum && result.first_hit)
+            for (int c = 0; c < 3; ++c)
+                r->film.uv_sum[3 * index + c] += result.first_uv[c];
         if (r->film.mist_sum && result.first_hit)
             r->film.mist_sum[index] += 1.0f - mist_of(r, &result);
         if (r->film.id_ranks && result.first_hit)
@@ -1052,7 +1066,7 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d is not a sunlit_pass (0..%d)", fn, (int)pass,
-                            (int)SUNLIT_PASS_MIST);
+                            (int)SUNLIT_PASS_UV);
     int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
                pass == SUNLIT_PASS_MATERIAL_INDEX;
     if (data && !render->film.depth)
@@ -1060,6 +1074,10 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
                             "%s: pass %d (a data pass) was not rendered: set "
                             "params.data_passes to 1",
                             fn, (int)pass);
+    if (pass == SUNLIT_PASS_UV && !render->film.uv_sum)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (the UVs) was not rendered: set params.uv_pass to 1", fn,
+                            (int)pass);
     if (pass == SUNLIT_PASS_MIST && !render->film.mist_sum)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d (the mist) was not rendered: set params.mist to 1", fn,

@@ -115,9 +115,11 @@ static void fill_hit(const sunlit_scene *scene, unsigned inst_id, unsigned prim_
         }
         hit->uv[0] = w * a[0] + u * b[0] + v * c[0];
         hit->uv[1] = w * a[1] + u * b[1] + v * c[1];
+        hit->has_uv = 1;
     } else {
         hit->uv[0] = u;
         hit->uv[1] = v;
+        hit->has_uv = 0;
     }
     uint32_t material = d->material_indices ? d->material_indices[tri] : d->material;
     hit->material = sunlit__material_node(scene->live_materials[material]);

@@ -48,6 +48,7 @@ typedef struct sunlit__hit {
      * unit, in the same hemisphere as geometric_normal. */
     float shading_normal[3];
     float uv[2];                /* interpolated UVs (barycentrics without UVs) */
+    int has_uv;                 /* the mesh has UVs (uv is theirs) */
     const sunlit__material *material;
     int material_index;         /* in the scene's list */
     int instance_id;
