@@ -541,7 +541,7 @@ _PASS_NAMES_5_0 = {"IndexOB": "Object Index", "IndexMA": "Material Index",
                    "GlossInd": "Glossy Indirect", "GlossCol": "Glossy Color",
                    "TransDir": "Transmission Direct", "TransInd": "Transmission Indirect",
                    "TransCol": "Transmission Color", "Emit": "Emission",
-                   "Env": "Environment"}
+                   "Env": "Environment", "AO": "Ambient Occlusion"}
 
 
 def pass_name(name):

@@ -1483,6 +1483,16 @@ typedef struct sunlit_render_params {
      * or 0, 0, 0 where its mesh has none or nothing is hit; the samples'
      * mean. */
     int uv_pass;
+    /* Appended in 0.3. 1: the film also keeps the ambient occlusion pass
+     * (SUNLIT_PASS_AO, 28 bytes a pixel), Cycles' AO: per sample, at the
+     * first surface, one cosine-distributed ray about its shading normal
+     * (on the viewer's side) that nothing blocks within ao_distance (scene
+     * units, > 0; Blender's World > Ambient Occlusion > Distance, default
+     * 10) counts 1, a blocked one 0, and a sample that meets no surface 0;
+     * the samples' mean, grey. Its ray draws numbers of its own: the other
+     * passes are bit for bit those without it. */
+    int ao_pass;
+    double ao_distance;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1628,7 +1638,9 @@ typedef enum sunlit_pass {
     SUNLIT_PASS_MIST = 21,
     /* The UVs (params.uv_pass), 3 channels: U, V and the share of samples
      * that met a surface with UVs. */
-    SUNLIT_PASS_UV = 22
+    SUNLIT_PASS_UV = 22,
+    /* Ambient occlusion (params.ao_pass), 3 channels (grey). */
+    SUNLIT_PASS_AO = 23
 } sunlit_pass;
 
 /* The most ranks of Cryptomatte coverage a render keeps per pixel and kind

@@ -15,6 +15,8 @@ Checks:
 - IndexOB and IndexMA equal Cycles' on every pixel but the outlines (a
   pixel whose 3 x 3 neighbourhood holds one index only, in both engines),
   and every index the scene sets shows;
+- AO (World > Ambient Occlusion > Distance 1): the surfaces' mean within
+  2 % of Cycles', 0 where the world is seen;
 - UV (the render UV map, and the share of samples on a surface with UVs;
   the cube has one, the rest none): within 1e-2 of Cycles' on those
   pixels (the cube's UVs change by 0.1 a pixel);
@@ -60,6 +62,8 @@ def build():
     layer.use_pass_material_index = True
     layer.use_pass_mist = True
     layer.use_pass_uv = True
+    layer.use_pass_ambient_occlusion = True
+    scene.world.light_settings.distance = 1.0
     # A UV map on the cube (Blender's default: each face the unit square);
     # the other meshes have none, where both engines give 0.
     bpy.data.objects["cube"].data.uv_layers.new(name="UVMap")
@@ -84,6 +88,9 @@ def render(scene, folder, engine):
         key = "%s.%s.%s" % (layer, et.compat.pass_name(name), channel)
         if key in channels:
             out[name] = channels[key].astype(np.float64)
+    keys = ["%s.%s.%s" % (layer, et.compat.pass_name("AO"), c) for c in "RGB"]
+    if all(key in channels for key in keys):
+        out["AO"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
     keys = ["%s.UV.%s" % (layer, c) for c in "UVA"]
     if all(key in channels for key in keys):
         out["UV"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
@@ -113,9 +120,9 @@ def main(checks):
             changed = render(scene, folder, "SUNLIT")
             bpy.data.objects["cube"].pass_index = OBJECT_INDICES["cube"]
         for engine in ("SUNLIT", "CYCLES"):
-            checks.check("%s: Depth, IndexOB, IndexMA, Mist and UV in the multilayer EXR"
-                         % engine, len(got[engine]) == 5, ", ".join(sorted(got[engine])))
-        if any(len(got[e]) != 5 for e in got):
+            checks.check("%s: Depth, IndexOB, IndexMA, Mist, UV and AO in the multilayer EXR"
+                         % engine, len(got[engine]) == 6, ", ".join(sorted(got[engine])))
+        if any(len(got[e]) != 6 for e in got):
             return
         sunlit_, cycles = got["SUNLIT"], got["CYCLES"]
         inside = np.ones(cycles["IndexOB"].shape, bool)
@@ -171,6 +178,16 @@ def main(checks):
         checks.check("UV: within 1e-2 of Cycles' away from the outlines, surfaces with UVs in "
                      "view", uv_error <= 1e-2 and int(with_uv.sum()) > 40,
                      "worst %.2e" % uv_error)
+        # AO (World > Ambient Occlusion > Distance 1): 4 samples a pixel, so
+        # compared as the frame's mean over the surfaces (about 25 000 rays)
+        # and 0 where the world is seen.
+        ao_s = float(sunlit_["AO"][..., 0][surface].mean())
+        ao_c = float(cycles["AO"][..., 0][surface].mean())
+        print("data passes: AO: the surfaces' mean %.4f, Cycles' %.4f" % (ao_s, ao_c))
+        checks.check("AO: the surfaces' mean within 2 % of Cycles', occlusion in view, 0 on "
+                     "the world", abs(ao_s / ao_c - 1.0) <= 0.02 and ao_c < 0.98 and
+                     bool(np.all(sunlit_["AO"][world] == 0.0)),
+                     "%.4f against %.4f" % (ao_s, ao_c))
         cube = inside & (cycles["IndexOB"] == OBJECT_INDICES["cube"])
         checks.check("control: the cube's pass index changed shows as 4 on its pixels",
                      bool(cube.any()) and bool(np.all(changed["IndexOB"][cube] == 4)))

@@ -18,7 +18,8 @@
  *   - the film's bytes: 36 a pixel more (213 + 36);
  *   - bad input: data_passes 2, and a data pass read from a render
  *     without them, refused naming the field;
- *   - the mist pass (params.mist): see test_mist; the UV pass: test_uv.
+ *   - the mist pass (params.mist): see test_mist; the UV pass: test_uv; the
+ *     AO pass: test_ao.
  */
 #include "check.h"
 #include "render_scene.h"
@@ -280,6 +281,76 @@ static void test_uv(sunlit_scene *scene)
     free(uv);
 }
 
+/* The AO pass (params.ao_pass, ao_distance 1): the combined pass bit for
+ * bit the render's without it, with either sampler; 0 where the sky is
+ * seen; 1 exactly on open ground far from the cube (nothing within 1 unit
+ * above a flat ground), below 1 beside the cube's foot; bad input refused. */
+static void test_ao(sunlit_scene *scene)
+{
+    float *ao = malloc(sizeof(float) * 3 * PIXELS);
+    float *with = malloc(sizeof(float) * 4 * PIXELS), *without = malloc(sizeof(float) * 4 * PIXELS);
+    float *ids = malloc(sizeof(float) * PIXELS);
+    CHECK(ao && with && without && ids);
+    for (int sampler = 0; ao && with && without && ids && sampler < 2; ++sampler) {
+        sunlit_render_params p = params(1);
+        p.samples = 16;
+        p.sampler = sampler ? SUNLIT_SAMPLER_SOBOL : SUNLIT_SAMPLER_INDEPENDENT;
+        sunlit_render *render = NULL;
+        CHECK_OK(render_scene_run(scene, &p, &render));
+        if (render) {
+            CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, without, 4, 0, 0));
+            sunlit_render_destroy(render);
+        }
+        p.ao_pass = 1;
+        p.ao_distance = 1.0;
+        CHECK_OK(render_scene_run(scene, &p, &render));
+        if (!render)
+            continue;
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, with, 4, 0, 0));
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_AO, ao, 3, 0, 0));
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, ids, 1, 0, 0));
+        sunlit_render_destroy(render);
+        CHECK(memcmp(with, without, sizeof(float) * 4 * PIXELS) == 0);
+        int sky = 0, sky_wrong = 0, open_ground = 0, occluded = 0;
+        double g[2], depth;
+        for (int y = 0; y < HEIGHT; ++y)
+            for (int x = 0; x < WIDTH; ++x) {
+                int i = y * WIDTH + x;
+                if (ids[i] < 0.0f) {
+                    ++sky;
+                    sky_wrong += ao[3 * i] != 0.0f;
+                } else if (ids[i] == (float)GROUND &&
+                           render_scene_ground_point(x + 0.5, y + 0.5, WIDTH, HEIGHT, g,
+                                                     &depth)) {
+                    /* The cube's footprint is |x|, |y| <= 0.5. */
+                    double far = fmax(fabs(g[0]), fabs(g[1]));
+                    if (far > 2.0)
+                        open_ground += ao[3 * i] == 1.0f;
+                    else if (far < 0.7)
+                        occluded += ao[3 * i] < 1.0f;
+                }
+            }
+        printf("ao (%s): %d sky pixels (%d wrong), %d open ground at 1, %d beside the cube "
+               "below 1\n",
+               sampler ? "sobol" : "independent", sky, sky_wrong, open_ground, occluded);
+        CHECK(sky > 10 && sky_wrong == 0);
+        CHECK(open_ground > 100);
+        CHECK(occluded > 3);
+    }
+    sunlit_render_params p = params(0);
+    p.ao_pass = 1;
+    p.ao_distance = 0.0;
+    sunlit_camera_params camera;
+    render_scene_camera(&camera);
+    sunlit_render *bad = NULL;
+    CHECK_STATUS(sunlit_render_create(scene, &camera, &p, &bad), SUNLIT_ERROR_INVALID_ARGUMENT);
+    CHECK(strstr(sunlit_last_error(), "ao_distance 0") != NULL);
+    free(ao);
+    free(with);
+    free(without);
+    free(ids);
+}
+
 int main(void)
 {
     sunlit_scene *scene = NULL;
@@ -289,6 +360,7 @@ int main(void)
         test_bad_input(scene);
         test_mist(scene);
         test_uv(scene);
+        test_ao(scene);
     }
     sunlit_scene_destroy(scene);
     return check_report("test_data_passes");

@@ -153,7 +153,7 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
                 if hasattr(layer, flag):
                     column.prop(layer, flag, text=part.title())
         column = layout.column(heading="Other", align=True)
-        for flag in ("use_pass_emit", "use_pass_environment"):
+        for flag in ("use_pass_emit", "use_pass_environment", "use_pass_ambient_occlusion"):
             if hasattr(layer, flag):
                 column.prop(layer, flag)
         column.prop(layer.sunlit, "use_pass_shadow_catcher")

@@ -125,6 +125,16 @@ def mist_params(scene, view_layer):
             "mist_exponent": MIST_EXPONENTS.get(getattr(settings, "falloff", "QUADRATIC"), 2.0)}
 
 
+def ao_params(scene, view_layer):
+    """The render params of the Ambient Occlusion pass: off unless the view
+    layer asks for it; then World > Ambient Occlusion > Distance (Blender's
+    default 10 without a world)."""
+    if not getattr(view_layer, "use_pass_ambient_occlusion", False):
+        return {"ao_pass": 0}
+    light = getattr(scene.world, "light_settings", None) if scene.world else None
+    return {"ao_pass": 1, "ao_distance": max(float(getattr(light, "distance", 10.0)), 1e-6)}
+
+
 def data_passes_wanted(view_layer):
     """Whether the view layer asks for a pass the library's data passes
     make (Blender's ViewLayer.use_pass_z, _object_index, _material_index)."""
@@ -299,6 +309,9 @@ class FrameRender:
                           # View Layer > Passes > Data > UV (the render UV map).
                           uv_pass=int(bool(getattr(self.depsgraph.view_layer, "use_pass_uv",
                                                    False))),
+                          # View Layer > Passes > Light > Ambient Occlusion, over
+                          # World > Ambient Occlusion > Distance.
+                          **ao_params(self.scene, self.depsgraph.view_layer),
                           # View Layer > Passes > Data > Mist, by World > Mist Pass.
                           **mist_params(self.scene, self.depsgraph.view_layer))
             if border:
@@ -389,6 +402,8 @@ class FrameRender:
             out["Mist"] = self.render.read_pass("mist", flip=True)
         if getattr(layer, "use_pass_uv", False):
             out["UV"] = self.render.read_pass("uv", flip=True)
+        if getattr(layer, "use_pass_ambient_occlusion", False):
+            out[compat.pass_name("AO")] = self.render.read_pass("ao", flip=True)
         if not data_passes_wanted(layer):
             return out
         if getattr(layer, "use_pass_z", False):

@@ -669,6 +669,8 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, mist_depth),
     FIELD(sunlit_render_params, mist_exponent),
     FIELD(sunlit_render_params, uv_pass),
+    FIELD(sunlit_render_params, ao_pass),
+    FIELD(sunlit_render_params, ao_distance),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1137,6 +1139,7 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_ENVIRONMENT),
     CONSTANT(SUNLIT_PASS_MIST),
     CONSTANT(SUNLIT_PASS_UV),
+    CONSTANT(SUNLIT_PASS_AO),
 };
 
 static const sunlit__enum_layout enums[] = {

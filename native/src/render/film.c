@@ -47,6 +47,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->mist_block, film->mist_block_bytes);
     if (film->uv_block)
         sunlit__free_zeroed_block(film->uv_block, film->uv_block_bytes);
+    if (film->ao_block)
+        sunlit__free_zeroed_block(film->ao_block, film->ao_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -244,6 +246,26 @@ sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function)
     for (int64_t i = 0; i < film->pixels; ++i) /* what a reader sees first: nothing hit */
         film->snapshot[0].mist[i] = film->snapshot[1].mist[i] = 1.0f;
     film->bytes += 3 * (size_t)film->pixels * sizeof(float);
+    return SUNLIT_OK;
+}
+
+sunlit_status sunlit__film_enable_ao(sunlit__film *film, const char *function)
+{
+    size_t sum = aligned_size((size_t)film->pixels * sizeof(float));
+    size_t each = aligned_size(3 * (size_t)film->pixels * sizeof(float));
+    size_t bytes = sum + 2 * each;
+    char *block = sunlit__alloc_zeroed_block(bytes, "film (AO pass)");
+    if (!block)
+        return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
+                            "%s: no memory for the AO pass of a film of %d x %d pixels "
+                            "(%zu bytes)",
+                            function, film->width, film->height, bytes);
+    film->ao_block = block;
+    film->ao_block_bytes = bytes;
+    film->ao_sum = (float *)block;
+    film->snapshot[0].ao = (float *)(block + sum);
+    film->snapshot[1].ao = (float *)(block + sum + each);
+    film->bytes += 7 * (size_t)film->pixels * sizeof(float);
     return SUNLIT_OK;
 }
 
@@ -455,6 +477,9 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     }
     if (film->light_sum)
         publish_light_passes(film, s, index, inv);
+    if (film->ao_sum)
+        for (int c = 0; c < 3; ++c)
+            s->ao[3 * index + c] = (float)(film->ao_sum[index] * inv);
     if (film->uv_sum)
         for (int c = 0; c < 3; ++c)
             s->uv[3 * index + c] = (float)(film->uv_sum[3 * index + c] * inv);
@@ -502,6 +527,7 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_ENVIRONMENT: return 3;
     case SUNLIT_PASS_MIST: return 1;
     case SUNLIT_PASS_UV: return 3;
+    case SUNLIT_PASS_AO: return 3;
     }
     return 0;
 }
@@ -524,6 +550,7 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass, 
     case SUNLIT_PASS_MATERIAL_INDEX: return s->material_index;
     case SUNLIT_PASS_MIST: return s->mist;
     case SUNLIT_PASS_UV: return s->uv;
+    case SUNLIT_PASS_AO: return s->ao;
     default: /* the light passes, read only with them (render.c) */
         break;
     }

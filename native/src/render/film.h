@@ -67,6 +67,8 @@ typedef struct sunlit__film_snapshot {
     float *mist;
     /* With the UV pass (sunlit__film_enable_uv), else NULL: 3 a pixel. */
     float *uv;
+    /* With the AO pass (sunlit__film_enable_ao), else NULL: 3 a pixel. */
+    float *ao;
     /* With light groups (sunlit__film_enable_groups), else NULL: each
      * group's mean, 3 per group and pixel (group-major: a group's pixels
      * one after the other, as a pass). */
@@ -118,6 +120,10 @@ typedef struct sunlit__film {
     float *mist_sum;
     void *mist_block;
     size_t mist_block_bytes;
+    /* The AO pass's sum (sunlit__film_enable_ao; NULL without). */
+    float *ao_sum;
+    void *ao_block;
+    size_t ao_block_bytes;
     /* The UV pass's sums (sunlit__film_enable_uv; NULL without). */
     float *uv_sum;
     void *uv_block;
@@ -225,6 +231,11 @@ void sunlit__film_read_ids(const sunlit__film *film, sunlit_id_kind kind, int32_
  * sum and both snapshots' passes). Fails naming `function` when memory runs
  * out. */
 sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function);
+
+/* Give a created film the AO pass (params.ao_pass): 28 bytes a pixel (the
+ * sum and both snapshots' grey passes). Fails naming `function` when
+ * memory runs out. */
+sunlit_status sunlit__film_enable_ao(sunlit__film *film, const char *function);
 
 /* Give a created film the UV pass (params.uv_pass): 36 bytes a pixel (the
  * sums and both snapshots' passes). Fails naming `function` when memory

@@ -826,6 +826,38 @@ static int shade_hit(path *p, sunlit__hit *hit, const float dir[3], float footpr
     return 1;
 }
 
+/* The AO pass's sample at the camera path's first surface v (Cycles'
+ * integrate_surface_ao_pass): one cosine-distributed direction about the
+ * shading normal turned to the viewer (Malley's method: a uniform point of
+ * the unit disc, r = sqrt(u0), lifted to the hemisphere), 1 when a shadow
+ * ray meets nothing within `distance`. Its numbers come from a dimension
+ * past every one the path can take (the bounce after the last; the
+ * independent sampler's next two, its state then put back), so that the
+ * path draws what it draws without the AO pass. */
+static float ambient_occlusion(path *p, const vertex *v, uint32_t unused_dimension,
+                               float distance)
+{
+    /* The sampler as it was, after: the independent sampler has no
+     * dimensions, and its stream must go on as without the AO ray. */
+    sunlit__sampler saved_sampler = *p->sampler;
+    uint32_t saved = p->dim_base;
+    p->dim_base = unused_dimension;
+    at_dimension(p, 0);
+    const float u0 = next(p), u1 = next(p);
+    p->dim_base = saved;
+    *p->sampler = saved_sampler;
+    float r = sqrtf(u0), phi = 6.28318531f * u1;
+    float local[3] = {r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1.0f - u0))};
+    if (v->wo_local[2] < 0.0f)
+        local[2] = -local[2];
+    float wi[3], check[3], origin[3];
+    to_world(&v->shading, local, wi);
+    if (!direction_consistent(v, wi, check))
+        return 0.0f;
+    sunlit__shadow_ray_origin(&v->hit, wi, origin);
+    return visibility(p, origin, wi, distance) > 0.0f ? 1.0f : 0.0f;
+}
+
 /* The denoising passes from the first vertex with a smooth lobe (or an
  * emitter): its shading normal turned towards the viewer and its albedo. */
 static void record_albedo(sunlit__path_result *out, const vertex *v,
@@ -1028,6 +1060,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             sunlit__material_set_frames(&bsdf_storage, v.shading.t, v.shading.b, v.shading.n,
                                         side, v.wo_local[2] < 0.0f, ng_viewer, v.wo);
         }
+        if (depth == 0 && params->ao_distance > 0.0f && !p.catcher_run)
+            out->ao = ambient_occlusion(&p, &v,
+                                        CAMERA_DIMS + (uint32_t)(max_scatterings + 1) *
+                                                          dim_stride,
+                                        params->ao_distance);
         const sunlit__material *m = hit.material;
         const int smooth = sunlit__bsdf_has_smooth_lobe(m);
         crossings = 0;

@@ -61,6 +61,8 @@ typedef struct sunlit__integrator_params {
      * its roughness threshold (a GGX alpha). */
     int transparent_glass;
     float transparent_glass_roughness;
+    /* sunlit_render_params.ao_distance with ao_pass, else 0 (no AO ray). */
+    float ao_distance;
     /* The shadow catcher's second path traced for every split sample,
      * even where the main path met nothing but catchers and so already is
      * it (sunlit__integrate): 0 in renders; the tests set it to check that
@@ -121,6 +123,9 @@ typedef struct sunlit__path_result {
     int first_material;
     /* Its UVs and 1 when its mesh has UVs, else 0, 0, 0 (the UV pass). */
     float first_uv[3];
+    /* The AO pass's sample: 1 when its ray at the first surface met
+     * nothing within ao_distance, else 0. */
+    float ao;
     float matte[3];
     float catcher[3];
     float behind[3];

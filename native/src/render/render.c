@@ -166,6 +166,8 @@ void sunlit_render_params_init(sunlit_render_params *params)
     params->mist_start = 5.0;
     params->mist_depth = 25.0;
     params->mist_exponent = 2.0;
+    /* Blender's World > Ambient Occlusion > Distance default. */
+    params->ao_distance = 10.0;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -287,6 +289,13 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
                             "%s: params.mist_start %g must be >= 0, mist_depth %g > 0 and "
                             "mist_exponent %g in (0, 16] (finite)",
                             fn, p->mist_start, p->mist_depth, p->mist_exponent);
+    if (p->ao_pass != 0 && p->ao_pass != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: params.ao_pass %d must be 0 or 1",
+                            fn, p->ao_pass);
+    if (!(p->ao_distance > 0.0 && p->ao_distance < 1e30))
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.ao_distance %g must be > 0 and finite (scene units)", fn,
+                            p->ao_distance);
     if (p->uv_pass != 0 && p->uv_pass != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.uv_pass %d must be 0 or 1", fn, p->uv_pass);
@@ -371,6 +380,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
             return status;
         }
     }
+    if (p.ao_pass) {
+        status = sunlit__film_enable_ao(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
     if (p.uv_pass) {
         status = sunlit__film_enable_uv(&r->film, fn);
         if (status != SUNLIT_OK) {
@@ -418,6 +435,7 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.film_transparent = p.film_transparent;
     r->integrator.light_groups = p.light_groups;
     r->integrator.light_passes = p.light_passes;
+    r->integrator.ao_distance = p.ao_pass ? (float)p.ao_distance : 0.0f;
     r->integrator.transparent_glass = p.film_transparent && p.transparent_glass;
     r->integrator.transparent_glass_roughness = (float)p.transparent_glass_roughness;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
@@ -643,6 +661,8 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
             sunlit__film_add_groups(&r->film, index, (const float(*)[3])result.groups);
         if (r->film.light_sum)
             sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
+        if (r->film.ao_sum)
+            r->film.ao_sum[index] += result.ao;
         if (r->film.uv_sum && result.first_hit)
             for (int c = 0; c < 3; ++c)
                 r->film.uv_sum[3 * index + c] += result.first_uv[c];
@@ -1066,13 +1086,18 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d is not a sunlit_pass (0..%d)", fn, (int)pass,
-                            (int)SUNLIT_PASS_UV);
+                            (int)SUNLIT_PASS_AO);
     int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
                pass == SUNLIT_PASS_MATERIAL_INDEX;
     if (data && !render->film.depth)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d (a data pass) was not rendered: set "
                             "params.data_passes to 1",
+                            fn, (int)pass);
+    if (pass == SUNLIT_PASS_AO && !render->film.ao_sum)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (ambient occlusion) was not rendered: set params.ao_pass "
+                            "to 1",
                             fn, (int)pass);
     if (pass == SUNLIT_PASS_UV && !render->film.uv_sum)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
