@@ -2960,7 +2960,7 @@ class _RenderParams(_Struct):
                 ("transparent_glass", _c_int), ("transparent_glass_roughness", _c_double),
                 ("mist", _c_int), ("mist_start", _c_double), ("mist_depth", _c_double),
                 ("mist_exponent", _c_double), ("uv_pass", _c_int), ("ao_pass", _c_int),
-                ("ao_distance", _c_double)]
+                ("ao_distance", _c_double), ("normal_pass", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3074,7 +3074,7 @@ PASSES = {"combined": (0, 4), "albedo": (1, 3), "normal": (2, 3),
           "glossy_direct": (13, 3), "glossy_indirect": (14, 3), "glossy_color": (15, 3),
           "transmission_direct": (16, 3), "transmission_indirect": (17, 3),
           "transmission_color": (18, 3), "emission": (19, 3), "environment": (20, 3),
-          "mist": (21, 1), "uv": (22, 3), "ao": (23, 3)}
+          "mist": (21, 1), "uv": (22, 3), "ao": (23, 3), "surface_normal": (24, 3)}
 _PASS_NUMBERS = {name: number for name, (number, _) in PASSES.items()}
 
 
@@ -3296,7 +3296,7 @@ def render_params(**fields):
     film_transparent, shadow_catcher_pass, data_passes, light_groups,
     light_passes, cryptomatte_ranks, transparent_glass,
     transparent_glass_roughness, mist, mist_start, mist_depth, mist_exponent,
-    uv_pass, ao_pass, ao_distance). Integer
+    uv_pass, ao_pass, ao_distance, normal_pass). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

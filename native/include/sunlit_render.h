@@ -1493,6 +1493,13 @@ typedef struct sunlit_render_params {
      * passes are bit for bit those without it. */
     int ao_pass;
     double ao_distance;
+    /* Appended in 0.3. 1: the film also keeps the normal pass
+     * (SUNLIT_PASS_SURFACE_NORMAL, 36 bytes a pixel), Cycles' Normal: per
+     * sample the first surface's shading normal (world frame, turned to
+     * the viewer; 0 where nothing is hit), the samples' mean. Unlike
+     * SUNLIT_PASS_NORMAL (the denoiser's), it stops at the first surface,
+     * a mirror or clear glass included. */
+    int normal_pass;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
@@ -1640,7 +1647,9 @@ typedef enum sunlit_pass {
      * that met a surface with UVs. */
     SUNLIT_PASS_UV = 22,
     /* Ambient occlusion (params.ao_pass), 3 channels (grey). */
-    SUNLIT_PASS_AO = 23
+    SUNLIT_PASS_AO = 23,
+    /* The first surface's normal (params.normal_pass), 3 channels. */
+    SUNLIT_PASS_SURFACE_NORMAL = 24
 } sunlit_pass;
 
 /* The most ranks of Cryptomatte coverage a render keeps per pixel and kind

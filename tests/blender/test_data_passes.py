@@ -15,6 +15,9 @@ Checks:
 - IndexOB and IndexMA equal Cycles' on every pixel but the outlines (a
   pixel whose 3 x 3 neighbourhood holds one index only, in both engines),
   and every index the scene sets shows;
+- Normal (the first surface's shading normal): within 1e-2 of Cycles' on
+  99 % of those pixels (Cycles 4+ bends the normal at grazing rims), 0
+  where the world is seen;
 - AO (World > Ambient Occlusion > Distance 1): the surfaces' mean within
   2 % of Cycles', 0 where the world is seen;
 - UV (the render UV map, and the share of samples on a surface with UVs;
@@ -63,6 +66,7 @@ def build():
     layer.use_pass_mist = True
     layer.use_pass_uv = True
     layer.use_pass_ambient_occlusion = True
+    layer.use_pass_normal = True
     scene.world.light_settings.distance = 1.0
     # A UV map on the cube (Blender's default: each face the unit square);
     # the other meshes have none, where both engines give 0.
@@ -91,6 +95,9 @@ def render(scene, folder, engine):
     keys = ["%s.%s.%s" % (layer, et.compat.pass_name("AO"), c) for c in "RGB"]
     if all(key in channels for key in keys):
         out["AO"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
+    keys = ["%s.Normal.%s" % (layer, c) for c in "XYZ"]
+    if all(key in channels for key in keys):
+        out["Normal"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
     keys = ["%s.UV.%s" % (layer, c) for c in "UVA"]
     if all(key in channels for key in keys):
         out["UV"] = np.stack([channels[key] for key in keys], axis=-1).astype(np.float64)
@@ -120,9 +127,9 @@ def main(checks):
             changed = render(scene, folder, "SUNLIT")
             bpy.data.objects["cube"].pass_index = OBJECT_INDICES["cube"]
         for engine in ("SUNLIT", "CYCLES"):
-            checks.check("%s: Depth, IndexOB, IndexMA, Mist, UV and AO in the multilayer EXR"
-                         % engine, len(got[engine]) == 6, ", ".join(sorted(got[engine])))
-        if any(len(got[e]) != 6 for e in got):
+            checks.check("%s: Depth, IndexOB, IndexMA, Mist, UV, AO and Normal in the multilayer "
+                         "EXR" % engine, len(got[engine]) == 7, ", ".join(sorted(got[engine])))
+        if any(len(got[e]) != 7 for e in got):
             return
         sunlit_, cycles = got["SUNLIT"], got["CYCLES"]
         inside = np.ones(cycles["IndexOB"].shape, bool)
@@ -188,6 +195,20 @@ def main(checks):
                      "the world", abs(ao_s / ao_c - 1.0) <= 0.02 and ao_c < 0.98 and
                      bool(np.all(sunlit_["AO"][world] == 0.0)),
                      "%.4f against %.4f" % (ao_s, ao_c))
+        # Normal: the first surface's shading normal (the spheres are
+        # smooth-shaded: it turns within each pixel), 0 on the world.
+        # Cycles 4+ writes the closures' normals, which it bends where a
+        # smooth normal would reflect below the surface (at the spheres'
+        # grazing rims): those few pixels may differ.
+        differences = np.abs(sunlit_["Normal"] - cycles["Normal"]).max(axis=-1)[inside]
+        normal_error = float(differences.max())
+        off = float(np.mean(differences > 1e-2))
+        print("data passes: Normal: worst difference %.2e away from the outlines, %.2f %% of "
+              "those pixels beyond 1e-2" % (normal_error, 100 * off))
+        checks.check("Normal: within 1e-2 of Cycles' on 99 % of the pixels away from the "
+                     "outlines, 0 on the world",
+                     off <= 0.01 and bool(np.all(sunlit_["Normal"][world] == 0.0)),
+                     "worst %.2e, %.2f %% beyond 1e-2" % (normal_error, 100 * off))
         cube = inside & (cycles["IndexOB"] == OBJECT_INDICES["cube"])
         checks.check("control: the cube's pass index changed shows as 4 on its pixels",
                      bool(cube.any()) and bool(np.all(changed["IndexOB"][cube] == 4)))

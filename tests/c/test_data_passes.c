@@ -19,7 +19,7 @@
  *   - bad input: data_passes 2, and a data pass read from a render
  *     without them, refused naming the field;
  *   - the mist pass (params.mist): see test_mist; the UV pass: test_uv; the
- *     AO pass: test_ao.
+ *     AO pass: test_ao; the normal pass: test_surface_normal.
  */
 #include "check.h"
 #include "render_scene.h"
@@ -351,6 +351,58 @@ static void test_ao(sunlit_scene *scene)
     free(ids);
 }
 
+/* The normal pass (params.normal_pass): (0, 0, 1) on every ground pixel
+ * (its normal faces the camera above it), a unit axis on the cube's
+ * pixels, 0 where the sky is seen; refused when not rendered. */
+static void test_surface_normal(sunlit_scene *scene)
+{
+    sunlit_render_params p = params(1);
+    p.normal_pass = 1;
+    float *normal = malloc(sizeof(float) * 3 * PIXELS), *ids = malloc(sizeof(float) * PIXELS);
+    sunlit_render *render = NULL;
+    CHECK(normal && ids);
+    if (normal && ids)
+        CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render) {
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SURFACE_NORMAL, normal, 3, 0, 0));
+        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_INSTANCE_ID, ids, 1, 0, 0));
+        sunlit_render_destroy(render);
+        int ground = 0, ground_wrong = 0, cube = 0, cube_wrong = 0, sky_wrong = 0;
+        for (int i = 0; i < PIXELS; ++i) {
+            const float *n = normal + 3 * i;
+            float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (ids[i] == (float)GROUND) {
+                /* Every sample of the pixel on the ground: its normal exact. */
+                ++ground;
+                ground_wrong += !(n[0] == 0.0f && n[1] == 0.0f && n[2] == 1.0f) &&
+                                len > 0.999f; /* an outline pixel averages two */
+            } else if (ids[i] == (float)CUBE) {
+                ++cube;
+                cube_wrong += !(len > 0.999f ? fmaxf(fabsf(n[0]), fmaxf(fabsf(n[1]),
+                                                                      fabsf(n[2]))) > 0.999f
+                                             : 1);
+            } else {
+                sky_wrong += n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f;
+            }
+        }
+        printf("surface normal: %d ground pixels (%d wrong), %d cube (%d wrong), sky %d wrong\n",
+               ground, ground_wrong, cube, cube_wrong, sky_wrong);
+        CHECK(ground > 100 && ground_wrong == 0);
+        CHECK(cube > 10 && cube_wrong == 0);
+        CHECK(sky_wrong == 0);
+    }
+    p.normal_pass = 0;
+    CHECK_OK(render_scene_run(scene, &p, &render));
+    if (render && normal) {
+        CHECK_STATUS(sunlit_render_read_pass(render, SUNLIT_PASS_SURFACE_NORMAL, normal, 3, 0, 0),
+                     SUNLIT_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(sunlit_last_error(), "params.normal_pass") != NULL);
+    }
+    sunlit_render_destroy(render);
+    free(normal);
+    free(ids);
+}
+
 int main(void)
 {
     sunlit_scene *scene = NULL;
@@ -361,6 +413,7 @@ int main(void)
         test_mist(scene);
         test_uv(scene);
         test_ao(scene);
+        test_surface_normal(scene);
     }
     sunlit_scene_destroy(scene);
     return check_report("test_data_passes");

@@ -35,7 +35,8 @@ DATA_PASSES = (("use_pass_z", ("Depth", 1, "Z", "VALUE")),
                ("use_pass_material_index", ("IndexMA", 1, "X", "VALUE")),
                ("use_pass_mist", ("Mist", 1, "Z", "VALUE")),
                ("use_pass_uv", ("UV", 3, "UVA", "VECTOR")),
-               ("use_pass_ambient_occlusion", ("AO", 3, "RGB", "COLOR")))
+               ("use_pass_ambient_occlusion", ("AO", 3, "RGB", "COLOR")),
+               ("use_pass_normal", ("Normal", 3, "XYZ", "VECTOR")))
 def layer_passes(view_layer, scene=None):
     """EXTRA_PASSES and the optional ones `view_layer` asks for, and the
     noisy image when `scene` denoises."""

@@ -141,8 +141,8 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
         column.label(text="Combined, Denoising Albedo, Denoising Normal")
         layer = context.view_layer
         column = layout.column(heading="Data")
-        for flag in ("use_pass_z", "use_pass_mist", "use_pass_uv", "use_pass_object_index",
-                     "use_pass_material_index"):
+        for flag in ("use_pass_z", "use_pass_mist", "use_pass_normal", "use_pass_uv",
+                     "use_pass_object_index", "use_pass_material_index"):
             if hasattr(layer, flag):
                 column.prop(layer, flag)
         # Cycles' layout: a column a kind of lobe, headed by its name.

@@ -306,6 +306,9 @@ class FrameRender:
                           # of coverage, kept when a type is asked for.
                           cryptomatte_ranks=(cryptomatte.levels(self.depsgraph.view_layer)
                                              if self.cryptomatte else 0),
+                          # View Layer > Passes > Data > Normal (the first surface's).
+                          normal_pass=int(bool(getattr(self.depsgraph.view_layer,
+                                                       "use_pass_normal", False))),
                           # View Layer > Passes > Data > UV (the render UV map).
                           uv_pass=int(bool(getattr(self.depsgraph.view_layer, "use_pass_uv",
                                                    False))),
@@ -402,6 +405,8 @@ class FrameRender:
             out["Mist"] = self.render.read_pass("mist", flip=True)
         if getattr(layer, "use_pass_uv", False):
             out["UV"] = self.render.read_pass("uv", flip=True)
+        if getattr(layer, "use_pass_normal", False):
+            out["Normal"] = self.render.read_pass("surface_normal", flip=True)
         if getattr(layer, "use_pass_ambient_occlusion", False):
             out[compat.pass_name("AO")] = self.render.read_pass("ao", flip=True)
         if not data_passes_wanted(layer):

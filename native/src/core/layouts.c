@@ -671,6 +671,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, uv_pass),
     FIELD(sunlit_render_params, ao_pass),
     FIELD(sunlit_render_params, ao_distance),
+    FIELD(sunlit_render_params, normal_pass),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),
@@ -1140,6 +1141,7 @@ static const sunlit__enum_constant pass_constants[] = {
     CONSTANT(SUNLIT_PASS_MIST),
     CONSTANT(SUNLIT_PASS_UV),
     CONSTANT(SUNLIT_PASS_AO),
+    CONSTANT(SUNLIT_PASS_SURFACE_NORMAL),
 };
 
 static const sunlit__enum_layout enums[] = {

@@ -49,6 +49,8 @@ void sunlit__film_free(sunlit__film *film)
         sunlit__free_zeroed_block(film->uv_block, film->uv_block_bytes);
     if (film->ao_block)
         sunlit__free_zeroed_block(film->ao_block, film->ao_block_bytes);
+    if (film->surface_normal_block)
+        sunlit__free_zeroed_block(film->surface_normal_block, film->surface_normal_block_bytes);
     for (int k = 0; k < 2; ++k)
         if (film->snapshot[k].lock_ready)
             pthread_rwlock_destroy(&film->snapshot[k].lock);
@@ -269,23 +271,38 @@ sunlit_status sunlit__film_enable_ao(sunlit__film *film, const char *function)
     return SUNLIT_OK;
 }
 
-sunlit_status sunlit__film_enable_uv(sunlit__film *film, const char *function)
+/* A pass of 3 floats a pixel, its sum and both snapshots in one block. */
+static sunlit_status enable_vector(sunlit__film *film, float **sum, float **snapshot0,
+                                   float **snapshot1, void **block_out, size_t *bytes_out,
+                                   const char *what, const char *function)
 {
     size_t each = aligned_size(3 * (size_t)film->pixels * sizeof(float));
     size_t bytes = 3 * each;
-    char *block = sunlit__alloc_zeroed_block(bytes, "film (UV pass)");
+    char *block = sunlit__alloc_zeroed_block(bytes, what);
     if (!block)
         return sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY,
-                            "%s: no memory for the UV pass of a film of %d x %d pixels "
-                            "(%zu bytes)",
-                            function, film->width, film->height, bytes);
-    film->uv_block = block;
-    film->uv_block_bytes = bytes;
-    film->uv_sum = (float *)block;
-    film->snapshot[0].uv = (float *)(block + each);
-    film->snapshot[1].uv = (float *)(block + 2 * each);
+                            "%s: no memory for the %s of a film of %d x %d pixels (%zu bytes)",
+                            function, what, film->width, film->height, bytes);
+    *block_out = block;
+    *bytes_out = bytes;
+    *sum = (float *)block;
+    *snapshot0 = (float *)(block + each);
+    *snapshot1 = (float *)(block + 2 * each);
     film->bytes += 9 * (size_t)film->pixels * sizeof(float);
     return SUNLIT_OK;
+}
+
+sunlit_status sunlit__film_enable_uv(sunlit__film *film, const char *function)
+{
+    return enable_vector(film, &film->uv_sum, &film->snapshot[0].uv, &film->snapshot[1].uv,
+                         &film->uv_block, &film->uv_block_bytes, "UV pass", function);
+}
+
+sunlit_status sunlit__film_enable_surface_normal(sunlit__film *film, const char *function)
+{
+    return enable_vector(film, &film->surface_normal_sum, &film->snapshot[0].surface_normal,
+                         &film->snapshot[1].surface_normal, &film->surface_normal_block,
+                         &film->surface_normal_block_bytes, "normal pass", function);
 }
 
 sunlit_status sunlit__film_enable_light_passes(sunlit__film *film, const char *function)
@@ -483,6 +500,10 @@ void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)
     if (film->uv_sum)
         for (int c = 0; c < 3; ++c)
             s->uv[3 * index + c] = (float)(film->uv_sum[3 * index + c] * inv);
+    if (film->surface_normal_sum)
+        for (int c = 0; c < 3; ++c)
+            s->surface_normal[3 * index + c] =
+                (float)(film->surface_normal_sum[3 * index + c] * inv);
     if (film->mist_sum) /* Cycles' mist pass: 1 - the mean of (1 - m) */
         s->mist[index] = n ? (float)(1.0 - film->mist_sum[index] * inv) : 1.0f;
     if (film->depth) {
@@ -528,6 +549,7 @@ int sunlit__film_pass_channels(sunlit_pass pass)
     case SUNLIT_PASS_MIST: return 1;
     case SUNLIT_PASS_UV: return 3;
     case SUNLIT_PASS_AO: return 3;
+    case SUNLIT_PASS_SURFACE_NORMAL: return 3;
     }
     return 0;
 }
@@ -551,6 +573,7 @@ static const float *pass_data(const sunlit__film_snapshot *s, sunlit_pass pass, 
     case SUNLIT_PASS_MIST: return s->mist;
     case SUNLIT_PASS_UV: return s->uv;
     case SUNLIT_PASS_AO: return s->ao;
+    case SUNLIT_PASS_SURFACE_NORMAL: return s->surface_normal;
     default: /* the light passes, read only with them (render.c) */
         break;
     }

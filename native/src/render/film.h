@@ -69,6 +69,9 @@ typedef struct sunlit__film_snapshot {
     float *uv;
     /* With the AO pass (sunlit__film_enable_ao), else NULL: 3 a pixel. */
     float *ao;
+    /* With the normal pass (sunlit__film_enable_surface_normal), else
+     * NULL: 3 a pixel. */
+    float *surface_normal;
     /* With light groups (sunlit__film_enable_groups), else NULL: each
      * group's mean, 3 per group and pixel (group-major: a group's pixels
      * one after the other, as a pass). */
@@ -124,6 +127,11 @@ typedef struct sunlit__film {
     float *ao_sum;
     void *ao_block;
     size_t ao_block_bytes;
+    /* The normal pass's sums (sunlit__film_enable_surface_normal; NULL
+     * without). */
+    float *surface_normal_sum;
+    void *surface_normal_block;
+    size_t surface_normal_block_bytes;
     /* The UV pass's sums (sunlit__film_enable_uv; NULL without). */
     float *uv_sum;
     void *uv_block;
@@ -237,10 +245,11 @@ sunlit_status sunlit__film_enable_mist(sunlit__film *film, const char *function)
  * memory runs out. */
 sunlit_status sunlit__film_enable_ao(sunlit__film *film, const char *function);
 
-/* Give a created film the UV pass (params.uv_pass): 36 bytes a pixel (the
- * sums and both snapshots' passes). Fails naming `function` when memory
- * runs out. */
+/* Give a created film the UV pass (params.uv_pass), or the normal pass
+ * (params.normal_pass): 36 bytes a pixel each (the sums and both
+ * snapshots' passes). Fail naming `function` when memory runs out. */
 sunlit_status sunlit__film_enable_uv(sunlit__film *film, const char *function);
+sunlit_status sunlit__film_enable_surface_normal(sunlit__film *film, const char *function);
 
 /* Give a created film the light passes (params.light_passes): 396 bytes a
  * pixel (the sums and both snapshots' passes). Fails naming `function`

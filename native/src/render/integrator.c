@@ -1010,6 +1010,14 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             copy3(out->first_position, hit.position);
             out->first_instance = hit.instance_id;
             out->first_material = hit.material_index;
+            {
+                /* The shading normal as the hit has it (after the
+                 * program's normal map), turned to the viewer. */
+                const float *n = hit.shading_normal;
+                float side = dot3(n, dir) > 0.0f ? -1.0f : 1.0f;
+                for (int k = 0; k < 3; ++k)
+                    out->first_normal[k] = side * n[k];
+            }
             if (hit.has_uv) {
                 out->first_uv[0] = hit.uv[0];
                 out->first_uv[1] = hit.uv[1];

@@ -123,6 +123,8 @@ typedef struct sunlit__path_result {
     int first_material;
     /* Its UVs and 1 when its mesh has UVs, else 0, 0, 0 (the UV pass). */
     float first_uv[3];
+    /* Its shading normal turned to the viewer (the normal pass). */
+    float first_normal[3];
     /* The AO pass's sample: 1 when its ray at the first surface met
      * nothing within ao_distance, else 0. */
     float ao;

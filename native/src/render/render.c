@@ -296,6 +296,9 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.ao_distance %g must be > 0 and finite (scene units)", fn,
                             p->ao_distance);
+    if (p->normal_pass != 0 && p->normal_pass != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.normal_pass %d must be 0 or 1", fn, p->normal_pass);
     if (p->uv_pass != 0 && p->uv_pass != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.uv_pass %d must be 0 or 1", fn, p->uv_pass);
@@ -382,6 +385,14 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     }
     if (p.ao_pass) {
         status = sunlit__film_enable_ao(&r->film, fn);
+        if (status != SUNLIT_OK) {
+            sunlit__film_free(&r->film);
+            free(r);
+            return status;
+        }
+    }
+    if (p.normal_pass) {
+        status = sunlit__film_enable_surface_normal(&r->film, fn);
         if (status != SUNLIT_OK) {
             sunlit__film_free(&r->film);
             free(r);
@@ -663,6 +674,9 @@ static void trace_pixel(sunlit_render *r, int64_t index, int px, int py, int thr
             sunlit__film_add_light_passes(&r->film, index, (const float(*)[3])result.light);
         if (r->film.ao_sum)
             r->film.ao_sum[index] += result.ao;
+        if (r->film.surface_normal_sum && result.first_hit)
+            for (int c = 0; c < 3; ++c)
+                r->film.surface_normal_sum[3 * index + c] += result.first_normal[c];
         if (r->film.uv_sum && result.first_hit)
             for (int c = 0; c < 3; ++c)
                 r->film.uv_sum[3 * index + c] += result.first_uv[c];
@@ -1086,13 +1100,18 @@ static sunlit_status check_pass(const sunlit_render *render, sunlit_pass pass, c
     if (sunlit__film_pass_channels(pass) == 0)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d is not a sunlit_pass (0..%d)", fn, (int)pass,
-                            (int)SUNLIT_PASS_AO);
+                            (int)SUNLIT_PASS_SURFACE_NORMAL);
     int data = pass == SUNLIT_PASS_DEPTH || pass == SUNLIT_PASS_INSTANCE_ID ||
                pass == SUNLIT_PASS_MATERIAL_INDEX;
     if (data && !render->film.depth)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: pass %d (a data pass) was not rendered: set "
                             "params.data_passes to 1",
+                            fn, (int)pass);
+    if (pass == SUNLIT_PASS_SURFACE_NORMAL && !render->film.surface_normal_sum)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: pass %d (the surface normal) was not rendered: set "
+                            "params.normal_pass to 1",
                             fn, (int)pass);
     if (pass == SUNLIT_PASS_AO && !render->film.ao_sum)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
