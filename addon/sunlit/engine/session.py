@@ -125,6 +125,14 @@ def mist_params(scene, view_layer):
             "mist_exponent": MIST_EXPONENTS.get(getattr(settings, "falloff", "QUADRATIC"), 2.0)}
 
 
+def film_settings(scene):
+    """(Film > Transparent, Transparent Glass, its roughness threshold
+    clamped to the library's 0 .. 1) of `scene`: the final render's and the
+    viewport's."""
+    glass, roughness = compat.transparent_glass(scene)
+    return (bool(scene.render.film_transparent), glass, min(max(roughness, 0.0), 1.0))
+
+
 def ao_params(scene, view_layer):
     """The render params of the Ambient Occlusion pass: off unless the view
     layer asks for it; then World > Ambient Occlusion > Distance (Blender's
@@ -274,6 +282,7 @@ class FrameRender:
                 self.native_scene.info["instanced_triangle_count"]
             self.build_seconds = time.perf_counter() - start
             samples = int(self.values["samples"])
+            film = film_settings(self.scene)
             params = dict(width=width, height=height, samples=samples,
                           max_bounces=int(self.values["max_bounces"]),
                           seed=int(self.values["seed"]),
@@ -285,12 +294,10 @@ class FrameRender:
                               samples, float(self.values["time_limit_s"])),
                           # Film > Transparent: no background in colour;
                           # alpha is the share of camera rays that hit.
-                          film_transparent=int(bool(self.scene.render.film_transparent)),
-                          # Film > Transparent > Transparent Glass (Cycles'
-                          # settings, read where the Cycles add-on keeps them).
-                          transparent_glass=int(compat.transparent_glass(self.scene)[0]),
-                          transparent_glass_roughness=min(max(
-                              compat.transparent_glass(self.scene)[1], 0.0), 1.0),
+                          # and Transparent Glass (Cycles' settings, read where
+                          # the Cycles add-on keeps them).
+                          film_transparent=int(film[0]), transparent_glass=int(film[1]),
+                          transparent_glass_roughness=film[2],
                           # View Layer > Passes > Shadow Catcher: the matte
                           # and the ratio apart, else the approximate one.
                           shadow_catcher_pass=int(self.shadow_catcher_pass),

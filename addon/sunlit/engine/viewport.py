@@ -64,13 +64,6 @@ def _instancer(obj):
             any(modifier.type == "NODES" for modifier in original.modifiers))
 
 
-def film_settings(scene):
-    """(Film > Transparent, Transparent Glass, its roughness threshold) of
-    `scene`, as the final render takes them (session.FrameRender)."""
-    glass, roughness = compat.transparent_glass(scene)
-    return (bool(scene.render.film_transparent), glass, min(max(roughness, 0.0), 1.0))
-
-
 class ViewportRender:
     """One native scene of the depsgraph and one progressive render of a
     view of it. update() on every depsgraph change moves objects in place
@@ -109,7 +102,7 @@ class ViewportRender:
         self.error = None
         values = session.settings(depsgraph.scene)
         self.values = values
-        self.film = film_settings(depsgraph.scene)
+        self.film = session.film_settings(depsgraph.scene)
         scene = native.Scene(session.device(int(values["threads"])))
         try:
             stats = export.export_scene(depsgraph, scene, session.material_cache())
@@ -204,7 +197,7 @@ class ViewportRender:
         if self.scene is None:
             return
         values = session.settings(scene) if scene is not None else self.values
-        film = film_settings(scene) if scene is not None else self.film
+        film = session.film_settings(scene) if scene is not None else self.film
         size = reduced_size(width, height)
         key = (bytes(camera), size, tuple(sorted(values.items())), film)
         if key == self.key:
