@@ -3012,6 +3012,7 @@ _DECLARATIONS.update({
     "sunlit_scene_set_instance_shadow_catcher": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_shadow_visible": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_bounce_visible": (_c_int, [_c_void_p, _c_int, _c_int, _c_int]),
+    "sunlit_scene_set_lamp_bounce_visible": (_c_int, [_c_void_p, _c_int, _c_int, _c_int]),
     "sunlit_scene_set_lamp_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_instance_light_group": (_c_int, [_c_void_p, _c_int, _c_int]),
     "sunlit_scene_set_environment_light_groups": (_c_int, [_c_void_p, _c_int, _c_int]),
@@ -3503,6 +3504,17 @@ class Scene(_Handle):
         params = _lamp_params(kind, matrix, **fields)
         _check(library().sunlit_scene_set_lamp(self._handle, int(lamp_id),
                                                ctypes.byref(params)))
+
+    def set_lamp_bounce_visible(self, lamp_id, ray, visible):
+        """Whether a lamp lights the lobes of kind `ray` ("diffuse",
+        "glossy", "transmission": BOUNCE_RAYS; Blender's Ray Visibility on
+        a light): when not, those lobes neither sample it nor see it. A new
+        lamp lights all. Taken at the next commit."""
+        if ray not in BOUNCE_RAYS:
+            raise ValueError("unknown bounce ray %r (expected one of %s)"
+                             % (ray, ", ".join(BOUNCE_RAYS)))
+        _check(library().sunlit_scene_set_lamp_bounce_visible(
+            self._handle, int(lamp_id), BOUNCE_RAYS[ray], 1 if visible else 0))
 
     def remove_lamp(self, lamp_id):
         _check(library().sunlit_scene_remove_lamp(self._handle, int(lamp_id)))

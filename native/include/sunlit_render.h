@@ -1117,8 +1117,8 @@ SUNLIT_API sunlit_status sunlit_scene_set_instance_shadow_terminator(sunlit_scen
  * taking effect at the next sunlit_scene_commit (no BVH is rebuilt): 1
  * cuts the instance out of the image as Cycles does. A camera ray that
  * reaches it, directly or through cut-out holes, brings back nothing and
- * counts as a miss in the combined pass's alpha: black, and with
- * film_transparent transparent black. Every other ray sees the instance as
+ * takes its sample out of the combined pass's alpha, on an opaque film
+ * too (as Cycles): transparent black. Every other ray sees the instance as
  * it is: it casts its shadows, shows in reflections and lights the scene.
  * 0 (a new instance's): rendered. */
 SUNLIT_API sunlit_status sunlit_scene_set_instance_holdout(sunlit_scene *scene, int instance_id,
@@ -1152,13 +1152,26 @@ typedef enum sunlit_bounce_ray {
  * the rays of kind `ray`, taking effect at the next sunlit_scene_commit (no
  * BVH is rebuilt). Appended in 0.3. 0: such rays pass the instance
  * (Embree's traversal skips it, as Cycles' visibility masks do) and see
- * what lies behind it; the camera, shadow rays and the other kinds see it,
- * and its emission is still drawn by next-event estimation. 1 (a new
+ * what lies behind it; the camera, shadow rays and the other kinds see it.
+ * Its emission then lights no lobe of that kind, by either strategy: next-
+ * event estimation leaves those lobes out when it draws the instance's
+ * triangles (as Cycles' SHADER_EXCLUDE_DIFFUSE, _GLOSSY, _TRANSMIT). 1 (a new
  * instance's): seen. */
 SUNLIT_API sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene,
                                                                   int instance_id,
                                                                   sunlit_bounce_ray ray,
                                                                   int visible);
+
+/* Bounce visibility of lamp `lamp_id` (Blender: a light's Object
+ * properties > Visibility > Ray Visibility > Diffuse, Glossy,
+ * Transmission), taken at the next sunlit_scene_commit. Appended in 0.3.
+ * 0: the lamp lights no lobe of kind `ray` (SUNLIT_BOUNCE_DIFFUSE: the
+ * diffuse lobes, ...): rays of that kind pass its surface, next-event
+ * estimation leaves those lobes out, a sun lamp's disc included; the
+ * other lobes see it as before. 1 (a new lamp's): seen by every kind. */
+SUNLIT_API sunlit_status sunlit_scene_set_lamp_bounce_visible(sunlit_scene *scene, int lamp_id,
+                                                              sunlit_bounce_ray ray,
+                                                              int visible);
 
 /* Shadow visibility (Blender: Object properties > Visibility > Ray
  * Visibility > Shadow) for instance `instance_id`, taking effect at the next
@@ -1574,8 +1587,11 @@ SUNLIT_API sunlit_status sunlit_render_get_progress(const sunlit_render *render,
  * FLT_MAX, "at least this much". */
 typedef enum sunlit_pass {
     /* Linear RGB radiance in the environment's units (nits when the map
-     * is calibrated), and alpha = the fraction of samples that hit
-     * geometry (4 channels). */
+     * is calibrated), and alpha (4 channels), as Cycles': with
+     * film_transparent the fraction of samples whose camera ray hit
+     * geometry that is not held out; on an opaque film 1 less the share
+     * held out (sunlit_scene_set_instance_holdout, SUNLIT_MATERIAL_HOLDOUT),
+     * so 1 wherever nothing is. */
     SUNLIT_PASS_COMBINED = 0,
     /* The first non-delta surface's albedo (denoising albedo), 3 channels. */
     SUNLIT_PASS_ALBEDO = 1,

@@ -10,6 +10,8 @@ Holdout). Each engine renders two seeded halves.
 Checks:
 - alpha per pixel as Cycles' but on the outlines (a pixel centre on an
   edge goes either way): 0 on the sphere, 0.6 on the cube, 1 on the ground;
+- the same on an opaque film (Film > Transparent off), where Cycles keeps
+  the holdouts' alpha and makes the rest 1, the sky included;
 - the premultiplied colour against Cycles' on 8 x 8-pixel block means
   (texture_testing: mean within 1 %, p90 within 4 %) over the frame: the
   cube's 0.6 of its light, the sphere black, its shadow on the ground;
@@ -29,6 +31,7 @@ import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 96, 72
 SAMPLES = 128  # per engine, in two seeded halves
+OPAQUE_SAMPLES = 16  # alpha alone: a pixel's share of held-out samples
 EDGE_SHARE = 0.04  # of the frame's pixels whose alpha may differ (outlines)
 
 
@@ -61,6 +64,30 @@ def halves(scene, folder, engine, tag):
     return tt.transparent_film_halves(scene, folder, engine, tag, SAMPLES)
 
 
+def opaque_alpha(scene, folder, engine):
+    """The alpha (H x W) of an opaque-film render by `engine`."""
+    def opaque(scene):
+        scene.render.film_transparent = False
+    pair = tt.transparent_film_halves(scene, folder, engine, "opaque", OPAQUE_SAMPLES,
+                                      setup=opaque)
+    return 0.5 * (pair[0][..., 3] + pair[1][..., 3])
+
+
+def check_alpha(checks, film, alpha_s, alpha_c, levels_wanted):
+    """Sunlit's alpha against Cycles' but on the outlines, with Cycles'
+    pixels at each of `levels_wanted` (alpha values) present."""
+    differ = float(np.mean(np.abs(alpha_s - alpha_c) > 1e-3))
+    levels = {value: int(np.sum(np.abs(alpha_c - value) < 1e-6)) for value in levels_wanted}
+    print("holdout shader, %s film: alpha differs on %.2f %% of the pixels; Cycles' pixels "
+          "at %s: %s" % (film, 100 * differ, " / ".join("%g" % v for v in levels_wanted),
+                         levels))
+    checks.check("%s film: alpha as Cycles' but on the outlines (at most %.0f %% of the "
+                 "pixels), with pixels at 0 (the sphere), 0.6 (the cube) and 1 (the rest)"
+                 % (film, 100 * EDGE_SHARE),
+                 differ <= EDGE_SHARE and min(levels.values()) > 50,
+                 "%.2f %% differ; %s" % (100 * differ, levels))
+
+
 def main(checks):
     import sunlit
 
@@ -72,16 +99,9 @@ def main(checks):
                    for engine in ("SUNLIT", "CYCLES")}
             alpha_s = 0.5 * (got["SUNLIT"][0][..., 3] + got["SUNLIT"][1][..., 3])
             alpha_c = 0.5 * (got["CYCLES"][0][..., 3] + got["CYCLES"][1][..., 3])
-            differ = float(np.mean(np.abs(alpha_s - alpha_c) > 1e-3))
-            levels = {value: int(np.sum(np.abs(alpha_c - value) < 1e-6))
-                      for value in (0.0, 0.6, 1.0)}
-            print("holdout shader: alpha differs on %.2f %% of the pixels; Cycles' pixels at "
-                  "0 / 0.6 / 1: %s" % (100 * differ, levels))
-            checks.check("alpha as Cycles' but on the outlines (at most %.0f %% of the pixels), "
-                         "with pixels at 0 (the sphere), 0.6 (the cube) and 1 (the ground)"
-                         % (100 * EDGE_SHARE),
-                         differ <= EDGE_SHARE and min(levels.values()) > 50,
-                         "%.2f %% differ; %s" % (100 * differ, levels))
+            check_alpha(checks, "transparent", alpha_s, alpha_c, (0.0, 0.6, 1.0))
+            check_alpha(checks, "opaque", opaque_alpha(scene, folder, "SUNLIT"),
+                        opaque_alpha(scene, folder, "CYCLES"), (0.0, 0.6, 1.0))
             frame = (0, HEIGHT, 0, WIDTH)
             render = {engine: tt.Render(pair[0][..., :3], pair[1][..., :3], pair.seconds)
                       for engine, pair in got.items()}

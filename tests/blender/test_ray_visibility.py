@@ -16,6 +16,8 @@ around the sphere):
 - the cube unseen by glossy rays: the sphere no longer shows it;
 - the cube's collection Indirect Only: the camera does not see it, its
   shadow and its reflection in the sphere stay;
+- the Sun lamp unseen by diffuse rays (a light's Ray Visibility): the
+  ground and the cube lose the sun, the sphere keeps its highlight;
 - each case differs from the scene with everything seen (the same
   comparison fails, or, for the sphere's small reflection, its worst block
   differs three times as much as the two engines' do), so the checks see
@@ -67,6 +69,8 @@ def setting(scene, case, on):
         cube.visible_diffuse = not on
     elif case == "glossy":
         cube.visible_glossy = not on
+    elif case == "sun-diffuse":
+        bpy.data.objects["sun"].visible_diffuse = not on
     else:
         layer_collection(scene, "props").indirect_only = on
 
@@ -99,6 +103,8 @@ def main(checks):
             for case, what, region in (("diffuse", "the cube unseen by diffuse rays", frame),
                                        ("glossy", "the cube unseen by glossy rays", right),
                                        ("indirect", "the cube's collection Indirect Only",
+                                        frame),
+                                       ("sun-diffuse", "the Sun lamp unseen by diffuse rays",
                                         frame)):
                 setting(scene, case, True)
                 sunlit_render, cycles_render = both(scene, folder, case)

@@ -362,6 +362,7 @@ static inline it_ray *it_pinhole_rays(const double eye[3], const double target[3
 typedef struct it_pixel {
     it_stat y;
     double alpha;
+    double covered; /* share of camera rays that scattered on a surface (first_hit) */
     double by_depth[SUNLIT__MAX_DEPTHS];
     double by_source[SUNLIT__SOURCE_KINDS];
     float albedo[3], normal[3];
@@ -392,6 +393,7 @@ static inline void it_trace(const sunlit_scene *scene, const sunlit__integrator_
             double y = sunlit__luminance_f(r.radiance);
             it_stat_add(&px->y, y);
             px->alpha += r.alpha / spp;
+            px->covered += (double)r.first_hit / spp;
             double bd = 0.0, bs = 0.0;
             for (int d = 0; d < SUNLIT__MAX_DEPTHS; ++d) {
                 px->by_depth[d] += r.energy_by_depth[d];

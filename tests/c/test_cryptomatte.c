@@ -38,6 +38,7 @@ static void render(sunlit_scene *scene, int ranks, coverage *out)
 {
     sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, SAMPLES, 3);
     p.cryptomatte_ranks = ranks;
+    p.film_transparent = 1; /* so that alpha is the coverage the ranks share */
     sunlit_render *render = NULL;
     memset(out, 0, sizeof *out);
     CHECK_OK(render_scene_run(scene, &p, &render));

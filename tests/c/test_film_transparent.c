@@ -9,6 +9,7 @@
  *     still lights the scene, and the mirror still reflects it;
  *   - pixels on the horizon's edge (0 < alpha < 1) lose the sky's share
  *     only: darker than the opaque film's, never negative;
+ *   - the opaque film's alpha is 1 everywhere, the sky included (Cycles);
  *   - the stats: the background's energy is gone from a Lambertian scene,
  *     and depths and sources still add up to the image;
  *   - 2 is refused naming the field, and a caller's struct of 0.2's size
@@ -74,10 +75,10 @@ static void check_scene(sunlit_scene *scene, const char *name, int mirror)
     render(scene, &transparent_params, transparent);
 
     int sky = 0, covered = 0, edge = 0, sky_not_clear = 0, sky_black_when_opaque = 0;
-    int covered_differ = 0, edge_not_darker = 0, negative = 0, alpha_differ = 0;
+    int covered_differ = 0, edge_not_darker = 0, negative = 0, opaque_alpha_not_one = 0;
     for (int i = 0; i < PIXELS; ++i) {
         const float *o = opaque->combined + 4 * i, *t = transparent->combined + 4 * i;
-        alpha_differ += o[3] != t[3];
+        opaque_alpha_not_one += o[3] != 1.0f;
         for (int c = 0; c < 4; ++c)
             negative += t[c] < 0.0f;
         if (t[3] == 0.0f) {
@@ -101,7 +102,7 @@ static void check_scene(sunlit_scene *scene, const char *name, int mirror)
     CHECK(covered_differ == 0);
     CHECK(edge_not_darker == 0);
     CHECK(negative == 0);
-    CHECK(alpha_differ == 0); /* alpha is coverage in both */
+    CHECK(opaque_alpha_not_one == 0); /* an opaque film's background is opaque, as in Cycles */
 
     /* The stats: what the film holds, by depth and by source. */
     const sunlit_render_stats *s = &transparent->stats;

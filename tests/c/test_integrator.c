@@ -67,14 +67,14 @@ static void furnace_case(const char *what, sunlit_scene *scene, const it_ray *ra
             double pooled = 0.0;
             int64_t pooled_n = 0;
             for (int i = 0; i < count; ++i)
-                if (px[i].alpha != 0.0) {
+                if (px[i].covered != 0.0) {
                     pooled += it_variance(&px[i].y) * (double)(px[i].y.n - 1);
                     pooled_n += px[i].y.n - 1;
                 }
             pooled = pooled_n > 0 ? pooled / (double)pooled_n : 0.0;
             for (int i = 0; i < count; ++i) {
                 bad_books += px[i].bad_books;
-                if (px[i].alpha == 0.0) {
+                if (px[i].covered == 0.0) {
                     bad_background += fabs(it_mean(&px[i].y) - background) > 1e-6 * background;
                     continue;
                 }
@@ -916,7 +916,7 @@ static void test_mirror_views(void)
             float rgb[3];
             sunlit__environment_eval_f(env, up.direction, 1, rgb);
             CHECK_REL(it_mean(&px.y), sunlit__luminance_f(rgb), 1e-6);
-            CHECK(px.alpha == 0.0);
+            CHECK(px.covered == 0.0 && px.alpha == 1.0); /* an opaque film's sky */
         }
     }
     sunlit_scene_destroy(scene);
@@ -954,7 +954,8 @@ static void test_visible_lamp(void)
         float lt, le[3] = {0.0f, 0.0f, 0.0f}, pdf;
         int group;
         int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
-                                                 INFINITY, 0, &lt, le, &pdf, &group);
+                                                 INFINITY, SUNLIT__RAY_KIND_ANY, &lt, le, &pdf,
+                                                 &group);
         double expected = visible ? sunlit__luminance_f(le) : 0.0;
         printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
                "%.6g), from behind %.3g\n",

@@ -319,7 +319,7 @@ static void render_passes(void)
             CHECK(with->light[8][3 * ground + c] == 0.0f);
             CHECK(with->light[SUNLIT__LIGHT_SLOT_EMISSION][3 * ground + c] == 0.0f);
             CHECK(with->light[0][3 * ground + c] > 0.0f);
-            CHECK(with->combined[4 * sky + 3] == 0.0f);
+            CHECK(with->combined[4 * sky + 3] == 1.0f); /* an opaque film's sky */
             /* The passes add up in float, the combined pass in double. */
             CHECK(fabsf(with->light[SUNLIT__LIGHT_SLOT_ENVIRONMENT][3 * sky + c] -
                         with->combined[4 * sky + c]) <= 1e-6f * with->combined[4 * sky + c]);

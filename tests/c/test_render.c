@@ -517,9 +517,11 @@ static void test_noise_threshold(sunlit_scene *scene)
     CHECK_OK(sunlit_render_create(scene, &camera, &p, &render));
     CHECK_OK(sunlit_render_run(render));
     const int pixels = 32 * 24;
-    float count[32 * 24], combined[32 * 24 * 4], variance[32 * 24 * 3];
+    float count[32 * 24], albedo[32 * 24 * 3], variance[32 * 24 * 3];
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_SAMPLE_COUNT, count, 1, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, combined, 4, 0, 0));
+    /* The albedo pass tells the sky (0: no camera ray hit) from surfaces
+     * (an opaque film's alpha is 1 on both). */
+    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_ALBEDO, albedo, 3, 0, 0));
     CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, variance, 3, 0, 0));
     sunlit_render_progress progress;
     sunlit_render_progress_init(&progress);
@@ -530,12 +532,13 @@ static void test_noise_threshold(sunlit_scene *scene)
         total += count[i];
         int flat = variance[3 * i] == 0.0f && variance[3 * i + 1] == 0.0f &&
                    variance[3 * i + 2] == 0.0f;
-        if (combined[4 * i + 3] == 0.0f && flat) {
+        float seen = albedo[3 * i] + albedo[3 * i + 1] + albedo[3 * i + 2];
+        if (seen == 0.0f && flat) {
             /* Sky seen directly, every sample the same map pixel: no
              * variance, so it stops at min_samples (8: whole passes of 4). */
             ++sky_pixels;
             sky_at_min += count[i] == 8.0f;
-        } else if (combined[4 * i + 3] == 1.0f) {
+        } else if (seen > 0.0f) {
             ++surface_pixels;
             surface_more += count[i] > 8.0f;
         }

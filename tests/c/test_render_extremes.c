@@ -446,6 +446,7 @@ static void test_camera_extremes(void)
 {
     sunlit_scene *scene = furnace_scene(1.0);
     sunlit_render_params p = params_of(8, 8, 2, 1);
+    p.film_transparent = 1; /* alpha: what the camera rays hit */
     float *c = NULL;
     /* clip_start 0 and clip_end 1e30 and infinity: the plane is seen. */
     const double ends[2] = {1e30, INFINITY};
@@ -461,13 +462,13 @@ static void test_camera_extremes(void)
         camera.clip_start = 1e-300;
         CHECK_OK(render_checked(scene, &camera, &p, "clip", NULL));
     }
-    /* clip_start past the plane: everything is sky (alpha 0). */
+    /* clip_start past the plane: everything is (transparent) sky. */
     sunlit_camera_params camera = top_camera(1.0);
     camera.clip_start = 2.0;
     camera.clip_end = 1e30;
     CHECK_OK(render_checked(scene, &camera, &p, "clip past", &c));
     if (c)
-        CHECK(c[3] == 0.0f && c[0] > 0.0f);
+        CHECK(c[3] == 0.0f && c[0] == 0.0f);
     free(c);
 
     /* A clip start or a camera position past what a float ray can start
@@ -703,7 +704,7 @@ static sunlit_scene *one_triangle_scene(const float positions[9], int *mesh)
 static void test_hostile_geometry(void)
 {
     /* One degenerate triangle only: kept, never hit; the camera sees the
-     * sky (alpha 0, radiance 1). */
+     * sky (radiance 1, alpha 1 on the opaque film). */
     const float line[9] = {0, 0, 0, 0.5f, 0.5f, 0, 1, 1, 0};
     const uint32_t tri[3] = {0, 1, 2};
     int mesh, inst;
@@ -716,7 +717,7 @@ static void test_hostile_geometry(void)
     if (c) {
         int sky = 1;
         for (int i = 0; i < 64; ++i)
-            sky &= c[4 * i + 3] == 0.0f && fabsf(c[4 * i] - 1.0f) < 1e-6f;
+            sky &= c[4 * i + 3] == 1.0f && fabsf(c[4 * i] - 1.0f) < 1e-6f;
         CHECK(sky);
     }
     free(c);
@@ -738,7 +739,7 @@ static void test_hostile_geometry(void)
     CHECK_OK(sunlit_scene_commit(scene));
     CHECK_OK(render_checked(scene, &camera, &rp, "point mesh", &c));
     if (c)
-        CHECK(c[3] == 0.0f && fabsf(c[0] - 1.0f) < 1e-6f);
+        CHECK(c[3] == 1.0f && fabsf(c[0] - 1.0f) < 1e-6f);
     free(c);
     CHECK_OK(sunlit_scene_remove_mesh(scene, point_mesh));
     sunlit_mesh_params_init(&p);
@@ -924,6 +925,7 @@ static void test_many_instances(void)
     sunlit_camera_params camera = top_camera(1.0);
     camera.ortho_scale = 1.9;
     sunlit_render_params rp = params_of(64, 64, 1, 1);
+    rp.film_transparent = 1; /* alpha: the share the instances cover */
     float *c = NULL;
     CHECK_OK(render_checked(scene, &camera, &rp, "10^5 instances", &c));
     if (c) {

@@ -525,7 +525,8 @@ static double hit_pdf(const sunlit_scene *scene, const float p[3], const float d
 {
     float t_lamp = 1e30f, rgb[3] = {0, 0, 0}, pdf = 0;
     int group;
-    int lamp = sunlit__scene_intersect_lamps(scene, p, dir, 1e30f, 0, &t_lamp, rgb, &pdf, &group);
+    int lamp = sunlit__scene_intersect_lamps(scene, p, dir, 1e30f, SUNLIT__RAY_KIND_ANY, &t_lamp,
+                                             rgb, &pdf, &group);
     sunlit__hit hit;
     int geo = sunlit__scene_intersect(scene, p, dir, 0, 1e30f, &hit);
     if (geo && (!lamp || hit.t < t_lamp)) {

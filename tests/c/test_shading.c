@@ -442,8 +442,10 @@ static int add_quad(sunlit_scene *scene, float z, float half, uint32_t material)
     return 1;
 }
 
-/* Render `scene` from above (looking down -Z at the origin), w x h. */
-static float *render_top(sunlit_scene *scene, int w, int h, int samples, double height)
+/* Render `scene` from above (looking down -Z at the origin), w x h, on a
+ * transparent film or an opaque one. */
+static float *render_top_film(sunlit_scene *scene, int w, int h, int samples, double height,
+                              int film_transparent)
 {
     sunlit_camera_params camera;
     sunlit_camera_params_init(&camera);
@@ -464,6 +466,7 @@ static float *render_top(sunlit_scene *scene, int w, int h, int samples, double 
     params.height = h;
     params.samples = samples;
     params.max_bounces = 4;
+    params.film_transparent = film_transparent;
     sunlit_render *render = NULL;
     float *pixels = malloc((size_t)w * h * 4 * sizeof *pixels);
     if (!pixels || sunlit_render_create(scene, &camera, &params, &render) != SUNLIT_OK ||
@@ -474,6 +477,11 @@ static float *render_top(sunlit_scene *scene, int w, int h, int samples, double 
     }
     sunlit_render_destroy(render);
     return pixels;
+}
+
+static float *render_top(sunlit_scene *scene, int w, int h, int samples, double height)
+{
+    return render_top_film(scene, w, h, samples, height, 0);
 }
 
 /* Mean of channel c over the pixel box [x0, x1) x [y0, y1) (rows from the top). */
@@ -601,8 +609,16 @@ static void test_cutouts(void)
         if (px) {
             double mean = box_mean(px, 16, 2, 14, 2, 14, 1);
             CHECK_REL(mean, 0.25 * 0.2 + 0.75, 0.02);
-            double alpha = box_mean(px, 16, 2, 14, 2, 14, 3);
-            CHECK_NEAR(alpha, 0.25, 0.03);
+            /* An opaque film's sky is opaque: alpha 1 (Cycles). */
+            CHECK_NEAR(box_mean(px, 16, 2, 14, 2, 14, 3), 1.0, 1e-6);
+            free(px);
+        }
+        /* On a transparent film alpha is the sheet's coverage. */
+        px = render_top_film(scene, 16, 16, 256, 2.0, 1);
+        CHECK(px != NULL);
+        if (px) {
+            CHECK_REL(box_mean(px, 16, 2, 14, 2, 14, 1), 0.25 * 0.2, 0.04);
+            CHECK_NEAR(box_mean(px, 16, 2, 14, 2, 14, 3), 0.25, 0.03);
             free(px);
         }
     }

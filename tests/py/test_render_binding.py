@@ -96,8 +96,9 @@ def test_read_pass_shapes_channels_flip_and_out(device, sky_environment, tmp_pat
                                      [0, 0, 0, 1]])
     scene.commit()
     assert scene.info["bounds_min"][1] == 0.0
+    # A transparent film, so that alpha tells the plane from the sky.
     render = native.Render(scene, _top_camera(2.0), width=16, height=16, samples=4,
-                           filter_width_px=0.01)
+                           filter_width_px=0.01, film_transparent=1)
     render.run()
     top_first = render.read_pass("combined")
     alpha = top_first[..., 3]

@@ -339,12 +339,21 @@ class _Exporter:
         if lamp is None:
             return
         lamp_id = self.scene.add_lamp(lamp[0], lamp[1], **lamp[2])
+        set_lamp_visibility(self.scene, lamp_id, instance.object)
         group = compat.light_group_of(instance.object, self.light_groups)
         if group >= 0:
             self.scene.set_lamp_light_group(lamp_id, group)
         self.stats.lamps += 1
         if not instance.is_instance:
             self.stats.placements[instance.object.original.as_pointer()] = ("lamp", lamp_id)
+
+
+def set_lamp_visibility(scene, lamp_id, light_obj):
+    """A light's Ray Visibility > Diffuse, Glossy, Transmission, each set
+    (not only the unseen ones), so that an update in the viewport also
+    brings a kind back."""
+    for ray, visible in compat.bounce_visible(light_obj).items():
+        scene.set_lamp_bounce_visible(lamp_id, ray, visible)
 
 
 def lamp_params(obj, matrix_world, stats):

@@ -352,12 +352,9 @@ class FrameRender:
         asks for, each H x W x C float32, bottom
         row first (Blender's order). final: the render's last, denoised when
         Denoise is on (the noisy combined kept as Noisy Image)."""
+        # Its alpha is the library's, as Cycles': on an opaque film 1 but
+        # where holdouts are, and the catcher's ground in the matte.
         combined = self.render.read_pass("combined", flip=True)
-        # An opaque film's alpha is 1, but for the catcher's transparent
-        # ground in the matte that the Shadow Catcher pass goes with.
-        matte = self.shadow_catcher_pass and self.export_stats.shadow_catchers > 0
-        if not self.scene.render.film_transparent and not matte:
-            combined[..., 3] = 1.0
         passes = {"Combined": combined,
                   "Denoising Albedo": self.render.read_pass("albedo", flip=True),
                   "Denoising Normal": self.render.read_pass("normal", flip=True)}

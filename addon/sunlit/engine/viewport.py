@@ -176,6 +176,7 @@ class ViewportRender:
                         self.sync(depsgraph)
                         return "exported"
                     self.scene.set_lamp(ident, lamp[0], lamp[1], **lamp[2])
+                    export.set_lamp_visibility(self.scene, ident, obj)
             try:
                 self.scene.commit()
             except native.SunlitBusy:
@@ -256,8 +257,7 @@ class ViewportRender:
         progress = self.render.progress
         if progress["passes_done"] == 0:
             return None
+        # Alpha as the final render's: 1 on an opaque film but for holdouts.
         rgba = self.render.read_pass("combined", flip=True)
-        if not self.film[0]:
-            rgba[..., 3] = 1.0  # an opaque film; a transparent one keeps its alpha
         rgba = self._denoised(rgba, progress["passes_done"])
         return rgba, progress["passes_done"], progress["state"] == "running"

@@ -422,22 +422,23 @@ static void publish_light_passes(sunlit__film *film, sunlit__film_snapshot *s, i
  * combined part is not matte), 1 where no sample split or the catcher
  * alone is black, then alpha-overed onto 1 by the combined alpha (Cycles
  * does it to hide the edge of a catcher against a transparent film).
- *   The matte: its mean, alpha = the share of samples that did not split
- * (with a transparent film: that hit something other than a catcher).
+ *   The matte: its mean, alpha = the share of samples that the combined
+ * alpha counts and that did not split (with a transparent film: that hit
+ * something other than a catcher; on an opaque film: all but the held-out
+ * and the split ones).
  *   The approximate combined: the matte over the shadow, alpha_m =
  * (1 - alpha) (1 - clamp(mean of the ratio)) + alpha; without a
- * transparent film, the background behind the catcher under it (alpha 1). */
+ * transparent film, the background behind the catcher under it, with the
+ * combined alpha (1 but for holdouts). */
 static void publish_catcher(sunlit__film *film, sunlit__film_snapshot *s, int64_t index,
                             double inv)
 {
     uint32_t split = film->catcher_count[index];
-    /* The combined alpha as Cycles has it: 1 on an opaque film. */
-    double alpha = film->film_transparent ? film->alpha[index] * inv : 1.0;
-    /* A split sample is transparent in the matte; the others are opaque,
-     * or with a transparent film those that hit something. */
-    double opaque = film->film_transparent ? (double)film->alpha[index]
-                                           : (double)film->count[index];
-    double matte_alpha = (opaque - split) * inv;
+    /* The combined alpha as Cycles has it: on an opaque film 1 but where
+     * holdouts took it away. A split sample is transparent in the matte;
+     * the others are opaque where alpha counted them. */
+    double alpha = film->alpha[index] * inv;
+    double matte_alpha = ((double)film->alpha[index] - split) * inv;
     matte_alpha = matte_alpha > 0.0 ? (matte_alpha < 1.0 ? matte_alpha : 1.0) : 0.0;
     double ratio[3] = {1.0, 1.0, 1.0}, matte[3];
     for (int c = 0; c < 3; ++c) {
@@ -467,7 +468,7 @@ static void publish_catcher(sunlit__film *film, sunlit__film_snapshot *s, int64_
             v += film->behind_sum[3 * index + c] * inv * (1.0 - shadow_alpha);
         combined[c] = to_pass(v);
     }
-    combined[3] = film->film_transparent ? (float)shadow_alpha : 1.0f;
+    combined[3] = film->film_transparent ? (float)shadow_alpha : (float)alpha;
 }
 
 void sunlit__film_publish_pixel(sunlit__film *film, int target, int64_t index)

@@ -143,6 +143,12 @@ typedef struct path {
     int light_groups;
     int map_group;
     const int *parallel_groups;
+    /* Bounce visibility (sunlit_scene_set_lamp_bounce_visible): each
+     * parallel light's kinds of lobe that do not see it, and the kind of
+     * the ray being traced (SUNLIT__RAY_KIND_CAMERA or a sunlit_bounce_ray,
+     * which the lobe kinds equal). */
+    const unsigned *parallel_invisible;
+    int ray;
     /* The main path, from its split on, met something of the scene that
      * the catcher view lacks: a ray's closest hit on another instance, a
      * shadow ray not wholly through (blocked or dimmed: by what, Embree's
@@ -430,19 +436,45 @@ static void lobe_shares(const sunlit__material *m, const float wo[3], const floa
     }
 }
 
+/* Whether rays of kind `ray` see a light whose bounce_invisible is
+ * `invisible` (the camera's visibility is the lamps' own flag). */
+static inline int ray_sees(int ray, unsigned invisible)
+{
+    return ray < 0 || !(invisible >> ray & 1u);
+}
+
 /* f |cos| at v for world direction wi (with the shading offset's shift),
  * and the BSDF's density of it (0 for an inconsistent direction). The
  * shift changes the value only, not the density, as in Cycles. shares,
- * when not NULL, receives each kind of lobe's share of the value. */
-static int vertex_eval(const vertex *v, const float wi[3], float value[3], float *pdf,
-                       float (*shares)[3])
+ * when not NULL, receives each kind of lobe's share of the value.
+ * invisible: the kinds of lobe the light does not reach (bit k: SUNLIT__
+ * LOBE_ k), left out of the value as Cycles' light visibility excludes
+ * closures from bsdf_eval; the density stays the whole BSDF's, which is
+ * what a BSDF-sampled ray of a visible kind is weighted against. */
+static int vertex_eval(const vertex *v, const float wi[3], unsigned invisible, float value[3],
+                       float *pdf, float (*shares)[3])
 {
     float l[3];
     if (!direction_consistent(v, wi, l) && !terminator_light(v, l))
         return 0;
-    sunlit__material_eval(v->hit.material, v->wo_local, l, value);
-    if (shares)
-        lobe_shares(v->hit.material, v->wo_local, l, shares);
+    if (invisible) {
+        float lobes[SUNLIT__LOBE_KINDS][3];
+        sunlit__material_eval_lobes(v->hit.material, v->wo_local, l, lobes);
+        for (int k = 0; k < 3; ++k) {
+            value[k] = 0.0f;
+            for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
+                if (!(invisible >> kind & 1u))
+                    value[k] += lobes[kind][k];
+            for (int kind = 0; shares && kind < SUNLIT__LOBE_KINDS; ++kind)
+                shares[kind][k] = value[k] > 0.0f && !(invisible >> kind & 1u)
+                                      ? lobes[kind][k] / value[k]
+                                      : 0.0f;
+        }
+    } else {
+        sunlit__material_eval(v->hit.material, v->wo_local, l, value);
+        if (shares)
+            lobe_shares(v->hit.material, v->wo_local, l, shares);
+    }
     float shift = shading_offset(v, l);
     if (shift != 1.0f)
         for (int k = 0; k < 3; ++k)
@@ -525,8 +557,9 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         q.weight[1] = (float)wd[1];
         q.weight[2] = (float)wd[2];
         q.split = split;
+        unsigned invisible = p->parallel_invisible ? p->parallel_invisible[i] : 0u;
         if (!(max3(q.weight) > 0.0f) ||
-            !vertex_eval(v, q.wi, q.value, &pdf_b, split ? q.shares : NULL))
+            !vertex_eval(v, q.wi, invisible, q.value, &pdf_b, split ? q.shares : NULL))
             continue;
         q.mis = (delta || !mis) ? 1.0f : power_heuristic((float)pdf_l, pdf_b);
         q.group = p->parallel_groups[i];
@@ -552,7 +585,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
         /* A pixel the sampler draws has weight, so light (pdf > 0 implies
          * rgb > 0 with env_sampled's strength > 0); the rgb is read after
          * the shadow ray, which hides its fetch. */
-        if (pdf_e > 0.0f && vertex_eval(v, wi, value, &pdf_b, want)) {
+        if (pdf_e > 0.0f && vertex_eval(v, wi, 0u, value, &pdf_b, want)) {
             sunlit__shadow_ray_origin(&v->hit, wi, origin);
             float through = visibility(p, origin, wi, INFINITY);
             if (through > 0.0f) {
@@ -584,7 +617,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
             p->met_scene = 1;
         if (drawn && !(p->catcher_run && other)) {
             int delta = !(s.pdf_w > 0.0f);
-            if ((delta || !bsdf_only) && vertex_eval(v, s.direction, value, &pdf_b, want)) {
+            if ((delta || !bsdf_only) &&
+                vertex_eval(v, s.direction, s.bounce_invisible, value, &pdf_b, want)) {
                 sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
                 /* Stop short of the emitter itself: 1e-4 of the distance
                  * clears its own surface at any scene scale. */
@@ -639,7 +673,8 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
          * do not see sun lamps (Cycles' default). */
         if (depth > 0)
             for (int i = p->env_light_count; i < p->parallel_count; ++i)
-                if (cone_radiance(&p->parallel[i], d, rgb))
+                if (ray_sees(p->ray, p->parallel_invisible[i]) &&
+                    cone_radiance(&p->parallel[i], d, rgb))
                     add_light(p, throughput, rgb, 1.0f, depth, SUNLIT__SOURCE_PARALLEL,
                               p->parallel_groups[i]);
         return;
@@ -658,7 +693,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
     }
     for (int i = 0; i < p->parallel_count; ++i) {
         const sunlit__environment_light *l = &p->parallel[i];
-        if (cone_radiance(l, d, rgb))
+        if (ray_sees(p->ray, p->parallel_invisible[i]) && cone_radiance(l, d, rgb))
             add_light(p, throughput, rgb,
                       bsdf_weight(p, delta_bounce, pdf_b, (float)(1.0 / l->solid_angle)),
                       depth, SUNLIT__SOURCE_PARALLEL, p->parallel_groups[i]);
@@ -682,7 +717,7 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
     for (int k = 0; k < 3; ++k)
         lo[k] = origin[k] + t_min * dir[k];
     float reach = t_end - t_min;
-    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, camera_ray,
+    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, p->ray,
                                                       &t_lamp, le, &pdf_l, &group))
         add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l), depth,
                   SUNLIT__SOURCE_LAMPS, group);
@@ -897,6 +932,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.light_groups = params->light_groups;
     p.map_group = sunlit__scene_map_light_group(scene);
     p.parallel_groups = sunlit__scene_parallel_light_groups(scene);
+    p.parallel_invisible = sunlit__scene_parallel_invisible(scene);
+    p.ray = SUNLIT__RAY_KIND_CAMERA;
     p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
     p.split = 0;
     p.met_scene = 0;
@@ -934,7 +971,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (p.env && depth > 0 && !delta_bounce)
             sunlit__environment_locate_f(p.env, dir, &located);
         sunlit__hit hit;
-        int hit_any = trace(&p, depth == 0 ? SUNLIT__RAY_KIND_CAMERA : ray_lobe, origin, dir,
+        p.ray = depth == 0 ? SUNLIT__RAY_KIND_CAMERA : ray_lobe;
+        int hit_any = trace(&p, p.ray, origin, dir,
                             ray_t_min, ray_t_max, &hit);
         if (hit_any == SUNLIT__RAY_REFUSED) {
             /* A ray past Embree's range (scene.h): the path ends, and what
@@ -942,8 +980,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             out->dropped += 1;
             break;
         }
+        /* Alpha as Cycles has it: on a transparent film the share of
+         * camera rays that hit something; on an opaque film the background
+         * is opaque too, and only holdouts (below) take alpha away. */
         if (depth == 0)
-            out->alpha = hit_any ? 1.0f : 0.0f;
+            out->alpha = hit_any || !p.film_transparent ? 1.0f : 0.0f;
         if (depth == 0 && hit_any > 0 && hit.holdout) {
             /* A held-out instance seen by the camera (sunlit_scene_set_
              * instance_holdout): the lamps before it, then a hole: no

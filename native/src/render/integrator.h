@@ -84,7 +84,10 @@ typedef struct sunlit__integrator_thread {
 /* What one path gives the film. */
 typedef struct sunlit__path_result {
     float radiance[3];     /* RGB, the environment's units; finite, >= 0 */
-    float alpha;           /* 1 when the camera ray hit geometry, else 0 */
+    /* Alpha as Cycles has it: on a transparent film 1 when the camera
+     * ray hit geometry, else 0; on an opaque film 1, the background
+     * counting as opaque. Either way a holdout takes its weight away. */
+    float alpha;
     float albedo[3];       /* first non-delta surface's albedo (0 on a miss) */
     float normal[3];       /* its world shading normal (0 on a miss) */
     /* Luminance of the radiance by depth (sunlit_render_stats'

@@ -461,6 +461,11 @@ const int *sunlit__scene_parallel_light_groups(const sunlit_scene *scene)
     return scene->parallel_groups;
 }
 
+const unsigned *sunlit__scene_parallel_invisible(const sunlit_scene *scene)
+{
+    return scene->parallel_invisible;
+}
+
 int sunlit__scene_has_catchers(const sunlit_scene *scene)
 {
     return scene->catchers != NULL;

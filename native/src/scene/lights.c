@@ -31,6 +31,8 @@ void sunlit__scene_free_lights(sunlit_scene *scene)
     scene->parallel = NULL;
     free(scene->parallel_groups);
     scene->parallel_groups = NULL;
+    free(scene->parallel_invisible);
+    scene->parallel_invisible = NULL;
     scene->parallel_count = 0;
     free(scene->emissive);
     scene->emissive = NULL;
@@ -131,19 +133,25 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
         scene->parallel_groups = sunlit__alloc_array((size_t)(env_lights + suns),
                                                      sizeof *scene->parallel_groups,
                                                      "parallel lights' groups");
-        if (!scene->parallel_groups)
+        scene->parallel_invisible = sunlit__alloc_array((size_t)(env_lights + suns),
+                                                        sizeof *scene->parallel_invisible,
+                                                        "parallel lights' visibility");
+        if (!scene->parallel_groups || !scene->parallel_invisible)
             return SUNLIT_ERROR_OUT_OF_MEMORY;
         if (env_lights)
             memcpy(scene->parallel, scene->live_environment->lights,
                    (size_t)env_lights * sizeof *scene->parallel);
-        for (int i = 0; i < env_lights; ++i)
+        for (int i = 0; i < env_lights; ++i) {
             scene->parallel_groups[i] = scene->sun_group;
+            scene->parallel_invisible[i] = 0;
+        }
         int n = env_lights;
         for (int k = 0; k < scene->lamp_count; ++k)
             if (scene->lamp_exists[k] && scene->lamps[k].type == SUNLIT_LAMP_SUN) {
                 sunlit__lamp_prepare_sun(&scene->lamps[k], &scene->parallel[n]);
                 scene->parallel[n].source_index = -1 - k; /* a lamp, not an extracted source */
                 scene->parallel_groups[n] = scene->lamp_groups[k];
+                scene->parallel_invisible[n] = scene->lamp_bounce_invisible[k];
                 ++n;
             }
         scene->parallel_count = n;
@@ -157,6 +165,7 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
         for (int k = 0; k < scene->lamp_count; ++k)
             if (scene->lamp_exists[k] && scene->lamps[k].type != SUNLIT_LAMP_SUN) {
                 sunlit__lamp_prepare(&scene->lamps[k], &scene->live_lamps[n]);
+                scene->live_lamps[n].bounce_invisible = scene->lamp_bounce_invisible[k];
                 scene->live_lamps[n++].light_group = scene->lamp_groups[k];
             }
         scene->live_lamp_count = n;
@@ -281,6 +290,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
         out->source_kind = SUNLIT__SOURCE_LAMPS;
         out->instance_id = -1;
         out->light_group = scene->live_lamps[k].light_group;
+        out->bounce_invisible = scene->live_lamps[k].bounce_invisible;
         return out->weight[0] > 0.0f || out->weight[1] > 0.0f || out->weight[2] > 0.0f;
     }
     const scene_emissive *e = &scene->emissive[k - scene->live_lamp_count];
@@ -307,6 +317,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
     out->source_kind = SUNLIT__SOURCE_EMISSION;
     out->instance_id = e->instance_id;
     out->light_group = scene->instances[e->instance_id].light_group;
+    out->bounce_invisible = scene->instances[e->instance_id].bounce_invisible;
     return 1;
 }
 
@@ -327,14 +338,15 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
 }
 
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
-                                  const float direction[3], float t_max, int camera_ray,
+                                  const float direction[3], float t_max, int ray,
                                   float *t, float radiance[3], float *pdf_w, int *light_group)
 {
     int found = 0;
     float best = t_max;
     for (int k = 0; k < scene->live_lamp_count; ++k) {
         const scene_lamp *lamp = &scene->live_lamps[k];
-        if (camera_ray && !lamp->visible_to_camera)
+        if (ray == SUNLIT__RAY_KIND_CAMERA ? !lamp->visible_to_camera
+                                           : ray >= 0 && (lamp->bounce_invisible >> ray & 1u))
             continue;
         float hit_t, rgb[3], pdf;
         if (!sunlit__lamp_intersect(lamp, origin, direction, best, &hit_t, rgb, &pdf))

@@ -158,6 +158,7 @@ void sunlit_scene_destroy(sunlit_scene *scene)
     free(scene->lamps);
     free(scene->lamp_exists);
     free(scene->lamp_groups);
+    free(scene->lamp_bounce_invisible);
     sunlit__scene_free_lights(scene);
     free(scene);
 }
@@ -682,6 +683,31 @@ sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene, int 
     return SUNLIT_OK;
 }
 
+sunlit_status sunlit_scene_set_lamp_bounce_visible(sunlit_scene *scene, int lamp_id,
+                                                   sunlit_bounce_ray ray, int visible)
+{
+    static const char fn[] = "sunlit_scene_set_lamp_bounce_visible";
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: no lamp %d in the scene", fn, lamp_id));
+    if ((int)ray < SUNLIT_BOUNCE_DIFFUSE || (int)ray > SUNLIT_BOUNCE_TRANSMISSION)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: ray %d is not a sunlit_bounce_ray (0 diffuse, 1 "
+                                          "glossy, 2 transmission)",
+                                          fn, (int)ray));
+    if (visible != 0 && visible != 1)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: lamp %d's visible %d must be 0 or 1", fn, lamp_id,
+                                          visible));
+    unsigned bit = 1u << (unsigned)ray;
+    unsigned *invisible = &scene->lamp_bounce_invisible[lamp_id];
+    *invisible = visible ? *invisible & ~bit : *invisible | bit;
+    scene->committed = 0;
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_scene_set_instance_shadow_visible(sunlit_scene *scene, int instance_id,
                                                        int visible)
 {
@@ -796,7 +822,11 @@ sunlit_status sunlit_scene_add_lamp(sunlit_scene *scene, const sunlit_lamp_param
         int *groups = realloc(scene->lamp_groups, (size_t)scene->lamp_capacity * sizeof(int));
         if (groups)
             scene->lamp_groups = groups;
-        if (!exists || !groups)
+        unsigned *invisible = realloc(scene->lamp_bounce_invisible,
+                                      (size_t)scene->lamp_capacity * sizeof(unsigned));
+        if (invisible)
+            scene->lamp_bounce_invisible = invisible;
+        if (!exists || !groups || !invisible)
             status = sunlit__fail(SUNLIT_ERROR_OUT_OF_MEMORY, "%s: out of memory", fn);
     }
     if (status != SUNLIT_OK)
@@ -805,6 +835,7 @@ sunlit_status sunlit_scene_add_lamp(sunlit_scene *scene, const sunlit_lamp_param
     scene->lamps[id] = p;
     scene->lamp_exists[id] = 1;
     scene->lamp_groups[id] = -1;
+    scene->lamp_bounce_invisible[id] = 0;
     scene->committed = 0;
     *lamp_id = id;
     return SUNLIT_OK;

@@ -221,6 +221,9 @@ typedef struct sunlit__local_light_sample {
     int source_kind;    /* SUNLIT__SOURCE_LAMPS or SUNLIT__SOURCE_EMISSION */
     int instance_id;    /* an emissive triangle's instance; -1 for a lamp */
     int light_group;    /* the lamp's or the instance's light group; -1: none */
+    /* Bit k set: lobes of kind k (sunlit_bounce_ray) do not see it
+     * (sunlit_scene_set_lamp_bounce_visible, _instance_bounce_visible). */
+    unsigned bounce_invisible;
 } sunlit__local_light_sample;
 
 /* 0 (nothing drawn) when the scene has no local emitter or the sample
@@ -239,16 +242,21 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
  * which BSDF-sampled rays can hit: the closest such lamp along the ray
  * with t < t_max (1; *t, its emitted radiance towards the ray in
  * radiance[3], and the density sunlit__scene_sample_local_light would
- * give that direction in *pdf_w), else 0. camera_ray 1 counts only lamps
- * with visible_to_camera. */
+ * give that direction in *pdf_w), else 0, among the lamps that rays of
+ * kind `ray` see: SUNLIT__RAY_KIND_CAMERA those with visible_to_camera, a
+ * sunlit_bounce_ray those visible to it, SUNLIT__RAY_KIND_ANY all. */
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
-                                  const float direction[3], float t_max, int camera_ray,
+                                  const float direction[3], float t_max, int ray,
                                   float *t, float radiance[3], float *pdf_w, int *light_group);
 
 /* The light groups of the environment's map and of each parallel light
  * (sunlit_scene_set_environment_light_groups, _lamp_light_group): -1 none. */
 int sunlit__scene_map_light_group(const sunlit_scene *scene);
 const int *sunlit__scene_parallel_light_groups(const sunlit_scene *scene);
+
+/* Each parallel light's bounce invisibility (bit k: lobes and rays of
+ * sunlit_bounce_ray k do not see it; 0 for the environment's lights). */
+const unsigned *sunlit__scene_parallel_invisible(const sunlit_scene *scene);
 
 /* The committed Embree top-level scene (for the throughput benchmark,
  * which replays the integrator's rays through rtcIntersect1 and

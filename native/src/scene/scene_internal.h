@@ -144,6 +144,9 @@ typedef struct scene_lamp {
     float radiance[3];
     int visible_to_camera;
     int light_group;            /* sunlit_scene_set_lamp_light_group; -1: none */
+    /* sunlit_scene_set_lamp_bounce_visible: bit k set, rays and lobes of
+     * kind k (sunlit_bounce_ray) do not see the lamp. */
+    unsigned bounce_invisible;
     double power;               /* flux's luminance: selection weight */
 } scene_lamp;
 
@@ -198,6 +201,7 @@ struct sunlit_scene {
     sunlit_lamp_params *lamps;
     int *lamp_exists;
     int *lamp_groups;                     /* per lamp id: its light group, -1 none */
+    unsigned *lamp_bounce_invisible;      /* per lamp id: scene_lamp.bounce_invisible */
     /* sunlit_scene_set_environment_light_groups: staged, and live. */
     int staged_map_group, staged_sun_group;
     int map_group, sun_group;
@@ -208,6 +212,7 @@ struct sunlit_scene {
     int parallel_count;                   /* environment's + sun lamps */
     sunlit__environment_light *parallel;
     int *parallel_groups;                 /* each one's light group, -1 none */
+    unsigned *parallel_invisible;         /* each one's bounce_invisible (0: the map's) */
     int64_t emissive_count;
     scene_emissive *emissive;
     /* One distribution over the local emitters: the lamps first, then the
