@@ -149,7 +149,8 @@ endif()
 set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
     test_environment_interpolation test_scene_fast
     test_render_parts test_integrator test_integrator_chain test_sampler test_procedural
-    test_node_frames test_terminator test_texture_fast test_shadow_catcher test_light_passes)
+    test_node_frames test_terminator test_texture_fast test_shadow_catcher test_light_passes
+    test_light_path_controls)
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene test_farm_merge)
 enable_testing()

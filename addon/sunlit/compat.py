@@ -443,6 +443,25 @@ def transparent_glass(scene):
             float(getattr(cycles, "film_transparent_roughness", 0.1)))
 
 
+# Cycles' Light Paths > Clamping and Caustics defaults (its
+# CyclesRenderSettings: sample_clamp_direct, sample_clamp_indirect,
+# blur_glossy, caustics_reflective, caustics_refractive), where a Blender
+# runs without the Cycles add-on.
+CYCLES_LIGHT_PATH_DEFAULTS = (("sample_clamp_direct", 0.0), ("sample_clamp_indirect", 10.0),
+                              ("blur_glossy", 1.0), ("caustics_reflective", True),
+                              ("caustics_refractive", True))
+
+
+def light_path_settings(scene):
+    """{name: value} of Cycles' Light Paths > Clamping (Direct, Indirect)
+    and Caustics (Filter Glossy, Reflective, Refractive) as the Cycles
+    add-on keeps them in scene.cycles (so that both engines render a scene
+    with the same ones), Cycles' defaults without it."""
+    cycles = getattr(scene, "cycles", None)
+    return {name: type(default)(getattr(cycles, name, default))
+            for name, default in CYCLES_LIGHT_PATH_DEFAULTS}
+
+
 def bounce_visible(obj):
     """{"diffuse": bool, "glossy": bool, "transmission": bool}: which bounce
     rays see `obj` (Object.visible_diffuse, _glossy, _transmission, 2.91+,

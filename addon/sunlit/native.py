@@ -2960,7 +2960,10 @@ class _RenderParams(_Struct):
                 ("transparent_glass", _c_int), ("transparent_glass_roughness", _c_double),
                 ("mist", _c_int), ("mist_start", _c_double), ("mist_depth", _c_double),
                 ("mist_exponent", _c_double), ("uv_pass", _c_int), ("ao_pass", _c_int),
-                ("ao_distance", _c_double), ("normal_pass", _c_int)]
+                ("ao_distance", _c_double), ("normal_pass", _c_int),
+                ("clamp_direct", _c_double), ("clamp_indirect", _c_double),
+                ("filter_glossy", _c_double), ("caustics_reflective", _c_int),
+                ("caustics_refractive", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3297,7 +3300,8 @@ def render_params(**fields):
     film_transparent, shadow_catcher_pass, data_passes, light_groups,
     light_passes, cryptomatte_ranks, transparent_glass,
     transparent_glass_roughness, mist, mist_start, mist_depth, mist_exponent,
-    uv_pass, ao_pass, ao_distance, normal_pass). Integer
+    uv_pass, ao_pass, ao_distance, normal_pass, clamp_direct, clamp_indirect,
+    filter_glossy, caustics_reflective, caustics_refractive). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

@@ -1513,6 +1513,37 @@ typedef struct sunlit_render_params {
      * SUNLIT_PASS_NORMAL (the denoiser's), it stops at the first surface,
      * a mirror or clear glass included. */
     int normal_pass;
+    /* Appended in 0.3: Cycles' Light Paths > Clamping and Caustics, in
+     * Cycles' meanings (Blender manual, render/cycles/render_settings/
+     * light_paths). Each trades a bias for less noise; the library's
+     * defaults (0, 0, 0, 1, 1) keep the estimate unbiased, where Cycles'
+     * own defaults are 0, 10, 1, 1, 1 (the add-on passes the scene's).
+     *   clamp_direct, clamp_indirect: the largest light one contribution
+     * (a light sample, an emitter or the background met by a ray, with its
+     * path's throughput and MIS weight) may bring, as the mean of its
+     * three channels: one whose |R| + |G| + |B| exceeds 3 x the limit is
+     * scaled down to it (Cycles' film_clamp_light, 3 x the setting). Direct
+     * is what the camera sees and the light reaching the first surface;
+     * indirect the rest. In the environment's radiance units; 0 = no
+     * clamp; >= 0 and finite.
+     *   filter_glossy: Cycles' Filter Glossy (blur_glossy). At a surface
+     * the path reaches after rough bounces, with p the smallest density
+     * (per steradian) those bounces drew their rays with, p < filter_glossy
+     * raises every GGX lobe's alpha (conductor, glass, coat) to at least
+     * 0.5 sqrt(1 - p / filter_glossy): a glossy lobe seen through a diffuse
+     * bounce turns rough enough for next-event estimation to find a small
+     * light (the sun off a smooth coat). Delta bounces and cut-outs leave p
+     * as it was, and the camera's first surface is never blurred. 0 = off;
+     * >= 0 and finite.
+     *   caustics_reflective, caustics_refractive: 0 leaves out, at a
+     * surface reached by a ray a diffuse lobe drew, its glossy
+     * (reflective) or its transmission (refractive) lobes: they take no
+     * light sample and end the path if drawn. 1 (default) keeps them. */
+    double clamp_direct;
+    double clamp_indirect;
+    double filter_glossy;
+    int caustics_reflective;
+    int caustics_refractive;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0

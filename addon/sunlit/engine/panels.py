@@ -97,6 +97,46 @@ class RENDER_PT_sunlit_light_paths(SunlitRenderPanel, bpy.types.Panel):
         layout.prop(context.scene.sunlit, "max_bounces")
 
 
+def _cycles_settings(layout, context, names):
+    """Cycles' own settings of `names` (scene.cycles, which Sunlit renders
+    with: session.light_path_params), or a note where the Cycles add-on is
+    off and Cycles' defaults apply."""
+    cycles = getattr(context.scene, "cycles", None)
+    if cycles is None or not all(hasattr(cycles, name) for name, _ in names):
+        layout.label(text="Cycles' defaults (enable the Cycles add-on to change them)")
+        return
+    column = layout.column(align=True)
+    for name, text in names:
+        column.prop(cycles, name, text=text)
+
+
+class RENDER_PT_sunlit_clamping(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Clamping"
+    bl_parent_id = "RENDER_PT_sunlit_light_paths"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        _cycles_settings(layout, context, (("sample_clamp_direct", "Direct Light"),
+                                           ("sample_clamp_indirect", "Indirect Light")))
+
+
+class RENDER_PT_sunlit_caustics(SunlitRenderPanel, bpy.types.Panel):
+    bl_label = "Caustics"
+    bl_parent_id = "RENDER_PT_sunlit_light_paths"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        _cycles_settings(layout, context, (("blur_glossy", "Filter Glossy"),
+                                           ("caustics_reflective", "Reflective"),
+                                           ("caustics_refractive", "Refractive")))
+
+
 class RENDER_PT_sunlit_film(SunlitRenderPanel, bpy.types.Panel):
     bl_label = "Film"
 
@@ -190,6 +230,7 @@ class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
 
 
 CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_denoise, RENDER_PT_sunlit_light_paths,
+           RENDER_PT_sunlit_clamping, RENDER_PT_sunlit_caustics,
            RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance,
            VIEWLAYER_PT_sunlit_passes, OBJECT_PT_sunlit_visibility)
 

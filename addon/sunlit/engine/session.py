@@ -133,6 +133,18 @@ def film_settings(scene):
     return (bool(scene.render.film_transparent), glass, min(max(roughness, 0.0), 1.0))
 
 
+def light_path_params(scene):
+    """The render params of Cycles' Light Paths > Clamping and Caustics
+    (compat.light_path_settings): the final render's and the viewport's.
+    Cycles' values, negative ones as 0 (off), as its UI's soft minimum."""
+    s = compat.light_path_settings(scene)
+    return {"clamp_direct": max(s["sample_clamp_direct"], 0.0),
+            "clamp_indirect": max(s["sample_clamp_indirect"], 0.0),
+            "filter_glossy": max(s["blur_glossy"], 0.0),
+            "caustics_reflective": int(s["caustics_reflective"]),
+            "caustics_refractive": int(s["caustics_refractive"])}
+
+
 def ao_params(scene, view_layer):
     """The render params of the Ambient Occlusion pass: off unless the view
     layer asks for it; then World > Ambient Occlusion > Distance (Blender's
@@ -298,6 +310,8 @@ class FrameRender:
                           # the Cycles add-on keeps them).
                           film_transparent=int(film[0]), transparent_glass=int(film[1]),
                           transparent_glass_roughness=film[2],
+                          # Light Paths > Clamping, Caustics (Cycles' settings).
+                          **light_path_params(self.scene),
                           # View Layer > Passes > Shadow Catcher: the matte
                           # and the ratio apart, else the approximate one.
                           shadow_catcher_pass=int(self.shadow_catcher_pass),

@@ -78,6 +78,8 @@ class ViewportRender:
         self.values = None
         # Film > Transparent, Transparent Glass and its threshold.
         self.film = (False, False, 0.1)
+        # Light Paths > Clamping and Caustics (session.light_path_params).
+        self.paths = {}
         self.exports = 0  # full exports (the tests read it)
         self.key = None
         self.warnings = []
@@ -103,6 +105,7 @@ class ViewportRender:
         values = session.settings(depsgraph.scene)
         self.values = values
         self.film = session.film_settings(depsgraph.scene)
+        self.paths = session.light_path_params(depsgraph.scene)
         scene = native.Scene(session.device(int(values["threads"])))
         try:
             stats = export.export_scene(depsgraph, scene, session.material_cache())
@@ -199,8 +202,10 @@ class ViewportRender:
             return
         values = session.settings(scene) if scene is not None else self.values
         film = session.film_settings(scene) if scene is not None else self.film
+        paths = session.light_path_params(scene) if scene is not None else self.paths
         size = reduced_size(width, height)
-        key = (bytes(camera), size, tuple(sorted(values.items())), film)
+        key = (bytes(camera), size, tuple(sorted(values.items())), film,
+               tuple(sorted(paths.items())))
         if key == self.key:
             return
         self.stop()
@@ -211,7 +216,7 @@ class ViewportRender:
                 seed=int(values["seed"]), filter_width_px=float(values["filter_width"]),
                 sampler=session.sampler_name(values["sampler"]), samples_per_pass=1,
                 film_transparent=int(film[0]), transparent_glass=int(film[1]),
-                transparent_glass_roughness=film[2])
+                transparent_glass_roughness=film[2], **paths)
             self.render.start()
         except native.SunlitError as error:
             self.error = str(error)
@@ -220,6 +225,7 @@ class ViewportRender:
         self.key = key
         self.values = values
         self.film = film
+        self.paths = paths
         self.size = size
         self.shown = -1
         self.generation += 1

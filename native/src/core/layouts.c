@@ -672,6 +672,11 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, ao_pass),
     FIELD(sunlit_render_params, ao_distance),
     FIELD(sunlit_render_params, normal_pass),
+    FIELD(sunlit_render_params, clamp_direct),
+    FIELD(sunlit_render_params, clamp_indirect),
+    FIELD(sunlit_render_params, filter_glossy),
+    FIELD(sunlit_render_params, caustics_reflective),
+    FIELD(sunlit_render_params, caustics_refractive),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

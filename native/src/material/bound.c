@@ -229,3 +229,78 @@ void sunlit__material_set_frames(sunlit__bsdf_storage *storage, const float t[3]
         }
     }
 }
+
+/* ---- Filter Glossy ---------------------------------------------------------- */
+
+static int has_ggx_alpha(const sunlit__material *m)
+{
+    return m->kind == SUNLIT__MAT_CONDUCTOR || m->kind == SUNLIT__MAT_DIELECTRIC ||
+           m->kind == SUNLIT__MAT_COAT;
+}
+
+/* The GGX alphas along the node frame's x and y (material.h: aspect). */
+static void axis_alphas(const sunlit__material *m, float *ax, float *ay)
+{
+    *ax = m->alpha / m->aspect;
+    *ay = m->alpha * m->aspect;
+}
+
+/* Whether m or a node below it has a GGX lobe with an alpha under
+ * alpha_min (a delta lobe's is 0). */
+static int needs_blur(const sunlit__material *m, float alpha_min)
+{
+    if (!m)
+        return 0;
+    if (has_ggx_alpha(m)) {
+        float ax, ay;
+        axis_alphas(m, &ax, &ay);
+        if (ax < alpha_min || ay < alpha_min)
+            return 1;
+    }
+    return needs_blur(m->base, alpha_min) || needs_blur(m->second, alpha_min);
+}
+
+static int in_storage(const sunlit__material *m, const sunlit__bsdf_storage *st)
+{
+    return m >= st->nodes && m < st->nodes + SUNLIT__MAX_BOUND_NODES;
+}
+
+static const sunlit__material *blur_node(const sunlit__material *m, float alpha_min,
+                                         sunlit__bsdf_storage *st)
+{
+    if (!needs_blur(m, alpha_min))
+        return m;
+    sunlit__material *c;
+    if (in_storage(m, st)) {
+        c = (sunlit__material *)m; /* this hit's own copy: changed in place */
+    } else {
+        if (st->used >= SUNLIT__MAX_BOUND_NODES)
+            return m; /* no room: this hit keeps the lobe as it is */
+        c = &st->nodes[st->used++];
+        *c = *m;
+    }
+    if (has_ggx_alpha(c) && c->aspect == 1.0f) {
+        c->alpha = fmaxf(c->alpha, alpha_min);
+    } else if (has_ggx_alpha(c)) {
+        /* Cycles' bsdf_blur: alpha_x = max(alpha_x, r), alpha_y the same. */
+        float ax, ay;
+        axis_alphas(c, &ax, &ay);
+        ax = fmaxf(ax, alpha_min);
+        ay = fmaxf(ay, alpha_min);
+        c->alpha = sqrtf(ax * ay);
+        c->aspect = sqrtf(ay / ax);
+        /* A coat's albedo table stays its own roughness's, as Cycles blurs
+         * closures after their layering weights are set. */
+    }
+    c->base = blur_node(c->base, alpha_min, st);
+    c->second = blur_node(c->second, alpha_min, st);
+    return c;
+}
+
+const sunlit__material *sunlit__material_blur(const sunlit__material *m, float alpha_min,
+                                              sunlit__bsdf_storage *storage)
+{
+    if (!(alpha_min >= MIN_ROUGH_ALPHA))
+        return m;
+    return blur_node(m, fminf(alpha_min, 1.0f), storage);
+}

@@ -176,6 +176,16 @@ const sunlit__material *sunlit__material_at(const sunlit__material *m,
                                             const float (*registers)[4],
                                             sunlit__bsdf_storage *storage);
 
+/* Cycles' Filter Glossy (bsdf_blur): m with every GGX lobe's alpha along
+ * each axis raised to alpha_min (conductor, glass, coat; a delta lobe
+ * turns rough), the nodes changed copied into `storage` after the ones
+ * this hit holds there (storage->used of them; set it to 0 first when m
+ * is not a per-hit copy), or changed in place when already there. m
+ * itself when nothing is smoother, or alpha_min is under the library's
+ * smallest rough alpha (1e-3). */
+const sunlit__material *sunlit__material_blur(const sunlit__material *m, float alpha_min,
+                                              sunlit__bsdf_storage *storage);
+
 /* Give every diffuse node of the per-hit copy the geometric normal in its
  * shading frame (ng_local, unit), for the root's bump shadowing. */
 void sunlit__material_set_shadowing(sunlit__bsdf_storage *storage, int model,

@@ -149,6 +149,10 @@ typedef struct path {
      * which the lobe kinds equal). */
     const unsigned *parallel_invisible;
     int ray;
+    /* sunlit_render_params' clamps: the largest |R| + |G| + |B| of one
+     * contribution at depth 0 or 1 (direct) and beyond (indirect); 0 none. */
+    float clamp_direct;
+    float clamp_indirect;
     /* The main path, from its split on, met something of the scene that
      * the catcher view lacks: a ray's closest hit on another instance, a
      * shadow ray not wholly through (blocked or dimmed: by what, Embree's
@@ -247,6 +251,17 @@ static void add_light_split(path *p, const float throughput[3], const float radi
         if (weight != 0.0f)
             ++p->out->dropped;
         return;
+    }
+    /* Clamp Direct / Indirect as Cycles' film_clamp_light: the camera's
+     * view and the first surface's light are direct (its bounce - 1 <= 0),
+     * the rest indirect; the whole contribution is scaled, so its colour
+     * and its shares of the passes stay. */
+    float limit = depth <= 1 ? p->clamp_direct : p->clamp_indirect;
+    if (limit > 0.0f) {
+        float sum = fabsf(c[0]) + fabsf(c[1]) + fabsf(c[2]);
+        if (sum > limit)
+            for (int k = 0; k < 3; ++k)
+                c[k] *= limit / sum;
     }
     if (p->catcher_run) {
         /* The catcher view's path counts the catcher's light alone: what
@@ -360,6 +375,10 @@ typedef struct vertex {
     float ng[3];   /* geometric normal, front side */
     float wo[3];   /* world, towards where the path came from */
     float wo_local[3];
+    /* The kinds of lobe left out here (bit SUNLIT__LOBE_*: the caustics
+     * switches, at a surface a diffuse ray reached): no light sample
+     * reaches them, and a path they draw ends. */
+    unsigned excluded;
 } vertex;
 
 /* The shading frame of a hit. A shading normal that puts wo on the other
@@ -457,6 +476,7 @@ static int vertex_eval(const vertex *v, const float wi[3], unsigned invisible, f
     float l[3];
     if (!direction_consistent(v, wi, l) && !terminator_light(v, l))
         return 0;
+    invisible |= v->excluded;
     if (invisible) {
         float lobes[SUNLIT__LOBE_KINDS][3];
         sunlit__material_eval_lobes(v->hit.material, v->wo_local, l, lobes);
@@ -934,6 +954,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.parallel_groups = sunlit__scene_parallel_light_groups(scene);
     p.parallel_invisible = sunlit__scene_parallel_invisible(scene);
     p.ray = SUNLIT__RAY_KIND_CAMERA;
+    p.clamp_direct = params->clamp_direct;
+    p.clamp_indirect = params->clamp_indirect;
     p.catcher_run = view == SUNLIT__VIEW_CATCHERS;
     p.split = 0;
     p.met_scene = 0;
@@ -953,6 +975,9 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     int delta_bounce = 0; /* the current ray left a delta lobe */
     int ray_lobe = SUNLIT__LOBE_DIFFUSE; /* the kind of lobe that drew it */
     float pdf_b = 0.0f;   /* the density that drew the current ray */
+    /* The smallest density of the path's non-delta bounces (Cycles'
+     * min_ray_pdf), for Filter Glossy. */
+    float min_ray_pdf = INFINITY;
     float prev_position[3] = {0.0f, 0.0f, 0.0f};
     int albedo_done = 0;
     /* The per-hit BSDF of a material with inputs (its storage outlives the
@@ -1084,9 +1109,20 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (!hit_any || depth >= max_scatterings)
             break;
 
+        /* Filter Glossy (Cycles' shade_surface: blur_pdf = filter_glossy
+         * x min_ray_pdf, the kernel's filter_glossy being 1 / blur_glossy):
+         * after bounces whose smallest density p is under the setting, the
+         * glossy lobes take alpha >= 0.5 sqrt(1 - p / setting). */
+        if (params->filter_glossy > 0.0f && min_ray_pdf < params->filter_glossy) {
+            if (hit.material == bump_root)
+                bsdf_storage.used = 0; /* nothing of this hit's there yet */
+            float alpha_min = 0.5f * sqrtf(1.0f - min_ray_pdf / params->filter_glossy);
+            hit.material = sunlit__material_blur(hit.material, alpha_min, &bsdf_storage);
+        }
         vertex v;
         v.hit = hit;
         vertex_setup(&v, dir);
+        v.excluded = depth > 0 && p.ray == SUNLIT__LOBE_DIFFUSE ? params->caustics_excluded : 0u;
         if (bump_shadowing && hit.material != bump_root) {
             /* The diffuse copies take the geometric normal in the shading
              * frame, mirrored as the opaque lobes mirror the directions
@@ -1138,7 +1174,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
                 copy3(out->light[3 * kind + 2], colour[kind]);
             p.first_lobe = s.flags ? s.lobe : -1;
         }
-        if (!s.flags)
+        if (!s.flags || (v.excluded >> s.lobe & 1u))
             break;
 
         float wi[3], wi_local[3];
@@ -1160,6 +1196,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         ++depth;
         delta_bounce = (s.flags & SUNLIT__BSDF_DELTA) != 0;
         pdf_b = s.pdf_w;
+        if (!delta_bounce)
+            min_ray_pdf = fminf(min_ray_pdf, pdf_b);
         ray_lobe = s.lobe;
         /* Cycles' Transparent Glass: the background stays transparent
          * through refractions no rougher than the threshold. */

@@ -68,6 +68,14 @@ typedef struct sunlit__integrator_params {
      * it (sunlit__integrate): 0 in renders; the tests set it to check that
      * shortcut bit for bit. */
     int trace_catchers_always;
+    /* sunlit_render_params' clamps (3 x the setting: the limit of
+     * |R| + |G| + |B|; 0 none), filter_glossy (0 off) and the kinds of
+     * lobe (bit SUNLIT__LOBE_*) that caustics_reflective / _refractive 0
+     * leave out at a surface a diffuse ray reached. */
+    float clamp_direct;
+    float clamp_indirect;
+    float filter_glossy;
+    unsigned caustics_excluded;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool

@@ -168,6 +168,9 @@ void sunlit_render_params_init(sunlit_render_params *params)
     params->mist_exponent = 2.0;
     /* Blender's World > Ambient Occlusion > Distance default. */
     params->ao_distance = 10.0;
+    /* Caustics kept, no clamp, no glossy filter: unbiased. */
+    params->caustics_reflective = 1;
+    params->caustics_refractive = 1;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -296,6 +299,25 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.ao_distance %g must be > 0 and finite (scene units)", fn,
                             p->ao_distance);
+    const struct {
+        const char *name;
+        double value;
+    } biased[] = {{"clamp_direct", p->clamp_direct},
+                  {"clamp_indirect", p->clamp_indirect},
+                  {"filter_glossy", p->filter_glossy}};
+    for (size_t k = 0; k < sizeof biased / sizeof biased[0]; ++k)
+        if (!(biased[k].value >= 0.0) || !isfinite(biased[k].value) || biased[k].value > 1e30)
+            return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                "%s: params.%s %g must be >= 0 and finite (0: off)", fn,
+                                biased[k].name, biased[k].value);
+    if (p->caustics_reflective != 0 && p->caustics_reflective != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.caustics_reflective %d must be 0 or 1", fn,
+                            p->caustics_reflective);
+    if (p->caustics_refractive != 0 && p->caustics_refractive != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.caustics_refractive %d must be 0 or 1", fn,
+                            p->caustics_refractive);
     if (p->normal_pass != 0 && p->normal_pass != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.normal_pass %d must be 0 or 1", fn, p->normal_pass);
@@ -449,6 +471,13 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.ao_distance = p.ao_pass ? (float)p.ao_distance : 0.0f;
     r->integrator.transparent_glass = p.film_transparent && p.transparent_glass;
     r->integrator.transparent_glass_roughness = (float)p.transparent_glass_roughness;
+    /* Cycles compares |R| + |G| + |B| with 3 x the setting. */
+    r->integrator.clamp_direct = (float)(3.0 * p.clamp_direct);
+    r->integrator.clamp_indirect = (float)(3.0 * p.clamp_indirect);
+    r->integrator.filter_glossy = (float)p.filter_glossy;
+    r->integrator.caustics_excluded =
+        (p.caustics_reflective ? 0u : 1u << SUNLIT__LOBE_GLOSSY) |
+        (p.caustics_refractive ? 0u : 1u << SUNLIT__LOBE_TRANSMISSION);
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;
