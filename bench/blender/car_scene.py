@@ -346,17 +346,13 @@ def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     cycles.use_animated_seed = False
     cycles.use_denoising = False
     cycles.use_adaptive_sampling = False
-    cycles.sample_clamp_direct = 0.0
-    cycles.sample_clamp_indirect = 0.0
+    unbiased_light_paths(scene)
     cycles.max_bounces = max_bounces
     cycles.diffuse_bounces = max_bounces
     cycles.glossy_bounces = max_bounces
     cycles.transmission_bounces = max_bounces
     cycles.transparent_max_bounces = max_bounces
     cycles.volume_bounces = 0
-    cycles.caustics_reflective = True
-    cycles.caustics_refractive = True
-    cycles.blur_glossy = 0.0
     # Blackman-Harris, Cycles' default and Sunlit's filter, at width 0.01 px:
     # every sample within 0.01 px of the pixel's centre in both engines.
     # Not Cycles' BOX: Blender's sync gives the box filter a width of 1 px
@@ -370,12 +366,27 @@ def set_cycles(scene, samples, seed=0, max_bounces=MAX_BOUNCES):
     _common_output(scene)
 
 
+def unbiased_light_paths(scene):
+    """Light Paths > Clamping and Caustics off in both engines (Sunlit
+    renders with the Cycles settings, session.light_path_params): no clamp,
+    no Filter Glossy, caustics on, so that the two estimates agree in
+    expectation whichever engine renders first."""
+    cycles = getattr(scene, "cycles", None)
+    if cycles is None:
+        return
+    cycles.sample_clamp_direct = 0.0
+    cycles.sample_clamp_indirect = 0.0
+    cycles.caustics_reflective = True
+    cycles.caustics_refractive = True
+    cycles.blur_glossy = 0.0
+
+
 def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extract=True,
                sampler=None):
     """Sunlit with the same limits: filter width 0.01 px, all cores, no
-    noise threshold or time limit; the world's sun extracted, corrected by
-    `mode`. sampler: 'INDEPENDENT' or 'SOBOL' (None: the property's
-    default)."""
+    noise threshold or time limit, the unbiased Light Paths
+    (unbiased_light_paths); the world's sun extracted, corrected by `mode`.
+    sampler: 'INDEPENDENT' or 'SOBOL' (None: the property's default)."""
     scene.render.engine = "SUNLIT"
     settings = scene.sunlit
     settings.samples = samples
@@ -387,6 +398,7 @@ def set_sunlit(scene, samples, seed=0, max_bounces=MAX_BOUNCES, mode="OFF", extr
     settings.time_limit_s = 0.0
     if sampler is not None:
         settings.sampler = sampler
+    unbiased_light_paths(scene)
     scene.world.sunlit.extract = extract
     scene.world.sunlit.mode = mode
     _common_output(scene)
