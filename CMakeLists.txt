@@ -10,6 +10,27 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
+# A compiler cache (Debian's ccache, in build.sh's packages) where one is
+# installed: the four builds of ./build.sh test (Release, ASan, TSan, fuzz)
+# then compile again only what changed since an earlier build on this
+# machine, in any folder (a fresh clone included). Paths under the source
+# tree are handed to the compiler relative to the build folder
+# (CCACHE_BASEDIR) and the build folder is left out of the key
+# (CCACHE_NOHASHDIR), so two clones share their objects; what the cache
+# keeps is keyed by the preprocessed source, the compiler and every flag, so
+# a hit is the object that compiling would make. SUNLIT_CCACHE=OFF compiles
+# everything.
+option(SUNLIT_CCACHE "compile through ccache where it is installed" ON)
+if(SUNLIT_CCACHE AND NOT CMAKE_C_COMPILER_LAUNCHER)
+  find_program(SUNLIT_CCACHE_PROGRAM ccache)
+  if(SUNLIT_CCACHE_PROGRAM)
+    set(SUNLIT_CCACHE_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+        CCACHE_NOHASHDIR=1 ${SUNLIT_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${SUNLIT_CCACHE_LAUNCHER})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${SUNLIT_CCACHE_LAUNCHER})
+  endif()
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
@@ -153,6 +174,9 @@ set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
     test_light_path_controls)
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene test_farm_merge)
+# The tests that read SUNLIT_TEST_DATA_DIR or SUNLIT_TEST_OUTPUT_DIR.
+set(SUNLIT_TESTS_WITH_FOLDERS test_farm_merge test_procedural test_render_regression
+    test_shading)
 enable_testing()
 # A test's timeout stops a hung test, never judges a slow one. A sanitizer
 # build's tests run several times slower, and ./build.sh test runs them at
@@ -165,9 +189,14 @@ file(GLOB SUNLIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/test_*.c)
 foreach(test_source ${SUNLIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  target_compile_definitions(${test_name} PRIVATE _POSIX_C_SOURCE=200809L
-    SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
-    SUNLIT_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")
+  target_compile_definitions(${test_name} PRIVATE _POSIX_C_SOURCE=200809L)
+  # The folders, only where a test reads them: a definition that names this
+  # clone's path would keep the others from the compiler cache.
+  if(test_name IN_LIST SUNLIT_TESTS_WITH_FOLDERS)
+    target_compile_definitions(${test_name} PRIVATE
+      SUNLIT_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
+      SUNLIT_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test_output")
+  endif()
   target_compile_options(${test_name} PRIVATE ${SUNLIT_WARNINGS})
   target_include_directories(${test_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/c)
   if(test_name IN_LIST SUNLIT_CLI_TESTS)

@@ -45,6 +45,8 @@ PYTHON=/usr/bin/python3
 
 PACKAGES=(
   build-essential cmake pkg-config
+  # The compiler cache of the four builds (CMakeLists.txt, SUNLIT_CCACHE).
+  ccache
   libopenimageio-dev openimageio-tools python3-openimageio
   libcjson-dev
   tzdata
