@@ -208,23 +208,27 @@ class VIEWLAYER_PT_sunlit_passes(SunlitRenderPanel, bpy.types.Panel):
 
 class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
     """The object's settings Sunlit reads as Cycles does (Cycles' own panel
-    shows for Cycles only): Ray Visibility > Camera and Shadow, Holdout,
-    Shadow Catcher. Properties a Blender lacks are left out."""
+    shows for Cycles only): Ray Visibility > Camera, Diffuse, Glossy,
+    Transmission and Shadow, Holdout, Shadow Catcher; on a light its Ray
+    Visibility (export.set_lamp_visibility). Properties a Blender lacks are
+    left out."""
     bl_label = "Sunlit Visibility"
     bl_context = "object"
 
     @classmethod
     def poll(cls, context):
         return super().poll(context) and context.object is not None and \
-            context.object.type in {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+            context.object.type in {"MESH", "CURVE", "SURFACE", "FONT", "META", "LIGHT"}
 
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
         obj = context.object
-        for name in ("visible_camera", "visible_diffuse", "visible_glossy",
-                     "visible_transmission", "visible_shadow", "is_holdout", "is_shadow_catcher"):
+        names = ("visible_camera", "visible_diffuse", "visible_glossy", "visible_transmission")
+        if obj.type != "LIGHT":
+            names += ("visible_shadow", "is_holdout", "is_shadow_catcher")
+        for name in names:
             if hasattr(obj, name):
                 layout.prop(obj, name)
 
