@@ -562,7 +562,7 @@ sunlit_status sunlit_material_sample_direction(const sunlit_material *material,
         local.weight[c] = s.weight[c];
     }
     local.pdf_w = s.pdf_w;
-    local.flags = s.flags;
+    local.flags = s.flags & ~SUNLIT__BSDF_STRAIGHT; /* the library's own flag */
     return sunlit__struct_out(out, &local, sizeof local, sizeof local, "sunlit_material_sample",
                               fn);
 }

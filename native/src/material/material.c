@@ -1176,7 +1176,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
             s->pdf_w = 1.0f - r;
             for (int c = 0; c < 3; ++c)
                 s->weight[c] = m->rgb[c];
-            s->flags = SUNLIT__BSDF_TRANSMISSION | SUNLIT__BSDF_DELTA;
+            s->flags = SUNLIT__BSDF_TRANSMISSION | SUNLIT__BSDF_DELTA | SUNLIT__BSDF_STRAIGHT;
             s->lobe = SUNLIT__LOBE_TRANSMISSION;
         }
         s->roughness = 0.0f;

@@ -31,11 +31,17 @@
 
 #include <stddef.h>
 
-/* Sample flags, as in sunlit.h (the public enum has the same values). */
+/* Sample flags, as in sunlit.h (the public enum has the same values), and
+ * one of the library's own: STRAIGHT, with TRANSMISSION | DELTA, marks a
+ * direction that goes on unchanged (wi = -wo: a thin sheet's or a
+ * Transparent BSDF's straight transmission), which the tracer passes as it
+ * passes a cut-out's hole, and which shadow rays pass weighted by
+ * sunlit__bsdf_straight_through. The public sample leaves it out. */
 enum {
     SUNLIT__BSDF_REFLECTION = 1,
     SUNLIT__BSDF_TRANSMISSION = 2,
-    SUNLIT__BSDF_DELTA = 4
+    SUNLIT__BSDF_DELTA = 4,
+    SUNLIT__BSDF_STRAIGHT = 8
 };
 
 /* The kinds of lobe that the light passes and the rays' visibility tell
@@ -318,6 +324,17 @@ int sunlit__bsdf_has_smooth_lobe(const sunlit__material *m);
 /* The weight of the tree's holdout leaves (SUNLIT_MATERIAL_HOLDOUT): a
  * mix's and an add's weights down to them, clamped to [0, 1]; 0 without. */
 float sunlit__bsdf_holdout_weight(const sunlit__material *m);
+/* The share of light m lets straight through (wi = -wo) per channel, at
+ * |cos theta| = mu against its normal: a thin sheet's (1 - 2F / (1 + F))
+ * x tint (F the Fresnel reflectance of one interface at mu), weighted as
+ * the mix and add shaders weigh their children; 0 elsewhere (a coat's base
+ * is opaque). It is the expectation of a sample's weight over the samples
+ * flagged SUNLIT__BSDF_STRAIGHT, so that a shadow ray and a BSDF ray agree.
+ * Returns 1 when any channel is above 0. */
+int sunlit__bsdf_straight_through(const sunlit__material *m, float mu, float rgb[3]);
+/* Whether any node of m lets light straight through (a thin sheet under
+ * mixes and adds), whatever the angle and the inputs. */
+int sunlit__bsdf_has_straight(const sunlit__material *m);
 /* 1 for a BSDF that only emits (scatters nothing). */
 int sunlit__bsdf_is_emitter_only(const sunlit__material *m);
 /* The denoising albedo at cos theta_o = mu: closed forms for the analytic

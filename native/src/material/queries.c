@@ -53,6 +53,50 @@ float sunlit__bsdf_holdout_weight(const sunlit__material *m)
     return w < 1.0f ? w : 1.0f;
 }
 
+int sunlit__bsdf_has_straight(const sunlit__material *m)
+{
+    switch (m->kind) {
+    case SUNLIT__MAT_THIN_GLASS:
+        return 1;
+    case SUNLIT__MAT_MIX:
+    case SUNLIT__MAT_ADD:
+        return sunlit__bsdf_has_straight(m->base) || sunlit__bsdf_has_straight(m->second);
+    default:
+        return 0;
+    }
+}
+
+int sunlit__bsdf_straight_through(const sunlit__material *m, float mu, float rgb[3])
+{
+    float a[3], b[3];
+    rgb[0] = rgb[1] = rgb[2] = 0.0f;
+    switch (m->kind) {
+    case SUNLIT__MAT_THIN_GLASS: {
+        /* The sample's transmission: probability 1 - r, weight the tint. */
+        float f = sunlit__fresnel_dielectric(mu, m->eta, NULL);
+        float t = 1.0f - 2.0f * f / (1.0f + f);
+        for (int k = 0; k < 3; ++k)
+            rgb[k] = t * m->rgb[k];
+        break;
+    }
+    case SUNLIT__MAT_MIX:
+        sunlit__bsdf_straight_through(m->base, mu, a);
+        sunlit__bsdf_straight_through(m->second, mu, b);
+        for (int k = 0; k < 3; ++k)
+            rgb[k] = (1.0f - m->weight) * a[k] + m->weight * b[k];
+        break;
+    case SUNLIT__MAT_ADD:
+        sunlit__bsdf_straight_through(m->base, mu, a);
+        sunlit__bsdf_straight_through(m->second, mu, b);
+        for (int k = 0; k < 3; ++k)
+            rgb[k] = a[k] + m->weight * b[k];
+        break;
+    default:
+        return 0;
+    }
+    return rgb[0] > 0.0f || rgb[1] > 0.0f || rgb[2] > 0.0f;
+}
+
 int sunlit__bsdf_is_emitter_only(const sunlit__material *m)
 {
     return m->kind == SUNLIT__MAT_EMISSION;

@@ -324,19 +324,22 @@ static int trace(path *p, int ray, const float origin[3], const float direction[
     return found;
 }
 
-/* The fraction of light a shadow ray lets through: 0 or 1, or between
- * them behind cut-outs (scene.h, sunlit__scene_visibility). */
-static float visibility(path *p, const float origin[3], const float direction[3], float t_max)
+/* The fraction of light a shadow ray lets through, per channel into
+ * through[3]: 0 or 1, or between them behind cut-outs and thin sheets
+ * (scene.h, sunlit__scene_visibility); returns the largest channel. */
+static float visibility(path *p, const float origin[3], const float direction[3], float t_max,
+                        float through[3])
 {
     ++p->thread->occlusion_rays;
     if (p->thread->record)
         sunlit__ray_record_add(p->thread->record, origin, direction, 0.0f, t_max,
                                SUNLIT__RAY_OCCLUDED);
-    float through = sunlit__scene_visibility_in(p->scene, p->view, origin, direction, 0.0f,
-                                                t_max);
-    if (p->split && !p->catcher_run && through < 1.0f)
+    float largest = sunlit__scene_visibility_in(p->scene, p->view, origin, direction, 0.0f,
+                                                t_max, through);
+    if (p->split && !p->catcher_run &&
+        (through[0] < 1.0f || through[1] < 1.0f || through[2] < 1.0f))
         p->met_scene = 1;
-    return through;
+    return largest;
 }
 
 /* The lighting map is sampled at every vertex, beside every parallel
@@ -523,12 +526,12 @@ static void parallel_finish(path *p, const vertex *v, const parallel_pending *q,
 {
     float origin[3];
     sunlit__shadow_ray_origin(&v->hit, q->wi, origin);
-    float through = visibility(p, origin, q->wi, INFINITY);
-    if (!(through > 0.0f))
+    float through[3];
+    if (!(visibility(p, origin, q->wi, INFINITY, through) > 0.0f))
         return;
     float t[3];
     for (int k = 0; k < 3; ++k)
-        t[k] = throughput[k] * q->value[k] * through;
+        t[k] = throughput[k] * q->value[k] * through[k];
     add_light_split(p, t, q->weight, q->mis, depth, SUNLIT__SOURCE_PARALLEL, q->group,
                     q->split ? (const float(*)[3])q->shares : NULL);
 }
@@ -607,13 +610,13 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * the shadow ray, which hides its fetch. */
         if (pdf_e > 0.0f && vertex_eval(v, wi, 0u, value, &pdf_b, want)) {
             sunlit__shadow_ray_origin(&v->hit, wi, origin);
-            float through = visibility(p, origin, wi, INFINITY);
-            if (through > 0.0f) {
+            float through[3];
+            if (visibility(p, origin, wi, INFINITY, through) > 0.0f) {
                 sunlit__environment_pixel_rgb_f(p->env, &draw, rgb);
                 float w = mis ? power_heuristic(pdf_e, pdf_b) : 1.0f;
                 float t[3];
                 for (int k = 0; k < 3; ++k)
-                    t[k] = throughput[k] * value[k] / pdf_e * through;
+                    t[k] = throughput[k] * value[k] / pdf_e * through[k];
                 if (max3(rgb) > 0.0f)
                     add_light_split(p, t, rgb, w, depth, SUNLIT__SOURCE_ENVIRONMENT,
                                     p->map_group, (const float(*)[3])want);
@@ -642,12 +645,13 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
                 sunlit__shadow_ray_origin(&v->hit, s.direction, origin);
                 /* Stop short of the emitter itself: 1e-4 of the distance
                  * clears its own surface at any scene scale. */
-                float through = visibility(p, origin, s.direction, s.distance * (1.0f - 1e-4f));
-                if (through > 0.0f) {
+                float through[3];
+                if (visibility(p, origin, s.direction, s.distance * (1.0f - 1e-4f), through) >
+                    0.0f) {
                     float w = (delta || !mis) ? 1.0f : power_heuristic(s.pdf_w, pdf_b);
                     float t[3];
                     for (int k = 0; k < 3; ++k)
-                        t[k] = throughput[k] * value[k] * through;
+                        t[k] = throughput[k] * value[k] * through[k];
                     add_light_split(p, t, s.weight, w, depth, s.source_kind, s.light_group,
                                     (const float(*)[3])want);
                 }
@@ -910,7 +914,8 @@ static float ambient_occlusion(path *p, const vertex *v, uint32_t unused_dimensi
     if (!direction_consistent(v, wi, check))
         return 0.0f;
     sunlit__shadow_ray_origin(&v->hit, wi, origin);
-    return visibility(p, origin, wi, distance) > 0.0f ? 1.0f : 0.0f;
+    float through[3];
+    return visibility(p, origin, wi, distance, through) > 0.0f ? 1.0f : 0.0f;
 }
 
 /* The denoising passes from the first vertex with a smooth lobe (or an
@@ -987,6 +992,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     float travelled = 0.0f; /* path length to the current ray's origin */
     sunlit__bsdf_storage bsdf_storage;
     int crossings = 0;
+    int straight_run = 0; /* thin sheets passed straight since the last scattering */
     float crossing_first = 0.0f;
 
     for (;;) {
@@ -1037,9 +1043,12 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         /* A hit past the last scattering only brings back its emission:
          * its program runs only if the emission or the coverage read it. */
         const sunlit__material *hm = hit_any > 0 ? hit.material : NULL;
+        /* Past the last scattering a thin sheet can still be passed
+         * straight (below): the ray that reaches it goes on. */
+        const int straight_capable = hm && depth > 0 && sunlit__bsdf_has_straight(hm);
         int shade = hm && hm->shader &&
                     (depth < max_scatterings || hm->alpha_input >= 0 ||
-                     hm->input[SUNLIT__INPUT_EMISSION] >= 0);
+                     hm->input[SUNLIT__INPUT_EMISSION] >= 0 || straight_capable);
         /* A hole in a cut-out: the lamps before it, then the same ray
          * goes on from just past the surface, with the same depth,
          * throughput and density (nothing scattered). */
@@ -1105,8 +1114,11 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
                 delta_bounce, pdf_b, prev_position, &located);
         /* The hit would be scattering depth + 1: beyond max_bounces + 1 the
          * ray only brought back what it reached (the BSDF half of the last
-         * vertex's direct light). */
-        if (!hit_any || depth >= max_scatterings)
+         * vertex's direct light), or, at a thin sheet, what lies past it
+         * (a straight transmission is no scattering; any other lobe the
+         * sheet draws ends the path there). */
+        const int at_limit = depth >= max_scatterings;
+        if (!hit_any || (at_limit && !straight_capable))
             break;
 
         /* Filter Glossy (Cycles' shade_surface: blur_pdf = filter_glossy
@@ -1153,12 +1165,20 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         const sunlit__material *m = hit.material;
         const int smooth = sunlit__bsdf_has_smooth_lobe(m);
         crossings = 0;
-        if (smooth)
+        if (smooth && !at_limit)
             sample_lights(&p, &v, throughput, depth + 1);
 
         sunlit__bsdf_sample s;
         at_dimension(&p, DIM_BSDF);
-        const float u0 = next(&p), u1 = next(&p), u2 = next(&p);
+        float u0 = next(&p), u1 = next(&p), u2 = next(&p);
+        if (straight_run > 0) {
+            /* A sheet past another at the same depth: the dimensions are
+             * the first's, so its choices take numbers of their own (else
+             * stacked sheets would all choose alike). */
+            u0 = crossing_number(u0, straight_run);
+            u1 = crossing_number(u1, straight_run);
+            u2 = crossing_number(u2, straight_run);
+        }
         sunlit__material_sample(m, v.wo_local, u0, u1, u2, &s);
         if (!albedo_done && (smooth || sunlit__bsdf_is_emitter_only(m))) {
             albedo_done = 1;
@@ -1174,7 +1194,38 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
                 copy3(out->light[3 * kind + 2], colour[kind]);
             p.first_lobe = s.flags ? s.lobe : -1;
         }
-        if (!s.flags || (v.excluded >> s.lobe & 1u))
+        if (!s.flags)
+            break;
+        /* A thin sheet's straight transmission (thin glass, a Transparent
+         * BSDF) past the camera's first surface scatters nothing: the ray
+         * goes on from just past the sheet with its depth, kind and density,
+         * as through a cut-out's hole, so that the light it meets is weighed
+         * against the previous vertex's next-event estimate, whose shadow
+         * ray passed the sheet by the same share (sunlit__bsdf_straight_
+         * through: that share is this sample's expected weight), whatever
+         * the caustics switches. At most MAX_CUTOUT_CROSSINGS a ray, as a
+         * shadow ray. */
+        if ((s.flags & SUNLIT__BSDF_STRAIGHT) && depth > 0) {
+            if (++straight_run > MAX_CUTOUT_CROSSINGS)
+                break;
+            for (int k = 0; k < 3; ++k)
+                throughput[k] *= s.weight[k];
+            if (!finite3(throughput) || !(max3(throughput) > 0.0f))
+                break;
+            float past[3];
+            sunlit__offset_ray_origin(hit.position, v.ng, dir, past);
+            copy3(origin, past);
+            ray_t_min = 0.0f;
+            ray_t_max = INFINITY;
+            travelled += hit.t;
+            continue;
+        }
+        if (at_limit)
+            break;
+        straight_run = 0;
+        /* Not a scattering, the straight transmission above is no caustic;
+         * the lobes the caustics switches leave out end the path here. */
+        if (v.excluded >> s.lobe & 1u)
             break;
 
         float wi[3], wi_local[3];

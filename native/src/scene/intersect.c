@@ -296,6 +296,8 @@ int sunlit__scene_intersect_bounce(const sunlit_scene *scene, sunlit__scene_view
 /* At most this many cut-out surfaces are crossed by one shadow ray; past
  * them it is blocked (Cycles' Transparent max bounces plays this part). */
 #define MAX_CUTOUT_CROSSINGS 64
+_Static_assert(sizeof(((shadow_context *)0)->crossed_t) == MAX_CUTOUT_CROSSINGS * sizeof(float),
+               "shadow_context keeps every crossing a shadow ray counts");
 /* Light below this fraction is not worth more traversal. */
 #define MIN_TRANSMITTANCE 1e-4f
 
@@ -324,35 +326,76 @@ void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args)
     const scene_mesh_data *d = scene->meshes[in->mesh_id].live;
     uint32_t material = d->material_indices ? d->material_indices[prim] : d->material;
     const sunlit__material *m = sunlit__material_node(scene->live_materials[material]);
-    if (!m->shader || m->alpha_input < 0)
+    const int cutout = m->shader && m->alpha_input >= 0, straight = sunlit__bsdf_has_straight(m);
+    if (!cutout && !straight)
         return; /* opaque: blocks */
+    /* The same surface met again at the same distance (the other triangle
+     * of an edge the ray passes through): already counted. */
+    for (int k = 0; k < context->crossings && k < MAX_CUTOUT_CROSSINGS; ++k)
+        if (context->crossed_instance[k] == inst &&
+            fabsf(context->crossed_t[k] - r->tfar) <= 1e-6f * fmaxf(r->tfar, 1e-30f)) {
+            args->valid[0] = 0;
+            return;
+        }
     float direction[3] = {r->dir_x, r->dir_y, r->dir_z};
     sunlit__hit hit;
     fill_hit(scene, inst, prim, h->u, h->v, r->tfar, direction, &hit);
-    sunlit__shading_point sp;
-    sunlit__scene_shading_point(&hit, direction, 0.0f, m->shader->needs, &sp);
     float registers[SUNLIT__MAX_REGISTERS][4];
-    sunlit__shader_run(m->shader, &sp, registers);
-    float coverage = registers[m->alpha_input][0];
-    coverage = coverage > 0.0f ? (coverage < 1.0f ? coverage : 1.0f) : 0.0f;
-    context->transmittance *= 1.0f - coverage;
-    if (context->transmittance > MIN_TRANSMITTANCE &&
-        ++context->crossings <= MAX_CUTOUT_CROSSINGS)
+    float coverage = 1.0f;
+    const sunlit__material *at = m;
+    sunlit__bsdf_storage storage;
+    if (m->shader) {
+        sunlit__shading_point sp;
+        sunlit__scene_shading_point(&hit, direction, 0.0f, m->shader->needs, &sp);
+        sunlit__shader_run(m->shader, &sp, registers);
+        if (cutout) {
+            coverage = registers[m->alpha_input][0];
+            coverage = coverage > 0.0f ? (coverage < 1.0f ? coverage : 1.0f) : 0.0f;
+        }
+        if (straight)
+            at = sunlit__material_at(m, (const float(*)[4])registers, &storage);
+    }
+    /* What the covered part lets straight through (a thin sheet: exact, as
+     * its BSDF ray goes on unchanged; integrator.c passes that ray as it
+     * passes a hole), at the angle to the shading normal. */
+    float pass[3] = {0.0f, 0.0f, 0.0f};
+    if (straight) {
+        float mu = fabsf(direction[0] * hit.shading_normal[0] +
+                         direction[1] * hit.shading_normal[1] +
+                         direction[2] * hit.shading_normal[2]) /
+                   sqrtf(direction[0] * direction[0] + direction[1] * direction[1] +
+                         direction[2] * direction[2]);
+        sunlit__bsdf_straight_through(at, fminf(mu, 1.0f), pass);
+    }
+    float largest = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        context->transmittance[k] *= (1.0f - coverage) + coverage * fminf(pass[k], 1.0f);
+        largest = fmaxf(largest, context->transmittance[k]);
+    }
+    if (largest > MIN_TRANSMITTANCE && context->crossings < MAX_CUTOUT_CROSSINGS) {
+        context->crossed_instance[context->crossings] = inst;
+        context->crossed_t[context->crossings] = r->tfar;
+        ++context->crossings;
         args->valid[0] = 0; /* passed through: traversal goes on */
+    }
 }
 
 float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
-                               const float direction[3], float t_min, float t_max)
+                               const float direction[3], float t_min, float t_max,
+                               float through[3])
 {
-    return sunlit__scene_visibility_in(scene, SUNLIT__VIEW_ALL, origin, direction, t_min, t_max);
+    return sunlit__scene_visibility_in(scene, SUNLIT__VIEW_ALL, origin, direction, t_min, t_max,
+                                       through);
 }
 
 float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view view,
                                   const float origin[3], const float direction[3], float t_min,
-                                  float t_max)
+                                  float t_max, float through[3])
 {
+    through[0] = through[1] = through[2] = 0.0f;
     if (!embree_takes(origin, direction, t_min, t_max))
         return 0.0f;
+    through[0] = through[1] = through[2] = 1.0f;
     RTCScene top = view_top(scene, view);
     if (!top)
         return 1.0f;
@@ -361,14 +404,18 @@ float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view 
     context.scene = scene;
     if (scene->has_cutouts || scene->has_shadow_invisible)
         context.base.filter = sunlit__occlusion_filter;
-    context.transmittance = 1.0f;
+    context.transmittance[0] = context.transmittance[1] = context.transmittance[2] = 1.0f;
     context.crossings = 0;
     struct RTCRay ray;
     init_ray(&ray, origin, direction, t_min, t_max);
     rtcOccluded1(top, &context.base, &ray);
-    if (ray.tfar < 0.0f)
+    if (ray.tfar < 0.0f) {
+        through[0] = through[1] = through[2] = 0.0f;
         return 0.0f;
-    return context.transmittance;
+    }
+    for (int k = 0; k < 3; ++k)
+        through[k] = context.transmittance[k];
+    return fmaxf(through[0], fmaxf(through[1], through[2]));
 }
 
 int sunlit__scene_occluded(const sunlit_scene *scene, const float origin[3],

@@ -1266,7 +1266,8 @@ sunlit_status sunlit_scene_commit(sunlit_scene *scene)
             scene->live_material_count = scene->material_count;
             scene->has_cutouts = 0;
             for (int k = 0; k < scene->live_material_count; ++k)
-                if (sunlit__material_node(live[k])->alpha_input >= 0)
+                if (sunlit__material_node(live[k])->alpha_input >= 0 ||
+                    sunlit__bsdf_has_straight(sunlit__material_node(live[k])))
                     scene->has_cutouts = 1;
             sunlit_environment_retain(scene->environment);
             sunlit_environment_release(scene->live_environment);

@@ -90,13 +90,18 @@ void sunlit__scene_shading_point(sunlit__hit *hit, const float direction[3], flo
                                  int needs, sunlit__shading_point *out);
 
 /* The fraction of light that passes from origin along direction for t in
- * (t_min, t_max): 0 when an opaque surface blocks it, else the product of
- * (1 - coverage) over the cut-out surfaces it crosses (materials with an
- * alpha input; sunlit_material_params), 1 when nothing is in the way and
- * for no surface of a material without one. A ray Embree cannot take
- * passes nothing. */
+ * (t_min, t_max), per channel into through[3]: 0 when an opaque surface
+ * blocks it, else the product over the surfaces it crosses of what each
+ * lets pass: (1 - coverage) + coverage x straight for a material with an
+ * alpha input (sunlit_material_params), straight for one without, where
+ * straight is the material's straight transmission at the crossing's angle
+ * (sunlit__bsdf_straight_through: thin glass, Transparent BSDF; 0 for
+ * other materials, which block); 1 when nothing is in the way. At most 64
+ * such surfaces, and light under 1e-4 of a channel stops there (blocked).
+ * A ray Embree cannot take passes nothing. Returns the largest channel. */
 float sunlit__scene_visibility(const sunlit_scene *scene, const float origin[3],
-                               const float direction[3], float t_min, float t_max);
+                               const float direction[3], float t_min, float t_max,
+                               float through[3]);
 
 /* Closest hit of origin + t direction (direction unit) with t in
  * (t_min, t_max); 1 and *hit filled, or 0; SUNLIT__RAY_REFUSED for a ray
@@ -119,7 +124,7 @@ typedef enum sunlit__scene_view {
  * catcher view of a scene without catchers nothing is there. */
 float sunlit__scene_visibility_in(const sunlit_scene *scene, sunlit__scene_view view,
                                   const float origin[3], const float direction[3], float t_min,
-                                  float t_max);
+                                  float t_max, float through[3]);
 int sunlit__scene_intersect_in(const sunlit_scene *scene, sunlit__scene_view view,
                                const float origin[3], const float direction[3], float t_min,
                                float t_max, sunlit__hit *hit);

@@ -117,14 +117,20 @@ typedef struct scene_instance {
 typedef struct shadow_context {
     struct RTCIntersectContext base; /* first: Embree hands this pointer back */
     const struct sunlit_scene *scene;
-    float transmittance;
+    float transmittance[3]; /* per channel: cut-outs and thin sheets passed */
     int crossings;
+    /* The crossings counted so far (instance, distance): a ray through the
+     * edge two triangles share meets both at one distance, and the surface
+     * must count once. 64 = intersect.c's MAX_CUTOUT_CROSSINGS. */
+    unsigned crossed_instance[64];
+    float crossed_t[64];
     unsigned char bounce_bit; /* a bounce ray's kind (intersect.c), else 0 */
 } shadow_context;
 
-/* The context filter of shadow rays in a scene with cut-outs
- * (intersect.c): a hit on a material with an alpha input lets
- * (1 - coverage) through. */
+/* The context filter of shadow rays in a scene with cut-outs or thin
+ * sheets (intersect.c): a hit on a material with an alpha input lets
+ * (1 - coverage) through, one with a straight transmission (thin glass, a
+ * Transparent BSDF) that share of the covered part. */
 void sunlit__occlusion_filter(const struct RTCFilterFunctionNArguments *args);
 
 /* A lamp prepared for sampling, world frame. */
@@ -181,8 +187,9 @@ struct sunlit_scene {
     sunlit_material **materials;
     int live_material_count;
     sunlit_material **live_materials;
-    /* Live: 1 when a live material has an alpha input, so shadow rays
-     * evaluate coverage (sunlit__scene_visibility); 0 keeps them binary. */
+    /* Live: 1 when a live material has an alpha input or lets light
+     * straight through (sunlit__bsdf_has_straight), so shadow rays
+     * evaluate what passes (sunlit__scene_visibility); 0 keeps them binary. */
     int has_cutouts;
     /* Live: 1 when a live instance is unseen by the camera, so camera rays
      * carry the filter that passes it (sunlit__scene_intersect_camera). */
