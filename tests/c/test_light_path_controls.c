@@ -29,6 +29,7 @@
  */
 #include "check.h"
 #include "material/material.h"
+#include "scene_parts.h"
 #include "sunlit.h"
 
 #include <math.h>
@@ -38,24 +39,6 @@
 
 #define PI 3.14159265358979323846
 
-static const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-
-static sunlit_material *create(sunlit_material_params *p)
-{
-    sunlit_material *m = NULL;
-    CHECK_OK(sunlit_material_create(p, &m));
-    return m;
-}
-
-static sunlit_material *lambert(double albedo)
-{
-    sunlit_material_params p;
-    sunlit_material_params_init(&p);
-    p.type = SUNLIT_MATERIAL_LAMBERT;
-    p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = albedo;
-    return create(&p);
-}
-
 static sunlit_material *mirror(double roughness)
 {
     sunlit_material_params p;
@@ -64,7 +47,7 @@ static sunlit_material *mirror(double roughness)
     p.fresnel_schlick = 1;
     p.roughness = roughness;
     p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = 1.0;
-    return create(&p);
+    return parts_material(&p);
 }
 
 static sunlit_material *glass(double roughness)
@@ -75,14 +58,14 @@ static sunlit_material *glass(double roughness)
     p.ior = 1.5;
     p.roughness = roughness;
     p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = 1.0;
-    return create(&p);
+    return parts_material(&p);
 }
 
 /* ---- the blur ------------------------------------------------------------------ */
 
 static void test_blur(void)
 {
-    sunlit_material *smooth = mirror(0.0), *rough = mirror(0.5), *base = lambert(0.5);
+    sunlit_material *smooth = mirror(0.0), *rough = mirror(0.5), *base = parts_lambert(0.5);
     sunlit_material *clear = glass(0.0);
     sunlit_material_params p;
     sunlit_material_params_init(&p);
@@ -90,13 +73,13 @@ static void test_blur(void)
     p.base = base;
     p.second = smooth;
     p.mix_weight = 0.5;
-    sunlit_material *mix = create(&p);
+    sunlit_material *mix = parts_material(&p);
     sunlit_material_params_init(&p);
     p.type = SUNLIT_MATERIAL_COAT;
     p.base = base;
     p.roughness = 0.0;
     p.ior = 1.5;
-    sunlit_material *coat = create(&p);
+    sunlit_material *coat = parts_material(&p);
     if (!smooth || !rough || !base || !clear || !mix || !coat)
         goto done;
     sunlit__bsdf_storage st;
@@ -115,7 +98,8 @@ static void test_blur(void)
         sunlit__material_eval(b, wo, wi, got);
         sunlit__material_eval(sunlit__material_node(made), wo, wi, want);
         CHECK(got[0] > 0.0f && got[0] == want[0] && got[1] == want[1] && got[2] == want[2]);
-        CHECK(sunlit__material_pdf(b, wo, wi) == sunlit__material_pdf(sunlit__material_node(made), wo, wi));
+        CHECK(sunlit__material_pdf(b, wo, wi) ==
+              sunlit__material_pdf(sunlit__material_node(made), wo, wi));
         sunlit_material_destroy(made);
     }
 
@@ -178,23 +162,6 @@ done:
 
 /* ---- scenes -------------------------------------------------------------------- */
 
-static int add_quad(sunlit_scene *scene, const float corners[12], int material)
-{
-    const uint32_t indices[6] = {0, 1, 2, 0, 2, 3};
-    sunlit_mesh_params p;
-    sunlit_mesh_params_init(&p);
-    p.vertex_count = 4;
-    p.positions = corners;
-    p.triangle_count = 2;
-    p.indices = indices;
-    p.material = material;
-    int mesh = -1, instance = -1;
-    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &mesh));
-    if (mesh >= 0)
-        CHECK_OK(sunlit_scene_add_instance(scene, mesh, identity, &instance));
-    return instance;
-}
-
 static sunlit_environment *uniform_environment(float radiance)
 {
     float rgb[8 * 4 * 3];
@@ -209,29 +176,13 @@ static sunlit_environment *uniform_environment(float radiance)
     return env;
 }
 
-/* A sun lamp of irradiance `power` from `theta_deg` off the zenith towards
- * -y (its +Z, towards the sun, is (0, -sin, cos)), `angle_deg` across. */
-static void add_sun(sunlit_scene *scene, double theta_deg, double power, double angle_deg)
-{
-    sunlit_lamp_params lamp;
-    sunlit_lamp_params_init(&lamp);
-    lamp.type = SUNLIT_LAMP_SUN;
-    lamp.angle_deg = angle_deg;
-    lamp.power = power;
-    double t = theta_deg * PI / 180.0;
-    double m[16] = {1, 0, 0, 0, 0, cos(t), -sin(t), 0, 0, sin(t), cos(t), 0, 0, 0, 0, 1};
-    memcpy(lamp.lamp_to_world, m, sizeof m);
-    int id;
-    CHECK_OK(sunlit_scene_add_lamp(scene, &lamp, &id));
-}
-
 /* Orthographic, straight down from z = 10 over (x0, y0), `size` across. */
 static sunlit_camera_params top_camera(double x0, double y0, double size)
 {
     sunlit_camera_params camera;
     sunlit_camera_params_init(&camera);
     camera.type = SUNLIT_CAMERA_ORTHOGRAPHIC;
-    memcpy(camera.camera_to_world, identity, sizeof identity);
+    memcpy(camera.camera_to_world, parts_identity, sizeof parts_identity);
     camera.camera_to_world[3] = x0;
     camera.camera_to_world[7] = y0;
     camera.camera_to_world[11] = 10.0;
@@ -287,13 +238,13 @@ static void test_clamp_direct(void)
     CHECK_OK(sunlit_scene_create(NULL, &scene));
     if (!scene)
         return;
-    sunlit_material *m = lambert(0.5);
+    sunlit_material *m = parts_lambert(0.5);
     int index;
     CHECK_OK(sunlit_scene_add_material(scene, m, &index));
     sunlit_material_destroy(m);
     const float plane[12] = {-5, -5, 0, 5, -5, 0, 5, 5, 0, -5, 5, 0};
-    add_quad(scene, plane, 0);
-    add_sun(scene, 30.0, 10.0, 0.0);
+    parts_add_quad(scene, plane, 0);
+    parts_add_sun(scene, 30.0, 10.0, 0.0);
     CHECK_OK(sunlit_scene_commit(scene));
     sunlit_camera_params camera = top_camera(0.0, 0.0, 2.0);
     frame *plain = malloc(sizeof *plain), *direct = malloc(sizeof *direct);
@@ -355,7 +306,7 @@ static void test_clamp_indirect(void)
     CHECK_OK(sunlit_scene_create(NULL, &scene));
     if (!scene)
         return;
-    sunlit_material *m = lambert(0.9);
+    sunlit_material *m = parts_lambert(0.9);
     int index;
     CHECK_OK(sunlit_scene_add_material(scene, m, &index));
     sunlit_material_destroy(m);
@@ -364,11 +315,11 @@ static void test_clamp_indirect(void)
     const float wall_b[12] = {1, -1, 0, 1, -1, 2, 1, 1, 2, 1, 1, 0};
     const float wall_c[12] = {-1, -1, 0, -1, -1, 2, 1, -1, 2, 1, -1, 0};
     const float wall_d[12] = {-1, 1, 0, 1, 1, 0, 1, 1, 2, -1, 1, 2};
-    add_quad(scene, floor_, 0);
-    add_quad(scene, wall_a, 0);
-    add_quad(scene, wall_b, 0);
-    add_quad(scene, wall_c, 0);
-    add_quad(scene, wall_d, 0);
+    parts_add_quad(scene, floor_, 0);
+    parts_add_quad(scene, wall_a, 0);
+    parts_add_quad(scene, wall_b, 0);
+    parts_add_quad(scene, wall_c, 0);
+    parts_add_quad(scene, wall_d, 0);
     sunlit_environment *env = uniform_environment(1.0f);
     CHECK_OK(sunlit_scene_set_environment(scene, env));
     sunlit_environment_destroy(env);
@@ -421,7 +372,8 @@ static sunlit_scene *caustic_scene(double angle_deg, int black, int with_glass)
     CHECK_OK(sunlit_scene_create(NULL, &scene));
     if (!scene)
         return NULL;
-    sunlit_material *materials[4] = {lambert(0.5), mirror(0.0), glass(0.2), lambert(0.0)};
+    sunlit_material *materials[4] = {parts_lambert(0.5), mirror(0.0), glass(0.2),
+                                     parts_lambert(0.0)};
     for (int k = 0; k < 4; ++k) {
         int index;
         CHECK_OK(sunlit_scene_add_material(scene, materials[k], &index));
@@ -431,11 +383,11 @@ static sunlit_scene *caustic_scene(double angle_deg, int black, int with_glass)
     const float wall[12] = {-1.5f, 0.5f, 0, -1.5f, 0.5f, 1.2f, 0, 0.5f, 1.2f, 0, 0.5f, 0};
     const float sheet[12] = {0.1f, -1.5f, 0.6f, 1.5f, -1.5f, 0.6f, 1.5f, -0.1f, 0.6f,
                              0.1f, -0.1f, 0.6f};
-    add_quad(scene, ground, GROUND);
-    add_quad(scene, wall, black ? BLACK : MIRROR);
+    parts_add_quad(scene, ground, GROUND);
+    parts_add_quad(scene, wall, black ? BLACK : MIRROR);
     if (with_glass)
-        add_quad(scene, sheet, black ? BLACK : GLASS);
-    add_sun(scene, 40.0, 5.0, angle_deg);
+        parts_add_quad(scene, sheet, black ? BLACK : GLASS);
+    parts_add_sun(scene, 40.0, 5.0, angle_deg);
     CHECK_OK(sunlit_scene_commit(scene));
     return scene;
 }

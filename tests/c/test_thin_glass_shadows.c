@@ -22,6 +22,7 @@
  *     shadow rays').
  */
 #include "check.h"
+#include "scene_parts.h"
 #include "sunlit.h"
 
 #include <math.h>
@@ -33,7 +34,6 @@
 
 enum { W = 16, H = 16, PIXELS = W * H };
 
-static const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 static const double TINT[3] = {0.9, 0.6, 0.3};
 
 /* Fresnel reflectance of an unpolarised ray at cos_i on a dielectric of
@@ -78,30 +78,12 @@ static double disc_transmission(double angle_deg, double eta)
     return through / all;
 }
 
+/* A horizontal quad over [x0, x1] x [y0, y1] at height z, facing up. */
 static int add_quad(sunlit_scene *scene, float x0, float x1, float y0, float y1, float z,
                     int material)
 {
     const float corners[12] = {x0, y0, z, x1, y0, z, x1, y1, z, x0, y1, z};
-    const uint32_t indices[6] = {0, 1, 2, 0, 2, 3};
-    sunlit_mesh_params p;
-    sunlit_mesh_params_init(&p);
-    p.vertex_count = 4;
-    p.positions = corners;
-    p.triangle_count = 2;
-    p.indices = indices;
-    p.material = material;
-    int mesh = -1, instance = -1;
-    CHECK_OK(sunlit_scene_add_mesh(scene, &p, &mesh));
-    if (mesh >= 0)
-        CHECK_OK(sunlit_scene_add_instance(scene, mesh, identity, &instance));
-    return instance;
-}
-
-static sunlit_material *create(sunlit_material_params *p)
-{
-    sunlit_material *m = NULL;
-    CHECK_OK(sunlit_material_create(p, &m));
-    return m;
+    return parts_add_quad(scene, corners, material);
 }
 
 static sunlit_material *thin_glass(double ior)
@@ -112,16 +94,7 @@ static sunlit_material *thin_glass(double ior)
     p.ior = ior;
     for (int k = 0; k < 3; ++k)
         p.tint_rgb[k] = TINT[k];
-    return create(&p);
-}
-
-static sunlit_material *lambert(double albedo)
-{
-    sunlit_material_params p;
-    sunlit_material_params_init(&p);
-    p.type = SUNLIT_MATERIAL_LAMBERT;
-    p.color_rgb[0] = p.color_rgb[1] = p.color_rgb[2] = albedo;
-    return create(&p);
+    return parts_material(&p);
 }
 
 /* The ground (material 0) and `sheets` sheets of material 1 at z = 2,
@@ -135,7 +108,7 @@ static sunlit_scene *sheet_scene(sunlit_material *sheet, int sheets, double angl
     CHECK_OK(sunlit_scene_create(NULL, &scene));
     if (!scene)
         return NULL;
-    sunlit_material *ground = lambert(0.5);
+    sunlit_material *ground = parts_lambert(0.5);
     int index;
     CHECK_OK(sunlit_scene_add_material(scene, ground, &index));
     CHECK_OK(sunlit_scene_add_material(scene, sheet, &index));
@@ -143,16 +116,7 @@ static sunlit_scene *sheet_scene(sunlit_material *sheet, int sheets, double angl
     add_quad(scene, -100, 100, -100, 100, 0.0f, 0);
     for (int k = 0; k < sheets; ++k)
         add_quad(scene, -20, 20, -20, 20, 2.0f + 0.2f * k, 1);
-    sunlit_lamp_params lamp;
-    sunlit_lamp_params_init(&lamp);
-    lamp.type = SUNLIT_LAMP_SUN;
-    lamp.power = 4.0;
-    lamp.angle_deg = angle_deg;
-    double t = 45.0 * PI / 180.0;
-    double m[16] = {1, 0, 0, 0, 0, cos(t), -sin(t), 0, 0, sin(t), cos(t), 0, 0, 0, 0, 1};
-    memcpy(lamp.lamp_to_world, m, sizeof m);
-    int lamp_id;
-    CHECK_OK(sunlit_scene_add_lamp(scene, &lamp, &lamp_id));
+    parts_add_sun(scene, 45.0, 4.0, angle_deg);
     CHECK_OK(sunlit_scene_commit(scene));
     return scene;
 }
@@ -165,7 +129,7 @@ static void view_mean(sunlit_scene *scene, double x0, double y0, int samples, do
     sunlit_camera_params camera;
     sunlit_camera_params_init(&camera);
     camera.type = SUNLIT_CAMERA_ORTHOGRAPHIC;
-    memcpy(camera.camera_to_world, identity, sizeof identity);
+    memcpy(camera.camera_to_world, parts_identity, sizeof parts_identity);
     camera.camera_to_world[3] = x0;
     camera.camera_to_world[7] = y0;
     camera.camera_to_world[11] = 1.0; /* under the sheets: its rays cross none */
@@ -255,7 +219,7 @@ int main(void)
     lp.ior = 1.0001;
     for (int k = 0; k < 3; ++k)
         lp.tint_rgb[k] = TINT[k];
-    sunlit_material *transparent = create(&lp);
+    sunlit_material *transparent = parts_material(&lp);
     if (transparent) {
         double ratio[3];
         shadow_ratio(transparent, 1, ratio, &uniform);
@@ -264,7 +228,7 @@ int main(void)
     }
 
     /* An opaque sheet still blocks. */
-    sunlit_material *black = lambert(0.0);
+    sunlit_material *black = parts_lambert(0.0);
     if (black) {
         double ratio[3];
         shadow_ratio(black, 1, ratio, &uniform);

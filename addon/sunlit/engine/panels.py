@@ -110,31 +110,28 @@ def _cycles_settings(layout, context, names):
         column.prop(cycles, name, text=text)
 
 
-class RENDER_PT_sunlit_clamping(SunlitRenderPanel, bpy.types.Panel):
+class CyclesLightPathsPanel(SunlitRenderPanel):
+    """A sub-panel of Light Paths showing Cycles' settings `NAMES`."""
+    bl_parent_id = "RENDER_PT_sunlit_light_paths"
+    bl_options = {"DEFAULT_CLOSED"}
+    NAMES = ()
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        _cycles_settings(layout, context, self.NAMES)
+
+
+class RENDER_PT_sunlit_clamping(CyclesLightPathsPanel, bpy.types.Panel):
     bl_label = "Clamping"
-    bl_parent_id = "RENDER_PT_sunlit_light_paths"
-    bl_options = {"DEFAULT_CLOSED"}
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        _cycles_settings(layout, context, (("sample_clamp_direct", "Direct Light"),
-                                           ("sample_clamp_indirect", "Indirect Light")))
+    NAMES = (("sample_clamp_direct", "Direct Light"), ("sample_clamp_indirect", "Indirect Light"))
 
 
-class RENDER_PT_sunlit_caustics(SunlitRenderPanel, bpy.types.Panel):
+class RENDER_PT_sunlit_caustics(CyclesLightPathsPanel, bpy.types.Panel):
     bl_label = "Caustics"
-    bl_parent_id = "RENDER_PT_sunlit_light_paths"
-    bl_options = {"DEFAULT_CLOSED"}
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        _cycles_settings(layout, context, (("blur_glossy", "Filter Glossy"),
-                                           ("caustics_reflective", "Reflective"),
-                                           ("caustics_refractive", "Refractive")))
+    NAMES = (("blur_glossy", "Filter Glossy"), ("caustics_reflective", "Reflective"),
+             ("caustics_refractive", "Refractive"))
 
 
 class RENDER_PT_sunlit_film(SunlitRenderPanel, bpy.types.Panel):

@@ -659,6 +659,23 @@ sunlit_status sunlit_scene_set_instance_camera_visible(sunlit_scene *scene, int 
                                  SWITCH_CAMERA_VISIBLE, "visible", visible);
 }
 
+/* The checks of a bounce-visibility switch's ray kind and value, for
+ * `what` (an instance or a lamp) number `id`. */
+static sunlit_status check_bounce_switch(sunlit_scene *scene, const char *fn, const char *what,
+                                         int id, sunlit_bounce_ray ray, int visible)
+{
+    if ((int)ray < SUNLIT_BOUNCE_DIFFUSE || (int)ray > SUNLIT_BOUNCE_TRANSMISSION)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: ray %d is not a sunlit_bounce_ray (0 diffuse, 1 "
+                                          "glossy, 2 transmission)",
+                                          fn, (int)ray));
+    if (visible != 0 && visible != 1)
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: %s %d's visible %d must be 0 or 1", fn, what, id,
+                                          visible));
+    return SUNLIT_OK;
+}
+
 sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene, int instance_id,
                                                        sunlit_bounce_ray ray, int visible)
 {
@@ -667,15 +684,9 @@ sunlit_status sunlit_scene_set_instance_bounce_visible(sunlit_scene *scene, int 
     scene_instance *in = instance_to_set(scene, instance_id, fn, &status);
     if (!in)
         return status;
-    if ((int)ray < SUNLIT_BOUNCE_DIFFUSE || (int)ray > SUNLIT_BOUNCE_TRANSMISSION)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: ray %d is not a sunlit_bounce_ray (0 diffuse, 1 "
-                                          "glossy, 2 transmission)",
-                                          fn, (int)ray));
-    if (visible != 0 && visible != 1)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: instance %d's visible %d must be 0 or 1", fn,
-                                          instance_id, visible));
+    status = check_bounce_switch(scene, fn, "instance", instance_id, ray, visible);
+    if (status != SUNLIT_OK)
+        return status;
     unsigned char bit = (unsigned char)(1u << (unsigned)ray);
     in->staged_bounce_invisible = visible ? (unsigned char)(in->staged_bounce_invisible & ~bit)
                                           : (unsigned char)(in->staged_bounce_invisible | bit);
@@ -692,15 +703,9 @@ sunlit_status sunlit_scene_set_lamp_bounce_visible(sunlit_scene *scene, int lamp
     if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                           "%s: no lamp %d in the scene", fn, lamp_id));
-    if ((int)ray < SUNLIT_BOUNCE_DIFFUSE || (int)ray > SUNLIT_BOUNCE_TRANSMISSION)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: ray %d is not a sunlit_bounce_ray (0 diffuse, 1 "
-                                          "glossy, 2 transmission)",
-                                          fn, (int)ray));
-    if (visible != 0 && visible != 1)
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: lamp %d's visible %d must be 0 or 1", fn, lamp_id,
-                                          visible));
+    sunlit_status status = check_bounce_switch(scene, fn, "lamp", lamp_id, ray, visible);
+    if (status != SUNLIT_OK)
+        return status;
     unsigned bit = 1u << (unsigned)ray;
     unsigned *invisible = &scene->lamp_bounce_invisible[lamp_id];
     *invisible = visible ? *invisible & ~bit : *invisible | bit;
