@@ -53,6 +53,7 @@ GROUP_TABLE=(
   "speed|blender|docs/addon.md: Speed: the error at equal wall time|bench/blender/bench_speed.py bench/blender/plot_speed.py"
   "shadow-catcher|blender|docs/addon.md: Shadow catcher: measured|bench/blender/bench_shadow_catcher.py"
   "denoise|blender|docs/addon.md: Denoise: measured|bench/blender/bench_denoise.py"
+  "light-paths|blender|docs/addon.md: Render settings|bench/blender/bench_light_paths.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
@@ -255,6 +256,13 @@ group_shadow_catcher() {
   bpy_script shadow-catcher-bpy bench/blender/bench_shadow_catcher.py $QUICK
   echo "== shadow-catcher figures"
   grep -h '^time_to_1pct_ratio=' "$OUT"/bench-shadow-catcher-*.txt || true
+}
+
+group_light_paths() {
+  build sunlit
+  bpy_script light-paths-bpy bench/blender/bench_light_paths.py
+  echo "== light-paths figures"
+  grep -h '^mean_ratio=' "$OUT"/bench-light-paths-*.txt || true
 }
 
 group_denoise() {
