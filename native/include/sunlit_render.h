@@ -70,7 +70,9 @@ typedef enum sunlit_material_type {
     SUNLIT_MATERIAL_DIELECTRIC = 2,
     /* A thin sheet of glass of index ior: both interfaces and the internal
      * bounces summed, R = 2F / (1 + F), T = 1 - R (times tint), straight
-     * through without offset (windows). */
+     * through without offset (windows). Shadow rays pass it by T x tint
+     * at their angle, and a path through it scatters nothing there
+     * (docs/rendering.md, "Light through thin sheets"). */
     SUNLIT_MATERIAL_THIN_GLASS = 3,
     /* A dielectric coat of index ior and GGX roughness (0 = smooth) over
      * the opaque material `base`, which it attenuates by
