@@ -171,7 +171,7 @@ set(SUNLIT_WHITEBOX_TESTS test_device test_sampling test_environment_fast
     test_environment_interpolation test_scene_fast
     test_render_parts test_integrator test_integrator_chain test_sampler test_procedural
     test_node_frames test_terminator test_texture_fast test_shadow_catcher test_light_passes
-    test_light_path_controls)
+    test_light_path_controls test_light_tree)
 # Tests of the CLI's own parts (native/cli), linking its object library.
 set(SUNLIT_CLI_TESTS test_probe_scene test_farm_merge)
 # The tests that read SUNLIT_TEST_DATA_DIR or SUNLIT_TEST_OUTPUT_DIR.

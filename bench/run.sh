@@ -54,6 +54,7 @@ GROUP_TABLE=(
   "shadow-catcher|blender|docs/addon.md: Shadow catcher: measured|bench/blender/bench_shadow_catcher.py"
   "denoise|blender|docs/addon.md: Denoise: measured|bench/blender/bench_denoise.py"
   "light-paths|blender|docs/addon.md: Render settings|bench/blender/bench_light_paths.py"
+  "many-lights|blender|docs/rendering.md: Many lamps: the light tree|bench/blender/bench_many_lights.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
@@ -263,6 +264,14 @@ group_light_paths() {
   bpy_script light-paths-bpy bench/blender/bench_light_paths.py
   echo "== light-paths figures"
   grep -h '^mean_ratio=' "$OUT"/bench-light-paths-*.txt || true
+}
+
+group_many_lights() {
+  build sunlit
+  blender_script many-lights-3.4 bench/blender/bench_many_lights.py $QUICK
+  bpy_script many-lights-bpy bench/blender/bench_many_lights.py $QUICK
+  echo "== many-lights figures"
+  grep -h '_growth=\|_vs_' "$OUT"/bench-many-lights-*.txt || true
 }
 
 group_denoise() {

@@ -462,6 +462,14 @@ def light_path_settings(scene):
             for name, default in CYCLES_LIGHT_PATH_DEFAULTS}
 
 
+def light_tree(scene):
+    """Cycles' Sampling > Lights > Light Tree (scene.cycles.use_light_tree,
+    3.5+, on by default): whether a light sample picks a lamp or emissive
+    triangle by the light tree. On where the setting does not exist
+    (Blender 3.4 has no light tree; the library's default is the tree)."""
+    return bool(getattr(getattr(scene, "cycles", None), "use_light_tree", True))
+
+
 def bounce_visible(obj):
     """{"diffuse": bool, "glossy": bool, "transmission": bool}: which bounce
     rays see `obj` (Object.visible_diffuse, _glossy, _transmission, 2.91+,

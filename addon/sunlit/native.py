@@ -2963,7 +2963,7 @@ class _RenderParams(_Struct):
                 ("ao_distance", _c_double), ("normal_pass", _c_int),
                 ("clamp_direct", _c_double), ("clamp_indirect", _c_double),
                 ("filter_glossy", _c_double), ("caustics_reflective", _c_int),
-                ("caustics_refractive", _c_int)]
+                ("caustics_refractive", _c_int), ("light_tree", _c_int)]
 
 
 # sunlit_sampler's pinned values (sunlit.h).
@@ -3301,7 +3301,7 @@ def render_params(**fields):
     light_passes, cryptomatte_ranks, transparent_glass,
     transparent_glass_roughness, mist, mist_start, mist_depth, mist_exponent,
     uv_pass, ao_pass, ao_distance, normal_pass, clamp_direct, clamp_indirect,
-    filter_glossy, caustics_reflective, caustics_refractive). Integer
+    filter_glossy, caustics_reflective, caustics_refractive, light_tree). Integer
     fields take integers only, within their C type's range (_integer_field);
     the library checks the rest of their ranges. sampler is "independent"
     or "sobol" (SAMPLERS; the integer values are accepted too)."""

@@ -1546,12 +1546,22 @@ typedef struct sunlit_render_params {
     double filter_glossy;
     int caustics_reflective;
     int caustics_refractive;
+    /* Appended in 0.3. How a light sample picks one of the local emitters
+     * (point, spot and area lamps, emissive triangles): 1 (default) by a
+     * light tree, a hierarchy of their bounds, directions and power that
+     * weighs each by what it can give the shading point (Conty Estevez and
+     * Kulla, HPG 2018; Cycles 3.5+'s Light Tree, on by default there too),
+     * so the near lamps of a studio with hundreds get the samples; 0 in
+     * proportion to power alone, wherever the point. Both are unbiased;
+     * the tree costs a walk of its depth (about log2 of the emitter count)
+     * per light sample and per lamp or emitter a ray hits. */
+    int light_tree;
 } sunlit_render_params;
 
 /* Defaults: 640 x 360, whole image, 64 samples, noise threshold 0
  * (reference 0, min samples 16), no time limit, 8 bounces, Russian
  * roulette from bounce 3, 32-pixel tiles, seed 0, filter 1.5 px, 1 sample
- * per pass, the Sobol sampler, an opaque film. */
+ * per pass, the Sobol sampler, an opaque film, the light tree. */
 SUNLIT_API void sunlit_render_params_init(sunlit_render_params *params);
 
 /* A render of `scene` (committed) through `camera`: allocates the film

@@ -414,7 +414,7 @@ static inline void it_trace(const sunlit_scene *scene, const sunlit__integrator_
 }
 
 /* The integrator's parameters for the tests: every field not named here 0
- * (no ray footprint, an opaque film). */
+ * (no ray footprint, an opaque film), and the renders' default light tree. */
 static inline sunlit__integrator_params it_params(int max_bounces, sunlit__strategy strategy)
 {
     sunlit__integrator_params p;
@@ -422,6 +422,7 @@ static inline sunlit__integrator_params it_params(int max_bounces, sunlit__strat
     p.max_bounces = max_bounces;
     p.rr_start_bounce = 3;
     p.strategy = strategy;
+    p.light_tree = 1;
     return p;
 }
 

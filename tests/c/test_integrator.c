@@ -954,8 +954,8 @@ static void test_visible_lamp(void)
         float lt, le[3] = {0.0f, 0.0f, 0.0f}, pdf;
         int group;
         int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
-                                                 INFINITY, SUNLIT__RAY_KIND_ANY, &lt, le, &pdf,
-                                                 &group);
+                                                 INFINITY, SUNLIT__RAY_KIND_ANY, rays[0].origin,
+                                                 1, &lt, le, &pdf, &group);
         double expected = visible ? sunlit__luminance_f(le) : 0.0;
         printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
                "%.6g), from behind %.3g\n",

@@ -87,6 +87,24 @@ class RENDER_PT_sunlit_denoise(SunlitRenderPanel, bpy.types.Panel):
         row.prop(settings, "preview_denoising_start_sample")
 
 
+class RENDER_PT_sunlit_lights(SunlitRenderPanel, bpy.types.Panel):
+    """Sampling > Lights: Cycles' Light Tree switch (scene.cycles, 3.5+),
+    which Sunlit follows; Blender 3.4 has none and the tree is on."""
+    bl_label = "Lights"
+    bl_parent_id = "RENDER_PT_sunlit_sampling"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        cycles = getattr(context.scene, "cycles", None)
+        if cycles is not None and hasattr(cycles, "use_light_tree"):
+            layout.prop(cycles, "use_light_tree", text="Light Tree")
+        else:
+            layout.label(text="Light Tree: on (this Blender has no setting for it)")
+
+
 class RENDER_PT_sunlit_light_paths(SunlitRenderPanel, bpy.types.Panel):
     bl_label = "Light Paths"
 
@@ -230,7 +248,8 @@ class OBJECT_PT_sunlit_visibility(SunlitRenderPanel, bpy.types.Panel):
                 layout.prop(obj, name)
 
 
-CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_denoise, RENDER_PT_sunlit_light_paths,
+CLASSES = (RENDER_PT_sunlit_sampling, RENDER_PT_sunlit_denoise, RENDER_PT_sunlit_lights,
+           RENDER_PT_sunlit_light_paths,
            RENDER_PT_sunlit_clamping, RENDER_PT_sunlit_caustics,
            RENDER_PT_sunlit_film, RENDER_PT_sunlit_performance,
            VIEWLAYER_PT_sunlit_passes, OBJECT_PT_sunlit_visibility)

@@ -135,14 +135,16 @@ def film_settings(scene):
 
 def light_path_params(scene):
     """The render params of Cycles' Light Paths > Clamping and Caustics
-    (compat.light_path_settings): the final render's and the viewport's.
-    Cycles' values, negative ones as 0 (off), as its UI's soft minimum."""
+    (compat.light_path_settings) and of its Sampling > Lights > Light Tree
+    (compat.light_tree): the final render's and the viewport's. Cycles'
+    values, negative ones as 0 (off), as its UI's soft minimum."""
     s = compat.light_path_settings(scene)
     return {"clamp_direct": max(s["sample_clamp_direct"], 0.0),
             "clamp_indirect": max(s["sample_clamp_indirect"], 0.0),
             "filter_glossy": max(s["blur_glossy"], 0.0),
             "caustics_reflective": int(s["caustics_reflective"]),
-            "caustics_refractive": int(s["caustics_refractive"])}
+            "caustics_refractive": int(s["caustics_refractive"]),
+            "light_tree": int(compat.light_tree(scene))}
 
 
 def ao_params(scene, view_layer):

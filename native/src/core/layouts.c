@@ -677,6 +677,7 @@ static const sunlit__field_layout render_params_fields[] = {
     FIELD(sunlit_render_params, filter_glossy),
     FIELD(sunlit_render_params, caustics_reflective),
     FIELD(sunlit_render_params, caustics_refractive),
+    FIELD(sunlit_render_params, light_tree),
 };
 static const sunlit__field_layout render_progress_fields[] = {
     FIELD(sunlit_render_progress, size),

@@ -118,6 +118,7 @@ typedef struct path {
     int parallel_count;
     const sunlit__environment_light *parallel;
     int has_local;
+    int light_tree;                /* the local emitters' selection (integrator.h) */
     int env_sampled;               /* the lighting map has a sampler with power */
     sunlit__strategy strategy;
     sunlit__integrator_thread *thread;
@@ -633,7 +634,8 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * light.h: mesh lights of other objects are skipped on the shadow
          * catcher's path): another instance's triangle, once drawn, gives
          * nothing, which leaves the estimate of the rest unbiased. */
-        int drawn = sunlit__scene_sample_local_light(p->scene, v->hit.position, u0, u1, u2, &s);
+        int drawn = sunlit__scene_sample_local_light(p->scene, v->hit.position, p->light_tree,
+                                                     u0, u1, u2, &s);
         int other = drawn && s.instance_id >= 0 &&
                     !sunlit__scene_instance_is_catcher(p->scene, s.instance_id);
         if (other && p->split && !p->catcher_run)
@@ -730,7 +732,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
  * t_min, so a camera ray's clip start moves its origin. */
 static void pick_up_lamps(path *p, const float origin[3], const float dir[3], float t_min,
                           float t_end, const float throughput[3], int depth, int delta_bounce,
-                          float pdf_b)
+                          float pdf_b, const float from[3])
 {
     if (!p->has_local)
         return;
@@ -741,8 +743,9 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
     for (int k = 0; k < 3; ++k)
         lo[k] = origin[k] + t_min * dir[k];
     float reach = t_end - t_min;
-    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, p->ray,
-                                                      &t_lamp, le, &pdf_l, &group))
+    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, p->ray, from,
+                                                      p->light_tree, &t_lamp, le, &pdf_l,
+                                                      &group))
         add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l), depth,
                   SUNLIT__SOURCE_LAMPS, group);
 }
@@ -771,7 +774,7 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
     const int camera_view = camera_ray || delta_bounce;
 
     pick_up_lamps(p, origin, dir, t_min, hit_any ? hit->t : t_max, throughput, depth,
-                  delta_bounce, pdf_b);
+                  delta_bounce, pdf_b, prev_position);
 
     if (!hit_any) {
         /* A transparent film shows no background: alpha (the share of
@@ -802,7 +805,8 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
         if (max3(le) > 0.0f) {
             float w = 1.0f;
             if (!camera_view && !emission_bound) {
-                float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, dir, hit);
+                float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, p->light_tree,
+                                                         dir, hit);
                 w = bsdf_weight(p, 0, pdf_b, pdf_l);
             }
             add_light(p, throughput, le, w, depth, SUNLIT__SOURCE_EMISSION, hit->light_group);
@@ -945,6 +949,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
     p.parallel_count = sunlit__scene_parallel_light_count(scene);
     p.parallel = sunlit__scene_parallel_lights(scene);
     p.has_local = sunlit__scene_has_local_lights(scene);
+    p.light_tree = params->light_tree;
     p.env_sampled = p.env && p.env->lighting_power > 0.0 && p.env->strength > 0.0;
     p.strategy = params->strategy;
     p.thread = thread;
@@ -1022,7 +1027,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
              * light, no coverage. Other rays see it as it is, and no
              * camera ray meets it if the camera does not see it (trace). */
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
-                          pdf_b);
+                          pdf_b, prev_position);
             out->alpha = 0.0f;
             break;
         }
@@ -1055,7 +1060,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
                                 &crossing_first)) {
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
-                          pdf_b);
+                          pdf_b, prev_position);
             float through[3];
             sunlit__offset_ray_origin(hit.position, hit.geometric_normal, dir, through);
             copy3(origin, through);
@@ -1075,7 +1080,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
                 out->alpha = 1.0f - held;
                 if (held >= 1.0f) {
                     pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth,
-                                  delta_bounce, pdf_b);
+                                  delta_bounce, pdf_b, prev_position);
                     break;
                 }
             }

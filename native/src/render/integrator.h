@@ -76,6 +76,9 @@ typedef struct sunlit__integrator_params {
     float clamp_indirect;
     float filter_glossy;
     unsigned caustics_excluded;
+    /* sunlit_render_params.light_tree: 1 chooses the local emitter of a
+     * light sample by the light tree, 0 by power alone. */
+    int light_tree;
 } sunlit__integrator_params;
 
 /* Per-thread scratch and counters of the integrator (one per pool

@@ -171,6 +171,7 @@ void sunlit_render_params_init(sunlit_render_params *params)
     /* Caustics kept, no clamp, no glossy filter: unbiased. */
     params->caustics_reflective = 1;
     params->caustics_refractive = 1;
+    params->light_tree = 1;
 }
 
 void sunlit_render_progress_init(sunlit_render_progress *progress)
@@ -318,6 +319,9 @@ static sunlit_status validate_params(sunlit_render_params *p, const char *fn)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.caustics_refractive %d must be 0 or 1", fn,
                             p->caustics_refractive);
+    if (p->light_tree != 0 && p->light_tree != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            "%s: params.light_tree %d must be 0 or 1", fn, p->light_tree);
     if (p->normal_pass != 0 && p->normal_pass != 1)
         return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                             "%s: params.normal_pass %d must be 0 or 1", fn, p->normal_pass);
@@ -478,6 +482,7 @@ sunlit_status sunlit_render_create(sunlit_scene *scene, const sunlit_camera_para
     r->integrator.caustics_excluded =
         (p.caustics_reflective ? 0u : 1u << SUNLIT__LOBE_GLOSSY) |
         (p.caustics_refractive ? 0u : 1u << SUNLIT__LOBE_TRANSMISSION);
+    r->integrator.light_tree = p.light_tree;
     if (r->camera.type == SUNLIT_CAMERA_ORTHOGRAPHIC) {
         r->integrator.pixel_width = (float)r->camera.pixel_size;
         r->integrator.pixel_spread = 0.0f;

@@ -14,10 +14,17 @@
  * A triangle is sampled uniformly by area (PBRT 3rd ed. 13.6.5: the
  * square-root warp), so its density per steradian at a point p is
  * selection x dist^2 / (cos_l A), cos_l the cosine at the light.
+ *
+ * The same emitters, by the same power, are also the leaves of a light
+ * tree (light_tree.h), which chooses by importance at the shading point:
+ * near, facing emitters first. It is the default selection
+ * (sunlit_render_params.light_tree), and for both selections the
+ * hierarchy that finds the lamps a ray meets.
  */
 #include "scene_internal.h"
 #include "../environment/environment.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +48,7 @@ void sunlit__scene_free_lights(sunlit_scene *scene)
         sunlit__distribution_1d_free(&scene->local);
     memset(&scene->local, 0, sizeof scene->local);
     scene->has_local = 0;
+    sunlit__light_tree_free(&scene->light_tree);
 }
 
 /* The front-side emission of a material node (zero when it emits nothing).
@@ -107,6 +115,112 @@ static void world_point(const double m[12], const float p[3], double out[3])
 {
     for (int r = 0; r < 3; ++r)
         out[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+/* ---- the light tree's leaves ----------------------------------------------------- */
+
+static void box_add(sunlit__light_bounds *b, const float q[3])
+{
+    for (int k = 0; k < 3; ++k) {
+        b->lo[k] = fminf(b->lo[k], q[k]);
+        b->hi[k] = fmaxf(b->hi[k], q[k]);
+    }
+}
+
+static void box_start(sunlit__light_bounds *b)
+{
+    for (int k = 0; k < 3; ++k) {
+        b->lo[k] = INFINITY;
+        b->hi[k] = -INFINITY;
+    }
+}
+
+/* A lamp's leaf: its surface's box (a point lamp's position), and the
+ * directions it emits in. Boxes of lamps a ray can hit are widened by a
+ * little more than float rounding, so the traversal's slab test never
+ * rejects a ray the lamp's own test accepts (a flat area lamp's box has no
+ * thickness). */
+static sunlit__light_bounds lamp_bounds(const scene_lamp *l)
+{
+    sunlit__light_bounds b;
+    box_start(&b);
+    b.power = (float)fmin(l->power, (double)FLT_MAX);
+    b.axis[0] = l->normal[0];
+    b.axis[1] = l->normal[1];
+    b.axis[2] = l->normal[2];
+    if (l->type == SUNLIT_LAMP_POINT || l->type == SUNLIT_LAMP_SPOT) {
+        for (int k = 0; k < 3; ++k) {
+            b.lo[k] = l->position[k] - l->radius;
+            b.hi[k] = l->position[k] + l->radius;
+        }
+        b.hittable = l->radius > 0.0f;
+        /* Omnidirectional, or the spot's cone; the spread pi / 2 covers
+         * the sphere's surface leaving the cone at any angle. */
+        b.cos_theta_o = l->type == SUNLIT_LAMP_SPOT ? l->cos_half_spot : -1.0f;
+        b.cos_theta_e = 0.0f;
+    } else {
+        /* The rectangle's corners, or those of the disk's square. */
+        for (int i = -1; i <= 1; i += 2)
+            for (int j = -1; j <= 1; j += 2) {
+                float q[3];
+                for (int k = 0; k < 3; ++k)
+                    q[k] = l->position[k] + (float)i * l->half_x * l->axis_x[k] +
+                           (float)j * l->half_y * l->axis_y[k];
+                box_add(&b, q);
+            }
+        b.hittable = 1;
+        b.cos_theta_o = 1.0f; /* one-sided: about its normal, */
+        b.cos_theta_e = 0.0f; /* to the horizon */
+    }
+    if (b.hittable) {
+        float scale = 0.0f;
+        for (int k = 0; k < 3; ++k)
+            scale = fmaxf(scale, fmaxf(fabsf(b.lo[k]), fabsf(b.hi[k])));
+        float pad = 1e-5f * scale + 1e-30f;
+        for (int k = 0; k < 3; ++k) {
+            b.lo[k] -= pad;
+            b.hi[k] += pad;
+        }
+    }
+    return b;
+}
+
+/* An emissive triangle's leaf: one-sided about its front normal. */
+static sunlit__light_bounds triangle_bounds(const scene_emissive *e, double power)
+{
+    sunlit__light_bounds b;
+    box_start(&b);
+    float q[3];
+    box_add(&b, e->p0);
+    for (int k = 0; k < 3; ++k)
+        q[k] = e->p0[k] + e->e1[k];
+    box_add(&b, q);
+    for (int k = 0; k < 3; ++k)
+        q[k] = e->p0[k] + e->e2[k];
+    box_add(&b, q);
+    for (int k = 0; k < 3; ++k)
+        b.axis[k] = e->normal[k];
+    b.cos_theta_o = 1.0f;
+    b.cos_theta_e = 0.0f;
+    b.power = (float)fmin(power, (double)FLT_MAX);
+    b.hittable = 0; /* Embree finds triangles */
+    return b;
+}
+
+static sunlit_status build_light_tree(sunlit_scene *scene, const double *power, int count)
+{
+    sunlit__light_bounds *leaves =
+        sunlit__alloc_array((size_t)count, sizeof *leaves, "light tree leaves");
+    if (!leaves)
+        return SUNLIT_ERROR_OUT_OF_MEMORY;
+    for (int k = 0; k < count; ++k)
+        leaves[k] = k < scene->live_lamp_count
+                        ? lamp_bounds(&scene->live_lamps[k])
+                        : triangle_bounds(&scene->emissive[k - scene->live_lamp_count],
+                                          power[k]);
+    sunlit_status status = sunlit__light_tree_build(&scene->light_tree, leaves, count);
+    free(leaves);
+    return status;
 }
 
 sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
@@ -255,6 +369,8 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
         w[scene->live_lamp_count + k] = isfinite(power) && power > 0.0 ? power : 0.0;
     }
     status = sunlit__distribution_1d_init(&scene->local, w, count);
+    if (status == SUNLIT_OK)
+        status = build_light_tree(scene, w, count);
     free(w);
     if (status != SUNLIT_OK)
         return status;
@@ -269,14 +385,30 @@ static inline float dotf(const float a[3], const float b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+/* The probability that the selection `light_tree` names picks emitter k
+ * for a point p. */
+static float selection_pmf(const sunlit_scene *scene, int light_tree, const float p[3], int k)
+{
+    if (light_tree)
+        return sunlit__light_tree_pmf(&scene->light_tree, p, k);
+    return (float)sunlit__distribution_1d_pmf(&scene->local, k);
+}
+
 int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3],
-                                     float u_select, float u1, float u2,
+                                     int light_tree, float u_select, float u1, float u2,
                                      sunlit__local_light_sample *out)
 {
     if (!scene->has_local)
         return 0;
-    int k = sunlit__distribution_1d_sample_discrete(&scene->local, u_select, NULL);
-    float select = (float)sunlit__distribution_1d_pmf(&scene->local, k);
+    int k;
+    float select;
+    if (light_tree) {
+        if (!sunlit__light_tree_sample(&scene->light_tree, p, u_select, &k, &select))
+            return 0;
+    } else {
+        k = sunlit__distribution_1d_sample_discrete(&scene->local, u_select, NULL);
+        select = (float)sunlit__distribution_1d_pmf(&scene->local, k);
+    }
     if (!(select > 0.0f))
         return 0;
     if (k < scene->live_lamp_count) {
@@ -322,7 +454,8 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
 }
 
 float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
-                                 const float direction[3], const sunlit__hit *hit)
+                                 int light_tree, const float direction[3],
+                                 const sunlit__hit *hit)
 {
     if (!scene->has_local || hit->emissive_index == SUNLIT__NOT_EMISSIVE ||
         (int64_t)hit->emissive_index >= scene->emissive_count)
@@ -332,34 +465,56 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
     if (!(cos_l > 0.0f) || !(e->area > 0.0f))
         return 0.0f;
     float q[3] = {hit->position[0] - p[0], hit->position[1] - p[1], hit->position[2] - p[2]};
-    float select = (float)sunlit__distribution_1d_pmf(
-        &scene->local, scene->live_lamp_count + (int)hit->emissive_index);
+    float select = selection_pmf(scene, light_tree, p,
+                                 scene->live_lamp_count + (int)hit->emissive_index);
     return select * dotf(q, q) / (cos_l * e->area);
+}
+
+/* The closest lamp so far of a ray through the light tree. */
+typedef struct lamp_query {
+    const sunlit_scene *scene;
+    const float *origin, *direction;
+    int ray;
+    int found;
+    float t, radiance[3], pdf;
+    int lamp, light_group;
+} lamp_query;
+
+static void test_lamp(void *context, int k, float *t_max)
+{
+    lamp_query *q = context;
+    const scene_lamp *lamp = &q->scene->live_lamps[k];
+    if (q->ray == SUNLIT__RAY_KIND_CAMERA ? !lamp->visible_to_camera
+                                          : q->ray >= 0 && (lamp->bounce_invisible >> q->ray & 1u))
+        return;
+    float hit_t, rgb[3], pdf;
+    if (!sunlit__lamp_intersect(lamp, q->origin, q->direction, *t_max, &hit_t, rgb, &pdf))
+        return;
+    *t_max = hit_t;
+    q->t = hit_t;
+    for (int c = 0; c < 3; ++c)
+        q->radiance[c] = rgb[c];
+    q->pdf = pdf;
+    q->lamp = k;
+    q->found = 1;
 }
 
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int ray,
-                                  float *t, float radiance[3], float *pdf_w, int *light_group)
+                                  const float from[3], int light_tree, float *t,
+                                  float radiance[3], float *pdf_w, int *light_group)
 {
-    int found = 0;
-    float best = t_max;
-    for (int k = 0; k < scene->live_lamp_count; ++k) {
-        const scene_lamp *lamp = &scene->live_lamps[k];
-        if (ray == SUNLIT__RAY_KIND_CAMERA ? !lamp->visible_to_camera
-                                           : ray >= 0 && (lamp->bounce_invisible >> ray & 1u))
-            continue;
-        float hit_t, rgb[3], pdf;
-        if (!sunlit__lamp_intersect(lamp, origin, direction, best, &hit_t, rgb, &pdf))
-            continue;
-        best = hit_t;
-        *t = hit_t;
-        for (int c = 0; c < 3; ++c)
-            radiance[c] = rgb[c];
-        *pdf_w = scene->has_local
-                     ? pdf * (float)sunlit__distribution_1d_pmf(&scene->local, k)
-                     : 0.0f;
-        *light_group = lamp->light_group;
-        found = 1;
-    }
-    return found;
+    /* Every lamp is a leaf of the tree (the selection it is drawn by
+     * aside), so its boxes find the lamps on the ray for either. */
+    lamp_query q = {.scene = scene, .origin = origin, .direction = direction, .ray = ray};
+    float reach = t_max;
+    sunlit__light_tree_traverse(&scene->light_tree, origin, direction, &reach, test_lamp, &q);
+    if (!q.found)
+        return 0;
+    *t = q.t;
+    for (int c = 0; c < 3; ++c)
+        radiance[c] = q.radiance[c];
+    *pdf_w = q.pdf * selection_pmf(scene, light_tree, from, q.lamp);
+    *light_group = scene->live_lamps[q.lamp].light_group;
+    return 1;
 }

@@ -18,6 +18,7 @@
 #include "../device/device.h"
 #include "../shading/shading.h"
 #include "../sampling/sampling.h"
+#include "light_tree.h"
 
 /* A named attribute of a mesh (sunlit_mesh_attribute), matched by the hash
  * of its name (shading.h, sunlit__attribute_hash). */
@@ -226,6 +227,10 @@ struct sunlit_scene {
      * emissive triangles, weights = the luminance of their flux. */
     sunlit__distribution_1d local;
     int has_local;
+    /* The same emitters in a light tree (light_tree.h): the default
+     * sampler (sunlit_render_params.light_tree), and for every sampler the
+     * hierarchy that finds the lamps a BSDF-sampled ray meets. */
+    sunlit__light_tree light_tree;
 
     /* Renders of this scene started and not yet ended (render.c counts
      * them): commit refuses to replace the live data while one reads it. */
