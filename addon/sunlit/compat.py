@@ -7,6 +7,8 @@ Sections per area (each part adds its own): world, materials, meshes, render
 results.
 """
 
+import math
+
 import bpy
 import numpy as np
 
@@ -460,6 +462,24 @@ def light_path_settings(scene):
     cycles = getattr(scene, "cycles", None)
     return {name: type(default)(getattr(cycles, name, default))
             for name, default in CYCLES_LIGHT_PATH_DEFAULTS}
+
+
+def area_lamp_power_scale(light, area):
+    """What a Blender area lamp's Power is multiplied by for the library,
+    whose area lamp has Cycles 3.x's radiance L = power / (4 area)
+    (kernel/light/area.h, eval_fac = 0.25 / area; docs/rendering.md,
+    "Lamps"). Cycles 4+ emits L = power / (pi area), and with the light's
+    Normalize off (4.0+) L = power / pi whatever its size: measured in
+    5.0.1 against 3.4.1, one 0.4 m lamp over a grey ground (4 / pi = 1.2732
+    brighter, uniformly over the image; 0.16 = its area darker with
+    Normalize off). The boundary is placed at 4.0, the version that brought
+    Normalize and the lights' new conventions; no 4.x Blender was run."""
+    if bpy.app.version < (4, 0, 0):
+        return 1.0
+    scale = 4.0 / math.pi
+    if not getattr(light, "normalize", True):
+        scale *= area
+    return scale
 
 
 def light_tree(scene):

@@ -45,7 +45,7 @@ BOUNCES = 4
 
 
 def _material(name, albedo):
-    return car_scene.lambert_material(name, albedo)
+    return car_scene.lambert_material(name, (albedo, albedo, albedo))
 
 
 def build_scene():

@@ -361,7 +361,8 @@ def lamp_params(obj, matrix_world, stats):
     Cycles' power conventions (docs/rendering.md, "Lamps"): point and spot
     power in W over 4 pi sr, area power over 4 x area, sun strength =
     irradiance; None (with a warning in `stats`) for what cannot be
-    rendered."""
+    rendered. Cycles 4+'s area lamps are brighter by 4 / pi
+    (compat.area_lamp_power_scale)."""
     light = obj.data
     matrix = _matrix(matrix_world)
     # The library takes rigid frames (sunlit.h): the object's scale is
@@ -386,6 +387,8 @@ def lamp_params(obj, matrix_world, stats):
         size_y = light.size_y if light.shape in {"RECTANGLE", "ELLIPSE"} else light.size
         fields["size_x"] = float(light.size) * scale[0]
         fields["size_y"] = float(size_y) * scale[1]
+        area = fields["size_x"] * fields["size_y"] * (math.pi / 4 if lamp == "area-disk" else 1)
+        fields["power"] *= compat.area_lamp_power_scale(light, area)
         spread = getattr(light, "spread", math.pi)
         if spread < math.pi - 1e-6:
             stats.warn("area lamp '%s': a spread of %.0f° is not supported "
