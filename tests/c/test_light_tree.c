@@ -25,6 +25,9 @@
  *   - emitters whose centres coincide, one emitter, and no emitter;
  *   - rays: the closest lamp the tree's traversal finds is the one a loop
  *     over every lamp finds, for 20 000 random rays.
+ * Lamps on a ray: every one, nearest first (two stacked lamps), and the
+ * image of the pair equals the sum of each one's (within 4 standard
+ * errors), which a ray that stopped at the first lamp it met would lose.
  * The render: a ground under a 10 x 10 grid of lamps (area, disk, sphere,
  * spot) and an emissive strip, no sky. The tree's image and the power
  * distribution's agree within their noise (both unbiased), and the tree's
@@ -488,10 +491,86 @@ static void test_many_lamps_render(void)
     sunlit_scene_destroy(scene);
 }
 
+/* Two 2 m square lamps facing down, one 1 m above the other: lamps do not
+ * stop rays, so a ray up through both meets both, and the image of the
+ * pair is the sum of each one's image (next-event estimation reaches the
+ * upper one through the lower one; MIS needs the BSDF rays to as well). */
+static void add_square_lamp(sunlit_scene *scene, double height, int *id)
+{
+    sunlit_lamp_params lamp;
+    sunlit_lamp_params_init(&lamp);
+    lamp.type = SUNLIT_LAMP_AREA_RECTANGLE;
+    lamp.power = 300.0;
+    lamp.size_x = lamp.size_y = 2.0;
+    const double m[16] = {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, height, 0, 0, 0, 1};
+    memcpy(lamp.lamp_to_world, m, sizeof m);
+    CHECK_OK(sunlit_scene_add_lamp(scene, &lamp, id));
+}
+
+static void image_mean(sunlit_scene *scene, double *mean, double *var_of_mean)
+{
+    image *im = malloc(sizeof *im);
+    *mean = *var_of_mean = 0.0;
+    if (!im)
+        return;
+    CHECK_OK(sunlit_scene_commit(scene));
+    render_with(scene, 1, im);
+    for (int i = 0; i < PIXELS; ++i)
+        for (int c = 0; c < 3; ++c) {
+            *mean += im->combined[4 * i + c];
+            *var_of_mean += im->variance[3 * i + c];
+        }
+    *mean /= 3.0 * PIXELS;
+    *var_of_mean /= 9.0 * PIXELS * (double)PIXELS;
+    free(im);
+}
+
+static void test_stacked_lamps(void)
+{
+    sunlit_scene *scene = NULL;
+    CHECK_OK(render_scene_create(NULL, &scene));
+    if (!scene)
+        return;
+    CHECK_OK(sunlit_scene_set_environment(scene, NULL));
+    int lower, upper;
+    add_square_lamp(scene, 2.0, &lower);
+    add_square_lamp(scene, 3.0, &upper);
+    CHECK_OK(sunlit_scene_commit(scene));
+    /* Straight up from under both: both, nearest first. */
+    const float from[3] = {0.5f, 0.0f, 0.5f}, up[3] = {0.0f, 0.0f, 1.0f};
+    sunlit__lamp_hit hits[4];
+    int n = sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from, 1,
+                                       hits, 4);
+    CHECK(n == 2);
+    if (n == 2) {
+        CHECK_NEAR(hits[0].t, 1.5, 1e-5);
+        CHECK_NEAR(hits[1].t, 2.5, 1e-5);
+        CHECK(hits[0].pdf_w > 0.0f && hits[1].pdf_w > 0.0f);
+    }
+    /* Room for one: the nearer. */
+    CHECK(sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from, 1,
+                                     hits, 1) == 1);
+    CHECK_NEAR(hits[0].t, 1.5, 1e-5);
+    double both, both_var, alone[2], alone_var[2];
+    image_mean(scene, &both, &both_var);
+    CHECK_OK(sunlit_scene_remove_lamp(scene, upper));
+    image_mean(scene, &alone[0], &alone_var[0]);
+    CHECK_OK(sunlit_scene_remove_lamp(scene, lower));
+    add_square_lamp(scene, 3.0, &upper);
+    image_mean(scene, &alone[1], &alone_var[1]);
+    double z = (both - alone[0] - alone[1]) / sqrt(both_var + alone_var[0] + alone_var[1]);
+    printf("stacked lamps: the pair's image mean %.5g, the lower's %.5g + the upper's %.5g, "
+           "z = %.2f\n", both, alone[0], alone[1], z);
+    CHECK(alone[1] > 0.1 * alone[0]);
+    CHECK(fabs(z) < 4.0);
+    sunlit_scene_destroy(scene);
+}
+
 int main(void)
 {
     test_tree_probabilities();
     test_scene_lamps();
     test_many_lamps_render();
+    test_stacked_lamps();
     return check_report("test_light_tree");
 }

@@ -726,6 +726,9 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
     }
 }
 
+/* The most lamps one ray picks up (the nearest ones). */
+#define MAX_LAMPS_ON_RAY 16
+
 /* Lamps with a surface on the ray between t_min and t_end. They are not
  * Embree geometry and do not stop the ray (as in Cycles): shadow rays pass
  * them too, so both strategies see the same scene. The lamp query has no
@@ -738,16 +741,22 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
         return;
     const int camera_ray = depth == 0;
     const int camera_view = camera_ray || delta_bounce;
-    float lo[3], t_lamp, le[3], pdf_l;
-    int group;
+    float lo[3];
     for (int k = 0; k < 3; ++k)
         lo[k] = origin[k] + t_min * dir[k];
     float reach = t_end - t_min;
-    if (reach > 0.0f && sunlit__scene_intersect_lamps(p->scene, lo, dir, reach, p->ray, from,
-                                                      p->light_tree, &t_lamp, le, &pdf_l,
-                                                      &group))
-        add_light(p, throughput, le, camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, pdf_l), depth,
-                  SUNLIT__SOURCE_LAMPS, group);
+    if (!(reach > 0.0f))
+        return;
+    /* Every lamp on the ray, not only the nearest: lamps do not stop
+     * rays, and next-event estimation reaches a lamp behind another, so
+     * MIS needs the BSDF ray to find it too. */
+    sunlit__lamp_hit hits[MAX_LAMPS_ON_RAY];
+    int n = sunlit__scene_lamps_on_ray(p->scene, lo, dir, reach, p->ray, from, p->light_tree,
+                                       hits, MAX_LAMPS_ON_RAY);
+    for (int i = 0; i < n; ++i)
+        add_light(p, throughput, hits[i].radiance,
+                  camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, hits[i].pdf_w), depth,
+                  SUNLIT__SOURCE_LAMPS, hits[i].light_group);
 }
 
 /* Light the current ray reaches at its end (lamps in front of the hit, the

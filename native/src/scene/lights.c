@@ -499,6 +499,62 @@ static void test_lamp(void *context, int k, float *t_max)
     q->found = 1;
 }
 
+/* Every lamp on a ray, nearest kept first when there are more than fit. */
+typedef struct lamps_query {
+    const sunlit_scene *scene;
+    const float *origin, *direction;
+    int ray;
+    float t_max;
+    int count, capacity;
+    sunlit__lamp_hit *hits;
+} lamps_query;
+
+static void collect_lamp(void *context, int k, float *t_max)
+{
+    lamps_query *q = context;
+    const scene_lamp *lamp = &q->scene->live_lamps[k];
+    (void)t_max; /* a lamp does not stop the ray: every one behind it counts too */
+    if (q->ray == SUNLIT__RAY_KIND_CAMERA ? !lamp->visible_to_camera
+                                          : q->ray >= 0 && (lamp->bounce_invisible >> q->ray & 1u))
+        return;
+    sunlit__lamp_hit h;
+    if (!sunlit__lamp_intersect(lamp, q->origin, q->direction, q->t_max, &h.t, h.radiance,
+                                &h.pdf_w))
+        return;
+    h.lamp = k;
+    h.light_group = lamp->light_group;
+    int at;
+    if (q->count < q->capacity) {
+        at = q->count++;
+    } else {
+        if (h.t >= q->hits[q->capacity - 1].t)
+            return; /* full, and no nearer than the farthest kept */
+        at = q->capacity - 1;
+    }
+    /* Insertion by distance. */
+    while (at > 0 && q->hits[at - 1].t > h.t) {
+        q->hits[at] = q->hits[at - 1];
+        --at;
+    }
+    q->hits[at] = h;
+}
+
+int sunlit__scene_lamps_on_ray(const sunlit_scene *scene, const float origin[3],
+                               const float direction[3], float t_max, int ray,
+                               const float from[3], int light_tree, sunlit__lamp_hit *hits,
+                               int capacity)
+{
+    if (capacity <= 0)
+        return 0;
+    lamps_query q = {.scene = scene, .origin = origin, .direction = direction, .ray = ray,
+                     .t_max = t_max, .capacity = capacity, .hits = hits};
+    float reach = t_max;
+    sunlit__light_tree_traverse(&scene->light_tree, origin, direction, &reach, collect_lamp, &q);
+    for (int i = 0; i < q.count; ++i)
+        hits[i].pdf_w *= selection_pmf(scene, light_tree, from, hits[i].lamp);
+    return q.count;
+}
+
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int ray,
                                   const float from[3], int light_tree, float *t,

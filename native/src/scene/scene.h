@@ -260,6 +260,25 @@ int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[
                                   const float from[3], int light_tree, float *t,
                                   float radiance[3], float *pdf_w, int *light_group);
 
+/* One lamp a ray meets (sunlit__scene_lamps_on_ray). */
+typedef struct sunlit__lamp_hit {
+    float t;            /* along the ray */
+    float radiance[3];  /* emitted towards the ray */
+    float pdf_w;        /* the light sample's density for the direction, from `from` */
+    int lamp;           /* live lamp index */
+    int light_group;
+} sunlit__lamp_hit;
+
+/* Every lamp with a surface the ray meets with t < t_max, among those
+ * rays of kind `ray` see (as sunlit__scene_intersect_lamps), nearest
+ * first: at most `capacity` (the nearest ones), their count returned. A
+ * lamp does not stop a ray, so each adds its light (as Cycles continues a
+ * ray through a light it meets, integrator/shade_light.h). */
+int sunlit__scene_lamps_on_ray(const sunlit_scene *scene, const float origin[3],
+                               const float direction[3], float t_max, int ray,
+                               const float from[3], int light_tree, sunlit__lamp_hit *hits,
+                               int capacity);
+
 /* The light groups of the environment's map and of each parallel light
  * (sunlit_scene_set_environment_light_groups, _lamp_light_group): -1 none. */
 int sunlit__scene_map_light_group(const sunlit_scene *scene);
