@@ -14,7 +14,9 @@ Checks, against Cycles (texture_testing's criterion on 8 x 8 block means:
 mean within 1 %, p90 within 4 %) over the frame, and a control: the same
 scene with every lamp's power scaled by the other Blender's convention
 (pi / 4 here under 4+, 4 / pi under 3.x) fails it, so the check sees the
-conversion.
+conversion. Also: the render takes Cycles' Light Tree switch where it
+exists (session.light_path_params: on, then off), the tree where it does
+not (3.4), and the Sampling > Lights panel is registered.
 """
 
 import math
@@ -87,6 +89,22 @@ def main(checks):
                              % ("Cycles 4+: power / (pi area)" if compat.version_at_least(4, 0)
                                 else "Cycles 3.x: power / (4 area)"),
                              sunlit_render, cycles_render, frame)
+            from sunlit.engine import session
+
+            if hasattr(scene.cycles, "use_light_tree"):
+                scene.cycles.use_light_tree = True
+                on = session.light_path_params(scene)["light_tree"]
+                scene.cycles.use_light_tree = False
+                off = session.light_path_params(scene)["light_tree"]
+                scene.cycles.use_light_tree = True
+                checks.check("Cycles' Light Tree switch drives the render's light_tree",
+                             (on, off) == (1, 0), "on -> %d, off -> %d" % (on, off))
+            else:
+                tree = session.light_path_params(scene)["light_tree"]
+                checks.check("no Light Tree setting in this Blender: the tree", tree == 1,
+                             "light_tree %d" % tree)
+            checks.check("the Sampling > Lights panel is registered",
+                         hasattr(bpy.types, "RENDER_PT_sunlit_lights"), "")
             # The control: Sunlit under the other convention.
             other = math.pi / 4 if compat.version_at_least(4, 0) else 4 / math.pi
             for obj in scene.objects:

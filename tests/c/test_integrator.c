@@ -955,7 +955,7 @@ static void test_visible_lamp(void)
         int group;
         int seen = sunlit__scene_intersect_lamps(scene, rays[0].origin, rays[0].direction,
                                                  INFINITY, SUNLIT__RAY_KIND_ANY, rays[0].origin,
-                                                 1, &lt, le, &pdf, &group);
+                                                 NULL, 1, &lt, le, &pdf, &group);
         double expected = visible ? sunlit__luminance_f(le) : 0.0;
         printf("  area lamp, visible_to_camera %d: from its front %.6g (the lamp's radiance "
                "%.6g), from behind %.3g\n",

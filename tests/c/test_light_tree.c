@@ -5,7 +5,8 @@
  *
  * The tree, over 1000 emitters of every kind placed at random (point,
  * spot, area lamps, triangles; random powers, a tenth of them of zero
- * power):
+ * power), asked at random points with random receiver normals (and, for
+ * half the samples, none):
  *   - at 200 random points the probabilities of all emitters sum to at
  *     most 1: less where a node's children both have importance 0 though
  *     the node has some (the bounds are conservative, not tight), which
@@ -101,7 +102,7 @@ static void random_point(test_rng *rng, float p[3])
 }
 
 /* The importance of an emitter's bounds as a node of its own. */
-static float own_importance(const sunlit__light_bounds *l, const float p[3])
+static float own_importance(const sunlit__light_bounds *l, const float p[3], const float n[3])
 {
     sunlit__light_tree_node own;
     memset(&own, 0, sizeof own);
@@ -111,7 +112,7 @@ static float own_importance(const sunlit__light_bounds *l, const float p[3])
     own.cos_theta_o = l->cos_theta_o;
     own.cos_theta_e = l->cos_theta_e;
     own.power = l->power;
-    return sunlit__light_tree_importance(&own, p);
+    return sunlit__light_tree_importance(&own, p, n);
 }
 
 /* Whether some of 64 points of the emitter's box (its corners, the rest
@@ -144,17 +145,19 @@ static void check_sums(const sunlit__light_tree *tree, const sunlit__light_bound
     int bad_sum = 0, bad_zero = 0, lit_points = 0, whole = 0, lost = 0;
     double least = 1.0;
     for (int n = 0; n < points; ++n) {
-        float p[3];
+        float p[3], nrm[3];
         random_point(rng, p);
+        random_unit(rng, nrm);
         double sum = 0.0;
-        float root = tree->node_count ? sunlit__light_tree_importance(&tree->nodes[0], p) : 0.0f;
+        float root =
+            tree->node_count ? sunlit__light_tree_importance(&tree->nodes[0], p, nrm) : 0.0f;
         for (int k = 0; k < count; ++k) {
-            float pmf = sunlit__light_tree_pmf(tree, p, k);
+            float pmf = sunlit__light_tree_pmf(tree, p, nrm, k);
             sum += pmf;
             if (!(lights[k].power > 0.0f) && pmf != 0.0f)
                 ++bad_zero;
             if (lights[k].power > 0.0f && !(pmf > 0.0f) && can_light(&lights[k], p, rng) &&
-                own_importance(&lights[k], p) > 1e-6f * root)
+                own_importance(&lights[k], p, nrm) > 1e-6f * root)
                 ++lost;
         }
         if (sum == 0.0)
@@ -202,13 +205,17 @@ static void test_tree_probabilities(void)
     /* A sample's probability is the query's, bit for bit. */
     int mismatches = 0, samples = 0;
     for (int n = 0; n < 20000; ++n) {
-        float p[3], pmf;
+        float p[3], nrm[3], pmf;
         int light;
         random_point(&rng, p);
-        if (!sunlit__light_tree_sample(&tree, p, (float)test_rng_next(&rng), &light, &pmf))
+        random_unit(&rng, nrm);
+        const float *n_or_none = n % 2 ? nrm : NULL;
+        if (!sunlit__light_tree_sample(&tree, p, n_or_none, (float)test_rng_next(&rng), &light,
+                                       &pmf))
             continue;
         ++samples;
-        if (pmf != sunlit__light_tree_pmf(&tree, p, light) || !(lights[light].power > 0.0f))
+        if (pmf != sunlit__light_tree_pmf(&tree, p, n_or_none, light) ||
+            !(lights[light].power > 0.0f))
             ++mismatches;
     }
     CHECK(samples > 19000);
@@ -217,16 +224,18 @@ static void test_tree_probabilities(void)
     /* The emitters chosen follow the probabilities. */
     static double observed[COUNT], expected[COUNT];
     for (int n = 0; n < 4; ++n) {
-        float p[3];
+        float p[3], nrm[3];
         random_point(&rng, p);
+        random_unit(&rng, nrm);
         memset(observed, 0, sizeof observed);
         const int draws = 200000;
         for (int k = 0; k < COUNT; ++k)
-            expected[k] = draws * (double)sunlit__light_tree_pmf(&tree, p, k);
+            expected[k] = draws * (double)sunlit__light_tree_pmf(&tree, p, nrm, k);
         for (int s = 0; s < draws; ++s) {
             float pmf;
             int light;
-            if (sunlit__light_tree_sample(&tree, p, (float)test_rng_next(&rng), &light, &pmf))
+            if (sunlit__light_tree_sample(&tree, p, nrm, (float)test_rng_next(&rng), &light,
+                                          &pmf))
                 observed[light] += 1.0;
         }
         int dof;
@@ -248,12 +257,12 @@ static void test_tree_probabilities(void)
     lights[0].power = 2.0f;
     CHECK_OK(sunlit__light_tree_build(&tree, lights, 1));
     const float far[3] = {5.0f, -3.0f, 2.0f};
-    CHECK(sunlit__light_tree_pmf(&tree, far, 0) == 1.0f);
+    CHECK(sunlit__light_tree_pmf(&tree, far, NULL, 0) == 1.0f);
     sunlit__light_tree_free(&tree);
     CHECK_OK(sunlit__light_tree_build(&tree, lights, 0));
     float pmf;
     int light;
-    CHECK(!sunlit__light_tree_sample(&tree, far, 0.5f, &light, &pmf));
+    CHECK(!sunlit__light_tree_sample(&tree, far, NULL, 0.5f, &light, &pmf));
     sunlit__light_tree_free(&tree);
     free(lights);
 }
@@ -306,8 +315,9 @@ static void test_scene_lamps(void)
     /* No lamp that lights a point is left out there. */
     int lit = 0, missed = 0;
     for (int n = 0; n < 200; ++n) {
-        float p[3];
+        float p[3], nrm[3];
         random_point(&rng, p);
+        random_unit(&rng, nrm);
         for (int k = 0; k < scene->live_lamp_count; ++k)
             for (int s = 0; s < 4; ++s) {
                 float dir[3], distance, weight[3], pdf;
@@ -317,7 +327,7 @@ static void test_scene_lamps(void)
                     !(weight[0] + weight[1] + weight[2] > 0.0f))
                     continue;
                 ++lit;
-                if (!(sunlit__light_tree_pmf(&scene->light_tree, p, k) > 0.0f))
+                if (!(sunlit__light_tree_pmf(&scene->light_tree, p, nrm, k) > 0.0f))
                     ++missed;
             }
     }
@@ -350,7 +360,7 @@ static void test_scene_lamps(void)
         float t = 0.0f, rgb[3], pdf;
         int group;
         int found = sunlit__scene_intersect_lamps(scene, o, d, 1e30f, SUNLIT__RAY_KIND_ANY, o,
-                                                  1, &t, rgb, &pdf, &group);
+                                                  NULL, 1, &t, rgb, &pdf, &group);
         hits += expect >= 0;
         if (found != (expect >= 0) || (found && t != best))
             ++differ;
@@ -539,8 +549,8 @@ static void test_stacked_lamps(void)
     /* Straight up from under both: both, nearest first. */
     const float from[3] = {0.5f, 0.0f, 0.5f}, up[3] = {0.0f, 0.0f, 1.0f};
     sunlit__lamp_hit hits[4];
-    int n = sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from, 1,
-                                       hits, 4);
+    int n = sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from,
+                                       NULL, 1, hits, 4);
     CHECK(n == 2);
     if (n == 2) {
         CHECK_NEAR(hits[0].t, 1.5, 1e-5);
@@ -548,8 +558,8 @@ static void test_stacked_lamps(void)
         CHECK(hits[0].pdf_w > 0.0f && hits[1].pdf_w > 0.0f);
     }
     /* Room for one: the nearer. */
-    CHECK(sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from, 1,
-                                     hits, 1) == 1);
+    CHECK(sunlit__scene_lamps_on_ray(scene, from, up, 1e30f, SUNLIT__RAY_KIND_ANY, from,
+                                     NULL, 1, hits, 1) == 1);
     CHECK_NEAR(hits[0].t, 1.5, 1e-5);
     double both, both_var, alone[2], alone_var[2];
     image_mean(scene, &both, &both_var);

@@ -434,7 +434,7 @@ static double irradiance(const sunlit_scene *scene, const float p[3], int n, dou
     for (int k = 0; k < n; ++k) {
         sunlit__local_light_sample ls;
         double e = 0;
-        if (sunlit__scene_sample_local_light(scene, p, selection, (float)test_rng_next(&rng),
+        if (sunlit__scene_sample_local_light(scene, p, NULL, selection, (float)test_rng_next(&rng),
                                              (float)test_rng_next(&rng),
                                              (float)test_rng_next(&rng), &ls))
             e = ls.weight[1] * fmax(0.0, ls.direction[2]);
@@ -462,7 +462,7 @@ static void test_lamp_irradiance(void)
         double e = irradiance(scene, origin, 100, &sigma);
         CHECK_REL(e, 100.0 / (4 * PI) / 25.0, 1e-5);
         sunlit__local_light_sample ls;
-        CHECK(sunlit__scene_sample_local_light(scene, origin, selection, 0.5f, 0.5f, 0.5f, &ls));
+        CHECK(sunlit__scene_sample_local_light(scene, origin, NULL, selection, 0.5f, 0.5f, 0.5f, &ls));
         CHECK(ls.pdf_w == 0.0f);
         CHECK_NEAR(ls.distance, 5.0, 1e-5);
         sunlit_scene_destroy(scene);
@@ -530,7 +530,7 @@ static double hit_pdf(const sunlit_scene *scene, const float p[3], const float d
     float t_lamp = 1e30f, rgb[3] = {0, 0, 0}, pdf = 0;
     int group;
     int lamp = sunlit__scene_intersect_lamps(scene, p, dir, 1e30f, SUNLIT__RAY_KIND_ANY, p,
-                                             selection, &t_lamp, rgb, &pdf, &group);
+                                             NULL, selection, &t_lamp, rgb, &pdf, &group);
     sunlit__hit hit;
     int geo = sunlit__scene_intersect(scene, p, dir, 0, 1e30f, &hit);
     if (geo && (!lamp || hit.t < t_lamp)) {
@@ -541,7 +541,7 @@ static double hit_pdf(const sunlit_scene *scene, const float p[3], const float d
                               hit.geometric_normal[2] * -dir[2]) > 0 ? 1.0f : -1.0f};
         if (radiance)
             sunlit__material_emission(hit.material, wo, radiance);
-        return sunlit__scene_emissive_pdf(scene, p, selection, dir, &hit);
+        return sunlit__scene_emissive_pdf(scene, p, NULL, selection, dir, &hit);
     }
     if (radiance)
         memcpy(radiance, rgb, sizeof rgb);
@@ -605,7 +605,7 @@ static void test_local_light_pdfs(void)
     int bad_pdf = 0, bad_weight = 0, drawn = 0;
     for (int k = 0; k < n; ++k) {
         sunlit__local_light_sample ls;
-        if (!sunlit__scene_sample_local_light(scene, p, selection, (float)test_rng_next(&rng),
+        if (!sunlit__scene_sample_local_light(scene, p, NULL, selection, (float)test_rng_next(&rng),
                                               (float)test_rng_next(&rng),
                                               (float)test_rng_next(&rng), &ls))
             continue;

@@ -634,7 +634,7 @@ static void sample_lights(path *p, const vertex *v, const float throughput[3], i
          * light.h: mesh lights of other objects are skipped on the shadow
          * catcher's path): another instance's triangle, once drawn, gives
          * nothing, which leaves the estimate of the rest unbiased. */
-        int drawn = sunlit__scene_sample_local_light(p->scene, v->hit.position, p->light_tree,
+        int drawn = sunlit__scene_sample_local_light(p->scene, v->hit.position, v->ng, p->light_tree,
                                                      u0, u1, u2, &s);
         int other = drawn && s.instance_id >= 0 &&
                     !sunlit__scene_instance_is_catcher(p->scene, s.instance_id);
@@ -735,7 +735,7 @@ static void escape(path *p, const float throughput[3], const float d[3], int cam
  * t_min, so a camera ray's clip start moves its origin. */
 static void pick_up_lamps(path *p, const float origin[3], const float dir[3], float t_min,
                           float t_end, const float throughput[3], int depth, int delta_bounce,
-                          float pdf_b, const float from[3])
+                          float pdf_b, const float from[3], const float from_normal[3])
 {
     if (!p->has_local)
         return;
@@ -751,8 +751,8 @@ static void pick_up_lamps(path *p, const float origin[3], const float dir[3], fl
      * rays, and next-event estimation reaches a lamp behind another, so
      * MIS needs the BSDF ray to find it too. */
     sunlit__lamp_hit hits[MAX_LAMPS_ON_RAY];
-    int n = sunlit__scene_lamps_on_ray(p->scene, lo, dir, reach, p->ray, from, p->light_tree,
-                                       hits, MAX_LAMPS_ON_RAY);
+    int n = sunlit__scene_lamps_on_ray(p->scene, lo, dir, reach, p->ray, from, from_normal,
+                                       p->light_tree, hits, MAX_LAMPS_ON_RAY);
     for (int i = 0; i < n; ++i)
         add_light(p, throughput, hits[i].radiance,
                   camera_view ? 1.0f : bsdf_weight(p, 0, pdf_b, hits[i].pdf_w), depth,
@@ -777,13 +777,14 @@ static void book_background(path *p, const float throughput[3], const float dir[
 static void pick_up(path *p, const float origin[3], const float dir[3], float t_min,
                     float t_max, int hit_any, const sunlit__hit *hit, const float throughput[3],
                     int depth, int delta_bounce, float pdf_b, const float prev_position[3],
+                    const float prev_normal[3],
                     const sunlit__environment_pixel *located)
 {
     const int camera_ray = depth == 0;
     const int camera_view = camera_ray || delta_bounce;
 
     pick_up_lamps(p, origin, dir, t_min, hit_any ? hit->t : t_max, throughput, depth,
-                  delta_bounce, pdf_b, prev_position);
+                  delta_bounce, pdf_b, prev_position, prev_normal);
 
     if (!hit_any) {
         /* A transparent film shows no background: alpha (the share of
@@ -814,8 +815,8 @@ static void pick_up(path *p, const float origin[3], const float dir[3], float t_
         if (max3(le) > 0.0f) {
             float w = 1.0f;
             if (!camera_view && !emission_bound) {
-                float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, p->light_tree,
-                                                         dir, hit);
+                float pdf_l = sunlit__scene_emissive_pdf(p->scene, prev_position, prev_normal,
+                                                         p->light_tree, dir, hit);
                 w = bsdf_weight(p, 0, pdf_b, pdf_l);
             }
             add_light(p, throughput, le, w, depth, SUNLIT__SOURCE_EMISSION, hit->light_group);
@@ -998,6 +999,8 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
      * min_ray_pdf), for Filter Glossy. */
     float min_ray_pdf = INFINITY;
     float prev_position[3] = {0.0f, 0.0f, 0.0f};
+    /* Its geometric normal, which the light tree weighed its sample by. */
+    float prev_normal[3] = {0.0f, 0.0f, 1.0f};
     int albedo_done = 0;
     /* The per-hit BSDF of a material with inputs (its storage outlives the
      * vertex that points at it), and the cut-outs passed since the last
@@ -1036,7 +1039,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
              * light, no coverage. Other rays see it as it is, and no
              * camera ray meets it if the camera does not see it (trace). */
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
-                          pdf_b, prev_position);
+                          pdf_b, prev_position, prev_normal);
             out->alpha = 0.0f;
             break;
         }
@@ -1069,7 +1072,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
         if (shade && !shade_hit(&p, &hit, dir, footprint, &bsdf_storage, &crossings,
                                 &crossing_first)) {
             pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth, delta_bounce,
-                          pdf_b, prev_position);
+                          pdf_b, prev_position, prev_normal);
             float through[3];
             sunlit__offset_ray_origin(hit.position, hit.geometric_normal, dir, through);
             copy3(origin, through);
@@ -1089,7 +1092,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
                 out->alpha = 1.0f - held;
                 if (held >= 1.0f) {
                     pick_up_lamps(&p, origin, dir, ray_t_min, hit.t, throughput, depth,
-                                  delta_bounce, pdf_b, prev_position);
+                                  delta_bounce, pdf_b, prev_position, prev_normal);
                     break;
                 }
             }
@@ -1125,7 +1128,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
             }
         }
         pick_up(&p, origin, dir, ray_t_min, ray_t_max, hit_any, &hit, throughput, depth,
-                delta_bounce, pdf_b, prev_position, &located);
+                delta_bounce, pdf_b, prev_position, prev_normal, &located);
         /* The hit would be scattering depth + 1: beyond max_bounces + 1 the
          * ray only brought back what it reached (the BSDF half of the last
          * vertex's direct light), or, at a thin sheet, what lies past it
@@ -1291,6 +1294,7 @@ static int trace_path(const sunlit_scene *scene, const sunlit__integrator_params
 
         travelled += hit.t;
         copy3(prev_position, hit.position);
+        copy3(prev_normal, v.ng);
         sunlit__offset_ray_origin(hit.position, v.ng, wi, origin);
         copy3(dir, wi);
         ray_t_min = 0.0f;

@@ -333,7 +333,8 @@ sunlit_status sunlit__light_tree_build(sunlit__light_tree *tree,
 
 /* ---- importance and sampling ----------------------------------------------------- */
 
-float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const float p[3])
+float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const float p[3],
+                                    const float normal[3])
 {
     float d[3], radius2 = 0.0f;
     for (int k = 0; k < 3; ++k) {
@@ -371,30 +372,43 @@ float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const floa
     if (cos_p <= n->cos_theta_e)
         return 0.0f;
     float importance = n->power * cos_p / d2;
+    if (normal && dist2 > 0.0f) {
+        /* The receiver's cosine, bounded over the sphere: cos(max(0,
+         * theta_i - theta_b)), theta_i from |n . (c - p)| / |c - p|. */
+        float cos_i = fabsf(normal[0] * d[0] + normal[1] * d[1] + normal[2] * d[2]) /
+                      sqrtf(dist2);
+        cos_i = fminf(1.0f, cos_i);
+        if (cos_i < cos_b) {
+            float sin_i = sqrtf(fmaxf(0.0f, 1.0f - cos_i * cos_i));
+            importance *= fmaxf(0.0f, cos_i * cos_b + sin_i * sin_b);
+        }
+    }
     return importance < MAX_IMPORTANCE ? importance : MAX_IMPORTANCE; /* also d2 = 0 */
 }
 
 /* The probability of the first child of interior node n at p; -1 when
  * neither child can light p. One function for sampling and for the
  * probability afterwards, so both make the same floats. */
-static float first_child_probability(const sunlit__light_tree *tree, int n, const float p[3])
+static float first_child_probability(const sunlit__light_tree *tree, int n, const float p[3],
+                                     const float normal[3])
 {
-    float a = sunlit__light_tree_importance(&tree->nodes[n + 1], p);
-    float b = sunlit__light_tree_importance(&tree->nodes[tree->nodes[n].child], p);
+    float a = sunlit__light_tree_importance(&tree->nodes[n + 1], p, normal);
+    float b = sunlit__light_tree_importance(&tree->nodes[tree->nodes[n].child], p, normal);
     if (!(a + b > 0.0f))
         return -1.0f;
     return a / (a + b);
 }
 
-int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3], float u,
-                              int *light, float *pmf)
+int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3],
+                              const float normal[3], float u, int *light, float *pmf)
 {
-    if (tree->node_count == 0 || !(sunlit__light_tree_importance(&tree->nodes[0], p) > 0.0f))
+    if (tree->node_count == 0 ||
+        !(sunlit__light_tree_importance(&tree->nodes[0], p, normal) > 0.0f))
         return 0;
     int n = 0;
     float probability = 1.0f;
     while (tree->nodes[n].child >= 0) {
-        float first = first_child_probability(tree, n, p);
+        float first = first_child_probability(tree, n, p, normal);
         if (first < 0.0f)
             return 0;
         /* u is rescaled into the chosen side, so one number walks the tree. */
@@ -415,16 +429,17 @@ int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3], 
     return 1;
 }
 
-float sunlit__light_tree_pmf(const sunlit__light_tree *tree, const float p[3], int light)
+float sunlit__light_tree_pmf(const sunlit__light_tree *tree, const float p[3], const float normal[3],
+                             int light)
 {
     if (light < 0 || light >= tree->light_count ||
         tree->depth[light] == SUNLIT__LIGHT_TREE_ABSENT ||
-        !(sunlit__light_tree_importance(&tree->nodes[0], p) > 0.0f))
+        !(sunlit__light_tree_importance(&tree->nodes[0], p, normal) > 0.0f))
         return 0.0f;
     int n = 0;
     float probability = 1.0f;
     for (int level = 0; level < tree->depth[light]; ++level) {
-        float first = first_child_probability(tree, n, p);
+        float first = first_child_probability(tree, n, p, normal);
         if (first < 0.0f)
             return 0.0f;
         if (tree->trail[light] >> level & 1u) {

@@ -15,14 +15,18 @@
  * diagonal), theta_w the angle between the axis and the direction from the
  * centre to p, theta_b the half-angle the box's bounding sphere subtends at
  * p; I = 0 when theta' >= theta_e (p sees only the emitters' backs).
+ * Given the receiver's normal n, I is multiplied by cos(max(0, theta_i -
+ * theta_b)), theta_i the angle between the direction to the centre and
+ * the line of n (|cos|: two-sided, so a surface that transmits loses
+ * nothing), the bound of the cosine at the receiver.
  * Sampling walks from the root, choosing a child in proportion to its
  * importance; the probability of an emitter is the product of the choices
  * on its path. This is the light tree of Conty Estevez and Kulla, "Importance
  * Sampling of Many Lights with Adaptive Tree Splitting" (HPG 2018), in the
  * form of pbrt-v4's BVHLightSampler (lightsamplers.h: LightBounds::Importance
- * and the SAOH build), written without the receiver's normal: the
- * integrator asks with a point alone, so the same importance serves a
- * light sample and the density MIS asks for afterwards.
+ * and the SAOH build). The integrator asks with the vertex's point and
+ * geometric normal both for a light sample and for the density MIS asks
+ * for afterwards, so both are the same function of the same inputs.
  *
  * Emitters of zero power are not in the tree (probability 0, as the
  * power distribution gives them). One float number walks the tree, so a
@@ -78,16 +82,19 @@ sunlit_status sunlit__light_tree_build(sunlit__light_tree *tree,
                                        const sunlit__light_bounds *lights, int count);
 void sunlit__light_tree_free(sunlit__light_tree *tree);
 
-/* One emitter for a light sample at p, u in [0, 1): 1 with *light and its
- * probability *pmf (> 0), 0 when no emitter can light p. */
-int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3], float u,
-                              int *light, float *pmf);
+/* One emitter for a light sample at p with normal n (unit; NULL: none,
+ * a point in space), u in [0, 1): 1 with *light and its probability *pmf
+ * (> 0), 0 when no emitter can light p. */
+int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3],
+                              const float n[3], float u, int *light, float *pmf);
 
-/* The probability sunlit__light_tree_sample gives `light` at p. */
-float sunlit__light_tree_pmf(const sunlit__light_tree *tree, const float p[3], int light);
+/* The probability sunlit__light_tree_sample gives `light` at p, n. */
+float sunlit__light_tree_pmf(const sunlit__light_tree *tree, const float p[3], const float n[3],
+                             int light);
 
-/* The importance of one node at p (exposed for the tests' bound checks). */
-float sunlit__light_tree_importance(const sunlit__light_tree_node *node, const float p[3]);
+/* The importance of one node at p, n (exposed for the tests' bound checks). */
+float sunlit__light_tree_importance(const sunlit__light_tree_node *node, const float p[3],
+                                    const float n[3]);
 
 /* Every hittable emitter whose box the ray origin + t dir meets with
  * t < *t_max, nearest boxes first: hit(context, light, t_max) tests it and

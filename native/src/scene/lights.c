@@ -386,24 +386,25 @@ static inline float dotf(const float a[3], const float b[3])
 }
 
 /* The probability that the selection `light_tree` names picks emitter k
- * for a point p. */
-static float selection_pmf(const sunlit_scene *scene, int light_tree, const float p[3], int k)
+ * for a point p of normal n (NULL: none). */
+static float selection_pmf(const sunlit_scene *scene, int light_tree, const float p[3],
+                           const float n[3], int k)
 {
     if (light_tree)
-        return sunlit__light_tree_pmf(&scene->light_tree, p, k);
+        return sunlit__light_tree_pmf(&scene->light_tree, p, n, k);
     return (float)sunlit__distribution_1d_pmf(&scene->local, k);
 }
 
 int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3],
-                                     int light_tree, float u_select, float u1, float u2,
-                                     sunlit__local_light_sample *out)
+                                     const float n[3], int light_tree, float u_select, float u1,
+                                     float u2, sunlit__local_light_sample *out)
 {
     if (!scene->has_local)
         return 0;
     int k;
     float select;
     if (light_tree) {
-        if (!sunlit__light_tree_sample(&scene->light_tree, p, u_select, &k, &select))
+        if (!sunlit__light_tree_sample(&scene->light_tree, p, n, u_select, &k, &select))
             return 0;
     } else {
         k = sunlit__distribution_1d_sample_discrete(&scene->local, u_select, NULL);
@@ -454,7 +455,7 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
 }
 
 float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
-                                 int light_tree, const float direction[3],
+                                 const float n[3], int light_tree, const float direction[3],
                                  const sunlit__hit *hit)
 {
     if (!scene->has_local || hit->emissive_index == SUNLIT__NOT_EMISSIVE ||
@@ -465,7 +466,7 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
     if (!(cos_l > 0.0f) || !(e->area > 0.0f))
         return 0.0f;
     float q[3] = {hit->position[0] - p[0], hit->position[1] - p[1], hit->position[2] - p[2]};
-    float select = selection_pmf(scene, light_tree, p,
+    float select = selection_pmf(scene, light_tree, p, n,
                                  scene->live_lamp_count + (int)hit->emissive_index);
     return select * dotf(q, q) / (cos_l * e->area);
 }
@@ -541,8 +542,8 @@ static void collect_lamp(void *context, int k, float *t_max)
 
 int sunlit__scene_lamps_on_ray(const sunlit_scene *scene, const float origin[3],
                                const float direction[3], float t_max, int ray,
-                               const float from[3], int light_tree, sunlit__lamp_hit *hits,
-                               int capacity)
+                               const float from[3], const float from_normal[3], int light_tree,
+                               sunlit__lamp_hit *hits, int capacity)
 {
     if (capacity <= 0)
         return 0;
@@ -551,14 +552,15 @@ int sunlit__scene_lamps_on_ray(const sunlit_scene *scene, const float origin[3],
     float reach = t_max;
     sunlit__light_tree_traverse(&scene->light_tree, origin, direction, &reach, collect_lamp, &q);
     for (int i = 0; i < q.count; ++i)
-        hits[i].pdf_w *= selection_pmf(scene, light_tree, from, hits[i].lamp);
+        hits[i].pdf_w *= selection_pmf(scene, light_tree, from, from_normal, hits[i].lamp);
     return q.count;
 }
 
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int ray,
-                                  const float from[3], int light_tree, float *t,
-                                  float radiance[3], float *pdf_w, int *light_group)
+                                  const float from[3], const float from_normal[3],
+                                  int light_tree, float *t, float radiance[3], float *pdf_w,
+                                  int *light_group)
 {
     /* Every lamp is a leaf of the tree (the selection it is drawn by
      * aside), so its boxes find the lamps on the ray for either. */
@@ -570,7 +572,7 @@ int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[
     *t = q.t;
     for (int c = 0; c < 3; ++c)
         radiance[c] = q.radiance[c];
-    *pdf_w = q.pdf * selection_pmf(scene, light_tree, from, q.lamp);
+    *pdf_w = q.pdf * selection_pmf(scene, light_tree, from, from_normal, q.lamp);
     *light_group = scene->live_lamps[q.lamp].light_group;
     return 1;
 }

@@ -210,9 +210,9 @@ int sunlit__scene_parallel_light_count(const sunlit_scene *scene);
 const sunlit__environment_light *sunlit__scene_parallel_lights(const sunlit_scene *scene);
 
 /* A sample of the local emitters (point, spot and area lamps, emissive
- * triangles) for next-event estimation from point p: one emitter picked
- * by the light tree's importance at p (light_tree 1) or in proportion to
- * its power (0), then a point on it. */
+ * triangles) for next-event estimation from point p of geometric normal n
+ * (NULL: none): one emitter picked by the light tree's importance at p, n
+ * (light_tree 1) or in proportion to its power (0), then a point on it. */
 typedef struct sunlit__local_light_sample {
     float direction[3]; /* unit, from p towards the sampled point */
     float distance;     /* from p to it (the shadow ray stops short of it) */
@@ -235,21 +235,21 @@ typedef struct sunlit__local_light_sample {
 /* 0 (nothing drawn) when the scene has no local emitter or the sample
  * carries no light. */
 int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3],
-                                     int light_tree, float u_select, float u1, float u2,
-                                     sunlit__local_light_sample *out);
+                                     const float n[3], int light_tree, float u_select, float u1,
+                                     float u2, sunlit__local_light_sample *out);
 
 /* For MIS when a BSDF-sampled ray from p hits an emissive triangle
  * (`hit`, emissive_index set): the density per steradian with which
  * sunlit__scene_sample_local_light would have drawn that point. */
 float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
-                                 int light_tree, const float direction[3],
+                                 const float n[3], int light_tree, const float direction[3],
                                  const sunlit__hit *hit);
 
 /* The lamps with a surface (point and spot of radius > 0, area lamps),
  * which BSDF-sampled rays can hit: the closest such lamp along the ray
  * with t < t_max (1; *t, its emitted radiance towards the ray in
  * radiance[3], and the density sunlit__scene_sample_local_light(from,
- * light_tree) would give that direction in *pdf_w), else 0, among the
+ * from_normal, light_tree) would give that direction in *pdf_w), else 0, among the
  * lamps that rays of kind `ray` see: SUNLIT__RAY_KIND_CAMERA those with
  * visible_to_camera, a sunlit_bounce_ray those visible to it,
  * SUNLIT__RAY_KIND_ANY all. `from` is the vertex the ray left (its origin
@@ -257,8 +257,9 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
  * at. */
 int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[3],
                                   const float direction[3], float t_max, int ray,
-                                  const float from[3], int light_tree, float *t,
-                                  float radiance[3], float *pdf_w, int *light_group);
+                                  const float from[3], const float from_normal[3],
+                                  int light_tree, float *t, float radiance[3], float *pdf_w,
+                                  int *light_group);
 
 /* One lamp a ray meets (sunlit__scene_lamps_on_ray). */
 typedef struct sunlit__lamp_hit {
@@ -276,8 +277,8 @@ typedef struct sunlit__lamp_hit {
  * ray through a light it meets, integrator/shade_light.h). */
 int sunlit__scene_lamps_on_ray(const sunlit_scene *scene, const float origin[3],
                                const float direction[3], float t_max, int ray,
-                               const float from[3], int light_tree, sunlit__lamp_hit *hits,
-                               int capacity);
+                               const float from[3], const float from_normal[3], int light_tree,
+                               sunlit__lamp_hit *hits, int capacity);
 
 /* The light groups of the environment's map and of each parallel light
  * (sunlit_scene_set_environment_light_groups, _lamp_light_group): -1 none. */
