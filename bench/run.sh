@@ -54,7 +54,7 @@ GROUP_TABLE=(
   "shadow-catcher|blender|docs/addon.md: Shadow catcher: measured|bench/blender/bench_shadow_catcher.py"
   "denoise|blender|docs/addon.md: Denoise: measured|bench/blender/bench_denoise.py"
   "light-paths|blender|docs/addon.md: Render settings|bench/blender/bench_light_paths.py"
-  "many-lights|blender|docs/rendering.md: Many lamps: the light tree|bench/blender/bench_many_lights.py"
+  "many-lights|blender|docs/rendering.md: Many lamps: the light tree|bench_many_lights bench/blender/bench_many_lights.py"
   "export|blender|docs/addon.md: Export and its speed|bench/blender/bench_export.py"
   "world-lighting|blender|docs/addon.md: The world's lighting|bench/blender/bench_world_lighting.py"
   "material-build|blender|docs/addon.md: Materials|bench/blender/bench_material_build.py"
@@ -267,7 +267,8 @@ group_light_paths() {
 }
 
 group_many_lights() {
-  build sunlit
+  build sunlit bench_many_lights
+  run many-lights-native "$BUILD/bench_many_lights" $QUICK
   blender_script many-lights-3.4 bench/blender/bench_many_lights.py $QUICK
   bpy_script many-lights-bpy bench/blender/bench_many_lights.py $QUICK
   echo "== many-lights figures"

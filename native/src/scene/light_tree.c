@@ -333,6 +333,19 @@ sunlit_status sunlit__light_tree_build(sunlit__light_tree *tree,
 
 /* ---- importance and sampling ----------------------------------------------------- */
 
+/* Plain comparisons, which compile to one instruction each: the C
+ * library's fminf and fmaxf treat NaN specially and are calls here, a
+ * fifth of a many-lamp render's time. The inputs below are finite. */
+static inline float min_f(float a, float b)
+{
+    return a < b ? a : b;
+}
+
+static inline float max_f(float a, float b)
+{
+    return a > b ? a : b;
+}
+
 float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const float p[3],
                                     const float normal[3])
 {
@@ -344,13 +357,13 @@ float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const floa
     }
     float dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     /* Within the box's bounding sphere, distance is no guide: its radius. */
-    float d2 = fmaxf(dist2, radius2);
+    float d2 = max_f(dist2, radius2);
     float cos_w = 1.0f;
     if (dist2 > 0.0f) {
         cos_w = (n->axis[0] * d[0] + n->axis[1] * d[1] + n->axis[2] * d[2]) / sqrtf(dist2);
-        cos_w = fmaxf(-1.0f, fminf(1.0f, cos_w));
+        cos_w = max_f(-1.0f, min_f(1.0f, cos_w));
     }
-    float sin_w = sqrtf(fmaxf(0.0f, 1.0f - cos_w * cos_w));
+    float sin_w = sqrtf(max_f(0.0f, 1.0f - cos_w * cos_w));
     /* theta_b, the half-angle of the bounding sphere from p (pi inside). */
     float cos_b = -1.0f, sin_b = 0.0f;
     if (dist2 > radius2) {
@@ -360,7 +373,7 @@ float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const floa
     }
     /* theta_x = max(0, theta_w - theta_o), then theta' = max(0, theta_x -
      * theta_b), by the angle-difference identities. */
-    float cos_o = n->cos_theta_o, sin_o = sqrtf(fmaxf(0.0f, 1.0f - cos_o * cos_o));
+    float cos_o = n->cos_theta_o, sin_o = sqrtf(max_f(0.0f, 1.0f - cos_o * cos_o));
     float cos_x = 1.0f, sin_x = 0.0f;
     if (cos_w < cos_o) {
         cos_x = cos_w * cos_o + sin_w * sin_o;
@@ -377,10 +390,10 @@ float sunlit__light_tree_importance(const sunlit__light_tree_node *n, const floa
          * theta_i - theta_b)), theta_i from |n . (c - p)| / |c - p|. */
         float cos_i = fabsf(normal[0] * d[0] + normal[1] * d[1] + normal[2] * d[2]) /
                       sqrtf(dist2);
-        cos_i = fminf(1.0f, cos_i);
+        cos_i = min_f(1.0f, cos_i);
         if (cos_i < cos_b) {
-            float sin_i = sqrtf(fmaxf(0.0f, 1.0f - cos_i * cos_i));
-            importance *= fmaxf(0.0f, cos_i * cos_b + sin_i * sin_b);
+            float sin_i = sqrtf(max_f(0.0f, 1.0f - cos_i * cos_i));
+            importance *= max_f(0.0f, cos_i * cos_b + sin_i * sin_b);
         }
     }
     return importance < MAX_IMPORTANCE ? importance : MAX_IMPORTANCE; /* also d2 = 0 */
@@ -413,11 +426,11 @@ int sunlit__light_tree_sample(const sunlit__light_tree *tree, const float p[3],
             return 0;
         /* u is rescaled into the chosen side, so one number walks the tree. */
         if (u < first) {
-            u = fminf(u / first, 0x1.fffffep-1f);
+            u = min_f(u / first, 0x1.fffffep-1f);
             probability *= first;
             n = n + 1;
         } else {
-            u = fminf((u - first) / (1.0f - first), 0x1.fffffep-1f);
+            u = min_f((u - first) / (1.0f - first), 0x1.fffffep-1f);
             probability *= 1.0f - first;
             n = tree->nodes[n].child;
         }
@@ -455,17 +468,18 @@ float sunlit__light_tree_pmf(const sunlit__light_tree *tree, const float p[3], c
 
 /* ---- rays --------------------------------------------------------------------- */
 
-/* The slab test, [0, t_max]. A NaN from 0 x inf (a ray along a box's face)
- * is dropped by fminf / fmaxf, which leaves that axis unbounded: the test
- * may pass a box it misses, never miss one it meets. */
+/* The slab test, [0, t_max]. inv holds 1 / dir with a zero component
+ * taken as 1e-30 (inv 1e30, finite), so no 0 x inf makes a NaN: a ray
+ * along an axis gets an interval of +-1e30 x the offsets, unbounded where
+ * the origin is inside that slab, empty where it is outside. */
 static int box_hit(const sunlit__light_tree_node *n, const float o[3], const float inv[3],
                    float t_max)
 {
     float near = 0.0f, far = t_max;
     for (int k = 0; k < 3; ++k) {
         float t0 = (n->lo[k] - o[k]) * inv[k], t1 = (n->hi[k] - o[k]) * inv[k];
-        near = fmaxf(near, fminf(t0, t1));
-        far = fminf(far, fmaxf(t0, t1));
+        near = max_f(near, min_f(t0, t1));
+        far = min_f(far, max_f(t0, t1));
     }
     return near <= far;
 }
@@ -478,7 +492,7 @@ int sunlit__light_tree_traverse(const sunlit__light_tree *tree, const float orig
         return 0;
     float inv[3];
     for (int k = 0; k < 3; ++k)
-        inv[k] = 1.0f / dir[k];
+        inv[k] = 1.0f / (dir[k] != 0.0f ? dir[k] : 1e-30f);
     /* Depth first; a path is at most 64 levels, so the stack at most 65. */
     int stack[72], top = 0, tested = 0;
     stack[top++] = 0;
