@@ -22,7 +22,9 @@ count and engine:
   - the image's mean (the engines agree in expectation);
 then `tree_time_growth=` (Sunlit's light tree: time per sample at the most
 lamps / at one lamp), `tree_noise_vs_power_<N>=` and
-`tree_noise_vs_cycles_<N>=` (noise ratios at equal samples).
+`tree_noise_vs_cycles_<N>=` (noise ratios at equal samples). Under a Blender
+without Cycles' Light Tree switch (3.4) the add-on always renders with the
+tree, and the power-only case is left out.
 """
 
 import argparse
@@ -134,7 +136,9 @@ def main():
     car_scene.enable_sunlit()
     scene = build_scene()
     has_tree = hasattr(scene.cycles, "use_light_tree")
-    engines = ("cycles", "sunlit tree", "sunlit power")
+    # Without Cycles' Light Tree switch (3.4) the add-on always takes the
+    # tree: there is no power-only render to measure.
+    engines = ("cycles", "sunlit tree", "sunlit power") if has_tree else ("cycles", "sunlit tree")
     print("bench_many_lights: Blender %s (Cycles' light tree: %s), %d x %d, %d samples in two "
           "halves, %d bounces" % (bpy.app.version_string, "on" if has_tree else "none",
                                  WIDTH, HEIGHT, args.samples, BOUNCES))
@@ -150,12 +154,14 @@ def main():
     first, last = args.counts[0], args.counts[-1]
     print("tree_time_growth=%.3f (time per sample, %d lamps over %d)"
           % (figures[last, "sunlit tree"][0] / figures[first, "sunlit tree"][0], last, first))
-    print("power_time_growth=%.3f" % (figures[last, "sunlit power"][0]
-                                      / figures[first, "sunlit power"][0]))
+    if has_tree:
+        print("power_time_growth=%.3f" % (figures[last, "sunlit power"][0]
+                                          / figures[first, "sunlit power"][0]))
     print("cycles_time_growth=%.3f" % (figures[last, "cycles"][0] / figures[first, "cycles"][0]))
     for count in args.counts:
         tree = figures[count, "sunlit tree"][1]
-        print("tree_noise_vs_power_%d=%.3f" % (count, tree / figures[count, "sunlit power"][1]))
+        if has_tree:
+            print("tree_noise_vs_power_%d=%.3f" % (count, tree / figures[count, "sunlit power"][1]))
         print("tree_noise_vs_cycles_%d=%.3f" % (count, tree / figures[count, "cycles"][1]))
 
 
