@@ -297,6 +297,10 @@ def reference_scene(scene, device=None):
                             spot_size_deg=math.degrees(light.spot_size),
                             spot_blend=light.spot_blend, **common)
             elif light.type == "AREA":
+                # The running Blender's area-lamp radiance (Cycles 4+:
+                # power / (pi area)), as the export converts it.
+                common["power"] = light.energy * compat.area_lamp_power_scale(
+                    light, light.size * light.size_y)
                 ns.add_lamp("area-rectangle", m, size_x=light.size, size_y=light.size_y,
                             **common)
             elif light.type == "SUN":

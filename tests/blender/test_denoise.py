@@ -4,8 +4,11 @@
 Render properties > Denoise (scene.sunlit.use_denoising, engine/denoise.py:
 Blender's own OpenImageDenoise through ctypes, guided by the Denoising
 Albedo and Normal passes). On engine_testing's scene (a ground, cubes,
-spheres, four lamps and a uniform world) at 8 samples against a 512-sample
-reference of the same seed family:
+spheres, four lamps and a uniform world) at 4 samples against a 512-sample
+reference of the same seed family (4, not 8: with the light tree 8 samples
+are 2.6x less noisy in RMSE than they were, 0.055 against 0.143, and what
+is left is near what the denoiser leaves, so the 2x criterion would
+measure the input's noise rather than the denoiser):
 
 Where the Blender build has OpenImageDenoise (the bpy module's):
 - the denoised Combined is closer to the reference than the noisy one by
@@ -16,7 +19,7 @@ Where the Blender build has OpenImageDenoise (the bpy module's):
 - through bpy.ops.render.render, the multilayer EXR holds Combined
   (denoised) and Noisy Image.
 - Render properties > Denoise > Viewport: the Rendered viewport's image
-  (viewport.ViewportRender, at the final size) at 8 samples is 2x or more
+  (viewport.ViewportRender, at the final size) at 4 samples is 2x or more
   closer to the reference with it on.
 Where it has none (Debian's 3.4.1): the render reports once that it is not
 denoised, naming why, and Combined is the noisy image, bit for bit; the
@@ -36,7 +39,7 @@ import engine_testing as et  # noqa: E402
 from engine_testing import sunlit  # noqa: E402
 from sunlit.engine import denoise, session, viewport  # noqa: E402
 
-NOISY_SAMPLES = 8
+NOISY_SAMPLES = 4
 REFERENCE_SAMPLES = 512
 
 

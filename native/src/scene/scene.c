@@ -1371,7 +1371,10 @@ sunlit_status sunlit_scene_get_info(const sunlit_scene *scene, sunlit_scene_info
     local.light_bytes = (size_t)scene->live_lamp_count * sizeof(scene_lamp) +
                         (size_t)scene->parallel_count * sizeof(sunlit__environment_light) +
                         (size_t)scene->emissive_count * sizeof(scene_emissive) +
-                        (scene->has_local ? (size_t)scene->local.count * 2 * sizeof(double) : 0);
+                        (scene->has_local ? (size_t)scene->local.count * 2 * sizeof(double) : 0) +
+                        (size_t)scene->light_tree.node_count * sizeof(sunlit__light_tree_node) +
+                        (size_t)scene->light_tree.light_count *
+                            (sizeof *scene->light_tree.trail + sizeof *scene->light_tree.depth);
     for (int m = 0; m < scene->mesh_count; ++m)
         if (scene->meshes[m].emissive_rank)
             local.light_bytes += (size_t)scene->meshes[m].live->triangle_count * sizeof(uint32_t);
