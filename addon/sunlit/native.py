@@ -2752,7 +2752,8 @@ class _MaterialParams(_Struct):
                 ("multiscatter", _c_int), ("coat_layering", _c_int),
                 ("reflection_tint_rgb", _c_double * 3), ("bump_shadowing", _c_int),
                 ("tangent_input", _c_int), ("anisotropy_aspect", _c_double),
-                ("anisotropic_rotation", _c_double), ("node_normal_input", _c_int)]
+                ("anisotropic_rotation", _c_double), ("node_normal_input", _c_int),
+                ("emission_two_sided", _c_int)]
 
 
 class _MaterialSample(_Struct):

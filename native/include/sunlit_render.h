@@ -230,6 +230,11 @@ typedef struct sunlit_material_params {
      * the coat the interpolated normal when the input is unlinked, not
      * the base's normal map). -1: the shading normal. Needs a shader. */
     int node_normal_input;
+    /* The root's: 1 emits emission_rgb from both sides of the surface
+     * (Cycles' Emission shader, which lights what lies behind a card as
+     * what lies in front), 0 (default) from the front side only, the side
+     * the triangle's winding faces. Appended in 0.3. */
+    int emission_two_sided;
 } sunlit_material_params;
 
 /* Defaults: LAMBERT, color 0.8 grey, tint 1 (clear), roughness 0.2, ior 1.5, the complex

@@ -4,8 +4,10 @@
 Area lamps in Sunlit as in Cycles, in the same Blender, under many lamps at
 once: a grey ground and a box in a black world, lit by a rectangle and a
 disk lamp, a square lamp with the light's Normalize off (Blender 4.0+; on
-elsewhere) on an object scaled by 2, and a ring of 20 small square lamps
-(the light tree's work: most are far from any given point). Cycles 3.x
+elsewhere) on an object scaled by 2, a ring of 20 small square lamps
+(the light tree's work: most are far from any given point) and an
+emissive card facing up, which lights the ground from its back (Cycles'
+Emission is two-sided: the export's emission_two_sided). Cycles 3.x
 emits L = power / (4 area), Cycles 4+ power / (pi area), and power / pi
 with Normalize off (compat.area_lamp_power_scale); Sunlit renders with the
 light tree (Cycles' Light Tree in 4+; Cycles 3.4 has none).
@@ -31,7 +33,7 @@ import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.
 import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 96, 72
-SAMPLES = 128  # per engine, in two seeded halves
+SAMPLES = 256  # per engine, in two seeded halves (Cycles 3.4 samples the card by power)
 
 
 def area_lamp(scene, name, shape, size, power, location, rotation=(0.0, 0.0, 0.0), scale=1.0,
@@ -66,6 +68,13 @@ def build():
     square = area_lamp(scene, "unnormalized", "SQUARE", 0.5, 60.0, (0.0, 1.6, 2.2), scale=2.0)
     if hasattr(square, "normalize"):
         square.normalize = False
+    # An emissive card facing up: the ground sees its back, which Cycles'
+    # Emission lights as its front (emission_two_sided).
+    card = tt.new_material("card")
+    emission = card.node_tree.nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 6.0
+    card.node_tree.links.new(emission.outputs["Emission"], tt.output_node(card).inputs["Surface"])
+    tt.plane("card", (1.2, -1.0, 1.4), card, size=0.8)
     for k in range(20):
         angle = 2.0 * math.pi * k / 20
         area_lamp(scene, "ring%d" % k, "SQUARE", 0.2, 5.0,
@@ -110,6 +119,8 @@ def main(checks):
             for obj in scene.objects:
                 if obj.type == "LIGHT":
                     obj.data.energy *= other
+            emission = bpy.data.materials["card"].node_tree.nodes["Emission"]
+            emission.inputs["Strength"].default_value *= other
             wrong, _ = tt.render_both(scene, folder, "control", SAMPLES, 2)
             figures = tt.compare(wrong, cycles_render, frame[0][1])
             checks.check("the other Blender's area-lamp convention fails the comparison",

@@ -521,6 +521,7 @@ static void test_lamp_irradiance(void)
 }
 
 /* A scene with a sphere lamp, a disk lamp, a spot and an emissive square:
+ * (an emissive square, and a two-sided one seen from its back)
  * every sample's pdf_w equals the density the hit-side functions give for
  * its direction, its weight equals radiance / pdf_w, and the sampled
  * directions pass a chi-square test against that density. */
@@ -568,6 +569,24 @@ static void test_local_light_pdfs(void)
     x[2] = -1, x[8] = 1; /* object +z -> world -x, det = +1 */
     int inst;
     CHECK_STATUS(sunlit_scene_add_instance(scene, square, x, &inst), SUNLIT_OK);
+    /* A two-sided emitter 3 m along +y whose front faces away (+y): p
+     * sees its back, which emits too. */
+    sunlit_material_params two;
+    sunlit_material_params_init(&two);
+    two.type = SUNLIT_MATERIAL_EMISSION;
+    two.emission_rgb[0] = two.emission_rgb[1] = two.emission_rgb[2] = 2.0;
+    two.emission_two_sided = 1;
+    sunlit_material *glow2 = NULL;
+    CHECK_STATUS(sunlit_material_create(&two, &glow2), SUNLIT_OK);
+    int mi2;
+    CHECK_STATUS(sunlit_scene_add_material(scene, glow2, &mi2), SUNLIT_OK);
+    int square2 = add_square(scene, 0.8f, NULL, (uint32_t)mi2);
+    {
+        /* object z -> world +y (rows: world = M obj), det +1. */
+        const double y[16] = {1, 0, 0, 0, 0, 0, 1, 3, 0, -1, 0, 0, 0, 0, 0, 1};
+        int inst2;
+        CHECK_STATUS(sunlit_scene_add_instance(scene, square2, y, &inst2), SUNLIT_OK);
+    }
     double m[16];
     translate_scale(m, 1.0, 0, 0, 3);
     add_lamp(scene, SUNLIT_LAMP_POINT, m, 200.0, 1.0, 1, 1);
@@ -594,7 +613,7 @@ static void test_local_light_pdfs(void)
     sunlit_scene_info info;
     sunlit_scene_info_init(&info);
     CHECK_STATUS(sunlit_scene_get_info(scene, &info), SUNLIT_OK);
-    CHECK(info.emissive_triangle_count == 2);
+    CHECK(info.emissive_triangle_count == 4);
 
     const float p[3] = {0.1f, 0.05f, 0.0f};
     enum { ZB = 24, PB = 48 };
@@ -666,6 +685,7 @@ static void test_local_light_pdfs(void)
     /* the kept fraction of the density is the fraction of draws kept */
     CHECK_NEAR(total, (double)drawn / n, 0.01);
     sunlit_material_release(glow);
+    sunlit_material_release(glow2);
     sunlit_scene_destroy(scene);
 }
 

@@ -1131,6 +1131,8 @@ def _build(spec, emission=(0.0, 0.0, 0.0)):
         fields["second"] = _build(second)
     if any(c > 0.0 for c in emission):
         fields["emission_rgb"] = tuple(emission)
+        # Cycles' Emission lights both sides of a surface.
+        fields["emission_two_sided"] = 1
     return native.Material(kind, **fields)
 
 
@@ -1183,6 +1185,7 @@ def compile_material(material, blender_version=None):
         emission = tuple(closure.emission.rgb)
     else:
         root["emission_input"] = closure.emission.register
+        root["emission_two_sided"] = 1  # Cycles' Emission lights both sides
     coverage = closure.coverage
     if not coverage.is_constant or coverage.scalar < 1.0:
         root["alpha_input"] = builder.compiler.register_of(coverage)

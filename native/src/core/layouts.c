@@ -467,6 +467,7 @@ static const sunlit__field_layout material_params_fields[] = {
     FIELD(sunlit_material_params, anisotropy_aspect),
     FIELD(sunlit_material_params, anisotropic_rotation),
     FIELD(sunlit_material_params, node_normal_input),
+    FIELD(sunlit_material_params, emission_two_sided),
 };
 static const sunlit__field_layout material_sample_fields[] = {
     FIELD(sunlit_material_sample, size),

@@ -244,6 +244,10 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
             return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
                                 FN ": emission_rgb[%d] = %g, expected finite and >= 0", c,
                                 p.emission_rgb[c]);
+    if (p.emission_two_sided != 0 && p.emission_two_sided != 1)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                            FN ": emission_two_sided = %d, expected 0 or 1",
+                            p.emission_two_sided);
     int rough = p.type == SUNLIT_MATERIAL_CONDUCTOR || p.type == SUNLIT_MATERIAL_DIELECTRIC ||
                 p.type == SUNLIT_MATERIAL_COAT || p.type == SUNLIT_MATERIAL_DISNEY_DIFFUSE;
     if (p.type == SUNLIT_MATERIAL_CONDUCTOR &&
@@ -384,6 +388,7 @@ sunlit_status sunlit_material_create(const sunlit_material_params *params,
         n->k[c] = (float)p.ior_k[c];
         n->emission[c] = (float)p.emission_rgb[c];
     }
+    n->emission_two_sided = p.emission_two_sided;
     n->alpha = rough ? (float)p.roughness : 0.0f;
     n->eta = (float)p.ior;
     n->schlick = p.type == SUNLIT_MATERIAL_CONDUCTOR ? p.fresnel_schlick : 0;

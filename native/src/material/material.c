@@ -1263,6 +1263,7 @@ void sunlit__material_sample(const sunlit__material *m, const float wo[3], float
 
 void sunlit__material_emission(const sunlit__material *m, const float wo[3], float rgb[3])
 {
+    int seen = wo[2] > 0.0f || (m->emission_two_sided && wo[2] < 0.0f);
     for (int c = 0; c < 3; ++c)
-        rgb[c] = wo[2] > 0.0f ? m->emission[c] : 0.0f;
+        rgb[c] = seen ? m->emission[c] : 0.0f;
 }

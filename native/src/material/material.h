@@ -111,6 +111,7 @@ struct sunlit__material {
     float n[3], k[3];  /* conductor: complex index per channel */
     int schlick;       /* conductor: a sunlit_fresnel_model (0 complex, 1 Schlick, 2 Cycles 3.x) */
     float emission[3]; /* emitted radiance towards the +z side */
+    int emission_two_sided; /* the root's: towards -z too (sunlit_material_params) */
     float weight;      /* mix: weight of `second`; add: its scale */
     const sunlit__material *base;   /* coat: the base; mix, add: the first */
     const sunlit__material *second; /* mix, add: the second */

@@ -8,7 +8,7 @@
  * Power, the selection weight, is the luminance of each emitter's flux:
  * a lamp's (lamps.c), and for a triangle of area A emitting radiance L
  * from its front side, pi A L (a Lambertian emitter: the integral of
- * L cos over the hemisphere is pi L). Selecting by power puts the samples
+ * L cos over the hemisphere is pi L), twice that for a two-sided one. Selecting by power puts the samples
  * where the light is, whatever the emitter (PBRT 3rd ed. 14.6.5).
  *
  * A triangle is sampled uniformly by area (PBRT 3rd ed. 13.6.5: the
@@ -185,7 +185,8 @@ static sunlit__light_bounds lamp_bounds(const scene_lamp *l)
     return b;
 }
 
-/* An emissive triangle's leaf: one-sided about its front normal. */
+/* An emissive triangle's leaf: one-sided about its front normal, or
+ * every direction for a two-sided emitter. */
 static sunlit__light_bounds triangle_bounds(const scene_emissive *e, double power)
 {
     sunlit__light_bounds b;
@@ -200,7 +201,7 @@ static sunlit__light_bounds triangle_bounds(const scene_emissive *e, double powe
     box_add(&b, q);
     for (int k = 0; k < 3; ++k)
         b.axis[k] = e->normal[k];
-    b.cos_theta_o = 1.0f;
+    b.cos_theta_o = e->two_sided ? -1.0f : 1.0f;
     b.cos_theta_e = 0.0f;
     b.power = (float)fmin(power, (double)FLT_MAX);
     b.hittable = 0; /* Embree finds triangles */
@@ -347,7 +348,9 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
                 }
                 e->area = (float)(0.5 * len);
                 uint32_t mi = d->material_indices ? d->material_indices[t] : d->material;
-                front_emission(sunlit__material_node(scene->live_materials[mi]), e->radiance);
+                const sunlit__material *node = sunlit__material_node(scene->live_materials[mi]);
+                front_emission(node, e->radiance);
+                e->two_sided = node->emission_two_sided;
             }
         }
     }
@@ -365,7 +368,7 @@ sunlit_status sunlit__scene_build_lights(sunlit_scene *scene)
     for (int64_t k = 0; k < total; ++k) {
         const scene_emissive *e = &scene->emissive[k];
         double l = sunlit__luminance_f(e->radiance);
-        double power = SUNLIT__PI * e->area * l;
+        double power = SUNLIT__PI * e->area * l * (e->two_sided ? 2.0 : 1.0);
         w[scene->live_lamp_count + k] = isfinite(power) && power > 0.0 ? power : 0.0;
     }
     status = sunlit__distribution_1d_init(&scene->local, w, count);
@@ -438,8 +441,10 @@ int sunlit__scene_sample_local_light(const sunlit_scene *scene, const float p[3]
     for (int c = 0; c < 3; ++c)
         out->direction[c] = q[c] / d;
     float cos_l = -dotf(out->direction, e->normal);
+    if (e->two_sided)
+        cos_l = fabsf(cos_l);
     if (!(cos_l > 0.0f) || !(e->area > 0.0f))
-        return 0; /* the back, which emits nothing */
+        return 0; /* the back of a one-sided emitter, which emits nothing */
     float pdf = select * d2 / (cos_l * e->area);
     if (!(pdf > 0.0f) || !isfinite(pdf))
         return 0;
@@ -463,6 +468,8 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
         return 0.0f;
     const scene_emissive *e = &scene->emissive[hit->emissive_index];
     float cos_l = -dotf(direction, e->normal);
+    if (e->two_sided)
+        cos_l = fabsf(cos_l);
     if (!(cos_l > 0.0f) || !(e->area > 0.0f))
         return 0.0f;
     float q[3] = {hit->position[0] - p[0], hit->position[1] - p[1], hit->position[2] - p[2]};

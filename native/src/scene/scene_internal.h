@@ -164,6 +164,7 @@ typedef struct scene_emissive {
     float area;
     float radiance[3];
     int instance_id;            /* whose triangle (the catcher view keeps catchers' only) */
+    int two_sided;              /* emits from its back too (emission_two_sided) */
 } scene_emissive;
 
 struct sunlit_scene {
