@@ -58,8 +58,8 @@ def build(folder):
     emission.inputs["Color"].default_value = (1.0, 0.5, 0.2, 1.0)
     emission.inputs["Strength"].default_value = 12.0
     tree.links.new(emission.outputs["Emission"], tt.output_node(glow).inputs["Surface"])
-    # A closed box, not a card: its faces' backs are inside it (Sunlit's
-    # emission is one-sided, Cycles' two-sided; that is not the groups').
+    # A closed box: its faces' backs light only its inside (both engines'
+    # emission is two-sided).
     bpy.ops.mesh.primitive_cube_add(size=0.5, location=(0.9, 0.2, 0.25))
     card = bpy.context.active_object
     card.name = "card"

@@ -69,7 +69,7 @@ def build(folder):
     emission.inputs["Strength"].default_value = 6.0
     glow.node_tree.links.new(emission.outputs["Emission"],
                              tt.output_node(glow).inputs["Surface"])
-    # A closed box: Sunlit's emission is one-sided, Cycles' two-sided.
+    # A closed box: its faces' backs light only its inside.
     bpy.ops.mesh.primitive_cube_add(size=0.35, location=(0.55, -0.6, 0.175))
     bpy.context.active_object.data.materials.append(glow)
     glass = tt.new_material("glass")
