@@ -223,6 +223,38 @@ static inline size_t render_scene_film_bytes(const sunlit_render *render)
     return sunlit_render_get_stats(render, &stats) == SUNLIT_OK ? stats.film_bytes : 0;
 }
 
+/* A render of `scene` through render_scene_camera with `params`: *mean the
+ * mean of its Combined colour over pixels and channels, *var_of_mean that
+ * mean's variance from the Variance pass (the pixels' variances of their
+ * means, the pixels independent); both 0 when the render fails, whose
+ * status is returned. */
+static inline sunlit_status render_scene_image_mean(sunlit_scene *scene,
+                                                    const sunlit_render_params *params,
+                                                    double *mean, double *var_of_mean)
+{
+    size_t pixels = (size_t)params->width * (size_t)params->height;
+    float *rgba = malloc(sizeof(float) * 4 * pixels), *var = malloc(sizeof(float) * 3 * pixels);
+    sunlit_render *render = NULL;
+    sunlit_status s = rgba && var ? render_scene_run(scene, params, &render)
+                                  : SUNLIT_ERROR_OUT_OF_MEMORY;
+    *mean = *var_of_mean = 0.0;
+    if (s == SUNLIT_OK &&
+        (s = sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, rgba, 4, 0, 0)) == SUNLIT_OK &&
+        (s = sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, var, 3, 0, 0)) == SUNLIT_OK) {
+        for (size_t i = 0; i < pixels; ++i)
+            for (int c = 0; c < 3; ++c) {
+                *mean += rgba[4 * i + c];
+                *var_of_mean += var[3 * i + c];
+            }
+        *mean /= 3.0 * (double)pixels;
+        *var_of_mean /= 9.0 * (double)pixels * (double)pixels;
+    }
+    sunlit_render_destroy(render);
+    free(rgba);
+    free(var);
+    return s;
+}
+
 /* The ground point (z = 0, within the quad's 9.5 of its 10 half-width)
  * seen through image point (u, v) in pixels, top row first, of a width x
  * height render through render_scene_camera (30 mm on the default 36 mm

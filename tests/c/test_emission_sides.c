@@ -17,10 +17,9 @@
 
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-enum { WIDTH = 48, HEIGHT = 32, PIXELS = WIDTH * HEIGHT, SAMPLES = 32 };
+enum { WIDTH = 48, HEIGHT = 32, SAMPLES = 32 };
 
 /* The scene with one card of radiance 5, front up or down, one- or
  * two-sided. */
@@ -59,30 +58,12 @@ static sunlit_scene *card_scene(int facing_up, int two_sided)
     return scene;
 }
 
-/* The image mean of a render and its standard error's square. */
 static void image_mean(sunlit_scene *scene, double *mean, double *var_of_mean)
 {
-    float *rgba = malloc(sizeof(float) * 4 * PIXELS), *var = malloc(sizeof(float) * 3 * PIXELS);
-    *mean = *var_of_mean = 0.0;
     sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, SAMPLES, 9);
-    sunlit_render *render = NULL;
-    CHECK(rgba && var);
-    if (rgba && var && scene)
-        CHECK_OK(render_scene_run(scene, &p, &render));
-    if (render) {
-        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, rgba, 4, 0, 0));
-        CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, var, 3, 0, 0));
-        for (int i = 0; i < PIXELS; ++i)
-            for (int c = 0; c < 3; ++c) {
-                *mean += rgba[4 * i + c];
-                *var_of_mean += var[3 * i + c];
-            }
-        *mean /= 3.0 * PIXELS;
-        *var_of_mean /= 9.0 * PIXELS * (double)PIXELS;
-        sunlit_render_destroy(render);
-    }
-    free(rgba);
-    free(var);
+    *mean = *var_of_mean = 0.0;
+    if (scene)
+        CHECK_OK(render_scene_image_mean(scene, &p, mean, var_of_mean));
 }
 
 int main(void)

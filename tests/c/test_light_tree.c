@@ -374,7 +374,7 @@ static void test_scene_lamps(void)
 
 /* ---- a render of many lamps -------------------------------------------------- */
 
-enum { WIDTH = 48, HEIGHT = 32, PIXELS = WIDTH * HEIGHT, SAMPLES = 16 };
+enum { WIDTH = 48, HEIGHT = 32, SAMPLES = 16 };
 
 /* The render scene (its ground and cube) without its sky, under a 10 x 10
  * grid of lamps 2.5 m up, 2 m apart, and an emissive strip of 40
@@ -446,58 +446,31 @@ static sunlit_scene *many_lamps_scene(void)
     return scene;
 }
 
-typedef struct image {
-    float combined[PIXELS * 4];
-    float variance[PIXELS * 3];
-} image;
-
-static void render_with(sunlit_scene *scene, int light_tree, image *out)
+/* The image mean and its variance of a render with the selection
+ * `light_tree`. */
+static void image_mean(sunlit_scene *scene, int light_tree, double *mean, double *var_of_mean)
 {
     sunlit_render_params p = render_scene_params(WIDTH, HEIGHT, SAMPLES, 11);
     p.light_tree = light_tree;
-    sunlit_render *render = NULL;
-    memset(out, 0, sizeof *out);
-    CHECK_OK(render_scene_run(scene, &p, &render));
-    if (!render)
-        return;
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_COMBINED, out->combined, 4, 0, 0));
-    CHECK_OK(sunlit_render_read_pass(render, SUNLIT_PASS_VARIANCE, out->variance, 3, 0, 0));
-    sunlit_render_destroy(render);
+    CHECK_OK(render_scene_image_mean(scene, &p, mean, var_of_mean));
 }
 
 static void test_many_lamps_render(void)
 {
     sunlit_scene *scene = many_lamps_scene();
-    image *tree = malloc(sizeof *tree), *power = malloc(sizeof *power);
-    CHECK(scene && tree && power);
-    if (scene && tree && power) {
-        CHECK(scene->live_lamp_count == 100 && scene->emissive_count == 40);
-        render_with(scene, 1, tree);
-        render_with(scene, 0, power);
-        /* The image mean and its standard error from the pixels' variances
-         * of the mean (independent pixels). */
-        double mean[2] = {0, 0}, var_of_mean[2] = {0, 0}, var_sum[2] = {0, 0};
-        const image *im[2] = {tree, power};
-        for (int s = 0; s < 2; ++s) {
-            for (int i = 0; i < PIXELS; ++i)
-                for (int c = 0; c < 3; ++c) {
-                    mean[s] += im[s]->combined[4 * i + c];
-                    var_sum[s] += im[s]->variance[3 * i + c];
-                }
-            mean[s] /= 3.0 * PIXELS;
-            var_of_mean[s] = var_sum[s] / (9.0 * PIXELS * (double)PIXELS);
-        }
-        double z = (mean[0] - mean[1]) / sqrt(var_of_mean[0] + var_of_mean[1]);
-        printf("100 lamps and 40 emissive triangles, %d samples: image mean %.5g (tree) and "
-               "%.5g (power), z = %.2f; mean pixel variance %.4g and %.4g (ratio %.3f)\n",
-               SAMPLES, mean[0], mean[1], z, var_sum[0] / PIXELS, var_sum[1] / PIXELS,
-               var_sum[0] / var_sum[1]);
-        CHECK(mean[0] > 0.0);
-        CHECK(fabs(z) < 4.0);
-        CHECK(var_sum[0] < 0.5 * var_sum[1]);
-    }
-    free(tree);
-    free(power);
+    if (!scene)
+        return;
+    CHECK(scene->live_lamp_count == 100 && scene->emissive_count == 40);
+    double mean[2], var_of_mean[2];
+    image_mean(scene, 1, &mean[0], &var_of_mean[0]);
+    image_mean(scene, 0, &mean[1], &var_of_mean[1]);
+    double z = (mean[0] - mean[1]) / sqrt(var_of_mean[0] + var_of_mean[1]);
+    printf("100 lamps and 40 emissive triangles, %d samples: image mean %.5g (tree) and %.5g "
+           "(power), z = %.2f; the tree's variance %.3f of power's\n",
+           SAMPLES, mean[0], mean[1], z, var_of_mean[0] / var_of_mean[1]);
+    CHECK(mean[0] > 0.0);
+    CHECK(fabs(z) < 4.0);
+    CHECK(var_of_mean[0] < 0.5 * var_of_mean[1]);
     sunlit_scene_destroy(scene);
 }
 
@@ -517,22 +490,10 @@ static void add_square_lamp(sunlit_scene *scene, double height, int *id)
     CHECK_OK(sunlit_scene_add_lamp(scene, &lamp, id));
 }
 
-static void image_mean(sunlit_scene *scene, double *mean, double *var_of_mean)
+static void committed_image_mean(sunlit_scene *scene, double *mean, double *var_of_mean)
 {
-    image *im = malloc(sizeof *im);
-    *mean = *var_of_mean = 0.0;
-    if (!im)
-        return;
     CHECK_OK(sunlit_scene_commit(scene));
-    render_with(scene, 1, im);
-    for (int i = 0; i < PIXELS; ++i)
-        for (int c = 0; c < 3; ++c) {
-            *mean += im->combined[4 * i + c];
-            *var_of_mean += im->variance[3 * i + c];
-        }
-    *mean /= 3.0 * PIXELS;
-    *var_of_mean /= 9.0 * PIXELS * (double)PIXELS;
-    free(im);
+    image_mean(scene, 1, mean, var_of_mean);
 }
 
 static void test_stacked_lamps(void)
@@ -562,12 +523,12 @@ static void test_stacked_lamps(void)
                                      NULL, 1, hits, 1) == 1);
     CHECK_NEAR(hits[0].t, 1.5, 1e-5);
     double both, both_var, alone[2], alone_var[2];
-    image_mean(scene, &both, &both_var);
+    committed_image_mean(scene, &both, &both_var);
     CHECK_OK(sunlit_scene_remove_lamp(scene, upper));
-    image_mean(scene, &alone[0], &alone_var[0]);
+    committed_image_mean(scene, &alone[0], &alone_var[0]);
     CHECK_OK(sunlit_scene_remove_lamp(scene, lower));
     add_square_lamp(scene, 3.0, &upper);
-    image_mean(scene, &alone[1], &alone_var[1]);
+    committed_image_mean(scene, &alone[1], &alone_var[1]);
     double z = (both - alone[0] - alone[1]) / sqrt(both_var + alone_var[0] + alone_var[1]);
     printf("stacked lamps: the pair's image mean %.5g, the lower's %.5g + the upper's %.5g, "
            "z = %.2f\n", both, alone[0], alone[1], z);
