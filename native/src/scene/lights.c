@@ -478,35 +478,6 @@ float sunlit__scene_emissive_pdf(const sunlit_scene *scene, const float p[3],
     return select * dotf(q, q) / (cos_l * e->area);
 }
 
-/* The closest lamp so far of a ray through the light tree. */
-typedef struct lamp_query {
-    const sunlit_scene *scene;
-    const float *origin, *direction;
-    int ray;
-    int found;
-    float t, radiance[3], pdf;
-    int lamp, light_group;
-} lamp_query;
-
-static void test_lamp(void *context, int k, float *t_max)
-{
-    lamp_query *q = context;
-    const scene_lamp *lamp = &q->scene->live_lamps[k];
-    if (q->ray == SUNLIT__RAY_KIND_CAMERA ? !lamp->visible_to_camera
-                                          : q->ray >= 0 && (lamp->bounce_invisible >> q->ray & 1u))
-        return;
-    float hit_t, rgb[3], pdf;
-    if (!sunlit__lamp_intersect(lamp, q->origin, q->direction, *t_max, &hit_t, rgb, &pdf))
-        return;
-    *t_max = hit_t;
-    q->t = hit_t;
-    for (int c = 0; c < 3; ++c)
-        q->radiance[c] = rgb[c];
-    q->pdf = pdf;
-    q->lamp = k;
-    q->found = 1;
-}
-
 /* Every lamp on a ray, nearest kept first when there are more than fit. */
 typedef struct lamps_query {
     const sunlit_scene *scene;
@@ -569,17 +540,15 @@ int sunlit__scene_intersect_lamps(const sunlit_scene *scene, const float origin[
                                   int light_tree, float *t, float radiance[3], float *pdf_w,
                                   int *light_group)
 {
-    /* Every lamp is a leaf of the tree (the selection it is drawn by
-     * aside), so its boxes find the lamps on the ray for either. */
-    lamp_query q = {.scene = scene, .origin = origin, .direction = direction, .ray = ray};
-    float reach = t_max;
-    sunlit__light_tree_traverse(&scene->light_tree, origin, direction, &reach, test_lamp, &q);
-    if (!q.found)
+    /* The nearest of the lamps on the ray: room for one keeps it. */
+    sunlit__lamp_hit hit;
+    if (!sunlit__scene_lamps_on_ray(scene, origin, direction, t_max, ray, from, from_normal,
+                                    light_tree, &hit, 1))
         return 0;
-    *t = q.t;
+    *t = hit.t;
     for (int c = 0; c < 3; ++c)
-        radiance[c] = q.radiance[c];
-    *pdf_w = q.pdf * selection_pmf(scene, light_tree, from, from_normal, q.lamp);
-    *light_group = scene->live_lamps[q.lamp].light_group;
+        radiance[c] = hit.radiance[c];
+    *pdf_w = hit.pdf_w;
+    *light_group = hit.light_group;
     return 1;
 }
