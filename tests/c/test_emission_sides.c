@@ -14,6 +14,7 @@
  */
 #include "check.h"
 #include "render_scene.h"
+#include "scene_parts.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -35,23 +36,14 @@ static sunlit_scene *card_scene(int facing_up, int two_sided)
     p.type = SUNLIT_MATERIAL_EMISSION;
     p.emission_rgb[0] = p.emission_rgb[1] = p.emission_rgb[2] = 5.0;
     p.emission_two_sided = two_sided;
-    sunlit_material *glow = NULL;
-    int index = -1, mesh_id = -1, instance = -1;
-    CHECK_OK(sunlit_material_create(&p, &glow));
+    sunlit_material *glow = parts_material(&p);
+    int index = -1;
     CHECK_OK(sunlit_scene_add_material(scene, glow, &index));
     sunlit_material_destroy(glow);
-    const float quad[] = {-1, -1, 2, 1, -1, 2, 1, 1, 2, -1, 1, 2};
-    const uint32_t up[] = {0, 1, 2, 0, 2, 3}, down[] = {0, 2, 1, 0, 3, 2};
-    sunlit_mesh_params mesh;
-    sunlit_mesh_params_init(&mesh);
-    mesh.vertex_count = 4;
-    mesh.positions = quad;
-    mesh.triangle_count = 2;
-    mesh.indices = facing_up ? up : down;
-    mesh.material = index;
-    const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-    CHECK_OK(sunlit_scene_add_mesh(scene, &mesh, &mesh_id));
-    CHECK_OK(sunlit_scene_add_instance(scene, mesh_id, identity, &instance));
+    /* Counter-clockwise seen from the side it faces. */
+    const float up[] = {-1, -1, 2, 1, -1, 2, 1, 1, 2, -1, 1, 2};
+    const float down[] = {-1, -1, 2, -1, 1, 2, 1, 1, 2, 1, -1, 2};
+    int instance = parts_add_quad(scene, facing_up ? up : down, index);
     /* The camera looks at the ground, not at the card. */
     CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, instance, 0));
     CHECK_OK(sunlit_scene_commit(scene));

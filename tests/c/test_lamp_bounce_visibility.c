@@ -18,6 +18,7 @@
  */
 #include "check.h"
 #include "render_scene.h"
+#include "scene_parts.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -171,23 +172,13 @@ int main(void)
         sunlit_material_params_init(&ep);
         ep.type = SUNLIT_MATERIAL_EMISSION;
         ep.emission_rgb[0] = ep.emission_rgb[1] = ep.emission_rgb[2] = 30.0;
-        sunlit_material *glow = NULL;
-        int glow_index, mesh_id, quad_id;
-        CHECK_OK(sunlit_material_create(&ep, &glow));
+        sunlit_material *glow = parts_material(&ep);
+        int glow_index = -1;
         CHECK_OK(sunlit_scene_add_material(scene, glow, &glow_index));
         sunlit_material_destroy(glow);
-        const float quad[] = {-1, -1, 4, 1, -1, 4, 1, 1, 4, -1, 1, 4};
-        const uint32_t facing_down[] = {0, 2, 1, 0, 3, 2};
-        sunlit_mesh_params mesh;
-        sunlit_mesh_params_init(&mesh);
-        mesh.vertex_count = 4;
-        mesh.positions = quad;
-        mesh.triangle_count = 2;
-        mesh.indices = facing_down;
-        mesh.material = glow_index;
-        const double identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-        CHECK_OK(sunlit_scene_add_mesh(scene, &mesh, &mesh_id));
-        CHECK_OK(sunlit_scene_add_instance(scene, mesh_id, identity, &quad_id));
+        /* Counter-clockwise seen from below: it faces down. */
+        const float facing_down[] = {-1, -1, 4, -1, 1, 4, 1, 1, 4, 1, -1, 4};
+        int quad_id = parts_add_quad(scene, facing_down, glow_index);
         CHECK_OK(sunlit_scene_set_instance_camera_visible(scene, quad_id, 0));
         CHECK_OK(sunlit_scene_commit(scene));
         check_light(scene, "emissive quad", sunlit_scene_set_instance_bounce_visible, quad_id);
