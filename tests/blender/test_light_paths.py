@@ -29,7 +29,6 @@ import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import texture_testing as tt  # noqa: E402  (puts the add-on and helpers on sys.path)
-import car_scene  # noqa: E402
 import engine_testing  # noqa: E402
 
 WIDTH, HEIGHT = 96, 72
@@ -75,22 +74,8 @@ def apply(scene, settings):
 def render_both(scene, folder, tag, settings):
     """(sunlit, cycles) Renders with the agreement settings, then the
     case's Light Paths on both engines' shared scene.cycles."""
-    out = []
-    for engine in ("SUNLIT", "CYCLES"):
-        halves, seconds = [], 0.0
-        for seed in range(2):
-            if engine == "CYCLES":
-                car_scene.set_cycles(scene, SAMPLES // 2, seed=seed, max_bounces=tt.MAX_BOUNCES)
-            else:
-                car_scene.set_sunlit(scene, SAMPLES // 2, seed=seed, max_bounces=tt.MAX_BOUNCES,
-                                     mode="OFF", extract=False)
-            apply(scene, settings)
-            rgb, spent = car_scene.render(scene, os.path.join(
-                folder, "%s-%s-%d.exr" % (tag, engine.lower(), seed)))
-            halves.append(rgb)
-            seconds += spent
-        out.append(tt.Render(halves[0], halves[1], seconds))
-    return out
+    return tt.render_both(scene, folder, tag, SAMPLES, SAMPLES,
+                          setup=lambda scene: apply(scene, settings))
 
 
 def main(checks):
@@ -106,13 +91,8 @@ def main(checks):
                 sunlit_render, cycles_render = render_both(scene, folder, tag, settings)
                 tt.check_regions(checks.check, what, sunlit_render, cycles_render,
                                  [("frame", frame)])
-                changed = tt.compare(sunlit_plain, cycles_render, frame)
-                engines = tt.compare(sunlit_render, cycles_render, frame)
-                checks.check("%s: Sunlit with the controls off differs (fails the comparison, "
-                             "or its worst block 3x the engines')" % what,
-                             not tt.passes(changed) or changed["worst"] > 3 * engines["worst"],
-                             "%s; the engines' worst block %.1f%%"
-                             % (tt.describe(changed), 100 * engines["worst"]))
+                tt.check_setting_seen(checks.check, what, sunlit_plain, sunlit_render,
+                                      cycles_render, frame, "Sunlit with the controls off")
     finally:
         sunlit.unregister()
 

@@ -123,13 +123,8 @@ def main(checks):
                 # The control: the scene with everything seen fails the
                 # comparison, or (a small reflection) differs in its worst
                 # block three times as much as the engines do.
-                changed = tt.compare(sunlit_all, cycles_render, region)
-                engines = tt.compare(sunlit_render, cycles_render, region)
-                checks.check("%s: the scene with everything seen differs (fails the comparison, "
-                             "or its worst block 3x the engines')" % what,
-                             not tt.passes(changed) or changed["worst"] > 3 * engines["worst"],
-                             "%s; the engines' worst block %.1f%%"
-                             % (tt.describe(changed), 100 * engines["worst"]))
+                tt.check_setting_seen(checks.check, what, sunlit_all, sunlit_render,
+                                      cycles_render, region, "the scene with everything seen")
     finally:
         sunlit.unregister()
 

@@ -401,11 +401,13 @@ class Render:
         self.seconds = seconds
 
 
-def render_both(scene, folder, tag, sunlit_samples, cycles_samples):
+def render_both(scene, folder, tag, sunlit_samples, cycles_samples, setup=None):
     """(sunlit, cycles) Renders of the scene, each in two seeded halves,
     with the agreement settings (car_scene.set_cycles / set_sunlit: 0.01 px
     pixel filter, no clamping, no denoising or adaptive sampling, the same
-    bounce limit). The world's settings are the test's (reset_scene)."""
+    bounce limit), then setup(scene) when given (a case's own settings,
+    which those would reset). The world's settings are the test's
+    (reset_scene)."""
     world = scene.world
     extract, mode = world.sunlit.extract, world.sunlit.mode
     out = []
@@ -417,6 +419,8 @@ def render_both(scene, folder, tag, sunlit_samples, cycles_samples):
             else:
                 car_scene.set_sunlit(scene, samples // 2, seed=seed, max_bounces=MAX_BOUNCES,
                                      mode=mode, extract=extract)
+            if setup is not None:
+                setup(scene)
             rgb, spent = car_scene.render(scene, os.path.join(
                 folder, "%s-%s-%d.exr" % (tag, engine.lower(), seed)))
             halves.append(rgb)
@@ -491,6 +495,19 @@ def describe(figures):
                                   100 * figures["worst"], figures["blocks"],
                                   100 * figures["mean_noise"],
                                   100 * figures["block_noise_p90"]))
+
+
+def check_setting_seen(check, what, control, sunlit, cycles, region, subject):
+    """The control of a setting's comparison: Sunlit's render of the scene
+    without it (`control`) fails the comparison with Cycles' render with
+    it, or (a small region) differs in its worst block three times as much
+    as the two engines' renders with it do; `subject` names the control."""
+    changed = compare(control, cycles, region)
+    engines = compare(sunlit, cycles, region)
+    check("%s: %s differs (fails the comparison, or its worst block 3x the engines')"
+          % (what, subject),
+          not passes(changed) or changed["worst"] > 3 * engines["worst"],
+          "%s; the engines' worst block %.1f%%" % (describe(changed), 100 * engines["worst"]))
 
 
 def check_regions(check, case, sunlit, cycles, regions):
