@@ -444,18 +444,25 @@ static inline float shading_offset(const vertex *v, const float wi_local[3])
 }
 
 /* Each kind of lobe's share of a BSDF value per channel (0 where the
- * value is), for the light passes' split of next-event estimation. */
+ * value is), for the light passes' split of next-event estimation, the
+ * kinds in `invisible` (bit SUNLIT__LOBE_*) left out of the value and at
+ * share 0; shares may be NULL. visible_value, when not NULL, receives the
+ * value of the kinds left in. */
 static void lobe_shares(const sunlit__material *m, const float wo[3], const float wi[3],
-                        float shares[SUNLIT__LOBE_KINDS][3])
+                        unsigned invisible, float (*shares)[3], float visible_value[3])
 {
     float lobes[SUNLIT__LOBE_KINDS][3];
     sunlit__material_eval_lobes(m, wo, wi, lobes);
     for (int k = 0; k < 3; ++k) {
         float total = 0.0f;
         for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
-            total += lobes[kind][k];
-        for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
-            shares[kind][k] = total > 0.0f ? lobes[kind][k] / total : 0.0f;
+            if (!(invisible >> kind & 1u))
+                total += lobes[kind][k];
+        if (visible_value)
+            visible_value[k] = total;
+        for (int kind = 0; shares && kind < SUNLIT__LOBE_KINDS; ++kind)
+            shares[kind][k] =
+                total > 0.0f && !(invisible >> kind & 1u) ? lobes[kind][k] / total : 0.0f;
     }
 }
 
@@ -482,22 +489,11 @@ static int vertex_eval(const vertex *v, const float wi[3], unsigned invisible, f
         return 0;
     invisible |= v->excluded;
     if (invisible) {
-        float lobes[SUNLIT__LOBE_KINDS][3];
-        sunlit__material_eval_lobes(v->hit.material, v->wo_local, l, lobes);
-        for (int k = 0; k < 3; ++k) {
-            value[k] = 0.0f;
-            for (int kind = 0; kind < SUNLIT__LOBE_KINDS; ++kind)
-                if (!(invisible >> kind & 1u))
-                    value[k] += lobes[kind][k];
-            for (int kind = 0; shares && kind < SUNLIT__LOBE_KINDS; ++kind)
-                shares[kind][k] = value[k] > 0.0f && !(invisible >> kind & 1u)
-                                      ? lobes[kind][k] / value[k]
-                                      : 0.0f;
-        }
+        lobe_shares(v->hit.material, v->wo_local, l, invisible, shares, value);
     } else {
         sunlit__material_eval(v->hit.material, v->wo_local, l, value);
         if (shares)
-            lobe_shares(v->hit.material, v->wo_local, l, shares);
+            lobe_shares(v->hit.material, v->wo_local, l, 0u, shares, NULL);
     }
     float shift = shading_offset(v, l);
     if (shift != 1.0f)
