@@ -561,6 +561,19 @@ static scene_instance *find_instance(sunlit_scene *scene, int id, const char *fn
     return &scene->instances[id];
 }
 
+/* Whether a setter named `fn` may change lamp `lamp_id`: a clear error
+ * (recorded against the scene, when there is one) for a NULL scene or a
+ * lamp that does not exist. */
+static sunlit_status lamp_to_set(sunlit_scene *scene, int lamp_id, const char *fn)
+{
+    if (!scene)
+        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
+    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
+        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
+                                          "%s: no lamp %d in the scene", fn, lamp_id));
+    return SUNLIT_OK;
+}
+
 /* The instance a setter named `fn` changes: NULL with *status set (and
  * recorded against the scene, when there is one) for a NULL scene or an
  * instance that does not exist. */
@@ -698,12 +711,10 @@ sunlit_status sunlit_scene_set_lamp_bounce_visible(sunlit_scene *scene, int lamp
                                                    sunlit_bounce_ray ray, int visible)
 {
     static const char fn[] = "sunlit_scene_set_lamp_bounce_visible";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
-    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: no lamp %d in the scene", fn, lamp_id));
-    sunlit_status status = check_bounce_switch(scene, fn, "lamp", lamp_id, ray, visible);
+    sunlit_status status = lamp_to_set(scene, lamp_id, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    status = check_bounce_switch(scene, fn, "lamp", lamp_id, ray, visible);
     if (status != SUNLIT_OK)
         return status;
     unsigned bit = 1u << (unsigned)ray;
@@ -853,12 +864,12 @@ sunlit_status sunlit_scene_set_lamp(sunlit_scene *scene, int lamp_id,
     if (!scene || !params)
         return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: %s is NULL", fn,
                                           !scene ? "scene" : "params"));
-    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: no lamp %d in the scene", fn, lamp_id));
+    sunlit_status status = lamp_to_set(scene, lamp_id, fn);
+    if (status != SUNLIT_OK)
+        return status;
     sunlit_lamp_params p;
     sunlit_lamp_params_init(&p);
-    sunlit_status status = SUNLIT__STRUCT_IN(sunlit_lamp_params, &p, params, fn);
+    status = SUNLIT__STRUCT_IN(sunlit_lamp_params, &p, params, fn);
     if (status == SUNLIT_OK)
         status = sunlit__lamp_check(&p, fn);
     if (status != SUNLIT_OK)
@@ -871,11 +882,9 @@ sunlit_status sunlit_scene_set_lamp(sunlit_scene *scene, int lamp_id,
 sunlit_status sunlit_scene_remove_lamp(sunlit_scene *scene, int lamp_id)
 {
     const char *fn = "sunlit_scene_remove_lamp";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
-    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: no lamp %d in the scene", fn, lamp_id));
+    sunlit_status status = lamp_to_set(scene, lamp_id, fn);
+    if (status != SUNLIT_OK)
+        return status;
     scene->lamp_exists[lamp_id] = 0;
     scene->committed = 0;
     return SUNLIT_OK;
@@ -897,12 +906,10 @@ static sunlit_status check_group(const sunlit_scene *scene, const char *fn, cons
 sunlit_status sunlit_scene_set_lamp_light_group(sunlit_scene *scene, int lamp_id, int group)
 {
     const char *fn = "sunlit_scene_set_lamp_light_group";
-    if (!scene)
-        return sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT, "%s: scene is NULL", fn);
-    if (lamp_id < 0 || lamp_id >= scene->lamp_count || !scene->lamp_exists[lamp_id])
-        return record(scene, sunlit__fail(SUNLIT_ERROR_INVALID_ARGUMENT,
-                                          "%s: no lamp %d in the scene", fn, lamp_id));
-    sunlit_status status = check_group(scene, fn, "the lamp's", group);
+    sunlit_status status = lamp_to_set(scene, lamp_id, fn);
+    if (status != SUNLIT_OK)
+        return status;
+    status = check_group(scene, fn, "the lamp's", group);
     if (status != SUNLIT_OK)
         return status;
     scene->lamp_groups[lamp_id] = group;
